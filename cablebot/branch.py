@@ -1,0 +1,143 @@
+"""The natural branch: continuation of the segment problems from zero pull (MODEL.md).
+
+A segment problem depends only on its phi and the shortening ratio r = 1 - pull/La (and on
+l0 and a), so its natural branch is traced once, in r, from r = 1 (the undeformed pose,
+x = 0) down to where it ends, and kept. Every solve then starts from the traced branch,
+interpolated at its ratio, and Newton's method finishes the job. Numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
+
+from .errors import SolverError
+from .segment import SolverOptions, newton, undeformed_length
+
+#: Step control of the trace: a step is accepted only if Newton lands within _PREDICTOR_TOL
+#: (max-norm over c1, c2, psi) of the secant predictor, so the trace cannot jump to another
+#: branch and its points are close enough to interpolate; the step grows after an easy step.
+_PREDICTOR_TOL = 0.02
+#: Smallest step in r: a branch that cannot be followed with it has ended.
+_MIN_STEP = 1e-7
+#: Newton iterations per continuation step (a good step converges in 2 to 4).
+_STEP_MAX_ITER = 8
+#: A branch end counts as a disk turning over below this c3^2 (chord against disk normal),
+#: and may be extrapolated this far in r past the last point reached.
+_TURNING_OVER_C3SQ = 0.05
+_EXTRAPOLATION = 1e-3
+
+
+@dataclass(frozen=True)
+class Branch:
+    """The traced natural branch of one segment problem.
+
+    r: (M,) shortening ratios, decreasing from 1; x: (M, 3) and lam: (M,) the solutions
+    there; end: the smallest ratio the branch reaches (at or a little below r[-1]).
+    """
+
+    r: np.ndarray
+    x: np.ndarray
+    lam: np.ndarray
+    end: float
+
+    def at(self, ratios: np.ndarray):
+        """Linear interpolation of (x, lam) at ratios (P,) -> (P, 3), (P,)."""
+        rr = self.r[::-1]
+        x = np.stack([np.interp(ratios, rr, self.x[::-1, i]) for i in range(3)], axis=1)
+        return x, np.interp(ratios, rr, self.lam[::-1])
+
+
+def _trace(phi, la, l0, a, options: SolverOptions) -> list[Branch]:
+    """Trace the natural branches of U segment problems together, each with its own step."""
+    n_u = len(phi)
+    step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
+    rs, xs, lams = [[1.0] for _ in range(n_u)], [[np.zeros(3)] for _ in range(n_u)], [[0.0] for _ in range(n_u)]
+    step = np.full(n_u, options.continuation_step / 4)
+    active = np.ones(n_u, dtype=bool)
+    while active.any():
+        idx = np.flatnonzero(active)
+        r_ok = np.array([rs[u][-1] for u in idx])
+        x_ok = np.array([xs[u][-1] for u in idx])
+        lam_ok = np.array([lams[u][-1] for u in idx])
+        # Towards zero cable length, approach geometrically: at most half the ratio left.
+        r_try = np.maximum(r_ok - step[idx], 0.5 * r_ok)
+        x0, lam0 = x_ok.copy(), lam_ok.copy()
+        for i, u in enumerate(idx):  # secant predictor from the last two points
+            if len(rs[u]) >= 2:
+                t = (r_try[i] - r_ok[i]) / (r_ok[i] - rs[u][-2])
+                x0[i] += t * (x_ok[i] - xs[u][-2])
+                lam0[i] += t * (lam_ok[i] - lams[u][-2])
+        sol = newton(phi[idx], la[idx] * r_try, l0, a, x0, lam0, step_options)
+        miss = np.abs(sol.x - x0).max(axis=1)
+        good = sol.natural & (miss <= _PREDICTOR_TOL)
+        for i, u in enumerate(idx):
+            if good[i]:
+                rs[u].append(float(r_try[i]))
+                xs[u].append(sol.x[i])
+                lams[u].append(float(sol.lam[i]))
+                if miss[i] < _PREDICTOR_TOL / 4:
+                    step[u] = min(2 * step[u], options.continuation_step)
+            else:
+                step[u] /= 2
+        ends = np.array([rs[u][-1] for u in range(n_u)])
+        active = (step > _MIN_STEP) & (ends > _MIN_STEP)
+    return [_finish(np.array(rs[u]), np.array(xs[u]), np.array(lams[u])) for u in range(n_u)]
+
+
+def _finish(r, x, lam) -> Branch:
+    """The branch with its end: zero length, or a turning-over disk extrapolated to c3 = 0."""
+    end = float(r[-1])
+    c3sq = 1.0 - x[-3:, 0] ** 2 - x[-3:, 1] ** 2
+    if end <= _MIN_STEP:
+        end = 0.0
+    elif len(r) >= 4 and c3sq[-1] < _TURNING_OVER_C3SQ:
+        roots = np.roots(np.polyfit(r[-3:] - end, c3sq, 2))
+        roots = roots[np.isreal(roots)].real
+        roots = roots[(roots <= 0.0) & (roots > -_EXTRAPOLATION)]
+        if len(roots):
+            end += float(roots.max())
+    return Branch(r=r, x=x, lam=lam, end=end)
+
+
+@lru_cache(maxsize=256)
+def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: SolverOptions) -> tuple[Branch, ...]:
+    """The natural branches of the segment problems with angles ``phis`` (rad), traced and kept.
+
+    A branch ends at a fold (the constrained minimum stops being one), where the next disk
+    turns over (the chord becomes perpendicular to the disk normal, c3 -> 0) or where the
+    cable length reaches zero. At a turning-over end c3^2 is smooth in r, so the last three
+    points are extrapolated to c3^2 = 0; elsewhere the end is the last point reached.
+    """
+    phi = np.array(phis)
+    return tuple(_trace(phi, undeformed_length(phi, l0, a), l0, a, options))
+
+
+def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
+    """Solve U distinct segment problems at P shortening ratios on their natural branches.
+
+    phi, la: (U,) angles (rad) and undeformed cable lengths (mm); ratios: (P,) values of
+    1 - pull/La, each at most 1 and not below the branch ends. All U x P problems start from
+    their traced branch, interpolated, and are solved in one batch. Returns x (U, P, 3),
+    objective (U, P) and iterations (U, P).
+    """
+    n_u, n_p = len(phi), len(ratios)
+    branches = natural_branches(tuple(phi.tolist()), l0, a, options)
+    starts = [b.at(ratios) for b in branches]
+    x0 = np.stack([s[0] for s in starts], axis=1).reshape(-1, 3)  # pull-major: (P * U, 3)
+    lam0 = np.stack([s[1] for s in starts], axis=1).ravel()
+    big_phi, big_la, big_r = np.tile(phi, n_p), np.tile(la, n_p), np.repeat(ratios, n_u)
+    sol = newton(big_phi, big_la * big_r, l0, a, x0, lam0, options)
+    good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * _PREDICTOR_TOL)
+    if not good.all():
+        i = int(np.flatnonzero(~good)[0])
+        why = "did not converge" if not sol.converged[i] else "left the natural branch"
+        raise SolverError(
+            f"the segment problem with phi = {math.degrees(big_phi[i]):g} deg at shortening ratio "
+            f"{big_r[i]:.9f} {why} (KKT residual {sol.residual[i]:.3g} after {int(sol.iterations[i])} "
+            "iterations); try a smaller pull, a larger max_iter or a smaller continuation_step")
+    return (sol.x.reshape(n_p, n_u, 3).transpose(1, 0, 2), sol.objective.reshape(n_p, n_u).T,
+            sol.iterations.reshape(n_p, n_u).T)

@@ -1,0 +1,61 @@
+"""One error family for cablebot; the CLI turns each into a message and an exit code."""
+
+from __future__ import annotations
+
+
+class CablebotError(Exception):
+    """Base of every error cablebot raises on purpose."""
+
+    exit_code = 1
+
+
+class InputError(CablebotError, ValueError):
+    """A value given by the user is wrong: a robot, a routing, a pull or a file.
+
+    ``source`` is the file, ``line`` its 1-based line and ``field`` the dotted field,
+    when known; ``str()`` gives ``file:line: field: message``.
+    """
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, source: str | None = None, line: int | None = None,
+                 field: str | None = None) -> None:
+        self.message = message
+        self.source = source
+        self.line = line
+        self.field = field
+        super().__init__(str(self))
+
+    def located(self, source: str | None = None, line: int | None = None,
+                field: str | None = None) -> "InputError":
+        """Return a copy with the missing parts of its place filled in."""
+        return type(self)(self.message, source=self.source or source,
+                          line=self.line if self.line is not None else line,
+                          field=self.field or field)
+
+    def __str__(self) -> str:
+        where = ""
+        if self.source:
+            where = self.source + (f":{self.line}" if self.line is not None else "") + ": "
+        field = f"{self.field}: " if self.field else ""
+        return f"{where}{field}{self.message}"
+
+
+class SolverError(CablebotError, RuntimeError):
+    """The numerical solver did not converge: says which problem and what to try."""
+
+    exit_code = 1
+
+
+class UnreachablePullError(CablebotError):
+    """A pull lies beyond the end of the natural branch (the largest reachable pull)."""
+
+    exit_code = 3
+
+    def __init__(self, pull_mm: float, max_pull_mm: float) -> None:
+        self.pull_mm = float(pull_mm)
+        self.max_pull_mm = float(max_pull_mm)
+        super().__init__(
+            f"a pull of {self.pull_mm:g} mm cannot be reached: the largest reachable pull "
+            f"for this robot and routing is {self.max_pull_mm:.6f} mm"
+        )

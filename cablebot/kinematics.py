@@ -1,0 +1,217 @@
+"""Forward kinematics: segment solutions on the natural branch, composed base to tip.
+
+The public calls are ``solve`` (one pull), ``solve_pulls`` (many pulls in one batch) and
+``max_pull``. Numpy only: no files, no printing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .branch import natural_branches, solve_on_branch
+from .errors import InputError, UnreachablePullError
+from .model import Robot, Routing, cable_segment_lengths
+from .segment import SolverOptions, chord_and_rotation
+
+DEFAULT_OPTIONS = SolverOptions()
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """Profiles of one robot and routing at P pulls, stacked.
+
+    pulls_mm: (P,); points: (P, n+1, 3) backbone points (disk centres), mm; holes: (P, n+1, 3)
+    the cable's hole in every disk, mm; frames: (P, n+1, 3, 3) disk frames [u v w] (u towards
+    the cable's hole, w the disk normal) in the base frame; residuals: (P, n) cable length
+    minus its target in every segment, mm; objective: (P, n) the segment objective (rad^2);
+    iterations: (P, n) Newton iterations of each segment problem; disk_gap_mm: (P, n) clearance
+    between neighbouring disks (negative: they touch), or None when the robot has no disk size.
+    """
+
+    robot: Robot
+    routing: Routing
+    pulls_mm: np.ndarray
+    points: np.ndarray
+    holes: np.ndarray
+    frames: np.ndarray
+    residuals: np.ndarray
+    objective: np.ndarray
+    iterations: np.ndarray
+    disk_gap_mm: np.ndarray | None
+    max_pull_mm: float
+
+    def __len__(self) -> int:
+        return len(self.pulls_mm)
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Disk normals, (P, n+1, 3)."""
+        return self.frames[..., 2]
+
+    @property
+    def tip(self) -> np.ndarray:
+        """Tip backbone point, (P, 3) mm."""
+        return self.points[:, -1]
+
+    @property
+    def deflection_mm(self) -> np.ndarray:
+        """Distance of the tip from its unpulled position (0, 0, L0), (P,) mm."""
+        return np.linalg.norm(self.tip - np.array([0.0, 0.0, self.robot.L0]), axis=-1)
+
+    @property
+    def tip_bend_deg(self) -> np.ndarray:
+        """Angle between the tip disk's normal and the base normal z, (P,) degrees."""
+        w = self.frames[:, -1, :, 2]
+        return np.degrees(np.arctan2(np.hypot(w[:, 0], w[:, 1]), w[:, 2]))
+
+    def warnings(self, i: int) -> tuple[str, ...]:
+        """Human-readable warnings for the i-th pull (disks that touch)."""
+        if self.disk_gap_mm is None:
+            return ()
+        return tuple(f"disks {k} and {k + 1} touch (overlap {-gap:.3f} mm)"
+                     for k, gap in enumerate(self.disk_gap_mm[i]) if gap <= 0.0)
+
+    def profile(self, i: int) -> "Profile":
+        """The i-th pull as a Profile."""
+        gap = None if self.disk_gap_mm is None else self.disk_gap_mm[i]
+        return Profile(robot=self.robot, routing=self.routing, pull_mm=float(self.pulls_mm[i]),
+                       points=self.points[i], holes=self.holes[i], frames=self.frames[i],
+                       residuals=self.residuals[i], objective=self.objective[i],
+                       iterations=self.iterations[i], disk_gap_mm=gap,
+                       max_pull_mm=self.max_pull_mm, warnings=self.warnings(i))
+
+
+@dataclass(frozen=True)
+class Profile:
+    """The robot's shape at one pull: fields as in Sweep without the leading pull axis."""
+
+    robot: Robot
+    routing: Routing
+    pull_mm: float
+    points: np.ndarray
+    holes: np.ndarray
+    frames: np.ndarray
+    residuals: np.ndarray
+    objective: np.ndarray
+    iterations: np.ndarray
+    disk_gap_mm: np.ndarray | None
+    max_pull_mm: float
+    warnings: tuple[str, ...] = field(default=())
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Disk normals, (n+1, 3)."""
+        return self.frames[:, :, 2]
+
+    @property
+    def tip(self) -> np.ndarray:
+        """Tip backbone point, (3,) mm."""
+        return self.points[-1]
+
+    @property
+    def deflection_mm(self) -> float:
+        """Distance of the tip from its unpulled position (0, 0, L0), mm."""
+        return float(np.linalg.norm(self.tip - np.array([0.0, 0.0, self.robot.L0])))
+
+    @property
+    def tip_bend_deg(self) -> float:
+        """Angle between the tip disk's normal and the base normal z, degrees."""
+        w = self.frames[-1, :, 2]
+        return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
+
+
+def _rz(phi: np.ndarray) -> np.ndarray:
+    """Rotations about z by phi (rad), (..., 3, 3)."""
+    co, si = np.cos(phi), np.sin(phi)
+    zero, one = np.zeros_like(co), np.ones_like(co)
+    return np.stack([np.stack([co, -si, zero], -1), np.stack([si, co, zero], -1),
+                     np.stack([zero, zero, one], -1)], -2)
+
+
+def check_pulls(pulls_mm) -> np.ndarray:
+    """Validate pulls (mm): finite and not negative. Returns a float array (P,)."""
+    pulls = np.atleast_1d(np.asarray(pulls_mm, dtype=float))
+    if pulls.ndim != 1 or len(pulls) == 0:
+        raise InputError(f"expected one or more pulls, got shape {pulls.shape}", field="pull")
+    for p in pulls:
+        if not math.isfinite(p):
+            raise InputError(f"{p} is not a finite number of mm", field="pull")
+        if p < 0:
+            raise InputError(f"{p:g} mm is negative: a cable can pull, not push", field="pull")
+    return pulls
+
+
+def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OPTIONS) -> float:
+    """Largest pull (mm) for which the natural branch exists, from zero pull up.
+
+    Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
+    segment whose branch ends first. Found numerically (see branch.natural_branches), to about
+    1e-8 mm on the paper's robot.
+    """
+    routing.check(robot)
+    la = cable_segment_lengths(robot, routing)
+    branches = natural_branches(tuple(np.unique(routing.phi_rad).tolist()), robot.l0, robot.a, options)
+    return float(la.sum() * (1.0 - max(b.end for b in branches)))
+
+
+def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions = DEFAULT_OPTIONS) -> Sweep:
+    """Profiles at many pulls (mm), solved in one batch on the natural branch.
+
+    Every segment problem of every pull is solved together: the problems depend only on the
+    segment's phi and the shortening ratio 1 - pull/La (MODEL.md), so each distinct phi is
+    solved once per pull. Raises InputError for a negative pull and UnreachablePullError for
+    a pull beyond ``max_pull``.
+    """
+    routing.check(robot)
+    pulls = check_pulls(pulls_mm)
+    limit = max_pull(robot, routing, options)
+    if pulls.max() > limit:
+        raise UnreachablePullError(float(pulls.max()), limit)
+    la = cable_segment_lengths(robot, routing)
+    total = la.sum()
+    phi = routing.phi_rad
+    phi_u, first, index = np.unique(phi, return_index=True, return_inverse=True)
+    la_u = la[first]
+    ratios = 1.0 - pulls / total
+    x, objective, iterations = solve_on_branch(phi_u, la_u, ratios, robot.l0, robot.a, options)
+    return _compose(robot, routing, pulls, x, index, objective, iterations, la, total, limit)
+
+
+def solve(robot: Robot, routing: Routing, pull_mm: float, options: SolverOptions = DEFAULT_OPTIONS) -> Profile:
+    """The profile at one pull (mm). See ``solve_pulls``."""
+    return solve_pulls(robot, routing, [pull_mm], options).profile(0)
+
+
+def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total, limit) -> Sweep:
+    """Place disk k+1 from disk k, base to tip.
+
+    x_u: (U, P, 3) solutions of the distinct segment problems; index: (n,) which one each
+    segment uses. Arrays are built disk-major, (n+1, P, ...), and handed out as (P, n+1, ...).
+    """
+    n, n_p = robot.n, len(pulls)
+    chords_u, q_u = chord_and_rotation(x_u)  # (U, P, 3), (U, P, 3, 3)
+    rz = _rz(routing.phi_rad)  # (n, 3, 3)
+    frames = np.empty((n + 1, n_p, 3, 3))
+    points = np.empty((n + 1, n_p, 3))
+    frames[0] = np.eye(3)
+    points[0] = 0.0
+    for k in range(n):
+        # disk k+1 = disk k * Rz(phi_k) * Q_k; its centre is l0 along the chord in that frame
+        turned = frames[k] @ rz[k]
+        points[k + 1] = points[k] + robot.l0 * (turned @ chords_u[index[k], :, :, None])[..., 0]
+        frames[k + 1] = turned @ q_u[index[k]]
+    holes = points + robot.a * frames[..., 0]
+    target = la[:, None] * (1.0 - pulls / total)[None, :]
+    residuals = np.sqrt((np.diff(holes, axis=0) ** 2).sum(axis=-1)) - target  # (n, P)
+    gap = None
+    if robot.disk_radius is not None and robot.disk_thickness is not None:
+        c3 = chords_u[index, :, 2]  # cos of the tilt between chord and disk normal, (n, P)
+        gap = (robot.l0 / 2 - robot.disk_thickness / 2 * c3
+               - robot.disk_radius * np.sqrt(np.maximum(0.0, 1 - c3 * c3))).T
+    return Sweep(robot=robot, routing=routing, pulls_mm=pulls, points=points.swapaxes(0, 1),
+                 holes=holes.swapaxes(0, 1), frames=frames.swapaxes(0, 1), residuals=residuals.T,
+                 objective=objective[index].T, iterations=iterations[index].T, disk_gap_mm=gap,
+                 max_pull_mm=limit)

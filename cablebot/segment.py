@@ -1,0 +1,282 @@
+"""The segment problem of MODEL.md, solved by Newton's method on its KKT system, batched.
+
+Everything here is in the frame F = R_k Rz(phi_k) of disk k+1's undeformed pose, with the
+origin at disk k's centre. There disk k's normal is e3 and its hole is a (cos phi, -sin phi, 0).
+
+Unknowns, x = (c1, c2, psi): the unit chord c = (c1, c2, sqrt(1 - c1^2 - c2^2)) and the twist
+psi. Disk k+1's rotation relative to F is Q = S(c) Rz(psi), where S(c) = (I - 2cc^T)(I - 2e3e3^T)
+is the rotation that takes e3 to w = 2 c3 c - e3 about an axis perpendicular to both. This
+covers every disk pose whose normal is not turned over (c3 > 0), and it makes the chord bisect
+the two normals by construction. With m = (cos psi, sin psi, 0) and m' = (-sin psi, cos psi, 0):
+
+    u = Q e1 = m - 2 (c.m) c,        v = Q e2 = m' - 2 (c.m') c,
+    cable chord  d = l0 c + a u - a (cos phi, -sin phi, 0),
+    objective    f = acos(u1)^2 + acos(v2)^2   (= angle(e1, u)^2 + angle(e2, v)^2),
+    constraint   g = (|d|^2 - L^2) / (2 L) = 0  (a length in mm, ~ |d| - L).
+
+acos(x)^2 is analytic at x = 1, and its derivatives are written in terms of the angle
+theta = atan2(|e x u|, e.u), which keeps full precision near zero.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Below this angle (rad) the derivative factors of acos(x)^2 use their series.
+_SMALL_ANGLE = 1e-3
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Settings of the segment Newton solver.
+
+    tol: largest KKT residual accepted (mm for the cable length, per radian for stationarity).
+    max_iter: Newton iterations allowed per solve before it counts as not converged.
+    continuation_step: largest change of the shortening ratio 1 - pull/La between two
+        points of the traced natural branch (smaller steps are taken where it bends).
+    """
+
+    tol: float = 1e-12
+    max_iter: int = 30
+    continuation_step: float = 0.02
+
+
+@dataclass
+class SegmentSolution:
+    """Solutions of N segment problems.
+
+    x: (N, 3) chord components c1, c2 and twist psi (rad); lam: (N,) Lagrange multiplier;
+    objective: (N,) value of f; residual: (N,) largest KKT residual; iterations: (N,) Newton
+    iterations each took; converged: (N,) bool; natural: (N,) bool, True where the solution is a
+    strict constrained minimum (the reduced Hessian is positive definite).
+    """
+
+    x: np.ndarray
+    lam: np.ndarray
+    objective: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+    converged: np.ndarray
+    natural: np.ndarray
+
+
+def undeformed_length(phi, l0, a):
+    """Undeformed cable length of a segment, sqrt(l0^2 + (2 a sin(phi/2))^2), mm; phi in rad."""
+    return np.sqrt(l0 * l0 + (2.0 * a * np.sin(np.asarray(phi) / 2.0)) ** 2)
+
+
+class _NumpyMath:
+    """Elementwise functions for arrays: the vectorised path."""
+
+    sqrt, cos, sin, atan2, where, maximum = np.sqrt, np.cos, np.sin, np.arctan2, np.where, np.maximum
+    abs = np.abs
+
+
+class _ScalarMath:
+    """The same functions for Python floats: for a handful of problems, plain floats beat
+    numpy's per-call overhead by an order of magnitude."""
+
+    sqrt, cos, sin, atan2, maximum, abs = math.sqrt, math.cos, math.sin, math.atan2, max, abs
+
+    @staticmethod
+    def where(cond, yes, no):
+        return yes if cond else no
+
+
+def _acos2_parts(cos_t, sin_t, xp):
+    """F(x) = acos(x)^2 with F'(x) and F''(x), given cos and sin (>= 0) of the angle."""
+    theta = xp.atan2(sin_t, cos_t)
+    small = theta < _SMALL_ANGLE
+    sin_safe = xp.where(small, 1.0, sin_t)
+    th2 = theta * theta
+    d1 = xp.where(small, 1.0 + th2 / 6.0, theta / sin_safe)
+    d2 = xp.where(small, 1.0 / 3.0 + th2 * (2.0 / 15.0), (sin_t - theta * cos_t) / sin_safe**3)
+    return th2, -2.0 * d1, 2.0 * d2
+
+
+def _kkt_terms(c1, c2, psi, lam, cos_phi, sin_phi, length, l0, a, xp):
+    """The KKT system's entries, written once for arrays and for floats (``xp``).
+
+    Returns objective, the residual (s1, s2, s3, g), the error measure and the distinct
+    Jacobian entries k11, k12, k13, k22, k23, k33 (Hessian of the Lagrangian) and
+    gg1, gg2, gg3 (constraint gradient).
+    """
+    c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
+    co, si = xp.cos(psi), xp.sin(psi)
+    cm = c1 * co + c2 * si
+    cmp = c2 * co - c1 * si
+    u1, u2, u3 = co - 2 * cm * c1, si - 2 * cm * c2, -2 * cm * c3
+    v1, v2, v3 = -si - 2 * cmp * c1, co - 2 * cmp * c2, -2 * cmp * c3
+
+    # Objective: F(u1) + F(v2), F = acos^2, with the angles' sines from cross products.
+    fa, dA, ddA = _acos2_parts(u1, xp.sqrt(u2 * u2 + u3 * u3), xp)
+    fb, dB, ddB = _acos2_parts(v2, xp.sqrt(v1 * v1 + v3 * v3), xp)
+    objective = fa + fb
+    # Gradients of u1 = R11 and v2 = R22 with respect to (c1, c2, psi).
+    a1, a2, a3 = -2 * (co * c1 + cm), -2 * si * c1, v1
+    b1, b2, b3 = 2 * si * c2, -2 * (co * c2 + cmp), -u2
+    gf1 = dA * a1 + dB * b1
+    gf2 = dA * a2 + dB * b2
+    gf3 = dA * a3 + dB * b3
+    hf11 = ddA * a1 * a1 + ddB * b1 * b1 - 4 * co * dA
+    hf12 = ddA * a1 * a2 + ddB * b1 * b2 + 2 * si * (dB - dA)
+    hf22 = ddA * a2 * a2 + ddB * b2 * b2 - 4 * co * dB
+    hf13 = ddA * a1 * a3 + ddB * b1 * b3 + dA * (2 * si * c1 - 2 * cmp) + dB * 2 * co * c2
+    hf23 = ddA * a2 * a3 + ddB * b2 * b3 - dA * 2 * co * c1 + dB * (2 * si * c2 + 2 * cm)
+    hf33 = ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2
+
+    # Cable chord d = kappa c + a m - a e_phi and its derivatives.
+    kap = l0 - 2 * a * cm
+    d1 = kap * c1 + a * (co - cos_phi)
+    d2 = kap * c2 + a * (si + sin_phi)
+    d3 = kap * c3
+    r1, r2 = c1 / c3, c2 / c3
+    j11, j21, j31 = kap - 2 * a * co * c1, -2 * a * co * c2, -2 * a * co * c3 - kap * r1
+    j12, j22, j32 = -2 * a * si * c1, kap - 2 * a * si * c2, -2 * a * si * c3 - kap * r2
+    j13, j23, j33 = -2 * a * cmp * c1 - a * si, -2 * a * cmp * c2 + a * co, -2 * a * cmp * c3
+    dc = d1 * c1 + d2 * c2 + d3 * c3
+    e1 = d1 - d3 * r1
+    e2 = d2 - d3 * r2
+    ic3 = kap * d3 / c3**3
+    inv_l = 1.0 / length
+    g = (d1 * d1 + d2 * d2 + d3 * d3 - length * length) * (0.5 * inv_l)
+    gg1 = (-2 * a * co * dc + kap * e1) * inv_l
+    gg2 = (-2 * a * si * dc + kap * e2) * inv_l
+    gg3 = (-2 * a * cmp * dc + a * (d2 * co - d1 * si)) * inv_l
+    hg11 = (j11 * j11 + j21 * j21 + j31 * j31 - 4 * a * co * e1 - ic3 * (1 - c2 * c2)) * inv_l
+    hg12 = (j11 * j12 + j21 * j22 + j31 * j32 - 2 * a * (co * e2 + si * e1) - ic3 * c1 * c2) * inv_l
+    hg22 = (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l
+    hg13 = (j11 * j13 + j21 * j23 + j31 * j33 + 2 * a * (si * dc - cmp * e1)) * inv_l
+    hg23 = (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l
+    hg33 = (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l
+
+    s1, s2, s3 = gf1 + lam * gg1, gf2 + lam * gg2, gf3 + lam * gg3
+    # Stationarity is measured relative to the objective's gradient: near a turned-over disk
+    # the multiplier grows without bound, and the rounding of lam * grad g with it.
+    grad_size = xp.maximum(xp.maximum(xp.abs(gf1), xp.abs(gf2)), xp.abs(gf3))
+    stat = xp.maximum(xp.maximum(xp.abs(s1), xp.abs(s2)), xp.abs(s3)) / (1.0 + grad_size)
+    error = xp.maximum(stat, xp.abs(g))
+    return (objective, s1, s2, s3, g, error,
+            hf11 + lam * hg11, hf12 + lam * hg12, hf13 + lam * hg13,
+            hf22 + lam * hg22, hf23 + lam * hg23, hf33 + lam * hg33, gg1, gg2, gg3)
+
+
+#: Up to this many problems, the KKT entries are evaluated with Python floats.
+_SCALAR_BATCH = 12
+#: Where the (4, 4) Jacobian's entries stand in the list _kkt_terms returns (15: zero).
+_JACOBIAN_TERMS = np.array([[6, 7, 8, 12], [7, 9, 10, 13], [8, 10, 11, 14], [12, 13, 14, 15]])
+
+
+def kkt_system(x, lam, cos_phi, sin_phi, length, l0, a):
+    """Residual and Jacobian of the KKT system of N segment problems.
+
+    Parameters
+    ----------
+    x : (N, 3) unknowns (c1, c2, psi); lam : (N,) multipliers.
+    cos_phi, sin_phi : (N,) of the routing angle; length : (N,) target cable length, mm.
+    l0, a : segment length and hole radius, mm.
+
+    Returns
+    -------
+    objective (N,); residual (N, 4) = (grad f + lam grad g, g); error (N,), the largest
+    residual with stationarity taken relative to 1 + max|grad f|; jacobian (N, 4, 4).
+    """
+    if len(lam) <= _SCALAR_BATCH:
+        rows = np.array([_kkt_terms(*args, l0, a, _ScalarMath) + (0.0,) for args in
+                         zip(x[:, 0].tolist(), x[:, 1].tolist(), x[:, 2].tolist(), lam.tolist(),
+                             cos_phi.tolist(), sin_phi.tolist(), length.tolist())])
+        jac = rows[:, _JACOBIAN_TERMS]
+        terms = rows.T
+    else:
+        terms = _kkt_terms(x[:, 0], x[:, 1], x[:, 2], lam, cos_phi, sin_phi, length, l0, a, _NumpyMath)
+        jac = np.zeros((len(lam), 4, 4))
+        for (i, j), term in np.ndenumerate(_JACOBIAN_TERMS[:, :3]):
+            jac[:, i, j] = jac[:, j, i] = terms[term]
+    objective, residual, error = terms[0], np.stack(terms[1:5], axis=1), terms[5]
+    return objective, residual, error, jac
+
+
+def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
+    """Solve N segment problems by Newton's method on the KKT system, all at once.
+
+    phi : (N,) routing angles, rad; length : (N,) target cable lengths, mm; l0, a in mm.
+    x0, lam0 : starting point, (N, 3) and (N,); default the undeformed pose (x = 0, lam = 0).
+    Returns a SegmentSolution; it never raises for non-convergence (see ``converged``).
+    """
+    n_prob = len(length)
+    z = np.zeros((n_prob, 4))  # (c1, c2, psi, lam)
+    if x0 is not None:
+        z[:, :3] = x0
+    if lam0 is not None:
+        z[:, 3] = lam0
+    q = z[:, 0] ** 2 + z[:, 1] ** 2
+    if (q >= 1.0).any():  # a starting guess extrapolated past the turned-over disk
+        z[q >= 1.0, :2] *= (0.999 / np.sqrt(q[q >= 1.0]))[:, None]
+    with np.errstate(all="ignore"):  # a non-finite step fails its problem (see converged)
+        return _newton_loop(z, np.cos(phi), np.sin(phi), length, l0, a, options)
+
+
+def _newton_loop(z, cos_phi, sin_phi, length, l0, a, options):
+    iterations = np.zeros(len(z), dtype=int)
+    for it in range(options.max_iter + 1):
+        objective, res, err, jac = kkt_system(z[:, :3], z[:, 3], cos_phi, sin_phi, length, l0, a)
+        done = err <= options.tol
+        if it == options.max_iter or done.all():
+            break
+        step = _newton_steps(jac, res)
+        step[done] = 0.0
+        iterations += ~done
+        # Keep the chord inside the unit disk (c3 > 0): a step that would leave it goes half
+        # of the way to its edge instead (the fraction-to-the-boundary rule).
+        xn = z[:, :2] + step[:, :2]
+        outside = (xn * xn).sum(axis=1) >= 1.0
+        if outside.any():
+            c, dc = z[outside, :2], step[outside, :2]
+            qa, qb, qc = (dc * dc).sum(1), (c * dc).sum(1), (c * c).sum(1) - 1.0
+            t_edge = (-qb + np.sqrt(qb * qb - qa * qc)) / qa
+            step[outside] *= 0.5 * t_edge[:, None]
+        z = z + step
+    converged = done & np.isfinite(z).all(axis=1)
+    # Second-order check: with one constraint, det(K) < 0 iff the 2x2 reduced Hessian has
+    # positive determinant; along a branch started at a minimum that means still a minimum.
+    natural = converged & (np.linalg.det(jac) < 0.0)
+    return SegmentSolution(x=z[:, :3], lam=z[:, 3], objective=objective, residual=err,
+                           iterations=iterations, converged=converged, natural=natural)
+
+
+def _newton_steps(jac, res):
+    """Solve jac @ step = -res for every problem; a singular system gives a NaN step."""
+    try:
+        return np.linalg.solve(jac, -res[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        steps = np.full(res.shape, np.nan)
+        for i in range(len(res)):
+            try:
+                steps[i] = np.linalg.solve(jac[i], -res[i])
+            except np.linalg.LinAlgError:
+                pass
+        return steps
+
+
+def chord_and_rotation(x: np.ndarray):
+    """Chord unit vectors (..., 3) and disk rotations Q = S(c) Rz(psi) (..., 3, 3) from x (..., 3)."""
+    c = np.empty(x.shape)
+    c[..., :2] = x[..., :2]
+    c[..., 2] = np.sqrt(1.0 - x[..., 0] ** 2 - x[..., 1] ** 2)
+    co, si = np.cos(x[..., 2]), np.sin(x[..., 2])
+    q = np.empty(x.shape + (3,))
+    # columns u = m - 2 (c.m) c, v = m' - 2 (c.m') c, w = S(c) e3 = 2 c3 c - e3
+    cm = (c[..., 0] * co + c[..., 1] * si)[..., None]
+    cmp = (c[..., 1] * co - c[..., 0] * si)[..., None]
+    q[..., 0] = -2.0 * cm * c
+    q[..., 1] = -2.0 * cmp * c
+    q[..., 2] = 2.0 * c[..., 2:3] * c
+    q[..., 0, 0] += co
+    q[..., 1, 0] += si
+    q[..., 0, 1] -= si
+    q[..., 1, 1] += co
+    q[..., 2, 2] -= 1.0
+    return c, q

@@ -1,0 +1,239 @@
+"""The kinematics core against the model of MODEL.md: closed forms, checkpoints, invariants."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from cablebot import (InputError, Robot, Routing, SolverOptions, UnreachablePullError, max_pull,
+                      solve, solve_pulls)
+from cablebot.segment import kkt_system, newton
+
+PAPER = Robot(L0=180, n=9, a=8, holes=12)
+MIXED = [30, 30, 30, 30, 0, -30, -30, -30, -30]
+
+
+def rz(t):
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def arc_points(robot, pull):
+    """MODEL.md's closed form for straight routing."""
+    d = 2 * math.asin(pull / (2 * robot.n * robot.a))
+    p = [np.zeros(3)]
+    for k in range(robot.n):
+        p.append(p[-1] + robot.l0 * np.array([math.sin((k + 0.5) * d), 0, math.cos((k + 0.5) * d)]))
+    return np.array(p), d
+
+
+def target_lengths(robot, phi_deg, pull):
+    la = np.sqrt(robot.l0**2 + (2 * robot.a * np.sin(np.radians(phi_deg) / 2)) ** 2)
+    return la * (1 - pull / la.sum())
+
+
+@pytest.mark.parametrize("phi", [0, 30, 60, MIXED, [90, -30, 0, 150, -120, 30, 0, 0, 60]])
+def test_zero_pull_is_the_straight_robot(phi):
+    routing = PAPER.routing(phi)
+    profile = solve(PAPER, routing, 0.0)
+    k = np.arange(PAPER.n + 1)
+    np.testing.assert_allclose(profile.points, np.c_[0 * k, 0 * k, k * PAPER.l0], atol=1e-12)
+    alpha = np.concatenate([[0], np.cumsum(np.radians(routing.phi_deg))])
+    for i, al in enumerate(alpha):
+        np.testing.assert_allclose(profile.frames[i], rz(al), atol=1e-12)
+        np.testing.assert_allclose(profile.holes[i], [8 * math.cos(al), 8 * math.sin(al), i * PAPER.l0],
+                                   atol=1e-12)
+    assert profile.deflection_mm < 1e-12
+
+
+@pytest.mark.parametrize("robot", [PAPER, Robot(L0=100, n=20, a=3, holes=8), Robot(L0=50, n=3, a=10, holes=4)])
+@pytest.mark.parametrize("share", [0.01, 0.2, 0.5, 0.8])
+def test_straight_routing_is_the_closed_form_arc(robot, share):
+    pull = share * min(2 * robot.n * robot.a, robot.L0)
+    profile = solve(robot, robot.routing(0), pull)
+    points, d = arc_points(robot, pull)
+    assert np.abs(profile.points - points).max() < 1e-9
+    # every disk turns by D about y, towards the cable
+    for k in range(robot.n + 1):
+        ang = k * d
+        expected = np.array([[math.cos(ang), 0, math.sin(ang)], [0, 1, 0], [-math.sin(ang), 0, math.cos(ang)]])
+        assert np.abs(profile.frames[k] - expected).max() < 1e-9
+
+
+CHECKPOINTS = [  # MODEL.md: routing, La, pull, p_9, h_9 (independent solver, ~1e-5 mm)
+    ([0] * 9, 180.0000, 15, (125.0672, 0.0000, 91.4937), (122.6449, 0.0000, 83.8692)),
+    ([30] * 9, 183.8180, 10, (10.0187, 57.5474, 163.9981), (10.2201, 49.8588, 166.1992)),
+    ([60] * 9, 193.8659, 10, (5.6875, 27.9407, 176.0176), (-2.1154, 29.6833, 175.7369)),
+    (MIXED, 183.3938, 10, (34.4584, 77.6923, 147.9473), (41.8066, 76.2227, 145.1466)),
+    (MIXED, 183.3938, 15, (43.7484, 103.1470, 113.1978), (50.5444, 100.3083, 110.0744)),
+]
+
+
+@pytest.mark.parametrize("phi,La,pull,tip,tip_hole", CHECKPOINTS)
+def test_model_checkpoints(phi, La, pull, tip, tip_hole):
+    profile = solve(PAPER, PAPER.routing(phi), pull)
+    assert target_lengths(PAPER, phi, 0).sum() == pytest.approx(La, abs=1e-4)
+    # the table gives 4 decimals: agreement to rounding plus the solver's 1e-5
+    assert np.abs(profile.points[-1] - tip).max() < 1e-4 + 5e-5
+    assert np.abs(profile.holes[-1] - tip_hole).max() < 1e-4 + 5e-5
+
+
+@pytest.mark.parametrize("phi", [[30] * 9, [60] * 9, MIXED, [90, -30, 0, 150, -120, 30, 0, 0, 60]])
+def test_mirrored_routing_gives_the_mirrored_shape(phi):
+    routing = PAPER.routing(phi)
+    a = solve(PAPER, routing, 12.0)
+    b = solve(PAPER, routing.mirrored(), 12.0)
+    flip = np.array([1.0, -1.0, 1.0])
+    assert np.abs(b.points - a.points * flip).max() < 1e-10
+    assert np.abs(b.holes - a.holes * flip).max() < 1e-10
+
+
+@pytest.mark.parametrize("phi", [30, 60, -90, 150])
+def test_equal_angles_give_a_regular_discrete_helix(phi):
+    profile = solve(PAPER, PAPER.routing(phi), 20.0)
+    f, p = profile.frames, profile.points
+    moves = [(f[k].T @ f[k + 1], f[k].T @ (p[k + 1] - p[k])) for k in range(PAPER.n)]
+    for rot, shift in moves[1:]:
+        assert np.abs(rot - moves[0][0]).max() < 1e-12
+        assert np.abs(shift - moves[0][1]).max() < 1e-10
+    # and it is not the trivial helix: it bends and twists
+    assert profile.deflection_mm > 1.0
+
+
+@st.composite
+def robots_routings_pulls(draw):
+    holes = draw(st.integers(1, 16))
+    n = draw(st.integers(1, 50))
+    a = draw(st.floats(1.0, 15.0))
+    l0 = draw(st.floats(2.0, 40.0))
+    robot = Robot(L0=l0 * n, n=n, a=a, holes=holes)
+    max_k = (holes - 1) // 2  # |phi| < 180
+    phi = [draw(st.integers(-max_k, max_k)) * 360.0 / holes for _ in range(n)]
+    share = draw(st.floats(0.0, 0.9))
+    return robot, robot.routing(phi), share
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(robots_routings_pulls())
+def test_cable_lengths_hold_on_random_routings(case):
+    robot, routing, share = case
+    pull = share * max_pull(robot, routing)
+    profile = solve(robot, routing, pull)
+    lengths = np.linalg.norm(np.diff(profile.holes, axis=0), axis=1)
+    assert np.abs(lengths - target_lengths(robot, routing.phi_deg, pull)).max() <= 1e-9
+    assert np.abs(profile.residuals).max() <= 1e-9
+    # backbone segments keep their length and the chord bisects the disk normals
+    steps = np.diff(profile.points, axis=0)
+    assert np.abs(np.linalg.norm(steps, axis=1) - robot.l0).max() < 1e-9
+    w = profile.normals
+    bis = w[:-1] + w[1:]
+    bis /= np.linalg.norm(bis, axis=1)[:, None]
+    assert np.abs(steps / robot.l0 - bis).max() < 1e-9
+
+
+def test_batched_equals_one_by_one():
+    routing = PAPER.routing(MIXED)
+    pulls = np.array([0.0, 0.5, 3.0, 7.25, 15.0, 40.0, 80.0])
+    batch = solve_pulls(PAPER, routing, pulls)
+    for i, pull in enumerate(pulls):
+        single = solve(PAPER, routing, pull)
+        assert np.abs(batch.points[i] - single.points).max() < 1e-11
+        assert np.abs(batch.frames[i] - single.frames).max() < 1e-11
+        assert batch.profile(i).deflection_mm == pytest.approx(single.deflection_mm, abs=1e-11)
+
+
+def test_max_pull_of_straight_routing():
+    # the cable shortens by 2 a sin(D/2) per segment: the end is D = 180 degrees ...
+    assert max_pull(PAPER, PAPER.routing(0)) == pytest.approx(2 * 9 * 8, abs=1e-6)
+    # ... unless the cable reaches zero length first (l0 < 2a): all of it pulled in
+    short = Robot(L0=90, n=9, a=8, holes=12)
+    assert max_pull(short, short.routing(0)) == pytest.approx(90, abs=1e-3)
+
+
+def test_pulls_near_the_end_still_solve_and_beyond_it_are_refused():
+    routing = PAPER.routing(MIXED)
+    limit = max_pull(PAPER, routing)
+    assert 100 < limit < 180
+    profile = solve(PAPER, routing, limit - 1e-3)
+    assert np.abs(profile.residuals).max() < 1e-9
+    with pytest.raises(UnreachablePullError, match=r"largest reachable pull .* is 142\.\d+ mm"):
+        solve(PAPER, routing, limit + 0.01)
+
+
+def test_negative_and_non_finite_pulls_are_input_errors():
+    with pytest.raises(InputError, match="negative: a cable can pull, not push"):
+        solve(PAPER, PAPER.routing(30), -3)
+    with pytest.raises(InputError, match="not a finite number"):
+        solve(PAPER, PAPER.routing(30), float("nan"))
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(L0=0, n=9, a=8, holes=12), "robot.L0: 0 is not positive"),
+    (dict(L0=180, n=0, a=8, holes=12), "robot.n: 0 is not a positive integer"),
+    (dict(L0=180, n=2.5, a=8, holes=12), "robot.n: 2.5 is not a positive integer"),
+    (dict(L0=180, n=9, a=-1, holes=12), "robot.a: -1 is not positive"),
+    (dict(L0=180, n=9, a=8, holes=0), "robot.holes: 0 is not a positive integer"),
+    (dict(L0=math.inf, n=9, a=8, holes=12), "robot.L0: inf is not finite"),
+    (dict(L0=180, n=9, a=8, holes=12, disk_radius=5), "robot.disk_radius: 5 mm does not reach the holes"),
+])
+def test_robot_validation(kwargs, message):
+    with pytest.raises(InputError, match=message):
+        Robot(**kwargs)
+
+
+@pytest.mark.parametrize("phi,message", [
+    ([25] + [0] * 8, r"routing.phi\[0\]: 25 is not on a hole \(holes are every 30 degrees; nearest 30\)"),
+    ([0] * 8 + [180], r"routing.phi\[8\]: 180 is not within \(-180, 180\)"),
+    ([0] * 8, "8 angles given, the robot has n = 9 segments"),
+    ([0] * 8 + ["x"], r"routing.phi\[8\]: 'x' is not a number"),
+])
+def test_routing_validation(phi, message):
+    with pytest.raises(InputError, match=message):
+        PAPER.routing(phi)
+
+
+def test_disk_contact_is_a_warning_where_the_disks_really_touch():
+    robot = Robot(L0=180, n=9, a=8, holes=12, disk_radius=10, disk_thickness=2)
+    # straight routing: every segment tilts each disk by D/2 against the chord; the upper rim
+    # of disk k reaches the mid-plane when (t/2) cos(D/2) + R sin(D/2) = l0/2
+    half = [b for b in np.linspace(0.01, 1.5, 2000) if math.cos(b) + 10 * math.sin(b) >= 10][0]
+    touching_pull = 2 * 9 * 8 * math.sin(half)
+    assert solve(robot, robot.routing(0), touching_pull - 0.5).warnings == ()
+    warned = solve(robot, robot.routing(0), touching_pull + 0.5).warnings
+    assert len(warned) == 9 and "disks 0 and 1 touch" in warned[0]
+
+
+def test_kkt_derivatives_match_finite_differences():
+    rng = np.random.default_rng(7)
+    n = 20  # above the scalar threshold: the array path; below it, the float path
+    for size in (n, 3):
+        x = rng.normal(size=(size, 3)) * 0.3
+        lam = rng.normal(size=size)
+        phi = rng.uniform(-2, 2, size)
+        length = rng.uniform(10, 20, size)
+        args = (np.cos(phi), np.sin(phi), length, 20.0, 8.0)
+        _, res, _, jac = kkt_system(x, lam, *args)
+        h = 1e-6
+        for j in range(4):
+            xp, xm, lp, lm = x.copy(), x.copy(), lam.copy(), lam.copy()
+            if j < 3:
+                xp[:, j] += h
+                xm[:, j] -= h
+            else:
+                lp += h
+                lm -= h
+            numeric = (kkt_system(xp, lp, *args)[1] - kkt_system(xm, lm, *args)[1]) / (2 * h)
+            assert np.abs(numeric - jac[:, :, j]).max() < 1e-6
+
+
+def test_solver_reports_failure_instead_of_a_wrong_answer():
+    sol = newton(np.array([0.5]), np.array([15.0]), 20.0, 8.0, options=SolverOptions(max_iter=1))
+    assert not sol.converged[0] and not sol.natural[0]
+
+
+def test_routing_value_objects():
+    r = Routing((30.0, -30.0))
+    assert r.mirrored().phi_deg == (-30.0, 30.0)
+    assert PAPER.routing(30).phi_deg == (30.0,) * 9
