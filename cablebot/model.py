@@ -29,7 +29,7 @@ def _check_count(value: object, field: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(f"{value!r} is not a whole number (a positive integer)", field=field)
     if not float(value).is_integer() or value < 1:
-        raise InputError(f"{value!r} is not a positive integer", field=field)
+        raise InputError(f"{float(value):g} is not a positive integer", field=field)
     return int(value)
 
 

@@ -1,0 +1,5 @@
+"""``python -m cablebot``: the command line."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,161 @@
+"""The command line: parse, call the library, write files; errors become one line and an exit code.
+
+Exit codes: 0 done; 1 the solver failed; 2 bad input (a file, an option); 3 a pull cannot be
+reached; 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from . import __version__
+from .errors import CablebotError, InputError
+
+err = Console(stderr=True, highlight=False)
+app = typer.Typer(
+    help="Shape of a cable-driven continuum robot for any disk-and-hole cable routing.\n\n"
+         "Example: cablebot solve routings/paper_mixed.yaml -d 15",
+    no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+RoutingArg = Annotated[Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).",
+                                            show_default=False)]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout instead of a summary.")]
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"cablebot {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                                help="Show the version and exit.")] = False) -> None:
+    """Shape of a cable-driven continuum robot for any disk-and-hole cable routing."""
+
+
+def _clean_errors(command):
+    """Turn cablebot's own errors (and Ctrl-C) into one line on stderr and an exit code."""
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except CablebotError as e:
+            err.print(f"[bold red]error:[/] {e}", markup=True, soft_wrap=True)
+            raise typer.Exit(e.exit_code) from None
+        except KeyboardInterrupt:
+            err.print("interrupted: no file was left half-written")
+            raise typer.Exit(130) from None
+    return wrapper
+
+
+def parse_pull(text: str) -> float:
+    """A pull given on the command line, in mm."""
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"{text!r} is not a number of mm", field="option -d/--pull") from None
+
+
+def _load(path: Path):
+    from .routing_file import load_routing_file
+    return load_routing_file(path)
+
+
+@app.command()
+@_clean_errors
+def solve(
+    routing_file: RoutingArg,
+    pull: Annotated[str, typer.Option("-d", "--pull", metavar="MM", help="Cable pull in mm (>= 0).",
+                                      show_default=False)],
+    output: Annotated[str | None, typer.Option(
+        "-o", "--output", metavar="PATH",
+        help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Solve the shape at one pull and write the profile CSV (one row per disk, base to tip).
+
+    Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
+    """
+    from .kinematics import solve as solve_profile
+    from .output import json_text, number_text, profile_csv, profile_summary, write_text
+
+    pull_mm = parse_pull(pull)
+    if json_ and output == "-":
+        raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
+    spec = _load(routing_file)
+    start = time.perf_counter()
+    profile = solve_profile(spec.robot, spec.routing, pull_mm)
+    elapsed = time.perf_counter() - start
+    target = output or f"outputs/{spec.stem}_d{number_text(pull_mm)}.csv"
+    write_text(target, profile_csv(profile))
+    if json_:
+        summary = {"routing_file": str(routing_file), "name": spec.name,
+                   "output": None if target == "-" else target} | profile_summary(profile, elapsed)
+        typer.echo(json_text(summary), nl=False)
+        return
+    tip = profile.tip
+    err.print(f"{routing_file}: pull {pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
+    err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
+    err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
+    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual "
+              f"{abs(profile.residuals).max():.1e} mm")
+    for warning in profile.warnings:
+        err.print(f"  [yellow]warning:[/] {warning}", markup=True)
+    if target != "-":
+        err.print(f"  wrote {target}")
+
+
+@app.command()
+@_clean_errors
+def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
+    """Show the robot, the routing, the cable lengths, La and the largest reachable pull.
+
+    Example: cablebot info routings/paper_phi30.yaml
+    """
+    from .kinematics import max_pull
+    from .model import cable_segment_lengths
+    from .output import json_text
+
+    spec = _load(routing_file)
+    robot, routing = spec.robot, spec.routing
+    la = cable_segment_lengths(robot, routing)
+    limit = max_pull(robot, routing)
+    if json_:
+        typer.echo(json_text({
+            "routing_file": str(routing_file), "name": spec.name, "description": spec.description,
+            "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
+                      "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
+            "phi_deg": list(routing.phi_deg), "segment_cable_mm": la.tolist(), "La_mm": float(la.sum()),
+            "max_pull_mm": limit}), nl=False)
+        return
+    out = Console(highlight=False)
+    if spec.name:
+        out.print(spec.name)
+    if spec.description:
+        out.print(spec.description.strip())
+    extra = ""
+    if robot.disk_radius is not None:
+        extra += f", disk radius {robot.disk_radius:g} mm"
+    if robot.disk_thickness is not None:
+        extra += f", disk thickness {robot.disk_thickness:g} mm"
+    out.print(f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
+              f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}")
+    out.print("segment  phi_deg  cable_mm")
+    for k, (phi, length) in enumerate(zip(routing.phi_deg, la, strict=True)):
+        out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
+    out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
+    out.print(f"largest reachable pull: {limit:.6f} mm")
+
+
+def main() -> None:
+    """Entry point of the ``cablebot`` command."""
+    app()

@@ -1,0 +1,140 @@
+"""Writing results: profile and sweep tables as CSV, summaries as JSON, files atomically."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import sys
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .kinematics import Profile, Sweep
+
+PROFILE_COLUMNS = ["disk", "x_mm", "y_mm", "z_mm", "cable_x_mm", "cable_y_mm", "cable_z_mm",
+                   "normal_x", "normal_y", "normal_z"]
+TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "tip_bend_deg"]
+#: Significant digits in CSV files: 12 keeps picometres on a metre-long robot.
+_DIGITS = 12
+
+
+def _format(value: float) -> str:
+    return f"{value:.{_DIGITS}g}" if value != 0 else "0"
+
+
+def csv_text(columns: list[str], rows: np.ndarray, integer_column: int | None = None) -> str:
+    """CSV with a header; ``integer_column`` (an index) holds whole numbers, such as disk."""
+    out = io.StringIO()
+    out.write(",".join(columns) + "\n")
+    for row in rows:
+        cells = [_format(v) for v in row]
+        if integer_column is not None:
+            cells[integer_column] = str(int(row[integer_column]))
+        out.write(",".join(cells) + "\n")
+    return out.getvalue()
+
+
+def profile_csv(profile: Profile) -> str:
+    """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n)."""
+    disks = np.arange(len(profile.points), dtype=float)[:, None]
+    return csv_text(PROFILE_COLUMNS, np.hstack([disks, profile.points, profile.holes, profile.normals]), 0)
+
+
+def tip_csv(sweep: Sweep) -> str:
+    """One row per pull: the tip point, its deflection and the tip disk's bend."""
+    rows = np.column_stack([sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg])
+    return csv_text(TIP_COLUMNS, rows)
+
+
+def profiles_csv(sweep: Sweep) -> str:
+    """One row per pull and disk: pull_mm followed by the profile columns."""
+    n1 = sweep.points.shape[1]
+    pulls = np.repeat(sweep.pulls_mm, n1)[:, None]
+    disks = np.tile(np.arange(n1, dtype=float), len(sweep))[:, None]
+    rows = np.hstack([pulls, disks, sweep.points.reshape(-1, 3), sweep.holes.reshape(-1, 3),
+                      sweep.normals.reshape(-1, 3)])
+    return csv_text(["pull_mm", *PROFILE_COLUMNS], rows, 1)
+
+
+def profile_summary(profile: Profile, solve_time_s: float | None = None) -> dict:
+    """A JSON-ready summary of one profile (plain floats and lists)."""
+    summary = {
+        "pull_mm": profile.pull_mm,
+        "max_pull_mm": profile.max_pull_mm,
+        "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),
+        "tip_mm": profile.tip.tolist(),
+        "tip_cable_mm": profile.holes[-1].tolist(),
+        "tip_normal": profile.normals[-1].tolist(),
+        "tip_deflection_mm": profile.deflection_mm,
+        "tip_bend_deg": profile.tip_bend_deg,
+        "max_cable_residual_mm": float(np.abs(profile.residuals).max()),
+        "newton_iterations": int(profile.iterations.max()),
+        "warnings": list(profile.warnings),
+        "points_mm": profile.points.tolist(),
+        "cable_mm": profile.holes.tolist(),
+        "normals": profile.normals.tolist(),
+    }
+    if solve_time_s is not None:
+        summary["solve_time_s"] = solve_time_s
+    return summary
+
+
+def json_text(document) -> str:
+    """JSON with numpy values made plain; NaN and infinities are refused rather than written."""
+    def plain(value):
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+        if isinstance(value, (np.floating, np.integer)):
+            return value.item()
+        raise TypeError(f"cannot write {type(value).__name__} as JSON")
+    return json.dumps(document, indent=2, allow_nan=False, default=plain) + "\n"
+
+
+@contextmanager
+def atomic_file(path: Path, mode: str = "w"):
+    """Open a temporary file beside ``path``; on success rename it to ``path``, else remove it.
+
+    An interrupted or failed run (an exception, Ctrl-C) leaves no half-written file.
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except OSError as e:
+        raise InputError(f"cannot write here ({e.strerror})", source=str(path)) from e
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as f:
+            yield f
+        os.replace(tmp, path)
+    except BaseException:
+        with _ignored():
+            os.unlink(tmp)
+        raise
+
+
+@contextmanager
+def _ignored():
+    try:
+        yield
+    except OSError:
+        pass
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically, or to stdout when ``path`` is ``-``."""
+    if str(path) == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    with atomic_file(Path(path)) as f:
+        f.write(text)
+
+
+def number_text(value: float) -> str:
+    """A pull for a file name: 15 -> '15', 2.5 -> '2.5'."""
+    return f"{value:g}" if math.isfinite(value) else str(value)

@@ -1,0 +1,195 @@
+"""Reading routing files (YAML): every problem reported as ``file:line: field: what is wrong``.
+
+The file is composed into YAML nodes, so every value keeps its line, and scalars are read
+from their own text: PyYAML's YAML 1.1 rules (``1e-3`` a string, ``017`` octal, ``12:30``
+base 60, ``no`` false) never reach the model. A repeated key is an error, not a silent
+overwrite.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from .errors import InputError
+from .model import Robot, Routing
+
+TOP_KEYS = ("robot", "routing", "name", "description")
+ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness")
+ROBOT_REQUIRED = ("L0", "n", "a", "holes")
+ROUTING_KEYS = ("phi",)
+#: Names people reach for, and the key they mean (for "did you mean" hints).
+_KEY_ALIASES = {"length": "L0", "l0": "L0", "backbone_length": "L0", "segments": "n", "disks": "n",
+                "radius": "a", "hole_radius": "a", "hole_count": "holes", "angles": "phi"}
+_SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+_NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$")
+
+
+@dataclass(frozen=True)
+class RoutingFile:
+    """A routing file read and checked: the robot, the routing and the optional texts."""
+
+    path: Path
+    robot: Robot
+    routing: Routing
+    name: str | None = None
+    description: str | None = None
+
+    @property
+    def stem(self) -> str:
+        return self.path.stem
+
+
+class _Reader:
+    """Turns YAML nodes of one file into checked Python values, raising located errors."""
+
+    def __init__(self, path: Path, shown: str) -> None:
+        self.path = path
+        self.shown = shown
+
+    def error(self, node: yaml.Node | None, field: str | None, message: str) -> InputError:
+        line = node.start_mark.line + 1 if node is not None else None
+        return InputError(message, source=self.shown, line=line, field=field)
+
+    def compose(self) -> yaml.Node:
+        try:
+            text = self.path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise InputError("no such file", source=self.shown) from None
+        except IsADirectoryError:
+            raise InputError("is a folder, not a routing file", source=self.shown) from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise InputError(f"cannot be read ({e})", source=self.shown) from e
+        try:
+            node = yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.MarkedYAMLError as e:
+            mark = e.problem_mark or e.context_mark
+            line = mark.line + 1 if mark is not None else None
+            raise InputError(f"not valid YAML: {e.problem or e}", source=self.shown, line=line) from e
+        except yaml.YAMLError as e:
+            raise InputError(f"not valid YAML: {e}", source=self.shown) from e
+        if node is None:
+            raise InputError("the file is empty (expected robot: and routing:)", source=self.shown, line=1)
+        return node
+
+    def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+        """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
+        if not isinstance(node, yaml.MappingNode):
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else f"{node.value!r}"
+            raise self.error(node, field or None, f"expected a mapping of keys ({', '.join(allowed)}), got {kind}")
+        out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.value)
+            where = f"{field}.{key}" if field else key
+            if key in out:
+                first = out[key][0].start_mark.line + 1
+                raise self.error(key_node, where, f"repeated key (first given on line {first})")
+            if key not in allowed:
+                aliases = {k: v for k, v in _KEY_ALIASES.items() if v in allowed}
+                close = difflib.get_close_matches(key, [*allowed, *aliases], n=1)
+                if close:
+                    hint = f"; did you mean {aliases.get(close[0], close[0])!r}?"
+                else:
+                    hint = f" (known keys: {', '.join(allowed)})"
+                raise self.error(key_node, where, f"unknown key {key!r}{hint}")
+            out[key] = (key_node, value_node)
+        return out
+
+    def number(self, node: yaml.Node, field: str) -> float:
+        """A finite number from a plain scalar's own text."""
+        if not isinstance(node, yaml.ScalarNode):
+            raise self.error(node, field, "expected a number, got a list or mapping")
+        text = node.value.strip()
+        if node.style is None and text.lower() in _SPECIAL_FLOATS:
+            value = _SPECIAL_FLOATS[text.lower()]
+        elif node.style is None and _NUMBER.match(text):
+            value = float(text.replace("_", ""))
+        else:
+            raise self.error(node, field, f"{text!r} is not a number")
+        if not math.isfinite(value):
+            raise self.error(node, field, f"{text} is not a finite number")
+        return value
+
+    def text(self, node: yaml.Node, field: str) -> str:
+        if not isinstance(node, yaml.ScalarNode):
+            raise self.error(node, field, "expected text")
+        return node.value
+
+    def numbers(self, node: yaml.Node, field: str) -> tuple[list[float], list[yaml.Node]]:
+        """One number or a list of numbers, with the node of each."""
+        if isinstance(node, yaml.SequenceNode):
+            if not node.value:
+                raise self.error(node, field, "the list is empty (one angle per segment, or one for all)")
+            return [self.number(item, f"{field}[{i}]") for i, item in enumerate(node.value)], list(node.value)
+        return [self.number(node, field)], [node]
+
+
+def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make):
+    """Call ``make()``; an InputError it raises gets this file and the line of its field."""
+    try:
+        return make()
+    except InputError as e:
+        node = field_nodes.get(e.field or "")
+        line = node.start_mark.line + 1 if node is not None else None
+        raise e.located(source=reader.shown, line=line) from None
+
+
+def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
+    if isinstance(value, yaml.ScalarNode):
+        # a path to a file that holds `robot:`, relative to this file
+        target = (reader.path.parent / value.value).resolve()
+        shown = str(Path(reader.shown).parent / value.value)
+        if not target.is_file():
+            raise reader.error(value, "robot", f"robot file {value.value!r} does not exist "
+                                               f"(looked for {shown})")
+        inner = _Reader(target, shown)
+        top = inner.mapping(inner.compose(), "", ("robot", "name", "description"))
+        if "robot" not in top:
+            raise inner.error(None, "robot", "missing (a robot file holds a robot: mapping)").located(line=1)
+        return _read_robot(inner, top["robot"][1], top["robot"][0])
+    keys = reader.mapping(value, "robot", ROBOT_KEYS)
+    missing = [k for k in ROBOT_REQUIRED if k not in keys]
+    if missing:
+        raise reader.error(key_node, "robot", f"missing {', '.join(missing)} (a robot needs L0, n, a, holes)")
+    values = {k: reader.number(v, f"robot.{k}") for k, (_, v) in keys.items()}
+    nodes = {f"robot.{k}": v for k, (_, v) in keys.items()}
+    return _build(reader, nodes, lambda: Robot(**values))
+
+
+def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Routing:
+    keys = reader.mapping(value, "routing", ROUTING_KEYS)
+    if "phi" not in keys:
+        raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
+    phi_node = keys["phi"][1]
+    phis, nodes = reader.numbers(phi_node, "routing.phi")
+    if not isinstance(phi_node, yaml.SequenceNode):  # one number: every segment
+        try:
+            return Routing.for_robot(robot, phis[0])
+        except InputError as e:
+            raise InputError(e.message, source=reader.shown, line=phi_node.start_mark.line + 1,
+                             field="routing.phi") from None
+    field_nodes = {"routing.phi": phi_node} | {f"routing.phi[{i}]": n for i, n in enumerate(nodes)}
+    return _build(reader, field_nodes, lambda: Routing.for_robot(robot, phis))
+
+
+def load_routing_file(path: str | Path) -> RoutingFile:
+    """Read and check a routing file. Raises InputError naming the file, line and field."""
+    path = Path(path)
+    reader = _Reader(path, str(path))
+    top = reader.mapping(reader.compose(), "", TOP_KEYS)
+    if "robot" not in top:
+        raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1,
+                         field="robot")
+    robot = _read_robot(reader, top["robot"][1], top["robot"][0])
+    if "routing" not in top:
+        raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1,
+                         field="routing")
+    routing = _read_routing(reader, top["routing"][1], top["routing"][0], robot)
+    name = reader.text(top["name"][1], "name") if "name" in top else None
+    description = reader.text(top["description"][1], "description") if "description" in top else None
+    return RoutingFile(path=path, robot=robot, routing=routing, name=name, description=description)

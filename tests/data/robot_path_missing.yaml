@@ -1,0 +1,3 @@
+robot: nowhere.yaml
+routing:
+  phi: 0

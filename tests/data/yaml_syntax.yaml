@@ -1,0 +1,2 @@
+robot: [1, 2
+routing: {phi: 0}

@@ -1,0 +1,4 @@
+name: shared robot
+robot: ../../routings/paper_robot.yaml
+routing:
+  phi: 30
