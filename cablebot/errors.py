@@ -27,7 +27,7 @@ class InputError(CablebotError, ValueError):
         super().__init__(str(self))
 
     def located(self, source: str | None = None, line: int | None = None,
-                field: str | None = None) -> "InputError":
+                field: str | None = None) -> InputError:
         """Return a copy with the missing parts of its place filled in."""
         return type(self)(self.message, source=self.source or source,
                           line=self.line if self.line is not None else line,

@@ -74,7 +74,7 @@ class Sweep:
         return tuple(f"disks {k} and {k + 1} touch (overlap {-gap:.3f} mm)"
                      for k, gap in enumerate(self.disk_gap_mm[i]) if gap <= 0.0)
 
-    def profile(self, i: int) -> "Profile":
+    def profile(self, i: int) -> Profile:
         """The i-th pull as a Profile."""
         gap = None if self.disk_gap_mm is None else self.disk_gap_mm[i]
         return Profile(robot=self.robot, routing=self.routing, pull_mm=float(self.pulls_mm[i]),

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 import numpy as np
 
@@ -75,7 +75,7 @@ class Robot:
         """Angle between neighbouring holes, degrees."""
         return 360.0 / self.holes
 
-    def routing(self, phi_deg: float | Iterable[float]) -> "Routing":
+    def routing(self, phi_deg: float | Iterable[float]) -> Routing:
         """A routing for this robot: one angle per segment (degrees), or one for all."""
         return Routing.for_robot(self, phi_deg)
 
@@ -106,7 +106,7 @@ class Routing:
         object.__setattr__(self, "phi_deg", tuple(phis))
 
     @classmethod
-    def for_robot(cls, robot: Robot, phi_deg: float | Iterable[float]) -> "Routing":
+    def for_robot(cls, robot: Robot, phi_deg: float | Iterable[float]) -> Routing:
         """Check ``phi_deg`` (one number, or one per segment) against ``robot`` and return it."""
         if isinstance(phi_deg, (int, float, np.integer, np.floating)) and not isinstance(phi_deg, bool):
             phi_deg = [phi_deg] * robot.n
@@ -132,7 +132,7 @@ class Routing:
         """The angles in radians, shape (n,)."""
         return np.radians(np.asarray(self.phi_deg, dtype=float))
 
-    def mirrored(self) -> "Routing":
+    def mirrored(self) -> Routing:
         """The routing with every angle negated (its profile is the mirror image in x-z)."""
         return Routing(tuple(-p for p in self.phi_deg))
 

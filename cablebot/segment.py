@@ -187,7 +187,7 @@ def kkt_system(x, lam, cos_phi, sin_phi, length, l0, a):
     if len(lam) <= _SCALAR_BATCH:
         rows = np.array([_kkt_terms(*args, l0, a, _ScalarMath) + (0.0,) for args in
                          zip(x[:, 0].tolist(), x[:, 1].tolist(), x[:, 2].tolist(), lam.tolist(),
-                             cos_phi.tolist(), sin_phi.tolist(), length.tolist())])
+                             cos_phi.tolist(), sin_phi.tolist(), length.tolist(), strict=True)])
         jac = rows[:, _JACOBIAN_TERMS]
         terms = rows.T
     else:

@@ -7,8 +7,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from cablebot import (InputError, Robot, Routing, SolverOptions, UnreachablePullError, max_pull,
-                      solve, solve_pulls)
+from cablebot import InputError, Robot, Routing, SolverOptions, UnreachablePullError, max_pull, solve, solve_pulls
 from cablebot.segment import kkt_system, newton
 
 PAPER = Robot(L0=180, n=9, a=8, holes=12)

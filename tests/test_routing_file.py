@@ -1,0 +1,82 @@
+"""Every broken routing file in tests/data/ and the exact error it must give."""
+
+from pathlib import Path
+
+import pytest
+
+from cablebot import InputError
+from cablebot.routing_file import load_routing_file
+
+DATA = Path(__file__).parent / "data"
+OK = Path(__file__).parent / "data_ok"
+
+BROKEN = {
+    "yaml_syntax.yaml": ":2: not valid YAML: expected ',' or ']'",
+    "empty.yaml": ":1: the file is empty (expected robot: and routing:)",
+    "only_comment.yaml": ":1: the file is empty",
+    "top_is_list.yaml": ":1: expected a mapping of keys (robot, routing, name, description), got a list",
+    "missing_robot.yaml": ":1: robot: missing (a routing file needs robot: and routing:)",
+    "missing_routing.yaml": ":1: routing: missing (a routing file needs robot: and routing:)",
+    "unknown_top_key.yaml": ":6: rooting: unknown key 'rooting'; did you mean 'routing'?",
+    "unknown_robot_key.yaml": ":5: robot.holse: unknown key 'holse'; did you mean 'holes'?",
+    "routing_unknown_key.yaml": ":7: routing.angle: unknown key 'angle'; did you mean 'phi'?",
+    "duplicate_key.yaml": ":5: robot.a: repeated key (first given on line 4)",
+    "not_a_number.yaml": ":4: robot.a: 'eight' is not a number",
+    "quoted_number.yaml": ":4: robot.a: '8' is not a number",
+    "nan_value.yaml": ":2: robot.L0: .nan is not a finite number",
+    "infinite_value.yaml": ":4: robot.a: .inf is not a finite number",
+    "negative_length.yaml": ":2: robot.L0: -180 is not positive (a length in mm, > 0)",
+    "zero_radius.yaml": ":4: robot.a: 0 is not positive",
+    "fractional_n.yaml": ":3: robot.n: 9.5 is not a positive integer",
+    "negative_holes.yaml": ":5: robot.holes: -12 is not a positive integer",
+    "missing_holes.yaml": ":1: robot: missing holes (a robot needs L0, n, a, holes)",
+    "disk_radius_inside_holes.yaml": ":6: robot.disk_radius: 6 mm does not reach the holes (must exceed a = 8 mm)",
+    "phi_count.yaml": ":7: routing.phi: 8 angles given, the robot has n = 9 segments (give 9 angles, or one for all)",
+    "phi_off_hole.yaml": ":10: routing.phi[2]: 25 is not on a hole (holes are every 30 degrees; nearest 30)",
+    "phi_half_turn.yaml": ":7: routing.phi[2]: 180 is not within (-180, 180) degrees",
+    "phi_not_a_number.yaml": ":7: routing.phi[4]: 'yes' is not a number",
+    "routing_not_mapping.yaml": ":6: routing: expected a mapping of keys (phi), got '30'",
+    "robot_path_missing.yaml": ":1: robot: robot file 'nowhere.yaml' does not exist",
+}
+
+
+def test_every_broken_file_has_a_case():
+    assert sorted(p.name for p in DATA.glob("*.yaml")) == sorted(BROKEN)
+
+
+@pytest.mark.parametrize("name", sorted(BROKEN))
+def test_broken_file_gives_its_error(name):
+    path = DATA / name
+    with pytest.raises(InputError) as info:
+        load_routing_file(path)
+    message = str(info.value)
+    assert message.startswith(str(path) + BROKEN[name]), message
+    assert "\n" not in message
+
+
+def test_missing_file():
+    with pytest.raises(InputError, match=r"^nowhere\.yaml: no such file$"):
+        load_routing_file("nowhere.yaml")
+
+
+def test_yaml_1_1_number_forms_are_read_as_written():
+    spec = load_routing_file(OK / "yaml11_numbers.yaml")
+    # 1.8e2 is a number (not the string PyYAML makes of it), 011 is eleven (not octal 9)
+    assert (spec.robot.L0, spec.robot.n, spec.robot.a) == (180.0, 11, 8.0)
+    assert spec.routing.phi_deg == (30.0,) * 11
+
+
+def test_robot_given_by_path_relative_to_the_routing_file():
+    spec = load_routing_file(OK / "robot_by_path.yaml")
+    assert (spec.robot.L0, spec.robot.n, spec.robot.a, spec.robot.holes) == (180.0, 9, 8.0, 12)
+    assert spec.robot.disk_thickness == 2.0 and spec.name == "shared robot"
+
+
+ROUTINGS = [p for p in sorted((Path(__file__).parents[1] / "routings").glob("*.yaml"))
+            if p.name != "paper_robot.yaml"]  # the robot the others share
+
+
+@pytest.mark.parametrize("path", ROUTINGS, ids=lambda p: p.name)
+def test_shipped_routing_files_load(path):
+    spec = load_routing_file(path)
+    assert spec.robot.n == len(spec.routing.phi_deg)
