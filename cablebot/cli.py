@@ -15,9 +15,9 @@ import typer
 from rich.console import Console
 
 from . import __version__
-from .errors import CablebotError, InputError
+from .errors import CablebotError, InputError, UnreachablePullError
 
-err = Console(stderr=True, highlight=False)
+err = Console(stderr=True, highlight=False, soft_wrap=True)
 app = typer.Typer(
     help="Shape of a cable-driven continuum robot for any disk-and-hole cable routing.\n\n"
          "Example: cablebot solve routings/paper_mixed.yaml -d 15",
@@ -137,7 +137,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
             "phi_deg": list(routing.phi_deg), "segment_cable_mm": la.tolist(), "La_mm": float(la.sum()),
             "max_pull_mm": limit}), nl=False)
         return
-    out = Console(highlight=False)
+    out = Console(highlight=False, soft_wrap=True)
     if spec.name:
         out.print(spec.name)
     if spec.description:
@@ -154,6 +154,108 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
         out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
     out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
     out.print(f"largest reachable pull: {limit:.6f} mm")
+
+
+@app.command()
+@_clean_errors
+def sweep(
+    routing_file: RoutingArg,
+    start: Annotated[float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False)],
+    stop: Annotated[float, typer.Option("--stop", metavar="MM", help="Last pull, mm (included when on the grid).",
+                                        show_default=False)],
+    step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.")] = None,
+    num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.")] = None,
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
+                                                help="Folder for tip.csv and profiles.csv. "
+                                                     "Default outputs/<stem>_sweep/.")] = None,
+    plot: Annotated[bool, typer.Option("--plot", help="Also write DIR/sweep.png (tip path, deflection).")] = False,
+) -> None:
+    """Sweep the pull in one batch; write the tip path (tip.csv) and every profile (profiles.csv).
+
+    Pulls past the largest reachable one are not solved: the rest is written and the exit
+    code is 3.
+
+    Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot
+    """
+    from .kinematics import check_pulls, max_pull, pull_grid, solve_pulls
+    from .output import atomic_file, profiles_csv, tip_csv, write_text
+
+    spec = _load(routing_file)
+    pulls = check_pulls(pull_grid(start, stop, step, num))
+    limit = max_pull(spec.robot, spec.routing)
+    reachable = pulls[pulls <= limit]
+    if len(reachable) == 0:
+        raise UnreachablePullError(float(pulls[0]), limit)
+    folder = output or Path("outputs") / f"{spec.stem}_sweep"
+    began = time.perf_counter()
+    with _progress("solving", len(reachable)) as advance:
+        result = solve_pulls(spec.robot, spec.routing, reachable, progress=advance)
+    elapsed = time.perf_counter() - began
+    write_text(folder / "tip.csv", tip_csv(result))
+    write_text(folder / "profiles.csv", profiles_csv(result))
+    written = [folder / "tip.csv", folder / "profiles.csv"]
+    if plot:
+        from .plotting import sweep_figure
+        with atomic_file(folder / "sweep.png", "wb") as f:
+            sweep_figure(result, spec.name or spec.stem, f)
+        written.append(folder / "sweep.png")
+    err.print(f"{routing_file}: {len(reachable)} pulls from {reachable[0]:g} to {reachable[-1]:g} mm "
+              f"solved in {elapsed * 1e3:.1f} ms; largest cable-length residual {abs(result.residuals).max():.1e} mm")
+    err.print("  wrote " + ", ".join(str(p) for p in written))
+    if len(reachable) < len(pulls):
+        raise UnreachablePullError(float(pulls[len(reachable)]), limit)
+
+
+@app.command()
+@_clean_errors
+def plot(
+    routing_file: RoutingArg,
+    pull: Annotated[list[str], typer.Option("-d", "--pull", metavar="MM",
+                                            help="A pull to draw, mm; repeat for several.", show_default=False)],
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="FILE.png",
+                                                help="Figure to write. Default outputs/<stem>.png.")] = None,
+) -> None:
+    """Draw the unpulled robot and each pull: a 3D view and the x-z, y-z and x-y projections.
+
+    Backbone points are green, cable holes red, joined by the cable; every disk is a thin
+    circle (disk_radius, default 1.25 a).
+
+    Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 -o mixed.png
+    """
+    from .kinematics import solve_pulls
+    from .output import atomic_file
+    from .plotting import profiles_figure
+
+    pulls = sorted({0.0, *(parse_pull(p) for p in pull)})
+    spec = _load(routing_file)
+    result = solve_pulls(spec.robot, spec.routing, pulls)
+    target = output or Path("outputs") / f"{spec.stem}.png"
+    title = spec.name or spec.stem
+    if spec.description:
+        title += f"\n{spec.description}"
+    with atomic_file(target, "wb") as f:
+        profiles_figure([result.profile(i) for i in range(len(result))], title, f)
+    err.print(f"{routing_file}: drew pulls {', '.join(f'{p:g}' for p in pulls)} mm; wrote {target}")
+
+
+class _progress:
+    """A Rich progress bar on stderr, only when stderr is a terminal; yields ``advance(done, total)``."""
+
+    def __init__(self, what: str, total: int) -> None:
+        self.what, self.total, self.bar = what, total, None
+
+    def __enter__(self):
+        if not err.is_terminal:
+            return None
+        from rich.progress import Progress
+        self.bar = Progress(console=err, transient=True, redirect_stdout=False, redirect_stderr=False)
+        self.bar.start()
+        task = self.bar.add_task(self.what, total=self.total)
+        return lambda done, total: self.bar.update(task, completed=done)
+
+    def __exit__(self, *exc) -> None:
+        if self.bar is not None:
+            self.bar.stop()
 
 
 def main() -> None:

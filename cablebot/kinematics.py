@@ -7,6 +7,7 @@ The public calls are ``solve`` (one pull), ``solve_pulls`` (many pulls in one ba
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -157,13 +158,19 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     return float(la.sum() * (1.0 - max(b.end for b in branches)))
 
 
-def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions = DEFAULT_OPTIONS) -> Sweep:
+#: Pulls solved together in one batch: bounds memory (about 3 KiB a pull) and paces progress.
+CHUNK = 25_000
+
+
+def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions = DEFAULT_OPTIONS,
+                progress: Callable[[int, int], None] | None = None) -> Sweep:
     """Profiles at many pulls (mm), solved in one batch on the natural branch.
 
     Every segment problem of every pull is solved together: the problems depend only on the
     segment's phi and the shortening ratio 1 - pull/La (MODEL.md), so each distinct phi is
-    solved once per pull. Raises InputError for a negative pull and UnreachablePullError for
-    a pull beyond ``max_pull``.
+    solved once per pull. ``progress(done, total)``, if given, is called as chunks of pulls
+    finish. Raises InputError for a negative pull and UnreachablePullError for a pull beyond
+    ``max_pull``.
     """
     routing.check(robot)
     pulls = check_pulls(pulls_mm)
@@ -172,12 +179,37 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
         raise UnreachablePullError(float(pulls.max()), limit)
     la = cable_segment_lengths(robot, routing)
     total = la.sum()
-    phi = routing.phi_rad
-    phi_u, first, index = np.unique(phi, return_index=True, return_inverse=True)
-    la_u = la[first]
-    ratios = 1.0 - pulls / total
-    x, objective, iterations = solve_on_branch(phi_u, la_u, ratios, robot.l0, robot.a, options)
+    phi_u, first, index = np.unique(routing.phi_rad, return_index=True, return_inverse=True)
+    parts = []
+    for start in range(0, len(pulls), CHUNK):
+        chunk = pulls[start:start + CHUNK]
+        x, objective, iterations = solve_on_branch(phi_u, la[first], 1.0 - chunk / total, robot.l0, robot.a,
+                                                   options)
+        parts.append((x, objective, iterations))
+        if progress is not None:
+            progress(start + len(chunk), len(pulls))
+    x, objective, iterations = (np.concatenate(p, axis=1) for p in zip(*parts, strict=True))
     return _compose(robot, routing, pulls, x, index, objective, iterations, la, total, limit)
+
+
+def pull_grid(start: float, stop: float, step: float | None = None, num: int | None = None) -> np.ndarray:
+    """Ascending pulls from ``start`` to ``stop`` (mm): every ``step``, with ``stop`` included when
+    it lies on the grid, or ``num`` evenly spaced. Exactly one of step and num."""
+    if (step is None) == (num is None):
+        raise InputError("give exactly one of --step and --num", field="pulls")
+    for value, name in ((start, "start"), (stop, "stop")):
+        if not math.isfinite(value):
+            raise InputError(f"{value} is not a finite number of mm", field=f"option --{name}")
+    if stop < start:
+        raise InputError(f"--stop {stop:g} is below --start {start:g} (pulls ascend)", field="option --stop")
+    if num is not None:
+        if num < 1:
+            raise InputError(f"{num} is not a positive number of pulls", field="option --num")
+        return np.linspace(start, stop, num)
+    if not (math.isfinite(step) and step > 0):
+        raise InputError(f"{step:g} is not a positive step in mm", field="option --step")
+    count = math.floor((stop - start) / step * (1 + 1e-12) + 1e-9) + 1
+    return start + step * np.arange(count)
 
 
 def solve(robot: Robot, routing: Routing, pull_mm: float, options: SolverOptions = DEFAULT_OPTIONS) -> Profile:

@@ -108,6 +108,7 @@ def atomic_file(path: Path, mode: str = "w"):
     except OSError as e:
         raise InputError(f"cannot write here ({e.strerror})", source=str(path)) from e
     try:
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; a result file is not
         with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as f:
             yield f
         os.replace(tmp, path)
@@ -115,6 +116,12 @@ def atomic_file(path: Path, mode: str = "w"):
         with _ignored():
             os.unlink(tmp)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 @contextmanager

@@ -148,3 +148,73 @@ def test_solve_imports_neither_scipy_nor_matplotlib(work):
             "print(sorted(m for m in ('scipy', 'matplotlib') if m in sys.modules))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=work)
     assert r.stdout.strip() == "[]", r.stderr
+
+
+def png_size(path):
+    import struct
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return struct.unpack(">II", data[16:24])
+
+
+def test_sweep_writes_tip_and_profiles(work):
+    r = run("sweep", "mixed.yaml", "--start", 0, "--stop", 10, "--step", 0.5)
+    assert r.exit_code == 0, r.stderr
+    assert r.stdout == ""
+    folder = work / "outputs" / "mixed_sweep"
+    tip_lines = (folder / "tip.csv").read_text().splitlines()
+    assert tip_lines[0] == "pull_mm,tip_x_mm,tip_y_mm,tip_z_mm,deflection_mm,tip_bend_deg"
+    tip = np.loadtxt(folder / "tip.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(tip[:, 0], np.arange(21) * 0.5)
+    np.testing.assert_allclose(tip[:, 4], np.linalg.norm(tip[:, 1:4] - [0, 0, 180], axis=1), atol=1e-9)
+    profiles_header = (folder / "profiles.csv").read_text().splitlines()[0]
+    assert profiles_header == "pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,cable_y_mm,cable_z_mm,normal_x,normal_y,normal_z"
+    table = np.loadtxt(folder / "profiles.csv", delimiter=",", skiprows=1)
+    assert table.shape == (21 * 10, 11)
+    robot = Robot(180, 9, 8, 12)
+    at_10 = solve(robot, robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30]), 10)
+    rows = table[table[:, 0] == 10]
+    np.testing.assert_allclose(rows[:, 2:5], at_10.points, atol=1e-9)
+    np.testing.assert_allclose(tip[20, 1:4], at_10.tip, atol=1e-9)
+    # the tip disk's bend: angle between its normal and z
+    w = at_10.normals[-1]
+    assert tip[20, 5] == pytest.approx(np.degrees(np.arccos(w[2])), abs=1e-7)
+
+
+def test_sweep_by_count_and_plot(work):
+    r = run("sweep", "mixed.yaml", "--start", 2, "--stop", 10, "--num", 5, "-o", "sw", "--plot")
+    assert r.exit_code == 0, r.stderr
+    tip = np.loadtxt(work / "sw" / "tip.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(tip[:, 0], [2, 4, 6, 8, 10])
+    assert png_size(work / "sw" / "sweep.png") >= (1600, 1000)
+
+
+def test_sweep_past_the_largest_pull_writes_what_it_solved_and_exits_3(work):
+    r = run("sweep", "mixed.yaml", "--start", 138, "--stop", 146, "--step", 2, "-o", "sw")
+    assert r.exit_code == 3
+    assert "a pull of 144 mm cannot be reached" in r.stderr and "142.292412 mm" in r.stderr
+    tip = np.loadtxt(work / "sw" / "tip.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(tip[:, 0], [138, 140, 142])
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--start", 0, "--stop", 5, "--step", 1, "--num", 3], "give exactly one of --step and --num"),
+    (["--start", 0, "--stop", 5], "give exactly one of --step and --num"),
+    (["--start", 5, "--stop", 1, "--step", 1], "--stop 1 is below --start 5"),
+    (["--start", -2, "--stop", 1, "--step", 1], "-2 mm is negative"),
+    (["--start", 0, "--stop", 1, "--step", 0], "0 is not a positive step"),
+])
+def test_bad_sweeps_exit_2_and_write_nothing(work, args, message):
+    r = run("sweep", "mixed.yaml", *args)
+    assert r.exit_code == 2 and message in r.stderr
+    assert not (work / "outputs").exists()
+
+
+def test_plot_writes_a_large_png(work):
+    r = run("plot", "mixed.yaml", "-d", 5, "-d", 10)
+    assert r.exit_code == 0, r.stderr
+    assert r.stdout == ""
+    width, height = png_size(work / "outputs" / "mixed.png")
+    assert width >= 1600 and height >= 1000
+    r = run("plot", "mixed.yaml", "-d", 5, "-d", 400, "-o", "x.png")
+    assert r.exit_code == 3 and not (work / "x.png").exists()
