@@ -27,12 +27,13 @@ def _format(value: float) -> str:
     return f"{value:.{_DIGITS}g}" if value != 0 else "0"
 
 
-def csv_text(columns: list[str], rows: np.ndarray, integer_column: int | None = None) -> str:
-    """CSV with a header; ``integer_column`` (an index) holds whole numbers, such as disk."""
+def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str:
+    """CSV with a header. Numbers get 12 significant digits; ``integer_column`` (an index) holds
+    whole numbers, such as disk; a cell that is text is written as it is."""
     out = io.StringIO()
     out.write(",".join(columns) + "\n")
     for row in rows:
-        cells = [_format(v) for v in row]
+        cells = [v if isinstance(v, str) else _format(v) for v in row]
         if integer_column is not None:
             cells[integer_column] = str(int(row[integer_column]))
         out.write(",".join(cells) + "\n")

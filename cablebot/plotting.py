@@ -54,10 +54,14 @@ def _draw(ax, profile: Profile, radius: float, colour: str, label: str, faded: b
     ax.scatter(*pick(profile.holes), color=_CABLE_MARK, edgecolors="none", **mark)
 
 
-def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: float | None = None) -> None:
+def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: float | None = None,
+                    markers: list[np.ndarray] | None = None, marker_label: str = "measured",
+                    labels: list[str] | None = None) -> None:
     """Write a PNG: the unpulled robot and every profile in one 3D view with equal axes, and the
-    x-z, y-z and x-y projections beside it. ``profiles[0]`` is drawn faded as the unpulled robot
-    when its pull is zero. ``path`` is a file name or a binary file object."""
+    x-z, y-z and x-y projections beside it. A profile at zero pull is drawn faded as the
+    unpulled robot. ``markers[i]`` (k, 3), if given, are points drawn over profile i (black
+    crosses). ``labels[i]`` replaces the legend text "pull P mm". ``path`` is a file name or a
+    binary file object."""
     from matplotlib import colormaps
     from matplotlib.lines import Line2D
 
@@ -71,15 +75,21 @@ def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: floa
     pulled = [p for p in profiles if p.pull_mm > 0]
     colours = colormaps["viridis"](np.linspace(0.1, 0.8, max(len(pulled), 1)))
     styles = []
-    for p in profiles:
+    for k, p in enumerate(profiles):
+        text = labels[k] if labels else None
         if p.pull_mm == 0:
-            styles.append((_UNPULLED, "unpulled", True))
+            styles.append((_UNPULLED, text or "unpulled", True))
         else:
-            styles.append((colours[pulled.index(p)], f"pull {p.pull_mm:g} mm", False))
-    for p, (colour, label, faded) in zip(profiles, styles, strict=True):
+            styles.append((colours[pulled.index(p)], text or f"pull {p.pull_mm:g} mm", False))
+    for k, (p, (colour, label, faded)) in enumerate(zip(profiles, styles, strict=True)):
         _draw(ax3, p, radius, colour, label, faded)
         for ax, (i, j, *_rest) in zip(axes2, views, strict=True):
             _draw(ax, p, radius, colour, label, faded, projection=(i, j))
+        if markers is not None and len(markers[k]):
+            m = markers[k]
+            ax3.scatter(m[:, 0], m[:, 1], m[:, 2], marker="x", color="black", s=40, depthshade=False)
+            for ax, (i, j, *_rest) in zip(axes2, views, strict=True):
+                ax.scatter(m[:, i], m[:, j], marker="x", color="black", s=30, zorder=4)
     everything = np.concatenate([np.concatenate([p.points, disk_circles(p, radius).reshape(-1, 3)])
                                  for p in profiles])
     _equal_3d(ax3, everything)
@@ -98,6 +108,8 @@ def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: floa
     handles += [Line2D([], [], color=_BACKBONE, marker="o", ls="none", label="backbone points"),
                 Line2D([], [], color=_CABLE_MARK, marker="o", ls="none", label="cable holes"),
                 Line2D([], [], color=_CABLE_LINE, lw=1.3, label="cable")]
+    if markers is not None:
+        handles.append(Line2D([], [], color="black", marker="x", ls="none", label=marker_label))
     ax3.legend(handles=handles, loc="upper left", fontsize=10)
     fig.savefig(path, format="png", metadata={"Software": None})
 

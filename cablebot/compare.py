@@ -1,0 +1,206 @@
+"""Model against measurement: errors as the paper reports them, a rigid registration of camera
+coordinates, and a calibration of the effective pull (what the model leaves out: cable
+clearance, friction and stretch, lumped into effective = max(0, scale * pull - offset))."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError, UnreachablePullError
+from .kinematics import Sweep, max_pull, solve_pulls
+from .measured import Measured
+from .model import Robot, Routing
+
+
+#: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
+_NO_DEFLECTION_MM = 1e-3
+
+
+@dataclass(frozen=True)
+class Registration:
+    """The rigid transform taking measured coordinates into the model's base frame:
+    model = rotation @ measured + translation_mm. ``basis`` says which points fixed it."""
+
+    rotation: np.ndarray
+    translation_mm: np.ndarray
+    basis: str
+
+    @property
+    def angle_deg(self) -> float:
+        return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(self.rotation) - 1) / 2))))
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        return points @ self.rotation.T + self.translation_mm
+
+
+@dataclass(frozen=True)
+class PullLaw:
+    """effective pull = max(0, scale * pull - offset_mm)."""
+
+    scale: float = 1.0
+    offset_mm: float = 0.0
+
+    def effective(self, pulls: np.ndarray) -> np.ndarray:
+        return np.maximum(0.0, self.scale * np.asarray(pulls) - self.offset_mm)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Measured points against the model at one pull law.
+
+    measured: (K, 3) every measured point (backbone points, then cable holes when given), in
+    the model frame; model: (K, 3) the model's matching points; errors: (K,) distances, mm;
+    pulls_mm: (K,) nominal pull of each point; kinds: (K,) "backbone" or "cable"; disks (K,);
+    tip_deflection_mm: {nominal pull: the model's tip deflection there}.
+    """
+
+    law: PullLaw
+    measured: np.ndarray
+    model: np.ndarray
+    errors: np.ndarray
+    pulls_mm: np.ndarray
+    kinds: np.ndarray
+    disks: np.ndarray
+    tip_deflection_mm: dict
+
+    @property
+    def max_error_mm(self) -> float:
+        return float(self.errors.max())
+
+    @property
+    def rms_error_mm(self) -> float:
+        return float(np.sqrt(np.mean(self.errors**2)))
+
+    @property
+    def max_deflection_mm(self) -> float:
+        return max(self.tip_deflection_mm.values())
+
+    @property
+    def max_error_pct_deflection(self) -> float | None:
+        """The paper's figure of merit: largest error as a share of the largest tip deflection."""
+        d = self.max_deflection_mm
+        return 100.0 * self.max_error_mm / d if d > _NO_DEFLECTION_MM else None
+
+    def per_pull(self) -> list[dict]:
+        rows = []
+        for pull in sorted(self.tip_deflection_mm):
+            e = self.errors[self.pulls_mm == pull]
+            d = self.tip_deflection_mm[pull]
+            rows.append({"pull_mm": float(pull), "points": int(len(e)), "max_error_mm": float(e.max()),
+                         "rms_error_mm": float(np.sqrt(np.mean(e**2))), "tip_deflection_mm": d,
+                         "max_error_pct_deflection": 100.0 * float(e.max()) / d if d > _NO_DEFLECTION_MM else None})
+        return rows
+
+    def summary(self) -> dict:
+        return {"max_error_mm": self.max_error_mm, "rms_error_mm": self.rms_error_mm,
+                "max_deflection_mm": self.max_deflection_mm,
+                "max_error_pct_deflection": self.max_error_pct_deflection, "points": int(len(self.errors)),
+                "pulls": self.per_pull()}
+
+
+@dataclass(frozen=True)
+class Report:
+    """``nominal``: the model at the pulls as measured; ``fitted``: at the calibrated pull law
+    (with --fit), else None; ``registration``: the camera transform (with --register), else None."""
+
+    nominal: Comparison
+    fitted: Comparison | None
+    registration: Registration | None
+    sweeps: dict
+
+
+def rigid_transform(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation R and translation t minimising sum |R s + t - target|^2 (Kabsch), (3, 3), (3,)."""
+    cs, ct = source.mean(axis=0), target.mean(axis=0)
+    u, _, vt = np.linalg.svd((source - cs).T @ (target - ct))
+    d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
+    rotation = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    return rotation, ct - rotation @ cs
+
+
+def _stack(measured: Measured) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every measured point with its pull, disk and kind: backbone rows, then cable rows."""
+    points, pulls, disks = [measured.points], [measured.pulls_mm], [measured.disks]
+    kinds = [np.full(len(measured.disks), "backbone")]
+    if measured.cable is not None:
+        points.append(measured.cable)
+        pulls.append(measured.pulls_mm)
+        disks.append(measured.disks)
+        kinds.append(np.full(len(measured.disks), "cable"))
+    return np.concatenate(points), np.concatenate(pulls), np.concatenate(disks), np.concatenate(kinds)
+
+
+def _model_points(robot, routing, pulls, disks, kinds, law: PullLaw, limit: float):
+    """The model's point for every measured one, and the sweep at the distinct effective pulls
+    (a calibrated effective pull is held at the largest reachable one)."""
+    nominal = np.unique(pulls)
+    effective = np.minimum(law.effective(nominal), limit)
+    sweep = solve_pulls(robot, routing, effective)
+    row = np.searchsorted(nominal, pulls)
+    model = np.where((kinds == "cable")[:, None], sweep.holes[row, disks], sweep.points[row, disks])
+    deflection = dict(zip(nominal.tolist(), sweep.deflection_mm.tolist(), strict=True))
+    return model, deflection, sweep
+
+
+def _comparison(robot, routing, measured_xyz, pulls, disks, kinds, law, limit):
+    model, deflection, sweep = _model_points(robot, routing, pulls, disks, kinds, law, limit)
+    errors = np.linalg.norm(model - measured_xyz, axis=1)
+    return Comparison(law=law, measured=measured_xyz, model=model, errors=errors, pulls_mm=pulls, kinds=kinds,
+                      disks=disks, tip_deflection_mm=deflection), sweep
+
+
+def compare(robot: Robot, routing: Routing, measured: Measured, *, register: bool = False,
+            fit: bool = False) -> Report:
+    """Compare measured points with the model, optionally registering and calibrating first.
+
+    register: find the rigid transform that best aligns the measured points with the model at
+    their nominal pulls: on the zero-pull points when they fix it (not all on one line),
+    else on all points. fit: least-squares calibration (scipy) of effective = max(0, scale *
+    pull - offset) over all measured points.
+    """
+    measured.check_disks(robot.n)
+    limit = max_pull(robot, routing)
+    if measured.pulls_mm.max() > limit:
+        raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
+    xyz, pulls, disks, kinds = _stack(measured)
+    registration = None
+    if register:
+        model, _, _ = _model_points(robot, routing, pulls, disks, kinds, PullLaw(), limit)
+        zero = pulls == 0
+        spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
+        use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
+            else (np.ones(len(xyz), bool), "all points")
+        if use.sum() < 3:
+            raise InputError("registration needs at least three measured points", source=measured.source)
+        rotation, shift = rigid_transform(xyz[use], model[use])
+        registration = Registration(rotation=rotation, translation_mm=shift, basis=basis)
+        xyz = registration.apply(xyz)
+    nominal, sweep = _comparison(robot, routing, xyz, pulls, disks, kinds, PullLaw(), limit)
+    sweeps = {"nominal": sweep}
+    fitted = None
+    if fit:
+        from scipy.optimize import least_squares
+
+        def residuals(params):
+            model, _, _ = _model_points(robot, routing, pulls, disks, kinds, PullLaw(*params), limit)
+            return (model - xyz).ravel()
+
+        result = least_squares(residuals, x0=[1.0, 0.0], bounds=([1e-6, -np.inf], [np.inf, np.inf]),
+                               x_scale=[0.1, 1.0], xtol=1e-12, ftol=1e-12, gtol=1e-12)
+        fitted, sweeps["fitted"] = _comparison(robot, routing, xyz, pulls, disks, kinds, PullLaw(*result.x), limit)
+    return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
+
+
+def comparison_rows(report: Report) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The compare.csv table: header, numeric columns (K, c) and the kind column (K,)."""
+    c = report.nominal
+    columns = ["pull_mm", "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm",
+               "error_mm"]
+    parts = [c.pulls_mm[:, None], c.disks[:, None], c.measured, c.model, c.errors[:, None]]
+    if report.fitted is not None:
+        columns += ["effective_pull_mm", "fit_model_x_mm", "fit_model_y_mm", "fit_model_z_mm", "fit_error_mm"]
+        parts += [report.fitted.law.effective(c.pulls_mm)[:, None], report.fitted.model, report.fitted.errors[:, None]]
+    return columns, np.hstack(parts), c.kinds

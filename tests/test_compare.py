@@ -1,0 +1,140 @@
+"""cablebot compare: errors, registration and pull calibration recovered from synthetic
+measurements made from the model with a known effective-pull law, camera pose and noise."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
+from typer.testing import CliRunner  # noqa: E402
+
+from cablebot import InputError, Robot, solve_pulls  # noqa: E402
+from cablebot.cli import app  # noqa: E402
+from cablebot.compare import compare, rigid_transform  # noqa: E402
+from cablebot.measured import load_measured  # noqa: E402
+
+ROBOT = Robot(180, 9, 8, 12)
+PHI = [30, 30, 30, 30, 0, -30, -30, -30, -30]
+ROUTING = ROBOT.routing(PHI)
+YAML = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
+
+
+def rotation(axis, degrees):
+    k = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    t = np.radians(degrees)
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+
+
+def synthetic(path, pulls, scale=1.0, offset=0.0, noise=0.0, rot=np.eye(3), shift=np.zeros(3), cable=True, seed=1):
+    sweep = solve_pulls(ROBOT, ROUTING, np.maximum(0, scale * np.array(pulls) - offset))
+    rng = np.random.default_rng(seed)
+    head = "pull_mm,disk,x_mm,y_mm,z_mm" + (",cable_x_mm,cable_y_mm,cable_z_mm" if cable else "")
+    lines = [head]
+    for i, pull in enumerate(pulls):
+        for disk in range(10):
+            p = rot @ sweep.points[i, disk] + shift + rng.normal(0, noise, 3)
+            cells = [pull, disk, *p]
+            if cable:
+                cells += list(rot @ sweep.holes[i, disk] + shift + rng.normal(0, noise, 3))
+            lines.append(",".join(repr(float(c)) if j != 1 else str(c) for j, c in enumerate(cells)))
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_exact_measurements_have_no_error(tmp_path):
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10]))
+    report = compare(ROBOT, ROUTING, m)
+    assert report.nominal.max_error_mm < 1e-9
+    assert report.nominal.summary()["points"] == 60
+
+
+def test_errors_are_the_distances_and_the_figure_of_merit(tmp_path):
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 10], shift=np.array([0.0, 0.0, 2.0]), cable=False))
+    c = compare(ROBOT, ROUTING, m).nominal
+    np.testing.assert_allclose(c.errors, 2.0, atol=1e-9)  # every point 2 mm off
+    deflection = np.linalg.norm(solve_pulls(ROBOT, ROUTING, [10]).tip[0] - [0, 0, 180])
+    assert c.max_error_pct_deflection == pytest.approx(100 * 2.0 / deflection)
+
+
+def test_fit_recovers_the_effective_pull_law(tmp_path):
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 4, 8, 12, 16], scale=0.9, offset=0.8, noise=0.05))
+    report = compare(ROBOT, ROUTING, m, fit=True)
+    law = report.fitted.law
+    assert law.scale == pytest.approx(0.9, abs=2e-3)
+    assert law.offset_mm == pytest.approx(0.8, abs=2e-2)
+    assert report.fitted.rms_error_mm < 0.08 < report.nominal.rms_error_mm
+
+
+def test_register_recovers_a_known_rotation_and_shift(tmp_path):
+    rot, shift = rotation([1, -2, 0.5], 12.0), np.array([35.0, -12.0, 410.0])
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 6, 12], rot=rot, shift=shift))
+    report = compare(ROBOT, ROUTING, m, register=True)
+    reg = report.registration
+    assert reg.basis == "zero-pull points"
+    np.testing.assert_allclose(reg.rotation, rot.T, atol=1e-9)  # camera -> model is the inverse
+    np.testing.assert_allclose(reg.translation_mm, -rot.T @ shift, atol=1e-7)
+    assert report.nominal.max_error_mm < 1e-7
+
+
+def test_register_and_fit_together_with_noise(tmp_path):
+    rot, shift = rotation([0, 1, 1], -20.0), np.array([-5.0, 80.0, 250.0])
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10, 15], scale=0.93, offset=0.5, noise=0.1,
+                                rot=rot, shift=shift))
+    report = compare(ROBOT, ROUTING, m, register=True, fit=True)
+    assert report.registration.angle_deg == pytest.approx(20.0, abs=0.1)
+    assert report.fitted.law.scale == pytest.approx(0.93, abs=5e-3)
+    assert report.fitted.law.offset_mm == pytest.approx(0.5, abs=5e-2)
+
+
+def test_rigid_transform_is_exact_on_a_random_cloud():
+    rng = np.random.default_rng(3)
+    cloud = rng.normal(size=(20, 3)) * 30
+    rot, shift = rotation([3, 1, -1], 77.0), np.array([1.0, 2.0, 3.0])
+    r, t = rigid_transform(cloud, cloud @ rot.T + shift)
+    np.testing.assert_allclose(r, rot, atol=1e-12)
+    np.testing.assert_allclose(t, shift, atol=1e-10)
+
+
+BROKEN = [
+    ("pull_mm,disk,x_mm,y_mm\n0,0,0,0\n", ":1: missing column z_mm (the header needs pull_mm,disk,x_mm,y_mm,z_mm)"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,0,0,0,zero\n", ":2: z_mm: 'zero' is not a number"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,0,0,0,0\n0,12,0,0,0\n", ":3: disk: 12 is not a disk of this robot (0 to 9)"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n-1,0,0,0,0\n", ":2: pull_mm: -1 mm is negative: a cable can pull, not push"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,1.5,0,0,0\n", ":2: disk: 1.5 is not a disk index (a whole number)"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,1,0,nan,0\n", ":2: y_mm: nan is not a finite number"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm\n0,1,0,0,0,1\n", ":1: give all three cable columns"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n", ":1: no measurements (only a header)"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,1,0,0\n", ":2: 4 values, the header has 5"),
+]
+
+
+@pytest.mark.parametrize("text,message", BROKEN)
+def test_broken_measurement_files(tmp_path, text, message):
+    path = tmp_path / "m.csv"
+    path.write_text(text)
+    with pytest.raises(InputError) as info:
+        compare(ROBOT, ROUTING, load_measured(path))
+    assert str(info.value).startswith(str(path) + message)
+    (tmp_path / "r.yaml").write_text(YAML)
+    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(path), "-o", str(tmp_path / "out")])
+    assert r.exit_code == 2 and message in r.stderr and not (tmp_path / "out").exists()
+
+
+def test_compare_command(tmp_path):
+    (tmp_path / "r.yaml").write_text(YAML)
+    synthetic(tmp_path / "m.csv", [0, 5, 10], scale=0.9, offset=0.5, noise=0.05)
+    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "--fit", "--json",
+                                 "-o", str(tmp_path / "out")])
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)
+    for key in ("max_error_mm", "rms_error_mm", "max_deflection_mm", "max_error_pct_deflection", "points", "pulls"):
+        assert key in doc
+    assert set(doc["fit"]) >= {"pull_scale", "pull_offset_mm", "max_error_mm", "rms_error_mm"}
+    assert doc["points"] == 60 and len(doc["pulls"]) == 3
+    lines = (tmp_path / "out" / "compare.csv").read_text().splitlines()
+    assert lines[0].startswith("pull_mm,disk,point,x_mm,y_mm,z_mm,model_x_mm,model_y_mm,model_z_mm,error_mm")
+    assert len(lines) == 61 and ",cable," in lines[-1]
+    assert (tmp_path / "out" / "compare.png").read_bytes()[:4] == b"\x89PNG"
