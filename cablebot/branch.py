@@ -25,10 +25,6 @@ _PREDICTOR_TOL = 0.02
 _MIN_STEP = 1e-7
 #: Newton iterations per continuation step (a good step converges in 2 to 4).
 _STEP_MAX_ITER = 8
-#: A branch end counts as a disk turning over below this c3^2 (chord against disk normal),
-#: and may be extrapolated this far in r past the last point reached.
-_TURNING_OVER_C3SQ = 0.05
-_EXTRAPOLATION = 1e-3
 
 
 @dataclass(frozen=True)
@@ -51,20 +47,29 @@ class Branch:
         return x, np.interp(ratios, rr, self.lam[::-1])
 
 
-def _trace(phi, la, l0, a, options: SolverOptions) -> list[Branch]:
-    """Trace the natural branches of U segment problems together, each with its own step."""
+def _trace(phi, la, l0, a, options: SolverOptions, starts=None, r_to=None):
+    """Follow U branches down in r together, each with its own step, and return their points.
+
+    starts: for every branch, the points it starts from: lists (r, x, lam) of one or two
+    points, the last being the start (default the undeformed pose at r = 1). r_to: (U,)
+    where to stop (default 0, the whole branch). A branch also stops where its step falls
+    below _MIN_STEP: there it has ended. Returns the lists of r, x and lam of every branch.
+    """
     n_u = len(phi)
     step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
-    rs, xs, lams = [[1.0] for _ in range(n_u)], [[np.zeros(3)] for _ in range(n_u)], [[0.0] for _ in range(n_u)]
+    if starts is None:
+        starts = [([1.0], [np.zeros(3)], [0.0]) for _ in range(n_u)]
+    rs, xs, lams = ([list(s[i]) for s in starts] for i in range(3))
+    r_to = np.zeros(n_u) if r_to is None else np.asarray(r_to, dtype=float)
     step = np.full(n_u, options.continuation_step / 4)
-    active = np.ones(n_u, dtype=bool)
+    active = np.array([rs[u][-1] > r_to[u] for u in range(n_u)])
     while active.any():
         idx = np.flatnonzero(active)
         r_ok = np.array([rs[u][-1] for u in idx])
         x_ok = np.array([xs[u][-1] for u in idx])
         lam_ok = np.array([lams[u][-1] for u in idx])
         # Towards zero cable length, approach geometrically: at most half the ratio left.
-        r_try = np.maximum(r_ok - step[idx], 0.5 * r_ok)
+        r_try = np.maximum(r_ok - step[idx], np.maximum(0.5 * r_ok, r_to[idx]))
         x0, lam0 = x_ok.copy(), lam_ok.copy()
         for i, u in enumerate(idx):  # secant predictor from the last two points
             if len(rs[u]) >= 2:
@@ -83,24 +88,15 @@ def _trace(phi, la, l0, a, options: SolverOptions) -> list[Branch]:
                     step[u] = min(2 * step[u], options.continuation_step)
             else:
                 step[u] /= 2
-        ends = np.array([rs[u][-1] for u in range(n_u)])
-        active = (step > _MIN_STEP) & (ends > _MIN_STEP)
-    return [_finish(np.array(rs[u]), np.array(xs[u]), np.array(lams[u])) for u in range(n_u)]
+        last = np.array([rs[u][-1] for u in range(n_u)])
+        active = (step > _MIN_STEP) & (last > np.maximum(r_to, _MIN_STEP))
+    return rs, xs, lams
 
 
 def _finish(r, x, lam) -> Branch:
-    """The branch with its end: zero length, or a turning-over disk extrapolated to c3 = 0."""
+    """The branch with its end: the last point reached, or zero when the cable length reaches zero."""
     end = float(r[-1])
-    c3sq = 1.0 - x[-3:, 0] ** 2 - x[-3:, 1] ** 2
-    if end <= _MIN_STEP:
-        end = 0.0
-    elif len(r) >= 4 and c3sq[-1] < _TURNING_OVER_C3SQ:
-        roots = np.roots(np.polyfit(r[-3:] - end, c3sq, 2))
-        roots = roots[np.isreal(roots)].real
-        roots = roots[(roots <= 0.0) & (roots > -_EXTRAPOLATION)]
-        if len(roots):
-            end += float(roots.max())
-    return Branch(r=r, x=x, lam=lam, end=end)
+    return Branch(r=r, x=x, lam=lam, end=0.0 if end <= _MIN_STEP else end)
 
 
 @lru_cache(maxsize=256)
@@ -109,11 +105,13 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
 
     A branch ends at a fold (the constrained minimum stops being one), where the next disk
     turns over (the chord becomes perpendicular to the disk normal, c3 -> 0) or where the
-    cable length reaches zero. At a turning-over end c3^2 is smooth in r, so the last three
-    points are extrapolated to c3^2 = 0; elsewhere the end is the last point reached.
+    cable length reaches zero. The end is the last point the trace reached, so every ratio
+    above it can be solved; near a turning-over disk Newton's method stops a little before
+    the exact end (for straight routing on the paper's robot, 2e-3 mm of pull short of 2 n a).
     """
     phi = np.array(phis)
-    return tuple(_trace(phi, undeformed_length(phi, l0, a), l0, a, options))
+    rs, xs, lams = _trace(phi, undeformed_length(phi, l0, a), l0, a, options)
+    return tuple(_finish(np.array(r), np.array(x), np.array(lam)) for r, x, lam in zip(rs, xs, lams, strict=True))
 
 
 def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
@@ -132,12 +130,26 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     big_phi, big_la, big_r = np.tile(phi, n_p), np.tile(la, n_p), np.repeat(ratios, n_u)
     sol = newton(big_phi, big_la * big_r, l0, a, x0, lam0, options)
     good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * _PREDICTOR_TOL)
+    if not good.all():  # near a branch end: follow the branch from the traced points above
+        bad = np.flatnonzero(~good)
+        starts = []
+        for i in bad:
+            b = branches[i % n_u]
+            j = max(int(np.searchsorted(-b.r, -big_r[i], side="left")) - 1, 0)  # last point with r >= target
+            lo = max(j - 1, 0)
+            starts.append((b.r[lo:j + 1].tolist(), list(b.x[lo:j + 1]), b.lam[lo:j + 1].tolist()))
+        rs, xs, lams = _trace(big_phi[bad], big_la[bad], l0, a, options, starts=starts, r_to=big_r[bad])
+        reached = np.array([r[-1] for r in rs]) <= big_r[bad] + 1e-15
+        if reached.all():
+            again = newton(big_phi[bad], big_la[bad] * big_r[bad], l0, a, np.array([x[-1] for x in xs]),
+                           np.array([lam[-1] for lam in lams]), options)
+            sol.x[bad], sol.objective[bad], sol.iterations[bad] = again.x, again.objective, again.iterations
+            good[bad] = again.natural
     if not good.all():
         i = int(np.flatnonzero(~good)[0])
-        why = "did not converge" if not sol.converged[i] else "left the natural branch"
         raise SolverError(
             f"the segment problem with phi = {math.degrees(big_phi[i]):g} deg at shortening ratio "
-            f"{big_r[i]:.9f} {why} (KKT residual {sol.residual[i]:.3g} after {int(sol.iterations[i])} "
-            "iterations); try a smaller pull, a larger max_iter or a smaller continuation_step")
+            f"{big_r[i]:.9f} could not be solved on its natural branch (KKT residual {sol.residual[i]:.3g}); "
+            "try a smaller pull, a larger max_iter or a smaller continuation_step")
     return (sol.x.reshape(n_p, n_u, 3).transpose(1, 0, 2), sol.objective.reshape(n_p, n_u).T,
             sol.iterations.reshape(n_p, n_u).T)

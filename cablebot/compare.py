@@ -10,10 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError, UnreachablePullError
-from .kinematics import Sweep, max_pull, solve_pulls
+from .kinematics import max_pull, solve_pulls
 from .measured import Measured
 from .model import Robot, Routing
-
 
 #: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
 _NO_DEFLECTION_MM = 1e-3

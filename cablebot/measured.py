@@ -94,3 +94,40 @@ def load_measured(path: str | Path) -> Measured:
     table = np.array(values)
     return Measured(source=source, pulls_mm=table[:, 0], disks=table[:, 1].astype(int), points=table[:, 2:5],
                     cable=table[:, 5:8] if table.shape[1] > 5 else None, lines=np.array(lines))
+
+
+def load_target_profile(path: str | Path, n: int) -> np.ndarray:
+    """Read a target profile (a CSV with ``disk,x_mm,y_mm,z_mm``, as ``cablebot solve`` writes):
+    one row for each disk 0..n -> (n+1, 3) mm."""
+    path = Path(path)
+    source = str(path)
+    try:
+        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+    except FileNotFoundError:
+        raise InputError("no such file", source=source) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"cannot be read ({e})", source=source) from e
+    columns = ("disk", "x_mm", "y_mm", "z_mm")
+    header = [h.strip() for h in rows[0]] if rows else []
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise InputError(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
+                         f"(a target profile has {','.join(columns)})", source=source, line=1)
+    where = [header.index(c) for c in columns]
+    points: dict[int, np.ndarray] = {}
+    for number, row in enumerate(rows[1:], start=2):
+        if not any(cell.strip() for cell in row):
+            continue
+        if len(row) < len(header):
+            raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=number)
+        disk, x, y, z = (_number(row[i], source, number, c) for c, i in zip(columns, where, strict=True))
+        if not disk.is_integer() or not 0 <= disk <= n:
+            raise InputError(f"{disk:g} is not a disk of this robot (0 to {n})", source=source, line=number,
+                             field="disk")
+        if int(disk) in points:
+            raise InputError(f"disk {int(disk)} is given twice", source=source, line=number, field="disk")
+        points[int(disk)] = np.array([x, y, z])
+    if len(points) != n + 1:
+        raise InputError(f"{len(points)} disks given, the robot has {n + 1} (0 to {n}): a target profile "
+                         "gives every disk", source=source)
+    return np.array([points[k] for k in range(n + 1)])

@@ -193,3 +193,25 @@ def load_routing_file(path: str | Path) -> RoutingFile:
     name = reader.text(top["name"][1], "name") if "name" in top else None
     description = reader.text(top["description"][1], "description") if "description" in top else None
     return RoutingFile(path=path, robot=robot, routing=routing, name=name, description=description)
+
+
+def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
+    """Read a robot file (a ``robot:`` mapping; a routing in the same file is ignored) -> robot, name."""
+    path = Path(path)
+    reader = _Reader(path, str(path))
+    top = reader.mapping(reader.compose(), "", TOP_KEYS)
+    if "robot" not in top:
+        raise InputError("missing (a robot file needs robot:)", source=str(path), line=1, field="robot")
+    robot = _read_robot(reader, top["robot"][1], top["robot"][0])
+    return robot, reader.text(top["name"][1], "name") if "name" in top else None
+
+
+def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> str:
+    """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back."""
+    lines = [f"# {c}" for c in comments] + [f"name: {name}", "robot:"]
+    for key in ("L0", "n", "a", "holes", "disk_radius", "disk_thickness"):
+        value = getattr(robot, key)
+        if value is not None:
+            lines.append(f"  {key}: {value:g}")
+    lines += ["routing:", "  phi: [" + ", ".join(f"{p:g}" for p in phi_deg) + "]"]
+    return "\n".join(lines) + "\n"

@@ -33,13 +33,14 @@ _SMALL_ANGLE = 1e-3
 class SolverOptions:
     """Settings of the segment Newton solver.
 
-    tol: largest KKT residual accepted (mm for the cable length, per radian for stationarity).
+    tol: largest KKT residual accepted: mm for the cable length; for stationarity relative to
+        1 + |grad f| (Newton converges quadratically, so the result is usually far closer).
     max_iter: Newton iterations allowed per solve before it counts as not converged.
     continuation_step: largest change of the shortening ratio 1 - pull/La between two
         points of the traced natural branch (smaller steps are taken where it bends).
     """
 
-    tol: float = 1e-12
+    tol: float = 1e-10
     max_iter: int = 30
     continuation_step: float = 0.02
 

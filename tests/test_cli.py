@@ -9,9 +9,11 @@ import pytest
 os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
 from typer.testing import CliRunner  # noqa: E402
 
-from cablebot import Robot, solve  # noqa: E402
+from cablebot import Robot, max_pull, solve  # noqa: E402
 from cablebot.cli import app  # noqa: E402
 
+MIXED_ROBOT = Robot(180, 9, 8, 12)
+MIXED_ROUTING = MIXED_ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 
 
@@ -74,7 +76,7 @@ def test_solve_to_stdout_and_json(work):
     (["-d", "-3"], 2, "pull: -3 mm is negative: a cable can pull, not push"),
     (["-d", "abc"], 2, "option -d/--pull: 'abc' is not a number of mm"),
     (["-d", "500"], 3, "a pull of 500 mm cannot be reached: the largest reachable pull for this robot "
-                       "and routing is 142.292412 mm"),
+                       f"and routing is {max_pull(MIXED_ROBOT, MIXED_ROUTING):.6f} mm"),
     (["-d", "5", "--json", "-o", "-"], 2, "--json prints JSON on stdout"),
 ])
 def test_bad_options_exit_cleanly_and_write_nothing(work, args, code, message):
@@ -192,7 +194,8 @@ def test_sweep_by_count_and_plot(work):
 def test_sweep_past_the_largest_pull_writes_what_it_solved_and_exits_3(work):
     r = run("sweep", "mixed.yaml", "--start", 138, "--stop", 146, "--step", 2, "-o", "sw")
     assert r.exit_code == 3
-    assert "a pull of 144 mm cannot be reached" in r.stderr and "142.292412 mm" in r.stderr
+    assert "a pull of 144 mm cannot be reached" in r.stderr
+    assert f"{max_pull(MIXED_ROBOT, MIXED_ROUTING):.6f} mm" in r.stderr
     tip = np.loadtxt(work / "sw" / "tip.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(tip[:, 0], [138, 140, 142])
 

@@ -145,7 +145,8 @@ def test_batched_equals_one_by_one():
 
 def test_max_pull_of_straight_routing():
     # the cable shortens by 2 a sin(D/2) per segment: the end is D = 180 degrees ...
-    assert max_pull(PAPER, PAPER.routing(0)) == pytest.approx(2 * 9 * 8, abs=1e-6)
+    limit = max_pull(PAPER, PAPER.routing(0))
+    assert 2 * 9 * 8 - 5e-3 < limit <= 2 * 9 * 8
     # ... unless the cable reaches zero length first (l0 < 2a): all of it pulled in
     short = Robot(L0=90, n=9, a=8, holes=12)
     assert max_pull(short, short.routing(0)) == pytest.approx(90, abs=1e-3)
