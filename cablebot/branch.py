@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from .errors import SolverError
-from .segment import SolverOptions, newton, undeformed_length
+from .segment import Cables, SolverOptions, newton, newton_cables, undeformed_length
 
 #: Step control of the trace: a step is accepted only if Newton lands within _PREDICTOR_TOL
 #: (max-norm over c1, c2, psi) of the secant predictor, so the trace cannot jump to another
@@ -47,18 +47,28 @@ class Branch:
         return x, np.interp(ratios, rr, self.lam[::-1])
 
 
-def _trace(phi, la, l0, a, options: SolverOptions, starts=None, r_to=None):
-    """Follow U branches down in r together, each with its own step, and return their points.
+def single_cable(phi, la):
+    """The problems of ``trace`` for one cable: U segments with angles phi, lengths la."""
+    def at(idx, r):
+        return Cables.single(phi[idx], la[idx] * r)
+    return at
 
-    starts: for every branch, the points it starts from: lists (r, x, lam) of one or two
-    points, the last being the start (default the undeformed pose at r = 1). r_to: (U,)
-    where to stop (default 0, the whole branch). A branch also stops where its step falls
-    below _MIN_STEP: there it has ended. Returns the lists of r, x and lam of every branch.
+
+def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None, r_to=None,
+          zero_length_end: bool = True):
+    """Follow U branches down in a parameter r together, each with its own step; return their points.
+
+    problems(idx, r) gives the Cables of problems idx (K,) at parameters r (K,). The branches
+    start at r = 1 from the undeformed pose, or from ``starts``: for every branch lists
+    (r, x, lam) of one or two points, the last being the start. r_to: (U,) where to stop
+    (default 0). A branch also stops where its step falls below _MIN_STEP: there it has
+    ended. With ``zero_length_end`` (r scales the cable length) r approaches 0 geometrically
+    and a branch that gets within _MIN_STEP of it has reached zero length. Returns the lists
+    of r, x and lam of every branch.
     """
-    n_u = len(phi)
     step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
     if starts is None:
-        starts = [([1.0], [np.zeros(3)], [0.0]) for _ in range(n_u)]
+        starts = [([1.0], [np.zeros(3)], [np.zeros(m)]) for _ in range(n_u)]
     rs, xs, lams = ([list(s[i]) for s in starts] for i in range(3))
     r_to = np.zeros(n_u) if r_to is None else np.asarray(r_to, dtype=float)
     step = np.full(n_u, options.continuation_step / 4)
@@ -68,28 +78,31 @@ def _trace(phi, la, l0, a, options: SolverOptions, starts=None, r_to=None):
         r_ok = np.array([rs[u][-1] for u in idx])
         x_ok = np.array([xs[u][-1] for u in idx])
         lam_ok = np.array([lams[u][-1] for u in idx])
-        # Towards zero cable length, approach geometrically: at most half the ratio left.
-        r_try = np.maximum(r_ok - step[idx], np.maximum(0.5 * r_ok, r_to[idx]))
+        r_try = np.maximum(r_ok - step[idx], r_to[idx])
+        if zero_length_end:  # towards zero cable length, approach geometrically
+            r_try = np.maximum(r_try, 0.5 * r_ok)
         x0, lam0 = x_ok.copy(), lam_ok.copy()
         for i, u in enumerate(idx):  # secant predictor from the last two points
             if len(rs[u]) >= 2:
                 t = (r_try[i] - r_ok[i]) / (r_ok[i] - rs[u][-2])
                 x0[i] += t * (x_ok[i] - xs[u][-2])
                 lam0[i] += t * (lam_ok[i] - lams[u][-2])
-        sol = newton(phi[idx], la[idx] * r_try, l0, a, x0, lam0, step_options)
+        sol = newton_cables(problems(idx, r_try), l0, a, x0, lam0, step_options)
         miss = np.abs(sol.x - x0).max(axis=1)
         good = sol.natural & (miss <= _PREDICTOR_TOL)
         for i, u in enumerate(idx):
             if good[i]:
                 rs[u].append(float(r_try[i]))
                 xs[u].append(sol.x[i])
-                lams[u].append(float(sol.lam[i]))
+                lams[u].append(sol.lam[i])
                 if miss[i] < _PREDICTOR_TOL / 4:
                     step[u] = min(2 * step[u], options.continuation_step)
             else:
                 step[u] /= 2
         last = np.array([rs[u][-1] for u in range(n_u)])
-        active = (step > _MIN_STEP) & (last > np.maximum(r_to, _MIN_STEP))
+        active = (step > _MIN_STEP) & (last > r_to)
+        if zero_length_end:
+            active &= last > _MIN_STEP
     return rs, xs, lams
 
 
@@ -110,8 +123,9 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
     the exact end (for straight routing on the paper's robot, 2e-3 mm of pull short of 2 n a).
     """
     phi = np.array(phis)
-    rs, xs, lams = _trace(phi, undeformed_length(phi, l0, a), l0, a, options)
-    return tuple(_finish(np.array(r), np.array(x), np.array(lam)) for r, x, lam in zip(rs, xs, lams, strict=True))
+    rs, xs, lams = trace(single_cable(phi, undeformed_length(phi, l0, a)), len(phi), 1, l0, a, options)
+    return tuple(_finish(np.array(r), np.array(x), np.array(lam)[:, 0])
+                 for r, x, lam in zip(rs, xs, lams, strict=True))
 
 
 def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
@@ -137,12 +151,13 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
             b = branches[i % n_u]
             j = max(int(np.searchsorted(-b.r, -big_r[i], side="left")) - 1, 0)  # last point with r >= target
             lo = max(j - 1, 0)
-            starts.append((b.r[lo:j + 1].tolist(), list(b.x[lo:j + 1]), b.lam[lo:j + 1].tolist()))
-        rs, xs, lams = _trace(big_phi[bad], big_la[bad], l0, a, options, starts=starts, r_to=big_r[bad])
+            starts.append((b.r[lo:j + 1].tolist(), list(b.x[lo:j + 1]), list(b.lam[lo:j + 1, None])))
+        rs, xs, lams = trace(single_cable(big_phi[bad], big_la[bad]), len(bad), 1, l0, a, options, starts=starts,
+                             r_to=big_r[bad])
         reached = np.array([r[-1] for r in rs]) <= big_r[bad] + 1e-15
         if reached.all():
             again = newton(big_phi[bad], big_la[bad] * big_r[bad], l0, a, np.array([x[-1] for x in xs]),
-                           np.array([lam[-1] for lam in lams]), options)
+                           np.array([lam[-1][0] for lam in lams]), options)
             sol.x[bad], sol.objective[bad], sol.iterations[bad] = again.x, again.objective, again.iterations
             good[bad] = again.natural
     if not good.all():

@@ -65,17 +65,43 @@ def parse_pull(text: str) -> float:
         raise InputError(f"{text!r} is not a number of mm", field="option -d/--pull") from None
 
 
+def parse_pulls(values: list[str], cables) -> dict:
+    """The -d options: ``MM`` for a file with one cable, else ``NAME=MM`` per pulled cable."""
+    names = [c.name for c in cables]
+    pulls: dict[str, float] = {}
+    for text in values:
+        if "=" in text:
+            name, _, number = text.partition("=")
+            name = name.strip()
+            if name not in names:
+                raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="option -d/--pull")
+        elif len(names) == 1:
+            name, number = names[0], text
+        else:
+            raise InputError(f"{text!r}: this file has cables {', '.join(names)}; give -d NAME=MM for each pulled "
+                             "cable", field="option -d/--pull")
+        if name in pulls:
+            raise InputError(f"cable {name!r} is given twice", field="option -d/--pull")
+        pulls[name] = parse_pull(number)
+    return pulls
+
+
 def _load(path: Path):
     from .routing_file import load_routing_file
     return load_routing_file(path)
+
+
+PullOpt = Annotated[list[str], typer.Option(
+    "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
+    help="Cable pull in mm (>= 0). With several cables, NAME=MM for each pulled cable (repeat -d); "
+         "cables not given are free.")]
 
 
 @app.command()
 @_clean_errors
 def solve(
     routing_file: RoutingArg,
-    pull: Annotated[str, typer.Option("-d", "--pull", metavar="MM", help="Cable pull in mm (>= 0).",
-                                      show_default=False)],
+    pull: PullOpt,
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="PATH",
         help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
@@ -85,30 +111,46 @@ def solve(
 
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
-    from .kinematics import solve as solve_profile
     from .output import json_text, number_text, profile_csv, profile_summary, write_text
 
-    pull_mm = parse_pull(pull)
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
     spec = _load(routing_file)
+    pulls = parse_pulls(pull, spec.cables)
     start = time.perf_counter()
-    profile = solve_profile(spec.robot, spec.routing, pull_mm)
+    if len(spec.cables) == 1:
+        from .kinematics import solve as solve_profile
+        if not pulls:
+            raise InputError("give the pull: -d MM", field="option -d/--pull")
+        profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
+        label = number_text(profile.pull_mm)
+    else:
+        from .cables import solve_cables
+        profile = solve_cables(spec.robot, spec.cables, pulls)
+        label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items()) or "0"
     elapsed = time.perf_counter() - start
-    target = output or f"outputs/{spec.stem}_d{number_text(pull_mm)}.csv"
-    write_text(target, profile_csv(profile))
+    target = output or f"outputs/{spec.stem}_d{label}.csv"
+    write_text(target, profile_csv(profile, spec.cables[0].name))
     if json_:
         summary = {"routing_file": str(routing_file), "name": spec.name,
-                   "output": None if target == "-" else target} | profile_summary(profile, elapsed)
+                   "output": None if target == "-" else target} | profile_summary(profile, elapsed, spec.cables[0].name)
         typer.echo(json_text(summary), nl=False)
         return
     tip = profile.tip
-    err.print(f"{routing_file}: pull {pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
+    if len(spec.cables) == 1:
+        err.print(f"{routing_file}: pull {profile.pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
+    else:
+        given = ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items()) or "none"
+        err.print(f"{routing_file}: pulls {given}")
     err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
     err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
-    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual "
-              f"{abs(profile.residuals).max():.1e} mm")
-    for warning in profile.warnings:
+    residuals = profile.residuals if isinstance(profile.residuals, dict) else {"": profile.residuals}
+    worst = max((abs(r).max() for r in residuals.values()), default=0.0)
+    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {worst:.1e} mm")
+    for name, slack in getattr(profile, "slack_mm", {}).items():
+        state = f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
+        err.print(f"  free cable {name}: {state}")
+    for warning in getattr(profile, "warnings", ()):
         err.print(f"  [yellow]warning:[/] {warning}", markup=True)
     if target != "-":
         err.print(f"  wrote {target}")
@@ -117,7 +159,8 @@ def solve(
 @app.command()
 @_clean_errors
 def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
-    """Show the robot, the routing, the cable lengths, La and the largest reachable pull.
+    """Show the robot, the cables and their routings, the cable lengths, La and (one cable) the
+    largest reachable pull.
 
     Example: cablebot info routings/paper_phi30.yaml
     """
@@ -126,16 +169,21 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
     from .output import json_text
 
     spec = _load(routing_file)
-    robot, routing = spec.robot, spec.routing
-    la = cable_segment_lengths(robot, routing)
-    limit = max_pull(robot, routing)
+    robot = spec.robot
+    lengths = [cable_segment_lengths(robot, c.routing) for c in spec.cables]
+    limit = max_pull(robot, spec.routing) if len(spec.cables) == 1 else None
     if json_:
-        typer.echo(json_text({
-            "routing_file": str(routing_file), "name": spec.name, "description": spec.description,
-            "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
-                      "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
-            "phi_deg": list(routing.phi_deg), "segment_cable_mm": la.tolist(), "La_mm": float(la.sum()),
-            "max_pull_mm": limit}), nl=False)
+        cables = [{"name": c.name, "start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
+                   "segment_cable_mm": la.tolist(), "La_mm": float(la.sum())}
+                  for c, la in zip(spec.cables, lengths, strict=True)]
+        document = {"routing_file": str(routing_file), "name": spec.name, "description": spec.description,
+                    "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
+                              "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
+                    "cables": cables}
+        if limit is not None:
+            document |= {"phi_deg": cables[0]["phi_deg"], "segment_cable_mm": cables[0]["segment_cable_mm"],
+                         "La_mm": cables[0]["La_mm"], "max_pull_mm": limit}
+        typer.echo(json_text(document), nl=False)
         return
     out = Console(highlight=False, soft_wrap=True)
     if spec.name:
@@ -149,11 +197,15 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
         extra += f", disk thickness {robot.disk_thickness:g} mm"
     out.print(f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
               f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}")
-    out.print("segment  phi_deg  cable_mm")
-    for k, (phi, length) in enumerate(zip(routing.phi_deg, la, strict=True)):
-        out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
-    out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
-    out.print(f"largest reachable pull: {limit:.6f} mm")
+    for cable, la in zip(spec.cables, lengths, strict=True):
+        if len(spec.cables) > 1:
+            out.print(f"cable {cable.name}: starts in hole {cable.start_hole}")
+        out.print("segment  phi_deg  cable_mm")
+        for k, (phi, length) in enumerate(zip(cable.routing.phi_deg, la, strict=True)):
+            out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
+        out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
+    if limit is not None:
+        out.print(f"largest reachable pull: {limit:.6f} mm")
 
 
 @app.command()
@@ -165,6 +217,11 @@ def sweep(
                                         show_default=False)],
     step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.")] = None,
     num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.")] = None,
+    cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
+                                              help="With several cables: the cable to sweep.")] = None,
+    pull: Annotated[list[str] | None, typer.Option(
+        "-d", "--pull", metavar="NAME=MM", show_default=False,
+        help="With several cables: hold another cable at this pull (repeat); the rest are free.")] = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for tip.csv and profiles.csv. "
                                                      "Default outputs/<stem>_sweep/.")] = None,
@@ -173,69 +230,139 @@ def sweep(
     """Sweep the pull in one batch; write the tip path (tip.csv) and every profile (profiles.csv).
 
     Pulls past the largest reachable one are not solved: the rest is written and the exit
-    code is 3.
+    code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
 
     Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot
     """
-    from .kinematics import check_pulls, max_pull, pull_grid, solve_pulls
+    from .kinematics import check_pulls, pull_grid
     from .output import atomic_file, profiles_csv, tip_csv, write_text
 
     spec = _load(routing_file)
     pulls = check_pulls(pull_grid(start, stop, step, num))
-    limit = max_pull(spec.robot, spec.routing)
-    reachable = pulls[pulls <= limit]
-    if len(reachable) == 0:
-        raise UnreachablePullError(float(pulls[0]), limit)
+    names = [c.name for c in spec.cables]
+    if len(names) > 1 and cable is None:
+        raise InputError(f"this file has cables {', '.join(names)}: name the one to sweep with --cable",
+                         field="option --cable")
+    if cable is not None and cable not in names:
+        raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
     began = time.perf_counter()
-    with _progress("solving", len(reachable)) as advance:
-        result = solve_pulls(spec.robot, spec.routing, reachable, progress=advance)
+    if len(names) == 1:
+        shapes, failure = _sweep_one(spec, pulls)
+    else:
+        held = parse_pulls(pull or [], spec.cables)
+        if cable in held:
+            raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
+        shapes, failure = _sweep_cables(spec, cable, held, pulls)
     elapsed = time.perf_counter() - began
-    write_text(folder / "tip.csv", tip_csv(result))
-    write_text(folder / "profiles.csv", profiles_csv(result))
+    solved = pulls[:len(shapes["points"])]
+    write_text(folder / "tip.csv", tip_csv(solved, shapes["points"][:, -1], shapes["deflection"], shapes["bend"]))
+    write_text(folder / "profiles.csv", profiles_csv(solved, shapes["points"], shapes["holes"], shapes["normals"]))
     written = [folder / "tip.csv", folder / "profiles.csv"]
     if plot:
         from .plotting import sweep_figure
         with atomic_file(folder / "sweep.png", "wb") as f:
-            sweep_figure(result, spec.name or spec.stem, f)
+            sweep_figure(solved, shapes["points"][:, -1], shapes["deflection"], spec.robot.L0,
+                         spec.name or spec.stem, f)
         written.append(folder / "sweep.png")
-    err.print(f"{routing_file}: {len(reachable)} pulls from {reachable[0]:g} to {reachable[-1]:g} mm "
-              f"solved in {elapsed * 1e3:.1f} ms; largest cable-length residual {abs(result.residuals).max():.1e} mm")
+    err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved[-1]:g} mm "
+              f"solved in {elapsed * 1e3:.1f} ms; largest cable-length residual {shapes['residual']:.1e} mm")
     err.print("  wrote " + ", ".join(str(p) for p in written))
-    if len(reachable) < len(pulls):
-        raise UnreachablePullError(float(pulls[len(reachable)]), limit)
+    if failure is not None:
+        raise failure
+
+
+def _sweep_one(spec, pulls):
+    """One cable: the batch solver up to the largest reachable pull."""
+    from .kinematics import max_pull, solve_pulls
+
+    limit = max_pull(spec.robot, spec.routing)
+    reachable = pulls[pulls <= limit]
+    if len(reachable) == 0:
+        raise UnreachablePullError(float(pulls[0]), limit)
+    with _progress("solving", len(reachable)) as advance:
+        result = solve_pulls(spec.robot, spec.routing, reachable, progress=advance)
+    failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
+    return {"points": result.points, "normals": result.normals, "holes": {spec.cables[0].name: result.holes},
+            "deflection": result.deflection_mm, "bend": result.tip_bend_deg,
+            "residual": float(abs(result.residuals).max())}, failure
+
+
+def _sweep_cables(spec, cable, held, pulls):
+    """Several cables: every pull of the swept cable at once; past a conflict, the longest
+    solvable start of the sweep (found by bisection)."""
+    import numpy as np
+
+    from .cables import ConflictingPullsError, solve_cables_many
+
+    def run(count):
+        return solve_cables_many(spec.robot, spec.cables, [held | {cable: float(p)} for p in pulls[:count]])
+
+    failure = None
+    try:
+        shapes = run(len(pulls))
+    except ConflictingPullsError as e:
+        good, bad = 0, len(pulls)
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            try:
+                run(mid)
+                good = mid
+            except ConflictingPullsError:
+                bad = mid
+        if good == 0:
+            raise
+        shapes = run(good)
+        failure = ConflictingPullsError(f"stopped at {cable} = {pulls[good - 1]:g} mm: {e}")
+    names = [c.name for c in spec.cables]
+    return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
+            "holes": {n: np.array([s.holes[n] for s in shapes]) for n in names},
+            "deflection": np.array([s.deflection_mm for s in shapes]),
+            "bend": np.array([s.tip_bend_deg for s in shapes]),
+            "residual": max((float(abs(r).max()) for s in shapes for r in s.residuals.values()), default=0.0)}, failure
 
 
 @app.command()
 @_clean_errors
 def plot(
     routing_file: RoutingArg,
-    pull: Annotated[list[str], typer.Option("-d", "--pull", metavar="MM",
-                                            help="A pull to draw, mm; repeat for several.", show_default=False)],
+    pull: Annotated[list[str], typer.Option(
+        "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
+        help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: "
+             "one shape.")],
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="FILE.png",
                                                 help="Figure to write. Default outputs/<stem>.png.")] = None,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and the x-z, y-z and x-y projections.
 
-    Backbone points are green, cable holes red, joined by the cable; every disk is a thin
-    circle (disk_radius, default 1.25 a).
+    Backbone points are green, cable holes red, joined by the cable (each cable in its own
+    colour); every disk is a thin circle (disk_radius, default 1.25 a).
 
     Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 -o mixed.png
     """
-    from .kinematics import solve_pulls
     from .output import atomic_file
     from .plotting import profiles_figure
 
-    pulls = sorted({0.0, *(parse_pull(p) for p in pull)})
     spec = _load(routing_file)
-    result = solve_pulls(spec.robot, spec.routing, pulls)
+    if len(spec.cables) == 1:
+        from .kinematics import solve_pulls
+        pulls = sorted({0.0, *(parse_pull(p.split("=")[-1]) for p in pull)})
+        result = solve_pulls(spec.robot, spec.routing, pulls)
+        shapes = [result.profile(i) for i in range(len(result))]
+        said = ", ".join(f"{p:g}" for p in pulls) + " mm"
+    else:
+        from .cables import solve_cables
+        given = parse_pulls(pull, spec.cables)
+        shapes = [solve_cables(spec.robot, spec.cables, {}), solve_cables(spec.robot, spec.cables, given)]
+        said = ", ".join(f"{n} {mm:g} mm" for n, mm in given.items())
     target = output or Path("outputs") / f"{spec.stem}.png"
     title = spec.name or spec.stem
     if spec.description:
         title += f"\n{spec.description}"
+    labels = None if len(spec.cables) == 1 else ["unpulled", said]
     with atomic_file(target, "wb") as f:
-        profiles_figure([result.profile(i) for i in range(len(result))], title, f)
-    err.print(f"{routing_file}: drew pulls {', '.join(f'{p:g}' for p in pulls)} mm; wrote {target}")
+        profiles_figure(shapes, title, f, labels=labels)
+    err.print(f"{routing_file}: drew {said}; wrote {target}")
 
 
 @app.command()

@@ -14,10 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
-from .kinematics import Profile, Sweep
+from .kinematics import Profile
 
-PROFILE_COLUMNS = ["disk", "x_mm", "y_mm", "z_mm", "cable_x_mm", "cable_y_mm", "cable_z_mm",
-                   "normal_x", "normal_y", "normal_z"]
 TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "tip_bend_deg"]
 #: Significant digits in CSV files: 12 keeps picometres on a metre-long robot.
 _DIGITS = 12
@@ -40,46 +38,63 @@ def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str
     return out.getvalue()
 
 
-def profile_csv(profile: Profile) -> str:
+def profile_columns(cable_names) -> list[str]:
+    """disk, the backbone point, one triple per cable (``<name>_x_mm`` ...), the disk normal."""
+    triples = [f"{name}_{axis}_mm" for name in cable_names for axis in "xyz"]
+    return ["disk", "x_mm", "y_mm", "z_mm", *triples, "normal_x", "normal_y", "normal_z"]
+
+
+def cable_holes(shape, name: str = "cable") -> dict:
+    """Every cable's holes of a profile or sweep: {name: (..., n+1, 3)} (one cable: ``name``)."""
+    return shape.holes if isinstance(shape.holes, dict) else {name: shape.holes}
+
+
+def profile_csv(profile, cable_name: str = "cable") -> str:
     """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n)."""
+    holes = cable_holes(profile, cable_name)
     disks = np.arange(len(profile.points), dtype=float)[:, None]
-    return csv_text(PROFILE_COLUMNS, np.hstack([disks, profile.points, profile.holes, profile.normals]), 0)
+    return csv_text(profile_columns(holes), np.hstack([disks, profile.points, *holes.values(), profile.normals]), 0)
 
 
-def tip_csv(sweep: Sweep) -> str:
+def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg) -> str:
     """One row per pull: the tip point, its deflection and the tip disk's bend."""
-    rows = np.column_stack([sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg])
-    return csv_text(TIP_COLUMNS, rows)
+    return csv_text(TIP_COLUMNS, np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg]))
 
 
-def profiles_csv(sweep: Sweep) -> str:
-    """One row per pull and disk: pull_mm followed by the profile columns."""
-    n1 = sweep.points.shape[1]
-    pulls = np.repeat(sweep.pulls_mm, n1)[:, None]
-    disks = np.tile(np.arange(n1, dtype=float), len(sweep))[:, None]
-    rows = np.hstack([pulls, disks, sweep.points.reshape(-1, 3), sweep.holes.reshape(-1, 3),
-                      sweep.normals.reshape(-1, 3)])
-    return csv_text(["pull_mm", *PROFILE_COLUMNS], rows, 1)
+def profiles_csv(pulls_mm, points, holes: dict, normals) -> str:
+    """One row per pull and disk: pull_mm followed by the profile columns. points, normals and
+    every holes[name] are (P, n+1, 3)."""
+    n_p, n1 = points.shape[:2]
+    pulls = np.repeat(pulls_mm, n1)[:, None]
+    disks = np.tile(np.arange(n1, dtype=float), n_p)[:, None]
+    rows = np.hstack([pulls, disks, points.reshape(-1, 3), *(h.reshape(-1, 3) for h in holes.values()),
+                      normals.reshape(-1, 3)])
+    return csv_text(["pull_mm", *profile_columns(holes)], rows, 1)
 
 
-def profile_summary(profile: Profile, solve_time_s: float | None = None) -> dict:
-    """A JSON-ready summary of one profile (plain floats and lists)."""
+def profile_summary(profile, solve_time_s: float | None = None, cable_name: str = "cable") -> dict:
+    """A JSON-ready summary of one profile (plain floats and lists): one cable or several."""
+    holes = cable_holes(profile, cable_name)
     summary = {
-        "pull_mm": profile.pull_mm,
-        "max_pull_mm": profile.max_pull_mm,
-        "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),
         "tip_mm": profile.tip.tolist(),
-        "tip_cable_mm": profile.holes[-1].tolist(),
         "tip_normal": profile.normals[-1].tolist(),
         "tip_deflection_mm": profile.deflection_mm,
         "tip_bend_deg": profile.tip_bend_deg,
-        "max_cable_residual_mm": float(np.abs(profile.residuals).max()),
-        "newton_iterations": int(profile.iterations.max()),
-        "warnings": list(profile.warnings),
         "points_mm": profile.points.tolist(),
-        "cable_mm": profile.holes.tolist(),
         "normals": profile.normals.tolist(),
     }
+    if isinstance(profile, Profile):
+        summary = {"pull_mm": profile.pull_mm, "max_pull_mm": profile.max_pull_mm,
+                   "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),
+                   "tip_cable_mm": profile.holes[-1].tolist()} | summary | {
+            "max_cable_residual_mm": float(np.abs(profile.residuals).max()),
+            "newton_iterations": int(profile.iterations.max()), "warnings": list(profile.warnings),
+            "cable_mm": profile.holes.tolist()}
+    else:
+        summary = {"pulls_mm": dict(profile.pulls_mm)} | summary | {
+            "max_cable_residual_mm": max((float(np.abs(r).max()) for r in profile.residuals.values()), default=0.0),
+            "slack_mm": dict(profile.slack_mm),
+            "cables_mm": {name: h.tolist() for name, h in holes.items()}}
     if solve_time_s is not None:
         summary["solve_time_s"] = solve_time_s
     return summary

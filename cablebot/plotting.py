@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import Profile, Sweep
+from .kinematics import Profile
 
 #: Figure size (inches) and resolution: 1920 x 1200 pixels.
 _SIZE = (16, 10)
@@ -14,11 +14,19 @@ _BACKBONE = "#1a9641"   # green markers: backbone points
 _CABLE_MARK = "#d7191c"  # red markers: cable holes
 _CABLE_LINE = "#252525"  # the cable itself
 _UNPULLED = "#9e9e9e"
+#: One colour per cable, the first the paper's dark cable line.
+_CABLE_COLOURS = [_CABLE_LINE, "#e66101", "#5e3c99", "#0571b0", "#ca0020", "#4dac26"]
 
 
 def _figure():
     from matplotlib.figure import Figure
     return Figure(figsize=_SIZE, dpi=_DPI, layout="constrained")
+
+
+def _unpulled(profile) -> bool:
+    """A profile at zero pull (one cable), or with no cable pulled (several)."""
+    pulls = getattr(profile, "pulls_mm", None)
+    return not any(pulls.values()) if isinstance(pulls, dict) else profile.pull_mm == 0
 
 
 def disk_circles(profile: Profile, radius: float, samples: int = 48) -> np.ndarray:
@@ -47,11 +55,13 @@ def _draw(ax, profile: Profile, radius: float, colour: str, label: str, faded: b
     ax.plot(*pick(profile.points), color=colour, lw=2.2, alpha=alpha, label=label)
     for rim in disk_circles(profile, radius):
         ax.plot(*pick(rim), color=colour, lw=0.8, alpha=0.7 * alpha)
-    ax.plot(*pick(profile.holes), color=_CABLE_LINE, lw=1.3, alpha=alpha)
+    holes = profile.holes if isinstance(profile.holes, dict) else {"cable": profile.holes}
     mark = dict(s=18 if projection is None else 14, alpha=alpha, depthshade=False) if projection is None else \
         dict(s=14, alpha=alpha, zorder=3)
+    for k, points in enumerate(holes.values()):
+        ax.plot(*pick(points), color=_CABLE_COLOURS[k % len(_CABLE_COLOURS)], lw=1.3, alpha=alpha)
+        ax.scatter(*pick(points), color=_CABLE_MARK, edgecolors="none", **mark)
     ax.scatter(*pick(profile.points), color=_BACKBONE, edgecolors="none", **mark)
-    ax.scatter(*pick(profile.holes), color=_CABLE_MARK, edgecolors="none", **mark)
 
 
 def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: float | None = None,
@@ -72,15 +82,15 @@ def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: floa
     ax3 = fig.add_subplot(grid[:, 0], projection="3d")
     views = [(0, 2, "x (mm)", "z (mm)", "x-z"), (1, 2, "y (mm)", "z (mm)", "y-z"), (0, 1, "x (mm)", "y (mm)", "x-y")]
     axes2 = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[0, 2]), fig.add_subplot(grid[1, 1:])]
-    pulled = [p for p in profiles if p.pull_mm > 0]
-    colours = colormaps["viridis"](np.linspace(0.1, 0.8, max(len(pulled), 1)))
+    unpulled = [_unpulled(p) for p in profiles]
+    colours = colormaps["viridis"](np.linspace(0.1, 0.8, max(unpulled.count(False), 1)))
     styles = []
     for k, p in enumerate(profiles):
         text = labels[k] if labels else None
-        if p.pull_mm == 0:
+        if unpulled[k]:
             styles.append((_UNPULLED, text or "unpulled", True))
         else:
-            styles.append((colours[pulled.index(p)], text or f"pull {p.pull_mm:g} mm", False))
+            styles.append((colours[unpulled[:k].count(False)], text or f"pull {p.pull_mm:g} mm", False))
     for k, (p, (colour, label, faded)) in enumerate(zip(profiles, styles, strict=True)):
         _draw(ax3, p, radius, colour, label, faded)
         for ax, (i, j, *_rest) in zip(axes2, views, strict=True):
@@ -106,32 +116,34 @@ def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: floa
         ax.grid(True, lw=0.3, alpha=0.5)
     handles = [Line2D([], [], color=c, lw=2.2, alpha=0.45 if f else 1.0, label=lab) for c, lab, f in styles]
     handles += [Line2D([], [], color=_BACKBONE, marker="o", ls="none", label="backbone points"),
-                Line2D([], [], color=_CABLE_MARK, marker="o", ls="none", label="cable holes"),
-                Line2D([], [], color=_CABLE_LINE, lw=1.3, label="cable")]
+                Line2D([], [], color=_CABLE_MARK, marker="o", ls="none", label="cable holes")]
+    names = list(profiles[0].holes) if isinstance(profiles[0].holes, dict) else ["cable"]
+    handles += [Line2D([], [], color=_CABLE_COLOURS[k % len(_CABLE_COLOURS)], lw=1.3,
+                       label="cable" if names == ["cable"] else f"cable {name}") for k, name in enumerate(names)]
     if markers is not None:
         handles.append(Line2D([], [], color="black", marker="x", ls="none", label=marker_label))
     ax3.legend(handles=handles, loc="upper left", fontsize=10)
     fig.savefig(path, format="png", metadata={"Software": None})
 
 
-def sweep_figure(sweep: Sweep, title: str, path) -> None:
-    """Write a PNG: the tip's path in 3D (equal axes) and the tip deflection against the pull."""
+def sweep_figure(pulls_mm, tips, deflection_mm, L0: float, title: str, path) -> None:
+    """Write a PNG: the tip's path in 3D (equal axes) and the tip deflection against the pull.
+    pulls_mm (P,), tips (P, 3) mm, deflection_mm (P,); L0 draws the unpulled backbone."""
     fig = _figure()
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    tip = sweep.tip
-    ax3.plot(tip[:, 0], tip[:, 1], tip[:, 2], color=_CABLE_LINE, lw=1.8, label="tip path")
-    ax3.scatter(*tip[0], color=_BACKBONE, s=30, depthshade=False, label=f"pull {sweep.pulls_mm[0]:g} mm")
-    ax3.scatter(*tip[-1], color=_CABLE_MARK, s=30, depthshade=False, label=f"pull {sweep.pulls_mm[-1]:g} mm")
-    base = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, sweep.robot.L0]])
+    ax3.plot(tips[:, 0], tips[:, 1], tips[:, 2], color=_CABLE_LINE, lw=1.8, label="tip path")
+    ax3.scatter(*tips[0], color=_BACKBONE, s=30, depthshade=False, label=f"pull {pulls_mm[0]:g} mm")
+    ax3.scatter(*tips[-1], color=_CABLE_MARK, s=30, depthshade=False, label=f"pull {pulls_mm[-1]:g} mm")
+    base = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, L0]])
     ax3.plot(*base.T, color=_UNPULLED, lw=1, ls="--", label="unpulled backbone")
-    _equal_3d(ax3, np.concatenate([tip, base]))
+    _equal_3d(ax3, np.concatenate([tips, base]))
     ax3.set_xlabel("x (mm)")
     ax3.set_ylabel("y (mm)")
     ax3.set_zlabel("z (mm)")
     ax3.set_title(f"{title}: tip path")
     ax3.legend(loc="upper left")
     ax = fig.add_subplot(1, 2, 2)
-    ax.plot(sweep.pulls_mm, sweep.deflection_mm, color=_BACKBONE, lw=2)
+    ax.plot(pulls_mm, deflection_mm, color=_BACKBONE, lw=2)
     ax.set_xlabel("pull (mm)")
     ax.set_ylabel("tip deflection (mm)")
     ax.set_title("tip deflection against pull")

@@ -16,10 +16,12 @@ from pathlib import Path
 
 import yaml
 
+from .cables import Cable, check_cables
 from .errors import InputError
 from .model import Robot, Routing
 
-TOP_KEYS = ("robot", "routing", "name", "description")
+TOP_KEYS = ("robot", "routing", "cables", "name", "description")
+CABLE_KEYS = ("name", "start_hole", "phi")
 ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
 ROUTING_KEYS = ("phi",)
@@ -36,9 +38,14 @@ class RoutingFile:
 
     path: Path
     robot: Robot
-    routing: Routing
+    cables: tuple[Cable, ...]
     name: str | None = None
     description: str | None = None
+
+    @property
+    def routing(self) -> Routing:
+        """The first cable's routing (the only one in a ``routing:`` file)."""
+        return self.cables[0].routing
 
     @property
     def stem(self) -> str:
@@ -161,20 +168,62 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
     return _build(reader, nodes, lambda: Robot(**values))
 
 
-def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Routing:
-    keys = reader.mapping(value, "routing", ROUTING_KEYS)
-    if "phi" not in keys:
-        raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
-    phi_node = keys["phi"][1]
-    phis, nodes = reader.numbers(phi_node, "routing.phi")
+def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) -> Routing:
+    """A routing from its phi node: one number for every segment, or one per segment."""
+    phis, nodes = reader.numbers(phi_node, field)
     if not isinstance(phi_node, yaml.SequenceNode):  # one number: every segment
         try:
             return Routing.for_robot(robot, phis[0])
         except InputError as e:
-            raise InputError(e.message, source=reader.shown, line=phi_node.start_mark.line + 1,
-                             field="routing.phi") from None
-    field_nodes = {"routing.phi": phi_node} | {f"routing.phi[{i}]": n for i, n in enumerate(nodes)}
-    return _build(reader, field_nodes, lambda: Routing.for_robot(robot, phis))
+            raise InputError(e.message, source=reader.shown, line=phi_node.start_mark.line + 1, field=field) from None
+    prefix = field.rsplit(".phi", 1)[0]
+    field_nodes = {field: phi_node} | {f"{field}[{i}]": n for i, n in enumerate(nodes)}
+    try:
+        return Routing.for_robot(robot, phis)
+    except InputError as e:
+        where = (e.field or "").replace("routing.", f"{prefix}.") if prefix != "routing" else e.field
+        node = field_nodes.get(where or "", phi_node)
+        raise InputError(e.message, source=reader.shown, line=node.start_mark.line + 1, field=where) from None
+
+
+def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Routing:
+    keys = reader.mapping(value, "routing", ROUTING_KEYS)
+    if "phi" not in keys:
+        raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
+    return _read_phi(reader, keys["phi"][1], "routing.phi", robot)
+
+
+def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable, ...]:
+    if not isinstance(value, yaml.SequenceNode) or not value.value:
+        raise reader.error(value, "cables", "expected a list of cables (each with name, start_hole, phi)")
+    cables, nodes = [], []
+    for i, item in enumerate(value.value):
+        where = f"cables[{i}]"
+        keys = reader.mapping(item, where, CABLE_KEYS)
+        missing = [k for k in CABLE_KEYS if k not in keys]
+        if missing:
+            raise reader.error(item, where, f"missing {', '.join(missing)} (a cable needs name, start_hole, phi)")
+        name = reader.text(keys["name"][1], f"{where}.name")
+        start = reader.number(keys["start_hole"][1], f"{where}.start_hole")
+        if not start.is_integer():
+            raise reader.error(keys["start_hole"][1], f"{where}.start_hole", f"{start:g} is not a hole number")
+        routing = _read_phi(reader, keys["phi"][1], f"{where}.phi", robot)
+        cables.append(Cable(name=name, start_hole=int(start), routing=routing))
+        nodes.append(keys)
+    try:
+        check_cables(robot, tuple(cables))
+    except InputError as e:
+        line = value.start_mark.line + 1
+        if e.field and e.field.startswith("cables["):
+            i = int(e.field[7:e.field.index("]")])
+            key = e.field.split(".", 1)[1] if "." in e.field else "name"
+            line = nodes[i].get(key, nodes[i]["name"])[1].start_mark.line + 1
+        elif "both pass through" in e.message:
+            second = e.message.split("'")[3]
+            i = [c.name for c in cables].index(second)
+            line = nodes[i]["name"][1].start_mark.line + 1
+        raise InputError(e.message, source=reader.shown, line=line, field=e.field) from None
+    return tuple(cables)
 
 
 def load_routing_file(path: str | Path) -> RoutingFile:
@@ -186,13 +235,18 @@ def load_routing_file(path: str | Path) -> RoutingFile:
         raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1,
                          field="robot")
     robot = _read_robot(reader, top["robot"][1], top["robot"][0])
-    if "routing" not in top:
-        raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1,
-                         field="routing")
-    routing = _read_routing(reader, top["routing"][1], top["routing"][0], robot)
+    if "routing" not in top and "cables" not in top:
+        raise InputError("missing (a routing file needs robot: and routing:, or cables:)", source=str(path),
+                         line=1, field="routing")
+    if "routing" in top and "cables" in top:
+        raise reader.error(top["cables"][0], "cables", "give routing: (one cable) or cables:, not both")
+    if "cables" in top:
+        cables = _read_cables(reader, top["cables"][1], robot)
+    else:
+        cables = (Cable("cable", 0, _read_routing(reader, top["routing"][1], top["routing"][0], robot)),)
     name = reader.text(top["name"][1], "name") if "name" in top else None
     description = reader.text(top["description"][1], "description") if "description" in top else None
-    return RoutingFile(path=path, robot=robot, routing=routing, name=name, description=description)
+    return RoutingFile(path=path, robot=robot, cables=cables, name=name, description=description)
 
 
 def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:

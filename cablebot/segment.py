@@ -21,7 +21,7 @@ theta = atan2(|e x u|, e.u), which keeps full precision near zero.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -98,41 +98,41 @@ def _acos2_parts(cos_t, sin_t, xp):
     return th2, -2.0 * d1, 2.0 * d2
 
 
-def _kkt_terms(c1, c2, psi, lam, cos_phi, sin_phi, length, l0, a, xp):
-    """The KKT system's entries, written once for arrays and for floats (``xp``).
-
-    Returns objective, the residual (s1, s2, s3, g), the error measure and the distinct
-    Jacobian entries k11, k12, k13, k22, k23, k33 (Hessian of the Lagrangian) and
-    gg1, gg2, gg3 (constraint gradient).
-    """
+def _objective_terms(c1, c2, psi, xp):
+    """f = acos(u1)^2 + acos(v2)^2 with its gradient (3) and Hessian (6: 11 12 13 22 23 33)."""
     c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
     co, si = xp.cos(psi), xp.sin(psi)
     cm = c1 * co + c2 * si
     cmp = c2 * co - c1 * si
     u1, u2, u3 = co - 2 * cm * c1, si - 2 * cm * c2, -2 * cm * c3
     v1, v2, v3 = -si - 2 * cmp * c1, co - 2 * cmp * c2, -2 * cmp * c3
-
-    # Objective: F(u1) + F(v2), F = acos^2, with the angles' sines from cross products.
+    # The angles' sines come from cross products (full precision near zero).
     fa, dA, ddA = _acos2_parts(u1, xp.sqrt(u2 * u2 + u3 * u3), xp)
     fb, dB, ddB = _acos2_parts(v2, xp.sqrt(v1 * v1 + v3 * v3), xp)
-    objective = fa + fb
     # Gradients of u1 = R11 and v2 = R22 with respect to (c1, c2, psi).
     a1, a2, a3 = -2 * (co * c1 + cm), -2 * si * c1, v1
     b1, b2, b3 = 2 * si * c2, -2 * (co * c2 + cmp), -u2
-    gf1 = dA * a1 + dB * b1
-    gf2 = dA * a2 + dB * b2
-    gf3 = dA * a3 + dB * b3
-    hf11 = ddA * a1 * a1 + ddB * b1 * b1 - 4 * co * dA
-    hf12 = ddA * a1 * a2 + ddB * b1 * b2 + 2 * si * (dB - dA)
-    hf22 = ddA * a2 * a2 + ddB * b2 * b2 - 4 * co * dB
-    hf13 = ddA * a1 * a3 + ddB * b1 * b3 + dA * (2 * si * c1 - 2 * cmp) + dB * 2 * co * c2
-    hf23 = ddA * a2 * a3 + ddB * b2 * b3 - dA * 2 * co * c1 + dB * (2 * si * c2 + 2 * cm)
-    hf33 = ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2
+    return (fa + fb, dA * a1 + dB * b1, dA * a2 + dB * b2, dA * a3 + dB * b3,
+            ddA * a1 * a1 + ddB * b1 * b1 - 4 * co * dA,
+            ddA * a1 * a2 + ddB * b1 * b2 + 2 * si * (dB - dA),
+            ddA * a1 * a3 + ddB * b1 * b3 + dA * (2 * si * c1 - 2 * cmp) + dB * 2 * co * c2,
+            ddA * a2 * a2 + ddB * b2 * b2 - 4 * co * dB,
+            ddA * a2 * a3 + ddB * b2 * b3 - dA * 2 * co * c1 + dB * (2 * si * c2 + 2 * cm),
+            ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2)
 
-    # Cable chord d = kappa c + a m - a e_phi and its derivatives.
+
+def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
+    """One cable's length constraint g = (|d|^2 - L^2) / (2 L) with its gradient (3) and
+    Hessian (6). The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of
+    disk k+1 at angle psi in its frame (psi: the twist plus the hole's angle on the disk):
+    d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0), m = (cos psi, sin psi, 0)."""
+    c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
+    co, si = xp.cos(psi), xp.sin(psi)
+    cm = c1 * co + c2 * si
+    cmp = c2 * co - c1 * si
     kap = l0 - 2 * a * cm
-    d1 = kap * c1 + a * (co - cos_phi)
-    d2 = kap * c2 + a * (si + sin_phi)
+    d1 = kap * c1 + a * (co - cos_eta)
+    d2 = kap * c2 + a * (si - sin_eta)
     d3 = kap * c3
     r1, r2 = c1 / c3, c2 / c3
     j11, j21, j31 = kap - 2 * a * co * c1, -2 * a * co * c2, -2 * a * co * c3 - kap * r1
@@ -143,87 +143,125 @@ def _kkt_terms(c1, c2, psi, lam, cos_phi, sin_phi, length, l0, a, xp):
     e2 = d2 - d3 * r2
     ic3 = kap * d3 / c3**3
     inv_l = 1.0 / length
-    g = (d1 * d1 + d2 * d2 + d3 * d3 - length * length) * (0.5 * inv_l)
-    gg1 = (-2 * a * co * dc + kap * e1) * inv_l
-    gg2 = (-2 * a * si * dc + kap * e2) * inv_l
-    gg3 = (-2 * a * cmp * dc + a * (d2 * co - d1 * si)) * inv_l
-    hg11 = (j11 * j11 + j21 * j21 + j31 * j31 - 4 * a * co * e1 - ic3 * (1 - c2 * c2)) * inv_l
-    hg12 = (j11 * j12 + j21 * j22 + j31 * j32 - 2 * a * (co * e2 + si * e1) - ic3 * c1 * c2) * inv_l
-    hg22 = (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l
-    hg13 = (j11 * j13 + j21 * j23 + j31 * j33 + 2 * a * (si * dc - cmp * e1)) * inv_l
-    hg23 = (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l
-    hg33 = (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l
-
-    s1, s2, s3 = gf1 + lam * gg1, gf2 + lam * gg2, gf3 + lam * gg3
-    # Stationarity is measured relative to the objective's gradient: near a turned-over disk
-    # the multiplier grows without bound, and the rounding of lam * grad g with it.
-    grad_size = xp.maximum(xp.maximum(xp.abs(gf1), xp.abs(gf2)), xp.abs(gf3))
-    stat = xp.maximum(xp.maximum(xp.abs(s1), xp.abs(s2)), xp.abs(s3)) / (1.0 + grad_size)
-    error = xp.maximum(stat, xp.abs(g))
-    return (objective, s1, s2, s3, g, error,
-            hf11 + lam * hg11, hf12 + lam * hg12, hf13 + lam * hg13,
-            hf22 + lam * hg22, hf23 + lam * hg23, hf33 + lam * hg33, gg1, gg2, gg3)
+    return ((d1 * d1 + d2 * d2 + d3 * d3 - length * length) * (0.5 * inv_l),
+            (-2 * a * co * dc + kap * e1) * inv_l,
+            (-2 * a * si * dc + kap * e2) * inv_l,
+            (-2 * a * cmp * dc + a * (d2 * co - d1 * si)) * inv_l,
+            (j11 * j11 + j21 * j21 + j31 * j31 - 4 * a * co * e1 - ic3 * (1 - c2 * c2)) * inv_l,
+            (j11 * j12 + j21 * j22 + j31 * j32 - 2 * a * (co * e2 + si * e1) - ic3 * c1 * c2) * inv_l,
+            (j11 * j13 + j21 * j23 + j31 * j33 + 2 * a * (si * dc - cmp * e1)) * inv_l,
+            (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l,
+            (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l,
+            (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l)
 
 
 #: Up to this many problems, the KKT entries are evaluated with Python floats.
 _SCALAR_BATCH = 12
-#: Where the (4, 4) Jacobian's entries stand in the list _kkt_terms returns (15: zero).
-_JACOBIAN_TERMS = np.array([[6, 7, 8, 12], [7, 9, 10, 13], [8, 10, 11, 14], [12, 13, 14, 15]])
+#: The 6 distinct entries of a symmetric 3 x 3 matrix, in the order the terms give them.
+_SYM = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
 
 
-def kkt_system(x, lam, cos_phi, sin_phi, length, l0, a):
-    """Residual and Jacobian of the KKT system of N segment problems.
+@dataclass(frozen=True)
+class Cables:
+    """The cable constraints of N segment problems, m pulled cables each (arrays (N, m)): the
+    angle eta of the cable's hole in disk k, in the frame F; the angle gamma of its hole in
+    disk k+1 on that disk (from u); and the target cable length, mm."""
+
+    cos_eta: np.ndarray
+    sin_eta: np.ndarray
+    gamma: np.ndarray
+    length: np.ndarray
+
+    @classmethod
+    def single(cls, phi, length) -> Cables:
+        """The one cable of MODEL.md: from a (cos phi, -sin phi, 0) to disk k+1's hole at u."""
+        phi = np.asarray(phi, dtype=float)
+        return cls(np.cos(phi)[:, None], -np.sin(phi)[:, None], np.zeros((len(phi), 1)),
+                   np.asarray(length, dtype=float)[:, None])
+
+
+def kkt_system(x, lam, cables: Cables, l0, a):
+    """Residual and Jacobian of the KKT system of N segment problems with m cables each.
 
     Parameters
     ----------
-    x : (N, 3) unknowns (c1, c2, psi); lam : (N,) multipliers.
-    cos_phi, sin_phi : (N,) of the routing angle; length : (N,) target cable length, mm.
+    x : (N, 3) unknowns (c1, c2, psi); lam : (N, m) multipliers; cables : the constraints.
     l0, a : segment length and hole radius, mm.
 
     Returns
     -------
-    objective (N,); residual (N, 4) = (grad f + lam grad g, g); error (N,), the largest
-    residual with stationarity taken relative to 1 + max|grad f|; jacobian (N, 4, 4).
+    objective (N,); residual (N, 3 + m) = (grad f + sum_j lam_j grad g_j, g); error (N,), the
+    largest residual with stationarity taken relative to 1 + max|grad f|; jacobian
+    (N, 3 + m, 3 + m).
     """
-    if len(lam) <= _SCALAR_BATCH:
-        rows = np.array([_kkt_terms(*args, l0, a, _ScalarMath) + (0.0,) for args in
-                         zip(x[:, 0].tolist(), x[:, 1].tolist(), x[:, 2].tolist(), lam.tolist(),
-                             cos_phi.tolist(), sin_phi.tolist(), length.tolist(), strict=True)])
-        jac = rows[:, _JACOBIAN_TERMS]
-        terms = rows.T
+    n_prob, m = lam.shape
+    if n_prob <= _SCALAR_BATCH:
+        psi_j = (x[:, 2:3] + cables.gamma).tolist()
+        per = (cables.cos_eta.tolist(), cables.sin_eta.tolist(), cables.length.tolist())
+        rows = []
+        for i, (c1, c2, psi) in enumerate(x.tolist()):
+            row = _objective_terms(c1, c2, psi, _ScalarMath)
+            for j in range(m):
+                row += _cable_terms(c1, c2, psi_j[i][j], per[0][i][j], per[1][i][j], per[2][i][j], l0, a,
+                                    _ScalarMath)
+            rows.append(row)
+        table = np.array(rows)  # (N, 10 + 10 m)
+        obj, cab = table[:, :10], table[:, 10:].reshape(n_prob, m, 10)
     else:
-        terms = _kkt_terms(x[:, 0], x[:, 1], x[:, 2], lam, cos_phi, sin_phi, length, l0, a, _NumpyMath)
-        jac = np.zeros((len(lam), 4, 4))
-        for (i, j), term in np.ndenumerate(_JACOBIAN_TERMS[:, :3]):
-            jac[:, i, j] = jac[:, j, i] = terms[term]
-    objective, residual, error = terms[0], np.stack(terms[1:5], axis=1), terms[5]
-    return objective, residual, error, jac
+        obj = np.stack(_objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath), axis=1)
+        cab = np.stack([np.stack(_cable_terms(x[:, 0], x[:, 1], x[:, 2] + cables.gamma[:, j], cables.cos_eta[:, j],
+                                              cables.sin_eta[:, j], cables.length[:, j], l0, a, _NumpyMath), axis=1)
+                        for j in range(m)], axis=1)  # (N, m, 10)
+    grad_f, grads, g = obj[:, 1:4], cab[:, :, 1:4], cab[:, :, 0]
+    hess = obj[:, 4:] + np.einsum("nj,njk->nk", lam, cab[:, :, 4:])  # (N, 6)
+    stationarity = grad_f + np.einsum("nj,njk->nk", lam, grads)
+    residual = np.concatenate([stationarity, g], axis=1)
+    # Stationarity is measured relative to the objective's gradient: near a turned-over disk
+    # the multiplier grows without bound, and the rounding of lam * grad g with it.
+    error = np.maximum(np.abs(stationarity).max(axis=1) / (1.0 + np.abs(grad_f).max(axis=1)),
+                       np.abs(g).max(axis=1))
+    jac = np.zeros((n_prob, 3 + m, 3 + m))
+    for k, (i, j) in enumerate(_SYM):
+        jac[:, i, j] = jac[:, j, i] = hess[:, k]
+    jac[:, 3:, :3] = grads
+    jac[:, :3, 3:] = grads.transpose(0, 2, 1)
+    return obj[:, 0], residual, error, jac
 
 
 def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
-    """Solve N segment problems by Newton's method on the KKT system, all at once.
+    """Solve N one-cable segment problems (MODEL.md) by Newton's method, all at once.
 
     phi : (N,) routing angles, rad; length : (N,) target cable lengths, mm; l0, a in mm.
     x0, lam0 : starting point, (N, 3) and (N,); default the undeformed pose (x = 0, lam = 0).
-    Returns a SegmentSolution; it never raises for non-convergence (see ``converged``).
+    Returns a SegmentSolution with lam of shape (N,); it never raises for non-convergence.
     """
-    n_prob = len(length)
-    z = np.zeros((n_prob, 4))  # (c1, c2, psi, lam)
+    lam0 = None if lam0 is None else np.asarray(lam0, dtype=float)[:, None]
+    sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options)
+    return replace(sol, lam=sol.lam[:, 0])
+
+
+def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
+    """Solve N segment problems with m cable constraints each by Newton's method on the KKT
+    system, all at once. x0 (N, 3) and lam0 (N, m) default to the undeformed pose and zero.
+    Returns a SegmentSolution (lam (N, m)); ``natural`` holds where the solution is a strict
+    constrained minimum."""
+    n_prob, m = cables.length.shape
+    z = np.zeros((n_prob, 3 + m))  # (c1, c2, psi, lam_1 .. lam_m)
     if x0 is not None:
         z[:, :3] = x0
     if lam0 is not None:
-        z[:, 3] = lam0
+        z[:, 3:] = lam0
     q = z[:, 0] ** 2 + z[:, 1] ** 2
     if (q >= 1.0).any():  # a starting guess extrapolated past the turned-over disk
         z[q >= 1.0, :2] *= (0.999 / np.sqrt(q[q >= 1.0]))[:, None]
     with np.errstate(all="ignore"):  # a non-finite step fails its problem (see converged)
-        return _newton_loop(z, np.cos(phi), np.sin(phi), length, l0, a, options)
+        return _newton_loop(z, cables, l0, a, options)
 
 
-def _newton_loop(z, cos_phi, sin_phi, length, l0, a, options):
+def _newton_loop(z, cables, l0, a, options):
     iterations = np.zeros(len(z), dtype=int)
     for it in range(options.max_iter + 1):
-        objective, res, err, jac = kkt_system(z[:, :3], z[:, 3], cos_phi, sin_phi, length, l0, a)
+        objective, res, err, jac = kkt_system(z[:, :3], z[:, 3:], cables, l0, a)
         done = err <= options.tol
         if it == options.max_iter or done.all():
             break
@@ -241,11 +279,17 @@ def _newton_loop(z, cos_phi, sin_phi, length, l0, a, options):
             step[outside] *= 0.5 * t_edge[:, None]
         z = z + step
     converged = done & np.isfinite(z).all(axis=1)
-    # Second-order check: with one constraint, det(K) < 0 iff the 2x2 reduced Hessian has
-    # positive determinant; along a branch started at a minimum that means still a minimum.
-    natural = converged & (np.linalg.det(jac) < 0.0)
-    return SegmentSolution(x=z[:, :3], lam=z[:, 3], objective=objective, residual=err,
-                           iterations=iterations, converged=converged, natural=natural)
+    # Second-order check: the reduced Hessian is positive definite iff the KKT matrix has
+    # exactly m negative eigenvalues and none zero (with one cable: iff det < 0, along a
+    # branch that starts at a minimum).
+    m = z.shape[1] - 3
+    if m == 1:
+        minimum = np.linalg.det(jac) < 0.0
+    else:
+        eig = np.linalg.eigvalsh(np.where(np.isfinite(jac), jac, 0.0))
+        minimum = ((eig < 0).sum(axis=1) == m) & (np.abs(eig).min(axis=1) > 0)
+    return SegmentSolution(x=z[:, :3], lam=z[:, 3:], objective=objective, residual=err,
+                           iterations=iterations, converged=converged, natural=converged & minimum)
 
 
 def _newton_steps(jac, res):

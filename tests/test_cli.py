@@ -105,7 +105,7 @@ def test_interrupted_write_leaves_no_file(work, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(output, "profile_csv", lambda profile: "disk,x_mm\n" + "0,1\n" * 5)
+    monkeypatch.setattr(output, "profile_csv", lambda *args: "disk,x_mm\n" + "0,1\n" * 5)
     real_replace = os.replace
     monkeypatch.setattr(output.os, "replace", interrupted)
     r = run("solve", "mixed.yaml", "-d", 5)

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cablebot import InputError, Robot, Routing, SolverOptions, UnreachablePullError, max_pull, solve, solve_pulls
-from cablebot.segment import kkt_system, newton
+from cablebot.segment import Cables, kkt_system, newton
 
 PAPER = Robot(L0=180, n=9, a=8, holes=12)
 MIXED = [30, 30, 30, 30, 0, -30, -30, -30, -30]
@@ -205,27 +205,25 @@ def test_disk_contact_is_a_warning_where_the_disks_really_touch():
     assert len(warned) == 9 and "disks 0 and 1 touch" in warned[0]
 
 
-def test_kkt_derivatives_match_finite_differences():
-    rng = np.random.default_rng(7)
-    n = 20  # above the scalar threshold: the array path; below it, the float path
-    for size in (n, 3):
-        x = rng.normal(size=(size, 3)) * 0.3
-        lam = rng.normal(size=size)
-        phi = rng.uniform(-2, 2, size)
-        length = rng.uniform(10, 20, size)
-        args = (np.cos(phi), np.sin(phi), length, 20.0, 8.0)
-        _, res, _, jac = kkt_system(x, lam, *args)
-        h = 1e-6
-        for j in range(4):
-            xp, xm, lp, lm = x.copy(), x.copy(), lam.copy(), lam.copy()
-            if j < 3:
-                xp[:, j] += h
-                xm[:, j] -= h
-            else:
-                lp += h
-                lm -= h
-            numeric = (kkt_system(xp, lp, *args)[1] - kkt_system(xm, lm, *args)[1]) / (2 * h)
-            assert np.abs(numeric - jac[:, :, j]).max() < 1e-6
+@pytest.mark.parametrize("size,m", [(20, 1), (3, 1), (20, 2), (3, 3)])  # array and float paths, 1-3 cables
+def test_kkt_derivatives_match_finite_differences(size, m):
+    rng = np.random.default_rng(7 + m)
+    x = rng.normal(size=(size, 3)) * 0.3
+    lam = rng.normal(size=(size, m))
+    eta = rng.uniform(-3, 3, (size, m))
+    cables = Cables(np.cos(eta), np.sin(eta), rng.uniform(-3, 3, (size, m)), rng.uniform(10, 20, (size, m)))
+    _, res, _, jac = kkt_system(x, lam, cables, 20.0, 8.0)
+    h = 1e-6
+    for j in range(3 + m):
+        xp, xm, lp, lm = x.copy(), x.copy(), lam.copy(), lam.copy()
+        if j < 3:
+            xp[:, j] += h
+            xm[:, j] -= h
+        else:
+            lp[:, j - 3] += h
+            lm[:, j - 3] -= h
+        numeric = (kkt_system(xp, lp, cables, 20.0, 8.0)[1] - kkt_system(xm, lm, cables, 20.0, 8.0)[1]) / (2 * h)
+        assert np.abs(numeric - jac[:, :, j]).max() < 1e-6
 
 
 def test_solver_reports_failure_instead_of_a_wrong_answer():

@@ -1,0 +1,235 @@
+"""Several cables, each with its own routing (the model of MODEL.md, extended; see the README).
+
+- The disk frames and the objective follow the first cable listed: for one cable this is
+  exactly MODEL.md.
+- Every pulled cable j adds, in every segment, |h^j_{k+1} - h^j_k| = la^j_k (1 - delta_j / La^j).
+- A cable not pulled is free: it adds no constraint, and its slack is reported. A cable given a
+  pull, even 0, is held to it (like a motor holding its cable).
+- The shape at a set of pulls is the one reached continuously from zero pull along the ray
+  t (delta_1, ..., delta_m), t from 0 to 1: the natural branch, as for one cable.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .branch import trace
+from .errors import CablebotError, InputError
+from .kinematics import DEFAULT_OPTIONS, _rz, check_pulls
+from .model import Robot, Routing, cable_segment_lengths
+from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
+
+_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+#: A disk has three degrees of freedom: more pulled cables leave no freedom at all.
+MAX_PULLED = 3
+
+
+class ConflictingPullsError(CablebotError):
+    """No shape satisfies the pulls together (opposite cables, or too many pulled cables)."""
+
+    exit_code = 3
+
+
+@dataclass(frozen=True)
+class Cable:
+    """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis) and its route."""
+
+    name: str
+    start_hole: int
+    routing: Routing
+
+
+def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
+    """The cable's hole in every disk as an angle from hole 0 in the undeformed robot, (n+1,) rad."""
+    start = math.radians(cable.start_hole * robot.hole_spacing_deg)
+    return start + np.concatenate([[0.0], np.cumsum(cable.routing.phi_rad)])
+
+
+def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
+    """Names unique and plain, start holes on the disk, routings fitting the robot, and never two
+    cables through the same hole of the same disk."""
+    if not cables:
+        raise InputError("no cables", field="cables")
+    seen: dict[str, int] = {}
+    for i, cable in enumerate(cables):
+        where = f"cables[{i}]"
+        if not _NAME.match(cable.name):
+            raise InputError(f"{cable.name!r} is not a cable name (letters, digits, _ and -)", field=f"{where}.name")
+        if cable.name in seen:
+            raise InputError(f"{cable.name!r} is used twice (also cables[{seen[cable.name]}])", field=f"{where}.name")
+        seen[cable.name] = i
+        if not 0 <= cable.start_hole < robot.holes:
+            raise InputError(f"{cable.start_hole} is not a hole of disk 0 (0 to {robot.holes - 1})",
+                             field=f"{where}.start_hole")
+        try:
+            cable.routing.check(robot)
+        except InputError as e:
+            raise InputError(e.message, field=(e.field or "").replace("routing.", f"{where}.")) from None
+    step = math.radians(robot.hole_spacing_deg)
+    owners: dict[tuple[int, int], str] = {}
+    for cable in cables:
+        holes = np.round(hole_angles(robot, cable) / step).astype(int) % robot.holes
+        for disk, hole in enumerate(holes.tolist()):
+            other = owners.setdefault((disk, hole), cable.name)
+            if other != cable.name:
+                raise InputError(f"cables {other!r} and {cable.name!r} both pass through hole {hole} of disk {disk}",
+                                 field="cables")
+
+
+@dataclass(frozen=True)
+class CablesProfile:
+    """The robot's shape with several cables at one set of pulls.
+
+    points: (n+1, 3) backbone points, mm; frames: (n+1, 3, 3) disk frames [u v w] (u towards the
+    first cable's hole); holes: {name: (n+1, 3)} every cable's hole in every disk, mm;
+    residuals: {name: (n,)} length minus target per segment for the pulled (held) cables, mm;
+    slack_mm: {name: La - path length} for the free cables (negative: it would have to stretch);
+    objective, iterations: (n,) per segment.
+    """
+
+    robot: Robot
+    cables: tuple[Cable, ...]
+    pulls_mm: dict
+    points: np.ndarray
+    frames: np.ndarray
+    holes: dict
+    residuals: dict
+    slack_mm: dict
+    objective: np.ndarray
+    iterations: np.ndarray
+
+    @property
+    def normals(self) -> np.ndarray:
+        return self.frames[:, :, 2]
+
+    @property
+    def tip(self) -> np.ndarray:
+        return self.points[-1]
+
+    @property
+    def deflection_mm(self) -> float:
+        return float(np.linalg.norm(self.tip - np.array([0.0, 0.0, self.robot.L0])))
+
+    @property
+    def tip_bend_deg(self) -> float:
+        w = self.frames[-1, :, 2]
+        return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
+
+
+def _check_names(cables, pulls_mm: dict) -> dict:
+    names = [c.name for c in cables]
+    for name in pulls_mm:
+        if name not in names:
+            raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="pull")
+    return {name: float(check_pulls([value])[0]) for name, value in pulls_mm.items()}
+
+
+def solve_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict,
+                 options: SolverOptions = DEFAULT_OPTIONS) -> CablesProfile:
+    """The shape with every cable in ``pulls_mm`` ({name: mm}) pulled, the others free."""
+    return solve_cables_many(robot, cables, [pulls_mm], options)[0]
+
+
+def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict],
+                      options: SolverOptions = DEFAULT_OPTIONS, explain: bool = True) -> list[CablesProfile]:
+    """Shapes at several sets of pulls ({name: mm}), all segments of all sets traced together.
+    Every set must name the same cables (a sweep). Raises ConflictingPullsError when no shape
+    satisfies a set, naming the cables that conflict (``explain``: find which ones)."""
+    check_cables(robot, cables)
+    pulls = [_check_names(cables, p) for p in pulls]
+    pulled = [j for j, c in enumerate(cables) if c.name in pulls[0]]
+    if any(set(p) != set(pulls[0]) for p in pulls):
+        raise InputError("every set of pulls must name the same cables", field="pull")
+    if len(pulled) > MAX_PULLED:
+        names = ", ".join(cables[j].name for j in pulled)
+        raise ConflictingPullsError(f"{len(pulled)} cables pulled ({names}): a disk has three degrees of freedom, "
+                                    f"so at most {MAX_PULLED} cables can be pulled together")
+    n, n_s, m = robot.n, len(pulls), len(pulled)
+    first = cables[0]
+    alpha = np.array([hole_angles(robot, c) for c in cables])  # (C, n+1)
+    beta = alpha - alpha[0]  # hole angles in the disk frames (from u, the first cable's hole)
+    la = np.array([cable_segment_lengths(robot, c.routing) for c in cables])  # (C, n)
+    if m == 0:
+        x = np.zeros((n_s, n, 3))
+        objective = np.zeros((n_s, n))
+        iterations = np.zeros((n_s, n), dtype=int)
+    else:
+        phi1 = first.routing.phi_rad
+        eta = beta[pulled, :-1].T - phi1[:, None]  # (n, m): hole in disk k, frame F
+        gamma = beta[pulled, 1:].T  # (n, m): hole on disk k+1
+        share = np.array([[p[cables[j].name] / la[j].sum() for j in pulled] for p in pulls])  # (S, m)
+        seg_la = la[pulled].T  # (n, m)
+        # problem index i = s * n + k
+        cos_eta, sin_eta = np.tile(np.cos(eta), (n_s, 1)), np.tile(np.sin(eta), (n_s, 1))
+        big_gamma, big_la = np.tile(gamma, (n_s, 1)), np.tile(seg_la, (n_s, 1))
+        big_share = np.repeat(share, n, axis=0)
+
+        def problems(idx, r):  # r runs from 1 (no pull) to 0 (the full pulls)
+            t = (1.0 - r)[:, None]
+            return Cables(cos_eta[idx], sin_eta[idx], big_gamma[idx], big_la[idx] * (1.0 - t * big_share[idx]))
+
+        rs, xs, lams = trace(problems, n_s * n, m, robot.l0, robot.a, options, zero_length_end=False)
+        stuck = [i for i, r in enumerate(rs) if r[-1] > 0.0]
+        if stuck:
+            if not explain:
+                raise ConflictingPullsError("no shape satisfies these pulls together")
+            raise _conflict(robot, cables, pulls[stuck[0] // n], pulled, options)
+        x = np.array([xi[-1] for xi in xs]).reshape(n_s, n, 3)
+        final = newton_cables(problems(np.arange(n_s * n), np.zeros(n_s * n)), robot.l0, robot.a,
+                              x.reshape(-1, 3), np.array([lam[-1] for lam in lams]), options)
+        objective = final.objective.reshape(n_s, n)
+        iterations = final.iterations.reshape(n_s, n)
+    return [_compose(robot, cables, pulls[s], x[s], objective[s], iterations[s], alpha, la, pulled)
+            for s in range(n_s)]
+
+
+def _conflict(robot, cables, pulls, pulled, options) -> ConflictingPullsError:
+    """Name the cables whose pulls no shape satisfies together: a single cable pulled beyond its
+    own reach, else the first pair that fails together, else all of them."""
+    names = [cables[j].name for j in pulled]
+    for j in pulled:
+        alone = {cables[j].name: pulls[cables[j].name]}
+        try:
+            solve_cables_many(robot, cables, [alone], options, explain=False)
+        except ConflictingPullsError:
+            return ConflictingPullsError(f"cable {cables[j].name!r} cannot be pulled {pulls[cables[j].name]:g} mm "
+                                         "even alone (beyond its largest reachable pull)")
+    for a_i, j in enumerate(pulled):
+        for k in pulled[a_i + 1:]:
+            pair = {cables[j].name: pulls[cables[j].name], cables[k].name: pulls[cables[k].name]}
+            try:
+                solve_cables_many(robot, cables, [pair], options, explain=False)
+            except ConflictingPullsError:
+                return ConflictingPullsError(
+                    f"cables {cables[j].name!r} and {cables[k].name!r} conflict: no shape pulls them "
+                    f"{pulls[cables[j].name]:g} and {pulls[cables[k].name]:g} mm together")
+    return ConflictingPullsError(f"no shape satisfies the pulls of {', '.join(names)} together")
+
+
+def _compose(robot, cables, pulls, x, objective, iterations, alpha, la, pulled) -> CablesProfile:
+    n = robot.n
+    beta = alpha - alpha[0]
+    chords, q = chord_and_rotation(x)  # (n, 3), (n, 3, 3)
+    rz = _rz(cables[0].routing.phi_rad)
+    frames = np.empty((n + 1, 3, 3))
+    points = np.zeros((n + 1, 3))
+    frames[0] = _rz(alpha[0, :1])[0]  # u towards the first cable's hole in disk 0
+    for k in range(n):
+        turned = frames[k] @ rz[k]
+        points[k + 1] = points[k] + robot.l0 * turned @ chords[k]
+        frames[k + 1] = turned @ q[k]
+    holes, residuals, slack = {}, {}, {}
+    for j, cable in enumerate(cables):
+        local = np.stack([np.cos(beta[j]), np.sin(beta[j]), np.zeros(n + 1)], axis=1)
+        holes[cable.name] = points + robot.a * np.einsum("kij,kj->ki", frames, local)
+        lengths = np.linalg.norm(np.diff(holes[cable.name], axis=0), axis=1)
+        if j in pulled:
+            residuals[cable.name] = lengths - la[j] * (1.0 - pulls[cable.name] / la[j].sum())
+        else:
+            slack[cable.name] = float(la[j].sum() - lengths.sum())
+    return CablesProfile(robot=robot, cables=cables, pulls_mm=pulls, points=points, frames=frames, holes=holes,
+                         residuals=residuals, slack_mm=slack, objective=objective, iterations=iterations)

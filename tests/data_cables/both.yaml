@@ -1,0 +1,7 @@
+robot: {L0: 180, n: 9, a: 8, holes: 12}
+routing:
+  phi: 0
+cables:
+  - name: A
+    start_hole: 0
+    phi: 0

@@ -1,0 +1,4 @@
+robot: {L0: 180, n: 9, a: 8, holes: 12}
+cables:
+  - name: A
+    phi: 0

@@ -1,0 +1,5 @@
+robot: {L0: 180, n: 9, a: 8, holes: 12}
+cables:
+  - name: A
+    start_hole: 0
+    phi: [0, 0, 0, 0, 0, 0, 0, 0, 45]

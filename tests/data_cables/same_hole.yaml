@@ -1,0 +1,8 @@
+robot: {L0: 180, n: 9, a: 8, holes: 12}
+cables:
+  - name: A
+    start_hole: 0
+    phi: 0
+  - name: B
+    start_hole: 11
+    phi: [30, 0, 0, 0, 0, 0, 0, 0, 0]
