@@ -72,15 +72,14 @@ def undeformed_length(phi, l0, a):
 class _NumpyMath:
     """Elementwise functions for arrays: the vectorised path."""
 
-    sqrt, cos, sin, atan2, where, maximum = np.sqrt, np.cos, np.sin, np.arctan2, np.where, np.maximum
-    abs = np.abs
+    sqrt, cos, sin, atan2, where = np.sqrt, np.cos, np.sin, np.arctan2, np.where
 
 
 class _ScalarMath:
     """The same functions for Python floats: for a handful of problems, plain floats beat
     numpy's per-call overhead by an order of magnitude."""
 
-    sqrt, cos, sin, atan2, maximum, abs = math.sqrt, math.cos, math.sin, math.atan2, max, abs
+    sqrt, cos, sin, atan2 = math.sqrt, math.cos, math.sin, math.atan2
 
     @staticmethod
     def where(cond, yes, no):
@@ -196,22 +195,12 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     """
     n_prob, m = lam.shape
     if n_prob <= _SCALAR_BATCH:
-        psi_j = (x[:, 2:3] + cables.gamma).tolist()
-        per = (cables.cos_eta.tolist(), cables.sin_eta.tolist(), cables.length.tolist())
-        rows = []
-        for i, (c1, c2, psi) in enumerate(x.tolist()):
-            row = _objective_terms(c1, c2, psi, _ScalarMath)
-            for j in range(m):
-                row += _cable_terms(c1, c2, psi_j[i][j], per[0][i][j], per[1][i][j], per[2][i][j], l0, a,
-                                    _ScalarMath)
-            rows.append(row)
-        table = np.array(rows)  # (N, 10 + 10 m)
-        obj, cab = table[:, :10], table[:, 10:].reshape(n_prob, m, 10)
-    else:
-        obj = np.stack(_objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath), axis=1)
-        cab = np.stack([np.stack(_cable_terms(x[:, 0], x[:, 1], x[:, 2] + cables.gamma[:, j], cables.cos_eta[:, j],
-                                              cables.sin_eta[:, j], cables.length[:, j], l0, a, _NumpyMath), axis=1)
-                        for j in range(m)], axis=1)  # (N, m, 10)
+        return _kkt_floats(x.tolist(), lam.tolist(), (x[:, 2:3] + cables.gamma).tolist(), cables.cos_eta.tolist(),
+                           cables.sin_eta.tolist(), cables.length.tolist(), l0, a, m)
+    obj = np.stack(_objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath), axis=1)
+    cab = np.stack([np.stack(_cable_terms(x[:, 0], x[:, 1], x[:, 2] + cables.gamma[:, j], cables.cos_eta[:, j],
+                                          cables.sin_eta[:, j], cables.length[:, j], l0, a, _NumpyMath), axis=1)
+                    for j in range(m)], axis=1)  # (N, m, 10)
     grad_f, grads, g = obj[:, 1:4], cab[:, :, 1:4], cab[:, :, 0]
     hess = obj[:, 4:] + np.einsum("nj,njk->nk", lam, cab[:, :, 4:])  # (N, 6)
     stationarity = grad_f + np.einsum("nj,njk->nk", lam, grads)
@@ -226,6 +215,34 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     jac[:, 3:, :3] = grads
     jac[:, :3, 3:] = grads.transpose(0, 2, 1)
     return obj[:, 0], residual, error, jac
+
+
+def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
+    """kkt_system for a few problems, in Python floats (the same terms; far less overhead)."""
+    size = 3 + m
+    objective, residuals, errors, jacs = [], [], [], []
+    for i, (c1, c2, psi) in enumerate(x):
+        f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
+        s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
+        for j in range(m):
+            gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[i][j], cos_eta[i][j], sin_eta[i][j], length[i][j],
+                                                  l0, a, _ScalarMath)
+            lj = lam[i][j]
+            s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
+            hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
+            g.append(gj)
+            grads.append((gg1, gg2, gg3))
+        h11, h12, h13, h22, h23, h33 = hess
+        jac = [h11, h12, h13, *(gr[0] for gr in grads), h12, h22, h23, *(gr[1] for gr in grads),
+               h13, h23, h33, *(gr[2] for gr in grads)]
+        for gr in grads:
+            jac += [*gr, *([0.0] * m)]
+        objective.append(f)
+        residuals.append([s1, s2, s3, *g])
+        errors.append(max(max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3))),
+                          max(abs(v) for v in g)))
+        jacs.append(jac)
+    return np.array(objective), np.array(residuals), np.array(errors), np.array(jacs).reshape(len(x), size, size)
 
 
 def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
