@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import time
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -28,6 +29,23 @@ app = typer.Typer(
 RoutingArg = Annotated[Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).",
                                             show_default=False)]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout instead of a summary.")]
+
+
+class Model(StrEnum):
+    kinematic = "kinematic"
+    mechanics = "mechanics"
+
+
+class PlotModel(StrEnum):
+    kinematic = "kinematic"
+    mechanics = "mechanics"
+    both = "both"
+
+
+ModelOpt = Annotated[Model, typer.Option("--model", help="kinematic: the paper's model (MODEL.md); mechanics: "
+                                                        "the elastic rod (MECHANICS.md).")]
+ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", min=1,
+                                          help="Mechanics model: elements per segment.")]
 
 
 def _version(value: bool) -> None:
@@ -86,6 +104,20 @@ def parse_pulls(values: list[str], cables) -> dict:
     return pulls
 
 
+def _solve_rod(spec, pulls: dict, elements: int, many: list | None = None):
+    """The mechanics model at one pull, or at ascending ``many`` pulls (a list back)."""
+    from .mechanics import solve_rod, solve_rod_pulls
+
+    if len(spec.cables) > 1:
+        raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
+    if many is not None:
+        return solve_rod_pulls(spec.robot, spec.routing, many, elements)
+    if not pulls:
+        raise InputError("give the pull: -d MM", field="option -d/--pull")
+    from .kinematics import check_pulls
+    return solve_rod(spec.robot, spec.routing, float(check_pulls(list(pulls.values()))[0]), elements)
+
+
 def _load(path: Path):
     from .routing_file import load_routing_file
     return load_routing_file(path)
@@ -106,11 +138,17 @@ def solve(
         "-o", "--output", metavar="PATH",
         help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
     json_: JsonOpt = False,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = 20,
 ) -> None:
     """Solve the shape at one pull and write the profile CSV (one row per disk, base to tip).
 
+    With --model mechanics the elastic rod is solved instead, and the CSV adds the tension.
+
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
+    import numpy as np
+
     from .output import json_text, number_text, profile_csv, profile_summary, write_text
 
     if json_ and output == "-":
@@ -118,7 +156,10 @@ def solve(
     spec = _load(routing_file)
     pulls = parse_pulls(pull, spec.cables)
     start = time.perf_counter()
-    if len(spec.cables) == 1:
+    if model is Model.mechanics:
+        profile = _solve_rod(spec, pulls, elements)
+        label = number_text(profile.pull_mm)
+    elif len(spec.cables) == 1:
         from .kinematics import solve as solve_profile
         if not pulls:
             raise InputError("give the pull: -d MM", field="option -d/--pull")
@@ -137,14 +178,21 @@ def solve(
         typer.echo(json_text(summary), nl=False)
         return
     tip = profile.tip
-    if len(spec.cables) == 1:
+    if model is Model.mechanics:
+        err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
+                  f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
+                  f"energy {profile.energy:.6g} {profile.energy_unit}")
+    elif len(spec.cables) == 1:
         err.print(f"{routing_file}: pull {profile.pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
     else:
         given = ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items()) or "none"
         err.print(f"{routing_file}: pulls {given}")
     err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
     err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
-    residuals = profile.residuals if isinstance(profile.residuals, dict) else {"": profile.residuals}
+    if model is Model.mechanics:
+        residuals = {"": np.array([profile.length_residual_mm])}
+    else:
+        residuals = profile.residuals if isinstance(profile.residuals, dict) else {"": profile.residuals}
     worst = max((abs(r).max() for r in residuals.values()), default=0.0)
     err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {worst:.1e} mm")
     for name, slack in getattr(profile, "slack_mm", {}).items():
@@ -226,6 +274,8 @@ def sweep(
                                                 help="Folder for tip.csv and profiles.csv. "
                                                      "Default outputs/<stem>_sweep/.")] = None,
     plot: Annotated[bool, typer.Option("--plot", help="Also write DIR/sweep.png (tip path, deflection).")] = False,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = 20,
 ) -> None:
     """Sweep the pull in one batch; write the tip path (tip.csv) and every profile (profiles.csv).
 
@@ -234,8 +284,10 @@ def sweep(
 
     Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot
     """
+    import numpy as np
+
     from .kinematics import check_pulls, pull_grid
-    from .output import atomic_file, profiles_csv, tip_csv, write_text
+    from .output import atomic_file, profiles_csv, tension_column, tip_csv, write_text
 
     spec = _load(routing_file)
     pulls = check_pulls(pull_grid(start, stop, step, num))
@@ -247,7 +299,13 @@ def sweep(
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
     began = time.perf_counter()
-    if len(names) == 1:
+    if model is Model.mechanics:
+        with _progress("solving", 1):
+            rods = _solve_rod(spec, {}, elements, many=pulls)
+        shapes, failure = _stack(rods, [spec.cables[0].name]), None
+        shapes["residual"] = max(abs(r.length_residual_mm) for r in rods)
+        shapes["extra"] = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
+    elif len(names) == 1:
         shapes, failure = _sweep_one(spec, pulls)
     else:
         held = parse_pulls(pull or [], spec.cables)
@@ -256,8 +314,11 @@ def sweep(
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
     elapsed = time.perf_counter() - began
     solved = pulls[:len(shapes["points"])]
-    write_text(folder / "tip.csv", tip_csv(solved, shapes["points"][:, -1], shapes["deflection"], shapes["bend"]))
-    write_text(folder / "profiles.csv", profiles_csv(solved, shapes["points"], shapes["holes"], shapes["normals"]))
+    extra = shapes.get("extra")
+    write_text(folder / "tip.csv", tip_csv(solved, shapes["points"][:, -1], shapes["deflection"], shapes["bend"],
+                                           extra))
+    write_text(folder / "profiles.csv", profiles_csv(solved, shapes["points"], shapes["holes"], shapes["normals"],
+                                                     extra))
     written = [folder / "tip.csv", folder / "profiles.csv"]
     if plot:
         from .plotting import sweep_figure
@@ -291,7 +352,6 @@ def _sweep_one(spec, pulls):
 def _sweep_cables(spec, cable, held, pulls):
     """Several cables: every pull of the swept cable at once; past a conflict, the longest
     solvable start of the sweep (found by bisection)."""
-    import numpy as np
 
     from .cables import ConflictingPullsError, solve_cables_many
 
@@ -314,12 +374,22 @@ def _sweep_cables(spec, cable, held, pulls):
             raise
         shapes = run(good)
         failure = ConflictingPullsError(f"stopped at {cable} = {pulls[good - 1]:g} mm: {e}")
-    names = [c.name for c in spec.cables]
+    shapes = _stack(shapes, [c.name for c in spec.cables]) | {
+        "residual": max((float(abs(r).max()) for s in shapes for r in s.residuals.values()), default=0.0)}
+    return shapes, failure
+
+
+def _stack(shapes, names) -> dict:
+    """Profiles of a sweep stacked: points, normals, every cable's holes, tip deflection and bend."""
+    import numpy as np
+
+    def holes(s, name):
+        return s.holes[name] if isinstance(s.holes, dict) else s.holes
+
     return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
-            "holes": {n: np.array([s.holes[n] for s in shapes]) for n in names},
+            "holes": {n: np.array([holes(s, n) for s in shapes]) for n in names},
             "deflection": np.array([s.deflection_mm for s in shapes]),
-            "bend": np.array([s.tip_bend_deg for s in shapes]),
-            "residual": max((float(abs(r).max()) for s in shapes for r in s.residuals.values()), default=0.0)}, failure
+            "bend": np.array([s.tip_bend_deg for s in shapes])}
 
 
 @app.command()
@@ -332,6 +402,9 @@ def plot(
              "one shape.")],
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="FILE.png",
                                                 help="Figure to write. Default outputs/<stem>.png.")] = None,
+    model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
+                                                             "over the kinematic shape).")] = PlotModel.kinematic,
+    elements: ElementsOpt = 20,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and the x-z, y-z and x-y projections.
 
@@ -344,14 +417,21 @@ def plot(
     from .plotting import profiles_figure
 
     spec = _load(routing_file)
+    overlay = None
     if len(spec.cables) == 1:
         from .kinematics import solve_pulls
         pulls = sorted({0.0, *(parse_pull(p.split("=")[-1]) for p in pull)})
-        result = solve_pulls(spec.robot, spec.routing, pulls)
-        shapes = [result.profile(i) for i in range(len(result))]
+        if model is not PlotModel.mechanics:
+            result = solve_pulls(spec.robot, spec.routing, pulls)
+            shapes = [result.profile(i) for i in range(len(result))]
+        if model is not PlotModel.kinematic:
+            rods = _solve_rod(spec, {}, elements, many=pulls)
+            shapes, overlay = (rods, None) if model is PlotModel.mechanics else (shapes, rods)
         said = ", ".join(f"{p:g}" for p in pulls) + " mm"
     else:
         from .cables import solve_cables
+        if model is not PlotModel.kinematic:
+            raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
         given = parse_pulls(pull, spec.cables)
         shapes = [solve_cables(spec.robot, spec.cables, {}), solve_cables(spec.robot, spec.cables, given)]
         said = ", ".join(f"{n} {mm:g} mm" for n, mm in given.items())
@@ -361,7 +441,7 @@ def plot(
         title += f"\n{spec.description}"
     labels = None if len(spec.cables) == 1 else ["unpulled", said]
     with atomic_file(target, "wb") as f:
-        profiles_figure(shapes, title, f, labels=labels)
+        profiles_figure(shapes, title, f, labels=labels, overlay=overlay)
     err.print(f"{routing_file}: drew {said}; wrote {target}")
 
 
@@ -560,6 +640,59 @@ def design(
         rms = f"  RMS {e['profile_rms_mm']:.4f} mm" if "profile_rms_mm" in e else ""
         err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  tip error "
                   f"{e['tip_error_mm']:.4f} mm{rms}  -> {e['file']}")
+
+
+@app.command()
+@_clean_errors
+def contrast(
+    routing_file: RoutingArg,
+    pull: Annotated[list[str], typer.Option("-d", "--pull", metavar="MM", help="A pull, mm; repeat for several.",
+                                            show_default=False)],
+    elements: ElementsOpt = 20,
+    json_: JsonOpt = False,
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
+                                                help="Folder for contrast.csv and contrast.png. "
+                                                     "Default outputs/<stem>_contrast/.")] = None,
+) -> None:
+    """Solve each pull with both models, the paper's kinematics and the elastic rod, and show how
+    far apart they are: backbone, cable holes and tip, in mm and as % of the kinematic tip
+    deflection, with the rod's cable tension.
+
+    Example: cablebot contrast routings/paper_phi30.yaml -d 5 -d 10
+    """
+    from rich.table import Table
+
+    from .mechanics import contrast as run_contrast
+    from .output import atomic_file, csv_text, json_text, write_text
+    from .plotting import profiles_figure
+
+    spec = _load(routing_file)
+    if len(spec.cables) > 1:
+        raise InputError("the mechanics model takes one cable (this file has several)", field="cables")
+    kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
+    folder = output or Path("outputs") / f"{spec.stem}_contrast"
+    keys = ["pull_mm", "max_distance_mm", "max_hole_distance_mm", "tip_distance_mm", "kinematic_deflection_mm",
+            "pct_of_deflection", "hole_pct_of_deflection", "tip_pct_of_deflection", "tension"]
+    unit = rows[0]["tension_unit"].replace("/mm^2", "_per_mm2")
+    columns = [k if k != "tension" else f"tension_{unit}" for k in keys]
+    write_text(folder / "contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
+                                                           for r in rows]))
+    with atomic_file(folder / "contrast.png", "wb") as f:
+        profiles_figure(kin, f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)", f,
+                        overlay=rods)
+    if json_:
+        typer.echo(json_text(rows), nl=False)
+    table = Table(title=f"{routing_file}: kinematic model against the elastic rod ({elements} elements per segment)")
+    for name in ("pull mm", "backbone mm", "%", "holes mm", "%", "tip mm", "%", f"tension {rows[0]['tension_unit']}"):
+        table.add_column(name, justify="right")
+    for r in rows:
+        def cell(v):
+            return "-" if v is None else f"{v:.2f}"
+        table.add_row(f"{r['pull_mm']:g}", f"{r['max_distance_mm']:.3f}", cell(r["pct_of_deflection"]),
+                      f"{r['max_hole_distance_mm']:.3f}", cell(r["hole_pct_of_deflection"]),
+                      f"{r['tip_distance_mm']:.3f}", cell(r["tip_pct_of_deflection"]), f"{r['tension']:.4g}")
+    err.print(table)
+    err.print(f"  wrote {folder / 'contrast.csv'}, {folder / 'contrast.png'}")
 
 
 class _progress:

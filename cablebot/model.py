@@ -37,7 +37,9 @@ def _check_count(value: object, field: str) -> int:
 class Robot:
     """A backbone of length ``L0`` (mm) with ``n + 1`` disks, ``holes`` holes on a circle of
     radius ``a`` (mm). ``disk_radius`` and ``disk_thickness`` (mm) are optional: they are used
-    for drawing and for the check that neighbouring disks do not touch."""
+    for drawing and for the check that neighbouring disks do not touch. For the mechanics model:
+    ``nu``, the backbone's Poisson ratio (GJ = EI / (1 + nu)), and optionally ``E`` (MPa) and
+    ``backbone_diameter`` (mm), which give EI and so the cable tension in newtons."""
 
     L0: float
     n: int
@@ -45,6 +47,9 @@ class Robot:
     holes: int
     disk_radius: float | None = None
     disk_thickness: float | None = None
+    nu: float = 0.35
+    E: float | None = None
+    backbone_diameter: float | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -64,6 +69,20 @@ class Robot:
                 raise InputError(f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm",
                                  field="robot.disk_thickness")
             set_(self, "disk_thickness", t)
+        if isinstance(self.nu, bool) or not isinstance(self.nu, (int, float, np.integer, np.floating)) \
+                or not -1 < float(self.nu) <= 0.5:
+            raise InputError(f"{self.nu!r} is not a Poisson ratio (between -1 and 0.5)", field="robot.nu")
+        set_(self, "nu", float(self.nu))
+        for key in ("E", "backbone_diameter"):
+            if getattr(self, key) is not None:
+                set_(self, key, _check_positive(getattr(self, key), f"robot.{key}"))
+
+    @property
+    def bending_stiffness(self) -> float | None:
+        """EI = E pi d^4 / 64, N mm^2, when E and backbone_diameter are given."""
+        if self.E is None or self.backbone_diameter is None:
+            return None
+        return self.E * math.pi * self.backbone_diameter**4 / 64.0
 
     @property
     def l0(self) -> float:

@@ -49,27 +49,47 @@ def cable_holes(shape, name: str = "cable") -> dict:
     return shape.holes if isinstance(shape.holes, dict) else {name: shape.holes}
 
 
+def tension_column(unit: str) -> str:
+    """The tension column's name, with its unit: tension_N, or tension_EI_per_mm2."""
+    return "tension_" + unit.replace("/mm^2", "_per_mm2")
+
+
+def _extra(profile) -> dict:
+    """Columns the mechanics model adds (the cable tension), for a profile or None."""
+    tension = getattr(profile, "tension", None)
+    return {} if tension is None else {tension_column(profile.tension_unit): tension}
+
+
 def profile_csv(profile, cable_name: str = "cable") -> str:
-    """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n)."""
+    """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n); the
+    mechanics model adds the cable tension (the same on every row)."""
     holes = cable_holes(profile, cable_name)
-    disks = np.arange(len(profile.points), dtype=float)[:, None]
-    return csv_text(profile_columns(holes), np.hstack([disks, profile.points, *holes.values(), profile.normals]), 0)
+    extra = _extra(profile)
+    n1 = len(profile.points)
+    disks = np.arange(n1, dtype=float)[:, None]
+    rows = np.hstack([disks, profile.points, *holes.values(), profile.normals,
+                      *(np.full((n1, 1), v) for v in extra.values())])
+    return csv_text(profile_columns(holes) + list(extra), rows, 0)
 
 
-def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg) -> str:
-    """One row per pull: the tip point, its deflection and the tip disk's bend."""
-    return csv_text(TIP_COLUMNS, np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg]))
+def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg, extra: dict | None = None) -> str:
+    """One row per pull: the tip point, its deflection, the tip disk's bend (and ``extra``
+    columns, {name: (P,)})."""
+    extra = extra or {}
+    return csv_text(TIP_COLUMNS + list(extra),
+                    np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg, *extra.values()]))
 
 
-def profiles_csv(pulls_mm, points, holes: dict, normals) -> str:
+def profiles_csv(pulls_mm, points, holes: dict, normals, extra: dict | None = None) -> str:
     """One row per pull and disk: pull_mm followed by the profile columns. points, normals and
-    every holes[name] are (P, n+1, 3)."""
+    every holes[name] are (P, n+1, 3); ``extra`` columns are {name: (P,)}, one value a pull."""
+    extra = extra or {}
     n_p, n1 = points.shape[:2]
     pulls = np.repeat(pulls_mm, n1)[:, None]
     disks = np.tile(np.arange(n1, dtype=float), n_p)[:, None]
     rows = np.hstack([pulls, disks, points.reshape(-1, 3), *(h.reshape(-1, 3) for h in holes.values()),
-                      normals.reshape(-1, 3)])
-    return csv_text(["pull_mm", *profile_columns(holes)], rows, 1)
+                      normals.reshape(-1, 3), *(np.repeat(np.asarray(v), n1)[:, None] for v in extra.values())])
+    return csv_text(["pull_mm", *profile_columns(holes), *extra], rows, 1)
 
 
 def profile_summary(profile, solve_time_s: float | None = None, cable_name: str = "cable") -> dict:
@@ -83,7 +103,14 @@ def profile_summary(profile, solve_time_s: float | None = None, cable_name: str 
         "points_mm": profile.points.tolist(),
         "normals": profile.normals.tolist(),
     }
-    if isinstance(profile, Profile):
+    if hasattr(profile, "tension"):
+        summary = {"pull_mm": profile.pull_mm, "model": "mechanics",
+                   "elements_per_segment": profile.elements_per_segment, "tip_cable_mm": profile.holes[-1].tolist()
+                   } | summary | {"tension": profile.tension, "tension_unit": profile.tension_unit,
+                                  "energy": profile.energy, "energy_unit": profile.energy_unit,
+                                  "cable_length_residual_mm": profile.length_residual_mm,
+                                  "cable_mm": profile.holes.tolist()}
+    elif isinstance(profile, Profile):
         summary = {"pull_mm": profile.pull_mm, "max_pull_mm": profile.max_pull_mm,
                    "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),
                    "tip_cable_mm": profile.holes[-1].tolist()} | summary | {

@@ -47,31 +47,35 @@ def _equal_3d(ax, points: np.ndarray) -> None:
     ax.set_box_aspect(np.maximum(span, 1e-9))
 
 
-def _draw(ax, profile: Profile, radius: float, colour: str, label: str, faded: bool, projection=None) -> None:
-    """One profile: backbone, disks, cable, markers. ``projection`` picks two axes (2D) or None (3D)."""
+def _draw(ax, profile: Profile, radius: float, colour: str, label: str, faded: bool, projection=None,
+          dashed: bool = False) -> None:
+    """One profile: backbone, disks, cable, markers. ``projection`` picks two axes (2D) or None (3D);
+    ``dashed`` draws the backbone and cable dashed, without disks (an overlaid second model)."""
     alpha = 0.45 if faded else 1.0
+    style = "--" if dashed else "-"
     pick = (lambda p: (p[..., 0], p[..., 1], p[..., 2])) if projection is None else \
         (lambda p: (p[..., projection[0]], p[..., projection[1]]))
-    ax.plot(*pick(profile.points), color=colour, lw=2.2, alpha=alpha, label=label)
-    for rim in disk_circles(profile, radius):
+    ax.plot(*pick(profile.points), color=colour, lw=2.2, alpha=alpha, label=label, ls=style)
+    for rim in disk_circles(profile, radius) if not dashed else ():
         ax.plot(*pick(rim), color=colour, lw=0.8, alpha=0.7 * alpha)
     holes = profile.holes if isinstance(profile.holes, dict) else {"cable": profile.holes}
     mark = dict(s=18 if projection is None else 14, alpha=alpha, depthshade=False) if projection is None else \
         dict(s=14, alpha=alpha, zorder=3)
     for k, points in enumerate(holes.values()):
-        ax.plot(*pick(points), color=_CABLE_COLOURS[k % len(_CABLE_COLOURS)], lw=1.3, alpha=alpha)
+        ax.plot(*pick(points), color=_CABLE_COLOURS[k % len(_CABLE_COLOURS)], lw=1.3, alpha=alpha, ls=style)
         ax.scatter(*pick(points), color=_CABLE_MARK, edgecolors="none", **mark)
     ax.scatter(*pick(profile.points), color=_BACKBONE, edgecolors="none", **mark)
 
 
 def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: float | None = None,
                     markers: list[np.ndarray] | None = None, marker_label: str = "measured",
-                    labels: list[str] | None = None) -> None:
+                    labels: list[str] | None = None, overlay: list | None = None) -> None:
     """Write a PNG: the unpulled robot and every profile in one 3D view with equal axes, and the
     x-z, y-z and x-y projections beside it. A profile at zero pull is drawn faded as the
     unpulled robot. ``markers[i]`` (k, 3), if given, are points drawn over profile i (black
-    crosses). ``labels[i]`` replaces the legend text "pull P mm". ``path`` is a file name or a
-    binary file object."""
+    crosses). ``labels[i]`` replaces the legend text "pull P mm". ``overlay[i]``, if given, is a
+    second shape of profile i (the elastic rod), drawn dashed in the same colour. ``path`` is a
+    file name or a binary file object."""
     from matplotlib import colormaps
     from matplotlib.lines import Line2D
 
@@ -95,6 +99,10 @@ def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: floa
         _draw(ax3, p, radius, colour, label, faded)
         for ax, (i, j, *_rest) in zip(axes2, views, strict=True):
             _draw(ax, p, radius, colour, label, faded, projection=(i, j))
+        if overlay is not None and not faded:
+            _draw(ax3, overlay[k], radius, colour, label, faded, dashed=True)
+            for ax, (i, j, *_rest) in zip(axes2, views, strict=True):
+                _draw(ax, overlay[k], radius, colour, label, faded, projection=(i, j), dashed=True)
         if markers is not None and len(markers[k]):
             m = markers[k]
             ax3.scatter(m[:, 0], m[:, 1], m[:, 2], marker="x", color="black", s=40, depthshade=False)
@@ -122,6 +130,9 @@ def profiles_figure(profiles: list[Profile], title: str, path, disk_radius: floa
                        label="cable" if names == ["cable"] else f"cable {name}") for k, name in enumerate(names)]
     if markers is not None:
         handles.append(Line2D([], [], color="black", marker="x", ls="none", label=marker_label))
+    if overlay is not None:
+        handles += [Line2D([], [], color="black", lw=2.2, label="kinematic model"),
+                    Line2D([], [], color="black", lw=2.2, ls="--", label="elastic rod (dashed)")]
     ax3.legend(handles=handles, loc="upper left", fontsize=10)
     fig.savefig(path, format="png", metadata={"Software": None})
 

@@ -22,7 +22,7 @@ from .model import Robot, Routing
 
 TOP_KEYS = ("robot", "routing", "cables", "name", "description")
 CABLE_KEYS = ("name", "start_hole", "phi")
-ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness")
+ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
 ROUTING_KEYS = ("phi",)
 #: Names people reach for, and the key they mean (for "did you mean" hints).
@@ -263,9 +263,9 @@ def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
 def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> str:
     """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back."""
     lines = [f"# {c}" for c in comments] + [f"name: {name}", "robot:"]
-    for key in ("L0", "n", "a", "holes", "disk_radius", "disk_thickness"):
+    for key in ROBOT_KEYS:
         value = getattr(robot, key)
-        if value is not None:
+        if value is not None and not (key == "nu" and value == Robot.nu):
             lines.append(f"  {key}: {value:g}")
     lines += ["routing:", "  phi: [" + ", ".join(f"{p:g}" for p in phi_deg) + "]"]
     return "\n".join(lines) + "\n"
