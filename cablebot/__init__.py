@@ -8,15 +8,18 @@ The Python API::
     profile.points  # (n+1, 3) backbone points, mm
 """
 
+from .cables import Cable, CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
 from .errors import CablebotError, InputError, SolverError, UnreachablePullError
 from .kinematics import Profile, Sweep, max_pull, solve, solve_pulls
+from .mechanics import RodProfile, contrast, solve_rod, solve_rod_pulls
 from .model import Robot, Routing, cable_segment_lengths
 from .segment import SolverOptions
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "CablebotError", "InputError", "Profile", "Robot", "Routing", "SolverError", "SolverOptions",
-    "Sweep", "UnreachablePullError", "__version__", "cable_segment_lengths", "max_pull", "solve",
-    "solve_pulls",
+    "Cable", "CablebotError", "CablesProfile", "ConflictingPullsError", "InputError", "Profile", "Robot",
+    "RodProfile", "Routing", "SolverError", "SolverOptions", "Sweep", "UnreachablePullError", "__version__",
+    "cable_segment_lengths", "contrast", "max_pull", "solve", "solve_cables", "solve_cables_many", "solve_pulls",
+    "solve_rod", "solve_rod_pulls",
 ]

@@ -19,7 +19,7 @@ import numpy as np
 
 from .branch import trace
 from .errors import CablebotError, InputError
-from .kinematics import DEFAULT_OPTIONS, _rz, check_pulls
+from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls
 from .model import Robot, Routing, cable_segment_lengths
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
 
@@ -81,7 +81,7 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
 
 
 @dataclass(frozen=True)
-class CablesProfile:
+class CablesProfile(Shape):
     """The robot's shape with several cables at one set of pulls.
 
     points: (n+1, 3) backbone points, mm; frames: (n+1, 3, 3) disk frames [u v w] (u towards the
@@ -102,22 +102,6 @@ class CablesProfile:
     objective: np.ndarray
     iterations: np.ndarray
 
-    @property
-    def normals(self) -> np.ndarray:
-        return self.frames[:, :, 2]
-
-    @property
-    def tip(self) -> np.ndarray:
-        return self.points[-1]
-
-    @property
-    def deflection_mm(self) -> float:
-        return float(np.linalg.norm(self.tip - np.array([0.0, 0.0, self.robot.L0])))
-
-    @property
-    def tip_bend_deg(self) -> float:
-        w = self.frames[-1, :, 2]
-        return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
 
 
 def _check_names(cables, pulls_mm: dict) -> dict:

@@ -85,22 +85,9 @@ class Sweep:
                        max_pull_mm=self.max_pull_mm, warnings=self.warnings(i))
 
 
-@dataclass(frozen=True)
-class Profile:
-    """The robot's shape at one pull: fields as in Sweep without the leading pull axis."""
-
-    robot: Robot
-    routing: Routing
-    pull_mm: float
-    points: np.ndarray
-    holes: np.ndarray
-    frames: np.ndarray
-    residuals: np.ndarray
-    objective: np.ndarray
-    iterations: np.ndarray
-    disk_gap_mm: np.ndarray | None
-    max_pull_mm: float
-    warnings: tuple[str, ...] = field(default=())
+class Shape:
+    """What every single shape offers (a Profile, a rod or several cables): needs ``robot``,
+    ``points`` (n+1, 3) and ``frames`` (n+1, 3, 3)."""
 
     @property
     def normals(self) -> np.ndarray:
@@ -122,6 +109,25 @@ class Profile:
         """Angle between the tip disk's normal and the base normal z, degrees."""
         w = self.frames[-1, :, 2]
         return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
+
+
+@dataclass(frozen=True)
+class Profile(Shape):
+    """The robot's shape at one pull: fields as in Sweep without the leading pull axis."""
+
+    robot: Robot
+    routing: Routing
+    pull_mm: float
+    points: np.ndarray
+    holes: np.ndarray
+    frames: np.ndarray
+    residuals: np.ndarray
+    objective: np.ndarray
+    iterations: np.ndarray
+    disk_gap_mm: np.ndarray | None
+    max_pull_mm: float
+    warnings: tuple[str, ...] = field(default=())
+
 
 
 def _rz(phi: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError, SolverError
-from .kinematics import check_pulls
+from .kinematics import Shape, check_pulls
 from .model import Robot, Routing, cable_segment_lengths
 
 #: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
@@ -47,7 +47,7 @@ _FD_STEP = 1e-7
 
 
 @dataclass(frozen=True)
-class RodProfile:
+class RodProfile(Shape):
     """The rod's shape at one pull: fields as Profile (disks 0..n) plus the cable tension and
     the elastic energy (``tension_unit``, ``energy_unit`` say in what) and the total cable
     length residual, mm."""
@@ -67,22 +67,6 @@ class RodProfile:
     iterations: int
     curvatures: np.ndarray
 
-    @property
-    def normals(self) -> np.ndarray:
-        return self.frames[:, :, 2]
-
-    @property
-    def tip(self) -> np.ndarray:
-        return self.points[-1]
-
-    @property
-    def deflection_mm(self) -> float:
-        return float(np.linalg.norm(self.tip - np.array([0.0, 0.0, self.robot.L0])))
-
-    @property
-    def tip_bend_deg(self) -> float:
-        w = self.frames[-1, :, 2]
-        return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
 
 
 def _hat(v):
