@@ -22,9 +22,9 @@ from .segment import Cables, SolverOptions, newton, newton_cables, undeformed_le
 #: branch and its points are close enough to interpolate; the step grows after an easy step.
 _PREDICTOR_TOL = 0.02
 #: Smallest step in r: a branch that cannot be followed with it has ended.
-_MIN_STEP = 1e-7
+_MIN_STEP = 1e-6
 #: Newton iterations per continuation step (a good step converges in 2 to 4).
-_STEP_MAX_ITER = 8
+_STEP_MAX_ITER = 6
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
     turns over (the chord becomes perpendicular to the disk normal, c3 -> 0) or where the
     cable length reaches zero. The end is the last point the trace reached, so every ratio
     above it can be solved; near a turning-over disk Newton's method stops a little before
-    the exact end (for straight routing on the paper's robot, 2e-3 mm of pull short of 2 n a).
+    the exact end (for straight routing on the paper's robot, about 2e-4 mm of pull short of 2 n a).
     """
     phi = np.array(phis)
     rs, xs, lams = trace(single_cable(phi, undeformed_length(phi, l0, a)), len(phi), 1, l0, a, options)
