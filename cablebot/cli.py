@@ -636,6 +636,10 @@ def design(
         typer.echo(json_text(entries), nl=False)
     err.print(f"{robot_file}: searched {result.routings_searched:,} routings at {result.ratios} shortening ratios "
               f"in {elapsed:.1f} s; refined the best {result.refined} with the solver")
+    if entries:
+        best = entries[0].get("profile_rms_mm", entries[0]["tip_error_mm"])
+        if best > 1e-3:
+            err.print(f"  the target is not met: the closest design stays {best:.4f} mm from it")
     for e in entries:
         rms = f"  RMS {e['profile_rms_mm']:.4f} mm" if "profile_rms_mm" in e else ""
         err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  tip error "
