@@ -171,6 +171,30 @@ def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict]
             for s in range(n_s)]
 
 
+def sweep_cable(robot: Robot, cables: tuple[Cable, ...], cable: str, held: dict, pulls,
+                options: SolverOptions = DEFAULT_OPTIONS) -> tuple[list[CablesProfile], ConflictingPullsError | None]:
+    """Shapes with ``cable`` at every one of the ascending ``pulls`` (mm) and the cables in
+    ``held`` at theirs. Past the first pull that no shape satisfies, the longest solvable start
+    of the sweep (found by bisection) and the error that stopped it; raises when none."""
+    def run(count):
+        return solve_cables_many(robot, cables, [held | {cable: float(p)} for p in pulls[:count]], options)
+
+    try:
+        return run(len(pulls)), None
+    except ConflictingPullsError as e:
+        good, bad = 0, len(pulls)
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            try:
+                run(mid)
+                good = mid
+            except ConflictingPullsError:
+                bad = mid
+        if good == 0:
+            raise
+        return run(good), ConflictingPullsError(f"stopped at {cable} = {pulls[good - 1]:g} mm: {e}")
+
+
 def _conflict(robot, cables, pulls, pulled, options) -> ConflictingPullsError:
     """Name the cables whose pulls no shape satisfies together: a single cable pulled beyond its
     own reach, else the first pair that fails together, else all of them."""

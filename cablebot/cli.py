@@ -350,30 +350,10 @@ def _sweep_one(spec, pulls):
 
 
 def _sweep_cables(spec, cable, held, pulls):
-    """Several cables: every pull of the swept cable at once; past a conflict, the longest
-    solvable start of the sweep (found by bisection)."""
+    """Several cables: the sweep up to the first pull no shape satisfies."""
+    from .cables import sweep_cable
 
-    from .cables import ConflictingPullsError, solve_cables_many
-
-    def run(count):
-        return solve_cables_many(spec.robot, spec.cables, [held | {cable: float(p)} for p in pulls[:count]])
-
-    failure = None
-    try:
-        shapes = run(len(pulls))
-    except ConflictingPullsError as e:
-        good, bad = 0, len(pulls)
-        while bad - good > 1:
-            mid = (good + bad) // 2
-            try:
-                run(mid)
-                good = mid
-            except ConflictingPullsError:
-                bad = mid
-        if good == 0:
-            raise
-        shapes = run(good)
-        failure = ConflictingPullsError(f"stopped at {cable} = {pulls[good - 1]:g} mm: {e}")
+    shapes, failure = sweep_cable(spec.robot, spec.cables, cable, held, pulls)
     shapes = _stack(shapes, [c.name for c in spec.cables]) | {
         "residual": max((float(abs(r).max()) for s in shapes for r in s.residuals.values()), default=0.0)}
     return shapes, failure

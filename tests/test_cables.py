@@ -157,6 +157,10 @@ def test_command_line_with_two_cables(tmp_path, monkeypatch):
     assert "B_x_mm" in (tmp_path / "sw" / "profiles.csv").read_text().splitlines()[0]
     r = run("sweep", "two.yaml", "--start", 0, "--stop", 4, "--step", 1)
     assert r.exit_code == 2 and "--cable" in r.stderr
+    # opposite cables: with A held at its length, C can only stay at 0
+    r = run("sweep", "opposite.yaml", "--cable", "B", "-d", "A=0", "--start", 0, "--stop", 2, "--step", 1, "-o", "so")
+    assert r.exit_code == 3 and "stopped at B = 0 mm" in r.stderr
+    assert np.loadtxt(tmp_path / "so" / "tip.csv", delimiter=",", skiprows=1, ndmin=2)[:, 0].tolist() == [0.0]
     r = run("plot", "two.yaml", "-d", "A=5", "-d", "B=2", "-o", "two.png")
     assert r.exit_code == 0 and (tmp_path / "two.png").read_bytes()[:4] == b"\x89PNG"
     r = run("info", "two.yaml")
