@@ -32,7 +32,7 @@ class Branch:
     """The traced natural branch of one segment problem.
 
     r: (M,) shortening ratios, decreasing from 1; x: (M, 3) and lam: (M,) the solutions
-    there; end: the smallest ratio the branch reaches (at or a little below r[-1]).
+    there; end: the smallest ratio the branch reaches (r[-1], or 0 where the cable reaches zero length).
     """
 
     r: np.ndarray

@@ -17,6 +17,7 @@ from rich.console import Console
 
 from . import __version__
 from .errors import CablebotError, InputError, UnreachablePullError
+from .mechanics import DEFAULT_ELEMENTS
 
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 app = typer.Typer(
@@ -139,9 +140,9 @@ def solve(
         help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = 20,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
 ) -> None:
-    """Solve the shape at one pull and write the profile CSV (one row per disk, base to tip).
+    """Solve the shape at one pull: the profile CSV, one row per disk, base to tip.
 
     With --model mechanics the elastic rod is solved instead, and the CSV adds the tension.
 
@@ -207,8 +208,9 @@ def solve(
 @app.command()
 @_clean_errors
 def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
-    """Show the robot, the cables and their routings, the cable lengths, La and (one cable) the
-    largest reachable pull.
+    """Show the robot, the cables, their lengths and the largest reachable pull.
+
+    For every cable: its start hole, its routing and its length in every segment, and La.
 
     Example: cablebot info routings/paper_phi30.yaml
     """
@@ -275,9 +277,9 @@ def sweep(
                                                      "Default outputs/<stem>_sweep/.")] = None,
     plot: Annotated[bool, typer.Option("--plot", help="Also write DIR/sweep.png (tip path, deflection).")] = False,
     model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = 20,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
 ) -> None:
-    """Sweep the pull in one batch; write the tip path (tip.csv) and every profile (profiles.csv).
+    """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
     Pulls past the largest reachable one are not solved: the rest is written and the exit
     code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
@@ -384,9 +386,9 @@ def plot(
                                                 help="Figure to write. Default outputs/<stem>.png.")] = None,
     model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
                                                              "over the kinematic shape).")] = PlotModel.kinematic,
-    elements: ElementsOpt = 20,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
 ) -> None:
-    """Draw the unpulled robot and each pull: a 3D view and the x-z, y-z and x-y projections.
+    """Draw the unpulled robot and each pull: a 3D view and three projections.
 
     Backbone points are green, cable holes red, joined by the cable (each cable in its own
     colour); every disk is a thin circle (disk_radius, default 1.25 a).
@@ -439,8 +441,10 @@ def compare(
                                                 help="Folder for compare.csv and compare.png. "
                                                      "Default outputs/<stem>_compare/.")] = None,
 ) -> None:
-    """Compare measured points with the model: largest and RMS error, and the largest error as a
-    share of the tip deflection (the paper's figure of merit), per pull and overall.
+    """Compare measured points with the model, as the paper does.
+
+    Largest and RMS error, and the largest error as a share of the tip deflection (the
+    paper's figure of merit), per pull and overall.
 
     Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --fit
     """
@@ -529,7 +533,7 @@ def reach(
         help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.")] = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Find the pull whose tip comes closest to a target point, and write the profile there.
+    """Find the pull whose tip comes closest to a target point; write the profile there.
 
     Example: cablebot reach routings/paper_mixed.yaml --tip 30 70 150
     """
@@ -573,8 +577,10 @@ def design(
     = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Search every routing the robot allows, with the pull, for the best match to a target tip
-    point or a whole target profile; write the best as routing files.
+    """Find the routing and pull that best reach a target tip point or profile.
+
+    Searches every routing the robot allows together with the pull, and writes the best as
+    routing files that `cablebot solve` reads.
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
@@ -632,15 +638,16 @@ def contrast(
     routing_file: RoutingArg,
     pull: Annotated[list[str], typer.Option("-d", "--pull", metavar="MM", help="A pull, mm; repeat for several.",
                                             show_default=False)],
-    elements: ElementsOpt = 20,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
     json_: JsonOpt = False,
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for contrast.csv and contrast.png. "
                                                      "Default outputs/<stem>_contrast/.")] = None,
 ) -> None:
-    """Solve each pull with both models, the paper's kinematics and the elastic rod, and show how
-    far apart they are: backbone, cable holes and tip, in mm and as % of the kinematic tip
-    deflection, with the rod's cable tension.
+    """Contrast the kinematic model with the elastic rod at each pull.
+
+    How far apart the two are: backbone, cable holes and tip, in mm and as % of the
+    kinematic tip deflection, with the rod's cable tension.
 
     Example: cablebot contrast routings/paper_phi30.yaml -d 5 -d 10
     """

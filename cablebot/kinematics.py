@@ -143,11 +143,12 @@ def check_pulls(pulls_mm) -> np.ndarray:
     pulls = np.atleast_1d(np.asarray(pulls_mm, dtype=float))
     if pulls.ndim != 1 or len(pulls) == 0:
         raise InputError(f"expected one or more pulls, got shape {pulls.shape}", field="pull")
-    for p in pulls:
+    bad = np.flatnonzero(~np.isfinite(pulls) | (pulls < 0))
+    if len(bad):
+        p = float(pulls[bad[0]])
         if not math.isfinite(p):
             raise InputError(f"{p} is not a finite number of mm", field="pull")
-        if p < 0:
-            raise InputError(f"{p:g} mm is negative: a cable can pull, not push", field="pull")
+        raise InputError(f"{p:g} mm is negative: a cable can pull, not push", field="pull")
     return pulls
 
 
@@ -155,8 +156,9 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     """Largest pull (mm) for which the natural branch exists, from zero pull up.
 
     Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
-    segment whose branch ends first. Found numerically (see branch.natural_branches), to about
-    1e-8 mm on the paper's robot.
+    segment whose branch ends first. Found numerically as the last point the trace of the
+    branches reaches (see branch.natural_branches): every pull up to it can be solved, and it
+    lies within about 1e-6 La below the exact end.
     """
     routing.check(robot)
     la = cable_segment_lengths(robot, routing)
