@@ -158,6 +158,9 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
         top = inner.mapping(inner.compose(), "", ("robot", "name", "description"))
         if "robot" not in top:
             raise inner.error(None, "robot", "missing (a robot file holds a robot: mapping)").located(line=1)
+        if isinstance(top["robot"][1], yaml.ScalarNode):
+            raise inner.error(top["robot"][1], "robot", "a robot file holds the robot: mapping itself, "
+                                                        "not another path")
         return _read_robot(inner, top["robot"][1], top["robot"][0])
     keys = reader.mapping(value, "robot", ROBOT_KEYS)
     missing = [k for k in ROBOT_REQUIRED if k not in keys]
