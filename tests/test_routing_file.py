@@ -80,3 +80,9 @@ ROUTINGS = [p for p in sorted((Path(__file__).parents[1] / "routings").glob("*.y
 def test_shipped_routing_files_load(path):
     spec = load_routing_file(path)
     assert spec.robot.n == len(spec.routing.phi_deg)
+
+
+def test_a_robot_file_that_points_further_is_refused(tmp_path):
+    (tmp_path / "r.yaml").write_text(f"robot: {OK / 'robot_is_a_path.yaml'}\nrouting:\n  phi: 0\n")
+    with pytest.raises(InputError, match=r"robot_is_a_path.yaml:1: robot: a robot file holds the robot: mapping"):
+        load_routing_file(tmp_path / "r.yaml")

@@ -1,0 +1,1 @@
+robot: robot_by_path.yaml
