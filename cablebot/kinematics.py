@@ -21,7 +21,23 @@ DEFAULT_OPTIONS = SolverOptions()
 
 
 @dataclass(frozen=True)
-class Sweep:
+class _Solution:
+    """The fields of a kinematic solution; Sweep has them with a leading pull axis, Profile without."""
+
+    robot: Robot
+    routing: Routing
+    points: np.ndarray
+    holes: np.ndarray
+    frames: np.ndarray
+    residuals: np.ndarray
+    objective: np.ndarray
+    iterations: np.ndarray
+    disk_gap_mm: np.ndarray | None
+    max_pull_mm: float
+
+
+@dataclass(frozen=True)
+class Sweep(_Solution):
     """Profiles of one robot and routing at P pulls, stacked.
 
     pulls_mm: (P,); points: (P, n+1, 3) backbone points (disk centres), mm; holes: (P, n+1, 3)
@@ -32,17 +48,7 @@ class Sweep:
     between neighbouring disks (negative: they touch), or None when the robot has no disk size.
     """
 
-    robot: Robot
-    routing: Routing
     pulls_mm: np.ndarray
-    points: np.ndarray
-    holes: np.ndarray
-    frames: np.ndarray
-    residuals: np.ndarray
-    objective: np.ndarray
-    iterations: np.ndarray
-    disk_gap_mm: np.ndarray | None
-    max_pull_mm: float
 
     def __len__(self) -> int:
         return len(self.pulls_mm)
@@ -112,22 +118,12 @@ class Shape:
 
 
 @dataclass(frozen=True)
-class Profile(Shape):
-    """The robot's shape at one pull: fields as in Sweep without the leading pull axis."""
+class Profile(_Solution, Shape):
+    """The robot's shape at one pull: fields as in Sweep without the leading pull axis, and
+    the warnings (disks that touch)."""
 
-    robot: Robot
-    routing: Routing
     pull_mm: float
-    points: np.ndarray
-    holes: np.ndarray
-    frames: np.ndarray
-    residuals: np.ndarray
-    objective: np.ndarray
-    iterations: np.ndarray
-    disk_gap_mm: np.ndarray | None
-    max_pull_mm: float
     warnings: tuple[str, ...] = field(default=())
-
 
 
 def _rz(phi: np.ndarray) -> np.ndarray:
