@@ -19,7 +19,7 @@ import numpy as np
 
 from .branch import trace
 from .errors import CablebotError, InputError
-from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls
+from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
 from .model import Robot, Routing, cable_segment_lengths
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
 
@@ -69,15 +69,25 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
             cable.routing.check(robot)
         except InputError as e:
             raise InputError(e.message, field=(e.field or "").replace("routing.", f"{where}.")) from None
+    shared = shared_hole(robot, cables)
+    if shared is not None:
+        first, second, hole, disk = shared
+        raise InputError(f"cables {cables[first].name!r} and {cables[second].name!r} both pass through hole {hole} "
+                         f"of disk {disk}", field="cables")
+
+
+def shared_hole(robot: Robot, cables) -> tuple[int, int, int, int] | None:
+    """The first hole two cables pass through in the same disk: (first cable, second cable,
+    hole, disk) as indices, or None."""
     step = math.radians(robot.hole_spacing_deg)
-    owners: dict[tuple[int, int], str] = {}
-    for cable in cables:
+    owners: dict[tuple[int, int], int] = {}
+    for j, cable in enumerate(cables):
         holes = np.round(hole_angles(robot, cable) / step).astype(int) % robot.holes
         for disk, hole in enumerate(holes.tolist()):
-            other = owners.setdefault((disk, hole), cable.name)
-            if other != cable.name:
-                raise InputError(f"cables {other!r} and {cable.name!r} both pass through hole {hole} of disk {disk}",
-                                 field="cables")
+            other = owners.setdefault((disk, hole), j)
+            if other != j:
+                return other, j, hole, disk
+    return None
 
 
 @dataclass(frozen=True)
@@ -101,6 +111,11 @@ class CablesProfile(Shape):
     slack_mm: dict
     objective: np.ndarray
     iterations: np.ndarray
+
+    @property
+    def max_residual_mm(self) -> float:
+        """Largest cable-length residual over the pulled cables and segments, mm."""
+        return max((float(np.abs(r).max()) for r in self.residuals.values()), default=0.0)
 
 
 
@@ -222,14 +237,8 @@ def _compose(robot, cables, pulls, x, objective, iterations, alpha, la, pulled) 
     n = robot.n
     beta = alpha - alpha[0]
     chords, q = chord_and_rotation(x)  # (n, 3), (n, 3, 3)
-    rz = _rz(cables[0].routing.phi_rad)
-    frames = np.empty((n + 1, 3, 3))
-    points = np.zeros((n + 1, 3))
-    frames[0] = _rz(alpha[0, :1])[0]  # u towards the first cable's hole in disk 0
-    for k in range(n):
-        turned = frames[k] @ rz[k]
-        points[k + 1] = points[k] + robot.l0 * turned @ chords[k]
-        frames[k + 1] = turned @ q[k]
+    # u of disk 0 points towards the first cable's hole
+    frames, points = place_disks(robot.l0, cables[0].routing.phi_rad, chords, q, _rz(alpha[0, :1])[0])
     holes, residuals, slack = {}, {}, {}
     for j, cable in enumerate(cables):
         local = np.stack([np.cos(beta[j]), np.sin(beta[j]), np.zeros(n + 1)], axis=1)

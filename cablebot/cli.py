@@ -113,10 +113,7 @@ def _solve_rod(spec, pulls: dict, elements: int, many: list | None = None):
         raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
     if many is not None:
         return solve_rod_pulls(spec.robot, spec.routing, many, elements)
-    if not pulls:
-        raise InputError("give the pull: -d MM", field="option -d/--pull")
-    from .kinematics import check_pulls
-    return solve_rod(spec.robot, spec.routing, float(check_pulls(list(pulls.values()))[0]), elements)
+    return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements)
 
 
 def _load(path: Path):
@@ -148,7 +145,6 @@ def solve(
 
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
-    import numpy as np
 
     from .output import json_text, number_text, profile_csv, profile_summary, write_text
 
@@ -162,14 +158,12 @@ def solve(
         label = number_text(profile.pull_mm)
     elif len(spec.cables) == 1:
         from .kinematics import solve as solve_profile
-        if not pulls:
-            raise InputError("give the pull: -d MM", field="option -d/--pull")
         profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
         label = number_text(profile.pull_mm)
     else:
         from .cables import solve_cables
         profile = solve_cables(spec.robot, spec.cables, pulls)
-        label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items()) or "0"
+        label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
     elapsed = time.perf_counter() - start
     target = output or f"outputs/{spec.stem}_d{label}.csv"
     write_text(target, profile_csv(profile, spec.cables[0].name))
@@ -190,12 +184,7 @@ def solve(
         err.print(f"{routing_file}: pulls {given}")
     err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
     err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
-    if model is Model.mechanics:
-        residuals = {"": np.array([profile.length_residual_mm])}
-    else:
-        residuals = profile.residuals if isinstance(profile.residuals, dict) else {"": profile.residuals}
-    worst = max((abs(r).max() for r in residuals.values()), default=0.0)
-    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {worst:.1e} mm")
+    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {profile.max_residual_mm:.1e} mm")
     for name, slack in getattr(profile, "slack_mm", {}).items():
         state = f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
         err.print(f"  free cable {name}: {state}")
@@ -305,7 +294,6 @@ def sweep(
         with _progress("solving", 1):
             rods = _solve_rod(spec, {}, elements, many=pulls)
         shapes, failure = _stack(rods, [spec.cables[0].name]), None
-        shapes["residual"] = max(abs(r.length_residual_mm) for r in rods)
         shapes["extra"] = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
     elif len(names) == 1:
         shapes, failure = _sweep_one(spec, pulls)
@@ -356,22 +344,21 @@ def _sweep_cables(spec, cable, held, pulls):
     from .cables import sweep_cable
 
     shapes, failure = sweep_cable(spec.robot, spec.cables, cable, held, pulls)
-    shapes = _stack(shapes, [c.name for c in spec.cables]) | {
-        "residual": max((float(abs(r).max()) for s in shapes for r in s.residuals.values()), default=0.0)}
-    return shapes, failure
+    return _stack(shapes, [c.name for c in spec.cables]), failure
 
 
 def _stack(shapes, names) -> dict:
-    """Profiles of a sweep stacked: points, normals, every cable's holes, tip deflection and bend."""
+    """Single profiles of a sweep stacked: points, normals, every cable's holes, tip
+    deflection and bend, and the largest cable-length residual."""
     import numpy as np
 
-    def holes(s, name):
-        return s.holes[name] if isinstance(s.holes, dict) else s.holes
+    from .output import cable_holes
 
     return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
-            "holes": {n: np.array([holes(s, n) for s in shapes]) for n in names},
+            "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
             "deflection": np.array([s.deflection_mm for s in shapes]),
-            "bend": np.array([s.tip_bend_deg for s in shapes])}
+            "bend": np.array([s.tip_bend_deg for s in shapes]),
+            "residual": max(s.max_residual_mm for s in shapes)}
 
 
 @app.command()
@@ -402,7 +389,7 @@ def plot(
     overlay = None
     if len(spec.cables) == 1:
         from .kinematics import solve_pulls
-        pulls = sorted({0.0, *(parse_pull(p.split("=")[-1]) for p in pull)})
+        pulls = sorted({0.0, *(mm for p in pull for mm in parse_pulls([p], spec.cables).values())})
         if model is not PlotModel.mechanics:
             result = solve_pulls(spec.robot, spec.routing, pulls)
             shapes = [result.profile(i) for i in range(len(result))]

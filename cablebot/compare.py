@@ -144,8 +144,9 @@ def _model_points(robot, routing, pulls, disks, kinds, law: PullLaw, limit: floa
     return model, deflection, sweep
 
 
-def _comparison(robot, routing, measured_xyz, pulls, disks, kinds, law, limit):
-    model, deflection, sweep = _model_points(robot, routing, pulls, disks, kinds, law, limit)
+def _comparison(measured_xyz, pulls, disks, kinds, law, model_points):
+    """Measured against the model's points (what _model_points returns for ``law``)."""
+    model, deflection, sweep = model_points
     errors = np.linalg.norm(model - measured_xyz, axis=1)
     return Comparison(law=law, measured=measured_xyz, model=model, errors=errors, pulls_mm=pulls, kinds=kinds,
                       disks=disks, tip_deflection_mm=deflection), sweep
@@ -165,9 +166,10 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     if measured.pulls_mm.max() > limit:
         raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
     xyz, pulls, disks, kinds = _stack(measured)
+    at_nominal = _model_points(robot, routing, pulls, disks, kinds, PullLaw(), limit)
     registration = None
     if register:
-        model, _, _ = _model_points(robot, routing, pulls, disks, kinds, PullLaw(), limit)
+        model = at_nominal[0]
         zero = pulls == 0
         spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
         use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
@@ -177,7 +179,7 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
         rotation, shift = rigid_transform(xyz[use], model[use])
         registration = Registration(rotation=rotation, translation_mm=shift, basis=basis)
         xyz = registration.apply(xyz)
-    nominal, sweep = _comparison(robot, routing, xyz, pulls, disks, kinds, PullLaw(), limit)
+    nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
     sweeps = {"nominal": sweep}
     fitted = None
     if fit:
@@ -189,7 +191,9 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
 
         result = least_squares(residuals, x0=[1.0, 0.0], bounds=([1e-6, -np.inf], [np.inf, np.inf]),
                                x_scale=[0.1, 1.0], xtol=1e-12, ftol=1e-12, gtol=1e-12)
-        fitted, sweeps["fitted"] = _comparison(robot, routing, xyz, pulls, disks, kinds, PullLaw(*result.x), limit)
+        law = PullLaw(*result.x)
+        fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, law,
+                                               _model_points(robot, routing, pulls, disks, kinds, law, limit))
     return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
 
 

@@ -125,6 +125,11 @@ class Profile(_Solution, Shape):
     pull_mm: float
     warnings: tuple[str, ...] = field(default=())
 
+    @property
+    def max_residual_mm(self) -> float:
+        """Largest cable-length residual over the segments, mm."""
+        return float(np.abs(self.residuals).max())
+
 
 def _rz(phi: np.ndarray) -> np.ndarray:
     """Rotations about z by phi (rad), (..., 3, 3)."""
@@ -221,24 +226,34 @@ def solve(robot: Robot, routing: Routing, pull_mm: float, options: SolverOptions
     return solve_pulls(robot, routing, [pull_mm], options).profile(0)
 
 
+def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.ndarray):
+    """Disk frames and centres, base to tip, from the segment solutions.
+
+    Disk k+1's frame is disk k's times Rz(phi_k) Q_k, and its centre lies l0 along the chord,
+    in disk k's frame turned by phi_k. chords[k] (..., 3) and rotations[k] (..., 3, 3) are
+    segment k's chord and Q (in that turned frame); start (..., 3, 3) is disk 0's frame.
+    Returns frames (n+1, ..., 3, 3) and centres (n+1, ..., 3), mm.
+    """
+    rz = _rz(phi_rad)
+    frames = np.empty((len(rz) + 1,) + start.shape)
+    points = np.zeros((len(rz) + 1,) + start.shape[:-1])
+    frames[0] = start
+    for k in range(len(rz)):
+        turned = frames[k] @ rz[k]
+        points[k + 1] = points[k] + l0 * np.einsum("...ij,...j->...i", turned, chords[k])
+        frames[k + 1] = turned @ rotations[k]
+    return frames, points
+
+
 def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total, limit) -> Sweep:
     """Place disk k+1 from disk k, base to tip.
 
     x_u: (U, P, 3) solutions of the distinct segment problems; index: (n,) which one each
     segment uses. Arrays are built disk-major, (n+1, P, ...), and handed out as (P, n+1, ...).
     """
-    n, n_p = robot.n, len(pulls)
     chords_u, q_u = chord_and_rotation(x_u)  # (U, P, 3), (U, P, 3, 3)
-    rz = _rz(routing.phi_rad)  # (n, 3, 3)
-    frames = np.empty((n + 1, n_p, 3, 3))
-    points = np.empty((n + 1, n_p, 3))
-    frames[0] = np.eye(3)
-    points[0] = 0.0
-    for k in range(n):
-        # disk k+1 = disk k * Rz(phi_k) * Q_k; its centre is l0 along the chord in that frame
-        turned = frames[k] @ rz[k]
-        points[k + 1] = points[k] + robot.l0 * (turned @ chords_u[index[k], :, :, None])[..., 0]
-        frames[k + 1] = turned @ q_u[index[k]]
+    frames, points = place_disks(robot.l0, routing.phi_rad, [chords_u[i] for i in index], [q_u[i] for i in index],
+                                 np.broadcast_to(np.eye(3), (len(pulls), 3, 3)))
     holes = points + robot.a * frames[..., 0]
     target = la[:, None] * (1.0 - pulls / total)[None, :]
     residuals = np.sqrt((np.diff(holes, axis=0) ** 2).sum(axis=-1)) - target  # (n, P)

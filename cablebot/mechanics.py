@@ -67,6 +67,11 @@ class RodProfile(Shape):
     iterations: int
     curvatures: np.ndarray
 
+    @property
+    def max_residual_mm(self) -> float:
+        """The cable-length residual (the rod constrains only the total length), mm."""
+        return abs(self.length_residual_mm)
+
 
 
 def _hat(v):
@@ -97,6 +102,7 @@ class _Rod:
         alpha = np.concatenate([[0.0], np.cumsum(routing.phi_rad)])
         self.mu = np.stack([np.cos(alpha), np.sin(alpha), np.zeros_like(alpha)], axis=1)  # (n+1, 3)
         self.stiffness = np.array([1.0, 1.0, 1.0 / (1.0 + robot.nu)])  # EI = 1
+        self.k_diag = np.tile(self.h * self.stiffness, self.count)  # the energy's Hessian, (3N,)
         # element i's end is node i+1; the first disk at or beyond it
         self.first_disk = -(-(np.arange(self.count) + 1) // m)
 
@@ -151,7 +157,7 @@ class _Rod:
         """KKT residual (3N+1,), its error measure, and the cable length's gradient (3N,)."""
         length, grad = self.length_and_gradient(u[None])
         g0 = grad[0].ravel()
-        grad_u = np.tile(self.h * self.stiffness, self.count) * u.ravel()
+        grad_u = self.k_diag * u.ravel()
         residual = np.concatenate([grad_u + lam * g0, [length[0] - target]])
         n3 = 3 * self.count
         error = max(np.abs(residual[:n3]).max() / (1e-12 + np.abs(grad_u).max() + abs(lam) * np.abs(g0).max()),
@@ -166,7 +172,7 @@ class _Rod:
         _, grad = self.length_and_gradient(shifted)
         hess_c = (grad.reshape(n3, n3) - g0[None]) / _FD_STEP
         jac = np.zeros((n3 + 1, n3 + 1))
-        jac[:n3, :n3] = np.diag(np.tile(self.h * self.stiffness, self.count)) + lam * 0.5 * (hess_c + hess_c.T)
+        jac[:n3, :n3] = np.diag(self.k_diag) + lam * 0.5 * (hess_c + hess_c.T)
         jac[:n3, n3] = jac[n3, :n3] = g0
         return jac
 
@@ -203,7 +209,7 @@ def solve_rod_pulls(robot: Robot, routing: Routing, pulls_mm, elements_per_segme
                 u0, lam0 = u2 + t * (u2 - u1), l2 + t * (l2 - l1)
             u, lam, its = _newton(rod, u0, lam0, total - p, p)
             iterations += its
-            history.append((p, u, lam))
+            history = [history[-1], (p, u, lam)]  # the secant needs the last two
         pull = target_pull
         results.append(_profile(rod, robot, routing, target_pull, u, lam, total, iterations))
     return results
@@ -214,7 +220,7 @@ def _newton(rod: _Rod, u, lam, target, pull):
     Hessian is the energy's (diagonal, so every step costs one gradient): the cable length's
     curvature times the tension is small against the rod's stiffness, so it contracts fast.
     Where it contracts slowly, Newton's method with the full Hessian finishes the job."""
-    k_diag = np.tile(rod.h * rod.stiffness, rod.count)
+    k_diag = rod.k_diag
     previous = math.inf
     for it in range(_MAX_ITER + 1):
         residual, error, g0 = rod.residual(u, lam, target)

@@ -114,12 +114,12 @@ def profile_summary(profile, solve_time_s: float | None = None, cable_name: str 
         summary = {"pull_mm": profile.pull_mm, "max_pull_mm": profile.max_pull_mm,
                    "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),
                    "tip_cable_mm": profile.holes[-1].tolist()} | summary | {
-            "max_cable_residual_mm": float(np.abs(profile.residuals).max()),
+            "max_cable_residual_mm": profile.max_residual_mm,
             "newton_iterations": int(profile.iterations.max()), "warnings": list(profile.warnings),
             "cable_mm": profile.holes.tolist()}
     else:
         summary = {"pulls_mm": dict(profile.pulls_mm)} | summary | {
-            "max_cable_residual_mm": max((float(np.abs(r).max()) for r in profile.residuals.values()), default=0.0),
+            "max_cable_residual_mm": profile.max_residual_mm,
             "slack_mm": dict(profile.slack_mm),
             "cables_mm": {name: h.tolist() for name, h in holes.items()}}
     if solve_time_s is not None:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import yaml
 
-from .cables import Cable, check_cables
+from .cables import Cable, check_cables, shared_hole
 from .errors import InputError
 from .model import Robot, Routing
 
@@ -136,14 +136,16 @@ class _Reader:
         return [self.number(node, field)], [node]
 
 
-def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make):
-    """Call ``make()``; an InputError it raises gets this file and the line of its field."""
+def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
+    """Call ``make()``; an InputError it raises gets this file and the line of its field
+    (``rename`` maps the field the model names to the one in this file)."""
     try:
         return make()
     except InputError as e:
-        node = field_nodes.get(e.field or "")
+        field = rename(e.field) if rename else e.field
+        node = field_nodes.get(field or "")
         line = node.start_mark.line + 1 if node is not None else None
-        raise e.located(source=reader.shown, line=line) from None
+        raise InputError(e.message, source=reader.shown, line=line, field=field) from None
 
 
 def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
@@ -174,19 +176,11 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
 def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) -> Routing:
     """A routing from its phi node: one number for every segment, or one per segment."""
     phis, nodes = reader.numbers(phi_node, field)
-    if not isinstance(phi_node, yaml.SequenceNode):  # one number: every segment
-        try:
-            return Routing.for_robot(robot, phis[0])
-        except InputError as e:
-            raise InputError(e.message, source=reader.shown, line=phi_node.start_mark.line + 1, field=field) from None
-    prefix = field.rsplit(".phi", 1)[0]
+    if not isinstance(phi_node, yaml.SequenceNode):  # one number: every segment, reported as the one
+        return _build(reader, {field: phi_node}, lambda: Routing.for_robot(robot, phis[0]), lambda _f: field)
     field_nodes = {field: phi_node} | {f"{field}[{i}]": n for i, n in enumerate(nodes)}
-    try:
-        return Routing.for_robot(robot, phis)
-    except InputError as e:
-        where = (e.field or "").replace("routing.", f"{prefix}.") if prefix != "routing" else e.field
-        node = field_nodes.get(where or "", phi_node)
-        raise InputError(e.message, source=reader.shown, line=node.start_mark.line + 1, field=where) from None
+    return _build(reader, field_nodes, lambda: Routing.for_robot(robot, phis),
+                  lambda f: field + f[len("routing.phi"):] if f and f.startswith("routing.phi") else f)
 
 
 def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Routing:
@@ -213,20 +207,16 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
         routing = _read_phi(reader, keys["phi"][1], f"{where}.phi", robot)
         cables.append(Cable(name=name, start_hole=int(start), routing=routing))
         nodes.append(keys)
-    try:
+    shared = shared_hole(robot, cables)  # reported at the second cable of the two
+    field_nodes = {"cables": nodes[shared[1]]["name"][1] if shared else value}
+    for i, keys in enumerate(nodes):
+        field_nodes |= {f"cables[{i}].{key}": node for key, (_, node) in keys.items()}
+
+    def checked():
         check_cables(robot, tuple(cables))
-    except InputError as e:
-        line = value.start_mark.line + 1
-        if e.field and e.field.startswith("cables["):
-            i = int(e.field[7:e.field.index("]")])
-            key = e.field.split(".", 1)[1] if "." in e.field else "name"
-            line = nodes[i].get(key, nodes[i]["name"])[1].start_mark.line + 1
-        elif "both pass through" in e.message:
-            second = e.message.split("'")[3]
-            i = [c.name for c in cables].index(second)
-            line = nodes[i]["name"][1].start_mark.line + 1
-        raise InputError(e.message, source=reader.shown, line=line, field=e.field) from None
-    return tuple(cables)
+        return tuple(cables)
+
+    return _build(reader, field_nodes, checked)
 
 
 def load_routing_file(path: str | Path) -> RoutingFile:

@@ -3,7 +3,6 @@
 import json
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,13 +10,11 @@ import pytest
 os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
 from typer.testing import CliRunner  # noqa: E402
 
-from cablebot import InputError, Robot, solve  # noqa: E402
+from cablebot import Robot, solve  # noqa: E402
 from cablebot.cables import Cable, ConflictingPullsError, solve_cables, solve_cables_many  # noqa: E402
 from cablebot.cli import app  # noqa: E402
-from cablebot.routing_file import load_routing_file  # noqa: E402
 
 ROBOT = Robot(180, 9, 8, 12)
-DATA = Path(__file__).parent / "data_cables"
 
 
 def straight(name, hole):
@@ -89,29 +86,6 @@ def test_one_cable_through_the_general_path_is_the_model():
     mixed = ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
     general = solve_cables(ROBOT, (Cable("cable", 0, mixed),), {"cable": 15.0})
     assert np.abs(general.points[-1] - [43.7484, 103.1470, 113.1978]).max() < 1.5e-4  # MODEL.md
-
-
-BROKEN = {
-    "both.yaml": ":4: cables: give routing: (one cable) or cables:, not both",
-    "repeated_name.yaml": ":6: cables[1].name: 'A' is used twice (also cables[0])",
-    "bad_name.yaml": ":6: cables[1].name: 'B c' is not a cable name (letters, digits, _ and -)",
-    "bad_start.yaml": ":4: cables[0].start_hole: 12 is not a hole of disk 0 (0 to 11)",
-    "same_hole.yaml": ":6: cables: cables 'A' and 'B' both pass through hole 0 of disk 1",
-    "off_hole.yaml": ":5: cables[0].phi[8]: 45 is not on a hole",
-    "missing_start.yaml": ":3: cables[0]: missing start_hole",
-    "empty_list.yaml": ":2: cables: expected a list of cables",
-}
-
-
-def test_every_broken_cables_file_has_a_case():
-    assert sorted(p.name for p in DATA.glob("*.yaml")) == sorted(BROKEN)
-
-
-@pytest.mark.parametrize("name", sorted(BROKEN))
-def test_broken_cables_file(name):
-    with pytest.raises(InputError) as info:
-        load_routing_file(DATA / name)
-    assert str(info.value).startswith(str(DATA / name) + BROKEN[name])
 
 
 TWO = """robot: {L0: 180, n: 9, a: 8, holes: 12}

@@ -37,6 +37,15 @@ BROKEN = {
     "phi_not_a_number.yaml": ":7: routing.phi[4]: 'yes' is not a number",
     "routing_not_mapping.yaml": ":6: routing: expected a mapping of keys (phi), got '30'",
     "robot_path_missing.yaml": ":1: robot: robot file 'nowhere.yaml' does not exist",
+    # several cables
+    "cables_both.yaml": ":4: cables: give routing: (one cable) or cables:, not both",
+    "cables_repeated_name.yaml": ":6: cables[1].name: 'A' is used twice (also cables[0])",
+    "cables_bad_name.yaml": ":6: cables[1].name: 'B c' is not a cable name (letters, digits, _ and -)",
+    "cables_bad_start.yaml": ":4: cables[0].start_hole: 12 is not a hole of disk 0 (0 to 11)",
+    "cables_same_hole.yaml": ":6: cables: cables 'A' and 'B' both pass through hole 0 of disk 1",
+    "cables_off_hole.yaml": ":5: cables[0].phi[8]: 45 is not on a hole",
+    "cables_missing_start.yaml": ":3: cables[0]: missing start_hole",
+    "cables_empty_list.yaml": ":2: cables: expected a list of cables",
 }
 
 
