@@ -1,0 +1,161 @@
+"""The measurement commands: compare (the model against measured points) and contrast (the
+kinematic model against the elastic rod)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InputError
+from ..mechanics import DEFAULT_ELEMENTS
+from .common import ElementsOpt, JsonOpt, RoutingArg, app, clean_errors, err, load, parse_pull
+
+
+@app.command()
+@clean_errors
+def compare(
+    routing_file: RoutingArg,
+    measured_file: Annotated[Path, typer.Argument(metavar="MEASURED.csv", show_default=False,
+                                                  help="Measured points: pull_mm,disk,x_mm,y_mm,z_mm "
+                                                       "[,cable_x_mm,cable_y_mm,cable_z_mm].")],
+    fit: Annotated[bool, typer.Option("--fit", help="Calibrate effective = max(0, scale * pull - offset).")] = False,
+    register: Annotated[bool, typer.Option("--register", help="Align camera coordinates to the model first.")] = False,
+    json_: JsonOpt = False,
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
+                                                help="Folder for compare.csv and compare.png. "
+                                                     "Default outputs/<stem>_compare/.")] = None,
+) -> None:
+    """Compare measured points with the model, as the paper does.
+
+    Largest and RMS error, and the largest error as a share of the tip deflection (the
+    paper's figure of merit), per pull and overall.
+
+    Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --fit
+    """
+    from ..compare import compare as run_compare
+    from ..compare import comparison_rows
+    from ..measured import load_measured
+    from ..output import atomic_file, csv_text, json_text, write_text
+    from ..plotting import profiles_figure
+
+    spec = load(routing_file)
+    measured = load_measured(measured_file)
+    report = run_compare(spec.robot, spec.routing, measured, register=register, fit=fit)
+    folder = output or Path("outputs") / f"{spec.stem}_compare"
+    columns, table, kinds = comparison_rows(report)
+    rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
+    write_text(folder / "compare.csv", csv_text(columns, rows, 1))
+    final = report.fitted or report.nominal
+    sweep = report.sweeps["fitted" if report.fitted is not None else "nominal"]
+    pulls = sorted(final.tip_deflection_mm)
+    markers = [final.measured[final.pulls_mm == p] for p in pulls]
+    labels = [f"pull {p:g} mm" + (f" (effective {e:.3f})" if report.fitted is not None else "")
+              for p, e in zip(pulls, sweep.pulls_mm, strict=True)]
+    with atomic_file(folder / "compare.png", "wb") as f:
+        profiles_figure([sweep.profile(i) for i in range(len(sweep))], f"{spec.name or spec.stem}: model and "
+                        f"measurement{' (fitted pull)' if report.fitted is not None else ''}", f, markers=markers,
+                        labels=labels)
+    document = report.nominal.summary()
+    if report.registration is not None:
+        reg = report.registration
+        document["registration"] = {"rotation": reg.rotation.tolist(), "angle_deg": reg.angle_deg,
+                                    "translation_mm": reg.translation_mm.tolist(), "basis": reg.basis}
+    if report.fitted is not None:
+        law = report.fitted.law
+        document["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm} | report.fitted.summary()
+    document["files"] = [str(folder / "compare.csv"), str(folder / "compare.png")]
+    if json_:
+        typer.echo(json_text(document), nl=False)
+    _compare_table(report, str(measured_file))
+    err.print(f"  wrote {folder / 'compare.csv'}, {folder / 'compare.png'}")
+
+
+def _compare_table(report, measured_name: str) -> None:
+    from rich.table import Table
+
+    def add(table, c):
+        for row in c.per_pull():
+            pct = row["max_error_pct_deflection"]
+            table.add_row(f"{row['pull_mm']:g}", str(row["points"]), f"{row['max_error_mm']:.3f}",
+                          f"{row['rms_error_mm']:.3f}", f"{row['tip_deflection_mm']:.2f}",
+                          "-" if pct is None else f"{pct:.1f}")
+        pct = c.max_error_pct_deflection
+        table.add_row("all", str(len(c.errors)), f"{c.max_error_mm:.3f}", f"{c.rms_error_mm:.3f}",
+                      f"{c.max_deflection_mm:.2f}", "-" if pct is None else f"{pct:.1f}", style="bold")
+
+    for c, title in ((report.nominal, "model at the measured pulls"), (report.fitted, "model at the fitted pulls")):
+        if c is None:
+            continue
+        table = Table(title=f"{measured_name}: {title}")
+        for name in ("pull mm", "points", "max error mm", "RMS mm", "tip deflection mm", "max error % defl."):
+            table.add_column(name, justify="right")
+        add(table, c)
+        err.print(table)
+    if report.registration is not None:
+        reg = report.registration
+        t = reg.translation_mm
+        err.print(f"  registration on {reg.basis}: rotation {reg.angle_deg:.3f} deg, "
+                  f"translation ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) mm")
+    if report.fitted is not None:
+        law = report.fitted.law
+        sign = "-" if law.offset_mm >= 0 else "+"
+        err.print(f"  fitted pull law: effective = max(0, {law.scale:.5f} * pull {sign} {abs(law.offset_mm):.4f} mm)")
+
+
+
+@app.command()
+@clean_errors
+def contrast(
+    routing_file: RoutingArg,
+    pull: Annotated[list[str], typer.Option("-d", "--pull", metavar="MM", help="A pull, mm; repeat for several.",
+                                            show_default=False)],
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    json_: JsonOpt = False,
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
+                                                help="Folder for contrast.csv and contrast.png. "
+                                                     "Default outputs/<stem>_contrast/.")] = None,
+) -> None:
+    """Contrast the kinematic model with the elastic rod at each pull.
+
+    How far apart the two are: backbone, cable holes and tip, in mm and as % of the
+    kinematic tip deflection, with the rod's cable tension.
+
+    Example: cablebot contrast routings/paper_phi30.yaml -d 5 -d 10
+    """
+    from rich.table import Table
+
+    from ..mechanics import contrast as run_contrast
+    from ..output import atomic_file, csv_text, json_text, write_text
+    from ..plotting import profiles_figure
+
+    spec = load(routing_file)
+    if len(spec.cables) > 1:
+        raise InputError("the mechanics model takes one cable (this file has several)", field="cables")
+    kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
+    folder = output or Path("outputs") / f"{spec.stem}_contrast"
+    keys = ["pull_mm", "max_distance_mm", "max_hole_distance_mm", "tip_distance_mm", "kinematic_deflection_mm",
+            "pct_of_deflection", "hole_pct_of_deflection", "tip_pct_of_deflection", "tension"]
+    unit = rows[0]["tension_unit"].replace("/mm^2", "_per_mm2")
+    columns = [k if k != "tension" else f"tension_{unit}" for k in keys]
+    write_text(folder / "contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
+                                                           for r in rows]))
+    with atomic_file(folder / "contrast.png", "wb") as f:
+        profiles_figure(kin, f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)", f,
+                        overlay=rods)
+    if json_:
+        typer.echo(json_text(rows), nl=False)
+    table = Table(title=f"{routing_file}: kinematic model against the elastic rod ({elements} elements per segment)")
+    for name in ("pull mm", "backbone mm", "%", "holes mm", "%", "tip mm", "%", f"tension {rows[0]['tension_unit']}"):
+        table.add_column(name, justify="right")
+    for r in rows:
+        def cell(v):
+            return "-" if v is None else f"{v:.2f}"
+        table.add_row(f"{r['pull_mm']:g}", f"{r['max_distance_mm']:.3f}", cell(r["pct_of_deflection"]),
+                      f"{r['max_hole_distance_mm']:.3f}", cell(r["hole_pct_of_deflection"]),
+                      f"{r['tip_distance_mm']:.3f}", cell(r["tip_pct_of_deflection"]), f"{r['tension']:.4g}")
+    err.print(table)
+    err.print(f"  wrote {folder / 'contrast.csv'}, {folder / 'contrast.png'}")
+
+

@@ -1,0 +1,318 @@
+"""The shape commands: solve, info, sweep and plot."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from ..errors import InputError, UnreachablePullError
+from ..mechanics import DEFAULT_ELEMENTS
+from .common import (
+    ElementsOpt,
+    JsonOpt,
+    Model,
+    ModelOpt,
+    PlotModel,
+    PullOpt,
+    RoutingArg,
+    app,
+    clean_errors,
+    err,
+    load,
+    parse_pulls,
+    progress,
+    solve_rod,
+)
+
+
+@app.command()
+@clean_errors
+def solve(
+    routing_file: RoutingArg,
+    pull: PullOpt,
+    output: Annotated[str | None, typer.Option(
+        "-o", "--output", metavar="PATH",
+        help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
+    json_: JsonOpt = False,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+) -> None:
+    """Solve the shape at one pull: the profile CSV, one row per disk, base to tip.
+
+    With --model mechanics the elastic rod is solved instead, and the CSV adds the tension.
+
+    Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
+    """
+
+    from ..output import json_text, number_text, profile_csv, profile_summary, write_text
+
+    if json_ and output == "-":
+        raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
+    spec = load(routing_file)
+    pulls = parse_pulls(pull, spec.cables)
+    start = time.perf_counter()
+    if model is Model.mechanics:
+        profile = solve_rod(spec, pulls, elements)
+        label = number_text(profile.pull_mm)
+    elif len(spec.cables) == 1:
+        from ..kinematics import solve as solve_profile
+        profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
+        label = number_text(profile.pull_mm)
+    else:
+        from ..cables import solve_cables
+        profile = solve_cables(spec.robot, spec.cables, pulls)
+        label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
+    elapsed = time.perf_counter() - start
+    target = output or f"outputs/{spec.stem}_d{label}.csv"
+    write_text(target, profile_csv(profile, spec.cables[0].name))
+    if json_:
+        summary = {"routing_file": str(routing_file), "name": spec.name,
+                   "output": None if target == "-" else target} | profile_summary(profile, elapsed, spec.cables[0].name)
+        typer.echo(json_text(summary), nl=False)
+        return
+    tip = profile.tip
+    if model is Model.mechanics:
+        err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
+                  f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
+                  f"energy {profile.energy:.6g} {profile.energy_unit}")
+    elif len(spec.cables) == 1:
+        err.print(f"{routing_file}: pull {profile.pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
+    else:
+        given = ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items()) or "none"
+        err.print(f"{routing_file}: pulls {given}")
+    err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
+    err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
+    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {profile.max_residual_mm:.1e} mm")
+    for name, slack in getattr(profile, "slack_mm", {}).items():
+        state = f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
+        err.print(f"  free cable {name}: {state}")
+    for warning in getattr(profile, "warnings", ()):
+        err.print(f"  [yellow]warning:[/] {warning}", markup=True)
+    if target != "-":
+        err.print(f"  wrote {target}")
+
+
+@app.command()
+@clean_errors
+def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
+    """Show the robot, the cables, their lengths and the largest reachable pull.
+
+    For every cable: its start hole, its routing and its length in every segment, and La.
+
+    Example: cablebot info routings/paper_phi30.yaml
+    """
+    from ..kinematics import max_pull
+    from ..model import cable_segment_lengths
+    from ..output import json_text
+
+    spec = load(routing_file)
+    robot = spec.robot
+    lengths = [cable_segment_lengths(robot, c.routing) for c in spec.cables]
+    limit = max_pull(robot, spec.routing) if len(spec.cables) == 1 else None
+    if json_:
+        cables = [{"name": c.name, "start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
+                   "segment_cable_mm": la.tolist(), "La_mm": float(la.sum())}
+                  for c, la in zip(spec.cables, lengths, strict=True)]
+        document = {"routing_file": str(routing_file), "name": spec.name, "description": spec.description,
+                    "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
+                              "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
+                    "cables": cables}
+        if limit is not None:
+            document |= {"phi_deg": cables[0]["phi_deg"], "segment_cable_mm": cables[0]["segment_cable_mm"],
+                         "La_mm": cables[0]["La_mm"], "max_pull_mm": limit}
+        typer.echo(json_text(document), nl=False)
+        return
+    out = Console(highlight=False, soft_wrap=True)
+    if spec.name:
+        out.print(spec.name)
+    if spec.description:
+        out.print(spec.description.strip())
+    extra = ""
+    if robot.disk_radius is not None:
+        extra += f", disk radius {robot.disk_radius:g} mm"
+    if robot.disk_thickness is not None:
+        extra += f", disk thickness {robot.disk_thickness:g} mm"
+    out.print(f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
+              f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}")
+    for cable, la in zip(spec.cables, lengths, strict=True):
+        if len(spec.cables) > 1:
+            out.print(f"cable {cable.name}: starts in hole {cable.start_hole}")
+        out.print("segment  phi_deg  cable_mm")
+        for k, (phi, length) in enumerate(zip(cable.routing.phi_deg, la, strict=True)):
+            out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
+        out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
+    if limit is not None:
+        out.print(f"largest reachable pull: {limit:.6f} mm")
+
+
+@app.command()
+@clean_errors
+def sweep(
+    routing_file: RoutingArg,
+    start: Annotated[float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False)],
+    stop: Annotated[float, typer.Option("--stop", metavar="MM", help="Last pull, mm (included when on the grid).",
+                                        show_default=False)],
+    step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.")] = None,
+    num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.")] = None,
+    cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
+                                              help="With several cables: the cable to sweep.")] = None,
+    pull: Annotated[list[str] | None, typer.Option(
+        "-d", "--pull", metavar="NAME=MM", show_default=False,
+        help="With several cables: hold another cable at this pull (repeat); the rest are free.")] = None,
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
+                                                help="Folder for tip.csv and profiles.csv. "
+                                                     "Default outputs/<stem>_sweep/.")] = None,
+    plot: Annotated[bool, typer.Option("--plot", help="Also write DIR/sweep.png (tip path, deflection).")] = False,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+) -> None:
+    """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
+
+    Pulls past the largest reachable one are not solved: the rest is written and the exit
+    code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
+
+    Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot
+    """
+    import numpy as np
+
+    from ..kinematics import check_pulls, pull_grid
+    from ..output import atomic_file, profiles_csv, tension_column, tip_csv, write_text
+
+    spec = load(routing_file)
+    pulls = check_pulls(pull_grid(start, stop, step, num))
+    names = [c.name for c in spec.cables]
+    if len(names) > 1 and cable is None:
+        raise InputError(f"this file has cables {', '.join(names)}: name the one to sweep with --cable",
+                         field="option --cable")
+    if cable is not None and cable not in names:
+        raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
+    folder = output or Path("outputs") / f"{spec.stem}_sweep"
+    began = time.perf_counter()
+    if model is Model.mechanics:
+        with progress("solving", 1):
+            rods = solve_rod(spec, {}, elements, many=pulls)
+        shapes, failure = _stack(rods, [spec.cables[0].name]), None
+        shapes["extra"] = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
+    elif len(names) == 1:
+        shapes, failure = _sweep_one(spec, pulls)
+    else:
+        held = parse_pulls(pull or [], spec.cables)
+        if cable in held:
+            raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
+        shapes, failure = _sweep_cables(spec, cable, held, pulls)
+    elapsed = time.perf_counter() - began
+    solved = pulls[:len(shapes["points"])]
+    extra = shapes.get("extra")
+    write_text(folder / "tip.csv", tip_csv(solved, shapes["points"][:, -1], shapes["deflection"], shapes["bend"],
+                                           extra))
+    write_text(folder / "profiles.csv", profiles_csv(solved, shapes["points"], shapes["holes"], shapes["normals"],
+                                                     extra))
+    written = [folder / "tip.csv", folder / "profiles.csv"]
+    if plot:
+        from ..plotting import sweep_figure
+        with atomic_file(folder / "sweep.png", "wb") as f:
+            sweep_figure(solved, shapes["points"][:, -1], shapes["deflection"], spec.robot.L0,
+                         spec.name or spec.stem, f)
+        written.append(folder / "sweep.png")
+    err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved[-1]:g} mm "
+              f"solved in {elapsed * 1e3:.1f} ms; largest cable-length residual {shapes['residual']:.1e} mm")
+    err.print("  wrote " + ", ".join(str(p) for p in written))
+    if failure is not None:
+        raise failure
+
+
+def _sweep_one(spec, pulls):
+    """One cable: the batch solver up to the largest reachable pull."""
+    from ..kinematics import max_pull, solve_pulls
+
+    limit = max_pull(spec.robot, spec.routing)
+    reachable = pulls[pulls <= limit]
+    if len(reachable) == 0:
+        raise UnreachablePullError(float(pulls[0]), limit)
+    with progress("solving", len(reachable)) as advance:
+        result = solve_pulls(spec.robot, spec.routing, reachable, progress=advance)
+    failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
+    return {"points": result.points, "normals": result.normals, "holes": {spec.cables[0].name: result.holes},
+            "deflection": result.deflection_mm, "bend": result.tip_bend_deg,
+            "residual": float(abs(result.residuals).max())}, failure
+
+
+def _sweep_cables(spec, cable, held, pulls):
+    """Several cables: the sweep up to the first pull no shape satisfies."""
+    from ..cables import sweep_cable
+
+    shapes, failure = sweep_cable(spec.robot, spec.cables, cable, held, pulls)
+    return _stack(shapes, [c.name for c in spec.cables]), failure
+
+
+def _stack(shapes, names) -> dict:
+    """Single profiles of a sweep stacked: points, normals, every cable's holes, tip
+    deflection and bend, and the largest cable-length residual."""
+    import numpy as np
+
+    from ..output import cable_holes
+
+    return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
+            "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
+            "deflection": np.array([s.deflection_mm for s in shapes]),
+            "bend": np.array([s.tip_bend_deg for s in shapes]),
+            "residual": max(s.max_residual_mm for s in shapes)}
+
+
+@app.command()
+@clean_errors
+def plot(
+    routing_file: RoutingArg,
+    pull: Annotated[list[str], typer.Option(
+        "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
+        help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: "
+             "one shape.")],
+    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="FILE.png",
+                                                help="Figure to write. Default outputs/<stem>.png.")] = None,
+    model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
+                                                             "over the kinematic shape).")] = PlotModel.kinematic,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+) -> None:
+    """Draw the unpulled robot and each pull: a 3D view and three projections.
+
+    Backbone points are green, cable holes red, joined by the cable (each cable in its own
+    colour); every disk is a thin circle (disk_radius, default 1.25 a).
+
+    Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 -o mixed.png
+    """
+    from ..output import atomic_file
+    from ..plotting import profiles_figure
+
+    spec = load(routing_file)
+    overlay = None
+    if len(spec.cables) == 1:
+        from ..kinematics import solve_pulls
+        pulls = sorted({0.0, *(mm for p in pull for mm in parse_pulls([p], spec.cables).values())})
+        if model is not PlotModel.mechanics:
+            result = solve_pulls(spec.robot, spec.routing, pulls)
+            shapes = [result.profile(i) for i in range(len(result))]
+        if model is not PlotModel.kinematic:
+            rods = solve_rod(spec, {}, elements, many=pulls)
+            shapes, overlay = (rods, None) if model is PlotModel.mechanics else (shapes, rods)
+        said = ", ".join(f"{p:g}" for p in pulls) + " mm"
+    else:
+        from ..cables import solve_cables
+        if model is not PlotModel.kinematic:
+            raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
+        given = parse_pulls(pull, spec.cables)
+        shapes = [solve_cables(spec.robot, spec.cables, {}), solve_cables(spec.robot, spec.cables, given)]
+        said = ", ".join(f"{n} {mm:g} mm" for n, mm in given.items())
+    target = output or Path("outputs") / f"{spec.stem}.png"
+    title = spec.name or spec.stem
+    if spec.description:
+        title += f"\n{spec.description}"
+    labels = None if len(spec.cables) == 1 else ["unpulled", said]
+    with atomic_file(target, "wb") as f:
+        profiles_figure(shapes, title, f, labels=labels, overlay=overlay)
+    err.print(f"{routing_file}: drew {said}; wrote {target}")
+
+
