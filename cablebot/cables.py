@@ -36,11 +36,18 @@ class ConflictingPullsError(CablebotError):
 
 @dataclass(frozen=True)
 class Cable:
-    """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis) and its route."""
+    """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis), its route and
+    the disk it is fixed to, ``end_disk`` (1..n; None: the tip). It passes disks 0..end_disk;
+    the routing's angles past its end disk are not used."""
 
     name: str
     start_hole: int
     routing: Routing
+    end_disk: int | None = None
+
+    def last_disk(self, robot: Robot) -> int:
+        """The disk the cable is fixed to: ``end_disk``, or n (the tip)."""
+        return robot.n if self.end_disk is None else self.end_disk
 
 
 def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
@@ -69,6 +76,11 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
             cable.routing.check(robot)
         except InputError as e:
             raise InputError(e.message, field=(e.field or "").replace("routing.", f"{where}.")) from None
+        end = cable.end_disk
+        whole = isinstance(end, (int, np.integer)) and not isinstance(end, bool)
+        if end is not None and not (whole and 1 <= end <= robot.n):
+            raise InputError(f"{end!r} is not a disk the cable can end at (1 to n = {robot.n})",
+                             field=f"{where}.end_disk")
     shared = shared_hole(robot, cables)
     if shared is not None:
         first, second, hole, disk = shared
@@ -78,12 +90,12 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
 
 def shared_hole(robot: Robot, cables) -> tuple[int, int, int, int] | None:
     """The first hole two cables pass through in the same disk: (first cable, second cable,
-    hole, disk) as indices, or None."""
+    hole, disk) as indices, or None. A cable passes disks 0..its end disk only."""
     step = math.radians(robot.hole_spacing_deg)
     owners: dict[tuple[int, int], int] = {}
     for j, cable in enumerate(cables):
         holes = np.round(hole_angles(robot, cable) / step).astype(int) % robot.holes
-        for disk, hole in enumerate(holes.tolist()):
+        for disk, hole in enumerate(holes[:cable.last_disk(robot) + 1].tolist()):
             other = owners.setdefault((disk, hole), j)
             if other != j:
                 return other, j, hole, disk

@@ -18,10 +18,13 @@ import yaml
 
 from .cables import Cable, check_cables, shared_hole
 from .errors import InputError
+from .loads import NO_LOADS, DiskForce, Loads
 from .model import Robot, Routing
 
-TOP_KEYS = ("robot", "routing", "cables", "name", "description")
-CABLE_KEYS = ("name", "start_hole", "phi")
+TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")
+CABLE_KEYS = ("name", "start_hole", "phi", "end_disk")
+CABLE_REQUIRED = ("name", "start_hole", "phi")
+LOAD_KEYS = ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2", "backbone_mass_g", "disk_mass_g", "disk_forces_N")
 ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
 ROUTING_KEYS = ("phi",)
@@ -41,6 +44,7 @@ class RoutingFile:
     cables: tuple[Cable, ...]
     name: str | None = None
     description: str | None = None
+    loads: Loads = NO_LOADS
 
     @property
     def routing(self) -> Routing:
@@ -197,7 +201,7 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
     for i, item in enumerate(value.value):
         where = f"cables[{i}]"
         keys = reader.mapping(item, where, CABLE_KEYS)
-        missing = [k for k in CABLE_KEYS if k not in keys]
+        missing = [k for k in CABLE_REQUIRED if k not in keys]
         if missing:
             raise reader.error(item, where, f"missing {', '.join(missing)} (a cable needs name, start_hole, phi)")
         name = reader.text(keys["name"][1], f"{where}.name")
@@ -205,7 +209,14 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
         if not start.is_integer():
             raise reader.error(keys["start_hole"][1], f"{where}.start_hole", f"{start:g} is not a hole number")
         routing = _read_phi(reader, keys["phi"][1], f"{where}.phi", robot)
-        cables.append(Cable(name=name, start_hole=int(start), routing=routing))
+        end = None
+        if "end_disk" in keys:
+            end = reader.number(keys["end_disk"][1], f"{where}.end_disk")
+            if not end.is_integer() or not 1 <= end <= robot.n:
+                raise reader.error(keys["end_disk"][1], f"{where}.end_disk",
+                                   f"{end:g} is not a disk the cable can end at (1 to n = {robot.n})")
+            end = int(end)
+        cables.append(Cable(name=name, start_hole=int(start), routing=routing, end_disk=end))
         nodes.append(keys)
     shared = shared_hole(robot, cables)  # reported at the second cable of the two
     field_nodes = {"cables": nodes[shared[1]]["name"][1] if shared else value}
@@ -217,6 +228,48 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
         return tuple(cables)
 
     return _build(reader, field_nodes, checked)
+
+
+def _read_vector(reader: _Reader, node: yaml.Node, field: str) -> list[float]:
+    if not isinstance(node, yaml.SequenceNode) or len(node.value) != 3:
+        raise reader.error(node, field, "expected a vector of three numbers [x, y, z]")
+    return [reader.number(item, f"{field}[{i}]") for i, item in enumerate(node.value)]
+
+
+def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Loads:
+    """The loads: mapping (MECHANICS.md): vectors in the base frame, masses in grams."""
+    keys = reader.mapping(value, "loads", LOAD_KEYS)
+    args: dict = {}
+    nodes = {"loads": key_node} | {f"loads.{k}": v for k, (_, v) in keys.items()}
+    for key in ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2"):
+        if key in keys:
+            args[key] = _read_vector(reader, keys[key][1], f"loads.{key}")
+    for key in ("backbone_mass_g", "disk_mass_g"):
+        if key in keys:
+            args[key] = reader.number(keys[key][1], f"loads.{key}")
+    if "disk_forces_N" in keys:
+        items = keys["disk_forces_N"][1]
+        if not isinstance(items, yaml.SequenceNode):
+            raise reader.error(items, "loads.disk_forces_N", "expected a list of {disk: K, force: [x, y, z]}")
+        forces = []
+        for i, item in enumerate(items.value):
+            where = f"loads.disk_forces_N[{i}]"
+            entry = reader.mapping(item, where, ("disk", "force"))
+            if "disk" not in entry or "force" not in entry:
+                raise reader.error(item, where, "a disk force needs disk and force")
+            disk = reader.number(entry["disk"][1], f"{where}.disk")
+            if not disk.is_integer():
+                raise reader.error(entry["disk"][1], f"{where}.disk", f"{disk:g} is not a disk number")
+            forces.append(DiskForce(int(disk), tuple(_read_vector(reader, entry["force"][1], f"{where}.force"))))
+            nodes[f"{where}.disk"] = entry["disk"][1]
+        args["disk_forces"] = tuple(forces)
+
+    def checked():
+        loads = Loads(**args)
+        loads.check(robot)
+        return loads
+
+    return _build(reader, nodes, checked, lambda f: (f or "").replace("loads.disk_forces[", "loads.disk_forces_N["))
 
 
 def load_routing_file(path: str | Path) -> RoutingFile:
@@ -237,9 +290,10 @@ def load_routing_file(path: str | Path) -> RoutingFile:
         cables = _read_cables(reader, top["cables"][1], robot)
     else:
         cables = (Cable("cable", 0, _read_routing(reader, top["routing"][1], top["routing"][0], robot)),)
+    loads = _read_loads(reader, top["loads"][1], top["loads"][0], robot) if "loads" in top else NO_LOADS
     name = reader.text(top["name"][1], "name") if "name" in top else None
     description = reader.text(top["description"][1], "description") if "description" in top else None
-    return RoutingFile(path=path, robot=robot, cables=cables, name=name, description=description)
+    return RoutingFile(path=path, robot=robot, cables=cables, name=name, description=description, loads=loads)
 
 
 def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:

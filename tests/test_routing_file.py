@@ -14,7 +14,7 @@ BROKEN = {
     "yaml_syntax.yaml": ":2: not valid YAML: expected ',' or ']'",
     "empty.yaml": ":1: the file is empty (expected robot: and routing:)",
     "only_comment.yaml": ":1: the file is empty",
-    "top_is_list.yaml": ":1: expected a mapping of keys (robot, routing, cables, name, description), got a list",
+    "top_is_list.yaml": ":1: expected a mapping of keys (robot, routing, cables, loads, name, description), got a list",
     "missing_robot.yaml": ":1: robot: missing (a routing file needs robot: and routing:)",
     "missing_routing.yaml": ":1: routing: missing (a routing file needs robot: and routing:, or cables:)",
     "unknown_top_key.yaml": ":6: rooting: unknown key 'rooting'; did you mean 'routing'?",
