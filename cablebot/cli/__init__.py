@@ -19,6 +19,7 @@ from .common import app
 from . import shape  # noqa: F401, E402
 from . import measurement  # noqa: F401, E402
 from . import inverse  # noqa: F401, E402
+from . import init  # noqa: F401, E402
 # isort: on
 
 __all__ = ["app", "main"]

@@ -1,0 +1,44 @@
+"""The init command: a commented routing file to start from."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InputError
+from .common import app, clean_errors, err
+
+
+class StarterRobot(StrEnum):
+    paper = "paper"
+    two_section = "two_section"
+
+
+@app.command()
+@clean_errors
+def init(
+    name: Annotated[str, typer.Argument(metavar="NAME", help="The routing's name; the file is NAME.yaml.",
+                                        show_default=False)],
+    robot: Annotated[StarterRobot, typer.Option(
+        "--robot", help="paper: the paper's prototype with its mixed routing; two_section: two cables ending at "
+                        "different disks.")] = StarterRobot.paper,
+    output: Annotated[str | None, typer.Option(
+        "-o", "--output", metavar="PATH", help="File to write; '-' writes it to stdout. Default NAME.yaml.")] = None,
+) -> None:
+    """Write a commented routing file to start from; an existing file is never overwritten.
+
+    Example: cablebot init mine && cablebot solve mine.yaml -d 10
+    """
+    from ..examples import starter_name, starter_text
+    from ..output import write_text
+
+    name = starter_name(name)
+    target = output or f"{name}.yaml"
+    if target != "-" and Path(target).exists():
+        raise InputError("exists: not overwritten (remove it, or give another NAME or -o PATH)", source=target)
+    write_text(target, starter_text(name, robot.value, None if target == "-" else Path(target).name))
+    if target != "-":
+        err.print(f"wrote {target}: solve it with  cablebot solve {target} -d 10")

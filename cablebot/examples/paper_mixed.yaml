@@ -1,0 +1,1 @@
+../../routings/paper_mixed.yaml

@@ -1,0 +1,1 @@
+../../routings/paper_phi60.yaml

@@ -1,0 +1,1 @@
+../../routings/straight.yaml

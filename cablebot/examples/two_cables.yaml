@@ -1,0 +1,1 @@
+../../routings/two_cables.yaml
