@@ -1,0 +1,283 @@
+"""Is a computed shape physically possible? The base plane and disks passing through each other.
+
+The kinematic model (MODEL.md) knows nothing of the robot's solid parts: past some pull the
+backbone dips below the base plane and far disks pass through each other, and it still
+returns a shape. This module checks every shape against:
+
+- **the base plane** z = 0 (the plane of disk 0): no backbone point (disk centre) and no point
+  of disks 1..n may lie below it;
+- **disks passing through each other**: no two disks may intersect.
+
+A disk is a circle of radius ``disk_radius`` (default 1.25 a, as the plots draw it) about its
+centre, in the plane of its normal, of thickness ``disk_thickness`` (default 0: thin).
+
+What is exact and what is approximated:
+
+- Base plane: exact for a cylinder of that radius and thickness (lowest point
+  z - R sqrt(1 - w_z^2) - t/2 |w_z|, closed form).
+- Neighbouring disks k, k+1 are mirror images of each other in the plane that bisects their
+  normals (the chord bisects them, MODEL.md), so they meet exactly where disk k reaches that
+  plane: half-gap l0/2 - t/2 cos(b) - R sin(b), b the tilt of the chord to the disk's normal.
+  Exact for cylinders.
+- Any other pair: the thin disks' intersection is decided exactly (closed form: the line where
+  their planes meet, and the two chords the disks cut from it). With a thickness t, a disk is
+  taken as every point within t/2 of its thin disk (a disk with a rounded rim: it contains the
+  cylinder and exceeds it by at most t/2 beyond the rim), so two disks meet when their thin
+  disks come closer than t. That distance is the smallest distance of a rim point of one disk
+  to the other disk (exact for disjoint disks); it is found by sampling each rim at
+  ``RIM_SAMPLES`` angles and refining the lowest local minima by golden-section search to
+  about 1e-9 rad, and so to well below 1e-6 mm for the disks of any robot here.
+
+Numpy only: no files, no printing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Angles at which each rim is sampled before the lowest local minima are refined.
+RIM_SAMPLES = 48
+#: Local minima of the sampled rim distance refined per rim.
+_REFINED_MINIMA = 3
+#: Golden-section iterations: the bracket of two sample spacings shrinks to about 1e-9 rad.
+_GOLDEN_ITERATIONS = 40
+#: Pulls in the scan of largest_physical_pull before the bisection.
+SCAN_PULLS = 64
+#: Disk pairs tested at once (bounds the temporaries: about 2 KiB a pair).
+_PAIR_CHUNK = 200_000
+
+
+def disk_radius(robot) -> float:
+    """The disks' radius used by the checks and the plots: ``disk_radius``, else 1.25 a (mm)."""
+    return robot.disk_radius if robot.disk_radius is not None else 1.25 * robot.a
+
+
+def disk_thickness(robot) -> float:
+    """The disks' thickness used by the checks: ``disk_thickness``, else 0 (thin disks), mm."""
+    return robot.disk_thickness if robot.disk_thickness is not None else 0.0
+
+
+@dataclass(frozen=True)
+class PhysicalCheck:
+    """The physical checks of P shapes of a robot with n segments.
+
+    backbone_z_mm: (P, n) z of backbone points 1..n; disk_low_mm: (P, n) lowest z of disks
+    1..n; neighbour_gap_mm: (P, n) half the clearance between disks k and k+1 (negative: they
+    overlap); pairs: (Q, 2) the non-neighbouring disk pairs tested (i < j - 1); pair_hit:
+    (P, Q) True where pair q meets in shape p. valid: (P,) True where none of it happens.
+    """
+
+    backbone_z_mm: np.ndarray
+    disk_low_mm: np.ndarray
+    neighbour_gap_mm: np.ndarray
+    pairs: np.ndarray
+    pair_hit: np.ndarray
+
+    @property
+    def valid(self) -> np.ndarray:
+        """(P,) bool: the shape is physically possible."""
+        return ~((self.backbone_z_mm < 0).any(axis=1) | (self.disk_low_mm < 0).any(axis=1)
+                 | (self.neighbour_gap_mm < 0).any(axis=1) | self.pair_hit.any(axis=1))
+
+    def warnings(self, p: int = 0) -> tuple[str, ...]:
+        """Human-readable warnings for shape p (empty when it is physically possible)."""
+        out = []
+        below = np.flatnonzero(self.backbone_z_mm[p] < 0)
+        if len(below):
+            k = int(below[np.argmin(self.backbone_z_mm[p, below])])
+            out.append(f"the backbone goes below the base plane at {len(below)} disk(s) "
+                       f"(lowest: disk {k + 1}, z = {self.backbone_z_mm[p, k]:.3f} mm)")
+        low = np.flatnonzero(self.disk_low_mm[p] < 0)
+        if len(low):
+            names = ", ".join(str(k + 1) for k in low[:8]) + (", ..." if len(low) > 8 else "")
+            out.append(f"disk(s) {names} cross the base plane (lowest point z = "
+                       f"{self.disk_low_mm[p, low].min():.3f} mm)")
+        out += [f"disks {k} and {k + 1} touch (overlap {-gap:.3f} mm)"
+                for k, gap in enumerate(self.neighbour_gap_mm[p]) if gap < 0]
+        hits = self.pairs[self.pair_hit[p]]
+        if len(hits):
+            names = ", ".join(f"{i}-{j}" for i, j in hits[:8].tolist()) + (", ..." if len(hits) > 8 else "")
+            out.append(f"{len(hits)} pair(s) of disks pass through each other: {names}")
+        return tuple(out)
+
+
+def check_shapes(robot, points, frames) -> PhysicalCheck:
+    """Run the physical checks on P shapes.
+
+    Parameters
+    ----------
+    robot : Robot (its l0, a, disk_radius, disk_thickness).
+    points : (P, n+1, 3) or (n+1, 3) disk centres, mm, base frame (disk 0 at the origin).
+    frames : (P, n+1, 3, 3) or (n+1, 3, 3) disk frames [u v w] (w the disk normal).
+
+    Returns
+    -------
+    PhysicalCheck with a leading axis of P (1 for a single shape).
+    """
+    points = np.asarray(points, dtype=float)
+    frames = np.asarray(frames, dtype=float)
+    if points.ndim == 2:
+        points, frames = points[None], frames[None]
+    radius, thick = disk_radius(robot), disk_thickness(robot)
+    w = frames[:, 1:, :, 2]  # normals of disks 1..n, (P, n, 3)
+    wz = np.clip(np.abs(w[..., 2]), 0.0, 1.0)
+    disk_low = points[:, 1:, 2] - radius * np.sqrt(1.0 - wz * wz) - thick / 2 * wz
+    chord = np.diff(points, axis=1)
+    chord /= np.linalg.norm(chord, axis=-1, keepdims=True)
+    c3 = np.clip(np.abs(np.einsum("pki,pki->pk", chord, frames[:, :-1, :, 2])), 0.0, 1.0)
+    gap = robot.l0 / 2 - thick / 2 * c3 - radius * np.sqrt(1.0 - c3 * c3)
+    n1 = points.shape[1]
+    i, j = np.triu_indices(n1, k=2)
+    pairs = np.stack([i, j], axis=1)
+    hit = np.zeros((len(points), len(pairs)), dtype=bool)
+    # bounding spheres of the cylinders: centres 2 R' apart or more cannot meet
+    reach = 2.0 * math.hypot(radius, thick / 2)
+    for start in range(0, len(pairs), max(1, _PAIR_CHUNK // max(1, len(points)))):
+        q = slice(start, start + max(1, _PAIR_CHUNK // max(1, len(points))))
+        pi, pj = i[q], j[q]
+        near = np.linalg.norm(points[:, pj] - points[:, pi], axis=-1) < reach  # (P, q)
+        if not near.any():
+            continue
+        pp, qq = np.nonzero(near)
+        ca, fa = points[pp, pi[qq]], frames[pp, pi[qq]]
+        cb, fb = points[pp, pj[qq]], frames[pp, pj[qq]]
+        meet = thin_disks_intersect(ca, fa[..., 2], cb, fb[..., 2], radius)
+        if thick > 0:
+            rest = ~meet
+            meet[rest] = disk_distance(ca[rest], fa[rest], cb[rest], fb[rest], radius) < thick
+        hit[pp, start + qq] = meet
+    return PhysicalCheck(backbone_z_mm=points[:, 1:, 2], disk_low_mm=disk_low, neighbour_gap_mm=gap,
+                         pairs=pairs, pair_hit=hit)
+
+
+def physical_flags(robot, points, frames) -> np.ndarray:
+    """(P,) bool, True where the shape is physically possible; points (P, n+1, 3), frames
+    (P, n+1, 3, 3) as in ``check_shapes``."""
+    return check_shapes(robot, points, frames).valid
+
+
+def physical_warnings(robot, points, frames) -> tuple[str, ...]:
+    """Human-readable warnings for one shape, points (n+1, 3), frames (n+1, 3, 3): empty when
+    it is physically possible."""
+    return check_shapes(robot, points, frames).warnings(0)
+
+
+def thin_disks_intersect(ca, na, cb, nb, radius: float) -> np.ndarray:
+    """Whether two thin disks of ``radius`` (mm) meet, exactly: centres ca, cb (K, 3) mm, unit
+    normals na, nb (K, 3). Returns (K,) bool.
+
+    The planes meet in a line; each disk cuts a chord from it (or misses it), and the disks
+    meet iff the chords overlap. Parallel planes meet only when they coincide, and then the
+    disks meet iff their centres are at most 2 radius apart.
+    """
+    rel = cb - ca
+    d = np.cross(na, nb)
+    dd = (d * d).sum(axis=1)
+    h = (nb * rel).sum(axis=1)  # plane b is {x: nb . (x - ca) = h}
+    parallel = dd < 1e-24
+    safe = np.where(parallel, 1.0, dd)
+    foot = h[:, None] * np.cross(d, na) / safe[:, None]  # closest point of the line to ca
+    u = d / np.sqrt(safe)[:, None]
+    dist_a2 = (foot * foot).sum(axis=1)
+    off = rel - foot
+    s_b = (off * u).sum(axis=1)  # where the foot from cb lies on the line
+    dist_b2 = (off * off).sum(axis=1) - s_b * s_b
+    r2 = radius * radius
+    with np.errstate(invalid="ignore"):
+        half = np.sqrt(r2 - dist_a2) + np.sqrt(r2 - dist_b2)
+    meet = (dist_a2 <= r2) & (dist_b2 <= r2) & (np.abs(s_b) <= half)
+    coplanar = parallel & (np.abs((na * rel).sum(axis=1)) <= 1e-12 * (1.0 + radius))
+    return np.where(parallel, coplanar & ((rel * rel).sum(axis=1) <= 4 * r2), meet)
+
+
+def _point_disk_distance(q, c, n, radius):
+    """Distance of points q (..., 3) from the thin disks (c, n) (..., 3), mm."""
+    v = q - c
+    h = (v * n).sum(axis=-1)
+    rho = np.sqrt(np.maximum((v * v).sum(axis=-1) - h * h, 0.0))
+    return np.hypot(h, np.maximum(rho - radius, 0.0))
+
+
+def _rim_distance(c_rim, f_rim, c, n, radius):
+    """Smallest distance of the rim of the disks (c_rim, f_rim) from the disks (c, n), (K,)."""
+    step = 2 * math.pi / RIM_SAMPLES
+    theta = np.arange(RIM_SAMPLES) * step
+
+    def at(t):  # distance at angles t (K, S)
+        rim = (c_rim[:, None] + radius * (np.cos(t)[..., None] * f_rim[:, None, :, 0]
+                                          + np.sin(t)[..., None] * f_rim[:, None, :, 1]))
+        return _point_disk_distance(rim, c[:, None], n[:, None], radius)
+
+    values = at(np.broadcast_to(theta, (len(c), RIM_SAMPLES)))
+    local = (values <= np.roll(values, 1, axis=1)) & (values <= np.roll(values, -1, axis=1))
+    ranked = np.where(local, values, np.inf)
+    count = min(_REFINED_MINIMA, RIM_SAMPLES)
+    best = np.argsort(ranked, axis=1)[:, :count]
+    lo, hi = theta[best] - step, theta[best] + step
+    golden = (math.sqrt(5) - 1) / 2
+    x1, x2 = hi - golden * (hi - lo), lo + golden * (hi - lo)
+    f1, f2 = at(x1), at(x2)
+    for _ in range(_GOLDEN_ITERATIONS):
+        left = f1 < f2  # the minimum lies in [lo, x2], else in [x1, hi]
+        lo, hi = np.where(left, lo, x1), np.where(left, x2, hi)
+        x_new = np.where(left, hi - golden * (hi - lo), lo + golden * (hi - lo))
+        f_new = at(x_new)
+        x1, f1, x2, f2 = (np.where(left, x_new, x2), np.where(left, f_new, f2),
+                          np.where(left, x1, x_new), np.where(left, f1, f_new))
+    return np.minimum(values.min(axis=1), np.minimum(f1, f2).min(axis=1))
+
+
+def disk_distance(ca, fa, cb, fb, radius: float) -> np.ndarray:
+    """Distance between two thin disks of ``radius`` (mm): centres ca, cb (K, 3), frames fa, fb
+    (K, 3, 3) [u v w], w the normal. 0 where they intersect. Returns (K,) mm.
+
+    For disjoint disks the closest pair has a point on a rim, so the distance is the smaller of
+    the two rims' distances to the other disk; each is minimised over the rim angle by sampling
+    and golden-section refinement (see the module docstring for the accuracy).
+    """
+    ca, fa, cb, fb = (np.asarray(v, dtype=float) for v in (ca, fa, cb, fb))
+    out = np.zeros(len(ca))
+    apart = ~thin_disks_intersect(ca, fa[:, :, 2], cb, fb[:, :, 2], radius)
+    if apart.any():
+        a, b = (ca[apart], fa[apart]), (cb[apart], fb[apart])
+        out[apart] = np.minimum(_rim_distance(a[0], a[1], b[0], b[1][:, :, 2], radius),
+                                _rim_distance(b[0], b[1], a[0], a[1][:, :, 2], radius))
+    return out
+
+
+def largest_physical_pull(robot, routing, options=None, tol_mm: float = 1e-6, scan: int = SCAN_PULLS) -> float:
+    """The largest pull (mm) below which every shape of the one-cable model is physically possible.
+
+    The pulls from 0 to ``max_pull`` are scanned at ``scan + 1`` even steps; from the first
+    impossible shape, the last possible one is found by bisection on the pull to ``tol_mm``.
+    Approximate: returned is a pull within ``tol_mm`` below the first change found, and a range
+    of impossible shapes narrower than the scan step (max_pull / scan) between two possible ones
+    could be missed. Returns max_pull when every scanned shape is possible.
+    """
+    from .kinematics import DEFAULT_OPTIONS, max_pull, solve_pulls
+
+    options = DEFAULT_OPTIONS if options is None else options
+    limit = max_pull(robot, routing, options)
+
+    def valid(pulls):
+        sweep = solve_pulls(robot, routing, pulls, options)
+        return physical_flags(robot, sweep.points, sweep.frames)
+
+    pulls = np.linspace(0.0, limit, scan + 1)
+    ok = valid(pulls)
+    if ok.all():
+        return float(limit)
+    first = int(np.argmin(ok))
+    if first == 0:
+        return 0.0
+    good, bad = float(pulls[first - 1]), float(pulls[first])
+    while bad - good > tol_mm:
+        mid = 0.5 * (good + bad)
+        if valid([mid])[0]:
+            good = mid
+        else:
+            bad = mid
+    return good
