@@ -21,12 +21,12 @@ runner = CliRunner()
 MIXED_TIP_10 = (34.4584, 77.6923, 147.9473)
 
 
-def test_every_repository_routing_is_shipped_and_reads_the_same():
-    shipped = set(example_names())
-    assert {p.stem for p in (ROOT / "routings").glob("*.yaml")} <= shipped
-    for stem in shipped - {"paper_robot"}:
-        a, b = load_routing_file(example_path(stem)), load_routing_file(ROOT / "routings" / f"{stem}.yaml")
-        assert (a.robot, a.cables) == (b.robot, b.cables)
+def test_every_example_reads():
+    names = example_names()
+    assert {"paper_phi30", "paper_phi60", "paper_mixed", "paper_robot", "straight"} <= set(names)
+    for stem in names:
+        if not stem.endswith("_robot"):  # a robot file is read through the routings that point to it
+            assert load_routing_file(example_path(stem)).cables, stem
 
 
 def test_an_unknown_example_names_the_ones_there_are():

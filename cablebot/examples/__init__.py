@@ -1,7 +1,8 @@
 """Example routing files shipped with cablebot, and the commented starter file ``cablebot init`` writes.
 
-The YAML files here are the repository's ``routings/`` files (linked, so there is one copy),
-installed with the package so that a user of the wheel has them too:
+The files are the repository's ``routings/``: the wheel installs them here, beside this
+module, so that a user of the wheel has them too; in a source checkout (an editable install)
+they are read from ``routings/`` itself.
 
 >>> from cablebot.examples import example_path
 >>> from cablebot.routing_file import load_routing_file
@@ -15,8 +16,9 @@ from pathlib import Path
 
 from ..errors import InputError
 
-#: Where the example files are.
-EXAMPLES_DIR = Path(__file__).parent
+_HERE = Path(__file__).parent
+#: Where the example files are: installed beside this module, or a source checkout's routings/.
+EXAMPLES_DIR = _HERE if any(_HERE.glob("*.yaml")) else _HERE.parents[1] / "routings"
 
 #: The robots ``cablebot init --robot`` starts from, and the example file each comes from.
 STARTERS = {"paper": "paper_robot", "two_section": "two_section"}

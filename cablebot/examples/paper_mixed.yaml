@@ -1,1 +1,0 @@
-../../routings/paper_mixed.yaml

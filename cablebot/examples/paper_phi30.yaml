@@ -1,1 +1,0 @@
-../../routings/paper_phi30.yaml

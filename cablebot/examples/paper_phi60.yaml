@@ -1,1 +1,0 @@
-../../routings/paper_phi60.yaml

@@ -1,1 +1,0 @@
-../../routings/straight.yaml

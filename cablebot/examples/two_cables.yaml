@@ -1,1 +1,0 @@
-../../routings/two_cables.yaml

@@ -1,0 +1,62 @@
+"""The package as a user installs it: its public names, its lazy exports as type checkers see them,
+its metadata and files."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+import tomllib
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import cablebot
+
+ROOT = Path(__file__).parents[1]
+
+
+def test_every_public_name_resolves():
+    for name in cablebot.__all__:
+        assert getattr(cablebot, name) is not None, name
+    with pytest.raises(AttributeError):
+        cablebot.not_a_name  # noqa: B018
+
+
+def test_type_checkers_see_exactly_the_lazy_exports():
+    tree = ast.parse((ROOT / "cablebot" / "__init__.py").read_text())
+    checked = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
+            for imp in node.body:
+                assert isinstance(imp, ast.ImportFrom)
+                checked |= {alias.name: imp.module for alias in imp.names}
+    assert checked == cablebot._LAZY
+    assert set(checked) <= set(cablebot.__all__)
+
+
+def test_importing_cablebot_stays_lean():
+    code = ("import sys, cablebot; heavy = [m for m in ('scipy', 'matplotlib', 'cablebot.cables', "
+            "'cablebot.mechanics') if m in sys.modules]; print(heavy)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_metadata_declares_what_the_repository_holds():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert project["license"] == "MIT" and (ROOT / "LICENSE").read_text().startswith("MIT License")
+    assert "Typing :: Typed" in project["classifiers"] and (ROOT / "cablebot" / "py.typed").exists()
+    assert f"## [{cablebot.__version__}]" in (ROOT / "CHANGELOG.md").read_text()
+    assert f"version: {cablebot.__version__}" in (ROOT / "CITATION.cff").read_text()
+
+
+@pytest.mark.slow
+def test_the_wheel_ships_the_examples_and_py_typed(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+                   check=True, capture_output=True)
+    (wheel,) = tmp_path.glob("cablebot-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert "cablebot/py.typed" in names
+    for routing in (ROOT / "routings").glob("*.yaml"):
+        assert f"cablebot/examples/{routing.name}" in names, routing.name
