@@ -24,7 +24,7 @@ from ..errors import CablebotError, InputError
 try:  # Typer 0.2x ships its own copy of Click
     from typer import _click as click
 except ImportError:  # pragma: no cover - older Typer uses Click itself
-    import click  # type: ignore[no-redef]
+    import click  # type: ignore[no-redef, import-not-found, unused-ignore]
 
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 
