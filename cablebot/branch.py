@@ -1,9 +1,11 @@
 """The natural branch: continuation of the segment problems from zero pull (MODEL.md).
 
 A segment problem depends only on its phi and the shortening ratio r = 1 - pull/La (and on
-l0 and a), so its natural branch is traced once, in r, from r = 1 (the undeformed pose,
-x = 0) down to where it ends, and kept. Every solve then starts from the traced branch,
-interpolated at its ratio, and Newton's method finishes the job. Numpy only.
+l0 and a), so its natural branch is traced in r, from r = 1 (the undeformed pose, x = 0)
+down, and kept. It is traced only as far as a solve needs, and on to its end only when the
+largest pull is asked for. Every solve starts from the traced branch, interpolated at its
+ratio, and Newton's method finishes the job. The problems of phi and -phi are mirror images
+(c2 and psi change sign), so one trace serves both. Numpy only.
 """
 
 from __future__ import annotations
@@ -15,36 +17,84 @@ from functools import lru_cache
 import numpy as np
 
 from .errors import SolverError
-from .segment import Cables, SolverOptions, newton, newton_cables, undeformed_length
+from .segment import Cables, SolverOptions, newton, newton_cables, objective, undeformed_length, zero_length_pose
 
 #: Step control of the trace: a step is accepted only if Newton lands within _PREDICTOR_TOL
 #: (max-norm over c1, c2, psi) of the secant predictor, so the trace cannot jump to another
 #: branch and its points are close enough to interpolate; the step grows after an easy step.
 _PREDICTOR_TOL = 0.02
-#: Smallest step in r: a branch that cannot be followed with it has ended.
+#: Smallest step, in units of the branch's scale (see step_scale): a branch that cannot be
+#: followed with it has ended.
 _MIN_STEP = 1e-6
 #: Newton iterations per continuation step (a good step converges in 2 to 4).
 _STEP_MAX_ITER = 6
+#: The trace keeps the chord at least this far from perpendicular to the disk normal (c3, the
+#: cosine of their angle; 1e-3 is 0.06 degrees): closer, where the next disk turns over, the
+#: multiplier grows as 1/c3 and Newton's method loses as many digits.
+_MIN_C3 = 1e-3
+#: Mirror of a solution x = (c1, c2, psi): the problem of -phi.
+_MIRROR = np.array([1.0, -1.0, -1.0])
+
+
+def step_scale(la, a) -> np.ndarray:
+    """The range of r over which a branch changes, as a share of the whole (0, 1]: a cable
+    shortens by at most about 2 a per segment, so for l0 >> a the branch lies within 4 a / la
+    of r = 1 and the steps in r shrink with it (else a long robot's branch is one step)."""
+    return np.minimum(1.0, 4.0 * np.asarray(a, dtype=float) / np.asarray(la, dtype=float))
+
+
+class _Trace:
+    """The traced part of one natural branch (for phi >= 0), extended in place."""
+
+    def __init__(self) -> None:
+        self.r, self.x, self.lam = [1.0], [np.zeros(3)], [0.0]
+        self.end: float | None = None  # None: not traced to its end yet
+        self._arrays = None
+
+    def arrays(self):
+        if self._arrays is None or len(self._arrays[0]) != len(self.r):
+            self._arrays = (np.array(self.r), np.array(self.x), np.array(self.lam))
+        return self._arrays
+
+    def reaches(self, ratio: float) -> bool:
+        return self.r[-1] <= ratio or self.end is not None
 
 
 @dataclass(frozen=True)
 class Branch:
     """The traced natural branch of one segment problem.
 
-    r: (M,) shortening ratios, decreasing from 1; x: (M, 3) and lam: (M,) the solutions
-    there; end: the smallest ratio the branch reaches (r[-1], or 0 where the cable reaches zero length).
+    r: (M,) shortening ratios, decreasing from 1; x: (M, 3) and lam: (M,) the solutions there;
+    end: the smallest ratio the branch reaches (0 where the cable reaches zero length), or None
+    while it has not been traced to its end.
     """
 
-    r: np.ndarray
-    x: np.ndarray
-    lam: np.ndarray
-    end: float
+    trace: _Trace
+    sign: float
+
+    @property
+    def r(self) -> np.ndarray:
+        return self.trace.arrays()[0]
+
+    @property
+    def x(self) -> np.ndarray:
+        x = self.trace.arrays()[1]
+        return x if self.sign > 0 else x * _MIRROR
+
+    @property
+    def lam(self) -> np.ndarray:
+        return self.trace.arrays()[2]
+
+    @property
+    def end(self) -> float | None:
+        return self.trace.end
 
     def at(self, ratios: np.ndarray):
         """Linear interpolation of (x, lam) at ratios (P,) -> (P, 3), (P,)."""
-        rr = self.r[::-1]
-        x = np.stack([np.interp(ratios, rr, self.x[::-1, i]) for i in range(3)], axis=1)
-        return x, np.interp(ratios, rr, self.lam[::-1])
+        r, x, lam = self.trace.arrays()
+        rr = r[::-1]
+        x = np.stack([np.interp(ratios, rr, x[::-1, i]) for i in range(3)], axis=1)
+        return (x if self.sign > 0 else x * _MIRROR), np.interp(ratios, rr, lam[::-1])
 
 
 def single_cable(phi, la):
@@ -55,27 +105,31 @@ def single_cable(phi, la):
 
 
 def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None, r_to=None,
-          zero_length_end: bool = True):
+          zero_length_end: bool = True, scale=None):
     """Follow U branches down in a parameter r together, each with its own step; return their points.
 
     problems(idx, r) gives the Cables of problems idx (K,) at parameters r (K,). The branches
     start at r = 1 from the undeformed pose, or from ``starts``: for every branch lists
     (r, x, lam) of one or two points, the last being the start. r_to: (U,) where to stop
-    (default 0). A branch also stops where its step falls below _MIN_STEP: there it has
+    (default 0). scale: (U,) the share of r over which each branch changes (default 1): steps
+    are in its units. A branch also stops where its step falls below _MIN_STEP: there it has
     ended. With ``zero_length_end`` (r scales the cable length) r approaches 0 geometrically
-    and a branch that gets within _MIN_STEP of it has reached zero length. Returns the lists
-    of r, x and lam of every branch.
+    and a branch stops at r <= _MIN_STEP: the caller finishes it at zero length. Returns the
+    lists of r, x and lam of every branch.
     """
     step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
     if starts is None:
         starts = [([1.0], [np.zeros(3)], [np.zeros(m)]) for _ in range(n_u)]
     rs, xs, lams = ([list(s[i]) for s in starts] for i in range(3))
     r_to = np.zeros(n_u) if r_to is None else np.asarray(r_to, dtype=float)
-    step = np.full(n_u, options.continuation_step / 4)
-    active = np.array([rs[u][-1] > r_to[u] for u in range(n_u)])
+    scale = np.ones(n_u) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (n_u,))
+    step = options.continuation_step / 4 * scale
+    min_step = _MIN_STEP * scale
+    last = np.array([r[-1] for r in rs])
+    active = last > r_to
     while active.any():
         idx = np.flatnonzero(active)
-        r_ok = np.array([rs[u][-1] for u in idx])
+        r_ok = last[idx]
         x_ok = np.array([xs[u][-1] for u in idx])
         lam_ok = np.array([lams[u][-1] for u in idx])
         r_try = np.maximum(r_ok - step[idx], r_to[idx])
@@ -89,82 +143,143 @@ def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None
                 lam0[i] += t * (lam_ok[i] - lams[u][-2])
         sol = newton_cables(problems(idx, r_try), l0, a, x0, lam0, step_options)
         miss = np.abs(sol.x - x0).max(axis=1)
-        good = sol.natural & (miss <= _PREDICTOR_TOL)
+        c3_sq = 1.0 - sol.x[:, 0] ** 2 - sol.x[:, 1] ** 2
+        good = sol.natural & (miss <= _PREDICTOR_TOL) & (c3_sq >= _MIN_C3 * _MIN_C3)
         for i, u in enumerate(idx):
             if good[i]:
                 rs[u].append(float(r_try[i]))
                 xs[u].append(sol.x[i])
                 lams[u].append(sol.lam[i])
+                last[u] = r_try[i]
                 if miss[i] < _PREDICTOR_TOL / 4:
-                    step[u] = min(2 * step[u], options.continuation_step)
+                    step[u] = min(2 * step[u], options.continuation_step * scale[u])
             else:
                 step[u] /= 2
-        last = np.array([rs[u][-1] for u in range(n_u)])
-        active = (step > _MIN_STEP) & (last > r_to)
+        active = (step > min_step) & (last > r_to)
         if zero_length_end:
             active &= last > _MIN_STEP
     return rs, xs, lams
 
 
-def _finish(r, x, lam) -> Branch:
-    """The branch with its end: the last point reached, or zero when the cable length reaches zero."""
-    end = float(r[-1])
-    return Branch(r=r, x=x, lam=lam, end=0.0 if end <= _MIN_STEP else end)
+def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options: SolverOptions,
+            down_to: float) -> None:
+    """Trace the branches of angles phi (>= 0, rad) on to ratio ``down_to``, or to their ends
+    (down_to = 0). A branch stopped short of down_to has ended there; one that got within
+    _MIN_STEP of zero length ends at zero length, its last point solved exactly."""
+    todo = [u for u, tr in enumerate(traces) if not tr.reaches(down_to)]
+    if not todo:
+        return
+    la = undeformed_length(phi[todo], l0, a)
+    starts = [(tr.r[-2:], tr.x[-2:], [np.atleast_1d(v) for v in tr.lam[-2:]]) for tr in (traces[u] for u in todo)]
+    rs, xs, lams = trace(single_cable(phi[todo], la), len(todo), 1, l0, a, options, starts=starts,
+                         r_to=np.full(len(todo), down_to), scale=step_scale(la, a))
+    zero = []
+    for i, u in enumerate(todo):
+        tr, n_old = traces[u], len(starts[i][0])  # the trace returns its start points too
+        tr.r += rs[i][n_old:]
+        tr.x += xs[i][n_old:]
+        tr.lam += [float(v[0]) for v in lams[i][n_old:]]
+        if tr.r[-1] <= _MIN_STEP:
+            zero.append(i)
+        elif tr.r[-1] > down_to:
+            tr.end = tr.r[-1]
+    if zero:
+        x, ok = zero_length_pose(phi[[todo[i] for i in zero]], np.array([xs[i][-1] for i in zero]), l0, a, options)
+        for j, i in enumerate(zero):
+            tr = traces[todo[i]]
+            if ok[j]:  # the cable reaches zero length: the branch ends at r = 0, exactly solved
+                r1, r2 = tr.r[-2], tr.r[-1]
+                tr.lam.append(tr.lam[-1] + (tr.lam[-1] - tr.lam[-2]) * r2 / (r1 - r2))
+                tr.r.append(0.0)
+                tr.x.append(x[j])
+                tr.end = 0.0
+            else:
+                tr.end = tr.r[-1]
 
 
 @lru_cache(maxsize=256)
+def _trace_of(phi: float, l0: float, a: float, options: SolverOptions) -> _Trace:
+    return _Trace()
+
+
+def branches(phis, l0: float, a: float, options: SolverOptions, down_to: float = 0.0) -> tuple[Branch, ...]:
+    """The natural branches of the segment problems with angles ``phis`` (rad), traced at
+    least down to ratio ``down_to`` (0: to their ends) and kept for later calls."""
+    phis = [float(p) for p in phis]
+    keys = sorted({abs(p) for p in phis})
+    traces = [_trace_of(p, l0, a, options) for p in keys]
+    _extend(traces, np.array(keys), l0, a, options, down_to)
+    by_key = dict(zip(keys, traces, strict=True))
+    return tuple(Branch(by_key[abs(p)], -1.0 if p < 0 else 1.0) for p in phis)
+
+
 def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: SolverOptions) -> tuple[Branch, ...]:
-    """The natural branches of the segment problems with angles ``phis`` (rad), traced and kept.
+    """The natural branches of the segment problems with angles ``phis`` (rad), traced to their ends.
 
     A branch ends at a fold (the constrained minimum stops being one), where the next disk
-    turns over (the chord becomes perpendicular to the disk normal, c3 -> 0) or where the
-    cable length reaches zero. The end is the last point the trace reached, so every ratio
-    above it can be solved; near a turning-over disk Newton's method stops a little before
-    the exact end (for straight routing on the paper's robot, about 2e-4 mm of pull short of 2 n a).
+    turns over (the chord becomes perpendicular to the disk normal: the trace stops at
+    c3 = _MIN_C3) or where the cable length reaches zero (then its last point, r = 0, is solved
+    exactly). The end is the last point the trace reached, so every ratio above it can be
+    solved; near a turning-over disk that is a little before the exact end (for straight
+    routing on the paper's robot, about 2e-4 mm of pull short of 2 n a).
     """
-    phi = np.array(phis)
-    rs, xs, lams = trace(single_cable(phi, undeformed_length(phi, l0, a)), len(phi), 1, l0, a, options)
-    return tuple(_finish(np.array(r), np.array(x), np.array(lam)[:, 0])
-                 for r, x, lam in zip(rs, xs, lams, strict=True))
+    return branches(phis, l0, a, options, 0.0)
+
+
+natural_branches.cache_clear = _trace_of.cache_clear  # type: ignore[attr-defined]
 
 
 def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     """Solve U distinct segment problems at P shortening ratios on their natural branches.
 
     phi, la: (U,) angles (rad) and undeformed cable lengths (mm); ratios: (P,) values of
-    1 - pull/La, each at most 1 and not below the branch ends. All U x P problems start from
-    their traced branch, interpolated, and are solved in one batch. Returns x (U, P, 3),
-    objective (U, P) and iterations (U, P).
+    1 - pull/La, each at most 1 and not below the branch ends (ratio 0: zero cable length,
+    where a branch ends there). The branches are traced down to the smallest ratio as needed;
+    all U x P problems start from their traced branch, interpolated, and are solved in one
+    batch. Returns x (U, P, 3), objective (U, P) and iterations (U, P).
     """
+    ratios = np.asarray(ratios, dtype=float)
     n_u, n_p = len(phi), len(ratios)
-    branches = natural_branches(tuple(phi.tolist()), l0, a, options)
-    starts = [b.at(ratios) for b in branches]
+    found = branches(phi, l0, a, options, max(float(ratios.min()), 0.0))
+    starts = [b.at(ratios) for b in found]
     x0 = np.stack([s[0] for s in starts], axis=1).reshape(-1, 3)  # pull-major: (P * U, 3)
     lam0 = np.stack([s[1] for s in starts], axis=1).ravel()
     big_phi, big_la, big_r = np.tile(phi, n_p), np.tile(la, n_p), np.repeat(ratios, n_u)
-    sol = newton(big_phi, big_la * big_r, l0, a, x0, lam0, options)
-    good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * _PREDICTOR_TOL)
-    if not good.all():  # near a branch end: follow the branch from the traced points above
-        bad = np.flatnonzero(~good)
+    x = x0.copy()
+    obj = np.zeros(len(x0))
+    iterations = np.zeros(len(x0), dtype=int)
+    residual = np.zeros(len(x0))
+    good = np.ones(len(x0), dtype=bool)
+    # at zero length (r = 0) the pose is the branch's exactly solved end, interpolated to it
+    live = np.flatnonzero(big_r > 0.0)
+    bad_end = np.flatnonzero((big_r <= 0.0) & np.array([found[i % n_u].end != 0.0 for i in range(len(big_r))]))
+    good[bad_end] = False
+    obj[big_r <= 0.0] = objective(x0[big_r <= 0.0])
+    if len(live):
+        sol = newton(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options)
+        x[live], obj[live], iterations[live], residual[live] = sol.x, sol.objective, sol.iterations, sol.residual
+        good[live] = sol.natural & (np.abs(sol.x - x0[live]).max(axis=1) <= 2 * _PREDICTOR_TOL)
+    if not good[live].all():  # near a branch end: follow the branch from the traced points above
+        bad = live[~good[live]]
         starts = []
         for i in bad:
-            b = branches[i % n_u]
+            b = found[i % n_u]
             j = max(int(np.searchsorted(-b.r, -big_r[i], side="left")) - 1, 0)  # last point with r >= target
             lo = max(j - 1, 0)
             starts.append((b.r[lo:j + 1].tolist(), list(b.x[lo:j + 1]), list(b.lam[lo:j + 1, None])))
         rs, xs, lams = trace(single_cable(big_phi[bad], big_la[bad]), len(bad), 1, l0, a, options, starts=starts,
-                             r_to=big_r[bad])
+                             r_to=big_r[bad], scale=step_scale(big_la[bad], a))
         reached = np.array([r[-1] for r in rs]) <= big_r[bad] + 1e-15
         if reached.all():
             again = newton(big_phi[bad], big_la[bad] * big_r[bad], l0, a, np.array([x[-1] for x in xs]),
                            np.array([lam[-1][0] for lam in lams]), options)
-            sol.x[bad], sol.objective[bad], sol.iterations[bad] = again.x, again.objective, again.iterations
+            x[bad], obj[bad], iterations[bad], residual[bad] = again.x, again.objective, again.iterations, \
+                again.residual
             good[bad] = again.natural
     if not good.all():
         i = int(np.flatnonzero(~good)[0])
         raise SolverError(
             f"the segment problem with phi = {math.degrees(big_phi[i]):g} deg at shortening ratio "
-            f"{big_r[i]:.9f} could not be solved on its natural branch (KKT residual {sol.residual[i]:.3g}); "
+            f"{big_r[i]:.9f} could not be solved on its natural branch (KKT residual {residual[i]:.3g}); "
             "try a smaller pull, a larger max_iter or a smaller continuation_step")
-    return (sol.x.reshape(n_p, n_u, 3).transpose(1, 0, 2), sol.objective.reshape(n_p, n_u).T,
-            sol.iterations.reshape(n_p, n_u).T)
+    return (x.reshape(n_p, n_u, 3).transpose(1, 0, 2), obj.reshape(n_p, n_u).T, iterations.reshape(n_p, n_u).T)

@@ -47,6 +47,14 @@ class SolverError(CablebotError, RuntimeError):
     exit_code = 1
 
 
+def floor_text(value: float, digits: int = 6) -> str:
+    """``value`` with ``digits`` decimals, rounded down (exactly, in decimal): a largest pull
+    printed this way can always be given back and solved."""
+    from decimal import ROUND_FLOOR, Decimal
+
+    return str(Decimal(value).quantize(Decimal(1).scaleb(-digits), rounding=ROUND_FLOOR))
+
+
 class UnreachablePullError(CablebotError):
     """A pull lies beyond the end of the natural branch (the largest reachable pull)."""
 
@@ -57,5 +65,5 @@ class UnreachablePullError(CablebotError):
         self.max_pull_mm = float(max_pull_mm)
         super().__init__(
             f"a pull of {self.pull_mm:g} mm cannot be reached: the largest reachable pull "
-            f"for this robot and routing is {self.max_pull_mm:.6f} mm"
+            f"for this robot and routing is {floor_text(self.max_pull_mm)} mm"
         )

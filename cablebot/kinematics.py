@@ -9,10 +9,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-from .branch import natural_branches, solve_on_branch
+from .branch import branches, natural_branches, solve_on_branch
 from .errors import InputError, UnreachablePullError
 from .model import Robot, Routing, cable_segment_lengths
 from .segment import SolverOptions, chord_and_rotation
@@ -33,7 +34,13 @@ class _Solution:
     objective: np.ndarray
     iterations: np.ndarray
     disk_gap_mm: np.ndarray | None
-    max_pull_mm: float
+    options: SolverOptions
+
+    @cached_property
+    def max_pull_mm(self) -> float:
+        """The largest reachable pull of this robot and routing, mm (see ``max_pull``); traced
+        on first use, as a solve needs the branch only up to its pull."""
+        return max_pull(self.robot, self.routing, self.options)
 
 
 @dataclass(frozen=True)
@@ -87,8 +94,8 @@ class Sweep(_Solution):
         return Profile(robot=self.robot, routing=self.routing, pull_mm=float(self.pulls_mm[i]),
                        points=self.points[i], holes=self.holes[i], frames=self.frames[i],
                        residuals=self.residuals[i], objective=self.objective[i],
-                       iterations=self.iterations[i], disk_gap_mm=gap,
-                       max_pull_mm=self.max_pull_mm, warnings=self.warnings(i))
+                       iterations=self.iterations[i], disk_gap_mm=gap, options=self.options,
+                       warnings=self.warnings(i))
 
 
 class Shape:
@@ -153,18 +160,27 @@ def check_pulls(pulls_mm) -> np.ndarray:
     return pulls
 
 
+def _distinct_angles(routing: Routing):
+    """The distinct angles of a routing (rad), sorted, and which one each segment uses, (n,)."""
+    phi = routing.phi_rad.tolist()
+    distinct = sorted(set(phi))
+    where = {p: i for i, p in enumerate(distinct)}
+    return np.array(distinct), np.array([where[p] for p in phi])
+
+
 def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OPTIONS) -> float:
     """Largest pull (mm) for which the natural branch exists, from zero pull up.
 
     Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
     segment whose branch ends first. Found numerically as the last point the trace of the
     branches reaches (see branch.natural_branches): every pull up to it can be solved, and it
-    lies within about 1e-6 La below the exact end.
+    lies within about 1e-6 La (1e-6 of 4 n a for a long robot) below the exact end. Where every
+    segment's cable can be pulled to zero length (a > about l0 / 2) the answer is La exactly.
     """
     routing.check(robot)
     la = cable_segment_lengths(robot, routing)
-    branches = natural_branches(tuple(np.unique(routing.phi_rad).tolist()), robot.l0, robot.a, options)
-    return float(la.sum() * (1.0 - max(b.end for b in branches)))
+    found = natural_branches(tuple(_distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
+    return float(la.sum() * (1.0 - max(b.end for b in found)))
 
 
 #: Pulls solved together in one batch: bounds memory (about 3 KiB a pull) and paces progress.
@@ -183,12 +199,15 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
     """
     routing.check(robot)
     pulls = check_pulls(pulls_mm)
-    limit = max_pull(robot, routing, options)
-    if pulls.max() > limit:
-        raise UnreachablePullError(float(pulls.max()), limit)
     la = cable_segment_lengths(robot, routing)
     total = la.sum()
-    phi_u, first, index = np.unique(routing.phi_rad, return_index=True, return_inverse=True)
+    phi_u, index = _distinct_angles(routing)
+    first = np.array([int(np.argmax(index == u)) for u in range(len(phi_u))])
+    # trace the branches as far as the largest pull needs; a branch that ends before sets the limit
+    found = branches(phi_u, robot.l0, robot.a, options, max(1.0 - float(pulls.max()) / total, 0.0))
+    ends = [b.end for b in found if b.end is not None]
+    if ends and pulls.max() > (limit := float(total * (1.0 - max(ends)))):
+        raise UnreachablePullError(float(pulls.max()), limit)
     parts = []
     for start in range(0, len(pulls), CHUNK):
         chunk = pulls[start:start + CHUNK]
@@ -198,7 +217,7 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
         if progress is not None:
             progress(start + len(chunk), len(pulls))
     x, objective, iterations = (np.concatenate(p, axis=1) for p in zip(*parts, strict=True))
-    return _compose(robot, routing, pulls, x, index, objective, iterations, la, total, limit)
+    return _compose(robot, routing, pulls, x, index, objective, iterations, la, total, options)
 
 
 def pull_grid(start: float, stop: float, step: float | None = None, num: int | None = None) -> np.ndarray:
@@ -245,7 +264,7 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
     return frames, points
 
 
-def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total, limit) -> Sweep:
+def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total, options) -> Sweep:
     """Place disk k+1 from disk k, base to tip.
 
     x_u: (U, P, 3) solutions of the distinct segment problems; index: (n,) which one each
@@ -265,4 +284,4 @@ def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total
     return Sweep(robot=robot, routing=routing, pulls_mm=pulls, points=points.swapaxes(0, 1),
                  holes=holes.swapaxes(0, 1), frames=frames.swapaxes(0, 1), residuals=residuals.T,
                  objective=objective[index].T, iterations=iterations[index].T, disk_gap_mm=gap,
-                 max_pull_mm=limit)
+                 options=options)

@@ -90,7 +90,7 @@ def _acos2_parts(cos_t, sin_t, xp):
     """F(x) = acos(x)^2 with F'(x) and F''(x), given cos and sin (>= 0) of the angle."""
     theta = xp.atan2(sin_t, cos_t)
     small = theta < _SMALL_ANGLE
-    sin_safe = xp.where(small, 1.0, sin_t)
+    sin_safe = xp.where(small, 1.0, xp.where(sin_t > 1e-100, sin_t, 1e-100))  # theta = pi: fails, not raises
     th2 = theta * theta
     d1 = xp.where(small, 1.0 + th2 / 6.0, theta / sin_safe)
     d2 = xp.where(small, 1.0 / 3.0 + th2 * (2.0 / 15.0), (sin_t - theta * cos_t) / sin_safe**3)
@@ -120,23 +120,29 @@ def _objective_terms(c1, c2, psi, xp):
             ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2)
 
 
-def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
-    """One cable's length constraint g = (|d|^2 - L^2) / (2 L) with its gradient (3) and
-    Hessian (6). The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of
-    disk k+1 at angle psi in its frame (psi: the twist plus the hole's angle on the disk):
-    d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0), m = (cos psi, sin psi, 0)."""
+def _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp):
+    """The cable chord d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0) and its Jacobian
+    j_ik = d d_i / d x_k, with the shared factors (c3, cos psi, sin psi, c.m, c.m', l0 - 2 a c.m)."""
     c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
     co, si = xp.cos(psi), xp.sin(psi)
     cm = c1 * co + c2 * si
     cmp = c2 * co - c1 * si
     kap = l0 - 2 * a * cm
-    d1 = kap * c1 + a * (co - cos_eta)
-    d2 = kap * c2 + a * (si - sin_eta)
-    d3 = kap * c3
+    d = (kap * c1 + a * (co - cos_eta), kap * c2 + a * (si - sin_eta), kap * c3)
     r1, r2 = c1 / c3, c2 / c3
-    j11, j21, j31 = kap - 2 * a * co * c1, -2 * a * co * c2, -2 * a * co * c3 - kap * r1
-    j12, j22, j32 = -2 * a * si * c1, kap - 2 * a * si * c2, -2 * a * si * c3 - kap * r2
-    j13, j23, j33 = -2 * a * cmp * c1 - a * si, -2 * a * cmp * c2 + a * co, -2 * a * cmp * c3
+    jac = (kap - 2 * a * co * c1, -2 * a * si * c1, -2 * a * cmp * c1 - a * si,
+           -2 * a * co * c2, kap - 2 * a * si * c2, -2 * a * cmp * c2 + a * co,
+           -2 * a * co * c3 - kap * r1, -2 * a * si * c3 - kap * r2, -2 * a * cmp * c3)
+    return d, jac, (c3, co, si, cm, cmp, kap, r1, r2)
+
+
+def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
+    """One cable's length constraint g = (|d|^2 - L^2) / (2 L) with its gradient (3) and
+    Hessian (6). The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of
+    disk k+1 at angle psi in its frame (psi: the twist plus the hole's angle on the disk):
+    d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0), m = (cos psi, sin psi, 0)."""
+    (d1, d2, d3), jac, (c3, co, si, cm, cmp, kap, r1, r2) = _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp)
+    j11, j12, j13, j21, j22, j23, j31, j32, j33 = jac
     dc = d1 * c1 + d2 * c2 + d3 * c3
     e1 = d1 - d3 * r1
     e2 = d2 - d3 * r2
@@ -179,6 +185,13 @@ class Cables:
                    np.asarray(length, dtype=float)[:, None])
 
 
+def _rounding_floor(l0, a, length):
+    """The relative rounding of a constraint gradient, about eps (l0 + a) / L: the chord d is a
+    difference of lengths of order l0 + a, and grad g = J^T d / L. Near zero cable length it is
+    the floor below which stationarity cannot be measured; elsewhere it is about 1e-15."""
+    return 8.0 * 2.220446049250313e-16 * (l0 + a) / length
+
+
 def kkt_system(x, lam, cables: Cables, l0, a):
     """Residual and Jacobian of the KKT system of N segment problems with m cables each.
 
@@ -190,7 +203,8 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     Returns
     -------
     objective (N,); residual (N, 3 + m) = (grad f + sum_j lam_j grad g_j, g); error (N,), the
-    largest residual with stationarity taken relative to 1 + max|grad f|; jacobian
+    largest residual with stationarity taken relative to 1 + max|grad f| (less its rounding
+    floor, see _rounding_floor); jacobian
     (N, 3 + m, 3 + m).
     """
     n_prob, m = lam.shape
@@ -207,8 +221,8 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     residual = np.concatenate([stationarity, g], axis=1)
     # Stationarity is measured relative to the objective's gradient: near a turned-over disk
     # the multiplier grows without bound, and the rounding of lam * grad g with it.
-    error = np.maximum(np.abs(stationarity).max(axis=1) / (1.0 + np.abs(grad_f).max(axis=1)),
-                       np.abs(g).max(axis=1))
+    error = np.maximum(np.abs(stationarity).max(axis=1) / (1.0 + np.abs(grad_f).max(axis=1))
+                       - _rounding_floor(l0, a, cables.length.min(axis=1)), np.abs(g).max(axis=1))
     jac = np.zeros((n_prob, 3 + m, 3 + m))
     for k, (i, j) in enumerate(_SYM):
         jac[:, i, j] = jac[:, j, i] = hess[:, k]
@@ -222,27 +236,37 @@ def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
     size = 3 + m
     objective, residuals, errors, jacs = [], [], [], []
     for i, (c1, c2, psi) in enumerate(x):
-        f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
-        s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
-        for j in range(m):
-            gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[i][j], cos_eta[i][j], sin_eta[i][j], length[i][j],
-                                                  l0, a, _ScalarMath)
-            lj = lam[i][j]
-            s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
-            hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
-            g.append(gj)
-            grads.append((gg1, gg2, gg3))
-        h11, h12, h13, h22, h23, h33 = hess
-        jac = [h11, h12, h13, *(gr[0] for gr in grads), h12, h22, h23, *(gr[1] for gr in grads),
-               h13, h23, h33, *(gr[2] for gr in grads)]
-        for gr in grads:
-            jac += [*gr, *([0.0] * m)]
+        try:
+            f, residual, error, jac = _kkt_float(c1, c2, psi, lam[i], psi_j[i], cos_eta[i], sin_eta[i], length[i],
+                                                 l0, a, m)
+        except (ZeroDivisionError, ValueError, OverflowError):  # a turned-over chord: this problem fails
+            f, residual, error, jac = math.nan, [math.nan] * size, math.nan, [math.nan] * (size * size)
         objective.append(f)
-        residuals.append([s1, s2, s3, *g])
-        errors.append(max(max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3))),
-                          max(abs(v) for v in g)))
+        residuals.append(residual)
+        errors.append(error)
         jacs.append(jac)
     return np.array(objective), np.array(residuals), np.array(errors), np.array(jacs).reshape(len(x), size, size)
+
+
+def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
+    f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
+    s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
+    for j in range(m):
+        gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a,
+                                              _ScalarMath)
+        lj = lam[j]
+        s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
+        hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
+        g.append(gj)
+        grads.append((gg1, gg2, gg3))
+    h11, h12, h13, h22, h23, h33 = hess
+    jac = [h11, h12, h13, *(gr[0] for gr in grads), h12, h22, h23, *(gr[1] for gr in grads),
+           h13, h23, h33, *(gr[2] for gr in grads)]
+    for gr in grads:
+        jac += [*gr, *([0.0] * m)]
+    error = max(max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3)))
+                - _rounding_floor(l0, a, min(length)), max(abs(v) for v in g))
+    return f, [s1, s2, s3, *g], error, jac
 
 
 def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
@@ -321,6 +345,44 @@ def _newton_steps(jac, res):
             except np.linalg.LinAlgError:
                 pass
         return steps
+
+
+def objective(x: np.ndarray) -> np.ndarray:
+    """The segment objective f (rad^2) at x (N, 3)."""
+    return _objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath)[0]
+
+
+def zero_length_pose(phi, x0, l0, a, options: SolverOptions = SolverOptions()):
+    """Where the one cable of MODEL.md reaches zero length: the natural branch's end at r = 0.
+
+    The holes coincide (d = 0) on a line of poses: psi = -phi and c . m = l0 / (2 a), with
+    m = (cos phi, -sin phi) the hole's direction (so only when a > l0 / 2); the objective picks
+    the pose on it, found by Newton's method on the line's parameter s (c = l0/(2a) m + s m_perp)
+    from the nearest point to x0 (N, 3), a point of the branch just before. phi: (N,) rad.
+    Returns x (N, 3) and ok (N,) bool (converged to a minimum along the line, chord not turned
+    over).
+    """
+    phi = np.asarray(phi, dtype=float)
+    co, si = np.cos(phi), np.sin(phi)
+    rho = l0 / (2.0 * a)
+    s = x0[:, 0] * si + x0[:, 1] * co  # the component along m_perp = (sin phi, cos phi)
+
+    def pose(s):
+        return np.stack([rho * co + s * si, -rho * si + s * co, -phi], axis=1)
+
+    ok = np.zeros(len(phi), dtype=bool)
+    with np.errstate(all="ignore"):
+        for _ in range(options.max_iter):
+            x = pose(s)
+            _, g1, g2, _, h11, h12, _, h22, _, _ = _objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath)
+            slope = g1 * si + g2 * co
+            curve = h11 * si * si + 2 * h12 * si * co + h22 * co * co
+            ok = (np.abs(slope) <= options.tol * (1.0 + np.abs(g1) + np.abs(g2))) & (curve > 0)
+            if ok.all():
+                break
+            s = s - np.where(ok, 0.0, slope / curve)
+        ok &= np.isfinite(s) & (rho * rho + s * s < 1.0)
+    return pose(s), ok
 
 
 def chord_and_rotation(x: np.ndarray):

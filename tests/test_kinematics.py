@@ -110,7 +110,7 @@ def robots_routings_pulls(draw):
     robot = Robot(L0=l0 * n, n=n, a=a, holes=holes)
     max_k = (holes - 1) // 2  # |phi| < 180
     phi = [draw(st.integers(-max_k, max_k)) * 360.0 / holes for _ in range(n)]
-    share = draw(st.floats(0.0, 0.9))
+    share = draw(st.one_of(st.floats(0.0, 0.9), st.just(0.999999)))
     return robot, robot.routing(phi), share
 
 
@@ -235,3 +235,74 @@ def test_routing_value_objects():
     r = Routing((30.0, -30.0))
     assert r.mirrored().phi_deg == (-30.0, 30.0)
     assert PAPER.routing(30).phi_deg == (30.0,) * 9
+
+
+WIDE = [(Robot(L0=180, n=18, a=8, holes=12), 30), (Robot(L0=180, n=20, a=15, holes=12), 0),
+        (Robot(L0=50, n=3, a=10, holes=4), [90, 0, -90])]
+
+
+@pytest.mark.parametrize("robot,phi", WIDE)
+def test_wide_hole_circles_pull_the_cable_to_zero_length(robot, phi):
+    # a > l0 / 2: every segment's cable reaches zero length before its disk turns over, so the
+    # largest pull is La itself, and every pull up to it solves, to the cable's last micrometre
+    routing = robot.routing(phi)
+    La = target_lengths(robot, routing.phi_deg, 0).sum()
+    assert max_pull(robot, routing) == La
+    shapes = {}
+    for gone in [1e-1, 1e-4, 1e-7, 1e-10, 1e-13, 0.0]:
+        profile = solve(robot, routing, La * (1 - gone))
+        lengths = np.linalg.norm(np.diff(profile.holes, axis=0), axis=1)
+        assert np.abs(lengths - target_lengths(robot, routing.phi_deg, La * (1 - gone))).max() <= 1e-9
+        shapes[gone] = profile.points
+    # at zero length the shape is the branch's limit: continuous in the pull
+    assert np.abs(shapes[1e-10] - shapes[0.0]).max() < 1e-6
+    assert np.abs(shapes[1e-7] - shapes[0.0]).max() < 1e-3
+    with pytest.raises(UnreachablePullError, match="largest reachable pull"):
+        solve(robot, routing, La * (1 + 1e-12) + 1e-9)
+
+
+def test_the_largest_pull_is_printed_rounded_down():
+    robot, phi = WIDE[0]
+    La = max_pull(robot, robot.routing(phi))
+    with pytest.raises(UnreachablePullError) as caught:
+        solve(robot, robot.routing(phi), La + 1)
+    printed = float(str(caught.value).split(" is ")[-1].split()[0])
+    assert La - 1e-6 < printed <= La
+    solve(robot, robot.routing(phi), printed)  # what is printed can be given back
+
+
+def test_a_long_thin_robot_still_finds_its_largest_pull():
+    # l0 >> a: the whole branch lies within 4 a / la of r = 1 (was: largest pull 0); the model
+    # scales, so the largest pull is that of the same robot shrunk by l0, times the scale
+    big, small = Robot(L0=9e5, n=9, a=8, holes=12), Robot(L0=9e5 / 1e4, n=9, a=8e-4, holes=12)
+    for phi in (0, 30):
+        limit = max_pull(big, big.routing(phi))
+        assert limit == pytest.approx(1e4 * max_pull(small, small.routing(phi)), rel=1e-5)
+        if phi == 0:
+            assert 2 * 9 * 8 * (1 - 1e-5) < limit <= 2 * 9 * 8
+        profile = solve(big, big.routing(phi), 0.999 * limit)
+        assert np.abs(profile.residuals).max() <= 1e-9
+
+
+@st.composite
+def wide_robots_near_the_end(draw):
+    holes = draw(st.integers(1, 16))
+    n = draw(st.integers(1, 30))
+    l0 = draw(st.floats(2.0, 40.0))
+    a = draw(st.floats(0.45, 1.6)) * l0  # wide hole circles: a around and above l0 / 2
+    robot = Robot(L0=l0 * n, n=n, a=a, holes=holes)
+    max_k = (holes - 1) // 2
+    phi = [draw(st.integers(-max_k, max_k)) * 360.0 / holes for _ in range(n)]
+    share = draw(st.sampled_from([0.999999, 1 - 1e-9, 1.0]))
+    return robot, robot.routing(phi), share
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(wide_robots_near_the_end())
+def test_pulls_at_the_very_end_solve_on_wide_robots(case):
+    robot, routing, share = case
+    pull = share * max_pull(robot, routing)
+    profile = solve(robot, routing, pull)
+    lengths = np.linalg.norm(np.diff(profile.holes, axis=0), axis=1)
+    assert np.abs(lengths - target_lengths(robot, routing.phi_deg, pull)).max() <= 1e-9
+    assert np.abs(np.linalg.norm(np.diff(profile.points, axis=0), axis=1) - robot.l0).max() < 1e-9
