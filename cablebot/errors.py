@@ -41,6 +41,11 @@ class InputError(CablebotError, ValueError):
         return f"{where}{field}{self.message}"
 
 
+class OutputError(InputError):
+    """An output cannot be written where it was asked for (a folder that is not writable, a full
+    disk): exit 2 like any other unusable option, with the path as its source."""
+
+
 class SolverError(CablebotError, RuntimeError):
     """The numerical solver did not converge: says which problem and what to try."""
 

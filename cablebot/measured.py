@@ -1,9 +1,10 @@
-"""Reading measured robot shapes (CSV): backbone points, optionally cable holes, at any pulls."""
+"""Reading measured robot shapes and target profiles (CSV): backbone points, optionally cable
+holes, at any pulls. One reader (``read_table``) does the file, the header and the numbers for
+both kinds of file, so both give the same messages for the same mistakes."""
 
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +14,11 @@ from .errors import InputError
 
 REQUIRED = ("pull_mm", "disk", "x_mm", "y_mm", "z_mm")
 CABLE = ("cable_x_mm", "cable_y_mm", "cable_z_mm")
+TARGET = ("disk", "x_mm", "y_mm", "z_mm")
+#: Largest coordinate or pull accepted, mm (1,000 km). Beyond it squared distances in the
+#: registration and the errors overflow or lose every digit a robot needs (a double holds about
+#: 1e-7 mm at 1e9 mm).
+MAX_MM = 1e9
 
 
 @dataclass(frozen=True)
@@ -41,92 +47,97 @@ class Measured:
 
 
 def _number(text: str, source: str, line: int, field: str) -> float:
+    shown = text.strip() if len(text) <= 40 else text.strip()[:40] + "..."
     try:
         value = float(text)
     except ValueError:
-        raise InputError(f"{text.strip()!r} is not a number", source=source, line=line, field=field) from None
-    if not math.isfinite(value):
-        raise InputError(f"{text.strip()} is not a finite number", source=source, line=line, field=field)
+        raise InputError(f"{shown!r} is not a number", source=source, line=line, field=field) from None
+    if not abs(value) <= MAX_MM:  # also NaN
+        raise InputError(f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)", source=source,
+                         line=line, field=field)
     return value
 
 
-def load_measured(path: str | Path) -> Measured:
-    """Read a measurement CSV; raises InputError naming the file, the line and the column."""
+def read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
+               what: str = "the header needs") -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
+    group (all or none), in any order, among other columns that are ignored.
+
+    Returns the table (R, c) of those columns in that order, the file line of every row (R,),
+    and the names of the columns read. A UTF-8 byte-order mark (as spreadsheets write) is
+    allowed; blank lines are skipped. Raises InputError naming the file, the line and the column.
+    """
     path = Path(path)
     source = str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise InputError("no such file", source=source) from None
+    except IsADirectoryError:
+        raise InputError("is a folder, not a CSV file", source=source) from None
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"cannot be read ({e})", source=source) from e
     rows = list(csv.reader(text.splitlines()))
     if not rows or not any(cell.strip() for cell in rows[0]):
-        raise InputError(f"no header (expected {','.join(REQUIRED)})", source=source, line=1)
+        raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
     header = [h.strip() for h in rows[0]]
-    missing = [c for c in REQUIRED if c not in header]
+    missing = [c for c in columns if c not in header]
     if missing:
         raise InputError(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
-                         f"(the header needs {','.join(REQUIRED)})", source=source, line=1)
-    has_cable = [c in header for c in CABLE]
-    if any(has_cable) and not all(has_cable):
-        raise InputError("give all three cable columns (cable_x_mm, cable_y_mm, cable_z_mm) or none",
-                         source=source, line=1)
-    columns = list(REQUIRED) + (list(CABLE) if all(has_cable) else [])
-    where = [header.index(c) for c in columns]
+                         f"({what} {','.join(columns)})", source=source, line=1)
+    has = [c in header for c in optional]
+    if any(has) and not all(has):
+        raise InputError(f"give all three cable columns ({', '.join(optional)}) or none", source=source, line=1)
+    names = list(columns) + (list(optional) if all(has) and optional else [])
+    where = [header.index(c) for c in names]
     values, lines = [], []
     for number, row in enumerate(rows[1:], start=2):
         if not any(cell.strip() for cell in row):
             continue
         if len(row) < len(header):
             raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=number)
-        record = [_number(row[i], source, number, c) for c, i in zip(columns, where, strict=True)]
-        if record[0] < 0:
-            raise InputError(f"{record[0]:g} mm is negative: a cable can pull, not push", source=source,
-                             line=number, field="pull_mm")
-        if not float(record[1]).is_integer():
-            raise InputError(f"{record[1]:g} is not a disk index (a whole number)", source=source, line=number,
-                             field="disk")
-        values.append(record)
+        values.append([_number(row[i], source, number, c) for c, i in zip(names, where, strict=True)])
         lines.append(number)
-    if not values:
+    table = np.array(values, dtype=float).reshape(len(values), len(names))
+    return table, np.array(lines, dtype=int), names
+
+
+def _whole(value: float, source: str, line: int, field: str, what: str) -> int:
+    if not float(value).is_integer():
+        raise InputError(f"{value:g} is not {what} (a whole number)", source=source, line=line, field=field)
+    return int(value)
+
+
+def load_measured(path: str | Path) -> Measured:
+    """Read a measurement CSV; raises InputError naming the file, the line and the column."""
+    source = str(path)
+    table, lines, names = read_table(path, REQUIRED, CABLE)
+    if not len(table):
         raise InputError("no measurements (only a header)", source=source, line=1)
-    table = np.array(values)
-    return Measured(source=source, pulls_mm=table[:, 0], disks=table[:, 1].astype(int), points=table[:, 2:5],
-                    cable=table[:, 5:8] if table.shape[1] > 5 else None, lines=np.array(lines))
+    for (pull, disk), line in zip(table[:, :2].tolist(), lines.tolist(), strict=True):
+        if pull < 0:
+            raise InputError(f"{pull:g} mm is negative: a cable can pull, not push", source=source, line=line,
+                             field="pull_mm")
+        _whole(disk, source, line, "disk", "a disk index")
+    disks = table[:, 1].astype(int)
+    return Measured(source=source, pulls_mm=table[:, 0], disks=disks, points=table[:, 2:5],
+                    cable=table[:, 5:8] if len(names) > 5 else None, lines=lines)
 
 
 def load_target_profile(path: str | Path, n: int) -> np.ndarray:
     """Read a target profile (a CSV with ``disk,x_mm,y_mm,z_mm``, as ``cablebot solve`` writes):
     one row for each disk 0..n -> (n+1, 3) mm."""
-    path = Path(path)
     source = str(path)
-    try:
-        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
-    except FileNotFoundError:
-        raise InputError("no such file", source=source) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot be read ({e})", source=source) from e
-    columns = ("disk", "x_mm", "y_mm", "z_mm")
-    header = [h.strip() for h in rows[0]] if rows else []
-    missing = [c for c in columns if c not in header]
-    if missing:
-        raise InputError(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
-                         f"(a target profile has {','.join(columns)})", source=source, line=1)
-    where = [header.index(c) for c in columns]
+    table, lines, _ = read_table(path, TARGET, what="a target profile has")
     points: dict[int, np.ndarray] = {}
-    for number, row in enumerate(rows[1:], start=2):
-        if not any(cell.strip() for cell in row):
-            continue
-        if len(row) < len(header):
-            raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=number)
-        disk, x, y, z = (_number(row[i], source, number, c) for c, i in zip(columns, where, strict=True))
+    for row, line in zip(table, lines.tolist(), strict=True):
+        disk = row[0]
         if not disk.is_integer() or not 0 <= disk <= n:
-            raise InputError(f"{disk:g} is not a disk of this robot (0 to {n})", source=source, line=number,
+            raise InputError(f"{disk:g} is not a disk of this robot (0 to {n})", source=source, line=line,
                              field="disk")
         if int(disk) in points:
-            raise InputError(f"disk {int(disk)} is given twice", source=source, line=number, field="disk")
-        points[int(disk)] = np.array([x, y, z])
+            raise InputError(f"disk {int(disk)} is given twice", source=source, line=line, field="disk")
+        points[int(disk)] = row[1:4]
     if len(points) != n + 1:
         raise InputError(f"{len(points)} disks given, the robot has {n + 1} (0 to {n}): a target profile "
                          "gives every disk", source=source)

@@ -28,6 +28,9 @@ LOAD_KEYS = ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2", "backbone_mass_g",
 ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
 ROUTING_KEYS = ("phi",)
+#: Largest routing or robot file read: a routing file is a few lines; reading stops here, so a
+#: path to a huge file or a device (/dev/zero) fails at once.
+MAX_FILE_BYTES = 2**20
 #: Names people reach for, and the key they mean (for "did you mean" hints).
 _KEY_ALIASES = {"length": "L0", "l0": "L0", "backbone_length": "L0", "segments": "n", "disks": "n",
                 "radius": "a", "hole_radius": "a", "hole_count": "holes", "angles": "phi"}
@@ -69,7 +72,12 @@ class _Reader:
 
     def compose(self) -> yaml.Node:
         try:
-            text = self.path.read_text(encoding="utf-8")
+            with open(self.path, "rb") as f:
+                data = f.read(MAX_FILE_BYTES + 1)
+            if len(data) > MAX_FILE_BYTES:
+                raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: not a routing file (a routing file "
+                                 "is a short YAML text)", source=self.shown)
+            text = data.decode("utf-8")
         except FileNotFoundError:
             raise InputError("no such file", source=self.shown) from None
         except IsADirectoryError:
@@ -91,7 +99,7 @@ class _Reader:
     def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
         if not isinstance(node, yaml.MappingNode):
-            kind = "a list" if isinstance(node, yaml.SequenceNode) else f"{node.value!r}"
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else _shown(node.value)
             raise self.error(node, field or None, f"expected a mapping of keys ({', '.join(allowed)}), got {kind}")
         out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         for key_node, value_node in node.value:
@@ -307,12 +315,25 @@ def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
     return robot, reader.text(top["name"][1], "name") if "name" in top else None
 
 
+def _shown(text, limit: int = 60) -> str:
+    """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes)."""
+    text = str(text)
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + f" ... ({len(text):,} characters)"
+
+
+def _exact(value: float) -> str:
+    """A number as text that reads back as the same float: 180, 8, 27.692307692307693."""
+    value = float(value)
+    return str(int(value)) if value.is_integer() and abs(value) < 1e16 else repr(value)
+
+
 def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> str:
-    """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back."""
+    """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back exactly:
+    every number is written with all the digits its float needs."""
     lines = [f"# {c}" for c in comments] + [f"name: {name}", "robot:"]
     for key in ROBOT_KEYS:
         value = getattr(robot, key)
         if value is not None and not (key == "nu" and value == Robot.nu):
-            lines.append(f"  {key}: {value:g}")
-    lines += ["routing:", "  phi: [" + ", ".join(f"{p:g}" for p in phi_deg) + "]"]
+            lines.append(f"  {key}: {_exact(value)}")
+    lines += ["routing:", "  phi: [" + ", ".join(_exact(p) for p in phi_deg) + "]"]
     return "\n".join(lines) + "\n"

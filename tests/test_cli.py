@@ -100,16 +100,15 @@ def test_bad_file_and_missing_file(work):
 
 
 def test_interrupted_write_leaves_no_file(work, monkeypatch):
-    import cablebot.output as output
+    import cablebot.output.files as files
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(output, "profile_csv", lambda *args: "disk,x_mm\n" + "0,1\n" * 5)
     real_replace = os.replace
-    monkeypatch.setattr(output.os, "replace", interrupted)
+    monkeypatch.setattr(files.os, "replace", interrupted)
     r = run("solve", "mixed.yaml", "-d", 5)
-    monkeypatch.setattr(output.os, "replace", real_replace)
+    monkeypatch.setattr(files.os, "replace", real_replace)
     assert r.exit_code == 130 and "interrupted" in r.stderr
     assert list((work / "outputs").iterdir()) == []
 

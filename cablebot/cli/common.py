@@ -2,14 +2,23 @@
 where cablebot's errors become a line on stderr and an exit code, and the progress bar.
 
 Exit codes: 0 done; 1 the solver failed; 2 bad input (a file, an option); 3 a pull cannot be
-reached; 130 interrupted.
+reached; 130 interrupted (Ctrl-C, SIGINT); 143 terminated (SIGTERM). An interrupted or
+terminated run leaves no file behind, and a folder keeps its complete old set.
+
+No Python warning reaches the user: while a command runs, numpy's floating-point errors
+(overflow, division by zero, invalid operations) and RuntimeWarnings raise, and the error
+handler turns them into one line naming what overflowed; the inputs are checked first so
+that this is a last line of defence, not the usual message.
 """
 
 from __future__ import annotations
 
+import contextvars
 import functools
 import re
+import signal
 import sys
+import warnings
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -103,6 +112,46 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
+#: A number as a person types it: ASCII digits, one optional point and exponent. Python's
+#: float() would also take '1_0', full-width digits, 'nan' and 'infinity'.
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
+
+
+def number(text: str, field: str, what: str = "a number") -> float:
+    """A finite number from an option's text; InputError (exit 2) otherwise."""
+    text = text.strip() if isinstance(text, str) else text
+    if not isinstance(text, str):
+        value = float(text)
+    elif _NUMBER.fullmatch(text):
+        value = float(text)
+    else:
+        shown = text if len(text) <= 40 else text[:40] + "..."
+        raise InputError(f"{shown!r} is not {what} (digits, one '.', an exponent such as 1e-3)", field=field)
+    if not (value == value and abs(value) != float("inf")):
+        raise InputError(f"{text} is not a finite number", field=field)
+    return value
+
+
+def _option_parser(kind):
+    def parse(text):
+        try:
+            value = number(text, "")
+        except InputError as e:
+            raise typer.BadParameter(e.message) from None
+        if kind is int:
+            if not value.is_integer():
+                raise typer.BadParameter(f"{text} is not a whole number")
+            return int(value)
+        return value
+    return parse
+
+
+#: Parsers for numeric options: strict ASCII numbers (no '1_0', no full-width digits, no nan);
+#: a count may be written 1e6.
+strict_float = _option_parser(float)
+strict_int = _option_parser(int)
+
+
 RoutingArg = Annotated[Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).",
                                             show_default=False)]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout instead of a summary.")]
@@ -121,31 +170,66 @@ class PlotModel(StrEnum):
 
 ModelOpt = Annotated[Model, typer.Option("--model", help="kinematic: the paper's model (docs/model.md); mechanics: "
                                                         "the elastic rod (docs/mechanics.md).")]
-ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", min=1,
+ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", min=1, parser=strict_int,
                                           help="Mechanics model: elements per segment.")]
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, so that it unwinds like Ctrl-C: every temporary
+    file and folder is removed on the way out."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
+#: The running command's name and options, for run.json (set by ``clean_errors``).
+current_run: contextvars.ContextVar[dict | None] = contextvars.ContextVar("current_run", default=None)
+
+
+def _fail(message: str, code: int):
+    print_error(message)
+    raise typer.Exit(code) from None
+
+
 def clean_errors(command):
-    """Turn cablebot's own errors (and Ctrl-C) into one line on stderr and an exit code."""
+    """Run a command with SIGTERM handled like Ctrl-C and numeric warnings raised; turn
+    cablebot's own errors, floating-point failures and interrupts into one line on stderr and an
+    exit code."""
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
+        import numpy as np
+
+        current_run.set({"command": command.__name__.rstrip("_"), "options": kwargs})
         try:
-            return command(*args, **kwargs)
+            old = signal.signal(signal.SIGTERM, _terminate)
+        except ValueError:  # not the main thread: leave signals alone
+            old = None
+        try:
+            with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"), \
+                    warnings.catch_warnings():
+                warnings.simplefilter("error", RuntimeWarning)
+                return command(*args, **kwargs)
         except CablebotError as e:
-            print_error(str(e))
-            raise typer.Exit(e.exit_code) from None
+            _fail(str(e), e.exit_code)
+        except (FloatingPointError, RuntimeWarning) as e:
+            _fail(f"a computation left the range of floating-point numbers ({e}); the inputs are too large or "
+                  "too small for this command", 1)
+        except MemoryError:
+            _fail("out of memory: this input needs more memory than the machine has; try fewer pulls or elements", 1)
+        except Terminated:
+            _fail("terminated: no file was left half-written", 143)
         except KeyboardInterrupt:
-            print_error("interrupted: no file was left half-written")
-            raise typer.Exit(130) from None
+            _fail("interrupted: no file was left half-written", 130)
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGTERM, old)
     return wrapper
 
 
 def parse_pull(text: str) -> float:
     """A pull given on the command line, in mm."""
-    try:
-        return float(text)
-    except ValueError:
-        raise InputError(f"{text!r} is not a number of mm", field="option -d/--pull") from None
+    return number(text, "option -d/--pull", "a number of mm")
 
 
 def parse_pulls(values: list[str], cables) -> dict:
@@ -173,6 +257,7 @@ def solve_rod(spec, pulls: dict, elements: int, many: list | None = None):
     """The mechanics model at one pull, or at ascending ``many`` pulls (a list back)."""
     from ..mechanics import solve_rod, solve_rod_pulls
 
+    check_elements(elements, spec.robot)
     if len(spec.cables) > 1:
         raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
     if many is not None:
@@ -193,7 +278,7 @@ PullOpt = Annotated[list[str], typer.Option(
 
 
 TipOpt = Annotated[tuple[float, float, float] | None, typer.Option(
-    "--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False)]
+    "--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False, parser=strict_float)]
 
 
 
@@ -210,9 +295,100 @@ class progress:
         self.bar = Progress(console=err, transient=True, redirect_stdout=False, redirect_stderr=False)
         self.bar.start()
         task = self.bar.add_task(self.what, total=self.total)
-        return lambda done, total: self.bar.update(task, completed=done)
+        return lambda done, total: self.bar.update(task, completed=done, total=total)
 
     def __exit__(self, *exc) -> None:
         if self.bar is not None:
             self.bar.stop()
 
+
+def run_json(inputs: dict) -> str:
+    """run.json of an output folder: what made it (version, command line, every input file with
+    its SHA-256, the model and the options), so that a result can be traced and redone."""
+    import hashlib
+    import sys
+
+    from ..output import document, json_text
+
+    run = current_run.get() or {}
+    files = {}
+    for role, path in inputs.items():
+        if path is not None:
+            files[role] = {"path": str(path), "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest()}
+    options = {k: (str(v) if isinstance(v, Path | StrEnum) else v) for k, v in run.get("options", {}).items()}
+    return json_text(document({"command": run.get("command"), "argv": ["cablebot", *sys.argv[1:]],
+                               "inputs": files, "model": str(options.get("model", "kinematic")),
+                               "options": options}))
+
+
+#: Most pulls one sweep takes. A one-cable kinematic sweep is solved and written chunk by chunk
+#: in bounded memory, so what limits it is time and disk: 10^7 pulls of a 9-segment robot are
+#: about 15 GB of profiles.csv and some minutes of work.
+MAX_SWEEP_PULLS = 10**7
+#: Memory that results held all at once (the rod, several cables) may take.
+MEMORY_BUDGET = 2 * 2**30
+#: Bytes of CSV a cell takes at most on average (12 digits, sign, point, exponent, comma).
+_CELL_BYTES = 16
+
+
+def _size(n: float) -> str:
+    for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return ""
+
+
+def check_sweep_size(start: float, stop: float, step: float | None, num: int | None, spec, folder: Path,
+                     streamed: bool) -> None:
+    """Refuse, before anything is allocated, a sweep no one can mean: more pulls than
+    MAX_SWEEP_PULLS, more CSV than the disk holds, or (when every shape is held in memory: the
+    rod, several cables) more than MEMORY_BUDGET. Exit 2 with the limit and the reason."""
+    import math
+    import shutil
+
+    if step is not None and not (math.isfinite(step) and step > 0):
+        return  # pull_grid says what is wrong with it
+    if step is not None and (stop - start) > step * MAX_SWEEP_PULLS:
+        count = (stop - start) / step
+        given = f"--step {step:g} from {start:g} to {stop:g} mm makes {count:.3g} pulls"
+    elif num is not None and num > MAX_SWEEP_PULLS:
+        count, given = float(num), f"--num {num:,}"
+    else:
+        count = float(num) if num is not None else math.floor((stop - start) / step) + 1.0 if step else 1.0
+        given = None
+    n1 = spec.robot.n + 1
+    row = n1 * (2 + 3 * (2 + len(spec.cables)) + 1) * _CELL_BYTES + 7 * _CELL_BYTES
+    if given is not None:
+        raise InputError(f"{given}: one sweep takes at most {MAX_SWEEP_PULLS:,} (its CSV files would be about "
+                         f"{_size(count * row)}); give a larger step or split the range", field="pulls")
+    place = Path(folder).absolute()
+    while not place.exists() and place != place.parent:
+        place = place.parent
+    try:
+        free = shutil.disk_usage(place).free
+    except OSError:
+        free = math.inf
+    if count * row > free:
+        raise InputError(f"{count:,.0f} pulls write about {_size(count * row)} of CSV; the disk of {place} has "
+                         f"{_size(free)} free", field="pulls")
+    held = count * n1 * 3 * (2 + len(spec.cables)) * 8 * 4  # points, normals, holes; profiles and stacked copies
+    if not streamed and held > MEMORY_BUDGET:
+        limit = int(MEMORY_BUDGET / (held / count))
+        raise InputError(f"{count:,.0f} pulls: this sweep holds every shape in memory (the elastic rod, or several "
+                         f"cables), about {_size(held)}; at most {limit:,} pulls fit in {_size(MEMORY_BUDGET)}",
+                         field="pulls")
+
+
+#: Most rod elements in all (n x M): the rod solver's Jacobian is dense, (3 n M + 1)^2 numbers,
+#: and its finite-difference batch holds 3 n M copies of the rod's frames.
+def check_elements(elements: int, robot) -> None:
+    """Refuse ``--elements`` whose rod would not fit in MEMORY_BUDGET (exit 2, with the limit)."""
+    count = robot.n * elements
+    need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
+    if need > MEMORY_BUDGET:
+        per = 8 * 9 + 3 * 9 * 8 * 2
+        most = int((MEMORY_BUDGET / per) ** 0.5) // robot.n
+        raise InputError(f"{elements:,} elements per segment make a rod of {count:,} elements, whose dense Jacobian "
+                         f"and finite-difference batch need about {_size(need)}; at most {most:,} per segment for "
+                         f"n = {robot.n} fit in {_size(MEMORY_BUDGET)}", field="option --elements")

@@ -9,7 +9,22 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
-from .common import JsonOpt, RoutingArg, TipOpt, app, clean_errors, err, load, progress
+from .common import (
+    JsonOpt,
+    RoutingArg,
+    TipOpt,
+    app,
+    clean_errors,
+    err,
+    load,
+    progress,
+    run_json,
+    strict_float,
+    strict_int,
+)
+
+#: The files design writes into its folder (the set replaced as a whole).
+DESIGN_FILES = ("design_*.yaml", "run.json")
 
 
 @app.command()
@@ -17,7 +32,7 @@ from .common import JsonOpt, RoutingArg, TipOpt, app, clean_errors, err, load, p
 def reach(
     routing_file: RoutingArg,
     tip: Annotated[tuple[float, float, float], typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.",
-                                                            show_default=False)],
+                                                            show_default=False, parser=strict_float)],
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="PATH",
         help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.")] = None,
@@ -30,15 +45,17 @@ def reach(
     import numpy as np
 
     from ..design import reach as find_pull
-    from ..output import json_text, profile_csv, write_text
+    from ..output import file_target, json_text, profile_csv, write_text
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
+    if output is not None:
+        file_target(output, [routing_file])
     spec = load(routing_file)
     target = np.array(tip, dtype=float)
     pull, profile, distance = find_pull(spec.robot, spec.routing, target)
     path = output or f"outputs/{spec.stem}_reach.csv"
-    write_text(path, profile_csv(profile))
+    write_text(path, profile_csv(profile), inputs=[routing_file])
     if json_:
         typer.echo(json_text({"routing_file": str(routing_file), "target_mm": target.tolist(), "pull_mm": pull,
                               "tip_mm": profile.tip.tolist(), "distance_mm": distance,
@@ -59,9 +76,10 @@ def design(
     tip: TipOpt = None,
     target: Annotated[Path | None, typer.Option("--target", metavar="PROFILE.csv",
                                                 help="Target profile: disk,x_mm,y_mm,z_mm for every disk.")] = None,
-    top: Annotated[int, typer.Option("--top", metavar="K", min=1, help="How many designs to keep.")] = 5,
-    max_phi: Annotated[float | None, typer.Option("--max-phi", metavar="DEG",
-                                                  help="Allow only |phi| <= DEG.")] = None,
+    top: Annotated[int, typer.Option("--top", metavar="K", min=1, help="How many designs to keep.",
+                                     parser=strict_int)] = 5,
+    max_phi: Annotated[float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.",
+                                                  parser=strict_float)] = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for design_1.yaml ... Default outputs/<stem>_design/.")]
     = None,
@@ -78,11 +96,14 @@ def design(
 
     from ..design import design as search
     from ..measured import load_target_profile
-    from ..output import json_text, write_text
+    from ..output import folder_target, json_text, output_folder
     from ..routing_file import load_robot_file, routing_file_text
 
     if (tip is None) == (target is None):
         raise InputError("give --tip X Y Z or --target PROFILE.csv (one of them)", field="target")
+    folder = output or Path("outputs") / f"{Path(robot_file).stem}_design"
+    inputs = {"robot_file": robot_file, "target_file": target}
+    folder_target(folder, DESIGN_FILES, inputs.values())
     robot, _name = load_robot_file(robot_file)
     if max_phi is not None and not (0 <= max_phi < 180):
         raise InputError(f"{max_phi:g} is not an angle in [0, 180) degrees", field="option --max-phi")
@@ -92,22 +113,23 @@ def design(
         result = search(robot, tip=None if tip is None else np.array(tip, float), target_profile=profile, top=top,
                         max_phi_deg=max_phi, progress=advance)
     elapsed = time.perf_counter() - began
-    folder = output or Path("outputs") / f"{Path(robot_file).stem}_design"
     what = f"tip ({', '.join(f'{v:g}' for v in tip)}) mm" if tip is not None else f"profile {target}"
     entries = []
-    for k, cand in enumerate(result.candidates, start=1):
-        path = folder / f"design_{k}.yaml"
-        error = (f"profile RMS error {cand.profile_rms_mm:.6f} mm, " if cand.profile_rms_mm is not None else "") + \
-            f"tip error {cand.tip_error_mm:.6f} mm"
-        write_text(path, routing_file_text(robot, cand.routing.phi_deg, f"design_{k}", [
-            f"cablebot design, candidate {k} of {len(result.candidates)} for {what}",
-            f"pull {cand.pull_mm:.6f} mm: {error}",
-            f"try: cablebot solve {path} -d {cand.pull_mm:.6f}"]))
-        entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": cand.pull_mm,
-                 "tip_error_mm": cand.tip_error_mm, "file": str(path)}
-        if cand.profile_rms_mm is not None:
-            entry["profile_rms_mm"] = cand.profile_rms_mm
-        entries.append(entry)
+    with output_folder(folder, DESIGN_FILES, inputs.values()) as out:
+        for k, cand in enumerate(result.candidates, start=1):
+            path = folder / f"design_{k}.yaml"
+            error = (f"profile RMS error {cand.profile_rms_mm:.6f} mm, " if cand.profile_rms_mm is not None
+                     else "") + f"tip error {cand.tip_error_mm:.6f} mm"
+            out.write_text(path.name, routing_file_text(robot, cand.routing.phi_deg, f"design_{k}", [
+                f"cablebot design, candidate {k} of {len(result.candidates)} for {what}",
+                f"pull {cand.pull_mm:.6f} mm: {error}",
+                f"try: cablebot solve {path} -d {cand.pull_mm!r}"]))
+            entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": cand.pull_mm,
+                     "tip_error_mm": cand.tip_error_mm, "file": str(path)}
+            if cand.profile_rms_mm is not None:
+                entry["profile_rms_mm"] = cand.profile_rms_mm
+            entries.append(entry)
+        out.write_text("run.json", run_json(inputs))
     if json_:
         typer.echo(json_text(entries), nl=False)
     err.print(f"{robot_file}: searched {result.routings_searched:,} routings at {result.ratios} shortening ratios "

@@ -10,7 +10,11 @@ import typer
 
 from ..errors import InputError
 from ..mechanics import DEFAULT_ELEMENTS
-from .common import ElementsOpt, JsonOpt, RoutingArg, app, clean_errors, err, load, parse_pull
+from .common import ElementsOpt, JsonOpt, RoutingArg, app, check_elements, clean_errors, err, load, parse_pull, run_json
+
+#: The files compare and contrast write into their folders (each set replaced as a whole).
+COMPARE_FILES = ("compare.csv", "compare.png", "run.json")
+CONTRAST_FILES = ("contrast.csv", "contrast.png", "run.json")
 
 
 @app.command()
@@ -37,26 +41,30 @@ def compare(
     from ..compare import compare as run_compare
     from ..compare import comparison_rows
     from ..measured import load_measured
-    from ..output import atomic_file, csv_text, json_text, write_text
+    from ..output import csv_text, folder_target, json_text, output_folder
     from ..plotting import profiles_figure
 
     spec = load(routing_file)
+    folder = output or Path("outputs") / f"{spec.stem}_compare"
+    inputs = {"routing_file": routing_file, "measured_file": measured_file}
+    folder_target(folder, COMPARE_FILES, inputs.values())
     measured = load_measured(measured_file)
     report = run_compare(spec.robot, spec.routing, measured, register=register, fit=fit)
-    folder = output or Path("outputs") / f"{spec.stem}_compare"
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
-    write_text(folder / "compare.csv", csv_text(columns, rows, 1))
     final = report.fitted or report.nominal
     sweep = report.sweeps["fitted" if report.fitted is not None else "nominal"]
     pulls = sorted(final.tip_deflection_mm)
     markers = [final.measured[final.pulls_mm == p] for p in pulls]
     labels = [f"pull {p:g} mm" + (f" (effective {e:.3f})" if report.fitted is not None else "")
               for p, e in zip(pulls, sweep.pulls_mm, strict=True)]
-    with atomic_file(folder / "compare.png", "wb") as f:
-        profiles_figure([sweep.profile(i) for i in range(len(sweep))], f"{spec.name or spec.stem}: model and "
-                        f"measurement{' (fitted pull)' if report.fitted is not None else ''}", f, markers=markers,
-                        labels=labels)
+    with output_folder(folder, COMPARE_FILES, inputs.values()) as out:
+        out.write_text("compare.csv", csv_text(columns, rows, 1))
+        with out.open("compare.png", binary=True) as f:
+            profiles_figure([sweep.profile(i) for i in range(len(sweep))], f"{spec.name or spec.stem}: model and "
+                            f"measurement{' (fitted pull)' if report.fitted is not None else ''}", f,
+                            markers=markers, labels=labels)
+        out.write_text("run.json", run_json(inputs))
     document = report.nominal.summary()
     if report.registration is not None:
         reg = report.registration
@@ -127,23 +135,27 @@ def contrast(
     from rich.table import Table
 
     from ..mechanics import contrast as run_contrast
-    from ..output import atomic_file, csv_text, json_text, write_text
+    from ..output import csv_text, folder_target, json_text, output_folder
     from ..plotting import profiles_figure
 
     spec = load(routing_file)
+    folder = output or Path("outputs") / f"{spec.stem}_contrast"
+    folder_target(folder, CONTRAST_FILES, [routing_file])
     if len(spec.cables) > 1:
         raise InputError("the mechanics model takes one cable (this file has several)", field="cables")
+    check_elements(elements, spec.robot)
     kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
-    folder = output or Path("outputs") / f"{spec.stem}_contrast"
     keys = ["pull_mm", "max_distance_mm", "max_hole_distance_mm", "tip_distance_mm", "kinematic_deflection_mm",
             "pct_of_deflection", "hole_pct_of_deflection", "tip_pct_of_deflection", "tension"]
     unit = rows[0]["tension_unit"].replace("/mm^2", "_per_mm2")
     columns = [k if k != "tension" else f"tension_{unit}" for k in keys]
-    write_text(folder / "contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
-                                                           for r in rows]))
-    with atomic_file(folder / "contrast.png", "wb") as f:
-        profiles_figure(kin, f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)", f,
-                        overlay=rods)
+    with output_folder(folder, CONTRAST_FILES, [routing_file]) as out:
+        out.write_text("contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
+                                                          for r in rows]))
+        with out.open("contrast.png", binary=True) as f:
+            profiles_figure(kin, f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)", f,
+                            overlay=rods)
+        out.write_text("run.json", run_json({"routing_file": routing_file}))
     if json_:
         typer.echo(json_text(rows), nl=False)
     table = Table(title=f"{routing_file}: kinematic model against the elastic rod ({elements} elements per segment)")

@@ -20,12 +20,16 @@ from .common import (
     PullOpt,
     RoutingArg,
     app,
+    check_sweep_size,
     clean_errors,
     err,
     load,
     parse_pulls,
     progress,
+    run_json,
     solve_rod,
+    strict_float,
+    strict_int,
 )
 
 
@@ -48,10 +52,12 @@ def solve(
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
 
-    from ..output import json_text, number_text, profile_csv, profile_summary, write_text
+    from ..output import file_target, json_text, number_text, profile_csv, profile_summary, write_text
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
+    if output is not None:
+        file_target(output, [routing_file])
     spec = load(routing_file)
     pulls = parse_pulls(pull, spec.cables)
     start = time.perf_counter()
@@ -68,7 +74,7 @@ def solve(
         label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
     elapsed = time.perf_counter() - start
     target = output or f"outputs/{spec.stem}_d{label}.csv"
-    write_text(target, profile_csv(profile, spec.cables[0].name))
+    write_text(target, profile_csv(profile, spec.cables[0].name), inputs=[routing_file])
     if json_:
         summary = {"routing_file": str(routing_file), "name": spec.name,
                    "output": None if target == "-" else target} | profile_summary(profile, elapsed, spec.cables[0].name)
@@ -153,11 +159,14 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
 @clean_errors
 def sweep(
     routing_file: RoutingArg,
-    start: Annotated[float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False)],
+    start: Annotated[float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False,
+                                         parser=strict_float)],
     stop: Annotated[float, typer.Option("--stop", metavar="MM", help="Last pull, mm (included when on the grid).",
-                                        show_default=False)],
-    step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.")] = None,
-    num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.")] = None,
+                                        show_default=False, parser=strict_float)],
+    step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.",
+                                               parser=strict_float)] = None,
+    num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.",
+                                            parser=strict_int)] = None,
     cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
                                               help="With several cables: the cable to sweep.")] = None,
     pull: Annotated[list[str] | None, typer.Option(
@@ -180,10 +189,9 @@ def sweep(
     import numpy as np
 
     from ..kinematics import check_pulls, pull_grid
-    from ..output import atomic_file, profiles_csv, tension_column, tip_csv, write_text
+    from ..output import SweepTables, folder_target, output_folder, tension_column
 
     spec = load(routing_file)
-    pulls = check_pulls(pull_grid(start, stop, step, num))
     names = [c.name for c in spec.cables]
     if len(names) > 1 and cable is None:
         raise InputError(f"this file has cables {', '.join(names)}: name the one to sweep with --cable",
@@ -191,54 +199,84 @@ def sweep(
     if cable is not None and cable not in names:
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
+    folder_target(folder, SWEEP_FILES, [routing_file])
+    check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and len(names) == 1)
+    pulls = check_pulls(pull_grid(start, stop, step, num))
+    held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
+    if cable in held:
+        raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
     began = time.perf_counter()
+    shapes, failure, extra = None, None, {}
     if model is Model.mechanics:
         with progress("solving", 1):
             rods = solve_rod(spec, {}, elements, many=pulls)
-        shapes, failure = _stack(rods, [spec.cables[0].name]), None
-        shapes["extra"] = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
-    elif len(names) == 1:
-        shapes, failure = _sweep_one(spec, pulls)
-    else:
-        held = parse_pulls(pull or [], spec.cables)
-        if cable in held:
-            raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
+        shapes = _stack(rods, [names[0]])
+        extra = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
+    elif len(names) > 1:
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
+    with output_folder(folder, SWEEP_FILES, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
+        with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file:
+            tables = SweepTables(tip_file, profiles_file, names, list(extra))
+            if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
+                shapes, failure = _sweep_one(spec, pulls, tables, advance)
+            else:
+                _write_stacked(tables, pulls, shapes, extra, advance)
+        solved = pulls[:tables.rows]
+        if plot:
+            from ..plotting import sweep_figure
+            with out.open("sweep.png", binary=True) as f:
+                sweep_figure(solved, shapes["tips"], shapes["deflection"], spec.robot.L0, spec.name or spec.stem, f)
+        out.write_text("run.json", run_json({"routing_file": routing_file}))
     elapsed = time.perf_counter() - began
-    solved = pulls[:len(shapes["points"])]
-    extra = shapes.get("extra")
-    write_text(folder / "tip.csv", tip_csv(solved, shapes["points"][:, -1], shapes["deflection"], shapes["bend"],
-                                           extra))
-    write_text(folder / "profiles.csv", profiles_csv(solved, shapes["points"], shapes["holes"], shapes["normals"],
-                                                     extra))
-    written = [folder / "tip.csv", folder / "profiles.csv"]
-    if plot:
-        from ..plotting import sweep_figure
-        with atomic_file(folder / "sweep.png", "wb") as f:
-            sweep_figure(solved, shapes["points"][:, -1], shapes["deflection"], spec.robot.L0,
-                         spec.name or spec.stem, f)
-        written.append(folder / "sweep.png")
     err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved[-1]:g} mm "
-              f"solved in {elapsed * 1e3:.1f} ms; largest cable-length residual {shapes['residual']:.1e} mm")
-    err.print("  wrote " + ", ".join(str(p) for p in written))
+              f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm")
+    err.print("  wrote " + ", ".join(out.shown_paths()))
     if failure is not None:
         raise failure
 
 
-def _sweep_one(spec, pulls):
-    """One cable: the batch solver up to the largest reachable pull."""
+#: Every file a sweep writes into its folder (the set replaced as a whole).
+SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.png", "sweep.gif", "run.json")
+#: Pulls solved and written per step of a one-cable sweep: bounds memory (about 3 KiB a pull
+#: while solving) and paces the progress bar.
+SWEEP_CHUNK = 10_000
+
+
+def _sweep_one(spec, pulls, tables, advance):
+    """One cable: the batch solver up to the largest reachable pull, chunk by chunk into the
+    tables; returns the tip path (for the figure), the largest residual and any failure."""
+    import numpy as np
+
     from ..kinematics import max_pull, solve_pulls
 
     limit = max_pull(spec.robot, spec.routing)
     reachable = pulls[pulls <= limit]
     if len(reachable) == 0:
         raise UnreachablePullError(float(pulls[0]), limit)
-    with progress("solving", len(reachable)) as advance:
-        result = solve_pulls(spec.robot, spec.routing, reachable, progress=advance)
+    tips, deflection, residual = [], [], 0.0
+    for first in range(0, len(reachable), SWEEP_CHUNK):
+        r = solve_pulls(spec.robot, spec.routing, reachable[first:first + SWEEP_CHUNK])
+        tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg)
+        tips.append(r.points[:, -1])
+        deflection.append(r.deflection_mm)
+        residual = max(residual, float(abs(r.residuals).max()))
+        if advance is not None:
+            advance(tables.rows, len(reachable))
     failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
-    return {"points": result.points, "normals": result.normals, "holes": {spec.cables[0].name: result.holes},
-            "deflection": result.deflection_mm, "bend": result.tip_bend_deg,
-            "residual": float(abs(result.residuals).max())}, failure
+    return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "residual": residual}, failure
+
+
+def _write_stacked(tables, pulls, shapes, extra, advance) -> None:
+    """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
+    count = len(shapes["points"])
+    pulls = pulls[:count]
+    for first in range(0, count, SWEEP_CHUNK):
+        part = slice(first, first + SWEEP_CHUNK)
+        tables.add(pulls[part], shapes["points"][part], {k: h[part] for k, h in shapes["holes"].items()},
+                   shapes["normals"][part], shapes["deflection"][part], shapes["bend"][part],
+                   {k: v[part] for k, v in extra.items()})
+        if advance is not None:
+            advance(tables.rows, count)
 
 
 def _sweep_cables(spec, cable, held, pulls):
@@ -259,6 +297,7 @@ def _stack(shapes, names) -> dict:
     return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
             "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
             "deflection": np.array([s.deflection_mm for s in shapes]),
+            "tips": np.array([s.tip for s in shapes]),
             "bend": np.array([s.tip_bend_deg for s in shapes]),
             "residual": max(s.max_residual_mm for s in shapes)}
 
@@ -271,8 +310,9 @@ def plot(
         "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
         help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: "
              "one shape.")],
-    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="FILE.png",
-                                                help="Figure to write. Default outputs/<stem>.png.")] = None,
+    output: Annotated[str | None, typer.Option("-o", "--output", metavar="FILE.png",
+                                               help="Figure to write; '-' writes the PNG to stdout. "
+                                                    "Default outputs/<stem>.png.")] = None,
     model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
                                                              "over the kinematic shape).")] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
@@ -284,9 +324,11 @@ def plot(
 
     Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 -o mixed.png
     """
-    from ..output import atomic_file
+    from ..output import file_target, open_output
     from ..plotting import profiles_figure
 
+    if output is not None:
+        file_target(output, [routing_file])
     spec = load(routing_file)
     overlay = None
     if len(spec.cables) == 1:
@@ -311,8 +353,8 @@ def plot(
     if spec.description:
         title += f"\n{spec.description}"
     labels = None if len(spec.cables) == 1 else ["unpulled", said]
-    with atomic_file(target, "wb") as f:
+    with open_output(target, binary=True, inputs=[routing_file]) as f:
         profiles_figure(shapes, title, f, labels=labels, overlay=overlay)
-    err.print(f"{routing_file}: drew {said}; wrote {target}")
+    err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
 
 

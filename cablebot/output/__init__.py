@@ -1,0 +1,22 @@
+"""Writing results: CSV tables, JSON documents, and the files and folders that hold them."""
+
+from .documents import SCHEMA_VERSION, document, json_text, profile_summary
+from .files import STDOUT, file_target, folder_target, open_output, output_folder, write_text
+from .tables import (
+    TIP_COLUMNS,
+    SweepTables,
+    cable_holes,
+    csv_text,
+    number_text,
+    profile_columns,
+    profile_csv,
+    profiles_columns,
+    profiles_csv,
+    tension_column,
+    tip_csv,
+)
+
+__all__ = ["SCHEMA_VERSION", "STDOUT", "TIP_COLUMNS", "SweepTables", "cable_holes", "csv_text", "document",
+           "file_target", "folder_target", "json_text", "number_text", "open_output", "output_folder",
+           "profile_columns", "profile_csv", "profile_summary", "profiles_columns", "profiles_csv", "tension_column",
+           "tip_csv", "write_text"]

@@ -1,0 +1,168 @@
+"""Result tables as CSV: a profile, a sweep's tip path and profiles (streamed chunk by chunk).
+
+Every number has 12 significant digits (``%.12g``; zero is ``0``). Large tables are formatted
+a chunk of rows at a time by one ``%`` operation on a whole row template, which does the
+per-cell work in C, so a sweep of a million pulls is written at a steady pace and in bounded
+memory (see ``SweepTables``).
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "tip_bend_deg"]
+#: Significant digits in CSV files: 12 keeps picometres on a metre-long robot.
+_DIGITS = 12
+
+
+def _format(value: float) -> str:
+    return f"{value:.{_DIGITS}g}" if value != 0 else "0"
+
+
+#: Rows formatted per call: bounds the memory of a chunk (about 150 bytes of text and 11
+#: Python floats a row) while keeping the per-call cost small.
+_ROWS_PER_CHUNK = 20_000
+_G = f"%.{_DIGITS}g"
+
+
+def _numeric_text(table: np.ndarray, integer_column: int | None = None):
+    """Rows of a numeric table (R, C) as CSV lines, in chunks of text. One ``%`` formatting per
+    chunk does the work in C; adding 0.0 turns -0.0 into 0 as ``_format`` writes it."""
+    table = np.asarray(table, dtype=float)
+    cells = [_G] * table.shape[1]
+    if integer_column is not None:
+        cells[integer_column] = "%d"
+    line = ",".join(cells) + "\n"
+    for start in range(0, len(table), _ROWS_PER_CHUNK):
+        chunk = table[start:start + _ROWS_PER_CHUNK] + 0.0
+        yield (line * len(chunk)) % tuple(chunk.ravel().tolist())
+
+
+def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str:
+    """CSV with a header. Numbers get 12 significant digits; ``integer_column`` (an index) holds
+    whole numbers, such as disk; a cell that is text is written as it is."""
+    header = ",".join(columns) + "\n"
+    if isinstance(rows, np.ndarray) and rows.dtype.kind in "fiu":
+        return header + "".join(_numeric_text(rows.reshape(-1, len(columns)), integer_column))
+    out = io.StringIO()
+    out.write(header)
+    for row in rows:
+        cells = [v if isinstance(v, str) else _format(v) for v in row]
+        if integer_column is not None:
+            cells[integer_column] = str(int(row[integer_column]))
+        out.write(",".join(cells) + "\n")
+    return out.getvalue()
+
+
+def profile_columns(cable_names) -> list[str]:
+    """disk, the backbone point, one triple per cable (``<name>_x_mm`` ...), the disk normal."""
+    triples = [f"{name}_{axis}_mm" for name in cable_names for axis in "xyz"]
+    return ["disk", "x_mm", "y_mm", "z_mm", *triples, "normal_x", "normal_y", "normal_z"]
+
+
+def cable_holes(shape, name: str = "cable") -> dict:
+    """Every cable's holes of a profile or sweep: {name: (..., n+1, 3)} (one cable: ``name``)."""
+    return shape.holes if isinstance(shape.holes, dict) else {name: shape.holes}
+
+
+def tension_column(unit: str) -> str:
+    """The tension column's name, with its unit: tension_N, or tension_EI_per_mm2."""
+    return "tension_" + unit.replace("/mm^2", "_per_mm2")
+
+
+def _extra(profile) -> dict:
+    """Columns the mechanics model adds (the cable tension), for a profile or None."""
+    tension = getattr(profile, "tension", None)
+    return {} if tension is None else {tension_column(profile.tension_unit): tension}
+
+
+def profile_csv(profile, cable_name: str = "cable") -> str:
+    """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n); the
+    mechanics model adds the cable tension (the same on every row)."""
+    holes = cable_holes(profile, cable_name)
+    extra = _extra(profile)
+    n1 = len(profile.points)
+    disks = np.arange(n1, dtype=float)[:, None]
+    rows = np.hstack([disks, profile.points, *holes.values(), profile.normals,
+                      *(np.full((n1, 1), v) for v in extra.values())])
+    return csv_text(profile_columns(holes) + list(extra), rows, 0)
+
+
+def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg, extra: dict | None = None) -> str:
+    """One row per pull: the tip point, its deflection, the tip disk's bend (and ``extra``
+    columns, {name: (P,)})."""
+    extra = extra or {}
+    return csv_text(TIP_COLUMNS + list(extra),
+                    np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg, *extra.values()]))
+
+
+def profiles_columns(cable_names, extra_names=()) -> list[str]:
+    """The profiles.csv header: pull_mm, then the profile columns, then ``extra_names``."""
+    return ["pull_mm", *profile_columns(cable_names), *extra_names]
+
+
+def _profiles_text(pulls_mm, points, holes: dict, normals, extra: dict) -> str:
+    """profiles.csv rows of some pulls: each pull formatted once, the disk numbers written into
+    the row template, the other cells formatted by one ``%`` operation."""
+    n_p, n1 = points.shape[:2]
+    per_row = 3 * (2 + len(holes)) + len(extra)
+    line = ",".join([_G] * per_row) + "\n"
+    block = "".join(f"%s,{k}," + line for k in range(n1))
+    values = np.empty((n_p, n1, 1 + per_row), dtype=object)
+    values[:, :, 0] = np.array([_format(p) for p in np.asarray(pulls_mm, float).tolist()], dtype=object)[:, None]
+    parts = [points, *holes.values(), normals, *(np.repeat(np.asarray(v, float)[:, None, None], n1, 1)
+                                                  for v in extra.values())]
+    values[:, :, 1:] = np.concatenate(parts, axis=2) + 0.0
+    return (block * n_p) % tuple(values.ravel().tolist())
+
+
+def profiles_csv(pulls_mm, points, holes: dict, normals, extra: dict | None = None) -> str:
+    """One row per pull and disk: pull_mm followed by the profile columns. points, normals and
+    every holes[name] are (P, n+1, 3); ``extra`` columns are {name: (P,)}, one value a pull."""
+    extra = extra or {}
+    out = io.StringIO()
+    SweepTables(io.StringIO(), out, list(holes), list(extra)).add(pulls_mm, points, holes, normals,
+                                                                  np.zeros(len(points)), np.zeros(len(points)),
+                                                                  extra)
+    return out.getvalue()
+
+
+class SweepTables:
+    """tip.csv and profiles.csv of a sweep, written to two open text files chunk by chunk, as
+    the pulls are solved: memory stays bounded by a chunk whatever the number of pulls.
+
+    ``add`` takes the arrays of some pulls: points, normals, holes[name] (P, n+1, 3) mm,
+    deflection and bend (P,), extra {name: (P,)}; ``rows`` counts the pulls written.
+    """
+
+    def __init__(self, tip_file, profiles_file, cable_names, extra_names=()) -> None:
+        self.tip_file, self.profiles_file = tip_file, profiles_file
+        self.rows = 0
+        tip_file.write(",".join(TIP_COLUMNS + list(extra_names)) + "\n")
+        profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
+
+    def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None):
+        extra = extra or {}
+        pulls = np.asarray(pulls_mm, float)
+        table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values()])
+        for text in _numeric_text(table):
+            self.tip_file.write(text)
+        step = max(1, _ROWS_PER_CHUNK // points.shape[1])
+        for start in range(0, len(pulls), step):
+            part = slice(start, start + step)
+            self.profiles_file.write(_profiles_text(pulls[part], points[part], {k: h[part] for k, h in holes.items()},
+                                                    normals[part], {k: np.asarray(v)[part] for k, v in extra.items()}))
+        self.rows += len(pulls)
+
+
+
+
+def number_text(value: float) -> str:
+    """A number for a file name, every digit kept so that distinct pulls give distinct names:
+    15 -> '15', 2.5 -> '2.5', 1.0000001 -> '1.0000001' (the shortest text that reads back)."""
+    value = float(value)
+    if value.is_integer() and abs(value) < 1e16:
+        return str(int(value))
+    return repr(value)

@@ -1,0 +1,151 @@
+"""A folder of results is one set (issue 12 point 3): whatever stops a run (SIGINT, SIGTERM,
+kill -9, at random moments, repeated), the folder holds the complete old set or the complete
+new one; SIGINT and SIGTERM leave nothing else behind, and the next run cleans up after kill -9.
+Real processes, real signals."""
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cablebot.output import files
+
+MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
+OLD = ["--start", "0", "--stop", "1", "--num", "3"]
+NEW = ["--start", "0", "--stop", "20", "--num", "15000"]  # about half a second of solving and writing
+
+
+def sweep(work, args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "cablebot", "sweep", "mixed.yaml", *args, "-o", "sw"], cwd=work,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+
+
+def snapshot(folder: Path) -> dict:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())} if folder.exists() else {}
+
+
+@pytest.fixture(scope="module")
+def sets(tmp_path_factory):
+    """The old set and the complete new set, each made by an uninterrupted run."""
+    work = tmp_path_factory.mktemp("sets")
+    (work / "mixed.yaml").write_text(MIXED)
+    found = {}
+    for name, args in (("new", NEW), ("old", OLD)):
+        p = sweep(work, args)
+        assert p.wait(timeout=120) == 0, p.stderr.read()
+        found[name] = snapshot(work / "sw")
+    for s in found.values():  # run.json names the command line, which differs; the rest must match exactly
+        s.pop("run.json")
+    return found
+
+
+def fresh(tmp_path, sets):
+    work = tmp_path / f"w{random.randrange(10**9)}"
+    (work / "sw").mkdir(parents=True)
+    (work / "mixed.yaml").write_text(MIXED)
+    for name, data in sets["old"].items():
+        (work / "sw" / name).write_bytes(data)
+    return work
+
+
+def check_set(work, sets):
+    now = snapshot(work / "sw")
+    now.pop("run.json", None)
+    assert now in (sets["old"], sets["new"]), sorted(now)
+    return "new" if now == sets["new"] else "old"
+
+
+def wait_until_writing(work, p, timeout=60):
+    """Until the run has made its temporary folder beside sw (it is past start-up)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and p.poll() is None:
+        if any(n.startswith(".sw.") for n in os.listdir(work)):
+            return
+        time.sleep(0.01)
+
+
+@pytest.mark.parametrize("sig,code,said", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+def test_sigint_and_sigterm_leave_the_old_set_and_nothing_else(tmp_path, sets, sig, code, said):
+    rng = random.Random(sig)
+    for _ in range(1):
+        work = fresh(tmp_path, sets)
+        p = sweep(work, NEW)
+        wait_until_writing(work, p)
+        time.sleep(rng.uniform(0, 0.3))
+        p.send_signal(sig)
+        out, err = p.communicate(timeout=60)
+        assert p.returncode in (code, 0), err  # 0: it finished first
+        assert "Traceback" not in err and "Warning" not in err
+        if p.returncode == code:
+            assert f"{said}: no file was left half-written" in err
+        state = check_set(work, sets)
+        assert state == ("new" if p.returncode == 0 else "old")
+        assert sorted(os.listdir(work)) == ["mixed.yaml", "sw"]  # no temporary left beside
+
+
+def test_kill_9_at_random_moments_leaves_one_complete_set(tmp_path, sets):
+    rng = random.Random(9)
+    seen = set()
+    for _ in range(4):
+        work = fresh(tmp_path, sets)
+        p = sweep(work, NEW)
+        wait_until_writing(work, p)
+        time.sleep(rng.uniform(0, 0.6))
+        p.kill()
+        p.wait(timeout=60)
+        seen.add(check_set(work, sets))
+        left = [n for n in os.listdir(work) if n not in ("mixed.yaml", "sw")]
+        assert all(n.startswith(".sw.") for n in left), left  # only hidden temporaries, beside the folder
+        again = sweep(work, NEW)  # the next run finishes, and removes what the killed one left
+        assert again.wait(timeout=120) == 0
+        assert check_set(work, sets) == "new"
+        assert sorted(os.listdir(work)) == ["mixed.yaml", "sw"]
+    assert "old" in seen  # the kills did land while the run was writing
+
+
+def test_the_swap_is_one_exchange_and_the_fallback_recovers(tmp_path, monkeypatch):
+    """With RENAME_EXCHANGE the old folder is never absent; without it (the two-rename fallback)
+    a run killed between its renames leaves the old set beside the folder, and the next run puts
+    it back before anything else."""
+    target = tmp_path / "sw"
+    target.mkdir()
+    (target / "tip.csv").write_text("old")
+    with files.output_folder(target, ("tip.csv",)) as out:
+        out.write_text("tip.csv", "new")
+    assert (target / "tip.csv").read_text() == "new"
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "x").write_text("a")
+    assert files._exchange(tmp_path / "a", tmp_path / "b")  # this machine has it: the tests above used it
+    assert (tmp_path / "b" / "x").read_text() == "a" and not any((tmp_path / "a").iterdir())
+    os.rmdir(tmp_path / "a")
+    (tmp_path / "b" / "x").unlink()
+    os.rmdir(tmp_path / "b")
+    # the fallback cut between its two renames, by a process now dead
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    os.rename(target, tmp_path / f".sw.{dead.pid}-0000.old")
+    assert not target.exists()
+    files.recover(target)
+    assert (target / "tip.csv").read_text() == "new" and sorted(os.listdir(tmp_path)) == ["sw"]
+    # and the fallback itself gives the same result
+    monkeypatch.setattr(files, "_exchange", lambda a, b: False)
+    with files.output_folder(target, ("tip.csv",)) as out:
+        out.write_text("tip.csv", "newer")
+    assert (target / "tip.csv").read_text() == "newer" and sorted(os.listdir(tmp_path)) == ["sw"]
+
+
+def test_an_error_while_building_leaves_the_old_set(tmp_path):
+    target = tmp_path / "sw"
+    target.mkdir()
+    (target / "tip.csv").write_text("old")
+    with pytest.raises(ZeroDivisionError):
+        with files.output_folder(target, ("tip.csv",)) as out:
+            out.write_text("tip.csv", "half")
+            raise ZeroDivisionError
+    assert (target / "tip.csv").read_text() == "old" and sorted(os.listdir(tmp_path)) == ["sw"]
