@@ -132,7 +132,7 @@ def number(text: str, field: str, what: str = "a number") -> float:
     return value
 
 
-def _option_parser(kind):
+def _option_parser(kind, minimum: float | None = None):
     def parse(text):
         try:
             value = number(text, "")
@@ -141,15 +141,18 @@ def _option_parser(kind):
         if kind is int:
             if not value.is_integer():
                 raise typer.BadParameter(f"{text} is not a whole number")
-            return int(value)
+            value = int(value)
+        if minimum is not None and value < minimum:
+            raise typer.BadParameter(f"{value} is not in the range x>={minimum}")
         return value
     return parse
 
 
 #: Parsers for numeric options: strict ASCII numbers (no '1_0', no full-width digits, no nan);
-#: a count may be written 1e6.
+#: a count may be written 1e6. (A parser replaces Click's type, so it checks the range itself.)
 strict_float = _option_parser(float)
 strict_int = _option_parser(int)
+positive_int = _option_parser(int, 1)
 
 
 RoutingArg = Annotated[Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).",
@@ -170,7 +173,7 @@ class PlotModel(StrEnum):
 
 ModelOpt = Annotated[Model, typer.Option("--model", help="kinematic: the paper's model (docs/model.md); mechanics: "
                                                         "the elastic rod (docs/mechanics.md).")]
-ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", min=1, parser=strict_int,
+ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", parser=positive_int,
                                           help="Mechanics model: elements per segment.")]
 
 

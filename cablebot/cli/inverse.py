@@ -17,10 +17,10 @@ from .common import (
     clean_errors,
     err,
     load,
+    positive_int,
     progress,
     run_json,
     strict_float,
-    strict_int,
 )
 
 #: The files design writes into its folder (the set replaced as a whole).
@@ -76,8 +76,8 @@ def design(
     tip: TipOpt = None,
     target: Annotated[Path | None, typer.Option("--target", metavar="PROFILE.csv",
                                                 help="Target profile: disk,x_mm,y_mm,z_mm for every disk.")] = None,
-    top: Annotated[int, typer.Option("--top", metavar="K", min=1, help="How many designs to keep.",
-                                     parser=strict_int)] = 5,
+    top: Annotated[int, typer.Option("--top", metavar="K", help="How many designs to keep.",
+                                     parser=positive_int)] = 5,
     max_phi: Annotated[float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.",
                                                   parser=strict_float)] = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
