@@ -25,7 +25,8 @@ COMMANDS = get_command(app).commands  # name -> click command
     (["solve", MIXED, "-d", "3", "--elements", "0"],
      "error: option --elements: 0 is not in the range x>=1 (see cablebot solve --help)"),
     (["sweep", MIXED, "--start", "0", "--stop", "x"],
-     "error: option --stop: 'x' is not a number (digits, one '.', an exponent such as 1e-3) (see cablebot sweep --help)"),
+     "error: option --stop: 'x' is not a number (digits, one '.', an exponent such as 1e-3) "
+     "(see cablebot sweep --help)"),
     (["solve", MIXED, "-d", "3", "--bogus"], "error: no such option: --bogus (see cablebot solve --help)"),
     (["solve"], "error: argument ROUTING.yaml: missing (see cablebot solve --help)"),
     (["bogus"], "error: no such command 'bogus' (see cablebot --help)"),
