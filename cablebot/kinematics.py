@@ -147,7 +147,23 @@ def _rz(phi: np.ndarray) -> np.ndarray:
 
 
 def check_pulls(pulls_mm) -> np.ndarray:
-    """Validate pulls (mm): finite and not negative. Returns a float array (P,)."""
+    """Validate pulls: finite and not negative.
+
+    Parameters
+    ----------
+    pulls_mm : float or array_like, shape (P,)
+        Pulls, mm.
+
+    Returns
+    -------
+    numpy.ndarray, shape (P,)
+        The pulls as floats, mm.
+
+    Raises
+    ------
+    InputError
+        No pull, or one that is negative or not finite.
+    """
     pulls = np.atleast_1d(np.asarray(pulls_mm, dtype=float))
     if pulls.ndim != 1 or len(pulls) == 0:
         raise InputError(f"expected one or more pulls, got shape {pulls.shape}", field="pull")
@@ -169,13 +185,33 @@ def _distinct_angles(routing: Routing):
 
 
 def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OPTIONS) -> float:
-    """Largest pull (mm) for which the natural branch exists, from zero pull up.
+    """Largest reachable pull: where the natural branch ends, from zero pull up.
 
     Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
-    segment whose branch ends first. Found numerically as the last point the trace of the
-    branches reaches (see branch.natural_branches): every pull up to it can be solved, and it
-    lies within about 1e-6 La (1e-6 of 4 n a for a long robot) below the exact end. Where every
-    segment's cable can be pulled to zero length (a > about l0 / 2) the answer is La exactly.
+    segment whose branch ends first (a fold, a disk turning over, or the cable reaching zero
+    length). Found numerically as the last point the trace of the branches reaches (see
+    branch.natural_branches): every pull up to it can be solved, and it lies within about
+    1e-6 La (1e-6 of 4 n a for a long robot) below the exact end. Where every segment's cable
+    can be pulled to zero length (a > about l0 / 2) the answer is La exactly.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    routing : Routing
+        The cable's routing, checked against the robot.
+    options : SolverOptions, optional
+        Solver settings.
+
+    Returns
+    -------
+    float
+        The largest pull, mm.
+
+    Raises
+    ------
+    InputError
+        The routing does not fit the robot.
     """
     routing.check(robot)
     la = cable_segment_lengths(robot, routing)
@@ -189,13 +225,39 @@ CHUNK = 25_000
 
 def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions = DEFAULT_OPTIONS,
                 progress: Callable[[int, int], None] | None = None) -> Sweep:
-    """Profiles at many pulls (mm), solved in one batch on the natural branch.
+    """Profiles at many pulls, solved in one batch on the natural branch.
 
     Every segment problem of every pull is solved together: the problems depend only on the
-    segment's phi and the shortening ratio 1 - pull/La (MODEL.md), so each distinct phi is
-    solved once per pull. ``progress(done, total)``, if given, is called as chunks of pulls
-    finish. Raises InputError for a negative pull and UnreachablePullError for a pull beyond
-    ``max_pull``.
+    segment's phi and the shortening ratio 1 - pull/La (docs/model.md), so each distinct phi
+    is solved once per pull.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    routing : Routing
+        The cable's routing, n angles.
+    pulls_mm : array_like, shape (P,)
+        Cable pulls, mm, each >= 0 and at most ``max_pull``; any order.
+    options : SolverOptions, optional
+        Solver settings.
+    progress : callable, optional
+        ``progress(done, total)`` is called as chunks of pulls finish.
+
+    Returns
+    -------
+    Sweep
+        The P profiles stacked: ``points`` and ``holes`` (P, n+1, 3) mm, ``frames``
+        (P, n+1, 3, 3), ``residuals`` (P, n) mm, ``pulls_mm`` (P,) mm.
+
+    Raises
+    ------
+    InputError
+        A pull is negative or not finite, or the routing does not fit the robot.
+    UnreachablePullError
+        A pull is beyond the largest reachable one.
+    SolverError
+        A segment problem did not converge.
     """
     routing.check(robot)
     pulls = check_pulls(pulls_mm)
@@ -221,8 +283,28 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
 
 
 def pull_grid(start: float, stop: float, step: float | None = None, num: int | None = None) -> np.ndarray:
-    """Ascending pulls from ``start`` to ``stop`` (mm): every ``step``, with ``stop`` included when
-    it lies on the grid, or ``num`` evenly spaced. Exactly one of step and num."""
+    """Ascending pulls from ``start`` to ``stop``, every ``step`` or ``num`` evenly spaced.
+
+    Parameters
+    ----------
+    start, stop : float
+        First and last pull, mm; ``stop`` is included when it lies on the grid.
+    step : float, optional
+        Pull step, mm (> 0). Exactly one of ``step`` and ``num``.
+    num : int, optional
+        Number of pulls (>= 1).
+
+    Returns
+    -------
+    numpy.ndarray, shape (P,)
+        The pulls, mm.
+
+    Raises
+    ------
+    InputError
+        Neither or both of step and num, a non-finite bound, stop below start, or a step or
+        count that is not positive.
+    """
     if (step is None) == (num is None):
         raise InputError("give exactly one of --step and --num", field="pulls")
     for value, name in ((start, "start"), (stop, "stop")):
@@ -241,7 +323,31 @@ def pull_grid(start: float, stop: float, step: float | None = None, num: int | N
 
 
 def solve(robot: Robot, routing: Routing, pull_mm: float, options: SolverOptions = DEFAULT_OPTIONS) -> Profile:
-    """The profile at one pull (mm). See ``solve_pulls``."""
+    """The profile at one pull.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    routing : Routing
+        The cable's routing, n angles.
+    pull_mm : float
+        The cable pull, mm (>= 0, at most ``max_pull``).
+    options : SolverOptions, optional
+        Solver settings.
+
+    Returns
+    -------
+    Profile
+        ``points`` (n+1, 3) backbone points and ``holes`` (n+1, 3) the cable's holes, mm, base
+        to tip; ``frames`` (n+1, 3, 3) the disk frames [u v w]; ``residuals`` (n,) the cable
+        length minus its target per segment, mm.
+
+    Raises
+    ------
+    InputError, UnreachablePullError, SolverError
+        As ``solve_pulls``.
+    """
     return solve_pulls(robot, routing, [pull_mm], options).profile(0)
 
 
