@@ -132,12 +132,41 @@ def _stack(measured: Measured) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     return np.concatenate(points), np.concatenate(pulls), np.concatenate(disks), np.concatenate(kinds)
 
 
-def _model_points(robot, routing, pulls, disks, kinds, law: PullLaw, limit: float):
+class CableSweep:
+    """Shapes of a several-cables robot with one cable pulled (the others free), in the form
+    ``solve_pulls`` gives for one cable: points and that cable's holes (P, n+1, 3) mm,
+    deflection_mm (P,), pulls_mm (P,), ``profile(i)``."""
+
+    def __init__(self, robot: Robot, cables, name: str, pulls_mm) -> None:
+        from .cables import solve_cables_many
+
+        self.pulls_mm = np.asarray(pulls_mm, dtype=float)
+        self.shapes = solve_cables_many(robot, cables, [{name: float(p)} for p in self.pulls_mm])
+        self.points = np.array([s.points for s in self.shapes])
+        self.holes = np.array([s.holes[name] for s in self.shapes])
+        self.deflection_mm = np.array([s.deflection_mm for s in self.shapes])
+
+    def __len__(self) -> int:
+        return len(self.shapes)
+
+    def profile(self, i: int):
+        return self.shapes[i]
+
+
+def model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = None):
+    """The model compare uses: pulls (P,) -> sweep. One cable: the batch solver; with several
+    cables, ``cable`` pulled and the others free (CableSweep)."""
+    if cables is None or len(cables) == 1:
+        return lambda pulls: solve_pulls(robot, routing, pulls)
+    return lambda pulls: CableSweep(robot, cables, cable, pulls)
+
+
+def _model_points(model, pulls, disks, kinds, law: PullLaw, limit: float):
     """The model's point for every measured one, and the sweep at the distinct effective pulls
     (a calibrated effective pull is held at the largest reachable one)."""
     nominal = np.unique(pulls)
     effective = np.minimum(law.effective(nominal), limit)
-    sweep = solve_pulls(robot, routing, effective)
+    sweep = model(effective)
     row = np.searchsorted(nominal, pulls)
     model = np.where((kinds == "cable")[:, None], sweep.holes[row, disks], sweep.points[row, disks])
     deflection = dict(zip(nominal.tolist(), sweep.deflection_mm.tolist(), strict=True))
@@ -153,30 +182,32 @@ def _comparison(measured_xyz, pulls, disks, kinds, law, model_points):
 
 
 def compare(robot: Robot, routing: Routing, measured: Measured, *, register: bool = False,
-            fit: bool = False) -> Report:
+            fit: bool = False, cables=None, cable: str | None = None) -> Report:
     """Compare measured points with the model, optionally registering and calibrating first.
 
     register: find the rigid transform that best aligns the measured points with the model at
     their nominal pulls: on the zero-pull points when they fix it (not all on one line),
     else on all points. fit: least-squares calibration (scipy) of effective = max(0, scale *
-    pull - offset) over all measured points.
+    pull - offset) over all measured points. With ``cables`` (several) the measurement is of
+    the robot with ``cable`` (whose routing is ``routing``) pulled and the others free.
     """
     measured.check_disks(robot.n)
+    model = model_of(robot, routing, cables, cable)
     limit = max_pull(robot, routing)
     if measured.pulls_mm.max() > limit:
         raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
     xyz, pulls, disks, kinds = _stack(measured)
-    at_nominal = _model_points(robot, routing, pulls, disks, kinds, PullLaw(), limit)
+    at_nominal = _model_points(model, pulls, disks, kinds, PullLaw(), limit)
     registration = None
     if register:
-        model = at_nominal[0]
+        model_xyz = at_nominal[0]
         zero = pulls == 0
         spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
         use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
             else (np.ones(len(xyz), bool), "all points")
         if use.sum() < 3:
             raise InputError("registration needs at least three measured points", source=measured.source)
-        rotation, shift = rigid_transform(xyz[use], model[use])
+        rotation, shift = rigid_transform(xyz[use], model_xyz[use])
         registration = Registration(rotation=rotation, translation_mm=shift, basis=basis)
         xyz = registration.apply(xyz)
     nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
@@ -186,14 +217,14 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
         from scipy.optimize import least_squares
 
         def residuals(params):
-            model, _, _ = _model_points(robot, routing, pulls, disks, kinds, PullLaw(*params), limit)
-            return (model - xyz).ravel()
+            points, _, _ = _model_points(model, pulls, disks, kinds, PullLaw(*params), limit)
+            return (points - xyz).ravel()
 
         result = least_squares(residuals, x0=[1.0, 0.0], bounds=([1e-6, -np.inf], [np.inf, np.inf]),
                                x_scale=[0.1, 1.0], xtol=1e-12, ftol=1e-12, gtol=1e-12)
         law = PullLaw(*result.x)
         fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, law,
-                                               _model_points(robot, routing, pulls, disks, kinds, law, limit))
+                                               _model_points(model, pulls, disks, kinds, law, limit))
     return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
 
 

@@ -335,11 +335,24 @@ _CELL_BYTES = 16
 
 
 def _size(n: float) -> str:
+    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf."""
+    import math
+
+    if not math.isfinite(n):
+        return "more than any disk holds"
+    if n >= 1e18:
+        return f"{n:.2g} bytes"
     for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
         if n < 1000 or unit == "PB":
             return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
         n /= 1000
     return ""
+
+
+def _count(n: float) -> str:
+    import math
+
+    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
 
 
 def check_sweep_size(start: float, stop: float, step: float | None, num: int | None, spec, folder: Path,
@@ -350,13 +363,15 @@ def check_sweep_size(start: float, stop: float, step: float | None, num: int | N
     import math
     import shutil
 
-    if step is not None and not (math.isfinite(step) and step > 0):
-        return  # pull_grid says what is wrong with it
+    if start < 0:
+        raise InputError(f"{start:g} mm is negative: a cable can pull, not push", field="option --start")
+    if (step is not None and not (math.isfinite(step) and step > 0)) or stop < start:
+        return  # pull_grid says what is wrong
     if step is not None and (stop - start) > step * MAX_SWEEP_PULLS:
         count = (stop - start) / step
-        given = f"--step {step:g} from {start:g} to {stop:g} mm makes {count:.3g} pulls"
+        given = f"--step {step:g} from {start:g} to {stop:g} mm makes {_count(count)} pulls"
     elif num is not None and num > MAX_SWEEP_PULLS:
-        count, given = float(num), f"--num {num:,}"
+        count, given = float(num), f"--num {_count(num)}"
     else:
         count = float(num) if num is not None else math.floor((stop - start) / step) + 1.0 if step else 1.0
         given = None
@@ -373,12 +388,12 @@ def check_sweep_size(start: float, stop: float, step: float | None, num: int | N
     except OSError:
         free = math.inf
     if count * row > free:
-        raise InputError(f"{count:,.0f} pulls write about {_size(count * row)} of CSV; the disk of {place} has "
+        raise InputError(f"{_count(count)} pulls write about {_size(count * row)} of CSV; the disk of {place} has "
                          f"{_size(free)} free", field="pulls")
     held = count * n1 * 3 * (2 + len(spec.cables)) * 8 * 4  # points, normals, holes; profiles and stacked copies
     if not streamed and held > MEMORY_BUDGET:
         limit = int(MEMORY_BUDGET / (held / count))
-        raise InputError(f"{count:,.0f} pulls: this sweep holds every shape in memory (the elastic rod, or several "
+        raise InputError(f"{_count(count)} pulls: this sweep holds every shape in memory (the elastic rod, or several "
                          f"cables), about {_size(held)}; at most {limit:,} pulls fit in {_size(MEMORY_BUDGET)}",
                          field="pulls")
 
@@ -392,6 +407,38 @@ def check_elements(elements: int, robot) -> None:
     if need > MEMORY_BUDGET:
         per = 8 * 9 + 3 * 9 * 8 * 2
         most = int((MEMORY_BUDGET / per) ** 0.5) // robot.n
-        raise InputError(f"{elements:,} elements per segment make a rod of {count:,} elements, whose dense Jacobian "
-                         f"and finite-difference batch need about {_size(need)}; at most {most:,} per segment for "
-                         f"n = {robot.n} fit in {_size(MEMORY_BUDGET)}", field="option --elements")
+        raise InputError(f"{_count(elements)} elements per segment make a rod of {_count(count)} elements, whose "
+                         f"dense Jacobian and finite-difference batch need about {_size(need)}; at most {most:,} per "
+                         f"segment for n = {robot.n} fit in {_size(MEMORY_BUDGET)}", field="option --elements")
+
+
+#: Largest coordinate of a target point, mm (1,000 km), as for measured points: past it squared
+#: distances overflow or keep no digit a robot needs.
+MAX_POINT_MM = 1e9
+
+
+def check_point(point, field: str = "option --tip"):
+    """A target point (3,) mm: finite and within MAX_POINT_MM; returns it as an array."""
+    import numpy as np
+
+    p = np.asarray(point, dtype=float)
+    bad = [v for v in p.tolist() if not abs(v) <= MAX_POINT_MM]
+    if bad:
+        raise InputError(f"{bad[0]:g} mm is outside +-{MAX_POINT_MM:g} mm (1,000 km): not a point a robot can "
+                         "reach, and too large to compute with", field=field)
+    return p
+
+
+def pick_cable(spec, name: str | None):
+    """The cable a one-cable command (compare) works on: the only one, or the one ``--cable``
+    names; a file with several cables and no --cable is an error, never a silent first cable."""
+    names = [c.name for c in spec.cables]
+    if name is None:
+        if len(names) > 1:
+            raise InputError(f"this file has cables {', '.join(names)}: name the one the measurement pulled with "
+                             "--cable", field="option --cable")
+        return spec.cables[0]
+    for c in spec.cables:
+        if c.name == name:
+            return c
+    raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="option --cable")

@@ -14,6 +14,7 @@ from .common import (
     RoutingArg,
     TipOpt,
     app,
+    check_point,
     clean_errors,
     err,
     load,
@@ -42,7 +43,6 @@ def reach(
 
     Example: cablebot reach routings/paper_mixed.yaml --tip 30 70 150
     """
-    import numpy as np
 
     from ..design import reach as find_pull
     from ..output import file_target, json_text, profile_csv, write_text
@@ -52,7 +52,7 @@ def reach(
     if output is not None:
         file_target(output, [routing_file])
     spec = load(routing_file)
-    target = np.array(tip, dtype=float)
+    target = check_point(tip)
     pull, profile, distance = find_pull(spec.robot, spec.routing, target)
     path = output or f"outputs/{spec.stem}_reach.csv"
     write_text(path, profile_csv(profile), inputs=[routing_file])
@@ -92,7 +92,6 @@ def design(
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
-    import numpy as np
 
     from ..design import design as search
     from ..measured import load_target_profile
@@ -110,7 +109,7 @@ def design(
     profile = load_target_profile(target, robot.n) if target is not None else None
     began = time.perf_counter()
     with progress("searching", 1) as advance:
-        result = search(robot, tip=None if tip is None else np.array(tip, float), target_profile=profile, top=top,
+        result = search(robot, tip=None if tip is None else check_point(tip), target_profile=profile, top=top,
                         max_phi_deg=max_phi, progress=advance)
     elapsed = time.perf_counter() - began
     what = f"tip ({', '.join(f'{v:g}' for v in tip)}) mm" if tip is not None else f"profile {target}"

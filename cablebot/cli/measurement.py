@@ -10,7 +10,19 @@ import typer
 
 from ..errors import InputError
 from ..mechanics import DEFAULT_ELEMENTS
-from .common import ElementsOpt, JsonOpt, RoutingArg, app, check_elements, clean_errors, err, load, parse_pull, run_json
+from .common import (
+    ElementsOpt,
+    JsonOpt,
+    RoutingArg,
+    app,
+    check_elements,
+    clean_errors,
+    err,
+    load,
+    parse_pull,
+    pick_cable,
+    run_json,
+)
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.csv", "compare.png", "run.json")
@@ -26,6 +38,9 @@ def compare(
                                                        "[,cable_x_mm,cable_y_mm,cable_z_mm].")],
     fit: Annotated[bool, typer.Option("--fit", help="Calibrate effective = max(0, scale * pull - offset).")] = False,
     register: Annotated[bool, typer.Option("--register", help="Align camera coordinates to the model first.")] = False,
+    cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
+                                              help="With several cables: the cable the measurement pulled (the "
+                                                   "others free).")] = None,
     json_: JsonOpt = False,
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for compare.csv and compare.png. "
@@ -48,8 +63,10 @@ def compare(
     folder = output or Path("outputs") / f"{spec.stem}_compare"
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
     folder_target(folder, COMPARE_FILES, inputs.values())
+    chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
-    report = run_compare(spec.robot, spec.routing, measured, register=register, fit=fit)
+    report = run_compare(spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables,
+                         cable=chosen.name)
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
     final = report.fitted or report.nominal
@@ -76,6 +93,9 @@ def compare(
     document["files"] = [str(folder / "compare.csv"), str(folder / "compare.png")]
     if json_:
         typer.echo(json_text(document), nl=False)
+    if len(spec.cables) > 1:
+        others = ", ".join(c.name for c in spec.cables if c is not chosen)
+        err.print(f"{routing_file}: cable {chosen.name} pulled, the others ({others}) free")
     _compare_table(report, str(measured_file))
     err.print(f"  wrote {folder / 'compare.csv'}, {folder / 'compare.png'}")
 
