@@ -15,7 +15,7 @@ import numpy as np
 
 from .branch import branches, natural_branches, solve_on_branch
 from .errors import InputError, UnreachablePullError
-from .model import Robot, Routing, cable_segment_lengths
+from .model import _BYTES_PER_DISK, Robot, Routing, _memory_text, cable_segment_lengths, check_model
 from .segment import SolverOptions, chord_and_rotation
 
 DEFAULT_OPTIONS = SolverOptions()
@@ -146,8 +146,15 @@ def _rz(phi: np.ndarray) -> np.ndarray:
                      np.stack([zero, zero, one], -1)], -2)
 
 
+def check_options(options: object) -> SolverOptions:
+    """``options`` if it is a SolverOptions, else InputError."""
+    if not isinstance(options, SolverOptions):
+        raise InputError(f"expected SolverOptions, got {type(options).__name__}", field="options")
+    return options
+
+
 def check_pulls(pulls_mm) -> np.ndarray:
-    """Validate pulls: finite and not negative.
+    """Validate pulls: numbers, finite and not negative.
 
     Parameters
     ----------
@@ -162,9 +169,15 @@ def check_pulls(pulls_mm) -> np.ndarray:
     Raises
     ------
     InputError
-        No pull, or one that is negative or not finite.
+        No pull, or one that is not a number, negative or not finite.
     """
-    pulls = np.atleast_1d(np.asarray(pulls_mm, dtype=float))
+    try:
+        given = np.asarray(pulls_mm)
+    except (TypeError, ValueError):  # ragged nesting
+        given = np.array(None)
+    if given.dtype.kind not in "iuf":
+        raise InputError(f"{str(pulls_mm)[:40]!s} is not a number of mm (or a list of them)", field="pull")
+    pulls = np.atleast_1d(given.astype(float))
     if pulls.ndim != 1 or len(pulls) == 0:
         raise InputError(f"expected one or more pulls, got shape {pulls.shape}", field="pull")
     bad = np.flatnonzero(~np.isfinite(pulls) | (pulls < 0))
@@ -213,12 +226,15 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     InputError
         The routing does not fit the robot.
     """
-    routing.check(robot)
+    check_model(robot, routing)
+    check_options(options)
     la = cable_segment_lengths(robot, routing)
     found = natural_branches(tuple(_distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
     return float(la.sum() * (1.0 - max(b.end for b in found)))
 
 
+#: The most memory one solve_pulls call's results may take, bytes (the machine has 24 GB, shared).
+MAX_SWEEP_BYTES = 4e9
 #: Pulls solved together in one batch: bounds memory (about 3 KiB a pull) and paces progress.
 CHUNK = 25_000
 
@@ -259,8 +275,15 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
     SolverError
         A segment problem did not converge.
     """
-    routing.check(robot)
+    check_model(robot, routing)
+    check_options(options)
     pulls = check_pulls(pulls_mm)
+    need = len(pulls) * (robot.n + 1) * _BYTES_PER_DISK
+    if need > MAX_SWEEP_BYTES:
+        raise InputError(f"{len(pulls)} pulls of a robot with {robot.n + 1} disks would need about "
+                         f"{_memory_text(need)} in memory (about {_BYTES_PER_DISK} bytes per disk and pull); at most "
+                         f"{_memory_text(MAX_SWEEP_BYTES)} are solved at once: solve fewer pulls, or in parts",
+                         field="pull")
     la = cable_segment_lengths(robot, routing)
     total = la.sum()
     phi_u, index = _distinct_angles(routing)
@@ -348,6 +371,8 @@ def solve(robot: Robot, routing: Routing, pull_mm: float, options: SolverOptions
     InputError, UnreachablePullError, SolverError
         As ``solve_pulls``.
     """
+    if isinstance(pull_mm, bool) or not isinstance(pull_mm, (int, float, np.integer, np.floating)):
+        raise InputError(f"{str(pull_mm)[:40]} is not a number of mm", field="pull")
     return solve_pulls(robot, routing, [pull_mm], options).profile(0)
 
 

@@ -13,23 +13,65 @@ from .segment import undeformed_length
 
 _ON_HOLE_TOL_DEG = 1e-9
 
+#: Lengths accepted, mm. Cable lengths are held to 1e-9 mm and double precision resolves a
+#: length L to about 2e-16 L, so beyond 1 km that cannot hold; the solver's tolerances are
+#: absolute (1e-10 mm), so below 1 micrometre they would not resolve the shape.
+MIN_LENGTH_MM, MAX_LENGTH_MM = 1e-3, 1e6
+#: Segments accepted: solving takes about _BYTES_PER_DISK per disk and pull at its peak
+#: (measured: 142 kept, 210 at the peak), and the disks are placed one after the other.
+MAX_SEGMENTS = 10_000
+_BYTES_PER_DISK = 220
+#: Holes accepted (0.1 degree apart): an angle is on a hole to 1e-9 degrees, and design
+#: searches every hole.
+MAX_HOLES = 3600
+#: a / l0 accepted: a cable shortens a segment by at most 2 a, which double precision stops
+#: resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to a / l0 = 1e5.
+MIN_A_RATIO, MAX_A_RATIO = 1e-6, 1e5
 
-def _check_positive(value: object, field: str) -> float:
+
+def _check_positive(value: object, field: str, what: str = "a length in mm") -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"{value!r} is not a number (a length in mm)", field=field)
+        raise InputError(f"{_short(value)} is not a number ({what})", field=field)
     value = float(value)
     if not math.isfinite(value):
-        raise InputError(f"{value} is not finite (a length in mm)", field=field)
+        raise InputError(f"{value} is not finite ({what})", field=field)
     if value <= 0:
-        raise InputError(f"{value:g} is not positive (a length in mm, > 0)", field=field)
+        raise InputError(f"{value:g} is not positive ({what}, > 0)", field=field)
     return value
 
 
-def _check_count(value: object, field: str) -> int:
+def _memory_text(size: float) -> str:
+    """A size in bytes as a message gives it (MB, GB or TB)."""
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if size >= scale:
+            return f"{size / scale:.3g} {unit}"
+    return f"{size / 1e3:.3g} kB"
+
+
+def _short(value: object) -> str:
+    """A value as a message shows it: its repr, cut to 40 characters."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _check_length(value: object, field: str) -> float:
+    value = _check_positive(value, field)
+    if value > MAX_LENGTH_MM:
+        raise InputError(f"{value:g} mm is more than {MAX_LENGTH_MM:g} mm (1 km): cable lengths are held to "
+                         "1e-9 mm, and double precision resolves a length L only to about 2e-16 L", field=field)
+    if value < MIN_LENGTH_MM:
+        raise InputError(f"{value:g} mm is less than {MIN_LENGTH_MM:g} mm (1 micrometre): the solver's "
+                         "tolerances are absolute (1e-10 mm) and would not resolve the shape", field=field)
+    return value
+
+
+def _check_count(value: object, field: str, limit: int, why) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"{value!r} is not a whole number (a positive integer)", field=field)
-    if not float(value).is_integer() or value < 1:
+        raise InputError(f"{_short(value)} is not a whole number (a positive integer)", field=field)
+    if not math.isfinite(value) or not float(value).is_integer() or value < 1:
         raise InputError(f"{float(value):g} is not a positive integer", field=field)
+    if value > limit:
+        raise InputError(f"{float(value):g} is more than {limit}: {why(float(value))}", field=field)
     return int(value)
 
 
@@ -53,18 +95,31 @@ class Robot:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "L0", _check_positive(self.L0, "robot.L0"))
-        set_(self, "n", _check_count(self.n, "robot.n"))
-        set_(self, "a", _check_positive(self.a, "robot.a"))
-        set_(self, "holes", _check_count(self.holes, "robot.holes"))
+        set_(self, "L0", _check_length(self.L0, "robot.L0"))
+        set_(self, "n", _check_count(
+            self.n, "robot.n", MAX_SEGMENTS,
+            lambda n: f"every profile keeps about {_BYTES_PER_DISK} bytes per disk, so one profile would need "
+                      f"about {_memory_text(n * _BYTES_PER_DISK)} (and as much again per pull of a sweep), and "
+                      "the disks are placed one after the other"))
+        set_(self, "a", _check_length(self.a, "robot.a"))
+        set_(self, "holes", _check_count(
+            self.holes, "robot.holes", MAX_HOLES,
+            lambda _: "holes at most 0.1 degree apart (an angle lies on a hole to 1e-9 degrees, and design "
+                      "searches every hole)"))
+        ratio = self.a / self.l0
+        if not MIN_A_RATIO <= ratio <= MAX_A_RATIO:
+            raise InputError(f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} (l0 = L0 / n = "
+                             f"{self.l0:g} mm): a cable shortens a segment by at most 2 a, which double precision "
+                             "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
+                             "a / l0 = 1e5", field="robot.a")
         if self.disk_radius is not None:
-            r = _check_positive(self.disk_radius, "robot.disk_radius")
+            r = _check_length(self.disk_radius, "robot.disk_radius")
             if r <= self.a:
                 raise InputError(f"{r:g} mm does not reach the holes (must exceed a = {self.a:g} mm)",
                                  field="robot.disk_radius")
             set_(self, "disk_radius", r)
         if self.disk_thickness is not None:
-            t = _check_positive(self.disk_thickness, "robot.disk_thickness")
+            t = _check_length(self.disk_thickness, "robot.disk_thickness")
             if t >= self.l0:
                 raise InputError(f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm",
                                  field="robot.disk_thickness")
@@ -73,9 +128,10 @@ class Robot:
                 or not -1 < float(self.nu) <= 0.5:
             raise InputError(f"{self.nu!r} is not a Poisson ratio (between -1 and 0.5)", field="robot.nu")
         set_(self, "nu", float(self.nu))
-        for key in ("E", "backbone_diameter"):
-            if getattr(self, key) is not None:
-                set_(self, key, _check_positive(getattr(self, key), f"robot.{key}"))
+        if self.E is not None:
+            set_(self, "E", _check_positive(self.E, "robot.E", "a modulus in MPa"))
+        if self.backbone_diameter is not None:
+            set_(self, "backbone_diameter", _check_length(self.backbone_diameter, "robot.backbone_diameter"))
 
     @property
     def bending_stiffness(self) -> float | None:
@@ -108,11 +164,14 @@ class Routing:
     phi_deg: tuple[float, ...]
 
     def __post_init__(self) -> None:
+        if isinstance(self.phi_deg, (str, bytes)) or not isinstance(self.phi_deg, Iterable):
+            raise InputError(f"{_short(self.phi_deg)} is not a list of angles (degrees, one per segment)",
+                             field="routing.phi")
         phis = []
         for k, value in enumerate(self.phi_deg):
             field = f"routing.phi[{k}]"
             if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                raise InputError(f"{value!r} is not a number (an angle in degrees)", field=field)
+                raise InputError(f"{_short(value)} is not a number (an angle in degrees)", field=field)
             value = float(value)
             if not math.isfinite(value):
                 raise InputError(f"{value} is not finite (an angle in degrees)", field=field)
@@ -127,8 +186,11 @@ class Routing:
     @classmethod
     def for_robot(cls, robot: Robot, phi_deg: float | Iterable[float]) -> Routing:
         """Check ``phi_deg`` (one number, or one per segment) against ``robot`` and return it."""
+        check_robot(robot)
         if isinstance(phi_deg, (int, float, np.integer, np.floating)) and not isinstance(phi_deg, bool):
             phi_deg = [phi_deg] * robot.n
+        if isinstance(phi_deg, (str, bytes)) or not isinstance(phi_deg, Iterable):
+            raise InputError(f"{_short(phi_deg)} is not an angle or a list of angles (degrees)", field="routing.phi")
         routing = cls(tuple(phi_deg))
         routing.check(robot)
         return routing
@@ -159,3 +221,19 @@ class Routing:
 def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
     """Undeformed cable length of every segment, la_k = sqrt(l0^2 + (2 a sin(phi_k/2))^2), mm, (n,)."""
     return undeformed_length(routing.phi_rad, robot.l0, robot.a)
+
+
+def check_robot(robot: object) -> Robot:
+    """``robot`` if it is a Robot, else InputError naming the field."""
+    if not isinstance(robot, Robot):
+        raise InputError(f"expected a Robot, got {type(robot).__name__} {_short(robot)}", field="robot")
+    return robot
+
+
+def check_model(robot: object, routing: object) -> None:
+    """Raise InputError unless ``robot`` is a Robot and ``routing`` a Routing that fits it."""
+    check_robot(robot)
+    if not isinstance(routing, Routing):
+        raise InputError(f"expected a Routing (robot.routing(phi_deg)), got {type(routing).__name__} "
+                         f"{_short(routing)}", field="routing")
+    routing.check(robot)

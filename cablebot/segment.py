@@ -25,6 +25,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .errors import InputError
+
 #: Below this angle (rad) the derivative factors of acos(x)^2 use their series.
 _SMALL_ANGLE = 1e-3
 
@@ -43,6 +45,14 @@ class SolverOptions:
     tol: float = 1e-10
     max_iter: int = 30
     continuation_step: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name, low, high in (("tol", 0.0, 1.0), ("continuation_step", 0.0, 1.0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not low < value <= high:
+                raise InputError(f"{value!r} is not in ({low:g}, {high:g}]", field=f"options.{name}")
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or not 1 <= self.max_iter <= 10_000:
+            raise InputError(f"{self.max_iter!r} is not a whole number from 1 to 10000", field="options.max_iter")
 
 
 @dataclass
