@@ -274,10 +274,10 @@ def test_the_largest_pull_is_printed_rounded_down():
 def test_a_long_thin_robot_still_finds_its_largest_pull():
     # l0 >> a: the whole branch lies within 4 a / la of r = 1 (was: largest pull 0); the model
     # scales, so the largest pull is that of the same robot shrunk by l0, times the scale
-    big, small = Robot(L0=9e5, n=9, a=8, holes=12), Robot(L0=9e5 / 1e4, n=9, a=8e-4, holes=12)
+    big, small = Robot(L0=9e5, n=9, a=8, holes=12), Robot(L0=9e5 / 1e3, n=9, a=8e-3, holes=12)
     for phi in (0, 30):
         limit = max_pull(big, big.routing(phi))
-        assert limit == pytest.approx(1e4 * max_pull(small, small.routing(phi)), rel=1e-5)
+        assert limit == pytest.approx(1e3 * max_pull(small, small.routing(phi)), rel=1e-5)
         if phi == 0:
             assert 2 * 9 * 8 * (1 - 1e-5) < limit <= 2 * 9 * 8
         profile = solve(big, big.routing(phi), 0.999 * limit)
