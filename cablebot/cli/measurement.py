@@ -23,6 +23,7 @@ from .common import (
     pick_cable,
     run_json,
 )
+from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.csv", "compare.png", "run.json")
@@ -45,11 +46,17 @@ def compare(
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for compare.csv and compare.png. "
                                                      "Default outputs/<stem>_compare/.")] = None,
+    figure: figure_opt("compare.png") = None,
+    size: SizeOpt = Size.screen,
+    dpi: DpiOpt = None,
+    view: ViewOpt = None,
+    no_disks: NoDisksOpt = False,
 ) -> None:
     """Compare measured points with the model, as the paper does.
 
     Largest and RMS error, and the largest error as a share of the tip deflection (the
-    paper's figure of merit), per pull and overall.
+    paper's figure of merit), per pull and overall. The figure draws the model, the measured
+    points and an error vector from each model point to its measurement.
 
     Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --fit
     """
@@ -57,30 +64,25 @@ def compare(
     from ..compare import comparison_rows
     from ..measured import load_measured
     from ..output import csv_text, folder_target, json_text, output_folder
-    from ..plotting import profiles_figure
+    from ..plotting import compare_figure
 
     spec = load(routing_file)
     folder = output or Path("outputs") / f"{spec.stem}_compare"
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
-    folder_target(folder, COMPARE_FILES, inputs.values())
+    style = figure_style(size, dpi, view, no_disks)
+    drawn = FigureTarget(figure, "compare.png", inputs=inputs.values())
+    owned = (*COMPARE_FILES, *drawn.owned())
+    folder_target(folder, owned, inputs.values())
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
     report = run_compare(spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables,
                          cable=chosen.name)
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
-    final = report.fitted or report.nominal
-    sweep = report.sweeps["fitted" if report.fitted is not None else "nominal"]
-    pulls = sorted(final.tip_deflection_mm)
-    markers = [final.measured[final.pulls_mm == p] for p in pulls]
-    labels = [f"pull {p:g} mm" + (f" (effective {e:.3f})" if report.fitted is not None else "")
-              for p, e in zip(pulls, sweep.pulls_mm, strict=True)]
-    with output_folder(folder, COMPARE_FILES, inputs.values()) as out:
+    with output_folder(folder, owned, inputs.values()) as out:
         out.write_text("compare.csv", csv_text(columns, rows, 1))
-        with out.open("compare.png", binary=True) as f:
-            profiles_figure([sweep.profile(i) for i in range(len(sweep))], f"{spec.name or spec.stem}: model and "
-                            f"measurement{' (fitted pull)' if report.fitted is not None else ''}", f,
-                            markers=markers, labels=labels)
+        with drawn.open(out) as f:
+            compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json(inputs))
     document = report.nominal.summary()
     if report.registration is not None:
@@ -90,14 +92,14 @@ def compare(
     if report.fitted is not None:
         law = report.fitted.law
         document["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm} | report.fitted.summary()
-    document["files"] = [str(folder / "compare.csv"), str(folder / "compare.png")]
+    document["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
     if json_:
         typer.echo(json_text(document), nl=False)
     if len(spec.cables) > 1:
         others = ", ".join(c.name for c in spec.cables if c is not chosen)
         err.print(f"{routing_file}: cable {chosen.name} pulled, the others ({others}) free")
     _compare_table(report, str(measured_file))
-    err.print(f"  wrote {folder / 'compare.csv'}, {folder / 'compare.png'}")
+    err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
 
 
 def _compare_table(report, measured_name: str) -> None:
@@ -144,6 +146,11 @@ def contrast(
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for contrast.csv and contrast.png. "
                                                      "Default outputs/<stem>_contrast/.")] = None,
+    figure: figure_opt("contrast.png") = None,
+    size: SizeOpt = Size.screen,
+    dpi: DpiOpt = None,
+    view: ViewOpt = None,
+    no_disks: NoDisksOpt = False,
 ) -> None:
     """Contrast the kinematic model with the elastic rod at each pull.
 
@@ -160,7 +167,10 @@ def contrast(
 
     spec = load(routing_file)
     folder = output or Path("outputs") / f"{spec.stem}_contrast"
-    folder_target(folder, CONTRAST_FILES, [routing_file])
+    style = figure_style(size, dpi, view, no_disks)
+    drawn = FigureTarget(figure, "contrast.png", inputs=[routing_file])
+    owned = (*CONTRAST_FILES, *drawn.owned())
+    folder_target(folder, owned, [routing_file])
     if len(spec.cables) > 1:
         raise InputError("the mechanics model takes one cable (this file has several)", field="cables")
     check_elements(elements, spec.robot)
@@ -169,12 +179,12 @@ def contrast(
             "pct_of_deflection", "hole_pct_of_deflection", "tip_pct_of_deflection", "tension"]
     unit = rows[0]["tension_unit"].replace("/mm^2", "_per_mm2")
     columns = [k if k != "tension" else f"tension_{unit}" for k in keys]
-    with output_folder(folder, CONTRAST_FILES, [routing_file]) as out:
+    with output_folder(folder, owned, [routing_file]) as out:
         out.write_text("contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
                                                           for r in rows]))
-        with out.open("contrast.png", binary=True) as f:
+        with drawn.open(out) as f:
             profiles_figure(kin, f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)", f,
-                            overlay=rods)
+                            overlay=rods, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     if json_:
         typer.echo(json_text(rows), nl=False)
@@ -188,6 +198,6 @@ def contrast(
                       f"{r['max_hole_distance_mm']:.3f}", cell(r["hole_pct_of_deflection"]),
                       f"{r['tip_distance_mm']:.3f}", cell(r["tip_pct_of_deflection"]), f"{r['tension']:.4g}")
     err.print(table)
-    err.print(f"  wrote {folder / 'contrast.csv'}, {folder / 'contrast.png'}")
+    err.print(f"  wrote {folder / 'contrast.csv'}, {drawn.shown(folder)}")
 
 

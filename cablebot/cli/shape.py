@@ -31,6 +31,7 @@ from .common import (
     strict_float,
     strict_int,
 )
+from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
 
 
 @app.command()
@@ -175,16 +176,28 @@ def sweep(
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for tip.csv and profiles.csv. "
                                                      "Default outputs/<stem>_sweep/.")] = None,
-    plot: Annotated[bool, typer.Option("--plot", help="Also write DIR/sweep.png (tip path, deflection).")] = False,
+    plot: Annotated[bool, typer.Option("--plot", help="Also write a figure: the tip path with pull marks, the tip "
+                                                      "deflection and bend (DIR/sweep.png unless --figure).")] = False,
+    figure: figure_opt("sweep.png") = None,
+    animate: Annotated[Path | None, typer.Option(
+        "--animate", metavar="FILE", show_default=False,
+        help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
+             "into DIR, a path is written where it says.")] = None,
+    frames: Annotated[int, typer.Option("--frames", metavar="N", min=1, help="Animation: at most N frames, "
+                                                                           "sampled evenly from the sweep.")] = 60,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    size: SizeOpt = Size.screen,
+    dpi: DpiOpt = None,
+    view: ViewOpt = None,
+    no_disks: NoDisksOpt = False,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
     Pulls past the largest reachable one are not solved: the rest is written and the exit
     code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
 
-    Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot
+    Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot --animate sweep.gif
     """
     import numpy as np
 
@@ -199,7 +212,14 @@ def sweep(
     if cable is not None and cable not in names:
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
-    folder_target(folder, SWEEP_FILES, [routing_file])
+    from ..plotting import ANIMATION_FORMATS, animation_format
+    style = figure_style(size, dpi, view, no_disks)
+    drawn = FigureTarget(figure, "sweep.png", inputs=[routing_file]) if plot or figure is not None else None
+    movie = FigureTarget(animate, "sweep.gif", ANIMATION_FORMATS, "--animate", [routing_file]) if animate else None
+    if movie is not None:
+        animation_format(movie.name or movie.path)  # .mp4 needs ffmpeg: said before any work
+    owned = (*SWEEP_FILES, *(t.owned()[0] for t in (drawn, movie) if t is not None and t.owned()))
+    folder_target(folder, owned, [routing_file])
     check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and len(names) == 1)
     pulls = check_pulls(pull_grid(start, stop, step, num))
     held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
@@ -214,7 +234,7 @@ def sweep(
         extra = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
     elif len(names) > 1:
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
-    with output_folder(folder, SWEEP_FILES, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
+    with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
         with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file:
             tables = SweepTables(tip_file, profiles_file, names, list(extra))
             if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
@@ -222,15 +242,20 @@ def sweep(
             else:
                 _write_stacked(tables, pulls, shapes, extra, advance)
         solved = pulls[:tables.rows]
-        if plot:
+        if drawn is not None:
             from ..plotting import sweep_figure
-            with out.open("sweep.png", binary=True) as f:
-                sweep_figure(solved, shapes["tips"], shapes["deflection"], spec.robot.L0, spec.name or spec.stem, f)
+            with drawn.open(out) as f:
+                sweep_figure(solved, shapes["tips"], shapes["deflection"], shapes["bend"], spec.name or spec.stem, f,
+                             style=style, fmt=drawn.fmt)
+        if movie is not None:
+            with movie.open(out) as f:
+                _animate(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     elapsed = time.perf_counter() - began
     err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved[-1]:g} mm "
               f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm")
-    err.print("  wrote " + ", ".join(out.shown_paths()))
+    elsewhere = [str(t.path) for t in (drawn, movie) if t is not None and not t.inside]
+    err.print("  wrote " + ", ".join(out.shown_paths() + elsewhere))
     if failure is not None:
         raise failure
 
@@ -253,17 +278,19 @@ def _sweep_one(spec, pulls, tables, advance):
     reachable = pulls[pulls <= limit]
     if len(reachable) == 0:
         raise UnreachablePullError(float(pulls[0]), limit)
-    tips, deflection, residual = [], [], 0.0
+    tips, deflection, bend, residual = [], [], [], 0.0
     for first in range(0, len(reachable), SWEEP_CHUNK):
         r = solve_pulls(spec.robot, spec.routing, reachable[first:first + SWEEP_CHUNK])
         tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg)
         tips.append(r.points[:, -1])
         deflection.append(r.deflection_mm)
+        bend.append(r.tip_bend_deg)
         residual = max(residual, float(abs(r.residuals).max()))
         if advance is not None:
             advance(tables.rows, len(reachable))
     failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
-    return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "residual": residual}, failure
+    return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "bend": np.concatenate(bend),
+            "residual": residual}, failure
 
 
 def _write_stacked(tables, pulls, shapes, extra, advance) -> None:
@@ -299,7 +326,24 @@ def _stack(shapes, names) -> dict:
             "deflection": np.array([s.deflection_mm for s in shapes]),
             "tips": np.array([s.tip for s in shapes]),
             "bend": np.array([s.tip_bend_deg for s in shapes]),
-            "residual": max(s.max_residual_mm for s in shapes)}
+            "residual": max(s.max_residual_mm for s in shapes), "shape": shapes.__getitem__}
+
+
+def _animate(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
+    """The sweep's animation into ``f``: at most ``frames`` shapes, evenly sampled. ``shape(i)``
+    gives the i-th solved shape, or is None for a streamed sweep (its sampled pulls are solved
+    again: a few dozen, not the whole sweep, are held in memory)."""
+    from ..plotting import animate_sweep, frame_indices
+
+    picked = frame_indices(len(pulls), frames)
+    if shape is None:
+        from ..kinematics import solve_pulls
+        again = solve_pulls(spec.robot, spec.routing, pulls[picked])
+        shapes = [again.profile(i) for i in range(len(again))]
+    else:
+        shapes = [shape(int(i)) for i in picked]
+    with progress("drawing frames", len(picked)) as advance:
+        animate_sweep(shapes, pulls[picked], spec.name or spec.stem, f, style=style, fmt=fmt, progress=advance)
 
 
 @app.command()
@@ -310,26 +354,44 @@ def plot(
         "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
         help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: "
              "one shape.")],
-    output: Annotated[str | None, typer.Option("-o", "--output", metavar="FILE.png",
-                                               help="Figure to write; '-' writes the PNG to stdout. "
-                                                    "Default outputs/<stem>.png.")] = None,
+    output: Annotated[str | None, typer.Option(
+        "-o", "--output", metavar="FILE",
+        help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
+             "cablebot[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.")] = None,
     model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
                                                              "over the kinematic shape).")] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    size: SizeOpt = Size.screen,
+    dpi: DpiOpt = None,
+    view: ViewOpt = None,
+    no_disks: NoDisksOpt = False,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and three projections.
 
     Backbone points are green, cable holes red, joined by the cable (each cable in its own
-    colour); every disk is a thin circle (disk_radius, default 1.25 a).
+    colour); pulls go from light blue to dark purple, the unpulled robot is light grey.
 
-    Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 -o mixed.png
+    Every disk is a thin circle in its profile's colour (disk_radius, default 1.25 a). The
+    format follows the suffix; --size column makes a 3.5 in wide figure for a paper.
+
+    Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 --size column -o mixed.pdf
     """
-    from ..output import file_target, open_output
-    from ..plotting import profiles_figure
+    import io
 
+    from ..output import file_target, open_output
+    from ..plotting import FIGURE_FORMATS, figure_format, profiles_figure
+
+    fmt = "png" if output == "-" else figure_format(output or "x.png", (*FIGURE_FORMATS, "html"))
     if output is not None:
         file_target(output, [routing_file])
+    if fmt == "html":
+        from ..plotting.html import plotly_module
+        plotly_module()  # a missing extra is said before any work
+        if model is PlotModel.both:
+            raise InputError("the HTML view draws one model: give --model kinematic or mechanics",
+                             field="option --model")
     spec = load(routing_file)
+    style = figure_style(size, dpi, view, no_disks)
     overlay = None
     if len(spec.cables) == 1:
         from ..kinematics import solve_pulls
@@ -353,8 +415,15 @@ def plot(
     if spec.description:
         title += f"\n{spec.description}"
     labels = None if len(spec.cables) == 1 else ["unpulled", said]
+    if fmt == "html":
+        from ..plotting import html_view
+        data = html_view(shapes, title, labels, disks=style.disks).encode()
+    else:
+        buffer = io.BytesIO()  # drawn whole before the target is touched
+        profiles_figure(shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay)
+        data = buffer.getvalue()
     with open_output(target, binary=True, inputs=[routing_file]) as f:
-        profiles_figure(shapes, title, f, labels=labels, overlay=overlay)
+        f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
 
 

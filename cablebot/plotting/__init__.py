@@ -1,0 +1,17 @@
+"""Figures: robot profiles like the paper's Figs. 10 to 12, sweeps, comparisons with
+measurement, animations and an interactive HTML view.
+
+Matplotlib (and plotly, for HTML) is imported inside the functions that draw, through
+``matplotlib.figure`` (no pyplot, no display): importing this package costs numpy only.
+"""
+
+from .compare import compare_figure
+from .draw import disk_circles
+from .html import html_view
+from .profiles import profiles_figure
+from .style import FIGURE_FORMATS, PRESETS, FigureStyle, figure_format
+from .sweep import ANIMATION_FORMATS, animate_sweep, animation_format, frame_indices, sweep_figure
+
+__all__ = ["ANIMATION_FORMATS", "FIGURE_FORMATS", "PRESETS", "FigureStyle", "animate_sweep", "animation_format",
+           "compare_figure", "disk_circles", "figure_format", "frame_indices", "html_view", "profiles_figure",
+           "sweep_figure"]

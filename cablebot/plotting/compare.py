@@ -1,0 +1,73 @@
+"""The compare figure: the model at every measured pull, the measured backbone and hole points,
+and an error vector from each model point to its measurement."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .draw import BACKBONE_LW, MARKER_PT, pick, scatter
+from .draw import draw_shape as draw
+from .draw import legend_handles as shape_handles
+from .profiles import disk_radius, shape_styles, start_panels
+from .style import BACKBONE, ERROR, HOLE, FigureStyle, drawing, save
+
+_MEASURED = {"backbone": ("s", BACKBONE, "measured backbone"), "cable": ("^", HOLE, "measured cable holes")}
+
+
+def _errors_text(comparison, what: str) -> str:
+    return f"{what}max error {comparison.max_error_mm:.2f} mm, RMS {comparison.rms_error_mm:.2f} mm"
+
+
+def compare_figure(report, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"):
+    """Write the figure of a ``compare.Report``: the model's profile at every measured pull (the
+    fitted pull law's when there is one, solid, with the nominal model dashed), the measured
+    points as open squares (backbone) and triangles (cable holes), a thin orange vector from
+    every model point to its measurement, and the largest and RMS errors in the title.
+
+    ``path``: a file name or binary file object, written in ``fmt`` (png, pdf or svg).
+    Returns the Figure, already saved (for inspection)."""
+    from matplotlib.lines import Line2D
+
+    style = style or FigureStyle()
+    final = report.fitted or report.nominal
+    sweep = report.sweeps["fitted" if report.fitted is not None else "nominal"]
+    shapes = [sweep.profile(i) for i in range(len(sweep))]
+    nominal = [report.sweeps["nominal"].profile(i) for i in range(len(sweep))] if report.fitted is not None else None
+    pulls = sorted(final.tip_deflection_mm)
+    labels = [f"pull {p:g} mm" + (f" (effective {s.pull_mm:.3g})" if nominal else "")
+              for p, s in zip(pulls, shapes, strict=True)]
+    if report.fitted is not None:
+        title += "\n" + _errors_text(report.fitted, "fitted pull: ") + "; " + _errors_text(report.nominal, "nominal: ")
+    else:
+        title += "\n" + _errors_text(report.nominal, "")
+    radius = disk_radius(shapes[0].robot)
+    with drawing(style):
+        styles = shape_styles(shapes, labels)
+        # a measured pull of 0 is a measurement like the others: draw it in the palette, not faded
+        styles = [(c, lab, False) for c, lab, _f in styles]
+        handles = shape_handles(styles, style, ["cable"], radius)
+        kinds = [k for k in ("backbone", "cable") if np.any(final.kinds == k)]
+        ms = MARKER_PT * style.scale * 1.3
+        handles += [Line2D([], [], marker=_MEASURED[k][0], mec=_MEASURED[k][1], mfc="none", ms=ms, ls="none",
+                           mew=style.lw(0.8), label=_MEASURED[k][2]) for k in kinds]
+        handles.append(Line2D([], [], color=ERROR, lw=style.lw(0.9), label="error (model to measured)"))
+        if nominal:
+            handles.append(Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
+                                  label="nominal pull (model)"))
+        panels = start_panels(style, shapes + (nominal or []), radius, title, len(handles),
+                              [h.get_label() for h in handles], [final.measured])
+        for ax, view in panels.each():
+            for k, (shape, (colour, _label, _faded)) in enumerate(zip(shapes, styles, strict=True)):
+                draw(ax, view, shape, colour, style, radius)
+                if nominal:
+                    draw(ax, view, nominal[k], colour, style, radius, dashed=True)
+            for kind in kinds:
+                rows = final.kinds == kind
+                marker, colour, _label = _MEASURED[kind]
+                scatter(ax, view, final.measured[rows], style, "none", marker=marker, edgecolors=colour,
+                        diameter=MARKER_PT * 1.3, zorder=4.0)
+            segments = np.stack([final.model, final.measured, np.full_like(final.model, np.nan)], axis=1)
+            ax.plot(*pick(segments.reshape(-1, 3), view), color=ERROR, lw=style.lw(0.9), zorder=3.8)
+        panels.finish(title, handles)
+        save(panels.fig, path, fmt, style)
+    return panels.fig

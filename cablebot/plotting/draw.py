@@ -1,0 +1,92 @@
+"""Drawing one robot shape into a 3D or a 2D (projection) panel, and its legend entries."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .style import BACKBONE, CABLES, HOLE, FigureStyle
+
+#: Line widths (pt) and marker diameters (pt) at a 10 pt font; FigureStyle scales them.
+BACKBONE_LW, CABLE_LW, DISK_LW, MARKER_PT = 1.8, 1.0, 0.5, 4.0
+FADED = 0.5
+# Painter's order (the 3D panels too: computed_zorder is off, so markers stay on top).
+Z_DISK, Z_BACKBONE, Z_CABLE, Z_HOLE, Z_POINT = 1.0, 2.0, 2.5, 3.0, 3.5
+
+
+def pick(points, view):
+    """The coordinates a panel draws: x, y, z (view None) or the two of ``view``."""
+    points = np.asarray(points)
+    if view is None:
+        return points[..., 0], points[..., 1], points[..., 2]
+    return points[..., view[0]], points[..., view[1]]
+
+
+def shape_holes(shape) -> dict:
+    """Every cable's holes, {name: (n+1, 3)} (one cable: {"cable": holes})."""
+    return shape.holes if isinstance(shape.holes, dict) else {"cable": shape.holes}
+
+
+def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:
+    """Rim of every disk, (n+1, samples + 1, 3) mm: circles of ``radius`` about each centre,
+    in the plane of the disk's frame (u, v)."""
+    t = np.linspace(0, 2 * np.pi, samples + 1)
+    ring = np.stack([np.cos(t), np.sin(t)], axis=1)  # (S, 2)
+    u, v = profile.frames[:, :, 0], profile.frames[:, :, 1]  # (n+1, 3)
+    return profile.points[:, None, :] + radius * (ring[None, :, :1] * u[:, None] + ring[None, :, 1:] * v[:, None])
+
+
+def _broken(rims: np.ndarray) -> np.ndarray:
+    """Several closed curves (k, S, 3) as one polyline with NaN breaks, (k (S+1), 3)."""
+    gaps = np.full((len(rims), 1, 3), np.nan)
+    return np.concatenate([rims, gaps], axis=1).reshape(-1, 3)
+
+
+def scatter(ax, view, points, style: FigureStyle, colour, *, diameter: float = MARKER_PT, alpha: float = 1.0,
+            zorder: float = Z_POINT, **kw) -> None:
+    """Markers at ``points`` (k, 3) in a 3D or a 2D panel."""
+    if view is None:
+        kw["depthshade"] = False
+    ax.scatter(*pick(points, view), s=style.marker(diameter), color=colour, alpha=alpha, zorder=zorder,
+               linewidths=style.lw(0.8) if "edgecolors" in kw else 0, **kw)
+
+
+def draw_shape(ax, view, shape, colour, style: FigureStyle, radius: float, *, faded: bool = False,
+               dashed: bool = False) -> None:
+    """One shape: its backbone in ``colour``, its disks (thin rims in the same colour), every cable
+    (dark line) with red hole markers, green backbone markers. ``faded``: lighter (the unpulled
+    robot); ``dashed``: a second model of the same pull (backbone and cables dashed, no disks
+    or markers)."""
+    alpha = FADED if faded else 1.0
+    ls = (0, (4, 2)) if dashed else "-"
+    ax.plot(*pick(shape.points, view), color=colour, lw=style.lw(BACKBONE_LW), alpha=alpha, ls=ls, zorder=Z_BACKBONE)
+    if style.disks and not dashed:
+        rims = _broken(disk_circles(shape, radius))
+        ax.plot(*pick(rims, view), color=colour, lw=style.lw(DISK_LW), alpha=0.8 * alpha, zorder=Z_DISK)
+    for k, holes in enumerate(shape_holes(shape).values()):
+        line, cable_ls = CABLES[k % len(CABLES)]
+        ax.plot(*pick(holes, view), color=line, lw=style.lw(CABLE_LW), alpha=alpha, ls=ls if dashed else cable_ls,
+                zorder=Z_CABLE)
+        if not dashed:
+            scatter(ax, view, holes, style, HOLE, alpha=alpha, zorder=Z_HOLE)
+    if not dashed:
+        scatter(ax, view, shape.points, style, BACKBONE, alpha=alpha)
+
+
+def legend_handles(entries, style: FigureStyle, cable_names, radius: float | None) -> list:
+    """Legend entries: one line per shape (``entries``: (colour, label, faded)), the backbone and
+    hole markers, each cable, and the disks (when drawn: ``radius`` mm)."""
+    from matplotlib.lines import Line2D
+
+    ms = MARKER_PT * style.scale * 1.3
+    handles = [Line2D([], [], color=c, lw=style.lw(BACKBONE_LW), alpha=FADED if f else 1.0, label=lab)
+               for c, lab, f in entries]
+    handles += [Line2D([], [], color=BACKBONE, marker="o", ms=ms, ls="none", label="backbone points"),
+                Line2D([], [], color=HOLE, marker="o", ms=ms, ls="none", label="cable holes")]
+    for k, name in enumerate(cable_names):
+        line, ls = CABLES[k % len(CABLES)]
+        handles.append(Line2D([], [], color=line, lw=style.lw(CABLE_LW), ls=ls,
+                              label="cable" if list(cable_names) == ["cable"] else f"cable {name}"))
+    if radius is not None and style.disks:
+        handles.append(Line2D([], [], color="#555555", marker="o", ms=3.2 * ms, mfc="none", mew=style.lw(DISK_LW),
+                              ls="none", label=f"disks (radius {radius:g} mm)"))
+    return handles

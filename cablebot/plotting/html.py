@@ -1,0 +1,60 @@
+"""An interactive view: one self-contained HTML page (plotly.js inside it, no network) with a 3D
+view of the profiles that the reader can rotate and zoom. plotly is the optional extra
+``cablebot[html]``."""
+
+from __future__ import annotations
+
+import html
+
+from ..errors import InputError
+from .draw import _broken, disk_circles, shape_holes
+from .profiles import disk_radius, shape_styles
+from .style import BACKBONE, CABLES, HOLE
+
+
+def plotly_module():
+    """plotly.graph_objects, or the InputError that names the extra to install."""
+    try:
+        import plotly.graph_objects as go
+    except ImportError:
+        raise InputError("an HTML figure needs plotly, the optional extra cablebot[html] "
+                         "(pip install 'cablebot[html]')", field="option -o") from None
+    return go
+
+
+def _hex(colour) -> str:
+    from matplotlib.colors import to_hex
+    return to_hex(colour)
+
+
+def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool = True) -> str:
+    """The page, as text: every profile's backbone (its colour), disks (thin rims), cables (dark
+    lines) with red hole markers and green backbone markers; true proportions (aspect from the
+    data). User text is HTML-escaped (plotly reads tags in titles and legends)."""
+    go = plotly_module()
+    radius = disk_radius(profiles[0].robot)
+    fig = go.Figure()
+
+    def line(points, width, colour, group, opacity, name=None, legend=False, **kw):
+        fig.add_trace(go.Scatter3d(x=points[:, 0], y=points[:, 1], z=points[:, 2], name=name or group,
+                                   legendgroup=group, showlegend=legend, opacity=opacity,
+                                   line={"color": colour, "width": width}, **kw))
+
+    for shape, (colour, label, faded) in zip(profiles, shape_styles(profiles, labels), strict=True):
+        look = {"colour": _hex(colour), "group": html.escape(label), "opacity": 0.5 if faded else 1.0}
+        line(shape.points, 6, **look, mode="lines+markers", legend=True, marker={"size": 3.5, "color": BACKBONE},
+             hovertemplate="backbone x %{x:.2f} y %{y:.2f} z %{z:.2f} mm")
+        if disks:
+            line(_broken(disk_circles(shape, radius)), 2, **look, mode="lines", hoverinfo="skip")
+        for k, (name, holes) in enumerate(shape_holes(shape).items()):
+            line(holes, 3, **(look | {"colour": CABLES[k % len(CABLES)][0]}),
+                 name=f"{look['group']}: cable" + ("" if name == "cable" else f" {html.escape(str(name))}"),
+                 mode="lines+markers",
+                 marker={"size": 3, "color": HOLE}, hovertemplate="hole x %{x:.2f} y %{y:.2f} z %{z:.2f} mm")
+    fig.update_layout(title={"text": "<br>".join(html.escape(t) for t in str(title).splitlines())},
+                      scene={"aspectmode": "data", "xaxis_title": "x (mm)", "yaxis_title": "y (mm)",
+                             "zaxis_title": "z (mm)", "camera": {"eye": {"x": 1.6, "y": -1.6, "z": 0.8}}},
+                      legend={"x": 1.0, "y": 1.0}, margin={"l": 0, "r": 0, "t": 60, "b": 0},
+                      template="plotly_white")
+    return fig.to_html(include_plotlyjs=True, full_html=True, config={"displaylogo": False}, div_id="cablebot")
+

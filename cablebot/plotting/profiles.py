@@ -1,0 +1,105 @@
+"""The profile figure (the paper's Figs. 10 to 12): the unpulled robot and every pull."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .draw import BACKBONE_LW, disk_circles, draw_shape, legend_handles, shape_holes
+from .panels import Panels, data_bounds
+from .style import UNPULLED, FigureStyle, drawing, pull_colours, save, wrap
+
+
+def unpulled(shape) -> bool:
+    """A shape at zero pull (one cable), or with no cable pulled (several)."""
+    pulls = getattr(shape, "pulls_mm", None)
+    return not any(pulls.values()) if isinstance(pulls, dict) else shape.pull_mm == 0
+
+
+def disk_radius(robot, given: float | None = None) -> float:
+    """The rim drawn for every disk: ``given``, else the robot's disk radius, else 1.25 a, mm."""
+    return given or robot.disk_radius or 1.25 * robot.a
+
+
+def shape_styles(shapes, labels: list[str] | None = None) -> list[tuple]:
+    """(colour, label, faded) for every shape: the unpulled robot light grey and faded, the pulls
+    in the sequential palette in the order given (ascending pulls: light to dark)."""
+    still = [unpulled(s) for s in shapes]
+    colours = pull_colours(still.count(False))
+    styles = []
+    for k, shape in enumerate(shapes):
+        text = labels[k] if labels else None
+        if still[k]:
+            styles.append((UNPULLED, text or "unpulled", True))
+        else:
+            styles.append((colours[still[:k].count(False)], text or f"pull {shape.pull_mm:g} mm", False))
+    return styles
+
+
+def shape_points(shapes, radius: float, style: FigureStyle) -> list[np.ndarray]:
+    """Every point a figure of ``shapes`` draws (backbone, holes, disk rims when drawn), for its bounds."""
+    out = []
+    for s in shapes:
+        out += [s.points, *shape_holes(s).values()]
+        if style.disks:
+            out.append(disk_circles(s, radius, samples=16))
+    return out
+
+
+def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles_count: int, labels,
+                 extra_points=()) -> Panels:
+    """The Panels of a figure of ``shapes`` (bounds from all of them and ``extra_points``, (k, 3))."""
+    low, high = data_bounds(shape_points(shapes, radius, style) + list(extra_points))
+    chars = max(len(str(t)) for t in labels) if labels else 12
+    return Panels(style, low, high, handles_count, max(chars, 22), wrap(title, style).count("\n") + 1)
+
+
+def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png",
+                    disk_radius_mm: float | None = None, labels: list[str] | None = None,
+                    overlay: list | None = None):
+    """Write a figure: the unpulled robot and every profile in one 3D view and the x-z, y-z and
+    x-y projections at one common scale.
+
+    Parameters
+    ----------
+    profiles : list of Profile, CablesProfile or RodProfile
+        The shapes, ascending pulls (a profile at zero pull is drawn as the unpulled robot).
+    title : str
+        Drawn as it is (a ``$`` is a dollar sign, never mathtext).
+    path : str, Path or binary file object
+        Where the figure goes, in format ``fmt`` (png, pdf or svg).
+    style : FigureStyle
+        Size preset, resolution, 3D view, disks.
+    disk_radius_mm : float, optional
+        Rim drawn for every disk (default: the robot's disk radius, else 1.25 a).
+    labels : list of str, optional
+        Legend text of each profile, instead of "pull P mm".
+    overlay : list, optional
+        A second shape of each profile (the elastic rod), drawn dashed in the same colour.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, already saved (for inspection).
+    """
+    from matplotlib.lines import Line2D
+
+    style = style or FigureStyle()
+    radius = disk_radius(profiles[0].robot, disk_radius_mm)
+    with drawing(style):
+        styles = shape_styles(profiles, labels)
+        names = list(shape_holes(profiles[0]))
+        handles = legend_handles(styles, style, names, radius)
+        if overlay is not None:
+            handles += [Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), label="kinematic model"),
+                        Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
+                               label="elastic rod")]
+        shown = list(profiles) + [o for o, (_c, _l, f) in zip(overlay or [], styles, strict=False) if not f]
+        panels = start_panels(style, shown, radius, title, len(handles), [h.get_label() for h in handles])
+        for ax, view in panels.each():
+            for k, (shape, (colour, _label, faded)) in enumerate(zip(profiles, styles, strict=True)):
+                draw_shape(ax, view, shape, colour, style, radius, faded=faded)
+                if overlay is not None and not faded:
+                    draw_shape(ax, view, overlay[k], colour, style, radius, dashed=True)
+        panels.finish(title, handles)
+        save(panels.fig, path, fmt, style)
+    return panels.fig

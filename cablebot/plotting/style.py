@@ -1,0 +1,169 @@
+"""How every figure looks: size presets, fonts and line widths for the medium, the colours of
+the visual grammar, the file format from the suffix, and saving. Matplotlib is imported
+inside the functions that need it (``cablebot solve`` imports none of this)."""
+
+from __future__ import annotations
+
+import warnings
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: Formats a figure is written in, chosen by the file's suffix.
+FIGURE_FORMATS = ("png", "pdf", "svg")
+#: Size presets: width (in), body font (pt), default resolution (dpi). A journal column is
+#: 3.5 in and a page (two columns) 7.16 in; the text is >= 7 pt printed at that width.
+#: screen is 1920 x 1200 pixels (16 x 10 in at 120 dpi).
+PRESETS = {"column": (3.5, 7.0, 300.0), "page": (7.16, 8.0, 300.0), "screen": (16.0, 12.0, 120.0)}
+SCREEN_HEIGHT_IN = 10.0
+
+BACKBONE = "#1a9641"    # green markers: backbone points (the paper's)
+HOLE = "#d7191c"        # red markers: cable holes (the paper's)
+UNPULLED = "#b0b0b0"    # the unpulled robot, light grey
+ERROR = "#f07800"       # compare: error vectors, orange (not a pull, cable or marker colour)
+#: Cables: the paper's dark line, then orange and brown (never green, red or a pull's blue);
+#: further cables repeat them dotted.
+CABLES = [("#252525", "-"), ("#e66101", "-"), ("#8c510a", "-"), ("#252525", ":"), ("#e66101", ":")]
+#: Pulls: a sequential palette from light blue to dark purple (hues 200 to 275 degrees), so
+#: that no pull is green or red and a larger pull is darker.
+PULL_STOPS = ["#6baed6", "#2171b5", "#54278f", "#2d004b"]
+
+
+def pull_cmap():
+    """The pull palette as a matplotlib colormap (0: light blue, 1: dark purple)."""
+    from matplotlib.colors import LinearSegmentedColormap
+
+    return LinearSegmentedColormap.from_list("cablebot_pulls", PULL_STOPS)
+
+
+def pull_colours(count: int) -> list:
+    """``count`` colours of the pull palette, light (smallest pull) to dark; RGBA rows."""
+    cmap = pull_cmap()
+    return [cmap(t) for t in (np.linspace(0.0, 1.0, count) if count > 1 else [0.4])]
+
+
+def figure_format(path, formats=FIGURE_FORMATS, field: str = "option -o") -> str:
+    """The format of a figure file from its suffix (lower case, no dot). Any other suffix is an
+    InputError that names the supported ones."""
+    suffix = Path(str(path)).suffix.lower().lstrip(".")
+    if suffix in formats:
+        return suffix
+    said = f"'.{suffix}' is not a figure format" if suffix else "the file name has no suffix"
+    raise InputError(f"{path}: {said}; use one of " + ", ".join(f".{f}" for f in formats), field=field)
+
+
+@dataclass(frozen=True)
+class FigureStyle:
+    """How a figure is drawn. size: column, page or screen (see PRESETS); dpi: resolution of
+    PNG files and animations (None: the preset's); view: (elevation, azimuth) of the 3D panel,
+    degrees; disks: draw every disk's rim."""
+
+    size: str = "screen"
+    dpi: float | None = None
+    view: tuple[float, float] = (18.0, -60.0)
+    disks: bool = True
+
+    def __post_init__(self) -> None:
+        if self.size not in PRESETS:
+            raise InputError(f"{self.size!r} is not a size (use {', '.join(PRESETS)})", field="option --size")
+        if self.dpi is not None and not (10 <= self.dpi <= 2400):
+            raise InputError(f"{self.dpi:g} dpi is outside 10 to 2400", field="option --dpi")
+        if not all(np.isfinite(self.view)):
+            raise InputError("the view angles must be numbers of degrees", field="option --view")
+
+    @property
+    def width_in(self) -> float:
+        return PRESETS[self.size][0]
+
+    @property
+    def font_pt(self) -> float:
+        return PRESETS[self.size][1]
+
+    @property
+    def resolution(self) -> float:
+        return self.dpi or PRESETS[self.size][2]
+
+    @property
+    def print(self) -> bool:
+        """A print preset: the height follows the content (screen is a fixed 16 x 10 in)."""
+        return self.size != "screen"
+
+    @property
+    def scale(self) -> float:
+        """Lines and markers scale with the text: 1 at a 10 pt font."""
+        return self.font_pt / 10.0
+
+    def lw(self, width: float) -> float:
+        """A line width (pt) given for a 10 pt font, scaled to this medium."""
+        return width * self.scale
+
+    def marker(self, diameter: float) -> float:
+        """A scatter marker size (pt^2) for a diameter (pt) given at a 10 pt font."""
+        return (diameter * self.scale) ** 2
+
+    def rc(self) -> dict:
+        f, s = self.font_pt, self.scale
+        return {
+            "font.size": f, "axes.titlesize": f, "axes.labelsize": f, "xtick.labelsize": f, "ytick.labelsize": f,
+            "legend.fontsize": f, "figure.titlesize": f + 1, "axes.linewidth": 0.8 * s, "lines.linewidth": 1.5 * s,
+            "xtick.major.width": 0.8 * s, "ytick.major.width": 0.8 * s, "xtick.major.size": 3 * s,
+            "ytick.major.size": 3 * s, "xtick.major.pad": 2.5 * s, "ytick.major.pad": 2.5 * s,
+            "axes.labelpad": 3 * s, "axes.titlepad": 4 * s, "grid.linewidth": 0.4 * s, "legend.frameon": False,
+            "legend.handlelength": 1.8, "legend.borderaxespad": 0.3, "legend.labelspacing": 0.35,
+            # User text (a routing's name, a cable's) is never parsed as mathtext ("$" stays "$").
+            "text.parse_math": False,
+            # Editable text in PDF and SVG (TrueType, not Type 3), and stable SVG ids.
+            "pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none", "svg.hashsalt": "cablebot",
+        }
+
+
+@contextmanager
+def drawing(style: FigureStyle):
+    """The style's settings for building and saving a figure; a missing glyph (a name in a
+    script the font lacks) is drawn as a box, not reported as a Python warning."""
+    import matplotlib
+
+    with matplotlib.rc_context(style.rc()), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"Glyph \d+ .*missing from font")
+        warnings.filterwarnings("ignore", message=r"Matplotlib currently does not support .* natively")
+        yield
+
+
+def new_figure(style: FigureStyle, height_in: float | None = None):
+    """A Figure (no pyplot) of the preset's width; the height is the screen's or ``height_in``."""
+    from matplotlib.figure import Figure
+
+    height = SCREEN_HEIGHT_IN if not style.print else height_in
+    return Figure(figsize=(style.width_in, height), dpi=style.resolution, layout="constrained")
+
+
+_METADATA = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+             "svg": {"Creator": None, "Date": None}}
+
+
+def save(fig, target, fmt: str, style: FigureStyle) -> None:
+    """Write ``fig`` to a path or binary file object in ``fmt``; no dates or versions in the
+    file, so the same figure gives the same bytes."""
+    fig.savefig(target, format=fmt, dpi=style.resolution, metadata=_METADATA[fmt])
+
+
+def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
+    """Break ``text`` into lines that fit ``share`` of the figure width at the title font."""
+    import textwrap
+
+    chars = max(20, int(share * style.width_in * 72 / (0.55 * (style.font_pt + 1))))
+    return "\n".join(textwrap.fill(line, chars) if line else line for line in str(text).splitlines())
+
+
+def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False) -> None:
+    """Few enough ticks on one axis that its labels never touch: a label takes about 3.5 em
+    along a horizontal axis and 2.2 em along a vertical one."""
+    from matplotlib.ticker import MaxNLocator
+
+    em = style.font_pt / 72
+    bins = max(1, int(length_in / ((2.2 if vertical else 3.5) * em)))
+    getattr(ax, f"{axis}axis").set_major_locator(MaxNLocator(nbins=bins, steps=[1, 2, 2.5, 5, 10]))

@@ -1,0 +1,173 @@
+"""Sweep figures: the tip's path with pull marks beside the tip deflection and bend, and the
+robot bending through the sweep as an animation (GIF, or MP4 through ffmpeg)."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+
+from ..errors import InputError
+from .draw import draw_shape
+from .panels import data_bounds, pads_3d, setup_3d
+from .profiles import disk_radius, shape_points
+from .style import (
+    PULL_STOPS,
+    UNPULLED,
+    FigureStyle,
+    drawing,
+    new_figure,
+    nice_ticks,
+    pull_cmap,
+    pull_colours,
+    save,
+    wrap,
+)
+
+#: Animation formats by suffix.
+ANIMATION_FORMATS = ("gif", "mp4")
+_FPS = 15
+
+
+def _pull_marks(pulls_mm: np.ndarray, count: int) -> np.ndarray:
+    """Round pulls inside the sweep, about ``count`` of them (0, 5, 10 ... mm)."""
+    from matplotlib.ticker import MaxNLocator
+
+    marks = MaxNLocator(nbins=count, steps=[1, 2, 2.5, 5, 10]).tick_values(pulls_mm[0], pulls_mm[-1])
+    return marks[(marks >= pulls_mm[0] - 1e-9) & (marks <= pulls_mm[-1] + 1e-9)]
+
+
+def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, *,
+                 style: FigureStyle | None = None, fmt: str = "png"):
+    """Write the sweep figure: the tip's path in 3D (true proportions) with the round pulls
+    marked and labelled along it, and beside it the tip deflection and the tip disk's bend
+    against the pull, the same pulls marked on both curves.
+
+    pulls_mm (P,) ascending; tips (P, 3) mm; deflection_mm (P,); tip_bend_deg (P,). ``path``:
+    a file name or binary file object, written in ``fmt`` (png, pdf or svg).
+    Returns the Figure, already saved (for inspection)."""
+    style = style or FigureStyle()
+    pulls, tips = np.asarray(pulls_mm, float), np.asarray(tips, float)
+    column = style.size == "column"
+    with drawing(style):
+        fig = new_figure(style, 4.4 if column else 0.5 * style.width_in)
+        if column:
+            grid = fig.add_gridspec(2, 2, height_ratios=[1.25, 1])
+            ax3 = fig.add_subplot(grid[0, :], projection="3d", computed_zorder=False)
+            axes = [fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])]
+        else:
+            grid = fig.add_gridspec(2, 2, width_ratios=[1.3, 1])
+            ax3 = fig.add_subplot(grid[:, 0], projection="3d", computed_zorder=False)
+            axes = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])]
+            axes[0].sharex(axes[1])
+            axes[0].tick_params(labelbottom=False)
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import Normalize
+
+        marks = _pull_marks(pulls, 5 if column else 8) if len(pulls) > 1 else pulls
+        colour_of = ScalarMappable(Normalize(pulls[0], max(pulls[-1], pulls[0] + 1e-9)), pull_cmap())
+        colours = colour_of.to_rgba(marks)
+        ax3.plot(*tips.T, color=UNPULLED, lw=style.lw(2.0), zorder=1)
+        where = np.stack([np.interp(marks, pulls, tips[:, k]) for k in range(3)], axis=1)
+        ax3.scatter(*where.T, color=colours, s=style.marker(5.0), depthshade=False, zorder=3)
+        # the marks' key is a colour bar, not text beside them (which would meet the tick labels)
+        fig.colorbar(colour_of, ax=ax3, location="bottom", shrink=0.6, aspect=25, ticks=marks,
+                     label="pull (mm)", pad=0.08 if column else 0.0)
+        low, high = data_bounds([tips])
+        zoom = 0.8 if column else 1.0
+        setup_3d(ax3, low, high, style, zoom, size_in=(1.6 if column else 0.25 * style.width_in))
+        ax3.set_title("tip path, pulls marked")
+        for ax, values, label in ((axes[0], deflection_mm, "tip deflection (mm)"),
+                                  (axes[1], tip_bend_deg, "tip bend (deg)")):
+            ax.plot(pulls, values, color=PULL_STOPS[1], lw=style.lw(1.6), zorder=1)
+            ax.scatter(marks, np.interp(marks, pulls, values), color=colours, s=style.marker(5.0), zorder=3)
+            ax.set_ylabel(label)
+            ax.grid(True, alpha=0.5)
+            nice_ticks(ax, (0.4 if column else 0.35) * style.width_in, "x", style)
+        for ax in axes if column else axes[1:]:
+            ax.set_xlabel("pull (mm)")
+        fig.suptitle(wrap(title, style))
+        fig.draw_without_rendering()  # the layout, for the 3D labels' distances
+        pads_3d(ax3, style, zoom)
+        save(fig, path, fmt, style)
+    return fig
+
+
+def animation_format(path) -> str:
+    """gif or mp4 from the suffix; mp4 needs ffmpeg on the PATH. Anything else is an InputError."""
+    from .style import figure_format
+
+    fmt = figure_format(path, ANIMATION_FORMATS, field="option --animate")
+    if fmt == "mp4" and shutil.which("ffmpeg") is None:
+        raise InputError(f"{path}: writing .mp4 needs ffmpeg on the PATH, which has none; write a .gif instead",
+                         field="option --animate")
+    return fmt
+
+
+def frame_indices(count: int, frames: int) -> np.ndarray:
+    """At most ``frames`` indices of a sweep of ``count`` pulls, evenly spread, first and last included."""
+    if frames < 1:
+        raise InputError(f"{frames} frames: give at least 1", field="option --frames")
+    return np.unique(np.round(np.linspace(0, count - 1, min(frames, count))).astype(int))
+
+
+def animate_sweep(shapes, pulls_mm, title: str, path, *, style: FigureStyle | None = None, fmt: str = "gif",
+                  progress=None) -> int:
+    """Write an animation of the robot through a sweep: one frame per shape, fixed axes that
+    hold every frame, the unpulled robot in light grey behind, the pull in the top left corner.
+
+    shapes: the sampled profiles (list, ascending pulls); pulls_mm: their pulls (mm); path: a
+    file name or binary file object; fmt: gif (matplotlib's Pillow writer) or mp4 (ffmpeg);
+    progress: ``progress(done, total)`` after every frame. Returns the number of frames."""
+    import tempfile
+    from pathlib import Path
+
+    if not hasattr(path, "write"):
+        return _animate(shapes, pulls_mm, title, Path(path), style, fmt, progress)
+    # the writers (and ffmpeg) want a file name with the format's suffix: a scratch file
+    with tempfile.TemporaryDirectory(prefix="cablebot-") as scratch:
+        name = Path(scratch) / f"animation.{fmt}"
+        count = _animate(shapes, pulls_mm, title, name, style, fmt, progress)
+        path.write(name.read_bytes())
+    return count
+
+
+def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> int:
+    from matplotlib.animation import FFMpegWriter, PillowWriter
+
+    style = style or FigureStyle()
+    robot = shapes[0].robot
+    radius = disk_radius(robot)
+    with drawing(style):
+        fig = new_figure(style, 0.8 * style.width_in)
+        ax = fig.add_subplot(projection="3d", computed_zorder=False)
+        straight = _straight(robot)
+        low, high = data_bounds(shape_points([*shapes, straight], radius, style))
+        setup_3d(ax, low, high, style, zoom=0.9)
+        draw_shape(ax, None, straight, UNPULLED, style, radius, faded=True)
+        fig.suptitle(wrap(title, style))
+        corner = fig.text(0.02, 0.97, "", va="top", ha="left", fontsize=style.font_pt + 1)
+        colour = pull_colours(1)[0]
+        writer = PillowWriter(fps=_FPS) if fmt == "gif" else FFMpegWriter(fps=_FPS, codec="libx264",
+                                                                           extra_args=["-pix_fmt", "yuv420p"])
+        with writer.saving(fig, str(path), style.resolution):
+            for k, (shape, pull) in enumerate(zip(shapes, pulls_mm, strict=True)):
+                before = set(ax.lines) | set(ax.collections)
+                draw_shape(ax, None, shape, colour, style, radius)
+                corner.set_text(f"pull {pull:.2f} mm")
+                writer.grab_frame()
+                for artist in (set(ax.lines) | set(ax.collections)) - before:
+                    artist.remove()
+                if progress is not None:
+                    progress(k + 1, len(shapes))
+    return len(shapes)
+
+
+def _straight(robot):
+    """The unpulled robot's backbone and disks (no cable: its holes depend on the routing)."""
+    from types import SimpleNamespace
+
+    z = np.linspace(0.0, robot.L0, robot.n + 1)
+    points = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
+    return SimpleNamespace(robot=robot, points=points, holes={}, frames=np.broadcast_to(np.eye(3), (len(z), 3, 3)),
+                           pull_mm=0.0)

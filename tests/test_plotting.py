@@ -1,0 +1,275 @@
+"""Figures: formats by suffix, print sizes, the visual grammar, animations and the HTML view.
+
+Figures are drawn small (column size, low dpi) to keep the suite fast; what is checked is
+what a reader or a journal would check: the file's format, the page size, the text size,
+that no two texts overlap, that the projections share one scale."""
+
+from __future__ import annotations
+
+import colorsys
+import io
+import re
+import sys
+
+import numpy as np
+import pytest
+from matplotlib.colors import to_rgb
+from PIL import Image
+from typer.testing import CliRunner
+
+from cablebot.cli import app
+from cablebot.kinematics import solve_pulls
+from cablebot.plotting import FigureStyle, animate_sweep, frame_indices, profiles_figure, sweep_figure
+from cablebot.plotting.panels import data_bounds
+from cablebot.plotting.style import pull_colours
+from cablebot.routing_file import load_routing_file
+
+ROUTINGS = "routings"
+YAML = """name: cost $x^2$ and $\\frac{a}{ robot
+robot: {L0: 180, n: 9, a: 8, holes: 12}
+routing: {phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]}
+"""
+MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
+
+
+def run(*args, env=None):
+    return CliRunner().invoke(app, [str(a) for a in args], env=env)
+
+
+@pytest.fixture
+def work(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "r.yaml").write_text(YAML)
+    return tmp_path
+
+
+def profiles(name: str, pulls=(0, 5, 10, 15)):
+    spec = load_routing_file(f"{ROUTINGS}/{name}.yaml")
+    sweep = solve_pulls(spec.robot, spec.routing, list(pulls))
+    return [sweep.profile(i) for i in range(len(sweep))]
+
+
+def drawn_texts(fig):
+    """The renderer of the figure as saved (Agg, at its dpi) and every text it drew."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    seen = {}
+    draw_text = renderer.draw_text
+
+    def record(gc, x, y, s, prop, angle, ismath=False, mtext=None):
+        if mtext is not None and s.strip():
+            seen[id(mtext)] = mtext
+        return draw_text(gc, x, y, s, prop, angle, ismath=ismath, mtext=mtext)
+
+    renderer.draw_text = record
+    fig.draw(renderer)
+    return renderer, list(seen.values())
+
+
+def texts(fig):
+    return drawn_texts(fig)[1]
+
+
+def outline(text, renderer) -> np.ndarray:
+    """The corners (4, 2) of a drawn text's own rectangle, rotated as drawn (pixels): its
+    axis-aligned box would claim space a slanted label does not use."""
+    box = text.get_window_extent(renderer)
+    angle = text.get_rotation()
+    text.set_rotation(0)
+    flat = text.get_window_extent(renderer)
+    text.set_rotation(angle)
+    half = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [flat.width / 2, flat.height / 2]
+    c, s = np.cos(np.radians(angle)), np.sin(np.radians(angle))
+    return np.array([(box.x0 + box.x1) / 2, (box.y0 + box.y1) / 2]) + half @ np.array([[c, s], [-s, c]])
+
+
+def overlap(a: np.ndarray, b: np.ndarray, slack: float = 1.0) -> bool:
+    """Two convex outlines overlap by more than ``slack`` pixels on every separating axis."""
+    for poly in (a, b):
+        for k in range(len(poly)):
+            edge = poly[(k + 1) % len(poly)] - poly[k]
+            axis = np.array([-edge[1], edge[0]]) / np.hypot(*edge)
+            pa, pb = a @ axis, b @ axis
+            if min(pa.max(), pb.max()) - max(pa.min(), pb.min()) <= slack:
+                return False
+    return True
+
+
+@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+def test_each_suffix_gives_its_format(work, fmt):
+    r = run("plot", "r.yaml", "-d", 5, "--size", "column", "--dpi", 50, "-o", f"fig.{fmt}")
+    assert r.exit_code == 0, r.stderr
+    data = (work / f"fig.{fmt}").read_bytes()
+    assert data.startswith(MAGIC[fmt])
+    if fmt == "svg":
+        # the name is text, not mathtext: its dollars and backslash survive as written
+        assert "cost $x^2$ and $\\frac{a}{ robot" in data.decode()
+
+
+def test_unknown_suffix_is_refused_before_any_work(work):
+    for args in (("plot", "r.yaml", "-d", 5, "-o", "fig.jpg"),
+                 ("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--figure", "sw.eps"),
+                 ("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--animate", "a.avi"),
+                 ("contrast", "r.yaml", "-d", 5, "-o", "ct", "--figure", "c.tiff")):
+        r = run(*args)
+        assert r.exit_code == 2, (args, r.stderr)
+        line = r.stderr.strip()
+        assert "\n" not in line and "Traceback" not in r.output
+        assert (".png, .pdf, .svg" in line) or (".gif, .mp4" in line), line
+    assert sorted(p.name for p in work.iterdir()) == ["r.yaml"]  # nothing written, not even a sweep's CSVs
+
+
+def test_mp4_without_ffmpeg_says_so(work):
+    empty = work / "bin"
+    empty.mkdir()
+    r = run("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--animate", "a.mp4",
+            env={"PATH": str(empty)})
+    assert r.exit_code == 2 and "ffmpeg" in r.stderr and ".gif" in r.stderr
+    assert not (work / "sw").exists() and not (work / "a.mp4").exists()
+
+
+@pytest.mark.parametrize(("size", "width_in"), [("column", 3.5), ("page", 7.16)])
+def test_print_presets_give_their_width_in_a_pdf(work, size, width_in):
+    r = run("plot", "r.yaml", "-d", 10, "--size", size, "-o", "fig.pdf")
+    assert r.exit_code == 0, r.stderr
+    box = re.search(rb"/MediaBox\s*\[\s*0\s+0\s+([\d.]+)\s+([\d.]+)\s*\]", (work / "fig.pdf").read_bytes())
+    assert box is not None
+    assert float(box.group(1)) == pytest.approx(72 * width_in, abs=0.01)
+    assert 2.5 * 72 < float(box.group(2)) < 9 * 72  # fits a page
+
+
+def test_screen_is_1920_by_1200(work):
+    r = run("plot", "r.yaml", "-d", 10, "-o", "-")
+    assert r.exit_code == 0, r.stderr
+    image = Image.open(io.BytesIO(r.stdout_bytes))  # -o - writes the PNG to stdout
+    assert image.format == "PNG" and image.size == (1920, 1200)
+
+
+@pytest.mark.parametrize("size", ["column", "page", "screen"])
+@pytest.mark.parametrize("name", ["paper_phi30", "paper_phi60"])
+def test_text_is_legible_and_nothing_overlaps(tmp_path, size, name):
+    style = FigureStyle(size=size, dpi=40)
+    fig = profiles_figure(profiles(name), f"{name}\na description of the routing", tmp_path / "f.png", style=style)
+    renderer, drawn = drawn_texts(fig)
+    assert min(t.get_fontsize() for t in drawn) >= style.font_pt >= 7
+    shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
+    clashes = [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1:] if overlap(p, q)]
+    assert clashes == []
+    legend = [t.get_text() for t in fig.legends[0].get_texts()] if fig.legends else \
+        [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert "disks (radius 10 mm)" in legend and "unpulled" in legend
+
+
+@pytest.mark.parametrize("size", ["column", "screen"])
+def test_projections_share_one_scale_and_the_3d_box_is_the_data(tmp_path, size):
+    fig = profiles_figure(profiles("paper_phi60"), "phi60", tmp_path / "f.png", style=FigureStyle(size=size, dpi=40))
+    ax3, *axes2 = fig.axes[:1] + [ax for ax in fig.axes if ax.get_title() and ax.name != "3d"]
+    assert len(axes2) == 3
+    renderer, _ = drawn_texts(fig)
+    scales = []
+    for ax in axes2:
+        ax.apply_aspect()
+        box = ax.get_window_extent(renderer)
+        scales += [box.width / np.ptp(ax.get_xlim()), box.height / np.ptp(ax.get_ylim())]
+    assert max(scales) / min(scales) == pytest.approx(1.0, abs=0.01)  # pixels per mm, every panel and axis
+    # the 3D box in proportion to the ranges it shows: this robot is a tall column, not a cube
+    ranges = np.ptp(np.array([ax3.get_xlim(), ax3.get_ylim(), ax3.get_zlim()]), axis=1)
+    aspect = np.asarray(ax3.get_box_aspect())
+    assert aspect / aspect.max() == pytest.approx(ranges / ranges.max(), rel=1e-6)
+    assert ranges[2] > 2.5 * ranges[0]
+
+
+def test_bounds_of_a_point_or_a_line_are_a_box():
+    for points in (np.zeros((3, 3)), np.array([[0, 0, 0], [0, 0, 180.0]])):
+        low, high = data_bounds([points])
+        assert np.all(np.isfinite(low)) and np.all(high - low > 0)
+
+
+def test_pull_palette_is_sequential_and_never_green_or_red():
+    for count in range(1, 12):
+        colours = [to_rgb(c) for c in pull_colours(count)]
+        hues = [360 * colorsys.rgb_to_hsv(*c)[0] for c in colours]
+        assert all(195 <= h <= 290 for h in hues), hues  # blue to purple; green is ~120, red ~0
+        light = [0.2126 * r + 0.7152 * g + 0.0722 * b for r, g, b in colours]
+        assert all(a > b for a, b in zip(light, light[1:], strict=False))  # a larger pull is darker
+
+
+def test_no_disks_and_the_view(tmp_path):
+    shapes = profiles("paper_phi30", (0, 10))
+    with_disks = profiles_figure(shapes, "t", tmp_path / "a.png", style=FigureStyle(size="column", dpi=30))
+    without = profiles_figure(shapes, "t", tmp_path / "b.png",
+                              style=FigureStyle(size="column", dpi=30, disks=False, view=(40.0, 30.0)))
+    assert len(without.axes[0].lines) == len(with_disks.axes[0].lines) - 2  # one rim line per profile
+    labels = [t.get_text() for ax in without.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert labels and not any("disks" in t for t in labels)
+    assert (without.axes[0].elev, without.axes[0].azim) == (40.0, 30.0)
+
+
+def test_sweep_figure_marks_pulls_and_draws_the_bend(tmp_path):
+    spec = load_routing_file(f"{ROUTINGS}/paper_phi30.yaml")
+    sweep = solve_pulls(spec.robot, spec.routing, np.linspace(0, 20, 41))
+    fig = sweep_figure(sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg, "phi30",
+                       tmp_path / "s.pdf", style=FigureStyle(size="column"), fmt="pdf")
+    labels = {ax.get_ylabel() for ax in fig.axes}
+    assert {"tip deflection (mm)", "tip bend (deg)"} <= labels
+    marks = fig.axes[0].collections[0].get_offsets()  # the 3D path's pull marks, at round pulls
+    assert 3 <= len(marks) <= 8
+    bend = next(ax for ax in fig.axes if ax.get_ylabel() == "tip bend (deg)")
+    assert bend.lines[0].get_ydata() == pytest.approx(sweep.tip_bend_deg)
+    assert min(t.get_fontsize() for t in texts(fig)) >= 7
+
+
+def test_frames_are_sampled_evenly_first_and_last_kept():
+    assert frame_indices(5, 60).tolist() == [0, 1, 2, 3, 4]
+    picked = frame_indices(101, 7)
+    assert len(picked) == 7 and picked[0] == 0 and picked[-1] == 100
+    assert np.ptp(np.diff(picked)) <= 1
+
+
+def test_animation_has_the_requested_frames(work):
+    r = run("sweep", "r.yaml", "--start", 0, "--stop", 10, "--num", 11, "-o", "sw", "--animate", "a.gif",
+            "--frames", 4, "--size", "column", "--dpi", 30, "--figure", "sweep.svg")
+    assert r.exit_code == 0, r.stderr
+    gif = Image.open(work / "sw" / "a.gif")  # a name: one file of the sweep's set, with its figure
+    assert gif.format == "GIF" and gif.n_frames == 4
+    assert sorted(p.name for p in (work / "sw").iterdir()) == ["a.gif", "profiles.csv", "run.json", "sweep.svg",
+                                                               "tip.csv"]
+    r = run("sweep", "r.yaml", "--start", 0, "--stop", 2, "--num", 3, "-o", "sw", "--animate", "movies/b.gif",
+            "--size", "column", "--dpi", 30)
+    assert r.exit_code == 0, r.stderr
+    assert Image.open(work / "movies" / "b.gif").n_frames == 3  # a path: written where it says
+    assert not (work / "sw" / "a.gif").exists()  # the new set replaced the old one
+
+
+def test_animation_frames_differ_and_axes_stay(tmp_path):
+    shapes = profiles("paper_phi30", (0, 10, 20))
+    animate_sweep(shapes, [0, 10, 20], "phi30", tmp_path / "a.gif", style=FigureStyle(size="column", dpi=30))
+    gif = Image.open(tmp_path / "a.gif")
+    frames = []
+    for k in range(gif.n_frames):
+        gif.seek(k)
+        frames.append(np.asarray(gif.convert("RGB"), dtype=int))
+    assert gif.n_frames == 3 and all(f.shape == frames[0].shape for f in frames)
+    assert all(np.abs(a - b).sum() > 0 for a, b in zip(frames, frames[1:], strict=False))
+
+
+def test_html_view_is_one_self_contained_page(work):
+    pytest.importorskip("plotly")
+    (work / "x.yaml").write_text(YAML.replace("cost $x^2$ and $\\frac{a}{ robot", "<b>bold</b> & co"))
+    r = run("plot", "x.yaml", "-d", 10, "-o", "view.html")
+    assert r.exit_code == 0, r.stderr
+    page = (work / "view.html").read_text()
+    assert page.lstrip().lower().startswith("<!doctype html>") and page.rstrip().endswith("</html>")
+    assert not re.search(r"<script[^>]+src=", page)  # plotly.js is inside the page: no network
+    assert len(page) > 1_000_000 and "Plotly.newPlot" in page
+    assert "&lt;b&gt;bold&lt;" in page and "&amp; co" in page and "<b>bold" not in page
+    assert '"aspectmode":"data"' in page.replace(" ", "")
+
+
+def test_html_without_plotly_names_the_extra(work, monkeypatch):
+    monkeypatch.setitem(sys.modules, "plotly", None)
+    monkeypatch.setitem(sys.modules, "plotly.graph_objects", None)
+    r = run("plot", "r.yaml", "-d", 10, "-o", "view.html")
+    assert r.exit_code == 2 and "cablebot[html]" in r.stderr
+    assert not (work / "view.html").exists()
