@@ -239,7 +239,9 @@ def test_animation_has_the_requested_frames(work):
             "--size", "column", "--dpi", 30)
     assert r.exit_code == 0, r.stderr
     assert Image.open(work / "movies" / "b.gif").n_frames == 3  # a path: written where it says
-    assert not (work / "sw" / "a.gif").exists()  # the new set replaced the old one
+    names = sorted(p.name for p in (work / "sw").iterdir())
+    assert names == ["a.gif", "profiles.csv", "run.json", "tip.csv"]  # sweep.svg went with the old set; a.gif
+    # was named by hand: like a note of the user's, it is kept
 
 
 def test_animation_frames_differ_and_axes_stay(tmp_path):

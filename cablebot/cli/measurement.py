@@ -26,8 +26,8 @@ from .common import (
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
-COMPARE_FILES = ("compare.csv", "compare.png", "run.json")
-CONTRAST_FILES = ("contrast.csv", "contrast.png", "run.json")
+COMPARE_FILES = ("compare.*", "run.json")  # the table and the figure in any format
+CONTRAST_FILES = ("contrast.*", "run.json")
 
 
 @app.command()

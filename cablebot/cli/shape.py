@@ -261,7 +261,7 @@ def sweep(
 
 
 #: Every file a sweep writes into its folder (the set replaced as a whole).
-SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.png", "sweep.gif", "run.json")
+SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: the figure, animation in any format
 #: Pulls solved and written per step of a one-cable sweep: bounds memory (about 3 KiB a pull
 #: while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
@@ -381,9 +381,9 @@ def plot(
     from ..output import file_target, open_output
     from ..plotting import FIGURE_FORMATS, figure_format, profiles_figure
 
-    fmt = "png" if output == "-" else figure_format(output or "x.png", (*FIGURE_FORMATS, "html"))
     if output is not None:
         file_target(output, [routing_file])
+    fmt = "png" if output == "-" else figure_format(output or "x.png", (*FIGURE_FORMATS, "html"))
     if fmt == "html":
         from ..plotting.html import plotly_module
         plotly_module()  # a missing extra is said before any work
