@@ -20,7 +20,7 @@ import numpy as np
 from .branch import trace
 from .errors import CablebotError, InputError
 from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
-from .model import Robot, Routing, cable_segment_lengths
+from .model import Robot, Routing, cable_segment_lengths, check_robot
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
 
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
@@ -59,6 +59,9 @@ def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
 def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
     """Names unique and plain, start holes on the disk, routings fitting the robot, and never two
     cables through the same hole of the same disk."""
+    check_robot(robot)
+    if not isinstance(cables, (tuple, list)) or not all(isinstance(c, Cable) for c in cables):
+        raise InputError(f"expected a tuple of Cable, got {type(cables).__name__}", field="cables")
     if not cables:
         raise InputError("no cables", field="cables")
     seen: dict[str, int] = {}
@@ -72,6 +75,8 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
         if not 0 <= cable.start_hole < robot.holes:
             raise InputError(f"{cable.start_hole} is not a hole of disk 0 (0 to {robot.holes - 1})",
                              field=f"{where}.start_hole")
+        if not isinstance(cable.routing, Routing):
+            raise InputError(f"expected a Routing, got {type(cable.routing).__name__}", field=f"{where}.routing")
         try:
             cable.routing.check(robot)
         except InputError as e:
@@ -132,6 +137,8 @@ class CablesProfile(Shape):
 
 
 def _check_names(cables, pulls_mm: dict) -> dict:
+    if not isinstance(pulls_mm, dict):
+        raise InputError(f"expected {{cable name: pull in mm}}, got {type(pulls_mm).__name__}", field="pull")
     names = [c.name for c in cables]
     for name in pulls_mm:
         if name not in names:
@@ -159,43 +166,61 @@ def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict]
         names = ", ".join(cables[j].name for j in pulled)
         raise ConflictingPullsError(f"{len(pulled)} cables pulled ({names}): a disk has three degrees of freedom, "
                                     f"so at most {MAX_PULLED} cables can be pulled together")
-    n, n_s, m = robot.n, len(pulls), len(pulled)
-    first = cables[0]
+    n, n_s = robot.n, len(pulls)
     alpha = np.array([hole_angles(robot, c) for c in cables])  # (C, n+1)
     beta = alpha - alpha[0]  # hole angles in the disk frames (from u, the first cable's hole)
-    la = np.array([cable_segment_lengths(robot, c.routing) for c in cables])  # (C, n)
-    if m == 0:
-        x = np.zeros((n_s, n, 3))
-        objective = np.zeros((n_s, n))
-        iterations = np.zeros((n_s, n), dtype=int)
-    else:
-        phi1 = first.routing.phi_rad
-        eta = beta[pulled, :-1].T - phi1[:, None]  # (n, m): hole in disk k, frame F
-        gamma = beta[pulled, 1:].T  # (n, m): hole on disk k+1
-        share = np.array([[p[cables[j].name] / la[j].sum() for j in pulled] for p in pulls])  # (S, m)
-        seg_la = la[pulled].T  # (n, m)
-        # problem index i = s * n + k
-        cos_eta, sin_eta = np.tile(np.cos(eta), (n_s, 1)), np.tile(np.sin(eta), (n_s, 1))
-        big_gamma, big_la = np.tile(gamma, (n_s, 1)), np.tile(seg_la, (n_s, 1))
-        big_share = np.repeat(share, n, axis=0)
-
-        def problems(idx, r):  # r runs from 1 (no pull) to 0 (the full pulls)
-            t = (1.0 - r)[:, None]
-            return Cables(cos_eta[idx], sin_eta[idx], big_gamma[idx], big_la[idx] * (1.0 - t * big_share[idx]))
-
-        rs, xs, lams = trace(problems, n_s * n, m, robot.l0, robot.a, options, zero_length_end=False)
-        stuck = [i for i, r in enumerate(rs) if r[-1] > 0.0]
-        if stuck:
-            if not explain:
-                raise ConflictingPullsError("no shape satisfies these pulls together")
-            raise _conflict(robot, cables, pulls[stuck[0] // n], pulled, options)
-        x = np.array([xi[-1] for xi in xs]).reshape(n_s, n, 3)
-        final = newton_cables(problems(np.arange(n_s * n), np.zeros(n_s * n)), robot.l0, robot.a,
-                              x.reshape(-1, 3), np.array([lam[-1] for lam in lams]), options)
-        objective = final.objective.reshape(n_s, n)
-        iterations = final.iterations.reshape(n_s, n)
+    ends = [c.last_disk(robot) for c in cables]
+    # each cable's length in every segment, zero past its end disk (it does not run there)
+    la = np.array([cable_segment_lengths(robot, c.routing) * (np.arange(n) < e)
+                   for c, e in zip(cables, ends, strict=True)])
+    x = np.zeros((n_s, n, 3))  # a segment that no pulled cable passes stays straight
+    objective = np.zeros((n_s, n))
+    iterations = np.zeros((n_s, n), dtype=int)
+    # a segment's problem holds the pulled cables that pass through it; segments with the
+    # same cables are solved together
+    passing = [tuple(j for j in pulled if k < ends[j]) for k in range(n)]
+    for group in sorted(set(passing) - {()}):
+        segs = np.array([k for k in range(n) if passing[k] == group])
+        x_g, obj_g, it_g = _solve_group(robot, cables, pulls, list(group), segs, beta, la, options, explain)
+        x[:, segs], objective[:, segs], iterations[:, segs] = x_g, obj_g, it_g
     return [_compose(robot, cables, pulls[s], x[s], objective[s], iterations[s], alpha, la, pulled)
             for s in range(n_s)]
+
+
+def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
+    """The segments ``segs`` (G,) that the pulled cables ``group`` (indices, m) pass, at every set
+    of pulls: traced together along the ray from zero pull. Returns x (S, G, 3), objective and
+    iterations (S, G); raises ConflictingPullsError where a trace cannot reach the full pulls."""
+    n_s, n_g = len(pulls), len(segs)
+    phi1 = cables[0].routing.phi_rad[segs]
+    eta = beta[group][:, segs].T - phi1[:, None]  # (G, m): hole in disk k, frame F
+    gamma = beta[group][:, segs + 1].T  # (G, m): hole on disk k+1
+    share = np.array([[p[cables[j].name] / la[j].sum() for j in group] for p in pulls])  # (S, m)
+    # problem index i = s * G + g
+    cos_eta, sin_eta = np.tile(np.cos(eta), (n_s, 1)), np.tile(np.sin(eta), (n_s, 1))
+    big_gamma, big_la = np.tile(gamma, (n_s, 1)), np.tile(la[group][:, segs].T, (n_s, 1))
+    big_share = np.repeat(share, n_g, axis=0)
+
+    def problems(idx, r):  # r runs from 1 (no pull) to 0 (the full pulls)
+        t = (1.0 - r)[:, None]
+        return Cables(cos_eta[idx], sin_eta[idx], big_gamma[idx], big_la[idx] * (1.0 - t * big_share[idx]))
+
+    m = len(group)
+    # steps in units of the part of the ray over which a shape changes (a cable shortens a
+    # segment by at most about 2 a), as for one cable (branch.step_scale)
+    reach = (big_share * big_la).max(axis=1)
+    scale = np.minimum(1.0, 4.0 * robot.a / np.maximum(reach, 1e-300))
+    rs, xs, lams = trace(problems, n_s * n_g, m, robot.l0, robot.a, options, zero_length_end=False, scale=scale)
+    stuck = [i for i, r in enumerate(rs) if r[-1] > 0.0]
+    if stuck:
+        if not explain:
+            raise ConflictingPullsError("no shape satisfies these pulls together")
+        pulled = [j for j, c in enumerate(cables) if c.name in pulls[0]]
+        raise _conflict(robot, cables, pulls[stuck[0] // n_g], pulled, options)
+    x = np.array([xi[-1] for xi in xs])
+    final = newton_cables(problems(np.arange(n_s * n_g), np.zeros(n_s * n_g)), robot.l0, robot.a, x,
+                          np.array([lam[-1] for lam in lams]), options)
+    return (x.reshape(n_s, n_g, 3), final.objective.reshape(n_s, n_g), final.iterations.reshape(n_s, n_g))
 
 
 def sweep_cable(robot: Robot, cables: tuple[Cable, ...], cable: str, held: dict, pulls,
@@ -255,9 +280,10 @@ def _compose(robot, cables, pulls, x, objective, iterations, alpha, la, pulled) 
     for j, cable in enumerate(cables):
         local = np.stack([np.cos(beta[j]), np.sin(beta[j]), np.zeros(n + 1)], axis=1)
         holes[cable.name] = points + robot.a * np.einsum("kij,kj->ki", frames, local)
-        lengths = np.linalg.norm(np.diff(holes[cable.name], axis=0), axis=1)
+        end = cable.last_disk(robot)  # residuals and slack over the segments it passes
+        lengths = np.linalg.norm(np.diff(holes[cable.name][:end + 1], axis=0), axis=1)
         if j in pulled:
-            residuals[cable.name] = lengths - la[j] * (1.0 - pulls[cable.name] / la[j].sum())
+            residuals[cable.name] = lengths - la[j, :end] * (1.0 - pulls[cable.name] / la[j].sum())
         else:
             slack[cable.name] = float(la[j].sum() - lengths.sum())
     return CablesProfile(robot=robot, cables=cables, pulls_mm=pulls, points=points, frames=frames, holes=holes,

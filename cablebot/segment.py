@@ -309,10 +309,22 @@ def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOpti
         return _newton_loop(z, cables, l0, a, options)
 
 
+#: The negative diagonal added to the multiplier block of the KKT matrix with several cables.
+_DUAL_REGULARISATION = 1e-10
+
+
 def _newton_loop(z, cables, l0, a, options):
     iterations = np.zeros(len(z), dtype=int)
     for it in range(options.max_iter + 1):
         objective, res, err, jac = kkt_system(z[:, :3], z[:, 3:], cables, l0, a)
+        if jac.shape[1] > 4:
+            # Several cables can be redundant to first order (three straight cables, or two
+            # held on the neutral axis of a bend): the constraint gradients are then dependent
+            # and the KKT matrix singular although the constraints hold. A small negative
+            # diagonal in the multiplier block keeps the step defined; it changes the step, not
+            # the solution (the residual is unchanged), and the inertia check below stays the
+            # second-order test: H + J^T J / eps is positive definite iff H is on J's null space.
+            jac[:, 3:, 3:] -= _DUAL_REGULARISATION * np.eye(jac.shape[1] - 3)
         done = err <= options.tol
         if it == options.max_iter or done.all():
             break

@@ -139,3 +139,74 @@ def test_command_line_with_two_cables(tmp_path, monkeypatch):
     assert r.exit_code == 0 and (tmp_path / "two.png").read_bytes()[:4] == b"\x89PNG"
     r = run("info", "two.yaml")
     assert "cable A: starts in hole 0" in r.stdout and "cable B: starts in hole 3" in r.stdout
+
+
+def rot(axis, angle):
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+def arc(start, frame, d, towards, count, l0=20.0):
+    """MODEL.md's arc for straight cables: ``count`` segments from ``start`` in ``frame``, each
+    disk turned by d towards the direction ``towards`` (rad, in the frame's x-y plane)."""
+    points = [start]
+    for k in range(count):
+        s, c = math.sin((k + 0.5) * d), math.cos((k + 0.5) * d)
+        points.append(points[-1] + l0 * frame @ np.array([s * math.cos(towards), s * math.sin(towards), c]))
+    return np.array(points[1:]), frame @ rot([-math.sin(towards), math.cos(towards), 0], count * d)
+
+
+@pytest.mark.parametrize("pulls", [{"A": 0.0, "B": 0.0, "C": 0.0}, {"A": 0.0, "B": 0.0}])
+def test_cables_held_at_zero_keep_the_robot_straight(pulls):
+    # three straight cables 120 degrees apart held at 0: the unpulled robot satisfies them, though
+    # their constraints are dependent to first order (a twist changes no length to first order)
+    cables = (straight("A", 0), straight("B", 4), straight("C", 8))
+    profile = solve_cables(ROBOT, cables, pulls)
+    assert np.abs(profile.points - np.c_[np.zeros((10, 2)), 20 * np.arange(10)]).max() < 1e-12
+    assert profile.max_residual_mm < 1e-12
+
+
+@pytest.mark.parametrize("pull", [4.0, 25.0])
+def test_cables_on_the_neutral_axis_held_at_zero_are_consistent(pull):
+    # cables at 0 and 180 degrees held at 0 and the one at 90 pulled: the arc towards 90 degrees
+    # keeps the two on its neutral axis at their length, so it satisfies all three (the two give
+    # dependent constraints there, mirror images of each other)
+    cables = (straight("A", 0), straight("B", 3), straight("C", 6))
+    profile = solve_cables(ROBOT, cables, {"A": 0.0, "B": pull, "C": 0.0})
+    points, _ = arc(np.zeros(3), np.eye(3), 2 * math.asin(pull / (2 * 9 * 8)), math.pi / 2, 9)
+    assert np.abs(profile.points[1:] - points).max() < 1e-9
+    assert profile.max_residual_mm < 1e-9
+
+
+def test_a_section_one_cable_pulled_alone_leaves_the_segments_above_its_end_straight():
+    cables = (Cable("A", 0, ROBOT.routing(0), end_disk=5), straight("B", 3))
+    pull = 12.0
+    profile = solve_cables(ROBOT, cables, {"A": pull})
+    # it shortens segments 0..4 by pull / 5 each: the arc of MODEL.md there, then straight
+    d = 2 * math.asin(pull / 5 / (2 * 8))
+    section1, frame5 = arc(np.zeros(3), np.eye(3), d, 0.0, 5)
+    assert np.abs(profile.points[1:6] - section1).max() < 1e-9
+    for k in range(5, 10):
+        assert np.abs(profile.frames[k] - frame5).max() < 1e-9
+        assert np.abs(profile.points[k] - (profile.points[5] + (k - 5) * 20 * frame5[:, 2])).max() < 1e-9
+    lengths = np.linalg.norm(np.diff(profile.holes["A"][:6], axis=0), axis=1)
+    assert np.abs(lengths - 20 * (1 - pull / 100)).max() < 1e-9
+    assert profile.residuals["A"].shape == (5,)
+    # the free cable B, on the neutral axis of that bend, keeps its length: no slack
+    assert profile.slack_mm["B"] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("pa,pb", [(10.0, 6.0), (3.0, 20.0)])
+def test_two_straight_cables_ending_at_different_disks_give_two_arcs(pa, pb):
+    # A (hole 0) ends at disk 5, B (hole 3, 90 degrees) at the tip. Segments 0..4: both cables,
+    # shortened by pa/5 and pb/9 each: one arc towards atan2(pb/9, pa/5). Segments 5..8: B alone,
+    # an arc towards B's hole in disk 5's frame.
+    cables = (Cable("A", 0, ROBOT.routing(0), end_disk=5), straight("B", 3))
+    profile = solve_cables(ROBOT, cables, {"A": pa, "B": pb})
+    sa, sb = pa / 5, pb / 9
+    d1 = 2 * math.asin(math.hypot(sa, sb) / 16)
+    section1, frame5 = arc(np.zeros(3), np.eye(3), d1, math.atan2(sb, sa), 5)
+    section2, _ = arc(section1[-1], frame5, 2 * math.asin(sb / 16), math.pi / 2, 4)
+    assert np.abs(profile.points[1:] - np.concatenate([section1, section2])).max() < 1e-9
+    assert profile.max_residual_mm < 1e-9
