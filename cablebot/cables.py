@@ -148,15 +148,65 @@ def _check_names(cables, pulls_mm: dict) -> dict:
 
 def solve_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict,
                  options: SolverOptions = DEFAULT_OPTIONS) -> CablesProfile:
-    """The shape with every cable in ``pulls_mm`` ({name: mm}) pulled, the others free."""
+    """The shape of a robot with several cables, the ones given pulled and the others free.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    cables : tuple of Cable
+        The cables; the disk frames follow the first one's hole.
+    pulls_mm : dict of str to float
+        ``{name: pull in mm}`` for every pulled cable (held at that pull, even 0); a cable not
+        named is free and its slack is reported.
+    options : SolverOptions, optional
+        Solver settings.
+
+    Returns
+    -------
+    CablesProfile
+        ``points`` (n+1, 3) mm, ``frames`` (n+1, 3, 3), ``holes`` {name: (n+1, 3) mm},
+        ``slack_mm`` {free cable: mm}.
+
+    Raises
+    ------
+    InputError
+        An unknown cable name, or a negative pull.
+    ConflictingPullsError
+        No shape satisfies the pulls (the message names the cables).
+    """
     return solve_cables_many(robot, cables, [pulls_mm], options)[0]
 
 
 def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict],
                       options: SolverOptions = DEFAULT_OPTIONS, explain: bool = True) -> list[CablesProfile]:
-    """Shapes at several sets of pulls ({name: mm}), all segments of all sets traced together.
-    Every set must name the same cables (a sweep). Raises ConflictingPullsError when no shape
-    satisfies a set, naming the cables that conflict (``explain``: find which ones)."""
+    """Shapes at several sets of pulls, all segments of all sets traced together.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    cables : tuple of Cable
+        The cables.
+    pulls : list of dict of str to float, length P
+        One ``{name: mm}`` per shape; every set names the same cables (a sweep).
+    options : SolverOptions, optional
+        Solver settings.
+    explain : bool, optional
+        On a conflict, find which cables conflict (slower).
+
+    Returns
+    -------
+    list of CablesProfile, length P
+        One shape per set, as ``solve_cables``.
+
+    Raises
+    ------
+    InputError
+        The sets name different cables, an unknown cable, or a negative pull.
+    ConflictingPullsError
+        No shape satisfies a set.
+    """
     check_cables(robot, cables)
     pulls = [_check_names(cables, p) for p in pulls]
     pulled = [j for j, c in enumerate(cables) if c.name in pulls[0]]

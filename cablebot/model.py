@@ -151,7 +151,24 @@ class Robot:
         return 360.0 / self.holes
 
     def routing(self, phi_deg: float | Iterable[float]) -> Routing:
-        """A routing for this robot: one angle per segment (degrees), or one for all."""
+        """A routing for this robot, its angles checked against the holes.
+
+        Parameters
+        ----------
+        phi_deg : float or iterable of float, shape (n,)
+            The turn of the cable's hole from disk k to disk k+1, degrees, for every segment, or
+            one angle for all. Each is a multiple of ``hole_spacing_deg``, |phi| < 180.
+
+        Returns
+        -------
+        Routing
+            The checked routing.
+
+        Raises
+        ------
+        InputError
+            The count is not n, or an angle is not on a hole or not within (-180, 180).
+        """
         return Routing.for_robot(self, phi_deg)
 
 
@@ -185,7 +202,25 @@ class Routing:
 
     @classmethod
     def for_robot(cls, robot: Robot, phi_deg: float | Iterable[float]) -> Routing:
-        """Check ``phi_deg`` (one number, or one per segment) against ``robot`` and return it."""
+        """Check angles against a robot and make the routing.
+
+        Parameters
+        ----------
+        robot : Robot
+            The robot whose holes the angles must land on.
+        phi_deg : float or iterable of float, shape (n,)
+            Degrees per segment, or one number for all segments.
+
+        Returns
+        -------
+        Routing
+            The checked routing.
+
+        Raises
+        ------
+        InputError
+            ``robot`` is not a Robot, an angle is not a finite number, or as ``check``.
+        """
         check_robot(robot)
         if isinstance(phi_deg, (int, float, np.integer, np.floating)) and not isinstance(phi_deg, bool):
             phi_deg = [phi_deg] * robot.n
@@ -196,7 +231,19 @@ class Routing:
         return routing
 
     def check(self, robot: Robot) -> None:
-        """Raise InputError unless this routing fits ``robot`` (count, and every angle on a hole)."""
+        """Check that this routing fits a robot: n angles, every one on a hole.
+
+        Parameters
+        ----------
+        robot : Robot
+            The robot.
+
+        Raises
+        ------
+        InputError
+            The count of angles is not ``robot.n``, or an angle is not a multiple of the hole
+            spacing (the message names the nearest one).
+        """
         if len(self.phi_deg) != robot.n:
             raise InputError(f"{len(self.phi_deg)} angles given, the robot has n = {robot.n} segments "
                              f"(give {robot.n} angles, or one for all)", field="routing.phi")
@@ -214,12 +261,34 @@ class Routing:
         return np.radians(np.asarray(self.phi_deg, dtype=float))
 
     def mirrored(self) -> Routing:
-        """The routing with every angle negated (its profile is the mirror image in x-z)."""
+        """The routing with every angle negated.
+
+        Returns
+        -------
+        Routing
+            The mirrored routing: its profile is the mirror image of this one's in the x-z plane
+            (y -> -y).
+        """
         return Routing(tuple(-p for p in self.phi_deg))
 
 
 def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
-    """Undeformed cable length of every segment, la_k = sqrt(l0^2 + (2 a sin(phi_k/2))^2), mm, (n,)."""
+    """The undeformed cable length of every segment.
+
+    la_k = sqrt(l0^2 + (2 a sin(phi_k / 2))^2): the cable runs straight from hole to hole.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (l0 and a in mm).
+    routing : Routing
+        The routing, n angles.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        la_k, mm; their sum is La, the cable inside the robot.
+    """
     return undeformed_length(routing.phi_rad, robot.l0, robot.a)
 
 

@@ -281,7 +281,25 @@ def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: R
 
 
 def load_routing_file(path: str | Path) -> RoutingFile:
-    """Read and check a routing file. Raises InputError naming the file, line and field."""
+    """Read and check a routing file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A YAML file with ``robot:`` (a mapping, or the path of a robot file relative to this
+        one) and ``routing:`` (one cable) or ``cables:`` (several); units mm and degrees.
+
+    Returns
+    -------
+    RoutingFile
+        ``robot``, ``cables`` (a tuple of Cable; one, named ``cable``, for ``routing:``),
+        ``routing`` (the first cable's), ``loads``, ``name``, ``description``, ``path``, ``stem``.
+
+    Raises
+    ------
+    InputError
+        The file is missing, not YAML, or wrong: the message is ``file:line: field: message``.
+    """
     path = Path(path)
     reader = _Reader(path, str(path))
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
@@ -305,7 +323,23 @@ def load_routing_file(path: str | Path) -> RoutingFile:
 
 
 def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
-    """Read a robot file (a ``robot:`` mapping; a routing in the same file is ignored) -> robot, name."""
+    """Read a robot file: its ``robot:`` mapping (a routing in the same file is ignored).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The YAML file.
+
+    Returns
+    -------
+    tuple of (Robot, str or None)
+        The robot and the file's ``name:``, if any.
+
+    Raises
+    ------
+    InputError
+        As ``load_routing_file``.
+    """
     path = Path(path)
     reader = _Reader(path, str(path))
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
@@ -328,8 +362,26 @@ def _exact(value: float) -> str:
 
 
 def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> str:
-    """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back exactly:
-    every number is written with all the digits its float needs."""
+    """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back exactly.
+
+    Every number is written with all the digits its float needs.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot, written inline.
+    phi_deg : sequence of float, shape (n,)
+        The routing's angles, degrees.
+    name : str
+        The file's ``name:``.
+    comments : list of str
+        Comment lines for the top of the file (without ``#``).
+
+    Returns
+    -------
+    str
+        The file's text.
+    """
     lines = [f"# {c}" for c in comments] + [f"name: {name}", "robot:"]
     for key in ROBOT_KEYS:
         value = getattr(robot, key)
