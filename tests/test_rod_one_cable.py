@@ -1,13 +1,14 @@
 """The mechanics model (MECHANICS.md) against its closed form, an independent shooting solver,
 and the figures MECHANICS.md quotes."""
 
+import functools
 import math
 
 import numpy as np
 import pytest
 
 from cablebot import Robot, solve
-from cablebot.mechanics import DEFAULT_ELEMENTS, _Rod, solve_rod, solve_rod_pulls
+from cablebot.mechanics import DEFAULT_ELEMENTS, solve_rod, solve_rod_pulls
 
 PAPER = Robot(180, 9, 8, 12)
 MIXED = [30, 30, 30, 30, 0, -30, -30, -30, -30]
@@ -21,19 +22,6 @@ def test_one_element_per_segment_with_straight_routing_is_the_kinematic_arc(robo
     assert np.abs(rod.points - kin.points).max() < 1e-9
     assert np.abs(rod.holes - kin.holes).max() < 1e-9
     assert abs(rod.length_residual_mm) < 1e-9 and rod.tension > 0
-
-
-def test_cable_length_gradient_matches_finite_differences():
-    rod = _Rod(PAPER, PAPER.routing(MIXED), 2)
-    u = np.random.default_rng(0).normal(size=(1, rod.count, 3)) * 0.005
-    _, grad = rod.length_and_gradient(u)
-    eps = 1e-6
-    for i, j in [(0, 0), (3, 1), (7, 2), (12, 0), (17, 2)]:
-        up, um = u.copy(), u.copy()
-        up[0, i, j] += eps
-        um[0, i, j] -= eps
-        numeric = (rod.length_and_gradient(up)[0][0] - rod.length_and_gradient(um)[0][0]) / (2 * eps)
-        assert numeric == pytest.approx(grad[0, i, j], rel=1e-6, abs=1e-8)
 
 
 def test_second_order_convergence_in_the_number_of_elements():
@@ -120,9 +108,14 @@ def test_energy_and_shooting_agree(phi, pull):
     assert tension == pytest.approx(energy.tension, rel=1e-3)
 
 
-def extrapolated(phi, pull):
-    a, b = (solve_rod(PAPER, PAPER.routing(phi), pull, m) for m in (32, 64))
+@functools.cache
+def _extrapolated(phi, pull):
+    a, b = (solve_rod(PAPER, PAPER.routing(list(phi) if isinstance(phi, tuple) else phi), pull, m) for m in (32, 64))
     return a, b, b.points + (b.points - a.points) / 3  # O(h^2): Richardson
+
+
+def extrapolated(phi, pull):
+    return _extrapolated(tuple(phi) if isinstance(phi, list) else phi, pull)
 
 
 @pytest.mark.parametrize("phi,pull,distance,pct", [

@@ -1,0 +1,222 @@
+"""The rod model's public calls for real robots: several cables (held at a pull, pulled with a
+tension, or free), cables ending at any disk, and dead loads; one shape or a sweep."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from ..cables import Cable, check_cables, hole_angles
+from ..errors import InputError
+from ..kinematics import Shape as ShapeMixin
+from ..kinematics import check_pulls
+from ..loads import NO_LOADS, Loads
+from ..model import Robot, Routing
+from .discrete import Grid, Shape
+from .solve import Equations, Problem, State, continuation, dead_loads
+
+#: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
+#: (bench/bench_mechanics.py shows the study).
+DEFAULT_ELEMENTS = 20
+
+
+@dataclass(frozen=True)
+class CableState:
+    """One cable in a rod solution. ``mode``: "held" (at ``pull_mm``), "tension" (pulled with a
+    given tension) or "free". pull_mm: how much shorter its path is than unloaded (held: the
+    pull given); tension and segment_tensions (one per segment it passes; all equal without
+    friction) in the profile's ``tension_unit``; slack_mm: held length minus path length (0
+    when taut; a free cable: La minus its path, negative if it would have to stretch)."""
+
+    mode: str
+    pull_mm: float | None
+    tension: float
+    segment_tensions: tuple[float, ...]
+    slack_mm: float
+
+
+@dataclass(frozen=True)
+class RodProfile(ShapeMixin):
+    """The rod's shape: points (n+1, 3), frames (n+1, 3, 3) at the disks; holes: (n+1, 3) for
+    one cable given as a routing, else {name: (n+1, 3)}; ``cables``: {name: CableState}; the
+    first cable's pull and tension as ``pull_mm`` and ``tension``; the elastic energy; the
+    largest cable-length residual of the taut held cables (mm); the loads applied."""
+
+    robot: Robot
+    routing: Routing
+    pull_mm: float
+    points: np.ndarray
+    holes: np.ndarray | dict
+    frames: np.ndarray
+    tension: float
+    energy: float
+    tension_unit: str
+    energy_unit: str
+    length_residual_mm: float
+    elements_per_segment: int
+    iterations: int
+    curvatures: np.ndarray
+    cables: dict = field(default_factory=dict)
+    loads: Loads = NO_LOADS
+    state: State | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def max_residual_mm(self) -> float:
+        """The largest cable-length residual over the taut held cables, mm."""
+        return abs(self.length_residual_mm)
+
+
+@lru_cache(maxsize=8)
+def _grid(robot: Robot, angles: tuple, last: tuple, m: int) -> Grid:
+    """The discretised rod, kept for the next solve of the same robot (a sweep, a bench)."""
+    return Grid(robot, np.array(angles), last, m)
+
+
+class RodModel:
+    """A robot's rod with its cables and loads, discretised once; ``problem`` turns pulls and
+    tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
+
+    def __init__(self, robot: Robot, cables: tuple[Cable, ...], loads: Loads = NO_LOADS,
+                 elements_per_segment: int = DEFAULT_ELEMENTS, routing_given: bool = False) -> None:
+        if isinstance(elements_per_segment, bool) or not isinstance(elements_per_segment, (int, np.integer)) \
+                or elements_per_segment < 1:
+            raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
+        check_cables(robot, cables)
+        if not isinstance(loads, Loads):
+            raise InputError(f"{loads!r} is not a Loads", field="loads")
+        loads.check(robot)
+        self.robot, self.cables, self.loads = robot, cables, loads
+        self.names = [c.name for c in cables]
+        self.routing_given = routing_given
+        angles = tuple(tuple(hole_angles(robot, c).tolist()) for c in cables)
+        self.grid = _grid(robot, angles, tuple(c.last_disk(robot) for c in cables), int(elements_per_segment))
+        self.ei = robot.bending_stiffness
+        self.node_phi, self.moment = dead_loads(self.grid, loads, self.ei)
+
+    def problem(self, pulls_mm: dict, tensions: dict) -> Problem:
+        """Check the inputs ({name: mm}, {name: N}) and make the solver's problem."""
+        for kind, given in (("pull", pulls_mm), ("tension", tensions)):
+            for name in given:
+                if name not in self.names:
+                    raise InputError(f"no cable named {name!r} (cables: {', '.join(self.names)})", field=kind)
+        both = sorted(set(pulls_mm) & set(tensions))
+        if both:
+            raise InputError(f"cable {both[0]!r} is given both a pull and a tension", field="tension")
+        if tensions and self.ei is None:
+            raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)",
+                             field="tension")
+        c = len(self.cables)
+        held = np.array([name in pulls_mm for name in self.names])
+        pulls = np.zeros(c)
+        given = np.zeros(c)
+        for j, name in enumerate(self.names):
+            if name in pulls_mm:
+                pulls[j] = check_pulls([pulls_mm[name]])[0]
+            if name in tensions:
+                t = tensions[name]
+                if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)) \
+                        or not math.isfinite(float(t)):
+                    raise InputError(f"{t!r} is not a finite tension in newtons", field="tension")
+                if t < 0:
+                    raise InputError(f"{t:g} N is negative: a cable can pull, not push", field="tension")
+                given[j] = float(t) / self.ei
+        tensioned = np.array([name in tensions for name in self.names])
+        return Problem(held, pulls, given, self.node_phi, self.moment, tensioned)
+
+    def start(self) -> State:
+        """The unloaded straight robot."""
+        c = len(self.cables)
+        return State(np.zeros((self.grid.count, 3)), np.zeros(c), np.zeros(c, dtype=bool), 0.0)
+
+    def describe(self, begin: Problem | None, end: Problem) -> Callable[[float], str]:
+        """Says where a path point is, for error messages: the pulls, tensions and load there."""
+        def where(s: float) -> str:
+            parts = []
+            for j, name in enumerate(self.names):
+                a = begin.pulls[j] if begin is not None else 0.0
+                b = begin.tensions[j] if begin is not None else 0.0
+                if end.held[j] and (end.pulls[j] or a):
+                    parts.append(f"{name} = {a + s * (end.pulls[j] - a):.4g} mm")
+                elif end.tensions[j] or b:
+                    parts.append(f"{name} = {(b + s * (end.tensions[j] - b)) * self.ei:.4g} N")
+            if not self.loads.empty:
+                parts.append(f"{100 * (s if begin is None else 1.0):.3g}% of the loads")
+            return ", ".join(parts) or "the unloaded robot"
+        return where
+
+    def solve_path(self, problems: list[Problem], state: State | None = None, begin: Problem | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> list[State]:
+        """States at each problem in turn, each continued from the one before."""
+        eq = Equations(self.grid, problems[0])
+        out = []
+        state = self.start() if state is None else state
+        for i, prob in enumerate(problems):
+            state = continuation(eq, state, begin, prob, self.describe(begin, prob))
+            out.append(state)
+            begin = prob
+            if progress is not None:
+                progress(i + 1, len(problems))
+        return out
+
+    def profile(self, state: State, problem: Problem) -> RodProfile:
+        grid, robot = self.grid, self.robot
+        shape = Shape(grid, state.u)
+        disks = grid.disk_nodes
+        lengths = shape.lengths(grid)
+        targets = grid.rest_lengths - problem.pulls
+        scale, t_unit, e_unit = (1.0, "EI/mm^2", "EI/mm") if self.ei is None else (self.ei, "N", "N mm")
+        cables, residual = {}, 0.0
+        for j, cable in enumerate(self.cables):
+            tension = float(state.tensions[j]) * scale
+            segs = (tension,) * int(grid.last[j])
+            if problem.held[j]:
+                gap = float(targets[j] - lengths[j])
+                if state.active[j] and abs(gap) > abs(residual):
+                    residual = -gap
+                cables[cable.name] = CableState("held", float(problem.pulls[j]), tension, segs,
+                                                0.0 if state.active[j] else gap)
+            else:
+                mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
+                pull = float(grid.rest_lengths[j] - lengths[j])
+                cables[cable.name] = CableState(mode, pull if mode == "tension" else None, tension, segs,
+                                                0.0 if mode == "tension" else pull)
+        holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
+        first = self.cables[0].name
+        energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
+        return RodProfile(
+            robot=robot, routing=self.cables[0].routing, pull_mm=cables[first].pull_mm or 0.0,
+            points=shape.p[disks], holes=holes[first] if self.routing_given else holes, frames=shape.frames[disks],
+            tension=cables[first].tension, energy=energy * scale, tension_unit=t_unit, energy_unit=e_unit,
+            length_residual_mm=residual, elements_per_segment=grid.m, iterations=state.iterations,
+            curvatures=state.u, cables=cables, loads=self.loads, state=state)
+
+
+def solve_rod_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict | None = None,
+                     tensions_N: dict | None = None, loads: Loads = NO_LOADS,
+                     elements_per_segment: int = DEFAULT_ELEMENTS) -> RodProfile:
+    """The rod's equilibrium with the cables in ``pulls_mm`` ({name: mm}) held at their pulls,
+    those in ``tensions_N`` ({name: N}) pulled with their tensions, the others free, under
+    ``loads``; continued from the unloaded straight robot. Raises InputError for bad input,
+    SolverError (saying where it stopped) when no equilibrium follows."""
+    return sweep_rod_cables(robot, cables, [(pulls_mm or {}, tensions_N or {})], loads, elements_per_segment)[0]
+
+
+def sweep_rod_cables(robot: Robot, cables: tuple[Cable, ...], inputs: list[tuple[dict, dict]],
+                     loads: Loads = NO_LOADS, elements_per_segment: int = DEFAULT_ELEMENTS,
+                     progress: Callable[[int, int], None] | None = None) -> list[RodProfile]:
+    """Shapes at a sequence of (pulls_mm, tensions_N) inputs, each continued from the one before
+    (the first from the unloaded robot, ramping the loads in). Every input must hold and pull
+    the same cables. ``progress(done, total)`` is called after each shape."""
+    model = RodModel(robot, tuple(cables), loads, elements_per_segment)
+    problems = [model.problem(p, t) for p, t in inputs]
+    if not problems:
+        raise InputError("no inputs to solve", field="pull")
+    keys = [(set(p), set(t)) for p, t in inputs]
+    if any(k != keys[0] for k in keys):
+        raise InputError("every step of a sweep must hold and pull the same cables", field="pull")
+    states = model.solve_path(problems, progress=progress)
+    return [model.profile(s, p) for s, p in zip(states, problems, strict=True)]
