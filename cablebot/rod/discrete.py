@@ -258,7 +258,7 @@ class Jacobian:
 
     def solve(self, rhs, sign: bool = False):
         """J^{-1} rhs for rhs (3N, r) -> (3N, r); with ``sign``, also sets self.sign, the sign
-        of det J."""
+        of det J (det of the blocks times det of the capacitance)."""
         n, mm = self.n, self.blocks.shape[1]
         r = rhs.shape[1]
         both = np.linalg.solve(self.blocks, np.concatenate([rhs.reshape(n, mm, r), self._u], axis=2))
@@ -279,18 +279,16 @@ class Jacobian:
         return x.reshape(n * mm, r)
 
     def dense(self):
-        """The whole Jacobian (3N, 3N) (for checks)."""
+        """The whole Jacobian (3N, 3N) (for checks and the stability test)."""
         n, mm = self.n, self.blocks.shape[1]
-        m = mm // 3
-        count = n * m
-        out = np.zeros((3 * count, 3 * count))
-        seg = np.arange(count) // m
-        for j in range(count):
-            for k in range(count):
-                if seg[j] == seg[k]:
-                    continue
-                block = self.rows[j] @ self.omega[k] if k < j else self.omega_t[j] @ self.cols[k]
-                out[3 * j:3 * j + 3, 3 * k:3 * k + 3] = block
+        count = n * mm // 3
+        seg = np.repeat(np.arange(n), mm)
+        rows = self.rows.reshape(3 * count, 3)
+        om_cols = self.omega.transpose(1, 0, 2).reshape(3, 3 * count)
+        om_rows = self.omega_t.reshape(3 * count, 3)
+        cols = self.cols.transpose(1, 0, 2).reshape(3, 3 * count)
+        out = np.where(seg[:, None] > seg[None], rows @ om_cols, 0.0)
+        out += np.where(seg[:, None] < seg[None], om_rows @ cols, 0.0)
         for s in range(n):
             out[s * mm:(s + 1) * mm, s * mm:(s + 1) * mm] = self.blocks[s]
         return out

@@ -33,6 +33,8 @@ MIN_STEP = 1.0 / 4096
 #: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
+#: A loss of stability is located to this fraction of the path.
+_LOCATE = 1.0 / 64
 
 
 @dataclass
@@ -147,20 +149,20 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         if not np.isfinite(error) or error > 1e6 * previous:
             return None
         if error <= TOL:
+            if watch and not isinstance(kkt, tuple):  # converged at once: the stability check needs J
+                kkt = (eq.jacobian(shape, tensions, fraction), grads[idx].reshape(len(idx), n3))
             return u, tensions, it, shape.lengths(grid), kkt
         previous = min(previous, error)
         jac = eq.jacobian(shape, tensions, fraction)
         gmat = grads[idx].reshape(len(idx), n3)
-        sol = jac.solve(np.concatenate([-residual.reshape(n3, 1), gmat.T], axis=1), watch)
+        sol = jac.solve(np.concatenate([-residual.reshape(n3, 1), gmat.T], axis=1))
         du, jg = sol[:, 0], sol[:, 1:]
         d_t = np.zeros(0)
-        kkt = jac.sign if watch else 0
+        kkt = (jac, gmat) if watch else 0
         if len(idx):
             schur = gmat @ jg
             d_t = np.linalg.solve(schur, gmat @ du + gaps)
             du = du - jg @ d_t
-            if watch:
-                kkt *= np.linalg.slogdet(-schur)[0]
         u = u + du.reshape(u.shape)
         tensions = tensions.copy()
         tensions[idx] += d_t
@@ -194,14 +196,25 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     return None
 
 
-def _stability_sign(state: State):
-    """sign(det KKT) (-1)^active: +1 while the reduced Jacobian has an even number of negative
-    eigenvalues (the unloaded robot: none); a change of sign means the path crossed a
-    bifurcation or limit point (buckling)."""
-    sign = getattr(state, "kkt", None)
-    if sign is None:
-        return 0
-    return int(sign) * (-1) ** int(state.active.sum())
+def stable(state: State) -> bool:
+    """Whether the solved state is stable: the Jacobian (its symmetric part; exact for
+    conservative loads, an approximation with a tip moment) positive definite on the motions
+    that keep the taut cables' lengths (a large penalty on the others), by Cholesky. The
+    buckling modes of a round rod come in pairs, so a sign of the determinant would miss them."""
+    last = getattr(state, "kkt", 0)
+    if not isinstance(last, tuple):
+        return True
+    jac, gmat = last
+    dense = jac.dense()
+    sym = 0.5 * (dense + dense.T)
+    if len(gmat):
+        scale = np.abs(np.diag(sym)).max()
+        sym = sym + 1e4 * scale * (gmat.T @ gmat) / np.abs(gmat).max() ** 2
+    try:
+        np.linalg.cholesky(sym)
+    except np.linalg.LinAlgError:
+        return False
+    return True
 
 
 def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
@@ -215,7 +228,6 @@ def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
     base = begin if begin is not None else Problem(end.held, 0 * end.pulls, 0 * end.tensions, 0 * end.node_phi,
                                                    0 * end.moment)
     watch = end.loaded
-    sign = None
     if begin is None:  # from the straight robot: the cables to pull are taut from the start
         state = State(state.u, state.tensions, state.active | (end.held & (end.pulls > 0)), state.fraction)
     while s < 1.0:
@@ -239,14 +251,13 @@ def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
                                   "the way from the unloaded robot); a load past buckling, or a pull too large "
                                   "for this robot; try smaller loads or pulls, or more elements per segment")
             continue
-        if watch:
-            now = _stability_sign(new)
-            if sign is None:
-                sign = now
-            elif now and sign and now != sign:
-                raise SolverError(f"the rod loses stability (buckles) between {describe(s)} and {describe(target)} "
-                                  f"(load fraction {s:.4g} to {target:.4g}): past it, no stable shape follows "
-                                  "continuously from the unloaded robot")
+        if watch and not stable(new):
+            if step > _LOCATE:
+                step /= 2
+                continue
+            raise SolverError(f"the rod loses stability (buckles) between {describe(s)} and {describe(target)} "
+                              f"(load fraction {s:.4g} to {target:.4g}): past it, no stable shape follows "
+                              "continuously from the unloaded robot")
         new.fraction = target
         new.iterations += state.iterations
         s, state = target, new
