@@ -256,15 +256,16 @@ def parse_pulls(values: list[str], cables) -> dict:
     return pulls
 
 
-def solve_rod(spec, pulls: dict, elements: int, many: list | None = None):
-    """The mechanics model at one pull, or at ascending ``many`` pulls (a list back)."""
+def solve_rod(spec, pulls: dict, elements: int, many: list | None = None, progress=None):
+    """The mechanics model at one pull, or at ascending ``many`` pulls (a list back;
+    ``progress(done, total)`` after each)."""
     from ..mechanics import solve_rod, solve_rod_pulls
 
     check_elements(elements, spec.robot)
     if len(spec.cables) > 1:
         raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
     if many is not None:
-        return solve_rod_pulls(spec.robot, spec.routing, many, elements)
+        return solve_rod_pulls(spec.robot, spec.routing, many, elements, progress=progress)
     return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements)
 
 

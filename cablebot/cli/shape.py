@@ -32,23 +32,34 @@ from .common import (
     strict_int,
 )
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
+from .rod import (
+    TensionOpt,
+    needs_mechanics,
+    parse_tensions,
+    solve_rod_profile,
+    summary_lines,
+    sweep_rod_profiles,
+    uses_general_rod,
+)
 
 
 @app.command()
 @clean_errors
 def solve(
     routing_file: RoutingArg,
-    pull: PullOpt,
+    pull: PullOpt = None,
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="PATH",
         help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    tension: TensionOpt = None,
 ) -> None:
     """Solve the shape at one pull: the profile CSV, one row per disk, base to tip.
 
-    With --model mechanics the elastic rod is solved instead, and the CSV adds the tension.
+    With --model mechanics the elastic rod is solved instead, and the CSV adds the tension:
+    cables held with -d, pulled with -t (newtons), the others free, under the file's loads.
 
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
@@ -60,11 +71,17 @@ def solve(
     if output is not None:
         file_target(output, [routing_file])
     spec = load(routing_file)
-    pulls = parse_pulls(pull, spec.cables)
+    pulls = parse_pulls(pull or [], spec.cables)
+    tensions = parse_tensions(tension, spec.cables)
+    needs_mechanics(spec, tensions, model is Model.mechanics)
+    if not pulls and model is not Model.mechanics:
+        raise InputError("missing: give the pull with -d MM (or -d NAME=MM per cable)", field="option -d/--pull")
     start = time.perf_counter()
     if model is Model.mechanics:
-        profile = solve_rod(spec, pulls, elements)
-        label = number_text(profile.pull_mm)
+        profile = solve_rod_profile(spec, pulls, tensions, elements)
+        label = number_text(profile.pull_mm) if not isinstance(profile.holes, dict) else "_".join(
+            [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
+            + [f"{n}t{number_text(t)}" for n, t in tensions.items()]) or "loads"
     elif len(spec.cables) == 1:
         from ..kinematics import solve as solve_profile
         profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
@@ -83,9 +100,15 @@ def solve(
         return
     tip = profile.tip
     if model is Model.mechanics:
-        err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
-                  f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
-                  f"energy {profile.energy:.6g} {profile.energy_unit}")
+        if not uses_general_rod(spec, tensions):
+            err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
+                      f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
+                      f"energy {profile.energy:.6g} {profile.energy_unit}")
+        else:
+            err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), "
+                      f"energy {profile.energy:.6g} {profile.energy_unit}")
+            for line in summary_lines(profile):
+                err.print(line)
     elif len(spec.cables) == 1:
         err.print(f"{routing_file}: pull {profile.pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
     else:
@@ -191,6 +214,7 @@ def sweep(
     dpi: DpiOpt = None,
     view: ViewOpt = None,
     no_disks: NoDisksOpt = False,
+    tension: TensionOpt = None,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
@@ -225,13 +249,20 @@ def sweep(
     held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
     if cable in held:
         raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
+    tensions = parse_tensions(tension, spec.cables)
+    needs_mechanics(spec, tensions, model is Model.mechanics)
+    if (cable or names[0]) in tensions:
+        raise InputError(f"cable {cable or names[0]!r} is the one swept; pull only the others with -t",
+                         field="option -t")
     began = time.perf_counter()
     shapes, failure, extra = None, None, {}
     if model is Model.mechanics:
-        with progress("solving", 1):
-            rods = solve_rod(spec, {}, elements, many=pulls)
-        shapes = _stack(rods, [names[0]])
-        extra = {tension_column(rods[0].tension_unit): np.array([r.tension for r in rods])}
+        with progress("solving", len(pulls)) as advance:
+            rods = sweep_rod_profiles(spec, cable or names[0], pulls, held, tensions, elements, advance)
+        shapes = _stack(rods, names)
+        unit = tension_column(rods[0].tension_unit)
+        extra = ({f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
+                 if isinstance(rods[0].holes, dict) else {unit: np.array([r.tension for r in rods])})
     elif len(names) > 1:
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
     with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:

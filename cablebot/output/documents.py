@@ -24,12 +24,15 @@ def profile_summary(profile, solve_time_s: float | None = None, cable_name: str 
         "normals": profile.normals.tolist(),
     }
     if hasattr(profile, "tension"):
+        from ..rod.api import rod_summary
+
+        first = next(iter(holes.values()))
         summary = {"pull_mm": profile.pull_mm, "model": "mechanics",
-                   "elements_per_segment": profile.elements_per_segment, "tip_cable_mm": profile.holes[-1].tolist()
+                   "elements_per_segment": profile.elements_per_segment, "tip_cable_mm": first[-1].tolist()
                    } | summary | {"tension": profile.tension, "tension_unit": profile.tension_unit,
                                   "energy": profile.energy, "energy_unit": profile.energy_unit,
                                   "cable_length_residual_mm": profile.length_residual_mm,
-                                  "cable_mm": profile.holes.tolist()}
+                                  "cable_mm": first.tolist()} | rod_summary(profile)
     elif isinstance(profile, Profile):
         summary = {"pull_mm": profile.pull_mm, "max_pull_mm": profile.max_pull_mm,
                    "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),

@@ -75,6 +75,8 @@ def tension_column(unit: str) -> str:
 def _extra(profile) -> dict:
     """Columns the mechanics model adds (the cable tension), for a profile or None."""
     tension = getattr(profile, "tension", None)
+    if tension is not None and isinstance(profile.holes, dict):  # the rod with several cables: one per cable
+        return {f"{name}_{tension_column(profile.tension_unit)}": c.tension for name, c in profile.cables.items()}
     return {} if tension is None else {tension_column(profile.tension_unit): tension}
 
 

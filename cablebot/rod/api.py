@@ -195,6 +195,20 @@ class RodModel:
             curvatures=state.u, cables=cables, loads=self.loads, state=state)
 
 
+def rod_summary(profile: RodProfile) -> dict:
+    """The JSON keys of a rod profile's cables and loads: {"cables": {name: {pull_mm,
+    tension_N, segment_tensions_N, slack_mm, mode}}, "loads": what was applied} (without E the
+    tension keys end in _EI_per_mm2; several cables add "cables_mm", every cable's holes)."""
+    suffix = "N" if profile.tension_unit == "N" else "EI_per_mm2"
+    cables = {name: {"pull_mm": c.pull_mm, f"tension_{suffix}": c.tension,
+                     f"segment_tensions_{suffix}": list(c.segment_tensions), "slack_mm": c.slack_mm, "mode": c.mode}
+              for name, c in profile.cables.items()}
+    out = {"cables": cables, "loads": profile.loads.summary()}
+    if isinstance(profile.holes, dict):
+        out["cables_mm"] = {name: h.tolist() for name, h in profile.holes.items()}
+    return out
+
+
 def solve_rod_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict | None = None,
                      tensions_N: dict | None = None, loads: Loads = NO_LOADS,
                      elements_per_segment: int = DEFAULT_ELEMENTS) -> RodProfile:

@@ -150,19 +150,24 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
             return None
         if error <= TOL:
             if watch and not isinstance(kkt, tuple):  # converged at once: the stability check needs J
-                kkt = (eq.jacobian(shape, tensions, fraction), grads[idx].reshape(len(idx), n3))
+                jac = eq.jacobian(shape, tensions, fraction)
+                gmat = grads[idx].reshape(len(idx), n3)
+                jg = jac.solve(gmat.T, True)
+                kkt = (jac, gmat, jac.sign * (np.linalg.slogdet(-gmat @ jg)[0] if len(idx) else 1.0))
             return u, tensions, it, shape.lengths(grid), kkt
         previous = min(previous, error)
         jac = eq.jacobian(shape, tensions, fraction)
         gmat = grads[idx].reshape(len(idx), n3)
-        sol = jac.solve(np.concatenate([-residual.reshape(n3, 1), gmat.T], axis=1))
+        sol = jac.solve(np.concatenate([-residual.reshape(n3, 1), gmat.T], axis=1), watch)
         du, jg = sol[:, 0], sol[:, 1:]
         d_t = np.zeros(0)
-        kkt = (jac, gmat) if watch else 0
+        kkt = (jac, gmat, jac.sign) if watch else 0
         if len(idx):
             schur = gmat @ jg
             d_t = np.linalg.solve(schur, gmat @ du + gaps)
             du = du - jg @ d_t
+            if watch:
+                kkt = (jac, gmat, jac.sign * np.linalg.slogdet(-schur)[0])
         u = u + du.reshape(u.shape)
         tensions = tensions.copy()
         tensions[idx] += d_t
@@ -196,15 +201,22 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     return None
 
 
+def stability_sign(state: State) -> float:
+    """sign(det KKT) (-1)^(taut cables): it changes where an odd number of eigenvalues of the
+    reduced Jacobian cross zero (a limit or bifurcation point). Cheap: from the Woodbury solve."""
+    last = getattr(state, "kkt", 0)
+    return last[2] * (-1) ** int(state.active.sum()) if isinstance(last, tuple) else 0.0
+
+
 def stable(state: State) -> bool:
     """Whether the solved state is stable: the Jacobian (its symmetric part; exact for
     conservative loads, an approximation with a tip moment) positive definite on the motions
-    that keep the taut cables' lengths (a large penalty on the others), by Cholesky. The
-    buckling modes of a round rod come in pairs, so a sign of the determinant would miss them."""
+    that keep the taut cables' lengths (a large penalty on the others), by a dense Cholesky.
+    The buckling modes of a round rod come in pairs, so the sign of the determinant misses them."""
     last = getattr(state, "kkt", 0)
     if not isinstance(last, tuple):
         return True
-    jac, gmat = last
+    jac, gmat, _ = last
     dense = jac.dense()
     sym = 0.5 * (dense + dense.T)
     if len(gmat):
@@ -228,6 +240,7 @@ def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
     base = begin if begin is not None else Problem(end.held, 0 * end.pulls, 0 * end.tensions, 0 * end.node_phi,
                                                    0 * end.moment)
     watch = end.loaded
+    reference = stability_sign(start) if begin is not None else 1.0
     if begin is None:  # from the straight robot: the cables to pull are taut from the start
         state = State(state.u, state.tensions, state.active | (end.held & (end.pulls > 0)), state.fraction)
     while s < 1.0:
@@ -251,7 +264,11 @@ def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
                                   "the way from the unloaded robot); a load past buckling, or a pull too large "
                                   "for this robot; try smaller loads or pulls, or more elements per segment")
             continue
-        if watch and not stable(new):
+        # ramping the loads in from the unloaded robot: the thorough test; later steps of a sweep
+        # (loads fixed, inputs moving): a change of the determinant's sign
+        sign = stability_sign(new)
+        unstable = watch and (not stable(new) if begin is None else (reference and sign and sign != reference))
+        if unstable:
             if step > _LOCATE:
                 step /= 2
                 continue
@@ -261,6 +278,7 @@ def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
         new.fraction = target
         new.iterations += state.iterations
         s, state = target, new
+        reference = sign or reference
         history = [history[-1], new]
         step = min(1.0, step * 2)
         if progress is not None:

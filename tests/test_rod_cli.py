@@ -1,0 +1,83 @@
+"""The rod model on the command line: -t, loads, several cables, their JSON keys and exits."""
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
+from typer.testing import CliRunner  # noqa: E402
+
+from cablebot.cli import app  # noqa: E402
+
+TWO = Path(__file__).parent.parent / "routings" / "two_section.yaml"
+
+
+def run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def test_tension_and_pull_on_the_two_section_robot(tmp_path):
+    r = run("solve", TWO, "--model", "mechanics", "-t", "s1a=1", "-d", "s2b=3", "--json", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)
+    cables = doc["cables"]
+    assert set(cables) == {"s1a", "s1b", "s1c", "s2a", "s2b", "s2c"}
+    assert set(cables["s1a"]) >= {"pull_mm", "tension_N", "segment_tensions_N", "slack_mm"}
+    assert cables["s1a"]["tension_N"] == pytest.approx(1.0, rel=1e-12)
+    assert len(cables["s1a"]["segment_tensions_N"]) == 5 and len(cables["s2b"]["segment_tensions_N"]) == 10
+    assert cables["s2b"]["pull_mm"] == 3.0 and cables["s2b"]["tension_N"] > 0
+    assert doc["loads"] == {"tip_force_N": [0, 0, -0.02]}
+    # the pull that -t made, given back with -d, gives the tension back
+    pull = cables["s1a"]["pull_mm"]
+    r = run("solve", TWO, "--model", "mechanics", "-d", f"s1a={pull!r}", "-d", "s2b=3", "--json", "-o", tmp_path / "q.csv")
+    assert json.loads(r.stdout)["cables"]["s1a"]["tension_N"] == pytest.approx(1.0, rel=1e-9)
+    assert "s1a_tension_N" in (tmp_path / "q.csv").read_text().splitlines()[0]
+
+
+def test_one_cable_json_names_the_cable_cable(tmp_path):
+    (tmp_path / "r.yaml").write_text("robot: {L0: 180, n: 9, a: 8, holes: 12}\nrouting:\n  phi: 30\n")
+    r = run("solve", tmp_path / "r.yaml", "-d", "5", "--model", "mechanics", "--json", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert list(doc["cables"]) == ["cable"] and "tension_EI_per_mm2" in doc["cables"]["cable"]
+    assert doc["loads"] == {}
+
+
+def test_loads_alone_need_no_cable_named(tmp_path):
+    r = run("solve", TWO, "--model", "mechanics", "--json", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)  # an axial payload far below Euler's load: the robot stays straight
+    assert doc["tip_mm"] == pytest.approx([0, 0, 200], abs=1e-12)
+    assert all(c["tension_N"] == 0 and c["pull_mm"] is None for c in doc["cables"].values())
+
+
+@pytest.mark.parametrize("args,code,message", [
+    (["-d", "s1a=2"], 2, "loads: the kinematic model has no forces: a file with loads needs --model mechanics"),
+    (["-t", "s1a=2", "--model", "mechanics", "-t", "s1a=3"], 2, "cable 's1a' is given twice"),
+    (["-t", "s1a=-1", "--model", "mechanics"], 2, "a cable cannot push"),
+    (["-t", "s1a=1", "-d", "s1a=1", "--model", "mechanics"], 2, "given both a pull and a tension"),
+    (["-d", "s2a=0", "--model", "mechanics", "-t", "s2b=20000"], 1, "load fraction"),
+])
+def test_mistakes_and_failures_exit_with_one_line(tmp_path, args, code, message):
+    r = run("solve", TWO, *args, "-o", tmp_path / "p.csv")
+    assert r.exit_code == code, r.stderr
+    assert message in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "p.csv").exists()
+
+
+def test_tension_needs_the_stiffness_and_the_kinematic_model_has_none(tmp_path):
+    (tmp_path / "r.yaml").write_text("robot: {L0: 180, n: 9, a: 8, holes: 12}\nrouting:\n  phi: 30\n")
+    r = run("solve", tmp_path / "r.yaml", "-t", "1", "--model", "mechanics", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 2 and "E (MPa) and backbone_diameter (mm)" in r.stderr
+    r = run("solve", tmp_path / "r.yaml", "-t", "1", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 2 and "-t needs --model mechanics" in r.stderr
+
+
+def test_a_mechanics_sweep_of_the_two_section_robot(tmp_path):
+    r = run("sweep", TWO, "--model", "mechanics", "--cable", "s2a", "--start", "0", "--stop", "4", "--num", "3",
+            "-t", "s1b=0.5", "-o", tmp_path / "s")
+    assert r.exit_code == 0, r.stderr
+    header = (tmp_path / "s" / "tip.csv").read_text().splitlines()[0]
+    assert "s2a_tension_N" in header and "s1b_tension_N" in header
