@@ -31,7 +31,8 @@ def test_tension_and_pull_on_the_two_section_robot(tmp_path):
     assert doc["loads"] == {"tip_force_N": [0, 0, -0.02]}
     # the pull that -t made, given back with -d, gives the tension back
     pull = cables["s1a"]["pull_mm"]
-    r = run("solve", TWO, "--model", "mechanics", "-d", f"s1a={pull!r}", "-d", "s2b=3", "--json", "-o", tmp_path / "q.csv")
+    r = run("solve", TWO, "--model", "mechanics", "-d", f"s1a={pull!r}", "-d", "s2b=3", "--json",
+            "-o", tmp_path / "q.csv")
     assert json.loads(r.stdout)["cables"]["s1a"]["tension_N"] == pytest.approx(1.0, rel=1e-9)
     assert "s1a_tension_N" in (tmp_path / "q.csv").read_text().splitlines()[0]
 
