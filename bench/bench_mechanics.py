@@ -2,16 +2,26 @@
 the paper's routings, and the speed of one converged profile and of a warm-started sweep,
 compared in the same run with a plain scipy SLSQP on the same discretised energy.
 
-Run: .venv/bin/python bench/bench_mechanics.py
+Also the two-section robot of routings/two_section.yaml (six cables, a tip load): one profile
+and a 100-step tension sweep; and one warm profile against B, a bare python start-up.
+
+Run: .venv/bin/python bench/bench_mechanics.py [--quick]
 """
 
+import math
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize
 
 from cablebot import Robot
-from cablebot.mechanics import DEFAULT_ELEMENTS, _Rod, solve_rod, solve_rod_pulls
+from cablebot.mechanics import DEFAULT_ELEMENTS, solve_rod, solve_rod_pulls
+from cablebot.rod import solve_rod_cables, sweep_rod_cables
+from cablebot.rod.discrete import Grid, Shape
+from cablebot.routing_file import load_routing_file
 
 ROBOT = Robot(180, 9, 8, 12)
 ROUTINGS = {"straight": 0, "phi30": 30, "phi60": 60, "mixed": [30, 30, 30, 30, 0, -30, -30, -30, -30]}
@@ -36,29 +46,60 @@ def convergence() -> None:
 
 def slsqp_profile(routing, pull, m):
     """A plain SLSQP on the same discretised energy and constraint (numerical gradients)."""
-    rod = _Rod(ROBOT, routing, m)
-    total = float(sum(np.linalg.norm(np.diff(rod.holes(*rod.shape(np.zeros((1, rod.count, 3)))[:2])[0], axis=0),
-                                     axis=1)))
-    k = np.tile(rod.h * rod.stiffness, rod.count)
+    alpha = np.concatenate([[0.0], np.cumsum(routing.phi_rad)])
+    rod = Grid(ROBOT, alpha[None], [ROBOT.n], m)
+    total = float(rod.rest_lengths[0])
+    k = rod.k_diag
 
     def length(x):
-        frames, nodes, _, _ = rod.shape(x.reshape(1, -1, 3))
-        return float(np.linalg.norm(np.diff(rod.holes(frames, nodes)[0], axis=0), axis=1).sum())
+        return float(Shape(rod, x.reshape(-1, 3)).lengths(rod)[0])
 
     res = minimize(lambda x: 0.5 * float(k @ (x * x)), np.zeros(3 * rod.count), jac=lambda x: k * x,
                    constraints=[{"type": "eq", "fun": lambda x: length(x) - (total - pull)}], method="SLSQP",
                    options={"ftol": 1e-14, "maxiter": 1000})
-    frames, nodes, _, _ = rod.shape(res.x.reshape(1, -1, 3))
-    return nodes[0, -1]
+    return Shape(rod, res.x.reshape(-1, 3)).p[-1]
+
+
+def bare_python() -> float:
+    """B: a bare `python -c "import numpy, yaml"`, best of 5, s."""
+    best = math.inf
+    for _ in range(5):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import numpy, yaml"], check=True)
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def two_section() -> None:
+    """The two-section robot, six cables, a tip load: one profile and a 100-step tension sweep."""
+    spec = load_routing_file(Path(__file__).parent.parent / "routings" / "two_section.yaml")
+    inputs = {"s1a": 2.0, "s2b": 3.0}
+    solve_rod_cables(spec.robot, spec.cables, inputs, {"s2c": 0.5}, spec.loads)
+    best = math.inf
+    for _ in range(5):
+        start = time.perf_counter()
+        solve_rod_cables(spec.robot, spec.cables, inputs, {"s2c": 0.5}, spec.loads)
+        best = min(best, time.perf_counter() - start)
+    steps = [(inputs, {"s2c": t}) for t in np.linspace(0.05, 2.0, 100)]
+    start = time.perf_counter()
+    sweep_rod_cables(spec.robot, spec.cables, steps, spec.loads)
+    per = (time.perf_counter() - start) / len(steps)
+    print(f"two-section robot, 6 cables (2 held, 1 tension, 3 free), tip load: one profile {best * 1e3:.1f} ms; "
+          f"100-step tension sweep {per * 1e3:.1f} ms per profile (target 20 ms)")
 
 
 def speed() -> None:
     routing = ROBOT.routing(ROUTINGS["mixed"])
     solve_rod(ROBOT, routing, 10.0)
-    start = time.perf_counter()
-    for _ in range(10):
+    single = math.inf
+    for _ in range(20):
+        start = time.perf_counter()
         profile = solve_rod(ROBOT, routing, 10.0)
-    single = (time.perf_counter() - start) / 10
+        single = min(single, time.perf_counter() - start)
+    b = bare_python()
+    print(f"B = bare python -c 'import numpy, yaml': {b * 1e3:.0f} ms (this run)")
+    print(f"one rod profile, warm (mixed routing, 10 mm): {single * 1e3:.2f} ms = {single / b:.4f} B "
+          "(issue 15 target <= 0.015 B)")
     pulls = np.linspace(0, 20, 201)
     start = time.perf_counter()
     solve_rod_pulls(ROBOT, routing, pulls)
@@ -73,5 +114,7 @@ def speed() -> None:
 
 
 if __name__ == "__main__":
-    convergence()
     speed()
+    two_section()
+    if "--quick" not in sys.argv:
+        convergence()

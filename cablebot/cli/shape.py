@@ -75,7 +75,7 @@ def solve(
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics)
     if not pulls and model is not Model.mechanics:
-        raise InputError("missing: give the pull with -d MM (or -d NAME=MM per cable)", field="option -d/--pull")
+        raise InputError("missing (see cablebot solve --help)", field="option -d/--pull")
     start = time.perf_counter()
     if model is Model.mechanics:
         profile = solve_rod_profile(spec, pulls, tensions, elements)
