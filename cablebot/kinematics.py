@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -16,6 +16,7 @@ import numpy as np
 from .branch import branches, natural_branches, solve_on_branch
 from .errors import InputError, UnreachablePullError
 from .model import _BYTES_PER_DISK, Robot, Routing, _memory_text, cable_segment_lengths, check_model
+from .physical import check_shapes
 from .segment import SolverOptions, chord_and_rotation
 
 DEFAULT_OPTIONS = SolverOptions()
@@ -81,12 +82,15 @@ class Sweep(_Solution):
         w = self.frames[:, -1, :, 2]
         return np.degrees(np.arctan2(np.hypot(w[:, 0], w[:, 1]), w[:, 2]))
 
+    @cached_property
+    def physical(self) -> np.ndarray:
+        """(P,) bool: the shape at each pull is physically possible (nothing below the base plane,
+        no two disks through each other; see cablebot.physical)."""
+        return check_shapes(self.robot, self.points, self.frames).valid
+
     def warnings(self, i: int) -> tuple[str, ...]:
-        """Human-readable warnings for the i-th pull (disks that touch)."""
-        if self.disk_gap_mm is None:
-            return ()
-        return tuple(f"disks {k} and {k + 1} touch (overlap {-gap:.3f} mm)"
-                     for k, gap in enumerate(self.disk_gap_mm[i]) if gap <= 0.0)
+        """Human-readable warnings for the i-th pull: shapes that are not physically possible."""
+        return check_shapes(self.robot, self.points[i], self.frames[i]).warnings(0)
 
     def profile(self, i: int) -> Profile:
         """The i-th pull as a Profile."""
@@ -94,8 +98,7 @@ class Sweep(_Solution):
         return Profile(robot=self.robot, routing=self.routing, pull_mm=float(self.pulls_mm[i]),
                        points=self.points[i], holes=self.holes[i], frames=self.frames[i],
                        residuals=self.residuals[i], objective=self.objective[i],
-                       iterations=self.iterations[i], disk_gap_mm=gap, options=self.options,
-                       warnings=self.warnings(i))
+                       iterations=self.iterations[i], disk_gap_mm=gap, options=self.options)
 
 
 class Shape:
@@ -123,14 +126,19 @@ class Shape:
         w = self.frames[-1, :, 2]
         return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
 
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """Human-readable warnings where the shape is not physically possible: the backbone or a
+        disk below the base plane, disks through each other (cablebot.physical)."""
+        return check_shapes(self.robot, self.points, self.frames).warnings(0)
+
 
 @dataclass(frozen=True)
 class Profile(_Solution, Shape):
     """The robot's shape at one pull: fields as in Sweep without the leading pull axis, and
-    the warnings (disks that touch)."""
+    the warnings where it is not physically possible."""
 
     pull_mm: float
-    warnings: tuple[str, ...] = field(default=())
 
     @property
     def max_residual_mm(self) -> float:

@@ -46,8 +46,8 @@ _REFINED_MINIMA = 3
 _GOLDEN_ITERATIONS = 40
 #: Pulls in the scan of largest_physical_pull before the bisection.
 SCAN_PULLS = 64
-#: Disk pairs tested at once (bounds the temporaries: about 2 KiB a pair).
-_PAIR_CHUNK = 200_000
+#: Disk pairs (times pulls) whose centres are compared at once: bounds the temporaries.
+_PAIR_CHUNK = 1_000_000
 
 
 def disk_radius(robot) -> float:
@@ -134,21 +134,21 @@ def check_shapes(robot, points, frames) -> PhysicalCheck:
     pairs = np.stack([i, j], axis=1)
     hit = np.zeros((len(points), len(pairs)), dtype=bool)
     # bounding spheres of the cylinders: centres 2 R' apart or more cannot meet
-    reach = 2.0 * math.hypot(radius, thick / 2)
-    for start in range(0, len(pairs), max(1, _PAIR_CHUNK // max(1, len(points)))):
-        q = slice(start, start + max(1, _PAIR_CHUNK // max(1, len(points))))
-        pi, pj = i[q], j[q]
-        near = np.linalg.norm(points[:, pj] - points[:, pi], axis=-1) < reach  # (P, q)
-        if not near.any():
+    reach2 = 4.0 * (radius * radius + thick * thick / 4)
+    step = max(1, _PAIR_CHUNK // max(1, len(pairs)))
+    for first in range(0, len(points) if len(pairs) else 0, step):
+        diff = points[first:first + step, j] - points[first:first + step, i]  # (p, Q, 3)
+        pp, qq = np.nonzero(np.einsum("pqk,pqk->pq", diff, diff) < reach2)
+        if len(pp) == 0:
             continue
-        pp, qq = np.nonzero(near)
-        ca, fa = points[pp, pi[qq]], frames[pp, pi[qq]]
-        cb, fb = points[pp, pj[qq]], frames[pp, pj[qq]]
+        pp += first
+        ca, fa = points[pp, i[qq]], frames[pp, i[qq]]
+        cb, fb = points[pp, j[qq]], frames[pp, j[qq]]
         meet = thin_disks_intersect(ca, fa[..., 2], cb, fb[..., 2], radius)
         if thick > 0:
             rest = ~meet
             meet[rest] = disk_distance(ca[rest], fa[rest], cb[rest], fb[rest], radius) < thick
-        hit[pp, start + qq] = meet
+        hit[pp, qq] = meet
     return PhysicalCheck(backbone_z_mm=points[:, 1:, 2], disk_low_mm=disk_low, neighbour_gap_mm=gap,
                          pairs=pairs, pair_hit=hit)
 

@@ -200,8 +200,11 @@ def test_disk_contact_is_a_warning_where_the_disks_really_touch():
     # of disk k reaches the mid-plane when (t/2) cos(D/2) + R sin(D/2) = l0/2
     half = [b for b in np.linspace(0.01, 1.5, 2000) if math.cos(b) + 10 * math.sin(b) >= 10][0]
     touching_pull = 2 * 9 * 8 * math.sin(half)
-    assert solve(robot, robot.routing(0), touching_pull - 0.5).warnings == ()
-    warned = solve(robot, robot.routing(0), touching_pull + 0.5).warnings
+    def touching(pull):  # (the arc has closed by then: the base-plane warnings come too)
+        return [w for w in solve(robot, robot.routing(0), pull).warnings if "touch" in w]
+
+    assert touching(touching_pull - 0.5) == []
+    warned = touching(touching_pull + 0.5)
     assert len(warned) == 9 and "disks 0 and 1 touch" in warned[0]
 
 

@@ -163,3 +163,35 @@ def test_straight_routing_reaches_the_base_plane_where_the_arc_closes():
     limit = largest_physical_pull(PAPER, PAPER.routing(0), tol_mm=1e-7)
     # far disks never meet first: rims of disks 0 and 9 touch only as the arc closes
     assert limit == pytest.approx(closes, abs=1e-5)
+
+
+def test_the_command_line_flags_impossible_shapes(tmp_path, monkeypatch):
+    import json
+    import os
+
+    os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
+    from typer.testing import CliRunner
+
+    from cablebot.cli import app
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "m.yaml").write_text("robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n"
+                                     "  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n")
+    routing = PAPER.routing(MIXED)
+    limit = largest_physical_pull(PAPER, routing)
+
+    def run(*args):
+        return CliRunner().invoke(app, [str(a) for a in args])
+
+    r = run("sweep", "m.yaml", "--start", 0, "--stop", 60, "--num", 61, "-o", "sw")
+    assert r.exit_code == 0, r.output
+    tip = np.genfromtxt(tmp_path / "sw" / "tip.csv", delimiter=",", names=True)
+    assert np.array_equal(tip["physical"], (tip["pull_mm"] <= limit).astype(float))
+    r = run("solve", "m.yaml", "-d", 40, "-o", "p.csv", "--json")
+    doc = json.loads(r.stdout)
+    assert any("below the base plane" in w for w in doc["warnings"])
+    assert "below the base plane" in run("solve", "m.yaml", "-d", 40, "-o", "p.csv").stderr
+    assert json.loads(run("solve", "m.yaml", "-d", 20, "-o", "p.csv", "--json").stdout)["warnings"] == []
+    doc = json.loads(run("info", "m.yaml", "--json").stdout)
+    assert doc["max_physical_pull_mm"] == pytest.approx(limit, abs=1e-6)
+    assert f"largest physically possible pull: {limit:.4f}" in run("info", "m.yaml").stdout

@@ -135,14 +135,17 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
 
     Example: cablebot info routings/paper_phi30.yaml
     """
+    from ..errors import floor_text
     from ..kinematics import max_pull
     from ..model import cable_segment_lengths
     from ..output import json_text
+    from ..physical import largest_physical_pull
 
     spec = load(routing_file)
     robot = spec.robot
     lengths = [cable_segment_lengths(robot, c.routing) for c in spec.cables]
     limit = max_pull(robot, spec.routing) if len(spec.cables) == 1 else None
+    physical = largest_physical_pull(robot, spec.routing) if limit is not None else None
     if json_:
         cables = [{"name": c.name, "start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
                    "segment_cable_mm": la.tolist(), "La_mm": float(la.sum())}
@@ -153,7 +156,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
                     "cables": cables}
         if limit is not None:
             document |= {"phi_deg": cables[0]["phi_deg"], "segment_cable_mm": cables[0]["segment_cable_mm"],
-                         "La_mm": cables[0]["La_mm"], "max_pull_mm": limit}
+                         "La_mm": cables[0]["La_mm"], "max_pull_mm": limit, "max_physical_pull_mm": physical}
         typer.echo(json_text(document), nl=False)
         return
     out = Console(highlight=False, soft_wrap=True)
@@ -176,7 +179,9 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
             out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
         out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
     if limit is not None:
-        out.print(f"largest reachable pull: {limit:.6f} mm")
+        out.print(f"largest reachable pull: {floor_text(limit)} mm")
+        out.print(f"largest physically possible pull: {floor_text(physical)} mm (approximate, to 1e-6 mm: beyond "
+                  "it the backbone or a disk goes below the base plane, or disks pass through each other)")
 
 
 @app.command()
@@ -267,7 +272,7 @@ def sweep(
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
     with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
         with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file:
-            tables = SweepTables(tip_file, profiles_file, names, list(extra))
+            tables = SweepTables(tip_file, profiles_file, names, list(extra), ["physical"])
             if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
                 shapes, failure = _sweep_one(spec, pulls, tables, advance)
             else:
@@ -312,7 +317,8 @@ def _sweep_one(spec, pulls, tables, advance):
     tips, deflection, bend, residual = [], [], [], 0.0
     for first in range(0, len(reachable), SWEEP_CHUNK):
         r = solve_pulls(spec.robot, spec.routing, reachable[first:first + SWEEP_CHUNK])
-        tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg)
+        tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg,
+                   flags={"physical": r.physical})
         tips.append(r.points[:, -1])
         deflection.append(r.deflection_mm)
         bend.append(r.tip_bend_deg)
@@ -326,13 +332,16 @@ def _sweep_one(spec, pulls, tables, advance):
 
 def _write_stacked(tables, pulls, shapes, extra, advance) -> None:
     """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
+    from ..physical import physical_flags
+
     count = len(shapes["points"])
     pulls = pulls[:count]
     for first in range(0, count, SWEEP_CHUNK):
         part = slice(first, first + SWEEP_CHUNK)
         tables.add(pulls[part], shapes["points"][part], {k: h[part] for k, h in shapes["holes"].items()},
                    shapes["normals"][part], shapes["deflection"][part], shapes["bend"][part],
-                   {k: v[part] for k, v in extra.items()})
+                   {k: v[part] for k, v in extra.items()},
+                   {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])})
         if advance is not None:
             advance(tables.rows, count)
 
@@ -353,6 +362,7 @@ def _stack(shapes, names) -> dict:
     from ..output import cable_holes
 
     return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
+            "frames": np.array([s.frames for s in shapes]), "robot": shapes[0].robot,
             "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
             "deflection": np.array([s.deflection_mm for s in shapes]),
             "tips": np.array([s.tip for s in shapes]),

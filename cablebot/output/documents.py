@@ -32,6 +32,7 @@ def profile_summary(profile, solve_time_s: float | None = None, cable_name: str 
                    } | summary | {"tension": profile.tension, "tension_unit": profile.tension_unit,
                                   "energy": profile.energy, "energy_unit": profile.energy_unit,
                                   "cable_length_residual_mm": profile.length_residual_mm,
+                                  "warnings": list(profile.warnings),
                                   "cable_mm": first.tolist()} | rod_summary(profile)
     elif isinstance(profile, Profile):
         summary = {"pull_mm": profile.pull_mm, "max_pull_mm": profile.max_pull_mm,
@@ -43,7 +44,7 @@ def profile_summary(profile, solve_time_s: float | None = None, cable_name: str 
     else:
         summary = {"pulls_mm": dict(profile.pulls_mm)} | summary | {
             "max_cable_residual_mm": profile.max_residual_mm,
-            "slack_mm": dict(profile.slack_mm),
+            "slack_mm": dict(profile.slack_mm), "warnings": list(profile.warnings),
             "cables_mm": {name: h.tolist() for name, h in holes.items()}}
     if solve_time_s is not None:
         summary["solve_time_s"] = solve_time_s

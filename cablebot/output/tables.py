@@ -136,19 +136,22 @@ class SweepTables:
     the pulls are solved: memory stays bounded by a chunk whatever the number of pulls.
 
     ``add`` takes the arrays of some pulls: points, normals, holes[name] (P, n+1, 3) mm,
-    deflection and bend (P,), extra {name: (P,)}; ``rows`` counts the pulls written.
+    deflection and bend (P,), extra {name: (P,)} (in both tables), flags {name: (P,) bool}
+    (tip.csv only, as 1 or 0); ``rows`` counts the pulls written.
     """
 
-    def __init__(self, tip_file, profiles_file, cable_names, extra_names=()) -> None:
+    def __init__(self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=()) -> None:
         self.tip_file, self.profiles_file = tip_file, profiles_file
         self.rows = 0
-        tip_file.write(",".join(TIP_COLUMNS + list(extra_names)) + "\n")
+        tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names)) + "\n")
         profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
 
-    def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None):
+    def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None,
+            flags: dict | None = None):
         extra = extra or {}
         pulls = np.asarray(pulls_mm, float)
-        table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values()])
+        table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values(),
+                                 *(np.asarray(v, dtype=float) for v in (flags or {}).values())])
         for text in _numeric_text(table):
             self.tip_file.write(text)
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
