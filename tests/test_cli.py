@@ -164,7 +164,7 @@ def test_sweep_writes_tip_and_profiles(work):
     assert r.stdout == ""
     folder = work / "outputs" / "mixed_sweep"
     tip_lines = (folder / "tip.csv").read_text().splitlines()
-    assert tip_lines[0] == "pull_mm,tip_x_mm,tip_y_mm,tip_z_mm,deflection_mm,tip_bend_deg"
+    assert tip_lines[0] == "pull_mm,tip_x_mm,tip_y_mm,tip_z_mm,deflection_mm,tip_bend_deg,physical"
     tip = np.loadtxt(folder / "tip.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(tip[:, 0], np.arange(21) * 0.5)
     np.testing.assert_allclose(tip[:, 4], np.linalg.norm(tip[:, 1:4] - [0, 0, 180], axis=1), atol=1e-9)
