@@ -21,94 +21,17 @@ import sys
 import warnings
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
-from rich.console import Console
-from rich.markup import escape
-from typer.core import TyperGroup, TyperOption
 
 from ..errors import CablebotError, InputError
-
-try:  # Typer 0.2x ships its own copy of Click
-    from typer import _click as click
-except ImportError:  # pragma: no cover - older Typer uses Click itself
-    import click  # type: ignore[no-redef, import-not-found, unused-ignore]
-
-err = Console(stderr=True, highlight=False, soft_wrap=True)
-
-
-def print_error(message: str) -> None:
-    """One ``error: ...`` line on stderr, shown even with --quiet."""
-    quiet, err.quiet = err.quiet, False
-    err.print(f"[bold red]error:[/] {escape(message)}", markup=True, soft_wrap=True)
-    err.quiet = quiet
-
-
-def _reflow(text: str | None) -> str | None:
-    """Help text from a docstring: each paragraph one line, so that it wraps to the terminal."""
-    if not text:
-        return text
-    paragraphs = re.split(r"\n\s*\n", text.strip())
-    return "\n\n".join(p if p.startswith("\b") else " ".join(line.strip() for line in p.splitlines())
-                       for p in paragraphs)
-
-
-def _set_quiet(ctx, param, value: bool) -> None:
-    if value:
-        err.quiet = True
-
-
-class _Group(TyperGroup):
-    """The app: every command gets -q/--quiet and help that wraps; a usage error (a missing or
-    unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code 2, as
-    every other error, not Click's usage block."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self.help = _reflow(self.help)
-        for command in self.commands.values():
-            command.help = _reflow(command.help)
-            command.params.append(TyperOption(
-                param_decls=["-q", "--quiet"], is_flag=True, expose_value=False, is_eager=True,
-                callback=_set_quiet, help="No summary on stderr; errors are still shown."))
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        err.quiet = False
-        if not standalone_mode:
-            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
-        try:
-            code = super().main(args, prog_name, complete_var, False, **extra)
-        except click.exceptions.NoArgsIsHelpError as e:  # the help is shown: nothing is wrong to say
-            if e.message.strip():
-                click.echo(e.message, err=True)
-            code = e.exit_code
-        except click.exceptions.Abort:
-            code = 1
-        except click.exceptions.ClickException as e:
-            print_error(_usage_line(e))
-            code = e.exit_code
-        sys.exit(code if isinstance(code, int) else 0)
-
-
-def _usage_line(e: click.exceptions.ClickException) -> str:
-    """Click's message for a usage error, as cablebot says it: ``option -d/--pull: missing``."""
-    param = getattr(e, "param", None)
-    if isinstance(e, click.exceptions.BadParameter) and param is not None:
-        kind = "option" if param.param_type_name == "option" else "argument"
-        names = "/".join(param.opts + param.secondary_opts) if kind == "option" else param.human_readable_name
-        text = f"{kind} {names}: " + ("missing" if isinstance(e, click.exceptions.MissingParameter) else e.message)
-    else:
-        text = e.format_message()
-        text = text[:1].lower() + text[1:]
-    ctx = getattr(e, "ctx", None)
-    return text.rstrip(".") + (f" (see {ctx.command_path} --help)" if ctx is not None else "")
-
+from .group import CablebotGroup, err, print_error
 
 app = typer.Typer(
     help="Shape of a cable-driven continuum robot for any disk-and-hole cable routing.\n\n"
          "Example: cablebot solve routings/paper_mixed.yaml -d 15",
-    cls=_Group, no_args_is_help=True, pretty_exceptions_enable=False,
+    cls=CablebotGroup, no_args_is_help=True, pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
@@ -310,7 +233,6 @@ def run_json(inputs: dict) -> str:
     """run.json of an output folder: what made it (version, command line, every input file with
     its SHA-256, the model and the options), so that a result can be traced and redone."""
     import hashlib
-    import sys
 
     from ..output import document, json_text
 

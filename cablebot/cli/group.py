@@ -1,0 +1,92 @@
+"""The app's command group: the habits every command shares without writing them.
+
+Every command gets -q/--quiet (no summary on stderr; errors are still shown) and help whose
+paragraphs wrap to the terminal (a docstring's line breaks are not kept); a usage error (a
+missing or unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code
+2, like every other error, not Click's usage block.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from typing import Any
+
+from rich.console import Console
+from rich.markup import escape
+from typer.core import TyperGroup, TyperOption
+
+try:  # Typer 0.2x ships its own copy of Click
+    from typer import _click as click
+except ImportError:  # pragma: no cover - older Typer uses Click itself
+    import click  # type: ignore[no-redef, import-not-found, unused-ignore]
+
+#: Diagnostics go to stderr; data to stdout or files.
+err = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+def print_error(message: str) -> None:
+    """One ``error: ...`` line on stderr, shown even with --quiet."""
+    quiet, err.quiet = err.quiet, False
+    err.print(f"[bold red]error:[/] {escape(message)}", markup=True, soft_wrap=True)
+    err.quiet = quiet
+
+
+def _reflow(text: str | None) -> str | None:
+    """Help text from a docstring: each paragraph one line, so that it wraps to the terminal."""
+    if not text:
+        return text
+    paragraphs = re.split(r"\n\s*\n", text.strip())
+    return "\n\n".join(p if p.startswith("\b") else " ".join(line.strip() for line in p.splitlines())
+                       for p in paragraphs)
+
+
+def _set_quiet(ctx, param, value: bool) -> None:
+    if value:
+        err.quiet = True
+
+
+class CablebotGroup(TyperGroup):
+    """The app: every command gets -q/--quiet and help that wraps; a usage error (a missing or
+    unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code 2, as
+    every other error, not Click's usage block."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.help = _reflow(self.help)
+        for command in self.commands.values():
+            command.help = _reflow(command.help)
+            command.params.append(TyperOption(
+                param_decls=["-q", "--quiet"], is_flag=True, expose_value=False, is_eager=True,
+                callback=_set_quiet, help="No summary on stderr; errors are still shown."))
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        err.quiet = False
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, False, **extra)
+        except click.exceptions.NoArgsIsHelpError as e:  # the help is shown: nothing is wrong to say
+            if e.message.strip():
+                click.echo(e.message, err=True)
+            code = e.exit_code
+        except click.exceptions.Abort:
+            code = 1
+        except click.exceptions.ClickException as e:
+            print_error(_usage_line(e))
+            code = e.exit_code
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+def _usage_line(e: click.exceptions.ClickException) -> str:
+    """Click's message for a usage error, as cablebot says it: ``option -d/--pull: missing``."""
+    param = getattr(e, "param", None)
+    if isinstance(e, click.exceptions.BadParameter) and param is not None:
+        kind = "option" if param.param_type_name == "option" else "argument"
+        names = "/".join(param.opts + param.secondary_opts) if kind == "option" else param.human_readable_name
+        text = f"{kind} {names}: " + ("missing" if isinstance(e, click.exceptions.MissingParameter) else e.message)
+    else:
+        text = e.format_message()
+        text = text[:1].lower() + text[1:]
+    ctx = getattr(e, "ctx", None)
+    return text.rstrip(".") + (f" (see {ctx.command_path} --help)" if ctx is not None else "")
