@@ -4,6 +4,7 @@ Run: .venv/bin/python bench/bench_solver.py
 """
 
 import statistics
+import subprocess
 import sys
 import time
 import tracemalloc
@@ -31,7 +32,34 @@ def best_of(fun, repeat):
     return min(times), statistics.median(times)
 
 
+#: The first solve() of a fresh process, solver time only (issue 15, row 2).
+FIRST_SOLVE = """
+import time
+from cablebot import Robot, solve
+robot = Robot(L0=180, n=9, a=8, holes=12)
+routing = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
+start = time.perf_counter()
+solve(robot, routing, 15.0)
+print(time.perf_counter() - start)
+"""
+
+
+def first_solve_against_b(repeat=15):
+    """Median first solve() in a fresh process and B (python -c "import numpy, yaml"), run alternately."""
+    base, first = [], []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import numpy, yaml"], check=True)
+        base.append(time.perf_counter() - start)
+        out = subprocess.run([sys.executable, "-c", FIRST_SOLVE], check=True, capture_output=True, text=True)
+        first.append(float(out.stdout))
+    return statistics.median(first), statistics.median(base)
+
+
 def main() -> None:
+    first, base = first_solve_against_b()
+    print(f"first solve() in a fresh process (solver time only, paper mixed routing, 15 mm): {first * 1e3:.1f} ms "
+          f"= {first / base:.3f} B, B = {base * 1e3:.0f} ms (medians of 15; target: at most 0.05 B)")
     natural_branches.cache_clear()
     start = time.perf_counter()
     solve(ROBOT, ROUTING, 15.0)

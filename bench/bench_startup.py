@@ -1,4 +1,8 @@
-"""End-to-end time of `cablebot solve` against `python -c "import numpy, yaml"`, same machine, same run.
+"""End-to-end time of `cablebot solve` against B = `python -c "import numpy, yaml"`, same machine, same run.
+
+Issue 15, row 1: the whole process of `cablebot solve routings/paper_mixed.yaml -d 15`, target
+at most 1.6 B. The two commands are run alternately, so that the machine's load (2 cores,
+shared) falls on both alike; the medians and their ratio are printed.
 
 numpy and yaml come with their bytecode compiled at install; cablebot, installed editable,
 gets its bytecode on its first run, as any Python program does. Where PYTHONDONTWRITEBYTECODE
@@ -18,25 +22,29 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CABLEBOT = Path(sys.executable).with_name("cablebot")
+REPEAT = 21
 
 
-def median_time(cmd, repeat=15):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+def timed(cmd) -> float:
+    start = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
+    return time.perf_counter() - start
 
 
 def main() -> None:
     compileall.compile_dir(ROOT / "cablebot", quiet=1)
     out = Path(tempfile.mkdtemp()) / "p.csv"
-    base = median_time([sys.executable, "-c", "import numpy, yaml"])
-    solve = median_time([str(CABLEBOT), "solve", "routings/paper_mixed.yaml", "-d", "15", "-o", str(out)])
-    print(f'python -c "import numpy, yaml": {base * 1e3:.0f} ms (median of 15)')
-    print(f"cablebot solve routings/paper_mixed.yaml -d 15: {solve * 1e3:.0f} ms (median of 15)")
-    print(f"ratio: {solve / base:.2f} (target: at most 2.5)")
+    base_cmd = [sys.executable, "-c", "import numpy, yaml"]
+    solve_cmd = [str(CABLEBOT), "solve", "routings/paper_mixed.yaml", "-d", "15", "-o", str(out)]
+    timed(base_cmd), timed(solve_cmd)  # warm the file cache
+    base, solve = [], []
+    for _ in range(REPEAT):
+        base.append(timed(base_cmd))
+        solve.append(timed(solve_cmd))
+    b, s = statistics.median(base), statistics.median(solve)
+    print(f'B = python -c "import numpy, yaml": {b * 1e3:.0f} ms (median of {REPEAT})')
+    print(f"cablebot solve routings/paper_mixed.yaml -d 15, whole process: {s * 1e3:.0f} ms = {s / b:.2f} B "
+          "(target: at most 1.6 B)")
 
 
 if __name__ == "__main__":

@@ -36,7 +36,7 @@ def test_solve_writes_the_profile_to_the_default_file(work):
     r = run("solve", "mixed.yaml", "-d", 15)
     assert r.exit_code == 0, r.stderr
     assert r.stdout == ""  # data in the file, the summary on stderr
-    assert "outputs/mixed_d15.csv" in r.stderr and "largest reachable" in r.stderr
+    assert "outputs/mixed_d15.csv" in r.stderr and "pull 15 mm" in r.stderr
     path = work / "outputs" / "mixed_d15.csv"
     header = path.read_text().splitlines()[0]
     assert header == "disk,x_mm,y_mm,z_mm,cable_x_mm,cable_y_mm,cable_z_mm,normal_x,normal_y,normal_z"

@@ -96,6 +96,9 @@ class PlotModel(StrEnum):
 
 ModelOpt = Annotated[Model, typer.Option("--model", help="kinematic: the paper's model (docs/model.md); mechanics: "
                                                         "the elastic rod (docs/mechanics.md).")]
+#: The rod model's default elements per segment (cablebot.rod.api.DEFAULT_ELEMENTS, kept here
+#: so that the commands' defaults need not import the rod model; a test checks they agree).
+DEFAULT_ELEMENTS = 20
 ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", parser=positive_int,
                                           help="Mechanics model: elements per segment.")]
 
@@ -219,7 +222,7 @@ class progress:
         if not err.is_terminal or err.quiet:
             return None
         from rich.progress import Progress
-        self.bar = Progress(console=err, transient=True, redirect_stdout=False, redirect_stderr=False)
+        self.bar = Progress(console=err.console, transient=True, redirect_stdout=False, redirect_stderr=False)
         self.bar.start()
         task = self.bar.add_task(self.what, total=self.total)
         return lambda done, total: self.bar.update(task, completed=done, total=total)

@@ -12,8 +12,6 @@ import re
 import sys
 from typing import Any
 
-from rich.console import Console
-from rich.markup import escape
 from typer.core import TyperGroup, TyperOption
 
 try:  # Typer 0.2x ships its own copy of Click
@@ -21,8 +19,62 @@ try:  # Typer 0.2x ships its own copy of Click
 except ImportError:  # pragma: no cover - older Typer uses Click itself
     import click  # type: ignore[no-redef, import-not-found, unused-ignore]
 
+#: Text Rich would change: markup ([...]), emoji codes (:name:), tabs.
+_RICH_TEXT = re.compile(r"\[|:\S*:|\t")
+
+
+class _Stderr:
+    """The diagnostics console: Rich's on stderr, made on first need. A plain line (a string
+    with no markup, emoji code or tab) is written straight to ``sys.stderr``, as Rich would
+    write it there with ``highlight=False, soft_wrap=True``: importing Rich costs about 20 ms
+    of start-up, more than the solve a summary reports."""
+
+    def __init__(self) -> None:
+        self._console = None
+        self._quiet = False
+
+    @property
+    def console(self):
+        """Rich's Console on stderr."""
+        if self._console is None:
+            from rich.console import Console
+            self._console = Console(stderr=True, highlight=False, soft_wrap=True)
+            self._console.quiet = self._quiet
+        return self._console
+
+    @property
+    def quiet(self) -> bool:
+        return self._quiet
+
+    @quiet.setter
+    def quiet(self, value: bool) -> None:
+        self._quiet = value
+        if self._console is not None:
+            self._console.quiet = value
+
+    @property
+    def is_terminal(self) -> bool:
+        return self.console.is_terminal
+
+    def print(self, *objects, markup: bool | None = None, **options) -> None:
+        plain = (len(objects) == 1 and isinstance(objects[0], str) and not markup
+                 and set(options) <= {"soft_wrap"} and not _RICH_TEXT.search(objects[0]))
+        if not plain:
+            self.console.print(*objects, markup=markup, **options)
+        elif not self._quiet:
+            sys.stderr.write(objects[0] + "\n")
+            sys.stderr.flush()
+
+
 #: Diagnostics go to stderr; data to stdout or files.
-err = Console(stderr=True, highlight=False, soft_wrap=True)
+err = _Stderr()
+
+
+def escape(text: str) -> str:
+    """Rich's markup escape (imported when needed)."""
+    from rich.markup import escape as rich_escape
+
+    return rich_escape(text)
 
 
 def print_error(message: str) -> None:

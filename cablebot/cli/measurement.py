@@ -9,8 +9,8 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
-from ..mechanics import DEFAULT_ELEMENTS
 from .common import (
+    DEFAULT_ELEMENTS,
     ElementsOpt,
     JsonOpt,
     RoutingArg,

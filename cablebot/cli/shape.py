@@ -7,11 +7,10 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
 from ..errors import InputError, UnreachablePullError
-from ..mechanics import DEFAULT_ELEMENTS
 from .common import (
+    DEFAULT_ELEMENTS,
     ElementsOpt,
     JsonOpt,
     Model,
@@ -110,7 +109,8 @@ def solve(
             for line in summary_lines(profile):
                 err.print(line)
     elif len(spec.cables) == 1:
-        err.print(f"{routing_file}: pull {profile.pull_mm:g} mm (largest reachable {profile.max_pull_mm:.3f} mm)")
+        # (the largest reachable pull is not traced for a summary: `info` gives it)
+        err.print(f"{routing_file}: pull {profile.pull_mm:g} mm")
     else:
         given = ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items()) or "none"
         err.print(f"{routing_file}: pulls {given}")
@@ -159,6 +159,8 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
                          "La_mm": cables[0]["La_mm"], "max_pull_mm": limit, "max_physical_pull_mm": physical}
         typer.echo(json_text(document), nl=False)
         return
+    from rich.console import Console
+
     out = Console(highlight=False, soft_wrap=True)
     if spec.name:
         out.print(spec.name)

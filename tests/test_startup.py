@@ -1,0 +1,58 @@
+"""What `cablebot solve` leaves out of its start-up, and what it must still print the same."""
+
+import io
+import subprocess
+import sys
+
+from rich.console import Console
+
+from cablebot import Robot, max_pull, solve
+from cablebot.branch import branches
+from cablebot.cli.common import DEFAULT_ELEMENTS
+from cablebot.cli.group import _Stderr
+from cablebot.kinematics import DEFAULT_OPTIONS
+from cablebot.rod.api import DEFAULT_ELEMENTS as ROD_DEFAULT_ELEMENTS
+
+MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
+
+
+def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
+    (tmp_path / "m.yaml").write_text(MIXED)
+    code = ("import sys; from cablebot.cli import app\n"
+            "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert r.stdout.strip() == "[]", r.stderr
+    assert "tip        x" in r.stderr and (tmp_path / "p.csv").exists()
+
+
+def test_plain_lines_are_written_as_rich_writes_them(monkeypatch):
+    lines = ["routings/m.yaml: pull 15 mm (largest reachable 142.292 mm)",
+             "  tip        x 43.7484  y 103.1470  z 113.1978 mm", "a: b: c 1e-09 ms", "  wrote outputs/m_d15.csv",
+             "  [yellow]warning:[/] disks 0 and 1 touch", "phi [30, 30]", "time :clock: x", "tab\there"]
+    for line in lines:
+        rich_out, ours = io.StringIO(), io.StringIO()
+        Console(file=rich_out, highlight=False, soft_wrap=True).print(line, markup="[yellow]" in line)
+        monkeypatch.setattr(sys, "stderr", ours)
+        _Stderr().print(line, markup="[yellow]" in line or None)
+        monkeypatch.undo()
+        assert ours.getvalue() == rich_out.getvalue(), line
+    quiet, out = _Stderr(), io.StringIO()
+    quiet.quiet = True
+    monkeypatch.setattr(sys, "stderr", out)
+    quiet.print("nothing")
+    assert out.getvalue() == ""
+
+
+def test_the_commands_default_elements_are_the_rod_models():
+    assert DEFAULT_ELEMENTS == ROD_DEFAULT_ELEMENTS
+
+
+def test_a_solve_traces_the_branch_only_as_far_as_its_pull():
+    robot = Robot(L0=171, n=9, a=7.25, holes=12)  # a robot no other test traces (the traces are kept)
+    routing = robot.routing([60, 60, 0, -60, -60, 60, 0, 0, -60])
+    profile = solve(robot, routing, 5.0)
+    traced = branches([1.0471975511965976, 0.0], robot.l0, robot.a, DEFAULT_OPTIONS, 1.0)
+    assert all(b.end is None and b.r[-1] < 1 for b in traced)  # traced a little way, not to its end
+    assert profile.max_pull_mm == max_pull(robot, routing) > 100  # asked for: traced to its end
+    assert all(b.end is not None for b in traced)
