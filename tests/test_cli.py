@@ -69,7 +69,7 @@ def test_solve_to_stdout_and_json(work):
     assert doc["output"] == "p.csv" and (work / "p.csv").exists()
     assert doc["tip_mm"] == pytest.approx([34.4584, 77.6923, 147.9473], abs=1e-4)  # MODEL.md
     assert doc["max_cable_residual_mm"] < 1e-9
-    assert {"pull_mm", "max_pull_mm", "tip_deflection_mm", "tip_bend_deg", "solve_time_s"} <= set(doc)
+    assert {"pulls_mm", "max_pull_mm", "tip_deflection_mm", "tip_bend_deg", "timing"} <= set(doc)
 
 
 @pytest.mark.parametrize("args,code,message", [
@@ -118,8 +118,8 @@ def test_info(work):
     assert r.exit_code == 0
     assert "La (cable inside the robot): 183.393757 mm" in r.stdout  # MODEL.md: 183.3938
     doc = json.loads(run("info", "mixed.yaml", "--json").stdout)
-    assert doc["La_mm"] == pytest.approx(183.3938, abs=1e-4)
-    assert len(doc["segment_cable_mm"]) == 9
+    assert doc["cables"]["cable"]["La_mm"] == pytest.approx(183.3938, abs=1e-4)
+    assert len(doc["cables"]["cable"]["segment_cable_mm"]) == 9
 
 
 def test_version_and_help_with_an_example_for_every_command():

@@ -80,7 +80,7 @@ def test_design_and_reach_commands(tmp_path):
     r = CliRunner().invoke(app, ["design", str(tmp_path / "robot.yaml"), "--tip", *map(str, target.tip), "--top", "2",
                                  "--json", "-o", str(tmp_path / "des")])
     assert r.exit_code == 0, r.stderr
-    found = json.loads(r.stdout)
+    found = json.loads(r.stdout)["designs"]
     assert len(found) == 2 and {"phi", "pull_mm", "tip_error_mm", "file"} <= set(found[0])
     spec = load_routing_file(found[0]["file"])  # what `cablebot solve` reads
     assert list(spec.routing.phi_deg) == found[0]["phi"]

@@ -42,7 +42,9 @@ def test_one_cable_json_names_the_cable_cable(tmp_path):
     r = run("solve", tmp_path / "r.yaml", "-d", "5", "--model", "mechanics", "--json", "-o", tmp_path / "p.csv")
     assert r.exit_code == 0, r.stderr
     doc = json.loads(r.stdout)
-    assert list(doc["cables"]) == ["cable"] and "tension_EI_per_mm2" in doc["cables"]["cable"]
+    cable = doc["cables"]["cable"]  # no E: the tension in EI/mm^2 (docs/json-schema.md), none in newtons
+    assert list(doc["cables"]) == ["cable"] and cable["tension_unit"] == "EI/mm^2" and cable["tension"] > 0
+    assert cable["tension_N"] is None
     assert doc["loads"] == {}
 
 

@@ -187,7 +187,7 @@ def test_mechanics_on_the_command_line(tmp_path):
     assert table[0, 10] == pytest.approx(rod.tension, rel=1e-10)
     r = run(app, ["contrast", str(tmp_path / "r.yaml"), "-d", "5", "-d", "10", "--json", "-o", str(tmp_path / "c")])
     assert r.exit_code == 0, r.stderr
-    rows = json.loads(r.stdout)
+    rows = json.loads(r.stdout)["pulls"]
     assert [row["pull_mm"] for row in rows] == [5.0, 10.0]
     assert {"pull_mm", "max_distance_mm", "tip_distance_mm", "pct_of_deflection", "tension"} <= set(rows[1])
     assert rows[1]["max_distance_mm"] == pytest.approx(2.78, abs=0.02)  # MECHANICS.md: 2.8 mm at 10 mm

@@ -45,7 +45,7 @@ def reach(
     """
 
     from ..design import reach as find_pull
-    from ..output import file_target, json_text, profile_csv, write_text
+    from ..output import document, file_target, json_text, profile_csv, write_text
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
@@ -57,9 +57,11 @@ def reach(
     path = output or f"outputs/{spec.stem}_reach.csv"
     write_text(path, profile_csv(profile), inputs=[routing_file])
     if json_:
-        typer.echo(json_text({"routing_file": str(routing_file), "target_mm": target.tolist(), "pull_mm": pull,
+        typer.echo(json_text(document({"command": "reach", "routing_file": str(routing_file),
+                                       "target_mm": target.tolist(), "pull_mm": pull,
                               "tip_mm": profile.tip.tolist(), "distance_mm": distance,
-                              "max_pull_mm": profile.max_pull_mm, "output": None if path == "-" else path}), nl=False)
+                              "max_pull_mm": profile.max_pull_mm, "output": None if path == "-" else path})),
+                   nl=False)
         return
     t = profile.tip
     err.print(f"{routing_file}: best pull {pull:.6f} mm puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
@@ -95,7 +97,7 @@ def design(
 
     from ..design import design as search
     from ..measured import load_target_profile
-    from ..output import folder_target, json_text, output_folder
+    from ..output import document, folder_target, json_text, output_folder
     from ..routing_file import load_robot_file, routing_file_text
 
     if (tip is None) == (target is None):
@@ -123,22 +125,24 @@ def design(
                 f"cablebot design, candidate {k} of {len(result.candidates)} for {what}",
                 f"pull {cand.pull_mm:.6f} mm: {error}",
                 f"try: cablebot solve {path} -d {cand.pull_mm!r}"]))
-            entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": cand.pull_mm,
-                     "tip_error_mm": cand.tip_error_mm, "file": str(path)}
-            if cand.profile_rms_mm is not None:
-                entry["profile_rms_mm"] = cand.profile_rms_mm
-            entries.append(entry)
+            entries.append({"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": cand.pull_mm,
+                            "tip_error_mm": cand.tip_error_mm, "profile_rms_mm": cand.profile_rms_mm,
+                            "file": str(path)})
         out.write_text("run.json", run_json(inputs))
     if json_:
-        typer.echo(json_text(entries), nl=False)
+        body = {"command": "design", "robot_file": str(robot_file),
+                "target": {"tip_mm": None if tip is None else list(tip), "profile_file": None if target is None
+                           else str(target)},
+                "routings_searched": result.routings_searched, "designs": entries}
+        typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
     err.print(f"{robot_file}: searched {result.routings_searched:,} routings at {result.ratios} shortening ratios "
               f"in {elapsed:.1f} s; refined the best {result.refined} with the solver")
     if entries:
-        best = entries[0].get("profile_rms_mm", entries[0]["tip_error_mm"])
+        best = entries[0]["profile_rms_mm"] if entries[0]["profile_rms_mm"] is not None else entries[0]["tip_error_mm"]
         if best > 1e-3:
             err.print(f"  the target is not met: the closest design stays {best:.4f} mm from it")
     for e in entries:
-        rms = f"  RMS {e['profile_rms_mm']:.4f} mm" if "profile_rms_mm" in e else ""
+        rms = f"  RMS {e['profile_rms_mm']:.4f} mm" if e["profile_rms_mm"] is not None else ""
         err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  tip error "
                   f"{e['tip_error_mm']:.4f} mm{rms}  -> {e['file']}")
 

@@ -63,7 +63,7 @@ def compare(
     from ..compare import compare as run_compare
     from ..compare import comparison_rows
     from ..measured import load_measured
-    from ..output import csv_text, folder_target, json_text, output_folder
+    from ..output import csv_text, document, folder_target, json_text, output_folder
     from ..plotting import compare_figure
 
     spec = load(routing_file)
@@ -84,17 +84,20 @@ def compare(
         with drawn.open(out) as f:
             compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json(inputs))
-    document = report.nominal.summary()
+    body = {"command": "compare", "routing_file": str(routing_file), "measured_file": str(measured_file),
+            "cable": chosen.name} | report.nominal.summary()
+    body["registration"] = None
     if report.registration is not None:
         reg = report.registration
-        document["registration"] = {"rotation": reg.rotation.tolist(), "angle_deg": reg.angle_deg,
-                                    "translation_mm": reg.translation_mm.tolist(), "basis": reg.basis}
+        body["registration"] = {"rotation": reg.rotation.tolist(), "angle_deg": reg.angle_deg,
+                                "translation_mm": reg.translation_mm.tolist(), "basis": reg.basis}
+    body["fit"] = None
     if report.fitted is not None:
         law = report.fitted.law
-        document["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm} | report.fitted.summary()
-    document["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
+        body["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm} | report.fitted.summary()
+    body["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
     if json_:
-        typer.echo(json_text(document), nl=False)
+        typer.echo(json_text(document(body)), nl=False)
     if len(spec.cables) > 1:
         others = ", ".join(c.name for c in spec.cables if c is not chosen)
         err.print(f"{routing_file}: cable {chosen.name} pulled, the others ({others}) free")
@@ -162,7 +165,7 @@ def contrast(
     from rich.table import Table
 
     from ..mechanics import contrast as run_contrast
-    from ..output import csv_text, folder_target, json_text, output_folder
+    from ..output import csv_text, document, folder_target, json_text, output_folder
     from ..plotting import profiles_figure
 
     spec = load(routing_file)
@@ -187,7 +190,9 @@ def contrast(
                             overlay=rods, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     if json_:
-        typer.echo(json_text(rows), nl=False)
+        body = {"command": "contrast", "routing_file": str(routing_file), "elements_per_segment": elements,
+                "pulls": rows, "files": [str(folder / "contrast.csv"), drawn.shown(folder)]}
+        typer.echo(json_text(document(body)), nl=False)
     table = Table(title=f"{routing_file}: kinematic model against the elastic rod ({elements} elements per segment)")
     for name in ("pull mm", "backbone mm", "%", "holes mm", "%", "tip mm", "%", f"tension {rows[0]['tension_unit']}"):
         table.add_column(name, justify="right")

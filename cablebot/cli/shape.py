@@ -63,7 +63,7 @@ def solve(
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
 
-    from ..output import file_target, json_text, number_text, profile_csv, profile_summary, write_text
+    from ..output import document, file_target, json_text, number_text, profile_csv, profile_summary, write_text
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
@@ -93,9 +93,9 @@ def solve(
     target = output or f"outputs/{spec.stem}_d{label}.csv"
     write_text(target, profile_csv(profile, spec.cables[0].name), inputs=[routing_file])
     if json_:
-        summary = {"routing_file": str(routing_file), "name": spec.name,
-                   "output": None if target == "-" else target} | profile_summary(profile, elapsed, spec.cables[0].name)
-        typer.echo(json_text(summary), nl=False)
+        summary = {"command": "solve", "routing_file": str(routing_file), "name": spec.name,
+                   "output": None if target == "-" else target} | profile_summary(profile, pulls, spec.cables[0].name)
+        typer.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
         return
     tip = profile.tip
     if model is Model.mechanics:
@@ -138,7 +138,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
     from ..errors import floor_text
     from ..kinematics import max_pull
     from ..model import cable_segment_lengths
-    from ..output import json_text
+    from ..output import document, json_text
     from ..physical import largest_physical_pull
 
     spec = load(routing_file)
@@ -147,17 +147,15 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
     limit = max_pull(robot, spec.routing) if len(spec.cables) == 1 else None
     physical = largest_physical_pull(robot, spec.routing) if limit is not None else None
     if json_:
-        cables = [{"name": c.name, "start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
-                   "segment_cable_mm": la.tolist(), "La_mm": float(la.sum())}
-                  for c, la in zip(spec.cables, lengths, strict=True)]
-        document = {"routing_file": str(routing_file), "name": spec.name, "description": spec.description,
-                    "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
-                              "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
-                    "cables": cables}
-        if limit is not None:
-            document |= {"phi_deg": cables[0]["phi_deg"], "segment_cable_mm": cables[0]["segment_cable_mm"],
-                         "La_mm": cables[0]["La_mm"], "max_pull_mm": limit, "max_physical_pull_mm": physical}
-        typer.echo(json_text(document), nl=False)
+        cables = {c.name: {"start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
+                           "segment_cable_mm": la.tolist(), "La_mm": float(la.sum())}
+                  for c, la in zip(spec.cables, lengths, strict=True)}
+        body = {"command": "info", "routing_file": str(routing_file), "name": spec.name,
+                "description": spec.description,
+                "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
+                          "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
+                "cables": cables, "max_pull_mm": limit, "max_physical_pull_mm": physical}
+        typer.echo(json_text(document(body)), nl=False)
         return
     from rich.console import Console
 

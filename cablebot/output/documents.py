@@ -12,54 +12,74 @@ from ..kinematics import Profile
 from .tables import cable_holes
 
 
-def profile_summary(profile, solve_time_s: float | None = None, cable_name: str = "cable") -> dict:
-    """A JSON-ready summary of one profile (plain floats and lists): one cable or several."""
+def cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
+    """The ``cables`` object of a profile document, one shape for every model and cable count:
+    {name: {mode, pull_mm, slack_mm, tension, segment_tensions, tension_unit, tension_N,
+    segment_tensions_N, holes_mm}}. mode is "held" (at pull_mm), "tension" (pulled with a given
+    tension, rod only) or "free"; the tension keys are None where the model has no forces (the
+    kinematic model), tension_N and segment_tensions_N also for a rod without E and diameter."""
     holes = cable_holes(profile, cable_name)
-    summary = {
-        "tip_mm": profile.tip.tolist(),
-        "tip_normal": profile.normals[-1].tolist(),
+    slack = dict(getattr(profile, "slack_mm", None) or {})
+    states = getattr(profile, "cables", None) if hasattr(profile, "tension") else None
+    unit = getattr(profile, "tension_unit", None)
+    entries = {}
+    for name, h in holes.items():
+        state = (states or {}).get(name)
+        if state is not None:  # the rod
+            tensions = list(state.segment_tensions)
+            entry = {"mode": state.mode, "pull_mm": state.pull_mm, "slack_mm": state.slack_mm,
+                     "tension": state.tension, "segment_tensions": tensions, "tension_unit": unit,
+                     "tension_N": state.tension if unit == "N" else None,
+                     "segment_tensions_N": tensions if unit == "N" else None}
+        else:
+            held = pulls_mm.get(name)
+            entry = {"mode": "free" if held is None else "held", "pull_mm": held, "slack_mm": slack.get(name, 0.0),
+                     "tension": None, "segment_tensions": None, "tension_unit": None, "tension_N": None,
+                     "segment_tensions_N": None}
+        entries[name] = entry | {"holes_mm": h}
+    return entries
+
+
+def profile_summary(profile, pulls_mm: dict | None = None, cable_name: str = "cable") -> dict:
+    """The body of a profile document (``solve --json``), the same keys for the kinematic
+    model, several cables and the rod; see docs/json-schema.md."""
+    if pulls_mm is None:
+        pulls_mm = dict(getattr(profile, "pulls_mm", None) or {cable_name: profile.pull_mm})
+    rod = hasattr(profile, "tension")
+    iterations = getattr(profile, "iterations", None)
+    return {
+        "model": "mechanics" if rod else "kinematic",
+        "pulls_mm": dict(pulls_mm),
+        "max_pull_mm": profile.max_pull_mm if isinstance(profile, Profile) else None,
+        "tip_mm": profile.tip,
+        "tip_normal": profile.normals[-1],
         "tip_deflection_mm": profile.deflection_mm,
         "tip_bend_deg": profile.tip_bend_deg,
-        "points_mm": profile.points.tolist(),
-        "normals": profile.normals.tolist(),
+        "points_mm": profile.points,
+        "normals": profile.normals,
+        "cables": cable_entries(profile, pulls_mm, cable_name),
+        "max_cable_residual_mm": profile.max_residual_mm,
+        "iterations": None if iterations is None else int(np.max(iterations)),
+        "elements_per_segment": getattr(profile, "elements_per_segment", None),
+        "energy": getattr(profile, "energy", None),
+        "energy_unit": getattr(profile, "energy_unit", None),
+        "loads": profile.loads.summary() if rod and hasattr(profile, "loads") else None,
+        "warnings": list(getattr(profile, "warnings", ())),
     }
-    if hasattr(profile, "tension"):
-        from ..rod.api import rod_summary
-
-        first = next(iter(holes.values()))
-        summary = {"pull_mm": profile.pull_mm, "model": "mechanics",
-                   "elements_per_segment": profile.elements_per_segment, "tip_cable_mm": first[-1].tolist()
-                   } | summary | {"tension": profile.tension, "tension_unit": profile.tension_unit,
-                                  "energy": profile.energy, "energy_unit": profile.energy_unit,
-                                  "cable_length_residual_mm": profile.length_residual_mm,
-                                  "warnings": list(profile.warnings),
-                                  "cable_mm": first.tolist()} | rod_summary(profile)
-    elif isinstance(profile, Profile):
-        summary = {"pull_mm": profile.pull_mm, "max_pull_mm": profile.max_pull_mm,
-                   "cable_length_mm": float(np.linalg.norm(np.diff(profile.holes, axis=0), axis=1).sum()),
-                   "tip_cable_mm": profile.holes[-1].tolist()} | summary | {
-            "max_cable_residual_mm": profile.max_residual_mm,
-            "newton_iterations": int(profile.iterations.max()), "warnings": list(profile.warnings),
-            "cable_mm": profile.holes.tolist()}
-    else:
-        summary = {"pulls_mm": dict(profile.pulls_mm)} | summary | {
-            "max_cable_residual_mm": profile.max_residual_mm,
-            "slack_mm": dict(profile.slack_mm), "warnings": list(profile.warnings),
-            "cables_mm": {name: h.tolist() for name, h in holes.items()}}
-    if solve_time_s is not None:
-        summary["solve_time_s"] = solve_time_s
-    return summary
 
 
 #: The version of the JSON documents' shape (docs/json-schema.md); raised when a key changes.
 SCHEMA_VERSION = 1
 
 
-def document(body: dict) -> dict:
-    """A top-level JSON document: ``schema_version`` and ``cablebot_version`` first, then ``body``."""
+def document(body: dict, timing: dict | None = None) -> dict:
+    """A top-level JSON document: ``schema_version`` and ``cablebot_version`` first, then ``body``;
+    times (which change between runs) only under ``timing``, so that the rest is the same bytes
+    for the same inputs."""
     from .. import __version__
 
-    return {"schema_version": SCHEMA_VERSION, "cablebot_version": __version__} | body
+    head = {"schema_version": SCHEMA_VERSION, "cablebot_version": __version__}
+    return head | body | ({"timing": timing} if timing is not None else {})
 
 
 def _plain(value, where: str = ""):
