@@ -9,6 +9,7 @@ from __future__ import annotations
 import colorsys
 import io
 import re
+import shutil
 import sys
 
 import numpy as np
@@ -275,3 +276,36 @@ def test_html_without_plotly_names_the_extra(work, monkeypatch):
     r = run("plot", "r.yaml", "-d", 10, "-o", "view.html")
     assert r.exit_code == 2 and "cablebot[html]" in r.stderr
     assert not (work / "view.html").exists()
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not on the PATH")
+def test_mp4_through_ffmpeg(tmp_path):
+    shapes = profiles("paper_mixed", (0, 10, 20))
+    with open(tmp_path / "a.mp4", "wb") as f:
+        assert animate_sweep(shapes, [0, 10, 20], "mixed", f, style=FigureStyle(size="column", dpi=40),
+                             fmt="mp4") == 3
+    data = (tmp_path / "a.mp4").read_bytes()
+    assert data[4:8] == b"ftyp"  # an ISO media file
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium to render the page (apt-get install chromium)")
+def test_html_view_renders_in_headless_chromium(work):
+    """The page drawn by a real browser: WebGL paints the profiles (the darkest pull's purple
+    and the green backbone markers show in the screenshot), with no network."""
+    import subprocess
+
+    pytest.importorskip("plotly")
+    assert run("plot", "r.yaml", "-d", 5, "-d", 15, "-o", "view.html").exit_code == 0
+    shot = work / "shot.png"
+    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                    f"--user-data-dir={work / 'profile'}", "--window-size=1000,800", "--virtual-time-budget=5000",
+                    f"--screenshot={shot}", (work / "view.html").as_uri()],
+                   check=True, capture_output=True, timeout=120)
+    pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=int)
+    purple = (np.abs(pixels - [0x2d, 0x00, 0x4b]).sum(axis=2) < 60).sum()
+    green = ((pixels[..., 1] > pixels[..., 0] + 60) & (pixels[..., 1] > pixels[..., 2] + 40)).sum()
+    assert purple > 200 and green > 50, (purple, green)

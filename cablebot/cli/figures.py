@@ -27,6 +27,14 @@ ViewOpt = Annotated[tuple[float, float] | None, typer.Option("--view", metavar="
                                                              help="3D view: elevation and azimuth, degrees "
                                                                   "(default 18 -60).")]
 NoDisksOpt = Annotated[bool, typer.Option("--no-disks", help="Leave the disks out (crowded figures).")]
+PlotOpt = Annotated[bool, typer.Option("--plot", help="Also write a figure: the tip path with pull marks, the tip "
+                                                      "deflection and bend (DIR/sweep.png unless --figure).")]
+AnimateOpt = Annotated[Path | None, typer.Option(
+    "--animate", metavar="FILE", show_default=False,
+    help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
+         "into DIR, a path is written where it says.")]
+FramesOpt = Annotated[int, typer.Option("--frames", metavar="N", min=1,
+                                        help="Animation: at most N frames, sampled evenly from the sweep.")]
 
 
 def figure_opt(default: str):
@@ -75,3 +83,57 @@ class FigureTarget:
 
     def shown(self, folder: Path) -> str:
         return str(folder / self.name) if self.inside else str(self.path)
+
+
+def sweep_targets(plot: bool, figure, animate, inputs):
+    """The sweep's figure and animation targets (each None when not asked for), checked before
+    any work: formats by suffix, and ffmpeg on the PATH for .mp4."""
+    from ..plotting import ANIMATION_FORMATS, animation_format
+
+    drawn = FigureTarget(figure, "sweep.png", inputs=inputs) if plot or figure is not None else None
+    movie = None
+    if animate is not None:
+        movie = FigureTarget(animate, "sweep.gif", ANIMATION_FORMATS, "--animate", inputs)
+        animation_format(animate)
+    return drawn, movie
+
+
+def check_html(overlay: bool) -> None:
+    """An HTML view needs plotly (said before any work) and draws one model."""
+    from ..errors import InputError
+    from ..plotting.html import plotly_module
+
+    plotly_module()
+    if overlay:
+        raise InputError("the HTML view draws one model: give --model kinematic or mechanics", field="option --model")
+
+
+def profiles_bytes(shapes, title: str, labels, overlay, style, fmt: str) -> bytes:
+    """The plot command's figure, whole: an image in ``fmt``, or the HTML page."""
+    import io
+
+    from ..plotting import html_view, profiles_figure
+
+    if fmt == "html":
+        return html_view(shapes, title, labels, disks=style.disks).encode()
+    buffer = io.BytesIO()
+    profiles_figure(shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay)
+    return buffer.getvalue()
+
+
+def animation(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
+    """A sweep's animation into ``f``: at most ``frames`` shapes, evenly sampled. ``shape(i)``
+    gives the i-th solved shape, or is None for a streamed sweep (its sampled pulls are solved
+    again: a few dozen, not the whole sweep, are held in memory)."""
+    from ..plotting import animate_sweep, frame_indices
+    from .common import progress
+
+    picked = frame_indices(len(pulls), frames)
+    if shape is None:
+        from ..kinematics import solve_pulls
+        again = solve_pulls(spec.robot, spec.routing, pulls[picked])
+        shapes = [again.profile(i) for i in range(len(again))]
+    else:
+        shapes = [shape(int(i)) for i in picked]
+    with progress("drawing frames", len(picked)) as advance:
+        animate_sweep(shapes, pulls[picked], spec.name or spec.stem, f, style=style, fmt=fmt, progress=advance)

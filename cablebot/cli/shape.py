@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError, UnreachablePullError
+from . import figures
 from .common import (
     DEFAULT_ELEMENTS,
     ElementsOpt,
@@ -30,7 +31,6 @@ from .common import (
     strict_float,
     strict_int,
 )
-from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
 from .rod import (
     TensionOpt,
     needs_mechanics,
@@ -204,21 +204,16 @@ def sweep(
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for tip.csv and profiles.csv. "
                                                      "Default outputs/<stem>_sweep/.")] = None,
-    plot: Annotated[bool, typer.Option("--plot", help="Also write a figure: the tip path with pull marks, the tip "
-                                                      "deflection and bend (DIR/sweep.png unless --figure).")] = False,
-    figure: figure_opt("sweep.png") = None,
-    animate: Annotated[Path | None, typer.Option(
-        "--animate", metavar="FILE", show_default=False,
-        help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
-             "into DIR, a path is written where it says.")] = None,
-    frames: Annotated[int, typer.Option("--frames", metavar="N", min=1, help="Animation: at most N frames, "
-                                                                           "sampled evenly from the sweep.")] = 60,
+    plot: figures.PlotOpt = False,
+    figure: figures.figure_opt("sweep.png") = None,
+    animate: figures.AnimateOpt = None,
+    frames: figures.FramesOpt = 60,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
-    size: SizeOpt = Size.screen,
-    dpi: DpiOpt = None,
-    view: ViewOpt = None,
-    no_disks: NoDisksOpt = False,
+    size: figures.SizeOpt = figures.Size.screen,
+    dpi: figures.DpiOpt = None,
+    view: figures.ViewOpt = None,
+    no_disks: figures.NoDisksOpt = False,
     tension: TensionOpt = None,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
@@ -241,13 +236,9 @@ def sweep(
     if cable is not None and cable not in names:
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
-    from ..plotting import ANIMATION_FORMATS, animation_format
-    style = figure_style(size, dpi, view, no_disks)
-    drawn = FigureTarget(figure, "sweep.png", inputs=[routing_file]) if plot or figure is not None else None
-    movie = FigureTarget(animate, "sweep.gif", ANIMATION_FORMATS, "--animate", [routing_file]) if animate else None
-    if movie is not None:
-        animation_format(movie.name or movie.path)  # .mp4 needs ffmpeg: said before any work
-    owned = (*SWEEP_FILES, *(t.owned()[0] for t in (drawn, movie) if t is not None and t.owned()))
+    style = figures.figure_style(size, dpi, view, no_disks)
+    drawn, movie = figures.sweep_targets(plot, figure, animate, [routing_file])
+    owned = (*SWEEP_FILES, *(name for t in (drawn, movie) if t is not None for name in t.owned()))
     folder_target(folder, owned, [routing_file])
     check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and len(names) == 1)
     pulls = check_pulls(pull_grid(start, stop, step, num))
@@ -285,7 +276,7 @@ def sweep(
                              style=style, fmt=drawn.fmt)
         if movie is not None:
             with movie.open(out) as f:
-                _animate(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
+                figures.animation(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     elapsed = time.perf_counter() - began
     err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved[-1]:g} mm "
@@ -297,7 +288,7 @@ def sweep(
 
 
 #: Every file a sweep writes into its folder (the set replaced as a whole).
-SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: the figure, animation in any format
+SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its figure, animation in any format
 #: Pulls solved and written per step of a one-cable sweep: bounds memory (about 3 KiB a pull
 #: while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
@@ -370,23 +361,6 @@ def _stack(shapes, names) -> dict:
             "residual": max(s.max_residual_mm for s in shapes), "shape": shapes.__getitem__}
 
 
-def _animate(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
-    """The sweep's animation into ``f``: at most ``frames`` shapes, evenly sampled. ``shape(i)``
-    gives the i-th solved shape, or is None for a streamed sweep (its sampled pulls are solved
-    again: a few dozen, not the whole sweep, are held in memory)."""
-    from ..plotting import animate_sweep, frame_indices
-
-    picked = frame_indices(len(pulls), frames)
-    if shape is None:
-        from ..kinematics import solve_pulls
-        again = solve_pulls(spec.robot, spec.routing, pulls[picked])
-        shapes = [again.profile(i) for i in range(len(again))]
-    else:
-        shapes = [shape(int(i)) for i in picked]
-    with progress("drawing frames", len(picked)) as advance:
-        animate_sweep(shapes, pulls[picked], spec.name or spec.stem, f, style=style, fmt=fmt, progress=advance)
-
-
 @app.command()
 @clean_errors
 def plot(
@@ -402,10 +376,10 @@ def plot(
     model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
                                                              "over the kinematic shape).")] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
-    size: SizeOpt = Size.screen,
-    dpi: DpiOpt = None,
-    view: ViewOpt = None,
-    no_disks: NoDisksOpt = False,
+    size: figures.SizeOpt = figures.Size.screen,
+    dpi: figures.DpiOpt = None,
+    view: figures.ViewOpt = None,
+    no_disks: figures.NoDisksOpt = False,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and three projections.
 
@@ -417,22 +391,16 @@ def plot(
 
     Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 --size column -o mixed.pdf
     """
-    import io
-
     from ..output import file_target, open_output
-    from ..plotting import FIGURE_FORMATS, figure_format, profiles_figure
+    from ..plotting import FIGURE_FORMATS, figure_format
 
     if output is not None:
         file_target(output, [routing_file])
     fmt = "png" if output == "-" else figure_format(output or "x.png", (*FIGURE_FORMATS, "html"))
     if fmt == "html":
-        from ..plotting.html import plotly_module
-        plotly_module()  # a missing extra is said before any work
-        if model is PlotModel.both:
-            raise InputError("the HTML view draws one model: give --model kinematic or mechanics",
-                             field="option --model")
+        figures.check_html(model is PlotModel.both)
     spec = load(routing_file)
-    style = figure_style(size, dpi, view, no_disks)
+    style = figures.figure_style(size, dpi, view, no_disks)
     overlay = None
     if len(spec.cables) == 1:
         from ..kinematics import solve_pulls
@@ -456,13 +424,7 @@ def plot(
     if spec.description:
         title += f"\n{spec.description}"
     labels = None if len(spec.cables) == 1 else ["unpulled", said]
-    if fmt == "html":
-        from ..plotting import html_view
-        data = html_view(shapes, title, labels, disks=style.disks).encode()
-    else:
-        buffer = io.BytesIO()  # drawn whole before the target is touched
-        profiles_figure(shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay)
-        data = buffer.getvalue()
+    data = figures.profiles_bytes(shapes, title, labels, overlay, style, fmt)  # whole before the target is touched
     with open_output(target, binary=True, inputs=[routing_file]) as f:
         f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))

@@ -21,7 +21,7 @@ def _errors_text(comparison, what: str) -> str:
 def compare_figure(report, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"):
     """Write the figure of a ``compare.Report``: the model's profile at every measured pull (the
     fitted pull law's when there is one, solid, with the nominal model dashed), the measured
-    points as open squares (backbone) and triangles (cable holes), a thin orange vector from
+    points as open squares (backbone) and triangles (cable holes), a thin magenta vector from
     every model point to its measurement, and the largest and RMS errors in the title.
 
     ``path``: a file name or binary file object, written in ``fmt`` (png, pdf or svg).

@@ -53,7 +53,7 @@ def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool
                  marker={"size": 3, "color": HOLE}, hovertemplate="hole x %{x:.2f} y %{y:.2f} z %{z:.2f} mm")
     fig.update_layout(title={"text": "<br>".join(html.escape(t) for t in str(title).splitlines())},
                       scene={"aspectmode": "data", "xaxis_title": "x (mm)", "yaxis_title": "y (mm)",
-                             "zaxis_title": "z (mm)", "camera": {"eye": {"x": 1.6, "y": -1.6, "z": 0.8}}},
+                             "zaxis_title": "z (mm)", "camera": {"eye": {"x": 2.0, "y": -2.0, "z": 1.0}}},
                       legend={"x": 1.0, "y": 1.0}, margin={"l": 0, "r": 0, "t": 60, "b": 0},
                       template="plotly_white")
     return fig.to_html(include_plotlyjs=True, full_html=True, config={"displaylogo": False}, div_id="cablebot")

@@ -24,7 +24,7 @@ SCREEN_HEIGHT_IN = 10.0
 BACKBONE = "#1a9641"    # green markers: backbone points (the paper's)
 HOLE = "#d7191c"        # red markers: cable holes (the paper's)
 UNPULLED = "#b0b0b0"    # the unpulled robot, light grey
-ERROR = "#f07800"       # compare: error vectors, orange (not a pull, cable or marker colour)
+ERROR = "#c51b7d"       # compare: error vectors, magenta (not a pull, cable or marker colour)
 #: Cables: the paper's dark line, then orange and brown (never green, red or a pull's blue);
 #: further cables repeat them dotted.
 CABLES = [("#252525", "-"), ("#e66101", "-"), ("#8c510a", "-"), ("#252525", ":"), ("#e66101", ":")]

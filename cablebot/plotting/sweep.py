@@ -19,7 +19,6 @@ from .style import (
     new_figure,
     nice_ticks,
     pull_cmap,
-    pull_colours,
     save,
     wrap,
 )
@@ -146,14 +145,18 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
         setup_3d(ax, low, high, style, zoom=0.9)
         draw_shape(ax, None, straight, UNPULLED, style, radius, faded=True)
         fig.suptitle(wrap(title, style))
+        fig.draw_without_rendering()  # the layout, for the 3D labels' distances
+        pads_3d(ax, style, 0.9)
         corner = fig.text(0.02, 0.97, "", va="top", ha="left", fontsize=style.font_pt + 1)
-        colour = pull_colours(1)[0]
+        # the robot darkens along the pull palette as the sweep goes on
+        span = max(float(pulls_mm[-1]) - float(pulls_mm[0]), 1e-12)
+        cmap = pull_cmap()
         writer = PillowWriter(fps=_FPS) if fmt == "gif" else FFMpegWriter(fps=_FPS, codec="libx264",
                                                                            extra_args=["-pix_fmt", "yuv420p"])
         with writer.saving(fig, str(path), style.resolution):
             for k, (shape, pull) in enumerate(zip(shapes, pulls_mm, strict=True)):
                 before = set(ax.lines) | set(ax.collections)
-                draw_shape(ax, None, shape, colour, style, radius)
+                draw_shape(ax, None, shape, cmap((float(pull) - float(pulls_mm[0])) / span), style, radius)
                 corner.set_text(f"pull {pull:.2f} mm")
                 writer.grab_frame()
                 for artist in (set(ax.lines) | set(ax.collections)) - before:
