@@ -30,6 +30,8 @@ SLOW = {
     "python3 -m venv": "makes a fresh virtual environment and installs cablebot (a minute or more)",
     "bench/": "a benchmark (seconds to minutes)",
     "cablebot design": "a full routing search (about 20 s)",
+    "--animate": "draws an animation (10 s or more)",
+    "-o docs/$r.$f": "draws the six paper figures at 300 dpi (about 20 s)",
 }
 #: Left out of the copies: not part of a fresh clone, or (for the fast commands) the source.
 _NOT_IN_A_CLONE = (".git", ".venv", "outputs", "__pycache__", ".pytest_cache", ".hypothesis", ".mypy_cache",
