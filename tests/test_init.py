@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from cablebot import solve
 from cablebot.cli import app
-from cablebot.examples import EXAMPLES_DIR, STARTERS, example_names, example_path, starter_text
+from cablebot.examples import STARTERS, example_names, example_path, starter_text
 from cablebot.routing_file import load_routing_file
 
 ROOT = Path(__file__).parents[1]
@@ -81,9 +81,11 @@ def test_init_refuses_what_is_not_a_name(tmp_path, monkeypatch, name):
 
 @pytest.mark.parametrize("robot", sorted(STARTERS))
 def test_every_starter_is_a_routing_file(tmp_path, robot):
-    if not (EXAMPLES_DIR / f"{STARTERS[robot]}.yaml").exists():
-        pytest.skip(f"the {STARTERS[robot]}.yaml example has not landed yet")
     path = tmp_path / "s.yaml"
     path.write_text(starter_text("s", robot))
     spec = load_routing_file(path)
-    assert spec.name == "s"
+    example = load_routing_file(example_path(STARTERS[robot][0])) if robot != "paper" else None
+    assert spec.name == "s" and (example is None or (spec.robot, spec.cables) == (example.robot, example.cables))
+    # and the command its header and `cablebot init` suggest runs
+    r = runner.invoke(app, ["solve", str(path), *STARTERS[robot][1].split(), "--json"])
+    assert r.exit_code == 0, r.output

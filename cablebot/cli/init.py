@@ -23,8 +23,8 @@ def init(
     name: Annotated[str, typer.Argument(metavar="NAME", help="The routing's name; the file is NAME.yaml.",
                                         show_default=False)],
     robot: Annotated[StarterRobot, typer.Option(
-        "--robot", help="paper: the paper's prototype with its mixed routing; two_section: two cables ending at "
-                        "different disks.")] = StarterRobot.paper,
+        "--robot", help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
+                        "cables, three ending at disk 5, a tip load) for the rod model.")] = StarterRobot.paper,
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="PATH", help="File to write; '-' writes it to stdout. Default NAME.yaml.")] = None,
 ) -> None:
@@ -32,7 +32,7 @@ def init(
 
     Example: cablebot init mine && cablebot solve mine.yaml -d 10
     """
-    from ..examples import starter_name, starter_text
+    from ..examples import STARTERS, starter_name, starter_text
     from ..output import write_text
 
     name = starter_name(name)
@@ -41,4 +41,4 @@ def init(
         raise InputError("exists: not overwritten (remove it, or give another NAME or -o PATH)", source=target)
     write_text(target, starter_text(name, robot.value, None if target == "-" else Path(target).name))
     if target != "-":
-        err.print(f"wrote {target}: solve it with  cablebot solve {target} -d 10")
+        err.print(f"wrote {target}: solve it with  cablebot solve {target} {STARTERS[robot.value][1]}")

@@ -20,15 +20,19 @@ _HERE = Path(__file__).parent
 #: Where the example files are: installed beside this module, or a source checkout's routings/.
 EXAMPLES_DIR = _HERE if any(_HERE.glob("*.yaml")) else _HERE.parents[1] / "routings"
 
-#: The robots ``cablebot init --robot`` starts from, and the example file each comes from.
-STARTERS = {"paper": "paper_robot", "two_section": "two_section"}
+#: The robots ``cablebot init --robot`` starts from: the example file each comes from, and the
+#: options of a first ``cablebot solve`` of it.
+STARTERS = {"paper": ("paper_robot", "-d 10"),
+            "two_section": ("two_section", "--model mechanics -t s1a=1 -d s2b=3")}
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
-_PAPER_HEADER = """\
+_HEADER = """\
 # {name}: a routing file to start from, made by `cablebot init` (robot: {robot}).
-# Units are mm and degrees. Solve it with:  cablebot solve {file} -d 10
+# Units are mm, degrees, MPa and N. Solve it with:  cablebot solve {file} {solve}
 # Anything not described here is an error; `cablebot info {file}` shows what was read.
+"""
+_PAPER_NAME = """\
 name: {name}
 description: "the paper's prototype with its mixed routing (its Fig. 12); edit to taste"
 """
@@ -109,8 +113,8 @@ def starter_text(name: str, robot: str = "paper", file: str | None = None) -> st
         The routing's ``name:`` (see :func:`starter_name`).
     robot : str
         A key of :data:`STARTERS`: ``paper`` (the paper's prototype, 9 segments, with its
-        mixed routing) or ``two_section`` (the shipped two-section example, its cables
-        ending at different disks).
+        mixed routing) or ``two_section`` (the shipped two-section robot: six cables, three
+        ending at disk 5, a tip load; solved with the rod model).
     file : str, optional
         The file name the text will be written to, quoted in its comments (default
         ``NAME.yaml``).
@@ -122,11 +126,10 @@ def starter_text(name: str, robot: str = "paper", file: str | None = None) -> st
     """
     if robot not in STARTERS:
         raise InputError(f"{robot!r} is not a starter robot (choose from {', '.join(STARTERS)})", field="--robot")
-    file = file or f"{name}.yaml"
-    source = example_path(STARTERS[robot]).read_text(encoding="utf-8")
-    if robot == "paper":
-        return _PAPER_HEADER.format(name=name, robot=robot, file=file) + source + _PAPER_ROUTING
-    header = (f"# {name}: a routing file to start from, made by `cablebot init` (robot: {robot}).\n"
-              f"# Units are mm and degrees. `cablebot info {file}` shows what was read.\n")
+    stem, solve = STARTERS[robot]
+    header = _HEADER.format(name=name, robot=robot, file=file or f"{name}.yaml", solve=solve)
+    source = example_path(stem).read_text(encoding="utf-8")
+    if robot == "paper":  # a robot file: the routing is added, and the name
+        return header + _PAPER_NAME.format(name=name) + source + _PAPER_ROUTING
     body, count = re.subn(r"(?m)^name:.*$", f"name: {name}", source, count=1)
     return header + (body if count else f"name: {name}\n" + source)
