@@ -95,8 +95,13 @@ class PhysicalCheck:
             names = ", ".join(str(k + 1) for k in low[:8]) + (", ..." if len(low) > 8 else "")
             out.append(f"disk(s) {names} cross the base plane (lowest point z = "
                        f"{self.disk_low_mm[p, low].min():.3f} mm)")
-        out += [f"disks {k} and {k + 1} touch (overlap {-gap:.3f} mm)"
-                for k, gap in enumerate(self.neighbour_gap_mm[p]) if gap < 0]
+        touch = np.flatnonzero(self.neighbour_gap_mm[p] < 0)
+        if len(touch) <= 3:
+            out += [f"disks {k} and {k + 1} touch (overlap {-self.neighbour_gap_mm[p, k]:.3f} mm)" for k in touch]
+        else:
+            names = ", ".join(f"{k}-{k + 1}" for k in touch[:8]) + (", ..." if len(touch) > 8 else "")
+            out.append(f"{len(touch)} pairs of neighbouring disks touch: {names} (overlap up to "
+                       f"{-self.neighbour_gap_mm[p, touch].min():.3f} mm)")
         hits = self.pairs[self.pair_hit[p]]
         if len(hits):
             names = ", ".join(f"{i}-{j}" for i, j in hits[:8].tolist()) + (", ..." if len(hits) > 8 else "")

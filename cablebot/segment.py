@@ -26,9 +26,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .errors import InputError
-
-#: Below this angle (rad) the derivative factors of acos(x)^2 use their series.
-_SMALL_ANGLE = 1e-3
+from .segment_terms import _cable_terms, _NumpyMath, _objective_terms, _ScalarMath
 
 
 @dataclass(frozen=True)
@@ -77,97 +75,6 @@ class SegmentSolution:
 def undeformed_length(phi, l0, a):
     """Undeformed cable length of a segment, sqrt(l0^2 + (2 a sin(phi/2))^2), mm; phi in rad."""
     return np.sqrt(l0 * l0 + (2.0 * a * np.sin(np.asarray(phi) / 2.0)) ** 2)
-
-
-class _NumpyMath:
-    """Elementwise functions for arrays: the vectorised path."""
-
-    sqrt, cos, sin, atan2, where = np.sqrt, np.cos, np.sin, np.arctan2, np.where
-
-
-class _ScalarMath:
-    """The same functions for Python floats: for a handful of problems, plain floats beat
-    numpy's per-call overhead by an order of magnitude."""
-
-    sqrt, cos, sin, atan2 = math.sqrt, math.cos, math.sin, math.atan2
-
-    @staticmethod
-    def where(cond, yes, no):
-        return yes if cond else no
-
-
-def _acos2_parts(cos_t, sin_t, xp):
-    """F(x) = acos(x)^2 with F'(x) and F''(x), given cos and sin (>= 0) of the angle."""
-    theta = xp.atan2(sin_t, cos_t)
-    small = theta < _SMALL_ANGLE
-    sin_safe = xp.where(small, 1.0, xp.where(sin_t > 1e-100, sin_t, 1e-100))  # theta = pi: fails, not raises
-    th2 = theta * theta
-    d1 = xp.where(small, 1.0 + th2 / 6.0, theta / sin_safe)
-    d2 = xp.where(small, 1.0 / 3.0 + th2 * (2.0 / 15.0), (sin_t - theta * cos_t) / sin_safe**3)
-    return th2, -2.0 * d1, 2.0 * d2
-
-
-def _objective_terms(c1, c2, psi, xp):
-    """f = acos(u1)^2 + acos(v2)^2 with its gradient (3) and Hessian (6: 11 12 13 22 23 33)."""
-    c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
-    co, si = xp.cos(psi), xp.sin(psi)
-    cm = c1 * co + c2 * si
-    cmp = c2 * co - c1 * si
-    u1, u2, u3 = co - 2 * cm * c1, si - 2 * cm * c2, -2 * cm * c3
-    v1, v2, v3 = -si - 2 * cmp * c1, co - 2 * cmp * c2, -2 * cmp * c3
-    # The angles' sines come from cross products (full precision near zero).
-    fa, dA, ddA = _acos2_parts(u1, xp.sqrt(u2 * u2 + u3 * u3), xp)
-    fb, dB, ddB = _acos2_parts(v2, xp.sqrt(v1 * v1 + v3 * v3), xp)
-    # Gradients of u1 = R11 and v2 = R22 with respect to (c1, c2, psi).
-    a1, a2, a3 = -2 * (co * c1 + cm), -2 * si * c1, v1
-    b1, b2, b3 = 2 * si * c2, -2 * (co * c2 + cmp), -u2
-    return (fa + fb, dA * a1 + dB * b1, dA * a2 + dB * b2, dA * a3 + dB * b3,
-            ddA * a1 * a1 + ddB * b1 * b1 - 4 * co * dA,
-            ddA * a1 * a2 + ddB * b1 * b2 + 2 * si * (dB - dA),
-            ddA * a1 * a3 + ddB * b1 * b3 + dA * (2 * si * c1 - 2 * cmp) + dB * 2 * co * c2,
-            ddA * a2 * a2 + ddB * b2 * b2 - 4 * co * dB,
-            ddA * a2 * a3 + ddB * b2 * b3 - dA * 2 * co * c1 + dB * (2 * si * c2 + 2 * cm),
-            ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2)
-
-
-def _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp):
-    """The cable chord d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0) and its Jacobian
-    j_ik = d d_i / d x_k, with the shared factors (c3, cos psi, sin psi, c.m, c.m', l0 - 2 a c.m)."""
-    c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
-    co, si = xp.cos(psi), xp.sin(psi)
-    cm = c1 * co + c2 * si
-    cmp = c2 * co - c1 * si
-    kap = l0 - 2 * a * cm
-    d = (kap * c1 + a * (co - cos_eta), kap * c2 + a * (si - sin_eta), kap * c3)
-    r1, r2 = c1 / c3, c2 / c3
-    jac = (kap - 2 * a * co * c1, -2 * a * si * c1, -2 * a * cmp * c1 - a * si,
-           -2 * a * co * c2, kap - 2 * a * si * c2, -2 * a * cmp * c2 + a * co,
-           -2 * a * co * c3 - kap * r1, -2 * a * si * c3 - kap * r2, -2 * a * cmp * c3)
-    return d, jac, (c3, co, si, cm, cmp, kap, r1, r2)
-
-
-def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
-    """One cable's length constraint g = (|d|^2 - L^2) / (2 L) with its gradient (3) and
-    Hessian (6). The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of
-    disk k+1 at angle psi in its frame (psi: the twist plus the hole's angle on the disk):
-    d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0), m = (cos psi, sin psi, 0)."""
-    (d1, d2, d3), jac, (c3, co, si, cm, cmp, kap, r1, r2) = _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp)
-    j11, j12, j13, j21, j22, j23, j31, j32, j33 = jac
-    dc = d1 * c1 + d2 * c2 + d3 * c3
-    e1 = d1 - d3 * r1
-    e2 = d2 - d3 * r2
-    ic3 = kap * d3 / c3**3
-    inv_l = 1.0 / length
-    return ((d1 * d1 + d2 * d2 + d3 * d3 - length * length) * (0.5 * inv_l),
-            (-2 * a * co * dc + kap * e1) * inv_l,
-            (-2 * a * si * dc + kap * e2) * inv_l,
-            (-2 * a * cmp * dc + a * (d2 * co - d1 * si)) * inv_l,
-            (j11 * j11 + j21 * j21 + j31 * j31 - 4 * a * co * e1 - ic3 * (1 - c2 * c2)) * inv_l,
-            (j11 * j12 + j21 * j22 + j31 * j32 - 2 * a * (co * e2 + si * e1) - ic3 * c1 * c2) * inv_l,
-            (j11 * j13 + j21 * j23 + j31 * j33 + 2 * a * (si * dc - cmp * e1)) * inv_l,
-            (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l,
-            (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l,
-            (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l)
 
 
 #: Up to this many problems, the KKT entries are evaluated with Python floats.

@@ -101,29 +101,49 @@ def test_equal_angles_give_a_regular_discrete_helix(phi):
     assert profile.deflection_mm > 1.0
 
 
-@st.composite
-def robots_routings_pulls(draw):
+def random_robot(draw, wide: bool):
+    """A robot and routing from hypothesis: any hole circle, or a wide one (a around l0 / 2 and
+    above, where cables reach zero length)."""
     holes = draw(st.integers(1, 16))
-    n = draw(st.integers(1, 50))
-    a = draw(st.floats(1.0, 15.0))
+    n = draw(st.integers(1, 50 if not wide else 30))
     l0 = draw(st.floats(2.0, 40.0))
+    a = draw(st.floats(0.45, 1.6)) * l0 if wide else draw(st.floats(1.0, 15.0))
     robot = Robot(L0=l0 * n, n=n, a=a, holes=holes)
     max_k = (holes - 1) // 2  # |phi| < 180
     phi = [draw(st.integers(-max_k, max_k)) * 360.0 / holes for _ in range(n)]
-    share = draw(st.one_of(st.floats(0.0, 0.9), st.just(0.999999)))
-    return robot, robot.routing(phi), share
+    return robot, robot.routing(phi)
+
+
+@st.composite
+def robots_routings_pulls(draw):
+    return *random_robot(draw, wide=False), draw(st.one_of(st.floats(0.0, 0.9), st.just(0.999999)))
+
+
+@st.composite
+def wide_robots_near_the_end(draw):
+    return *random_robot(draw, wide=True), draw(st.sampled_from([0.999999, 1 - 1e-9, 1.0]))
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(robots_routings_pulls())
 def test_cable_lengths_hold_on_random_routings(case):
-    robot, routing, share = case
+    assert_the_model_holds(*case)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(wide_robots_near_the_end())
+def test_pulls_at_the_very_end_solve_on_wide_robots(case):
+    assert_the_model_holds(*case)
+
+
+def assert_the_model_holds(robot, routing, share):
+    """At ``share`` of the largest pull: every cable length to 1e-9 mm, every backbone segment
+    l0 long, every chord bisecting the disk normals."""
     pull = share * max_pull(robot, routing)
     profile = solve(robot, routing, pull)
     lengths = np.linalg.norm(np.diff(profile.holes, axis=0), axis=1)
     assert np.abs(lengths - target_lengths(robot, routing.phi_deg, pull)).max() <= 1e-9
     assert np.abs(profile.residuals).max() <= 1e-9
-    # backbone segments keep their length and the chord bisects the disk normals
     steps = np.diff(profile.points, axis=0)
     assert np.abs(np.linalg.norm(steps, axis=1) - robot.l0).max() < 1e-9
     w = profile.normals
@@ -205,7 +225,7 @@ def test_disk_contact_is_a_warning_where_the_disks_really_touch():
 
     assert touching(touching_pull - 0.5) == []
     warned = touching(touching_pull + 0.5)
-    assert len(warned) == 9 and "disks 0 and 1 touch" in warned[0]
+    assert len(warned) == 1 and warned[0].startswith("9 pairs of neighbouring disks touch: 0-1, 1-2, 2-3")
 
 
 @pytest.mark.parametrize("size,m", [(20, 1), (3, 1), (20, 2), (3, 3)])  # array and float paths, 1-3 cables
@@ -285,27 +305,3 @@ def test_a_long_thin_robot_still_finds_its_largest_pull():
             assert 2 * 9 * 8 * (1 - 1e-5) < limit <= 2 * 9 * 8
         profile = solve(big, big.routing(phi), 0.999 * limit)
         assert np.abs(profile.residuals).max() <= 1e-9
-
-
-@st.composite
-def wide_robots_near_the_end(draw):
-    holes = draw(st.integers(1, 16))
-    n = draw(st.integers(1, 30))
-    l0 = draw(st.floats(2.0, 40.0))
-    a = draw(st.floats(0.45, 1.6)) * l0  # wide hole circles: a around and above l0 / 2
-    robot = Robot(L0=l0 * n, n=n, a=a, holes=holes)
-    max_k = (holes - 1) // 2
-    phi = [draw(st.integers(-max_k, max_k)) * 360.0 / holes for _ in range(n)]
-    share = draw(st.sampled_from([0.999999, 1 - 1e-9, 1.0]))
-    return robot, robot.routing(phi), share
-
-
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(wide_robots_near_the_end())
-def test_pulls_at_the_very_end_solve_on_wide_robots(case):
-    robot, routing, share = case
-    pull = share * max_pull(robot, routing)
-    profile = solve(robot, routing, pull)
-    lengths = np.linalg.norm(np.diff(profile.holes, axis=0), axis=1)
-    assert np.abs(lengths - target_lengths(robot, routing.phi_deg, pull)).max() <= 1e-9
-    assert np.abs(np.linalg.norm(np.diff(profile.points, axis=0), axis=1) - robot.l0).max() < 1e-9
