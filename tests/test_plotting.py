@@ -20,7 +20,7 @@ from typer.testing import CliRunner
 
 from cablebot.cli import app
 from cablebot.kinematics import solve_pulls
-from cablebot.plotting import FigureStyle, animate_sweep, frame_indices, profiles_figure, sweep_figure
+from cablebot.plotting import PRESETS, FigureStyle, animate_sweep, frame_indices, profiles_figure, sweep_figure
 from cablebot.plotting.panels import data_bounds
 from cablebot.plotting.style import pull_colours
 from cablebot.routing_file import load_routing_file
@@ -147,11 +147,12 @@ def test_screen_is_1920_by_1200(work):
     assert image.format == "PNG" and image.size == (1920, 1200)
 
 
-@pytest.mark.parametrize("size", ["column", "page", "screen"])
-@pytest.mark.parametrize("name", ["paper_phi30", "paper_phi60"])
+@pytest.mark.parametrize(("name", "size"), [(n, s) for n in ("paper_phi30", "paper_phi60") for s in PRESETS] +
+                         [("straight", "column")])
 def test_text_is_legible_and_nothing_overlaps(tmp_path, size, name):
     style = FigureStyle(size=size, dpi=40)
-    fig = profiles_figure(profiles(name), f"{name}\na description of the routing", tmp_path / "f.png", style=style)
+    fig = profiles_figure(profiles(name, (0, 5, 10, 15) if name != "straight" else (0,)),
+                          f"{name}\na description of the routing", tmp_path / "f.png", style=style)
     renderer, drawn = drawn_texts(fig)
     assert min(t.get_fontsize() for t in drawn) >= style.font_pt >= 7
     shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
@@ -160,6 +161,8 @@ def test_text_is_legible_and_nothing_overlaps(tmp_path, size, name):
     legend = [t.get_text() for t in fig.legends[0].get_texts()] if fig.legends else \
         [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
     assert "disks (radius 10 mm)" in legend and "unpulled" in legend
+    width, height = fig.get_size_inches()
+    assert height <= 9 if size != "screen" else (width, height) == (16, 10)  # fits a page
 
 
 @pytest.mark.parametrize("size", ["column", "screen"])

@@ -48,6 +48,7 @@ class Panels:
             # The 3D view of a tall robot is narrow: the legend goes beside it, not below.
             legend_w = (legend_chars * 0.55 + 3.5) * em
             k = (style.width_in - 12.5 * em) / (2 * rx + ry)  # inches per mm in the projection row
+            k = min(k, 0.8 * style.width_in / rz)  # a thin robot: the row not much taller than wide
             height3 = max(0.62 * style.width_in, (legend_entries * 1.35 + 1) * em)
             row = k * rz + 5.5 * em
             self.fig = new_figure(style, title_in + height3 + row + 0.15 + 0.6 * em)
@@ -143,8 +144,6 @@ def setup_3d(ax, low, high, style: FigureStyle, zoom: float, size_in: float | No
     # see them: ``zoom`` < 1 keeps them inside the panel
     ax.set_box_aspect(spans / spans.max(), zoom=zoom)
     ax.view_init(elev=style.view[0], azim=style.view[1])
-    for k, axis in enumerate((ax.xaxis, ax.yaxis, ax.zaxis)):
-        axis.set_label_text(f"{_AXIS[k]} (mm)")
     pads_3d(ax, style, zoom)
     ticks_3d(ax, low, high, size_in or 0.4 * style.width_in, style)
 
@@ -167,8 +166,21 @@ def pads_3d(ax, style: FigureStyle, zoom: float) -> None:
 
 
 def ticks_3d(ax, low, high, size_in: float, style: FigureStyle) -> None:
-    """Ticks of a 3D panel whose box is about ``size_in`` across: fewer on its shorter axes."""
+    """Ticks of a 3D panel whose box is about ``size_in`` across: fewer on its shorter axes. An
+    axis too short for two tick labels (a thin robot's x and y) gets one, at a round value
+    near its middle, and its label without the unit, so that the corner stays legible."""
+    from matplotlib.ticker import FixedLocator
+
     spans = np.maximum(np.asarray(high) - np.asarray(low), 1e-9)
-    for k, axis in enumerate(_AXIS):
-        # sparse: an axis label sits at the middle of its axis, between the tick labels
-        nice_ticks(ax, 0.3 * size_in * spans[k] / spans.max(), axis, style)
+    em = style.font_pt / 72
+    for k, name in enumerate(_AXIS):
+        length = 0.3 * size_in * spans[k] / spans.max()
+        axis = getattr(ax, f"{name}axis")
+        if length < 1.2 * em:
+            step = 10.0 ** np.floor(np.log10(spans[k] / 2))
+            axis.set_major_locator(FixedLocator([step * np.round((low[k] + high[k]) / 2 / step)]))
+            axis.set_label_text(name)
+        else:
+            # sparse: an axis label sits at the middle of its axis, between the tick labels
+            nice_ticks(ax, length, name, style)
+            axis.set_label_text(f"{name} (mm)")
