@@ -161,13 +161,6 @@ def test_a_held_cable_whose_path_gets_shorter_goes_slack():
     assert taut.max_residual_mm < 1e-9
 
 
-def test_an_opposite_cable_held_at_zero_is_stretched_not_slack():
-    # pulling A lengthens the path on the opposite side: B held at 0 resists (tension > 0)
-    rod = solve_rod_cables(ROBOT, (cable("A", 0), cable("B", 6)), {"A": 1.0, "B": 0.0})
-    assert rod.cables["B"].tension > 0 and rod.cables["B"].slack_mm == 0
-    assert rod.max_residual_mm < 1e-9
-
-
 def test_analytic_jacobian_matches_finite_differences_of_the_residual():
     robot = Robot(100, 4, 6, 12, E=54000, backbone_diameter=1.4)
     cables = (Cable("A", 0, robot.routing([30, 0, -30, 30])), Cable("B", 3, robot.routing(0), end_disk=2),

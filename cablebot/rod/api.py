@@ -10,7 +10,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..cables import Cable, check_cables, hole_angles
+from ..cables import Cable, ConflictingPullsError, check_cables, hole_angles
 from ..errors import InputError
 from ..kinematics import Shape as ShapeMixin
 from ..kinematics import check_pulls
@@ -156,11 +156,33 @@ class RodModel:
         state = self.start() if state is None else state
         for i, prob in enumerate(problems):
             state = continuation(eq, state, begin, prob, self.describe(begin, prob))
+            self.check_unlocked(state, prob)
             out.append(state)
             begin = prob
             if progress is not None:
                 progress(i + 1, len(problems))
         return out
+
+    def check_unlocked(self, state: State, problem: Problem) -> None:
+        """Raise ConflictingPullsError when the taut held cables lock the robot: their lengths
+        can then be kept only by buckling the backbone between two disks, at a compression of
+        at least pi^2 EI / l0^2 (a pinned segment's Euler load). Cables opposite each other are
+        the usual case: pulling one lengthens the other's path, so the other, held, cannot give
+        way (tests/test_rod_shooting.py shows it with the independent solver)."""
+        taut = problem.held & state.active
+        if taut.sum() < 2:
+            return
+        euler = math.pi**2 / self.robot.l0**2  # units of EI
+        compression = (state.tensions[taut, None] * self.grid.passes[taut]).sum(axis=0)
+        if compression.max() < euler:
+            return
+        scale, unit = (1.0, "EI/mm^2") if self.ei is None else (self.ei, "N")
+        held = [f"{self.names[j]} ({problem.pulls[j]:g} mm)" for j in np.flatnonzero(taut)]
+        raise ConflictingPullsError(
+            f"the held cables {', '.join(held[:-1])} and {held[-1]} lock the robot: pulling one lengthens the path "
+            "of a cable opposite it, and the only shapes that keep these lengths buckle the backbone between "
+            f"disks (they need {state.tensions[taut].max() * scale:.4g} {unit}; a segment buckles at "
+            f"{euler * scale:.4g} {unit}): leave one of them free, or pull it with a tension")
 
     def profile(self, state: State, problem: Problem) -> RodProfile:
         grid, robot = self.grid, self.robot

@@ -164,7 +164,10 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         kkt = (jac, gmat, jac.sign) if watch else 0
         if len(idx):
             schur = gmat @ jg
-            d_t = np.linalg.solve(schur, gmat @ du + gaps)
+            try:
+                d_t = np.linalg.solve(schur, gmat @ du + gaps)
+            except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
+                return None
             du = du - jg @ d_t
             if watch:
                 kkt = (jac, gmat, jac.sign * np.linalg.slogdet(-schur)[0])
