@@ -6,6 +6,9 @@ repository without the ``cablebot/`` source, so that ``cablebot`` (on PATH) and 
 are the installed package of the interpreter running the tests: an editable install in a
 clone, or a built wheel (``pip install dist/*.whl pytest hypothesis``, then this file).
 
+A command that needs a tool that may be absent (plotly for ``-o view.html``, ffmpeg for an
+``.mp4``) is skipped, saying so, when the tool is not there.
+
 The slow ones (a fresh virtual environment, a benchmark, a full design search) are marked
 ``slow`` and run with ``pytest -m slow tests/test_readme.py``; each runs in a fresh copy of
 its own, with the source.
@@ -13,6 +16,7 @@ its own, with the source.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import shutil
@@ -32,6 +36,11 @@ SLOW = {
     "cablebot design": "a full routing search (about 20 s)",
     "--animate": "draws an animation (10 s or more)",
     "-o docs/$r.$f": "draws the six paper figures at 300 dpi (about 20 s)",
+}
+#: Commands that need a tool that may be absent: what in the command needs it, and how to tell.
+NEEDS = {
+    ".html": ("plotly (the optional extra cablebot[html])", lambda: importlib.util.find_spec("plotly") is not None),
+    ".mp4": ("ffmpeg on the PATH", lambda: shutil.which("ffmpeg") is not None),
 }
 #: Left out of the copies: not part of a fresh clone, or (for the fast commands) the source.
 _NOT_IN_A_CLONE = (".git", ".venv", "outputs", "__pycache__", ".pytest_cache", ".hypothesis", ".mypy_cache",
@@ -114,6 +123,9 @@ def test_the_readme_has_commands_and_none_is_a_placeholder():
 
 @pytest.mark.parametrize("command,slow", list(_params()))
 def test_readme_command_runs_as_written(command, slow, clone, tmp_path):
+    for key, (tool, present) in NEEDS.items():
+        if re.search(re.escape(key) + r"\b", command) and not present():
+            pytest.skip(f"needs {tool}, which is not installed")
     where = clone
     if slow:
         where = _copy(tmp_path / "cablebot", with_source=True)
