@@ -1,4 +1,4 @@
-"""The natural branch: continuation of the segment problems from zero pull (MODEL.md).
+"""The natural branch: continuation of the segment problems from zero pull (docs/model.md).
 
 A segment problem depends only on its phi and the shortening ratio r = 1 - pull/La (and on
 l0 and a), so its natural branch is traced in r, from r = 1 (the undeformed pose, x = 0)

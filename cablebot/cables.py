@@ -1,7 +1,7 @@
-"""Several cables, each with its own routing (the model of MODEL.md, extended; see the README).
+"""Several cables, each with its own routing (the model of docs/model.md, extended; see the README).
 
 - The disk frames and the objective follow the first cable listed: for one cable this is
-  exactly MODEL.md.
+  exactly docs/model.md.
 - Every pulled cable j adds, in every segment, |h^j_{k+1} - h^j_k| = la^j_k (1 - delta_j / La^j).
 - A cable not pulled is free: it adds no constraint, and its slack is reported. A cable given a
   pull, even 0, is held to it (like a motor holding its cable).

@@ -1,7 +1,7 @@
 """Inverse problems: the pull that brings the tip closest to a point (``reach``), and the routing
 with its pull that best matches a tip point or a whole target profile (``design``).
 
-The design search uses the model's structure (MODEL.md): a segment's shape depends only on its
+The design search uses the model's structure (docs/model.md): a segment's shape depends only on its
 phi and the shortening ratio r = 1 - pull/La, so at one ratio there are at most H distinct
 segment transforms (H allowed angles). At every ratio of a grid, every one of the H^n routings
 is evaluated exactly by meet-in-the-middle: the first half of the chain is enumerated, the

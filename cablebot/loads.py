@@ -1,4 +1,4 @@
-"""External loads on the rod model (MECHANICS.md, "Real robots"): a validated value object.
+"""External loads on the rod model (docs/mechanics.md, "Several cables"): a validated value object.
 
 All loads are dead loads in the base frame: a tip force (N) at the tip disk centre, a tip
 moment (N mm) about it, gravity (m/s^2) acting on the backbone's mass (g, spread evenly along

@@ -1,4 +1,4 @@
-"""The elastic-rod model beside the kinematic one (MECHANICS.md): the one-cable calls.
+"""The elastic-rod model beside the kinematic one (docs/mechanics.md): the one-cable calls.
 
 A Kirchhoff rod (no shear, no stretch) of length L0, clamped at the base, carries the disks at
 s_k = k L0 / n. Its strain energy is U = 1/2 int EI (u1^2 + u2^2) + GJ u3^2 ds with

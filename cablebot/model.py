@@ -1,4 +1,4 @@
-"""The robot and the cable routing: validated value objects (MODEL.md, "Robot and routing")."""
+"""The robot and the cable routing: validated value objects (docs/model.md, "The robot")."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Is a computed shape physically possible? The base plane and disks passing through each other.
 
-The kinematic model (MODEL.md) knows nothing of the robot's solid parts: past some pull the
+The kinematic model (docs/model.md) knows nothing of the robot's solid parts: past some pull the
 backbone dips below the base plane and far disks pass through each other, and it still
 returns a shape. This module checks every shape against:
 
@@ -16,7 +16,7 @@ What is exact and what is approximated:
 - Base plane: exact for a cylinder of that radius and thickness (lowest point
   z - R sqrt(1 - w_z^2) - t/2 |w_z|, closed form).
 - Neighbouring disks k, k+1 are mirror images of each other in the plane that bisects their
-  normals (the chord bisects them, MODEL.md), so they meet exactly where disk k reaches that
+  normals (the chord bisects them, docs/model.md), so they meet exactly where disk k reaches that
   plane: half-gap l0/2 - t/2 cos(b) - R sin(b), b the tilt of the chord to the disk's normal.
   Exact for cylinders.
 - Any other pair: the thin disks' intersection is decided exactly (closed form: the line where

@@ -245,7 +245,7 @@ def _read_vector(reader: _Reader, node: yaml.Node, field: str) -> list[float]:
 
 
 def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Loads:
-    """The loads: mapping (MECHANICS.md): vectors in the base frame, masses in grams."""
+    """The loads: mapping (docs/mechanics.md): vectors in the base frame, masses in grams."""
     keys = reader.mapping(value, "loads", LOAD_KEYS)
     args: dict = {}
     nodes = {"loads": key_node} | {f"loads.{k}": v for k, (_, v) in keys.items()}

@@ -1,4 +1,4 @@
-"""The segment problem of MODEL.md, solved by Newton's method on its KKT system, batched.
+"""The segment problem of docs/model.md, solved by Newton's method on its KKT system, batched.
 
 Everything here is in the frame F = R_k Rz(phi_k) of disk k+1's undeformed pose, with the
 origin at disk k's centre. There disk k's normal is e3 and its hole is a (cos phi, -sin phi, 0).
@@ -96,7 +96,7 @@ class Cables:
 
     @classmethod
     def single(cls, phi, length) -> Cables:
-        """The one cable of MODEL.md: from a (cos phi, -sin phi, 0) to disk k+1's hole at u."""
+        """The one cable of docs/model.md: from a (cos phi, -sin phi, 0) to disk k+1's hole at u."""
         phi = np.asarray(phi, dtype=float)
         return cls(np.cos(phi)[:, None], -np.sin(phi)[:, None], np.zeros((len(phi), 1)),
                    np.asarray(length, dtype=float)[:, None])
@@ -187,7 +187,7 @@ def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
 
 
 def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
-    """Solve N one-cable segment problems (MODEL.md) by Newton's method, all at once.
+    """Solve N one-cable segment problems (docs/model.md) by Newton's method, all at once.
 
     phi : (N,) routing angles, rad; length : (N,) target cable lengths, mm; l0, a in mm.
     x0, lam0 : starting point, (N, 3) and (N,); default the undeformed pose (x = 0, lam = 0).
@@ -282,7 +282,7 @@ def objective(x: np.ndarray) -> np.ndarray:
 
 
 def zero_length_pose(phi, x0, l0, a, options: SolverOptions = SolverOptions()):
-    """Where the one cable of MODEL.md reaches zero length: the natural branch's end at r = 0.
+    """Where the one cable of docs/model.md reaches zero length: the natural branch's end at r = 0.
 
     The holes coincide (d = 0) on a line of poses: psi = -phi and c . m = l0 / (2 a), with
     m = (cos phi, -sin phi) the hole's direction (so only when a > l0 / 2); the objective picks

@@ -1,4 +1,4 @@
-"""The discretised rod (MECHANICS.md, "Discretisation"): shape, equilibrium residual and its
+"""The discretised rod (docs/mechanics.md, "Discretisation and solution"): shape, equilibrium residual and its
 analytic Jacobian. Numpy only.
 
 N = n m elements of length h, each with a constant body curvature u_j, so frame j+1 is

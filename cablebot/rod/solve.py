@@ -1,4 +1,4 @@
-"""Equilibrium of the rod with any number of cables and dead loads (MECHANICS.md, "Real robots").
+"""Equilibrium of the rod with any number of cables and dead loads (docs/mechanics.md, "Several cables").
 
 Each cable is held at a pull delta (length <= La - delta, tension T >= 0, T (La - delta -
 length) = 0: a cable cannot push, it goes slack), pulled with a given tension, or free (T = 0).
