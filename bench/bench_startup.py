@@ -2,7 +2,8 @@
 
 Issue 15, row 1: the whole process of `cablebot solve routings/paper_mixed.yaml -d 15`, target
 at most 1.6 B. The two commands are run alternately, so that the machine's load (2 cores,
-shared) falls on both alike; the medians and their ratio are printed.
+shared) falls on both alike; the medians and their ratio are printed, of the wall time and
+of the CPU time (which the load barely moves).
 
 numpy and yaml come with their bytecode compiled at install; cablebot, installed editable,
 gets its bytecode on its first run, as any Python program does. Where PYTHONDONTWRITEBYTECODE
@@ -13,6 +14,7 @@ Run: .venv/bin/python bench/bench_startup.py
 """
 
 import compileall
+import resource
 import statistics
 import subprocess
 import sys
@@ -25,10 +27,15 @@ CABLEBOT = Path(sys.executable).with_name("cablebot")
 REPEAT = 21
 
 
-def timed(cmd) -> float:
+def timed(cmd) -> tuple[float, float]:
+    """Wall time and CPU time (user + system) of one run, s. The CPU time barely moves with the
+    load of the shared machine; the wall time is what a user waits."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main() -> None:
@@ -41,10 +48,11 @@ def main() -> None:
     for _ in range(REPEAT):
         base.append(timed(base_cmd))
         solve.append(timed(solve_cmd))
-    b, s = statistics.median(base), statistics.median(solve)
-    print(f'B = python -c "import numpy, yaml": {b * 1e3:.0f} ms (median of {REPEAT})')
-    print(f"cablebot solve routings/paper_mixed.yaml -d 15, whole process: {s * 1e3:.0f} ms = {s / b:.2f} B "
-          "(target: at most 1.6 B)")
+    for i, what in enumerate(("wall", "CPU")):
+        b, s = statistics.median(t[i] for t in base), statistics.median(t[i] for t in solve)
+        print(f'{what:>4}: B = python -c "import numpy, yaml" {b * 1e3:.0f} ms; cablebot solve '
+              f"routings/paper_mixed.yaml -d 15, whole process, {s * 1e3:.0f} ms = {s / b:.2f} B "
+              f"(medians of {REPEAT}; target: at most 1.6 B)")
 
 
 if __name__ == "__main__":

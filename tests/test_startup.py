@@ -56,3 +56,23 @@ def test_a_solve_traces_the_branch_only_as_far_as_its_pull():
     assert all(b.end is None and b.r[-1] < 1 for b in traced)  # traced a little way, not to its end
     assert profile.max_pull_mm == max_pull(robot, routing) > 100  # asked for: traced to its end
     assert all(b.end is not None for b in traced)
+
+
+def test_a_run_of_one_command_behaves_as_the_whole_app(monkeypatch, capsys, tmp_path):
+    import pytest
+
+    from cablebot.cli import app, main
+
+    (tmp_path / "m.yaml").write_text(MIXED)
+    monkeypatch.chdir(tmp_path)
+
+    def run(entry, args):
+        monkeypatch.setattr(sys, "argv", ["cablebot", *args])
+        with pytest.raises(SystemExit) as stop:
+            entry()
+        out = capsys.readouterr()
+        return stop.value.code, out.out, out.err
+
+    for args in (["solve", "--help"], ["sweep", "--help"], ["design", "--help"], ["solve", "m.yaml"],
+                 ["solve", "m.yaml", "-d", "500"], ["info", "m.yaml", "--json"], ["bogus"], ["--version"]):
+        assert run(main, args) == run(app, args), args

@@ -24,7 +24,6 @@ from __future__ import annotations
 import ctypes
 import fnmatch
 import os
-import secrets
 import shutil
 import signal
 import stat
@@ -87,7 +86,7 @@ def _pid_alive(pid: int) -> bool:
 
 def _temp_name(name: str, kind: str) -> str:
     """``.NAME.<pid>-<random>.<kind>``: the pid tells a later run whether its writer is alive."""
-    return f".{name}.{os.getpid()}-{secrets.token_hex(4)}.{kind}"
+    return f".{name}.{os.getpid()}-{os.urandom(4).hex()}.{kind}"  # (secrets.token_hex, without its import)
 
 
 def _leftovers(parent: Path, name: str, kind: str):
