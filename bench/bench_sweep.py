@@ -1,9 +1,14 @@
-"""A 1,001-pull sweep end to end (the command line, files included) against one profile solved
-by the per-segment scipy SLSQP baseline, both measured in this run.
+"""Big sweeps written to disk, the whole process (issue 15): ``cablebot sweep --num 100001`` from
+start to exit, both CSV files on disk, against B, a bare ``python -c "import numpy, yaml"``,
+both measured in this run (medians); with the peak memory of the sweep process. Also a
+1,001-pull sweep against one profile by the per-segment scipy SLSQP baseline of the tests.
 
-Run: .venv/bin/python bench/bench_sweep.py
+Run: .venv/bin/python bench/bench_sweep.py [--million]   (--million adds 1,000,001 pulls: about a
+minute, its peak memory is the figure the issue bounds at 1 GiB)
 """
 
+import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -20,22 +25,48 @@ from cablebot import Robot  # noqa: E402
 CABLEBOT = Path(sys.executable).with_name("cablebot")
 
 
-def main() -> None:
-    out = Path(tempfile.mkdtemp())
-    cmd = [str(CABLEBOT), "sweep", "routings/paper_mixed.yaml", "--start", "0", "--stop", "20", "--step", "0.02",
-           "-o", str(out)]
-    times = []
-    for _ in range(5):
+def timed(cmd, repeat: int) -> tuple[float, float, float]:
+    """Median wall time of ``cmd`` (s), its median CPU time (user + system, its children
+    included: steadier than wall time on a shared machine) and the largest peak RSS (MiB)."""
+    times, cpu = [], []
+    for _ in range(repeat):
+        before = os.times()
         start = time.perf_counter()
         subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
         times.append(time.perf_counter() - start)
-    sweep = statistics.median(times)
+        after = os.times()
+        cpu.append(after.children_user - before.children_user + after.children_system - before.children_system)
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return statistics.median(times), statistics.median(cpu), peak
+
+
+def sweep(num: int, out: Path) -> list[str]:
+    return [str(CABLEBOT), "sweep", "routings/paper_mixed.yaml", "--start", "0", "--stop", "20", "--num", str(num),
+            "-o", str(out)]
+
+
+def main() -> None:
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cablebot")], check=True)
+    out = Path(tempfile.mkdtemp())
+    bare, bare_cpu, _ = timed([sys.executable, "-c", "import numpy, yaml"], 5)
+    big, big_cpu, peak = timed(sweep(100_001, out / "big"), 3)
+    size = sum(p.stat().st_size for p in (out / "big").iterdir()) / 1e6
+    print(f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {bare_cpu:.3f} s CPU (median of 5)")
+    print(f"sweep --num 100001 written to disk, whole process: {big:.2f} s = {big / bare:.0f} B wall; "
+          f"{big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.0f} B (median of 3; {size:.0f} MB of CSV; peak memory "
+          f"{peak:.0f} MiB; profiles.csv is formatted by a second process while the pulls are solved, so on two "
+          "idle cores the wall time is below the CPU time)")
+    if "--million" in sys.argv:
+        million, million_cpu, peak = timed(sweep(1_000_001, out / "million"), 1)
+        print(f"sweep --num 1000001 written to disk, whole process: {million:.1f} s = {million / bare:.0f} B wall, "
+              f"{million_cpu:.1f} s CPU; peak memory {peak:.0f} MiB")
+    small, _, _ = timed([str(CABLEBOT), "sweep", "routings/paper_mixed.yaml", "--start", "0", "--stop", "20", "--step",
+                      "0.02", "-o", str(out / "small")], 5)
     start = time.perf_counter()
     slsqp_profile(Robot(180, 9, 8, 12), [30, 30, 30, 30, 0, -30, -30, -30, -30], 15.0)
     baseline = time.perf_counter() - start
-    print(f"cablebot sweep, 1,001 pulls 0..20 mm, end to end with both CSV files: {sweep:.2f} s (median of 5)")
-    print(f"one profile by per-segment scipy SLSQP with numerical gradients: {baseline:.2f} s")
-    print(f"the whole sweep takes {sweep / baseline:.0%} of one SLSQP profile")
+    print(f"cablebot sweep, 1,001 pulls 0..20 mm, end to end with both CSV files: {small:.2f} s (median of 5); "
+          f"one profile by per-segment scipy SLSQP: {baseline:.2f} s ({small / baseline:.0%} of it)")
 
 
 if __name__ == "__main__":

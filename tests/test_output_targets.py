@@ -188,3 +188,33 @@ def test_dead_runs_temporaries_are_removed_by_the_next_write(work):
     (work / f".p.csv.{os.getpid()}-0000.part").write_text("a live writer's")
     assert run("solve", "mixed.yaml", "-d", 5, "-o", "p.csv").exit_code == 0
     assert listing(work) == [f".p.csv.{os.getpid()}-0000.part", "mixed.yaml", "p.csv"]
+
+
+def test_sweep_progress_tracks_solving_and_writing(work, monkeypatch):
+    """Issue 12 point 8: the bar advances chunk by chunk, each step after that chunk's rows are
+    in profiles.csv, and ends at the total."""
+    import cablebot.cli.shape as shape
+
+    seen = []
+
+    class Recorder:
+        def __init__(self, what, total):
+            self.total = total
+
+        def __enter__(self):
+            def advance(done, total):
+                part = next(work.glob(".sw.*.part"))
+                seen.append((done, total, (part / "profiles.csv").stat().st_size))
+            return advance
+
+        def __exit__(self, *exc):
+            pass
+
+    monkeypatch.setattr(shape, "progress", Recorder)
+    monkeypatch.setattr(shape, "SWEEP_CHUNK", 1000)
+    r = run("sweep", "mixed.yaml", "--start", 0, "--stop", 20, "--num", 3500, "-o", "sw")
+    assert r.exit_code == 0, r.stderr
+    assert [d for d, _, _ in seen] == [1000, 2000, 3000, 3500] and all(t == 3500 for _, t, _ in seen)
+    sizes = [s for _, _, s in seen]
+    assert sizes == sorted(sizes) and sizes[0] > 1000 * 10 * 100  # the rows of a chunk are written before its step
+    assert sizes[-1] == (work / "sw" / "profiles.csv").stat().st_size

@@ -262,12 +262,13 @@ def sweep(
     elif len(names) > 1:
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
     with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
-        with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file:
-            tables = SweepTables(tip_file, profiles_file, names, list(extra), ["physical"])
+        with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file, \
+                SweepTables(tip_file, profiles_file, names, list(extra), ["physical"], parallel=_parallel(len(pulls)),
+                            on_written=None if advance is None else lambda done: advance(done, len(pulls))) as tables:
             if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
-                shapes, failure = _sweep_one(spec, pulls, tables, advance)
+                shapes, failure = _sweep_one(spec, pulls, tables)
             else:
-                _write_stacked(tables, pulls, shapes, extra, advance)
+                _write_stacked(tables, pulls, shapes, extra)
         solved = pulls[:tables.rows]
         if drawn is not None:
             from ..plotting import sweep_figure
@@ -292,9 +293,18 @@ SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its
 #: Pulls solved and written per step of a one-cable sweep: bounds memory (about 3 KiB a pull
 #: while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
+#: From this many pulls on, a forked process formats profiles.csv while the next pulls are
+#: solved (formatting numbers is most of a big sweep's time; bench/bench_sweep.py).
+PARALLEL_FROM = 2 * SWEEP_CHUNK
 
 
-def _sweep_one(spec, pulls, tables, advance):
+def _parallel(count: int) -> bool:
+    import os
+
+    return count >= PARALLEL_FROM and (os.cpu_count() or 1) > 1 and hasattr(os, "fork")
+
+
+def _sweep_one(spec, pulls, tables):
     """One cable: the batch solver up to the largest reachable pull, chunk by chunk into the
     tables; returns the tip path (for the figure), the largest residual and any failure."""
     import numpy as np
@@ -314,14 +324,12 @@ def _sweep_one(spec, pulls, tables, advance):
         deflection.append(r.deflection_mm)
         bend.append(r.tip_bend_deg)
         residual = max(residual, float(abs(r.residuals).max()))
-        if advance is not None:
-            advance(tables.rows, len(reachable))
     failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
     return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "bend": np.concatenate(bend),
             "residual": residual}, failure
 
 
-def _write_stacked(tables, pulls, shapes, extra, advance) -> None:
+def _write_stacked(tables, pulls, shapes, extra) -> None:
     """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
     from ..physical import physical_flags
 
@@ -333,8 +341,6 @@ def _write_stacked(tables, pulls, shapes, extra, advance) -> None:
                    shapes["normals"][part], shapes["deflection"][part], shapes["bend"][part],
                    {k: v[part] for k, v in extra.items()},
                    {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])})
-        if advance is not None:
-            advance(tables.rows, count)
 
 
 def _sweep_cables(spec, cable, held, pulls):

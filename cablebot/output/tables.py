@@ -137,14 +137,47 @@ class SweepTables:
 
     ``add`` takes the arrays of some pulls: points, normals, holes[name] (P, n+1, 3) mm,
     deflection and bend (P,), extra {name: (P,)} (in both tables), flags {name: (P,) bool}
-    (tip.csv only, as 1 or 0); ``rows`` counts the pulls written.
+    (tip.csv only, as 1 or 0). ``rows`` counts the pulls whose rows are written, and
+    ``on_written(rows)`` is called each time it grows (a progress bar that counts written work).
+
+    With ``parallel`` (a context manager then), profiles.csv rows are formatted and written by a
+    forked process while the caller solves the next pulls (output/worker.py); leaving the
+    ``with`` block normally waits for the last rows, leaving it by an exception (Ctrl-C) stops
+    the process at once.
     """
 
-    def __init__(self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=()) -> None:
+    def __init__(self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=(), parallel: bool = False,
+                 on_written=None) -> None:
         self.tip_file, self.profiles_file = tip_file, profiles_file
         self.rows = 0
+        self.on_written = on_written
         tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names)) + "\n")
         profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
+        self._writer = None
+        if parallel:
+            from .worker import RowWriter
+
+            profiles_file.flush()  # the child writes to the same file, after the header
+            self._writer = RowWriter(profiles_file.fileno(), _profiles_text, getattr(profiles_file, "name", ""))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, *exc) -> None:
+        if self._writer is None:
+            return
+        writer, self._writer = self._writer, None
+        if kind is None:
+            writer.close()
+            self._advance(writer.rows)
+        else:
+            writer.kill()
+
+    def _advance(self, rows: int) -> None:
+        if rows != self.rows:
+            self.rows = rows
+            if self.on_written is not None:
+                self.on_written(rows)
 
     def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None,
             flags: dict | None = None):
@@ -157,11 +190,14 @@ class SweepTables:
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):
             part = slice(start, start + step)
-            self.profiles_file.write(_profiles_text(pulls[part], points[part], {k: h[part] for k, h in holes.items()},
-                                                    normals[part], {k: np.asarray(v)[part] for k, v in extra.items()}))
-        self.rows += len(pulls)
-
-
+            args = (pulls[part], points[part], {k: h[part] for k, h in holes.items()}, normals[part],
+                    {k: np.asarray(v)[part] for k, v in extra.items()})
+            if self._writer is None:
+                self.profiles_file.write(_profiles_text(*args))
+                self._advance(self.rows + len(args[0]))
+            else:
+                self._writer.send(len(args[0]), args)
+                self._advance(self._writer.rows)
 
 
 def number_text(value: float) -> str:
