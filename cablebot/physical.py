@@ -109,7 +109,7 @@ class PhysicalCheck:
         return tuple(out)
 
 
-def check_shapes(robot, points, frames) -> PhysicalCheck:
+def check_shapes(robot, points, frames, every_pair: bool = True) -> PhysicalCheck:
     """Run the physical checks on P shapes.
 
     Parameters
@@ -117,6 +117,8 @@ def check_shapes(robot, points, frames) -> PhysicalCheck:
     robot : Robot (its l0, a, disk_radius, disk_thickness).
     points : (P, n+1, 3) or (n+1, 3) disk centres, mm, base frame (disk 0 at the origin).
     frames : (P, n+1, 3, 3) or (n+1, 3, 3) disk frames [u v w] (w the disk normal).
+    every_pair : False tests far pairs only in the shapes that pass the base-plane and
+        neighbour checks (enough for ``valid``, and far quicker past the physical limit).
 
     Returns
     -------
@@ -126,42 +128,48 @@ def check_shapes(robot, points, frames) -> PhysicalCheck:
     frames = np.asarray(frames, dtype=float)
     if points.ndim == 2:
         points, frames = points[None], frames[None]
+    # worked disk-major, (n+1, P, ...): a Sweep's arrays are stored so, and a disk's values are
+    # then contiguous (indexing disk pairs pull-major is about 20 times slower)
+    pts, frm = np.moveaxis(points, 1, 0), np.moveaxis(frames, 1, 0)
     radius, thick = disk_radius(robot), disk_thickness(robot)
-    w = frames[:, 1:, :, 2]  # normals of disks 1..n, (P, n, 3)
-    wz = np.clip(np.abs(w[..., 2]), 0.0, 1.0)
-    disk_low = points[:, 1:, 2] - radius * np.sqrt(1.0 - wz * wz) - thick / 2 * wz
-    chord = np.diff(points, axis=1)
-    chord /= np.linalg.norm(chord, axis=-1, keepdims=True)
-    c3 = np.clip(np.abs(np.einsum("pki,pki->pk", chord, frames[:, :-1, :, 2])), 0.0, 1.0)
+    wz = np.clip(np.abs(frm[1:, :, 2, 2]), 0.0, 1.0)  # |w_z| of disks 1..n, (n, P)
+    disk_low = pts[1:, :, 2] - radius * np.sqrt(1.0 - wz * wz) - thick / 2 * wz
+    chord = pts[1:] - pts[:-1]
+    c3 = np.abs(np.einsum("kpi,kpi->kp", chord, frm[:-1, :, :, 2])) / np.sqrt(np.einsum("kpi,kpi->kp", chord, chord))
+    c3 = np.clip(c3, 0.0, 1.0)
     gap = robot.l0 / 2 - thick / 2 * c3 - radius * np.sqrt(1.0 - c3 * c3)
-    n1 = points.shape[1]
-    i, j = np.triu_indices(n1, k=2)
+    i, j = np.triu_indices(len(pts), k=2)
     pairs = np.stack([i, j], axis=1)
-    hit = np.zeros((len(points), len(pairs)), dtype=bool)
+    hit = np.zeros((len(pairs), points.shape[0]), dtype=bool)
     # bounding spheres of the cylinders: centres 2 R' apart or more cannot meet
     reach2 = 4.0 * (radius * radius + thick * thick / 4)
+    todo = np.arange(points.shape[0])
+    if not every_pair:
+        todo = np.flatnonzero(((disk_low >= 0) & (pts[1:, :, 2] >= 0) & (gap >= 0)).all(axis=0))
     step = max(1, _PAIR_CHUNK // max(1, len(pairs)))
-    for first in range(0, len(points) if len(pairs) else 0, step):
-        diff = points[first:first + step, j] - points[first:first + step, i]  # (p, Q, 3)
-        pp, qq = np.nonzero(np.einsum("pqk,pqk->pq", diff, diff) < reach2)
+    for first in range(0, len(todo) if len(pairs) else 0, step):
+        rows = todo[first:first + step]
+        near = pts[:, rows]  # (n+1, p, 3)
+        diff = near[j] - near[i]  # (Q, p, 3)
+        qq, pp = np.nonzero(np.einsum("qpk,qpk->qp", diff, diff) < reach2)
         if len(pp) == 0:
             continue
-        pp += first
-        ca, fa = points[pp, i[qq]], frames[pp, i[qq]]
-        cb, fb = points[pp, j[qq]], frames[pp, j[qq]]
+        pp = rows[pp]
+        ca, fa = pts[i[qq], pp], frm[i[qq], pp]
+        cb, fb = pts[j[qq], pp], frm[j[qq], pp]
         meet = thin_disks_intersect(ca, fa[..., 2], cb, fb[..., 2], radius)
         if thick > 0:
             rest = ~meet
             meet[rest] = disk_distance(ca[rest], fa[rest], cb[rest], fb[rest], radius) < thick
-        hit[pp, qq] = meet
-    return PhysicalCheck(backbone_z_mm=points[:, 1:, 2], disk_low_mm=disk_low, neighbour_gap_mm=gap,
-                         pairs=pairs, pair_hit=hit)
+        hit[qq, pp] = meet
+    return PhysicalCheck(backbone_z_mm=pts[1:, :, 2].T, disk_low_mm=disk_low.T, neighbour_gap_mm=gap.T,
+                         pairs=pairs, pair_hit=hit.T)
 
 
 def physical_flags(robot, points, frames) -> np.ndarray:
     """(P,) bool, True where the shape is physically possible; points (P, n+1, 3), frames
     (P, n+1, 3, 3) as in ``check_shapes``."""
-    return check_shapes(robot, points, frames).valid
+    return check_shapes(robot, points, frames, every_pair=False).valid
 
 
 def physical_warnings(robot, points, frames) -> tuple[str, ...]:

@@ -82,7 +82,7 @@ class Sweep(_Solution):
     def physical(self) -> np.ndarray:
         """(P,) bool: the shape at each pull is physically possible (nothing below the base plane,
         no two disks through each other; see cablebot.physical)."""
-        return check_shapes(self.robot, self.points, self.frames).valid
+        return check_shapes(self.robot, self.points, self.frames, every_pair=False).valid
 
     def warnings(self, i: int) -> tuple[str, ...]:
         """Human-readable warnings for the i-th pull: shapes that are not physically possible."""
