@@ -1,263 +1,341 @@
-"""Inverse problems: the pull that brings the tip closest to a point (``reach``), and the routing
-with its pull that best matches a tip point or a whole target profile (``design``).
+"""design: the routing and pull whose shape best matches a target, searched over every routing.
 
-The design search uses the model's structure (docs/model.md): a segment's shape depends only on its
-phi and the shortening ratio r = 1 - pull/La, so at one ratio there are at most H distinct
-segment transforms (H allowed angles). At every ratio of a grid, every one of the H^n routings
-is evaluated exactly by meet-in-the-middle: the first half of the chain is enumerated, the
-second half is put in a k-d tree, and for every first half the best second half is a
-nearest-neighbour query (the target, seen from the end of the first half, against the second
-half's tip, or its stacked points for a profile). The best candidates are then re-solved with
-the ordinary solver and their pull refined continuously. Between grid ratios a routing's error
-can change by at most a Lipschitz margin, estimated from the segment solutions on the grid;
-the search is certified exact when every routing that could beat the result within that
-margin was refined (``Design.certified``).
+The search uses the model's structure (MODEL.md): a segment's shape depends only on its phi and
+the shortening ratio r = 1 - pull/La, so at one ratio there are H distinct segment transforms
+(H allowed angles), and the best of all H^n routings at that ratio is found exactly by
+meet-in-the-middle (cablebot/halves.py): the first halves of the chain are enumerated, the
+second halves put in a k-d tree, and each first half asks for its nearest second half.
+
+Between ratios, branch and bound over r: on a ratio interval [r1, r0] no routing's shape moves
+further from its shape at an end than a displacement bound A (from the segments' own motion,
+sampled; see halves.displacement_bound), so no routing can do better on the interval than
+best(end) - A at either end. Intervals that could still beat the best design found are either
+split, or, when few routings could beat it (a ball query of radius best + A at an end), those
+routings are searched one by one over the interval with the certified one-dimensional search
+of cablebot/certify.py. The search is certified (``Design.certified``) when every interval is
+settled: then no routing and pull beats the first design by more than ``tol`` (given the
+estimates these bounds rest on, which cablebot/certify.py and halves.py state). When the work
+budget runs out first, ``Design.gap_mm`` says by how much the first design could be beaten.
+A target met to within tol is certified at once: no error is below zero.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+import heapq
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .branch import natural_branches
+from .certify import minimise
 from .errors import InputError
-from .kinematics import DEFAULT_OPTIONS, Profile, max_pull, solve, solve_pulls
-from .model import Robot, Routing
-from .segment import chord_and_rotation, undeformed_length
+from .halves import Halves, _digits, allowed_angles, check_size, displacement_bound, samples
+from .kinematics import Profile
+from .model import Robot
+from .reach import Reach, RoutingCurves, Target, reach
 
-#: Pulls tried at once before the continuous refinement of one routing's pull.
-_PULL_GRID = 65
+__all__ = ["Candidate", "Design", "allowed_angles", "design"]
 
 
 @dataclass(frozen=True)
 class Candidate:
-    """A routing with its best pull, re-solved with the ordinary solver."""
+    """A routing with its best pull (the ordinary solver there), and the target's errors, mm."""
 
-    routing: Routing
+    routing: object
     pull_mm: float
+    error_mm: float
     tip_error_mm: float
     profile_rms_mm: float | None
     profile: Profile
-
-
-def allowed_angles(robot: Robot, max_phi_deg: float | None = None) -> np.ndarray:
-    """Every phi (degrees) on a hole with |phi| < 180 and, if given, |phi| <= max_phi_deg."""
-    step = robot.hole_spacing_deg
-    k = np.arange(-(robot.holes // 2), robot.holes // 2 + 1)
-    phis = k * step
-    keep = np.abs(phis) < 180 - 1e-9
-    if max_phi_deg is not None:
-        keep &= np.abs(phis) <= max_phi_deg + 1e-9
-    return np.unique(np.round(phis[keep], 12))
-
-
-def _profile_error(profile: Profile, target: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(np.sum((profile.points - target) ** 2, axis=1))))
-
-
-def best_pull(robot: Robot, routing: Routing, tip: np.ndarray | None = None,
-              target_profile: np.ndarray | None = None) -> tuple[float, Profile]:
-    """The pull in [0, max_pull] minimising the tip's distance to ``tip`` (mm), or the RMS
-    distance of every backbone point to ``target_profile`` (n+1, 3). A grid of pulls finds the
-    best basin, bounded Brent (scipy) refines it. Returns the pull and its profile."""
-    from scipy.optimize import minimize_scalar
-
-    limit = max_pull(robot, routing)
-    top = limit * (1 - 1e-9)
-
-    def score_many(pulls):
-        sweep = solve_pulls(robot, routing, pulls)
-        if target_profile is not None:
-            return np.sqrt(np.mean(np.sum((sweep.points - target_profile) ** 2, axis=2), axis=1))
-        return np.linalg.norm(sweep.tip - tip, axis=1)
-
-    grid = np.linspace(0.0, top, _PULL_GRID)
-    scores = score_many(grid)
-    i = int(np.argmin(scores))
-    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
-    result = minimize_scalar(lambda p: float(score_many([p])[0]), bounds=(lo, hi), method="bounded",
-                             options={"xatol": 1e-9})
-    pull = float(result.x) if result.fun <= scores[i] else float(grid[i])
-    return pull, solve(robot, routing, pull)
-
-
-def reach(robot: Robot, routing: Routing, tip: np.ndarray) -> tuple[float, Profile, float]:
-    """The pull whose tip comes closest to ``tip`` (mm): (pull, profile, distance left)."""
-    tip = np.asarray(tip, dtype=float)
-    pull, profile = best_pull(robot, routing, tip=tip)
-    return pull, profile, float(np.linalg.norm(profile.tip - tip))
-
-
-def _candidate(robot: Robot, phi_deg, tip, target_profile) -> Candidate:
-    routing = robot.routing([float(p) for p in phi_deg])
-    pull, profile = best_pull(robot, routing, tip=tip, target_profile=target_profile)
-    tip_error = float(np.linalg.norm(profile.tip - tip)) if tip is not None else \
-        float(np.linalg.norm(profile.tip - target_profile[-1]))
-    rms = _profile_error(profile, target_profile) if target_profile is not None else None
-    return Candidate(routing=routing, pull_mm=pull, tip_error_mm=tip_error, profile_rms_mm=rms, profile=profile)
+    reach: Reach
 
 
 @dataclass(frozen=True)
 class Design:
-    """The result of a design search: the best candidates, best first, and how it was searched."""
+    """The result of a design search.
+
+    candidates: the best distinct routings, best first; routings_searched: H^n; ratios: ratios
+    searched exactly by meet-in-the-middle; survivors: routings searched one by one on an
+    interval; lower_bound_mm: no routing and pull has an error below it; gap_mm: how much the
+    first design could be beaten by at most (error - lower bound, 0 when certified);
+    certified: gap within tol; tol_mm; phis_deg: the allowed angles.
+    """
 
     candidates: list[Candidate]
     routings_searched: int
     ratios: int
-    refined: int
-    grid_best: float
+    survivors: int
+    lower_bound_mm: float
+    gap_mm: float
+    certified: bool
+    tol_mm: float
+    phis_deg: tuple[float, ...] = field(default=())
 
 
-def _segment_transforms(robot: Robot, phis_deg: np.ndarray, ratios: np.ndarray):
-    """Rotation (H, M, 3, 3) and shift (H, M, 3) of every allowed segment at every ratio, and
-    valid (H, M): a ratio beyond a phi's branch end gives no transform."""
-    from .branch import solve_on_branch
-
-    phi = np.radians(phis_deg)
-    la = undeformed_length(phi, robot.l0, robot.a)
-    ends = np.array([b.end for b in natural_branches(tuple(phi.tolist()), robot.l0, robot.a, DEFAULT_OPTIONS)])
-    rot = np.full((len(phi), len(ratios), 3, 3), np.nan)
-    shift = np.full((len(phi), len(ratios), 3), np.nan)
-    valid = ratios[None, :] > ends[:, None] + 1e-9
-    for h in range(len(phi)):
-        ok = valid[h]
-        if not ok.any():
-            continue
-        x, _, _ = solve_on_branch(phi[h:h + 1], la[h:h + 1], ratios[ok], robot.l0, robot.a, DEFAULT_OPTIONS)
-        chord, q = chord_and_rotation(x[0])
-        co, si = math.cos(phi[h]), math.sin(phi[h])
-        rz = np.array([[co, -si, 0.0], [si, co, 0.0], [0.0, 0.0, 1.0]])
-        rot[h, ok] = rz @ q
-        shift[h, ok] = robot.l0 * chord @ rz.T
-    return rot, shift, valid
+@dataclass(order=True)
+class _Interval:
+    lower: float
+    lo: float
+    hi: float
+    valid: tuple = field(compare=False)
 
 
-def _chains(rot: np.ndarray, shift: np.ndarray, length: int):
-    """All H^length chains of the given segment transforms (H, 3, 3), (H, 3): the end rotation
-    (C, 3, 3) and every point along the chain (C, length, 3); chain c's j-th segment is digit j
-    of c in base H, the first segment the most significant."""
-    n_h = len(rot)
-    r = np.eye(3)[None]
-    points = np.zeros((1, 0, 3))
-    for _ in range(length):
-        last = points[:, -1] if points.shape[1] else np.zeros((len(r), 3))
-        new_points = last[:, None, :] + np.einsum("cij,hj->chi", r, shift)  # (C, H, 3)
-        r = (r[:, None] @ rot[None]).reshape(-1, 3, 3)
-        points = np.concatenate([np.repeat(points, n_h, axis=0), new_points.reshape(-1, 1, 3)], axis=1)
-    return r, points
+#: Work budget of one search, in half-routing chains enumerated (about 10 s on the paper's robot).
+CHAIN_BUDGET = 30 * (11**4 + 11**5)
+#: Robots with at most this many routings search them all on an interval where too many could win.
+_ALL_ROUTINGS = 20_000
+#: Pairs kept from every meet-in-the-middle pass, from each first half's nearest second halves.
+_KEEP, _NEIGHBOURS = 400, 2
+#: Routings of the first grid's best that are searched over their whole pull range.
+_POLISH = 64
 
 
-def _digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
-    out = np.empty((len(index), length), dtype=int)
-    for j in range(length - 1, -1, -1):
-        out[:, j] = index % base
-        index = index // base
-    return out
+def design(robot: Robot, tip=None, *, target: Target | None = None, target_profile=None, top: int = 5,
+           phis_deg=None, max_phi_deg: float | None = None, tol: float = 1e-6, ratios: int | None = None,
+           max_passes: int | None = None, survivor_cap: int = 2000, survivor_budget: int = 40_000,
+           physical: bool = False, progress=None) -> Design:
+    """Search every routing the robot allows, with the pull, for the best match (module doc).
 
-
-def design(robot: Robot, *, tip=None, target_profile=None, top: int = 5, max_phi_deg: float | None = None,
-           ratios: int = 48, pool: int = 8, keep: int = 400, refine: int | None = None, progress=None) -> Design:
-    """Search every routing the robot allows, with the pull, for the best match (see module doc).
-
-    tip: (3,) target tip point, mm; or target_profile: (n+1, 3) target backbone points, mm.
-    top: how many distinct routings to return; ratios: grid size of the shortening ratio;
-    pool: nearest second halves queried per first half; keep: best pairs kept per ratio (at
-    least 4 pool top); refine: how many of the best candidates are re-solved (default 4 top).
-    ``progress(done, total)`` is called per ratio.
+    tip (3,) mm, target_profile (n+1, 3) mm, or target (a reach.Target). top: distinct routings
+    returned; phis_deg: the allowed angles (default every hole with |phi| < 180); max_phi_deg: and
+    |phi| <= it; tol: mm; ratios: first grid of shortening ratios and max_passes: ratios searched
+    by meet-in-the-middle in all (both by default from CHAIN_BUDGET); survivor_cap,
+    survivor_budget: routings searched one by one per interval and in all. physical: keep only
+    shapes that pass cablebot/physical.py's checks (each design's pull is searched up to its
+    routing's largest physical pull; the lower bound stays that of the search without the
+    checks, so a physical design is certified only when it meets it). progress(done, total) is
+    called as the work advances.
     """
-    from scipy.spatial import cKDTree
+    target = _target(tip, target, target_profile)
+    target.check(robot)
+    phis = allowed_angles(robot, max_phi_deg, phis_deg)
+    check_size(robot, len(phis), target)
+    n1 = robot.n // 2
+    chains = len(phis) ** n1 + len(phis) ** (robot.n - n1)
+    if max_passes is None:
+        max_passes = int(min(max(CHAIN_BUDGET // chains, 30), 400))
+    if ratios is None:
+        ratios = max(min(int(0.8 * max_passes), 96), 8)
+    half_tol = tol / 2  # the search and the final re-solve each take half
+    curves_all = RoutingCurves(robot, phis, np.zeros((1, robot.n), dtype=int))
+    ends = curves_all.ends
+    r_min = max(float(ends.min()), 1e-9)
+    grid = np.unique(np.concatenate([np.linspace(r_min, 1.0, ratios), ends[ends >= r_min]]))
+    halves = Halves(robot, phis, target)
+    tracker = _Progress(progress, len(grid) + 1, max_passes)
+    passes = {}
 
-    if (tip is None) == (target_profile is None):
-        raise InputError("give a target tip point or a target profile, not both", field="target")
-    if target_profile is not None:
-        target_profile = np.asarray(target_profile, dtype=float)
-        if target_profile.shape != (robot.n + 1, 3):
-            raise InputError(f"the target profile has {len(target_profile)} disks, the robot has {robot.n + 1}",
-                             field="target")
-    else:
-        tip = np.asarray(tip, dtype=float)
-    phis = allowed_angles(robot, max_phi_deg)
-    n_h, n = len(phis), robot.n
-    ends = np.array([b.end for b in natural_branches(tuple(np.radians(phis).tolist()), robot.l0, robot.a,
-                                                       DEFAULT_OPTIONS)])
-    r_grid = np.linspace(1.0, max(float(ends.min()), 0.0) + 1e-6, ratios)
-    rot_all, shift_all, valid_all = _segment_transforms(robot, phis, r_grid)
-    n1 = (n + 1) // 2
-    n2 = n - n1
-    keep_per_ratio = max(keep, 4 * pool * top)
-    found = []
-    for j, _r in enumerate(r_grid):
-        ok = np.flatnonzero(valid_all[:, j])
-        if len(ok) == 0:
+    def best_at(r, valid):
+        key = (float(r), valid)
+        if key not in passes:
+            passes[key] = halves.best(float(r), np.array(valid), keep=_KEEP, neighbours=_NEIGHBOURS)
+            tracker.step()
+        return passes[key]
+
+    intervals, pool = [], {}
+    for lo, hi in zip(grid[:-1], grid[1:], strict=True):
+        valid = tuple(np.flatnonzero(ends <= lo + 1e-15).tolist())
+        if valid:
+            intervals.append(_Interval(0.0, float(lo), float(hi), valid))
+    halves.tables.prefetch([(h, float(r)) for item in intervals for h in item.valid
+                            for r in samples(item.lo, item.hi)])
+    for item in intervals:
+        for r in (item.lo, item.hi):
+            _pool(pool, best_at(r, item.valid))
+    # the incumbent: the grid's best routings, each searched over its whole pull range
+    pooled = np.array(list(pool))
+    estimate = _polyline(robot, halves, pooled, grid, ends, target)
+    ranked = pooled[np.argsort(estimate)[:_POLISH]]
+    polished = _search(robot, phis, ranked, target, half_tol)
+    tracker.step()
+    scores = dict(zip(map(tuple, ranked.tolist()), polished.errors.tolist(), strict=True))
+    best_err = polished.error
+    best_routing = tuple(ranked[int(np.argmin(polished.errors))].tolist())
+    heap = [_Interval(_lower(halves, best_at, it), it.lo, it.hi, it.valid) for it in intervals]
+    heapq.heapify(heap)
+    survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
+    counted = [0]  # ball queries, which cost about a pass each on big robots
+    while heap:
+        item = heapq.heappop(heap)
+        if item.lower >= best_err - half_tol:
+            break
+        found = None
+        if survivors < survivor_budget and len(passes) + counted[0] < max_passes:
+            found = _survivors(robot, phis, halves, best_at, item, best_err - half_tol, survivor_cap, target,
+                               half_tol, best_err)
+            counted[0] += 1
+        if found is not None:
+            routings, result = found
+            survivors += len(routings)
+            if result is not None:
+                for row, e in zip(routings.tolist(), result.errors.tolist(), strict=True):
+                    scores[tuple(row)] = min(scores.get(tuple(row), np.inf), e)
+                if result.error < best_err:
+                    best_err, best_routing = result.error, tuple(routings[int(np.argmin(result.errors))].tolist())
+                if not result.certified:
+                    floor = min(floor, result.lower_bound)
             continue
-        rot, shift = rot_all[ok, j], shift_all[ok, j]
-        rot_a, pts_a = _chains(rot, shift, n1)
-        end_a = pts_a[:, -1]
-        if target_profile is None:
-            query = np.einsum("cji,cj->ci", rot_a, tip - end_a)
-            base_cost = np.zeros(len(query))
-        else:
-            query = np.einsum("cji,ckj->cki", rot_a, target_profile[None, n1 + 1:] - end_a[:, None]).reshape(
-                len(rot_a), -1)
-            base_cost = np.sum((pts_a - target_profile[None, 1:n1 + 1]) ** 2, axis=(1, 2))
-        if n2 > 0:
-            _, pts_b = _chains(rot, shift, n2)
-            data = pts_b[:, -1] if target_profile is None else pts_b.reshape(len(pts_b), -1)
-            k = min(pool, len(data))
-            dist, idx = cKDTree(data).query(query, k=k, workers=-1)
-            dist, idx = dist.reshape(len(query), k), idx.reshape(len(query), k)
-        else:
-            dist, idx = np.linalg.norm(query, axis=-1, keepdims=True), np.zeros((len(query), 1), dtype=int)
-        total = np.sqrt(dist**2 + base_cost[:, None])  # tip distance, or sqrt(SSE)
-        if target_profile is not None:
-            total = total / math.sqrt(n + 1)  # RMS over the n+1 backbone points
-        flat = total.ravel()
-        count = min(keep_per_ratio, len(flat))
-        keep = np.argpartition(flat, count - 1)[:count]
-        a_idx, b_idx = keep // total.shape[1], idx.ravel()[keep]
-        digits = np.hstack([_digits(a_idx, len(ok), n1), _digits(b_idx, len(ok), n2)])
-        found.append(ok[digits])
-        if progress is not None:
-            progress(j + 1, len(r_grid))
-    routings = np.unique(np.concatenate(found), axis=0)  # (C, n) indices into phis
-    score, best_r = _polyline_scores(robot, routings, rot_all, shift_all, valid_all, r_grid, tip, target_profile)
-    order = np.argsort(score)[: refine or 4 * top]
-    refined = [_candidate(robot, phis[routings[i]], tip, target_profile) for i in order]
-    refined.sort(key=lambda c: c.profile_rms_mm if target_profile is not None else c.tip_error_mm)
-    return Design(candidates=refined[:top], routings_searched=n_h**n, ratios=len(r_grid), refined=len(refined),
-                  grid_best=float(score[order[0]]))
+        if len(passes) + counted[0] >= max_passes or item.hi - item.lo < 1e-12:
+            floor = min(floor, item.lower)
+            continue
+        mid = 0.5 * (item.lo + item.hi)
+        for lo, hi in ((item.lo, mid), (mid, item.hi)):
+            part = _Interval(0.0, lo, hi, item.valid)
+            _pool(pool, best_at(mid, item.valid))
+            part.lower = _lower(halves, best_at, part)
+            heapq.heappush(heap, part)
+    for item in heap:  # what the budget left: its bounds stand
+        floor = min(floor, item.lower)
+    tracker.finish()
+    candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
+    lower = max(0.0, min(best_err - half_tol, floor))
+    first = candidates[0].error_mm if candidates else np.inf
+    gap = max(0.0, first - lower)
+    return Design(candidates=candidates, routings_searched=len(phis) ** robot.n, ratios=len(passes),
+                  survivors=survivors, lower_bound_mm=lower, gap_mm=gap, certified=gap <= tol, tol_mm=tol,
+                  phis_deg=tuple(phis.tolist()))
 
 
-def _polyline_scores(robot, routings, rot_all, shift_all, valid_all, r_grid, tip, target_profile):
-    """For every candidate routing (C, n): its points at every grid ratio, joined piecewise
-    linearly in the ratio, and the smallest distance from the target to that polyline (the tip,
-    or the stacked backbone points as an RMS): a continuous estimate between grid ratios.
-    Returns the scores (C,) and the ratio where each is reached (C,)."""
-    n_c, n_m = len(routings), len(r_grid)
-    rot = np.broadcast_to(np.eye(3), (n_c, n_m, 3, 3)).copy()
-    point = np.zeros((n_c, n_m, 3))
-    stacked = [point.copy()]
-    valid = np.ones((n_c, n_m), dtype=bool)
+def _polyline(robot, halves, routings, grid, ends, target) -> np.ndarray:
+    """A cheap estimate of every pooled routing's best error (K,): the distance from the target to
+    its features at the grid ratios joined by straight lines (an estimate only: it ranks the
+    routings that the certified search then takes)."""
+    from .sensitivity import rz
+
+    n_k, n_m = len(routings), len(grid)
+    all_h = np.arange(len(halves.phis_deg))
+    valid = ends[:, None] <= grid[None, :] + 1e-15  # (H, M)
+    halves.tables.prefetch([(int(h), float(r)) for h in all_h for j, r in enumerate(grid) if valid[h, j]])
+    c = np.full((len(all_h), n_m, 3), np.nan)
+    q = np.full((len(all_h), n_m, 3, 3), np.nan)
+    for h in all_h:
+        ok = np.flatnonzero(valid[h])
+        c[h, ok], q[h, ok] = (v[0] for v in halves.tables.chords_rotations(np.array([h]), grid[ok]))
+    turn = rz(np.radians(halves.phis_deg))[:, None]
+    rot = turn @ q
+    shift = robot.l0 * np.einsum("hmij,hmj->hmi", turn, c)
+    frame = np.broadcast_to(np.eye(3), (n_k, n_m, 3, 3)).copy()
+    point = np.zeros((n_k, n_m, 3))
+    points, frames = [point], [frame]
     for k in range(robot.n):
         h = routings[:, k]
-        point = point + np.einsum("cmij,cmj->cmi", rot, shift_all[h])
-        rot = rot @ rot_all[h]
-        valid &= valid_all[h]
-        stacked.append(point)
-    if target_profile is None:
-        curve, target, scale = point, tip, 1.0
+        point = point + np.einsum("kmij,kmj->kmi", frame, shift[h])
+        frame = frame @ rot[h]
+        points.append(point)
+        frames.append(frame)
+    feat = target.features(np.stack(points, axis=2), np.stack(frames, axis=2)) - target.vector  # (K, M, D)
+    a, d = feat[:, :-1], np.diff(feat, axis=1)
+    t = np.clip(-np.einsum("kmi,kmi->km", a, d) / np.maximum(np.einsum("kmi,kmi->km", d, d), 1e-300), 0, 1)
+    dist = np.linalg.norm(a + t[..., None] * d, axis=-1)
+    return np.nanmin(np.where(np.isnan(dist), np.inf, dist), axis=1)
+
+
+def _pool(pool: dict, best) -> None:
+    for err, routing in best.pairs:
+        pool[routing] = min(pool.get(routing, np.inf), err)
+
+
+def _target(tip, target, target_profile) -> Target:
+    given = sum(v is not None for v in (tip, target, target_profile))
+    if given != 1:
+        raise InputError("give a target tip point or a target profile, not both", field="target")
+    if target is not None:
+        return target
+    if tip is not None:
+        return Target(tip_mm=tip)
+    return Target(profile_mm=target_profile)
+
+
+def _lower(halves, best_at, item) -> float:
+    """No routing does better on the interval than its best at an end less the displacement bound."""
+    reach_lo, reach_hi = displacement_bound(halves, item.lo, item.hi, np.array(item.valid))
+    return max(0.0, best_at(item.lo, item.valid).error - reach_lo, best_at(item.hi, item.valid).error - reach_hi)
+
+
+def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent):
+    """The routings that could beat ``radius + tol`` on the interval, searched one by one; None when
+    more than ``cap`` of them (the interval is split instead)."""
+    if radius < 0:
+        return np.zeros((0, robot.n), dtype=int), None
+    valid = np.array(item.valid)
+    reach_lo, reach_hi = displacement_bound(halves, item.lo, item.hi, valid)
+    ends = [(item.lo, radius + reach_lo), (item.hi, radius + reach_hi)]
+    counts = [halves.count(r, valid, rad, cap) for r, rad in ends]
+    k = int(np.argmin(counts))
+    if counts[k] <= cap:
+        routings = halves.within(ends[k][0], valid, ends[k][1])
+    elif len(valid) ** robot.n <= _ALL_ROUTINGS:  # few routings in all: search every one
+        routings = valid[_digits(np.arange(len(valid) ** robot.n), len(valid), robot.n)]
     else:
-        curve = np.concatenate(stacked, axis=-1)  # (C, M, 3(n+1))
-        target, scale = target_profile.ravel(), 1.0 / math.sqrt(robot.n + 1)
-    curve = np.where(valid[..., None], curve, np.nan)
-    p, q = curve[:, :-1], curve[:, 1:]  # segments between neighbouring grid ratios
-    d = q - p
-    t = np.clip(np.einsum("cmi,cmi->cm", target - p, d) / np.maximum(np.einsum("cmi,cmi->cm", d, d), 1e-300), 0, 1)
-    dist = np.linalg.norm(p + t[..., None] * d - target, axis=-1)
-    dist = np.where(np.isnan(dist), np.inf, dist)
-    j = np.argmin(dist, axis=1)
-    rows = np.arange(n_c)
-    at = r_grid[j] + t[rows, j] * (r_grid[j + 1] - r_grid[j])
-    return dist[rows, j] * scale, at
+        return None
+    if len(routings) == 0:
+        return routings, None
+    curves = RoutingCurves(robot, phis, routings)
+    other_r, other_rad = ends[1 - k]
+    points, frames, _, _ = curves.shapes(np.arange(len(routings)), np.full(len(routings), other_r))
+    keep = target.error(points, frames) <= other_rad
+    routings = routings[keep]
+    if len(routings) == 0:
+        return routings, None
+    curves = RoutingCurves(robot, phis, routings)
+    grid = np.linspace(item.lo, item.hi, 3)
+    result = minimise(curves.evaluator(target), np.arange(len(routings)), [grid] * len(routings), target.vector,
+                      tol=tol, incumbent=incumbent)
+    return routings, result
+
+
+def _search(robot, phis, routings, target, tol):
+    """The best of a few routings over their whole pull ranges (certify.minimise on them together)."""
+    from .certify import first_grid
+
+    curves = RoutingCurves(robot, phis, routings)
+    return minimise(curves.evaluator(target), np.arange(len(routings)),
+                    [first_grid(lo, 1.0) for lo in curves.lo], target.vector, tol=tol, per_curve=True)
+
+
+def _candidates(robot, phis, scores, pool, target, top, tol, physical, best_routing) -> list[Candidate]:
+    """The best ``top`` distinct routings, each with its own global best pull: those searched
+    continuously first (by their best error), then the grid's. With ``physical``, each pull
+    only up to the routing's largest physical pull, and the best ones found that way."""
+    order = [best_routing] + sorted(scores, key=scores.get) + sorted(pool, key=pool.get)
+    out, seen = [], set()
+    for routing_idx in order:
+        if routing_idx in seen:
+            continue
+        seen.add(routing_idx)
+        routing = robot.routing([float(phis[i]) for i in routing_idx])
+        limit = None
+        if physical:
+            from .physical import largest_physical_pull
+            limit = largest_physical_pull(robot, routing)
+        found = reach(robot, routing, target=target, tol=tol, max_pull_mm=limit)
+        rms = float(found.error_mm) if target.profile_mm is not None else None
+        out.append(Candidate(routing=routing, pull_mm=found.pull_mm, error_mm=found.error_mm,
+                             tip_error_mm=found.tip_error_mm, profile_rms_mm=rms, profile=found.profile,
+                             reach=found))
+        if len(out) >= (3 * top if physical else top):
+            break
+    out.sort(key=lambda c: c.error_mm)
+    return out[:top]
+
+
+class _Progress:
+    """Progress in meet-in-the-middle passes (each a similar amount of work): the first grid's,
+    then the branch and bound's, whose number is not known in advance (at most max_passes)."""
+
+    def __init__(self, callback, first: int, most: int) -> None:
+        self.callback, self.done, self.total = callback, 0, max(first, 1)
+        self.most = max(most, first)
+
+    def step(self) -> None:
+        self.done += 1
+        if self.done >= self.total:  # beyond the first grid: aim at the budget
+            self.total = min(self.done + max(1, (self.most - self.done) // 2), self.most + 1)
+        self._tell()
+
+    def finish(self) -> None:
+        self.done = self.total
+        self._tell()
+
+    def _tell(self) -> None:
+        if self.callback is not None:
+            self.callback(self.done, self.total)

@@ -1,0 +1,269 @@
+"""Meet-in-the-middle over routings at one shortening ratio, and how far shapes move between ratios.
+
+At a ratio r every segment with angle phi_h has one transform (rotation T_h, shift s_h), so a
+routing's shape is a product of n of them. The chain is cut after n1 = floor(n/2) segments:
+the H^n1 first halves A and the H^(n - n1) second halves B are enumerated, and the target,
+seen from the end of A (its frame), is compared with B's own features (tip; tip and normal;
+every point) in a k-d tree (scipy). The nearest B of each A gives the best routing with that
+first half exactly; ball queries give every routing within a radius.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+
+import numpy as np
+
+from .errors import InputError
+from .kinematics import DEFAULT_OPTIONS
+from .model import Robot
+from .segment import chord_and_rotation, undeformed_length
+from .sensitivity import rz, solve_pairs
+
+#: Memory the search may plan for (estimated from the number of half routings), bytes.
+MEMORY_LIMIT = 2 * 2**30
+#: Ratios sampled inside an interval to bound how far the segments move on it.
+_SAMPLES = 9
+
+
+def allowed_angles(robot: Robot, max_phi_deg: float | None = None, phis_deg=None) -> np.ndarray:
+    """The angles (degrees) a design may use, ascending: every hole with |phi| < 180 (or the
+    given ``phis_deg``, each checked to be on a hole), and |phi| <= max_phi_deg if given."""
+    step = robot.hole_spacing_deg
+    if phis_deg is None:
+        k = np.arange(-(robot.holes // 2), robot.holes // 2 + 1)
+        phis = k * step
+        phis = phis[np.abs(phis) < 180 - 1e-9]
+    else:
+        phis = np.asarray(list(phis_deg), dtype=float)
+        if phis.size == 0:
+            raise InputError("no angles given", field="option --phi")
+        for p in phis:
+            if not math.isfinite(p) or abs(p) >= 180:
+                raise InputError(f"{p:g} is not within (-180, 180) degrees", field="option --phi")
+            turned = p / step
+            if abs(turned - round(turned)) * step > 1e-9:
+                raise InputError(f"{p:g} is not on a hole (holes are every {step:g} degrees; nearest "
+                                 f"{round(turned) * step:g})", field="option --phi")
+        phis = np.round(phis / step) * step
+    if max_phi_deg is not None:
+        phis = phis[np.abs(phis) <= max_phi_deg + 1e-9]
+        if phis.size == 0:
+            raise InputError(f"no allowed angle has |phi| <= {max_phi_deg:g}", field="option --max-phi")
+    return np.unique(np.round(phis, 12))
+
+
+def _split(n: int) -> tuple[int, int]:
+    return n // 2, n - n // 2
+
+
+def memory_estimate(robot: Robot, n_phis: int, dims: int) -> int:
+    """Bytes the search holds at once for one ratio: both halves' chains, the tree and the queries."""
+    n1, n2 = _split(robot.n)
+    first, second = float(n_phis) ** n1, float(n_phis) ** n2
+    return int(8 * 3 * (second * (3 * n2 + 12 + 2 * dims) + first * (3 * n1 + 12 + dims + 2)))
+
+
+def check_size(robot: Robot, n_phis: int, target) -> None:
+    """Refuse, before allocating, a search whose halves would not fit in MEMORY_LIMIT."""
+    dims = len(target.vector) if target.profile_mm is None else 3 * _split(robot.n)[1]
+    need = memory_estimate(robot, n_phis, dims)
+    if need > MEMORY_LIMIT:
+        n1, n2 = _split(robot.n)
+        raise InputError(
+            f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:.1f} GiB "
+            f"({n_phis}^{n1} first halves against {n_phis}^{n2} second halves at every ratio; the limit is "
+            f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with --phi or --max-phi", field="design")
+
+
+class _Tables:
+    """Segment solutions x (c1, c2, psi) of every allowed angle at the ratios asked, kept."""
+
+    def __init__(self, robot: Robot, phis_deg: np.ndarray) -> None:
+        self.robot = robot
+        self.phi = np.radians(phis_deg)
+        self.la = undeformed_length(self.phi, robot.l0, robot.a)
+        self.known: dict = {}
+
+    def prefetch(self, pairs) -> None:
+        """Solve (angle index, ratio) pairs not known yet, all in one batch."""
+        missing = list(dict.fromkeys(p for p in pairs if p not in self.known))
+        if missing:
+            h_idx = np.array([m[0] for m in missing])
+            r_val = np.array([m[1] for m in missing])
+            x, _ = solve_pairs(self.phi[h_idx], self.la[h_idx], r_val, self.robot.l0, self.robot.a, DEFAULT_OPTIONS)
+            self.known.update(zip(missing, x, strict=True))
+
+    def chords_rotations(self, valid: np.ndarray, ratios) -> tuple[np.ndarray, np.ndarray]:
+        """Chord c (V, P, 3) and rotation Q (V, P, 3, 3) of angles ``valid`` at ``ratios`` (P,)."""
+        ratios = [float(r) for r in np.atleast_1d(ratios)]
+        self.prefetch([(h, r) for h in valid.tolist() for r in ratios])
+        x = np.array([[self.known[(h, r)] for r in ratios] for h in valid.tolist()])
+        return chord_and_rotation(x)
+
+
+def _chains(rot: np.ndarray, shift: np.ndarray, length: int):
+    """All H^length chains of segment transforms (H, 3, 3), (H, 3): end rotations (C, 3, 3) and
+    the points after every segment (C, length, 3); chain c's j-th segment is digit j of c in
+    base H, the first segment the most significant."""
+    n_h = len(rot)
+    r = np.eye(3)[None]
+    points = np.zeros((1, 0, 3))
+    for _ in range(length):
+        last = points[:, -1] if points.shape[1] else np.zeros((len(r), 3))
+        new_points = last[:, None, :] + np.einsum("cij,hj->chi", r, shift)  # (C, H, 3)
+        r = (r[:, None] @ rot[None]).reshape(-1, 3, 3)
+        points = np.concatenate([np.repeat(points, n_h, axis=0), new_points.reshape(-1, 1, 3)], axis=1)
+    return r, points
+
+
+def _digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
+    out = np.empty((len(index), length), dtype=int)
+    for j in range(length - 1, -1, -1):
+        out[:, j] = index % base
+        index = index // base
+    return out
+
+
+class _Pass:
+    """The two halves at one ratio: the tree of second halves and every first half's query."""
+
+    def __init__(self, robot, phis_deg, tables, valid, r, target) -> None:
+        from scipy.spatial import cKDTree
+
+        c, q = tables.chords_rotations(valid, [r])
+        turn = rz(np.radians(phis_deg[valid]))
+        rot = turn @ q[:, 0]
+        shift = robot.l0 * np.einsum("hij,hj->hi", turn, c[:, 0])
+        n1, n2 = _split(robot.n)
+        self.valid, self.n1, self.n2, self.n_h = valid, n1, n2, len(valid)
+        rot_a, pts_a = _chains(rot, shift, n1)
+        end_a = pts_a[:, -1] if n1 else np.zeros((1, 3))
+        rot_b, pts_b = _chains(rot, shift, n2)
+        self.scale = 1.0
+        self.base = np.zeros(len(rot_a))
+        if target.profile_mm is not None:
+            prof = target.profile_mm
+            self.query = np.einsum("cji,ckj->cki", rot_a, prof[None, n1 + 1:] - end_a[:, None]).reshape(len(rot_a), -1)
+            self.base = np.sum(prof[0] ** 2) + np.sum((pts_a - prof[None, 1:n1 + 1]) ** 2, axis=(1, 2))
+            data = pts_b.reshape(len(pts_b), -1)
+            self.scale = 1.0 / math.sqrt(robot.n + 1)
+        else:
+            self.query = np.einsum("cji,cj->ci", rot_a, target.tip_mm - end_a)
+            data = pts_b[:, -1]
+            if target.normal is not None:
+                self.query = np.hstack([self.query, target.weight_mm * np.einsum("cji,j->ci", rot_a, target.normal)])
+                data = np.hstack([data, target.weight_mm * rot_b[:, :, 2]])
+        self.tree = cKDTree(data)
+        self.nearest = None
+
+    def routings(self, a_idx, b_idx) -> np.ndarray:
+        """Routings (K, n) as indices into the allowed angles, from first and second half indices."""
+        digits = np.hstack([_digits(np.asarray(a_idx), self.n_h, self.n1), _digits(np.asarray(b_idx), self.n_h,
+                                                                                     self.n2)])
+        return np.asarray(self.valid)[digits]
+
+    def radii(self, radius: float) -> np.ndarray:
+        """Per first half, the tree distance that gives an error of ``radius``."""
+        return np.sqrt(np.maximum((radius / self.scale) ** 2 - self.base, 0.0))
+
+
+class Halves:
+    """Meet-in-the-middle passes for a robot, its allowed angles and a target (a few kept)."""
+
+    def __init__(self, robot: Robot, phis_deg: np.ndarray, target) -> None:
+        self.robot, self.phis_deg, self.target = robot, np.asarray(phis_deg, dtype=float), target
+        self.tables = _Tables(robot, self.phis_deg)
+        self._cache: OrderedDict = OrderedDict()
+
+    def _pass(self, r: float, valid: np.ndarray) -> _Pass:
+        key = (r, tuple(valid.tolist()))
+        if key not in self._cache:
+            self._cache[key] = _Pass(self.robot, self.phis_deg, self.tables, valid, r, self.target)
+            while len(self._cache) > 2:
+                self._cache.popitem(last=False)
+        self._cache.move_to_end(key)
+        return self._cache[key]
+
+    def best(self, r: float, valid: np.ndarray, keep: int = 1, neighbours: int = 1):
+        """The best error over every routing of ``valid`` angles at ratio r, and the ``keep`` best
+        (error, routing) pairs among each first half's ``neighbours`` nearest second halves,
+        each routing a tuple of indices into the allowed angles."""
+        p = self._pass(r, valid)
+        k = min(neighbours, p.tree.n)
+        dist, idx = p.tree.query(p.query, k=k)
+        dist, idx = dist.reshape(len(p.query), k), idx.reshape(len(p.query), k)
+        p.nearest = dist[:, 0]
+        total = (np.sqrt(dist**2 + p.base[:, None]) * p.scale).ravel()
+        count = min(keep, len(total))
+        top = np.argpartition(total, count - 1)[:count]
+        top = top[np.argsort(total[top])]
+        routings = p.routings(top // k, idx.ravel()[top])
+        return _Best(float(total[top[0]]), [(float(total[i]), tuple(row.tolist())) for i, row in zip(top, routings,
+                                                                                                       strict=True)])
+
+    def count(self, r: float, valid: np.ndarray, radius: float, cap: int) -> int:
+        """How many routings come within ``radius`` (mm of error) of the target at ratio r; past
+        ``cap``, any number above it (the first halves whose nearest second half is that close
+        already count, which saves the ball query)."""
+        if radius <= 0:
+            return 0
+        p = self._pass(r, valid)
+        radii = p.radii(radius)
+        if p.nearest is None:
+            p.nearest = p.tree.query(p.query, k=1)[0]
+        first = int(np.count_nonzero(p.nearest <= radii))
+        if first > cap:
+            return first
+        return int(p.tree.query_ball_point(p.query, r=radii, return_length=True).sum())
+
+    def within(self, r: float, valid: np.ndarray, radius: float) -> np.ndarray:
+        """Every routing (K, n) within ``radius`` mm of error of the target at ratio r."""
+        p = self._pass(r, valid)
+        lists = p.tree.query_ball_point(p.query, r=p.radii(radius))
+        a_idx = np.repeat(np.arange(len(lists)), [len(x) for x in lists])
+        b_idx = np.concatenate([np.asarray(x, dtype=int) for x in lists]) if len(a_idx) else np.zeros(0, dtype=int)
+        return p.routings(a_idx, b_idx)
+
+
+class _Best:
+    def __init__(self, error: float, pairs: list) -> None:
+        self.error, self.pairs = error, pairs
+
+
+def samples(lo: float, hi: float) -> np.ndarray:
+    """The ratios of [lo, hi] at which displacement_bound looks at the segments."""
+    return np.linspace(lo, hi, _SAMPLES)
+
+
+def displacement_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray) -> tuple[float, float]:
+    """How far (mm of the target's error) any routing of ``valid`` angles can move on [lo, hi] from
+    its shape at lo, and from its shape at hi.
+
+    Changing one segment's transform at a time (a telescoping sum), segment j moves the point
+    after it by l0 |c(r) - c(end)| and turns the rest of the chain, at most (n - 1 - j) l0 long,
+    by |Q(r) - Q(end)| (operator norm, 2 sin of half the angle). These are taken at
+    _SAMPLES ratios of the interval, plus the largest change between neighbouring samples (the
+    estimate: within a sample step a segment's path is at most twice as long as its chord).
+    """
+    robot, target = halves.robot, halves.target
+    c, q = halves.tables.chords_rotations(valid, samples(lo, hi))  # (H, S, 3), (H, S, 3, 3)
+    step_c = np.linalg.norm(np.diff(c, axis=1), axis=-1).max(axis=1)
+    step_q = np.linalg.norm(np.diff(q, axis=1), axis=(-2, -1)).max(axis=1) / math.sqrt(2)
+    out = []
+    n, l0 = robot.n, robot.l0
+    for e in (0, _SAMPLES - 1):
+        dc = np.linalg.norm(c - c[:, e:e + 1], axis=-1).max(axis=1) + step_c  # (H,)
+        dq = np.linalg.norm(q - q[:, e:e + 1], axis=(-2, -1)).max(axis=1) / math.sqrt(2) + step_q
+        dq = np.minimum(dq, 2.0)
+        if target.profile_mm is not None:
+            # point k moves by at most sum_{j<k} max_h (l0 dc + (k - 1 - j) l0 dq)
+            moves = [sum(float(np.max(l0 * dc + (k - 1 - j) * l0 * dq)) for j in range(k)) for k in range(n + 1)]
+            out.append(math.sqrt(sum(m * m for m in moves) / (n + 1)))
+            continue
+        tip = sum(float(np.max(l0 * dc + (n - 1 - j) * l0 * dq)) for j in range(n))
+        if target.normal is not None:
+            tip = math.hypot(tip, target.weight_mm * n * float(dq.max()))
+        out.append(tip)
+    return out[0], out[1]

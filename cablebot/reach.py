@@ -1,0 +1,227 @@
+"""reach: the pull whose shape comes closest to a target, found globally with a bound.
+
+A target (``Target``) is a tip point, a tip point with a tip normal and a weight, or a whole
+backbone profile; its error is a Euclidean distance in mm (see ``Target``). For one cable the
+error is a function of the shortening ratio alone, and cablebot/certify.py finds its global
+minimum over every pull from 0 to the largest reachable one, with the derivative of the shape
+from the KKT system (cablebot/sensitivity.py). Numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .branch import natural_branches
+from .certify import Minimum, first_grid, minimise
+from .errors import InputError
+from .kinematics import DEFAULT_OPTIONS, Profile, max_pull, solve
+from .model import Robot, Routing, cable_segment_lengths
+from .segment import undeformed_length
+from .sensitivity import branch_sensitivity, compose, segment_transforms
+
+
+def _finite_vector(value, size: int, field: str) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (size,):
+        raise InputError(f"expected {size} numbers, got shape {v.shape}", field=field)
+    if not np.isfinite(v).all():
+        raise InputError(f"{v.tolist()} is not finite", field=field)
+    return v
+
+
+@dataclass(frozen=True)
+class Target:
+    """What a shape should match, with its error as one Euclidean distance in mm.
+
+    tip_mm (3,): the tip point; error |tip - tip_mm|. With ``normal`` (3,, normalised here) and
+    ``weight_mm`` W: error sqrt(|tip - tip_mm|^2 + W^2 |n - normal|^2), n the tip disk's normal
+    (|n - normal| is 2 sin(angle / 2), about the angle in rad for small ones, so W is mm per
+    rad). Or profile_mm (n+1, 3): error the RMS distance of the backbone points.
+    """
+
+    tip_mm: np.ndarray | None = None
+    normal: np.ndarray | None = None
+    weight_mm: float = 0.0
+    profile_mm: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        if (self.tip_mm is None) == (self.profile_mm is None):
+            raise InputError("give a target tip point or a target profile, not both", field="target")
+        if self.profile_mm is not None:
+            p = np.asarray(self.profile_mm, dtype=float)
+            if p.ndim != 2 or p.shape[1] != 3 or not np.isfinite(p).all():
+                raise InputError("expected finite (n+1, 3) backbone points, mm", field="target")
+            if self.normal is not None:
+                raise InputError("a tip normal goes with a tip point, not a profile", field="option --normal")
+            set_(self, "profile_mm", p)
+            return
+        set_(self, "tip_mm", _finite_vector(self.tip_mm, 3, "option --tip"))
+        if not (math.isfinite(self.weight_mm) and self.weight_mm >= 0):
+            raise InputError(f"{self.weight_mm} is not a weight in mm (>= 0)", field="option --weight")
+        if self.normal is not None:
+            n = _finite_vector(self.normal, 3, "option --normal")
+            if np.linalg.norm(n) < 1e-12:
+                raise InputError("the tip normal is the zero vector", field="option --normal")
+            set_(self, "normal", n / np.linalg.norm(n))
+
+    def check(self, robot: Robot) -> None:
+        """Raise InputError unless a profile target has the robot's n+1 disks."""
+        if self.profile_mm is not None and len(self.profile_mm) != robot.n + 1:
+            raise InputError(f"the target profile has {len(self.profile_mm)} disks, the robot has {robot.n + 1}",
+                             field="target")
+
+    @property
+    def vector(self) -> np.ndarray:
+        """The target as a feature vector (D,)."""
+        if self.profile_mm is not None:
+            return self.profile_mm.ravel() / math.sqrt(len(self.profile_mm))
+        if self.normal is not None:
+            return np.concatenate([self.tip_mm, self.weight_mm * self.normal])
+        return self.tip_mm
+
+    def features(self, points: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        """Feature vectors (..., D) of shapes, from points (..., n+1, 3) and frames (..., n+1, 3, 3);
+        linear, so it maps the derivatives of points and frames to the features' derivatives."""
+        if self.profile_mm is not None:
+            return points.reshape(points.shape[:-2] + (-1,)) / math.sqrt(points.shape[-2])
+        if self.normal is not None:
+            return np.concatenate([points[..., -1, :], self.weight_mm * frames[..., -1, :, 2]], axis=-1)
+        return points[..., -1, :]
+
+    def error(self, points: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        """Error (...) in mm of shapes given by points and frames."""
+        return np.linalg.norm(self.features(points, frames) - self.vector, axis=-1)
+
+    def describe(self) -> str:
+        if self.profile_mm is not None:
+            return "the target profile"
+        text = "tip (" + ", ".join(f"{v:g}" for v in self.tip_mm) + ") mm"
+        if self.normal is not None:
+            text += " with normal (" + ", ".join(f"{v:.4g}" for v in self.normal) + f"), weight {self.weight_mm:g} mm"
+        return text
+
+
+class RoutingCurves:
+    """The shapes of K routings of one robot (rows of indices into ``phis_deg``) as functions of
+    the shortening ratio, with their derivatives in it. lo (K,): the lowest ratio each reaches
+    (its branch end; the largest pull is La (1 - lo))."""
+
+    def __init__(self, robot: Robot, phis_deg: np.ndarray, routings: np.ndarray, options=DEFAULT_OPTIONS) -> None:
+        self.robot, self.options = robot, options
+        self.phis_deg = np.asarray(phis_deg, dtype=float)
+        self.phi = np.radians(self.phis_deg)
+        self.la = undeformed_length(self.phi, robot.l0, robot.a)
+        self.routings = np.asarray(routings, dtype=int).reshape(-1, robot.n)
+        self.ends = np.array([b.end for b in natural_branches(tuple(self.phi.tolist()), robot.l0, robot.a, options)])
+        self.lo = np.maximum(self.ends[self.routings].max(axis=1), 1e-9)
+        self.total = self.la[self.routings].sum(axis=1)
+
+    def shapes(self, ids: np.ndarray, ratios: np.ndarray):
+        """Points (K, n+1, 3), frames (K, n+1, 3, 3) and their derivatives in the ratio, of
+        routings ids (K,) at ratios (K,)."""
+        rows = self.routings[ids]
+        # every angle is solved once per distinct ratio at which some routing uses it, all together
+        uniq, cols = np.unique(ratios, return_inverse=True)
+        used = np.zeros((len(self.phi), len(uniq)), dtype=bool)
+        used[rows, cols[:, None]] = True
+        h_idx, r_idx = np.nonzero(used)
+        xs, dxs = branch_sensitivity(self.phi[h_idx], self.la[h_idx], uniq[r_idx], self.robot.l0, self.robot.a,
+                                     self.options)
+        x = np.zeros((len(self.phi), len(uniq), 3))
+        dx = np.zeros((len(self.phi), len(uniq), 3))
+        x[h_idx, r_idx], dx[h_idx, r_idx] = xs, dxs
+        parts = [segment_transforms(x[rows[:, k], cols], dx[rows[:, k], cols][..., None], self.phi[rows[:, k]],
+                                    self.robot.l0) for k in range(self.robot.n)]
+        rot, shift, drot, dshift = (np.stack(p) for p in zip(*parts, strict=True))
+        points, frames, dpoints, dframes = compose(rot, shift, drot, dshift, np.eye(3))
+        return (points.swapaxes(0, 1), frames.swapaxes(0, 1), dpoints[:, :, 0].swapaxes(0, 1),
+                dframes[:, :, 0].swapaxes(0, 1))
+
+    def evaluator(self, target: Target):
+        """evaluate(ids, ratios) -> features and their derivatives in the ratio, for certify.minimise."""
+        def evaluate(ids, ratios):
+            points, frames, dpoints, dframes = self.shapes(ids, ratios)
+            return target.features(points, frames), target.features(dpoints, dframes)
+        return evaluate
+
+
+@dataclass(frozen=True)
+class Reach:
+    """The best pull of one routing for a target.
+
+    pull_mm; profile (the ordinary solve there); error_mm (the target's error, mm); tip_error_mm;
+    lower_bound_mm: no pull has an error below it (given the curvature estimate, see
+    cablebot/certify.py); certified: error_mm - lower_bound_mm <= 1e-6 mm (tol);
+    speed_bound_mm_per_mm and curvature_bound_mm_per_mm2: the largest bounds on the feature's
+    speed and second derivative along the pull used on a settled interval; evaluations: pulls solved.
+    """
+
+    pull_mm: float
+    profile: Profile
+    error_mm: float
+    tip_error_mm: float
+    lower_bound_mm: float
+    certified: bool
+    speed_bound_mm_per_mm: float
+    curvature_bound_mm_per_mm2: float
+    evaluations: int
+
+
+def as_target(tip=None, target: Target | None = None) -> Target:
+    """A Target from a bare tip point (3,) or a Target."""
+    if target is None:
+        return Target(tip_mm=tip)
+    if tip is not None:
+        raise InputError("give a tip point or a Target, not both", field="target")
+    return target
+
+
+def reach(robot: Robot, routing: Routing, tip=None, *, target: Target | None = None, tol: float = 1e-6,
+          max_pull_mm: float | None = None) -> Reach:
+    """The pull in [0, max_pull] whose shape comes closest to the target, globally (to ``tol`` mm,
+    given the curvature estimate of cablebot/certify.py). tip: (3,) mm, or ``target``.
+    max_pull_mm: search only up to this pull (for example physical.largest_physical_pull).
+    """
+    target = as_target(tip, target)
+    target.check(robot)
+    routing.check(robot)
+    phis, index = np.unique(np.asarray(routing.phi_deg), return_inverse=True)
+    curves = RoutingCurves(robot, phis, index[None, :])
+    lo = curves.lo[0]
+    limit = None
+    if max_pull_mm is not None:
+        limit = min(max(float(max_pull_mm), 0.0), curves.total[0] * (1.0 - lo))
+        lo = max(lo, 1.0 - limit / curves.total[0])
+    grid = first_grid(lo, 1.0) if lo < 1.0 else np.array([1.0, 1.0])
+    found = minimise(curves.evaluator(target), np.array([0]), [grid], target.vector, tol=tol)
+    return _reach_result(robot, routing, curves.total[0], found, target, limit)
+
+
+def _reach_result(robot: Robot, routing: Routing, total: float, found: Minimum, target: Target,
+                  limit: float | None = None) -> Reach:
+    limit = max_pull(robot, routing) if limit is None else limit
+    pull = min(max(total * (1.0 - found.ratio), 0.0), limit)
+    profile = solve(robot, routing, pull)
+    error = float(target.error(profile.points, profile.frames))
+    tip_ref = target.tip_mm if target.tip_mm is not None else target.profile_mm[-1]
+    return Reach(pull_mm=pull, profile=profile, error_mm=error,
+                 tip_error_mm=float(np.linalg.norm(profile.tip - tip_ref)),
+                 lower_bound_mm=min(found.lower_bound, error), certified=found.certified,
+                 speed_bound_mm_per_mm=found.max_speed / total,
+                 curvature_bound_mm_per_mm2=found.max_curvature / total**2, evaluations=found.evaluations)
+
+
+def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
+    """d tip / d pull of one cable at ``pull_mm``, (3,) mm per mm, from the KKT system."""
+    limit = max_pull(robot, routing)
+    if not 0.0 <= pull_mm <= limit:
+        raise InputError(f"{pull_mm:g} mm is outside [0, {limit:.6f}] mm", field="pull")
+    la = cable_segment_lengths(robot, routing)
+    phis, index = np.unique(np.asarray(routing.phi_deg), return_inverse=True)
+    curves = RoutingCurves(robot, phis, index[None, :])
+    _, _, dpoints, _ = curves.shapes(np.array([0]), np.array([1.0 - pull_mm / la.sum()]))
+    return -dpoints[0, -1] / la.sum()
