@@ -152,3 +152,50 @@ def branch_sensitivity(phi, la, ratios, l0: float, a: float, options):
     cables = Cables.single(phi, np.asarray(la) * ratios)
     dx = length_sensitivity(x, lam[:, None], cables, l0, a)[..., 0] * np.asarray(la)[:, None]
     return x, dx
+
+
+def _segment_unknowns(frames: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """x = (c1, c2, psi) of every segment (n, 3) from the disk frames (n+1, 3, 3) and the first
+    cable's routing phi (n,) rad: Q = (F_k Rz(phi_k))^T F_{k+1} = S(c) Rz(psi), w = Q e3 = 2 c3 c - e3."""
+    q = np.einsum("kji,kjl->kil", frames[:-1] @ rz(phi), frames[1:])
+    w = q[:, :, 2]
+    c = w + np.array([0.0, 0.0, 1.0])
+    c /= np.linalg.norm(c, axis=1, keepdims=True)
+    # S(c)^T Q = Rz(psi), S(c)^T = diag(1, 1, -1) (I - 2 c c^T)
+    m = np.einsum("ij,kjl->kil", np.diag([1.0, 1.0, -1.0]), q - 2 * np.einsum("ki,kj,kjl->kil", c, c, q))
+    return np.stack([c[:, 0], c[:, 1], np.arctan2(m[:, 1, 0], m[:, 0, 0])], axis=1)
+
+
+def cables_tip_jacobian(robot, cables, profile) -> dict:
+    """d tip / d pull of every pulled cable of a several-cables shape (cables.solve_cables), from the
+    KKT system: {name: (3,) mm per mm}. The shape's pulled cables are held, the others free."""
+    from .cables import hole_angles
+    from .model import cable_segment_lengths
+
+    pulled = [j for j, c in enumerate(cables) if c.name in profile.pulls_mm]
+    if not pulled:
+        return {}
+    n = robot.n
+    ends = [c.last_disk(robot) for c in cables]
+    alpha = np.array([hole_angles(robot, c) for c in cables])
+    beta = alpha - alpha[0]
+    la = np.array([cable_segment_lengths(robot, c.routing) * (np.arange(n) < e) for c, e in zip(cables, ends,
+                                                                                                 strict=True)])
+    phi1 = cables[0].routing.phi_rad
+    x = _segment_unknowns(profile.frames, phi1)
+    dx = np.zeros((n, 3, len(pulled)))
+    # a segment's problem holds the pulled cables that pass it (cables.solve_cables_many)
+    passing = [tuple(i for i, j in enumerate(pulled) if k < ends[j]) for k in range(n)]
+    for group in sorted(set(passing) - {()}):
+        segs = np.array([k for k in range(n) if passing[k] == group])
+        js = [pulled[i] for i in group]
+        total = la[js].sum(axis=1)  # (m,)
+        share = np.array([profile.pulls_mm[cables[j].name] for j in js]) / total
+        eta = beta[js][:, segs].T - phi1[segs, None]
+        cab = Cables(np.cos(eta), np.sin(eta), beta[js][:, segs + 1].T, la[js][:, segs].T * (1.0 - share))
+        lam = multipliers(x[segs], cab, robot.l0, robot.a)
+        sens = length_sensitivity(x[segs], lam, cab, robot.l0, robot.a)  # (G, 3, m) per mm of length
+        dx[np.ix_(segs, range(3), list(group))] = sens * (-la[js][:, segs].T / total)[:, None, :]
+    rot, shift, drot, dshift = segment_transforms(x, dx, phi1, robot.l0)
+    _, _, dpoints, _ = compose(rot, shift, drot, dshift, rz(alpha[0, 0]))
+    return {cables[j].name: dpoints[-1, i] for i, j in enumerate(pulled)}

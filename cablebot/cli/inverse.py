@@ -1,4 +1,4 @@
-"""The inverse commands: reach (the pull for a target tip) and design (the routing and pull)."""
+"""The inverse commands: reach (the pull for a target) and design (the routing and pull)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ import typer
 from ..errors import InputError
 from .common import (
     JsonOpt,
+    Model,
+    ModelOpt,
     RoutingArg,
     TipOpt,
     app,
@@ -18,6 +20,7 @@ from .common import (
     clean_errors,
     err,
     load,
+    number,
     positive_int,
     progress,
     run_json,
@@ -27,6 +30,37 @@ from .common import (
 #: The files design writes into its folder (the set replaced as a whole).
 DESIGN_FILES = ("design_*.yaml", "run.json")
 
+NormalOpt = Annotated[tuple[float, float, float] | None, typer.Option(
+    "--normal", metavar="NX NY NZ", help="Target tip disk normal (any length); the error adds W times the "
+    "normal's mismatch.", show_default=False, parser=strict_float)]
+WeightOpt = Annotated[float, typer.Option(
+    "--weight", metavar="W", help="With --normal: mm of error per unit of normal mismatch |n - n_target| "
+    "(about mm per rad).", parser=strict_float)]
+
+
+def _target(tip, normal, weight, profile=None):
+    from ..reach import Target
+
+    if profile is not None:
+        if normal is not None:
+            raise InputError("--normal goes with --tip, not with --target", field="option --normal")
+        return Target(profile_mm=profile)
+    return Target(tip_mm=check_point(tip), normal=None if normal is None else check_point(normal, "option --normal"),
+                  weight_mm=weight)
+
+
+def _parse_names(text: str | None) -> list[str] | None:
+    return None if text is None else [t.strip() for t in text.split(",") if t.strip()]
+
+
+def _parse_phis(text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    parts = [t for t in text.split(",") if t.strip()]
+    if not parts:
+        raise InputError(f"{text!r} gives no angles (write them like 0,30,-30)", field="option --phi")
+    return [number(t, "option --phi", "an angle in degrees") for t in parts]
+
 
 @app.command()
 @clean_errors
@@ -34,6 +68,10 @@ def reach(
     routing_file: RoutingArg,
     tip: Annotated[tuple[float, float, float], typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.",
                                                             show_default=False, parser=strict_float)],
+    normal: NormalOpt = None,
+    weight: WeightOpt = 10.0,
+    cables: Annotated[str | None, typer.Option(
+        "--cables", metavar="A,B", help="Several cables: the cables to pull (the others stay free).")] = None,
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="PATH",
         help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.")] = None,
@@ -41,10 +79,11 @@ def reach(
 ) -> None:
     """Find the pull whose tip comes closest to a target point; write the profile there.
 
+    One cable: the global best pull, certified to 1e-6 mm (the bound it rests on is reported).
+    Several cables: --cables names the cables to pull; a grid and local refinement, not certified.
+
     Example: cablebot reach routings/paper_mixed.yaml --tip 30 70 150
     """
-
-    from ..design import reach as find_pull
     from ..output import document, file_target, json_text, profile_csv, write_text
 
     if json_ and output == "-":
@@ -52,20 +91,49 @@ def reach(
     if output is not None:
         file_target(output, [routing_file])
     spec = load(routing_file)
-    target = check_point(tip)
-    pull, profile, distance = find_pull(spec.robot, spec.routing, target)
+    target = _target(tip, normal, weight)
+    names = _parse_names(cables)
     path = output or f"outputs/{spec.stem}_reach.csv"
-    write_text(path, profile_csv(profile), inputs=[routing_file])
+    body = {"routing_file": str(routing_file), "target_mm": target.tip_mm.tolist()}
+    if normal is not None:
+        body |= {"target_normal": target.normal.tolist(), "weight_mm": target.weight_mm}
+    if len(spec.cables) > 1 or (names and names != [spec.cables[0].name]):
+        if names is None:
+            raise InputError(f"this file has cables {', '.join(c.name for c in spec.cables)}: name the cables to "
+                             "pull with --cables A,B", field="option --cables")
+        if normal is not None:
+            raise InputError("--normal is for one cable", field="option --normal")
+        from ..reach_cables import reach_cables
+
+        found = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
+        profile = found.profile
+        body |= {"pulls_mm": found.pulls_mm, "tip_mm": profile.tip.tolist(), "distance_mm": found.distance_mm,
+                 "certified": False}
+        summary = (f"pulls {', '.join(f'{k} {v:.6f} mm' for k, v in found.pulls_mm.items())}", found.distance_mm,
+                   "not certified (a grid of pulls, then Gauss-Newton)")
+    else:
+        from ..reach import reach as find_pull
+
+        found = find_pull(spec.robot, spec.routing, target=target)
+        profile = found.profile
+        body |= {"pull_mm": found.pull_mm, "tip_mm": profile.tip.tolist(), "distance_mm": found.tip_error_mm,
+                 "error_mm": found.error_mm, "max_pull_mm": profile.max_pull_mm, "certified": found.certified,
+                 "lower_bound_mm": found.lower_bound_mm, "speed_bound_mm_per_mm": found.speed_bound_mm_per_mm,
+                 "curvature_bound_mm_per_mm2": found.curvature_bound_mm_per_mm2, "pulls_solved": found.evaluations}
+        how = (f"certified: no pull does better than {found.lower_bound_mm:.7f} mm" if found.certified else
+               f"NOT certified: a pull could do better by at most {found.error_mm - found.lower_bound_mm:.3g} mm")
+        summary = (f"best pull {found.pull_mm:.6f} mm", found.error_mm,
+                   f"{how} (tip speed bound {found.speed_bound_mm_per_mm:.4g} mm/mm, curvature bound "
+                   f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)")
+    write_text(path, profile_csv(profile, spec.cables[0].name), inputs=[routing_file])
     if json_:
-        typer.echo(json_text(document({"command": "reach", "routing_file": str(routing_file),
-                                       "target_mm": target.tolist(), "pull_mm": pull,
-                              "tip_mm": profile.tip.tolist(), "distance_mm": distance,
-                              "max_pull_mm": profile.max_pull_mm, "output": None if path == "-" else path})),
+        typer.echo(json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})),
                    nl=False)
         return
     t = profile.tip
-    err.print(f"{routing_file}: best pull {pull:.6f} mm puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
-              f"{distance:.4f} mm from the target")
+    err.print(f"{routing_file}: {summary[0]} puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
+              f"{summary[1]:.6f} mm from the target")
+    err.print(f"  {summary[2]}")
     if path != "-":
         err.print(f"  wrote {path}")
 
@@ -76,25 +144,35 @@ def design(
     robot_file: Annotated[Path, typer.Argument(metavar="ROBOT.yaml", help="A file with a robot: mapping.",
                                                show_default=False)],
     tip: TipOpt = None,
+    normal: NormalOpt = None,
+    weight: WeightOpt = 10.0,
     target: Annotated[Path | None, typer.Option("--target", metavar="PROFILE.csv",
                                                 help="Target profile: disk,x_mm,y_mm,z_mm for every disk.")] = None,
     top: Annotated[int, typer.Option("--top", metavar="K", help="How many designs to keep.",
                                      parser=positive_int)] = 5,
     max_phi: Annotated[float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.",
                                                   parser=strict_float)] = None,
+    phi: Annotated[str | None, typer.Option("--phi", metavar="LIST",
+                                            help="The angles allowed, degrees, e.g. 0,30,-30.")] = None,
+    physical: Annotated[bool, typer.Option("--physical", help="Only shapes that stay above the base plane and "
+                                                              "whose disks do not meet.")] = False,
+    model: ModelOpt = Model.kinematic,
+    candidates: Annotated[int, typer.Option("--candidates", metavar="K", parser=positive_int,
+                                            help="--model mechanics: kinematic designs re-ranked.")] = 50,
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for design_1.yaml ... Default outputs/<stem>_design/.")]
     = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Find the routing and pull that best reach a target tip point or profile.
+    """Find the routing and pull that best reach a target tip point, pose or profile.
 
-    Searches every routing the robot allows together with the pull, and writes the best as
-    routing files that `cablebot solve` reads.
+    Searches every routing the robot allows together with the pull (branch and bound over the
+    shortening ratio, meet-in-the-middle at each), writes the best as routing files that
+    `cablebot solve` reads, and says whether the first is certified to 1e-6 mm or by how much
+    it could be beaten. --model mechanics re-ranks the best kinematic designs with the rod.
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
-
     from ..design import design as search
     from ..measured import load_target_profile
     from ..output import document, folder_target, json_text, output_folder
@@ -108,42 +186,67 @@ def design(
     robot, _name = load_robot_file(robot_file)
     if max_phi is not None and not (0 <= max_phi < 180):
         raise InputError(f"{max_phi:g} is not an angle in [0, 180) degrees", field="option --max-phi")
-    profile = load_target_profile(target, robot.n) if target is not None else None
+    goal = _target(tip, normal, weight, load_target_profile(target, robot.n) if target is not None else None)
     began = time.perf_counter()
+    keep = max(top, candidates) if model is Model.mechanics else top
     with progress("searching", 1) as advance:
-        result = search(robot, tip=None if tip is None else check_point(tip), target_profile=profile, top=top,
-                        max_phi_deg=max_phi, progress=advance)
+        result = search(robot, target=goal, top=keep, phis_deg=_parse_phis(phi), max_phi_deg=max_phi,
+                        physical=physical, progress=advance)
+    designs = [(c, None) for c in result.candidates]
+    if model is Model.mechanics:
+        from ..rerank import rerank
+
+        with progress("re-ranking with the rod", len(designs)) as advance:
+            designs = [(r.candidate, r) for r in rerank(robot, result.candidates, goal, progress=advance)]
+    designs = designs[:top]
     elapsed = time.perf_counter() - began
-    what = f"tip ({', '.join(f'{v:g}' for v in tip)}) mm" if tip is not None else f"profile {target}"
+    what = goal.describe() if target is None else f"profile {target}"
     entries = []
     with output_folder(folder, DESIGN_FILES, inputs.values()) as out:
-        for k, cand in enumerate(result.candidates, start=1):
+        for k, (cand, rod) in enumerate(designs, start=1):
             path = folder / f"design_{k}.yaml"
-            error = (f"profile RMS error {cand.profile_rms_mm:.6f} mm, " if cand.profile_rms_mm is not None
-                     else "") + f"tip error {cand.tip_error_mm:.6f} mm"
+            pull = cand.pull_mm if rod is None else rod.rod_pull_mm
+            error = cand.error_mm if rod is None else rod.rod_error_mm
+            label = "" if rod is None else " (elastic rod model)"
             out.write_text(path.name, routing_file_text(robot, cand.routing.phi_deg, f"design_{k}", [
-                f"cablebot design, candidate {k} of {len(result.candidates)} for {what}",
-                f"pull {cand.pull_mm:.6f} mm: {error}",
-                f"try: cablebot solve {path} -d {cand.pull_mm!r}"]))
-            entries.append({"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": cand.pull_mm,
-                            "tip_error_mm": cand.tip_error_mm, "profile_rms_mm": cand.profile_rms_mm,
-                            "file": str(path)})
+                f"cablebot design, candidate {k} of {len(designs)} for {what}",
+                f"pull {pull:.6f} mm: error {error:.6f} mm{label}",
+                f"try: cablebot solve {path} -d {pull!r}" + ("" if rod is None else " --model mechanics")]))
+            entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": pull, "error_mm": error,
+                     "tip_error_mm": cand.tip_error_mm if rod is None else
+                     float(((rod.rod_profile.tip - (goal.tip_mm if goal.tip_mm is not None
+                                                    else goal.profile_mm[-1])) ** 2).sum() ** 0.5),
+                     "file": str(path)}
+            entry["profile_rms_mm"] = cand.profile_rms_mm if rod is None else None
+            if rod is not None:
+                entry |= {"kinematic_pull_mm": rod.kinematic_pull_mm, "kinematic_error_mm": rod.kinematic_error_mm,
+                          "rod_pull_mm": rod.rod_pull_mm, "rod_error_mm": rod.rod_error_mm}
+            entries.append(entry)
         out.write_text("run.json", run_json(inputs))
+    search_doc = {"routings_searched": result.routings_searched, "ratios": result.ratios,
+                  "routings_searched_one_by_one": result.survivors, "certified": result.certified,
+                  "lower_bound_mm": result.lower_bound_mm, "gap_mm": result.gap_mm, "tol_mm": result.tol_mm,
+                  "allowed_phi_deg": list(result.phis_deg), "physical": physical, "model": str(model)}
     if json_:
-        body = {"command": "design", "robot_file": str(robot_file),
-                "target": {"tip_mm": None if tip is None else list(tip), "profile_file": None if target is None
-                           else str(target)},
-                "routings_searched": result.routings_searched, "designs": entries}
+        goal_doc = {"tip_mm": None if tip is None else list(tip), "profile_file": None if target is None
+                    else str(target)}
+        if normal is not None:
+            goal_doc |= {"normal": goal.normal.tolist(), "weight_mm": goal.weight_mm}
+        body = {"command": "design", "robot_file": str(robot_file), "target": goal_doc,
+                "routings_searched": result.routings_searched, "designs": entries, "search": search_doc}
         typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
-    err.print(f"{robot_file}: searched {result.routings_searched:,} routings at {result.ratios} shortening ratios "
-              f"in {elapsed:.1f} s; refined the best {result.refined} with the solver")
-    if entries:
-        best = entries[0]["profile_rms_mm"] if entries[0]["profile_rms_mm"] is not None else entries[0]["tip_error_mm"]
-        if best > 1e-3:
-            err.print(f"  the target is not met: the closest design stays {best:.4f} mm from it")
+    err.print(f"{robot_file}: searched {result.routings_searched:,} routings ({len(result.phis_deg)} angles) at "
+              f"{result.ratios} shortening ratios, {result.survivors:,} one by one, in {elapsed:.1f} s")
+    if result.certified:
+        err.print(f"  certified: no routing and pull beats the first design by more than {result.tol_mm:g} mm"
+                  + (" (kinematic model)" if model is Model.mechanics else ""))
+    else:
+        err.print(f"  NOT certified: a routing could beat the first design by at most {result.gap_mm:.6g} mm "
+                  f"(the search's lower bound is {result.lower_bound_mm:.6g} mm when its work budget ran out)")
+    if entries and entries[0]["error_mm"] > 1e-3:
+        err.print(f"  the target is not met: the closest design stays {entries[0]['error_mm']:.4f} mm from it")
     for e in entries:
-        rms = f"  RMS {e['profile_rms_mm']:.4f} mm" if e["profile_rms_mm"] is not None else ""
-        err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  tip error "
-                  f"{e['tip_error_mm']:.4f} mm{rms}  -> {e['file']}")
-
-
+        both = (f" (kinematic: pull {e['kinematic_pull_mm']:.4f} mm, error {e['kinematic_error_mm']:.4f} mm)"
+                if "rod_error_mm" in e else "")
+        err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
+                  f"{both}  -> {e['file']}")

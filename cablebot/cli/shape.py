@@ -54,6 +54,8 @@ def solve(
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     tension: TensionOpt = None,
+    jacobian: Annotated[bool, typer.Option("--jacobian", help="Add d tip / d pull of every pulled cable, mm per "
+                                                              "mm (kinematic model, from the KKT system).")] = False,
 ) -> None:
     """Solve the shape at one pull: the profile CSV, one row per disk, base to tip.
 
@@ -90,11 +92,14 @@ def solve(
         profile = solve_cables(spec.robot, spec.cables, pulls)
         label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
     elapsed = time.perf_counter() - start
+    tip_jacobian = _tip_jacobian(spec, profile, pulls) if jacobian else None
     target = output or f"outputs/{spec.stem}_d{label}.csv"
     write_text(target, profile_csv(profile, spec.cables[0].name), inputs=[routing_file])
     if json_:
         summary = {"command": "solve", "routing_file": str(routing_file), "name": spec.name,
                    "output": None if target == "-" else target} | profile_summary(profile, pulls, spec.cables[0].name)
+        if tip_jacobian is not None:
+            summary["tip_jacobian_mm_per_mm"] = tip_jacobian
         typer.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
         return
     tip = profile.tip
@@ -117,6 +122,8 @@ def solve(
     err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
     err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
     err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {profile.max_residual_mm:.1e} mm")
+    for name, d in (tip_jacobian or {}).items():
+        err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
     for name, slack in getattr(profile, "slack_mm", {}).items():
         state = f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
         err.print(f"  free cable {name}: {state}")
@@ -124,6 +131,17 @@ def solve(
         err.print(f"  [yellow]warning:[/] {warning}", markup=True)
     if target != "-":
         err.print(f"  wrote {target}")
+
+
+def _tip_jacobian(spec, profile, pulls) -> dict:
+    """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model."""
+    if hasattr(profile, "tension"):
+        raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
+    if len(spec.cables) == 1:
+        from ..reach import tip_jacobian
+        return {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm).tolist()}
+    from ..sensitivity import cables_tip_jacobian
+    return {k: v.tolist() for k, v in cables_tip_jacobian(spec.robot, spec.cables, profile).items()}
 
 
 @app.command()

@@ -1,0 +1,68 @@
+"""design --model mechanics: the best kinematic designs re-ranked with the elastic rod.
+
+The kinematic model departs from the rod by several % of the tip deflection on helical
+routings (README, contrast), so a kinematic optimum can be a poor real design. Each of the K
+best kinematic candidates gets its pull re-optimised with the rod model
+(``mechanics.solve_rod(robot, routing, pull_mm)``): the rod's error on a grid of pulls over the
+kinematic pull range, then bounded Brent (scipy) around the best grid pull. Not certified: the
+rod's error along the pull is searched locally from that grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinematics import max_pull
+from .reach import Target
+
+#: Pulls of the first grid, and Brent's tolerance on the pull (mm) and iterations.
+_GRID = 6
+_XATOL_MM = 1e-3
+_MAX_ITER = 14
+
+
+@dataclass(frozen=True)
+class RodCandidate:
+    """A kinematic design re-solved with the rod: the kinematic pull and error, and the rod's best
+    pull, its error and shape (mechanics.RodProfile). Errors in mm, as the target defines them."""
+
+    candidate: object
+    kinematic_pull_mm: float
+    kinematic_error_mm: float
+    rod_pull_mm: float
+    rod_error_mm: float
+    rod_profile: object
+
+
+def rod_error(robot, routing, pull_mm: float, target: Target):
+    """The rod's shape at a pull and the target's error there (mm)."""
+    from .mechanics import solve_rod
+
+    rod = solve_rod(robot, routing, float(pull_mm))
+    return float(target.error(rod.points, rod.frames)), rod
+
+
+def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidate]:
+    """Re-optimise every candidate's pull with the rod model; best rod error first."""
+    from scipy.optimize import minimize_scalar
+
+    out = []
+    for i, cand in enumerate(candidates):
+        limit = max_pull(robot, cand.routing)
+        grid = np.linspace(0.0, limit * (1 - 1e-9), _GRID)
+        errors = [rod_error(robot, cand.routing, p, target)[0] for p in grid]
+        j = int(np.argmin(errors))
+        lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
+        routing = cand.routing
+        found = minimize_scalar(lambda p, routing=routing: rod_error(robot, routing, p, target)[0], bounds=(lo, hi),
+                                method="bounded", options={"xatol": _XATOL_MM, "maxiter": _MAX_ITER})
+        pull = float(found.x) if found.fun <= errors[j] else float(grid[j])
+        error, rod = rod_error(robot, cand.routing, pull, target)
+        out.append(RodCandidate(candidate=cand, kinematic_pull_mm=cand.pull_mm, kinematic_error_mm=cand.error_mm,
+                                rod_pull_mm=pull, rod_error_mm=error, rod_profile=rod))
+        if progress is not None:
+            progress(i + 1, len(candidates))
+    out.sort(key=lambda c: c.rod_error_mm)
+    return out
