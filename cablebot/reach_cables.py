@@ -20,7 +20,7 @@ from .kinematics import max_pull
 from .sensitivity import cables_tip_jacobian
 
 #: Grid points per pulled cable (one, two or three cables).
-_GRID = {1: 33, 2: 9, 3: 5}
+_GRID = {1: 17, 2: 5, 3: 4}
 #: Grid points refined, and Gauss-Newton iterations each.
 _STARTS, _ITERATIONS = 4, 40
 

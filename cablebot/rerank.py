@@ -3,9 +3,10 @@
 The kinematic model departs from the rod by several % of the tip deflection on helical
 routings (README, contrast), so a kinematic optimum can be a poor real design. Each of the K
 best kinematic candidates gets its pull re-optimised with the rod model
-(``mechanics.solve_rod(robot, routing, pull_mm)``): the rod's error on a grid of pulls over the
-kinematic pull range, then bounded Brent (scipy) around the best grid pull. Not certified: the
-rod's error along the pull is searched locally from that grid.
+(``mechanics.solve_rod(robot, routing, pull_mm)``): the rod's error on a grid of pulls over
+[0, 1.5 x the kinematic best pull + 2 mm] and at the kinematic best pull, then bounded Brent
+(scipy) around the best of them. Not certified: the rod's error along the pull is searched
+locally from that grid.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from .reach import Target
 
 #: Pulls of the first grid, and Brent's tolerance on the pull (mm) and iterations.
 _GRID = 6
+#: The rod's pull is searched in [0, _SPAN * kinematic pull + _MARGIN_MM] (within the largest pull).
+_SPAN, _MARGIN_MM = 1.5, 2.0
 _XATOL_MM = 1e-3
 _MAX_ITER = 14
 
@@ -50,8 +53,10 @@ def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidat
 
     out = []
     for i, cand in enumerate(candidates):
-        limit = max_pull(robot, cand.routing)
-        grid = np.linspace(0.0, limit * (1 - 1e-9), _GRID)
+        # the rod's best pull is searched near the kinematic one: the same cable shortening bends
+        # both models alike, and the rod's solves grow long at large pulls
+        limit = min(max_pull(robot, cand.routing) * (1 - 1e-9), _SPAN * cand.pull_mm + _MARGIN_MM)
+        grid = np.unique(np.append(np.linspace(0.0, limit, _GRID), cand.pull_mm))
         errors = [rod_error(robot, cand.routing, p, target)[0] for p in grid]
         j = int(np.argmin(errors))
         lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]

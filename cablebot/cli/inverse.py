@@ -169,7 +169,8 @@ def design(
     Searches every routing the robot allows together with the pull (branch and bound over the
     shortening ratio, meet-in-the-middle at each), writes the best as routing files that
     `cablebot solve` reads, and says whether the first is certified to 1e-6 mm or by how much
-    it could be beaten. --model mechanics re-ranks the best kinematic designs with the rod.
+    it could be beaten. The mechanics model re-ranks the best kinematic designs with the
+    elastic rod, re-optimising each one's pull.
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """

@@ -1,0 +1,154 @@
+"""design against brute force: every routing of two small robots, every pull.
+
+The brute force shares nothing with the search but the forward solver: each allowed angle's
+segment is solved on a dense grid of shortening ratios (branch.solve_on_branch), every routing
+is composed at every grid ratio (plain matrix products here), and the routings whose grid
+error comes within the grid's own resolution of the best are refined continuously with
+scipy's bounded Brent on kinematics.solve.
+"""
+
+import numpy as np
+import pytest
+
+from cablebot import Robot, max_pull, solve
+from cablebot.branch import natural_branches, solve_on_branch
+from cablebot.design import design
+from cablebot.halves import allowed_angles
+from cablebot.kinematics import DEFAULT_OPTIONS
+from cablebot.segment import chord_and_rotation, undeformed_length
+
+GRID = 300
+ROBOTS = {"n4_8holes": Robot(80, 4, 8, 8), "n4_12holes": Robot(80, 4, 8, 12)}
+
+
+def _rz(phi):
+    c, s = np.cos(phi), np.sin(phi)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def _tables(robot, phi, la, ends, ratios_of):
+    """Segment transforms (rotation, shift) of angle h at the ratios ratios_of[h], on the natural branch."""
+    out = {}
+    for h, ratios in ratios_of.items():
+        x, _, _ = solve_on_branch(phi[h:h + 1], la[h:h + 1], ratios, robot.l0, robot.a, DEFAULT_OPTIONS)
+        c, q = chord_and_rotation(x[0])
+        out[h] = (_rz(phi[h]) @ q, robot.l0 * c @ _rz(phi[h]).T)
+    return out
+
+
+def _tips(robot, phi, la, ends, rows, ratios):
+    """Tips (C, M, 3) of routings rows (C, n) at their own ratios (C, M); NaN below a branch end."""
+    flat = ratios.ravel()
+    uniq, inv = np.unique(flat, return_inverse=True)
+    inv = inv.reshape(ratios.shape)
+    tables = _tables(robot, phi, la, ends, {h: uniq[uniq >= ends[h]] for h in np.unique(rows)})
+    frame = np.broadcast_to(np.eye(3), ratios.shape + (3, 3))
+    tip = np.zeros(ratios.shape + (3,))
+    for k in range(robot.n):
+        r_k = np.full(ratios.shape + (3, 3), np.nan)
+        s_k = np.full(ratios.shape + (3,), np.nan)
+        for h in np.unique(rows[:, k]):
+            mine = rows[:, k] == h
+            valid = uniq >= ends[h]
+            pos = np.cumsum(valid) - 1  # index into the angle's table
+            idx = inv[mine]
+            ok = valid[idx]
+            rr, ss = np.full(idx.shape + (3, 3), np.nan), np.full(idx.shape + (3,), np.nan)
+            rr[ok], ss[ok] = tables[h][0][pos[idx[ok]]], tables[h][1][pos[idx[ok]]]
+            r_k[mine], s_k[mine] = rr, ss
+        tip = tip + np.einsum("cmij,cmj->cmi", frame, s_k)
+        frame = frame @ r_k
+    return tip
+
+
+def brute_force(robot, targets, phis=None, zooms=8, samples=13):
+    """The smallest tip error over every routing and pull for each target (3,), with its routing:
+    every routing on a dense ratio grid, then every routing that could still win zoomed in on
+    around its best grid ratio (samples points a level, zooms levels)."""
+    phis = allowed_angles(robot) if phis is None else np.asarray(phis, dtype=float)
+    phi = np.radians(phis)
+    la = undeformed_length(phi, robot.l0, robot.a)
+    ends = np.array([b.end for b in natural_branches(tuple(phi.tolist()), robot.l0, robot.a, DEFAULT_OPTIONS)])
+    r_min = max(ends.min(), 1e-9)
+    ratios = np.unique(np.concatenate([np.linspace(r_min, 1.0, GRID), ends[ends >= r_min],
+                                       r_min + (1 - r_min) * np.geomspace(1e-7, 1, 60)]))
+    count = len(phi) ** robot.n
+    digits = np.array(np.unravel_index(np.arange(count), (len(phi),) * robot.n)).T  # (C, n)
+    grid_best = np.full((len(targets), count), np.inf)
+    grid_at = np.zeros((len(targets), count), dtype=int)
+    grid_step = np.zeros((len(targets), count))  # how far the tip moves in the grid steps beside the best
+    for start in range(0, count, 1500):
+        rows = digits[start:start + 1500]
+        tip = _tips(robot, phi, la, ends, rows, np.broadcast_to(ratios, (len(rows), len(ratios))))
+        moves = np.linalg.norm(np.diff(tip, axis=1), axis=-1)
+        moves = np.where(np.isnan(moves), 0.0, moves)
+        side = np.maximum(np.pad(moves, ((0, 0), (1, 0))), np.pad(moves, ((0, 0), (0, 1))))
+        cols = np.arange(len(rows))
+        for t, target in enumerate(targets):
+            e = np.linalg.norm(tip - target, axis=-1)
+            e = np.where(np.isnan(e), np.inf, e)
+            j = e.argmin(axis=1)
+            grid_best[t, start:start + 1500] = e[cols, j]
+            grid_at[t, start:start + 1500] = j
+            grid_step[t, start:start + 1500] = side[cols, j]
+    results = []
+    for t, target in enumerate(targets):
+        # a routing's best lies beside its best grid point, within a grid step of it
+        close = np.flatnonzero(grid_best[t] - grid_step[t] <= grid_best[t].min())
+        j = grid_at[t, close]
+        lo = ratios[np.maximum(j - 1, 0)]
+        hi = ratios[np.minimum(j + 1, len(ratios) - 1)]
+        best_e, best_r = grid_best[t, close].copy(), ratios[j]
+        for _ in range(zooms):
+            rr = lo[:, None] + (hi - lo)[:, None] * np.linspace(0, 1, samples)[None, :]
+            e = np.linalg.norm(_tips(robot, phi, la, ends, digits[close], rr) - target, axis=-1)
+            e = np.where(np.isnan(e), np.inf, e)
+            k = e.argmin(axis=1)
+            rows = np.arange(len(close))
+            better = e[rows, k] < best_e
+            best_e[better], best_r[better] = e[rows, k][better], rr[rows, k][better]
+            width = (hi - lo) / (samples - 1)
+            lo, hi = np.maximum(rr[rows, k] - width, lo), np.minimum(rr[rows, k] + width, hi)
+        i = int(np.argmin(best_e))
+        results.append((float(best_e[i]), tuple(float(phis[h]) for h in digits[close[i]])))
+    return results
+
+
+def _targets(robot):
+    """Tips of known routings at a small, a middle and a nearly largest pull, and an unreachable point."""
+    routing = robot.routing([45, 90, -45, 0]) if robot.holes == 8 else robot.routing([30, 90, -60, 0])
+    limit = max_pull(robot, routing)
+    return {"small pull": solve(robot, routing, 0.02 * limit).tip,
+            "middle pull": solve(robot, routing, 0.5 * limit).tip,
+            "near the largest pull": solve(robot, routing, 0.97 * limit).tip,
+            "unreachable": np.array([120.0, -40.0, 30.0])}
+
+
+@pytest.fixture(scope="module", params=list(ROBOTS))
+def case(request):
+    robot = ROBOTS[request.param]
+    targets = _targets(robot)
+    return robot, targets, brute_force(robot, list(targets.values()))
+
+
+def test_design_is_the_brute_force_optimum(case):
+    robot, targets, brute = case
+    for (name, target), (best, phi) in zip(targets.items(), brute, strict=True):
+        result = design(robot, target, top=1)
+        first = result.candidates[0]
+        assert result.certified, name
+        assert abs(first.error_mm - best) <= 1e-6, (name, first.error_mm, best, first.routing.phi_deg, phi)
+        # the answer is an ordinary solve of its routing at its pull
+        assert np.linalg.norm(solve(robot, first.routing, first.pull_mm).tip - target) == pytest.approx(
+            first.error_mm, abs=1e-9)
+        if name != "unreachable":
+            assert best < 1e-6  # a target built from a known routing is met
+
+
+def test_design_with_an_allowed_set_is_the_brute_force_optimum_over_that_set():
+    robot = ROBOTS["n4_8holes"]
+    target = np.array([25.0, 20.0, 60.0])
+    (best, _), = brute_force(robot, [target], phis=[0, 45, -45])
+    result = design(robot, target, top=2, phis_deg=[0, 45, -45])
+    assert all(p in (0, 45, -45) for c in result.candidates for p in c.routing.phi_deg)
+    assert result.certified and abs(result.candidates[0].error_mm - best) <= 1e-6
