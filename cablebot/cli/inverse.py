@@ -166,11 +166,12 @@ def design(
 ) -> None:
     """Find the routing and pull that best reach a target tip point, pose or profile.
 
-    Searches every routing the robot allows together with the pull (branch and bound over the
-    shortening ratio, meet-in-the-middle at each), writes the best as routing files that
-    `cablebot solve` reads, and says whether the first is certified to 1e-6 mm or by how much
-    it could be beaten. The mechanics model re-ranks the best kinematic designs with the
-    elastic rod, re-optimising each one's pull.
+    Searches every routing the robot allows together with the pull and writes the best as
+    routing files that `cablebot solve` reads.
+
+    Says whether the first is certified to 1e-6 mm, or by how much it could be beaten.
+
+    The mechanics model re-ranks the best kinematic designs with the elastic rod.
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
