@@ -94,9 +94,9 @@ def reach(
     target = _target(tip, normal, weight)
     names = _parse_names(cables)
     path = output or f"outputs/{spec.stem}_reach.csv"
-    body = {"routing_file": str(routing_file), "target_mm": target.tip_mm.tolist()}
-    if normal is not None:
-        body |= {"target_normal": target.normal.tolist(), "weight_mm": target.weight_mm}
+    body = {"routing_file": str(routing_file), "target_mm": target.tip_mm.tolist(),
+            "target_normal": None if normal is None else target.normal.tolist(),
+            "weight_mm": None if normal is None else target.weight_mm}
     if len(spec.cables) > 1 or (names and names != [spec.cables[0].name]):
         if names is None:
             raise InputError(f"this file has cables {', '.join(c.name for c in spec.cables)}: name the cables to "
@@ -107,8 +107,10 @@ def reach(
 
         found = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
         profile = found.profile
-        body |= {"pulls_mm": found.pulls_mm, "tip_mm": profile.tip.tolist(), "distance_mm": found.distance_mm,
-                 "certified": False}
+        body |= {"pull_mm": None, "pulls_mm": found.pulls_mm, "tip_mm": profile.tip.tolist(),
+                 "distance_mm": found.distance_mm, "error_mm": found.distance_mm, "max_pull_mm": None,
+                 "certified": False, "lower_bound_mm": None, "speed_bound_mm_per_mm": None,
+                 "curvature_bound_mm_per_mm2": None, "pulls_solved": found.evaluations}
         summary = (f"pulls {', '.join(f'{k} {v:.6f} mm' for k, v in found.pulls_mm.items())}", found.distance_mm,
                    "not certified (a grid of pulls, then Gauss-Newton)")
     else:
@@ -116,8 +118,9 @@ def reach(
 
         found = find_pull(spec.robot, spec.routing, target=target)
         profile = found.profile
-        body |= {"pull_mm": found.pull_mm, "tip_mm": profile.tip.tolist(), "distance_mm": found.tip_error_mm,
-                 "error_mm": found.error_mm, "max_pull_mm": profile.max_pull_mm, "certified": found.certified,
+        body |= {"pull_mm": found.pull_mm, "pulls_mm": {spec.cables[0].name: found.pull_mm},
+                 "tip_mm": profile.tip.tolist(), "distance_mm": found.tip_error_mm, "error_mm": found.error_mm,
+                 "max_pull_mm": profile.max_pull_mm, "certified": found.certified,
                  "lower_bound_mm": found.lower_bound_mm, "speed_bound_mm_per_mm": found.speed_bound_mm_per_mm,
                  "curvature_bound_mm_per_mm2": found.curvature_bound_mm_per_mm2, "pulls_solved": found.evaluations}
         how = (f"certified: no pull does better than {found.lower_bound_mm:.7f} mm" if found.certified else
@@ -214,15 +217,14 @@ def design(
                 f"cablebot design, candidate {k} of {len(designs)} for {what}",
                 f"pull {pull:.6f} mm: error {error:.6f} mm{label}",
                 f"try: cablebot solve {path} -d {pull!r}" + ("" if rod is None else " --model mechanics")]))
+            tip_ref = goal.tip_mm if goal.tip_mm is not None else goal.profile_mm[-1]
+            shape = cand.profile if rod is None else rod.rod_profile
+            rms = None if goal.profile_mm is None else float(goal.error(shape.points, shape.frames))
             entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": pull, "error_mm": error,
-                     "tip_error_mm": cand.tip_error_mm if rod is None else
-                     float(((rod.rod_profile.tip - (goal.tip_mm if goal.tip_mm is not None
-                                                    else goal.profile_mm[-1])) ** 2).sum() ** 0.5),
-                     "file": str(path)}
-            entry["profile_rms_mm"] = cand.profile_rms_mm if rod is None else None
-            if rod is not None:
-                entry |= {"kinematic_pull_mm": rod.kinematic_pull_mm, "kinematic_error_mm": rod.kinematic_error_mm,
-                          "rod_pull_mm": rod.rod_pull_mm, "rod_error_mm": rod.rod_error_mm}
+                     "tip_error_mm": float(((shape.tip - tip_ref) ** 2).sum() ** 0.5), "profile_rms_mm": rms,
+                     "file": str(path), "kinematic_pull_mm": cand.pull_mm, "kinematic_error_mm": cand.error_mm,
+                     "rod_pull_mm": None if rod is None else rod.rod_pull_mm,
+                     "rod_error_mm": None if rod is None else rod.rod_error_mm}
             entries.append(entry)
         out.write_text("run.json", run_json(inputs))
     search_doc = {"routings_searched": result.routings_searched, "ratios": result.ratios,
@@ -231,9 +233,8 @@ def design(
                   "allowed_phi_deg": list(result.phis_deg), "physical": physical, "model": str(model)}
     if json_:
         goal_doc = {"tip_mm": None if tip is None else list(tip), "profile_file": None if target is None
-                    else str(target)}
-        if normal is not None:
-            goal_doc |= {"normal": goal.normal.tolist(), "weight_mm": goal.weight_mm}
+                    else str(target), "normal": None if normal is None else goal.normal.tolist(),
+                    "weight_mm": None if normal is None else goal.weight_mm}
         body = {"command": "design", "robot_file": str(robot_file), "target": goal_doc,
                 "routings_searched": result.routings_searched, "designs": entries, "search": search_doc}
         typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
@@ -249,6 +250,6 @@ def design(
         err.print(f"  the target is not met: the closest design stays {entries[0]['error_mm']:.4f} mm from it")
     for e in entries:
         both = (f" (kinematic: pull {e['kinematic_pull_mm']:.4f} mm, error {e['kinematic_error_mm']:.4f} mm)"
-                if "rod_error_mm" in e else "")
+                if e["rod_error_mm"] is not None else "")
         err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
                   f"{both}  -> {e['file']}")

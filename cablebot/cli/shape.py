@@ -98,8 +98,7 @@ def solve(
     if json_:
         summary = {"command": "solve", "routing_file": str(routing_file), "name": spec.name,
                    "output": None if target == "-" else target} | profile_summary(profile, pulls, spec.cables[0].name)
-        if tip_jacobian is not None:
-            summary["tip_jacobian_mm_per_mm"] = tip_jacobian
+        summary["tip_jacobian_mm_per_mm"] = tip_jacobian
         typer.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
         return
     tip = profile.tip
