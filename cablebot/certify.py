@@ -1,6 +1,6 @@
 """The smallest distance from a target to a family of curves in the shortening ratio, with a bound.
 
-Every routing's shape is a smooth curve in the ratio r = 1 - pull/La (MODEL.md). What the
+Every routing's shape is a smooth curve in the ratio r = 1 - pull/La (docs/model.md). What the
 target compares is a feature vector f(r) (the tip; the tip and the weighted tip normal; or
 every backbone point), and the error is the Euclidean distance |f(r) - t|. This module finds
 the smallest error over a batch of curves and ratio intervals by branch and bound: an interval

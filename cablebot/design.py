@@ -1,6 +1,6 @@
 """design: the routing and pull whose shape best matches a target, searched over every routing.
 
-The search uses the model's structure (MODEL.md): a segment's shape depends only on its phi and
+The search uses the model's structure (docs/model.md): a segment's shape depends only on its phi and
 the shortening ratio r = 1 - pull/La, so at one ratio there are H distinct segment transforms
 (H allowed angles), and the best of all H^n routings at that ratio is found exactly by
 meet-in-the-middle (cablebot/halves.py): the first halves of the chain are enumerated, the
