@@ -185,7 +185,7 @@ def test_analytic_jacobian_matches_finite_differences_of_the_residual():
     assert np.abs(dense - numeric).max() < 1e-7 * np.abs(numeric).max()
     assert np.abs(dense - dense.T).max() > 1e-3  # the tip moment makes it unsymmetric
     rhs = np.random.default_rng(2).normal(size=(dense.shape[0], 2))
-    assert np.abs(jac.solve(rhs, True) - np.linalg.solve(dense, rhs)).max() < 1e-10
+    assert np.abs(jac.solve(rhs) - np.linalg.solve(dense, rhs)).max() < 1e-10
     assert jac.sign == np.linalg.slogdet(dense)[0]
 
 

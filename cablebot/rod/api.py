@@ -186,7 +186,7 @@ class RodModel:
 
     def profile(self, state: State, problem: Problem) -> RodProfile:
         grid, robot = self.grid, self.robot
-        shape = Shape(grid, state.u)
+        shape = state.shape if state.shape is not None else Shape(grid, state.u)
         disks = grid.disk_nodes
         lengths = shape.lengths(grid)
         targets = grid.rest_lengths - problem.pulls

@@ -25,7 +25,11 @@ blocks on the diagonal. The tip moment makes the Jacobian unsymmetric.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
+
+from .linear import Jacobian
 
 _SERIES = 0.1  # below this rotation angle (rad), series for the exp-map coefficients
 
@@ -39,16 +43,42 @@ def hat(v):
 
 
 def _coefficients(theta):
-    """sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the last two's derivatives over t."""
+    """sin t/t, (1 - cos t)/t^2 and (t - sin t)/t^3 of rotation angles t (N,)."""
+    q = theta * theta
+    a = 1 - q / 6 * (1 - q / 20 * (1 - q / 42))
+    b = 0.5 - q / 24 * (1 - q / 30 * (1 - q / 56))
+    c = 1 / 6 - q / 120 * (1 - q / 42 * (1 - q / 72))
+    if theta.max(initial=0.0) < _SERIES:  # the usual case: every element turns by less
+        return a, b, c
     small = theta < _SERIES
     t = np.where(small, 1.0, theta)
+    sin, cos = np.sin(t), np.cos(t)
+    return (np.where(small, a, sin / t), np.where(small, b, (1 - cos) / t**2),
+            np.where(small, c, (t - sin) / t**3))
+
+
+def _derivatives(theta):
+    """The derivatives over t of (1 - cos t)/t^2 and (t - sin t)/t^3, divided by t (N,)."""
     q = theta * theta
-    a = np.where(small, 1 - q / 6 * (1 - q / 20 * (1 - q / 42)), np.sin(t) / t)
-    b = np.where(small, 0.5 - q / 24 * (1 - q / 30 * (1 - q / 56)), (1 - np.cos(t)) / t**2)
-    c = np.where(small, 1 / 6 - q / 120 * (1 - q / 42 * (1 - q / 72)), (t - np.sin(t)) / t**3)
-    db = np.where(small, -1 / 12 + q / 180 - q * q / 6720, (t * np.sin(t) - 2 * (1 - np.cos(t))) / t**4)
-    dc = np.where(small, -1 / 60 + q / 1260 - q * q / 60480, (t * (1 - np.cos(t)) - 3 * (t - np.sin(t))) / t**5)
-    return a, b, c, db, dc
+    db = -1 / 12 + q / 180 - q * q / 6720
+    dc = -1 / 60 + q / 1260 - q * q / 60480
+    if theta.max(initial=0.0) < _SERIES:
+        return db, dc
+    small = theta < _SERIES
+    t = np.where(small, 1.0, theta)
+    sin, cos = np.sin(t), np.cos(t)
+    return (np.where(small, db, (t * sin - 2 * (1 - cos)) / t**4),
+            np.where(small, dc, (t * (1 - cos) - 3 * (t - sin)) / t**5))
+
+
+def _dot(a, b):
+    """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy)."""
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _outer(a, b):
+    """Outer products a b^T of (..., 3) arrays -> (..., 3, 3)."""
+    return a[..., :, None] * b[..., None, :]
 
 
 def _cross(a, b):
@@ -63,10 +93,10 @@ class Shape:
     the exp-map data for the Jacobian."""
 
     def __init__(self, grid: Grid, u: np.ndarray) -> None:
-        self.u = u
+        self.u, self.h = u, grid.h
         phi = grid.h * u
-        theta = np.sqrt((phi * phi).sum(-1))
-        a, b, c, self.db, self.dc = _coefficients(theta)
+        self.theta = np.sqrt(_dot(phi, phi))
+        a, b, c = _coefficients(self.theta)
         k = hat(phi)
         k2 = k @ k
         q = np.eye(3) + a[:, None, None] * k + b[:, None, None] * k2
@@ -78,17 +108,28 @@ class Shape:
         self.frames = np.concatenate([np.eye(3)[None], frames])
         self.t = self.frames[:, :, 2]
         s = self.t[:-1] + self.t[1:]
-        self.s_norm = np.sqrt((s * s).sum(-1))
+        self.s_norm = np.sqrt(_dot(s, s))
         self.c = s / self.s_norm[:, None]
         self.p = np.concatenate([np.zeros((1, 3)), np.cumsum(grid.h * self.c, axis=0)])
         self.phi, self.b, self.cc = phi, b, c
         jr = np.eye(3) - b[:, None, None] * k + c[:, None, None] * k2
         self.omega = grid.h * (frames @ jr)
         holes = grid.disk_nodes
-        self.holes = self.p[holes][None] + np.einsum("kij,ckj->cki", self.frames[holes], grid.mu)  # (C, n+1, 3)
+        self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = np.diff(self.holes, axis=1)
-        self.chord = np.sqrt((d * d).sum(-1))  # (C, n)
+        self.chord = np.sqrt(_dot(d, d))  # (C, n)
         self.e = d / self.chord[..., None]
+
+    @cached_property
+    def b_hat(self) -> np.ndarray:
+        """(h / |s_j|) [t_{j+1}] (I - c_j c_j^T) (N, 3, 3): how link j turns as t_{j+1} does."""
+        txc = _cross(self.t[1:], self.c)
+        return (self.h / self.s_norm)[:, None, None] * (hat(self.t[1:]) - _outer(txc, self.c))
+
+    @cached_property
+    def moment_map(self) -> np.ndarray:
+        """M_j (N, 3, 3): w_j = (sum beyond j of X x phi) + M_j Phi_j (see ``Grid.beyond``)."""
+        return self.b_hat - hat(self.p[1:])
 
     def lengths(self, grid: Grid) -> np.ndarray:
         """Each cable's length inside the robot (sum of its chords up to its end disk), (C,) mm."""
@@ -111,6 +152,7 @@ class Grid:
         self.disk_nodes = np.arange(self.n + 1) * m
         self.passes = np.arange(self.n)[None] < self.last[:, None]  # (C, n): cable passes segment k
         inner = np.arange(m)
+        self._seg = np.arange(self.count) // m
         self._in_lower = np.kron(inner[:, None] > inner[None], np.ones((3, 3), dtype=bool))[None]
         self.straight = Shape(self, np.zeros((self.count, 3)))
         self.rest_lengths = self.straight.lengths(self)
@@ -126,93 +168,124 @@ class Grid:
 
     def moments(self, shape: Shape, hole_phi: np.ndarray, node_phi: np.ndarray):
         """For S load sets: phi at the holes (S, C, n+1, 3) and at the nodes (S, N+1, 3) (at p)
-        -> w (S, N, 3), the sum of phi beyond each element (S, N, 3), and the suffix sums of
-        X x phi and of phi per node (for the Jacobian)."""
-        nodes = self.disk_nodes
-        xf = _cross(shape.holes, hole_phi).sum(axis=1)  # (S, n+1, 3)
-        f = hole_phi.sum(axis=1)
+        -> w (S, N, 3) and Phi, the sum of phi beyond each element (S, N, 3)."""
         big_xf = _cross(shape.p, node_phi)
         big_f = node_phi.copy()
-        big_xf[:, nodes] += xf
-        big_f[:, nodes] += f
+        big_xf[:, self.disk_nodes] += _cross(shape.holes, hole_phi).sum(axis=1)
+        big_f[:, self.disk_nodes] += hole_phi.sum(axis=1)
+        return self.beyond(shape, big_xf, big_f)
+
+    def beyond(self, shape: Shape, big_xf: np.ndarray, big_f: np.ndarray):
+        """w and Phi (S, N, 3) from each node's X x phi and phi (S, N+1, 3), summed over its points."""
         suffix_xf = np.cumsum(big_xf[:, ::-1], axis=1)[:, ::-1][:, 1:]  # beyond element j: nodes >= j+1
         suffix_f = np.cumsum(big_f[:, ::-1], axis=1)[:, ::-1][:, 1:]
-        q = shape.p[1:]
-        proj = suffix_f - shape.c * (shape.c * suffix_f).sum(-1, keepdims=True)
-        w = suffix_xf - _cross(q, suffix_f) + _cross(shape.t[1:], (self.h / shape.s_norm)[:, None] * proj)
+        return self._w(shape, suffix_xf, suffix_f)
+
+    def beyond_disks(self, shape: Shape, xf: np.ndarray, f: np.ndarray):
+        """``beyond`` for loads at the disks only, X x phi and phi (S, n+1, 3) per disk: the sums
+        beyond an element are those beyond its segment's proximal disk."""
+        suffix_xf = np.cumsum(xf[:, ::-1], axis=1)[:, ::-1][:, self._seg + 1]
+        suffix_f = np.cumsum(f[:, ::-1], axis=1)[:, ::-1][:, self._seg + 1]
+        return self._w(shape, suffix_xf, suffix_f)
+
+    @staticmethod
+    def _w(shape: Shape, suffix_xf, suffix_f):
+        """w_j (S, N, 3) from the suffix sums of X x phi and phi beyond each element; and Phi:
+        w_j = suffix_xf_j - p_{j+1} x Phi_j + (h/|s_j|) t_{j+1} x (P_j Phi_j)."""
+        w = suffix_xf + np.matmul(suffix_f.transpose(1, 0, 2), np.swapaxes(shape.moment_map, 1, 2)).transpose(1, 0, 2)
         return w, suffix_f
 
     def project(self, shape: Shape, w):
         """Omega_j^T w_j for (S, N, 3) -> (S, N, 3)."""
-        return np.einsum("nji,snj->sni", shape.omega, w)
+        return np.matmul(w.transpose(1, 0, 2), shape.omega).transpose(1, 0, 2)
 
-    def jacobian(self, shape: Shape, hole_phi, node_phi, moment, tensions):
+    def jacobian(self, shape: Shape, hole_phi, node_phi, moment, tensions, totals=None):
         """d r / d u, (3N, 3N), for the total loads: phi at the holes (C, n+1, 3) and nodes
-        (N+1, 3), the dead tip moment (3,) and every chord's tension (C, n) (one per cable)."""
-        h, n_el, m = self.h, self.count, self.m
-        w, big_f = self.moments(shape, hole_phi[None], node_phi[None])
-        w, big_f = w[0] - moment, big_f[0]
-        q = shape.p[1:]
-        nodes = self.disk_nodes
-        # S_j = sum beyond j of [X][phi] = phi X^T - (X . phi) I
-        outer = np.einsum("cki,ckj->kji", shape.holes, hole_phi)
-        dots = (shape.holes * hole_phi).sum(-1).sum(0)
-        node_outer = np.einsum("ni,nj->nji", shape.p, node_phi)
-        node_dots = (shape.p * node_phi).sum(-1)
-        node_outer[nodes] += outer
-        node_dots[nodes] += dots
+        (N+1, 3), the dead tip moment (3,) and every chord's tension (C, n) (one per cable).
+        ``totals``: (w - M, Phi), both (N, 3), of these loads when the caller has them (the
+        residual's ``moments``), else computed here."""
+        h, n, m = self.h, self.n, self.m
+        if totals is None:
+            w, big_f = self.moments(shape, hole_phi[None], node_phi[None])
+            w, big_f = w[0] - moment, big_f[0]
+        else:
+            w, big_f = totals
+        if not (np.any(hole_phi) or np.any(node_phi) or np.any(moment) or np.any(tensions)):
+            return Jacobian.diagonal(self.k_diag, n)  # unloaded (the straight start): J = K exactly
+        q, t1, c, om = shape.p[1:], shape.t[1:], shape.c, shape.omega
         eye = np.eye(3)
-        big_s = node_outer - node_dots[:, None, None] * eye
-        # chord stiffness of the proximal part: T |d| [e]^T [e] = T |d| (I - e e^T), at its proximal node
         tau = tensions * self.passes
-        y = (tau * shape.chord)[..., None, None] * (eye - np.einsum("cki,ckj->ckij", shape.e, shape.e))
-        big_y = np.zeros((n_el + 1, 3, 3))
-        big_y[nodes[:-1]] += y.sum(axis=0)
-        big_s = np.cumsum(big_s[::-1], axis=0)[::-1][1:]
-        big_y = np.cumsum(big_y[::-1], axis=0)[::-1][1:]
-        hat_f, hat_q, hat_t = hat(big_f), hat(q), hat(shape.t[1:])
+        # Z_j = S_j + Y_j, summed over the nodes beyond element j: S of the loads,
+        # [X][phi] = phi X^T - (X . phi) I, and Y of the chords' stiffness of the proximal part,
+        # T |d| [e]^T [e] = T |d| (I - e e^T), at its proximal node; Y is symmetric, so Z^T = S^T + Y
+        te = (tau * shape.chord)[..., None] * shape.e  # (C, n, 3)
+        pad = np.zeros_like(te[:, :1])
+        left = np.concatenate([hole_phi, -np.concatenate([te, pad], axis=1)])
+        right = np.concatenate([shape.holes, np.concatenate([shape.e, pad], axis=1)])
+        disk = left.transpose(1, 2, 0) @ right.transpose(1, 0, 2)  # sum over the cables of left right^T
+        dots = -_dot(shape.holes, hole_phi).sum(0)
+        dots[:-1] += (tau * shape.chord).sum(0)
+        disk.reshape(-1, 9)[:, ::4] += dots[:, None]
+        big_z = np.zeros((self.count + 1, 3, 3))
+        if node_phi.any():
+            big_z += _outer(node_phi, shape.p)
+            big_z.reshape(-1, 9)[:, ::4] -= _dot(shape.p, node_phi)[:, None]
+        big_z[self.disk_nodes] += disk
+        big_z = np.cumsum(big_z[::-1], axis=0)[::-1][1:]
+        hat_f, hat_q = hat(big_f), hat(q)
         scale = (h / shape.s_norm)[:, None, None]
-        proj = eye - np.einsum("ni,nj->nij", shape.c, shape.c)
-        b_hat = scale * hat_t @ proj
-        c_mat = scale * proj @ hat_t
+        txc = _cross(t1, c)
+        b_hat = shape.b_hat  # scale [t] P, P = I - c c^T
         f_q = hat_f @ hat_q
-        lower = -hat(np.asarray(moment))[None] + big_s - hat_q @ hat_f + b_hat @ hat_f + big_y
-        upper = np.swapaxes(big_s, 1, 2) - f_q + hat_f @ c_mat + big_y
-        # the diagonal: t_{j+1} turns under u_j while t_j stays (Delta), and J_r changes
-        pf = np.einsum("nij,nj->ni", proj, big_f)
-        cf = (shape.c * big_f).sum(-1)
-        tpf = _cross(shape.t[1:], pf)
-        inner = cf[:, None, None] * eye + np.einsum("ni,nj->nij", shape.c, big_f)
-        delta = scale * (np.einsum("ni,nj->nij", tpf, shape.c) @ hat_t / shape.s_norm[:, None, None]
-                         + hat(pf) @ hat_t + hat_t @ inner @ proj @ hat_t / shape.s_norm[:, None, None])
-        diag = hat(w) + np.swapaxes(big_s, 1, 2) - f_q + delta + big_y
-        om = shape.omega
+        bf = b_hat @ hat_f
+        upper = np.swapaxes(big_z, 1, 2) - f_q + np.swapaxes(bf, 1, 2)  # Z^T - [F][q] + scale [F] P [t]
+        lower = np.swapaxes(upper, 1, 2) - hat(np.asarray(moment))[None]
+        # the diagonal: t_{j+1} turns under u_j while t_j stays (Delta), and J_r changes; it is
+        # [w] + Z^T - [F][q] + Delta, less ``upper`` (added to the diagonal blocks with the upper part)
+        cf = _dot(c, big_f)
+        pf = big_f - cf[:, None] * c
+        tpf = _cross(t1, pf)
+        inv_s = 1.0 / shape.s_norm[:, None]
+        tt = _dot(t1, t1)
+        a_vec = np.stack([-tpf * inv_s, -txc * inv_s, (cf[:, None] * inv_s) * txc, t1, (cf[:, None] * inv_s) * t1], 1)
+        b_vec = np.stack([txc, tpf, txc, pf, t1], 1)
+        delta = np.swapaxes(a_vec, 1, 2) @ b_vec
+        delta.reshape(-1, 9)[:, ::4] -= (_dot(pf, t1) + cf * tt * inv_s[:, 0])[:, None]
+        delta *= scale
+        body = (w[:, None] @ shape.frames[1:])[:, 0]  # R_{j+1}^T w_j
+        dblocks = np.swapaxes(om, 1, 2) @ (hat(w) + delta - np.swapaxes(bf, 1, 2)) @ om \
+            + h * h * self._jr_derivative(shape, body)
+        dblocks.reshape(-1, 9)[:, ::4] += self.k_diag.reshape(-1, 3)
+        # a chord's stiffness across its segment and the elements before it (V), and inside it
+        # (W), through the lever of its distal hole x_cs about p_{j+1} as link j turns:
+        # [x_cs] - Q_j, Q_j = [p_{j+1}] + b_hat_j^T. Cables without tension add nothing.
         om_t = np.swapaxes(om, 1, 2)
-        # a chord's stiffness across its segment and the elements before it (V), and inside it (W)
-        seg = np.arange(n_el) // m
-        x_a = shape.holes[:, seg + 1]  # (C, N, 3): each element's segment's distal hole
-        lever = hat(x_a - q[None]) + c_mat[None]  # (C, N, 3, 3)
-        tau_el = tau[:, seg]
-        e_el = shape.e[:, seg]
-        v = -np.einsum("cn,cnij,cnjk->nik", tau_el, hat(e_el), lever)
-        proj_e = np.eye(3) - np.einsum("cni,cnj->cnij", e_el, e_el)
-        wmat = (np.sqrt(np.abs(tau_el) / shape.chord[:, seg]))[..., None, None] * proj_e @ lever @ om[None]
-        wseg = wmat.reshape(len(tau), self.n, m, 3, 3)
-        signed = np.sign(tau_el).reshape(len(tau), self.n, m)[..., None, None] * wseg  # a tension may be < 0 mid-Newton
-        blocks = np.einsum("csaji,csbjk->saibk", signed, wseg).reshape(self.n, 3 * m, 3 * m)
-        # inside each segment: the semi-separable parts without V, and the diagonal blocks
-        rows_in = (om_t @ lower).reshape(self.n, 3 * m, 3)
-        cols_in = (upper @ om).reshape(self.n, m, 3, 3).transpose(0, 2, 1, 3).reshape(self.n, 3, 3 * m)
-        om_cols = om.reshape(self.n, m, 3, 3).transpose(0, 2, 1, 3).reshape(self.n, 3, 3 * m)
-        om_rows = om_t.reshape(self.n, 3 * m, 3)
-        mask = self._in_lower
-        blocks += np.where(mask, rows_in @ om_cols, 0.0) + np.where(mask[0].T, om_rows @ cols_in, 0.0)
-        body = np.einsum("nji,nj->ni", shape.frames[1:], w)
-        dblocks = om_t @ diag @ om + h * h * self._jr_derivative(shape, body)
+        seg = self._seg
+        live = np.flatnonzero(tau.any(axis=1))
+        tau_l, e_l, hat_x = tau[live], shape.e[live], hat(shape.holes[live, 1:])  # (L, n), (L, n, 3), (L, n, 3, 3)
+        q_map = hat_q + np.swapaxes(b_hat, 1, 2)
+        te = tau_l[..., None] * e_l
+        v = hat(te.sum(axis=0))[seg] @ q_map - (hat(te) @ hat_x).sum(axis=0)[seg]
+        # W_{c,a} = g_cs P_cs ([x_cs] Omega_a - Q_a Omega_a) for the elements a of segment s; its
+        # rows (cable, j) and columns (a, k) make x (n, 3L, 3m)
+        om_cols = om.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
+        qo_cols = (q_map @ om).reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
+        gain = np.sqrt(np.abs(tau_l) / shape.chord[live])[..., None, None]
+        x = (gain * (eye - _outer(e_l, e_l))) @ (hat_x @ om_cols[None] - qo_cols[None])
+        x = x.transpose(1, 0, 2, 3).reshape(n, 3 * len(live), 3 * m)
+        signed = x * np.repeat(np.sign(tau_l).T, 3, axis=1)[..., None]  # a tension may be < 0 mid-Newton
+        # inside each segment: the semi-separable parts without V (the upper part also on the
+        # diagonal blocks, where dblocks has it subtracted), the chords' part, and the diagonal
+        # blocks; written in place (fresh arrays of this size cost page faults)
+        rows_in = (om_t @ lower).reshape(n, 3 * m, 3)
+        cols_in = (upper @ om).reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
+        blocks = om_t.reshape(n, 3 * m, 3) @ cols_in
+        part = rows_in @ om_cols
+        np.copyto(blocks, part, where=self._in_lower)
+        blocks += np.matmul(np.swapaxes(signed, 1, 2), x, out=part)
+        view = blocks.reshape(n, m, 3, m, 3)
         idx = np.arange(m)
-        view = blocks.reshape(self.n, m, 3, m, 3)
-        view[:, idx, :, idx, :] += dblocks.reshape(self.n, m, 3, 3).transpose(1, 0, 2, 3)
-        blocks += np.diag(self.k_diag[:3 * m])[None]
+        view[:, idx, :, idx, :] += dblocks.reshape(n, m, 3, 3).transpose(1, 0, 2, 3)
         # between segments: row j, column k < j: Omega_j^T (E_j + V_j^T) Omega_k; k > j: Omega_j^T (F_k + V_k) Omega_k
         rows = om_t @ (lower + np.swapaxes(v, 1, 2))
         cols = (upper + v) @ om
@@ -222,73 +295,11 @@ class Grid:
     def _jr_derivative(shape: Shape, body):
         """d (J_r(phi)^T b) / d phi at fixed b, (N, 3, 3)."""
         phi, b, c = shape.phi, shape.b[:, None, None], shape.cc[:, None, None]
+        db, dc = _derivatives(shape.theta)
         pxb = _cross(phi, body)
         ppb = _cross(phi, pxb)
-        pb = (phi * body).sum(-1)[:, None, None]
+        pb = _dot(phi, body)[:, None, None]
         eye = np.eye(3)
-        return (shape.db[:, None, None] * np.einsum("ni,nj->nij", pxb, phi) - b * hat(body)
-                + shape.dc[:, None, None] * np.einsum("ni,nj->nij", ppb, phi)
-                + c * (pb * eye + np.einsum("ni,nj->nij", phi, body) - 2 * np.einsum("ni,nj->nij", body, phi)))
-
-
-class Jacobian:
-    """d r / d u with its structure: ``blocks`` (n, 3m, 3m), the dense Jacobian inside each
-    segment; between segments, row block j, column block k of another segment is
-    rows[j] @ omega[k] when k < j and omega_t[j] @ cols[k] when k > j (all (N, 3, 3)). So
-    J = blockdiag(blocks) + U V^T with U of rank 6 per segment (block diagonal) and V of rank
-    6 per segment: solved by the Woodbury identity with one small dense system of 6 n."""
-
-    def __init__(self, blocks, rows, omega, omega_t, cols) -> None:
-        self.blocks, self.rows, self.omega, self.omega_t, self.cols = blocks, rows, omega, omega_t, cols
-        n, mm = blocks.shape[:2]
-        self.n, self.size = n, n * mm
-        m = mm // 3
-        self._u = np.concatenate([rows.reshape(n, mm, 3), omega_t.reshape(n, mm, 3)], axis=2)  # (n, 3m, 6)
-        # V^T x: a_s = sum over segments before s of omega x, c_s = sum over segments after s of cols x
-        self._om = omega.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
-        self._cl = cols.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
-
-    def _vt(self, y):
-        """V^T y for y (n, 3m, r) -> (n, 6, r): the sums of the segments before and after."""
-        a = np.einsum("sik,skr->sir", self._om, y)
-        c = np.einsum("sik,skr->sir", self._cl, y)
-        before = np.cumsum(a, axis=0) - a
-        after = np.cumsum(c[::-1], axis=0)[::-1] - c
-        return np.concatenate([before, after], axis=1)
-
-    def solve(self, rhs, sign: bool = False):
-        """J^{-1} rhs for rhs (3N, r) -> (3N, r); with ``sign``, also sets self.sign, the sign
-        of det J (det of the blocks times det of the capacitance)."""
-        n, mm = self.n, self.blocks.shape[1]
-        r = rhs.shape[1]
-        both = np.linalg.solve(self.blocks, np.concatenate([rhs.reshape(n, mm, r), self._u], axis=2))
-        z, bu = both[..., :r], both[..., r:]  # B^-1 rhs, B^-1 U
-        # capacitance I + V^T B^-1 U: column blocks of U are per segment
-        cap = np.zeros((n, 6, n, 6))
-        a = np.einsum("sik,skr->sir", self._om, bu)  # (n, 3, 6): segment t's contribution to later "before"
-        c = np.einsum("sik,skr->sir", self._cl, bu)
-        s_idx = np.arange(n)
-        later = s_idx[:, None] > s_idx[None]  # row segment s, column segment t < s
-        cap[:, :3] = np.where(later[:, None, :, None], a.transpose(1, 0, 2)[None], 0.0)
-        cap[:, 3:] = np.where(later.T[:, None, :, None], c.transpose(1, 0, 2)[None], 0.0)
-        cap = cap.reshape(6 * n, 6 * n) + np.eye(6 * n)
-        vz = self._vt(z).reshape(6 * n, r)
-        x = z - np.einsum("skq,sqr->skr", bu, np.linalg.solve(cap, vz).reshape(n, 6, r))
-        if sign:
-            self.sign = float(np.prod(np.linalg.slogdet(self.blocks)[0]) * np.linalg.slogdet(cap)[0])
-        return x.reshape(n * mm, r)
-
-    def dense(self):
-        """The whole Jacobian (3N, 3N) (for checks and the stability test)."""
-        n, mm = self.n, self.blocks.shape[1]
-        count = n * mm // 3
-        seg = np.repeat(np.arange(n), mm)
-        rows = self.rows.reshape(3 * count, 3)
-        om_cols = self.omega.transpose(1, 0, 2).reshape(3, 3 * count)
-        om_rows = self.omega_t.reshape(3 * count, 3)
-        cols = self.cols.transpose(1, 0, 2).reshape(3, 3 * count)
-        out = np.where(seg[:, None] > seg[None], rows @ om_cols, 0.0)
-        out += np.where(seg[:, None] < seg[None], om_rows @ cols, 0.0)
-        for s in range(n):
-            out[s * mm:(s + 1) * mm, s * mm:(s + 1) * mm] = self.blocks[s]
+        out = _outer(db[:, None] * pxb + dc[:, None] * ppb - 2 * c[:, :, 0] * body, phi) - b * hat(body)
+        out += c * (pb * eye + _outer(phi, body))
         return out

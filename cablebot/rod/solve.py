@@ -14,18 +14,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import SolverError
 from ..loads import Loads
-from .discrete import Grid, Shape
+from .discrete import Grid, Shape, _cross
 
 #: Newton: residual accepted (mm for the cable lengths; relative to the largest generalised
 #: force for the equilibrium), iterations per continuation step.
 TOL = 1e-10
 MAX_ITER = 30
+#: A chord Newton step (the last Jacobian reused) must cut the error by this factor for the
+#: Jacobian to be reused again; the one of the first, unloaded step (J = K) never is.
+CHORD_RATE = 0.1
+#: After a step with a reused Jacobian, the error accepted is POLISH TOL.
+POLISH = 0.01
 #: Continuation: the largest pull change per step (mm), and the smallest step (as a fraction
 #: of the path) before giving up.
 PULL_STEP = 10.0
@@ -59,13 +64,16 @@ class Problem:
 @dataclass
 class State:
     """A solved point of the path: curvatures (N, 3), every cable's tension (C,), the active
-    held cables (C,) bool, and the path fraction reached."""
+    held cables (C,) bool, and the path fraction reached; the shape there and, for the
+    stability checks, the last Newton step's linear system."""
 
     u: np.ndarray
     tensions: np.ndarray
     active: np.ndarray
     fraction: float
     iterations: int = 0
+    shape: Shape | None = field(default=None, repr=False, compare=False)
+    kkt: Kkt | None = field(default=None, repr=False, compare=False)
 
 
 def dead_loads(grid: Grid, loads: Loads, ei: float | None) -> tuple[np.ndarray, np.ndarray]:
@@ -99,82 +107,132 @@ class Equations:
 
     def __init__(self, grid: Grid, problem: Problem) -> None:
         self.grid, self.problem = grid, problem
-        c, n1 = len(grid.last), grid.n + 1
-        self._unit = np.zeros((c + 1, c, n1, 3))  # load sets: each cable at unit tension, then the dead loads
-        self._nodes = np.zeros((c + 1, grid.count + 1, 3))
+        self._ones = np.ones_like(grid.passes, dtype=float)
+        self._last = None  # the last evaluation's load sets, which the Jacobian there reuses
 
     def evaluate(self, u, tensions, fraction):
         """Shape, the equilibrium residual (N, 3), each cable's length gradient (C, N, 3), and the
         scale of the generalised forces (for the relative error)."""
         grid, prob = self.grid, self.problem
-        shape = Shape(grid, u)
-        unit = grid.cable_point_forces(shape, np.ones_like(grid.passes, dtype=float))
+        shape = grid.straight if not u.any() else Shape(grid, u)
+        unit = grid.cable_point_forces(shape, self._ones)
         c = len(unit)
-        sets = self._unit
-        sets[:] = 0.0
-        sets[np.arange(c), np.arange(c)] = unit
-        self._nodes[-1] = fraction * prob.node_phi
-        w, _ = grid.moments(shape, sets, self._nodes)
+        # load sets: each cable at unit tension (its holes only), then the dead loads (nodes only)
+        xf = np.zeros((c + 1, grid.n + 1, 3))
+        xf[:c] = _cross(shape.holes, unit)
+        w, f = grid.beyond_disks(shape, xf, np.concatenate([unit, np.zeros_like(unit[:1])]))
+        if prob.node_phi.any():
+            dead = fraction * prob.node_phi
+            w_dead, f_dead = grid.beyond(shape, _cross(shape.p, dead)[None], dead[None])
+            w[-1], f[-1] = w_dead[0], f_dead[0]
         w[-1] -= fraction * prob.moment
         g = grid.project(shape, w)  # (C+1, N, 3)
         elastic = grid.k_diag.reshape(-1, 3) * u
-        forces = np.einsum("c,cnj->nj", tensions, g[:-1])
+        forces = (tensions @ g[:-1].reshape(c, -1)).reshape(-1, 3)
         residual = elastic + forces + g[-1]
         scale = (np.abs(elastic).max() + (np.abs(tensions)[:, None] * np.abs(g[:-1]).reshape(c, -1)).max(initial=0.0)
                  + np.abs(g[-1]).max() + 1e-300)
+        self._last = (shape, fraction, unit, w, f)
         return shape, residual, g[:-1], scale
 
     def jacobian(self, shape, tensions, fraction):
-        grid = self.grid
+        """The Jacobian (discrete.Jacobian) at a shape with these cable tensions (C,); the load
+        sets of the evaluation that made ``shape`` are reused."""
+        grid, prob = self.grid, self.problem
         tau = np.repeat(tensions[:, None], grid.n, axis=1)
-        hole_phi = grid.cable_point_forces(shape, tau)
-        return grid.jacobian(shape, hole_phi, fraction * self.problem.node_phi, fraction * self.problem.moment, tau)
+        last = self._last
+        if last is not None and last[0] is shape and last[1] == fraction:
+            unit, w, f = last[2:]
+            hole_phi = tensions[:, None, None] * unit
+            totals = tuple((tensions @ x[:-1].reshape(len(tensions), -1)).reshape(-1, 3) + x[-1] for x in (w, f))
+        else:
+            hole_phi, totals = grid.cable_point_forces(shape, tau), None
+        return grid.jacobian(shape, hole_phi, fraction * prob.node_phi, fraction * prob.moment, tau, totals)
+
+
+class Kkt:
+    """The linear system of a Newton step: the Jacobian, the taut held cables' length gradients
+    gmat (k, 3N) and the Schur complement gmat J^-1 gmat^T (k, k); ``sign``: sign of det KKT."""
+
+    def __init__(self, jac, gmat, schur) -> None:
+        self.jac, self.gmat, self.schur = jac, gmat, schur
+
+    @property
+    def sign(self) -> float:
+        return self.jac.sign * (np.linalg.slogdet(-self.schur)[0] if len(self.schur) else 1.0)
+
+
+class _Point:
+    """One Newton iterate: curvatures, tensions, shape, residual (N, 3), length gradients, cable
+    lengths, the taut held cables' gaps (mm) and the error."""
+
+    def __init__(self, eq: Equations, u, tensions, fraction, idx, targets) -> None:
+        self.u, self.tensions = u, tensions
+        self.shape, self.residual, self.grads, scale = eq.evaluate(u, tensions, fraction)
+        self.lengths = self.shape.lengths(eq.grid)
+        self.gaps = self.lengths[idx] - targets[idx]
+        self.error = max(np.abs(self.residual).max() / scale, np.abs(self.gaps).max(initial=0.0))
 
 
 def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as
-    equalities. Returns (u, tensions, iterations, cable lengths, sign of det KKT (0 when not
-    ``watch``ed)) or None when it does not converge."""
+    equalities. A chord Newton: a Jacobian is factored once and reused while each step cuts
+    the error by CHORD_RATE or more; a slower step has it rebuilt at the new iterate, and a
+    step with a reused one that does not lower the error is redone with a fresh one. Converged
+    at TOL after a fresh step (Newton's quadratic step lands far below it), at POLISH TOL after
+    a reused one (linear steps land just below: as accurate as before), or at TOL when a reused
+    one cannot lower the error further. Returns (the final _Point, steps, the last Kkt (None
+    when not ``watch``ed)) or None when it does not converge."""
     grid, prob = eq.grid, eq.problem
     targets = grid.rest_lengths - fraction * prob.pulls
     given = ~prob.held
     tensions = np.where(given, fraction * prob.tensions, np.where(active, tensions, 0.0))
     idx = np.flatnonzero(active)
     n3 = 3 * grid.count
-    previous, kkt = math.inf, 0
+    point = _Point(eq, u, tensions, fraction, idx, targets)
+    best, jac, kkt, fresh = math.inf, None, None, True
     for it in range(MAX_ITER + 1):
-        shape, residual, grads, scale = eq.evaluate(u, tensions, fraction)
-        gaps = shape.lengths(grid)[idx] - targets[idx]
-        error = max(np.abs(residual).max() / scale, np.abs(gaps).max(initial=0.0))
-        if not np.isfinite(error) or error > 1e6 * previous:
+        if point.error <= (TOL if fresh else POLISH * TOL):
+            break
+        if it == MAX_ITER:
             return None
-        if error <= TOL:
-            if watch and not isinstance(kkt, tuple):  # converged at once: the stability check needs J
-                jac = eq.jacobian(shape, tensions, fraction)
-                gmat = grads[idx].reshape(len(idx), n3)
-                jg = jac.solve(gmat.T, True)
-                kkt = (jac, gmat, jac.sign * (np.linalg.slogdet(-gmat @ jg)[0] if len(idx) else 1.0))
-            return u, tensions, it, shape.lengths(grid), kkt
-        previous = min(previous, error)
-        jac = eq.jacobian(shape, tensions, fraction)
-        gmat = grads[idx].reshape(len(idx), n3)
-        sol = jac.solve(np.concatenate([-residual.reshape(n3, 1), gmat.T], axis=1), watch)
+        fresh = jac is None
+        if fresh:
+            jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
+        gmat = point.grads[idx].reshape(len(idx), n3)
+        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), gmat.T], axis=1))
         du, jg = sol[:, 0], sol[:, 1:]
         d_t = np.zeros(0)
-        kkt = (jac, gmat, jac.sign) if watch else 0
+        schur = gmat @ jg
         if len(idx):
-            schur = gmat @ jg
             try:
-                d_t = np.linalg.solve(schur, gmat @ du + gaps)
+                d_t = np.linalg.solve(schur, gmat @ du + point.gaps)
             except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
-                return None
+                if fresh:
+                    return None
+                jac = None  # perhaps only the reused Jacobian's: try a fresh one
+                continue
             du = du - jg @ d_t
-            if watch:
-                kkt = (jac, gmat, jac.sign * np.linalg.slogdet(-schur)[0])
-        u = u + du.reshape(u.shape)
-        tensions = tensions.copy()
+        tensions = point.tensions.copy()
         tensions[idx] += d_t
-    return None
+        new = _Point(eq, point.u + du.reshape(point.u.shape), tensions, fraction, idx, targets)
+        if not fresh and not new.error < point.error:  # the reused Jacobian did not help (or nan)
+            if point.error <= TOL:
+                break
+            jac = None
+            continue
+        if not np.isfinite(new.error) or new.error > 1e6 * best:
+            return None
+        kkt = Kkt(jac, gmat, schur)
+        best = min(best, point.error)
+        if new.error > CHORD_RATE * point.error or jac.unloaded:
+            jac = None  # slow, or the unloaded K (no load stiffness): a fresh Jacobian next
+        point = new
+    if watch and kkt is None:  # converged at once: the stability check needs J
+        jac = eq.jacobian(point.shape, point.tensions, fraction)
+        gmat = point.grads[idx].reshape(len(idx), n3)
+        kkt = Kkt(jac, gmat, gmat @ jac.solve(gmat.T))
+    return point, it, kkt if watch else None
 
 
 def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False):
@@ -189,14 +247,13 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
         out = newton(eq, u, tensions, active, fraction, watch)
         if out is None:
             return None
-        u, tensions, its, lengths, kkt = out
+        point, its, kkt = out
+        u, tensions, lengths = point.u, point.tensions, point.lengths
         total += its
         slack = active & (tensions < -_ACTIVE_TOL)
         stretched = prob.held & ~active & (lengths > grid.rest_lengths - fraction * prob.pulls + 1e-10)
         if not slack.any() and not stretched.any():
-            state = State(u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total)
-            state.kkt = kkt  # type: ignore[attr-defined]
-            return state
+            return State(u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total, point.shape, kkt)
         if slack.any():
             active[np.argmin(np.where(slack, tensions, np.inf))] = False
         else:
@@ -207,29 +264,23 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
 def stability_sign(state: State) -> float:
     """sign(det KKT) (-1)^(taut cables): it changes where an odd number of eigenvalues of the
     reduced Jacobian cross zero (a limit or bifurcation point). Cheap: from the Woodbury solve."""
-    last = getattr(state, "kkt", 0)
-    return last[2] * (-1) ** int(state.active.sum()) if isinstance(last, tuple) else 0.0
+    last = state.kkt
+    return last.sign * (-1) ** int(state.active.sum()) if last is not None else 0.0
 
 
 def stable(state: State) -> bool:
     """Whether the solved state is stable: the Jacobian (its symmetric part; exact for
     conservative loads, an approximation with a tip moment) positive definite on the motions
-    that keep the taut cables' lengths (a large penalty on the others), by a dense Cholesky.
+    that keep the taut cables' lengths (a large penalty on the others), by a block Cholesky.
     The buckling modes of a round rod come in pairs, so the sign of the determinant misses them."""
-    last = getattr(state, "kkt", 0)
-    if not isinstance(last, tuple):
+    last = state.kkt
+    if last is None:
         return True
-    jac, gmat, _ = last
-    dense = jac.dense()
-    sym = 0.5 * (dense + dense.T)
+    jac, gmat = last.jac, last.gmat
+    weight = 0.0
     if len(gmat):
-        scale = np.abs(np.diag(sym)).max()
-        sym = sym + 1e4 * scale * (gmat.T @ gmat) / np.abs(gmat).max() ** 2
-    try:
-        np.linalg.cholesky(sym)
-    except np.linalg.LinAlgError:
-        return False
-    return True
+        weight = 1e4 * np.abs(np.diagonal(jac.blocks, axis1=1, axis2=2)).max() / np.abs(gmat).max() ** 2
+    return jac.positive_definite(gmat, weight)
 
 
 def continuation(eq: Equations, start: State, begin: Problem, end: Problem,

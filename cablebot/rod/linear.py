@@ -1,0 +1,150 @@
+"""The rod's Jacobian with its structure (``Grid.jacobian`` in discrete.py builds it): a dense
+block inside each segment plus, between segments, a part of rank 6 per segment. Solves by the
+Woodbury identity, factored once for several solves (a chord Newton reuses it), the sign of its
+determinant and a positive-definiteness test, all without forming the dense (3N, 3N) matrix.
+Numpy only."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class Jacobian:
+    """d r / d u with its structure: ``blocks`` (n, 3m, 3m), the dense Jacobian inside each
+    segment; between segments, row block j, column block k of another segment is
+    rows[j] @ omega[k] when k < j and omega_t[j] @ cols[k] when k > j (all (N, 3, 3)). So
+    J = blockdiag(blocks) + U V^T with U of rank 6 per segment (block diagonal) and V of rank
+    6 per segment: solved by the Woodbury identity with one small dense system of 6 n."""
+
+    def __init__(self, blocks, rows, omega, omega_t, cols) -> None:
+        self.blocks, self.rows, self.omega, self.omega_t, self.cols = blocks, rows, omega, omega_t, cols
+        n, mm = blocks.shape[:2]
+        self.n, self.size = n, n * mm
+        m = mm // 3
+        self._u = np.concatenate([rows.reshape(n, mm, 3), omega_t.reshape(n, mm, 3)], axis=2)  # (n, 3m, 6)
+        # V^T x: a_s = sum over segments before s of omega x, c_s = sum over segments after s of cols x
+        self._om = omega.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
+        self._cl = cols.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
+        self._diagonal = None  # (3N,) when J is diagonal
+        self._factors = None  # (blocks^-1, B^-1 U, capacitance^-1) once factored
+        self._cap = None
+        self._sign = None
+
+    @classmethod
+    def diagonal(cls, k_diag, n: int) -> Jacobian:
+        """The diagonal Jacobian diag(k_diag) (3N,) on n segments (the unloaded rod: J = K)."""
+        mm = len(k_diag) // n
+        blocks = np.zeros((n, mm, mm))
+        blocks.reshape(n, -1)[:, ::mm + 1] = k_diag.reshape(n, mm)
+        zero = np.zeros((len(k_diag) // 3, 3, 3))
+        jac = cls(blocks, zero, zero, zero, zero)
+        jac._diagonal = k_diag
+        return jac
+
+    @property
+    def unloaded(self) -> bool:
+        """Whether this is the diagonal J = K of the unloaded rod."""
+        return self._diagonal is not None
+
+    def _vt(self, y):
+        """V^T y for y (n, 3m, r) -> (n, 6, r): the sums of the segments before and after."""
+        a = self._om @ y
+        c = self._cl @ y
+        before = np.cumsum(a, axis=0) - a
+        after = np.cumsum(c[::-1], axis=0)[::-1] - c
+        return np.concatenate([before, after], axis=1)
+
+    def _capacitance(self, bu):
+        """I + V^T B^-1 U (6n, 6n) from B^-1 U (n, 3m, 6): column blocks of U are per segment."""
+        n = self.n
+        cap = np.zeros((n, 6, n, 6))
+        a = self._om @ bu  # (n, 3, 6): segment t's contribution to later "before"
+        c = self._cl @ bu
+        s_idx = np.arange(n)
+        later = s_idx[:, None] > s_idx[None]  # row segment s, column segment t < s
+        cap[:, :3] = np.where(later[:, None, :, None], a.transpose(1, 0, 2)[None], 0.0)
+        cap[:, 3:] = np.where(later.T[:, None, :, None], c.transpose(1, 0, 2)[None], 0.0)
+        self._cap = cap.reshape(6 * n, 6 * n) + np.eye(6 * n)
+        return self._cap
+
+    def factor(self) -> Jacobian:
+        """Invert the segment blocks and the capacitance once, so that every later ``solve`` is
+        a few matrix products (a chord Newton step reuses the Jacobian). Returns self."""
+        if self._factors is None and self._diagonal is None:
+            inv = np.linalg.inv(self.blocks)
+            bu = inv @ self._u
+            self._factors = (inv, bu, np.linalg.inv(self._capacitance(bu)))
+        return self
+
+    def solve(self, rhs):
+        """J^{-1} rhs for rhs (3N, r) -> (3N, r)."""
+        if self._diagonal is not None:
+            return rhs / self._diagonal[:, None]
+        n, mm = self.n, self.blocks.shape[1]
+        r = rhs.shape[1]
+        if self._factors is not None:
+            inv, bu, cap_inv = self._factors
+            z = inv @ rhs.reshape(n, mm, r)
+            y = cap_inv @ self._vt(z).reshape(6 * n, r)
+        else:
+            both = np.linalg.solve(self.blocks, np.concatenate([rhs.reshape(n, mm, r), self._u], axis=2))
+            z, bu = both[..., :r], both[..., r:]  # B^-1 rhs, B^-1 U
+            y = np.linalg.solve(self._capacitance(bu), self._vt(z).reshape(6 * n, r))
+        x = z - bu @ y.reshape(n, 6, r)
+        return x.reshape(n * mm, r)
+
+    @property
+    def sign(self) -> float:
+        """The sign of det J: the blocks' determinants times the capacitance's (computed when
+        first asked: only the states a continuation keeps need it)."""
+        if self._sign is None:
+            if self._diagonal is not None:
+                self._sign = float(np.prod(np.sign(self._diagonal)))
+            else:
+                if self._cap is None:
+                    self._capacitance(np.linalg.solve(self.blocks, self._u))
+                self._sign = float(np.prod(np.linalg.slogdet(self.blocks)[0]) * np.linalg.slogdet(self._cap)[0])
+        return self._sign
+
+    def positive_definite(self, gmat=None, weight: float = 0.0) -> bool:
+        """Whether the symmetric part of J plus ``weight`` gmat^T gmat (gmat (k, 3N)) is positive
+        definite: a block Cholesky factorisation segment by segment, the same arithmetic as a dense
+        one. Below the diagonal that matrix is G_s H_t (segment s > t), G_s = [(rows_s +
+        cols_s^T) / 2, weight gmat_s^T] and H_t = [omega_t; gmat_t]: its Cholesky factor there is
+        G_s Z_t, so a (3 + k)-square matrix carries all that the segments already factored pass on."""
+        if self._diagonal is not None:
+            return bool(np.all(self._diagonal > 0))
+        n, mm = self.n, self.blocks.shape[1]
+        sym = 0.5 * (self.blocks + np.swapaxes(self.blocks, 1, 2))
+        g_rows = 0.5 * (self.rows.reshape(n, mm, 3) + np.swapaxes(self._cl, 1, 2))
+        h_cols = self._om
+        if gmat is not None and len(gmat):
+            g = gmat.reshape(len(gmat), n, mm).transpose(1, 0, 2)  # (n, k, 3m)
+            sym = sym + weight * np.swapaxes(g, 1, 2) @ g
+            g_rows = np.concatenate([g_rows, weight * np.swapaxes(g, 1, 2)], axis=2)
+            h_cols = np.concatenate([h_cols, g], axis=1)
+        carried = np.zeros((g_rows.shape[2],) * 2)
+        for s in range(n):
+            d = sym[s] - g_rows[s] @ carried @ g_rows[s].T
+            try:
+                np.linalg.cholesky(d)
+            except np.linalg.LinAlgError:
+                return False
+            y = h_cols[s] - carried @ g_rows[s].T
+            carried = carried + y @ np.linalg.solve(d, y.T)
+        return True
+
+    def dense(self):
+        """The whole Jacobian (3N, 3N) (for checks)."""
+        n, mm = self.n, self.blocks.shape[1]
+        count = n * mm // 3
+        seg = np.repeat(np.arange(n), mm)
+        rows = self.rows.reshape(3 * count, 3)
+        om_cols = self.omega.transpose(1, 0, 2).reshape(3, 3 * count)
+        om_rows = self.omega_t.reshape(3 * count, 3)
+        cols = self.cols.transpose(1, 0, 2).reshape(3, 3 * count)
+        out = np.where(seg[:, None] > seg[None], rows @ om_cols, 0.0)
+        out += np.where(seg[:, None] < seg[None], om_rows @ cols, 0.0)
+        for s in range(n):
+            out[s * mm:(s + 1) * mm, s * mm:(s + 1) * mm] = self.blocks[s]
+        return out
