@@ -158,7 +158,7 @@ def model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = No
     cables, ``cable`` pulled and the others free (CableSweep)."""
     if cables is None or len(cables) == 1:
         return lambda pulls: solve_pulls(robot, routing, pulls)
-    return lambda pulls: CableSweep(robot, cables, cable, pulls)
+    return lambda pulls: CableSweep(robot, cables, cable, pulls)  # type: ignore[arg-type]  # the caller names it
 
 
 def _model_points(model, pulls, disks, kinds, law: PullLaw, limit: float):

@@ -114,7 +114,7 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     check_options(options)
     la = cable_segment_lengths(robot, routing)
     found = natural_branches(tuple(_distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
-    return float(la.sum() * (1.0 - max(b.end for b in found)))
+    return float(la.sum() * (1.0 - max(b.end for b in found)))  # type: ignore[type-var, operator]  # traced
 
 
 #: The most memory one solve_pulls call's results may take, bytes (the machine has 24 GB, shared).
@@ -223,6 +223,7 @@ def pull_grid(start: float, stop: float, step: float | None = None, num: int | N
         if num < 1:
             raise InputError(f"{num} is not a positive number of pulls", field="option --num")
         return np.linspace(start, stop, num)
+    assert step is not None  # exactly one of step and num
     if not (math.isfinite(step) and step > 0):
         raise InputError(f"{step:g} is not a positive step in mm", field="option --step")
     count = math.floor((stop - start) / step * (1 + 1e-12) + 1e-9) + 1

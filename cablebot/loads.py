@@ -85,7 +85,10 @@ class Loads:
             disk = item.disk
             if isinstance(disk, bool) or not isinstance(disk, (int, np.integer, float)) or not float(disk).is_integer():
                 raise InputError(f"{disk!r} is not a disk number", field=f"loads.disk_forces[{i}].disk")
-            forces.append(DiskForce(int(disk), _vector(item.force_N, f"loads.disk_forces[{i}].force")))
+            force = _vector(item.force_N, f"loads.disk_forces[{i}].force")
+            if force is None:
+                raise InputError("missing (a disk force needs a force)", field=f"loads.disk_forces[{i}].force")
+            forces.append(DiskForce(int(disk), force))
         set_(self, "disk_forces", tuple(forces))
         masses = self.backbone_mass_g > 0 or self.disk_mass_g > 0
         if masses and self.gravity_m_s2 is None:

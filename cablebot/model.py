@@ -301,8 +301,8 @@ def check_robot(robot: object) -> Robot:
 
 def check_model(robot: object, routing: object) -> None:
     """Raise InputError unless ``robot`` is a Robot and ``routing`` a Routing that fits it."""
-    check_robot(robot)
+    checked = check_robot(robot)
     if not isinstance(routing, Routing):
         raise InputError(f"expected a Routing (robot.routing(phi_deg)), got {type(routing).__name__} "
                          f"{_short(routing)}", field="routing")
-    routing.check(robot)
+    routing.check(checked)

@@ -79,8 +79,8 @@ class PhysicalCheck:
     @property
     def valid(self) -> np.ndarray:
         """(P,) bool: the shape is physically possible."""
-        return ~((self.backbone_z_mm < 0).any(axis=1) | (self.disk_low_mm < 0).any(axis=1)
-                 | (self.neighbour_gap_mm < 0).any(axis=1) | self.pair_hit.any(axis=1))
+        return np.asarray(~((self.backbone_z_mm < 0).any(axis=1) | (self.disk_low_mm < 0).any(axis=1)
+                            | (self.neighbour_gap_mm < 0).any(axis=1) | self.pair_hit.any(axis=1)))
 
     def warnings(self, p: int = 0) -> tuple[str, ...]:
         """Human-readable warnings for shape p (empty when it is physically possible)."""

@@ -182,7 +182,7 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
         raise reader.error(key_node, "robot", f"missing {', '.join(missing)} (a robot needs L0, n, a, holes)")
     values = {k: reader.number(v, f"robot.{k}") for k, (_, v) in keys.items()}
     nodes = {f"robot.{k}": v for k, (_, v) in keys.items()}
-    return _build(reader, nodes, lambda: Robot(**values))
+    return _build(reader, nodes, lambda: Robot(**values))  # type: ignore[arg-type]  # Robot checks the types
 
 
 def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) -> Routing:
@@ -217,13 +217,13 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
         if not start.is_integer():
             raise reader.error(keys["start_hole"][1], f"{where}.start_hole", f"{start:g} is not a hole number")
         routing = _read_phi(reader, keys["phi"][1], f"{where}.phi", robot)
-        end = None
+        end: int | None = None
         if "end_disk" in keys:
-            end = reader.number(keys["end_disk"][1], f"{where}.end_disk")
-            if not end.is_integer() or not 1 <= end <= robot.n:
+            number = reader.number(keys["end_disk"][1], f"{where}.end_disk")
+            if not number.is_integer() or not 1 <= number <= robot.n:
                 raise reader.error(keys["end_disk"][1], f"{where}.end_disk",
-                                   f"{end:g} is not a disk the cable can end at (1 to n = {robot.n})")
-            end = int(end)
+                                   f"{number:g} is not a disk the cable can end at (1 to n = {robot.n})")
+            end = int(number)
         cables.append(Cable(name=name, start_hole=int(start), routing=routing, end_disk=end))
         nodes.append(keys)
     shared = shared_hole(robot, cables)  # reported at the second cable of the two
@@ -268,7 +268,8 @@ def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: R
             disk = reader.number(entry["disk"][1], f"{where}.disk")
             if not disk.is_integer():
                 raise reader.error(entry["disk"][1], f"{where}.disk", f"{disk:g} is not a disk number")
-            forces.append(DiskForce(int(disk), tuple(_read_vector(reader, entry["force"][1], f"{where}.force"))))
+            force = _read_vector(reader, entry["force"][1], f"{where}.force")  # three numbers
+            forces.append(DiskForce(int(disk), (force[0], force[1], force[2])))
             nodes[f"{where}.disk"] = entry["disk"][1]
         args["disk_forces"] = tuple(forces)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -100,6 +101,11 @@ class Sweep(_Solution):
 class Shape:
     """What every single shape offers (a Profile, a rod or several cables): needs ``robot``,
     ``points`` (n+1, 3) and ``frames`` (n+1, 3, 3)."""
+
+    if TYPE_CHECKING:  # the fields each shape class declares
+        robot: Robot
+        points: np.ndarray
+        frames: np.ndarray
 
     @property
     def normals(self) -> np.ndarray:

@@ -310,7 +310,7 @@ def check_sweep_size(start: float, stop: float, step: float | None, num: int | N
     while not place.exists() and place != place.parent:
         place = place.parent
     try:
-        free = shutil.disk_usage(place).free
+        free: float = shutil.disk_usage(place).free
     except OSError:
         free = math.inf
     if count * row > free:

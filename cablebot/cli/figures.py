@@ -64,7 +64,7 @@ class FigureTarget:
         self.fmt = figure_format(given, formats or FIGURE_FORMATS, field=f"option {option}")
         self.inputs = list(inputs)
         self.inside = given.parent == Path(".")
-        self.name, self.path = (given.name, None) if self.inside else (None, given)
+        self.name, self.path = given.name, given  # the name in the folder's set, or its own path
         if not self.inside:
             file_target(given, self.inputs)
 

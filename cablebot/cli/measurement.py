@@ -46,7 +46,7 @@ def compare(
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for compare.csv and compare.png. "
                                                      "Default outputs/<stem>_compare/.")] = None,
-    figure: figure_opt("compare.png") = None,
+    figure: figure_opt("compare.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     size: SizeOpt = Size.screen,
     dpi: DpiOpt = None,
     view: ViewOpt = None,
@@ -149,7 +149,7 @@ def contrast(
     output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
                                                 help="Folder for contrast.csv and contrast.png. "
                                                      "Default outputs/<stem>_contrast/.")] = None,
-    figure: figure_opt("contrast.png") = None,
+    figure: figure_opt("contrast.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     size: SizeOpt = Size.screen,
     dpi: DpiOpt = None,
     view: ViewOpt = None,

@@ -46,7 +46,7 @@ from .rod import (
 @clean_errors
 def solve(
     routing_file: RoutingArg,
-    pull: PullOpt = None,
+    pull: PullOpt = None,  # type: ignore[assignment]  # None: no -d given (the payload alone)
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="PATH",
         help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
@@ -197,8 +197,8 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
         out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
     if limit is not None:
         out.print(f"largest reachable pull: {floor_text(limit)} mm")
-        out.print(f"largest physically possible pull: {floor_text(physical)} mm (approximate, to 1e-6 mm: beyond "
-                  "it the backbone or a disk goes below the base plane, or disks pass through each other)")
+        out.print(f"largest physically possible pull: {floor_text(physical or 0.0)} mm (approximate, to 1e-6 mm: "
+                  "beyond it the backbone or a disk goes below the base plane, or disks pass through each other)")
 
 
 @app.command()
@@ -222,7 +222,7 @@ def sweep(
                                                 help="Folder for tip.csv and profiles.csv. "
                                                      "Default outputs/<stem>_sweep/.")] = None,
     plot: figures.PlotOpt = False,
-    figure: figures.figure_opt("sweep.png") = None,
+    figure: figures.figure_opt("sweep.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     animate: figures.AnimateOpt = None,
     frames: figures.FramesOpt = 60,
     model: ModelOpt = Model.kinematic,
@@ -430,7 +430,7 @@ def plot(
         pulls = sorted({0.0, *(mm for p in pull for mm in parse_pulls([p], spec.cables).values())})
         if model is not PlotModel.mechanics:
             result = solve_pulls(spec.robot, spec.routing, pulls)
-            shapes = [result.profile(i) for i in range(len(result))]
+            shapes: list = [result.profile(i) for i in range(len(result))]
         if model is not PlotModel.kinematic:
             rods = solve_rod(spec, {}, elements, many=pulls)
             shapes, overlay = (rods, None) if model is PlotModel.mechanics else (shapes, rods)

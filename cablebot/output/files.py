@@ -31,6 +31,7 @@ import sys
 from collections.abc import Iterable
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError, OutputError
 
@@ -125,7 +126,7 @@ def open_output(path, binary: bool = False, inputs: Iterable = ()):
     On success the file is complete; after an error or an interrupt a regular target keeps its
     old content (or does not exist) and no temporary is left.
     """
-    kwargs = {} if binary else {"encoding": "utf-8", "newline": ""}
+    kwargs: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
     if _is_stdout(path):
         stream = sys.stdout.buffer if binary else sys.stdout
         if binary and sys.stdout.isatty():
@@ -135,6 +136,7 @@ def open_output(path, binary: bool = False, inputs: Iterable = ()):
         stream.flush()
         return
     real = file_target(path, inputs)
+    assert real is not None  # stdout was handled above
     try:
         real.parent.mkdir(parents=True, exist_ok=True)
         old = os.stat(real) if real.exists() else None
@@ -274,7 +276,7 @@ class FolderWriter:
     @contextmanager
     def open(self, name: str, binary: bool = False):
         self.names.append(name)
-        kwargs = {} if binary else {"encoding": "utf-8", "newline": ""}
+        kwargs: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
         try:
             with open(self.root / name, "wb" if binary else "w", **kwargs) as f:
                 yield f

@@ -99,8 +99,8 @@ class RodModel:
 
     def problem(self, pulls_mm: dict, tensions: dict) -> Problem:
         """Check the inputs ({name: mm}, {name: N}) and make the solver's problem."""
-        for kind, given in (("pull", pulls_mm), ("tension", tensions)):
-            for name in given:
+        for kind, named in (("pull", pulls_mm), ("tension", tensions)):
+            for name in named:
                 if name not in self.names:
                     raise InputError(f"no cable named {name!r} (cables: {', '.join(self.names)})", field=kind)
         both = sorted(set(pulls_mm) & set(tensions))
@@ -123,6 +123,7 @@ class RodModel:
                     raise InputError(f"{t!r} is not a finite tension in newtons", field="tension")
                 if t < 0:
                     raise InputError(f"{t:g} N is negative: a cable can pull, not push", field="tension")
+                assert self.ei is not None  # checked above
                 given[j] = float(t) / self.ei
         tensioned = np.array([name in tensions for name in self.names])
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned)
