@@ -51,7 +51,7 @@ class RowWriter:
         self._buffer, self._failed = b"", None
         jobs_r, self._jobs = os.pipe()
         self._reports, reports_w = os.pipe()
-        self.pid = os.fork()
+        self.pid: int | None = os.fork()
         if self.pid == 0:  # the child: never returns
             code = 1
             try:
