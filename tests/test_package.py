@@ -63,8 +63,8 @@ def test_the_wheel_ships_the_examples_and_py_typed(tmp_path):
 
 
 def test_the_package_type_checks_clean():
-    """mypy over the package and tests/typecheck_api.py (as .ci/run does), so that a type error
-    shows in the test run before it reaches CI."""
+    """mypy on the public API as a user calls it (tests/typecheck_api.py; .ci/run does the same),
+    so that a type error there shows in the test run before it reaches CI."""
     pytest.importorskip("mypy", reason="mypy is not installed: pip install -e '.[dev]'")
     r = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:]
