@@ -1,41 +1,104 @@
-"""`design --tip` on the paper's robot (9 segments, 12 holes: 11^9 routings), and how the search
-time scales with n and holes, each measured in this run.
+"""`design` speed and answers, each measured in this run.
+
+1. Issue 15's row: `cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 1`, the whole
+   process, wall and CPU time, against B = a bare `python -c "import numpy, yaml"` (median of 5,
+   alternating with the design runs so that both see the same load).
+2. Small robots (n 4 with 8 and 12 holes): design's time and answer against a brute-force run
+   over every routing and pull (tests/test_design_brute.py's), on targets built from a known
+   routing and on an unreachable one.
+3. The paper's robot on targets built from known routings (0 mm is reachable): the error found.
 
 Run: .venv/bin/python bench/bench_design.py
 """
 
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
+
+import numpy as np
 
 from cablebot import Robot, solve
 from cablebot.branch import natural_branches
 from cablebot.design import design
 
-MIXED = [30, 30, 30, 30, 0, -30, -30, -30, -30]
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+from test_design_brute import _targets, brute_force  # noqa: E402
+
+CABLEBOT = str(Path(sys.executable).with_name("cablebot"))
 
 
-def timed(robot, target):
-    natural_branches.cache_clear()
+def _run(cmd: list[str]) -> tuple[float, float]:
+    """Wall and CPU seconds (user + system, children) of one process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    result = design(robot, tip=target, top=5)
-    return time.perf_counter() - start, result
+    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def main() -> None:
+def paper_row(repeats: int = 3) -> None:
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cablebot")], check=True)
+    out = tempfile.mkdtemp(prefix="bench-design-")
+    bare = [sys.executable, "-c", "import numpy, yaml"]
+    cmd = [CABLEBOT, "design", "routings/paper_robot.yaml", "--tip", "30", "70", "150", "--top", "1", "-o", out]
+    b, d = [], []
+    for _ in range(repeats):
+        b += [_run(bare) for _ in range(2)]
+        d.append(_run(cmd))
+    b += [_run(bare)]
+    b_wall, b_cpu = statistics.median(x[0] for x in b), statistics.median(x[1] for x in b)
+    d_wall, d_cpu = statistics.median(x[0] for x in d), statistics.median(x[1] for x in d)
+    print(f"B (python -c 'import numpy, yaml'): {b_wall * 1e3:.0f} ms wall, {b_cpu * 1e3:.0f} ms CPU")
+    print(f"design routings/paper_robot.yaml --tip 30 70 150 --top 1: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, "
+          f"{d_cpu:.1f} s CPU = {d_cpu / b_cpu:.0f} B (target <= 100 B; load average {os.getloadavg()[0]:.1f})")
+
+
+def small_robots() -> None:
+    for name, robot in {"n 4, 8 holes": Robot(80, 4, 8, 8), "n 4, 12 holes": Robot(80, 4, 8, 12)}.items():
+        targets = _targets(robot)
+        start = time.process_time()
+        brute = brute_force(robot, list(targets.values()))
+        brute_s = time.process_time() - start
+        print(f"{name}: brute force over {(robot.holes - 1) ** robot.n:,} routings and every pull, "
+              f"{len(targets)} targets: {brute_s:.1f} s CPU")
+        for (what, target), (best, _) in zip(targets.items(), brute, strict=True):
+            natural_branches.cache_clear()
+            start = time.process_time()
+            result = design(robot, target, top=1)
+            seconds = time.process_time() - start
+            first = result.candidates[0]
+            print(f"  {what:22s} design {seconds:5.2f} s CPU, error {first.error_mm:.9f} mm, brute force "
+                  f"{best:.9f} mm, difference {first.error_mm - best:+.1e} mm, certified {result.certified}")
+
+
+def paper_known_routings() -> None:
     paper = Robot(180, 9, 8, 12)
-    target = solve(paper, paper.routing(MIXED), 10.0).tip
-    seconds, result = timed(paper, target)
-    best = result.candidates[0]
-    print(f"paper robot (n 9, 12 holes): {result.routings_searched:,} routings x {result.ratios} ratios in "
-          f"{seconds:.1f} s; best tip error {best.tip_error_mm:.4f} mm (target: the mixed routing at 10 mm)")
-    print("scaling (time, routings):")
-    for n, holes in [(5, 12), (7, 12), (9, 8), (9, 12), (10, 12), (9, 16)]:
-        robot = Robot(20.0 * n, n, 8, holes)
-        target = solve(robot, robot.routing(0), 5.0).tip + [0.0, 3.0, -1.0]
-        seconds, result = timed(robot, target)
-        print(f"  n {n:2d}, holes {holes:2d}: {seconds:6.1f} s for {result.routings_searched:.2e} routings "
-              f"(meet in the middle: {(holes - 1) ** ((n + 1) // 2):.1e} first halves against "
-              f"{(holes - 1) ** (n // 2):.1e} second halves per ratio)")
+    cases = {"mixed at 10 mm": ([30, 30, 30, 30, 0, -30, -30, -30, -30], 10.0), "phi 30 at 10 mm": (30, 10.0),
+             "phi 60 at 12 mm": (60, 12.0)}
+    print("paper robot, targets built from a known routing (0 mm reachable):")
+    for what, (phi, pull) in cases.items():
+        target = solve(paper, paper.routing(phi), pull).tip
+        natural_branches.cache_clear()
+        start = time.process_time()
+        result = design(paper, target, top=1)
+        seconds = time.process_time() - start
+        first = result.candidates[0]
+        state = "certified" if result.certified else f"not certified (could be beaten by <= {result.gap_mm:.2g} mm)"
+        print(f"  {what:16s} {seconds:5.1f} s CPU, {result.ratios} ratios: error {first.error_mm:.2e} mm, "
+              f"{state}; routing {list(first.routing.phi_deg)}")
+    target = np.array([30.0, 70.0, 150.0])
+    result = design(paper, target, top=1)
+    print(f"  tip (30, 70, 150)  error {result.candidates[0].error_mm:.4f} mm, gap {result.gap_mm:.4f} mm")
 
 
 if __name__ == "__main__":
-    main()
+    paper_row()
+    small_robots()
+    paper_known_routings()
