@@ -29,16 +29,72 @@ __all__ = ["DEFAULT_ELEMENTS", "RodProfile", "contrast", "solve_rod", "solve_rod
 
 def solve_rod(robot: Robot, routing: Routing, pull_mm: float, elements_per_segment: int = DEFAULT_ELEMENTS,
               start: tuple | None = None) -> RodProfile:
-    """The rod's shape at one pull (mm) of one cable (start hole 0, ``routing``), fixed at the
-    tip. ``start`` = (pull, curvatures, multiplier) of a solved state to continue from (a sweep's
-    previous pull)."""
+    """The elastic rod's shape at one pull of one cable (start hole 0, fixed at the tip).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm; ``nu``, and ``E`` (MPa) with ``backbone_diameter`` (mm) for
+        tensions in newtons).
+    routing : Routing
+        The cable's routing, n angles.
+    pull_mm : float
+        The cable pull, mm (>= 0).
+    elements_per_segment : int, optional
+        Elements m per segment (default 20: the tip converged to 0.01 mm on the paper's
+        routings).
+    start : tuple, optional
+        (pull, curvatures, multiplier) of a solved state to continue from (a sweep's previous
+        pull).
+
+    Returns
+    -------
+    RodProfile
+        ``points`` (n+1, 3) and ``holes`` (n+1, 3) mm, ``frames`` (n+1, 3, 3), the cable
+        ``tension`` and the elastic ``energy`` (in ``tension_unit`` and ``energy_unit``: N and
+        N mm, or units of EI).
+
+    Raises
+    ------
+    InputError
+        A negative pull, or a routing that does not fit the robot.
+    SolverError
+        The continuation from the straight robot did not converge.
+    """
     return solve_rod_pulls(robot, routing, [pull_mm], elements_per_segment, start)[0]
 
 
 def solve_rod_pulls(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int = DEFAULT_ELEMENTS,
                     start: tuple | None = None, progress=None) -> list[RodProfile]:
-    """Rod shapes at ascending pulls (mm), each continued from the one before (warm starts).
-    ``progress(done, total)`` is called after each pull."""
+    """Rod shapes at ascending pulls, each continued from the one before (warm starts).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot, as for ``solve_rod``.
+    routing : Routing
+        The cable's routing, n angles.
+    pulls_mm : array_like, shape (P,)
+        Ascending pulls, mm (>= 0).
+    elements_per_segment : int, optional
+        Elements m per segment.
+    start : tuple, optional
+        A solved state to continue from, as for ``solve_rod``.
+    progress : callable, optional
+        ``progress(done, total)`` is called after each pull.
+
+    Returns
+    -------
+    list of RodProfile, length P
+        One shape per pull, as ``solve_rod``.
+
+    Raises
+    ------
+    InputError
+        A negative pull, or pulls out of order.
+    SolverError
+        The continuation did not converge.
+    """
     routing.check(robot)
     pulls = check_pulls(pulls_mm)
     if np.any(np.diff(pulls) < 0):
@@ -56,10 +112,31 @@ def solve_rod_pulls(robot: Robot, routing: Routing, pulls_mm, elements_per_segme
 
 
 def contrast(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int = DEFAULT_ELEMENTS):
-    """The kinematic model against the elastic rod at every pull (mm): the kinematic profiles,
-    the rod profiles, and per pull the largest distance between their backbone points and
-    between their cable holes, the tip distance, each as mm and as % of the kinematic tip
-    deflection, and the rod's cable tension."""
+    """The kinematic model against the elastic rod at every pull.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    routing : Routing
+        The cable's routing, n angles.
+    pulls_mm : array_like, shape (P,)
+        Pulls, mm (>= 0), in any order (they are sorted).
+    elements_per_segment : int, optional
+        Elements m per segment of the rod.
+
+    Returns
+    -------
+    kinematic : list of Profile, length P
+        The kinematic profiles at the sorted pulls.
+    rods : list of RodProfile, length P
+        The rod's shapes there.
+    rows : list of dict, length P
+        Per pull: ``pull_mm``, the largest distance between the two models' backbone points
+        (``max_distance_mm``) and cable holes, the tip distance (``tip_distance_mm``), each in
+        mm and as % of the kinematic tip deflection (``pct_of_deflection``), and the rod's
+        ``tension``.
+    """
     from .kinematics import solve_pulls
 
     pulls = np.sort(check_pulls(pulls_mm))

@@ -4,6 +4,8 @@ its metadata and files."""
 from __future__ import annotations
 
 import ast
+import inspect
+import re
 import subprocess
 import sys
 import tomllib
@@ -68,3 +70,39 @@ def test_the_package_type_checks_clean():
     pytest.importorskip("mypy", reason="mypy is not installed: pip install -e '.[dev]'")
     r = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:]
+
+
+def test_the_docs_name_only_tests_that_exist():
+    """docs/*.md say which test checks what: every test they name is in tests/."""
+    sources = "\n".join(p.read_text() for p in (ROOT / "tests").glob("test_*.py"))
+    files = {p.stem for p in (ROOT / "tests").glob("test_*.py")}
+    for doc in (ROOT / "docs").glob("*.md"):
+        for name in set(re.findall(r"\btest_\w+", doc.read_text())) - files:
+            assert re.search(rf"def {name}\b", sources), f"{doc.name} names {name}, which no test file defines"
+
+
+def _public_functions():
+    from cablebot import examples, routing_file
+
+    for name in cablebot.__all__:
+        value = getattr(cablebot, name)
+        if inspect.isfunction(value):
+            yield name, value
+    yield "Robot.routing", cablebot.Robot.routing
+    for name in ("for_robot", "check", "mirrored"):
+        yield f"Routing.{name}", getattr(cablebot.Routing, name)
+    for module, names in ((routing_file, ("load_routing_file", "load_robot_file", "routing_file_text")),
+                          (examples, ("example_names", "example_path", "starter_text"))):
+        for name in names:
+            yield f"{module.__name__}.{name}", getattr(module, name)
+
+
+@pytest.mark.parametrize("name,function", list(_public_functions()))
+def test_the_public_api_has_numpy_style_docstrings(name, function):
+    doc = inspect.getdoc(function) or ""
+    parameters = [p for p in inspect.signature(function).parameters if p not in ("self", "cls")]
+    if parameters:
+        assert "Parameters\n----------" in doc, name
+        for parameter in parameters:
+            assert re.search(rf"^{parameter}\b|, {parameter}\b", doc, re.M), f"{name}: {parameter} not described"
+    assert "Returns\n-------" in doc or "Raises\n------" in doc, name
