@@ -30,7 +30,7 @@ from .certify import minimise
 from .errors import InputError
 from .halves import Halves, _digits, allowed_angles, check_size, displacement_bound, samples
 from .kinematics import Profile
-from .model import Robot
+from .model import Robot, Routing
 from .reach import Reach, RoutingCurves, Target, reach
 
 __all__ = ["Candidate", "Design", "allowed_angles", "design"]
@@ -40,7 +40,7 @@ __all__ = ["Candidate", "Design", "allowed_angles", "design"]
 class Candidate:
     """A routing with its best pull (the ordinary solver there), and the target's errors, mm."""
 
-    routing: object
+    routing: Routing
     pull_mm: float
     error_mm: float
     tip_error_mm: float
@@ -131,7 +131,8 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
             tracker.step()
         return passes[key]
 
-    intervals, pool = [], {}
+    intervals: list[_Interval] = []
+    pool: dict[tuple, float] = {}
     for lo, hi in zip(grid[:-1], grid[1:], strict=True):
         valid = tuple(np.flatnonzero(ends <= lo + 1e-15).tolist())
         if valid:

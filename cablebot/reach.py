@@ -79,9 +79,18 @@ class Target:
         """The target as a feature vector (D,)."""
         if self.profile_mm is not None:
             return self.profile_mm.ravel() / math.sqrt(len(self.profile_mm))
+        assert self.tip_mm is not None
         if self.normal is not None:
             return np.concatenate([self.tip_mm, self.weight_mm * self.normal])
         return self.tip_mm
+
+    @property
+    def tip_point(self) -> np.ndarray:
+        """The tip the target asks for (3,) mm: the tip point, or a profile's last point."""
+        if self.tip_mm is not None:
+            return self.tip_mm
+        assert self.profile_mm is not None
+        return self.profile_mm[-1]
 
     def features(self, points: np.ndarray, frames: np.ndarray) -> np.ndarray:
         """Feature vectors (..., D) of shapes, from points (..., n+1, 3) and frames (..., n+1, 3, 3);
@@ -99,6 +108,7 @@ class Target:
     def describe(self) -> str:
         if self.profile_mm is not None:
             return "the target profile"
+        assert self.tip_mm is not None
         text = "tip (" + ", ".join(f"{v:g}" for v in self.tip_mm) + ") mm"
         if self.normal is not None:
             text += " with normal (" + ", ".join(f"{v:.4g}" for v in self.normal) + f"), weight {self.weight_mm:g} mm"
@@ -207,7 +217,7 @@ def _reach_result(robot: Robot, routing: Routing, total: float, found: Minimum, 
     pull = min(max(total * (1.0 - found.ratio), 0.0), limit)
     profile = solve(robot, routing, pull)
     error = float(target.error(profile.points, profile.frames))
-    tip_ref = target.tip_mm if target.tip_mm is not None else target.profile_mm[-1]
+    tip_ref = target.tip_point
     return Reach(pull_mm=pull, profile=profile, error_mm=error,
                  tip_error_mm=float(np.linalg.norm(profile.tip - tip_ref)),
                  lower_bound_mm=min(found.lower_bound, error), certified=found.certified,

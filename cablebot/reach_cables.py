@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cables import ConflictingPullsError, solve_cables, solve_cables_many
+from .cables import CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
 from .errors import InputError
 from .kinematics import max_pull
 from .sensitivity import cables_tip_jacobian
@@ -31,19 +31,19 @@ class CablesReach:
     the target (mm), and the number of shapes solved. ``certified`` is always False here."""
 
     pulls_mm: dict
-    profile: object
+    profile: CablesProfile
     distance_mm: float
     evaluations: int
     certified: bool = False
 
 
-def _solve_sets(robot, cables, sets: list[dict]) -> list:
+def _solve_sets(robot, cables, sets: list[dict]) -> list[CablesProfile | None]:
     """Shapes of every set of pulls (None where the pulls conflict): in one batch, or set by set
     when some set fails."""
     try:
-        return solve_cables_many(robot, cables, sets, explain=False)
+        return list(solve_cables_many(robot, cables, sets, explain=False))
     except ConflictingPullsError:
-        out = []
+        out: list[CablesProfile | None] = []
         for s in sets:
             try:
                 out.append(solve_cables_many(robot, cables, [s], explain=False)[0])
@@ -72,9 +72,10 @@ def reach_cables(robot, cables, names: list[str], tip) -> CablesReach:
     scored = sorted((float(np.linalg.norm(s.tip - tip)), i) for i, s in enumerate(shapes) if s is not None)
     if not scored:
         raise ConflictingPullsError(f"no set of pulls of {', '.join(names)} on the grid can be solved")
-    best = (scored[0][0], sets[scored[0][1]], shapes[scored[0][1]])
+    solved = {i: s for i, s in enumerate(shapes) if s is not None}
+    best = (scored[0][0], sets[scored[0][1]], solved[scored[0][1]])
     for _, i in scored[:_STARTS]:
-        found, count = _refine(robot, cables, names, limits, sets[i], shapes[i], tip)
+        found, count = _refine(robot, cables, names, limits, sets[i], solved[i], tip)
         evaluations += count
         if found[0] < best[0]:
             best = found

@@ -12,11 +12,15 @@ locally from that grid.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .kinematics import max_pull
 from .reach import Target
+
+if TYPE_CHECKING:
+    from .design import Candidate
 
 #: Pulls of the first grid, and Brent's tolerance on the pull (mm) and iterations.
 _GRID = 6
@@ -31,12 +35,12 @@ class RodCandidate:
     """A kinematic design re-solved with the rod: the kinematic pull and error, and the rod's best
     pull, its error and shape (mechanics.RodProfile). Errors in mm, as the target defines them."""
 
-    candidate: object
+    candidate: Candidate
     kinematic_pull_mm: float
     kinematic_error_mm: float
     rod_pull_mm: float
     rod_error_mm: float
-    rod_profile: object
+    rod_profile: Any
 
 
 def rod_error(robot, routing, pull_mm: float, target: Target):

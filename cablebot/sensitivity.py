@@ -195,7 +195,7 @@ def cables_tip_jacobian(robot, cables, profile) -> dict:
         cab = Cables(np.cos(eta), np.sin(eta), beta[js][:, segs + 1].T, la[js][:, segs].T * (1.0 - share))
         lam = multipliers(x[segs], cab, robot.l0, robot.a)
         sens = length_sensitivity(x[segs], lam, cab, robot.l0, robot.a)  # (G, 3, m) per mm of length
-        dx[np.ix_(segs, range(3), list(group))] = sens * (-la[js][:, segs].T / total)[:, None, :]
+        dx[np.ix_(segs, np.arange(3), np.array(group))] = sens * (-la[js][:, segs].T / total)[:, None, :]
     rot, shift, drot, dshift = segment_transforms(x, dx, phi1, robot.l0)
     _, _, dpoints, _ = compose(rot, shift, drot, dshift, rz(alpha[0, 0]))
     return {cables[j].name: dpoints[-1, i] for i, j in enumerate(pulled)}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -26,6 +26,10 @@ from .common import (
     run_json,
     strict_float,
 )
+
+if TYPE_CHECKING:
+    from ..design import Candidate
+    from ..rerank import RodCandidate
 
 #: The files design writes into its folder (the set replaced as a whole).
 DESIGN_FILES = ("design_*.yaml", "run.json")
@@ -105,14 +109,16 @@ def reach(
             raise InputError("--normal is for one cable", field="option --normal")
         from ..reach_cables import reach_cables
 
-        found = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
-        profile = found.profile
-        body |= {"pull_mm": None, "pulls_mm": found.pulls_mm, "tip_mm": profile.tip.tolist(),
-                 "distance_mm": found.distance_mm, "error_mm": found.distance_mm, "max_pull_mm": None,
+        several = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
+        shape = several.profile
+        body |= {"pull_mm": None, "pulls_mm": several.pulls_mm, "tip_mm": shape.tip.tolist(),
+                 "distance_mm": several.distance_mm, "error_mm": several.distance_mm, "max_pull_mm": None,
                  "certified": False, "lower_bound_mm": None, "speed_bound_mm_per_mm": None,
-                 "curvature_bound_mm_per_mm2": None, "pulls_solved": found.evaluations}
-        summary = (f"pulls {', '.join(f'{k} {v:.6f} mm' for k, v in found.pulls_mm.items())}", found.distance_mm,
-                   "not certified (a grid of pulls, then Gauss-Newton)")
+                 "curvature_bound_mm_per_mm2": None, "pulls_solved": several.evaluations}
+        summary = (f"pulls {', '.join(f'{k} {v:.6f} mm' for k, v in several.pulls_mm.items())}",
+                   several.distance_mm, "not certified (a grid of pulls, then Gauss-Newton)")
+        csv = profile_csv(shape, spec.cables[0].name)
+        tip_at = shape.tip
     else:
         from ..reach import reach as find_pull
 
@@ -128,12 +134,14 @@ def reach(
         summary = (f"best pull {found.pull_mm:.6f} mm", found.error_mm,
                    f"{how} (tip speed bound {found.speed_bound_mm_per_mm:.4g} mm/mm, curvature bound "
                    f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)")
-    write_text(path, profile_csv(profile, spec.cables[0].name), inputs=[routing_file])
+        csv = profile_csv(profile, spec.cables[0].name)
+        tip_at = profile.tip
+    write_text(path, csv, inputs=[routing_file])
     if json_:
         typer.echo(json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})),
                    nl=False)
         return
-    t = profile.tip
+    t = tip_at
     err.print(f"{routing_file}: {summary[0]} puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
               f"{summary[1]:.6f} mm from the target")
     err.print(f"  {summary[2]}")
@@ -197,7 +205,7 @@ def design(
     with progress("searching", 1) as advance:
         result = search(robot, target=goal, top=keep, phis_deg=_parse_phis(phi), max_phi_deg=max_phi,
                         physical=physical, progress=advance)
-    designs = [(c, None) for c in result.candidates]
+    designs: list[tuple[Candidate, RodCandidate | None]] = [(c, None) for c in result.candidates]
     if model is Model.mechanics:
         from ..rerank import rerank
 
@@ -206,7 +214,7 @@ def design(
     designs = designs[:top]
     elapsed = time.perf_counter() - began
     what = goal.describe() if target is None else f"profile {target}"
-    entries = []
+    entries: list[dict[str, Any]] = []
     with output_folder(folder, DESIGN_FILES, inputs.values()) as out:
         for k, (cand, rod) in enumerate(designs, start=1):
             path = folder / f"design_{k}.yaml"
@@ -217,7 +225,7 @@ def design(
                 f"cablebot design, candidate {k} of {len(designs)} for {what}",
                 f"pull {pull:.6f} mm: error {error:.6f} mm{label}",
                 f"try: cablebot solve {path} -d {pull!r}" + ("" if rod is None else " --model mechanics")]))
-            tip_ref = goal.tip_mm if goal.tip_mm is not None else goal.profile_mm[-1]
+            tip_ref = goal.tip_point
             shape = cand.profile if rod is None else rod.rod_profile
             rms = None if goal.profile_mm is None else float(goal.error(shape.points, shape.frames))
             entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": pull, "error_mm": error,
