@@ -1,31 +1,102 @@
-"""The mechanics model: convergence in the number of elements per segment (1, 2, 4, ..., 64) on
-the paper's routings, and the speed of one converged profile and of a warm-started sweep,
-compared in the same run with a plain scipy SLSQP on the same discretised energy.
+"""The rod model's speed, each figure against B = a bare `python -c "import numpy, yaml"` measured
+in the same run, and its convergence in the number of elements per segment.
 
-Also the two-section robot of routings/two_section.yaml (six cables, a tip load): one profile
-and a 100-step tension sweep; and one warm profile against B, a bare python start-up.
+- Issue 15, the rod row: one rod-model profile, warm (paper robot, mixed routing, 10 mm pull);
+  target at most 0.015 B.
+- Issue 11, the speed point: the two-section robot of routings/two_section.yaml (six cables:
+  two held, one pulled with a tension, three free; a tip load): one profile, and a 100-step
+  tension sweep; target 20 ms per profile.
+- What the element count costs: one warm profile at m = 8, 16, 20 (the default), 32.
+- The convergence study behind the default m (tip error against m = 1 .. 64 on the paper's
+  routings, against the Richardson limit); --slsqp adds a plain scipy SLSQP on the same
+  discretised energy (numerical gradients: minutes).
 
-Run: .venv/bin/python bench/bench_mechanics.py [--quick]
+Rounds alternate B and the timed calls, so the load of the shared machine falls on both alike;
+each figure is the median over the rounds of the wall time and of the CPU time (which the load
+moves far less). Run: .venv/bin/python bench/bench_mechanics.py [--quick] [--slsqp]
 """
 
-import math
+import resource
+import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import minimize
 
 from cablebot import Robot
-from cablebot.mechanics import DEFAULT_ELEMENTS, solve_rod, solve_rod_pulls
+from cablebot.mechanics import DEFAULT_ELEMENTS, solve_rod
 from cablebot.rod import solve_rod_cables, sweep_rod_cables
-from cablebot.rod.discrete import Grid, Shape
 from cablebot.routing_file import load_routing_file
 
 ROBOT = Robot(180, 9, 8, 12)
 ROUTINGS = {"straight": 0, "phi30": 30, "phi60": 60, "mixed": [30, 30, 30, 30, 0, -30, -30, -30, -30]}
 COUNTS = (1, 2, 4, 8, 16, 20, 32, 64)
+TWO_SECTION = Path(__file__).resolve().parents[1] / "routings" / "two_section.yaml"
+HELD, TENSION = {"s1a": 2.0, "s2b": 3.0}, {"s2c": 0.5}
+
+
+def bare_python() -> tuple[float, float]:
+    """B once: wall and CPU time (user + system) of `python -c "import numpy, yaml"`, s."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import numpy, yaml"], check=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def timed(call, repeat: int = 1) -> tuple[float, float]:
+    """Wall and CPU time of ``call``, s per call, the best of ``repeat`` (each is short: the best
+    is the one the machine's other work did not interrupt)."""
+    best = (float("inf"), float("inf"))
+    for _ in range(repeat):
+        wall, cpu = time.perf_counter(), time.process_time()
+        call()
+        best = min(best, (time.perf_counter() - wall, time.process_time() - cpu))
+    return best
+
+
+def rounds(calls: dict, count: int) -> tuple[tuple[float, float], dict]:
+    """Median wall and CPU time of B and of each call over ``count`` alternating rounds."""
+    for call, _ in calls.values():
+        call()  # warm: the grid is built, numpy's code paths are loaded
+    base, seen = [], {name: [] for name in calls}
+    for _ in range(count):
+        base.append(bare_python())
+        for name, (call, repeat) in calls.items():
+            seen[name].append(timed(call, repeat))
+    median = lambda ts: (statistics.median(t[0] for t in ts), statistics.median(t[1] for t in ts))  # noqa: E731
+    return median(base), {name: median(ts) for name, ts in seen.items()}
+
+
+def speed(count: int) -> None:
+    mixed = ROBOT.routing(ROUTINGS["mixed"])
+    spec = load_routing_file(TWO_SECTION)
+    steps = [(HELD, {"s2c": t}) for t in np.linspace(0.05, 2.0, 100)]
+    calls = {"mixed": (lambda: solve_rod(ROBOT, mixed, 10.0), 10),
+             "two": (lambda: solve_rod_cables(spec.robot, spec.cables, HELD, TENSION, spec.loads), 3),
+             "sweep": (lambda: sweep_rod_cables(spec.robot, spec.cables, steps, spec.loads), 1)}
+    for m in (8, 16, 32):
+        calls[f"m={m}"] = (lambda m=m: solve_rod(ROBOT, mixed, 10.0, m), 5)
+    (b_wall, b_cpu), got = rounds(calls, count)
+    print(f'B = python -c "import numpy, yaml": wall {b_wall * 1e3:.0f} ms, CPU {b_cpu * 1e3:.0f} ms '
+          f"(medians of {count} rounds, alternating with the figures below)")
+
+    def both(name, per=1):
+        wall, cpu = got[name]
+        return f"wall {wall / per * 1e3:.2f} ms = {wall / per / b_wall:.4f} B, CPU {cpu / per * 1e3:.2f} ms = " \
+               f"{cpu / per / b_cpu:.4f} B"
+
+    print(f"one rod profile, warm (mixed routing, 10 mm, m = {DEFAULT_ELEMENTS}): {both('mixed')} "
+          "(issue 15 target: at most 0.015 B)")
+    print(f"two-section robot, 6 cables (2 held, 1 tension, 3 free), tip load, one profile: {both('two')} "
+          "(issue 11 target: 20 ms)")
+    print(f"  the same, 100-step tension sweep (s2c 0.05 .. 2 N), per profile: {both('sweep', len(steps))}")
+    print("what the element count costs (mixed, 10 mm, one profile, CPU): "
+          + ", ".join(f"m = {m}: {got[f'm={m}'][1] / got['mixed'][1]:.2f}x" for m in (8, 16, 32))
+          + f" the default's ({DEFAULT_ELEMENTS})")
 
 
 def convergence() -> None:
@@ -44,77 +115,36 @@ def convergence() -> None:
     print(f"default: {DEFAULT_ELEMENTS} elements per segment, worst error {worst[DEFAULT_ELEMENTS]:.4f} mm")
 
 
-def slsqp_profile(routing, pull, m):
+def slsqp() -> None:
     """A plain SLSQP on the same discretised energy and constraint (numerical gradients)."""
+    from scipy.optimize import minimize
+
+    from cablebot.rod.discrete import Grid, Shape
+
+    routing = ROBOT.routing(ROUTINGS["mixed"])
     alpha = np.concatenate([[0.0], np.cumsum(routing.phi_rad)])
-    rod = Grid(ROBOT, alpha[None], [ROBOT.n], m)
+    rod = Grid(ROBOT, alpha[None], [ROBOT.n], DEFAULT_ELEMENTS)
     total = float(rod.rest_lengths[0])
     k = rod.k_diag
 
     def length(x):
         return float(Shape(rod, x.reshape(-1, 3)).lengths(rod)[0])
 
+    start = time.perf_counter()
     res = minimize(lambda x: 0.5 * float(k @ (x * x)), np.zeros(3 * rod.count), jac=lambda x: k * x,
-                   constraints=[{"type": "eq", "fun": lambda x: length(x) - (total - pull)}], method="SLSQP",
+                   constraints=[{"type": "eq", "fun": lambda x: length(x) - (total - 10.0)}], method="SLSQP",
                    options={"ftol": 1e-14, "maxiter": 1000})
-    return Shape(rod, res.x.reshape(-1, 3)).p[-1]
-
-
-def bare_python() -> float:
-    """B: a bare `python -c "import numpy, yaml"`, best of 5, s."""
-    best = math.inf
-    for _ in range(5):
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import numpy, yaml"], check=True)
-        best = min(best, time.perf_counter() - start)
-    return best
-
-
-def two_section() -> None:
-    """The two-section robot, six cables, a tip load: one profile and a 100-step tension sweep."""
-    spec = load_routing_file(Path(__file__).parent.parent / "routings" / "two_section.yaml")
-    inputs = {"s1a": 2.0, "s2b": 3.0}
-    solve_rod_cables(spec.robot, spec.cables, inputs, {"s2c": 0.5}, spec.loads)
-    best = math.inf
-    for _ in range(5):
-        start = time.perf_counter()
-        solve_rod_cables(spec.robot, spec.cables, inputs, {"s2c": 0.5}, spec.loads)
-        best = min(best, time.perf_counter() - start)
-    steps = [(inputs, {"s2c": t}) for t in np.linspace(0.05, 2.0, 100)]
-    start = time.perf_counter()
-    sweep_rod_cables(spec.robot, spec.cables, steps, spec.loads)
-    per = (time.perf_counter() - start) / len(steps)
-    print(f"two-section robot, 6 cables (2 held, 1 tension, 3 free), tip load: one profile {best * 1e3:.1f} ms; "
-          f"100-step tension sweep {per * 1e3:.1f} ms per profile (target 20 ms)")
-
-
-def speed() -> None:
-    routing = ROBOT.routing(ROUTINGS["mixed"])
-    solve_rod(ROBOT, routing, 10.0)
-    single = math.inf
-    for _ in range(20):
-        start = time.perf_counter()
-        profile = solve_rod(ROBOT, routing, 10.0)
-        single = min(single, time.perf_counter() - start)
-    b = bare_python()
-    print(f"B = bare python -c 'import numpy, yaml': {b * 1e3:.0f} ms (this run)")
-    print(f"one rod profile, warm (mixed routing, 10 mm): {single * 1e3:.2f} ms = {single / b:.4f} B "
-          "(issue 15 target <= 0.015 B)")
-    pulls = np.linspace(0, 20, 201)
-    start = time.perf_counter()
-    solve_rod_pulls(ROBOT, routing, pulls)
-    per_pull = (time.perf_counter() - start) / len(pulls)
-    start = time.perf_counter()
-    tip = slsqp_profile(routing, 10.0, DEFAULT_ELEMENTS)
     baseline = time.perf_counter() - start
-    print(f"one converged profile (mixed routing, 10 mm, m = {DEFAULT_ELEMENTS}): {single * 1e3:.1f} ms")
-    print(f"warm-started sweep, 201 pulls 0..20 mm: {per_pull * 1e3:.2f} ms per pull")
-    print(f"plain scipy SLSQP on the same discretised energy: {baseline:.2f} s "
-          f"(tip agrees to {np.linalg.norm(tip - profile.tip):.1e} mm): {baseline / single:.0f}x slower")
+    tip = Shape(rod, res.x.reshape(-1, 3)).p[-1]
+    ours = timed(lambda: solve_rod(ROBOT, routing, 10.0), 10)[0]
+    gap = np.linalg.norm(tip - solve_rod(ROBOT, routing, 10.0).tip)
+    print(f"plain scipy SLSQP on the same discretised energy (mixed, 10 mm): {baseline:.2f} s, "
+          f"{baseline / ours:.0f}x the rod solver's; the tips agree to {gap:.1e} mm")
 
 
 if __name__ == "__main__":
-    speed()
-    two_section()
+    speed(5 if "--quick" in sys.argv else 15)
     if "--quick" not in sys.argv:
         convergence()
+    if "--slsqp" in sys.argv:
+        slsqp()

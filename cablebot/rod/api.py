@@ -71,9 +71,12 @@ class RodProfile(ShapeMixin):
 
 
 @lru_cache(maxsize=8)
-def _grid(robot: Robot, angles: tuple, last: tuple, m: int) -> Grid:
-    """The discretised rod, kept for the next solve of the same robot (a sweep, a bench)."""
-    return Grid(robot, np.array(angles), last, m)
+def _grid(robot: Robot, cables: tuple[Cable, ...], m: int) -> Grid:
+    """The cables checked against the robot and the discretised rod, kept for the next solve of
+    the same robot (a sweep, a bench)."""
+    check_cables(robot, cables)
+    angles = np.array([hole_angles(robot, c) for c in cables])
+    return Grid(robot, angles, tuple(c.last_disk(robot) for c in cables), m)
 
 
 class RodModel:
@@ -85,15 +88,17 @@ class RodModel:
         if isinstance(elements_per_segment, bool) or not isinstance(elements_per_segment, (int, np.integer)) \
                 or elements_per_segment < 1:
             raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
-        check_cables(robot, cables)
+        try:
+            self.grid = _grid(robot, tuple(cables), int(elements_per_segment))
+        except TypeError:  # not hashable, so not what a model takes: check_cables says what is wrong
+            check_cables(robot, cables)
+            raise
         if not isinstance(loads, Loads):
             raise InputError(f"{loads!r} is not a Loads", field="loads")
         loads.check(robot)
         self.robot, self.cables, self.loads = robot, cables, loads
         self.names = [c.name for c in cables]
         self.routing_given = routing_given
-        angles = tuple(tuple(hole_angles(robot, c).tolist()) for c in cables)
-        self.grid = _grid(robot, angles, tuple(c.last_disk(robot) for c in cables), int(elements_per_segment))
         self.ei = robot.bending_stiffness
         self.node_phi, self.moment = dead_loads(self.grid, loads, self.ei)
 

@@ -42,33 +42,44 @@ def hat(v):
     return out
 
 
+#: Taylor coefficients in t^2 (rows: powers 0..3) of sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and of
+#: the derivatives over t of the last two, divided by t.
+_TAYLOR = np.array([[1, 1 / 2, 1 / 6, -1 / 12, -1 / 60], [-1 / 6, -1 / 24, -1 / 120, 1 / 180, 1 / 1260],
+                    [1 / 120, 1 / 720, 1 / 5040, -1 / 6720, -1 / 60480], [-1 / 5040, -1 / 40320, -1 / 362880, 0, 0]])
+
+
+def _powers(theta):
+    """1, t^2, t^4, t^6 of angles t (N,) -> (N, 4)."""
+    out = np.empty(theta.shape + (4,))
+    out[:, 0] = 1.0
+    np.multiply(theta, theta, out=out[:, 1])
+    np.multiply(out[:, 1], out[:, 1], out=out[:, 2])
+    np.multiply(out[:, 2], out[:, 1], out=out[:, 3])
+    return out
+
+
 def _coefficients(theta):
-    """sin t/t, (1 - cos t)/t^2 and (t - sin t)/t^3 of rotation angles t (N,)."""
-    q = theta * theta
-    a = 1 - q / 6 * (1 - q / 20 * (1 - q / 42))
-    b = 0.5 - q / 24 * (1 - q / 30 * (1 - q / 56))
-    c = 1 / 6 - q / 120 * (1 - q / 42 * (1 - q / 72))
+    """sin t/t, (1 - cos t)/t^2 and (t - sin t)/t^3 of rotation angles t (N,), as (N, 3)."""
+    out = _powers(theta) @ _TAYLOR[:, :3]
     if theta.max(initial=0.0) < _SERIES:  # the usual case: every element turns by less
-        return a, b, c
-    small = theta < _SERIES
-    t = np.where(small, 1.0, theta)
+        return out
+    big = theta >= _SERIES
+    t = theta[big]
     sin, cos = np.sin(t), np.cos(t)
-    return (np.where(small, a, sin / t), np.where(small, b, (1 - cos) / t**2),
-            np.where(small, c, (t - sin) / t**3))
+    out[big] = np.stack([sin / t, (1 - cos) / t**2, (t - sin) / t**3], axis=1)
+    return out
 
 
 def _derivatives(theta):
-    """The derivatives over t of (1 - cos t)/t^2 and (t - sin t)/t^3, divided by t (N,)."""
-    q = theta * theta
-    db = -1 / 12 + q / 180 - q * q / 6720
-    dc = -1 / 60 + q / 1260 - q * q / 60480
+    """The derivatives over t of (1 - cos t)/t^2 and (t - sin t)/t^3, divided by t, as (N, 2)."""
+    out = _powers(theta) @ _TAYLOR[:, 3:]
     if theta.max(initial=0.0) < _SERIES:
-        return db, dc
-    small = theta < _SERIES
-    t = np.where(small, 1.0, theta)
+        return out
+    big = theta >= _SERIES
+    t = theta[big]
     sin, cos = np.sin(t), np.cos(t)
-    return (np.where(small, db, (t * sin - 2 * (1 - cos)) / t**4),
-            np.where(small, dc, (t * (1 - cos) - 3 * (t - sin)) / t**5))
+    out[big] = np.stack([(t * sin - 2 * (1 - cos)) / t**4, (t * (1 - cos) - 3 * (t - sin)) / t**5], axis=1)
+    return out
 
 
 def _dot(a, b):
@@ -94,26 +105,30 @@ class Shape:
 
     def __init__(self, grid: Grid, u: np.ndarray) -> None:
         self.u, self.h = u, grid.h
+        self.unit = None  # Grid.unit_loads
+        n_el = len(u)
         phi = grid.h * u
         self.theta = np.sqrt(_dot(phi, phi))
-        a, b, c = _coefficients(self.theta)
+        coef = _coefficients(self.theta)
+        self.phi, self.b, self.cc = phi, coef[:, 1], coef[:, 2]
         k = hat(phi)
         k2 = k @ k
-        q = np.eye(3) + a[:, None, None] * k + b[:, None, None] * k2
-        frames = q.copy()  # prefix products R_{j+1} = Q_0 ... Q_j by doubling: log2(N) steps
-        shift = 1
-        while shift < len(frames):
-            frames[shift:] = frames[:-shift] @ frames[shift:]
+        a, b, c = coef[:, :, None, None].transpose(1, 0, 2, 3)
+        self.frames = frames = np.empty((n_el + 1, 3, 3))
+        frames[0] = np.eye(3)
+        np.add(np.eye(3), a * k + b * k2, out=frames[1:])  # Q_j = exp(h [u_j])
+        shift = 1  # prefix products R_{j+1} = Q_0 ... Q_j by doubling: log2(N) steps
+        while shift < n_el:
+            frames[1 + shift:] = frames[1:-shift] @ frames[1 + shift:]
             shift *= 2
-        self.frames = np.concatenate([np.eye(3)[None], frames])
-        self.t = self.frames[:, :, 2]
+        self.t = frames[:, :, 2]
         s = self.t[:-1] + self.t[1:]
         self.s_norm = np.sqrt(_dot(s, s))
         self.c = s / self.s_norm[:, None]
-        self.p = np.concatenate([np.zeros((1, 3)), np.cumsum(grid.h * self.c, axis=0)])
-        self.phi, self.b, self.cc = phi, b, c
-        jr = np.eye(3) - b[:, None, None] * k + c[:, None, None] * k2
-        self.omega = grid.h * (frames @ jr)
+        self.p = np.empty((n_el + 1, 3))
+        self.p[0] = 0.0
+        np.cumsum(grid.h * self.c, axis=0, out=self.p[1:])
+        self.omega = frames[1:] @ (grid.h * (np.eye(3) - b * k + c * k2))  # h R_{j+1} J_r(h u_j)
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = np.diff(self.holes, axis=1)
@@ -130,6 +145,12 @@ class Shape:
     def moment_map(self) -> np.ndarray:
         """M_j (N, 3, 3): w_j = (sum beyond j of X x phi) + M_j Phi_j (see ``Grid.beyond``)."""
         return self.b_hat - hat(self.p[1:])
+
+    @cached_property
+    def force_map(self) -> np.ndarray:
+        """[Omega_j; M_j^T Omega_j] (N, 6, 3): the generalised force is Omega_j^T w_j =
+        [sum beyond j of X x phi, Phi_j] @ force_map_j."""
+        return np.concatenate([self.omega, np.swapaxes(self.moment_map, 1, 2) @ self.omega], axis=1)
 
     def lengths(self, grid: Grid) -> np.ndarray:
         """Each cable's length inside the robot (sum of its chords up to its end disk), (C,) mm."""
@@ -181,12 +202,23 @@ class Grid:
         suffix_f = np.cumsum(big_f[:, ::-1], axis=1)[:, ::-1][:, 1:]
         return self._w(shape, suffix_xf, suffix_f)
 
-    def beyond_disks(self, shape: Shape, xf: np.ndarray, f: np.ndarray):
-        """``beyond`` for loads at the disks only, X x phi and phi (S, n+1, 3) per disk: the sums
-        beyond an element are those beyond its segment's proximal disk."""
-        suffix_xf = np.cumsum(xf[:, ::-1], axis=1)[:, ::-1][:, self._seg + 1]
-        suffix_f = np.cumsum(f[:, ::-1], axis=1)[:, ::-1][:, self._seg + 1]
-        return self._w(shape, suffix_xf, suffix_f)
+    def unit_loads(self, shape: Shape):
+        """Each cable at unit tension on ``shape``: its hole loads (C, n+1, 3), its generalised
+        forces Omega^T w (C, N, 3) (its length's gradient) and the suffix sums over the disks of
+        X x phi and phi (C, n+1, 6); kept on the shape (the straight one serves every solve)."""
+        if shape.unit is None:
+            unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
+            both = np.concatenate([_cross(shape.holes, unit), unit], axis=-1)
+            suffix = np.cumsum(both[:, ::-1], axis=1)[:, ::-1]
+            # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
+            g = np.matmul(suffix[:, self._seg + 1].transpose(1, 0, 2), shape.force_map).transpose(1, 0, 2)
+            shape.unit = (unit, g, suffix)
+        return shape.unit
+
+    def disk_moments(self, shape: Shape, suffix: np.ndarray):
+        """w and Phi (N, 3) of loads at the disks from their suffix sums (n+1, 6) (``unit_loads``)."""
+        at = suffix[self._seg + 1]
+        return at[:, :3] + (shape.moment_map @ at[:, 3:, None])[..., 0], at[:, 3:]
 
     @staticmethod
     def _w(shape: Shape, suffix_xf, suffix_f):
@@ -295,7 +327,7 @@ class Grid:
     def _jr_derivative(shape: Shape, body):
         """d (J_r(phi)^T b) / d phi at fixed b, (N, 3, 3)."""
         phi, b, c = shape.phi, shape.b[:, None, None], shape.cc[:, None, None]
-        db, dc = _derivatives(shape.theta)
+        db, dc = _derivatives(shape.theta).T
         pxb = _cross(phi, body)
         ppb = _cross(phi, pxb)
         pb = _dot(phi, body)[:, None, None]

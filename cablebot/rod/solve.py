@@ -107,7 +107,6 @@ class Equations:
 
     def __init__(self, grid: Grid, problem: Problem) -> None:
         self.grid, self.problem = grid, problem
-        self._ones = np.ones_like(grid.passes, dtype=float)
         self._last = None  # the last evaluation's load sets, which the Jacobian there reuses
 
     def evaluate(self, u, tensions, fraction):
@@ -115,25 +114,21 @@ class Equations:
         scale of the generalised forces (for the relative error)."""
         grid, prob = self.grid, self.problem
         shape = grid.straight if not u.any() else Shape(grid, u)
-        unit = grid.cable_point_forces(shape, self._ones)
-        c = len(unit)
-        # load sets: each cable at unit tension (its holes only), then the dead loads (nodes only)
-        xf = np.zeros((c + 1, grid.n + 1, 3))
-        xf[:c] = _cross(shape.holes, unit)
-        w, f = grid.beyond_disks(shape, xf, np.concatenate([unit, np.zeros_like(unit[:1])]))
+        _, g, _ = grid.unit_loads(shape)
+        # the dead loads: at the nodes, and the tip moment by virtual work
+        w_dead, f_dead = -fraction * prob.moment, np.zeros(3)
         if prob.node_phi.any():
             dead = fraction * prob.node_phi
-            w_dead, f_dead = grid.beyond(shape, _cross(shape.p, dead)[None], dead[None])
-            w[-1], f[-1] = w_dead[0], f_dead[0]
-        w[-1] -= fraction * prob.moment
-        g = grid.project(shape, w)  # (C+1, N, 3)
+            w, f = grid.beyond(shape, _cross(shape.p, dead)[None], dead[None])
+            w_dead, f_dead = w[0] + w_dead, f[0]
+        g_dead = (np.broadcast_to(w_dead, (grid.count, 3))[:, None] @ shape.omega)[:, 0] if w_dead.any() else 0.0
         elastic = grid.k_diag.reshape(-1, 3) * u
-        forces = (tensions @ g[:-1].reshape(c, -1)).reshape(-1, 3)
-        residual = elastic + forces + g[-1]
-        scale = (np.abs(elastic).max() + (np.abs(tensions)[:, None] * np.abs(g[:-1]).reshape(c, -1)).max(initial=0.0)
-                 + np.abs(g[-1]).max() + 1e-300)
-        self._last = (shape, fraction, unit, w, f)
-        return shape, residual, g[:-1], scale
+        c = len(g)
+        residual = elastic + (tensions @ g.reshape(c, -1)).reshape(-1, 3) + g_dead
+        scale = (np.abs(elastic).max() + (np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0)
+                 + np.abs(g_dead).max() + 1e-300)
+        self._last = (shape, fraction, w_dead, f_dead)
+        return shape, residual, g, scale
 
     def jacobian(self, shape, tensions, fraction):
         """The Jacobian (discrete.Jacobian) at a shape with these cable tensions (C,); the load
@@ -142,9 +137,10 @@ class Equations:
         tau = np.repeat(tensions[:, None], grid.n, axis=1)
         last = self._last
         if last is not None and last[0] is shape and last[1] == fraction:
-            unit, w, f = last[2:]
+            unit, _, suffix = grid.unit_loads(shape)
             hole_phi = tensions[:, None, None] * unit
-            totals = tuple((tensions @ x[:-1].reshape(len(tensions), -1)).reshape(-1, 3) + x[-1] for x in (w, f))
+            w, f = grid.disk_moments(shape, (tensions @ suffix.reshape(len(tensions), -1)).reshape(-1, 6))
+            totals = (w + last[2], f + last[3])
         else:
             hole_phi, totals = grid.cable_point_forces(shape, tau), None
         return grid.jacobian(shape, hole_phi, fraction * prob.node_phi, fraction * prob.moment, tau, totals)
@@ -160,6 +156,15 @@ class Kkt:
     @property
     def sign(self) -> float:
         return self.jac.sign * (np.linalg.slogdet(-self.schur)[0] if len(self.schur) else 1.0)
+
+
+def _small_solve(a, b):
+    """a^-1 b for a (k, k), b (k,): one taut cable (the usual case) without LAPACK's overhead."""
+    if len(b) == 1:
+        if a[0, 0] == 0 or not np.isfinite(a[0, 0]):
+            raise np.linalg.LinAlgError("Singular matrix")
+        return b / a[0, 0]
+    return np.linalg.solve(a, b)
 
 
 class _Point:
@@ -206,7 +211,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         schur = gmat @ jg
         if len(idx):
             try:
-                d_t = np.linalg.solve(schur, gmat @ du + point.gaps)
+                d_t = _small_solve(schur, gmat @ du + point.gaps)
             except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
                 if fresh:
                     return None
