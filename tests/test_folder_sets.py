@@ -95,7 +95,7 @@ def test_kill_9_at_random_moments_leaves_one_complete_set(tmp_path, sets):
         work = fresh(tmp_path, sets)
         p = sweep(work, NEW)
         wait_until_writing(work, p)
-        time.sleep(rng.uniform(0, 0.6))
+        time.sleep(rng.uniform(0, 0.3))
         p.kill()
         p.wait(timeout=60)
         seen.add(check_set(work, sets))

@@ -88,6 +88,8 @@ CASES = {
     "-d 1_0": (["solve", "mixed.yaml", "-d", "1_0"], 2, "option -d/--pull: '1_0' is not a number of mm"),
     "-d full-width 10": (["solve", "mixed.yaml", "-d", "\uff11\uff10"], 2, "is not a number of mm"),
     "-d nan": (["solve", "mixed.yaml", "-d", "nan"], 2, "option -d/--pull: 'nan' is not a number of mm"),
+    "-t 1_0": (["solve", "mixed.yaml", "--model", "mechanics", "-t", "1_0"], 2,
+               "option -t/--tension: '1_0' is not a tension in newtons"),
     "--step 1_0": ([*SWEEP, "--step", "1_0"], 2, "option --step: '1_0' is not a number"),
     "--num full-width 3": ([*SWEEP, "--num", "\uff13"], 2, "option --num: '\uff13' is not a number"),
     "--top 2.5": (["design", "mixed.yaml", "--tip", 1, 2, 170, "--top", "2.5"], 2,

@@ -161,25 +161,32 @@ def parse_pull(text: str) -> float:
     return number(text, "option -d/--pull", "a number of mm")
 
 
-def parse_pulls(values: list[str], cables) -> dict:
-    """The -d options: ``MM`` for a file with one cable, else ``NAME=MM`` per pulled cable."""
+def parse_named(values, cables, option: str, unit: str) -> dict[str, str]:
+    """Options that give a value per cable (-d, -t): ``VALUE`` for a file with one cable, else
+    ``NAME=VALUE`` for each cable given -> {name: the value's text}, each cable at most once."""
     names = [c.name for c in cables]
-    pulls: dict[str, float] = {}
-    for text in values:
+    flag, field = option.split("/")[0], f"option {option}"
+    given: dict[str, str] = {}
+    for text in values or []:
         if "=" in text:
-            name, _, number = text.partition("=")
+            name, _, value = text.partition("=")
             name = name.strip()
             if name not in names:
-                raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="option -d/--pull")
+                raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field=field)
         elif len(names) == 1:
-            name, number = names[0], text
+            name, value = names[0], text
         else:
-            raise InputError(f"{text!r}: this file has cables {', '.join(names)}; give -d NAME=MM for each pulled "
-                             "cable", field="option -d/--pull")
-        if name in pulls:
-            raise InputError(f"cable {name!r} is given twice", field="option -d/--pull")
-        pulls[name] = parse_pull(number)
-    return pulls
+            raise InputError(f"{text!r}: this file has cables {', '.join(names)}; give {flag} NAME={unit} for each "
+                             "pulled cable", field=field)
+        if name in given:
+            raise InputError(f"cable {name!r} is given twice", field=field)
+        given[name] = value
+    return given
+
+
+def parse_pulls(values: list[str], cables) -> dict:
+    """The -d options: ``MM`` for a file with one cable, else ``NAME=MM`` per pulled cable."""
+    return {name: parse_pull(text) for name, text in parse_named(values, cables, "-d/--pull", "MM").items()}
 
 
 def solve_rod(spec, pulls: dict, elements: int, many: list | None = None, progress=None):

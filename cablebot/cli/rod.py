@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 import typer
@@ -18,26 +17,13 @@ TensionOpt = Annotated[list[str] | None, typer.Option(
 
 def parse_tensions(values: list[str] | None, cables) -> dict:
     """The -t options: ``N`` for a file with one cable, else ``NAME=N`` per cable."""
-    names = [c.name for c in cables]
+    from .common import number, parse_named
+
     out: dict[str, float] = {}
-    for text in values or []:
-        if "=" in text:
-            name, _, number = text.partition("=")
-            name = name.strip()
-            if name not in names:
-                raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="option -t/--tension")
-        elif len(names) == 1:
-            name, number = names[0], text
-        else:
-            raise InputError(f"{text!r}: this file has cables {', '.join(names)}; give -t NAME=N", field="option -t")
-        if name in out:
-            raise InputError(f"cable {name!r} is given twice", field="option -t/--tension")
-        try:
-            value = float(number.strip())
-        except ValueError:
-            raise InputError(f"{number!r} is not a tension in newtons", field="option -t/--tension") from None
-        if not math.isfinite(value) or value < 0:
-            raise InputError(f"{number!r} is not a tension in newtons (finite, >= 0: a cable cannot push)",
+    for name, text in parse_named(values, cables, "-t/--tension", "N").items():
+        value = number(text, "option -t/--tension", "a tension in newtons")
+        if value < 0:
+            raise InputError(f"{text!r} is not a tension in newtons (finite, >= 0: a cable cannot push)",
                              field="option -t/--tension")
         out[name] = value
     return out
