@@ -72,6 +72,8 @@ CASES = {
     "two sections, six cables": (TWO, tuple(Cable(f"c{h}", h, TWO.routing(0), end_disk=5 if h in (3, 7, 11) else None)
                                             for h in (3, 11, 7, 1, 5, 9)),
                                  {"c3": 2.0, "c5": 3.0}, {"c9": 0.5}, Loads(tip_force_N=(0, 0.01, -0.02))),
+    "tension only, a large bend": (TWO, (Cable("A", 0, TWO.routing([30, 30, 0, 0, -30, -30, 0, 30, 0, 0])),
+                                         Cable("B", 6, TWO.routing(0), end_disk=7)), {}, {"A": 30.0}, Loads()),
 }
 
 
@@ -90,7 +92,7 @@ def dense_newton(model, problem, active):
         if max(np.abs(residual).max() / scale, np.abs(gaps).max(initial=0.0)) < 1e-13:
             return shape.p[grid.disk_nodes], tensions
         jac = eq.jacobian(shape, tensions, 1.0).dense()
-        g = grads[idx].reshape(len(idx), -1)
+        g = grads[idx].reshape(len(idx), u.size)
         kkt = np.block([[jac, g.T], [g, np.zeros((len(idx), len(idx)))]])
         step = np.linalg.solve(kkt, -np.concatenate([residual.ravel(), gaps]))
         u = u + step[:u.size].reshape(u.shape)

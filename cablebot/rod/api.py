@@ -79,6 +79,18 @@ def _grid(robot: Robot, cables: tuple[Cable, ...], m: int) -> Grid:
     return Grid(robot, angles, tuple(c.last_disk(robot) for c in cables), m)
 
 
+def _behind(first: Problem, second: Problem, third: Problem) -> float:
+    """How far the second problem's inputs (pulls, tensions) lie behind the third's, in steps
+    from the second to the third, when the three lie on one line in that order; else 0."""
+    ahead = np.concatenate([third.pulls - second.pulls, third.tensions - second.tensions])
+    back = np.concatenate([second.pulls - first.pulls, second.tensions - first.tensions])
+    size = float(ahead @ ahead)
+    if size == 0.0:
+        return 0.0
+    ratio = float(back @ ahead) / size
+    return ratio if ratio > 0 and np.abs(back - ratio * ahead).max() <= 1e-9 * np.abs(ahead).max() else 0.0
+
+
 class RodModel:
     """A robot's rod with its cables and loads, discretised once; ``problem`` turns pulls and
     tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
@@ -158,10 +170,13 @@ class RodModel:
                    progress: Callable[[int, int], None] | None = None) -> list[State]:
         """States at each problem in turn, each continued from the one before."""
         eq = Equations(self.grid, problems[0])
-        out = []
+        out: list[State] = []
         state = self.start() if state is None else state
         for i, prob in enumerate(problems):
-            state = continuation(eq, state, begin, prob, self.describe(begin, prob))
+            # inputs moving on a line (a sweep): the state before the last one seeds a predictor
+            behind = _behind(problems[i - 2], begin, prob) if i >= 2 and begin is not None else 0.0
+            state = continuation(eq, state, begin, prob, self.describe(begin, prob),
+                                 previous=out[-2] if behind else None, behind=behind)
             self.check_unlocked(state, prob)
             out.append(state)
             begin = prob

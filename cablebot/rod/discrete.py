@@ -105,7 +105,7 @@ class Shape:
 
     def __init__(self, grid: Grid, u: np.ndarray) -> None:
         self.u, self.h = u, grid.h
-        self.unit = None  # Grid.unit_loads
+        self.unit: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # Grid.unit_loads
         n_el = len(u)
         phi = grid.h * u
         self.theta = np.sqrt(_dot(phi, phi))

@@ -25,10 +25,10 @@ class Jacobian:
         # V^T x: a_s = sum over segments before s of omega x, c_s = sum over segments after s of cols x
         self._om = omega.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
         self._cl = cols.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
-        self._diagonal = None  # (3N,) when J is diagonal
-        self._factors = None  # (blocks^-1, B^-1 U, capacitance^-1) once factored
-        self._cap = None
-        self._sign = None
+        self._diagonal: np.ndarray | None = None  # (3N,) when J is diagonal
+        self._factors: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # blocks^-1, B^-1 U, capacitance^-1
+        self._cap: np.ndarray | None = None
+        self._sign: float | None = None
 
     @classmethod
     def diagonal(cls, k_diag, n: int) -> Jacobian:
@@ -101,9 +101,8 @@ class Jacobian:
             if self._diagonal is not None:
                 self._sign = float(np.prod(np.sign(self._diagonal)))
             else:
-                if self._cap is None:
-                    self._capacitance(np.linalg.solve(self.blocks, self._u))
-                self._sign = float(np.prod(np.linalg.slogdet(self.blocks)[0]) * np.linalg.slogdet(self._cap)[0])
+                cap = self._cap if self._cap is not None else self._capacitance(np.linalg.solve(self.blocks, self._u))
+                self._sign = float(np.prod(np.linalg.slogdet(self.blocks)[0]) * np.linalg.slogdet(cap)[0])
         return self._sign
 
     def positive_definite(self, gmat=None, weight: float = 0.0) -> bool:

@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..errors import SolverError
+from ..errors import InputError, SolverError
 from ..loads import Loads
 from .discrete import Grid, Shape, _cross
+from .linear import Jacobian
 
 #: Newton: residual accepted (mm for the cable lengths; relative to the largest generalised
 #: force for the equilibrium), iterations per continuation step.
@@ -29,7 +30,7 @@ MAX_ITER = 30
 #: A chord Newton step (the last Jacobian reused) must cut the error by this factor for the
 #: Jacobian to be reused again; the one of the first, unloaded step (J = K) never is.
 CHORD_RATE = 0.1
-#: After a step with a reused Jacobian, the error accepted is POLISH TOL.
+#: The error accepted is POLISH TOL, or TOL where the rounding errors stop the steps.
 POLISH = 0.01
 #: Continuation: the largest pull change per step (mm), and the smallest step (as a fraction
 #: of the path) before giving up.
@@ -84,6 +85,8 @@ def dead_loads(grid: Grid, loads: Loads, ei: float | None) -> tuple[np.ndarray, 
     moment = np.zeros(3)
     if loads.empty:
         return node_phi, moment
+    if ei is None:
+        raise InputError("loads in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="loads")
     nodes = grid.disk_nodes
     if loads.tip_force_N is not None:
         node_phi[-1] -= loads.tip_force_N
@@ -184,10 +187,10 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     equalities. A chord Newton: a Jacobian is factored once and reused while each step cuts
     the error by CHORD_RATE or more; a slower step has it rebuilt at the new iterate, and a
     step with a reused one that does not lower the error is redone with a fresh one. Converged
-    at TOL after a fresh step (Newton's quadratic step lands far below it), at POLISH TOL after
-    a reused one (linear steps land just below: as accurate as before), or at TOL when a reused
-    one cannot lower the error further. Returns (the final _Point, steps, the last Kkt (None
-    when not ``watch``ed)) or None when it does not converge."""
+    at POLISH TOL (a fresh Jacobian's quadratic step lands far below TOL; reused ones converge
+    linearly and land just below it, so the answers keep the accuracy Newton's gave them), or
+    at TOL when a step cannot lower the error further (rounding). Returns (the final _Point,
+    steps, the last Kkt (None when not ``watch``ed)) or None when it does not converge."""
     grid, prob = eq.grid, eq.problem
     targets = grid.rest_lengths - fraction * prob.pulls
     given = ~prob.held
@@ -195,14 +198,16 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     idx = np.flatnonzero(active)
     n3 = 3 * grid.count
     point = _Point(eq, u, tensions, fraction, idx, targets)
-    best, jac, kkt, fresh = math.inf, None, None, True
+    best = math.inf
+    jac: Jacobian | None = None
+    kkt: Kkt | None = None
     for it in range(MAX_ITER + 1):
-        if point.error <= (TOL if fresh else POLISH * TOL):
+        if point.error <= POLISH * TOL or (it == MAX_ITER and point.error <= TOL):
             break
         if it == MAX_ITER:
             return None
         fresh = jac is None
-        if fresh:
+        if jac is None:
             jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
         gmat = point.grads[idx].reshape(len(idx), n3)
         sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), gmat.T], axis=1))
@@ -221,11 +226,12 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         tensions = point.tensions.copy()
         tensions[idx] += d_t
         new = _Point(eq, point.u + du.reshape(point.u.shape), tensions, fraction, idx, targets)
-        if not fresh and not new.error < point.error:  # the reused Jacobian did not help (or nan)
-            if point.error <= TOL:
+        if not new.error < point.error:  # the step did not help (or nan)
+            if point.error <= TOL:  # at the floor of the rounding errors
                 break
-            jac = None
-            continue
+            if not fresh:  # a reused Jacobian: redo the step with a fresh one
+                jac = None
+                continue
         if not np.isfinite(new.error) or new.error > 1e6 * best:
             return None
         kkt = Kkt(jac, gmat, schur)
@@ -288,14 +294,19 @@ def stable(state: State) -> bool:
     return jac.positive_definite(gmat, weight)
 
 
-def continuation(eq: Equations, start: State, begin: Problem, end: Problem,
-                 describe: Callable[[float], str], progress: Callable[[float], None] | None = None) -> State:
-    """Follow the equilibrium from ``start`` (solved for ``begin`` at fraction 1, or the straight
-    robot at fraction 0 when begin is None) to ``end`` at fraction 1: pulls, tensions and loads
-    interpolated together. Raises SolverError saying where it stopped."""
+def continuation(eq: Equations, start: State, begin: Problem | None, end: Problem,
+                 describe: Callable[[float], str], progress: Callable[[float], None] | None = None,
+                 previous: State | None = None, behind: float = 0.0) -> State:
+    """Follow the equilibrium from ``start`` (solved for ``begin``, or the straight robot when
+    begin is None) to ``end``: pulls, tensions and loads interpolated together, path fraction 0
+    to 1. ``previous``, a state solved before ``start`` on the same line of inputs, ``behind``
+    (path fractions) before it, seeds the secant predictor. Raises SolverError saying where it
+    stopped."""
     change = np.abs(end.pulls - (begin.pulls if begin is not None else 0.0)).max(initial=0.0)
     step = 1.0 / max(1, math.ceil(change / PULL_STEP - 1e-12))
-    s, state, history = 0.0, start, [start]
+    state = replace(start, fraction=0.0)
+    history = [replace(previous, fraction=-behind), state] if previous is not None and behind > 0 else [state]
+    s = 0.0
     base = begin if begin is not None else Problem(end.held, 0 * end.pulls, 0 * end.tensions, 0 * end.node_phi,
                                                    0 * end.moment)
     watch = end.loaded
