@@ -95,15 +95,26 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
            physical: bool = False, progress=None) -> Design:
     """Search every routing the robot allows, with the pull, for the best match (module doc).
 
-    tip (3,) mm, target_profile (n+1, 3) mm, or target (a reach.Target). top: distinct routings
-    returned; phis_deg: the allowed angles (default every hole with |phi| < 180); max_phi_deg: and
-    |phi| <= it; tol: mm; ratios: first grid of shortening ratios and max_passes: ratios searched
-    by meet-in-the-middle in all (both by default from CHAIN_BUDGET); survivor_cap,
-    survivor_budget: routings searched one by one per interval and in all. physical: keep only
-    shapes that pass cablebot/physical.py's checks (each design's pull is searched up to its
-    routing's largest physical pull; the lower bound stays that of the search without the
-    checks, so a physical design is certified only when it meets it). progress(done, total) is
-    called as the work advances.
+    Parameters
+    ----------
+    robot : the robot (its n, holes and sizes).
+    tip : (3,) target tip point, mm; or target_profile : (n+1, 3) target backbone points, mm;
+        or target : a reach.Target (tip, tip pose or profile).
+    top : how many distinct routings to return, best first.
+    phis_deg : the allowed angles, degrees (default every hole with |phi| < 180).
+    max_phi_deg : and only |phi| <= it.
+    tol : mm; the first design is certified when nothing beats it by more than tol.
+    ratios : the first grid of shortening ratios; max_passes : ratios searched by
+        meet-in-the-middle in all (both by default from CHAIN_BUDGET).
+    survivor_cap, survivor_budget : routings searched one by one per interval, and in all.
+    physical : keep only shapes that pass cablebot/physical.py's checks (each design's pull is
+        searched up to its routing's largest physical pull; the lower bound stays that of the
+        search without the checks, so a physical design is certified only when it meets it).
+    progress : progress(done, total), called as the work advances.
+
+    Returns
+    -------
+    Design: the candidates, whether the first is certified, the lower bound and the gap.
     """
     target = _target(tip, target, target_profile)
     target.check(robot)

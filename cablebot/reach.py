@@ -192,9 +192,21 @@ def as_target(tip=None, target: Target | None = None) -> Target:
 
 def reach(robot: Robot, routing: Routing, tip=None, *, target: Target | None = None, tol: float = 1e-6,
           max_pull_mm: float | None = None) -> Reach:
-    """The pull in [0, max_pull] whose shape comes closest to the target, globally (to ``tol`` mm,
-    given the curvature estimate of cablebot/certify.py). tip: (3,) mm, or ``target``.
-    max_pull_mm: search only up to this pull (for example physical.largest_physical_pull).
+    """The pull in [0, max_pull] whose shape comes closest to the target, globally.
+
+    Parameters
+    ----------
+    robot, routing : the robot and its one cable's routing.
+    tip : (3,) target tip point, mm; or
+    target : a Target (tip, tip pose or profile).
+    tol : mm; the answer is within tol of the global optimum, given the curvature estimate
+        of cablebot/certify.py (``certified`` says whether every pull interval was settled).
+    max_pull_mm : search only up to this pull (for example physical.largest_physical_pull).
+
+    Returns
+    -------
+    Reach: the pull (mm), the ordinary solve there, the errors, the lower bound and the
+    bounds the search used.
     """
     target = as_target(tip, target)
     target.check(robot)
@@ -226,7 +238,17 @@ def _reach_result(robot: Robot, routing: Routing, total: float, found: Minimum, 
 
 
 def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
-    """d tip / d pull of one cable at ``pull_mm``, (3,) mm per mm, from the KKT system."""
+    """d tip / d pull of one cable, from the KKT system (cablebot/sensitivity.py).
+
+    Parameters
+    ----------
+    robot, routing : the robot and its one cable's routing.
+    pull_mm : the pull, mm, in [0, max_pull].
+
+    Returns
+    -------
+    (3,) the tip's derivative, mm per mm of pull.
+    """
     limit = max_pull(robot, routing)
     if not 0.0 <= pull_mm <= limit:
         raise InputError(f"{pull_mm:g} mm is outside [0, {limit:.6f}] mm", field="pull")

@@ -53,7 +53,18 @@ def _solve_sets(robot, cables, sets: list[dict]) -> list[CablesProfile | None]:
 
 
 def reach_cables(robot, cables, names: list[str], tip) -> CablesReach:
-    """The pulls of cables ``names`` (the others free) whose tip comes closest to ``tip`` (3,) mm."""
+    """The pulls of the named cables (the others free) whose tip comes closest to a point.
+
+    Parameters
+    ----------
+    robot : the robot; cables : its cables (tuple of cables.Cable).
+    names : one to three cable names to pull.
+    tip : (3,) target tip point, mm.
+
+    Returns
+    -------
+    CablesReach: the pulls ({name: mm}), the shape there and the distance left (not certified).
+    """
     tip = np.asarray(tip, dtype=float)
     known = [c.name for c in cables]
     if not names:

@@ -167,8 +167,18 @@ def _segment_unknowns(frames: np.ndarray, phi: np.ndarray) -> np.ndarray:
 
 
 def cables_tip_jacobian(robot, cables, profile) -> dict:
-    """d tip / d pull of every pulled cable of a several-cables shape (cables.solve_cables), from the
-    KKT system: {name: (3,) mm per mm}. The shape's pulled cables are held, the others free."""
+    """d tip / d pull of every pulled cable of a several-cables shape, from the KKT system.
+
+    Parameters
+    ----------
+    robot : the robot; cables : its cables (tuple of cables.Cable).
+    profile : a cables.CablesProfile from cables.solve_cables (its pulled cables are held, the
+        others free).
+
+    Returns
+    -------
+    {name: (3,) mm per mm} for every pulled cable.
+    """
     from .cables import hole_angles
     from .model import cable_segment_lengths
 
