@@ -248,9 +248,11 @@ def design(
         typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
     err.print(f"{robot_file}: searched {result.routings_searched:,} routings ({len(result.phis_deg)} angles) at "
               f"{result.ratios} shortening ratios, {result.survivors:,} one by one, in {elapsed:.1f} s")
-    if result.certified:
-        err.print(f"  certified: no routing and pull beats the first design by more than {result.tol_mm:g} mm"
-                  + (" (kinematic model)" if model is Model.mechanics else ""))
+    if model is Model.mechanics:
+        err.print(f"  the kinematic search {'is' if result.certified else 'is NOT'} certified; the rod re-ranking "
+                  f"of its best {len(result.candidates)} is not (a local search of each pull)")
+    elif result.certified:
+        err.print(f"  certified: no routing and pull beats the first design by more than {result.tol_mm:g} mm")
     else:
         err.print(f"  NOT certified: a routing could beat the first design by at most {result.gap_mm:.6g} mm "
                   f"(the search's lower bound is {result.lower_bound_mm:.6g} mm when its work budget ran out)")
