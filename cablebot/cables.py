@@ -38,12 +38,14 @@ class ConflictingPullsError(CablebotError):
 class Cable:
     """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis), its route and
     the disk it is fixed to, ``end_disk`` (1..n; None: the tip). It passes disks 0..end_disk;
-    the routing's angles past its end disk are not used."""
+    the routing's angles past its end disk are not used. ``friction``: the Coulomb coefficient
+    mu between it and the holes (the rod model's capstan law; 0: frictionless)."""
 
     name: str
     start_hole: int
     routing: Routing
     end_disk: int | None = None
+    friction: float = 0.0
 
     def last_disk(self, robot: Robot) -> int:
         """The disk the cable is fixed to: ``end_disk``, or n (the tip)."""
@@ -86,6 +88,10 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
         if end is not None and not (whole and 1 <= end <= robot.n):
             raise InputError(f"{end!r} is not a disk the cable can end at (1 to n = {robot.n})",
                              field=f"{where}.end_disk")
+        mu = cable.friction
+        if isinstance(mu, bool) or not isinstance(mu, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(mu) or mu < 0:
+            raise InputError(f"{mu!r} is not a friction coefficient (a number >= 0)", field=f"{where}.friction")
     shared = shared_hole(robot, cables)
     if shared is not None:
         first, second, hole, disk = shared

@@ -5,7 +5,7 @@ clearance, friction and stretch, lumped into effective = max(0, scale * pull - o
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -16,6 +16,8 @@ from .model import Robot, Routing
 
 #: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
 _NO_DEFLECTION_MM = 1e-3
+#: The largest friction coefficient a fit tries (a cable in a hole: 0.1 to 0.3; 2 is far past).
+_MAX_MU = 2.0
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,8 @@ class Comparison:
     measured: (K, 3) every measured point (backbone points, then cable holes when given), in
     the model frame; model: (K, 3) the model's matching points; errors: (K,) distances, mm;
     pulls_mm: (K,) nominal pull of each point; kinds: (K,) "backbone" or "cable"; disks (K,);
-    tip_deflection_mm: {nominal pull: the model's tip deflection there}.
+    tip_deflection_mm: {nominal pull: the model's tip deflection there}; friction: the rod
+    model's mu at the holes (None for the kinematic model).
     """
 
     law: PullLaw
@@ -64,6 +67,7 @@ class Comparison:
     kinds: np.ndarray
     disks: np.ndarray
     tip_deflection_mm: dict
+    friction: float | None = None
 
     @property
     def max_error_mm(self) -> float:
@@ -140,17 +144,43 @@ class CableSweep:
     def __init__(self, robot: Robot, cables, name: str, pulls_mm) -> None:
         from .cables import solve_cables_many
 
-        self.pulls_mm = np.asarray(pulls_mm, dtype=float)
-        self.shapes = solve_cables_many(robot, cables, [{name: float(p)} for p in self.pulls_mm])
-        self.points = np.array([s.points for s in self.shapes])
-        self.holes = np.array([s.holes[name] for s in self.shapes])
-        self.deflection_mm = np.array([s.deflection_mm for s in self.shapes])
+        pulls = np.asarray(pulls_mm, dtype=float)
+        self._keep(pulls, solve_cables_many(robot, cables, [{name: float(p)} for p in pulls]), name)
+
+    def _keep(self, pulls_mm: np.ndarray, shapes, name: str) -> None:
+        self.pulls_mm, self.shapes = pulls_mm, shapes
+        self.points = np.array([s.points for s in shapes])
+        self.holes = np.array([s.holes[name] for s in shapes])
+        self.deflection_mm = np.array([s.deflection_mm for s in shapes])
 
     def __len__(self) -> int:
         return len(self.shapes)
 
     def profile(self, i: int):
         return self.shapes[i]
+
+
+class RodSweep(CableSweep):
+    """The rod model's shapes with ``cable`` held at each pull (the others free), at friction
+    ``mu`` on the loading branch (or ``unloading``), in CableSweep's form."""
+
+    def __init__(self, robot: Robot, cables, name: str, pulls_mm, mu: float, unloading: bool, elements: int) -> None:
+        from .rod import sweep_rod_cables
+
+        pulls = np.asarray(pulls_mm, dtype=float)
+        self._keep(pulls, sweep_rod_cables(robot, tuple(cables), [({name: float(p)}, {}) for p in pulls],
+                                           elements_per_segment=elements, friction=mu,
+                                           branches=["unloading" if unloading else "loading"] * len(pulls)), name)
+
+
+@dataclass(frozen=True)
+class RodOptions:
+    """Compare against the rod model: its elements per segment, the friction at the holes
+    (None: each cable's own) and the branch (``unloading``: the measurement was released)."""
+
+    elements: int
+    friction: float | None = None
+    unloading: bool = False
 
 
 def model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = None):
@@ -182,7 +212,7 @@ def _comparison(measured_xyz, pulls, disks, kinds, law, model_points):
 
 
 def compare(robot: Robot, routing: Routing, measured: Measured, *, register: bool = False,
-            fit: bool = False, cables=None, cable: str | None = None) -> Report:
+            fit: bool = False, cables=None, cable: str | None = None, rod: RodOptions | None = None) -> Report:
     """Compare measured points with the model, optionally registering and calibrating first.
 
     register: find the rigid transform that best aligns the measured points with the model at
@@ -190,8 +220,12 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     else on all points. fit: least-squares calibration (scipy) of effective = max(0, scale *
     pull - offset) over all measured points. With ``cables`` (several) the measurement is of
     the robot with ``cable`` (whose routing is ``routing``) pulled and the others free.
+    With ``rod``, the model is the elastic rod (``cables`` needed) and ``fit`` fits its
+    friction coefficient mu (the pulls as measured) instead of a pull law.
     """
     measured.check_disks(robot.n)
+    if rod is not None:
+        return _compare_rod(robot, cables, cable, measured, register, fit, rod)
     model = model_of(robot, routing, cables, cable)
     limit = max_pull(robot, routing)
     if measured.pulls_mm.max() > limit:
@@ -200,15 +234,7 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     at_nominal = _model_points(model, pulls, disks, kinds, PullLaw(), limit)
     registration = None
     if register:
-        model_xyz = at_nominal[0]
-        zero = pulls == 0
-        spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
-        use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
-            else (np.ones(len(xyz), bool), "all points")
-        if use.sum() < 3:
-            raise InputError("registration needs at least three measured points", source=measured.source)
-        rotation, shift = rigid_transform(xyz[use], model_xyz[use])
-        registration = Registration(rotation=rotation, translation_mm=shift, basis=basis)
+        registration = _register(xyz, pulls, at_nominal[0], measured)
         xyz = registration.apply(xyz)
     nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
     sweeps = {"nominal": sweep}
@@ -225,6 +251,52 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
         law = PullLaw(*result.x)
         fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, law,
                                                _model_points(model, pulls, disks, kinds, law, limit))
+    return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
+
+
+def _register(xyz, pulls, model_xyz, measured: Measured) -> Registration:
+    """The rigid transform of the measured points onto the model's: on the zero-pull points
+    when they fix it (not all on one line), else on all points."""
+    zero = pulls == 0
+    spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
+    use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
+        else (np.ones(len(xyz), bool), "all points")
+    if use.sum() < 3:
+        raise InputError("registration needs at least three measured points", source=measured.source)
+    rotation, shift = rigid_transform(xyz[use], model_xyz[use])
+    return Registration(rotation=rotation, translation_mm=shift, basis=basis)
+
+
+def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register: bool, fit: bool,
+                 rod: RodOptions) -> Report:
+    """compare() with the elastic rod: at the cables' friction (or ``rod.friction``) and, with
+    ``fit``, at the mu that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
+    from .rod.api import friction_coefficients
+
+    xyz, pulls, disks, kinds = _stack(measured)
+    own = friction_coefficients(tuple(cables), rod.friction)
+    mu0 = float(own[[c.name for c in cables].index(cable)])
+
+    def at(mu: float):
+        return _model_points(lambda p: RodSweep(robot, cables, cable, p, mu, rod.unloading, rod.elements),
+                             pulls, disks, kinds, PullLaw(), math.inf)
+
+    at_nominal = at(mu0)
+    registration = _register(xyz, pulls, at_nominal[0], measured) if register else None
+    if registration is not None:
+        xyz = registration.apply(xyz)
+    nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
+    nominal = replace(nominal, friction=mu0)
+    sweeps = {"nominal": sweep}
+    fitted = None
+    if fit:
+        from scipy.optimize import least_squares
+
+        result = least_squares(lambda x: (at(float(x[0]))[0] - xyz).ravel(), x0=[max(mu0, 0.05)],
+                               bounds=([0.0], [_MAX_MU]), x_scale=[0.1], xtol=1e-10, ftol=1e-12, gtol=1e-12)
+        mu = float(result.x[0])
+        fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, PullLaw(), at(mu))
+        fitted = replace(fitted, friction=mu)
     return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
 
 

@@ -22,12 +22,12 @@ from .loads import NO_LOADS, DiskForce, Loads
 from .model import Robot, Routing
 
 TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")
-CABLE_KEYS = ("name", "start_hole", "phi", "end_disk")
+CABLE_KEYS = ("name", "start_hole", "phi", "end_disk", "friction")
 CABLE_REQUIRED = ("name", "start_hole", "phi")
 LOAD_KEYS = ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2", "backbone_mass_g", "disk_mass_g", "disk_forces_N")
 ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
-ROUTING_KEYS = ("phi",)
+ROUTING_KEYS = ("phi", "friction")
 #: Largest routing or robot file read: a routing file is a few lines; reading stops here, so a
 #: path to a huge file or a device (/dev/zero) fails at once.
 MAX_FILE_BYTES = 2**20
@@ -195,11 +195,23 @@ def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) ->
                   lambda f: field + f[len("routing.phi"):] if f and f.startswith("routing.phi") else f)
 
 
-def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Routing:
+def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
+    """A cable's friction coefficient mu (MECHANICS.md, "Friction"), 0 when not given."""
+    if "friction" not in keys:
+        return 0.0
+    mu = reader.number(keys["friction"][1], f"{where}.friction")
+    if mu < 0:
+        raise reader.error(keys["friction"][1], f"{where}.friction",
+                           f"{mu:g} is not a friction coefficient (mu >= 0; 0.1 to 0.3 for a steel cable in a hole)")
+    return mu
+
+
+def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Cable:
     keys = reader.mapping(value, "routing", ROUTING_KEYS)
     if "phi" not in keys:
         raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
-    return _read_phi(reader, keys["phi"][1], "routing.phi", robot)
+    return Cable("cable", 0, _read_phi(reader, keys["phi"][1], "routing.phi", robot),
+                 friction=_read_friction(reader, keys, "routing"))
 
 
 def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable, ...]:
@@ -224,7 +236,8 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
                 raise reader.error(keys["end_disk"][1], f"{where}.end_disk",
                                    f"{number:g} is not a disk the cable can end at (1 to n = {robot.n})")
             end = int(number)
-        cables.append(Cable(name=name, start_hole=int(start), routing=routing, end_disk=end))
+        cables.append(Cable(name=name, start_hole=int(start), routing=routing, end_disk=end,
+                            friction=_read_friction(reader, keys, where)))
         nodes.append(keys)
     shared = shared_hole(robot, cables)  # reported at the second cable of the two
     field_nodes = {"cables": nodes[shared[1]]["name"][1] if shared else value}
@@ -316,7 +329,7 @@ def load_routing_file(path: str | Path) -> RoutingFile:
     if "cables" in top:
         cables = _read_cables(reader, top["cables"][1], robot)
     else:
-        cables = (Cable("cable", 0, _read_routing(reader, top["routing"][1], top["routing"][0], robot)),)
+        cables = (_read_routing(reader, top["routing"][1], top["routing"][0], robot),)
     loads = _read_loads(reader, top["loads"][1], top["loads"][0], robot) if "loads" in top else NO_LOADS
     name = reader.text(top["name"][1], "name") if "name" in top else None
     description = reader.text(top["description"][1], "description") if "description" in top else None

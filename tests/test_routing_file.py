@@ -35,7 +35,7 @@ BROKEN = {
     "phi_off_hole.yaml": ":10: routing.phi[2]: 25 is not on a hole (holes are every 30 degrees; nearest 30)",
     "phi_half_turn.yaml": ":7: routing.phi[2]: 180 is not within (-180, 180) degrees",
     "phi_not_a_number.yaml": ":7: routing.phi[4]: 'yes' is not a number",
-    "routing_not_mapping.yaml": ":6: routing: expected a mapping of keys (phi), got '30'",
+    "routing_not_mapping.yaml": ":6: routing: expected a mapping of keys (phi, friction), got '30'",
     "robot_path_missing.yaml": ":1: robot: robot file 'nowhere.yaml' does not exist",
     # several cables
     "cables_both.yaml": ":4: cables: give routing: (one cable) or cables:, not both",

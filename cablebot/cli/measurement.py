@@ -13,6 +13,8 @@ from .common import (
     DEFAULT_ELEMENTS,
     ElementsOpt,
     JsonOpt,
+    Model,
+    ModelOpt,
     RoutingArg,
     app,
     check_elements,
@@ -24,6 +26,7 @@ from .common import (
     run_json,
 )
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
+from .rod import FrictionOpt, UnloadingOpt, needs_mechanics, with_friction
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.*", "run.json")  # the table and the figure in any format
@@ -37,7 +40,9 @@ def compare(
     measured_file: Annotated[Path, typer.Argument(metavar="MEASURED.csv", show_default=False,
                                                   help="Measured points: pull_mm,disk,x_mm,y_mm,z_mm "
                                                        "[,cable_x_mm,cable_y_mm,cable_z_mm].")],
-    fit: Annotated[bool, typer.Option("--fit", help="Calibrate effective = max(0, scale * pull - offset).")] = False,
+    fit: Annotated[bool, typer.Option("--fit", help="Calibrate effective = max(0, scale * pull - offset); with "
+                                                    "--model mechanics, fit the friction coefficient mu "
+                                                    "instead.")] = False,
     register: Annotated[bool, typer.Option("--register", help="Align camera coordinates to the model first.")] = False,
     cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
                                               help="With several cables: the cable the measurement pulled (the "
@@ -51,12 +56,19 @@ def compare(
     dpi: DpiOpt = None,
     view: ViewOpt = None,
     no_disks: NoDisksOpt = False,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    unloading: UnloadingOpt = False,
 ) -> None:
     """Compare measured points with the model, as the paper does.
 
     Largest and RMS error, and the largest error as a share of the tip deflection (the
     paper's figure of merit), per pull and overall. The figure draws the model, the measured
     points and an error vector from each model point to its measurement.
+
+    With --model mechanics the elastic rod is the model (the file's friction, or --friction),
+    and --fit fits the friction coefficient mu at the holes from the profiles at every pull.
 
     Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --fit
     """
@@ -66,7 +78,13 @@ def compare(
     from ..output import csv_text, document, folder_target, json_text, output_folder
     from ..plotting import compare_figure
 
-    spec = load(routing_file)
+    spec = with_friction(load(routing_file), friction, unloading)
+    needs_mechanics(spec, {}, model is Model.mechanics)
+    rod = None
+    if model is Model.mechanics:
+        from ..compare import RodOptions
+        check_elements(elements, spec.robot)
+        rod = RodOptions(elements, unloading=unloading)
     folder = output or Path("outputs") / f"{spec.stem}_compare"
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
     style = figure_style(size, dpi, view, no_disks)
@@ -76,7 +94,7 @@ def compare(
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
     report = run_compare(spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables,
-                         cable=chosen.name)
+                         cable=chosen.name, rod=rod)
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
     with output_folder(folder, owned, inputs.values()) as out:
@@ -94,7 +112,8 @@ def compare(
     body["fit"] = None
     if report.fitted is not None:
         law = report.fitted.law
-        body["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm} | report.fitted.summary()
+        body["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm,
+                       "friction": report.fitted.friction} | report.fitted.summary()
     body["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
     if json_:
         typer.echo(json_text(document(body)), nl=False)
@@ -118,7 +137,9 @@ def _compare_table(report, measured_name: str) -> None:
         table.add_row("all", str(len(c.errors)), f"{c.max_error_mm:.3f}", f"{c.rms_error_mm:.3f}",
                       f"{c.max_deflection_mm:.2f}", "-" if pct is None else f"{pct:.1f}", style="bold")
 
-    for c, title in ((report.nominal, "model at the measured pulls"), (report.fitted, "model at the fitted pulls")):
+    fitted = "model at the fitted friction" if report.fitted is not None and report.fitted.friction is not None \
+        else "model at the fitted pulls"
+    for c, title in ((report.nominal, "model at the measured pulls"), (report.fitted, fitted)):
         if c is None:
             continue
         table = Table(title=f"{measured_name}: {title}")
@@ -131,7 +152,10 @@ def _compare_table(report, measured_name: str) -> None:
         t = reg.translation_mm
         err.print(f"  registration on {reg.basis}: rotation {reg.angle_deg:.3f} deg, "
                   f"translation ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) mm")
-    if report.fitted is not None:
+    if report.fitted is not None and report.fitted.friction is not None:
+        err.print(f"  fitted friction at the holes: mu = {report.fitted.friction:.5f} (elastic rod, "
+                  f"{report.nominal.friction:g} before)")
+    elif report.fitted is not None:
         law = report.fitted.law
         sign = "-" if law.offset_mm >= 0 else "+"
         err.print(f"  fitted pull law: effective = max(0, {law.scale:.5f} * pull {sign} {abs(law.offset_mm):.4f} mm)")

@@ -1,5 +1,6 @@
-"""The rod model's command-line pieces: -t tensions, loads, the checks that route them to
---model mechanics, and the per-cable summary lines."""
+"""The rod model's command-line pieces: -t tensions, loads, friction (--friction, --unloading,
+sweep --return), the checks that route them to --model mechanics, and the per-cable summary
+lines."""
 
 from __future__ import annotations
 
@@ -8,11 +9,40 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
+from .common import strict_float
 
 TensionOpt = Annotated[list[str] | None, typer.Option(
     "-t", "--tension", metavar="N|NAME=N", show_default=False,
     help="Mechanics model: pull a cable with this tension in newtons (needs the robot's E and "
          "backbone_diameter); NAME=N with several cables (repeat -t). Mixes with -d across cables.")]
+
+
+FrictionOpt = Annotated[float | None, typer.Option(
+    "--friction", metavar="MU", parser=strict_float, show_default=False,
+    help="Mechanics model: Coulomb friction coefficient mu between every cable and its holes (the capstan "
+         "law; replaces the file's friction: keys). Pulling, each hole takes off exp(-mu theta) of the tension.")]
+UnloadingOpt = Annotated[bool, typer.Option(
+    "--unloading", help="Mechanics model with friction: the releasing branch (cables sliding back towards the "
+                        "tip) instead of the pulling one.")]
+
+
+def with_friction(spec, mu: float | None, unloading: bool = False):
+    """The routing file with every cable's friction set to ``mu`` (None: the file's own)."""
+    import dataclasses
+
+    if mu is not None:
+        if not math.isfinite(mu) or mu < 0:
+            raise InputError(f"{mu:g} is not a friction coefficient (mu >= 0)", field="option --friction")
+        spec = dataclasses.replace(spec, cables=tuple(dataclasses.replace(c, friction=mu) for c in spec.cables))
+    if unloading and not has_friction(spec):
+        raise InputError("--unloading picks a friction branch: give --friction MU (or friction: in the file)",
+                         field="option --unloading")
+    return spec
+
+
+def has_friction(spec) -> bool:
+    """Whether any cable of the file has friction at the holes."""
+    return any(c.friction > 0 for c in spec.cables)
 
 
 def parse_tensions(values: list[str] | None, cables) -> dict:
@@ -41,15 +71,20 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool) -> None:
     if not spec.loads.empty:
         raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics",
                          field="loads")
+    if has_friction(spec):
+        raise InputError("the kinematic model has no forces: friction at the holes needs --model mechanics",
+                         field="friction")
 
 
 def uses_general_rod(spec, tensions: dict) -> bool:
     """Whether the several-cables rod is needed (else the one-cable calls, as before)."""
-    return len(spec.cables) > 1 or bool(tensions) or not spec.loads.empty or spec.cables[0].end_disk is not None
+    return len(spec.cables) > 1 or bool(tensions) or not spec.loads.empty or spec.cables[0].end_disk is not None \
+        or has_friction(spec)
 
 
-def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int):
-    """The rod's shape for a routing file's cables and loads."""
+def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloading: bool = False):
+    """The rod's shape for a routing file's cables, loads and friction (``unloading``: the
+    releasing branch)."""
     from ..rod import solve_rod_cables
     from .common import check_elements, solve_rod
 
@@ -60,20 +95,51 @@ def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int):
     check_elements(elements, spec.robot)
     if not pulls and not tensions and spec.loads.empty:
         raise InputError("nothing pulls or loads the robot: give -d NAME=MM or -t NAME=N", field="option -d/--pull")
-    return solve_rod_cables(spec.robot, spec.cables, pulls, tensions, spec.loads, elements)
+    return solve_rod_cables(spec.robot, spec.cables, pulls, tensions, spec.loads, elements, unloading=unloading)
 
 
-def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elements: int, advance):
+def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elements: int, unloading: bool = False,
+                       back: bool = False):
     """Rod shapes with ``cable`` at each pull, the others held or pulled as given, under the
-    file's loads; ``advance(done, total)`` after each shape."""
-    from ..rod import sweep_rod_cables
-    from .common import check_elements, solve_rod
+    file's loads, with a progress bar. ``back``: out on the loading branch and back on the
+    unloading one (the last pull solved on both). Returns the shapes, their pulls, the tension
+    columns of tip.csv ({name: (P,)}) and its text columns ({"branch": (P,)} with friction or
+    ``back``, else {})."""
+    import numpy as np
 
-    if not uses_general_rod(spec, tensions):
-        return solve_rod(spec, {}, elements, many=pulls, progress=advance)
-    check_elements(elements, spec.robot)
-    inputs = [(held | {cable: float(p)}, tensions) for p in pulls]
-    return sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=advance)
+    from ..output import tension_column
+    from ..rod import sweep_rod_cables
+    from .common import check_elements, progress, solve_rod
+
+    branches = ["unloading" if unloading else "loading"] * len(pulls)
+    if back:
+        pulls, branches = np.concatenate([pulls, pulls[::-1]]), ["loading"] * len(pulls) + ["unloading"] * len(pulls)
+    with progress("solving", len(pulls)) as advance:
+        if not uses_general_rod(spec, tensions) and not back:
+            rods = solve_rod(spec, {}, elements, many=pulls, progress=advance)
+        else:
+            check_elements(elements, spec.robot)
+            inputs = [(held | {cable: float(p)}, tensions) for p in pulls]
+            rods = sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=advance,
+                                    branches=branches)
+    unit = tension_column(rods[0].tension_unit)
+    names = [c.name for c in spec.cables]
+    extra = ({f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
+             if isinstance(rods[0].holes, dict) else {unit: np.array([r.tension for r in rods])})
+    labels = {"branch": np.array(branches)} if back or has_friction(spec) else {}
+    return rods, pulls, extra, labels
+
+
+def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, f, style, fmt: str) -> None:
+    """The figure of a there-and-back sweep: tip deflection and ``cable``'s motor tension against
+    the pull on both branches."""
+    from ..output import tension_column
+    from ..plotting import hysteresis_figure
+
+    column = tension_column(rod.tension_unit)
+    tension = extra[column] if column in extra else extra[f"{cable}_{column}"]
+    hysteresis_figure(pulls, shapes["deflection"], tension, labels["branch"], rod.tension_unit,
+                      spec.name or spec.stem, f, style=style, fmt=fmt)
 
 
 def summary_lines(profile) -> list[str]:
@@ -87,6 +153,10 @@ def summary_lines(profile) -> list[str]:
                                                           else how)
         lines.append(f"  cable {name}: {given}; pull {pull}, tension {c.tension:.6g} {unit}, "
                      f"slack {c.slack_mm:.4f} mm")
+        if c.friction > 0 and c.segment_tensions:
+            lines.append(f"    friction mu {c.friction:g} ({profile.branch}): segment tensions "
+                         f"{c.segment_tensions[0]:.6g} at the base to {c.segment_tensions[-1]:.6g} {unit} at disk "
+                         f"{len(c.segment_tensions)}")
     loads = profile.loads.summary()
     if loads:
         lines.append("  loads: " + "; ".join(f"{k} {v}" for k, v in loads.items()))

@@ -32,13 +32,17 @@ from .common import (
     strict_int,
 )
 from .rod import (
+    FrictionOpt,
     TensionOpt,
+    UnloadingOpt,
+    hysteresis,
     needs_mechanics,
     parse_tensions,
     solve_rod_profile,
     summary_lines,
     sweep_rod_profiles,
     uses_general_rod,
+    with_friction,
 )
 
 
@@ -56,11 +60,14 @@ def solve(
     tension: TensionOpt = None,
     jacobian: Annotated[bool, typer.Option("--jacobian", help="Add d tip / d pull of every pulled cable, mm per "
                                                               "mm (kinematic model, from the KKT system).")] = False,
+    friction: FrictionOpt = None,
+    unloading: UnloadingOpt = False,
 ) -> None:
     """Solve the shape at one pull: the profile CSV, one row per disk, base to tip.
 
     With --model mechanics the elastic rod is solved instead, and the CSV adds the tension:
-    cables held with -d, pulled with -t (newtons), the others free, under the file's loads.
+    cables held with -d, pulled with -t (newtons), the others free, under the file's loads
+    and with the friction at the holes (--friction; the tension is then the motor's).
 
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
@@ -71,7 +78,7 @@ def solve(
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
     if output is not None:
         file_target(output, [routing_file])
-    spec = load(routing_file)
+    spec = with_friction(load(routing_file), friction, unloading)
     pulls = parse_pulls(pull or [], spec.cables)
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics)
@@ -79,7 +86,7 @@ def solve(
         raise InputError("missing (see cablebot solve --help)", field="option -d/--pull")
     start = time.perf_counter()
     if model is Model.mechanics:
-        profile = solve_rod_profile(spec, pulls, tensions, elements)
+        profile = solve_rod_profile(spec, pulls, tensions, elements, unloading)
         label = number_text(profile.pull_mm) if not isinstance(profile.holes, dict) else "_".join(
             [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
             + [f"{n}t{number_text(t)}" for n, t in tensions.items()]) or "loads"
@@ -232,21 +239,29 @@ def sweep(
     view: figures.ViewOpt = None,
     no_disks: figures.NoDisksOpt = False,
     tension: TensionOpt = None,
+    friction: FrictionOpt = None,
+    unloading: UnloadingOpt = False,
+    back: Annotated[bool, typer.Option(
+        "--return", help="Mechanics model: out to --stop on the loading branch and back on the unloading one "
+                         "(tip.csv's branch column); --plot draws the hysteresis loop.")] = False,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
     Pulls past the largest reachable one are not solved: the rest is written and the exit
     code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
+    With friction (mechanics model) tip.csv has a branch column, loading or unloading.
 
     Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot --animate sweep.gif
     """
-    import numpy as np
 
     from ..kinematics import check_pulls, pull_grid
-    from ..output import SweepTables, folder_target, output_folder, tension_column
+    from ..output import SweepTables, folder_target, output_folder
 
-    spec = load(routing_file)
+    spec = with_friction(load(routing_file), friction, unloading)
     names = [c.name for c in spec.cables]
+    if back and model is not Model.mechanics:
+        raise InputError("the kinematic model has no friction, so no way back that differs: --return needs "
+                         "--model mechanics", field="option --return")
     if len(names) > 1 and cable is None:
         raise InputError(f"this file has cables {', '.join(names)}: name the one to sweep with --cable",
                          field="option --cable")
@@ -268,26 +283,27 @@ def sweep(
         raise InputError(f"cable {cable or names[0]!r} is the one swept; pull only the others with -t",
                          field="option -t")
     began = time.perf_counter()
-    shapes, failure, extra = None, None, {}
+    shapes, failure, extra, labels = None, None, {}, {}
     if model is Model.mechanics:
-        with progress("solving", len(pulls)) as advance:
-            rods = sweep_rod_profiles(spec, cable or names[0], pulls, held, tensions, elements, advance)
+        rods, pulls, extra, labels = sweep_rod_profiles(spec, cable or names[0], pulls, held, tensions, elements,
+                                                        unloading, back)
         shapes = _stack(rods, names)
-        unit = tension_column(rods[0].tension_unit)
-        extra = ({f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
-                 if isinstance(rods[0].holes, dict) else {unit: np.array([r.tension for r in rods])})
     elif len(names) > 1:
         shapes, failure = _sweep_cables(spec, cable, held, pulls)
     with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
         with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file, \
                 SweepTables(tip_file, profiles_file, names, list(extra), ["physical"], parallel=_parallel(len(pulls)),
-                            on_written=None if advance is None else lambda done: advance(done, len(pulls))) as tables:
+                            on_written=None if advance is None else lambda done: advance(done, len(pulls)),
+                            label_names=list(labels)) as tables:
             if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
                 shapes, failure = _sweep_one(spec, pulls, tables)
             else:
-                _write_stacked(tables, pulls, shapes, extra)
+                _write_stacked(tables, pulls, shapes, extra, labels)
         solved = pulls[:tables.rows]
-        if drawn is not None:
+        if drawn is not None and back:
+            with drawn.open(out) as f:
+                hysteresis(solved, shapes, extra, labels, rods[0], cable or names[0], spec, f, style, drawn.fmt)
+        elif drawn is not None:
             from ..plotting import sweep_figure
             with drawn.open(out) as f:
                 sweep_figure(solved, shapes["tips"], shapes["deflection"], shapes["bend"], spec.name or spec.stem, f,
@@ -297,7 +313,7 @@ def sweep(
                 figures.animation(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     elapsed = time.perf_counter() - began
-    err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved[-1]:g} mm "
+    err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
               f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm")
     elsewhere = [str(t.path) for t in (drawn, movie) if t is not None and not t.inside]
     err.print("  wrote " + ", ".join(out.shown_paths() + elsewhere))
@@ -346,7 +362,7 @@ def _sweep_one(spec, pulls, tables):
             "residual": residual}, failure
 
 
-def _write_stacked(tables, pulls, shapes, extra) -> None:
+def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
     """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
     from ..physical import physical_flags
 
@@ -357,7 +373,8 @@ def _write_stacked(tables, pulls, shapes, extra) -> None:
         tables.add(pulls[part], shapes["points"][part], {k: h[part] for k, h in shapes["holes"].items()},
                    shapes["normals"][part], shapes["deflection"][part], shapes["bend"][part],
                    {k: v[part] for k, v in extra.items()},
-                   {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])})
+                   {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])},
+                   {k: v[part] for k, v in (labels or {}).items()})
 
 
 def _sweep_cables(spec, cable, held, pulls):

@@ -15,9 +15,10 @@ from .tables import cable_holes
 def cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
     """The ``cables`` object of a profile document, one shape for every model and cable count:
     {name: {mode, pull_mm, slack_mm, tension, segment_tensions, tension_unit, tension_N,
-    segment_tensions_N, holes_mm}}. mode is "held" (at pull_mm), "tension" (pulled with a given
-    tension, rod only) or "free"; the tension keys are None where the model has no forces (the
-    kinematic model), tension_N and segment_tensions_N also for a rod without E and diameter."""
+    segment_tensions_N, friction, holes_mm}}. mode is "held" (at pull_mm), "tension" (pulled with
+    a given tension, rod only) or "free"; the tension keys are None where the model has no forces
+    (the kinematic model), tension_N and segment_tensions_N also for a rod without E and
+    diameter; tension is the motor's (segment 0's), friction the cable's mu at the holes."""
     holes = cable_holes(profile, cable_name)
     slack = dict(getattr(profile, "slack_mm", None) or {})
     states = getattr(profile, "cables", None) if hasattr(profile, "tension") else None
@@ -30,12 +31,12 @@ def cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
             entry = {"mode": state.mode, "pull_mm": state.pull_mm, "slack_mm": state.slack_mm,
                      "tension": state.tension, "segment_tensions": tensions, "tension_unit": unit,
                      "tension_N": state.tension if unit == "N" else None,
-                     "segment_tensions_N": tensions if unit == "N" else None}
+                     "segment_tensions_N": tensions if unit == "N" else None, "friction": state.friction}
         else:
             held = pulls_mm.get(name)
             entry = {"mode": "free" if held is None else "held", "pull_mm": held, "slack_mm": slack.get(name, 0.0),
                      "tension": None, "segment_tensions": None, "tension_unit": None, "tension_N": None,
-                     "segment_tensions_N": None}
+                     "segment_tensions_N": None, "friction": None}
         entries[name] = entry | {"holes_mm": h}
     return entries
 
@@ -64,6 +65,7 @@ def profile_summary(profile, pulls_mm: dict | None = None, cable_name: str = "ca
         "energy": getattr(profile, "energy", None),
         "energy_unit": getattr(profile, "energy_unit", None),
         "loads": profile.loads.summary() if rod and hasattr(profile, "loads") else None,
+        "branch": getattr(profile, "branch", None),
         "warnings": list(getattr(profile, "warnings", ())),
     }
 

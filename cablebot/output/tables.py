@@ -137,7 +137,8 @@ class SweepTables:
 
     ``add`` takes the arrays of some pulls: points, normals, holes[name] (P, n+1, 3) mm,
     deflection and bend (P,), extra {name: (P,)} (in both tables), flags {name: (P,) bool}
-    (tip.csv only, as 1 or 0). ``rows`` counts the pulls whose rows are written, and
+    (tip.csv only, as 1 or 0), labels {name: (P,) str} (tip.csv only, text such as a friction
+    branch; their names in ``label_names``). ``rows`` counts the pulls whose rows are written, and
     ``on_written(rows)`` is called each time it grows (a progress bar that counts written work).
 
     With ``parallel`` (a context manager then), profiles.csv rows are formatted and written by a
@@ -147,11 +148,11 @@ class SweepTables:
     """
 
     def __init__(self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=(), parallel: bool = False,
-                 on_written=None) -> None:
+                 on_written=None, label_names=()) -> None:
         self.tip_file, self.profiles_file = tip_file, profiles_file
         self.rows = 0
         self.on_written = on_written
-        tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names)) + "\n")
+        tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names) + list(label_names)) + "\n")
         profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
         self._writer = None
         if parallel:
@@ -180,12 +181,18 @@ class SweepTables:
                 self.on_written(rows)
 
     def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None,
-            flags: dict | None = None):
+            flags: dict | None = None, labels: dict | None = None):
         extra = extra or {}
         pulls = np.asarray(pulls_mm, float)
         table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values(),
                                  *(np.asarray(v, dtype=float) for v in (flags or {}).values())])
+        done = 0
         for text in _numeric_text(table):
+            if labels:  # text cells after the numbers, row by row (rod sweeps: thousands of rows at most)
+                rows = text.splitlines()
+                cells = zip(*(np.asarray(v)[done:done + len(rows)].tolist() for v in labels.values()), strict=True)
+                text = "".join(f"{row},{','.join(c)}\n" for row, c in zip(rows, cells, strict=True))
+                done += len(rows)
             self.tip_file.write(text)
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):

@@ -34,10 +34,12 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     shapes = [sweep.profile(i) for i in range(len(sweep))]
     nominal = [report.sweeps["nominal"].profile(i) for i in range(len(sweep))] if report.fitted is not None else None
     pulls = sorted(final.tip_deflection_mm)
-    labels = [f"pull {p:g} mm" + (f" (effective {e:.3g})" if nominal else "")
+    law = nominal and report.fitted.friction is None  # a fitted pull law: the effective pulls differ
+    labels = [f"pull {p:g} mm" + (f" (effective {e:.3g})" if law else "")
               for p, e in zip(pulls, sweep.pulls_mm, strict=True)]
     if report.fitted is not None:
-        title += "\n" + _errors_text(report.fitted, "fitted pull: ") + "; " + _errors_text(report.nominal, "nominal: ")
+        what = "fitted pull: " if report.fitted.friction is None else f"fitted mu {report.fitted.friction:.3g}: "
+        title += "\n" + _errors_text(report.fitted, what) + "; " + _errors_text(report.nominal, "nominal: ")
     else:
         title += "\n" + _errors_text(report.nominal, "")
     radius = disk_radius(shapes[0].robot)
@@ -53,7 +55,7 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
         handles.append(Line2D([], [], color=ERROR, lw=style.lw(0.9), label="error (model to measured)"))
         if nominal:
             handles.append(Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
-                                  label="nominal pull (model)"))
+                                  label="nominal pull (model)" if law else f"mu {report.nominal.friction:g} (model)"))
         panels = start_panels(style, shapes + (nominal or []), radius, title, len(handles),
                               [h.get_label() for h in handles], [final.measured])
         for ax, view in panels.each():

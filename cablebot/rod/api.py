@@ -17,6 +17,7 @@ from ..kinematics import check_pulls
 from ..loads import NO_LOADS, Loads
 from ..model import Robot, Routing
 from .discrete import Grid, Shape
+from .friction import FrictionEquations, segment_tensions
 from .solve import Equations, Problem, State, continuation, dead_loads
 
 #: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
@@ -28,15 +29,17 @@ DEFAULT_ELEMENTS = 20
 class CableState:
     """One cable in a rod solution. ``mode``: "held" (at ``pull_mm``), "tension" (pulled with a
     given tension) or "free". pull_mm: how much shorter its path is than unloaded (held: the
-    pull given); tension and segment_tensions (one per segment it passes; all equal without
-    friction) in the profile's ``tension_unit``; slack_mm: held length minus path length (0
-    when taut; a free cable: La minus its path, negative if it would have to stretch)."""
+    pull given); tension (the motor's: segment 0) and segment_tensions (one per segment it
+    passes; all equal without friction, else falling towards the tip when pulling) in the
+    profile's ``tension_unit``; slack_mm: held length minus path length (0 when taut; a free
+    cable: La minus its path, negative if it would have to stretch); friction: its mu."""
 
     mode: str
     pull_mm: float | None
     tension: float
     segment_tensions: tuple[float, ...]
     slack_mm: float
+    friction: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -44,7 +47,8 @@ class RodProfile(ShapeMixin):
     """The rod's shape: points (n+1, 3), frames (n+1, 3, 3) at the disks; holes: (n+1, 3) for
     one cable given as a routing, else {name: (n+1, 3)}; ``cables``: {name: CableState}; the
     first cable's pull and tension as ``pull_mm`` and ``tension``; the elastic energy; the
-    largest cable-length residual of the taut held cables (mm); the loads applied."""
+    largest cable-length residual of the taut held cables (mm); the loads applied; with
+    friction, ``branch``: "loading" (cables sliding towards the base) or "unloading"."""
 
     robot: Robot
     routing: Routing
@@ -63,6 +67,7 @@ class RodProfile(ShapeMixin):
     cables: dict = field(default_factory=dict)
     loads: Loads = NO_LOADS
     state: State | None = field(default=None, repr=False, compare=False)
+    branch: str | None = None
 
     @property
     def max_residual_mm(self) -> float:
@@ -82,6 +87,9 @@ def _grid(robot: Robot, cables: tuple[Cable, ...], m: int) -> Grid:
 def _behind(first: Problem, second: Problem, third: Problem) -> float:
     """How far the second problem's inputs (pulls, tensions) lie behind the third's, in steps
     from the second to the third, when the three lie on one line in that order; else 0."""
+    if any((p.friction is None) != (second.friction is None) or (p.friction is not None and
+           np.any(p.friction != second.friction)) for p in (first, third)):
+        return 0.0  # a friction branch changes (a sweep's reversal): not one line
     ahead = np.concatenate([third.pulls - second.pulls, third.tensions - second.tensions])
     back = np.concatenate([second.pulls - first.pulls, second.tensions - first.tensions])
     size = float(ahead @ ahead)
@@ -96,7 +104,8 @@ class RodModel:
     tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
 
     def __init__(self, robot: Robot, cables: tuple[Cable, ...], loads: Loads = NO_LOADS,
-                 elements_per_segment: int = DEFAULT_ELEMENTS, routing_given: bool = False) -> None:
+                 elements_per_segment: int = DEFAULT_ELEMENTS, routing_given: bool = False,
+                 friction: float | dict | None = None) -> None:
         if isinstance(elements_per_segment, bool) or not isinstance(elements_per_segment, (int, np.integer)) \
                 or elements_per_segment < 1:
             raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
@@ -113,9 +122,16 @@ class RodModel:
         self.routing_given = routing_given
         self.ei = robot.bending_stiffness
         self.node_phi, self.moment = dead_loads(self.grid, loads, self.ei)
+        self.mu = friction_coefficients(cables, friction)
 
-    def problem(self, pulls_mm: dict, tensions: dict) -> Problem:
-        """Check the inputs ({name: mm}, {name: N}) and make the solver's problem."""
+    @property
+    def friction(self) -> bool:
+        """Whether any cable has friction at the holes."""
+        return bool(self.mu.any())
+
+    def problem(self, pulls_mm: dict, tensions: dict, unloading: bool = False) -> Problem:
+        """Check the inputs ({name: mm}, {name: N}) and make the solver's problem; with
+        friction, on the loading branch or, ``unloading``, the releasing one."""
         for kind, named in (("pull", pulls_mm), ("tension", tensions)):
             for name in named:
                 if name not in self.names:
@@ -143,7 +159,8 @@ class RodModel:
                 assert self.ei is not None  # checked above
                 given[j] = float(t) / self.ei
         tensioned = np.array([name in tensions for name in self.names])
-        return Problem(held, pulls, given, self.node_phi, self.moment, tensioned)
+        sigma = (1.0 if unloading else -1.0) * self.mu if self.friction else None
+        return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
 
     def start(self) -> State:
         """The unloaded straight robot."""
@@ -169,7 +186,7 @@ class RodModel:
     def solve_path(self, problems: list[Problem], state: State | None = None, begin: Problem | None = None,
                    progress: Callable[[int, int], None] | None = None) -> list[State]:
         """States at each problem in turn, each continued from the one before."""
-        eq = Equations(self.grid, problems[0])
+        eq = (FrictionEquations if self.friction else Equations)(self.grid, problems[0])
         out: list[State] = []
         state = self.start() if state is None else state
         for i, prob in enumerate(problems):
@@ -213,20 +230,22 @@ class RodModel:
         targets = grid.rest_lengths - problem.pulls
         scale, t_unit, e_unit = (1.0, "EI/mm^2", "EI/mm") if self.ei is None else (self.ei, "N", "N mm")
         cables, residual = {}, 0.0
+        chords = segment_tensions(grid, state.u, state.tensions, problem.friction) * scale
         for j, cable in enumerate(self.cables):
             tension = float(state.tensions[j]) * scale
-            segs = (tension,) * int(grid.last[j])
+            segs = tuple(chords[j, :grid.last[j]].tolist())
+            mu = float(self.mu[j])
             if problem.held[j]:
                 gap = float(targets[j] - lengths[j])
                 if state.active[j] and abs(gap) > abs(residual):
                     residual = -gap
                 cables[cable.name] = CableState("held", float(problem.pulls[j]), tension, segs,
-                                                0.0 if state.active[j] else gap)
+                                                0.0 if state.active[j] else gap, mu)
             else:
                 mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
                 pull = float(grid.rest_lengths[j] - lengths[j])
                 cables[cable.name] = CableState(mode, pull if mode == "tension" else None, tension, segs,
-                                                0.0 if mode == "tension" else pull)
+                                                0.0 if mode == "tension" else pull, mu)
         holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
         first = self.cables[0].name
         energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
@@ -235,7 +254,8 @@ class RodModel:
             points=shape.p[disks], holes=holes[first] if self.routing_given else holes, frames=shape.frames[disks],
             tension=cables[first].tension, energy=energy * scale, tension_unit=t_unit, energy_unit=e_unit,
             length_residual_mm=residual, elements_per_segment=grid.m, iterations=state.iterations,
-            curvatures=state.u, cables=cables, loads=self.loads, state=state)
+            curvatures=state.u, cables=cables, loads=self.loads, state=state,
+            branch=None if problem.friction is None else ("unloading" if problem.friction.max() > 0 else "loading"))
 
 
 def rod_summary(profile: RodProfile) -> dict:
@@ -254,22 +274,33 @@ def rod_summary(profile: RodProfile) -> dict:
 
 def solve_rod_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict | None = None,
                      tensions_N: dict | None = None, loads: Loads = NO_LOADS,
-                     elements_per_segment: int = DEFAULT_ELEMENTS) -> RodProfile:
+                     elements_per_segment: int = DEFAULT_ELEMENTS, friction: float | dict | None = None,
+                     unloading: bool = False) -> RodProfile:
     """The rod's equilibrium with the cables in ``pulls_mm`` ({name: mm}) held at their pulls,
-    those in ``tensions_N`` ({name: N}) pulled with their tensions, the others free, under
-    ``loads``; continued from the unloaded straight robot. Raises InputError for bad input,
+    those in ``tensions_N`` ({name: N}) pulled with their tensions (the motor's, with friction),
+    the others free, under ``loads``; continued from the unloaded straight robot (and mu = 0).
+    ``friction``: mu for every cable, {name: mu}, or None for each cable's own ``friction``;
+    ``unloading``: the releasing branch (cables sliding towards the tip) instead of the pulling
+    one. Raises InputError for bad input, ConflictingPullsError when held cables lock the robot,
     SolverError (saying where it stopped) when no equilibrium follows."""
-    return sweep_rod_cables(robot, cables, [(pulls_mm or {}, tensions_N or {})], loads, elements_per_segment)[0]
+    return sweep_rod_cables(robot, cables, [(pulls_mm or {}, tensions_N or {})], loads, elements_per_segment,
+                            friction=friction, branches=["unloading" if unloading else "loading"])[0]
 
 
 def sweep_rod_cables(robot: Robot, cables: tuple[Cable, ...], inputs: list[tuple[dict, dict]],
                      loads: Loads = NO_LOADS, elements_per_segment: int = DEFAULT_ELEMENTS,
-                     progress: Callable[[int, int], None] | None = None) -> list[RodProfile]:
+                     progress: Callable[[int, int], None] | None = None, friction: float | dict | None = None,
+                     branches: list[str] | None = None) -> list[RodProfile]:
     """Shapes at a sequence of (pulls_mm, tensions_N) inputs, each continued from the one before
     (the first from the unloaded robot, ramping the loads in). Every input must hold and pull
-    the same cables. ``progress(done, total)`` is called after each shape."""
-    model = RodModel(robot, tuple(cables), loads, elements_per_segment)
-    problems = [model.problem(p, t) for p, t in inputs]
+    the same cables. ``progress(done, total)`` is called after each shape. With friction
+    (as in solve_rod_cables), ``branches`` says for each input "loading" or "unloading"
+    (default: loading): a there-and-back sweep turns from one to the other at the reversal."""
+    model = RodModel(robot, tuple(cables), loads, elements_per_segment, friction=friction)
+    branches = ["loading"] * len(inputs) if branches is None else list(branches)
+    if len(branches) != len(inputs) or not set(branches) <= {"loading", "unloading"}:
+        raise InputError("branches: one of 'loading' or 'unloading' for every input", field="branch")
+    problems = [model.problem(p, t, b == "unloading") for (p, t), b in zip(inputs, branches, strict=True)]
     if not problems:
         raise InputError("no inputs to solve", field="pull")
     keys = [(set(p), set(t)) for p, t in inputs]
@@ -277,3 +308,19 @@ def sweep_rod_cables(robot: Robot, cables: tuple[Cable, ...], inputs: list[tuple
         raise InputError("every step of a sweep must hold and pull the same cables", field="pull")
     states = model.solve_path(problems, progress=progress)
     return [model.profile(s, p) for s, p in zip(states, problems, strict=True)]
+
+
+def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | None) -> np.ndarray:
+    """Each cable's mu (C,): its own ``friction``, or ``friction`` for all (a number) or by
+    name ({name: mu}, the others their own)."""
+    mu = np.array([float(c.friction) for c in cables])
+    given = friction if isinstance(friction, dict) else ({} if friction is None else {c.name: friction for c in cables})
+    names = [c.name for c in cables]
+    for name, value in given.items():
+        if name not in names:
+            raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="friction")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(float(value)) or value < 0:
+            raise InputError(f"{value!r} is not a friction coefficient (a number >= 0)", field="friction")
+        mu[names.index(name)] = float(value)
+    return mu

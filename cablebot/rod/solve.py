@@ -55,6 +55,8 @@ class Problem:
     node_phi: np.ndarray
     moment: np.ndarray
     tensioned: np.ndarray | None = None  # (C,) bool: the cables given a tension (even 0)
+    #: (C,) capstan exponent per radian of turn: -mu pulling, +mu releasing (friction.py); None: none
+    friction: np.ndarray | None = None
 
     @property
     def loaded(self) -> bool:
@@ -133,6 +135,11 @@ class Equations:
         self._last = (shape, fraction, w_dead, f_dead)
         return shape, residual, g, scale
 
+    def columns(self, shape, grads):
+        """d residual / d tension of each cable (C, N, 3) at ``shape``: without friction, its
+        length gradient ``grads``."""
+        return grads
+
     def jacobian(self, shape, tensions, fraction):
         """The Jacobian (discrete.Jacobian) at a shape with these cable tensions (C,); the load
         sets of the evaluation that made ``shape`` are reused."""
@@ -210,7 +217,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         if jac is None:
             jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
         gmat = point.grads[idx].reshape(len(idx), n3)
-        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), gmat.T], axis=1))
+        bmat = eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3)  # gmat without friction
+        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
         du, jg = sol[:, 0], sol[:, 1:]
         d_t = np.zeros(0)
         schur = gmat @ jg
@@ -242,7 +250,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     if watch and kkt is None:  # converged at once: the stability check needs J
         jac = eq.jacobian(point.shape, point.tensions, fraction)
         gmat = point.grads[idx].reshape(len(idx), n3)
-        kkt = Kkt(jac, gmat, gmat @ jac.solve(gmat.T))
+        kkt = Kkt(jac, gmat, gmat @ jac.solve(eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3).T))
     return point, it, kkt if watch else None
 
 
@@ -294,6 +302,14 @@ def stable(state: State) -> bool:
     return jac.positive_definite(gmat, weight)
 
 
+def _between(a, b, s):
+    """Friction exponents along the path (None: frictionless)."""
+    if a is None and b is None:
+        return None
+    a = np.zeros_like(b) if a is None else a
+    return a + s * ((np.zeros_like(a) if b is None else b) - a)
+
+
 def continuation(eq: Equations, start: State, begin: Problem | None, end: Problem,
                  describe: Callable[[float], str], progress: Callable[[float], None] | None = None,
                  previous: State | None = None, behind: float = 0.0) -> State:
@@ -318,7 +334,8 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
         mix = Problem(end.held, base.pulls + target * (end.pulls - base.pulls),
                       base.tensions + target * (end.tensions - base.tensions),
                       base.node_phi + target * (end.node_phi - base.node_phi),
-                      base.moment + target * (end.moment - base.moment), end.tensioned)
+                      base.moment + target * (end.moment - base.moment), end.tensioned,
+                      _between(base.friction, end.friction, target))
         eq.problem = mix
         guess = state
         if len(history) >= 2 and history[-1].fraction != history[-2].fraction:  # secant predictor

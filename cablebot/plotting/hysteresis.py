@@ -1,0 +1,51 @@
+"""The hysteresis figure of a there-and-back sweep with friction (``sweep --return``): the tip
+deflection and the motor's tension against the pull, the loading branch out and the
+unloading branch back, arrows along each."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .style import PULL_STOPS, FigureStyle, drawing, new_figure, nice_ticks, save, wrap
+
+#: The branches' colours and lines: loading dark blue, unloading light blue dashed.
+_BRANCHES = {"loading": (PULL_STOPS[2], "-"), "unloading": (PULL_STOPS[0], "--")}
+
+
+def hysteresis_figure(pulls_mm, deflection_mm, tension, branches, tension_unit: str, title: str, path, *,
+                      style: FigureStyle | None = None, fmt: str = "png"):
+    """Write the hysteresis figure: tip deflection (mm) and motor tension against the pull,
+    one line per branch with arrows in the direction of travel.
+
+    pulls_mm, deflection_mm, tension, branches: (P,) each, in sweep order (out, then back);
+    branches holds "loading" or "unloading"; tension_unit: "N" or "EI/mm^2". ``path``: a file
+    name or binary file object, written in ``fmt``. Returns the Figure, already saved."""
+    style = style or FigureStyle()
+    pulls, branches = np.asarray(pulls_mm, float), np.asarray(branches)
+    column = style.size == "column"
+    with drawing(style):
+        fig = new_figure(style, 2.3 if column else 0.32 * style.width_in)
+        axes = fig.subplots(1, 2)
+        for ax, values, label in ((axes[0], np.asarray(deflection_mm, float), "tip deflection (mm)"),
+                                  (axes[1], np.asarray(tension, float), f"motor tension ({tension_unit})")):
+            for name, (colour, line) in _BRANCHES.items():
+                picked = np.flatnonzero(branches == name)
+                if not len(picked):
+                    continue
+                if name == "unloading" and picked[0] > 0:  # from where loading stopped: the jump at the reversal
+                    picked = np.concatenate([[picked[0] - 1], picked])
+                x, y = pulls[picked], values[picked]
+                ax.plot(x, y, color=colour, ls=line, lw=style.lw(1.6), label=name)
+                if len(x) > 2:  # an arrow head 40% along the branch, pointing the way the sweep went
+                    k = min(len(x) - 2, 4 * len(x) // 10)
+                    ax.annotate("", xy=(x[k] + 0.01 * (x[k + 1] - x[k]), y[k] + 0.01 * (y[k + 1] - y[k])),
+                                xytext=(x[k], y[k]), arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0,
+                                                                 "mutation_scale": 16 * style.scale})
+            ax.set_xlabel("pull (mm)")
+            ax.set_ylabel(label)
+            ax.grid(True, alpha=0.5)
+            nice_ticks(ax, 0.4 * style.width_in, "x", style)
+        axes[0].legend(loc="upper left")
+        fig.suptitle(wrap(f"{title}: friction hysteresis", style))
+        save(fig, path, fmt, style)
+    return fig
