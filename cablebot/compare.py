@@ -225,6 +225,8 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     """
     measured.check_disks(robot.n)
     if rod is not None:
+        if cables is None or cable is None:
+            raise InputError("the rod model compares a routing file's cables: give cables and cable", field="cable")
         return _compare_rod(robot, cables, cable, measured, register, fit, rod)
     model = model_of(robot, routing, cables, cable)
     limit = max_pull(robot, routing)

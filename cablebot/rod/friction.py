@@ -83,7 +83,8 @@ class FrictionJacobian:
     def __init__(self, base, cols: np.ndarray, rows: np.ndarray) -> None:
         self.base, self.cols, self.rows = base, cols, rows
         self.blocks = base.blocks
-        self._z = self._cap_inv = None
+        self._z: np.ndarray | None = None
+        self._cap_inv: np.ndarray | None = None
 
     @property
     def unloaded(self) -> bool:
@@ -99,6 +100,7 @@ class FrictionJacobian:
 
     def solve(self, rhs):
         self.factor()
+        assert self._z is not None and self._cap_inv is not None
         x = self.base.solve(rhs)
         return x - self._z @ (self._cap_inv @ (self.rows @ x))
 
