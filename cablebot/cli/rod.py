@@ -4,6 +4,7 @@ lines."""
 
 from __future__ import annotations
 
+import math
 from typing import Annotated
 
 import typer
