@@ -197,6 +197,8 @@ def solve_rod(spec, pulls: dict, elements: int, many: list | None = None, progre
     check_elements(elements, spec.robot)
     if len(spec.cables) > 1:
         raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
+    if spec.cables[0].friction > 0:  # this one-cable rod is frictionless: solve and sweep take friction
+        raise InputError("this command draws the frictionless rod; solve and sweep take friction", field="friction")
     if many is not None:
         return solve_rod_pulls(spec.robot, spec.routing, many, elements, progress=progress)
     return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements)

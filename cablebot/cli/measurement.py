@@ -26,7 +26,7 @@ from .common import (
     run_json,
 )
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
-from .rod import FrictionOpt, UnloadingOpt, needs_mechanics, with_friction
+from .rod import FrictionOpt, UnloadingOpt, has_friction, needs_mechanics, with_friction
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.*", "run.json")  # the table and the figure in any format
@@ -200,6 +200,8 @@ def contrast(
     folder_target(folder, owned, [routing_file])
     if len(spec.cables) > 1:
         raise InputError("the mechanics model takes one cable (this file has several)", field="cables")
+    if has_friction(spec):
+        raise InputError("contrast compares the frictionless rod; solve and sweep take friction", field="friction")
     check_elements(elements, spec.robot)
     kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
     keys = ["pull_mm", "max_distance_mm", "max_hole_distance_mm", "tip_distance_mm", "kinematic_deflection_mm",

@@ -154,7 +154,7 @@ def summary_lines(profile) -> list[str]:
                                                           else how)
         lines.append(f"  cable {name}: {given}; pull {pull}, tension {c.tension:.6g} {unit}, "
                      f"slack {c.slack_mm:.4f} mm")
-        if c.friction > 0 and c.segment_tensions:
+        if c.friction > 0 and c.tension > 0:
             lines.append(f"    friction mu {c.friction:g} ({profile.branch}): segment tensions "
                          f"{c.segment_tensions[0]:.6g} at the base to {c.segment_tensions[-1]:.6g} {unit} at disk "
                          f"{len(c.segment_tensions)}")
