@@ -193,7 +193,7 @@ def test_dead_runs_temporaries_are_removed_by_the_next_write(work):
 def test_sweep_progress_tracks_solving_and_writing(work, monkeypatch):
     """Issue 12 point 8: the bar advances chunk by chunk, each step after that chunk's rows are
     in profiles.csv, and ends at the total."""
-    import cablebot.cli.shape as shape
+    import cablebot.cli.sweep as shape
 
     seen = []
 

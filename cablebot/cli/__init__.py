@@ -17,6 +17,7 @@ from .common import app
 # Importing a module registers its commands, in this order in --help.
 # isort: off
 from . import shape  # noqa: F401, E402
+from . import sweep  # noqa: F401, E402
 from . import measurement  # noqa: F401, E402
 from . import inverse  # noqa: F401, E402
 from . import init  # noqa: F401, E402

@@ -1,4 +1,4 @@
-"""The shape commands: solve, info, sweep and plot."""
+"""The shape commands: solve, info and plot (sweep has its own module)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import InputError, UnreachablePullError
+from ..errors import InputError
 from . import figures
 from .common import (
     DEFAULT_ELEMENTS,
@@ -20,27 +20,20 @@ from .common import (
     PullOpt,
     RoutingArg,
     app,
-    check_sweep_size,
     clean_errors,
     err,
     load,
     parse_pulls,
-    progress,
-    run_json,
     solve_rod,
-    strict_float,
-    strict_int,
 )
 from .rod import (
     FrictionOpt,
     TensionOpt,
     UnloadingOpt,
-    hysteresis,
     needs_mechanics,
     parse_tensions,
     solve_rod_profile,
     summary_lines,
-    sweep_rod_profiles,
     uses_general_rod,
     with_friction,
 )
@@ -206,199 +199,6 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
         out.print(f"largest reachable pull: {floor_text(limit)} mm")
         out.print(f"largest physically possible pull: {floor_text(physical or 0.0)} mm (approximate, to 1e-6 mm: "
                   "beyond it the backbone or a disk goes below the base plane, or disks pass through each other)")
-
-
-@app.command()
-@clean_errors
-def sweep(
-    routing_file: RoutingArg,
-    start: Annotated[float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False,
-                                         parser=strict_float)],
-    stop: Annotated[float, typer.Option("--stop", metavar="MM", help="Last pull, mm (included when on the grid).",
-                                        show_default=False, parser=strict_float)],
-    step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.",
-                                               parser=strict_float)] = None,
-    num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.",
-                                            parser=strict_int)] = None,
-    cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
-                                              help="With several cables: the cable to sweep.")] = None,
-    pull: Annotated[list[str] | None, typer.Option(
-        "-d", "--pull", metavar="NAME=MM", show_default=False,
-        help="With several cables: hold another cable at this pull (repeat); the rest are free.")] = None,
-    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
-                                                help="Folder for tip.csv and profiles.csv. "
-                                                     "Default outputs/<stem>_sweep/.")] = None,
-    plot: figures.PlotOpt = False,
-    figure: figures.figure_opt("sweep.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
-    animate: figures.AnimateOpt = None,
-    frames: figures.FramesOpt = 60,
-    model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    size: figures.SizeOpt = figures.Size.screen,
-    dpi: figures.DpiOpt = None,
-    view: figures.ViewOpt = None,
-    no_disks: figures.NoDisksOpt = False,
-    tension: TensionOpt = None,
-    friction: FrictionOpt = None,
-    unloading: UnloadingOpt = False,
-    back: Annotated[bool, typer.Option(
-        "--return", help="Mechanics model: out to --stop on the loading branch and back on the unloading one "
-                         "(tip.csv's branch column); --plot draws the hysteresis loop.")] = False,
-) -> None:
-    """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
-
-    Pulls past the largest reachable one are not solved: the rest is written and the exit
-    code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
-    With friction (mechanics model) tip.csv has a branch column, loading or unloading.
-
-    Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot --animate sweep.gif
-    """
-
-    from ..kinematics import check_pulls, pull_grid
-    from ..output import SweepTables, folder_target, output_folder
-
-    spec = with_friction(load(routing_file), friction, unloading)
-    names = [c.name for c in spec.cables]
-    if back and model is not Model.mechanics:
-        raise InputError("the kinematic model has no friction, so no way back that differs: --return needs "
-                         "--model mechanics", field="option --return")
-    if len(names) > 1 and cable is None:
-        raise InputError(f"this file has cables {', '.join(names)}: name the one to sweep with --cable",
-                         field="option --cable")
-    if cable is not None and cable not in names:
-        raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
-    folder = output or Path("outputs") / f"{spec.stem}_sweep"
-    style = figures.figure_style(size, dpi, view, no_disks)
-    drawn, movie = figures.sweep_targets(plot, figure, animate, [routing_file])
-    owned = (*SWEEP_FILES, *(name for t in (drawn, movie) if t is not None for name in t.owned()))
-    folder_target(folder, owned, [routing_file])
-    check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and len(names) == 1)
-    pulls = check_pulls(pull_grid(start, stop, step, num))
-    held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
-    if cable in held:
-        raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
-    tensions = parse_tensions(tension, spec.cables)
-    needs_mechanics(spec, tensions, model is Model.mechanics)
-    if (cable or names[0]) in tensions:
-        raise InputError(f"cable {cable or names[0]!r} is the one swept; pull only the others with -t",
-                         field="option -t")
-    began = time.perf_counter()
-    shapes, failure, extra, labels = None, None, {}, {}
-    if model is Model.mechanics:
-        rods, pulls, extra, labels = sweep_rod_profiles(spec, cable or names[0], pulls, held, tensions, elements,
-                                                        unloading, back)
-        shapes = _stack(rods, names)
-    elif len(names) > 1:
-        shapes, failure = _sweep_cables(spec, cable, held, pulls)
-    with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
-        with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file, \
-                SweepTables(tip_file, profiles_file, names, list(extra), ["physical"], parallel=_parallel(len(pulls)),
-                            on_written=None if advance is None else lambda done: advance(done, len(pulls)),
-                            label_names=list(labels)) as tables:
-            if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
-                shapes, failure = _sweep_one(spec, pulls, tables)
-            else:
-                _write_stacked(tables, pulls, shapes, extra, labels)
-        solved = pulls[:tables.rows]
-        if drawn is not None and back:
-            with drawn.open(out) as f:
-                hysteresis(solved, shapes, extra, labels, rods[0], cable or names[0], spec, f, style, drawn.fmt)
-        elif drawn is not None:
-            from ..plotting import sweep_figure
-            with drawn.open(out) as f:
-                sweep_figure(solved, shapes["tips"], shapes["deflection"], shapes["bend"], spec.name or spec.stem, f,
-                             style=style, fmt=drawn.fmt)
-        if movie is not None:
-            with movie.open(out) as f:
-                figures.animation(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
-        out.write_text("run.json", run_json({"routing_file": routing_file}))
-    elapsed = time.perf_counter() - began
-    err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
-              f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm")
-    elsewhere = [str(t.path) for t in (drawn, movie) if t is not None and not t.inside]
-    err.print("  wrote " + ", ".join(out.shown_paths() + elsewhere))
-    if failure is not None:
-        raise failure
-
-
-#: Every file a sweep writes into its folder (the set replaced as a whole).
-SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its figure, animation in any format
-#: Pulls solved and written per step of a one-cable sweep: bounds memory (about 3 KiB a pull
-#: while solving) and paces the progress bar.
-SWEEP_CHUNK = 10_000
-#: From this many pulls on, a forked process formats profiles.csv while the next pulls are
-#: solved (formatting numbers is most of a big sweep's time; bench/bench_sweep.py).
-PARALLEL_FROM = 2 * SWEEP_CHUNK
-
-
-def _parallel(count: int) -> bool:
-    import os
-
-    return count >= PARALLEL_FROM and (os.cpu_count() or 1) > 1 and hasattr(os, "fork")
-
-
-def _sweep_one(spec, pulls, tables):
-    """One cable: the batch solver up to the largest reachable pull, chunk by chunk into the
-    tables; returns the tip path (for the figure), the largest residual and any failure."""
-    import numpy as np
-
-    from ..kinematics import max_pull, solve_pulls
-
-    limit = max_pull(spec.robot, spec.routing)
-    reachable = pulls[pulls <= limit]
-    if len(reachable) == 0:
-        raise UnreachablePullError(float(pulls[0]), limit)
-    tips, deflection, bend, residual = [], [], [], 0.0
-    for first in range(0, len(reachable), SWEEP_CHUNK):
-        r = solve_pulls(spec.robot, spec.routing, reachable[first:first + SWEEP_CHUNK])
-        tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg,
-                   flags={"physical": r.physical})
-        tips.append(r.points[:, -1])
-        deflection.append(r.deflection_mm)
-        bend.append(r.tip_bend_deg)
-        residual = max(residual, float(abs(r.residuals).max()))
-    failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
-    return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "bend": np.concatenate(bend),
-            "residual": residual}, failure
-
-
-def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
-    """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
-    from ..physical import physical_flags
-
-    count = len(shapes["points"])
-    pulls = pulls[:count]
-    for first in range(0, count, SWEEP_CHUNK):
-        part = slice(first, first + SWEEP_CHUNK)
-        tables.add(pulls[part], shapes["points"][part], {k: h[part] for k, h in shapes["holes"].items()},
-                   shapes["normals"][part], shapes["deflection"][part], shapes["bend"][part],
-                   {k: v[part] for k, v in extra.items()},
-                   {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])},
-                   {k: v[part] for k, v in (labels or {}).items()})
-
-
-def _sweep_cables(spec, cable, held, pulls):
-    """Several cables: the sweep up to the first pull no shape satisfies."""
-    from ..cables import sweep_cable
-
-    shapes, failure = sweep_cable(spec.robot, spec.cables, cable, held, pulls)
-    return _stack(shapes, [c.name for c in spec.cables]), failure
-
-
-def _stack(shapes, names) -> dict:
-    """Single profiles of a sweep stacked: points, normals, every cable's holes, tip
-    deflection and bend, and the largest cable-length residual."""
-    import numpy as np
-
-    from ..output import cable_holes
-
-    return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
-            "frames": np.array([s.frames for s in shapes]), "robot": shapes[0].robot,
-            "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
-            "deflection": np.array([s.deflection_mm for s in shapes]),
-            "tips": np.array([s.tip for s in shapes]),
-            "bend": np.array([s.tip_bend_deg for s in shapes]),
-            "residual": max(s.max_residual_mm for s in shapes), "shape": shapes.__getitem__}
 
 
 @app.command()
