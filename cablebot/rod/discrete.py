@@ -58,27 +58,18 @@ def _powers(theta):
     return out
 
 
-def _coefficients(theta):
-    """sin t/t, (1 - cos t)/t^2 and (t - sin t)/t^3 of rotation angles t (N,), as (N, 3)."""
-    out = _powers(theta) @ _TAYLOR[:, :3]
+def _coefficients(theta, columns: slice):
+    """Of rotation angles t (N,): sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the derivatives
+    over t of the last two, divided by t; the ``columns`` of those five, (N, k)."""
+    out = _powers(theta) @ _TAYLOR[:, columns]
     if theta.max(initial=0.0) < _SERIES:  # the usual case: every element turns by less
         return out
     big = theta >= _SERIES
     t = theta[big]
     sin, cos = np.sin(t), np.cos(t)
-    out[big] = np.stack([sin / t, (1 - cos) / t**2, (t - sin) / t**3], axis=1)
-    return out
-
-
-def _derivatives(theta):
-    """The derivatives over t of (1 - cos t)/t^2 and (t - sin t)/t^3, divided by t, as (N, 2)."""
-    out = _powers(theta) @ _TAYLOR[:, 3:]
-    if theta.max(initial=0.0) < _SERIES:
-        return out
-    big = theta >= _SERIES
-    t = theta[big]
-    sin, cos = np.sin(t), np.cos(t)
-    out[big] = np.stack([(t * sin - 2 * (1 - cos)) / t**4, (t * (1 - cos) - 3 * (t - sin)) / t**5], axis=1)
+    exact = np.stack([sin / t, (1 - cos) / t**2, (t - sin) / t**3, (t * sin - 2 * (1 - cos)) / t**4,
+                      (t * (1 - cos) - 3 * (t - sin)) / t**5], axis=1)
+    out[big] = exact[:, columns]
     return out
 
 
@@ -109,7 +100,7 @@ class Shape:
         n_el = len(u)
         phi = grid.h * u
         self.theta = np.sqrt(_dot(phi, phi))
-        coef = _coefficients(self.theta)
+        coef = _coefficients(self.theta, slice(0, 3))
         self.phi, self.b, self.cc = phi, coef[:, 1], coef[:, 2]
         k = hat(phi)
         k2 = k @ k
@@ -327,7 +318,7 @@ class Grid:
     def _jr_derivative(shape: Shape, body):
         """d (J_r(phi)^T b) / d phi at fixed b, (N, 3, 3)."""
         phi, b, c = shape.phi, shape.b[:, None, None], shape.cc[:, None, None]
-        db, dc = _derivatives(shape.theta).T
+        db, dc = _coefficients(shape.theta, slice(3, 5)).T
         pxb = _cross(phi, body)
         ppb = _cross(phi, pxb)
         pb = _dot(phi, body)[:, None, None]
