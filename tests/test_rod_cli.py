@@ -84,3 +84,28 @@ def test_a_mechanics_sweep_of_the_two_section_robot(tmp_path):
     assert r.exit_code == 0, r.stderr
     header = (tmp_path / "s" / "tip.csv").read_text().splitlines()[0]
     assert "s2a_tension_N" in header and "s1b_tension_N" in header
+
+
+def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
+    """plot --model mechanics takes what solve takes: several cables, and a one-cable file's loads
+    (the rod drawn is the loaded one, not the unloaded one-cable rod); the kinematic model refuses
+    the loads rather than drawing without them."""
+    from cablebot.cli.shape import _rod_shapes
+    from cablebot.routing_file import load_routing_file
+
+    one = tmp_path / "one.yaml"
+    one.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4}\nrouting: {phi: 0}\n"
+                   "loads: {gravity_m_s2: [-9.81, 0, 0], backbone_mass_g: 3.0}\n")
+    r = run("solve", one, "--model", "mechanics", "-d", "3", "--json", "-o", tmp_path / "p.csv")
+    tip = json.loads(r.stdout)["tip_mm"]
+    drawn = _rod_shapes(load_routing_file(one), [{"cable": 0.0}, {"cable": 3.0}], 20)
+    assert drawn[1].tip.tolist() == pytest.approx(tip, abs=1e-9)
+    r = run("solve", one, "--model", "mechanics", "-d", "0", "--json", "-o", tmp_path / "p0.csv")
+    sag = json.loads(r.stdout)["tip_mm"]  # unpulled (the cable held at 0), it sags under its weight
+    assert drawn[0].tip.tolist() == pytest.approx(sag, abs=1e-9) and sag[0] < -0.5
+    for args in (["-d", "3"], ["-d", "3", "--model", "both"]):
+        assert run("plot", one, *args, "-o", tmp_path / "k.png").exit_code == 2
+    assert not (tmp_path / "k.png").exists()
+    assert run("plot", one, "-d", "3", "--model", "mechanics", "-o", tmp_path / "m.png").exit_code == 0
+    r = run("plot", TWO, "-d", "s2a=3", "--model", "mechanics", "-o", tmp_path / "two.png")
+    assert r.exit_code == 0, r.stderr

@@ -252,11 +252,11 @@ def test_the_friction_jacobian_matches_finite_differences_and_its_solves_the_den
     assert any(definite) and not all(definite)
 
 
-def test_the_frictionless_commands_refuse_a_file_with_friction(tmp_path):
+def test_contrast_refuses_a_file_with_friction_and_plot_draws_the_loading_branch(tmp_path):
     routing = tmp_path / "f.yaml"
     routing.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12}\nrouting: {phi: 30, friction: 0.2}\n")
-    for args in (["plot", routing, "--model", "mechanics", "-d", "5", "-o", tmp_path / "p.png"],
-                 ["contrast", routing, "-d", "5", "-o", tmp_path / "c"]):
-        r = run(*args)
-        assert r.exit_code == 2 and "solve and sweep take friction" in r.output.replace("\n", " ")
-    assert not (tmp_path / "p.png").exists() and not (tmp_path / "c").exists()
+    r = run("contrast", routing, "-d", "5", "-o", tmp_path / "c")
+    assert r.exit_code == 2 and "this file has friction" in r.output.replace("\n", " ")
+    assert not (tmp_path / "c").exists()
+    r = run("plot", routing, "--model", "mechanics", "-d", "5", "-o", tmp_path / "p.png")
+    assert r.exit_code == 0 and (tmp_path / "p.png").exists()

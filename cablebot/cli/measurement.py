@@ -198,10 +198,13 @@ def contrast(
     drawn = FigureTarget(figure, "contrast.png", inputs=[routing_file])
     owned = (*CONTRAST_FILES, *drawn.owned())
     folder_target(folder, owned, [routing_file])
-    if len(spec.cables) > 1:
-        raise InputError("the mechanics model takes one cable (this file has several)", field="cables")
-    if has_friction(spec):
-        raise InputError("contrast compares the frictionless rod; solve and sweep take friction", field="friction")
+    if len(spec.cables) > 1 or spec.cables[0].end_disk is not None:
+        raise InputError("contrast takes one cable fixed to the tip (this file has several cables or an end_disk); "
+                         "solve it with --model kinematic and with --model mechanics instead", field="cables")
+    if not spec.loads.empty or has_friction(spec):  # the kinematic side has no forces to compare under
+        raise InputError("contrast compares the two models without forces; this file has "
+                         f"{'loads' if not spec.loads.empty else 'friction'}: solve it with --model mechanics",
+                         field="loads" if not spec.loads.empty else "friction")
     check_elements(elements, spec.robot)
     kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
     keys = ["pull_mm", "max_distance_mm", "max_hole_distance_mm", "tip_distance_mm", "kinematic_deflection_mm",

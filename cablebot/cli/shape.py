@@ -241,24 +241,22 @@ def plot(
         figures.check_html(model is PlotModel.both)
     spec = load(routing_file)
     style = figures.figure_style(size, dpi, view, no_disks)
-    overlay = None
-    if len(spec.cables) == 1:
-        from ..kinematics import solve_pulls
+    needs_mechanics(spec, {}, model is PlotModel.mechanics)  # the kinematic shape has no loads nor friction
+    names = [c.name for c in spec.cables]
+    if len(names) == 1:
         pulls = sorted({0.0, *(mm for p in pull for mm in parse_pulls([p], spec.cables).values())})
-        if model is not PlotModel.mechanics:
-            result = solve_pulls(spec.robot, spec.routing, pulls)
-            shapes: list = [result.profile(i) for i in range(len(result))]
-        if model is not PlotModel.kinematic:
-            rods = solve_rod(spec, {}, elements, many=pulls)
-            shapes, overlay = (rods, None) if model is PlotModel.mechanics else (shapes, rods)
+        sets = [{names[0]: p} for p in pulls]
         said = ", ".join(f"{p:g}" for p in pulls) + " mm"
     else:
-        from ..cables import solve_cables
-        if model is not PlotModel.kinematic:
-            raise InputError("the mechanics model takes one cable (this file has several)", field="option --model")
         given = parse_pulls(pull, spec.cables)
-        shapes = [solve_cables(spec.robot, spec.cables, {}), solve_cables(spec.robot, spec.cables, given)]
+        sets = [dict.fromkeys(given, 0.0), given]  # the unpulled robot, then the pulls
         said = ", ".join(f"{n} {mm:g} mm" for n, mm in given.items())
+    shapes = overlay = None
+    if model is not PlotModel.mechanics:
+        shapes = _kinematic_shapes(spec, sets)
+    if model is not PlotModel.kinematic:
+        rods = _rod_shapes(spec, sets, elements)
+        shapes, overlay = (rods, None) if shapes is None else (shapes, rods)
     target = output or Path("outputs") / f"{spec.stem}.png"
     title = spec.name or spec.stem
     if spec.description:
@@ -270,3 +268,27 @@ def plot(
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
 
 
+
+
+def _kinematic_shapes(spec, sets: list[dict]) -> list:
+    """The kinematic shapes at each set of pulls ({name: mm}): one cable in one batch."""
+    if len(spec.cables) == 1:
+        from ..kinematics import solve_pulls
+
+        result = solve_pulls(spec.robot, spec.routing, [s[spec.cables[0].name] for s in sets])
+        return [result.profile(i) for i in range(len(result))]
+    from ..cables import solve_cables
+
+    return [solve_cables(spec.robot, spec.cables, s) for s in sets]
+
+
+def _rod_shapes(spec, sets: list[dict], elements: int) -> list:
+    """The rod's shapes at each set of pulls, continued one from the other: the one-cable rod
+    as before, else the general rod with the file's cables, end disks, loads and friction."""
+    if not uses_general_rod(spec, {}):
+        return solve_rod(spec, {}, elements, many=[s[spec.cables[0].name] for s in sets])
+    from ..rod import sweep_rod_cables
+    from .common import check_elements
+
+    check_elements(elements, spec.robot)
+    return sweep_rod_cables(spec.robot, spec.cables, [(s, {}) for s in sets], spec.loads, elements)
