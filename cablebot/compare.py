@@ -186,7 +186,7 @@ class RodOptions:
 def model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = None):
     """The model compare uses: pulls (P,) -> sweep. One cable: the batch solver; with several
     cables, ``cable`` pulled and the others free (CableSweep)."""
-    if cables is None or len(cables) == 1:
+    if cables is None or (len(cables) == 1 and cables[0].last_disk(robot) == robot.n):
         return lambda pulls: solve_pulls(robot, routing, pulls)
     return lambda pulls: CableSweep(robot, cables, cable, pulls)  # type: ignore[arg-type]  # the caller names it
 

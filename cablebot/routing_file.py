@@ -55,6 +55,12 @@ class RoutingFile:
         return self.cables[0].routing
 
     @property
+    def single(self) -> bool:
+        """One cable, fixed to the tip: the paper's model, which the one-cable solvers solve (a
+        lone cable that ends part-way goes through the several-cables solver, which knows end disks)."""
+        return len(self.cables) == 1 and self.cables[0].last_disk(self.robot) == self.robot.n
+
+    @property
     def stem(self) -> str:
         return self.path.stem
 

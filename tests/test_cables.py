@@ -210,3 +210,35 @@ def test_two_straight_cables_ending_at_different_disks_give_two_arcs(pa, pb):
     section2, _ = arc(section1[-1], frame5, 2 * math.asin(sb / 16), math.pi / 2, 4)
     assert np.abs(profile.points[1:] - np.concatenate([section1, section2])).max() < 1e-9
     assert profile.max_residual_mm < 1e-9
+
+
+def test_a_lone_cable_that_ends_part_way_is_solved_with_its_end_disk(tmp_path):
+    """A file with one cable fixed to disk 5 of 9: every command solves it with the end disk
+    (MODEL.md's arc over disks 0..5, straight above), never as the paper's one cable to the tip."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from cablebot.cli import app
+
+    n, a, l0, k_end, pull = 9, 8.0, 20.0, 5, 3.0
+    (tmp_path / "e.yaml").write_text(f"robot: {{L0: {n * l0:g}, n: {n}, a: {a:g}, holes: 12}}\n"
+                                     f"cables:\n  - {{name: A, start_hole: 0, phi: 0, end_disk: {k_end}}}\n")
+    turn = 2 * np.arcsin(pull / (2 * k_end * a))
+    angles = [(k + 0.5) * turn if k < k_end else k_end * turn for k in range(n)]
+    expected = np.cumsum([[0, 0, 0]] + [[l0 * np.sin(t), 0, l0 * np.cos(t)] for t in angles], axis=0)
+
+    def run(*args):
+        return CliRunner().invoke(app, [str(v) for v in args])
+
+    r = run("solve", tmp_path / "e.yaml", "-d", pull, "--json", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 0, r.output
+    np.testing.assert_allclose(json.loads(r.stdout)["points_mm"], expected, atol=1e-9)
+    r = run("sweep", tmp_path / "e.yaml", "--start", 0, "--stop", pull, "--num", 2, "-o", tmp_path / "sw")
+    assert r.exit_code == 0, r.output
+    tip_row = (tmp_path / "sw" / "tip.csv").read_text().splitlines()[-1].split(",")
+    np.testing.assert_allclose([float(v) for v in tip_row[1:4]], expected[-1], atol=1e-9)
+    r = run("reach", tmp_path / "e.yaml", "--tip", *expected[-1], "--json", "-o", tmp_path / "r.csv")
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout)["distance_mm"] < 1e-6
+    assert run("plot", tmp_path / "e.yaml", "-d", pull, "-o", tmp_path / "e.png").exit_code == 0

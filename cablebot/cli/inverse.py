@@ -26,6 +26,7 @@ from .common import (
     run_json,
     strict_float,
 )
+from .rod import needs_mechanics
 
 if TYPE_CHECKING:
     from ..design import Candidate
@@ -95,13 +96,16 @@ def reach(
     if output is not None:
         file_target(output, [routing_file])
     spec = load(routing_file)
+    needs_mechanics(spec, {}, False)  # reach solves the kinematic model: no loads, no friction
     target = _target(tip, normal, weight)
     names = _parse_names(cables)
     path = output or f"outputs/{spec.stem}_reach.csv"
     body = {"routing_file": str(routing_file), "target_mm": target.tip_mm.tolist(),
             "target_normal": None if normal is None else target.normal.tolist(),
             "weight_mm": None if normal is None else target.weight_mm}
-    if len(spec.cables) > 1 or (names and names != [spec.cables[0].name]):
+    if not spec.single or (names and names != [spec.cables[0].name]):
+        if names is None and len(spec.cables) == 1:  # one cable that ends part-way
+            names = [spec.cables[0].name]
         if names is None:
             raise InputError(f"this file has cables {', '.join(c.name for c in spec.cables)}: name the cables to "
                              "pull with --cables A,B", field="option --cables")

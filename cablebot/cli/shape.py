@@ -83,7 +83,7 @@ def solve(
         label = number_text(profile.pull_mm) if not isinstance(profile.holes, dict) else "_".join(
             [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
             + [f"{n}t{number_text(t)}" for n, t in tensions.items()]) or "loads"
-    elif len(spec.cables) == 1:
+    elif spec.single:
         from ..kinematics import solve as solve_profile
         profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
         label = number_text(profile.pull_mm)
@@ -112,7 +112,7 @@ def solve(
                       f"energy {profile.energy:.6g} {profile.energy_unit}")
             for line in summary_lines(profile):
                 err.print(line)
-    elif len(spec.cables) == 1:
+    elif spec.single:
         # (the largest reachable pull is not traced for a summary: `info` gives it)
         err.print(f"{routing_file}: pull {profile.pull_mm:g} mm")
     else:
@@ -136,7 +136,7 @@ def _tip_jacobian(spec, profile, pulls) -> dict:
     """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model."""
     if hasattr(profile, "tension"):
         raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
-    if len(spec.cables) == 1:
+    if spec.single:
         from ..reach import tip_jacobian
         return {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm).tolist()}
     from ..sensitivity import cables_tip_jacobian
@@ -161,7 +161,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
     spec = load(routing_file)
     robot = spec.robot
     lengths = [cable_segment_lengths(robot, c.routing) for c in spec.cables]
-    limit = max_pull(robot, spec.routing) if len(spec.cables) == 1 else None
+    limit = max_pull(robot, spec.routing) if spec.single else None
     physical = largest_physical_pull(robot, spec.routing) if limit is not None else None
     if json_:
         cables = {c.name: {"start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
@@ -261,7 +261,8 @@ def plot(
     title = spec.name or spec.stem
     if spec.description:
         title += f"\n{spec.description}"
-    labels = None if len(spec.cables) == 1 else ["unpulled", said]
+    labels = None if spec.single else ["unpulled" if not any(s.values()) else
+                                       ", ".join(f"{n} {mm:g} mm" for n, mm in s.items()) for s in sets]
     data = figures.profiles_bytes(shapes, title, labels, overlay, style, fmt)  # whole before the target is touched
     with open_output(target, binary=True, inputs=[routing_file]) as f:
         f.write(data)
@@ -272,7 +273,7 @@ def plot(
 
 def _kinematic_shapes(spec, sets: list[dict]) -> list:
     """The kinematic shapes at each set of pulls ({name: mm}): one cable in one batch."""
-    if len(spec.cables) == 1:
+    if spec.single:
         from ..kinematics import solve_pulls
 
         result = solve_pulls(spec.robot, spec.routing, [s[spec.cables[0].name] for s in sets])

@@ -103,7 +103,7 @@ def sweep(
     drawn, movie = figures.sweep_targets(plot, figure, animate, [routing_file])
     owned = (*SWEEP_FILES, *(name for t in (drawn, movie) if t is not None for name in t.owned()))
     folder_target(folder, owned, [routing_file])
-    check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and len(names) == 1)
+    check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and spec.single)
     pulls = check_pulls(pull_grid(start, stop, step, num))
     held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
     if cable in held:
@@ -119,8 +119,8 @@ def sweep(
         rods, pulls, extra, labels = sweep_rod_profiles(spec, cable or names[0], pulls, held, tensions, elements,
                                                         unloading, back)
         shapes = _stack(rods, names)
-    elif len(names) > 1:
-        shapes, failure = _sweep_cables(spec, cable, held, pulls)
+    elif not spec.single:
+        shapes, failure = _sweep_cables(spec, cable or names[0], held, pulls)
     with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
         with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file, \
                 SweepTables(tip_file, profiles_file, names, list(extra), ["physical"], parallel=_parallel(len(pulls)),
