@@ -87,7 +87,12 @@ def test_help_wraps_each_paragraph_as_a_whole(name):
         assert paragraph in lines, paragraph
 
 
-def test_shell_completion_is_on():
+def test_shell_completion_is_on(monkeypatch):
+    import shellingham
+
+    # --show-completion detects the shell from the parent processes, which under a test runner
+    # need not be a shell at all: say it is bash, so the test does not depend on who started it
+    monkeypatch.setattr(shellingham, "detect_shell", lambda *a, **k: ("bash", "/bin/bash"))
     r = runner.invoke(app, [], prog_name="cablebot",
                       env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot so", "COMP_CWORD": "1"})
     assert r.stdout.split() == ["solve"]
