@@ -102,3 +102,18 @@ def test_shell_completion_is_on(monkeypatch):
     assert r.stdout.split() == ["kinematic", "mechanics"]
     r = runner.invoke(app, ["--show-completion", "bash"], prog_name="cablebot")
     assert r.exit_code == 0 and "_CABLEBOT_COMPLETE=complete_bash" in r.stdout
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_square_brackets_in_help_are_shown(name):
+    """Rich reads [word] as markup and drops it ("the extra cablebot[html]" would read "the
+    extra cablebot"): every bracketed text of the docstring and of each option's help is in
+    --help as written (escaped \\[ in the source)."""
+    command = COMMANDS[name]
+    r = runner.invoke(app, [name, "--help"], prog_name="cablebot")
+    assert r.exit_code == 0
+    shown = " ".join(re.sub(r"[│╭╮╰╯─]", " ", r.stdout).split())
+    texts = [command.help or ""] + [getattr(p, "help", None) or "" for p in command.params]
+    for text in texts:
+        for bracket in re.findall(r"\S*\[[^\]]*\]\S*", text.replace("\\[", "[")):
+            assert bracket in shown, bracket

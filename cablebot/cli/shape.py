@@ -212,7 +212,7 @@ def plot(
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="FILE",
         help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
-             "cablebot[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.")] = None,
+             "cablebot\\[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.")] = None,
     model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
                                                              "over the kinematic shape).")] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
