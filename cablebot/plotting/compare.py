@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .draw import BACKBONE_LW, MARKER_PT, pick, scatter, shape_holes
+from .draw import BACKBONE_LW, MARKER_PT, pick, scatter
 from .draw import draw_shape as draw
 from .draw import legend_handles as shape_handles
 from .profiles import disk_radius, shape_styles, start_panels
@@ -47,7 +47,7 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
         styles = shape_styles(shapes, labels)
         # a measured pull of 0 is a measurement like the others: draw it in the palette, not faded
         styles = [(c, lab, False) for c, lab, _f in styles]
-        handles = shape_handles(styles, style, list(shape_holes(shapes[0])), radius)
+        handles = shape_handles(styles, style, shapes[0], radius)
         kinds = [k for k in ("backbone", "cable") if np.any(final.kinds == k)]
         ms = MARKER_PT * style.scale * 1.3
         handles += [Line2D([], [], marker=_MEASURED[k][0], mec=_MEASURED[k][1], mfc="none", ms=ms, ls="none",

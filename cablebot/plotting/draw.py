@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import BACKBONE, CABLES, HOLE, FigureStyle
+from .style import BACKBONE, HOLE, FigureStyle, cable_style
 
 #: Line widths (pt) and marker diameters (pt) at a 10 pt font; FigureStyle scales them.
 BACKBONE_LW, CABLE_LW, DISK_LW, MARKER_PT = 1.8, 1.0, 0.5, 4.0
@@ -24,6 +24,31 @@ def pick(points, view):
 def shape_holes(shape) -> dict:
     """Every cable's holes, {name: (n+1, 3)} (one cable: {"cable": holes})."""
     return shape.holes if isinstance(shape.holes, dict) else {"cable": shape.holes}
+
+
+def last_disks(shape) -> dict:
+    """The disk every cable is fixed to, {name: disk} (n for a cable that runs to the tip).
+
+    A several-cables shape knows its cables: Cable objects (the kinematic CablesProfile) or
+    their states (the rod's CableState, which carries ``last_disk``); a one-cable shape runs
+    to the tip."""
+    holes = shape_holes(shape)
+    cables = getattr(shape, "cables", None)
+    if isinstance(cables, dict):  # the rod: {name: CableState}
+        ends = {name: state.last_disk for name, state in cables.items()}
+    elif cables:  # the kinematic model: a tuple of Cable
+        ends = {c.name: c.last_disk(shape.robot) for c in cables}
+    else:
+        ends = {}
+    return {name: len(h) - 1 if ends.get(name) is None else int(ends[name]) for name, h in holes.items()}
+
+
+def cable_paths(shape) -> dict:
+    """What a figure draws of every cable: its holes in disks 0..its last disk, {name: (e+1, 3)}
+    mm. A cable fixed part-way (``end_disk``) has holes in the disks above it only as the
+    disks' geometry: the cable does not pass them."""
+    ends = last_disks(shape)
+    return {name: h[:ends[name] + 1] for name, h in shape_holes(shape).items()}
 
 
 def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:
@@ -62,19 +87,20 @@ def draw_shape(ax, view, shape, colour, style: FigureStyle, radius: float, *, fa
     if style.disks and not dashed:
         rims = _broken(disk_circles(shape, radius))
         ax.plot(*pick(rims, view), color=colour, lw=style.lw(DISK_LW), alpha=0.8 * alpha, zorder=Z_DISK)
-    for k, holes in enumerate(shape_holes(shape).values()):
-        line, cable_ls = CABLES[k % len(CABLES)]
+    for k, (name, holes) in enumerate(cable_paths(shape).items()):
+        line, cable_ls, _ = cable_style(k)
         ax.plot(*pick(holes, view), color=line, lw=style.lw(CABLE_LW), alpha=alpha, ls=ls if dashed else cable_ls,
-                zorder=Z_CABLE)
+                zorder=Z_CABLE, gid=f"cable {name}")
         if not dashed:
-            scatter(ax, view, holes, style, HOLE, alpha=alpha, zorder=Z_HOLE)
+            scatter(ax, view, holes, style, HOLE, alpha=alpha, zorder=Z_HOLE, gid=f"holes {name}")
     if not dashed:
         scatter(ax, view, shape.points, style, BACKBONE, alpha=alpha)
 
 
-def legend_handles(entries, style: FigureStyle, cable_names, radius: float | None) -> list:
+def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> list:
     """Legend entries: one line per shape (``entries``: (colour, label, faded)), the backbone and
-    hole markers, each cable, and the disks (when drawn: ``radius`` mm)."""
+    hole markers, each cable of ``shape`` (with the disk it ends at, when not the tip), and the
+    disks (when drawn: ``radius`` mm)."""
     from matplotlib.lines import Line2D
 
     ms = MARKER_PT * style.scale * 1.3
@@ -82,10 +108,12 @@ def legend_handles(entries, style: FigureStyle, cable_names, radius: float | Non
                for c, lab, f in entries]
     handles += [Line2D([], [], color=BACKBONE, marker="o", ms=ms, ls="none", label="backbone points"),
                 Line2D([], [], color=HOLE, marker="o", ms=ms, ls="none", label="cable holes")]
-    for k, name in enumerate(cable_names):
-        line, ls = CABLES[k % len(CABLES)]
+    ends, tip = last_disks(shape), len(shape.points) - 1
+    for k, (name, end) in enumerate(ends.items()):
+        line, ls, _ = cable_style(k)
+        label = "cable" if list(ends) == ["cable"] else f"cable {name}"
         handles.append(Line2D([], [], color=line, lw=style.lw(CABLE_LW), ls=ls,
-                              label="cable" if list(cable_names) == ["cable"] else f"cable {name}"))
+                              label=label + (f" (to disk {end})" if end < tip else "")))
     if radius is not None and style.disks:
         handles.append(Line2D([], [], color="#555555", marker="o", ms=3.2 * ms, mfc="none", mew=style.lw(DISK_LW),
                               ls="none", label=f"disks (radius {radius:g} mm)"))

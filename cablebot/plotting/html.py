@@ -7,9 +7,9 @@ from __future__ import annotations
 import html
 
 from ..errors import InputError
-from .draw import _broken, disk_circles, shape_holes
+from .draw import _broken, cable_paths, disk_circles
 from .profiles import disk_radius, shape_styles
-from .style import BACKBONE, CABLES, HOLE
+from .style import BACKBONE, HOLE, cable_style
 
 
 def plotly_module():
@@ -28,17 +28,18 @@ def _hex(colour) -> str:
 
 
 def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool = True) -> str:
-    """The page, as text: every profile's backbone (its colour), disks (thin rims), cables (dark
-    lines) with red hole markers and green backbone markers; true proportions (aspect from the
-    data). User text is HTML-escaped (plotly reads tags in titles and legends)."""
+    """The page, as text: every profile's backbone (its colour), disks (thin rims), cables (each
+    its colour and dash, on the disks it passes) with red hole markers and green backbone
+    markers; true proportions (aspect from the data). User text is HTML-escaped (plotly reads
+    tags in titles and legends)."""
     go = plotly_module()
     radius = disk_radius(profiles[0].robot)
     fig = go.Figure()
 
-    def line(points, width, colour, group, opacity, name=None, legend=False, **kw):
+    def line(points, width, colour, group, opacity, name=None, legend=False, dash="solid", **kw):
         fig.add_trace(go.Scatter3d(x=points[:, 0], y=points[:, 1], z=points[:, 2], name=name or group,
                                    legendgroup=group, showlegend=legend, opacity=opacity,
-                                   line={"color": colour, "width": width}, **kw))
+                                   line={"color": colour, "width": width, "dash": dash}, **kw))
 
     for shape, (colour, label, faded) in zip(profiles, shape_styles(profiles, labels), strict=True):
         look = {"colour": _hex(colour), "group": html.escape(label), "opacity": 0.5 if faded else 1.0}
@@ -46,8 +47,9 @@ def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool
              hovertemplate="backbone x %{x:.2f} y %{y:.2f} z %{z:.2f} mm")
         if disks:
             line(_broken(disk_circles(shape, radius)), 2, **look, mode="lines", hoverinfo="skip")
-        for k, (name, holes) in enumerate(shape_holes(shape).items()):
-            line(holes, 3, **(look | {"colour": CABLES[k % len(CABLES)][0]}),
+        for k, (name, holes) in enumerate(cable_paths(shape).items()):
+            colour_k, _, dash = cable_style(k)
+            line(holes, 3, **(look | {"colour": colour_k}), dash=dash,
                  name=f"{look['group']}: cable" + ("" if name == "cable" else f" {html.escape(str(name))}"),
                  mode="lines+markers",
                  marker={"size": 3, "color": HOLE}, hovertemplate="hole x %{x:.2f} y %{y:.2f} z %{z:.2f} mm")

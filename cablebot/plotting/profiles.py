@@ -4,15 +4,35 @@ from __future__ import annotations
 
 import numpy as np
 
-from .draw import BACKBONE_LW, disk_circles, draw_shape, legend_handles, shape_holes
+from .draw import BACKBONE_LW, cable_paths, disk_circles, draw_shape, legend_handles
 from .panels import Panels, data_bounds
 from .style import UNPULLED, FigureStyle, drawing, pull_colours, save, wrap
 
 
 def unpulled(shape) -> bool:
-    """A shape at zero pull (one cable), or with no cable pulled (several)."""
+    """A shape at zero pull (one cable), or with no cable pulled (several): the kinematic
+    model's pulls, or the rod's cables, none held at a pull or pulled with a tension."""
     pulls = getattr(shape, "pulls_mm", None)
-    return not any(pulls.values()) if isinstance(pulls, dict) else shape.pull_mm == 0
+    if isinstance(pulls, dict):
+        return not any(pulls.values())
+    cables = getattr(shape, "cables", None)
+    if isinstance(cables, dict) and cables:  # the rod: {name: CableState}
+        return not any((c.mode == "held" and c.pull_mm) or (c.mode == "tension" and c.tension)
+                       for c in cables.values())
+    return shape.pull_mm == 0
+
+
+def pull_label(shape) -> str:
+    """"pull P mm" (one cable), or every pulled cable's "NAME P mm" (several; the rod's cables
+    pulled with a tension as "NAME T unit")."""
+    pulls = getattr(shape, "pulls_mm", None)
+    cables = getattr(shape, "cables", None)
+    if isinstance(pulls, dict):
+        return ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items())
+    if isinstance(cables, dict) and len(cables) > 1:
+        return ", ".join(f"{name} {c.pull_mm:g} mm" if c.mode == "held" else
+                         f"{name} {c.tension:g} {shape.tension_unit}" for name, c in cables.items() if c.mode != "free")
+    return f"pull {shape.pull_mm:g} mm"
 
 
 def disk_radius(robot, given: float | None = None) -> float:
@@ -31,7 +51,7 @@ def shape_styles(shapes, labels: list[str] | None = None) -> list[tuple]:
         if still[k]:
             styles.append((UNPULLED, text or "unpulled", True))
         else:
-            styles.append((colours[still[:k].count(False)], text or f"pull {shape.pull_mm:g} mm", False))
+            styles.append((colours[still[:k].count(False)], text or pull_label(shape), False))
     return styles
 
 
@@ -39,7 +59,7 @@ def shape_points(shapes, radius: float, style: FigureStyle) -> list[np.ndarray]:
     """Every point a figure of ``shapes`` draws (backbone, holes, disk rims when drawn), for its bounds."""
     out = []
     for s in shapes:
-        out += [s.points, *shape_holes(s).values()]
+        out += [s.points, *cable_paths(s).values()]
         if style.disks:
             out.append(disk_circles(s, radius, samples=16))
     return out
@@ -87,8 +107,7 @@ def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = N
     radius = disk_radius(profiles[0].robot, disk_radius_mm)
     with drawing(style):
         styles = shape_styles(profiles, labels)
-        names = list(shape_holes(profiles[0]))
-        handles = legend_handles(styles, style, names, radius)
+        handles = legend_handles(styles, style, profiles[0], radius)
         if overlay is not None:
             handles += [Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), label="kinematic model"),
                         Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),

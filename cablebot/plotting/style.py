@@ -25,9 +25,20 @@ BACKBONE = "#1a9641"    # green markers: backbone points (the paper's)
 HOLE = "#d7191c"        # red markers: cable holes (the paper's)
 UNPULLED = "#b0b0b0"    # the unpulled robot, light grey
 ERROR = "#c51b7d"       # compare: error vectors, magenta (not a pull, cable or marker colour)
-#: Cables: the paper's dark line, then orange and brown (never green, red or a pull's blue);
-#: further cables repeat them dotted.
-CABLES = [("#252525", "-"), ("#e66101", "-"), ("#8c510a", "-"), ("#252525", ":"), ("#e66101", ":")]
+#: Cables: the paper's dark line, then orange, brown and dark gold (never green, red, a pull's
+#: blue or the unpulled robot's light grey), each with a line pattern: solid, dotted and
+#: dash-dot (matplotlib's and plotly's names). The (4, 2) dash is not one of them: it marks
+#: a second model of the same shape (the elastic rod, compare's nominal pull).
+CABLE_COLOURS = ("#252525", "#e66101", "#8c510a", "#c7a000")
+CABLE_DASHES = (("-", "solid"), ((0, (1, 1.5)), "dot"), ((0, (5, 1.5, 1, 1.5)), "dashdot"))
+
+
+def cable_style(k: int) -> tuple[str, object, str]:
+    """The k-th cable's colour, matplotlib line style and plotly dash. The colours repeat every
+    4 cables and the patterns every 3: the first 12 cables are 12 different pairs, and any two
+    cables listed next to each other differ in both."""
+    dash, plotly_dash = CABLE_DASHES[k % len(CABLE_DASHES)]
+    return CABLE_COLOURS[k % len(CABLE_COLOURS)], dash, plotly_dash
 #: Pulls: a sequential palette from light blue to dark purple (hues 200 to 275 degrees), so
 #: that no pull is green or red and a larger pull is darker.
 PULL_STOPS = ["#6baed6", "#2171b5", "#54278f", "#2d004b"]

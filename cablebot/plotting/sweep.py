@@ -159,10 +159,10 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
                 draw_shape(ax, None, shape, cmap((float(pull) - float(pulls_mm[0])) / span), style, radius)
                 corner.set_text(f"pull {pull:.2f} mm")
                 writer.grab_frame()
+                if progress is not None:  # the frame still drawn: a caller may look at it
+                    progress(k + 1, len(shapes))
                 for artist in (set(ax.lines) | set(ax.collections)) - before:
                     artist.remove()
-                if progress is not None:
-                    progress(k + 1, len(shapes))
     return len(shapes)
 
 

@@ -32,7 +32,8 @@ class CableState:
     pull given); tension (the motor's: segment 0) and segment_tensions (one per segment it
     passes; all equal without friction, else falling towards the tip when pulling) in the
     profile's ``tension_unit``; slack_mm: held length minus path length (0 when taut; a free
-    cable: La minus its path, negative if it would have to stretch); friction: its mu."""
+    cable: La minus its path, negative if it would have to stretch); friction: its mu;
+    last_disk: the disk it is fixed to (its end_disk, or n): it passes disks 0..last_disk."""
 
     mode: str
     pull_mm: float | None
@@ -40,6 +41,7 @@ class CableState:
     segment_tensions: tuple[float, ...]
     slack_mm: float
     friction: float = 0.0
+    last_disk: int | None = None
 
 
 @dataclass(frozen=True)
@@ -240,12 +242,12 @@ class RodModel:
                 if state.active[j] and abs(gap) > abs(residual):
                     residual = -gap
                 cables[cable.name] = CableState("held", float(problem.pulls[j]), tension, segs,
-                                                0.0 if state.active[j] else gap, mu)
+                                                0.0 if state.active[j] else gap, mu, int(grid.last[j]))
             else:
                 mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
                 pull = float(grid.rest_lengths[j] - lengths[j])
                 cables[cable.name] = CableState(mode, pull if mode == "tension" else None, tension, segs,
-                                                0.0 if mode == "tension" else pull, mu)
+                                                0.0 if mode == "tension" else pull, mu, int(grid.last[j]))
         holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
         first = self.cables[0].name
         energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
