@@ -23,7 +23,7 @@ from .segment import Cables, SolverOptions, newton, newton_cables, objective, un
 #: (max-norm over c1, c2, psi) of the secant predictor, so the trace cannot jump to another
 #: branch and its points are close enough to interpolate; the step grows after an easy step.
 _PREDICTOR_TOL = 0.02
-#: Smallest step, in units of the branch's scale (see step_scale): a branch that cannot be
+#: Smallest step, in units of the branch's scale (see _step_scale): a branch that cannot be
 #: followed with it has ended.
 _MIN_STEP = 1e-6
 #: Newton iterations per continuation step (a good step converges in 2 to 4).
@@ -36,7 +36,7 @@ _MIN_C3 = 1e-3
 _MIRROR = np.array([1.0, -1.0, -1.0])
 
 
-def step_scale(la, a) -> np.ndarray:
+def _step_scale(la, a) -> np.ndarray:
     """The range of r over which a branch changes, as a share of the whole (0, 1]: a cable
     shortens by at most about 2 a per segment, so for l0 >> a the branch lies within 4 a / la
     of r = 1 and the steps in r shrink with it (else a long robot's branch is one step)."""
@@ -74,30 +74,47 @@ class Branch:
 
     @property
     def r(self) -> np.ndarray:
+        """Shortening ratios 1 - pull/La of the traced points, (M,), decreasing from 1."""
         return self.trace.arrays()[0]
 
     @property
     def x(self) -> np.ndarray:
+        """Solutions (c1, c2, psi) at the traced points, (M, 3), psi in rad (mirrored for phi < 0)."""
         x = self.trace.arrays()[1]
         return x if self.sign > 0 else x * _MIRROR
 
     @property
     def lam(self) -> np.ndarray:
+        """Lagrange multipliers at the traced points, (M,), rad^2 / mm."""
         return self.trace.arrays()[2]
 
     @property
     def end(self) -> float | None:
+        """The smallest ratio the branch reaches (0 at zero cable length), or None while not traced to its end."""
         return self.trace.end
 
     def at(self, ratios: np.ndarray):
-        """Linear interpolation of (x, lam) at ratios (P,) -> (P, 3), (P,)."""
+        """Linear interpolation of the traced solutions at some ratios.
+
+        Parameters
+        ----------
+        ratios : numpy.ndarray, shape (P,)
+            Shortening ratios 1 - pull/La (outside the traced range, the nearest end's values).
+
+        Returns
+        -------
+        x : numpy.ndarray, shape (P, 3)
+            (c1, c2, psi), psi in rad.
+        lam : numpy.ndarray, shape (P,)
+            Multipliers, rad^2 / mm.
+        """
         r, x, lam = self.trace.arrays()
         rr = r[::-1]
         x = np.stack([np.interp(ratios, rr, x[::-1, i]) for i in range(3)], axis=1)
         return (x if self.sign > 0 else x * _MIRROR), np.interp(ratios, rr, lam[::-1])
 
 
-def single_cable(phi, la):
+def _single_cable(phi, la):
     """The problems of ``trace`` for one cable: U segments with angles phi, lengths la."""
     def at(idx, r):
         return Cables.single(phi[idx], la[idx] * r)
@@ -106,16 +123,38 @@ def single_cable(phi, la):
 
 def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None, r_to=None,
           zero_length_end: bool = True, scale=None):
-    """Follow U branches down in a parameter r together, each with its own step; return their points.
+    """Follow U branches down in a parameter r together, each with its own step.
 
-    problems(idx, r) gives the Cables of problems idx (K,) at parameters r (K,). The branches
-    start at r = 1 from the undeformed pose, or from ``starts``: for every branch lists
-    (r, x, lam) of one or two points, the last being the start. r_to: (U,) where to stop
-    (default 0). scale: (U,) the share of r over which each branch changes (default 1): steps
-    are in its units. A branch also stops where its step falls below _MIN_STEP: there it has
-    ended. With ``zero_length_end`` (r scales the cable length) r approaches 0 geometrically
-    and a branch stops at r <= _MIN_STEP: the caller finishes it at zero length. Returns the
-    lists of r, x and lam of every branch.
+    A branch stops at ``r_to``, or where its step falls below _MIN_STEP (there it has ended).
+    With ``zero_length_end`` (r scales the cable length) r approaches 0 geometrically and a
+    branch stops at r <= _MIN_STEP: the caller finishes it at zero length.
+
+    Parameters
+    ----------
+    problems : callable
+        ``problems(idx, r)`` gives the Cables of problems idx (K,) at parameters r (K,).
+    n_u : int
+        Number of branches U.
+    m : int
+        Cables per problem.
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions
+        Tolerance, iteration limit and largest step.
+    starts : list of U tuples (r, x, lam), optional
+        For each branch one or two points (lists), the last being the start; default r = 1 and
+        the undeformed pose.
+    r_to : array_like, shape (U,), optional
+        Where to stop (default 0).
+    zero_length_end : bool, optional
+        r scales the cable length (default True).
+    scale : array_like, shape (U,), optional
+        The share of r over which each branch changes (default 1): steps are in its units.
+
+    Returns
+    -------
+    rs, xs, lams : list of U lists
+        Each branch's points: ratios r, solutions x (3,) and multipliers lam (m,), rad^2 / mm.
     """
     step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
     if starts is None:
@@ -171,8 +210,8 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
         return
     la = undeformed_length(phi[todo], l0, a)
     starts = [(tr.r[-2:], tr.x[-2:], [np.atleast_1d(v) for v in tr.lam[-2:]]) for tr in (traces[u] for u in todo)]
-    rs, xs, lams = trace(single_cable(phi[todo], la), len(todo), 1, l0, a, options, starts=starts,
-                         r_to=np.full(len(todo), down_to), scale=step_scale(la, a))
+    rs, xs, lams = trace(_single_cable(phi[todo], la), len(todo), 1, l0, a, options, starts=starts,
+                         r_to=np.full(len(todo), down_to), scale=_step_scale(la, a))
     zero = []
     for i, u in enumerate(todo):
         tr, n_old = traces[u], len(starts[i][0])  # the trace returns its start points too
@@ -203,8 +242,24 @@ def _trace_of(phi: float, l0: float, a: float, options: SolverOptions) -> _Trace
 
 
 def branches(phis, l0: float, a: float, options: SolverOptions, down_to: float = 0.0) -> tuple[Branch, ...]:
-    """The natural branches of the segment problems with angles ``phis`` (rad), traced at
-    least down to ratio ``down_to`` (0: to their ends) and kept for later calls."""
+    """The natural branches of segment problems, traced at least down to a ratio and kept for later calls.
+
+    Parameters
+    ----------
+    phis : iterable of float
+        Routing angles, rad (phi and -phi share one trace).
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions
+        Tolerance, iteration limit and largest step.
+    down_to : float, optional
+        Smallest shortening ratio needed (default 0: to their ends).
+
+    Returns
+    -------
+    tuple of Branch
+        One per angle, in the order given.
+    """
     phis = [float(p) for p in phis]
     keys = sorted({abs(p) for p in phis})
     traces = [_trace_of(p, l0, a, options) for p in keys]
@@ -214,7 +269,7 @@ def branches(phis, l0: float, a: float, options: SolverOptions, down_to: float =
 
 
 def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: SolverOptions) -> tuple[Branch, ...]:
-    """The natural branches of the segment problems with angles ``phis`` (rad), traced to their ends.
+    """The natural branches of the segment problems with angles ``phis``, traced to their ends.
 
     A branch ends at a fold (the constrained minimum stops being one), where the next disk
     turns over (the chord becomes perpendicular to the disk normal: the trace stops at
@@ -222,6 +277,20 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
     exactly). The end is the last point the trace reached, so every ratio above it can be
     solved; near a turning-over disk that is a little before the exact end (for straight
     routing on the paper's robot, about 2e-4 mm of pull short of 2 n a).
+
+    Parameters
+    ----------
+    phis : tuple of float
+        Routing angles, rad.
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions
+        Tolerance, iteration limit and largest step.
+
+    Returns
+    -------
+    tuple of Branch
+        One per angle, each with ``end`` set.
     """
     return branches(phis, l0, a, options, 0.0)
 
@@ -232,11 +301,36 @@ natural_branches.cache_clear = _trace_of.cache_clear  # type: ignore[attr-define
 def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     """Solve U distinct segment problems at P shortening ratios on their natural branches.
 
-    phi, la: (U,) angles (rad) and undeformed cable lengths (mm); ratios: (P,) values of
-    1 - pull/La, each at most 1 and not below the branch ends (ratio 0: zero cable length,
-    where a branch ends there). The branches are traced down to the smallest ratio as needed;
-    all U x P problems start from their traced branch, interpolated, and are solved in one
-    batch. Returns x (U, P, 3), objective (U, P) and iterations (U, P).
+    The branches are traced down to the smallest ratio as needed; all U x P problems start from
+    their traced branch, interpolated, and are solved in one batch.
+
+    Parameters
+    ----------
+    phi : numpy.ndarray, shape (U,)
+        Routing angles, rad.
+    la : numpy.ndarray, shape (U,)
+        Undeformed cable lengths, mm.
+    ratios : array_like, shape (P,)
+        Shortening ratios 1 - pull/La, each at most 1 and not below the branch ends (0: zero
+        cable length, where a branch ends there).
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions
+        Tolerance, iteration limit and largest step.
+
+    Returns
+    -------
+    x : numpy.ndarray, shape (U, P, 3)
+        (c1, c2, psi), psi in rad.
+    objective : numpy.ndarray, shape (U, P)
+        f, rad^2.
+    iterations : numpy.ndarray of int, shape (U, P)
+        Newton iterations of the final solve.
+
+    Raises
+    ------
+    SolverError
+        A problem could not be solved on its natural branch.
     """
     ratios = np.asarray(ratios, dtype=float)
     n_u, n_p = len(phi), len(ratios)
@@ -267,8 +361,8 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
             j = max(int(np.searchsorted(-b.r, -big_r[i], side="left")) - 1, 0)  # last point with r >= target
             lo = max(j - 1, 0)
             starts.append((b.r[lo:j + 1].tolist(), list(b.x[lo:j + 1]), list(b.lam[lo:j + 1, None])))
-        rs, xs, lams = trace(single_cable(big_phi[bad], big_la[bad]), len(bad), 1, l0, a, options, starts=starts,
-                             r_to=big_r[bad], scale=step_scale(big_la[bad], a))
+        rs, xs, lams = trace(_single_cable(big_phi[bad], big_la[bad]), len(bad), 1, l0, a, options, starts=starts,
+                             r_to=big_r[bad], scale=_step_scale(big_la[bad], a))
         reached = np.array([r[-1] for r in rs]) <= big_r[bad] + 1e-15
         if reached.all():
             again = newton(big_phi[bad], big_la[bad] * big_r[bad], l0, a, np.array([x[-1] for x in xs]),

@@ -48,19 +48,50 @@ class Cable:
     friction: float = 0.0
 
     def last_disk(self, robot: Robot) -> int:
-        """The disk the cable is fixed to: ``end_disk``, or n (the tip)."""
+        """The disk the cable is fixed to: ``end_disk``, or n (the tip).
+
+        Parameters
+        ----------
+        robot : Robot
+            The robot.
+
+        Returns
+        -------
+        int
+        """
         return robot.n if self.end_disk is None else self.end_disk
 
 
 def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
-    """The cable's hole in every disk as an angle from hole 0 in the undeformed robot, (n+1,) rad."""
+    """The cable's hole in every disk as an angle from hole 0 in the undeformed robot.
+
+    Parameters
+    ----------
+    robot : Robot
+    cable : Cable
+
+    Returns
+    -------
+    numpy.ndarray, shape (n+1,)
+        Angles, rad (not wrapped to one turn).
+    """
     start = math.radians(cable.start_hole * robot.hole_spacing_deg)
     return start + np.concatenate([[0.0], np.cumsum(cable.routing.phi_rad)])
 
 
 def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
-    """Names unique and plain, start holes on the disk, routings fitting the robot, and never two
-    cables through the same hole of the same disk."""
+    """Names unique and plain, start holes, routings, end disks and friction valid, no hole shared.
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : tuple of Cable
+
+    Raises
+    ------
+    InputError
+        The first check that fails, with its field (``cables[i].name`` and so on).
+    """
     check_robot(robot)
     if not isinstance(cables, (tuple, list)) or not all(isinstance(c, Cable) for c in cables):
         raise InputError(f"expected a tuple of Cable, got {type(cables).__name__}", field="cables")
@@ -100,8 +131,17 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
 
 
 def shared_hole(robot: Robot, cables) -> tuple[int, int, int, int] | None:
-    """The first hole two cables pass through in the same disk: (first cable, second cable,
-    hole, disk) as indices, or None. A cable passes disks 0..its end disk only."""
+    """The first hole two cables pass through in the same disk (a cable passes disks 0 to its end).
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : sequence of Cable
+
+    Returns
+    -------
+    tuple of int (first cable, second cable, hole, disk), or None
+    """
     step = math.radians(robot.hole_spacing_deg)
     owners: dict[tuple[int, int], int] = {}
     for j, cable in enumerate(cables):
@@ -263,7 +303,7 @@ def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
 
     m = len(group)
     # steps in units of the part of the ray over which a shape changes (a cable shortens a
-    # segment by at most about 2 a), as for one cable (branch.step_scale)
+    # segment by at most about 2 a), as for one cable (branch._step_scale)
     reach = (big_share * big_la).max(axis=1)
     scale = np.minimum(1.0, 4.0 * robot.a / np.maximum(reach, 1e-300))
     rs, xs, lams = trace(problems, n_s * n_g, m, robot.l0, robot.a, options, zero_length_end=False, scale=scale)
@@ -281,9 +321,32 @@ def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
 
 def sweep_cable(robot: Robot, cables: tuple[Cable, ...], cable: str, held: dict, pulls,
                 options: SolverOptions = DEFAULT_OPTIONS) -> tuple[list[CablesProfile], ConflictingPullsError | None]:
-    """Shapes with ``cable`` at every one of the ascending ``pulls`` (mm) and the cables in
-    ``held`` at theirs. Past the first pull that no shape satisfies, the longest solvable start
-    of the sweep (found by bisection) and the error that stopped it; raises when none."""
+    """Shapes with ``cable`` at each ascending pull and the ``held`` cables at theirs.
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : tuple of Cable
+    cable : str
+        Name of the swept cable.
+    held : dict of str to float
+        Pulls of the other pulled cables, mm.
+    pulls : sequence of float
+        The swept cable's pulls, mm, ascending.
+    options : SolverOptions, optional
+
+    Returns
+    -------
+    profiles : list of CablesProfile
+        One per pull, or past the first pull no shape satisfies, the longest solvable start.
+    stopped : ConflictingPullsError or None
+        What stopped the sweep short.
+
+    Raises
+    ------
+    ConflictingPullsError
+        Not even the first pull can be solved.
+    """
     def run(count):
         return solve_cables_many(robot, cables, [held | {cable: float(p)} for p in pulls[:count]], options)
 

@@ -71,8 +71,19 @@ class Minimum:
 
 
 def first_grid(lo: float, hi: float) -> np.ndarray:
-    """Ascending ratios covering [lo, hi]: uniform, with geometric refinement towards lo (the
-    branch end, where the shape changes fastest)."""
+    """Ascending ratios covering [lo, hi]: uniform, refined geometrically towards lo.
+
+    lo is the branch end, where the shape changes fastest.
+
+    Parameters
+    ----------
+    lo, hi : float
+        The interval of shortening ratios.
+
+    Returns
+    -------
+    numpy.ndarray, shape (G,)
+    """
     span = hi - lo
     geometric = lo + span * 2.0 ** -np.arange(5, 5 + _GEOMETRIC)
     return np.unique(np.concatenate([np.linspace(lo, hi, _UNIFORM), geometric]))
@@ -85,8 +96,28 @@ def _chord_distance(fa, fb, target):
 
 
 def bounds(a, b, fa, fb, da, db, target):
-    """Lower bounds of the error on intervals [a, b] (K,) with values fa, fb and derivatives
-    da, db (K, D): returns (lower bound, speed bound S, curvature bound M), each (K,)."""
+    """Lower bounds of the error |f(r) - target| on intervals [a, b] from values and derivatives at the ends.
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray, shape (K,)
+        The intervals' ends.
+    fa, fb : numpy.ndarray, shape (K, D)
+        Features at a and b.
+    da, db : numpy.ndarray, shape (K, D)
+        Their derivatives in r.
+    target : numpy.ndarray, shape (D,)
+        The target's features.
+
+    Returns
+    -------
+    lower : numpy.ndarray, shape (K,)
+        Lower bound of the error on each interval (>= 0), in the features' units.
+    speed : numpy.ndarray, shape (K,)
+        Bound S on |f'| on each interval.
+    curvature : numpy.ndarray, shape (K,)
+        Bound M on |f''| used (the cubic estimate times CURVATURE_SAFETY).
+    """
     h = b - a
     slope = (fb - fa) / h[:, None]
     c_a = np.linalg.norm(6 * slope - 4 * da - 2 * db, axis=1) / h
@@ -107,12 +138,33 @@ def minimise(evaluate: Evaluate, curves: np.ndarray, grids: list[np.ndarray], ta
              progress: Callable[[float], None] | None = None) -> Minimum:
     """Branch and bound for the smallest |f(r) - target| over curves and their ratio grids.
 
-    evaluate(curves (K,), ratios (K,)) gives the features (K, D) and their derivatives in the
-    ratio (K, D); curves (C,) are distinct curve ids and grids[i] the first ascending ratios of
-    curve i (their span is the domain searched). ``incumbent``: an error already known
-    elsewhere (intervals that cannot beat it by tol are dropped). per_curve: settle every
-    curve to tol of its own best instead. ``progress(fraction)`` is told the share of the
-    first grids' ratio span settled so far.
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(curves (K,), ratios (K,))`` gives the features (K, D) and their derivatives in
+        the ratio (K, D).
+    curves : numpy.ndarray of int, shape (C,)
+        Distinct curve ids.
+    grids : list of C numpy.ndarray
+        The first ascending ratios of each curve (their span is the domain searched).
+    target : numpy.ndarray, shape (D,)
+        The target's features.
+    tol : float, optional
+        Intervals that cannot beat the best error by tol are settled.
+    incumbent : float, optional
+        An error already known elsewhere (intervals that cannot beat it by tol are dropped).
+    max_rounds : int, optional
+        Rounds of splitting before the rest counts as unresolved.
+    per_curve : bool, optional
+        Settle every curve to tol of its own best instead.
+    progress : callable, optional
+        ``progress(fraction)`` is told the share of the first grids' ratio span settled so far.
+
+    Returns
+    -------
+    Minimum
+        The best error, its curve and ratio, the certified lower bound and whether it is
+        certified, every curve's best error and ratio, and the bounds and counts used.
     """
     curves = np.asarray(curves)
     slot = {int(c): i for i, c in enumerate(curves)}

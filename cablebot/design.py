@@ -97,24 +97,45 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
 
     Parameters
     ----------
-    robot : the robot (its n, holes and sizes).
-    tip : (3,) target tip point, mm; or target_profile : (n+1, 3) target backbone points, mm;
-        or target : a reach.Target (tip, tip pose or profile).
-    top : how many distinct routings to return, best first.
-    phis_deg : the allowed angles, degrees (default every hole with |phi| < 180).
-    max_phi_deg : and only |phi| <= it.
-    tol : mm; the first design is certified when nothing beats it by more than tol.
-    ratios : the first grid of shortening ratios; max_passes : ratios searched by
-        meet-in-the-middle in all (both by default from CHAIN_BUDGET).
-    survivor_cap, survivor_budget : routings searched one by one per interval, and in all.
-    physical : keep only shapes that pass cablebot/physical.py's checks (each design's pull is
-        searched up to its routing's largest physical pull; the lower bound stays that of the
-        search without the checks, so a physical design is certified only when it meets it).
-    progress : progress(done, total), called as the work advances.
+    robot : Robot
+        The robot (its n, holes and sizes).
+    tip : array_like, shape (3,), optional
+        Target tip point, mm.
+    target : reach.Target, optional
+        Or a target (tip, tip pose or profile).
+    target_profile : array_like, shape (n+1, 3), optional
+        Or target backbone points, mm.
+    top : int, optional
+        How many distinct routings to return, best first.
+    phis_deg : iterable of float, optional
+        The allowed angles, degrees (default every hole with |phi| < 180).
+    max_phi_deg : float, optional
+        And only |phi| <= it, degrees.
+    tol : float, optional
+        mm; the first design is certified when nothing beats it by more than tol.
+    ratios : int, optional
+        Size of the first grid of shortening ratios (default from CHAIN_BUDGET).
+    max_passes : int, optional
+        Ratios searched by meet-in-the-middle in all (default from CHAIN_BUDGET).
+    survivor_cap, survivor_budget : int, optional
+        Routings searched one by one per interval, and in all.
+    physical : bool, optional
+        Keep only shapes that pass cablebot/physical.py's checks (each design's pull is searched
+        up to its routing's largest physical pull; the lower bound stays that of the search
+        without the checks, so a physical design is certified only when it meets it).
+    progress : callable, optional
+        ``progress(done, total)``, called as the work advances.
 
     Returns
     -------
-    Design: the candidates, whether the first is certified, the lower bound and the gap.
+    Design
+        The candidates, whether the first is certified, the lower bound and the gap (mm).
+
+    Raises
+    ------
+    InputError
+        No target or more than one, a target that does not fit the robot, bad angles, or a
+        search too big for memory.
     """
     target = _target(tip, target, target_profile)
     target.check(robot)

@@ -28,7 +28,22 @@ class InputError(CablebotError, ValueError):
 
     def located(self, source: str | None = None, line: int | None = None,
                 field: str | None = None) -> InputError:
-        """Return a copy with the missing parts of its place filled in."""
+        """A copy of this error with the missing parts of its place filled in.
+
+        Parameters
+        ----------
+        source : str, optional
+            The file, used when this error names none.
+        line : int, optional
+            The 1-based line, used when this error names none.
+        field : str, optional
+            The dotted field, used when this error names none.
+
+        Returns
+        -------
+        InputError
+            A new error of the same type and message; the parts this error already has are kept.
+        """
         return type(self)(self.message, source=self.source or source,
                           line=self.line if self.line is not None else line,
                           field=self.field or field)
@@ -53,8 +68,22 @@ class SolverError(CablebotError, RuntimeError):
 
 
 def floor_text(value: float, digits: int = 6) -> str:
-    """``value`` with ``digits`` decimals, rounded down (exactly, in decimal): a largest pull
-    printed this way can always be given back and solved."""
+    """A number as text with ``digits`` decimals, rounded down exactly (in decimal).
+
+    A largest pull printed this way can always be given back and solved.
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    digits : int, optional
+        Decimals kept (default 6).
+
+    Returns
+    -------
+    str
+        ``value`` rounded toward minus infinity to ``digits`` decimals.
+    """
     from decimal import ROUND_FLOOR, Decimal
 
     return str(Decimal(value).quantize(Decimal(1).scaleb(-digits), rounding=ROUND_FLOOR))

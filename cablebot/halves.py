@@ -28,8 +28,27 @@ _SAMPLES = 9
 
 
 def allowed_angles(robot: Robot, max_phi_deg: float | None = None, phis_deg=None) -> np.ndarray:
-    """The angles (degrees) a design may use, ascending: every hole with |phi| < 180 (or the
-    given ``phis_deg``, each checked to be on a hole), and |phi| <= max_phi_deg if given."""
+    """The angles a design may use, ascending.
+
+    Parameters
+    ----------
+    robot : Robot
+    max_phi_deg : float, optional
+        Keep only |phi| <= max_phi_deg, degrees.
+    phis_deg : iterable of float, optional
+        The angles to use, degrees, each checked to be on a hole; default every hole with
+        |phi| < 180.
+
+    Returns
+    -------
+    numpy.ndarray, shape (K,)
+        Angles, degrees.
+
+    Raises
+    ------
+    InputError
+        No angle given or left, or one off the holes or outside (-180, 180).
+    """
     step = robot.hole_spacing_deg
     if phis_deg is None:
         k = np.arange(-(robot.holes // 2), robot.holes // 2 + 1)
@@ -58,7 +77,7 @@ def _split(n: int) -> tuple[int, int]:
     return n // 2, n - n // 2
 
 
-def memory_estimate(robot: Robot, n_phis: int, dims: int) -> int:
+def _memory_estimate(robot: Robot, n_phis: int, dims: int) -> int:
     """Bytes the search holds at once for one ratio: both halves' chains, the tree and the queries."""
     n1, n2 = _split(robot.n)
     first, second = float(n_phis) ** n1, float(n_phis) ** n2
@@ -66,9 +85,23 @@ def memory_estimate(robot: Robot, n_phis: int, dims: int) -> int:
 
 
 def check_size(robot: Robot, n_phis: int, target) -> None:
-    """Refuse, before allocating, a search whose halves would not fit in MEMORY_LIMIT."""
+    """Refuse, before allocating, a search whose halves would not fit in MEMORY_LIMIT.
+
+    Parameters
+    ----------
+    robot : Robot
+    n_phis : int
+        Number of allowed angles.
+    target : reach.Target
+        The target (its features set the size of the queries).
+
+    Raises
+    ------
+    InputError
+        The search would need more than MEMORY_LIMIT bytes (field ``design``).
+    """
     dims = len(target.vector) if target.profile_mm is None else 3 * _split(robot.n)[1]
-    need = memory_estimate(robot, n_phis, dims)
+    need = _memory_estimate(robot, n_phis, dims)
     if need > MEMORY_LIMIT:
         n1, n2 = _split(robot.n)
         raise InputError(
@@ -187,9 +220,25 @@ class Halves:
         return self._cache[key]
 
     def best(self, r: float, valid: np.ndarray, keep: int = 1, neighbours: int = 1):
-        """The best error over every routing of ``valid`` angles at ratio r, and the ``keep`` best
-        (error, routing) pairs among each first half's ``neighbours`` nearest second halves,
-        each routing a tuple of indices into the allowed angles."""
+        """The best error over every routing of ``valid`` angles at ratio r, and the best few routings.
+
+        Parameters
+        ----------
+        r : float
+            Shortening ratio 1 - pull/La.
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles to use.
+        keep : int, optional
+            How many (error, routing) pairs to keep.
+        neighbours : int, optional
+            Nearest second halves looked at for each first half.
+
+        Returns
+        -------
+        object with ``error`` (float, mm) and ``pairs``
+            The best error, and the ``keep`` best (error, routing) pairs, each routing a tuple of
+            indices into the allowed angles.
+        """
         p = self._pass(r, valid)
         k = min(neighbours, p.tree.n)
         dist, idx = p.tree.query(p.query, k=k)
@@ -204,9 +253,24 @@ class Halves:
                                                                                                        strict=True)])
 
     def count(self, r: float, valid: np.ndarray, radius: float, cap: int) -> int:
-        """How many routings come within ``radius`` (mm of error) of the target at ratio r; past
-        ``cap``, any number above it (the first halves whose nearest second half is that close
-        already count, which saves the ball query)."""
+        """How many routings come within ``radius`` of the target at ratio r.
+
+        Parameters
+        ----------
+        r : float
+            Shortening ratio 1 - pull/La.
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles to use.
+        radius : float
+            Error radius, mm.
+        cap : int
+            Past it, any number above it is returned (the first halves whose nearest second half is
+            that close already count, which saves the ball query).
+
+        Returns
+        -------
+        int
+        """
         if radius <= 0:
             return 0
         p = self._pass(r, valid)
@@ -219,7 +283,22 @@ class Halves:
         return int(p.tree.query_ball_point(p.query, r=radii, return_length=True).sum())
 
     def within(self, r: float, valid: np.ndarray, radius: float) -> np.ndarray:
-        """Every routing (K, n) within ``radius`` mm of error of the target at ratio r."""
+        """Every routing within ``radius`` of the target at ratio r.
+
+        Parameters
+        ----------
+        r : float
+            Shortening ratio 1 - pull/La.
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles to use.
+        radius : float
+            Error radius, mm.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (K, n)
+            The routings, as indices into the allowed angles.
+        """
         p = self._pass(r, valid)
         lists = p.tree.query_ball_point(p.query, r=p.radii(radius))
         a_idx = np.repeat(np.arange(len(lists)), [len(x) for x in lists])
@@ -233,19 +312,42 @@ class _Best:
 
 
 def samples(lo: float, hi: float) -> np.ndarray:
-    """The ratios of [lo, hi] at which displacement_bound looks at the segments."""
+    """The ratios of [lo, hi] at which ``displacement_bound`` looks at the segments.
+
+    Parameters
+    ----------
+    lo, hi : float
+        The interval of shortening ratios.
+
+    Returns
+    -------
+    numpy.ndarray, shape (_SAMPLES,)
+    """
     return np.linspace(lo, hi, _SAMPLES)
 
 
 def displacement_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray) -> tuple[float, float]:
-    """How far (mm of the target's error) any routing of ``valid`` angles can move on [lo, hi] from
-    its shape at lo, and from its shape at hi.
+    """How far any routing of ``valid`` angles can move on [lo, hi] from its shape at lo and at hi.
 
     Changing one segment's transform at a time (a telescoping sum), segment j moves the point
     after it by l0 |c(r) - c(end)| and turns the rest of the chain, at most (n - 1 - j) l0 long,
     by |Q(r) - Q(end)| (operator norm, 2 sin of half the angle). These are taken at
     _SAMPLES ratios of the interval, plus the largest change between neighbouring samples (the
     estimate: within a sample step a segment's path is at most twice as long as its chord).
+
+    Parameters
+    ----------
+    halves : Halves
+        The search (robot, allowed angles, target).
+    lo, hi : float
+        The interval of shortening ratios.
+    valid : numpy.ndarray of int, shape (H,)
+        Indices of the allowed angles to use.
+
+    Returns
+    -------
+    from_lo, from_hi : float
+        The bounds, mm of the target's error.
     """
     robot, target = halves.robot, halves.target
     c, q = halves.tables.chords_rotations(valid, samples(lo, hi))  # (H, S, 3), (H, S, 3, 3)

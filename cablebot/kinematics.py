@@ -30,7 +30,7 @@ def _rz(phi: np.ndarray) -> np.ndarray:
                      np.stack([zero, zero, one], -1)], -2)
 
 
-def check_options(options: object) -> SolverOptions:
+def _check_options(options: object) -> SolverOptions:
     """``options`` if it is a SolverOptions, else InputError."""
     if not isinstance(options, SolverOptions):
         raise InputError(f"expected SolverOptions, got {type(options).__name__}", field="options")
@@ -111,7 +111,7 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
         The routing does not fit the robot.
     """
     check_model(robot, routing)
-    check_options(options)
+    _check_options(options)
     la = cable_segment_lengths(robot, routing)
     found = natural_branches(tuple(_distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
     return float(la.sum() * (1.0 - max(b.end for b in found)))  # type: ignore[type-var, operator]  # traced
@@ -160,7 +160,7 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
         A segment problem did not converge.
     """
     check_model(robot, routing)
-    check_options(options)
+    _check_options(options)
     pulls = check_pulls(pulls_mm)
     need = len(pulls) * (robot.n + 1) * _BYTES_PER_DISK
     if need > MAX_SWEEP_BYTES:
@@ -265,9 +265,27 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
     """Disk frames and centres, base to tip, from the segment solutions.
 
     Disk k+1's frame is disk k's times Rz(phi_k) Q_k, and its centre lies l0 along the chord,
-    in disk k's frame turned by phi_k. chords[k] (..., 3) and rotations[k] (..., 3, 3) are
-    segment k's chord and Q (in that turned frame); start (..., 3, 3) is disk 0's frame.
-    Returns frames (n+1, ..., 3, 3) and centres (n+1, ..., 3), mm.
+    in disk k's frame turned by phi_k.
+
+    Parameters
+    ----------
+    l0 : float
+        Backbone length of one segment, mm.
+    phi_rad : numpy.ndarray, shape (n,)
+        Each segment's routing angle, rad.
+    chords : sequence of n numpy.ndarray, each shape (..., 3)
+        Segment k's unit chord, in disk k's frame turned by phi_k.
+    rotations : sequence of n numpy.ndarray, each shape (..., 3, 3)
+        Segment k's rotation Q, in the same turned frame.
+    start : numpy.ndarray, shape (..., 3, 3)
+        Disk 0's frame.
+
+    Returns
+    -------
+    frames : numpy.ndarray, shape (n+1, ..., 3, 3)
+        Disk frames (columns: the disk's x, y and normal axes).
+    points : numpy.ndarray, shape (n+1, ..., 3)
+        Disk centres, mm, disk 0 at the origin.
     """
     rz = _rz(phi_rad)
     frames = np.empty((len(rz) + 1,) + start.shape)

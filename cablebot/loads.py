@@ -105,8 +105,19 @@ class Loads:
                     or (self.gravity_m_s2 is not None and any(self.gravity_m_s2)))
 
     def check(self, robot: Robot) -> None:
-        """Raise InputError unless these loads fit ``robot``: disks 1..n, and E and
-        backbone_diameter given (the rod's stiffness EI turns newtons into its shape)."""
+        """Check that these loads fit ``robot``: disks 1..n, and E and backbone_diameter given.
+
+        The rod's stiffness EI turns newtons into its shape.
+
+        Parameters
+        ----------
+        robot : Robot
+
+        Raises
+        ------
+        InputError
+            A force on a disk outside 1..n, or loads on a robot without E or backbone_diameter.
+        """
         for i, item in enumerate(self.disk_forces):
             if not 1 <= item.disk <= robot.n:
                 raise InputError(f"{item.disk} is not a disk a force can act on (1 to n = {robot.n})",
@@ -115,19 +126,38 @@ class Loads:
             raise InputError("loads in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="loads")
 
     def disk_weights_N(self) -> np.ndarray | None:
-        """The weight of one disk, (3,) N, or None."""
+        """The weight of one disk.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,), or None
+            N; None without gravity or disk mass.
+        """
         if self.gravity_m_s2 is None or self.disk_mass_g == 0:
             return None
         return np.asarray(self.gravity_m_s2) * self.disk_mass_g * _G_M_S2_TO_N
 
     def backbone_weight_N(self) -> np.ndarray | None:
-        """The backbone's whole weight, (3,) N, or None."""
+        """The backbone's whole weight.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,), or None
+            N; None without gravity or backbone mass.
+        """
         if self.gravity_m_s2 is None or self.backbone_mass_g == 0:
             return None
         return np.asarray(self.gravity_m_s2) * self.backbone_mass_g * _G_M_S2_TO_N
 
     def summary(self) -> dict:
-        """The loads as given, JSON-ready (absent ones left out)."""
+        """The loads as given, JSON-ready (absent ones left out).
+
+        Returns
+        -------
+        dict
+            ``tip_force_N``, ``tip_moment_Nmm``, ``gravity_m_s2`` (lists), masses (g) and
+            ``disk_forces_N`` (a list of {disk, force}), each only when given.
+        """
         out: dict = {}
         for key in ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2"):
             if getattr(self, key) is not None:

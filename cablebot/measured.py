@@ -1,5 +1,5 @@
 """Reading measured robot shapes and target profiles (CSV): backbone points, optionally cable
-holes, at any pulls. One reader (``read_table``) does the file, the header and the numbers for
+holes, at any pulls. One reader (``_read_table``) does the file, the header and the numbers for
 both kinds of file, so both give the same messages for the same mistakes."""
 
 from __future__ import annotations
@@ -38,7 +38,18 @@ class Measured:
     lines: np.ndarray
 
     def check_disks(self, n: int) -> None:
-        """Every disk index must be one of the robot's, 0..n."""
+        """Check that every disk index is one of the robot's, 0..n.
+
+        Parameters
+        ----------
+        n : int
+            The robot's segment count.
+
+        Raises
+        ------
+        InputError
+            The first bad index, with its file and line (field ``disk``).
+        """
         bad = np.flatnonzero((self.disks < 0) | (self.disks > n))
         if len(bad):
             i = int(bad[0])
@@ -58,7 +69,7 @@ def _number(text: str, source: str, line: int, field: str) -> float:
     return value
 
 
-def read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
+def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
                what: str = "the header needs") -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
     group (all or none), in any order, among other columns that are ignored.
@@ -109,9 +120,26 @@ def _whole(value: float, source: str, line: int, field: str, what: str) -> int:
 
 
 def load_measured(path: str | Path) -> Measured:
-    """Read a measurement CSV; raises InputError naming the file, the line and the column."""
+    """Read a measurement CSV (pull_mm, disk, x_mm, y_mm, z_mm, optional cable hole columns).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+
+    Returns
+    -------
+    Measured
+        One row per marker (see the class).
+
+    Raises
+    ------
+    InputError
+        Naming the file, the line and the column: no file, a missing column, a bad number, a
+        negative pull, a disk that is not a whole number, or no rows.
+    """
     source = str(path)
-    table, lines, names = read_table(path, REQUIRED, CABLE)
+    table, lines, names = _read_table(path, REQUIRED, CABLE)
     if not len(table):
         raise InputError("no measurements (only a header)", source=source, line=1)
     for (pull, disk), line in zip(table[:, :2].tolist(), lines.tolist(), strict=True):
@@ -125,10 +153,28 @@ def load_measured(path: str | Path) -> Measured:
 
 
 def load_target_profile(path: str | Path, n: int) -> np.ndarray:
-    """Read a target profile (a CSV with ``disk,x_mm,y_mm,z_mm``, as ``cablebot solve`` writes):
-    one row for each disk 0..n -> (n+1, 3) mm."""
+    """Read a target profile: a CSV with ``disk,x_mm,y_mm,z_mm``, as ``cablebot solve`` writes.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+    n : int
+        The robot's segment count.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n+1, 3)
+        The disks' points, mm, disk 0 first.
+
+    Raises
+    ------
+    InputError
+        Naming the file and the line: a bad table, a disk outside 0..n or given twice, or a disk
+        missing.
+    """
     source = str(path)
-    table, lines, _ = read_table(path, TARGET, what="a target profile has")
+    table, lines, _ = _read_table(path, TARGET, what="a target profile has")
     points: dict[int, np.ndarray] = {}
     for row, line in zip(table, lines.tolist(), strict=True):
         disk = row[0]

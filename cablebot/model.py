@@ -293,14 +293,43 @@ def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
 
 
 def check_robot(robot: object) -> Robot:
-    """``robot`` if it is a Robot, else InputError naming the field."""
+    """Check that ``robot`` is a Robot.
+
+    Parameters
+    ----------
+    robot : object
+        The value given as the robot.
+
+    Returns
+    -------
+    Robot
+        ``robot`` itself.
+
+    Raises
+    ------
+    InputError
+        ``robot`` is not a Robot (field ``robot``).
+    """
     if not isinstance(robot, Robot):
         raise InputError(f"expected a Robot, got {type(robot).__name__} {_short(robot)}", field="robot")
     return robot
 
 
 def check_model(robot: object, routing: object) -> None:
-    """Raise InputError unless ``robot`` is a Robot and ``routing`` a Routing that fits it."""
+    """Check that ``robot`` is a Robot and ``routing`` a Routing that fits it.
+
+    Parameters
+    ----------
+    robot : object
+        The value given as the robot.
+    routing : object
+        The value given as the routing.
+
+    Raises
+    ------
+    InputError
+        Either is of the wrong type, or the routing does not fit the robot (see ``Routing.check``).
+    """
     checked = check_robot(robot)
     if not isinstance(routing, Routing):
         raise InputError(f"expected a Routing (robot.routing(phi_deg)), got {type(routing).__name__} "

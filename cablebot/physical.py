@@ -50,12 +50,12 @@ SCAN_PULLS = 64
 _PAIR_CHUNK = 1_000_000
 
 
-def disk_radius(robot) -> float:
+def _disk_radius(robot) -> float:
     """The disks' radius used by the checks and the plots: ``disk_radius``, else 1.25 a (mm)."""
     return robot.disk_radius if robot.disk_radius is not None else 1.25 * robot.a
 
 
-def disk_thickness(robot) -> float:
+def _disk_thickness(robot) -> float:
     """The disks' thickness used by the checks: ``disk_thickness``, else 0 (thin disks), mm."""
     return robot.disk_thickness if robot.disk_thickness is not None else 0.0
 
@@ -83,7 +83,17 @@ class PhysicalCheck:
                             | (self.neighbour_gap_mm < 0).any(axis=1) | self.pair_hit.any(axis=1)))
 
     def warnings(self, p: int = 0) -> tuple[str, ...]:
-        """Human-readable warnings for shape p (empty when it is physically possible)."""
+        """Human-readable warnings for one shape (empty when it is physically possible).
+
+        Parameters
+        ----------
+        p : int, optional
+            Which shape (default the first).
+
+        Returns
+        -------
+        tuple of str
+        """
         out = []
         below = np.flatnonzero(self.backbone_z_mm[p] < 0)
         if len(below):
@@ -131,7 +141,7 @@ def check_shapes(robot, points, frames, every_pair: bool = True) -> PhysicalChec
     # worked disk-major, (n+1, P, ...): a Sweep's arrays are stored so, and a disk's values are
     # then contiguous (indexing disk pairs pull-major is about 20 times slower)
     pts, frm = np.moveaxis(points, 1, 0), np.moveaxis(frames, 1, 0)
-    radius, thick = disk_radius(robot), disk_thickness(robot)
+    radius, thick = _disk_radius(robot), _disk_thickness(robot)
     wz = np.clip(np.abs(frm[1:, :, 2, 2]), 0.0, 1.0)  # |w_z| of disks 1..n, (n, P)
     disk_low = pts[1:, :, 2] - radius * np.sqrt(1.0 - wz * wz) - thick / 2 * wz
     chord = pts[1:] - pts[:-1]
@@ -167,24 +177,60 @@ def check_shapes(robot, points, frames, every_pair: bool = True) -> PhysicalChec
 
 
 def physical_flags(robot, points, frames) -> np.ndarray:
-    """(P,) bool, True where the shape is physically possible; points (P, n+1, 3), frames
-    (P, n+1, 3, 3) as in ``check_shapes``."""
+    """Where shapes are physically possible (far pairs tested only where the other checks pass).
+
+    Parameters
+    ----------
+    robot : Robot
+    points : numpy.ndarray, shape (P, n+1, 3)
+        Disk centres, mm.
+    frames : numpy.ndarray, shape (P, n+1, 3, 3)
+        Disk frames (as in ``check_shapes``).
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (P,)
+    """
     return check_shapes(robot, points, frames, every_pair=False).valid
 
 
 def physical_warnings(robot, points, frames) -> tuple[str, ...]:
-    """Human-readable warnings for one shape, points (n+1, 3), frames (n+1, 3, 3): empty when
-    it is physically possible."""
+    """Human-readable warnings for one shape: empty when it is physically possible.
+
+    Parameters
+    ----------
+    robot : Robot
+    points : numpy.ndarray, shape (n+1, 3)
+        Disk centres, mm.
+    frames : numpy.ndarray, shape (n+1, 3, 3)
+        Disk frames.
+
+    Returns
+    -------
+    tuple of str
+    """
     return check_shapes(robot, points, frames).warnings(0)
 
 
 def thin_disks_intersect(ca, na, cb, nb, radius: float) -> np.ndarray:
-    """Whether two thin disks of ``radius`` (mm) meet, exactly: centres ca, cb (K, 3) mm, unit
-    normals na, nb (K, 3). Returns (K,) bool.
+    """Whether two thin disks of ``radius`` meet, exactly.
 
     The planes meet in a line; each disk cuts a chord from it (or misses it), and the disks
     meet iff the chords overlap. Parallel planes meet only when they coincide, and then the
     disks meet iff their centres are at most 2 radius apart.
+
+    Parameters
+    ----------
+    ca, cb : numpy.ndarray, shape (K, 3)
+        Centres, mm.
+    na, nb : numpy.ndarray, shape (K, 3)
+        Unit normals.
+    radius : float
+        Disk radius, mm.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (K,)
     """
     rel = cb - ca
     d = np.cross(na, nb)
@@ -244,12 +290,25 @@ def _rim_distance(c_rim, f_rim, c, n, radius):
 
 
 def disk_distance(ca, fa, cb, fb, radius: float) -> np.ndarray:
-    """Distance between two thin disks of ``radius`` (mm): centres ca, cb (K, 3), frames fa, fb
-    (K, 3, 3) [u v w], w the normal. 0 where they intersect. Returns (K,) mm.
+    """Distance between two thin disks of ``radius``, 0 where they intersect.
 
     For disjoint disks the closest pair has a point on a rim, so the distance is the smaller of
     the two rims' distances to the other disk; each is minimised over the rim angle by sampling
     and golden-section refinement (see the module docstring for the accuracy).
+
+    Parameters
+    ----------
+    ca, cb : array_like, shape (K, 3)
+        Centres, mm.
+    fa, fb : array_like, shape (K, 3, 3)
+        Frames [u v w], w the normal.
+    radius : float
+        Disk radius, mm.
+
+    Returns
+    -------
+    numpy.ndarray, shape (K,)
+        mm.
     """
     ca, fa, cb, fb = (np.asarray(v, dtype=float) for v in (ca, fa, cb, fb))
     out = np.zeros(len(ca))
@@ -262,13 +321,33 @@ def disk_distance(ca, fa, cb, fb, radius: float) -> np.ndarray:
 
 
 def largest_physical_pull(robot, routing, options=None, tol_mm: float = 1e-6, scan: int = SCAN_PULLS) -> float:
-    """The largest pull (mm) below which every shape of the one-cable model is physically possible.
+    """The largest pull below which every shape of the one-cable model is physically possible.
 
     The pulls from 0 to ``max_pull`` are scanned at ``scan + 1`` even steps; from the first
     impossible shape, the last possible one is found by bisection on the pull to ``tol_mm``.
-    Approximate: returned is a pull within ``tol_mm`` below the first change found, and a range
-    of impossible shapes narrower than the scan step (max_pull / scan) between two possible ones
-    could be missed. Returns max_pull when every scanned shape is possible.
+    Approximate: a range of impossible shapes narrower than the scan step (max_pull / scan)
+    between two possible ones could be missed.
+
+    Parameters
+    ----------
+    robot : Robot
+    routing : Routing
+    options : SolverOptions, optional
+    tol_mm : float, optional
+        Bisection tolerance, mm.
+    scan : int, optional
+        Steps of the scan.
+
+    Returns
+    -------
+    float
+        mm: within ``tol_mm`` below the first change found, or max_pull when every scanned shape
+        is possible.
+
+    Raises
+    ------
+    InputError
+        A robot or routing that does not fit (see ``max_pull``).
     """
     from .kinematics import DEFAULT_OPTIONS, max_pull, solve_pulls
 

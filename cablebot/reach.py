@@ -69,7 +69,17 @@ class Target:
             set_(self, "normal", n / np.linalg.norm(n))
 
     def check(self, robot: Robot) -> None:
-        """Raise InputError unless a profile target has the robot's n+1 disks."""
+        """Check the target against a robot: a profile target must have the robot's n+1 disks.
+
+        Parameters
+        ----------
+        robot : Robot
+
+        Raises
+        ------
+        InputError
+            A profile target with another count of disks (field ``target``).
+        """
         if self.profile_mm is not None and len(self.profile_mm) != robot.n + 1:
             raise InputError(f"the target profile has {len(self.profile_mm)} disks, the robot has {robot.n + 1}",
                              field="target")
@@ -93,8 +103,23 @@ class Target:
         return self.profile_mm[-1]
 
     def features(self, points: np.ndarray, frames: np.ndarray) -> np.ndarray:
-        """Feature vectors (..., D) of shapes, from points (..., n+1, 3) and frames (..., n+1, 3, 3);
-        linear, so it maps the derivatives of points and frames to the features' derivatives."""
+        """Feature vectors of shapes (the target's ``vector`` is the same features of the target).
+
+        Linear, so it also maps the derivatives of points and frames to the features' derivatives.
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (..., n+1, 3)
+            Disk centres, mm.
+        frames : numpy.ndarray, shape (..., n+1, 3, 3)
+            Disk frames.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., D)
+            mm: the tip (D = 3), the tip and the weighted tip normal (D = 6), or the profile's points
+            over sqrt(n+1) (D = 3 (n+1)).
+        """
         if self.profile_mm is not None:
             return points.reshape(points.shape[:-2] + (-1,)) / math.sqrt(points.shape[-2])
         if self.normal is not None:
@@ -102,10 +127,29 @@ class Target:
         return points[..., -1, :]
 
     def error(self, points: np.ndarray, frames: np.ndarray) -> np.ndarray:
-        """Error (...) in mm of shapes given by points and frames."""
+        """Error of shapes from the target.
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (..., n+1, 3)
+            Disk centres, mm.
+        frames : numpy.ndarray, shape (..., n+1, 3, 3)
+            Disk frames.
+
+        Returns
+        -------
+        numpy.ndarray, shape (...)
+            The distance of the features from the target's, mm.
+        """
         return np.linalg.norm(self.features(points, frames) - self.vector, axis=-1)
 
     def describe(self) -> str:
+        """The target in words, for messages.
+
+        Returns
+        -------
+        str
+        """
         if self.profile_mm is not None:
             return "the target profile"
         assert self.tip_mm is not None
@@ -131,8 +175,29 @@ class RoutingCurves:
         self.total = self.la[self.routings].sum(axis=1)
 
     def shapes(self, ids: np.ndarray, ratios: np.ndarray):
-        """Points (K, n+1, 3), frames (K, n+1, 3, 3) and their derivatives in the ratio, of
-        routings ids (K,) at ratios (K,)."""
+        """Shapes of routings at ratios and their derivatives in the ratio.
+
+        Parameters
+        ----------
+        ids : numpy.ndarray of int, shape (K,)
+            Routings, as rows of ``self.routings``.
+        ratios : numpy.ndarray, shape (K,)
+            Shortening ratios 1 - pull/La.
+
+        Returns
+        -------
+        points : numpy.ndarray, shape (K, n+1, 3)
+            Disk centres, mm.
+        frames : numpy.ndarray, shape (K, n+1, 3, 3)
+        dpoints : numpy.ndarray, shape (K, n+1, 3)
+            d points / d ratio, mm.
+        dframes : numpy.ndarray, shape (K, n+1, 3, 3)
+
+        Raises
+        ------
+        SolverError
+            A segment problem could not be solved on its natural branch.
+        """
         rows = self.routings[ids]
         # every angle is solved once per distinct ratio at which some routing uses it, all together
         uniq, cols = np.unique(ratios, return_inverse=True)
@@ -152,7 +217,17 @@ class RoutingCurves:
                 dframes[:, :, 0].swapaxes(0, 1))
 
     def evaluator(self, target: Target):
-        """evaluate(ids, ratios) -> features and their derivatives in the ratio, for certify.minimise."""
+        """The function ``certify.minimise`` evaluates: features of routings at ratios.
+
+        Parameters
+        ----------
+        target : Target
+
+        Returns
+        -------
+        callable
+            ``evaluate(ids, ratios)`` -> features (K, D) and their derivatives in the ratio (K, D).
+        """
         def evaluate(ids, ratios):
             points, frames, dpoints, dframes = self.shapes(ids, ratios)
             return target.features(points, frames), target.features(dpoints, dframes)
@@ -181,7 +256,7 @@ class Reach:
     evaluations: int
 
 
-def as_target(tip=None, target: Target | None = None) -> Target:
+def _as_target(tip=None, target: Target | None = None) -> Target:
     """A Target from a bare tip point (3,) or a Target."""
     if target is None:
         return Target(tip_mm=tip)
@@ -208,7 +283,7 @@ def reach(robot: Robot, routing: Routing, tip=None, *, target: Target | None = N
     Reach: the pull (mm), the ordinary solve there, the errors, the lower bound and the
     bounds the search used.
     """
-    target = as_target(tip, target)
+    target = _as_target(tip, target)
     target.check(robot)
     routing.check(robot)
     phis, index = np.unique(np.asarray(routing.phi_deg), return_inverse=True)

@@ -55,15 +55,30 @@ def _solve_sets(robot, cables, sets: list[dict]) -> list[CablesProfile | None]:
 def reach_cables(robot, cables, names: list[str], tip) -> CablesReach:
     """The pulls of the named cables (the others free) whose tip comes closest to a point.
 
+    A grid over each cable's pulls up to its one-cable largest pull, then a local refinement from
+    the best few: not certified.
+
     Parameters
     ----------
-    robot : the robot; cables : its cables (tuple of cables.Cable).
-    names : one to three cable names to pull.
-    tip : (3,) target tip point, mm.
+    robot : Robot
+    cables : tuple of cables.Cable
+        The robot's cables.
+    names : list of str
+        One to three cable names to pull.
+    tip : array_like, shape (3,)
+        Target tip point, mm.
 
     Returns
     -------
-    CablesReach: the pulls ({name: mm}), the shape there and the distance left (not certified).
+    CablesReach
+        The pulls ({name: mm}), the shape there and the distance left, mm.
+
+    Raises
+    ------
+    InputError
+        No names, an unknown or repeated name, or more than three (field ``option --cables``).
+    ConflictingPullsError
+        No set of pulls on the grid can be solved.
     """
     tip = np.asarray(tip, dtype=float)
     known = [c.name for c in cables]

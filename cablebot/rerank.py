@@ -43,7 +43,7 @@ class RodCandidate:
     rod_profile: Any
 
 
-def rod_error(robot, routing, pull_mm: float, target: Target):
+def _rod_error(robot, routing, pull_mm: float, target: Target):
     """The rod's shape at a pull and the target's error there (mm)."""
     from .mechanics import solve_rod
 
@@ -52,7 +52,27 @@ def rod_error(robot, routing, pull_mm: float, target: Target):
 
 
 def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidate]:
-    """Re-optimise every candidate's pull with the rod model; best rod error first."""
+    """Re-optimise every candidate's pull with the rod model; best rod error first.
+
+    Parameters
+    ----------
+    robot : Robot
+    candidates : sequence of design.Candidate
+        Kinematic candidates (routing, pull and error).
+    target : reach.Target
+    progress : callable, optional
+        ``progress(done, total)`` after each candidate.
+
+    Returns
+    -------
+    list of RodCandidate
+        Sorted by ``rod_error_mm``.
+
+    Raises
+    ------
+    SolverError
+        A rod solve did not converge.
+    """
     from scipy.optimize import minimize_scalar
 
     out = []
@@ -61,14 +81,14 @@ def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidat
         # both models alike, and the rod's solves grow long at large pulls
         limit = min(max_pull(robot, cand.routing) * (1 - 1e-9), _SPAN * cand.pull_mm + _MARGIN_MM)
         grid = np.unique(np.append(np.linspace(0.0, limit, _GRID), cand.pull_mm))
-        errors = [rod_error(robot, cand.routing, p, target)[0] for p in grid]
+        errors = [_rod_error(robot, cand.routing, p, target)[0] for p in grid]
         j = int(np.argmin(errors))
         lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
         routing = cand.routing
-        found = minimize_scalar(lambda p, routing=routing: rod_error(robot, routing, p, target)[0], bounds=(lo, hi),
+        found = minimize_scalar(lambda p, routing=routing: _rod_error(robot, routing, p, target)[0], bounds=(lo, hi),
                                 method="bounded", options={"xatol": _XATOL_MM, "maxiter": _MAX_ITER})
         pull = float(found.x) if found.fun <= errors[j] else float(grid[j])
-        error, rod = rod_error(robot, cand.routing, pull, target)
+        error, rod = _rod_error(robot, cand.routing, pull, target)
         out.append(RodCandidate(candidate=cand, kinematic_pull_mm=cand.pull_mm, kinematic_error_mm=cand.error_mm,
                                 rod_pull_mm=pull, rod_error_mm=error, rod_profile=rod))
         if progress is not None:

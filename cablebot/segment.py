@@ -20,13 +20,12 @@ theta = atan2(|e x u|, e.u), which keeps full precision near zero.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .errors import InputError
-from .segment_terms import _cable_terms, _NumpyMath, _objective_terms, _ScalarMath
+from .segment_terms import _cable_terms, _kkt_floats, _NumpyMath, _objective_terms, _rounding_floor
 
 
 @dataclass(frozen=True)
@@ -73,7 +72,20 @@ class SegmentSolution:
 
 
 def undeformed_length(phi, l0, a):
-    """Undeformed cable length of a segment, sqrt(l0^2 + (2 a sin(phi/2))^2), mm; phi in rad."""
+    """Undeformed cable length of a segment, sqrt(l0^2 + (2 a sin(phi/2))^2).
+
+    Parameters
+    ----------
+    phi : float or array_like, shape (N,)
+        Routing angles, rad.
+    l0, a : float
+        Segment length and hole radius, mm.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,) (or a scalar array)
+        Cable lengths between the two disks' holes, mm.
+    """
     return np.sqrt(l0 * l0 + (2.0 * a * np.sin(np.asarray(phi) / 2.0)) ** 2)
 
 
@@ -96,17 +108,26 @@ class Cables:
 
     @classmethod
     def single(cls, phi, length) -> Cables:
-        """The one cable of docs/model.md: from a (cos phi, -sin phi, 0) to disk k+1's hole at u."""
+        """The one cable of docs/model.md: from a (cos phi, -sin phi, 0) to disk k+1's hole at u.
+
+        Parameters
+        ----------
+        phi : array_like, shape (N,)
+            Routing angles, rad.
+        length : array_like, shape (N,)
+            Target cable lengths, mm.
+
+        Returns
+        -------
+        Cables
+            Constraints with m = 1 (arrays (N, 1); gamma = 0).
+        """
         phi = np.asarray(phi, dtype=float)
         return cls(np.cos(phi)[:, None], -np.sin(phi)[:, None], np.zeros((len(phi), 1)),
                    np.asarray(length, dtype=float)[:, None])
 
 
-def _rounding_floor(l0, a, length):
-    """The relative rounding of a constraint gradient, about eps (l0 + a) / L: the chord d is a
-    difference of lengths of order l0 + a, and grad g = J^T d / L. Near zero cable length it is
-    the floor below which stationarity cannot be measured; elsewhere it is about 1e-15."""
-    return 8.0 * 2.220446049250313e-16 * (l0 + a) / length
+
 
 
 def kkt_system(x, lam, cables: Cables, l0, a):
@@ -114,15 +135,25 @@ def kkt_system(x, lam, cables: Cables, l0, a):
 
     Parameters
     ----------
-    x : (N, 3) unknowns (c1, c2, psi); lam : (N, m) multipliers; cables : the constraints.
-    l0, a : segment length and hole radius, mm.
+    x : numpy.ndarray, shape (N, 3)
+        Unknowns (c1, c2, psi): chord components and twist, rad.
+    lam : numpy.ndarray, shape (N, m)
+        Lagrange multipliers, rad^2 / mm.
+    cables : Cables
+        The constraints, arrays (N, m).
+    l0, a : float
+        Segment length and hole radius, mm.
 
     Returns
     -------
-    objective (N,); residual (N, 3 + m) = (grad f + sum_j lam_j grad g_j, g); error (N,), the
-    largest residual with stationarity taken relative to 1 + max|grad f| (less its rounding
-    floor, see _rounding_floor); jacobian
-    (N, 3 + m, 3 + m).
+    objective : numpy.ndarray, shape (N,)
+        f, rad^2.
+    residual : numpy.ndarray, shape (N, 3 + m)
+        (grad f + sum_j lam_j grad g_j, g): stationarity, then the constraints in mm.
+    error : numpy.ndarray, shape (N,)
+        Largest residual, stationarity relative to 1 + max|grad f| less its rounding floor.
+    jacobian : numpy.ndarray, shape (N, 3 + m, 3 + m)
+        The residual's derivative in (x, lam).
     """
     n_prob, m = lam.shape
     if n_prob <= _SCALAR_BATCH:
@@ -148,50 +179,28 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     return obj[:, 0], residual, error, jac
 
 
-def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
-    """kkt_system for a few problems, in Python floats (the same terms; far less overhead)."""
-    size = 3 + m
-    objective, residuals, errors, jacs = [], [], [], []
-    for i, (c1, c2, psi) in enumerate(x):
-        try:
-            f, residual, error, jac = _kkt_float(c1, c2, psi, lam[i], psi_j[i], cos_eta[i], sin_eta[i], length[i],
-                                                 l0, a, m)
-        except (ZeroDivisionError, ValueError, OverflowError):  # a turned-over chord: this problem fails
-            f, residual, error, jac = math.nan, [math.nan] * size, math.nan, [math.nan] * (size * size)
-        objective.append(f)
-        residuals.append(residual)
-        errors.append(error)
-        jacs.append(jac)
-    return np.array(objective), np.array(residuals), np.array(errors), np.array(jacs).reshape(len(x), size, size)
-
-
-def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
-    f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
-    s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
-    for j in range(m):
-        gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a,
-                                              _ScalarMath)
-        lj = lam[j]
-        s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
-        hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
-        g.append(gj)
-        grads.append((gg1, gg2, gg3))
-    h11, h12, h13, h22, h23, h33 = hess
-    jac = [h11, h12, h13, *(gr[0] for gr in grads), h12, h22, h23, *(gr[1] for gr in grads),
-           h13, h23, h33, *(gr[2] for gr in grads)]
-    for gr in grads:
-        jac += [*gr, *([0.0] * m)]
-    error = max(max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3)))
-                - _rounding_floor(l0, a, min(length)), max(abs(v) for v in g))
-    return f, [s1, s2, s3, *g], error, jac
-
-
 def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
     """Solve N one-cable segment problems (docs/model.md) by Newton's method, all at once.
 
-    phi : (N,) routing angles, rad; length : (N,) target cable lengths, mm; l0, a in mm.
-    x0, lam0 : starting point, (N, 3) and (N,); default the undeformed pose (x = 0, lam = 0).
-    Returns a SegmentSolution with lam of shape (N,); it never raises for non-convergence.
+    Parameters
+    ----------
+    phi : array_like, shape (N,)
+        Routing angles, rad.
+    length : array_like, shape (N,)
+        Target cable lengths, mm.
+    l0, a : float
+        Segment length and hole radius, mm.
+    x0 : numpy.ndarray, shape (N, 3), optional
+        Starting (c1, c2, psi); default the undeformed pose x = 0.
+    lam0 : array_like, shape (N,), optional
+        Starting multipliers; default 0.
+    options : SolverOptions, optional
+        Tolerance and iteration limit.
+
+    Returns
+    -------
+    SegmentSolution
+        ``lam`` (N,). Never raises for non-convergence: see ``converged``.
     """
     lam0 = None if lam0 is None else np.asarray(lam0, dtype=float)[:, None]
     sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options)
@@ -199,10 +208,26 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
 
 
 def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
-    """Solve N segment problems with m cable constraints each by Newton's method on the KKT
-    system, all at once. x0 (N, 3) and lam0 (N, m) default to the undeformed pose and zero.
-    Returns a SegmentSolution (lam (N, m)); ``natural`` holds where the solution is a strict
-    constrained minimum."""
+    """Solve N segment problems with m cable constraints each by Newton's method on the KKT system.
+
+    Parameters
+    ----------
+    cables : Cables
+        The constraints, arrays (N, m).
+    l0, a : float
+        Segment length and hole radius, mm.
+    x0 : numpy.ndarray, shape (N, 3), optional
+        Starting (c1, c2, psi), default x = 0 (a turned-over start is pulled back inside).
+    lam0 : numpy.ndarray, shape (N, m), optional
+        Starting multipliers; default 0.
+    options : SolverOptions, optional
+        Tolerance and iteration limit.
+
+    Returns
+    -------
+    SegmentSolution
+        ``lam`` (N, m); ``natural``: a strict constrained minimum. Never raises: see ``converged``.
+    """
     n_prob, m = cables.length.shape
     z = np.zeros((n_prob, 3 + m))  # (c1, c2, psi, lam_1 .. lam_m)
     if x0 is not None:
@@ -277,7 +302,18 @@ def _newton_steps(jac, res):
 
 
 def objective(x: np.ndarray) -> np.ndarray:
-    """The segment objective f (rad^2) at x (N, 3)."""
+    """The segment objective f = acos(u1)^2 + acos(v2)^2.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (N, 3)
+        Unknowns (c1, c2, psi), psi in rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        f, rad^2.
+    """
     return _objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath)[0]
 
 
@@ -287,9 +323,25 @@ def zero_length_pose(phi, x0, l0, a, options: SolverOptions = SolverOptions()):
     The holes coincide (d = 0) on a line of poses: psi = -phi and c . m = l0 / (2 a), with
     m = (cos phi, -sin phi) the hole's direction (so only when a > l0 / 2); the objective picks
     the pose on it, found by Newton's method on the line's parameter s (c = l0/(2a) m + s m_perp)
-    from the nearest point to x0 (N, 3), a point of the branch just before. phi: (N,) rad.
-    Returns x (N, 3) and ok (N,) bool (converged to a minimum along the line, chord not turned
-    over).
+    from the point of that line nearest to x0.
+
+    Parameters
+    ----------
+    phi : array_like, shape (N,)
+        Routing angles, rad.
+    x0 : numpy.ndarray, shape (N, 3)
+        A point of the branch just before its end, (c1, c2, psi).
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions, optional
+        Tolerance and iteration limit.
+
+    Returns
+    -------
+    x : numpy.ndarray, shape (N, 3)
+        The pose (c1, c2, psi).
+    ok : numpy.ndarray of bool, shape (N,)
+        Converged to a minimum along the line, chord not turned over.
     """
     phi = np.asarray(phi, dtype=float)
     co, si = np.cos(phi), np.sin(phi)
@@ -315,7 +367,20 @@ def zero_length_pose(phi, x0, l0, a, options: SolverOptions = SolverOptions()):
 
 
 def chord_and_rotation(x: np.ndarray):
-    """Chord unit vectors (..., 3) and disk rotations Q = S(c) Rz(psi) (..., 3, 3) from x (..., 3)."""
+    """Chord unit vectors and disk rotations Q = S(c) Rz(psi) from the unknowns.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (..., 3)
+        Unknowns (c1, c2, psi), psi in rad.
+
+    Returns
+    -------
+    c : numpy.ndarray, shape (..., 3)
+        Unit chords, c3 = sqrt(1 - c1^2 - c2^2).
+    q : numpy.ndarray, shape (..., 3, 3)
+        Rotations of disk k+1 relative to the frame F.
+    """
     c = np.empty(x.shape)
     c[..., :2] = x[..., :2]
     c[..., 2] = np.sqrt(1.0 - x[..., 0] ** 2 - x[..., 1] ** 2)

@@ -104,3 +104,48 @@ def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
             (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l,
             (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l,
             (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l)
+
+
+def _rounding_floor(l0, a, length):
+    """The relative rounding of a constraint gradient, about eps (l0 + a) / L: the chord d is a
+    difference of lengths of order l0 + a, and grad g = J^T d / L. Near zero cable length it is
+    the floor below which stationarity cannot be measured; elsewhere it is about 1e-15."""
+    return 8.0 * 2.220446049250313e-16 * (l0 + a) / length
+
+
+def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
+    """segment.kkt_system for a few problems, in Python floats (the same terms; far less overhead)."""
+    size = 3 + m
+    objective, residuals, errors, jacs = [], [], [], []
+    for i, (c1, c2, psi) in enumerate(x):
+        try:
+            f, residual, error, jac = _kkt_float(c1, c2, psi, lam[i], psi_j[i], cos_eta[i], sin_eta[i], length[i],
+                                                 l0, a, m)
+        except (ZeroDivisionError, ValueError, OverflowError):  # a turned-over chord: this problem fails
+            f, residual, error, jac = math.nan, [math.nan] * size, math.nan, [math.nan] * (size * size)
+        objective.append(f)
+        residuals.append(residual)
+        errors.append(error)
+        jacs.append(jac)
+    return np.array(objective), np.array(residuals), np.array(errors), np.array(jacs).reshape(len(x), size, size)
+
+
+def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
+    f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
+    s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
+    for j in range(m):
+        gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a,
+                                              _ScalarMath)
+        lj = lam[j]
+        s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
+        hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
+        g.append(gj)
+        grads.append((gg1, gg2, gg3))
+    h11, h12, h13, h22, h23, h33 = hess
+    jac = [h11, h12, h13, *(gr[0] for gr in grads), h12, h22, h23, *(gr[1] for gr in grads),
+           h13, h23, h33, *(gr[2] for gr in grads)]
+    for gr in grads:
+        jac += [*gr, *([0.0] * m)]
+    error = max(max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3)))
+                - _rounding_floor(l0, a, min(length)), max(abs(v) for v in g))
+    return f, [s1, s2, s3, *g], error, jac

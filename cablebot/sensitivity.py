@@ -19,7 +19,7 @@ import numpy as np
 from .segment import Cables, chord_and_rotation, kkt_system
 
 
-def length_sensitivity(x, lam, cables: Cables, l0: float, a: float) -> np.ndarray:
+def _length_sensitivity(x, lam, cables: Cables, l0: float, a: float) -> np.ndarray:
     """d x / d L of N solved segment problems with m cables: (N, 3, m), x = (c1, c2, psi), per mm
     of each cable's target length. x (N, 3) and lam (N, m) are the solutions."""
     _, residual, _, jac = kkt_system(x, lam, cables, l0, a)
@@ -32,7 +32,7 @@ def length_sensitivity(x, lam, cables: Cables, l0: float, a: float) -> np.ndarra
     return -np.linalg.solve(jac, rhs)[:, :3, :]
 
 
-def multipliers(x, cables: Cables, l0: float, a: float) -> np.ndarray:
+def _multipliers(x, cables: Cables, l0: float, a: float) -> np.ndarray:
     """Least-squares Lagrange multipliers (N, m) of solved problems, from stationarity."""
     n_prob, m = cables.length.shape
     _, residual, _, jac = kkt_system(x, np.zeros((n_prob, m)), cables, l0, a)
@@ -40,7 +40,7 @@ def multipliers(x, cables: Cables, l0: float, a: float) -> np.ndarray:
     return np.linalg.solve(grads @ grads.transpose(0, 2, 1), -(grads @ grad_f[..., None]))[..., 0]
 
 
-def chord_rotation_derivative(x: np.ndarray):
+def _chord_rotation_derivative(x: np.ndarray):
     """Chord c (..., 3), rotation Q (..., 3, 3) and their derivatives with respect to
     x = (c1, c2, psi): dc (..., 3, 3) with dc[..., :, j] = dc/dx_j, dq (..., 3, 3, 3) with
     dq[..., j, :, :] = dQ/dx_j (see segment.chord_and_rotation for Q)."""
@@ -71,7 +71,18 @@ def chord_rotation_derivative(x: np.ndarray):
 
 
 def rz(phi) -> np.ndarray:
-    """Rotations about z by phi (rad), (..., 3, 3)."""
+    """Rotations about z.
+
+    Parameters
+    ----------
+    phi : float or array_like, shape (...)
+        Angles, rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+        The rotation matrices.
+    """
     phi = np.asarray(phi, dtype=float)
     co, si = np.cos(phi), np.sin(phi)
     out = np.zeros(phi.shape + (3, 3))
@@ -80,10 +91,29 @@ def rz(phi) -> np.ndarray:
 
 
 def segment_transforms(x, dx, phi, l0: float):
-    """Segment transforms T = Rz(phi) Q, s = l0 Rz(phi) c and their derivatives, from solutions
-    x (..., 3) and their derivatives dx (..., 3, P) with respect to P parameters; phi (...) rad.
-    Returns T (..., 3, 3), s (..., 3), dT (..., P, 3, 3), ds (..., P, 3)."""
-    c, q, dc, dq = chord_rotation_derivative(x)
+    """Segment transforms T = Rz(phi) Q, s = l0 Rz(phi) c and their derivatives.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (..., 3)
+        Segment solutions (c1, c2, psi), psi in rad.
+    dx : numpy.ndarray, shape (..., 3, P)
+        Their derivatives with respect to P parameters.
+    phi : array_like, shape (...)
+        Routing angles, rad.
+    l0 : float
+        Segment length, mm.
+
+    Returns
+    -------
+    T : numpy.ndarray, shape (..., 3, 3)
+    s : numpy.ndarray, shape (..., 3)
+        mm.
+    dT : numpy.ndarray, shape (..., P, 3, 3)
+    ds : numpy.ndarray, shape (..., P, 3)
+        mm per unit of each parameter.
+    """
+    c, q, dc, dq = _chord_rotation_derivative(x)
     turn = rz(phi)
     rot = turn @ q
     shift = l0 * np.einsum("...ij,...j->...i", turn, c)
@@ -95,10 +125,23 @@ def segment_transforms(x, dx, phi, l0: float):
 def compose(rot, shift, drot, dshift, start):
     """Place the disks base to tip, with derivatives (forward mode).
 
-    rot (n, B.., 3, 3), shift (n, B.., 3): segment transforms; drot (n, B.., P, 3, 3), dshift
-    (n, B.., P, 3): their derivatives with respect to P parameters; start (B.., 3, 3): disk 0's
-    frame. Returns points (n+1, B.., 3), frames (n+1, B.., 3, 3), dpoints (n+1, B.., P, 3) and
-    dframes (n+1, B.., P, 3, 3)."""
+    Parameters
+    ----------
+    rot, shift : numpy.ndarray, shapes (n, B.., 3, 3) and (n, B.., 3)
+        Segment transforms (``segment_transforms``' T and s, mm).
+    drot, dshift : numpy.ndarray, shapes (n, B.., P, 3, 3) and (n, B.., P, 3)
+        Their derivatives with respect to P parameters.
+    start : numpy.ndarray, shape (B.., 3, 3)
+        Disk 0's frame.
+
+    Returns
+    -------
+    points : numpy.ndarray, shape (n+1, B.., 3)
+        Disk centres, mm.
+    frames : numpy.ndarray, shape (n+1, B.., 3, 3)
+    dpoints : numpy.ndarray, shape (n+1, B.., P, 3)
+    dframes : numpy.ndarray, shape (n+1, B.., P, 3, 3)
+    """
     n = len(rot)
     frame = np.broadcast_to(start, rot.shape[1:]).copy()
     point = np.zeros(shift.shape[1:])
@@ -119,10 +162,36 @@ def compose(rot, shift, drot, dshift, start):
 
 
 def solve_pairs(phi, la, ratios, l0: float, a: float, options):
-    """One-cable segment problems on the natural branch, one per pair: angles phi (K,) rad, undeformed
-    lengths la (K,) mm, shortening ratios (K,) (each at or above its angle's branch end). All
-    start from their traced branch and are solved in one Newton batch; the few that do not land
-    on the branch (near its end) are solved by branch.solve_on_branch. Returns x (K, 3), lam (K,)."""
+    """One-cable segment problems on the natural branch, one per (angle, length, ratio) triple.
+
+    All start from their traced branch and are solved in one Newton batch; the few that do not
+    land on the branch (near its end) are solved by ``branch.solve_on_branch``.
+
+    Parameters
+    ----------
+    phi : array_like, shape (K,)
+        Routing angles, rad.
+    la : array_like, shape (K,)
+        Undeformed cable lengths, mm.
+    ratios : array_like, shape (K,)
+        Shortening ratios 1 - pull/La, each at or above its angle's branch end.
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions
+        Tolerance, iteration limit and largest step.
+
+    Returns
+    -------
+    x : numpy.ndarray, shape (K, 3)
+        (c1, c2, psi), psi in rad.
+    lam : numpy.ndarray, shape (K,)
+        Multipliers, rad^2 / mm.
+
+    Raises
+    ------
+    SolverError
+        A problem could not be solved on its natural branch.
+    """
     from .branch import _PREDICTOR_TOL, natural_branches, solve_on_branch
     from .segment import newton
 
@@ -140,17 +209,37 @@ def solve_pairs(phi, la, ratios, l0: float, a: float, options):
     for i in bad:
         xi, _, _ = solve_on_branch(phi[i:i + 1], la[i:i + 1], ratios[i:i + 1], l0, a, options)
         x[i] = xi[0, 0]
-        lam[i] = multipliers(x[i:i + 1], Cables.single(phi[i:i + 1], la[i:i + 1] * ratios[i:i + 1]), l0, a)[0, 0]
+        lam[i] = _multipliers(x[i:i + 1], Cables.single(phi[i:i + 1], la[i:i + 1] * ratios[i:i + 1]), l0, a)[0, 0]
     return x, lam
 
 
 def branch_sensitivity(phi, la, ratios, l0: float, a: float, options):
-    """One-cable segment solutions on the natural branch and their derivative in the shortening
-    ratio r = 1 - pull/La, one per pair: phi, la, ratios (K,) (rad, mm, 1). Returns x (K, 3)
-    and dx/dr (K, 3)."""
+    """One-cable segment solutions on the natural branch and their derivative in the ratio r = 1 - pull/La.
+
+    Parameters
+    ----------
+    phi, la, ratios : array_like, shape (K,)
+        Routing angles (rad), undeformed cable lengths (mm) and shortening ratios, one per problem.
+    l0, a : float
+        Segment length and hole radius, mm.
+    options : SolverOptions
+        Tolerance, iteration limit and largest step.
+
+    Returns
+    -------
+    x : numpy.ndarray, shape (K, 3)
+        (c1, c2, psi), psi in rad.
+    dx : numpy.ndarray, shape (K, 3)
+        dx/dr.
+
+    Raises
+    ------
+    SolverError
+        A problem could not be solved on its natural branch.
+    """
     x, lam = solve_pairs(phi, la, ratios, l0, a, options)
     cables = Cables.single(phi, np.asarray(la) * ratios)
-    dx = length_sensitivity(x, lam[:, None], cables, l0, a)[..., 0] * np.asarray(la)[:, None]
+    dx = _length_sensitivity(x, lam[:, None], cables, l0, a)[..., 0] * np.asarray(la)[:, None]
     return x, dx
 
 
@@ -171,13 +260,17 @@ def cables_tip_jacobian(robot, cables, profile) -> dict:
 
     Parameters
     ----------
-    robot : the robot; cables : its cables (tuple of cables.Cable).
-    profile : a cables.CablesProfile from cables.solve_cables (its pulled cables are held, the
-        others free).
+    robot : Robot
+        The robot.
+    cables : tuple of cables.Cable
+        Its cables, the first one setting the frames.
+    profile : cables.CablesProfile
+        A shape from ``cables.solve_cables`` (its pulled cables are held, the others free).
 
     Returns
     -------
-    {name: (3,) mm per mm} for every pulled cable.
+    dict of str to numpy.ndarray, shape (3,)
+        For every pulled cable, the tip's derivative in its pull, mm per mm.
     """
     from .cables import hole_angles
     from .model import cable_segment_lengths
@@ -203,8 +296,8 @@ def cables_tip_jacobian(robot, cables, profile) -> dict:
         share = np.array([profile.pulls_mm[cables[j].name] for j in js]) / total
         eta = beta[js][:, segs].T - phi1[segs, None]
         cab = Cables(np.cos(eta), np.sin(eta), beta[js][:, segs + 1].T, la[js][:, segs].T * (1.0 - share))
-        lam = multipliers(x[segs], cab, robot.l0, robot.a)
-        sens = length_sensitivity(x[segs], lam, cab, robot.l0, robot.a)  # (G, 3, m) per mm of length
+        lam = _multipliers(x[segs], cab, robot.l0, robot.a)
+        sens = _length_sensitivity(x[segs], lam, cab, robot.l0, robot.a)  # (G, 3, m) per mm of length
         dx[np.ix_(segs, np.arange(3), np.array(group))] = sens * (-la[js][:, segs].T / total)[:, None, :]
     rot, shift, drot, dshift = segment_transforms(x, dx, phi1, robot.l0)
     _, _, dpoints, _ = compose(rot, shift, drot, dshift, rz(alpha[0, 0]))

@@ -86,11 +86,32 @@ class Sweep(_Solution):
         return check_shapes(self.robot, self.points, self.frames, every_pair=False).valid
 
     def warnings(self, i: int) -> tuple[str, ...]:
-        """Human-readable warnings for the i-th pull: shapes that are not physically possible."""
+        """Human-readable warnings for the i-th pull: shapes that are not physically possible.
+
+        Parameters
+        ----------
+        i : int
+            Index of the pull.
+
+        Returns
+        -------
+        tuple of str
+            Empty when the shape is physically possible.
+        """
         return check_shapes(self.robot, self.points[i], self.frames[i]).warnings(0)
 
     def profile(self, i: int) -> Profile:
-        """The i-th pull as a Profile."""
+        """The i-th pull as a Profile.
+
+        Parameters
+        ----------
+        i : int
+            Index of the pull.
+
+        Returns
+        -------
+        Profile
+        """
         gap = None if self.disk_gap_mm is None else self.disk_gap_mm[i]
         return Profile(robot=self.robot, routing=self.routing, pull_mm=float(self.pulls_mm[i]),
                        points=self.points[i], holes=self.holes[i], frames=self.frames[i],
