@@ -31,9 +31,22 @@ class Registration:
 
     @property
     def angle_deg(self) -> float:
+        """The rotation's angle, degrees."""
         return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(self.rotation) - 1) / 2))))
 
     def apply(self, points: np.ndarray) -> np.ndarray:
+        """Measured coordinates in the model's base frame.
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (K, 3)
+            Measured points, mm.
+
+        Returns
+        -------
+        numpy.ndarray, shape (K, 3)
+            rotation @ point + translation_mm, mm.
+        """
         return points @ self.rotation.T + self.translation_mm
 
 
@@ -45,6 +58,18 @@ class PullLaw:
     offset_mm: float = 0.0
 
     def effective(self, pulls: np.ndarray) -> np.ndarray:
+        """The effective pulls max(0, scale * pull - offset_mm).
+
+        Parameters
+        ----------
+        pulls : array_like, shape (K,)
+            Nominal pulls, mm.
+
+        Returns
+        -------
+        numpy.ndarray, shape (K,)
+            mm.
+        """
         return np.maximum(0.0, self.scale * np.asarray(pulls) - self.offset_mm)
 
 
@@ -71,14 +96,17 @@ class Comparison:
 
     @property
     def max_error_mm(self) -> float:
+        """Largest error over the points, mm."""
         return float(self.errors.max())
 
     @property
     def rms_error_mm(self) -> float:
+        """Root mean square error over the points, mm."""
         return float(np.sqrt(np.mean(self.errors**2)))
 
     @property
     def max_deflection_mm(self) -> float:
+        """Largest tip deflection of the model over the nominal pulls, mm."""
         return max(self.tip_deflection_mm.values())
 
     @property
@@ -88,6 +116,13 @@ class Comparison:
         return 100.0 * self.max_error_mm / d if d > _NO_DEFLECTION_MM else None
 
     def per_pull(self) -> list[dict]:
+        """The errors pull by pull.
+
+        Returns
+        -------
+        list of dict
+            One per nominal pull, ascending: errors and tip deflection, mm, and the error in % of it.
+        """
         rows = []
         for pull in sorted(self.tip_deflection_mm):
             e = self.errors[self.pulls_mm == pull]
@@ -98,6 +133,13 @@ class Comparison:
         return rows
 
     def summary(self) -> dict:
+        """The comparison, JSON-ready.
+
+        Returns
+        -------
+        dict
+            The overall errors and deflection (mm), the figure of merit, ``points``, ``pulls``.
+        """
         return {"max_error_mm": self.max_error_mm, "rms_error_mm": self.rms_error_mm,
                 "max_deflection_mm": self.max_deflection_mm,
                 "max_error_pct_deflection": self.max_error_pct_deflection, "points": int(len(self.errors)),
@@ -116,7 +158,20 @@ class Report:
 
 
 def rigid_transform(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation R and translation t minimising sum |R s + t - target|^2 (Kabsch), (3, 3), (3,)."""
+    """Rotation R and translation t minimising sum |R s + t - target|^2 (Kabsch).
+
+    Parameters
+    ----------
+    source, target : numpy.ndarray, shape (K, 3)
+        Matching points, mm.
+
+    Returns
+    -------
+    rotation : numpy.ndarray, shape (3, 3)
+        A proper rotation (det +1).
+    translation : numpy.ndarray, shape (3,)
+        mm.
+    """
     cs, ct = source.mean(axis=0), target.mean(axis=0)
     u, _, vt = np.linalg.svd((source - cs).T @ (target - ct))
     d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
@@ -157,6 +212,17 @@ class CableSweep:
         return len(self.shapes)
 
     def profile(self, i: int):
+        """The i-th pull's shape.
+
+        Parameters
+        ----------
+        i : int
+            Index of the pull.
+
+        Returns
+        -------
+        cables.CablesProfile
+        """
         return self.shapes[i]
 
 
@@ -183,7 +249,7 @@ class RodOptions:
     unloading: bool = False
 
 
-def model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = None):
+def _model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = None):
     """The model compare uses: pulls (P,) -> sweep. One cable: the batch solver; with several
     cables, ``cable`` pulled and the others free (CableSweep)."""
     if cables is None or (len(cables) == 1 and cables[0].last_disk(robot) == robot.n):
@@ -215,20 +281,40 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
             fit: bool = False, cables=None, cable: str | None = None, rod: RodOptions | None = None) -> Report:
     """Compare measured points with the model, optionally registering and calibrating first.
 
-    register: find the rigid transform that best aligns the measured points with the model at
-    their nominal pulls: on the zero-pull points when they fix it (not all on one line),
-    else on all points. fit: least-squares calibration (scipy) of effective = max(0, scale *
-    pull - offset) over all measured points. With ``cables`` (several) the measurement is of
-    the robot with ``cable`` (whose routing is ``routing``) pulled and the others free.
-    With ``rod``, the model is the elastic rod (``cables`` needed) and ``fit`` fits its
-    friction coefficient mu (the pulls as measured) instead of a pull law.
+    Parameters
+    ----------
+    robot : Robot
+    routing : Routing
+        The pulled cable's routing.
+    measured : measured.Measured
+        The measured points.
+    register : bool, optional
+        Align the points rigidly with the model at their nominal pulls first (on the zero-pull
+        points when they fix it, else on all).
+    fit : bool, optional
+        Fit effective = max(0, scale * pull - offset) by least squares (scipy); with ``rod``, mu.
+    cables, cable : tuple of cables.Cable, str, optional
+        Several cables, ``cable`` pulled (its routing ``routing``) and the others free.
+    rod : RodOptions, optional
+        Compare with the elastic rod (``cables`` needed).
+
+    Returns
+    -------
+    Report
+
+    Raises
+    ------
+    InputError
+        A disk outside the robot, too few points to register, or ``rod`` without cables.
+    UnreachablePullError
+        A measured pull beyond the largest reachable pull.
     """
     measured.check_disks(robot.n)
     if rod is not None:
         if cables is None or cable is None:
             raise InputError("the rod model compares a routing file's cables: give cables and cable", field="cable")
         return _compare_rod(robot, cables, cable, measured, register, fit, rod)
-    model = model_of(robot, routing, cables, cable)
+    model = _model_of(robot, routing, cables, cable)
     limit = max_pull(robot, routing)
     if measured.pulls_mm.max() > limit:
         raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
@@ -303,7 +389,21 @@ def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register:
 
 
 def comparison_rows(report: Report) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """The compare.csv table: header, numeric columns (K, c) and the kind column (K,)."""
+    """The compare.csv table.
+
+    Parameters
+    ----------
+    report : Report
+
+    Returns
+    -------
+    columns : list of str
+        The header.
+    values : numpy.ndarray, shape (K, c)
+        The numeric columns (mm, and the disk index).
+    kinds : numpy.ndarray, shape (K,)
+        "backbone" or "cable" for every row.
+    """
     c = report.nominal
     columns = ["pull_mm", "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm",
                "error_mm"]

@@ -317,12 +317,21 @@ def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
 
     Parameters
     ----------
-    robot, routing : the robot and its one cable's routing.
-    pull_mm : the pull, mm, in [0, max_pull].
+    robot : Robot
+    routing : Routing
+        Its one cable's routing.
+    pull_mm : float
+        The pull, mm, in [0, max_pull].
 
     Returns
     -------
-    (3,) the tip's derivative, mm per mm of pull.
+    numpy.ndarray, shape (3,)
+        The tip's derivative, mm per mm of pull.
+
+    Raises
+    ------
+    InputError
+        A pull outside [0, max_pull].
     """
     limit = max_pull(robot, routing)
     if not 0.0 <= pull_mm <= limit:

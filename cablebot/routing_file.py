@@ -62,6 +62,7 @@ class RoutingFile:
 
     @property
     def stem(self) -> str:
+        """The file's name without its suffix."""
         return self.path.stem
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from cablebot.output import files
+from cablebot.output import folders
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 OLD = ["--start", "0", "--stop", "1", "--num", "3"]
@@ -115,13 +115,13 @@ def test_the_swap_is_one_exchange_and_the_fallback_recovers(tmp_path, monkeypatc
     target = tmp_path / "sw"
     target.mkdir()
     (target / "tip.csv").write_text("old")
-    with files.output_folder(target, ("tip.csv",)) as out:
+    with folders.output_folder(target, ("tip.csv",)) as out:
         out.write_text("tip.csv", "new")
     assert (target / "tip.csv").read_text() == "new"
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     (tmp_path / "a" / "x").write_text("a")
-    assert files._exchange(tmp_path / "a", tmp_path / "b")  # this machine has it: the tests above used it
+    assert folders._exchange(tmp_path / "a", tmp_path / "b")  # this machine has it: the tests above used it
     assert (tmp_path / "b" / "x").read_text() == "a" and not any((tmp_path / "a").iterdir())
     os.rmdir(tmp_path / "a")
     (tmp_path / "b" / "x").unlink()
@@ -131,11 +131,11 @@ def test_the_swap_is_one_exchange_and_the_fallback_recovers(tmp_path, monkeypatc
     dead.wait()
     os.rename(target, tmp_path / f".sw.{dead.pid}-0000.old")
     assert not target.exists()
-    files.recover(target)
+    folders.recover(target)
     assert (target / "tip.csv").read_text() == "new" and sorted(os.listdir(tmp_path)) == ["sw"]
     # and the fallback itself gives the same result
-    monkeypatch.setattr(files, "_exchange", lambda a, b: False)
-    with files.output_folder(target, ("tip.csv",)) as out:
+    monkeypatch.setattr(folders, "_exchange", lambda a, b: False)
+    with folders.output_folder(target, ("tip.csv",)) as out:
         out.write_text("tip.csv", "newer")
     assert (target / "tip.csv").read_text() == "newer" and sorted(os.listdir(tmp_path)) == ["sw"]
 
@@ -145,7 +145,7 @@ def test_an_error_while_building_leaves_the_old_set(tmp_path):
     target.mkdir()
     (target / "tip.csv").write_text("old")
     with pytest.raises(ZeroDivisionError):
-        with files.output_folder(target, ("tip.csv",)) as out:
+        with folders.output_folder(target, ("tip.csv",)) as out:
             out.write_text("tip.csv", "half")
             raise ZeroDivisionError
     assert (target / "tip.csv").read_text() == "old" and sorted(os.listdir(tmp_path)) == ["sw"]

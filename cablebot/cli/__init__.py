@@ -43,12 +43,13 @@ def main() -> None:
 
     Before it parses anything, Typer builds every command's options from its signature (about
     15 ms for all of them, as long as numpy takes to import); a run of one command builds only
-    that one: the same app, the other commands left out."""
+    that one: the same app, the other commands left out.
+    """
     import copy
     import sys
 
     name = sys.argv[1] if len(sys.argv) > 1 else ""
-    chosen = [c for c in app.registered_commands if command_name(c) == name]
+    chosen = [c for c in app.registered_commands if _command_name(c) == name]
     if not chosen:  # no command (help, --version, completion) or a wrong one: the whole app says so
         app()
         return
@@ -57,7 +58,7 @@ def main() -> None:
     one()
 
 
-def command_name(info) -> str:
+def _command_name(info) -> str:
     """The name a registered command is called by (Typer's rule: the function's name, lower
     case, underscores as dashes, unless given)."""
     return info.name or typer.main.get_command_name(info.callback.__name__)

@@ -41,7 +41,25 @@ _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 
 
 def number(text: str, field: str, what: str = "a number") -> float:
-    """A finite number from an option's text; InputError (exit 2) otherwise."""
+    """A finite number from an option's text.
+
+    Parameters
+    ----------
+    text : str
+    field : str
+        The option, for the error.
+    what : str, optional
+        What the number is, for the error.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Not a plain decimal number, or not finite.
+    """
     text = text.strip() if isinstance(text, str) else text
     if not isinstance(text, str):
         value = float(text)
@@ -122,9 +140,20 @@ def _fail(message: str, code: int):
 
 
 def clean_errors(command):
-    """Run a command with SIGTERM handled like Ctrl-C and numeric warnings raised; turn
-    cablebot's own errors, floating-point failures and interrupts into one line on stderr and an
-    exit code."""
+    """Wrap a command: SIGTERM handled like Ctrl-C, numeric warnings raised, errors made one line.
+
+    cablebot's own errors, floating-point failures, memory errors and interrupts become one line
+    on stderr and an exit code.
+
+    Parameters
+    ----------
+    command : callable
+
+    Returns
+    -------
+    callable
+        The wrapped command (same name and signature).
+    """
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         import numpy as np
@@ -157,13 +186,47 @@ def clean_errors(command):
 
 
 def parse_pull(text: str) -> float:
-    """A pull given on the command line, in mm."""
+    """A pull given on the command line.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    float
+        mm.
+
+    Raises
+    ------
+    InputError
+        Not a finite number (field ``option -d/--pull``).
+    """
     return number(text, "option -d/--pull", "a number of mm")
 
 
 def parse_named(values, cables, option: str, unit: str) -> dict[str, str]:
-    """Options that give a value per cable (-d, -t): ``VALUE`` for a file with one cable, else
-    ``NAME=VALUE`` for each cable given -> {name: the value's text}, each cable at most once."""
+    """Options that give a value per cable (-d, -t): ``VALUE`` for one cable, else ``NAME=VALUE`` each.
+
+    Parameters
+    ----------
+    values : list of str or None
+    cables : sequence of cables.Cable
+    option : str
+        The option, ``-d/--pull`` or ``-t/--tension``.
+    unit : str
+        Shown in the error (``MM``, ``N``).
+
+    Returns
+    -------
+    dict of str to str
+        The value's text for each cable given.
+
+    Raises
+    ------
+    InputError
+        An unknown cable, a cable given twice, or a bare value for several cables.
+    """
     names = [c.name for c in cables]
     flag, field = option.split("/")[0], f"option {option}"
     given: dict[str, str] = {}
@@ -185,13 +248,50 @@ def parse_named(values, cables, option: str, unit: str) -> dict[str, str]:
 
 
 def parse_pulls(values: list[str], cables) -> dict:
-    """The -d options: ``MM`` for a file with one cable, else ``NAME=MM`` per pulled cable."""
+    """The -d options: ``MM`` for a file with one cable, else ``NAME=MM`` per pulled cable.
+
+    Parameters
+    ----------
+    values : list of str
+    cables : sequence of cables.Cable
+
+    Returns
+    -------
+    dict of str to float
+        mm.
+
+    Raises
+    ------
+    InputError
+        As ``parse_named``, or a value that is not a number.
+    """
     return {name: parse_pull(text) for name, text in parse_named(values, cables, "-d/--pull", "MM").items()}
 
 
 def solve_rod(spec, pulls: dict, elements: int, many: list | None = None, progress=None):
-    """The mechanics model at one pull, or at ascending ``many`` pulls (a list back;
-    ``progress(done, total)`` after each)."""
+    """The one-cable frictionless rod at one pull, or at ascending ``many`` pulls.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    pulls : dict of str to float
+        The one cable's pull, mm.
+    elements : int
+        Elements per segment.
+    many : list of float, optional
+        Ascending pulls, mm (then a list comes back).
+    progress : callable, optional
+        ``progress(done, total)`` after each pull.
+
+    Returns
+    -------
+    RodProfile or list of RodProfile
+
+    Raises
+    ------
+    InputError
+        Too many elements, several cables, or friction.
+    """
     from ..mechanics import solve_rod, solve_rod_pulls
 
     check_elements(elements, spec.robot)
@@ -205,6 +305,21 @@ def solve_rod(spec, pulls: dict, elements: int, many: list | None = None, progre
 
 
 def load(path: Path):
+    """Read a routing file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+
+    Returns
+    -------
+    routing_file.RoutingFile
+
+    Raises
+    ------
+    InputError
+        See ``routing_file.load_routing_file``.
+    """
     from ..routing_file import load_routing_file
     return load_routing_file(path)
 
@@ -242,8 +357,18 @@ class progress:
 
 
 def run_json(inputs: dict) -> str:
-    """run.json of an output folder: what made it (version, command line, every input file with
-    its SHA-256, the model and the options), so that a result can be traced and redone."""
+    """run.json of an output folder: what made it, so that a result can be traced and redone.
+
+    Parameters
+    ----------
+    inputs : dict of str to path or None
+        The input files by role.
+
+    Returns
+    -------
+    str
+        JSON: version, command line, every input file with its SHA-256, the model and the options.
+    """
     import hashlib
 
     from ..output import document, json_text
@@ -292,9 +417,29 @@ def _count(n: float) -> str:
 
 def check_sweep_size(start: float, stop: float, step: float | None, num: int | None, spec, folder: Path,
                      streamed: bool) -> None:
-    """Refuse, before anything is allocated, a sweep no one can mean: more pulls than
-    MAX_SWEEP_PULLS, more CSV than the disk holds, or (when every shape is held in memory: the
-    rod, several cables) more than MEMORY_BUDGET. Exit 2 with the limit and the reason."""
+    """Refuse, before anything is allocated, a sweep no one can mean.
+
+    More pulls than MAX_SWEEP_PULLS, more CSV than the disk holds, or (when every shape is held
+    in memory: the rod, several cables) more than MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    start, stop : float
+        mm.
+    step : float or None
+        mm.
+    num : int or None
+    spec : routing_file.RoutingFile
+    folder : pathlib.Path
+        The output folder.
+    streamed : bool
+        Whether the rows are written as they are solved.
+
+    Raises
+    ------
+    InputError
+        A negative start or one of the limits above (it says which).
+    """
     import math
     import shutil
 
@@ -336,7 +481,19 @@ def check_sweep_size(start: float, stop: float, step: float | None, num: int | N
 #: Most rod elements in all (n x M): the rod solver's Jacobian is dense, (3 n M + 1)^2 numbers,
 #: and its finite-difference batch holds 3 n M copies of the rod's frames.
 def check_elements(elements: int, robot) -> None:
-    """Refuse ``--elements`` whose rod would not fit in MEMORY_BUDGET (exit 2, with the limit)."""
+    """Refuse ``--elements`` whose rod would not fit in MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    elements : int
+        Elements per segment.
+    robot : Robot
+
+    Raises
+    ------
+    InputError
+        With the largest count that fits.
+    """
     count = robot.n * elements
     need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
     if need > MEMORY_BUDGET:
@@ -353,7 +510,25 @@ MAX_POINT_MM = 1e9
 
 
 def check_point(point, field: str = "option --tip"):
-    """A target point (3,) mm: finite and within MAX_POINT_MM; returns it as an array."""
+    """A target point: finite and within MAX_POINT_MM.
+
+    Parameters
+    ----------
+    point : array_like, shape (3,)
+        mm.
+    field : str, optional
+        The option, for the error.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        mm.
+
+    Raises
+    ------
+    InputError
+        A coordinate that is not finite or beyond MAX_POINT_MM.
+    """
     import numpy as np
 
     p = np.asarray(point, dtype=float)
@@ -365,8 +540,22 @@ def check_point(point, field: str = "option --tip"):
 
 
 def pick_cable(spec, name: str | None):
-    """The cable a one-cable command (compare) works on: the only one, or the one ``--cable``
-    names; a file with several cables and no --cable is an error, never a silent first cable."""
+    """The cable a one-cable command (compare) works on: the only one, or the one ``--cable`` names.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    name : str or None
+
+    Returns
+    -------
+    cables.Cable
+
+    Raises
+    ------
+    InputError
+        Several cables and no name (never a silent first cable), or an unknown name.
+    """
     names = [c.name for c in spec.cables]
     if name is None:
         if len(names) > 1:

@@ -38,7 +38,16 @@ FramesOpt = Annotated[int, typer.Option("--frames", metavar="N", min=1,
 
 
 def figure_opt(default: str):
-    """The --figure option of a folder command whose figure is DIR/``default``."""
+    """The --figure option of a folder command whose figure is DIR/``default``.
+
+    Parameters
+    ----------
+    default : str
+
+    Returns
+    -------
+    typing.Annotated type for Typer
+    """
     return Annotated[Path | None, typer.Option(
         "--figure", metavar="FILE", show_default=False,
         help=f"The figure: .png, .pdf or .svg; a name goes into DIR (default {default}), a path is written "
@@ -46,7 +55,20 @@ def figure_opt(default: str):
 
 
 def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
-    """The plotting layer's FigureStyle from the figure options."""
+    """The plotting layer's FigureStyle from the figure options.
+
+    Parameters
+    ----------
+    size : Size
+    dpi : float or None
+    view : sequence of two float, or None
+        Elevation and azimuth, degrees (default 18, -60).
+    no_disks : bool
+
+    Returns
+    -------
+    plotting.FigureStyle
+    """
     from ..plotting import FigureStyle
     return FigureStyle(size=str(size), dpi=dpi, view=tuple(view) if view else (18.0, -60.0), disks=not no_disks)
 
@@ -69,12 +91,26 @@ class FigureTarget:
             file_target(given, self.inputs)
 
     def owned(self) -> tuple[str, ...]:
-        """The folder's file it adds to the set (none when written elsewhere)."""
+        """The folder's file it adds to the set (none when written elsewhere).
+
+        Returns
+        -------
+        tuple of str
+        """
         return (self.name,) if self.inside else ()
 
     @contextmanager
     def open(self, out):
-        """A binary file for the figure: in the set being built (``out``), or its own file."""
+        """A binary file for the figure: in the set being built (``out``), or its own file.
+
+        Parameters
+        ----------
+        out : output.folders.FolderWriter
+
+        Yields
+        ------
+        binary file object
+        """
         from ..output import open_output
 
         with (out.open(self.name, binary=True) if self.inside else
@@ -82,12 +118,43 @@ class FigureTarget:
             yield f
 
     def shown(self, folder: Path) -> str:
+        """The figure's path as shown to the user.
+
+        Parameters
+        ----------
+        folder : pathlib.Path
+            The output folder as given.
+
+        Returns
+        -------
+        str
+        """
         return str(folder / self.name) if self.inside else str(self.path)
 
 
 def sweep_targets(plot: bool, figure, animate, inputs):
-    """The sweep's figure and animation targets (each None when not asked for), checked before
-    any work: formats by suffix, and ffmpeg on the PATH for .mp4."""
+    """The sweep's figure and animation targets, checked before any work.
+
+    Formats by suffix, and ffmpeg on the PATH for .mp4.
+
+    Parameters
+    ----------
+    plot : bool
+    figure : pathlib.Path or None
+    animate : pathlib.Path or None
+    inputs : iterable of paths
+        The input files, which no output may be.
+
+    Returns
+    -------
+    figure, animation : FigureTarget or None
+        Each None when not asked for.
+
+    Raises
+    ------
+    InputError
+        An unknown suffix, or .mp4 without ffmpeg.
+    """
     from ..plotting import ANIMATION_FORMATS, animation_format
 
     drawn = FigureTarget(figure, "sweep.png", inputs=inputs) if plot or figure is not None else None
@@ -99,7 +166,18 @@ def sweep_targets(plot: bool, figure, animate, inputs):
 
 
 def check_html(overlay: bool) -> None:
-    """An HTML view needs plotly (said before any work) and draws one model."""
+    """An HTML view needs plotly (said before any work) and draws one model.
+
+    Parameters
+    ----------
+    overlay : bool
+        Both models asked for.
+
+    Raises
+    ------
+    InputError
+        No plotly, or ``overlay``.
+    """
     from ..errors import InputError
     from ..plotting.html import plotly_module
 
@@ -109,7 +187,23 @@ def check_html(overlay: bool) -> None:
 
 
 def profiles_bytes(shapes, title: str, labels, overlay, style, fmt: str) -> bytes:
-    """The plot command's figure, whole: an image in ``fmt``, or the HTML page."""
+    """The plot command's figure, whole: an image in ``fmt``, or the HTML page.
+
+    Parameters
+    ----------
+    shapes : list of profiles
+    title : str
+    labels : list of str or None
+    overlay : list of profiles or None
+        The rod's shapes, drawn dashed.
+    style : plotting.FigureStyle
+    fmt : str
+        png, pdf, svg or html.
+
+    Returns
+    -------
+    bytes
+    """
     import io
 
     from ..plotting import html_view, profiles_figure
@@ -122,9 +216,27 @@ def profiles_bytes(shapes, title: str, labels, overlay, style, fmt: str) -> byte
 
 
 def animation(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
-    """A sweep's animation into ``f``: at most ``frames`` shapes, evenly sampled. ``shape(i)``
-    gives the i-th solved shape, or is None for a streamed sweep (its sampled pulls are solved
-    again: a few dozen, not the whole sweep, are held in memory)."""
+    """A sweep's animation into ``f``: at most ``frames`` shapes, evenly sampled.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    pulls : numpy.ndarray, shape (P,)
+        mm.
+    shape : callable or None
+        ``shape(i)`` gives the i-th solved shape; None for a streamed sweep (its sampled pulls are
+        solved again: a few dozen, not the whole sweep, are held in memory).
+    frames : int
+    f : binary file object
+    fmt : str
+        gif or mp4.
+    style : plotting.FigureStyle
+
+    Raises
+    ------
+    InputError
+        ``frames`` < 1.
+    """
     from ..plotting import animate_sweep, frame_indices
     from .common import progress
 

@@ -71,14 +71,28 @@ err = _Stderr()
 
 
 def escape(text: str) -> str:
-    """Rich's markup escape (imported when needed)."""
+    """Rich's markup escape (imported when needed).
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+    """
     from rich.markup import escape as rich_escape
 
     return rich_escape(text)
 
 
 def print_error(message: str) -> None:
-    """One ``error: ...`` line on stderr, shown even with --quiet."""
+    """One ``error: ...`` line on stderr, shown even with --quiet.
+
+    Parameters
+    ----------
+    message : str
+    """
     quiet, err.quiet = err.quiet, False
     err.print(f"[bold red]error:[/] {escape(message)}", markup=True, soft_wrap=True)
     err.quiet = quiet
@@ -113,6 +127,18 @@ class CablebotGroup(TyperGroup):
                 callback=_set_quiet, help="No summary on stderr; errors are still shown."))
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        """Click's main, with a usage error as one ``error:`` line and its exit code.
+
+        Parameters
+        ----------
+        args, prog_name, complete_var, standalone_mode, **extra
+            As Click's ``Group.main``.
+
+        Returns
+        -------
+        object
+            Without ``standalone_mode``, Click's result; otherwise it exits.
+        """
         err.quiet = False
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode, **extra)

@@ -28,7 +28,24 @@ UnloadingOpt = Annotated[bool, typer.Option(
 
 
 def with_friction(spec, mu: float | None, unloading: bool = False):
-    """The routing file with every cable's friction set to ``mu`` (None: the file's own)."""
+    """The routing file with every cable's friction set to ``mu`` (None: the file's own).
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    mu : float or None
+    unloading : bool, optional
+        --unloading was given (it needs friction).
+
+    Returns
+    -------
+    routing_file.RoutingFile
+
+    Raises
+    ------
+    InputError
+        A negative or non-finite mu, or --unloading without friction.
+    """
     import dataclasses
 
     if mu is not None:
@@ -42,12 +59,37 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
 
 
 def has_friction(spec) -> bool:
-    """Whether any cable of the file has friction at the holes."""
+    """Whether any cable of the file has friction at the holes.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+
+    Returns
+    -------
+    bool
+    """
     return any(c.friction > 0 for c in spec.cables)
 
 
 def parse_tensions(values: list[str] | None, cables) -> dict:
-    """The -t options: ``N`` for a file with one cable, else ``NAME=N`` per cable."""
+    """The -t options: ``N`` for a file with one cable, else ``NAME=N`` per cable.
+
+    Parameters
+    ----------
+    values : list of str or None
+    cables : sequence of cables.Cable
+
+    Returns
+    -------
+    dict of str to float
+        N.
+
+    Raises
+    ------
+    InputError
+        As ``common.parse_named``, or a value that is not a number >= 0.
+    """
     from .common import number, parse_named
 
     out: dict[str, float] = {}
@@ -61,7 +103,21 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
 
 
 def needs_mechanics(spec, tensions: dict, mechanics: bool) -> None:
-    """Loads and tensions are forces: the kinematic model has none (exit 2, naming the option)."""
+    """Loads, tensions and friction are forces: refuse them for the kinematic model.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    tensions : dict of str to float
+        N.
+    mechanics : bool
+        The rod model is used.
+
+    Raises
+    ------
+    InputError
+        Naming the option or field; with the rod, tensions for a robot without E and diameter.
+    """
     if mechanics:
         if tensions and spec.robot.bending_stiffness is None:
             raise InputError("-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",
@@ -78,14 +134,47 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool) -> None:
 
 
 def uses_general_rod(spec, tensions: dict) -> bool:
-    """Whether the several-cables rod is needed (else the one-cable calls, as before)."""
+    """Whether the several-cables rod is needed (else the one-cable calls).
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    tensions : dict of str to float
+
+    Returns
+    -------
+    bool
+    """
     return len(spec.cables) > 1 or bool(tensions) or not spec.loads.empty or spec.cables[0].end_disk is not None \
         or has_friction(spec)
 
 
 def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloading: bool = False):
-    """The rod's shape for a routing file's cables, loads and friction (``unloading``: the
-    releasing branch)."""
+    """The rod's shape for a routing file's cables, loads and friction.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    pulls : dict of str to float
+        mm.
+    tensions : dict of str to float
+        N.
+    elements : int
+        Elements per segment.
+    unloading : bool, optional
+        The releasing branch.
+
+    Returns
+    -------
+    RodProfile
+
+    Raises
+    ------
+    InputError
+        Nothing pulls or loads the robot, or too many elements.
+    SolverError
+        The rod did not converge.
+    """
     from ..rod import solve_rod_cables
     from .common import check_elements, solve_rod
 
@@ -101,11 +190,40 @@ def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloadin
 
 def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elements: int, unloading: bool = False,
                        back: bool = False):
-    """Rod shapes with ``cable`` at each pull, the others held or pulled as given, under the
-    file's loads, with a progress bar. ``back``: out on the loading branch and back on the
-    unloading one (the last pull solved on both). Returns the shapes, their pulls, the tension
-    columns of tip.csv ({name: (P,)}) and its text columns ({"branch": (P,)} with friction or
-    ``back``, else {})."""
+    """Rod shapes with ``cable`` at each pull, the others held or pulled as given, with a progress bar.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    cable : str
+    pulls : numpy.ndarray, shape (P,)
+        mm.
+    held : dict of str to float
+        The other cables' pulls, mm.
+    tensions : dict of str to float
+        N.
+    elements : int
+    unloading : bool, optional
+        The releasing branch.
+    back : bool, optional
+        Out on the loading branch and back on the unloading one (the last pull solved on both).
+
+    Returns
+    -------
+    shapes : list of RodProfile
+    pulls : numpy.ndarray, shape (P,) (2P with ``back``)
+    extra : dict of str to numpy.ndarray
+        tip.csv's tension columns.
+    labels : dict of str to numpy.ndarray
+        {"branch": ...} with friction or ``back``, else {}.
+
+    Raises
+    ------
+    InputError
+        Too many elements.
+    SolverError
+        The rod did not converge.
+    """
     import numpy as np
 
     from ..output import tension_column
@@ -132,8 +250,26 @@ def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elem
 
 
 def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, f, style, fmt: str) -> None:
-    """The figure of a there-and-back sweep: tip deflection and ``cable``'s motor tension against
-    the pull on both branches."""
+    """The figure of a there-and-back sweep: tip deflection and the motor tension on both branches.
+
+    Parameters
+    ----------
+    pulls : numpy.ndarray, shape (P,)
+        mm.
+    shapes : dict
+        Its ``deflection`` (P,), mm.
+    extra : dict of str to numpy.ndarray
+        The tension columns.
+    labels : dict
+        Its ``branch`` (P,).
+    rod : RodProfile
+        A shape of the sweep (for the tension unit).
+    cable : str
+    spec : routing_file.RoutingFile
+    f : binary file object
+    style : plotting.FigureStyle
+    fmt : str
+    """
     from ..output import tension_column
     from ..plotting import hysteresis_figure
 
@@ -144,7 +280,16 @@ def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, 
 
 
 def summary_lines(profile) -> list[str]:
-    """One line per cable: how it is driven, its pull, tension and slack; then the loads."""
+    """One line per cable: how it is driven, its pull, tension and slack; then the loads.
+
+    Parameters
+    ----------
+    profile : RodProfile
+
+    Returns
+    -------
+    list of str
+    """
     lines = []
     unit = profile.tension_unit
     for name, c in profile.cables.items():

@@ -91,6 +91,16 @@ def example_path(stem: str) -> Path:
 def starter_name(text: str) -> str:
     """The routing's name from the NAME ``cablebot init`` is given (``mine`` or ``mine.yaml``).
 
+    Parameters
+    ----------
+    text : str
+        The NAME as given.
+
+    Returns
+    -------
+    str
+        The name without a ``.yaml`` or ``.yml`` suffix.
+
     Raises
     ------
     InputError
@@ -123,6 +133,11 @@ def starter_text(name: str, robot: str = "paper", file: str | None = None) -> st
     -------
     str
         The file's text, self-contained (the robot is written in it, not referred to).
+
+    Raises
+    ------
+    InputError
+        ``robot`` is not a key of STARTERS.
     """
     if robot not in STARTERS:
         raise InputError(f"{robot!r} is not a starter robot (choose from {', '.join(STARTERS)})", field="--robot")

@@ -1,7 +1,8 @@
 """Writing results: CSV tables, JSON documents, and the files and folders that hold them."""
 
 from .documents import SCHEMA_VERSION, document, json_text, profile_summary
-from .files import STDOUT, file_target, folder_target, open_output, output_folder, write_text
+from .files import STDOUT, file_target, open_output, write_text
+from .folders import folder_target, output_folder
 from .tables import (
     TIP_COLUMNS,
     SweepTables,

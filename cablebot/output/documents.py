@@ -12,7 +12,7 @@ from ..kinematics import Profile
 from .tables import cable_holes
 
 
-def cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
+def _cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
     """The ``cables`` object of a profile document, one shape for every model and cable count:
     {name: {mode, pull_mm, slack_mm, tension, segment_tensions, tension_unit, tension_N,
     segment_tensions_N, friction, holes_mm}}. mode is "held" (at pull_mm), "tension" (pulled with
@@ -42,8 +42,22 @@ def cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
 
 
 def profile_summary(profile, pulls_mm: dict | None = None, cable_name: str = "cable") -> dict:
-    """The body of a profile document (``solve --json``), the same keys for the kinematic
-    model, several cables and the rod; see docs/json-schema.md."""
+    """The body of a profile document (``solve --json``): the same keys for every model.
+
+    Parameters
+    ----------
+    profile : Profile, cables.CablesProfile or RodProfile
+        The shape.
+    pulls_mm : dict of str to float, optional
+        The pulls, mm (default the profile's own).
+    cable_name : str, optional
+        The name of a one-cable profile's cable.
+
+    Returns
+    -------
+    dict
+        See docs/json-schema.md (points mm, normals, holes mm, tensions in their unit).
+    """
     if pulls_mm is None:
         pulls_mm = dict(getattr(profile, "pulls_mm", None) or {cable_name: profile.pull_mm})
     rod = hasattr(profile, "tension")
@@ -58,7 +72,7 @@ def profile_summary(profile, pulls_mm: dict | None = None, cable_name: str = "ca
         "tip_bend_deg": profile.tip_bend_deg,
         "points_mm": profile.points,
         "normals": profile.normals,
-        "cables": cable_entries(profile, pulls_mm, cable_name),
+        "cables": _cable_entries(profile, pulls_mm, cable_name),
         "max_cable_residual_mm": profile.max_residual_mm,
         "iterations": None if iterations is None else int(np.max(iterations)),
         "elements_per_segment": getattr(profile, "elements_per_segment", None),
@@ -75,9 +89,20 @@ SCHEMA_VERSION = 1
 
 
 def document(body: dict, timing: dict | None = None) -> dict:
-    """A top-level JSON document: ``schema_version`` and ``cablebot_version`` first, then ``body``;
-    times (which change between runs) only under ``timing``, so that the rest is the same bytes
-    for the same inputs."""
+    """A top-level JSON document: ``schema_version`` and ``cablebot_version`` first, then ``body``.
+
+    Times (which change between runs) go only under ``timing``, so that the rest is the same
+    bytes for the same inputs.
+
+    Parameters
+    ----------
+    body : dict
+    timing : dict, optional
+
+    Returns
+    -------
+    dict
+    """
     from .. import __version__
 
     head = {"schema_version": SCHEMA_VERSION, "cablebot_version": __version__}
@@ -104,5 +129,20 @@ def _plain(value, where: str = ""):
 
 
 def json_text(document) -> str:
-    """JSON with numpy values made plain; NaN and infinities are refused (CablebotError)."""
+    """JSON text with numpy values made plain, indented, ending in a newline.
+
+    Parameters
+    ----------
+    document : dict
+        The document (numpy arrays and scalars allowed).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    CablebotError
+        The document holds NaN or an infinity.
+    """
     return json.dumps(_plain(document), indent=2, allow_nan=False) + "\n"

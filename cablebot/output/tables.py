@@ -41,8 +41,19 @@ def _numeric_text(table: np.ndarray, integer_column: int | None = None):
 
 
 def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str:
-    """CSV with a header. Numbers get 12 significant digits; ``integer_column`` (an index) holds
-    whole numbers, such as disk; a cell that is text is written as it is."""
+    """CSV with a header; numbers get 12 significant digits, a text cell is written as it is.
+
+    Parameters
+    ----------
+    columns : list of str
+    rows : numpy.ndarray, shape (R, c), or iterable of rows
+    integer_column : int, optional
+        Index of a column of whole numbers, such as disk.
+
+    Returns
+    -------
+    str
+    """
     header = ",".join(columns) + "\n"
     if isinstance(rows, np.ndarray) and rows.dtype.kind in "fiu":
         return header + "".join(_numeric_text(rows.reshape(-1, len(columns)), integer_column))
@@ -57,18 +68,51 @@ def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str
 
 
 def profile_columns(cable_names) -> list[str]:
-    """disk, the backbone point, one triple per cable (``<name>_x_mm`` ...), the disk normal."""
+    """The profile table's header: disk, the backbone point, one triple per cable, the disk normal.
+
+    Parameters
+    ----------
+    cable_names : iterable of str
+
+    Returns
+    -------
+    list of str
+        ``disk, x_mm, y_mm, z_mm, <name>_x_mm ..., normal_x, normal_y, normal_z``.
+    """
     triples = [f"{name}_{axis}_mm" for name in cable_names for axis in "xyz"]
     return ["disk", "x_mm", "y_mm", "z_mm", *triples, "normal_x", "normal_y", "normal_z"]
 
 
 def cable_holes(shape, name: str = "cable") -> dict:
-    """Every cable's holes of a profile or sweep: {name: (..., n+1, 3)} (one cable: ``name``)."""
+    """Every cable's holes of a profile or sweep.
+
+    Parameters
+    ----------
+    shape : a profile or sweep
+    name : str, optional
+        The name of a one-cable shape's cable.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (..., n+1, 3)
+        mm.
+    """
     return shape.holes if isinstance(shape.holes, dict) else {name: shape.holes}
 
 
 def tension_column(unit: str) -> str:
-    """The tension column's name, with its unit: tension_N, or tension_EI_per_mm2."""
+    """The tension column's name, with its unit.
+
+    Parameters
+    ----------
+    unit : str
+        ``N`` or ``EI/mm^2``.
+
+    Returns
+    -------
+    str
+        ``tension_N`` or ``tension_EI_per_mm2``.
+    """
     return "tension_" + unit.replace("/mm^2", "_per_mm2")
 
 
@@ -81,8 +125,20 @@ def _extra(profile) -> dict:
 
 
 def profile_csv(profile, cable_name: str = "cable") -> str:
-    """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n); the
-    mechanics model adds the cable tension (the same on every row)."""
+    """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n).
+
+    The mechanics model adds the cable tension (the same on every row).
+
+    Parameters
+    ----------
+    profile : a profile
+    cable_name : str, optional
+        The name of a one-cable profile's cable.
+
+    Returns
+    -------
+    str
+    """
     holes = cable_holes(profile, cable_name)
     extra = _extra(profile)
     n1 = len(profile.points)
@@ -93,15 +149,38 @@ def profile_csv(profile, cable_name: str = "cable") -> str:
 
 
 def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg, extra: dict | None = None) -> str:
-    """One row per pull: the tip point, its deflection, the tip disk's bend (and ``extra``
-    columns, {name: (P,)})."""
+    """One row per pull: the tip point, its deflection, the tip disk's bend, and ``extra`` columns.
+
+    Parameters
+    ----------
+    pulls_mm : array_like, shape (P,)
+    tips : numpy.ndarray, shape (P, 3)
+        mm.
+    deflection_mm : array_like, shape (P,)
+    tip_bend_deg : array_like, shape (P,)
+    extra : dict of str to array_like, shape (P,), optional
+
+    Returns
+    -------
+    str
+    """
     extra = extra or {}
     return csv_text(TIP_COLUMNS + list(extra),
                     np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg, *extra.values()]))
 
 
 def profiles_columns(cable_names, extra_names=()) -> list[str]:
-    """The profiles.csv header: pull_mm, then the profile columns, then ``extra_names``."""
+    """The profiles.csv header: pull_mm, then the profile columns, then ``extra_names``.
+
+    Parameters
+    ----------
+    cable_names : iterable of str
+    extra_names : iterable of str, optional
+
+    Returns
+    -------
+    list of str
+    """
     return ["pull_mm", *profile_columns(cable_names), *extra_names]
 
 
@@ -121,8 +200,22 @@ def _profiles_text(pulls_mm, points, holes: dict, normals, extra: dict) -> str:
 
 
 def profiles_csv(pulls_mm, points, holes: dict, normals, extra: dict | None = None) -> str:
-    """One row per pull and disk: pull_mm followed by the profile columns. points, normals and
-    every holes[name] are (P, n+1, 3); ``extra`` columns are {name: (P,)}, one value a pull."""
+    """One row per pull and disk: pull_mm followed by the profile columns.
+
+    Parameters
+    ----------
+    pulls_mm : array_like, shape (P,)
+    points, normals : numpy.ndarray, shape (P, n+1, 3)
+        Backbone points (mm) and disk normals.
+    holes : dict of str to numpy.ndarray, shape (P, n+1, 3)
+        mm.
+    extra : dict of str to array_like, shape (P,), optional
+        One value a pull.
+
+    Returns
+    -------
+    str
+    """
     extra = extra or {}
     out = io.StringIO()
     SweepTables(io.StringIO(), out, list(holes), list(extra)).add(pulls_mm, points, holes, normals,
@@ -181,7 +274,24 @@ class SweepTables:
                 self.on_written(rows)
 
     def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None,
-            flags: dict | None = None, labels: dict | None = None):
+            flags: dict | None = None, labels: dict | None = None) -> None:
+        """Write the rows of some pulls (see the class for the arrays).
+
+        Parameters
+        ----------
+        pulls_mm : array_like, shape (P,)
+        points, normals : numpy.ndarray, shape (P, n+1, 3)
+        holes : dict of str to numpy.ndarray, shape (P, n+1, 3)
+        deflection_mm, tip_bend_deg : array_like, shape (P,)
+        extra : dict of str to array_like, shape (P,), optional
+        flags : dict of str to array_like of bool, shape (P,), optional
+        labels : dict of str to array_like of str, shape (P,), optional
+
+        Raises
+        ------
+        OutputError
+            With ``parallel``, the writing process could not write.
+        """
         extra = extra or {}
         pulls = np.asarray(pulls_mm, float)
         table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values(),
@@ -208,8 +318,17 @@ class SweepTables:
 
 
 def number_text(value: float) -> str:
-    """A number for a file name, every digit kept so that distinct pulls give distinct names:
-    15 -> '15', 2.5 -> '2.5', 1.0000001 -> '1.0000001' (the shortest text that reads back)."""
+    """A number for a file name, every digit kept so that distinct pulls give distinct names.
+
+    Parameters
+    ----------
+    value : float
+
+    Returns
+    -------
+    str
+        15 -> '15', 2.5 -> '2.5', 1.0000001 -> '1.0000001' (the shortest text that reads back).
+    """
     value = float(value)
     if value.is_integer() and abs(value) < 1e16:
         return str(int(value))

@@ -68,6 +68,20 @@ class RowWriter:
         os.set_blocking(self._reports, False)
 
     def send(self, count: int, args) -> None:
+        """Hand the child one chunk of rows to format and write.
+
+        Parameters
+        ----------
+        count : int
+            Rows in the chunk.
+        args : tuple
+            The arguments of ``format_rows``.
+
+        Raises
+        ------
+        OutputError
+            The child stopped (see ``close``).
+        """
         data = pickle.dumps((count, args), protocol=pickle.HIGHEST_PROTOCOL)
         try:
             os.write(self._jobs, struct.pack("<Q", len(data)))
@@ -95,7 +109,13 @@ class RowWriter:
                     self.rows += value
 
     def close(self) -> None:
-        """Wait until every row is written; raise OutputError if the child could not write."""
+        """Wait until every row is written.
+
+        Raises
+        ------
+        OutputError
+            The child could not write.
+        """
         if self.pid is None:
             return
         os.close(self._jobs)
@@ -110,6 +130,7 @@ class RowWriter:
             raise OutputError(f"cannot write here ({reason})", source=self.shown)
 
     def kill(self) -> None:
+        """Stop the child at once and close the pipes."""
         if self.pid is None:
             return
         try:

@@ -19,13 +19,27 @@ def _errors_text(comparison, what: str) -> str:
 
 
 def compare_figure(report, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"):
-    """Write the figure of a ``compare.Report``: the model's profile at every measured pull (the
-    fitted pull law's when there is one, solid, with the nominal model dashed), the measured
-    points as open squares (backbone) and triangles (cable holes), a thin magenta vector from
-    every model point to its measurement, and the largest and RMS errors in the title.
+    """Write the figure of a ``compare.Report``.
 
-    ``path``: a file name or binary file object, written in ``fmt`` (png, pdf or svg).
-    Returns the Figure, already saved (for inspection)."""
+    The model's profile at every measured pull (the fitted one's when there is one, solid, the
+    nominal model dashed), the measured points as open squares (backbone) and triangles (cable
+    holes), a thin magenta vector from every model point to its measurement, and the largest and
+    RMS errors in the title.
+
+    Parameters
+    ----------
+    report : compare.Report
+    title : str
+    path : str, pathlib.Path or binary file object
+    style : FigureStyle, optional
+    fmt : str, optional
+        png, pdf or svg.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Already saved (for inspection).
+    """
     from matplotlib.lines import Line2D
 
     style = style or FigureStyle()

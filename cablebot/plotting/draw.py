@@ -14,7 +14,20 @@ Z_DISK, Z_BACKBONE, Z_CABLE, Z_HOLE, Z_POINT = 1.0, 2.0, 2.5, 3.0, 3.5
 
 
 def pick(points, view):
-    """The coordinates a panel draws: x, y, z (view None) or the two of ``view``."""
+    """The coordinates a panel draws.
+
+    Parameters
+    ----------
+    points : array_like, shape (..., 3)
+        mm.
+    view : tuple of two int, or None
+        The projection's axes; None for the 3D panel.
+
+    Returns
+    -------
+    tuple of numpy.ndarray, each shape (...)
+        x, y, z (view None) or the two of ``view``.
+    """
     points = np.asarray(points)
     if view is None:
         return points[..., 0], points[..., 1], points[..., 2]
@@ -22,7 +35,17 @@ def pick(points, view):
 
 
 def shape_holes(shape) -> dict:
-    """Every cable's holes, {name: (n+1, 3)} (one cable: {"cable": holes})."""
+    """Every cable's holes of a shape (one cable: {"cable": holes}).
+
+    Parameters
+    ----------
+    shape : a profile
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (n+1, 3)
+        mm.
+    """
     return shape.holes if isinstance(shape.holes, dict) else {"cable": shape.holes}
 
 
@@ -52,8 +75,22 @@ def cable_paths(shape) -> dict:
 
 
 def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:
-    """Rim of every disk, (n+1, samples + 1, 3) mm: circles of ``radius`` about each centre,
-    in the plane of the disk's frame (u, v)."""
+    """Rim of every disk: circles of ``radius`` about each centre, in the plane of the disk's (u, v).
+
+    Parameters
+    ----------
+    profile : a profile
+        Its points (n+1, 3) mm and frames (n+1, 3, 3).
+    radius : float
+        mm.
+    samples : int, optional
+        Points per rim, less one (the last closes it).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n+1, samples + 1, 3)
+        mm.
+    """
     t = np.linspace(0, 2 * np.pi, samples + 1)
     ring = np.stack([np.cos(t), np.sin(t)], axis=1)  # (S, 2)
     u, v = profile.frames[:, :, 0], profile.frames[:, :, 1]  # (n+1, 3)
@@ -68,7 +105,22 @@ def _broken(rims: np.ndarray) -> np.ndarray:
 
 def scatter(ax, view, points, style: FigureStyle, colour, *, diameter: float = MARKER_PT, alpha: float = 1.0,
             zorder: float = Z_POINT, **kw) -> None:
-    """Markers at ``points`` (k, 3) in a 3D or a 2D panel."""
+    """Markers at points in a 3D or a 2D panel.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    view : tuple of two int, or None
+    points : numpy.ndarray, shape (k, 3)
+        mm.
+    style : FigureStyle
+    colour : matplotlib colour
+    diameter : float, optional
+        Marker diameter at a 10 pt font, pt.
+    alpha, zorder : float, optional
+    **kw
+        Passed to ``ax.scatter``.
+    """
     if view is None:
         kw["depthshade"] = False
     ax.scatter(*pick(points, view), s=style.marker(diameter), color=colour, alpha=alpha, zorder=zorder,
@@ -77,10 +129,23 @@ def scatter(ax, view, points, style: FigureStyle, colour, *, diameter: float = M
 
 def draw_shape(ax, view, shape, colour, style: FigureStyle, radius: float, *, faded: bool = False,
                dashed: bool = False) -> None:
-    """One shape: its backbone in ``colour``, its disks (thin rims in the same colour), every cable
-    (dark line) with red hole markers, green backbone markers. ``faded``: lighter (the unpulled
-    robot); ``dashed``: a second model of the same pull (backbone and cables dashed, no disks
-    or markers)."""
+    """Draw one shape: backbone, disks, every cable with its hole markers, backbone markers.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    view : tuple of two int, or None
+    shape : a profile
+    colour : matplotlib colour
+        The backbone's and the disks'.
+    style : FigureStyle
+    radius : float
+        Disk radius, mm.
+    faded : bool, optional
+        Lighter (the unpulled robot).
+    dashed : bool, optional
+        A second model of the same pull: backbone and cables dashed, no disks or markers.
+    """
     alpha = FADED if faded else 1.0
     ls = (0, (4, 2)) if dashed else "-"
     ax.plot(*pick(shape.points, view), color=colour, lw=style.lw(BACKBONE_LW), alpha=alpha, ls=ls, zorder=Z_BACKBONE)

@@ -13,7 +13,17 @@ from .style import BACKBONE, HOLE, cable_style
 
 
 def plotly_module():
-    """plotly.graph_objects, or the InputError that names the extra to install."""
+    """plotly.graph_objects, imported.
+
+    Returns
+    -------
+    module
+
+    Raises
+    ------
+    InputError
+        plotly is not installed (the message names the extra).
+    """
     try:
         import plotly.graph_objects as go
     except ImportError:

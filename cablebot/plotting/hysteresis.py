@@ -14,12 +14,29 @@ _BRANCHES = {"loading": (PULL_STOPS[2], "-"), "unloading": (PULL_STOPS[0], "--")
 
 def hysteresis_figure(pulls_mm, deflection_mm, tension, branches, tension_unit: str, title: str, path, *,
                       style: FigureStyle | None = None, fmt: str = "png"):
-    """Write the hysteresis figure: tip deflection (mm) and motor tension against the pull,
-    one line per branch with arrows in the direction of travel.
+    """Write the hysteresis figure: tip deflection and motor tension against the pull, one line per branch.
 
-    pulls_mm, deflection_mm, tension, branches: (P,) each, in sweep order (out, then back);
-    branches holds "loading" or "unloading"; tension_unit: "N" or "EI/mm^2". ``path``: a file
-    name or binary file object, written in ``fmt``. Returns the Figure, already saved."""
+    Arrows point in the direction of travel.
+
+    Parameters
+    ----------
+    pulls_mm, deflection_mm, tension : array_like, shape (P,)
+        In sweep order (out, then back); mm, mm, ``tension_unit``.
+    branches : array_like of str, shape (P,)
+        "loading" or "unloading".
+    tension_unit : str
+        "N" or "EI/mm^2".
+    title : str
+    path : str, pathlib.Path or binary file object
+    style : FigureStyle, optional
+    fmt : str, optional
+        png, pdf or svg.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Already saved.
+    """
     style = style or FigureStyle()
     pulls, branches = np.asarray(pulls_mm, float), np.asarray(branches)
     column = style.size == "column"

@@ -20,9 +20,21 @@ _AXIS = "xyz"
 
 
 def data_bounds(point_sets, pad_share: float = 0.04) -> tuple[np.ndarray, np.ndarray]:
-    """Low and high corners (3,) mm of every point in ``point_sets`` (each (..., 3)), padded by
-    ``pad_share`` of the largest range; a zero range (a straight robot seen edge-on) still gets a
-    box of 2 % of the largest (or 1 mm)."""
+    """Low and high corners of every point, padded by ``pad_share`` of the largest range.
+
+    A zero range (a straight robot seen edge-on) still gets a box of 2 % of the largest (or 1 mm).
+
+    Parameters
+    ----------
+    point_sets : iterable of array_like, each shape (..., 3)
+        mm (non-finite points are left out).
+    pad_share : float, optional
+
+    Returns
+    -------
+    low, high : numpy.ndarray, shape (3,)
+        mm.
+    """
     points = np.concatenate([np.asarray(p, float).reshape(-1, 3) for p in point_sets])
     points = points[np.isfinite(points).all(axis=1)]
     low, high = points.min(axis=0), points.max(axis=0)
@@ -84,13 +96,26 @@ class Panels:
             self.legend = {"loc": "outside right upper"}
 
     def each(self):
-        """(axes, view) for the 3D view (view None) and each projection."""
+        """The panels to draw in.
+
+        Yields
+        ------
+        (axes, view)
+            The 3D view (view None), then each projection (view: its two axes).
+        """
         yield self.ax3, None
         for ax, (i, j, _name) in zip(self.axes2, VIEWS, strict=True):
             yield ax, (i, j)
 
     def finish(self, title: str, handles: list) -> None:
-        """Titles, labels, legend, limits at one common scale and ticks that do not collide."""
+        """Titles, labels, legend, limits at one common scale and ticks that do not collide.
+
+        Parameters
+        ----------
+        title : str
+        handles : list of matplotlib artists
+            The legend's entries.
+        """
         style = self.style
         self.fig.suptitle(wrap(title, style))
         (self.legend_ax or self.fig).legend(handles=handles, **self.legend)
@@ -130,13 +155,24 @@ class Panels:
             ax.set_aspect("equal", adjustable="box", anchor="S")
             nice_ticks(ax, w, "x", style)
             nice_ticks(ax, min(h, (self.high[j] - self.low[j]) * scale) if shrink else h, "y", style, vertical=True)
-        ticks_3d(self.ax3, self.low, self.high, min(self._box_in(self.ax3)), style)
+        _ticks_3d(self.ax3, self.low, self.high, min(self._box_in(self.ax3)), style)
         pads_3d(self.ax3, style, self.zoom)
 
 
 def setup_3d(ax, low, high, style: FigureStyle, zoom: float, size_in: float | None = None) -> None:
-    """A 3D panel at true proportions: limits ``low`` to ``high`` (3,) mm, the box aspect from
-    their ranges (never a cube), the style's view, axis labels that keep clear of the ticks."""
+    """A 3D panel at true proportions: limits, box aspect from their ranges, the style's view, labels.
+
+    Parameters
+    ----------
+    ax : mplot3d Axes3D
+    low, high : array_like, shape (3,)
+        Limits, mm.
+    style : FigureStyle
+    zoom : float
+        The box's zoom (< 1 keeps the labels inside the panel).
+    size_in : float, optional
+        The box's size across, inches (default 0.4 of the figure's width).
+    """
     for k, setter in enumerate((ax.set_xlim, ax.set_ylim, ax.set_zlim)):
         setter(low[k], high[k])
     spans = np.maximum(np.asarray(high) - np.asarray(low), 1e-9)
@@ -145,7 +181,7 @@ def setup_3d(ax, low, high, style: FigureStyle, zoom: float, size_in: float | No
     ax.set_box_aspect(spans / spans.max(), zoom=zoom)
     ax.view_init(elev=style.view[0], azim=style.view[1])
     pads_3d(ax, style, zoom)
-    ticks_3d(ax, low, high, size_in or 0.4 * style.width_in, style)
+    _ticks_3d(ax, low, high, size_in or 0.4 * style.width_in, style)
 
 
 def pads_3d(ax, style: FigureStyle, zoom: float) -> None:
@@ -154,7 +190,15 @@ def pads_3d(ax, style: FigureStyle, zoom: float) -> None:
     mplot3d moves an axis's labels off the box by a share of the other axes' ranges, in units
     of the panel's size rather than the font's: scaled back by those ranges, by the box's size
     in the panel and by the font, every axis's labels sit as close to it as in a 3.5 in column
-    figure (where the constants were set by eye)."""
+    figure (where the constants were set by eye).
+
+    Parameters
+    ----------
+    ax : mplot3d Axes3D
+    style : FigureStyle
+    zoom : float
+        The box's zoom.
+    """
     spans = np.ptp(np.array([ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]), axis=1)
     size = ax.get_figure().get_size_inches() * ax.get_position().size  # the panel, inches
     relative = (zoom * size.min() / size.sum()) / 0.4  # the box's share of the panel, against a column's
@@ -165,7 +209,7 @@ def pads_3d(ax, style: FigureStyle, zoom: float) -> None:
         axis.labelpad = float(np.clip(label / share - 21, -12, 60))
 
 
-def ticks_3d(ax, low, high, size_in: float, style: FigureStyle) -> None:
+def _ticks_3d(ax, low, high, size_in: float, style: FigureStyle) -> None:
     """Ticks of a 3D panel whose box is about ``size_in`` across: fewer on its shorter axes. An
     axis too short for two tick labels (a thin robot's x and y) gets one, at a round value
     near its middle, and its label without the unit, so that the corner stays legible."""

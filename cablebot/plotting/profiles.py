@@ -36,13 +36,36 @@ def pull_label(shape) -> str:
 
 
 def disk_radius(robot, given: float | None = None) -> float:
-    """The rim drawn for every disk: ``given``, else the robot's disk radius, else 1.25 a, mm."""
+    """The rim drawn for every disk: ``given``, else the robot's disk radius, else 1.25 a.
+
+    Parameters
+    ----------
+    robot : Robot
+    given : float, optional
+        mm.
+
+    Returns
+    -------
+    float
+        mm.
+    """
     return given or robot.disk_radius or 1.25 * robot.a
 
 
 def shape_styles(shapes, labels: list[str] | None = None) -> list[tuple]:
-    """(colour, label, faded) for every shape: the unpulled robot light grey and faded, the pulls
-    in the sequential palette in the order given (ascending pulls: light to dark)."""
+    """The look of every shape: the unpulled robot light grey and faded, the pulls in the palette.
+
+    Parameters
+    ----------
+    shapes : list of profiles
+        In the order given (ascending pulls: light to dark).
+    labels : list of str, optional
+        Legend text of each (default "unpulled" or "pull P mm").
+
+    Returns
+    -------
+    list of (colour, label, faded)
+    """
     still = [unpulled(s) for s in shapes]
     colours = pull_colours(still.count(False))
     styles = []
@@ -56,7 +79,20 @@ def shape_styles(shapes, labels: list[str] | None = None) -> list[tuple]:
 
 
 def shape_points(shapes, radius: float, style: FigureStyle) -> list[np.ndarray]:
-    """Every point a figure of ``shapes`` draws (backbone, holes, disk rims when drawn), for its bounds."""
+    """Every point a figure of ``shapes`` draws (backbone, holes, disk rims when drawn), for its bounds.
+
+    Parameters
+    ----------
+    shapes : list of profiles
+    radius : float
+        Disk radius, mm.
+    style : FigureStyle
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (..., 3)
+        mm.
+    """
     out = []
     for s in shapes:
         out += [s.points, *cable_paths(s).values()]
@@ -67,7 +103,26 @@ def shape_points(shapes, radius: float, style: FigureStyle) -> list[np.ndarray]:
 
 def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles_count: int, labels,
                  extra_points=()) -> Panels:
-    """The Panels of a figure of ``shapes`` (bounds from all of them and ``extra_points``, (k, 3))."""
+    """The Panels of a figure of ``shapes``, with bounds from all of them and ``extra_points``.
+
+    Parameters
+    ----------
+    style : FigureStyle
+    shapes : list of profiles
+    radius : float
+        Disk radius, mm.
+    title : str
+    handles_count : int
+        Legend entries.
+    labels : list of str
+        Their text (the longest sets the legend's width).
+    extra_points : iterable of array_like, shape (k, 3), optional
+        mm.
+
+    Returns
+    -------
+    Panels
+    """
     low, high = data_bounds(shape_points(shapes, radius, style) + list(extra_points))
     chars = max(len(str(t)) for t in labels) if labels else 12
     return Panels(style, low, high, handles_count, max(chars, 22), wrap(title, style).count("\n") + 1)
@@ -86,7 +141,9 @@ def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = N
     title : str
         Drawn as it is (a ``$`` is a dollar sign, never mathtext).
     path : str, Path or binary file object
-        Where the figure goes, in format ``fmt`` (png, pdf or svg).
+        Where the figure goes, in format ``fmt``.
+    fmt : str, optional
+        png, pdf or svg.
     style : FigureStyle
         Size preset, resolution, 3D view, disks.
     disk_radius_mm : float, optional

@@ -45,21 +45,52 @@ PULL_STOPS = ["#6baed6", "#2171b5", "#54278f", "#2d004b"]
 
 
 def pull_cmap():
-    """The pull palette as a matplotlib colormap (0: light blue, 1: dark purple)."""
+    """The pull palette as a matplotlib colormap (0: light blue, 1: dark purple).
+
+    Returns
+    -------
+    matplotlib.colors.LinearSegmentedColormap
+    """
     from matplotlib.colors import LinearSegmentedColormap
 
     return LinearSegmentedColormap.from_list("cablebot_pulls", PULL_STOPS)
 
 
 def pull_colours(count: int) -> list:
-    """``count`` colours of the pull palette, light (smallest pull) to dark; RGBA rows."""
+    """Colours of the pull palette, light (smallest pull) to dark.
+
+    Parameters
+    ----------
+    count : int
+
+    Returns
+    -------
+    list of RGBA tuples
+    """
     cmap = pull_cmap()
     return [cmap(t) for t in (np.linspace(0.0, 1.0, count) if count > 1 else [0.4])]
 
 
 def figure_format(path, formats=FIGURE_FORMATS, field: str = "option -o") -> str:
-    """The format of a figure file from its suffix (lower case, no dot). Any other suffix is an
-    InputError that names the supported ones."""
+    """The format of a figure file from its suffix (lower case, no dot).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    formats : tuple of str, optional
+        The formats allowed.
+    field : str, optional
+        The option named in an error.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        Any other suffix (the message names the supported ones).
+    """
     suffix = Path(str(path)).suffix.lower().lstrip(".")
     if suffix in formats:
         return suffix
@@ -88,14 +119,17 @@ class FigureStyle:
 
     @property
     def width_in(self) -> float:
+        """The preset's figure width, inches."""
         return PRESETS[self.size][0]
 
     @property
     def font_pt(self) -> float:
+        """The preset's font size, pt."""
         return PRESETS[self.size][1]
 
     @property
     def resolution(self) -> float:
+        """Dots per inch: ``dpi``, else the preset's."""
         return self.dpi or PRESETS[self.size][2]
 
     @property
@@ -109,14 +143,36 @@ class FigureStyle:
         return self.font_pt / 10.0
 
     def lw(self, width: float) -> float:
-        """A line width (pt) given for a 10 pt font, scaled to this medium."""
+        """A line width given for a 10 pt font, scaled to this medium.
+
+        Parameters
+        ----------
+        width : float
+            pt.
+
+        Returns
+        -------
+        float
+            pt.
+        """
         return width * self.scale
 
     def marker(self, diameter: float) -> float:
-        """A scatter marker size (pt^2) for a diameter (pt) given at a 10 pt font."""
+        """A scatter marker size for a diameter given at a 10 pt font.
+
+        Parameters
+        ----------
+        diameter : float
+            pt.
+
+        Returns
+        -------
+        float
+            pt^2.
+        """
         return (diameter * self.scale) ** 2
 
-    def rc(self) -> dict:
+    def _rc(self) -> dict:
         f, s = self.font_pt, self.scale
         return {
             "font.size": f, "axes.titlesize": f, "axes.labelsize": f, "xtick.labelsize": f, "ytick.labelsize": f,
@@ -134,18 +190,40 @@ class FigureStyle:
 
 @contextmanager
 def drawing(style: FigureStyle):
-    """The style's settings for building and saving a figure; a missing glyph (a name in a
-    script the font lacks) is drawn as a box, not reported as a Python warning."""
+    """The style's settings for building and saving a figure (a context manager).
+
+    A missing glyph (a name in a script the font lacks) is drawn as a box, not reported as a
+    Python warning.
+
+    Parameters
+    ----------
+    style : FigureStyle
+
+    Yields
+    ------
+    None
+    """
     import matplotlib
 
-    with matplotlib.rc_context(style.rc()), warnings.catch_warnings():
+    with matplotlib.rc_context(style._rc()), warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=r"Glyph \d+ .*missing from font")
         warnings.filterwarnings("ignore", message=r"Matplotlib currently does not support .* natively")
         yield
 
 
 def new_figure(style: FigureStyle, height_in: float | None = None):
-    """A Figure (no pyplot) of the preset's width; the height is the screen's or ``height_in``."""
+    """A Figure (no pyplot) of the preset's width.
+
+    Parameters
+    ----------
+    style : FigureStyle
+    height_in : float, optional
+        Height for a print preset, inches (the screen preset's is fixed).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from matplotlib.figure import Figure
 
     height = SCREEN_HEIGHT_IN if not style.print else height_in
@@ -158,13 +236,32 @@ _METADATA = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": Non
 
 
 def save(fig, target, fmt: str, style: FigureStyle) -> None:
-    """Write ``fig`` to a path or binary file object in ``fmt``; no dates or versions in the
-    file, so the same figure gives the same bytes."""
+    """Write ``fig`` in ``fmt``, with no dates or versions: the same figure gives the same bytes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    target : str, pathlib.Path or binary file object
+    fmt : str
+        png, pdf or svg.
+    style : FigureStyle
+    """
     fig.savefig(target, format=fmt, dpi=style.resolution, metadata=_METADATA[fmt])
 
 
 def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
-    """Break ``text`` into lines that fit ``share`` of the figure width at the title font."""
+    """Break ``text`` into lines that fit ``share`` of the figure width at the title font.
+
+    Parameters
+    ----------
+    text : str
+    style : FigureStyle
+    share : float, optional
+
+    Returns
+    -------
+    str
+    """
     import textwrap
 
     chars = max(20, int(share * style.width_in * 72 / (0.55 * (style.font_pt + 1))))
@@ -172,8 +269,20 @@ def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
 
 
 def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False) -> None:
-    """Few enough ticks on one axis that its labels never touch: a label takes about 3.5 em
-    along a horizontal axis and 2.2 em along a vertical one."""
+    """Few enough ticks on one axis that its labels never touch.
+
+    A label takes about 3.5 em along a horizontal axis and 2.2 em along a vertical one.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    length_in : float
+        The axis's length, inches.
+    axis : str
+        "x", "y" or "z".
+    style : FigureStyle
+    vertical : bool, optional
+    """
     from matplotlib.ticker import MaxNLocator
 
     em = style.font_pt / 72

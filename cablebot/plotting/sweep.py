@@ -38,13 +38,29 @@ def _pull_marks(pulls_mm: np.ndarray, count: int) -> np.ndarray:
 
 def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, *,
                  style: FigureStyle | None = None, fmt: str = "png"):
-    """Write the sweep figure: the tip's path in 3D (true proportions) with the round pulls
-    marked and labelled along it, and beside it the tip deflection and the tip disk's bend
-    against the pull, the same pulls marked on both curves.
+    """Write the sweep figure: the tip's path in 3D, and the tip deflection and bend against the pull.
 
-    pulls_mm (P,) ascending; tips (P, 3) mm; deflection_mm (P,); tip_bend_deg (P,). ``path``:
-    a file name or binary file object, written in ``fmt`` (png, pdf or svg).
-    Returns the Figure, already saved (for inspection)."""
+    The round pulls are marked along the path (true proportions) and on both curves.
+
+    Parameters
+    ----------
+    pulls_mm : array_like, shape (P,)
+        Ascending, mm.
+    tips : array_like, shape (P, 3)
+        mm.
+    deflection_mm : array_like, shape (P,)
+    tip_bend_deg : array_like, shape (P,)
+    title : str
+    path : str, pathlib.Path or binary file object
+    style : FigureStyle, optional
+    fmt : str, optional
+        png, pdf or svg.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Already saved.
+    """
     style = style or FigureStyle()
     pulls, tips = np.asarray(pulls_mm, float), np.asarray(tips, float)
     column = style.size == "column"
@@ -93,7 +109,21 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
 
 
 def animation_format(path) -> str:
-    """gif or mp4 from the suffix; mp4 needs ffmpeg on the PATH. Anything else is an InputError."""
+    """gif or mp4, from the file's suffix.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        Any other suffix, or mp4 without ffmpeg on the PATH.
+    """
     from .style import figure_format
 
     fmt = figure_format(path, ANIMATION_FORMATS, field="option --animate")
@@ -104,7 +134,22 @@ def animation_format(path) -> str:
 
 
 def frame_indices(count: int, frames: int) -> np.ndarray:
-    """At most ``frames`` indices of a sweep of ``count`` pulls, evenly spread, first and last included."""
+    """At most ``frames`` indices of a sweep of ``count`` pulls, evenly spread, first and last included.
+
+    Parameters
+    ----------
+    count : int
+    frames : int
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (F,)
+
+    Raises
+    ------
+    InputError
+        ``frames`` < 1.
+    """
     if frames < 1:
         raise InputError(f"{frames} frames: give at least 1", field="option --frames")
     return np.unique(np.round(np.linspace(0, count - 1, min(frames, count))).astype(int))
@@ -112,12 +157,30 @@ def frame_indices(count: int, frames: int) -> np.ndarray:
 
 def animate_sweep(shapes, pulls_mm, title: str, path, *, style: FigureStyle | None = None, fmt: str = "gif",
                   progress=None) -> int:
-    """Write an animation of the robot through a sweep: one frame per shape, fixed axes that
-    hold every frame, the unpulled robot in light grey behind, the pull in the top left corner.
+    """Write an animation of the robot through a sweep, one frame per shape.
 
-    shapes: the sampled profiles (list, ascending pulls); pulls_mm: their pulls (mm); path: a
-    file name or binary file object; fmt: gif (matplotlib's Pillow writer) or mp4 (ffmpeg);
-    progress: ``progress(done, total)`` after every frame. Returns the number of frames."""
+    Fixed axes hold every frame, the unpulled robot in light grey behind, the pull in the top
+    left corner.
+
+    Parameters
+    ----------
+    shapes : list of profiles
+        Ascending pulls.
+    pulls_mm : sequence of float
+        Their pulls, mm.
+    title : str
+    path : str, pathlib.Path or binary file object
+    style : FigureStyle, optional
+    fmt : str, optional
+        gif (matplotlib's Pillow writer) or mp4 (ffmpeg).
+    progress : callable, optional
+        ``progress(done, total)`` after every frame.
+
+    Returns
+    -------
+    int
+        The number of frames.
+    """
     import tempfile
     from pathlib import Path
 

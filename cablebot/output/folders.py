@@ -1,0 +1,276 @@
+"""Output folders: a folder replaced as one complete set.
+
+A folder (``output_folder``): the whole set is built in a temporary folder beside the target,
+then swapped in with one ``renameat2(RENAME_EXCHANGE)`` (Linux 3.15 and later, on ext4, xfs,
+btrfs, tmpfs and most local file systems), so the folder holds the complete old set up to that
+call and the complete new set after it, whatever interrupts the run (SIGINT, SIGTERM, kill -9).
+SIGINT and SIGTERM are held back for the few system calls of the swap. Where the exchange is not
+available the fallback is two renames: for the instant between them the folder is absent and
+its old set sits beside it as ``.NAME.<pid>.old``. Every later write into the same folder first
+recovers from an interrupted run: it renames such an ``.old`` folder back when the folder is
+missing, and removes the temporaries of runs that are no longer alive. Files in the folder that
+the command does not write (a note of the user's) are carried over into the new set by hard
+link; a subfolder the command did not write makes it refuse the folder.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import fnmatch
+import os
+import shutil
+import signal
+from collections.abc import Iterable
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from .files import _cannot, _is_stdout, _leftovers, _remove, _temp_name
+
+_AT_FDCWD = -100
+_RENAME_EXCHANGE = 2
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux renameat2); False when this system cannot."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    errno = ctypes.get_errno()
+    if errno in (38, 22, 95):  # ENOSYS, EINVAL, EOPNOTSUPP: not on this kernel or file system
+        return False
+    raise OSError(errno, os.strerror(errno), str(b))
+
+
+@contextmanager
+def _signals_held():
+    """Hold SIGINT and SIGTERM back (delivered on leaving) while a swap must not be cut."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def recover(folder: Path) -> None:
+    """Undo what an interrupted run left beside ``folder``.
+
+    Puts back its old set if the folder is missing (the two-rename fallback cut between its
+    renames) and removes dead runs' temporaries.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The output folder's real path.
+    """
+    parent, name = folder.parent, folder.name
+    for old in _leftovers(parent, name, "old"):
+        if not os.path.lexists(folder):
+            os.rename(old, folder)
+        else:
+            _remove(old)
+    for stale in _leftovers(parent, name, "part"):
+        _remove(stale)
+
+
+def _owned(name: str, owned: Iterable[str]) -> bool:
+    return any(fnmatch.fnmatchcase(name, pattern) for pattern in owned)
+
+
+def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
+    """Check a folder output before any work.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    owned : iterable of str
+        Name patterns of the files the command writes.
+    inputs : iterable of paths, optional
+        The command's input files.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder's real path.
+
+    Raises
+    ------
+    InputError
+        ``-``, a file, the current folder (or one holding it), a folder holding a subfolder the
+        command does not write, or one whose set would replace an input file.
+    """
+    owned = tuple(owned)
+    if _is_stdout(path):
+        raise InputError("this command writes a folder of files, not one stream: '-' (stdout) cannot be its "
+                         "output; give a folder", field="option -o")
+    real = Path(os.path.realpath(path))
+    if real.exists() and not real.is_dir():
+        raise InputError(f"{path} is a file; this command writes a folder (give a folder name)", field="option -o")
+    cwd = Path(os.path.realpath(os.getcwd()))
+    if real == cwd or real in cwd.parents:
+        raise InputError(f"{path} is the current folder or holds it: the output folder is replaced as a whole, "
+                         "so give a subfolder (for example -o results)", field="option -o")
+    if real.is_dir():
+        for entry in os.scandir(real):
+            if not _owned(entry.name, owned) and entry.is_dir(follow_symlinks=False):
+                raise InputError(f"{path} holds the folder {entry.name}, which cablebot did not write: the output "
+                                 "folder is replaced as a whole, so give another one", field="option -o")
+    for given in inputs:
+        if given is None:
+            continue
+        inside = Path(os.path.realpath(given))
+        if inside.parent == real and _owned(inside.name, owned):
+            raise InputError(f"the input {given} is one of the files this command writes into {path}: give "
+                             "another output folder", field="option -o")
+    return real
+
+
+class FolderWriter:
+    """The set being built: ``open(name)`` a file of it (a context manager, like open_output)."""
+
+    def __init__(self, root: Path, shown: Path) -> None:
+        self.root, self.shown = root, shown
+        self.names: list[str] = []
+
+    @contextmanager
+    def open(self, name: str, binary: bool = False):
+        """Open a file of the set being built (a context manager, like ``open_output``).
+
+        Parameters
+        ----------
+        name : str
+            The file's name in the folder.
+        binary : bool, optional
+
+        Yields
+        ------
+        file object
+
+        Raises
+        ------
+        OutputError
+            The file cannot be written.
+        """
+        self.names.append(name)
+        kwargs: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
+        try:
+            with open(self.root / name, "wb" if binary else "w", **kwargs) as f:
+                yield f
+        except OSError as e:
+            raise _cannot(self.shown / name, e) from e
+
+    def write_text(self, name: str, text: str) -> None:
+        """Write a text file of the set.
+
+        Parameters
+        ----------
+        name : str
+        text : str
+
+        Raises
+        ------
+        OutputError
+            The file cannot be written.
+        """
+        with self.open(name) as f:
+            f.write(text)
+
+    def shown_paths(self) -> list[str]:
+        """The files written so far, as the user named the folder.
+
+        Returns
+        -------
+        list of str
+        """
+        return [str(self.shown / n) for n in self.names]
+
+
+def _carry_over(old: Path, new: Path, owned: tuple[str, ...]) -> None:
+    """The user's own files of the old folder, hard-linked (else copied) into the new set."""
+    for entry in os.scandir(old):
+        if _owned(entry.name, owned) or os.path.lexists(new / entry.name):
+            continue
+        if entry.is_symlink():
+            os.symlink(os.readlink(entry.path), new / entry.name)
+        elif entry.is_file(follow_symlinks=False):
+            try:
+                os.link(entry.path, new / entry.name)
+            except OSError:
+                shutil.copy2(entry.path, new / entry.name)
+
+
+def _swap_in(tmp: Path, target: Path) -> None:
+    """Make ``tmp`` the folder ``target``; the old set, if any, ends at ``tmp`` (then removed)."""
+    if not os.path.lexists(target):
+        try:
+            os.rename(tmp, target)
+            return
+        except OSError:
+            if not os.path.lexists(target):
+                raise
+    if _exchange(tmp, target):
+        return
+    aside = target.parent / _temp_name(target.name, "old")
+    os.rename(target, aside)
+    os.rename(tmp, target)
+    os.rename(aside, tmp)
+
+
+@contextmanager
+def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
+    """Build a folder's files as one set and swap it in on success (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    owned : iterable of str, optional
+        Name patterns of the files this command writes: an old folder's files that match them
+        belong to the old set and go with it, others are kept.
+    inputs : iterable of paths, optional
+        The command's input files.
+
+    Yields
+    ------
+    FolderWriter
+
+    Raises
+    ------
+    InputError
+        As ``folder_target``.
+    OutputError
+        The folder cannot be written.
+    """
+    owned = tuple(owned)
+    target = folder_target(path, owned, inputs)
+    shown = Path(path)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        recover(target)
+        tmp = target.parent / _temp_name(target.name, "part")
+        os.mkdir(tmp)
+    except OSError as e:
+        raise _cannot(shown, e) from e
+    try:
+        yield FolderWriter(tmp, shown)
+        with _signals_held():
+            if target.is_dir():
+                _carry_over(target, tmp, owned)
+            _swap_in(tmp, target)
+            _remove(tmp)
+    except BaseException as e:
+        with _signals_held():
+            _remove(tmp)
+        if isinstance(e, OSError):
+            raise _cannot(shown, e) from e
+        raise
