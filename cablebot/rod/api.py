@@ -132,8 +132,27 @@ class RodModel:
         return bool(self.mu.any())
 
     def problem(self, pulls_mm: dict, tensions: dict, unloading: bool = False) -> Problem:
-        """Check the inputs ({name: mm}, {name: N}) and make the solver's problem; with
-        friction, on the loading branch or, ``unloading``, the releasing one."""
+        """Check the inputs and make the solver's problem.
+
+        Parameters
+        ----------
+        pulls_mm : dict of str to float
+            Held cables' pulls, mm.
+        tensions : dict of str to float
+            Pulled cables' tensions, N.
+        unloading : bool, optional
+            With friction, the releasing branch instead of the loading one.
+
+        Returns
+        -------
+        Problem
+            Tensions in units of EI (1/mm^2).
+
+        Raises
+        ------
+        InputError
+            An unknown cable, one given both, tensions without E, or a bad pull or tension.
+        """
         for kind, named in (("pull", pulls_mm), ("tension", tensions)):
             for name in named:
                 if name not in self.names:
@@ -165,12 +184,29 @@ class RodModel:
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
 
     def start(self) -> State:
-        """The unloaded straight robot."""
+        """The unloaded straight robot.
+
+        Returns
+        -------
+        State
+        """
         c = len(self.cables)
         return State(np.zeros((self.grid.count, 3)), np.zeros(c), np.zeros(c, dtype=bool), 0.0)
 
     def describe(self, begin: Problem | None, end: Problem) -> Callable[[float], str]:
-        """Says where a path point is, for error messages: the pulls, tensions and load there."""
+        """Says where a path point is, for error messages: the pulls, tensions and load there.
+
+        Parameters
+        ----------
+        begin : Problem or None
+            The path's start (None: the unloaded robot).
+        end : Problem
+
+        Returns
+        -------
+        callable
+            ``where(s)`` for a path fraction s in [0, 1].
+        """
         def where(s: float) -> str:
             parts = []
             for j, name in enumerate(self.names):
@@ -187,7 +223,28 @@ class RodModel:
 
     def solve_path(self, problems: list[Problem], state: State | None = None, begin: Problem | None = None,
                    progress: Callable[[int, int], None] | None = None) -> list[State]:
-        """States at each problem in turn, each continued from the one before."""
+        """States at each problem in turn, each continued from the one before.
+
+        Parameters
+        ----------
+        problems : list of Problem
+        state : State, optional
+            The state at ``begin`` (default the unloaded robot).
+        begin : Problem, optional
+        progress : callable, optional
+            ``progress(done, total)`` after each problem.
+
+        Returns
+        -------
+        list of State
+
+        Raises
+        ------
+        SolverError
+            No equilibrium follows (saying where it stopped).
+        ConflictingPullsError
+            Taut held cables lock the robot (see ``check_unlocked``).
+        """
         eq = (FrictionEquations if self.friction else Equations)(self.grid, problems[0])
         out: list[State] = []
         state = self.start() if state is None else state
@@ -204,11 +261,23 @@ class RodModel:
         return out
 
     def check_unlocked(self, state: State, problem: Problem) -> None:
-        """Raise ConflictingPullsError when the taut held cables lock the robot: their lengths
-        can then be kept only by buckling the backbone between two disks, at a compression of
-        at least pi^2 EI / l0^2 (a pinned segment's Euler load). Cables opposite each other are
-        the usual case: pulling one lengthens the other's path, so the other, held, cannot give
-        way (tests/test_rod_shooting.py shows it with the independent solver)."""
+        """Refuse a state where the taut held cables lock the robot.
+
+        Their lengths can then be kept only by buckling the backbone between two disks, at a
+        compression of at least pi^2 EI / l0^2 (a pinned segment's Euler load). Cables opposite each
+        other are the usual case: pulling one lengthens the other's path, so the other, held, cannot
+        give way (tests/test_rod_shooting.py shows it with the independent solver).
+
+        Parameters
+        ----------
+        state : State
+        problem : Problem
+
+        Raises
+        ------
+        ConflictingPullsError
+            Two or more taut held cables compress a segment past its Euler load.
+        """
         taut = problem.held & state.active
         if taut.sum() < 2:
             return
@@ -225,6 +294,19 @@ class RodModel:
             f"{euler * scale:.4g} {unit}): leave one of them free, or pull it with a tension")
 
     def profile(self, state: State, problem: Problem) -> RodProfile:
+        """The RodProfile of a solved state.
+
+        Parameters
+        ----------
+        state : State
+        problem : Problem
+
+        Returns
+        -------
+        RodProfile
+            Points and holes (n+1, 3) mm, frames (n+1, 3, 3), tensions and energy in N and N mm, or
+            units of EI without E.
+        """
         grid, robot = self.grid, self.robot
         shape = state.shape if state.shape is not None else Shape(grid, state.u)
         disks = grid.disk_nodes
@@ -261,9 +343,19 @@ class RodModel:
 
 
 def rod_summary(profile: RodProfile) -> dict:
-    """The JSON keys of a rod profile's cables and loads: {"cables": {name: {pull_mm,
-    tension_N, segment_tensions_N, slack_mm, mode}}, "loads": what was applied} (without E the
-    tension keys end in _EI_per_mm2; several cables add "cables_mm", every cable's holes)."""
+    """The JSON keys of a rod profile's cables and loads.
+
+    Parameters
+    ----------
+    profile : RodProfile
+
+    Returns
+    -------
+    dict
+        {"cables": {name: {pull_mm, tension_N, segment_tensions_N, slack_mm, mode}}, "loads": what
+        was applied}; without E the tension keys end in _EI_per_mm2; several cables add
+        "cables_mm", every cable's holes.
+    """
     suffix = "N" if profile.tension_unit == "N" else "EI_per_mm2"
     cables = {name: {"pull_mm": c.pull_mm, f"tension_{suffix}": c.tension,
                      f"segment_tensions_{suffix}": list(c.segment_tensions), "slack_mm": c.slack_mm, "mode": c.mode}
@@ -278,13 +370,38 @@ def solve_rod_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict | N
                      tensions_N: dict | None = None, loads: Loads = NO_LOADS,
                      elements_per_segment: int = DEFAULT_ELEMENTS, friction: float | dict | None = None,
                      unloading: bool = False) -> RodProfile:
-    """The rod's equilibrium with the cables in ``pulls_mm`` ({name: mm}) held at their pulls,
-    those in ``tensions_N`` ({name: N}) pulled with their tensions (the motor's, with friction),
-    the others free, under ``loads``; continued from the unloaded straight robot (and mu = 0).
-    ``friction``: mu for every cable, {name: mu}, or None for each cable's own ``friction``;
-    ``unloading``: the releasing branch (cables sliding towards the tip) instead of the pulling
-    one. Raises InputError for bad input, ConflictingPullsError when held cables lock the robot,
-    SolverError (saying where it stopped) when no equilibrium follows."""
+    """The rod's equilibrium with held, tensioned and free cables under loads.
+
+    Continued from the unloaded straight robot (and mu = 0).
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : tuple of Cable
+    pulls_mm : dict of str to float, optional
+        Cables held at their pulls, mm.
+    tensions_N : dict of str to float, optional
+        Cables pulled with their tensions (the motor's, with friction), N; the others are free.
+    loads : Loads, optional
+    elements_per_segment : int, optional
+    friction : float or dict of str to float, optional
+        mu for every cable, or by name; default each cable's own ``friction``.
+    unloading : bool, optional
+        The releasing branch (cables sliding towards the tip) instead of the pulling one.
+
+    Returns
+    -------
+    RodProfile
+
+    Raises
+    ------
+    InputError
+        Bad input.
+    ConflictingPullsError
+        Held cables lock the robot.
+    SolverError
+        No equilibrium follows (saying where it stopped).
+    """
     return sweep_rod_cables(robot, cables, [(pulls_mm or {}, tensions_N or {})], loads, elements_per_segment,
                             friction=friction, branches=["unloading" if unloading else "loading"])[0]
 
@@ -293,11 +410,40 @@ def sweep_rod_cables(robot: Robot, cables: tuple[Cable, ...], inputs: list[tuple
                      loads: Loads = NO_LOADS, elements_per_segment: int = DEFAULT_ELEMENTS,
                      progress: Callable[[int, int], None] | None = None, friction: float | dict | None = None,
                      branches: list[str] | None = None) -> list[RodProfile]:
-    """Shapes at a sequence of (pulls_mm, tensions_N) inputs, each continued from the one before
-    (the first from the unloaded robot, ramping the loads in). Every input must hold and pull
-    the same cables. ``progress(done, total)`` is called after each shape. With friction
-    (as in solve_rod_cables), ``branches`` says for each input "loading" or "unloading"
-    (default: loading): a there-and-back sweep turns from one to the other at the reversal."""
+    """Shapes at a sequence of inputs, each continued from the one before.
+
+    The first is continued from the unloaded robot, ramping the loads in. Every input must hold
+    and pull the same cables.
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : tuple of Cable
+    inputs : list of (dict, dict)
+        (pulls_mm, tensions_N) of each shape, mm and N.
+    loads : Loads, optional
+    elements_per_segment : int, optional
+    progress : callable, optional
+        ``progress(done, total)`` after each shape.
+    friction : float or dict of str to float, optional
+        As in ``solve_rod_cables``.
+    branches : list of str, optional
+        "loading" or "unloading" for each input (default loading): a there-and-back sweep turns
+        from one to the other at the reversal.
+
+    Returns
+    -------
+    list of RodProfile
+
+    Raises
+    ------
+    InputError
+        Bad input, no inputs, or inputs that hold or pull different cables.
+    ConflictingPullsError
+        Held cables lock the robot.
+    SolverError
+        No equilibrium follows.
+    """
     model = RodModel(robot, tuple(cables), loads, elements_per_segment, friction=friction)
     branches = ["loading"] * len(inputs) if branches is None else list(branches)
     if len(branches) != len(inputs) or not set(branches) <= {"loading", "unloading"}:
@@ -313,8 +459,23 @@ def sweep_rod_cables(robot: Robot, cables: tuple[Cable, ...], inputs: list[tuple
 
 
 def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | None) -> np.ndarray:
-    """Each cable's mu (C,): its own ``friction``, or ``friction`` for all (a number) or by
-    name ({name: mu}, the others their own)."""
+    """Each cable's mu: its own ``friction``, or ``friction`` for all (a number) or by name.
+
+    Parameters
+    ----------
+    cables : tuple of Cable
+    friction : float, dict of str to float, or None
+        By name, the others keep their own.
+
+    Returns
+    -------
+    numpy.ndarray, shape (C,)
+
+    Raises
+    ------
+    InputError
+        An unknown name or a value that is not a number >= 0.
+    """
     mu = np.array([float(c.friction) for c in cables])
     given = friction if isinstance(friction, dict) else ({} if friction is None else {c.name: friction for c in cables})
     names = [c.name for c in cables]

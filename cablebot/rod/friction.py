@@ -34,8 +34,20 @@ _STRAIGHT = 1e-12
 
 
 def turns(grid: Grid, shape: Shape):
-    """Every cable's turning angle at disks 1..n-1, theta (C, n-1) rad (0 where it does not
-    pass), and the angles' gradients with respect to the holes, (C, n-1, n+1, 3)."""
+    """Every cable's turning angle at disks 1..n-1 and the angles' gradients with respect to the holes.
+
+    Parameters
+    ----------
+    grid : Grid
+    shape : Shape
+
+    Returns
+    -------
+    theta : numpy.ndarray, shape (C, n-1)
+        rad (0 where the cable does not pass).
+    grad : numpy.ndarray, shape (C, n-1, n+1, 3)
+        rad / mm.
+    """
     e, length = shape.e, shape.chord  # (C, n, 3), (C, n)
     before, after = e[:, :-1], e[:, 1:]
     cos = (before * after).sum(-1)
@@ -61,14 +73,43 @@ def turns(grid: Grid, shape: Shape):
 
 
 def tension_factors(grid: Grid, theta: np.ndarray, sigma: np.ndarray) -> np.ndarray:
-    """f (C, n): each chord's tension over the motor's, exp(sigma * the turns before it); 0 on
-    chords a cable does not pass."""
+    """Each chord's tension over the motor's, exp(sigma * the turns before it).
+
+    Parameters
+    ----------
+    grid : Grid
+    theta : numpy.ndarray, shape (C, n-1)
+        Turning angles, rad.
+    sigma : array_like, shape (C,)
+        Signed friction coefficients (+mu unloading, -mu loading).
+
+    Returns
+    -------
+    numpy.ndarray, shape (C, n)
+        0 on chords a cable does not pass.
+    """
     total = np.concatenate([np.zeros((len(theta), 1)), np.cumsum(theta, axis=1)], axis=1)
     return np.exp(np.asarray(sigma)[:, None] * total) * grid.passes
 
 
 def segment_tensions(grid: Grid, u: np.ndarray, motor: np.ndarray, sigma: np.ndarray | None) -> np.ndarray:
-    """Every chord's tension (C, n) for curvatures u (N, 3) and motor tensions (C,)."""
+    """Every chord's tension for curvatures u and motor tensions.
+
+    Parameters
+    ----------
+    grid : Grid
+    u : numpy.ndarray, shape (N, 3)
+        Curvatures, rad / mm.
+    motor : numpy.ndarray, shape (C,)
+        Motor tensions (N, or units of EI).
+    sigma : numpy.ndarray, shape (C,), or None
+        Signed friction coefficients; None: frictionless.
+
+    Returns
+    -------
+    numpy.ndarray, shape (C, n)
+        In the motor tensions' unit.
+    """
     if sigma is None or not np.any(sigma):
         return motor[:, None] * grid.passes
     theta, _ = turns(grid, Shape(grid, u))
@@ -88,10 +129,17 @@ class FrictionJacobian:
 
     @property
     def unloaded(self) -> bool:
+        """Whether this is the diagonal J = K of the unloaded rod (no friction columns)."""
         return self.base.unloaded and not self.cols.size
 
     def factor(self) -> FrictionJacobian:
-        """Factor J0 and the capacitance I + rows J0^-1 cols once (a chord Newton reuses them)."""
+        """Factor J0 and the capacitance I + rows J0^-1 cols once (a chord Newton reuses them).
+
+        Returns
+        -------
+        FrictionJacobian
+            self.
+        """
         if self._z is None:
             self.base.factor()
             self._z = self.base.solve(self.cols)
@@ -99,6 +147,16 @@ class FrictionJacobian:
         return self
 
     def solve(self, rhs):
+        """J^-1 rhs, by Woodbury on the low-rank friction part.
+
+        Parameters
+        ----------
+        rhs : numpy.ndarray, shape (3N,) or (3N, r)
+
+        Returns
+        -------
+        numpy.ndarray, the shape of rhs
+        """
         self.factor()
         assert self._z is not None and self._cap_inv is not None
         x = self.base.solve(rhs)
@@ -106,16 +164,29 @@ class FrictionJacobian:
 
     @property
     def sign(self) -> float:
+        """The sign of det J: J0's times the capacitance's."""
         cap = np.eye(self.rows.shape[0]) + self.rows @ self.base.solve(self.cols)
         return self.base.sign * np.linalg.slogdet(cap)[0]
 
     def positive_definite(self, gmat=None, weight: float = 0.0) -> bool:
-        """Whether the symmetric part plus weight gmat^T gmat is positive definite. That is S0 +
-        U D U^T, S0 the frozen part's (J0's own block Cholesky tests it), U = [cols, rows^T] and
-        D = [[0, I], [I, 0]] / 2; with S0 positive definite, Haynsworth's inertia additivity makes
-        the whole positive definite exactly when D^-1 + U^T S0^-1 U has as many positive
-        eigenvalues as D^-1 (P). S0 is solved as a Jacobian of the same structure (the symmetric
-        part of J0's), the penalty by Woodbury; a dense Cholesky when S0 is not definite."""
+        """Whether the symmetric part plus weight gmat^T gmat is positive definite.
+
+        That is S0 + U D U^T, S0 the frozen part's (J0's own block Cholesky tests it), U = [cols,
+        rows^T] and D = [[0, I], [I, 0]] / 2; with S0 positive definite, Haynsworth's inertia
+        additivity makes the whole positive definite exactly when D^-1 + U^T S0^-1 U has as many
+        positive eigenvalues as D^-1 (P). S0 is solved as a Jacobian of the same structure (the
+        symmetric part of J0's), the penalty by Woodbury; a dense Cholesky when S0 is not definite.
+
+        Parameters
+        ----------
+        gmat : numpy.ndarray, shape (A, 3N), optional
+            Active constraints' gradients.
+        weight : float, optional
+
+        Returns
+        -------
+        bool
+        """
         base = self.base
         if not self.cols.size or base.unloaded:
             return base.positive_definite(gmat, weight) if not self.cols.size else self._dense_test(gmat, weight)
@@ -149,6 +220,12 @@ class FrictionJacobian:
         return True
 
     def dense(self):
+        """J as a dense matrix (for tests and small checks).
+
+        Returns
+        -------
+        numpy.ndarray, shape (3N, 3N)
+        """
         return self.base.dense() + self.cols @ self.rows
 
 
@@ -159,6 +236,26 @@ class FrictionEquations(Equations):
     Jacobian and the tension columns need is kept on the shape the residual was evaluated at."""
 
     def evaluate(self, u, tensions, fraction):
+        """Shape, equilibrium residual and the cables' length gradients, with capstan tensions.
+
+        Parameters
+        ----------
+        u : numpy.ndarray, shape (N, 3)
+            Curvatures, rad / mm.
+        tensions : numpy.ndarray, shape (C,)
+            Motor tensions, units of EI.
+        fraction : float
+            Share of the dead loads applied.
+
+        Returns
+        -------
+        shape : Shape
+        residual : numpy.ndarray, shape (N, 3)
+        grads : numpy.ndarray, shape (C, N, 3)
+            Each cable's length gradient.
+        scale : float
+            Of the generalised forces (for the relative error).
+        """
         grid, prob = self.grid, self.problem
         shape = Shape(grid, u)
         sigma = prob.friction if prob.friction is not None else np.zeros(len(grid.last))
@@ -192,9 +289,36 @@ class FrictionEquations(Equations):
         return grid.project(shape, w)
 
     def columns(self, shape, grads):
+        """The tension columns of the residual: each cable's chords at their capstan factors.
+
+        Parameters
+        ----------
+        shape : Shape
+            As ``evaluate`` returned it.
+        grads : numpy.ndarray, shape (C, N, 3)
+            Unused (the frictionless columns).
+
+        Returns
+        -------
+        numpy.ndarray, shape (C, N, 3)
+        """
         return shape.friction[3]
 
     def jacobian(self, shape, tensions, fraction):
+        """d residual / d u: the frictionless part plus the turns' low-rank part.
+
+        Parameters
+        ----------
+        shape : Shape
+        tensions : numpy.ndarray, shape (C,)
+            Motor tensions, units of EI.
+        fraction : float
+            Share of the dead loads applied.
+
+        Returns
+        -------
+        FrictionJacobian
+        """
         if not hasattr(shape, "friction"):
             shape = self.evaluate(shape.u, tensions, fraction)[0]
         factors, dtheta, sigma, _ = shape.friction
