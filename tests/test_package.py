@@ -8,6 +8,7 @@ import inspect
 import re
 import subprocess
 import sys
+import textwrap
 import tomllib
 import zipfile
 from pathlib import Path
@@ -15,6 +16,7 @@ from pathlib import Path
 import pytest
 
 import cablebot
+import cablebot.errors
 
 ROOT = Path(__file__).parents[1]
 
@@ -65,11 +67,12 @@ def test_the_wheel_ships_the_examples_and_py_typed(tmp_path):
 
 
 def test_the_package_type_checks_clean():
-    """mypy on the public API as a user calls it (tests/typecheck_api.py; .ci/run does the same),
-    so that a type error there shows in the test run before it reaches CI."""
+    """mypy on the public API as a user calls it (tests/typecheck_api.py) and on the whole package
+    (.ci/run does the same), so that a type error shows in the test run before it reaches CI."""
     pytest.importorskip("mypy", reason="mypy is not installed: pip install -e '.[dev]'")
-    r = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 0, r.stdout[-3000:]
+    for args in ([], ["cablebot"]):  # the public API, then every module of the package
+        r = subprocess.run([sys.executable, "-m", "mypy", *args], cwd=ROOT, capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout[-3000:]
 
 
 def test_the_docs_name_only_tests_that_exist():
@@ -82,27 +85,65 @@ def test_the_docs_name_only_tests_that_exist():
 
 
 def _public_functions():
-    from cablebot import examples, routing_file
+    """Every public function and method of the package: defined in a cablebot module under a name
+    without a leading underscore (in a module and class without one), the CLI's commands excepted
+    (their docstrings are their --help). Properties are checked for a docstring only."""
+    import importlib
+    import pkgutil
 
-    for name in cablebot.__all__:
-        value = getattr(cablebot, name)
-        if inspect.isfunction(value):
-            yield name, value
-    yield "Robot.routing", cablebot.Robot.routing
-    for name in ("for_robot", "check", "mirrored"):
-        yield f"Routing.{name}", getattr(cablebot.Routing, name)
-    for module, names in ((routing_file, ("load_routing_file", "load_robot_file", "routing_file_text")),
-                          (examples, ("example_names", "example_path", "starter_text"))):
-        for name in names:
-            yield f"{module.__name__}.{name}", getattr(module, name)
+    from cablebot.cli.common import app
+
+    commands = {c.callback for c in app.registered_commands}
+    if app.registered_callback is not None:
+        commands.add(app.registered_callback.callback)
+    found = pkgutil.walk_packages(cablebot.__path__, "cablebot.")
+    modules = [cablebot] + [importlib.import_module(m.name) for m in found
+                            if not m.name.endswith("__main__")]
+    for module in modules:
+        if any(part.startswith("_") for part in module.__name__.split(".")[1:]):
+            continue
+        for name, value in vars(module).items():
+            if name.startswith("_") or getattr(value, "__module__", None) != module.__name__:
+                continue
+            if inspect.isfunction(value) and value.__name__ == name and value not in commands:
+                yield f"{module.__name__}.{name}", value
+            elif inspect.isclass(value):
+                for attr, member in vars(value).items():
+                    if attr.startswith("_"):
+                        continue
+                    member = getattr(member, "__func__", member)  # staticmethod, classmethod
+                    if isinstance(member, property) or (inspect.isfunction(member)
+                                                        and member.__qualname__ == f"{value.__qualname__}.{attr}"):
+                        yield f"{module.__name__}.{name}.{attr}", member
+
+
+def _returns_nothing(function) -> bool:
+    return inspect.signature(function).return_annotation in (None, "None")
 
 
 @pytest.mark.parametrize("name,function", list(_public_functions()))
-def test_the_public_api_has_numpy_style_docstrings(name, function):
+def test_every_public_function_has_a_numpy_style_docstring(name, function):
+    """A summary line; Parameters describing every parameter; Returns (or Yields) unless it
+    returns None; Raises naming every cablebot error it raises itself."""
+    if isinstance(function, property):
+        assert (function.__doc__ or "").strip(), f"{name}: property without a docstring"
+        return
     doc = inspect.getdoc(function) or ""
+    assert doc and doc.splitlines()[0].strip(), f"{name}: no summary line"
     parameters = [p for p in inspect.signature(function).parameters if p not in ("self", "cls")]
     if parameters:
-        assert "Parameters\n----------" in doc, name
+        assert "Parameters\n----------" in doc, f"{name}: no Parameters section"
         for parameter in parameters:
-            assert re.search(rf"^{parameter}\b|, {parameter}\b", doc, re.M), f"{name}: {parameter} not described"
-    assert "Returns\n-------" in doc or "Raises\n------" in doc, name
+            assert re.search(rf"^\**{parameter}\b|, \**{parameter}\b", doc, re.M), f"{name}: {parameter} not described"
+    if not _returns_nothing(function):
+        assert "Returns\n-------" in doc or "Yields\n------" in doc, f"{name}: no Returns section"
+    source = textwrap.dedent(inspect.getsource(function))
+    raised = set(re.findall(r"raise (\w*Error)\(", source)) & set(_CABLEBOT_ERRORS)
+    if raised:
+        raises = doc.partition("Raises\n------")[2]
+        assert raises, f"{name}: raises {', '.join(sorted(raised))} but has no Raises section"
+        for error in raised:
+            assert re.search(rf"\b{error}\b", raises), f"{name}: {error} not in Raises"
+
+
+_CABLEBOT_ERRORS = [name for name in dir(cablebot.errors) if name.endswith("Error")] + ["ConflictingPullsError"]

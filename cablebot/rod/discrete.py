@@ -35,7 +35,16 @@ _SERIES = 0.1  # below this rotation angle (rad), series for the exp-map coeffic
 
 
 def hat(v):
-    """Skew matrices [v]x of vectors (..., 3) -> (..., 3, 3)."""
+    """Skew matrices [v]x of vectors.
+
+    Parameters
+    ----------
+    v : numpy.ndarray, shape (..., 3)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+    """
     out = np.zeros(v.shape + (3,))
     out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
     out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
@@ -144,7 +153,17 @@ class Shape:
         return np.concatenate([self.omega, np.swapaxes(self.moment_map, 1, 2) @ self.omega], axis=1)
 
     def lengths(self, grid: Grid) -> np.ndarray:
-        """Each cable's length inside the robot (sum of its chords up to its end disk), (C,) mm."""
+        """Each cable's length inside the robot (sum of its chords up to its end disk).
+
+        Parameters
+        ----------
+        grid : Grid
+
+        Returns
+        -------
+        numpy.ndarray, shape (C,)
+            mm.
+        """
         return (self.chord * grid.passes).sum(axis=1)
 
 
@@ -170,17 +189,42 @@ class Grid:
         self.rest_lengths = self.straight.lengths(self)
 
     def cable_point_forces(self, shape: Shape, tensions: np.ndarray) -> np.ndarray:
-        """The gradient of sum T L over each cable's holes, (C, n+1, 3), from the tension of every
-        chord (C, n): a chord of tension tau pulls its ends together, phi = tau e at its distal
-        hole and -tau e at its proximal one. Segment tensions that differ along a cable (friction)
-        enter here; the Jacobian below assumes them constant along each cable."""
+        """The gradient of sum T L over each cable's holes, from the tension of every chord.
+
+        A chord of tension tau puts +tau e at its distal hole and -tau e at its proximal one.
+        Segment tensions that differ along a cable (friction) enter here; the Jacobian below assumes
+        them constant along each cable.
+
+        Parameters
+        ----------
+        shape : Shape
+        tensions : numpy.ndarray, shape (C, n)
+            Each chord's tension (units of EI, or 1 for unit loads).
+
+        Returns
+        -------
+        numpy.ndarray, shape (C, n+1, 3)
+        """
         f = (tensions * self.passes)[..., None] * shape.e
         zero = np.zeros_like(f[:, :1])
         return np.concatenate([zero, f], axis=1) - np.concatenate([f, zero], axis=1)
 
     def moments(self, shape: Shape, hole_phi: np.ndarray, node_phi: np.ndarray):
-        """For S load sets: phi at the holes (S, C, n+1, 3) and at the nodes (S, N+1, 3) (at p)
-        -> w (S, N, 3) and Phi, the sum of phi beyond each element (S, N, 3)."""
+        """w and Phi of S load sets: phi at the holes and at the nodes.
+
+        Parameters
+        ----------
+        shape : Shape
+        hole_phi : numpy.ndarray, shape (S, C, n+1, 3)
+        node_phi : numpy.ndarray, shape (S, N+1, 3)
+            At the nodes p.
+
+        Returns
+        -------
+        w : numpy.ndarray, shape (S, N, 3)
+        Phi : numpy.ndarray, shape (S, N, 3)
+            The sum of phi beyond each element.
+        """
         big_xf = _cross(shape.p, node_phi)
         big_f = node_phi.copy()
         big_xf[:, self.disk_nodes] += _cross(shape.holes, hole_phi).sum(axis=1)
@@ -188,15 +232,37 @@ class Grid:
         return self.beyond(shape, big_xf, big_f)
 
     def beyond(self, shape: Shape, big_xf: np.ndarray, big_f: np.ndarray):
-        """w and Phi (S, N, 3) from each node's X x phi and phi (S, N+1, 3), summed over its points."""
+        """w and Phi from each node's X x phi and phi, summed over the points beyond each element.
+
+        Parameters
+        ----------
+        shape : Shape
+        big_xf, big_f : numpy.ndarray, shape (S, N+1, 3)
+
+        Returns
+        -------
+        w, Phi : numpy.ndarray, shape (S, N, 3)
+        """
         suffix_xf = np.cumsum(big_xf[:, ::-1], axis=1)[:, ::-1][:, 1:]  # beyond element j: nodes >= j+1
         suffix_f = np.cumsum(big_f[:, ::-1], axis=1)[:, ::-1][:, 1:]
         return self._w(shape, suffix_xf, suffix_f)
 
     def unit_loads(self, shape: Shape):
-        """Each cable at unit tension on ``shape``: its hole loads (C, n+1, 3), its generalised
-        forces Omega^T w (C, N, 3) (its length's gradient) and the suffix sums over the disks of
-        X x phi and phi (C, n+1, 6); kept on the shape (the straight one serves every solve)."""
+        """Each cable at unit tension on ``shape``, kept on the shape (the straight one serves every solve).
+
+        Parameters
+        ----------
+        shape : Shape
+
+        Returns
+        -------
+        holes : numpy.ndarray, shape (C, n+1, 3)
+            Its hole loads.
+        generalised : numpy.ndarray, shape (C, N, 3)
+            Omega^T w, its length's gradient.
+        suffix : numpy.ndarray, shape (C, n+1, 6)
+            The suffix sums over the disks of X x phi and phi.
+        """
         if shape.unit is None:
             unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
             both = np.concatenate([_cross(shape.holes, unit), unit], axis=-1)
@@ -207,7 +273,17 @@ class Grid:
         return shape.unit
 
     def disk_moments(self, shape: Shape, suffix: np.ndarray):
-        """w and Phi (N, 3) of loads at the disks from their suffix sums (n+1, 6) (``unit_loads``)."""
+        """w and Phi of loads at the disks from their suffix sums (``unit_loads``).
+
+        Parameters
+        ----------
+        shape : Shape
+        suffix : numpy.ndarray, shape (n+1, 6)
+
+        Returns
+        -------
+        w, Phi : numpy.ndarray, shape (N, 3)
+        """
         at = suffix[self._seg + 1]
         return at[:, :3] + (shape.moment_map @ at[:, 3:, None])[..., 0], at[:, 3:]
 
@@ -219,14 +295,42 @@ class Grid:
         return w, suffix_f
 
     def project(self, shape: Shape, w):
-        """Omega_j^T w_j for (S, N, 3) -> (S, N, 3)."""
+        """Omega_j^T w_j for every element.
+
+        Parameters
+        ----------
+        shape : Shape
+        w : numpy.ndarray, shape (S, N, 3)
+
+        Returns
+        -------
+        numpy.ndarray, shape (S, N, 3)
+        """
         return np.matmul(w.transpose(1, 0, 2), shape.omega).transpose(1, 0, 2)
 
     def jacobian(self, shape: Shape, hole_phi, node_phi, moment, tensions, totals=None):
-        """d r / d u, (3N, 3N), for the total loads: phi at the holes (C, n+1, 3) and nodes
-        (N+1, 3), the dead tip moment (3,) and every chord's tension (C, n) (one per cable).
-        ``totals``: (w - M, Phi), both (N, 3), of these loads when the caller has them (the
-        residual's ``moments``), else computed here."""
+        """d r / d u for the total loads.
+
+        Parameters
+        ----------
+        shape : Shape
+        hole_phi : numpy.ndarray, shape (C, n+1, 3)
+            phi at the holes.
+        node_phi : numpy.ndarray, shape (N+1, 3)
+            phi at the nodes.
+        moment : numpy.ndarray, shape (3,)
+            The dead tip moment.
+        tensions : numpy.ndarray, shape (C, n)
+            Every chord's tension (one per cable), units of EI.
+        totals : tuple of two numpy.ndarray, shape (N, 3), optional
+            (w - M, Phi) of these loads when the caller has them (the residual's ``moments``), else
+            computed here.
+
+        Returns
+        -------
+        linear.Jacobian
+            (3N, 3N), in block form.
+        """
         h, n, m = self.h, self.n, self.m
         if totals is None:
             w, big_f = self.moments(shape, hole_phi[None], node_phi[None])

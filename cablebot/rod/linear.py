@@ -32,7 +32,17 @@ class Jacobian:
 
     @classmethod
     def diagonal(cls, k_diag, n: int) -> Jacobian:
-        """The diagonal Jacobian diag(k_diag) (3N,) on n segments (the unloaded rod: J = K)."""
+        """The diagonal Jacobian diag(k_diag) on n segments (the unloaded rod: J = K).
+
+        Parameters
+        ----------
+        k_diag : numpy.ndarray, shape (3N,)
+        n : int
+
+        Returns
+        -------
+        Jacobian
+        """
         mm = len(k_diag) // n
         blocks = np.zeros((n, mm, mm))
         blocks.reshape(n, -1)[:, ::mm + 1] = k_diag.reshape(n, mm)
@@ -68,8 +78,15 @@ class Jacobian:
         return self._cap
 
     def factor(self) -> Jacobian:
-        """Invert the segment blocks and the capacitance once, so that every later ``solve`` is
-        a few matrix products (a chord Newton step reuses the Jacobian). Returns self."""
+        """Invert the segment blocks and the capacitance once, so that every later ``solve`` is a few products.
+
+        A chord Newton step reuses the Jacobian.
+
+        Returns
+        -------
+        Jacobian
+            self.
+        """
         if self._factors is None and self._diagonal is None:
             inv = np.linalg.inv(self.blocks)
             bu = inv @ self._u
@@ -77,7 +94,16 @@ class Jacobian:
         return self
 
     def solve(self, rhs):
-        """J^{-1} rhs for rhs (3N, r) -> (3N, r)."""
+        """J^{-1} rhs.
+
+        Parameters
+        ----------
+        rhs : numpy.ndarray, shape (3N, r)
+
+        Returns
+        -------
+        numpy.ndarray, shape (3N, r)
+        """
         if self._diagonal is not None:
             return rhs / self._diagonal[:, None]
         n, mm = self.n, self.blocks.shape[1]
@@ -106,11 +132,19 @@ class Jacobian:
         return self._sign
 
     def positive_definite(self, gmat=None, weight: float = 0.0) -> bool:
-        """Whether the symmetric part of J plus ``weight`` gmat^T gmat (gmat (k, 3N)) is positive
-        definite: a block Cholesky factorisation segment by segment, the same arithmetic as a dense
-        one. Below the diagonal that matrix is G_s H_t (segment s > t), G_s = [(rows_s +
-        cols_s^T) / 2, weight gmat_s^T] and H_t = [omega_t; gmat_t]: its Cholesky factor there is
-        G_s Z_t, so a (3 + k)-square matrix carries all that the segments already factored pass on."""
+        """Whether the symmetric part of J plus ``weight`` gmat^T gmat is positive definite.
+
+        A block Cholesky factorisation segment by segment, the same arithmetic as a dense one.
+
+        Parameters
+        ----------
+        gmat : numpy.ndarray, shape (k, 3N), optional
+        weight : float, optional
+
+        Returns
+        -------
+        bool
+        """
         if self._diagonal is not None:
             return bool(np.all(self._diagonal > 0))
         n, mm = self.n, self.blocks.shape[1]
@@ -134,7 +168,12 @@ class Jacobian:
         return True
 
     def dense(self):
-        """The whole Jacobian (3N, 3N) (for checks)."""
+        """The whole Jacobian (for checks).
+
+        Returns
+        -------
+        numpy.ndarray, shape (3N, 3N)
+        """
         n, mm = self.n, self.blocks.shape[1]
         count = n * mm // 3
         seg = np.repeat(np.arange(n), mm)

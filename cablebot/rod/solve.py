@@ -80,9 +80,30 @@ class State:
 
 
 def dead_loads(grid: Grid, loads: Loads, ei: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """The loads as phi (minus the force) at every node (N+1, 3) and the tip moment (3,), in
-    units of EI. The backbone's weight is spread over the elements, half of each at either end
-    (the work of a uniform load on a straight link)."""
+    """The loads as phi (minus the force) at every node and the tip moment, in units of EI.
+
+    The backbone's weight is spread over the elements, half of each at either end (the work of a
+    uniform load on a straight link).
+
+    Parameters
+    ----------
+    grid : Grid
+    loads : Loads
+    ei : float or None
+        EI, N mm^2 (None only without loads).
+
+    Returns
+    -------
+    node_phi : numpy.ndarray, shape (N+1, 3)
+        1/mm^2 (N over EI).
+    moment : numpy.ndarray, shape (3,)
+        1/mm (N mm over EI).
+
+    Raises
+    ------
+    InputError
+        Loads on a robot without E and backbone_diameter.
+    """
     node_phi = np.zeros((grid.count + 1, 3))
     moment = np.zeros(3)
     if loads.empty:
@@ -115,8 +136,25 @@ class Equations:
         self._last = None  # the last evaluation's load sets, which the Jacobian there reuses
 
     def evaluate(self, u, tensions, fraction):
-        """Shape, the equilibrium residual (N, 3), each cable's length gradient (C, N, 3), and the
-        scale of the generalised forces (for the relative error)."""
+        """Shape, the equilibrium residual, each cable's length gradient, and the generalised forces' scale.
+
+        Parameters
+        ----------
+        u : numpy.ndarray, shape (N, 3)
+            Curvatures, rad / mm.
+        tensions : numpy.ndarray, shape (C,)
+            Units of EI.
+        fraction : float
+            Share of the dead loads applied.
+
+        Returns
+        -------
+        shape : Shape
+        residual : numpy.ndarray, shape (N, 3)
+        grads : numpy.ndarray, shape (C, N, 3)
+        scale : float
+            For the relative error.
+        """
         grid, prob = self.grid, self.problem
         shape = grid.straight if not u.any() else Shape(grid, u)
         _, g, _ = grid.unit_loads(shape)
@@ -136,13 +174,34 @@ class Equations:
         return shape, residual, g, scale
 
     def columns(self, shape, grads):
-        """d residual / d tension of each cable (C, N, 3) at ``shape``: without friction, its
-        length gradient ``grads``."""
+        """d residual / d tension of each cable at ``shape``: without friction, its length gradient.
+
+        Parameters
+        ----------
+        shape : Shape
+        grads : numpy.ndarray, shape (C, N, 3)
+
+        Returns
+        -------
+        numpy.ndarray, shape (C, N, 3)
+        """
         return grads
 
     def jacobian(self, shape, tensions, fraction):
-        """The Jacobian (discrete.Jacobian) at a shape with these cable tensions (C,); the load
-        sets of the evaluation that made ``shape`` are reused."""
+        """The Jacobian at a shape with these cable tensions; the load sets of its evaluation are reused.
+
+        Parameters
+        ----------
+        shape : Shape
+        tensions : numpy.ndarray, shape (C,)
+            Units of EI.
+        fraction : float
+            Share of the dead loads applied.
+
+        Returns
+        -------
+        linear.Jacobian
+        """
         grid, prob = self.grid, self.problem
         tau = np.repeat(tensions[:, None], grid.n, axis=1)
         last = self._last
@@ -165,6 +224,7 @@ class Kkt:
 
     @property
     def sign(self) -> float:
+        """The sign of det KKT: the Jacobian's times that of minus the Schur complement."""
         return self.jac.sign * (np.linalg.slogdet(-self.schur)[0] if len(self.schur) else 1.0)
 
 
@@ -190,14 +250,35 @@ class _Point:
 
 
 def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
-    """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as
-    equalities. A chord Newton: a Jacobian is factored once and reused while each step cuts
-    the error by CHORD_RATE or more; a slower step has it rebuilt at the new iterate, and a
-    step with a reused one that does not lower the error is redone with a fresh one. Converged
-    at POLISH TOL (a fresh Jacobian's quadratic step lands far below TOL; reused ones converge
-    linearly and land just below it, so the answers keep the accuracy Newton's gave them), or
-    at TOL when a step cannot lower the error further (rounding). Returns (the final _Point,
-    steps, the last Kkt (None when not ``watch``ed)) or None when it does not converge."""
+    """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
+
+    A chord Newton: a Jacobian is factored once and reused while each step cuts the error by
+    CHORD_RATE or more; a slower step has it rebuilt at the new iterate, and a step with a reused
+    one that does not lower the error is redone with a fresh one. Converged at POLISH TOL (a fresh
+    Jacobian's quadratic step lands far below TOL; reused ones converge linearly and land just
+    below it, so the answers keep the accuracy Newton's gave them), or at TOL when a step cannot
+    lower the error further (rounding).
+
+    Parameters
+    ----------
+    eq : Equations
+    u : numpy.ndarray, shape (N, 3)
+        Start curvatures, rad / mm.
+    tensions : numpy.ndarray, shape (C,)
+        Start tensions, units of EI.
+    active : numpy.ndarray of bool, shape (C,)
+        Held cables kept at their lengths.
+    fraction : float
+        Path fraction.
+    watch : bool, optional
+        Keep the last KKT system.
+
+    Returns
+    -------
+    tuple (point, steps, kkt) or None
+        The final _Point, the steps taken and the last Kkt (None when not ``watch``); None when
+        it does not converge.
+    """
     grid, prob = eq.grid, eq.problem
     targets = grid.rest_lengths - fraction * prob.pulls
     given = ~prob.held
@@ -255,9 +336,24 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
 
 
 def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False):
-    """Newton with the active set of the held cables at one path fraction: a slack cable
-    (negative multiplier) leaves the set, a stretched one (length above its held length)
-    joins it. Returns the new State or None."""
+    """Newton with the active set of the held cables at one path fraction.
+
+    A slack cable (negative multiplier) leaves the set, a stretched one (length above its held
+    length) joins it.
+
+    Parameters
+    ----------
+    eq : Equations
+    start : State
+    fraction : float
+    watch : bool, optional
+        Keep the last KKT system (for the stability sign).
+
+    Returns
+    -------
+    State or None
+        None when no active set converges.
+    """
     grid, prob = eq.grid, eq.problem
     active = start.active.copy()
     u, tensions = start.u, start.tensions
@@ -281,17 +377,40 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
 
 
 def stability_sign(state: State) -> float:
-    """sign(det KKT) (-1)^(taut cables): it changes where an odd number of eigenvalues of the
-    reduced Jacobian cross zero (a limit or bifurcation point). Cheap: from the Woodbury solve."""
+    """sign(det KKT) (-1)^(taut cables), from the Woodbury solve.
+
+    It changes where an odd number of eigenvalues of the reduced Jacobian cross zero (a limit or
+    bifurcation point).
+
+    Parameters
+    ----------
+    state : State
+
+    Returns
+    -------
+    float
+        +1, -1, or 0 when the state kept no KKT system.
+    """
     last = state.kkt
     return last.sign * (-1) ** int(state.active.sum()) if last is not None else 0.0
 
 
 def stable(state: State) -> bool:
-    """Whether the solved state is stable: the Jacobian (its symmetric part; exact for
-    conservative loads, an approximation with a tip moment) positive definite on the motions
-    that keep the taut cables' lengths (a large penalty on the others), by a block Cholesky.
-    The buckling modes of a round rod come in pairs, so the sign of the determinant misses them."""
+    """Whether the solved state is stable.
+
+    The Jacobian (its symmetric part; exact for conservative loads, an approximation with a tip
+    moment) positive definite on the motions that keep the taut cables' lengths (a large penalty
+    on the others), by a block Cholesky. The buckling modes of a round rod come in pairs, so the
+    sign of the determinant misses them.
+
+    Parameters
+    ----------
+    state : State
+
+    Returns
+    -------
+    bool
+    """
     last = state.kkt
     if last is None:
         return True
@@ -313,11 +432,36 @@ def _between(a, b, s):
 def continuation(eq: Equations, start: State, begin: Problem | None, end: Problem,
                  describe: Callable[[float], str], progress: Callable[[float], None] | None = None,
                  previous: State | None = None, behind: float = 0.0) -> State:
-    """Follow the equilibrium from ``start`` (solved for ``begin``, or the straight robot when
-    begin is None) to ``end``: pulls, tensions and loads interpolated together, path fraction 0
-    to 1. ``previous``, a state solved before ``start`` on the same line of inputs, ``behind``
-    (path fractions) before it, seeds the secant predictor. Raises SolverError saying where it
-    stopped."""
+    """Follow the equilibrium from ``start`` to ``end``, inputs interpolated, path fraction 0 to 1.
+
+    Pulls, tensions and loads move together.
+
+    Parameters
+    ----------
+    eq : Equations
+    start : State
+        Solved for ``begin``.
+    begin : Problem or None
+        None: the straight robot.
+    end : Problem
+    describe : callable
+        ``describe(s)`` says where path fraction s is, for the error.
+    progress : callable, optional
+        ``progress(s)`` as the path advances.
+    previous : State, optional
+        A state solved before ``start`` on the same line of inputs, ``behind`` path fractions
+        before it: seeds the secant predictor.
+    behind : float, optional
+
+    Returns
+    -------
+    State
+
+    Raises
+    ------
+    SolverError
+        Saying where it stopped.
+    """
     change = np.abs(end.pulls - (begin.pulls if begin is not None else 0.0)).max(initial=0.0)
     step = 1.0 / max(1, math.ceil(change / PULL_STEP - 1e-12))
     state = replace(start, fraction=0.0)
