@@ -50,11 +50,20 @@ def shape_holes(shape) -> dict:
 
 
 def last_disks(shape) -> dict:
-    """The disk every cable is fixed to, {name: disk} (n for a cable that runs to the tip).
+    """The disk every cable is fixed to (n for a cable that runs to the tip).
 
     A several-cables shape knows its cables: Cable objects (the kinematic CablesProfile) or
     their states (the rod's CableState, which carries ``last_disk``); a one-cable shape runs
-    to the tip."""
+    to the tip.
+
+    Parameters
+    ----------
+    shape : a profile
+
+    Returns
+    -------
+    dict of str to int
+    """
     holes = shape_holes(shape)
     cables = getattr(shape, "cables", None)
     if isinstance(cables, dict):  # the rod: {name: CableState}
@@ -67,9 +76,20 @@ def last_disks(shape) -> dict:
 
 
 def cable_paths(shape) -> dict:
-    """What a figure draws of every cable: its holes in disks 0..its last disk, {name: (e+1, 3)}
-    mm. A cable fixed part-way (``end_disk``) has holes in the disks above it only as the
-    disks' geometry: the cable does not pass them."""
+    """What a figure draws of every cable: its holes in disks 0..its last disk.
+
+    A cable fixed part-way (``end_disk``) has holes in the disks above it only as the disks'
+    geometry: the cable does not pass them.
+
+    Parameters
+    ----------
+    shape : a profile
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (e+1, 3)
+        mm.
+    """
     ends = last_disks(shape)
     return {name: h[:ends[name] + 1] for name, h in shape_holes(shape).items()}
 
@@ -163,9 +183,23 @@ def draw_shape(ax, view, shape, colour, style: FigureStyle, radius: float, *, fa
 
 
 def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> list:
-    """Legend entries: one line per shape (``entries``: (colour, label, faded)), the backbone and
-    hole markers, each cable of ``shape`` (with the disk it ends at, when not the tip), and the
-    disks (when drawn: ``radius`` mm)."""
+    """Legend entries: each shape, the markers, each cable of ``shape`` and the disks.
+
+    A cable that ends before the tip says the disk it ends at.
+
+    Parameters
+    ----------
+    entries : list of (colour, label, faded)
+    style : FigureStyle
+    shape : a profile
+        Its cables are listed.
+    radius : float or None
+        Disk radius, mm (None: no disk entry).
+
+    Returns
+    -------
+    list of matplotlib.lines.Line2D
+    """
     from matplotlib.lines import Line2D
 
     ms = MARKER_PT * style.scale * 1.3

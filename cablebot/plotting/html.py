@@ -38,10 +38,30 @@ def _hex(colour) -> str:
 
 
 def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool = True) -> str:
-    """The page, as text: every profile's backbone (its colour), disks (thin rims), cables (each
-    its colour and dash, on the disks it passes) with red hole markers and green backbone
-    markers; true proportions (aspect from the data). User text is HTML-escaped (plotly reads
-    tags in titles and legends)."""
+    """The interactive page, as text: every profile's backbone, disks, cables and markers.
+
+    Cables each in their colour and dash, on the disks they pass; true proportions (aspect from
+    the data); user text is HTML-escaped (plotly reads tags in titles and legends).
+
+    Parameters
+    ----------
+    profiles : list of profiles
+    title : str
+    labels : list of str, optional
+        Legend text of each profile.
+    disks : bool, optional
+        Draw the disks' rims.
+
+    Returns
+    -------
+    str
+        A whole HTML page, plotly.js included.
+
+    Raises
+    ------
+    InputError
+        plotly is not installed.
+    """
     go = plotly_module()
     radius = disk_radius(profiles[0].robot)
     fig = go.Figure()

@@ -10,8 +10,19 @@ from .style import UNPULLED, FigureStyle, drawing, pull_colours, save, wrap
 
 
 def unpulled(shape) -> bool:
-    """A shape at zero pull (one cable), or with no cable pulled (several): the kinematic
-    model's pulls, or the rod's cables, none held at a pull or pulled with a tension."""
+    """Whether a shape is at zero pull (one cable), or has no cable pulled (several).
+
+    The kinematic model's pulls, or the rod's cables, none held at a pull or pulled with a
+    tension.
+
+    Parameters
+    ----------
+    shape : a profile
+
+    Returns
+    -------
+    bool
+    """
     pulls = getattr(shape, "pulls_mm", None)
     if isinstance(pulls, dict):
         return not any(pulls.values())
@@ -23,8 +34,16 @@ def unpulled(shape) -> bool:
 
 
 def pull_label(shape) -> str:
-    """"pull P mm" (one cable), or every pulled cable's "NAME P mm" (several; the rod's cables
-    pulled with a tension as "NAME T unit")."""
+    """A shape's legend text: "pull P mm", or every pulled cable's "NAME P mm" (or "NAME T unit").
+
+    Parameters
+    ----------
+    shape : a profile
+
+    Returns
+    -------
+    str
+    """
     pulls = getattr(shape, "pulls_mm", None)
     cables = getattr(shape, "cables", None)
     if isinstance(pulls, dict):

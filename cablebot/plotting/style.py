@@ -34,9 +34,21 @@ CABLE_DASHES = (("-", "solid"), ((0, (1, 1.5)), "dot"), ((0, (5, 1.5, 1, 1.5)), 
 
 
 def cable_style(k: int) -> tuple[str, object, str]:
-    """The k-th cable's colour, matplotlib line style and plotly dash. The colours repeat every
-    4 cables and the patterns every 3: the first 12 cables are 12 different pairs, and any two
-    cables listed next to each other differ in both."""
+    """The k-th cable's colour, matplotlib line style and plotly dash.
+
+    The colours repeat every 4 cables and the patterns every 3: the first 12 cables are 12
+    different pairs, and any two cables listed next to each other differ in both.
+
+    Parameters
+    ----------
+    k : int
+
+    Returns
+    -------
+    colour : str
+    dash : matplotlib line style
+    plotly_dash : str
+    """
     dash, plotly_dash = CABLE_DASHES[k % len(CABLE_DASHES)]
     return CABLE_COLOURS[k % len(CABLE_COLOURS)], dash, plotly_dash
 #: Pulls: a sequential palette from light blue to dark purple (hues 200 to 275 degrees), so
