@@ -205,7 +205,7 @@ def test_no_disks_and_the_view(tmp_path):
     without = profiles_figure(shapes, "t", tmp_path / "b.png",
                               style=FigureStyle(size="column", dpi=30, disks=False, view=(40.0, 30.0)))
     assert len(without.axes[0].lines) == len(with_disks.axes[0].lines) - 2  # one rim line per profile
-    labels = [t.get_text() for ax in without.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    labels = [t.get_text() for legend in without.legends for t in legend.get_texts()]
     assert labels and not any("disks" in t for t in labels)
     assert (without.axes[0].elev, without.axes[0].azim) == (40.0, 30.0)
 
@@ -217,7 +217,8 @@ def test_sweep_figure_marks_pulls_and_draws_the_bend(tmp_path):
                        tmp_path / "s.pdf", style=FigureStyle(size="column"), fmt="pdf")
     labels = {ax.get_ylabel() for ax in fig.axes}
     assert {"tip deflection (mm)", "tip bend (deg)"} <= labels
-    marks = fig.axes[0].collections[0].get_offsets()  # the 3D path's pull marks, at round pulls
+    ax3 = next(ax for ax in fig.axes if ax.name == "3d")
+    marks = ax3.collections[0].get_offsets()  # the 3D path's pull marks, at round pulls
     assert 3 <= len(marks) <= 8
     bend = next(ax for ax in fig.axes if ax.get_ylabel() == "tip bend (deg)")
     assert bend.lines[0].get_ydata() == pytest.approx(sweep.tip_bend_deg)

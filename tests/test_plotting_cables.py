@@ -80,15 +80,15 @@ def test_the_projections_draw_the_holes_it_passes(tmp_path):
 
 
 def test_the_animation_draws_a_cable_to_its_end_disk(tmp_path, monkeypatch):
-    import cablebot.plotting.sweep as sweep
+    import cablebot.plotting.panels as panels
 
-    made, frames = sweep.new_figure, []
+    made, frames = panels.new_figure, []
 
     def keep(style, height=None):
         keep.fig = made(style, height)
         return keep.fig
 
-    monkeypatch.setattr(sweep, "new_figure", keep)  # the animation's figure, to look at every frame
+    monkeypatch.setattr(panels, "new_figure", keep)  # the animation's figure, to look at every frame
     animate_sweep(shapes("kinematic"), [0.0, 2.0], "t", tmp_path / "a.gif", style=STYLE,
                   progress=lambda done, total: frames.append(drawn_lines(keep.fig)))
     assert len(frames) == 2

@@ -186,13 +186,17 @@ def check_html(overlay: bool) -> None:
         raise InputError("the HTML view draws one model: give --model kinematic or mechanics", field="option --model")
 
 
-def profiles_bytes(shapes, title: str, labels, overlay, style, fmt: str) -> bytes:
+def profiles_bytes(shapes, title: str, description: str | None, labels, overlay, style, fmt: str) -> bytes:
     """The plot command's figure, whole: an image in ``fmt``, or the HTML page.
 
     Parameters
     ----------
     shapes : list of profiles
     title : str
+        The routing's name.
+    description : str or None
+        The routing's description: under the title in the HTML page and on screen, in the
+        metadata of a print figure (see plotting.profiles.figure_title).
     labels : list of str or None
     overlay : list of profiles or None
         The rod's shapes, drawn dashed.
@@ -209,9 +213,11 @@ def profiles_bytes(shapes, title: str, labels, overlay, style, fmt: str) -> byte
     from ..plotting import html_view, profiles_figure
 
     if fmt == "html":
-        return html_view(shapes, title, labels, disks=style.disks).encode()
+        text = title + (f"\n{description.strip()}" if description and description.strip() else "")
+        return html_view(shapes, text, labels, disks=style.disks).encode()
     buffer = io.BytesIO()
-    profiles_figure(shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay)
+    profiles_figure(shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay,
+                    description=description)
     return buffer.getvalue()
 
 

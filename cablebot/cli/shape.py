@@ -258,12 +258,10 @@ def plot(
         rods = _rod_shapes(spec, sets, elements)
         shapes, overlay = (rods, None) if shapes is None else (shapes, rods)
     target = output or Path("outputs") / f"{spec.stem}.png"
-    title = spec.name or spec.stem
-    if spec.description:
-        title += f"\n{spec.description}"
     labels = None if spec.single else ["unpulled" if not any(s.values()) else
                                        ", ".join(f"{n} {mm:g} mm" for n, mm in s.items()) for s in sets]
-    data = figures.profiles_bytes(shapes, title, labels, overlay, style, fmt)  # whole before the target is touched
+    data = figures.profiles_bytes(shapes, spec.name or spec.stem, spec.description, labels, overlay, style,
+                                  fmt)  # whole before the target is touched
     with open_output(target, binary=True, inputs=[routing_file]) as f:
         f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))

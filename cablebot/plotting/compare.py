@@ -70,8 +70,7 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
         if nominal:
             handles.append(Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
                                   label="nominal pull (model)" if law else f"mu {report.nominal.friction:g} (model)"))
-        panels = start_panels(style, shapes + (nominal or []), radius, title, len(handles),
-                              [h.get_label() for h in handles], [final.measured])
+        panels = start_panels(style, shapes + (nominal or []), radius, title, handles, [final.measured])
         for ax, view in panels.each():
             for k, (shape, (colour, _label, _faded)) in enumerate(zip(shapes, styles, strict=True)):
                 draw(ax, view, shape, colour, style, radius)
@@ -84,6 +83,5 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
                         diameter=MARKER_PT * 1.3, zorder=4.0)
             segments = np.stack([final.model, final.measured, np.full_like(final.model, np.nan)], axis=1)
             ax.plot(*pick(segments.reshape(-1, 3), view), color=ERROR, lw=style.lw(0.9), zorder=3.8)
-        panels.finish(title, handles)
-        save(panels.fig, path, fmt, style)
+        save(panels.fig, path, fmt, style, title=title)
     return panels.fig

@@ -6,7 +6,7 @@ import numpy as np
 
 from .draw import BACKBONE_LW, cable_paths, disk_circles, draw_shape, legend_handles
 from .panels import Panels, data_bounds
-from .style import UNPULLED, FigureStyle, drawing, pull_colours, save, wrap
+from .style import UNPULLED, FigureStyle, drawing, pull_colours, save
 
 
 def unpulled(shape) -> bool:
@@ -120,8 +120,7 @@ def shape_points(shapes, radius: float, style: FigureStyle) -> list[np.ndarray]:
     return out
 
 
-def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles_count: int, labels,
-                 extra_points=()) -> Panels:
+def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles: list, extra_points=()) -> Panels:
     """The Panels of a figure of ``shapes``, with bounds from all of them and ``extra_points``.
 
     Parameters
@@ -131,10 +130,9 @@ def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles_
     radius : float
         Disk radius, mm.
     title : str
-    handles_count : int
-        Legend entries.
-    labels : list of str
-        Their text (the longest sets the legend's width).
+        Wrapped to the figure's width.
+    handles : list of matplotlib artists
+        The legend's entries.
     extra_points : iterable of array_like, shape (k, 3), optional
         mm.
 
@@ -143,13 +141,35 @@ def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles_
     Panels
     """
     low, high = data_bounds(shape_points(shapes, radius, style) + list(extra_points))
-    chars = max(len(str(t)) for t in labels) if labels else 12
-    return Panels(style, low, high, handles_count, max(chars, 22), wrap(title, style).count("\n") + 1)
+    return Panels(style, low, high, title, handles)
+
+
+def figure_title(title: str, description: str | None, style: FigureStyle) -> str:
+    """The title a profile figure draws: ``title``, and under it the description on screen only.
+
+    A print figure goes into a paper whose caption says what the description says; drawn
+    there it would take a column figure's height (five lines for routings/two_section.yaml)
+    and crowd the panels. The file keeps it in its metadata (see ``style.save``).
+
+    Parameters
+    ----------
+    title : str
+        The routing's name.
+    description : str or None
+        The routing's description.
+    style : FigureStyle
+
+    Returns
+    -------
+    str
+    """
+    shown = description.strip() if description else ""
+    return title + (f"\n{shown}" if shown and not style.print else "")
 
 
 def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png",
                     disk_radius_mm: float | None = None, labels: list[str] | None = None,
-                    overlay: list | None = None):
+                    overlay: list | None = None, description: str | None = None):
     """Write a figure: the unpulled robot and every profile in one 3D view and the x-z, y-z and
     x-y projections at one common scale.
 
@@ -158,7 +178,7 @@ def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = N
     profiles : list of Profile, CablesProfile or RodProfile
         The shapes, ascending pulls (a profile at zero pull is drawn as the unpulled robot).
     title : str
-        Drawn as it is (a ``$`` is a dollar sign, never mathtext).
+        Drawn as it is (a ``$`` is a dollar sign, never mathtext), wrapped to the width.
     path : str, Path or binary file object
         Where the figure goes, in format ``fmt``.
     fmt : str, optional
@@ -171,6 +191,9 @@ def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = N
         Legend text of each profile, instead of "pull P mm".
     overlay : list, optional
         A second shape of each profile (the elastic rod), drawn dashed in the same colour.
+    description : str, optional
+        The routing's description: drawn under the title on screen, kept in the file's
+        metadata on every preset (a print figure's caption says it; see ``figure_title``).
 
     Returns
     -------
@@ -189,12 +212,11 @@ def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = N
                         Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
                                label="elastic rod")]
         shown = list(profiles) + [o for o, (_c, _l, f) in zip(overlay or [], styles, strict=False) if not f]
-        panels = start_panels(style, shown, radius, title, len(handles), [h.get_label() for h in handles])
+        panels = start_panels(style, shown, radius, figure_title(title, description, style), handles)
         for ax, view in panels.each():
             for k, (shape, (colour, _label, faded)) in enumerate(zip(profiles, styles, strict=True)):
                 draw_shape(ax, view, shape, colour, style, radius, faded=faded)
                 if overlay is not None and not faded:
                     draw_shape(ax, view, overlay[k], colour, style, radius, dashed=True)
-        panels.finish(title, handles)
-        save(panels.fig, path, fmt, style)
+        save(panels.fig, path, fmt, style, title=title, description=description)
     return panels.fig

@@ -243,11 +243,7 @@ def new_figure(style: FigureStyle, height_in: float | None = None):
                   layout="constrained")  # height_in is given for every print preset
 
 
-_METADATA = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
-             "svg": {"Creator": None, "Date": None}}
-
-
-def save(fig, target, fmt: str, style: FigureStyle) -> None:
+def save(fig, target, fmt: str, style: FigureStyle, title: str | None = None, description: str | None = None) -> None:
     """Write ``fig`` in ``fmt``, with no dates or versions: the same figure gives the same bytes.
 
     Parameters
@@ -257,12 +253,22 @@ def save(fig, target, fmt: str, style: FigureStyle) -> None:
     fmt : str
         png, pdf or svg.
     style : FigureStyle
+    title, description : str, optional
+        Kept in the file's metadata (PDF Title and Subject; PNG and SVG Title and Description):
+        a print figure does not draw the routing's description.
     """
-    fig.savefig(target, format=fmt, dpi=style.resolution, metadata=_METADATA[fmt])
+    meta: dict = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+                  "svg": {"Creator": None, "Date": None}}[fmt]
+    said = {"Title": title, ("Subject" if fmt == "pdf" else "Description"): description}
+    meta.update({key: " ".join(str(v).split()) for key, v in said.items() if v and str(v).strip()})
+    fig.savefig(target, format=fmt, dpi=style.resolution, metadata=meta)
 
 
 def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
     """Break ``text`` into lines that fit ``share`` of the figure width at the title font.
+
+    The widths are measured in the font; phrases stay whole and lines balanced (see
+    ``text.wrap_lines``).
 
     Parameters
     ----------
@@ -274,16 +280,18 @@ def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
     -------
     str
     """
-    import textwrap
+    from .text import wrap as measured
 
-    chars = max(20, int(share * style.width_in * 72 / (0.55 * (style.font_pt + 1))))
-    return "\n".join(textwrap.fill(line, chars) if line else line for line in str(text).splitlines())
+    return measured(text, style.font_pt + 1, share * style.width_in - 4 * style.font_pt / 72)
 
 
 def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False) -> None:
     """Few enough ticks on one axis that its labels never touch.
 
-    A label takes about 3.5 em along a horizontal axis and 2.2 em along a vertical one.
+    Round values (1, 2, 2.5, 5 times a power of ten) about 3.5 em apart along a horizontal
+    axis and 2.2 em along a vertical one; then every other one dropped (keeping the one
+    nearest zero) while two neighbours' labels, measured in the font, would come closer than
+    1 em (a narrow panel keeps a single tick). Set after the axis's limits.
 
     Parameters
     ----------
@@ -294,9 +302,27 @@ def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bo
         "x", "y" or "z".
     style : FigureStyle
     vertical : bool, optional
+        The axis runs up the page (labels stacked by their height).
     """
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import FixedLocator, MaxNLocator
+
+    from .text import text_width_in
 
     em = style.font_pt / 72
+    low, high = sorted(getattr(ax, f"get_{axis}lim")())
     bins = max(1, int(length_in / ((2.2 if vertical else 3.5) * em)))
-    getattr(ax, f"{axis}axis").set_major_locator(MaxNLocator(nbins=bins, steps=[1, 2, 2.5, 5, 10]))
+    values = MaxNLocator(nbins=bins, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
+    span = max(high - low, 1e-12)
+    values = [v for v in values if low - 1e-9 * span <= v <= high + 1e-9 * span]
+    per_unit = length_in / span
+
+    def size(v: float) -> float:
+        return em if vertical else text_width_in(f"{v:g}".replace("-", "\u2212"), style.font_pt)
+
+    def crowded(vs) -> bool:
+        return any((b - a) * per_unit < (size(a) + size(b)) / 2 + em for a, b in zip(vs, vs[1:], strict=False))
+
+    while len(values) > 1 and crowded(values):
+        keep = int(np.argmin(np.abs(values))) % 2
+        values = values[keep::2]
+    getattr(ax, f"{axis}axis").set_major_locator(FixedLocator(values))

@@ -9,8 +9,9 @@ import numpy as np
 
 from ..errors import InputError
 from .draw import draw_shape
-from .panels import data_bounds, pads_3d, setup_3d
+from .panels import data_bounds
 from .profiles import disk_radius, shape_points
+from .space3d import fit_3d, setup_3d
 from .style import (
     PULL_STOPS,
     UNPULLED,
@@ -65,33 +66,28 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
     pulls, tips = np.asarray(pulls_mm, float), np.asarray(tips, float)
     column = style.size == "column"
     with drawing(style):
-        fig = new_figure(style, 4.4 if column else 0.5 * style.width_in)
+        fig = new_figure(style, 4.6 if column else 0.5 * style.width_in)
         if column:
-            grid = fig.add_gridspec(2, 2, height_ratios=[1.25, 1])
-            ax3 = fig.add_subplot(grid[0, :], projection="3d", computed_zorder=False)
+            grid = fig.add_gridspec(2, 2, height_ratios=[1.4, 1])
+            slot = fig.add_subplot(grid[0, :])
             axes = [fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])]
         else:
             grid = fig.add_gridspec(2, 2, width_ratios=[1.3, 1])
-            ax3 = fig.add_subplot(grid[:, 0], projection="3d", computed_zorder=False)
+            slot = fig.add_subplot(grid[:, 0])
             axes = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])]
             axes[0].sharex(axes[1])
             axes[0].tick_params(labelbottom=False)
+        slot.set_axis_off()  # the 3D view's place: laid out as a plain panel, then given to it
+        slot.set_title("tip path, pulls marked")
         from matplotlib.cm import ScalarMappable
         from matplotlib.colors import Normalize
 
         marks = _pull_marks(pulls, 5 if column else 8) if len(pulls) > 1 else pulls
         colour_of = ScalarMappable(Normalize(pulls[0], max(pulls[-1], pulls[0] + 1e-9)), pull_cmap())
         colours = colour_of.to_rgba(marks)
-        ax3.plot(*tips.T, color=UNPULLED, lw=style.lw(2.0), zorder=1)
-        where = np.stack([np.interp(marks, pulls, tips[:, k]) for k in range(3)], axis=1)
-        ax3.scatter(*where.T, color=colours, s=style.marker(5.0), depthshade=False, zorder=3)
         # the marks' key is a colour bar, not text beside them (which would meet the tick labels)
-        fig.colorbar(colour_of, ax=ax3, location="bottom", shrink=0.6, aspect=25, ticks=marks,
-                     label="pull (mm)", pad=0.08 if column else 0.0)
-        low, high = data_bounds([tips])
-        zoom = 0.8 if column else 1.0
-        setup_3d(ax3, low, high, style, zoom, size_in=(1.6 if column else 0.25 * style.width_in))
-        ax3.set_title("tip path, pulls marked")
+        fig.colorbar(colour_of, ax=slot, location="bottom", shrink=0.6, aspect=25, ticks=marks,
+                     label="pull (mm)", pad=0.02)
         for ax, values, label in ((axes[0], deflection_mm, "tip deflection (mm)"),
                                   (axes[1], tip_bend_deg, "tip bend (deg)")):
             ax.plot(pulls, values, color=PULL_STOPS[1], lw=style.lw(1.6), zorder=1)
@@ -102,10 +98,33 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
         for ax in axes if column else axes[1:]:
             ax.set_xlabel("pull (mm)")
         fig.suptitle(wrap(title, style))
-        fig.draw_without_rendering()  # the layout, for the 3D labels' distances
-        pads_3d(ax3, style, zoom)
-        save(fig, path, fmt, style)
+        fig.draw_without_rendering()  # the layout, then frozen: the 3D view takes the slot's place
+        fig.set_layout_engine("none")
+        ax3 = _in_place_of(fig, slot)
+        ax3.plot(*tips.T, color=UNPULLED, lw=style.lw(2.0), zorder=1)
+        where = np.stack([np.interp(marks, pulls, tips[:, k]) for k in range(3)], axis=1)
+        ax3.scatter(*where.T, color=colours, s=style.marker(5.0), depthshade=False, zorder=3)
+        setup_3d(ax3, *data_bounds([tips]), style)
+        fit_3d(ax3, _slot_in(fig, slot), style)
+        save(fig, path, fmt, style, title=title)
     return fig
+
+
+def _slot_in(fig, slot) -> tuple[float, float, float, float]:
+    """A laid-out panel's rectangle less its title, (left, bottom, width, height) inches."""
+    renderer = fig._get_renderer()
+    box = slot.get_position().transformed(fig.transFigure).transformed(fig.dpi_scale_trans.inverted())
+    top = box.y1
+    if slot.get_title():
+        top = slot.title.get_window_extent(renderer).transformed(fig.dpi_scale_trans.inverted()).y0
+    return box.x0, box.y0, box.width, max(top - box.y0, 0.1)
+
+
+def _in_place_of(fig, slot):
+    """A 3D panel where ``slot`` was laid out (its title kept, above it)."""
+    ax3 = fig.add_axes(slot.get_position().bounds, projection="3d", computed_zorder=False)
+    slot.patch.set_visible(False)
+    return ax3
 
 
 def animation_format(path) -> str:
@@ -197,35 +216,41 @@ def animate_sweep(shapes, pulls_mm, title: str, path, *, style: FigureStyle | No
 def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> int:
     from matplotlib.animation import FFMpegWriter, PillowWriter
 
+    from .draw import legend_handles
+    from .panels import Panels
+
     style = style or FigureStyle()
     robot = shapes[0].robot
     radius = disk_radius(robot)
     with drawing(style):
-        fig = new_figure(style, 0.8 * style.width_in)
-        ax = fig.add_subplot(projection="3d", computed_zorder=False)
         straight = _straight(robot)
         low, high = data_bounds(shape_points([*shapes, straight], radius, style))
-        setup_3d(ax, low, high, style, zoom=0.9)
-        draw_shape(ax, None, straight, UNPULLED, style, radius, faded=True)
-        fig.suptitle(wrap(title, style))
-        fig.draw_without_rendering()  # the layout, for the 3D labels' distances
-        pads_3d(ax, style, 0.9)
-        corner = fig.text(0.02, 0.97, "", va="top", ha="left", fontsize=style.font_pt + 1)
+        handles = legend_handles([(UNPULLED, "unpulled", True)], style, shapes[0], radius)
+        # the same layout as a profile figure: a tall robot's 3D view alone would use a third
+        # of a 16:10 frame; the projections and the legend take the rest
+        panels = Panels(style, low, high, title, handles)
+        fig = panels.fig
+        for ax, view in panels.each():
+            draw_shape(ax, view, straight, UNPULLED, style, radius, faded=True)
+        corner = fig.text(0.01, 0.99, "", va="top", ha="left", fontsize=style.font_pt + 1)
         # the robot darkens along the pull palette as the sweep goes on
         span = max(float(pulls_mm[-1]) - float(pulls_mm[0]), 1e-12)
         cmap = pull_cmap()
-        writer = PillowWriter(fps=_FPS) if fmt == "gif" else FFMpegWriter(fps=_FPS, codec="libx264",
-                                                                           extra_args=["-pix_fmt", "yuv420p"])
+        # x264 takes even frame sizes only: ffmpeg pads a pixel where the figure's size is odd
+        pad = ["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"]
+        writer = PillowWriter(fps=_FPS) if fmt == "gif" else FFMpegWriter(fps=_FPS, codec="libx264", extra_args=pad)
         with writer.saving(fig, str(path), style.resolution):
             for k, (shape, pull) in enumerate(zip(shapes, pulls_mm, strict=True)):
-                before = set(ax.lines) | set(ax.collections)
-                draw_shape(ax, None, shape, cmap((float(pull) - float(pulls_mm[0])) / span), style, radius)
+                before = {ax: set(ax.lines) | set(ax.collections) for ax, _ in panels.each()}
+                for ax, view in panels.each():
+                    draw_shape(ax, view, shape, cmap((float(pull) - float(pulls_mm[0])) / span), style, radius)
                 corner.set_text(f"pull {pull:.2f} mm")
                 writer.grab_frame()
                 if progress is not None:  # the frame still drawn: a caller may look at it
                     progress(k + 1, len(shapes))
-                for artist in (set(ax.lines) | set(ax.collections)) - before:
-                    artist.remove()
+                for ax, drawn in before.items():
+                    for artist in (set(ax.lines) | set(ax.collections)) - drawn:
+                        artist.remove()
     return len(shapes)
 
 

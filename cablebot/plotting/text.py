@@ -1,0 +1,107 @@
+"""Text in figures: widths measured from the font (not guessed from a character count), and
+titles wrapped to a width without breaking a phrase or leaving a word alone on a line."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+
+@lru_cache(maxsize=4096)
+def text_width_in(text: str, size_pt: float) -> float:
+    """Width of one line of ``text`` in the figures' font.
+
+    Parameters
+    ----------
+    text : str
+    size_pt : float
+        Font size, points.
+
+    Returns
+    -------
+    float
+        Inches.
+    """
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextToPath
+
+    width, _height, _descent = TextToPath().get_text_width_height_descent(text, FontProperties(size=size_pt),
+                                                                           ismath=False)
+    return width / 72.0
+
+
+def _greedy(words: list[str], size_pt: float, width_in: float, sep: str = " ") -> list[str]:
+    lines: list[str] = []
+    for word in words:
+        if lines and text_width_in(lines[-1] + sep + word, size_pt) <= width_in:
+            lines[-1] += sep + word
+        else:
+            lines.append(word)
+    return lines
+
+
+def _balanced(words: list[str], size_pt: float, width_in: float, sep: str = " ") -> list[str]:
+    """The fewest lines greedy filling gives, each as short as that count allows: the lines
+    come out of about equal length (no word or number alone on the last line)."""
+    lines = _greedy(words, size_pt, width_in, sep)
+    low, high = 0.0, width_in
+    for _ in range(20):  # the narrowest width that still needs no more lines
+        mid = (low + high) / 2
+        if len(_greedy(words, size_pt, mid, sep)) <= len(lines) and \
+                all(text_width_in(w, size_pt) <= mid for w in words):
+            high = mid
+        else:
+            low = mid
+    return _greedy(words, size_pt, high, sep)
+
+
+def wrap_lines(text: str, size_pt: float, width_in: float) -> list[str]:
+    """``text`` as lines that fit a width, phrases kept whole.
+
+    Each line of the text is kept when it fits; else it breaks after its "; " (a clause is
+    never split while whole clauses fit a line), and a clause too long alone breaks between
+    words into lines of about equal length.
+
+    Parameters
+    ----------
+    text : str
+    size_pt : float
+        Font size, points.
+    width_in : float
+        Inches.
+
+    Returns
+    -------
+    list of str
+    """
+    out: list[str] = []
+    for line in str(text).splitlines() or [""]:
+        line = line.strip()
+        if text_width_in(line, size_pt) <= width_in:
+            out.append(line)
+            continue
+        clauses = [c.strip() + ";" for c in line.split("; ")]
+        clauses[-1] = clauses[-1][:-1]
+        if len(clauses) > 1 and all(text_width_in(c, size_pt) <= width_in for c in clauses):
+            out += _balanced(clauses, size_pt, width_in)
+            continue
+        for clause in clauses:
+            out += _balanced(clause.split(), size_pt, width_in)
+    return out
+
+
+def wrap(text: str, size_pt: float, width_in: float) -> str:
+    """``wrap_lines`` joined by newlines.
+
+    Parameters
+    ----------
+    text : str
+    size_pt : float
+        Font size, points.
+    width_in : float
+        Inches.
+
+    Returns
+    -------
+    str
+    """
+    return "\n".join(wrap_lines(text, size_pt, width_in))
