@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .space3d import fit_3d, natural_aspect, setup_3d
+from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d
 from .style import FigureStyle, new_figure, nice_ticks
 from .text import text_width_in, wrap_lines
 
@@ -99,7 +99,7 @@ class Panels:
         title_in = len(lines) * 1.25 * (font + 1) / 72 + 0.9 * em
         self.legend = fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0, 1), borderaxespad=0)
         fig.draw_without_rendering()
-        box = self.legend.get_window_extent(fig._get_renderer()).transformed(fig.dpi_scale_trans.inverted())
+        box = self.legend.get_window_extent(renderer_of(fig)).transformed(fig.dpi_scale_trans.inverted())
         legend_w, legend_h = box.width + 0.6 * em, box.height + 0.6 * em
         rx, ry, rz = self.high - self.low
         margin = {

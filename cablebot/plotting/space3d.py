@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import FigureStyle, nice_ticks
+from .style import FigureStyle
 
 _AXIS = "xyz"
 #: Gaps, in em of the body font: tick labels off the box's edge, axis labels off the tick labels.
@@ -51,13 +51,27 @@ def _zoom(ax, zoom: float) -> None:
     ax.cablebot_zoom = zoom
 
 
+def renderer_of(fig):
+    """The renderer of the figure's last draw (matplotlib keeps it, with no public way to it).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+
+    Returns
+    -------
+    matplotlib renderer
+    """
+    return fig._get_renderer()
+
+
 def _inches(fig, box):
     return box.transformed(fig.dpi_scale_trans.inverted())
 
 
 def _corners(ax) -> np.ndarray:
     """The box's 8 corners as drawn, (8, 2) display pixels."""
-    from mpl_toolkits.mplot3d import proj3d
+    from mpl_toolkits.mplot3d import proj3d  # type: ignore[import-untyped]
 
     lims = [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]
     grid = np.array(np.meshgrid(*lims, indexing="ij")).reshape(3, -1)
@@ -112,7 +126,7 @@ def _space_labels(ax, style: FigureStyle) -> None:
     fig = ax.get_figure()
     px = style.font_pt / 72 * fig.dpi  # one em, pixels
     fig.draw_without_rendering()
-    renderer = fig._get_renderer()
+    renderer = renderer_of(fig)
     for k in range(3):
         axis = getattr(ax, f"{_AXIS[k]}axis")
         ticks = _shown_ticks(ax, k)
@@ -195,7 +209,7 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
         ax.set_position([(cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height])
         fig.draw_without_rendering()
         for k in range(3):
-            _ticks_for_length(ax, k, style, fig._get_renderer())
+            _ticks_for_length(ax, k, style, renderer_of(fig))
         _space_labels(ax, style)
         fig.draw_without_rendering()
         # the axes' square clips the panes: keep the drawn box inside it
@@ -204,7 +218,7 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
         if over > 0.96:
             _zoom(ax, ax.cablebot_zoom * 0.94 / over)
             fig.draw_without_rendering()
-        return _inches(fig, content_box(ax, fig._get_renderer()))
+        return _inches(fig, content_box(ax, renderer_of(fig)))
 
     for k in range(rounds + 1):
         box = place()
@@ -244,8 +258,8 @@ def natural_aspect(low, high, style: FigureStyle) -> float:
         ax = fig.add_axes((0.1, 0.1, 0.8, 0.8), projection="3d", computed_zorder=False)
         setup_3d(ax, low, high, style)
         fit_3d(ax, (0.0, 0.0, 4.0, 4.0), style, rounds=1)
-        box = _inches(fig, content_box(ax, fig._get_renderer()))
+        box = _inches(fig, content_box(ax, renderer_of(fig)))
     return box.width / box.height
 
 
-__all__ = ["content_box", "fit_3d", "natural_aspect", "nice_ticks", "setup_3d"]
+__all__ = ["content_box", "fit_3d", "natural_aspect", "renderer_of", "setup_3d"]

@@ -11,7 +11,7 @@ from ..errors import InputError
 from .draw import draw_shape
 from .panels import data_bounds
 from .profiles import disk_radius, shape_points
-from .space3d import fit_3d, setup_3d
+from .space3d import fit_3d, renderer_of, setup_3d
 from .style import (
     PULL_STOPS,
     UNPULLED,
@@ -112,7 +112,7 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
 
 def _slot_in(fig, slot) -> tuple[float, float, float, float]:
     """A laid-out panel's rectangle less its title, (left, bottom, width, height) inches."""
-    renderer = fig._get_renderer()
+    renderer = renderer_of(fig)
     box = slot.get_position().transformed(fig.transFigure).transformed(fig.dpi_scale_trans.inverted())
     top = box.y1
     if slot.get_title():
