@@ -103,6 +103,20 @@ def test_a_large_tip_force_matches_the_elastica(load):
     assert np.hypot(rod.tip[0] - x, rod.tip[2] - z) < 0.01
 
 
+@pytest.mark.parametrize("force", [200.0, 500.0])
+def test_a_large_transverse_tip_force_aligns_the_rod_with_it_as_the_elastica(force):
+    # a cantilever under a transverse dead load does not buckle (hostile F6: the first long step
+    # landed on an equilibrium bent back the other way, taken as buckling). Past a boundary layer
+    # of length lam = sqrt(EI/F) at the base the rod lies along the force: the elastica
+    # EI phi'' = F sin phi, phi(0) = pi/2, phi(inf) = 0 (phi from the force), whose first
+    # integral EI phi'^2 / 2 = F (1 - cos phi) gives the tip at x = L - (2 - sqrt 2) lam,
+    # z = sqrt 2 lam, up to terms in exp(-L / lam) (< 1e-12 here)
+    rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(force, 0, 0)))
+    lam = math.sqrt(EI / force)
+    assert np.hypot(rod.tip[0] - (L - (2 - math.sqrt(2)) * lam), rod.tip[2] - math.sqrt(2) * lam) < 0.01
+    assert abs(rod.tip[1]) < 1e-12
+
+
 def test_a_horizontal_robot_under_its_own_weight_sags_by_w_l4_over_8ei():
     mass = 0.3  # g
     rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(gravity_m_s2=(-9.81, 0, 0), backbone_mass_g=mass))
@@ -110,12 +124,24 @@ def test_a_horizontal_robot_under_its_own_weight_sags_by_w_l4_over_8ei():
     assert rod.tip[0] == pytest.approx(-w * L**4 / (8 * EI), rel=1e-4)
 
 
-def test_a_load_past_buckling_stops_with_the_fraction_reached():
-    euler = math.pi**2 * EI / (4 * L**2)  # a clamped-free column
+def buckling_bracket(force_z):
+    """The tip loads (N) between which the axially loaded column is reported to buckle."""
     with pytest.raises(SolverError, match=r"buckles\) between .* \(load fraction 0\.[0-9]+ to 0\.[0-9]+\)") as info:
-        solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(0, 0, -2 * euler)))
+        solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(0, 0, force_z)))
     low, high = (float(x) for x in str(info.value).split("load fraction ")[1].split(")")[0].split(" to "))
-    assert low <= 0.5 <= high and high - low < 0.02  # Euler's load is half of this one
+    return -force_z * low, -force_z * high
+
+
+@pytest.mark.parametrize("force", [-0.7, -2 * math.pi**2 * EI / (4 * L**2)])
+def test_a_load_past_buckling_stops_at_eulers_load(force):
+    euler = math.pi**2 * EI / (4 * L**2)  # a clamped-free column
+    low, high = buckling_bracket(force)
+    # located to 1/4096 of the ramp (1/64 before hostile F6: a bracket 0.011 N wide)
+    assert low <= euler <= high and high - low < 5e-4
+
+
+def test_a_load_past_buckling_leaves_the_column_straight_below_and_an_imperfection_bends_it():
+    euler = math.pi**2 * EI / (4 * L**2)
     rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(0, 0, -0.9 * euler)))
     assert np.abs(rod.points[:, :2]).max() < 1e-12 and rod.tip[2] == pytest.approx(L, abs=1e-12)
     # with an imperfection there is no bifurcation: the column bends over, as an elastica
@@ -135,14 +161,11 @@ def test_a_section_one_cable_leaves_the_segments_above_its_end_disk_straight():
 
 
 def test_kinematic_model_with_a_section_one_cable_leaves_the_segments_above_straight():
-    import inspect
+    from cablebot.cables import solve_cables
 
-    from cablebot import cables as kinematic
-
-    if "last_disk" not in inspect.getsource(kinematic.solve_cables_many) + inspect.getsource(kinematic._compose):
-        pytest.skip("the kinematic several-cables solver does not use end_disk yet (the num engineer's part)")
-    profile = kinematic.solve_cables(ROBOT, SIX, {"s1a": 4.0})
+    profile = solve_cables(ROBOT, SIX, {"s1a": 4.0})
     assert np.abs(profile.normals[5:] - profile.normals[5]).max() < 1e-9
+    assert np.linalg.norm(profile.normals[5] - [0, 0, 1]) > 0.1  # the lower section bends
 
 
 def test_a_held_cable_whose_path_gets_shorter_goes_slack():

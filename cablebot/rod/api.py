@@ -217,7 +217,7 @@ class RodModel:
                 elif end.tensions[j] or b:
                     parts.append(f"{name} = {(b + s * (end.tensions[j] - b)) * self.ei:.4g} N")
             if not self.loads.empty:
-                parts.append(f"{100 * (s if begin is None else 1.0):.3g}% of the loads")
+                parts.append(f"{100 * (s if begin is None else 1.0):.5g}% of the loads")
             return ", ".join(parts) or "the unloaded robot"
         return where
 

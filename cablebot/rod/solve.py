@@ -39,8 +39,11 @@ MIN_STEP = 1.0 / 4096
 #: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
-#: A loss of stability is located to this fraction of the path.
-_LOCATE = 1.0 / 64
+#: A state found unstable on a step of MIN_STEP is a loss of stability only if it follows on from
+#: the stable one: no frame turned by more than this (rad; an upper bound, h sum |du|). A larger
+#: change is Newton landing on another, unstable, equilibrium (a cantilever under a large
+#: transverse load, bent back the other way), not buckling.
+_JUMP = 0.05
 
 
 @dataclass
@@ -429,6 +432,13 @@ def _between(a, b, s):
     return a + s * ((np.zeros_like(a) if b is None else b) - a)
 
 
+def _no_equilibrium(describe: Callable[[float], str], s: float) -> SolverError:
+    """The error of a path that stops at fraction s without a loss of stability shown."""
+    return SolverError(f"the rod found no equilibrium past {describe(s)} (load fraction {s:.6g} of the way "
+                       "from the unloaded robot); a load past buckling, or a pull too large for this robot; "
+                       "try smaller loads or pulls, or more elements per segment")
+
+
 def continuation(eq: Equations, start: State, begin: Problem | None, end: Problem,
                  describe: Callable[[float], str], progress: Callable[[float], None] | None = None,
                  previous: State | None = None, behind: float = 0.0) -> State:
@@ -491,20 +501,20 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
         if new is None:
             step /= 2
             if step < MIN_STEP:
-                raise SolverError(f"the rod found no equilibrium past {describe(s)} (load fraction {s:.4g} of "
-                                  "the way from the unloaded robot); a load past buckling, or a pull too large "
-                                  "for this robot; try smaller loads or pulls, or more elements per segment")
+                raise _no_equilibrium(describe, s)
             continue
         # ramping the loads in from the unloaded robot: the thorough test; later steps of a sweep
         # (loads fixed, inputs moving): a change of the determinant's sign
         sign = stability_sign(new)
         unstable = watch and (not stable(new) if begin is None else (reference and sign and sign != reference))
-        if unstable:
-            if step > _LOCATE:
+        if unstable:  # a step too long lands on another, unstable, equilibrium: cut it as far as a failure
+            if step > MIN_STEP:
                 step /= 2
                 continue
+            if eq.grid.h * np.linalg.norm(new.u - state.u, axis=1).sum() > _JUMP:
+                raise _no_equilibrium(describe, s)
             raise SolverError(f"the rod loses stability (buckles) between {describe(s)} and {describe(target)} "
-                              f"(load fraction {s:.4g} to {target:.4g}): past it, no stable shape follows "
+                              f"(load fraction {s:.6g} to {target:.6g}): past it, no stable shape follows "
                               "continuously from the unloaded robot")
         new.fraction = target
         new.iterations += state.iterations
