@@ -4,6 +4,7 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
@@ -109,3 +110,26 @@ def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
     assert run("plot", one, "-d", "3", "--model", "mechanics", "-o", tmp_path / "m.png").exit_code == 0
     r = run("plot", TWO, "-d", "s2a=3", "--model", "mechanics", "-o", tmp_path / "two.png")
     assert r.exit_code == 0, r.stderr
+
+
+def test_a_free_cable_is_said_to_be_drawn_out_or_to_spare_by_its_path_change():
+    # a free cable slides through the base with no tension: it is never "slack by -1.5 mm"; its
+    # path, measured here from the holes, is longer (drawn out) or shorter (to spare) than L0
+    from cablebot.cli.rod import summary_lines
+    from cablebot.rod import solve_rod_cables
+    from cablebot.routing_file import load_routing_file
+
+    spec = load_routing_file(TWO)
+    rod = solve_rod_cables(spec.robot, spec.cables, {"s1a": 3.0}, loads=spec.loads)
+    lines = {line.split(":")[0].split()[-1]: line for line in summary_lines(rod) if line.startswith("  cable")}
+    seen = set()
+    for cable in spec.cables[1:]:
+        last = cable.last_disk(spec.robot)
+        path = np.linalg.norm(np.diff(rod.holes[cable.name][:last + 1], axis=0), axis=1).sum()
+        change = path - last * spec.robot.L0 / spec.robot.n  # minus the straight robot's
+        word = "longer" if change > 0 else "shorter"
+        seen.add(word)
+        assert f"its path is {abs(change):.4f} mm {word} than unloaded" in lines[cable.name]
+        assert ("drawn out of the base" if change > 0 else "to spare at the base") in lines[cable.name]
+        assert "slack" not in lines[cable.name]
+    assert seen == {"longer", "shorter"}

@@ -282,6 +282,9 @@ def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, 
 def summary_lines(profile) -> list[str]:
     """One line per cable: how it is driven, its pull, tension and slack; then the loads.
 
+    A free cable (no tension) slides through the base: it has no slack, only a path that got
+    shorter or longer than unloaded, the cable taken in or drawn out at the base.
+
     Parameters
     ----------
     profile : RodProfile
@@ -293,12 +296,15 @@ def summary_lines(profile) -> list[str]:
     lines = []
     unit = profile.tension_unit
     for name, c in profile.cables.items():
-        pull = "-" if c.pull_mm is None else f"{c.pull_mm:.6g} mm"
-        how = {"held": "held at", "tension": "pulled with", "free": "free"}[c.mode]
-        given = f"{how} {pull}" if c.mode == "held" else (f"{how} {c.tension:.6g} {unit}" if c.mode == "tension"
-                                                          else how)
-        lines.append(f"  cable {name}: {given}; pull {pull}, tension {c.tension:.6g} {unit}, "
-                     f"slack {c.slack_mm:.4f} mm")
+        if c.mode == "free":  # slack_mm: La minus the path
+            change, travel = ("shorter", "to spare at") if c.slack_mm >= 0 else ("longer", "drawn out of")
+            lines.append(f"  cable {name}: free, tension 0 {unit}; its path is {abs(c.slack_mm):.4f} mm {change} "
+                         f"than unloaded, that much cable {travel} the base")
+        else:
+            pull = f"{c.pull_mm:.6g} mm"
+            given = f"held at {pull}" if c.mode == "held" else f"pulled with {c.tension:.6g} {unit}"
+            lines.append(f"  cable {name}: {given}; pull {pull}, tension {c.tension:.6g} {unit}, "
+                         f"slack {c.slack_mm:.4f} mm")
         if c.friction > 0 and c.tension > 0:
             lines.append(f"    friction mu {c.friction:g} ({profile.branch}): segment tensions "
                          f"{c.segment_tensions[0]:.6g} at the base to {c.segment_tensions[-1]:.6g} {unit} at disk "

@@ -32,7 +32,8 @@ class CableState:
     pull given); tension (the motor's: segment 0) and segment_tensions (one per segment it
     passes; all equal without friction, else falling towards the tip when pulling) in the
     profile's ``tension_unit``; slack_mm: held length minus path length (0 when taut; a free
-    cable: La minus its path, negative if it would have to stretch); friction: its mu;
+    cable, which slides through the base with no tension: La minus its path, how much cable
+    it gives back at the base, negative when its path got longer and it is drawn out); friction: its mu;
     last_disk: the disk it is fixed to (its end_disk, or n): it passes disks 0..last_disk."""
 
     mode: str
