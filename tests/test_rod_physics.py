@@ -133,7 +133,7 @@ def buckling_bracket(force_z):
 
 
 @pytest.mark.parametrize("force", [-0.7, -2 * math.pi**2 * EI / (4 * L**2)])
-def test_a_load_past_buckling_stops_at_eulers_load(force):
+def test_a_load_past_buckling_stops_with_the_fraction_reached(force):
     euler = math.pi**2 * EI / (4 * L**2)  # a clamped-free column
     low, high = buckling_bracket(force)
     # located to 1/4096 of the ramp (1/64 before hostile F6: a bracket 0.011 N wide)
