@@ -1,6 +1,10 @@
 """Result tables as CSV: a profile, a sweep's tip path and profiles (streamed chunk by chunk).
 
-Every number has 12 significant digits (``%.12g``; zero is ``0``). Large tables are formatted
+A number below 1e4 in magnitude is written to 14 significant digits (``%.14g``; zero is ``0``),
+a larger one exactly (``repr``: the shortest text that reads back as the same float), so a
+cable-length constraint recomputed from a written file holds to 1e-9 mm at every accepted robot
+size: a coordinate below 1e4 mm moves at most 5e-11 mm, a cable length at most 2e-10 mm.
+(12 digits held it only below about 1 m of robot.) Large tables are formatted
 a chunk of rows at a time by one ``%`` operation on a whole row template, which does the
 per-cell work in C, so a sweep of a million pulls is written at a steady pace and in bounded
 memory (see ``SweepTables``).
@@ -13,35 +17,54 @@ import io
 import numpy as np
 
 TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "tip_bend_deg"]
-#: Significant digits in CSV files: 12 keeps picometres on a metre-long robot.
-_DIGITS = 12
 
 
-def _format(value: float) -> str:
-    return f"{value:.{_DIGITS}g}" if value != 0 else "0"
+#: Significant digits of a number below EXACT_FROM in magnitude: 14 is the most that C's
+#: float formatting does on its fast path (15 and more take twice the time, and formatting is
+#: most of a big sweep's time: bench/bench_sweep.py).
+DIGITS = 14
+#: From this magnitude on, numbers are written exactly (a coordinate of a robot longer than
+#: 10 m needs more than 14 digits to keep 1e-10 mm).
+EXACT_FROM = 1e4
+_G = f"%.{DIGITS}g"
+
+
+def _format(value) -> str:
+    """One cell: a whole number as it is, a float by the rule of the module (-0.0 as 0)."""
+    if isinstance(value, int):
+        return str(value)
+    value = float(value) + 0.0
+    return _G % value if abs(value) < EXACT_FROM else repr(value)
+
+
+def _cell_format(values: np.ndarray) -> str:
+    """The format of every float cell of a block: 14 digits, or exact when one of them is
+    EXACT_FROM or larger in magnitude (or not finite: repr writes nan and inf as %g does)."""
+    return _G if values.size == 0 or np.abs(values).max() < EXACT_FROM else "%r"
 
 
 #: Rows formatted per call: bounds the memory of a chunk (about 150 bytes of text and 11
 #: Python floats a row) while keeping the per-call cost small.
 _ROWS_PER_CHUNK = 20_000
-_G = f"%.{_DIGITS}g"
 
 
-def _numeric_text(table: np.ndarray, integer_column: int | None = None):
-    """Rows of a numeric table (R, C) as CSV lines, in chunks of text. One ``%`` formatting per
-    chunk does the work in C; adding 0.0 turns -0.0 into 0 as ``_format`` writes it."""
+def _numeric_text(table: np.ndarray, integer_columns=()):
+    """Rows of a numeric table (R, C) as CSV lines, in chunks of text; ``integer_columns`` hold
+    whole numbers (a disk, a 1/0 flag). One ``%`` formatting per chunk does the work in C; adding
+    0.0 turns -0.0 into 0 as ``_format`` writes it."""
     table = np.asarray(table, dtype=float)
-    cells = [_G] * table.shape[1]
-    if integer_column is not None:
-        cells[integer_column] = "%d"
-    line = ",".join(cells) + "\n"
+    floats = np.setdiff1d(np.arange(table.shape[1]), list(integer_columns))
     for start in range(0, len(table), _ROWS_PER_CHUNK):
         chunk = table[start:start + _ROWS_PER_CHUNK] + 0.0
-        yield (line * len(chunk)) % tuple(chunk.ravel().tolist())
+        cells = [_cell_format(chunk[:, floats])] * table.shape[1]
+        for column in integer_columns:
+            cells[column] = "%d"
+        yield ((",".join(cells) + "\n") * len(chunk)) % tuple(chunk.ravel().tolist())
 
 
 def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str:
-    """CSV with a header; numbers get 12 significant digits, a text cell is written as it is.
+    """CSV with a header; numbers by the rule of the module (14 significant digits, exact from
+    1e4 on), a text cell as it is.
 
     Parameters
     ----------
@@ -56,7 +79,8 @@ def csv_text(columns: list[str], rows, integer_column: int | None = None) -> str
     """
     header = ",".join(columns) + "\n"
     if isinstance(rows, np.ndarray) and rows.dtype.kind in "fiu":
-        return header + "".join(_numeric_text(rows.reshape(-1, len(columns)), integer_column))
+        whole = () if integer_column is None else (integer_column,)
+        return header + "".join(_numeric_text(rows.reshape(-1, len(columns)), whole))
     out = io.StringIO()
     out.write(header)
     for row in rows:
@@ -189,13 +213,14 @@ def _profiles_text(pulls_mm, points, holes: dict, normals, extra: dict) -> str:
     the row template, the other cells formatted by one ``%`` operation."""
     n_p, n1 = points.shape[:2]
     per_row = 3 * (2 + len(holes)) + len(extra)
-    line = ",".join([_G] * per_row) + "\n"
+    parts = [points, *holes.values(), normals, *(np.repeat(np.asarray(v, float)[:, None, None], n1, 1)
+                                                  for v in extra.values())]
+    cells = np.concatenate(parts, axis=2) + 0.0
+    line = ",".join([_cell_format(cells)] * per_row) + "\n"
     block = "".join(f"%s,{k}," + line for k in range(n1))
     values = np.empty((n_p, n1, 1 + per_row), dtype=object)
     values[:, :, 0] = np.array([_format(p) for p in np.asarray(pulls_mm, float).tolist()], dtype=object)[:, None]
-    parts = [points, *holes.values(), normals, *(np.repeat(np.asarray(v, float)[:, None, None], n1, 1)
-                                                  for v in extra.values())]
-    values[:, :, 1:] = np.concatenate(parts, axis=2) + 0.0
+    values[:, :, 1:] = cells
     return (block * n_p) % tuple(values.ravel().tolist())
 
 
@@ -292,12 +317,12 @@ class SweepTables:
         OutputError
             With ``parallel``, the writing process could not write.
         """
-        extra = extra or {}
+        extra, flags = extra or {}, flags or {}
         pulls = np.asarray(pulls_mm, float)
         table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values(),
-                                 *(np.asarray(v, dtype=float) for v in (flags or {}).values())])
+                                 *(np.asarray(v, dtype=float) for v in flags.values())])
         done = 0
-        for text in _numeric_text(table):
+        for text in _numeric_text(table, range(table.shape[1] - len(flags), table.shape[1])):
             if labels:  # text cells after the numbers, row by row (rod sweeps: thousands of rows at most)
                 rows = text.splitlines()
                 cells = zip(*(np.asarray(v)[done:done + len(rows)].tolist() for v in labels.values()), strict=True)
