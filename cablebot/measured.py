@@ -5,6 +5,9 @@ both kinds of file, so both give the same messages for the same mistakes."""
 from __future__ import annotations
 
 import csv
+import io
+import re
+from array import array
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,6 +22,13 @@ TARGET = ("disk", "x_mm", "y_mm", "z_mm")
 #: registration and the errors overflow or lose every digit a robot needs (a double holds about
 #: 1e-7 mm at 1e9 mm).
 MAX_MM = 1e9
+#: Largest measured or target file read, and longest line: reading stops there, so a path to a
+#: device (/dev/zero) or to a file that is not a table fails at once, in bounded memory.
+MAX_FILE_BYTES = 64 * 2**20
+MAX_LINE_BYTES = 64 * 2**10
+#: A number as a person types it (the rule of the command-line options): ASCII digits, one
+#: optional point and exponent. float() would also take '1_0', full-width digits and 'nan'.
+PLAIN_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -59,14 +69,52 @@ class Measured:
 
 def _number(text: str, source: str, line: int, field: str) -> float:
     shown = text.strip() if len(text) <= 40 else text.strip()[:40] + "..."
-    try:
-        value = float(text)
-    except ValueError:
-        raise InputError(f"{shown!r} is not a number", source=source, line=line, field=field) from None
-    if not abs(value) <= MAX_MM:  # also NaN
+    if not PLAIN_NUMBER.fullmatch(text.strip()):
+        if text.strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
+            raise InputError(f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)", source=source,
+                             line=line, field=field)
+        raise InputError(f"{shown!r} is not a number (plain ASCII digits, such as 12.5 or 1e-3)", source=source,
+                         line=line, field=field)
+    value = float(text)
+    if not abs(value) <= MAX_MM:
         raise InputError(f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)", source=source,
                          line=line, field=field)
     return value
+
+
+def _text(path: Path, source: str) -> str:
+    """The file's text, read with bounds (a device such as /dev/zero, or a file that is not a
+    table, fails at once instead of filling memory); a UTF-8 byte-order mark is dropped."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise InputError("no such file", source=source) from None
+    except IsADirectoryError:
+        raise InputError("is a folder, not a CSV file", source=source) from None
+    except OSError as e:
+        raise InputError(f"cannot be read ({e})", source=source) from e
+    if len(data) > MAX_LINE_BYTES and b"\n" not in data[:MAX_LINE_BYTES + 1] and b"\r" not in data[:MAX_LINE_BYTES + 1]:
+        raise InputError(f"no line break in the first {MAX_LINE_BYTES // 1024} KiB: not a CSV table", source=source,
+                         line=1)
+    if len(data) > MAX_FILE_BYTES:
+        raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: too big for a table of measured points "
+                         f"(about {MAX_FILE_BYTES // 40:,} rows)", source=source)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        raise InputError(f"cannot be read (not UTF-8 text: {e.reason} at byte {e.start})", source=source,
+                         line=line) from e
+
+
+def _lines(text: str, source: str):
+    """The file's lines (any line ending), each at most MAX_LINE_BYTES characters."""
+    for number, line in enumerate(io.StringIO(text, newline=None), start=1):
+        if len(line) > MAX_LINE_BYTES:
+            raise InputError(f"the line is longer than {MAX_LINE_BYTES // 1024} KiB: not a CSV table of numbers",
+                             source=source, line=number)
+        yield line
 
 
 def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
@@ -76,22 +124,22 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
 
     Returns the table (R, c) of those columns in that order, the file line of every row (R,),
     and the names of the columns read. A UTF-8 byte-order mark (as spreadsheets write) is
-    allowed; blank lines are skipped. Raises InputError naming the file, the line and the column.
+    allowed; blank lines are skipped. Raises InputError naming the file, the line and the
+    column: a repeated column, a row with more or fewer values than the header, a number that is
+    not plain ASCII (``1_0``, full-width digits), a file past the size or line-length bounds.
     """
     path = Path(path)
     source = str(path)
+    rows = csv.reader(_lines(_text(path, source), source))
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputError("no such file", source=source) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, not a CSV file", source=source) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot be read ({e})", source=source) from e
-    rows = list(csv.reader(text.splitlines()))
-    if not rows or not any(cell.strip() for cell in rows[0]):
+        header = [h.strip() for h in next(rows, [])]
+    except csv.Error as e:
+        raise InputError(f"not a CSV table ({e})", source=source, line=1) from None
+    if not any(header):
         raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
-    header = [h.strip() for h in rows[0]]
+    repeated = sorted({h for h in header if h and header.count(h) > 1})
+    if repeated:
+        raise InputError(f"column {repeated[0]} is given twice: which one is meant?", source=source, line=1)
     missing = [c for c in columns if c not in header]
     if missing:
         raise InputError(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
@@ -101,16 +149,20 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
         raise InputError(f"give all three cable columns ({', '.join(optional)}) or none", source=source, line=1)
     names = list(columns) + (list(optional) if all(has) and optional else [])
     where = [header.index(c) for c in names]
-    values, lines = [], []
-    for number, row in enumerate(rows[1:], start=2):
-        if not any(cell.strip() for cell in row):
-            continue
-        if len(row) < len(header):
-            raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=number)
-        values.append([_number(row[i], source, number, c) for c, i in zip(names, where, strict=True)])
-        lines.append(number)
-    table = np.array(values, dtype=float).reshape(len(values), len(names))
-    return table, np.array(lines, dtype=int), names
+    values, lines = array("d"), array("q")
+    line = rows.line_num + 1  # where the next row starts (a quoted cell can span lines)
+    try:
+        for row in rows:
+            if any(cell.strip() for cell in row):
+                if len(row) != len(header):
+                    raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=line)
+                values.extend(_number(row[i], source, line, c) for c, i in zip(names, where, strict=True))
+                lines.append(line)
+            line = rows.line_num + 1
+    except csv.Error as e:
+        raise InputError(f"not a CSV table ({e})", source=source, line=line) from None
+    table = np.frombuffer(values, dtype=float).reshape(len(lines), len(names)).copy()
+    return table, np.frombuffer(lines, dtype=np.int64).astype(int), names
 
 
 def _whole(value: float, source: str, line: int, field: str, what: str) -> int:

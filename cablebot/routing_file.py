@@ -35,7 +35,9 @@ MAX_FILE_BYTES = 2**20
 _KEY_ALIASES = {"length": "L0", "l0": "L0", "backbone_length": "L0", "segments": "n", "disks": "n",
                 "radius": "a", "hole_radius": "a", "hole_count": "holes", "angles": "phi"}
 _SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
-_NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$")
+#: YAML's number forms in ASCII digits (``_`` groups digits, as YAML 1.1 allows); float() would
+#: also read full-width and other Unicode digits.
+_NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$", re.ASCII)
 
 
 @dataclass(frozen=True)

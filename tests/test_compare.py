@@ -108,6 +108,14 @@ BROKEN = [
     ("pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm\n0,1,0,0,0,1\n", ":1: give all three cable columns"),
     ("pull_mm,disk,x_mm,y_mm,z_mm\n", ":1: no measurements (only a header)"),
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,1,0,0\n", ":2: 4 values, the header has 5"),
+    # the rule of the options: plain ASCII numbers (float() reads 1_0 as 10 and full-width digits)
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n1_0,9,0,0,180\n", ":2: pull_mm: '1_0' is not a number"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,\uff11\uff18\uff10\n", ":2: z_mm: '\uff11\uff18\uff10' is not a number"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,\u0669,0,0,180\n", ":2: disk: '\u0669' is not a number"),  # Arabic-Indic 9
+    ("pull_mm,disk,x_mm,y_mm,z_mm,x_mm\n0,9,0,0,180,55\n", ":1: column x_mm is given twice"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,180,1,2,3\n", ":3: 8 values, the header has 5"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,\"1\n2\"\n", ":3: z_mm: '1\\n2' is not a number"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0," + "1" * 70_000 + ",180\n", ":2: the line is longer than 64 KiB"),
 ]
 
 
@@ -138,3 +146,33 @@ def test_compare_command(tmp_path):
     assert lines[0].startswith("pull_mm,disk,point,x_mm,y_mm,z_mm,model_x_mm,model_y_mm,model_z_mm,error_mm")
     assert len(lines) == 61 and ",cable," in lines[-1]
     assert (tmp_path / "out" / "compare.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_file_with_no_line_break_is_refused_in_bounded_memory(tmp_path):
+    """A path to /dev/zero (no newline, no end) was read whole: all memory, then the OOM killer.
+    Run in a child with a 1 GiB address-space limit and a timeout, so a regression fails here
+    instead of taking the machine."""
+    import subprocess
+    import sys
+
+    (tmp_path / "r.yaml").write_text(YAML)
+    os.symlink("/dev/zero", tmp_path / "zero.csv")
+    limit = "import resource; resource.setrlimit(resource.RLIMIT_AS, (2**30, 2**30)); "
+    for args in (["compare", "r.yaml", "zero.csv", "-o", "cz"], ["design", "r.yaml", "--target", "zero.csv"]):
+        code = limit + f"import sys; sys.argv = ['cablebot', *{args!r}]; from cablebot.cli import main; main()"
+        r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2, r.stderr[-2000:]
+        assert r.stderr.splitlines() == ["error: zero.csv:1: no line break in the first 64 KiB: not a CSV table"]
+    assert not (tmp_path / "cz").exists()
+
+
+def test_a_file_past_the_size_bound_is_refused(tmp_path, monkeypatch):
+    import cablebot.measured as measured
+
+    monkeypatch.setattr(measured, "MAX_FILE_BYTES", 1000)
+    path = tmp_path / "m.csv"
+    path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 100)
+    with pytest.raises(InputError, match=r"m\.csv: is larger than "):
+        load_measured(path)
+    path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 50)
+    assert len(load_measured(path).pulls_mm) == 50

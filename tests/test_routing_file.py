@@ -23,6 +23,7 @@ BROKEN = {
     "duplicate_key.yaml": ":5: robot.a: repeated key (first given on line 4)",
     "not_a_number.yaml": ":4: robot.a: 'eight' is not a number",
     "quoted_number.yaml": ":4: robot.a: '8' is not a number",
+    "full_width_digits.yaml": ":4: robot.a: '\uff18' is not a number",  # float() reads it as 8
     "nan_value.yaml": ":2: robot.L0: .nan is not a finite number",
     "infinite_value.yaml": ":4: robot.a: .inf is not a finite number",
     "negative_length.yaml": ":2: robot.L0: -180 is not positive (a length in mm, > 0)",
