@@ -6,30 +6,43 @@ The Python API::
     robot = Robot(L0=180, n=9, a=8, holes=12)
     profile = solve(robot, robot.routing(30), pull_mm=10)
     profile.points  # (n+1, 3) backbone points, mm
+
+Every name is imported on first use: ``import cablebot`` imports nothing else, so that the
+``cablebot`` command can handle Ctrl-C from its first line (cablebot/entry.py), before numpy.
 """
 
-from typing import TYPE_CHECKING, Any
-
-from .errors import CablebotError, InputError, SolverError, UnreachablePullError
-from .kinematics import Profile, Sweep, max_pull, solve, solve_pulls
-from .model import Robot, Routing, cable_segment_lengths
-from .segment import SolverOptions
-
+#: False when run; type checkers take it as true (``typing`` is not imported: it costs start-up).
+TYPE_CHECKING = False
 if TYPE_CHECKING:  # what _LAZY imports on first use, for type checkers and IDEs (a test keeps the two equal)
     from .cables import Cable, CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
+    from .errors import CablebotError, InputError, SolverError, UnreachablePullError
+    from .kinematics import Profile, Sweep, max_pull, solve, solve_pulls
     from .mechanics import RodProfile, contrast, solve_rod, solve_rod_pulls
+    from .model import Robot, Routing, cable_segment_lengths
+    from .segment import SolverOptions
 
-#: Imported on first use, so that ``import cablebot`` (and ``cablebot solve``) stays lean.
+#: Every public name and the module it comes from, imported on first use.
 _LAZY = {name: "cables" for name in ("Cable", "CablesProfile", "ConflictingPullsError", "solve_cables",
                                      "solve_cables_many")}
+_LAZY |= {name: "errors" for name in ("CablebotError", "InputError", "SolverError", "UnreachablePullError")}
+_LAZY |= {name: "kinematics" for name in ("Profile", "Sweep", "max_pull", "solve", "solve_pulls")}
 _LAZY |= {name: "mechanics" for name in ("RodProfile", "contrast", "solve_rod", "solve_rod_pulls")}
+_LAZY |= {name: "model" for name in ("Robot", "Routing", "cable_segment_lengths")}
+_LAZY |= {"SolverOptions": "segment"}
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> object:
     if name in _LAZY:
         import importlib
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value  # found once: later lookups do not come here
+        return value
     raise AttributeError(f"module 'cablebot' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __version__ = "0.1.0"

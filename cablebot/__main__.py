@@ -1,5 +1,5 @@
-"""``python -m cablebot``: the command line."""
+"""``python -m cablebot``: the command line (cablebot/entry.py)."""
 
-from .cli import main
+from .entry import main
 
 main()

@@ -25,7 +25,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import CablebotError, InputError
+from ..errors import CablebotError, InputError, interruption, raise_terminated
 from .group import CablebotGroup, err, print_error
 
 app = typer.Typer(
@@ -121,15 +121,6 @@ ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", parser=posi
                                           help="Mechanics model: elements per segment.")]
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the program is, so that it unwinds like Ctrl-C: every temporary
-    file and folder is removed on the way out."""
-
-
-def _terminate(signum, frame):
-    raise Terminated
-
-
 #: The running command's name and options, for run.json (set by ``clean_errors``).
 current_run: contextvars.ContextVar[dict | None] = contextvars.ContextVar("current_run", default=None)
 
@@ -160,7 +151,7 @@ def clean_errors(command):
 
         current_run.set({"command": command.__name__.rstrip("_"), "options": kwargs})
         try:
-            old = signal.signal(signal.SIGTERM, _terminate)
+            old = signal.signal(signal.SIGTERM, raise_terminated)
         except ValueError:  # not the main thread: leave signals alone
             old = None
         try:
@@ -175,10 +166,8 @@ def clean_errors(command):
                   "too small for this command", 1)
         except MemoryError:
             _fail("out of memory: this input needs more memory than the machine has; try fewer pulls or elements", 1)
-        except Terminated:
-            _fail("terminated: no file was left half-written", 143)
-        except KeyboardInterrupt:
-            _fail("interrupted: no file was left half-written", 130)
+        except KeyboardInterrupt as e:  # Ctrl-C, or SIGTERM (errors.Terminated)
+            _fail(*interruption(e))
         finally:
             if old is not None:
                 signal.signal(signal.SIGTERM, old)

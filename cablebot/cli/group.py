@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 import sys
+from contextlib import contextmanager
 from typing import Any
 
 from typer.core import TyperGroup, TyperOption
@@ -126,6 +127,36 @@ class CablebotGroup(TyperGroup):
                 param_decls=["-q", "--quiet"], is_flag=True, expose_value=False, is_eager=True,
                 callback=_set_quiet, help="No summary on stderr; errors are still shown."))
 
+    def make_context(self, *args: Any, **kwargs: Any) -> Any:
+        """Click's make_context (the group's parsing), a Ctrl-C in it carried past Click.
+
+        Parameters
+        ----------
+        *args, **kwargs
+            As Click's ``Group.make_context``.
+
+        Returns
+        -------
+        click.Context
+        """
+        with _interrupt_passes():
+            return super().make_context(*args, **kwargs)
+
+    def invoke(self, ctx: Any) -> Any:
+        """Click's invoke (a command's own parsing, then the command), a Ctrl-C carried past Click.
+
+        Parameters
+        ----------
+        ctx : click.Context
+
+        Returns
+        -------
+        object
+            The command's result.
+        """
+        with _interrupt_passes():  # a command's parsing runs before its own error handler
+            return super().invoke(ctx)
+
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         """Click's main, with a usage error as one ``error:`` line and its exit code.
 
@@ -140,10 +171,12 @@ class CablebotGroup(TyperGroup):
             Without ``standalone_mode``, Click's result; otherwise it exits.
         """
         err.quiet = False
-        if not standalone_mode:
-            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
         try:
+            if not standalone_mode:
+                return super().main(args, prog_name, complete_var, standalone_mode, **extra)
             code = super().main(args, prog_name, complete_var, False, **extra)
+        except _Interrupted as e:  # to the entry point (or the caller), which says so in one line
+            raise e.interrupt from None
         except click.exceptions.NoArgsIsHelpError as e:  # the help is shown: nothing is wrong to say
             if e.message.strip():
                 click.echo(e.message, err=True)
@@ -154,6 +187,24 @@ class CablebotGroup(TyperGroup):
             print_error(_usage_line(e))
             code = e.exit_code
         sys.exit(code if isinstance(code, int) else 0)
+
+
+class _Interrupted(BaseException):
+    """A Ctrl-C (or SIGTERM) carried past Click, which would turn it into a silent exit 130."""
+
+    def __init__(self, interrupt: KeyboardInterrupt) -> None:
+        super().__init__()
+        self.interrupt = interrupt
+
+
+@contextmanager
+def _interrupt_passes():
+    try:
+        yield
+    except _Interrupted:
+        raise
+    except KeyboardInterrupt as e:
+        raise _Interrupted(e) from None
 
 
 def _usage_line(e: click.exceptions.ClickException) -> str:

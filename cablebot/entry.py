@@ -1,0 +1,50 @@
+"""The ``cablebot`` command's entry point (and ``python -m cablebot``'s): signals handled from
+its first line.
+
+Importing numpy, Typer and the commands takes about 0.15 s; a Ctrl-C (SIGINT) or a SIGTERM in
+that time, or at any later moment outside a command, ends the run as one inside a command does:
+one ``error:`` line on stderr and exit 130 (SIGINT) or 143 (SIGTERM), never a traceback. This
+module imports nothing, and ``cablebot/__init__.py`` nothing of size: everything else, even
+``signal``, is imported inside ``main``'s ``try``. What runs before it is the interpreter's own
+start-up (and the launcher's ``import re``, a few ms): a SIGTERM there ends the process at once
+with nothing printed; a Ctrl-C there is Python's own traceback, which no package can prevent.
+"""
+
+
+def main() -> None:
+    """Run the command line with SIGINT and SIGTERM handled from the start.
+
+    Raises
+    ------
+    SystemExit
+        Always: the command's exit code, 130 after Ctrl-C, 143 after SIGTERM.
+    """
+    try:
+        import signal
+
+        from .errors import raise_terminated
+
+        signal.signal(signal.SIGTERM, raise_terminated)  # (SIGINT already raises KeyboardInterrupt)
+        from .cli import main as run
+
+        run()
+    except KeyboardInterrupt as e:  # errors.Terminated (SIGTERM) is one too
+        _stop(e)
+
+
+def _stop(interrupt: KeyboardInterrupt) -> None:
+    """The one line of an interrupted run; a second signal cannot cut it short."""
+    import signal
+    import sys
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+    from .errors import interruption
+
+    message, code = interruption(interrupt)
+    try:
+        sys.stderr.write(f"error: {message}\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):  # stderr closed: the exit code still says it
+        pass
+    raise SystemExit(code)
