@@ -172,11 +172,12 @@ def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None
 def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
     if isinstance(value, yaml.ScalarNode):
         # a path to a file that holds `robot:`, relative to this file
-        target = (reader.path.parent / value.value).resolve()
         shown = str(Path(reader.shown).parent / value.value)
-        if not target.is_file():
-            raise reader.error(value, "robot", f"robot file {value.value!r} does not exist "
-                                               f"(looked for {shown})")
+        problem = _not_a_file(reader.path.parent / value.value)
+        if problem:
+            looked = f" (looked for {shown})" if len(shown) <= 200 and shown.isprintable() else ""
+            raise reader.error(value, "robot", f"robot file {_shown(value.value)} {problem}{looked}")
+        target = (reader.path.parent / value.value).resolve()
         inner = _Reader(target, shown)
         top = inner.mapping(inner.compose(), "", ("robot", "name", "description"))
         if "robot" not in top:
@@ -376,6 +377,23 @@ def _shown(text, limit: int = 60) -> str:
     """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes)."""
     text = str(text)
     return repr(text) if len(text) <= limit else repr(text[:limit]) + f" ... ({len(text):,} characters)"
+
+
+def _not_a_file(path: Path) -> str | None:
+    """Why ``path`` cannot be read as a robot file (a folder, a device, a name no file can have), or None."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except ValueError:  # os.stat's own refusal: a NUL character
+        return "cannot be a file name (it holds a NUL character)"
+    except FileNotFoundError:
+        return "does not exist"
+    except OSError as e:  # a name too long for the file system, a loop of links, no permission
+        return f"cannot be read ({e.strerror or e})"
+    if stat.S_ISDIR(mode):
+        return "is a folder, not a file"
+    return None if stat.S_ISREG(mode) else "is not a regular file (a device, a pipe or a socket)"
 
 
 def _exact(value: float) -> str:

@@ -83,12 +83,13 @@ class FigureTarget:
         from ..plotting import FIGURE_FORMATS, figure_format
 
         given = Path(given or default)
-        self.fmt = figure_format(given, formats or FIGURE_FORMATS, field=f"option {option}")
+        self.field = f"option {option}"
+        self.fmt = figure_format(given, formats or FIGURE_FORMATS, field=self.field)
         self.inputs = list(inputs)
         self.inside = given.parent == Path(".")
         self.name, self.path = given.name, given  # the name in the folder's set, or its own path
         if not self.inside:
-            file_target(given, self.inputs)
+            file_target(given, self.inputs, self.field)
 
     def owned(self) -> tuple[str, ...]:
         """The folder's file it adds to the set (none when written elsewhere).
@@ -114,7 +115,7 @@ class FigureTarget:
         from ..output import open_output
 
         with (out.open(self.name, binary=True) if self.inside else
-              open_output(self.path, binary=True, inputs=self.inputs)) as f:
+              open_output(self.path, binary=True, inputs=self.inputs, field=self.field)) as f:
             yield f
 
     def shown(self, folder: Path) -> str:

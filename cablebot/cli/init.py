@@ -33,11 +33,11 @@ def init(
     Example: cablebot init mine && cablebot solve mine.yaml -d 10
     """
     from ..examples import STARTERS, starter_name, starter_text
-    from ..output import write_text
+    from ..output import file_target, write_text
 
     name = starter_name(name)
     target = output or f"{name}.yaml"
-    if target != "-" and Path(target).exists():
+    if file_target(target) is not None and Path(target).exists():  # (file_target: not a folder, a name that can be)
         raise InputError("exists: not overwritten (remove it, or give another NAME or -o PATH)", source=target)
     write_text(target, starter_text(name, robot.value, None if target == "-" else Path(target).name))
     if target != "-":

@@ -35,14 +35,34 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
-def _check_not_input(real: Path, shown: str, inputs: Iterable) -> None:
+def _check_not_input(real: Path, shown: str, inputs: Iterable, field: str) -> None:
     for given in inputs:
         if given is not None and _same_file(real, Path(given)):
             raise InputError(f"{shown} is the input file {given}: writing it would destroy the input; give another "
-                             "output", field="option -o")
+                             "output", field=field)
 
 
-def file_target(path, inputs: Iterable = ()) -> Path | None:
+def _shown(path, limit: int = 80) -> str:
+    """A path for a message, its middle cut when long (a name can be thousands of characters)."""
+    text = str(path)
+    return text if len(text) <= limit else f"{text[:limit // 2]}...{text[-limit // 2:]} ({len(text):,} characters)"
+
+
+def _mode(real: Path, path, field: str, kind: str) -> int:
+    """``real``'s st_mode, 0 when it does not exist yet (or a parent is a file: said on writing).
+
+    An output path that cannot even be looked up (a name longer than the file system takes, a
+    loop of links) is an InputError naming ``path`` as given.
+    """
+    try:
+        return os.stat(real).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return 0
+    except OSError as e:
+        raise InputError(f"{_shown(path)}: cannot be {kind} here ({e.strerror or e})", field=field) from None
+
+
+def file_target(path, inputs: Iterable = (), field: str = "option -o") -> Path | None:
     """Check a single-file output before any work.
 
     Parameters
@@ -51,6 +71,8 @@ def file_target(path, inputs: Iterable = ()) -> Path | None:
         The output, ``-`` for stdout.
     inputs : iterable of paths, optional
         The command's input files, which the output must not be.
+    field : str, optional
+        The option that gave it, for the error (``option --figure``).
 
     Returns
     -------
@@ -60,15 +82,14 @@ def file_target(path, inputs: Iterable = ()) -> Path | None:
     Raises
     ------
     InputError
-        ``path`` is a folder or one of the inputs (field ``option -o``).
+        ``path`` is a folder or one of the inputs, or its name cannot be a file's (too long).
     """
     if _is_stdout(path):
         return None
     real = Path(os.path.realpath(path))
-    if real.is_dir():
-        raise InputError(f"{path} is a folder; give a file name (for example {Path(path) / 'out.csv'})",
-                         field="option -o")
-    _check_not_input(real, str(path), inputs)
+    if stat.S_ISDIR(_mode(real, path, field, "a file")):
+        raise InputError(f"{path} is a folder; give a file name (for example {Path(path) / 'out.csv'})", field=field)
+    _check_not_input(real, str(path), inputs, field)
     return real
 
 
@@ -123,7 +144,7 @@ def _cannot(path, e: OSError) -> OutputError:
 
 
 @contextmanager
-def open_output(path, binary: bool = False, inputs: Iterable = ()):
+def open_output(path, binary: bool = False, inputs: Iterable = (), field: str = "option -o"):
     """Open ``path`` for writing a result; ``-`` is stdout (see the module docstring).
 
     On success the file is complete; after an error or an interrupt a regular target keeps its
@@ -135,6 +156,8 @@ def open_output(path, binary: bool = False, inputs: Iterable = ()):
     binary : bool, optional
     inputs : iterable of paths, optional
         The command's input files, which the output must not be.
+    field : str, optional
+        The option that gave it, for the errors.
 
     Yields
     ------
@@ -151,12 +174,12 @@ def open_output(path, binary: bool = False, inputs: Iterable = ()):
     if _is_stdout(path):
         stream = sys.stdout.buffer if binary else sys.stdout
         if binary and sys.stdout.isatty():
-            raise InputError("-o - would write binary image data to the terminal; redirect it (> file.png) "
-                             "or give a file", field="option -o")
+            raise InputError("- would write binary image data to the terminal; redirect it (> file.png) "
+                             "or give a file", field=field)
         yield stream
         stream.flush()
         return
-    real = file_target(path, inputs)
+    real = file_target(path, inputs, field)
     assert real is not None  # stdout was handled above
     try:
         real.parent.mkdir(parents=True, exist_ok=True)

@@ -20,13 +20,14 @@ import fnmatch
 import os
 import shutil
 import signal
+import stat
 from collections.abc import Iterable
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from .files import _cannot, _is_stdout, _leftovers, _remove, _temp_name
+from .files import _cannot, _is_stdout, _leftovers, _mode, _remove, _temp_name
 
 _AT_FDCWD = -100
 _RENAME_EXCHANGE = 2
@@ -115,7 +116,8 @@ def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
         raise InputError("this command writes a folder of files, not one stream: '-' (stdout) cannot be its "
                          "output; give a folder", field="option -o")
     real = Path(os.path.realpath(path))
-    if real.exists() and not real.is_dir():
+    mode = _mode(real, path, "option -o", "a folder")  # 0: a new folder
+    if mode and not stat.S_ISDIR(mode):
         raise InputError(f"{path} is a file; this command writes a folder (give a folder name)", field="option -o")
     cwd = Path(os.path.realpath(os.getcwd()))
     if real == cwd or real in cwd.parents:
