@@ -4,10 +4,11 @@ its first line.
 Importing numpy, Typer and the commands takes about 0.15 s; a Ctrl-C (SIGINT) or a SIGTERM in
 that time, or at any later moment outside a command, ends the run as one inside a command does:
 one ``error:`` line on stderr and exit 130 (SIGINT) or 143 (SIGTERM), never a traceback. This
-module imports nothing, and ``cablebot/__init__.py`` nothing of size: everything else, even
-``signal``, is imported inside ``main``'s ``try``. What runs before it is the interpreter's own
-start-up (and the launcher's ``import re``, a few ms): a SIGTERM there ends the process at once
-with nothing printed; a Ctrl-C there is Python's own traceback, which no package can prevent.
+module imports nothing, and ``cablebot/__init__.py`` nothing of size: everything else is
+imported inside ``main``'s ``try``, after the SIGTERM handler (about a millisecond in). What
+runs before is the interpreter's own start-up (and the launcher's ``import re``, a few ms): a
+SIGTERM there ends the process at once with nothing printed; a Ctrl-C there is Python's own
+traceback, which no package can prevent.
 """
 
 
@@ -20,11 +21,11 @@ def main() -> None:
         Always: the command's exit code, 130 after Ctrl-C, 143 after SIGTERM.
     """
     try:
-        import signal
+        import _signal  # signal's C part: the module itself imports enum first (a few ms)
 
         from .errors import raise_terminated
 
-        signal.signal(signal.SIGTERM, raise_terminated)  # (SIGINT already raises KeyboardInterrupt)
+        _signal.signal(_signal.SIGTERM, raise_terminated)  # (SIGINT already raises KeyboardInterrupt)
         from .cli import main as run
 
         run()

@@ -31,10 +31,23 @@ def stopped(tmp_path, sig, delay):
     p = subprocess.Popen([sys.executable, "-c", launcher(), *SWEEP], cwd=tmp_path, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, start_new_session=True)
     assert p.stdout.readline() == "go\n"
+    if sig == signal.SIGTERM:  # from its handler on (before it, the kernel's default: killed, nothing said)
+        handled(p.pid, sig)
     time.sleep(delay)
     p.send_signal(sig)
     out, err = p.communicate(timeout=60)
     return p.returncode, err
+
+
+def handled(pid, sig, timeout=30.0):
+    """Until process ``pid`` catches ``sig`` (Linux: its SigCgt mask in /proc)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        caught = next(line for line in Path(f"/proc/{pid}/status").read_text().splitlines()
+                      if line.startswith("SigCgt:"))
+        if int(caught.split()[1], 16) >> (sig - 1) & 1:
+            return
+        time.sleep(0.001)
 
 
 @pytest.mark.parametrize("sig,code,said", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
