@@ -21,7 +21,8 @@ def main() -> None:
         Always: the command's exit code, 130 after Ctrl-C, 143 after SIGTERM.
     """
     try:
-        import _signal  # signal's C part: the module itself imports enum first (a few ms)
+        # signal's C part: the module itself imports enum first (a few ms)
+        import _signal  # type: ignore[import-not-found, unused-ignore]
 
         from .errors import raise_terminated
 
