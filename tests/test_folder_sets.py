@@ -3,6 +3,7 @@ kill -9, at random moments, repeated), the folder holds the complete old set or 
 new one; SIGINT and SIGTERM leave nothing else behind, and the next run cleans up after kill -9.
 Real processes, real signals."""
 
+import json
 import os
 import random
 import signal
@@ -149,3 +150,47 @@ def test_an_error_while_building_leaves_the_old_set(tmp_path):
             out.write_text("tip.csv", "half")
             raise ZeroDivisionError
     assert (target / "tip.csv").read_text() == "old" and sorted(os.listdir(tmp_path)) == ["sw"]
+
+
+def cli(work, *args):
+    from typer.testing import CliRunner
+
+    from cablebot.cli import app
+
+    cwd = os.getcwd()
+    os.chdir(work)
+    try:
+        r = CliRunner().invoke(app, [str(a) for a in args])
+    finally:
+        os.chdir(cwd)
+    assert r.exit_code == 0, r.output
+    return r
+
+
+def test_a_new_set_drops_the_previous_runs_figure_of_another_name_not_the_users_files(tmp_path):
+    """A sweep with --figure fig.svg, then one without: the 0..20 mm figure must not stay beside
+    the 0..1 mm tables; a note of the user's stays, and so does a file of the previous run's set
+    that was changed after that run (it is the user's now)."""
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "sw", "--plot", "--figure", "fig.svg")
+    record = json.loads((tmp_path / "sw" / "run.json").read_text())
+    assert record["files"] == ["tip.csv", "profiles.csv", "fig.svg", "run.json"]
+    (tmp_path / "sw" / "note.txt").write_text("mine")
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "sw")
+    assert sorted(os.listdir(tmp_path / "sw")) == ["note.txt", "profiles.csv", "run.json", "tip.csv"]
+    assert json.loads((tmp_path / "sw" / "run.json").read_text())["files"] == ["tip.csv", "profiles.csv", "run.json"]
+
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "sw", "--plot", "--figure", "kept.svg")
+    kept = tmp_path / "sw" / "kept.svg"
+    later = (tmp_path / "sw" / "run.json").stat().st_mtime_ns + 10**9
+    os.utime(kept, ns=(later, later))  # edited by the user after the run
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "sw")
+    assert sorted(os.listdir(tmp_path / "sw")) == ["kept.svg", "note.txt", "profiles.csv", "run.json", "tip.csv"]
+
+
+def test_compare_drops_its_previous_figure_too(tmp_path):
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    (tmp_path / "m.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n")
+    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "mine.svg")
+    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c")
+    assert sorted(os.listdir(tmp_path / "c")) == ["compare.csv", "compare.png", "run.json"]

@@ -10,13 +10,16 @@ its old set sits beside it as ``.NAME.<pid>.old``. Every later write into the sa
 recovers from an interrupted run: it renames such an ``.old`` folder back when the folder is
 missing, and removes the temporaries of runs that are no longer alive. Files in the folder that
 the command does not write (a note of the user's) are carried over into the new set by hard
-link; a subfolder the command did not write makes it refuse the folder.
+link; a subfolder the command did not write makes it refuse the folder. The set's ``run.json``
+lists the files the run wrote (``files``), so that the next run drops them too when it does not
+write them again (a figure of a custom name), unless they were changed after that run.
 """
 
 from __future__ import annotations
 
 import ctypes
 import fnmatch
+import json
 import os
 import shutil
 import signal
@@ -198,11 +201,43 @@ class FolderWriter:
         return [str(self.shown / n) for n in self.names]
 
 
+#: The record of a run, in every set that has one (cli/common.run_json writes the rest of it).
+RUN_RECORD = "run.json"
+
+
+def _record_files(folder: Path, names: list[str]) -> None:
+    """Add ``files`` (every file of the set) to the set's run.json, if it has one."""
+    record = folder / RUN_RECORD
+    if RUN_RECORD not in names:
+        return
+    from .documents import json_text
+
+    document = json.loads(record.read_text(encoding="utf-8"))
+    document["files"] = list(dict.fromkeys(names))
+    record.write_text(json_text(document), encoding="utf-8")
+
+
+def _previous_run(old: Path) -> tuple[set[str], int]:
+    """The files the previous run wrote (its run.json's ``files``) and when it finished (ns)."""
+    record = old / RUN_RECORD
+    try:
+        if record.is_symlink() or record.stat().st_size > 2**20:
+            return set(), 0
+        files = json.loads(record.read_text(encoding="utf-8")).get("files", [])
+        return {f for f in files if isinstance(f, str)}, record.stat().st_mtime_ns
+    except (OSError, ValueError, AttributeError):  # no record, or not one cablebot wrote
+        return set(), 0
+
+
 def _carry_over(old: Path, new: Path, owned: tuple[str, ...]) -> None:
-    """The user's own files of the old folder, hard-linked (else copied) into the new set."""
+    """The user's own files of the old folder, hard-linked (else copied) into the new set: not
+    the files the command writes, nor those the previous run wrote and nobody changed since."""
+    previous, finished = _previous_run(old)
     for entry in os.scandir(old):
         if _owned(entry.name, owned) or os.path.lexists(new / entry.name):
             continue
+        if entry.name in previous and entry.stat(follow_symlinks=False).st_mtime_ns <= finished:
+            continue  # the previous run's own file (a figure of another name): it goes with its set
         if entry.is_symlink():
             os.symlink(os.readlink(entry.path), new / entry.name)
         elif entry.is_file(follow_symlinks=False):
@@ -264,7 +299,9 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
     except OSError as e:
         raise _cannot(shown, e) from e
     try:
-        yield FolderWriter(tmp, shown)
+        writer = FolderWriter(tmp, shown)
+        yield writer
+        _record_files(tmp, writer.names)
         with _signals_held():
             if target.is_dir():
                 _carry_over(target, tmp, owned)
