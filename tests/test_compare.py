@@ -176,3 +176,23 @@ def test_a_file_past_the_size_bound_is_refused(tmp_path, monkeypatch):
         load_measured(path)
     path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 50)
     assert len(load_measured(path).pulls_mm) == 50
+
+
+def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(tmp_path):
+    """compare --help's example ran without --register: 306 mm errors on a 180 mm robot, exit 0,
+    no word about it. The example now registers; without --register such errors are warned."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).parents[1]
+    text = " ".join(CliRunner().invoke(app, ["compare", "--help"]).stdout.split())
+    example = re.split(r"[│╭╰─]", text.split("Example: cablebot ")[1])[0].split()
+    assert "--register" in example
+    args = [str(root / a) if a.endswith((".yaml", ".csv")) else a for a in example[1:]]
+    warned = "add --register"
+    r = CliRunner().invoke(app, ["compare", *args, "-o", str(tmp_path / "a")])
+    assert r.exit_code == 0 and warned not in r.stderr, r.stderr
+    unregistered = [a for a in args if a != "--register"]
+    r = CliRunner().invoke(app, ["compare", *unregistered, "-o", str(tmp_path / "b")])
+    assert r.exit_code == 0 and warned in r.stderr
+    assert re.search(r"warning: the RMS error \(\d+ mm\) is more than 25% of the robot's length \(180 mm\)", r.stderr)

@@ -31,6 +31,37 @@ from .rod import FrictionOpt, UnloadingOpt, has_friction, needs_mechanics, with_
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.*", "run.json")  # the table and the figure in any format
 CONTRAST_FILES = ("contrast.*", "run.json")
+#: An RMS error above this share of L0 without --register: the points are most likely in the
+#: camera's coordinates (the paper's example file: 299 mm on a 180 mm robot), not the model's.
+UNREGISTERED_SHARE = 0.25
+
+
+def folder_opt(command: str):
+    """The -o option of a command that writes DIR/<command>.csv and its figure.
+
+    Parameters
+    ----------
+    command : str
+
+    Returns
+    -------
+    typing.Annotated type for Typer
+    """
+    return Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
+                                               help=f"Folder for {command}.csv and {command}.png. "
+                                                    f"Default outputs/<stem>_{command}/.")]
+
+
+def _targets(command: str, spec, output, figure, inputs, style_options):
+    """The folder, figure style, figure target and owned names of compare or contrast, checked
+    before any work."""
+    from ..output import folder_target
+
+    folder = output or Path("outputs") / f"{spec.stem}_{command}"
+    drawn = FigureTarget(figure, f"{command}.png", inputs=inputs)
+    owned = (*(COMPARE_FILES if command == "compare" else CONTRAST_FILES), *drawn.owned())
+    folder_target(folder, owned, inputs)
+    return folder, figure_style(*style_options), drawn, owned
 
 
 @app.command()
@@ -48,9 +79,7 @@ def compare(
                                               help="With several cables: the cable the measurement pulled (the "
                                                    "others free).")] = None,
     json_: JsonOpt = False,
-    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
-                                                help="Folder for compare.csv and compare.png. "
-                                                     "Default outputs/<stem>_compare/.")] = None,
+    output: folder_opt("compare") = None,  # type: ignore[valid-type]  # an Annotated made at import
     figure: figure_opt("compare.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     size: SizeOpt = Size.screen,
     dpi: DpiOpt = None,
@@ -70,12 +99,12 @@ def compare(
     With --model mechanics the elastic rod is the model (the file's friction, or --friction),
     and --fit fits the friction coefficient mu at the holes from the profiles at every pull.
 
-    Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --fit
+    Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --register --fit
     """
     from ..compare import compare as run_compare
     from ..compare import comparison_rows
     from ..measured import load_measured
-    from ..output import csv_text, document, folder_target, json_text, output_folder
+    from ..output import csv_text, document, json_text, output_folder
     from ..plotting import compare_figure
 
     spec = with_friction(load(routing_file), friction, unloading)
@@ -85,12 +114,9 @@ def compare(
         from ..compare import RodOptions
         check_elements(elements, spec.robot)
         rod = RodOptions(elements, unloading=unloading)
-    folder = output or Path("outputs") / f"{spec.stem}_compare"
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
-    style = figure_style(size, dpi, view, no_disks)
-    drawn = FigureTarget(figure, "compare.png", inputs=inputs.values())
-    owned = (*COMPARE_FILES, *drawn.owned())
-    folder_target(folder, owned, inputs.values())
+    folder, style, drawn, owned = _targets("compare", spec, output, figure, list(inputs.values()),
+                                           (size, dpi, view, no_disks))
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
     report = run_compare(spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables,
@@ -122,6 +148,10 @@ def compare(
         err.print(f"{routing_file}: cable {chosen.name} pulled, the others ({others}) free")
     _compare_table(report, str(measured_file))
     err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
+    rms = report.nominal.rms_error_mm
+    if not register and rms > UNREGISTERED_SHARE * spec.robot.L0:
+        err.print(f"warning: the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
+                  f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register", markup=False)
 
 
 def _compare_table(report, measured_name: str) -> None:
@@ -170,9 +200,7 @@ def contrast(
                                             show_default=False)],
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     json_: JsonOpt = False,
-    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
-                                                help="Folder for contrast.csv and contrast.png. "
-                                                     "Default outputs/<stem>_contrast/.")] = None,
+    output: folder_opt("contrast") = None,  # type: ignore[valid-type]  # an Annotated made at import
     figure: figure_opt("contrast.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     size: SizeOpt = Size.screen,
     dpi: DpiOpt = None,
@@ -189,15 +217,12 @@ def contrast(
     from rich.table import Table
 
     from ..mechanics import contrast as run_contrast
-    from ..output import csv_text, document, folder_target, json_text, output_folder
+    from ..output import csv_text, document, json_text, output_folder
     from ..plotting import profiles_figure
 
     spec = load(routing_file)
-    folder = output or Path("outputs") / f"{spec.stem}_contrast"
-    style = figure_style(size, dpi, view, no_disks)
-    drawn = FigureTarget(figure, "contrast.png", inputs=[routing_file])
-    owned = (*CONTRAST_FILES, *drawn.owned())
-    folder_target(folder, owned, [routing_file])
+    folder, style, drawn, owned = _targets("contrast", spec, output, figure, [routing_file],
+                                           (size, dpi, view, no_disks))
     if len(spec.cables) > 1 or spec.cables[0].end_disk is not None:
         raise InputError("contrast takes one cable fixed to the tip (this file has several cables or an end_disk); "
                          "solve it with --model kinematic and with --model mechanics instead", field="cables")
