@@ -13,41 +13,15 @@ from .errors import InputError, UnreachablePullError
 from .kinematics import max_pull, solve_pulls
 from .measured import Measured
 from .model import Robot, Routing
+from .registration import Registration, fit_registration, rigid_transform
+
+__all__ = ["Comparison", "PullLaw", "Registration", "Report", "RodOptions", "compare", "comparison_rows",
+           "rigid_transform"]
 
 #: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
 _NO_DEFLECTION_MM = 1e-3
 #: The largest friction coefficient a fit tries (a cable in a hole: 0.1 to 0.3; 2 is far past).
 _MAX_MU = 2.0
-
-
-@dataclass(frozen=True)
-class Registration:
-    """The rigid transform taking measured coordinates into the model's base frame:
-    model = rotation @ measured + translation_mm. ``basis`` says which points fixed it."""
-
-    rotation: np.ndarray
-    translation_mm: np.ndarray
-    basis: str
-
-    @property
-    def angle_deg(self) -> float:
-        """The rotation's angle, degrees."""
-        return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(self.rotation) - 1) / 2))))
-
-    def apply(self, points: np.ndarray) -> np.ndarray:
-        """Measured coordinates in the model's base frame.
-
-        Parameters
-        ----------
-        points : numpy.ndarray, shape (K, 3)
-            Measured points, mm.
-
-        Returns
-        -------
-        numpy.ndarray, shape (K, 3)
-            rotation @ point + translation_mm, mm.
-        """
-        return points @ self.rotation.T + self.translation_mm
 
 
 @dataclass(frozen=True)
@@ -155,28 +129,6 @@ class Report:
     fitted: Comparison | None
     registration: Registration | None
     sweeps: dict
-
-
-def rigid_transform(source: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation R and translation t minimising sum |R s + t - target|^2 (Kabsch).
-
-    Parameters
-    ----------
-    source, target : numpy.ndarray, shape (K, 3)
-        Matching points, mm.
-
-    Returns
-    -------
-    rotation : numpy.ndarray, shape (3, 3)
-        A proper rotation (det +1).
-    translation : numpy.ndarray, shape (3,)
-        mm.
-    """
-    cs, ct = source.mean(axis=0), target.mean(axis=0)
-    u, _, vt = np.linalg.svd((source - cs).T @ (target - ct))
-    d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
-    rotation = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    return rotation, ct - rotation @ cs
 
 
 def _stack(measured: Measured) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -322,7 +274,7 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     at_nominal = _model_points(model, pulls, disks, kinds, PullLaw(), limit)
     registration = None
     if register:
-        registration = _register(xyz, pulls, at_nominal[0], measured)
+        registration = fit_registration(xyz, pulls, at_nominal[0], measured.source)
         xyz = registration.apply(xyz)
     nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
     sweeps = {"nominal": sweep}
@@ -342,19 +294,6 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
 
 
-def _register(xyz, pulls, model_xyz, measured: Measured) -> Registration:
-    """The rigid transform of the measured points onto the model's: on the zero-pull points
-    when they fix it (not all on one line), else on all points."""
-    zero = pulls == 0
-    spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
-    use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
-        else (np.ones(len(xyz), bool), "all points")
-    if use.sum() < 3:
-        raise InputError("registration needs at least three measured points", source=measured.source)
-    rotation, shift = rigid_transform(xyz[use], model_xyz[use])
-    return Registration(rotation=rotation, translation_mm=shift, basis=basis)
-
-
 def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register: bool, fit: bool,
                  rod: RodOptions) -> Report:
     """compare() with the elastic rod: at the cables' friction (or ``rod.friction``) and, with
@@ -370,7 +309,7 @@ def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register:
                              pulls, disks, kinds, PullLaw(), math.inf)
 
     at_nominal = at(mu0)
-    registration = _register(xyz, pulls, at_nominal[0], measured) if register else None
+    registration = fit_registration(xyz, pulls, at_nominal[0], measured.source) if register else None
     if registration is not None:
         xyz = registration.apply(xyz)
     nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)

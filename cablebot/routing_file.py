@@ -1,16 +1,12 @@
 """Reading routing files (YAML): every problem reported as ``file:line: field: what is wrong``.
 
-The file is composed into YAML nodes, so every value keeps its line, and scalars are read
-from their own text: PyYAML's YAML 1.1 rules (``1e-3`` a string, ``017`` octal, ``12:30``
-base 60, ``no`` false) never reach the model. A repeated key is an error, not a silent
-overwrite.
+The file is read as YAML nodes by yaml_nodes._Reader (every value keeps its line; scalars are
+read from their own text, not by PyYAML's YAML 1.1 rules; a repeated key is an error); this
+module says what a routing file and a robot file hold, and writes one back.
 """
 
 from __future__ import annotations
 
-import difflib
-import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +16,7 @@ from .cables import Cable, check_cables, shared_hole
 from .errors import InputError
 from .loads import NO_LOADS, DiskForce, Loads
 from .model import Robot, Routing
+from .yaml_nodes import _build, _Reader, _shown
 
 TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")
 CABLE_KEYS = ("name", "start_hole", "phi", "end_disk", "friction")
@@ -28,16 +25,9 @@ LOAD_KEYS = ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2", "backbone_mass_g",
 ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
 ROUTING_KEYS = ("phi", "friction")
-#: Largest routing or robot file read: a routing file is a few lines; reading stops here, so a
-#: path to a huge file or a device (/dev/zero) fails at once.
-MAX_FILE_BYTES = 2**20
 #: Names people reach for, and the key they mean (for "did you mean" hints).
 _KEY_ALIASES = {"length": "L0", "l0": "L0", "backbone_length": "L0", "segments": "n", "disks": "n",
                 "radius": "a", "hole_radius": "a", "hole_count": "holes", "angles": "phi"}
-_SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
-#: YAML's number forms in ASCII digits (``_`` groups digits, as YAML 1.1 allows); float() would
-#: also read full-width and other Unicode digits.
-_NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$", re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -68,107 +58,6 @@ class RoutingFile:
         return self.path.stem
 
 
-class _Reader:
-    """Turns YAML nodes of one file into checked Python values, raising located errors."""
-
-    def __init__(self, path: Path, shown: str) -> None:
-        self.path = path
-        self.shown = shown
-
-    def error(self, node: yaml.Node | None, field: str | None, message: str) -> InputError:
-        line = node.start_mark.line + 1 if node is not None else None
-        return InputError(message, source=self.shown, line=line, field=field)
-
-    def compose(self) -> yaml.Node:
-        try:
-            with open(self.path, "rb") as f:
-                data = f.read(MAX_FILE_BYTES + 1)
-            if len(data) > MAX_FILE_BYTES:
-                raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: not a routing file (a routing file "
-                                 "is a short YAML text)", source=self.shown)
-            text = data.decode("utf-8")
-        except FileNotFoundError:
-            raise InputError("no such file", source=self.shown) from None
-        except IsADirectoryError:
-            raise InputError("is a folder, not a routing file", source=self.shown) from None
-        except (OSError, UnicodeDecodeError) as e:
-            raise InputError(f"cannot be read ({e})", source=self.shown) from e
-        try:
-            node = yaml.compose(text, Loader=yaml.SafeLoader)
-        except yaml.MarkedYAMLError as e:
-            mark = e.problem_mark or e.context_mark
-            line = mark.line + 1 if mark is not None else None
-            raise InputError(f"not valid YAML: {e.problem or e}", source=self.shown, line=line) from e
-        except yaml.YAMLError as e:
-            raise InputError(f"not valid YAML: {e}", source=self.shown) from e
-        if node is None:
-            raise InputError("the file is empty (expected robot: and routing:)", source=self.shown, line=1)
-        return node
-
-    def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
-        """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
-        if not isinstance(node, yaml.MappingNode):
-            kind = "a list" if isinstance(node, yaml.SequenceNode) else _shown(node.value)
-            raise self.error(node, field or None, f"expected a mapping of keys ({', '.join(allowed)}), got {kind}")
-        out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
-        for key_node, value_node in node.value:
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.value)
-            where = f"{field}.{key}" if field else key
-            if key in out:
-                first = out[key][0].start_mark.line + 1
-                raise self.error(key_node, where, f"repeated key (first given on line {first})")
-            if key not in allowed:
-                aliases = {k: v for k, v in _KEY_ALIASES.items() if v in allowed}
-                close = difflib.get_close_matches(key, [*allowed, *aliases], n=1)
-                if close:
-                    hint = f"; did you mean {aliases.get(close[0], close[0])!r}?"
-                else:
-                    hint = f" (known keys: {', '.join(allowed)})"
-                raise self.error(key_node, where, f"unknown key {key!r}{hint}")
-            out[key] = (key_node, value_node)
-        return out
-
-    def number(self, node: yaml.Node, field: str) -> float:
-        """A finite number from a plain scalar's own text."""
-        if not isinstance(node, yaml.ScalarNode):
-            raise self.error(node, field, "expected a number, got a list or mapping")
-        text = node.value.strip()
-        if node.style is None and text.lower() in _SPECIAL_FLOATS:
-            value = _SPECIAL_FLOATS[text.lower()]
-        elif node.style is None and _NUMBER.match(text):
-            value = float(text.replace("_", ""))
-        else:
-            raise self.error(node, field, f"{text!r} is not a number")
-        if not math.isfinite(value):
-            raise self.error(node, field, f"{text} is not a finite number")
-        return value
-
-    def text(self, node: yaml.Node, field: str) -> str:
-        if not isinstance(node, yaml.ScalarNode):
-            raise self.error(node, field, "expected text")
-        return node.value
-
-    def numbers(self, node: yaml.Node, field: str) -> tuple[list[float], list[yaml.Node]]:
-        """One number or a list of numbers, with the node of each."""
-        if isinstance(node, yaml.SequenceNode):
-            if not node.value:
-                raise self.error(node, field, "the list is empty (one angle per segment, or one for all)")
-            return [self.number(item, f"{field}[{i}]") for i, item in enumerate(node.value)], list(node.value)
-        return [self.number(node, field)], [node]
-
-
-def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
-    """Call ``make()``; an InputError it raises gets this file and the line of its field
-    (``rename`` maps the field the model names to the one in this file)."""
-    try:
-        return make()
-    except InputError as e:
-        field = rename(e.field) if rename else e.field
-        node = field_nodes.get(field or "")
-        line = node.start_mark.line + 1 if node is not None else None
-        raise InputError(e.message, source=reader.shown, line=line, field=field) from None
-
-
 def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
     if isinstance(value, yaml.ScalarNode):
         # a path to a file that holds `robot:`, relative to this file
@@ -178,7 +67,7 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
             looked = f" (looked for {shown})" if len(shown) <= 200 and shown.isprintable() else ""
             raise reader.error(value, "robot", f"robot file {_shown(value.value)} {problem}{looked}")
         target = (reader.path.parent / value.value).resolve()
-        inner = _Reader(target, shown)
+        inner = _Reader(target, shown, _KEY_ALIASES)
         top = inner.mapping(inner.compose(), "", ("robot", "name", "description"))
         if "robot" not in top:
             raise inner.error(None, "robot", "missing (a robot file holds a robot: mapping)").located(line=1)
@@ -325,7 +214,7 @@ def load_routing_file(path: str | Path) -> RoutingFile:
         The file is missing, not YAML, or wrong: the message is ``file:line: field: message``.
     """
     path = Path(path)
-    reader = _Reader(path, str(path))
+    reader = _Reader(path, str(path), _KEY_ALIASES)
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
     if "robot" not in top:
         raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1,
@@ -365,18 +254,12 @@ def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
         As ``load_routing_file``.
     """
     path = Path(path)
-    reader = _Reader(path, str(path))
+    reader = _Reader(path, str(path), _KEY_ALIASES)
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
     if "robot" not in top:
         raise InputError("missing (a robot file needs robot:)", source=str(path), line=1, field="robot")
     robot = _read_robot(reader, top["robot"][1], top["robot"][0])
     return robot, reader.text(top["name"][1], "name") if "name" in top else None
-
-
-def _shown(text, limit: int = 60) -> str:
-    """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes)."""
-    text = str(text)
-    return repr(text) if len(text) <= limit else repr(text[:limit]) + f" ... ({len(text):,} characters)"
 
 
 def _not_a_file(path: Path) -> str | None:

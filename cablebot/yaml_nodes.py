@@ -1,0 +1,138 @@
+"""YAML read as nodes, so that every value keeps its line: the located reader of routing and
+robot files (routing_file.py says what they hold).
+
+Scalars are read from their own text: PyYAML's YAML 1.1 rules (``1e-3`` a string, ``017`` octal,
+``12:30`` base 60, ``no`` false) never reach the model. A repeated key is an error, not a silent
+overwrite. Numbers are ASCII digits (``_`` may group them, as YAML allows).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from pathlib import Path
+
+import yaml
+
+from .errors import InputError
+
+#: Largest routing or robot file read: a routing file is a few lines; reading stops here, so a
+#: path to a huge file or a device (/dev/zero) fails at once.
+MAX_FILE_BYTES = 2**20
+_SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+#: YAML's number forms in ASCII digits (``_`` groups digits, as YAML 1.1 allows); float() would
+#: also read full-width and other Unicode digits.
+_NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$", re.ASCII)
+
+
+
+
+class _Reader:
+    """Turns YAML nodes of one file into checked Python values, raising located errors."""
+
+    def __init__(self, path: Path, shown: str, aliases: dict[str, str] | None = None) -> None:
+        self.path = path
+        self.shown = shown
+        self.aliases = aliases or {}  # names people reach for -> the key they mean, for hints
+
+    def error(self, node: yaml.Node | None, field: str | None, message: str) -> InputError:
+        line = node.start_mark.line + 1 if node is not None else None
+        return InputError(message, source=self.shown, line=line, field=field)
+
+    def compose(self) -> yaml.Node:
+        try:
+            with open(self.path, "rb") as f:
+                data = f.read(MAX_FILE_BYTES + 1)
+            if len(data) > MAX_FILE_BYTES:
+                raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: not a routing file (a routing file "
+                                 "is a short YAML text)", source=self.shown)
+            text = data.decode("utf-8")
+        except FileNotFoundError:
+            raise InputError("no such file", source=self.shown) from None
+        except IsADirectoryError:
+            raise InputError("is a folder, not a routing file", source=self.shown) from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise InputError(f"cannot be read ({e})", source=self.shown) from e
+        try:
+            node = yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.MarkedYAMLError as e:
+            mark = e.problem_mark or e.context_mark
+            line = mark.line + 1 if mark is not None else None
+            raise InputError(f"not valid YAML: {e.problem or e}", source=self.shown, line=line) from e
+        except yaml.YAMLError as e:
+            raise InputError(f"not valid YAML: {e}", source=self.shown) from e
+        if node is None:
+            raise InputError("the file is empty (expected robot: and routing:)", source=self.shown, line=1)
+        return node
+
+    def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+        """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
+        if not isinstance(node, yaml.MappingNode):
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else _shown(node.value)
+            raise self.error(node, field or None, f"expected a mapping of keys ({', '.join(allowed)}), got {kind}")
+        out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.value)
+            where = f"{field}.{key}" if field else key
+            if key in out:
+                first = out[key][0].start_mark.line + 1
+                raise self.error(key_node, where, f"repeated key (first given on line {first})")
+            if key not in allowed:
+                aliases = {k: v for k, v in self.aliases.items() if v in allowed}
+                close = difflib.get_close_matches(key, [*allowed, *aliases], n=1)
+                if close:
+                    hint = f"; did you mean {aliases.get(close[0], close[0])!r}?"
+                else:
+                    hint = f" (known keys: {', '.join(allowed)})"
+                raise self.error(key_node, where, f"unknown key {key!r}{hint}")
+            out[key] = (key_node, value_node)
+        return out
+
+    def number(self, node: yaml.Node, field: str) -> float:
+        """A finite number from a plain scalar's own text."""
+        if not isinstance(node, yaml.ScalarNode):
+            raise self.error(node, field, "expected a number, got a list or mapping")
+        text = node.value.strip()
+        if node.style is None and text.lower() in _SPECIAL_FLOATS:
+            value = _SPECIAL_FLOATS[text.lower()]
+        elif node.style is None and _NUMBER.match(text):
+            value = float(text.replace("_", ""))
+        else:
+            raise self.error(node, field, f"{text!r} is not a number")
+        if not math.isfinite(value):
+            raise self.error(node, field, f"{text} is not a finite number")
+        return value
+
+    def text(self, node: yaml.Node, field: str) -> str:
+        if not isinstance(node, yaml.ScalarNode):
+            raise self.error(node, field, "expected text")
+        return node.value
+
+    def numbers(self, node: yaml.Node, field: str) -> tuple[list[float], list[yaml.Node]]:
+        """One number or a list of numbers, with the node of each."""
+        if isinstance(node, yaml.SequenceNode):
+            if not node.value:
+                raise self.error(node, field, "the list is empty (one angle per segment, or one for all)")
+            return [self.number(item, f"{field}[{i}]") for i, item in enumerate(node.value)], list(node.value)
+        return [self.number(node, field)], [node]
+
+
+def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
+    """Call ``make()``; an InputError it raises gets this file and the line of its field
+    (``rename`` maps the field the model names to the one in this file)."""
+    try:
+        return make()
+    except InputError as e:
+        field = rename(e.field) if rename else e.field
+        node = field_nodes.get(field or "")
+        line = node.start_mark.line + 1 if node is not None else None
+        raise InputError(e.message, source=reader.shown, line=line, field=field) from None
+
+
+
+
+def _shown(text, limit: int = 60) -> str:
+    """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes)."""
+    text = str(text)
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + f" ... ({len(text):,} characters)"
