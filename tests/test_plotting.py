@@ -245,8 +245,8 @@ def test_animation_has_the_requested_frames(work):
     assert r.exit_code == 0, r.stderr
     assert Image.open(work / "movies" / "b.gif").n_frames == 3  # a path: written where it says
     names = sorted(p.name for p in (work / "sw").iterdir())
-    assert names == ["a.gif", "profiles.csv", "run.json", "tip.csv"]  # sweep.svg went with the old set; a.gif
-    # was named by hand: like a note of the user's, it is kept
+    assert names == ["profiles.csv", "run.json", "tip.csv"]  # sweep.svg and a.gif went with the old set: the
+    # old run.json lists them as that run's own files (a user's note would be kept)
 
 
 def test_animation_frames_differ_and_axes_stay(tmp_path):
