@@ -119,7 +119,8 @@ def slsqp() -> None:
     """A plain SLSQP on the same discretised energy and constraint (numerical gradients)."""
     from scipy.optimize import minimize
 
-    from cablebot.rod.discrete import Grid, Shape
+    from cablebot.rod.discrete import Grid
+    from cablebot.rod.shape import Shape
 
     routing = ROBOT.routing(ROUTINGS["mixed"])
     alpha = np.concatenate([[0.0], np.cumsum(routing.phi_rad)])

@@ -298,7 +298,7 @@ def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register:
                  rod: RodOptions) -> Report:
     """compare() with the elastic rod: at the cables' friction (or ``rod.friction``) and, with
     ``fit``, at the mu that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
-    from .rod.api import friction_coefficients
+    from .rod.model import friction_coefficients
 
     xyz, pulls, disks, kinds = _stack(measured)
     own = friction_coefficients(tuple(cables), rod.friction)

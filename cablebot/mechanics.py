@@ -21,8 +21,9 @@ from .cables import Cable
 from .errors import InputError
 from .kinematics import check_pulls
 from .model import Robot, Routing
-from .rod.api import DEFAULT_ELEMENTS, RodModel, RodProfile
-from .rod.solve import State
+from .rod.equations import State
+from .rod.model import DEFAULT_ELEMENTS, RodModel
+from .rod.profile import RodProfile
 
 __all__ = ["DEFAULT_ELEMENTS", "RodProfile", "contrast", "solve_rod", "solve_rod_pulls"]
 

@@ -11,7 +11,7 @@ from cablebot import Robot, SolverError
 from cablebot.cables import Cable
 from cablebot.loads import DiskForce, Loads
 from cablebot.rod import RodModel, solve_rod_cables, sweep_rod_cables
-from cablebot.rod.solve import Equations
+from cablebot.rod.equations import Equations
 
 ROBOT = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)
 EI = ROBOT.bending_stiffness

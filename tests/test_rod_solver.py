@@ -9,8 +9,7 @@ import pytest
 from cablebot import Robot
 from cablebot.cables import Cable
 from cablebot.loads import DiskForce, Loads
-from cablebot.rod import RodModel, solve_rod_cables
-from cablebot.rod import solve as rod_solve
+from cablebot.rod import RodModel, equations, solve_rod_cables
 from cablebot.rod.linear import Jacobian
 
 SMALL = Robot(100, 4, 6, 12, E=54000, backbone_diameter=1.4)
@@ -23,7 +22,7 @@ EVERY_LOAD = Loads(tip_force_N=(0.1, -0.2, 0.05), tip_moment_Nmm=(3, -2, 1), gra
 def loaded_jacobian():
     """The Jacobian and the length gradient of cable A at a bent state with every kind of load."""
     model = RodModel(SMALL, THREE, EVERY_LOAD, 3)
-    eq = rod_solve.Equations(model.grid, model.problem({"A": 2.0}, {"C": 1.5}))
+    eq = equations.Equations(model.grid, model.problem({"A": 2.0}, {"C": 1.5}))
     u = np.random.default_rng(1).normal(size=(model.grid.count, 3)) * 0.01
     tensions = np.array([0.7, 0.3, 0.5]) * 1e-2
     shape, _, grads, _ = eq.evaluate(u, tensions, 1.0)
@@ -80,7 +79,7 @@ CASES = {
 def dense_newton(model, problem, active):
     """Newton on the same equations with the full KKT matrix built densely every step, from the
     straight robot with the full loads; returns the disk centres and the tensions."""
-    eq = rod_solve.Equations(model.grid, problem)
+    eq = equations.Equations(model.grid, problem)
     grid = model.grid
     idx = np.flatnonzero(active)
     targets = grid.rest_lengths - problem.pulls
@@ -105,8 +104,8 @@ def dense_newton(model, problem, active):
 def test_the_chord_newton_lands_on_the_fresh_dense_newton_solution(name, monkeypatch):
     robot, cables, pulls, tensions, loads = CASES[name]
     builds = []
-    jacobian = rod_solve.Equations.jacobian
-    monkeypatch.setattr(rod_solve.Equations, "jacobian", lambda self, *a: builds.append(1) or jacobian(self, *a))
+    jacobian = equations.Equations.jacobian
+    monkeypatch.setattr(equations.Equations, "jacobian", lambda self, *a: builds.append(1) or jacobian(self, *a))
     rod = solve_rod_cables(robot, cables, pulls, tensions, loads)
     monkeypatch.undo()
     assert rod.iterations > len(builds)  # some steps reused a Jacobian

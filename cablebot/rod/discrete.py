@@ -1,5 +1,5 @@
-"""The discretised rod (docs/mechanics.md, "Discretisation and solution"): shape, equilibrium residual and its
-analytic Jacobian. Numpy only.
+"""The discretised rod (docs/mechanics.md, "Discretisation and solution"): its loads, equilibrium
+residual and analytic Jacobian (the shape itself is in shape.py). Numpy only.
 
 N = n m elements of length h, each with a constant body curvature u_j, so frame j+1 is
 R_j exp(h [u_j]); link j is a straight piece of length h along c_j, the mean of the tangents
@@ -25,146 +25,10 @@ blocks on the diagonal. The tip moment makes the Jacobian unsymmetric.
 
 from __future__ import annotations
 
-from functools import cached_property
-
 import numpy as np
 
 from .linear import Jacobian
-
-_SERIES = 0.1  # below this rotation angle (rad), series for the exp-map coefficients
-
-
-def hat(v):
-    """Skew matrices [v]x of vectors.
-
-    Parameters
-    ----------
-    v : numpy.ndarray, shape (..., 3)
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 3, 3)
-    """
-    out = np.zeros(v.shape + (3,))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    return out
-
-
-#: Taylor coefficients in t^2 (rows: powers 0..3) of sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and of
-#: the derivatives over t of the last two, divided by t.
-_TAYLOR = np.array([[1, 1 / 2, 1 / 6, -1 / 12, -1 / 60], [-1 / 6, -1 / 24, -1 / 120, 1 / 180, 1 / 1260],
-                    [1 / 120, 1 / 720, 1 / 5040, -1 / 6720, -1 / 60480], [-1 / 5040, -1 / 40320, -1 / 362880, 0, 0]])
-
-
-def _powers(theta):
-    """1, t^2, t^4, t^6 of angles t (N,) -> (N, 4)."""
-    out = np.empty(theta.shape + (4,))
-    out[:, 0] = 1.0
-    np.multiply(theta, theta, out=out[:, 1])
-    np.multiply(out[:, 1], out[:, 1], out=out[:, 2])
-    np.multiply(out[:, 2], out[:, 1], out=out[:, 3])
-    return out
-
-
-def _coefficients(theta, columns: slice):
-    """Of rotation angles t (N,): sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the derivatives
-    over t of the last two, divided by t; the ``columns`` of those five, (N, k)."""
-    out = _powers(theta) @ _TAYLOR[:, columns]
-    if theta.max(initial=0.0) < _SERIES:  # the usual case: every element turns by less
-        return out
-    big = theta >= _SERIES
-    t = theta[big]
-    sin, cos = np.sin(t), np.cos(t)
-    exact = np.stack([sin / t, (1 - cos) / t**2, (t - sin) / t**3, (t * sin - 2 * (1 - cos)) / t**4,
-                      (t * (1 - cos) - 3 * (t - sin)) / t**5], axis=1)
-    out[big] = exact[:, columns]
-    return out
-
-
-def _dot(a, b):
-    """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy)."""
-    return np.einsum("...i,...i->...", a, b)
-
-
-def _outer(a, b):
-    """Outer products a b^T of (..., 3) arrays -> (..., 3, 3)."""
-    return a[..., :, None] * b[..., None, :]
-
-
-def _cross(a, b):
-    """Cross product of (..., 3) arrays (faster than np.cross for small arrays)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
-
-class Shape:
-    """The rod's shape at curvatures u (N, 3): frames R (N+1, 3, 3), tangents t (N+1, 3),
-    link directions c (N, 3) with |s| = |t_j + t_{j+1}|, nodes p (N+1, 3), Omega (N, 3, 3), and
-    the exp-map data for the Jacobian."""
-
-    def __init__(self, grid: Grid, u: np.ndarray) -> None:
-        self.u, self.h = u, grid.h
-        self.unit: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # Grid.unit_loads
-        n_el = len(u)
-        phi = grid.h * u
-        self.theta = np.sqrt(_dot(phi, phi))
-        coef = _coefficients(self.theta, slice(0, 3))
-        self.phi, self.b, self.cc = phi, coef[:, 1], coef[:, 2]
-        k = hat(phi)
-        k2 = k @ k
-        a, b, c = coef[:, :, None, None].transpose(1, 0, 2, 3)
-        self.frames = frames = np.empty((n_el + 1, 3, 3))
-        frames[0] = np.eye(3)
-        np.add(np.eye(3), a * k + b * k2, out=frames[1:])  # Q_j = exp(h [u_j])
-        shift = 1  # prefix products R_{j+1} = Q_0 ... Q_j by doubling: log2(N) steps
-        while shift < n_el:
-            frames[1 + shift:] = frames[1:-shift] @ frames[1 + shift:]
-            shift *= 2
-        self.t = frames[:, :, 2]
-        s = self.t[:-1] + self.t[1:]
-        self.s_norm = np.sqrt(_dot(s, s))
-        self.c = s / self.s_norm[:, None]
-        self.p = np.empty((n_el + 1, 3))
-        self.p[0] = 0.0
-        np.cumsum(grid.h * self.c, axis=0, out=self.p[1:])
-        self.omega = frames[1:] @ (grid.h * (np.eye(3) - b * k + c * k2))  # h R_{j+1} J_r(h u_j)
-        holes = grid.disk_nodes
-        self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
-        d = np.diff(self.holes, axis=1)
-        self.chord = np.sqrt(_dot(d, d))  # (C, n)
-        self.e = d / self.chord[..., None]
-
-    @cached_property
-    def b_hat(self) -> np.ndarray:
-        """(h / |s_j|) [t_{j+1}] (I - c_j c_j^T) (N, 3, 3): how link j turns as t_{j+1} does."""
-        txc = _cross(self.t[1:], self.c)
-        return (self.h / self.s_norm)[:, None, None] * (hat(self.t[1:]) - _outer(txc, self.c))
-
-    @cached_property
-    def moment_map(self) -> np.ndarray:
-        """M_j (N, 3, 3): w_j = (sum beyond j of X x phi) + M_j Phi_j (see ``Grid.beyond``)."""
-        return self.b_hat - hat(self.p[1:])
-
-    @cached_property
-    def force_map(self) -> np.ndarray:
-        """[Omega_j; M_j^T Omega_j] (N, 6, 3): the generalised force is Omega_j^T w_j =
-        [sum beyond j of X x phi, Phi_j] @ force_map_j."""
-        return np.concatenate([self.omega, np.swapaxes(self.moment_map, 1, 2) @ self.omega], axis=1)
-
-    def lengths(self, grid: Grid) -> np.ndarray:
-        """Each cable's length inside the robot (sum of its chords up to its end disk).
-
-        Parameters
-        ----------
-        grid : Grid
-
-        Returns
-        -------
-        numpy.ndarray, shape (C,)
-            mm.
-        """
-        return (self.chord * grid.passes).sum(axis=1)
+from .shape import Shape, _coefficients, _cross, _dot, _outer, hat
 
 
 class Grid:

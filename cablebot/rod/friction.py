@@ -6,7 +6,7 @@ k-1 and k; sliding through the hole it loses (pulling, towards the base) or gain
 tension: T_k = T_{k-1} exp(sigma theta_k), sigma = -mu or +mu. So chord k carries T_0 f_k with
 f_k = exp(sigma (theta_1 + ... + theta_k)), T_0 the motor's tension. The forces on the disks,
 T_k e_k - T_{k-1} e_{k-1} at each hole, no longer derive from a potential: the equilibrium is
-the virtual-work residual of solve.py with these chord tensions, solved by Newton's method.
+the virtual-work residual of equations.py with these chord tensions, solved by Newton's method.
 
 Its Jacobian is that of the rod with the chord tensions frozen (discrete.py) plus how each
 tension follows the turning angles: with g_k the gradient of chord k's length (the
@@ -24,9 +24,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .discrete import Grid, Shape, _cross
+from .discrete import Grid
+from .equations import Equations
 from .linear import Jacobian
-from .solve import Equations
+from .shape import Shape, _cross
 
 #: Below this turn (rad) a cable counts as straight through a hole (the angle's gradient is
 #: then set to 0: the capstan law's corner).

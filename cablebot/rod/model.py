@@ -1,0 +1,323 @@
+"""A robot's rod with its cables and loads, discretised once (RodModel): inputs checked and
+turned into the solver's problems, paths of them solved by continuation, solved states turned
+into RodProfiles."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from functools import lru_cache
+
+import numpy as np
+
+from ..cables import Cable, ConflictingPullsError, check_cables, hole_angles
+from ..errors import InputError
+from ..kinematics import check_pulls
+from ..loads import NO_LOADS, Loads
+from ..model import Robot
+from .discrete import Grid
+from .equations import Equations, Problem, State, dead_loads
+from .friction import FrictionEquations, segment_tensions
+from .profile import CableState, RodProfile
+from .shape import Shape
+from .solve import continuation
+
+#: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
+#: (bench/bench_mechanics.py shows the study).
+DEFAULT_ELEMENTS = 20
+
+
+@lru_cache(maxsize=8)
+def _grid(robot: Robot, cables: tuple[Cable, ...], m: int) -> Grid:
+    """The cables checked against the robot and the discretised rod, kept for the next solve of
+    the same robot (a sweep, a bench)."""
+    check_cables(robot, cables)
+    angles = np.array([hole_angles(robot, c) for c in cables])
+    return Grid(robot, angles, tuple(c.last_disk(robot) for c in cables), m)
+
+
+def _behind(first: Problem, second: Problem, third: Problem) -> float:
+    """How far the second problem's inputs (pulls, tensions) lie behind the third's, in steps
+    from the second to the third, when the three lie on one line in that order; else 0."""
+    if any((p.friction is None) != (second.friction is None) or (p.friction is not None and
+           np.any(p.friction != second.friction)) for p in (first, third)):
+        return 0.0  # a friction branch changes (a sweep's reversal): not one line
+    ahead = np.concatenate([third.pulls - second.pulls, third.tensions - second.tensions])
+    back = np.concatenate([second.pulls - first.pulls, second.tensions - first.tensions])
+    size = float(ahead @ ahead)
+    if size == 0.0:
+        return 0.0
+    ratio = float(back @ ahead) / size
+    return ratio if ratio > 0 and np.abs(back - ratio * ahead).max() <= 1e-9 * np.abs(ahead).max() else 0.0
+
+
+class RodModel:
+    """A robot's rod with its cables and loads, discretised once; ``problem`` turns pulls and
+    tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
+
+    def __init__(self, robot: Robot, cables: tuple[Cable, ...], loads: Loads = NO_LOADS,
+                 elements_per_segment: int = DEFAULT_ELEMENTS, routing_given: bool = False,
+                 friction: float | dict | None = None) -> None:
+        if isinstance(elements_per_segment, bool) or not isinstance(elements_per_segment, (int, np.integer)) \
+                or elements_per_segment < 1:
+            raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
+        try:
+            self.grid = _grid(robot, tuple(cables), int(elements_per_segment))
+        except TypeError:  # not hashable, so not what a model takes: check_cables says what is wrong
+            check_cables(robot, cables)
+            raise
+        if not isinstance(loads, Loads):
+            raise InputError(f"{loads!r} is not a Loads", field="loads")
+        loads.check(robot)
+        self.robot, self.cables, self.loads = robot, cables, loads
+        self.names = [c.name for c in cables]
+        self.routing_given = routing_given
+        self.ei = robot.bending_stiffness
+        self.node_phi, self.moment = dead_loads(self.grid, loads, self.ei)
+        self.mu = friction_coefficients(cables, friction)
+
+    @property
+    def friction(self) -> bool:
+        """Whether any cable has friction at the holes."""
+        return bool(self.mu.any())
+
+    def problem(self, pulls_mm: dict, tensions: dict, unloading: bool = False) -> Problem:
+        """Check the inputs and make the solver's problem.
+
+        Parameters
+        ----------
+        pulls_mm : dict of str to float
+            Held cables' pulls, mm.
+        tensions : dict of str to float
+            Pulled cables' tensions, N.
+        unloading : bool, optional
+            With friction, the releasing branch instead of the loading one.
+
+        Returns
+        -------
+        Problem
+            Tensions in units of EI (1/mm^2).
+
+        Raises
+        ------
+        InputError
+            An unknown cable, one given both, tensions without E, or a bad pull or tension.
+        """
+        for kind, named in (("pull", pulls_mm), ("tension", tensions)):
+            for name in named:
+                if name not in self.names:
+                    raise InputError(f"no cable named {name!r} (cables: {', '.join(self.names)})", field=kind)
+        both = sorted(set(pulls_mm) & set(tensions))
+        if both:
+            raise InputError(f"cable {both[0]!r} is given both a pull and a tension", field="tension")
+        if tensions and self.ei is None:
+            raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)",
+                             field="tension")
+        c = len(self.cables)
+        held = np.array([name in pulls_mm for name in self.names])
+        pulls = np.zeros(c)
+        given = np.zeros(c)
+        for j, name in enumerate(self.names):
+            if name in pulls_mm:
+                pulls[j] = check_pulls([pulls_mm[name]])[0]
+            if name in tensions:
+                t = tensions[name]
+                if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)) \
+                        or not math.isfinite(float(t)):
+                    raise InputError(f"{t!r} is not a finite tension in newtons", field="tension")
+                if t < 0:
+                    raise InputError(f"{t:g} N is negative: a cable can pull, not push", field="tension")
+                assert self.ei is not None  # checked above
+                given[j] = float(t) / self.ei
+        tensioned = np.array([name in tensions for name in self.names])
+        sigma = (1.0 if unloading else -1.0) * self.mu if self.friction else None
+        return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
+
+    def start(self) -> State:
+        """The unloaded straight robot.
+
+        Returns
+        -------
+        State
+        """
+        c = len(self.cables)
+        return State(np.zeros((self.grid.count, 3)), np.zeros(c), np.zeros(c, dtype=bool), 0.0)
+
+    def describe(self, begin: Problem | None, end: Problem) -> Callable[[float], str]:
+        """Says where a path point is, for error messages: the pulls, tensions and load there.
+
+        Parameters
+        ----------
+        begin : Problem or None
+            The path's start (None: the unloaded robot).
+        end : Problem
+
+        Returns
+        -------
+        callable
+            ``where(s)`` for a path fraction s in [0, 1].
+        """
+        def where(s: float) -> str:
+            parts = []
+            for j, name in enumerate(self.names):
+                a = begin.pulls[j] if begin is not None else 0.0
+                b = begin.tensions[j] if begin is not None else 0.0
+                if end.held[j] and (end.pulls[j] or a):
+                    parts.append(f"{name} = {a + s * (end.pulls[j] - a):.4g} mm")
+                elif end.tensions[j] or b:
+                    parts.append(f"{name} = {(b + s * (end.tensions[j] - b)) * self.ei:.4g} N")
+            if not self.loads.empty:
+                parts.append(f"{100 * (s if begin is None else 1.0):.5g}% of the loads")
+            return ", ".join(parts) or "the unloaded robot"
+        return where
+
+    def solve_path(self, problems: list[Problem], state: State | None = None, begin: Problem | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> list[State]:
+        """States at each problem in turn, each continued from the one before.
+
+        Parameters
+        ----------
+        problems : list of Problem
+        state : State, optional
+            The state at ``begin`` (default the unloaded robot).
+        begin : Problem, optional
+        progress : callable, optional
+            ``progress(done, total)`` after each problem.
+
+        Returns
+        -------
+        list of State
+
+        Raises
+        ------
+        SolverError
+            No equilibrium follows (saying where it stopped).
+        ConflictingPullsError
+            Taut held cables lock the robot (see ``check_unlocked``).
+        """
+        eq = (FrictionEquations if self.friction else Equations)(self.grid, problems[0])
+        out: list[State] = []
+        state = self.start() if state is None else state
+        for i, prob in enumerate(problems):
+            # inputs moving on a line (a sweep): the state before the last one seeds a predictor
+            behind = _behind(problems[i - 2], begin, prob) if i >= 2 and begin is not None else 0.0
+            state = continuation(eq, state, begin, prob, self.describe(begin, prob),
+                                 previous=out[-2] if behind else None, behind=behind)
+            self.check_unlocked(state, prob)
+            out.append(state)
+            begin = prob
+            if progress is not None:
+                progress(i + 1, len(problems))
+        return out
+
+    def check_unlocked(self, state: State, problem: Problem) -> None:
+        """Refuse a state where the taut held cables lock the robot.
+
+        Their lengths can then be kept only by buckling the backbone between two disks, at a
+        compression of at least pi^2 EI / l0^2 (a pinned segment's Euler load). Cables opposite each
+        other are the usual case: pulling one lengthens the other's path, so the other, held, cannot
+        give way (tests/test_rod_shooting.py shows it with the independent solver).
+
+        Parameters
+        ----------
+        state : State
+        problem : Problem
+
+        Raises
+        ------
+        ConflictingPullsError
+            Two or more taut held cables compress a segment past its Euler load.
+        """
+        taut = problem.held & state.active
+        if taut.sum() < 2:
+            return
+        euler = math.pi**2 / self.robot.l0**2  # units of EI
+        compression = (state.tensions[taut, None] * self.grid.passes[taut]).sum(axis=0)
+        if compression.max() < euler:
+            return
+        scale, unit = (1.0, "EI/mm^2") if self.ei is None else (self.ei, "N")
+        held = [f"{self.names[j]} ({problem.pulls[j]:g} mm)" for j in np.flatnonzero(taut)]
+        raise ConflictingPullsError(
+            f"the held cables {', '.join(held[:-1])} and {held[-1]} lock the robot: pulling one lengthens the path "
+            "of a cable opposite it, and the only shapes that keep these lengths buckle the backbone between "
+            f"disks (they need {state.tensions[taut].max() * scale:.4g} {unit}; a segment buckles at "
+            f"{euler * scale:.4g} {unit}): leave one of them free, or pull it with a tension")
+
+    def profile(self, state: State, problem: Problem) -> RodProfile:
+        """The RodProfile of a solved state.
+
+        Parameters
+        ----------
+        state : State
+        problem : Problem
+
+        Returns
+        -------
+        RodProfile
+            Points and holes (n+1, 3) mm, frames (n+1, 3, 3), tensions and energy in N and N mm, or
+            units of EI without E.
+        """
+        grid, robot = self.grid, self.robot
+        shape = state.shape if state.shape is not None else Shape(grid, state.u)
+        disks = grid.disk_nodes
+        lengths = shape.lengths(grid)
+        targets = grid.rest_lengths - problem.pulls
+        scale, t_unit, e_unit = (1.0, "EI/mm^2", "EI/mm") if self.ei is None else (self.ei, "N", "N mm")
+        cables, residual = {}, 0.0
+        chords = segment_tensions(grid, state.u, state.tensions, problem.friction) * scale
+        for j, cable in enumerate(self.cables):
+            tension = float(state.tensions[j]) * scale
+            segs = tuple(chords[j, :grid.last[j]].tolist())
+            mu = float(self.mu[j])
+            if problem.held[j]:
+                gap = float(targets[j] - lengths[j])
+                if state.active[j] and abs(gap) > abs(residual):
+                    residual = -gap
+                cables[cable.name] = CableState("held", float(problem.pulls[j]), tension, segs,
+                                                0.0 if state.active[j] else gap, mu, int(grid.last[j]))
+            else:
+                mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
+                pull = float(grid.rest_lengths[j] - lengths[j])
+                cables[cable.name] = CableState(mode, pull if mode == "tension" else None, tension, segs,
+                                                0.0 if mode == "tension" else pull, mu, int(grid.last[j]))
+        holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
+        first = self.cables[0].name
+        energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
+        return RodProfile(
+            robot=robot, routing=self.cables[0].routing, pull_mm=cables[first].pull_mm or 0.0,
+            points=shape.p[disks], holes=holes[first] if self.routing_given else holes, frames=shape.frames[disks],
+            tension=cables[first].tension, energy=energy * scale, tension_unit=t_unit, energy_unit=e_unit,
+            length_residual_mm=residual, elements_per_segment=grid.m, iterations=state.iterations,
+            curvatures=state.u, cables=cables, loads=self.loads, state=state,
+            branch=None if problem.friction is None else ("unloading" if problem.friction.max() > 0 else "loading"))
+
+
+def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | None) -> np.ndarray:
+    """Each cable's mu: its own ``friction``, or ``friction`` for all (a number) or by name.
+
+    Parameters
+    ----------
+    cables : tuple of Cable
+    friction : float, dict of str to float, or None
+        By name, the others keep their own.
+
+    Returns
+    -------
+    numpy.ndarray, shape (C,)
+
+    Raises
+    ------
+    InputError
+        An unknown name or a value that is not a number >= 0.
+    """
+    mu = np.array([float(c.friction) for c in cables])
+    given = friction if isinstance(friction, dict) else ({} if friction is None else {c.name: friction for c in cables})
+    names = [c.name for c in cables]
+    for name, value in given.items():
+        if name not in names:
+            raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="friction")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(float(value)) or value < 0:
+            raise InputError(f"{value!r} is not a friction coefficient (a number >= 0)", field="friction")
+        mu[names.index(name)] = float(value)
+    return mu

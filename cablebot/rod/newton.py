@@ -1,0 +1,231 @@
+"""Newton's method on the rod's KKT system (equations.py) at one point of a path: a chord Newton
+with the analytic Jacobian of discrete.py, an active set for the held cables, and the stability
+of a solved state. Numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .equations import Equations, State
+from .linear import Jacobian
+
+#: Newton: residual accepted (mm for the cable lengths; relative to the largest generalised
+#: force for the equilibrium), iterations per continuation step.
+TOL = 1e-10
+MAX_ITER = 30
+#: A chord Newton step (the last Jacobian reused) must cut the error by this factor for the
+#: Jacobian to be reused again; the one of the first, unloaded step (J = K) never is.
+CHORD_RATE = 0.1
+#: The error accepted is POLISH TOL, or TOL where the rounding errors stop the steps.
+POLISH = 0.01
+#: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
+#: path is longer than its held length by more than this (mm).
+_ACTIVE_TOL = 1e-12
+
+class Kkt:
+    """The linear system of a Newton step: the Jacobian, the taut held cables' length gradients
+    gmat (k, 3N) and the Schur complement gmat J^-1 gmat^T (k, k); ``sign``: sign of det KKT."""
+
+    def __init__(self, jac, gmat, schur) -> None:
+        self.jac, self.gmat, self.schur = jac, gmat, schur
+
+    @property
+    def sign(self) -> float:
+        """The sign of det KKT: the Jacobian's times that of minus the Schur complement."""
+        return self.jac.sign * (np.linalg.slogdet(-self.schur)[0] if len(self.schur) else 1.0)
+
+
+def _small_solve(a, b):
+    """a^-1 b for a (k, k), b (k,): one taut cable (the usual case) without LAPACK's overhead."""
+    if len(b) == 1:
+        if a[0, 0] == 0 or not np.isfinite(a[0, 0]):
+            raise np.linalg.LinAlgError("Singular matrix")
+        return b / a[0, 0]
+    return np.linalg.solve(a, b)
+
+
+class _Point:
+    """One Newton iterate: curvatures, tensions, shape, residual (N, 3), length gradients, cable
+    lengths, the taut held cables' gaps (mm) and the error."""
+
+    def __init__(self, eq: Equations, u, tensions, fraction, idx, targets) -> None:
+        self.u, self.tensions = u, tensions
+        self.shape, self.residual, self.grads, scale = eq.evaluate(u, tensions, fraction)
+        self.lengths = self.shape.lengths(eq.grid)
+        self.gaps = self.lengths[idx] - targets[idx]
+        self.error = max(np.abs(self.residual).max() / scale, np.abs(self.gaps).max(initial=0.0))
+
+
+def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
+    """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
+
+    A chord Newton: a Jacobian is factored once and reused while each step cuts the error by
+    CHORD_RATE or more; a slower step has it rebuilt at the new iterate, and a step with a reused
+    one that does not lower the error is redone with a fresh one. Converged at POLISH TOL (a fresh
+    Jacobian's quadratic step lands far below TOL; reused ones converge linearly and land just
+    below it, so the answers keep the accuracy Newton's gave them), or at TOL when a step cannot
+    lower the error further (rounding).
+
+    Parameters
+    ----------
+    eq : Equations
+    u : numpy.ndarray, shape (N, 3)
+        Start curvatures, rad / mm.
+    tensions : numpy.ndarray, shape (C,)
+        Start tensions, units of EI.
+    active : numpy.ndarray of bool, shape (C,)
+        Held cables kept at their lengths.
+    fraction : float
+        Path fraction.
+    watch : bool, optional
+        Keep the last KKT system.
+
+    Returns
+    -------
+    tuple (point, steps, kkt) or None
+        The final _Point, the steps taken and the last Kkt (None when not ``watch``); None when
+        it does not converge.
+    """
+    grid, prob = eq.grid, eq.problem
+    targets = grid.rest_lengths - fraction * prob.pulls
+    given = ~prob.held
+    tensions = np.where(given, fraction * prob.tensions, np.where(active, tensions, 0.0))
+    idx = np.flatnonzero(active)
+    n3 = 3 * grid.count
+    point = _Point(eq, u, tensions, fraction, idx, targets)
+    best = math.inf
+    jac: Jacobian | None = None
+    kkt: Kkt | None = None
+    for it in range(MAX_ITER + 1):
+        if point.error <= POLISH * TOL or (it == MAX_ITER and point.error <= TOL):
+            break
+        if it == MAX_ITER:
+            return None
+        fresh = jac is None
+        if jac is None:
+            jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
+        gmat = point.grads[idx].reshape(len(idx), n3)
+        bmat = eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3)  # gmat without friction
+        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
+        du, jg = sol[:, 0], sol[:, 1:]
+        d_t = np.zeros(0)
+        schur = gmat @ jg
+        if len(idx):
+            try:
+                d_t = _small_solve(schur, gmat @ du + point.gaps)
+            except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
+                if fresh:
+                    return None
+                jac = None  # perhaps only the reused Jacobian's: try a fresh one
+                continue
+            du = du - jg @ d_t
+        tensions = point.tensions.copy()
+        tensions[idx] += d_t
+        new = _Point(eq, point.u + du.reshape(point.u.shape), tensions, fraction, idx, targets)
+        if not new.error < point.error:  # the step did not help (or nan)
+            if point.error <= TOL:  # at the floor of the rounding errors
+                break
+            if not fresh:  # a reused Jacobian: redo the step with a fresh one
+                jac = None
+                continue
+        if not np.isfinite(new.error) or new.error > 1e6 * best:
+            return None
+        kkt = Kkt(jac, gmat, schur)
+        best = min(best, point.error)
+        if new.error > CHORD_RATE * point.error or jac.unloaded:
+            jac = None  # slow, or the unloaded K (no load stiffness): a fresh Jacobian next
+        point = new
+    if watch and kkt is None:  # converged at once: the stability check needs J
+        jac = eq.jacobian(point.shape, point.tensions, fraction)
+        gmat = point.grads[idx].reshape(len(idx), n3)
+        kkt = Kkt(jac, gmat, gmat @ jac.solve(eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3).T))
+    return point, it, kkt if watch else None
+
+
+def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False):
+    """Newton with the active set of the held cables at one path fraction.
+
+    A slack cable (negative multiplier) leaves the set, a stretched one (length above its held
+    length) joins it.
+
+    Parameters
+    ----------
+    eq : Equations
+    start : State
+    fraction : float
+    watch : bool, optional
+        Keep the last KKT system (for the stability sign).
+
+    Returns
+    -------
+    State or None
+        None when no active set converges.
+    """
+    grid, prob = eq.grid, eq.problem
+    active = start.active.copy()
+    u, tensions = start.u, start.tensions
+    total = 0
+    for _ in range(2 * int(prob.held.sum()) + 2):
+        out = newton(eq, u, tensions, active, fraction, watch)
+        if out is None:
+            return None
+        point, its, kkt = out
+        u, tensions, lengths = point.u, point.tensions, point.lengths
+        total += its
+        slack = active & (tensions < -_ACTIVE_TOL)
+        stretched = prob.held & ~active & (lengths > grid.rest_lengths - fraction * prob.pulls + 1e-10)
+        if not slack.any() and not stretched.any():
+            return State(u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total, point.shape, kkt)
+        if slack.any():
+            active[np.argmin(np.where(slack, tensions, np.inf))] = False
+        else:
+            active[np.argmax(np.where(stretched, lengths - grid.rest_lengths, -np.inf))] = True
+    return None
+
+
+def stability_sign(state: State) -> float:
+    """sign(det KKT) (-1)^(taut cables), from the Woodbury solve.
+
+    It changes where an odd number of eigenvalues of the reduced Jacobian cross zero (a limit or
+    bifurcation point).
+
+    Parameters
+    ----------
+    state : State
+
+    Returns
+    -------
+    float
+        +1, -1, or 0 when the state kept no KKT system.
+    """
+    last = state.kkt
+    return last.sign * (-1) ** int(state.active.sum()) if last is not None else 0.0
+
+
+def stable(state: State) -> bool:
+    """Whether the solved state is stable.
+
+    The Jacobian (its symmetric part; exact for conservative loads, an approximation with a tip
+    moment) positive definite on the motions that keep the taut cables' lengths (a large penalty
+    on the others), by a block Cholesky. The buckling modes of a round rod come in pairs, so the
+    sign of the determinant misses them.
+
+    Parameters
+    ----------
+    state : State
+
+    Returns
+    -------
+    bool
+    """
+    last = state.kkt
+    if last is None:
+        return True
+    jac, gmat = last.jac, last.gmat
+    weight = 0.0
+    if len(gmat):
+        weight = 1e4 * np.abs(np.diagonal(jac.blocks, axis1=1, axis2=2)).max() / np.abs(gmat).max() ** 2
+    return jac.positive_definite(gmat, weight)
