@@ -25,6 +25,8 @@ blocks on the diagonal. The tip moment makes the Jacobian unsymmetric.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from .linear import Jacobian
@@ -51,6 +53,11 @@ class Grid:
         self._in_lower = np.kron(inner[:, None] > inner[None], np.ones((3, 3), dtype=bool))[None]
         self.straight = Shape(self, np.zeros((self.count, 3)))
         self.rest_lengths = self.straight.lengths(self)
+
+    @cached_property
+    def unloaded(self) -> Jacobian:
+        """The unloaded rod's Jacobian K (diagonal), built once: every solve from the straight robot starts on it."""
+        return Jacobian.diagonal(self.k_diag, self.n)
 
     def cable_point_forces(self, shape: Shape, tensions: np.ndarray) -> np.ndarray:
         """The gradient of sum T L over each cable's holes, from the tension of every chord.
@@ -196,13 +203,13 @@ class Grid:
             (3N, 3N), in block form.
         """
         h, n, m = self.h, self.n, self.m
+        if not (np.any(hole_phi) or np.any(node_phi) or np.any(moment) or np.any(tensions)):
+            return self.unloaded  # the straight start: J = K exactly
         if totals is None:
             w, big_f = self.moments(shape, hole_phi[None], node_phi[None])
             w, big_f = w[0] - moment, big_f[0]
         else:
             w, big_f = totals
-        if not (np.any(hole_phi) or np.any(node_phi) or np.any(moment) or np.any(tensions)):
-            return Jacobian.diagonal(self.k_diag, n)  # unloaded (the straight start): J = K exactly
         q, t1, c, om = shape.p[1:], shape.t[1:], shape.c, shape.omega
         eye = np.eye(3)
         tau = tensions * self.passes

@@ -185,6 +185,8 @@ class Equations:
         linear.Jacobian
         """
         grid, prob = self.grid, self.problem
+        if not (tensions.any() or (fraction and (prob.node_phi.any() or prob.moment.any()))):
+            return grid.unloaded
         tau = np.repeat(tensions[:, None], grid.n, axis=1)
         last = self._last
         if last is not None and last[0] is shape and last[1] == fraction:

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from .discrete import Grid
 
 _SERIES = 0.1  # below this rotation angle (rad), series for the exp-map coefficients
+_EYE = np.eye(3)
 
 
 def hat(v):
@@ -100,8 +101,8 @@ class Shape:
         k2 = k @ k
         a, b, c = coef[:, :, None, None].transpose(1, 0, 2, 3)
         self.frames = frames = np.empty((n_el + 1, 3, 3))
-        frames[0] = np.eye(3)
-        np.add(np.eye(3), a * k + b * k2, out=frames[1:])  # Q_j = exp(h [u_j])
+        frames[0] = _EYE
+        np.add(_EYE, a * k + b * k2, out=frames[1:])  # Q_j = exp(h [u_j])
         shift = 1  # prefix products R_{j+1} = Q_0 ... Q_j by doubling: log2(N) steps
         while shift < n_el:
             frames[1 + shift:] = frames[1:-shift] @ frames[1 + shift:]
@@ -113,7 +114,7 @@ class Shape:
         self.p = np.empty((n_el + 1, 3))
         self.p[0] = 0.0
         np.cumsum(grid.h * self.c, axis=0, out=self.p[1:])
-        self.omega = frames[1:] @ (grid.h * (np.eye(3) - b * k + c * k2))  # h R_{j+1} J_r(h u_j)
+        self.omega = frames[1:] @ (grid.h * (_EYE - b * k + c * k2))  # h R_{j+1} J_r(h u_j)
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = np.diff(self.holes, axis=1)
