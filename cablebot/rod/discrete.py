@@ -140,6 +140,7 @@ class Grid:
             suffix = np.cumsum(both[:, ::-1], axis=1)[:, ::-1]
             # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
             g = np.matmul(suffix[:, self._seg + 1].transpose(1, 0, 2), shape.force_map).transpose(1, 0, 2)
+            g = np.ascontiguousarray(g)  # reshaped to (C, 3N) by every user: one copy here
             shape.unit = (unit, g, suffix)
         return shape.unit
 
