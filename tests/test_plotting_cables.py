@@ -16,6 +16,7 @@ from cablebot.model import Robot
 from cablebot.plotting import FigureStyle, animate_sweep, html_view, profiles_figure
 from cablebot.plotting.draw import legend_handles
 from cablebot.plotting.profiles import shape_styles
+from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import BACKBONE, ERROR, HOLE, UNPULLED, cable_style, pull_colours
 from cablebot.rod import solve_rod_cables
 
@@ -143,3 +144,72 @@ def test_every_cable_is_told_apart_and_none_looks_like_a_marker_or_a_pull():
         assert min(np.linalg.norm(_lab(colour) - _lab(c)) for c in colours - {colour}) > 20, colour
     # no cable pattern is the (4, 2) dash that marks a second model (the rod, compare's nominal)
     assert all(cable_style(k)[1] != (0, (4, 2)) for k in range(12))
+
+
+def _figure_of(name: str, size: str, tmp_path):
+    """The plot command's figure of a shipped routing file, its own name and description as the
+    title (several cables: one pulled; a file's loads left out, the kinematic model has none)."""
+    from cablebot.kinematics import solve_pulls
+    from cablebot.routing_file import load_routing_file
+
+    spec = load_routing_file(f"routings/{name}.yaml")
+    if len(spec.cables) == 1:
+        sweep = solve_pulls(spec.robot, spec.routing, [0, 5, 10, 15])
+        shapes = [sweep.profile(i) for i in range(len(sweep))]
+    else:
+        pulled = {spec.cables[-1].name: 3.0}
+        shapes = [solve_cables(spec.robot, spec.cables, dict.fromkeys(pulled, 0.0)),
+                  solve_cables(spec.robot, spec.cables, pulled)]
+    return profiles_figure(shapes, spec.name or name, tmp_path / "f.png", style=FigureStyle(size=size, dpi=30),
+                           description=spec.description), spec
+
+
+SHIPPED = [(n, "column") for n in ("paper_phi30", "paper_phi60", "paper_mixed", "straight", "two_cables",
+                                   "two_section")] + [(n, s) for n in ("paper_mixed", "two_section")
+                                                      for s in ("page", "screen")]
+
+
+@pytest.mark.parametrize(("name", "size"), SHIPPED)
+def test_shipped_titles_fit_and_touch_nothing(tmp_path, name, size):
+    """The shipped routings' real names and descriptions: the title within the figure, clear of
+    the legend and every panel, wrapped without a word alone on a line; the legend inside the
+    figure, clear of its edges; no two texts overlapping."""
+    from tests.test_plotting import drawn_texts, outline, overlap
+
+    fig, spec = _figure_of(name, size, tmp_path)
+    renderer, drawn = drawn_texts(fig)
+    shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
+    assert [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1:] if overlap(p, q)] == []
+    page = fig.bbox
+    title = fig._suptitle.get_window_extent(renderer)
+    legend = fig.legends[0].get_window_extent(renderer)
+    assert page.x0 <= title.x0 and title.x1 <= page.x1 and title.y1 <= page.y1
+    # what each panel draws: a 2D panel with its labels; the 3D view's box and labels (its
+    # axes' square is empty paper)
+    drawn_boxes = [content_box(ax, renderer) if ax.name == "3d" else ax.get_tightbbox(renderer) for ax in fig.axes]
+    for box in [legend, *drawn_boxes]:
+        assert not title.overlaps(box)
+    for box in drawn_boxes:
+        assert not box.overlaps(legend)
+    edge = 0.09 * fig.dpi  # about a tenth of an inch of paper around the legend
+    assert legend.x0 >= edge and legend.y0 >= edge and legend.x1 <= page.x1 - edge and legend.y1 <= page.y1 - edge
+    lines = fig._suptitle.get_text().splitlines()
+    assert lines[0] == spec.name
+    assert all(len(line.split()) > 1 for line in lines[1:]), lines  # no word alone ("12)")
+    if FigureStyle(size=size).print:
+        assert len(lines) == 1  # a print figure: the name; the description is the caption's
+
+
+def test_a_long_title_breaks_between_phrases():
+    """compare's title at column width: each clause whole on its line, not split mid-phrase."""
+    from cablebot.plotting.text import text_width_in, wrap_lines
+
+    errors = "fitted pull: max error 0.71 mm, RMS 0.37 mm; nominal: max error 16.40 mm, RMS 5.67 mm"
+    lines = wrap_lines(f"paper_mixed: model and measurement\n{errors}", 8.0, 3.5 - 4 * 7 / 72)
+    assert lines == ["paper_mixed: model and measurement", "fitted pull: max error 0.71 mm, RMS 0.37 mm;",
+                     "nominal: max error 16.40 mm, RMS 5.67 mm"]
+    words = ("30, 30, 30, 30, 0, -30, -30, -30, -30 (the paper's Fig. 12) " * 2).split()
+    lines = wrap_lines(" ".join(words), 8.0, 3.0)
+    widths = [text_width_in(line, 8.0) for line in lines]
+    assert max(widths) <= 3.0 and min(widths) > 0.6 * max(widths)  # balanced: no short last line
+    assert " ".join(lines).split() == words

@@ -139,7 +139,8 @@ class Panels:
         style = self.style
 
         def quadrant(k):
-            return max(k * ry, legend_w), max(m["top"] + k * ry + m["bottom"], legend_h)
+            # the legend keeps 0.1 in of paper from the figure's bottom edge
+            return max(k * ry, legend_w), max(m["top"] + k * ry + m["bottom"], legend_h + 0.2)
 
         def block(k):
             qw, qh = quadrant(k)
@@ -181,7 +182,7 @@ class Panels:
     def _column(self, width, title_in, rx, ry, rz, legend_w, legend_h, m):
         """column: [3D | legend over x-y] / [x-z y-z]."""
         def right_column(k):
-            return (max(legend_w, m["left_y"] + k * rx + m["right"]),
+            return (max(legend_w + 0.15, m["left_y"] + k * rx + m["right"]),  # 0.1 in of paper right
                     legend_h + m["top"] + k * ry + m["bottom"])
 
         def rows(k):
@@ -203,7 +204,7 @@ class Panels:
         rw, _ = right_column(k)
         a_bottom = row_b
         xy = (width - m["right"] - k * rx, a_bottom + m["bottom"], k * rx, k * ry)
-        legend_at = (width - rw / 2, height - title_in, "upper center")
+        legend_at = (width - 0.12, height - title_in, "upper right")
         self.k = k
         return height, [xz, yz, xy], (0.05, a_bottom, width - rw - 0.05, row_a), legend_at
 
