@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import colorsys
 import io
+import os
 import re
 import shutil
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -313,3 +315,26 @@ def test_html_view_renders_in_headless_chromium(work):
     purple = (np.abs(pixels - [0x2d, 0x00, 0x4b]).sum(axis=2) < 60).sum()
     green = ((pixels[..., 1] > pixels[..., 0] + 60) & (pixels[..., 1] > pixels[..., 2] + 40)).sum()
     assert purple > 200 and green > 50, (purple, green)
+
+
+def test_the_same_figure_gives_the_same_bytes(tmp_path):
+    """README: "the same figure gives the same bytes", in every format, across processes (a
+    different hash seed each: no set order, date or id leaks into the file)."""
+    import subprocess
+
+    code = ("import sys\nfrom cablebot.plotting import FigureStyle, profiles_figure\n"
+            "from tests.test_plotting import profiles\n"
+            "shapes = profiles('paper_mixed', (0, 5))\n"
+            "for fmt in ('png', 'pdf', 'svg'):\n"
+            "    profiles_figure(shapes, 'mixed', f'{sys.argv[1]}/f.{fmt}', fmt=fmt,\n"
+            "                    style=FigureStyle(size='column', dpi=40), description='a description')\n")
+    root = Path(__file__).resolve().parents[1]
+    for seed in ("1", "2"):
+        (tmp_path / seed).mkdir()
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": str(root)}
+        r = subprocess.run([sys.executable, "-c", code, str(tmp_path / seed)], cwd=root, env=env,
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+    for fmt in ("png", "pdf", "svg"):
+        first, second = ((tmp_path / seed / f"f.{fmt}").read_bytes() for seed in ("1", "2"))
+        assert first.startswith(MAGIC[fmt]) and first == second, fmt

@@ -214,6 +214,9 @@ def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> 
         handles.append(Line2D([], [], color=line, lw=style.lw(CABLE_LW), ls=ls,
                               label=label + (f" (to disk {end})" if end < tip else "")))
     if radius is not None and style.disks:
+        from .text import length_unit, tick_text
+
+        per, unit = length_unit(radius)
         handles.append(Line2D([], [], color="#555555", marker="o", ms=3.2 * ms, mfc="none", mew=style.lw(DISK_LW),
-                              ls="none", label=f"disks (radius {radius:g} mm)"))
+                              ls="none", label=f"disks (radius {tick_text(radius, per)} {unit})"))
     return handles

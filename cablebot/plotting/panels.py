@@ -18,7 +18,7 @@ import numpy as np
 
 from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d
 from .style import FigureStyle, new_figure, nice_ticks
-from .text import text_width_in, wrap_lines
+from .text import length_unit, set_length_axis, text_width_in, tick_text, wrap_lines
 
 #: The projections: (horizontal axis, vertical axis, name).
 VIEWS = ((0, 2, "x-z"), (1, 2, "y-z"), (0, 1, "x-y"))
@@ -30,7 +30,9 @@ _TALLEST = 1.85
 def data_bounds(point_sets, pad_share: float = 0.04) -> tuple[np.ndarray, np.ndarray]:
     """Low and high corners of every point, padded by ``pad_share`` of the largest range.
 
-    A zero range (a straight robot seen edge-on) still gets a box of 2 % of the largest (or 1 mm).
+    A zero range (a straight robot seen edge-on) still gets a box of 2 % of the largest (all
+    ranges zero: of 1 mm). Nothing else is fixed in mm: a robot of 10 um or 1 km gets the same
+    box.
 
     Parameters
     ----------
@@ -46,22 +48,24 @@ def data_bounds(point_sets, pad_share: float = 0.04) -> tuple[np.ndarray, np.nda
     points = np.concatenate([np.asarray(p, float).reshape(-1, 3) for p in point_sets])
     points = points[np.isfinite(points).all(axis=1)]
     low, high = points.min(axis=0), points.max(axis=0)
-    span = max(float((high - low).max()), 1.0)
+    span = float((high - low).max()) or 1.0
     half = np.maximum((high - low) / 2, 0.01 * span) + pad_share * span
     centre = (low + high) / 2
     return centre - half, centre + half
 
 
-def _tick_width_in(low: float, high: float, size_pt: float) -> float:
+def _tick_width_in(low: float, high: float, size_pt: float, mm_per_unit: float) -> float:
     """The widest tick label an axis from ``low`` to ``high`` can get, inches."""
     from matplotlib.ticker import MaxNLocator
 
     values = MaxNLocator(nbins=8, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
-    return max(text_width_in(f"{v:g}".replace("-", "\u2212"), size_pt) for v in values)
+    return max(text_width_in(tick_text(v, mm_per_unit), size_pt) for v in values)
 
 
-def _largest(fits, low: float = 1e-5, high: float = 1.0) -> float:
-    """The largest scale k (inches per mm) in [low, high] with ``fits(k)`` (monotone)."""
+def _largest(fits, span_mm: float) -> float:
+    """The largest scale k (inches per mm) with ``fits(k)`` (monotone): the whole span drawn
+    between 1e-4 and 1e3 inches, whatever the robot's size."""
+    low, high = 1e-4 / span_mm, 1e3 / span_mm
     if not fits(low):
         return low
     for _ in range(50):
@@ -102,12 +106,22 @@ class Panels:
         box = self.legend.get_window_extent(renderer_of(fig)).transformed(fig.dpi_scale_trans.inverted())
         legend_w, legend_h = box.width + 0.6 * em, box.height + 0.6 * em
         rx, ry, rz = self.high - self.low
+        self.span = float(max(rx, ry, rz))
+        #: the unit every panel shows lengths in, (mm per unit, name): mm, unless the robot is
+        #: far from the paper's size (a 900 m robot's ticks read 0 to 900 "m", not "900000")
+        self.unit = length_unit(self.span)
         margin = {
-            "left_z": _tick_width_in(self.low[2], self.high[2], font) + 2.4 * em,  # z ticks and label
-            "left_y": _tick_width_in(self.low[1], self.high[1], font) + 2.4 * em,
-            "top": 1.9 * em, "bottom": 3.3 * em, "gap": 1.9 * em, "right": 1.2 * em,
+            "left_z": _tick_width_in(self.low[2], self.high[2], font, self.unit[0]) + 2.4 * em,  # z ticks, label
+            "left_y": _tick_width_in(self.low[1], self.high[1], font, self.unit[0]) + 2.4 * em,
+            "top": 1.9 * em, "bottom": 3.3 * em, "right": 1.2 * em,
         }
-        self.aspect3 = natural_aspect(self.low, self.high, style)
+        # x-z and y-z side by side: their titles, centred over panels that a tall robot makes
+        # narrow, must not meet (nor the y-z title pass the figure's right edge)
+        said = [text_width_in(name if style.size == "column" else f"{name} projection", font)
+                for _i, _j, name in VIEWS[:2]]
+        self._gap = lambda k: max(1.9 * em, (said[0] + said[1]) / 2 + em - k * (rx + ry) / 2)
+        self._right = lambda k: max(1.2 * em, (said[1] - k * ry) / 2 + 0.5 * em)
+        self.aspect3 = natural_aspect(self.low, self.high, style, self.unit)
         place = self._column if style.size == "column" else self._beside
         height, rects, slot3, legend_at = place(width, title_in, rx, ry, rz, legend_w, legend_h, margin)
         fig.set_size_inches(width, height)
@@ -119,19 +133,19 @@ class Panels:
             ax = fig.add_axes((x / width, y / height, w / width, h / height))
             ax.set_xlim(self.low[i], self.high[i])
             ax.set_ylim(self.low[j], self.high[j])
-            ax.set_xlabel(f"{_AXIS[i]} (mm)")
-            ax.set_ylabel(f"{_AXIS[j]} (mm)")
+            set_length_axis(ax.xaxis, _AXIS[i], *self.unit)
+            set_length_axis(ax.yaxis, _AXIS[j], *self.unit)
             ax.set_title(name if style.size == "column" else f"{name} projection")
             ax.grid(True, alpha=0.5)
-            nice_ticks(ax, w, "x", style)
-            nice_ticks(ax, h, "y", style, vertical=True)
+            nice_ticks(ax, w, "x", style, mm_per_unit=self.unit[0])
+            nice_ticks(ax, h, "y", style, vertical=True, mm_per_unit=self.unit[0])
             self.axes2.append(ax)
         # y-z sits right of x-z at the same z limits: its z tick labels would repeat x-z's
         self.axes2[1].tick_params(labelleft=False)
         self.axes2[1].set_ylabel("")
         self.legend.set_bbox_to_anchor((legend_at[0] / width, legend_at[1] / height), transform=fig.transFigure)
         self.legend.set_loc(legend_at[2])
-        setup_3d(self.ax3, self.low, self.high, style)
+        setup_3d(self.ax3, self.low, self.high, style, self.unit)
         fit_3d(self.ax3, slot3, style)
 
     def _beside(self, width, title_in, rx, ry, rz, legend_w, legend_h, m):
@@ -144,14 +158,14 @@ class Panels:
 
         def block(k):
             qw, qh = quadrant(k)
-            return m["left_z"] + k * rx + m["gap"] + qw + m["right"], m["top"] + k * rz + m["bottom"] + qh
+            return m["left_z"] + k * rx + self._gap(k) + qw + self._right(k), m["top"] + k * rz + m["bottom"] + qh
 
         room = width - 0.25  # a little margin at the figure's sides
         if style.print:
             def fits(k):
                 w, h = block(k)
                 return w + self.aspect3 * h <= room and title_in + h <= 0.9 * width
-            k = _largest(fits)
+            k = _largest(fits, self.span)
             height = title_in + block(k)[1] + 0.05
         else:
             from .style import SCREEN_HEIGHT_IN
@@ -160,7 +174,7 @@ class Panels:
             def fits(k):
                 w, h = block(k)
                 return w + self.aspect3 * h <= room and title_in + h <= height - 0.1
-            k = _largest(fits)
+            k = _largest(fits, self.span)
         block_w, block_h = block(k)
         top = height - title_in
         bottom = top - block_h
@@ -171,7 +185,7 @@ class Panels:
         x0 = left + w3 + m["left_z"]
         z0 = top - m["top"] - k * rz
         xz = (x0, z0, k * rx, k * rz)
-        yz = (x0 + k * rx + m["gap"], z0, k * ry, k * rz)
+        yz = (x0 + k * rx + self._gap(k), z0, k * ry, k * rz)
         y0 = z0 - m["bottom"] - m["top"] - k * ry
         xy = (x0, y0, k * rx, k * ry)
         qw, qh = quadrant(k)
@@ -192,15 +206,15 @@ class Panels:
 
         def fits(k):
             row_a, row_b = rows(k)
-            wide = m["left_z"] + k * (rx + ry) + m["gap"] + m["right"]
+            wide = m["left_z"] + k * (rx + ry) + self._gap(k) + self._right(k)
             return wide <= width and title_in + row_a + row_b <= _TALLEST * width and right_column(k)[0] < 0.6 * width
-        k = _largest(fits)
+        k = _largest(fits, self.span)
         row_a, row_b = rows(k)
         height = title_in + row_a + row_b
-        wide = m["left_z"] + k * (rx + ry) + m["gap"] + m["right"]
+        wide = m["left_z"] + k * (rx + ry) + self._gap(k) + self._right(k)
         x0 = (width - wide) / 2 + m["left_z"]
         xz = (x0, m["bottom"], k * rx, k * rz)
-        yz = (x0 + k * rx + m["gap"], m["bottom"], k * ry, k * rz)
+        yz = (x0 + k * rx + self._gap(k), m["bottom"], k * ry, k * rz)
         rw, _ = right_column(k)
         a_bottom = row_b
         xy = (width - m["right"] - k * rx, a_bottom + m["bottom"], k * rx, k * ry)

@@ -22,7 +22,7 @@ TICK_GAP, LABEL_GAP = 0.35, 0.45
 _TICK_OFFSET, _LABEL_OFFSET = 8.0, 21.0
 
 
-def setup_3d(ax, low, high, style: FigureStyle) -> None:
+def setup_3d(ax, low, high, style: FigureStyle, unit: tuple[float, str] | None = None) -> None:
     """A 3D panel at true proportions: the box aspect from the ranges (never a cube).
 
     Also the style's view, axis labels with units, and no background behind the panel (its
@@ -34,14 +34,19 @@ def setup_3d(ax, low, high, style: FigureStyle) -> None:
     low, high : array_like, shape (3,)
         Limits, mm.
     style : FigureStyle
+    unit : tuple of (float, str), optional
+        (mm per unit, name) of the tick labels (default: ``text.length_unit`` of the ranges).
     """
+    from .text import length_unit, set_length_axis
+
+    unit = unit or length_unit(float(np.max(np.asarray(high, float) - np.asarray(low, float))))
     for k, setter in enumerate((ax.set_xlim, ax.set_ylim, ax.set_zlim)):
         setter(low[k], high[k])
     _zoom(ax, 0.85)  # < 1: the box inside the axes' square, whose edge clips the panes
     ax.view_init(elev=style.view[0], azim=style.view[1])
     ax.patch.set_visible(False)
     for name in _AXIS:
-        getattr(ax, f"{name}axis").set_label_text(f"{name} (mm)")
+        set_length_axis(getattr(ax, f"{name}axis"), name, *unit)
 
 
 def _zoom(ax, zoom: float) -> None:
@@ -90,15 +95,21 @@ def _ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     a slanted axis one label needs its width or its height, whichever the slant makes shorter."""
     from matplotlib.ticker import FixedLocator, MaxNLocator
 
+    from .text import text_width_in
+
     ends = _axis_ends(ax, k)
     d = ends[1] - ends[0]
     length = float(np.hypot(*d)) / ax.get_figure().dpi  # inches
     em = style.font_pt / 72
-    width, height = 2.6 * em, 1.25 * em  # a label of 3 digits, and the gap after it
-    c, s = abs(d[0]) / max(np.hypot(*d), 1e-9), abs(d[1]) / max(np.hypot(*d), 1e-9)
-    need = max(min(width / max(c, 1e-9), height / max(s, 1e-9)) + 1.0 * em, 3.2 * em)
     axis = getattr(ax, f"{_AXIS[k]}axis")
     low, high = sorted(axis.get_view_interval())
+    # the widest label the axis can get, as its formatter writes it, and the gap after it
+    candidates = MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
+    labels = [axis.get_major_formatter()(v) for v in candidates]
+    width = max(max(text_width_in(t, style.font_pt) for t in labels) + 0.7 * em, 2.6 * em)
+    height = 1.25 * em
+    c, s = abs(d[0]) / max(np.hypot(*d), 1e-9), abs(d[1]) / max(np.hypot(*d), 1e-9)
+    need = max(min(width / max(c, 1e-9), height / max(s, 1e-9)) + 1.0 * em, 3.2 * em)
     if length < 2 * need:  # room for one label: a round value near the middle
         step = 10.0 ** np.floor(np.log10(max(high - low, 1e-9) / 2))
         axis.set_major_locator(FixedLocator([step * np.round((low + high) / 2 / step)]))
@@ -157,6 +168,23 @@ def _space_labels(ax, style: FigureStyle) -> None:
         target = reach + LABEL_GAP * px + _reach(axis.label.get_window_extent(renderer), u)
         pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
         axis.labelpad = float(np.clip(pad, -20.0, 120.0))
+    _part_labels(ax)
+
+
+def _part_labels(ax) -> None:
+    """Two axis labels that meet (a thin box's x and y labels, both near its foot) moved out
+    along their own directions, a step at a time, until they part."""
+    fig = ax.get_figure()
+    axes = [getattr(ax, f"{name}axis") for name in _AXIS]
+    for _ in range(8):
+        fig.draw_without_rendering()
+        renderer = renderer_of(fig)
+        boxes = {k: a.label.get_window_extent(renderer) for k, a in enumerate(axes) if a.label.get_text()}
+        met = {k for i in boxes for j in boxes if i < j and boxes[i].overlaps(boxes[j]) for k in (i, j)}
+        if not met:
+            return
+        for k in met:
+            axes[k].labelpad = (axes[k].labelpad + _LABEL_OFFSET) * 1.15 - _LABEL_OFFSET
 
 
 def content_box(ax, renderer):
@@ -234,7 +262,7 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
         place()
 
 
-def natural_aspect(low, high, style: FigureStyle) -> float:
+def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None = None) -> float:
     """Width over height of a 3D panel of these limits as drawn, labels included.
 
     Measured on an empty panel in a scratch figure (a tenth of a second).
@@ -244,6 +272,8 @@ def natural_aspect(low, high, style: FigureStyle) -> float:
     low, high : array_like, shape (3,)
         Limits, mm.
     style : FigureStyle
+    unit : tuple of (float, str), optional
+        The tick labels' unit (see ``setup_3d``).
 
     Returns
     -------
@@ -256,7 +286,7 @@ def natural_aspect(low, high, style: FigureStyle) -> float:
     with drawing(style):
         fig = Figure(figsize=(4, 4), dpi=72)
         ax = fig.add_axes((0.1, 0.1, 0.8, 0.8), projection="3d", computed_zorder=False)
-        setup_3d(ax, low, high, style)
+        setup_3d(ax, low, high, style, unit)
         fit_3d(ax, (0.0, 0.0, 4.0, 4.0), style, rounds=1)
         box = _inches(fig, content_box(ax, renderer_of(fig)))
     return box.width / box.height

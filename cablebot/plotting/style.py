@@ -285,7 +285,8 @@ def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
     return measured(text, style.font_pt + 1, share * style.width_in - 4 * style.font_pt / 72)
 
 
-def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False) -> None:
+def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False,
+               mm_per_unit: float = 1.0) -> None:
     """Few enough ticks on one axis that its labels never touch.
 
     Round values (1, 2, 2.5, 5 times a power of ten) about 3.5 em apart along a horizontal
@@ -303,10 +304,12 @@ def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bo
     style : FigureStyle
     vertical : bool, optional
         The axis runs up the page (labels stacked by their height).
+    mm_per_unit : float, optional
+        The labels' unit (``text.tick_text``); the axis is given that formatter.
     """
-    from matplotlib.ticker import FixedLocator, MaxNLocator
+    from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator
 
-    from .text import text_width_in
+    from .text import text_width_in, tick_text
 
     em = style.font_pt / 72
     low, high = sorted(getattr(ax, f"get_{axis}lim")())
@@ -317,7 +320,7 @@ def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bo
     per_unit = length_in / span
 
     def size(v: float) -> float:
-        return em if vertical else text_width_in(f"{v:g}".replace("-", "\u2212"), style.font_pt)
+        return em if vertical else text_width_in(tick_text(v, mm_per_unit), style.font_pt)
 
     def crowded(vs) -> bool:
         return any((b - a) * per_unit < (size(a) + size(b)) / 2 + em for a, b in zip(vs, vs[1:], strict=False))
@@ -326,3 +329,4 @@ def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bo
         keep = int(np.argmin(np.abs(values))) % 2
         values = values[keep::2]
     getattr(ax, f"{axis}axis").set_major_locator(FixedLocator(values))
+    getattr(ax, f"{axis}axis").set_major_formatter(FuncFormatter(lambda v, _pos: tick_text(v, mm_per_unit)))

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+import numpy as np
+
 
 @lru_cache(maxsize=4096)
 def text_width_in(text: str, size_pt: float) -> float:
@@ -105,3 +107,64 @@ def wrap(text: str, size_pt: float, width_in: float) -> str:
     str
     """
     return "\n".join(wrap_lines(text, size_pt, width_in))
+
+
+#: Units a figure shows lengths in, (mm per unit, name), largest first.
+_UNITS = ((1e6, "km"), (1e3, "m"), (1.0, "mm"), (1e-3, "\u00b5m"), (1e-6, "nm"))
+
+
+def length_unit(span_mm: float) -> tuple[float, str]:
+    """The unit for lengths spanning ``span_mm``: mm from 1 mm to 10 m, else m or km, µm or nm,
+    so that no tick label has more than four digits before its point (or starts "0.000").
+
+    Parameters
+    ----------
+    span_mm : float
+        The largest range shown, mm (0: mm).
+
+    Returns
+    -------
+    mm_per_unit : float
+    name : str
+    """
+    span = abs(float(span_mm))
+    if not np.isfinite(span) or span == 0 or 1.0 <= span < 1e4:
+        return 1.0, "mm"
+    if span >= 1e4:
+        return (1e6, "km") if span >= 1e7 else (1e3, "m")
+    return (1e-3, "\u00b5m") if span >= 1e-3 else (1e-6, "nm")
+
+
+def tick_text(value: float, mm_per_unit: float = 1.0) -> str:
+    """A tick label: ``value`` (mm) in the unit, shortest form, a true minus sign.
+
+    Parameters
+    ----------
+    value : float
+        mm.
+    mm_per_unit : float, optional
+
+    Returns
+    -------
+    str
+    """
+    # rounded: a tick computed as 0.30000000000000004 or -1e-17 reads 0.3 or 0
+    shown = float(np.round(value / mm_per_unit, 9)) + 0.0
+    return f"{shown:g}".replace("-", "\u2212")
+
+
+def set_length_axis(axis, name: str, mm_per_unit: float, unit: str) -> None:
+    """Label a matplotlib axis "NAME (UNIT)" and its ticks in that unit (the data stay in mm).
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+    name : str
+        "x", "tip deflection", ...
+    mm_per_unit : float
+    unit : str
+    """
+    from matplotlib.ticker import FuncFormatter
+
+    axis.set_major_formatter(FuncFormatter(lambda v, _pos: tick_text(v, mm_per_unit)))
+    axis.set_label_text(f"{name} ({unit})")
