@@ -11,6 +11,9 @@ from typing import Annotated
 
 import typer
 
+from ..errors import InputError
+from .common import positive_int
+
 
 class Size(StrEnum):
     column = "column"
@@ -33,7 +36,7 @@ AnimateOpt = Annotated[Path | None, typer.Option(
     "--animate", metavar="FILE", show_default=False,
     help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
          "into DIR, a path is written where it says.")]
-FramesOpt = Annotated[int, typer.Option("--frames", metavar="N", min=1,
+FramesOpt = Annotated[int, typer.Option("--frames", metavar="N", parser=positive_int,
                                         help="Animation: at most N frames, sampled evenly from the sweep.")]
 
 
@@ -154,7 +157,7 @@ def sweep_targets(plot: bool, figure, animate, inputs):
     Raises
     ------
     InputError
-        An unknown suffix, or .mp4 without ffmpeg.
+        An unknown suffix, .mp4 without ffmpeg, or a figure option given with nothing to draw.
     """
     from ..plotting import ANIMATION_FORMATS, animation_format
 
@@ -163,7 +166,39 @@ def sweep_targets(plot: bool, figure, animate, inputs):
     if animate is not None:
         movie = FigureTarget(animate, "sweep.gif", ANIMATION_FORMATS, "--animate", inputs)
         animation_format(animate)
+    drawing = None if drawn or movie else "--plot or --animate"
+    refuse_unused(frames=None if movie else "--animate", size=drawing, view=drawing, no_disks=drawing,
+                  dpi=None if movie or (drawn and drawn.fmt == "png") else "a PNG figure or --animate")
     return drawn, movie
+
+
+def refuse_unused(**needs: str | None) -> None:
+    """Refuse options given on the command line that this run would ignore.
+
+    Parameters
+    ----------
+    **needs : str or None
+        For each option (by its parameter name), what it needs when that is not asked for
+        (``frames="--animate"``), or None when it is used.
+
+    Raises
+    ------
+    InputError
+        The first option given whose use is not asked for (field ``option --NAME``).
+    """
+    try:  # Typer 0.2x ships its own copy of Click
+        from typer._click.core import ParameterSource
+        from typer._click.globals import get_current_context
+    except ImportError:  # pragma: no cover - older Typer uses Click itself
+        from click.core import ParameterSource  # type: ignore[no-redef, import-not-found, unused-ignore]
+        from click.globals import get_current_context  # type: ignore[no-redef, import-not-found, unused-ignore]
+
+    ctx = get_current_context(silent=True)
+    for name, needed in needs.items():
+        if needed is not None and ctx is not None and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
+            option = "--" + name.replace("_", "-")
+            raise InputError(f"{option} is for {needed}, which is not asked for: add {needed}, or leave {option} out",
+                             field=f"option {option}")
 
 
 def check_html(overlay: bool) -> None:
@@ -179,7 +214,6 @@ def check_html(overlay: bool) -> None:
     InputError
         No plotly, or ``overlay``.
     """
-    from ..errors import InputError
     from ..plotting.html import plotly_module
 
     plotly_module()

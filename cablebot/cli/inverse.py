@@ -16,7 +16,6 @@ from .common import (
     RoutingArg,
     TipOpt,
     app,
-    check_point,
     clean_errors,
     err,
     load,
@@ -26,6 +25,7 @@ from .common import (
     run_json,
     strict_float,
 )
+from .limits import check_point
 from .rod import needs_mechanics
 
 if TYPE_CHECKING:

@@ -17,7 +17,6 @@ from .common import (
     ModelOpt,
     RoutingArg,
     app,
-    check_elements,
     clean_errors,
     err,
     load,
@@ -26,6 +25,7 @@ from .common import (
     run_json,
 )
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
+from .limits import check_elements
 from .rod import FrictionOpt, UnloadingOpt, has_friction, needs_mechanics, with_friction
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).

@@ -11,6 +11,7 @@ import typer
 
 from ..errors import InputError
 from .common import strict_float
+from .limits import check_elements
 
 TensionOpt = Annotated[list[str] | None, typer.Option(
     "-t", "--tension", metavar="N|NAME=N", show_default=False,
@@ -176,16 +177,58 @@ def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloadin
         The rod did not converge.
     """
     from ..rod import solve_rod_cables
-    from .common import check_elements, solve_rod
 
+    check_elements(elements, spec.robot)
     if not uses_general_rod(spec, tensions):
+        from ..mechanics import solve_rod
+
         if not pulls:
             raise InputError("give -d MM (or -t N)", field="option -d/--pull")
-        return solve_rod(spec, pulls, elements)
-    check_elements(elements, spec.robot)
+        return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements)
     if not pulls and not tensions and spec.loads.empty:
         raise InputError("nothing pulls or loads the robot: give -d NAME=MM or -t NAME=N", field="option -d/--pull")
     return solve_rod_cables(spec.robot, spec.cables, pulls, tensions, spec.loads, elements, unloading=unloading)
+
+
+def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=None, branches=None) -> list:
+    """Rod shapes at a sequence of inputs, each continued from the one before: the one-cable rod's
+    batch when it is enough (one frictionless cable to the tip, no loads, no tension, one way),
+    else the general rod with the file's cables, end disks, loads and friction.
+
+    Parameters
+    ----------
+    spec : routing_file.RoutingFile
+    inputs : list of (dict, dict)
+        (pulls_mm, tensions_N) of each shape: mm and N by cable name.
+    elements : int
+        Elements per segment.
+    progress : callable, optional
+        ``progress(done, total)`` after each shape.
+    branches : list of str, optional
+        "loading" or "unloading" for each input (a there-and-back sweep).
+
+    Returns
+    -------
+    list of RodProfile
+
+    Raises
+    ------
+    InputError
+        Too many elements.
+    SolverError
+        The rod did not converge.
+    """
+    check_elements(elements, spec.robot)
+    if branches is None and not any(uses_general_rod(spec, tensions) for _, tensions in inputs):
+        from ..mechanics import solve_rod_pulls
+
+        name = spec.cables[0].name
+        return solve_rod_pulls(spec.robot, spec.routing, [pulls[name] for pulls, _ in inputs], elements,
+                               progress=progress)
+    from ..rod import sweep_rod_cables
+
+    return sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=progress,
+                            branches=branches)
 
 
 def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elements: int, unloading: bool = False,
@@ -227,20 +270,14 @@ def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elem
     import numpy as np
 
     from ..output import tension_column
-    from ..rod import sweep_rod_cables
-    from .common import check_elements, progress, solve_rod
+    from .common import progress
 
     branches = ["unloading" if unloading else "loading"] * len(pulls)
     if back:
         pulls, branches = np.concatenate([pulls, pulls[::-1]]), ["loading"] * len(pulls) + ["unloading"] * len(pulls)
     with progress("solving", len(pulls)) as advance:
-        if not uses_general_rod(spec, tensions) and not back:
-            rods = solve_rod(spec, {}, elements, many=pulls, progress=advance)
-        else:
-            check_elements(elements, spec.robot)
-            inputs = [(held | {cable: float(p)}, tensions) for p in pulls]
-            rods = sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=advance,
-                                    branches=branches)
+        rods = rod_shapes(spec, [(held | {cable: float(p)}, tensions) for p in pulls], elements, advance,
+                          branches if back else None)
     unit = tension_column(rods[0].tension_unit)
     names = [c.name for c in spec.cables]
     extra = ({f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}

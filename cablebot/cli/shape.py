@@ -24,7 +24,6 @@ from .common import (
     err,
     load,
     parse_pulls,
-    solve_rod,
 )
 from .rod import (
     FrictionOpt,
@@ -32,6 +31,7 @@ from .rod import (
     UnloadingOpt,
     needs_mechanics,
     parse_tensions,
+    rod_shapes,
     solve_rod_profile,
     summary_lines,
     uses_general_rod,
@@ -255,7 +255,7 @@ def plot(
     if model is not PlotModel.mechanics:
         shapes = _kinematic_shapes(spec, sets)
     if model is not PlotModel.kinematic:
-        rods = _rod_shapes(spec, sets, elements)
+        rods = rod_shapes(spec, [(s, {}) for s in sets], elements)
         shapes, overlay = (rods, None) if shapes is None else (shapes, rods)
     target = output or Path("outputs") / f"{spec.stem}.png"
     labels = None if spec.single else ["unpulled" if not any(s.values()) else
@@ -279,15 +279,3 @@ def _kinematic_shapes(spec, sets: list[dict]) -> list:
     from ..cables import solve_cables
 
     return [solve_cables(spec.robot, spec.cables, s) for s in sets]
-
-
-def _rod_shapes(spec, sets: list[dict], elements: int) -> list:
-    """The rod's shapes at each set of pulls, continued one from the other: the one-cable rod
-    as before, else the general rod with the file's cables, end disks, loads and friction."""
-    if not uses_general_rod(spec, {}):
-        return solve_rod(spec, {}, elements, many=[s[spec.cables[0].name] for s in sets])
-    from ..rod import sweep_rod_cables
-    from .common import check_elements
-
-    check_elements(elements, spec.robot)
-    return sweep_rod_cables(spec.robot, spec.cables, [(s, {}) for s in sets], spec.loads, elements)

@@ -17,7 +17,6 @@ from .common import (
     ModelOpt,
     RoutingArg,
     app,
-    check_sweep_size,
     clean_errors,
     err,
     load,
@@ -27,6 +26,7 @@ from .common import (
     strict_float,
     strict_int,
 )
+from .limits import check_animation, check_sweep_size
 from .rod import (
     FrictionOpt,
     TensionOpt,
@@ -105,6 +105,8 @@ def sweep(
     folder_target(folder, owned, [routing_file])
     check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and spec.single)
     pulls = check_pulls(pull_grid(start, stop, step, num))
+    if movie is not None:
+        check_animation(style, min(frames, len(pulls) * (1 + back)), movie.fmt)
     held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
     if cable in held:
         raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")

@@ -1,0 +1,225 @@
+"""Sizes no one can mean, refused before any work with the limit and why: pulls in a sweep,
+CSV on the disk, shapes or rod elements held in memory, target points (issue 12 point 4)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError
+
+#: Most pulls one sweep takes. A one-cable kinematic sweep is solved and written chunk by chunk
+#: in bounded memory, so what limits it is time and disk: 10^7 pulls of a 9-segment robot are
+#: about 15 GB of profiles.csv and some minutes of work.
+MAX_SWEEP_PULLS = 10**7
+#: Memory that results held all at once (the rod, several cables) may take.
+MEMORY_BUDGET = 2 * 2**30
+#: Bytes of CSV a cell takes at most on average (12 digits, sign, point, exponent, comma).
+_CELL_BYTES = 16
+
+
+def _size(n: float) -> str:
+    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf."""
+    import math
+
+    if not math.isfinite(n):
+        return "more than any disk holds"
+    if n >= 1e18:
+        return f"{n:.2g} bytes"
+    for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return ""
+
+
+def _count(n: float) -> str:
+    """A count for a message: 20,000,000,000; 3.4e+20 past 1e15; never inf."""
+    import math
+
+    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
+
+
+def check_sweep_size(start: float, stop: float, step: float | None, num: int | None, spec, folder: Path,
+                     streamed: bool) -> None:
+    """Refuse, before anything is allocated, a sweep no one can mean.
+
+    More pulls than MAX_SWEEP_PULLS, more CSV than the disk holds, or (when every shape is held
+    in memory: the rod, several cables) more than MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    start, stop : float
+        mm.
+    step : float or None
+        mm.
+    num : int or None
+    spec : routing_file.RoutingFile
+    folder : pathlib.Path
+        The output folder.
+    streamed : bool
+        Whether the rows are written as they are solved.
+
+    Raises
+    ------
+    InputError
+        A negative start or one of the limits above (it says which).
+    """
+    import math
+    import shutil
+
+    if start < 0:
+        raise InputError(f"{start:g} mm is negative: a cable can pull, not push", field="option --start")
+    if (step is not None and not (math.isfinite(step) and step > 0)) or stop < start:
+        return  # pull_grid says what is wrong
+    if step is not None and (stop - start) > step * MAX_SWEEP_PULLS:
+        count = (stop - start) / step
+        given = f"--step {step:g} from {start:g} to {stop:g} mm makes {_count(count)} pulls"
+    elif num is not None and num > MAX_SWEEP_PULLS:
+        count, given = float(num), f"--num {_count(num)}"
+    else:
+        count = float(num) if num is not None else math.floor((stop - start) / step) + 1.0 if step else 1.0
+        given = None
+    n1 = spec.robot.n + 1
+    row = n1 * (2 + 3 * (2 + len(spec.cables)) + 1) * _CELL_BYTES + 7 * _CELL_BYTES
+    if given is not None:
+        raise InputError(f"{given}: one sweep takes at most {MAX_SWEEP_PULLS:,} (its CSV files would be about "
+                         f"{_size(count * row)}); give a larger step or split the range", field="pulls")
+    place = Path(folder).absolute()
+    while not place.exists() and place != place.parent:
+        place = place.parent
+    try:
+        free: float = shutil.disk_usage(place).free
+    except OSError:
+        free = math.inf
+    if count * row > free:
+        raise InputError(f"{_count(count)} pulls write about {_size(count * row)} of CSV; the disk of {place} has "
+                         f"{_size(free)} free", field="pulls")
+    held = count * n1 * 3 * (2 + len(spec.cables)) * 8 * 4  # points, normals, holes; profiles and stacked copies
+    if not streamed and held > MEMORY_BUDGET:
+        limit = int(MEMORY_BUDGET / (held / count))
+        raise InputError(f"{_count(count)} pulls: this sweep holds every shape in memory (the elastic rod, or several "
+                         f"cables), about {_size(held)}; at most {limit:,} pulls fit in {_size(MEMORY_BUDGET)}",
+                         field="pulls")
+
+
+#: Most rod elements in all (n x M): the rod solver's Jacobian is dense, (3 n M + 1)^2 numbers,
+#: and its finite-difference batch holds 3 n M copies of the rod's frames.
+def check_elements(elements: int, robot) -> None:
+    """Refuse ``--elements`` whose rod would not fit in MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    elements : int
+        Elements per segment.
+    robot : Robot
+
+    Raises
+    ------
+    InputError
+        With the largest count that fits.
+    """
+    count = robot.n * elements
+    need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
+    if need > MEMORY_BUDGET:
+        per = 8 * 9 + 3 * 9 * 8 * 2
+        most = int((MEMORY_BUDGET / per) ** 0.5) // robot.n
+        raise InputError(f"{_count(elements)} elements per segment make a rod of {_count(count)} elements, whose "
+                         f"dense Jacobian and finite-difference batch need about {_size(need)}; at most {most:,} per "
+                         f"segment for n = {robot.n} fit in {_size(MEMORY_BUDGET)}", field="option --elements")
+
+
+#: How tall an animation's frame can be, in widths (print presets): plotting/panels.py keeps a
+#: page figure within 0.9 of its width and a column one within 1.85 (its _TALLEST); screen is 10 in.
+_TALLEST = {"column": 1.85, "page": 0.9}
+
+
+def frame_pixels(style) -> tuple[int, int]:
+    """The largest frame an animation in ``style`` can have.
+
+    Parameters
+    ----------
+    style : plotting.FigureStyle
+
+    Returns
+    -------
+    tuple of int
+        Width (the preset's) and the tallest height, pixels.
+    """
+    from ..plotting.style import SCREEN_HEIGHT_IN
+
+    tall = SCREEN_HEIGHT_IN if style.size == "screen" else _TALLEST[style.size] * style.width_in + 0.1
+    return round(style.width_in * style.resolution), round(tall * style.resolution)
+
+
+def check_animation(style, frames: int, fmt: str) -> None:
+    """Refuse, before any work, an animation whose frames would not fit in MEMORY_BUDGET.
+
+    Matplotlib's GIF writer holds every frame as RGBA (4 bytes a pixel) until it writes the
+    file, and drawing one takes about three more such buffers (the canvas, its copy, the
+    writer's); ffmpeg (.mp4) takes the frames as they come, so only those three count there.
+
+    Parameters
+    ----------
+    style : plotting.FigureStyle
+    frames : int
+        Frames the animation will have.
+    fmt : str
+        gif or mp4.
+
+    Raises
+    ------
+    InputError
+        With the most frames, or the highest --dpi, that fit (field ``option --animate``).
+    """
+    dpi = style.resolution
+    width, height = frame_pixels(style)
+    frame = 4.0 * width * height  # RGBA, and Pillow keeps RGB in 4 bytes a pixel too
+    held = frames if fmt == "gif" else 0
+    need = (held + 3) * frame
+    if need <= MEMORY_BUDGET:
+        return
+    what = f"{_count(frames)} frames of up to {width:,} x {height:,} px ({style.size} at {dpi:g} dpi)"
+    fewer = max(int(MEMORY_BUDGET // frame) - 3, 0)
+    lower = int(dpi * (MEMORY_BUDGET / need) ** 0.5)
+    if fmt == "gif":
+        why = f"hold about {_size(need)} while the GIF is made"
+        fix = f"give --frames {fewer:,} or fewer at this size, or --dpi {lower} or less" if fewer else \
+            f"give --dpi {lower} or less"
+    else:
+        why, fix = f"need about {_size(need)} to draw", f"give --dpi {lower} or less"
+    raise InputError(f"{what} {why}; at most {_size(MEMORY_BUDGET)} may be used: {fix}", field="option --animate")
+
+
+#: Largest coordinate of a target point, mm (1,000 km), as for measured points: past it squared
+#: distances overflow or keep no digit a robot needs.
+MAX_POINT_MM = 1e9
+
+
+def check_point(point, field: str = "option --tip"):
+    """A target point: finite and within MAX_POINT_MM.
+
+    Parameters
+    ----------
+    point : array_like, shape (3,)
+        mm.
+    field : str, optional
+        The option, for the error.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        mm.
+
+    Raises
+    ------
+    InputError
+        A coordinate that is not finite or beyond MAX_POINT_MM.
+    """
+    import numpy as np
+
+    p = np.asarray(point, dtype=float)
+    bad = [v for v in p.tolist() if not abs(v) <= MAX_POINT_MM]
+    if bad:
+        raise InputError(f"{bad[0]:g} mm is outside +-{MAX_POINT_MM:g} mm (1,000 km): not a point a robot can "
+                         "reach, and too large to compute with", field=field)
+    return p

@@ -1,0 +1,82 @@
+"""The sweep's figure options (hostile F12): an animation whose frames cannot fit in memory is
+refused before any work, with the limit and what fits; a figure option with nothing to shape is
+refused rather than ignored; --frames is a count like every other (1e3 notation)."""
+
+import pytest
+from PIL import Image
+from typer.testing import CliRunner
+
+from cablebot.cli import app
+from cablebot.cli.limits import MEMORY_BUDGET, frame_pixels
+from cablebot.plotting import FigureStyle
+
+MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
+#: Taller than wide: the layouts' tallest frames.
+STRAIGHT = "robot:\n  L0: 400\n  n: 4\n  a: 8\n  holes: 12\nrouting:\n  phi: 0\n"
+SWEEP = ["sweep", "mixed.yaml", "--start", 0, "--stop", 20, "--num", 41, "-o", "sw"]
+
+
+@pytest.fixture
+def work(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    (tmp_path / "straight.yaml").write_text(STRAIGHT)
+    return tmp_path
+
+
+def run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def refused(work, *args) -> str:
+    r = run(*args)
+    lines = r.stderr.strip().splitlines()
+    assert r.exit_code == 2 and len(lines) == 1 and lines[0].startswith("error: "), r.stderr
+    assert sorted(p.name for p in work.iterdir()) == ["mixed.yaml", "straight.yaml"]  # nothing was written
+    return lines[0]
+
+
+@pytest.mark.parametrize("extra,said", [
+    (["--animate", "a.gif", "--size", "page", "--dpi", 2400],
+     "option --animate: 41 frames of up to 17,184 x 15,"),
+    (["--animate", "a.gif", "--size", "page", "--dpi", 2400, "--frames", "1e9"],  # a count; as many as the pulls
+     "option --animate: 41 frames of up to 17,184 x 15,"),
+    (["--animate", "a.gif", "--size", "column", "--dpi", 900], "give --frames 25 or fewer at this size, or --dpi"),
+    (["--animate", "a.mp4", "--size", "page", "--dpi", 2400], "need about 3.2 GB to draw"),
+])
+def test_an_animation_too_large_for_memory_is_refused_first(work, extra, said):
+    line = refused(work, *SWEEP, *extra)
+    assert said in line and "at most 2.1 GB may be used" in line, line
+
+
+@pytest.mark.parametrize("extra,option,needs", [
+    (["--frames", 10], "--frames", "--animate"),
+    (["--frames", 10, "--plot"], "--frames", "--animate"),
+    (["--size", "column"], "--size", "--plot or --animate"),
+    (["--view", 30, 40], "--view", "--plot or --animate"),
+    (["--no-disks"], "--no-disks", "--plot or --animate"),
+    (["--dpi", 100], "--dpi", "a PNG figure or --animate"),
+    (["--dpi", 100, "--plot", "--figure", "f.pdf"], "--dpi", "a PNG figure or --animate"),
+])
+def test_a_figure_option_with_nothing_to_shape_is_refused(work, extra, option, needs):
+    line = refused(work, *SWEEP, *extra)
+    assert line == f"error: option {option}: {option} is for {needs}, which is not asked for: add {needs}, or leave " \
+                   f"{option} out"
+
+
+def test_figure_options_that_are_used_are_taken(work):
+    r = run(*SWEEP[:7], 2, "-o", "sw", "--plot", "--size", "column", "--dpi", 40, "--no-disks", "--view", 30, 40)
+    assert r.exit_code == 0, r.stderr
+    assert (work / "sw" / "sweep.png").exists()
+
+
+@pytest.mark.parametrize("size", ["column", "page", "screen"])
+def test_the_estimate_bounds_the_frames_drawn(work, size):
+    """The estimate is the size of what is drawn: the preset's width, at most its tallest height."""
+    r = run("sweep", "straight.yaml", "--start", 0, "--stop", 1, "--num", 2, "-o", "sw", "--animate", "a.gif",
+            "--size", size, "--dpi", 24)
+    assert r.exit_code == 0, r.stderr
+    width, height = Image.open(work / "sw" / "a.gif").size
+    most_w, most_h = frame_pixels(FigureStyle(size=size, dpi=24))
+    assert abs(width - most_w) <= 1 and height <= most_h + 1
+    assert (2 + 3) * 4 * most_w * most_h < MEMORY_BUDGET
