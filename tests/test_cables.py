@@ -2,17 +2,14 @@
 
 import json
 import math
-import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import Robot, solve  # noqa: E402
-from cablebot.cables import Cable, ConflictingPullsError, solve_cables, solve_cables_many  # noqa: E402
-from cablebot.cli import app  # noqa: E402
+from cablebot import Robot, solve
+from cablebot.cables import Cable, ConflictingPullsError, solve_cables, solve_cables_many
+from cablebot.cli import app
 
 ROBOT = Robot(180, 9, 8, 12)
 

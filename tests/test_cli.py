@@ -5,12 +5,10 @@ import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import Robot, max_pull, solve  # noqa: E402
-from cablebot.cli import app  # noqa: E402
+from cablebot import Robot, max_pull, solve
+from cablebot.cli import app
 
 MIXED_ROBOT = Robot(180, 9, 8, 12)
 MIXED_ROUTING = MIXED_ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])

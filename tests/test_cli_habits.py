@@ -14,7 +14,7 @@ from cablebot.cli import app
 
 ROOT = Path(__file__).parents[1]
 MIXED = str(ROOT / "routings" / "paper_mixed.yaml")
-runner = CliRunner(env={"COLUMNS": "300", "_TYPER_FORCE_DISABLE_TERMINAL": "1"})
+runner = CliRunner(env={"COLUMNS": "300"})
 COMMANDS = get_command(app).commands  # name -> click command
 
 

@@ -6,14 +6,12 @@ import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import InputError, Robot, solve_pulls  # noqa: E402
-from cablebot.cli import app  # noqa: E402
-from cablebot.compare import compare, rigid_transform  # noqa: E402
-from cablebot.measured import load_measured  # noqa: E402
+from cablebot import InputError, Robot, solve_pulls
+from cablebot.cli import app
+from cablebot.compare import compare, rigid_transform
+from cablebot.measured import load_measured
 
 ROBOT = Robot(180, 9, 8, 12)
 PHI = [30, 30, 30, 30, 0, -30, -30, -30, -30]

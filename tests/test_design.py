@@ -1,24 +1,21 @@
 """Inverse problems: reach (global, with its bound), derivatives, design's options and commands."""
 
 import json
-import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import Cable, InputError, Robot, max_pull, solve, solve_pulls  # noqa: E402
-from cablebot.cables import solve_cables  # noqa: E402
-from cablebot.certify import bounds, minimise  # noqa: E402
-from cablebot.cli import app  # noqa: E402
-from cablebot.design import design  # noqa: E402
-from cablebot.halves import allowed_angles  # noqa: E402
-from cablebot.reach import Target, reach, tip_jacobian  # noqa: E402
-from cablebot.reach_cables import reach_cables  # noqa: E402
-from cablebot.routing_file import load_routing_file  # noqa: E402
-from cablebot.sensitivity import cables_tip_jacobian  # noqa: E402
+from cablebot import Cable, InputError, Robot, max_pull, solve, solve_pulls
+from cablebot.cables import solve_cables
+from cablebot.certify import bounds, minimise
+from cablebot.cli import app
+from cablebot.design import design
+from cablebot.halves import allowed_angles
+from cablebot.reach import Target, reach, tip_jacobian
+from cablebot.reach_cables import reach_cables
+from cablebot.routing_file import load_routing_file
+from cablebot.sensitivity import cables_tip_jacobian
 
 PAPER = Robot(180, 9, 8, 12)
 SMALL = Robot(80, 4, 8, 8)

@@ -5,14 +5,12 @@ import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import Robot  # noqa: E402
-from cablebot.cables import Cable, solve_cables  # noqa: E402
-from cablebot.cli import app  # noqa: E402
-from cablebot.routing_file import load_routing_file  # noqa: E402
+from cablebot import Robot
+from cablebot.cables import Cable, solve_cables
+from cablebot.cli import app
+from cablebot.routing_file import load_routing_file
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 TWO = ("robot: {L0: 180, n: 9, a: 8, holes: 12}\ncables:\n  - name: A\n    start_hole: 0\n    phi: 0\n"

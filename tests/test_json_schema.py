@@ -8,13 +8,11 @@ import re
 from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import __version__  # noqa: E402
-from cablebot.cli import app  # noqa: E402
-from cablebot.output import SCHEMA_VERSION  # noqa: E402
+from cablebot import __version__
+from cablebot.cli import app
+from cablebot.output import SCHEMA_VERSION
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "json-schema.md"
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"

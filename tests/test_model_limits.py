@@ -1,16 +1,13 @@
 """Sizes no one can mean and values of the wrong type: refused before any work, as InputError
 naming the field (exit 2 from the command line, one line, no traceback, no file)."""
 
-import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import InputError, Robot, Routing, SolverOptions, max_pull, solve, solve_pulls  # noqa: E402
-from cablebot.cli import app  # noqa: E402
+from cablebot import InputError, Robot, Routing, SolverOptions, max_pull, solve, solve_pulls
+from cablebot.cli import app
 
 PAPER = Robot(L0=180, n=9, a=8, holes=12)
 STRAIGHT = PAPER.routing(0)

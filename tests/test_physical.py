@@ -167,9 +167,7 @@ def test_straight_routing_reaches_the_base_plane_where_the_arc_closes():
 
 def test_the_command_line_flags_impossible_shapes(tmp_path, monkeypatch):
     import json
-    import os
 
-    os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
     from typer.testing import CliRunner
 
     from cablebot.cli import app

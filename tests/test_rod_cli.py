@@ -1,16 +1,13 @@
 """The rod model on the command line: -t, loads, several cables, their JSON keys and exits."""
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot.cli import app  # noqa: E402
+from cablebot.cli import app
 
 TWO = Path(__file__).parent.parent / "routings" / "two_section.yaml"
 

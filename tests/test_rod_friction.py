@@ -10,15 +10,13 @@ import os
 import numpy as np
 import pytest
 from shooting import Rod, capstan_law
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import Robot  # noqa: E402
-from cablebot.cables import Cable  # noqa: E402
-from cablebot.cli import app  # noqa: E402
-from cablebot.loads import DiskForce, Loads  # noqa: E402
-from cablebot.rod import solve_rod_cables  # noqa: E402
+from cablebot import Robot
+from cablebot.cables import Cable
+from cablebot.cli import app
+from cablebot.loads import DiskForce, Loads
+from cablebot.rod import solve_rod_cables
 
 ROBOT = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)
 EI = ROBOT.bending_stiffness

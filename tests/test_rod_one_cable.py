@@ -166,9 +166,7 @@ def test_warm_started_sweep_equals_single_solves():
 
 def test_mechanics_on_the_command_line(tmp_path):
     import json
-    import os
 
-    os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
     from typer.testing import CliRunner
 
     from cablebot.cli import app

@@ -4,7 +4,6 @@ cables, tip force and moment, gravity and disk forces. And what the physics says
 held at zero opposite a pulled one."""
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -132,7 +131,6 @@ def test_cli_says_the_conflict_in_one_line_with_exit_3(tmp_path):
     routing = tmp_path / "opposite.yaml"
     routing.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4, nu: 0.3}\n"
                        "cables:\n  - {name: A, start_hole: 0, phi: 0}\n  - {name: B, start_hole: 6, phi: 0}\n")
-    os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
     result = CliRunner().invoke(app, ["solve", str(routing), "--model", "mechanics", "-d", "A=1", "-d", "B=0",
                                       "-o", str(tmp_path / "out.csv")])
     assert result.exit_code == 3
