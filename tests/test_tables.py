@@ -145,3 +145,8 @@ def _parent(pid):
             return int(f.read().rsplit(")", 1)[1].split()[1])
     except OSError:
         return None
+
+
+def test_text_and_truth_cells_in_row_tables():
+    text = csv_text(["name", "flag", "mm"], [["a", True, 0.1], ["b", False, -0.0]])
+    assert text == "name,flag,mm\na,1,0.1\nb,0,0\n"

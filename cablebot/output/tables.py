@@ -31,8 +31,8 @@ _G = f"%.{DIGITS}g"
 
 def _format(value) -> str:
     """One cell: a whole number as it is, a float by the rule of the module (-0.0 as 0)."""
-    if isinstance(value, int):
-        return str(value)
+    if isinstance(value, int):  # a bool as 1 or 0
+        return str(int(value))
     value = float(value) + 0.0
     return _G % value if abs(value) < EXACT_FROM else repr(value)
 
