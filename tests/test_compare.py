@@ -194,3 +194,18 @@ def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(t
     r = CliRunner().invoke(app, ["compare", *unregistered, "-o", str(tmp_path / "b")])
     assert r.exit_code == 0 and warned in r.stderr
     assert re.search(r"warning: the RMS error \(\d+ mm\) is more than 25% of the robot's length \(180 mm\)", r.stderr)
+
+
+@pytest.mark.parametrize("text,message", [
+    ("disk,x_mm,y_mm,z_mm\n0,0,0,0\n1,0,0,2_0\n", ":3: z_mm: '2_0' is not a number"),
+    ("disk,x_mm,y_mm,z_mm,z_mm\n0,0,0,0,1\n", ":1: column z_mm is given twice"),
+    ("disk,x_mm,y_mm,z_mm\n0,0,0,0,7\n", ":2: 5 values, the header has 4"),
+])
+def test_target_profiles_follow_the_same_rules(tmp_path, text, message):
+    from cablebot.measured import load_target_profile
+
+    path = tmp_path / "t.csv"
+    path.write_text(text)
+    with pytest.raises(InputError) as info:
+        load_target_profile(path, 1)
+    assert str(info.value).startswith(str(path) + message)
