@@ -208,6 +208,9 @@ def test_a_long_title_breaks_between_phrases():
     lines = wrap_lines(f"paper_mixed: model and measurement\n{errors}", 8.0, 3.5 - 4 * 7 / 72)
     assert lines == ["paper_mixed: model and measurement", "fitted pull: max error 0.71 mm, RMS 0.37 mm;",
                      "nominal: max error 16.40 mm, RMS 5.67 mm"]
+    # contrast's title: after the name, not inside "kinematic model (solid)"
+    lines = wrap_lines("paper_phi30: kinematic model (solid) and elastic rod (dashed)", 8.0, 3.5 - 4 * 7 / 72)
+    assert lines == ["paper_phi30:", "kinematic model (solid) and elastic rod (dashed)"]
     words = ("30, 30, 30, 30, 0, -30, -30, -30, -30 (the paper's Fig. 12) " * 2).split()
     lines = wrap_lines(" ".join(words), 8.0, 3.0)
     widths = [text_width_in(line, 8.0) for line in lines]

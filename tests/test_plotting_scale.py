@@ -82,3 +82,86 @@ def test_a_sweep_figure_far_from_the_papers_size(tmp_path, name):
     assert clashes == []
     ax3 = next(ax for ax in fig.axes if ax.name == "3d")
     assert ax3.get_zlabel() == f"z ({unit})"
+
+
+def _paper_sweep(name="paper_mixed", count=11):
+    from cablebot.routing_file import load_routing_file
+
+    spec = load_routing_file(f"routings/{name}.yaml")
+    return solve_pulls(spec.robot, spec.routing, np.linspace(0, 20, count))
+
+
+@pytest.mark.parametrize("size", list(PRESETS))
+def test_the_sweep_figure_uses_its_width_and_no_texts_meet(tmp_path, size):
+    """audit F9: the 3D tip path took a third of a column; the page's colour bar ticks ran
+    together ("0.0 2.5 5.0 ... 20.0")."""
+    sweep = _paper_sweep()
+    fig = sweep_figure(sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg, "paper_mixed",
+                       tmp_path / "s.png", style=FigureStyle(size=size, dpi=30))
+    renderer, drawn, clashes = _clashes(fig)
+    assert clashes == []
+    ax3 = next(ax for ax in fig.axes if ax.name == "3d")
+    box = content_box(ax3, renderer)
+    # a column: the path's panel about half the width (it was a third); a wide figure: the
+    # panel as tall as the figure allows beside its colour bar, and a third of the width
+    assert box.width >= (0.42 if size == "column" else 0.3) * fig.bbox.width
+    assert box.height >= (0.4 if size == "column" else 0.7) * fig.bbox.height
+    others = [ax.get_tightbbox(renderer) for ax in fig.axes if ax.name != "3d" and ax.axison]  # not its slot
+    assert not any(box.overlaps(b) for b in others)  # the 3D labels clear of the curves' panels
+
+
+def test_an_animation_frame_uses_the_width(tmp_path):
+    """audit F8: a tall robot's frame was two thirds white: the projections and the legend
+    take the width the 3D view leaves."""
+    from PIL import Image
+
+    from cablebot.plotting import animate_sweep
+
+    sweep = _paper_sweep("paper_phi30", 2)
+    shapes = [sweep.profile(i) for i in range(len(sweep))]
+    animate_sweep(shapes, sweep.pulls_mm, "phi30", tmp_path / "a.gif", style=FigureStyle(size="screen", dpi=20))
+    frame = np.asarray(Image.open(tmp_path / "a.gif").convert("L"), dtype=int)
+    inked = np.flatnonzero((frame < 200).any(axis=0))
+    assert frame.shape == (200, 320) and inked[-1] - inked[0] >= 0.75 * frame.shape[1]
+
+
+def test_the_animations_pull_stays_clear_of_a_long_title(tmp_path, monkeypatch):
+    """The pull in the top left corner, the title wrapped so that it never reaches it."""
+    import cablebot.plotting.panels as panels
+    from cablebot.plotting import animate_sweep
+
+    made, clashes = panels.new_figure, []
+
+    def keep(style, height=None):
+        keep.fig = made(style, height)
+        return keep.fig
+
+    monkeypatch.setattr(panels, "new_figure", keep)
+    sweep = _paper_sweep("paper_phi30", 2)
+    shapes = [sweep.profile(i) for i in range(len(sweep))]
+    title = "paper_phi30: a long name of a routing that fills the whole width of the column"
+    animate_sweep(shapes, [0.0, -12.5], title, tmp_path / "a.gif", style=FigureStyle(size="column", dpi=30),
+                  progress=lambda done, total: clashes.append(_clashes(keep.fig)[2]))
+    assert clashes == [[], []]
+    texts = [t.get_text() for t in _clashes(keep.fig)[1]]
+    assert "pull \u221212.50 mm" in texts or "pull -12.50 mm" in texts
+
+
+def test_a_bend_along_the_line_of_sight_is_seen_from_across():
+    """routings/two_section.yaml pulled s1a=3, s2b=4 bends towards azimuth 115 degrees, nearly
+    straight away from the default camera (azimuth -60): its 3D view looked straight. A view
+    not given is turned so that no bend is within 35 degrees of the line of sight; a view given
+    is kept, and so is the default when it shows the bend."""
+    from cablebot.plotting.space3d import DEFAULT_VIEW, turned_view
+
+    style = FigureStyle(size="column")
+    for bend in range(-180, 180, 5):
+        tip = [np.cos(np.radians(bend)), np.sin(np.radians(bend)), 1.0]
+        elev, azim = turned_view(style, [[0, 0, 0], tip]).view
+        seen = min(abs((bend - azim + 180) % 360 - 180), abs((bend - azim) % 360 - 180))
+        assert elev == DEFAULT_VIEW[0] and seen >= 35 - 2.5, bend  # (the azimuth rounded to 5 degrees)
+        if min(abs((bend + 60 + 180) % 360 - 180), abs((bend + 60) % 360 - 180)) >= 35:
+            assert azim == DEFAULT_VIEW[1]
+    given = FigureStyle(view=(40.0, -60.0))
+    assert turned_view(given, [[0, -1, 0]]).view == (40.0, -60.0)
+    assert turned_view(style, [[0, 0, 1]]).view == DEFAULT_VIEW  # straight: nothing to turn for

@@ -28,7 +28,9 @@ DpiOpt = Annotated[float | None, typer.Option("--dpi", metavar="DPI", min=10, ma
                                                    "column and page, 120 for screen).")]
 ViewOpt = Annotated[tuple[float, float] | None, typer.Option("--view", metavar="ELEV AZIM", show_default=False,
                                                              help="3D view: elevation and azimuth, degrees "
-                                                                  "(default 18 -60).")]
+                                                                  "(default 18 -60, turned across the bend "
+                                                                  "when the robot bends along the line of "
+                                                                  "sight).")]
 NoDisksOpt = Annotated[bool, typer.Option("--no-disks", help="Leave the disks out (crowded figures).")]
 PlotOpt = Annotated[bool, typer.Option("--plot", help="Also write a figure: the tip path with pull marks, the tip "
                                                       "deflection and bend (DIR/sweep.png unless --figure).")]
@@ -65,7 +67,7 @@ def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
     size : Size
     dpi : float or None
     view : sequence of two float, or None
-        Elevation and azimuth, degrees (default 18, -60).
+        Elevation and azimuth, degrees (None: 18, -60, turned across the bend if need be).
     no_disks : bool
 
     Returns
@@ -73,7 +75,7 @@ def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
     plotting.FigureStyle
     """
     from ..plotting import FigureStyle
-    return FigureStyle(size=str(size), dpi=dpi, view=tuple(view) if view else (18.0, -60.0), disks=not no_disks)
+    return FigureStyle(size=str(size), dpi=dpi, view=tuple(view) if view else None, disks=not no_disks)
 
 
 class FigureTarget:

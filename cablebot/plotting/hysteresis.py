@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .style import PULL_STOPS, FigureStyle, drawing, new_figure, nice_ticks, save, wrap
+from .text import length_unit, set_length_axis, set_scaled_axis
 
 #: The branches' colours and lines: loading dark blue, unloading light blue dashed.
 _BRANCHES = {"loading": (PULL_STOPS[2], "-"), "unloading": (PULL_STOPS[0], "--")}
@@ -43,8 +44,10 @@ def hysteresis_figure(pulls_mm, deflection_mm, tension, branches, tension_unit: 
     with drawing(style):
         fig = new_figure(style, 2.3 if column else 0.32 * style.width_in)
         axes = fig.subplots(1, 2)
-        for ax, values, label in ((axes[0], np.asarray(deflection_mm, float), "tip deflection (mm)"),
-                                  (axes[1], np.asarray(tension, float), f"motor tension ({tension_unit})")):
+        deflection = np.asarray(deflection_mm, float)
+        set_length_axis(axes[0].yaxis, "tip deflection", *length_unit(float(np.ptp(deflection))))
+        set_scaled_axis(axes[1].yaxis, "motor tension", tension_unit, tension)
+        for ax, values in ((axes[0], deflection), (axes[1], np.asarray(tension, float))):
             for name, (colour, line) in _BRANCHES.items():
                 picked = np.flatnonzero(branches == name)
                 if not len(picked):
@@ -59,7 +62,6 @@ def hysteresis_figure(pulls_mm, deflection_mm, tension, branches, tension_unit: 
                                 xytext=(x[k], y[k]), arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0,
                                                                  "mutation_scale": 16 * style.scale})
             ax.set_xlabel("pull (mm)")
-            ax.set_ylabel(label)
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, 0.4 * style.width_in, "x", style)
         axes[0].legend(loc="upper left")

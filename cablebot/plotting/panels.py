@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d
+from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d, turned_view
 from .style import FigureStyle, new_figure, nice_ticks
 from .text import length_unit, set_length_axis, text_width_in, tick_text, wrap_lines
 
@@ -90,9 +90,13 @@ class Panels:
         Wrapped to the figure's width (phrases whole, lines balanced).
     handles : list of matplotlib artists
         The legend's entries.
+    tips : array_like, shape (..., 3), optional
+        Where the tip goes, mm: a 3D view not given is turned across the bend (see
+        ``space3d.turned_view``).
     """
 
-    def __init__(self, style: FigureStyle, low, high, title: str, handles: list) -> None:
+    def __init__(self, style: FigureStyle, low, high, title: str, handles: list, tips=()) -> None:
+        style = turned_view(style, tips)
         self.style, self.low, self.high = style, np.asarray(low, float), np.asarray(high, float)
         em, font = style.font_pt / 72, style.font_pt
         self.fig = fig = new_figure(style, style.width_in)  # the height is set below

@@ -141,7 +141,7 @@ def start_panels(style: FigureStyle, shapes, radius: float, title: str, handles:
     Panels
     """
     low, high = data_bounds(shape_points(shapes, radius, style) + list(extra_points))
-    return Panels(style, low, high, title, handles)
+    return Panels(style, low, high, title, handles, tips=[s.points[-1] for s in shapes])
 
 
 def figure_title(title: str, description: str | None, style: FigureStyle) -> str:

@@ -22,6 +22,46 @@ TICK_GAP, LABEL_GAP = 0.35, 0.45
 _TICK_OFFSET, _LABEL_OFFSET = 8.0, 21.0
 
 
+#: The 3D view unless one is given: elevation and azimuth, degrees.
+DEFAULT_VIEW = (18.0, -60.0)
+
+
+def turned_view(style: FigureStyle, points) -> FigureStyle:
+    """``style`` with its 3D view: the one given, else DEFAULT_VIEW, turned when the robot bends
+    nearly along the line of sight (within 35 degrees), where the bend would be hidden: then
+    seen from across the bend, from the side nearer the default.
+
+    Parameters
+    ----------
+    style : FigureStyle
+    points : array_like, shape (..., 3)
+        Where the robot's tip goes, mm (the base at the origin).
+
+    Returns
+    -------
+    FigureStyle
+    """
+    from dataclasses import replace
+
+    if style.view is not None:
+        return style
+    elev, azim = DEFAULT_VIEW
+    xy = np.asarray(points, float).reshape(-1, 3)[:, :2]
+    xy = xy[np.isfinite(xy).all(axis=1)]
+    if len(xy):
+        far = xy[int(np.argmax(np.hypot(*xy.T)))]
+        if np.hypot(*far) > 0:
+            bend = float(np.degrees(np.arctan2(far[1], far[0])))
+
+            def apart(a: float, b: float) -> float:
+                return abs((a - b + 180.0) % 360.0 - 180.0)
+
+            if min(apart(bend, azim), apart(bend, azim + 180.0)) < 35.0:
+                sides = [(bend + 90.0 + 180.0) % 360.0 - 180.0, (bend - 90.0 + 180.0) % 360.0 - 180.0]
+                azim = float(np.round(min(sides, key=lambda a: apart(a, DEFAULT_VIEW[1])) / 5.0) * 5.0)
+    return replace(style, view=(elev, azim))
+
+
 def setup_3d(ax, low, high, style: FigureStyle, unit: tuple[float, str] | None = None) -> None:
     """A 3D panel at true proportions: the box aspect from the ranges (never a cube).
 
@@ -43,7 +83,8 @@ def setup_3d(ax, low, high, style: FigureStyle, unit: tuple[float, str] | None =
     for k, setter in enumerate((ax.set_xlim, ax.set_ylim, ax.set_zlim)):
         setter(low[k], high[k])
     _zoom(ax, 0.85)  # < 1: the box inside the axes' square, whose edge clips the panes
-    ax.view_init(elev=style.view[0], azim=style.view[1])
+    elev, azim = style.view or DEFAULT_VIEW
+    ax.view_init(elev=elev, azim=azim)
     ax.patch.set_visible(False)
     for name in _AXIS:
         set_length_axis(getattr(ax, f"{name}axis"), name, *unit)
@@ -292,4 +333,4 @@ def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None
     return box.width / box.height
 
 
-__all__ = ["content_box", "fit_3d", "natural_aspect", "renderer_of", "setup_3d"]
+__all__ = ["DEFAULT_VIEW", "content_box", "fit_3d", "natural_aspect", "renderer_of", "setup_3d", "turned_view"]

@@ -114,11 +114,12 @@ def figure_format(path, formats=FIGURE_FORMATS, field: str = "option -o") -> str
 class FigureStyle:
     """How a figure is drawn. size: column, page or screen (see PRESETS); dpi: resolution of
     PNG files and animations (None: the preset's); view: (elevation, azimuth) of the 3D panel,
-    degrees; disks: draw every disk's rim."""
+    degrees (None: space3d.DEFAULT_VIEW, turned when the robot bends along the line of sight);
+    disks: draw every disk's rim."""
 
     size: str = "screen"
     dpi: float | None = None
-    view: tuple[float, float] = (18.0, -60.0)
+    view: tuple[float, float] | None = None
     disks: bool = True
 
     def __post_init__(self) -> None:
@@ -126,7 +127,7 @@ class FigureStyle:
             raise InputError(f"{self.size!r} is not a size (use {', '.join(PRESETS)})", field="option --size")
         if self.dpi is not None and not (10 <= self.dpi <= 2400):
             raise InputError(f"{self.dpi:g} dpi is outside 10 to 2400", field="option --dpi")
-        if not all(np.isfinite(self.view)):
+        if self.view is not None and not all(np.isfinite(self.view)):
             raise InputError("the view angles must be numbers of degrees", field="option --view")
 
     @property

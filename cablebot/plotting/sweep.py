@@ -11,9 +11,10 @@ from ..errors import InputError
 from .draw import draw_shape
 from .panels import data_bounds
 from .profiles import disk_radius, shape_points
-from .space3d import fit_3d, renderer_of, setup_3d
+from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d, turned_view
 from .style import (
     PULL_STOPS,
+    SCREEN_HEIGHT_IN,
     UNPULLED,
     FigureStyle,
     drawing,
@@ -23,6 +24,7 @@ from .style import (
     save,
     wrap,
 )
+from .text import length_unit, set_length_axis, text_width_in, wrap_lines
 
 #: Animation formats by suffix.
 ANIMATION_FORMATS = ("gif", "mp4")
@@ -65,18 +67,25 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
     style = style or FigureStyle()
     pulls, tips = np.asarray(pulls_mm, float), np.asarray(tips, float)
     column = style.size == "column"
+    low, high = data_bounds([tips])
+    unit = length_unit(float(np.max(high - low)))
+    style = turned_view(style, tips)
     with drawing(style):
-        fig = new_figure(style, 4.6 if column else 0.5 * style.width_in)
-        if column:
-            grid = fig.add_gridspec(2, 2, height_ratios=[1.4, 1])
-            slot = fig.add_subplot(grid[0, :])
-            axes = [fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])]
-        else:
-            grid = fig.add_gridspec(2, 2, width_ratios=[1.3, 1])
-            slot = fig.add_subplot(grid[:, 0])
-            axes = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])]
-            axes[0].sharex(axes[1])
-            axes[0].tick_params(labelbottom=False)
+        # [3D tip path | deflection over bend] at every size: the 3D view's share of the width
+        # from its drawn proportions (a tall path a narrow share), so neither side is left empty
+        width = style.width_in
+        height = 3.4 if column else (0.5 * width if style.print else SCREEN_HEIGHT_IN)
+        # (the slot is about 0.7 of the height under a colour bar, 0.85 beside one; the layout and
+        # the bar take about 0.4 in or 1.2 in of its width)
+        tall = 0.7 if column else 0.85
+        share = float(np.clip((natural_aspect(low, high, style, unit) * tall * height + (0.4 if column else 1.2))
+                              / width, 0.34, 0.62))
+        fig = new_figure(style, height)
+        grid = fig.add_gridspec(2, 2, width_ratios=[share, 1 - share])
+        slot = fig.add_subplot(grid[:, 0])
+        axes = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])]
+        axes[0].sharex(axes[1])
+        axes[0].tick_params(labelbottom=False)
         slot.set_axis_off()  # the 3D view's place: laid out as a plain panel, then given to it
         slot.set_title("tip path, pulls marked")
         from matplotlib.cm import ScalarMappable
@@ -86,26 +95,34 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
         colour_of = ScalarMappable(Normalize(pulls[0], max(pulls[-1], pulls[0] + 1e-9)), pull_cmap())
         colours = colour_of.to_rgba(marks)
         # the marks' key is a colour bar, not text beside them (which would meet the tick labels)
-        fig.colorbar(colour_of, ax=slot, location="bottom", shrink=0.6, aspect=25, ticks=marks,
-                     label="pull (mm)", pad=0.02)
-        for ax, values, label in ((axes[0], deflection_mm, "tip deflection (mm)"),
-                                  (axes[1], tip_bend_deg, "tip bend (deg)")):
+        # under the path in a column, beside it on a wide figure (where height is what is short)
+        bar = fig.colorbar(colour_of, ax=slot, location="bottom" if column else "right", shrink=0.8, aspect=25,
+                           label="pull (mm)", pad=0.02)
+        set_length_axis(axes[0].yaxis, "tip deflection", *length_unit(float(np.ptp(deflection_mm))))
+        axes[1].set_ylabel("tip bend (deg)")
+        for ax, values in ((axes[0], deflection_mm), (axes[1], tip_bend_deg)):
             ax.plot(pulls, values, color=PULL_STOPS[1], lw=style.lw(1.6), zorder=1)
             ax.scatter(marks, np.interp(marks, pulls, values), color=colours, s=style.marker(5.0), zorder=3)
-            ax.set_ylabel(label)
             ax.grid(True, alpha=0.5)
-            nice_ticks(ax, (0.4 if column else 0.35) * style.width_in, "x", style)
-        for ax in axes if column else axes[1:]:
-            ax.set_xlabel("pull (mm)")
+            nice_ticks(ax, 0.8 * (1 - share) * width, "x", style)
+        axes[1].set_xlabel("pull (mm)")
         fig.suptitle(wrap(title, style))
         fig.draw_without_rendering()  # the layout, then frozen: the 3D view takes the slot's place
         fig.set_layout_engine("none")
+        # the colour bar's ticks thinned by their measured widths, like every axis's
+        bar.set_ticks(marks)
+        box = bar.ax.get_position().transformed(fig.transFigure).transformed(fig.dpi_scale_trans.inverted())
+        if column:
+            nice_ticks(bar.ax, box.width, "x", style)
+        else:
+            nice_ticks(bar.ax, box.height, "y", style, vertical=True)
         ax3 = _in_place_of(fig, slot)
         ax3.plot(*tips.T, color=UNPULLED, lw=style.lw(2.0), zorder=1)
         where = np.stack([np.interp(marks, pulls, tips[:, k]) for k in range(3)], axis=1)
         ax3.scatter(*where.T, color=colours, s=style.marker(5.0), depthshade=False, zorder=3)
-        setup_3d(ax3, *data_bounds([tips]), style)
-        fit_3d(ax3, _slot_in(fig, slot), style)
+        setup_3d(ax3, low, high, style, unit)
+        x, y, w, h = _slot_in(fig, slot)
+        fit_3d(ax3, (x, y, w - 1.2 * style.font_pt / 72, h), style)  # an em clear of the deflection's label
         save(fig, path, fmt, style, title=title)
     return fig
 
@@ -179,7 +196,7 @@ def animate_sweep(shapes, pulls_mm, title: str, path, *, style: FigureStyle | No
     """Write an animation of the robot through a sweep, one frame per shape.
 
     Fixed axes hold every frame, the unpulled robot in light grey behind, the pull in the top
-    left corner.
+    left corner (the title wrapped clear of it).
 
     Parameters
     ----------
@@ -228,11 +245,16 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
         handles = legend_handles([(UNPULLED, "unpulled", True)], style, shapes[0], radius)
         # the same layout as a profile figure: a tall robot's 3D view alone would use a third
         # of a 16:10 frame; the projections and the legend take the rest
-        panels = Panels(style, low, high, title, handles)
+        # the title, centred, wrapped clear of the pull in the top left corner (its widest text)
+        em = style.font_pt / 72
+        corner_in = max(text_width_in(_pull_text(p), style.font_pt + 1) for p in pulls_mm)
+        title = "\n".join(wrap_lines(title, style.font_pt + 1, style.width_in - 2 * (corner_in + 1.5 * em)))
+        panels = Panels(style, low, high, title, handles, tips=[s.points[-1] for s in shapes])
         fig = panels.fig
         for ax, view in panels.each():
             draw_shape(ax, view, straight, UNPULLED, style, radius, faded=True)
-        corner = fig.text(0.01, 0.99, "", va="top", ha="left", fontsize=style.font_pt + 1)
+        corner = fig.text(0.5 * em / style.width_in, panels.title.get_position()[1], "", va="top", ha="left",
+                          fontsize=style.font_pt + 1)
         # the robot darkens along the pull palette as the sweep goes on
         span = max(float(pulls_mm[-1]) - float(pulls_mm[0]), 1e-12)
         cmap = pull_cmap()
@@ -244,7 +266,7 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
                 before = {ax: set(ax.lines) | set(ax.collections) for ax, _ in panels.each()}
                 for ax, view in panels.each():
                     draw_shape(ax, view, shape, cmap((float(pull) - float(pulls_mm[0])) / span), style, radius)
-                corner.set_text(f"pull {pull:.2f} mm")
+                corner.set_text(_pull_text(pull))
                 writer.grab_frame()
                 if progress is not None:  # the frame still drawn: a caller may look at it
                     progress(k + 1, len(shapes))
@@ -252,6 +274,10 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
                     for artist in (set(ax.lines) | set(ax.collections)) - drawn:
                         artist.remove()
     return len(shapes)
+
+
+def _pull_text(pull) -> str:
+    return f"pull {float(pull):.2f} mm"
 
 
 def _straight(robot):

@@ -60,8 +60,9 @@ def wrap_lines(text: str, size_pt: float, width_in: float) -> list[str]:
     """``text`` as lines that fit a width, phrases kept whole.
 
     Each line of the text is kept when it fits; else it breaks after its "; " (a clause is
-    never split while whole clauses fit a line), and a clause too long alone breaks between
-    words into lines of about equal length.
+    never split while whole clauses fit a line), or else after its ": " (a name and what
+    follows it), and a clause too long alone breaks between words into lines of about equal
+    length.
 
     Parameters
     ----------
@@ -81,13 +82,24 @@ def wrap_lines(text: str, size_pt: float, width_in: float) -> list[str]:
         if text_width_in(line, size_pt) <= width_in:
             out.append(line)
             continue
-        clauses = [c.strip() + ";" for c in line.split("; ")]
-        clauses[-1] = clauses[-1][:-1]
-        if len(clauses) > 1 and all(text_width_in(c, size_pt) <= width_in for c in clauses):
-            out += _balanced(clauses, size_pt, width_in)
-            continue
-        for clause in clauses:
-            out += _balanced(clause.split(), size_pt, width_in)
+        for sep in ("; ", ": "):
+            clauses = [c.strip() + sep[0] for c in line.split(sep)]
+            clauses[-1] = clauses[-1][:-1]
+            if len(clauses) > 1 and all(text_width_in(c, size_pt) <= width_in for c in clauses):
+                out += _balanced(clauses, size_pt, width_in)
+                break
+        else:
+            out += _words(line, size_pt, width_in)
+    return out
+
+
+def _words(line: str, size_pt: float, width_in: float) -> list[str]:
+    """A line whose clauses do not all fit: each clause broken between words."""
+    out: list[str] = []
+    clauses = [c.strip() + ";" for c in line.split("; ")]
+    clauses[-1] = clauses[-1][:-1]
+    for clause in clauses:
+        out += _balanced(clause.split(), size_pt, width_in)
     return out
 
 
@@ -168,3 +180,24 @@ def set_length_axis(axis, name: str, mm_per_unit: float, unit: str) -> None:
 
     axis.set_major_formatter(FuncFormatter(lambda v, _pos: tick_text(v, mm_per_unit)))
     axis.set_label_text(f"{name} ({unit})")
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def set_scaled_axis(axis, name: str, unit: str, values) -> None:
+    """Label an axis of a quantity that is no length "NAME (10^k UNIT)" when its values are
+    far from 1 (ticks 0.2 to 1.2, not 0.0002 to 0.0012), else "NAME (UNIT)"; "^2" as "²".
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+    name, unit : str
+    values : array_like
+        What the axis shows.
+    """
+    top = float(np.nanmax(np.abs(np.asarray(values, float)), initial=0.0))
+    power = 3 * int(np.floor(np.log10(top) / 3)) if top > 0 and not 0.01 <= top < 1e4 else 0
+    unit = unit.replace("^2", "\u00b2").replace("^3", "\u00b3")
+    shown = f"10{str(power).translate(_SUPERSCRIPT)} {unit}" if power else unit
+    set_length_axis(axis, name, 10.0 ** power, shown)
