@@ -32,6 +32,12 @@ def main() -> None:
         run()
     except KeyboardInterrupt as e:  # errors.Terminated (SIGTERM) is one too
         _stop(e)
+    except SystemExit:  # the run is over, its files written and its code chosen: while the interpreter
+        import _signal  # shuts down, a Ctrl-C changes nothing and a SIGTERM ends it as any process, silently
+
+        _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
+        _signal.signal(_signal.SIGTERM, _signal.SIG_DFL)
+        raise
 
 
 def _stop(interrupt: KeyboardInterrupt) -> None:

@@ -17,13 +17,25 @@ MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 3
 SWEEP = ["sweep", "mixed.yaml", "--start", "0", "--stop", "20", "--num", "22000", "-o", "sw"]
 
 
-def launcher() -> str:
-    """What the installed ``cablebot`` script runs, announcing its start on stdout:
-    the delays count from the moment the interpreter is up, not from the fork (the interpreter's
-    own start-up, before any cablebot code runs, is no test of cablebot)."""
+def launcher(before: str = "") -> str:
+    """What the installed ``cablebot`` script runs (its entry point, from pyproject.toml), after
+    ``before``; it says ``go`` on stdout once the entry point's module is imported (a millisecond
+    of start-up, like the interpreter's own before it, which the delays do not count)."""
     module, _, function = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]["cablebot"] \
         .partition(":")
-    return f"print('go', flush=True); from {module} import {function}; {function}()"
+    return f"{before}from {module} import {function}; print('go', flush=True); {function}()"
+
+
+#: Sends the process ``SIG`` when it starts importing module ``NAME``: the signal lands in that
+#: import, every time, whatever the machine's load.
+SIGNAL_ON_IMPORT = """import os, sys
+class Stop:
+    def find_spec(self, name, path=None, target=None):
+        if name == NAME:
+            sys.meta_path.remove(self)
+            os.kill(os.getpid(), SIG)
+sys.meta_path.insert(0, Stop())
+"""
 
 
 def stopped(tmp_path, sig, delay):
@@ -58,12 +70,33 @@ def test_a_signal_in_the_first_tenths_of_a_second_is_one_line(tmp_path, sig, cod
         assert (returncode, err) == (code, f"error: {said}: no file was left half-written\n"), delay
 
 
+@pytest.mark.parametrize("sig,code,said", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+@pytest.mark.parametrize("module", ["numpy", "typer", "cablebot.cli.shape", "cablebot.routing_file"])
+def test_a_signal_while_a_module_imports_is_one_line(tmp_path, module, sig, code, said):
+    before = SIGNAL_ON_IMPORT.replace("NAME", repr(module)).replace("SIG", str(int(sig)))
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    r = subprocess.run([sys.executable, "-c", launcher(before), "solve", "mixed.yaml", "-d", "5", "-o", "p.csv"],
+                       cwd=tmp_path, capture_output=True, text=True)
+    assert (r.returncode, r.stderr) == (code, f"error: {said}: no file was left half-written\n")
+    assert not (tmp_path / "p.csv").exists()
+
+
 def test_ctrl_c_while_click_parses_is_one_line_not_clicks_abort(tmp_path):
     """Click turns a KeyboardInterrupt in its parsing into 'Aborted!' and exit 1; cablebot's stays one."""
     patch = ("import typer.core as t; parse = t.TyperCommand.parse_args\n"
              "def interrupted(*a, **k): raise KeyboardInterrupt\n"
              "t.TyperCommand.parse_args = interrupted\n")
     (tmp_path / "mixed.yaml").write_text(MIXED)
-    r = subprocess.run([sys.executable, "-c", patch + launcher(), "solve", "mixed.yaml", "-d", "5"], cwd=tmp_path,
+    r = subprocess.run([sys.executable, "-c", launcher(patch), "solve", "mixed.yaml", "-d", "5"], cwd=tmp_path,
                        capture_output=True, text=True)
     assert (r.returncode, r.stderr) == (130, "error: interrupted: no file was left half-written\n")
+
+
+def test_ctrl_c_once_the_run_is_over_changes_nothing(tmp_path):
+    """While the interpreter shuts down (here: in an exit handler), the run's files and code stand."""
+    before = ("import atexit, os, signal, time\n"
+              "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGINT), time.sleep(0.05)))\n")
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    r = subprocess.run([sys.executable, "-c", launcher(before), "solve", "mixed.yaml", "-d", "5", "-o", "p.csv"],
+                       cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0 and "wrote p.csv" in r.stderr and "Traceback" not in r.stderr, r.stderr
