@@ -49,6 +49,14 @@ def test_a_robot_path_that_is_no_robot_file(work, written):
     assert len(line) < 300  # a 5000-character path is cut, not echoed
 
 
+@pytest.mark.parametrize("command", [["solve", "mixed.yaml", "-d", 5], ["sweep", "mixed.yaml", "--num", 2,
+                                                                        "--start", 0, "--stop", 1]])
+def test_an_output_below_a_file(work, command):
+    line = one_error_line(*command, "-o", "mixed.yaml/out")
+    assert line.startswith("error: option -o: mixed.yaml/out: cannot be a ") and \
+        line.endswith(" here (a folder on its path is a file)"), line
+
+
 @pytest.mark.parametrize("command", [["solve", "mixed.yaml", "-d", 5], ["plot", "mixed.yaml", "-d", 5],
                                      ["reach", "mixed.yaml", "--tip", 40, 0, 160], ["init", "x"],
                                      ["design", "mixed.yaml", "--tip", 40, 0, 160],

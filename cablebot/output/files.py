@@ -49,15 +49,18 @@ def _shown(path, limit: int = 80) -> str:
 
 
 def _mode(real: Path, path, field: str, kind: str) -> int:
-    """``real``'s st_mode, 0 when it does not exist yet (or a parent is a file: said on writing).
+    """``real``'s st_mode, 0 when it does not exist yet.
 
-    An output path that cannot even be looked up (a name longer than the file system takes, a
-    loop of links) is an InputError naming ``path`` as given.
+    An output path that cannot be one (a file where its path needs a folder, a name longer than
+    the file system takes, a loop of links) is an InputError naming ``path`` as given.
     """
     try:
         return os.stat(real).st_mode
-    except (FileNotFoundError, NotADirectoryError):
+    except FileNotFoundError:
         return 0
+    except NotADirectoryError:
+        raise InputError(f"{_shown(path)}: cannot be {kind} here (a folder on its path is a file)",
+                         field=field) from None
     except OSError as e:
         raise InputError(f"{_shown(path)}: cannot be {kind} here ({e.strerror or e})", field=field) from None
 
