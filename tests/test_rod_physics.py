@@ -68,6 +68,26 @@ def test_a_pure_tip_moment_bends_the_rod_into_a_circle_of_curvature_m_over_ei():
     assert errors[1] / errors[2] == pytest.approx(4, rel=0.02)
 
 
+@pytest.mark.parametrize("turn", [math.pi, 2 * math.pi])
+def test_a_large_tip_moment_bends_the_rod_into_a_half_or_full_circle_not_a_buckling(turn):
+    # a dead end moment about a fixed transverse axis: not conservative in 3D (the symmetric part
+    # of the Jacobian goes indefinite), but in its plane the rod bends stably into a circle of
+    # curvature M / EI; the old stability test stopped it at about 140 degrees
+    moment = turn * EI / L
+    rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_moment_Nmm=(0, moment, 0)))
+    h = L / (ROBOT.n * rod.elements_per_segment)
+    centre, radius = circle_through(rod.points[[0, 3, 7]])
+    assert np.abs(np.linalg.norm(rod.points - centre, axis=1) - radius).max() < 1e-9
+    assert np.abs(rod.points[:, 1]).max() < 1e-12  # in the x-z plane
+    assert np.abs(centre - [EI / moment, 0, 0]).max() < 1e-3 * EI / moment  # tangent to z at the base
+    # the curvature's error converges at second order (the small-moment test above); its leading
+    # term here is (h M / EI)^2 / 24 relative: allow twice that
+    assert abs(radius * moment / EI - 1) < (h * moment / EI) ** 2 / 12
+    angles = turn * np.arange(ROBOT.n + 1) / ROBOT.n  # each disk's normal turned by M s / EI
+    normals = np.stack([np.sin(angles), np.zeros_like(angles), np.cos(angles)], axis=1)
+    assert np.abs(rod.frames[:, :, 2] - normals).max() < 1e-9
+
+
 def test_a_small_tip_force_deflects_the_tip_by_f_l3_over_3ei():
     force = 1e-4 * EI / L**2
     rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(force, 0, 0)))
@@ -124,10 +144,10 @@ def test_a_horizontal_robot_under_its_own_weight_sags_by_w_l4_over_8ei():
     assert rod.tip[0] == pytest.approx(-w * L**4 / (8 * EI), rel=1e-4)
 
 
-def buckling_bracket(force_z):
+def buckling_bracket(force_z, moment=None):
     """The tip loads (N) between which the axially loaded column is reported to buckle."""
     with pytest.raises(SolverError, match=r"buckles\) between .* \(load fraction 0\.[0-9]+ to 0\.[0-9]+\)") as info:
-        solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(0, 0, force_z)))
+        solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(0, 0, force_z), tip_moment_Nmm=moment))
     low, high = (float(x) for x in str(info.value).split("load fraction ")[1].split(")")[0].split(" to "))
     return -force_z * low, -force_z * high
 
@@ -137,6 +157,15 @@ def test_a_load_past_buckling_stops_with_the_fraction_reached(force):
     euler = math.pi**2 * EI / (4 * L**2)  # a clamped-free column
     low, high = buckling_bracket(force)
     # located to 1/4096 of the ramp (1/64 before hostile F6: a bracket 0.011 N wide)
+    assert low <= euler <= high and high - low < 5e-4
+
+
+@pytest.mark.parametrize("moment", [(0, 0, 1e-6), (0, 1e-6, 0)])
+def test_a_column_past_buckling_with_a_tiny_tip_moment_still_stops_at_euler(moment):
+    # a tip moment switches the stability test to the eigenvalues of the unsymmetric Jacobian:
+    # the round column's buckling modes cross zero as a pair, which det J's sign would miss
+    euler = math.pi**2 * EI / (4 * L**2)
+    low, high = buckling_bracket(-0.7, moment)
     assert low <= euler <= high and high - low < 5e-4
 
 

@@ -208,9 +208,10 @@ def stability_sign(state: State) -> float:
 def stable(state: State) -> bool:
     """Whether the solved state is stable.
 
-    The Jacobian (its symmetric part; exact for conservative loads, an approximation with a tip
-    moment) positive definite on the motions that keep the taut cables' lengths (a large penalty
-    on the others), by a block Cholesky. The buckling modes of a round rod come in pairs, so the
+    The Jacobian (its symmetric part; exact for conservative loads, an approximation with
+    friction, only sufficient with a tip moment: see ``diverges``) positive definite on the
+    motions that keep the taut cables' lengths (a large penalty on the others), by a block
+    Cholesky. The buckling modes of a round rod come in pairs, so the
     sign of the determinant misses them.
 
     Parameters
@@ -229,3 +230,31 @@ def stable(state: State) -> bool:
     if len(gmat):
         weight = 1e4 * np.abs(np.diagonal(jac.blocks, axis1=1, axis2=2)).max() / np.abs(gmat).max() ** 2
     return jac.positive_definite(gmat, weight)
+
+
+def diverges(state: State) -> bool:
+    """Whether a real eigenvalue of the reduced Jacobian is at or below zero (divergence).
+
+    The test of a state with a tip moment, whose Jacobian is unsymmetric: the symmetric part
+    positive definite (``stable``) rules it out at once (every eigenvalue then has a positive
+    real part); else the eigenvalues of J on the motions that keep the taut cables' lengths,
+    dense. Complex eigenvalues (flutter-type, dynamic) are not assessed.
+
+    Parameters
+    ----------
+    state : State
+
+    Returns
+    -------
+    bool
+    """
+    last = state.kkt
+    if last is None or stable(state):
+        return False
+    jac = last.jac.dense()
+    if len(last.gmat):  # on the null space of the taut cables' length gradients
+        basis = np.linalg.qr(last.gmat.T, mode="complete")[0][:, len(last.gmat):]
+        jac = basis.T @ jac @ basis
+    values = np.linalg.eigvals(jac)
+    real = np.abs(values.imag) <= 1e-8 * np.abs(values).max()
+    return bool(np.any(values.real[real] <= 0))

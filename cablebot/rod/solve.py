@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import SolverError
 from .equations import Equations, Problem, State
-from .newton import solve_point, stability_sign, stable
+from .newton import diverges, solve_point, stability_sign, stable
 
 #: Continuation: the largest pull change per step (mm), and the smallest step (as a fraction
 #: of the path) before giving up.
@@ -83,6 +83,10 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
     base = begin if begin is not None else Problem(end.held, 0 * end.pulls, 0 * end.tensions, 0 * end.node_phi,
                                                    0 * end.moment)
     watch = end.loaded
+    # a tip moment of fixed direction is not conservative in 3D: the symmetric part of J is then
+    # no stability test (an end moment bending a rod into a circle fails it); a real eigenvalue
+    # of J at or below zero (crossed at a limit or bifurcation point) is
+    moment = begin is None and bool(end.moment.any())
     reference = stability_sign(start) if begin is not None else 1.0
     if begin is None:  # from the straight robot: the cables to pull are taut from the start
         state = State(state.u, state.tensions, state.active | (end.held & (end.pulls > 0)), state.fraction)
@@ -106,10 +110,13 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
             if step < MIN_STEP:
                 raise _no_equilibrium(describe, s)
             continue
-        # ramping the loads in from the unloaded robot: the thorough test; later steps of a sweep
-        # (loads fixed, inputs moving): a change of the determinant's sign
+        # ramping conservative loads in from the unloaded robot: the thorough test; later steps
+        # of a sweep (loads fixed, inputs moving): a change of det J's sign
         sign = stability_sign(new)
-        unstable = watch and (not stable(new) if begin is None else (reference and sign and sign != reference))
+        if moment:
+            unstable = diverges(new)
+        else:
+            unstable = watch and (not stable(new) if begin is None else bool(reference and sign and sign != reference))
         if unstable:  # a step too long lands on another, unstable, equilibrium: cut it as far as a failure
             if step > MIN_STEP:
                 step /= 2
