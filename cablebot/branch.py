@@ -3,9 +3,11 @@
 A segment problem depends only on its phi and the shortening ratio r = 1 - pull/La (and on
 l0 and a), so its natural branch is traced in r, from r = 1 (the undeformed pose, x = 0)
 down, and kept. It is traced only as far as a solve needs, and on to its end only when the
-largest pull is asked for. Every solve starts from the traced branch, interpolated at its
-ratio, and Newton's method finishes the job. The problems of phi and -phi are mirror images
-(c2 and psi change sign), so one trace serves both. Numpy only.
+largest pull is asked for; its points do not depend on where it was stopped and resumed, so
+the end (the largest pull) is one value whatever was solved first. Every solve starts from
+the traced branch, interpolated at its ratio, and Newton's method finishes the job. The
+problems of phi and -phi are mirror images (c2 and psi change sign), so one trace serves
+both. Numpy only.
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ class _Trace:
     def __init__(self) -> None:
         self.r, self.x, self.lam = [1.0], [np.zeros(3)], [0.0]
         self.end: float | None = None  # None: not traced to its end yet
+        self.step: float | None = None  # the step the trace goes on with (None: the first)
         self._arrays = None
 
     def arrays(self):
@@ -122,10 +125,12 @@ def _single_cable(phi, la):
 
 
 def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None, r_to=None,
-          zero_length_end: bool = True, scale=None):
+          zero_length_end: bool = True, scale=None, steps=None, land: bool = True):
     """Follow U branches down in a parameter r together, each with its own step.
 
-    A branch stops at ``r_to``, or where its step falls below _MIN_STEP (there it has ended).
+    A branch stops at ``r_to`` (with ``land``, its last step lands there; without, it is the
+    first point at or below it, so that the points do not depend on where a trace was stopped
+    and resumed), or where its step falls below _MIN_STEP (there it has ended).
     With ``zero_length_end`` (r scales the cable length) r approaches 0 geometrically and a
     branch stops at r <= _MIN_STEP: the caller finishes it at zero length.
 
@@ -150,6 +155,11 @@ def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None
         r scales the cable length (default True).
     scale : array_like, shape (U,), optional
         The share of r over which each branch changes (default 1): steps are in its units.
+    steps : numpy.ndarray, shape (U,), optional
+        Each branch's first step (default a quarter of the largest); updated in place to the
+        step each branch would go on with.
+    land : bool, optional
+        The last step lands on ``r_to`` (default True).
 
     Returns
     -------
@@ -162,7 +172,7 @@ def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None
     rs, xs, lams = ([list(s[i]) for s in starts] for i in range(3))
     r_to = np.zeros(n_u) if r_to is None else np.asarray(r_to, dtype=float)
     scale = np.ones(n_u) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (n_u,))
-    step = options.continuation_step / 4 * scale
+    step = options.continuation_step / 4 * scale if steps is None else steps
     min_step = _MIN_STEP * scale
     last = np.array([r[-1] for r in rs])
     active = last > r_to
@@ -171,7 +181,7 @@ def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None
         r_ok = last[idx]
         x_ok = np.array([xs[u][-1] for u in idx])
         lam_ok = np.array([lams[u][-1] for u in idx])
-        r_try = np.maximum(r_ok - step[idx], r_to[idx])
+        r_try = np.maximum(r_ok - step[idx], r_to[idx]) if land else r_ok - step[idx]
         if zero_length_end:  # towards zero cable length, approach geometrically
             r_try = np.maximum(r_try, 0.5 * r_ok)
         x0, lam0 = x_ok.copy(), lam_ok.copy()
@@ -203,25 +213,34 @@ def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None
 def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options: SolverOptions,
             down_to: float) -> None:
     """Trace the branches of angles phi (>= 0, rad) on to ratio ``down_to``, or to their ends
-    (down_to = 0). A branch stopped short of down_to has ended there; one that got within
-    _MIN_STEP of zero length ends at zero length, its last point solved exactly."""
+    (down_to = 0). The trace goes on from where it stopped with the step it had, and stops at
+    its first point at or below down_to, so its points are the same however it is cut into
+    calls. A branch stopped short of down_to has ended there (its end is then located by
+    ``_locate_ends``); one that got within _MIN_STEP of zero length ends at zero length, its
+    last point solved exactly."""
     todo = [u for u, tr in enumerate(traces) if not tr.reaches(down_to)]
     if not todo:
         return
     la = undeformed_length(phi[todo], l0, a)
+    scale = _step_scale(la, a)
+    first = options.continuation_step / 4 * scale
+    steps = np.array([first[i] if traces[u].step is None else traces[u].step for i, u in enumerate(todo)])
     starts = [(tr.r[-2:], tr.x[-2:], [np.atleast_1d(v) for v in tr.lam[-2:]]) for tr in (traces[u] for u in todo)]
     rs, xs, lams = trace(_single_cable(phi[todo], la), len(todo), 1, l0, a, options, starts=starts,
-                         r_to=np.full(len(todo), down_to), scale=_step_scale(la, a))
-    zero = []
+                         r_to=np.full(len(todo), down_to), scale=scale, steps=steps, land=False)
+    zero, ended = [], []
     for i, u in enumerate(todo):
         tr, n_old = traces[u], len(starts[i][0])  # the trace returns its start points too
         tr.r += rs[i][n_old:]
         tr.x += xs[i][n_old:]
         tr.lam += [float(v[0]) for v in lams[i][n_old:]]
+        tr.step = float(steps[i])
         if tr.r[-1] <= _MIN_STEP:
             zero.append(i)
         elif tr.r[-1] > down_to:
-            tr.end = tr.r[-1]
+            ended.append(i)
+    if ended:
+        _locate_ends([traces[todo[i]] for i in ended], phi[[todo[i] for i in ended]], la[ended], l0, a, options)
     if zero:
         x, ok = zero_length_pose(phi[[todo[i] for i in zero]], np.array([xs[i][-1] for i in zero]), l0, a, options)
         for j, i in enumerate(zero):
@@ -234,6 +253,54 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
                 tr.end = 0.0
             else:
                 tr.end = tr.r[-1]
+
+
+#: The ends of the branches are located by bisection to this width in the ratio: times La,
+#: 1e-15 La of pull (1e-9 mm for La up to 1e6 mm, the largest robot a routing file accepts).
+_END_TOL = 1e-15
+
+
+def _locate_ends(traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: float, a: float,
+                 options: SolverOptions) -> None:
+    """Set the end of branches whose trace stopped (its step fell below _MIN_STEP).
+
+    The end is the smallest ratio a continuation step from the trace's last point reaches
+    (the trace's own test: Newton's method converges to a strict minimum within
+    _PREDICTOR_TOL of the secant predictor, with c3 >= _MIN_C3), found by bisection between
+    that point and the last step that failed, to _END_TOL. The point found is added to the
+    trace, so a solve at any ratio down to the end starts from bracketing points. The end
+    depends only on the trace, which depends only on (phi, l0, a, options): it is one value
+    for a robot and routing, whichever pulls were solved before.
+    """
+    step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
+    r1 = np.array([tr.r[-1] for tr in traces])
+    prev = [-2 if len(tr.r) > 1 else -1 for tr in traces]  # a one-point trace has no secant
+    r0 = np.array([tr.r[j] if j == -2 else math.inf for tr, j in zip(traces, prev, strict=True)])
+    x1, x0 = np.array([tr.x[-1] for tr in traces]), np.array([tr.x[j] for tr, j in zip(traces, prev, strict=True)])
+    lam1 = np.array([tr.lam[-1] for tr in traces])
+    lam0 = np.array([tr.lam[j] for tr, j in zip(traces, prev, strict=True)])
+    # the trace's last (failed) try was twice its final step below its last point
+    bad = np.maximum(r1 - 2 * np.array([tr.step for tr in traces]), 0.5 * r1)
+    good, x_good, lam_good = r1.copy(), x1.copy(), lam1.copy()
+    while (good - bad > _END_TOL).any():
+        test = 0.5 * (good + bad)
+        t = ((test - r1) / (r1 - r0))[:, None]
+        start, start_lam = x1 + t * (x1 - x0), lam1 + t[:, 0] * (lam1 - lam0)
+        sol = newton_cables(Cables.single(phi, la * test), l0, a, start, start_lam[:, None], step_options)
+        c3_sq = 1.0 - sol.x[:, 0] ** 2 - sol.x[:, 1] ** 2
+        ok = sol.natural & (np.abs(sol.x - start).max(axis=1) <= _PREDICTOR_TOL) & (c3_sq >= _MIN_C3 * _MIN_C3)
+        live = good - bad > _END_TOL  # each branch bisected to its own tolerance, whatever the others need
+        ok &= live
+        test = np.where(live, test, bad)
+        good = np.where(ok, test, good)
+        x_good[ok], lam_good[ok] = sol.x[ok], sol.lam[ok, 0]
+        bad = np.where(ok, bad, test)
+    for i, tr in enumerate(traces):
+        if good[i] < r1[i]:
+            tr.r.append(float(good[i]))
+            tr.x.append(x_good[i])
+            tr.lam.append(float(lam_good[i]))
+        tr.end = float(good[i])
 
 
 @lru_cache(maxsize=256)
@@ -274,9 +341,11 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
     A branch ends at a fold (the constrained minimum stops being one), where the next disk
     turns over (the chord becomes perpendicular to the disk normal: the trace stops at
     c3 = _MIN_C3) or where the cable length reaches zero (then its last point, r = 0, is solved
-    exactly). The end is the last point the trace reached, so every ratio above it can be
-    solved; near a turning-over disk that is a little before the exact end (for straight
-    routing on the paper's robot, about 2e-4 mm of pull short of 2 n a).
+    exactly). The end is the smallest ratio a continuation step from the trace's last point
+    reaches, located by bisection to _END_TOL and added to the trace (see _locate_ends), so
+    every ratio from 1 down to it can be solved; near a turning-over disk that is a little
+    before the exact end (for straight routing on the paper's robot, about 2e-4 mm of pull
+    short of 2 n a). It does not depend on what was traced before.
 
     Parameters
     ----------

@@ -137,5 +137,5 @@ class UnreachablePullError(CablebotError):
         self.max_pull_mm = float(max_pull_mm)
         super().__init__(
             f"a pull of {self.pull_mm:g} mm cannot be reached: the largest reachable pull "
-            f"for this robot and routing is {floor_text(self.max_pull_mm)} mm"
+            f"for this robot and routing is {self.max_pull_mm!r} mm"
         )

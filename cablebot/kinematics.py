@@ -81,15 +81,30 @@ def _distinct_angles(routing: Routing):
     return np.array(distinct), np.array([where[p] for p in phi])
 
 
+def _largest_pull(total: float, end: float) -> float:
+    """The largest pull p (a float) whose ratio 1 - p / total, as the solver computes it, is
+    not below ``end``: the boundary rule is exact in floating point, pulls up to it are
+    solved and none above it."""
+    p = total * (1.0 - end)
+    while p > 0.0 and 1.0 - p / total < end:
+        p = math.nextafter(p, 0.0)
+    while 1.0 - math.nextafter(p, math.inf) / total >= end:
+        p = math.nextafter(p, math.inf)
+    return p
+
+
 def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OPTIONS) -> float:
     """Largest reachable pull: where the natural branch ends, from zero pull up.
 
     Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
     segment whose branch ends first (a fold, a disk turning over, or the cable reaching zero
-    length). Found numerically as the last point the trace of the branches reaches (see
-    branch.natural_branches): every pull up to it can be solved, and it lies within about
-    1e-6 La (1e-6 of 4 n a for a long robot) below the exact end. Where every segment's cable
-    can be pulled to zero length (a > about l0 / 2) the answer is La exactly.
+    length). It is the largest pull the solver follows the branch to: the end of the trace of
+    the branches (branch.natural_branches), located by bisection to 1e-15 La (1e-9 mm for any
+    robot a routing file accepts), and one value for a robot and routing, whatever was solved
+    before. The rule is exact: ``solve`` and ``solve_pulls`` solve every pull up to it and
+    refuse every pull above it (UnreachablePullError). It lies within about 1e-6 La (1e-6 of
+    4 n a for a long robot) below the exact end of the branch. Where every segment's cable can
+    be pulled to zero length (a > about l0 / 2) the answer is La exactly.
 
     Parameters
     ----------
@@ -114,7 +129,7 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     _check_options(options)
     la = cable_segment_lengths(robot, routing)
     found = natural_branches(tuple(_distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
-    return float(la.sum() * (1.0 - max(b.end for b in found)))  # type: ignore[type-var, operator]  # traced
+    return _largest_pull(float(la.sum()), max(b.end for b in found))  # type: ignore[type-var, arg-type]  # traced
 
 
 #: The most memory one solve_pulls call's results may take, bytes (the machine has 24 GB, shared).
@@ -173,10 +188,12 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
     phi_u, index = _distinct_angles(routing)
     first = np.array([int(np.argmax(index == u)) for u in range(len(phi_u))])
     # trace the branches as far as the largest pull needs; a branch that ends before sets the limit
-    found = branches(phi_u, robot.l0, robot.a, options, max(1.0 - float(pulls.max()) / total, 0.0))
-    ends = [b.end for b in found if b.end is not None]
-    if ends and pulls.max() > (limit := float(total * (1.0 - max(ends)))):
-        raise UnreachablePullError(float(pulls.max()), limit)
+    # (the same ratio as the solve below and as max_pull's rule: a pull is reachable iff its
+    # ratio is not below every branch's end; a branch traced past it need not be traced on)
+    lowest = 1.0 - float(pulls.max()) / total
+    found = branches(phi_u, robot.l0, robot.a, options, max(lowest, 0.0))
+    if any(b.end is not None and lowest < b.end for b in found):
+        raise UnreachablePullError(float(pulls.max()), max_pull(robot, routing, options))
     parts = []
     for start in range(0, len(pulls), CHUNK):
         chunk = pulls[start:start + CHUNK]

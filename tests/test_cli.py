@@ -74,7 +74,7 @@ def test_solve_to_stdout_and_json(work):
     (["-d", "-3"], 2, "pull: -3 mm is negative: a cable can pull, not push"),
     (["-d", "abc"], 2, "option -d/--pull: 'abc' is not a number of mm"),
     (["-d", "500"], 3, "a pull of 500 mm cannot be reached: the largest reachable pull for this robot "
-                       f"and routing is {max_pull(MIXED_ROBOT, MIXED_ROUTING):.6f} mm"),
+                       f"and routing is {max_pull(MIXED_ROBOT, MIXED_ROUTING)!r} mm"),
     (["-d", "5", "--json", "-o", "-"], 2, "--json prints JSON on stdout"),
 ])
 def test_bad_options_exit_cleanly_and_write_nothing(work, args, code, message):
@@ -192,7 +192,7 @@ def test_sweep_past_the_largest_pull_writes_what_it_solved_and_exits_3(work):
     r = run("sweep", "mixed.yaml", "--start", 138, "--stop", 146, "--step", 2, "-o", "sw")
     assert r.exit_code == 3
     assert "a pull of 144 mm cannot be reached" in r.stderr
-    assert f"{max_pull(MIXED_ROBOT, MIXED_ROUTING):.6f} mm" in r.stderr
+    assert f"{max_pull(MIXED_ROBOT, MIXED_ROUTING)!r} mm" in r.stderr
     tip = np.loadtxt(work / "sw" / "tip.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(tip[:, 0], [138, 140, 142])
 

@@ -146,59 +146,101 @@ def _tip_jacobian(spec, profile, pulls) -> dict:
 @app.command()
 @clean_errors
 def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
-    """Show the robot, the cables, their lengths and the largest reachable pull.
+    """Show everything the routing file says, the cables' lengths and the largest reachable pull.
 
-    For every cable: its start hole, its routing and its length in every segment, and La.
+    The robot (with its elastic constants), every cable (start hole, end disk, friction, its
+    routing and its length in every segment it passes, and La), the loads, and for a lone
+    cable its largest reachable pull (exact to 1e-9 mm: every pull up to it solves, none above).
 
     Example: cablebot info routings/paper_phi30.yaml
     """
-    from ..errors import floor_text
-    from ..kinematics import max_pull
-    from ..model import cable_segment_lengths
     from ..output import document, json_text
-    from ..physical import largest_physical_pull
 
     spec = load(routing_file)
-    robot = spec.robot
-    lengths = [cable_segment_lengths(robot, c.routing) for c in spec.cables]
-    limit = max_pull(robot, spec.routing) if spec.single else None
-    physical = largest_physical_pull(robot, spec.routing) if limit is not None else None
+    read = _info_of(spec)
     if json_:
-        cables = {c.name: {"start_hole": c.start_hole, "phi_deg": list(c.routing.phi_deg),
-                           "segment_cable_mm": la.tolist(), "La_mm": float(la.sum())}
-                  for c, la in zip(spec.cables, lengths, strict=True)}
         body = {"command": "info", "routing_file": str(routing_file), "name": spec.name,
-                "description": spec.description,
-                "robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
-                          "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness},
-                "cables": cables, "max_pull_mm": limit, "max_physical_pull_mm": physical}
+                "description": spec.description} | read
         typer.echo(json_text(document(body)), nl=False)
         return
     from rich.console import Console
 
     out = Console(highlight=False, soft_wrap=True)
-    if spec.name:
-        out.print(spec.name)
-    if spec.description:
-        out.print(spec.description.strip())
-    extra = ""
-    if robot.disk_radius is not None:
-        extra += f", disk radius {robot.disk_radius:g} mm"
-    if robot.disk_thickness is not None:
-        extra += f", disk thickness {robot.disk_thickness:g} mm"
-    out.print(f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
-              f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}")
-    for cable, la in zip(spec.cables, lengths, strict=True):
-        if len(spec.cables) > 1:
-            out.print(f"cable {cable.name}: starts in hole {cable.start_hole}")
-        out.print("segment  phi_deg  cable_mm")
-        for k, (phi, length) in enumerate(zip(cable.routing.phi_deg, la, strict=True)):
-            out.print(f"{k:7d}  {phi:7g}  {length:.6f}")
-        out.print(f"La (cable inside the robot): {la.sum():.6f} mm")
-    if limit is not None:
-        out.print(f"largest reachable pull: {floor_text(limit)} mm")
-        out.print(f"largest physically possible pull: {floor_text(physical or 0.0)} mm (approximate, to 1e-6 mm: "
-                  "beyond it the backbone or a disk goes below the base plane, or disks pass through each other)")
+    for line in _info_lines(spec, read):
+        out.print(line)
+
+
+def _info_of(spec) -> dict:
+    """What ``info`` shows, as the JSON document holds it (mm, N, MPa, degrees)."""
+    from dataclasses import asdict
+
+    from ..kinematics import max_pull
+    from ..model import Robot, cable_segment_lengths
+    from ..physical import largest_physical_pull
+
+    robot = spec.robot
+    cables = {}
+    for c in spec.cables:
+        last = c.last_disk(robot)
+        la = cable_segment_lengths(robot, c.routing)[:last]
+        cables[c.name] = {"start_hole": c.start_hole, "end_disk": last, "friction": c.friction,
+                          "phi_deg": list(c.routing.phi_deg[:last]), "segment_cable_mm": la.tolist(),
+                          "La_mm": float(la.sum())}
+    limit = physical = None
+    if len(spec.cables) == 1:  # a lone cable fixed to disk e: the robot of disks 0..e is the one that bends
+        last = spec.cables[0].last_disk(robot)
+        part = robot if last == robot.n else Robot(L0=robot.l0 * last, n=last, a=robot.a, holes=robot.holes,
+                                                   disk_radius=robot.disk_radius, disk_thickness=robot.disk_thickness)
+        routing = part.routing(list(spec.routing.phi_deg[:last]))
+        limit = max_pull(part, routing)
+        physical = largest_physical_pull(robot, spec.routing) if spec.single else None
+    # the loads given, under the routing file's keys
+    loads = {k: v for k, v in asdict(spec.loads).items() if v not in (None, 0.0, ()) and k != "disk_forces"}
+    if spec.loads.disk_forces:
+        loads["disk_forces_N"] = [{"disk": f.disk, "force": list(f.force_N)} for f in spec.loads.disk_forces]
+    return {"robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
+                      "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness,
+                      "E": robot.E, "backbone_diameter": robot.backbone_diameter, "nu": robot.nu},
+            "cables": cables, "loads": loads, "max_pull_mm": limit, "max_physical_pull_mm": physical}
+
+
+def _info_lines(spec, read: dict) -> list[str]:
+    """The text of ``info``."""
+    from ..errors import floor_text
+
+    robot = spec.robot
+    lines = [t.strip() for t in (spec.name, spec.description) if t]
+    extra = "".join(f", {label} {value:g} {unit}" for label, value, unit in (
+        ("disk radius", robot.disk_radius, "mm"), ("disk thickness", robot.disk_thickness, "mm"),
+        ("E", robot.E, "MPa"), ("backbone diameter", robot.backbone_diameter, "mm")) if value is not None)
+    lines.append(f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
+                 f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}, nu {robot.nu:g}")
+    for name, c in read["cables"].items():
+        ends = "the tip" if c["end_disk"] == robot.n else f"disk {c['end_disk']}"
+        friction = f", friction mu {c['friction']:g}" if c["friction"] else ""
+        lines.append(f"cable {name}: starts in hole {c['start_hole']}, fixed to {ends}{friction}")
+        lines.append("segment  phi_deg  cable_mm")
+        lines += [f"{k:7d}  {phi:7g}  {length:.6f}"
+                  for k, (phi, length) in enumerate(zip(c["phi_deg"], c["segment_cable_mm"], strict=True))]
+        lines.append(f"La (cable inside the robot): {c['La_mm']:.6f} mm")
+    for key, value in read["loads"].items():
+        lines.append(f"load {key}: {_load_text(value)}")
+    if read["max_pull_mm"] is not None:
+        lines.append(f"largest reachable pull: {read['max_pull_mm']!r} mm (every pull up to it solves, none above)")
+    if read["max_physical_pull_mm"] is not None:
+        lines.append(f"largest physically possible pull: {floor_text(read['max_physical_pull_mm'])} mm (approximate, "
+                     "to 1e-6 mm: beyond it the backbone or a disk goes below the base plane, or disks pass through "
+                     "each other)")
+    return lines
+
+
+def _load_text(value) -> str:
+    """A load field as text: a number, a vector, or disk forces."""
+    if isinstance(value, (int, float)):
+        return f"{value:g}"
+    if value and isinstance(value[0], dict):
+        return "; ".join(f"disk {f['disk']}: {_load_text(f['force'])} N" for f in value)
+    return "(" + ", ".join(f"{v:g}" for v in value) + ")"
 
 
 @app.command()
