@@ -7,23 +7,27 @@
   pull, even 0, is held to it (like a motor holding its cable).
 - The shape at a set of pulls is the one reached continuously from zero pull along the ray
   t (delta_1, ..., delta_m), t from 0 to 1: the natural branch, as for one cable.
+
+Cables themselves (what a cable is, its holes, the checks) are in cablebot/cabling.py; this
+module is the solver.
 """
 
 from __future__ import annotations
 
-import math
-import re
+__all__ = ["MAX_PULLED", "Cable", "CablesProfile", "ConflictingPullsError", "check_cables", "hole_angles",
+           "shared_hole", "solve_cables", "solve_cables_many", "sweep_cable"]
+
 from dataclasses import dataclass
 
 import numpy as np
 
 from .branch import trace
+from .cabling import Cable, check_cables, hole_angles, shared_hole
 from .errors import CablebotError, InputError
 from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
-from .model import Robot, Routing, cable_segment_lengths, check_robot
+from .model import Robot, cable_segment_lengths
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
 
-_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 #: A disk has three degrees of freedom: more pulled cables leave no freedom at all.
 MAX_PULLED = 3
 
@@ -32,125 +36,6 @@ class ConflictingPullsError(CablebotError):
     """No shape satisfies the pulls together (opposite cables, or too many pulled cables)."""
 
     exit_code = 3
-
-
-@dataclass(frozen=True)
-class Cable:
-    """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis), its route and
-    the disk it is fixed to, ``end_disk`` (1..n; None: the tip). It passes disks 0..end_disk;
-    the routing's angles past its end disk are not used. ``friction``: the Coulomb coefficient
-    mu between it and the holes (the rod model's capstan law; 0: frictionless)."""
-
-    name: str
-    start_hole: int
-    routing: Routing
-    end_disk: int | None = None
-    friction: float = 0.0
-
-    def last_disk(self, robot: Robot) -> int:
-        """The disk the cable is fixed to: ``end_disk``, or n (the tip).
-
-        Parameters
-        ----------
-        robot : Robot
-            The robot.
-
-        Returns
-        -------
-        int
-        """
-        return robot.n if self.end_disk is None else self.end_disk
-
-
-def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
-    """The cable's hole in every disk as an angle from hole 0 in the undeformed robot.
-
-    Parameters
-    ----------
-    robot : Robot
-    cable : Cable
-
-    Returns
-    -------
-    numpy.ndarray, shape (n+1,)
-        Angles, rad (not wrapped to one turn).
-    """
-    start = math.radians(cable.start_hole * robot.hole_spacing_deg)
-    return start + np.concatenate([[0.0], np.cumsum(cable.routing.phi_rad)])
-
-
-def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
-    """Names unique and plain, start holes, routings, end disks and friction valid, no hole shared.
-
-    Parameters
-    ----------
-    robot : Robot
-    cables : tuple of Cable
-
-    Raises
-    ------
-    InputError
-        The first check that fails, with its field (``cables[i].name`` and so on).
-    """
-    check_robot(robot)
-    if not isinstance(cables, (tuple, list)) or not all(isinstance(c, Cable) for c in cables):
-        raise InputError(f"expected a tuple of Cable, got {type(cables).__name__}", field="cables")
-    if not cables:
-        raise InputError("no cables", field="cables")
-    seen: dict[str, int] = {}
-    for i, cable in enumerate(cables):
-        where = f"cables[{i}]"
-        if not _NAME.match(cable.name):
-            raise InputError(f"{cable.name!r} is not a cable name (letters, digits, _ and -)", field=f"{where}.name")
-        if cable.name in seen:
-            raise InputError(f"{cable.name!r} is used twice (also cables[{seen[cable.name]}])", field=f"{where}.name")
-        seen[cable.name] = i
-        if not 0 <= cable.start_hole < robot.holes:
-            raise InputError(f"{cable.start_hole} is not a hole of disk 0 (0 to {robot.holes - 1})",
-                             field=f"{where}.start_hole")
-        if not isinstance(cable.routing, Routing):
-            raise InputError(f"expected a Routing, got {type(cable.routing).__name__}", field=f"{where}.routing")
-        try:
-            cable.routing.check(robot)
-        except InputError as e:
-            raise InputError(e.message, field=(e.field or "").replace("routing.", f"{where}.")) from None
-        end = cable.end_disk
-        whole = isinstance(end, (int, np.integer)) and not isinstance(end, bool)
-        if end is not None and not (whole and 1 <= end <= robot.n):
-            raise InputError(f"{end!r} is not a disk the cable can end at (1 to n = {robot.n})",
-                             field=f"{where}.end_disk")
-        mu = cable.friction
-        if isinstance(mu, bool) or not isinstance(mu, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(mu) or mu < 0:
-            raise InputError(f"{mu!r} is not a friction coefficient (a number >= 0)", field=f"{where}.friction")
-    shared = shared_hole(robot, cables)
-    if shared is not None:
-        first, second, hole, disk = shared
-        raise InputError(f"cables {cables[first].name!r} and {cables[second].name!r} both pass through hole {hole} "
-                         f"of disk {disk}", field="cables")
-
-
-def shared_hole(robot: Robot, cables) -> tuple[int, int, int, int] | None:
-    """The first hole two cables pass through in the same disk (a cable passes disks 0 to its end).
-
-    Parameters
-    ----------
-    robot : Robot
-    cables : sequence of Cable
-
-    Returns
-    -------
-    tuple of int (first cable, second cable, hole, disk), or None
-    """
-    step = math.radians(robot.hole_spacing_deg)
-    owners: dict[tuple[int, int], int] = {}
-    for j, cable in enumerate(cables):
-        holes = np.round(hole_angles(robot, cable) / step).astype(int) % robot.holes
-        for disk, hole in enumerate(holes[:cable.last_disk(robot) + 1].tolist()):
-            other = owners.setdefault((disk, hole), j)
-            if other != j:
-                return other, j, hole, disk
-    return None
 
 
 @dataclass(frozen=True)

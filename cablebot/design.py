@@ -87,6 +87,10 @@ _ALL_ROUTINGS = 20_000
 _KEEP, _NEIGHBOURS = 400, 2
 #: Routings of the first grid's best that are searched over their whole pull range.
 _POLISH = 64
+#: A profile target's features have 3 (n+1) dimensions, where a k-d tree is no faster than a
+#: scan (one pass took 24 s on the paper's robot): beyond this many routings, a profile is
+#: searched by fit.profile_seeds alone (not certified unless the target is met).
+PROFILE_EXACT_ROUTINGS = 10**7
 
 
 def design(robot: Robot, tip=None, *, target: Target | None = None, target_profile=None, top: int = 5,
@@ -112,7 +116,7 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
     max_phi_deg : float, optional
         And only |phi| <= it, degrees.
     tol : float, optional
-        mm; the first design is certified when nothing beats it by more than tol.
+        mm; the first design is certified when, given the estimated bounds, nothing beats it by more than tol.
     ratios : int, optional
         Size of the first grid of shortening ratios (default from CHAIN_BUDGET).
     max_passes : int, optional
@@ -147,12 +151,20 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
         max_passes = int(min(max(CHAIN_BUDGET // chains, 30), 400))
     if ratios is None:
         ratios = max(min(int(0.8 * max_passes), 96), 8)
+    check_size(robot, len(phis), target, ratios)  # the segment tables too, before any is solved
     half_tol = tol / 2  # the search and the final re-solve each take half
     curves_all = RoutingCurves(robot, phis, np.zeros((1, robot.n), dtype=int))
     ends = curves_all.ends
     r_min = max(float(ends.min()), 1e-9)
     grid = np.unique(np.concatenate([np.linspace(r_min, 1.0, ratios), ends[ends >= r_min]]))
     halves = Halves(robot, phis, target)
+    seeds = np.zeros((0, robot.n), dtype=int)
+    if target.profile_mm is not None:
+        from .fit import profile_seeds, seeded_design
+
+        seeds = profile_seeds(robot, halves, ends, target.profile_mm)
+        if len(phis) ** robot.n > PROFILE_EXACT_ROUTINGS:
+            return seeded_design(robot, phis, seeds, target, top, tol, physical, progress)
     tracker = _Progress(progress, len(grid) + 1, max_passes)
     passes = {}
 
@@ -178,6 +190,8 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
     pooled = np.array(list(pool))
     estimate = _polyline(robot, halves, pooled, grid, ends, target)
     ranked = pooled[np.argsort(estimate)[:_POLISH]]
+    if len(seeds):  # a profile's fitted routings too
+        ranked = np.unique(np.concatenate([seeds[:_POLISH // 2], ranked]), axis=0)
     polished = _search(robot, phis, ranked, target, half_tol)
     tracker.step()
     scores = dict(zip(map(tuple, ranked.tolist()), polished.errors.tolist(), strict=True))

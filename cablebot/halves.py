@@ -84,8 +84,17 @@ def _memory_estimate(robot: Robot, n_phis: int, dims: int) -> int:
     return int(8 * 3 * (second * (3 * n2 + 12 + 2 * dims) + first * (3 * n1 + 12 + dims + 2)))
 
 
-def check_size(robot: Robot, n_phis: int, target) -> None:
-    """Refuse, before allocating, a search whose halves would not fit in MEMORY_LIMIT.
+#: The most segment solutions one search may tabulate (angles x ratios it looks at): about
+#: 200 bytes and some microseconds each, so this bounds both memory and time (hostile F13:
+#: 3,599 angles took over 5 minutes and 5.7 GB; 119 angles, 91,000 solutions, take about 14 s
+#: and 160 MB under load).
+MAX_SEGMENT_SOLUTIONS = 100_000
+
+
+def check_size(robot: Robot, n_phis: int, target, ratios: int = 0) -> None:
+    """Refuse, before allocating, a search whose halves would not fit in MEMORY_LIMIT, or whose
+    segment tables (n_phis angles at about (_SAMPLES - 1) x ``ratios`` ratios) would pass
+    MAX_SEGMENT_SOLUTIONS.
 
     Parameters
     ----------
@@ -94,20 +103,30 @@ def check_size(robot: Robot, n_phis: int, target) -> None:
         Number of allowed angles.
     target : reach.Target
         The target (its features set the size of the queries).
+    ratios : int, optional
+        The size of the first grid of ratios (0: the memory check only).
 
     Raises
     ------
     InputError
-        The search would need more than MEMORY_LIMIT bytes (field ``design``).
+        The search would need more than MEMORY_LIMIT bytes or MAX_SEGMENT_SOLUTIONS segment
+        solutions (field ``design``).
     """
     dims = len(target.vector) if target.profile_mm is None else 3 * _split(robot.n)[1]
     need = _memory_estimate(robot, n_phis, dims)
+    n1, n2 = _split(robot.n)
     if need > MEMORY_LIMIT:
-        n1, n2 = _split(robot.n)
         raise InputError(
             f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:.1f} GiB "
             f"({n_phis}^{n1} first halves against {n_phis}^{n2} second halves at every ratio; the limit is "
             f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with --phi or --max-phi", field="design")
+    tables = n_phis * (_SAMPLES - 1) * ratios
+    if tables > MAX_SEGMENT_SOLUTIONS:
+        most = MAX_SEGMENT_SOLUTIONS // ((_SAMPLES - 1) * ratios)
+        raise InputError(
+            f"{n_phis} allowed angles need about {tables:,} segment solutions ({(_SAMPLES - 1) * ratios} ratios "
+            f"each; the limit is {MAX_SEGMENT_SOLUTIONS:,}, for time and memory): allow at most {most} angles "
+            "with --phi or --max-phi", field="design")
 
 
 class _Tables:

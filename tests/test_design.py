@@ -260,7 +260,7 @@ def test_design_and_reach_commands(tmp_path):
     found = doc["designs"]
     assert len(found) == 2 and {"phi", "pull_mm", "tip_error_mm", "file"} <= set(found[0])
     assert doc["search"]["certified"] is True and doc["search"]["allowed_phi_deg"] == [-45, 0, 45, 90]
-    assert "certified: no routing and pull beats the first design by more than 1e-06 mm" in r.stderr
+    assert "certified: the first design meets the target to 1e-06 mm (no error is below 0)" in r.stderr
     spec = load_routing_file(found[0]["file"])  # what `cablebot solve` reads
     assert list(spec.routing.phi_deg) == found[0]["phi"]
     r2 = CliRunner().invoke(app, ["solve", found[0]["file"], "-d", str(found[0]["pull_mm"]), "--json", "-o",

@@ -84,7 +84,8 @@ def reach(
 ) -> None:
     """Find the pull whose tip comes closest to a target point; write the profile there.
 
-    One cable: the global best pull, certified to 1e-6 mm (the bound it rests on is reported).
+    One cable: the global best pull, certified to 1e-6 mm given an estimated curvature bound
+    (estimated, not proved; the bounds used are reported).
     Several cables: --cables names the cables to pull; a grid and local refinement, not certified.
 
     Example: cablebot reach routings/paper_mixed.yaml --tip 30 70 150
@@ -133,8 +134,9 @@ def reach(
                  "max_pull_mm": profile.max_pull_mm, "certified": found.certified,
                  "lower_bound_mm": found.lower_bound_mm, "speed_bound_mm_per_mm": found.speed_bound_mm_per_mm,
                  "curvature_bound_mm_per_mm2": found.curvature_bound_mm_per_mm2, "pulls_solved": found.evaluations}
-        how = (f"certified: no pull does better than {found.lower_bound_mm:.7f} mm" if found.certified else
-               f"NOT certified: a pull could do better by at most {found.error_mm - found.lower_bound_mm:.3g} mm")
+        how = (f"certified given the estimated bounds: no pull does better than {found.lower_bound_mm:.7f} mm"
+               if found.certified else f"NOT certified: given the estimated bounds, a pull could do better by at most "
+               f"{found.error_mm - found.lower_bound_mm:.3g} mm")
         summary = (f"best pull {found.pull_mm:.6f} mm", found.error_mm,
                    f"{how} (tip speed bound {found.speed_bound_mm_per_mm:.4g} mm/mm, curvature bound "
                    f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)")
@@ -184,7 +186,8 @@ def design(
     Searches every routing the robot allows together with the pull and writes the best as
     routing files that `cablebot solve` reads.
 
-    Says whether the first is certified to 1e-6 mm, or by how much it could be beaten.
+    Says whether the first is certified to 1e-6 mm given the estimated bounds the search rests
+    on (see the README), or by how much it could be beaten; a target met to 1e-6 mm needs none.
 
     The mechanics model re-ranks the best kinematic designs with the elastic rod.
 
@@ -250,18 +253,37 @@ def design(
         body = {"command": "design", "robot_file": str(robot_file), "target": goal_doc,
                 "routings_searched": result.routings_searched, "designs": entries, "search": search_doc}
         typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
-    err.print(f"{robot_file}: searched {result.routings_searched:,} routings ({len(result.phis_deg)} angles) at "
-              f"{result.ratios} shortening ratios, {result.survivors:,} one by one, in {elapsed:.1f} s")
-    if model is Model.mechanics:
-        err.print(f"  the kinematic search {'is' if result.certified else 'is NOT'} certified; the rod re-ranking "
-                  f"of its best {len(result.candidates)} is not (a local search of each pull)")
-    elif result.certified:
-        err.print(f"  certified: no routing and pull beats the first design by more than {result.tol_mm:g} mm")
+    if result.ratios == 0:  # a profile on a big robot: fitted, not searched exhaustively (fit.py)
+        err.print(f"{robot_file}: of {result.routings_searched:,} routings ({len(result.phis_deg)} angles), the "
+                  f"{result.survivors:,} that fit the profile best disk by disk searched one by one, in "
+                  f"{elapsed:.1f} s")
     else:
-        err.print(f"  NOT certified: a routing could beat the first design by at most {result.gap_mm:.6g} mm "
-                  f"(the search's lower bound is {result.lower_bound_mm:.6g} mm when its work budget ran out)")
+        err.print(f"{robot_file}: searched {result.routings_searched:,} routings ({len(result.phis_deg)} angles) at "
+                  f"{result.ratios} shortening ratios, {result.survivors:,} one by one, in {elapsed:.1f} s")
+    if model is Model.mechanics:
+        err.print(f"  the kinematic search {'is' if result.certified else 'is NOT'} certified (given the estimated "
+                  "bounds); the rod re-ranking "
+                  f"of its best {len(result.candidates)} is not (a local search of each pull)")
+    elif result.certified and entries and entries[0]["kinematic_error_mm"] <= result.tol_mm:
+        err.print(f"  certified: the first design meets the target to {result.tol_mm:g} mm (no error is below 0)")
+    elif result.certified:
+        err.print(f"  certified given the estimated bounds (README): no routing and pull beats the first design by "
+                  f"more than {result.tol_mm:g} mm")
+    else:
+        why = ("a profile on a robot this big is searched from routings fitted disk by disk, with no lower bound"
+               if result.ratios == 0 else f"the search's lower bound is {result.lower_bound_mm:.6g} mm when its work "
+               "budget ran out")
+        err.print(f"  NOT certified: given the estimated bounds, a routing could beat the first design by at most "
+                  f"{result.gap_mm:.6g} mm ({why})")
     if entries and entries[0]["error_mm"] > 1e-3:
-        err.print(f"  the target is not met: the closest design stays {entries[0]['error_mm']:.4f} mm from it")
+        if result.lower_bound_mm > 1e-3:  # a bound above zero: no design can meet the target
+            err.print(f"  the target is not met: no routing and pull comes closer than "
+                      f"{result.lower_bound_mm:.4f} mm (given the estimated bounds); the closest design is "
+                      f"{entries[0]['error_mm']:.4f} mm from it")
+        else:  # the bound is 0: a design that meets the target may exist, this search did not find it
+            err.print(f"  no design found that meets the target: the closest found is {entries[0]['error_mm']:.4f} mm "
+                      f"from it, and the search's lower bound is {result.lower_bound_mm:.4g} mm (gap "
+                      f"{result.gap_mm:.4g} mm)")
     for e in entries:
         both = (f" (kinematic: pull {e['kinematic_pull_mm']:.4f} mm, error {e['kinematic_error_mm']:.4f} mm)"
                 if e["rod_error_mm"] is not None else "")
