@@ -7,6 +7,10 @@
    over every routing and pull (tests/test_design_brute.py's), on targets built from a known
    routing and on an unreachable one.
 3. The paper's robot on targets built from known routings (0 mm is reachable): the error found.
+4. The README's profile example, `cablebot solve routings/paper_phi30.yaml -d 12 -o profile.csv &&
+   cablebot design routings/paper_robot.yaml --target profile.csv`, the design process's wall and
+   CPU time against B (hostile F4: was 274 to 529 s and missed the 0 mm answer), and profile
+   targets of other known routings: the error found.
 
 Run: .venv/bin/python bench/bench_design.py
 """
@@ -98,7 +102,35 @@ def paper_known_routings() -> None:
     print(f"  tip (30, 70, 150)  error {result.candidates[0].error_mm:.4f} mm, gap {result.gap_mm:.4f} mm")
 
 
+def profile_targets(repeats: int = 3) -> None:
+    out = tempfile.mkdtemp(prefix="bench-design-")
+    profile = str(Path(out) / "profile.csv")
+    subprocess.run([CABLEBOT, "solve", "routings/paper_phi30.yaml", "-d", "12", "-o", profile], check=True,
+                   capture_output=True, cwd=ROOT)
+    bare = [sys.executable, "-c", "import numpy, yaml"]
+    cmd = [CABLEBOT, "design", "routings/paper_robot.yaml", "--target", profile, "-o", str(Path(out) / "d")]
+    b, d = [], []
+    for _ in range(repeats):
+        b.append(_run(bare))
+        d.append(_run(cmd))
+    b_wall, d_wall = statistics.median(x[0] for x in b), statistics.median(x[0] for x in d)
+    d_cpu = statistics.median(x[1] for x in d)
+    print(f"README profile example, design process: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, {d_cpu:.1f} s CPU "
+          f"(load average {os.getloadavg()[0]:.1f})")
+    paper = Robot(180, 9, 8, 12)
+    for phi, pull in (([30] * 9, 12.0), ([30, 30, 30, 30, 0, -30, -30, -30, -30], 10.0),
+                      ([90, -30, 0, 150, -60, 30, 120, -90, 0], 25.0), ([60] * 9, 40.0)):
+        target = solve(paper, paper.routing(phi), pull).points
+        natural_branches.cache_clear()
+        start = time.process_time()
+        result = design(paper, target_profile=target, top=1)
+        first = result.candidates[0]
+        print(f"  profile of {phi} at {pull:g} mm: {time.process_time() - start:4.1f} s CPU, error "
+              f"{first.error_mm:.1e} mm, found {list(first.routing.phi_deg) == phi}, certified {result.certified}")
+
+
 if __name__ == "__main__":
+    profile_targets()
     paper_row()
     small_robots()
     paper_known_routings()

@@ -34,6 +34,8 @@ _STEP_MAX_ITER = 6
 #: cosine of their angle; 1e-3 is 0.06 degrees): closer, where the next disk turns over, the
 #: multiplier grows as 1/c3 and Newton's method loses as many digits.
 _MIN_C3 = 1e-3
+#: Cable lengths (mm) below which a branch that ends at zero length is taken at its end.
+_ZERO_LENGTH_MM = 1e-12
 #: Mirror of a solution x = (c1, c2, psi): the problem of -phi.
 _MIRROR = np.array([1.0, -1.0, -1.0])
 
@@ -413,11 +415,14 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     iterations = np.zeros(len(x0), dtype=int)
     residual = np.zeros(len(x0))
     good = np.ones(len(x0), dtype=bool)
-    # at zero length (r = 0) the pose is the branch's exactly solved end, interpolated to it
-    live = np.flatnonzero(big_r > 0.0)
-    bad_end = np.flatnonzero((big_r <= 0.0) & np.array([found[i % n_u].end != 0.0 for i in range(len(big_r))]))
-    good[bad_end] = False
-    obj[big_r <= 0.0] = objective(x0[big_r <= 0.0])
+    # at zero length (r = 0) the pose is the branch's exactly solved end, interpolated to it; so
+    # within _ZERO_LENGTH_MM of zero cable length, where the problem degenerates (the last float
+    # pulls below La) and the end's cable length is already within that of the target
+    to_zero = np.array([found[i % n_u].end == 0.0 for i in range(len(big_r))])
+    at_end = (big_r <= 0.0) | (to_zero & (big_la * big_r <= _ZERO_LENGTH_MM))
+    live = np.flatnonzero(~at_end)
+    good[np.flatnonzero(at_end & ~to_zero)] = False
+    obj[at_end] = objective(x0[at_end])
     if len(live):
         sol = newton(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options)
         x[live], obj[live], iterations[live], residual[live] = sol.x, sol.objective, sol.iterations, sol.residual

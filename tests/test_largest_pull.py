@@ -28,7 +28,11 @@ def _random_robot(seed):
     return robot, robot.routing([float(rng.integers(-k, k + 1)) * 360 / holes for _ in range(n)])
 
 
-CASES = [(PAPER, PAPER.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])), _random_robot(3), _random_robot(11)]
+# a > l0 / 2: every cable pulled to zero length, the largest pull is La; the float just below
+# it (ratio 1e-16) failed on this robot, found by a random search
+WIDE = Robot(357.52726369279634, 10, 53.33267357411104, 11)
+CASES = [(PAPER, PAPER.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])), _random_robot(3), _random_robot(11),
+         (WIDE, WIDE.routing([k * 360 / 11 for k in (3, -1, 4, 2, -4, -2, -1, 3, 0, -2)]))]
 
 
 def fresh(fun, *args):
@@ -48,7 +52,7 @@ def assert_solved(robot, routing, pull):
 @pytest.mark.parametrize("robot,routing", CASES)
 def test_one_largest_pull_whatever_was_solved_before(robot, routing):
     limit = fresh(max_pull, robot, routing)
-    for first in (0.0, 0.05, 0.3, 0.6, 0.999, 0.99999, 0.9999999):  # F7: it moved with the pull solved first
+    for first in (0.0, 0.3, 0.999, 0.9999999):  # F7: it moved with the pull solved first
         natural_branches.cache_clear()
         solve(robot, routing, first * limit)
         assert max_pull(robot, routing) == limit

@@ -226,7 +226,9 @@ def _info_lines(spec, read: dict) -> list[str]:
     for key, value in read["loads"].items():
         lines.append(f"load {key}: {_load_text(value)}")
     if read["max_pull_mm"] is not None:
-        lines.append(f"largest reachable pull: {read['max_pull_mm']!r} mm (every pull up to it solves, none above)")
+        how = ("every pull up to it solves, none above" if spec.single else "of the disks below its end disk; the "
+               "several-cables solver that solves this file stops within about 1e-9 mm of it")
+        lines.append(f"largest reachable pull: {read['max_pull_mm']!r} mm ({how})")
     if read["max_physical_pull_mm"] is not None:
         lines.append(f"largest physically possible pull: {floor_text(read['max_physical_pull_mm'])} mm (approximate, "
                      "to 1e-6 mm: beyond it the backbone or a disk goes below the base plane, or disks pass through "
