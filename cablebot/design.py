@@ -87,6 +87,8 @@ _ALL_ROUTINGS = 20_000
 _KEEP, _NEIGHBOURS = 400, 2
 #: Routings of the first grid's best that are searched over their whole pull range.
 _POLISH = 64
+#: Memory for the polyline estimate of the pooled routings at once, bytes.
+_POLYLINE_BYTES = 2e8
 #: A profile target's features have 3 (n+1) dimensions, where a k-d tree is no faster than a
 #: scan (one pass took 24 s on the paper's robot): beyond this many routings, a profile is
 #: searched by fit.profile_seeds alone (not certified unless the target is met).
@@ -260,6 +262,12 @@ def _polyline(robot, halves, routings, grid, ends, target) -> np.ndarray:
     turn = rz(np.radians(halves.phis_deg))[:, None]
     rot = turn @ q
     shift = robot.l0 * np.einsum("hmij,hmj->hmi", turn, c)
+    # in blocks of routings: every disk's point and frame at every ratio, about 300 bytes a disk
+    # and ratio, held for a block at a time (all at once took GBs with tens of thousands pooled)
+    block = max(1, int(_POLYLINE_BYTES // (300 * n_m * (robot.n + 1))))
+    if n_k > block:
+        return np.concatenate([_polyline(robot, halves, routings[i:i + block], grid, ends, target)
+                               for i in range(0, n_k, block)])
     frame = np.broadcast_to(np.eye(3), (n_k, n_m, 3, 3)).copy()
     point = np.zeros((n_k, n_m, 3))
     points, frames = [point], [frame]

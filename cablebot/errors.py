@@ -136,6 +136,6 @@ class UnreachablePullError(CablebotError):
         self.pull_mm = float(pull_mm)
         self.max_pull_mm = float(max_pull_mm)
         super().__init__(
-            f"a pull of {self.pull_mm:g} mm cannot be reached: the largest reachable pull "
+            f"a pull of {repr(self.pull_mm).removesuffix('.0')} mm cannot be reached: the largest reachable pull "
             f"for this robot and routing is {self.max_pull_mm!r} mm"
         )

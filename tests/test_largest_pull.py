@@ -85,6 +85,7 @@ def test_every_command_gives_the_same_largest_pull(tmp_path, monkeypatch):
         assert json.loads(r.stdout)["max_pull_mm"] == limit
     r = run("solve", "m.yaml", "-d", repr(limit + 1e-9))
     assert r.exit_code == 3 and f"the largest reachable pull for this robot and routing is {limit!r} mm" in r.stderr
+    assert f"a pull of {limit + 1e-9!r} mm cannot be reached" in r.stderr  # the pull asked, not rounded to it
     r = run("sweep", "m.yaml", "--start", repr(limit - 1e-4), "--stop", repr(limit), "--num", 4, "-o", "s")
     assert r.exit_code == 0, r.stderr
     assert len(np.loadtxt(tmp_path / "s" / "tip.csv", delimiter=",", skiprows=1)) == 4
