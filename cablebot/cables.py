@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .branch import trace
 from .cabling import Cable, check_cables, hole_angles, shared_hole
+from .continuation import trace
 from .errors import CablebotError, InputError
 from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
 from .model import Robot, cable_segment_lengths
