@@ -3,19 +3,16 @@ output never says "not met" without a bound above zero, and searches too big for
 are refused before any work (hostile F13)."""
 
 import json
-import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import InputError, Robot, solve  # noqa: E402
-from cablebot.cli import app  # noqa: E402
-from cablebot.design import design  # noqa: E402
-from cablebot.halves import check_size  # noqa: E402
-from cablebot.reach import Target  # noqa: E402
+from cablebot import InputError, Robot, solve
+from cablebot.cli import app
+from cablebot.design import design
+from cablebot.halves import check_size
+from cablebot.reach import Target
 
 PAPER = Robot(180, 9, 8, 12, disk_radius=10, disk_thickness=2)  # routings/paper_robot.yaml
 

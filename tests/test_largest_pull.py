@@ -2,18 +2,15 @@
 shows what the routing file says (hostile F14)."""
 
 import json
-import os
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-os.environ["_TYPER_FORCE_DISABLE_TERMINAL"] = "1"
-from typer.testing import CliRunner  # noqa: E402
-
-from cablebot import Robot, UnreachablePullError, max_pull, solve, solve_pulls  # noqa: E402
-from cablebot.branch import natural_branches  # noqa: E402
-from cablebot.cables import Cable, ConflictingPullsError, solve_cables  # noqa: E402
-from cablebot.cli import app  # noqa: E402
+from cablebot import Robot, UnreachablePullError, max_pull, solve, solve_pulls
+from cablebot.branch import natural_branches
+from cablebot.cables import Cable, ConflictingPullsError, solve_cables
+from cablebot.cli import app
 
 MIXED = "robot: {L0: 180, n: 9, a: 8, holes: 12}\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 PAPER = Robot(180, 9, 8, 12)
