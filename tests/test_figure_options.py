@@ -80,3 +80,14 @@ def test_the_estimate_bounds_the_frames_drawn(work, size):
     most_w, most_h = frame_pixels(FigureStyle(size=size, dpi=24))
     assert abs(width - most_w) <= 1 and height <= most_h + 1
     assert (2 + 3) * 4 * most_w * most_h < MEMORY_BUDGET
+
+
+@pytest.mark.parametrize("suffix", ["pdf", "svg"])
+def test_plot_refuses_a_dpi_for_a_vector_figure(work, suffix):
+    """A PDF or SVG has no pixels: --dpi there would be ignored, so it is refused."""
+    line = refused(work, "plot", "mixed.yaml", "-d", 5, "--dpi", 100, "-o", f"f.{suffix}")
+    assert line == "error: option --dpi: --dpi is for a PNG figure, which is not asked for: add a PNG figure, " \
+                   "or leave --dpi out"
+    r = run("plot", "mixed.yaml", "-d", 5, "--dpi", 40, "-o", "f.png", "--size", "column")
+    assert r.exit_code == 0, r.stderr
+    assert Image.open(work / "f.png").size[0] == 140  # 3.5 in at 40 dpi

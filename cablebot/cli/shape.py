@@ -283,6 +283,7 @@ def plot(
     fmt = "png" if output == "-" else figure_format(output or "x.png", (*FIGURE_FORMATS, "html"))
     if fmt == "html":
         figures.check_html(model is PlotModel.both)
+    figures.refuse_unused(dpi=None if fmt == "png" else "a PNG figure")  # vector figures have no pixels
     spec = load(routing_file)
     style = figures.figure_style(size, dpi, view, no_disks)
     needs_mechanics(spec, {}, model is PlotModel.mechanics)  # the kinematic shape has no loads nor friction
