@@ -95,7 +95,7 @@ def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) ->
 
 
 def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
-    """A cable's friction coefficient mu (MECHANICS.md, "Friction"), 0 when not given."""
+    """A cable's friction coefficient mu (docs/mechanics.md, "Friction at the holes"), 0 when not given."""
     if "friction" not in keys:
         return 0.0
     mu = reader.number(keys["friction"][1], f"{where}.friction")

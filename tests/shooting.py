@@ -1,4 +1,4 @@
-"""An independent solver for the rod with cables and loads (MECHANICS.md, "Shooting check"),
+"""An independent solver for the rod with cables and loads (docs/mechanics.md, "The shooting check for real robots"),
 for the tests only: it shares nothing with cablebot.rod but the robot's numbers.
 
 The Kirchhoff rod is integrated from the clamped base with the internal force n and moment m

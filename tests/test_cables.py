@@ -82,7 +82,7 @@ def test_batched_and_one_by_one_agree():
 def test_one_cable_through_the_general_path_is_the_model():
     mixed = ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
     general = solve_cables(ROBOT, (Cable("cable", 0, mixed),), {"cable": 15.0})
-    assert np.abs(general.points[-1] - [43.7484, 103.1470, 113.1978]).max() < 1.5e-4  # MODEL.md
+    assert np.abs(general.points[-1] - [43.7484, 103.1470, 113.1978]).max() < 1.5e-4  # docs/model.md
 
 
 TWO = """robot: {L0: 180, n: 9, a: 8, holes: 12}
@@ -145,7 +145,7 @@ def rot(axis, angle):
 
 
 def arc(start, frame, d, towards, count, l0=20.0):
-    """MODEL.md's arc for straight cables: ``count`` segments from ``start`` in ``frame``, each
+    """docs/model.md's arc for straight cables: ``count`` segments from ``start`` in ``frame``, each
     disk turned by d towards the direction ``towards`` (rad, in the frame's x-y plane)."""
     points = [start]
     for k in range(count):
@@ -180,7 +180,7 @@ def test_a_section_one_cable_pulled_alone_leaves_the_segments_above_its_end_stra
     cables = (Cable("A", 0, ROBOT.routing(0), end_disk=5), straight("B", 3))
     pull = 12.0
     profile = solve_cables(ROBOT, cables, {"A": pull})
-    # it shortens segments 0..4 by pull / 5 each: the arc of MODEL.md there, then straight
+    # it shortens segments 0..4 by pull / 5 each: the arc of docs/model.md there, then straight
     d = 2 * math.asin(pull / 5 / (2 * 8))
     section1, frame5 = arc(np.zeros(3), np.eye(3), d, 0.0, 5)
     assert np.abs(profile.points[1:6] - section1).max() < 1e-9
@@ -211,7 +211,7 @@ def test_two_straight_cables_ending_at_different_disks_give_two_arcs(pa, pb):
 
 def test_a_lone_cable_that_ends_part_way_is_solved_with_its_end_disk(tmp_path):
     """A file with one cable fixed to disk 5 of 9: every command solves it with the end disk
-    (MODEL.md's arc over disks 0..5, straight above), never as the paper's one cable to the tip."""
+    (docs/model.md's arc over disks 0..5, straight above), never as the paper's one cable to the tip."""
     import json
 
     from typer.testing import CliRunner

@@ -65,7 +65,7 @@ def test_solve_to_stdout_and_json(work):
     r = run("solve", "mixed.yaml", "-d", 10, "--json", "-o", "p.csv")
     doc = json.loads(r.stdout)
     assert doc["output"] == "p.csv" and (work / "p.csv").exists()
-    assert doc["tip_mm"] == pytest.approx([34.4584, 77.6923, 147.9473], abs=1e-4)  # MODEL.md
+    assert doc["tip_mm"] == pytest.approx([34.4584, 77.6923, 147.9473], abs=1e-4)  # docs/model.md
     assert doc["max_cable_residual_mm"] < 1e-9
     assert {"pulls_mm", "max_pull_mm", "tip_deflection_mm", "tip_bend_deg", "timing"} <= set(doc)
 
@@ -114,7 +114,7 @@ def test_interrupted_write_leaves_no_file(work, monkeypatch):
 def test_info(work):
     r = run("info", "mixed.yaml")
     assert r.exit_code == 0
-    assert "La (cable inside the robot): 183.393757 mm" in r.stdout  # MODEL.md: 183.3938
+    assert "La (cable inside the robot): 183.393757 mm" in r.stdout  # docs/model.md: 183.3938
     doc = json.loads(run("info", "mixed.yaml", "--json").stdout)
     assert doc["cables"]["cable"]["La_mm"] == pytest.approx(183.3938, abs=1e-4)
     assert len(doc["cables"]["cable"]["segment_cable_mm"]) == 9

@@ -23,7 +23,7 @@ def central_gradient(fun, w, h=1e-7):
 
 
 def slsqp_profile(robot, phi_deg, pull, steps=4):
-    """MODEL.md solved literally: per segment, in the frame of disk k+1's undeformed pose."""
+    """docs/model.md solved literally: per segment, in the frame of disk k+1's undeformed pose."""
     phi = np.radians(phi_deg)
     la = np.sqrt(robot.l0**2 + (2 * robot.a * np.sin(phi / 2)) ** 2)
     total = la.sum()

@@ -1,4 +1,4 @@
-"""The kinematics core against the model of MODEL.md: closed forms, checkpoints, invariants."""
+"""The kinematics core against the model of docs/model.md: closed forms, checkpoints, invariants."""
 
 import math
 
@@ -20,7 +20,7 @@ def rz(t):
 
 
 def arc_points(robot, pull):
-    """MODEL.md's closed form for straight routing."""
+    """docs/model.md's closed form for straight routing."""
     d = 2 * math.asin(pull / (2 * robot.n * robot.a))
     p = [np.zeros(3)]
     for k in range(robot.n):
@@ -61,7 +61,7 @@ def test_straight_routing_is_the_closed_form_arc(robot, share):
         assert np.abs(profile.frames[k] - expected).max() < 1e-9
 
 
-CHECKPOINTS = [  # MODEL.md: routing, La, pull, p_9, h_9 (independent solver, ~1e-5 mm)
+CHECKPOINTS = [  # docs/model.md: routing, La, pull, p_9, h_9 (independent solver, ~1e-5 mm)
     ([0] * 9, 180.0000, 15, (125.0672, 0.0000, 91.4937), (122.6449, 0.0000, 83.8692)),
     ([30] * 9, 183.8180, 10, (10.0187, 57.5474, 163.9981), (10.2201, 49.8588, 166.1992)),
     ([60] * 9, 193.8659, 10, (5.6875, 27.9407, 176.0176), (-2.1154, 29.6833, 175.7369)),

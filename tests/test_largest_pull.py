@@ -39,7 +39,7 @@ def fresh(fun, *args):
 
 
 def assert_solved(robot, routing, pull):
-    """The model's cable lengths hold to 1e-9 mm (MODEL.md: la_k (1 - pull / La))."""
+    """The model's cable lengths hold to 1e-9 mm (docs/model.md: la_k (1 - pull / La))."""
     profile = fresh(solve, robot, routing, pull)
     la = np.hypot(robot.l0, 2 * robot.a * np.sin(routing.phi_rad / 2))
     lengths = np.linalg.norm(np.diff(profile.holes, axis=0), axis=1)
@@ -106,7 +106,7 @@ def test_info_shows_end_disks_the_elastic_constants_and_the_loads(tmp_path, monk
     (tmp_path / "t.yaml").write_text(TWO_SECTION)
     doc = json.loads(run("info", "t.yaml", "--json").stdout)
     s1 = doc["cables"]["s1"]
-    la30 = np.hypot(20, 2 * 8 * np.sin(np.radians(15)))  # MODEL.md: sqrt(l0^2 + (2 a sin(phi/2))^2)
+    la30 = np.hypot(20, 2 * 8 * np.sin(np.radians(15)))  # docs/model.md: sqrt(l0^2 + (2 a sin(phi/2))^2)
     assert s1["end_disk"] == 4 and s1["friction"] == 0.2 and s1["phi_deg"] == [0, 30, 0, 0]
     np.testing.assert_allclose(s1["segment_cable_mm"], [20, la30, 20, 20], rtol=0, atol=1e-12)
     assert s1["La_mm"] == pytest.approx(60 + la30, abs=1e-12)

@@ -1,5 +1,5 @@
 """The paper's three routings (and straight routing) as shipped in routings/, guarded two ways:
-against MODEL.md's checkpoints (an independent solver) and against committed golden profiles
+against docs/model.md's checkpoints (an independent solver) and against committed golden profiles
 (tests/golden/, made by tests/golden/regenerate.py)."""
 
 from pathlib import Path

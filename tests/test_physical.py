@@ -158,7 +158,7 @@ def test_largest_physical_pull_is_the_first_change(phi):
 
 def test_straight_routing_reaches_the_base_plane_where_the_arc_closes():
     # straight routing, thin disks of 1.25 a: the tip disk turns flat onto the base plane when the
-    # arc closes, n D = 180 degrees, at pull 2 n a sin(90 / n degrees) (MODEL.md's arc)
+    # arc closes, n D = 180 degrees, at pull 2 n a sin(90 / n degrees) (docs/model.md's arc)
     closes = 2 * 9 * 8 * math.sin(math.radians(90 / 9))
     limit = largest_physical_pull(PAPER, PAPER.routing(0), tol_mm=1e-7)
     # far disks never meet first: rims of disks 0 and 9 touch only as the arc closes

@@ -1,4 +1,4 @@
-"""Friction at the holes (MECHANICS.md, "Friction"; docs/mechanics.md, "Friction") against
+"""Friction at the holes (docs/mechanics.md, "Friction at the holes") against
 physics: the frictionless rod at mu = 0, the capstan law on the written holes and tensions, a
 closed form for small bends, both branches converging as mu -> 0, the independent shooting
 solver of tests/shooting.py with capstan tensions, and mu fitted back from profiles."""
@@ -69,7 +69,7 @@ def test_written_tensions_follow_the_capstan_law_on_the_written_holes(tmp_path, 
 
 
 def test_small_bends_follow_the_closed_form():
-    """docs/mechanics.md, "Friction": one straight cable held at a small pull delta bends every
+    """docs/mechanics.md, "Friction at the holes": one straight cable held at a small pull delta bends every
     segment by kappa_k l with kappa_k = T_k a / EI; the cable turns by (kappa_{k-1} + kappa_k) l / 2
     at disk k, about delta / (n a); so T_k = T_0 q^k, q = exp(-mu delta / (n a)), and the held
     length gives T_0 = delta EI (1 - q) / (a^2 l (1 - q^n)). Errors first order in the bend."""

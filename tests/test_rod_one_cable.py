@@ -1,5 +1,5 @@
-"""The mechanics model (MECHANICS.md) against its closed form, an independent shooting solver,
-and the figures MECHANICS.md quotes."""
+"""The mechanics model (docs/mechanics.md) against its closed form, an independent shooting solver,
+and the figures docs/mechanics.md quotes."""
 
 import functools
 import math
@@ -125,7 +125,7 @@ def test_the_figures_mechanics_md_quotes(phi, pull, distance, pct):
     _, _, rod_points = extrapolated(phi, pull)
     kin = solve(PAPER, PAPER.routing(phi), pull)
     largest = np.linalg.norm(rod_points - kin.points, axis=1).max()
-    quoted_digits = 0.05 if distance < 1 else (0.1 if distance != 1.5 else 0.15)  # as MECHANICS.md rounds them
+    quoted_digits = 0.05 if distance < 1 else (0.1 if distance != 1.5 else 0.15)  # as docs/mechanics.md rounds them
     assert largest == pytest.approx(distance, abs=quoted_digits)
     assert 100 * largest / kin.deflection_mm == pytest.approx(pct, abs=0.06 * pct + 0.05)
 
@@ -188,7 +188,7 @@ def test_mechanics_on_the_command_line(tmp_path):
     rows = json.loads(r.stdout)["pulls"]
     assert [row["pull_mm"] for row in rows] == [5.0, 10.0]
     assert {"pull_mm", "max_distance_mm", "tip_distance_mm", "pct_of_deflection", "tension"} <= set(rows[1])
-    assert rows[1]["max_distance_mm"] == pytest.approx(2.78, abs=0.02)  # MECHANICS.md: 2.8 mm at 10 mm
+    assert rows[1]["max_distance_mm"] == pytest.approx(2.78, abs=0.02)  # docs/mechanics.md: 2.8 mm at 10 mm
     assert (tmp_path / "c" / "contrast.csv").exists() and (tmp_path / "c" / "contrast.png").exists()
     r = run(app, ["sweep", str(tmp_path / "r.yaml"), "--start", "0", "--stop", "4", "--step", "2", "--model",
                   "mechanics", "-o", str(tmp_path / "s")])

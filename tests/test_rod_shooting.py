@@ -1,5 +1,5 @@
 """The energy solver (cablebot.rod) against the independent shooting solver of tests/shooting.py
-(MECHANICS.md, "Shooting check"): several cables, end disks, tension inputs, held pulls, slack
+(docs/mechanics.md, "The shooting check for real robots"): several cables, end disks, tension inputs, held pulls, slack
 cables, tip force and moment, gravity and disk forces. And what the physics says about a cable
 held at zero opposite a pulled one."""
 

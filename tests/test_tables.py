@@ -62,7 +62,7 @@ def test_every_cell_reads_back_by_the_stated_rule(bulk, scale):
 
 
 def target_lengths(robot, phi_deg, pull):
-    """MODEL.md: segment k's cable is la_k (1 - d / La) long, la_k the straight robot's chord."""
+    """docs/model.md: segment k's cable is la_k (1 - d / La) long, la_k the straight robot's chord."""
     la = np.sqrt(robot.l0**2 + (2 * robot.a * np.sin(np.radians(phi_deg) / 2)) ** 2)
     return la * (1 - pull / la.sum())
 

@@ -1,4 +1,4 @@
-"""Friction at the holes (MECHANICS.md, "Friction"): the capstan law along each cable, and the
+"""Friction at the holes (docs/mechanics.md, "Friction at the holes"): the capstan law along each cable, and the
 rod's equilibrium with it. Numpy only.
 
 At every intermediate disk k a cable passes, it turns by theta_k, the angle between its chords
