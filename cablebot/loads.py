@@ -17,6 +17,11 @@ from .model import Robot
 
 #: g m/s^2 is this many newtons.
 _G_M_S2_TO_N = 1e-3
+#: The largest magnitude of a load's number (N, N mm, m/s^2, g), as for coordinates (1e9 mm): no
+#: robot carries more, and past it the rod's sums leave the floating-point range.
+LARGEST_LOAD = 1e9
+#: The largest friction coefficient: steel on plastic is 0.1 to 0.3; exp(mu theta) stays finite.
+LARGEST_FRICTION = 10.0
 
 
 def _vector(value, field: str) -> tuple[float, float, float] | None:
@@ -34,6 +39,9 @@ def _vector(value, field: str) -> tuple[float, float, float] | None:
             raise InputError(f"{item!r} is not a number", field=f"{field}[{i}]")
         if not math.isfinite(float(item)):
             raise InputError(f"{item} is not a finite number", field=f"{field}[{i}]")
+        if abs(float(item)) > LARGEST_LOAD:
+            raise InputError(f"{float(item):g} is past the largest load cablebot takes ({LARGEST_LOAD:g})",
+                             field=f"{field}[{i}]")
         out.append(float(item))
     return (out[0], out[1], out[2])
 
@@ -44,6 +52,8 @@ def _mass(value, field: str) -> float:
     value = float(value)
     if not math.isfinite(value) or value < 0:
         raise InputError(f"{value:g} is not a mass in grams (>= 0)", field=field)
+    if value > LARGEST_LOAD:
+        raise InputError(f"{value:g} g is past the largest load cablebot takes ({LARGEST_LOAD:g})", field=field)
     return value
 
 

@@ -14,7 +14,7 @@ import yaml
 
 from .cables import Cable, check_cables, shared_hole
 from .errors import InputError
-from .loads import NO_LOADS, DiskForce, Loads
+from .loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
 from .model import Robot, Routing
 from .yaml_nodes import _build, _Reader, _shown
 
@@ -99,9 +99,10 @@ def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
     if "friction" not in keys:
         return 0.0
     mu = reader.number(keys["friction"][1], f"{where}.friction")
-    if mu < 0:
+    if not 0 <= mu <= LARGEST_FRICTION:
         raise reader.error(keys["friction"][1], f"{where}.friction",
-                           f"{mu:g} is not a friction coefficient (mu >= 0; 0.1 to 0.3 for a steel cable in a hole)")
+                           f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g}; 0.1 to 0.3 "
+                           "for a steel cable in a hole)")
     return mu
 
 

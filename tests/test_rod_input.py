@@ -104,3 +104,25 @@ def test_loads_refuse_what_no_one_can_mean():
     with pytest.raises(InputError, match=r"loads.disk_forces\[0\].disk: 1.5 is not a disk number"):
         Loads(disk_forces=(DiskForce(1.5, (0, 0, 1)),))
     Loads().check(Robot(200, 10, 8, 12))  # no load needs no stiffness
+
+
+@pytest.mark.parametrize("args,said", [
+    (["--friction", "1e308"], "option --friction: 1e+308 is not a friction coefficient (0 <= mu <= 10)"),
+    (["-t", "s1a=1e308"], "option -t/--tension: 1e308 N is past the largest load cablebot takes (1e+09 N)"),
+])
+def test_forces_and_friction_past_any_robot_are_refused_first(args, said):
+    """Numbers past any robot are bad input (exit 2), not a solver overflow (exit 1)."""
+    from typer.testing import CliRunner
+
+    from cablebot.cli import app
+
+    r = CliRunner().invoke(app, ["solve", "routings/two_section.yaml", "--model", "mechanics", "-d", "s2a=1",
+                                 *args, "-o", "/dev/null"])
+    assert r.exit_code == 2 and r.stderr.strip() == f"error: {said}", r.stderr
+
+
+def test_loads_past_any_robot_are_refused():
+    with pytest.raises(InputError, match=r"loads.tip_force_N\[0\]: 1e\+300 is past the largest load"):
+        Loads(tip_force_N=(1e300, 0, 0))
+    with pytest.raises(InputError, match=r"loads.disk_mass_g: 1e\+12 g is past the largest load"):
+        Loads(disk_mass_g=1e12, gravity_m_s2=(0, 0, -9.81))

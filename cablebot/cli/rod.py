@@ -50,8 +50,11 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
     import dataclasses
 
     if mu is not None:
-        if not math.isfinite(mu) or mu < 0:
-            raise InputError(f"{mu:g} is not a friction coefficient (mu >= 0)", field="option --friction")
+        from ..loads import LARGEST_FRICTION
+
+        if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
+            raise InputError(f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})",
+                             field="option --friction")
         spec = dataclasses.replace(spec, cables=tuple(dataclasses.replace(c, friction=mu) for c in spec.cables))
     if unloading and not has_friction(spec):
         raise InputError("--unloading picks a friction branch: give --friction MU (or friction: in the file)",
@@ -98,6 +101,11 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
         value = number(text, "option -t/--tension", "a tension in newtons")
         if value < 0:
             raise InputError(f"{text!r} is not a tension in newtons (finite, >= 0: a cable cannot push)",
+                             field="option -t/--tension")
+        from ..loads import LARGEST_LOAD
+
+        if value > LARGEST_LOAD:
+            raise InputError(f"{text} N is past the largest load cablebot takes ({LARGEST_LOAD:g} N)",
                              field="option -t/--tension")
         out[name] = value
     return out
