@@ -117,7 +117,7 @@ def check_size(robot: Robot, n_phis: int, target, ratios: int = 0) -> None:
     n1, n2 = _split(robot.n)
     if need > MEMORY_LIMIT:
         raise InputError(
-            f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:.1f} GiB "
+            f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:,.3g} GiB "
             f"({n_phis}^{n1} first halves against {n_phis}^{n2} second halves at every ratio; the limit is "
             f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with --phi or --max-phi", field="design")
     tables = n_phis * (_SAMPLES - 1) * ratios

@@ -277,3 +277,10 @@ def test_design_and_reach_commands(tmp_path):
     assert doc["pull_mm"] == pytest.approx(6.0, abs=1e-5) and doc["distance_mm"] < 1e-6 and doc["certified"]
     assert doc["speed_bound_mm_per_mm"] > 0 and doc["lower_bound_mm"] <= doc["distance_mm"]
     assert (tmp_path / "reach.csv").read_text().startswith("disk,x_mm,")
+
+
+def test_an_absurd_design_size_is_said_in_three_digits(tmp_path):
+    """n = 200 with 4 holes: 3^100 halves; the estimate reads 7.31e+42 GiB, not 43 digits."""
+    (tmp_path / "r.yaml").write_text("robot:\n  L0: 2000\n  n: 200\n  a: 8\n  holes: 4\n")
+    r = CliRunner().invoke(app, ["design", str(tmp_path / "r.yaml"), "--tip", "10", "0", "1900"])
+    assert r.exit_code == 2 and "need about 7.31e+42 GiB" in r.stderr, r.stderr
