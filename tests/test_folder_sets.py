@@ -194,3 +194,46 @@ def test_compare_drops_its_previous_figure_too(tmp_path):
     cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "mine.svg")
     cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c")
     assert sorted(os.listdir(tmp_path / "c")) == ["compare.csv", "compare.png", "run.json"]
+
+
+def run_code(work, *args):
+    from typer.testing import CliRunner
+
+    from cablebot.cli import app
+
+    cwd = os.getcwd()
+    os.chdir(work)
+    try:
+        r = CliRunner().invoke(app, [str(a) for a in args])
+    finally:
+        os.chdir(cwd)
+    return r
+
+
+@pytest.mark.parametrize("command,folder", [
+    (("sweep", "mixed.yaml", *OLD), "sweep.data"),
+    (("compare", "mixed.yaml", "m.csv"), "compare.d"),
+    (("contrast", "mixed.yaml", "-d", "1", "--elements", "4"), "contrast.x"),
+])
+def test_a_subfolder_named_like_an_output_is_refused_not_deleted(tmp_path, command, folder):
+    """G1: a subfolder is never the command's, whatever its name: refused (exit 2), kept."""
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    (tmp_path / "m.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n")
+    (tmp_path / "out" / folder).mkdir(parents=True)
+    (tmp_path / "out" / folder / "run1.csv").write_text("irreplaceable")
+    r = run_code(tmp_path, *command, "-o", "out")
+    assert r.exit_code == 2, r.output
+    assert "did not write" in r.output
+    assert (tmp_path / "out" / folder / "run1.csv").read_text() == "irreplaceable"
+
+
+def test_design_refuses_a_subfolder_named_like_its_files(tmp_path):
+    from cablebot.cli.inverse import DESIGN_FILES
+    from cablebot.errors import InputError
+
+    (tmp_path / "DD" / "design_old.yaml").mkdir(parents=True)
+    with pytest.raises(InputError, match="design_old.yaml, which cablebot did not write"):
+        folders.folder_target(tmp_path / "DD", DESIGN_FILES)
+    with pytest.raises(InputError, match="did not write"), folders.output_folder(tmp_path / "DD", DESIGN_FILES):
+        pass
+    assert (tmp_path / "DD" / "design_old.yaml").is_dir()

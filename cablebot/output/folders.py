@@ -111,8 +111,8 @@ def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
     Raises
     ------
     InputError
-        ``-``, a file, the current folder (or one holding it), a folder holding a subfolder the
-        command does not write, or one whose set would replace an input file.
+        ``-``, a file, the current folder (or one holding it), a folder holding a subfolder (the
+        commands write none, so it is the user's, whatever its name), or one whose set would replace an input file.
     """
     owned = tuple(owned)
     if _is_stdout(path):
@@ -128,7 +128,7 @@ def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
                          "so give a subfolder (for example -o results)", field="option -o")
     if real.is_dir():
         for entry in os.scandir(real):
-            if not _owned(entry.name, owned) and entry.is_dir(follow_symlinks=False):
+            if entry.is_dir(follow_symlinks=False):  # never the command's, whatever its name (sweep.data/)
                 raise InputError(f"{path} holds the folder {entry.name}, which cablebot did not write: the output "
                                  "folder is replaced as a whole, so give another one", field="option -o")
     for given in inputs:
