@@ -40,6 +40,12 @@ class RoutingFile:
     name: str | None = None
     description: str | None = None
     loads: Loads = NO_LOADS
+    robot_file: Path | None = None  # the robot file ``robot:`` names, when it names one
+
+    @property
+    def files(self) -> tuple[Path, ...]:
+        """Every file read for this spec (the routing file, its robot file): no output may be one."""
+        return (self.path,) if self.robot_file is None else (self.path, self.robot_file)
 
     @property
     def routing(self) -> Routing:
@@ -233,7 +239,10 @@ def load_routing_file(path: str | Path) -> RoutingFile:
     loads = _read_loads(reader, top["loads"][1], top["loads"][0], robot) if "loads" in top else NO_LOADS
     name = reader.text(top["name"][1], "name") if "name" in top else None
     description = reader.text(top["description"][1], "description") if "description" in top else None
-    return RoutingFile(path=path, robot=robot, cables=cables, name=name, description=description, loads=loads)
+    robot_value = top["robot"][1]
+    robot_file = (path.parent / robot_value.value).resolve() if isinstance(robot_value, yaml.ScalarNode) else None
+    return RoutingFile(path=path, robot=robot, cables=cables, name=name, description=description, loads=loads,
+                       robot_file=robot_file)
 
 
 def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:

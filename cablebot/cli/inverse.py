@@ -94,9 +94,9 @@ def reach(
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
-    if output is not None:
-        file_target(output, [routing_file])
     spec = load(routing_file)
+    if output is not None:
+        file_target(output, spec.files)  # the routing file and the robot file it names
     needs_mechanics(spec, {}, False)  # reach solves the kinematic model: no loads, no friction
     target = _target(tip, normal, weight)
     names = _parse_names(cables)
@@ -142,7 +142,7 @@ def reach(
                    f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)")
         csv = profile_csv(profile, spec.cables[0].name)
         tip_at = profile.tip
-    write_text(path, csv, inputs=[routing_file])
+    write_text(path, csv, inputs=spec.files)
     if json_:
         typer.echo(json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})),
                    nl=False)

@@ -115,7 +115,7 @@ def compare(
         check_elements(elements, spec.robot)
         rod = RodOptions(elements, unloading=unloading)
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
-    folder, style, drawn, owned = _targets("compare", spec, output, figure, list(inputs.values()),
+    folder, style, drawn, owned = _targets("compare", spec, output, figure, [*spec.files, measured_file],
                                            (size, dpi, view, no_disks))
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
@@ -123,7 +123,7 @@ def compare(
                          cable=chosen.name, rod=rod)
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
-    with output_folder(folder, owned, inputs.values()) as out:
+    with output_folder(folder, owned, [*spec.files, measured_file]) as out:
         out.write_text("compare.csv", csv_text(columns, rows, 1))
         with drawn.open(out) as f:
             compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
@@ -221,7 +221,7 @@ def contrast(
     from ..plotting import profiles_figure
 
     spec = load(routing_file)
-    folder, style, drawn, owned = _targets("contrast", spec, output, figure, [routing_file],
+    folder, style, drawn, owned = _targets("contrast", spec, output, figure, spec.files,
                                            (size, dpi, view, no_disks))
     if len(spec.cables) > 1 or spec.cables[0].end_disk is not None:
         raise InputError("contrast takes one cable fixed to the tip (this file has several cables or an end_disk); "
@@ -236,7 +236,7 @@ def contrast(
             "pct_of_deflection", "hole_pct_of_deflection", "tip_pct_of_deflection", "tension"]
     unit = rows[0]["tension_unit"].replace("/mm^2", "_per_mm2")
     columns = [k if k != "tension" else f"tension_{unit}" for k in keys]
-    with output_folder(folder, owned, [routing_file]) as out:
+    with output_folder(folder, owned, spec.files) as out:
         out.write_text("contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
                                                           for r in rows]))
         with drawn.open(out) as f:

@@ -69,9 +69,9 @@ def solve(
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
-    if output is not None:
-        file_target(output, [routing_file])
     spec = with_friction(load(routing_file), friction, unloading)
+    if output is not None:
+        file_target(output, spec.files)  # the routing file and the robot file it names
     pulls = parse_pulls(pull or [], spec.cables)
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics)
@@ -94,7 +94,7 @@ def solve(
     elapsed = time.perf_counter() - start
     tip_jacobian = _tip_jacobian(spec, profile, pulls) if jacobian else None
     target = output or f"outputs/{spec.stem}_d{label}.csv"
-    write_text(target, profile_csv(profile, spec.cables[0].name), inputs=[routing_file])
+    write_text(target, profile_csv(profile, spec.cables[0].name), inputs=spec.files)
     if json_:
         summary = {"command": "solve", "routing_file": str(routing_file), "name": spec.name,
                    "output": None if target == "-" else target} | profile_summary(profile, pulls, spec.cables[0].name)
@@ -285,6 +285,8 @@ def plot(
         figures.check_html(model is PlotModel.both)
     figures.refuse_unused(dpi=None if fmt == "png" else "a PNG figure")  # vector figures have no pixels
     spec = load(routing_file)
+    if output is not None:
+        file_target(output, spec.files)  # now its robot file is known too
     style = figures.figure_style(size, dpi, view, no_disks)
     needs_mechanics(spec, {}, model is PlotModel.mechanics)  # the kinematic shape has no loads nor friction
     names = [c.name for c in spec.cables]
@@ -307,7 +309,7 @@ def plot(
                                        ", ".join(f"{n} {mm:g} mm" for n, mm in s.items()) for s in sets]
     data = figures.profiles_bytes(shapes, spec.name or spec.stem, spec.description, labels, overlay, style,
                                   fmt)  # whole before the target is touched
-    with open_output(target, binary=True, inputs=[routing_file]) as f:
+    with open_output(target, binary=True, inputs=spec.files) as f:
         f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
 

@@ -100,9 +100,9 @@ def sweep(
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
     style = figures.figure_style(size, dpi, view, no_disks)
-    drawn, movie = figures.sweep_targets(plot, figure, animate, [routing_file])
+    drawn, movie = figures.sweep_targets(plot, figure, animate, spec.files)
     owned = (*SWEEP_FILES, *(name for t in (drawn, movie) if t is not None for name in t.owned()))
-    folder_target(folder, owned, [routing_file])
+    folder_target(folder, owned, spec.files)
     check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and spec.single)
     pulls = check_pulls(pull_grid(start, stop, step, num))
     if movie is not None:
@@ -123,7 +123,7 @@ def sweep(
         shapes = _stack(rods, names)
     elif not spec.single:
         shapes, failure = _sweep_cables(spec, cable or names[0], held, pulls)
-    with output_folder(folder, owned, [routing_file]) as out, progress("sweeping", len(pulls)) as advance:
+    with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
         with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file, \
                 SweepTables(tip_file, profiles_file, names, list(extra), ["physical"], parallel=_parallel(len(pulls)),
                             on_written=None if advance is None else lambda done: advance(done, len(pulls)),
