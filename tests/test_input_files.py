@@ -31,7 +31,9 @@ def run(*args):
 
 def test_the_spec_names_the_files_it_read(work):
     spec = load_routing_file("mixed.yaml")
-    assert [os.path.samefile(f, work / n) for f, n in zip(spec.files, ("mixed.yaml", "paper_robot.yaml"))] == [True] * 2
+    assert len(spec.files) == 2
+    assert os.path.samefile(spec.files[0], work / "mixed.yaml")
+    assert os.path.samefile(spec.files[1], work / "paper_robot.yaml")
 
 
 @pytest.mark.parametrize("make,args", [
