@@ -237,3 +237,49 @@ def test_design_refuses_a_subfolder_named_like_its_files(tmp_path):
     with pytest.raises(InputError, match="did not write"), folders.output_folder(tmp_path / "DD", DESIGN_FILES):
         pass
     assert (tmp_path / "DD" / "design_old.yaml").is_dir()
+
+
+def test_the_users_files_named_like_outputs_are_kept(tmp_path):
+    """G2: sweep.* claims no file cablebot did not write: not in a folder it never wrote (no
+    run.json), nor one it wrote; its own figure of the previous run still goes."""
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    mine = {"sweep.png": "mine", "sweep.pdf": "mine", "sweep.md": "my notes", "sweep.tar.gz": "x", "notes.txt": "n"}
+    (tmp_path / "sw").mkdir()
+    for name, text in mine.items():
+        (tmp_path / "sw" / name).write_text(text)
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "sw")
+    assert {n: (tmp_path / "sw" / n).read_text() for n in mine} == mine
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "sw")
+    assert {n: (tmp_path / "sw" / n).read_text() for n in mine} == mine
+    assert sorted(os.listdir(tmp_path / "sw")) == sorted([*mine, "tip.csv", "profiles.csv", "run.json"])
+
+    (tmp_path / "s2").mkdir()
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "s2", "--plot", "--figure", "sweep.svg")
+    (tmp_path / "s2" / "sweep.png").write_text("mine")
+    cli(tmp_path, "sweep", "mixed.yaml", *OLD, "-o", "s2")
+    assert sorted(os.listdir(tmp_path / "s2")) == ["profiles.csv", "run.json", "sweep.png", "tip.csv"]
+
+
+def test_compare_keeps_the_users_compare_file(tmp_path):
+    (tmp_path / "mixed.yaml").write_text(MIXED)
+    (tmp_path / "m.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n")
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "compare.png").write_text("mine")
+    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "c.svg")
+    assert (tmp_path / "c" / "compare.png").read_text() == "mine"
+
+
+def test_design_keeps_the_users_edited_design_file(tmp_path):
+    from cablebot.cli.inverse import DESIGN_FILES
+
+    def design(names):
+        with folders.output_folder(tmp_path / "DD", DESIGN_FILES) as out:
+            for name in names:
+                out.write_text(name, "design\n")
+            out.write_text("run.json", "{}")
+
+    design(["design_1.yaml", "design_2.yaml", "design_3.yaml"])
+    (tmp_path / "DD" / "design_final.yaml").write_text("design\n# my edits\n")
+    design(["design_1.yaml", "design_2.yaml"])
+    assert sorted(os.listdir(tmp_path / "DD")) == ["design_1.yaml", "design_2.yaml", "design_final.yaml", "run.json"]
+    assert (tmp_path / "DD" / "design_final.yaml").read_text().endswith("# my edits\n")

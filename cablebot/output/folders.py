@@ -9,10 +9,11 @@ available the fallback is two renames: for the instant between them the folder i
 its old set sits beside it as ``.NAME.<pid>.old``. Every later write into the same folder first
 recovers from an interrupted run: it renames such an ``.old`` folder back when the folder is
 missing, and removes the temporaries of runs that are no longer alive. Files in the folder that
-the command does not write (a note of the user's) are carried over into the new set by hard
-link; a subfolder the command did not write makes it refuse the folder. The set's ``run.json``
-lists the files the run wrote (``files``), so that the next run drops them too when it does not
-write them again (a figure of a custom name), unless they were changed after that run.
+this run does not write (a note of the user's, a ``sweep.md``) are carried over into the new set
+by hard link; any subfolder makes it refuse the folder. The set's ``run.json`` lists the files
+the run wrote (``files``), so that the next run drops them too when it does not write them again
+(a figure of a custom name), unless they were changed after that run; a folder without one loses
+only the files of the names this run writes.
 """
 
 from __future__ import annotations
@@ -229,12 +230,14 @@ def _previous_run(old: Path) -> tuple[set[str], int]:
         return set(), 0
 
 
-def _carry_over(old: Path, new: Path, owned: tuple[str, ...]) -> None:
-    """The user's own files of the old folder, hard-linked (else copied) into the new set: not
-    the files the command writes, nor those the previous run wrote and nobody changed since."""
+def _carry_over(old: Path, new: Path) -> None:
+    """The user's own files of the old folder, hard-linked (else copied) into the new set: all
+    but the files this run wrote and those the previous run wrote (its run.json's ``files``) and
+    nobody changed since. A name pattern of the command's (``sweep.*``) claims none of them: a
+    ``sweep.md`` of the user's stays."""
     previous, finished = _previous_run(old)
     for entry in os.scandir(old):
-        if _owned(entry.name, owned) or os.path.lexists(new / entry.name):
+        if os.path.lexists(new / entry.name):
             continue
         if entry.name in previous and entry.stat(follow_symlinks=False).st_mtime_ns <= finished:
             continue  # the previous run's own file (a figure of another name): it goes with its set
@@ -272,8 +275,9 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
     ----------
     path : str or pathlib.Path
     owned : iterable of str, optional
-        Name patterns of the files this command writes: an old folder's files that match them
-        belong to the old set and go with it, others are kept.
+        Name patterns of the files this command writes: an input file of such a name in the
+        folder is refused. Which old files go with the old set is not decided by them: only the
+        names this run writes and the unchanged files the previous run.json lists.
     inputs : iterable of paths, optional
         The command's input files.
 
@@ -304,7 +308,7 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
         _record_files(tmp, writer.names)
         with _signals_held():
             if target.is_dir():
-                _carry_over(target, tmp, owned)
+                _carry_over(target, tmp)
             _swap_in(tmp, target)
             _remove(tmp)
     except BaseException as e:
