@@ -20,6 +20,8 @@ from .errors import InputError
 #: Largest routing or robot file read: a routing file is a few lines; reading stops here, so a
 #: path to a huge file or a device (/dev/zero) fails at once.
 MAX_FILE_BYTES = 2**20
+#: Deepest nesting of lists and mappings read (a routing file needs a few levels).
+MAX_DEPTH = 32
 _SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
 #: YAML's number forms in ASCII digits (``_`` groups digits, as YAML 1.1 allows); float() would
 #: also read full-width and other Unicode digits.
@@ -55,6 +57,7 @@ class _Reader:
         except (OSError, UnicodeDecodeError) as e:
             raise InputError(f"cannot be read ({e})", source=self.shown) from e
         try:
+            self._check_depth(text)
             node = yaml.compose(text, Loader=yaml.SafeLoader)
         except yaml.MarkedYAMLError as e:
             mark = e.problem_mark or e.context_mark
@@ -65,6 +68,28 @@ class _Reader:
         if node is None:
             raise InputError("the file is empty (expected robot: and routing:)", source=self.shown, line=1)
         return node
+
+    def _check_depth(self, text: str) -> None:
+        """Refuse lists and mappings nested deeper than MAX_DEPTH before composing (PyYAML's
+        composer recurses once a level: 500 levels, a 1 KB file, would be a RecursionError)."""
+        depth = 0
+        key: str | None = None
+        expect_key = False  # at the top mapping's level: the next node is a key
+        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+            if depth == 1 and isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent, yaml.AliasEvent)):
+                if expect_key and isinstance(event, yaml.ScalarEvent):
+                    key = event.value
+                expect_key = not expect_key
+            if isinstance(event, yaml.CollectionStartEvent):
+                depth += 1
+                if depth == 1:
+                    expect_key = isinstance(event, yaml.MappingStartEvent)
+                if depth > MAX_DEPTH:
+                    mark = event.start_mark
+                    raise InputError(f"nested deeper than {MAX_DEPTH} levels: not a routing file", source=self.shown,
+                                     line=mark.line + 1 if mark is not None else None, field=key)
+            elif isinstance(event, yaml.CollectionEndEvent):
+                depth -= 1
 
     def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""

@@ -159,3 +159,17 @@ def test_default_output_names_keep_every_digit_of_the_pull(work):
         assert run("solve", "mixed.yaml", "-d", pull).exit_code == 0
     assert sorted(p.name for p in (work / "outputs").iterdir()) == [
         "mixed_d1.0000001.csv", "mixed_d1.0000002.csv", "mixed_d15.csv"]
+
+
+@pytest.mark.parametrize("command", [("solve", "-d", 5), ("info",), ("sweep", "--start", 0, "--stop", 1, "--num", 2)])
+def test_a_deeply_nested_routing_file_is_refused_not_a_traceback(work, command):
+    """G14: PyYAML's composer recurses once a level; 500 levels in 1 KB were a RecursionError."""
+    (work / "deep.yaml").write_text("robot: " + "[" * 500 + "]" * 500 + "\nrouting: {phi: 0}\n")
+    (work / "deepmap.yaml").write_text("robot: " + "{a: " * 5000 + "1" + "}" * 5000 + "\nrouting: {phi: 0}\n")
+    (work / "rob.yaml").write_text("L0: " + "[" * 500 + "]" * 500 + "\n")
+    (work / "r.yaml").write_text("robot: rob.yaml\nrouting: {phi: 0}\n")
+    for name, said in (("deep.yaml", "deep.yaml:1: robot: nested deeper than"),
+                       ("deepmap.yaml", "deepmap.yaml:1: robot:"), ("r.yaml", "rob.yaml:1: L0: nested deeper than")):
+        r = run(command[0], name, *command[1:])
+        assert r.exit_code == 2, r.stderr
+        assert said in r.stderr and "not a routing file" in r.stderr and "Traceback" not in r.stderr
