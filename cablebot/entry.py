@@ -27,17 +27,38 @@ def main() -> None:
         from .errors import raise_terminated
 
         _signal.signal(_signal.SIGTERM, raise_terminated)  # (SIGINT already raises KeyboardInterrupt)
+        from .streams import guard
+
+        guard()  # stdout that cannot be written: one error line; stderr that cannot: silence
         from .cli import main as run
 
         run()
     except KeyboardInterrupt as e:  # errors.Terminated (SIGTERM) is one too
         _stop(e)
-    except SystemExit:  # the run is over, its files written and its code chosen: while the interpreter
+    except SystemExit as e:  # the run is over, its files written and its code chosen: while the interpreter
         import _signal  # shuts down, a Ctrl-C changes nothing and a SIGTERM ends it as any process, silently
 
         _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
         _signal.signal(_signal.SIGTERM, _signal.SIG_DFL)
+        _finish(e)
         raise
+
+
+def _finish(exit: SystemExit) -> None:
+    """What is still buffered for stdout written out; when it cannot be, one line and exit 2."""
+    import sys
+
+    from .streams import finish
+
+    message = finish()
+    if message is not None:
+        try:
+            sys.stderr.write(f"error: {message}\n")
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+        if not exit.code:
+            exit.code = 2
 
 
 def _stop(interrupt: KeyboardInterrupt) -> None:

@@ -15,6 +15,8 @@ from typing import Any
 
 from typer.core import TyperGroup, TyperOption
 
+from ..errors import CablebotError
+
 try:  # Typer 0.2x ships its own copy of Click
     from typer import _click as click
 except ImportError:  # pragma: no cover - older Typer uses Click itself
@@ -185,6 +187,9 @@ class CablebotGroup(TyperGroup):
             code = 1
         except click.exceptions.ClickException as e:
             print_error(_usage_line(e))
+            code = e.exit_code
+        except CablebotError as e:  # outside a command's own handler: the help to a stdout that fails
+            print_error(str(e))
             code = e.exit_code
         sys.exit(code if isinstance(code, int) else 0)
 

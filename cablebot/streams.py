@@ -1,0 +1,117 @@
+"""The process's stdout and stderr, guarded (installed by the entry point, ``entry.main``).
+
+stdout that cannot be written (a full disk under ``> file``, a closed stdout, an ASCII-only
+stdout given a name it cannot encode) raises ``OutputError`` ("stdout: cannot write (...)"),
+which the command's error handler makes one line and exit 2, never a traceback. stderr that
+cannot be written (closed, full) loses the diagnostics silently: the exit code still says how
+the run went, and a good run stays exit 0.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from .errors import OutputError
+
+
+def _reason(e: BaseException) -> str:
+    if isinstance(e, UnicodeEncodeError):
+        return f"its encoding {e.encoding} cannot show {e.object[e.start:e.end]!r}; set PYTHONIOENCODING=utf-8"
+    if isinstance(e, OSError):
+        return e.strerror or str(e)
+    return "it is closed"
+
+
+#: The guarded streams that failed (said once; later writes are dropped).
+_broken: set[str] = set()
+
+
+class _Guarded:
+    """A stream (text, or its binary ``buffer``) whose write errors are ``OutputError`` (stdout)
+    or ignored (stderr); every other attribute is the stream's own."""
+
+    def __init__(self, stream, name: str, raises: bool) -> None:
+        self._stream, self._name, self._raises = stream, name, raises
+
+    def _failed(self, e: BaseException) -> None:
+        if self._raises and self._name not in _broken:  # said once; then what is left goes nowhere
+            _broken.add(self._name)
+            drop_stdout()
+            raise OutputError(f"cannot write ({_reason(e)})", source=self._name) from None
+
+    def write(self, data):
+        if not data:  # a probe (Click writes b"" to tell binary from text): nothing to lose
+            return self._stream.write(data) if self._stream is not None else 0
+        if self._name in _broken:
+            return len(data)
+        try:
+            if self._stream is None:
+                raise ValueError("closed")
+            return self._stream.write(data)
+        except (OSError, ValueError, UnicodeEncodeError) as e:
+            self._failed(e)
+            return len(data)
+
+    def writelines(self, lines) -> None:
+        for line in lines:
+            self.write(line)
+
+    def flush(self) -> None:
+        try:
+            if self._stream is not None and self._name not in _broken:
+                self._stream.flush()
+        except (OSError, ValueError) as e:
+            self._failed(e)
+
+    @property
+    def closed(self) -> bool:
+        return False  # writes fail through _failed, so that callers write (and learn) rather than skip
+
+    def isatty(self) -> bool:
+        try:
+            return self._stream is not None and self._stream.isatty()
+        except (OSError, ValueError):
+            return False
+
+    @property
+    def buffer(self):
+        inner = getattr(self._stream, "buffer", None)
+        return _Guarded(inner, self._name, self._raises)
+
+    def __getattr__(self, name):
+        if self._stream is None:
+            raise AttributeError(name)
+        return getattr(self._stream, name)
+
+
+def guard() -> None:
+    """Replace ``sys.stdout`` and ``sys.stderr`` by guarded ones (see the module docstring)."""
+    sys.stdout = _Guarded(sys.stdout, "stdout", True)  # type: ignore[assignment]
+    sys.stderr = _Guarded(sys.stderr, "stderr", False)  # type: ignore[assignment]
+
+
+def finish() -> str | None:
+    """Flush stdout at the end of the run.
+
+    Returns
+    -------
+    str or None
+        The error line when stdout could not be written (its pending data is then dropped, so
+        that the interpreter's own flush at exit does not fail again), else None.
+    """
+    try:
+        sys.stdout.flush()
+        return None
+    except OutputError as e:
+        return str(e)
+
+
+def drop_stdout() -> None:
+    """Point the stdout descriptor at /dev/null: what is still buffered goes nowhere, quietly."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        os.close(null)
+    except OSError:
+        pass
