@@ -87,8 +87,8 @@ class _Guarded:
 
 def guard() -> None:
     """Replace ``sys.stdout`` and ``sys.stderr`` by guarded ones (see the module docstring)."""
-    sys.stdout = _Guarded(sys.stdout, "stdout", True)  # type: ignore[assignment]
-    sys.stderr = _Guarded(sys.stderr, "stderr", False)  # type: ignore[assignment]
+    sys.stdout = _Guarded(sys.stdout, "stdout", True)
+    sys.stderr = _Guarded(sys.stderr, "stderr", False)
 
 
 def finish() -> str | None:
