@@ -283,3 +283,21 @@ def test_design_keeps_the_users_edited_design_file(tmp_path):
     design(["design_1.yaml", "design_2.yaml"])
     assert sorted(os.listdir(tmp_path / "DD")) == ["design_1.yaml", "design_2.yaml", "design_final.yaml", "run.json"]
     assert (tmp_path / "DD" / "design_final.yaml").read_text().endswith("# my edits\n")
+
+
+@pytest.mark.parametrize("mode", [0o700, 0o2775, 0o750])
+def test_the_new_set_keeps_the_folders_mode_and_group(tmp_path, mode):
+    """G15: the swapped-in folder was made with the umask: a private (700) folder became 755."""
+    target = tmp_path / "sw"
+    target.mkdir()
+    if os.geteuid() == 0:
+        os.chown(target, -1, 1)  # another group (daemon): root may give it
+    os.chmod(target, mode)
+    group = target.stat().st_gid
+    if mode & 0o2000 and not target.stat().st_mode & 0o2000:
+        pytest.skip("setgid not kept on this file system")
+    for _ in range(2):
+        with folders.output_folder(target, ("tip.csv",)) as out:
+            out.write_text("tip.csv", "new")
+        assert (target.stat().st_mode & 0o7777, target.stat().st_gid) == (mode, group)
+    assert (target / "tip.csv").read_text() == "new"

@@ -250,6 +250,26 @@ def _carry_over(old: Path, new: Path) -> None:
                 shutil.copy2(entry.path, new / entry.name)
 
 
+def _like_old(target: Path, tmp: Path) -> int | None:
+    """Give the new set the old folder's group (where permitted) and mode, setgid included,
+    before any file is made in it (so files take the group as they would in the old folder); the
+    owner can write it while it is built. Returns the old folder's mode, None for a new folder."""
+    try:
+        st = os.stat(target)
+    except FileNotFoundError:
+        return None
+    if not stat.S_ISDIR(st.st_mode):
+        return None
+    if os.stat(tmp).st_gid != st.st_gid:
+        try:
+            os.chown(tmp, -1, st.st_gid)
+        except OSError:  # not a group of this user's: the new set keeps the default group
+            pass
+    mode = stat.S_IMODE(st.st_mode)
+    os.chmod(tmp, mode | stat.S_IRWXU)
+    return mode
+
+
 def _swap_in(tmp: Path, target: Path) -> None:
     """Make ``tmp`` the folder ``target``; the old set, if any, ends at ``tmp`` (then removed)."""
     if not os.path.lexists(target):
@@ -300,6 +320,7 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
         recover(target)
         tmp = target.parent / _temp_name(target.name, "part")
         os.mkdir(tmp)
+        mode = _like_old(target, tmp)
     except OSError as e:
         raise _cannot(shown, e) from e
     try:
@@ -309,6 +330,8 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
         with _signals_held():
             if target.is_dir():
                 _carry_over(target, tmp)
+            if mode is not None:
+                os.chmod(tmp, mode)
             _swap_in(tmp, target)
             _remove(tmp)
     except BaseException as e:
