@@ -67,3 +67,25 @@ def test_a_closed_stderr_keeps_a_good_run_good(tmp_path):
     assert (tmp_path / "p.csv").read_text().startswith("disk,")
     r = run(["solve", MIXED, "-d", "500", "-o", str(tmp_path / "q.csv")], stderr=None, close=(2,))
     assert r.returncode == 3  # and a bad one keeps its code
+
+
+@pytest.mark.parametrize("name", ["/dev/stdout", "/dev/fd/1", "/proc/self/fd/1", "/dev//stdout"])
+def test_stdouts_other_names_are_dash(name):
+    """G9: a temporary renamed over /dev/stdout's target would replace the file stdout went to."""
+    from typer.testing import CliRunner
+
+    from cablebot.cli import app
+
+    r = CliRunner().invoke(app, ["solve", MIXED, "-d", "5", "-o", name, "-q"])
+    assert r.exit_code == 0 and r.stdout.startswith("disk,"), r.output
+    r = CliRunner().invoke(app, ["solve", MIXED, "-d", "5", "-o", name, "--json"])
+    assert r.exit_code == 2 and "--json prints JSON on stdout" in r.output
+    r = CliRunner().invoke(app, ["reach", MIXED, "--tip", "30", "70", "150", "-o", name, "--json"])
+    assert r.exit_code == 2 and "--json prints JSON on stdout" in r.output
+
+
+def test_json_and_dev_stdout_into_a_file_keep_the_json(tmp_path):
+    r = run(["solve", MIXED, "-d", "5", "-o", "/dev/stdout", "--json"], stdout=str(tmp_path / "so.txt"))
+    assert r.returncode == 2 and (tmp_path / "so.txt").read_bytes() == b""
+    r = run(["solve", MIXED, "-d", "5", "-o", "/dev/stdout", "-q"], stdout=str(tmp_path / "so.txt"))
+    assert r.returncode == 0 and (tmp_path / "so.txt").read_text().startswith("disk,")

@@ -125,6 +125,22 @@ ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", parser=posi
 current_run: contextvars.ContextVar[dict | None] = contextvars.ContextVar("current_run", default=None)
 
 
+def stdout_option(value: str | None) -> str | None:
+    """-o's callback: /dev/stdout, /dev/fd/1 and /proc/self/fd/1 are ``-`` (``output.stdout_option``).
+
+    Parameters
+    ----------
+    value : str or None
+
+    Returns
+    -------
+    str or None
+    """
+    from ..output import stdout_option as as_dash
+
+    return as_dash(value)
+
+
 def _fail(message: str, code: int):
     print_error(message)
     raise typer.Exit(code) from None

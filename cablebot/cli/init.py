@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
-from .common import app, clean_errors, err
+from .common import app, clean_errors, err, stdout_option
 
 
 class StarterRobot(StrEnum):
@@ -26,7 +26,8 @@ def init(
         "--robot", help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
                         "cables, three ending at disk 5, a tip load) for the rod model.")] = StarterRobot.paper,
     output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="PATH", help="File to write; '-' writes it to stdout. Default NAME.yaml.")] = None,
+        "-o", "--output", metavar="PATH", callback=stdout_option,
+        help="File to write; '-' writes it to stdout. Default NAME.yaml.")] = None,
 ) -> None:
     """Write a commented routing file to start from; an existing file is never overwritten.
 

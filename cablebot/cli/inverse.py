@@ -23,6 +23,7 @@ from .common import (
     positive_int,
     progress,
     run_json,
+    stdout_option,
     strict_float,
 )
 from .limits import check_point
@@ -78,7 +79,7 @@ def reach(
     cables: Annotated[str | None, typer.Option(
         "--cables", metavar="A,B", help="Several cables: the cables to pull (the others stay free).")] = None,
     output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="PATH",
+        "-o", "--output", metavar="PATH", callback=stdout_option,
         help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.")] = None,
     json_: JsonOpt = False,
 ) -> None:

@@ -24,6 +24,7 @@ from .common import (
     err,
     load,
     parse_pulls,
+    stdout_option,
 )
 from .rod import (
     FrictionOpt,
@@ -45,7 +46,7 @@ def solve(
     routing_file: RoutingArg,
     pull: PullOpt = None,  # type: ignore[assignment]  # None: no -d given (the payload alone)
     output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="PATH",
+        "-o", "--output", metavar="PATH", callback=stdout_option,
         help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
@@ -254,7 +255,7 @@ def plot(
         help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: "
              "one shape.")],
     output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="FILE",
+        "-o", "--output", metavar="FILE", callback=stdout_option,
         help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
              "cablebot\\[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.")] = None,
     model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "

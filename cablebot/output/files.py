@@ -25,7 +25,28 @@ STDOUT = "-"
 
 
 def _is_stdout(path) -> bool:
-    return str(path) == STDOUT
+    """``-``, or a name of the descriptor stdout is (/dev/stdout, /dev/fd/1, /proc/self/fd/1): a
+    temporary renamed over that name would replace the file stdout was redirected to."""
+    text = str(path)
+    if text == STDOUT:
+        return True
+    if not text.startswith(("/dev/", "/proc/")):
+        return False
+    return os.path.normpath(text) in ("/dev/stdout", "/dev/fd/1", "/proc/self/fd/1", f"/proc/{os.getpid()}/fd/1")
+
+
+def stdout_option(value: str | None) -> str | None:
+    """An -o value with stdout's other names made ``-`` (a Typer callback).
+
+    Parameters
+    ----------
+    value : str or None
+
+    Returns
+    -------
+    str or None
+    """
+    return STDOUT if value is not None and _is_stdout(value) else value
 
 
 def _same_file(a: Path, b: Path) -> bool:
