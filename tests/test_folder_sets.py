@@ -65,7 +65,7 @@ def wait_until_writing(work, p, timeout=60):
     """Until the run has made its temporary folder beside sw (it is past start-up)."""
     end = time.monotonic() + timeout
     while time.monotonic() < end and p.poll() is None:
-        if any(n.startswith(".sw.") for n in os.listdir(work)):
+        if any(n.startswith(".cablebot-") for n in os.listdir(work)):
             return
         time.sleep(0.01)
 
@@ -101,7 +101,7 @@ def test_kill_9_at_random_moments_leaves_one_complete_set(tmp_path, sets):
         p.wait(timeout=60)
         seen.add(check_set(work, sets))
         left = [n for n in os.listdir(work) if n not in ("mixed.yaml", "sw")]
-        assert all(n.startswith(".sw.") for n in left), left  # only hidden temporaries, beside the folder
+        assert all(n.startswith(".cablebot-") for n in left), left  # only hidden temporaries, beside the folder
         again = sweep(work, NEW)  # the next run finishes, and removes what the killed one left
         assert again.wait(timeout=120) == 0
         assert check_set(work, sets) == "new"
@@ -130,7 +130,7 @@ def test_the_swap_is_one_exchange_and_the_fallback_recovers(tmp_path, monkeypatc
     # the fallback cut between its two renames, by a process now dead
     dead = subprocess.Popen(["true"])
     dead.wait()
-    os.rename(target, tmp_path / f".sw.{dead.pid}-0000.old")
+    os.rename(target, tmp_path / folders._temp_name("sw", "old", dead.pid))
     assert not target.exists()
     folders.recover(target)
     assert (target / "tip.csv").read_text() == "new" and sorted(os.listdir(tmp_path)) == ["sw"]

@@ -182,10 +182,13 @@ def test_dead_runs_temporaries_are_removed_by_the_next_write(work):
     import subprocess
     dead = subprocess.Popen(["true"])
     dead.wait()
-    (work / f".p.csv.{dead.pid}-0000.part").write_text("half")
-    (work / f".p.csv.{os.getpid()}-0000.part").write_text("a live writer's")
+    from cablebot.output.files import _temp_name
+    live, other = _temp_name("p.csv", "part"), _temp_name("other.csv", "part", dead.pid)
+    (work / _temp_name("p.csv", "part", dead.pid)).write_text("half")
+    (work / live).write_text("a live writer's")
+    (work / other).write_text("another output's")  # not this run's to judge
     assert run("solve", "mixed.yaml", "-d", 5, "-o", "p.csv").exit_code == 0
-    assert listing(work) == [f".p.csv.{os.getpid()}-0000.part", "mixed.yaml", "p.csv"]
+    assert listing(work) == sorted([live, other, "mixed.yaml", "p.csv"])
 
 
 def test_sweep_progress_tracks_solving_and_writing(work, monkeypatch):
@@ -201,7 +204,7 @@ def test_sweep_progress_tracks_solving_and_writing(work, monkeypatch):
 
         def __enter__(self):
             def advance(done, total):
-                part = next(work.glob(".sw.*.part"))
+                part = next(work.glob(".cablebot-*.part"))
                 seen.append((done, total, (part / "profiles.csv").stat().st_size))
             return advance
 
@@ -216,3 +219,17 @@ def test_sweep_progress_tracks_solving_and_writing(work, monkeypatch):
     sizes = [s for _, _, s in seen]
     assert sizes == sorted(sizes) and sizes[0] > 1000 * 10 * 100  # the rows of a chunk are written before its step
     assert sizes[-1] == (work / "sw" / "profiles.csv").stat().st_size
+
+
+@pytest.mark.parametrize("length", [240, 255])
+def test_a_name_the_file_system_takes_is_taken(work, length):
+    """G7: the temporary beside a 255-byte name is short, so the name is accepted (file and folder)."""
+    name = "b" * (length - 4) + ".csv"
+    result = run("solve", "mixed.yaml", "-d", 5, "-o", name)
+    assert result.exit_code == 0, result.output
+    assert (work / name).read_text().startswith("disk,")
+    folder = "s" * length
+    result = run("sweep", "mixed.yaml", *SWEEP, "-o", folder, "-q")
+    assert result.exit_code == 0, result.output
+    assert sorted(os.listdir(work / folder)) == ["profiles.csv", "run.json", "tip.csv"]
+    assert not [n for n in os.listdir(work) if n.startswith(".")]

@@ -133,14 +133,22 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
-def _temp_name(name: str, kind: str) -> str:
-    """``.NAME.<pid>-<random>.<kind>``: the pid tells a later run whether its writer is alive."""
-    return f".{name}.{os.getpid()}-{os.urandom(4).hex()}.{kind}"  # (secrets.token_hex, without its import)
+def _temp_prefix(name: str) -> str:
+    """``.cablebot-<hash of NAME>-``: short, so that a NAME the file system takes (up to 255
+    bytes) has a temporary it takes too, and still NAME's own (a later run finds its leftovers)."""
+    import hashlib
+
+    return f".cablebot-{hashlib.sha256(os.fsencode(name)).hexdigest()[:12]}-"
+
+
+def _temp_name(name: str, kind: str, pid: int | None = None) -> str:
+    """``.cablebot-<hash>-<pid>-<random>.<kind>``: the pid tells a later run whether its writer is alive."""
+    return f"{_temp_prefix(name)}{pid or os.getpid()}-{os.urandom(4).hex()}.{kind}"  # (secrets.token_hex)
 
 
 def _leftovers(parent: Path, name: str, kind: str):
-    """Temporaries ``.NAME.<pid>-*.<kind>`` beside ``name`` whose writer is no longer running."""
-    prefix, suffix = f".{name}.", f".{kind}"
+    """Temporaries ``.cablebot-<hash>-<pid>-*.<kind>`` beside ``name`` whose writer is no longer running."""
+    prefix, suffix = _temp_prefix(name), f".{kind}"
     try:
         entries = list(os.scandir(parent))
     except OSError:

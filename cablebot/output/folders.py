@@ -6,8 +6,8 @@ btrfs, tmpfs and most local file systems), so the folder holds the complete old 
 call and the complete new set after it, whatever interrupts the run (SIGINT, SIGTERM, kill -9).
 SIGINT and SIGTERM are held back for the few system calls of the swap. Where the exchange is not
 available the fallback is two renames: for the instant between them the folder is absent and
-its old set sits beside it as ``.NAME.<pid>.old``. Every later write into the same folder first
-recovers from an interrupted run: it renames such an ``.old`` folder back when the folder is
+its old set sits beside it as ``.cablebot-<hash>-<pid>-<random>.old``. Every later write into
+the same folder first recovers from an interrupted run: it renames such an ``.old`` folder back when the folder is
 missing, and removes the temporaries of runs that are no longer alive. Files in the folder that
 this run does not write (a note of the user's, a ``sweep.md``) are carried over into the new set
 by hard link; any subfolder makes it refuse the folder. The set's ``run.json`` lists the files
