@@ -233,3 +233,14 @@ def test_a_name_the_file_system_takes_is_taken(work, length):
     assert result.exit_code == 0, result.output
     assert sorted(os.listdir(work / folder)) == ["profiles.csv", "run.json", "tip.csv"]
     assert not [n for n in os.listdir(work) if n.startswith(".")]
+
+
+@pytest.mark.parametrize("option,suffix", [("--figure", ".png"), ("--animate", ".gif")])
+def test_a_figure_name_too_long_names_its_option_before_any_work(work, option, suffix):
+    """G8: like -o: the option, the name shortened, and nothing written."""
+    name = "a" * 300 + suffix
+    result = run("sweep", "mixed.yaml", *SWEEP, "-o", "sL", option, name)
+    assert result.exit_code == 2
+    line = result.output.strip()
+    assert line.startswith(f"error: option {option}: aaaa") and "(304 characters): cannot be a file here (" in line
+    assert len(line) < 200 and listing(work) == ["mixed.yaml"]

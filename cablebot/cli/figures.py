@@ -84,7 +84,7 @@ class FigureTarget:
 
     def __init__(self, given: Path | None, default: str, formats=None, option: str = "--figure",
                  inputs=()) -> None:
-        from ..output import file_target
+        from ..output import file_target, name_fits
         from ..plotting import FIGURE_FORMATS, figure_format
 
         given = Path(given or default)
@@ -95,6 +95,8 @@ class FigureTarget:
         self.name, self.path = given.name, given  # the name in the folder's set, or its own path
         if not self.inside:
             file_target(given, self.inputs, self.field)
+        else:  # a name in the folder's set: a name too long is said now, naming the option
+            name_fits(self.name, self.field)
 
     def owned(self) -> tuple[str, ...]:
         """The folder's file it adds to the set (none when written elsewhere).

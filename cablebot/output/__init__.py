@@ -1,7 +1,7 @@
 """Writing results: CSV tables, JSON documents, and the files and folders that hold them."""
 
 from .documents import SCHEMA_VERSION, document, json_text, profile_summary
-from .files import STDOUT, file_target, open_output, stdout_option, write_text
+from .files import STDOUT, file_target, name_fits, open_output, stdout_option, write_text
 from .folders import folder_target, output_folder
 from .tables import (
     TIP_COLUMNS,
@@ -18,6 +18,7 @@ from .tables import (
 )
 
 __all__ = ["SCHEMA_VERSION", "STDOUT", "TIP_COLUMNS", "SweepTables", "cable_holes", "csv_text", "document",
-           "file_target", "folder_target", "json_text", "number_text", "open_output", "stdout_option", "output_folder",
+           "file_target", "folder_target", "json_text", "name_fits", "number_text", "open_output", "output_folder",
+           "stdout_option",
            "profile_columns", "profile_csv", "profile_summary", "profiles_columns", "profiles_csv", "tension_column",
            "tip_csv", "write_text"]

@@ -10,6 +10,7 @@ A folder of files as one set: ``folders.py``.
 
 from __future__ import annotations
 
+import errno
 import os
 import shutil
 import stat
@@ -84,6 +85,30 @@ def _mode(real: Path, path, field: str, kind: str) -> int:
                          field=field) from None
     except OSError as e:
         raise InputError(f"{_shown(path)}: cannot be {kind} here ({e.strerror or e})", field=field) from None
+
+
+def name_fits(name: str, field: str, folder=".") -> None:
+    """Check that ``name`` (one name, no folder part) can be a file's in ``folder``, before any work.
+
+    Parameters
+    ----------
+    name : str
+    field : str
+        The option that gave it (``option --figure``).
+    folder : str or pathlib.Path, optional
+        Where it goes (its file system's limit; the current folder's when it does not exist yet).
+
+    Raises
+    ------
+    InputError
+        The name is longer than the file system takes.
+    """
+    try:
+        limit = os.pathconf(folder if os.path.isdir(folder) else ".", "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    if len(os.fsencode(name)) > limit:
+        raise InputError(f"{_shown(name)}: cannot be a file here ({os.strerror(errno.ENAMETOOLONG)})", field=field)
 
 
 def file_target(path, inputs: Iterable = (), field: str = "option -o") -> Path | None:
