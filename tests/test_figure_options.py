@@ -2,6 +2,8 @@
 refused before any work, with the limit and what fits; a figure option with nothing to shape is
 refused rather than ignored; --frames is a count like every other (1e3 notation)."""
 
+from pathlib import Path
+
 import pytest
 from PIL import Image
 from typer.testing import CliRunner
@@ -41,8 +43,8 @@ def refused(work, *args) -> str:
      "option --animate: 41 frames of up to 17,184 x 15,"),
     (["--animate", "a.gif", "--size", "page", "--dpi", 2400, "--frames", "1e9"],  # a count; as many as the pulls
      "option --animate: 41 frames of up to 17,184 x 15,"),
-    (["--animate", "a.gif", "--size", "column", "--dpi", 900], "give --frames 25 or fewer at this size, or --dpi"),
-    (["--animate", "a.mp4", "--size", "page", "--dpi", 2400], "need about 3.2 GB to draw"),
+    (["--animate", "a.gif", "--size", "column", "--dpi", 900], "give --frames 13 or fewer at this size, or --dpi"),
+    (["--animate", "a.mp4", "--size", "page", "--dpi", 2400], "need about 5.5 GB to draw"),
 ])
 def test_an_animation_too_large_for_memory_is_refused_first(work, extra, said):
     line = refused(work, *SWEEP, *extra)
@@ -91,3 +93,39 @@ def test_plot_refuses_a_dpi_for_a_vector_figure(work, suffix):
     r = run("plot", "mixed.yaml", "-d", 5, "--dpi", 40, "-o", "f.png", "--size", "column")
     assert r.exit_code == 0, r.stderr
     assert Image.open(work / "f.png").size[0] == 140  # 3.5 in at 40 dpi
+
+
+def test_a_png_too_big_to_draw_is_refused_before_any_work(tmp_path, monkeypatch):
+    """G6: plot --dpi 2400 --size page (17,184 x 15,706 px) needs about 5.5 GB: refused first,
+    with a --dpi that fits, and nothing drawn (the drawing is not reached)."""
+    from typer.testing import CliRunner
+
+    import cablebot.cli.figures as figures
+    from cablebot.cli import app
+    from cablebot.cli.limits import DRAW_BASE, DRAW_BUFFERS, MEMORY_BUDGET
+
+    monkeypatch.setattr(figures, "profiles_bytes", lambda *a, **k: pytest.fail("drew"))
+    mixed = str(Path(__file__).resolve().parent.parent / "routings" / "paper_mixed.yaml")
+    r = CliRunner().invoke(app, ["plot", mixed, "-d", "5", "-o", str(tmp_path / "x.png"), "--dpi", "2400",
+                                 "--size", "page"])
+    assert r.exit_code == 2 and "option --dpi:" in r.output and "to draw; at most" in r.output, r.output
+    lower = int(r.output.split("give --dpi ")[1].split()[0])
+    # the advice fits: its tallest page figure, at the measured bytes a pixel, within the budget
+    side = lower / 2400
+    assert DRAW_BASE + DRAW_BUFFERS * 4 * 17184 * 15706 * side * side <= MEMORY_BUDGET
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_out_of_memory_in_plot_says_what_makes_it_smaller(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    import cablebot.cli.figures as figures
+    from cablebot.cli import app
+
+    def no_memory(*a, **k):
+        raise MemoryError
+    monkeypatch.setattr(figures, "profiles_bytes", no_memory)
+    mixed = str(Path(__file__).resolve().parent.parent / "routings" / "paper_mixed.yaml")
+    r = CliRunner().invoke(app, ["plot", mixed, "-d", "5", "-o", str(tmp_path / "x.png")])
+    assert r.exit_code == 1 and "out of memory" in r.output
+    assert "--dpi" in r.output and "pulls or elements" not in r.output

@@ -141,6 +141,14 @@ def stdout_option(value: str | None) -> str | None:
     return as_dash(value)
 
 
+#: What makes a command's run smaller, for its out-of-memory message (default: fewer pulls or elements).
+_SMALLER = {"plot": "give a lower --dpi or a smaller --size",
+            "sweep": "try fewer pulls, elements or --frames, or a lower --dpi",
+            "compare": "try fewer measured points or elements, or a lower --dpi",
+            "contrast": "try fewer measured points or elements, or a lower --dpi",
+            "design": "try fewer --candidates"}
+
+
 def _fail(message: str, code: int):
     print_error(message)
     raise typer.Exit(code) from None
@@ -181,7 +189,8 @@ def clean_errors(command):
             _fail(f"a computation left the range of floating-point numbers ({e}); the inputs are too large or "
                   "too small for this command", 1)
         except MemoryError:
-            _fail("out of memory: this input needs more memory than the machine has; try fewer pulls or elements", 1)
+            _fail("out of memory: this input needs more memory than the machine has; "
+                  + _SMALLER.get(command.__name__.rstrip("_"), "try fewer pulls or elements"), 1)
         except KeyboardInterrupt as e:  # Ctrl-C, or SIGTERM (errors.Terminated)
             _fail(*interruption(e))
         finally:

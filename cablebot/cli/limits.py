@@ -151,12 +151,47 @@ def frame_pixels(style) -> tuple[int, int]:
     return round(style.width_in * style.resolution), round(tall * style.resolution)
 
 
+#: Peak memory of drawing one raster figure, in RGBA buffers of its size (4 bytes a pixel):
+#: matplotlib's Agg canvas, its copy, the PNG encoder's copy and the writers' own. Measured
+#: with /usr/bin/time -v (peak RSS) on paper_mixed --size page: plot 19.8 bytes a pixel
+#: (dpi 600 and 900), an animation's drawing 15.5 (dpi 300 and 600); 5 covers both.
+DRAW_BUFFERS = 5.0
+#: A frame the GIF writer holds, in such buffers: measured 6.2 bytes a pixel (dpi 600, 3 to 6 frames).
+HELD_BUFFERS = 1.6
+#: What Python, numpy and matplotlib take before any pixel (measured 80 to 115 MB): bytes.
+DRAW_BASE = 150e6
+
+
+def check_picture(style, option: str = "--dpi") -> None:
+    """Refuse, before any work, a raster figure (PNG) whose drawing would not fit in MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    style : plotting.FigureStyle
+    option : str, optional
+        The option to name in the refusal.
+
+    Raises
+    ------
+    InputError
+        With the highest --dpi that fits.
+    """
+    width, height = frame_pixels(style)
+    need = DRAW_BASE + DRAW_BUFFERS * 4.0 * width * height
+    if need <= MEMORY_BUDGET:
+        return
+    lower = int(style.resolution * ((MEMORY_BUDGET - DRAW_BASE) / (need - DRAW_BASE)) ** 0.5)
+    raise InputError(f"a figure of up to {width:,} x {height:,} px ({style.size} at {style.resolution:g} dpi) needs "
+                     f"about {_size(need)} to draw; at most {_size(MEMORY_BUDGET)} may be used: give --dpi {lower} "
+                     "or less, or a smaller --size", field=f"option {option}")
+
+
 def check_animation(style, frames: int, fmt: str) -> None:
     """Refuse, before any work, an animation whose frames would not fit in MEMORY_BUDGET.
 
-    Matplotlib's GIF writer holds every frame as RGBA (4 bytes a pixel) until it writes the
-    file, and drawing one takes about three more such buffers (the canvas, its copy, the
-    writer's); ffmpeg (.mp4) takes the frames as they come, so only those three count there.
+    Matplotlib's GIF writer holds every frame (HELD_BUFFERS RGBA buffers of its size) until it
+    writes the file, and drawing one takes DRAW_BUFFERS more, plus DRAW_BASE; ffmpeg (.mp4)
+    takes the frames as they come, so only the drawing counts there.
 
     Parameters
     ----------
@@ -175,12 +210,12 @@ def check_animation(style, frames: int, fmt: str) -> None:
     width, height = frame_pixels(style)
     frame = 4.0 * width * height  # RGBA, and Pillow keeps RGB in 4 bytes a pixel too
     held = frames if fmt == "gif" else 0
-    need = (held + 3) * frame
+    need = DRAW_BASE + (HELD_BUFFERS * held + DRAW_BUFFERS) * frame
     if need <= MEMORY_BUDGET:
         return
     what = f"{_count(frames)} frames of up to {width:,} x {height:,} px ({style.size} at {dpi:g} dpi)"
-    fewer = max(int(MEMORY_BUDGET // frame) - 3, 0)
-    lower = int(dpi * (MEMORY_BUDGET / need) ** 0.5)
+    fewer = max(int(((MEMORY_BUDGET - DRAW_BASE) / frame - DRAW_BUFFERS) / HELD_BUFFERS), 0)
+    lower = int(dpi * ((MEMORY_BUDGET - DRAW_BASE) / (need - DRAW_BASE)) ** 0.5)
     if fmt == "gif":
         why = f"hold about {_size(need)} while the GIF is made"
         fix = f"give --frames {fewer:,} or fewer at this size, or --dpi {lower} or less" if fewer else \

@@ -25,7 +25,7 @@ from .common import (
     run_json,
 )
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
-from .limits import check_elements
+from .limits import check_elements, check_picture
 from .rod import FrictionOpt, UnloadingOpt, has_friction, needs_mechanics, with_friction
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
@@ -61,7 +61,10 @@ def _targets(command: str, spec, output, figure, inputs, style_options):
     drawn = FigureTarget(figure, f"{command}.png", inputs=inputs)
     owned = (*(COMPARE_FILES if command == "compare" else CONTRAST_FILES), *drawn.owned())
     folder_target(folder, owned, inputs)
-    return folder, figure_style(*style_options), drawn, owned
+    style = figure_style(*style_options)
+    if drawn.fmt == "png":
+        check_picture(style)
+    return folder, style, drawn, owned
 
 
 @app.command()

@@ -26,6 +26,7 @@ from .common import (
     parse_pulls,
     stdout_option,
 )
+from .limits import check_picture
 from .rod import (
     FrictionOpt,
     TensionOpt,
@@ -289,6 +290,8 @@ def plot(
     if output is not None:
         file_target(output, spec.files)  # now its robot file is known too
     style = figures.figure_style(size, dpi, view, no_disks)
+    if fmt == "png":
+        check_picture(style)
     needs_mechanics(spec, {}, model is PlotModel.mechanics)  # the kinematic shape has no loads nor friction
     names = [c.name for c in spec.cables]
     if len(names) == 1:

@@ -26,7 +26,7 @@ from .common import (
     strict_float,
     strict_int,
 )
-from .limits import check_animation, check_sweep_size
+from .limits import check_animation, check_picture, check_sweep_size
 from .rod import (
     FrictionOpt,
     TensionOpt,
@@ -105,6 +105,8 @@ def sweep(
     folder_target(folder, owned, spec.files)
     check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and spec.single)
     pulls = check_pulls(pull_grid(start, stop, step, num))
+    if drawn is not None and drawn.fmt == "png":
+        check_picture(style)
     if movie is not None:
         check_animation(style, min(frames, len(pulls) * (1 + back)), movie.fmt)
     held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
