@@ -146,14 +146,15 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
     target = _target(tip, target, target_profile)
     target.check(robot)
     phis = allowed_angles(robot, max_phi_deg, phis_deg)
-    check_size(robot, len(phis), target)
+    fit_only = target.profile_mm is not None and len(phis) ** robot.n > PROFILE_EXACT_ROUTINGS
+    check_size(robot, len(phis), target, halves=not fit_only)  # a fit alone builds no halves
     n1 = robot.n // 2
     chains = len(phis) ** n1 + len(phis) ** (robot.n - n1)
     if max_passes is None:
         max_passes = int(min(max(CHAIN_BUDGET // chains, 30), 400))
     if ratios is None:
         ratios = max(min(int(0.8 * max_passes), 96), 8)
-    check_size(robot, len(phis), target, ratios)  # the segment tables too, before any is solved
+    check_size(robot, len(phis), target, ratios, halves=not fit_only)  # the segment tables too
     half_tol = tol / 2  # the search and the final re-solve each take half
     curves_all = RoutingCurves(robot, phis, np.zeros((1, robot.n), dtype=int))
     ends = curves_all.ends
@@ -165,7 +166,7 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
         from .fit import profile_seeds, seeded_design
 
         seeds = profile_seeds(robot, halves, ends, target.profile_mm)
-        if len(phis) ** robot.n > PROFILE_EXACT_ROUTINGS:
+        if fit_only:
             return seeded_design(robot, phis, seeds, target, top, tol, physical, progress)
     tracker = _Progress(progress, len(grid) + 1, max_passes)
     passes = {}

@@ -91,7 +91,7 @@ def _memory_estimate(robot: Robot, n_phis: int, dims: int) -> int:
 MAX_SEGMENT_SOLUTIONS = 100_000
 
 
-def check_size(robot: Robot, n_phis: int, target, ratios: int = 0) -> None:
+def check_size(robot: Robot, n_phis: int, target, ratios: int = 0, halves: bool = True) -> None:
     """Refuse, before allocating, a search whose halves would not fit in MEMORY_LIMIT, or whose
     segment tables (n_phis angles at about (_SAMPLES - 1) x ``ratios`` ratios) would pass
     MAX_SEGMENT_SOLUTIONS.
@@ -105,6 +105,9 @@ def check_size(robot: Robot, n_phis: int, target, ratios: int = 0) -> None:
         The target (its features set the size of the queries).
     ratios : int, optional
         The size of the first grid of ratios (0: the memory check only).
+    halves : bool, optional
+        Whether the search builds meet-in-the-middle halves (False: a profile target fitted
+        disk by disk alone, which builds none, so only the segment tables are checked).
 
     Raises
     ------
@@ -115,7 +118,7 @@ def check_size(robot: Robot, n_phis: int, target, ratios: int = 0) -> None:
     dims = len(target.vector) if target.profile_mm is None else 3 * _split(robot.n)[1]
     need = _memory_estimate(robot, n_phis, dims)
     n1, n2 = _split(robot.n)
-    if need > MEMORY_LIMIT:
+    if halves and need > MEMORY_LIMIT:
         raise InputError(
             f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:,.3g} GiB "
             f"({n_phis}^{n1} first halves against {n_phis}^{n2} second halves at every ratio; the limit is "

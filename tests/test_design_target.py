@@ -79,3 +79,24 @@ def test_certified_says_on_what_it_rests(tmp_path, monkeypatch):
     for command in ("reach", "design"):
         assert "given an estimated" in " ".join(run(command, "--help").stdout.split()) or \
             "given the estimated bounds" in " ".join(run(command, "--help").stdout.split())
+
+
+def test_a_profile_of_a_robot_too_big_for_halves_is_fitted_and_its_file_solves(tmp_path, monkeypatch):
+    """n 12 with 12 holes: halves that would not fit in memory, but the disk-by-disk fit builds
+    none, so the profile target is searched (it was refused by the halves' estimate); each
+    written file's 'try:' line is a command that runs as written and gives the target."""
+    import shlex
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "r12.yaml").write_text("robot: {L0: 240, n: 12, a: 8, holes: 12}\nrouting: {phi: 30}\n")
+    assert run("solve", "r12.yaml", "-d", 10, "-o", "p12.csv").exit_code == 0
+    r = run("design", "r12.yaml", "--target", "p12.csv", "-o", "d", "--top", 1)
+    assert r.exit_code == 0, r.stderr
+    line = next(t for t in (tmp_path / "d" / "design_1.yaml").read_text().splitlines() if "try:" in t)
+    command = shlex.split(line.split("try:", 1)[1])
+    assert command[:2] == ["cablebot", "solve"]
+    again = run(*command[1:], "-o", "again.csv")
+    assert again.exit_code == 0, again.stderr
+    target = np.loadtxt(tmp_path / "p12.csv", delimiter=",", skiprows=1)[:, 1:4]
+    got = np.loadtxt(tmp_path / "again.csv", delimiter=",", skiprows=1)[:, 1:4]
+    assert np.abs(got - target).max() < 1e-6

@@ -232,7 +232,7 @@ def design(
             out.write_text(path.name, routing_file_text(robot, cand.routing.phi_deg, f"design_{k}", [
                 f"cablebot design, candidate {k} of {len(designs)} for {what}",
                 f"pull {pull:.6f} mm: error {error:.6f} mm{label}",
-                f"try: cablebot solve {path} -d {pull!r}" + ("" if rod is None else " --model mechanics")]))
+                f"try: cablebot solve {path} -d {float(pull)!r}" + ("" if rod is None else " --model mechanics")]))
             tip_ref = goal.tip_point
             shape = cand.profile if rod is None else rod.rod_profile
             rms = None if goal.profile_mm is None else float(goal.error(shape.points, shape.frames))
