@@ -179,6 +179,40 @@ def test_a_load_past_buckling_leaves_the_column_straight_below_and_an_imperfecti
     assert np.hypot(bent.tip[0] - x, bent.tip[2] - z) < 0.01 and bent.tip[0] > 50
 
 
+def buckled_elastica_tip(force):
+    """The tip (x, z) of the clamped-free elastica past buckling under an axial tip force (N):
+    x = 2 k c, z = c (2 E(k) - K(k)), c = sqrt(EI/P), K(k) = L / c."""
+    from scipy.optimize import brentq
+    from scipy.special import ellipe, ellipk
+
+    c = math.sqrt(EI / force)
+    m = brentq(lambda m: ellipk(m) - L / c, 0, 1 - 1e-15)
+    return 2 * math.sqrt(m) * c, c * (2 * ellipe(m) - ellipk(m))
+
+
+@pytest.mark.parametrize("side", [1, -1])
+def test_a_column_far_past_buckling_bends_the_way_its_imperfection_pushes_it(side):
+    # from the straight robot the first steps are long: Newton converged on the mirror elastica
+    # (tip x -103.6 mm for a push towards +x) and the step counted; a step now counts only if it
+    # follows on from the predictor. 0.05 mm: the discretisation's 0.005 mm and the 1e-3 N push's
+    # own shift (0.03 mm; a 1e-4 N push lands 0.005 mm from the perfect elastica)
+    euler = math.pi**2 * EI / (4 * L**2)
+    bent = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_force_N=(side * 1e-3, 0, -6 * euler)))
+    x, z = buckled_elastica_tip(6 * euler)
+    assert np.hypot(bent.tip[0] - side * x, bent.tip[2] - z) < 0.05
+
+
+def test_a_column_past_buckling_with_a_tip_moment_bends_the_way_the_moment_turns_it():
+    # +y turns the tangent from z towards +x; the axial load amplifies it to the elastica at
+    # 2 P_cr; the 1 N mm moment shifts its tip by less than the deflection it gives alone,
+    # M L^2 / 2 EI = 2 mm (measured: 0.28 mm)
+    force, moment = 2 * math.pi**2 * EI / (4 * L**2), 1.0
+    loads = Loads(tip_force_N=(0, 0, -force), tip_moment_Nmm=(0, moment, 0))
+    rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=loads)
+    x, _ = buckled_elastica_tip(force)
+    assert rod.tip[0] > 0 and abs(rod.tip[0] - x) < moment * L**2 / (2 * EI)
+
+
 def test_a_section_one_cable_leaves_the_segments_above_its_end_disk_straight():
     rod = solve_rod_cables(ROBOT, SIX, {"s1a": 4.0})
     normals = rod.normals

@@ -1,7 +1,7 @@
 """Continuation of the rod's equilibrium (docs/mechanics.md, "Several cables"): from the unloaded
 straight robot, or a solved state, to the inputs asked, ramping pulls, tensions and loads
-together, halving the step where Newton (newton.py) fails or lands on an unstable state, and
-stopping where the rod loses stability. Numpy only.
+together, halving the step where Newton (newton.py) fails, lands on an unstable state or off the
+branch followed (too far from the predictor), and stopping where the rod loses stability. Numpy only.
 """
 
 from __future__ import annotations
@@ -25,6 +25,11 @@ MIN_STEP = 1.0 / 4096
 #: change is Newton landing on another, unstable, equilibrium (a cantilever under a large
 #: transverse load, bent back the other way), not buckling.
 _JUMP = 0.05
+#: A step counts only if Newton's state follows on from the predictor (as the kinematic solver's
+#: steps): no disk frame turned from the predictor's by more than this (rad; the bound h sum |du|,
+#: which times the robot's length bounds the points' moves). Past it, halve the step as for a
+#: failed Newton: a long first step from the straight robot can land on the mirror branch.
+_FOLLOW = 0.25
 
 
 def _between(a, b, s):
@@ -104,7 +109,9 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
             guess = State(b.u + t * (b.u - a.u), b.tensions + t * (b.tensions - a.tensions), b.active, b.fraction)
         new = solve_point(eq, guess, 1.0, watch)
         if new is None and guess is not state:
-            new = solve_point(eq, state, 1.0, watch)
+            guess, new = state, solve_point(eq, state, 1.0, watch)
+        if new is not None and eq.grid.h * np.linalg.norm(new.u - guess.u, axis=1).sum() > _FOLLOW:
+            new = None  # another branch, not the one followed
         if new is None:
             step /= 2
             if step < MIN_STEP:
