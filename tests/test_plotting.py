@@ -101,7 +101,8 @@ def overlap(a: np.ndarray, b: np.ndarray, slack: float = 1.0) -> bool:
 
 @pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
 def test_each_suffix_gives_its_format(work, fmt):
-    r = run("plot", "r.yaml", "-d", 5, "--size", "column", "--dpi", 50, "-o", f"fig.{fmt}")
+    dpi = ["--dpi", 50] if fmt == "png" else []  # a vector figure has no pixels (--dpi is refused there)
+    r = run("plot", "r.yaml", "-d", 5, "--size", "column", *dpi, "-o", f"fig.{fmt}")
     assert r.exit_code == 0, r.stderr
     data = (work / f"fig.{fmt}").read_bytes()
     assert data.startswith(MAGIC[fmt])
