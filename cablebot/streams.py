@@ -4,7 +4,8 @@ stdout that cannot be written (a full disk under ``> file``, a closed stdout, an
 stdout given a name it cannot encode) raises ``OutputError`` ("stdout: cannot write (...)"),
 which the command's error handler makes one line and exit 2, never a traceback. stderr that
 cannot be written (closed, full) loses the diagnostics silently: the exit code still says how
-the run went, and a good run stays exit 0.
+the run went, and a good run stays exit 0. A pipe whose reader stopped reading (``| head``)
+ends the run quietly with exit code 141 (128 + SIGPIPE), as other command-line tools do.
 """
 
 from __future__ import annotations
@@ -35,6 +36,10 @@ class _Guarded:
         self._stream, self._name, self._raises = stream, name, raises
 
     def _failed(self, e: BaseException) -> None:
+        if self._raises and isinstance(e, BrokenPipeError):  # the reader stopped reading (`| head`):
+            _broken.add(self._name)  # nothing is wrong with the run; end quietly, as `yes | head` does,
+            drop_stdout()  # with the shell's code for a pipe closed under a writer (128 + SIGPIPE)
+            raise SystemExit(141)
         if self._raises and self._name not in _broken:  # said once; then what is left goes nowhere
             _broken.add(self._name)
             drop_stdout()

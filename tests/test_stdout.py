@@ -89,3 +89,13 @@ def test_json_and_dev_stdout_into_a_file_keep_the_json(tmp_path):
     assert r.returncode == 2 and (tmp_path / "so.txt").read_bytes() == b""
     r = run(["solve", MIXED, "-d", "5", "-o", "/dev/stdout", "-q"], stdout=str(tmp_path / "so.txt"))
     assert r.returncode == 0 and (tmp_path / "so.txt").read_text().startswith("disk,")
+
+
+def test_a_reader_that_stops_reading_ends_the_run_quietly():
+    """`cablebot plot -o - | true`: the reader is gone before the figure is written: no error
+    line, no traceback, the shell's code for SIGPIPE (141)."""
+    args = ["plot", MIXED, "-d", "5", "-o", "-"]
+    p = subprocess.Popen([sys.executable, "-m", "cablebot", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # as `true` does: it never reads
+    err = p.stderr.read()
+    assert p.wait(timeout=120) == 141 and err == b"", err
