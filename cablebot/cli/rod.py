@@ -94,6 +94,7 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
     InputError
         As ``common.parse_named``, or a value that is not a number >= 0.
     """
+    from ..loads import LARGEST_LOAD
     from .common import number, parse_named
 
     out: dict[str, float] = {}
@@ -102,8 +103,6 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
         if value < 0:
             raise InputError(f"{text!r} is not a tension in newtons (finite, >= 0: a cable cannot push)",
                              field="option -t/--tension")
-        from ..loads import LARGEST_LOAD
-
         if value > LARGEST_LOAD:
             raise InputError(f"{text} N is past the largest load cablebot takes ({LARGEST_LOAD:g} N)",
                              field="option -t/--tension")

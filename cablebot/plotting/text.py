@@ -83,8 +83,7 @@ def wrap_lines(text: str, size_pt: float, width_in: float) -> list[str]:
             out.append(line)
             continue
         for sep in ("; ", ": "):
-            clauses = [c.strip() + sep[0] for c in line.split(sep)]
-            clauses[-1] = clauses[-1][:-1]
+            clauses = _clauses(line, sep)
             if len(clauses) > 1 and all(text_width_in(c, size_pt) <= width_in for c in clauses):
                 out += _balanced(clauses, size_pt, width_in)
                 break
@@ -93,12 +92,17 @@ def wrap_lines(text: str, size_pt: float, width_in: float) -> list[str]:
     return out
 
 
+def _clauses(line: str, sep: str) -> list[str]:
+    """``line`` split after each ``sep`` ("; " or ": "), each part keeping its mark but the last."""
+    clauses = [c.strip() + sep[0] for c in line.split(sep)]
+    clauses[-1] = clauses[-1][:-1]
+    return clauses
+
+
 def _words(line: str, size_pt: float, width_in: float) -> list[str]:
     """A line whose clauses do not all fit: each clause broken between words."""
     out: list[str] = []
-    clauses = [c.strip() + ";" for c in line.split("; ")]
-    clauses[-1] = clauses[-1][:-1]
-    for clause in clauses:
+    for clause in _clauses(line, "; "):
         out += _balanced(clause.split(), size_pt, width_in)
     return out
 
