@@ -20,6 +20,7 @@ import numpy as np
 
 from .continuation import _MIN_C3, _MIN_STEP, _PREDICTOR_TOL, _STEP_MAX_ITER, trace
 from .errors import SolverError
+from .model import MAX_HOLES
 from .segment import Cables, SolverOptions, newton, newton_cables, objective, undeformed_length, zero_length_pose
 
 __all__ = ["Branch", "branches", "natural_branches", "solve_on_branch", "trace"]
@@ -209,7 +210,14 @@ def _locate_ends(traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: floa
         tr.end = float(good[i])
 
 
-@lru_cache(maxsize=256)
+#: Traces kept between calls: every distinct |phi| of two robots with the most holes a routing
+#: file accepts (at most MAX_HOLES / 2 each). With fewer, a routing with more distinct angles
+#: was traced again from r = 1 in every call, solve_pulls' two calls included (the same points,
+#: many times the time). A trace to its end has about 50 points (about 200 bytes each).
+_KEPT_TRACES = 2 * (MAX_HOLES // 2 + 1)
+
+
+@lru_cache(maxsize=_KEPT_TRACES)
 def _trace_of(phi: float, l0: float, a: float, options: SolverOptions) -> _Trace:
     return _Trace()
 

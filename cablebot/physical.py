@@ -26,7 +26,10 @@ What is exact and what is approximated:
   disks come closer than t. That distance is the smallest distance of a rim point of one disk
   to the other disk (exact for disjoint disks); it is found by sampling each rim at
   ``RIM_SAMPLES`` angles and refining the lowest local minima by golden-section search to
-  about 1e-9 rad, and so to well below 1e-6 mm for the disks of any robot here.
+  about 1e-9 rad, and so to well below 1e-6 mm for the disks of any robot here. Only pairs
+  whose centres are close enough to meet are tested, found through a grid of cells
+  (cablebot.disk_pairs), so a long robot's check needs memory for its disks, not for its
+  n^2 / 2 pairs (about 4 GB at 10,000 segments).
 
 Numpy only: no files, no printing.
 """
@@ -38,6 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .disk_pairs import near_pairs
+
 #: Angles at which each rim is sampled before the lowest local minima are refined.
 RIM_SAMPLES = 48
 #: Local minima of the sampled rim distance refined per rim.
@@ -46,8 +51,8 @@ _REFINED_MINIMA = 3
 _GOLDEN_ITERATIONS = 40
 #: Pulls in the scan of largest_physical_pull before the bisection.
 SCAN_PULLS = 64
-#: Disk pairs (times pulls) whose centres are compared at once: bounds the temporaries.
-_PAIR_CHUNK = 1_000_000
+#: Far pairs that meet kept per shape for the warnings (all are counted).
+KEPT_PAIRS = 8
 
 
 def _disk_radius(robot) -> float:
@@ -66,21 +71,23 @@ class PhysicalCheck:
 
     backbone_z_mm: (P, n) z of backbone points 1..n; disk_low_mm: (P, n) lowest z of disks
     1..n; neighbour_gap_mm: (P, n) half the clearance between disks k and k+1 (negative: they
-    overlap); pairs: (Q, 2) the non-neighbouring disk pairs tested (i < j - 1); pair_hit:
-    (P, Q) True where pair q meets in shape p. valid: (P,) True where none of it happens.
+    overlap); far_count: (P,) how many pairs of non-neighbouring disks (i < j - 1) meet in each
+    shape; far_pairs: (E, 3) rows (shape, i, j) of such pairs, the first ``keep`` of each shape
+    in (i, j) order (all of them are counted, not all kept: a curled-up long robot can have
+    millions). valid: (P,) True where none of it happens.
     """
 
     backbone_z_mm: np.ndarray
     disk_low_mm: np.ndarray
     neighbour_gap_mm: np.ndarray
-    pairs: np.ndarray
-    pair_hit: np.ndarray
+    far_count: np.ndarray
+    far_pairs: np.ndarray
 
     @property
     def valid(self) -> np.ndarray:
         """(P,) bool: the shape is physically possible."""
         return np.asarray(~((self.backbone_z_mm < 0).any(axis=1) | (self.disk_low_mm < 0).any(axis=1)
-                            | (self.neighbour_gap_mm < 0).any(axis=1) | self.pair_hit.any(axis=1)))
+                            | (self.neighbour_gap_mm < 0).any(axis=1) | (self.far_count > 0)))
 
     def warnings(self, p: int = 0) -> tuple[str, ...]:
         """Human-readable warnings for one shape (empty when it is physically possible).
@@ -112,15 +119,28 @@ class PhysicalCheck:
             names = ", ".join(f"{k}-{k + 1}" for k in touch[:8]) + (", ..." if len(touch) > 8 else "")
             out.append(f"{len(touch)} pairs of neighbouring disks touch: {names} (overlap up to "
                        f"{-self.neighbour_gap_mm[p, touch].min():.3f} mm)")
-        hits = self.pairs[self.pair_hit[p]]
-        if len(hits):
-            names = ", ".join(f"{i}-{j}" for i, j in hits[:8].tolist()) + (", ..." if len(hits) > 8 else "")
-            out.append(f"{len(hits)} pair(s) of disks pass through each other: {names}")
+        count = int(self.far_count[p])
+        if count:
+            hits = self.far_pairs[self.far_pairs[:, 0] == p, 1:]
+            names = ", ".join(f"{i}-{j}" for i, j in hits[:8].tolist()) + (", ..." if count > 8 else "")
+            out.append(f"{count} pair(s) of disks pass through each other: {names}")
         return tuple(out)
 
 
-def check_shapes(robot, points, frames, every_pair: bool = True) -> PhysicalCheck:
+def _first_pairs(rows: np.ndarray, keep: int) -> np.ndarray:
+    """The first ``keep`` rows (shape, i, j) of each shape, in (i, j) order, (E, 3)."""
+    rows = rows[np.lexsort((rows[:, 2], rows[:, 1], rows[:, 0]))]
+    starts = np.flatnonzero(np.r_[True, rows[1:, 0] != rows[:-1, 0]])
+    rank = np.arange(len(rows)) - np.repeat(starts, np.diff(np.r_[starts, len(rows)]))
+    return rows[rank < keep]
+
+
+def check_shapes(robot, points, frames, every_pair: bool = True, keep: int = KEPT_PAIRS) -> PhysicalCheck:
     """Run the physical checks on P shapes.
+
+    Far pairs are tested only where their centres are close enough for the disks to meet
+    (found through a grid, cablebot.disk_pairs), so memory grows with the disks and the
+    pairs that meet, not with all n^2 / 2 pairs.
 
     Parameters
     ----------
@@ -129,6 +149,7 @@ def check_shapes(robot, points, frames, every_pair: bool = True) -> PhysicalChec
     frames : (P, n+1, 3, 3) or (n+1, 3, 3) disk frames [u v w] (w the disk normal).
     every_pair : False tests far pairs only in the shapes that pass the base-plane and
         neighbour checks (enough for ``valid``, and far quicker past the physical limit).
+    keep : far pairs that meet kept per shape for the warnings (default KEPT_PAIRS).
 
     Returns
     -------
@@ -148,32 +169,24 @@ def check_shapes(robot, points, frames, every_pair: bool = True) -> PhysicalChec
     c3 = np.abs(np.einsum("kpi,kpi->kp", chord, frm[:-1, :, :, 2])) / np.sqrt(np.einsum("kpi,kpi->kp", chord, chord))
     c3 = np.clip(c3, 0.0, 1.0)
     gap = robot.l0 / 2 - thick / 2 * c3 - radius * np.sqrt(1.0 - c3 * c3)
-    i, j = np.triu_indices(len(pts), k=2)
-    pairs = np.stack([i, j], axis=1)
-    hit = np.zeros((len(pairs), points.shape[0]), dtype=bool)
-    # bounding spheres of the cylinders: centres 2 R' apart or more cannot meet
-    reach2 = 4.0 * (radius * radius + thick * thick / 4)
+    count = np.zeros(points.shape[0], dtype=np.int64)
+    kept = np.zeros((0, 3), dtype=np.int64)
     todo = np.arange(points.shape[0])
     if not every_pair:
         todo = np.flatnonzero(((disk_low >= 0) & (pts[1:, :, 2] >= 0) & (gap >= 0)).all(axis=0))
-    step = max(1, _PAIR_CHUNK // max(1, len(pairs)))
-    for first in range(0, len(todo) if len(pairs) else 0, step):
-        rows = todo[first:first + step]
-        near = pts[:, rows]  # (n+1, p, 3)
-        diff = near[j] - near[i]  # (Q, p, 3)
-        qq, pp = np.nonzero(np.einsum("qpk,qpk->qp", diff, diff) < reach2)
-        if len(pp) == 0:
-            continue
-        pp = rows[pp]
-        ca, fa = pts[i[qq], pp], frm[i[qq], pp]
-        cb, fb = pts[j[qq], pp], frm[j[qq], pp]
+    # bounding spheres of the cylinders: centres 2 R' apart or more cannot meet
+    for pp, i, j in near_pairs(pts, todo, 2.0 * math.sqrt(radius * radius + thick * thick / 4)):
+        ca, fa = pts[i, pp], frm[i, pp]
+        cb, fb = pts[j, pp], frm[j, pp]
         meet = thin_disks_intersect(ca, fa[..., 2], cb, fb[..., 2], radius)
         if thick > 0:
             rest = ~meet
             meet[rest] = disk_distance(ca[rest], fa[rest], cb[rest], fb[rest], radius) < thick
-        hit[qq, pp] = meet
+        if meet.any():
+            count += np.bincount(pp[meet], minlength=len(count))
+            kept = _first_pairs(np.concatenate([kept, np.stack([pp[meet], i[meet], j[meet]], axis=1)]), keep)
     return PhysicalCheck(backbone_z_mm=pts[1:, :, 2].T, disk_low_mm=disk_low.T, neighbour_gap_mm=gap.T,
-                         pairs=pairs, pair_hit=hit.T)
+                         far_count=count, far_pairs=kept)
 
 
 def physical_flags(robot, points, frames) -> np.ndarray:

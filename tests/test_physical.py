@@ -107,18 +107,20 @@ def test_checks_of_solved_shapes_agree_with_brute_force(thickness):
         routing = robot.routing(phi)
         pull = min(pull, 0.99 * max_pull(robot, routing))
         profile = solve(robot, routing, pull * rng.uniform(0.9, 1.0))
-        check = check_shapes(robot, profile.points, profile.frames)
+        check = check_shapes(robot, profile.points, profile.frames, keep=100)
         for k in range(1, robot.n + 1):
             low = lowest_point_brute(profile.points[k], profile.frames[k], 11.0, t)
             assert check.disk_low_mm[0, k - 1] == pytest.approx(low, abs=1e-6)
-        for q, (i, j) in enumerate(check.pairs.tolist()):
+        found = {(i, j) for _, i, j in check.far_pairs.tolist()}
+        assert check.far_count[0] == len(found)
+        for i, j in zip(*np.triu_indices(robot.n + 1, k=2), strict=True):
             args = (profile.points[i], profile.frames[i], profile.points[j], profile.frames[j], 11.0)
             if np.linalg.norm(profile.points[i] - profile.points[j]) > 2 * math.hypot(11, t / 2):
-                assert not check.pair_hit[0, q]
+                assert (i, j) not in found
                 continue
             polished, _ = brute_distance(*args)
             if abs(polished - t) > 1e-6:
-                assert check.pair_hit[0, q] == (polished < t if t else polished < 1e-9), (phi, i, j)
+                assert ((i, j) in found) == (polished < t if t else polished < 1e-9), (phi, i, j)
         # neighbours: the exact half-gap against the thin brute-force distance
         if t == 0:
             for k in range(robot.n):
@@ -136,7 +138,7 @@ def test_far_disks_passing_through_each_other_are_found():
     routing = PAPER.routing([90] * 9)
     sweep = solve_pulls(PAPER, routing, np.linspace(0, 0.99 * max_pull(PAPER, routing), 200))
     check = check_shapes(PAPER, sweep.points, sweep.frames)
-    far = check.pair_hit.any(axis=1)
+    far = check.far_count > 0
     assert far.any()
     assert np.array_equal(check.valid, physical_flags(PAPER, sweep.points, sweep.frames))
     assert check.valid[0] and not check.valid[-1]
