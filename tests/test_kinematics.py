@@ -305,3 +305,21 @@ def test_a_long_thin_robot_still_finds_its_largest_pull():
             assert 2 * 9 * 8 * (1 - 1e-5) < limit <= 2 * 9 * 8
         profile = solve(big, big.routing(phi), 0.999 * limit)
         assert np.abs(profile.residuals).max() <= 1e-9
+
+
+def test_the_branches_of_a_routing_with_many_distinct_angles_are_traced_once():
+    # 1,000 distinct |phi| (the most a routing file accepts is 1,800): the trace cache held 256,
+    # so each solve traced every branch again from zero pull, solve_pulls twice per call
+    from cablebot.branch import branches, natural_branches
+    from cablebot.kinematics import DEFAULT_OPTIONS
+
+    robot = Robot(L0=3000, n=1000, a=5, holes=3600)
+    routing = robot.routing([(k + 1) * 0.1 * (-1) ** k for k in range(1000)])
+    natural_branches.cache_clear()
+    profile = solve(robot, routing, 10.0)
+    assert np.abs(profile.residuals).max() <= 1e-9
+    before = branches(routing.phi_rad, robot.l0, robot.a, DEFAULT_OPTIONS, 1.0)  # the traces, not extended
+    solve(robot, routing, 10.0)
+    after = branches(routing.phi_rad, robot.l0, robot.a, DEFAULT_OPTIONS, 1.0)
+    assert len(before[0].r) > 1  # traced by the first solve
+    assert all(b.trace is c.trace for b, c in zip(before, after, strict=True))
