@@ -5,6 +5,7 @@ both kinds of file, so both give the same messages for the same mistakes."""
 from __future__ import annotations
 
 import csv
+import difflib
 import io
 import re
 from array import array
@@ -18,6 +19,12 @@ from .errors import InputError
 REQUIRED = ("pull_mm", "disk", "x_mm", "y_mm", "z_mm")
 CABLE = ("cable_x_mm", "cable_y_mm", "cable_z_mm")
 TARGET = ("disk", "x_mm", "y_mm", "z_mm")
+#: Columns cablebot's own tables carry that the readers accept and do not read (a ``solve -o``
+#: profile, a sweep's profiles.csv): the disk normal and the rod model's cable tension.
+NOT_READ = ("normal_x", "normal_y", "normal_z", "tension_N", "tension_EI_per_mm2")
+#: In a target profile, every cable's holes and tension, as ``solve -o`` writes them for cables of
+#: any name (a measured file's holes are the pulled cable's, cable_x_mm..., so it takes no others).
+NAMED = re.compile(r"(?P<name>.+)_(?:[xyz]_mm|tension_N|tension_EI_per_mm2)")
 #: Largest coordinate or pull accepted, mm (1,000 km). Beyond it squared distances in the
 #: registration and the errors overflow or lose every digit a robot needs (a double holds about
 #: 1e-7 mm at 1e9 mm).
@@ -117,16 +124,36 @@ def _lines(text: str, source: str):
         yield line
 
 
+def _check_names(header: list[str], read: tuple[str, ...], source: str, cables: bool) -> None:
+    """Refuse a column with no name or one the reader does not know (a misspelled column would
+    otherwise be left out without a word), suggesting the nearest known name. Known: ``read``,
+    NOT_READ and, with ``cables``, every cable's three hole columns and its tension (NAMED)."""
+    for k, name in enumerate(header, start=1):
+        if not name:
+            raise InputError(f"column {k} has no name (a comma at the end of the header?)", source=source, line=1)
+    triples = {m["name"] for h in header if (m := NAMED.fullmatch(h)) and h.endswith("_x_mm")} if cables else set()
+    for name in header:
+        m = NAMED.fullmatch(name)
+        if name in read or name in NOT_READ or (m and m["name"] in triples
+                                                and all(f"{m['name']}_{a}_mm" in header for a in "xyz")):
+            continue
+        close = difflib.get_close_matches(name, [*read, *NOT_READ], n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else f" (the columns read: {','.join(read)})"
+        raise InputError(f"unknown column {name!r}{hint}", source=source, line=1)
+
+
 def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
-               what: str = "the header needs") -> tuple[np.ndarray, np.ndarray, list[str]]:
+               what: str = "the header needs", cables: bool = False) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
-    group (all or none), in any order, among other columns that are ignored.
+    group (all or none), in any order, and no other columns but those _check_names knows
+    (accepted, not read).
 
     Returns the table (R, c) of those columns in that order, the file line of every row (R,),
     and the names of the columns read. A UTF-8 byte-order mark (as spreadsheets write) is
     allowed; blank lines are skipped. Raises InputError naming the file, the line and the
-    column: a repeated column, a row with more or fewer values than the header, a number that is
-    not plain ASCII (``1_0``, full-width digits), a file past the size or line-length bounds.
+    column: an unknown or unnamed column, a repeated column, a row with more or fewer values than
+    the header, a number that is not plain ASCII (``1_0``, full-width digits), a file past the
+    size or line-length bounds.
     """
     path = Path(path)
     source = str(path)
@@ -137,6 +164,7 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
         raise InputError(f"not a CSV table ({e})", source=source, line=1) from None
     if not any(header):
         raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
+    _check_names(header, (*columns, *optional), source, cables)
     repeated = sorted({h for h in header if h and header.count(h) > 1})
     if repeated:
         raise InputError(f"column {repeated[0]} is given twice: which one is meant?", source=source, line=1)
@@ -226,7 +254,7 @@ def load_target_profile(path: str | Path, n: int) -> np.ndarray:
         missing.
     """
     source = str(path)
-    table, lines, _ = _read_table(path, TARGET, what="a target profile has")
+    table, lines, _ = _read_table(path, TARGET, what="a target profile has", cables=True)
     points: dict[int, np.ndarray] = {}
     for row, line in zip(table, lines.tolist(), strict=True):
         disk = row[0]

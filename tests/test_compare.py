@@ -114,6 +114,15 @@ BROKEN = [
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,180,1,2,3\n", ":3: 8 values, the header has 5"),
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,\"1\n2\"\n", ":3: z_mm: '1\\n2' is not a number"),
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0," + "1" * 70_000 + ",180\n", ":2: the line is longer than 64 KiB"),
+    # a misspelled or unknown column was left out without a word (the holes not compared)
+    ("pull_mm,disk,x_mm,y_mm,z_mm,cabel_x_mm,cabel_y_mm,cabel_z_mm\n0,9,0,0,180,8,0,180\n",
+     ":1: unknown column 'cabel_x_mm'; did you mean 'cable_x_mm'?"),
+    ("pull_mm,disk,x_mm,y_mm,Z_mm\n0,9,0,0,180\n", ":1: unknown column 'Z_mm'; did you mean 'z_mm'?"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm,foo\n0,9,0,0,180,1\n",
+     ":1: unknown column 'foo' (the columns read: pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm,\n0,9,0,0,180,\n", ":1: column 6 has no name (a comma at the end of the header?)"),
+    # another cable's holes: a measured file's holes are the pulled cable's
+    ("pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm,B_z_mm\n0,9,0,0,180,8,0,180\n", ":1: unknown column 'B_x_mm'"),
 ]
 
 
@@ -209,3 +218,30 @@ def test_target_profiles_follow_the_same_rules(tmp_path, text, message):
     with pytest.raises(InputError) as info:
         load_target_profile(path, 1)
     assert str(info.value).startswith(str(path) + message)
+
+
+def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
+    """A sweep's profiles.csv (with the disk normals) is a valid measured file; a solve -o profile of
+    two cables (each cable's holes) a valid target profile; a column cablebot does not know in
+    either is refused (G12)."""
+    from cablebot.measured import load_target_profile
+
+    (tmp_path / "r.yaml").write_text(YAML)
+    run = CliRunner().invoke
+    assert run(app, ["sweep", str(tmp_path / "r.yaml"), "--start", "0", "--stop", "4", "--num", "3",
+                     "-o", str(tmp_path / "s")]).exit_code == 0
+    measured = load_measured(tmp_path / "s" / "profiles.csv")
+    assert measured.cable is not None and len(measured.pulls_mm) == 30
+    report = compare(ROBOT, ROUTING, measured)
+    assert report.nominal.max_error_mm < 1e-9  # the model against itself, holes included
+    two = tmp_path / "two.csv"
+    r = run(app, ["solve", "routings/two_cables.yaml", "-d", "A=3", "-o", str(two)])
+    assert r.exit_code == 0, r.stderr
+    header = two.read_text().splitlines()[0]
+    assert "A_x_mm" in header and "B_z_mm" in header
+    target = load_target_profile(two, 9)
+    np.testing.assert_allclose(target, np.loadtxt(two, delimiter=",", skiprows=1)[:, 1:4])
+    lines = two.read_text().splitlines()
+    two.write_text("\n".join([lines[0].replace("B_y_mm", "B_yy_mm"), *lines[1:]]) + "\n")
+    with pytest.raises(InputError, match=r"two\.csv:1: unknown column 'B_x_mm'"):  # B's triple is incomplete
+        load_target_profile(two, 9)
