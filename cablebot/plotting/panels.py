@@ -27,12 +27,18 @@ _AXIS = "xyz"
 _TALLEST = 1.85
 
 
+#: No range of a figure's box under this share of its largest, centred on the data: a slender
+#: robot (1000 m long, 40 m of bend) drawn in slivers left its 3D axes foreshortened to stubs
+#: whose labels strayed from the box, and its x-y projection a speck.
+MIN_SHARE = 0.25
+
+
 def data_bounds(point_sets, pad_share: float = 0.04) -> tuple[np.ndarray, np.ndarray]:
     """Low and high corners of every point, padded by ``pad_share`` of the largest range.
 
-    A zero range (a straight robot seen edge-on) still gets a box of 2 % of the largest (all
-    ranges zero: of 1 mm). Nothing else is fixed in mm: a robot of 10 um or 1 km gets the same
-    box.
+    A range under MIN_SHARE of the largest (a straight robot seen edge-on, a slender one) is
+    widened to it about its middle, so that no panel is a sliver; all ranges zero: a box of
+    1 mm. Nothing else is fixed in mm: a robot of 10 um or 1 km gets the same box.
 
     Parameters
     ----------
@@ -49,7 +55,7 @@ def data_bounds(point_sets, pad_share: float = 0.04) -> tuple[np.ndarray, np.nda
     points = points[np.isfinite(points).all(axis=1)]
     low, high = points.min(axis=0), points.max(axis=0)
     span = float((high - low).max()) or 1.0
-    half = np.maximum((high - low) / 2, 0.01 * span) + pad_share * span
+    half = np.maximum((high - low) / 2 + pad_share * span, MIN_SHARE / 2 * (1 + 2 * pad_share) * span)
     centre = (low + high) / 2
     return centre - half, centre + half
 

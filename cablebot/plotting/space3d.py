@@ -6,30 +6,33 @@ mplot3d places its labels outside the axes' rectangle, at offsets that depend on
 ranges and the panel's size, and a layout engine does not see them. Here every distance is
 measured on the drawn figure and corrected: the offset of a label is linear in its pad, so
 two draws of the (still empty) panel put every label where it is wanted, whatever the size,
-the ranges or the view.
+the ranges or the view (see labels3d).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .labels3d import _part_ticks, _shown_ticks, _space_labels, _ticks_for_length, _upright_labels, renderer_of
 from .style import FigureStyle
 
 _AXIS = "xyz"
-#: Gaps, in em of the body font: tick labels off the box's edge, axis labels off the tick labels.
-TICK_GAP, LABEL_GAP = 0.35, 0.45
-# mplot3d's fixed offsets (axis3d.py): a label sits (pad + 8) or (labelpad + 21) units out.
-_TICK_OFFSET, _LABEL_OFFSET = 8.0, 21.0
-
 
 #: The 3D view unless one is given: elevation and azimuth, degrees.
 DEFAULT_VIEW = (18.0, -60.0)
 
 
+def _apart(a, b):
+    """Degrees between two directions, [0, 180]."""
+    return np.abs((np.asarray(a) - b + 180.0) % 360.0 - 180.0)
+
+
 def turned_view(style: FigureStyle, points) -> FigureStyle:
     """``style`` with its 3D view: the one given, else DEFAULT_VIEW, turned when the robot bends
     nearly along the line of sight (within 35 degrees), where the bend would be hidden: then
-    seen from across the bend, from the side nearer the default.
+    seen from about across the bend, from the side nearer the default, but never within 25
+    degrees of looking along the x or y axis (which would be drawn as a stub, its tick labels
+    and label piled on the other axis's).
 
     Parameters
     ----------
@@ -52,13 +55,13 @@ def turned_view(style: FigureStyle, points) -> FigureStyle:
         far = xy[int(np.argmax(np.hypot(*xy.T)))]
         if np.hypot(*far) > 0:
             bend = float(np.degrees(np.arctan2(far[1], far[0])))
-
-            def apart(a: float, b: float) -> float:
-                return abs((a - b + 180.0) % 360.0 - 180.0)
-
-            if min(apart(bend, azim), apart(bend, azim + 180.0)) < 35.0:
-                sides = [(bend + 90.0 + 180.0) % 360.0 - 180.0, (bend - 90.0 + 180.0) % 360.0 - 180.0]
-                azim = float(np.round(min(sides, key=lambda a: apart(a, DEFAULT_VIEW[1])) / 5.0) * 5.0)
+            if min(_apart(bend, azim), _apart(bend, azim + 180.0)) < 35.0:
+                grid = np.arange(-180.0, 180.0, 5.0)
+                off_axis = np.min([_apart(grid, a) for a in (0.0, 90.0, 180.0, -90.0)], axis=0)
+                across = np.minimum(_apart(grid, bend + 90.0), _apart(grid, bend - 90.0))
+                grid, across = grid[off_axis >= 25.0], across[off_axis >= 25.0]
+                # the nearest to across the bend; of two, the nearer the default
+                azim = float(grid[np.lexsort((_apart(grid, DEFAULT_VIEW[1]), across))[0]])
     return replace(style, view=(elev, azim))
 
 
@@ -97,20 +100,6 @@ def _zoom(ax, zoom: float) -> None:
     ax.cablebot_zoom = zoom
 
 
-def renderer_of(fig):
-    """The renderer of the figure's last draw (matplotlib keeps it, with no public way to it).
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-
-    Returns
-    -------
-    matplotlib renderer
-    """
-    return fig._get_renderer()
-
-
 def _inches(fig, box):
     return box.transformed(fig.dpi_scale_trans.inverted())
 
@@ -123,109 +112,6 @@ def _corners(ax) -> np.ndarray:
     grid = np.array(np.meshgrid(*lims, indexing="ij")).reshape(3, -1)
     x, y, _ = proj3d.proj_transform(*grid, ax.get_proj())
     return ax.transData.transform(np.column_stack([x, y]))
-
-
-def _axis_ends(ax, k: int) -> np.ndarray:
-    """Where axis ``k`` is drawn, its two ends (2, 2) display pixels (after a draw)."""
-    line = getattr(ax, f"{_AXIS[k]}axis").line
-    return ax.transData.transform(np.column_stack(line.get_data()))
-
-
-def _ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
-    """As many ticks on axis ``k`` as its drawn length holds: labels stand upright, so along
-    a slanted axis one label needs its width or its height, whichever the slant makes shorter."""
-    from matplotlib.ticker import FixedLocator, MaxNLocator
-
-    from .text import text_width_in
-
-    ends = _axis_ends(ax, k)
-    d = ends[1] - ends[0]
-    length = float(np.hypot(*d)) / ax.get_figure().dpi  # inches
-    em = style.font_pt / 72
-    axis = getattr(ax, f"{_AXIS[k]}axis")
-    low, high = sorted(axis.get_view_interval())
-    # the widest label the axis can get, as its formatter writes it, and the gap after it
-    candidates = MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
-    labels = [axis.get_major_formatter()(v) for v in candidates]
-    width = max(max(text_width_in(t, style.font_pt) for t in labels) + 0.7 * em, 2.6 * em)
-    height = 1.25 * em
-    c, s = abs(d[0]) / max(np.hypot(*d), 1e-9), abs(d[1]) / max(np.hypot(*d), 1e-9)
-    need = max(min(width / max(c, 1e-9), height / max(s, 1e-9)) + 1.0 * em, 3.2 * em)
-    if length < 2 * need:  # room for one label: a round value near the middle
-        step = 10.0 ** np.floor(np.log10(max(high - low, 1e-9) / 2))
-        axis.set_major_locator(FixedLocator([step * np.round((low + high) / 2 / step)]))
-        return
-    axis.set_major_locator(MaxNLocator(nbins=int(np.clip(length / need, 1, 6)), steps=[1, 2, 2.5, 5, 10]))
-
-
-def _shown_ticks(ax, k: int) -> list:
-    """The ticks of axis ``k`` that are drawn: labelled and inside the limits."""
-    axis = getattr(ax, f"{_AXIS[k]}axis")
-    low, high = sorted(axis.get_view_interval())
-    span = high - low
-    return [t for t in axis.get_major_ticks() if t.label1.get_visible() and t.label1.get_text()
-            and low - 1e-9 * span <= t.get_loc() <= high + 1e-9 * span]
-
-
-def _reach(box, direction) -> float:
-    """How far a text's box reaches from its centre along the unit ``direction`` (pixels)."""
-    return abs(direction[0]) * box.width / 2 + abs(direction[1]) * box.height / 2
-
-
-def _space_labels(ax, style: FigureStyle) -> None:
-    """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
-    distances are measured as drawn and each pad rescaled (a label's offset is linear in it)."""
-    fig = ax.get_figure()
-    px = style.font_pt / 72 * fig.dpi  # one em, pixels
-    fig.draw_without_rendering()
-    renderer = renderer_of(fig)
-    for k in range(3):
-        axis = getattr(ax, f"{_AXIS[k]}axis")
-        ticks = _shown_ticks(ax, k)
-        out, wanted = [], []
-        for tick in ticks:
-            anchor = ax.transData.transform(tick.tick1line.get_xydata()[0])  # the tick's outer end
-            d = ax.transData.transform(tick.label1.get_position()) - anchor
-            dist = float(np.hypot(*d))
-            if dist > 1e-6:
-                out.append(dist)
-                wanted.append(TICK_GAP * px + _reach(tick.label1.get_window_extent(renderer), d / dist))
-        if out:
-            scale = float(np.median(np.array(wanted) / np.array(out)))
-            pad = (ticks[0].get_pad() + _TICK_OFFSET) * scale - _TICK_OFFSET
-            axis.set_tick_params(pad=float(np.clip(pad, -7.0, 80.0)))
-    fig.draw_without_rendering()  # the tick labels where they now are, for the axis labels
-    for k in range(3):
-        axis = getattr(ax, f"{_AXIS[k]}axis")
-        centre = _axis_ends(ax, k).mean(axis=0)
-        d = ax.transData.transform(axis.label.get_position()) - centre
-        dist = float(np.hypot(*d))
-        if dist < 1e-6:
-            continue
-        u = d / dist
-        # the tick labels' farthest reach along the same direction, from the axis's middle
-        reach = max([float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
-                     + _reach(t.label1.get_window_extent(renderer), u) for t in _shown_ticks(ax, k)] + [0.0])
-        target = reach + LABEL_GAP * px + _reach(axis.label.get_window_extent(renderer), u)
-        pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
-        axis.labelpad = float(np.clip(pad, -20.0, 120.0))
-    _part_labels(ax)
-
-
-def _part_labels(ax) -> None:
-    """Two axis labels that meet (a thin box's x and y labels, both near its foot) moved out
-    along their own directions, a step at a time, until they part."""
-    fig = ax.get_figure()
-    axes = [getattr(ax, f"{name}axis") for name in _AXIS]
-    for _ in range(8):
-        fig.draw_without_rendering()
-        renderer = renderer_of(fig)
-        boxes = {k: a.label.get_window_extent(renderer) for k, a in enumerate(axes) if a.label.get_text()}
-        met = {k for i in boxes for j in boxes if i < j and boxes[i].overlaps(boxes[j]) for k in (i, j)}
-        if not met:
-            return
-        for k in met:
-            axes[k].labelpad = (axes[k].labelpad + _LABEL_OFFSET) * 1.15 - _LABEL_OFFSET
 
 
 def content_box(ax, renderer):
@@ -277,9 +163,12 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
     def place():
         ax.set_position([(cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height])
         fig.draw_without_rendering()
+        _upright_labels(ax)
         for k in range(3):
             _ticks_for_length(ax, k, style, renderer_of(fig))
         _space_labels(ax, style)
+        if _part_ticks(ax, style):
+            _space_labels(ax, style)
         fig.draw_without_rendering()
         # the axes' square clips the panes: keep the drawn box inside it
         corners = _corners(ax)

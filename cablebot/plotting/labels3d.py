@@ -1,0 +1,209 @@
+"""The 3D panel's tick and axis labels: upright, at set distances from the box, apart.
+
+mplot3d places its labels outside the axes' rectangle, at offsets that depend on the data
+ranges and the panel's size, and rotates an axis label along its axis with no regard for which
+way it then reads. Here the distances are measured on the drawn figure and each pad rescaled
+(a label's offset is linear in it), and the rotations chosen so that every label reads upright.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .style import FigureStyle
+
+_AXIS = "xyz"
+#: Gaps, in em of the body font: tick labels off the box's edge, axis labels off the tick labels.
+TICK_GAP, LABEL_GAP = 0.35, 0.45
+# mplot3d's fixed offsets (axis3d.py): a label sits (pad + 8) or (labelpad + 21) units out.
+_TICK_OFFSET, _LABEL_OFFSET = 8.0, 21.0
+
+
+def renderer_of(fig):
+    """The renderer of the figure's last draw (matplotlib keeps it, with no public way to it).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+
+    Returns
+    -------
+    matplotlib renderer
+    """
+    return fig._get_renderer()
+
+
+def _axis_ends(ax, k: int) -> np.ndarray:
+    """Where axis ``k`` is drawn, its two ends (2, 2) display pixels (after a draw)."""
+    line = getattr(ax, f"{_AXIS[k]}axis").line
+    return ax.transData.transform(np.column_stack(line.get_data()))
+
+
+#: An axis steeper than this (degrees from the horizontal) gets its label read bottom to top.
+_STEEP = 70.0
+
+
+def upright_angle(dx: float, dy: float) -> float:
+    """The rotation, degrees, of a label along the direction (dx, dy) that reads upright: left
+    to right, and bottom to top along a steep axis (as a 2D panel's y label).
+
+    mplot3d keeps the angle in (-90, 90]: a nearly vertical axis leaning the other way got -88,
+    text running top to bottom, upside down beside a 2D panel's z label.
+
+    Parameters
+    ----------
+    dx, dy : float
+        The axis's direction as drawn (display pixels).
+
+    Returns
+    -------
+    float
+        In (-_STEEP, 180 - _STEEP].
+    """
+    angle = (float(np.degrees(np.arctan2(dy, dx))) + 180.0) % 180.0  # [0, 180)
+    return angle - 180.0 if angle > 180.0 - _STEEP else angle
+
+
+def _upright_labels(ax) -> None:
+    """Every axis label rotated along its axis as drawn, reading upright (after a draw); mplot3d
+    no longer rotates them itself (it would again on the next draw)."""
+    for k in range(3):
+        axis = getattr(ax, f"{_AXIS[k]}axis")
+        d = np.diff(_axis_ends(ax, k), axis=0)[0]
+        if np.hypot(*d) > 1e-6:
+            axis.set_rotate_label(False)
+            axis.label.set_rotation(upright_angle(*d))
+
+
+def _ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
+    """As many ticks on axis ``k`` as its drawn length holds: labels stand upright, so along
+    a slanted axis one label needs its width or its height, whichever the slant makes shorter."""
+    from matplotlib.ticker import FixedLocator, MaxNLocator
+
+    from .text import text_width_in
+
+    ends = _axis_ends(ax, k)
+    d = ends[1] - ends[0]
+    length = float(np.hypot(*d)) / ax.get_figure().dpi  # inches
+    em = style.font_pt / 72
+    axis = getattr(ax, f"{_AXIS[k]}axis")
+    low, high = sorted(axis.get_view_interval())
+    # the widest label the axis can get, as its formatter writes it, and the gap after it
+    candidates = MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
+    labels = [axis.get_major_formatter()(v) for v in candidates]
+    width = max(max(text_width_in(t, style.font_pt) for t in labels) + 0.7 * em, 2.6 * em)
+    height = 1.25 * em
+    c, s = abs(d[0]) / max(np.hypot(*d), 1e-9), abs(d[1]) / max(np.hypot(*d), 1e-9)
+    need = max(min(width / max(c, 1e-9), height / max(s, 1e-9)) + 1.0 * em, 3.2 * em)
+    if length < 2 * need:  # room for one label: a round value near the middle
+        step = 10.0 ** np.floor(np.log10(max(high - low, 1e-9) / 2))
+        axis.set_major_locator(FixedLocator([step * np.round((low + high) / 2 / step)]))
+        return
+    axis.set_major_locator(MaxNLocator(nbins=int(np.clip(length / need, 1, 6)), steps=[1, 2, 2.5, 5, 10]))
+
+
+def _shown_ticks(ax, k: int) -> list:
+    """The ticks of axis ``k`` that are drawn: labelled and inside the limits."""
+    axis = getattr(ax, f"{_AXIS[k]}axis")
+    low, high = sorted(axis.get_view_interval())
+    span = high - low
+    return [t for t in axis.get_major_ticks() if t.label1.get_visible() and t.label1.get_text()
+            and low - 1e-9 * span <= t.get_loc() <= high + 1e-9 * span]
+
+
+def _reach(box, direction) -> float:
+    """How far a text's box reaches from its centre along the unit ``direction`` (pixels)."""
+    return abs(direction[0]) * box.width / 2 + abs(direction[1]) * box.height / 2
+
+
+def _space_labels(ax, style: FigureStyle) -> None:
+    """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
+    distances are measured as drawn and each pad rescaled (a label's offset is linear in it)."""
+    fig = ax.get_figure()
+    px = style.font_pt / 72 * fig.dpi  # one em, pixels
+    fig.draw_without_rendering()
+    renderer = renderer_of(fig)
+    for k in range(3):
+        axis = getattr(ax, f"{_AXIS[k]}axis")
+        ticks = _shown_ticks(ax, k)
+        out, wanted = [], []
+        for tick in ticks:
+            anchor = ax.transData.transform(tick.tick1line.get_xydata()[0])  # the tick's outer end
+            d = ax.transData.transform(tick.label1.get_position()) - anchor
+            dist = float(np.hypot(*d))
+            if dist > 1e-6:
+                out.append(dist)
+                wanted.append(TICK_GAP * px + _reach(tick.label1.get_window_extent(renderer), d / dist))
+        if out:
+            scale = float(np.median(np.array(wanted) / np.array(out)))
+            pad = (ticks[0].get_pad() + _TICK_OFFSET) * scale - _TICK_OFFSET
+            axis.set_tick_params(pad=float(np.clip(pad, -7.0, 80.0)))
+    fig.draw_without_rendering()  # the tick labels where they now are, for the axis labels
+    for k in range(3):
+        axis = getattr(ax, f"{_AXIS[k]}axis")
+        ends = _axis_ends(ax, k)
+        centre = ends.mean(axis=0)
+        d = ax.transData.transform(axis.label.get_position()) - centre
+        along = ends[1] - ends[0]
+        if np.hypot(*along) < 1e-6 or np.hypot(*d) < 1e-6:
+            continue
+        # distances are taken square to the axis as drawn: the label moves out along a slant,
+        # and measured along it, a long axis's end tick labels would push it far off (a tall
+        # robot's z label stood 6.7 em from its axis)
+        u = np.array([-along[1], along[0]]) / np.hypot(*along)
+        dist = float(np.dot(d, u))
+        if dist < 0:
+            u, dist = -u, -dist
+        if dist < 1e-3 * float(np.hypot(*d)):  # moved along its axis: no distance to set
+            continue
+        # the tick labels' farthest reach on the label's side of the axis
+        reach = max([float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
+                     + _reach(t.label1.get_window_extent(renderer), u) for t in _shown_ticks(ax, k)] + [0.0])
+        target = reach + LABEL_GAP * px + _reach(axis.label.get_window_extent(renderer), u)
+        pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
+        axis.labelpad = float(np.clip(pad, -20.0, 120.0))
+    _part_labels(ax)
+
+
+def _part_ticks(ax, style: FigureStyle) -> bool:
+    """Tick labels of two axes that meet where the axes do (a thin box's front corner: x's
+    "100" on y's "-100") thinned: the one of the axis with more labels, else the later axis's,
+    dropped. Whether any was.
+    """
+    from matplotlib.ticker import FixedLocator
+
+    fig = ax.get_figure()
+    margin = 0.1 * style.font_pt / 72 * fig.dpi  # pixels kept between them
+    dropped = False
+    for _ in range(6):
+        fig.draw_without_rendering()
+        renderer = renderer_of(fig)
+        shown = [_shown_ticks(ax, k) for k in range(3)]
+        boxes = [[t.label1.get_window_extent(renderer).padded(margin) for t in ticks]
+                 for ticks in shown]
+        meeting = [(i, j, a, b) for i in range(3) for j in range(i + 1, 3)
+                   for a in range(len(shown[i])) for b in range(len(shown[j])) if boxes[i][a].overlaps(boxes[j][b])]
+        if not meeting:
+            return dropped
+        i, j, a, b = meeting[0]
+        k, gone = (i, a) if len(shown[i]) > len(shown[j]) else (j, b)
+        axis = getattr(ax, f"{_AXIS[k]}axis")
+        axis.set_major_locator(FixedLocator([t.get_loc() for n, t in enumerate(shown[k]) if n != gone]))
+        dropped = True
+    return dropped
+
+
+def _part_labels(ax) -> None:
+    """Two axis labels that meet (a thin box's x and y labels, both near its foot) moved out
+    along their own directions, a step at a time, until they part."""
+    fig = ax.get_figure()
+    axes = [getattr(ax, f"{name}axis") for name in _AXIS]
+    for _ in range(8):
+        fig.draw_without_rendering()
+        renderer = renderer_of(fig)
+        boxes = {k: a.label.get_window_extent(renderer) for k, a in enumerate(axes) if a.label.get_text()}
+        met = {k for i in boxes for j in boxes if i < j and boxes[i].overlaps(boxes[j]) for k in (i, j)}
+        if not met:
+            return
+        for k in met:
+            axes[k].labelpad = (axes[k].labelpad + _LABEL_OFFSET) * 1.15 - _LABEL_OFFSET
