@@ -116,6 +116,19 @@ def _reach(box, direction) -> float:
     return abs(direction[0]) * box.width / 2 + abs(direction[1]) * box.height / 2
 
 
+def _turned_reach(text, renderer, direction) -> float:
+    """How far a rotated text reaches from its centre along the unit ``direction`` (pixels):
+    from its own rectangle, not the upright box around it (which, for a label slanted along
+    its axis, would set it off its axis by half its length)."""
+    angle = text.get_rotation()
+    text.set_rotation(0)
+    flat = text.get_window_extent(renderer)
+    text.set_rotation(angle)
+    c, s = np.cos(np.radians(angle)), np.sin(np.radians(angle))
+    return (abs(direction[0] * c + direction[1] * s) * flat.width / 2
+            + abs(-direction[0] * s + direction[1] * c) * flat.height / 2)
+
+
 def _space_labels(ax, style: FigureStyle) -> None:
     """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
     distances are measured as drawn and each pad rescaled (a label's offset is linear in it)."""
@@ -159,7 +172,7 @@ def _space_labels(ax, style: FigureStyle) -> None:
         # the tick labels' farthest reach on the label's side of the axis
         reach = max([float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
                      + _reach(t.label1.get_window_extent(renderer), u) for t in _shown_ticks(ax, k)] + [0.0])
-        target = reach + LABEL_GAP * px + _reach(axis.label.get_window_extent(renderer), u)
+        target = reach + LABEL_GAP * px + _turned_reach(axis.label, renderer, u)
         pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
         axis.labelpad = float(np.clip(pad, -20.0, 120.0))
     _part_labels(ax)
