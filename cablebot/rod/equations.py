@@ -59,6 +59,9 @@ class State:
     iterations: int = 0
     shape: Shape | None = field(default=None, repr=False, compare=False)
     kkt: Kkt | None = field(default=None, repr=False, compare=False)
+    #: the curvatures after Newton's first step from the start: with a fresh Jacobian at a solved
+    #: start, the tangent (Euler) predictor of the step
+    first: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 def dead_loads(grid: Grid, loads: Loads, ei: float | None) -> tuple[np.ndarray, np.ndarray]:

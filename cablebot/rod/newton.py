@@ -85,9 +85,10 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
 
     Returns
     -------
-    tuple (point, steps, kkt) or None
-        The final _Point, the steps taken and the last Kkt (None when not ``watch``); None when
-        it does not converge.
+    tuple (point, steps, kkt, first) or None
+        The final _Point, the steps taken, the last Kkt (None when not ``watch``) and the
+        curvatures after the first step (the start's when it converged at once); None when it
+        does not converge.
     """
     grid, prob = eq.grid, eq.problem
     targets = grid.rest_lengths - fraction * prob.pulls
@@ -99,6 +100,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     best = math.inf
     jac: Jacobian | None = None
     kkt: Kkt | None = None
+    first = u
     for it in range(MAX_ITER + 1):
         if point.error <= POLISH * TOL or (it == MAX_ITER and point.error <= TOL):
             break
@@ -125,6 +127,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         tensions = point.tensions.copy()
         tensions[idx] += d_t
         new = _Point(eq, point.u + du.reshape(point.u.shape), tensions, fraction, idx, targets)
+        if first is u:
+            first = new.u
         if not new.error < point.error:  # the step did not help (or nan)
             if point.error <= TOL:  # at the floor of the rounding errors
                 break
@@ -142,7 +146,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
         jac = eq.jacobian(point.shape, point.tensions, fraction)
         gmat = point.grads[idx].reshape(len(idx), n3)
         kkt = Kkt(jac, gmat, gmat @ jac.solve(eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3).T))
-    return point, it, kkt if watch else None
+    return point, it, kkt if watch else None, first
 
 
 def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False):
@@ -168,17 +172,20 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     active = start.active.copy()
     u, tensions = start.u, start.tensions
     total = 0
+    first = None
     for _ in range(2 * int(prob.held.sum()) + 2):
         out = newton(eq, u, tensions, active, fraction, watch)
         if out is None:
             return None
-        point, its, kkt = out
+        point, its, kkt, step = out
+        first = step if first is None else first
         u, tensions, lengths = point.u, point.tensions, point.lengths
         total += its
         slack = active & (tensions < -_ACTIVE_TOL)
         stretched = prob.held & ~active & (lengths > grid.rest_lengths - fraction * prob.pulls + 1e-10)
         if not slack.any() and not stretched.any():
-            return State(u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total, point.shape, kkt)
+            return State(u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total, point.shape, kkt,
+                         first)
         if slack.any():
             active[np.argmin(np.where(slack, tensions, np.inf))] = False
         else:

@@ -26,9 +26,11 @@ MIN_STEP = 1.0 / 4096
 #: transverse load, bent back the other way), not buckling.
 _JUMP = 0.05
 #: A step counts only if Newton's state follows on from the predictor (as the kinematic solver's
-#: steps): no disk frame turned from the predictor's by more than this (rad; the bound h sum |du|,
-#: which times the robot's length bounds the points' moves). Past it, halve the step as for a
-#: failed Newton: a long first step from the straight robot can land on the mirror branch.
+#: steps): the secant through the last two states, or else the tangent (Newton's first step from
+#: the last state, a fresh Jacobian there). No disk frame may turn from the predictor's by more than
+#: this (rad; the bound h sum |du|, which times the robot's length bounds the points' moves). Past
+#: it, halve the step as for a failed Newton: a long first step from the straight robot can land
+#: on the mirror branch.
 _FOLLOW = 0.25
 
 
@@ -110,7 +112,9 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
         new = solve_point(eq, guess, 1.0, watch)
         if new is None and guess is not state:
             guess, new = state, solve_point(eq, state, 1.0, watch)
-        if new is not None and eq.grid.h * np.linalg.norm(new.u - guess.u, axis=1).sum() > _FOLLOW:
+        # the predictor: the secant's, or from a solved state the tangent (Newton's first step there)
+        predicted = guess.u if guess is not state or new is None else new.first
+        if new is not None and eq.grid.h * np.linalg.norm(new.u - predicted, axis=1).sum() > _FOLLOW:
             new = None  # another branch, not the one followed
         if new is None:
             step /= 2
