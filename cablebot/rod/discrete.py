@@ -30,7 +30,7 @@ from functools import cached_property
 import numpy as np
 
 from .linear import Jacobian
-from .shape import Shape, _coefficients, _cross, _dot, _outer, hat
+from .shape import _EYE, Shape, _coefficients, _cross, _dot, _outer, hat
 
 
 class Grid:
@@ -212,7 +212,6 @@ class Grid:
         else:
             w, big_f = totals
         q, t1, c, om = shape.p[1:], shape.t[1:], shape.c, shape.omega
-        eye = np.eye(3)
         tau = tensions * self.passes
         # Z_j = S_j + Y_j, summed over the nodes beyond element j: S of the loads,
         # [X][phi] = phi X^T - (X . phi) I, and Y of the chords' stiffness of the proximal part,
@@ -225,15 +224,16 @@ class Grid:
         dots = -_dot(shape.holes, hole_phi).sum(0)
         dots[:-1] += (tau * shape.chord).sum(0)
         disk.reshape(-1, 9)[:, ::4] += dots[:, None]
-        big_z = np.zeros((self.count + 1, 3, 3))
         if node_phi.any():
-            big_z += _outer(node_phi, shape.p)
+            big_z = _outer(node_phi, shape.p)
             big_z.reshape(-1, 9)[:, ::4] -= _dot(shape.p, node_phi)[:, None]
-        big_z[self.disk_nodes] += disk
-        big_z = np.cumsum(big_z[::-1], axis=0)[::-1][1:]
+            big_z[self.disk_nodes] += disk
+            big_z = np.cumsum(big_z[::-1], axis=0)[::-1][1:]
+        else:  # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
+            big_z = np.cumsum(disk[::-1], axis=0)[::-1][self._seg + 1]
         hat_f, hat_q = hat(big_f), hat(q)
         scale = (h / shape.s_norm)[:, None, None]
-        txc = _cross(t1, c)
+        txc = shape.txc
         b_hat = shape.b_hat  # scale [t] P, P = I - c c^T
         f_q = hat_f @ hat_q
         bf = b_hat @ hat_f
@@ -246,9 +246,12 @@ class Grid:
         tpf = _cross(t1, pf)
         inv_s = 1.0 / shape.s_norm[:, None]
         tt = _dot(t1, t1)
-        a_vec = np.stack([-tpf * inv_s, -txc * inv_s, (cf[:, None] * inv_s) * txc, t1, (cf[:, None] * inv_s) * t1], 1)
-        b_vec = np.stack([txc, tpf, txc, pf, t1], 1)
-        delta = np.swapaxes(a_vec, 1, 2) @ b_vec
+        ratio = cf[:, None] * inv_s
+        a_vec = np.empty((len(c), 3, 3))  # columns: delta = sum_i a_i b_i^T
+        a_vec[..., 0], a_vec[..., 1], a_vec[..., 2] = ratio * txc - tpf * inv_s, -txc * inv_s, t1
+        b_vec = np.empty((len(c), 3, 3))
+        b_vec[:, 0], b_vec[:, 1], b_vec[:, 2] = txc, tpf, pf + ratio * t1
+        delta = a_vec @ b_vec
         delta.reshape(-1, 9)[:, ::4] -= (_dot(pf, t1) + cf * tt * inv_s[:, 0])[:, None]
         delta *= scale
         body = (w[:, None] @ shape.frames[1:])[:, 0]  # R_{j+1}^T w_j
@@ -270,7 +273,7 @@ class Grid:
         om_cols = om.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
         qo_cols = (q_map @ om).reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
         gain = np.sqrt(np.abs(tau_l) / shape.chord[live])[..., None, None]
-        x = (gain * (eye - _outer(e_l, e_l))) @ (hat_x @ om_cols[None] - qo_cols[None])
+        x = (gain * (_EYE - _outer(e_l, e_l))) @ (hat_x @ om_cols[None] - qo_cols[None])
         x = x.transpose(1, 0, 2, 3).reshape(n, 3 * len(live), 3 * m)
         signed = x * np.repeat(np.sign(tau_l).T, 3, axis=1)[..., None]  # a tension may be < 0 mid-Newton
         # inside each segment: the semi-separable parts without V (the upper part also on the
@@ -292,13 +295,22 @@ class Grid:
 
     @staticmethod
     def _jr_derivative(shape: Shape, body):
-        """d (J_r(phi)^T b) / d phi at fixed b, (N, 3, 3)."""
-        phi, b, c = shape.phi, shape.b[:, None, None], shape.cc[:, None, None]
+        """d (J_r(phi)^T b) / d phi at fixed b, (N, 3, 3).
+
+        With J_r(phi)^T b = b + beta phi x b + gamma phi x (phi x b) (beta, gamma of theta = |phi|):
+        the coefficients' derivatives along phi, and -beta [b] + gamma ((phi . b) I + phi b^T)
+        - 2 gamma b phi^T from the cross products; phi x (phi x b) = (phi . b) phi - theta^2 b.
+        """
+        phi, b, c = shape.phi, shape.b, shape.cc
         db, dc = _coefficients(shape.theta, slice(3, 5)).T
+        pb = _dot(phi, body)
         pxb = _cross(phi, body)
-        ppb = _cross(phi, pxb)
-        pb = _dot(phi, body)[:, None, None]
-        eye = np.eye(3)
-        out = _outer(db[:, None] * pxb + dc[:, None] * ppb - 2 * c[:, :, 0] * body, phi) - b * hat(body)
-        out += c * (pb * eye + _outer(phi, body))
+        ppb = pb[:, None] * phi - (shape.theta * shape.theta)[:, None] * body
+        left = np.empty((len(phi), 3, 2))
+        left[..., 0] = db[:, None] * pxb + dc[:, None] * ppb - 2 * c[:, None] * body
+        left[..., 1] = c[:, None] * phi
+        right = np.empty((len(phi), 2, 3))
+        right[:, 0], right[:, 1] = phi, body
+        out = left @ right - b[:, None, None] * hat(body)
+        out.reshape(-1, 9)[:, ::4] += (c * pb)[:, None]
         return out

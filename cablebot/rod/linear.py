@@ -9,6 +9,31 @@ from __future__ import annotations
 import numpy as np
 
 
+def _inverse(blocks):
+    """The inverses of square blocks (n, k, k), by their 2 x 2 partition: half the size twice and
+    a few products cost less than one LAPACK inverse of the whole (numpy's batched inverses of
+    small matrices are bound by overheads, not arithmetic). The first half's inverse and its Schur
+    complement's exist for the rod's segment blocks, dominated by the elastic stiffness; where
+    either does not (a singular principal block), numpy's inverse of the whole."""
+    k = blocks.shape[1] // 2
+    if k < 8:
+        return np.linalg.inv(blocks)
+    a, b, c, d = blocks[:, :k, :k], blocks[:, :k, k:], blocks[:, k:, :k], blocks[:, k:, k:]
+    try:
+        a_inv = np.linalg.inv(a)
+        a_b, c_a = a_inv @ b, c @ a_inv
+        s_inv = np.linalg.inv(d - c @ a_b)
+    except np.linalg.LinAlgError:
+        return np.linalg.inv(blocks)
+    out = np.empty_like(blocks)
+    out[:, k:, k:] = s_inv
+    upper, lower = np.matmul(a_b, s_inv, out=out[:, :k, k:]), np.matmul(s_inv, c_a, out=out[:, k:, :k])
+    np.negative(upper, out=upper)
+    np.negative(lower, out=lower)
+    np.subtract(a_inv, upper @ c_a, out=out[:, :k, :k])  # a^-1 + a^-1 b s^-1 c a^-1
+    return out
+
+
 class Jacobian:
     """d r / d u with its structure: ``blocks`` (n, 3m, 3m), the dense Jacobian inside each
     segment; between segments, row block j, column block k of another segment is
@@ -88,7 +113,7 @@ class Jacobian:
             self.
         """
         if self._factors is None and self._diagonal is None:
-            inv = np.linalg.inv(self.blocks)
+            inv = _inverse(self.blocks)
             bu = inv @ self._u
             self._factors = (inv, bu, np.linalg.inv(self._capacitance(bu)))
         return self

@@ -122,10 +122,14 @@ class Shape:
         self.e = d / self.chord[..., None]
 
     @cached_property
+    def txc(self) -> np.ndarray:
+        """t_{j+1} x c_j (N, 3)."""
+        return _cross(self.t[1:], self.c)
+
+    @cached_property
     def b_hat(self) -> np.ndarray:
         """(h / |s_j|) [t_{j+1}] (I - c_j c_j^T) (N, 3, 3): how link j turns as t_{j+1} does."""
-        txc = _cross(self.t[1:], self.c)
-        return (self.h / self.s_norm)[:, None, None] * (hat(self.t[1:]) - _outer(txc, self.c))
+        return (self.h / self.s_norm)[:, None, None] * (hat(self.t[1:]) - _outer(self.txc, self.c))
 
     @cached_property
     def moment_map(self) -> np.ndarray:
