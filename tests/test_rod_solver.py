@@ -10,7 +10,7 @@ from cablebot import Robot
 from cablebot.cables import Cable
 from cablebot.loads import DiskForce, Loads
 from cablebot.rod import RodModel, equations, solve_rod_cables
-from cablebot.rod.linear import Jacobian
+from cablebot.rod.linear import Jacobian, _inverse
 
 SMALL = Robot(100, 4, 6, 12, E=54000, backbone_diameter=1.4)
 THREE = (Cable("A", 0, SMALL.routing([30, 0, -30, 30])), Cable("B", 3, SMALL.routing(0), end_disk=2),
@@ -27,6 +27,17 @@ def loaded_jacobian():
     tensions = np.array([0.7, 0.3, 0.5]) * 1e-2
     shape, _, grads, _ = eq.evaluate(u, tensions, 1.0)
     return eq.jacobian(shape, tensions, 1.0), grads[:1].reshape(1, -1)
+
+
+def test_the_blocks_inverse_by_halves_is_the_inverse():
+    rng = np.random.default_rng(4)
+    blocks = rng.normal(size=(5, 60, 60)) + 8 * np.eye(60)  # unsymmetric, as with a tip moment
+    assert np.abs(_inverse(blocks) @ blocks - np.eye(60)).max() < 1e-13
+    # a singular first half (an indefinite block of a loaded rod can have one): numpy's whole inverse
+    swap = np.zeros((60, 60))
+    swap[:30, 30:], swap[30:, :30] = np.eye(30), np.eye(30)
+    assert np.abs(np.linalg.inv(swap[None]) - _inverse(swap[None])).max() == 0
+    assert np.abs(_inverse(swap[None])[0] @ swap - np.eye(60)).max() < 1e-15
 
 
 def test_the_factored_solve_is_a_dense_solve():
