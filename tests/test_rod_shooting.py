@@ -123,6 +123,20 @@ def test_a_cable_held_at_zero_opposite_a_pulled_one_is_a_conflict():
     assert solve_rod_cables(ROBOT, pair, {"A": 1.0}, {"B": 0.1}).cables["A"].tension > 0
 
 
+def test_held_pulls_the_inextensible_backbone_cannot_give_are_a_conflict():
+    # three straight cables 120 degrees apart, or two opposite ones, all shortened: the backbone
+    # would have to shorten; no shape exists (hostile G17: it was the solver's "no equilibrium", exit 1)
+    twelve = tuple(cable(f"c{i}", i) for i in range(12))
+    with pytest.raises(ConflictingPullsError, match=r"held cables c0 \(1 mm\), c4 \(1 mm\) and c8 \(1 mm\) cannot take "
+                                                    r"these lengths together.*shorten the inextensible backbone"):
+        solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c4": 1.0, "c8": 1.0})
+    with pytest.raises(ConflictingPullsError, match=r"c0 \(1 mm\) and c6 \(2 mm\) cannot take"):
+        solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c6": 2.0})
+    # two of the three, or one pulled and one held at zero beside it, are shapes
+    assert solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c4": 1.0}).cables["c0"].tension > 0
+    assert solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c1": 0.0}).cables["c0"].tension > 0
+
+
 def test_cli_says_the_conflict_in_one_line_with_exit_3(tmp_path):
     from typer.testing import CliRunner
 

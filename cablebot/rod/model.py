@@ -11,7 +11,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..cables import Cable, ConflictingPullsError, check_cables, hole_angles
-from ..errors import InputError
+from ..errors import InputError, SolverError
 from ..kinematics import check_pulls
 from ..loads import NO_LOADS, Loads
 from ..model import Robot
@@ -201,14 +201,52 @@ class RodModel:
         for i, prob in enumerate(problems):
             # inputs moving on a line (a sweep): the state before the last one seeds a predictor
             behind = _behind(problems[i - 2], begin, prob) if i >= 2 and begin is not None else 0.0
-            state = continuation(eq, state, begin, prob, self.describe(begin, prob),
-                                 previous=out[-2] if behind else None, behind=behind)
+            try:
+                state = continuation(eq, state, begin, prob, self.describe(begin, prob),
+                                     previous=out[-2] if behind else None, behind=behind)
+            except SolverError:
+                if begin is None:
+                    self.check_untied(prob)
+                raise
             self.check_unlocked(state, prob)
             out.append(state)
             begin = prob
             if progress is not None:
                 progress(i + 1, len(problems))
         return out
+
+    def check_untied(self, problem: Problem) -> None:
+        """After a path from the straight robot found no equilibrium: refuse held pulls that its
+        cables' lengths cannot take together to first order.
+
+        Near the straight robot the pulled held cables' length gradients can be dependent (three
+        straight cables 120 degrees apart: pulling all of them would shorten the inextensible
+        backbone); the pulls are then outside what their lengths can do together.
+
+        Parameters
+        ----------
+        problem : Problem
+
+        Raises
+        ------
+        ConflictingPullsError
+            The pulls are not in the range of the cables' first-order length changes.
+        """
+        pulled = problem.held & (problem.pulls > 0)
+        if pulled.sum() < 2:
+            return
+        grads = self.grid.unit_loads(self.grid.straight)[1][pulled].reshape(int(pulled.sum()), -1)
+        scaled = grads / np.sqrt(self.grid.k_diag)  # the length changes of K^-1/2-sized bends
+        schur = scaled @ scaled.T
+        pulls = problem.pulls[pulled]
+        fit = np.linalg.lstsq(schur, pulls, rcond=1e-10)[0]
+        if np.linalg.norm(schur @ fit - pulls) <= 1e-6 * np.linalg.norm(pulls):
+            return
+        held = [f"{self.names[j]} ({problem.pulls[j]:g} mm)" for j in np.flatnonzero(pulled)]
+        raise ConflictingPullsError(
+            f"the held cables {', '.join(held[:-1])} and {held[-1]} cannot take these lengths together: from the "
+            "straight robot their lengths change only together (pulling all of them would shorten the "
+            "inextensible backbone); leave one of them free, or pull it with a tension")
 
     def check_unlocked(self, state: State, problem: Problem) -> None:
         """Refuse a state where the taut held cables lock the robot.
