@@ -77,8 +77,10 @@ class Grid:
         numpy.ndarray, shape (C, n+1, 3)
         """
         f = (tensions * self.passes)[..., None] * shape.e
-        zero = np.zeros_like(f[:, :1])
-        return np.concatenate([zero, f], axis=1) - np.concatenate([f, zero], axis=1)
+        out = np.zeros((len(f), self.n + 1, 3))
+        out[:, 1:] = f
+        out[:, :-1] -= f
+        return out
 
     def moments(self, shape: Shape, hole_phi: np.ndarray, node_phi: np.ndarray):
         """w and Phi of S load sets: phi at the holes and at the nodes.
@@ -138,9 +140,11 @@ class Grid:
             unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
             both = np.concatenate([_cross(shape.holes, unit), unit], axis=-1)
             suffix = np.cumsum(both[:, ::-1], axis=1)[:, ::-1]
-            # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
-            g = np.matmul(suffix[:, self._seg + 1].transpose(1, 0, 2), shape.force_map).transpose(1, 0, 2)
-            g = np.ascontiguousarray(g)  # reshaped to (C, 3N) by every user: one copy here
+            # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on,
+            # so one product per segment: (C, 6) sums times the (6, 3m) force maps of its elements
+            n, m = self.n, self.m
+            maps = shape.force_map.reshape(n, m, 6, 3).transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
+            g = (suffix[:, 1:].transpose(1, 0, 2) @ maps).transpose(1, 0, 2).reshape(len(suffix), self.count, 3)
             shape.unit = (unit, g, suffix)
         return shape.unit
 

@@ -117,7 +117,7 @@ class Shape:
         self.omega = frames[1:] @ (grid.h * (_EYE - b * k + c * k2))  # h R_{j+1} J_r(h u_j)
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
-        d = np.diff(self.holes, axis=1)
+        d = self.holes[:, 1:] - self.holes[:, :-1]
         self.chord = np.sqrt(_dot(d, d))  # (C, n)
         self.e = d / self.chord[..., None]
 
