@@ -301,3 +301,30 @@ def test_the_new_set_keeps_the_folders_mode_and_group(tmp_path, mode):
             out.write_text("tip.csv", "new")
         assert (target.stat().st_mode & 0o7777, target.stat().st_gid) == (mode, group)
     assert (target / "tip.csv").read_text() == "new"
+
+
+def test_the_new_set_keeps_the_folders_owner_when_run_as_root(tmp_path):
+    """G18: run as root (sudo cablebot sweep -o ~/results) the swapped-in folder became root's, so
+    its owner could no longer write in it; the set, and the files root wrote into it, are the
+    folder owner's again. Kept files keep theirs."""
+    import pwd
+
+    if os.geteuid() != 0:
+        pytest.skip("only root can give a folder to another user")
+    try:
+        nobody = pwd.getpwnam("nobody")
+    except KeyError:
+        pytest.skip("no user nobody on this machine")
+    target = tmp_path / "P9"
+    target.mkdir()
+    (target / "mine.txt").write_text("kept")
+    os.chown(target, nobody.pw_uid, nobody.pw_gid)
+    os.chmod(target, 0o750)
+    for _ in range(2):
+        with folders.output_folder(target, ("tip.csv",)) as out:
+            out.write_text("tip.csv", "new")
+        st = target.stat()
+        assert (st.st_uid, st.st_gid, st.st_mode & 0o7777) == (nobody.pw_uid, nobody.pw_gid, 0o750)
+        tip = (target / "tip.csv").stat()
+        assert (tip.st_uid, tip.st_gid) == (nobody.pw_uid, nobody.pw_gid)
+    assert (target / "mine.txt").stat().st_uid == 0 and (target / "mine.txt").read_text() == "kept"

@@ -250,24 +250,33 @@ def _carry_over(old: Path, new: Path) -> None:
                 shutil.copy2(entry.path, new / entry.name)
 
 
-def _like_old(target: Path, tmp: Path) -> int | None:
-    """Give the new set the old folder's group (where permitted) and mode, setgid included,
-    before any file is made in it (so files take the group as they would in the old folder); the
-    owner can write it while it is built. Returns the old folder's mode, None for a new folder."""
+def _chown(path: Path, uid: int, gid: int) -> None:
+    """Give ``path`` an owner and group where permitted (root: any; a user: a group of theirs)."""
+    try:
+        os.chown(path, uid, gid)
+    except OSError:  # not root: another owner is refused (EPERM), or the file system has none
+        try:
+            os.chown(path, -1, gid)
+        except OSError:  # not a group of this user's: the default group stays
+            pass
+
+
+def _like_old(target: Path, tmp: Path) -> os.stat_result | None:
+    """Give the new set the old folder's owner and group (where permitted: run as root, for
+    ``sudo cablebot sweep -o ~/results``) and mode, setgid included, before any file is made in
+    it (so files take the group as they would in the old folder); this process can write it
+    while it is built. Returns the old folder's stat, None for a new folder."""
     try:
         st = os.stat(target)
     except FileNotFoundError:
         return None
     if not stat.S_ISDIR(st.st_mode):
         return None
-    if os.stat(tmp).st_gid != st.st_gid:
-        try:
-            os.chown(tmp, -1, st.st_gid)
-        except OSError:  # not a group of this user's: the new set keeps the default group
-            pass
-    mode = stat.S_IMODE(st.st_mode)
-    os.chmod(tmp, mode | stat.S_IRWXU)
-    return mode
+    now = os.stat(tmp)
+    if (now.st_uid, now.st_gid) != (st.st_uid, st.st_gid):
+        _chown(tmp, st.st_uid if now.st_uid != st.st_uid else -1, st.st_gid)
+    os.chmod(tmp, stat.S_IMODE(st.st_mode) | stat.S_IRWXU)
+    return st
 
 
 def _swap_in(tmp: Path, target: Path) -> None:
@@ -320,7 +329,7 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
         recover(target)
         tmp = target.parent / _temp_name(target.name, "part")
         os.mkdir(tmp)
-        mode = _like_old(target, tmp)
+        old = _like_old(target, tmp)
     except OSError as e:
         raise _cannot(shown, e) from e
     try:
@@ -330,8 +339,11 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
         with _signals_held():
             if target.is_dir():
                 _carry_over(target, tmp)
-            if mode is not None:
-                os.chmod(tmp, mode)
+            if old is not None:
+                if os.geteuid() == 0 and old.st_uid != 0:  # root's files in a user's folder: the user's
+                    for name in writer.names:
+                        _chown(tmp / name, old.st_uid, old.st_gid)
+                os.chmod(tmp, stat.S_IMODE(old.st_mode))
             _swap_in(tmp, target)
             _remove(tmp)
     except BaseException as e:
