@@ -15,13 +15,26 @@ from .measured import Measured
 from .model import Robot, Routing
 from .registration import Registration, fit_registration, rigid_transform
 
-__all__ = ["Comparison", "PullLaw", "Registration", "Report", "RodOptions", "compare", "comparison_rows",
+__all__ = ["Comparison", "PullLaw", "Registration", "Report", "RodOptions", "compare", "comparison_rows", "evenly",
            "rigid_transform"]
 
 #: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
 _NO_DEFLECTION_MM = 1e-3
 #: The largest friction coefficient a fit tries (a cable in a hole: 0.1 to 0.3; 2 is far past).
 _MAX_MU = 2.0
+#: The compare figure draws at most this many of the measured pulls and this many measured
+#: points with their error vectors: more is a blur of lines (and a 100 MB SVG), not a clearer
+#: picture. The errors reported are over every point.
+DRAWN_PULLS = 12
+DRAWN_POINTS = 2000
+
+
+def evenly(count: int, most: int) -> np.ndarray:
+    """At most ``most`` indices of 0..count-1 (int, ascending, shape (min(count, most),)), evenly
+    spread, the first and the last among them."""
+    if count <= most:
+        return np.arange(count)
+    return np.unique(np.round(np.linspace(0, count - 1, most)).astype(int))
 
 
 @dataclass(frozen=True)
@@ -97,14 +110,46 @@ class Comparison:
         list of dict
             One per nominal pull, ascending: errors and tip deflection, mm, and the error in % of it.
         """
+        # grouped in one pass: a mask per pull was pulls x points work (1e10 at 100,000 points)
+        pulls, group = np.unique(self.pulls_mm, return_inverse=True)
+        points = np.bincount(group, minlength=len(pulls))
+        largest = np.zeros(len(pulls))
+        np.maximum.at(largest, group, self.errors)
+        rms = np.sqrt(np.bincount(group, self.errors**2, minlength=len(pulls)) / points)
         rows = []
-        for pull in sorted(self.tip_deflection_mm):
-            e = self.errors[self.pulls_mm == pull]
+        for pull, k, e_max, e_rms in zip(pulls.tolist(), points.tolist(), largest.tolist(), rms.tolist(), strict=True):
             d = self.tip_deflection_mm[pull]
-            rows.append({"pull_mm": float(pull), "points": int(len(e)), "max_error_mm": float(e.max()),
-                         "rms_error_mm": float(np.sqrt(np.mean(e**2))), "tip_deflection_mm": d,
-                         "max_error_pct_deflection": 100.0 * float(e.max()) / d if d > _NO_DEFLECTION_MM else None})
+            rows.append({"pull_mm": pull, "points": k, "max_error_mm": e_max, "rms_error_mm": e_rms,
+                         "tip_deflection_mm": d,
+                         "max_error_pct_deflection": 100.0 * e_max / d if d > _NO_DEFLECTION_MM else None})
         return rows
+
+    def drawn(self, pulls: int = DRAWN_PULLS, points: int = DRAWN_POINTS) -> tuple[np.ndarray, np.ndarray, str]:
+        """What the compare figure draws of many pulls and points: the pulls evenly spread, and
+        every k-th of the points at those pulls.
+
+        Parameters
+        ----------
+        pulls, points : int, optional
+            The most pulls and points drawn.
+
+        Returns
+        -------
+        pulls : numpy.ndarray of int, shape (p,)
+            Indices into the sorted distinct pulls (the order of the report's sweeps).
+        points : numpy.ndarray of int, shape (k,)
+            Indices of the points drawn.
+        note : str
+            What was left out, for the figure's caption; "" when everything is drawn.
+        """
+        distinct = np.unique(self.pulls_mm)
+        chosen = evenly(len(distinct), pulls)
+        rows = np.flatnonzero(np.isin(np.searchsorted(distinct, self.pulls_mm), chosen))
+        rows = rows[::max(1, -(-len(rows) // points))]
+        if len(rows) == len(self.errors):
+            return chosen, rows, ""
+        return chosen, rows, (f"drawn: {len(chosen):,} of {len(distinct):,} pulls, {len(rows):,} of "
+                              f"{len(self.errors):,} points (errors over all)")
 
     def summary(self) -> dict:
         """The comparison, JSON-ready.

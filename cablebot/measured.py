@@ -33,6 +33,9 @@ MAX_MM = 1e9
 #: device (/dev/zero) or to a file that is not a table fails at once, in bounded memory.
 MAX_FILE_BYTES = 64 * 2**20
 MAX_LINE_BYTES = 64 * 2**10
+#: Most rows read (measured points or disks): compare stays within seconds and a few hundred MB
+#: up to it, with --fit too (a model solve per distinct pull, some 30 times); 64 MiB holds 16 times more.
+MAX_ROWS = 100_000
 #: A number as a person types it (the rule of the command-line options): ASCII digits, one
 #: optional point and exponent. float() would also take '1_0', full-width digits and 'nan'.
 PLAIN_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
@@ -106,7 +109,7 @@ def _text(path: Path, source: str) -> str:
                          line=1)
     if len(data) > MAX_FILE_BYTES:
         raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: too big for a table of measured points "
-                         f"(about {MAX_FILE_BYTES // 40:,} rows)", source=source)
+                         f"(at most {MAX_ROWS:,} rows)", source=source)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
@@ -182,6 +185,9 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
     try:
         for row in rows:
             if any(cell.strip() for cell in row):
+                if len(lines) == MAX_ROWS:
+                    raise InputError(f"more than {MAX_ROWS:,} rows: too many to compare in reasonable time "
+                                     "(thin the measurement, or split it)", source=source, line=line)
                 if len(row) != len(header):
                     raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=line)
                 values.extend(_number(row[i], source, line, c) for c, i in zip(names, where, strict=True))
@@ -215,14 +221,16 @@ def load_measured(path: str | Path) -> Measured:
     Raises
     ------
     InputError
-        Naming the file, the line and the column: no file, a missing column, a bad number, a
-        negative pull, a disk that is not a whole number, or no rows.
+        Naming the file, the line and the column: no file, a missing or unknown column, a bad
+        number, a negative pull, a disk that is not a whole number, no rows or more than MAX_ROWS.
     """
     source = str(path)
     table, lines, names = _read_table(path, REQUIRED, CABLE)
     if not len(table):
         raise InputError("no measurements (only a header)", source=source, line=1)
-    for (pull, disk), line in zip(table[:, :2].tolist(), lines.tolist(), strict=True):
+    bad = np.flatnonzero((table[:, 0] < 0) | (table[:, 1] != np.floor(table[:, 1])))
+    if len(bad):  # the first bad row, its pull before its disk
+        (pull, disk), line = table[bad[0], :2].tolist(), int(lines[bad[0]])
         if pull < 0:
             raise InputError(f"{pull:g} mm is negative: a cable can pull, not push", source=source, line=line,
                              field="pull_mm")

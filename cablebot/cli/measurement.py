@@ -157,11 +157,21 @@ def compare(
                   f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register", markup=False)
 
 
+#: The table shows at most this many pulls (evenly spread): --json gives every one.
+TABLE_PULLS = 20
+
+
 def _compare_table(report, measured_name: str) -> None:
     from rich.table import Table
 
+    from ..compare import evenly
+
     def add(table, c):
-        for row in c.per_pull():
+        rows = c.per_pull()
+        shown = evenly(len(rows), TABLE_PULLS)
+        if len(shown) < len(rows):
+            table.caption = f"{len(shown)} of the {len(rows):,} pulls, evenly spread (--json gives every one)"
+        for row in (rows[i] for i in shown):
             pct = row["max_error_pct_deflection"]
             table.add_row(f"{row['pull_mm']:g}", str(row["points"]), f"{row['max_error_mm']:.3f}",
                           f"{row['rms_error_mm']:.3f}", f"{row['tip_deflection_mm']:.2f}",

@@ -24,7 +24,8 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     The model's profile at every measured pull (the fitted one's when there is one, solid, the
     nominal model dashed), the measured points as open squares (backbone) and triangles (cable
     holes), a thin magenta vector from every model point to its measurement, and the largest and
-    RMS errors in the title.
+    RMS errors in the title. Of many pulls and points, some (``Comparison.drawn``), said in the
+    title.
 
     Parameters
     ----------
@@ -45,24 +46,28 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     style = style or FigureStyle()
     final = report.fitted or report.nominal
     sweep = report.sweeps["fitted" if report.fitted is not None else "nominal"]
-    shapes = [sweep.profile(i) for i in range(len(sweep))]
-    nominal = [report.sweeps["nominal"].profile(i) for i in range(len(sweep))] if report.fitted is not None else None
-    pulls = sorted(final.tip_deflection_mm)
+    chosen, rows, note = final.drawn()  # of many pulls and points, some (the caption says so)
+    shapes = [sweep.profile(i) for i in chosen.tolist()]
+    nominal = [report.sweeps["nominal"].profile(i) for i in chosen.tolist()] if report.fitted is not None else None
+    pulls = np.array(sorted(final.tip_deflection_mm))[chosen]
     law = nominal and report.fitted.friction is None  # a fitted pull law: the effective pulls differ
     labels = [f"pull {p:g} mm" + (f" (effective {e:.3g})" if law else "")
-              for p, e in zip(pulls, sweep.pulls_mm, strict=True)]
+              for p, e in zip(pulls.tolist(), sweep.pulls_mm[chosen].tolist(), strict=True)]
+    measured, model, point_kinds = final.measured[rows], final.model[rows], final.kinds[rows]
     if report.fitted is not None:
         what = "fitted pull: " if report.fitted.friction is None else f"fitted mu {report.fitted.friction:.3g}: "
         title += "\n" + _errors_text(report.fitted, what) + "; " + _errors_text(report.nominal, "nominal: ")
     else:
         title += "\n" + _errors_text(report.nominal, "")
+    if note:
+        title += "\n" + note
     radius = disk_radius(shapes[0].robot)
     with drawing(style):
         styles = shape_styles(shapes, labels)
         # a measured pull of 0 is a measurement like the others: draw it in the palette, not faded
         styles = [(c, lab, False) for c, lab, _f in styles]
         handles = shape_handles(styles, style, shapes[0], radius)
-        kinds = [k for k in ("backbone", "cable") if np.any(final.kinds == k)]
+        kinds = [k for k in ("backbone", "cable") if np.any(point_kinds == k)]
         ms = MARKER_PT * style.scale * 1.3
         handles += [Line2D([], [], marker=_MEASURED[k][0], mec=_MEASURED[k][1], mfc="none", ms=ms, ls="none",
                            mew=style.lw(0.8), label=_MEASURED[k][2]) for k in kinds]
@@ -70,18 +75,17 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
         if nominal:
             handles.append(Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
                                   label="nominal pull (model)" if law else f"mu {report.nominal.friction:g} (model)"))
-        panels = start_panels(style, shapes + (nominal or []), radius, title, handles, [final.measured])
+        panels = start_panels(style, shapes + (nominal or []), radius, title, handles, [measured])
         for ax, view in panels.each():
             for k, (shape, (colour, _label, _faded)) in enumerate(zip(shapes, styles, strict=True)):
                 draw(ax, view, shape, colour, style, radius)
                 if nominal:
                     draw(ax, view, nominal[k], colour, style, radius, dashed=True)
             for kind in kinds:
-                rows = final.kinds == kind
                 marker, colour, _label = _MEASURED[kind]
-                scatter(ax, view, final.measured[rows], style, "none", marker=marker, edgecolors=colour,
+                scatter(ax, view, measured[point_kinds == kind], style, "none", marker=marker, edgecolors=colour,
                         diameter=MARKER_PT * 1.3, zorder=4.0)
-            segments = np.stack([final.model, final.measured, np.full_like(final.model, np.nan)], axis=1)
+            segments = np.stack([model, measured, np.full_like(model, np.nan)], axis=1)
             ax.plot(*pick(segments.reshape(-1, 3), view), color=ERROR, lw=style.lw(0.9), zorder=3.8)
         save(panels.fig, path, fmt, style, title=title)
     return panels.fig

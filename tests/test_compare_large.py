@@ -1,0 +1,100 @@
+"""compare on many measured rows (G11): a row limit refused up front, results over many distinct
+pulls equal to those computed pull by pull, a figure and a table that show some of them and say
+so."""
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cablebot import InputError, Robot, solve_pulls
+from cablebot.cli import app
+from cablebot.compare import compare, evenly
+from cablebot.measured import Measured, load_measured
+
+ROBOT = Robot(180, 9, 8, 12)
+ROUTING = ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
+YAML = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
+
+
+def many_pulls(path, pulls, seed=2):
+    """Every disk and hole of the model at ``pulls``, with 0.3 mm noise, the rows shuffled."""
+    sweep = solve_pulls(ROBOT, ROUTING, pulls)
+    rng = np.random.default_rng(seed)
+    p = np.repeat(pulls, 10)
+    disks = np.tile(np.arange(10), len(pulls))
+    table = np.column_stack([p, disks, sweep.points.reshape(-1, 3), sweep.holes.reshape(-1, 3)])
+    table[:, 2:] += rng.normal(0, 0.3, (len(table), 6))
+    table = table[rng.permutation(len(table))]
+    rows = [f"{r[0]!r},{int(r[1])}," + ",".join(repr(v) for v in r[2:]) for r in table.tolist()]
+    path.write_text("pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,cable_y_mm,cable_z_mm\n" + "\n".join(rows) + "\n")
+
+
+def test_a_file_over_the_row_limit_is_refused(tmp_path, monkeypatch):
+    import cablebot.measured as measured
+
+    monkeypatch.setattr(measured, "MAX_ROWS", 50)
+    path = tmp_path / "m.csv"
+    path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 50)
+    assert len(load_measured(path).pulls_mm) == 50
+    path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n\n" * 51)  # blank lines are not rows
+    with pytest.raises(InputError, match=r"m\.csv:102: more than 50 rows"):
+        load_measured(path)
+    (tmp_path / "r.yaml").write_text(YAML)
+    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(path), "-o", str(tmp_path / "out")])
+    assert r.exit_code == 2 and "more than 50 rows" in r.stderr and not (tmp_path / "out").exists()
+
+
+def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
+    """One batched solve over 300 distinct pulls and the errors grouped by pull: each pull's
+    errors equal those of a comparison of that pull's rows alone (a solve of its own)."""
+    pulls = np.round(np.linspace(0, 20, 300), 6)
+    many_pulls(tmp_path / "m.csv", pulls)
+    measured = load_measured(tmp_path / "m.csv")
+    report = compare(ROBOT, ROUTING, measured)
+    rows = report.nominal.per_pull()
+    assert [r["pull_mm"] for r in rows] == sorted(pulls.tolist()) and {r["points"] for r in rows} == {20}
+    for k in (0, 1, 150, 299):
+        alone = measured.pulls_mm == pulls[k]
+        one = Measured(measured.source, measured.pulls_mm[alone], measured.disks[alone], measured.points[alone],
+                       measured.cable[alone], measured.lines[alone])
+        single = compare(ROBOT, ROUTING, one).nominal
+        errors = np.linalg.norm(single.measured - single.model, axis=1)
+        assert rows[k]["max_error_mm"] == pytest.approx(errors.max(), rel=1e-12)
+        assert rows[k]["rms_error_mm"] == pytest.approx(np.sqrt(np.mean(errors**2)), rel=1e-12)
+        assert rows[k]["tip_deflection_mm"] == pytest.approx(single.max_deflection_mm, rel=1e-12)
+    assert report.nominal.max_error_mm == max(r["max_error_mm"] for r in rows)
+
+
+def test_the_figure_and_the_table_show_some_pulls_and_say_so(tmp_path):
+    pulls = np.round(np.linspace(0, 20, 300), 6)
+    many_pulls(tmp_path / "m.csv", pulls)
+    report = compare(ROBOT, ROUTING, load_measured(tmp_path / "m.csv"))
+    chosen, rows, note = report.nominal.drawn(pulls=12, points=100)
+    assert len(chosen) == 12 and chosen[0] == 0 and chosen[-1] == 299
+    assert set(np.searchsorted(pulls, report.nominal.pulls_mm[rows])) <= set(chosen.tolist())
+    assert 50 <= len(rows) <= 100 and note == "drawn: 12 of 300 pulls, 80 of 6,000 points (errors over all)"
+    assert report.nominal.drawn(pulls=300, points=6000)[2] == ""
+    assert evenly(3, 12).tolist() == [0, 1, 2] and evenly(100, 3).tolist() == [0, 50, 99]
+    (tmp_path / "r.yaml").write_text(YAML)
+    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "-o",
+                                 str(tmp_path / "out"), "--figure", str(tmp_path / "c.svg")])
+    assert r.exit_code == 0, r.stderr
+    text = " ".join(r.stderr.split())
+    assert "20 of the 300 pulls, evenly spread (--json gives every one)" in text
+    assert text.count(" all ") == 1  # the overall row
+    assert (tmp_path / "c.svg").stat().st_size < 2e6
+
+
+def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
+    from matplotlib.text import Text
+
+    from cablebot.plotting import compare_figure
+    from cablebot.plotting.style import ERROR
+
+    many_pulls(tmp_path / "m.csv", np.round(np.linspace(0, 20, 300), 6))
+    report = compare(ROBOT, ROUTING, load_measured(tmp_path / "m.csv"))
+    fig = compare_figure(report, "many pulls", tmp_path / "c.png")
+    text = " ".join(" ".join(t.get_text() for t in fig.findobj(Text)).split())
+    assert "drawn: 12 of 300 pulls, 240 of 6,000 points (errors over all)" in text
+    vectors = [line for ax in fig.axes for line in ax.get_lines() if line.get_color() == ERROR]
+    assert vectors and {len(line.get_xdata()) for line in vectors} == {3 * 240}  # from, to, a break
