@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .compare_sweeps import CableSweep, RodSweep
 from .errors import InputError, UnreachablePullError
 from .kinematics import max_pull, solve_pulls
 from .measured import Measured
@@ -27,11 +28,23 @@ _MAX_MU = 2.0
 #: picture. The errors reported are over every point.
 DRAWN_PULLS = 12
 DRAWN_POINTS = 2000
+#: Most distinct pulls compared with the elastic rod: it is solved at each (about 25 ms, and at
+#: every step of a --fit), so 500 take some 15 s, and 60 s with --fit.
+MAX_ROD_PULLS = 500
 
 
 def evenly(count: int, most: int) -> np.ndarray:
-    """At most ``most`` indices of 0..count-1 (int, ascending, shape (min(count, most),)), evenly
-    spread, the first and the last among them."""
+    """At most ``most`` of the indices 0..count-1, evenly spread, the first and the last among them.
+
+    Parameters
+    ----------
+    count, most : int
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (min(count, most),)
+        Ascending.
+    """
     if count <= most:
         return np.arange(count)
     return np.unique(np.round(np.linspace(0, count - 1, most)).astype(int))
@@ -188,54 +201,6 @@ def _stack(measured: Measured) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     return np.concatenate(points), np.concatenate(pulls), np.concatenate(disks), np.concatenate(kinds)
 
 
-class CableSweep:
-    """Shapes of a several-cables robot with one cable pulled (the others free), in the form
-    ``solve_pulls`` gives for one cable: points and that cable's holes (P, n+1, 3) mm,
-    deflection_mm (P,), pulls_mm (P,), ``profile(i)``."""
-
-    def __init__(self, robot: Robot, cables, name: str, pulls_mm) -> None:
-        from .cables import solve_cables_many
-
-        pulls = np.asarray(pulls_mm, dtype=float)
-        self._keep(pulls, solve_cables_many(robot, cables, [{name: float(p)} for p in pulls]), name)
-
-    def _keep(self, pulls_mm: np.ndarray, shapes, name: str) -> None:
-        self.pulls_mm, self.shapes = pulls_mm, shapes
-        self.points = np.array([s.points for s in shapes])
-        self.holes = np.array([s.holes[name] for s in shapes])
-        self.deflection_mm = np.array([s.deflection_mm for s in shapes])
-
-    def __len__(self) -> int:
-        return len(self.shapes)
-
-    def profile(self, i: int):
-        """The i-th pull's shape.
-
-        Parameters
-        ----------
-        i : int
-            Index of the pull.
-
-        Returns
-        -------
-        cables.CablesProfile
-        """
-        return self.shapes[i]
-
-
-class RodSweep(CableSweep):
-    """The rod model's shapes with ``cable`` held at each pull (the others free), at friction
-    ``mu`` on the loading branch (or ``unloading``), in CableSweep's form."""
-
-    def __init__(self, robot: Robot, cables, name: str, pulls_mm, mu: float, unloading: bool, elements: int) -> None:
-        from .rod import sweep_rod_cables
-
-        pulls = np.asarray(pulls_mm, dtype=float)
-        self._keep(pulls, sweep_rod_cables(robot, tuple(cables), [({name: float(p)}, {}) for p in pulls],
-                                           elements_per_segment=elements, friction=mu,
-                                           branches=["unloading" if unloading else "loading"] * len(pulls)), name)
-
-
 @dataclass(frozen=True)
 class RodOptions:
     """Compare against the rod model: its elements per segment, the friction at the holes
@@ -302,7 +267,8 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     Raises
     ------
     InputError
-        A disk outside the robot, too few points to register, or ``rod`` without cables.
+        A disk outside the robot, too few points to register, ``rod`` without cables or with more
+        than MAX_ROD_PULLS distinct pulls.
     UnreachablePullError
         A measured pull beyond the largest reachable pull.
     """
@@ -310,6 +276,10 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
     if rod is not None:
         if cables is None or cable is None:
             raise InputError("the rod model compares a routing file's cables: give cables and cable", field="cable")
+        if (count := len(np.unique(measured.pulls_mm))) > MAX_ROD_PULLS:
+            raise InputError(f"{count:,} distinct pulls: the elastic rod is solved at each (about 25 ms, more with "
+                             f"--fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
+                             source=measured.source)
         return _compare_rod(robot, cables, cable, measured, register, fit, rod)
     model = _model_of(robot, routing, cables, cable)
     limit = max_pull(robot, routing)

@@ -98,3 +98,16 @@ def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
     assert "drawn: 12 of 300 pulls, 240 of 6,000 points (errors over all)" in text
     vectors = [line for ax in fig.axes for line in ax.get_lines() if line.get_color() == ERROR]
     assert vectors and {len(line.get_xdata()) for line in vectors} == {3 * 240}  # from, to, a break
+
+
+def test_the_rod_model_refuses_more_distinct_pulls_than_it_solves_in_reasonable_time(tmp_path, monkeypatch):
+    import cablebot.compare as compare_module
+
+    monkeypatch.setattr(compare_module, "MAX_ROD_PULLS", 2)
+    many_pulls(tmp_path / "m.csv", np.array([0.0, 2.0, 4.0]))
+    r = CliRunner().invoke(app, ["compare", "routings/paper_mixed.yaml", str(tmp_path / "m.csv"), "--model",
+                                 "mechanics", "-o", str(tmp_path / "out")])
+    assert r.exit_code == 2, r.stderr
+    assert r.stderr.strip() == (f"error: {tmp_path / 'm.csv'}: 3 distinct pulls: the elastic rod is solved at each "
+                                "(about 25 ms, more with --fit); at most 2 (the kinematic model takes any number)")
+    assert not (tmp_path / "out").exists()
