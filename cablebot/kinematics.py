@@ -136,6 +136,10 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
 MAX_SWEEP_BYTES = 4e9
 #: Pulls solved together in one batch: bounds memory (about 3 KiB a pull) and paces progress.
 CHUNK = 25_000
+#: Segment problems (distinct angles times pulls) solved together: a problem takes about 0.8 KB
+#: in the batch, so a routing with many distinct angles gets fewer pulls a batch (1,800 angles,
+#: 10,000 pulls: 14 GB in one batch). At most 9 angles, as the paper's robot, keep CHUNK pulls.
+PROBLEM_CHUNK = 9 * CHUNK
 
 
 def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions = DEFAULT_OPTIONS,
@@ -195,8 +199,9 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
     if any(b.end is not None and lowest < b.end for b in found):
         raise UnreachablePullError(float(pulls.max()), max_pull(robot, routing, options))
     parts = []
-    for start in range(0, len(pulls), CHUNK):
-        chunk = pulls[start:start + CHUNK]
+    per = max(1, min(CHUNK, PROBLEM_CHUNK // len(phi_u)))
+    for start in range(0, len(pulls), per):
+        chunk = pulls[start:start + per]
         x, objective, iterations = solve_on_branch(phi_u, la[first], 1.0 - chunk / total, robot.l0, robot.a,
                                                    options)
         parts.append((x, objective, iterations))

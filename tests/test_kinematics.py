@@ -323,3 +323,55 @@ def test_the_branches_of_a_routing_with_many_distinct_angles_are_traced_once():
     after = branches(routing.phi_rad, robot.l0, robot.a, DEFAULT_OPTIONS, 1.0)
     assert len(before[0].r) > 1  # traced by the first solve
     assert all(b.trace is c.trace for b, c in zip(before, after, strict=True))
+
+
+def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(monkeypatch):
+    # every distinct angle is one segment problem per pull: 1,800 angles and a 10,000-pull sweep
+    # chunk were 1.8e7 problems in one batch, about 14 GB; the batch is cut by problems now
+    import tracemalloc
+
+    from cablebot import kinematics
+
+    robot = Robot(L0=3000, n=1000, a=5, holes=3600)
+    routing = robot.routing([(k + 1) * 0.1 * (-1) ** k for k in range(1000)])
+    pulls = np.linspace(0, 5, 100)
+    whole = solve_pulls(robot, routing, pulls)  # 1e5 problems in one batch, the branches traced
+    monkeypatch.setattr(kinematics, "PROBLEM_CHUNK", 20_000)  # 20 pulls a batch
+    tracemalloc.start()
+    try:
+        parts = solve_pulls(robot, routing, pulls)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    out = sum(v.nbytes for v in (parts.points, parts.holes, parts.frames, parts.residuals, parts.objective,
+                                 parts.iterations))
+    assert peak < out + 35e6  # one batch of 1e5 problems took 85 MB besides the output
+    assert np.array_equal(parts.points, whole.points) and np.array_equal(parts.frames, whole.frames)
+    assert np.abs(parts.residuals).max() <= 1e-9
+
+
+def test_a_sweep_of_a_long_robot_is_solved_in_chunks_of_about_as_many_disks(tmp_path, monkeypatch):
+    # memory grows with disks times pulls: 10,000 pulls a chunk of a 10,000-segment robot were
+    # 22 GB (refused: "solve fewer pulls, or in parts", though the sweep was in parts)
+    from typer.testing import CliRunner
+
+    from cablebot import kinematics
+    from cablebot.cli import app
+
+    chunks = []
+
+    def recorded(robot, routing, pulls, *args, **kwargs):
+        chunks.append(len(pulls))
+        return solve_pulls(robot, routing, pulls, *args, **kwargs)
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(kinematics, "solve_pulls", recorded)
+    (tmp_path / "long.yaml").write_text("robot: {L0: 5000, n: 1000, a: 5, holes: 12}\nrouting: {phi: 0}\n")
+    r = CliRunner().invoke(app, ["sweep", "long.yaml", "--start", "0", "--stop", "10", "--num", "250", "-o", "sw"])
+    assert r.exit_code == 0, r.output
+    assert chunks == [99, 99, 52]  # SWEEP_CHUNK (10,000) pulls of 10 disks' worth: 99 pulls of 1,001 disks
+    profiles = np.genfromtxt(tmp_path / "sw" / "profiles.csv", delimiter=",", names=True)
+    assert len(profiles) == 250 * 1001
+    # straight routing: docs/model.md's arc, p_{k+1} = p_k + l0 (sin((k + 1/2) D), 0, cos((k + 1/2) D))
+    D = 2 * math.asin(10 / (2 * 1000 * 5))
+    assert profiles[-1]["x_mm"] == pytest.approx(5 * (1 - math.cos(1000 * D)) / (2 * math.sin(D / 2)), abs=1e-6)

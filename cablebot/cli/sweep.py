@@ -184,8 +184,11 @@ def _sweep_one(spec, pulls, tables):
     if len(reachable) == 0:
         raise UnreachablePullError(float(pulls[0]), limit)
     tips, deflection, bend, residual = [], [], [], 0.0
-    for first in range(0, len(reachable), SWEEP_CHUNK):
-        r = solve_pulls(spec.robot, spec.routing, reachable[first:first + SWEEP_CHUNK])
+    # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
+    # pulls a chunk (10,001 disks: 10 pulls, not 10,000 needing 22 GB and refused)
+    chunk = max(1, min(SWEEP_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
+    for first in range(0, len(reachable), chunk):
+        r = solve_pulls(spec.robot, spec.routing, reachable[first:first + chunk])
         tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg,
                    flags={"physical": r.physical})
         tips.append(r.points[:, -1])
