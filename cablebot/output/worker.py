@@ -4,6 +4,8 @@ Formatting numbers as text is most of a big sweep's time (bench/bench_sweep.py),
 nothing but the arrays, so a child process does it: the parent sends each chunk's arrays down a
 pipe (which blocks while the child is busy, so at most about one chunk waits: memory stays
 bounded) and the child writes the text to the file in order, reporting how many rows it wrote.
+While the child is still formatting, the parent formats the next chunk itself and sends the
+text, which the child writes in its turn: the two share the formatting.
 
 Stopping: the child ignores SIGINT and SIGTERM (they reach the whole process group); the parent,
 unwinding from Ctrl-C or SIGTERM, kills it. If the parent is killed (kill -9), the child gets
@@ -32,22 +34,24 @@ def _die_with_parent() -> None:
 
 
 def _read_exact(fd: int, size: int) -> bytes:
-    data = b""
-    while len(data) < size:
-        part = os.read(fd, size - len(data))
+    parts, got = [], 0
+    while got < size:  # pieces of a pipe's size: joined once (adding them up copies each time)
+        part = os.read(fd, size - got)
         if not part:
             return b""
-        data += part
-    return data
+        parts.append(part)
+        got += len(part)
+    return b"".join(parts)
 
 
 class RowWriter:
     """``send(count, args)``: the child calls ``format_rows(*args)`` and writes the text to
-    ``fd``; ``written()`` is the rows written so far; ``close()`` waits for the rest and raises
+    ``fd`` (``send_text``: text formatted by the caller, written in its turn); ``rows`` is the
+    rows written so far; ``close()`` waits for the rest and raises
     OutputError if the child could not write; ``kill()`` stops it at once."""
 
     def __init__(self, fd: int, format_rows, shown: str) -> None:
-        self.rows, self.shown = 0, shown
+        self.rows, self.shown, self._sent, self._formatting = 0, shown, 0, 0
         self._buffer, self._failed = b"", None
         jobs_r, self._jobs = os.pipe()
         self._reports, reports_w = os.pipe()
@@ -82,7 +86,33 @@ class RowWriter:
         OutputError
             The child stopped (see ``close``).
         """
+        self._send(count, args)
+        self._formatting = self._sent
+
+    def send_text(self, count: int, text: str) -> None:
+        """Hand the child one chunk of rows formatted here, to write after the chunks before it.
+
+        Parameters
+        ----------
+        count : int
+            Rows in the chunk.
+        text : str
+
+        Raises
+        ------
+        OutputError
+            The child stopped (see ``close``).
+        """
+        self._send(count, text.encode("utf-8"))
+
+    def busy(self) -> bool:
+        """Whether the child is still formatting rows sent to it with ``send``."""
+        self._collect()
+        return self.rows < self._formatting
+
+    def _send(self, count: int, args) -> None:
         data = pickle.dumps((count, args), protocol=pickle.HIGHEST_PROTOCOL)
+        self._sent += count
         try:
             os.write(self._jobs, struct.pack("<Q", len(data)))
             view = memoryview(data)
@@ -153,7 +183,7 @@ def _serve(jobs: int, reports: int, fd: int, format_rows) -> int:
         if not head:
             return 0
         count, args = pickle.loads(_read_exact(jobs, struct.unpack("<Q", head)[0]))
-        data = format_rows(*args).encode("utf-8")
+        data = args if isinstance(args, bytes) else format_rows(*args).encode("utf-8")
         try:
             view = memoryview(data)
             while view:
