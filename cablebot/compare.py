@@ -139,7 +139,8 @@ class Comparison:
 
     def drawn(self, pulls: int = DRAWN_PULLS, points: int = DRAWN_POINTS) -> tuple[np.ndarray, np.ndarray, str]:
         """What the compare figure draws of many pulls and points: the pulls evenly spread, and
-        every k-th of the points at those pulls.
+        at most ``points`` of their points, an even share of every disk's (a plain stride over the
+        rows can fall on one disk: files list each pull's disks in turn).
 
         Parameters
         ----------
@@ -158,7 +159,13 @@ class Comparison:
         distinct = np.unique(self.pulls_mm)
         chosen = evenly(len(distinct), pulls)
         rows = np.flatnonzero(np.isin(np.searchsorted(distinct, self.pulls_mm), chosen))
-        rows = rows[::max(1, -(-len(rows) // points))]
+        if len(rows) > points:  # the same share of every disk's rows, evenly spread in each
+            disks = self.disks[rows]
+            share = points / len(rows)
+            rows = np.concatenate([part[evenly(len(part), max(1, int(share * len(part))))]
+                                   for part in (rows[disks == d] for d in np.unique(disks))])
+            rows = np.sort(rows)
+            rows = rows[evenly(len(rows), points)]  # more disks than points: one row of some of them
         if len(rows) == len(self.errors):
             return chosen, rows, ""
         return chosen, rows, (f"drawn: {len(chosen):,} of {len(distinct):,} pulls, {len(rows):,} of "

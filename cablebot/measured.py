@@ -22,8 +22,9 @@ TARGET = ("disk", "x_mm", "y_mm", "z_mm")
 #: Columns cablebot's own tables carry that the readers accept and do not read (a ``solve -o``
 #: profile, a sweep's profiles.csv): the disk normal and the rod model's cable tension.
 NOT_READ = ("normal_x", "normal_y", "normal_z", "tension_N", "tension_EI_per_mm2")
-#: In a target profile, every cable's holes and tension, as ``solve -o`` writes them for cables of
-#: any name (a measured file's holes are the pulled cable's, cable_x_mm..., so it takes no others).
+#: Every cable's holes and tension, as ``solve -o`` and ``sweep`` write them for cables of any
+#: name (several cables; the rod with friction or a tension writes ``cable_tension_...``):
+#: accepted in a measured or target file, not read (a measured file's holes are cable_x_mm...).
 NAMED = re.compile(r"(?P<name>.+)_(?:[xyz]_mm|tension_N|tension_EI_per_mm2)")
 #: Largest coordinate or pull accepted, mm (1,000 km). Beyond it squared distances in the
 #: registration and the errors overflow or lose every digit a robot needs (a double holds about
@@ -127,14 +128,16 @@ def _lines(text: str, source: str):
         yield line
 
 
-def _check_names(header: list[str], read: tuple[str, ...], source: str, cables: bool) -> None:
+def _check_names(header: list[str], read: tuple[str, ...], source: str) -> None:
     """Refuse a column with no name or one the reader does not know (a misspelled column would
     otherwise be left out without a word), suggesting the nearest known name. Known: ``read``,
-    NOT_READ and, with ``cables``, every cable's three hole columns and its tension (NAMED)."""
+    NOT_READ, and every cable's three hole columns and its tension (NAMED)."""
     for k, name in enumerate(header, start=1):
         if not name:
             raise InputError(f"column {k} has no name (a comma at the end of the header?)", source=source, line=1)
-    triples = {m["name"] for h in header if (m := NAMED.fullmatch(h)) and h.endswith("_x_mm")} if cables else set()
+    triples = {m["name"] for h in header if (m := NAMED.fullmatch(h)) and h.endswith("_x_mm")}
+    # a triple named like the measured holes' own (cabel_x_mm...) is those misspelled, not a cable
+    triples = {t for t in triples if t == "cable" or not difflib.get_close_matches(t, ["cable"], cutoff=0.75)}
     for name in header:
         m = NAMED.fullmatch(name)
         if name in read or name in NOT_READ or (m and m["name"] in triples
@@ -146,7 +149,7 @@ def _check_names(header: list[str], read: tuple[str, ...], source: str, cables: 
 
 
 def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
-               what: str = "the header needs", cables: bool = False) -> tuple[np.ndarray, np.ndarray, list[str]]:
+               what: str = "the header needs") -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
     group (all or none), in any order, and no other columns but those _check_names knows
     (accepted, not read).
@@ -167,7 +170,7 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
         raise InputError(f"not a CSV table ({e})", source=source, line=1) from None
     if not any(header):
         raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
-    _check_names(header, (*columns, *optional), source, cables)
+    _check_names(header, (*columns, *optional), source)
     repeated = sorted({h for h in header if h and header.count(h) > 1})
     if repeated:
         raise InputError(f"column {repeated[0]} is given twice: which one is meant?", source=source, line=1)
@@ -262,7 +265,7 @@ def load_target_profile(path: str | Path, n: int) -> np.ndarray:
         missing.
     """
     source = str(path)
-    table, lines, _ = _read_table(path, TARGET, what="a target profile has", cables=True)
+    table, lines, _ = _read_table(path, TARGET, what="a target profile has")
     points: dict[int, np.ndarray] = {}
     for row, line in zip(table, lines.tolist(), strict=True):
         disk = row[0]

@@ -121,8 +121,8 @@ BROKEN = [
     ("pull_mm,disk,x_mm,y_mm,z_mm,foo\n0,9,0,0,180,1\n",
      ":1: unknown column 'foo' (the columns read: pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,"),
     ("pull_mm,disk,x_mm,y_mm,z_mm,\n0,9,0,0,180,\n", ":1: column 6 has no name (a comma at the end of the header?)"),
-    # another cable's holes: a measured file's holes are the pulled cable's
-    ("pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm,B_z_mm\n0,9,0,0,180,8,0,180\n", ":1: unknown column 'B_x_mm'"),
+    # another cable's holes are accepted (not read) as a whole triple only
+    ("pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm\n0,9,0,0,180,8,0\n", ":1: unknown column 'B_x_mm'"),
 ]
 
 
@@ -245,3 +245,20 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
     two.write_text("\n".join([lines[0].replace("B_y_mm", "B_yy_mm"), *lines[1:]]) + "\n")
     with pytest.raises(InputError, match=r"two\.csv:1: unknown column 'B_x_mm'"):  # B's triple is incomplete
         load_target_profile(two, 9)
+
+
+@pytest.mark.parametrize("make", [
+    # several cables: every cable's holes (A_x_mm...), the pulled cable's compared as the backbone
+    ["sweep", "routings/two_cables.yaml", "--cable", "B", "-d", "A=4", "--start", "0", "--stop", "6", "--step", "3"],
+    # the rod with friction writes the cable's tension as cable_tension_EI_per_mm2
+    ["sweep", "routings/paper_mixed.yaml", "--model", "mechanics", "--start", "0", "--stop", "6", "--num", "3",
+     "--friction", "0.2"],
+    ["sweep", "routings/two_section.yaml", "--cable", "s2b", "--model", "mechanics", "--start", "0", "--stop", "2",
+     "--num", "2"],
+])
+def test_the_profiles_cablebot_writes_are_measured_files_it_reads(tmp_path, make):
+    # the column check (G12) refused these at first (A_x_mm, cable_tension_EI_per_mm2 unknown)
+    r = CliRunner().invoke(app, [*make, "-o", str(tmp_path / "s"), "-q"])
+    assert r.exit_code == 0, r.output
+    measured = load_measured(tmp_path / "s" / "profiles.csv")
+    assert len(measured.pulls_mm) > 0

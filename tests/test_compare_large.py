@@ -72,7 +72,9 @@ def test_the_figure_and_the_table_show_some_pulls_and_say_so(tmp_path):
     chosen, rows, note = report.nominal.drawn(pulls=12, points=100)
     assert len(chosen) == 12 and chosen[0] == 0 and chosen[-1] == 299
     assert set(np.searchsorted(pulls, report.nominal.pulls_mm[rows])) <= set(chosen.tolist())
-    assert 50 <= len(rows) <= 100 and note == "drawn: 12 of 300 pulls, 80 of 6,000 points (errors over all)"
+    assert 50 <= len(rows) <= 100 and note == f"drawn: 12 of 300 pulls, {len(rows)} of 6,000 points (errors over all)"
+    # every disk's points among them (a stride over rows listed disk by disk fell on one disk)
+    assert set(report.nominal.disks[rows].tolist()) == set(report.nominal.disks.tolist())
     assert report.nominal.drawn(pulls=300, points=6000)[2] == ""
     assert evenly(3, 12).tolist() == [0, 1, 2] and evenly(100, 3).tolist() == [0, 50, 99]
     (tmp_path / "r.yaml").write_text(YAML)
@@ -95,9 +97,10 @@ def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
     report = compare(ROBOT, ROUTING, load_measured(tmp_path / "m.csv"))
     fig = compare_figure(report, "many pulls", tmp_path / "c.png")
     text = " ".join(" ".join(t.get_text() for t in fig.findobj(Text)).split())
-    assert "drawn: 12 of 300 pulls, 240 of 6,000 points (errors over all)" in text
+    drawn = len(report.nominal.drawn()[1])
+    assert f"drawn: 12 of 300 pulls, {drawn} of 6,000 points (errors over all)" in text
     vectors = [line for ax in fig.axes for line in ax.get_lines() if line.get_color() == ERROR]
-    assert vectors and {len(line.get_xdata()) for line in vectors} == {3 * 240}  # from, to, a break
+    assert vectors and {len(line.get_xdata()) for line in vectors} == {3 * drawn}  # from, to, a break
 
 
 def test_the_rod_model_refuses_more_distinct_pulls_than_it_solves_in_reasonable_time(tmp_path, monkeypatch):
@@ -111,3 +114,17 @@ def test_the_rod_model_refuses_more_distinct_pulls_than_it_solves_in_reasonable_
     assert r.stderr.strip() == (f"error: {tmp_path / 'm.csv'}: 3 distinct pulls: the elastic rod is solved at each "
                                 "(about 25 ms, more with --fit); at most 2 (the kinematic model takes any number)")
     assert not (tmp_path / "out").exists()
+
+
+def test_the_drawn_points_spread_over_the_disks_in_files_listed_disk_by_disk(tmp_path):
+    # repeated trials, each a pull's ten disks in turn: every 10th row is one disk (hostile check)
+    pulls = np.repeat(np.linspace(1, 12, 12), 50)
+    sweep = solve_pulls(ROBOT, ROUTING, pulls)
+    table = np.column_stack([np.repeat(pulls, 10), np.tile(np.arange(10), len(pulls)), sweep.points.reshape(-1, 3)])
+    (tmp_path / "t.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "\n".join(
+        f"{r[0]!r},{int(r[1])},{r[2]!r},{r[3]!r},{r[4]!r}" for r in table.tolist()) + "\n")
+    report = compare(ROBOT, ROUTING, load_measured(tmp_path / "t.csv"))
+    _, rows, note = report.nominal.drawn(points=600)
+    assert len(rows) <= 600 and note
+    counts = np.bincount(report.nominal.disks[rows], minlength=10)
+    assert counts.min() >= 0.5 * counts.max()
