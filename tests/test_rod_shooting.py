@@ -128,10 +128,15 @@ def test_held_pulls_the_inextensible_backbone_cannot_give_are_a_conflict():
     # would have to shorten; no shape exists (hostile G17: it was the solver's "no equilibrium", exit 1)
     twelve = tuple(cable(f"c{i}", i) for i in range(12))
     with pytest.raises(ConflictingPullsError, match=r"held cables c0 \(1 mm\), c4 \(1 mm\) and c8 \(1 mm\) cannot take "
-                                                    r"these lengths together.*shorten the inextensible backbone"):
+                                                    r"these lengths together.*no bend of the inextensible backbone"):
         solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c4": 1.0, "c8": 1.0})
     with pytest.raises(ConflictingPullsError, match=r"c0 \(1 mm\) and c6 \(2 mm\) cannot take"):
         solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c6": 2.0})
+    # with a third held cable or a load the lock was found by no solve (exit 1): the first-order test
+    with pytest.raises(ConflictingPullsError, match=r"c0 \(3 mm\), c3 \(2 mm\) and c6 \(0 mm\) cannot take"):
+        solve_rod_cables(ROBOT, twelve, {"c0": 3.0, "c3": 2.0, "c6": 0.0})
+    with pytest.raises(ConflictingPullsError, match=r"c0 \(3 mm\), c4 \(3 mm\) and c8 \(0 mm\) cannot take"):
+        solve_rod_cables(ROBOT, twelve, {"c0": 3.0, "c4": 3.0, "c8": 0.0}, loads=Loads(tip_force_N=(0, 0.05, 0)))
     # two of the three, or one pulled and one held at zero beside it, are shapes
     assert solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c4": 1.0}).cables["c0"].tension > 0
     assert solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c1": 0.0}).cables["c0"].tension > 0

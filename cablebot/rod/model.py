@@ -219,9 +219,10 @@ class RodModel:
         """After a path from the straight robot found no equilibrium: refuse held pulls that its
         cables' lengths cannot take together to first order.
 
-        Near the straight robot the pulled held cables' length gradients can be dependent (three
-        straight cables 120 degrees apart: pulling all of them would shorten the inextensible
-        backbone); the pulls are then outside what their lengths can do together.
+        Near the straight robot the held cables' length gradients can be dependent (three straight
+        cables 120 degrees apart: pulling all of them would shorten the inextensible backbone; two
+        opposite ones, one pulled and one held at 0, which would have to lengthen); the pulls are
+        then outside what their lengths can do together.
 
         Parameters
         ----------
@@ -232,8 +233,8 @@ class RodModel:
         ConflictingPullsError
             The pulls are not in the range of the cables' first-order length changes.
         """
-        pulled = problem.held & (problem.pulls > 0)
-        if pulled.sum() < 2:
+        pulled = problem.held  # a cable held at 0 counts: it cannot lengthen
+        if pulled.sum() < 2 or not np.any(problem.pulls[pulled] > 0):
             return
         grads = self.grid.unit_loads(self.grid.straight)[1][pulled].reshape(int(pulled.sum()), -1)
         scaled = grads / np.sqrt(self.grid.k_diag)  # the length changes of K^-1/2-sized bends
@@ -245,8 +246,8 @@ class RodModel:
         held = [f"{self.names[j]} ({problem.pulls[j]:g} mm)" for j in np.flatnonzero(pulled)]
         raise ConflictingPullsError(
             f"the held cables {', '.join(held[:-1])} and {held[-1]} cannot take these lengths together: from the "
-            "straight robot their lengths change only together (pulling all of them would shorten the "
-            "inextensible backbone); leave one of them free, or pull it with a tension")
+            "straight robot no bend of the inextensible backbone changes their lengths by these pulls (their "
+            "length changes are tied to each other); leave one of them free, or pull it with a tension")
 
     def check_unlocked(self, state: State, problem: Problem) -> None:
         """Refuse a state where the taut held cables lock the robot.
