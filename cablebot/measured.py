@@ -143,7 +143,7 @@ def _check_names(header: list[str], read: tuple[str, ...], source: str) -> None:
         if name in read or name in NOT_READ or (m and m["name"] in triples
                                                 and all(f"{m['name']}_{a}_mm" in header for a in "xyz")):
             continue
-        close = difflib.get_close_matches(name, [*read, *NOT_READ], n=1)
+        close = difflib.get_close_matches(name.lower(), [*read, *NOT_READ], n=1)  # X_mm: x_mm
         hint = f"; did you mean {close[0]!r}?" if close else f" (the columns read: {','.join(read)})"
         raise InputError(f"unknown column {name!r}{hint}", source=source, line=1)
 

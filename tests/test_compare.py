@@ -118,6 +118,7 @@ BROKEN = [
     ("pull_mm,disk,x_mm,y_mm,z_mm,cabel_x_mm,cabel_y_mm,cabel_z_mm\n0,9,0,0,180,8,0,180\n",
      ":1: unknown column 'cabel_x_mm'; did you mean 'cable_x_mm'?"),
     ("pull_mm,disk,x_mm,y_mm,Z_mm\n0,9,0,0,180\n", ":1: unknown column 'Z_mm'; did you mean 'z_mm'?"),
+    ("pull_mm,disk,X_mm,y_mm,z_mm\n0,9,0,0,180\n", ":1: unknown column 'X_mm'; did you mean 'x_mm'?"),
     ("pull_mm,disk,x_mm,y_mm,z_mm,foo\n0,9,0,0,180,1\n",
      ":1: unknown column 'foo' (the columns read: pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,"),
     ("pull_mm,disk,x_mm,y_mm,z_mm,\n0,9,0,0,180,\n", ":1: column 6 has no name (a comma at the end of the header?)"),
