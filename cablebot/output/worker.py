@@ -106,7 +106,12 @@ class RowWriter:
         self._send(count, text.encode("utf-8"))
 
     def busy(self) -> bool:
-        """Whether the child is still formatting rows sent to it with ``send``."""
+        """Whether the child is still formatting rows sent to it with ``send``.
+
+        Returns
+        -------
+        bool
+        """
         self._collect()
         return self.rows < self._formatting
 
