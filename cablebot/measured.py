@@ -57,6 +57,8 @@ class Measured:
     points: np.ndarray
     cable: np.ndarray | None
     lines: np.ndarray
+    #: columns of the file not read: like no known name (a frame number, a time), so not a misspelling
+    ignored: tuple[str, ...] = ()
 
     def check_disks(self, n: int) -> None:
         """Check that every disk index is one of the robot's, 0..n.
@@ -128,28 +130,41 @@ def _lines(text: str, source: str):
         yield line
 
 
-def _check_names(header: list[str], read: tuple[str, ...], source: str) -> None:
-    """Refuse a column with no name or one the reader does not know (a misspelled column would
-    otherwise be left out without a word), suggesting the nearest known name. Known: ``read``,
-    NOT_READ, and every cable's three hole columns and its tension (NAMED)."""
+def _check_names(header: list[str], read: tuple[str, ...], source: str, strict: bool) -> list[str]:
+    """Refuse a column with no name or one like a known name (a misspelled column would otherwise
+    be left out without a word), suggesting that name; with ``strict``, any column the reader does
+    not know. Known: ``read``, NOT_READ, and every cable's three hole columns and its tension
+    (NAMED). Returns the other unknown columns (not ``strict``), which are not read."""
     for k, name in enumerate(header, start=1):
         if not name:
             raise InputError(f"column {k} has no name (a comma at the end of the header?)", source=source, line=1)
     triples = {m["name"] for h in header if (m := NAMED.fullmatch(h)) and h.endswith("_x_mm")}
     # a triple named like the measured holes' own (cabel_x_mm...) is those misspelled, not a cable
     triples = {t for t in triples if t == "cable" or not difflib.get_close_matches(t, ["cable"], cutoff=0.75)}
+    ignored = []
     for name in header:
         m = NAMED.fullmatch(name)
         if name in read or name in NOT_READ or (m and m["name"] in triples
                                                 and all(f"{m['name']}_{a}_mm" in header for a in "xyz")):
             continue
         close = difflib.get_close_matches(name.lower(), [*read, *NOT_READ], n=1)  # X_mm: x_mm
-        hint = f"; did you mean {close[0]!r}?" if close else f" (the columns read: {','.join(read)})"
-        raise InputError(f"unknown column {name!r}{hint}", source=source, line=1)
+        if m and name.endswith(("_x_mm", "_y_mm", "_z_mm")) and m["name"] != "cable" \
+                and not difflib.get_close_matches(m["name"], ["cable"], cutoff=0.75):  # a triple not whole
+            holes = ", ".join(f"{m['name']}_{a}_mm" for a in "xyz")
+            raise InputError(f"unknown column {name!r} (a cable's holes are three columns: {holes})", source=source,
+                             line=1)
+        if m and not close:  # a triple named like the measured holes' (cabel_x_mm), a lone tension
+            close = difflib.get_close_matches(name.lower(), list(CABLE), n=1)
+        if strict or close or m:
+            hint = f"; did you mean {close[0]!r}?" if close else f" (the columns read: {','.join(read)})"
+            raise InputError(f"unknown column {name!r}{hint}", source=source, line=1)
+        ignored.append(name)
+    return ignored
 
 
 def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
-               what: str = "the header needs") -> tuple[np.ndarray, np.ndarray, list[str]]:
+               what: str = "the header needs", strict: bool = True
+               ) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
     """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
     group (all or none), in any order, and no other columns but those _check_names knows
     (accepted, not read).
@@ -170,7 +185,7 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
         raise InputError(f"not a CSV table ({e})", source=source, line=1) from None
     if not any(header):
         raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
-    _check_names(header, (*columns, *optional), source)
+    ignored = _check_names(header, (*columns, *optional), source, strict)
     repeated = sorted({h for h in header if h and header.count(h) > 1})
     if repeated:
         raise InputError(f"column {repeated[0]} is given twice: which one is meant?", source=source, line=1)
@@ -199,7 +214,7 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
     except csv.Error as e:
         raise InputError(f"not a CSV table ({e})", source=source, line=line) from None
     table = np.frombuffer(values, dtype=float).reshape(len(lines), len(names)).copy()
-    return table, np.frombuffer(lines, dtype=np.int64).astype(int), names
+    return table, np.frombuffer(lines, dtype=np.int64).astype(int), names, ignored
 
 
 def _whole(value: float, source: str, line: int, field: str, what: str) -> int:
@@ -228,7 +243,7 @@ def load_measured(path: str | Path) -> Measured:
         number, a negative pull, a disk that is not a whole number, no rows or more than MAX_ROWS.
     """
     source = str(path)
-    table, lines, names = _read_table(path, REQUIRED, CABLE)
+    table, lines, names, ignored = _read_table(path, REQUIRED, CABLE, strict=False)
     if not len(table):
         raise InputError("no measurements (only a header)", source=source, line=1)
     bad = np.flatnonzero((table[:, 0] < 0) | (table[:, 1] != np.floor(table[:, 1])))
@@ -240,7 +255,7 @@ def load_measured(path: str | Path) -> Measured:
         _whole(disk, source, line, "disk", "a disk index")
     disks = table[:, 1].astype(int)
     return Measured(source=source, pulls_mm=table[:, 0], disks=disks, points=table[:, 2:5],
-                    cable=table[:, 5:8] if len(names) > 5 else None, lines=lines)
+                    cable=table[:, 5:8] if len(names) > 5 else None, lines=lines, ignored=tuple(ignored))
 
 
 def load_target_profile(path: str | Path, n: int) -> np.ndarray:
@@ -265,7 +280,7 @@ def load_target_profile(path: str | Path, n: int) -> np.ndarray:
         missing.
     """
     source = str(path)
-    table, lines, _ = _read_table(path, TARGET, what="a target profile has")
+    table, lines, _, _ = _read_table(path, TARGET, what="a target profile has")
     points: dict[int, np.ndarray] = {}
     for row, line in zip(table, lines.tolist(), strict=True):
         disk = row[0]

@@ -119,11 +119,10 @@ BROKEN = [
      ":1: unknown column 'cabel_x_mm'; did you mean 'cable_x_mm'?"),
     ("pull_mm,disk,x_mm,y_mm,Z_mm\n0,9,0,0,180\n", ":1: unknown column 'Z_mm'; did you mean 'z_mm'?"),
     ("pull_mm,disk,X_mm,y_mm,z_mm\n0,9,0,0,180\n", ":1: unknown column 'X_mm'; did you mean 'x_mm'?"),
-    ("pull_mm,disk,x_mm,y_mm,z_mm,foo\n0,9,0,0,180,1\n",
-     ":1: unknown column 'foo' (the columns read: pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,"),
     ("pull_mm,disk,x_mm,y_mm,z_mm,\n0,9,0,0,180,\n", ":1: column 6 has no name (a comma at the end of the header?)"),
     # another cable's holes are accepted (not read) as a whole triple only
-    ("pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm\n0,9,0,0,180,8,0\n", ":1: unknown column 'B_x_mm'"),
+    ("pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm\n0,9,0,0,180,8,0\n",
+     ":1: unknown column 'B_x_mm' (a cable's holes are three columns: B_x_mm, B_y_mm, B_z_mm)"),
 ]
 
 
@@ -263,3 +262,15 @@ def test_the_profiles_cablebot_writes_are_measured_files_it_reads(tmp_path, make
     assert r.exit_code == 0, r.output
     measured = load_measured(tmp_path / "s" / "profiles.csv")
     assert len(measured.pulls_mm) > 0
+
+
+def test_columns_like_no_known_name_are_not_read_and_said(tmp_path):
+    # a camera's frame number and time: not misspellings, so read past with a warning, not refused
+    (tmp_path / "m.csv").write_text("frame,pull_mm,disk,x_mm,y_mm,z_mm,time_s\n1,0,9,0,0,180,0.5\n")
+    measured = load_measured(tmp_path / "m.csv")
+    assert measured.ignored == ("frame", "time_s") and measured.points.tolist() == [[0, 0, 180]]
+    (tmp_path / "r.yaml").write_text(YAML)
+    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "-o",
+                                 str(tmp_path / "out")])
+    assert r.exit_code == 0, r.stderr
+    assert f"warning: {tmp_path / 'm.csv'}:1: columns not read: frame, time_s" in " ".join(r.stderr.split())

@@ -122,6 +122,9 @@ def compare(
                                            (size, dpi, view, no_disks))
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
+    if measured.ignored:
+        err.print(f"warning: {measured_file}:1: column{'s' if len(measured.ignored) > 1 else ''} not read: "
+                  f"{', '.join(measured.ignored)}", markup=False)
     report = run_compare(spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables,
                          cable=chosen.name, rod=rod)
     columns, table, kinds = comparison_rows(report)
