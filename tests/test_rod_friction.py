@@ -258,3 +258,18 @@ def test_contrast_refuses_a_file_with_friction_and_plot_draws_the_loading_branch
     assert not (tmp_path / "c").exists()
     r = run("plot", routing, "--model", "mechanics", "-d", "5", "-o", tmp_path / "p.png")
     assert r.exit_code == 0 and (tmp_path / "p.png").exists()
+
+
+def test_a_sweep_on_the_unloading_branch_is_the_unloading_solve(tmp_path):
+    # sweep --unloading without --back solved the loading branch and labelled it unloading
+    run = CliRunner().invoke
+    args = ["routings/paper_mixed.yaml", "--model", "mechanics", "--friction", "0.2", "--unloading", "-q"]
+    swept = run(app, ["sweep", *args, "--start", "4", "--stop", "5", "--num", "2", "-o", str(tmp_path / "s")])
+    assert swept.exit_code == 0, swept.stderr
+    r = run(app, ["solve", *args, "-d", "5", "--json"])
+    assert r.exit_code == 0, r.stderr
+    tip = np.loadtxt(tmp_path / "s" / "tip.csv", delimiter=",", skiprows=1, usecols=(1, 2, 3))[-1]
+    loading = run(app, ["solve", *args[:-2], "-q", "-d", "5", "--json"])
+    expected = json.loads(r.stdout)["tip_mm"]
+    assert np.abs(tip - expected).max() < 1e-9
+    assert np.abs(tip - json.loads(loading.stdout)["tip_mm"]).max() > 0.1  # the branches differ here

@@ -226,7 +226,8 @@ def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=No
         The rod did not converge.
     """
     check_elements(elements, spec.robot)
-    if branches is None and not any(uses_general_rod(spec, tensions) for _, tensions in inputs):
+    one_way = branches is None or all(b == "loading" for b in branches)
+    if one_way and not any(uses_general_rod(spec, tensions) for _, tensions in inputs):
         from ..mechanics import solve_rod_pulls
 
         name = spec.cables[0].name
@@ -283,8 +284,7 @@ def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elem
     if back:
         pulls, branches = np.concatenate([pulls, pulls[::-1]]), ["loading"] * len(pulls) + ["unloading"] * len(pulls)
     with progress("solving", len(pulls)) as advance:
-        rods = rod_shapes(spec, [(held | {cable: float(p)}, tensions) for p in pulls], elements, advance,
-                          branches if back else None)
+        rods = rod_shapes(spec, [(held | {cable: float(p)}, tensions) for p in pulls], elements, advance, branches)
     unit = tension_column(rods[0].tension_unit)
     names = [c.name for c in spec.cables]
     extra = ({f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
