@@ -130,6 +130,11 @@ def _lines(text: str, source: str):
         yield line
 
 
+def _like_cable(name: str) -> bool:
+    """A cable name like ``cable`` but not it (cabel, cables): the measured holes' columns misspelled."""
+    return name != "cable" and bool(difflib.get_close_matches(name, ["cable"], cutoff=0.75))
+
+
 def _check_names(header: list[str], read: tuple[str, ...], source: str, strict: bool) -> list[str]:
     """Refuse a column with no name or one like a known name (a misspelled column would otherwise
     be left out without a word), suggesting that name; with ``strict``, any column the reader does
@@ -138,21 +143,18 @@ def _check_names(header: list[str], read: tuple[str, ...], source: str, strict: 
     for k, name in enumerate(header, start=1):
         if not name:
             raise InputError(f"column {k} has no name (a comma at the end of the header?)", source=source, line=1)
-    triples = {m["name"] for h in header if (m := NAMED.fullmatch(h)) and h.endswith("_x_mm")}
-    # a triple named like the measured holes' own (cabel_x_mm...) is those misspelled, not a cable
-    triples = {t for t in triples if t == "cable" or not difflib.get_close_matches(t, ["cable"], cutoff=0.75)}
+    named = {m["name"] for h in header if (m := NAMED.fullmatch(h))}
+    whole = {t for t in named if not _like_cable(t) and all(f"{t}_{a}_mm" in header for a in "xyz")}
     ignored = []
     for name in header:
         m = NAMED.fullmatch(name)
-        if name in read or name in NOT_READ or (m and m["name"] in triples
-                                                and all(f"{m['name']}_{a}_mm" in header for a in "xyz")):
+        if name in read or name in NOT_READ or (m and m["name"] in whole):
             continue
-        close = difflib.get_close_matches(name.lower(), [*read, *NOT_READ], n=1)  # X_mm: x_mm
-        if m and name.endswith(("_x_mm", "_y_mm", "_z_mm")) and m["name"] != "cable" \
-                and not difflib.get_close_matches(m["name"], ["cable"], cutoff=0.75):  # a triple not whole
-            holes = ", ".join(f"{m['name']}_{a}_mm" for a in "xyz")
+        if m and name.endswith(("_x_mm", "_y_mm", "_z_mm")) and m["name"] != "cable" and not _like_cable(m["name"]):
+            holes = ", ".join(f"{m['name']}_{a}_mm" for a in "xyz")  # another cable's triple, not whole
             raise InputError(f"unknown column {name!r} (a cable's holes are three columns: {holes})", source=source,
                              line=1)
+        close = difflib.get_close_matches(name.lower(), [*read, *NOT_READ], n=1)  # X_mm: x_mm
         if m and not close:  # a triple named like the measured holes' (cabel_x_mm), a lone tension
             close = difflib.get_close_matches(name.lower(), list(CABLE), n=1)
         if strict or close or m:

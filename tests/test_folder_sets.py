@@ -153,16 +153,7 @@ def test_an_error_while_building_leaves_the_old_set(tmp_path):
 
 
 def cli(work, *args):
-    from typer.testing import CliRunner
-
-    from cablebot.cli import app
-
-    cwd = os.getcwd()
-    os.chdir(work)
-    try:
-        r = CliRunner().invoke(app, [str(a) for a in args])
-    finally:
-        os.chdir(cwd)
+    r = run_code(work, *args)
     assert r.exit_code == 0, r.output
     return r
 

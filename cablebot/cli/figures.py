@@ -190,14 +190,10 @@ def refuse_unused(**needs: str | None) -> None:
     InputError
         The first option given whose use is not asked for (field ``option --NAME``).
     """
-    try:  # Typer 0.2x ships its own copy of Click
-        from typer._click.core import ParameterSource
-        from typer._click.globals import get_current_context
-    except ImportError:  # pragma: no cover - older Typer uses Click itself
-        from click.core import ParameterSource  # type: ignore[no-redef, import-not-found, unused-ignore]
-        from click.globals import get_current_context  # type: ignore[no-redef, import-not-found, unused-ignore]
+    from .group import click  # Typer's own copy of Click, or Click
 
-    ctx = get_current_context(silent=True)
+    ParameterSource = click.core.ParameterSource
+    ctx = click.globals.get_current_context(silent=True)
     for name, needed in needs.items():
         if needed is not None and ctx is not None and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
             option = "--" + name.replace("_", "-")

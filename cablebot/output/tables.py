@@ -337,12 +337,12 @@ class SweepTables:
             if self._writer is None:
                 self.profiles_file.write(_profiles_text(*args))
                 self._advance(self.rows + len(args[0]))
-            elif self._writer.busy():  # the child is still on earlier rows: format these here meanwhile
+                continue
+            if self._writer.busy():  # the child is still on earlier rows: format these here meanwhile
                 self._writer.send_text(len(args[0]), _profiles_text(*args))
-                self._advance(self._writer.rows)
             else:
                 self._writer.send(len(args[0]), args)
-                self._advance(self._writer.rows)
+            self._advance(self._writer.rows)
 
 
 def number_text(value: float) -> str:

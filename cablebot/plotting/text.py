@@ -125,10 +125,6 @@ def wrap(text: str, size_pt: float, width_in: float) -> str:
     return "\n".join(wrap_lines(text, size_pt, width_in))
 
 
-#: Units a figure shows lengths in, (mm per unit, name), largest first.
-_UNITS = ((1e6, "km"), (1e3, "m"), (1.0, "mm"), (1e-3, "\u00b5m"), (1e-6, "nm"))
-
-
 def length_unit(span_mm: float) -> tuple[float, str]:
     """The unit for lengths spanning ``span_mm``: mm from 1 mm to 10 m, else m or km, µm or nm,
     so that no tick label has more than four digits before its point (or starts "0.000").

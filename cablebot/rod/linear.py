@@ -12,9 +12,10 @@ import numpy as np
 def _inverse(blocks):
     """The inverses of square blocks (n, k, k), by their 2 x 2 partition: half the size twice and
     a few products cost less than one LAPACK inverse of the whole (numpy's batched inverses of
-    small matrices are bound by overheads, not arithmetic). The first half's inverse and its Schur
-    complement's exist for the rod's segment blocks, dominated by the elastic stiffness; where
-    either does not (a singular principal block), numpy's inverse of the whole."""
+    small matrices are bound by overheads, not arithmetic). Without pivoting between the halves:
+    the rod's segment blocks are dominated by the elastic stiffness (condition number about 1.4 on
+    the paper's robot at 10 mm), and an inaccurate inverse would only slow Newton, whose residual
+    decides convergence. Where a half is singular, numpy's inverse of the whole."""
     k = blocks.shape[1] // 2
     if k < 8:
         return np.linalg.inv(blocks)
