@@ -20,6 +20,9 @@ def main() -> None:
     SystemExit
         Always: the command's exit code, 130 after Ctrl-C, 143 after SIGTERM.
     """
+    import gc
+
+    gc.disable()  # until the modules are imported (see _imported)
     try:
         # signal's C part: the module itself imports enum first (a few ms)
         import _signal  # type: ignore[import-not-found, unused-ignore]
@@ -32,6 +35,7 @@ def main() -> None:
         guard()  # stdout that cannot be written: one error line; stderr that cannot: silence
         from .cli import main as run
 
+        _imported()
         run()
     except KeyboardInterrupt as e:  # errors.Terminated (SIGTERM) is one too
         _stop(e)
@@ -41,7 +45,39 @@ def main() -> None:
         _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
         _signal.signal(_signal.SIGTERM, _signal.SIG_DFL)
         _finish(e)
+        _quick_exit()
         raise
+
+
+def _imported() -> None:
+    """Start-up is over: collect garbage as usual from here on.
+
+    Importing numpy, Typer and the commands makes about 25,000 objects that live until the
+    process ends; the collector's passes over them while they are made (every 700 new objects)
+    find almost nothing and cost about 5 ms, so it is off until then. They are then frozen
+    (``gc.freeze``: left out of every later pass, as they would survive each one) and the
+    collector is on again for the command. The few reference cycles the imports leave behind
+    (a few hundred objects) are never collected: they are freed with the process.
+    """
+    import gc
+
+    gc.freeze()
+    gc.enable()
+
+
+def _quick_exit() -> None:
+    """Leave every object alive now out of the garbage collector's passes at shutdown.
+
+    The interpreter's shutdown runs several full collections over everything still alive: with
+    numpy, Typer and cablebot's modules loaded (about 28,000 objects) they take about 20 ms, as
+    long as a solve's own work. Freezing them (``gc.freeze``) skips those passes; the shutdown
+    is otherwise the same: atexit handlers run, threads are joined, streams flushed, and every
+    object is still freed by its reference count. What is no longer collected is only a
+    reference cycle still alive at exit, whose finalizers Python never promises to run.
+    """
+    import gc
+
+    gc.freeze()
 
 
 def _finish(exit: SystemExit) -> None:

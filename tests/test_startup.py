@@ -17,10 +17,12 @@ MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 3
 
 
 def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
+    # nor numpy.ma (np.unique and np.setdiff1d import it), OpenSSL (hashlib) or json: ~12 ms together
     (tmp_path / "m.yaml").write_text(MIXED)
     code = ("import sys; from cablebot.cli import app\n"
             "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy') if m in sys.modules))")
+            "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
+            " 'json') if m in sys.modules))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr
     assert "tip        x" in r.stderr and (tmp_path / "p.csv").exists()
@@ -76,3 +78,25 @@ def test_a_run_of_one_command_behaves_as_the_whole_app(monkeypatch, capsys, tmp_
     for args in (["solve", "--help"], ["sweep", "--help"], ["design", "--help"], ["solve", "m.yaml"],
                  ["solve", "m.yaml", "-d", "500"], ["info", "m.yaml", "--json"], ["bogus"], ["--version"]):
         assert run(main, args) == run(app, args), args
+
+
+def test_the_temporaries_prefix_is_the_names_sha256():
+    import hashlib
+
+    from cablebot.output.files import _temp_prefix
+
+    for name in ("p.csv", "é" * 120, ""):
+        assert _temp_prefix(name) == f".cablebot-{hashlib.sha256(name.encode()).hexdigest()[:12]}-"
+
+
+def test_the_entry_point_runs_the_command_with_the_garbage_collector_on(tmp_path):
+    # it is off while the modules are imported (cablebot/entry.py), on again for the command
+    (tmp_path / "m.yaml").write_text(MIXED)
+    code = ("import gc, sys\nimport cablebot.kinematics as k\nsolve = k.solve\n"
+            "def watched(*a, **kw):\n    print('collector on:', gc.isenabled(), gc.get_freeze_count() > 10000)\n"
+            "    return solve(*a, **kw)\n"
+            "k.solve = watched\nsys.argv = ['cablebot', 'solve', 'm.yaml', '-d', '15', '-o', 'p.csv']\n"
+            "from cablebot.entry import main\nmain()")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == "collector on: True True\n" and (tmp_path / "p.csv").exists()

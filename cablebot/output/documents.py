@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -145,4 +144,6 @@ def json_text(document) -> str:
     CablebotError
         The document holds NaN or an infinity.
     """
+    import json  # here: a run that writes no JSON (a solve's CSV) does not import it
+
     return json.dumps(_plain(document), indent=2, allow_nan=False) + "\n"

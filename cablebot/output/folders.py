@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import ctypes
 import fnmatch
-import json
 import os
 import shutil
 import signal
@@ -211,6 +210,8 @@ def _record_files(folder: Path, names: list[str]) -> None:
     record = folder / RUN_RECORD
     if RUN_RECORD not in names:
         return
+    import json  # (here, as every json use: a solve writes no JSON)
+
     from .documents import json_text
 
     document = json.loads(record.read_text(encoding="utf-8"))
@@ -220,6 +221,8 @@ def _record_files(folder: Path, names: list[str]) -> None:
 
 def _previous_run(old: Path) -> tuple[set[str], int]:
     """The files the previous run wrote (its run.json's ``files``) and when it finished (ns)."""
+    import json
+
     record = old / RUN_RECORD
     try:
         if record.is_symlink() or record.stat().st_size > 2**20:

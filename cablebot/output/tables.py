@@ -53,7 +53,7 @@ def _numeric_text(table: np.ndarray, integer_columns=()):
     whole numbers (a disk, a 1/0 flag). One ``%`` formatting per chunk does the work in C; adding
     0.0 turns -0.0 into 0 as ``_format`` writes it."""
     table = np.asarray(table, dtype=float)
-    floats = np.setdiff1d(np.arange(table.shape[1]), list(integer_columns))
+    floats = [c for c in range(table.shape[1]) if c not in integer_columns]  # (np.setdiff1d imports numpy.ma)
     for start in range(0, len(table), _ROWS_PER_CHUNK):
         chunk = table[start:start + _ROWS_PER_CHUNK] + 0.0
         cells = [_cell_format(chunk[:, floats])] * table.shape[1]
