@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from .cables import Cable, check_cables, shared_hole
+from .cabling import Cable, check_cables, shared_hole  # (not .cables: its solver is imported when it solves)
 from .errors import InputError
 from .loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
 from .model import Robot, Routing

@@ -57,8 +57,7 @@ class _Reader:
         except (OSError, UnicodeDecodeError) as e:
             raise InputError(f"cannot be read ({e})", source=self.shown) from e
         try:
-            self._check_depth(text)
-            node = yaml.compose(text, Loader=yaml.SafeLoader)
+            node = _Replay(self._events(text)).get_single_node()  # (what yaml.compose does, on these events)
         except yaml.MarkedYAMLError as e:
             mark = e.problem_mark or e.context_mark
             line = mark.line + 1 if mark is not None else None
@@ -69,13 +68,16 @@ class _Reader:
             raise InputError("the file is empty (expected robot: and routing:)", source=self.shown, line=1)
         return node
 
-    def _check_depth(self, text: str) -> None:
-        """Refuse lists and mappings nested deeper than MAX_DEPTH before composing (PyYAML's
-        composer recurses once a level: 500 levels, a 1 KB file, would be a RecursionError)."""
+    def _events(self, text: str) -> list[yaml.Event]:
+        """The text's YAML events, lists and mappings nested deeper than MAX_DEPTH refused before
+        composing (PyYAML's composer recurses once a level: 500 levels, a 1 KB file, would be a
+        RecursionError)."""
+        events = []
         depth = 0
         key: str | None = None
         expect_key = False  # at the top mapping's level: the next node is a key
         for event in yaml.parse(text, Loader=yaml.SafeLoader):
+            events.append(event)
             if depth == 1 and isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent, yaml.AliasEvent)):
                 if expect_key and isinstance(event, yaml.ScalarEvent):
                     key = event.value
@@ -90,6 +92,7 @@ class _Reader:
                                      line=mark.line + 1 if mark is not None else None, field=key)
             elif isinstance(event, yaml.CollectionEndEvent):
                 depth -= 1
+        return events
 
     def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
@@ -141,6 +144,19 @@ class _Reader:
                 raise self.error(node, field, "the list is empty (one angle per segment, or one for all)")
             return [self.number(item, f"{field}[{i}]") for i, item in enumerate(node.value)], list(node.value)
         return [self.number(node, field)], [node]
+
+
+class _Replay(yaml.SafeLoader):
+    """PyYAML's SafeLoader composing nodes from events already parsed: the depth check parses
+    the text, and composing its events gives the nodes (and the errors) ``yaml.compose`` would,
+    without parsing the text a second time (about 0.7 ms of a solve's start-up)."""
+
+    def __init__(self, events: list[yaml.Event]) -> None:  # no Reader, Scanner nor Parser: no text
+        yaml.composer.Composer.__init__(self)
+        yaml.resolver.Resolver.__init__(self)
+        upcoming = iter(events)
+        self.current_event = None
+        self.state = lambda: next(upcoming, None)  # the Parser's next event, as its check/peek/get_event take it
 
 
 def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None):

@@ -17,12 +17,13 @@ MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 3
 
 
 def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
-    # nor numpy.ma (np.unique and np.setdiff1d import it), OpenSSL (hashlib) or json: ~12 ms together
+    # nor numpy.ma (np.unique and np.setdiff1d import it), OpenSSL (hashlib), json, or the several-cables
+    # solver for a file of one cable: ~13 ms together
     (tmp_path / "m.yaml").write_text(MIXED)
     code = ("import sys; from cablebot.cli import app\n"
             "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
             "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
-            " 'json') if m in sys.modules))")
+            " 'json', 'cablebot.cables') if m in sys.modules))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr
     assert "tip        x" in r.stderr and (tmp_path / "p.csv").exists()
@@ -100,3 +101,44 @@ def test_the_entry_point_runs_the_command_with_the_garbage_collector_on(tmp_path
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout == "collector on: True True\n" and (tmp_path / "p.csv").exists()
+
+
+def _tree(node):
+    """A node tree as plain values, with every node's tag, style and place."""
+    import yaml
+
+    place = (node.start_mark.line, node.start_mark.column, node.end_mark.line, node.end_mark.column)
+    if isinstance(node, yaml.ScalarNode):
+        return node.tag, node.value, node.style, place
+    if isinstance(node, yaml.SequenceNode):
+        return node.tag, node.flow_style, place, [_tree(n) for n in node.value]
+    return node.tag, node.flow_style, place, [(_tree(k), _tree(v)) for k, v in node.value]
+
+
+def test_routing_files_are_composed_from_one_parse_as_pyyaml_composes_them(tmp_path):
+    # the reader parses a file once (its depth check) and composes those events: the nodes and the
+    # composer's errors are PyYAML's own (yaml.compose parses the text again)
+    from pathlib import Path
+
+    import yaml
+
+    from cablebot.yaml_nodes import _Reader, _Replay
+
+    root = Path(__file__).resolve().parents[1]
+    texts = [p.read_text() for p in sorted((root / "routings").glob("*.yaml"))]
+    texts += [MIXED, "a: &x [1, {b: 'c', d: |\n    e\n}]\nf: *x\ng: !!str 2\n? [h]\n: ~\n", "x\n", "",
+              "a: *missing\n", "a: 1\n---\nb: 2\n", "a: &x 1\nb: &x 2\n"]
+    reader = _Reader(tmp_path / "x.yaml", "x.yaml")
+    for text in texts:
+        try:
+            expected = yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.YAMLError as e:
+            expected = str(e)
+        try:
+            got = _Replay(reader._events(text)).get_single_node()
+        except yaml.YAMLError as e:
+            got = str(e)
+        if isinstance(expected, str) or expected is None:
+            assert got == expected, text
+        else:
+            assert _tree(got) == _tree(expected), text
