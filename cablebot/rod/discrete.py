@@ -140,12 +140,9 @@ class Grid:
             unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
             both = np.concatenate([_cross(shape.holes, unit), unit], axis=-1)
             suffix = np.cumsum(both[:, ::-1], axis=1)[:, ::-1]
-            # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on,
-            # so one product per segment: (C, 6) sums times the (6, 3m) force maps of its elements
-            n, m = self.n, self.m
-            maps = shape.force_map.reshape(n, m, 6, 3).transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
-            g = (suffix[:, 1:].transpose(1, 0, 2) @ maps).transpose(1, 0, 2).reshape(len(suffix), self.count, 3)
-            shape.unit = (unit, g, suffix)
+            # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
+            at = suffix[:, self._seg + 1]
+            shape.unit = (unit, shape.generalised(at[..., :3], at[..., 3:]), suffix)
         return shape.unit
 
     def disk_moments(self, shape: Shape, suffix: np.ndarray):

@@ -1,6 +1,6 @@
 """Newton's method on the rod's KKT system (equations.py) at one point of a path: a chord Newton
-with the analytic Jacobian of discrete.py, an active set for the held cables, and the stability
-of a solved state. Numpy only.
+with the analytic Jacobian of discrete.py and Anderson mixing of its steps, an active set for
+the held cables, and the stability of a solved state. Numpy only.
 """
 
 from __future__ import annotations
@@ -17,10 +17,13 @@ from .linear import Jacobian
 TOL = 1e-10
 MAX_ITER = 30
 #: A chord Newton step (the last Jacobian reused) must cut the error by this factor for the
-#: Jacobian to be reused again; the one of the first, unloaded step (J = K) never is.
+#: Jacobian to be reused again. From the straight robot the first Jacobian is K (no load
+#: stiffness yet): reused too, unless the stability check needs the load stiffness.
 CHORD_RATE = 0.1
 #: The error accepted is POLISH TOL, or TOL where the rounding errors stop the steps.
 POLISH = 0.01
+#: Anderson mixing (_Mixing): the earlier iterates combined with the last one.
+DEPTH = 2
 #: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
@@ -59,11 +62,59 @@ class _Point:
         self.error = max(np.abs(self.residual).max() / scale, np.abs(self.gaps).max(initial=0.0))
 
 
-def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
+class _Mixing:
+    """Anderson acceleration of the steps taken with one factored Jacobian (a chord): the next
+    iterate combines the last DEPTH + 1 iterates x and steps f, x + f - (dX + dF) gamma, with gamma
+    making the combined step dF gamma closest to f (least squares). Without it the steps
+    converge linearly at the rate the Jacobian's error sets (about 0.08 for J = K at a 10 mm pull
+    of the paper's robot, 1e-3 for a Jacobian from the first iterate); with it about ten times
+    faster: Newton stops one or more residual evaluations sooner."""
+
+    def __init__(self) -> None:
+        self.last: tuple[np.ndarray, np.ndarray] | None = None
+        self.d_x: list[np.ndarray] = []
+        self.d_f: list[np.ndarray] = []
+
+    def clear(self) -> None:
+        """Forget the steps: a new Jacobian makes a new fixed-point map."""
+        self.last, self.d_x, self.d_f = None, [], []
+
+    def step(self, x, f):
+        """The mixed step from x, given the chord step f there (both (k,))."""
+        if self.last is not None:
+            self.d_x = self.d_x[1 - DEPTH:] + [x - self.last[0]]
+            self.d_f = self.d_f[1 - DEPTH:] + [f - self.last[1]]
+        self.last = x, f
+        if not self.d_f:
+            return f
+        d_f = np.array(self.d_f)
+        gram, rhs = d_f @ d_f.T, d_f @ f
+        if len(rhs) == 2:  # DEPTH 2 (numpy's solve costs more than the rest of the mixing)
+            det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
+            if det > 1e-12 * gram[0, 0] * gram[1, 1]:
+                gamma = np.array([gram[1, 1] * rhs[0] - gram[0, 1] * rhs[1],
+                                  gram[0, 0] * rhs[1] - gram[0, 1] * rhs[0]]) / det
+                return f - gamma @ (np.array(self.d_x) + d_f)
+            d_f = d_f[-1:]  # the two step changes (nearly) parallel: mix with the last only
+            gram, rhs = gram[-1:, -1:], rhs[-1:]
+        if len(rhs) > 1:
+            gamma = np.linalg.lstsq(gram, rhs, rcond=None)[0]
+        elif gram[0, 0] > 0:
+            gamma = rhs / gram[0, 0]
+        else:  # the step did not change: nothing to combine
+            return f
+        return f - gamma @ (np.array(self.d_x[-len(rhs):]) + d_f)
+
+
+def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on_k: bool = False):
     """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
 
     A chord Newton: a Jacobian is factored once and reused while each step cuts the error by
-    CHORD_RATE or more; a slower step has it rebuilt at the new iterate, and a step with a reused
+    CHORD_RATE or more, the steps with one Jacobian combined by Anderson mixing (_Mixing); from
+    the straight robot, unless ``watch``, that Jacobian is K itself, which with the mixing
+    converges in fewer operations than building and factoring the loaded one (a pull of the
+    paper's robot: seven residual evaluations instead of five and a Jacobian). A slower step has
+    it rebuilt at the new iterate, and a step with a reused
     one that does not lower the error is redone with a fresh one. Converged at POLISH TOL (a fresh
     Jacobian's quadratic step lands far below TOL; reused ones converge linearly and land just
     below it, so the answers keep the accuracy Newton's gave them), or at TOL when a step cannot
@@ -101,6 +152,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     jac: Jacobian | None = None
     kkt: Kkt | None = None
     first = u
+    mixing = _Mixing()
     for it in range(MAX_ITER + 1):
         if point.error <= POLISH * TOL or (it == MAX_ITER and point.error <= TOL):
             break
@@ -108,7 +160,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
             return None
         fresh = jac is None
         if jac is None:
-            jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
+            jac = eq.grid.unloaded if on_k and it == 0 else eq.jacobian(point.shape, point.tensions, fraction).factor()
+            mixing.clear()
         gmat = point.grads[idx].reshape(len(idx), n3)
         bmat = eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3)  # gmat without friction
         sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
@@ -124,9 +177,10 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
                 jac = None  # perhaps only the reused Jacobian's: try a fresh one
                 continue
             du = du - jg @ d_t
+        step = mixing.step(np.concatenate([point.u.ravel(), point.tensions[idx]]), np.concatenate([du, d_t]))
         tensions = point.tensions.copy()
-        tensions[idx] += d_t
-        new = _Point(eq, point.u + du.reshape(point.u.shape), tensions, fraction, idx, targets)
+        tensions[idx] += step[n3:]
+        new = _Point(eq, point.u + step[:n3].reshape(point.u.shape), tensions, fraction, idx, targets)
         if first is u:
             first = new.u
         if not new.error < point.error:  # the step did not help (or nan)
@@ -139,8 +193,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
             return None
         kkt = Kkt(jac, gmat, schur)
         best = min(best, point.error)
-        if new.error > CHORD_RATE * point.error or jac.unloaded:
-            jac = None  # slow, or the unloaded K (no load stiffness): a fresh Jacobian next
+        if new.error > CHORD_RATE * point.error or (watch and jac.unloaded):
+            jac = None  # slow, or K where the stability check needs the load stiffness: a fresh Jacobian next
         point = new
     if watch and kkt is None:  # converged at once: the stability check needs J
         jac = eq.jacobian(point.shape, point.tensions, fraction)
@@ -149,7 +203,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False):
     return point, it, kkt if watch else None, first
 
 
-def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False):
+def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False, on_k: bool = False):
     """Newton with the active set of the held cables at one path fraction.
 
     A slack cable (negative multiplier) leaves the set, a stretched one (length above its held
@@ -174,7 +228,7 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     total = 0
     first = None
     for _ in range(2 * int(prob.held.sum()) + 2):
-        out = newton(eq, u, tensions, active, fraction, watch)
+        out = newton(eq, u, tensions, active, fraction, watch, on_k and not watch)
         if out is None:
             return None
         point, its, kkt, step = out

@@ -78,10 +78,13 @@ def _outer(a, b):
     return a[..., :, None] * b[..., None, :]
 
 
+_NEXT, _LAST = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
 def _cross(a, b):
-    """Cross product of (..., 3) arrays (faster than np.cross for small arrays)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    """Cross product of (..., 3) arrays (for small arrays faster than np.cross, or than stacking
+    the components: two gathers a side)."""
+    return a[..., _NEXT] * b[..., _LAST] - a[..., _LAST] * b[..., _NEXT]
 
 
 class Shape:
@@ -97,12 +100,11 @@ class Shape:
         self.theta = np.sqrt(_dot(phi, phi))
         coef = _coefficients(self.theta, slice(0, 3))
         self.phi, self.b, self.cc = phi, coef[:, 1], coef[:, 2]
-        k = hat(phi)
-        k2 = k @ k
-        a, b, c = coef[:, :, None, None].transpose(1, 0, 2, 3)
         self.frames = frames = np.empty((n_el + 1, 3, 3))
         frames[0] = _EYE
-        np.add(_EYE, a * k + b * k2, out=frames[1:])  # Q_j = exp(h [u_j])
+        # Q_j = exp([phi_j]) = I + a [phi] + b [phi]^2, [phi]^2 = phi phi^T - theta^2 I
+        np.add(coef[:, 0, None, None] * hat(phi), coef[:, 1, None, None] * _outer(phi, phi), out=frames[1:])
+        frames[1:].reshape(-1, 9)[:, ::4] += (1.0 - coef[:, 1] * self.theta * self.theta)[:, None]
         shift = 1  # prefix products R_{j+1} = Q_0 ... Q_j by doubling: log2(N) steps
         while shift < n_el:
             frames[1 + shift:] = frames[1:-shift] @ frames[1 + shift:]
@@ -114,12 +116,17 @@ class Shape:
         self.p = np.empty((n_el + 1, 3))
         self.p[0] = 0.0
         np.cumsum(grid.h * self.c, axis=0, out=self.p[1:])
-        self.omega = frames[1:] @ (grid.h * (_EYE - b * k + c * k2))  # h R_{j+1} J_r(h u_j)
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = self.holes[:, 1:] - self.holes[:, :-1]
         self.chord = np.sqrt(_dot(d, d))  # (C, n)
         self.e = d / self.chord[..., None]
+
+    @cached_property
+    def omega(self) -> np.ndarray:
+        """Omega_j = h R_{j+1} J_r(h u_j) (N, 3, 3): how element j's curvature turns what lies beyond."""
+        k = hat(self.phi)
+        return self.frames[1:] @ (self.h * (_EYE - self.b[:, None, None] * k + self.cc[:, None, None] * (k @ k)))
 
     @cached_property
     def txc(self) -> np.ndarray:
@@ -136,11 +143,28 @@ class Shape:
         """M_j (N, 3, 3): w_j = (sum beyond j of X x phi) + M_j Phi_j (see ``Grid.beyond``)."""
         return self.b_hat - hat(self.p[1:])
 
-    @cached_property
-    def force_map(self) -> np.ndarray:
-        """[Omega_j; M_j^T Omega_j] (N, 6, 3): the generalised force is Omega_j^T w_j =
-        [sum beyond j of X x phi, Phi_j] @ force_map_j."""
-        return np.concatenate([self.omega, np.swapaxes(self.moment_map, 1, 2) @ self.omega], axis=1)
+    def generalised(self, sum_xf, sum_f):
+        """Omega_j^T w_j of loads given by their sums beyond each element (see ``Grid.beyond``).
+
+        w_j = sum_xf_j - p_{j+1} x Phi_j + (h/|s_j|) t_{j+1} x (P_j Phi_j), Phi_j = sum_f_j, with
+        Omega_j^T = h J_r(phi_j)^T R_{j+1}^T and J_r^T y = y + beta phi x y + gamma phi x (phi x y):
+        vector products only (no (N, 3, 3) product), which is what a residual evaluation costs.
+
+        Parameters
+        ----------
+        sum_xf, sum_f : numpy.ndarray, shape (S, N, 3)
+
+        Returns
+        -------
+        numpy.ndarray, shape (S, N, 3)
+        """
+        t1, c = self.t[1:], self.c
+        lever = sum_f - _dot(c, sum_f)[..., None] * c
+        w = sum_xf - _cross(self.p[1:], sum_f) + (self.h / self.s_norm)[:, None] * _cross(t1, lever)
+        y = np.einsum("nji,snj->sni", self.frames[1:], w)
+        phi = self.phi
+        return self.h * (y + self.b[:, None] * _cross(phi, y)
+                         + self.cc[:, None] * (_dot(phi, y)[..., None] * phi - (self.theta * self.theta)[:, None] * y))
 
     def lengths(self, grid: Grid) -> np.ndarray:
         """Each cable's length inside the robot (sum of its chords up to its end disk).

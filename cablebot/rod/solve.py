@@ -109,7 +109,7 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
         if len(history) >= 2 and history[-1].fraction != history[-2].fraction:  # secant predictor
             (a, b), t = history[-2:], (target - history[-1].fraction) / (history[-1].fraction - history[-2].fraction)
             guess = State(b.u + t * (b.u - a.u), b.tensions + t * (b.tensions - a.tensions), b.active, b.fraction)
-        new = solve_point(eq, guess, 1.0, watch)
+        new = solve_point(eq, guess, 1.0, watch, guess is not state)
         if new is None and guess is not state:
             guess, new = state, solve_point(eq, state, 1.0, watch)
         # the predictor: the secant's, or from a solved state the tangent (Newton's first step there)
