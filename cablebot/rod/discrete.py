@@ -138,8 +138,12 @@ class Grid:
         """
         if shape.unit is None:
             unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
-            both = np.concatenate([_cross(shape.holes, unit), unit], axis=-1)
-            suffix = np.cumsum(both[:, ::-1], axis=1)[:, ::-1]
+            # the hole loads from disk i on sum to the chord entering disk i, e_{i-1} at hole i
+            # (the others cancel in pairs, and each chord's own moment d x e is zero)
+            entering = self.passes[..., None] * shape.e  # (C, n, 3)
+            suffix = np.zeros(unit.shape[:2] + (6,))
+            suffix[:, 1:, :3] = _cross(shape.holes[:, 1:], entering)
+            suffix[:, 1:, 3:] = entering
             # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
             at = suffix[:, self._seg + 1]
             shape.unit = (unit, shape.generalised(at[..., :3], at[..., 3:]), suffix)

@@ -133,6 +133,9 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
         Path fraction.
     watch : bool, optional
         Keep the last KKT system.
+    on_k : bool, optional
+        Start on K, the unloaded Jacobian, instead of a fresh one (a secant prediction, where no
+        stability check needs the load stiffness).
 
     Returns
     -------
@@ -216,6 +219,8 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     fraction : float
     watch : bool, optional
         Keep the last KKT system (for the stability sign).
+    on_k : bool, optional
+        Start Newton on K (see ``newton``); ignored when ``watch``.
 
     Returns
     -------
