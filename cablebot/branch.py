@@ -330,7 +330,7 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     # at zero length (r = 0) the pose is the branch's exactly solved end, interpolated to it; so
     # within _ZERO_LENGTH_MM of zero cable length, where the problem degenerates (the last float
     # pulls below La) and the end's cable length is already within that of the target
-    to_zero = np.array([found[i % n_u].end == 0.0 for i in range(len(big_r))])
+    to_zero = np.tile([b.end == 0.0 for b in found], n_p)  # pull-major, as big_r
     at_end = (big_r <= 0.0) | (to_zero & (big_la * big_r <= _ZERO_LENGTH_MM))
     live = np.flatnonzero(~at_end)
     good[np.flatnonzero(at_end & ~to_zero)] = False

@@ -119,29 +119,6 @@ def sweep_text(folder, parallel, pulls, points, holes, normals, fail_after=None)
     return (folder / "tip.csv").read_text(), (folder / "profiles.csv").read_text(), seen
 
 
-def test_chunks_formatted_by_either_process_are_written_in_order(tmp_path, monkeypatch):
-    from cablebot.output import worker
-
-    turns = iter([True, False, True, True, False] * 20)  # the child busy or not, chunk by chunk
-    monkeypatch.setattr(worker.RowWriter, "busy", lambda self: next(turns))
-    sent = {"text": 0}
-    send_text = worker.RowWriter.send_text
-
-    def counted(self, count, text):
-        sent["text"] += 1
-        send_text(self, count, text)
-
-    monkeypatch.setattr(worker.RowWriter, "send_text", counted)
-    rng = np.random.default_rng(3)
-    n = 6000
-    pulls, points, holes, normals = (np.linspace(0, 20, n), rng.uniform(-180, 180, (n, 10, 3)),
-                                     rng.uniform(-180, 180, (n, 10, 3)), rng.uniform(-1, 1, (n, 10, 3)))
-    alone = sweep_text(tmp_path, False, pulls, points, holes, normals)
-    shared = sweep_text(tmp_path, True, pulls, points, holes, normals)
-    assert sent["text"] >= 3
-    assert shared[:2] == alone[:2] and shared[2][-1] == n
-
-
 def test_a_worker_process_writes_the_same_bytes_and_stops_on_interrupt(tmp_path):
     rng = np.random.default_rng(1)
     n = 5000

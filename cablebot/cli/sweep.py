@@ -158,12 +158,15 @@ def sweep(
 
 #: Every file a sweep writes into its folder (the set replaced as a whole).
 SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its figure, animation in any format
-#: Pulls solved and written per step of a one-cable sweep: bounds memory (about 3 KiB a pull
-#: while solving) and paces the progress bar.
+#: Pulls written per step of a sweep: bounds memory (about 3 KiB a pull while solving) and paces
+#: the progress bar.
 SWEEP_CHUNK = 10_000
+#: Pulls solved per step of a one-cable sweep (of 10 disks; fewer with more): the batch solver
+#: is fastest at about this size, and the other process formats a step while the next is solved.
+SOLVE_CHUNK = 2_000
 #: From this many pulls on, a forked process formats profiles.csv while the next pulls are
-#: solved (formatting numbers is most of a big sweep's time; bench/bench_sweep.py).
-PARALLEL_FROM = 2 * SWEEP_CHUNK
+#: solved (formatting numbers is about half a big sweep's time; bench/bench_sweep.py).
+PARALLEL_FROM = 20_000
 
 
 def _parallel(count: int) -> bool:
@@ -186,7 +189,7 @@ def _sweep_one(spec, pulls, tables):
     tips, deflection, bend, residual = [], [], [], 0.0
     # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
     # pulls a chunk (10,001 disks: 10 pulls, not 10,000 needing 22 GB and refused)
-    chunk = max(1, min(SWEEP_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
+    chunk = max(1, min(SOLVE_CHUNK, SWEEP_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
     for first in range(0, len(reachable), chunk):
         r = solve_pulls(spec.robot, spec.routing, reachable[first:first + chunk])
         tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg,

@@ -16,6 +16,8 @@ import io
 
 import numpy as np
 
+from .g14 import g14_rows
+
 TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "tip_bend_deg"]
 
 
@@ -50,13 +52,19 @@ _ROWS_PER_CHUNK = 20_000
 
 def _numeric_text(table: np.ndarray, integer_columns=()):
     """Rows of a numeric table (R, C) as CSV lines, in chunks of text; ``integer_columns`` hold
-    whole numbers (a disk, a 1/0 flag). One ``%`` formatting per chunk does the work in C; adding
-    0.0 turns -0.0 into 0 as ``_format`` writes it."""
+    whole numbers (a disk, a 1/0 flag). Each chunk is formatted at once: by g14_rows when every
+    cell is written with 14 digits (a whole number below 1e14 is the same text by %d and %.14g),
+    else by one ``%`` formatting, which does the work in C; adding 0.0 turns -0.0 into 0 as
+    ``_format`` writes it."""
     table = np.asarray(table, dtype=float)
     floats = [c for c in range(table.shape[1]) if c not in integer_columns]  # (np.setdiff1d imports numpy.ma)
     for start in range(0, len(table), _ROWS_PER_CHUNK):
         chunk = table[start:start + _ROWS_PER_CHUNK] + 0.0
-        cells = [_cell_format(chunk[:, floats])] * table.shape[1]
+        fmt, whole = _cell_format(chunk[:, floats]), chunk[:, list(integer_columns)]
+        if fmt == _G and np.all(np.abs(whole) < 1e14) and np.all(whole == np.trunc(whole)):
+            yield g14_rows(chunk)
+            continue
+        cells = [fmt] * table.shape[1]
         for column in integer_columns:
             cells[column] = "%d"
         yield ((",".join(cells) + "\n") * len(chunk)) % tuple(chunk.ravel().tolist())
@@ -208,20 +216,32 @@ def profiles_columns(cable_names, extra_names=()) -> list[str]:
     return ["pull_mm", *profile_columns(cable_names), *extra_names]
 
 
-def _profiles_text(pulls_mm, points, holes: dict, normals, extra: dict) -> str:
-    """profiles.csv rows of some pulls: each pull formatted once, the disk numbers written into
-    the row template, the other cells formatted by one ``%`` operation."""
+def _profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.ndarray:
+    """profiles.csv's numbers of some pulls, (P * (n+1), 2 + cells): pull, disk, then the
+    profile columns and the extra ones (-0.0 as 0)."""
     n_p, n1 = points.shape[:2]
-    per_row = 3 * (2 + len(holes)) + len(extra)
     parts = [points, *holes.values(), normals, *(np.repeat(np.asarray(v, float)[:, None, None], n1, 1)
                                                   for v in extra.values())]
-    cells = np.concatenate(parts, axis=2) + 0.0
-    line = ",".join([_cell_format(cells)] * per_row) + "\n"
-    block = "".join(f"%s,{k}," + line for k in range(n1))
-    values = np.empty((n_p, n1, 1 + per_row), dtype=object)
-    values[:, :, 0] = np.array([_format(p) for p in np.asarray(pulls_mm, float).tolist()], dtype=object)[:, None]
-    values[:, :, 1:] = cells
-    return (block * n_p) % tuple(values.ravel().tolist())
+    table = np.empty((n_p, n1, 2 + sum(part.shape[2] for part in parts)))
+    table[:, :, 0] = np.asarray(pulls_mm, float)[:, None]
+    table[:, :, 1] = np.arange(n1)
+    table[:, :, 2:] = np.concatenate(parts, axis=2)
+    table += 0.0
+    return table.reshape(n_p * n1, -1)
+
+
+def _profiles_rows(table: np.ndarray) -> str:
+    """profiles.csv rows from their table (``_profiles_table``): by g14_rows when every number is
+    written with 14 digits; else the pull by ``_format``, the disk as a whole number and the
+    other cells by one ``%`` operation, in the block's format."""
+    pulls, cells = table[:, 0], table[:, 2:]
+    fmt = _cell_format(cells)
+    if fmt == _G and _cell_format(pulls) == _G:
+        return g14_rows(table)
+    values = table.astype(object)
+    values[:, 0] = [_format(p) for p in pulls.tolist()]
+    line = "%s,%d," + ",".join([fmt] * cells.shape[1]) + "\n"
+    return (line * len(table)) % tuple(values.ravel().tolist())
 
 
 def profiles_csv(pulls_mm, points, holes: dict, normals, extra: dict | None = None) -> str:
@@ -277,7 +297,7 @@ class SweepTables:
             from .worker import RowWriter
 
             profiles_file.flush()  # the child writes to the same file, after the header
-            self._writer = RowWriter(profiles_file.fileno(), _profiles_text, getattr(profiles_file, "name", ""))
+            self._writer = RowWriter(profiles_file.fileno(), _profiles_rows, getattr(profiles_file, "name", ""))
 
     def __enter__(self):
         return self
@@ -332,17 +352,14 @@ class SweepTables:
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):
             part = slice(start, start + step)
-            args = (pulls[part], points[part], {k: h[part] for k, h in holes.items()}, normals[part],
-                    {k: np.asarray(v)[part] for k, v in extra.items()})
+            table = _profiles_table(pulls[part], points[part], {k: h[part] for k, h in holes.items()}, normals[part],
+                                    {k: np.asarray(v)[part] for k, v in extra.items()})
             if self._writer is None:
-                self.profiles_file.write(_profiles_text(*args))
-                self._advance(self.rows + len(args[0]))
-                continue
-            if self._writer.busy():  # the child is still on earlier rows: format these here meanwhile
-                self._writer.send_text(len(args[0]), _profiles_text(*args))
-            else:
-                self._writer.send(len(args[0]), args)
-            self._advance(self._writer.rows)
+                self.profiles_file.write(_profiles_rows(table))
+                self._advance(self.rows + len(pulls[part]))
+            else:  # the child formats and writes them while the caller goes on
+                self._writer.send(len(pulls[part]), (table,))
+                self._advance(self._writer.rows)
 
 
 def number_text(value: float) -> str:

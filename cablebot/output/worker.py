@@ -1,11 +1,12 @@
 """One forked process that formats and writes a file's rows while the caller goes on solving.
 
-Formatting numbers as text is most of a big sweep's time (bench/bench_sweep.py), and it needs
+Formatting numbers as text is about half a big sweep's time (bench/bench_sweep.py), and it needs
 nothing but the arrays, so a child process does it: the parent sends each chunk's arrays down a
-pipe (which blocks while the child is busy, so at most about one chunk waits: memory stays
-bounded) and the child writes the text to the file in order, reporting how many rows it wrote.
-While the child is still formatting, the parent formats the next chunk itself and sends the
-text, which the child writes in its turn: the two share the formatting.
+pipe and goes on solving, and the child formats them, writes the text to the file in order and
+reports how many rows it wrote. The pipe holds about one chunk more (PIPE_BYTES): the parent
+blocks on the next while the child is behind, so memory stays bounded, and the child finds its
+next chunk waiting when it is done with one. (The solving and the formatting of a chunk take
+about the same time: the two processes keep two cores busy.)
 
 Stopping: the child ignores SIGINT and SIGTERM (they reach the whole process group); the parent,
 unwinding from Ctrl-C or SIGTERM, kills it. If the parent is killed (kill -9), the child gets
@@ -16,6 +17,7 @@ it only ever writes into the temporary folder of the set, which the next run rem
 from __future__ import annotations
 
 import ctypes
+import fcntl
 import os
 import pickle
 import signal
@@ -24,6 +26,9 @@ import struct
 from ..errors import OutputError
 
 _PR_SET_PDEATHSIG = 1
+#: The pipe's capacity asked for (Linux's limit for a user, /proc/sys/fs/pipe-max-size, is
+#: 1 MiB by default; 64 KiB otherwise): about one chunk of a sweep's arrays.
+PIPE_BYTES = 1 << 20
 
 
 def _die_with_parent() -> None:
@@ -46,14 +51,17 @@ def _read_exact(fd: int, size: int) -> bytes:
 
 class RowWriter:
     """``send(count, args)``: the child calls ``format_rows(*args)`` and writes the text to
-    ``fd`` (``send_text``: text formatted by the caller, written in its turn); ``rows`` is the
-    rows written so far; ``close()`` waits for the rest and raises
+    ``fd``; ``rows`` is the rows written so far; ``close()`` waits for the rest and raises
     OutputError if the child could not write; ``kill()`` stops it at once."""
 
     def __init__(self, fd: int, format_rows, shown: str) -> None:
-        self.rows, self.shown, self._sent, self._formatting = 0, shown, 0, 0
+        self.rows, self.shown = 0, shown
         self._buffer, self._failed = b"", None
         jobs_r, self._jobs = os.pipe()
+        try:
+            fcntl.fcntl(self._jobs, fcntl.F_SETPIPE_SZ, PIPE_BYTES)  # Linux only
+        except (AttributeError, OSError):  # a lower limit: the default size works, with less slack
+            pass
         self._reports, reports_w = os.pipe()
         self.pid: int | None = os.fork()
         if self.pid == 0:  # the child: never returns
@@ -86,38 +94,7 @@ class RowWriter:
         OutputError
             The child stopped (see ``close``).
         """
-        self._send(count, args)
-        self._formatting = self._sent
-
-    def send_text(self, count: int, text: str) -> None:
-        """Hand the child one chunk of rows formatted here, to write after the chunks before it.
-
-        Parameters
-        ----------
-        count : int
-            Rows in the chunk.
-        text : str
-
-        Raises
-        ------
-        OutputError
-            The child stopped (see ``close``).
-        """
-        self._send(count, text.encode("utf-8"))
-
-    def busy(self) -> bool:
-        """Whether the child is still formatting rows sent to it with ``send``.
-
-        Returns
-        -------
-        bool
-        """
-        self._collect()
-        return self.rows < self._formatting
-
-    def _send(self, count: int, args) -> None:
         data = pickle.dumps((count, args), protocol=pickle.HIGHEST_PROTOCOL)
-        self._sent += count
         try:
             os.write(self._jobs, struct.pack("<Q", len(data)))
             view = memoryview(data)
@@ -188,7 +165,7 @@ def _serve(jobs: int, reports: int, fd: int, format_rows) -> int:
         if not head:
             return 0
         count, args = pickle.loads(_read_exact(jobs, struct.unpack("<Q", head)[0]))
-        data = args if isinstance(args, bytes) else format_rows(*args).encode("utf-8")
+        data = format_rows(*args).encode("utf-8")
         try:
             view = memoryview(data)
             while view:
