@@ -176,29 +176,38 @@ def _parallel(count: int) -> bool:
 
 
 def _sweep_one(spec, pulls, tables):
-    """One cable: the batch solver up to the largest reachable pull, chunk by chunk into the
-    tables; returns the tip path (for the figure), the largest residual and any failure."""
+    """One cable: the batch solver chunk by chunk into the tables, up to the largest reachable
+    pull; returns the tip path (for the figure), the largest residual and any failure. The
+    largest reachable pull is asked for only when a chunk goes past it (solve_pulls says so):
+    tracing the branch to its end costs more than a sweep short of it needs."""
     import numpy as np
 
-    from ..kinematics import max_pull, solve_pulls
+    from ..kinematics import solve_pulls
 
-    limit = max_pull(spec.robot, spec.routing)
-    reachable = pulls[pulls <= limit]
-    if len(reachable) == 0:
-        raise UnreachablePullError(float(pulls[0]), limit)
-    tips, deflection, bend, residual = [], [], [], 0.0
+    tips, deflection, bend, residual, failure = [], [], [], 0.0, None
     # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
-    # pulls a chunk (10,001 disks: 10 pulls, not 10,000 needing 22 GB and refused)
+    # pulls a chunk (10,001 disks: 9 pulls, not 10,000 needing 22 GB and refused)
     chunk = max(1, min(SOLVE_CHUNK, SWEEP_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
-    for first in range(0, len(reachable), chunk):
-        r = solve_pulls(spec.robot, spec.routing, reachable[first:first + chunk])
+    for first in range(0, len(pulls), chunk):
+        part = pulls[first:first + chunk]
+        try:
+            r = solve_pulls(spec.robot, spec.routing, part)
+        except UnreachablePullError as e:  # the pulls ascend: solve those up to the limit, then stop
+            failure = UnreachablePullError(float(part[part > e.max_pull_mm][0]), e.max_pull_mm)
+            part = part[part <= e.max_pull_mm]
+            if len(part) == 0:
+                break
+            r = solve_pulls(spec.robot, spec.routing, part)
         tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg,
                    flags={"physical": r.physical})
         tips.append(r.points[:, -1])
         deflection.append(r.deflection_mm)
         bend.append(r.tip_bend_deg)
         residual = max(residual, float(abs(r.residuals).max()))
-    failure = UnreachablePullError(float(pulls[len(reachable)]), limit) if len(reachable) < len(pulls) else None
+        if failure is not None:
+            break
+    if failure is not None and not tips:  # not even the first pull
+        raise failure
     return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "bend": np.concatenate(bend),
             "residual": residual}, failure
 

@@ -2,7 +2,7 @@
 
 profiles.csv of a big sweep is ten million numbers, and Python formats each in about 250 ns
 (bench/bench_sweep.py). Here the digits of a whole table are found by integer arithmetic on
-arrays and spelled through tables of 4-digit groups, about 2.5 times as fast; the few numbers
+arrays and spelled through tables of 4-digit groups, in about half the time; the few numbers
 for which that arithmetic cannot vouch are formatted by Python.
 
 Why the digits are Python's. For ``|x|`` in [1e-4, 1e4) with decimal exponent ``e`` (``10**e <=
