@@ -16,8 +16,6 @@ import io
 
 import numpy as np
 
-from .g14 import g14_rows
-
 TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "tip_bend_deg"]
 
 
@@ -48,21 +46,31 @@ def _cell_format(values: np.ndarray) -> str:
 #: Rows formatted per call: bounds the memory of a chunk (about 150 bytes of text and 11
 #: Python floats a row) while keeping the per-call cost small.
 _ROWS_PER_CHUNK = 20_000
+#: From this many cells on, a chunk is formatted by output/g14.py, in numpy (its tables take
+#: about 6 ms to build, once; below, Python's ``%`` is as quick): a solve's profile is not.
+_G14_FROM = 5_000
+
+
+def _g14_rows(table: np.ndarray) -> str:
+    from .g14 import g14_rows  # by big tables only
+
+    return g14_rows(table)
 
 
 def _numeric_text(table: np.ndarray, integer_columns=()):
     """Rows of a numeric table (R, C) as CSV lines, in chunks of text; ``integer_columns`` hold
-    whole numbers (a disk, a 1/0 flag). Each chunk is formatted at once: by g14_rows when every
-    cell is written with 14 digits (a whole number below 1e14 is the same text by %d and %.14g),
-    else by one ``%`` formatting, which does the work in C; adding 0.0 turns -0.0 into 0 as
-    ``_format`` writes it."""
+    whole numbers (a disk, a 1/0 flag). Each chunk is formatted at once: by g14 when it is big
+    and every cell is written with 14 digits (a whole number below 1e14 is the same text by %d
+    and %.14g), else by one ``%`` formatting, which does the work in C; adding 0.0 turns -0.0
+    into 0 as ``_format`` writes it."""
     table = np.asarray(table, dtype=float)
     floats = [c for c in range(table.shape[1]) if c not in integer_columns]  # (np.setdiff1d imports numpy.ma)
     for start in range(0, len(table), _ROWS_PER_CHUNK):
         chunk = table[start:start + _ROWS_PER_CHUNK] + 0.0
         fmt, whole = _cell_format(chunk[:, floats]), chunk[:, list(integer_columns)]
-        if fmt == _G and np.all(np.abs(whole) < 1e14) and np.all(whole == np.trunc(whole)):
-            yield g14_rows(chunk)
+        if (fmt == _G and chunk.size >= _G14_FROM and np.all(np.abs(whole) < 1e14)
+                and np.all(whole == np.trunc(whole))):
+            yield _g14_rows(chunk)
             continue
         cells = [fmt] * table.shape[1]
         for column in integer_columns:
@@ -231,13 +239,13 @@ def _profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.n
 
 
 def _profiles_rows(table: np.ndarray) -> str:
-    """profiles.csv rows from their table (``_profiles_table``): by g14_rows when every number is
-    written with 14 digits; else the pull by ``_format``, the disk as a whole number and the
+    """profiles.csv rows from their table (``_profiles_table``): by g14 when it is big and every
+    number is written with 14 digits; else the pull by ``_format``, the disk as a whole number and the
     other cells by one ``%`` operation, in the block's format."""
     pulls, cells = table[:, 0], table[:, 2:]
     fmt = _cell_format(cells)
-    if fmt == _G and _cell_format(pulls) == _G:
-        return g14_rows(table)
+    if fmt == _G and _cell_format(pulls) == _G and table.size >= _G14_FROM:
+        return _g14_rows(table)
     values = table.astype(object)
     values[:, 0] = [_format(p) for p in pulls.tolist()]
     line = "%s,%d," + ",".join([fmt] * cells.shape[1]) + "\n"
