@@ -120,8 +120,30 @@ class Grid:
         suffix_f = np.cumsum(big_f[:, ::-1], axis=1)[:, ::-1][:, 1:]
         return self._w(shape, suffix_xf, suffix_f)
 
-    def unit_loads(self, shape: Shape):
-        """Each cable at unit tension on ``shape``, kept on the shape (the straight one serves every solve).
+    def unit_loads(self, shape: Shape) -> np.ndarray:
+        """Each cable's length gradient on ``shape``: the generalised forces of its unit tension,
+        kept on the shape (the straight one serves every solve).
+
+        The hole loads of a unit tension from disk i on sum to the chord entering disk i, e_{i-1}
+        at hole i (the others cancel in pairs, and each chord's own moment d x e is zero); loads
+        at the disks only, so the ones beyond element j are those from disk seg(j) + 1 on.
+
+        Parameters
+        ----------
+        shape : Shape
+
+        Returns
+        -------
+        numpy.ndarray, shape (C, N, 3)
+            Omega^T w.
+        """
+        if shape.unit is None:
+            entering = self.passes[:, self._seg, None] * shape.e[:, self._seg]  # (C, N, 3)
+            shape.unit = shape.generalised(shape.holes[:, self._seg + 1] - shape.p[1:], entering)
+        return shape.unit
+
+    def unit_suffix(self, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
+        """Each cable's hole loads at unit tension and their sums from each disk on (see ``unit_loads``).
 
         Parameters
         ----------
@@ -130,24 +152,15 @@ class Grid:
         Returns
         -------
         holes : numpy.ndarray, shape (C, n+1, 3)
-            Its hole loads.
-        generalised : numpy.ndarray, shape (C, N, 3)
-            Omega^T w, its length's gradient.
         suffix : numpy.ndarray, shape (C, n+1, 6)
-            The suffix sums over the disks of X x phi and phi.
+            The sums over the disks from each on of X x phi and phi.
         """
-        if shape.unit is None:
-            unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
-            # the hole loads from disk i on sum to the chord entering disk i, e_{i-1} at hole i
-            # (the others cancel in pairs, and each chord's own moment d x e is zero)
-            entering = self.passes[..., None] * shape.e  # (C, n, 3)
-            suffix = np.zeros(unit.shape[:2] + (6,))
-            suffix[:, 1:, :3] = _cross(shape.holes[:, 1:], entering)
-            suffix[:, 1:, 3:] = entering
-            # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
-            at = suffix[:, self._seg + 1]
-            shape.unit = (unit, shape.generalised(at[..., :3], at[..., 3:]), suffix)
-        return shape.unit
+        unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
+        entering = self.passes[..., None] * shape.e
+        suffix = np.zeros(unit.shape[:2] + (6,))
+        suffix[:, 1:, :3] = _cross(shape.holes[:, 1:], entering)
+        suffix[:, 1:, 3:] = entering
+        return unit, suffix
 
     def disk_moments(self, shape: Shape, suffix: np.ndarray):
         """w and Phi of loads at the disks from their suffix sums (``unit_loads``).

@@ -142,7 +142,7 @@ class Equations:
         """
         grid, prob = self.grid, self.problem
         shape = grid.straight if not u.any() else Shape(grid, u)
-        _, g, _ = grid.unit_loads(shape)
+        g = grid.unit_loads(shape)
         # the dead loads: at the nodes, and the tip moment by virtual work
         w_dead, f_dead = -fraction * prob.moment, np.zeros(3)
         if prob.node_phi.any():
@@ -193,7 +193,7 @@ class Equations:
         tau = np.repeat(tensions[:, None], grid.n, axis=1)
         last = self._last
         if last is not None and last[0] is shape and last[1] == fraction:
-            unit, _, suffix = grid.unit_loads(shape)
+            unit, suffix = grid.unit_suffix(shape)
             hole_phi = tensions[:, None, None] * unit
             w, f = grid.disk_moments(shape, (tensions @ suffix.reshape(len(tensions), -1)).reshape(-1, 6))
             totals = (w + last[2], f + last[3])

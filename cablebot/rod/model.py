@@ -236,7 +236,7 @@ class RodModel:
         pulled = problem.held  # a cable held at 0 counts: it cannot lengthen
         if pulled.sum() < 2 or not np.any(problem.pulls[pulled] > 0):
             return
-        grads = self.grid.unit_loads(self.grid.straight)[1][pulled].reshape(int(pulled.sum()), -1)
+        grads = self.grid.unit_loads(self.grid.straight)[pulled].reshape(int(pulled.sum()), -1)
         scaled = grads / np.sqrt(self.grid.k_diag)  # the length changes of K^-1/2-sized bends
         schur = scaled @ scaled.T
         pulls = problem.pulls[pulled]

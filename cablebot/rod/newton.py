@@ -166,7 +166,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
             jac = eq.grid.unloaded if on_k and it == 0 else eq.jacobian(point.shape, point.tensions, fraction).factor()
             mixing.clear()
         gmat = point.grads[idx].reshape(len(idx), n3)
-        bmat = eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3)  # gmat without friction
+        columns = eq.columns(point.shape, point.grads)
+        bmat = gmat if columns is point.grads else columns[idx].reshape(len(idx), n3)  # gmat without friction
         sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
         du, jg = sol[:, 0], sol[:, 1:]
         d_t = np.zeros(0)
@@ -192,9 +193,10 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
             if not fresh:  # a reused Jacobian: redo the step with a fresh one
                 jac = None
                 continue
-        if not np.isfinite(new.error) or new.error > 1e6 * best:
+        if not math.isfinite(new.error) or new.error > 1e6 * best:
             return None
-        kkt = Kkt(jac, gmat, schur)
+        if watch:
+            kkt = Kkt(jac, gmat, schur)
         best = min(best, point.error)
         if new.error > CHORD_RATE * point.error or (watch and jac.unloaded):
             jac = None  # slow, or K where the stability check needs the load stiffness: a fresh Jacobian next

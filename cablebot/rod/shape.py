@@ -87,6 +87,26 @@ def _cross(a, b):
     return a[..., _NEXT] * b[..., _LAST] - a[..., _LAST] * b[..., _NEXT]
 
 
+def _prefix_products(q) -> None:
+    """q_j becomes q_0 ... q_j (in place, q (N, 3, 3)): by blocks of 4, where N allows, whose own
+    prefixes take 3 products, then the blocks' by doubling and one product to join them; else by
+    doubling alone (log2(N) products of nearly N matrices each: about 1.5 times the work)."""
+    n_el = len(q)
+    block = 4 if n_el % 4 == 0 and n_el >= 16 else 1
+    grouped = q.reshape(n_el // block, block, 3, 3)
+    for i in range(1, block):
+        np.matmul(grouped[:, i - 1], grouped[:, i], out=grouped[:, i])
+    totals = grouped[:, -1].copy()
+    shift = 1
+    while shift < len(totals):
+        totals[shift:] = totals[:-shift] @ totals[shift:]
+        shift *= 2
+    if block > 1:
+        grouped[1:] = totals[:-1, None] @ grouped[1:]
+    else:
+        q[:] = totals
+
+
 class Shape:
     """The rod's shape at curvatures u (N, 3): frames R (N+1, 3, 3), tangents t (N+1, 3),
     link directions c (N, 3) with |s| = |t_j + t_{j+1}|, nodes p (N+1, 3), Omega (N, 3, 3), and
@@ -94,7 +114,7 @@ class Shape:
 
     def __init__(self, grid: Grid, u: np.ndarray) -> None:
         self.u, self.h = u, grid.h
-        self.unit: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # Grid.unit_loads
+        self.unit: np.ndarray | None = None  # Grid.unit_loads
         n_el = len(u)
         phi = grid.h * u
         self.theta = np.sqrt(_dot(phi, phi))
@@ -105,10 +125,7 @@ class Shape:
         # Q_j = exp([phi_j]) = I + a [phi] + b [phi]^2, [phi]^2 = phi phi^T - theta^2 I
         np.add(coef[:, 0, None, None] * hat(phi), coef[:, 1, None, None] * _outer(phi, phi), out=frames[1:])
         frames[1:].reshape(-1, 9)[:, ::4] += (1.0 - coef[:, 1] * self.theta * self.theta)[:, None]
-        shift = 1  # prefix products R_{j+1} = Q_0 ... Q_j by doubling: log2(N) steps
-        while shift < n_el:
-            frames[1 + shift:] = frames[1:-shift] @ frames[1 + shift:]
-            shift *= 2
+        _prefix_products(frames[1:])
         self.t = frames[:, :, 2]
         s = self.t[:-1] + self.t[1:]
         self.s_norm = np.sqrt(_dot(s, s))
@@ -143,24 +160,24 @@ class Shape:
         """M_j (N, 3, 3): w_j = (sum beyond j of X x phi) + M_j Phi_j (see ``Grid.beyond``)."""
         return self.b_hat - hat(self.p[1:])
 
-    def generalised(self, sum_xf, sum_f):
-        """Omega_j^T w_j of loads given by their sums beyond each element (see ``Grid.beyond``).
+    def generalised(self, arm, force):
+        """Omega_j^T w_j of the loads beyond each element, given as one force and its arm about p_{j+1}.
 
-        w_j = sum_xf_j - p_{j+1} x Phi_j + (h/|s_j|) t_{j+1} x (P_j Phi_j), Phi_j = sum_f_j, with
-        Omega_j^T = h J_r(phi_j)^T R_{j+1}^T and J_r^T y = y + beta phi x y + gamma phi x (phi x y):
-        vector products only (no (N, 3, 3) product), which is what a residual evaluation costs.
+        w_j = arm_j x F_j + (h/|s_j|) t_{j+1} x (P_j F_j) (see ``Grid.beyond``), with Omega_j^T =
+        h J_r(phi_j)^T R_{j+1}^T and J_r^T y = y + beta phi x y + gamma phi x (phi x y): vector
+        products only (no (N, 3, 3) product), which is what a residual evaluation costs.
 
         Parameters
         ----------
-        sum_xf, sum_f : numpy.ndarray, shape (S, N, 3)
+        arm, force : numpy.ndarray, shape (S, N, 3)
 
         Returns
         -------
         numpy.ndarray, shape (S, N, 3)
         """
         t1, c = self.t[1:], self.c
-        lever = sum_f - _dot(c, sum_f)[..., None] * c
-        w = sum_xf - _cross(self.p[1:], sum_f) + (self.h / self.s_norm)[:, None] * _cross(t1, lever)
+        lever = force - _dot(c, force)[..., None] * c
+        w = _cross(arm, force) + (self.h / self.s_norm)[:, None] * _cross(t1, lever)
         y = np.einsum("nji,snj->sni", self.frames[1:], w)
         phi = self.phi
         return self.h * (y + self.b[:, None] * _cross(phi, y)
