@@ -98,7 +98,7 @@ def solve_rod_pulls(robot: Robot, routing: Routing, pulls_mm, elements_per_segme
     """
     routing.check(robot)
     pulls = check_pulls(pulls_mm)
-    if np.any(np.diff(pulls) < 0):
+    if len(pulls) > 1 and np.any(np.diff(pulls) < 0):
         raise InputError("pulls for the mechanics model must be in ascending order", field="pull")
     model = RodModel(robot, (Cable("cable", 0, routing),), elements_per_segment=elements_per_segment,
                      routing_given=True)

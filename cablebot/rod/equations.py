@@ -43,7 +43,7 @@ class Problem:
     @property
     def loaded(self) -> bool:
         """Dead loads or tension inputs: states that can lose stability (buckle)."""
-        return bool(np.any(self.node_phi) or np.any(self.moment) or np.any(self.tensions))
+        return bool(self.node_phi.any() or self.moment.any() or self.tensions.any())
 
 
 @dataclass

@@ -34,6 +34,11 @@ _JUMP = 0.05
 _FOLLOW = 0.25
 
 
+def _turn(h: float, du) -> float:
+    """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart."""
+    return h * float(np.sqrt(np.einsum("ij,ij->i", du, du)).sum())
+
+
 def _between(a, b, s):
     """Friction exponents along the path (None: frictionless)."""
     if a is None and b is None:
@@ -114,7 +119,7 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
             guess, new = state, solve_point(eq, state, 1.0, watch)
         # the predictor: the secant's, or from a solved state the tangent (Newton's first step there)
         predicted = guess.u if guess is not state or new is None else new.first
-        if new is not None and eq.grid.h * np.linalg.norm(new.u - predicted, axis=1).sum() > _FOLLOW:
+        if new is not None and _turn(eq.grid.h, new.u - predicted) > _FOLLOW:
             new = None  # another branch, not the one followed
         if new is None:
             step /= 2
@@ -132,7 +137,7 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
             if step > MIN_STEP:
                 step /= 2
                 continue
-            if eq.grid.h * np.linalg.norm(new.u - state.u, axis=1).sum() > _JUMP:
+            if _turn(eq.grid.h, new.u - state.u) > _JUMP:
                 raise _no_equilibrium(describe, s)
             raise SolverError(f"the rod loses stability (buckles) between {describe(s)} and {describe(target)} "
                               f"(load fraction {s:.6g} to {target:.6g}): past it, no stable shape follows "
