@@ -44,8 +44,9 @@ def _cell_format(values: np.ndarray) -> str:
 
 
 #: Rows formatted per call: bounds the memory of a chunk (about 150 bytes of text and 11
-#: Python floats a row) while keeping the per-call cost small.
-_ROWS_PER_CHUNK = 20_000
+#: Python floats a row) while keeping the per-call cost small; g14's arrays for this many rows
+#: stay within a core's cache (2 MiB here): 20,000 rows a call took a tenth more time.
+_ROWS_PER_CHUNK = 5_000
 #: From this many cells on, a chunk is formatted by output/g14.py, in numpy (its tables take
 #: about 6 ms to build, once; below, Python's ``%`` is as quick): a solve's profile is not.
 _G14_FROM = 5_000
@@ -364,10 +365,9 @@ class SweepTables:
                                     {k: np.asarray(v)[part] for k, v in extra.items()})
             if self._writer is None:
                 self.profiles_file.write(_profiles_rows(table))
-                self._advance(self.rows + len(pulls[part]))
             else:  # the child formats and writes them while the caller goes on
                 self._writer.send(len(pulls[part]), (table,))
-                self._advance(self._writer.rows)
+        self._advance(self.rows + len(pulls) if self._writer is None else self._writer.rows)  # once a call
 
 
 def number_text(value: float) -> str:
