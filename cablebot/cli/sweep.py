@@ -162,8 +162,10 @@ SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its
 #: the progress bar.
 SWEEP_CHUNK = 10_000
 #: Pulls solved per step of a one-cable sweep (of 10 disks; fewer with more): the batch solver
-#: is fastest at about this size, and the other process formats a step while the next is solved.
-SOLVE_CHUNK = 2_000
+#: is about as fast from this size on (9.0 us a pull, 8.6 at 2,000 on this machine), and the
+#: other process, formatting the steps before, never runs out of work while one is solved (at
+#: 2,000 it waited 10% of the time).
+SOLVE_CHUNK = 1_000
 #: From this many pulls on, a forked process formats profiles.csv while the next pulls are
 #: solved (formatting numbers is about half a big sweep's time; bench/bench_sweep.py).
 PARALLEL_FROM = 20_000
