@@ -137,9 +137,17 @@ class Grid:
         numpy.ndarray, shape (C, N, 3)
             Omega^T w.
         """
-        if shape.unit is None:
+        # one cable: vector products; several: one product per segment with the elements' force
+        # maps, whose cost hardly grows with the cables (two cost the same either way, six half)
+        if shape.unit is None and len(self.passes) == 1:
             entering = self.passes[:, self._seg, None] * shape.e[:, self._seg]  # (C, N, 3)
             shape.unit = shape.generalised(shape.holes[:, self._seg + 1] - shape.p[1:], entering)
+        elif shape.unit is None:  # each cable's (6,) sums beyond a segment times its elements' (6, 3m) maps
+            suffix = self.unit_suffix(shape)[1][:, 1:]
+            n, m = self.n, self.m
+            maps = shape.force_map.reshape(n, m, 6, 3).transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
+            g = suffix.transpose(1, 0, 2) @ maps
+            shape.unit = g.transpose(1, 0, 2).reshape(len(suffix), self.count, 3)
         return shape.unit
 
     def unit_suffix(self, shape: Shape) -> tuple[np.ndarray, np.ndarray]:

@@ -160,12 +160,18 @@ class Shape:
         """M_j (N, 3, 3): w_j = (sum beyond j of X x phi) + M_j Phi_j (see ``Grid.beyond``)."""
         return self.b_hat - hat(self.p[1:])
 
+    @cached_property
+    def force_map(self) -> np.ndarray:
+        """[Omega_j; M_j^T Omega_j] (N, 6, 3): the generalised force of loads whose sums beyond element
+        j are (X x phi, Phi) is Omega_j^T w_j = [sum X x phi, Phi] @ force_map_j."""
+        return np.concatenate([self.omega, np.swapaxes(self.moment_map, 1, 2) @ self.omega], axis=1)
+
     def generalised(self, arm, force):
         """Omega_j^T w_j of the loads beyond each element, given as one force and its arm about p_{j+1}.
 
         w_j = arm_j x F_j + (h/|s_j|) t_{j+1} x (P_j F_j) (see ``Grid.beyond``), with Omega_j^T =
         h J_r(phi_j)^T R_{j+1}^T and J_r^T y = y + beta phi x y + gamma phi x (phi x y): vector
-        products only (no (N, 3, 3) product), which is what a residual evaluation costs.
+        products only, no (N, 3, 3) one (for one cable, cheaper than ``force_map``).
 
         Parameters
         ----------
