@@ -22,8 +22,6 @@ MAX_ITER = 30
 CHORD_RATE = 0.1
 #: The error accepted is POLISH TOL, or TOL where the rounding errors stop the steps.
 POLISH = 0.01
-#: Anderson mixing (_Mixing): the earlier iterates combined with the last one.
-DEPTH = 2
 #: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
@@ -44,9 +42,10 @@ class Kkt:
 def _small_solve(a, b):
     """a^-1 b for a (k, k), b (k,): one taut cable (the usual case) without LAPACK's overhead."""
     if len(b) == 1:
-        if a[0, 0] == 0 or not np.isfinite(a[0, 0]):
+        pivot = float(a[0, 0])
+        if pivot == 0 or not math.isfinite(pivot):
             raise np.linalg.LinAlgError("Singular matrix")
-        return b / a[0, 0]
+        return b / pivot
     return np.linalg.solve(a, b)
 
 
@@ -64,46 +63,38 @@ class _Point:
 
 class _Mixing:
     """Anderson acceleration of the steps taken with one factored Jacobian (a chord): the next
-    iterate combines the last DEPTH + 1 iterates x and steps f, x + f - (dX + dF) gamma, with gamma
-    making the combined step dF gamma closest to f (least squares). Without it the steps
-    converge linearly at the rate the Jacobian's error sets (about 0.08 for J = K at a 10 mm pull
-    of the paper's robot, 1e-3 for a Jacobian from the first iterate); with it about ten times
-    faster: Newton stops one or more residual evaluations sooner."""
+    iterate combines the last three iterates x and steps f, x + f - (dX + dF) gamma, with gamma
+    making the combined step dF gamma closest to f (least squares, two unknowns). Without it the
+    steps converge linearly at the rate the Jacobian's error sets (about 0.08 for J = K at a 10 mm
+    pull of the paper's robot, 1e-3 for a Jacobian from the first iterate); with it about ten
+    times faster: Newton stops one or more residual evaluations sooner. Deeper histories did not
+    save evaluations on the paper's routings."""
 
     def __init__(self) -> None:
         self.last: tuple[np.ndarray, np.ndarray] | None = None
-        self.d_x: list[np.ndarray] = []
-        self.d_f: list[np.ndarray] = []
+        self.pairs: list[tuple[np.ndarray, np.ndarray]] = []  # (dX, dF) of the last two steps
 
     def clear(self) -> None:
         """Forget the steps: a new Jacobian makes a new fixed-point map."""
-        self.last, self.d_x, self.d_f = None, [], []
+        self.last, self.pairs = None, []
 
     def step(self, x, f):
         """The mixed step from x, given the chord step f there (both (k,))."""
         if self.last is not None:
-            self.d_x = self.d_x[1 - DEPTH:] + [x - self.last[0]]
-            self.d_f = self.d_f[1 - DEPTH:] + [f - self.last[1]]
+            self.pairs = self.pairs[-1:] + [(x - self.last[0], f - self.last[1])]
         self.last = x, f
-        if not self.d_f:
-            return f
-        d_f = np.array(self.d_f)
-        gram, rhs = d_f @ d_f.T, d_f @ f
-        if len(rhs) == 2:  # DEPTH 2 (numpy's solve costs more than the rest of the mixing)
-            det = gram[0, 0] * gram[1, 1] - gram[0, 1] ** 2
-            if det > 1e-12 * gram[0, 0] * gram[1, 1]:
-                gamma = np.array([gram[1, 1] * rhs[0] - gram[0, 1] * rhs[1],
-                                  gram[0, 0] * rhs[1] - gram[0, 1] * rhs[0]]) / det
-                return f - gamma @ (np.array(self.d_x) + d_f)
-            d_f = d_f[-1:]  # the two step changes (nearly) parallel: mix with the last only
-            gram, rhs = gram[-1:, -1:], rhs[-1:]
-        if len(rhs) > 1:
-            gamma = np.linalg.lstsq(gram, rhs, rcond=None)[0]
-        elif gram[0, 0] > 0:
-            gamma = rhs / gram[0, 0]
-        else:  # the step did not change: nothing to combine
-            return f
-        return f - gamma @ (np.array(self.d_x[-len(rhs):]) + d_f)
+        if len(self.pairs) == 2:  # the normal equations by hand (numpy's solve costs more than the rest)
+            (x1, f1), (x2, f2) = self.pairs
+            a11, a12, a22, b1, b2 = float(f1 @ f1), float(f1 @ f2), float(f2 @ f2), float(f1 @ f), float(f2 @ f)
+            det = a11 * a22 - a12 * a12
+            if det > 1e-12 * a11 * a22:
+                return f - ((a22 * b1 - a12 * b2) / det) * (x1 + f1) - ((a11 * b2 - a12 * b1) / det) * (x2 + f2)
+        if self.pairs:  # one step so far, or the two step changes (nearly) parallel: the last alone
+            x2, f2 = self.pairs[-1]
+            a22 = float(f2 @ f2)
+            if a22 > 0:
+                return f - (float(f2 @ f) / a22) * (x2 + f2)
+        return f
 
 
 def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on_k: bool = False):
