@@ -14,7 +14,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 #: A run that lasts well past its start-up (about a second), so that every delay lands in it.
-SWEEP = ["sweep", "mixed.yaml", "--start", "0", "--stop", "20", "--num", "22000", "-o", "sw"]
+SWEEP = ["sweep", "mixed.yaml", "--start", "0", "--stop", "20", "--num", "50000", "-o", "sw"]
 
 
 def launcher(before: str = "") -> str:
