@@ -18,7 +18,7 @@ from cablebot.output import folders
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 OLD = ["--start", "0", "--stop", "1", "--num", "3"]
-NEW = ["--start", "0", "--stop", "20", "--num", "50000"]  # about a second; profiles.csv formatted by a worker
+NEW = ["--start", "0", "--stop", "20", "--num", "22000"]  # about half a second; profiles.csv formatted by a worker
 
 
 def sweep(work, args, **kw):
