@@ -138,7 +138,8 @@ class Grid:
             Omega^T w.
         """
         # one cable: vector products; several: one product per segment with the elements' force
-        # maps, whose cost hardly grows with the cables (two cost the same either way, six half)
+        # maps, whose cost hardly grows with the cables (for two cables the two cost the same; for
+        # six the force maps take 0.6 of the vector products' time)
         if shape.unit is None and len(self.passes) == 1:
             entering = self.passes[:, self._seg, None] * shape.e[:, self._seg]  # (C, N, 3)
             shape.unit = shape.generalised(shape.holes[:, self._seg + 1] - shape.p[1:], entering)
@@ -151,7 +152,8 @@ class Grid:
         return shape.unit
 
     def unit_suffix(self, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
-        """Each cable's hole loads at unit tension and their sums from each disk on (see ``unit_loads``).
+        """Each cable's hole loads at unit tension and their sums from each disk on (see ``unit_loads``),
+        kept on the shape (several cables' residual and the Jacobian there both need them).
 
         Parameters
         ----------
@@ -163,12 +165,14 @@ class Grid:
         suffix : numpy.ndarray, shape (C, n+1, 6)
             The sums over the disks from each on of X x phi and phi.
         """
-        unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
-        entering = self.passes[..., None] * shape.e
-        suffix = np.zeros(unit.shape[:2] + (6,))
-        suffix[:, 1:, :3] = _cross(shape.holes[:, 1:], entering)
-        suffix[:, 1:, 3:] = entering
-        return unit, suffix
+        if shape.suffix is None:
+            unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
+            entering = self.passes[..., None] * shape.e
+            suffix = np.zeros(unit.shape[:2] + (6,))
+            suffix[:, 1:, :3] = _cross(shape.holes[:, 1:], entering)
+            suffix[:, 1:, 3:] = entering
+            shape.suffix = unit, suffix
+        return shape.suffix
 
     def disk_moments(self, shape: Shape, suffix: np.ndarray):
         """w and Phi of loads at the disks from their suffix sums (``unit_loads``).

@@ -65,10 +65,11 @@ class _Mixing:
     """Anderson acceleration of the steps taken with one factored Jacobian (a chord): the next
     iterate combines the last three iterates x and steps f, x + f - (dX + dF) gamma, with gamma
     making the combined step dF gamma closest to f (least squares, two unknowns). Without it the
-    steps converge linearly at the rate the Jacobian's error sets (about 0.08 for J = K at a 10 mm
-    pull of the paper's robot, 1e-3 for a Jacobian from the first iterate); with it about ten
-    times faster: Newton stops one or more residual evaluations sooner. Deeper histories did not
-    save evaluations on the paper's routings."""
+    steps converge linearly at the rate the Jacobian's error sets. On K, at a 10 mm pull of the
+    paper's robot, that rate is about 0.08 a step and the mixed steps' about 0.01 (7 residual
+    evaluations to 1e-12 instead of 10); a Jacobian from the first iterate converges at about 1e-3
+    a step, which the mixing hardly changes. Deeper histories did not save evaluations on the
+    paper's routings."""
 
     def __init__(self) -> None:
         self.last: tuple[np.ndarray, np.ndarray] | None = None
@@ -101,12 +102,12 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
     """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
 
     A chord Newton: a Jacobian is factored once and reused while each step cuts the error by
-    CHORD_RATE or more, the steps with one Jacobian combined by Anderson mixing (_Mixing); from
-    the straight robot, unless ``watch``, that Jacobian is K itself, which with the mixing
-    converges in fewer operations than building and factoring the loaded one (a pull of the
-    paper's robot: seven residual evaluations instead of five and a Jacobian). A slower step has
-    it rebuilt at the new iterate, and a step with a reused
-    one that does not lower the error is redone with a fresh one. Converged at POLISH TOL (a fresh
+    CHORD_RATE or more, the steps with one Jacobian combined by Anderson mixing (_Mixing). From the
+    straight robot (where J = K) and with ``on_k``, unless ``watch``, that Jacobian is K itself,
+    which with the mixing converges in fewer operations than building and factoring the loaded one
+    (a pull of the paper's robot: seven residual evaluations instead of five and a Jacobian). A
+    slower step has it rebuilt at the new iterate, and a step with a reused one that does not
+    lower the error is redone with a fresh one. Converged at POLISH TOL (a fresh
     Jacobian's quadratic step lands far below TOL; reused ones converge linearly and land just
     below it, so the answers keep the accuracy Newton's gave them), or at TOL when a step cannot
     lower the error further (rounding).
@@ -125,8 +126,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
     watch : bool, optional
         Keep the last KKT system.
     on_k : bool, optional
-        Start on K, the unloaded Jacobian, instead of a fresh one (a secant prediction, where no
-        stability check needs the load stiffness).
+        Start on K, the unloaded Jacobian, instead of a fresh one (a secant prediction); ignored
+        when ``watch``, whose stability check needs the load stiffness.
 
     Returns
     -------
@@ -154,7 +155,10 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
             return None
         fresh = jac is None
         if jac is None:
-            jac = eq.grid.unloaded if on_k and it == 0 else eq.jacobian(point.shape, point.tensions, fraction).factor()
+            if on_k and not watch and it == 0:
+                jac = eq.grid.unloaded
+            else:
+                jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
             mixing.clear()
         gmat = point.grads[idx].reshape(len(idx), n3)
         columns = eq.columns(point.shape, point.grads)
@@ -196,7 +200,7 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
         jac = eq.jacobian(point.shape, point.tensions, fraction)
         gmat = point.grads[idx].reshape(len(idx), n3)
         kkt = Kkt(jac, gmat, gmat @ jac.solve(eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3).T))
-    return point, it, kkt if watch else None, first
+    return point, it, kkt, first
 
 
 def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False, on_k: bool = False):
@@ -213,7 +217,7 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     watch : bool, optional
         Keep the last KKT system (for the stability sign).
     on_k : bool, optional
-        Start Newton on K (see ``newton``); ignored when ``watch``.
+        Start Newton on K (see ``newton``).
 
     Returns
     -------
@@ -226,7 +230,7 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     total = 0
     first = None
     for _ in range(2 * int(prob.held.sum()) + 2):
-        out = newton(eq, u, tensions, active, fraction, watch, on_k and not watch)
+        out = newton(eq, u, tensions, active, fraction, watch, on_k)
         if out is None:
             return None
         point, its, kkt, step = out

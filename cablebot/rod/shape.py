@@ -115,6 +115,7 @@ class Shape:
     def __init__(self, grid: Grid, u: np.ndarray) -> None:
         self.u, self.h = u, grid.h
         self.unit: np.ndarray | None = None  # Grid.unit_loads
+        self.suffix: tuple[np.ndarray, np.ndarray] | None = None  # Grid.unit_suffix
         n_el = len(u)
         phi = grid.h * u
         self.theta = np.sqrt(_dot(phi, phi))
