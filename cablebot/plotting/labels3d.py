@@ -129,9 +129,10 @@ def _turned_reach(text, renderer, direction) -> float:
             + abs(-direction[0] * s + direction[1] * c) * flat.height / 2)
 
 
-def _space_labels(ax, style: FigureStyle) -> None:
+def _space_labels(ax, style: FigureStyle) -> bool:
     """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
-    distances are measured as drawn and each pad rescaled (a label's offset is linear in it)."""
+    distances are measured as drawn and each pad rescaled (a label's offset is linear in it).
+    Whether the figure is left as last drawn (see ``_part_labels``)."""
     fig = ax.get_figure()
     px = style.font_pt / 72 * fig.dpi  # one em, pixels
     fig.draw_without_rendering()
@@ -175,21 +176,23 @@ def _space_labels(ax, style: FigureStyle) -> None:
         target = reach + LABEL_GAP * px + _turned_reach(axis.label, renderer, u)
         pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
         axis.labelpad = float(np.clip(pad, -20.0, 120.0))
-    _part_labels(ax)
+    return _part_labels(ax)
 
 
-def _part_ticks(ax, style: FigureStyle) -> bool:
+def _part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     """Tick labels of two axes that meet where the axes do (a thin box's front corner: x's
     "100" on y's "-100") thinned: the one of the axis with more labels, else the later axis's,
-    dropped. Whether any was.
+    dropped. Whether any was; when none was, the figure is left as last drawn. ``drawn``: it is
+    already (no draw first).
     """
     from matplotlib.ticker import FixedLocator
 
     fig = ax.get_figure()
     margin = 0.1 * style.font_pt / 72 * fig.dpi  # pixels kept between them
     dropped = False
-    for _ in range(6):
-        fig.draw_without_rendering()
+    for i in range(6):
+        if i or not drawn:
+            fig.draw_without_rendering()
         renderer = renderer_of(fig)
         shown = [_shown_ticks(ax, k) for k in range(3)]
         boxes = [[t.label1.get_window_extent(renderer).padded(margin) for t in ticks]
@@ -206,9 +209,10 @@ def _part_ticks(ax, style: FigureStyle) -> bool:
     return dropped
 
 
-def _part_labels(ax) -> None:
+def _part_labels(ax) -> bool:
     """Two axis labels that meet (a thin box's x and y labels, both near its foot) moved out
-    along their own directions, a step at a time, until they part."""
+    along their own directions, a step at a time, until they part. Whether they did, the figure
+    left as drawn then (else a last move is not drawn yet)."""
     fig = ax.get_figure()
     axes = [getattr(ax, f"{name}axis") for name in _AXIS]
     for _ in range(8):
@@ -217,6 +221,7 @@ def _part_labels(ax) -> None:
         boxes = {k: a.label.get_window_extent(renderer) for k, a in enumerate(axes) if a.label.get_text()}
         met = {k for i in boxes for j in boxes if i < j and boxes[i].overlaps(boxes[j]) for k in (i, j)}
         if not met:
-            return
+            return True
         for k in met:
             axes[k].labelpad = (axes[k].labelpad + _LABEL_OFFSET) * 1.15 - _LABEL_OFFSET
+    return False

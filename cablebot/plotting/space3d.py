@@ -166,10 +166,9 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
         _upright_labels(ax)
         for k in range(3):
             _ticks_for_length(ax, k, style, renderer_of(fig))
-        _space_labels(ax, style)
-        if _part_ticks(ax, style):
-            _space_labels(ax, style)
-        fig.draw_without_rendering()
+        # each step leaves the figure as last drawn, or says it does not: no draw of an unchanged one
+        if _part_ticks(ax, style, _space_labels(ax, style)) and not _space_labels(ax, style):
+            fig.draw_without_rendering()
         # the axes' square clips the panes: keep the drawn box inside it
         corners = _corners(ax)
         over = max((corners.max(axis=0) - corners.min(axis=0)) / np.array([ax.bbox.width, ax.bbox.height]))
