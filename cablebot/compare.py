@@ -162,8 +162,9 @@ class Comparison:
         if len(rows) > points:  # the same share of every disk's rows, evenly spread in each
             disks = self.disks[rows]
             share = points / len(rows)
-            rows = np.concatenate([part[evenly(len(part), max(1, int(share * len(part))))]
-                                   for part in (rows[disks == d] for d in np.unique(disks))])
+            order = np.argsort(disks, kind="stable")  # each disk's rows together, ascending (not a mask a disk)
+            parts = np.split(rows[order], np.flatnonzero(np.diff(disks[order])) + 1)
+            rows = np.concatenate([part[evenly(len(part), max(1, int(share * len(part))))] for part in parts])
             rows = np.sort(rows)
             rows = rows[evenly(len(rows), points)]  # more disks than points: one row of some of them
         if len(rows) == len(self.errors):

@@ -45,7 +45,7 @@ def main() -> None:
         _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
         _signal.signal(_signal.SIGTERM, _signal.SIG_DFL)
         _finish(e)
-        _quick_exit()
+        _freeze_at_exit()
         raise
 
 
@@ -65,7 +65,7 @@ def _imported() -> None:
     gc.enable()
 
 
-def _quick_exit() -> None:
+def _freeze_at_exit() -> None:
     """Leave every object alive now out of the garbage collector's passes at shutdown.
 
     The interpreter's shutdown runs several full collections over everything still alive: with

@@ -34,8 +34,8 @@ MAX_MM = 1e9
 #: device (/dev/zero) or to a file that is not a table fails at once, in bounded memory.
 MAX_FILE_BYTES = 64 * 2**20
 MAX_LINE_BYTES = 64 * 2**10
-#: Most rows read (measured points or disks): compare stays within seconds and a few hundred MB
-#: up to it, with --fit too (a model solve per distinct pull, some 30 times); 64 MiB holds 16 times more.
+#: Most rows read (measured points or disks): up to it compare's worst case (every row a distinct
+#: pull, cable holes, --register --fit) took 32 s CPU and 820 MB (README); 64 MiB holds 16 times more.
 MAX_ROWS = 100_000
 #: A number as a person types it (the rule of the command-line options): ASCII digits, one
 #: optional point and exponent. float() would also take '1_0', full-width digits and 'nan'.
@@ -171,12 +171,12 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
     group (all or none), in any order, and no other columns but those _check_names knows
     (accepted, not read).
 
-    Returns the table (R, c) of those columns in that order, the file line of every row (R,),
-    and the names of the columns read. A UTF-8 byte-order mark (as spreadsheets write) is
-    allowed; blank lines are skipped. Raises InputError naming the file, the line and the
-    column: an unknown or unnamed column, a repeated column, a row with more or fewer values than
-    the header, a number that is not plain ASCII (``1_0``, full-width digits), a file past the
-    size or line-length bounds.
+    Returns the table (R, c) of those columns in that order, the file line of every row (R,), the
+    names of the columns read, and those not read (like no known name, for the warning). A UTF-8
+    byte-order mark (as spreadsheets write) is allowed; blank lines are skipped. Raises InputError
+    naming the file, the line and the column: an unknown or unnamed column, a repeated column, a row
+    with more or fewer values than the header, a number that is not plain ASCII (``1_0``, full-width
+    digits), a file past the size or line-length bounds.
     """
     path = Path(path)
     source = str(path)

@@ -158,8 +158,9 @@ def sweep(
 
 #: Every file a sweep writes into its folder (the set replaced as a whole).
 SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its figure, animation in any format
-#: Pulls written per step of a sweep: bounds memory (about 3 KiB a pull while solving) and paces
-#: the progress bar.
+#: Pulls written per step of a sweep of several cables or the rod, and for any sweep the budget
+#: of a step for a robot of 10 disks (fewer pulls a step with more disks): bounds memory (about
+#: 3 KiB a pull while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
 #: Pulls solved per step of a one-cable sweep (of 10 disks; fewer with more): the batch solver
 #: is about as fast from this size on (9.0 us a pull, 8.6 at 2,000 on this machine), and the

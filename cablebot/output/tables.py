@@ -4,10 +4,10 @@ A number below 1e4 in magnitude is written to 14 significant digits (``%.14g``; 
 a larger one exactly (``repr``: the shortest text that reads back as the same float), so a
 cable-length constraint recomputed from a written file holds to 1e-9 mm at every accepted robot
 size: a coordinate below 1e4 mm moves at most 5e-11 mm, a cable length at most 2e-10 mm.
-(12 digits held it only below about 1 m of robot.) Large tables are formatted
-a chunk of rows at a time by one ``%`` operation on a whole row template, which does the
-per-cell work in C, so a sweep of a million pulls is written at a steady pace and in bounded
-memory (see ``SweepTables``).
+(12 digits held it only below about 1 m of robot.) Tables are formatted a chunk of rows at a
+time: big chunks in numpy (output/g14.py, the same bytes as ``%``), small ones by one ``%``
+operation on a whole row template, so a sweep of a million pulls is written at a steady pace and
+in bounded memory (see ``SweepTables``).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ TIP_COLUMNS = ["pull_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "deflection_mm", "
 
 #: Significant digits of a number below EXACT_FROM in magnitude: 14 is the most that C's
 #: float formatting does on its fast path (15 and more take twice the time, and formatting is
-#: most of a big sweep's time: bench/bench_sweep.py).
+#: about half a big sweep's time: bench/bench_sweep.py).
 DIGITS = 14
 #: From this magnitude on, numbers are written exactly (a coordinate of a robot longer than
 #: 10 m needs more than 14 digits to keep 1e-10 mm).

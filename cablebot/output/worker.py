@@ -3,10 +3,10 @@
 Formatting numbers as text is about half a big sweep's time (bench/bench_sweep.py), and it needs
 nothing but the arrays, so a child process does it: the parent sends each chunk's arrays down a
 pipe and goes on solving, and the child formats them, writes the text to the file in order and
-reports how many rows it wrote. The pipe holds most of a chunk (PIPE_BYTES): the parent blocks
-on the next chunk while the child is behind, so memory stays bounded, and the child finds it
-waiting when it is done with one. (Solving a chunk and formatting it take about the same time:
-the two processes keep two cores busy.)
+reports how many rows it wrote. The pipe holds about two jobs (PIPE_BYTES; a job of 5,000 rows
+of one cable is about 0.44 MB): the parent blocks on the next while the child is behind, so
+memory stays bounded, and the child finds one waiting when it is done with one. (Solving a chunk
+and formatting it take about the same time: the two processes keep two cores busy.)
 
 Stopping: the child ignores SIGINT and SIGTERM (they reach the whole process group); the parent,
 unwinding from Ctrl-C or SIGTERM, kills it. If the parent is killed (kill -9), the child gets
@@ -27,7 +27,7 @@ from ..errors import OutputError
 
 _PR_SET_PDEATHSIG = 1
 #: The pipe's capacity asked for (Linux's limit for a user, /proc/sys/fs/pipe-max-size, is
-#: 1 MiB by default; 64 KiB otherwise): most of a chunk of a sweep's arrays (1.8 MB).
+#: 1 MiB by default; 64 KiB otherwise): about two jobs of a sweep's arrays (0.44 MB each).
 PIPE_BYTES = 1 << 20
 
 

@@ -37,8 +37,9 @@ def data_bounds(point_sets, pad_share: float = 0.04) -> tuple[np.ndarray, np.nda
     """Low and high corners of every point, padded by ``pad_share`` of the largest range.
 
     A range under MIN_SHARE of the largest (a straight robot seen edge-on, a slender one) is
-    widened to it about its middle, so that no panel is a sliver; all ranges zero: a box of
-    1 mm. Nothing else is fixed in mm: a robot of 10 um or 1 km gets the same box.
+    widened to it about its middle, so that no panel is a sliver; all ranges zero: the largest
+    taken as 1 mm (a box of 0.27 mm, MIN_SHARE widened). Nothing else is fixed in mm: a robot
+    of 10 um or 1 km gets the same box.
 
     Parameters
     ----------

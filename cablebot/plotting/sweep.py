@@ -186,9 +186,11 @@ def frame_indices(count: int, frames: int) -> np.ndarray:
     InputError
         ``frames`` < 1.
     """
+    from ..compare import evenly
+
     if frames < 1:
         raise InputError(f"{frames} frames: give at least 1", field="option --frames")
-    return np.unique(np.round(np.linspace(0, count - 1, min(frames, count))).astype(int))
+    return evenly(count, frames)
 
 
 def animate_sweep(shapes, pulls_mm, title: str, path, *, style: FigureStyle | None = None, fmt: str = "gif",
