@@ -141,8 +141,9 @@ class Grid:
         # maps, whose cost hardly grows with the cables (for two cables the two cost the same; for
         # six the force maps take 0.6 of the vector products' time)
         if shape.unit is None and len(self.passes) == 1:
-            entering = self.passes[:, self._seg, None] * shape.e[:, self._seg]  # (C, N, 3)
-            shape.unit = shape.generalised(shape.holes[:, self._seg + 1] - shape.p[1:], entering)
+            entering = np.repeat(self.passes[..., None] * shape.e, self.m, axis=1)  # (C, N, 3): element j's is seg(j)'s
+            arm = shape.holes[:, 1:, None] - shape.p[1:].reshape(self.n, self.m, 3)  # hole seg(j) + 1 about p_{j+1}
+            shape.unit = shape.generalised(arm.reshape(entering.shape), entering)
         elif shape.unit is None:  # each cable's (6,) sums beyond a segment times its elements' (6, 3m) maps
             suffix = self.unit_suffix(shape)[1][:, 1:]
             n, m = self.n, self.m
@@ -332,7 +333,7 @@ class Grid:
         - 2 gamma b phi^T from the cross products; phi x (phi x b) = (phi . b) phi - theta^2 b.
         """
         phi, b, c = shape.phi, shape.b, shape.cc
-        db, dc = _coefficients(shape.theta, slice(3, 5)).T
+        db, dc = _coefficients(shape.theta, slice(3, 5))
         pb = _dot(phi, body)
         pxb = _cross(phi, body)
         ppb = pb[:, None] * phi - (shape.theta * shape.theta)[:, None] * body

@@ -13,6 +13,7 @@ Numpy only.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,6 +25,9 @@ from .shape import Shape, _cross
 
 if TYPE_CHECKING:
     from .newton import Kkt
+
+_NONE = np.zeros(3)  # no dead load's moment or force
+_NONE.flags.writeable = False
 
 @dataclass
 class Problem:
@@ -39,6 +43,11 @@ class Problem:
     tensioned: np.ndarray | None = None  # (C,) bool: the cables given a tension (even 0)
     #: (C,) capstan exponent per radian of turn: -mu pulling, +mu releasing (friction.py); None: none
     friction: np.ndarray | None = None
+
+    @cached_property
+    def dead(self) -> bool:
+        """Dead loads (at the nodes, or the tip moment)."""
+        return bool(self.node_phi.any() or self.moment.any())
 
     @property
     def loaded(self) -> bool:
@@ -143,20 +152,29 @@ class Equations:
         grid, prob = self.grid, self.problem
         shape = grid.straight if not u.any() else Shape(grid, u)
         g = grid.unit_loads(shape)
-        # the dead loads: at the nodes, and the tip moment by virtual work
-        w_dead, f_dead = -fraction * prob.moment, np.zeros(3)
-        if prob.node_phi.any():
-            dead = fraction * prob.node_phi
-            w, f = grid.beyond(shape, _cross(shape.p, dead)[None], dead[None])
-            w_dead, f_dead = w[0] + w_dead, f[0]
-        g_dead = (np.broadcast_to(w_dead, (grid.count, 3))[:, None] @ shape.omega)[:, 0] if w_dead.any() else 0.0
         elastic = grid.k_diag.reshape(-1, 3) * u
         c = len(g)
-        residual = elastic + (tensions @ g.reshape(c, -1)).reshape(-1, 3) + g_dead
-        scale = (np.abs(elastic).max() + (np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0)
-                 + np.abs(g_dead).max() + 1e-300)
+        residual = (tensions @ g.reshape(c, -1)).reshape(-1, 3)
+        residual += elastic
+        if c == 1:  # one cable (a solve_rod): its largest generalised force, without the per-cable maxima
+            forces = abs(float(tensions[0])) * float(np.abs(g).max())
+        else:
+            forces = float((np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0))
+        scale = float(np.abs(elastic).max()) + forces
+        # the dead loads: at the nodes, and the tip moment by virtual work
+        w_dead, f_dead = _NONE, _NONE
+        if prob.dead:
+            w_dead = -fraction * prob.moment
+            if prob.node_phi.any():
+                dead = fraction * prob.node_phi
+                w, f = grid.beyond(shape, _cross(shape.p, dead)[None], dead[None])
+                w_dead, f_dead = w[0] + w_dead, f[0]
+            if w_dead.any():
+                g_dead = (np.broadcast_to(w_dead, (grid.count, 3))[:, None] @ shape.omega)[:, 0]
+                residual += g_dead
+                scale += float(np.abs(g_dead).max())
         self._last = (shape, fraction, w_dead, f_dead)
-        return shape, residual, g, scale
+        return shape, residual, g, scale + 1e-300
 
     def columns(self, shape, grads):
         """d residual / d tension of each cable at ``shape``: without friction, its length gradient.

@@ -25,6 +25,7 @@ POLISH = 0.01
 #: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
+_NO_TENSIONS = np.zeros(0)
 
 class Kkt:
     """The linear system of a Newton step: the Jacobian, the taut held cables' length gradients
@@ -73,7 +74,7 @@ class _Mixing:
 
     def __init__(self) -> None:
         self.last: tuple[np.ndarray, np.ndarray] | None = None
-        self.pairs: list[tuple[np.ndarray, np.ndarray]] = []  # (dX, dF) of the last two steps
+        self.pairs: list[tuple[np.ndarray, np.ndarray, float]] = []  # (dF, dX + dF, dF . dF) of the last two steps
 
     def clear(self) -> None:
         """Forget the steps: a new Jacobian makes a new fixed-point map."""
@@ -82,19 +83,19 @@ class _Mixing:
     def step(self, x, f):
         """The mixed step from x, given the chord step f there (both (k,))."""
         if self.last is not None:
-            self.pairs = self.pairs[-1:] + [(x - self.last[0], f - self.last[1])]
+            d_f = f - self.last[1]
+            self.pairs = self.pairs[-1:] + [(d_f, (x - self.last[0]) + d_f, float(d_f @ d_f))]
         self.last = x, f
         if len(self.pairs) == 2:  # the normal equations by hand (numpy's solve costs more than the rest)
-            (x1, f1), (x2, f2) = self.pairs
-            a11, a12, a22, b1, b2 = float(f1 @ f1), float(f1 @ f2), float(f2 @ f2), float(f1 @ f), float(f2 @ f)
+            (f1, s1, a11), (f2, s2, a22) = self.pairs
+            a12, b1, b2 = float(f1 @ f2), float(f1 @ f), float(f2 @ f)
             det = a11 * a22 - a12 * a12
             if det > 1e-12 * a11 * a22:
-                return f - ((a22 * b1 - a12 * b2) / det) * (x1 + f1) - ((a11 * b2 - a12 * b1) / det) * (x2 + f2)
+                return f - ((a22 * b1 - a12 * b2) / det) * s1 - ((a11 * b2 - a12 * b1) / det) * s2
         if self.pairs:  # one step so far, or the two step changes (nearly) parallel: the last alone
-            x2, f2 = self.pairs[-1]
-            a22 = float(f2 @ f2)
+            f2, s2, a22 = self.pairs[-1]
             if a22 > 0:
-                return f - (float(f2 @ f) / a22) * (x2 + f2)
+                return f - (float(f2 @ f) / a22) * s2
         return f
 
 
@@ -163,9 +164,12 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
         gmat = point.grads[idx].reshape(len(idx), n3)
         columns = eq.columns(point.shape, point.grads)
         bmat = gmat if columns is point.grads else columns[idx].reshape(len(idx), n3)  # gmat without friction
-        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
-        du, jg = sol[:, 0], sol[:, 1:]
-        d_t = np.zeros(0)
+        if jac is grid.unloaded:  # K: diagonal
+            du, jg = point.residual.reshape(n3) / -grid.k_diag, (bmat / grid.k_diag).T
+        else:
+            sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
+            du, jg = sol[:, 0], sol[:, 1:]
+        d_t = _NO_TENSIONS
         schur = gmat @ jg
         if len(idx):
             try:
@@ -175,11 +179,12 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
                     return None
                 jac = None  # perhaps only the reused Jacobian's: try a fresh one
                 continue
-            du = du - jg @ d_t
-        step = mixing.step(np.concatenate([point.u.ravel(), point.tensions[idx]]), np.concatenate([du, d_t]))
+            du -= jg @ d_t
+        x = np.concatenate([point.u.ravel(), point.tensions[idx]])
+        x = x + mixing.step(x, np.concatenate([du, d_t]))  # (not in place: the mixing keeps x)
         tensions = point.tensions.copy()
-        tensions[idx] += step[n3:]
-        new = _Point(eq, point.u + step[:n3].reshape(point.u.shape), tensions, fraction, idx, targets)
+        tensions[idx] = x[n3:]
+        new = _Point(eq, x[:n3].reshape(point.u.shape), tensions, fraction, idx, targets)
         if first is u:
             first = new.u
         if not new.error < point.error:  # the step did not help (or nan)

@@ -37,40 +37,52 @@ def hat(v):
     return out
 
 
-#: Taylor coefficients in t^2 (rows: powers 0..3) of sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and of
-#: the derivatives over t of the last two, divided by t.
-_TAYLOR = np.array([[1, 1 / 2, 1 / 6, -1 / 12, -1 / 60], [-1 / 6, -1 / 24, -1 / 120, 1 / 180, 1 / 1260],
-                    [1 / 120, 1 / 720, 1 / 5040, -1 / 6720, -1 / 60480], [-1 / 5040, -1 / 40320, -1 / 362880, 0, 0]])
+#: Taylor coefficients in t^2 of sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and of the derivatives
+#: over t of the last two, divided by t (rows: the five functions; columns: powers 0..3).
+_TAYLOR = np.array([[1, -1 / 6, 1 / 120, -1 / 5040], [1 / 2, -1 / 24, 1 / 720, -1 / 40320],
+                    [1 / 6, -1 / 120, 1 / 5040, -1 / 362880], [-1 / 12, 1 / 180, -1 / 6720, 0],
+                    [-1 / 60, 1 / 1260, -1 / 60480, 0]])
 
 
-def _powers(theta):
-    """1, t^2, t^4, t^6 of angles t (N,) -> (N, 4)."""
-    out = np.empty(theta.shape + (4,))
-    out[:, 0] = 1.0
-    np.multiply(theta, theta, out=out[:, 1])
-    np.multiply(out[:, 1], out[:, 1], out=out[:, 2])
-    np.multiply(out[:, 2], out[:, 1], out=out[:, 3])
-    return out
-
-
-def _coefficients(theta, columns: slice):
+def _coefficients(theta, rows: slice):
     """Of rotation angles t (N,): sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the derivatives
-    over t of the last two, divided by t; the ``columns`` of those five, (N, k)."""
-    out = _powers(theta) @ _TAYLOR[:, columns]
+    over t of the last two, divided by t; the ``rows`` of those five, (k, N)."""
+    powers = np.empty((4,) + theta.shape)  # 1, t^2, t^4, t^6
+    powers[0] = 1.0
+    np.multiply(theta, theta, out=powers[1])
+    np.multiply(powers[1], powers[1], out=powers[2])
+    np.multiply(powers[2], powers[1], out=powers[3])
+    out = _TAYLOR[rows] @ powers
     if theta.max(initial=0.0) < _SERIES:  # the usual case: every element turns by less
         return out
     big = theta >= _SERIES
     t = theta[big]
     sin, cos = np.sin(t), np.cos(t)
     exact = np.stack([sin / t, (1 - cos) / t**2, (t - sin) / t**3, (t * sin - 2 * (1 - cos)) / t**4,
-                      (t * (1 - cos) - 3 * (t - sin)) / t**5], axis=1)
-    out[big] = exact[:, columns]
+                      (t * (1 - cos) - 3 * (t - sin)) / t**5])
+    out[:, big] = exact[rows]
     return out
 
 
+#: Bases that turn vectors v (N, 3) into flattened 3 x 3 matrices (index 3 i + j) by one product
+#: v @ basis (3, 9): [v]x, and the rows and the columns of v v^T (v_i and v_j); and back:
+#: (v w^T) @ _TRACELESS = v w^T - (v . w) I, (v w^T) @ _EPS = v x w, ((v @ _ROW9) * A) @ _LEFT =
+#: A^T v, ((v @ _COL9) * A) @ _RIGHT = A v.
+_HAT9 = hat(np.eye(3)).reshape(3, 9)
+_ROW9 = np.kron(np.eye(3), np.ones(3))
+_COL9 = np.tile(np.eye(3), 3)
+_EYE9 = np.eye(3).ravel()
+_TRACELESS = np.eye(9) - np.outer(_EYE9, _EYE9)
+_EPS = -_HAT9.T
+_LEFT = np.tile(np.eye(3), (3, 1))
+_RIGHT = np.kron(np.eye(3), np.ones((3, 1)))
+_ONES = np.ones(3)
+
+
 def _dot(a, b):
-    """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy)."""
-    return np.einsum("...i,...i->...", a, b)
+    """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy; a
+    product with ones is not)."""
+    return (a * b) @ _ONES
 
 
 def _outer(a, b):
@@ -117,15 +129,19 @@ class Shape:
         self.unit: np.ndarray | None = None  # Grid.unit_loads
         self.suffix: tuple[np.ndarray, np.ndarray] | None = None  # Grid.unit_suffix
         n_el = len(u)
-        phi = grid.h * u
+        self.phi = phi = grid.h * u
         self.theta = np.sqrt(_dot(phi, phi))
         coef = _coefficients(self.theta, slice(0, 3))
-        self.phi, self.b, self.cc = phi, coef[:, 1], coef[:, 2]
+        self.b, self.cc = coef[1], coef[2]
+        # Q_j = exp([phi_j]) = I + a [phi] + b [phi]^2 and J_r(phi_j)^T = I + b [phi] + c [phi]^2, with
+        # [phi]^2 = phi phi^T - theta^2 I, flattened (N, 9): the two at once, row 0 Q's, row 1 J_r^T's
+        scaled = coef[:, :, None] * phi  # a phi, b phi, c phi
+        self._parts = scaled[:2] @ _HAT9, ((scaled[1:] @ _ROW9) * (phi @ _COL9)) @ _TRACELESS
         self.frames = frames = np.empty((n_el + 1, 3, 3))
         frames[0] = _EYE
-        # Q_j = exp([phi_j]) = I + a [phi] + b [phi]^2, [phi]^2 = phi phi^T - theta^2 I
-        np.add(coef[:, 0, None, None] * hat(phi), coef[:, 1, None, None] * _outer(phi, phi), out=frames[1:])
-        frames[1:].reshape(-1, 9)[:, ::4] += (1.0 - coef[:, 1] * self.theta * self.theta)[:, None]
+        q = frames[1:].reshape(n_el, 9)
+        np.add(self._parts[0][0], self._parts[1][0], out=q)
+        q += _EYE9
         _prefix_products(frames[1:])
         self.t = frames[:, :, 2]
         s = self.t[:-1] + self.t[1:]
@@ -141,10 +157,16 @@ class Shape:
         self.e = d / self.chord[..., None]
 
     @cached_property
+    def jr_t(self) -> np.ndarray:
+        """J_r(phi_j)^T = I + beta [phi] + gamma [phi]^2 (N, 9), flattened: the exp map's right Jacobian transposed."""
+        out = self._parts[0][1] + self._parts[1][1]
+        out += _EYE9
+        return out
+
+    @cached_property
     def omega(self) -> np.ndarray:
         """Omega_j = h R_{j+1} J_r(h u_j) (N, 3, 3): how element j's curvature turns what lies beyond."""
-        k = hat(self.phi)
-        return self.frames[1:] @ (self.h * (_EYE - self.b[:, None, None] * k + self.cc[:, None, None] * (k @ k)))
+        return self.frames[1:] @ (self.h * np.swapaxes(self.jr_t.reshape(-1, 3, 3), 1, 2))
 
     @cached_property
     def txc(self) -> np.ndarray:
@@ -171,8 +193,8 @@ class Shape:
         """Omega_j^T w_j of the loads beyond each element, given as one force and its arm about p_{j+1}.
 
         w_j = arm_j x F_j + (h/|s_j|) t_{j+1} x (P_j F_j) (see ``Grid.beyond``), with Omega_j^T =
-        h J_r(phi_j)^T R_{j+1}^T and J_r^T y = y + beta phi x y + gamma phi x (phi x y): vector
-        products only, no (N, 3, 3) one (for one cable, cheaper than ``force_map``).
+        h J_r(phi_j)^T R_{j+1}^T: products of vectors and of matrices with vectors only, no (N, 3, 3)
+        products of matrices (for one cable, cheaper than ``force_map``).
 
         Parameters
         ----------
@@ -182,13 +204,14 @@ class Shape:
         -------
         numpy.ndarray, shape (S, N, 3)
         """
-        t1, c = self.t[1:], self.c
+        c = self.c
         lever = force - _dot(c, force)[..., None] * c
-        w = _cross(arm, force) + (self.h / self.s_norm)[:, None] * _cross(t1, lever)
-        y = np.einsum("nji,snj->sni", self.frames[1:], w)
-        phi = self.phi
-        return self.h * (y + self.b[:, None] * _cross(phi, y)
-                         + self.cc[:, None] * (_dot(phi, y)[..., None] * phi - (self.theta * self.theta)[:, None] * y))
+        # the two cross products as one: (arm F^T + (h/|s|) t_{j+1} lever^T) @ _EPS
+        outer = (arm @ _ROW9) * (force @ _COL9)
+        outer += ((self.h / self.s_norm)[:, None] * self.t[1:]) @ _ROW9 * (lever @ _COL9)
+        w = outer @ _EPS
+        y = ((w @ _ROW9) * self.frames[1:].reshape(-1, 9)) @ _LEFT  # R_{j+1}^T w_j
+        return ((y @ _COL9) * self.jr_t) @ (self.h * _RIGHT)
 
     def lengths(self, grid: Grid) -> np.ndarray:
         """Each cable's length inside the robot (sum of its chords up to its end disk).
