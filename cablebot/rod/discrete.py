@@ -141,7 +141,7 @@ class Grid:
         # maps, whose cost hardly grows with the cables (for two cables the two cost the same; for
         # six the force maps take 0.6 of the vector products' time)
         if shape.unit is None and len(self.passes) == 1:
-            entering = np.repeat(self.passes[..., None] * shape.e, self.m, axis=1)  # (C, N, 3): element j's is seg(j)'s
+            entering = (self.passes[..., None] * shape.e).repeat(self.m, axis=1)  # (C, N, 3): element j's is seg(j)'s
             arm = shape.holes[:, 1:, None] - shape.p[1:].reshape(self.n, self.m, 3)  # hole seg(j) + 1 about p_{j+1}
             shape.unit = shape.generalised(arm.reshape(entering.shape), entering)
         elif shape.unit is None:  # each cable's (6,) sums beyond a segment times its elements' (6, 3m) maps

@@ -53,7 +53,7 @@ def _coefficients(theta, rows: slice):
     np.multiply(powers[1], powers[1], out=powers[2])
     np.multiply(powers[2], powers[1], out=powers[3])
     out = _TAYLOR[rows] @ powers
-    if theta.max(initial=0.0) < _SERIES:  # the usual case: every element turns by less
+    if _MAXIMUM(theta, axis=None, initial=0.0) < _SERIES:  # the usual case: every element turns by less
         return out
     big = theta >= _SERIES
     t = theta[big]
@@ -77,6 +77,13 @@ _EPS = -_HAT9.T
 _LEFT = np.tile(np.eye(3), (3, 1))
 _RIGHT = np.kron(np.eye(3), np.ones((3, 1)))
 _ONES = np.ones(3)
+_MAXIMUM = np.maximum.reduce
+
+
+def largest(a) -> float:
+    """max |a| (0 for an empty array; nan if any is): ndarray.max without its Python layers, which
+    cost more than the maximum itself on a rod's arrays (a residual evaluation takes several)."""
+    return float(_MAXIMUM(np.abs(a), axis=None, initial=0.0))
 
 
 def _dot(a, b):
@@ -99,24 +106,32 @@ def _cross(a, b):
     return a[..., _NEXT] * b[..., _LAST] - a[..., _LAST] * b[..., _NEXT]
 
 
-def _prefix_products(q) -> None:
-    """q_j becomes q_0 ... q_j (in place, q (N, 3, 3)): by blocks of 4, where N allows, whose own
-    prefixes take 3 products, then the blocks' by doubling and one product to join them; else by
-    doubling alone (log2(N) products of nearly N matrices each: about 1.5 times the work)."""
+def _prefix_products(q, out) -> None:
+    """out_j = q_0 ... q_j (q, out (N, 3, 3)): by blocks of 4, where N allows, whose own prefixes
+    take 3 products, then the blocks' by doubling and one product to join them; else by doubling
+    alone (log2(N) products of nearly N matrices each: about 1.5 times the work). The blocks'
+    prefixes go to a separate array, position i of every block in one slab, so that no product
+    writes where it reads (numpy would copy its operands first)."""
     n_el = len(q)
     block = 4 if n_el % 4 == 0 and n_el >= 16 else 1
-    grouped = q.reshape(n_el // block, block, 3, 3)
-    for i in range(1, block):
-        np.matmul(grouped[:, i - 1], grouped[:, i], out=grouped[:, i])
-    totals = grouped[:, -1].copy()
+    if block == 1:
+        totals = q.copy()
+    else:
+        slabs = np.empty((block, n_el // block, 3, 3))  # slabs[i, k] = q_{4k} ... q_{4k+i}
+        grouped = q.reshape(n_el // block, block, 3, 3)
+        slabs[0] = grouped[:, 0]
+        for i in range(1, block):
+            np.matmul(slabs[i - 1], grouped[:, i], out=slabs[i])
+        totals = slabs[-1].copy()
     shift = 1
     while shift < len(totals):
         totals[shift:] = totals[:-shift] @ totals[shift:]
         shift *= 2
-    if block > 1:
-        grouped[1:] = totals[:-1, None] @ grouped[1:]
+    if block == 1:
+        out[:] = totals
     else:
-        q[:] = totals
+        slabs[:, 1:] = totals[:-1] @ slabs[:, 1:]
+        out.reshape(n_el // block, block, 3, 3)[:] = slabs.transpose(1, 0, 2, 3)
 
 
 class Shape:
@@ -137,19 +152,18 @@ class Shape:
         # [phi]^2 = phi phi^T - theta^2 I, flattened (N, 9): the two at once, row 0 Q's, row 1 J_r^T's
         scaled = coef[:, :, None] * phi  # a phi, b phi, c phi
         self._parts = scaled[:2] @ _HAT9, ((scaled[1:] @ _ROW9) * (phi @ _COL9)) @ _TRACELESS
+        q = self._parts[0][0] + self._parts[1][0]
+        q += _EYE9
         self.frames = frames = np.empty((n_el + 1, 3, 3))
         frames[0] = _EYE
-        q = frames[1:].reshape(n_el, 9)
-        np.add(self._parts[0][0], self._parts[1][0], out=q)
-        q += _EYE9
-        _prefix_products(frames[1:])
+        _prefix_products(q.reshape(n_el, 3, 3), frames[1:])
         self.t = frames[:, :, 2]
         s = self.t[:-1] + self.t[1:]
         self.s_norm = np.sqrt(_dot(s, s))
         self.c = s / self.s_norm[:, None]
         self.p = np.empty((n_el + 1, 3))
         self.p[0] = 0.0
-        np.cumsum(grid.h * self.c, axis=0, out=self.p[1:])
+        (grid.h * self.c).cumsum(axis=0, out=self.p[1:])
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = self.holes[:, 1:] - self.holes[:, :-1]
