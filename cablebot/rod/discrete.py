@@ -143,7 +143,7 @@ class Grid:
         if shape.unit is None and len(self.passes) == 1:
             entering = (self.passes[..., None] * shape.e).repeat(self.m, axis=1)  # (C, N, 3): element j's is seg(j)'s
             arm = shape.holes[:, 1:, None] - shape.p[1:].reshape(self.n, self.m, 3)  # hole seg(j) + 1 about p_{j+1}
-            shape.unit = shape.generalised(arm.reshape(entering.shape), entering)
+            shape.unit = shape.generalised(arm.reshape(-1, 3), entering[0])[None]
         elif shape.unit is None:  # each cable's (6,) sums beyond a segment times its elements' (6, 3m) maps
             suffix = self.unit_suffix(shape)[1][:, 1:]
             n, m = self.n, self.m

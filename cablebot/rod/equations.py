@@ -154,7 +154,7 @@ class Equations:
         g = grid.unit_loads(shape)
         elastic = grid.k_diag.reshape(-1, 3) * u
         c = len(g)
-        residual = (tensions @ g.reshape(c, -1)).reshape(-1, 3)
+        residual = tensions.dot(g.reshape(c, -1)).reshape(-1, 3)
         residual += elastic
         if c == 1:  # one cable (a solve_rod): its largest generalised force, without the per-cable maxima
             forces = abs(float(tensions[0])) * largest(g)

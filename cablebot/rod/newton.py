@@ -85,18 +85,18 @@ class _Mixing:
         """The mixed step from x, given the chord step f there (both (k,))."""
         if self.last is not None:
             d_f = f - self.last[1]
-            self.pairs = self.pairs[-1:] + [(d_f, (x - self.last[0]) + d_f, float(d_f @ d_f))]
+            self.pairs = self.pairs[-1:] + [(d_f, (x - self.last[0]) + d_f, float(d_f.dot(d_f)))]
         self.last = x, f
         if len(self.pairs) == 2:  # the normal equations by hand (numpy's solve costs more than the rest)
             (f1, s1, a11), (f2, s2, a22) = self.pairs
-            a12, b1, b2 = float(f1 @ f2), float(f1 @ f), float(f2 @ f)
+            a12, b1, b2 = float(f1.dot(f2)), float(f1.dot(f)), float(f2.dot(f))
             det = a11 * a22 - a12 * a12
             if det > 1e-12 * a11 * a22:
                 return f - ((a22 * b1 - a12 * b2) / det) * s1 - ((a11 * b2 - a12 * b1) / det) * s2
         if self.pairs:  # one step so far, or the two step changes (nearly) parallel: the last alone
             f2, s2, a22 = self.pairs[-1]
             if a22 > 0:
-                return f - (float(f2 @ f) / a22) * s2
+                return f - (float(f2.dot(f)) / a22) * s2
         return f
 
 
@@ -171,16 +171,16 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
             sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
             du, jg = sol[:, 0], sol[:, 1:]
         d_t = _NO_TENSIONS
-        schur = gmat @ jg
+        schur = gmat.dot(jg)
         if len(idx):
             try:
-                d_t = _small_solve(schur, gmat @ du + point.gaps)
+                d_t = _small_solve(schur, gmat.dot(du) + point.gaps)
             except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
                 if fresh:
                     return None
                 jac = None  # perhaps only the reused Jacobian's: try a fresh one
                 continue
-            du -= jg @ d_t
+            du -= jg.dot(d_t)
         x = np.concatenate([point.u.ravel(), point.tensions[idx]])
         x = x + mixing.step(x, np.concatenate([du, d_t]))  # (not in place: the mixing keeps x)
         tensions = point.tensions.copy()

@@ -52,7 +52,7 @@ def _coefficients(theta, rows: slice):
     np.multiply(theta, theta, out=powers[1])
     np.multiply(powers[1], powers[1], out=powers[2])
     np.multiply(powers[2], powers[1], out=powers[3])
-    out = _TAYLOR[rows] @ powers
+    out = _TAYLOR[rows].dot(powers)
     if _MAXIMUM(theta, axis=None, initial=0.0) < _SERIES:  # the usual case: every element turns by less
         return out
     big = theta >= _SERIES
@@ -89,7 +89,8 @@ def largest(a) -> float:
 def _dot(a, b):
     """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy; a
     product with ones is not)."""
-    return (a * b) @ _ONES
+    product = a * b
+    return product.dot(_ONES) if product.ndim <= 2 else product @ _ONES  # (dot is slow past 2-D)
 
 
 def _outer(a, b):
@@ -151,7 +152,7 @@ class Shape:
         # Q_j = exp([phi_j]) = I + a [phi] + b [phi]^2 and J_r(phi_j)^T = I + b [phi] + c [phi]^2, with
         # [phi]^2 = phi phi^T - theta^2 I, flattened (N, 9): the two at once, row 0 Q's, row 1 J_r^T's
         scaled = coef[:, :, None] * phi  # a phi, b phi, c phi
-        self._parts = scaled[:2] @ _HAT9, ((scaled[1:] @ _ROW9) * (phi @ _COL9)) @ _TRACELESS
+        self._parts = scaled[:2] @ _HAT9, ((scaled[1:] @ _ROW9) * phi.dot(_COL9)) @ _TRACELESS
         q = self._parts[0][0] + self._parts[1][0]
         q += _EYE9
         self.frames = frames = np.empty((n_el + 1, 3, 3))
@@ -212,20 +213,20 @@ class Shape:
 
         Parameters
         ----------
-        arm, force : numpy.ndarray, shape (S, N, 3)
+        arm, force : numpy.ndarray, shape (N, 3)
 
         Returns
         -------
-        numpy.ndarray, shape (S, N, 3)
+        numpy.ndarray, shape (N, 3)
         """
         c = self.c
-        lever = force - _dot(c, force)[..., None] * c
+        lever = force - _dot(c, force)[:, None] * c
         # the two cross products as one: (arm F^T + (h/|s|) t_{j+1} lever^T) @ _EPS
-        outer = (arm @ _ROW9) * (force @ _COL9)
-        outer += ((self.h / self.s_norm)[:, None] * self.t[1:]) @ _ROW9 * (lever @ _COL9)
-        w = outer @ _EPS
-        y = ((w @ _ROW9) * self.frames[1:].reshape(-1, 9)) @ _LEFT  # R_{j+1}^T w_j
-        return ((y @ _COL9) * self.jr_t) @ (self.h * _RIGHT)
+        outer = arm.dot(_ROW9) * force.dot(_COL9)  # (2-D arrays: ndarray.dot is matmul less its overhead)
+        outer += ((self.h / self.s_norm)[:, None] * self.t[1:]).dot(_ROW9) * lever.dot(_COL9)
+        w = outer.dot(_EPS)
+        y = (w.dot(_ROW9) * self.frames[1:].reshape(-1, 9)).dot(_LEFT)  # R_{j+1}^T w_j
+        return (y.dot(_COL9) * self.jr_t).dot(self.h * _RIGHT)
 
     def lengths(self, grid: Grid) -> np.ndarray:
         """Each cable's length inside the robot (sum of its chords up to its end disk).
