@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..loads import Loads
 from .discrete import Grid
-from .shape import Shape, _cross, largest
+from .shape import Shape, _cross, _largest
 
 if TYPE_CHECKING:
     from .newton import Kkt
@@ -157,10 +157,10 @@ class Equations:
         residual = tensions.dot(g.reshape(c, -1)).reshape(-1, 3)
         residual += elastic
         if c == 1:  # one cable (a solve_rod): its largest generalised force, without the per-cable maxima
-            forces = abs(float(tensions[0])) * largest(g)
+            forces = abs(float(tensions[0])) * _largest(g)
         else:
             forces = float((np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0))
-        scale = largest(elastic) + forces
+        scale = _largest(elastic) + forces
         # the dead loads: at the nodes, and the tip moment by virtual work
         w_dead, f_dead = _NONE, _NONE
         if prob.dead:

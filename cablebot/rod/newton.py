@@ -11,7 +11,7 @@ import numpy as np
 
 from .equations import Equations, State
 from .linear import Jacobian
-from .shape import largest
+from .shape import _largest
 
 #: Newton: residual accepted (mm for the cable lengths; relative to the largest generalised
 #: force for the equilibrium), iterations per continuation step.
@@ -60,7 +60,7 @@ class _Point:
         self.shape, self.residual, self.grads, scale = eq.evaluate(u, tensions, fraction)
         self.lengths = self.shape.lengths(eq.grid)
         self.gaps = self.lengths[idx] - targets[idx]
-        self.error = max(largest(self.residual) / scale, largest(self.gaps))
+        self.error = max(_largest(self.residual) / scale, _largest(self.gaps))
 
 
 class _Mixing:

@@ -80,7 +80,7 @@ _ONES = np.ones(3)
 _MAXIMUM = np.maximum.reduce
 
 
-def largest(a) -> float:
+def _largest(a) -> float:
     """max |a| (0 for an empty array; nan if any is): ndarray.max without its Python layers, which
     cost more than the maximum itself on a rod's arrays (a residual evaluation takes several)."""
     return float(_MAXIMUM(np.abs(a), axis=None, initial=0.0))
