@@ -52,7 +52,7 @@ class Problem:
     @property
     def loaded(self) -> bool:
         """Dead loads or tension inputs: states that can lose stability (buckle)."""
-        return bool(self.node_phi.any() or self.moment.any() or self.tensions.any())
+        return self.dead or bool(self.tensions.any())
 
 
 @dataclass

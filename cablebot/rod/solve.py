@@ -105,11 +105,14 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
         state = State(state.u, state.tensions, state.active | (end.held & (end.pulls > 0)), state.fraction)
     while s < 1.0:
         target = min(1.0, s + step)
-        mix = Problem(end.held, base.pulls + target * (end.pulls - base.pulls),
-                      base.tensions + target * (end.tensions - base.tensions),
-                      base.node_phi + target * (end.node_phi - base.node_phi),
-                      base.moment + target * (end.moment - base.moment), end.tensioned,
-                      _between(base.friction, end.friction, target))
+        if begin is None and target == 1.0:  # the whole way from the unloaded robot: 0 + 1 (end - 0) is end
+            mix = end
+        else:
+            mix = Problem(end.held, base.pulls + target * (end.pulls - base.pulls),
+                          base.tensions + target * (end.tensions - base.tensions),
+                          base.node_phi + target * (end.node_phi - base.node_phi),
+                          base.moment + target * (end.moment - base.moment), end.tensioned,
+                          _between(base.friction, end.friction, target))
         eq.problem = mix
         guess = state
         if len(history) >= 2 and history[-1].fraction != history[-2].fraction:  # secant predictor
