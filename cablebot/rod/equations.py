@@ -29,6 +29,7 @@ if TYPE_CHECKING:
 _NONE = np.zeros(3)  # no dead load's moment or force
 _NONE.flags.writeable = False
 
+
 @dataclass
 class Problem:
     """What is held and applied, in the rod's units: ``held`` (C,) bool, ``pulls`` (C,) mm for

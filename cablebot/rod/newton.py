@@ -28,6 +28,7 @@ POLISH = 0.01
 _ACTIVE_TOL = 1e-12
 _NO_TENSIONS = np.zeros(0)
 
+
 class Kkt:
     """The linear system of a Newton step: the Jacobian, the taut held cables' length gradients
     gmat (k, 3N) and the Schur complement gmat J^-1 gmat^T (k, k); ``sign``: sign of det KKT."""
