@@ -125,8 +125,7 @@ def _turned_reach(text, renderer, direction) -> float:
     flat = text.get_window_extent(renderer)
     text.set_rotation(angle)
     c, s = np.cos(np.radians(angle)), np.sin(np.radians(angle))
-    return (abs(direction[0] * c + direction[1] * s) * flat.width / 2
-            + abs(-direction[0] * s + direction[1] * c) * flat.height / 2)
+    return _reach(flat, (direction[0] * c + direction[1] * s, -direction[0] * s + direction[1] * c))
 
 
 def _space_labels(ax, style: FigureStyle) -> bool:

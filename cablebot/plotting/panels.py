@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .labels3d import _AXIS
 from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d, turned_view
 from .style import FigureStyle, new_figure, nice_ticks
 from .text import length_unit, set_length_axis, text_width_in, tick_text, wrap_lines
 
 #: The projections: (horizontal axis, vertical axis, name).
 VIEWS = ((0, 2, "x-z"), (1, 2, "y-z"), (0, 1, "x-y"))
-_AXIS = "xyz"
 #: A print figure at most this many widths tall (a column figure: 6.5 in).
 _TALLEST = 1.85
 

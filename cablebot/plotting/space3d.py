@@ -13,10 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .labels3d import _part_ticks, _shown_ticks, _space_labels, _ticks_for_length, _upright_labels, renderer_of
+from .labels3d import _AXIS, _part_ticks, _shown_ticks, _space_labels, _ticks_for_length, _upright_labels, renderer_of
 from .style import FigureStyle
-
-_AXIS = "xyz"
 
 #: The 3D view unless one is given: elevation and azimuth, degrees.
 DEFAULT_VIEW = (18.0, -60.0)
