@@ -97,7 +97,7 @@ def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
     report = compare(ROBOT, ROUTING, load_measured(tmp_path / "m.csv"))
     fig = compare_figure(report, "many pulls", tmp_path / "c.png")
     text = " ".join(" ".join(t.get_text() for t in fig.findobj(Text)).split())
-    drawn = len(report.nominal.drawn()[1])
+    drawn = 12 * 10 * 2  # 12 of the pulls, each with its 10 disks and holes
     assert f"drawn: 12 of 300 pulls, {drawn} of 6,000 points (errors over all)" in text
     vectors = [line for ax in fig.axes for line in ax.get_lines() if line.get_color() == ERROR]
     assert vectors and {len(line.get_xdata()) for line in vectors} == {3 * drawn}  # from, to, a break
