@@ -137,9 +137,9 @@ class Grid:
         numpy.ndarray, shape (C, N, 3)
             Omega^T w.
         """
-        # one cable: vector products; several: one product per segment with the elements' force
-        # maps, whose cost hardly grows with the cables (for two cables the two cost the same; for
-        # six the force maps take 0.6 of the vector products' time)
+        # one cable: its one force set through Shape.generalised (products with constant bases, no
+        # (N, 6, 3) force map); several: one product per segment with the elements' force maps, whose
+        # cost hardly grows with the cables
         if shape.unit is None and len(self.passes) == 1:
             entering = (self.passes[..., None] * shape.e).repeat(self.m, axis=1)  # (C, N, 3): element j's is seg(j)'s
             arm = shape.holes[:, 1:, None] - shape.p[1:].reshape(self.n, self.m, 3)  # hole seg(j) + 1 about p_{j+1}
