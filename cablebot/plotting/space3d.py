@@ -175,18 +175,27 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
             fig.draw_without_rendering()
         return _inches(fig, content_box(ax, renderer_of(fig)))
 
-    for k in range(rounds + 1):
-        box = place()
-        grow = min(w / box.width, h / box.height)
-        if k == rounds and grow >= 0.995:
-            break
-        # the box scales with the square, the labels do not: grow a little less than measured
-        side *= grow ** 0.9 if grow > 1 else grow * 0.99
-        # centre what is drawn (not the axes' square) in the rectangle
-        cx += left + w / 2 - (box.x0 + box.x1) / 2
-        cy += bottom + h / 2 - (box.y0 + box.y1) / 2
-    else:
-        place()
+    # the measuring draws need the panel only: the rest of the figure (legend, projections,
+    # title) is hidden meanwhile, which changes nothing in the panel and halves each draw
+    others = [a for a in fig.get_children() if a is not ax and a is not fig.patch and a.get_visible()]
+    for artist in others:
+        artist.set_visible(False)
+    try:
+        for k in range(rounds + 1):
+            box = place()
+            grow = min(w / box.width, h / box.height)
+            if k == rounds and grow >= 0.995:
+                break
+            # the box scales with the square, the labels do not: grow a little less than measured
+            side *= grow ** 0.9 if grow > 1 else grow * 0.99
+            # centre what is drawn (not the axes' square) in the rectangle
+            cx += left + w / 2 - (box.x0 + box.x1) / 2
+            cy += bottom + h / 2 - (box.y0 + box.y1) / 2
+        else:
+            place()
+    finally:
+        for artist in others:
+            artist.set_visible(True)
 
 
 def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None = None) -> float:
