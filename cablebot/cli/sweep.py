@@ -162,10 +162,10 @@ SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its
 #: of a step for a robot of 10 disks (fewer pulls a step with more disks): bounds memory (about
 #: 3 KiB a pull while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
-#: Pulls solved per step of a one-cable sweep (of 10 disks; fewer with more): the batch solver
-#: is about as fast from this size on (9.0 us a pull, 8.6 at 2,000 on this machine), and the
-#: other process, formatting the steps before, never runs out of work while one is solved (at
-#: 2,000 it waited 10% of the time).
+#: Pulls solved per step of a one-cable sweep (fewer past 100 disks, by SWEEP_CHUNK's memory
+#: bound): the batch solver is about as fast from this size on (9.0 us a pull, 8.6 at 2,000 on
+#: this machine), and the other process, formatting the steps before, never runs out of work
+#: while one is solved (at 2,000 it waited 10% of the time).
 SOLVE_CHUNK = 1_000
 #: From this many pulls on, a forked process formats profiles.csv while the next pulls are
 #: solved (formatting numbers is about half a big sweep's time; bench/bench_sweep.py).
@@ -190,7 +190,7 @@ def _sweep_one(spec, pulls, tables):
     tips, deflection, bend, residual, failure = [], [], [], 0.0, None
     # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
     # pulls a chunk (10,001 disks: 9 pulls, not 10,000 needing 22 GB and refused)
-    chunk = max(1, min(SOLVE_CHUNK, SWEEP_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
+    chunk = max(1, min(SOLVE_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
     for first in range(0, len(pulls), chunk):
         part = pulls[first:first + chunk]
         try:

@@ -165,8 +165,10 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
         for k in range(3):
             _ticks_for_length(ax, k, style, renderer_of(fig))
         # each step leaves the figure as last drawn, or says it does not: no draw of an unchanged one
-        if _part_ticks(ax, style, _space_labels(ax, style)) and not _space_labels(ax, style):
-            fig.draw_without_rendering()
+        drawn = _space_labels(ax, style)
+        if _part_ticks(ax, style, drawn):  # tick labels dropped: space the rest again
+            if not _space_labels(ax, style):
+                fig.draw_without_rendering()
         # the axes' square clips the panes: keep the drawn box inside it
         corners = _corners(ax)
         over = max((corners.max(axis=0) - corners.min(axis=0)) / np.array([ax.bbox.width, ax.bbox.height]))
@@ -176,7 +178,8 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
         return _inches(fig, content_box(ax, renderer_of(fig)))
 
     # the measuring draws need the panel only: the rest of the figure (legend, projections,
-    # title) is hidden meanwhile, which changes nothing in the panel and halves each draw
+    # title) is hidden meanwhile, which changes nothing in the panel (the same bytes) and makes a
+    # figure a third quicker
     others = [a for a in fig.get_children() if a is not ax and a is not fig.patch and a.get_visible()]
     for artist in others:
         artist.set_visible(False)

@@ -166,11 +166,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
         gmat = point.grads[idx].reshape(len(idx), n3)
         columns = eq.columns(point.shape, point.grads)
         bmat = gmat if columns is point.grads else columns[idx].reshape(len(idx), n3)  # gmat without friction
-        if jac is grid.unloaded:  # K: diagonal
-            du, jg = point.residual.reshape(n3) / -grid.k_diag, (bmat / grid.k_diag).T
-        else:
-            sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
-            du, jg = sol[:, 0], sol[:, 1:]
+        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
+        du, jg = sol[:, 0], sol[:, 1:]
         d_t = _NO_TENSIONS
         schur = gmat.dot(jg)
         if len(idx):
