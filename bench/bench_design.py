@@ -60,8 +60,10 @@ def paper_row(repeats: int = 3) -> None:
     b_wall, b_cpu = statistics.median(x[0] for x in b), statistics.median(x[1] for x in b)
     d_wall, d_cpu = statistics.median(x[0] for x in d), statistics.median(x[1] for x in d)
     print(f"B (python -c 'import numpy, yaml'): {b_wall * 1e3:.0f} ms wall, {b_cpu * 1e3:.0f} ms CPU")
-    print(f"design routings/paper_robot.yaml --tip 30 70 150 --top 1: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, "
-          f"{d_cpu:.1f} s CPU = {d_cpu / b_cpu:.0f} B (target <= 100 B; load average {os.getloadavg()[0]:.1f})")
+    print(
+        f"design routings/paper_robot.yaml --tip 30 70 150 --top 1: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, "
+        f"{d_cpu:.1f} s CPU = {d_cpu / b_cpu:.0f} B (target <= 100 B; load average {os.getloadavg()[0]:.1f})"
+    )
 
 
 def small_robots() -> None:
@@ -70,22 +72,29 @@ def small_robots() -> None:
         start = time.process_time()
         brute = brute_force(robot, list(targets.values()))
         brute_s = time.process_time() - start
-        print(f"{name}: brute force over {(robot.holes - 1) ** robot.n:,} routings and every pull, "
-              f"{len(targets)} targets: {brute_s:.1f} s CPU")
+        print(
+            f"{name}: brute force over {(robot.holes - 1) ** robot.n:,} routings and every pull, "
+            f"{len(targets)} targets: {brute_s:.1f} s CPU"
+        )
         for (what, target), (best, _) in zip(targets.items(), brute, strict=True):
             natural_branches.cache_clear()
             start = time.process_time()
             result = design(robot, target, top=1)
             seconds = time.process_time() - start
             first = result.candidates[0]
-            print(f"  {what:22s} design {seconds:5.2f} s CPU, error {first.error_mm:.9f} mm, brute force "
-                  f"{best:.9f} mm, difference {first.error_mm - best:+.1e} mm, certified {result.certified}")
+            print(
+                f"  {what:22s} design {seconds:5.2f} s CPU, error {first.error_mm:.9f} mm, brute force "
+                f"{best:.9f} mm, difference {first.error_mm - best:+.1e} mm, certified {result.certified}"
+            )
 
 
 def paper_known_routings() -> None:
     paper = Robot(180, 9, 8, 12)
-    cases = {"mixed at 10 mm": ([30, 30, 30, 30, 0, -30, -30, -30, -30], 10.0), "phi 30 at 10 mm": (30, 10.0),
-             "phi 60 at 12 mm": (60, 12.0)}
+    cases = {
+        "mixed at 10 mm": ([30, 30, 30, 30, 0, -30, -30, -30, -30], 10.0),
+        "phi 30 at 10 mm": (30, 10.0),
+        "phi 60 at 12 mm": (60, 12.0),
+    }
     print("paper robot, targets built from a known routing (0 mm reachable):")
     for what, (phi, pull) in cases.items():
         target = solve(paper, paper.routing(phi), pull).tip
@@ -95,8 +104,10 @@ def paper_known_routings() -> None:
         seconds = time.process_time() - start
         first = result.candidates[0]
         state = "certified" if result.certified else f"not certified (could be beaten by <= {result.gap_mm:.2g} mm)"
-        print(f"  {what:16s} {seconds:5.1f} s CPU, {result.ratios} ratios: error {first.error_mm:.2e} mm, "
-              f"{state}; routing {list(first.routing.phi_deg)}")
+        print(
+            f"  {what:16s} {seconds:5.1f} s CPU, {result.ratios} ratios: error {first.error_mm:.2e} mm, "
+            f"{state}; routing {list(first.routing.phi_deg)}"
+        )
     target = np.array([30.0, 70.0, 150.0])
     result = design(paper, target, top=1)
     print(f"  tip (30, 70, 150)  error {result.candidates[0].error_mm:.4f} mm, gap {result.gap_mm:.4f} mm")
@@ -105,8 +116,12 @@ def paper_known_routings() -> None:
 def profile_targets(repeats: int = 3) -> None:
     out = tempfile.mkdtemp(prefix="bench-design-")
     profile = str(Path(out) / "profile.csv")
-    subprocess.run([CABLEBOT, "solve", "routings/paper_phi30.yaml", "-d", "12", "-o", profile], check=True,
-                   capture_output=True, cwd=ROOT)
+    subprocess.run(
+        [CABLEBOT, "solve", "routings/paper_phi30.yaml", "-d", "12", "-o", profile],
+        check=True,
+        capture_output=True,
+        cwd=ROOT,
+    )
     bare = [sys.executable, "-c", "import numpy, yaml"]
     cmd = [CABLEBOT, "design", "routings/paper_robot.yaml", "--target", profile, "-o", str(Path(out) / "d")]
     b, d = [], []
@@ -115,18 +130,26 @@ def profile_targets(repeats: int = 3) -> None:
         d.append(_run(cmd))
     b_wall, d_wall = statistics.median(x[0] for x in b), statistics.median(x[0] for x in d)
     d_cpu = statistics.median(x[1] for x in d)
-    print(f"README profile example, design process: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, {d_cpu:.1f} s CPU "
-          f"(load average {os.getloadavg()[0]:.1f})")
+    print(
+        f"README profile example, design process: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, {d_cpu:.1f} s CPU "
+        f"(load average {os.getloadavg()[0]:.1f})"
+    )
     paper = Robot(180, 9, 8, 12)
-    for phi, pull in (([30] * 9, 12.0), ([30, 30, 30, 30, 0, -30, -30, -30, -30], 10.0),
-                      ([90, -30, 0, 150, -60, 30, 120, -90, 0], 25.0), ([60] * 9, 40.0)):
+    for phi, pull in (
+        ([30] * 9, 12.0),
+        ([30, 30, 30, 30, 0, -30, -30, -30, -30], 10.0),
+        ([90, -30, 0, 150, -60, 30, 120, -90, 0], 25.0),
+        ([60] * 9, 40.0),
+    ):
         target = solve(paper, paper.routing(phi), pull).points
         natural_branches.cache_clear()
         start = time.process_time()
         result = design(paper, target_profile=target, top=1)
         first = result.candidates[0]
-        print(f"  profile of {phi} at {pull:g} mm: {time.process_time() - start:4.1f} s CPU, error "
-              f"{first.error_mm:.1e} mm, found {list(first.routing.phi_deg) == phi}, certified {result.certified}")
+        print(
+            f"  profile of {phi} at {pull:g} mm: {time.process_time() - start:4.1f} s CPU, error "
+            f"{first.error_mm:.1e} mm, found {list(first.routing.phi_deg) == phi}, certified {result.certified}"
+        )
 
 
 if __name__ == "__main__":

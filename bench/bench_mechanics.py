@@ -75,28 +75,40 @@ def speed(count: int) -> None:
     mixed = ROBOT.routing(ROUTINGS["mixed"])
     spec = load_routing_file(TWO_SECTION)
     steps = [(HELD, {"s2c": t}) for t in np.linspace(0.05, 2.0, 100)]
-    calls = {"mixed": (lambda: solve_rod(ROBOT, mixed, 10.0), 10),
-             "two": (lambda: solve_rod_cables(spec.robot, spec.cables, HELD, TENSION, spec.loads), 3),
-             "sweep": (lambda: sweep_rod_cables(spec.robot, spec.cables, steps, spec.loads), 1)}
+    calls = {
+        "mixed": (lambda: solve_rod(ROBOT, mixed, 10.0), 10),
+        "two": (lambda: solve_rod_cables(spec.robot, spec.cables, HELD, TENSION, spec.loads), 3),
+        "sweep": (lambda: sweep_rod_cables(spec.robot, spec.cables, steps, spec.loads), 1),
+    }
     for m in (8, 16, 32):
         calls[f"m={m}"] = (lambda m=m: solve_rod(ROBOT, mixed, 10.0, m), 5)
     (b_wall, b_cpu), got = rounds(calls, count)
-    print(f'B = python -c "import numpy, yaml": wall {b_wall * 1e3:.0f} ms, CPU {b_cpu * 1e3:.0f} ms '
-          f"(medians of {count} rounds, alternating with the figures below)")
+    print(
+        f'B = python -c "import numpy, yaml": wall {b_wall * 1e3:.0f} ms, CPU {b_cpu * 1e3:.0f} ms '
+        f"(medians of {count} rounds, alternating with the figures below)"
+    )
 
     def both(name, per=1):
         wall, cpu = got[name]
-        return f"wall {wall / per * 1e3:.2f} ms = {wall / per / b_wall:.4f} B, CPU {cpu / per * 1e3:.2f} ms = " \
-               f"{cpu / per / b_cpu:.4f} B"
+        return (
+            f"wall {wall / per * 1e3:.2f} ms = {wall / per / b_wall:.4f} B, CPU {cpu / per * 1e3:.2f} ms = "
+            f"{cpu / per / b_cpu:.4f} B"
+        )
 
-    print(f"one rod profile, warm (mixed routing, 10 mm, m = {DEFAULT_ELEMENTS}): {both('mixed')} "
-          "(issue 15 target: at most 0.015 B)")
-    print(f"two-section robot, 6 cables (2 held, 1 tension, 3 free), tip load, one profile: {both('two')} "
-          "(issue 11 target: 20 ms)")
+    print(
+        f"one rod profile, warm (mixed routing, 10 mm, m = {DEFAULT_ELEMENTS}): {both('mixed')} "
+        "(issue 15 target: at most 0.015 B)"
+    )
+    print(
+        f"two-section robot, 6 cables (2 held, 1 tension, 3 free), tip load, one profile: {both('two')} "
+        "(issue 11 target: 20 ms)"
+    )
     print(f"  the same, 100-step tension sweep (s2c 0.05 .. 2 N), per profile: {both('sweep', len(steps))}")
-    print("what the element count costs (mixed, 10 mm, one profile, CPU): "
-          + ", ".join(f"m = {m}: {got[f'm={m}'][1] / got['mixed'][1]:.2f}x" for m in (8, 16, 32))
-          + f" the default's ({DEFAULT_ELEMENTS})")
+    print(
+        "what the element count costs (mixed, 10 mm, one profile, CPU): "
+        + ", ".join(f"m = {m}: {got[f'm={m}'][1] / got['mixed'][1]:.2f}x" for m in (8, 16, 32))
+        + f" the default's ({DEFAULT_ELEMENTS})"
+    )
 
 
 def convergence() -> None:
@@ -132,15 +144,22 @@ def slsqp() -> None:
         return float(Shape(rod, x.reshape(-1, 3)).lengths(rod)[0])
 
     start = time.perf_counter()
-    res = minimize(lambda x: 0.5 * float(k @ (x * x)), np.zeros(3 * rod.count), jac=lambda x: k * x,
-                   constraints=[{"type": "eq", "fun": lambda x: length(x) - (total - 10.0)}], method="SLSQP",
-                   options={"ftol": 1e-14, "maxiter": 1000})
+    res = minimize(
+        lambda x: 0.5 * float(k @ (x * x)),
+        np.zeros(3 * rod.count),
+        jac=lambda x: k * x,
+        constraints=[{"type": "eq", "fun": lambda x: length(x) - (total - 10.0)}],
+        method="SLSQP",
+        options={"ftol": 1e-14, "maxiter": 1000},
+    )
     baseline = time.perf_counter() - start
     tip = Shape(rod, res.x.reshape(-1, 3)).p[-1]
     ours = timed(lambda: solve_rod(ROBOT, routing, 10.0), 10)[0]
     gap = np.linalg.norm(tip - solve_rod(ROBOT, routing, 10.0).tip)
-    print(f"plain scipy SLSQP on the same discretised energy (mixed, 10 mm): {baseline:.2f} s, "
-          f"{baseline / ours:.0f}x the rod solver's; the tips agree to {gap:.1e} mm")
+    print(
+        f"plain scipy SLSQP on the same discretised energy (mixed, 10 mm): {baseline:.2f} s, "
+        f"{baseline / ours:.0f}x the rod solver's; the tips agree to {gap:.1e} mm"
+    )
 
 
 if __name__ == "__main__":

@@ -58,15 +58,19 @@ def first_solve_against_b(repeat=15):
 
 def main() -> None:
     first, base = first_solve_against_b()
-    print(f"first solve() in a fresh process (solver time only, paper mixed routing, 15 mm): {first * 1e3:.1f} ms "
-          f"= {first / base:.3f} B, B = {base * 1e3:.0f} ms (medians of 15; target: at most 0.05 B)")
+    print(
+        f"first solve() in a fresh process (solver time only, paper mixed routing, 15 mm): {first * 1e3:.1f} ms "
+        f"= {first / base:.3f} B, B = {base * 1e3:.0f} ms (medians of 15; target: at most 0.05 B)"
+    )
     natural_branches.cache_clear()
     start = time.perf_counter()
     solve(ROBOT, ROUTING, 15.0)
     cold = time.perf_counter() - start
     _, single = best_of(lambda: solve(ROBOT, ROUTING, 15.0), 2000)
-    print(f"single profile, paper mixed routing, 15 mm: {single * 1e3:.3f} ms (median of 2000; "
-          f"the first call, which also traces the natural branches, {cold * 1e3:.1f} ms)")
+    print(
+        f"single profile, paper mixed routing, 15 mm: {single * 1e3:.3f} ms (median of 2000; "
+        f"the first call, which also traces the natural branches, {cold * 1e3:.1f} ms)"
+    )
     pulls = np.linspace(0, 20, 1000)
     _, sweep = best_of(lambda: solve_pulls(ROBOT, ROUTING, pulls), 20)
     print(f"1,000-pull sweep (0 to 20 mm): {sweep * 1e3:.1f} ms (median of 20)")
@@ -77,14 +81,15 @@ def main() -> None:
     big = time.perf_counter() - start
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    print(f"100,000-pull sweep: {big:.2f} s, peak memory {peak / 2**20:.0f} MiB "
-          f"(results alone {(result.points.nbytes + result.holes.nbytes + result.frames.nbytes) / 2**20:.0f} MiB)")
+    print(
+        f"100,000-pull sweep: {big:.2f} s, peak memory {peak / 2**20:.0f} MiB "
+        f"(results alone {(result.points.nbytes + result.holes.nbytes + result.frames.nbytes) / 2**20:.0f} MiB)"
+    )
     start = time.perf_counter()
     reference = slsqp_profile(ROBOT, PHI, 15.0)
     baseline = time.perf_counter() - start
     agree = np.abs(reference - solve(ROBOT, ROUTING, 15.0).points).max()
-    print(f"baseline, per-segment scipy SLSQP with numerical gradients: {baseline:.2f} s "
-          f"(agrees to {agree:.1e} mm)")
+    print(f"baseline, per-segment scipy SLSQP with numerical gradients: {baseline:.2f} s (agrees to {agree:.1e} mm)")
     print(f"speed-up on one profile: {baseline / single:,.0f}x (warm), {baseline / cold:,.0f}x (first call)")
 
 

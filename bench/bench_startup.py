@@ -50,9 +50,11 @@ def main() -> None:
         solve.append(timed(solve_cmd))
     for i, what in enumerate(("wall", "CPU")):
         b, s = statistics.median(t[i] for t in base), statistics.median(t[i] for t in solve)
-        print(f'{what:>4}: B = python -c "import numpy, yaml" {b * 1e3:.0f} ms; cablebot solve '
-              f"routings/paper_mixed.yaml -d 15, whole process, {s * 1e3:.0f} ms = {s / b:.2f} B "
-              f"(medians of {REPEAT}; target: at most 1.6 B)")
+        print(
+            f'{what:>4}: B = python -c "import numpy, yaml" {b * 1e3:.0f} ms; cablebot solve '
+            f"routings/paper_mixed.yaml -d 15, whole process, {s * 1e3:.0f} ms = {s / b:.2f} B "
+            f"(medians of {REPEAT}; target: at most 1.6 B)"
+        )
 
 
 if __name__ == "__main__":

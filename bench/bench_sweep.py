@@ -41,8 +41,19 @@ def timed(cmd, repeat: int) -> tuple[float, float, float]:
 
 
 def sweep(num: int, out: Path) -> list[str]:
-    return [str(CABLEBOT), "sweep", "routings/paper_mixed.yaml", "--start", "0", "--stop", "20", "--num", str(num),
-            "-o", str(out)]
+    return [
+        str(CABLEBOT),
+        "sweep",
+        "routings/paper_mixed.yaml",
+        "--start",
+        "0",
+        "--stop",
+        "20",
+        "--num",
+        str(num),
+        "-o",
+        str(out),
+    ]
 
 
 def main() -> None:
@@ -52,21 +63,41 @@ def main() -> None:
     big, big_cpu, peak = timed(sweep(100_001, out / "big"), 3)
     size = sum(p.stat().st_size for p in (out / "big").iterdir()) / 1e6
     print(f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {bare_cpu:.3f} s CPU (median of 5)")
-    print(f"sweep --num 100001 written to disk, whole process: {big:.2f} s = {big / bare:.0f} B wall; "
-          f"{big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.0f} B (median of 3; {size:.0f} MB of CSV; peak memory "
-          f"{peak:.0f} MiB; profiles.csv is formatted by a second process while the pulls are solved, so on two "
-          "idle cores the wall time is below the CPU time)")
+    print(
+        f"sweep --num 100001 written to disk, whole process: {big:.2f} s = {big / bare:.0f} B wall; "
+        f"{big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.0f} B (median of 3; {size:.0f} MB of CSV; peak memory "
+        f"{peak:.0f} MiB; profiles.csv is formatted by a second process while the pulls are solved, so on two "
+        "idle cores the wall time is below the CPU time)"
+    )
     if "--million" in sys.argv:
         million, million_cpu, peak = timed(sweep(1_000_001, out / "million"), 1)
-        print(f"sweep --num 1000001 written to disk, whole process: {million:.1f} s = {million / bare:.0f} B wall, "
-              f"{million_cpu:.1f} s CPU; peak memory {peak:.0f} MiB")
-    small, _, _ = timed([str(CABLEBOT), "sweep", "routings/paper_mixed.yaml", "--start", "0", "--stop", "20", "--step",
-                      "0.02", "-o", str(out / "small")], 5)
+        print(
+            f"sweep --num 1000001 written to disk, whole process: {million:.1f} s = {million / bare:.0f} B wall, "
+            f"{million_cpu:.1f} s CPU; peak memory {peak:.0f} MiB"
+        )
+    small, _, _ = timed(
+        [
+            str(CABLEBOT),
+            "sweep",
+            "routings/paper_mixed.yaml",
+            "--start",
+            "0",
+            "--stop",
+            "20",
+            "--step",
+            "0.02",
+            "-o",
+            str(out / "small"),
+        ],
+        5,
+    )
     start = time.perf_counter()
     slsqp_profile(Robot(180, 9, 8, 12), [30, 30, 30, 30, 0, -30, -30, -30, -30], 15.0)
     baseline = time.perf_counter() - start
-    print(f"cablebot sweep, 1,001 pulls 0..20 mm, end to end with both CSV files: {small:.2f} s (median of 5); "
-          f"one profile by per-segment scipy SLSQP: {baseline:.2f} s ({small / baseline:.0%} of it)")
+    print(
+        f"cablebot sweep, 1,001 pulls 0..20 mm, end to end with both CSV files: {small:.2f} s (median of 5); "
+        f"one profile by per-segment scipy SLSQP: {baseline:.2f} s ({small / baseline:.0%} of it)"
+    )
 
 
 if __name__ == "__main__":

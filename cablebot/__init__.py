@@ -22,8 +22,9 @@ if TYPE_CHECKING:  # what _LAZY imports on first use, for type checkers and IDEs
     from .segment import SolverOptions
 
 #: Every public name and the module it comes from, imported on first use.
-_LAZY = {name: "cables" for name in ("Cable", "CablesProfile", "ConflictingPullsError", "solve_cables",
-                                     "solve_cables_many")}
+_LAZY = {
+    name: "cables" for name in ("Cable", "CablesProfile", "ConflictingPullsError", "solve_cables", "solve_cables_many")
+}
 _LAZY |= {name: "errors" for name in ("CablebotError", "InputError", "SolverError", "UnreachablePullError")}
 _LAZY |= {name: "kinematics" for name in ("Profile", "Sweep", "max_pull", "solve", "solve_pulls")}
 _LAZY |= {name: "mechanics" for name in ("RodProfile", "contrast", "solve_rod", "solve_rod_pulls")}
@@ -48,8 +49,27 @@ def __dir__() -> list[str]:
 __version__ = "0.1.0"
 
 __all__ = [
-    "Cable", "CablebotError", "CablesProfile", "ConflictingPullsError", "InputError", "Profile", "Robot",
-    "RodProfile", "Routing", "SolverError", "SolverOptions", "Sweep", "UnreachablePullError", "__version__",
-    "cable_segment_lengths", "contrast", "max_pull", "solve", "solve_cables", "solve_cables_many", "solve_pulls",
-    "solve_rod", "solve_rod_pulls",
+    "Cable",
+    "CablebotError",
+    "CablesProfile",
+    "ConflictingPullsError",
+    "InputError",
+    "Profile",
+    "Robot",
+    "RodProfile",
+    "Routing",
+    "SolverError",
+    "SolverOptions",
+    "Sweep",
+    "UnreachablePullError",
+    "__version__",
+    "cable_segment_lengths",
+    "contrast",
+    "max_pull",
+    "solve",
+    "solve_cables",
+    "solve_cables_many",
+    "solve_pulls",
+    "solve_rod",
+    "solve_rod_pulls",
 ]

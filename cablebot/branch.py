@@ -112,13 +112,14 @@ class Branch:
 
 def _single_cable(phi, la):
     """The problems of ``trace`` for one cable: U segments with angles phi, lengths la."""
+
     def at(idx, r):
         return Cables.single(phi[idx], la[idx] * r)
+
     return at
 
 
-def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options: SolverOptions,
-            down_to: float) -> None:
+def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options: SolverOptions, down_to: float) -> None:
     """Trace the branches of angles phi (>= 0, rad) on to ratio ``down_to``, or to their ends
     (down_to = 0). The trace goes on from where it stopped with the step it had, and stops at
     its first point at or below down_to, so its points are the same however it is cut into
@@ -133,8 +134,19 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
     first = options.continuation_step / 4 * scale
     steps = np.array([first[i] if traces[u].step is None else traces[u].step for i, u in enumerate(todo)])
     starts = [(tr.r[-2:], tr.x[-2:], [np.atleast_1d(v) for v in tr.lam[-2:]]) for tr in (traces[u] for u in todo)]
-    rs, xs, lams = trace(_single_cable(phi[todo], la), len(todo), 1, l0, a, options, starts=starts,
-                         r_to=np.full(len(todo), down_to), scale=scale, steps=steps, land=False)
+    rs, xs, lams = trace(
+        _single_cable(phi[todo], la),
+        len(todo),
+        1,
+        l0,
+        a,
+        options,
+        starts=starts,
+        r_to=np.full(len(todo), down_to),
+        scale=scale,
+        steps=steps,
+        land=False,
+    )
     zero, ended = [], []
     for i, u in enumerate(todo):
         tr, n_old = traces[u], len(starts[i][0])  # the trace returns its start points too
@@ -167,8 +179,9 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
 _END_TOL = 1e-15
 
 
-def _locate_ends(traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: float, a: float,
-                 options: SolverOptions) -> None:
+def _locate_ends(
+    traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: float, a: float, options: SolverOptions
+) -> None:
     """Set the end of branches whose trace stopped (its step fell below _MIN_STEP).
 
     The end is the smallest ratio a continuation step from the trace's last point reaches
@@ -346,20 +359,41 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
             b = found[i % n_u]
             j = max(int(np.searchsorted(-b.r, -big_r[i], side="left")) - 1, 0)  # last point with r >= target
             lo = max(j - 1, 0)
-            starts.append((b.r[lo:j + 1].tolist(), list(b.x[lo:j + 1]), list(b.lam[lo:j + 1, None])))
-        rs, xs, lams = trace(_single_cable(big_phi[bad], big_la[bad]), len(bad), 1, l0, a, options, starts=starts,
-                             r_to=big_r[bad], scale=_step_scale(big_la[bad], a))
+            starts.append((b.r[lo : j + 1].tolist(), list(b.x[lo : j + 1]), list(b.lam[lo : j + 1, None])))
+        rs, xs, lams = trace(
+            _single_cable(big_phi[bad], big_la[bad]),
+            len(bad),
+            1,
+            l0,
+            a,
+            options,
+            starts=starts,
+            r_to=big_r[bad],
+            scale=_step_scale(big_la[bad], a),
+        )
         reached = np.array([r[-1] for r in rs]) <= big_r[bad] + 1e-15
         if reached.all():
-            again = newton(big_phi[bad], big_la[bad] * big_r[bad], l0, a, np.array([x[-1] for x in xs]),
-                           np.array([lam[-1][0] for lam in lams]), options)
-            x[bad], obj[bad], iterations[bad], residual[bad] = again.x, again.objective, again.iterations, \
-                again.residual
+            again = newton(
+                big_phi[bad],
+                big_la[bad] * big_r[bad],
+                l0,
+                a,
+                np.array([x[-1] for x in xs]),
+                np.array([lam[-1][0] for lam in lams]),
+                options,
+            )
+            x[bad], obj[bad], iterations[bad], residual[bad] = (
+                again.x,
+                again.objective,
+                again.iterations,
+                again.residual,
+            )
             good[bad] = again.natural
     if not good.all():
         i = int(np.flatnonzero(~good)[0])
         raise SolverError(
             f"the segment problem with phi = {math.degrees(big_phi[i]):g} deg at shortening ratio "
             f"{big_r[i]:.9f} could not be solved on its natural branch (KKT residual {residual[i]:.3g}); "
-            "try a smaller pull, a larger max_iter or a smaller continuation_step")
+            "try a smaller pull, a larger max_iter or a smaller continuation_step"
+        )
     return (x.reshape(n_p, n_u, 3).transpose(1, 0, 2), obj.reshape(n_p, n_u).T, iterations.reshape(n_p, n_u).T)

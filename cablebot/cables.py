@@ -14,8 +14,18 @@ module is the solver.
 
 from __future__ import annotations
 
-__all__ = ["MAX_PULLED", "Cable", "CablesProfile", "ConflictingPullsError", "check_cables", "hole_angles",
-           "shared_hole", "solve_cables", "solve_cables_many", "sweep_cable"]
+__all__ = [
+    "MAX_PULLED",
+    "Cable",
+    "CablesProfile",
+    "ConflictingPullsError",
+    "check_cables",
+    "hole_angles",
+    "shared_hole",
+    "solve_cables",
+    "solve_cables_many",
+    "sweep_cable",
+]
 
 from dataclasses import dataclass
 
@@ -66,7 +76,6 @@ class CablesProfile(Shape):
         return max((float(np.abs(r).max()) for r in self.residuals.values()), default=0.0)
 
 
-
 def _check_names(cables, pulls_mm: dict) -> dict:
     if not isinstance(pulls_mm, dict):
         raise InputError(f"expected {{cable name: pull in mm}}, got {type(pulls_mm).__name__}", field="pull")
@@ -77,8 +86,9 @@ def _check_names(cables, pulls_mm: dict) -> dict:
     return {name: float(check_pulls([value])[0]) for name, value in pulls_mm.items()}
 
 
-def solve_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict,
-                 options: SolverOptions = DEFAULT_OPTIONS) -> CablesProfile:
+def solve_cables(
+    robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict, options: SolverOptions = DEFAULT_OPTIONS
+) -> CablesProfile:
     """The shape of a robot with several cables, the ones given pulled and the others free.
 
     Parameters
@@ -109,8 +119,13 @@ def solve_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict,
     return solve_cables_many(robot, cables, [pulls_mm], options)[0]
 
 
-def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict],
-                      options: SolverOptions = DEFAULT_OPTIONS, explain: bool = True) -> list[CablesProfile]:
+def solve_cables_many(
+    robot: Robot,
+    cables: tuple[Cable, ...],
+    pulls: list[dict],
+    options: SolverOptions = DEFAULT_OPTIONS,
+    explain: bool = True,
+) -> list[CablesProfile]:
     """Shapes at several sets of pulls, all segments of all sets traced together.
 
     Parameters
@@ -145,15 +160,18 @@ def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict]
         raise InputError("every set of pulls must name the same cables", field="pull")
     if len(pulled) > MAX_PULLED:
         names = ", ".join(cables[j].name for j in pulled)
-        raise ConflictingPullsError(f"{len(pulled)} cables pulled ({names}): a disk has three degrees of freedom, "
-                                    f"so at most {MAX_PULLED} cables can be pulled together")
+        raise ConflictingPullsError(
+            f"{len(pulled)} cables pulled ({names}): a disk has three degrees of freedom, "
+            f"so at most {MAX_PULLED} cables can be pulled together"
+        )
     n, n_s = robot.n, len(pulls)
     alpha = np.array([hole_angles(robot, c) for c in cables])  # (C, n+1)
     beta = alpha - alpha[0]  # hole angles in the disk frames (from u, the first cable's hole)
     ends = [c.last_disk(robot) for c in cables]
     # each cable's length in every segment, zero past its end disk (it does not run there)
-    la = np.array([cable_segment_lengths(robot, c.routing) * (np.arange(n) < e)
-                   for c, e in zip(cables, ends, strict=True)])
+    la = np.array(
+        [cable_segment_lengths(robot, c.routing) * (np.arange(n) < e) for c, e in zip(cables, ends, strict=True)]
+    )
     x = np.zeros((n_s, n, 3))  # a segment that no pulled cable passes stays straight
     objective = np.zeros((n_s, n))
     iterations = np.zeros((n_s, n), dtype=int)
@@ -164,8 +182,7 @@ def solve_cables_many(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict]
         segs = np.array([k for k in range(n) if passing[k] == group])
         x_g, obj_g, it_g = _solve_group(robot, cables, pulls, list(group), segs, beta, la, options, explain)
         x[:, segs], objective[:, segs], iterations[:, segs] = x_g, obj_g, it_g
-    return [_compose(robot, cables, pulls[s], x[s], objective[s], iterations[s], alpha, la, pulled)
-            for s in range(n_s)]
+    return [_compose(robot, cables, pulls[s], x[s], objective[s], iterations[s], alpha, la, pulled) for s in range(n_s)]
 
 
 def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
@@ -199,13 +216,20 @@ def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
         pulled = [j for j, c in enumerate(cables) if c.name in pulls[0]]
         raise _conflict(robot, cables, pulls[stuck[0] // n_g], pulled, options)
     x = np.array([xi[-1] for xi in xs])
-    final = newton_cables(problems(np.arange(n_s * n_g), np.zeros(n_s * n_g)), robot.l0, robot.a, x,
-                          np.array([lam[-1] for lam in lams]), options)
+    final = newton_cables(
+        problems(np.arange(n_s * n_g), np.zeros(n_s * n_g)),
+        robot.l0,
+        robot.a,
+        x,
+        np.array([lam[-1] for lam in lams]),
+        options,
+    )
     return (x.reshape(n_s, n_g, 3), final.objective.reshape(n_s, n_g), final.iterations.reshape(n_s, n_g))
 
 
-def sweep_cable(robot: Robot, cables: tuple[Cable, ...], cable: str, held: dict, pulls,
-                options: SolverOptions = DEFAULT_OPTIONS) -> tuple[list[CablesProfile], ConflictingPullsError | None]:
+def sweep_cable(
+    robot: Robot, cables: tuple[Cable, ...], cable: str, held: dict, pulls, options: SolverOptions = DEFAULT_OPTIONS
+) -> tuple[list[CablesProfile], ConflictingPullsError | None]:
     """Shapes with ``cable`` at each ascending pull and the ``held`` cables at theirs.
 
     Parameters
@@ -232,6 +256,7 @@ def sweep_cable(robot: Robot, cables: tuple[Cable, ...], cable: str, held: dict,
     ConflictingPullsError
         Not even the first pull can be solved.
     """
+
     def run(count):
         return solve_cables_many(robot, cables, [held | {cable: float(p)} for p in pulls[:count]], options)
 
@@ -260,17 +285,20 @@ def _conflict(robot, cables, pulls, pulled, options) -> ConflictingPullsError:
         try:
             solve_cables_many(robot, cables, [alone], options, explain=False)
         except ConflictingPullsError:
-            return ConflictingPullsError(f"cable {cables[j].name!r} cannot be pulled {pulls[cables[j].name]:g} mm "
-                                         "even alone (beyond its largest reachable pull)")
+            return ConflictingPullsError(
+                f"cable {cables[j].name!r} cannot be pulled {pulls[cables[j].name]:g} mm "
+                "even alone (beyond its largest reachable pull)"
+            )
     for a_i, j in enumerate(pulled):
-        for k in pulled[a_i + 1:]:
+        for k in pulled[a_i + 1 :]:
             pair = {cables[j].name: pulls[cables[j].name], cables[k].name: pulls[cables[k].name]}
             try:
                 solve_cables_many(robot, cables, [pair], options, explain=False)
             except ConflictingPullsError:
                 return ConflictingPullsError(
                     f"cables {cables[j].name!r} and {cables[k].name!r} conflict: no shape pulls them "
-                    f"{pulls[cables[j].name]:g} and {pulls[cables[k].name]:g} mm together")
+                    f"{pulls[cables[j].name]:g} and {pulls[cables[k].name]:g} mm together"
+                )
     return ConflictingPullsError(f"no shape satisfies the pulls of {', '.join(names)} together")
 
 
@@ -285,10 +313,20 @@ def _compose(robot, cables, pulls, x, objective, iterations, alpha, la, pulled) 
         local = np.stack([np.cos(beta[j]), np.sin(beta[j]), np.zeros(n + 1)], axis=1)
         holes[cable.name] = points + robot.a * np.einsum("kij,kj->ki", frames, local)
         end = cable.last_disk(robot)  # residuals and slack over the segments it passes
-        lengths = np.linalg.norm(np.diff(holes[cable.name][:end + 1], axis=0), axis=1)
+        lengths = np.linalg.norm(np.diff(holes[cable.name][: end + 1], axis=0), axis=1)
         if j in pulled:
             residuals[cable.name] = lengths - la[j, :end] * (1.0 - pulls[cable.name] / la[j].sum())
         else:
             slack[cable.name] = float(la[j].sum() - lengths.sum())
-    return CablesProfile(robot=robot, cables=cables, pulls_mm=pulls, points=points, frames=frames, holes=holes,
-                         residuals=residuals, slack_mm=slack, objective=objective, iterations=iterations)
+    return CablesProfile(
+        robot=robot,
+        cables=cables,
+        pulls_mm=pulls,
+        points=points,
+        frames=frames,
+        holes=holes,
+        residuals=residuals,
+        slack_mm=slack,
+        objective=objective,
+        iterations=iterations,
+    )

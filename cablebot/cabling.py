@@ -92,8 +92,9 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
             raise InputError(f"{cable.name!r} is used twice (also cables[{seen[cable.name]}])", field=f"{where}.name")
         seen[cable.name] = i
         if not 0 <= cable.start_hole < robot.holes:
-            raise InputError(f"{cable.start_hole} is not a hole of disk 0 (0 to {robot.holes - 1})",
-                             field=f"{where}.start_hole")
+            raise InputError(
+                f"{cable.start_hole} is not a hole of disk 0 (0 to {robot.holes - 1})", field=f"{where}.start_hole"
+            )
         if not isinstance(cable.routing, Routing):
             raise InputError(f"expected a Routing, got {type(cable.routing).__name__}", field=f"{where}.routing")
         try:
@@ -103,17 +104,24 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
         end = cable.end_disk
         whole = isinstance(end, (int, np.integer)) and not isinstance(end, bool)
         if end is not None and not (whole and 1 <= end <= robot.n):
-            raise InputError(f"{end!r} is not a disk the cable can end at (1 to n = {robot.n})",
-                             field=f"{where}.end_disk")
+            raise InputError(
+                f"{end!r} is not a disk the cable can end at (1 to n = {robot.n})", field=f"{where}.end_disk"
+            )
         mu = cable.friction
-        if isinstance(mu, bool) or not isinstance(mu, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(mu) or mu < 0:
+        if (
+            isinstance(mu, bool)
+            or not isinstance(mu, (int, float, np.integer, np.floating))
+            or not math.isfinite(mu)
+            or mu < 0
+        ):
             raise InputError(f"{mu!r} is not a friction coefficient (a number >= 0)", field=f"{where}.friction")
     shared = shared_hole(robot, cables)
     if shared is not None:
         first, second, hole, disk = shared
-        raise InputError(f"cables {cables[first].name!r} and {cables[second].name!r} both pass through hole {hole} "
-                         f"of disk {disk}", field="cables")
+        raise InputError(
+            f"cables {cables[first].name!r} and {cables[second].name!r} both pass through hole {hole} of disk {disk}",
+            field="cables",
+        )
 
 
 def shared_hole(robot: Robot, cables) -> tuple[int, int, int, int] | None:
@@ -132,7 +140,7 @@ def shared_hole(robot: Robot, cables) -> tuple[int, int, int, int] | None:
     owners: dict[tuple[int, int], int] = {}
     for j, cable in enumerate(cables):
         holes = np.round(hole_angles(robot, cable) / step).astype(int) % robot.holes
-        for disk, hole in enumerate(holes[:cable.last_disk(robot) + 1].tolist()):
+        for disk, hole in enumerate(holes[: cable.last_disk(robot) + 1].tolist()):
             other = owners.setdefault((disk, hole), j)
             if other != j:
                 return other, j, hole, disk

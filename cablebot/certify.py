@@ -133,9 +133,17 @@ def bounds(a, b, fa, fb, da, db, target):
 Evaluate = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
-def minimise(evaluate: Evaluate, curves: np.ndarray, grids: list[np.ndarray], target: np.ndarray,
-             tol: float = 1e-6, incumbent: float = np.inf, max_rounds: int = 200, per_curve: bool = False,
-             progress: Callable[[float], None] | None = None) -> Minimum:
+def minimise(
+    evaluate: Evaluate,
+    curves: np.ndarray,
+    grids: list[np.ndarray],
+    target: np.ndarray,
+    tol: float = 1e-6,
+    incumbent: float = np.inf,
+    max_rounds: int = 200,
+    per_curve: bool = False,
+    progress: Callable[[float], None] | None = None,
+) -> Minimum:
     """Branch and bound for the smallest |f(r) - target| over curves and their ratio grids.
 
     Parameters
@@ -178,8 +186,15 @@ def minimise(evaluate: Evaluate, curves: np.ndarray, grids: list[np.ndarray], ta
     _record(best_err, best_r, owner, np.linalg.norm(f - target, axis=1), r)
     same = owner[1:] == owner[:-1]
     left = np.flatnonzero(same)
-    iv = {"slot": owner[left], "a": r[left], "b": r[left + 1], "fa": f[left], "fb": f[left + 1], "da": df[left],
-          "db": df[left + 1]}
+    iv = {
+        "slot": owner[left],
+        "a": r[left],
+        "b": r[left + 1],
+        "fa": f[left],
+        "fb": f[left + 1],
+        "da": df[left],
+        "db": df[left + 1],
+    }
     total_span = float(np.sum(iv["b"] - iv["a"])) or 1.0
     settled_span, lowest, max_speed, max_curv, unresolved = 0.0, np.inf, 0.0, 0.0, 0
     for _ in range(max_rounds):
@@ -209,10 +224,19 @@ def minimise(evaluate: Evaluate, curves: np.ndarray, grids: list[np.ndarray], ta
         lowest = min(lowest, float(lower.min()))
     i = int(np.argmin(best_err))
     overall = min(float(best_err[i]), incumbent)
-    return Minimum(error=float(best_err[i]), curve=int(curves[i]), ratio=float(best_r[i]),
-                   lower_bound=max(0.0, min(overall - tol, lowest)), certified=lowest >= overall - tol,
-                   errors=best_err, ratios=best_r, max_speed=max_speed, max_curvature=max_curv,
-                   evaluations=evaluations, unresolved=unresolved)
+    return Minimum(
+        error=float(best_err[i]),
+        curve=int(curves[i]),
+        ratio=float(best_r[i]),
+        lower_bound=max(0.0, min(overall - tol, lowest)),
+        certified=lowest >= overall - tol,
+        errors=best_err,
+        ratios=best_r,
+        max_speed=max_speed,
+        max_curvature=max_curv,
+        evaluations=evaluations,
+        unresolved=unresolved,
+    )
 
 
 def _record(best_err, best_r, slots, errors, ratios) -> None:
@@ -253,6 +277,13 @@ def _split(iv, evaluate, target):
     order = np.lexsort((pts_r, pts_owner))
     pts_r, pts_owner, pts_f, pts_d = pts_r[order], pts_owner[order], pts_f[order], pts_d[order]
     left = np.flatnonzero(pts_owner[1:] == pts_owner[:-1])
-    new = {"slot": iv["slot"][pts_owner[left]], "a": pts_r[left], "b": pts_r[left + 1], "fa": pts_f[left],
-           "fb": pts_f[left + 1], "da": pts_d[left], "db": pts_d[left + 1]}
+    new = {
+        "slot": iv["slot"][pts_owner[left]],
+        "a": pts_r[left],
+        "b": pts_r[left + 1],
+        "fa": pts_f[left],
+        "fb": pts_f[left + 1],
+        "da": pts_d[left],
+        "db": pts_d[left + 1],
+    }
     return new, np.linalg.norm(f - target, axis=1), cuts_r, cuts_id

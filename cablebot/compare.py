@@ -16,8 +16,17 @@ from .measured import Measured
 from .model import Robot, Routing
 from .registration import Registration, fit_registration, rigid_transform
 
-__all__ = ["Comparison", "PullLaw", "Registration", "Report", "RodOptions", "compare", "comparison_rows", "evenly",
-           "rigid_transform"]
+__all__ = [
+    "Comparison",
+    "PullLaw",
+    "Registration",
+    "Report",
+    "RodOptions",
+    "compare",
+    "comparison_rows",
+    "evenly",
+    "rigid_transform",
+]
 
 #: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
 _NO_DEFLECTION_MM = 1e-3
@@ -132,9 +141,16 @@ class Comparison:
         rows = []
         for pull, k, e_max, e_rms in zip(pulls.tolist(), points.tolist(), largest.tolist(), rms.tolist(), strict=True):
             d = self.tip_deflection_mm[pull]
-            rows.append({"pull_mm": pull, "points": k, "max_error_mm": e_max, "rms_error_mm": e_rms,
-                         "tip_deflection_mm": d,
-                         "max_error_pct_deflection": 100.0 * e_max / d if d > _NO_DEFLECTION_MM else None})
+            rows.append(
+                {
+                    "pull_mm": pull,
+                    "points": k,
+                    "max_error_mm": e_max,
+                    "rms_error_mm": e_rms,
+                    "tip_deflection_mm": d,
+                    "max_error_pct_deflection": 100.0 * e_max / d if d > _NO_DEFLECTION_MM else None,
+                }
+            )
         return rows
 
     def drawn(self, pulls: int = DRAWN_PULLS, points: int = DRAWN_POINTS) -> tuple[np.ndarray, np.ndarray, str]:
@@ -169,8 +185,14 @@ class Comparison:
             rows = rows[evenly(len(rows), points)]  # more disks than points: one row of some of them
         if len(rows) == len(self.errors):
             return chosen, rows, ""
-        return chosen, rows, (f"drawn: {len(chosen):,} of {len(distinct):,} pulls, {len(rows):,} of "
-                              f"{len(self.errors):,} points (errors over all)")
+        return (
+            chosen,
+            rows,
+            (
+                f"drawn: {len(chosen):,} of {len(distinct):,} pulls, {len(rows):,} of "
+                f"{len(self.errors):,} points (errors over all)"
+            ),
+        )
 
     def summary(self) -> dict:
         """The comparison, JSON-ready.
@@ -180,10 +202,14 @@ class Comparison:
         dict
             The overall errors and deflection (mm), the figure of merit, ``points``, ``pulls``.
         """
-        return {"max_error_mm": self.max_error_mm, "rms_error_mm": self.rms_error_mm,
-                "max_deflection_mm": self.max_deflection_mm,
-                "max_error_pct_deflection": self.max_error_pct_deflection, "points": int(len(self.errors)),
-                "pulls": self.per_pull()}
+        return {
+            "max_error_mm": self.max_error_mm,
+            "rms_error_mm": self.rms_error_mm,
+            "max_deflection_mm": self.max_deflection_mm,
+            "max_error_pct_deflection": self.max_error_pct_deflection,
+            "points": int(len(self.errors)),
+            "pulls": self.per_pull(),
+        }
 
 
 @dataclass(frozen=True)
@@ -243,12 +269,29 @@ def _comparison(measured_xyz, pulls, disks, kinds, law, model_points):
     """Measured against the model's points (what _model_points returns for ``law``)."""
     model, deflection, sweep = model_points
     errors = np.linalg.norm(model - measured_xyz, axis=1)
-    return Comparison(law=law, measured=measured_xyz, model=model, errors=errors, pulls_mm=pulls, kinds=kinds,
-                      disks=disks, tip_deflection_mm=deflection), sweep
+    return Comparison(
+        law=law,
+        measured=measured_xyz,
+        model=model,
+        errors=errors,
+        pulls_mm=pulls,
+        kinds=kinds,
+        disks=disks,
+        tip_deflection_mm=deflection,
+    ), sweep
 
 
-def compare(robot: Robot, routing: Routing, measured: Measured, *, register: bool = False,
-            fit: bool = False, cables=None, cable: str | None = None, rod: RodOptions | None = None) -> Report:
+def compare(
+    robot: Robot,
+    routing: Routing,
+    measured: Measured,
+    *,
+    register: bool = False,
+    fit: bool = False,
+    cables=None,
+    cable: str | None = None,
+    rod: RodOptions | None = None,
+) -> Report:
     """Compare measured points with the model, optionally registering and calibrating first.
 
     Parameters
@@ -285,9 +328,11 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
         if cables is None or cable is None:
             raise InputError("the rod model compares a routing file's cables: give cables and cable", field="cable")
         if (count := len(np.unique(measured.pulls_mm))) > MAX_ROD_PULLS:
-            raise InputError(f"{count:,} distinct pulls: the elastic rod is solved at each (about 25 ms, more with "
-                             f"--fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
-                             source=measured.source)
+            raise InputError(
+                f"{count:,} distinct pulls: the elastic rod is solved at each (about 25 ms, more with "
+                f"--fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
+                source=measured.source,
+            )
         return _compare_rod(robot, cables, cable, measured, register, fit, rod)
     model = _model_of(robot, routing, cables, cable)
     limit = max_pull(robot, routing)
@@ -309,16 +354,25 @@ def compare(robot: Robot, routing: Routing, measured: Measured, *, register: boo
             points, _, _ = _model_points(model, pulls, disks, kinds, PullLaw(*params), limit)
             return (points - xyz).ravel()
 
-        result = least_squares(residuals, x0=[1.0, 0.0], bounds=([1e-6, -np.inf], [np.inf, np.inf]),
-                               x_scale=[0.1, 1.0], xtol=1e-12, ftol=1e-12, gtol=1e-12)
+        result = least_squares(
+            residuals,
+            x0=[1.0, 0.0],
+            bounds=([1e-6, -np.inf], [np.inf, np.inf]),
+            x_scale=[0.1, 1.0],
+            xtol=1e-12,
+            ftol=1e-12,
+            gtol=1e-12,
+        )
         law = PullLaw(*result.x)
-        fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, law,
-                                               _model_points(model, pulls, disks, kinds, law, limit))
+        fitted, sweeps["fitted"] = _comparison(
+            xyz, pulls, disks, kinds, law, _model_points(model, pulls, disks, kinds, law, limit)
+        )
     return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
 
 
-def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register: bool, fit: bool,
-                 rod: RodOptions) -> Report:
+def _compare_rod(
+    robot: Robot, cables, cable: str, measured: Measured, register: bool, fit: bool, rod: RodOptions
+) -> Report:
     """compare() with the elastic rod: at the cables' friction (or ``rod.friction``) and, with
     ``fit``, at the mu that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
     from .rod.model import friction_coefficients
@@ -328,8 +382,14 @@ def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register:
     mu0 = float(own[[c.name for c in cables].index(cable)])
 
     def at(mu: float):
-        return _model_points(lambda p: RodSweep(robot, cables, cable, p, mu, rod.unloading, rod.elements),
-                             pulls, disks, kinds, PullLaw(), math.inf)
+        return _model_points(
+            lambda p: RodSweep(robot, cables, cable, p, mu, rod.unloading, rod.elements),
+            pulls,
+            disks,
+            kinds,
+            PullLaw(),
+            math.inf,
+        )
 
     at_nominal = at(mu0)
     registration = fit_registration(xyz, pulls, at_nominal[0], measured.source) if register else None
@@ -342,8 +402,15 @@ def _compare_rod(robot: Robot, cables, cable: str, measured: Measured, register:
     if fit:
         from scipy.optimize import least_squares
 
-        result = least_squares(lambda x: (at(float(x[0]))[0] - xyz).ravel(), x0=[max(mu0, 0.05)],
-                               bounds=([0.0], [_MAX_MU]), x_scale=[0.1], xtol=1e-10, ftol=1e-12, gtol=1e-12)
+        result = least_squares(
+            lambda x: (at(float(x[0]))[0] - xyz).ravel(),
+            x0=[max(mu0, 0.05)],
+            bounds=([0.0], [_MAX_MU]),
+            x_scale=[0.1],
+            xtol=1e-10,
+            ftol=1e-12,
+            gtol=1e-12,
+        )
         mu = float(result.x[0])
         fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, PullLaw(), at(mu))
         fitted = replace(fitted, friction=mu)
@@ -367,8 +434,7 @@ def comparison_rows(report: Report) -> tuple[list[str], np.ndarray, np.ndarray]:
         "backbone" or "cable" for every row.
     """
     c = report.nominal
-    columns = ["pull_mm", "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm",
-               "error_mm"]
+    columns = ["pull_mm", "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm", "error_mm"]
     parts = [c.pulls_mm[:, None], c.disks[:, None], c.measured, c.model, c.errors[:, None]]
     if report.fitted is not None:
         columns += ["effective_pull_mm", "fit_model_x_mm", "fit_model_y_mm", "fit_model_z_mm", "fit_error_mm"]

@@ -51,6 +51,15 @@ class RodSweep(CableSweep):
         from .rod import sweep_rod_cables
 
         pulls = np.asarray(pulls_mm, dtype=float)
-        self._keep(pulls, sweep_rod_cables(robot, tuple(cables), [({name: float(p)}, {}) for p in pulls],
-                                           elements_per_segment=elements, friction=mu,
-                                           branches=["unloading" if unloading else "loading"] * len(pulls)), name)
+        self._keep(
+            pulls,
+            sweep_rod_cables(
+                robot,
+                tuple(cables),
+                [({name: float(p)}, {}) for p in pulls],
+                elements_per_segment=elements,
+                friction=mu,
+                branches=["unloading" if unloading else "loading"] * len(pulls),
+            ),
+            name,
+        )

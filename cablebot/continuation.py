@@ -29,8 +29,20 @@ _STEP_MAX_ITER = 6
 _MIN_C3 = 1e-3
 
 
-def trace(problems, n_u: int, m: int, l0, a, options: SolverOptions, starts=None, r_to=None,
-          zero_length_end: bool = True, scale=None, steps=None, land: bool = True):
+def trace(
+    problems,
+    n_u: int,
+    m: int,
+    l0,
+    a,
+    options: SolverOptions,
+    starts=None,
+    r_to=None,
+    zero_length_end: bool = True,
+    scale=None,
+    steps=None,
+    land: bool = True,
+):
     """Follow U branches down in a parameter r together, each with its own step.
 
     A branch stops at ``r_to`` (with ``land``, its last step lands there; without, it is the

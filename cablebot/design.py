@@ -95,10 +95,23 @@ _POLYLINE_BYTES = 2e8
 PROFILE_EXACT_ROUTINGS = 10**7
 
 
-def design(robot: Robot, tip=None, *, target: Target | None = None, target_profile=None, top: int = 5,
-           phis_deg=None, max_phi_deg: float | None = None, tol: float = 1e-6, ratios: int | None = None,
-           max_passes: int | None = None, survivor_cap: int = 2000, survivor_budget: int = 40_000,
-           physical: bool = False, progress=None) -> Design:
+def design(
+    robot: Robot,
+    tip=None,
+    *,
+    target: Target | None = None,
+    target_profile=None,
+    top: int = 5,
+    phis_deg=None,
+    max_phi_deg: float | None = None,
+    tol: float = 1e-6,
+    ratios: int | None = None,
+    max_passes: int | None = None,
+    survivor_cap: int = 2000,
+    survivor_budget: int = 40_000,
+    physical: bool = False,
+    progress=None,
+) -> Design:
     """Search every routing the robot allows, with the pull, for the best match (module doc).
 
     Parameters
@@ -184,8 +197,7 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
         valid = tuple(np.flatnonzero(ends <= lo + 1e-15).tolist())
         if valid:
             intervals.append(_Interval(0.0, float(lo), float(hi), valid))
-    halves.tables.prefetch([(h, float(r)) for item in intervals for h in item.valid
-                            for r in samples(item.lo, item.hi)])
+    halves.tables.prefetch([(h, float(r)) for item in intervals for h in item.valid for r in samples(item.lo, item.hi)])
     for item in intervals:
         for r in (item.lo, item.hi):
             _pool(pool, best_at(r, item.valid))
@@ -194,7 +206,7 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
     estimate = _polyline(robot, halves, pooled, grid, ends, target)
     ranked = pooled[np.argsort(estimate)[:_POLISH]]
     if len(seeds):  # a profile's fitted routings too
-        ranked = np.unique(np.concatenate([seeds[:_POLISH // 2], ranked]), axis=0)
+        ranked = np.unique(np.concatenate([seeds[: _POLISH // 2], ranked]), axis=0)
     polished = _search(robot, phis, ranked, target, half_tol)
     tracker.step()
     scores = dict(zip(map(tuple, ranked.tolist()), polished.errors.tolist(), strict=True))
@@ -210,8 +222,9 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
             break
         found = None
         if survivors < survivor_budget and len(passes) + counted[0] < max_passes:
-            found = _survivors(robot, phis, halves, best_at, item, best_err - half_tol, survivor_cap, target,
-                               half_tol, best_err)
+            found = _survivors(
+                robot, phis, halves, best_at, item, best_err - half_tol, survivor_cap, target, half_tol, best_err
+            )
             counted[0] += 1
         if found is not None:
             routings, result = found
@@ -240,9 +253,17 @@ def design(robot: Robot, tip=None, *, target: Target | None = None, target_profi
     lower = max(0.0, min(best_err - half_tol, floor))
     first = candidates[0].error_mm if candidates else np.inf
     gap = max(0.0, first - lower)
-    return Design(candidates=candidates, routings_searched=len(phis) ** robot.n, ratios=len(passes),
-                  survivors=survivors, lower_bound_mm=lower, gap_mm=gap, certified=gap <= tol, tol_mm=tol,
-                  phis_deg=tuple(phis.tolist()))
+    return Design(
+        candidates=candidates,
+        routings_searched=len(phis) ** robot.n,
+        ratios=len(passes),
+        survivors=survivors,
+        lower_bound_mm=lower,
+        gap_mm=gap,
+        certified=gap <= tol,
+        tol_mm=tol,
+        phis_deg=tuple(phis.tolist()),
+    )
 
 
 def _polyline(robot, halves, routings, grid, ends, target) -> np.ndarray:
@@ -267,8 +288,9 @@ def _polyline(robot, halves, routings, grid, ends, target) -> np.ndarray:
     # and ratio, held for a block at a time (all at once took GBs with tens of thousands pooled)
     block = max(1, int(_POLYLINE_BYTES // (300 * n_m * (robot.n + 1))))
     if n_k > block:
-        return np.concatenate([_polyline(robot, halves, routings[i:i + block], grid, ends, target)
-                               for i in range(0, n_k, block)])
+        return np.concatenate(
+            [_polyline(robot, halves, routings[i : i + block], grid, ends, target) for i in range(0, n_k, block)]
+        )
     frame = np.broadcast_to(np.eye(3), (n_k, n_m, 3, 3)).copy()
     point = np.zeros((n_k, n_m, 3))
     points, frames = [point], [frame]
@@ -334,8 +356,14 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
         return routings, None
     curves = RoutingCurves(robot, phis, routings)
     grid = np.linspace(item.lo, item.hi, 3)
-    result = minimise(curves.evaluator(target), np.arange(len(routings)), [grid] * len(routings), target.vector,
-                      tol=tol, incumbent=incumbent)
+    result = minimise(
+        curves.evaluator(target),
+        np.arange(len(routings)),
+        [grid] * len(routings),
+        target.vector,
+        tol=tol,
+        incumbent=incumbent,
+    )
     return routings, result
 
 
@@ -344,8 +372,14 @@ def _search(robot, phis, routings, target, tol):
     from .certify import first_grid
 
     curves = RoutingCurves(robot, phis, routings)
-    return minimise(curves.evaluator(target), np.arange(len(routings)),
-                    [first_grid(lo, 1.0) for lo in curves.lo], target.vector, tol=tol, per_curve=True)
+    return minimise(
+        curves.evaluator(target),
+        np.arange(len(routings)),
+        [first_grid(lo, 1.0) for lo in curves.lo],
+        target.vector,
+        tol=tol,
+        per_curve=True,
+    )
 
 
 def _candidates(robot, phis, scores, pool, target, top, tol, physical, best_routing) -> list[Candidate]:
@@ -362,12 +396,21 @@ def _candidates(robot, phis, scores, pool, target, top, tol, physical, best_rout
         limit = None
         if physical:
             from .physical import largest_physical_pull
+
             limit = largest_physical_pull(robot, routing)
         found = reach(robot, routing, target=target, tol=tol, max_pull_mm=limit)
         rms = float(found.error_mm) if target.profile_mm is not None else None
-        out.append(Candidate(routing=routing, pull_mm=found.pull_mm, error_mm=found.error_mm,
-                             tip_error_mm=found.tip_error_mm, profile_rms_mm=rms, profile=found.profile,
-                             reach=found))
+        out.append(
+            Candidate(
+                routing=routing,
+                pull_mm=found.pull_mm,
+                error_mm=found.error_mm,
+                tip_error_mm=found.tip_error_mm,
+                profile_rms_mm=rms,
+                profile=found.profile,
+                reach=found,
+            )
+        )
         if len(out) >= (3 * top if physical else top):
             break
     out.sort(key=lambda c: c.error_mm)

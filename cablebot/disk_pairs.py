@@ -52,7 +52,7 @@ def near_pairs(points: np.ndarray, rows: np.ndarray, reach: float) -> Iterator[t
             return
         step = max(1, PAIR_CHUNK // len(i))
         for first in range(0, len(rows), step):
-            part = rows[first:first + step]
+            part = rows[first : first + step]
             near = points[:, part]  # (n+1, s, 3)
             diff = near[j] - near[i]  # (Q, s, 3)
             qq, pp = np.nonzero(np.einsum("qpk,qpk->qp", diff, diff) < reach2)
@@ -61,7 +61,7 @@ def near_pairs(points: np.ndarray, rows: np.ndarray, reach: float) -> Iterator[t
         return
     per = max(1, POINT_CHUNK // n1)
     for first in range(0, len(rows), per):
-        part = rows[first:first + per]
+        part = rows[first : first + per]
         for m_a, m_b in _grid_pairs(points[:, part].swapaxes(0, 1).reshape(-1, 3), n1, reach):
             yield part[m_a // n1], np.minimum(m_a, m_b) % n1, np.maximum(m_a, m_b) % n1
 
@@ -78,8 +78,9 @@ def _grid_pairs(x: np.ndarray, n1: int, reach: float) -> Iterator[tuple[np.ndarr
     shape = np.arange(len(x)) // n1
     # one integer per (shape, cell): exact while it fits in 64 bits; past that two cells may share
     # a key (unsigned arithmetic wraps), which only adds candidates the exact cell test drops
-    key = ((shape.astype(np.uint64) * width[0] + cell[:, 0].astype(np.uint64)) * width[1]
-           + cell[:, 1].astype(np.uint64)) * width[2] + cell[:, 2].astype(np.uint64)
+    key = (
+        (shape.astype(np.uint64) * width[0] + cell[:, 0].astype(np.uint64)) * width[1] + cell[:, 1].astype(np.uint64)
+    ) * width[2] + cell[:, 2].astype(np.uint64)
     order = np.argsort(key, kind="stable")
     ordered = key[order]
     reach2 = reach * reach

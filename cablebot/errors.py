@@ -18,16 +18,16 @@ class InputError(CablebotError, ValueError):
 
     exit_code = 2
 
-    def __init__(self, message: str, *, source: str | None = None, line: int | None = None,
-                 field: str | None = None) -> None:
+    def __init__(
+        self, message: str, *, source: str | None = None, line: int | None = None, field: str | None = None
+    ) -> None:
         self.message = message
         self.source = source
         self.line = line
         self.field = field
         super().__init__(str(self))
 
-    def located(self, source: str | None = None, line: int | None = None,
-                field: str | None = None) -> InputError:
+    def located(self, source: str | None = None, line: int | None = None, field: str | None = None) -> InputError:
         """A copy of this error with the missing parts of its place filled in.
 
         Parameters
@@ -44,9 +44,12 @@ class InputError(CablebotError, ValueError):
         InputError
             A new error of the same type and message; the parts this error already has are kept.
         """
-        return type(self)(self.message, source=self.source or source,
-                          line=self.line if self.line is not None else line,
-                          field=self.field or field)
+        return type(self)(
+            self.message,
+            source=self.source or source,
+            line=self.line if self.line is not None else line,
+            field=self.field or field,
+        )
 
     def __str__(self) -> str:
         where = ""

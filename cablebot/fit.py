@@ -53,8 +53,11 @@ def profile_seeds(robot, halves, ends: np.ndarray, profile: np.ndarray, count: i
                     found[tuple(row)] = min(found.get(tuple(row), np.inf), c)
         best = np.argsort(costs[:, 0])[:_REFINED]
         spacing = (grid.max() - grid.min()) / max(len(grid) - 1, 1)
-        grid = np.unique(np.concatenate([np.linspace(max(grid[j] - spacing, r_min), min(grid[j] + spacing, 1.0),
-                                                     _FINER) for j in best]))
+        grid = np.unique(
+            np.concatenate(
+                [np.linspace(max(grid[j] - spacing, r_min), min(grid[j] + spacing, 1.0), _FINER) for j in best]
+            )
+        )
     order = sorted(found, key=lambda k: found[k])[:count]
     return np.array(order, dtype=int).reshape(-1, robot.n)
 
@@ -133,6 +136,14 @@ def seeded_design(robot, phis, seeds, target, top, tol, physical, progress):
     if progress is not None:
         progress(1, 1)
     first = candidates[0].error_mm if candidates else np.inf
-    return Design(candidates=candidates, routings_searched=len(phis) ** robot.n, ratios=0, survivors=len(scores),
-                  lower_bound_mm=0.0, gap_mm=first, certified=first <= tol, tol_mm=tol,
-                  phis_deg=tuple(phis.tolist()))
+    return Design(
+        candidates=candidates,
+        routings_searched=len(phis) ** robot.n,
+        ratios=0,
+        survivors=len(scores),
+        lower_bound_mm=0.0,
+        gap_mm=first,
+        certified=first <= tol,
+        tol_mm=tol,
+        phis_deg=tuple(phis.tolist()),
+    )

@@ -63,8 +63,10 @@ def allowed_angles(robot: Robot, max_phi_deg: float | None = None, phis_deg=None
                 raise InputError(f"{p:g} is not within (-180, 180) degrees", field="option --phi")
             turned = p / step
             if abs(turned - round(turned)) * step > 1e-9:
-                raise InputError(f"{p:g} is not on a hole (holes are every {step:g} degrees; nearest "
-                                 f"{round(turned) * step:g})", field="option --phi")
+                raise InputError(
+                    f"{p:g} is not on a hole (holes are every {step:g} degrees; nearest {round(turned) * step:g})",
+                    field="option --phi",
+                )
         phis = np.round(phis / step) * step
     if max_phi_deg is not None:
         phis = phis[np.abs(phis) <= max_phi_deg + 1e-9]
@@ -122,14 +124,18 @@ def check_size(robot: Robot, n_phis: int, target, ratios: int = 0, halves: bool 
         raise InputError(
             f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:,.3g} GiB "
             f"({n_phis}^{n1} first halves against {n_phis}^{n2} second halves at every ratio; the limit is "
-            f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with --phi or --max-phi", field="design")
+            f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with --phi or --max-phi",
+            field="design",
+        )
     tables = n_phis * (_SAMPLES - 1) * ratios
     if tables > MAX_SEGMENT_SOLUTIONS:
         most = MAX_SEGMENT_SOLUTIONS // ((_SAMPLES - 1) * ratios)
         raise InputError(
             f"{n_phis} allowed angles need about {tables:,} segment solutions ({(_SAMPLES - 1) * ratios} ratios "
             f"each; the limit is {MAX_SEGMENT_SOLUTIONS:,}, for time and memory): allow at most {most} angles "
-            "with --phi or --max-phi", field="design")
+            "with --phi or --max-phi",
+            field="design",
+        )
 
 
 class _Tables:
@@ -200,8 +206,8 @@ class _Pass:
         self.base = np.zeros(len(rot_a))
         if target.profile_mm is not None:
             prof = target.profile_mm
-            self.query = np.einsum("cji,ckj->cki", rot_a, prof[None, n1 + 1:] - end_a[:, None]).reshape(len(rot_a), -1)
-            self.base = np.sum(prof[0] ** 2) + np.sum((pts_a - prof[None, 1:n1 + 1]) ** 2, axis=(1, 2))
+            self.query = np.einsum("cji,ckj->cki", rot_a, prof[None, n1 + 1 :] - end_a[:, None]).reshape(len(rot_a), -1)
+            self.base = np.sum(prof[0] ** 2) + np.sum((pts_a - prof[None, 1 : n1 + 1]) ** 2, axis=(1, 2))
             data = pts_b.reshape(len(pts_b), -1)
             self.scale = 1.0 / math.sqrt(robot.n + 1)
         else:
@@ -215,8 +221,9 @@ class _Pass:
 
     def routings(self, a_idx, b_idx) -> np.ndarray:
         """Routings (K, n) as indices into the allowed angles, from first and second half indices."""
-        digits = np.hstack([_digits(np.asarray(a_idx), self.n_h, self.n1), _digits(np.asarray(b_idx), self.n_h,
-                                                                                     self.n2)])
+        digits = np.hstack(
+            [_digits(np.asarray(a_idx), self.n_h, self.n1), _digits(np.asarray(b_idx), self.n_h, self.n2)]
+        )
         return np.asarray(self.valid)[digits]
 
     def radii(self, radius: float) -> np.ndarray:
@@ -271,8 +278,9 @@ class Halves:
         top = np.argpartition(total, count - 1)[:count]
         top = top[np.argsort(total[top])]
         routings = p.routings(top // k, idx.ravel()[top])
-        return _Best(float(total[top[0]]), [(float(total[i]), tuple(row.tolist())) for i, row in zip(top, routings,
-                                                                                                       strict=True)])
+        return _Best(
+            float(total[top[0]]), [(float(total[i]), tuple(row.tolist())) for i, row in zip(top, routings, strict=True)]
+        )
 
     def count(self, r: float, valid: np.ndarray, radius: float, cap: int) -> int:
         """How many routings come within ``radius`` of the target at ratio r.
@@ -378,8 +386,8 @@ def displacement_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray) 
     out = []
     n, l0 = robot.n, robot.l0
     for e in (0, _SAMPLES - 1):
-        dc = np.linalg.norm(c - c[:, e:e + 1], axis=-1).max(axis=1) + step_c  # (H,)
-        dq = np.linalg.norm(q - q[:, e:e + 1], axis=(-2, -1)).max(axis=1) / math.sqrt(2) + step_q
+        dc = np.linalg.norm(c - c[:, e : e + 1], axis=-1).max(axis=1) + step_c  # (H,)
+        dq = np.linalg.norm(q - q[:, e : e + 1], axis=(-2, -1)).max(axis=1) / math.sqrt(2) + step_q
         dq = np.minimum(dq, 2.0)
         if target.profile_mm is not None:
             # point k moves by at most sum_{j<k} max_h (l0 dc + (k - 1 - j) l0 dq)

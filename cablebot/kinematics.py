@@ -18,16 +18,24 @@ from .segment import SolverOptions, chord_and_rotation
 from .shapes import Profile, Shape, Sweep
 
 DEFAULT_OPTIONS = SolverOptions()
-__all__ = ["DEFAULT_OPTIONS", "Profile", "Shape", "Sweep", "check_pulls", "max_pull", "pull_grid", "solve",
-           "solve_pulls"]
+__all__ = [
+    "DEFAULT_OPTIONS",
+    "Profile",
+    "Shape",
+    "Sweep",
+    "check_pulls",
+    "max_pull",
+    "pull_grid",
+    "solve",
+    "solve_pulls",
+]
 
 
 def _rz(phi: np.ndarray) -> np.ndarray:
     """Rotations about z by phi (rad), (..., 3, 3)."""
     co, si = np.cos(phi), np.sin(phi)
     zero, one = np.zeros_like(co), np.ones_like(co)
-    return np.stack([np.stack([co, -si, zero], -1), np.stack([si, co, zero], -1),
-                     np.stack([zero, zero, one], -1)], -2)
+    return np.stack([np.stack([co, -si, zero], -1), np.stack([si, co, zero], -1), np.stack([zero, zero, one], -1)], -2)
 
 
 def _check_options(options: object) -> SolverOptions:
@@ -142,8 +150,13 @@ CHUNK = 25_000
 PROBLEM_CHUNK = 9 * CHUNK
 
 
-def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions = DEFAULT_OPTIONS,
-                progress: Callable[[int, int], None] | None = None) -> Sweep:
+def solve_pulls(
+    robot: Robot,
+    routing: Routing,
+    pulls_mm,
+    options: SolverOptions = DEFAULT_OPTIONS,
+    progress: Callable[[int, int], None] | None = None,
+) -> Sweep:
     """Profiles at many pulls, solved in one batch on the natural branch.
 
     Every segment problem of every pull is solved together: the problems depend only on the
@@ -183,10 +196,12 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
     pulls = check_pulls(pulls_mm)
     need = len(pulls) * (robot.n + 1) * _BYTES_PER_DISK
     if need > MAX_SWEEP_BYTES:
-        raise InputError(f"{len(pulls)} pulls of a robot with {robot.n + 1} disks would need about "
-                         f"{_memory_text(need)} in memory (about {_BYTES_PER_DISK} bytes per disk and pull); at most "
-                         f"{_memory_text(MAX_SWEEP_BYTES)} are solved at once: solve fewer pulls, or in parts",
-                         field="pull")
+        raise InputError(
+            f"{len(pulls)} pulls of a robot with {robot.n + 1} disks would need about "
+            f"{_memory_text(need)} in memory (about {_BYTES_PER_DISK} bytes per disk and pull); at most "
+            f"{_memory_text(MAX_SWEEP_BYTES)} are solved at once: solve fewer pulls, or in parts",
+            field="pull",
+        )
     la = cable_segment_lengths(robot, routing)
     total = la.sum()
     phi_u, index = _distinct_angles(routing)
@@ -201,9 +216,8 @@ def solve_pulls(robot: Robot, routing: Routing, pulls_mm, options: SolverOptions
     parts = []
     per = max(1, min(CHUNK, PROBLEM_CHUNK // len(phi_u)))
     for start in range(0, len(pulls), per):
-        chunk = pulls[start:start + per]
-        x, objective, iterations = solve_on_branch(phi_u, la[first], 1.0 - chunk / total, robot.l0, robot.a,
-                                                   options)
+        chunk = pulls[start : start + per]
+        x, objective, iterations = solve_on_branch(phi_u, la[first], 1.0 - chunk / total, robot.l0, robot.a, options)
         parts.append((x, objective, iterations))
         if progress is not None:
             progress(start + len(chunk), len(pulls))
@@ -327,17 +341,32 @@ def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total
     segment uses. Arrays are built disk-major, (n+1, P, ...), and handed out as (P, n+1, ...).
     """
     chords_u, q_u = chord_and_rotation(x_u)  # (U, P, 3), (U, P, 3, 3)
-    frames, points = place_disks(robot.l0, routing.phi_rad, [chords_u[i] for i in index], [q_u[i] for i in index],
-                                 np.broadcast_to(np.eye(3), (len(pulls), 3, 3)))
+    frames, points = place_disks(
+        robot.l0,
+        routing.phi_rad,
+        [chords_u[i] for i in index],
+        [q_u[i] for i in index],
+        np.broadcast_to(np.eye(3), (len(pulls), 3, 3)),
+    )
     holes = points + robot.a * frames[..., 0]
     target = la[:, None] * (1.0 - pulls / total)[None, :]
     residuals = np.sqrt((np.diff(holes, axis=0) ** 2).sum(axis=-1)) - target  # (n, P)
     gap = None
     if robot.disk_radius is not None and robot.disk_thickness is not None:
         c3 = chords_u[index, :, 2]  # cos of the tilt between chord and disk normal, (n, P)
-        gap = (robot.l0 / 2 - robot.disk_thickness / 2 * c3
-               - robot.disk_radius * np.sqrt(np.maximum(0.0, 1 - c3 * c3))).T
-    return Sweep(robot=robot, routing=routing, pulls_mm=pulls, points=points.swapaxes(0, 1),
-                 holes=holes.swapaxes(0, 1), frames=frames.swapaxes(0, 1), residuals=residuals.T,
-                 objective=objective[index].T, iterations=iterations[index].T, disk_gap_mm=gap,
-                 options=options)
+        gap = (
+            robot.l0 / 2 - robot.disk_thickness / 2 * c3 - robot.disk_radius * np.sqrt(np.maximum(0.0, 1 - c3 * c3))
+        ).T
+    return Sweep(
+        robot=robot,
+        routing=routing,
+        pulls_mm=pulls,
+        points=points.swapaxes(0, 1),
+        holes=holes.swapaxes(0, 1),
+        frames=frames.swapaxes(0, 1),
+        residuals=residuals.T,
+        objective=objective[index].T,
+        iterations=iterations[index].T,
+        disk_gap_mm=gap,
+        options=options,
+    )

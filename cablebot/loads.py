@@ -40,8 +40,9 @@ def _vector(value, field: str) -> tuple[float, float, float] | None:
         if not math.isfinite(float(item)):
             raise InputError(f"{item} is not a finite number", field=f"{field}[{i}]")
         if abs(float(item)) > LARGEST_LOAD:
-            raise InputError(f"{float(item):g} is past the largest load cablebot takes ({LARGEST_LOAD:g})",
-                             field=f"{field}[{i}]")
+            raise InputError(
+                f"{float(item):g} is past the largest load cablebot takes ({LARGEST_LOAD:g})", field=f"{field}[{i}]"
+            )
         out.append(float(item))
     return (out[0], out[1], out[2])
 
@@ -102,17 +103,24 @@ class Loads:
         set_(self, "disk_forces", tuple(forces))
         masses = self.backbone_mass_g > 0 or self.disk_mass_g > 0
         if masses and self.gravity_m_s2 is None:
-            raise InputError("masses are given but no gravity_m_s2 (e.g. [0, 0, -9.81])",
-                             field="loads.backbone_mass_g" if self.backbone_mass_g > 0 else "loads.disk_mass_g")
+            raise InputError(
+                "masses are given but no gravity_m_s2 (e.g. [0, 0, -9.81])",
+                field="loads.backbone_mass_g" if self.backbone_mass_g > 0 else "loads.disk_mass_g",
+            )
         if self.gravity_m_s2 is not None and not masses and any(self.gravity_m_s2):
-            raise InputError("gravity without a mass does nothing: give backbone_mass_g or disk_mass_g",
-                             field="loads.gravity_m_s2")
+            raise InputError(
+                "gravity without a mass does nothing: give backbone_mass_g or disk_mass_g", field="loads.gravity_m_s2"
+            )
 
     @property
     def empty(self) -> bool:
         """True when no load acts."""
-        return not (any(self.tip_force_N or ()) or any(self.tip_moment_Nmm or ()) or self.disk_forces
-                    or (self.gravity_m_s2 is not None and any(self.gravity_m_s2)))
+        return not (
+            any(self.tip_force_N or ())
+            or any(self.tip_moment_Nmm or ())
+            or self.disk_forces
+            or (self.gravity_m_s2 is not None and any(self.gravity_m_s2))
+        )
 
     def check(self, robot: Robot) -> None:
         """Check that these loads fit ``robot``: disks 1..n, and E and backbone_diameter given.
@@ -130,8 +138,10 @@ class Loads:
         """
         for i, item in enumerate(self.disk_forces):
             if not 1 <= item.disk <= robot.n:
-                raise InputError(f"{item.disk} is not a disk a force can act on (1 to n = {robot.n})",
-                                 field=f"loads.disk_forces[{i}].disk")
+                raise InputError(
+                    f"{item.disk} is not a disk a force can act on (1 to n = {robot.n})",
+                    field=f"loads.disk_forces[{i}].disk",
+                )
         if not self.empty and robot.bending_stiffness is None:
             raise InputError("loads in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="loads")
 

@@ -76,22 +76,38 @@ class Measured:
         bad = np.flatnonzero((self.disks < 0) | (self.disks > n))
         if len(bad):
             i = int(bad[0])
-            raise InputError(f"{int(self.disks[i])} is not a disk of this robot (0 to {n})", source=self.source,
-                             line=int(self.lines[i]), field="disk")
+            raise InputError(
+                f"{int(self.disks[i])} is not a disk of this robot (0 to {n})",
+                source=self.source,
+                line=int(self.lines[i]),
+                field="disk",
+            )
 
 
 def _number(text: str, source: str, line: int, field: str) -> float:
     shown = text.strip() if len(text) <= 40 else text.strip()[:40] + "..."
     if not PLAIN_NUMBER.fullmatch(text.strip()):
         if text.strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
-            raise InputError(f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)", source=source,
-                             line=line, field=field)
-        raise InputError(f"{shown!r} is not a number (plain ASCII digits, such as 12.5 or 1e-3)", source=source,
-                         line=line, field=field)
+            raise InputError(
+                f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)",
+                source=source,
+                line=line,
+                field=field,
+            )
+        raise InputError(
+            f"{shown!r} is not a number (plain ASCII digits, such as 12.5 or 1e-3)",
+            source=source,
+            line=line,
+            field=field,
+        )
     value = float(text)
     if not abs(value) <= MAX_MM:
-        raise InputError(f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)", source=source,
-                         line=line, field=field)
+        raise InputError(
+            f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)",
+            source=source,
+            line=line,
+            field=field,
+        )
     return value
 
 
@@ -107,26 +123,38 @@ def _text(path: Path, source: str) -> str:
         raise InputError("is a folder, not a CSV file", source=source) from None
     except OSError as e:
         raise InputError(f"cannot be read ({e})", source=source) from e
-    if len(data) > MAX_LINE_BYTES and b"\n" not in data[:MAX_LINE_BYTES + 1] and b"\r" not in data[:MAX_LINE_BYTES + 1]:
-        raise InputError(f"no line break in the first {MAX_LINE_BYTES // 1024} KiB: not a CSV table", source=source,
-                         line=1)
+    if (
+        len(data) > MAX_LINE_BYTES
+        and b"\n" not in data[: MAX_LINE_BYTES + 1]
+        and b"\r" not in data[: MAX_LINE_BYTES + 1]
+    ):
+        raise InputError(
+            f"no line break in the first {MAX_LINE_BYTES // 1024} KiB: not a CSV table", source=source, line=1
+        )
     if len(data) > MAX_FILE_BYTES:
-        raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: too big for a table of measured points "
-                         f"(at most {MAX_ROWS:,} rows)", source=source)
+        raise InputError(
+            f"is larger than {MAX_FILE_BYTES // 2**20} MiB: too big for a table of measured points "
+            f"(at most {MAX_ROWS:,} rows)",
+            source=source,
+        )
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
-        line = data[:e.start].count(b"\n") + 1
-        raise InputError(f"cannot be read (not UTF-8 text: {e.reason} at byte {e.start})", source=source,
-                         line=line) from e
+        line = data[: e.start].count(b"\n") + 1
+        raise InputError(
+            f"cannot be read (not UTF-8 text: {e.reason} at byte {e.start})", source=source, line=line
+        ) from e
 
 
 def _lines(text: str, source: str):
     """The file's lines (any line ending), each at most MAX_LINE_BYTES characters."""
     for number, line in enumerate(io.StringIO(text, newline=None), start=1):
         if len(line) > MAX_LINE_BYTES:
-            raise InputError(f"the line is longer than {MAX_LINE_BYTES // 1024} KiB: not a CSV table of numbers",
-                             source=source, line=number)
+            raise InputError(
+                f"the line is longer than {MAX_LINE_BYTES // 1024} KiB: not a CSV table of numbers",
+                source=source,
+                line=number,
+            )
         yield line
 
 
@@ -152,8 +180,9 @@ def _check_names(header: list[str], read: tuple[str, ...], source: str, strict: 
             continue
         if m and name.endswith(("_x_mm", "_y_mm", "_z_mm")) and m["name"] != "cable" and not _like_cable(m["name"]):
             holes = ", ".join(f"{m['name']}_{a}_mm" for a in "xyz")  # another cable's triple, not whole
-            raise InputError(f"unknown column {name!r} (a cable's holes are three columns: {holes})", source=source,
-                             line=1)
+            raise InputError(
+                f"unknown column {name!r} (a cable's holes are three columns: {holes})", source=source, line=1
+            )
         close = difflib.get_close_matches(name.lower(), [*read, *NOT_READ], n=1)  # X_mm: x_mm
         if m and not close:  # a triple named like the measured holes' (cabel_x_mm), a lone tension
             close = difflib.get_close_matches(name.lower(), list(CABLE), n=1)
@@ -164,9 +193,13 @@ def _check_names(header: list[str], read: tuple[str, ...], source: str, strict: 
     return ignored
 
 
-def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str, ...] = (),
-               what: str = "the header needs", strict: bool = True
-               ) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
+def _read_table(
+    path: str | Path,
+    columns: tuple[str, ...],
+    optional: tuple[str, ...] = (),
+    what: str = "the header needs",
+    strict: bool = True,
+) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
     """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
     group (all or none), in any order, and no other columns but those _check_names knows
     (accepted, not read).
@@ -193,8 +226,11 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
         raise InputError(f"column {repeated[0]} is given twice: which one is meant?", source=source, line=1)
     missing = [c for c in columns if c not in header]
     if missing:
-        raise InputError(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
-                         f"({what} {','.join(columns)})", source=source, line=1)
+        raise InputError(
+            f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} ({what} {','.join(columns)})",
+            source=source,
+            line=1,
+        )
     has = [c in header for c in optional]
     if any(has) and not all(has):
         raise InputError(f"give all three cable columns ({', '.join(optional)}) or none", source=source, line=1)
@@ -206,8 +242,12 @@ def _read_table(path: str | Path, columns: tuple[str, ...], optional: tuple[str,
         for row in rows:
             if any(cell.strip() for cell in row):
                 if len(lines) == MAX_ROWS:
-                    raise InputError(f"more than {MAX_ROWS:,} rows: too many to compare in reasonable time "
-                                     "(thin the measurement, or split it)", source=source, line=line)
+                    raise InputError(
+                        f"more than {MAX_ROWS:,} rows: too many to compare in reasonable time "
+                        "(thin the measurement, or split it)",
+                        source=source,
+                        line=line,
+                    )
                 if len(row) != len(header):
                     raise InputError(f"{len(row)} values, the header has {len(header)}", source=source, line=line)
                 values.extend(_number(row[i], source, line, c) for c, i in zip(names, where, strict=True))
@@ -252,12 +292,20 @@ def load_measured(path: str | Path) -> Measured:
     if len(bad):  # the first bad row, its pull before its disk
         (pull, disk), line = table[bad[0], :2].tolist(), int(lines[bad[0]])
         if pull < 0:
-            raise InputError(f"{pull:g} mm is negative: a cable can pull, not push", source=source, line=line,
-                             field="pull_mm")
+            raise InputError(
+                f"{pull:g} mm is negative: a cable can pull, not push", source=source, line=line, field="pull_mm"
+            )
         _whole(disk, source, line, "disk", "a disk index")
     disks = table[:, 1].astype(int)
-    return Measured(source=source, pulls_mm=table[:, 0], disks=disks, points=table[:, 2:5],
-                    cable=table[:, 5:8] if len(names) > 5 else None, lines=lines, ignored=tuple(ignored))
+    return Measured(
+        source=source,
+        pulls_mm=table[:, 0],
+        disks=disks,
+        points=table[:, 2:5],
+        cable=table[:, 5:8] if len(names) > 5 else None,
+        lines=lines,
+        ignored=tuple(ignored),
+    )
 
 
 def load_target_profile(path: str | Path, n: int) -> np.ndarray:
@@ -287,12 +335,13 @@ def load_target_profile(path: str | Path, n: int) -> np.ndarray:
     for row, line in zip(table, lines.tolist(), strict=True):
         disk = row[0]
         if not disk.is_integer() or not 0 <= disk <= n:
-            raise InputError(f"{disk:g} is not a disk of this robot (0 to {n})", source=source, line=line,
-                             field="disk")
+            raise InputError(f"{disk:g} is not a disk of this robot (0 to {n})", source=source, line=line, field="disk")
         if int(disk) in points:
             raise InputError(f"disk {int(disk)} is given twice", source=source, line=line, field="disk")
         points[int(disk)] = row[1:4]
     if len(points) != n + 1:
-        raise InputError(f"{len(points)} disks given, the robot has {n + 1} (0 to {n}): a target profile "
-                         "gives every disk", source=source)
+        raise InputError(
+            f"{len(points)} disks given, the robot has {n + 1} (0 to {n}): a target profile gives every disk",
+            source=source,
+        )
     return np.array([points[k] for k in range(n + 1)])

@@ -28,8 +28,13 @@ from .rod.profile import RodProfile
 __all__ = ["DEFAULT_ELEMENTS", "RodProfile", "contrast", "solve_rod", "solve_rod_pulls"]
 
 
-def solve_rod(robot: Robot, routing: Routing, pull_mm: float, elements_per_segment: int = DEFAULT_ELEMENTS,
-              start: tuple | None = None) -> RodProfile:
+def solve_rod(
+    robot: Robot,
+    routing: Routing,
+    pull_mm: float,
+    elements_per_segment: int = DEFAULT_ELEMENTS,
+    start: tuple | None = None,
+) -> RodProfile:
     """The elastic rod's shape at one pull of one cable (start hole 0, fixed at the tip).
 
     Parameters
@@ -65,8 +70,14 @@ def solve_rod(robot: Robot, routing: Routing, pull_mm: float, elements_per_segme
     return solve_rod_pulls(robot, routing, [pull_mm], elements_per_segment, start)[0]
 
 
-def solve_rod_pulls(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int = DEFAULT_ELEMENTS,
-                    start: tuple | None = None, progress=None) -> list[RodProfile]:
+def solve_rod_pulls(
+    robot: Robot,
+    routing: Routing,
+    pulls_mm,
+    elements_per_segment: int = DEFAULT_ELEMENTS,
+    start: tuple | None = None,
+    progress=None,
+) -> list[RodProfile]:
     """Rod shapes at ascending pulls, each continued from the one before (warm starts).
 
     Parameters
@@ -100,8 +111,9 @@ def solve_rod_pulls(robot: Robot, routing: Routing, pulls_mm, elements_per_segme
     pulls = check_pulls(pulls_mm)
     if len(pulls) > 1 and np.any(np.diff(pulls) < 0):
         raise InputError("pulls for the mechanics model must be in ascending order", field="pull")
-    model = RodModel(robot, (Cable("cable", 0, routing),), elements_per_segment=elements_per_segment,
-                     routing_given=True)
+    model = RodModel(
+        robot, (Cable("cable", 0, routing),), elements_per_segment=elements_per_segment, routing_given=True
+    )
     problems = [model.problem({"cable": float(p)}, {}) for p in pulls]
     state, begin = None, None
     if start is not None:
@@ -153,8 +165,18 @@ def contrast(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int
         def pct(value, deflection=deflection):
             return 100.0 * value / deflection if deflection > 1e-9 else None
 
-        rows.append({"pull_mm": float(pull), "max_distance_mm": backbone, "max_hole_distance_mm": holes,
-                     "tip_distance_mm": tip, "kinematic_deflection_mm": deflection,
-                     "pct_of_deflection": pct(backbone), "hole_pct_of_deflection": pct(holes),
-                     "tip_pct_of_deflection": pct(tip), "tension": rod.tension, "tension_unit": rod.tension_unit})
+        rows.append(
+            {
+                "pull_mm": float(pull),
+                "max_distance_mm": backbone,
+                "max_hole_distance_mm": holes,
+                "tip_distance_mm": tip,
+                "kinematic_deflection_mm": deflection,
+                "pct_of_deflection": pct(backbone),
+                "hole_pct_of_deflection": pct(holes),
+                "tip_pct_of_deflection": pct(tip),
+                "tension": rod.tension,
+                "tension_unit": rod.tension_unit,
+            }
+        )
     return [kin.profile(i) for i in range(len(kin))], rods, rows

@@ -57,11 +57,17 @@ def _short(value: object) -> str:
 def _check_length(value: object, field: str) -> float:
     value = _check_positive(value, field)
     if value > MAX_LENGTH_MM:
-        raise InputError(f"{value:g} mm is more than {MAX_LENGTH_MM:g} mm (1 km): cable lengths are held to "
-                         "1e-9 mm, and double precision resolves a length L only to about 2e-16 L", field=field)
+        raise InputError(
+            f"{value:g} mm is more than {MAX_LENGTH_MM:g} mm (1 km): cable lengths are held to "
+            "1e-9 mm, and double precision resolves a length L only to about 2e-16 L",
+            field=field,
+        )
     if value < MIN_LENGTH_MM:
-        raise InputError(f"{value:g} mm is less than {MIN_LENGTH_MM:g} mm (1 micrometre): the solver's "
-                         "tolerances are absolute (1e-10 mm) and would not resolve the shape", field=field)
+        raise InputError(
+            f"{value:g} mm is less than {MIN_LENGTH_MM:g} mm (1 micrometre): the solver's "
+            "tolerances are absolute (1e-10 mm) and would not resolve the shape",
+            field=field,
+        )
     return value
 
 
@@ -96,36 +102,62 @@ class Robot:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "L0", _check_length(self.L0, "robot.L0"))
-        set_(self, "n", _check_count(
-            self.n, "robot.n", MAX_SEGMENTS,
-            lambda n: f"every profile keeps about {_BYTES_PER_DISK} bytes per disk, so one profile would need "
-                      f"about {_memory_text(n * _BYTES_PER_DISK)} (and as much again per pull of a sweep), and "
-                      "the disks are placed one after the other"))
+        set_(
+            self,
+            "n",
+            _check_count(
+                self.n,
+                "robot.n",
+                MAX_SEGMENTS,
+                lambda n: (
+                    f"every profile keeps about {_BYTES_PER_DISK} bytes per disk, so one profile would need "
+                    f"about {_memory_text(n * _BYTES_PER_DISK)} (and as much again per pull of a sweep), and "
+                    "the disks are placed one after the other"
+                ),
+            ),
+        )
         set_(self, "a", _check_length(self.a, "robot.a"))
-        set_(self, "holes", _check_count(
-            self.holes, "robot.holes", MAX_HOLES,
-            lambda _: "holes at most 0.1 degree apart (an angle lies on a hole to 1e-9 degrees, and design "
-                      "searches every hole)"))
+        set_(
+            self,
+            "holes",
+            _check_count(
+                self.holes,
+                "robot.holes",
+                MAX_HOLES,
+                lambda _: (
+                    "holes at most 0.1 degree apart (an angle lies on a hole to 1e-9 degrees, and design "
+                    "searches every hole)"
+                ),
+            ),
+        )
         ratio = self.a / self.l0
         if not MIN_A_RATIO <= ratio <= MAX_A_RATIO:
-            raise InputError(f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} (l0 = L0 / n = "
-                             f"{self.l0:g} mm): a cable shortens a segment by at most 2 a, which double precision "
-                             "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
-                             "a / l0 = 1e5", field="robot.a")
+            raise InputError(
+                f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} (l0 = L0 / n = "
+                f"{self.l0:g} mm): a cable shortens a segment by at most 2 a, which double precision "
+                "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
+                "a / l0 = 1e5",
+                field="robot.a",
+            )
         if self.disk_radius is not None:
             r = _check_length(self.disk_radius, "robot.disk_radius")
             if r <= self.a:
-                raise InputError(f"{r:g} mm does not reach the holes (must exceed a = {self.a:g} mm)",
-                                 field="robot.disk_radius")
+                raise InputError(
+                    f"{r:g} mm does not reach the holes (must exceed a = {self.a:g} mm)", field="robot.disk_radius"
+                )
             set_(self, "disk_radius", r)
         if self.disk_thickness is not None:
             t = _check_length(self.disk_thickness, "robot.disk_thickness")
             if t >= self.l0:
-                raise InputError(f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm",
-                                 field="robot.disk_thickness")
+                raise InputError(
+                    f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm", field="robot.disk_thickness"
+                )
             set_(self, "disk_thickness", t)
-        if isinstance(self.nu, bool) or not isinstance(self.nu, (int, float, np.integer, np.floating)) \
-                or not -1 < float(self.nu) <= 0.5:
+        if (
+            isinstance(self.nu, bool)
+            or not isinstance(self.nu, (int, float, np.integer, np.floating))
+            or not -1 < float(self.nu) <= 0.5
+        ):
             raise InputError(f"{self.nu!r} is not a Poisson ratio (between -1 and 0.5)", field="robot.nu")
         set_(self, "nu", float(self.nu))
         if self.E is not None:
@@ -182,8 +214,9 @@ class Routing:
 
     def __post_init__(self) -> None:
         if isinstance(self.phi_deg, (str, bytes)) or not isinstance(self.phi_deg, Iterable):
-            raise InputError(f"{_short(self.phi_deg)} is not a list of angles (degrees, one per segment)",
-                             field="routing.phi")
+            raise InputError(
+                f"{_short(self.phi_deg)} is not a list of angles (degrees, one per segment)", field="routing.phi"
+            )
         phis = []
         for k, value in enumerate(self.phi_deg):
             field = f"routing.phi[{k}]"
@@ -193,8 +226,10 @@ class Routing:
             if not math.isfinite(value):
                 raise InputError(f"{value} is not finite (an angle in degrees)", field=field)
             if abs(value) >= 180.0:
-                raise InputError(f"{value:g} is not within (-180, 180) degrees: at 180 the cable "
-                                 "would cross the backbone", field=field)
+                raise InputError(
+                    f"{value:g} is not within (-180, 180) degrees: at 180 the cable would cross the backbone",
+                    field=field,
+                )
             phis.append(value)
         if not phis:
             raise InputError("no angles given (one per segment)", field="routing.phi")
@@ -245,15 +280,20 @@ class Routing:
             spacing (the message names the nearest one).
         """
         if len(self.phi_deg) != robot.n:
-            raise InputError(f"{len(self.phi_deg)} angles given, the robot has n = {robot.n} segments "
-                             f"(give {robot.n} angles, or one for all)", field="routing.phi")
+            raise InputError(
+                f"{len(self.phi_deg)} angles given, the robot has n = {robot.n} segments "
+                f"(give {robot.n} angles, or one for all)",
+                field="routing.phi",
+            )
         step = robot.hole_spacing_deg
         for k, value in enumerate(self.phi_deg):
             holes_turned = value / step
             if abs(holes_turned - round(holes_turned)) * step > _ON_HOLE_TOL_DEG:
                 near = round(holes_turned) * step
-                raise InputError(f"{value:g} is not on a hole (holes are every {step:g} degrees; "
-                                 f"nearest {near:g})", field=f"routing.phi[{k}]")
+                raise InputError(
+                    f"{value:g} is not on a hole (holes are every {step:g} degrees; nearest {near:g})",
+                    field=f"routing.phi[{k}]",
+                )
 
     @property
     def phi_rad(self) -> np.ndarray:
@@ -332,6 +372,8 @@ def check_model(robot: object, routing: object) -> None:
     """
     checked = check_robot(robot)
     if not isinstance(routing, Routing):
-        raise InputError(f"expected a Routing (robot.routing(phi_deg)), got {type(routing).__name__} "
-                         f"{_short(routing)}", field="routing")
+        raise InputError(
+            f"expected a Routing (robot.routing(phi_deg)), got {type(routing).__name__} {_short(routing)}",
+            field="routing",
+        )
     routing.check(checked)

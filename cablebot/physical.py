@@ -86,8 +86,14 @@ class PhysicalCheck:
     @property
     def valid(self) -> np.ndarray:
         """(P,) bool: the shape is physically possible."""
-        return np.asarray(~((self.backbone_z_mm < 0).any(axis=1) | (self.disk_low_mm < 0).any(axis=1)
-                            | (self.neighbour_gap_mm < 0).any(axis=1) | (self.far_count > 0)))
+        return np.asarray(
+            ~(
+                (self.backbone_z_mm < 0).any(axis=1)
+                | (self.disk_low_mm < 0).any(axis=1)
+                | (self.neighbour_gap_mm < 0).any(axis=1)
+                | (self.far_count > 0)
+            )
+        )
 
     def warnings(self, p: int = 0) -> tuple[str, ...]:
         """Human-readable warnings for one shape (empty when it is physically possible).
@@ -105,20 +111,25 @@ class PhysicalCheck:
         below = np.flatnonzero(self.backbone_z_mm[p] < 0)
         if len(below):
             k = int(below[np.argmin(self.backbone_z_mm[p, below])])
-            out.append(f"the backbone goes below the base plane at {len(below)} disk(s) "
-                       f"(lowest: disk {k + 1}, z = {self.backbone_z_mm[p, k]:.3f} mm)")
+            out.append(
+                f"the backbone goes below the base plane at {len(below)} disk(s) "
+                f"(lowest: disk {k + 1}, z = {self.backbone_z_mm[p, k]:.3f} mm)"
+            )
         low = np.flatnonzero(self.disk_low_mm[p] < 0)
         if len(low):
             names = ", ".join(str(k + 1) for k in low[:8]) + (", ..." if len(low) > 8 else "")
-            out.append(f"disk(s) {names} cross the base plane (lowest point z = "
-                       f"{self.disk_low_mm[p, low].min():.3f} mm)")
+            out.append(
+                f"disk(s) {names} cross the base plane (lowest point z = {self.disk_low_mm[p, low].min():.3f} mm)"
+            )
         touch = np.flatnonzero(self.neighbour_gap_mm[p] < 0)
         if len(touch) <= 3:
             out += [f"disks {k} and {k + 1} touch (overlap {-self.neighbour_gap_mm[p, k]:.3f} mm)" for k in touch]
         else:
             names = ", ".join(f"{k}-{k + 1}" for k in touch[:8]) + (", ..." if len(touch) > 8 else "")
-            out.append(f"{len(touch)} pairs of neighbouring disks touch: {names} (overlap up to "
-                       f"{-self.neighbour_gap_mm[p, touch].min():.3f} mm)")
+            out.append(
+                f"{len(touch)} pairs of neighbouring disks touch: {names} (overlap up to "
+                f"{-self.neighbour_gap_mm[p, touch].min():.3f} mm)"
+            )
         count = int(self.far_count[p])
         if count:
             hits = self.far_pairs[self.far_pairs[:, 0] == p, 1:]
@@ -185,8 +196,9 @@ def check_shapes(robot, points, frames, every_pair: bool = True, keep: int = KEP
         if meet.any():
             count += np.bincount(pp[meet], minlength=len(count))
             kept = _first_pairs(np.concatenate([kept, np.stack([pp[meet], i[meet], j[meet]], axis=1)]), keep)
-    return PhysicalCheck(backbone_z_mm=pts[1:, :, 2].T, disk_low_mm=disk_low.T, neighbour_gap_mm=gap.T,
-                         far_count=count, far_pairs=kept)
+    return PhysicalCheck(
+        backbone_z_mm=pts[1:, :, 2].T, disk_low_mm=disk_low.T, neighbour_gap_mm=gap.T, far_count=count, far_pairs=kept
+    )
 
 
 def physical_flags(robot, points, frames) -> np.ndarray:
@@ -279,8 +291,9 @@ def _rim_distance(c_rim, f_rim, c, n, radius):
     theta = np.arange(RIM_SAMPLES) * step
 
     def at(t):  # distance at angles t (K, S)
-        rim = (c_rim[:, None] + radius * (np.cos(t)[..., None] * f_rim[:, None, :, 0]
-                                          + np.sin(t)[..., None] * f_rim[:, None, :, 1]))
+        rim = c_rim[:, None] + radius * (
+            np.cos(t)[..., None] * f_rim[:, None, :, 0] + np.sin(t)[..., None] * f_rim[:, None, :, 1]
+        )
         return _point_disk_distance(rim, c[:, None], n[:, None], radius)
 
     values = at(np.broadcast_to(theta, (len(c), RIM_SAMPLES)))
@@ -297,8 +310,12 @@ def _rim_distance(c_rim, f_rim, c, n, radius):
         lo, hi = np.where(left, lo, x1), np.where(left, x2, hi)
         x_new = np.where(left, hi - golden * (hi - lo), lo + golden * (hi - lo))
         f_new = at(x_new)
-        x1, f1, x2, f2 = (np.where(left, x_new, x2), np.where(left, f_new, f2),
-                          np.where(left, x1, x_new), np.where(left, f1, f_new))
+        x1, f1, x2, f2 = (
+            np.where(left, x_new, x2),
+            np.where(left, f_new, f2),
+            np.where(left, x1, x_new),
+            np.where(left, f1, f_new),
+        )
     return np.minimum(values.min(axis=1), np.minimum(f1, f2).min(axis=1))
 
 
@@ -328,8 +345,10 @@ def disk_distance(ca, fa, cb, fb, radius: float) -> np.ndarray:
     apart = ~thin_disks_intersect(ca, fa[:, :, 2], cb, fb[:, :, 2], radius)
     if apart.any():
         a, b = (ca[apart], fa[apart]), (cb[apart], fb[apart])
-        out[apart] = np.minimum(_rim_distance(a[0], a[1], b[0], b[1][:, :, 2], radius),
-                                _rim_distance(b[0], b[1], a[0], a[1][:, :, 2], radius))
+        out[apart] = np.minimum(
+            _rim_distance(a[0], a[1], b[0], b[1][:, :, 2], radius),
+            _rim_distance(b[0], b[1], a[0], a[1][:, :, 2], radius),
+        )
     return out
 
 

@@ -81,8 +81,9 @@ class Target:
             A profile target with another count of disks (field ``target``).
         """
         if self.profile_mm is not None and len(self.profile_mm) != robot.n + 1:
-            raise InputError(f"the target profile has {len(self.profile_mm)} disks, the robot has {robot.n + 1}",
-                             field="target")
+            raise InputError(
+                f"the target profile has {len(self.profile_mm)} disks, the robot has {robot.n + 1}", field="target"
+            )
 
     @property
     def vector(self) -> np.ndarray:
@@ -204,17 +205,26 @@ class RoutingCurves:
         used = np.zeros((len(self.phi), len(uniq)), dtype=bool)
         used[rows, cols[:, None]] = True
         h_idx, r_idx = np.nonzero(used)
-        xs, dxs = branch_sensitivity(self.phi[h_idx], self.la[h_idx], uniq[r_idx], self.robot.l0, self.robot.a,
-                                     self.options)
+        xs, dxs = branch_sensitivity(
+            self.phi[h_idx], self.la[h_idx], uniq[r_idx], self.robot.l0, self.robot.a, self.options
+        )
         x = np.zeros((len(self.phi), len(uniq), 3))
         dx = np.zeros((len(self.phi), len(uniq), 3))
         x[h_idx, r_idx], dx[h_idx, r_idx] = xs, dxs
-        parts = [segment_transforms(x[rows[:, k], cols], dx[rows[:, k], cols][..., None], self.phi[rows[:, k]],
-                                    self.robot.l0) for k in range(self.robot.n)]
+        parts = [
+            segment_transforms(
+                x[rows[:, k], cols], dx[rows[:, k], cols][..., None], self.phi[rows[:, k]], self.robot.l0
+            )
+            for k in range(self.robot.n)
+        ]
         rot, shift, drot, dshift = (np.stack(p) for p in zip(*parts, strict=True))
         points, frames, dpoints, dframes = compose(rot, shift, drot, dshift, np.eye(3))
-        return (points.swapaxes(0, 1), frames.swapaxes(0, 1), dpoints[:, :, 0].swapaxes(0, 1),
-                dframes[:, :, 0].swapaxes(0, 1))
+        return (
+            points.swapaxes(0, 1),
+            frames.swapaxes(0, 1),
+            dpoints[:, :, 0].swapaxes(0, 1),
+            dframes[:, :, 0].swapaxes(0, 1),
+        )
 
     def evaluator(self, target: Target):
         """The function ``certify.minimise`` evaluates: features of routings at ratios.
@@ -228,9 +238,11 @@ class RoutingCurves:
         callable
             ``evaluate(ids, ratios)`` -> features (K, D) and their derivatives in the ratio (K, D).
         """
+
         def evaluate(ids, ratios):
             points, frames, dpoints, dframes = self.shapes(ids, ratios)
             return target.features(points, frames), target.features(dpoints, dframes)
+
         return evaluate
 
 
@@ -265,8 +277,15 @@ def _as_target(tip=None, target: Target | None = None) -> Target:
     return target
 
 
-def reach(robot: Robot, routing: Routing, tip=None, *, target: Target | None = None, tol: float = 1e-6,
-          max_pull_mm: float | None = None) -> Reach:
+def reach(
+    robot: Robot,
+    routing: Routing,
+    tip=None,
+    *,
+    target: Target | None = None,
+    tol: float = 1e-6,
+    max_pull_mm: float | None = None,
+) -> Reach:
     """The pull in [0, max_pull] whose shape comes closest to the target, globally.
 
     Parameters
@@ -298,18 +317,25 @@ def reach(robot: Robot, routing: Routing, tip=None, *, target: Target | None = N
     return _reach_result(robot, routing, curves.total[0], found, target, limit)
 
 
-def _reach_result(robot: Robot, routing: Routing, total: float, found: Minimum, target: Target,
-                  limit: float | None = None) -> Reach:
+def _reach_result(
+    robot: Robot, routing: Routing, total: float, found: Minimum, target: Target, limit: float | None = None
+) -> Reach:
     limit = max_pull(robot, routing) if limit is None else limit
     pull = min(max(total * (1.0 - found.ratio), 0.0), limit)
     profile = solve(robot, routing, pull)
     error = float(target.error(profile.points, profile.frames))
     tip_ref = target.tip_point
-    return Reach(pull_mm=pull, profile=profile, error_mm=error,
-                 tip_error_mm=float(np.linalg.norm(profile.tip - tip_ref)),
-                 lower_bound_mm=min(found.lower_bound, error), certified=found.certified,
-                 speed_bound_mm_per_mm=found.max_speed / total,
-                 curvature_bound_mm_per_mm2=found.max_curvature / total**2, evaluations=found.evaluations)
+    return Reach(
+        pull_mm=pull,
+        profile=profile,
+        error_mm=error,
+        tip_error_mm=float(np.linalg.norm(profile.tip - tip_ref)),
+        lower_bound_mm=min(found.lower_bound, error),
+        certified=found.certified,
+        speed_bound_mm_per_mm=found.max_speed / total,
+        curvature_bound_mm_per_mm2=found.max_curvature / total**2,
+        evaluations=found.evaluations,
+    )
 
 
 def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:

@@ -89,8 +89,11 @@ def fit_registration(xyz, pulls, model_xyz, source: str) -> Registration:
     """
     zero = pulls == 0
     spread = np.linalg.svd(xyz[zero] - xyz[zero].mean(axis=0), compute_uv=False) if zero.sum() >= 3 else [0]
-    use, basis = (zero, "zero-pull points") if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1) \
+    use, basis = (
+        (zero, "zero-pull points")
+        if len(spread) >= 2 and spread[1] > 1e-6 * max(spread[0], 1)
         else (np.ones(len(xyz), bool), "all points")
+    )
     if use.sum() < 3:
         raise InputError("registration needs at least three measured points", source=source)
     rotation, shift = rigid_transform(xyz[use], model_xyz[use])

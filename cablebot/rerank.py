@@ -85,12 +85,24 @@ def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidat
         j = int(np.argmin(errors))
         lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
         routing = cand.routing
-        found = minimize_scalar(lambda p, routing=routing: _rod_error(robot, routing, p, target)[0], bounds=(lo, hi),
-                                method="bounded", options={"xatol": _XATOL_MM, "maxiter": _MAX_ITER})
+        found = minimize_scalar(
+            lambda p, routing=routing: _rod_error(robot, routing, p, target)[0],
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": _XATOL_MM, "maxiter": _MAX_ITER},
+        )
         pull = float(found.x) if found.fun <= errors[j] else float(grid[j])
         error, rod = _rod_error(robot, cand.routing, pull, target)
-        out.append(RodCandidate(candidate=cand, kinematic_pull_mm=cand.pull_mm, kinematic_error_mm=cand.error_mm,
-                                rod_pull_mm=pull, rod_error_mm=error, rod_profile=rod))
+        out.append(
+            RodCandidate(
+                candidate=cand,
+                kinematic_pull_mm=cand.pull_mm,
+                kinematic_error_mm=cand.error_mm,
+                rod_pull_mm=pull,
+                rod_error_mm=error,
+                rod_profile=rod,
+            )
+        )
         if progress is not None:
             progress(i + 1, len(candidates))
     out.sort(key=lambda c: c.rod_error_mm)

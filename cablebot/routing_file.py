@@ -26,8 +26,17 @@ ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
 ROUTING_KEYS = ("phi", "friction")
 #: Names people reach for, and the key they mean (for "did you mean" hints).
-_KEY_ALIASES = {"length": "L0", "l0": "L0", "backbone_length": "L0", "segments": "n", "disks": "n",
-                "radius": "a", "hole_radius": "a", "hole_count": "holes", "angles": "phi"}
+_KEY_ALIASES = {
+    "length": "L0",
+    "l0": "L0",
+    "backbone_length": "L0",
+    "segments": "n",
+    "disks": "n",
+    "radius": "a",
+    "hole_radius": "a",
+    "hole_count": "holes",
+    "angles": "phi",
+}
 
 
 @dataclass(frozen=True)
@@ -78,8 +87,9 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
         if "robot" not in top:
             raise inner.error(None, "robot", "missing (a robot file holds a robot: mapping)").located(line=1)
         if isinstance(top["robot"][1], yaml.ScalarNode):
-            raise inner.error(top["robot"][1], "robot", "a robot file holds the robot: mapping itself, "
-                                                        "not another path")
+            raise inner.error(
+                top["robot"][1], "robot", "a robot file holds the robot: mapping itself, not another path"
+            )
         return _read_robot(inner, top["robot"][1], top["robot"][0])
     keys = reader.mapping(value, "robot", ROBOT_KEYS)
     missing = [k for k in ROBOT_REQUIRED if k not in keys]
@@ -96,8 +106,12 @@ def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) ->
     if not isinstance(phi_node, yaml.SequenceNode):  # one number: every segment, reported as the one
         return _build(reader, {field: phi_node}, lambda: Routing.for_robot(robot, phis[0]), lambda _f: field)
     field_nodes = {field: phi_node} | {f"{field}[{i}]": n for i, n in enumerate(nodes)}
-    return _build(reader, field_nodes, lambda: Routing.for_robot(robot, phis),
-                  lambda f: field + f[len("routing.phi"):] if f and f.startswith("routing.phi") else f)
+    return _build(
+        reader,
+        field_nodes,
+        lambda: Routing.for_robot(robot, phis),
+        lambda f: field + f[len("routing.phi") :] if f and f.startswith("routing.phi") else f,
+    )
 
 
 def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
@@ -106,9 +120,12 @@ def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
         return 0.0
     mu = reader.number(keys["friction"][1], f"{where}.friction")
     if not 0 <= mu <= LARGEST_FRICTION:
-        raise reader.error(keys["friction"][1], f"{where}.friction",
-                           f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g}; 0.1 to 0.3 "
-                           "for a steel cable in a hole)")
+        raise reader.error(
+            keys["friction"][1],
+            f"{where}.friction",
+            f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g}; 0.1 to 0.3 "
+            "for a steel cable in a hole)",
+        )
     return mu
 
 
@@ -116,8 +133,12 @@ def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot:
     keys = reader.mapping(value, "routing", ROUTING_KEYS)
     if "phi" not in keys:
         raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
-    return Cable("cable", 0, _read_phi(reader, keys["phi"][1], "routing.phi", robot),
-                 friction=_read_friction(reader, keys, "routing"))
+    return Cable(
+        "cable",
+        0,
+        _read_phi(reader, keys["phi"][1], "routing.phi", robot),
+        friction=_read_friction(reader, keys, "routing"),
+    )
 
 
 def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable, ...]:
@@ -139,11 +160,21 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
         if "end_disk" in keys:
             number = reader.number(keys["end_disk"][1], f"{where}.end_disk")
             if not number.is_integer() or not 1 <= number <= robot.n:
-                raise reader.error(keys["end_disk"][1], f"{where}.end_disk",
-                                   f"{number:g} is not a disk the cable can end at (1 to n = {robot.n})")
+                raise reader.error(
+                    keys["end_disk"][1],
+                    f"{where}.end_disk",
+                    f"{number:g} is not a disk the cable can end at (1 to n = {robot.n})",
+                )
             end = int(number)
-        cables.append(Cable(name=name, start_hole=int(start), routing=routing, end_disk=end,
-                            friction=_read_friction(reader, keys, where)))
+        cables.append(
+            Cable(
+                name=name,
+                start_hole=int(start),
+                routing=routing,
+                end_disk=end,
+                friction=_read_friction(reader, keys, where),
+            )
+        )
         nodes.append(keys)
     shared = shared_hole(robot, cables)  # reported at the second cable of the two
     field_nodes = {"cables": nodes[shared[1]]["name"][1] if shared else value}
@@ -224,12 +255,12 @@ def load_routing_file(path: str | Path) -> RoutingFile:
     reader = _Reader(path, str(path), _KEY_ALIASES)
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
     if "robot" not in top:
-        raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1,
-                         field="robot")
+        raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1, field="robot")
     robot = _read_robot(reader, top["robot"][1], top["robot"][0])
     if "routing" not in top and "cables" not in top:
-        raise InputError("missing (a routing file needs robot: and routing:, or cables:)", source=str(path),
-                         line=1, field="routing")
+        raise InputError(
+            "missing (a routing file needs robot: and routing:, or cables:)", source=str(path), line=1, field="routing"
+        )
     if "routing" in top and "cables" in top:
         raise reader.error(top["cables"][0], "cables", "give routing: (one cable) or cables:, not both")
     if "cables" in top:
@@ -241,8 +272,9 @@ def load_routing_file(path: str | Path) -> RoutingFile:
     description = reader.text(top["description"][1], "description") if "description" in top else None
     robot_value = top["robot"][1]
     robot_file = (path.parent / robot_value.value).resolve() if isinstance(robot_value, yaml.ScalarNode) else None
-    return RoutingFile(path=path, robot=robot, cables=cables, name=name, description=description, loads=loads,
-                       robot_file=robot_file)
+    return RoutingFile(
+        path=path, robot=robot, cables=cables, name=name, description=description, loads=loads, robot_file=robot_file
+    )
 
 
 def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:

@@ -123,11 +123,12 @@ class Cables:
             Constraints with m = 1 (arrays (N, 1); gamma = 0).
         """
         phi = np.asarray(phi, dtype=float)
-        return cls(np.cos(phi)[:, None], -np.sin(phi)[:, None], np.zeros((len(phi), 1)),
-                   np.asarray(length, dtype=float)[:, None])
-
-
-
+        return cls(
+            np.cos(phi)[:, None],
+            -np.sin(phi)[:, None],
+            np.zeros((len(phi), 1)),
+            np.asarray(length, dtype=float)[:, None],
+        )
 
 
 def kkt_system(x, lam, cables: Cables, l0, a):
@@ -157,20 +158,49 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     """
     n_prob, m = lam.shape
     if n_prob <= _SCALAR_BATCH:
-        return _kkt_floats(x.tolist(), lam.tolist(), (x[:, 2:3] + cables.gamma).tolist(), cables.cos_eta.tolist(),
-                           cables.sin_eta.tolist(), cables.length.tolist(), l0, a, m)
+        return _kkt_floats(
+            x.tolist(),
+            lam.tolist(),
+            (x[:, 2:3] + cables.gamma).tolist(),
+            cables.cos_eta.tolist(),
+            cables.sin_eta.tolist(),
+            cables.length.tolist(),
+            l0,
+            a,
+            m,
+        )
     obj = np.stack(_objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath), axis=1)
-    cab = np.stack([np.stack(_cable_terms(x[:, 0], x[:, 1], x[:, 2] + cables.gamma[:, j], cables.cos_eta[:, j],
-                                          cables.sin_eta[:, j], cables.length[:, j], l0, a, _NumpyMath), axis=1)
-                    for j in range(m)], axis=1)  # (N, m, 10)
+    cab = np.stack(
+        [
+            np.stack(
+                _cable_terms(
+                    x[:, 0],
+                    x[:, 1],
+                    x[:, 2] + cables.gamma[:, j],
+                    cables.cos_eta[:, j],
+                    cables.sin_eta[:, j],
+                    cables.length[:, j],
+                    l0,
+                    a,
+                    _NumpyMath,
+                ),
+                axis=1,
+            )
+            for j in range(m)
+        ],
+        axis=1,
+    )  # (N, m, 10)
     grad_f, grads, g = obj[:, 1:4], cab[:, :, 1:4], cab[:, :, 0]
     hess = obj[:, 4:] + np.einsum("nj,njk->nk", lam, cab[:, :, 4:])  # (N, 6)
     stationarity = grad_f + np.einsum("nj,njk->nk", lam, grads)
     residual = np.concatenate([stationarity, g], axis=1)
     # Stationarity is measured relative to the objective's gradient: near a turned-over disk
     # the multiplier grows without bound, and the rounding of lam * grad g with it.
-    error = np.maximum(np.abs(stationarity).max(axis=1) / (1.0 + np.abs(grad_f).max(axis=1))
-                       - _rounding_floor(l0, a, cables.length.min(axis=1)), np.abs(g).max(axis=1))
+    error = np.maximum(
+        np.abs(stationarity).max(axis=1) / (1.0 + np.abs(grad_f).max(axis=1))
+        - _rounding_floor(l0, a, cables.length.min(axis=1)),
+        np.abs(g).max(axis=1),
+    )
     jac = np.zeros((n_prob, 3 + m, 3 + m))
     for k, (i, j) in enumerate(_SYM):
         jac[:, i, j] = jac[:, j, i] = hess[:, k]
@@ -283,8 +313,15 @@ def _newton_loop(z, cables, l0, a, options):
     else:
         eig = np.linalg.eigvalsh(np.where(np.isfinite(jac), jac, 0.0))
         minimum = ((eig < 0).sum(axis=1) == m) & (np.abs(eig).min(axis=1) > 0)
-    return SegmentSolution(x=z[:, :3], lam=z[:, 3:], objective=objective, residual=err,
-                           iterations=iterations, converged=converged, natural=converged & minimum)
+    return SegmentSolution(
+        x=z[:, :3],
+        lam=z[:, 3:],
+        objective=objective,
+        residual=err,
+        iterations=iterations,
+        converged=converged,
+        natural=converged & minimum,
+    )
 
 
 def _newton_steps(jac, res):

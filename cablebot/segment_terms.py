@@ -57,13 +57,18 @@ def _objective_terms(c1, c2, psi, xp):
     # Gradients of u1 = R11 and v2 = R22 with respect to (c1, c2, psi).
     a1, a2, a3 = -2 * (co * c1 + cm), -2 * si * c1, v1
     b1, b2, b3 = 2 * si * c2, -2 * (co * c2 + cmp), -u2
-    return (fa + fb, dA * a1 + dB * b1, dA * a2 + dB * b2, dA * a3 + dB * b3,
-            ddA * a1 * a1 + ddB * b1 * b1 - 4 * co * dA,
-            ddA * a1 * a2 + ddB * b1 * b2 + 2 * si * (dB - dA),
-            ddA * a1 * a3 + ddB * b1 * b3 + dA * (2 * si * c1 - 2 * cmp) + dB * 2 * co * c2,
-            ddA * a2 * a2 + ddB * b2 * b2 - 4 * co * dB,
-            ddA * a2 * a3 + ddB * b2 * b3 - dA * 2 * co * c1 + dB * (2 * si * c2 + 2 * cm),
-            ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2)
+    return (
+        fa + fb,
+        dA * a1 + dB * b1,
+        dA * a2 + dB * b2,
+        dA * a3 + dB * b3,
+        ddA * a1 * a1 + ddB * b1 * b1 - 4 * co * dA,
+        ddA * a1 * a2 + ddB * b1 * b2 + 2 * si * (dB - dA),
+        ddA * a1 * a3 + ddB * b1 * b3 + dA * (2 * si * c1 - 2 * cmp) + dB * 2 * co * c2,
+        ddA * a2 * a2 + ddB * b2 * b2 - 4 * co * dB,
+        ddA * a2 * a3 + ddB * b2 * b3 - dA * 2 * co * c1 + dB * (2 * si * c2 + 2 * cm),
+        ddA * a3 * a3 + ddB * b3 * b3 - dA * u1 - dB * v2,
+    )
 
 
 def _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp):
@@ -76,9 +81,17 @@ def _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp):
     kap = l0 - 2 * a * cm
     d = (kap * c1 + a * (co - cos_eta), kap * c2 + a * (si - sin_eta), kap * c3)
     r1, r2 = c1 / c3, c2 / c3
-    jac = (kap - 2 * a * co * c1, -2 * a * si * c1, -2 * a * cmp * c1 - a * si,
-           -2 * a * co * c2, kap - 2 * a * si * c2, -2 * a * cmp * c2 + a * co,
-           -2 * a * co * c3 - kap * r1, -2 * a * si * c3 - kap * r2, -2 * a * cmp * c3)
+    jac = (
+        kap - 2 * a * co * c1,
+        -2 * a * si * c1,
+        -2 * a * cmp * c1 - a * si,
+        -2 * a * co * c2,
+        kap - 2 * a * si * c2,
+        -2 * a * cmp * c2 + a * co,
+        -2 * a * co * c3 - kap * r1,
+        -2 * a * si * c3 - kap * r2,
+        -2 * a * cmp * c3,
+    )
     return d, jac, (c3, co, si, cm, cmp, kap, r1, r2)
 
 
@@ -94,16 +107,18 @@ def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
     e2 = d2 - d3 * r2
     ic3 = kap * d3 / c3**3
     inv_l = 1.0 / length
-    return ((d1 * d1 + d2 * d2 + d3 * d3 - length * length) * (0.5 * inv_l),
-            (-2 * a * co * dc + kap * e1) * inv_l,
-            (-2 * a * si * dc + kap * e2) * inv_l,
-            (-2 * a * cmp * dc + a * (d2 * co - d1 * si)) * inv_l,
-            (j11 * j11 + j21 * j21 + j31 * j31 - 4 * a * co * e1 - ic3 * (1 - c2 * c2)) * inv_l,
-            (j11 * j12 + j21 * j22 + j31 * j32 - 2 * a * (co * e2 + si * e1) - ic3 * c1 * c2) * inv_l,
-            (j11 * j13 + j21 * j23 + j31 * j33 + 2 * a * (si * dc - cmp * e1)) * inv_l,
-            (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l,
-            (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l,
-            (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l)
+    return (
+        (d1 * d1 + d2 * d2 + d3 * d3 - length * length) * (0.5 * inv_l),
+        (-2 * a * co * dc + kap * e1) * inv_l,
+        (-2 * a * si * dc + kap * e2) * inv_l,
+        (-2 * a * cmp * dc + a * (d2 * co - d1 * si)) * inv_l,
+        (j11 * j11 + j21 * j21 + j31 * j31 - 4 * a * co * e1 - ic3 * (1 - c2 * c2)) * inv_l,
+        (j11 * j12 + j21 * j22 + j31 * j32 - 2 * a * (co * e2 + si * e1) - ic3 * c1 * c2) * inv_l,
+        (j11 * j13 + j21 * j23 + j31 * j33 + 2 * a * (si * dc - cmp * e1)) * inv_l,
+        (j12 * j12 + j22 * j22 + j32 * j32 - 4 * a * si * e2 - ic3 * (1 - c1 * c1)) * inv_l,
+        (j12 * j13 + j22 * j23 + j32 * j33 - 2 * a * (co * dc + cmp * e2)) * inv_l,
+        (j13 * j13 + j23 * j23 + j33 * j33 + 2 * a * cm * dc - a * (d1 * co + d2 * si)) * inv_l,
+    )
 
 
 def _rounding_floor(l0, a, length):
@@ -119,8 +134,9 @@ def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
     objective, residuals, errors, jacs = [], [], [], []
     for i, (c1, c2, psi) in enumerate(x):
         try:
-            f, residual, error, jac = _kkt_float(c1, c2, psi, lam[i], psi_j[i], cos_eta[i], sin_eta[i], length[i],
-                                                 l0, a, m)
+            f, residual, error, jac = _kkt_float(
+                c1, c2, psi, lam[i], psi_j[i], cos_eta[i], sin_eta[i], length[i], l0, a, m
+            )
         except (ZeroDivisionError, ValueError, OverflowError):  # a turned-over chord: this problem fails
             f, residual, error, jac = math.nan, [math.nan] * size, math.nan, [math.nan] * (size * size)
         objective.append(f)
@@ -134,18 +150,32 @@ def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
     f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
     s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
     for j in range(m):
-        gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a,
-                                              _ScalarMath)
+        gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a, _ScalarMath)
         lj = lam[j]
         s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
         hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
         g.append(gj)
         grads.append((gg1, gg2, gg3))
     h11, h12, h13, h22, h23, h33 = hess
-    jac = [h11, h12, h13, *(gr[0] for gr in grads), h12, h22, h23, *(gr[1] for gr in grads),
-           h13, h23, h33, *(gr[2] for gr in grads)]
+    jac = [
+        h11,
+        h12,
+        h13,
+        *(gr[0] for gr in grads),
+        h12,
+        h22,
+        h23,
+        *(gr[1] for gr in grads),
+        h13,
+        h23,
+        h33,
+        *(gr[2] for gr in grads),
+    ]
     for gr in grads:
         jac += [*gr, *([0.0] * m)]
-    error = max(max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3)))
-                - _rounding_floor(l0, a, min(length)), max(abs(v) for v in g))
+    error = max(
+        max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3)))
+        - _rounding_floor(l0, a, min(length)),
+        max(abs(v) for v in g),
+    )
     return f, [s1, s2, s3, *g], error, jac

@@ -149,8 +149,11 @@ def compose(rot, shift, drot, dshift, start):
     dpoint = np.zeros(dshift.shape[1:])
     points, frames, dpoints, dframes = [point], [frame], [dpoint], [dframe]
     for k in range(n):
-        dpoint = dpoint + np.einsum("...pij,...j->...pi", dframe, shift[k]) + \
-            np.einsum("...ij,...pj->...pi", frame, dshift[k])
+        dpoint = (
+            dpoint
+            + np.einsum("...pij,...j->...pi", dframe, shift[k])
+            + np.einsum("...ij,...pj->...pi", frame, dshift[k])
+        )
         point = point + np.einsum("...ij,...j->...i", frame, shift[k])
         dframe = dframe @ rot[k][..., None, :, :] + frame[..., None, :, :] @ drot[k]
         frame = frame @ rot[k]
@@ -207,9 +210,11 @@ def solve_pairs(phi, la, ratios, l0: float, a: float, options):
     x, lam = sol.x, sol.lam
     bad = np.flatnonzero(~(sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * _PREDICTOR_TOL)))
     for i in bad:
-        xi, _, _ = solve_on_branch(phi[i:i + 1], la[i:i + 1], ratios[i:i + 1], l0, a, options)
+        xi, _, _ = solve_on_branch(phi[i : i + 1], la[i : i + 1], ratios[i : i + 1], l0, a, options)
         x[i] = xi[0, 0]
-        lam[i] = _multipliers(x[i:i + 1], Cables.single(phi[i:i + 1], la[i:i + 1] * ratios[i:i + 1]), l0, a)[0, 0]
+        lam[i] = _multipliers(x[i : i + 1], Cables.single(phi[i : i + 1], la[i : i + 1] * ratios[i : i + 1]), l0, a)[
+            0, 0
+        ]
     return x, lam
 
 
@@ -282,8 +287,9 @@ def cables_tip_jacobian(robot, cables, profile) -> dict:
     ends = [c.last_disk(robot) for c in cables]
     alpha = np.array([hole_angles(robot, c) for c in cables])
     beta = alpha - alpha[0]
-    la = np.array([cable_segment_lengths(robot, c.routing) * (np.arange(n) < e) for c, e in zip(cables, ends,
-                                                                                                 strict=True)])
+    la = np.array(
+        [cable_segment_lengths(robot, c.routing) * (np.arange(n) < e) for c, e in zip(cables, ends, strict=True)]
+    )
     phi1 = cables[0].routing.phi_rad
     x = _segment_unknowns(profile.frames, phi1)
     dx = np.zeros((n, 3, len(pulled)))

@@ -113,10 +113,19 @@ class Sweep(_Solution):
         Profile
         """
         gap = None if self.disk_gap_mm is None else self.disk_gap_mm[i]
-        return Profile(robot=self.robot, routing=self.routing, pull_mm=float(self.pulls_mm[i]),
-                       points=self.points[i], holes=self.holes[i], frames=self.frames[i],
-                       residuals=self.residuals[i], objective=self.objective[i],
-                       iterations=self.iterations[i], disk_gap_mm=gap, options=self.options)
+        return Profile(
+            robot=self.robot,
+            routing=self.routing,
+            pull_mm=float(self.pulls_mm[i]),
+            points=self.points[i],
+            holes=self.holes[i],
+            frames=self.frames[i],
+            residuals=self.residuals[i],
+            objective=self.objective[i],
+            iterations=self.iterations[i],
+            disk_gap_mm=gap,
+            options=self.options,
+        )
 
 
 class Shape:

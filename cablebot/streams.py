@@ -18,7 +18,7 @@ from .errors import OutputError
 
 def _reason(e: BaseException) -> str:
     if isinstance(e, UnicodeEncodeError):
-        return f"its encoding {e.encoding} cannot show {e.object[e.start:e.end]!r}; set PYTHONIOENCODING=utf-8"
+        return f"its encoding {e.encoding} cannot show {e.object[e.start : e.end]!r}; set PYTHONIOENCODING=utf-8"
     if isinstance(e, OSError):
         return e.strerror or str(e)
     return "it is closed"

@@ -28,8 +28,6 @@ _SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".na
 _NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$", re.ASCII)
 
 
-
-
 class _Reader:
     """Turns YAML nodes of one file into checked Python values, raising located errors."""
 
@@ -47,8 +45,11 @@ class _Reader:
             with open(self.path, "rb") as f:
                 data = f.read(MAX_FILE_BYTES + 1)
             if len(data) > MAX_FILE_BYTES:
-                raise InputError(f"is larger than {MAX_FILE_BYTES // 2**20} MiB: not a routing file (a routing file "
-                                 "is a short YAML text)", source=self.shown)
+                raise InputError(
+                    f"is larger than {MAX_FILE_BYTES // 2**20} MiB: not a routing file (a routing file "
+                    "is a short YAML text)",
+                    source=self.shown,
+                )
             text = data.decode("utf-8")
         except FileNotFoundError:
             raise InputError("no such file", source=self.shown) from None
@@ -88,8 +89,12 @@ class _Reader:
                     expect_key = isinstance(event, yaml.MappingStartEvent)
                 if depth > MAX_DEPTH:
                     mark = event.start_mark
-                    raise InputError(f"nested deeper than {MAX_DEPTH} levels: not a routing file", source=self.shown,
-                                     line=mark.line + 1 if mark is not None else None, field=key)
+                    raise InputError(
+                        f"nested deeper than {MAX_DEPTH} levels: not a routing file",
+                        source=self.shown,
+                        line=mark.line + 1 if mark is not None else None,
+                        field=key,
+                    )
             elif isinstance(event, yaml.CollectionEndEvent):
                 depth -= 1
         return events
@@ -169,8 +174,6 @@ def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None
         node = field_nodes.get(field or "")
         line = node.start_mark.line + 1 if node is not None else None
         raise InputError(e.message, source=reader.shown, line=line, field=field) from None
-
-
 
 
 def _shown(text, limit: int = 60) -> str:

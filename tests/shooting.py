@@ -33,8 +33,14 @@ def _hat(v):
 
 
 def _cross(a, b):
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    return np.stack(
+        [
+            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
+        ],
+        axis=-1,
+    )
 
 
 def _rotation(v):
@@ -63,6 +69,7 @@ def capstan_law(mu, sign):
         theta = np.arctan2(sin, cos)  # (B, C, n-1): the turn at disks 1..n-1
         total = np.concatenate([np.zeros(theta.shape[:-1] + (1,)), np.cumsum(theta, axis=-1)], axis=-1)
         return motor[..., None] * np.exp(sign * mu[:, None] * total)
+
     return law
 
 
@@ -81,8 +88,9 @@ class Rod:
         self.ei = robot.E * math.pi * d**4 / 64
         self.stiff = np.array([self.ei, self.ei, self.ei / (1 + robot.nu)])
         step = 2 * math.pi / robot.holes
-        angles = np.array([start * step + np.concatenate([[0.0], np.cumsum(np.radians(phi))])
-                           for start, phi, _ in cables])  # (C, n+1)
+        angles = np.array(
+            [start * step + np.concatenate([[0.0], np.cumsum(np.radians(phi))]) for start, phi, _ in cables]
+        )  # (C, n+1)
         self.mu = self.a * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)
         self.last = np.array([end for _, _, end in cables])
         self.passes = np.arange(self.n)[None] < self.last[:, None]  # (C, n)
@@ -110,11 +118,11 @@ class Rod:
 
     def _unpack(self, x):
         b, n = len(x), self.n
-        n0, m_start = x[:, :3], x[:, 3:3 + 3 * n].reshape(b, n, 3)
-        poses = x[:, 3 + 3 * n:3 + 9 * n].reshape(b, n, 6)
+        n0, m_start = x[:, :3], x[:, 3 : 3 + 3 * n].reshape(b, n, 3)
+        poses = x[:, 3 + 3 * n : 3 + 9 * n].reshape(b, n, 6)
         p = np.concatenate([np.zeros((b, 1, 3)), poses[..., :3]], axis=1)  # (B, n+1, 3)
         r = np.concatenate([np.broadcast_to(np.eye(3), (b, 1, 3, 3)), _rotation(poses[..., 3:])], axis=1)
-        return n0, m_start, p, r, x[:, 3 + 9 * n:]
+        return n0, m_start, p, r, x[:, 3 + 9 * n :]
 
     def chords(self, p, r):
         """Holes (B, C, n+1, 3), chord unit vectors and lengths (B, C, n(, 3)) of disk poses."""
@@ -143,18 +151,30 @@ class Rod:
         moment[:, -1] += fraction * self.tip_moment
         w = fraction * self.w
         # the force at the start of each segment: n0 less the disk forces and weight before it
-        n_start = n0[:, None] - np.concatenate([np.zeros((b, 1, 3)), np.cumsum(force[:, 1:n], axis=1)], axis=1) \
+        n_start = (
+            n0[:, None]
+            - np.concatenate([np.zeros((b, 1, 3)), np.cumsum(force[:, 1:n], axis=1)], axis=1)
             - w * self.l * np.arange(n)[:, None]
+        )
         pos, rot, m_end = self._segments(p[:, :-1], r[:, :-1], m_start, n_start, w)
         rel = np.swapaxes(r[:, 1:], -1, -2) @ rot
-        turn = 0.5 * np.stack([rel[..., 2, 1] - rel[..., 1, 2], rel[..., 0, 2] - rel[..., 2, 0],
-                               rel[..., 1, 0] - rel[..., 0, 1]], axis=-1)
+        turn = 0.5 * np.stack(
+            [rel[..., 2, 1] - rel[..., 1, 2], rel[..., 0, 2] - rel[..., 2, 0], rel[..., 1, 0] - rel[..., 0, 1]], axis=-1
+        )
         after = m_end - moment[:, 1:]  # the moment past each disk: the next segment's, 0 past the tip
         jump = after - np.concatenate([m_start[:, 1:], np.zeros((b, 1, 3))], axis=1)
         tip = n_start[:, -1] - w * self.l - force[:, -1]
         lengths = (length * self.passes).sum(-1)
-        return np.concatenate([(pos - p[:, 1:]).reshape(b, -1), turn.reshape(b, -1), jump.reshape(b, -1), tip,
-                               (lengths - targets)[:, held]], axis=1)
+        return np.concatenate(
+            [
+                (pos - p[:, 1:]).reshape(b, -1),
+                turn.reshape(b, -1),
+                jump.reshape(b, -1),
+                tip,
+                (lengths - targets)[:, held],
+            ],
+            axis=1,
+        )
 
     def _segments(self, pos, rot, m, n_start, w):
         """RK4 along every segment at once: (p, R, m) (B, n, ...) with n(s) = n_start - w s."""
@@ -181,7 +201,7 @@ class Rod:
 
     def straight(self, held):
         x = np.zeros(3 + 9 * self.n + int(np.sum(held)))
-        x[3 + 3 * self.n:3 + 9 * self.n].reshape(self.n, 6)[:, 2] = np.arange(1, self.n + 1) * self.l
+        x[3 + 3 * self.n : 3 + 9 * self.n].reshape(self.n, 6)[:, 2] = np.arange(1, self.n + 1) * self.l
         return x
 
     def newton(self, x, *args, tol=1e-10, iterations=40):
@@ -246,5 +266,13 @@ class Rod:
         mot[taut] = t_held[0]
         holes, e, length = self.chords(p, r)
         final = law if laws is None else laws(1.0)
-        return {"points": p[0], "frames": r[0], "holes": holes[0], "tau": (final(e, mot[None]) * self.passes)[0],
-                "motor": mot, "taut": taut, "lengths": (length[0] * self.passes).sum(-1), "rest": self.rest}
+        return {
+            "points": p[0],
+            "frames": r[0],
+            "holes": holes[0],
+            "tau": (final(e, mot[None]) * self.passes)[0],
+            "motor": mot,
+            "taut": taut,
+            "lengths": (length[0] * self.passes).sum(-1),
+            "rest": self.rest,
+        }

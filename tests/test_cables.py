@@ -106,14 +106,31 @@ def test_command_line_with_two_cables(tmp_path, monkeypatch):
     r = run("solve", "two.yaml", "-d", "A=8", "-d", "B=3", "--json", "-o", "two.csv")
     assert r.exit_code == 0, r.stderr
     header = (tmp_path / "two.csv").read_text().splitlines()[0].split(",")
-    assert header == ["disk", "x_mm", "y_mm", "z_mm", "A_x_mm", "A_y_mm", "A_z_mm", "B_x_mm", "B_y_mm", "B_z_mm",
-                      "normal_x", "normal_y", "normal_z"]
+    assert header == [
+        "disk",
+        "x_mm",
+        "y_mm",
+        "z_mm",
+        "A_x_mm",
+        "A_y_mm",
+        "A_z_mm",
+        "B_x_mm",
+        "B_y_mm",
+        "B_z_mm",
+        "normal_x",
+        "normal_y",
+        "normal_z",
+    ]
     doc = json.loads(r.stdout)
     assert doc["pulls_mm"] == {"A": 8.0, "B": 3.0} and doc["max_cable_residual_mm"] < 1e-9
     r = run("solve", "two.yaml", "-d", "A=8")
     assert r.exit_code == 0 and "free cable B" in r.stderr and (tmp_path / "outputs" / "two_dA8.csv").exists()
-    for args, code, message in [(["-d", "8"], 2, "give -d NAME=MM"), (["-d", "Q=1"], 2, "no cable named 'Q'"),
-                                (["-d", "A=1", "-d", "A=2"], 2, "given twice"), (["-d", "A=-1"], 2, "negative")]:
+    for args, code, message in [
+        (["-d", "8"], 2, "give -d NAME=MM"),
+        (["-d", "Q=1"], 2, "no cable named 'Q'"),
+        (["-d", "A=1", "-d", "A=2"], 2, "given twice"),
+        (["-d", "A=-1"], 2, "negative"),
+    ]:
         r = run("solve", "two.yaml", *args, "-o", "bad.csv")
         assert r.exit_code == code and message in r.stderr and not (tmp_path / "bad.csv").exists()
     (tmp_path / "opposite.yaml").write_text(TWO.replace("start_hole: 3", "start_hole: 6"))
@@ -219,8 +236,10 @@ def test_a_lone_cable_that_ends_part_way_is_solved_with_its_end_disk(tmp_path):
     from cablebot.cli import app
 
     n, a, l0, k_end, pull = 9, 8.0, 20.0, 5, 3.0
-    (tmp_path / "e.yaml").write_text(f"robot: {{L0: {n * l0:g}, n: {n}, a: {a:g}, holes: 12}}\n"
-                                     f"cables:\n  - {{name: A, start_hole: 0, phi: 0, end_disk: {k_end}}}\n")
+    (tmp_path / "e.yaml").write_text(
+        f"robot: {{L0: {n * l0:g}, n: {n}, a: {a:g}, holes: 12}}\n"
+        f"cables:\n  - {{name: A, start_hole: 0, phi: 0, end_disk: {k_end}}}\n"
+    )
     turn = 2 * np.arcsin(pull / (2 * k_end * a))
     angles = [(k + 0.5) * turn if k < k_end else k_end * turn for k in range(n)]
     expected = np.cumsum([[0, 0, 0]] + [[l0 * np.sin(t), 0, l0 * np.cos(t)] for t in angles], axis=0)

@@ -54,8 +54,7 @@ def test_shell_loop_writes_distinct_files_and_nothing_on_stdout(work):
     for d in (5, 10, 2.5):
         r = run("solve", "mixed.yaml", "-d", d)
         assert r.exit_code == 0 and r.stdout == ""
-    assert sorted(p.name for p in (work / "outputs").iterdir()) == [
-        "mixed_d10.csv", "mixed_d2.5.csv", "mixed_d5.csv"]
+    assert sorted(p.name for p in (work / "outputs").iterdir()) == ["mixed_d10.csv", "mixed_d2.5.csv", "mixed_d5.csv"]
 
 
 def test_solve_to_stdout_and_json(work):
@@ -70,13 +69,20 @@ def test_solve_to_stdout_and_json(work):
     assert {"pulls_mm", "max_pull_mm", "tip_deflection_mm", "tip_bend_deg", "timing"} <= set(doc)
 
 
-@pytest.mark.parametrize("args,code,message", [
-    (["-d", "-3"], 2, "pull: -3 mm is negative: a cable can pull, not push"),
-    (["-d", "abc"], 2, "option -d/--pull: 'abc' is not a number of mm"),
-    (["-d", "500"], 3, "a pull of 500 mm cannot be reached: the largest reachable pull for this robot "
-                       f"and routing is {max_pull(MIXED_ROBOT, MIXED_ROUTING)!r} mm"),
-    (["-d", "5", "--json", "-o", "-"], 2, "--json prints JSON on stdout"),
-])
+@pytest.mark.parametrize(
+    "args,code,message",
+    [
+        (["-d", "-3"], 2, "pull: -3 mm is negative: a cable can pull, not push"),
+        (["-d", "abc"], 2, "option -d/--pull: 'abc' is not a number of mm"),
+        (
+            ["-d", "500"],
+            3,
+            "a pull of 500 mm cannot be reached: the largest reachable pull for this robot "
+            f"and routing is {max_pull(MIXED_ROBOT, MIXED_ROUTING)!r} mm",
+        ),
+        (["-d", "5", "--json", "-o", "-"], 2, "--json prints JSON on stdout"),
+    ],
+)
 def test_bad_options_exit_cleanly_and_write_nothing(work, args, code, message):
     r = run("solve", "mixed.yaml", *args)
     assert r.exit_code == code
@@ -122,6 +128,7 @@ def test_info(work):
 
 def test_version_and_help_with_an_example_for_every_command():
     from cablebot import __version__
+
     r = run("--version")
     assert r.exit_code == 0 and __version__ in r.stdout
     commands = [c.name or c.callback.__name__ for c in app.registered_commands]
@@ -134,23 +141,32 @@ def test_version_and_help_with_an_example_for_every_command():
 def test_python_dash_m(work):
     import subprocess
     import sys
-    r = subprocess.run([sys.executable, "-m", "cablebot", "solve", "mixed.yaml", "-d", "3", "-o", "-"],
-                       capture_output=True, text=True, cwd=work)
+
+    r = subprocess.run(
+        [sys.executable, "-m", "cablebot", "solve", "mixed.yaml", "-d", "3", "-o", "-"],
+        capture_output=True,
+        text=True,
+        cwd=work,
+    )
     assert r.returncode == 0 and r.stdout.startswith("disk,")
 
 
 def test_solve_imports_neither_scipy_nor_matplotlib(work):
     import subprocess
     import sys
-    code = ("import sys; from cablebot.cli import app\n"
-            "try:\n    app(['solve', 'mixed.yaml', '-d', '5'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('scipy', 'matplotlib') if m in sys.modules))")
+
+    code = (
+        "import sys; from cablebot.cli import app\n"
+        "try:\n    app(['solve', 'mixed.yaml', '-d', '5'])\nexcept SystemExit:\n    pass\n"
+        "print(sorted(m for m in ('scipy', 'matplotlib') if m in sys.modules))"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=work)
     assert r.stdout.strip() == "[]", r.stderr
 
 
 def png_size(path):
     import struct
+
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     return struct.unpack(">II", data[16:24])
@@ -197,13 +213,16 @@ def test_sweep_past_the_largest_pull_writes_what_it_solved_and_exits_3(work):
     np.testing.assert_allclose(tip[:, 0], [138, 140, 142])
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--start", 0, "--stop", 5, "--step", 1, "--num", 3], "give exactly one of --step and --num"),
-    (["--start", 0, "--stop", 5], "give exactly one of --step and --num"),
-    (["--start", 5, "--stop", 1, "--step", 1], "--stop 1 is below --start 5"),
-    (["--start", -2, "--stop", 1, "--step", 1], "-2 mm is negative"),
-    (["--start", 0, "--stop", 1, "--step", 0], "0 is not a positive step"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--start", 0, "--stop", 5, "--step", 1, "--num", 3], "give exactly one of --step and --num"),
+        (["--start", 0, "--stop", 5], "give exactly one of --step and --num"),
+        (["--start", 5, "--stop", 1, "--step", 1], "--stop 1 is below --start 5"),
+        (["--start", -2, "--stop", 1, "--step", 1], "-2 mm is negative"),
+        (["--start", 0, "--stop", 1, "--step", 0], "0 is not a positive step"),
+    ],
+)
 def test_bad_sweeps_exit_2_and_write_nothing(work, args, message):
     r = run("sweep", "mixed.yaml", *args)
     assert r.exit_code == 2 and message in r.stderr

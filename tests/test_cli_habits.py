@@ -18,22 +18,33 @@ runner = CliRunner(env={"COLUMNS": "300"})
 COMMANDS = get_command(app).commands  # name -> click command
 
 
-@pytest.mark.parametrize("args,line", [
-    (["solve", MIXED], "error: option -d/--pull: missing (see cablebot solve --help)"),
-    (["solve", MIXED, "-d", "3", "--model", "x"],
-     "error: option --model: 'x' is not one of 'kinematic', 'mechanics' (see cablebot solve --help)"),
-    (["solve", MIXED, "-d", "3", "--elements", "0"],
-     "error: option --elements: 0 is not in the range x>=1 (see cablebot solve --help)"),
-    (["sweep", MIXED, "--start", "0", "--stop", "x"],
-     "error: option --stop: 'x' is not a number (digits, one '.', an exponent such as 1e-3) "
-     "(see cablebot sweep --help)"),
-    (["solve", MIXED, "-d", "3", "--bogus"], "error: no such option: --bogus (see cablebot solve --help)"),
-    (["solve"], "error: argument ROUTING.yaml: missing (see cablebot solve --help)"),
-    (["bogus"], "error: no such command 'bogus' (see cablebot --help)"),
-    (["reach", MIXED, "--tip", "1", "2"], "error: option '--tip' requires 3 arguments"),
-    (["init", "x", "--robot", "nope"],
-     "error: option --robot: 'nope' is not one of 'paper', 'two_section' (see cablebot init --help)"),
-])
+@pytest.mark.parametrize(
+    "args,line",
+    [
+        (["solve", MIXED], "error: option -d/--pull: missing (see cablebot solve --help)"),
+        (
+            ["solve", MIXED, "-d", "3", "--model", "x"],
+            "error: option --model: 'x' is not one of 'kinematic', 'mechanics' (see cablebot solve --help)",
+        ),
+        (
+            ["solve", MIXED, "-d", "3", "--elements", "0"],
+            "error: option --elements: 0 is not in the range x>=1 (see cablebot solve --help)",
+        ),
+        (
+            ["sweep", MIXED, "--start", "0", "--stop", "x"],
+            "error: option --stop: 'x' is not a number (digits, one '.', an exponent such as 1e-3) "
+            "(see cablebot sweep --help)",
+        ),
+        (["solve", MIXED, "-d", "3", "--bogus"], "error: no such option: --bogus (see cablebot solve --help)"),
+        (["solve"], "error: argument ROUTING.yaml: missing (see cablebot solve --help)"),
+        (["bogus"], "error: no such command 'bogus' (see cablebot --help)"),
+        (["reach", MIXED, "--tip", "1", "2"], "error: option '--tip' requires 3 arguments"),
+        (
+            ["init", "x", "--robot", "nope"],
+            "error: option --robot: 'nope' is not one of 'paper', 'two_section' (see cablebot init --help)",
+        ),
+    ],
+)
 def test_usage_errors_are_one_line_with_exit_code_2(args, line, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     r = runner.invoke(app, args, prog_name="cablebot")
@@ -46,8 +57,12 @@ def test_every_command_is_quiet_on_request(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     for name, command in COMMANDS.items():
         assert any("--quiet" in p.opts for p in command.params), name
-    for args in (["solve", MIXED, "-d", "10"], ["sweep", MIXED, "--start", "0", "--stop", "2", "--step", "1"],
-                 ["init", "mine"], ["reach", MIXED, "--tip", "30", "70", "150"]):
+    for args in (
+        ["solve", MIXED, "-d", "10"],
+        ["sweep", MIXED, "--start", "0", "--stop", "2", "--step", "1"],
+        ["init", "mine"],
+        ["reach", MIXED, "--tip", "30", "70", "150"],
+    ):
         loud = runner.invoke(app, args, prog_name="cablebot")
         assert loud.exit_code == 0 and loud.stderr, args  # the summary is there without -q
         for file in tmp_path.iterdir():
@@ -93,12 +108,19 @@ def test_shell_completion_is_on(monkeypatch):
     # --show-completion detects the shell from the parent processes, which under a test runner
     # need not be a shell at all: say it is bash, so the test does not depend on who started it
     monkeypatch.setattr(shellingham, "detect_shell", lambda *a, **k: ("bash", "/bin/bash"))
-    r = runner.invoke(app, [], prog_name="cablebot",
-                      env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot so", "COMP_CWORD": "1"})
+    r = runner.invoke(
+        app,
+        [],
+        prog_name="cablebot",
+        env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot so", "COMP_CWORD": "1"},
+    )
     assert r.stdout.split() == ["solve"]
-    r = runner.invoke(app, [], prog_name="cablebot",
-                      env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot solve --model ",
-                           "COMP_CWORD": "3"})
+    r = runner.invoke(
+        app,
+        [],
+        prog_name="cablebot",
+        env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot solve --model ", "COMP_CWORD": "3"},
+    )
     assert r.stdout.split() == ["kinematic", "mechanics"]
     r = runner.invoke(app, ["--show-completion", "bash"], prog_name="cablebot")
     assert r.exit_code == 0 and "_CABLEBOT_COMPLETE=complete_bash" in r.stdout

@@ -79,8 +79,9 @@ def test_register_recovers_a_known_rotation_and_shift(tmp_path):
 
 def test_register_and_fit_together_with_noise(tmp_path):
     rot, shift = rotation([0, 1, 1], -20.0), np.array([-5.0, 80.0, 250.0])
-    m = load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10, 15], scale=0.93, offset=0.5, noise=0.1,
-                                rot=rot, shift=shift))
+    m = load_measured(
+        synthetic(tmp_path / "m.csv", [0, 5, 10, 15], scale=0.93, offset=0.5, noise=0.1, rot=rot, shift=shift)
+    )
     report = compare(ROBOT, ROUTING, m, register=True, fit=True)
     assert report.registration.angle_deg == pytest.approx(20.0, abs=0.1)
     assert report.fitted.law.scale == pytest.approx(0.93, abs=5e-3)
@@ -112,17 +113,21 @@ BROKEN = [
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,\u0669,0,0,180\n", ":2: disk: '\u0669' is not a number"),  # Arabic-Indic 9
     ("pull_mm,disk,x_mm,y_mm,z_mm,x_mm\n0,9,0,0,180,55\n", ":1: column x_mm is given twice"),
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,180,1,2,3\n", ":3: 8 values, the header has 5"),
-    ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,\"1\n2\"\n", ":3: z_mm: '1\\n2' is not a number"),
+    ('pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n0,9,0,0,"1\n2"\n', ":3: z_mm: '1\\n2' is not a number"),
     ("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0," + "1" * 70_000 + ",180\n", ":2: the line is longer than 64 KiB"),
     # a misspelled or unknown column was left out without a word (the holes not compared)
-    ("pull_mm,disk,x_mm,y_mm,z_mm,cabel_x_mm,cabel_y_mm,cabel_z_mm\n0,9,0,0,180,8,0,180\n",
-     ":1: unknown column 'cabel_x_mm'; did you mean 'cable_x_mm'?"),
+    (
+        "pull_mm,disk,x_mm,y_mm,z_mm,cabel_x_mm,cabel_y_mm,cabel_z_mm\n0,9,0,0,180,8,0,180\n",
+        ":1: unknown column 'cabel_x_mm'; did you mean 'cable_x_mm'?",
+    ),
     ("pull_mm,disk,x_mm,y_mm,Z_mm\n0,9,0,0,180\n", ":1: unknown column 'Z_mm'; did you mean 'z_mm'?"),
     ("pull_mm,disk,X_mm,y_mm,z_mm\n0,9,0,0,180\n", ":1: unknown column 'X_mm'; did you mean 'x_mm'?"),
     ("pull_mm,disk,x_mm,y_mm,z_mm,\n0,9,0,0,180,\n", ":1: column 6 has no name (a comma at the end of the header?)"),
     # another cable's holes are accepted (not read) as a whole triple only
-    ("pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm\n0,9,0,0,180,8,0\n",
-     ":1: unknown column 'B_x_mm' (a cable's holes are three columns: B_x_mm, B_y_mm, B_z_mm)"),
+    (
+        "pull_mm,disk,x_mm,y_mm,z_mm,B_x_mm,B_y_mm\n0,9,0,0,180,8,0\n",
+        ":1: unknown column 'B_x_mm' (a cable's holes are three columns: B_x_mm, B_y_mm, B_z_mm)",
+    ),
 ]
 
 
@@ -141,8 +146,10 @@ def test_broken_measurement_files(tmp_path, text, message):
 def test_compare_command(tmp_path):
     (tmp_path / "r.yaml").write_text(YAML)
     synthetic(tmp_path / "m.csv", [0, 5, 10], scale=0.9, offset=0.5, noise=0.05)
-    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "--fit", "--json",
-                                 "-o", str(tmp_path / "out")])
+    r = CliRunner().invoke(
+        app,
+        ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "--fit", "--json", "-o", str(tmp_path / "out")],
+    )
     assert r.exit_code == 0, r.stderr
     doc = json.loads(r.stdout)
     for key in ("max_error_mm", "rms_error_mm", "max_deflection_mm", "max_error_pct_deflection", "points", "pulls"):
@@ -205,11 +212,14 @@ def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(t
     assert re.search(r"warning: the RMS error \(\d+ mm\) is more than 25% of the robot's length \(180 mm\)", r.stderr)
 
 
-@pytest.mark.parametrize("text,message", [
-    ("disk,x_mm,y_mm,z_mm\n0,0,0,0\n1,0,0,2_0\n", ":3: z_mm: '2_0' is not a number"),
-    ("disk,x_mm,y_mm,z_mm,z_mm\n0,0,0,0,1\n", ":1: column z_mm is given twice"),
-    ("disk,x_mm,y_mm,z_mm\n0,0,0,0,7\n", ":2: 5 values, the header has 4"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("disk,x_mm,y_mm,z_mm\n0,0,0,0\n1,0,0,2_0\n", ":3: z_mm: '2_0' is not a number"),
+        ("disk,x_mm,y_mm,z_mm,z_mm\n0,0,0,0,1\n", ":1: column z_mm is given twice"),
+        ("disk,x_mm,y_mm,z_mm\n0,0,0,0,7\n", ":2: 5 values, the header has 4"),
+    ],
+)
 def test_target_profiles_follow_the_same_rules(tmp_path, text, message):
     from cablebot.measured import load_target_profile
 
@@ -228,8 +238,13 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
 
     (tmp_path / "r.yaml").write_text(YAML)
     run = CliRunner().invoke
-    assert run(app, ["sweep", str(tmp_path / "r.yaml"), "--start", "0", "--stop", "4", "--num", "3",
-                     "-o", str(tmp_path / "s")]).exit_code == 0
+    assert (
+        run(
+            app,
+            ["sweep", str(tmp_path / "r.yaml"), "--start", "0", "--stop", "4", "--num", "3", "-o", str(tmp_path / "s")],
+        ).exit_code
+        == 0
+    )
     measured = load_measured(tmp_path / "s" / "profiles.csv")
     assert measured.cable is not None and len(measured.pulls_mm) == 30
     report = compare(ROBOT, ROUTING, measured)
@@ -247,15 +262,55 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
         load_target_profile(two, 9)
 
 
-@pytest.mark.parametrize("make", [
-    # several cables: every cable's holes (A_x_mm...), the pulled cable's compared as the backbone
-    ["sweep", "routings/two_cables.yaml", "--cable", "B", "-d", "A=4", "--start", "0", "--stop", "6", "--step", "3"],
-    # the rod with friction writes the cable's tension as cable_tension_EI_per_mm2
-    ["sweep", "routings/paper_mixed.yaml", "--model", "mechanics", "--start", "0", "--stop", "6", "--num", "3",
-     "--friction", "0.2"],
-    ["sweep", "routings/two_section.yaml", "--cable", "s2b", "--model", "mechanics", "--start", "0", "--stop", "2",
-     "--num", "2"],
-])
+@pytest.mark.parametrize(
+    "make",
+    [
+        # several cables: every cable's holes (A_x_mm...), the pulled cable's compared as the backbone
+        [
+            "sweep",
+            "routings/two_cables.yaml",
+            "--cable",
+            "B",
+            "-d",
+            "A=4",
+            "--start",
+            "0",
+            "--stop",
+            "6",
+            "--step",
+            "3",
+        ],
+        # the rod with friction writes the cable's tension as cable_tension_EI_per_mm2
+        [
+            "sweep",
+            "routings/paper_mixed.yaml",
+            "--model",
+            "mechanics",
+            "--start",
+            "0",
+            "--stop",
+            "6",
+            "--num",
+            "3",
+            "--friction",
+            "0.2",
+        ],
+        [
+            "sweep",
+            "routings/two_section.yaml",
+            "--cable",
+            "s2b",
+            "--model",
+            "mechanics",
+            "--start",
+            "0",
+            "--stop",
+            "2",
+            "--num",
+            "2",
+        ],
+    ],
+)
 def test_the_profiles_cablebot_writes_are_measured_files_it_reads(tmp_path, make):
     # the column check (G12) refused these at first (A_x_mm, cable_tension_EI_per_mm2 unknown)
     r = CliRunner().invoke(app, [*make, "-o", str(tmp_path / "s"), "-q"])
@@ -270,7 +325,8 @@ def test_columns_like_no_known_name_are_not_read_and_said(tmp_path):
     measured = load_measured(tmp_path / "m.csv")
     assert measured.ignored == ("frame", "time_s") and measured.points.tolist() == [[0, 0, 180]]
     (tmp_path / "r.yaml").write_text(YAML)
-    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "-o",
-                                 str(tmp_path / "out")])
+    r = CliRunner().invoke(
+        app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "-o", str(tmp_path / "out")]
+    )
     assert r.exit_code == 0, r.stderr
     assert f"warning: {tmp_path / 'm.csv'}:1: columns not read: frame, time_s" in " ".join(r.stderr.split())

@@ -55,8 +55,14 @@ def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
     assert [r["pull_mm"] for r in rows] == sorted(pulls.tolist()) and {r["points"] for r in rows} == {20}
     for k in (0, 1, 150, 299):
         alone = measured.pulls_mm == pulls[k]
-        one = Measured(measured.source, measured.pulls_mm[alone], measured.disks[alone], measured.points[alone],
-                       measured.cable[alone], measured.lines[alone])
+        one = Measured(
+            measured.source,
+            measured.pulls_mm[alone],
+            measured.disks[alone],
+            measured.points[alone],
+            measured.cable[alone],
+            measured.lines[alone],
+        )
         single = compare(ROBOT, ROUTING, one).nominal
         errors = np.linalg.norm(single.measured - single.model, axis=1)
         assert rows[k]["max_error_mm"] == pytest.approx(errors.max(), rel=1e-12)
@@ -78,8 +84,18 @@ def test_the_figure_and_the_table_show_some_pulls_and_say_so(tmp_path):
     assert report.nominal.drawn(pulls=300, points=6000)[2] == ""
     assert evenly(3, 12).tolist() == [0, 1, 2] and evenly(100, 3).tolist() == [0, 50, 99]
     (tmp_path / "r.yaml").write_text(YAML)
-    r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(tmp_path / "m.csv"), "-o",
-                                 str(tmp_path / "out"), "--figure", str(tmp_path / "c.svg")])
+    r = CliRunner().invoke(
+        app,
+        [
+            "compare",
+            str(tmp_path / "r.yaml"),
+            str(tmp_path / "m.csv"),
+            "-o",
+            str(tmp_path / "out"),
+            "--figure",
+            str(tmp_path / "c.svg"),
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     text = " ".join(r.stderr.split())
     assert "20 of the 300 pulls, evenly spread (--json gives every one)" in text
@@ -108,11 +124,23 @@ def test_the_rod_model_refuses_more_distinct_pulls_than_it_solves_in_reasonable_
 
     monkeypatch.setattr(compare_module, "MAX_ROD_PULLS", 2)
     many_pulls(tmp_path / "m.csv", np.array([0.0, 2.0, 4.0]))
-    r = CliRunner().invoke(app, ["compare", "routings/paper_mixed.yaml", str(tmp_path / "m.csv"), "--model",
-                                 "mechanics", "-o", str(tmp_path / "out")])
+    r = CliRunner().invoke(
+        app,
+        [
+            "compare",
+            "routings/paper_mixed.yaml",
+            str(tmp_path / "m.csv"),
+            "--model",
+            "mechanics",
+            "-o",
+            str(tmp_path / "out"),
+        ],
+    )
     assert r.exit_code == 2, r.stderr
-    assert r.stderr.strip() == (f"error: {tmp_path / 'm.csv'}: 3 distinct pulls: the elastic rod is solved at each "
-                                "(about 25 ms, more with --fit); at most 2 (the kinematic model takes any number)")
+    assert r.stderr.strip() == (
+        f"error: {tmp_path / 'm.csv'}: 3 distinct pulls: the elastic rod is solved at each "
+        "(about 25 ms, more with --fit); at most 2 (the kinematic model takes any number)"
+    )
     assert not (tmp_path / "out").exists()
 
 
@@ -121,8 +149,11 @@ def test_the_drawn_points_spread_over_the_disks_in_files_listed_disk_by_disk(tmp
     pulls = np.repeat(np.linspace(1, 12, 12), 50)
     sweep = solve_pulls(ROBOT, ROUTING, pulls)
     table = np.column_stack([np.repeat(pulls, 10), np.tile(np.arange(10), len(pulls)), sweep.points.reshape(-1, 3)])
-    (tmp_path / "t.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "\n".join(
-        f"{r[0]!r},{int(r[1])},{r[2]!r},{r[3]!r},{r[4]!r}" for r in table.tolist()) + "\n")
+    (tmp_path / "t.csv").write_text(
+        "pull_mm,disk,x_mm,y_mm,z_mm\n"
+        + "\n".join(f"{r[0]!r},{int(r[1])},{r[2]!r},{r[3]!r},{r[4]!r}" for r in table.tolist())
+        + "\n"
+    )
     report = compare(ROBOT, ROUTING, load_measured(tmp_path / "t.csv"))
     _, rows, note = report.nominal.drawn(points=600)
     assert len(rows) <= 600 and note

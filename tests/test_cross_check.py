@@ -49,13 +49,18 @@ def slsqp_profile(robot, phi_deg, pull, steps=4):
                 q, chord = pose(w)
                 return np.linalg.norm(robot.l0 * chord + robot.a * q[:, 0] - hole_k) - target
 
-            w = minimize(objective, w, jac=lambda v: central_gradient(objective, v), method="SLSQP",
-                         constraints=[{"type": "eq", "fun": length,
-                                       "jac": lambda v, f=length: central_gradient(f, v)}],
-                         options={"ftol": 1e-16, "maxiter": 500}).x
+            w = minimize(
+                objective,
+                w,
+                jac=lambda v: central_gradient(objective, v),
+                method="SLSQP",
+                constraints=[{"type": "eq", "fun": length, "jac": lambda v, f=length: central_gradient(f, v)}],
+                options={"ftol": 1e-16, "maxiter": 500},
+            ).x
         q, chord = pose(w)
-        turned = frame @ np.array([[math.cos(phi[k]), -math.sin(phi[k]), 0],
-                                   [math.sin(phi[k]), math.cos(phi[k]), 0], [0, 0, 1]])
+        turned = frame @ np.array(
+            [[math.cos(phi[k]), -math.sin(phi[k]), 0], [math.sin(phi[k]), math.cos(phi[k]), 0], [0, 0, 1]]
+        )
         point = point + robot.l0 * turned @ chord
         frame = turned @ q
         points.append(point)

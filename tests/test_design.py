@@ -71,8 +71,9 @@ def test_reach_on_the_spiral_of_the_straight_routing():
         assert found.certified
         assert abs(found.error_mm - best) <= 1e-6
         assert found.lower_bound_mm <= best + 1e-9
-        assert np.linalg.norm(solve(PAPER, routing, found.pull_mm).tip - target) == pytest.approx(found.error_mm,
-                                                                                                   abs=1e-9)
+        assert np.linalg.norm(solve(PAPER, routing, found.pull_mm).tip - target) == pytest.approx(
+            found.error_mm, abs=1e-9
+        )
 
 
 def test_certify_bounds_hold_on_a_helix():
@@ -89,8 +90,15 @@ def test_certify_bounds_hold_on_a_helix():
         a = rng.uniform(0, 1)
         b = a + rng.uniform(1e-4, 0.05)
         target = f(np.array([rng.uniform(a, b)]))[0] + rng.normal(0, 5, 3)
-        lower, _, _ = bounds(np.array([a]), np.array([b]), f(np.array([a])), f(np.array([b])), df(np.array([a])),
-                             df(np.array([b])), target)
+        lower, _, _ = bounds(
+            np.array([a]),
+            np.array([b]),
+            f(np.array([a])),
+            f(np.array([b])),
+            df(np.array([a])),
+            df(np.array([b])),
+            target,
+        )
         s = np.linspace(a, b, 20001)
         assert lower[0] <= np.linalg.norm(f(s) - target, axis=1).min() + 1e-12
     # and the search finds the deeper of two basins of a helix passing a point twice
@@ -113,8 +121,12 @@ def test_tip_jacobian_is_the_finite_difference_one_cable():
 
 
 def test_tip_jacobian_is_the_finite_difference_several_cables():
-    cables = (Cable("A", 0, PAPER.routing(0)), Cable("B", 3, PAPER.routing(MIXED)), Cable("C", 8, PAPER.routing(0)),
-              Cable("D", 10, PAPER.routing([30, 0, 0, 0, 0, 0, 0, 0, 0]), end_disk=5))
+    cables = (
+        Cable("A", 0, PAPER.routing(0)),
+        Cable("B", 3, PAPER.routing(MIXED)),
+        Cable("C", 8, PAPER.routing(0)),
+        Cable("D", 10, PAPER.routing([30, 0, 0, 0, 0, 0, 0, 0, 0]), end_disk=5),
+    )
     for pulls in ({"A": 5.0}, {"A": 5.0, "B": 3.0}, {"B": 4.0, "C": 2.0}, {"A": 3.0, "D": 2.0}):
         jac = cables_tip_jacobian(PAPER, cables, solve_cables(PAPER, cables, pulls))
         assert set(jac) == set(pulls)
@@ -129,24 +141,43 @@ def test_tip_jacobian_is_the_finite_difference_several_cables():
 
 def test_solve_jacobian_in_the_json(tmp_path):
     (tmp_path / "one.yaml").write_text("robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: 30\n")
-    (tmp_path / "two.yaml").write_text("robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\ncables:\n"
-                                       "  - name: A\n    start_hole: 0\n    phi: 0\n"
-                                       "  - name: B\n    start_hole: 3\n    phi: 0\n")
-    r = CliRunner().invoke(app, ["solve", str(tmp_path / "one.yaml"), "-d", "7", "--jacobian", "--json", "-o",
-                                 str(tmp_path / "p.csv")])
+    (tmp_path / "two.yaml").write_text(
+        "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\ncables:\n"
+        "  - name: A\n    start_hole: 0\n    phi: 0\n"
+        "  - name: B\n    start_hole: 3\n    phi: 0\n"
+    )
+    r = CliRunner().invoke(
+        app, ["solve", str(tmp_path / "one.yaml"), "-d", "7", "--jacobian", "--json", "-o", str(tmp_path / "p.csv")]
+    )
     assert r.exit_code == 0, r.stderr
     doc = json.loads(r.stdout)
     fd = (solve(PAPER, PAPER.routing(30), 7 + 1e-5).tip - solve(PAPER, PAPER.routing(30), 7 - 1e-5).tip) / 2e-5
     assert np.abs(np.array(doc["tip_jacobian_mm_per_mm"]["cable"]) - fd).max() < 1e-7
-    r = CliRunner().invoke(app, ["solve", str(tmp_path / "two.yaml"), "-d", "A=4", "-d", "B=2", "--jacobian", "--json",
-                                 "-o", str(tmp_path / "q.csv")])
+    r = CliRunner().invoke(
+        app,
+        [
+            "solve",
+            str(tmp_path / "two.yaml"),
+            "-d",
+            "A=4",
+            "-d",
+            "B=2",
+            "--jacobian",
+            "--json",
+            "-o",
+            str(tmp_path / "q.csv"),
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     assert set(json.loads(r.stdout)["tip_jacobian_mm_per_mm"]) == {"A", "B"}
 
 
 def test_reach_with_several_cables_recovers_the_pulls():
-    cables = (Cable("A", 0, SMALL.routing(0)), Cable("B", 2, SMALL.routing([45, 0, 0, 0])),
-              Cable("C", 4, SMALL.routing(0)))
+    cables = (
+        Cable("A", 0, SMALL.routing(0)),
+        Cable("B", 2, SMALL.routing([45, 0, 0, 0])),
+        Cable("C", 4, SMALL.routing(0)),
+    )
     target = solve_cables(SMALL, cables, {"A": 3.0, "B": 2.0}).tip
     found = reach_cables(SMALL, cables, ["A", "B"], target)
     assert found.distance_mm < 1e-6
@@ -157,13 +188,16 @@ def test_reach_with_several_cables_recovers_the_pulls():
 
 def test_reach_command_on_several_cables_needs_the_names(tmp_path):
     path = tmp_path / "two.yaml"
-    path.write_text("robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\ncables:\n  - name: A\n    start_hole: 0\n"
-                    "    phi: 0\n  - name: B\n    start_hole: 2\n    phi: 0\n")
+    path.write_text(
+        "robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\ncables:\n  - name: A\n    start_hole: 0\n"
+        "    phi: 0\n  - name: B\n    start_hole: 2\n    phi: 0\n"
+    )
     r = CliRunner().invoke(app, ["reach", str(path), "--tip", "10", "5", "70", "-o", str(tmp_path / "x.csv")])
     assert r.exit_code == 2 and "name the cables to pull with --cables" in r.stderr
     assert not (tmp_path / "x.csv").exists()
-    r = CliRunner().invoke(app, ["reach", str(path), "--tip", "10", "5", "70", "--cables", "B", "--json",
-                                 "-o", str(tmp_path / "x.csv")])
+    r = CliRunner().invoke(
+        app, ["reach", str(path), "--tip", "10", "5", "70", "--cables", "B", "--json", "-o", str(tmp_path / "x.csv")]
+    )
     assert r.exit_code == 0, r.stderr
     doc = json.loads(r.stdout)
     assert set(doc["pulls_mm"]) == {"B"} and doc["certified"] is False
@@ -216,8 +250,9 @@ def test_design_physical_rejects_impossible_shapes():
 
 def test_design_refuses_a_search_too_big_before_allocating(tmp_path):
     (tmp_path / "big.yaml").write_text("robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 36\n")
-    r = CliRunner().invoke(app, ["design", str(tmp_path / "big.yaml"), "--tip", "10", "10", "150", "-o",
-                                 str(tmp_path / "d")])
+    r = CliRunner().invoke(
+        app, ["design", str(tmp_path / "big.yaml"), "--tip", "10", "10", "150", "-o", str(tmp_path / "d")]
+    )
     assert r.exit_code == 2
     assert "GiB" in r.stderr and "the limit is 2 GiB" in r.stderr and "--phi" in r.stderr
     assert not (tmp_path / "d").exists()
@@ -236,10 +271,27 @@ def test_design_progress_tracks_the_work():
 def test_design_mechanics_reranks_with_both_distances(tmp_path):
     (tmp_path / "robot.yaml").write_text("robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\n")
     target = solve(SMALL, SMALL.routing([45, 45, 45, 45]), 8.0).tip
-    r = CliRunner().invoke(app, ["design", str(tmp_path / "robot.yaml"), "--tip", *map(str, target), "--top", "2",
-                                 "--model", "mechanics", "--candidates", "3", "--json", "-o", str(tmp_path / "d")])
+    r = CliRunner().invoke(
+        app,
+        [
+            "design",
+            str(tmp_path / "robot.yaml"),
+            "--tip",
+            *map(str, target),
+            "--top",
+            "2",
+            "--model",
+            "mechanics",
+            "--candidates",
+            "3",
+            "--json",
+            "-o",
+            str(tmp_path / "d"),
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     from cablebot.mechanics import solve_rod
+
     doc = json.loads(r.stdout)
     for e in doc["designs"]:
         assert {"kinematic_pull_mm", "kinematic_error_mm", "rod_pull_mm", "rod_error_mm"} <= set(e)
@@ -253,8 +305,22 @@ def test_design_mechanics_reranks_with_both_distances(tmp_path):
 def test_design_and_reach_commands(tmp_path):
     (tmp_path / "robot.yaml").write_text("robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\n")
     target = solve(SMALL, SMALL.routing([45, 90, -45, 0]), 6.0)
-    r = CliRunner().invoke(app, ["design", str(tmp_path / "robot.yaml"), "--tip", *map(str, target.tip), "--top", "2",
-                                 "--phi", "-45,0,45,90", "--json", "-o", str(tmp_path / "des")])
+    r = CliRunner().invoke(
+        app,
+        [
+            "design",
+            str(tmp_path / "robot.yaml"),
+            "--tip",
+            *map(str, target.tip),
+            "--top",
+            "2",
+            "--phi",
+            "-45,0,45,90",
+            "--json",
+            "-o",
+            str(tmp_path / "des"),
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     doc = json.loads(r.stdout)
     found = doc["designs"]
@@ -263,16 +329,28 @@ def test_design_and_reach_commands(tmp_path):
     assert "certified: the first design meets the target to 1e-06 mm (no error is below 0)" in r.stderr
     spec = load_routing_file(found[0]["file"])  # what `cablebot solve` reads
     assert list(spec.routing.phi_deg) == found[0]["phi"]
-    r2 = CliRunner().invoke(app, ["solve", found[0]["file"], "-d", str(found[0]["pull_mm"]), "--json", "-o",
-                                  str(tmp_path / "p.csv")])
+    r2 = CliRunner().invoke(
+        app, ["solve", found[0]["file"], "-d", str(found[0]["pull_mm"]), "--json", "-o", str(tmp_path / "p.csv")]
+    )
     tip = json.loads(r2.stdout)["tip_mm"]
     assert np.linalg.norm(np.array(tip) - target.tip) == pytest.approx(found[0]["tip_error_mm"], abs=1e-6)
     r = CliRunner().invoke(app, ["design", str(tmp_path / "robot.yaml"), "--tip", "1", "2", "70", "--phi", "0,20"])
     assert r.exit_code == 2 and "option --phi: 20 is not on a hole" in r.stderr
-    (tmp_path / "r.yaml").write_text("robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\n"
-                                     "routing:\n  phi: [45, 90, -45, 0]\n")
-    r = CliRunner().invoke(app, ["reach", str(tmp_path / "r.yaml"), "--tip", *map(str, target.tip), "--json",
-                                 "-o", str(tmp_path / "reach.csv")])
+    (tmp_path / "r.yaml").write_text(
+        "robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\nrouting:\n  phi: [45, 90, -45, 0]\n"
+    )
+    r = CliRunner().invoke(
+        app,
+        [
+            "reach",
+            str(tmp_path / "r.yaml"),
+            "--tip",
+            *map(str, target.tip),
+            "--json",
+            "-o",
+            str(tmp_path / "reach.csv"),
+        ],
+    )
     doc = json.loads(r.stdout)
     assert doc["pull_mm"] == pytest.approx(6.0, abs=1e-5) and doc["distance_mm"] < 1e-6 and doc["certified"]
     assert doc["speed_bound_mm_per_mm"] > 0 and doc["lower_bound_mm"] <= doc["distance_mm"]

@@ -30,7 +30,7 @@ def _tables(robot, phi, la, ends, ratios_of):
     """Segment transforms (rotation, shift) of angle h at the ratios ratios_of[h], on the natural branch."""
     out = {}
     for h, ratios in ratios_of.items():
-        x, _, _ = solve_on_branch(phi[h:h + 1], la[h:h + 1], ratios, robot.l0, robot.a, DEFAULT_OPTIONS)
+        x, _, _ = solve_on_branch(phi[h : h + 1], la[h : h + 1], ratios, robot.l0, robot.a, DEFAULT_OPTIONS)
         c, q = chord_and_rotation(x[0])
         out[h] = (_rz(phi[h]) @ q, robot.l0 * c @ _rz(phi[h]).T)
     return out
@@ -70,15 +70,18 @@ def brute_force(robot, targets, phis=None, zooms=8, samples=13):
     la = undeformed_length(phi, robot.l0, robot.a)
     ends = np.array([b.end for b in natural_branches(tuple(phi.tolist()), robot.l0, robot.a, DEFAULT_OPTIONS)])
     r_min = max(ends.min(), 1e-9)
-    ratios = np.unique(np.concatenate([np.linspace(r_min, 1.0, GRID), ends[ends >= r_min],
-                                       r_min + (1 - r_min) * np.geomspace(1e-7, 1, 60)]))
+    ratios = np.unique(
+        np.concatenate(
+            [np.linspace(r_min, 1.0, GRID), ends[ends >= r_min], r_min + (1 - r_min) * np.geomspace(1e-7, 1, 60)]
+        )
+    )
     count = len(phi) ** robot.n
     digits = np.array(np.unravel_index(np.arange(count), (len(phi),) * robot.n)).T  # (C, n)
     grid_best = np.full((len(targets), count), np.inf)
     grid_at = np.zeros((len(targets), count), dtype=int)
     grid_step = np.zeros((len(targets), count))  # how far the tip moves in the grid steps beside the best
     for start in range(0, count, 1500):
-        rows = digits[start:start + 1500]
+        rows = digits[start : start + 1500]
         tip = _tips(robot, phi, la, ends, rows, np.broadcast_to(ratios, (len(rows), len(ratios))))
         moves = np.linalg.norm(np.diff(tip, axis=1), axis=-1)
         moves = np.where(np.isnan(moves), 0.0, moves)
@@ -88,9 +91,9 @@ def brute_force(robot, targets, phis=None, zooms=8, samples=13):
             e = np.linalg.norm(tip - target, axis=-1)
             e = np.where(np.isnan(e), np.inf, e)
             j = e.argmin(axis=1)
-            grid_best[t, start:start + 1500] = e[cols, j]
-            grid_at[t, start:start + 1500] = j
-            grid_step[t, start:start + 1500] = side[cols, j]
+            grid_best[t, start : start + 1500] = e[cols, j]
+            grid_at[t, start : start + 1500] = j
+            grid_step[t, start : start + 1500] = side[cols, j]
     results = []
     for t, target in enumerate(targets):
         # a routing's best lies beside its best grid point, within a grid step of it
@@ -118,10 +121,12 @@ def _targets(robot):
     """Tips of known routings at a small, a middle and a nearly largest pull, and an unreachable point."""
     routing = robot.routing([45, 90, -45, 0]) if robot.holes == 8 else robot.routing([30, 90, -60, 0])
     limit = max_pull(robot, routing)
-    return {"small pull": solve(robot, routing, 0.02 * limit).tip,
-            "middle pull": solve(robot, routing, 0.5 * limit).tip,
-            "near the largest pull": solve(robot, routing, 0.97 * limit).tip,
-            "unreachable": np.array([120.0, -40.0, 30.0])}
+    return {
+        "small pull": solve(robot, routing, 0.02 * limit).tip,
+        "middle pull": solve(robot, routing, 0.5 * limit).tip,
+        "near the largest pull": solve(robot, routing, 0.97 * limit).tip,
+        "unreachable": np.array([120.0, -40.0, 30.0]),
+    }
 
 
 @pytest.fixture(scope="module", params=list(ROBOTS))
@@ -140,7 +145,8 @@ def test_design_is_the_brute_force_optimum(case):
         assert abs(first.error_mm - best) <= 1e-6, (name, first.error_mm, best, first.routing.phi_deg, phi)
         # the answer is an ordinary solve of its routing at its pull
         assert np.linalg.norm(solve(robot, first.routing, first.pull_mm).tip - target) == pytest.approx(
-            first.error_mm, abs=1e-9)
+            first.error_mm, abs=1e-9
+        )
         if name != "unreachable":
             assert best < 1e-6  # a target built from a known routing is met
 
@@ -148,7 +154,7 @@ def test_design_is_the_brute_force_optimum(case):
 def test_design_with_an_allowed_set_is_the_brute_force_optimum_over_that_set():
     robot = ROBOTS["n4_8holes"]
     target = np.array([25.0, 20.0, 60.0])
-    (best, _), = brute_force(robot, [target], phis=[0, 45, -45])
+    ((best, _),) = brute_force(robot, [target], phis=[0, 45, -45])
     result = design(robot, target, top=2, phis_deg=[0, 45, -45])
     assert all(p in (0, 45, -45) for c in result.candidates for p in c.routing.phi_deg)
     assert result.certified and abs(result.candidates[0].error_mm - best) <= 1e-6

@@ -21,10 +21,13 @@ def run(*args):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
-@pytest.mark.parametrize("phi,pull", [
-    ([30] * 9, 12.0),  # the README's example
-    ([90, -30, 0, 150, -60, 30, 120, -90, 0], 25.0),  # an irregular routing at a large pull
-])
+@pytest.mark.parametrize(
+    "phi,pull",
+    [
+        ([30] * 9, 12.0),  # the README's example
+        ([90, -30, 0, 150, -60, 30, 120, -90, 0], 25.0),  # an irregular routing at a large pull
+    ],
+)
 def test_a_profile_of_a_known_routing_is_met(phi, pull):
     target = solve(PAPER, PAPER.routing(phi), pull).points
     found = design(PAPER, target=Target(profile_mm=target), top=2)
@@ -77,8 +80,9 @@ def test_certified_says_on_what_it_rests(tmp_path, monkeypatch):
     r = run("reach", "m.yaml", "--tip", 30, 70, 150, "-o", "r.csv")
     assert r.exit_code == 0 and "certified given the estimated bounds: no pull does better than" in r.stderr
     for command in ("reach", "design"):
-        assert "given an estimated" in " ".join(run(command, "--help").stdout.split()) or \
-            "given the estimated bounds" in " ".join(run(command, "--help").stdout.split())
+        assert "given an estimated" in " ".join(
+            run(command, "--help").stdout.split()
+        ) or "given the estimated bounds" in " ".join(run(command, "--help").stdout.split())
 
 
 def test_a_profile_of_a_robot_too_big_for_halves_is_fitted_and_its_file_solves(tmp_path, monkeypatch):

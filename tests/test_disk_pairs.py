@@ -73,8 +73,9 @@ def test_a_long_robots_check_needs_memory_for_its_disks_not_its_pairs():
     for i in range(len(pts) - 2):
         j = np.arange(i + 2, len(pts))
         j = j[np.linalg.norm(pts[j] - pts[i], axis=1) < 2 * radius]
-        hit = thin_disks_intersect(np.broadcast_to(pts[i], (len(j), 3)), np.broadcast_to(normals[i], (len(j), 3)),
-                                   pts[j], normals[j], radius)
+        hit = thin_disks_intersect(
+            np.broadcast_to(pts[i], (len(j), 3)), np.broadcast_to(normals[i], (len(j), 3)), pts[j], normals[j], radius
+        )
         meet += [(i, int(b)) for b in j[hit]]
     assert len(meet) > 1000
     assert check.far_count[0] == len(meet)

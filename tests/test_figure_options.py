@@ -38,32 +38,41 @@ def refused(work, *args) -> str:
     return lines[0]
 
 
-@pytest.mark.parametrize("extra,said", [
-    (["--animate", "a.gif", "--size", "page", "--dpi", 2400],
-     "option --animate: 41 frames of up to 17,184 x 15,"),
-    (["--animate", "a.gif", "--size", "page", "--dpi", 2400, "--frames", "1e9"],  # a count; as many as the pulls
-     "option --animate: 41 frames of up to 17,184 x 15,"),
-    (["--animate", "a.gif", "--size", "column", "--dpi", 900], "give --frames 13 or fewer at this size, or --dpi"),
-    (["--animate", "a.mp4", "--size", "page", "--dpi", 2400], "need about 5.5 GB to draw"),
-])
+@pytest.mark.parametrize(
+    "extra,said",
+    [
+        (["--animate", "a.gif", "--size", "page", "--dpi", 2400], "option --animate: 41 frames of up to 17,184 x 15,"),
+        (
+            ["--animate", "a.gif", "--size", "page", "--dpi", 2400, "--frames", "1e9"],  # a count; as many as the pulls
+            "option --animate: 41 frames of up to 17,184 x 15,",
+        ),
+        (["--animate", "a.gif", "--size", "column", "--dpi", 900], "give --frames 13 or fewer at this size, or --dpi"),
+        (["--animate", "a.mp4", "--size", "page", "--dpi", 2400], "need about 5.5 GB to draw"),
+    ],
+)
 def test_an_animation_too_large_for_memory_is_refused_first(work, extra, said):
     line = refused(work, *SWEEP, *extra)
     assert said in line and "at most 2.1 GB may be used" in line, line
 
 
-@pytest.mark.parametrize("extra,option,needs", [
-    (["--frames", 10], "--frames", "--animate"),
-    (["--frames", 10, "--plot"], "--frames", "--animate"),
-    (["--size", "column"], "--size", "--plot or --animate"),
-    (["--view", 30, 40], "--view", "--plot or --animate"),
-    (["--no-disks"], "--no-disks", "--plot or --animate"),
-    (["--dpi", 100], "--dpi", "a PNG figure or --animate"),
-    (["--dpi", 100, "--plot", "--figure", "f.pdf"], "--dpi", "a PNG figure or --animate"),
-])
+@pytest.mark.parametrize(
+    "extra,option,needs",
+    [
+        (["--frames", 10], "--frames", "--animate"),
+        (["--frames", 10, "--plot"], "--frames", "--animate"),
+        (["--size", "column"], "--size", "--plot or --animate"),
+        (["--view", 30, 40], "--view", "--plot or --animate"),
+        (["--no-disks"], "--no-disks", "--plot or --animate"),
+        (["--dpi", 100], "--dpi", "a PNG figure or --animate"),
+        (["--dpi", 100, "--plot", "--figure", "f.pdf"], "--dpi", "a PNG figure or --animate"),
+    ],
+)
 def test_a_figure_option_with_nothing_to_shape_is_refused(work, extra, option, needs):
     line = refused(work, *SWEEP, *extra)
-    assert line == f"error: option {option}: {option} is for {needs}, which is not asked for: add {needs}, or leave " \
-                   f"{option} out"
+    assert (
+        line == f"error: option {option}: {option} is for {needs}, which is not asked for: add {needs}, or leave "
+        f"{option} out"
+    )
 
 
 def test_figure_options_that_are_used_are_taken(work):
@@ -75,8 +84,24 @@ def test_figure_options_that_are_used_are_taken(work):
 @pytest.mark.parametrize("size", ["column", "page", "screen"])
 def test_the_estimate_bounds_the_frames_drawn(work, size):
     """The estimate is the size of what is drawn: the preset's width, at most its tallest height."""
-    r = run("sweep", "straight.yaml", "--start", 0, "--stop", 1, "--num", 2, "-o", "sw", "--animate", "a.gif",
-            "--size", size, "--dpi", 24)
+    r = run(
+        "sweep",
+        "straight.yaml",
+        "--start",
+        0,
+        "--stop",
+        1,
+        "--num",
+        2,
+        "-o",
+        "sw",
+        "--animate",
+        "a.gif",
+        "--size",
+        size,
+        "--dpi",
+        24,
+    )
     assert r.exit_code == 0, r.stderr
     width, height = Image.open(work / "sw" / "a.gif").size
     most_w, most_h = frame_pixels(FigureStyle(size=size, dpi=24))
@@ -88,8 +113,10 @@ def test_the_estimate_bounds_the_frames_drawn(work, size):
 def test_plot_refuses_a_dpi_for_a_vector_figure(work, suffix):
     """A PDF or SVG has no pixels: --dpi there would be ignored, so it is refused."""
     line = refused(work, "plot", "mixed.yaml", "-d", 5, "--dpi", 100, "-o", f"f.{suffix}")
-    assert line == "error: option --dpi: --dpi is for a PNG figure, which is not asked for: add a PNG figure, " \
-                   "or leave --dpi out"
+    assert (
+        line == "error: option --dpi: --dpi is for a PNG figure, which is not asked for: add a PNG figure, "
+        "or leave --dpi out"
+    )
     r = run("plot", "mixed.yaml", "-d", 5, "--dpi", 40, "-o", "f.png", "--size", "column")
     assert r.exit_code == 0, r.stderr
     assert Image.open(work / "f.png").size[0] == 140  # 3.5 in at 40 dpi
@@ -106,8 +133,9 @@ def test_a_png_too_big_to_draw_is_refused_before_any_work(tmp_path, monkeypatch)
 
     monkeypatch.setattr(figures, "profiles_bytes", lambda *a, **k: pytest.fail("drew"))
     mixed = str(Path(__file__).resolve().parent.parent / "routings" / "paper_mixed.yaml")
-    r = CliRunner().invoke(app, ["plot", mixed, "-d", "5", "-o", str(tmp_path / "x.png"), "--dpi", "2400",
-                                 "--size", "page"])
+    r = CliRunner().invoke(
+        app, ["plot", mixed, "-d", "5", "-o", str(tmp_path / "x.png"), "--dpi", "2400", "--size", "page"]
+    )
     assert r.exit_code == 2 and "option --dpi:" in r.output and "to draw; at most" in r.output, r.output
     lower = int(r.output.split("give --dpi ")[1].split()[0])
     # the advice fits: its tallest page figure, at the measured bytes a pixel, within the budget
@@ -124,6 +152,7 @@ def test_out_of_memory_in_plot_says_what_makes_it_smaller(tmp_path, monkeypatch)
 
     def no_memory(*a, **k):
         raise MemoryError
+
     monkeypatch.setattr(figures, "profiles_bytes", no_memory)
     mixed = str(Path(__file__).resolve().parent.parent / "routings" / "paper_mixed.yaml")
     r = CliRunner().invoke(app, ["plot", mixed, "-d", "5", "-o", str(tmp_path / "x.png")])

@@ -22,8 +22,15 @@ NEW = ["--start", "0", "--stop", "20", "--num", "22000"]  # about half a second;
 
 
 def sweep(work, args, **kw):
-    return subprocess.Popen([sys.executable, "-m", "cablebot", "sweep", "mixed.yaml", *args, "-o", "sw"], cwd=work,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "cablebot", "sweep", "mixed.yaml", *args, "-o", "sw"],
+        cwd=work,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        **kw,
+    )
 
 
 def snapshot(folder: Path) -> dict:
@@ -201,11 +208,14 @@ def run_code(work, *args):
     return r
 
 
-@pytest.mark.parametrize("command,folder", [
-    (("sweep", "mixed.yaml", *OLD), "sweep.data"),
-    (("compare", "mixed.yaml", "m.csv"), "compare.d"),
-    (("contrast", "mixed.yaml", "-d", "1", "--elements", "4"), "contrast.x"),
-])
+@pytest.mark.parametrize(
+    "command,folder",
+    [
+        (("sweep", "mixed.yaml", *OLD), "sweep.data"),
+        (("compare", "mixed.yaml", "m.csv"), "compare.d"),
+        (("contrast", "mixed.yaml", "-d", "1", "--elements", "4"), "contrast.x"),
+    ],
+)
 def test_a_subfolder_named_like_an_output_is_refused_not_deleted(tmp_path, command, folder):
     """G1: a subfolder is never the command's, whatever its name: refused (exit 2), kept."""
     (tmp_path / "mixed.yaml").write_text(MIXED)

@@ -17,8 +17,24 @@ def by_python(table):
 
 def edge_values():
     """Where the 14-digit text changes: decades, their neighbours, ties of the 14th digit."""
-    values = [0.0, -0.0, np.nan, np.inf, -np.inf, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
-              0.1, 0.30000000000000004, 1 / 3, 2 / 3, 180.0, 123456789012.5, 9.99999999999995e-5, 2.0**53]
+    values = [
+        0.0,
+        -0.0,
+        np.nan,
+        np.inf,
+        -np.inf,
+        5e-324,
+        2.2250738585072014e-308,
+        1.7976931348623157e308,
+        0.1,
+        0.30000000000000004,
+        1 / 3,
+        2 / 3,
+        180.0,
+        123456789012.5,
+        9.99999999999995e-5,
+        2.0**53,
+    ]
     for k in range(-25, 25):
         for v in (10.0**k, 0.5 * 10.0**k, 9.99999999999995 * 10.0**k, 9.9999999999999 * 10.0**k):
             values += [v, np.nextafter(v, 0.0), np.nextafter(v, np.inf)]
@@ -37,11 +53,12 @@ def random_tables():
     yield "bits", rng.integers(0, 2**64, (n, 5), dtype=np.uint64).view(float)
     k = rng.integers(0, 15, (n, 5))
     yield "few decimals", np.round(rng.uniform(-1e4, 1e4, (n, 5)) * 10.0**k) / 10.0**k
-    yield "whole", rng.integers(-10**6, 10**6, (n, 3)).astype(float)
+    yield "whole", rng.integers(-(10**6), 10**6, (n, 3)).astype(float)
 
 
-@pytest.mark.parametrize("name, table", [*random_tables(), ("edges", edge_values())], ids=lambda v: v
-                         if isinstance(v, str) else "")
+@pytest.mark.parametrize(
+    "name, table", [*random_tables(), ("edges", edge_values())], ids=lambda v: v if isinstance(v, str) else ""
+)
 def test_the_same_bytes_as_python(name, table):
     with np.errstate(invalid="ignore"):
         assert g14_rows(table) == by_python(table)

@@ -55,8 +55,9 @@ def test_init_never_overwrites(tmp_path, monkeypatch):
     for args in (["init", "mine"], ["init", "mine.yaml"], ["init", "other", "-o", "mine.yaml"]):
         r = runner.invoke(app, args)
         assert r.exit_code == 2, args
-        assert r.stderr.strip() == ("error: mine.yaml: exists: not overwritten (remove it, or give another NAME "
-                                    "or -o PATH)")
+        assert r.stderr.strip() == (
+            "error: mine.yaml: exists: not overwritten (remove it, or give another NAME or -o PATH)"
+        )
     assert (tmp_path / "mine.yaml").read_text() == "keep me\n"
 
 

@@ -36,14 +36,17 @@ def test_the_spec_names_the_files_it_read(work):
     assert os.path.samefile(spec.files[1], work / "paper_robot.yaml")
 
 
-@pytest.mark.parametrize("make,args", [
-    (None, ["solve", "mixed.yaml", "-d", "5", "-o", "paper_robot.yaml"]),
-    (None, ["reach", "mixed.yaml", "--tip", "30", "70", "150", "-o", "paper_robot.yaml"]),
-    ("symlink", ["solve", "mixed.yaml", "-d", "5", "-o", "alias.csv"]),
-    ("hardlink", ["solve", "mixed.yaml", "-d", "5", "-o", "alias.csv"]),
-    (None, ["plot", "png.yaml", "-d", "5", "-o", "robot.png"]),
-    (None, ["sweep", "png.yaml", "--start", "0", "--stop", "1", "--num", "2", "-o", "s", "--figure", "ROBOT_PNG"]),
-])
+@pytest.mark.parametrize(
+    "make,args",
+    [
+        (None, ["solve", "mixed.yaml", "-d", "5", "-o", "paper_robot.yaml"]),
+        (None, ["reach", "mixed.yaml", "--tip", "30", "70", "150", "-o", "paper_robot.yaml"]),
+        ("symlink", ["solve", "mixed.yaml", "-d", "5", "-o", "alias.csv"]),
+        ("hardlink", ["solve", "mixed.yaml", "-d", "5", "-o", "alias.csv"]),
+        (None, ["plot", "png.yaml", "-d", "5", "-o", "robot.png"]),
+        (None, ["sweep", "png.yaml", "--start", "0", "--stop", "1", "--num", "2", "-o", "s", "--figure", "ROBOT_PNG"]),
+    ],
+)
 def test_the_robot_file_is_never_overwritten(work, make, args):
     if make == "symlink":
         (work / "alias.csv").symlink_to("paper_robot.yaml")

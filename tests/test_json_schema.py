@@ -16,10 +16,15 @@ from cablebot.output import SCHEMA_VERSION
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "json-schema.md"
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
-TWO = ("robot: {L0: 180, n: 9, a: 8, holes: 12}\ncables:\n  - name: A\n    start_hole: 0\n    phi: 0\n"
-       "  - name: B\n    start_hole: 3\n    phi: 0\n")
-MEASURED = "pull_mm,disk,x_mm,y_mm,z_mm\n" + "".join(f"0,{k},0.1,0,{20 * k}\n" for k in range(10)) + \
-    "".join(f"5,{k},{0.1 * k * k},{0.2 * k},{20 * k - 0.05 * k * k}\n" for k in range(10))
+TWO = (
+    "robot: {L0: 180, n: 9, a: 8, holes: 12}\ncables:\n  - name: A\n    start_hole: 0\n    phi: 0\n"
+    "  - name: B\n    start_hole: 3\n    phi: 0\n"
+)
+MEASURED = (
+    "pull_mm,disk,x_mm,y_mm,z_mm\n"
+    + "".join(f"0,{k},0.1,0,{20 * k}\n" for k in range(10))
+    + "".join(f"5,{k},{0.1 * k * k},{0.2 * k},{20 * k - 0.05 * k * k}\n" for k in range(10))
+)
 
 
 def schemas():
@@ -45,9 +50,12 @@ def check(value, schema, where="$"):
     if "type" in schema:
         kinds = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
         plain = not isinstance(value, bool)
-        ok = any((k == "number" and plain and isinstance(value, (int, float)) and math.isfinite(value))
-                 or (k == "integer" and plain and isinstance(value, int))
-                 or (k in TYPES and isinstance(value, TYPES[k])) for k in kinds)
+        ok = any(
+            (k == "number" and plain and isinstance(value, (int, float)) and math.isfinite(value))
+            or (k == "integer" and plain and isinstance(value, int))
+            or (k in TYPES and isinstance(value, TYPES[k]))
+            for k in kinds
+        )
         assert ok, f"{where}: {value!r:.60} is not {kinds}"
     if isinstance(value, dict):
         for key in schema.get("required", []):
@@ -84,8 +92,9 @@ def work(tmp_path_factory):
     (work / "rod.yaml").write_text(MIXED.replace("holes: 12\n", "holes: 12\n  E: 2000\n  backbone_diameter: 1.5\n"))
     (work / "m.csv").write_text(MEASURED)
     (work / "robot.yaml").write_text("robot:\n  L0: 100\n  n: 4\n  a: 6\n  holes: 4\n")
-    (work / "target.csv").write_text("disk,x_mm,y_mm,z_mm\n" + "".join(f"{k},{k * 0.5},0,{25 * k - 0.1 * k}\n"
-                                                                    for k in range(5)))
+    (work / "target.csv").write_text(
+        "disk,x_mm,y_mm,z_mm\n" + "".join(f"{k},{k * 0.5},0,{25 * k - 0.1 * k}\n" for k in range(5))
+    )
     return work
 
 
@@ -136,16 +145,22 @@ REPEATED = ("solve, one cable", "compare --fit --register", "design --tip")
 def test_the_check_can_fail(work):
     doc = json.loads(run_json(work, "reach", ["mixed.yaml", "--tip", 30, 70, 150, "-o", "r.csv"]))
     check_document(doc, "reach")
-    for broken in (doc | {"extra": 1}, doc | {"pull_mm": True}, doc | {"tip_mm": [1, 2]},
-                   {k: v for k, v in doc.items() if k != "distance_mm"}, doc | {"max_pull_mm": math.inf}):
+    for broken in (
+        doc | {"extra": 1},
+        doc | {"pull_mm": True},
+        doc | {"tip_mm": [1, 2]},
+        {k: v for k, v in doc.items() if k != "distance_mm"},
+        doc | {"max_pull_mm": math.inf},
+    ):
         with pytest.raises(AssertionError):
             check_document(broken, "reach")
 
 
 def test_one_cable_is_named_cable_and_every_model_has_the_same_cable_keys(work):
     one = json.loads(run_json(work, "solve", ["mixed.yaml", "-d", 10, "-o", "p.csv"]))
-    rod = json.loads(run_json(work, "solve", ["rod.yaml", "-d", 5, "--model", "mechanics", "--elements", 4,
-                                              "-o", "p4.csv"]))
+    rod = json.loads(
+        run_json(work, "solve", ["rod.yaml", "-d", 5, "--model", "mechanics", "--elements", 4, "-o", "p4.csv"])
+    )
     two = json.loads(run_json(work, "solve", ["two.yaml", "-d", "A=4", "-o", "p3.csv"]))
     assert list(one["cables"]) == ["cable"] and list(rod["cables"]) == ["cable"] and list(two["cables"]) == ["A", "B"]
     keys = set(one["cables"]["cable"])
@@ -157,14 +172,16 @@ def test_one_cable_is_named_cable_and_every_model_has_the_same_cable_keys(work):
 
 def test_every_output_folder_has_a_run_json(work):
     import hashlib
+
     for folder, inputs in (("c2", ["mixed.yaml", "m.csv"]), ("d1", ["robot.yaml"]), ("k", ["mixed.yaml"])):
         doc = json.loads((work / folder / "run.json").read_text())
         check_document(doc, "run")
         assert [Path(f["path"]).name for f in doc["inputs"].values()] == inputs
         for f in doc["inputs"].values():
             assert f["sha256"] == hashlib.sha256((work / f["path"]).read_bytes()).hexdigest()
-    r = CliRunner().invoke(app, ["sweep", str(work / "mixed.yaml"), "--start", 0, "--stop", 2, "--step", 1, "-o",
-                                 str(work / "sw")])
+    r = CliRunner().invoke(
+        app, ["sweep", str(work / "mixed.yaml"), "--start", 0, "--stop", 2, "--step", 1, "-o", str(work / "sw")]
+    )
     assert r.exit_code == 0
     doc = json.loads((work / "sw" / "run.json").read_text())
     check_document(doc, "run")

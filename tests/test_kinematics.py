@@ -42,8 +42,7 @@ def test_zero_pull_is_the_straight_robot(phi):
     alpha = np.concatenate([[0], np.cumsum(np.radians(routing.phi_deg))])
     for i, al in enumerate(alpha):
         np.testing.assert_allclose(profile.frames[i], rz(al), atol=1e-12)
-        np.testing.assert_allclose(profile.holes[i], [8 * math.cos(al), 8 * math.sin(al), i * PAPER.l0],
-                                   atol=1e-12)
+        np.testing.assert_allclose(profile.holes[i], [8 * math.cos(al), 8 * math.sin(al), i * PAPER.l0], atol=1e-12)
     assert profile.deflection_mm < 1e-12
 
 
@@ -189,26 +188,32 @@ def test_negative_and_non_finite_pulls_are_input_errors():
         solve(PAPER, PAPER.routing(30), float("nan"))
 
 
-@pytest.mark.parametrize("kwargs,message", [
-    (dict(L0=0, n=9, a=8, holes=12), "robot.L0: 0 is not positive"),
-    (dict(L0=180, n=0, a=8, holes=12), "robot.n: 0 is not a positive integer"),
-    (dict(L0=180, n=2.5, a=8, holes=12), "robot.n: 2.5 is not a positive integer"),
-    (dict(L0=180, n=9, a=-1, holes=12), "robot.a: -1 is not positive"),
-    (dict(L0=180, n=9, a=8, holes=0), "robot.holes: 0 is not a positive integer"),
-    (dict(L0=math.inf, n=9, a=8, holes=12), "robot.L0: inf is not finite"),
-    (dict(L0=180, n=9, a=8, holes=12, disk_radius=5), "robot.disk_radius: 5 mm does not reach the holes"),
-])
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        (dict(L0=0, n=9, a=8, holes=12), "robot.L0: 0 is not positive"),
+        (dict(L0=180, n=0, a=8, holes=12), "robot.n: 0 is not a positive integer"),
+        (dict(L0=180, n=2.5, a=8, holes=12), "robot.n: 2.5 is not a positive integer"),
+        (dict(L0=180, n=9, a=-1, holes=12), "robot.a: -1 is not positive"),
+        (dict(L0=180, n=9, a=8, holes=0), "robot.holes: 0 is not a positive integer"),
+        (dict(L0=math.inf, n=9, a=8, holes=12), "robot.L0: inf is not finite"),
+        (dict(L0=180, n=9, a=8, holes=12, disk_radius=5), "robot.disk_radius: 5 mm does not reach the holes"),
+    ],
+)
 def test_robot_validation(kwargs, message):
     with pytest.raises(InputError, match=message):
         Robot(**kwargs)
 
 
-@pytest.mark.parametrize("phi,message", [
-    ([25] + [0] * 8, r"routing.phi\[0\]: 25 is not on a hole \(holes are every 30 degrees; nearest 30\)"),
-    ([0] * 8 + [180], r"routing.phi\[8\]: 180 is not within \(-180, 180\)"),
-    ([0] * 8, "8 angles given, the robot has n = 9 segments"),
-    ([0] * 8 + ["x"], r"routing.phi\[8\]: 'x' is not a number"),
-])
+@pytest.mark.parametrize(
+    "phi,message",
+    [
+        ([25] + [0] * 8, r"routing.phi\[0\]: 25 is not on a hole \(holes are every 30 degrees; nearest 30\)"),
+        ([0] * 8 + [180], r"routing.phi\[8\]: 180 is not within \(-180, 180\)"),
+        ([0] * 8, "8 angles given, the robot has n = 9 segments"),
+        ([0] * 8 + ["x"], r"routing.phi\[8\]: 'x' is not a number"),
+    ],
+)
 def test_routing_validation(phi, message):
     with pytest.raises(InputError, match=message):
         PAPER.routing(phi)
@@ -220,6 +225,7 @@ def test_disk_contact_is_a_warning_where_the_disks_really_touch():
     # of disk k reaches the mid-plane when (t/2) cos(D/2) + R sin(D/2) = l0/2
     half = [b for b in np.linspace(0.01, 1.5, 2000) if math.cos(b) + 10 * math.sin(b) >= 10][0]
     touching_pull = 2 * 9 * 8 * math.sin(half)
+
     def touching(pull):  # (the arc has closed by then: the base-plane warnings come too)
         return [w for w in solve(robot, robot.routing(0), pull).warnings if "touch" in w]
 
@@ -260,8 +266,11 @@ def test_routing_value_objects():
     assert PAPER.routing(30).phi_deg == (30.0,) * 9
 
 
-WIDE = [(Robot(L0=180, n=18, a=8, holes=12), 30), (Robot(L0=180, n=20, a=15, holes=12), 0),
-        (Robot(L0=50, n=3, a=10, holes=4), [90, 0, -90])]
+WIDE = [
+    (Robot(L0=180, n=18, a=8, holes=12), 30),
+    (Robot(L0=180, n=20, a=15, holes=12), 0),
+    (Robot(L0=50, n=3, a=10, holes=4), [90, 0, -90]),
+]
 
 
 @pytest.mark.parametrize("robot,phi", WIDE)
@@ -343,8 +352,9 @@ def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(mo
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    out = sum(v.nbytes for v in (parts.points, parts.holes, parts.frames, parts.residuals, parts.objective,
-                                 parts.iterations))
+    out = sum(
+        v.nbytes for v in (parts.points, parts.holes, parts.frames, parts.residuals, parts.objective, parts.iterations)
+    )
     assert peak < out + 35e6  # one batch of 1e5 problems took 85 MB besides the output
     assert np.array_equal(parts.points, whole.points) and np.array_equal(parts.frames, whole.frames)
     assert np.abs(parts.residuals).max() <= 1e-9

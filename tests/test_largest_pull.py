@@ -28,8 +28,12 @@ def _random_robot(seed):
 # a > l0 / 2: every cable pulled to zero length, the largest pull is La; the float just below
 # it (ratio 1e-16) failed on this robot, found by a random search
 WIDE = Robot(357.52726369279634, 10, 53.33267357411104, 11)
-CASES = [(PAPER, PAPER.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])), _random_robot(3), _random_robot(11),
-         (WIDE, WIDE.routing([k * 360 / 11 for k in (3, -1, 4, 2, -4, -2, -1, 3, 0, -2)]))]
+CASES = [
+    (PAPER, PAPER.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])),
+    _random_robot(3),
+    _random_robot(11),
+    (WIDE, WIDE.routing([k * 360 / 11 for k in (3, -1, 4, 2, -4, -2, -1, 3, 0, -2)])),
+]
 
 
 def fresh(fun, *args):
@@ -111,14 +115,22 @@ def test_info_shows_end_disks_the_elastic_constants_and_the_loads(tmp_path, monk
     np.testing.assert_allclose(s1["segment_cable_mm"], [20, la30, 20, 20], rtol=0, atol=1e-12)
     assert s1["La_mm"] == pytest.approx(60 + la30, abs=1e-12)
     assert doc["cables"]["s2"]["end_disk"] == 10 and doc["cables"]["s2"]["La_mm"] == pytest.approx(200)
-    assert {k: doc["robot"][k] for k in ("E", "backbone_diameter", "nu")} == {"E": 54000, "backbone_diameter": 1.4,
-                                                                                "nu": 0.3}
+    assert {k: doc["robot"][k] for k in ("E", "backbone_diameter", "nu")} == {
+        "E": 54000,
+        "backbone_diameter": 1.4,
+        "nu": 0.3,
+    }
     assert doc["loads"] == {"tip_force_N": [0, 0, -0.02], "disk_forces_N": [{"disk": 3, "force": [0.1, 0, 0]}]}
     text = run("info", "t.yaml").stdout
-    for said in ("E 54000 MPa", "backbone diameter 1.4 mm", "nu 0.3",
-                 "cable s1: starts in hole 3, fixed to disk 4, friction mu 0.2",
-                 f"La (cable inside the robot): {60 + la30:.6f} mm", "load tip_force_N: (0, 0, -0.02)",
-                 "load disk_forces_N: disk 3: (0.1, 0, 0) N"):
+    for said in (
+        "E 54000 MPa",
+        "backbone diameter 1.4 mm",
+        "nu 0.3",
+        "cable s1: starts in hole 3, fixed to disk 4, friction mu 0.2",
+        f"La (cable inside the robot): {60 + la30:.6f} mm",
+        "load tip_force_N: (0, 0, -0.02)",
+        "load disk_forces_N: disk 3: (0.1, 0, 0) N",
+    ):
         assert said in text
     assert "      4" not in text.split("cable s2")[0]  # s1's table stops at its end disk
 
@@ -127,8 +139,9 @@ def test_a_lone_cable_fixed_part_way_has_its_largest_pull(tmp_path, monkeypatch)
     # the disks above its end disk do not bend: the largest pull is that of the robot of
     # disks 0..4 (straight routing: just short of 2 n a = 64 mm, where the disks turn over)
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "l.yaml").write_text("robot: {L0: 180, n: 9, a: 8, holes: 12}\n"
-                                     "cables:\n  - {name: c, start_hole: 0, phi: 0, end_disk: 4}\n")
+    (tmp_path / "l.yaml").write_text(
+        "robot: {L0: 180, n: 9, a: 8, holes: 12}\ncables:\n  - {name: c, start_hole: 0, phi: 0, end_disk: 4}\n"
+    )
     limit = json.loads(run("info", "l.yaml", "--json").stdout)["max_pull_mm"]
     assert 64 - 5e-3 < limit <= 64
     cable = (Cable("c", 0, PAPER.routing(0), end_disk=4),)

@@ -77,40 +77,89 @@ def _nothing(w):
 
 CASES = {
     "symlink: the file it points to is updated, the link kept": (
-        _link, ["solve", "mixed.yaml", "-d", 5, "-o", "link.csv"], 0, "wrote link.csv",
-        {"link.csv": "symlink", "real.csv": "csv"}),
+        _link,
+        ["solve", "mixed.yaml", "-d", 5, "-o", "link.csv"],
+        0,
+        "wrote link.csv",
+        {"link.csv": "symlink", "real.csv": "csv"},
+    ),
     "existing file keeps its mode": (
-        _mode, ["solve", "mixed.yaml", "-d", 5, "-o", "p.csv"], 0, "wrote p.csv", {"p.csv": "csv 0o640"}),
+        _mode,
+        ["solve", "mixed.yaml", "-d", 5, "-o", "p.csv"],
+        0,
+        "wrote p.csv",
+        {"p.csv": "csv 0o640"},
+    ),
     "a folder given as a file": (
-        _folder, ["solve", "mixed.yaml", "-d", 5, "-o", "somewhere"], 2,
-        "option -o: somewhere is a folder; give a file name", {"somewhere": "empty folder"}),
+        _folder,
+        ["solve", "mixed.yaml", "-d", 5, "-o", "somewhere"],
+        2,
+        "option -o: somewhere is a folder; give a file name",
+        {"somewhere": "empty folder"},
+    ),
     "-o the input file": (
-        _nothing, ["solve", "mixed.yaml", "-d", 5, "-o", "mixed.yaml"], 2,
-        "option -o: mixed.yaml is the input file mixed.yaml", {}),
+        _nothing,
+        ["solve", "mixed.yaml", "-d", 5, "-o", "mixed.yaml"],
+        2,
+        "option -o: mixed.yaml is the input file mixed.yaml",
+        {},
+    ),
     "-o the input file through ./": (
-        _nothing, ["plot", "mixed.yaml", "-d", 5, "-o", "./mixed.yaml"], 2, "is the input file", {}),
+        _nothing,
+        ["plot", "mixed.yaml", "-d", 5, "-o", "./mixed.yaml"],
+        2,
+        "is the input file",
+        {},
+    ),
     "a folder output refuses -": (
-        _nothing, ["sweep", "mixed.yaml", *SWEEP, "-o", "-"], 2,
-        "option -o: this command writes a folder of files, not one stream: '-' (stdout) cannot be its output", {}),
+        _nothing,
+        ["sweep", "mixed.yaml", *SWEEP, "-o", "-"],
+        2,
+        "option -o: this command writes a folder of files, not one stream: '-' (stdout) cannot be its output",
+        {},
+    ),
     "a folder output that is a file": (
-        _file, ["sweep", "mixed.yaml", *SWEEP, "-o", "notafolder"], 2,
-        "option -o: notafolder is a file; this command writes a folder", {"notafolder": "mine"}),
+        _file,
+        ["sweep", "mixed.yaml", *SWEEP, "-o", "notafolder"],
+        2,
+        "option -o: notafolder is a file; this command writes a folder",
+        {"notafolder": "mine"},
+    ),
     "the current folder as output folder": (
-        _nothing, ["sweep", "mixed.yaml", *SWEEP, "-o", "."], 2,
-        "option -o: . is the current folder or holds it", {}),
+        _nothing,
+        ["sweep", "mixed.yaml", *SWEEP, "-o", "."],
+        2,
+        "option -o: . is the current folder or holds it",
+        {},
+    ),
     "a symlink to a folder: the real folder gets the set": (
-        _linked_folder, ["sweep", "mixed.yaml", *SWEEP, "-o", "sw"], 0, "wrote sw/tip.csv",
-        {"sw": "symlink", "real_sweep/tip.csv": "csv", "real_sweep/profiles.csv": "csv",
-         "real_sweep/run.json": "json"}),
+        _linked_folder,
+        ["sweep", "mixed.yaml", *SWEEP, "-o", "sw"],
+        0,
+        "wrote sw/tip.csv",
+        {"sw": "symlink", "real_sweep/tip.csv": "csv", "real_sweep/profiles.csv": "csv", "real_sweep/run.json": "json"},
+    ),
     "the user's own file in a sweep folder is kept": (
-        _foreign, ["sweep", "mixed.yaml", *SWEEP, "-o", "sw"], 0, "wrote sw/tip.csv",
-        {"sw/notes.txt": "my notes", "sw/tip.csv": "csv", "sw/profiles.csv": "csv", "sw/run.json": "json"}),
+        _foreign,
+        ["sweep", "mixed.yaml", *SWEEP, "-o", "sw"],
+        0,
+        "wrote sw/tip.csv",
+        {"sw/notes.txt": "my notes", "sw/tip.csv": "csv", "sw/profiles.csv": "csv", "sw/run.json": "json"},
+    ),
     "a folder holding a subfolder cablebot did not write": (
-        _subfolder, ["sweep", "mixed.yaml", *SWEEP, "-o", "sw"], 2,
-        "option -o: sw holds the folder keep, which cablebot did not write", {"sw/keep": "empty folder"}),
+        _subfolder,
+        ["sweep", "mixed.yaml", *SWEEP, "-o", "sw"],
+        2,
+        "option -o: sw holds the folder keep, which cablebot did not write",
+        {"sw/keep": "empty folder"},
+    ),
     "an input among the files a folder command writes": (
-        _input_inside, ["sweep", "sw/run.json", *SWEEP, "-o", "sw"], 2,
-        "the input sw/run.json is one of the files this command writes into sw", {"sw/run.json": "mixed"}),
+        _input_inside,
+        ["sweep", "sw/run.json", *SWEEP, "-o", "sw"],
+        2,
+        "the input sw/run.json is one of the files this command writes into sw",
+        {"sw/run.json": "mixed"},
+    ),
 }
 
 
@@ -180,9 +229,11 @@ def test_dash_is_stdout_wherever_one_file_is_written(work):
 
 def test_dead_runs_temporaries_are_removed_by_the_next_write(work):
     import subprocess
+
     dead = subprocess.Popen(["true"])
     dead.wait()
     from cablebot.output.files import _temp_name
+
     live, other = _temp_name("p.csv", "part"), _temp_name("other.csv", "part", dead.pid)
     (work / _temp_name("p.csv", "part", dead.pid)).write_text("half")
     (work / live).write_text("a live writer's")
@@ -206,6 +257,7 @@ def test_sweep_progress_tracks_solving_and_writing(work, monkeypatch):
             def advance(done, total):
                 part = next(work.glob(".cablebot-*.part"))
                 seen.append((done, total, (part / "profiles.csv").stat().st_size))
+
             return advance
 
         def __exit__(self, *exc):

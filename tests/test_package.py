@@ -41,8 +41,10 @@ def test_type_checkers_see_exactly_the_lazy_exports():
 
 
 def test_importing_cablebot_stays_lean():
-    code = ("import sys, cablebot; heavy = [m for m in ('scipy', 'matplotlib', 'cablebot.cables', "
-            "'cablebot.mechanics') if m in sys.modules]; print(heavy)")
+    code = (
+        "import sys, cablebot; heavy = [m for m in ('scipy', 'matplotlib', 'cablebot.cables', "
+        "'cablebot.mechanics') if m in sys.modules]; print(heavy)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
 
@@ -57,8 +59,11 @@ def test_metadata_declares_what_the_repository_holds():
 
 @pytest.mark.slow
 def test_the_wheel_ships_the_examples_and_py_typed(tmp_path):
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        check=True,
+        capture_output=True,
+    )
     (wheel,) = tmp_path.glob("cablebot-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     assert "cablebot/py.typed" in names
@@ -97,8 +102,7 @@ def _public_functions():
     if app.registered_callback is not None:
         commands.add(app.registered_callback.callback)
     found = pkgutil.walk_packages(cablebot.__path__, "cablebot.")
-    modules = [cablebot] + [importlib.import_module(m.name) for m in found
-                            if not m.name.endswith("__main__")]
+    modules = [cablebot] + [importlib.import_module(m.name) for m in found if not m.name.endswith("__main__")]
     for module in modules:
         if any(part.startswith("_") for part in module.__name__.split(".")[1:]):
             continue
@@ -112,8 +116,9 @@ def _public_functions():
                     if attr.startswith("_"):
                         continue
                     member = getattr(member, "__func__", member)  # staticmethod, classmethod
-                    if isinstance(member, property) or (inspect.isfunction(member)
-                                                        and member.__qualname__ == f"{value.__qualname__}.{attr}"):
+                    if isinstance(member, property) or (
+                        inspect.isfunction(member) and member.__qualname__ == f"{value.__qualname__}.{attr}"
+                    ):
                         yield f"{module.__name__}.{name}.{attr}", member
 
 

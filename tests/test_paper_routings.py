@@ -18,13 +18,16 @@ def load(stem):
     return load_routing_file(ROOT / "routings" / f"{stem}.yaml")
 
 
-@pytest.mark.parametrize("stem,pull,tip,tip_hole", [
-    ("straight", 15, (125.0672, 0.0000, 91.4937), (122.6449, 0.0000, 83.8692)),
-    ("paper_phi30", 10, (10.0187, 57.5474, 163.9981), (10.2201, 49.8588, 166.1992)),
-    ("paper_phi60", 10, (5.6875, 27.9407, 176.0176), (-2.1154, 29.6833, 175.7369)),
-    ("paper_mixed", 10, (34.4584, 77.6923, 147.9473), (41.8066, 76.2227, 145.1466)),
-    ("paper_mixed", 15, (43.7484, 103.1470, 113.1978), (50.5444, 100.3083, 110.0744)),
-])
+@pytest.mark.parametrize(
+    "stem,pull,tip,tip_hole",
+    [
+        ("straight", 15, (125.0672, 0.0000, 91.4937), (122.6449, 0.0000, 83.8692)),
+        ("paper_phi30", 10, (10.0187, 57.5474, 163.9981), (10.2201, 49.8588, 166.1992)),
+        ("paper_phi60", 10, (5.6875, 27.9407, 176.0176), (-2.1154, 29.6833, 175.7369)),
+        ("paper_mixed", 10, (34.4584, 77.6923, 147.9473), (41.8066, 76.2227, 145.1466)),
+        ("paper_mixed", 15, (43.7484, 103.1470, 113.1978), (50.5444, 100.3083, 110.0744)),
+    ],
+)
 def test_shipped_routings_meet_the_checkpoints(stem, pull, tip, tip_hole):
     spec = load(stem)
     profile = solve(spec.robot, spec.routing, pull)
@@ -33,8 +36,12 @@ def test_shipped_routings_meet_the_checkpoints(stem, pull, tip, tip_hole):
 
 
 def test_the_files_are_the_papers_prototype_and_routings():
-    for stem, phi in [("paper_phi30", [30] * 9), ("paper_phi60", [60] * 9),
-                      ("paper_mixed", [30, 30, 30, 30, 0, -30, -30, -30, -30]), ("straight", [0] * 9)]:
+    for stem, phi in [
+        ("paper_phi30", [30] * 9),
+        ("paper_phi60", [60] * 9),
+        ("paper_mixed", [30, 30, 30, 30, 0, -30, -30, -30, -30]),
+        ("straight", [0] * 9),
+    ]:
         spec = load(stem)
         r = spec.robot
         assert (r.L0, r.n, r.a, r.holes, r.disk_thickness) == (180, 9, 8, 12, 2)

@@ -49,19 +49,28 @@ def test_a_robot_path_that_is_no_robot_file(work, written):
     assert len(line) < 300  # a 5000-character path is cut, not echoed
 
 
-@pytest.mark.parametrize("command", [["solve", "mixed.yaml", "-d", 5], ["sweep", "mixed.yaml", "--num", 2,
-                                                                        "--start", 0, "--stop", 1]])
+@pytest.mark.parametrize(
+    "command", [["solve", "mixed.yaml", "-d", 5], ["sweep", "mixed.yaml", "--num", 2, "--start", 0, "--stop", 1]]
+)
 def test_an_output_below_a_file(work, command):
     line = one_error_line(*command, "-o", "mixed.yaml/out")
-    assert line.startswith("error: option -o: mixed.yaml/out: cannot be a ") and \
-        line.endswith(" here (a folder on its path is a file)"), line
+    assert line.startswith("error: option -o: mixed.yaml/out: cannot be a ") and line.endswith(
+        " here (a folder on its path is a file)"
+    ), line
 
 
-@pytest.mark.parametrize("command", [["solve", "mixed.yaml", "-d", 5], ["plot", "mixed.yaml", "-d", 5],
-                                     ["reach", "mixed.yaml", "--tip", 40, 0, 160], ["init", "x"],
-                                     ["design", "mixed.yaml", "--tip", 40, 0, 160],
-                                     ["sweep", "mixed.yaml", "--start", 0, "--stop", 1, "--num", 2],
-                                     ["compare", "mixed.yaml", "m.csv"]])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["solve", "mixed.yaml", "-d", 5],
+        ["plot", "mixed.yaml", "-d", 5],
+        ["reach", "mixed.yaml", "--tip", 40, 0, 160],
+        ["init", "x"],
+        ["design", "mixed.yaml", "--tip", 40, 0, 160],
+        ["sweep", "mixed.yaml", "--start", 0, "--stop", 1, "--num", 2],
+        ["compare", "mixed.yaml", "m.csv"],
+    ],
+)
 def test_an_output_name_too_long_for_the_file_system(work, command):
     line = one_error_line(*command, "-o", LONG)
     assert line.startswith("error: option -o: aaaa") and "(300 characters): cannot be a" in line, line
@@ -72,14 +81,17 @@ def test_an_output_name_too_long_for_the_file_system(work, command):
 SWEEP = ["--start", 0, "--stop", 1, "--num", 2, "-o", "sw"]
 
 
-@pytest.mark.parametrize("args,option", [
-    (["sweep", "mixed.png", *SWEEP, "--plot", "--figure", "{input}"], "--figure"),
-    (["sweep", "mixed.png", *SWEEP, "--animate", "{input}.gif"], "--animate"),
-    (["sweep", "mixed.yaml", *SWEEP, "--animate", "{long}.gif"], "--animate"),
-    (["sweep", "mixed.yaml", *SWEEP, "--plot", "--figure", "{long}.png"], "--figure"),
-    (["compare", "mixed.png", "m.csv", "-o", "c", "--figure", "{input}"], "--figure"),
-    (["contrast", "mixed.yaml", "-d", 5, "-o", "c", "--figure", "{long}.png"], "--figure"),
-])
+@pytest.mark.parametrize(
+    "args,option",
+    [
+        (["sweep", "mixed.png", *SWEEP, "--plot", "--figure", "{input}"], "--figure"),
+        (["sweep", "mixed.png", *SWEEP, "--animate", "{input}.gif"], "--animate"),
+        (["sweep", "mixed.yaml", *SWEEP, "--animate", "{long}.gif"], "--animate"),
+        (["sweep", "mixed.yaml", *SWEEP, "--plot", "--figure", "{long}.png"], "--figure"),
+        (["compare", "mixed.png", "m.csv", "-o", "c", "--figure", "{input}"], "--figure"),
+        (["contrast", "mixed.yaml", "-d", 5, "-o", "c", "--figure", "{long}.png"], "--figure"),
+    ],
+)
 def test_a_figure_error_names_the_option_given(work, args, option):
     (work / "mixed.png").write_text(MIXED)  # a routing file named like a figure: writing it is refused
     (work / "mixed.png.gif").symlink_to("mixed.png")

@@ -53,8 +53,13 @@ def brute_distance(ca, fa, cb, fb, radius):
         return float(np.sum((point(ca, fa, z[0], z[1]) - point(cb, fb, z[2], z[3])) ** 2))
 
     z0 = polar(ca, fa, a[i]) + polar(cb, fb, b[j])
-    res = minimize(fun, z0, method="L-BFGS-B", bounds=[(0, radius), (None, None), (0, radius), (None, None)],
-                   options={"ftol": 1e-15, "gtol": 1e-12})
+    res = minimize(
+        fun,
+        z0,
+        method="L-BFGS-B",
+        bounds=[(0, radius), (None, None), (0, radius), (None, None)],
+        options={"ftol": 1e-15, "gtol": 1e-12},
+    )
     return math.sqrt(min(res.fun, d2[i, j])), math.sqrt(d2[i, j])
 
 
@@ -124,8 +129,9 @@ def test_checks_of_solved_shapes_agree_with_brute_force(thickness):
         # neighbours: the exact half-gap against the thin brute-force distance
         if t == 0:
             for k in range(robot.n):
-                polished, _ = brute_distance(profile.points[k], profile.frames[k], profile.points[k + 1],
-                                             profile.frames[k + 1], 11.0)
+                polished, _ = brute_distance(
+                    profile.points[k], profile.frames[k], profile.points[k + 1], profile.frames[k + 1], 11.0
+                )
                 gap = check.neighbour_gap_mm[0, k]
                 if gap > 1e-6:
                     assert 2 * gap == pytest.approx(polished, abs=1e-6)
@@ -175,8 +181,9 @@ def test_the_command_line_flags_impossible_shapes(tmp_path, monkeypatch):
     from cablebot.cli import app
 
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "m.yaml").write_text("robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n"
-                                     "  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n")
+    (tmp_path / "m.yaml").write_text(
+        "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
+    )
     routing = PAPER.routing(MIXED)
     limit = largest_physical_pull(PAPER, routing)
 

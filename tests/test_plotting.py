@@ -112,10 +112,12 @@ def test_each_suffix_gives_its_format(work, fmt):
 
 
 def test_unknown_suffix_is_refused_before_any_work(work):
-    for args in (("plot", "r.yaml", "-d", 5, "-o", "fig.jpg"),
-                 ("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--figure", "sw.eps"),
-                 ("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--animate", "a.avi"),
-                 ("contrast", "r.yaml", "-d", 5, "-o", "ct", "--figure", "c.tiff")):
+    for args in (
+        ("plot", "r.yaml", "-d", 5, "-o", "fig.jpg"),
+        ("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--figure", "sw.eps"),
+        ("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--animate", "a.avi"),
+        ("contrast", "r.yaml", "-d", 5, "-o", "ct", "--figure", "c.tiff"),
+    ):
         r = run(*args)
         assert r.exit_code == 2, (args, r.stderr)
         line = r.stderr.strip()
@@ -127,8 +129,21 @@ def test_unknown_suffix_is_refused_before_any_work(work):
 def test_mp4_without_ffmpeg_says_so(work):
     empty = work / "bin"
     empty.mkdir()
-    r = run("sweep", "r.yaml", "--start", 0, "--stop", 5, "--num", 3, "-o", "sw", "--animate", "a.mp4",
-            env={"PATH": str(empty)})
+    r = run(
+        "sweep",
+        "r.yaml",
+        "--start",
+        0,
+        "--stop",
+        5,
+        "--num",
+        3,
+        "-o",
+        "sw",
+        "--animate",
+        "a.mp4",
+        env={"PATH": str(empty)},
+    )
     assert r.exit_code == 2 and "ffmpeg" in r.stderr and ".gif" in r.stderr
     assert not (work / "sw").exists() and not (work / "a.mp4").exists()
 
@@ -150,19 +165,27 @@ def test_screen_is_1920_by_1200(work):
     assert image.format == "PNG" and image.size == (1920, 1200)
 
 
-@pytest.mark.parametrize(("name", "size"), [(n, s) for n in ("paper_phi30", "paper_phi60") for s in PRESETS] +
-                         [("straight", "column")])
+@pytest.mark.parametrize(
+    ("name", "size"), [(n, s) for n in ("paper_phi30", "paper_phi60") for s in PRESETS] + [("straight", "column")]
+)
 def test_text_is_legible_and_nothing_overlaps(tmp_path, size, name):
     style = FigureStyle(size=size, dpi=40)
-    fig = profiles_figure(profiles(name, (0, 5, 10, 15) if name != "straight" else (0,)),
-                          f"{name}\na description of the routing", tmp_path / "f.png", style=style)
+    fig = profiles_figure(
+        profiles(name, (0, 5, 10, 15) if name != "straight" else (0,)),
+        f"{name}\na description of the routing",
+        tmp_path / "f.png",
+        style=style,
+    )
     renderer, drawn = drawn_texts(fig)
     assert min(t.get_fontsize() for t in drawn) >= style.font_pt >= 7
     shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
-    clashes = [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1:] if overlap(p, q)]
+    clashes = [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1 :] if overlap(p, q)]
     assert clashes == []
-    legend = [t.get_text() for t in fig.legends[0].get_texts()] if fig.legends else \
-        [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    legend = (
+        [t.get_text() for t in fig.legends[0].get_texts()]
+        if fig.legends
+        else [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    )
     assert "disks (radius 10 mm)" in legend and "unpulled" in legend
     width, height = fig.get_size_inches()
     assert height <= 9 if size != "screen" else (width, height) == (16, 10)  # fits a page
@@ -205,8 +228,9 @@ def test_pull_palette_is_sequential_and_never_green_or_red():
 def test_no_disks_and_the_view(tmp_path):
     shapes = profiles("paper_phi30", (0, 10))
     with_disks = profiles_figure(shapes, "t", tmp_path / "a.png", style=FigureStyle(size="column", dpi=30))
-    without = profiles_figure(shapes, "t", tmp_path / "b.png",
-                              style=FigureStyle(size="column", dpi=30, disks=False, view=(40.0, 30.0)))
+    without = profiles_figure(
+        shapes, "t", tmp_path / "b.png", style=FigureStyle(size="column", dpi=30, disks=False, view=(40.0, 30.0))
+    )
     assert len(without.axes[0].lines) == len(with_disks.axes[0].lines) - 2  # one rim line per profile
     labels = [t.get_text() for legend in without.legends for t in legend.get_texts()]
     assert labels and not any("disks" in t for t in labels)
@@ -216,8 +240,16 @@ def test_no_disks_and_the_view(tmp_path):
 def test_sweep_figure_marks_pulls_and_draws_the_bend(tmp_path):
     spec = load_routing_file(f"{ROUTINGS}/paper_phi30.yaml")
     sweep = solve_pulls(spec.robot, spec.routing, np.linspace(0, 20, 41))
-    fig = sweep_figure(sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg, "phi30",
-                       tmp_path / "s.pdf", style=FigureStyle(size="column"), fmt="pdf")
+    fig = sweep_figure(
+        sweep.pulls_mm,
+        sweep.tip,
+        sweep.deflection_mm,
+        sweep.tip_bend_deg,
+        "phi30",
+        tmp_path / "s.pdf",
+        style=FigureStyle(size="column"),
+        fmt="pdf",
+    )
     labels = {ax.get_ylabel() for ax in fig.axes}
     assert {"tip deflection (mm)", "tip bend (deg)"} <= labels
     ax3 = next(ax for ax in fig.axes if ax.name == "3d")
@@ -236,15 +268,56 @@ def test_frames_are_sampled_evenly_first_and_last_kept():
 
 
 def test_animation_has_the_requested_frames(work):
-    r = run("sweep", "r.yaml", "--start", 0, "--stop", 10, "--num", 11, "-o", "sw", "--animate", "a.gif",
-            "--frames", 4, "--size", "column", "--dpi", 30, "--figure", "sweep.svg")
+    r = run(
+        "sweep",
+        "r.yaml",
+        "--start",
+        0,
+        "--stop",
+        10,
+        "--num",
+        11,
+        "-o",
+        "sw",
+        "--animate",
+        "a.gif",
+        "--frames",
+        4,
+        "--size",
+        "column",
+        "--dpi",
+        30,
+        "--figure",
+        "sweep.svg",
+    )
     assert r.exit_code == 0, r.stderr
     gif = Image.open(work / "sw" / "a.gif")  # a name: one file of the sweep's set, with its figure
     assert gif.format == "GIF" and gif.n_frames == 4
-    assert sorted(p.name for p in (work / "sw").iterdir()) == ["a.gif", "profiles.csv", "run.json", "sweep.svg",
-                                                               "tip.csv"]
-    r = run("sweep", "r.yaml", "--start", 0, "--stop", 2, "--num", 3, "-o", "sw", "--animate", "movies/b.gif",
-            "--size", "column", "--dpi", 30)
+    assert sorted(p.name for p in (work / "sw").iterdir()) == [
+        "a.gif",
+        "profiles.csv",
+        "run.json",
+        "sweep.svg",
+        "tip.csv",
+    ]
+    r = run(
+        "sweep",
+        "r.yaml",
+        "--start",
+        0,
+        "--stop",
+        2,
+        "--num",
+        3,
+        "-o",
+        "sw",
+        "--animate",
+        "movies/b.gif",
+        "--size",
+        "column",
+        "--dpi",
+        30,
+    )
     assert r.exit_code == 0, r.stderr
     assert Image.open(work / "movies" / "b.gif").n_frames == 3  # a path: written where it says
     names = sorted(p.name for p in (work / "sw").iterdir())
@@ -289,8 +362,7 @@ def test_html_without_plotly_names_the_extra(work, monkeypatch):
 def test_mp4_through_ffmpeg(tmp_path):
     shapes = profiles("paper_mixed", (0, 10, 20))
     with open(tmp_path / "a.mp4", "wb") as f:
-        assert animate_sweep(shapes, [0, 10, 20], "mixed", f, style=FigureStyle(size="column", dpi=40),
-                             fmt="mp4") == 3
+        assert animate_sweep(shapes, [0, 10, 20], "mixed", f, style=FigureStyle(size="column", dpi=40), fmt="mp4") == 3
     data = (tmp_path / "a.mp4").read_bytes()
     assert data[4:8] == b"ftyp"  # an ISO media file
 
@@ -307,13 +379,29 @@ def test_html_view_renders_in_headless_chromium(work):
     pytest.importorskip("plotly")
     assert run("plot", "r.yaml", "-d", 5, "-d", 15, "-o", "view.html").exit_code == 0
     shot = work / "shot.png"
-    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={work / 'profile'}", "--window-size=1000,800", "--virtual-time-budget=5000",
-                    f"--screenshot={shot}", (work / "view.html").as_uri()],
-                   check=True, capture_output=True, timeout=120)
+    subprocess.run(
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={work / 'profile'}",
+            "--window-size=1000,800",
+            "--virtual-time-budget=5000",
+            f"--screenshot={shot}",
+            (work / "view.html").as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
     pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=int)
-    purple = (np.abs(pixels - [0x2d, 0x00, 0x4b]).sum(axis=2) < 60).sum()
+    purple = (np.abs(pixels - [0x2D, 0x00, 0x4B]).sum(axis=2) < 60).sum()
     green = ((pixels[..., 1] > pixels[..., 0] + 60) & (pixels[..., 1] > pixels[..., 2] + 40)).sum()
     assert purple > 200 and green > 50, (purple, green)
 
@@ -323,18 +411,21 @@ def test_the_same_figure_gives_the_same_bytes(tmp_path):
     different hash seed each: no set order, date or id leaks into the file)."""
     import subprocess
 
-    code = ("import sys\nfrom cablebot.plotting import FigureStyle, profiles_figure\n"
-            "from tests.test_plotting import profiles\n"
-            "shapes = profiles('paper_mixed', (0, 5))\n"
-            "for fmt in ('png', 'pdf', 'svg'):\n"
-            "    profiles_figure(shapes, 'mixed', f'{sys.argv[1]}/f.{fmt}', fmt=fmt,\n"
-            "                    style=FigureStyle(size='column', dpi=40), description='a description')\n")
+    code = (
+        "import sys\nfrom cablebot.plotting import FigureStyle, profiles_figure\n"
+        "from tests.test_plotting import profiles\n"
+        "shapes = profiles('paper_mixed', (0, 5))\n"
+        "for fmt in ('png', 'pdf', 'svg'):\n"
+        "    profiles_figure(shapes, 'mixed', f'{sys.argv[1]}/f.{fmt}', fmt=fmt,\n"
+        "                    style=FigureStyle(size='column', dpi=40), description='a description')\n"
+    )
     root = Path(__file__).resolve().parents[1]
     for seed in ("1", "2"):
         (tmp_path / seed).mkdir()
         env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": str(root)}
-        r = subprocess.run([sys.executable, "-c", code, str(tmp_path / seed)], cwd=root, env=env,
-                           capture_output=True, text=True)
+        r = subprocess.run(
+            [sys.executable, "-c", code, str(tmp_path / seed)], cwd=root, env=env, capture_output=True, text=True
+        )
         assert r.returncode == 0, r.stderr
     for fmt in ("png", "pdf", "svg"):
         first, second = ((tmp_path / seed / f"f.{fmt}").read_bytes() for seed in ("1", "2"))

@@ -22,8 +22,17 @@ from cablebot.rod import solve_rod_cables
 
 ROBOT = Robot(L0=200, n=10, a=8, holes=12)
 # the two-section robot of routings/two_section.yaml, without its load (the kinematic model takes none)
-CABLES = tuple(Cable(name, hole, ROBOT.routing(0), end_disk=end) for name, hole, end in
-               (("s1a", 3, 5), ("s1b", 11, 5), ("s1c", 7, 5), ("s2a", 1, None), ("s2b", 5, None), ("s2c", 9, None)))
+CABLES = tuple(
+    Cable(name, hole, ROBOT.routing(0), end_disk=end)
+    for name, hole, end in (
+        ("s1a", 3, 5),
+        ("s1b", 11, 5),
+        ("s1c", 7, 5),
+        ("s2a", 1, None),
+        ("s2b", 5, None),
+        ("s2c", 9, None),
+    )
+)
 LAST = {c.name: c.last_disk(ROBOT) for c in CABLES}
 STYLE = FigureStyle(size="column", dpi=30)
 
@@ -61,7 +70,7 @@ def test_a_cable_is_drawn_to_its_end_disk_only(tmp_path, model):
         assert len(lines[f"cable {name}"]) == 8 and len(lines[f"holes {name}"]) == 6
         assert all(len(data) == last + 1 for data in lines[f"cable {name}"] + lines[f"holes {name}"])
         three = lines[f"cable {name}"][1]  # the pulled robot in 3D: its very holes
-        assert np.allclose(three, pulled.holes[name][:last + 1])
+        assert np.allclose(three, pulled.holes[name][: last + 1])
     # the pulled robot in the pull palette, the other as the unpulled one (the rod's too)
     assert [faded for _c, _l, faded in shape_styles(robots)] == [True, False]
     ends = {h.get_label() for h in legend_handles([], STYLE, pulled, None)}
@@ -74,7 +83,7 @@ def test_the_projections_draw_the_holes_it_passes(tmp_path):
     lines = drawn_lines(fig)
     for name, last in LAST.items():
         three, xz, yz, xy = lines[f"cable {name}"]
-        holes = pulled.holes[name][:last + 1]
+        holes = pulled.holes[name][: last + 1]
         assert np.allclose(three, holes)
         assert np.allclose(xz, holes[:, [0, 2]]) and np.allclose(yz, holes[:, [1, 2]])
         assert np.allclose(xy, holes[:, [0, 1]])
@@ -90,12 +99,19 @@ def test_the_animation_draws_a_cable_to_its_end_disk(tmp_path, monkeypatch):
         return keep.fig
 
     monkeypatch.setattr(panels, "new_figure", keep)  # the animation's figure, to look at every frame
-    animate_sweep(shapes("kinematic"), [0.0, 2.0], "t", tmp_path / "a.gif", style=STYLE,
-                  progress=lambda done, total: frames.append(drawn_lines(keep.fig)))
+    animate_sweep(
+        shapes("kinematic"),
+        [0.0, 2.0],
+        "t",
+        tmp_path / "a.gif",
+        style=STYLE,
+        progress=lambda done, total: frames.append(drawn_lines(keep.fig)),
+    )
     assert len(frames) == 2
     for lines in frames:
-        assert {g: len(d[-1]) for g, d in lines.items() if g.startswith("cable")} == \
-            {f"cable {n}": last + 1 for n, last in LAST.items()}
+        assert {g: len(d[-1]) for g, d in lines.items() if g.startswith("cable")} == {
+            f"cable {n}": last + 1 for n, last in LAST.items()
+        }
 
 
 def _array(value) -> np.ndarray:
@@ -109,7 +125,7 @@ def test_the_html_view_draws_a_cable_to_its_end_disk():
     pytest.importorskip("plotly")
     pulled = shapes("kinematic")[1]
     page = html_view([pulled], "t", ["s1a 2 mm"])
-    start = page.index("[", page.index('Plotly.newPlot(') + len('Plotly.newPlot('))
+    start = page.index("[", page.index("Plotly.newPlot(") + len("Plotly.newPlot("))
     traces, _ = json.JSONDecoder().raw_decode(page[start:])
     cables = {t["name"].split("cable ")[1]: t for t in traces if ": cable " in t["name"]}
     assert set(cables) == set(LAST)
@@ -158,15 +174,22 @@ def _figure_of(name: str, size: str, tmp_path):
         shapes = [sweep.profile(i) for i in range(len(sweep))]
     else:
         pulled = {spec.cables[-1].name: 3.0}
-        shapes = [solve_cables(spec.robot, spec.cables, dict.fromkeys(pulled, 0.0)),
-                  solve_cables(spec.robot, spec.cables, pulled)]
-    return profiles_figure(shapes, spec.name or name, tmp_path / "f.png", style=FigureStyle(size=size, dpi=30),
-                           description=spec.description), spec
+        shapes = [
+            solve_cables(spec.robot, spec.cables, dict.fromkeys(pulled, 0.0)),
+            solve_cables(spec.robot, spec.cables, pulled),
+        ]
+    return profiles_figure(
+        shapes,
+        spec.name or name,
+        tmp_path / "f.png",
+        style=FigureStyle(size=size, dpi=30),
+        description=spec.description,
+    ), spec
 
 
-SHIPPED = [(n, "column") for n in ("paper_phi30", "paper_phi60", "paper_mixed", "straight", "two_cables",
-                                   "two_section")] + [(n, s) for n in ("paper_mixed", "two_section")
-                                                      for s in ("page", "screen")]
+SHIPPED = [
+    (n, "column") for n in ("paper_phi30", "paper_phi60", "paper_mixed", "straight", "two_cables", "two_section")
+] + [(n, s) for n in ("paper_mixed", "two_section") for s in ("page", "screen")]
 
 
 @pytest.mark.parametrize(("name", "size"), SHIPPED)
@@ -179,7 +202,7 @@ def test_shipped_titles_fit_and_touch_nothing(tmp_path, name, size):
     fig, spec = _figure_of(name, size, tmp_path)
     renderer, drawn = drawn_texts(fig)
     shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
-    assert [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1:] if overlap(p, q)] == []
+    assert [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1 :] if overlap(p, q)] == []
     page = fig.bbox
     title = fig._suptitle.get_window_extent(renderer)
     legend = fig.legends[0].get_window_extent(renderer)
@@ -206,8 +229,11 @@ def test_a_long_title_breaks_between_phrases():
 
     errors = "fitted pull: max error 0.71 mm, RMS 0.37 mm; nominal: max error 16.40 mm, RMS 5.67 mm"
     lines = wrap_lines(f"paper_mixed: model and measurement\n{errors}", 8.0, 3.5 - 4 * 7 / 72)
-    assert lines == ["paper_mixed: model and measurement", "fitted pull: max error 0.71 mm, RMS 0.37 mm;",
-                     "nominal: max error 16.40 mm, RMS 5.67 mm"]
+    assert lines == [
+        "paper_mixed: model and measurement",
+        "fitted pull: max error 0.71 mm, RMS 0.37 mm;",
+        "nominal: max error 16.40 mm, RMS 5.67 mm",
+    ]
     # contrast's title: after the name, not inside "kinematic model (solid)"
     lines = wrap_lines("paper_phi30: kinematic model (solid) and elastic rod (dashed)", 8.0, 3.5 - 4 * 7 / 72)
     assert lines == ["paper_phi30:", "kinematic model (solid) and elastic rod (dashed)"]

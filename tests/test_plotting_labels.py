@@ -94,8 +94,12 @@ def test_a_slender_huge_robot_in_a_column_labels_beside_axes_and_no_speck_panel(
     robot = Robot(L0=1e6, n=50, a=0.5, holes=4)
     sweep = solve_pulls(robot, Routing.for_robot(robot, 90.0), [0.0, 0.5, 1.0])
     style = FigureStyle(size="column", dpi=40)
-    fig = profiles_figure([sweep.profile(i) for i in range(3)], "a very long name that goes on and on for the title",
-                          tmp_path / "f.png", style=style)
+    fig = profiles_figure(
+        [sweep.profile(i) for i in range(3)],
+        "a very long name that goes on and on for the title",
+        tmp_path / "f.png",
+        style=style,
+    )
     fig.draw_without_rendering()
     renderer = renderer_of(fig)
     em = style.font_pt / 72 * fig.dpi

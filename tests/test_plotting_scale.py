@@ -15,8 +15,10 @@ from cablebot.plotting.text import length_unit, tick_text
 from tests.test_plotting import drawn_texts, outline, overlap
 
 #: (robot, pull, unit): hostile F11's two robots.
-ROBOTS = {"big": (Robot(L0=900000.0, n=3, a=1000.0, holes=12), 100.0, "m"),
-          "tiny": (Robot(L0=0.01, n=1, a=0.001, holes=12), 0.001, "\u00b5m")}
+ROBOTS = {
+    "big": (Robot(L0=900000.0, n=3, a=1000.0, holes=12), 100.0, "m"),
+    "tiny": (Robot(L0=0.01, n=1, a=0.001, holes=12), 0.001, "\u00b5m"),
+}
 
 
 def _shapes(name: str):
@@ -28,7 +30,7 @@ def _shapes(name: str):
 def _clashes(fig):
     renderer, drawn = drawn_texts(fig)
     shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
-    return renderer, drawn, [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1:] if overlap(p, q)]
+    return renderer, drawn, [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1 :] if overlap(p, q)]
 
 
 def test_the_unit_keeps_tick_labels_short():
@@ -76,8 +78,15 @@ def test_far_from_the_papers_size_texts_apart_and_data_filling_the_box(tmp_path,
 def test_a_sweep_figure_far_from_the_papers_size(tmp_path, name):
     robot, pull, unit = ROBOTS[name]
     sweep = solve_pulls(robot, Routing.for_robot(robot, 30.0), np.linspace(0.0, pull, 9))
-    fig = sweep_figure(sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg, name,
-                       tmp_path / "s.png", style=FigureStyle(size="column", dpi=30))
+    fig = sweep_figure(
+        sweep.pulls_mm,
+        sweep.tip,
+        sweep.deflection_mm,
+        sweep.tip_bend_deg,
+        name,
+        tmp_path / "s.png",
+        style=FigureStyle(size="column", dpi=30),
+    )
     _renderer, _drawn, clashes = _clashes(fig)
     assert clashes == []
     ax3 = next(ax for ax in fig.axes if ax.name == "3d")
@@ -96,8 +105,15 @@ def test_the_sweep_figure_uses_its_width_and_no_texts_meet(tmp_path, size):
     """audit F9: the 3D tip path took a third of a column; the page's colour bar ticks ran
     together ("0.0 2.5 5.0 ... 20.0")."""
     sweep = _paper_sweep()
-    fig = sweep_figure(sweep.pulls_mm, sweep.tip, sweep.deflection_mm, sweep.tip_bend_deg, "paper_mixed",
-                       tmp_path / "s.png", style=FigureStyle(size=size, dpi=30))
+    fig = sweep_figure(
+        sweep.pulls_mm,
+        sweep.tip,
+        sweep.deflection_mm,
+        sweep.tip_bend_deg,
+        "paper_mixed",
+        tmp_path / "s.png",
+        style=FigureStyle(size=size, dpi=30),
+    )
     renderer, drawn, clashes = _clashes(fig)
     assert clashes == []
     ax3 = next(ax for ax in fig.axes if ax.name == "3d")
@@ -140,8 +156,14 @@ def test_the_animations_pull_stays_clear_of_a_long_title(tmp_path, monkeypatch):
     sweep = _paper_sweep("paper_phi30", 2)
     shapes = [sweep.profile(i) for i in range(len(sweep))]
     title = "paper_phi30: a long name of a routing that fills the whole width of the column"
-    animate_sweep(shapes, [0.0, -12.5], title, tmp_path / "a.gif", style=FigureStyle(size="column", dpi=30),
-                  progress=lambda done, total: clashes.append(_clashes(keep.fig)[2]))
+    animate_sweep(
+        shapes,
+        [0.0, -12.5],
+        title,
+        tmp_path / "a.gif",
+        style=FigureStyle(size="column", dpi=30),
+        progress=lambda done, total: clashes.append(_clashes(keep.fig)[2]),
+    )
     assert clashes == [[], []]
     texts = [t.get_text() for t in _clashes(keep.fig)[1]]
     assert "pull \u221212.50 mm" in texts or "pull -12.50 mm" in texts

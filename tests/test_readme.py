@@ -43,8 +43,19 @@ NEEDS = {
     ".mp4": ("ffmpeg on the PATH", lambda: shutil.which("ffmpeg") is not None),
 }
 #: Left out of the copies: not part of a fresh clone, or (for the fast commands) the source.
-_NOT_IN_A_CLONE = (".git", ".venv", "outputs", "__pycache__", ".pytest_cache", ".hypothesis", ".mypy_cache",
-                   ".ruff_cache", "build", "dist", "*.egg-info")
+_NOT_IN_A_CLONE = (
+    ".git",
+    ".venv",
+    "outputs",
+    "__pycache__",
+    ".pytest_cache",
+    ".hypothesis",
+    ".mypy_cache",
+    ".ruff_cache",
+    "build",
+    "dist",
+    "*.egg-info",
+)
 
 
 def readme_commands(text: str) -> list[str]:
@@ -70,8 +81,10 @@ def readme_commands(text: str) -> list[str]:
 
 
 def test_commands_are_found_as_a_reader_sees_them():
-    text = ("```sh\n# a comment\ncablebot a \\\n  --b 1\n\n$ cablebot c\n```\n```text\n$ cablebot d\nnot this\n```\n"
-            "```yaml\nphi: 0\n```\n```bash\ncablebot e   # trailing\n```\n")
+    text = (
+        "```sh\n# a comment\ncablebot a \\\n  --b 1\n\n$ cablebot c\n```\n```text\n$ cablebot d\nnot this\n```\n"
+        "```yaml\nphi: 0\n```\n```bash\ncablebot e   # trailing\n```\n"
+    )
     assert readme_commands(text) == ["cablebot a --b 1", "cablebot c", "cablebot d", "cablebot e   # trailing"]
 
 
@@ -131,6 +144,12 @@ def test_readme_command_runs_as_written(command, slow, clone, tmp_path):
         where = _copy(tmp_path / "cablebot", with_source=True)
         if not command.startswith("python3 -m venv"):
             (where / ".venv").symlink_to(sys.prefix, target_is_directory=True)
-    result = subprocess.run(["bash", "-c", f"set -eo pipefail\n{command}"], cwd=where, env=_environment(),
-                            capture_output=True, text=True, timeout=1800 if slow else 120)
+    result = subprocess.run(
+        ["bash", "-c", f"set -eo pipefail\n{command}"],
+        cwd=where,
+        env=_environment(),
+        capture_output=True,
+        text=True,
+        timeout=1800 if slow else 120,
+    )
     assert result.returncode == 0, f"{command}\nexit {result.returncode}\n{result.stderr[-3000:]}"

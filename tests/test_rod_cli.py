@@ -29,8 +29,9 @@ def test_tension_and_pull_on_the_two_section_robot(tmp_path):
     assert doc["loads"] == {"tip_force_N": [0, 0, -0.02]}
     # the pull that -t made, given back with -d, gives the tension back
     pull = cables["s1a"]["pull_mm"]
-    r = run("solve", TWO, "--model", "mechanics", "-d", f"s1a={pull!r}", "-d", "s2b=3", "--json",
-            "-o", tmp_path / "q.csv")
+    r = run(
+        "solve", TWO, "--model", "mechanics", "-d", f"s1a={pull!r}", "-d", "s2b=3", "--json", "-o", tmp_path / "q.csv"
+    )
     assert json.loads(r.stdout)["cables"]["s1a"]["tension_N"] == pytest.approx(1.0, rel=1e-9)
     assert "s1a_tension_N" in (tmp_path / "q.csv").read_text().splitlines()[0]
 
@@ -54,13 +55,16 @@ def test_loads_alone_need_no_cable_named(tmp_path):
     assert all(c["tension_N"] == 0 and c["pull_mm"] is None for c in doc["cables"].values())
 
 
-@pytest.mark.parametrize("args,code,message", [
-    (["-d", "s1a=2"], 2, "loads: the kinematic model has no forces: a file with loads needs --model mechanics"),
-    (["-t", "s1a=2", "--model", "mechanics", "-t", "s1a=3"], 2, "cable 's1a' is given twice"),
-    (["-t", "s1a=-1", "--model", "mechanics"], 2, "a cable cannot push"),
-    (["-t", "s1a=1", "-d", "s1a=1", "--model", "mechanics"], 2, "given both a pull and a tension"),
-    (["-d", "s2a=0", "--model", "mechanics", "-t", "s2b=20000"], 1, "load fraction"),
-])
+@pytest.mark.parametrize(
+    "args,code,message",
+    [
+        (["-d", "s1a=2"], 2, "loads: the kinematic model has no forces: a file with loads needs --model mechanics"),
+        (["-t", "s1a=2", "--model", "mechanics", "-t", "s1a=3"], 2, "cable 's1a' is given twice"),
+        (["-t", "s1a=-1", "--model", "mechanics"], 2, "a cable cannot push"),
+        (["-t", "s1a=1", "-d", "s1a=1", "--model", "mechanics"], 2, "given both a pull and a tension"),
+        (["-d", "s2a=0", "--model", "mechanics", "-t", "s2b=20000"], 1, "load fraction"),
+    ],
+)
 def test_mistakes_and_failures_exit_with_one_line(tmp_path, args, code, message):
     r = run("solve", TWO, *args, "-o", tmp_path / "p.csv")
     assert r.exit_code == code, r.stderr
@@ -77,8 +81,24 @@ def test_tension_needs_the_stiffness_and_the_kinematic_model_has_none(tmp_path):
 
 
 def test_a_mechanics_sweep_of_the_two_section_robot(tmp_path):
-    r = run("sweep", TWO, "--model", "mechanics", "--cable", "s2a", "--start", "0", "--stop", "4", "--num", "3",
-            "-t", "s1b=0.5", "-o", tmp_path / "s")
+    r = run(
+        "sweep",
+        TWO,
+        "--model",
+        "mechanics",
+        "--cable",
+        "s2a",
+        "--start",
+        "0",
+        "--stop",
+        "4",
+        "--num",
+        "3",
+        "-t",
+        "s1b=0.5",
+        "-o",
+        tmp_path / "s",
+    )
     assert r.exit_code == 0, r.stderr
     header = (tmp_path / "s" / "tip.csv").read_text().splitlines()[0]
     assert "s2a_tension_N" in header and "s1b_tension_N" in header
@@ -92,8 +112,10 @@ def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
     from cablebot.routing_file import load_routing_file
 
     one = tmp_path / "one.yaml"
-    one.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4}\nrouting: {phi: 0}\n"
-                   "loads: {gravity_m_s2: [-9.81, 0, 0], backbone_mass_g: 3.0}\n")
+    one.write_text(
+        "robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4}\nrouting: {phi: 0}\n"
+        "loads: {gravity_m_s2: [-9.81, 0, 0], backbone_mass_g: 3.0}\n"
+    )
     r = run("solve", one, "--model", "mechanics", "-d", "3", "--json", "-o", tmp_path / "p.csv")
     tip = json.loads(r.stdout)["tip_mm"]
     drawn = rod_shapes(load_routing_file(one), [({"cable": 0.0}, {}), ({"cable": 3.0}, {})], 20)
@@ -122,7 +144,7 @@ def test_a_free_cable_is_said_to_be_drawn_out_or_to_spare_by_its_path_change():
     seen = set()
     for cable in spec.cables[1:]:
         last = cable.last_disk(spec.robot)
-        path = np.linalg.norm(np.diff(rod.holes[cable.name][:last + 1], axis=0), axis=1).sum()
+        path = np.linalg.norm(np.diff(rod.holes[cable.name][: last + 1], axis=0), axis=1).sum()
         change = path - last * spec.robot.L0 / spec.robot.n  # minus the straight robot's
         word = "longer" if change > 0 else "shorter"
         seen.add(word)

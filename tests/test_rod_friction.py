@@ -43,8 +43,21 @@ def test_mu_zero_is_the_frictionless_rod():
 @pytest.mark.parametrize("branch", ["loading", "unloading"])
 def test_written_tensions_follow_the_capstan_law_on_the_written_holes(tmp_path, branch):
     two = os.path.join(os.path.dirname(__file__), "..", "routings", "two_section.yaml")
-    args = ["solve", two, "--model", "mechanics", "-d", "s2a=3", "-t", "s1b=1", "--friction", "0.2", "--json",
-            "-o", tmp_path / "p.csv"] + (["--unloading"] if branch == "unloading" else [])
+    args = [
+        "solve",
+        two,
+        "--model",
+        "mechanics",
+        "-d",
+        "s2a=3",
+        "-t",
+        "s1b=1",
+        "--friction",
+        "0.2",
+        "--json",
+        "-o",
+        tmp_path / "p.csv",
+    ] + (["--unloading"] if branch == "unloading" else [])
     r = run(*args)
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
@@ -54,7 +67,7 @@ def test_written_tensions_follow_the_capstan_law_on_the_written_holes(tmp_path, 
     for c in doc["cables"].values():
         holes, tensions = np.array(c["holes_mm"]), np.array(c["segment_tensions_N"])
         assert c["friction"] == 0.2
-        chords = np.diff(holes[:len(tensions) + 1], axis=0)
+        chords = np.diff(holes[: len(tensions) + 1], axis=0)
         e = chords / np.linalg.norm(chords, axis=1)[:, None]
         theta = np.arctan2(np.linalg.norm(np.cross(e[:-1], e[1:]), axis=1), (e[:-1] * e[1:]).sum(1))
         if c["tension_N"] == 0:
@@ -82,9 +95,13 @@ def test_small_bends_follow_the_closed_form():
         t0 = delta * EI * (1 - q) / (a * a * seg * (1 - q**n))
         tangents = rod.frames[:, :, 2]
         kappa = np.arccos(np.clip((tangents[:-1] * tangents[1:]).sum(1), -1, 1)) / seg
-        errors.append([abs(tensions[0] / t0 - 1),
-                       np.abs(np.log(tensions[1:] / tensions[:-1]) / math.log(q) - 1).max(),
-                       np.abs(kappa - t0 * q ** np.arange(n) * a / EI).max() / (t0 * a / EI)])
+        errors.append(
+            [
+                abs(tensions[0] / t0 - 1),
+                np.abs(np.log(tensions[1:] / tensions[:-1]) / math.log(q) - 1).max(),
+                np.abs(kappa - t0 * q ** np.arange(n) * a / EI).max() / (t0 * a / EI),
+            ]
+        )
         assert tensions[-1] < (1 - 0.5 * mu * delta / a) * tensions[0]  # a fall well resolved
     assert max(errors[1]) < 5e-3
     assert np.array(errors[0]) / np.array(errors[1]) == pytest.approx([2, 2, 2], rel=0.05)  # first order
@@ -106,10 +123,19 @@ def test_loading_and_unloading_differ_and_both_converge_to_the_frictionless_shap
 
 CASES = {
     "mixed routing held, a tension ending at disk 6, tip force and weight": (
-        TWO, {"A": 8.0}, {"B": 0.3}, LOADS, {"A": 0.3, "B": 0.2}),
+        TWO,
+        {"A": 8.0},
+        {"B": 0.3},
+        LOADS,
+        {"A": 0.3, "B": 0.2},
+    ),
     "helix by tension, a held straight cable, twisting tip moment and a disk force": (
-        (Cable("A", 0, ROBOT.routing(-30)), Cable("B", 3, ROBOT.routing(0), end_disk=8)), {"B": 2.0}, {"A": 3.0},
-        Loads(tip_moment_Nmm=(0, 0, 4), disk_forces=(DiskForce(5, (0.05, 0, 0)),)), {"A": 0.25, "B": 0.15}),
+        (Cable("A", 0, ROBOT.routing(-30)), Cable("B", 3, ROBOT.routing(0), end_disk=8)),
+        {"B": 2.0},
+        {"A": 3.0},
+        Loads(tip_moment_Nmm=(0, 0, 4), disk_forces=(DiskForce(5, (0.05, 0, 0)),)),
+        {"A": 0.25, "B": 0.15},
+    ),
 }
 
 
@@ -121,8 +147,11 @@ def test_the_shooting_solver_with_capstan_tensions_agrees(name, branch):
     index = {c.name: i for i, c in enumerate(cables)}
     rod = Rod(ROBOT, [(c.start_hole, np.array(c.routing.phi_deg), c.last_disk(ROBOT)) for c in cables], loads)
     coefficients = np.array([mu[c.name] for c in cables])
-    shot = rod.solve({index[k]: v for k, v in pulls.items()}, {index[k]: v for k, v in tensions.items()},
-                     laws=lambda s: capstan_law(s * coefficients, sign))
+    shot = rod.solve(
+        {index[k]: v for k, v in pulls.items()},
+        {index[k]: v for k, v in tensions.items()},
+        laws=lambda s: capstan_law(s * coefficients, sign),
+    )
     kw = {"friction": mu, "unloading": branch == "unloading"}
     default = solve_rod_cables(ROBOT, cables, pulls, tensions, loads, **kw)
     coarse = solve_rod_cables(ROBOT, cables, pulls, tensions, loads, elements_per_segment=10, **kw)
@@ -131,7 +160,7 @@ def test_the_shooting_solver_with_capstan_tensions_agrees(name, branch):
     assert np.abs(extrapolated - shot["points"]).max() < 1e-5
     for c in cables:
         mine = np.array(default.cables[c.name].segment_tensions)
-        assert np.abs(mine / shot["tau"][index[c.name], :len(mine)] - 1).max() < 2e-4
+        assert np.abs(mine / shot["tau"][index[c.name], : len(mine)] - 1).max() < 2e-4
     frictionless = solve_rod_cables(ROBOT, cables, pulls, tensions, loads)
     assert np.abs(frictionless.points - shot["points"]).max() > 1.0  # friction matters here
 
@@ -140,18 +169,33 @@ def test_compare_fit_recovers_mu_from_profiles_at_several_pulls(tmp_path):
     from cablebot.rod import sweep_rod_cables
 
     routing = tmp_path / "straight.yaml"
-    routing.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4, nu: 0.3}\n"
-                       "routing: {phi: 0, friction: 0.05}\n")
+    routing.write_text(
+        "robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4, nu: 0.3}\n"
+        "routing: {phi: 0, friction: 0.05}\n"
+    )
     pulls = [0.0, 4.0, 8.0]
     cable = (Cable("cable", 0, ROBOT.routing(0)),)
-    shapes = sweep_rod_cables(ROBOT, cable, [({"cable": p}, {}) for p in pulls], elements_per_segment=10,
-                              friction=0.17)
-    rows = ["pull_mm,disk,x_mm,y_mm,z_mm"] + [f"{p!r},{k},{x!r},{y!r},{z!r}" for p, s in zip(pulls, shapes, strict=True)
-                                             for k, (x, y, z) in enumerate(s.points.tolist())]
+    shapes = sweep_rod_cables(ROBOT, cable, [({"cable": p}, {}) for p in pulls], elements_per_segment=10, friction=0.17)
+    rows = ["pull_mm,disk,x_mm,y_mm,z_mm"] + [
+        f"{p!r},{k},{x!r},{y!r},{z!r}"
+        for p, s in zip(pulls, shapes, strict=True)
+        for k, (x, y, z) in enumerate(s.points.tolist())
+    ]
     measured = tmp_path / "measured.csv"
     measured.write_text("\n".join(rows) + "\n")
-    r = run("compare", routing, measured, "--model", "mechanics", "--elements", "10", "--fit", "--json",
-            "-o", tmp_path / "cmp")
+    r = run(
+        "compare",
+        routing,
+        measured,
+        "--model",
+        "mechanics",
+        "--elements",
+        "10",
+        "--fit",
+        "--json",
+        "-o",
+        tmp_path / "cmp",
+    )
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
     assert doc["fit"]["friction"] == pytest.approx(0.17, abs=1e-6)
@@ -161,11 +205,29 @@ def test_compare_fit_recovers_mu_from_profiles_at_several_pulls(tmp_path):
 
 def test_a_there_and_back_sweep_writes_both_branches_and_the_loop(tmp_path):
     routing = tmp_path / "friction.yaml"
-    routing.write_text("name: friction\nrobot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4}\n"
-                       "cables:\n  - {name: A, start_hole: 0, phi: 0, friction: 0.3}\n"
-                       "  - {name: B, start_hole: 6, phi: 0}\n")
-    r = run("sweep", routing, "--model", "mechanics", "--cable", "A", "--start", "0", "--stop", "6", "--step", "2",
-            "--return", "--plot", "-o", tmp_path / "out")
+    routing.write_text(
+        "name: friction\nrobot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4}\n"
+        "cables:\n  - {name: A, start_hole: 0, phi: 0, friction: 0.3}\n"
+        "  - {name: B, start_hole: 6, phi: 0}\n"
+    )
+    r = run(
+        "sweep",
+        routing,
+        "--model",
+        "mechanics",
+        "--cable",
+        "A",
+        "--start",
+        "0",
+        "--stop",
+        "6",
+        "--step",
+        "2",
+        "--return",
+        "--plot",
+        "-o",
+        tmp_path / "out",
+    )
     assert r.exit_code == 0, r.output
     lines = (tmp_path / "out" / "tip.csv").read_text().splitlines()
     header = lines[0].split(",")
@@ -195,8 +257,10 @@ def test_friction_needs_the_mechanics_model_and_a_valid_mu(tmp_path):
     r = run("solve", plain, "--model", "mechanics", "-d", "3", "--unloading", "-o", tmp_path / "b.csv")
     assert r.exit_code == 2 and "--unloading" in r.output
     bad = tmp_path / "bad.yaml"
-    bad.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12}\ncables:\n  - {name: A, start_hole: 0, phi: 0,\n"
-                   "     friction: -0.1}\n")
+    bad.write_text(
+        "robot: {L0: 200, n: 10, a: 8, holes: 12}\ncables:\n  - {name: A, start_hole: 0, phi: 0,\n"
+        "     friction: -0.1}\n"
+    )
     r = run("solve", bad, "--model", "mechanics", "-d", "3", "-o", tmp_path / "c.csv")
     assert r.exit_code == 2
     assert f"{bad}:4: cables[0].friction: -0.1 is not a friction coefficient" in r.output.replace("\n", "")
@@ -208,13 +272,20 @@ def test_the_friction_jacobian_matches_finite_differences_and_its_solves_the_den
     from cablebot.rod.friction import FrictionEquations
 
     robot = Robot(100, 4, 6, 12, E=54000, backbone_diameter=1.4)
-    cables = (Cable("A", 0, robot.routing([30, 0, -30, 30])), Cable("B", 3, robot.routing(0), end_disk=2),
-              Cable("C", 7, robot.routing(-30)))
+    cables = (
+        Cable("A", 0, robot.routing([30, 0, -30, 30])),
+        Cable("B", 3, robot.routing(0), end_disk=2),
+        Cable("C", 7, robot.routing(-30)),
+    )
     definite = []
     for seed in range(6):
         rng = np.random.default_rng(seed)
-        model = RodModel(robot, cables, Loads(tip_force_N=tuple(rng.normal(size=3) * 0.3),
-                                              tip_moment_Nmm=tuple(rng.normal(size=3))), 3)
+        model = RodModel(
+            robot,
+            cables,
+            Loads(tip_force_N=tuple(rng.normal(size=3) * 0.3), tip_moment_Nmm=tuple(rng.normal(size=3))),
+            3,
+        )
         problem = model.problem({"A": 2.0}, {"C": 1.5})
         problem.friction = rng.uniform(-0.6, 0.6, size=3)
         eq = FrictionEquations(model.grid, problem)

@@ -43,8 +43,14 @@ def shoot(robot, phi, pull, guess, steps=60):
 
     def hat(v):
         z = np.zeros(v.shape[0])
-        return np.stack([np.stack([z, -v[:, 2], v[:, 1]], -1), np.stack([v[:, 2], z, -v[:, 0]], -1),
-                         np.stack([-v[:, 1], v[:, 0], z], -1)], -2)
+        return np.stack(
+            [
+                np.stack([z, -v[:, 2], v[:, 1]], -1),
+                np.stack([v[:, 2], z, -v[:, 0]], -1),
+                np.stack([-v[:, 1], v[:, 0], z], -1),
+            ],
+            -2,
+        )
 
     def residual(z):  # z: (B, 7 + 3n)
         b = len(z)
@@ -85,8 +91,9 @@ def shoot(robot, phi, pull, guess, steps=60):
     d = np.diff(holes, axis=0)
     e = d / np.linalg.norm(d, axis=1, keepdims=True)
     loads = [tension * ((e[k] if k < n else 0.0) - e[k - 1]) for k in range(1, n + 1)]
-    z = np.concatenate([sum(loads), sum(np.cross(holes[k], loads[k - 1]) for k in range(1, n + 1)), [tension],
-                        holes[1:].ravel()])
+    z = np.concatenate(
+        [sum(loads), sum(np.cross(holes[k], loads[k - 1]) for k in range(1, n + 1)), [tension], holes[1:].ravel()]
+    )
     for _ in range(20):
         r = residual(z[None])[0]
         if np.abs(r).max() < 1e-10:
@@ -118,9 +125,16 @@ def extrapolated(phi, pull):
     return _extrapolated(tuple(phi) if isinstance(phi, list) else phi, pull)
 
 
-@pytest.mark.parametrize("phi,pull,distance,pct", [
-    (0, 5.0, 0.40, 0.7), (0, 10.0, 1.5, 1.4), (30, 10.0, 2.8, 4.6), (MIXED, 10.0, 5.2, 5.7), (60, 10.0, 5.4, 19),
-])
+@pytest.mark.parametrize(
+    "phi,pull,distance,pct",
+    [
+        (0, 5.0, 0.40, 0.7),
+        (0, 10.0, 1.5, 1.4),
+        (30, 10.0, 2.8, 4.6),
+        (MIXED, 10.0, 5.2, 5.7),
+        (60, 10.0, 5.4, 19),
+    ],
+)
 def test_the_figures_mechanics_md_quotes(phi, pull, distance, pct):
     _, _, rod_points = extrapolated(phi, pull)
     kin = solve(PAPER, PAPER.routing(phi), pull)
@@ -171,14 +185,29 @@ def test_mechanics_on_the_command_line(tmp_path):
 
     from cablebot.cli import app
 
-    (tmp_path / "r.yaml").write_text("robot: {L0: 180, n: 9, a: 8, holes: 12, E: 2000, backbone_diameter: 1.5}\n"
-                                     "routing:\n  phi: 30\n")
+    (tmp_path / "r.yaml").write_text(
+        "robot: {L0: 180, n: 9, a: 8, holes: 12, E: 2000, backbone_diameter: 1.5}\nrouting:\n  phi: 30\n"
+    )
     run = CliRunner().invoke
     r = run(app, ["solve", str(tmp_path / "r.yaml"), "-d", "10", "--model", "mechanics", "-o", str(tmp_path / "m.csv")])
     assert r.exit_code == 0, r.stderr
     header = (tmp_path / "m.csv").read_text().splitlines()[0].split(",")
-    assert header[:10] == ["disk", "x_mm", "y_mm", "z_mm", "cable_x_mm", "cable_y_mm", "cable_z_mm", "normal_x",
-                           "normal_y", "normal_z"] and header[10] == "tension_N"
+    assert (
+        header[:10]
+        == [
+            "disk",
+            "x_mm",
+            "y_mm",
+            "z_mm",
+            "cable_x_mm",
+            "cable_y_mm",
+            "cable_z_mm",
+            "normal_x",
+            "normal_y",
+            "normal_z",
+        ]
+        and header[10] == "tension_N"
+    )
     table = np.loadtxt(tmp_path / "m.csv", delimiter=",", skiprows=1)
     rod = solve_rod(Robot(180, 9, 8, 12, E=2000, backbone_diameter=1.5), PAPER.routing(30), 10.0)
     np.testing.assert_allclose(table[:, 1:4], rod.points, atol=1e-9)
@@ -190,8 +219,23 @@ def test_mechanics_on_the_command_line(tmp_path):
     assert {"pull_mm", "max_distance_mm", "tip_distance_mm", "pct_of_deflection", "tension"} <= set(rows[1])
     assert rows[1]["max_distance_mm"] == pytest.approx(2.78, abs=0.02)  # docs/mechanics.md: 2.8 mm at 10 mm
     assert (tmp_path / "c" / "contrast.csv").exists() and (tmp_path / "c" / "contrast.png").exists()
-    r = run(app, ["sweep", str(tmp_path / "r.yaml"), "--start", "0", "--stop", "4", "--step", "2", "--model",
-                  "mechanics", "-o", str(tmp_path / "s")])
+    r = run(
+        app,
+        [
+            "sweep",
+            str(tmp_path / "r.yaml"),
+            "--start",
+            "0",
+            "--stop",
+            "4",
+            "--step",
+            "2",
+            "--model",
+            "mechanics",
+            "-o",
+            str(tmp_path / "s"),
+        ],
+    )
     assert r.exit_code == 0 and "tension_N" in (tmp_path / "s" / "tip.csv").read_text().splitlines()[0]
     r = run(app, ["plot", str(tmp_path / "r.yaml"), "-d", "8", "--model", "both", "-o", str(tmp_path / "b.png")])
     assert r.exit_code == 0 and (tmp_path / "b.png").read_bytes()[:4] == b"\x89PNG"

@@ -23,8 +23,14 @@ def cable(name, hole, phi=0, end=None):
     return Cable(name, hole, ROBOT.routing(phi), end_disk=end)
 
 
-SIX = (cable("s1a", 3, end=5), cable("s1b", 11, end=5), cable("s1c", 7, end=5),
-       cable("s2a", 1), cable("s2b", 5), cable("s2c", 9))
+SIX = (
+    cable("s1a", 3, end=5),
+    cable("s1b", 11, end=5),
+    cable("s1c", 7, end=5),
+    cable("s2a", 1),
+    cable("s2b", 5),
+    cable("s2c", 9),
+)
 
 
 def test_zero_load_zero_tension_is_the_straight_robot():
@@ -58,8 +64,9 @@ def test_a_pure_tip_moment_bends_the_rod_into_a_circle_of_curvature_m_over_ei():
     moment = 0.4 * EI / L  # a 0.4 rad bend
     errors = []
     for m in (2, 4, 8):
-        rod = solve_rod_cables(ROBOT, (cable("A", 0),), loads=Loads(tip_moment_Nmm=(moment, 0, 0)),
-                               elements_per_segment=m)
+        rod = solve_rod_cables(
+            ROBOT, (cable("A", 0),), loads=Loads(tip_moment_Nmm=(moment, 0, 0)), elements_per_segment=m
+        )
         centre, radius = circle_through(rod.points[[0, 5, 10]])
         assert np.abs(np.linalg.norm(rod.points - centre, axis=1) - radius).max() < 1e-9
         assert np.abs(rod.points[:, 0]).max() < 1e-12  # in the plane normal to the moment
@@ -105,6 +112,7 @@ def elastica_tip(force_x, force_z, ei, length):
         def rhs(_s, y):
             x, z, theta, m = y
             return [math.sin(theta), math.cos(theta), m / ei, -(math.cos(theta) * force_x - math.sin(theta) * force_z)]
+
         return solve_ivp(rhs, (0, length), [0, 0, 0, m0], rtol=1e-12, atol=1e-12).y[:, -1]
 
     high = 0.1 * math.hypot(force_x, force_z) * length
@@ -249,10 +257,19 @@ def test_a_held_cable_whose_path_gets_shorter_goes_slack():
 
 def test_analytic_jacobian_matches_finite_differences_of_the_residual():
     robot = Robot(100, 4, 6, 12, E=54000, backbone_diameter=1.4)
-    cables = (Cable("A", 0, robot.routing([30, 0, -30, 30])), Cable("B", 3, robot.routing(0), end_disk=2),
-              Cable("C", 7, robot.routing(-30)))
-    loads = Loads(tip_force_N=(0.1, -0.2, 0.05), tip_moment_Nmm=(3, -2, 1), gravity_m_s2=(0, -9.81, 0),
-                  backbone_mass_g=3, disk_mass_g=0.5, disk_forces=(DiskForce(2, (0, 0.1, 0)),))
+    cables = (
+        Cable("A", 0, robot.routing([30, 0, -30, 30])),
+        Cable("B", 3, robot.routing(0), end_disk=2),
+        Cable("C", 7, robot.routing(-30)),
+    )
+    loads = Loads(
+        tip_force_N=(0.1, -0.2, 0.05),
+        tip_moment_Nmm=(3, -2, 1),
+        gravity_m_s2=(0, -9.81, 0),
+        backbone_mass_g=3,
+        disk_mass_g=0.5,
+        disk_forces=(DiskForce(2, (0, 0.1, 0)),),
+    )
     model = RodModel(robot, cables, loads, 3)
     eq = Equations(model.grid, model.problem({"A": 2.0}, {"C": 1.5}))
     u = np.random.default_rng(1).normal(size=(model.grid.count, 3)) * 0.01
@@ -277,7 +294,12 @@ def test_analytic_jacobian_matches_finite_differences_of_the_residual():
 
 def test_a_sweep_reports_progress_as_it_goes():
     seen = []
-    profiles = sweep_rod_cables(ROBOT, SIX, [({}, {"s2a": t}) for t in (0.1, 0.2, 0.3)],
-                                Loads(tip_force_N=(0, 0, -0.01)), progress=lambda d, t: seen.append((d, t)))
+    profiles = sweep_rod_cables(
+        ROBOT,
+        SIX,
+        [({}, {"s2a": t}) for t in (0.1, 0.2, 0.3)],
+        Loads(tip_force_N=(0, 0, -0.01)),
+        progress=lambda d, t: seen.append((d, t)),
+    )
     assert seen == [(1, 3), (2, 3), (3, 3)]
     assert [p.cables["s2a"].tension for p in profiles] == pytest.approx([0.1, 0.2, 0.3], rel=1e-12)

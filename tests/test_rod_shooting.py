@@ -28,31 +28,62 @@ def shooting_rod(cables, loads=None):
 
 def shoot(cables, pulls, tensions, loads=None, **kw):
     index = {c.name: i for i, c in enumerate(cables)}
-    return shooting_rod(cables, loads).solve({index[k]: v for k, v in pulls.items()},
-                                             {index[k]: v for k, v in tensions.items()}, **kw)
+    return shooting_rod(cables, loads).solve(
+        {index[k]: v for k, v in pulls.items()}, {index[k]: v for k, v in tensions.items()}, **kw
+    )
 
 
 CASES = {
     "six cables: section 1 held, section 2 by tension, tip force": (
-        (cable("s1a", 3, end=5), cable("s1b", 11, end=5), cable("s1c", 7, end=5), cable("s2a", 1), cable("s2b", 5),
-         cable("s2c", 9)), {"s1a": 3.0}, {"s2b": 1.0}, Loads(tip_force_N=(0.05, 0, -0.02))),
+        (
+            cable("s1a", 3, end=5),
+            cable("s1b", 11, end=5),
+            cable("s1c", 7, end=5),
+            cable("s2a", 1),
+            cable("s2b", 5),
+            cable("s2c", 9),
+        ),
+        {"s1a": 3.0},
+        {"s2b": 1.0},
+        Loads(tip_force_N=(0.05, 0, -0.02)),
+    ),
     "helical held, a tension ending at disk 6, horizontal robot under its weight": (
-        (cable("A", 0, 30), cable("B", 7, 0, 6)), {"A": 5.0}, {"B": 0.3},
-        Loads(gravity_m_s2=(-9.81, 0, 0), backbone_mass_g=3.0, disk_mass_g=0.5)),
+        (cable("A", 0, 30), cable("B", 7, 0, 6)),
+        {"A": 5.0},
+        {"B": 0.3},
+        Loads(gravity_m_s2=(-9.81, 0, 0), backbone_mass_g=3.0, disk_mass_g=0.5),
+    ),
     "two held, one goes slack; tip moment and a disk force": (
-        (cable("A", 0), cable("B", 2, 0, 7)), {"A": 4.0, "B": 1.0}, {},
-        Loads(tip_moment_Nmm=(2, -3, 4), disk_forces=(DiskForce(4, (0, 0.1, 0)),))),
+        (cable("A", 0), cable("B", 2, 0, 7)),
+        {"A": 4.0, "B": 1.0},
+        {},
+        Loads(tip_moment_Nmm=(2, -3, 4), disk_forces=(DiskForce(4, (0, 0.1, 0)),)),
+    ),
     "mixed routing by tension, a helix ending at disk 8, vertical gravity, disk forces": (
-        (cable("A", 0, MIXED), cable("B", 8, -30, 8)), {}, {"A": 1.5, "B": 0.4},
-        Loads(gravity_m_s2=(0, 0, -9.81), backbone_mass_g=2.0, disk_mass_g=0.4,
-              disk_forces=(DiskForce(9, (0.05, 0, 0)),))),
+        (cable("A", 0, MIXED), cable("B", 8, -30, 8)),
+        {},
+        {"A": 1.5, "B": 0.4},
+        Loads(
+            gravity_m_s2=(0, 0, -9.81), backbone_mass_g=2.0, disk_mass_g=0.4, disk_forces=(DiskForce(9, (0.05, 0, 0)),)
+        ),
+    ),
     "three at 120 degrees: two held taut, one by tension; compressive tip force, twisting moment": (
-        (cable("A", 0), cable("B", 4), cable("C", 8)), {"A": 3.0, "B": 1.0}, {"C": 0.2},
-        Loads(tip_force_N=(0, 0.02, -0.3), tip_moment_Nmm=(0, 0, 3))),
+        (cable("A", 0), cable("B", 4), cable("C", 8)),
+        {"A": 3.0, "B": 1.0},
+        {"C": 0.2},
+        Loads(tip_force_N=(0, 0.02, -0.3), tip_moment_Nmm=(0, 0, 3)),
+    ),
     "two sections held, a part-helical cable, tip force and moment": (
-        (cable("s1a", 3, end=5), cable("s1b", 11, end=5), cable("s2a", 5, [30, 30, 30, 0, 0, 0, 0, 0, 0, 0]),
-         cable("s2b", 1)), {"s1b": 2.0, "s2a": 4.0}, {"s2b": 0.2},
-        Loads(tip_force_N=(0, 0, -0.02), tip_moment_Nmm=(1, 0, 0))),
+        (
+            cable("s1a", 3, end=5),
+            cable("s1b", 11, end=5),
+            cable("s2a", 5, [30, 30, 30, 0, 0, 0, 0, 0, 0, 0]),
+            cable("s2b", 1),
+        ),
+        {"s1b": 2.0, "s2a": 4.0},
+        {"s2b": 0.2},
+        Loads(tip_force_N=(0, 0, -0.02), tip_moment_Nmm=(1, 0, 0)),
+    ),
 }
 
 
@@ -116,8 +147,11 @@ def test_two_opposite_cables_buckle_the_backbone_between_disks_at_the_euler_load
 
 def test_a_cable_held_at_zero_opposite_a_pulled_one_is_a_conflict():
     pair = (cable("A", 0), cable("B", 6))
-    with pytest.raises(ConflictingPullsError, match=r"held cables A \(1 mm\) and B \(0 mm\) lock the robot.*"
-                                                    r"a segment buckles at 251\.3 N"):
+    with pytest.raises(
+        ConflictingPullsError,
+        match=r"held cables A \(1 mm\) and B \(0 mm\) lock the robot.*"
+        r"a segment buckles at 251\.3 N",
+    ):
         solve_rod_cables(ROBOT, pair, {"A": 1.0, "B": 0.0})
     # B free, or pulled with a tension, is no conflict
     assert solve_rod_cables(ROBOT, pair, {"A": 1.0}, {"B": 0.1}).cables["A"].tension > 0
@@ -127,8 +161,11 @@ def test_held_pulls_the_inextensible_backbone_cannot_give_are_a_conflict():
     # three straight cables 120 degrees apart, or two opposite ones, all shortened: the backbone
     # would have to shorten; no shape exists (hostile G17: it was the solver's "no equilibrium", exit 1)
     twelve = tuple(cable(f"c{i}", i) for i in range(12))
-    with pytest.raises(ConflictingPullsError, match=r"held cables c0 \(1 mm\), c4 \(1 mm\) and c8 \(1 mm\) cannot take "
-                                                    r"these lengths together.*no bend of the inextensible backbone"):
+    with pytest.raises(
+        ConflictingPullsError,
+        match=r"held cables c0 \(1 mm\), c4 \(1 mm\) and c8 \(1 mm\) cannot take "
+        r"these lengths together.*no bend of the inextensible backbone",
+    ):
         solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c4": 1.0, "c8": 1.0})
     with pytest.raises(ConflictingPullsError, match=r"c0 \(1 mm\) and c6 \(2 mm\) cannot take"):
         solve_rod_cables(ROBOT, twelve, {"c0": 1.0, "c6": 2.0})
@@ -148,10 +185,13 @@ def test_cli_says_the_conflict_in_one_line_with_exit_3(tmp_path):
     from cablebot.cli import app
 
     routing = tmp_path / "opposite.yaml"
-    routing.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4, nu: 0.3}\n"
-                       "cables:\n  - {name: A, start_hole: 0, phi: 0}\n  - {name: B, start_hole: 6, phi: 0}\n")
-    result = CliRunner().invoke(app, ["solve", str(routing), "--model", "mechanics", "-d", "A=1", "-d", "B=0",
-                                      "-o", str(tmp_path / "out.csv")])
+    routing.write_text(
+        "robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4, nu: 0.3}\n"
+        "cables:\n  - {name: A, start_hole: 0, phi: 0}\n  - {name: B, start_hole: 6, phi: 0}\n"
+    )
+    result = CliRunner().invoke(
+        app, ["solve", str(routing), "--model", "mechanics", "-d", "A=1", "-d", "B=0", "-o", str(tmp_path / "out.csv")]
+    )
     assert result.exit_code == 3
     assert "lock the robot" in result.output and "Traceback" not in result.output
     assert not (tmp_path / "out.csv").exists()

@@ -13,10 +13,19 @@ from cablebot.rod import RodModel, equations, solve_rod_cables
 from cablebot.rod.linear import Jacobian, _inverse
 
 SMALL = Robot(100, 4, 6, 12, E=54000, backbone_diameter=1.4)
-THREE = (Cable("A", 0, SMALL.routing([30, 0, -30, 30])), Cable("B", 3, SMALL.routing(0), end_disk=2),
-         Cable("C", 7, SMALL.routing(-30)))
-EVERY_LOAD = Loads(tip_force_N=(0.1, -0.2, 0.05), tip_moment_Nmm=(3, -2, 1), gravity_m_s2=(0, -9.81, 0),
-                   backbone_mass_g=3, disk_mass_g=0.5, disk_forces=(DiskForce(2, (0, 0.1, 0)),))
+THREE = (
+    Cable("A", 0, SMALL.routing([30, 0, -30, 30])),
+    Cable("B", 3, SMALL.routing(0), end_disk=2),
+    Cable("C", 7, SMALL.routing(-30)),
+)
+EVERY_LOAD = Loads(
+    tip_force_N=(0.1, -0.2, 0.05),
+    tip_moment_Nmm=(3, -2, 1),
+    gravity_m_s2=(0, -9.81, 0),
+    backbone_mass_g=3,
+    disk_mass_g=0.5,
+    disk_forces=(DiskForce(2, (0, 0.1, 0)),),
+)
 
 
 def loaded_jacobian():
@@ -76,14 +85,28 @@ def test_the_block_cholesky_decides_positive_definiteness_as_a_dense_one(penalis
 PAPER = Robot(180, 9, 8, 12)
 TWO = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)
 CASES = {
-    "one cable, mixed routing": (PAPER, (Cable("cable", 0, PAPER.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])),),
-                                 {"cable": 10.0}, {}, Loads()),
+    "one cable, mixed routing": (
+        PAPER,
+        (Cable("cable", 0, PAPER.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])),),
+        {"cable": 10.0},
+        {},
+        Loads(),
+    ),
     "three cables, every load": (SMALL, THREE, {"A": 2.0}, {"C": 1.5}, EVERY_LOAD),
-    "two sections, six cables": (TWO, tuple(Cable(f"c{h}", h, TWO.routing(0), end_disk=5 if h in (3, 7, 11) else None)
-                                            for h in (3, 11, 7, 1, 5, 9)),
-                                 {"c3": 2.0, "c5": 3.0}, {"c9": 0.5}, Loads(tip_force_N=(0, 0.01, -0.02))),
-    "tension only, a large bend": (TWO, (Cable("A", 0, TWO.routing([30, 30, 0, 0, -30, -30, 0, 30, 0, 0])),
-                                         Cable("B", 6, TWO.routing(0), end_disk=7)), {}, {"A": 30.0}, Loads()),
+    "two sections, six cables": (
+        TWO,
+        tuple(Cable(f"c{h}", h, TWO.routing(0), end_disk=5 if h in (3, 7, 11) else None) for h in (3, 11, 7, 1, 5, 9)),
+        {"c3": 2.0, "c5": 3.0},
+        {"c9": 0.5},
+        Loads(tip_force_N=(0, 0.01, -0.02)),
+    ),
+    "tension only, a large bend": (
+        TWO,
+        (Cable("A", 0, TWO.routing([30, 30, 0, 0, -30, -30, 0, 30, 0, 0])), Cable("B", 6, TWO.routing(0), end_disk=7)),
+        {},
+        {"A": 30.0},
+        Loads(),
+    ),
 }
 
 
@@ -105,9 +128,9 @@ def dense_newton(model, problem, active):
         g = grads[idx].reshape(len(idx), u.size)
         kkt = np.block([[jac, g.T], [g, np.zeros((len(idx), len(idx)))]])
         step = np.linalg.solve(kkt, -np.concatenate([residual.ravel(), gaps]))
-        u = u + step[:u.size].reshape(u.shape)
+        u = u + step[: u.size].reshape(u.shape)
         tensions = tensions.copy()
-        tensions[idx] += step[u.size:]
+        tensions[idx] += step[u.size :]
     raise AssertionError("dense Newton did not converge")
 
 

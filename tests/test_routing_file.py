@@ -82,8 +82,9 @@ def test_robot_given_by_path_relative_to_the_routing_file():
     assert spec.robot.disk_thickness == 2.0 and spec.name == "shared robot"
 
 
-ROUTINGS = [p for p in sorted((Path(__file__).parents[1] / "routings").glob("*.yaml"))
-            if p.name != "paper_robot.yaml"]  # the robot the others share
+ROUTINGS = [
+    p for p in sorted((Path(__file__).parents[1] / "routings").glob("*.yaml")) if p.name != "paper_robot.yaml"
+]  # the robot the others share
 
 
 @pytest.mark.parametrize("path", ROUTINGS, ids=lambda p: p.name)

@@ -21,8 +21,9 @@ def launcher(before: str = "") -> str:
     """What the installed ``cablebot`` script runs (its entry point, from pyproject.toml), after
     ``before``; it says ``go`` on stdout once the entry point's module is imported (a millisecond
     of start-up, like the interpreter's own before it, which the delays do not count)."""
-    module, _, function = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]["cablebot"] \
-        .partition(":")
+    module, _, function = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"][
+        "cablebot"
+    ].partition(":")
     return f"{before}from {module} import {function}; print('go', flush=True); {function}()"
 
 
@@ -40,8 +41,14 @@ sys.meta_path.insert(0, Stop())
 
 def stopped(tmp_path, sig, delay):
     (tmp_path / "mixed.yaml").write_text(MIXED)
-    p = subprocess.Popen([sys.executable, "-c", launcher(), *SWEEP], cwd=tmp_path, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+    p = subprocess.Popen(
+        [sys.executable, "-c", launcher(), *SWEEP],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     assert p.stdout.readline() == "go\n"
     if sig == signal.SIGTERM:  # from its handler on (before it, the kernel's default: killed, nothing said)
         handled(p.pid, sig)
@@ -55,8 +62,9 @@ def handled(pid, sig, timeout=30.0):
     """Until process ``pid`` catches ``sig`` (Linux: its SigCgt mask in /proc)."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        caught = next(line for line in Path(f"/proc/{pid}/status").read_text().splitlines()
-                      if line.startswith("SigCgt:"))
+        caught = next(
+            line for line in Path(f"/proc/{pid}/status").read_text().splitlines() if line.startswith("SigCgt:")
+        )
         if int(caught.split()[1], 16) >> (sig - 1) & 1:
             return
         time.sleep(0.001)
@@ -75,28 +83,44 @@ def test_a_signal_in_the_first_tenths_of_a_second_is_one_line(tmp_path, sig, cod
 def test_a_signal_while_a_module_imports_is_one_line(tmp_path, module, sig, code, said):
     before = SIGNAL_ON_IMPORT.replace("NAME", repr(module)).replace("SIG", str(int(sig)))
     (tmp_path / "mixed.yaml").write_text(MIXED)
-    r = subprocess.run([sys.executable, "-c", launcher(before), "solve", "mixed.yaml", "-d", "5", "-o", "p.csv"],
-                       cwd=tmp_path, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-c", launcher(before), "solve", "mixed.yaml", "-d", "5", "-o", "p.csv"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert (r.returncode, r.stderr) == (code, f"error: {said}: no file was left half-written\n")
     assert not (tmp_path / "p.csv").exists()
 
 
 def test_ctrl_c_while_click_parses_is_one_line_not_clicks_abort(tmp_path):
     """Click turns a KeyboardInterrupt in its parsing into 'Aborted!' and exit 1; cablebot's stays one."""
-    patch = ("import typer.core as t; parse = t.TyperCommand.parse_args\n"
-             "def interrupted(*a, **k): raise KeyboardInterrupt\n"
-             "t.TyperCommand.parse_args = interrupted\n")
+    patch = (
+        "import typer.core as t; parse = t.TyperCommand.parse_args\n"
+        "def interrupted(*a, **k): raise KeyboardInterrupt\n"
+        "t.TyperCommand.parse_args = interrupted\n"
+    )
     (tmp_path / "mixed.yaml").write_text(MIXED)
-    r = subprocess.run([sys.executable, "-c", launcher(patch), "solve", "mixed.yaml", "-d", "5"], cwd=tmp_path,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-c", launcher(patch), "solve", "mixed.yaml", "-d", "5"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert (r.returncode, r.stderr) == (130, "error: interrupted: no file was left half-written\n")
 
 
 def test_ctrl_c_once_the_run_is_over_changes_nothing(tmp_path):
     """While the interpreter shuts down (here: in an exit handler), the run's files and code stand."""
-    before = ("import atexit, os, signal, time\n"
-              "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGINT), time.sleep(0.05)))\n")
+    before = (
+        "import atexit, os, signal, time\n"
+        "atexit.register(lambda: (os.kill(os.getpid(), signal.SIGINT), time.sleep(0.05)))\n"
+    )
     (tmp_path / "mixed.yaml").write_text(MIXED)
-    r = subprocess.run([sys.executable, "-c", launcher(before), "solve", "mixed.yaml", "-d", "5", "-o", "p.csv"],
-                       cwd=tmp_path, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-c", launcher(before), "solve", "mixed.yaml", "-d", "5", "-o", "p.csv"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0 and "wrote p.csv" in r.stderr and "Traceback" not in r.stderr, r.stderr

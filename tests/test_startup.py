@@ -20,19 +20,28 @@ def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
     # nor numpy.ma (np.unique and np.setdiff1d import it), OpenSSL (hashlib), json, or the several-cables
     # solver for a file of one cable: ~13 ms together
     (tmp_path / "m.yaml").write_text(MIXED)
-    code = ("import sys; from cablebot.cli import app\n"
-            "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
-            " 'json', 'cablebot.cables') if m in sys.modules))")
+    code = (
+        "import sys; from cablebot.cli import app\n"
+        "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
+        "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
+        " 'json', 'cablebot.cables') if m in sys.modules))"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr
     assert "tip        x" in r.stderr and (tmp_path / "p.csv").exists()
 
 
 def test_plain_lines_are_written_as_rich_writes_them(monkeypatch):
-    lines = ["routings/m.yaml: pull 15 mm (largest reachable 142.292 mm)",
-             "  tip        x 43.7484  y 103.1470  z 113.1978 mm", "a: b: c 1e-09 ms", "  wrote outputs/m_d15.csv",
-             "  [yellow]warning:[/] disks 0 and 1 touch", "phi [30, 30]", "time :clock: x", "tab\there"]
+    lines = [
+        "routings/m.yaml: pull 15 mm (largest reachable 142.292 mm)",
+        "  tip        x 43.7484  y 103.1470  z 113.1978 mm",
+        "a: b: c 1e-09 ms",
+        "  wrote outputs/m_d15.csv",
+        "  [yellow]warning:[/] disks 0 and 1 touch",
+        "phi [30, 30]",
+        "time :clock: x",
+        "tab\there",
+    ]
     for line in lines:
         rich_out, ours = io.StringIO(), io.StringIO()
         Console(file=rich_out, highlight=False, soft_wrap=True).print(line, markup="[yellow]" in line)
@@ -76,8 +85,16 @@ def test_a_run_of_one_command_behaves_as_the_whole_app(monkeypatch, capsys, tmp_
         out = capsys.readouterr()
         return stop.value.code, out.out, out.err
 
-    for args in (["solve", "--help"], ["sweep", "--help"], ["design", "--help"], ["solve", "m.yaml"],
-                 ["solve", "m.yaml", "-d", "500"], ["info", "m.yaml", "--json"], ["bogus"], ["--version"]):
+    for args in (
+        ["solve", "--help"],
+        ["sweep", "--help"],
+        ["design", "--help"],
+        ["solve", "m.yaml"],
+        ["solve", "m.yaml", "-d", "500"],
+        ["info", "m.yaml", "--json"],
+        ["bogus"],
+        ["--version"],
+    ):
         assert run(main, args) == run(app, args), args
 
 
@@ -93,11 +110,13 @@ def test_the_temporaries_prefix_is_the_names_sha256():
 def test_the_entry_point_runs_the_command_with_the_garbage_collector_on(tmp_path):
     # it is off while the modules are imported (cablebot/entry.py), on again for the command
     (tmp_path / "m.yaml").write_text(MIXED)
-    code = ("import gc, sys\nimport cablebot.kinematics as k\nsolve = k.solve\n"
-            "def watched(*a, **kw):\n    print('collector on:', gc.isenabled(), gc.get_freeze_count() > 10000)\n"
-            "    return solve(*a, **kw)\n"
-            "k.solve = watched\nsys.argv = ['cablebot', 'solve', 'm.yaml', '-d', '15', '-o', 'p.csv']\n"
-            "from cablebot.entry import main\nmain()")
+    code = (
+        "import gc, sys\nimport cablebot.kinematics as k\nsolve = k.solve\n"
+        "def watched(*a, **kw):\n    print('collector on:', gc.isenabled(), gc.get_freeze_count() > 10000)\n"
+        "    return solve(*a, **kw)\n"
+        "k.solve = watched\nsys.argv = ['cablebot', 'solve', 'm.yaml', '-d', '15', '-o', 'p.csv']\n"
+        "from cablebot.entry import main\nmain()"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout == "collector on: True True\n" and (tmp_path / "p.csv").exists()
@@ -126,8 +145,15 @@ def test_routing_files_are_composed_from_one_parse_as_pyyaml_composes_them(tmp_p
 
     root = Path(__file__).resolve().parents[1]
     texts = [p.read_text() for p in sorted((root / "routings").glob("*.yaml"))]
-    texts += [MIXED, "a: &x [1, {b: 'c', d: |\n    e\n}]\nf: *x\ng: !!str 2\n? [h]\n: ~\n", "x\n", "",
-              "a: *missing\n", "a: 1\n---\nb: 2\n", "a: &x 1\nb: &x 2\n"]
+    texts += [
+        MIXED,
+        "a: &x [1, {b: 'c', d: |\n    e\n}]\nf: *x\ng: !!str 2\n? [h]\n: ~\n",
+        "x\n",
+        "",
+        "a: *missing\n",
+        "a: 1\n---\nb: 2\n",
+        "a: &x 1\nb: &x 2\n",
+    ]
     reader = _Reader(tmp_path / "x.yaml", "x.yaml")
     for text in texts:
         try:

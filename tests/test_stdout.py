@@ -18,25 +18,36 @@ FULL = "/dev/full"
 def run(args, stdout=None, stderr=subprocess.PIPE, env=None, close=()):
     """``python -m cablebot ARGS``: stdout to ``stdout`` (a path), the descriptors in ``close`` closed."""
     out = open(stdout, "wb") if stdout else subprocess.DEVNULL
+
     def closing():
         for fd in close:
             os.close(fd)
+
     try:
-        return subprocess.run([sys.executable, "-m", "cablebot", *args], stdout=out, stderr=stderr,
-                              env={**os.environ, **(env or {})}, preexec_fn=closing, timeout=120)
+        return subprocess.run(
+            [sys.executable, "-m", "cablebot", *args],
+            stdout=out,
+            stderr=stderr,
+            env={**os.environ, **(env or {})},
+            preexec_fn=closing,
+            timeout=120,
+        )
     finally:
         if stdout:
             out.close()
 
 
 @pytest.mark.skipif(not os.path.exists(FULL), reason="needs /dev/full")
-@pytest.mark.parametrize("args", [
-    ["solve", MIXED, "-d", "5", "-o", "-"],
-    ["solve", MIXED, "-d", "5", "-o", os.devnull, "--json"],
-    ["info", MIXED],
-    ["plot", MIXED, "-d", "5", "-o", "-"],
-    ["--help"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["solve", MIXED, "-d", "5", "-o", "-"],
+        ["solve", MIXED, "-d", "5", "-o", os.devnull, "--json"],
+        ["info", MIXED],
+        ["plot", MIXED, "-d", "5", "-o", "-"],
+        ["--help"],
+    ],
+)
 def test_a_full_disk_under_stdout_is_one_line(args):
     r = run(args, stdout=FULL)
     assert r.returncode == 2
@@ -55,8 +66,11 @@ def test_an_ascii_stdout_and_a_name_it_cannot_show(tmp_path):
     (tmp_path / "paper_robot.yaml").write_text((ROUTINGS / "paper_robot.yaml").read_text())
     text = (ROUTINGS / "paper_mixed.yaml").read_text(encoding="utf-8")
     (tmp_path / "uni.yaml").write_text(text.replace("name: paper_mixed", 'name: "rob\u00f4t \u2211"'), encoding="utf-8")
-    r = run(["info", str(tmp_path / "uni.yaml")], stdout=str(tmp_path / "out.txt"),
-            env={"LANG": "C", "LC_ALL": "C", "PYTHONIOENCODING": "ascii"})
+    r = run(
+        ["info", str(tmp_path / "uni.yaml")],
+        stdout=str(tmp_path / "out.txt"),
+        env={"LANG": "C", "LC_ALL": "C", "PYTHONIOENCODING": "ascii"},
+    )
     assert r.returncode == 2
     assert r.stderr.decode().strip().startswith("error: stdout: cannot write (its encoding ascii cannot show")
 

@@ -74,8 +74,13 @@ def worst_constraint(table, robot, phi_deg, pull):
 
 
 # 12 significant digits broke these: 5.5e-9 mm at L0 2 m, 8.8e-9 at 5 m, 4.7e-7 mm at 900 m
-BIG = [Robot(2000, 9, 80, 12), Robot(5000, 9, 80, 12), Robot(9999, 9, 800, 12), Robot(900_000, 9, 80, 12),
-       Robot(1e6, 9, 5e4, 12)]
+BIG = [
+    Robot(2000, 9, 80, 12),
+    Robot(5000, 9, 80, 12),
+    Robot(9999, 9, 800, 12),
+    Robot(900_000, 9, 80, 12),
+    Robot(1e6, 9, 5e4, 12),
+]
 
 
 @pytest.mark.parametrize("robot", BIG, ids=lambda r: f"L0={r.L0:g}")
@@ -83,15 +88,15 @@ def test_cable_lengths_hold_to_1e_9_mm_from_the_written_files(robot):
     phi = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30]).phi_deg
     pulls = np.array([0.1, 0.5, 0.99]) * max_pull(robot, robot.routing(phi))
     for pull in pulls:
-        table = np.loadtxt(io.StringIO(profile_csv(solve(robot, robot.routing(phi), pull))), delimiter=",",
-                           skiprows=1)
+        table = np.loadtxt(io.StringIO(profile_csv(solve(robot, robot.routing(phi), pull))), delimiter=",", skiprows=1)
         assert worst_constraint(table, robot, phi, pull) <= 1e-9
     sweep = solve_pulls(robot, robot.routing(phi), pulls)
-    table = np.loadtxt(io.StringIO(profiles_csv(pulls, sweep.points, {"cable": sweep.holes}, sweep.normals)),
-                       delimiter=",", skiprows=1)
+    table = np.loadtxt(
+        io.StringIO(profiles_csv(pulls, sweep.points, {"cable": sweep.holes}, sweep.normals)), delimiter=",", skiprows=1
+    )
     assert len(table) == len(pulls) * (robot.n + 1)
     for k, pull in enumerate(pulls):
-        rows = table[k * (robot.n + 1):(k + 1) * (robot.n + 1), 1:]
+        rows = table[k * (robot.n + 1) : (k + 1) * (robot.n + 1), 1:]
         assert worst_constraint(rows, robot, phi, pull) <= 1e-9
 
 
@@ -108,12 +113,22 @@ def test_solve_writes_a_file_that_holds_the_constraints(tmp_path, monkeypatch):
 
 def sweep_text(folder, parallel, pulls, points, holes, normals, fail_after=None):
     seen = []
-    with open(folder / "tip.csv", "w") as tip, open(folder / "profiles.csv", "w") as profiles, \
-            SweepTables(tip, profiles, ["cable"], [], ["physical"], parallel=parallel, on_written=seen.append) as t:
+    with (
+        open(folder / "tip.csv", "w") as tip,
+        open(folder / "profiles.csv", "w") as profiles,
+        SweepTables(tip, profiles, ["cable"], [], ["physical"], parallel=parallel, on_written=seen.append) as t,
+    ):
         for first in range(0, len(pulls), 700):
             part = slice(first, first + 700)
-            t.add(pulls[part], points[part], {"cable": holes[part]}, normals[part], np.zeros(len(pulls[part])),
-                  np.ones(len(pulls[part])), flags={"physical": np.ones(len(pulls[part]), bool)})
+            t.add(
+                pulls[part],
+                points[part],
+                {"cable": holes[part]},
+                normals[part],
+                np.zeros(len(pulls[part])),
+                np.ones(len(pulls[part])),
+                flags={"physical": np.ones(len(pulls[part]), bool)},
+            )
             if fail_after is not None and first >= fail_after:
                 raise KeyboardInterrupt
     return (folder / "tip.csv").read_text(), (folder / "profiles.csv").read_text(), seen
@@ -122,8 +137,12 @@ def sweep_text(folder, parallel, pulls, points, holes, normals, fail_after=None)
 def test_a_worker_process_writes_the_same_bytes_and_stops_on_interrupt(tmp_path):
     rng = np.random.default_rng(1)
     n = 5000
-    pulls, points, holes, normals = (np.linspace(0, 20, n), rng.uniform(-180, 180, (n, 10, 3)),
-                                     rng.uniform(-180, 180, (n, 10, 3)), rng.uniform(-1, 1, (n, 10, 3)))
+    pulls, points, holes, normals = (
+        np.linspace(0, 20, n),
+        rng.uniform(-180, 180, (n, 10, 3)),
+        rng.uniform(-180, 180, (n, 10, 3)),
+        rng.uniform(-1, 1, (n, 10, 3)),
+    )
     alone = sweep_text(tmp_path, False, pulls, points, holes, normals)
     pooled = sweep_text(tmp_path, True, pulls, points, holes, normals)
     assert pooled[:2] == alone[:2]
@@ -135,6 +154,7 @@ def test_a_worker_process_writes_the_same_bytes_and_stops_on_interrupt(tmp_path)
 
 def children():
     import os
+
     pid = os.getpid()
     return [p for p in os.listdir("/proc") if p.isdigit() and _parent(p) == pid]
 

@@ -30,8 +30,10 @@ from .group import CablebotGroup, err, print_error
 
 app = typer.Typer(
     help="Shape of a cable-driven continuum robot for any disk-and-hole cable routing.\n\n"
-         "Example: cablebot solve routings/paper_mixed.yaml -d 15",
-    cls=CablebotGroup, no_args_is_help=True, pretty_exceptions_enable=False,
+    "Example: cablebot solve routings/paper_mixed.yaml -d 15",
+    cls=CablebotGroup,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
@@ -86,6 +88,7 @@ def _option_parser(kind, minimum: float | None = None):
         if minimum is not None and value < minimum:
             raise typer.BadParameter(f"{value} is not in the range x>={minimum}")
         return value
+
     return parse
 
 
@@ -96,8 +99,9 @@ strict_int = _option_parser(int)
 positive_int = _option_parser(int, 1)
 
 
-RoutingArg = Annotated[Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).",
-                                            show_default=False)]
+RoutingArg = Annotated[
+    Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).", show_default=False)
+]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout instead of a summary.")]
 
 
@@ -112,13 +116,18 @@ class PlotModel(StrEnum):
     both = "both"
 
 
-ModelOpt = Annotated[Model, typer.Option("--model", help="kinematic: the paper's model (docs/model.md); mechanics: "
-                                                        "the elastic rod (docs/mechanics.md).")]
+ModelOpt = Annotated[
+    Model,
+    typer.Option(
+        "--model", help="kinematic: the paper's model (docs/model.md); mechanics: the elastic rod (docs/mechanics.md)."
+    ),
+]
 #: The rod model's default elements per segment (cablebot.rod.api.DEFAULT_ELEMENTS, kept here
 #: so that the commands' defaults need not import the rod model; a test checks they agree).
 DEFAULT_ELEMENTS = 20
-ElementsOpt = Annotated[int, typer.Option("--elements", metavar="M", parser=positive_int,
-                                          help="Mechanics model: elements per segment.")]
+ElementsOpt = Annotated[
+    int, typer.Option("--elements", metavar="M", parser=positive_int, help="Mechanics model: elements per segment.")
+]
 
 
 #: The running command's name and options, for run.json (set by ``clean_errors``).
@@ -142,11 +151,13 @@ def stdout_option(value: str | None) -> str | None:
 
 
 #: What makes a command's run smaller, for its out-of-memory message (default: fewer pulls or elements).
-_SMALLER = {"plot": "give a lower --dpi or a smaller --size",
-            "sweep": "try fewer pulls, elements or --frames, or a lower --dpi",
-            "compare": "try fewer measured points or elements, or a lower --dpi",
-            "contrast": "try fewer measured points or elements, or a lower --dpi",
-            "design": "try fewer --candidates"}
+_SMALLER = {
+    "plot": "give a lower --dpi or a smaller --size",
+    "sweep": "try fewer pulls, elements or --frames, or a lower --dpi",
+    "compare": "try fewer measured points or elements, or a lower --dpi",
+    "contrast": "try fewer measured points or elements, or a lower --dpi",
+    "design": "try fewer --candidates",
+}
 
 
 def _fail(message: str, code: int):
@@ -169,6 +180,7 @@ def clean_errors(command):
     callable
         The wrapped command (same name and signature).
     """
+
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         import numpy as np
@@ -179,23 +191,29 @@ def clean_errors(command):
         except ValueError:  # not the main thread: leave signals alone
             old = None
         try:
-            with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"), \
-                    warnings.catch_warnings():
+            with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("error", RuntimeWarning)
                 return command(*args, **kwargs)
         except CablebotError as e:
             _fail(str(e), e.exit_code)
         except (FloatingPointError, RuntimeWarning) as e:
-            _fail(f"a computation left the range of floating-point numbers ({e}); the inputs are too large or "
-                  "too small for this command", 1)
+            _fail(
+                f"a computation left the range of floating-point numbers ({e}); the inputs are too large or "
+                "too small for this command",
+                1,
+            )
         except MemoryError:
-            _fail("out of memory: this input needs more memory than the machine has; "
-                  + _SMALLER.get(command.__name__.rstrip("_"), "try fewer pulls or elements"), 1)
+            _fail(
+                "out of memory: this input needs more memory than the machine has; "
+                + _SMALLER.get(command.__name__.rstrip("_"), "try fewer pulls or elements"),
+                1,
+            )
         except KeyboardInterrupt as e:  # Ctrl-C, or SIGTERM (errors.Terminated)
             _fail(*interruption(e))
         finally:
             if old is not None:
                 signal.signal(signal.SIGTERM, old)
+
     return wrapper
 
 
@@ -253,8 +271,10 @@ def parse_named(values, cables, option: str, unit: str) -> dict[str, str]:
         elif len(names) == 1:
             name, value = names[0], text
         else:
-            raise InputError(f"{text!r}: this file has cables {', '.join(names)}; give {flag} NAME={unit} for each "
-                             "pulled cable", field=field)
+            raise InputError(
+                f"{text!r}: this file has cables {', '.join(names)}; give {flag} NAME={unit} for each pulled cable",
+                field=field,
+            )
         if name in given:
             raise InputError(f"cable {name!r} is given twice", field=field)
         given[name] = value
@@ -299,19 +319,27 @@ def load(path: Path):
         See ``routing_file.load_routing_file``.
     """
     from ..routing_file import load_routing_file
+
     return load_routing_file(path)
 
 
-PullOpt = Annotated[list[str], typer.Option(
-    "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
-    help="Cable pull in mm (>= 0). With several cables, NAME=MM for each pulled cable (repeat -d); "
-         "cables not given are free.")]
+PullOpt = Annotated[
+    list[str],
+    typer.Option(
+        "-d",
+        "--pull",
+        metavar="MM|NAME=MM",
+        show_default=False,
+        help="Cable pull in mm (>= 0). With several cables, NAME=MM for each pulled cable (repeat -d); "
+        "cables not given are free.",
+    ),
+]
 
 
-
-TipOpt = Annotated[tuple[float, float, float] | None, typer.Option(
-    "--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False, parser=strict_float)]
-
+TipOpt = Annotated[
+    tuple[float, float, float] | None,
+    typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False, parser=strict_float),
+]
 
 
 class progress:
@@ -324,6 +352,7 @@ class progress:
         if not err.is_terminal or err.quiet:
             return None
         from rich.progress import Progress
+
         self.bar = Progress(console=err.console, transient=True, redirect_stdout=False, redirect_stderr=False)
         self.bar.start()
         task = self.bar.add_task(self.what, total=self.total)
@@ -356,9 +385,17 @@ def run_json(inputs: dict) -> str:
         if path is not None:
             files[role] = {"path": str(path), "sha256": sha256(Path(path).read_bytes()).hexdigest()}
     options = {k: (str(v) if isinstance(v, Path | StrEnum) else v) for k, v in run.get("options", {}).items()}
-    return json_text(document({"command": run.get("command"), "argv": ["cablebot", *sys.argv[1:]],
-                               "inputs": files, "model": str(options.get("model", "kinematic")),
-                               "options": options}))
+    return json_text(
+        document(
+            {
+                "command": run.get("command"),
+                "argv": ["cablebot", *sys.argv[1:]],
+                "inputs": files,
+                "model": str(options.get("model", "kinematic")),
+                "options": options,
+            }
+        )
+    )
 
 
 def pick_cable(spec, name: str | None):
@@ -381,8 +418,10 @@ def pick_cable(spec, name: str | None):
     names = [c.name for c in spec.cables]
     if name is None:
         if len(names) > 1:
-            raise InputError(f"this file has cables {', '.join(names)}: name the one the measurement pulled with "
-                             "--cable", field="option --cable")
+            raise InputError(
+                f"this file has cables {', '.join(names)}: name the one the measurement pulled with --cable",
+                field="option --cable",
+            )
         return spec.cables[0]
     for c in spec.cables:
         if c.name == name:

@@ -21,25 +21,61 @@ class Size(StrEnum):
     screen = "screen"
 
 
-SizeOpt = Annotated[Size, typer.Option("--size", help="Figure size: column (3.5 in wide), page (7.16 in) or "
-                                                      "screen (1920 x 1200 px); text sized for it.")]
-DpiOpt = Annotated[float | None, typer.Option("--dpi", metavar="DPI", min=10, max=2400, show_default=False,
-                                              help="Resolution of PNG figures and animations (default 300 for "
-                                                   "column and page, 120 for screen).")]
-ViewOpt = Annotated[tuple[float, float] | None, typer.Option("--view", metavar="ELEV AZIM", show_default=False,
-                                                             help="3D view: elevation and azimuth, degrees "
-                                                                  "(default 18 -60, turned across the bend "
-                                                                  "when the robot bends along the line of "
-                                                                  "sight).")]
+SizeOpt = Annotated[
+    Size,
+    typer.Option(
+        "--size",
+        help="Figure size: column (3.5 in wide), page (7.16 in) or screen (1920 x 1200 px); text sized for it.",
+    ),
+]
+DpiOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--dpi",
+        metavar="DPI",
+        min=10,
+        max=2400,
+        show_default=False,
+        help="Resolution of PNG figures and animations (default 300 for column and page, 120 for screen).",
+    ),
+]
+ViewOpt = Annotated[
+    tuple[float, float] | None,
+    typer.Option(
+        "--view",
+        metavar="ELEV AZIM",
+        show_default=False,
+        help="3D view: elevation and azimuth, degrees "
+        "(default 18 -60, turned across the bend "
+        "when the robot bends along the line of "
+        "sight).",
+    ),
+]
 NoDisksOpt = Annotated[bool, typer.Option("--no-disks", help="Leave the disks out (crowded figures).")]
-PlotOpt = Annotated[bool, typer.Option("--plot", help="Also write a figure: the tip path with pull marks, the tip "
-                                                      "deflection and bend (DIR/sweep.png unless --figure).")]
-AnimateOpt = Annotated[Path | None, typer.Option(
-    "--animate", metavar="FILE", show_default=False,
-    help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
-         "into DIR, a path is written where it says.")]
-FramesOpt = Annotated[int, typer.Option("--frames", metavar="N", parser=positive_int,
-                                        help="Animation: at most N frames, sampled evenly from the sweep.")]
+PlotOpt = Annotated[
+    bool,
+    typer.Option(
+        "--plot",
+        help="Also write a figure: the tip path with pull marks, the tip "
+        "deflection and bend (DIR/sweep.png unless --figure).",
+    ),
+]
+AnimateOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--animate",
+        metavar="FILE",
+        show_default=False,
+        help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
+        "into DIR, a path is written where it says.",
+    ),
+]
+FramesOpt = Annotated[
+    int,
+    typer.Option(
+        "--frames", metavar="N", parser=positive_int, help="Animation: at most N frames, sampled evenly from the sweep."
+    ),
+]
 
 
 def figure_opt(default: str):
@@ -53,10 +89,16 @@ def figure_opt(default: str):
     -------
     typing.Annotated type for Typer
     """
-    return Annotated[Path | None, typer.Option(
-        "--figure", metavar="FILE", show_default=False,
-        help=f"The figure: .png, .pdf or .svg; a name goes into DIR (default {default}), a path is written "
-             "where it says.")]
+    return Annotated[
+        Path | None,
+        typer.Option(
+            "--figure",
+            metavar="FILE",
+            show_default=False,
+            help=f"The figure: .png, .pdf or .svg; a name goes into DIR (default {default}), a path is written "
+            "where it says.",
+        ),
+    ]
 
 
 def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
@@ -75,6 +117,7 @@ def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
     plotting.FigureStyle
     """
     from ..plotting import FigureStyle
+
     return FigureStyle(size=str(size), dpi=dpi, view=tuple(view) if view else None, disks=not no_disks)
 
 
@@ -82,8 +125,7 @@ class FigureTarget:
     """Where a folder command's figure goes, checked before any work: ``name`` in the folder's
     set, or ``path`` (its own file) when what was given has a folder part. ``fmt`` from the suffix."""
 
-    def __init__(self, given: Path | None, default: str, formats=None, option: str = "--figure",
-                 inputs=()) -> None:
+    def __init__(self, given: Path | None, default: str, formats=None, option: str = "--figure", inputs=()) -> None:
         from ..output import file_target, name_fits
         from ..plotting import FIGURE_FORMATS, figure_format
 
@@ -121,8 +163,11 @@ class FigureTarget:
         """
         from ..output import open_output
 
-        with (out.open(self.name, binary=True) if self.inside else
-              open_output(self.path, binary=True, inputs=self.inputs, field=self.field)) as f:
+        with (
+            out.open(self.name, binary=True)
+            if self.inside
+            else open_output(self.path, binary=True, inputs=self.inputs, field=self.field)
+        ) as f:
             yield f
 
     def shown(self, folder: Path) -> str:
@@ -171,8 +216,13 @@ def sweep_targets(plot: bool, figure, animate, inputs):
         movie = FigureTarget(animate, "sweep.gif", ANIMATION_FORMATS, "--animate", inputs)
         animation_format(animate)
     drawing = None if drawn or movie else "--plot or --animate"
-    refuse_unused(frames=None if movie else "--animate", size=drawing, view=drawing, no_disks=drawing,
-                  dpi=None if movie or (drawn and drawn.fmt == "png") else "a PNG figure or --animate")
+    refuse_unused(
+        frames=None if movie else "--animate",
+        size=drawing,
+        view=drawing,
+        no_disks=drawing,
+        dpi=None if movie or (drawn and drawn.fmt == "png") else "a PNG figure or --animate",
+    )
     return drawn, movie
 
 
@@ -197,8 +247,10 @@ def refuse_unused(**needs: str | None) -> None:
     for name, needed in needs.items():
         if needed is not None and ctx is not None and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
             option = "--" + name.replace("_", "-")
-            raise InputError(f"{option} is for {needed}, which is not asked for: add {needed}, or leave {option} out",
-                             field=f"option {option}")
+            raise InputError(
+                f"{option} is for {needed}, which is not asked for: add {needed}, or leave {option} out",
+                field=f"option {option}",
+            )
 
 
 def check_html(overlay: bool) -> None:
@@ -251,8 +303,9 @@ def profiles_bytes(shapes, title: str, description: str | None, labels, overlay,
         text = title + (f"\n{description.strip()}" if description and description.strip() else "")
         return html_view(shapes, text, labels, disks=style.disks).encode()
     buffer = io.BytesIO()
-    profiles_figure(shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay,
-                    description=description)
+    profiles_figure(
+        shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay, description=description
+    )
     return buffer.getvalue()
 
 
@@ -284,6 +337,7 @@ def animation(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
     picked = frame_indices(len(pulls), frames)
     if shape is None:
         from ..kinematics import solve_pulls
+
         again = solve_pulls(spec.robot, spec.routing, pulls[picked])
         shapes = [again.profile(i) for i in range(len(again))]
     else:

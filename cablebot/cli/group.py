@@ -41,6 +41,7 @@ class _Stderr:
         """Rich's Console on stderr."""
         if self._console is None:
             from rich.console import Console
+
             self._console = Console(stderr=True, highlight=False, soft_wrap=True)
             self._console.quiet = self._quiet
         return self._console
@@ -60,8 +61,13 @@ class _Stderr:
         return self.console.is_terminal
 
     def print(self, *objects, markup: bool | None = None, **options) -> None:
-        plain = (len(objects) == 1 and isinstance(objects[0], str) and not markup
-                 and set(options) <= {"soft_wrap"} and not _RICH_TEXT.search(objects[0]))
+        plain = (
+            len(objects) == 1
+            and isinstance(objects[0], str)
+            and not markup
+            and set(options) <= {"soft_wrap"}
+            and not _RICH_TEXT.search(objects[0])
+        )
         if not plain:
             self.console.print(*objects, markup=markup, **options)
         elif not self._quiet:
@@ -106,8 +112,9 @@ def _reflow(text: str | None) -> str | None:
     if not text:
         return text
     paragraphs = re.split(r"\n\s*\n", text.strip())
-    return "\n\n".join(p if p.startswith("\b") else " ".join(line.strip() for line in p.splitlines())
-                       for p in paragraphs)
+    return "\n\n".join(
+        p if p.startswith("\b") else " ".join(line.strip() for line in p.splitlines()) for p in paragraphs
+    )
 
 
 def _set_quiet(ctx, param, value: bool) -> None:
@@ -125,9 +132,16 @@ class CablebotGroup(TyperGroup):
         self.help = _reflow(self.help)
         for command in self.commands.values():
             command.help = _reflow(command.help)
-            command.params.append(TyperOption(
-                param_decls=["-q", "--quiet"], is_flag=True, expose_value=False, is_eager=True,
-                callback=_set_quiet, help="No summary on stderr; errors are still shown."))
+            command.params.append(
+                TyperOption(
+                    param_decls=["-q", "--quiet"],
+                    is_flag=True,
+                    expose_value=False,
+                    is_eager=True,
+                    callback=_set_quiet,
+                    help="No summary on stderr; errors are still shown.",
+                )
+            )
 
     def make_context(self, *args: Any, **kwargs: Any) -> Any:
         """Click's make_context (the group's parsing), a Ctrl-C in it carried past Click.

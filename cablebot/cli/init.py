@@ -20,14 +20,27 @@ class StarterRobot(StrEnum):
 @app.command()
 @clean_errors
 def init(
-    name: Annotated[str, typer.Argument(metavar="NAME", help="The routing's name; the file is NAME.yaml.",
-                                        show_default=False)],
-    robot: Annotated[StarterRobot, typer.Option(
-        "--robot", help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
-                        "cables, three ending at disk 5, a tip load) for the rod model.")] = StarterRobot.paper,
-    output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="PATH", callback=stdout_option,
-        help="File to write; '-' writes it to stdout. Default NAME.yaml.")] = None,
+    name: Annotated[
+        str, typer.Argument(metavar="NAME", help="The routing's name; the file is NAME.yaml.", show_default=False)
+    ],
+    robot: Annotated[
+        StarterRobot,
+        typer.Option(
+            "--robot",
+            help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
+            "cables, three ending at disk 5, a tip load) for the rod model.",
+        ),
+    ] = StarterRobot.paper,
+    output: Annotated[
+        str | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="PATH",
+            callback=stdout_option,
+            help="File to write; '-' writes it to stdout. Default NAME.yaml.",
+        ),
+    ] = None,
 ) -> None:
     """Write a commented routing file to start from; an existing file is never overwritten.
 

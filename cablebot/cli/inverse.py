@@ -36,12 +36,25 @@ if TYPE_CHECKING:
 #: The files design writes into its folder (the set replaced as a whole).
 DESIGN_FILES = ("design_*.yaml", "run.json")
 
-NormalOpt = Annotated[tuple[float, float, float] | None, typer.Option(
-    "--normal", metavar="NX NY NZ", help="Target tip disk normal (any length); the error adds W times the "
-    "normal's mismatch.", show_default=False, parser=strict_float)]
-WeightOpt = Annotated[float, typer.Option(
-    "--weight", metavar="W", help="With --normal: mm of error per unit of normal mismatch |n - n_target| "
-    "(about mm per rad).", parser=strict_float)]
+NormalOpt = Annotated[
+    tuple[float, float, float] | None,
+    typer.Option(
+        "--normal",
+        metavar="NX NY NZ",
+        help="Target tip disk normal (any length); the error adds W times the normal's mismatch.",
+        show_default=False,
+        parser=strict_float,
+    ),
+]
+WeightOpt = Annotated[
+    float,
+    typer.Option(
+        "--weight",
+        metavar="W",
+        help="With --normal: mm of error per unit of normal mismatch |n - n_target| (about mm per rad).",
+        parser=strict_float,
+    ),
+]
 
 
 def _target(tip, normal, weight, profile=None):
@@ -51,8 +64,11 @@ def _target(tip, normal, weight, profile=None):
         if normal is not None:
             raise InputError("--normal goes with --tip, not with --target", field="option --normal")
         return Target(profile_mm=profile)
-    return Target(tip_mm=check_point(tip), normal=None if normal is None else check_point(normal, "option --normal"),
-                  weight_mm=weight)
+    return Target(
+        tip_mm=check_point(tip),
+        normal=None if normal is None else check_point(normal, "option --normal"),
+        weight_mm=weight,
+    )
 
 
 def _parse_names(text: str | None) -> list[str] | None:
@@ -72,15 +88,26 @@ def _parse_phis(text: str | None) -> list[float] | None:
 @clean_errors
 def reach(
     routing_file: RoutingArg,
-    tip: Annotated[tuple[float, float, float], typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.",
-                                                            show_default=False, parser=strict_float)],
+    tip: Annotated[
+        tuple[float, float, float],
+        typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False, parser=strict_float),
+    ],
     normal: NormalOpt = None,
     weight: WeightOpt = 10.0,
-    cables: Annotated[str | None, typer.Option(
-        "--cables", metavar="A,B", help="Several cables: the cables to pull (the others stay free).")] = None,
-    output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="PATH", callback=stdout_option,
-        help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.")] = None,
+    cables: Annotated[
+        str | None,
+        typer.Option("--cables", metavar="A,B", help="Several cables: the cables to pull (the others stay free)."),
+    ] = None,
+    output: Annotated[
+        str | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="PATH",
+            callback=stdout_option,
+            help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.",
+        ),
+    ] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Find the pull whose tip comes closest to a target point; write the profile there.
@@ -102,27 +129,45 @@ def reach(
     target = _target(tip, normal, weight)
     names = _parse_names(cables)
     path = output or f"outputs/{spec.stem}_reach.csv"
-    body = {"routing_file": str(routing_file), "target_mm": target.tip_mm.tolist(),
-            "target_normal": None if normal is None else target.normal.tolist(),
-            "weight_mm": None if normal is None else target.weight_mm}
+    body = {
+        "routing_file": str(routing_file),
+        "target_mm": target.tip_mm.tolist(),
+        "target_normal": None if normal is None else target.normal.tolist(),
+        "weight_mm": None if normal is None else target.weight_mm,
+    }
     if not spec.single or (names and names != [spec.cables[0].name]):
         if names is None and len(spec.cables) == 1:  # one cable that ends part-way
             names = [spec.cables[0].name]
         if names is None:
-            raise InputError(f"this file has cables {', '.join(c.name for c in spec.cables)}: name the cables to "
-                             "pull with --cables A,B", field="option --cables")
+            raise InputError(
+                f"this file has cables {', '.join(c.name for c in spec.cables)}: name the cables to "
+                "pull with --cables A,B",
+                field="option --cables",
+            )
         if normal is not None:
             raise InputError("--normal is for one cable", field="option --normal")
         from ..reach_cables import reach_cables
 
         several = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
         shape = several.profile
-        body |= {"pull_mm": None, "pulls_mm": several.pulls_mm, "tip_mm": shape.tip.tolist(),
-                 "distance_mm": several.distance_mm, "error_mm": several.distance_mm, "max_pull_mm": None,
-                 "certified": False, "lower_bound_mm": None, "speed_bound_mm_per_mm": None,
-                 "curvature_bound_mm_per_mm2": None, "pulls_solved": several.evaluations}
-        summary = (f"pulls {', '.join(f'{k} {v:.6f} mm' for k, v in several.pulls_mm.items())}",
-                   several.distance_mm, "not certified (a grid of pulls, then Gauss-Newton)")
+        body |= {
+            "pull_mm": None,
+            "pulls_mm": several.pulls_mm,
+            "tip_mm": shape.tip.tolist(),
+            "distance_mm": several.distance_mm,
+            "error_mm": several.distance_mm,
+            "max_pull_mm": None,
+            "certified": False,
+            "lower_bound_mm": None,
+            "speed_bound_mm_per_mm": None,
+            "curvature_bound_mm_per_mm2": None,
+            "pulls_solved": several.evaluations,
+        }
+        summary = (
+            f"pulls {', '.join(f'{k} {v:.6f} mm' for k, v in several.pulls_mm.items())}",
+            several.distance_mm,
+            "not certified (a grid of pulls, then Gauss-Newton)",
+        )
         csv = profile_csv(shape, spec.cables[0].name)
         tip_at = shape.tip
     else:
@@ -130,27 +175,44 @@ def reach(
 
         found = find_pull(spec.robot, spec.routing, target=target)
         profile = found.profile
-        body |= {"pull_mm": found.pull_mm, "pulls_mm": {spec.cables[0].name: found.pull_mm},
-                 "tip_mm": profile.tip.tolist(), "distance_mm": found.tip_error_mm, "error_mm": found.error_mm,
-                 "max_pull_mm": profile.max_pull_mm, "certified": found.certified,
-                 "lower_bound_mm": found.lower_bound_mm, "speed_bound_mm_per_mm": found.speed_bound_mm_per_mm,
-                 "curvature_bound_mm_per_mm2": found.curvature_bound_mm_per_mm2, "pulls_solved": found.evaluations}
-        how = (f"certified given the estimated bounds: no pull does better than {found.lower_bound_mm:.7f} mm"
-               if found.certified else f"NOT certified: given the estimated bounds, a pull could do better by at most "
-               f"{found.error_mm - found.lower_bound_mm:.3g} mm")
-        summary = (f"best pull {found.pull_mm:.6f} mm", found.error_mm,
-                   f"{how} (tip speed bound {found.speed_bound_mm_per_mm:.4g} mm/mm, curvature bound "
-                   f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)")
+        body |= {
+            "pull_mm": found.pull_mm,
+            "pulls_mm": {spec.cables[0].name: found.pull_mm},
+            "tip_mm": profile.tip.tolist(),
+            "distance_mm": found.tip_error_mm,
+            "error_mm": found.error_mm,
+            "max_pull_mm": profile.max_pull_mm,
+            "certified": found.certified,
+            "lower_bound_mm": found.lower_bound_mm,
+            "speed_bound_mm_per_mm": found.speed_bound_mm_per_mm,
+            "curvature_bound_mm_per_mm2": found.curvature_bound_mm_per_mm2,
+            "pulls_solved": found.evaluations,
+        }
+        how = (
+            f"certified given the estimated bounds: no pull does better than {found.lower_bound_mm:.7f} mm"
+            if found.certified
+            else f"NOT certified: given the estimated bounds, a pull could do better by at most "
+            f"{found.error_mm - found.lower_bound_mm:.3g} mm"
+        )
+        summary = (
+            f"best pull {found.pull_mm:.6f} mm",
+            found.error_mm,
+            f"{how} (tip speed bound {found.speed_bound_mm_per_mm:.4g} mm/mm, curvature bound "
+            f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)",
+        )
         csv = profile_csv(profile, spec.cables[0].name)
         tip_at = profile.tip
     write_text(path, csv, inputs=spec.files)
     if json_:
-        typer.echo(json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})),
-                   nl=False)
+        typer.echo(
+            json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})), nl=False
+        )
         return
     t = tip_at
-    err.print(f"{routing_file}: {summary[0]} puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
-              f"{summary[1]:.6f} mm from the target")
+    err.print(
+        f"{routing_file}: {summary[0]} puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
+        f"{summary[1]:.6f} mm from the target"
+    )
     err.print(f"  {summary[2]}")
     if path != "-":
         err.print(f"  wrote {path}")
@@ -159,27 +221,39 @@ def reach(
 @app.command()
 @clean_errors
 def design(
-    robot_file: Annotated[Path, typer.Argument(metavar="ROBOT.yaml", help="A file with a robot: mapping.",
-                                               show_default=False)],
+    robot_file: Annotated[
+        Path, typer.Argument(metavar="ROBOT.yaml", help="A file with a robot: mapping.", show_default=False)
+    ],
     tip: TipOpt = None,
     normal: NormalOpt = None,
     weight: WeightOpt = 10.0,
-    target: Annotated[Path | None, typer.Option("--target", metavar="PROFILE.csv",
-                                                help="Target profile: disk,x_mm,y_mm,z_mm for every disk.")] = None,
-    top: Annotated[int, typer.Option("--top", metavar="K", help="How many designs to keep.",
-                                     parser=positive_int)] = 5,
-    max_phi: Annotated[float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.",
-                                                  parser=strict_float)] = None,
-    phi: Annotated[str | None, typer.Option("--phi", metavar="LIST",
-                                            help="The angles allowed, degrees, e.g. 0,30,-30.")] = None,
-    physical: Annotated[bool, typer.Option("--physical", help="Only shapes that stay above the base plane and "
-                                                              "whose disks do not meet.")] = False,
+    target: Annotated[
+        Path | None,
+        typer.Option("--target", metavar="PROFILE.csv", help="Target profile: disk,x_mm,y_mm,z_mm for every disk."),
+    ] = None,
+    top: Annotated[int, typer.Option("--top", metavar="K", help="How many designs to keep.", parser=positive_int)] = 5,
+    max_phi: Annotated[
+        float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.", parser=strict_float)
+    ] = None,
+    phi: Annotated[
+        str | None, typer.Option("--phi", metavar="LIST", help="The angles allowed, degrees, e.g. 0,30,-30.")
+    ] = None,
+    physical: Annotated[
+        bool, typer.Option("--physical", help="Only shapes that stay above the base plane and whose disks do not meet.")
+    ] = False,
     model: ModelOpt = Model.kinematic,
-    candidates: Annotated[int, typer.Option("--candidates", metavar="K", parser=positive_int,
-                                            help="--model mechanics: kinematic designs re-ranked.")] = 50,
-    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
-                                                help="Folder for design_1.yaml ... Default outputs/<stem>_design/.")]
-    = None,
+    candidates: Annotated[
+        int,
+        typer.Option(
+            "--candidates", metavar="K", parser=positive_int, help="--model mechanics: kinematic designs re-ranked."
+        ),
+    ] = 50,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o", "--output", metavar="DIR", help="Folder for design_1.yaml ... Default outputs/<stem>_design/."
+        ),
+    ] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Find the routing and pull that best reach a target tip point, pose or profile.
@@ -211,8 +285,15 @@ def design(
     began = time.perf_counter()
     keep = max(top, candidates) if model is Model.mechanics else top
     with progress("searching", 1) as advance:
-        result = search(robot, target=goal, top=keep, phis_deg=_parse_phis(phi), max_phi_deg=max_phi,
-                        physical=physical, progress=advance)
+        result = search(
+            robot,
+            target=goal,
+            top=keep,
+            phis_deg=_parse_phis(phi),
+            max_phi_deg=max_phi,
+            physical=physical,
+            progress=advance,
+        )
     designs: list[tuple[Candidate, RodCandidate | None]] = [(c, None) for c in result.candidates]
     if model is Model.mechanics:
         from ..rerank import rerank
@@ -229,64 +310,120 @@ def design(
             pull = cand.pull_mm if rod is None else rod.rod_pull_mm
             error = cand.error_mm if rod is None else rod.rod_error_mm
             label = "" if rod is None else " (elastic rod model)"
-            out.write_text(path.name, routing_file_text(robot, cand.routing.phi_deg, f"design_{k}", [
-                f"cablebot design, candidate {k} of {len(designs)} for {what}",
-                f"pull {pull:.6f} mm: error {error:.6f} mm{label}",
-                f"try: cablebot solve {path} -d {float(pull)!r}" + ("" if rod is None else " --model mechanics")]))
+            out.write_text(
+                path.name,
+                routing_file_text(
+                    robot,
+                    cand.routing.phi_deg,
+                    f"design_{k}",
+                    [
+                        f"cablebot design, candidate {k} of {len(designs)} for {what}",
+                        f"pull {pull:.6f} mm: error {error:.6f} mm{label}",
+                        f"try: cablebot solve {path} -d {float(pull)!r}"
+                        + ("" if rod is None else " --model mechanics"),
+                    ],
+                ),
+            )
             tip_ref = goal.tip_point
             shape = cand.profile if rod is None else rod.rod_profile
             rms = None if goal.profile_mm is None else float(goal.error(shape.points, shape.frames))
-            entry = {"rank": k, "phi": list(cand.routing.phi_deg), "pull_mm": pull, "error_mm": error,
-                     "tip_error_mm": float(((shape.tip - tip_ref) ** 2).sum() ** 0.5), "profile_rms_mm": rms,
-                     "file": str(path), "kinematic_pull_mm": cand.pull_mm, "kinematic_error_mm": cand.error_mm,
-                     "rod_pull_mm": None if rod is None else rod.rod_pull_mm,
-                     "rod_error_mm": None if rod is None else rod.rod_error_mm}
+            entry = {
+                "rank": k,
+                "phi": list(cand.routing.phi_deg),
+                "pull_mm": pull,
+                "error_mm": error,
+                "tip_error_mm": float(((shape.tip - tip_ref) ** 2).sum() ** 0.5),
+                "profile_rms_mm": rms,
+                "file": str(path),
+                "kinematic_pull_mm": cand.pull_mm,
+                "kinematic_error_mm": cand.error_mm,
+                "rod_pull_mm": None if rod is None else rod.rod_pull_mm,
+                "rod_error_mm": None if rod is None else rod.rod_error_mm,
+            }
             entries.append(entry)
         out.write_text("run.json", run_json(inputs))
-    search_doc = {"routings_searched": result.routings_searched, "ratios": result.ratios,
-                  "routings_searched_one_by_one": result.survivors, "certified": result.certified,
-                  "lower_bound_mm": result.lower_bound_mm, "gap_mm": result.gap_mm, "tol_mm": result.tol_mm,
-                  "allowed_phi_deg": list(result.phis_deg), "physical": physical, "model": str(model)}
+    search_doc = {
+        "routings_searched": result.routings_searched,
+        "ratios": result.ratios,
+        "routings_searched_one_by_one": result.survivors,
+        "certified": result.certified,
+        "lower_bound_mm": result.lower_bound_mm,
+        "gap_mm": result.gap_mm,
+        "tol_mm": result.tol_mm,
+        "allowed_phi_deg": list(result.phis_deg),
+        "physical": physical,
+        "model": str(model),
+    }
     if json_:
-        goal_doc = {"tip_mm": None if tip is None else list(tip), "profile_file": None if target is None
-                    else str(target), "normal": None if normal is None else goal.normal.tolist(),
-                    "weight_mm": None if normal is None else goal.weight_mm}
-        body = {"command": "design", "robot_file": str(robot_file), "target": goal_doc,
-                "routings_searched": result.routings_searched, "designs": entries, "search": search_doc}
+        goal_doc = {
+            "tip_mm": None if tip is None else list(tip),
+            "profile_file": None if target is None else str(target),
+            "normal": None if normal is None else goal.normal.tolist(),
+            "weight_mm": None if normal is None else goal.weight_mm,
+        }
+        body = {
+            "command": "design",
+            "robot_file": str(robot_file),
+            "target": goal_doc,
+            "routings_searched": result.routings_searched,
+            "designs": entries,
+            "search": search_doc,
+        }
         typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
     if result.ratios == 0:  # a profile on a big robot: fitted, not searched exhaustively (fit.py)
-        err.print(f"{robot_file}: of {result.routings_searched:,} routings ({len(result.phis_deg)} angles), the "
-                  f"{result.survivors:,} that fit the profile best disk by disk searched one by one, in "
-                  f"{elapsed:.1f} s")
+        err.print(
+            f"{robot_file}: of {result.routings_searched:,} routings ({len(result.phis_deg)} angles), the "
+            f"{result.survivors:,} that fit the profile best disk by disk searched one by one, in "
+            f"{elapsed:.1f} s"
+        )
     else:
-        err.print(f"{robot_file}: searched {result.routings_searched:,} routings ({len(result.phis_deg)} angles) at "
-                  f"{result.ratios} shortening ratios, {result.survivors:,} one by one, in {elapsed:.1f} s")
+        err.print(
+            f"{robot_file}: searched {result.routings_searched:,} routings ({len(result.phis_deg)} angles) at "
+            f"{result.ratios} shortening ratios, {result.survivors:,} one by one, in {elapsed:.1f} s"
+        )
     if model is Model.mechanics:
-        err.print(f"  the kinematic search {'is' if result.certified else 'is NOT'} certified (given the estimated "
-                  "bounds); the rod re-ranking "
-                  f"of its best {len(result.candidates)} is not (a local search of each pull)")
+        err.print(
+            f"  the kinematic search {'is' if result.certified else 'is NOT'} certified (given the estimated "
+            "bounds); the rod re-ranking "
+            f"of its best {len(result.candidates)} is not (a local search of each pull)"
+        )
     elif result.certified and entries and entries[0]["kinematic_error_mm"] <= result.tol_mm:
         err.print(f"  certified: the first design meets the target to {result.tol_mm:g} mm (no error is below 0)")
     elif result.certified:
-        err.print(f"  certified given the estimated bounds (README): no routing and pull beats the first design by "
-                  f"more than {result.tol_mm:g} mm")
+        err.print(
+            f"  certified given the estimated bounds (README): no routing and pull beats the first design by "
+            f"more than {result.tol_mm:g} mm"
+        )
     else:
-        why = ("a profile on a robot this big is searched from routings fitted disk by disk, with no lower bound"
-               if result.ratios == 0 else f"the search's lower bound is {result.lower_bound_mm:.6g} mm when its work "
-               "budget ran out")
-        err.print(f"  NOT certified: given the estimated bounds, a routing could beat the first design by at most "
-                  f"{result.gap_mm:.6g} mm ({why})")
+        why = (
+            "a profile on a robot this big is searched from routings fitted disk by disk, with no lower bound"
+            if result.ratios == 0
+            else f"the search's lower bound is {result.lower_bound_mm:.6g} mm when its work budget ran out"
+        )
+        err.print(
+            f"  NOT certified: given the estimated bounds, a routing could beat the first design by at most "
+            f"{result.gap_mm:.6g} mm ({why})"
+        )
     if entries and entries[0]["error_mm"] > 1e-3:
         if result.lower_bound_mm > 1e-3:  # a bound above zero: no design can meet the target
-            err.print(f"  the target is not met: no routing and pull comes closer than "
-                      f"{result.lower_bound_mm:.4f} mm (given the estimated bounds); the closest design is "
-                      f"{entries[0]['error_mm']:.4f} mm from it")
+            err.print(
+                f"  the target is not met: no routing and pull comes closer than "
+                f"{result.lower_bound_mm:.4f} mm (given the estimated bounds); the closest design is "
+                f"{entries[0]['error_mm']:.4f} mm from it"
+            )
         else:  # the bound is 0: a design that meets the target may exist, this search did not find it
-            err.print(f"  no design found that meets the target: the closest found is {entries[0]['error_mm']:.4f} mm "
-                      f"from it, and the search's lower bound is {result.lower_bound_mm:.4g} mm (gap "
-                      f"{result.gap_mm:.4g} mm)")
+            err.print(
+                f"  no design found that meets the target: the closest found is {entries[0]['error_mm']:.4f} mm "
+                f"from it, and the search's lower bound is {result.lower_bound_mm:.4g} mm (gap "
+                f"{result.gap_mm:.4g} mm)"
+            )
     for e in entries:
-        both = (f" (kinematic: pull {e['kinematic_pull_mm']:.4f} mm, error {e['kinematic_error_mm']:.4f} mm)"
-                if e["rod_error_mm"] is not None else "")
-        err.print(f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
-                  f"{both}  -> {e['file']}")
+        both = (
+            f" (kinematic: pull {e['kinematic_pull_mm']:.4f} mm, error {e['kinematic_error_mm']:.4f} mm)"
+            if e["rod_error_mm"] is not None
+            else ""
+        )
+        err.print(
+            f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
+            f"{both}  -> {e['file']}"
+        )

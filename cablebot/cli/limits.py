@@ -39,8 +39,9 @@ def _count(n: float) -> str:
     return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
 
 
-def check_sweep_size(start: float, stop: float, step: float | None, num: int | None, spec, folder: Path,
-                     streamed: bool) -> None:
+def check_sweep_size(
+    start: float, stop: float, step: float | None, num: int | None, spec, folder: Path, streamed: bool
+) -> None:
     """Refuse, before anything is allocated, a sweep no one can mean.
 
     More pulls than MAX_SWEEP_PULLS, more CSV than the disk holds, or (when every shape is held
@@ -82,8 +83,11 @@ def check_sweep_size(start: float, stop: float, step: float | None, num: int | N
     n1 = spec.robot.n + 1
     row = n1 * (2 + 3 * (2 + len(spec.cables)) + 1) * _CELL_BYTES + 7 * _CELL_BYTES
     if given is not None:
-        raise InputError(f"{given}: one sweep takes at most {MAX_SWEEP_PULLS:,} (its CSV files would be about "
-                         f"{_size(count * row)}); give a larger step or split the range", field="pulls")
+        raise InputError(
+            f"{given}: one sweep takes at most {MAX_SWEEP_PULLS:,} (its CSV files would be about "
+            f"{_size(count * row)}); give a larger step or split the range",
+            field="pulls",
+        )
     place = Path(folder).absolute()
     while not place.exists() and place != place.parent:
         place = place.parent
@@ -92,14 +96,19 @@ def check_sweep_size(start: float, stop: float, step: float | None, num: int | N
     except OSError:
         free = math.inf
     if count * row > free:
-        raise InputError(f"{_count(count)} pulls write about {_size(count * row)} of CSV; the disk of {place} has "
-                         f"{_size(free)} free", field="pulls")
+        raise InputError(
+            f"{_count(count)} pulls write about {_size(count * row)} of CSV; the disk of {place} has "
+            f"{_size(free)} free",
+            field="pulls",
+        )
     held = count * n1 * 3 * (2 + len(spec.cables)) * 8 * 4  # points, normals, holes; profiles and stacked copies
     if not streamed and held > MEMORY_BUDGET:
         limit = int(MEMORY_BUDGET / (held / count))
-        raise InputError(f"{_count(count)} pulls: this sweep holds every shape in memory (the elastic rod, or several "
-                         f"cables), about {_size(held)}; at most {limit:,} pulls fit in {_size(MEMORY_BUDGET)}",
-                         field="pulls")
+        raise InputError(
+            f"{_count(count)} pulls: this sweep holds every shape in memory (the elastic rod, or several "
+            f"cables), about {_size(held)}; at most {limit:,} pulls fit in {_size(MEMORY_BUDGET)}",
+            field="pulls",
+        )
 
 
 #: Most rod elements in all (n x M): the rod solver's Jacobian is dense, (3 n M + 1)^2 numbers,
@@ -123,9 +132,12 @@ def check_elements(elements: int, robot) -> None:
     if need > MEMORY_BUDGET:
         per = 8 * 9 + 3 * 9 * 8 * 2
         most = int((MEMORY_BUDGET / per) ** 0.5) // robot.n
-        raise InputError(f"{_count(elements)} elements per segment make a rod of {_count(count)} elements, whose "
-                         f"dense Jacobian and finite-difference batch need about {_size(need)}; at most {most:,} per "
-                         f"segment for n = {robot.n} fit in {_size(MEMORY_BUDGET)}", field="option --elements")
+        raise InputError(
+            f"{_count(elements)} elements per segment make a rod of {_count(count)} elements, whose "
+            f"dense Jacobian and finite-difference batch need about {_size(need)}; at most {most:,} per "
+            f"segment for n = {robot.n} fit in {_size(MEMORY_BUDGET)}",
+            field="option --elements",
+        )
 
 
 #: How tall an animation's frame can be, in widths (print presets): plotting/panels.py keeps a
@@ -181,9 +193,12 @@ def check_picture(style, option: str = "--dpi") -> None:
     if need <= MEMORY_BUDGET:
         return
     lower = int(style.resolution * ((MEMORY_BUDGET - DRAW_BASE) / (need - DRAW_BASE)) ** 0.5)
-    raise InputError(f"a figure of up to {width:,} x {height:,} px ({style.size} at {style.resolution:g} dpi) needs "
-                     f"about {_size(need)} to draw; at most {_size(MEMORY_BUDGET)} may be used: give --dpi {lower} "
-                     "or less, or a smaller --size", field=f"option {option}")
+    raise InputError(
+        f"a figure of up to {width:,} x {height:,} px ({style.size} at {style.resolution:g} dpi) needs "
+        f"about {_size(need)} to draw; at most {_size(MEMORY_BUDGET)} may be used: give --dpi {lower} "
+        "or less, or a smaller --size",
+        field=f"option {option}",
+    )
 
 
 def check_animation(style, frames: int, fmt: str) -> None:
@@ -218,8 +233,11 @@ def check_animation(style, frames: int, fmt: str) -> None:
     lower = int(dpi * ((MEMORY_BUDGET - DRAW_BASE) / (need - DRAW_BASE)) ** 0.5)
     if fmt == "gif":
         why = f"hold about {_size(need)} while the GIF is made"
-        fix = f"give --frames {fewer:,} or fewer at this size, or --dpi {lower} or less" if fewer else \
-            f"give --dpi {lower} or less"
+        fix = (
+            f"give --frames {fewer:,} or fewer at this size, or --dpi {lower} or less"
+            if fewer
+            else f"give --dpi {lower} or less"
+        )
     else:
         why, fix = f"need about {_size(need)} to draw", f"give --dpi {lower} or less"
     raise InputError(f"{what} {why}; at most {_size(MEMORY_BUDGET)} may be used: {fix}", field="option --animate")
@@ -255,6 +273,9 @@ def check_point(point, field: str = "option --tip"):
     p = np.asarray(point, dtype=float)
     bad = [v for v in p.tolist() if not abs(v) <= MAX_POINT_MM]
     if bad:
-        raise InputError(f"{bad[0]:g} mm is outside +-{MAX_POINT_MM:g} mm (1,000 km): not a point a robot can "
-                         "reach, and too large to compute with", field=field)
+        raise InputError(
+            f"{bad[0]:g} mm is outside +-{MAX_POINT_MM:g} mm (1,000 km): not a point a robot can "
+            "reach, and too large to compute with",
+            field=field,
+        )
     return p

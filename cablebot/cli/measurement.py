@@ -47,9 +47,15 @@ def folder_opt(command: str):
     -------
     typing.Annotated type for Typer
     """
-    return Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
-                                               help=f"Folder for {command}.csv and {command}.png. "
-                                                    f"Default outputs/<stem>_{command}/.")]
+    return Annotated[
+        Path | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="DIR",
+            help=f"Folder for {command}.csv and {command}.png. Default outputs/<stem>_{command}/.",
+        ),
+    ]
 
 
 def _targets(command: str, spec, output, figure, inputs, style_options):
@@ -71,16 +77,30 @@ def _targets(command: str, spec, output, figure, inputs, style_options):
 @clean_errors
 def compare(
     routing_file: RoutingArg,
-    measured_file: Annotated[Path, typer.Argument(metavar="MEASURED.csv", show_default=False,
-                                                  help="Measured points: pull_mm,disk,x_mm,y_mm,z_mm "
-                                                       "[,cable_x_mm,cable_y_mm,cable_z_mm].")],
-    fit: Annotated[bool, typer.Option("--fit", help="Calibrate effective = max(0, scale * pull - offset); with "
-                                                    "--model mechanics, fit the friction coefficient mu "
-                                                    "instead.")] = False,
+    measured_file: Annotated[
+        Path,
+        typer.Argument(
+            metavar="MEASURED.csv",
+            show_default=False,
+            help="Measured points: pull_mm,disk,x_mm,y_mm,z_mm [,cable_x_mm,cable_y_mm,cable_z_mm].",
+        ),
+    ],
+    fit: Annotated[
+        bool,
+        typer.Option(
+            "--fit",
+            help="Calibrate effective = max(0, scale * pull - offset); with "
+            "--model mechanics, fit the friction coefficient mu "
+            "instead.",
+        ),
+    ] = False,
     register: Annotated[bool, typer.Option("--register", help="Align camera coordinates to the model first.")] = False,
-    cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
-                                              help="With several cables: the cable the measurement pulled (the "
-                                                   "others free).")] = None,
+    cable: Annotated[
+        str | None,
+        typer.Option(
+            "--cable", metavar="NAME", help="With several cables: the cable the measurement pulled (the others free)."
+        ),
+    ] = None,
     json_: JsonOpt = False,
     output: folder_opt("compare") = None,  # type: ignore[valid-type]  # an Annotated made at import
     figure: figure_opt("compare.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
@@ -115,18 +135,24 @@ def compare(
     rod = None
     if model is Model.mechanics:
         from ..compare import RodOptions
+
         check_elements(elements, spec.robot)
         rod = RodOptions(elements, unloading=unloading)
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
-    folder, style, drawn, owned = _targets("compare", spec, output, figure, [*spec.files, measured_file],
-                                           (size, dpi, view, no_disks))
+    folder, style, drawn, owned = _targets(
+        "compare", spec, output, figure, [*spec.files, measured_file], (size, dpi, view, no_disks)
+    )
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
     if measured.ignored:
-        err.print(f"warning: {measured_file}:1: column{'s' if len(measured.ignored) > 1 else ''} not read: "
-                  f"{', '.join(measured.ignored)}", markup=False)
-    report = run_compare(spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables,
-                         cable=chosen.name, rod=rod)
+        err.print(
+            f"warning: {measured_file}:1: column{'s' if len(measured.ignored) > 1 else ''} not read: "
+            f"{', '.join(measured.ignored)}",
+            markup=False,
+        )
+    report = run_compare(
+        spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables, cable=chosen.name, rod=rod
+    )
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
     with output_folder(folder, owned, [*spec.files, measured_file]) as out:
@@ -134,18 +160,29 @@ def compare(
         with drawn.open(out) as f:
             compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json(inputs))
-    body = {"command": "compare", "routing_file": str(routing_file), "measured_file": str(measured_file),
-            "cable": chosen.name} | report.nominal.summary()
+    body = {
+        "command": "compare",
+        "routing_file": str(routing_file),
+        "measured_file": str(measured_file),
+        "cable": chosen.name,
+    } | report.nominal.summary()
     body["registration"] = None
     if report.registration is not None:
         reg = report.registration
-        body["registration"] = {"rotation": reg.rotation.tolist(), "angle_deg": reg.angle_deg,
-                                "translation_mm": reg.translation_mm.tolist(), "basis": reg.basis}
+        body["registration"] = {
+            "rotation": reg.rotation.tolist(),
+            "angle_deg": reg.angle_deg,
+            "translation_mm": reg.translation_mm.tolist(),
+            "basis": reg.basis,
+        }
     body["fit"] = None
     if report.fitted is not None:
         law = report.fitted.law
-        body["fit"] = {"pull_scale": law.scale, "pull_offset_mm": law.offset_mm,
-                       "friction": report.fitted.friction} | report.fitted.summary()
+        body["fit"] = {
+            "pull_scale": law.scale,
+            "pull_offset_mm": law.offset_mm,
+            "friction": report.fitted.friction,
+        } | report.fitted.summary()
     body["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
     if json_:
         typer.echo(json_text(document(body)), nl=False)
@@ -156,8 +193,11 @@ def compare(
     err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
     rms = report.nominal.rms_error_mm
     if not register and rms > UNREGISTERED_SHARE * spec.robot.L0:
-        err.print(f"warning: the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
-                  f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register", markup=False)
+        err.print(
+            f"warning: the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
+            f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register",
+            markup=False,
+        )
 
 
 #: The table shows at most this many pulls (evenly spread): --json gives every one.
@@ -176,15 +216,30 @@ def _compare_table(report, measured_name: str) -> None:
             table.caption = f"{len(shown)} of the {len(rows):,} pulls, evenly spread (--json gives every one)"
         for row in (rows[i] for i in shown):
             pct = row["max_error_pct_deflection"]
-            table.add_row(f"{row['pull_mm']:g}", str(row["points"]), f"{row['max_error_mm']:.3f}",
-                          f"{row['rms_error_mm']:.3f}", f"{row['tip_deflection_mm']:.2f}",
-                          "-" if pct is None else f"{pct:.1f}")
+            table.add_row(
+                f"{row['pull_mm']:g}",
+                str(row["points"]),
+                f"{row['max_error_mm']:.3f}",
+                f"{row['rms_error_mm']:.3f}",
+                f"{row['tip_deflection_mm']:.2f}",
+                "-" if pct is None else f"{pct:.1f}",
+            )
         pct = c.max_error_pct_deflection
-        table.add_row("all", str(len(c.errors)), f"{c.max_error_mm:.3f}", f"{c.rms_error_mm:.3f}",
-                      f"{c.max_deflection_mm:.2f}", "-" if pct is None else f"{pct:.1f}", style="bold")
+        table.add_row(
+            "all",
+            str(len(c.errors)),
+            f"{c.max_error_mm:.3f}",
+            f"{c.rms_error_mm:.3f}",
+            f"{c.max_deflection_mm:.2f}",
+            "-" if pct is None else f"{pct:.1f}",
+            style="bold",
+        )
 
-    fitted = "model at the fitted friction" if report.fitted is not None and report.fitted.friction is not None \
+    fitted = (
+        "model at the fitted friction"
+        if report.fitted is not None and report.fitted.friction is not None
         else "model at the fitted pulls"
+    )
     for c, title in ((report.nominal, "model at the measured pulls"), (report.fitted, fitted)):
         if c is None:
             continue
@@ -196,24 +251,29 @@ def _compare_table(report, measured_name: str) -> None:
     if report.registration is not None:
         reg = report.registration
         t = reg.translation_mm
-        err.print(f"  registration on {reg.basis}: rotation {reg.angle_deg:.3f} deg, "
-                  f"translation ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) mm")
+        err.print(
+            f"  registration on {reg.basis}: rotation {reg.angle_deg:.3f} deg, "
+            f"translation ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) mm"
+        )
     if report.fitted is not None and report.fitted.friction is not None:
-        err.print(f"  fitted friction at the holes: mu = {report.fitted.friction:.5f} (elastic rod, "
-                  f"{report.nominal.friction:g} before)")
+        err.print(
+            f"  fitted friction at the holes: mu = {report.fitted.friction:.5f} (elastic rod, "
+            f"{report.nominal.friction:g} before)"
+        )
     elif report.fitted is not None:
         law = report.fitted.law
         sign = "-" if law.offset_mm >= 0 else "+"
         err.print(f"  fitted pull law: effective = max(0, {law.scale:.5f} * pull {sign} {abs(law.offset_mm):.4f} mm)")
 
 
-
 @app.command()
 @clean_errors
 def contrast(
     routing_file: RoutingArg,
-    pull: Annotated[list[str], typer.Option("-d", "--pull", metavar="MM", help="A pull, mm; repeat for several.",
-                                            show_default=False)],
+    pull: Annotated[
+        list[str],
+        typer.Option("-d", "--pull", metavar="MM", help="A pull, mm; repeat for several.", show_default=False),
+    ],
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     json_: JsonOpt = False,
     output: folder_opt("contrast") = None,  # type: ignore[valid-type]  # an Annotated made at import
@@ -237,42 +297,74 @@ def contrast(
     from ..plotting import profiles_figure
 
     spec = load(routing_file)
-    folder, style, drawn, owned = _targets("contrast", spec, output, figure, spec.files,
-                                           (size, dpi, view, no_disks))
+    folder, style, drawn, owned = _targets("contrast", spec, output, figure, spec.files, (size, dpi, view, no_disks))
     if len(spec.cables) > 1 or spec.cables[0].end_disk is not None:
-        raise InputError("contrast takes one cable fixed to the tip (this file has several cables or an end_disk); "
-                         "solve it with --model kinematic and with --model mechanics instead", field="cables")
+        raise InputError(
+            "contrast takes one cable fixed to the tip (this file has several cables or an end_disk); "
+            "solve it with --model kinematic and with --model mechanics instead",
+            field="cables",
+        )
     if not spec.loads.empty or has_friction(spec):  # the kinematic side has no forces to compare under
-        raise InputError("contrast compares the two models without forces; this file has "
-                         f"{'loads' if not spec.loads.empty else 'friction'}: solve it with --model mechanics",
-                         field="loads" if not spec.loads.empty else "friction")
+        raise InputError(
+            "contrast compares the two models without forces; this file has "
+            f"{'loads' if not spec.loads.empty else 'friction'}: solve it with --model mechanics",
+            field="loads" if not spec.loads.empty else "friction",
+        )
     check_elements(elements, spec.robot)
     kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
-    keys = ["pull_mm", "max_distance_mm", "max_hole_distance_mm", "tip_distance_mm", "kinematic_deflection_mm",
-            "pct_of_deflection", "hole_pct_of_deflection", "tip_pct_of_deflection", "tension"]
+    keys = [
+        "pull_mm",
+        "max_distance_mm",
+        "max_hole_distance_mm",
+        "tip_distance_mm",
+        "kinematic_deflection_mm",
+        "pct_of_deflection",
+        "hole_pct_of_deflection",
+        "tip_pct_of_deflection",
+        "tension",
+    ]
     unit = rows[0]["tension_unit"].replace("/mm^2", "_per_mm2")
     columns = [k if k != "tension" else f"tension_{unit}" for k in keys]
     with output_folder(folder, owned, spec.files) as out:
-        out.write_text("contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys]
-                                                          for r in rows]))
+        out.write_text(
+            "contrast.csv", csv_text(columns, [[r[k] if r[k] is not None else "" for k in keys] for r in rows])
+        )
         with drawn.open(out) as f:
-            profiles_figure(kin, f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)", f,
-                            overlay=rods, style=style, fmt=drawn.fmt)
+            profiles_figure(
+                kin,
+                f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)",
+                f,
+                overlay=rods,
+                style=style,
+                fmt=drawn.fmt,
+            )
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     if json_:
-        body = {"command": "contrast", "routing_file": str(routing_file), "elements_per_segment": elements,
-                "pulls": rows, "files": [str(folder / "contrast.csv"), drawn.shown(folder)]}
+        body = {
+            "command": "contrast",
+            "routing_file": str(routing_file),
+            "elements_per_segment": elements,
+            "pulls": rows,
+            "files": [str(folder / "contrast.csv"), drawn.shown(folder)],
+        }
         typer.echo(json_text(document(body)), nl=False)
     table = Table(title=f"{routing_file}: kinematic model against the elastic rod ({elements} elements per segment)")
     for name in ("pull mm", "backbone mm", "%", "holes mm", "%", "tip mm", "%", f"tension {rows[0]['tension_unit']}"):
         table.add_column(name, justify="right")
     for r in rows:
+
         def cell(v):
             return "-" if v is None else f"{v:.2f}"
-        table.add_row(f"{r['pull_mm']:g}", f"{r['max_distance_mm']:.3f}", cell(r["pct_of_deflection"]),
-                      f"{r['max_hole_distance_mm']:.3f}", cell(r["hole_pct_of_deflection"]),
-                      f"{r['tip_distance_mm']:.3f}", cell(r["tip_pct_of_deflection"]), f"{r['tension']:.4g}")
+
+        table.add_row(
+            f"{r['pull_mm']:g}",
+            f"{r['max_distance_mm']:.3f}",
+            cell(r["pct_of_deflection"]),
+            f"{r['max_hole_distance_mm']:.3f}",
+            cell(r["hole_pct_of_deflection"]),
+            f"{r['tip_distance_mm']:.3f}",
+            cell(r["tip_pct_of_deflection"]),
+            f"{r['tension']:.4g}",
+        )
     err.print(table)
     err.print(f"  wrote {folder / 'contrast.csv'}, {drawn.shown(folder)}")
-
-

@@ -13,19 +13,38 @@ from ..errors import InputError
 from .common import strict_float
 from .limits import check_elements
 
-TensionOpt = Annotated[list[str] | None, typer.Option(
-    "-t", "--tension", metavar="N|NAME=N", show_default=False,
-    help="Mechanics model: pull a cable with this tension in newtons (needs the robot's E and "
-         "backbone_diameter); NAME=N with several cables (repeat -t). Mixes with -d across cables.")]
+TensionOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "-t",
+        "--tension",
+        metavar="N|NAME=N",
+        show_default=False,
+        help="Mechanics model: pull a cable with this tension in newtons (needs the robot's E and "
+        "backbone_diameter); NAME=N with several cables (repeat -t). Mixes with -d across cables.",
+    ),
+]
 
 
-FrictionOpt = Annotated[float | None, typer.Option(
-    "--friction", metavar="MU", parser=strict_float, show_default=False,
-    help="Mechanics model: Coulomb friction coefficient mu between every cable and its holes (the capstan "
-         "law; replaces the file's friction: keys). Pulling, each hole takes off exp(-mu theta) of the tension.")]
-UnloadingOpt = Annotated[bool, typer.Option(
-    "--unloading", help="Mechanics model with friction: the releasing branch (cables sliding back towards the "
-                        "tip) instead of the pulling one.")]
+FrictionOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--friction",
+        metavar="MU",
+        parser=strict_float,
+        show_default=False,
+        help="Mechanics model: Coulomb friction coefficient mu between every cable and its holes (the capstan "
+        "law; replaces the file's friction: keys). Pulling, each hole takes off exp(-mu theta) of the tension.",
+    ),
+]
+UnloadingOpt = Annotated[
+    bool,
+    typer.Option(
+        "--unloading",
+        help="Mechanics model with friction: the releasing branch (cables sliding back towards the "
+        "tip) instead of the pulling one.",
+    ),
+]
 
 
 def with_friction(spec, mu: float | None, unloading: bool = False):
@@ -53,12 +72,15 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
         from ..loads import LARGEST_FRICTION
 
         if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
-            raise InputError(f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})",
-                             field="option --friction")
+            raise InputError(
+                f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field="option --friction"
+            )
         spec = dataclasses.replace(spec, cables=tuple(dataclasses.replace(c, friction=mu) for c in spec.cables))
     if unloading and not has_friction(spec):
-        raise InputError("--unloading picks a friction branch: give --friction MU (or friction: in the file)",
-                         field="option --unloading")
+        raise InputError(
+            "--unloading picks a friction branch: give --friction MU (or friction: in the file)",
+            field="option --unloading",
+        )
     return spec
 
 
@@ -101,11 +123,13 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
     for name, text in parse_named(values, cables, "-t/--tension", "N").items():
         value = number(text, "option -t/--tension", "a tension in newtons")
         if value < 0:
-            raise InputError(f"{text!r} is not a tension in newtons (finite, >= 0: a cable cannot push)",
-                             field="option -t/--tension")
+            raise InputError(
+                f"{text!r} is not a tension in newtons (finite, >= 0: a cable cannot push)", field="option -t/--tension"
+            )
         if value > LARGEST_LOAD:
-            raise InputError(f"{text} N is past the largest load cablebot takes ({LARGEST_LOAD:g} N)",
-                             field="option -t/--tension")
+            raise InputError(
+                f"{text} N is past the largest load cablebot takes ({LARGEST_LOAD:g} N)", field="option -t/--tension"
+            )
         out[name] = value
     return out
 
@@ -128,17 +152,19 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool) -> None:
     """
     if mechanics:
         if tensions and spec.robot.bending_stiffness is None:
-            raise InputError("-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",
-                             field="option -t/--tension")
+            raise InputError(
+                "-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",
+                field="option -t/--tension",
+            )
         return
     if tensions:
         raise InputError("the kinematic model has no forces: -t needs --model mechanics", field="option -t/--tension")
     if not spec.loads.empty:
-        raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics",
-                         field="loads")
+        raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics", field="loads")
     if has_friction(spec):
-        raise InputError("the kinematic model has no forces: friction at the holes needs --model mechanics",
-                         field="friction")
+        raise InputError(
+            "the kinematic model has no forces: friction at the holes needs --model mechanics", field="friction"
+        )
 
 
 def uses_general_rod(spec, tensions: dict) -> bool:
@@ -153,8 +179,13 @@ def uses_general_rod(spec, tensions: dict) -> bool:
     -------
     bool
     """
-    return len(spec.cables) > 1 or bool(tensions) or not spec.loads.empty or spec.cables[0].end_disk is not None \
+    return (
+        len(spec.cables) > 1
+        or bool(tensions)
+        or not spec.loads.empty
+        or spec.cables[0].end_disk is not None
         or has_friction(spec)
+    )
 
 
 def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloading: bool = False):
@@ -231,16 +262,17 @@ def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=No
         from ..mechanics import solve_rod_pulls
 
         name = spec.cables[0].name
-        return solve_rod_pulls(spec.robot, spec.routing, [pulls[name] for pulls, _ in inputs], elements,
-                               progress=progress)
+        return solve_rod_pulls(
+            spec.robot, spec.routing, [pulls[name] for pulls, _ in inputs], elements, progress=progress
+        )
     from ..rod import sweep_rod_cables
 
-    return sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=progress,
-                            branches=branches)
+    return sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=progress, branches=branches)
 
 
-def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elements: int, unloading: bool = False,
-                       back: bool = False):
+def sweep_rod_profiles(
+    spec, cable: str, pulls, held: dict, tensions: dict, elements: int, unloading: bool = False, back: bool = False
+):
     """Rod shapes with ``cable`` at each pull, the others held or pulled as given, with a progress bar.
 
     Parameters
@@ -287,8 +319,11 @@ def sweep_rod_profiles(spec, cable: str, pulls, held: dict, tensions: dict, elem
         rods = rod_shapes(spec, [(held | {cable: float(p)}, tensions) for p in pulls], elements, advance, branches)
     unit = tension_column(rods[0].tension_unit)
     names = [c.name for c in spec.cables]
-    extra = ({f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
-             if isinstance(rods[0].holes, dict) else {unit: np.array([r.tension for r in rods])})
+    extra = (
+        {f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
+        if isinstance(rods[0].holes, dict)
+        else {unit: np.array([r.tension for r in rods])}
+    )
     labels = {"branch": np.array(branches)} if back or has_friction(spec) else {}
     return rods, pulls, extra, labels
 
@@ -319,8 +354,17 @@ def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, 
 
     column = tension_column(rod.tension_unit)
     tension = extra[column] if column in extra else extra[f"{cable}_{column}"]
-    hysteresis_figure(pulls, shapes["deflection"], tension, labels["branch"], rod.tension_unit,
-                      spec.name or spec.stem, f, style=style, fmt=fmt)
+    hysteresis_figure(
+        pulls,
+        shapes["deflection"],
+        tension,
+        labels["branch"],
+        rod.tension_unit,
+        spec.name or spec.stem,
+        f,
+        style=style,
+        fmt=fmt,
+    )
 
 
 def summary_lines(profile) -> list[str]:
@@ -342,17 +386,22 @@ def summary_lines(profile) -> list[str]:
     for name, c in profile.cables.items():
         if c.mode == "free":  # slack_mm: La minus the path
             change, travel = ("shorter", "to spare at") if c.slack_mm >= 0 else ("longer", "drawn out of")
-            lines.append(f"  cable {name}: free, tension 0 {unit}; its path is {abs(c.slack_mm):.4f} mm {change} "
-                         f"than unloaded, that much cable {travel} the base")
+            lines.append(
+                f"  cable {name}: free, tension 0 {unit}; its path is {abs(c.slack_mm):.4f} mm {change} "
+                f"than unloaded, that much cable {travel} the base"
+            )
         else:
             pull = f"{c.pull_mm:.6g} mm"
             given = f"held at {pull}" if c.mode == "held" else f"pulled with {c.tension:.6g} {unit}"
-            lines.append(f"  cable {name}: {given}; pull {pull}, tension {c.tension:.6g} {unit}, "
-                         f"slack {c.slack_mm:.4f} mm")
+            lines.append(
+                f"  cable {name}: {given}; pull {pull}, tension {c.tension:.6g} {unit}, slack {c.slack_mm:.4f} mm"
+            )
         if c.friction > 0 and c.tension > 0:
-            lines.append(f"    friction mu {c.friction:g} ({profile.branch}): segment tensions "
-                         f"{c.segment_tensions[0]:.6g} at the base to {c.segment_tensions[-1]:.6g} {unit} at disk "
-                         f"{len(c.segment_tensions)}")
+            lines.append(
+                f"    friction mu {c.friction:g} ({profile.branch}): segment tensions "
+                f"{c.segment_tensions[0]:.6g} at the base to {c.segment_tensions[-1]:.6g} {unit} at disk "
+                f"{len(c.segment_tensions)}"
+            )
     loads = profile.loads.summary()
     if loads:
         lines.append("  loads: " + "; ".join(f"{k} {v}" for k, v in loads.items()))

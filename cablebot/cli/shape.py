@@ -46,15 +46,27 @@ from .rod import (
 def solve(
     routing_file: RoutingArg,
     pull: PullOpt = None,  # type: ignore[assignment]  # None: no -d given (the payload alone)
-    output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="PATH", callback=stdout_option,
-        help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.")] = None,
+    output: Annotated[
+        str | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="PATH",
+            callback=stdout_option,
+            help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.",
+        ),
+    ] = None,
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     tension: TensionOpt = None,
-    jacobian: Annotated[bool, typer.Option("--jacobian", help="Add d tip / d pull of every pulled cable, mm per "
-                                                              "mm (kinematic model, from the KKT system).")] = False,
+    jacobian: Annotated[
+        bool,
+        typer.Option(
+            "--jacobian",
+            help="Add d tip / d pull of every pulled cable, mm per mm (kinematic model, from the KKT system).",
+        ),
+    ] = False,
     friction: FrictionOpt = None,
     unloading: UnloadingOpt = False,
 ) -> None:
@@ -82,15 +94,23 @@ def solve(
     start = time.perf_counter()
     if model is Model.mechanics:
         profile = solve_rod_profile(spec, pulls, tensions, elements, unloading)
-        label = number_text(profile.pull_mm) if not isinstance(profile.holes, dict) else "_".join(
-            [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
-            + [f"{n}t{number_text(t)}" for n, t in tensions.items()]) or "loads"
+        label = (
+            number_text(profile.pull_mm)
+            if not isinstance(profile.holes, dict)
+            else "_".join(
+                [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
+                + [f"{n}t{number_text(t)}" for n, t in tensions.items()]
+            )
+            or "loads"
+        )
     elif spec.single:
         from ..kinematics import solve as solve_profile
+
         profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
         label = number_text(profile.pull_mm)
     else:
         from ..cables import solve_cables
+
         profile = solve_cables(spec.robot, spec.cables, pulls)
         label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
     elapsed = time.perf_counter() - start
@@ -98,20 +118,28 @@ def solve(
     target = output or f"outputs/{spec.stem}_d{label}.csv"
     write_text(target, profile_csv(profile, spec.cables[0].name), inputs=spec.files)
     if json_:
-        summary = {"command": "solve", "routing_file": str(routing_file), "name": spec.name,
-                   "output": None if target == "-" else target} | profile_summary(profile, pulls, spec.cables[0].name)
+        summary = {
+            "command": "solve",
+            "routing_file": str(routing_file),
+            "name": spec.name,
+            "output": None if target == "-" else target,
+        } | profile_summary(profile, pulls, spec.cables[0].name)
         summary["tip_jacobian_mm_per_mm"] = tip_jacobian
         typer.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
         return
     tip = profile.tip
     if model is Model.mechanics:
         if not uses_general_rod(spec, tensions):
-            err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
-                      f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
-                      f"energy {profile.energy:.6g} {profile.energy_unit}")
+            err.print(
+                f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
+                f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
+                f"energy {profile.energy:.6g} {profile.energy_unit}"
+            )
         else:
-            err.print(f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), "
-                      f"energy {profile.energy:.6g} {profile.energy_unit}")
+            err.print(
+                f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), "
+                f"energy {profile.energy:.6g} {profile.energy_unit}"
+            )
             for line in summary_lines(profile):
                 err.print(line)
     elif spec.single:
@@ -140,8 +168,10 @@ def _tip_jacobian(spec, profile, pulls) -> dict:
         raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
     if spec.single:
         from ..reach import tip_jacobian
+
         return {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm).tolist()}
     from ..sensitivity import cables_tip_jacobian
+
     return {k: v.tolist() for k, v in cables_tip_jacobian(spec.robot, spec.cables, profile).items()}
 
 
@@ -161,8 +191,12 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
     spec = load(routing_file)
     read = _info_of(spec)
     if json_:
-        body = {"command": "info", "routing_file": str(routing_file), "name": spec.name,
-                "description": spec.description} | read
+        body = {
+            "command": "info",
+            "routing_file": str(routing_file),
+            "name": spec.name,
+            "description": spec.description,
+        } | read
         typer.echo(json_text(document(body)), nl=False)
         return
     from rich.console import Console
@@ -185,14 +219,29 @@ def _info_of(spec) -> dict:
     for c in spec.cables:
         last = c.last_disk(robot)
         la = cable_segment_lengths(robot, c.routing)[:last]
-        cables[c.name] = {"start_hole": c.start_hole, "end_disk": last, "friction": c.friction,
-                          "phi_deg": list(c.routing.phi_deg[:last]), "segment_cable_mm": la.tolist(),
-                          "La_mm": float(la.sum())}
+        cables[c.name] = {
+            "start_hole": c.start_hole,
+            "end_disk": last,
+            "friction": c.friction,
+            "phi_deg": list(c.routing.phi_deg[:last]),
+            "segment_cable_mm": la.tolist(),
+            "La_mm": float(la.sum()),
+        }
     limit = physical = None
     if len(spec.cables) == 1:  # a lone cable fixed to disk e: the robot of disks 0..e is the one that bends
         last = spec.cables[0].last_disk(robot)
-        part = robot if last == robot.n else Robot(L0=robot.l0 * last, n=last, a=robot.a, holes=robot.holes,
-                                                   disk_radius=robot.disk_radius, disk_thickness=robot.disk_thickness)
+        part = (
+            robot
+            if last == robot.n
+            else Robot(
+                L0=robot.l0 * last,
+                n=last,
+                a=robot.a,
+                holes=robot.holes,
+                disk_radius=robot.disk_radius,
+                disk_thickness=robot.disk_thickness,
+            )
+        )
         routing = part.routing(list(spec.routing.phi_deg[:last]))
         limit = max_pull(part, routing)
         physical = largest_physical_pull(robot, spec.routing) if spec.single else None
@@ -200,10 +249,23 @@ def _info_of(spec) -> dict:
     loads = {k: v for k, v in asdict(spec.loads).items() if v not in (None, 0.0, ()) and k != "disk_forces"}
     if spec.loads.disk_forces:
         loads["disk_forces_N"] = [{"disk": f.disk, "force": list(f.force_N)} for f in spec.loads.disk_forces]
-    return {"robot": {"L0": robot.L0, "n": robot.n, "a": robot.a, "holes": robot.holes,
-                      "disk_radius": robot.disk_radius, "disk_thickness": robot.disk_thickness,
-                      "E": robot.E, "backbone_diameter": robot.backbone_diameter, "nu": robot.nu},
-            "cables": cables, "loads": loads, "max_pull_mm": limit, "max_physical_pull_mm": physical}
+    return {
+        "robot": {
+            "L0": robot.L0,
+            "n": robot.n,
+            "a": robot.a,
+            "holes": robot.holes,
+            "disk_radius": robot.disk_radius,
+            "disk_thickness": robot.disk_thickness,
+            "E": robot.E,
+            "backbone_diameter": robot.backbone_diameter,
+            "nu": robot.nu,
+        },
+        "cables": cables,
+        "loads": loads,
+        "max_pull_mm": limit,
+        "max_physical_pull_mm": physical,
+    }
 
 
 def _info_lines(spec, read: dict) -> list[str]:
@@ -212,29 +274,46 @@ def _info_lines(spec, read: dict) -> list[str]:
 
     robot = spec.robot
     lines = [t.strip() for t in (spec.name, spec.description) if t]
-    extra = "".join(f", {label} {value:g} {unit}" for label, value, unit in (
-        ("disk radius", robot.disk_radius, "mm"), ("disk thickness", robot.disk_thickness, "mm"),
-        ("E", robot.E, "MPa"), ("backbone diameter", robot.backbone_diameter, "mm")) if value is not None)
-    lines.append(f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
-                 f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}, nu {robot.nu:g}")
+    extra = "".join(
+        f", {label} {value:g} {unit}"
+        for label, value, unit in (
+            ("disk radius", robot.disk_radius, "mm"),
+            ("disk thickness", robot.disk_thickness, "mm"),
+            ("E", robot.E, "MPa"),
+            ("backbone diameter", robot.backbone_diameter, "mm"),
+        )
+        if value is not None
+    )
+    lines.append(
+        f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
+        f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}, nu {robot.nu:g}"
+    )
     for name, c in read["cables"].items():
         ends = "the tip" if c["end_disk"] == robot.n else f"disk {c['end_disk']}"
         friction = f", friction mu {c['friction']:g}" if c["friction"] else ""
         lines.append(f"cable {name}: starts in hole {c['start_hole']}, fixed to {ends}{friction}")
         lines.append("segment  phi_deg  cable_mm")
-        lines += [f"{k:7d}  {phi:7g}  {length:.6f}"
-                  for k, (phi, length) in enumerate(zip(c["phi_deg"], c["segment_cable_mm"], strict=True))]
+        lines += [
+            f"{k:7d}  {phi:7g}  {length:.6f}"
+            for k, (phi, length) in enumerate(zip(c["phi_deg"], c["segment_cable_mm"], strict=True))
+        ]
         lines.append(f"La (cable inside the robot): {c['La_mm']:.6f} mm")
     for key, value in read["loads"].items():
         lines.append(f"load {key}: {_load_text(value)}")
     if read["max_pull_mm"] is not None:
-        how = ("every pull up to it solves, none above" if spec.single else "of the disks below its end disk; the "
-               "several-cables solver that solves this file stops within about 1e-9 mm of it")
+        how = (
+            "every pull up to it solves, none above"
+            if spec.single
+            else "of the disks below its end disk; the "
+            "several-cables solver that solves this file stops within about 1e-9 mm of it"
+        )
         lines.append(f"largest reachable pull: {read['max_pull_mm']!r} mm ({how})")
     if read["max_physical_pull_mm"] is not None:
-        lines.append(f"largest physically possible pull: {floor_text(read['max_physical_pull_mm'])} mm (approximate, "
-                     "to 1e-6 mm: beyond it the backbone or a disk goes below the base plane, or disks pass through "
-                     "each other)")
+        lines.append(
+            f"largest physically possible pull: {floor_text(read['max_physical_pull_mm'])} mm (approximate, "
+            "to 1e-6 mm: beyond it the backbone or a disk goes below the base plane, or disks pass through "
+            "each other)"
+        )
     return lines
 
 
@@ -251,16 +330,31 @@ def _load_text(value) -> str:
 @clean_errors
 def plot(
     routing_file: RoutingArg,
-    pull: Annotated[list[str], typer.Option(
-        "-d", "--pull", metavar="MM|NAME=MM", show_default=False,
-        help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: "
-             "one shape.")],
-    output: Annotated[str | None, typer.Option(
-        "-o", "--output", metavar="FILE", callback=stdout_option,
-        help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
-             "cablebot\\[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.")] = None,
-    model: Annotated[PlotModel, typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, "
-                                                             "over the kinematic shape).")] = PlotModel.kinematic,
+    pull: Annotated[
+        list[str],
+        typer.Option(
+            "-d",
+            "--pull",
+            metavar="MM|NAME=MM",
+            show_default=False,
+            help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: one shape.",
+        ),
+    ],
+    output: Annotated[
+        str | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="FILE",
+            callback=stdout_option,
+            help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
+            "cablebot\\[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.",
+        ),
+    ] = None,
+    model: Annotated[
+        PlotModel,
+        typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, over the kinematic shape)."),
+    ] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     size: figures.SizeOpt = figures.Size.screen,
     dpi: figures.DpiOpt = None,
@@ -309,15 +403,17 @@ def plot(
         rods = rod_shapes(spec, [(s, {}) for s in sets], elements)
         shapes, overlay = (rods, None) if shapes is None else (shapes, rods)
     target = output or Path("outputs") / f"{spec.stem}.png"
-    labels = None if spec.single else ["unpulled" if not any(s.values()) else
-                                       ", ".join(f"{n} {mm:g} mm" for n, mm in s.items()) for s in sets]
-    data = figures.profiles_bytes(shapes, spec.name or spec.stem, spec.description, labels, overlay, style,
-                                  fmt)  # whole before the target is touched
+    labels = (
+        None
+        if spec.single
+        else ["unpulled" if not any(s.values()) else ", ".join(f"{n} {mm:g} mm" for n, mm in s.items()) for s in sets]
+    )
+    data = figures.profiles_bytes(
+        shapes, spec.name or spec.stem, spec.description, labels, overlay, style, fmt
+    )  # whole before the target is touched
     with open_output(target, binary=True, inputs=spec.files) as f:
         f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
-
-
 
 
 def _kinematic_shapes(spec, sets: list[dict]) -> list:

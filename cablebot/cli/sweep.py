@@ -43,22 +43,44 @@ from .rod import (
 @clean_errors
 def sweep(
     routing_file: RoutingArg,
-    start: Annotated[float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False,
-                                         parser=strict_float)],
-    stop: Annotated[float, typer.Option("--stop", metavar="MM", help="Last pull, mm (included when on the grid).",
-                                        show_default=False, parser=strict_float)],
-    step: Annotated[float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.",
-                                               parser=strict_float)] = None,
-    num: Annotated[int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.",
-                                            parser=strict_int)] = None,
-    cable: Annotated[str | None, typer.Option("--cable", metavar="NAME",
-                                              help="With several cables: the cable to sweep.")] = None,
-    pull: Annotated[list[str] | None, typer.Option(
-        "-d", "--pull", metavar="NAME=MM", show_default=False,
-        help="With several cables: hold another cable at this pull (repeat); the rest are free.")] = None,
-    output: Annotated[Path | None, typer.Option("-o", "--output", metavar="DIR",
-                                                help="Folder for tip.csv and profiles.csv. "
-                                                     "Default outputs/<stem>_sweep/.")] = None,
+    start: Annotated[
+        float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False, parser=strict_float)
+    ],
+    stop: Annotated[
+        float,
+        typer.Option(
+            "--stop",
+            metavar="MM",
+            help="Last pull, mm (included when on the grid).",
+            show_default=False,
+            parser=strict_float,
+        ),
+    ],
+    step: Annotated[
+        float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.", parser=strict_float)
+    ] = None,
+    num: Annotated[
+        int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.", parser=strict_int)
+    ] = None,
+    cable: Annotated[
+        str | None, typer.Option("--cable", metavar="NAME", help="With several cables: the cable to sweep.")
+    ] = None,
+    pull: Annotated[
+        list[str] | None,
+        typer.Option(
+            "-d",
+            "--pull",
+            metavar="NAME=MM",
+            show_default=False,
+            help="With several cables: hold another cable at this pull (repeat); the rest are free.",
+        ),
+    ] = None,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o", "--output", metavar="DIR", help="Folder for tip.csv and profiles.csv. Default outputs/<stem>_sweep/."
+        ),
+    ] = None,
     plot: figures.PlotOpt = False,
     figure: figures.figure_opt("sweep.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     animate: figures.AnimateOpt = None,
@@ -72,9 +94,14 @@ def sweep(
     tension: TensionOpt = None,
     friction: FrictionOpt = None,
     unloading: UnloadingOpt = False,
-    back: Annotated[bool, typer.Option(
-        "--return", help="Mechanics model: out to --stop on the loading branch and back on the unloading one "
-                         "(tip.csv's branch column); --plot draws the hysteresis loop.")] = False,
+    back: Annotated[
+        bool,
+        typer.Option(
+            "--return",
+            help="Mechanics model: out to --stop on the loading branch and back on the unloading one "
+            "(tip.csv's branch column); --plot draws the hysteresis loop.",
+        ),
+    ] = False,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
@@ -91,11 +118,14 @@ def sweep(
     spec = with_friction(load(routing_file), friction, unloading)
     names = [c.name for c in spec.cables]
     if back and model is not Model.mechanics:
-        raise InputError("the kinematic model has no friction, so no way back that differs: --return needs "
-                         "--model mechanics", field="option --return")
+        raise InputError(
+            "the kinematic model has no friction, so no way back that differs: --return needs --model mechanics",
+            field="option --return",
+        )
     if len(names) > 1 and cable is None:
-        raise InputError(f"this file has cables {', '.join(names)}: name the one to sweep with --cable",
-                         field="option --cable")
+        raise InputError(
+            f"this file has cables {', '.join(names)}: name the one to sweep with --cable", field="option --cable"
+        )
     if cable is not None and cable not in names:
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
@@ -115,41 +145,64 @@ def sweep(
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics)
     if (cable or names[0]) in tensions:
-        raise InputError(f"cable {cable or names[0]!r} is the one swept; pull only the others with -t",
-                         field="option -t")
+        raise InputError(
+            f"cable {cable or names[0]!r} is the one swept; pull only the others with -t", field="option -t"
+        )
     began = time.perf_counter()
     shapes, failure, extra, labels = None, None, {}, {}
     if model is Model.mechanics:
-        rods, pulls, extra, labels = sweep_rod_profiles(spec, cable or names[0], pulls, held, tensions, elements,
-                                                        unloading, back)
+        rods, pulls, extra, labels = sweep_rod_profiles(
+            spec, cable or names[0], pulls, held, tensions, elements, unloading, back
+        )
         shapes = _stack(rods, names)
     elif not spec.single:
         shapes, failure = _sweep_cables(spec, cable or names[0], held, pulls)
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
-        with out.open("tip.csv") as tip_file, out.open("profiles.csv") as profiles_file, \
-                SweepTables(tip_file, profiles_file, names, list(extra), ["physical"], parallel=_parallel(len(pulls)),
-                            on_written=None if advance is None else lambda done: advance(done, len(pulls)),
-                            label_names=list(labels)) as tables:
+        with (
+            out.open("tip.csv") as tip_file,
+            out.open("profiles.csv") as profiles_file,
+            SweepTables(
+                tip_file,
+                profiles_file,
+                names,
+                list(extra),
+                ["physical"],
+                parallel=_parallel(len(pulls)),
+                on_written=None if advance is None else lambda done: advance(done, len(pulls)),
+                label_names=list(labels),
+            ) as tables,
+        ):
             if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
                 shapes, failure = _sweep_one(spec, pulls, tables)
             else:
                 _write_stacked(tables, pulls, shapes, extra, labels)
-        solved = pulls[:tables.rows]
+        solved = pulls[: tables.rows]
         if drawn is not None and back:
             with drawn.open(out) as f:
                 hysteresis(solved, shapes, extra, labels, rods[0], cable or names[0], spec, f, style, drawn.fmt)
         elif drawn is not None:
             from ..plotting import sweep_figure
+
             with drawn.open(out) as f:
-                sweep_figure(solved, shapes["tips"], shapes["deflection"], shapes["bend"], spec.name or spec.stem, f,
-                             style=style, fmt=drawn.fmt)
+                sweep_figure(
+                    solved,
+                    shapes["tips"],
+                    shapes["deflection"],
+                    shapes["bend"],
+                    spec.name or spec.stem,
+                    f,
+                    style=style,
+                    fmt=drawn.fmt,
+                )
         if movie is not None:
             with movie.open(out) as f:
                 figures.animation(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     elapsed = time.perf_counter() - began
-    err.print(f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
-              f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm")
+    err.print(
+        f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
+        f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm"
+    )
     elsewhere = [str(t.path) for t in (drawn, movie) if t is not None and not t.inside]
     err.print("  wrote " + ", ".join(out.shown_paths() + elsewhere))
     if failure is not None:
@@ -192,7 +245,7 @@ def _sweep_one(spec, pulls, tables):
     # pulls a chunk (10,001 disks: 9 pulls, not 10,000 needing 22 GB and refused)
     chunk = max(1, min(SOLVE_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
     for first in range(0, len(pulls), chunk):
-        part = pulls[first:first + chunk]
+        part = pulls[first : first + chunk]
         try:
             r = solve_pulls(spec.robot, spec.routing, part)
         except UnreachablePullError as e:  # the pulls ascend: solve those up to the limit, then stop
@@ -201,8 +254,15 @@ def _sweep_one(spec, pulls, tables):
             if len(part) == 0:
                 break
             r = solve_pulls(spec.robot, spec.routing, part)
-        tables.add(r.pulls_mm, r.points, {spec.cables[0].name: r.holes}, r.normals, r.deflection_mm, r.tip_bend_deg,
-                   flags={"physical": r.physical})
+        tables.add(
+            r.pulls_mm,
+            r.points,
+            {spec.cables[0].name: r.holes},
+            r.normals,
+            r.deflection_mm,
+            r.tip_bend_deg,
+            flags={"physical": r.physical},
+        )
         tips.append(r.points[:, -1])
         deflection.append(r.deflection_mm)
         bend.append(r.tip_bend_deg)
@@ -211,8 +271,12 @@ def _sweep_one(spec, pulls, tables):
             break
     if failure is not None and not tips:  # not even the first pull
         raise failure
-    return {"tips": np.concatenate(tips), "deflection": np.concatenate(deflection), "bend": np.concatenate(bend),
-            "residual": residual}, failure
+    return {
+        "tips": np.concatenate(tips),
+        "deflection": np.concatenate(deflection),
+        "bend": np.concatenate(bend),
+        "residual": residual,
+    }, failure
 
 
 def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
@@ -223,11 +287,17 @@ def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
     pulls = pulls[:count]
     for first in range(0, count, SWEEP_CHUNK):
         part = slice(first, first + SWEEP_CHUNK)
-        tables.add(pulls[part], shapes["points"][part], {k: h[part] for k, h in shapes["holes"].items()},
-                   shapes["normals"][part], shapes["deflection"][part], shapes["bend"][part],
-                   {k: v[part] for k, v in extra.items()},
-                   {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])},
-                   {k: v[part] for k, v in (labels or {}).items()})
+        tables.add(
+            pulls[part],
+            shapes["points"][part],
+            {k: h[part] for k, h in shapes["holes"].items()},
+            shapes["normals"][part],
+            shapes["deflection"][part],
+            shapes["bend"][part],
+            {k: v[part] for k, v in extra.items()},
+            {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])},
+            {k: v[part] for k, v in (labels or {}).items()},
+        )
 
 
 def _sweep_cables(spec, cable, held, pulls):
@@ -245,10 +315,15 @@ def _stack(shapes, names) -> dict:
 
     from ..output import cable_holes
 
-    return {"points": np.array([s.points for s in shapes]), "normals": np.array([s.normals for s in shapes]),
-            "frames": np.array([s.frames for s in shapes]), "robot": shapes[0].robot,
-            "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
-            "deflection": np.array([s.deflection_mm for s in shapes]),
-            "tips": np.array([s.tip for s in shapes]),
-            "bend": np.array([s.tip_bend_deg for s in shapes]),
-            "residual": max(s.max_residual_mm for s in shapes), "shape": shapes.__getitem__}
+    return {
+        "points": np.array([s.points for s in shapes]),
+        "normals": np.array([s.normals for s in shapes]),
+        "frames": np.array([s.frames for s in shapes]),
+        "robot": shapes[0].robot,
+        "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
+        "deflection": np.array([s.deflection_mm for s in shapes]),
+        "tips": np.array([s.tip for s in shapes]),
+        "bend": np.array([s.tip_bend_deg for s in shapes]),
+        "residual": max(s.max_residual_mm for s in shapes),
+        "shape": shapes.__getitem__,
+    }

@@ -22,8 +22,7 @@ EXAMPLES_DIR = _HERE if any(_HERE.glob("*.yaml")) else _HERE.parents[1] / "routi
 
 #: The robots ``cablebot init --robot`` starts from: the example file each comes from, and the
 #: options of a first ``cablebot solve`` of it.
-STARTERS = {"paper": ("paper_robot", "-d 10"),
-            "two_section": ("two_section", "--model mechanics -t s1a=1 -d s2b=3")}
+STARTERS = {"paper": ("paper_robot", "-d 10"), "two_section": ("two_section", "--model mechanics -t s1a=1 -d s2b=3")}
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
 
@@ -109,8 +108,9 @@ def starter_name(text: str) -> str:
     """
     name = re.sub(r"\.ya?ml$", "", text)
     if not _NAME.fullmatch(name):
-        raise InputError(f"{text!r} is not a name: use letters, digits, _, - and . (write elsewhere with -o)",
-                         field="NAME")
+        raise InputError(
+            f"{text!r} is not a name: use letters, digits, _, - and . (write elsewhere with -o)", field="NAME"
+        )
     return name
 
 

@@ -17,8 +17,28 @@ from .tables import (
     tip_csv,
 )
 
-__all__ = ["SCHEMA_VERSION", "STDOUT", "TIP_COLUMNS", "SweepTables", "cable_holes", "csv_text", "document",
-           "file_target", "folder_target", "json_text", "name_fits", "number_text", "open_output", "output_folder",
-           "stdout_option",
-           "profile_columns", "profile_csv", "profile_summary", "profiles_columns", "profiles_csv", "tension_column",
-           "tip_csv", "write_text"]
+__all__ = [
+    "SCHEMA_VERSION",
+    "STDOUT",
+    "TIP_COLUMNS",
+    "SweepTables",
+    "cable_holes",
+    "csv_text",
+    "document",
+    "file_target",
+    "folder_target",
+    "json_text",
+    "name_fits",
+    "number_text",
+    "open_output",
+    "output_folder",
+    "stdout_option",
+    "profile_columns",
+    "profile_csv",
+    "profile_summary",
+    "profiles_columns",
+    "profiles_csv",
+    "tension_column",
+    "tip_csv",
+    "write_text",
+]

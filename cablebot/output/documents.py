@@ -27,15 +27,30 @@ def _cable_entries(profile, pulls_mm: dict, cable_name: str = "cable") -> dict:
         state = (states or {}).get(name)
         if state is not None:  # the rod
             tensions = list(state.segment_tensions)
-            entry = {"mode": state.mode, "pull_mm": state.pull_mm, "slack_mm": state.slack_mm,
-                     "tension": state.tension, "segment_tensions": tensions, "tension_unit": unit,
-                     "tension_N": state.tension if unit == "N" else None,
-                     "segment_tensions_N": tensions if unit == "N" else None, "friction": state.friction}
+            entry = {
+                "mode": state.mode,
+                "pull_mm": state.pull_mm,
+                "slack_mm": state.slack_mm,
+                "tension": state.tension,
+                "segment_tensions": tensions,
+                "tension_unit": unit,
+                "tension_N": state.tension if unit == "N" else None,
+                "segment_tensions_N": tensions if unit == "N" else None,
+                "friction": state.friction,
+            }
         else:
             held = pulls_mm.get(name)
-            entry = {"mode": "free" if held is None else "held", "pull_mm": held, "slack_mm": slack.get(name, 0.0),
-                     "tension": None, "segment_tensions": None, "tension_unit": None, "tension_N": None,
-                     "segment_tensions_N": None, "friction": None}
+            entry = {
+                "mode": "free" if held is None else "held",
+                "pull_mm": held,
+                "slack_mm": slack.get(name, 0.0),
+                "tension": None,
+                "segment_tensions": None,
+                "tension_unit": None,
+                "tension_N": None,
+                "segment_tensions_N": None,
+                "friction": None,
+            }
         entries[name] = entry | {"holes_mm": h}
     return entries
 
@@ -120,8 +135,9 @@ def _plain(value, where: str = ""):
     if isinstance(value, (np.floating, np.integer, np.bool_)):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
-        raise CablebotError(f"the result holds {value} at {where or 'the top'}: not written (a JSON document "
-                            "holds finite numbers only)")
+        raise CablebotError(
+            f"the result holds {value} at {where or 'the top'}: not written (a JSON document holds finite numbers only)"
+        )
     if value is None or isinstance(value, (str, bool, int, float)):
         return value
     raise TypeError(f"cannot write {type(value).__name__} as JSON (at {where})")

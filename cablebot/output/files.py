@@ -60,14 +60,16 @@ def _same_file(a: Path, b: Path) -> bool:
 def _check_not_input(real: Path, shown: str, inputs: Iterable, field: str) -> None:
     for given in inputs:
         if given is not None and _same_file(real, Path(given)):
-            raise InputError(f"{shown} is the input file {given}: writing it would destroy the input; give another "
-                             "output", field=field)
+            raise InputError(
+                f"{shown} is the input file {given}: writing it would destroy the input; give another output",
+                field=field,
+            )
 
 
 def _shown(path, limit: int = 80) -> str:
     """A path for a message, its middle cut when long (a name can be thousands of characters)."""
     text = str(path)
-    return text if len(text) <= limit else f"{text[:limit // 2]}...{text[-limit // 2:]} ({len(text):,} characters)"
+    return text if len(text) <= limit else f"{text[: limit // 2]}...{text[-limit // 2 :]} ({len(text):,} characters)"
 
 
 def _mode(real: Path, path, field: str, kind: str) -> int:
@@ -81,8 +83,9 @@ def _mode(real: Path, path, field: str, kind: str) -> int:
     except FileNotFoundError:
         return 0
     except NotADirectoryError:
-        raise InputError(f"{_shown(path)}: cannot be {kind} here (a folder on its path is a file)",
-                         field=field) from None
+        raise InputError(
+            f"{_shown(path)}: cannot be {kind} here (a folder on its path is a file)", field=field
+        ) from None
     except OSError as e:
         raise InputError(f"{_shown(path)}: cannot be {kind} here ({e.strerror or e})", field=field) from None
 
@@ -200,8 +203,11 @@ def _leftovers(parent: Path, name: str, kind: str):
     except OSError:
         return
     for entry in entries:
-        middle = entry.name[len(prefix):-len(suffix)] if entry.name.startswith(prefix) and \
-            entry.name.endswith(suffix) else ""
+        middle = (
+            entry.name[len(prefix) : -len(suffix)]
+            if entry.name.startswith(prefix) and entry.name.endswith(suffix)
+            else ""
+        )
         pid = middle.partition("-")[0]
         if pid.isdigit() and not _pid_alive(int(pid)):
             yield Path(entry.path)
@@ -252,8 +258,9 @@ def open_output(path, binary: bool = False, inputs: Iterable = (), field: str = 
     if _is_stdout(path):
         stream = sys.stdout.buffer if binary else sys.stdout
         if binary and sys.stdout.isatty():
-            raise InputError("- would write binary image data to the terminal; redirect it (> file.png) "
-                             "or give a file", field=field)
+            raise InputError(
+                "- would write binary image data to the terminal; redirect it (> file.png) or give a file", field=field
+            )
         yield stream
         stream.flush()
         return

@@ -116,28 +116,38 @@ def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
     """
     owned = tuple(owned)
     if _is_stdout(path):
-        raise InputError("this command writes a folder of files, not one stream: '-' (stdout) cannot be its "
-                         "output; give a folder", field="option -o")
+        raise InputError(
+            "this command writes a folder of files, not one stream: '-' (stdout) cannot be its output; give a folder",
+            field="option -o",
+        )
     real = Path(os.path.realpath(path))
     mode = _mode(real, path, "option -o", "a folder")  # 0: a new folder
     if mode and not stat.S_ISDIR(mode):
         raise InputError(f"{path} is a file; this command writes a folder (give a folder name)", field="option -o")
     cwd = Path(os.path.realpath(os.getcwd()))
     if real == cwd or real in cwd.parents:
-        raise InputError(f"{path} is the current folder or holds it: the output folder is replaced as a whole, "
-                         "so give a subfolder (for example -o results)", field="option -o")
+        raise InputError(
+            f"{path} is the current folder or holds it: the output folder is replaced as a whole, "
+            "so give a subfolder (for example -o results)",
+            field="option -o",
+        )
     if real.is_dir():
         for entry in os.scandir(real):
             if entry.is_dir(follow_symlinks=False):  # never the command's, whatever its name (sweep.data/)
-                raise InputError(f"{path} holds the folder {entry.name}, which cablebot did not write: the output "
-                                 "folder is replaced as a whole, so give another one", field="option -o")
+                raise InputError(
+                    f"{path} holds the folder {entry.name}, which cablebot did not write: the output "
+                    "folder is replaced as a whole, so give another one",
+                    field="option -o",
+                )
     for given in inputs:
         if given is None:
             continue
         inside = Path(os.path.realpath(given))
         if inside.parent == real and _owned(inside.name, owned):
-            raise InputError(f"the input {given} is one of the files this command writes into {path}: give "
-                             "another output folder", field="option -o")
+            raise InputError(
+                f"the input {given} is one of the files this command writes into {path}: give another output folder",
+                field="option -o",
+            )
     return real
 
 

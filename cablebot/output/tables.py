@@ -67,10 +67,9 @@ def _numeric_text(table: np.ndarray, integer_columns=()):
     table = np.asarray(table, dtype=float)
     floats = [c for c in range(table.shape[1]) if c not in integer_columns]  # (np.setdiff1d imports numpy.ma)
     for start in range(0, len(table), _ROWS_PER_CHUNK):
-        chunk = table[start:start + _ROWS_PER_CHUNK] + 0.0
+        chunk = table[start : start + _ROWS_PER_CHUNK] + 0.0
         fmt, whole = _cell_format(chunk[:, floats]), chunk[:, list(integer_columns)]
-        if (fmt == _G and chunk.size >= _G14_FROM and np.all(np.abs(whole) < 1e14)
-                and np.all(whole == np.trunc(whole))):
+        if fmt == _G and chunk.size >= _G14_FROM and np.all(np.abs(whole) < 1e14) and np.all(whole == np.trunc(whole)):
             yield _g14_rows(chunk)
             continue
         cells = [fmt] * table.shape[1]
@@ -184,8 +183,9 @@ def profile_csv(profile, cable_name: str = "cable") -> str:
     extra = _extra(profile)
     n1 = len(profile.points)
     disks = np.arange(n1, dtype=float)[:, None]
-    rows = np.hstack([disks, profile.points, *holes.values(), profile.normals,
-                      *(np.full((n1, 1), v) for v in extra.values())])
+    rows = np.hstack(
+        [disks, profile.points, *holes.values(), profile.normals, *(np.full((n1, 1), v) for v in extra.values())]
+    )
     return csv_text(profile_columns(holes) + list(extra), rows, 0)
 
 
@@ -206,8 +206,9 @@ def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg, extra: dict | None = No
     str
     """
     extra = extra or {}
-    return csv_text(TIP_COLUMNS + list(extra),
-                    np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg, *extra.values()]))
+    return csv_text(
+        TIP_COLUMNS + list(extra), np.column_stack([pulls_mm, tips, deflection_mm, tip_bend_deg, *extra.values()])
+    )
 
 
 def profiles_columns(cable_names, extra_names=()) -> list[str]:
@@ -229,8 +230,12 @@ def _profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.n
     """profiles.csv's numbers of some pulls, (P * (n+1), 2 + cells): pull, disk, then the
     profile columns and the extra ones (-0.0 as 0)."""
     n_p, n1 = points.shape[:2]
-    parts = [points, *holes.values(), normals, *(np.repeat(np.asarray(v, float)[:, None, None], n1, 1)
-                                                  for v in extra.values())]
+    parts = [
+        points,
+        *holes.values(),
+        normals,
+        *(np.repeat(np.asarray(v, float)[:, None, None], n1, 1) for v in extra.values()),
+    ]
     table = np.empty((n_p, n1, 2 + sum(part.shape[2] for part in parts)))
     table[:, :, 0] = np.asarray(pulls_mm, float)[:, None]
     table[:, :, 1] = np.arange(n1)
@@ -272,9 +277,9 @@ def profiles_csv(pulls_mm, points, holes: dict, normals, extra: dict | None = No
     """
     extra = extra or {}
     out = io.StringIO()
-    SweepTables(io.StringIO(), out, list(holes), list(extra)).add(pulls_mm, points, holes, normals,
-                                                                  np.zeros(len(points)), np.zeros(len(points)),
-                                                                  extra)
+    SweepTables(io.StringIO(), out, list(holes), list(extra)).add(
+        pulls_mm, points, holes, normals, np.zeros(len(points)), np.zeros(len(points)), extra
+    )
     return out.getvalue()
 
 
@@ -294,8 +299,17 @@ class SweepTables:
     the process at once.
     """
 
-    def __init__(self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=(), parallel: bool = False,
-                 on_written=None, label_names=()) -> None:
+    def __init__(
+        self,
+        tip_file,
+        profiles_file,
+        cable_names,
+        extra_names=(),
+        flag_names=(),
+        parallel: bool = False,
+        on_written=None,
+        label_names=(),
+    ) -> None:
         self.tip_file, self.profiles_file = tip_file, profiles_file
         self.rows = 0
         self.on_written = on_written
@@ -327,8 +341,18 @@ class SweepTables:
             if self.on_written is not None:
                 self.on_written(rows)
 
-    def add(self, pulls_mm, points, holes: dict, normals, deflection_mm, tip_bend_deg, extra: dict | None = None,
-            flags: dict | None = None, labels: dict | None = None) -> None:
+    def add(
+        self,
+        pulls_mm,
+        points,
+        holes: dict,
+        normals,
+        deflection_mm,
+        tip_bend_deg,
+        extra: dict | None = None,
+        flags: dict | None = None,
+        labels: dict | None = None,
+    ) -> None:
         """Write the rows of some pulls (see the class for the arrays).
 
         Parameters
@@ -348,21 +372,34 @@ class SweepTables:
         """
         extra, flags = extra or {}, flags or {}
         pulls = np.asarray(pulls_mm, float)
-        table = np.column_stack([pulls, points[:, -1], deflection_mm, tip_bend_deg, *extra.values(),
-                                 *(np.asarray(v, dtype=float) for v in flags.values())])
+        table = np.column_stack(
+            [
+                pulls,
+                points[:, -1],
+                deflection_mm,
+                tip_bend_deg,
+                *extra.values(),
+                *(np.asarray(v, dtype=float) for v in flags.values()),
+            ]
+        )
         done = 0
         for text in _numeric_text(table, range(table.shape[1] - len(flags), table.shape[1])):
             if labels:  # text cells after the numbers, row by row (rod sweeps: thousands of rows at most)
                 rows = text.splitlines()
-                cells = zip(*(np.asarray(v)[done:done + len(rows)].tolist() for v in labels.values()), strict=True)
+                cells = zip(*(np.asarray(v)[done : done + len(rows)].tolist() for v in labels.values()), strict=True)
                 text = "".join(f"{row},{','.join(c)}\n" for row, c in zip(rows, cells, strict=True))
                 done += len(rows)
             self.tip_file.write(text)
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):
             part = slice(start, start + step)
-            table = _profiles_table(pulls[part], points[part], {k: h[part] for k, h in holes.items()}, normals[part],
-                                    {k: np.asarray(v)[part] for k, v in extra.items()})
+            table = _profiles_table(
+                pulls[part],
+                points[part],
+                {k: h[part] for k, h in holes.items()},
+                normals[part],
+                {k: np.asarray(v)[part] for k, v in extra.items()},
+            )
             if self._writer is None:
                 self.profiles_file.write(_profiles_rows(table))
             else:  # the child formats and writes them while the caller goes on

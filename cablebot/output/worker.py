@@ -99,7 +99,7 @@ class RowWriter:
             os.write(self._jobs, struct.pack("<Q", len(data)))
             view = memoryview(data)
             while view:
-                view = view[os.write(self._jobs, view):]
+                view = view[os.write(self._jobs, view) :]
         except BrokenPipeError:
             self.close()  # the child stopped: close() says why
         self._collect()
@@ -169,7 +169,7 @@ def _serve(jobs: int, reports: int, fd: int, format_rows) -> int:
         try:
             view = memoryview(data)
             while view:
-                view = view[os.write(fd, view):]
+                view = view[os.write(fd, view) :]
         except OSError as e:
             os.write(reports, struct.pack("<q", -(e.errno or 5)))
             return 1

@@ -13,7 +13,19 @@ from .profiles import profiles_figure
 from .style import FIGURE_FORMATS, PRESETS, FigureStyle, figure_format
 from .sweep import ANIMATION_FORMATS, animate_sweep, animation_format, frame_indices, sweep_figure
 
-__all__ = ["ANIMATION_FORMATS", "FIGURE_FORMATS", "PRESETS", "FigureStyle", "animate_sweep", "animation_format",
-           "compare_figure", "disk_circles", "figure_format", "frame_indices", "html_view", "hysteresis_figure",
-           "profiles_figure",
-           "sweep_figure"]
+__all__ = [
+    "ANIMATION_FORMATS",
+    "FIGURE_FORMATS",
+    "PRESETS",
+    "FigureStyle",
+    "animate_sweep",
+    "animation_format",
+    "compare_figure",
+    "disk_circles",
+    "figure_format",
+    "frame_indices",
+    "html_view",
+    "hysteresis_figure",
+    "profiles_figure",
+    "sweep_figure",
+]

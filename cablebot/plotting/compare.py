@@ -51,8 +51,10 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     nominal = [report.sweeps["nominal"].profile(i) for i in chosen.tolist()] if report.fitted is not None else None
     pulls = np.array(sorted(final.tip_deflection_mm))[chosen]
     law = nominal and report.fitted.friction is None  # a fitted pull law: the effective pulls differ
-    labels = [f"pull {p:g} mm" + (f" (effective {e:.3g})" if law else "")
-              for p, e in zip(pulls.tolist(), sweep.pulls_mm[chosen].tolist(), strict=True)]
+    labels = [
+        f"pull {p:g} mm" + (f" (effective {e:.3g})" if law else "")
+        for p, e in zip(pulls.tolist(), sweep.pulls_mm[chosen].tolist(), strict=True)
+    ]
     measured, model, point_kinds = final.measured[rows], final.model[rows], final.kinds[rows]
     if report.fitted is not None:
         what = "fitted pull: " if report.fitted.friction is None else f"fitted mu {report.fitted.friction:.3g}: "
@@ -69,12 +71,32 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
         handles = shape_handles(styles, style, shapes[0], radius)
         kinds = [k for k in ("backbone", "cable") if np.any(point_kinds == k)]
         ms = MARKER_PT * style.scale * 1.3
-        handles += [Line2D([], [], marker=_MEASURED[k][0], mec=_MEASURED[k][1], mfc="none", ms=ms, ls="none",
-                           mew=style.lw(0.8), label=_MEASURED[k][2]) for k in kinds]
+        handles += [
+            Line2D(
+                [],
+                [],
+                marker=_MEASURED[k][0],
+                mec=_MEASURED[k][1],
+                mfc="none",
+                ms=ms,
+                ls="none",
+                mew=style.lw(0.8),
+                label=_MEASURED[k][2],
+            )
+            for k in kinds
+        ]
         handles.append(Line2D([], [], color=ERROR, lw=style.lw(0.9), label="error (model to measured)"))
         if nominal:
-            handles.append(Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
-                                  label="nominal pull (model)" if law else f"mu {report.nominal.friction:g} (model)"))
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    color="#555555",
+                    lw=style.lw(BACKBONE_LW),
+                    ls=(0, (4, 2)),
+                    label="nominal pull (model)" if law else f"mu {report.nominal.friction:g} (model)",
+                )
+            )
         panels = start_panels(style, shapes + (nominal or []), radius, title, handles, [measured])
         for ax, view in panels.each():
             for k, (shape, (colour, _label, _faded)) in enumerate(zip(shapes, styles, strict=True)):
@@ -83,8 +105,17 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
                     draw(ax, view, nominal[k], colour, style, radius, dashed=True)
             for kind in kinds:
                 marker, colour, _label = _MEASURED[kind]
-                scatter(ax, view, measured[point_kinds == kind], style, "none", marker=marker, edgecolors=colour,
-                        diameter=MARKER_PT * 1.3, zorder=4.0)
+                scatter(
+                    ax,
+                    view,
+                    measured[point_kinds == kind],
+                    style,
+                    "none",
+                    marker=marker,
+                    edgecolors=colour,
+                    diameter=MARKER_PT * 1.3,
+                    zorder=4.0,
+                )
             segments = np.stack([model, measured, np.full_like(model, np.nan)], axis=1)
             ax.plot(*pick(segments.reshape(-1, 3), view), color=ERROR, lw=style.lw(0.9), zorder=3.8)
         save(panels.fig, path, fmt, style, title=title)

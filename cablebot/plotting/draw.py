@@ -91,7 +91,7 @@ def cable_paths(shape) -> dict:
         mm.
     """
     ends = last_disks(shape)
-    return {name: h[:ends[name] + 1] for name, h in shape_holes(shape).items()}
+    return {name: h[: ends[name] + 1] for name, h in shape_holes(shape).items()}
 
 
 def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:
@@ -123,8 +123,18 @@ def _broken(rims: np.ndarray) -> np.ndarray:
     return np.concatenate([rims, gaps], axis=1).reshape(-1, 3)
 
 
-def scatter(ax, view, points, style: FigureStyle, colour, *, diameter: float = MARKER_PT, alpha: float = 1.0,
-            zorder: float = Z_POINT, **kw) -> None:
+def scatter(
+    ax,
+    view,
+    points,
+    style: FigureStyle,
+    colour,
+    *,
+    diameter: float = MARKER_PT,
+    alpha: float = 1.0,
+    zorder: float = Z_POINT,
+    **kw,
+) -> None:
     """Markers at points in a 3D or a 2D panel.
 
     Parameters
@@ -143,12 +153,20 @@ def scatter(ax, view, points, style: FigureStyle, colour, *, diameter: float = M
     """
     if view is None:
         kw["depthshade"] = False
-    ax.scatter(*pick(points, view), s=style.marker(diameter), color=colour, alpha=alpha, zorder=zorder,
-               linewidths=style.lw(0.8) if "edgecolors" in kw else 0, **kw)
+    ax.scatter(
+        *pick(points, view),
+        s=style.marker(diameter),
+        color=colour,
+        alpha=alpha,
+        zorder=zorder,
+        linewidths=style.lw(0.8) if "edgecolors" in kw else 0,
+        **kw,
+    )
 
 
-def draw_shape(ax, view, shape, colour, style: FigureStyle, radius: float, *, faded: bool = False,
-               dashed: bool = False) -> None:
+def draw_shape(
+    ax, view, shape, colour, style: FigureStyle, radius: float, *, faded: bool = False, dashed: bool = False
+) -> None:
     """Draw one shape: backbone, disks, every cable with its hole markers, backbone markers.
 
     Parameters
@@ -174,8 +192,15 @@ def draw_shape(ax, view, shape, colour, style: FigureStyle, radius: float, *, fa
         ax.plot(*pick(rims, view), color=colour, lw=style.lw(DISK_LW), alpha=0.8 * alpha, zorder=Z_DISK)
     for k, (name, holes) in enumerate(cable_paths(shape).items()):
         line, cable_ls, _ = cable_style(k)
-        ax.plot(*pick(holes, view), color=line, lw=style.lw(CABLE_LW), alpha=alpha, ls=ls if dashed else cable_ls,
-                zorder=Z_CABLE, gid=f"cable {name}")
+        ax.plot(
+            *pick(holes, view),
+            color=line,
+            lw=style.lw(CABLE_LW),
+            alpha=alpha,
+            ls=ls if dashed else cable_ls,
+            zorder=Z_CABLE,
+            gid=f"cable {name}",
+        )
         if not dashed:
             scatter(ax, view, holes, style, HOLE, alpha=alpha, zorder=Z_HOLE, gid=f"holes {name}")
     if not dashed:
@@ -203,20 +228,42 @@ def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> 
     from matplotlib.lines import Line2D
 
     ms = MARKER_PT * style.scale * 1.3
-    handles = [Line2D([], [], color=c, lw=style.lw(BACKBONE_LW), alpha=FADED if f else 1.0, label=lab)
-               for c, lab, f in entries]
-    handles += [Line2D([], [], color=BACKBONE, marker="o", ms=ms, ls="none", label="backbone points"),
-                Line2D([], [], color=HOLE, marker="o", ms=ms, ls="none", label="cable holes")]
+    handles = [
+        Line2D([], [], color=c, lw=style.lw(BACKBONE_LW), alpha=FADED if f else 1.0, label=lab) for c, lab, f in entries
+    ]
+    handles += [
+        Line2D([], [], color=BACKBONE, marker="o", ms=ms, ls="none", label="backbone points"),
+        Line2D([], [], color=HOLE, marker="o", ms=ms, ls="none", label="cable holes"),
+    ]
     ends, tip = last_disks(shape), len(shape.points) - 1
     for k, (name, end) in enumerate(ends.items()):
         line, ls, _ = cable_style(k)
         label = "cable" if list(ends) == ["cable"] else f"cable {name}"
-        handles.append(Line2D([], [], color=line, lw=style.lw(CABLE_LW), ls=ls,
-                              label=label + (f" (to disk {end})" if end < tip else "")))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=line,
+                lw=style.lw(CABLE_LW),
+                ls=ls,
+                label=label + (f" (to disk {end})" if end < tip else ""),
+            )
+        )
     if radius is not None and style.disks:
         from .text import length_unit, tick_text
 
         per, unit = length_unit(radius)
-        handles.append(Line2D([], [], color="#555555", marker="o", ms=3.2 * ms, mfc="none", mew=style.lw(DISK_LW),
-                              ls="none", label=f"disks (radius {tick_text(radius, per)} {unit})"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color="#555555",
+                marker="o",
+                ms=3.2 * ms,
+                mfc="none",
+                mew=style.lw(DISK_LW),
+                ls="none",
+                label=f"disks (radius {tick_text(radius, per)} {unit})",
+            )
+        )
     return handles

@@ -13,8 +13,18 @@ from .text import length_unit, set_length_axis, set_scaled_axis
 _BRANCHES = {"loading": (PULL_STOPS[2], "-"), "unloading": (PULL_STOPS[0], "--")}
 
 
-def hysteresis_figure(pulls_mm, deflection_mm, tension, branches, tension_unit: str, title: str, path, *,
-                      style: FigureStyle | None = None, fmt: str = "png"):
+def hysteresis_figure(
+    pulls_mm,
+    deflection_mm,
+    tension,
+    branches,
+    tension_unit: str,
+    title: str,
+    path,
+    *,
+    style: FigureStyle | None = None,
+    fmt: str = "png",
+):
     """Write the hysteresis figure: tip deflection and motor tension against the pull, one line per branch.
 
     Arrows point in the direction of travel.
@@ -58,9 +68,12 @@ def hysteresis_figure(pulls_mm, deflection_mm, tension, branches, tension_unit: 
                 ax.plot(x, y, color=colour, ls=line, lw=style.lw(1.6), label=name)
                 if len(x) > 2:  # an arrow head 40% along the branch, pointing the way the sweep went
                     k = min(len(x) - 2, 4 * len(x) // 10)
-                    ax.annotate("", xy=(x[k] + 0.01 * (x[k + 1] - x[k]), y[k] + 0.01 * (y[k + 1] - y[k])),
-                                xytext=(x[k], y[k]), arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0,
-                                                                 "mutation_scale": 16 * style.scale})
+                    ax.annotate(
+                        "",
+                        xy=(x[k] + 0.01 * (x[k + 1] - x[k]), y[k] + 0.01 * (y[k + 1] - y[k])),
+                        xytext=(x[k], y[k]),
+                        arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0, "mutation_scale": 16 * style.scale},
+                    )
             ax.set_xlabel("pull (mm)")
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, 0.4 * style.width_in, "x", style)

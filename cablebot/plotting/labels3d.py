@@ -107,8 +107,11 @@ def _shown_ticks(ax, k: int) -> list:
     axis = getattr(ax, f"{_AXIS[k]}axis")
     low, high = sorted(axis.get_view_interval())
     span = high - low
-    return [t for t in axis.get_major_ticks() if t.label1.get_visible() and t.label1.get_text()
-            and low - 1e-9 * span <= t.get_loc() <= high + 1e-9 * span]
+    return [
+        t
+        for t in axis.get_major_ticks()
+        if t.label1.get_visible() and t.label1.get_text() and low - 1e-9 * span <= t.get_loc() <= high + 1e-9 * span
+    ]
 
 
 def _reach(box, direction) -> float:
@@ -170,8 +173,14 @@ def _space_labels(ax, style: FigureStyle) -> bool:
         if dist < 1e-3 * float(np.hypot(*d)):  # moved along its axis: no distance to set
             continue
         # the tick labels' farthest reach on the label's side of the axis
-        reach = max([float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
-                     + _reach(t.label1.get_window_extent(renderer), u) for t in _shown_ticks(ax, k)] + [0.0])
+        reach = max(
+            [
+                float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
+                + _reach(t.label1.get_window_extent(renderer), u)
+                for t in _shown_ticks(ax, k)
+            ]
+            + [0.0]
+        )
         target = reach + LABEL_GAP * px + _turned_reach(axis.label, renderer, u)
         pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
         axis.labelpad = float(np.clip(pad, -20.0, 120.0))
@@ -194,10 +203,15 @@ def _part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
             fig.draw_without_rendering()
         renderer = renderer_of(fig)
         shown = [_shown_ticks(ax, k) for k in range(3)]
-        boxes = [[t.label1.get_window_extent(renderer).padded(margin) for t in ticks]
-                 for ticks in shown]
-        meeting = [(i, j, a, b) for i in range(3) for j in range(i + 1, 3)
-                   for a in range(len(shown[i])) for b in range(len(shown[j])) if boxes[i][a].overlaps(boxes[j][b])]
+        boxes = [[t.label1.get_window_extent(renderer).padded(margin) for t in ticks] for ticks in shown]
+        meeting = [
+            (i, j, a, b)
+            for i in range(3)
+            for j in range(i + 1, 3)
+            for a in range(len(shown[i]))
+            for b in range(len(shown[j]))
+            if boxes[i][a].overlaps(boxes[j][b])
+        ]
         if not meeting:
             return dropped
         i, j, a, b = meeting[0]

@@ -124,12 +124,15 @@ class Panels:
         margin = {
             "left_z": _tick_width_in(self.low[2], self.high[2], font, self.unit[0]) + 2.4 * em,  # z ticks, label
             "left_y": _tick_width_in(self.low[1], self.high[1], font, self.unit[0]) + 2.4 * em,
-            "top": 1.9 * em, "bottom": 3.3 * em, "right": 1.2 * em,
+            "top": 1.9 * em,
+            "bottom": 3.3 * em,
+            "right": 1.2 * em,
         }
         # x-z and y-z side by side: their titles, centred over panels that a tall robot makes
         # narrow, must not meet (nor the y-z title pass the figure's right edge)
-        said = [text_width_in(name if style.size == "column" else f"{name} projection", font)
-                for _i, _j, name in VIEWS[:2]]
+        said = [
+            text_width_in(name if style.size == "column" else f"{name} projection", font) for _i, _j, name in VIEWS[:2]
+        ]
         self._gap = lambda k: max(1.9 * em, (said[0] + said[1]) / 2 + em - k * (rx + ry) / 2)
         self._right = lambda k: max(1.2 * em, (said[1] - k * ry) / 2 + 0.5 * em)
         self.aspect3 = natural_aspect(self.low, self.high, style, self.unit)
@@ -137,8 +140,11 @@ class Panels:
         height, rects, slot3, legend_at = place(width, title_in, rx, ry, rz, legend_w, legend_h, margin)
         fig.set_size_inches(width, height)
         self.title.set_position((0.5, 1 - 0.35 * em / height))
-        self.ax3 = fig.add_axes((slot3[0] / width, slot3[1] / height, slot3[2] / width, slot3[3] / height),
-                                projection="3d", computed_zorder=False)
+        self.ax3 = fig.add_axes(
+            (slot3[0] / width, slot3[1] / height, slot3[2] / width, slot3[3] / height),
+            projection="3d",
+            computed_zorder=False,
+        )
         self.axes2 = []
         for (i, j, name), (x, y, w, h) in zip(VIEWS, rects, strict=True):
             ax = fig.add_axes((x / width, y / height, w / width, h / height))
@@ -173,18 +179,22 @@ class Panels:
 
         room = width - 0.25  # a little margin at the figure's sides
         if style.print:
+
             def fits(k):
                 w, h = block(k)
                 return w + self.aspect3 * h <= room and title_in + h <= 0.9 * width
+
             k = _largest(fits, self.span)
             height = title_in + block(k)[1] + 0.05
         else:
             from .style import SCREEN_HEIGHT_IN
+
             height = SCREEN_HEIGHT_IN
 
             def fits(k):
                 w, h = block(k)
                 return w + self.aspect3 * h <= room and title_in + h <= height - 0.1
+
             k = _largest(fits, self.span)
         block_w, block_h = block(k)
         top = height - title_in
@@ -206,9 +216,12 @@ class Panels:
 
     def _column(self, width, title_in, rx, ry, rz, legend_w, legend_h, m):
         """column: [3D | legend over x-y] / [x-z y-z]."""
+
         def right_column(k):
-            return (max(legend_w + 0.15, m["left_y"] + k * rx + m["right"]),  # 0.1 in of paper right
-                    legend_h + m["top"] + k * ry + m["bottom"])
+            return (
+                max(legend_w + 0.15, m["left_y"] + k * rx + m["right"]),  # 0.1 in of paper right
+                legend_h + m["top"] + k * ry + m["bottom"],
+            )
 
         def rows(k):
             rw, rh = right_column(k)
@@ -219,6 +232,7 @@ class Panels:
             row_a, row_b = rows(k)
             wide = m["left_z"] + k * (rx + ry) + self._gap(k) + self._right(k)
             return wide <= width and title_in + row_a + row_b <= _TALLEST * width and right_column(k)[0] < 0.6 * width
+
         k = _largest(fits, self.span)
         row_a, row_b = rows(k)
         height = title_in + row_a + row_b

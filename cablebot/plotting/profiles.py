@@ -28,8 +28,7 @@ def unpulled(shape) -> bool:
         return not any(pulls.values())
     cables = getattr(shape, "cables", None)
     if isinstance(cables, dict) and cables:  # the rod: {name: CableState}
-        return not any((c.mode == "held" and c.pull_mm) or (c.mode == "tension" and c.tension)
-                       for c in cables.values())
+        return not any((c.mode == "held" and c.pull_mm) or (c.mode == "tension" and c.tension) for c in cables.values())
     return shape.pull_mm == 0
 
 
@@ -49,8 +48,11 @@ def pull_label(shape) -> str:
     if isinstance(pulls, dict):
         return ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items())
     if isinstance(cables, dict) and len(cables) > 1:
-        return ", ".join(f"{name} {c.pull_mm:g} mm" if c.mode == "held" else
-                         f"{name} {c.tension:g} {shape.tension_unit}" for name, c in cables.items() if c.mode != "free")
+        return ", ".join(
+            f"{name} {c.pull_mm:g} mm" if c.mode == "held" else f"{name} {c.tension:g} {shape.tension_unit}"
+            for name, c in cables.items()
+            if c.mode != "free"
+        )
     return f"pull {shape.pull_mm:g} mm"
 
 
@@ -167,9 +169,18 @@ def figure_title(title: str, description: str | None, style: FigureStyle) -> str
     return title + (f"\n{shown}" if shown and not style.print else "")
 
 
-def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png",
-                    disk_radius_mm: float | None = None, labels: list[str] | None = None,
-                    overlay: list | None = None, description: str | None = None):
+def profiles_figure(
+    profiles,
+    title: str,
+    path,
+    *,
+    style: FigureStyle | None = None,
+    fmt: str = "png",
+    disk_radius_mm: float | None = None,
+    labels: list[str] | None = None,
+    overlay: list | None = None,
+    description: str | None = None,
+):
     """Write a figure: the unpulled robot and every profile in one 3D view and the x-z, y-z and
     x-y projections at one common scale.
 
@@ -208,9 +219,10 @@ def profiles_figure(profiles, title: str, path, *, style: FigureStyle | None = N
         styles = shape_styles(profiles, labels)
         handles = legend_handles(styles, style, profiles[0], radius)
         if overlay is not None:
-            handles += [Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), label="kinematic model"),
-                        Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)),
-                               label="elastic rod")]
+            handles += [
+                Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), label="kinematic model"),
+                Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)), label="elastic rod"),
+            ]
         shown = list(profiles) + [o for o, (_c, _l, f) in zip(overlay or [], styles, strict=False) if not f]
         panels = start_panels(style, shown, radius, figure_title(title, description, style), handles)
         for ax, view in panels.each():

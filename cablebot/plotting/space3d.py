@@ -190,7 +190,7 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
             if k == rounds and grow >= 0.995:
                 break
             # the box scales with the square, the labels do not: grow a little less than measured
-            side *= grow ** 0.9 if grow > 1 else grow * 0.99
+            side *= grow**0.9 if grow > 1 else grow * 0.99
             # centre what is drawn (not the axes' square) in the rectangle
             cx += left + w / 2 - (box.x0 + box.x1) / 2
             cy += bottom + h / 2 - (box.y0 + box.y1) / 2

@@ -21,10 +21,10 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 PRESETS = {"column": (3.5, 7.0, 300.0), "page": (7.16, 8.0, 300.0), "screen": (16.0, 12.0, 120.0)}
 SCREEN_HEIGHT_IN = 10.0
 
-BACKBONE = "#1a9641"    # green markers: backbone points (the paper's)
-HOLE = "#d7191c"        # red markers: cable holes (the paper's)
-UNPULLED = "#b0b0b0"    # the unpulled robot, light grey
-ERROR = "#c51b7d"       # compare: error vectors, magenta (not a pull, cable or marker colour)
+BACKBONE = "#1a9641"  # green markers: backbone points (the paper's)
+HOLE = "#d7191c"  # red markers: cable holes (the paper's)
+UNPULLED = "#b0b0b0"  # the unpulled robot, light grey
+ERROR = "#c51b7d"  # compare: error vectors, magenta (not a pull, cable or marker colour)
 #: Cables: the paper's dark line, then orange, brown and dark gold (never green, red, a pull's
 #: blue or the unpulled robot's light grey), each with a line pattern: solid, dotted and
 #: dash-dot (matplotlib's and plotly's names). The (4, 2) dash is not one of them: it marks
@@ -51,6 +51,8 @@ def cable_style(k: int) -> tuple[str, object, str]:
     """
     dash, plotly_dash = CABLE_DASHES[k % len(CABLE_DASHES)]
     return CABLE_COLOURS[k % len(CABLE_COLOURS)], dash, plotly_dash
+
+
 #: Pulls: a sequential palette from light blue to dark purple (hues 200 to 275 degrees), so
 #: that no pull is green or red and a larger pull is darker.
 PULL_STOPS = ["#6baed6", "#2171b5", "#54278f", "#2d004b"]
@@ -188,16 +190,35 @@ class FigureStyle:
     def _rc(self) -> dict:
         f, s = self.font_pt, self.scale
         return {
-            "font.size": f, "axes.titlesize": f, "axes.labelsize": f, "xtick.labelsize": f, "ytick.labelsize": f,
-            "legend.fontsize": f, "figure.titlesize": f + 1, "axes.linewidth": 0.8 * s, "lines.linewidth": 1.5 * s,
-            "xtick.major.width": 0.8 * s, "ytick.major.width": 0.8 * s, "xtick.major.size": 3 * s,
-            "ytick.major.size": 3 * s, "xtick.major.pad": 2.5 * s, "ytick.major.pad": 2.5 * s,
-            "axes.labelpad": 3 * s, "axes.titlepad": 4 * s, "grid.linewidth": 0.4 * s, "legend.frameon": False,
-            "legend.handlelength": 1.8, "legend.borderaxespad": 0.3, "legend.labelspacing": 0.35,
+            "font.size": f,
+            "axes.titlesize": f,
+            "axes.labelsize": f,
+            "xtick.labelsize": f,
+            "ytick.labelsize": f,
+            "legend.fontsize": f,
+            "figure.titlesize": f + 1,
+            "axes.linewidth": 0.8 * s,
+            "lines.linewidth": 1.5 * s,
+            "xtick.major.width": 0.8 * s,
+            "ytick.major.width": 0.8 * s,
+            "xtick.major.size": 3 * s,
+            "ytick.major.size": 3 * s,
+            "xtick.major.pad": 2.5 * s,
+            "ytick.major.pad": 2.5 * s,
+            "axes.labelpad": 3 * s,
+            "axes.titlepad": 4 * s,
+            "grid.linewidth": 0.4 * s,
+            "legend.frameon": False,
+            "legend.handlelength": 1.8,
+            "legend.borderaxespad": 0.3,
+            "legend.labelspacing": 0.35,
             # User text (a routing's name, a cable's) is never parsed as mathtext ("$" stays "$").
             "text.parse_math": False,
             # Editable text in PDF and SVG (TrueType, not Type 3), and stable SVG ids.
-            "pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none", "svg.hashsalt": "cablebot",
+            "pdf.fonttype": 42,
+            "ps.fonttype": 42,
+            "svg.fonttype": "none",
+            "svg.hashsalt": "cablebot",
         }
 
 
@@ -240,8 +261,11 @@ def new_figure(style: FigureStyle, height_in: float | None = None):
     from matplotlib.figure import Figure
 
     height = SCREEN_HEIGHT_IN if not style.print else height_in
-    return Figure(figsize=(style.width_in, height), dpi=style.resolution,  # type: ignore[arg-type]
-                  layout="constrained")  # height_in is given for every print preset
+    return Figure(
+        figsize=(style.width_in, height),
+        dpi=style.resolution,  # type: ignore[arg-type]
+        layout="constrained",
+    )  # height_in is given for every print preset
 
 
 def save(fig, target, fmt: str, style: FigureStyle, title: str | None = None, description: str | None = None) -> None:
@@ -258,8 +282,11 @@ def save(fig, target, fmt: str, style: FigureStyle, title: str | None = None, de
         Kept in the file's metadata (PDF Title and Subject; PNG and SVG Title and Description):
         a print figure does not draw the routing's description.
     """
-    meta: dict = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
-                  "svg": {"Creator": None, "Date": None}}[fmt]
+    meta: dict = {
+        "png": {"Software": None},
+        "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+        "svg": {"Creator": None, "Date": None},
+    }[fmt]
     said = {"Title": title, ("Subject" if fmt == "pdf" else "Description"): description}
     meta.update({key: " ".join(str(v).split()) for key, v in said.items() if v and str(v).strip()})
     fig.savefig(target, format=fmt, dpi=style.resolution, metadata=meta)
@@ -286,8 +313,9 @@ def wrap(text: str, style: FigureStyle, share: float = 1.0) -> str:
     return measured(text, style.font_pt + 1, share * style.width_in - 4 * style.font_pt / 72)
 
 
-def nice_ticks(ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False,
-               mm_per_unit: float = 1.0) -> None:
+def nice_ticks(
+    ax, length_in: float, axis: str, style: FigureStyle, vertical: bool = False, mm_per_unit: float = 1.0
+) -> None:
     """Few enough ticks on one axis that its labels never touch.
 
     Round values (1, 2, 2.5, 5 times a power of ten) about 3.5 em apart along a horizontal

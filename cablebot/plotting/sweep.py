@@ -39,8 +39,9 @@ def _pull_marks(pulls_mm: np.ndarray, count: int) -> np.ndarray:
     return marks[(marks >= pulls_mm[0] - 1e-9) & (marks <= pulls_mm[-1] + 1e-9)]
 
 
-def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, *,
-                 style: FigureStyle | None = None, fmt: str = "png"):
+def sweep_figure(
+    pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"
+):
     """Write the sweep figure: the tip's path in 3D, and the tip deflection and bend against the pull.
 
     The round pulls are marked along the path (true proportions) and on both curves.
@@ -78,8 +79,11 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
         # (the slot is about 0.7 of the height under a colour bar, 0.85 beside one; the layout and
         # the bar take about 0.4 in or 1.2 in of its width)
         tall = 0.7 if column else 0.85
-        share = float(np.clip((natural_aspect(low, high, style, unit) * tall * height + (0.4 if column else 1.2))
-                              / width, 0.34, 0.62))
+        share = float(
+            np.clip(
+                (natural_aspect(low, high, style, unit) * tall * height + (0.4 if column else 1.2)) / width, 0.34, 0.62
+            )
+        )
         fig = new_figure(style, height)
         grid = fig.add_gridspec(2, 2, width_ratios=[share, 1 - share])
         slot = fig.add_subplot(grid[:, 0])
@@ -96,8 +100,15 @@ def sweep_figure(pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, 
         colours = colour_of.to_rgba(marks)
         # the marks' key is a colour bar, not text beside them (which would meet the tick labels)
         # under the path in a column, beside it on a wide figure (where height is what is short)
-        bar = fig.colorbar(colour_of, ax=slot, location="bottom" if column else "right", shrink=0.8, aspect=25,
-                           label="pull (mm)", pad=0.02)
+        bar = fig.colorbar(
+            colour_of,
+            ax=slot,
+            location="bottom" if column else "right",
+            shrink=0.8,
+            aspect=25,
+            label="pull (mm)",
+            pad=0.02,
+        )
         set_length_axis(axes[0].yaxis, "tip deflection", *length_unit(float(np.ptp(deflection_mm))))
         axes[1].set_ylabel("tip bend (deg)")
         for ax, values in ((axes[0], deflection_mm), (axes[1], tip_bend_deg)):
@@ -164,8 +175,10 @@ def animation_format(path) -> str:
 
     fmt = figure_format(path, ANIMATION_FORMATS, field="option --animate")
     if fmt == "mp4" and shutil.which("ffmpeg") is None:
-        raise InputError(f"{path}: writing .mp4 needs ffmpeg on the PATH, which has none; write a .gif instead",
-                         field="option --animate")
+        raise InputError(
+            f"{path}: writing .mp4 needs ffmpeg on the PATH, which has none; write a .gif instead",
+            field="option --animate",
+        )
     return fmt
 
 
@@ -193,8 +206,9 @@ def frame_indices(count: int, frames: int) -> np.ndarray:
     return evenly(count, frames)
 
 
-def animate_sweep(shapes, pulls_mm, title: str, path, *, style: FigureStyle | None = None, fmt: str = "gif",
-                  progress=None) -> int:
+def animate_sweep(
+    shapes, pulls_mm, title: str, path, *, style: FigureStyle | None = None, fmt: str = "gif", progress=None
+) -> int:
     """Write an animation of the robot through a sweep, one frame per shape.
 
     Fixed axes hold every frame, the unpulled robot in light grey behind, the pull in the top
@@ -255,8 +269,14 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
         fig = panels.fig
         for ax, view in panels.each():
             draw_shape(ax, view, straight, UNPULLED, style, radius, faded=True)
-        corner = fig.text(0.5 * em / style.width_in, panels.title.get_position()[1], "", va="top", ha="left",
-                          fontsize=style.font_pt + 1)
+        corner = fig.text(
+            0.5 * em / style.width_in,
+            panels.title.get_position()[1],
+            "",
+            va="top",
+            ha="left",
+            fontsize=style.font_pt + 1,
+        )
         # the robot darkens along the pull palette as the sweep goes on
         span = max(float(pulls_mm[-1]) - float(pulls_mm[0]), 1e-12)
         cmap = pull_cmap()
@@ -288,5 +308,6 @@ def _straight(robot):
 
     z = np.linspace(0.0, robot.L0, robot.n + 1)
     points = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
-    return SimpleNamespace(robot=robot, points=points, holes={}, frames=np.broadcast_to(np.eye(3), (len(z), 3, 3)),
-                           pull_mm=0.0)
+    return SimpleNamespace(
+        robot=robot, points=points, holes={}, frames=np.broadcast_to(np.eye(3), (len(z), 3, 3)), pull_mm=0.0
+    )

@@ -26,8 +26,9 @@ def text_width_in(text: str, size_pt: float) -> float:
     from matplotlib.font_manager import FontProperties
     from matplotlib.textpath import TextToPath
 
-    width, _height, _descent = TextToPath().get_text_width_height_descent(text, FontProperties(size=size_pt),
-                                                                           ismath=False)
+    width, _height, _descent = TextToPath().get_text_width_height_descent(
+        text, FontProperties(size=size_pt), ismath=False
+    )
     return width / 72.0
 
 
@@ -48,8 +49,9 @@ def _balanced(words: list[str], size_pt: float, width_in: float, sep: str = " ")
     low, high = 0.0, width_in
     for _ in range(20):  # the narrowest width that still needs no more lines
         mid = (low + high) / 2
-        if len(_greedy(words, size_pt, mid, sep)) <= len(lines) and \
-                all(text_width_in(w, size_pt) <= mid for w in words):
+        if len(_greedy(words, size_pt, mid, sep)) <= len(lines) and all(
+            text_width_in(w, size_pt) <= mid for w in words
+        ):
             high = mid
         else:
             low = mid
@@ -200,4 +202,4 @@ def set_scaled_axis(axis, name: str, unit: str, values) -> None:
     power = 3 * int(np.floor(np.log10(top) / 3)) if top > 0 and not 0.01 <= top < 1e4 else 0
     unit = unit.replace("^2", "\u00b2").replace("^3", "\u00b3")
     shown = f"10{str(power).translate(_SUPERSCRIPT)} {unit}" if power else unit
-    set_length_axis(axis, name, 10.0 ** power, shown)
+    set_length_axis(axis, name, 10.0**power, shown)

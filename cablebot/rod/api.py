@@ -15,10 +15,16 @@ from .profile import RodProfile
 __all__ = ["DEFAULT_ELEMENTS", "RodModel", "RodProfile", "solve_rod_cables", "sweep_rod_cables"]
 
 
-def solve_rod_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict | None = None,
-                     tensions_N: dict | None = None, loads: Loads = NO_LOADS,
-                     elements_per_segment: int = DEFAULT_ELEMENTS, friction: float | dict | None = None,
-                     unloading: bool = False) -> RodProfile:
+def solve_rod_cables(
+    robot: Robot,
+    cables: tuple[Cable, ...],
+    pulls_mm: dict | None = None,
+    tensions_N: dict | None = None,
+    loads: Loads = NO_LOADS,
+    elements_per_segment: int = DEFAULT_ELEMENTS,
+    friction: float | dict | None = None,
+    unloading: bool = False,
+) -> RodProfile:
     """The rod's equilibrium with held, tensioned and free cables under loads.
 
     Continued from the unloaded straight robot (and mu = 0).
@@ -51,14 +57,27 @@ def solve_rod_cables(robot: Robot, cables: tuple[Cable, ...], pulls_mm: dict | N
     SolverError
         No equilibrium follows (saying where it stopped).
     """
-    return sweep_rod_cables(robot, cables, [(pulls_mm or {}, tensions_N or {})], loads, elements_per_segment,
-                            friction=friction, branches=["unloading" if unloading else "loading"])[0]
+    return sweep_rod_cables(
+        robot,
+        cables,
+        [(pulls_mm or {}, tensions_N or {})],
+        loads,
+        elements_per_segment,
+        friction=friction,
+        branches=["unloading" if unloading else "loading"],
+    )[0]
 
 
-def sweep_rod_cables(robot: Robot, cables: tuple[Cable, ...], inputs: list[tuple[dict, dict]],
-                     loads: Loads = NO_LOADS, elements_per_segment: int = DEFAULT_ELEMENTS,
-                     progress: Callable[[int, int], None] | None = None, friction: float | dict | None = None,
-                     branches: list[str] | None = None) -> list[RodProfile]:
+def sweep_rod_cables(
+    robot: Robot,
+    cables: tuple[Cable, ...],
+    inputs: list[tuple[dict, dict]],
+    loads: Loads = NO_LOADS,
+    elements_per_segment: int = DEFAULT_ELEMENTS,
+    progress: Callable[[int, int], None] | None = None,
+    friction: float | dict | None = None,
+    branches: list[str] | None = None,
+) -> list[RodProfile]:
     """Shapes at a sequence of inputs, each continued from the one before.
 
     The first is continued from the unloaded robot, ramping the loads in. Every input must hold

@@ -286,8 +286,9 @@ class Grid:
         delta.reshape(-1, 9)[:, ::4] -= (_dot(pf, t1) + cf * tt * inv_s[:, 0])[:, None]
         delta *= scale
         body = (w[:, None] @ shape.frames[1:])[:, 0]  # R_{j+1}^T w_j
-        dblocks = np.swapaxes(om, 1, 2) @ (hat(w) + delta - np.swapaxes(bf, 1, 2)) @ om \
-            + h * h * self._jr_derivative(shape, body)
+        dblocks = np.swapaxes(om, 1, 2) @ (hat(w) + delta - np.swapaxes(bf, 1, 2)) @ om + h * h * self._jr_derivative(
+            shape, body
+        )
         dblocks.reshape(-1, 9)[:, ::4] += self.k_diag.reshape(-1, 3)
         # a chord's stiffness across its segment and the elements before it (V), and inside it
         # (W), through the lever of its distal hole x_cs about p_{j+1} as link j turns:

@@ -194,8 +194,13 @@ class FrictionJacobian:
         if not base.positive_definite(gmat, weight):
             return self._dense_test(gmat, weight)
         swap = np.swapaxes
-        sym = Jacobian(0.5 * (base.blocks + swap(base.blocks, 1, 2)), 0.5 * (base.rows + swap(base.cols, 1, 2)),
-                       base.omega, base.omega_t, 0.5 * (base.cols + swap(base.rows, 1, 2)))
+        sym = Jacobian(
+            0.5 * (base.blocks + swap(base.blocks, 1, 2)),
+            0.5 * (base.rows + swap(base.cols, 1, 2)),
+            base.omega,
+            base.omega_t,
+            0.5 * (base.cols + swap(base.rows, 1, 2)),
+        )
         u = np.concatenate([self.cols, self.rows.T], axis=1)
         try:
             x = sym.solve(u)
@@ -270,10 +275,14 @@ class FrictionEquations(Equations):
         sets[c + np.arange(c), np.arange(c)] = grid.cable_point_forces(shape, factors)
         g = self._generalised(shape, sets, fraction)
         elastic = grid.k_diag.reshape(-1, 3) * u
-        columns = g[c:2 * c]
+        columns = g[c : 2 * c]
         residual = elastic + (tensions @ columns.reshape(c, -1)).reshape(-1, 3) + g[-1]
-        scale = (np.abs(elastic).max() + (np.abs(tensions)[:, None] * np.abs(columns).reshape(c, -1)).max()
-                 + np.abs(g[-1]).max() + 1e-300)
+        scale = (
+            np.abs(elastic).max()
+            + (np.abs(tensions)[:, None] * np.abs(columns).reshape(c, -1)).max()
+            + np.abs(g[-1]).max()
+            + 1e-300
+        )
         shape.friction = (factors, dtheta, sigma, columns)
         return shape, residual, g[:c], scale
 
@@ -325,8 +334,13 @@ class FrictionEquations(Equations):
         factors, dtheta, sigma, _ = shape.friction
         grid = self.grid
         tau = tensions[:, None] * factors
-        base = grid.jacobian(shape, grid.cable_point_forces(shape, tau), fraction * self.problem.node_phi,
-                             fraction * self.problem.moment, tau)
+        base = grid.jacobian(
+            shape,
+            grid.cable_point_forces(shape, tau),
+            fraction * self.problem.node_phi,
+            fraction * self.problem.moment,
+            tau,
+        )
         weight = sigma * tensions  # (C,)
         used = (weight != 0)[:, None] & grid.passes[:, 1:]  # (C, n-1): turns that change a tension
         cable, turn = np.nonzero(used)

@@ -71,7 +71,7 @@ class Jacobian:
         """
         mm = len(k_diag) // n
         blocks = np.zeros((n, mm, mm))
-        blocks.reshape(n, -1)[:, ::mm + 1] = k_diag.reshape(n, mm)
+        blocks.reshape(n, -1)[:, :: mm + 1] = k_diag.reshape(n, mm)
         zero = np.zeros((len(k_diag) // 3, 3, 3))
         jac = cls(blocks, zero, zero, zero, zero)
         jac._diagonal = k_diag
@@ -210,5 +210,5 @@ class Jacobian:
         out = np.where(seg[:, None] > seg[None], rows @ om_cols, 0.0)
         out += np.where(seg[:, None] < seg[None], om_rows @ cols, 0.0)
         for s in range(n):
-            out[s * mm:(s + 1) * mm, s * mm:(s + 1) * mm] = self.blocks[s]
+            out[s * mm : (s + 1) * mm, s * mm : (s + 1) * mm] = self.blocks[s]
         return out

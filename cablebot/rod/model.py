@@ -39,8 +39,11 @@ def _grid(robot: Robot, cables: tuple[Cable, ...], m: int) -> Grid:
 def _behind(first: Problem, second: Problem, third: Problem) -> float:
     """How far the second problem's inputs (pulls, tensions) lie behind the third's, in steps
     from the second to the third, when the three lie on one line in that order; else 0."""
-    if any((p.friction is None) != (second.friction is None) or (p.friction is not None and
-           np.any(p.friction != second.friction)) for p in (first, third)):
+    if any(
+        (p.friction is None) != (second.friction is None)
+        or (p.friction is not None and np.any(p.friction != second.friction))
+        for p in (first, third)
+    ):
         return 0.0  # a friction branch changes (a sweep's reversal): not one line
     ahead = np.concatenate([third.pulls - second.pulls, third.tensions - second.tensions])
     back = np.concatenate([second.pulls - first.pulls, second.tensions - first.tensions])
@@ -55,11 +58,20 @@ class RodModel:
     """A robot's rod with its cables and loads, discretised once; ``problem`` turns pulls and
     tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
 
-    def __init__(self, robot: Robot, cables: tuple[Cable, ...], loads: Loads = NO_LOADS,
-                 elements_per_segment: int = DEFAULT_ELEMENTS, routing_given: bool = False,
-                 friction: float | dict | None = None) -> None:
-        if isinstance(elements_per_segment, bool) or not isinstance(elements_per_segment, (int, np.integer)) \
-                or elements_per_segment < 1:
+    def __init__(
+        self,
+        robot: Robot,
+        cables: tuple[Cable, ...],
+        loads: Loads = NO_LOADS,
+        elements_per_segment: int = DEFAULT_ELEMENTS,
+        routing_given: bool = False,
+        friction: float | dict | None = None,
+    ) -> None:
+        if (
+            isinstance(elements_per_segment, bool)
+            or not isinstance(elements_per_segment, (int, np.integer))
+            or elements_per_segment < 1
+        ):
             raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
         try:
             self.grid = _grid(robot, tuple(cables), int(elements_per_segment))
@@ -111,8 +123,7 @@ class RodModel:
         if both:
             raise InputError(f"cable {both[0]!r} is given both a pull and a tension", field="tension")
         if tensions and self.ei is None:
-            raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)",
-                             field="tension")
+            raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="tension")
         c = len(self.cables)
         held = np.array([name in pulls_mm for name in self.names])
         pulls = np.zeros(c)
@@ -122,8 +133,11 @@ class RodModel:
                 pulls[j] = check_pulls([pulls_mm[name]])[0]
             if name in tensions:
                 t = tensions[name]
-                if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)) \
-                        or not math.isfinite(float(t)):
+                if (
+                    isinstance(t, bool)
+                    or not isinstance(t, (int, float, np.integer, np.floating))
+                    or not math.isfinite(float(t))
+                ):
                     raise InputError(f"{t!r} is not a finite tension in newtons", field="tension")
                 if t < 0:
                     raise InputError(f"{t:g} N is negative: a cable can pull, not push", field="tension")
@@ -157,6 +171,7 @@ class RodModel:
         callable
             ``where(s)`` for a path fraction s in [0, 1].
         """
+
         def where(s: float) -> str:
             parts = []
             for j, name in enumerate(self.names):
@@ -169,10 +184,16 @@ class RodModel:
             if not self.loads.empty:
                 parts.append(f"{100 * (s if begin is None else 1.0):.5g}% of the loads")
             return ", ".join(parts) or "the unloaded robot"
+
         return where
 
-    def solve_path(self, problems: list[Problem], state: State | None = None, begin: Problem | None = None,
-                   progress: Callable[[int, int], None] | None = None) -> list[State]:
+    def solve_path(
+        self,
+        problems: list[Problem],
+        state: State | None = None,
+        begin: Problem | None = None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> list[State]:
         """States at each problem in turn, each continued from the one before.
 
         Parameters
@@ -202,8 +223,15 @@ class RodModel:
             # inputs moving on a line (a sweep): the state before the last one seeds a predictor
             behind = _behind(problems[i - 2], begin, prob) if i >= 2 and begin is not None else 0.0
             try:
-                state = continuation(eq, state, begin, prob, self.describe(begin, prob),
-                                     previous=out[-2] if behind else None, behind=behind)
+                state = continuation(
+                    eq,
+                    state,
+                    begin,
+                    prob,
+                    self.describe(begin, prob),
+                    previous=out[-2] if behind else None,
+                    behind=behind,
+                )
             except SolverError:
                 if begin is None:
                     self.check_untied(prob)
@@ -247,7 +275,8 @@ class RodModel:
         raise ConflictingPullsError(
             f"the held cables {', '.join(held[:-1])} and {held[-1]} cannot take these lengths together: from the "
             "straight robot no bend of the inextensible backbone changes their lengths by these pulls (their "
-            "length changes are tied to each other); leave one of them free, or pull it with a tension")
+            "length changes are tied to each other); leave one of them free, or pull it with a tension"
+        )
 
     def check_unlocked(self, state: State, problem: Problem) -> None:
         """Refuse a state where the taut held cables lock the robot.
@@ -280,7 +309,8 @@ class RodModel:
             f"the held cables {', '.join(held[:-1])} and {held[-1]} lock the robot: pulling one lengthens the path "
             "of a cable opposite it, and the only shapes that keep these lengths buckle the backbone between "
             f"disks (they need {state.tensions[taut].max() * scale:.4g} {unit}; a segment buckles at "
-            f"{euler * scale:.4g} {unit}): leave one of them free, or pull it with a tension")
+            f"{euler * scale:.4g} {unit}): leave one of them free, or pull it with a tension"
+        )
 
     def profile(self, state: State, problem: Problem) -> RodProfile:
         """The RodProfile of a solved state.
@@ -306,29 +336,56 @@ class RodModel:
         chords = segment_tensions(grid, state.u, state.tensions, problem.friction) * scale
         for j, cable in enumerate(self.cables):
             tension = float(state.tensions[j]) * scale
-            segs = tuple(chords[j, :grid.last[j]].tolist())
+            segs = tuple(chords[j, : grid.last[j]].tolist())
             mu = float(self.mu[j])
             if problem.held[j]:
                 gap = float(targets[j] - lengths[j])
                 if state.active[j] and abs(gap) > abs(residual):
                     residual = -gap
-                cables[cable.name] = CableState("held", float(problem.pulls[j]), tension, segs,
-                                                0.0 if state.active[j] else gap, mu, int(grid.last[j]))
+                cables[cable.name] = CableState(
+                    "held",
+                    float(problem.pulls[j]),
+                    tension,
+                    segs,
+                    0.0 if state.active[j] else gap,
+                    mu,
+                    int(grid.last[j]),
+                )
             else:
                 mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
                 pull = float(grid.rest_lengths[j] - lengths[j])
-                cables[cable.name] = CableState(mode, pull if mode == "tension" else None, tension, segs,
-                                                0.0 if mode == "tension" else pull, mu, int(grid.last[j]))
+                cables[cable.name] = CableState(
+                    mode,
+                    pull if mode == "tension" else None,
+                    tension,
+                    segs,
+                    0.0 if mode == "tension" else pull,
+                    mu,
+                    int(grid.last[j]),
+                )
         holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
         first = self.cables[0].name
         energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
         return RodProfile(
-            robot=robot, routing=self.cables[0].routing, pull_mm=cables[first].pull_mm or 0.0,
-            points=shape.p[disks], holes=holes[first] if self.routing_given else holes, frames=shape.frames[disks],
-            tension=cables[first].tension, energy=energy * scale, tension_unit=t_unit, energy_unit=e_unit,
-            length_residual_mm=residual, elements_per_segment=grid.m, iterations=state.iterations,
-            curvatures=state.u, cables=cables, loads=self.loads, state=state,
-            branch=None if problem.friction is None else ("unloading" if problem.friction.max() > 0 else "loading"))
+            robot=robot,
+            routing=self.cables[0].routing,
+            pull_mm=cables[first].pull_mm or 0.0,
+            points=shape.p[disks],
+            holes=holes[first] if self.routing_given else holes,
+            frames=shape.frames[disks],
+            tension=cables[first].tension,
+            energy=energy * scale,
+            tension_unit=t_unit,
+            energy_unit=e_unit,
+            length_residual_mm=residual,
+            elements_per_segment=grid.m,
+            iterations=state.iterations,
+            curvatures=state.u,
+            cables=cables,
+            loads=self.loads,
+            state=state,
+            branch=None if problem.friction is None else ("unloading" if problem.friction.max() > 0 else "loading"),
+        )
 
 
 def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | None) -> np.ndarray:
@@ -355,8 +412,12 @@ def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | No
     for name, value in given.items():
         if name not in names:
             raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="friction")
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(float(value)) or value < 0:
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float, np.integer, np.floating))
+            or not math.isfinite(float(value))
+            or value < 0
+        ):
             raise InputError(f"{value!r} is not a friction coefficient (a number >= 0)", field="friction")
         mu[names.index(name)] = float(value)
     return mu

@@ -244,8 +244,9 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
         slack = active & (tensions < -_ACTIVE_TOL)
         stretched = prob.held & ~active & (lengths > grid.rest_lengths - fraction * prob.pulls + 1e-10)
         if not slack.any() and not stretched.any():
-            return State(u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total, point.shape, kkt,
-                         first)
+            return State(
+                u, np.where(prob.held & ~active, 0.0, tensions), active, fraction, total, point.shape, kkt, first
+            )
         if slack.any():
             active[np.argmin(np.where(slack, tensions, np.inf))] = False
         else:
@@ -320,7 +321,7 @@ def diverges(state: State) -> bool:
         return False
     jac = last.jac.dense()
     if len(last.gmat):  # on the null space of the taut cables' length gradients
-        basis = np.linalg.qr(last.gmat.T, mode="complete")[0][:, len(last.gmat):]
+        basis = np.linalg.qr(last.gmat.T, mode="complete")[0][:, len(last.gmat) :]
         jac = basis.T @ jac @ basis
     values = np.linalg.eigvals(jac)
     real = np.abs(values.imag) <= 1e-8 * np.abs(values).max()

@@ -39,9 +39,15 @@ def hat(v):
 
 #: Taylor coefficients in t^2 of sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and of the derivatives
 #: over t of the last two, divided by t (rows: the five functions; columns: powers 0..3).
-_TAYLOR = np.array([[1, -1 / 6, 1 / 120, -1 / 5040], [1 / 2, -1 / 24, 1 / 720, -1 / 40320],
-                    [1 / 6, -1 / 120, 1 / 5040, -1 / 362880], [-1 / 12, 1 / 180, -1 / 6720, 0],
-                    [-1 / 60, 1 / 1260, -1 / 60480, 0]])
+_TAYLOR = np.array(
+    [
+        [1, -1 / 6, 1 / 120, -1 / 5040],
+        [1 / 2, -1 / 24, 1 / 720, -1 / 40320],
+        [1 / 6, -1 / 120, 1 / 5040, -1 / 362880],
+        [-1 / 12, 1 / 180, -1 / 6720, 0],
+        [-1 / 60, 1 / 1260, -1 / 60480, 0],
+    ]
+)
 
 
 def _coefficients(theta, rows: slice):
@@ -58,8 +64,15 @@ def _coefficients(theta, rows: slice):
     big = theta >= _SERIES
     t = theta[big]
     sin, cos = np.sin(t), np.cos(t)
-    exact = np.stack([sin / t, (1 - cos) / t**2, (t - sin) / t**3, (t * sin - 2 * (1 - cos)) / t**4,
-                      (t * (1 - cos) - 3 * (t - sin)) / t**5])
+    exact = np.stack(
+        [
+            sin / t,
+            (1 - cos) / t**2,
+            (t - sin) / t**3,
+            (t * sin - 2 * (1 - cos)) / t**4,
+            (t * (1 - cos) - 3 * (t - sin)) / t**5,
+        ]
+    )
     out[:, big] = exact[rows]
     return out
 

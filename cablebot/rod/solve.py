@@ -50,14 +50,23 @@ def _between(a, b, s):
 
 def _no_equilibrium(describe: Callable[[float], str], s: float) -> SolverError:
     """The error of a path that stops at fraction s without a loss of stability shown."""
-    return SolverError(f"the rod found no equilibrium past {describe(s)} (load fraction {s:.6g} of the way "
-                       "from the unloaded robot); a load past buckling, or a pull too large for this robot; "
-                       "try smaller loads or pulls, or more elements per segment")
+    return SolverError(
+        f"the rod found no equilibrium past {describe(s)} (load fraction {s:.6g} of the way "
+        "from the unloaded robot); a load past buckling, or a pull too large for this robot; "
+        "try smaller loads or pulls, or more elements per segment"
+    )
 
 
-def continuation(eq: Equations, start: State, begin: Problem | None, end: Problem,
-                 describe: Callable[[float], str], progress: Callable[[float], None] | None = None,
-                 previous: State | None = None, behind: float = 0.0) -> State:
+def continuation(
+    eq: Equations,
+    start: State,
+    begin: Problem | None,
+    end: Problem,
+    describe: Callable[[float], str],
+    progress: Callable[[float], None] | None = None,
+    previous: State | None = None,
+    behind: float = 0.0,
+) -> State:
     """Follow the equilibrium from ``start`` to ``end``, inputs interpolated, path fraction 0 to 1.
 
     Pulls, tensions and loads move together.
@@ -93,8 +102,11 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
     state = replace(start, fraction=0.0)
     history = [replace(previous, fraction=-behind), state] if previous is not None and behind > 0 else [state]
     s = 0.0
-    base = begin if begin is not None else Problem(end.held, 0 * end.pulls, 0 * end.tensions, 0 * end.node_phi,
-                                                   0 * end.moment)
+    base = (
+        begin
+        if begin is not None
+        else Problem(end.held, 0 * end.pulls, 0 * end.tensions, 0 * end.node_phi, 0 * end.moment)
+    )
     watch = end.loaded
     # a tip moment of fixed direction is not conservative in 3D: the symmetric part of J is then
     # no stability test (an end moment bending a rod into a circle fails it); a real eigenvalue
@@ -108,11 +120,15 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
         if begin is None and target == 1.0:  # the whole way from the unloaded robot: 0 + 1 (end - 0) is end
             mix = end
         else:
-            mix = Problem(end.held, base.pulls + target * (end.pulls - base.pulls),
-                          base.tensions + target * (end.tensions - base.tensions),
-                          base.node_phi + target * (end.node_phi - base.node_phi),
-                          base.moment + target * (end.moment - base.moment), end.tensioned,
-                          _between(base.friction, end.friction, target))
+            mix = Problem(
+                end.held,
+                base.pulls + target * (end.pulls - base.pulls),
+                base.tensions + target * (end.tensions - base.tensions),
+                base.node_phi + target * (end.node_phi - base.node_phi),
+                base.moment + target * (end.moment - base.moment),
+                end.tensioned,
+                _between(base.friction, end.friction, target),
+            )
         eq.problem = mix
         guess = state
         if len(history) >= 2 and history[-1].fraction != history[-2].fraction:  # secant predictor
@@ -143,9 +159,11 @@ def continuation(eq: Equations, start: State, begin: Problem | None, end: Proble
                 continue
             if _turn(eq.grid.h, new.u - state.u) > _JUMP:
                 raise _no_equilibrium(describe, s)
-            raise SolverError(f"the rod loses stability (buckles) between {describe(s)} and {describe(target)} "
-                              f"(load fraction {s:.6g} to {target:.6g}): past it, no stable shape follows "
-                              "continuously from the unloaded robot")
+            raise SolverError(
+                f"the rod loses stability (buckles) between {describe(s)} and {describe(target)} "
+                f"(load fraction {s:.6g} to {target:.6g}): past it, no stable shape follows "
+                "continuously from the unloaded robot"
+            )
         new.fraction = target
         new.iterations += state.iterations
         s, state = target, new
