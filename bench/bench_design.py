@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from cablebot import Robot, solve
-from cablebot.branch import natural_branches
-from cablebot.design import design
+from cablebot.inverse.design import design
+from cablebot.kinematic.branch import natural_branches
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cablebot.files.routing_file import load_routing_file
 from cablebot.rod import solve_rod_cables, sweep_rod_cables
-from cablebot.routing_file import load_routing_file
 
 SPEC = load_routing_file(Path(__file__).parents[1] / "routings" / "two_section.yaml")
 MU = 0.2

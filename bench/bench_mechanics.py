@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from cablebot import Robot
-from cablebot.mechanics import DEFAULT_ELEMENTS, solve_rod
+from cablebot.files.routing_file import load_routing_file
 from cablebot.rod import solve_rod_cables, sweep_rod_cables
-from cablebot.routing_file import load_routing_file
+from cablebot.rod.mechanics import DEFAULT_ELEMENTS, solve_rod
 
 ROBOT = Robot(180, 9, 8, 12)
 ROUTINGS = {"straight": 0, "phi30": 30, "phi60": 60, "mixed": [30, 30, 30, 30, 0, -30, -30, -30, -30]}

@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_cross_check import slsqp_profile  # noqa: E402  the independent solver of the tests
 
 from cablebot import Robot, solve, solve_pulls  # noqa: E402
-from cablebot.branch import natural_branches  # noqa: E402
+from cablebot.kinematic.branch import natural_branches  # noqa: E402
 
 ROBOT = Robot(L0=180, n=9, a=8, holes=12)
 PHI = [30, 30, 30, 30, 0, -30, -30, -30, -30]

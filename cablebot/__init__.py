@@ -14,22 +14,23 @@ Every name is imported on first use: ``import cablebot`` imports nothing else, s
 #: False when run; type checkers take it as true (``typing`` is not imported: it costs start-up).
 TYPE_CHECKING = False
 if TYPE_CHECKING:  # what _LAZY imports on first use, for type checkers and IDEs (a test keeps the two equal)
-    from .cables import Cable, CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
     from .errors import CablebotError, InputError, SolverError, UnreachablePullError
-    from .kinematics import Profile, Sweep, max_pull, solve, solve_pulls
-    from .mechanics import RodProfile, contrast, solve_rod, solve_rod_pulls
-    from .model import Robot, Routing, cable_segment_lengths
-    from .segment import SolverOptions
+    from .kinematic.cables import Cable, CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
+    from .kinematic.forward import Profile, Sweep, max_pull, solve, solve_pulls
+    from .kinematic.segment import SolverOptions
+    from .robot.model import Robot, Routing, cable_segment_lengths
+    from .rod.mechanics import RodProfile, contrast, solve_rod, solve_rod_pulls
 
 #: Every public name and the module it comes from, imported on first use.
 _LAZY = {
-    name: "cables" for name in ("Cable", "CablesProfile", "ConflictingPullsError", "solve_cables", "solve_cables_many")
+    name: "kinematic.cables"
+    for name in ("Cable", "CablesProfile", "ConflictingPullsError", "solve_cables", "solve_cables_many")
 }
 _LAZY |= {name: "errors" for name in ("CablebotError", "InputError", "SolverError", "UnreachablePullError")}
-_LAZY |= {name: "kinematics" for name in ("Profile", "Sweep", "max_pull", "solve", "solve_pulls")}
-_LAZY |= {name: "mechanics" for name in ("RodProfile", "contrast", "solve_rod", "solve_rod_pulls")}
-_LAZY |= {name: "model" for name in ("Robot", "Routing", "cable_segment_lengths")}
-_LAZY |= {"SolverOptions": "segment"}
+_LAZY |= {name: "kinematic.forward" for name in ("Profile", "Sweep", "max_pull", "solve", "solve_pulls")}
+_LAZY |= {name: "rod.mechanics" for name in ("RodProfile", "contrast", "solve_rod", "solve_rod_pulls")}
+_LAZY |= {name: "robot.model" for name in ("Robot", "Routing", "cable_segment_lengths")}
+_LAZY |= {"SolverOptions": "kinematic.segment"}
 
 
 def __getattr__(name: str) -> object:

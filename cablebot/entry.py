@@ -30,7 +30,7 @@ def main() -> None:
         from .errors import raise_terminated
 
         _signal.signal(_signal.SIGTERM, raise_terminated)  # (SIGINT already raises KeyboardInterrupt)
-        from .streams import guard
+        from .output.streams import guard
 
         guard()  # stdout that cannot be written: one error line; stderr that cannot: silence
         from .cli import main as run
@@ -84,7 +84,7 @@ def _finish(exit: SystemExit) -> None:
     """What is still buffered for stdout written out; when it cannot be, one line and exit 2."""
     import sys
 
-    from .streams import finish
+    from .output.streams import finish
 
     message = finish()
     if message is not None:

@@ -8,8 +8,8 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot import Robot, solve
-from cablebot.cables import Cable, ConflictingPullsError, solve_cables, solve_cables_many
 from cablebot.cli import app
+from cablebot.kinematic.cables import Cable, ConflictingPullsError, solve_cables, solve_cables_many
 
 ROBOT = Robot(180, 9, 8, 12)
 

@@ -10,8 +10,8 @@ from typer.testing import CliRunner
 
 from cablebot import InputError, Robot, solve_pulls
 from cablebot.cli import app
-from cablebot.compare import compare, rigid_transform
-from cablebot.measured import load_measured
+from cablebot.measure.compare import compare, rigid_transform
+from cablebot.measure.measured import load_measured
 
 ROBOT = Robot(180, 9, 8, 12)
 PHI = [30, 30, 30, 30, 0, -30, -30, -30, -30]
@@ -181,7 +181,7 @@ def test_a_file_with_no_line_break_is_refused_in_bounded_memory(tmp_path):
 
 
 def test_a_file_past_the_size_bound_is_refused(tmp_path, monkeypatch):
-    import cablebot.measured as measured
+    import cablebot.measure.measured as measured
 
     monkeypatch.setattr(measured, "MAX_FILE_BYTES", 1000)
     path = tmp_path / "m.csv"
@@ -221,7 +221,7 @@ def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(t
     ],
 )
 def test_target_profiles_follow_the_same_rules(tmp_path, text, message):
-    from cablebot.measured import load_target_profile
+    from cablebot.measure.measured import load_target_profile
 
     path = tmp_path / "t.csv"
     path.write_text(text)
@@ -234,7 +234,7 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
     """A sweep's profiles.csv (with the disk normals) is a valid measured file; a solve -o profile of
     two cables (each cable's holes) a valid target profile; a column cablebot does not know in
     either is refused (G12)."""
-    from cablebot.measured import load_target_profile
+    from cablebot.measure.measured import load_target_profile
 
     (tmp_path / "r.yaml").write_text(YAML)
     run = CliRunner().invoke

@@ -8,8 +8,8 @@ from typer.testing import CliRunner
 
 from cablebot import InputError, Robot, solve_pulls
 from cablebot.cli import app
-from cablebot.compare import compare, evenly
-from cablebot.measured import Measured, load_measured
+from cablebot.measure.compare import compare, evenly
+from cablebot.measure.measured import Measured, load_measured
 
 ROBOT = Robot(180, 9, 8, 12)
 ROUTING = ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
@@ -30,7 +30,7 @@ def many_pulls(path, pulls, seed=2):
 
 
 def test_a_file_over_the_row_limit_is_refused(tmp_path, monkeypatch):
-    import cablebot.measured as measured
+    import cablebot.measure.measured as measured
 
     monkeypatch.setattr(measured, "MAX_ROWS", 50)
     path = tmp_path / "m.csv"
@@ -120,7 +120,7 @@ def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
 
 
 def test_the_rod_model_refuses_more_distinct_pulls_than_it_solves_in_reasonable_time(tmp_path, monkeypatch):
-    import cablebot.compare as compare_module
+    import cablebot.measure.compare as compare_module
 
     monkeypatch.setattr(compare_module, "MAX_ROD_PULLS", 2)
     many_pulls(tmp_path / "m.csv", np.array([0.0, 2.0, 4.0]))

@@ -7,15 +7,15 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot import Cable, InputError, Robot, max_pull, solve, solve_pulls
-from cablebot.cables import solve_cables
-from cablebot.certify import bounds, minimise
 from cablebot.cli import app
-from cablebot.design import design
-from cablebot.halves import allowed_angles
-from cablebot.reach import Target, reach, tip_jacobian
-from cablebot.reach_cables import reach_cables
-from cablebot.routing_file import load_routing_file
-from cablebot.sensitivity import cables_tip_jacobian
+from cablebot.files.routing_file import load_routing_file
+from cablebot.inverse.certify import bounds, minimise
+from cablebot.inverse.design import design
+from cablebot.inverse.halves import allowed_angles
+from cablebot.inverse.reach import Target, reach, tip_jacobian
+from cablebot.inverse.reach_cables import reach_cables
+from cablebot.inverse.sensitivity import cables_tip_jacobian
+from cablebot.kinematic.cables import solve_cables
 
 PAPER = Robot(180, 9, 8, 12)
 SMALL = Robot(80, 4, 8, 8)
@@ -235,7 +235,7 @@ def test_design_pose_target():
 
 
 def test_design_physical_rejects_impossible_shapes():
-    from cablebot.physical import largest_physical_pull, physical_flags
+    from cablebot.kinematic.physical import largest_physical_pull, physical_flags
 
     target = np.array([40.0, 0.0, -5.0])  # below the base plane: only impossible shapes come close
     free = design(SMALL, target, top=2)
@@ -290,7 +290,7 @@ def test_design_mechanics_reranks_with_both_distances(tmp_path):
         ],
     )
     assert r.exit_code == 0, r.stderr
-    from cablebot.mechanics import solve_rod
+    from cablebot.rod.mechanics import solve_rod
 
     doc = json.loads(r.stdout)
     for e in doc["designs"]:

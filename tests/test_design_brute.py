@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from cablebot import Robot, max_pull, solve
-from cablebot.branch import natural_branches, solve_on_branch
-from cablebot.design import design
-from cablebot.halves import allowed_angles
-from cablebot.kinematics import DEFAULT_OPTIONS
-from cablebot.segment import chord_and_rotation, undeformed_length
+from cablebot.inverse.design import design
+from cablebot.inverse.halves import allowed_angles
+from cablebot.kinematic.branch import natural_branches, solve_on_branch
+from cablebot.kinematic.forward import DEFAULT_OPTIONS
+from cablebot.kinematic.segment import chord_and_rotation, undeformed_length
 
 GRID = 300
 ROBOTS = {"n4_8holes": Robot(80, 4, 8, 8), "n4_12holes": Robot(80, 4, 8, 12)}

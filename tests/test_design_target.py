@@ -10,9 +10,9 @@ from typer.testing import CliRunner
 
 from cablebot import InputError, Robot, solve
 from cablebot.cli import app
-from cablebot.design import design
-from cablebot.halves import check_size
-from cablebot.reach import Target
+from cablebot.inverse.design import design
+from cablebot.inverse.halves import check_size
+from cablebot.inverse.reach import Target
 
 PAPER = Robot(180, 9, 8, 12, disk_radius=10, disk_thickness=2)  # routings/paper_robot.yaml
 

@@ -1,4 +1,4 @@
-"""The near-pair search (cablebot/disk_pairs.py) against brute force, and the memory of the
+"""The near-pair search (cablebot/kinematic/disk_pairs.py) against brute force, and the memory of the
 physical check of a long robot (finding G19: every pair of disks was listed, about 4 GB for the
 10,000 segments a routing file accepts)."""
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from cablebot import Robot, solve
-from cablebot import disk_pairs as dp
-from cablebot.physical import check_shapes, thin_disks_intersect
+from cablebot.kinematic import disk_pairs as dp
+from cablebot.kinematic.physical import check_shapes, thin_disks_intersect
 
 
 def brute_pairs(points, rows, reach):

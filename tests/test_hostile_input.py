@@ -8,9 +8,9 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot import Robot
-from cablebot.cables import Cable, solve_cables
 from cablebot.cli import app
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
+from cablebot.kinematic.cables import Cable, solve_cables
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 TWO = (

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from cablebot import solve
 from cablebot.cli import app
 from cablebot.examples import STARTERS, example_names, example_path, starter_text
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
 
 ROOT = Path(__file__).parents[1]
 runner = CliRunner()

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot.cli import app
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
 
 ROUTINGS = Path(__file__).resolve().parent.parent / "routings"
 

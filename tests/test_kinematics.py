@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cablebot import InputError, Robot, Routing, SolverOptions, UnreachablePullError, max_pull, solve, solve_pulls
-from cablebot.segment import Cables, kkt_system, newton
+from cablebot.kinematic.segment import Cables, kkt_system, newton
 
 PAPER = Robot(L0=180, n=9, a=8, holes=12)
 MIXED = [30, 30, 30, 30, 0, -30, -30, -30, -30]
@@ -319,8 +319,8 @@ def test_a_long_thin_robot_still_finds_its_largest_pull():
 def test_the_branches_of_a_routing_with_many_distinct_angles_are_traced_once():
     # 1,000 distinct |phi| (the most a routing file accepts is 1,800): the trace cache held 256,
     # so each solve traced every branch again from zero pull, solve_pulls twice per call
-    from cablebot.branch import branches, natural_branches
-    from cablebot.kinematics import DEFAULT_OPTIONS
+    from cablebot.kinematic.branch import branches, natural_branches
+    from cablebot.kinematic.forward import DEFAULT_OPTIONS
 
     robot = Robot(L0=3000, n=1000, a=5, holes=3600)
     routing = robot.routing([(k + 1) * 0.1 * (-1) ** k for k in range(1000)])
@@ -339,7 +339,7 @@ def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(mo
     # chunk were 1.8e7 problems in one batch, about 14 GB; the batch is cut by problems now
     import tracemalloc
 
-    from cablebot import kinematics
+    from cablebot.kinematic import forward as kinematics
 
     robot = Robot(L0=3000, n=1000, a=5, holes=3600)
     routing = robot.routing([(k + 1) * 0.1 * (-1) ** k for k in range(1000)])
@@ -365,8 +365,8 @@ def test_a_sweep_of_a_long_robot_is_solved_in_chunks_of_about_as_many_disks(tmp_
     # 22 GB (refused: "solve fewer pulls, or in parts", though the sweep was in parts)
     from typer.testing import CliRunner
 
-    from cablebot import kinematics
     from cablebot.cli import app
+    from cablebot.kinematic import forward as kinematics
 
     chunks = []
 

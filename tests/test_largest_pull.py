@@ -8,9 +8,9 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot import Robot, UnreachablePullError, max_pull, solve, solve_pulls
-from cablebot.branch import natural_branches
-from cablebot.cables import Cable, ConflictingPullsError, solve_cables
 from cablebot.cli import app
+from cablebot.kinematic.branch import natural_branches
+from cablebot.kinematic.cables import Cable, ConflictingPullsError, solve_cables
 
 MIXED = "robot: {L0: 180, n: 9, a: 8, holes: 12}\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 PAPER = Robot(180, 9, 8, 12)

@@ -42,8 +42,8 @@ def test_type_checkers_see_exactly_the_lazy_exports():
 
 def test_importing_cablebot_stays_lean():
     code = (
-        "import sys, cablebot; heavy = [m for m in ('scipy', 'matplotlib', 'cablebot.cables', "
-        "'cablebot.mechanics') if m in sys.modules]; print(heavy)"
+        "import sys, cablebot; heavy = [m for m in ('scipy', 'matplotlib', 'cablebot.kinematic.cables', "
+        "'cablebot.rod.mechanics') if m in sys.modules]; print(heavy)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cablebot import solve, solve_pulls
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
 
 ROOT = Path(__file__).parents[1]
 GOLDEN = Path(__file__).parent / "golden"

@@ -1,4 +1,4 @@
-"""Physical checks (cablebot/physical.py) against brute force: dense sampling of the disks and
+"""Physical checks (cablebot/kinematic/physical.py) against brute force: dense sampling of the disks and
 an independent polish (scipy), on random poses and on solved shapes."""
 
 import math
@@ -8,7 +8,7 @@ import pytest
 from scipy.optimize import minimize
 
 from cablebot import Robot, max_pull, solve, solve_pulls
-from cablebot.physical import (
+from cablebot.kinematic.physical import (
     check_shapes,
     disk_distance,
     largest_physical_pull,

@@ -21,11 +21,11 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from cablebot.cli import app
-from cablebot.kinematics import solve_pulls
+from cablebot.files.routing_file import load_routing_file
+from cablebot.kinematic.forward import solve_pulls
 from cablebot.plotting import PRESETS, FigureStyle, animate_sweep, frame_indices, profiles_figure, sweep_figure
 from cablebot.plotting.panels import data_bounds
 from cablebot.plotting.style import pull_colours
-from cablebot.routing_file import load_routing_file
 
 ROUTINGS = "routings"
 YAML = """name: cost $x^2$ and $\\frac{a}{ robot

@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_rgb
 
-from cablebot.cables import Cable, solve_cables
-from cablebot.model import Robot
+from cablebot.kinematic.cables import Cable, solve_cables
 from cablebot.plotting import FigureStyle, animate_sweep, html_view, profiles_figure
 from cablebot.plotting.draw import legend_handles
 from cablebot.plotting.profiles import shape_styles
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import BACKBONE, ERROR, HOLE, UNPULLED, cable_style, pull_colours
+from cablebot.robot.model import Robot
 from cablebot.rod import solve_rod_cables
 
 ROBOT = Robot(L0=200, n=10, a=8, holes=12)
@@ -165,8 +165,8 @@ def test_every_cable_is_told_apart_and_none_looks_like_a_marker_or_a_pull():
 def _figure_of(name: str, size: str, tmp_path):
     """The plot command's figure of a shipped routing file, its own name and description as the
     title (several cables: one pulled; a file's loads left out, the kinematic model has none)."""
-    from cablebot.kinematics import solve_pulls
-    from cablebot.routing_file import load_routing_file
+    from cablebot.files.routing_file import load_routing_file
+    from cablebot.kinematic.forward import solve_pulls
 
     spec = load_routing_file(f"routings/{name}.yaml")
     if len(spec.cables) == 1:

@@ -6,13 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cablebot.kinematics import solve_pulls
-from cablebot.model import Robot, Routing
+from cablebot.kinematic.forward import solve_pulls
 from cablebot.plotting import FigureStyle, profiles_figure
 from cablebot.plotting.labels3d import _axis_ends, upright_angle
 from cablebot.plotting.panels import MIN_SHARE, data_bounds
 from cablebot.plotting.space3d import fit_3d, renderer_of, setup_3d, turned_view
 from cablebot.plotting.style import drawing
+from cablebot.robot.model import Robot, Routing
 
 
 def _reads_upright(rotation: float) -> bool:

@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cablebot.kinematics import solve_pulls
-from cablebot.model import Robot, Routing
+from cablebot.kinematic.forward import solve_pulls
 from cablebot.plotting import PRESETS, FigureStyle, profiles_figure, sweep_figure
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.text import length_unit, tick_text
+from cablebot.robot.model import Robot, Routing
 from tests.test_plotting import drawn_texts, outline, overlap
 
 #: (robot, pull, unit): hostile F11's two robots.
@@ -94,7 +94,7 @@ def test_a_sweep_figure_far_from_the_papers_size(tmp_path, name):
 
 
 def _paper_sweep(name="paper_mixed", count=11):
-    from cablebot.routing_file import load_routing_file
+    from cablebot.files.routing_file import load_routing_file
 
     spec = load_routing_file(f"routings/{name}.yaml")
     return solve_pulls(spec.robot, spec.routing, np.linspace(0, 20, count))

@@ -109,7 +109,7 @@ def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
     (the rod drawn is the loaded one, not the unloaded one-cable rod); the kinematic model refuses
     the loads rather than drawing without them."""
     from cablebot.cli.rod import rod_shapes
-    from cablebot.routing_file import load_routing_file
+    from cablebot.files.routing_file import load_routing_file
 
     one = tmp_path / "one.yaml"
     one.write_text(
@@ -135,8 +135,8 @@ def test_a_free_cable_is_said_to_be_drawn_out_or_to_spare_by_its_path_change():
     # a free cable slides through the base with no tension: it is never "slack by -1.5 mm"; its
     # path, measured here from the holes, is longer (drawn out) or shorter (to spare) than L0
     from cablebot.cli.rod import summary_lines
+    from cablebot.files.routing_file import load_routing_file
     from cablebot.rod import solve_rod_cables
-    from cablebot.routing_file import load_routing_file
 
     spec = load_routing_file(TWO)
     rod = solve_rod_cables(spec.robot, spec.cables, {"s1a": 3.0}, loads=spec.loads)

@@ -13,9 +13,9 @@ from shooting import Rod, capstan_law
 from typer.testing import CliRunner
 
 from cablebot import Robot
-from cablebot.cables import Cable
 from cablebot.cli import app
-from cablebot.loads import DiskForce, Loads
+from cablebot.kinematic.cables import Cable
+from cablebot.robot.loads import DiskForce, Loads
 from cablebot.rod import solve_rod_cables
 
 ROBOT = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)

@@ -4,9 +4,9 @@ every mistake reported as file:line: field: message."""
 import pytest
 
 from cablebot import InputError, Robot
-from cablebot.cables import Cable, check_cables, shared_hole
-from cablebot.loads import DiskForce, Loads
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
+from cablebot.kinematic.cables import Cable, check_cables, shared_hole
+from cablebot.robot.loads import DiskForce, Loads
 
 ROBOT = "robot: {L0: 200, n: 10, a: 8, holes: 12, E: 54000, backbone_diameter: 1.4}\n"
 TWO = "cables:\n  - {name: A, start_hole: 0, phi: 0, end_disk: 5}\n  - {name: B, start_hole: 6, phi: 0}\n"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cablebot import Robot, solve
-from cablebot.mechanics import DEFAULT_ELEMENTS, solve_rod, solve_rod_pulls
+from cablebot.rod.mechanics import DEFAULT_ELEMENTS, solve_rod, solve_rod_pulls
 
 PAPER = Robot(180, 9, 8, 12)
 MIXED = [30, 30, 30, 30, 0, -30, -30, -30, -30]

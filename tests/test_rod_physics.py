@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from cablebot import Robot, SolverError
-from cablebot.cables import Cable
-from cablebot.loads import DiskForce, Loads
+from cablebot.kinematic.cables import Cable
+from cablebot.robot.loads import DiskForce, Loads
 from cablebot.rod import RodModel, solve_rod_cables, sweep_rod_cables
 from cablebot.rod.equations import Equations
 
@@ -232,7 +232,7 @@ def test_a_section_one_cable_leaves_the_segments_above_its_end_disk_straight():
 
 
 def test_kinematic_model_with_a_section_one_cable_leaves_the_segments_above_straight():
-    from cablebot.cables import solve_cables
+    from cablebot.kinematic.cables import solve_cables
 
     profile = solve_cables(ROBOT, SIX, {"s1a": 4.0})
     assert np.abs(profile.normals[5:] - profile.normals[5]).max() < 1e-9

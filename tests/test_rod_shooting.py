@@ -10,8 +10,8 @@ import pytest
 from shooting import Rod, constant_law
 
 from cablebot import ConflictingPullsError, Robot
-from cablebot.cables import Cable
-from cablebot.loads import DiskForce, Loads
+from cablebot.kinematic.cables import Cable
+from cablebot.robot.loads import DiskForce, Loads
 from cablebot.rod import solve_rod_cables
 
 ROBOT = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from cablebot import Robot
-from cablebot.cables import Cable
-from cablebot.loads import DiskForce, Loads
+from cablebot.kinematic.cables import Cable
+from cablebot.robot.loads import DiskForce, Loads
 from cablebot.rod import RodModel, equations, solve_rod_cables
 from cablebot.rod.linear import Jacobian, _inverse
 

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from cablebot import InputError
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
 
 DATA = Path(__file__).parent / "data"
 OK = Path(__file__).parent / "data_ok"

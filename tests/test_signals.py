@@ -79,7 +79,7 @@ def test_a_signal_in_the_first_tenths_of_a_second_is_one_line(tmp_path, sig, cod
 
 
 @pytest.mark.parametrize("sig,code,said", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
-@pytest.mark.parametrize("module", ["numpy", "typer", "cablebot.cli.shape", "cablebot.routing_file"])
+@pytest.mark.parametrize("module", ["numpy", "typer", "cablebot.cli.shape", "cablebot.files.routing_file"])
 def test_a_signal_while_a_module_imports_is_one_line(tmp_path, module, sig, code, said):
     before = SIGNAL_ON_IMPORT.replace("NAME", repr(module)).replace("SIG", str(int(sig)))
     (tmp_path / "mixed.yaml").write_text(MIXED)

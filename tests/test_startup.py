@@ -7,10 +7,10 @@ import sys
 from rich.console import Console
 
 from cablebot import Robot, max_pull, solve
-from cablebot.branch import branches
 from cablebot.cli.common import DEFAULT_ELEMENTS
 from cablebot.cli.group import _Stderr
-from cablebot.kinematics import DEFAULT_OPTIONS
+from cablebot.kinematic.branch import branches
+from cablebot.kinematic.forward import DEFAULT_OPTIONS
 from cablebot.rod.api import DEFAULT_ELEMENTS as ROD_DEFAULT_ELEMENTS
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
@@ -23,8 +23,8 @@ def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
     code = (
         "import sys; from cablebot.cli import app\n"
         "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
-        "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
-        " 'json', 'cablebot.cables') if m in sys.modules))"
+        "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
+        " 'json', 'cablebot.kinematic.cables') if m in sys.modules))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr
@@ -111,7 +111,7 @@ def test_the_entry_point_runs_the_command_with_the_garbage_collector_on(tmp_path
     # it is off while the modules are imported (cablebot/entry.py), on again for the command
     (tmp_path / "m.yaml").write_text(MIXED)
     code = (
-        "import gc, sys\nimport cablebot.kinematics as k\nsolve = k.solve\n"
+        "import gc, sys\nimport cablebot.kinematic.forward as k\nsolve = k.solve\n"
         "def watched(*a, **kw):\n    print('collector on:', gc.isenabled(), gc.get_freeze_count() > 10000)\n"
         "    return solve(*a, **kw)\n"
         "k.solve = watched\nsys.argv = ['cablebot', 'solve', 'm.yaml', '-d', '15', '-o', 'p.csv']\n"
@@ -141,7 +141,7 @@ def test_routing_files_are_composed_from_one_parse_as_pyyaml_composes_them(tmp_p
 
     import yaml
 
-    from cablebot.yaml_nodes import _Reader, _Replay
+    from cablebot.files.yaml_nodes import _Reader, _Replay
 
     root = Path(__file__).resolve().parents[1]
     texts = [p.read_text() for p in sorted((root / "routings").glob("*.yaml"))]

@@ -30,7 +30,7 @@ from cablebot import (
     solve_rod_pulls,
 )
 from cablebot.examples import example_names, example_path, starter_text
-from cablebot.routing_file import RoutingFile, load_routing_file
+from cablebot.files.routing_file import RoutingFile, load_routing_file
 
 robot = Robot(L0=180, n=9, a=8, holes=12)
 routing = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])

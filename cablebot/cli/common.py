@@ -318,7 +318,7 @@ def load(path: Path):
     InputError
         See ``routing_file.load_routing_file``.
     """
-    from ..routing_file import load_routing_file
+    from ..files.routing_file import load_routing_file
 
     return load_routing_file(path)
 

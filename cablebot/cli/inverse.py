@@ -30,8 +30,8 @@ from .limits import check_point
 from .rod import needs_mechanics
 
 if TYPE_CHECKING:
-    from ..design import Candidate
-    from ..rerank import RodCandidate
+    from ..inverse.design import Candidate
+    from ..inverse.rerank import RodCandidate
 
 #: The files design writes into its folder (the set replaced as a whole).
 DESIGN_FILES = ("design_*.yaml", "run.json")
@@ -58,7 +58,7 @@ WeightOpt = Annotated[
 
 
 def _target(tip, normal, weight, profile=None):
-    from ..reach import Target
+    from ..inverse.reach import Target
 
     if profile is not None:
         if normal is not None:
@@ -146,7 +146,7 @@ def reach(
             )
         if normal is not None:
             raise InputError("--normal is for one cable", field="option --normal")
-        from ..reach_cables import reach_cables
+        from ..inverse.reach_cables import reach_cables
 
         several = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
         shape = several.profile
@@ -171,7 +171,7 @@ def reach(
         csv = profile_csv(shape, spec.cables[0].name)
         tip_at = shape.tip
     else:
-        from ..reach import reach as find_pull
+        from ..inverse.reach import reach as find_pull
 
         found = find_pull(spec.robot, spec.routing, target=target)
         profile = found.profile
@@ -268,10 +268,10 @@ def design(
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
-    from ..design import design as search
-    from ..measured import load_target_profile
+    from ..files.routing_file import load_robot_file, routing_file_text
+    from ..inverse.design import design as search
+    from ..measure.measured import load_target_profile
     from ..output import document, folder_target, json_text, output_folder
-    from ..routing_file import load_robot_file, routing_file_text
 
     if (tip is None) == (target is None):
         raise InputError("give --tip X Y Z or --target PROFILE.csv (one of them)", field="target")
@@ -296,7 +296,7 @@ def design(
         )
     designs: list[tuple[Candidate, RodCandidate | None]] = [(c, None) for c in result.candidates]
     if model is Model.mechanics:
-        from ..rerank import rerank
+        from ..inverse.rerank import rerank
 
         with progress("re-ranking with the rod", len(designs)) as advance:
             designs = [(r.candidate, r) for r in rerank(robot, result.candidates, goal, progress=advance)]

@@ -124,9 +124,9 @@ def compare(
 
     Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --register --fit
     """
-    from ..compare import compare as run_compare
-    from ..compare import comparison_rows
-    from ..measured import load_measured
+    from ..measure.compare import compare as run_compare
+    from ..measure.compare import comparison_rows
+    from ..measure.measured import load_measured
     from ..output import csv_text, document, json_text, output_folder
     from ..plotting import compare_figure
 
@@ -134,7 +134,7 @@ def compare(
     needs_mechanics(spec, {}, model is Model.mechanics)
     rod = None
     if model is Model.mechanics:
-        from ..compare import RodOptions
+        from ..measure.compare import RodOptions
 
         check_elements(elements, spec.robot)
         rod = RodOptions(elements, unloading=unloading)
@@ -207,7 +207,7 @@ TABLE_PULLS = 20
 def _compare_table(report, measured_name: str) -> None:
     from rich.table import Table
 
-    from ..compare import evenly
+    from ..measure.compare import evenly
 
     def add(table, c):
         rows = c.per_pull()
@@ -292,9 +292,9 @@ def contrast(
     """
     from rich.table import Table
 
-    from ..mechanics import contrast as run_contrast
     from ..output import csv_text, document, json_text, output_folder
     from ..plotting import profiles_figure
+    from ..rod.mechanics import contrast as run_contrast
 
     spec = load(routing_file)
     folder, style, drawn, owned = _targets("contrast", spec, output, figure, spec.files, (size, dpi, view, no_disks))

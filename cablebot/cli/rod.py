@@ -69,7 +69,7 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
     import dataclasses
 
     if mu is not None:
-        from ..loads import LARGEST_FRICTION
+        from ..robot.loads import LARGEST_FRICTION
 
         if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
             raise InputError(
@@ -116,7 +116,7 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
     InputError
         As ``common.parse_named``, or a value that is not a number >= 0.
     """
-    from ..loads import LARGEST_LOAD
+    from ..robot.loads import LARGEST_LOAD
     from .common import number, parse_named
 
     out: dict[str, float] = {}
@@ -218,7 +218,7 @@ def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloadin
 
     check_elements(elements, spec.robot)
     if not uses_general_rod(spec, tensions):
-        from ..mechanics import solve_rod
+        from ..rod.mechanics import solve_rod
 
         if not pulls:
             raise InputError("give -d MM (or -t N)", field="option -d/--pull")
@@ -259,7 +259,7 @@ def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=No
     check_elements(elements, spec.robot)
     one_way = branches is None or all(b == "loading" for b in branches)
     if one_way and not any(uses_general_rod(spec, tensions) for _, tensions in inputs):
-        from ..mechanics import solve_rod_pulls
+        from ..rod.mechanics import solve_rod_pulls
 
         name = spec.cables[0].name
         return solve_rod_pulls(

@@ -104,12 +104,12 @@ def solve(
             or "loads"
         )
     elif spec.single:
-        from ..kinematics import solve as solve_profile
+        from ..kinematic.forward import solve as solve_profile
 
         profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
         label = number_text(profile.pull_mm)
     else:
-        from ..cables import solve_cables
+        from ..kinematic.cables import solve_cables
 
         profile = solve_cables(spec.robot, spec.cables, pulls)
         label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
@@ -167,10 +167,10 @@ def _tip_jacobian(spec, profile, pulls) -> dict:
     if hasattr(profile, "tension"):
         raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
     if spec.single:
-        from ..reach import tip_jacobian
+        from ..inverse.reach import tip_jacobian
 
         return {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm).tolist()}
-    from ..sensitivity import cables_tip_jacobian
+    from ..inverse.sensitivity import cables_tip_jacobian
 
     return {k: v.tolist() for k, v in cables_tip_jacobian(spec.robot, spec.cables, profile).items()}
 
@@ -210,9 +210,9 @@ def _info_of(spec) -> dict:
     """What ``info`` shows, as the JSON document holds it (mm, N, MPa, degrees)."""
     from dataclasses import asdict
 
-    from ..kinematics import max_pull
-    from ..model import Robot, cable_segment_lengths
-    from ..physical import largest_physical_pull
+    from ..kinematic.forward import max_pull
+    from ..kinematic.physical import largest_physical_pull
+    from ..robot.model import Robot, cable_segment_lengths
 
     robot = spec.robot
     cables = {}
@@ -419,10 +419,10 @@ def plot(
 def _kinematic_shapes(spec, sets: list[dict]) -> list:
     """The kinematic shapes at each set of pulls ({name: mm}): one cable in one batch."""
     if spec.single:
-        from ..kinematics import solve_pulls
+        from ..kinematic.forward import solve_pulls
 
         result = solve_pulls(spec.robot, spec.routing, [s[spec.cables[0].name] for s in sets])
         return [result.profile(i) for i in range(len(result))]
-    from ..cables import solve_cables
+    from ..kinematic.cables import solve_cables
 
     return [solve_cables(spec.robot, spec.cables, s) for s in sets]

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..errors import CablebotError
-from ..kinematics import Profile
+from ..kinematic.forward import Profile
 from .tables import cable_holes
 
 

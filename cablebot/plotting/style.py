@@ -261,11 +261,8 @@ def new_figure(style: FigureStyle, height_in: float | None = None):
     from matplotlib.figure import Figure
 
     height = SCREEN_HEIGHT_IN if not style.print else height_in
-    return Figure(
-        figsize=(style.width_in, height),
-        dpi=style.resolution,  # type: ignore[arg-type]
-        layout="constrained",
-    )  # height_in is given for every print preset
+    # height_in is given for every print preset
+    return Figure(figsize=(style.width_in, height), dpi=style.resolution, layout="constrained")  # type: ignore[arg-type]
 
 
 def save(fig, target, fmt: str, style: FigureStyle, title: str | None = None, description: str | None = None) -> None:

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ..cables import Cable
 from ..errors import InputError
-from ..loads import NO_LOADS, Loads
-from ..model import Robot
+from ..kinematic.cables import Cable
+from ..robot.loads import NO_LOADS, Loads
+from ..robot.model import Robot
 from .model import DEFAULT_ELEMENTS, RodModel
 from .profile import RodProfile
 

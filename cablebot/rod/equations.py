@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from ..loads import Loads
+from ..robot.loads import Loads
 from .discrete import Grid
 from .shape import Shape, _cross, _largest
 

@@ -10,11 +10,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..cables import Cable, ConflictingPullsError, check_cables, hole_angles
 from ..errors import InputError, SolverError
-from ..kinematics import check_pulls
-from ..loads import NO_LOADS, Loads
-from ..model import Robot
+from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_angles
+from ..kinematic.forward import check_pulls
+from ..robot.loads import NO_LOADS, Loads
+from ..robot.model import Robot
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions

@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..kinematics import Shape as ShapeMixin
-from ..loads import NO_LOADS, Loads
-from ..model import Robot, Routing
+from ..kinematic.forward import Shape as ShapeMixin
+from ..robot.loads import NO_LOADS, Loads
+from ..robot.model import Robot, Routing
 from .equations import State
 
 

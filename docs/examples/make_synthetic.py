@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from cablebot import solve_pulls
-from cablebot.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file
 
 HERE = Path(__file__).parent
 PULLS = [0.0, 5.0, 10.0, 15.0]

@@ -6,9 +6,9 @@ Run only when a change of the model is intended, and say so in the commit:
 
 from pathlib import Path
 
-from cablebot.kinematics import solve_pulls
+from cablebot.files.routing_file import load_routing_file
+from cablebot.kinematic.forward import solve_pulls
 from cablebot.output import profile_csv
-from cablebot.routing_file import load_routing_file
 
 HERE = Path(__file__).parent
 ROUTINGS = HERE.parents[1] / "routings"

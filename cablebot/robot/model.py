@@ -8,8 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
-from .segment import undeformed_length
+from ..errors import InputError
+from ..kinematic.segment import undeformed_length
 
 _ON_HOLE_TOL_DEG = 1e-9
 

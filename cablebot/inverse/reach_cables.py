@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cables import CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
-from .errors import InputError
-from .kinematics import max_pull
+from ..errors import InputError
+from ..kinematic.cables import CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
+from ..kinematic.forward import max_pull
 from .sensitivity import cables_tip_jacobian
 
 #: Grid points per pulled cable (one, two or three cables).

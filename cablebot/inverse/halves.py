@@ -15,10 +15,10 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .errors import InputError
-from .kinematics import DEFAULT_OPTIONS
-from .model import Robot
-from .segment import chord_and_rotation, undeformed_length
+from ..errors import InputError
+from ..kinematic.forward import DEFAULT_OPTIONS
+from ..kinematic.segment import chord_and_rotation, undeformed_length
+from ..robot.model import Robot
 from .sensitivity import rz, solve_pairs
 
 #: Memory the search may plan for (estimated from the number of half routings), bytes.

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 from .model import Robot, Routing, check_robot
 
 __all__ = ["Cable", "check_cables", "hole_angles", "shared_hole"]

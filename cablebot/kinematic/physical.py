@@ -381,7 +381,7 @@ def largest_physical_pull(robot, routing, options=None, tol_mm: float = 1e-6, sc
     InputError
         A robot or routing that does not fit (see ``max_pull``).
     """
-    from .kinematics import DEFAULT_OPTIONS, max_pull, solve_pulls
+    from .forward import DEFAULT_OPTIONS, max_pull, solve_pulls
 
     options = DEFAULT_OPTIONS if options is None else options
     limit = max_pull(robot, routing, options)

@@ -18,9 +18,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..errors import SolverError
+from ..robot.model import MAX_HOLES
 from .continuation import _MIN_C3, _MIN_STEP, _PREDICTOR_TOL, _STEP_MAX_ITER, trace
-from .errors import SolverError
-from .model import MAX_HOLES
 from .segment import Cables, SolverOptions, newton, newton_cables, objective, undeformed_length, zero_length_pose
 
 __all__ = ["Branch", "branches", "natural_branches", "solve_on_branch", "trace"]

@@ -11,9 +11,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..errors import InputError, UnreachablePullError
+from ..robot.model import _BYTES_PER_DISK, Robot, Routing, _memory_text, cable_segment_lengths, check_model
 from .branch import branches, natural_branches, solve_on_branch
-from .errors import InputError, UnreachablePullError
-from .model import _BYTES_PER_DISK, Robot, Routing, _memory_text, cable_segment_lengths, check_model
 from .segment import SolverOptions, chord_and_rotation
 from .shapes import Profile, Shape, Sweep
 

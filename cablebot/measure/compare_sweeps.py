@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import Robot
+from ..robot.model import Robot
 
 
 class CableSweep:
@@ -14,7 +14,7 @@ class CableSweep:
     deflection_mm (P,), pulls_mm (P,), ``profile(i)``."""
 
     def __init__(self, robot: Robot, cables, name: str, pulls_mm) -> None:
-        from .cables import solve_cables_many
+        from ..kinematic.cables import solve_cables_many
 
         pulls = np.asarray(pulls_mm, dtype=float)
         self._keep(pulls, solve_cables_many(robot, cables, [{name: float(p)} for p in pulls]), name)
@@ -48,7 +48,7 @@ class RodSweep(CableSweep):
     ``mu`` on the loading branch (or ``unloading``), in CableSweep's form."""
 
     def __init__(self, robot: Robot, cables, name: str, pulls_mm, mu: float, unloading: bool, elements: int) -> None:
-        from .rod import sweep_rod_cables
+        from ..rod import sweep_rod_cables
 
         pulls = np.asarray(pulls_mm, dtype=float)
         self._keep(

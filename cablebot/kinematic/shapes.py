@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import Robot, Routing
+from ..robot.model import Robot, Routing
 from .physical import check_shapes
 from .segment import SolverOptions
 
@@ -36,7 +36,7 @@ class _Solution:
     def max_pull_mm(self) -> float:
         """The largest reachable pull of this robot and routing, mm (see ``max_pull``); traced
         on first use, as a solve needs the branch only up to its pull."""
-        from .kinematics import max_pull
+        from .forward import max_pull
 
         return max_pull(self.robot, self.routing, self.options)
 

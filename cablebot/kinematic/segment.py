@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 from .segment_terms import _cable_terms, _kkt_floats, _NumpyMath, _objective_terms, _rounding_floor
 
 

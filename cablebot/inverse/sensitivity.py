@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .segment import Cables, chord_and_rotation, kkt_system
+from ..kinematic.segment import Cables, chord_and_rotation, kkt_system
 
 
 def _length_sensitivity(x, lam, cables: Cables, l0: float, a: float) -> np.ndarray:
@@ -195,8 +195,8 @@ def solve_pairs(phi, la, ratios, l0: float, a: float, options):
     SolverError
         A problem could not be solved on its natural branch.
     """
-    from .branch import _PREDICTOR_TOL, natural_branches, solve_on_branch
-    from .segment import newton
+    from ..kinematic.branch import _PREDICTOR_TOL, natural_branches, solve_on_branch
+    from ..kinematic.segment import newton
 
     phi, la, ratios = (np.asarray(v, dtype=float) for v in (phi, la, ratios))
     uniq, which = np.unique(phi, return_inverse=True)
@@ -277,8 +277,8 @@ def cables_tip_jacobian(robot, cables, profile) -> dict:
     dict of str to numpy.ndarray, shape (3,)
         For every pulled cable, the tip's derivative in its pull, mm per mm.
     """
-    from .cables import hole_angles
-    from .model import cable_segment_lengths
+    from ..kinematic.cables import hole_angles
+    from ..robot.model import cable_segment_lengths
 
     pulled = [j for j, c in enumerate(cables) if c.name in profile.pulls_mm]
     if not pulled:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 REQUIRED = ("pull_mm", "disk", "x_mm", "y_mm", "z_mm")
 CABLE = ("cable_x_mm", "cable_y_mm", "cable_z_mm")

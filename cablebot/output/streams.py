@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .errors import OutputError
+from ..errors import OutputError
 
 
 def _reason(e: BaseException) -> str:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .kinematics import max_pull
+from ..kinematic.forward import max_pull
 from .reach import Target
 
 if TYPE_CHECKING:
@@ -45,7 +45,7 @@ class RodCandidate:
 
 def _rod_error(robot, routing, pull_mm: float, target: Target):
     """The rod's shape at a pull and the target's error there (mm)."""
-    from .mechanics import solve_rod
+    from ..rod.mechanics import solve_rod
 
     rod = solve_rod(robot, routing, float(pull_mm))
     return float(target.error(rod.points, rod.frames)), rod

@@ -31,11 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cabling import Cable, check_cables, hole_angles, shared_hole
+from ..errors import CablebotError, InputError
+from ..robot.cabling import Cable, check_cables, hole_angles, shared_hole
+from ..robot.model import Robot, cable_segment_lengths
 from .continuation import trace
-from .errors import CablebotError, InputError
-from .kinematics import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
-from .model import Robot, cable_segment_lengths
+from .forward import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
 
 #: A disk has three degrees of freedom: more pulled cables leave no freedom at all.

@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .branch import natural_branches
+from ..errors import InputError
+from ..kinematic.branch import natural_branches
+from ..kinematic.forward import DEFAULT_OPTIONS, Profile, max_pull, solve
+from ..kinematic.segment import undeformed_length
+from ..robot.model import Robot, Routing, cable_segment_lengths
 from .certify import Minimum, first_grid, minimise
-from .errors import InputError
-from .kinematics import DEFAULT_OPTIONS, Profile, max_pull, solve
-from .model import Robot, Routing, cable_segment_lengths
-from .segment import undeformed_length
 from .sensitivity import branch_sensitivity, compose, segment_transforms
 
 

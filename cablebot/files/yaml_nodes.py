@@ -15,7 +15,7 @@ from pathlib import Path
 
 import yaml
 
-from .errors import InputError
+from ..errors import InputError
 
 #: Largest routing or robot file read: a routing file is a few lines; reading stops here, so a
 #: path to a huge file or a device (/dev/zero) fails at once.

@@ -9,11 +9,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..errors import InputError, UnreachablePullError
+from ..kinematic.forward import max_pull, solve_pulls
+from ..robot.model import Robot, Routing
 from .compare_sweeps import CableSweep, RodSweep
-from .errors import InputError, UnreachablePullError
-from .kinematics import max_pull, solve_pulls
 from .measured import Measured
-from .model import Robot, Routing
 from .registration import Registration, fit_registration, rigid_transform
 
 __all__ = [
@@ -375,7 +375,7 @@ def _compare_rod(
 ) -> Report:
     """compare() with the elastic rod: at the cables' friction (or ``rod.friction``) and, with
     ``fit``, at the mu that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
-    from .rod.model import friction_coefficients
+    from ..rod.model import friction_coefficients
 
     xyz, pulls, disks, kinds = _stack(measured)
     own = friction_coefficients(tuple(cables), rod.friction)

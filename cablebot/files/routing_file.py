@@ -12,10 +12,10 @@ from pathlib import Path
 
 import yaml
 
-from .cabling import Cable, check_cables, shared_hole  # (not .cables: its solver is imported when it solves)
-from .errors import InputError
-from .loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
-from .model import Robot, Routing
+from ..errors import InputError
+from ..robot.cabling import Cable, check_cables, shared_hole  # (not .cables: its solver is imported when it solves)
+from ..robot.loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
+from ..robot.model import Robot, Routing
 from .yaml_nodes import _build, _Reader, _shown
 
 TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")

@@ -26,11 +26,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
+from ..kinematic.forward import Profile
+from ..robot.model import Robot, Routing
 from .certify import minimise
-from .errors import InputError
 from .halves import Halves, _digits, allowed_angles, check_size, displacement_bound, samples
-from .kinematics import Profile
-from .model import Robot, Routing
 from .reach import Reach, RoutingCurves, Target, reach
 
 __all__ = ["Candidate", "Design", "allowed_angles", "design"]
@@ -395,7 +395,7 @@ def _candidates(robot, phis, scores, pool, target, top, tol, physical, best_rout
         routing = robot.routing([float(phis[i]) for i in routing_idx])
         limit = None
         if physical:
-            from .physical import largest_physical_pull
+            from ..kinematic.physical import largest_physical_pull
 
             limit = largest_physical_pull(robot, routing)
         found = reach(robot, routing, target=target, tol=tol, max_pull_mm=limit)

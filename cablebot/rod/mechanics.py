@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cables import Cable
-from .errors import InputError
-from .kinematics import check_pulls
-from .model import Robot, Routing
-from .rod.equations import State
-from .rod.model import DEFAULT_ELEMENTS, RodModel
-from .rod.profile import RodProfile
+from ..errors import InputError
+from ..kinematic.cables import Cable
+from ..kinematic.forward import check_pulls
+from ..robot.model import Robot, Routing
+from .equations import State
+from .model import DEFAULT_ELEMENTS, RodModel
+from .profile import RodProfile
 
 __all__ = ["DEFAULT_ELEMENTS", "RodProfile", "contrast", "solve_rod", "solve_rod_pulls"]
 
@@ -150,7 +150,7 @@ def contrast(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int
         mm and as % of the kinematic tip deflection (``pct_of_deflection``), and the rod's
         ``tension``.
     """
-    from .kinematics import solve_pulls
+    from ..kinematic.forward import solve_pulls
 
     pulls = np.sort(check_pulls(pulls_mm))
     kin = solve_pulls(robot, routing, pulls)

@@ -1,0 +1,3 @@
+"""Measurements: measured files, the camera-to-robot registration, and compare (the model
+against a measurement).
+"""
