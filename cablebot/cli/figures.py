@@ -188,7 +188,7 @@ class FigureTarget:
 def sweep_targets(plot: bool, figure, animate, inputs):
     """The sweep's figure and animation targets, checked before any work.
 
-    Formats by suffix, and ffmpeg on the PATH for .mp4.
+    Formats by suffix (ffmpeg for .mp4 is checked after the sizes).
 
     Parameters
     ----------
@@ -206,7 +206,7 @@ def sweep_targets(plot: bool, figure, animate, inputs):
     Raises
     ------
     InputError
-        An unknown suffix, .mp4 without ffmpeg, or a figure option given with nothing to draw.
+        An unknown suffix, or a figure option given with nothing to draw.
     """
     from ..plotting import ANIMATION_FORMATS, animation_format
 
@@ -336,7 +336,7 @@ def animation(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
 
     picked = frame_indices(len(pulls), frames)
     if shape is None:
-        from ..kinematics import solve_pulls
+        from ..kinematic.forward import solve_pulls
 
         again = solve_pulls(spec.robot, spec.routing, pulls[picked])
         shapes = [again.profile(i) for i in range(len(again))]

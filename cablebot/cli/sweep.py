@@ -112,7 +112,7 @@ def sweep(
     Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot --animate sweep.gif
     """
 
-    from ..kinematics import check_pulls, pull_grid
+    from ..kinematic.forward import check_pulls, pull_grid
     from ..output import SweepTables, folder_target, output_folder
 
     spec = with_friction(load(routing_file), friction, unloading)
@@ -139,6 +139,9 @@ def sweep(
         check_picture(style)
     if movie is not None:
         check_animation(style, min(frames, len(pulls) * (1 + back)), movie.fmt)
+        from ..plotting import check_animation_writer
+
+        check_animation_writer(movie.path, movie.fmt)  # after the size checks: their answer is the same anywhere
     held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
     if cable in held:
         raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
@@ -238,7 +241,7 @@ def _sweep_one(spec, pulls, tables):
     tracing the branch to its end costs more than a sweep short of it needs."""
     import numpy as np
 
-    from ..kinematics import solve_pulls
+    from ..kinematic.forward import solve_pulls
 
     tips, deflection, bend, residual, failure = [], [], [], 0.0, None
     # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
@@ -281,7 +284,7 @@ def _sweep_one(spec, pulls, tables):
 
 def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
     """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
-    from ..physical import physical_flags
+    from ..kinematic.physical import physical_flags
 
     count = len(shapes["points"])
     pulls = pulls[:count]
@@ -302,7 +305,7 @@ def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
 
 def _sweep_cables(spec, cable, held, pulls):
     """Several cables: the sweep up to the first pull no shape satisfies."""
-    from ..cables import sweep_cable
+    from ..kinematic.cables import sweep_cable
 
     shapes, failure = sweep_cable(spec.robot, spec.cables, cable, held, pulls)
     return _stack(shapes, [c.name for c in spec.cables]), failure

@@ -11,7 +11,14 @@ from .html import html_view
 from .hysteresis import hysteresis_figure
 from .profiles import profiles_figure
 from .style import FIGURE_FORMATS, PRESETS, FigureStyle, figure_format
-from .sweep import ANIMATION_FORMATS, animate_sweep, animation_format, frame_indices, sweep_figure
+from .sweep import (
+    ANIMATION_FORMATS,
+    animate_sweep,
+    animation_format,
+    check_animation_writer,
+    frame_indices,
+    sweep_figure,
+)
 
 __all__ = [
     "ANIMATION_FORMATS",
@@ -20,6 +27,7 @@ __all__ = [
     "FigureStyle",
     "animate_sweep",
     "animation_format",
+    "check_animation_writer",
     "compare_figure",
     "disk_circles",
     "figure_format",

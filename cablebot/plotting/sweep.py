@@ -169,17 +169,34 @@ def animation_format(path) -> str:
     Raises
     ------
     InputError
-        Any other suffix, or mp4 without ffmpeg on the PATH.
+        Any other suffix.
     """
     from .style import figure_format
 
-    fmt = figure_format(path, ANIMATION_FORMATS, field="option --animate")
+    return figure_format(path, ANIMATION_FORMATS, field="option --animate")
+
+
+def check_animation_writer(path, fmt: str) -> None:
+    """Refuse an animation whose writer program is missing (ffmpeg for .mp4).
+
+    Checked after the size checks, so that a run refused for its size says so on any machine.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    fmt : str
+        As ``animation_format`` gives.
+
+    Raises
+    ------
+    InputError
+        mp4 without ffmpeg on the PATH.
+    """
     if fmt == "mp4" and shutil.which("ffmpeg") is None:
         raise InputError(
             f"{path}: writing .mp4 needs ffmpeg on the PATH, which has none; write a .gif instead",
             field="option --animate",
         )
-    return fmt
 
 
 def frame_indices(count: int, frames: int) -> np.ndarray:
@@ -199,7 +216,7 @@ def frame_indices(count: int, frames: int) -> np.ndarray:
     InputError
         ``frames`` < 1.
     """
-    from ..compare import evenly
+    from ..measure.compare import evenly
 
     if frames < 1:
         raise InputError(f"{frames} frames: give at least 1", field="option --frames")
