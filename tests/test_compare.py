@@ -9,6 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot import InputError, Robot, solve_pulls
+from cablebot.api import Spec
 from cablebot.cli import app
 from cablebot.measure.compare import compare, rigid_transform
 from cablebot.measure.measured import load_measured
@@ -44,14 +45,14 @@ def synthetic(path, pulls, scale=1.0, offset=0.0, noise=0.0, rot=np.eye(3), shif
 
 def test_exact_measurements_have_no_error(tmp_path):
     m = load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10]))
-    report = compare(ROBOT, ROUTING, m)
+    report = compare(Spec.of(ROBOT, ROUTING), m)
     assert report.nominal.max_error_mm < 1e-9
     assert report.nominal.summary()["points"] == 60
 
 
 def test_errors_are_the_distances_and_the_figure_of_merit(tmp_path):
     m = load_measured(synthetic(tmp_path / "m.csv", [0, 10], shift=np.array([0.0, 0.0, 2.0]), cable=False))
-    c = compare(ROBOT, ROUTING, m).nominal
+    c = compare(Spec.of(ROBOT, ROUTING), m).nominal
     np.testing.assert_allclose(c.errors, 2.0, atol=1e-9)  # every point 2 mm off
     deflection = np.linalg.norm(solve_pulls(ROBOT, ROUTING, [10]).tip[0] - [0, 0, 180])
     assert c.max_error_pct_deflection == pytest.approx(100 * 2.0 / deflection)
@@ -59,7 +60,7 @@ def test_errors_are_the_distances_and_the_figure_of_merit(tmp_path):
 
 def test_fit_recovers_the_effective_pull_law(tmp_path):
     m = load_measured(synthetic(tmp_path / "m.csv", [0, 4, 8, 12, 16], scale=0.9, offset=0.8, noise=0.05))
-    report = compare(ROBOT, ROUTING, m, fit=True)
+    report = compare(Spec.of(ROBOT, ROUTING), m, fit=True)
     law = report.fitted.law
     assert law.scale == pytest.approx(0.9, abs=2e-3)
     assert law.offset_mm == pytest.approx(0.8, abs=2e-2)
@@ -69,7 +70,7 @@ def test_fit_recovers_the_effective_pull_law(tmp_path):
 def test_register_recovers_a_known_rotation_and_shift(tmp_path):
     rot, shift = rotation([1, -2, 0.5], 12.0), np.array([35.0, -12.0, 410.0])
     m = load_measured(synthetic(tmp_path / "m.csv", [0, 6, 12], rot=rot, shift=shift))
-    report = compare(ROBOT, ROUTING, m, register=True)
+    report = compare(Spec.of(ROBOT, ROUTING), m, register=True)
     reg = report.registration
     assert reg.basis == "zero-pull points"
     np.testing.assert_allclose(reg.rotation, rot.T, atol=1e-9)  # camera -> model is the inverse
@@ -82,7 +83,7 @@ def test_register_and_fit_together_with_noise(tmp_path):
     m = load_measured(
         synthetic(tmp_path / "m.csv", [0, 5, 10, 15], scale=0.93, offset=0.5, noise=0.1, rot=rot, shift=shift)
     )
-    report = compare(ROBOT, ROUTING, m, register=True, fit=True)
+    report = compare(Spec.of(ROBOT, ROUTING), m, register=True, fit=True)
     assert report.registration.angle_deg == pytest.approx(20.0, abs=0.1)
     assert report.fitted.law.scale == pytest.approx(0.93, abs=5e-3)
     assert report.fitted.law.offset_mm == pytest.approx(0.5, abs=5e-2)
@@ -136,7 +137,7 @@ def test_broken_measurement_files(tmp_path, text, message):
     path = tmp_path / "m.csv"
     path.write_text(text)
     with pytest.raises(InputError) as info:
-        compare(ROBOT, ROUTING, load_measured(path))
+        compare(Spec.of(ROBOT, ROUTING), load_measured(path))
     assert str(info.value).startswith(str(path) + message)
     (tmp_path / "r.yaml").write_text(YAML)
     r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(path), "-o", str(tmp_path / "out")])
@@ -247,7 +248,7 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
     )
     measured = load_measured(tmp_path / "s" / "profiles.csv")
     assert measured.cable is not None and len(measured.pulls_mm) == 30
-    report = compare(ROBOT, ROUTING, measured)
+    report = compare(Spec.of(ROBOT, ROUTING), measured)
     assert report.nominal.max_error_mm < 1e-9  # the model against itself, holes included
     two = tmp_path / "two.csv"
     r = run(app, ["solve", "routings/two_cables.yaml", "-d", "A=3", "-o", str(two)])

@@ -7,6 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from cablebot import InputError, Robot, solve_pulls
+from cablebot.api import Spec
 from cablebot.cli import app
 from cablebot.measure.compare import compare, evenly
 from cablebot.measure.measured import Measured, load_measured
@@ -50,7 +51,7 @@ def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
     pulls = np.round(np.linspace(0, 20, 300), 6)
     many_pulls(tmp_path / "m.csv", pulls)
     measured = load_measured(tmp_path / "m.csv")
-    report = compare(ROBOT, ROUTING, measured)
+    report = compare(Spec.of(ROBOT, ROUTING), measured)
     rows = report.nominal.per_pull()
     assert [r["pull_mm"] for r in rows] == sorted(pulls.tolist()) and {r["points"] for r in rows} == {20}
     for k in (0, 1, 150, 299):
@@ -63,7 +64,7 @@ def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
             measured.cable[alone],
             measured.lines[alone],
         )
-        single = compare(ROBOT, ROUTING, one).nominal
+        single = compare(Spec.of(ROBOT, ROUTING), one).nominal
         errors = np.linalg.norm(single.measured - single.model, axis=1)
         assert rows[k]["max_error_mm"] == pytest.approx(errors.max(), rel=1e-12)
         assert rows[k]["rms_error_mm"] == pytest.approx(np.sqrt(np.mean(errors**2)), rel=1e-12)
@@ -74,7 +75,7 @@ def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
 def test_the_figure_and_the_table_show_some_pulls_and_say_so(tmp_path):
     pulls = np.round(np.linspace(0, 20, 300), 6)
     many_pulls(tmp_path / "m.csv", pulls)
-    report = compare(ROBOT, ROUTING, load_measured(tmp_path / "m.csv"))
+    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "m.csv"))
     chosen, rows, note = report.nominal.drawn(pulls=12, points=100)
     assert len(chosen) == 12 and chosen[0] == 0 and chosen[-1] == 299
     assert set(np.searchsorted(pulls, report.nominal.pulls_mm[rows])) <= set(chosen.tolist())
@@ -110,7 +111,7 @@ def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
     from cablebot.plotting.style import ERROR
 
     many_pulls(tmp_path / "m.csv", np.round(np.linspace(0, 20, 300), 6))
-    report = compare(ROBOT, ROUTING, load_measured(tmp_path / "m.csv"))
+    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "m.csv"))
     fig = compare_figure(report, "many pulls", tmp_path / "c.png")
     text = " ".join(" ".join(t.get_text() for t in fig.findobj(Text)).split())
     drawn = 12 * 10 * 2  # 12 of the pulls, each with its 10 disks and holes
@@ -154,7 +155,7 @@ def test_the_drawn_points_spread_over_the_disks_in_files_listed_disk_by_disk(tmp
         + "\n".join(f"{r[0]!r},{int(r[1])},{r[2]!r},{r[3]!r},{r[4]!r}" for r in table.tolist())
         + "\n"
     )
-    report = compare(ROBOT, ROUTING, load_measured(tmp_path / "t.csv"))
+    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "t.csv"))
     _, rows, note = report.nominal.drawn(points=600)
     assert len(rows) <= 600 and note
     counts = np.bincount(report.nominal.disks[rows], minlength=10)

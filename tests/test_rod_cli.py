@@ -108,8 +108,7 @@ def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
     """plot --model mechanics takes what solve takes: several cables, and a one-cable file's loads
     (the rod drawn is the loaded one, not the unloaded one-cable rod); the kinematic model refuses
     the loads rather than drawing without them."""
-    from cablebot.cli.rod import rod_shapes
-    from cablebot.files.routing_file import load_routing_file
+    import cablebot
 
     one = tmp_path / "one.yaml"
     one.write_text(
@@ -118,7 +117,7 @@ def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
     )
     r = run("solve", one, "--model", "mechanics", "-d", "3", "--json", "-o", tmp_path / "p.csv")
     tip = json.loads(r.stdout)["tip_mm"]
-    drawn = rod_shapes(load_routing_file(one), [({"cable": 0.0}, {}), ({"cable": 3.0}, {})], 20)
+    drawn = cablebot.load(one).sweep(pulls=[0.0, 3.0], model="mechanics")
     assert drawn[1].tip.tolist() == pytest.approx(tip, abs=1e-9)
     r = run("solve", one, "--model", "mechanics", "-d", "0", "--json", "-o", tmp_path / "p0.csv")
     sag = json.loads(r.stdout)["tip_mm"]  # unpulled (the cable held at 0), it sags under its weight

@@ -8,7 +8,8 @@ import io
 import numpy as np
 import pytest
 
-from cablebot import Robot, max_pull, solve, solve_pulls
+from cablebot import Robot, max_pull, solve_pulls
+from cablebot.api import Spec
 from cablebot.cli import app
 from cablebot.output import SweepTables, csv_text, profile_csv, profiles_csv
 
@@ -88,7 +89,9 @@ def test_cable_lengths_hold_to_1e_9_mm_from_the_written_files(robot):
     phi = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30]).phi_deg
     pulls = np.array([0.1, 0.5, 0.99]) * max_pull(robot, robot.routing(phi))
     for pull in pulls:
-        table = np.loadtxt(io.StringIO(profile_csv(solve(robot, robot.routing(phi), pull))), delimiter=",", skiprows=1)
+        table = np.loadtxt(
+            io.StringIO(profile_csv(Spec.of(robot, robot.routing(phi)).solve(pull))), delimiter=",", skiprows=1
+        )
         assert worst_constraint(table, robot, phi, pull) <= 1e-9
     sweep = solve_pulls(robot, robot.routing(phi), pulls)
     table = np.loadtxt(

@@ -12,12 +12,16 @@ from cablebot import (
     Cable,
     CablebotError,
     CablesProfile,
+    CableState,
     InputError,
     Profile,
     Robot,
     RodProfile,
     Routing,
+    Shape,
+    Shapes,
     SolverOptions,
+    Spec,
     Sweep,
     cable_segment_lengths,
     contrast,
@@ -30,7 +34,7 @@ from cablebot import (
     solve_rod_pulls,
 )
 from cablebot.examples import example_names, example_path, starter_text
-from cablebot.files.routing_file import RoutingFile, load_routing_file
+from cablebot.files.routing_file import load_routing_file
 
 robot = Robot(L0=180, n=9, a=8, holes=12)
 routing = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
@@ -57,9 +61,19 @@ assert_type(example_names(), list[str])
 path = example_path("paper_mixed")
 assert_type(path, Path)
 spec = load_routing_file(path)
-assert_type(spec, RoutingFile)
+assert_type(spec, Spec)
 assert_type(spec.robot, Robot)
 assert_type(spec.routing, Routing)
+assert_type(cablebot.load(path), Spec)
+shape = spec.solve(pulls={"cable": 15.0})
+assert_type(shape, Shape)
+assert_type(shape.points, np.ndarray)
+assert_type(shape.holes, dict[str, np.ndarray])
+assert_type(shape.cables["cable"], CableState)
+assert_type(shape.cables["cable"].tension_N, float | None)
+assert_type(shape.to_dict(), dict)
+assert_type(spec.sweep(pulls=[0.0, 5.0]), Shapes)
+assert_type(Spec.of(robot, routing).solve(5.0, model="mechanics").tip, np.ndarray)
 assert_type(starter_text("mine"), str)
 assert_type(cablebot.__version__, str)
 

@@ -311,7 +311,7 @@ def load(path: Path):
 
     Returns
     -------
-    routing_file.RoutingFile
+    api.Spec
 
     Raises
     ------
@@ -403,7 +403,7 @@ def pick_cable(spec, name: str | None):
 
     Parameters
     ----------
-    spec : routing_file.RoutingFile
+    spec : api.Spec
     name : str or None
 
     Returns

@@ -309,17 +309,17 @@ def profiles_bytes(shapes, title: str, description: str | None, labels, overlay,
     return buffer.getvalue()
 
 
-def animation(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
+def animation(spec, pulls, frames_of, frames: int, f, fmt: str, style) -> None:
     """A sweep's animation into ``f``: at most ``frames`` shapes, evenly sampled.
 
     Parameters
     ----------
-    spec : routing_file.RoutingFile
+    spec : api.Spec
     pulls : numpy.ndarray, shape (P,)
         mm.
-    shape : callable or None
-        ``shape(i)`` gives the i-th solved shape; None for a streamed sweep (its sampled pulls are
-        solved again: a few dozen, not the whole sweep, are held in memory).
+    frames_of : callable
+        ``frames_of(indices)`` gives the shapes at those steps (a streamed sweep solves them
+        again: a few dozen, not the whole sweep, are held in memory).
     frames : int
     f : binary file object
     fmt : str
@@ -335,12 +335,6 @@ def animation(spec, pulls, shape, frames: int, f, fmt: str, style) -> None:
     from .common import progress
 
     picked = frame_indices(len(pulls), frames)
-    if shape is None:
-        from ..kinematic.forward import solve_pulls
-
-        again = solve_pulls(spec.robot, spec.routing, pulls[picked])
-        shapes = [again.profile(i) for i in range(len(again))]
-    else:
-        shapes = [shape(int(i)) for i in picked]
+    shapes = frames_of(picked)
     with progress("drawing frames", len(picked)) as advance:
         animate_sweep(shapes, pulls[picked], spec.name or spec.stem, f, style=style, fmt=fmt, progress=advance)

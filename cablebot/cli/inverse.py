@@ -135,7 +135,8 @@ def reach(
         "target_normal": None if normal is None else target.normal.tolist(),
         "weight_mm": None if normal is None else target.weight_mm,
     }
-    if not spec.single or (names and names != [spec.cables[0].name]):
+    lone = len(spec.cables) == 1 and spec.cables[0].last_disk(spec.robot) == spec.robot.n
+    if not lone or (names and names != [spec.cables[0].name]):
         if names is None and len(spec.cables) == 1:  # one cable that ends part-way
             names = [spec.cables[0].name]
         if names is None:
@@ -149,7 +150,7 @@ def reach(
         from ..inverse.reach_cables import reach_cables
 
         several = reach_cables(spec.robot, spec.cables, names, target.tip_mm)
-        shape = several.profile
+        shape = spec.solve(several.pulls_mm)
         body |= {
             "pull_mm": None,
             "pulls_mm": several.pulls_mm,
@@ -168,20 +169,17 @@ def reach(
             several.distance_mm,
             "not certified (a grid of pulls, then Gauss-Newton)",
         )
-        csv = profile_csv(shape, spec.cables[0].name)
-        tip_at = shape.tip
     else:
-        from ..inverse.reach import reach as find_pull
+        from ..inverse.reach import reach_lone_cable
 
-        found = find_pull(spec.robot, spec.routing, target=target)
-        profile = found.profile
+        found, shape = reach_lone_cable(spec, target)
         body |= {
             "pull_mm": found.pull_mm,
             "pulls_mm": {spec.cables[0].name: found.pull_mm},
-            "tip_mm": profile.tip.tolist(),
+            "tip_mm": shape.tip.tolist(),
             "distance_mm": found.tip_error_mm,
             "error_mm": found.error_mm,
-            "max_pull_mm": profile.max_pull_mm,
+            "max_pull_mm": shape.max_pull_mm,
             "certified": found.certified,
             "lower_bound_mm": found.lower_bound_mm,
             "speed_bound_mm_per_mm": found.speed_bound_mm_per_mm,
@@ -200,15 +198,13 @@ def reach(
             f"{how} (tip speed bound {found.speed_bound_mm_per_mm:.4g} mm/mm, curvature bound "
             f"{found.curvature_bound_mm_per_mm2:.4g} mm/mm^2, estimated; {found.evaluations} pulls solved)",
         )
-        csv = profile_csv(profile, spec.cables[0].name)
-        tip_at = profile.tip
-    write_text(path, csv, inputs=spec.files)
+    write_text(path, profile_csv(shape), inputs=spec.files)
     if json_:
         typer.echo(
             json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})), nl=False
         )
         return
-    t = tip_at
+    t = shape.tip
     err.print(
         f"{routing_file}: {summary[0]} puts the tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
         f"{summary[1]:.6f} mm from the target"
@@ -278,7 +274,9 @@ def design(
     folder = output or Path("outputs") / f"{Path(robot_file).stem}_design"
     inputs = {"robot_file": robot_file, "target_file": target}
     folder_target(folder, DESIGN_FILES, inputs.values())
-    robot, _name = load_robot_file(robot_file)
+    robot, _name, loads = load_robot_file(robot_file)
+    if not loads.empty and model is not Model.mechanics:
+        raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics", field="loads")
     if max_phi is not None and not (0 <= max_phi < 180):
         raise InputError(f"{max_phi:g} is not an angle in [0, 180) degrees", field="option --max-phi")
     goal = _target(tip, normal, weight, load_target_profile(target, robot.n) if target is not None else None)
@@ -299,7 +297,7 @@ def design(
         from ..inverse.rerank import rerank
 
         with progress("re-ranking with the rod", len(designs)) as advance:
-            designs = [(r.candidate, r) for r in rerank(robot, result.candidates, goal, progress=advance)]
+            designs = [(r.candidate, r) for r in rerank(robot, result.candidates, goal, progress=advance, loads=loads)]
     designs = designs[:top]
     elapsed = time.perf_counter() - began
     what = goal.describe() if target is None else f"profile {target}"
@@ -322,6 +320,7 @@ def design(
                         f"try: cablebot solve {path} -d {float(pull)!r}"
                         + ("" if rod is None else " --model mechanics"),
                     ],
+                    loads,
                 ),
             )
             tip_ref = goal.tip_point

@@ -54,7 +54,7 @@ def check_sweep_size(
     step : float or None
         mm.
     num : int or None
-    spec : routing_file.RoutingFile
+    spec : api.Spec
     folder : pathlib.Path
         The output folder.
     streamed : bool

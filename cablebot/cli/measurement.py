@@ -21,12 +21,13 @@ from .common import (
     err,
     load,
     parse_pull,
+    parse_pulls,
     pick_cable,
     run_json,
 )
 from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
 from .limits import check_elements, check_picture
-from .rod import FrictionOpt, UnloadingOpt, has_friction, needs_mechanics, with_friction
+from .rod import FrictionOpt, TensionOpt, UnloadingOpt, has_friction, needs_mechanics, parse_tensions, with_friction
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.*", "run.json")  # the table and the figure in any format
@@ -112,6 +113,18 @@ def compare(
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     friction: FrictionOpt = None,
     unloading: UnloadingOpt = False,
+    pull: Annotated[
+        list[str] | None,
+        typer.Option(
+            "-d",
+            "--pull",
+            metavar="NAME=MM",
+            show_default=False,
+            help="With several cables: hold another cable (not the measured one) at this pull in every "
+            "configuration (repeat); the rest are free.",
+        ),
+    ] = None,
+    tension: TensionOpt = None,
 ) -> None:
     """Compare measured points with the model, as the paper does.
 
@@ -124,25 +137,31 @@ def compare(
 
     Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --register --fit
     """
+    from ..measure.compare import Inputs as CompareInputs
     from ..measure.compare import compare as run_compare
     from ..measure.compare import comparison_rows
     from ..measure.measured import load_measured
     from ..output import csv_text, document, json_text, output_folder
     from ..plotting import compare_figure
 
-    spec = with_friction(load(routing_file), friction, unloading)
-    needs_mechanics(spec, {}, model is Model.mechanics)
-    rod = None
+    spec = with_friction(load(routing_file), friction)
+    chosen = pick_cable(spec, cable)
+    held = parse_pulls(pull or [], spec.cables) if len(spec.cables) > 1 else {}
+    tensions = parse_tensions(tension, spec.cables)
+    for option, given in (("-d", held), ("-t", tensions)):
+        if chosen.name in given:
+            raise InputError(
+                f"cable {chosen.name!r} is the measured one: its pulls are the file's; {option} is for the others",
+                field=f"option {option}",
+            )
+    needs_mechanics(spec, tensions, model is Model.mechanics, unloading)
     if model is Model.mechanics:
-        from ..measure.compare import RodOptions
-
         check_elements(elements, spec.robot)
-        rod = RodOptions(elements, unloading=unloading)
+    settings = CompareInputs(held, tensions, model.value, elements, unloading)
     inputs = {"routing_file": routing_file, "measured_file": measured_file}
     folder, style, drawn, owned = _targets(
         "compare", spec, output, figure, [*spec.files, measured_file], (size, dpi, view, no_disks)
     )
-    chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
     if measured.ignored:
         err.print(
@@ -150,9 +169,7 @@ def compare(
             f"{', '.join(measured.ignored)}",
             markup=False,
         )
-    report = run_compare(
-        spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables, cable=chosen.name, rod=rod
-    )
+    report = run_compare(spec, measured, cable=chosen.name, inputs=settings, register=register, fit=fit)
     columns, table, kinds = comparison_rows(report)
     rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
     with output_folder(folder, owned, [*spec.files, measured_file]) as out:
@@ -272,7 +289,13 @@ def contrast(
     routing_file: RoutingArg,
     pull: Annotated[
         list[str],
-        typer.Option("-d", "--pull", metavar="MM", help="A pull, mm; repeat for several.", show_default=False),
+        typer.Option(
+            "-d",
+            "--pull",
+            metavar="MM|NAME=MM",
+            help="A pull, mm; repeat for several. With several cables, NAME=MM per held cable: one configuration.",
+            show_default=False,
+        ),
     ],
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     json_: JsonOpt = False,
@@ -292,18 +315,12 @@ def contrast(
     """
     from rich.table import Table
 
+    from ..measure.contrast import contrast_steps
     from ..output import csv_text, document, json_text, output_folder
     from ..plotting import profiles_figure
-    from ..rod.mechanics import contrast as run_contrast
 
     spec = load(routing_file)
     folder, style, drawn, owned = _targets("contrast", spec, output, figure, spec.files, (size, dpi, view, no_disks))
-    if len(spec.cables) > 1 or spec.cables[0].end_disk is not None:
-        raise InputError(
-            "contrast takes one cable fixed to the tip (this file has several cables or an end_disk); "
-            "solve it with --model kinematic and with --model mechanics instead",
-            field="cables",
-        )
     if not spec.loads.empty or has_friction(spec):  # the kinematic side has no forces to compare under
         raise InputError(
             "contrast compares the two models without forces; this file has "
@@ -311,7 +328,13 @@ def contrast(
             field="loads" if not spec.loads.empty else "friction",
         )
     check_elements(elements, spec.robot)
-    kin, rods, rows = run_contrast(spec.robot, spec.routing, [parse_pull(p) for p in pull], elements)
+    if len(spec.cables) == 1:
+        pulls = sorted(parse_pull(p) for p in pull)
+        steps: list[tuple[dict, dict]] = [({spec.names[0]: p}, {}) for p in pulls]
+    else:
+        steps = [(parse_pulls(pull, spec.cables), {})]
+    kin, rods, rows = contrast_steps(spec, steps, elements)
+    rows = [_contrast_row(r) for r in rows]
     keys = [
         "pull_mm",
         "max_distance_mm",
@@ -331,10 +354,10 @@ def contrast(
         )
         with drawn.open(out) as f:
             profiles_figure(
-                kin,
+                list(kin),
                 f"{spec.name or spec.stem}: kinematic model (solid) and elastic rod (dashed)",
                 f,
-                overlay=rods,
+                overlay=list(rods),
                 style=style,
                 fmt=drawn.fmt,
             )
@@ -357,7 +380,7 @@ def contrast(
             return "-" if v is None else f"{v:.2f}"
 
         table.add_row(
-            f"{r['pull_mm']:g}",
+            r["pull_mm"] if isinstance(r["pull_mm"], str) else f"{r['pull_mm']:g}",
             f"{r['max_distance_mm']:.3f}",
             cell(r["pct_of_deflection"]),
             f"{r['max_hole_distance_mm']:.3f}",
@@ -368,3 +391,10 @@ def contrast(
         )
     err.print(table)
     err.print(f"  wrote {folder / 'contrast.csv'}, {drawn.shown(folder)}")
+
+
+def _contrast_row(row: dict) -> dict:
+    """A contrast row with its pull first: the one cable's pull in mm, or "NAME P mm, ..."."""
+    pulls = row["pulls_mm"]
+    said = next(iter(pulls.values())) if len(pulls) == 1 else ", ".join(f"{n} {mm:g} mm" for n, mm in pulls.items())
+    return {"pull_mm": said} | {k: v for k, v in row.items() if k != "pulls_mm"}

@@ -11,7 +11,6 @@ import typer
 
 from ..errors import InputError
 from .common import strict_float
-from .limits import check_elements
 
 TensionOpt = Annotated[
     list[str] | None,
@@ -47,27 +46,23 @@ UnloadingOpt = Annotated[
 ]
 
 
-def with_friction(spec, mu: float | None, unloading: bool = False):
+def with_friction(spec, mu: float | None):
     """The routing file with every cable's friction set to ``mu`` (None: the file's own).
 
     Parameters
     ----------
-    spec : routing_file.RoutingFile
+    spec : api.Spec
     mu : float or None
-    unloading : bool, optional
-        --unloading was given (it needs friction).
 
     Returns
     -------
-    routing_file.RoutingFile
+    api.Spec
 
     Raises
     ------
     InputError
-        A negative or non-finite mu, or --unloading without friction.
+        A negative or non-finite mu.
     """
-    import dataclasses
-
     if mu is not None:
         from ..robot.loads import LARGEST_FRICTION
 
@@ -75,13 +70,7 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
             raise InputError(
                 f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field="option --friction"
             )
-        spec = dataclasses.replace(spec, cables=tuple(dataclasses.replace(c, friction=mu) for c in spec.cables))
-    if unloading and not has_friction(spec):
-        raise InputError(
-            "--unloading picks a friction branch: give --friction MU (or friction: in the file)",
-            field="option --unloading",
-        )
-    return spec
+    return spec.with_friction(mu)
 
 
 def has_friction(spec) -> bool:
@@ -89,7 +78,7 @@ def has_friction(spec) -> bool:
 
     Parameters
     ----------
-    spec : routing_file.RoutingFile
+    spec : api.Spec
 
     Returns
     -------
@@ -134,150 +123,60 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
     return out
 
 
-def needs_mechanics(spec, tensions: dict, mechanics: bool) -> None:
-    """Loads, tensions and friction are forces: refuse them for the kinematic model.
+#: The command line's words for forces given to the kinematic model: the field and what was given.
+_FORCES = {
+    "tensions": ("option -t/--tension", "-t"),
+    "loads": ("loads", "a file with loads"),
+    "friction": ("friction", "friction at the holes"),
+}
+
+
+def needs_mechanics(spec, tensions: dict, mechanics: bool, unloading: bool = False) -> None:
+    """The library's rule of what each model takes (api.check_model_inputs), in the command
+    line's words: loads, tensions and friction are forces, which need --model mechanics.
 
     Parameters
     ----------
-    spec : routing_file.RoutingFile
+    spec : api.Spec
     tensions : dict of str to float
         N.
     mechanics : bool
         The rod model is used.
+    unloading : bool, optional
+        --unloading was given (it needs friction).
 
     Raises
     ------
     InputError
         Naming the option or field; with the rod, tensions for a robot without E and diameter.
     """
-    if mechanics:
-        if tensions and spec.robot.bending_stiffness is None:
-            raise InputError(
-                "-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",
-                field="option -t/--tension",
-            )
-        return
-    if tensions:
-        raise InputError("the kinematic model has no forces: -t needs --model mechanics", field="option -t/--tension")
-    if not spec.loads.empty:
-        raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics", field="loads")
-    if has_friction(spec):
+    from ..api import ForcesError, check_model_inputs
+
+    if mechanics and tensions and spec.robot.bending_stiffness is None:
         raise InputError(
-            "the kinematic model has no forces: friction at the holes needs --model mechanics", field="friction"
+            "-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",
+            field="option -t/--tension",
         )
+    try:
+        model = "mechanics" if mechanics else "kinematic"
+        check_model_inputs(model, spec.cables, spec.loads, bool(tensions), unloading)
+    except ForcesError as e:
+        field, what = _FORCES[e.parameter]
+        raise InputError(f"the kinematic model has no forces: {what} needs --model mechanics", field=field) from None
+    except InputError as e:
+        if e.field != "unloading":
+            raise
+        raise InputError(
+            "--unloading picks a friction branch: give --friction MU (or friction: in the file)",
+            field="option --unloading",
+        ) from None
 
 
-def uses_general_rod(spec, tensions: dict) -> bool:
-    """Whether the several-cables rod is needed (else the one-cable calls).
-
-    Parameters
-    ----------
-    spec : routing_file.RoutingFile
-    tensions : dict of str to float
-
-    Returns
-    -------
-    bool
-    """
-    return (
-        len(spec.cables) > 1
-        or bool(tensions)
-        or not spec.loads.empty
-        or spec.cables[0].end_disk is not None
-        or has_friction(spec)
-    )
-
-
-def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloading: bool = False):
-    """The rod's shape for a routing file's cables, loads and friction.
+def sweep_steps(cable: str, pulls, held: dict, tensions: dict, unloading: bool = False, back: bool = False):
+    """The steps of a sweep of ``cable`` over ``pulls``, the others held or pulled as given.
 
     Parameters
     ----------
-    spec : routing_file.RoutingFile
-    pulls : dict of str to float
-        mm.
-    tensions : dict of str to float
-        N.
-    elements : int
-        Elements per segment.
-    unloading : bool, optional
-        The releasing branch.
-
-    Returns
-    -------
-    RodProfile
-
-    Raises
-    ------
-    InputError
-        Nothing pulls or loads the robot, or too many elements.
-    SolverError
-        The rod did not converge.
-    """
-    from ..rod import solve_rod_cables
-
-    check_elements(elements, spec.robot)
-    if not uses_general_rod(spec, tensions):
-        from ..rod.mechanics import solve_rod
-
-        if not pulls:
-            raise InputError("give -d MM (or -t N)", field="option -d/--pull")
-        return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements)
-    if not pulls and not tensions and spec.loads.empty:
-        raise InputError("nothing pulls or loads the robot: give -d NAME=MM or -t NAME=N", field="option -d/--pull")
-    return solve_rod_cables(spec.robot, spec.cables, pulls, tensions, spec.loads, elements, unloading=unloading)
-
-
-def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=None, branches=None) -> list:
-    """Rod shapes at a sequence of inputs, each continued from the one before: the one-cable rod's
-    batch when it is enough (one frictionless cable to the tip, no loads, no tension, one way),
-    else the general rod with the file's cables, end disks, loads and friction.
-
-    Parameters
-    ----------
-    spec : routing_file.RoutingFile
-    inputs : list of (dict, dict)
-        (pulls_mm, tensions_N) of each shape: mm and N by cable name.
-    elements : int
-        Elements per segment.
-    progress : callable, optional
-        ``progress(done, total)`` after each shape.
-    branches : list of str, optional
-        "loading" or "unloading" for each input (a there-and-back sweep).
-
-    Returns
-    -------
-    list of RodProfile
-
-    Raises
-    ------
-    InputError
-        Too many elements.
-    SolverError
-        The rod did not converge.
-    """
-    check_elements(elements, spec.robot)
-    one_way = branches is None or all(b == "loading" for b in branches)
-    if one_way and not any(uses_general_rod(spec, tensions) for _, tensions in inputs):
-        from ..rod.mechanics import solve_rod_pulls
-
-        name = spec.cables[0].name
-        return solve_rod_pulls(
-            spec.robot, spec.routing, [pulls[name] for pulls, _ in inputs], elements, progress=progress
-        )
-    from ..rod import sweep_rod_cables
-
-    return sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=progress, branches=branches)
-
-
-def sweep_rod_profiles(
-    spec, cable: str, pulls, held: dict, tensions: dict, elements: int, unloading: bool = False, back: bool = False
-):
-    """Rod shapes with ``cable`` at each pull, the others held or pulled as given, with a progress bar.
-
-    Parameters
-    ----------
-    spec : routing_file.RoutingFile
     cable : str
     pulls : numpy.ndarray, shape (P,)
         mm.
@@ -285,7 +184,6 @@ def sweep_rod_profiles(
         The other cables' pulls, mm.
     tensions : dict of str to float
         N.
-    elements : int
     unloading : bool, optional
         The releasing branch.
     back : bool, optional
@@ -293,39 +191,42 @@ def sweep_rod_profiles(
 
     Returns
     -------
-    shapes : list of RodProfile
+    steps : list of (dict, dict)
     pulls : numpy.ndarray, shape (P,) (2P with ``back``)
-    extra : dict of str to numpy.ndarray
-        tip.csv's tension columns.
-    labels : dict of str to numpy.ndarray
-        {"branch": ...} with friction or ``back``, else {}.
-
-    Raises
-    ------
-    InputError
-        Too many elements.
-    SolverError
-        The rod did not converge.
+    branches : list of str
     """
     import numpy as np
-
-    from ..output import tension_column
-    from .common import progress
 
     branches = ["unloading" if unloading else "loading"] * len(pulls)
     if back:
         pulls, branches = np.concatenate([pulls, pulls[::-1]]), ["loading"] * len(pulls) + ["unloading"] * len(pulls)
-    with progress("solving", len(pulls)) as advance:
-        rods = rod_shapes(spec, [(held | {cable: float(p)}, tensions) for p in pulls], elements, advance, branches)
-    unit = tension_column(rods[0].tension_unit)
-    names = [c.name for c in spec.cables]
-    extra = (
-        {f"{n}_{unit}": np.array([r.cables[n].tension for r in rods]) for n in names}
-        if isinstance(rods[0].holes, dict)
-        else {unit: np.array([r.tension for r in rods])}
-    )
+    return [(held | {cable: float(p)}, tensions) for p in pulls], pulls, branches
+
+
+def rod_columns(shapes, spec, branches: list[str], back: bool) -> tuple[dict, dict]:
+    """tip.csv's tension columns and branch labels of a rod sweep.
+
+    Parameters
+    ----------
+    shapes : api.Shapes
+    spec : api.Spec
+    branches : list of str
+    back : bool
+
+    Returns
+    -------
+    extra : dict of str to numpy.ndarray
+    labels : dict of str to numpy.ndarray
+        {"branch": ...} with friction or ``back``, else {}.
+    """
+    import numpy as np
+
+    from ..output import tension_columns
+
+    rows = [tension_columns(s) for s in shapes]
+    extra = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     labels = {"branch": np.array(branches)} if back or has_friction(spec) else {}
-    return rods, pulls, extra, labels
+    return extra, labels
 
 
 def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, f, style, fmt: str) -> None:
@@ -344,7 +245,7 @@ def hysteresis(pulls, shapes, extra: dict, labels: dict, rod, cable: str, spec, 
     rod : RodProfile
         A shape of the sweep (for the tension unit).
     cable : str
-    spec : routing_file.RoutingFile
+    spec : api.Spec
     f : binary file object
     style : plotting.FigureStyle
     fmt : str

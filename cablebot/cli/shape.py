@@ -26,17 +26,15 @@ from .common import (
     parse_pulls,
     stdout_option,
 )
-from .limits import check_picture
+from .limits import check_elements, check_picture
 from .rod import (
     FrictionOpt,
     TensionOpt,
     UnloadingOpt,
+    has_friction,
     needs_mechanics,
     parse_tensions,
-    rod_shapes,
-    solve_rod_profile,
     summary_lines,
-    uses_general_rod,
     with_friction,
 )
 
@@ -79,100 +77,97 @@ def solve(
     Example: cablebot solve routings/paper_mixed.yaml -d 15 -o mixed_15.csv
     """
 
-    from ..output import document, file_target, json_text, number_text, profile_csv, profile_summary, write_text
+    from ..output import document, file_target, json_text, number_text, profile_csv, write_text
 
     if json_ and output == "-":
         raise InputError("--json prints JSON on stdout; give -o a file for the CSV", field="option -o")
-    spec = with_friction(load(routing_file), friction, unloading)
+    spec = with_friction(load(routing_file), friction)
     if output is not None:
         file_target(output, spec.files)  # the routing file and the robot file it names
     pulls = parse_pulls(pull or [], spec.cables)
     tensions = parse_tensions(tension, spec.cables)
-    needs_mechanics(spec, tensions, model is Model.mechanics)
+    needs_mechanics(spec, tensions, model is Model.mechanics, unloading)
     if not pulls and model is not Model.mechanics:
         raise InputError("missing (see cablebot solve --help)", field="option -d/--pull")
+    if not pulls and not tensions and spec.loads.empty:
+        given = "give -d MM (or -t N)" if len(spec.cables) == 1 else "give -d NAME=MM or -t NAME=N"
+        raise InputError(f"nothing pulls or loads the robot: {given}", field="option -d/--pull")
     start = time.perf_counter()
     if model is Model.mechanics:
-        profile = solve_rod_profile(spec, pulls, tensions, elements, unloading)
-        label = (
-            number_text(profile.pull_mm)
-            if not isinstance(profile.holes, dict)
-            else "_".join(
-                [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
-                + [f"{n}t{number_text(t)}" for n, t in tensions.items()]
-            )
-            or "loads"
-        )
-    elif spec.single:
-        from ..kinematic.forward import solve as solve_profile
-
-        profile = solve_profile(spec.robot, spec.routing, next(iter(pulls.values())))
-        label = number_text(profile.pull_mm)
+        check_elements(elements, spec.robot)
+    shape = spec.solve(
+        pulls,
+        tensions,
+        model=model.value,
+        unloading=unloading,
+        elements=elements if model is Model.mechanics else None,
+    )
+    if shape.single and pulls and not tensions:
+        label = number_text(next(iter(pulls.values())))
     else:
-        from ..kinematic.cables import solve_cables
-
-        profile = solve_cables(spec.robot, spec.cables, pulls)
-        label = "_".join(f"{name}{number_text(mm)}" for name, mm in pulls.items())
+        label = "_".join(
+            [f"{n}{number_text(mm)}" for n, mm in pulls.items()]
+            + [f"{n}t{number_text(t)}" for n, t in tensions.items()]
+        )
     elapsed = time.perf_counter() - start
-    tip_jacobian = _tip_jacobian(spec, profile, pulls) if jacobian else None
-    target = output or f"outputs/{spec.stem}_d{label}.csv"
-    write_text(target, profile_csv(profile, spec.cables[0].name), inputs=spec.files)
+    tip_jacobian = _tip_jacobian(spec, shape) if jacobian else None
+    target = output or f"outputs/{spec.stem}_d{label or 'loads'}.csv"
+    write_text(target, profile_csv(shape), inputs=spec.files)
     if json_:
         summary = {
             "command": "solve",
             "routing_file": str(routing_file),
             "name": spec.name,
             "output": None if target == "-" else target,
-        } | profile_summary(profile, pulls, spec.cables[0].name)
+        } | shape.to_dict()
         summary["tip_jacobian_mm_per_mm"] = tip_jacobian
         typer.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
         return
-    tip = profile.tip
+    tip = shape.tip
     if model is Model.mechanics:
-        if not uses_general_rod(spec, tensions):
+        rod = f"{routing_file}: elastic rod ({shape.elements_per_segment} elements per segment)"
+        if shape.single and not tensions and spec.loads.empty and not has_friction(spec):
+            state = next(iter(shape.cables.values()))
             err.print(
-                f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), pull "
-                f"{profile.pull_mm:g} mm: tension {profile.tension:.6g} {profile.tension_unit}, "
-                f"energy {profile.energy:.6g} {profile.energy_unit}"
+                f"{rod}, pull {state.pull_mm:g} mm: tension {state.tension:.6g} {shape.tension_unit}, "
+                f"energy {shape.energy:.6g} {shape.energy_unit}"
             )
         else:
-            err.print(
-                f"{routing_file}: elastic rod ({profile.elements_per_segment} elements per segment), "
-                f"energy {profile.energy:.6g} {profile.energy_unit}"
-            )
-            for line in summary_lines(profile):
+            err.print(f"{rod}, energy {shape.energy:.6g} {shape.energy_unit}")
+            for line in summary_lines(shape):
                 err.print(line)
-    elif spec.single:
+    elif shape.single and pulls:
         # (the largest reachable pull is not traced for a summary: `info` gives it)
-        err.print(f"{routing_file}: pull {profile.pull_mm:g} mm")
+        err.print(f"{routing_file}: pull {next(iter(pulls.values())):g} mm")
     else:
         given = ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items()) or "none"
         err.print(f"{routing_file}: pulls {given}")
     err.print(f"  tip        x {tip[0]:.4f}  y {tip[1]:.4f}  z {tip[2]:.4f} mm")
-    err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
-    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {profile.max_residual_mm:.1e} mm")
+    err.print(f"  deflection {shape.deflection_mm:.4f} mm; tip disk bent {shape.tip_bend_deg:.3f} deg")
+    err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {shape.max_residual_mm:.1e} mm")
     for name, d in (tip_jacobian or {}).items():
         err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
-    for name, slack in getattr(profile, "slack_mm", {}).items():
-        state = f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
-        err.print(f"  free cable {name}: {state}")
-    for warning in getattr(profile, "warnings", ()):
+    if shape.model == "kinematic":
+        for name, c in shape.cables.items():
+            if c.mode == "free":
+                slack = c.slack_mm
+                state = (
+                    f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
+                )
+                err.print(f"  free cable {name}: {state}")
+    for warning in shape.warnings:
         err.print(f"  [yellow]warning:[/] {warning}", markup=True)
     if target != "-":
         err.print(f"  wrote {target}")
 
 
-def _tip_jacobian(spec, profile, pulls) -> dict:
+def _tip_jacobian(spec, shape) -> dict:
     """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model."""
-    if hasattr(profile, "tension"):
+    if shape.model != "kinematic":
         raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
-    if spec.single:
-        from ..inverse.reach import tip_jacobian
+    from ..inverse.jacobian import tip_jacobian
 
-        return {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm).tolist()}
-    from ..inverse.sensitivity import cables_tip_jacobian
-
-    return {k: v.tolist() for k, v in cables_tip_jacobian(spec.robot, spec.cables, profile).items()}
+    return {k: v.tolist() for k, v in tip_jacobian(spec.robot, spec.cables, shape).items()}
 
 
 @app.command()
@@ -244,7 +239,7 @@ def _info_of(spec) -> dict:
         )
         routing = part.routing(list(spec.routing.phi_deg[:last]))
         limit = max_pull(part, routing)
-        physical = largest_physical_pull(robot, spec.routing) if spec.single else None
+        physical = largest_physical_pull(robot, spec.routing) if last == robot.n else None
     # the loads given, under the routing file's keys
     loads = {k: v for k, v in asdict(spec.loads).items() if v not in (None, 0.0, ()) and k != "disk_forces"}
     if spec.loads.disk_forces:
@@ -303,7 +298,7 @@ def _info_lines(spec, read: dict) -> list[str]:
     if read["max_pull_mm"] is not None:
         how = (
             "every pull up to it solves, none above"
-            if spec.single
+            if spec.cables[0].last_disk(robot) == robot.n
             else "of the disks below its end disk; the "
             "several-cables solver that solves this file stops within about 1e-9 mm of it"
         )
@@ -339,7 +334,7 @@ def plot(
             show_default=False,
             help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: one shape.",
         ),
-    ],
+    ] = None,  # type: ignore[assignment]  # None: -t alone
     output: Annotated[
         str | None,
         typer.Option(
@@ -360,6 +355,9 @@ def plot(
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,
     no_disks: figures.NoDisksOpt = False,
+    tension: TensionOpt = None,
+    friction: FrictionOpt = None,
+    unloading: UnloadingOpt = False,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and three projections.
 
@@ -380,49 +378,46 @@ def plot(
     if fmt == "html":
         figures.check_html(model is PlotModel.both)
     figures.refuse_unused(dpi=None if fmt == "png" else "a PNG figure")  # vector figures have no pixels
-    spec = load(routing_file)
+    spec = with_friction(load(routing_file), friction)
     if output is not None:
         file_target(output, spec.files)  # now its robot file is known too
     style = figures.figure_style(size, dpi, view, no_disks)
     if fmt == "png":
         check_picture(style)
-    needs_mechanics(spec, {}, model is PlotModel.mechanics)  # the kinematic shape has no loads nor friction
-    names = [c.name for c in spec.cables]
+    tensions = parse_tensions(tension, spec.cables)
+    # (with both models drawn, the kinematic shape takes neither loads nor friction)
+    needs_mechanics(spec, tensions, model is PlotModel.mechanics, unloading)
+    names = spec.names
     if len(names) == 1:
-        pulls = sorted({0.0, *(mm for p in pull for mm in parse_pulls([p], spec.cables).values())})
-        sets = [{names[0]: p} for p in pulls]
-        said = ", ".join(f"{p:g}" for p in pulls) + " mm"
+        given = sorted({0.0, *(mm for p in pull or [] for mm in parse_pulls([p], spec.cables).values())})
+        kind, values = ("tension", sorted({0.0, *tensions.values()})) if tensions else ("pull", given)
+        if tensions and pull:
+            raise InputError("one cable: draw pulls (-d) or tensions (-t), not both", field="option -t/--tension")
+        steps = [({}, {names[0]: v}) if tensions else ({names[0]: v}, {}) for v in values]
+        unit = "N" if tensions else "mm"
+        said = ", ".join(f"{v:g}" for v in values) + f" {unit}"
+        labels = None
     else:
-        given = parse_pulls(pull, spec.cables)
-        sets = [dict.fromkeys(given, 0.0), given]  # the unpulled robot, then the pulls
-        said = ", ".join(f"{n} {mm:g} mm" for n, mm in given.items())
+        pulls = parse_pulls(pull or [], spec.cables)
+        steps = [(dict.fromkeys(pulls, 0.0), dict.fromkeys(tensions, 0.0)), (pulls, tensions)]  # unloaded, then
+        parts = [f"{n} {mm:g} mm" for n, mm in pulls.items()] + [f"{n} {t:g} N" for n, t in tensions.items()]
+        said = ", ".join(parts)
+        labels = ["unpulled" if not any(pulls.values()) and not any(tensions.values()) else said for _ in steps]
+        labels[0] = "unpulled"
+    if not any(p or t for p, t in steps):
+        raise InputError("missing (see cablebot plot --help)", field="option -d/--pull")
+    branches = ["unloading" if unloading else "loading"] * len(steps)
     shapes = overlay = None
     if model is not PlotModel.mechanics:
-        shapes = _kinematic_shapes(spec, sets)
+        shapes = list(spec.sweep_steps(steps))
     if model is not PlotModel.kinematic:
-        rods = rod_shapes(spec, [(s, {}) for s in sets], elements)
+        check_elements(elements, spec.robot)
+        rods = list(spec.sweep_steps(steps, "mechanics", branches=branches, elements=elements))
         shapes, overlay = (rods, None) if shapes is None else (shapes, rods)
     target = output or Path("outputs") / f"{spec.stem}.png"
-    labels = (
-        None
-        if spec.single
-        else ["unpulled" if not any(s.values()) else ", ".join(f"{n} {mm:g} mm" for n, mm in s.items()) for s in sets]
-    )
     data = figures.profiles_bytes(
         shapes, spec.name or spec.stem, spec.description, labels, overlay, style, fmt
     )  # whole before the target is touched
     with open_output(target, binary=True, inputs=spec.files) as f:
         f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
-
-
-def _kinematic_shapes(spec, sets: list[dict]) -> list:
-    """The kinematic shapes at each set of pulls ({name: mm}): one cable in one batch."""
-    if spec.single:
-        from ..kinematic.forward import solve_pulls
-
-        result = solve_pulls(spec.robot, spec.routing, [s[spec.cables[0].name] for s in sets])
-        return [result.profile(i) for i in range(len(result))]
-    from ..kinematic.cables import solve_cables
-
-    return [solve_cables(spec.robot, spec.cables, s) for s in sets]

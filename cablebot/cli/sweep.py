@@ -26,7 +26,7 @@ from .common import (
     strict_float,
     strict_int,
 )
-from .limits import check_animation, check_picture, check_sweep_size
+from .limits import check_animation, check_elements, check_picture, check_sweep_size
 from .rod import (
     FrictionOpt,
     TensionOpt,
@@ -34,7 +34,8 @@ from .rod import (
     hysteresis,
     needs_mechanics,
     parse_tensions,
-    sweep_rod_profiles,
+    rod_columns,
+    sweep_steps,
     with_friction,
 )
 
@@ -115,8 +116,8 @@ def sweep(
     from ..kinematic.forward import check_pulls, pull_grid
     from ..output import SweepTables, folder_target, output_folder
 
-    spec = with_friction(load(routing_file), friction, unloading)
-    names = [c.name for c in spec.cables]
+    spec = with_friction(load(routing_file), friction)
+    names = spec.names
     if back and model is not Model.mechanics:
         raise InputError(
             "the kinematic model has no friction, so no way back that differs: --return needs --model mechanics",
@@ -133,7 +134,7 @@ def sweep(
     drawn, movie = figures.sweep_targets(plot, figure, animate, spec.files)
     owned = (*SWEEP_FILES, *(name for t in (drawn, movie) if t is not None for name in t.owned()))
     folder_target(folder, owned, spec.files)
-    check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic and spec.single)
+    check_sweep_size(start, stop, step, num, spec, folder, streamed=model is Model.kinematic)
     pulls = check_pulls(pull_grid(start, stop, step, num))
     if drawn is not None and drawn.fmt == "png":
         check_picture(style)
@@ -146,20 +147,20 @@ def sweep(
     if cable in held:
         raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
     tensions = parse_tensions(tension, spec.cables)
-    needs_mechanics(spec, tensions, model is Model.mechanics)
-    if (cable or names[0]) in tensions:
-        raise InputError(
-            f"cable {cable or names[0]!r} is the one swept; pull only the others with -t", field="option -t"
-        )
+    needs_mechanics(spec, tensions, model is Model.mechanics, unloading)
+    swept = cable or names[0]
+    if swept in tensions:
+        raise InputError(f"cable {swept!r} is the one swept; pull only the others with -t", field="option -t")
     began = time.perf_counter()
-    shapes, failure, extra, labels = None, None, {}, {}
-    if model is Model.mechanics:
-        rods, pulls, extra, labels = sweep_rod_profiles(
-            spec, cable or names[0], pulls, held, tensions, elements, unloading, back
-        )
-        shapes = _stack(rods, names)
-    elif not spec.single:
-        shapes, failure = _sweep_cables(spec, cable or names[0], held, pulls)
+    steps, pulls, branches = sweep_steps(swept, pulls, held, tensions, unloading, back)
+    shapes, failure = None, None
+    extra: dict = {}
+    labels: dict = {}
+    if model is Model.mechanics:  # each shape continued from the one before: solved whole
+        check_elements(elements, spec.robot)
+        with progress("solving", len(steps)) as advance:
+            shapes = spec.sweep_steps(steps, "mechanics", branches=branches, elements=elements, progress=advance)
+        extra, labels = rod_columns(shapes, spec, branches, back)
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
         with (
             out.open("tip.csv") as tip_file,
@@ -175,36 +176,46 @@ def sweep(
                 label_names=list(labels),
             ) as tables,
         ):
-            if shapes is None:  # one cable, kinematic: solved and written chunk by chunk
-                shapes, failure = _sweep_one(spec, pulls, tables)
+            if shapes is None:  # the kinematic model: solved and written chunk by chunk
+                path, failure = _sweep_kinematic(spec, steps, pulls, swept, tables)
             else:
-                _write_stacked(tables, pulls, shapes, extra, labels)
+                path = _write_stacked(tables, pulls, shapes, extra, labels)
         solved = pulls[: tables.rows]
         if drawn is not None and back:
+            assert shapes is not None  # --return is the rod's
             with drawn.open(out) as f:
-                hysteresis(solved, shapes, extra, labels, rods[0], cable or names[0], spec, f, style, drawn.fmt)
+                hysteresis(solved, path, extra, labels, shapes[0], swept, spec, f, style, drawn.fmt)
         elif drawn is not None:
             from ..plotting import sweep_figure
 
             with drawn.open(out) as f:
                 sweep_figure(
                     solved,
-                    shapes["tips"],
-                    shapes["deflection"],
-                    shapes["bend"],
+                    path["tips"],
+                    path["deflection"],
+                    path["bend"],
                     spec.name or spec.stem,
                     f,
                     style=style,
                     fmt=drawn.fmt,
                 )
         if movie is not None:
+            if shapes is None:  # streamed: the sampled steps are solved again, a few dozen, not the sweep
+
+                def frames_of(picked):
+                    return list(spec.sweep_steps([steps[i] for i in picked]))
+            else:
+
+                def frames_of(picked):
+                    return [shapes[int(i)] for i in picked]
+
             with movie.open(out) as f:
-                figures.animation(spec, solved, shapes.get("shape"), frames, f, movie.fmt, style)
+                figures.animation(spec, solved, frames_of, frames, f, movie.fmt, style)
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     elapsed = time.perf_counter() - began
     err.print(
         f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
-        f"solved and written in {elapsed:.2f} s; largest cable-length residual {shapes['residual']:.1e} mm"
+        f"solved and written in {elapsed:.2f} s; largest cable-length residual {path['residual']:.1e} mm"
     )
     elsewhere = [str(t.path) for t in (drawn, movie) if t is not None and not t.inside]
     err.print("  wrote " + ", ".join(out.shown_paths() + elsewhere))
@@ -234,46 +245,44 @@ def _parallel(count: int) -> bool:
     return count >= PARALLEL_FROM and (os.cpu_count() or 1) > 1 and hasattr(os, "fork")
 
 
-def _sweep_one(spec, pulls, tables):
-    """One cable: the batch solver chunk by chunk into the tables, up to the largest reachable
-    pull; returns the tip path (for the figure), the largest residual and any failure. The
-    largest reachable pull is asked for only when a chunk goes past it (solve_pulls says so):
-    tracing the branch to its end costs more than a sweep short of it needs."""
+def _sweep_kinematic(spec, steps, pulls, swept: str, tables):
+    """The kinematic model, chunk by chunk into the tables, up to the first step that cannot be
+    solved; returns the tip path (for the figure), the largest residual and what stopped it."""
     import numpy as np
 
-    from ..kinematic.forward import solve_pulls
+    from ..kinematic.cables import ConflictingPullsError
 
     tips, deflection, bend, residual, failure = [], [], [], 0.0, None
     # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
     # pulls a chunk (10,001 disks: 9 pulls, not 10,000 needing 22 GB and refused)
     chunk = max(1, min(SOLVE_CHUNK, SWEEP_CHUNK * 10 // (spec.robot.n + 1)))
-    for first in range(0, len(pulls), chunk):
-        part = pulls[first : first + chunk]
+    for first in range(0, len(steps), chunk):
         try:
-            r = solve_pulls(spec.robot, spec.routing, part)
-        except UnreachablePullError as e:  # the pulls ascend: solve those up to the limit, then stop
-            failure = UnreachablePullError(float(part[part > e.max_pull_mm][0]), e.max_pull_mm)
-            part = part[part <= e.max_pull_mm]
-            if len(part) == 0:
-                break
-            r = solve_pulls(spec.robot, spec.routing, part)
-        tables.add(
-            r.pulls_mm,
-            r.points,
-            {spec.cables[0].name: r.holes},
-            r.normals,
-            r.deflection_mm,
-            r.tip_bend_deg,
-            flags={"physical": r.physical},
-        )
-        tips.append(r.points[:, -1])
-        deflection.append(r.deflection_mm)
-        bend.append(r.tip_bend_deg)
-        residual = max(residual, float(abs(r.residuals).max()))
+            part = spec.sweep_steps(steps[first : first + chunk], partial=True)
+        except (UnreachablePullError, ConflictingPullsError) as e:  # not even the chunk's first step
+            if first == 0:
+                raise
+            failure, done = e, first
+        else:
+            count = len(part)
+            tables.add(
+                pulls[first : first + count],
+                part.points,
+                part.holes,
+                part.normals,
+                part.deflection_mm,
+                part.tip_bend_deg,
+                flags={"physical": part.physical},
+            )
+            tips.append(part.tip)
+            deflection.append(part.deflection_mm)
+            bend.append(part.tip_bend_deg)
+            residual = max(residual, part.max_residual_mm)
+            failure, done = part.stopped, first + count
         if failure is not None:
+            if isinstance(failure, ConflictingPullsError):
+                failure = ConflictingPullsError(f"stopped at {swept} = {pulls[done - 1]:g} mm: {failure}")
             break
-    if failure is not None and not tips:  # not even the first pull
-        raise failure
     return {
         "tips": np.concatenate(tips),
         "deflection": np.concatenate(deflection),
@@ -282,51 +291,23 @@ def _sweep_one(spec, pulls, tables):
     }, failure
 
 
-def _write_stacked(tables, pulls, shapes, extra, labels=None) -> None:
-    """Shapes solved beforehand (the rod, several cables), written in chunks with progress."""
-    from ..kinematic.physical import physical_flags
-
-    count = len(shapes["points"])
+def _write_stacked(tables, pulls, shapes, extra, labels=None) -> dict:
+    """Shapes solved beforehand (the rod), written in chunks with progress; returns the tip path."""
+    count = len(shapes)
     pulls = pulls[:count]
+    points, normals, holes = shapes.points, shapes.normals, shapes.holes
+    deflection, bend, physical = shapes.deflection_mm, shapes.tip_bend_deg, shapes.physical
     for first in range(0, count, SWEEP_CHUNK):
         part = slice(first, first + SWEEP_CHUNK)
         tables.add(
             pulls[part],
-            shapes["points"][part],
-            {k: h[part] for k, h in shapes["holes"].items()},
-            shapes["normals"][part],
-            shapes["deflection"][part],
-            shapes["bend"][part],
+            points[part],
+            {k: h[part] for k, h in holes.items()},
+            normals[part],
+            deflection[part],
+            bend[part],
             {k: v[part] for k, v in extra.items()},
-            {"physical": physical_flags(shapes["robot"], shapes["points"][part], shapes["frames"][part])},
+            {"physical": physical[part]},
             {k: v[part] for k, v in (labels or {}).items()},
         )
-
-
-def _sweep_cables(spec, cable, held, pulls):
-    """Several cables: the sweep up to the first pull no shape satisfies."""
-    from ..kinematic.cables import sweep_cable
-
-    shapes, failure = sweep_cable(spec.robot, spec.cables, cable, held, pulls)
-    return _stack(shapes, [c.name for c in spec.cables]), failure
-
-
-def _stack(shapes, names) -> dict:
-    """Single profiles of a sweep stacked: points, normals, every cable's holes, tip
-    deflection and bend, and the largest cable-length residual."""
-    import numpy as np
-
-    from ..output import cable_holes
-
-    return {
-        "points": np.array([s.points for s in shapes]),
-        "normals": np.array([s.normals for s in shapes]),
-        "frames": np.array([s.frames for s in shapes]),
-        "robot": shapes[0].robot,
-        "holes": {n: np.array([cable_holes(s, n)[n] for s in shapes]) for n in names},
-        "deflection": np.array([s.deflection_mm for s in shapes]),
-        "tips": np.array([s.tip for s in shapes]),
-        "bend": np.array([s.tip_bend_deg for s in shapes]),
-        "residual": max(s.max_residual_mm for s in shapes),
-        "shape": shapes.__getitem__,
-    }
+    return {"tips": shapes.tip, "deflection": deflection, "bend": bend, "residual": shapes.max_residual_mm}

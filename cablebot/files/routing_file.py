@@ -7,11 +7,11 @@ module says what a routing file and a robot file hold, and writes one back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
+from ..api.spec import Spec
 from ..errors import InputError
 from ..robot.cabling import Cable, check_cables, shared_hole  # (not .cables: its solver is imported when it solves)
 from ..robot.loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
@@ -37,40 +37,6 @@ _KEY_ALIASES = {
     "hole_count": "holes",
     "angles": "phi",
 }
-
-
-@dataclass(frozen=True)
-class RoutingFile:
-    """A routing file read and checked: the robot, the routing and the optional texts."""
-
-    path: Path
-    robot: Robot
-    cables: tuple[Cable, ...]
-    name: str | None = None
-    description: str | None = None
-    loads: Loads = NO_LOADS
-    robot_file: Path | None = None  # the robot file ``robot:`` names, when it names one
-
-    @property
-    def files(self) -> tuple[Path, ...]:
-        """Every file read for this spec (the routing file, its robot file): no output may be one."""
-        return (self.path,) if self.robot_file is None else (self.path, self.robot_file)
-
-    @property
-    def routing(self) -> Routing:
-        """The first cable's routing (the only one in a ``routing:`` file)."""
-        return self.cables[0].routing
-
-    @property
-    def single(self) -> bool:
-        """One cable, fixed to the tip: the paper's model, which the one-cable solvers solve (a
-        lone cable that ends part-way goes through the several-cables solver, which knows end disks)."""
-        return len(self.cables) == 1 and self.cables[0].last_disk(self.robot) == self.robot.n
-
-    @property
-    def stem(self) -> str:
-        """The file's name without its suffix."""
-        return self.path.stem
 
 
 def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
@@ -231,7 +197,7 @@ def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: R
     return _build(reader, nodes, checked, lambda f: (f or "").replace("loads.disk_forces[", "loads.disk_forces_N["))
 
 
-def load_routing_file(path: str | Path) -> RoutingFile:
+def load_routing_file(path: str | Path) -> Spec:
     """Read and check a routing file.
 
     Parameters
@@ -242,7 +208,7 @@ def load_routing_file(path: str | Path) -> RoutingFile:
 
     Returns
     -------
-    RoutingFile
+    Spec
         ``robot``, ``cables`` (a tuple of Cable; one, named ``cable``, for ``routing:``),
         ``routing`` (the first cable's), ``loads``, ``name``, ``description``, ``path``, ``stem``.
 
@@ -272,12 +238,12 @@ def load_routing_file(path: str | Path) -> RoutingFile:
     description = reader.text(top["description"][1], "description") if "description" in top else None
     robot_value = top["robot"][1]
     robot_file = (path.parent / robot_value.value).resolve() if isinstance(robot_value, yaml.ScalarNode) else None
-    return RoutingFile(
+    return Spec(
         path=path, robot=robot, cables=cables, name=name, description=description, loads=loads, robot_file=robot_file
     )
 
 
-def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
+def load_robot_file(path: str | Path) -> tuple[Robot, str | None, Loads]:
     """Read a robot file: its ``robot:`` mapping (a routing in the same file is ignored).
 
     Parameters
@@ -287,8 +253,9 @@ def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
 
     Returns
     -------
-    tuple of (Robot, str or None)
-        The robot and the file's ``name:``, if any.
+    tuple of (Robot, str or None, Loads)
+        The robot, the file's ``name:``, if any, and its loads (a routing in the same file is
+        ignored: design finds one).
 
     Raises
     ------
@@ -301,7 +268,12 @@ def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
     if "robot" not in top:
         raise InputError("missing (a robot file needs robot:)", source=str(path), line=1, field="robot")
     robot = _read_robot(reader, top["robot"][1], top["robot"][0])
-    return robot, reader.text(top["name"][1], "name") if "name" in top else None
+    if "cables" in top:
+        raise reader.error(
+            top["cables"][0], "cables", "a robot file for design holds one cable's robot: give robot: (and routing:)"
+        )
+    loads = _read_loads(reader, top["loads"][1], top["loads"][0], robot) if "loads" in top else NO_LOADS
+    return robot, reader.text(top["name"][1], "name") if "name" in top else None, loads
 
 
 def _not_a_file(path: Path) -> str | None:
@@ -327,7 +299,7 @@ def _exact(value: float) -> str:
     return str(int(value)) if value.is_integer() and abs(value) < 1e16 else repr(value)
 
 
-def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> str:
+def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str], loads: Loads = NO_LOADS) -> str:
     """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back exactly.
 
     Every number is written with all the digits its float needs.
@@ -342,6 +314,8 @@ def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> 
         The file's ``name:``.
     comments : list of str
         Comment lines for the top of the file (without ``#``).
+    loads : Loads, optional
+        The loads, written back under ``loads:``.
 
     Returns
     -------
@@ -354,4 +328,38 @@ def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str]) -> 
         if value is not None and not (key == "nu" and value == Robot.nu):
             lines.append(f"  {key}: {_exact(value)}")
     lines += ["routing:", "  phi: [" + ", ".join(_exact(p) for p in phi_deg) + "]"]
+    if not loads.empty:
+        lines.append("loads:")
+        for key in ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2"):
+            if (vector := getattr(loads, key)) is not None:
+                lines.append(f"  {key}: [" + ", ".join(_exact(v) for v in vector) + "]")
+        for key in ("backbone_mass_g", "disk_mass_g"):
+            if getattr(loads, key):
+                lines.append(f"  {key}: {_exact(getattr(loads, key))}")
+        if loads.disk_forces:
+            lines.append("  disk_forces_N:")
+            lines += [
+                f"    - {{disk: {f.disk}, force: [" + ", ".join(_exact(v) for v in f.force_N) + "]}}"
+                for f in loads.disk_forces
+            ]
     return "\n".join(lines) + "\n"
+
+
+def load(path: str | Path) -> Spec:
+    """Read a routing file into a Spec, ready to solve: ``cablebot.load(path).solve(pulls=...)``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A routing file (docs/routing-file.md).
+
+    Returns
+    -------
+    Spec
+
+    Raises
+    ------
+    InputError
+        As ``load_routing_file``: ``file:line: field: message``.
+    """
+    return load_routing_file(path)

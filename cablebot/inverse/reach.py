@@ -367,3 +367,38 @@ def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
     curves = RoutingCurves(robot, phis, index[None, :])
     _, _, dpoints, _ = curves.shapes(np.array([0]), np.array([1.0 - pull_mm / la.sum()]))
     return -dpoints[0, -1] / la.sum()
+
+
+def reach_lone_cable(spec, target: Target):
+    """``reach`` for a robot with one cable fixed at the tip, from any start hole.
+
+    The search runs in the frame of the cable's start hole (the robot turned about z), and the
+    best shape is solved through the one path (``Spec.solve``).
+
+    Parameters
+    ----------
+    spec : api.Spec
+        One cable, fixed at the tip.
+    target : Target
+        A tip point (and normal).
+
+    Returns
+    -------
+    found : Reach
+        As ``reach``, in the start hole's frame.
+    shape : api.Shape
+        The shape at the best pull.
+    """
+    from dataclasses import replace
+
+    from ..api.models import turn_about_z
+
+    cable = spec.cables[0]
+    turn = turn_about_z(math.radians(cable.start_hole * spec.robot.hole_spacing_deg))
+    local = replace(
+        target,
+        tip_mm=turn.T @ target.tip_mm,
+        normal=None if target.normal is None else turn.T @ target.normal,
+    )
+    found = reach(spec.robot, cable.routing, target=local)
+    return found, spec.solve({cable.name: found.pull_mm})

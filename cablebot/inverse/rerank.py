@@ -3,7 +3,7 @@
 The kinematic model departs from the rod by several % of the tip deflection on helical
 routings (README, contrast), so a kinematic optimum can be a poor real design. Each of the K
 best kinematic candidates gets its pull re-optimised with the rod model
-(``mechanics.solve_rod(robot, routing, pull_mm)``): the rod's error on a grid of pulls over
+(through ``Spec.solve`` with the robot's loads): the rod's error on a grid of pulls over
 [0, 1.5 x the kinematic best pull + 2 mm] and at the kinematic best pull, then bounded Brent
 (scipy) around the best of them. Not certified: the rod's error along the pull is searched
 locally from that grid.
@@ -16,7 +16,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..api.spec import Spec
 from ..kinematic.forward import max_pull
+from ..robot.loads import NO_LOADS
 from .reach import Target
 
 if TYPE_CHECKING:
@@ -33,7 +35,7 @@ _MAX_ITER = 14
 @dataclass(frozen=True)
 class RodCandidate:
     """A kinematic design re-solved with the rod: the kinematic pull and error, and the rod's best
-    pull, its error and shape (mechanics.RodProfile). Errors in mm, as the target defines them."""
+    pull, its error and shape (api.Shape). Errors in mm, as the target defines them."""
 
     candidate: Candidate
     kinematic_pull_mm: float
@@ -43,15 +45,13 @@ class RodCandidate:
     rod_profile: Any
 
 
-def _rod_error(robot, routing, pull_mm: float, target: Target):
+def _rod_error(robot, routing, pull_mm: float, target: Target, loads=NO_LOADS):
     """The rod's shape at a pull and the target's error there (mm)."""
-    from ..rod.mechanics import solve_rod
-
-    rod = solve_rod(robot, routing, float(pull_mm))
+    rod = Spec.of(robot, routing, loads).solve(float(pull_mm), model="mechanics")
     return float(target.error(rod.points, rod.frames)), rod
 
 
-def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidate]:
+def rerank(robot, candidates, target: Target, progress=None, loads=NO_LOADS) -> list[RodCandidate]:
     """Re-optimise every candidate's pull with the rod model; best rod error first.
 
     Parameters
@@ -60,6 +60,8 @@ def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidat
     candidates : sequence of design.Candidate
         Kinematic candidates (routing, pull and error).
     target : reach.Target
+    loads : Loads, optional
+        The loads on the robot, which the rod carries.
     progress : callable, optional
         ``progress(done, total)`` after each candidate.
 
@@ -81,18 +83,18 @@ def rerank(robot, candidates, target: Target, progress=None) -> list[RodCandidat
         # both models alike, and the rod's solves grow long at large pulls
         limit = min(max_pull(robot, cand.routing) * (1 - 1e-9), _SPAN * cand.pull_mm + _MARGIN_MM)
         grid = np.unique(np.append(np.linspace(0.0, limit, _GRID), cand.pull_mm))
-        errors = [_rod_error(robot, cand.routing, p, target)[0] for p in grid]
+        errors = [_rod_error(robot, cand.routing, p, target, loads)[0] for p in grid]
         j = int(np.argmin(errors))
         lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
         routing = cand.routing
         found = minimize_scalar(
-            lambda p, routing=routing: _rod_error(robot, routing, p, target)[0],
+            lambda p, routing=routing: _rod_error(robot, routing, p, target, loads)[0],
             bounds=(lo, hi),
             method="bounded",
             options={"xatol": _XATOL_MM, "maxiter": _MAX_ITER},
         )
         pull = float(found.x) if found.fun <= errors[j] else float(grid[j])
-        error, rod = _rod_error(robot, cand.routing, pull, target)
+        error, rod = _rod_error(robot, cand.routing, pull, target, loads)
         out.append(
             RodCandidate(
                 candidate=cand,

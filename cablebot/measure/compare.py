@@ -5,14 +5,12 @@ clearance, friction and stretch, lumped into effective = max(0, scale * pull - o
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..api.spec import Spec
 from ..errors import InputError, UnreachablePullError
-from ..kinematic.forward import max_pull, solve_pulls
-from ..robot.model import Robot, Routing
-from .compare_sweeps import CableSweep, RodSweep
 from .measured import Measured
 from .registration import Registration, fit_registration, rigid_transform
 
@@ -21,7 +19,8 @@ __all__ = [
     "PullLaw",
     "Registration",
     "Report",
-    "RodOptions",
+    "Inputs",
+    "ModelSweep",
     "compare",
     "comparison_rows",
     "evenly",
@@ -236,21 +235,54 @@ def _stack(measured: Measured) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 
 
 @dataclass(frozen=True)
-class RodOptions:
-    """Compare against the rod model: its elements per segment, the friction at the holes
-    (None: each cable's own) and the branch (``unloading``: the measurement was released)."""
+class Inputs:
+    """What compare holds fixed besides the measured cable's pull: the other cables held at a
+    pull or pulled with a tension (the rest free), the model and its settings."""
 
-    elements: int
-    friction: float | None = None
+    held: dict = field(default_factory=dict)
+    tensions: dict = field(default_factory=dict)
+    model: str = "kinematic"
+    elements: int | None = None
     unloading: bool = False
 
 
-def _model_of(robot: Robot, routing: Routing, cables=None, cable: str | None = None):
-    """The model compare uses: pulls (P,) -> sweep. One cable: the batch solver; with several
-    cables, ``cable`` pulled and the others free (CableSweep)."""
-    if cables is None or (len(cables) == 1 and cables[0].last_disk(robot) == robot.n):
-        return lambda pulls: solve_pulls(robot, routing, pulls)
-    return lambda pulls: CableSweep(robot, cables, cable, pulls)  # type: ignore[arg-type]  # the caller names it
+class ModelSweep:
+    """The model's shapes at the measured cable's distinct pulls: points and the holes of
+    ``hole_cable`` (P, n+1, 3) mm, deflection_mm (P,), pulls_mm (P,), ``profile(i)``."""
+
+    def __init__(self, pulls_mm: np.ndarray, shapes, hole_cable: str) -> None:
+        self.pulls_mm, self.shapes = pulls_mm, shapes
+        self.points = shapes.points
+        self.holes = shapes.holes[hole_cable]
+        self.deflection_mm = shapes.deflection_mm
+
+    def __len__(self) -> int:
+        return len(self.shapes)
+
+    def profile(self, i: int):
+        """The i-th pull's shape (api.Shape)."""
+        return self.shapes[i]
+
+
+def _model_of(spec: Spec, cable: str, inputs: Inputs, friction: float | None = None):
+    """The model compare uses: the measured cable's pulls (P,) -> ModelSweep, through the one
+    path (Spec.sweep_steps) with the other cables held or tensioned and the file's loads. The
+    measured hole columns are the measured cable's, or those of a cable named ``cable``."""
+    hole_cable = "cable" if "cable" in spec.names else cable
+    branch = "unloading" if inputs.unloading else "loading"
+
+    def model(pulls):
+        steps = [(inputs.held | {cable: float(p)}, inputs.tensions) for p in pulls]
+        shapes = spec.sweep_steps(
+            steps,
+            inputs.model,
+            friction,
+            [branch] * len(steps),
+            inputs.elements if inputs.model != "kinematic" else None,
+        )
+        return ModelSweep(np.asarray(pulls, dtype=float), shapes, hole_cable)
+
+    return model
 
 
 def _model_points(model, pulls, disks, kinds, law: PullLaw, limit: float):
@@ -282,34 +314,32 @@ def _comparison(measured_xyz, pulls, disks, kinds, law, model_points):
 
 
 def compare(
-    robot: Robot,
-    routing: Routing,
+    spec: Spec,
     measured: Measured,
     *,
+    cable: str | None = None,
+    inputs: Inputs | None = None,
     register: bool = False,
     fit: bool = False,
-    cables=None,
-    cable: str | None = None,
-    rod: RodOptions | None = None,
 ) -> Report:
     """Compare measured points with the model, optionally registering and calibrating first.
 
     Parameters
     ----------
-    robot : Robot
-    routing : Routing
-        The pulled cable's routing.
+    spec : api.Spec
+        The robot, its cables and loads (``Spec.of(robot, routing)`` for one cable).
     measured : measured.Measured
-        The measured points.
+        The measured points, at pulls of ``cable``.
+    cable : str, optional
+        The measured (pulled) cable; default the only one.
+    inputs : Inputs, optional
+        The other cables' pulls and tensions, the model and its settings (default: the
+        kinematic model, the other cables free).
     register : bool, optional
         Align the points rigidly with the model at their nominal pulls first (on the zero-pull
         points when they fix it, else on all).
     fit : bool, optional
-        Fit effective = max(0, scale * pull - offset) by least squares (scipy); with ``rod``, mu.
-    cables, cable : tuple of cables.Cable, str, optional
-        Several cables, ``cable`` pulled (its routing ``routing``) and the others free.
-    rod : RodOptions, optional
-        Compare with the elastic rod (``cables`` needed).
+        Fit effective = max(0, scale * pull - offset) by least squares (scipy); with the rod, mu.
 
     Returns
     -------
@@ -318,24 +348,30 @@ def compare(
     Raises
     ------
     InputError
-        A disk outside the robot, too few points to register, ``rod`` without cables or with more
-        than MAX_ROD_PULLS distinct pulls.
+        A disk outside the robot, too few points to register, several cables and none named, or
+        more than MAX_ROD_PULLS distinct pulls for the rod.
     UnreachablePullError
         A measured pull beyond the largest reachable pull.
     """
-    measured.check_disks(robot.n)
-    if rod is not None:
-        if cables is None or cable is None:
-            raise InputError("the rod model compares a routing file's cables: give cables and cable", field="cable")
+    inputs = inputs or Inputs()
+    if cable is None:
+        if len(spec.cables) > 1:
+            raise InputError(f"name the measured cable (cables: {', '.join(spec.names)})", field="cable")
+        cable = spec.names[0]
+    measured.check_disks(spec.robot.n)
+    if inputs.model != "kinematic":
         if (count := len(np.unique(measured.pulls_mm))) > MAX_ROD_PULLS:
             raise InputError(
                 f"{count:,} distinct pulls: the elastic rod is solved at each (about 25 ms, more with "
                 f"--fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
                 source=measured.source,
             )
-        return _compare_rod(robot, cables, cable, measured, register, fit, rod)
-    model = _model_of(robot, routing, cables, cable)
-    limit = max_pull(robot, routing)
+        return _compare_rod(spec, cable, inputs, measured, register, fit)
+    from ..kinematic.forward import max_pull
+
+    model = _model_of(spec, cable, inputs)
+    routing = next(c.routing for c in spec.cables if c.name == cable)
+    limit = max_pull(spec.robot, routing)
     if measured.pulls_mm.max() > limit:
         raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
     xyz, pulls, disks, kinds = _stack(measured)
@@ -370,28 +406,16 @@ def compare(
     return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
 
 
-def _compare_rod(
-    robot: Robot, cables, cable: str, measured: Measured, register: bool, fit: bool, rod: RodOptions
-) -> Report:
-    """compare() with the elastic rod: at the cables' friction (or ``rod.friction``) and, with
-    ``fit``, at the mu that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
-    from ..rod.model import friction_coefficients
-
+def _compare_rod(spec: Spec, cable: str, inputs: Inputs, measured: Measured, register: bool, fit: bool) -> Report:
+    """compare() with the elastic rod: at the cables' own friction and, with ``fit``, at the mu
+    (of every cable) that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
     xyz, pulls, disks, kinds = _stack(measured)
-    own = friction_coefficients(tuple(cables), rod.friction)
-    mu0 = float(own[[c.name for c in cables].index(cable)])
+    mu0 = float(next(c.friction for c in spec.cables if c.name == cable))
 
-    def at(mu: float):
-        return _model_points(
-            lambda p: RodSweep(robot, cables, cable, p, mu, rod.unloading, rod.elements),
-            pulls,
-            disks,
-            kinds,
-            PullLaw(),
-            math.inf,
-        )
+    def at(mu: float | None):
+        return _model_points(_model_of(spec, cable, inputs, mu), pulls, disks, kinds, PullLaw(), math.inf)
 
-    at_nominal = at(mu0)
+    at_nominal = at(None)
     registration = fit_registration(xyz, pulls, at_nominal[0], measured.source) if register else None
     if registration is not None:
         xyz = registration.apply(xyz)

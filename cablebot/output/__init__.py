@@ -1,12 +1,11 @@
 """Writing results: CSV tables, JSON documents, and the files and folders that hold them."""
 
-from .documents import SCHEMA_VERSION, document, json_text, profile_summary
+from .documents import SCHEMA_VERSION, document, json_text
 from .files import STDOUT, file_target, name_fits, open_output, stdout_option, write_text
 from .folders import folder_target, output_folder
 from .tables import (
     TIP_COLUMNS,
     SweepTables,
-    cable_holes,
     csv_text,
     number_text,
     profile_columns,
@@ -14,6 +13,7 @@ from .tables import (
     profiles_columns,
     profiles_csv,
     tension_column,
+    tension_columns,
     tip_csv,
 )
 
@@ -22,7 +22,6 @@ __all__ = [
     "STDOUT",
     "TIP_COLUMNS",
     "SweepTables",
-    "cable_holes",
     "csv_text",
     "document",
     "file_target",
@@ -35,10 +34,10 @@ __all__ = [
     "stdout_option",
     "profile_columns",
     "profile_csv",
-    "profile_summary",
     "profiles_columns",
     "profiles_csv",
     "tension_column",
+    "tension_columns",
     "tip_csv",
     "write_text",
 ]

@@ -123,23 +123,6 @@ def profile_columns(cable_names) -> list[str]:
     return ["disk", "x_mm", "y_mm", "z_mm", *triples, "normal_x", "normal_y", "normal_z"]
 
 
-def cable_holes(shape, name: str = "cable") -> dict:
-    """Every cable's holes of a profile or sweep.
-
-    Parameters
-    ----------
-    shape : a profile or sweep
-    name : str, optional
-        The name of a one-cable shape's cable.
-
-    Returns
-    -------
-    dict of str to numpy.ndarray, shape (..., n+1, 3)
-        mm.
-    """
-    return shape.holes if isinstance(shape.holes, dict) else {name: shape.holes}
-
-
 def tension_column(unit: str) -> str:
     """The tension column's name, with its unit.
 
@@ -156,37 +139,46 @@ def tension_column(unit: str) -> str:
     return "tension_" + unit.replace("/mm^2", "_per_mm2")
 
 
-def _extra(profile) -> dict:
-    """Columns the mechanics model adds (the cable tension), for a profile or None."""
-    tension = getattr(profile, "tension", None)
-    if tension is not None and isinstance(profile.holes, dict):  # the rod with several cables: one per cable
-        return {f"{name}_{tension_column(profile.tension_unit)}": c.tension for name, c in profile.cables.items()}
-    return {} if tension is None else {tension_column(profile.tension_unit): tension}
+def tension_columns(shape) -> dict:
+    """The columns the rod model adds, {name: tension}: ``tension_N`` for one cable, else one
+    ``NAME_tension_N`` per cable (``tension_EI_per_mm2`` without E); none for the kinematic model.
+
+    Parameters
+    ----------
+    shape : api.Shape
+
+    Returns
+    -------
+    dict of str to float
+    """
+    if shape.model != "mechanics":
+        return {}
+    unit = tension_column(shape.tension_unit)
+    if shape.single:
+        return {unit: next(iter(shape.cables.values())).tension}
+    return {f"{name}_{unit}": c.tension for name, c in shape.cables.items()}
 
 
-def profile_csv(profile, cable_name: str = "cable") -> str:
+def profile_csv(shape) -> str:
     """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n).
 
     The mechanics model adds the cable tension (the same on every row).
 
     Parameters
     ----------
-    profile : a profile
-    cable_name : str, optional
-        The name of a one-cable profile's cable.
+    shape : api.Shape
 
     Returns
     -------
     str
     """
-    holes = cable_holes(profile, cable_name)
-    extra = _extra(profile)
-    n1 = len(profile.points)
+    extra = tension_columns(shape)
+    n1 = len(shape.points)
     disks = np.arange(n1, dtype=float)[:, None]
     rows = np.hstack(
-        [disks, profile.points, *holes.values(), profile.normals, *(np.full((n1, 1), v) for v in extra.values())]
+        [disks, shape.points, *shape.holes.values(), shape.normals, *(np.full((n1, 1), v) for v in extra.values())]
     )
-    return csv_text(profile_columns(holes) + list(extra), rows, 0)
+    return csv_text(profile_columns(shape.holes) + list(extra), rows, 0)
 
 
 def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg, extra: dict | None = None) -> str:

@@ -34,45 +34,19 @@ def pick(points, view):
     return points[..., view[0]], points[..., view[1]]
 
 
-def shape_holes(shape) -> dict:
-    """Every cable's holes of a shape (one cable: {"cable": holes}).
-
-    Parameters
-    ----------
-    shape : a profile
-
-    Returns
-    -------
-    dict of str to numpy.ndarray, shape (n+1, 3)
-        mm.
-    """
-    return shape.holes if isinstance(shape.holes, dict) else {"cable": shape.holes}
-
-
 def last_disks(shape) -> dict:
     """The disk every cable is fixed to (n for a cable that runs to the tip).
 
-    A several-cables shape knows its cables: Cable objects (the kinematic CablesProfile) or
-    their states (the rod's CableState, which carries ``last_disk``); a one-cable shape runs
-    to the tip.
-
     Parameters
     ----------
-    shape : a profile
+    shape : api.Shape
 
     Returns
     -------
     dict of str to int
     """
-    holes = shape_holes(shape)
-    cables = getattr(shape, "cables", None)
-    if isinstance(cables, dict):  # the rod: {name: CableState}
-        ends = {name: state.last_disk for name, state in cables.items()}
-    elif cables:  # the kinematic model: a tuple of Cable
-        ends = {c.name: c.last_disk(shape.robot) for c in cables}
-    else:
-        ends = {}
-    return {name: len(h) - 1 if ends.get(name) is None else int(ends[name]) for name, h in holes.items()}
+    tip = len(shape.points) - 1
+    return {name: tip if c.last_disk is None else int(c.last_disk) for name, c in shape.cables.items()}
 
 
 def cable_paths(shape) -> dict:
@@ -83,7 +57,7 @@ def cable_paths(shape) -> dict:
 
     Parameters
     ----------
-    shape : a profile
+    shape : api.Shape
 
     Returns
     -------
@@ -91,7 +65,7 @@ def cable_paths(shape) -> dict:
         mm.
     """
     ends = last_disks(shape)
-    return {name: h[: ends[name] + 1] for name, h in shape_holes(shape).items()}
+    return {name: h[: ends[name] + 1] for name, h in shape.holes.items()}
 
 
 def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:

@@ -10,50 +10,40 @@ from .style import UNPULLED, FigureStyle, drawing, pull_colours, save
 
 
 def unpulled(shape) -> bool:
-    """Whether a shape is at zero pull (one cable), or has no cable pulled (several).
-
-    The kinematic model's pulls, or the rod's cables, none held at a pull or pulled with a
-    tension.
+    """Whether no cable of a shape is held at a pull or pulled with a tension.
 
     Parameters
     ----------
-    shape : a profile
+    shape : api.Shape
 
     Returns
     -------
     bool
     """
-    pulls = getattr(shape, "pulls_mm", None)
-    if isinstance(pulls, dict):
-        return not any(pulls.values())
-    cables = getattr(shape, "cables", None)
-    if isinstance(cables, dict) and cables:  # the rod: {name: CableState}
-        return not any((c.mode == "held" and c.pull_mm) or (c.mode == "tension" and c.tension) for c in cables.values())
-    return shape.pull_mm == 0
+    return not any(
+        (c.mode == "held" and c.pull_mm) or (c.mode == "tension" and c.tension) for c in shape.cables.values()
+    )
 
 
 def pull_label(shape) -> str:
-    """A shape's legend text: "pull P mm", or every pulled cable's "NAME P mm" (or "NAME T unit").
+    """A shape's legend text: "pull P mm" (one cable), or every driven cable's "NAME P mm" (or
+    "NAME T unit").
 
     Parameters
     ----------
-    shape : a profile
+    shape : api.Shape
 
     Returns
     -------
     str
     """
-    pulls = getattr(shape, "pulls_mm", None)
-    cables = getattr(shape, "cables", None)
-    if isinstance(pulls, dict):
-        return ", ".join(f"{name} {mm:g} mm" for name, mm in pulls.items())
-    if isinstance(cables, dict) and len(cables) > 1:
-        return ", ".join(
-            f"{name} {c.pull_mm:g} mm" if c.mode == "held" else f"{name} {c.tension:g} {shape.tension_unit}"
-            for name, c in cables.items()
-            if c.mode != "free"
-        )
-    return f"pull {shape.pull_mm:g} mm"
+    if shape.single:
+        return f"pull {next(iter(shape.cables.values())).pull_mm or 0.0:g} mm"
+    return ", ".join(
+        f"{name} {c.pull_mm:g} mm" if c.mode == "held" else f"{name} {c.tension:g} {shape.tension_unit}"
+        for name, c in shape.cables.items()
+        if c.mode != "free"
+    )
 
 
 def disk_radius(robot, given: float | None = None) -> float:

@@ -321,10 +321,9 @@ def _pull_text(pull) -> str:
 
 def _straight(robot):
     """The unpulled robot's backbone and disks (no cable: its holes depend on the routing)."""
-    from types import SimpleNamespace
+    from ..api.shape import Shape
 
     z = np.linspace(0.0, robot.L0, robot.n + 1)
     points = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
-    return SimpleNamespace(
-        robot=robot, points=points, holes={}, frames=np.broadcast_to(np.eye(3), (len(z), 3, 3)), pull_mm=0.0
-    )
+    frames = np.broadcast_to(np.eye(3), (len(z), 3, 3))
+    return Shape(model="kinematic", robot=robot, points=points, frames=frames, holes={}, cables={}, pulls_mm={})

@@ -25,7 +25,7 @@ from .equations import State
 from .model import DEFAULT_ELEMENTS, RodModel
 from .profile import RodProfile
 
-__all__ = ["DEFAULT_ELEMENTS", "RodProfile", "contrast", "solve_rod", "solve_rod_pulls"]
+__all__ = ["DEFAULT_ELEMENTS", "RodProfile", "solve_rod", "solve_rod_pulls"]
 
 
 def solve_rod(
@@ -122,61 +122,3 @@ def solve_rod_pulls(
         state = State(np.array(u, dtype=float).reshape(-1, 3), np.array([float(lam)]), np.array([lam > 0]), 1.0)
     states = model.solve_path(problems, state, begin, progress)
     return [model.profile(s, p) for s, p in zip(states, problems, strict=True)]
-
-
-def contrast(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int = DEFAULT_ELEMENTS):
-    """The kinematic model against the elastic rod at every pull.
-
-    Parameters
-    ----------
-    robot : Robot
-        The robot (lengths in mm).
-    routing : Routing
-        The cable's routing, n angles.
-    pulls_mm : array_like, shape (P,)
-        Pulls, mm (>= 0), in any order (they are sorted).
-    elements_per_segment : int, optional
-        Elements m per segment of the rod.
-
-    Returns
-    -------
-    kinematic : list of Profile, length P
-        The kinematic profiles at the sorted pulls.
-    rods : list of RodProfile, length P
-        The rod's shapes there.
-    rows : list of dict, length P
-        Per pull: ``pull_mm``, the largest distance between the two models' backbone points
-        (``max_distance_mm``) and cable holes, the tip distance (``tip_distance_mm``), each in
-        mm and as % of the kinematic tip deflection (``pct_of_deflection``), and the rod's
-        ``tension``.
-    """
-    from ..kinematic.forward import solve_pulls
-
-    pulls = np.sort(check_pulls(pulls_mm))
-    kin = solve_pulls(robot, routing, pulls)
-    rods = solve_rod_pulls(robot, routing, pulls, elements_per_segment)
-    rows = []
-    for i, (pull, rod) in enumerate(zip(pulls, rods, strict=True)):
-        deflection = float(kin.deflection_mm[i])
-        backbone = float(np.linalg.norm(rod.points - kin.points[i], axis=1).max())
-        holes = float(np.linalg.norm(rod.holes - kin.holes[i], axis=1).max())
-        tip = float(np.linalg.norm(rod.tip - kin.tip[i]))
-
-        def pct(value, deflection=deflection):
-            return 100.0 * value / deflection if deflection > 1e-9 else None
-
-        rows.append(
-            {
-                "pull_mm": float(pull),
-                "max_distance_mm": backbone,
-                "max_hole_distance_mm": holes,
-                "tip_distance_mm": tip,
-                "kinematic_deflection_mm": deflection,
-                "pct_of_deflection": pct(backbone),
-                "hole_pct_of_deflection": pct(holes),
-                "tip_pct_of_deflection": pct(tip),
-                "tension": rod.tension,
-                "tension_unit": rod.tension_unit,
-            }
-        )
-    return [kin.profile(i) for i in range(len(kin))], rods, rows

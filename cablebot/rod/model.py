@@ -13,12 +13,13 @@ import numpy as np
 from ..errors import InputError, SolverError
 from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_angles
 from ..kinematic.forward import check_pulls
+from ..robot.cable_state import CableState
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions
-from .profile import CableState, RodProfile
+from .profile import RodProfile
 from .shape import Shape
 from .solve import continuation
 
@@ -350,6 +351,7 @@ class RodModel:
                     0.0 if state.active[j] else gap,
                     mu,
                     int(grid.last[j]),
+                    t_unit,
                 )
             else:
                 mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
@@ -362,6 +364,7 @@ class RodModel:
                     0.0 if mode == "tension" else pull,
                     mu,
                     int(grid.last[j]),
+                    t_unit,
                 )
         holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
         first = self.cables[0].name
@@ -373,7 +376,7 @@ class RodModel:
             points=shape.p[disks],
             holes=holes[first] if self.routing_given else holes,
             frames=shape.frames[disks],
-            tension=cables[first].tension,
+            tension=float(cables[first].tension or 0.0),
             energy=energy * scale,
             tension_unit=t_unit,
             energy_unit=e_unit,

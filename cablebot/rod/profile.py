@@ -1,5 +1,5 @@
 """What the rod model returns: a RodProfile (the shape at the disks, the cables' states, the
-energy) and each cable's CableState."""
+energy)."""
 
 from __future__ import annotations
 
@@ -11,26 +11,6 @@ from ..kinematic.forward import Shape as ShapeMixin
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot, Routing
 from .equations import State
-
-
-@dataclass(frozen=True)
-class CableState:
-    """One cable in a rod solution. ``mode``: "held" (at ``pull_mm``), "tension" (pulled with a
-    given tension) or "free". pull_mm: how much shorter its path is than unloaded (held: the
-    pull given); tension (the motor's: segment 0) and segment_tensions (one per segment it
-    passes; all equal without friction, else falling towards the tip when pulling) in the
-    profile's ``tension_unit``; slack_mm: held length minus path length (0 when taut; a free
-    cable, which slides through the base with no tension: La minus its path, how much cable
-    it gives back at the base, negative when its path got longer and it is drawn out); friction: its mu;
-    last_disk: the disk it is fixed to (its end_disk, or n): it passes disks 0..last_disk."""
-
-    mode: str
-    pull_mm: float | None
-    tension: float
-    segment_tensions: tuple[float, ...]
-    slack_mm: float
-    friction: float = 0.0
-    last_disk: int | None = None
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,7 @@ Run only when a change of the model is intended, and say so in the commit:
 
 from pathlib import Path
 
-from cablebot.files.routing_file import load_routing_file
-from cablebot.kinematic.forward import solve_pulls
+import cablebot
 from cablebot.output import profile_csv
 
 HERE = Path(__file__).parent
@@ -18,10 +17,9 @@ PULLS = (2.5, 5.0, 10.0, 15.0, 20.0)
 
 def main() -> None:
     for stem in STEMS:
-        spec = load_routing_file(ROUTINGS / f"{stem}.yaml")
-        sweep = solve_pulls(spec.robot, spec.routing, PULLS)
-        for i, pull in enumerate(PULLS):
-            (HERE / f"{stem}_d{pull:g}.csv").write_text(profile_csv(sweep.profile(i)))
+        shapes = cablebot.load(ROUTINGS / f"{stem}.yaml").sweep(pulls=PULLS)
+        for shape, pull in zip(shapes, PULLS, strict=True):
+            (HERE / f"{stem}_d{pull:g}.csv").write_text(profile_csv(shape))
     print(f"wrote {len(STEMS) * len(PULLS)} golden profiles to {HERE}")
 
 

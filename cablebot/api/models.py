@@ -1,0 +1,278 @@
+"""Which solver answers: the only place that chooses between the models and their fast paths.
+
+Both models take the same inputs (held pulls, tensions, loads, friction) and give Shapes. The
+kinematic model solves a lone cable fixed at the tip with the batched one-cable solver
+(kinematic.forward), in the frame of its start hole, and every other set of cables with the
+several-cables solver; tests/test_one_path.py checks the two agree. The rod model has one
+solver (rod.model.RodModel) for every robot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from ..errors import InputError
+from ..robot.cable_state import CableState
+from ..robot.cabling import Cable
+from ..robot.loads import Loads
+from ..robot.model import Robot
+from .shape import MODELS, Shape, Shapes
+
+__all__ = ["ForcesError", "check_model_inputs", "solve_steps", "turn_about_z"]
+
+
+class ForcesError(InputError):
+    """Forces (tensions, loads, friction) given to the kinematic model, which has none.
+
+    ``parameter`` names what was given: "tensions", "loads", "friction" or "unloading".
+    """
+
+    def __init__(self, parameter: str, what: str) -> None:
+        self.parameter = parameter
+        super().__init__(f"the kinematic model has no forces: {what} needs the mechanics model", field=parameter)
+
+
+def check_model_inputs(model: str, cables: tuple[Cable, ...], loads: Loads, tensions: bool, unloading: bool) -> None:
+    """Refuse what the chosen model cannot take.
+
+    Parameters
+    ----------
+    model : str
+        "kinematic" or "mechanics".
+    cables : tuple of Cable
+        With their friction.
+    loads : Loads
+    tensions : bool
+        Some cable is pulled with a tension.
+    unloading : bool
+        The releasing branch is asked for.
+
+    Raises
+    ------
+    InputError
+        An unknown model, or ``unloading`` without friction.
+    ForcesError
+        Tensions, loads or friction with the kinematic model.
+    """
+    if model not in MODELS:
+        raise InputError(f"{model!r} is not a model ({' or '.join(MODELS)})", field="model")
+    friction = any(c.friction > 0 for c in cables)
+    if model == "kinematic":
+        if tensions:
+            raise ForcesError("tensions", "a tension")
+        if not loads.empty:
+            raise ForcesError("loads", "a file with loads")
+        if friction:
+            raise ForcesError("friction", "friction at the holes")
+    if unloading and not friction:
+        raise InputError("the unloading branch is a friction branch: give the cables friction", field="unloading")
+
+
+def turn_about_z(angle: float) -> np.ndarray:
+    """The rotation about z by ``angle`` (rad), 3 x 3."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _lone_cable(robot: Robot, cables: tuple[Cable, ...], steps: list[tuple[dict, dict]]) -> bool:
+    """Whether the one-cable solver answers: one cable, fixed at the tip, held in every step."""
+    name = cables[0].name
+    return len(cables) == 1 and cables[0].last_disk(robot) == robot.n and all(set(p) == {name} for p, _ in steps)
+
+
+def solve_steps(
+    robot: Robot,
+    cables: tuple[Cable, ...],
+    loads: Loads,
+    steps: list[tuple[dict, dict]],
+    model: str = "kinematic",
+    *,
+    branches: list[str] | None = None,
+    elements: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    partial: bool = False,
+) -> Shapes:
+    """Shapes at a sequence of inputs, each step's held pulls and tensions.
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : tuple of Cable
+        With the friction to use.
+    loads : Loads
+    steps : list of (dict, dict)
+        (pulls_mm, tensions_N) by cable name; every step names the same cables.
+    model : str, optional
+        "kinematic" or "mechanics".
+    branches : list of str, optional
+        The rod's friction branch of each step, "loading" or "unloading" (default loading).
+    elements : int, optional
+        The rod's elements per segment (default rod.DEFAULT_ELEMENTS).
+    progress : callable, optional
+        ``progress(done, total)`` as steps are solved.
+    partial : bool, optional
+        Kinematic model: past the first step that cannot be solved (a pull beyond the largest
+        reachable one, pulls no shape satisfies), return the steps before it, with the error as
+        ``Shapes.stopped`` (raised when not even the first step solves).
+
+    Returns
+    -------
+    Shapes
+
+    Raises
+    ------
+    InputError
+        Bad inputs, or forces given to the kinematic model (ForcesError).
+    UnreachablePullError, ConflictingPullsError, SolverError
+        As the models raise them.
+    """
+    if not steps:
+        raise InputError("no inputs to solve", field="pulls")
+    unloading = branches is not None and "unloading" in branches
+    check_model_inputs(model, cables, loads, any(t for _, t in steps), unloading)
+    if model == "kinematic":
+        if elements is not None:
+            raise InputError("elements are the rod model's: give model 'mechanics'", field="elements")
+        if _lone_cable(robot, cables, steps):
+            return _one_cable(robot, cables[0], [p[cables[0].name] for p, _ in steps], progress, partial)
+        return _several_cables(robot, cables, [p for p, _ in steps], partial)
+    return _rod(robot, cables, loads, steps, branches, elements, progress)
+
+
+def _one_cable(robot: Robot, cable: Cable, pulls: list, progress, partial: bool = False) -> Shapes:
+    """The batched one-cable solver, turned to the cable's start hole."""
+    from ..errors import UnreachablePullError
+    from ..kinematic.forward import check_pulls, solve_pulls
+
+    stopped = None
+    try:
+        sweep = solve_pulls(robot, cable.routing, pulls, progress=progress)
+    except UnreachablePullError as e:
+        values = check_pulls(pulls)
+        beyond = np.flatnonzero(values > e.max_pull_mm)
+        if not partial or beyond[0] == 0:
+            raise
+        stopped = UnreachablePullError(float(values[beyond[0]]), e.max_pull_mm)
+        sweep = solve_pulls(robot, cable.routing, values[: beyond[0]], progress=progress)
+    turn = turn_about_z(math.radians(cable.start_hole * robot.hole_spacing_deg)) if cable.start_hole else None
+    points, holes, frames = sweep.points, sweep.holes, sweep.frames
+    if turn is not None:
+        points, holes = points @ turn.T, holes @ turn.T
+        frames = np.einsum("ij,...jk->...ik", turn, frames)
+
+    def make(i: int) -> Shape:
+        profile = sweep.profile(i)
+        pull = float(sweep.pulls_mm[i])
+        state = CableState("held", pull, None, None, 0.0, None, robot.n)
+        return Shape(
+            model="kinematic",
+            robot=robot,
+            points=points[i],
+            frames=frames[i],
+            holes={cable.name: holes[i]},
+            cables={cable.name: state},
+            pulls_mm={cable.name: pull},
+            max_residual_mm=profile.max_residual_mm,
+            iterations=int(np.max(profile.iterations)),
+            native=profile,
+        )
+
+    stacked = {
+        "robot": robot,
+        "points": points,
+        "frames": frames,
+        "holes": {cable.name: holes},
+        "residual": float(np.abs(sweep.residuals).max()),
+        "physical": lambda: sweep.physical,  # the same about any turn: z and the disks' distances stay
+    }
+    return Shapes(stacked=stacked, make=make, stopped=stopped)
+
+
+def _several_cables(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict], partial: bool = False) -> Shapes:
+    """The several-cables kinematic solver (any start holes, end disks, free cables)."""
+    from ..kinematic.cables import ConflictingPullsError, solve_cables_many
+
+    stopped = None
+    try:
+        profiles = solve_cables_many(robot, cables, pulls)
+    except ConflictingPullsError as e:
+        if not partial:
+            raise
+        good, bad = 0, len(pulls)  # the longest solvable start, by bisection
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            try:
+                solve_cables_many(robot, cables, pulls[:mid], explain=False)
+                good = mid
+            except ConflictingPullsError:
+                bad = mid
+        if good == 0:
+            raise
+        stopped, pulls = e, pulls[:good]
+        profiles = solve_cables_many(robot, cables, pulls)
+    shapes = []
+    for given, profile in zip(pulls, profiles, strict=True):
+        states = {}
+        for c in cables:
+            held = profile.pulls_mm.get(c.name)
+            slack = 0.0 if held is not None else float(profile.slack_mm.get(c.name, 0.0))
+            states[c.name] = CableState(
+                "held" if held is not None else "free", held, None, None, slack, None, c.last_disk(robot)
+            )
+        shapes.append(
+            Shape(
+                model="kinematic",
+                robot=robot,
+                points=profile.points,
+                frames=profile.frames,
+                holes=dict(profile.holes),
+                cables=states,
+                pulls_mm=dict(given),
+                max_residual_mm=profile.max_residual_mm,
+                iterations=int(np.max(profile.iterations)),
+                native=profile,
+            )
+        )
+    return Shapes(shapes, stopped=stopped)
+
+
+def _rod(robot, cables, loads, steps, branches, elements, progress) -> Shapes:
+    """The elastic rod, each step continued from the one before."""
+    from ..rod import DEFAULT_ELEMENTS, sweep_rod_cables
+
+    rods = sweep_rod_cables(
+        robot,
+        tuple(cables),
+        steps,
+        loads,
+        DEFAULT_ELEMENTS if elements is None else elements,
+        progress=progress,
+        branches=branches,
+    )
+    shapes = []
+    for (pulls, tensions), rod in zip(steps, rods, strict=True):
+        shapes.append(
+            Shape(
+                model="mechanics",
+                robot=robot,
+                points=rod.points,
+                frames=rod.frames,
+                holes=dict(rod.holes),
+                cables=dict(rod.cables),
+                pulls_mm=dict(pulls),
+                tensions=dict(tensions),
+                loads=rod.loads,
+                max_residual_mm=rod.max_residual_mm,
+                iterations=int(rod.iterations),
+                elements_per_segment=rod.elements_per_segment,
+                energy=rod.energy,
+                energy_unit=rod.energy_unit,
+                tension_unit=rod.tension_unit,
+                branch=rod.branch,
+                native=rod,
+            )
+        )
+    return Shapes(shapes)
