@@ -235,7 +235,8 @@ def test_design_pose_target():
 
 
 def test_design_physical_rejects_impossible_shapes():
-    from cablebot.kinematic.physical import largest_physical_pull, physical_flags
+    from cablebot.kinematic.forward import largest_physical_pull
+    from cablebot.kinematic.physical import physical_flags
 
     target = np.array([40.0, 0.0, -5.0])  # below the base plane: only impossible shapes come close
     free = design(SMALL, target, top=2)

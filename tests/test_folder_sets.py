@@ -137,7 +137,7 @@ def test_the_swap_is_one_exchange_and_the_fallback_recovers(tmp_path, monkeypatc
     # the fallback cut between its two renames, by a process now dead
     dead = subprocess.Popen(["true"])
     dead.wait()
-    os.rename(target, tmp_path / folders._temp_name("sw", "old", dead.pid))
+    os.rename(target, tmp_path / folders.temp_name("sw", "old", dead.pid))
     assert not target.exists()
     folders.recover(target)
     assert (target / "tip.csv").read_text() == "new" and sorted(os.listdir(tmp_path)) == ["sw"]

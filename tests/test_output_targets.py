@@ -232,10 +232,10 @@ def test_dead_runs_temporaries_are_removed_by_the_next_write(work):
 
     dead = subprocess.Popen(["true"])
     dead.wait()
-    from cablebot.output.files import _temp_name
+    from cablebot.output.files import temp_name
 
-    live, other = _temp_name("p.csv", "part"), _temp_name("other.csv", "part", dead.pid)
-    (work / _temp_name("p.csv", "part", dead.pid)).write_text("half")
+    live, other = temp_name("p.csv", "part"), temp_name("other.csv", "part", dead.pid)
+    (work / temp_name("p.csv", "part", dead.pid)).write_text("half")
     (work / live).write_text("a live writer's")
     (work / other).write_text("another output's")  # not this run's to judge
     assert run("solve", "mixed.yaml", "-d", 5, "-o", "p.csv").exit_code == 0

@@ -8,10 +8,10 @@ import pytest
 from scipy.optimize import minimize
 
 from cablebot import Robot, max_pull, solve, solve_pulls
+from cablebot.kinematic.forward import largest_physical_pull
 from cablebot.kinematic.physical import (
     check_shapes,
     disk_distance,
-    largest_physical_pull,
     physical_flags,
     physical_warnings,
     thin_disks_intersect,

@@ -141,7 +141,7 @@ def test_routing_files_are_composed_from_one_parse_as_pyyaml_composes_them(tmp_p
 
     import yaml
 
-    from cablebot.files.yaml_nodes import _Reader, _Replay
+    from cablebot.files.yaml_nodes import Reader, _Replay
 
     root = Path(__file__).resolve().parents[1]
     texts = [p.read_text() for p in sorted((root / "routings").glob("*.yaml"))]
@@ -154,7 +154,7 @@ def test_routing_files_are_composed_from_one_parse_as_pyyaml_composes_them(tmp_p
         "a: 1\n---\nb: 2\n",
         "a: &x 1\nb: &x 2\n",
     ]
-    reader = _Reader(tmp_path / "x.yaml", "x.yaml")
+    reader = Reader(tmp_path / "x.yaml", "x.yaml")
     for text in texts:
         try:
             expected = yaml.compose(text, Loader=yaml.SafeLoader)

@@ -210,8 +210,7 @@ def _info_of(spec) -> dict:
     """What ``info`` shows, as the JSON document holds it (mm, N, MPa, degrees)."""
     from dataclasses import asdict
 
-    from ..kinematic.forward import max_pull
-    from ..kinematic.physical import largest_physical_pull
+    from ..kinematic.forward import largest_physical_pull, max_pull
     from ..robot.model import Robot, cable_segment_lengths
 
     robot = spec.robot

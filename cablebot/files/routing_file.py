@@ -16,7 +16,7 @@ from ..errors import InputError
 from ..robot.cabling import Cable, check_cables, shared_hole  # (not .cables: its solver is imported when it solves)
 from ..robot.loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
 from ..robot.model import Robot, Routing
-from .yaml_nodes import _build, _Reader, _shown
+from .yaml_nodes import Reader, build_located, quote_scalar
 
 TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")
 CABLE_KEYS = ("name", "start_hole", "phi", "end_disk", "friction")
@@ -73,16 +73,16 @@ class RoutingFile:
         return self.path.stem
 
 
-def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
+def _read_robot(reader: Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
     if isinstance(value, yaml.ScalarNode):
         # a path to a file that holds `robot:`, relative to this file
         shown = str(Path(reader.shown).parent / value.value)
         problem = _not_a_file(reader.path.parent / value.value)
         if problem:
             looked = f" (looked for {shown})" if len(shown) <= 200 and shown.isprintable() else ""
-            raise reader.error(value, "robot", f"robot file {_shown(value.value)} {problem}{looked}")
+            raise reader.error(value, "robot", f"robot file {quote_scalar(value.value)} {problem}{looked}")
         target = (reader.path.parent / value.value).resolve()
-        inner = _Reader(target, shown, _KEY_ALIASES)
+        inner = Reader(target, shown, _KEY_ALIASES)
         top = inner.mapping(inner.compose(), "", ("robot", "name", "description"))
         if "robot" not in top:
             raise inner.error(None, "robot", "missing (a robot file holds a robot: mapping)").located(line=1)
@@ -97,16 +97,16 @@ def _read_robot(reader: _Reader, value: yaml.Node, key_node: yaml.Node) -> Robot
         raise reader.error(key_node, "robot", f"missing {', '.join(missing)} (a robot needs L0, n, a, holes)")
     values = {k: reader.number(v, f"robot.{k}") for k, (_, v) in keys.items()}
     nodes = {f"robot.{k}": v for k, (_, v) in keys.items()}
-    return _build(reader, nodes, lambda: Robot(**values))  # type: ignore[arg-type]  # Robot checks the types
+    return build_located(reader, nodes, lambda: Robot(**values))  # type: ignore[arg-type]  # Robot checks the types
 
 
-def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) -> Routing:
+def _read_phi(reader: Reader, phi_node: yaml.Node, field: str, robot: Robot) -> Routing:
     """A routing from its phi node: one number for every segment, or one per segment."""
     phis, nodes = reader.numbers(phi_node, field)
     if not isinstance(phi_node, yaml.SequenceNode):  # one number: every segment, reported as the one
-        return _build(reader, {field: phi_node}, lambda: Routing.for_robot(robot, phis[0]), lambda _f: field)
+        return build_located(reader, {field: phi_node}, lambda: Routing.for_robot(robot, phis[0]), lambda _f: field)
     field_nodes = {field: phi_node} | {f"{field}[{i}]": n for i, n in enumerate(nodes)}
-    return _build(
+    return build_located(
         reader,
         field_nodes,
         lambda: Routing.for_robot(robot, phis),
@@ -114,7 +114,7 @@ def _read_phi(reader: _Reader, phi_node: yaml.Node, field: str, robot: Robot) ->
     )
 
 
-def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
+def _read_friction(reader: Reader, keys: dict, where: str) -> float:
     """A cable's friction coefficient mu (docs/mechanics.md, "Friction at the holes"), 0 when not given."""
     if "friction" not in keys:
         return 0.0
@@ -129,7 +129,7 @@ def _read_friction(reader: _Reader, keys: dict, where: str) -> float:
     return mu
 
 
-def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Cable:
+def _read_routing(reader: Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Cable:
     keys = reader.mapping(value, "routing", ROUTING_KEYS)
     if "phi" not in keys:
         raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
@@ -141,7 +141,7 @@ def _read_routing(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot:
     )
 
 
-def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable, ...]:
+def _read_cables(reader: Reader, value: yaml.Node, robot: Robot) -> tuple[Cable, ...]:
     if not isinstance(value, yaml.SequenceNode) or not value.value:
         raise reader.error(value, "cables", "expected a list of cables (each with name, start_hole, phi)")
     cables, nodes = [], []
@@ -185,16 +185,16 @@ def _read_cables(reader: _Reader, value: yaml.Node, robot: Robot) -> tuple[Cable
         check_cables(robot, tuple(cables))
         return tuple(cables)
 
-    return _build(reader, field_nodes, checked)
+    return build_located(reader, field_nodes, checked)
 
 
-def _read_vector(reader: _Reader, node: yaml.Node, field: str) -> list[float]:
+def _read_vector(reader: Reader, node: yaml.Node, field: str) -> list[float]:
     if not isinstance(node, yaml.SequenceNode) or len(node.value) != 3:
         raise reader.error(node, field, "expected a vector of three numbers [x, y, z]")
     return [reader.number(item, f"{field}[{i}]") for i, item in enumerate(node.value)]
 
 
-def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Loads:
+def _read_loads(reader: Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Loads:
     """The loads: mapping (docs/mechanics.md): vectors in the base frame, masses in grams."""
     keys = reader.mapping(value, "loads", LOAD_KEYS)
     args: dict = {}
@@ -228,7 +228,9 @@ def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: R
         loads.check(robot)
         return loads
 
-    return _build(reader, nodes, checked, lambda f: (f or "").replace("loads.disk_forces[", "loads.disk_forces_N["))
+    return build_located(
+        reader, nodes, checked, lambda f: (f or "").replace("loads.disk_forces[", "loads.disk_forces_N[")
+    )
 
 
 def load_routing_file(path: str | Path) -> RoutingFile:
@@ -252,7 +254,7 @@ def load_routing_file(path: str | Path) -> RoutingFile:
         The file is missing, not YAML, or wrong: the message is ``file:line: field: message``.
     """
     path = Path(path)
-    reader = _Reader(path, str(path), _KEY_ALIASES)
+    reader = Reader(path, str(path), _KEY_ALIASES)
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
     if "robot" not in top:
         raise InputError("missing (a routing file needs robot: and routing:)", source=str(path), line=1, field="robot")
@@ -296,7 +298,7 @@ def load_robot_file(path: str | Path) -> tuple[Robot, str | None]:
         As ``load_routing_file``.
     """
     path = Path(path)
-    reader = _Reader(path, str(path), _KEY_ALIASES)
+    reader = Reader(path, str(path), _KEY_ALIASES)
     top = reader.mapping(reader.compose(), "", TOP_KEYS)
     if "robot" not in top:
         raise InputError("missing (a robot file needs robot:)", source=str(path), line=1, field="robot")

@@ -28,7 +28,7 @@ _SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".na
 _NUMBER = re.compile(r"^[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?$", re.ASCII)
 
 
-class _Reader:
+class Reader:
     """Turns YAML nodes of one file into checked Python values, raising located errors."""
 
     def __init__(self, path: Path, shown: str, aliases: dict[str, str] | None = None) -> None:
@@ -102,7 +102,7 @@ class _Reader:
     def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
         if not isinstance(node, yaml.MappingNode):
-            kind = "a list" if isinstance(node, yaml.SequenceNode) else _shown(node.value)
+            kind = "a list" if isinstance(node, yaml.SequenceNode) else quote_scalar(node.value)
             raise self.error(node, field or None, f"expected a mapping of keys ({', '.join(allowed)}), got {kind}")
         out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         for key_node, value_node in node.value:
@@ -164,7 +164,7 @@ class _Replay(yaml.SafeLoader):
         self.state = lambda: next(upcoming, None)  # the Parser's next event, as its check/peek/get_event take it
 
 
-def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
+def build_located(reader: Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
     """Call ``make()``; an InputError it raises gets this file and the line of its field
     (``rename`` maps the field the model names to the one in this file)."""
     try:
@@ -176,7 +176,7 @@ def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None
         raise InputError(e.message, source=reader.shown, line=line, field=field) from None
 
 
-def _shown(text, limit: int = 60) -> str:
+def quote_scalar(text, limit: int = 60) -> str:
     """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes)."""
     text = str(text)
     return repr(text) if len(text) <= limit else repr(text[:limit]) + f" ... ({len(text):,} characters)"

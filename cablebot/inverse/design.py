@@ -27,10 +27,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from ..kinematic.forward import Profile
+from ..kinematic.forward import Profile, largest_physical_pull
 from ..robot.model import Robot, Routing
 from .certify import minimise
-from .halves import Halves, _digits, allowed_angles, check_size, displacement_bound, samples
+from .fit import profile_seeds
+from .halves import Halves, allowed_angles, check_size, digits, displacement_bound, samples
 from .reach import Reach, RoutingCurves, Target, reach
 
 __all__ = ["Candidate", "Design", "allowed_angles", "design"]
@@ -176,8 +177,6 @@ def design(
     halves = Halves(robot, phis, target)
     seeds = np.zeros((0, robot.n), dtype=int)
     if target.profile_mm is not None:
-        from .fit import profile_seeds, seeded_design
-
         seeds = profile_seeds(robot, halves, ends, target.profile_mm)
         if fit_only:
             return seeded_design(robot, phis, seeds, target, top, tol, physical, progress)
@@ -266,11 +265,60 @@ def design(
     )
 
 
+def seeded_design(robot, phis, seeds, target, top, tol, physical, progress):
+    """A profile target on a robot too big for the exact search (PROFILE_EXACT_ROUTINGS):
+    the fitted routings only, each searched over its whole pull range (_search).
+
+    The lower bound is 0 (nothing is bounded), so the result is certified only when it meets
+    the target to within tol; ``ratios`` is 0 (no meet-in-the-middle pass) and ``survivors``
+    the routings searched.
+
+    Parameters
+    ----------
+    robot : Robot
+    phis : numpy.ndarray, shape (H,)
+        The allowed angles, degrees.
+    seeds : numpy.ndarray of int, shape (K, n)
+        Routings from ``fit.profile_seeds``.
+    target : Target
+    top : int
+        Designs to return.
+    tol : float
+        mm.
+    physical : bool
+        Only physically possible shapes (see ``design``).
+    progress : callable or None
+        ``progress(done, total)``.
+
+    Returns
+    -------
+    Design
+    """
+    polished = _search(robot, phis, seeds[:_POLISH], target, tol / 2)
+    scores = dict(zip(map(tuple, seeds[:_POLISH].tolist()), polished.errors.tolist(), strict=True))
+    best = min(scores, key=scores.get)
+    candidates = _candidates(robot, phis, scores, {}, target, top, tol / 2, physical, best)
+    if progress is not None:
+        progress(1, 1)
+    first = candidates[0].error_mm if candidates else np.inf
+    return Design(
+        candidates=candidates,
+        routings_searched=len(phis) ** robot.n,
+        ratios=0,
+        survivors=len(scores),
+        lower_bound_mm=0.0,
+        gap_mm=first,
+        certified=first <= tol,
+        tol_mm=tol,
+        phis_deg=tuple(phis.tolist()),
+    )
+
+
 def _polyline(robot, halves, routings, grid, ends, target) -> np.ndarray:
     """A cheap estimate of every pooled routing's best error (K,): the distance from the target to
     its features at the grid ratios joined by straight lines (an estimate only: it ranks the
     routings that the certified search then takes)."""
-    from .sensitivity import rz
+    from ..kinematic.forward import rz
 
     n_k, n_m = len(routings), len(grid)
     all_h = np.arange(len(halves.phis_deg))
@@ -342,7 +390,7 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
     if counts[k] <= cap:
         routings = halves.within(ends[k][0], valid, ends[k][1])
     elif len(valid) ** robot.n <= _ALL_ROUTINGS:  # few routings in all: search every one
-        routings = valid[_digits(np.arange(len(valid) ** robot.n), len(valid), robot.n)]
+        routings = valid[digits(np.arange(len(valid) ** robot.n), len(valid), robot.n)]
     else:
         return None
     if len(routings) == 0:
@@ -395,8 +443,6 @@ def _candidates(robot, phis, scores, pool, target, top, tol, physical, best_rout
         routing = robot.routing([float(phis[i]) for i in routing_idx])
         limit = None
         if physical:
-            from ..kinematic.physical import largest_physical_pull
-
             limit = largest_physical_pull(robot, routing)
         found = reach(robot, routing, target=target, tol=tol, max_pull_mm=limit)
         rms = float(found.error_mm) if target.profile_mm is not None else None

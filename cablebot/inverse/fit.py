@@ -7,7 +7,7 @@ at every disk the ``beam`` partial routings nearest the target's first disks (a 
 at every ratio of a grid and then on finer grids about the best ratios. A profile made by a
 routing of the search space is matched at its own ratio, so that routing is among the seeds
 when the grid comes near that ratio; the seeds are then searched over their whole pull range
-by the certified one-dimensional search (design._search). A heuristic that finds, not a bound:
+by the certified one-dimensional search of design.py. A heuristic that finds, not a bound:
 it never says that a better routing does not exist. Numpy only.
 """
 
@@ -65,7 +65,7 @@ def profile_seeds(robot, halves, ends: np.ndarray, profile: np.ndarray, count: i
 def _beam(robot, halves, ends, profile, ratios):
     """At each ratio (M,), the ``BEAM`` routings (M, B, n) nearest the profile, disk by disk, and
     their summed squared distances (M, B), mm^2, best first."""
-    from .sensitivity import rz
+    from ..kinematic.forward import rz
 
     n_h, n_m = len(ends), len(ratios)
     valid = ends[:, None] <= ratios[None, :] + 1e-15  # (H, M)
@@ -96,54 +96,3 @@ def _beam(robot, halves, ends, profile, ratios):
         chosen = np.concatenate([chosen[rows, b], h[..., None]], axis=2)
     order = np.argsort(cost, axis=1)
     return chosen[rows, order], cost[rows, order]
-
-
-def seeded_design(robot, phis, seeds, target, top, tol, physical, progress):
-    """A profile target on a robot too big for the exact search (design.PROFILE_EXACT_ROUTINGS):
-    the fitted routings only, each searched over its whole pull range (design._search).
-
-    The lower bound is 0 (nothing is bounded), so the result is certified only when it meets
-    the target to within tol; ``ratios`` is 0 (no meet-in-the-middle pass) and ``survivors``
-    the routings searched.
-
-    Parameters
-    ----------
-    robot : Robot
-    phis : numpy.ndarray, shape (H,)
-        The allowed angles, degrees.
-    seeds : numpy.ndarray of int, shape (K, n)
-        Routings from ``profile_seeds``.
-    target : reach.Target
-    top : int
-        Designs to return.
-    tol : float
-        mm.
-    physical : bool
-        Only physically possible shapes (see design.design).
-    progress : callable or None
-        ``progress(done, total)``.
-
-    Returns
-    -------
-    design.Design
-    """
-    from .design import _POLISH, Design, _candidates, _search
-
-    polished = _search(robot, phis, seeds[:_POLISH], target, tol / 2)
-    scores = dict(zip(map(tuple, seeds[:_POLISH].tolist()), polished.errors.tolist(), strict=True))
-    best = min(scores, key=scores.get)
-    candidates = _candidates(robot, phis, scores, {}, target, top, tol / 2, physical, best)
-    if progress is not None:
-        progress(1, 1)
-    first = candidates[0].error_mm if candidates else np.inf
-    return Design(
-        candidates=candidates,
-        routings_searched=len(phis) ** robot.n,
-        ratios=0,
-        survivors=len(scores),
-        lower_bound_mm=0.0,
-        gap_mm=first,
-        certified=first <= tol,
-        tol_mm=tol,
-        phis_deg=tuple(phis.tolist()),
-    )

@@ -16,10 +16,10 @@ from collections import OrderedDict
 import numpy as np
 
 from ..errors import InputError
-from ..kinematic.forward import DEFAULT_OPTIONS
+from ..kinematic.forward import DEFAULT_OPTIONS, rz
 from ..kinematic.segment import chord_and_rotation, undeformed_length
 from ..robot.model import Robot
-from .sensitivity import rz, solve_pairs
+from .sensitivity import solve_pairs
 
 #: Memory the search may plan for (estimated from the number of half routings), bytes.
 MEMORY_LIMIT = 2 * 2**30
@@ -179,7 +179,7 @@ def _chains(rot: np.ndarray, shift: np.ndarray, length: int):
     return r, points
 
 
-def _digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
+def digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
     out = np.empty((len(index), length), dtype=int)
     for j in range(length - 1, -1, -1):
         out[:, j] = index % base
@@ -221,10 +221,8 @@ class _Pass:
 
     def routings(self, a_idx, b_idx) -> np.ndarray:
         """Routings (K, n) as indices into the allowed angles, from first and second half indices."""
-        digits = np.hstack(
-            [_digits(np.asarray(a_idx), self.n_h, self.n1), _digits(np.asarray(b_idx), self.n_h, self.n2)]
-        )
-        return np.asarray(self.valid)[digits]
+        picked = np.hstack([digits(np.asarray(a_idx), self.n_h, self.n1), digits(np.asarray(b_idx), self.n_h, self.n2)])
+        return np.asarray(self.valid)[picked]
 
     def radii(self, radius: float) -> np.ndarray:
         """Per first half, the tree distance that gives an error of ``radius``."""

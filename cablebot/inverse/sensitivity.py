@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kinematic.forward import rz
 from ..kinematic.segment import Cables, chord_and_rotation, kkt_system
 
 
@@ -68,26 +69,6 @@ def _chord_rotation_derivative(x: np.ndarray):
         dq[..., j, :, 1] = dmp - 2 * dcmp[..., None] * c - 2 * cmp[..., None] * dcj
         dq[..., j, :, 2] = 2 * dcj[..., 2:3] * c + 2 * c3[..., None] * dcj
     return c, q, dc, dq
-
-
-def rz(phi) -> np.ndarray:
-    """Rotations about z.
-
-    Parameters
-    ----------
-    phi : float or array_like, shape (...)
-        Angles, rad.
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 3, 3)
-        The rotation matrices.
-    """
-    phi = np.asarray(phi, dtype=float)
-    co, si = np.cos(phi), np.sin(phi)
-    out = np.zeros(phi.shape + (3, 3))
-    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1], out[..., 2, 2] = co, -si, si, co, 1.0
-    return out
 
 
 def segment_transforms(x, dx, phi, l0: float):
@@ -195,7 +176,8 @@ def solve_pairs(phi, la, ratios, l0: float, a: float, options):
     SolverError
         A problem could not be solved on its natural branch.
     """
-    from ..kinematic.branch import _PREDICTOR_TOL, natural_branches, solve_on_branch
+    from ..kinematic.branch import natural_branches, solve_on_branch
+    from ..kinematic.continuation import PREDICTOR_TOL
     from ..kinematic.segment import newton
 
     phi, la, ratios = (np.asarray(v, dtype=float) for v in (phi, la, ratios))
@@ -208,7 +190,7 @@ def solve_pairs(phi, la, ratios, l0: float, a: float, options):
         x0[mine], lam0[mine] = b.at(ratios[mine])
     sol = newton(phi, la * ratios, l0, a, x0, lam0, options)
     x, lam = sol.x, sol.lam
-    bad = np.flatnonzero(~(sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * _PREDICTOR_TOL)))
+    bad = np.flatnonzero(~(sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * PREDICTOR_TOL)))
     for i in bad:
         xi, _, _ = solve_on_branch(phi[i : i + 1], la[i : i + 1], ratios[i : i + 1], l0, a, options)
         x[i] = xi[0, 0]

@@ -19,9 +19,19 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import SolverError
-from ..robot.model import MAX_HOLES
-from .continuation import _MIN_C3, _MIN_STEP, _PREDICTOR_TOL, _STEP_MAX_ITER, trace
-from .segment import Cables, SolverOptions, newton, newton_cables, objective, undeformed_length, zero_length_pose
+from ..robot.model import MAX_HOLES, Robot, Routing, cable_segment_lengths, check_model
+from .continuation import MIN_C3, MIN_STEP, PREDICTOR_TOL, STEP_MAX_ITER, trace
+from .segment import (
+    DEFAULT_OPTIONS,
+    Cables,
+    SolverOptions,
+    check_options,
+    newton,
+    newton_cables,
+    objective,
+    undeformed_length,
+    zero_length_pose,
+)
 
 __all__ = ["Branch", "branches", "natural_branches", "solve_on_branch", "trace"]
 
@@ -124,7 +134,7 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
     (down_to = 0). The trace goes on from where it stopped with the step it had, and stops at
     its first point at or below down_to, so its points are the same however it is cut into
     calls. A branch stopped short of down_to has ended there (its end is then located by
-    ``_locate_ends``); one that got within _MIN_STEP of zero length ends at zero length, its
+    ``_locate_ends``); one that got within MIN_STEP of zero length ends at zero length, its
     last point solved exactly."""
     todo = [u for u, tr in enumerate(traces) if not tr.reaches(down_to)]
     if not todo:
@@ -154,7 +164,7 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
         tr.x += xs[i][n_old:]
         tr.lam += [float(v[0]) for v in lams[i][n_old:]]
         tr.step = float(steps[i])
-        if tr.r[-1] <= _MIN_STEP:
+        if tr.r[-1] <= MIN_STEP:
             zero.append(i)
         elif tr.r[-1] > down_to:
             ended.append(i)
@@ -182,17 +192,17 @@ _END_TOL = 1e-15
 def _locate_ends(
     traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: float, a: float, options: SolverOptions
 ) -> None:
-    """Set the end of branches whose trace stopped (its step fell below _MIN_STEP).
+    """Set the end of branches whose trace stopped (its step fell below MIN_STEP).
 
     The end is the smallest ratio a continuation step from the trace's last point reaches
     (the trace's own test: Newton's method converges to a strict minimum within
-    _PREDICTOR_TOL of the secant predictor, with c3 >= _MIN_C3), found by bisection between
+    PREDICTOR_TOL of the secant predictor, with c3 >= MIN_C3), found by bisection between
     that point and the last step that failed, to _END_TOL. The point found is added to the
     trace, so a solve at any ratio down to the end starts from bracketing points. The end
     depends only on the trace, which depends only on (phi, l0, a, options): it is one value
     for a robot and routing, whichever pulls were solved before.
     """
-    step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
+    step_options = replace(options, max_iter=min(options.max_iter, STEP_MAX_ITER))
     r1 = np.array([tr.r[-1] for tr in traces])
     prev = [-2 if len(tr.r) > 1 else -1 for tr in traces]  # a one-point trace has no secant
     r0 = np.array([tr.r[j] if j == -2 else math.inf for tr, j in zip(traces, prev, strict=True)])
@@ -208,7 +218,7 @@ def _locate_ends(
         start, start_lam = x1 + t * (x1 - x0), lam1 + t[:, 0] * (lam1 - lam0)
         sol = newton_cables(Cables.single(phi, la * test), l0, a, start, start_lam[:, None], step_options)
         c3_sq = 1.0 - sol.x[:, 0] ** 2 - sol.x[:, 1] ** 2
-        ok = sol.natural & (np.abs(sol.x - start).max(axis=1) <= _PREDICTOR_TOL) & (c3_sq >= _MIN_C3 * _MIN_C3)
+        ok = sol.natural & (np.abs(sol.x - start).max(axis=1) <= PREDICTOR_TOL) & (c3_sq >= MIN_C3 * MIN_C3)
         live = good - bad > _END_TOL  # each branch bisected to its own tolerance, whatever the others need
         ok &= live
         test = np.where(live, test, bad)
@@ -267,7 +277,7 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
 
     A branch ends at a fold (the constrained minimum stops being one), where the next disk
     turns over (the chord becomes perpendicular to the disk normal: the trace stops at
-    c3 = _MIN_C3) or where the cable length reaches zero (then its last point, r = 0, is solved
+    c3 = MIN_C3) or where the cable length reaches zero (then its last point, r = 0, is solved
     exactly). The end is the smallest ratio a continuation step from the trace's last point
     reaches, located by bisection to _END_TOL and added to the trace (see _locate_ends), so
     every ratio from 1 down to it can be solved; near a turning-over disk that is a little
@@ -351,7 +361,7 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     if len(live):
         sol = newton(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options)
         x[live], obj[live], iterations[live], residual[live] = sol.x, sol.objective, sol.iterations, sol.residual
-        good[live] = sol.natural & (np.abs(sol.x - x0[live]).max(axis=1) <= 2 * _PREDICTOR_TOL)
+        good[live] = sol.natural & (np.abs(sol.x - x0[live]).max(axis=1) <= 2 * PREDICTOR_TOL)
     if not good[live].all():  # near a branch end: follow the branch from the traced points above
         bad = live[~good[live]]
         starts = []
@@ -397,3 +407,62 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
             "try a smaller pull, a larger max_iter or a smaller continuation_step"
         )
     return (x.reshape(n_p, n_u, 3).transpose(1, 0, 2), obj.reshape(n_p, n_u).T, iterations.reshape(n_p, n_u).T)
+
+
+def distinct_angles(routing: Routing):
+    """The distinct angles of a routing (rad), sorted, and which one each segment uses, (n,)."""
+    phi = routing.phi_rad.tolist()
+    distinct = sorted(set(phi))
+    where = {p: i for i, p in enumerate(distinct)}
+    return np.array(distinct), np.array([where[p] for p in phi])
+
+
+def _largest_pull(total: float, end: float) -> float:
+    """The largest pull p (a float) whose ratio 1 - p / total, as the solver computes it, is
+    not below ``end``: the boundary rule is exact in floating point, pulls up to it are
+    solved and none above it."""
+    p = total * (1.0 - end)
+    while p > 0.0 and 1.0 - p / total < end:
+        p = math.nextafter(p, 0.0)
+    while 1.0 - math.nextafter(p, math.inf) / total >= end:
+        p = math.nextafter(p, math.inf)
+    return p
+
+
+def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OPTIONS) -> float:
+    """Largest reachable pull: where the natural branch ends, from zero pull up.
+
+    Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
+    segment whose branch ends first (a fold, a disk turning over, or the cable reaching zero
+    length). It is the largest pull the solver follows the branch to: the end of the trace of
+    the branches (natural_branches), located by bisection to 1e-15 La (1e-9 mm for any
+    robot a routing file accepts), and one value for a robot and routing, whatever was solved
+    before. The rule is exact: ``solve`` and ``solve_pulls`` solve every pull up to it and
+    refuse every pull above it (UnreachablePullError). It lies within about 1e-6 La (1e-6 of
+    4 n a for a long robot) below the exact end of the branch. Where every segment's cable can
+    be pulled to zero length (a > about l0 / 2) the answer is La exactly.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (lengths in mm).
+    routing : Routing
+        The cable's routing, checked against the robot.
+    options : SolverOptions, optional
+        Solver settings.
+
+    Returns
+    -------
+    float
+        The largest pull, mm.
+
+    Raises
+    ------
+    InputError
+        The routing does not fit the robot.
+    """
+    check_model(robot, routing)
+    check_options(options)
+    la = cable_segment_lengths(robot, routing)
+    found = natural_branches(tuple(distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
+    return _largest_pull(float(la.sum()), max(b.end for b in found))  # type: ignore[type-var, arg-type]  # traced

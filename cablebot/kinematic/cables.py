@@ -35,7 +35,7 @@ from ..errors import CablebotError, InputError
 from ..robot.cabling import Cable, check_cables, hole_angles, shared_hole
 from ..robot.model import Robot, cable_segment_lengths
 from .continuation import trace
-from .forward import DEFAULT_OPTIONS, Shape, _rz, check_pulls, place_disks
+from .forward import DEFAULT_OPTIONS, Shape, check_pulls, place_disks, rz
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
 
 #: A disk has three degrees of freedom: more pulled cables leave no freedom at all.
@@ -307,7 +307,7 @@ def _compose(robot, cables, pulls, x, objective, iterations, alpha, la, pulled) 
     beta = alpha - alpha[0]
     chords, q = chord_and_rotation(x)  # (n, 3), (n, 3, 3)
     # u of disk 0 points towards the first cable's hole
-    frames, points = place_disks(robot.l0, cables[0].routing.phi_rad, chords, q, _rz(alpha[0, :1])[0])
+    frames, points = place_disks(robot.l0, cables[0].routing.phi_rad, chords, q, rz(alpha[0, :1])[0])
     holes, residuals, slack = {}, {}, {}
     for j, cable in enumerate(cables):
         local = np.stack([np.cos(beta[j]), np.sin(beta[j]), np.zeros(n + 1)], axis=1)

@@ -14,19 +14,19 @@ import numpy as np
 
 from .segment import SolverOptions, newton_cables
 
-#: Step control of the trace: a step is accepted only if Newton lands within _PREDICTOR_TOL
+#: Step control of the trace: a step is accepted only if Newton lands within PREDICTOR_TOL
 #: (max-norm over c1, c2, psi) of the secant predictor, so the trace cannot jump to another
 #: branch and its points are close enough to interpolate; the step grows after an easy step.
-_PREDICTOR_TOL = 0.02
+PREDICTOR_TOL = 0.02
 #: Smallest step, in units of the branch's scale (see _step_scale): a branch that cannot be
 #: followed with it has ended.
-_MIN_STEP = 1e-6
+MIN_STEP = 1e-6
 #: Newton iterations per continuation step (a good step converges in 2 to 4).
-_STEP_MAX_ITER = 6
+STEP_MAX_ITER = 6
 #: The trace keeps the chord at least this far from perpendicular to the disk normal (c3, the
 #: cosine of their angle; 1e-3 is 0.06 degrees): closer, where the next disk turns over, the
 #: multiplier grows as 1/c3 and Newton's method loses as many digits.
-_MIN_C3 = 1e-3
+MIN_C3 = 1e-3
 
 
 def trace(
@@ -47,9 +47,9 @@ def trace(
 
     A branch stops at ``r_to`` (with ``land``, its last step lands there; without, it is the
     first point at or below it, so that the points do not depend on where a trace was stopped
-    and resumed), or where its step falls below _MIN_STEP (there it has ended).
+    and resumed), or where its step falls below MIN_STEP (there it has ended).
     With ``zero_length_end`` (r scales the cable length) r approaches 0 geometrically and a
-    branch stops at r <= _MIN_STEP: the caller finishes it at zero length.
+    branch stops at r <= MIN_STEP: the caller finishes it at zero length.
 
     Parameters
     ----------
@@ -83,14 +83,14 @@ def trace(
     rs, xs, lams : list of U lists
         Each branch's points: ratios r, solutions x (3,) and multipliers lam (m,), rad^2 / mm.
     """
-    step_options = replace(options, max_iter=min(options.max_iter, _STEP_MAX_ITER))
+    step_options = replace(options, max_iter=min(options.max_iter, STEP_MAX_ITER))
     if starts is None:
         starts = [([1.0], [np.zeros(3)], [np.zeros(m)]) for _ in range(n_u)]
     rs, xs, lams = ([list(s[i]) for s in starts] for i in range(3))
     r_to = np.zeros(n_u) if r_to is None else np.asarray(r_to, dtype=float)
     scale = np.ones(n_u) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (n_u,))
     step = options.continuation_step / 4 * scale if steps is None else steps
-    min_step = _MIN_STEP * scale
+    min_step = MIN_STEP * scale
     last = np.array([r[-1] for r in rs])
     active = last > r_to
     while active.any():
@@ -110,18 +110,18 @@ def trace(
         sol = newton_cables(problems(idx, r_try), l0, a, x0, lam0, step_options)
         miss = np.abs(sol.x - x0).max(axis=1)
         c3_sq = 1.0 - sol.x[:, 0] ** 2 - sol.x[:, 1] ** 2
-        good = sol.natural & (miss <= _PREDICTOR_TOL) & (c3_sq >= _MIN_C3 * _MIN_C3)
+        good = sol.natural & (miss <= PREDICTOR_TOL) & (c3_sq >= MIN_C3 * MIN_C3)
         for i, u in enumerate(idx):
             if good[i]:
                 rs[u].append(float(r_try[i]))
                 xs[u].append(sol.x[i])
                 lams[u].append(sol.lam[i])
                 last[u] = r_try[i]
-                if miss[i] < _PREDICTOR_TOL / 4:
+                if miss[i] < PREDICTOR_TOL / 4:
                     step[u] = min(2 * step[u], options.continuation_step * scale[u])
             else:
                 step[u] /= 2
         active = (step > min_step) & (last > r_to)
         if zero_length_end:
-            active &= last > _MIN_STEP
+            active &= last > MIN_STEP
     return rs, xs, lams

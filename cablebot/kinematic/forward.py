@@ -1,7 +1,7 @@
 """Forward kinematics: segment solutions on the natural branch, composed base to tip.
 
-The public calls are ``solve`` (one pull), ``solve_pulls`` (many pulls in one batch) and
-``max_pull``. Numpy only: no files, no printing.
+The public calls are ``solve`` (one pull), ``solve_pulls`` (many pulls in one batch),
+``max_pull`` (from branch.py) and ``largest_physical_pull``. Numpy only: no files, no printing.
 """
 
 from __future__ import annotations
@@ -12,37 +12,45 @@ from collections.abc import Callable
 import numpy as np
 
 from ..errors import InputError, UnreachablePullError
-from ..robot.model import _BYTES_PER_DISK, Robot, Routing, _memory_text, cable_segment_lengths, check_model
-from .branch import branches, natural_branches, solve_on_branch
-from .segment import SolverOptions, chord_and_rotation
+from ..robot.model import BYTES_PER_DISK, Robot, Routing, cable_segment_lengths, check_model, memory_text
+from .branch import branches, distinct_angles, max_pull, solve_on_branch
+from .physical import physical_flags
+from .segment import DEFAULT_OPTIONS, SolverOptions, check_options, chord_and_rotation
 from .shapes import Profile, Shape, Sweep
 
-DEFAULT_OPTIONS = SolverOptions()
 __all__ = [
     "DEFAULT_OPTIONS",
     "Profile",
     "Shape",
     "Sweep",
     "check_pulls",
+    "largest_physical_pull",
     "max_pull",
     "pull_grid",
+    "rz",
     "solve",
     "solve_pulls",
 ]
 
 
-def _rz(phi: np.ndarray) -> np.ndarray:
-    """Rotations about z by phi (rad), (..., 3, 3)."""
+def rz(phi) -> np.ndarray:
+    """Rotations about z.
+
+    Parameters
+    ----------
+    phi : float or array_like, shape (...)
+        Angles, rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+        The rotation matrices.
+    """
+    phi = np.asarray(phi, dtype=float)
     co, si = np.cos(phi), np.sin(phi)
-    zero, one = np.zeros_like(co), np.ones_like(co)
-    return np.stack([np.stack([co, -si, zero], -1), np.stack([si, co, zero], -1), np.stack([zero, zero, one], -1)], -2)
-
-
-def _check_options(options: object) -> SolverOptions:
-    """``options`` if it is a SolverOptions, else InputError."""
-    if not isinstance(options, SolverOptions):
-        raise InputError(f"expected SolverOptions, got {type(options).__name__}", field="options")
-    return options
+    out = np.zeros(phi.shape + (3, 3))
+    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1], out[..., 2, 2] = co, -si, si, co, 1.0
+    return out
 
 
 def check_pulls(pulls_mm) -> np.ndarray:
@@ -81,63 +89,61 @@ def check_pulls(pulls_mm) -> np.ndarray:
     return pulls
 
 
-def _distinct_angles(routing: Routing):
-    """The distinct angles of a routing (rad), sorted, and which one each segment uses, (n,)."""
-    phi = routing.phi_rad.tolist()
-    distinct = sorted(set(phi))
-    where = {p: i for i, p in enumerate(distinct)}
-    return np.array(distinct), np.array([where[p] for p in phi])
+#: Pulls in the scan of largest_physical_pull before the bisection.
+SCAN_PULLS = 64
 
 
-def _largest_pull(total: float, end: float) -> float:
-    """The largest pull p (a float) whose ratio 1 - p / total, as the solver computes it, is
-    not below ``end``: the boundary rule is exact in floating point, pulls up to it are
-    solved and none above it."""
-    p = total * (1.0 - end)
-    while p > 0.0 and 1.0 - p / total < end:
-        p = math.nextafter(p, 0.0)
-    while 1.0 - math.nextafter(p, math.inf) / total >= end:
-        p = math.nextafter(p, math.inf)
-    return p
+def largest_physical_pull(robot, routing, options=None, tol_mm: float = 1e-6, scan: int = SCAN_PULLS) -> float:
+    """The largest pull below which every shape of the one-cable model is physically possible.
 
-
-def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OPTIONS) -> float:
-    """Largest reachable pull: where the natural branch ends, from zero pull up.
-
-    Every segment shares the shortening ratio 1 - pull/La, so the answer is set by the
-    segment whose branch ends first (a fold, a disk turning over, or the cable reaching zero
-    length). It is the largest pull the solver follows the branch to: the end of the trace of
-    the branches (branch.natural_branches), located by bisection to 1e-15 La (1e-9 mm for any
-    robot a routing file accepts), and one value for a robot and routing, whatever was solved
-    before. The rule is exact: ``solve`` and ``solve_pulls`` solve every pull up to it and
-    refuse every pull above it (UnreachablePullError). It lies within about 1e-6 La (1e-6 of
-    4 n a for a long robot) below the exact end of the branch. Where every segment's cable can
-    be pulled to zero length (a > about l0 / 2) the answer is La exactly.
+    The pulls from 0 to ``max_pull`` are scanned at ``scan + 1`` even steps; from the first
+    impossible shape, the last possible one is found by bisection on the pull to ``tol_mm``.
+    Approximate: a range of impossible shapes narrower than the scan step (max_pull / scan)
+    between two possible ones could be missed.
 
     Parameters
     ----------
     robot : Robot
-        The robot (lengths in mm).
     routing : Routing
-        The cable's routing, checked against the robot.
     options : SolverOptions, optional
-        Solver settings.
+    tol_mm : float, optional
+        Bisection tolerance, mm.
+    scan : int, optional
+        Steps of the scan.
 
     Returns
     -------
     float
-        The largest pull, mm.
+        mm: within ``tol_mm`` below the first change found, or max_pull when every scanned shape
+        is possible.
 
     Raises
     ------
     InputError
-        The routing does not fit the robot.
+        A robot or routing that does not fit (see ``max_pull``).
     """
-    check_model(robot, routing)
-    _check_options(options)
-    la = cable_segment_lengths(robot, routing)
-    found = natural_branches(tuple(_distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
-    return _largest_pull(float(la.sum()), max(b.end for b in found))  # type: ignore[type-var, arg-type]  # traced
+    options = DEFAULT_OPTIONS if options is None else options
+    limit = max_pull(robot, routing, options)
+
+    def valid(pulls):
+        sweep = solve_pulls(robot, routing, pulls, options)
+        return physical_flags(robot, sweep.points, sweep.frames)
+
+    pulls = np.linspace(0.0, limit, scan + 1)
+    ok = valid(pulls)
+    if ok.all():
+        return float(limit)
+    first = int(np.argmin(ok))
+    if first == 0:
+        return 0.0
+    good, bad = float(pulls[first - 1]), float(pulls[first])
+    while bad - good > tol_mm:
+        mid = 0.5 * (good + bad)
+        if valid([mid])[0]:
+            good = mid
+        else:
+            bad = mid
+    return good
 
 
 #: The most memory one solve_pulls call's results may take, bytes (the machine has 24 GB, shared).
@@ -192,19 +198,19 @@ def solve_pulls(
         A segment problem did not converge.
     """
     check_model(robot, routing)
-    _check_options(options)
+    check_options(options)
     pulls = check_pulls(pulls_mm)
-    need = len(pulls) * (robot.n + 1) * _BYTES_PER_DISK
+    need = len(pulls) * (robot.n + 1) * BYTES_PER_DISK
     if need > MAX_SWEEP_BYTES:
         raise InputError(
             f"{len(pulls)} pulls of a robot with {robot.n + 1} disks would need about "
-            f"{_memory_text(need)} in memory (about {_BYTES_PER_DISK} bytes per disk and pull); at most "
-            f"{_memory_text(MAX_SWEEP_BYTES)} are solved at once: solve fewer pulls, or in parts",
+            f"{memory_text(need)} in memory (about {BYTES_PER_DISK} bytes per disk and pull); at most "
+            f"{memory_text(MAX_SWEEP_BYTES)} are solved at once: solve fewer pulls, or in parts",
             field="pull",
         )
     la = cable_segment_lengths(robot, routing)
     total = la.sum()
-    phi_u, index = _distinct_angles(routing)
+    phi_u, index = distinct_angles(routing)
     first = np.array([int(np.argmax(index == u)) for u in range(len(phi_u))])
     # trace the branches as far as the largest pull needs; a branch that ends before sets the limit
     # (the same ratio as the solve below and as max_pull's rule: a pull is reachable iff its
@@ -323,12 +329,12 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
     points : numpy.ndarray, shape (n+1, ..., 3)
         Disk centres, mm, disk 0 at the origin.
     """
-    rz = _rz(phi_rad)
-    frames = np.empty((len(rz) + 1,) + start.shape)
-    points = np.zeros((len(rz) + 1,) + start.shape[:-1])
+    turns = rz(phi_rad)
+    frames = np.empty((len(turns) + 1,) + start.shape)
+    points = np.zeros((len(turns) + 1,) + start.shape[:-1])
     frames[0] = start
-    for k in range(len(rz)):
-        turned = frames[k] @ rz[k]
+    for k in range(len(turns)):
+        turned = frames[k] @ turns[k]
         points[k + 1] = points[k] + l0 * np.einsum("...ij,...j->...i", turned, chords[k])
         frames[k + 1] = turned @ rotations[k]
     return frames, points

@@ -49,8 +49,6 @@ RIM_SAMPLES = 48
 _REFINED_MINIMA = 3
 #: Golden-section iterations: the bracket of two sample spacings shrinks to about 1e-9 rad.
 _GOLDEN_ITERATIONS = 40
-#: Pulls in the scan of largest_physical_pull before the bisection.
-SCAN_PULLS = 64
 #: Far pairs that meet kept per shape for the warnings (all are counted).
 KEPT_PAIRS = 8
 
@@ -350,58 +348,3 @@ def disk_distance(ca, fa, cb, fb, radius: float) -> np.ndarray:
             _rim_distance(b[0], b[1], a[0], a[1][:, :, 2], radius),
         )
     return out
-
-
-def largest_physical_pull(robot, routing, options=None, tol_mm: float = 1e-6, scan: int = SCAN_PULLS) -> float:
-    """The largest pull below which every shape of the one-cable model is physically possible.
-
-    The pulls from 0 to ``max_pull`` are scanned at ``scan + 1`` even steps; from the first
-    impossible shape, the last possible one is found by bisection on the pull to ``tol_mm``.
-    Approximate: a range of impossible shapes narrower than the scan step (max_pull / scan)
-    between two possible ones could be missed.
-
-    Parameters
-    ----------
-    robot : Robot
-    routing : Routing
-    options : SolverOptions, optional
-    tol_mm : float, optional
-        Bisection tolerance, mm.
-    scan : int, optional
-        Steps of the scan.
-
-    Returns
-    -------
-    float
-        mm: within ``tol_mm`` below the first change found, or max_pull when every scanned shape
-        is possible.
-
-    Raises
-    ------
-    InputError
-        A robot or routing that does not fit (see ``max_pull``).
-    """
-    from .forward import DEFAULT_OPTIONS, max_pull, solve_pulls
-
-    options = DEFAULT_OPTIONS if options is None else options
-    limit = max_pull(robot, routing, options)
-
-    def valid(pulls):
-        sweep = solve_pulls(robot, routing, pulls, options)
-        return physical_flags(robot, sweep.points, sweep.frames)
-
-    pulls = np.linspace(0.0, limit, scan + 1)
-    ok = valid(pulls)
-    if ok.all():
-        return float(limit)
-    first = int(np.argmin(ok))
-    if first == 0:
-        return 0.0
-    good, bad = float(pulls[first - 1]), float(pulls[first])
-    while bad - good > tol_mm:
-        mid = 0.5 * (good + bad)
-        if valid([mid])[0]:
-            good = mid
-        else:
-            bad = mid
-    return good

@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InputError
-from .segment_terms import _cable_terms, _kkt_floats, _NumpyMath, _objective_terms, _rounding_floor
+from .segment_terms import NumpyMath, cable_terms, kkt_floats, objective_terms, rounding_floor
 
 
 @dataclass(frozen=True)
@@ -50,6 +50,16 @@ class SolverOptions:
                 raise InputError(f"{value!r} is not in ({low:g}, {high:g}]", field=f"options.{name}")
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or not 1 <= self.max_iter <= 10_000:
             raise InputError(f"{self.max_iter!r} is not a whole number from 1 to 10000", field="options.max_iter")
+
+
+DEFAULT_OPTIONS = SolverOptions()
+
+
+def check_options(options: object) -> SolverOptions:
+    """``options`` if it is a SolverOptions, else InputError."""
+    if not isinstance(options, SolverOptions):
+        raise InputError(f"expected SolverOptions, got {type(options).__name__}", field="options")
+    return options
 
 
 @dataclass
@@ -158,7 +168,7 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     """
     n_prob, m = lam.shape
     if n_prob <= _SCALAR_BATCH:
-        return _kkt_floats(
+        return kkt_floats(
             x.tolist(),
             lam.tolist(),
             (x[:, 2:3] + cables.gamma).tolist(),
@@ -169,11 +179,11 @@ def kkt_system(x, lam, cables: Cables, l0, a):
             a,
             m,
         )
-    obj = np.stack(_objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath), axis=1)
+    obj = np.stack(objective_terms(x[:, 0], x[:, 1], x[:, 2], NumpyMath), axis=1)
     cab = np.stack(
         [
             np.stack(
-                _cable_terms(
+                cable_terms(
                     x[:, 0],
                     x[:, 1],
                     x[:, 2] + cables.gamma[:, j],
@@ -182,7 +192,7 @@ def kkt_system(x, lam, cables: Cables, l0, a):
                     cables.length[:, j],
                     l0,
                     a,
-                    _NumpyMath,
+                    NumpyMath,
                 ),
                 axis=1,
             )
@@ -198,7 +208,7 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     # the multiplier grows without bound, and the rounding of lam * grad g with it.
     error = np.maximum(
         np.abs(stationarity).max(axis=1) / (1.0 + np.abs(grad_f).max(axis=1))
-        - _rounding_floor(l0, a, cables.length.min(axis=1)),
+        - rounding_floor(l0, a, cables.length.min(axis=1)),
         np.abs(g).max(axis=1),
     )
     jac = np.zeros((n_prob, 3 + m, 3 + m))
@@ -351,7 +361,7 @@ def objective(x: np.ndarray) -> np.ndarray:
     numpy.ndarray, shape (N,)
         f, rad^2.
     """
-    return _objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath)[0]
+    return objective_terms(x[:, 0], x[:, 1], x[:, 2], NumpyMath)[0]
 
 
 def zero_length_pose(phi, x0, l0, a, options: SolverOptions = SolverOptions()):
@@ -392,7 +402,7 @@ def zero_length_pose(phi, x0, l0, a, options: SolverOptions = SolverOptions()):
     with np.errstate(all="ignore"):
         for _ in range(options.max_iter):
             x = pose(s)
-            _, g1, g2, _, h11, h12, _, h22, _, _ = _objective_terms(x[:, 0], x[:, 1], x[:, 2], _NumpyMath)
+            _, g1, g2, _, h11, h12, _, h22, _, _ = objective_terms(x[:, 0], x[:, 1], x[:, 2], NumpyMath)
             slope = g1 * si + g2 * co
             curve = h11 * si * si + 2 * h12 * si * co + h22 * co * co
             ok = (np.abs(slope) <= options.tol * (1.0 + np.abs(g1) + np.abs(g2))) & (curve > 0)

@@ -15,7 +15,7 @@ import numpy as np
 _SMALL_ANGLE = 1e-3
 
 
-class _NumpyMath:
+class NumpyMath:
     """Elementwise functions for arrays: the vectorised path."""
 
     sqrt, cos, sin, atan2, where = np.sqrt, np.cos, np.sin, np.arctan2, np.where
@@ -43,7 +43,7 @@ def _acos2_parts(cos_t, sin_t, xp):
     return th2, -2.0 * d1, 2.0 * d2
 
 
-def _objective_terms(c1, c2, psi, xp):
+def objective_terms(c1, c2, psi, xp):
     """f = acos(u1)^2 + acos(v2)^2 with its gradient (3) and Hessian (6: 11 12 13 22 23 33)."""
     c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
     co, si = xp.cos(psi), xp.sin(psi)
@@ -95,7 +95,7 @@ def _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp):
     return d, jac, (c3, co, si, cm, cmp, kap, r1, r2)
 
 
-def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
+def cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
     """One cable's length constraint g = (|d|^2 - L^2) / (2 L) with its gradient (3) and
     Hessian (6). The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of
     disk k+1 at angle psi in its frame (psi: the twist plus the hole's angle on the disk):
@@ -121,14 +121,14 @@ def _cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
     )
 
 
-def _rounding_floor(l0, a, length):
+def rounding_floor(l0, a, length):
     """The relative rounding of a constraint gradient, about eps (l0 + a) / L: the chord d is a
     difference of lengths of order l0 + a, and grad g = J^T d / L. Near zero cable length it is
     the floor below which stationarity cannot be measured; elsewhere it is about 1e-15."""
     return 8.0 * 2.220446049250313e-16 * (l0 + a) / length
 
 
-def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
+def kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
     """segment.kkt_system for a few problems, in Python floats (the same terms; far less overhead)."""
     size = 3 + m
     objective, residuals, errors, jacs = [], [], [], []
@@ -147,10 +147,10 @@ def _kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
 
 
 def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
-    f, gf1, gf2, gf3, *hess = _objective_terms(c1, c2, psi, _ScalarMath)
+    f, gf1, gf2, gf3, *hess = objective_terms(c1, c2, psi, _ScalarMath)
     s1, s2, s3, g, grads = gf1, gf2, gf3, [], []
     for j in range(m):
-        gj, gg1, gg2, gg3, *hj = _cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a, _ScalarMath)
+        gj, gg1, gg2, gg3, *hj = cable_terms(c1, c2, psi_j[j], cos_eta[j], sin_eta[j], length[j], l0, a, _ScalarMath)
         lj = lam[j]
         s1, s2, s3 = s1 + lj * gg1, s2 + lj * gg2, s3 + lj * gg3
         hess = [h + lj * e for h, e in zip(hess, hj, strict=True)]
@@ -174,8 +174,7 @@ def _kkt_float(c1, c2, psi, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
     for gr in grads:
         jac += [*gr, *([0.0] * m)]
     error = max(
-        max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3)))
-        - _rounding_floor(l0, a, min(length)),
+        max(abs(s1), abs(s2), abs(s3)) / (1.0 + max(abs(gf1), abs(gf2), abs(gf3))) - rounding_floor(l0, a, min(length)),
         max(abs(v) for v in g),
     )
     return f, [s1, s2, s3, *g], error, jac

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..robot.model import Robot, Routing
+from .branch import max_pull
 from .physical import check_shapes
 from .segment import SolverOptions
 
@@ -36,8 +37,6 @@ class _Solution:
     def max_pull_mm(self) -> float:
         """The largest reachable pull of this robot and routing, mm (see ``max_pull``); traced
         on first use, as a solve needs the branch only up to its pull."""
-        from .forward import max_pull
-
         return max_pull(self.robot, self.routing, self.options)
 
 

@@ -25,7 +25,7 @@ from ..errors import InputError, OutputError
 STDOUT = "-"
 
 
-def _is_stdout(path) -> bool:
+def is_stdout(path) -> bool:
     """``-``, or a name of the descriptor stdout is (/dev/stdout, /dev/fd/1, /proc/self/fd/1): a
     temporary renamed over that name would replace the file stdout was redirected to."""
     text = str(path)
@@ -47,7 +47,7 @@ def stdout_option(value: str | None) -> str | None:
     -------
     str or None
     """
-    return STDOUT if value is not None and _is_stdout(value) else value
+    return STDOUT if value is not None and is_stdout(value) else value
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -72,7 +72,7 @@ def _shown(path, limit: int = 80) -> str:
     return text if len(text) <= limit else f"{text[: limit // 2]}...{text[-limit // 2 :]} ({len(text):,} characters)"
 
 
-def _mode(real: Path, path, field: str, kind: str) -> int:
+def path_mode(real: Path, path, field: str, kind: str) -> int:
     """``real``'s st_mode, 0 when it does not exist yet.
 
     An output path that cannot be one (a file where its path needs a folder, a name longer than
@@ -136,10 +136,10 @@ def file_target(path, inputs: Iterable = (), field: str = "option -o") -> Path |
     InputError
         ``path`` is a folder or one of the inputs, or its name cannot be a file's (too long).
     """
-    if _is_stdout(path):
+    if is_stdout(path):
         return None
     real = Path(os.path.realpath(path))
-    if stat.S_ISDIR(_mode(real, path, field, "a file")):
+    if stat.S_ISDIR(path_mode(real, path, field, "a file")):
         raise InputError(f"{path} is a folder; give a file name (for example {Path(path) / 'out.csv'})", field=field)
     _check_not_input(real, str(path), inputs, field)
     return real
@@ -190,12 +190,12 @@ def sha256(data: bytes):
     return sha256(data)
 
 
-def _temp_name(name: str, kind: str, pid: int | None = None) -> str:
+def temp_name(name: str, kind: str, pid: int | None = None) -> str:
     """``.cablebot-<hash>-<pid>-<random>.<kind>``: the pid tells a later run whether its writer is alive."""
     return f"{_temp_prefix(name)}{pid or os.getpid()}-{os.urandom(4).hex()}.{kind}"  # (secrets.token_hex)
 
 
-def _leftovers(parent: Path, name: str, kind: str):
+def leftovers(parent: Path, name: str, kind: str):
     """Temporaries ``.cablebot-<hash>-<pid>-*.<kind>`` beside ``name`` whose writer is no longer running."""
     prefix, suffix = _temp_prefix(name), f".{kind}"
     try:
@@ -213,7 +213,7 @@ def _leftovers(parent: Path, name: str, kind: str):
             yield Path(entry.path)
 
 
-def _remove(path: Path) -> None:
+def remove_path(path: Path) -> None:
     if path.is_dir() and not path.is_symlink():
         shutil.rmtree(path, ignore_errors=True)
     else:
@@ -223,7 +223,7 @@ def _remove(path: Path) -> None:
             pass
 
 
-def _cannot(path, e: OSError) -> OutputError:
+def cannot_write(path, e: OSError) -> OutputError:
     return OutputError(f"cannot write here ({e.strerror or e})", source=str(path))
 
 
@@ -255,7 +255,7 @@ def open_output(path, binary: bool = False, inputs: Iterable = (), field: str = 
         The file cannot be written.
     """
     kwargs: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
-    if _is_stdout(path):
+    if is_stdout(path):
         stream = sys.stdout.buffer if binary else sys.stdout
         if binary and sys.stdout.isatty():
             raise InputError(
@@ -270,21 +270,21 @@ def open_output(path, binary: bool = False, inputs: Iterable = (), field: str = 
         real.parent.mkdir(parents=True, exist_ok=True)
         old = os.stat(real) if real.exists() else None
     except OSError as e:
-        raise _cannot(path, e) from e
+        raise cannot_write(path, e) from e
     if old is not None and not stat.S_ISREG(old.st_mode):
         try:  # a FIFO, a device, a socket: write through, never replace it
             with open(real, "wb" if binary else "w", **kwargs) as f:
                 yield f
         except OSError as e:
-            raise _cannot(path, e) from e
+            raise cannot_write(path, e) from e
         return
-    for stale in _leftovers(real.parent, real.name, "part"):
-        _remove(stale)
-    tmp = real.parent / _temp_name(real.name, "part")
+    for stale in leftovers(real.parent, real.name, "part"):
+        remove_path(stale)
+    tmp = real.parent / temp_name(real.name, "part")
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except OSError as e:
-        raise _cannot(path, e) from e
+        raise cannot_write(path, e) from e
     try:
         if old is not None:
             os.chmod(tmp, stat.S_IMODE(old.st_mode))
@@ -299,9 +299,9 @@ def open_output(path, binary: bool = False, inputs: Iterable = (), field: str = 
             yield f
         os.replace(tmp, real)
     except BaseException as e:
-        _remove(tmp)
+        remove_path(tmp)
         if isinstance(e, OSError):
-            raise _cannot(path, e) from e
+            raise cannot_write(path, e) from e
         raise
 
 

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from .files import _cannot, _is_stdout, _leftovers, _mode, _remove, _temp_name
+from .files import cannot_write, is_stdout, leftovers, path_mode, remove_path, temp_name
 
 _AT_FDCWD = -100
 _RENAME_EXCHANGE = 2
@@ -79,13 +79,13 @@ def recover(folder: Path) -> None:
         The output folder's real path.
     """
     parent, name = folder.parent, folder.name
-    for old in _leftovers(parent, name, "old"):
+    for old in leftovers(parent, name, "old"):
         if not os.path.lexists(folder):
             os.rename(old, folder)
         else:
-            _remove(old)
-    for stale in _leftovers(parent, name, "part"):
-        _remove(stale)
+            remove_path(old)
+    for stale in leftovers(parent, name, "part"):
+        remove_path(stale)
 
 
 def _owned(name: str, owned: Iterable[str]) -> bool:
@@ -115,13 +115,13 @@ def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
         commands write none, so it is the user's, whatever its name), or one whose set would replace an input file.
     """
     owned = tuple(owned)
-    if _is_stdout(path):
+    if is_stdout(path):
         raise InputError(
             "this command writes a folder of files, not one stream: '-' (stdout) cannot be its output; give a folder",
             field="option -o",
         )
     real = Path(os.path.realpath(path))
-    mode = _mode(real, path, "option -o", "a folder")  # 0: a new folder
+    mode = path_mode(real, path, "option -o", "a folder")  # 0: a new folder
     if mode and not stat.S_ISDIR(mode):
         raise InputError(f"{path} is a file; this command writes a folder (give a folder name)", field="option -o")
     cwd = Path(os.path.realpath(os.getcwd()))
@@ -183,7 +183,7 @@ class FolderWriter:
             with open(self.root / name, "wb" if binary else "w", **kwargs) as f:
                 yield f
         except OSError as e:
-            raise _cannot(self.shown / name, e) from e
+            raise cannot_write(self.shown / name, e) from e
 
     def write_text(self, name: str, text: str) -> None:
         """Write a text file of the set.
@@ -303,7 +303,7 @@ def _swap_in(tmp: Path, target: Path) -> None:
                 raise
     if _exchange(tmp, target):
         return
-    aside = target.parent / _temp_name(target.name, "old")
+    aside = target.parent / temp_name(target.name, "old")
     os.rename(target, aside)
     os.rename(tmp, target)
     os.rename(aside, tmp)
@@ -340,11 +340,11 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         recover(target)
-        tmp = target.parent / _temp_name(target.name, "part")
+        tmp = target.parent / temp_name(target.name, "part")
         os.mkdir(tmp)
         old = _like_old(target, tmp)
     except OSError as e:
-        raise _cannot(shown, e) from e
+        raise cannot_write(shown, e) from e
     try:
         writer = FolderWriter(tmp, shown)
         yield writer
@@ -358,10 +358,10 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
                         _chown(tmp / name, old.st_uid, old.st_gid)
                 os.chmod(tmp, stat.S_IMODE(old.st_mode))
             _swap_in(tmp, target)
-            _remove(tmp)
+            remove_path(tmp)
     except BaseException as e:
         with _signals_held():
-            _remove(tmp)
+            remove_path(tmp)
         if isinstance(e, OSError):
-            raise _cannot(shown, e) from e
+            raise cannot_write(shown, e) from e
         raise

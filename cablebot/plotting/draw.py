@@ -117,7 +117,7 @@ def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:
     return profile.points[:, None, :] + radius * (ring[None, :, :1] * u[:, None] + ring[None, :, 1:] * v[:, None])
 
 
-def _broken(rims: np.ndarray) -> np.ndarray:
+def broken_polyline(rims: np.ndarray) -> np.ndarray:
     """Several closed curves (k, S, 3) as one polyline with NaN breaks, (k (S+1), 3)."""
     gaps = np.full((len(rims), 1, 3), np.nan)
     return np.concatenate([rims, gaps], axis=1).reshape(-1, 3)
@@ -188,7 +188,7 @@ def draw_shape(
     ls = (0, (4, 2)) if dashed else "-"
     ax.plot(*pick(shape.points, view), color=colour, lw=style.lw(BACKBONE_LW), alpha=alpha, ls=ls, zorder=Z_BACKBONE)
     if style.disks and not dashed:
-        rims = _broken(disk_circles(shape, radius))
+        rims = broken_polyline(disk_circles(shape, radius))
         ax.plot(*pick(rims, view), color=colour, lw=style.lw(DISK_LW), alpha=0.8 * alpha, zorder=Z_DISK)
     for k, (name, holes) in enumerate(cable_paths(shape).items()):
         line, cable_ls, _ = cable_style(k)

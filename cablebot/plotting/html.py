@@ -7,7 +7,7 @@ from __future__ import annotations
 import html
 
 from ..errors import InputError
-from .draw import _broken, cable_paths, disk_circles
+from .draw import broken_polyline, cable_paths, disk_circles
 from .profiles import disk_radius, shape_styles
 from .style import BACKBONE, HOLE, cable_style
 
@@ -96,7 +96,7 @@ def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool
             hovertemplate="backbone x %{x:.2f} y %{y:.2f} z %{z:.2f} mm",
         )
         if disks:
-            line(_broken(disk_circles(shape, radius)), 2, **look, mode="lines", hoverinfo="skip")
+            line(broken_polyline(disk_circles(shape, radius)), 2, **look, mode="lines", hoverinfo="skip")
         for k, (name, holes) in enumerate(cable_paths(shape).items()):
             colour_k, _, dash = cable_style(k)
             line(

@@ -12,7 +12,7 @@ import numpy as np
 
 from .style import FigureStyle
 
-_AXIS = "xyz"
+AXIS = "xyz"
 #: Gaps, in em of the body font: tick labels off the box's edge, axis labels off the tick labels.
 TICK_GAP, LABEL_GAP = 0.35, 0.45
 # mplot3d's fixed offsets (axis3d.py): a label sits (pad + 8) or (labelpad + 21) units out.
@@ -35,7 +35,7 @@ def renderer_of(fig):
 
 def _axis_ends(ax, k: int) -> np.ndarray:
     """Where axis ``k`` is drawn, its two ends (2, 2) display pixels (after a draw)."""
-    line = getattr(ax, f"{_AXIS[k]}axis").line
+    line = getattr(ax, f"{AXIS[k]}axis").line
     return ax.transData.transform(np.column_stack(line.get_data()))
 
 
@@ -64,18 +64,18 @@ def upright_angle(dx: float, dy: float) -> float:
     return angle - 180.0 if angle > 180.0 - _STEEP else angle
 
 
-def _upright_labels(ax) -> None:
+def upright_labels(ax) -> None:
     """Every axis label rotated along its axis as drawn, reading upright (after a draw); mplot3d
     no longer rotates them itself (it would again on the next draw)."""
     for k in range(3):
-        axis = getattr(ax, f"{_AXIS[k]}axis")
+        axis = getattr(ax, f"{AXIS[k]}axis")
         d = np.diff(_axis_ends(ax, k), axis=0)[0]
         if np.hypot(*d) > 1e-6:
             axis.set_rotate_label(False)
             axis.label.set_rotation(upright_angle(*d))
 
 
-def _ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
+def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     """As many ticks on axis ``k`` as its drawn length holds: labels stand upright, so along
     a slanted axis one label needs its width or its height, whichever the slant makes shorter."""
     from matplotlib.ticker import FixedLocator, MaxNLocator
@@ -86,7 +86,7 @@ def _ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     d = ends[1] - ends[0]
     length = float(np.hypot(*d)) / ax.get_figure().dpi  # inches
     em = style.font_pt / 72
-    axis = getattr(ax, f"{_AXIS[k]}axis")
+    axis = getattr(ax, f"{AXIS[k]}axis")
     low, high = sorted(axis.get_view_interval())
     # the widest label the axis can get, as its formatter writes it, and the gap after it
     candidates = MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
@@ -102,9 +102,9 @@ def _ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     axis.set_major_locator(MaxNLocator(nbins=int(np.clip(length / need, 1, 6)), steps=[1, 2, 2.5, 5, 10]))
 
 
-def _shown_ticks(ax, k: int) -> list:
+def shown_ticks(ax, k: int) -> list:
     """The ticks of axis ``k`` that are drawn: labelled and inside the limits."""
-    axis = getattr(ax, f"{_AXIS[k]}axis")
+    axis = getattr(ax, f"{AXIS[k]}axis")
     low, high = sorted(axis.get_view_interval())
     span = high - low
     return [
@@ -131,7 +131,7 @@ def _turned_reach(text, renderer, direction) -> float:
     return _reach(flat, (direction[0] * c + direction[1] * s, -direction[0] * s + direction[1] * c))
 
 
-def _space_labels(ax, style: FigureStyle) -> bool:
+def space_labels(ax, style: FigureStyle) -> bool:
     """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
     distances are measured as drawn and each pad rescaled (a label's offset is linear in it).
     Whether the figure is left as last drawn (see ``_part_labels``)."""
@@ -140,8 +140,8 @@ def _space_labels(ax, style: FigureStyle) -> bool:
     fig.draw_without_rendering()
     renderer = renderer_of(fig)
     for k in range(3):
-        axis = getattr(ax, f"{_AXIS[k]}axis")
-        ticks = _shown_ticks(ax, k)
+        axis = getattr(ax, f"{AXIS[k]}axis")
+        ticks = shown_ticks(ax, k)
         out, wanted = [], []
         for tick in ticks:
             anchor = ax.transData.transform(tick.tick1line.get_xydata()[0])  # the tick's outer end
@@ -156,7 +156,7 @@ def _space_labels(ax, style: FigureStyle) -> bool:
             axis.set_tick_params(pad=float(np.clip(pad, -7.0, 80.0)))
     fig.draw_without_rendering()  # the tick labels where they now are, for the axis labels
     for k in range(3):
-        axis = getattr(ax, f"{_AXIS[k]}axis")
+        axis = getattr(ax, f"{AXIS[k]}axis")
         ends = _axis_ends(ax, k)
         centre = ends.mean(axis=0)
         d = ax.transData.transform(axis.label.get_position()) - centre
@@ -177,7 +177,7 @@ def _space_labels(ax, style: FigureStyle) -> bool:
             [
                 float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
                 + _reach(t.label1.get_window_extent(renderer), u)
-                for t in _shown_ticks(ax, k)
+                for t in shown_ticks(ax, k)
             ]
             + [0.0]
         )
@@ -187,7 +187,7 @@ def _space_labels(ax, style: FigureStyle) -> bool:
     return _part_labels(ax)
 
 
-def _part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
+def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     """Tick labels of two axes that meet where the axes do (a thin box's front corner: x's
     "100" on y's "-100") thinned: the one of the axis with more labels, else the later axis's,
     dropped. Whether any was; when none was, the figure is left as last drawn. ``drawn``: it is
@@ -202,7 +202,7 @@ def _part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
         if i or not drawn:
             fig.draw_without_rendering()
         renderer = renderer_of(fig)
-        shown = [_shown_ticks(ax, k) for k in range(3)]
+        shown = [shown_ticks(ax, k) for k in range(3)]
         boxes = [[t.label1.get_window_extent(renderer).padded(margin) for t in ticks] for ticks in shown]
         meeting = [
             (i, j, a, b)
@@ -216,7 +216,7 @@ def _part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
             return dropped
         i, j, a, b = meeting[0]
         k, gone = (i, a) if len(shown[i]) > len(shown[j]) else (j, b)
-        axis = getattr(ax, f"{_AXIS[k]}axis")
+        axis = getattr(ax, f"{AXIS[k]}axis")
         axis.set_major_locator(FixedLocator([t.get_loc() for n, t in enumerate(shown[k]) if n != gone]))
         dropped = True
     return dropped
@@ -227,7 +227,7 @@ def _part_labels(ax) -> bool:
     along their own directions, a step at a time, until they part. Whether they did, the figure
     left as drawn then (else a last move is not drawn yet)."""
     fig = ax.get_figure()
-    axes = [getattr(ax, f"{name}axis") for name in _AXIS]
+    axes = [getattr(ax, f"{name}axis") for name in AXIS]
     for _ in range(8):
         fig.draw_without_rendering()
         renderer = renderer_of(fig)

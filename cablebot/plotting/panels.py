@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .labels3d import _AXIS
+from .labels3d import AXIS
 from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d, turned_view
 from .style import FigureStyle, new_figure, nice_ticks
 from .text import length_unit, set_length_axis, text_width_in, tick_text, wrap_lines
@@ -150,8 +150,8 @@ class Panels:
             ax = fig.add_axes((x / width, y / height, w / width, h / height))
             ax.set_xlim(self.low[i], self.high[i])
             ax.set_ylim(self.low[j], self.high[j])
-            set_length_axis(ax.xaxis, _AXIS[i], *self.unit)
-            set_length_axis(ax.yaxis, _AXIS[j], *self.unit)
+            set_length_axis(ax.xaxis, AXIS[i], *self.unit)
+            set_length_axis(ax.yaxis, AXIS[j], *self.unit)
             ax.set_title(name if style.size == "column" else f"{name} projection")
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, w, "x", style, mm_per_unit=self.unit[0])

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .labels3d import _AXIS, _part_ticks, _shown_ticks, _space_labels, _ticks_for_length, _upright_labels, renderer_of
+from .labels3d import AXIS, part_ticks, renderer_of, shown_ticks, space_labels, ticks_for_length, upright_labels
 from .style import FigureStyle
 
 #: The 3D view unless one is given: elevation and azimuth, degrees.
@@ -87,7 +87,7 @@ def setup_3d(ax, low, high, style: FigureStyle, unit: tuple[float, str] | None =
     elev, azim = style.view or DEFAULT_VIEW
     ax.view_init(elev=elev, azim=azim)
     ax.patch.set_visible(False)
-    for name in _AXIS:
+    for name in AXIS:
         set_length_axis(getattr(ax, f"{name}axis"), name, *unit)
 
 
@@ -129,9 +129,9 @@ def content_box(ax, renderer):
     from matplotlib.transforms import Bbox
 
     boxes = [Bbox.from_extents(*_corners(ax).min(axis=0), *_corners(ax).max(axis=0))]
-    for k, name in enumerate(_AXIS):
+    for k, name in enumerate(AXIS):
         axis = getattr(ax, f"{name}axis")
-        boxes += [t.label1.get_window_extent(renderer) for t in _shown_ticks(ax, k)]
+        boxes += [t.label1.get_window_extent(renderer) for t in shown_ticks(ax, k)]
         if axis.label.get_text():
             boxes.append(axis.label.get_window_extent(renderer))
     return Bbox.union(boxes)
@@ -161,13 +161,13 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
     def place():
         ax.set_position([(cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height])
         fig.draw_without_rendering()
-        _upright_labels(ax)
+        upright_labels(ax)
         for k in range(3):
-            _ticks_for_length(ax, k, style, renderer_of(fig))
+            ticks_for_length(ax, k, style, renderer_of(fig))
         # each step leaves the figure as last drawn, or says it does not: no draw of an unchanged one
-        drawn = _space_labels(ax, style)
-        if _part_ticks(ax, style, drawn):  # tick labels dropped: space the rest again
-            if not _space_labels(ax, style):
+        drawn = space_labels(ax, style)
+        if part_ticks(ax, style, drawn):  # tick labels dropped: space the rest again
+            if not space_labels(ax, style):
                 fig.draw_without_rendering()
         # the axes' square clips the panes: keep the drawn box inside it
         corners = _corners(ax)

@@ -17,10 +17,10 @@ _ON_HOLE_TOL_DEG = 1e-9
 #: length L to about 2e-16 L, so beyond 1 km that cannot hold; the solver's tolerances are
 #: absolute (1e-10 mm), so below 1 micrometre they would not resolve the shape.
 MIN_LENGTH_MM, MAX_LENGTH_MM = 1e-3, 1e6
-#: Segments accepted: solving takes about _BYTES_PER_DISK per disk and pull at its peak
+#: Segments accepted: solving takes about BYTES_PER_DISK per disk and pull at its peak
 #: (measured: 142 kept, 210 at the peak), and the disks are placed one after the other.
 MAX_SEGMENTS = 10_000
-_BYTES_PER_DISK = 220
+BYTES_PER_DISK = 220
 #: Holes accepted (0.1 degree apart): an angle is on a hole to 1e-9 degrees, and design
 #: searches every hole.
 MAX_HOLES = 3600
@@ -40,7 +40,7 @@ def _check_positive(value: object, field: str, what: str = "a length in mm") -> 
     return value
 
 
-def _memory_text(size: float) -> str:
+def memory_text(size: float) -> str:
     """A size in bytes as a message gives it (MB, GB or TB)."""
     for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
         if size >= scale:
@@ -110,8 +110,8 @@ class Robot:
                 "robot.n",
                 MAX_SEGMENTS,
                 lambda n: (
-                    f"every profile keeps about {_BYTES_PER_DISK} bytes per disk, so one profile would need "
-                    f"about {_memory_text(n * _BYTES_PER_DISK)} (and as much again per pull of a sweep), and "
+                    f"every profile keeps about {BYTES_PER_DISK} bytes per disk, so one profile would need "
+                    f"about {memory_text(n * BYTES_PER_DISK)} (and as much again per pull of a sweep), and "
                     "the disks are placed one after the other"
                 ),
             ),
