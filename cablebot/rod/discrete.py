@@ -30,7 +30,8 @@ from functools import cached_property
 import numpy as np
 
 from .linear import Jacobian
-from .shape import _EYE, Shape, _coefficients, _cross, _dot, _outer, hat
+from .shape import Shape, exp_map_coefficients
+from .vectors import EYE, cross, dot, hat, outer
 
 
 class Grid:
@@ -98,9 +99,9 @@ class Grid:
         Phi : numpy.ndarray, shape (S, N, 3)
             The sum of phi beyond each element.
         """
-        big_xf = _cross(shape.p, node_phi)
+        big_xf = cross(shape.p, node_phi)
         big_f = node_phi.copy()
-        big_xf[:, self.disk_nodes] += _cross(shape.holes, hole_phi).sum(axis=1)
+        big_xf[:, self.disk_nodes] += cross(shape.holes, hole_phi).sum(axis=1)
         big_f[:, self.disk_nodes] += hole_phi.sum(axis=1)
         return self.beyond(shape, big_xf, big_f)
 
@@ -170,7 +171,7 @@ class Grid:
             unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
             entering = self.passes[..., None] * shape.e
             suffix = np.zeros(unit.shape[:2] + (6,))
-            suffix[:, 1:, :3] = _cross(shape.holes[:, 1:], entering)
+            suffix[:, 1:, :3] = cross(shape.holes[:, 1:], entering)
             suffix[:, 1:, 3:] = entering
             shape.suffix = unit, suffix
         return shape.suffix
@@ -252,12 +253,12 @@ class Grid:
         left = np.concatenate([hole_phi, -np.concatenate([te, pad], axis=1)])
         right = np.concatenate([shape.holes, np.concatenate([shape.e, pad], axis=1)])
         disk = left.transpose(1, 2, 0) @ right.transpose(1, 0, 2)  # sum over the cables of left right^T
-        dots = -_dot(shape.holes, hole_phi).sum(0)
+        dots = -dot(shape.holes, hole_phi).sum(0)
         dots[:-1] += (tau * shape.chord).sum(0)
         disk.reshape(-1, 9)[:, ::4] += dots[:, None]
         if node_phi.any():
-            big_z = _outer(node_phi, shape.p)
-            big_z.reshape(-1, 9)[:, ::4] -= _dot(shape.p, node_phi)[:, None]
+            big_z = outer(node_phi, shape.p)
+            big_z.reshape(-1, 9)[:, ::4] -= dot(shape.p, node_phi)[:, None]
             big_z[self.disk_nodes] += disk
             big_z = np.cumsum(big_z[::-1], axis=0)[::-1][1:]
         else:  # loads at the disks only: the sums beyond element j are those from disk seg(j) + 1 on
@@ -272,18 +273,18 @@ class Grid:
         lower = np.swapaxes(upper, 1, 2) - hat(np.asarray(moment))[None]
         # the diagonal: t_{j+1} turns under u_j while t_j stays (Delta), and J_r changes; it is
         # [w] + Z^T - [F][q] + Delta, less ``upper`` (added to the diagonal blocks with the upper part)
-        cf = _dot(c, big_f)
+        cf = dot(c, big_f)
         pf = big_f - cf[:, None] * c
-        tpf = _cross(t1, pf)
+        tpf = cross(t1, pf)
         inv_s = 1.0 / shape.s_norm[:, None]
-        tt = _dot(t1, t1)
+        tt = dot(t1, t1)
         ratio = cf[:, None] * inv_s
         a_vec = np.empty((len(c), 3, 3))  # columns: delta = sum_i a_i b_i^T
         a_vec[..., 0], a_vec[..., 1], a_vec[..., 2] = ratio * txc - tpf * inv_s, -txc * inv_s, t1
         b_vec = np.empty((len(c), 3, 3))
         b_vec[:, 0], b_vec[:, 1], b_vec[:, 2] = txc, tpf, pf + ratio * t1
         delta = a_vec @ b_vec
-        delta.reshape(-1, 9)[:, ::4] -= (_dot(pf, t1) + cf * tt * inv_s[:, 0])[:, None]
+        delta.reshape(-1, 9)[:, ::4] -= (dot(pf, t1) + cf * tt * inv_s[:, 0])[:, None]
         delta *= scale
         body = (w[:, None] @ shape.frames[1:])[:, 0]  # R_{j+1}^T w_j
         dblocks = np.swapaxes(om, 1, 2) @ (hat(w) + delta - np.swapaxes(bf, 1, 2)) @ om + h * h * self._jr_derivative(
@@ -305,7 +306,7 @@ class Grid:
         om_cols = om.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
         qo_cols = (q_map @ om).reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, 3 * m)
         gain = np.sqrt(np.abs(tau_l) / shape.chord[live])[..., None, None]
-        x = (gain * (_EYE - _outer(e_l, e_l))) @ (hat_x @ om_cols[None] - qo_cols[None])
+        x = (gain * (EYE - outer(e_l, e_l))) @ (hat_x @ om_cols[None] - qo_cols[None])
         x = x.transpose(1, 0, 2, 3).reshape(n, 3 * len(live), 3 * m)
         signed = x * np.repeat(np.sign(tau_l).T, 3, axis=1)[..., None]  # a tension may be < 0 mid-Newton
         # inside each segment: the semi-separable parts without V (the upper part also on the
@@ -334,9 +335,9 @@ class Grid:
         - 2 gamma b phi^T from the cross products; phi x (phi x b) = (phi . b) phi - theta^2 b.
         """
         phi, b, c = shape.phi, shape.b, shape.cc
-        db, dc = _coefficients(shape.theta, slice(3, 5))
-        pb = _dot(phi, body)
-        pxb = _cross(phi, body)
+        db, dc = exp_map_coefficients(shape.theta, slice(3, 5))
+        pb = dot(phi, body)
+        pxb = cross(phi, body)
         ppb = pb[:, None] * phi - (shape.theta * shape.theta)[:, None] * body
         left = np.empty((len(phi), 3, 2))
         left[..., 0] = db[:, None] * pxb + dc[:, None] * ppb - 2 * c[:, None] * body

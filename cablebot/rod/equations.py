@@ -14,17 +14,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from ..robot.loads import Loads
 from .discrete import Grid
-from .shape import Shape, _cross, _largest
-
-if TYPE_CHECKING:
-    from .newton import Kkt
+from .linear import Kkt
+from .shape import Shape
+from .vectors import cross, largest
 
 _NONE = np.zeros(3)  # no dead load's moment or force
 _NONE.flags.writeable = False
@@ -158,17 +156,17 @@ class Equations:
         residual = tensions.dot(g.reshape(c, -1)).reshape(-1, 3)
         residual += elastic
         if c == 1:  # one cable (a solve_rod): its largest generalised force, without the per-cable maxima
-            forces = abs(float(tensions[0])) * _largest(g)
+            forces = abs(float(tensions[0])) * largest(g)
         else:
             forces = float((np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0))
-        scale = _largest(elastic) + forces
+        scale = largest(elastic) + forces
         # the dead loads: at the nodes, and the tip moment by virtual work
         w_dead, f_dead = _NONE, _NONE
         if prob.dead:
             w_dead = -fraction * prob.moment
             if prob.node_phi.any():
                 dead = fraction * prob.node_phi
-                w, f = grid.beyond(shape, _cross(shape.p, dead)[None], dead[None])
+                w, f = grid.beyond(shape, cross(shape.p, dead)[None], dead[None])
                 w_dead, f_dead = w[0] + w_dead, f[0]
             if w_dead.any():
                 g_dead = (np.broadcast_to(w_dead, (grid.count, 3))[:, None] @ shape.omega)[:, 0]

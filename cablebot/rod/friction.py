@@ -27,7 +27,8 @@ import numpy as np
 from .discrete import Grid
 from .equations import Equations
 from .linear import Jacobian
-from .shape import Shape, _cross
+from .shape import Shape
+from .vectors import cross
 
 #: Below this turn (rad) a cable counts as straight through a hole (the angle's gradient is
 #: then set to 0: the capstan law's corner).
@@ -52,8 +53,8 @@ def turns(grid: Grid, shape: Shape):
     e, length = shape.e, shape.chord  # (C, n, 3), (C, n)
     before, after = e[:, :-1], e[:, 1:]
     cos = (before * after).sum(-1)
-    cross = _cross(before, after)
-    sin = np.sqrt((cross * cross).sum(-1))
+    turned = cross(before, after)
+    sin = np.sqrt((turned * turned).sum(-1))
     inside = grid.passes[:, 1:]  # the turn at disk j needs chord j
     theta = np.where(inside, np.arctan2(sin, cos), 0.0)
     # d theta = -(a-hat . d e_{j-1}) - (b-hat . d e_j), a-hat the part of e_j normal to e_{j-1}

@@ -212,3 +212,16 @@ class Jacobian:
         for s in range(n):
             out[s * mm : (s + 1) * mm, s * mm : (s + 1) * mm] = self.blocks[s]
         return out
+
+
+class Kkt:
+    """The linear system of a Newton step: the Jacobian, the taut held cables' length gradients
+    gmat (k, 3N) and the Schur complement gmat J^-1 gmat^T (k, k); ``sign``: sign of det KKT."""
+
+    def __init__(self, jac, gmat, schur) -> None:
+        self.jac, self.gmat, self.schur = jac, gmat, schur
+
+    @property
+    def sign(self) -> float:
+        """The sign of det KKT: the Jacobian's times that of minus the Schur complement."""
+        return self.jac.sign * (np.linalg.slogdet(-self.schur)[0] if len(self.schur) else 1.0)

@@ -10,8 +10,8 @@ import math
 import numpy as np
 
 from .equations import Equations, State
-from .linear import Jacobian
-from .shape import _largest
+from .linear import Jacobian, Kkt
+from .vectors import largest
 
 #: Newton: residual accepted (mm for the cable lengths; relative to the largest generalised
 #: force for the equilibrium), iterations per continuation step.
@@ -27,19 +27,6 @@ POLISH = 0.01
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
 _NO_TENSIONS = np.zeros(0)
-
-
-class Kkt:
-    """The linear system of a Newton step: the Jacobian, the taut held cables' length gradients
-    gmat (k, 3N) and the Schur complement gmat J^-1 gmat^T (k, k); ``sign``: sign of det KKT."""
-
-    def __init__(self, jac, gmat, schur) -> None:
-        self.jac, self.gmat, self.schur = jac, gmat, schur
-
-    @property
-    def sign(self) -> float:
-        """The sign of det KKT: the Jacobian's times that of minus the Schur complement."""
-        return self.jac.sign * (np.linalg.slogdet(-self.schur)[0] if len(self.schur) else 1.0)
 
 
 def _small_solve(a, b):
@@ -61,7 +48,7 @@ class _Point:
         self.shape, self.residual, self.grads, scale = eq.evaluate(u, tensions, fraction)
         self.lengths = self.shape.lengths(eq.grid)
         self.gaps = self.lengths[idx] - targets[idx]
-        self.error = max(_largest(self.residual) / scale, _largest(self.gaps))
+        self.error = max(largest(self.residual) / scale, largest(self.gaps))
 
 
 class _Mixing:

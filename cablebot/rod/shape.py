@@ -9,32 +9,13 @@ t_j and t_{j+1} (the midpoint rule). Disk k is node k m.
 from __future__ import annotations
 
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .discrete import Grid
+from .vectors import EYE, cross, dot, hat, outer
 
 _SERIES = 0.1  # below this rotation angle (rad), series for the exp-map coefficients
-_EYE = np.eye(3)
-
-
-def hat(v):
-    """Skew matrices [v]x of vectors.
-
-    Parameters
-    ----------
-    v : numpy.ndarray, shape (..., 3)
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 3, 3)
-    """
-    out = np.zeros(v.shape + (3,))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    return out
 
 
 #: Taylor coefficients in t^2 of sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and of the derivatives
@@ -50,7 +31,7 @@ _TAYLOR = np.array(
 )
 
 
-def _coefficients(theta, rows: slice):
+def exp_map_coefficients(theta, rows: slice):
     """Of rotation angles t (N,): sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the derivatives
     over t of the last two, divided by t; the ``rows`` of those five, (k, N)."""
     powers = np.empty((4,) + theta.shape)  # 1, t^2, t^4, t^6
@@ -89,35 +70,7 @@ _TRACELESS = np.eye(9) - np.outer(_EYE9, _EYE9)
 _EPS = -_HAT9.T
 _LEFT = np.tile(np.eye(3), (3, 1))
 _RIGHT = np.kron(np.eye(3), np.ones((3, 1)))
-_ONES = np.ones(3)
 _MAXIMUM = np.maximum.reduce
-
-
-def _largest(a) -> float:
-    """max |a| (0 for an empty array; nan if any is): ndarray.max without its Python layers, which
-    cost more than the maximum itself on a rod's arrays (a residual evaluation takes several)."""
-    return float(_MAXIMUM(np.abs(a), axis=None, initial=0.0))
-
-
-def _dot(a, b):
-    """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy; a
-    product with ones is not)."""
-    product = a * b
-    return product.dot(_ONES) if product.ndim <= 2 else product @ _ONES  # (dot is slow past 2-D)
-
-
-def _outer(a, b):
-    """Outer products a b^T of (..., 3) arrays -> (..., 3, 3)."""
-    return a[..., :, None] * b[..., None, :]
-
-
-_NEXT, _LAST = np.array([1, 2, 0]), np.array([2, 0, 1])
-
-
-def _cross(a, b):
-    """Cross product of (..., 3) arrays (for small arrays faster than np.cross, or than stacking
-    the components: two gathers a side)."""
-    return a[..., _NEXT] * b[..., _LAST] - a[..., _LAST] * b[..., _NEXT]
 
 
 def _prefix_products(q, out) -> None:
@@ -148,19 +101,30 @@ def _prefix_products(q, out) -> None:
         out.reshape(n_el // block, block, 3, 3)[:] = slabs.transpose(1, 0, 2, 3)
 
 
+class Layout(Protocol):
+    """What a shape needs of its rod (discrete.Grid): the element length h (mm), the disks' nodes
+    (n+1,), the holes in the disk frames mu (C, n+1, 3) mm, and the segments each cable passes
+    (C, n) bool."""
+
+    h: float
+    disk_nodes: np.ndarray
+    mu: np.ndarray
+    passes: np.ndarray
+
+
 class Shape:
     """The rod's shape at curvatures u (N, 3): frames R (N+1, 3, 3), tangents t (N+1, 3),
     link directions c (N, 3) with |s| = |t_j + t_{j+1}|, nodes p (N+1, 3), Omega (N, 3, 3), and
     the exp-map data for the Jacobian."""
 
-    def __init__(self, grid: Grid, u: np.ndarray) -> None:
+    def __init__(self, grid: Layout, u: np.ndarray) -> None:
         self.u, self.h = u, grid.h
         self.unit: np.ndarray | None = None  # Grid.unit_loads
         self.suffix: tuple[np.ndarray, np.ndarray] | None = None  # Grid.unit_suffix
         n_el = len(u)
         self.phi = phi = grid.h * u
-        self.theta = np.sqrt(_dot(phi, phi))
-        coef = _coefficients(self.theta, slice(0, 3))
+        self.theta = np.sqrt(dot(phi, phi))
+        coef = exp_map_coefficients(self.theta, slice(0, 3))
         self.b, self.cc = coef[1], coef[2]
         # Q_j = exp([phi_j]) = I + a [phi] + b [phi]^2 and J_r(phi_j)^T = I + b [phi] + c [phi]^2, with
         # [phi]^2 = phi phi^T - theta^2 I, flattened (N, 9): the two at once, row 0 Q's, row 1 J_r^T's
@@ -169,11 +133,11 @@ class Shape:
         q = self._parts[0][0] + self._parts[1][0]
         q += _EYE9
         self.frames = frames = np.empty((n_el + 1, 3, 3))
-        frames[0] = _EYE
+        frames[0] = EYE
         _prefix_products(q.reshape(n_el, 3, 3), frames[1:])
         self.t = frames[:, :, 2]
         s = self.t[:-1] + self.t[1:]
-        self.s_norm = np.sqrt(_dot(s, s))
+        self.s_norm = np.sqrt(dot(s, s))
         self.c = s / self.s_norm[:, None]
         self.p = np.empty((n_el + 1, 3))
         self.p[0] = 0.0
@@ -181,7 +145,7 @@ class Shape:
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = self.holes[:, 1:] - self.holes[:, :-1]
-        self.chord = np.sqrt(_dot(d, d))  # (C, n)
+        self.chord = np.sqrt(dot(d, d))  # (C, n)
         self.e = d / self.chord[..., None]
 
     @cached_property
@@ -199,12 +163,12 @@ class Shape:
     @cached_property
     def txc(self) -> np.ndarray:
         """t_{j+1} x c_j (N, 3)."""
-        return _cross(self.t[1:], self.c)
+        return cross(self.t[1:], self.c)
 
     @cached_property
     def b_hat(self) -> np.ndarray:
         """(h / |s_j|) [t_{j+1}] (I - c_j c_j^T) (N, 3, 3): how link j turns as t_{j+1} does."""
-        return (self.h / self.s_norm)[:, None, None] * (hat(self.t[1:]) - _outer(self.txc, self.c))
+        return (self.h / self.s_norm)[:, None, None] * (hat(self.t[1:]) - outer(self.txc, self.c))
 
     @cached_property
     def moment_map(self) -> np.ndarray:
@@ -233,7 +197,7 @@ class Shape:
         numpy.ndarray, shape (N, 3)
         """
         c = self.c
-        lever = force - _dot(c, force)[:, None] * c
+        lever = force - dot(c, force)[:, None] * c
         # the two cross products as one: (arm F^T + (h/|s|) t_{j+1} lever^T) @ _EPS
         outer = arm.dot(_ROW9) * force.dot(_COL9)  # (2-D arrays: ndarray.dot is matmul less its overhead)
         outer += ((self.h / self.s_norm)[:, None] * self.t[1:]).dot(_ROW9) * lever.dot(_COL9)
@@ -241,12 +205,12 @@ class Shape:
         y = (w.dot(_ROW9) * self.frames[1:].reshape(-1, 9)).dot(_LEFT)  # R_{j+1}^T w_j
         return (y.dot(_COL9) * self.jr_t).dot(self.h * _RIGHT)
 
-    def lengths(self, grid: Grid) -> np.ndarray:
+    def lengths(self, grid: Layout) -> np.ndarray:
         """Each cable's length inside the robot (sum of its chords up to its end disk).
 
         Parameters
         ----------
-        grid : Grid
+        grid : Layout
 
         Returns
         -------

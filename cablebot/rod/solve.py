@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import SolverError
 from .equations import Equations, Problem, State
 from .newton import diverges, solve_point, stability_sign, stable
-from .shape import _dot
+from .vectors import dot
 
 #: Continuation: the largest pull change per step (mm), and the smallest step (as a fraction
 #: of the path) before giving up.
@@ -37,7 +37,7 @@ _FOLLOW = 0.25
 
 def _turn(h: float, du) -> float:
     """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart."""
-    return h * float(np.sqrt(_dot(du, du)).sum())
+    return h * float(np.sqrt(dot(du, du)).sum())
 
 
 def _between(a, b, s):
