@@ -13,15 +13,23 @@ class InputError(CablebotError, ValueError):
     """A value given by the user is wrong: a robot, a routing, a pull or a file.
 
     ``source`` is the file, ``line`` its 1-based line and ``field`` the dotted field,
-    when known; ``str()`` gives ``file:line: field: message``.
+    when known; ``str()`` gives ``file:line: field: message``. ``mentions``: other parameters the
+    message names by their own words (the command line shows their options there).
     """
 
     exit_code = 2
 
     def __init__(
-        self, message: str, *, source: str | None = None, line: int | None = None, field: str | None = None
+        self,
+        message: str,
+        *,
+        source: str | None = None,
+        line: int | None = None,
+        field: str | None = None,
+        mentions: tuple[str, ...] = (),
     ) -> None:
         self.message = message
+        self.mentions = mentions
         self.source = source
         self.line = line
         self.field = field
@@ -49,6 +57,7 @@ class InputError(CablebotError, ValueError):
             source=self.source or source,
             line=self.line if self.line is not None else line,
             field=self.field or field,
+            mentions=self.mentions,
         )
 
     def __str__(self) -> str:

@@ -165,6 +165,36 @@ def _fail(message: str, code: int):
     raise typer.Exit(code) from None
 
 
+#: The options that give the library's parameters: a library error names its parameter
+#: (``field="friction"``), the command line the option that gave it.
+OPTIONS = {
+    "friction": "--friction",
+    "start": "--start",
+    "stop": "--stop",
+    "step": "--step",
+    "num": "--num",
+}
+
+
+def for_command_line(error: CablebotError) -> CablebotError:
+    """``error`` as the command line says it: a parameter given by an option named as that option.
+
+    An error from a file (it has a source) names the file's field and is kept.
+    """
+    if not isinstance(error, InputError) or error.source is not None:
+        return error
+    message = error.message
+    for name in error.mentions:
+        if name in OPTIONS:
+            message = re.sub(rf"\b{re.escape(name)}\b", OPTIONS[name], message)
+    field = error.field
+    if field in OPTIONS:
+        field = f"option {OPTIONS[field]}"
+    if (field, message) == (error.field, error.message):
+        return error
+    return type(error)(message, line=error.line, field=field, mentions=error.mentions)
+
+
 def clean_errors(command):
     """Wrap a command: SIGTERM handled like Ctrl-C, numeric warnings raised, errors made one line.
 
@@ -195,7 +225,7 @@ def clean_errors(command):
                 warnings.simplefilter("error", RuntimeWarning)
                 return command(*args, **kwargs)
         except CablebotError as e:
-            _fail(str(e), e.exit_code)
+            _fail(str(for_command_line(e)), e.exit_code)
         except (FloatingPointError, RuntimeWarning) as e:
             _fail(
                 f"a computation left the range of floating-point numbers ({e}); the inputs are too large or "

@@ -4,7 +4,6 @@ lines."""
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 import typer
@@ -54,6 +53,7 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
     ----------
     spec : routing_file.RoutingFile
     mu : float or None
+        Checked by Cable (an error names the parameter ``friction``).
     unloading : bool, optional
         --unloading was given (it needs friction).
 
@@ -69,12 +69,6 @@ def with_friction(spec, mu: float | None, unloading: bool = False):
     import dataclasses
 
     if mu is not None:
-        from ..robot.loads import LARGEST_FRICTION
-
-        if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
-            raise InputError(
-                f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field="option --friction"
-            )
         spec = dataclasses.replace(spec, cables=tuple(dataclasses.replace(c, friction=mu) for c in spec.cables))
     if unloading and not has_friction(spec):
         raise InputError(

@@ -13,8 +13,13 @@ from pathlib import Path
 import yaml
 
 from ..errors import InputError
-from ..robot.cabling import Cable, check_cables, shared_hole  # (not .cables: its solver is imported when it solves)
-from ..robot.loads import LARGEST_FRICTION, NO_LOADS, DiskForce, Loads
+from ..robot.cabling import (  # (not .cables: its solver is imported when it solves)
+    Cable,
+    check_cables,
+    check_friction,
+    shared_hole,
+)
+from ..robot.loads import NO_LOADS, DiskForce, Loads
 from ..robot.model import Robot, Routing
 from .yaml_nodes import Reader, build_located, quote_scalar
 
@@ -118,15 +123,9 @@ def _read_friction(reader: Reader, keys: dict, where: str) -> float:
     """A cable's friction coefficient mu (docs/mechanics.md, "Friction at the holes"), 0 when not given."""
     if "friction" not in keys:
         return 0.0
-    mu = reader.number(keys["friction"][1], f"{where}.friction")
-    if not 0 <= mu <= LARGEST_FRICTION:
-        raise reader.error(
-            keys["friction"][1],
-            f"{where}.friction",
-            f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g}; 0.1 to 0.3 "
-            "for a steel cable in a hole)",
-        )
-    return mu
+    node, field = keys["friction"][1], f"{where}.friction"
+    mu = reader.number(node, field)
+    return build_located(reader, {field: node}, lambda: check_friction(mu, field))
 
 
 def _read_routing(reader: Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Cable:

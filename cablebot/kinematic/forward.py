@@ -255,19 +255,21 @@ def pull_grid(start: float, stop: float, step: float | None = None, num: int | N
         count that is not positive.
     """
     if (step is None) == (num is None):
-        raise InputError("give exactly one of --step and --num", field="pulls")
+        raise InputError("give exactly one of step and num", field="pulls", mentions=("step", "num"))
     for value, name in ((start, "start"), (stop, "stop")):
         if not math.isfinite(value):
-            raise InputError(f"{value} is not a finite number of mm", field=f"option --{name}")
+            raise InputError(f"{value} is not a finite number of mm", field=name)
     if stop < start:
-        raise InputError(f"--stop {stop:g} is below --start {start:g} (pulls ascend)", field="option --stop")
+        raise InputError(
+            f"stop {stop:g} is below start {start:g} (pulls ascend)", field="stop", mentions=("stop", "start")
+        )
     if num is not None:
         if num < 1:
-            raise InputError(f"{num} is not a positive number of pulls", field="option --num")
+            raise InputError(f"{num} is not a positive number of pulls", field="num")
         return np.linspace(start, stop, num)
     assert step is not None  # exactly one of step and num
     if not (math.isfinite(step) and step > 0):
-        raise InputError(f"{step:g} is not a positive step in mm", field="option --step")
+        raise InputError(f"{step:g} is not a positive step in mm", field="step")
     count = math.floor((stop - start) / step * (1 + 1e-12) + 1e-9) + 1
     return start + step * np.arange(count)
 

@@ -15,9 +15,38 @@ import numpy as np
 from ..errors import InputError
 from .model import Robot, Routing, check_robot
 
-__all__ = ["Cable", "check_cables", "hole_angles", "shared_hole"]
+__all__ = ["LARGEST_FRICTION", "Cable", "check_cables", "check_friction", "hole_angles", "shared_hole"]
+
+#: The largest friction coefficient: steel on plastic is 0.1 to 0.3; exp(mu theta) stays finite.
+LARGEST_FRICTION = 10.0
 
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def check_friction(mu, field: str = "friction") -> float:
+    """The one rule for a friction coefficient mu (the routing file, Cable and the solvers' ``friction``).
+
+    Parameters
+    ----------
+    mu : float
+        The Coulomb coefficient between a cable and the holes.
+    field : str, optional
+        The parameter named by the error.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        mu is not a number, not finite, negative or above LARGEST_FRICTION.
+    """
+    if isinstance(mu, bool) or not isinstance(mu, (int, float, np.integer, np.floating)):
+        raise InputError(f"{mu!r} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field=field)
+    if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
+        raise InputError(f"{float(mu):g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field=field)
+    return float(mu)
 
 
 @dataclass(frozen=True)
@@ -32,6 +61,9 @@ class Cable:
     routing: Routing
     end_disk: int | None = None
     friction: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_friction(self.friction)
 
     def last_disk(self, robot: Robot) -> int:
         """The disk the cable is fixed to: ``end_disk``, or n (the tip).
@@ -107,14 +139,6 @@ def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:
             raise InputError(
                 f"{end!r} is not a disk the cable can end at (1 to n = {robot.n})", field=f"{where}.end_disk"
             )
-        mu = cable.friction
-        if (
-            isinstance(mu, bool)
-            or not isinstance(mu, (int, float, np.integer, np.floating))
-            or not math.isfinite(mu)
-            or mu < 0
-        ):
-            raise InputError(f"{mu!r} is not a friction coefficient (a number >= 0)", field=f"{where}.friction")
     shared = shared_hole(robot, cables)
     if shared is not None:
         first, second, hole, disk = shared

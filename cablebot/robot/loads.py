@@ -20,8 +20,6 @@ _G_M_S2_TO_N = 1e-3
 #: The largest magnitude of a load's number (N, N mm, m/s^2, g), as for coordinates (1e9 mm): no
 #: robot carries more, and past it the rod's sums leave the floating-point range.
 LARGEST_LOAD = 1e9
-#: The largest friction coefficient: steel on plastic is 0.1 to 0.3; exp(mu theta) stays finite.
-LARGEST_FRICTION = 10.0
 
 
 def _vector(value, field: str) -> tuple[float, float, float] | None:

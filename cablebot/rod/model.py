@@ -13,6 +13,7 @@ import numpy as np
 from ..errors import InputError, SolverError
 from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_angles
 from ..kinematic.forward import check_pulls
+from ..robot.cabling import check_friction
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
 from .discrete import Grid
@@ -404,7 +405,7 @@ def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | No
     Raises
     ------
     InputError
-        An unknown name or a value that is not a number >= 0.
+        An unknown name or a value that is not a friction coefficient (cabling.check_friction).
     """
     mu = np.array([float(c.friction) for c in cables])
     given = friction if isinstance(friction, dict) else ({} if friction is None else {c.name: friction for c in cables})
@@ -412,12 +413,5 @@ def friction_coefficients(cables: tuple[Cable, ...], friction: float | dict | No
     for name, value in given.items():
         if name not in names:
             raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="friction")
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, (int, float, np.integer, np.floating))
-            or not math.isfinite(float(value))
-            or value < 0
-        ):
-            raise InputError(f"{value!r} is not a friction coefficient (a number >= 0)", field="friction")
-        mu[names.index(name)] = float(value)
+        mu[names.index(name)] = check_friction(value)
     return mu
