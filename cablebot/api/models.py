@@ -25,14 +25,12 @@ __all__ = ["ForcesError", "check_model_inputs", "solve_steps", "turn_about_z"]
 
 
 class ForcesError(InputError):
-    """Forces (tensions, loads, friction) given to the kinematic model, which has none.
+    """Forces (tensions, loads, friction) given to the kinematic model, which has none; its
+    ``field`` names what was given: "tensions", "loads" or "friction"."""
 
-    ``parameter`` names what was given: "tensions", "loads", "friction" or "unloading".
-    """
 
-    def __init__(self, parameter: str, what: str) -> None:
-        self.parameter = parameter
-        super().__init__(f"the kinematic model has no forces: {what} needs the mechanics model", field=parameter)
+def _no_forces(parameter: str, what: str) -> ForcesError:
+    return ForcesError(f"the kinematic model has no forces: {what} needs the mechanics model", field=parameter)
 
 
 def check_model_inputs(model: str, cables: tuple[Cable, ...], loads: Loads, tensions: bool, unloading: bool) -> None:
@@ -62,11 +60,11 @@ def check_model_inputs(model: str, cables: tuple[Cable, ...], loads: Loads, tens
     friction = any(c.friction > 0 for c in cables)
     if model == "kinematic":
         if tensions:
-            raise ForcesError("tensions", "a tension")
+            raise _no_forces("tensions", "a tension")
         if not loads.empty:
-            raise ForcesError("loads", "a file with loads")
+            raise _no_forces("loads", "a file with loads")
         if friction:
-            raise ForcesError("friction", "friction at the holes")
+            raise _no_forces("friction", "friction at the holes")
     if unloading and not friction:
         raise InputError("the unloading branch is a friction branch: give the cables friction", field="unloading")
 

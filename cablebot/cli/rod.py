@@ -4,7 +4,6 @@ lines."""
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 import typer
@@ -53,6 +52,7 @@ def with_friction(spec, mu: float | None):
     ----------
     spec : api.Spec
     mu : float or None
+        Checked by Cable (an error names the parameter ``friction``).
 
     Returns
     -------
@@ -63,13 +63,6 @@ def with_friction(spec, mu: float | None):
     InputError
         A negative or non-finite mu.
     """
-    if mu is not None:
-        from ..robot.loads import LARGEST_FRICTION
-
-        if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
-            raise InputError(
-                f"{mu:g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field="option --friction"
-            )
     return spec.with_friction(mu)
 
 
@@ -161,7 +154,7 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool, unloading: bool = Fal
         model = "mechanics" if mechanics else "kinematic"
         check_model_inputs(model, spec.cables, spec.loads, bool(tensions), unloading)
     except ForcesError as e:
-        field, what = _FORCES[e.parameter]
+        field, what = _FORCES[e.field or ""]
         raise InputError(f"the kinematic model has no forces: {what} needs --model mechanics", field=field) from None
     except InputError as e:
         if e.field != "unloading":
