@@ -6,10 +6,16 @@ which the command's error handler makes one line and exit 2, never a traceback. 
 cannot be written (closed, full) loses the diagnostics silently: the exit code still says how
 the run went, and a good run stays exit 0. A pipe whose reader stopped reading (``| head``)
 ends the run quietly with exit code 141 (128 + SIGPIPE), as other command-line tools do.
+
+Every write is whole: with PYTHONUNBUFFERED set (or ``python -u``), a stream's binary layer is
+the raw file, whose write into a pipe returns a short count when the reader leaves in the middle
+of it (more than the pipe holds, ``| head -c 20``); the text layer and most writers (matplotlib's
+savefig) drop that count, so the rest was lost without a word and the run ended with exit 0.
 """
 
 from __future__ import annotations
 
+import io
 import os
 import sys
 
@@ -90,10 +96,57 @@ class _Guarded:
         return getattr(self._stream, name)
 
 
+class _WholeWrites(io.RawIOBase):
+    """A raw file whose ``write`` writes everything: after a short count it writes the rest, so
+    a reader gone mid-write is the next write's BrokenPipeError, not data lost in silence."""
+
+    def __init__(self, raw) -> None:
+        super().__init__()
+        self._raw = raw
+
+    def writable(self) -> bool:
+        return True
+
+    def fileno(self) -> int:
+        return self._raw.fileno()
+
+    def isatty(self) -> bool:
+        return self._raw.isatty()
+
+    def write(self, data) -> int:
+        view = memoryview(data).cast("B")
+        done = 0
+        while done < len(view):
+            written = self._raw.write(view[done:])
+            if written is None:  # a non-blocking descriptor that is full: wait until it takes more
+                import select
+
+                select.select([], [self._raw], [])
+                continue
+            done += written
+        return done
+
+
+def _whole(stream):
+    """``stream`` with whole writes: as it is when its binary layer is buffered (Python's
+    buffered writer writes on after a short count), else rebuilt over ``_WholeWrites``."""
+    raw = getattr(stream, "buffer", None)
+    if not isinstance(raw, io.RawIOBase) or not isinstance(stream, io.TextIOWrapper):
+        return stream
+    return io.TextIOWrapper(
+        _WholeWrites(raw),
+        encoding=stream.encoding,
+        errors=stream.errors,
+        newline="\n",
+        line_buffering=stream.line_buffering,
+        write_through=True,
+    )
+
+
 def guard() -> None:
     """Replace ``sys.stdout`` and ``sys.stderr`` by guarded ones (see the module docstring)."""
-    sys.stdout = _Guarded(sys.stdout, "stdout", True)
-    sys.stderr = _Guarded(sys.stderr, "stderr", False)
+    sys.stdout = _Guarded(_whole(sys.stdout), "stdout", True)
+    sys.stderr = _Guarded(_whole(sys.stderr), "stderr", False)
 
 
 def finish() -> str | None:
