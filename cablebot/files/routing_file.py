@@ -202,6 +202,7 @@ def _read_loads(reader: _Reader, value: yaml.Node, key_node: yaml.Node, robot: R
     for key in ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2"):
         if key in keys:
             args[key] = _read_vector(reader, keys[key][1], f"loads.{key}")
+            nodes |= {f"loads.{key}[{i}]": item for i, item in enumerate(keys[key][1].value)}
     for key in ("backbone_mass_g", "disk_mass_g"):
         if key in keys:
             args[key] = reader.number(keys[key][1], f"loads.{key}")

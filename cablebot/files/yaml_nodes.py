@@ -55,10 +55,24 @@ class _Reader:
             raise InputError("no such file", source=self.shown) from None
         except IsADirectoryError:
             raise InputError("is a folder, not a routing file", source=self.shown) from None
-        except (OSError, UnicodeDecodeError) as e:
+        except UnicodeDecodeError as e:
+            raise InputError(
+                f"byte 0x{e.object[e.start]:02x} is not UTF-8 text (a routing file is UTF-8)",
+                source=self.shown,
+                line=e.object.count(b"\n", 0, e.start) + 1,
+            ) from None
+        except OSError as e:
             raise InputError(f"cannot be read ({e})", source=self.shown) from e
         try:
             node = _Replay(self._events(text)).get_single_node()  # (what yaml.compose does, on these events)
+        except yaml.reader.ReaderError as e:  # a character YAML text cannot hold (NUL, a control code)
+            code = e.character if isinstance(e.character, int) else ord(e.character)
+            raise InputError(
+                f"character #x{code:04x} is not allowed in YAML text (a control code: remove it)",
+                source=self.shown,
+                line=text.count("\n", 0, e.position) + 1,
+                field=_field_at(text, e.position),
+            ) from None
         except yaml.MarkedYAMLError as e:
             mark = e.problem_mark or e.context_mark
             line = mark.line + 1 if mark is not None else None
@@ -164,14 +178,54 @@ class _Replay(yaml.SafeLoader):
         self.state = lambda: next(upcoming, None)  # the Parser's next event, as its check/peek/get_event take it
 
 
+def _field_at(text: str, index: int) -> str | None:
+    """The field (``routing.phi``) whose key or value holds character ``index`` of ``text``, read
+    from the text with the characters YAML refuses made spaces; None when it cannot be told."""
+    clean = yaml.reader.Reader.NON_PRINTABLE.sub(" ", text)
+    try:
+        node = yaml.compose(clean, Loader=yaml.SafeLoader)
+    except (yaml.YAMLError, RecursionError):
+        return None
+    field = ""
+    while isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
+        if isinstance(node, yaml.MappingNode):  # the last key at or before the index
+            pairs = [(k, v) for k, v in node.value if k.start_mark.index <= index]
+            if not pairs:
+                break
+            key, node = pairs[-1]
+            field = f"{field}.{key.value}" if field else str(key.value)
+        else:
+            items = [(i, v) for i, v in enumerate(node.value) if v.start_mark.index <= index]
+            if not items:
+                break
+            i, node = items[-1]
+            field = f"{field}[{i}]"
+    return field or None
+
+
+#: A field's last part: an index (``[1]``) or a key (``.tip_force_N``).
+_LAST_PART = re.compile(r"(\[\d+\]|\.[^.\[]*)$")
+
+
+def _node_of(field_nodes: dict[str, yaml.Node], field: str | None) -> yaml.Node | None:
+    """The node of ``field``, else of the nearest field holding it (``loads.tip_force_N`` for
+    ``loads.tip_force_N[1]``)."""
+    while field:
+        if field in field_nodes:
+            return field_nodes[field]
+        shorter = _LAST_PART.sub("", field)
+        field = shorter if shorter != field else ""
+    return None
+
+
 def _build(reader: _Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
-    """Call ``make()``; an InputError it raises gets this file and the line of its field
-    (``rename`` maps the field the model names to the one in this file)."""
+    """Call ``make()``; an InputError it raises gets this file and the line of its field, or of
+    the nearest field holding it (``rename`` maps the field the model names to the one in this file)."""
     try:
         return make()
     except InputError as e:
         field = rename(e.field) if rename else e.field
-        node = field_nodes.get(field or "")
+        node = _node_of(field_nodes, field)
         line = node.start_mark.line + 1 if node is not None else None
         raise InputError(e.message, source=reader.shown, line=line, field=field) from None
 
