@@ -131,11 +131,17 @@ def check_elements(elements: int, robot) -> None:
     need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
     if need > MEMORY_BUDGET:
         per = 8 * 9 + 3 * 9 * 8 * 2
-        most = int((MEMORY_BUDGET / per) ** 0.5) // robot.n
+        fits = int((MEMORY_BUDGET / per) ** 0.5)  # elements in all
+        most = fits // robot.n
+        what = f"{_count(elements)} elements per segment make" if elements != 1 else "1 element per segment makes"
+        fix = (
+            f"at most {most:,} per segment for n = {robot.n} fit"
+            if most >= 1
+            else f"even 1 per segment is too many: the mechanics model takes robots of at most {fits:,} segments"
+        )
         raise InputError(
-            f"{_count(elements)} elements per segment make a rod of {_count(count)} elements, whose "
-            f"dense Jacobian and finite-difference batch need about {_size(need)}; at most {most:,} per "
-            f"segment for n = {robot.n} fit in {_size(MEMORY_BUDGET)}",
+            f"{what} a rod of {_count(count)} elements, whose dense Jacobian and finite-difference batch "
+            f"need about {_size(need)}; {fix} in {_size(MEMORY_BUDGET)}",
             field="option --elements",
         )
 

@@ -53,6 +53,10 @@ _GOLDEN_ITERATIONS = 40
 SCAN_PULLS = 64
 #: Far pairs that meet kept per shape for the warnings (all are counted).
 KEPT_PAIRS = 8
+#: Rounding, as a share of the robot's size (L0 + disk radius): a disk that touches the base
+#: plane or another disk exactly (the largest physical pull) comes out a few 1e-15 mm past it,
+#: which is no crossing. Depths below this are taken as touching, which is allowed.
+ROUNDING = 1e-9
 
 
 def _disk_radius(robot) -> float:
@@ -174,30 +178,33 @@ def check_shapes(robot, points, frames, every_pair: bool = True, keep: int = KEP
     # then contiguous (indexing disk pairs pull-major is about 20 times slower)
     pts, frm = np.moveaxis(points, 1, 0), np.moveaxis(frames, 1, 0)
     radius, thick = _disk_radius(robot), _disk_thickness(robot)
+    tol = ROUNDING * (robot.L0 + radius)
     wz = np.clip(np.abs(frm[1:, :, 2, 2]), 0.0, 1.0)  # |w_z| of disks 1..n, (n, P)
     disk_low = pts[1:, :, 2] - radius * np.sqrt(1.0 - wz * wz) - thick / 2 * wz
     chord = pts[1:] - pts[:-1]
     c3 = np.abs(np.einsum("kpi,kpi->kp", chord, frm[:-1, :, :, 2])) / np.sqrt(np.einsum("kpi,kpi->kp", chord, chord))
     c3 = np.clip(c3, 0.0, 1.0)
     gap = robot.l0 / 2 - thick / 2 * c3 - radius * np.sqrt(1.0 - c3 * c3)
+    z = pts[1:, :, 2]
+    z, disk_low, gap = (np.where((-tol <= v) & (v < 0), 0.0, v) for v in (z, disk_low, gap))  # touching
     count = np.zeros(points.shape[0], dtype=np.int64)
     kept = np.zeros((0, 3), dtype=np.int64)
     todo = np.arange(points.shape[0])
     if not every_pair:
-        todo = np.flatnonzero(((disk_low >= 0) & (pts[1:, :, 2] >= 0) & (gap >= 0)).all(axis=0))
+        todo = np.flatnonzero(((disk_low >= 0) & (z >= 0) & (gap >= 0)).all(axis=0))
     # bounding spheres of the cylinders: centres 2 R' apart or more cannot meet
     for pp, i, j in near_pairs(pts, todo, 2.0 * math.sqrt(radius * radius + thick * thick / 4)):
         ca, fa = pts[i, pp], frm[i, pp]
         cb, fb = pts[j, pp], frm[j, pp]
-        meet = thin_disks_intersect(ca, fa[..., 2], cb, fb[..., 2], radius)
+        meet = thin_disks_intersect(ca, fa[..., 2], cb, fb[..., 2], radius, tol)
         if thick > 0:
             rest = ~meet
-            meet[rest] = disk_distance(ca[rest], fa[rest], cb[rest], fb[rest], radius) < thick
+            meet[rest] = disk_distance(ca[rest], fa[rest], cb[rest], fb[rest], radius) < thick - tol
         if meet.any():
             count += np.bincount(pp[meet], minlength=len(count))
             kept = _first_pairs(np.concatenate([kept, np.stack([pp[meet], i[meet], j[meet]], axis=1)]), keep)
     return PhysicalCheck(
-        backbone_z_mm=pts[1:, :, 2].T, disk_low_mm=disk_low.T, neighbour_gap_mm=gap.T, far_count=count, far_pairs=kept
+        backbone_z_mm=z.T, disk_low_mm=disk_low.T, neighbour_gap_mm=gap.T, far_count=count, far_pairs=kept
     )
 
 
@@ -237,12 +244,14 @@ def physical_warnings(robot, points, frames) -> tuple[str, ...]:
     return check_shapes(robot, points, frames).warnings(0)
 
 
-def thin_disks_intersect(ca, na, cb, nb, radius: float) -> np.ndarray:
-    """Whether two thin disks of ``radius`` meet, exactly.
+def thin_disks_intersect(ca, na, cb, nb, radius: float, tol: float = 0.0) -> np.ndarray:
+    """Whether two thin disks of ``radius`` meet, exactly (by more than ``tol``).
 
     The planes meet in a line; each disk cuts a chord from it (or misses it), and the disks
     meet iff the chords overlap. Parallel planes meet only when they coincide, and then the
-    disks meet iff their centres are at most 2 radius apart.
+    disks meet iff their centres are at most 2 radius apart. With ``tol``, the line must cut
+    each disk deeper than ``tol`` and the chords overlap by more than it: disks that only touch
+    (a rim on the other disk, up to rounding) do not meet.
 
     Parameters
     ----------
@@ -252,6 +261,8 @@ def thin_disks_intersect(ca, na, cb, nb, radius: float) -> np.ndarray:
         Unit normals.
     radius : float
         Disk radius, mm.
+    tol : float, optional
+        Depth taken as touching, mm (default 0).
 
     Returns
     -------
@@ -269,12 +280,12 @@ def thin_disks_intersect(ca, na, cb, nb, radius: float) -> np.ndarray:
     off = rel - foot
     s_b = (off * u).sum(axis=1)  # where the foot from cb lies on the line
     dist_b2 = (off * off).sum(axis=1) - s_b * s_b
-    r2 = radius * radius
+    r2, inner2 = radius * radius, max(radius - tol, 0.0) ** 2
     with np.errstate(invalid="ignore"):
         half = np.sqrt(r2 - dist_a2) + np.sqrt(r2 - dist_b2)
-    meet = (dist_a2 <= r2) & (dist_b2 <= r2) & (np.abs(s_b) <= half)
+        meet = (dist_a2 <= inner2) & (dist_b2 <= inner2) & (np.abs(s_b) <= half - tol)
     coplanar = parallel & (np.abs((na * rel).sum(axis=1)) <= 1e-12 * (1.0 + radius))
-    return np.where(parallel, coplanar & ((rel * rel).sum(axis=1) <= 4 * r2), meet)
+    return np.where(parallel, coplanar & ((rel * rel).sum(axis=1) <= (2 * radius - tol) ** 2), meet)
 
 
 def _point_disk_distance(q, c, n, radius):

@@ -25,6 +25,9 @@ from .solve import continuation
 #: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
 #: (bench/bench_mechanics.py shows the study).
 DEFAULT_ELEMENTS = 20
+#: Tensions closer to 0 than this share of EI / (a L0) (the tension that bends the robot by about a
+#: radian) are rounding, and negative ones are 0 (a cable cannot push).
+TENSION_ROUNDING = 1e-9
 
 
 @lru_cache(maxsize=8)
@@ -173,6 +176,8 @@ class RodModel:
         """
 
         def where(s: float) -> str:
+            if begin is None and s == 0:  # (not "s1a = 0 N, 0% of the loads")
+                return "the unloaded robot"
             parts = []
             for j, name in enumerate(self.names):
                 a = begin.pulls[j] if begin is not None else 0.0
@@ -333,9 +338,14 @@ class RodModel:
         targets = grid.rest_lengths - problem.pulls
         scale, t_unit, e_unit = (1.0, "EI/mm^2", "EI/mm") if self.ei is None else (self.ei, "N", "N mm")
         cables, residual = {}, 0.0
-        chords = segment_tensions(grid, state.u, state.tensions, problem.friction) * scale
+        # A cable cannot push: a tension a rounding below 0 (about 1e-18 EI/mm^2 back at pull 0 on
+        # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
+        rounding = TENSION_ROUNDING / (robot.a * robot.L0)
+        tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions)
+        chords = segment_tensions(grid, state.u, state.tensions, problem.friction)
+        chords = np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale
         for j, cable in enumerate(self.cables):
-            tension = float(state.tensions[j]) * scale
+            tension = float(tensions[j]) * scale
             segs = tuple(chords[j, : grid.last[j]].tolist())
             mu = float(self.mu[j])
             if problem.held[j]:

@@ -50,9 +50,13 @@ def _between(a, b, s):
 
 def _no_equilibrium(describe: Callable[[float], str], s: float) -> SolverError:
     """The error of a path that stops at fraction s without a loss of stability shown."""
+    where = (
+        f"past {describe(s)} (load fraction {s:.6g} of the way from the unloaded robot)"
+        if s > 0
+        else (f"at any step from {describe(s)}")
+    )
     return SolverError(
-        f"the rod found no equilibrium past {describe(s)} (load fraction {s:.6g} of the way "
-        "from the unloaded robot); a load past buckling, or a pull too large for this robot; "
+        f"the rod found no equilibrium {where}; a load past buckling, or a pull too large for this robot; "
         "try smaller loads or pulls, or more elements per segment"
     )
 
