@@ -152,27 +152,38 @@ def solve(
     err.print(f"  deflection {profile.deflection_mm:.4f} mm; tip disk bent {profile.tip_bend_deg:.3f} deg")
     err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {profile.max_residual_mm:.1e} mm")
     for name, d in (tip_jacobian or {}).items():
-        err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
+        if d is not None:
+            err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
     for name, slack in getattr(profile, "slack_mm", {}).items():
         state = f"slack by {slack:.4f} mm" if slack >= 0 else f"must be let out {-slack:.4f} mm (it would stretch)"
         err.print(f"  free cable {name}: {state}")
     for warning in getattr(profile, "warnings", ()):
-        err.print(f"  [yellow]warning:[/] {warning}", markup=True)
+        err.warn(warning, "  ")
     if target != "-":
         err.print(f"  wrote {target}")
 
 
 def _tip_jacobian(spec, profile, pulls) -> dict:
-    """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model."""
+    """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model; None
+    (with a warning) for a cable whose derivative is not finite."""
+    import numpy as np
+
     if hasattr(profile, "tension"):
         raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
     if spec.single:
         from ..inverse.reach import tip_jacobian
 
-        return {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm).tolist()}
-    from ..inverse.sensitivity import cables_tip_jacobian
+        found = {spec.cables[0].name: tip_jacobian(spec.robot, spec.routing, profile.pull_mm)}
+    else:
+        from ..inverse.sensitivity import cables_tip_jacobian
 
-    return {k: v.tolist() for k, v in cables_tip_jacobian(spec.robot, spec.cables, profile).items()}
+        found = cables_tip_jacobian(spec.robot, spec.cables, profile)
+    out = {}
+    for name, d in found.items():
+        out[name] = d.tolist() if np.all(np.isfinite(d)) else None
+        if out[name] is None:
+            err.warn(f"d tip / d pull {name} has no finite value at this pull (the end of the branch): null", "  ")
+    return out
 
 
 @app.command()
@@ -201,7 +212,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
         return
     from rich.console import Console
 
-    out = Console(highlight=False, soft_wrap=True)
+    out = Console(highlight=False, soft_wrap=True, markup=False, emoji=False)  # user text, literally
     for line in _info_lines(spec, read):
         out.print(line)
 

@@ -338,6 +338,10 @@ def _reach_result(
     )
 
 
+#: The step below the largest pull, as a share of it, of the one-sided derivative there.
+ONE_SIDED_STEP = 1e-5
+
+
 def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
     """d tip / d pull of one cable, from the KKT system (cablebot/sensitivity.py).
 
@@ -352,7 +356,9 @@ def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (3,)
-        The tip's derivative, mm per mm of pull.
+        The tip's derivative, mm per mm of pull. At the largest pull, where the KKT system can
+        be singular (a cable pulled to its whole length, ratio 0: 0/0), the one-sided derivative
+        from below; nan where that has no finite limit either.
 
     Raises
     ------
@@ -365,5 +371,20 @@ def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
     la = cable_segment_lengths(robot, routing)
     phis, index = np.unique(np.asarray(routing.phi_deg), return_inverse=True)
     curves = RoutingCurves(robot, phis, index[None, :])
-    _, _, dpoints, _ = curves.shapes(np.array([0]), np.array([1.0 - pull_mm / la.sum()]))
-    return -dpoints[0, -1] / la.sum()
+
+    def derivative(pull: float) -> np.ndarray:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            _, _, dpoints, _ = curves.shapes(np.array([0]), np.array([1.0 - pull / la.sum()]))
+        return -dpoints[0, -1] / la.sum()
+
+    d = derivative(pull_mm)
+    if np.all(np.isfinite(d)) or pull_mm < limit * (1 - 1e-9):
+        return d
+    # The limit from below, by Richardson extrapolation of the derivative at two pulls just
+    # short of the end (its error is second order in the step); kept only when two steps agree.
+    step = ONE_SIDED_STEP * max(limit, 1.0)
+    near = [derivative(limit - k * step) for k in (1, 2, 4)]
+    coarse, fine = 2 * near[1] - near[2], 2 * near[0] - near[1]
+    if not np.all(np.isfinite(fine)) or np.abs(fine - coarse).max() > 1e-6 * (1 + np.abs(fine).max()):
+        return np.full(3, np.nan)
+    return fine
