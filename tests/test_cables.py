@@ -120,6 +120,7 @@ def test_command_line_with_two_cables(tmp_path, monkeypatch):
         "normal_x",
         "normal_y",
         "normal_z",
+        "physical",
     ]
     doc = json.loads(r.stdout)
     assert doc["pulls_mm"] == {"A": 8.0, "B": 3.0} and doc["max_cable_residual_mm"] < 1e-9

@@ -37,11 +37,11 @@ def test_solve_writes_the_profile_to_the_default_file(work):
     assert "outputs/mixed_d15.csv" in r.stderr and "pull 15 mm" in r.stderr
     path = work / "outputs" / "mixed_d15.csv"
     header = path.read_text().splitlines()[0]
-    assert header == "disk,x_mm,y_mm,z_mm,cable_x_mm,cable_y_mm,cable_z_mm,normal_x,normal_y,normal_z"
+    assert header == "disk,x_mm,y_mm,z_mm,cable_x_mm,cable_y_mm,cable_z_mm,normal_x,normal_y,normal_z,physical"
     table = read_profile(path)
     robot = Robot(180, 9, 8, 12)
     profile = solve(robot, robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30]), 15)
-    assert table.shape == (10, 10)
+    assert table.shape == (10, 11) and (table[:, 10] == (not profile.warnings)).all()
     np.testing.assert_array_equal(table[:, 0], np.arange(10))
     # at least 10 significant digits survive the file
     np.testing.assert_allclose(table[:, 1:4], profile.points, rtol=1e-10, atol=1e-10)

@@ -1,6 +1,6 @@
 """The app's command group: the habits every command shares without writing them.
 
-Every command gets -q/--quiet (no summary on stderr; errors are still shown) and help whose
+Every command gets -q/--quiet (no summary on stderr; errors and warnings are still shown) and help whose
 paragraphs wrap to the terminal (a docstring's line breaks are not kept); a usage error (a
 missing or unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code
 2, like every other error, not Click's usage block.
@@ -22,15 +22,20 @@ try:  # Typer 0.2x ships its own copy of Click
 except ImportError:  # pragma: no cover - older Typer uses Click itself
     import click  # type: ignore[no-redef, import-not-found, unused-ignore]
 
-#: Text Rich would change: markup ([...]), emoji codes (:name:), tabs.
-_RICH_TEXT = re.compile(r"\[|:\S*:|\t")
+#: What Rich changes in literal text (markup and emoji off): tabs, and the control codes it drops.
+_RICH_CHANGES = re.compile(r"[\t\a\b\v\f\r]")
 
 
 class _Stderr:
-    """The diagnostics console: Rich's on stderr, made on first need. A plain line (a string
-    with no markup, emoji code or tab) is written straight to ``sys.stderr``, as Rich would
-    write it there with ``highlight=False, soft_wrap=True``: importing Rich costs about 20 ms
-    of start-up, more than the solve a summary reports."""
+    """The diagnostics console: Rich's on stderr, made on first need.
+
+    Text is printed literally: a file name, a routing's name, a cable's name or a quoted line
+    of a file may hold ``[bold]`` or ``:x:``, which Rich would take for markup or an emoji code,
+    so the console has both off unless a call asks for markup (for its own styling, with the
+    user's parts escaped: ``print_error``, ``warn``). A plain line (a string with nothing Rich
+    would change) is written straight to ``sys.stderr``, as Rich would write it there with
+    ``highlight=False, soft_wrap=True``: importing Rich costs about 20 ms of start-up, more
+    than the solve a summary reports."""
 
     def __init__(self) -> None:
         self._console = None
@@ -38,11 +43,11 @@ class _Stderr:
 
     @property
     def console(self):
-        """Rich's Console on stderr."""
+        """Rich's Console on stderr, literal by default (no markup, no emoji codes)."""
         if self._console is None:
             from rich.console import Console
 
-            self._console = Console(stderr=True, highlight=False, soft_wrap=True)
+            self._console = Console(stderr=True, highlight=False, soft_wrap=True, markup=False, emoji=False)
             self._console.quiet = self._quiet
         return self._console
 
@@ -60,19 +65,55 @@ class _Stderr:
     def is_terminal(self) -> bool:
         return self.console.is_terminal
 
-    def print(self, *objects, markup: bool | None = None, **options) -> None:
+    def print(self, *objects, markup: bool = False, **options) -> None:
+        """Print on stderr, unless --quiet: strings literally, or as Rich markup with ``markup=True``.
+
+        Parameters
+        ----------
+        *objects : str or Rich renderables
+        markup : bool, optional
+            The strings are Rich markup (their user parts escaped with ``escape``).
+        **options
+            As Rich's ``Console.print``.
+        """
         plain = (
             len(objects) == 1
             and isinstance(objects[0], str)
             and not markup
             and set(options) <= {"soft_wrap"}
-            and not _RICH_TEXT.search(objects[0])
+            and not _RICH_CHANGES.search(objects[0])
         )
         if not plain:
-            self.console.print(*objects, markup=markup, **options)
+            self.console.print(*objects, markup=markup, emoji=False, **options)
         elif not self._quiet:
             sys.stderr.write(objects[0] + "\n")
             sys.stderr.flush()
+
+    def always(self, styled: str) -> None:
+        """Print one line of Rich markup on stderr even with --quiet (an error, a warning).
+
+        Parameters
+        ----------
+        styled : str
+            Markup whose user parts are escaped.
+        """
+        quiet, self.quiet = self.quiet, False
+        try:
+            self.print(styled, markup=True, soft_wrap=True)
+        finally:
+            self.quiet = quiet
+
+    def warn(self, message: str, indent: str = "") -> None:
+        """One ``warning: ...`` line on stderr, shown even with --quiet (which silences summaries).
+
+        Parameters
+        ----------
+        message : str
+            Printed literally.
+        indent : str, optional
+            Spaces before it, under the summary it belongs to.
+        """
+        self.always(f"{indent}[yellow]warning:[/] {escape(message)}")
 
 
 #: Diagnostics go to stderr; data to stdout or files.
@@ -101,10 +142,9 @@ def print_error(message: str) -> None:
     Parameters
     ----------
     message : str
+        Printed literally.
     """
-    quiet, err.quiet = err.quiet, False
-    err.print(f"[bold red]error:[/] {escape(message)}", markup=True, soft_wrap=True)
-    err.quiet = quiet
+    err.always(f"[bold red]error:[/] {escape(message)}")
 
 
 def _reflow(text: str | None) -> str | None:
@@ -122,6 +162,13 @@ def _set_quiet(ctx, param, value: bool) -> None:
         err.quiet = True
 
 
+def _set_force(ctx, param, value: bool) -> None:
+    """--force's callback, run on every parse (with False when it is not given)."""
+    from ..output.files import replace_protected
+
+    replace_protected.set(bool(value))
+
+
 class CablebotGroup(TyperGroup):
     """The app: every command gets -q/--quiet and help that wraps; a usage error (a missing or
     unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code 2, as
@@ -129,6 +176,7 @@ class CablebotGroup(TyperGroup):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
+        self.suggest_commands = False  # Typer's own suggestions take loose matches: resolve_command's
         self.help = _reflow(self.help)
         for command in self.commands.values():
             command.help = _reflow(command.help)
@@ -139,9 +187,41 @@ class CablebotGroup(TyperGroup):
                     expose_value=False,
                     is_eager=True,
                     callback=_set_quiet,
-                    help="No summary on stderr; errors are still shown.",
+                    help="No summary on stderr; errors and warnings are still shown.",
                 )
             )
+            if any(p.name == "output" for p in command.params):
+                command.params.append(
+                    TyperOption(
+                        param_decls=["--force"],
+                        is_flag=True,
+                        expose_value=False,
+                        callback=_set_force,
+                        help="Replace outputs even when they are write-protected (refused otherwise, as the "
+                        "shell's > would refuse them).",
+                    )
+                )
+
+    def resolve_command(self, ctx: Any, args: list[str]) -> Any:
+        """Click's resolve_command; an unknown command gets the names close to it, if any.
+
+        Parameters
+        ----------
+        ctx : click.Context
+        args : list of str
+
+        Returns
+        -------
+        tuple
+            As Click's.
+        """
+        try:
+            return super().resolve_command(ctx, args)
+        except click.exceptions.UsageError as e:
+            close = _close(args[0], list(self.commands)) if args else ""
+            if close and e.message.startswith("No such command"):
+                e.message = f"{e.message.rstrip('.')}; did you mean {close}?"
+            raise
 
     def make_context(self, *args: Any, **kwargs: Any) -> Any:
         """Click's make_context (the group's parsing), a Ctrl-C in it carried past Click.
@@ -226,10 +306,28 @@ def _interrupt_passes():
         raise _Interrupted(e) from None
 
 
+#: How alike a mistyped name and a suggestion must be (difflib's ratio): a swapped or missing letter
+#: (--outptu, --frame) passes; names that share only their dashes and a letter (--jacobain, --json) do not.
+_CLOSE = 0.75
+
+
+def _close(typed: str, names) -> str:
+    """The names close to ``typed``, as ``'a' or 'b'`` text ("" when none is)."""
+    import difflib
+
+    close = difflib.get_close_matches(typed, names, n=3, cutoff=_CLOSE)
+    return " or ".join(close)
+
+
 def _usage_line(e: click.exceptions.ClickException) -> str:
     """Click's message for a usage error, as cablebot says it: ``option -d/--pull: missing``."""
     param = getattr(e, "param", None)
-    if isinstance(e, click.exceptions.BadParameter) and param is not None:
+    if isinstance(e, click.exceptions.NoSuchOption):
+        ctx = getattr(e, "ctx", None)
+        known = [o for p in (ctx.command.params if ctx is not None else ()) for o in (*p.opts, *p.secondary_opts)]
+        close = _close(e.option_name, [n for n in known if n.startswith("--")])
+        text = f"no such option: {e.option_name}" + (f"; did you mean {close}?" if close else "")
+    elif isinstance(e, click.exceptions.BadParameter) and param is not None:
         kind = "option" if param.param_type_name == "option" else "argument"
         names = "/".join(param.opts + param.secondary_opts) if kind == "option" else param.human_readable_name
         text = f"{kind} {names}: " + ("missing" if isinstance(e, click.exceptions.MissingParameter) else e.message)

@@ -26,6 +26,7 @@ from .common import (
     stdout_option,
     strict_float,
 )
+from .figures import refuse_unused
 from .limits import check_point
 from .rod import needs_mechanics
 
@@ -60,6 +61,8 @@ WeightOpt = Annotated[
 def _target(tip, normal, weight, profile=None):
     from ..inverse.reach import Target
 
+    refuse_unused(weight=None if normal is not None else "--normal")  # the weight of the normal's error
+
     if profile is not None:
         if normal is not None:
             raise InputError("--normal goes with --tip, not with --target", field="option --normal")
@@ -72,7 +75,12 @@ def _target(tip, normal, weight, profile=None):
 
 
 def _parse_names(text: str | None) -> list[str] | None:
-    return None if text is None else [t.strip() for t in text.split(",") if t.strip()]
+    if text is None:
+        return None
+    names = [t.strip() for t in text.split(",")]
+    if not all(names):
+        raise InputError(f"{text!r} has an empty cable name (write the cables like A,B)", field="option --cables")
+    return names
 
 
 def _parse_phis(text: str | None) -> list[float] | None:
@@ -275,6 +283,7 @@ def design(
 
     if (tip is None) == (target is None):
         raise InputError("give --tip X Y Z or --target PROFILE.csv (one of them)", field="target")
+    refuse_unused(candidates=None if model is Model.mechanics else "--model mechanics")
     folder = output or Path("outputs") / f"{Path(robot_file).stem}_design"
     inputs = {"robot_file": robot_file, "target_file": target}
     folder_target(folder, DESIGN_FILES, inputs.values())

@@ -24,7 +24,17 @@ from .common import (
     pick_cable,
     run_json,
 )
-from .figures import DpiOpt, FigureTarget, NoDisksOpt, Size, SizeOpt, ViewOpt, figure_opt, figure_style
+from .figures import (
+    DpiOpt,
+    FigureTarget,
+    NoDisksOpt,
+    Size,
+    SizeOpt,
+    ViewOpt,
+    figure_opt,
+    figure_style,
+    refuse_unused,
+)
 from .limits import check_elements, check_picture
 from .rod import FrictionOpt, UnloadingOpt, has_friction, needs_mechanics, with_friction
 
@@ -68,6 +78,7 @@ def _targets(command: str, spec, output, figure, inputs, style_options):
     owned = (*(COMPARE_FILES if command == "compare" else CONTRAST_FILES), *drawn.owned())
     folder_target(folder, owned, inputs)
     style = figure_style(*style_options)
+    refuse_unused(dpi=None if drawn.fmt == "png" else "a PNG figure")  # vector figures have no pixels
     if drawn.fmt == "png":
         check_picture(style)
     return folder, style, drawn, owned
@@ -145,10 +156,9 @@ def compare(
     chosen = pick_cable(spec, cable)
     measured = load_measured(measured_file)
     if measured.ignored:
-        err.print(
-            f"warning: {measured_file}:1: column{'s' if len(measured.ignored) > 1 else ''} not read: "
-            f"{', '.join(measured.ignored)}",
-            markup=False,
+        err.warn(
+            f"{measured_file}:1: column{'s' if len(measured.ignored) > 1 else ''} not read: "
+            f"{', '.join(measured.ignored)}"
         )
     report = run_compare(
         spec.robot, chosen.routing, measured, register=register, fit=fit, cables=spec.cables, cable=chosen.name, rod=rod
@@ -193,10 +203,9 @@ def compare(
     err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
     rms = report.nominal.rms_error_mm
     if not register and rms > UNREGISTERED_SHARE * spec.robot.L0:
-        err.print(
-            f"warning: the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
-            f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register",
-            markup=False,
+        err.warn(
+            f"the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
+            f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register"
         )
 
 

@@ -157,6 +157,9 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool) -> None:
                 field="option -t/--tension",
             )
         return
+    from .figures import refuse_unused
+
+    refuse_unused(friction="--model mechanics")  # (before the file's friction, which it replaced)
     if tensions:
         raise InputError("the kinematic model has no forces: -t needs --model mechanics", field="option -t/--tension")
     if not spec.loads.empty:

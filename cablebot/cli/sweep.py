@@ -122,6 +122,12 @@ def sweep(
             "the kinematic model has no friction, so no way back that differs: --return needs --model mechanics",
             field="option --return",
         )
+    if back and unloading:
+        raise InputError(
+            "--return sweeps both branches (pulling out, releasing back): --unloading, which picks the "
+            "releasing one, has nothing to pick; leave it out",
+            field="option --unloading",
+        )
     if len(names) > 1 and cable is None:
         raise InputError(
             f"this file has cables {', '.join(names)}: name the one to sweep with --cable", field="option --cable"

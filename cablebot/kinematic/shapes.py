@@ -158,7 +158,7 @@ class Shape:
         w = self.frames[-1, :, 2]
         return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
 
-    @property
+    @cached_property  # (the summary and the profile CSV's physical column both ask)
     def warnings(self) -> tuple[str, ...]:
         """Human-readable warnings where the shape is not physically possible: the backbone or a
         disk below the base plane, disks through each other (cablebot.physical)."""

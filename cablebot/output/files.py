@@ -1,6 +1,8 @@
 """Output targets: one file written atomically (or through, or to stdout).
 
-One file (``open_output``): ``-`` is stdout; a target that exists and is not a regular file
+One file (``open_output``): ``-`` is stdout; a write-protected file (one this process may
+not write, as ``echo > file`` would say) is refused unless ``replace_protected`` is set (the
+CLI's ``--force``); a target that exists and is not a regular file
 (a FIFO, a device such as /dev/null) is written through, never replaced; otherwise the text
 goes to a temporary file beside the target's real path (symlinks resolved, so a link keeps
 pointing at the updated file), takes the old file's mode, and is renamed over it.
@@ -10,6 +12,7 @@ A folder of files as one set: ``folders.py``.
 
 from __future__ import annotations
 
+import contextvars
 import errno
 import os
 import shutil
@@ -23,6 +26,39 @@ from typing import Any
 from ..errors import InputError, OutputError
 
 STDOUT = "-"
+
+#: Replace write-protected outputs too (the CLI's --force): a file or folder this process may not
+#: write is otherwise refused, as the shell's ``>`` would refuse it, though renaming over it works.
+replace_protected: contextvars.ContextVar[bool] = contextvars.ContextVar("replace_protected", default=False)
+
+
+def check_writable(real: Path, path, field: str) -> None:
+    """Refuse to replace an existing output this process may not write, unless ``replace_protected``.
+
+    An output is replaced by renaming a new file over it, which needs only the folder's write
+    permission: without this check a file made read-only (0444) to keep it would be replaced.
+
+    Parameters
+    ----------
+    real : pathlib.Path
+        The output's real path.
+    path : str or pathlib.Path
+        The output as given, for the message.
+    field : str
+        The option that gave it.
+
+    Raises
+    ------
+    InputError
+        ``real`` exists and its permissions deny writing to this process.
+    """
+    if replace_protected.get() or not os.path.lexists(real):
+        return
+    if not os.access(real, os.W_OK, effective_ids=os.access in os.supports_effective_ids):
+        raise InputError(
+            f"{_shown(path)} is write-protected ({os.strerror(errno.EACCES)}); give --force to replace it",
+            field=field,
+        )
 
 
 def _is_stdout(path) -> bool:
@@ -134,14 +170,17 @@ def file_target(path, inputs: Iterable = (), field: str = "option -o") -> Path |
     Raises
     ------
     InputError
-        ``path`` is a folder or one of the inputs, or its name cannot be a file's (too long).
+        ``path`` is a folder (or ends in a slash, as a folder's name) or one of the inputs, or its
+        name cannot be a file's (too long), or it is write-protected (``check_writable``).
     """
     if _is_stdout(path):
         return None
     real = Path(os.path.realpath(path))
-    if stat.S_ISDIR(_mode(real, path, field, "a file")):
-        raise InputError(f"{path} is a folder; give a file name (for example {Path(path) / 'out.csv'})", field=field)
+    if stat.S_ISDIR(_mode(real, path, field, "a file")) or str(path).endswith(os.sep):  # `-o results/`: a folder
+        folder = "a folder" if real.is_dir() else "a folder (it ends in /)"
+        raise InputError(f"{path} is {folder}; give a file name (for example {Path(path) / 'out.csv'})", field=field)
     _check_not_input(real, str(path), inputs, field)
+    check_writable(real, path, field)
     return real
 
 
@@ -215,6 +254,10 @@ def _leftovers(parent: Path, name: str, kind: str):
 
 def _remove(path: Path) -> None:
     if path.is_dir() and not path.is_symlink():
+        try:  # a write-protected old set, replaced with --force: its files can go too
+            os.chmod(path, stat.S_IRWXU)
+        except OSError:
+            pass
         shutil.rmtree(path, ignore_errors=True)
     else:
         try:

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from .files import _cannot, _is_stdout, _leftovers, _mode, _remove, _temp_name
+from .files import _cannot, _is_stdout, _leftovers, _mode, _remove, _temp_name, check_writable
 
 _AT_FDCWD = -100
 _RENAME_EXCHANGE = 2
@@ -124,6 +124,7 @@ def folder_target(path, owned: Iterable[str], inputs: Iterable = ()) -> Path:
     mode = _mode(real, path, "option -o", "a folder")  # 0: a new folder
     if mode and not stat.S_ISDIR(mode):
         raise InputError(f"{path} is a file; this command writes a folder (give a folder name)", field="option -o")
+    check_writable(real, path, "option -o")
     cwd = Path(os.path.realpath(os.getcwd()))
     if real == cwd or real in cwd.parents:
         raise InputError(

@@ -167,7 +167,9 @@ def _extra(profile) -> dict:
 def profile_csv(profile, cable_name: str = "cable") -> str:
     """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n).
 
-    The mechanics model adds the cable tension (the same on every row).
+    The mechanics model adds the cable tension (the same on every row); the last column,
+    ``physical``, is 1 when the shape is physically possible (nothing below the base plane, no
+    disks through each other: no warnings), else 0, on every row, as tip.csv has it per pull.
 
     Parameters
     ----------
@@ -183,6 +185,7 @@ def profile_csv(profile, cable_name: str = "cable") -> str:
     extra = _extra(profile)
     n1 = len(profile.points)
     disks = np.arange(n1, dtype=float)[:, None]
+    extra["physical"] = 0.0 if profile.warnings else 1.0
     rows = np.hstack(
         [disks, profile.points, *holes.values(), profile.normals, *(np.full((n1, 1), v) for v in extra.values())]
     )
