@@ -145,6 +145,10 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool, unloading: bool = Fal
     """
     from ..api import ForcesError, check_model_inputs
 
+    if not mechanics:
+        from .figures import refuse_unused
+
+        refuse_unused(friction="--model mechanics")  # (before the file's friction, which it replaced)
     if mechanics and tensions and spec.robot.bending_stiffness is None:
         raise InputError(
             "-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",

@@ -146,7 +146,8 @@ def solve(
     err.print(f"  deflection {shape.deflection_mm:.4f} mm; tip disk bent {shape.tip_bend_deg:.3f} deg")
     err.print(f"  solved in {elapsed * 1e3:.2f} ms; largest cable-length residual {shape.max_residual_mm:.1e} mm")
     for name, d in (tip_jacobian or {}).items():
-        err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
+        if d is not None:
+            err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
     if shape.model == "kinematic":
         for name, c in shape.cables.items():
             if c.mode == "free":
@@ -156,18 +157,26 @@ def solve(
                 )
                 err.print(f"  free cable {name}: {state}")
     for warning in shape.warnings:
-        err.print(f"  [yellow]warning:[/] {warning}", markup=True)
+        err.warn(warning, "  ")
     if target != "-":
         err.print(f"  wrote {target}")
 
 
 def _tip_jacobian(spec, shape) -> dict:
-    """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model."""
+    """d tip / d pull of every pulled cable ({name: [x, y, z]} mm per mm), kinematic model; None
+    (with a warning) for a cable whose derivative is not finite."""
+    import numpy as np
+
     if shape.model != "kinematic":
         raise InputError("--jacobian is for the kinematic model", field="option --jacobian")
     from ..inverse.jacobian import tip_jacobian
 
-    return {k: v.tolist() for k, v in tip_jacobian(spec.robot, spec.cables, shape).items()}
+    out = {}
+    for name, d in tip_jacobian(spec.robot, spec.cables, shape).items():
+        out[name] = d.tolist() if np.all(np.isfinite(d)) else None
+        if out[name] is None:
+            err.warn(f"d tip / d pull {name} has no finite value at this pull (the end of the branch): null", "  ")
+    return out
 
 
 @app.command()
@@ -196,7 +205,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
         return
     from rich.console import Console
 
-    out = Console(highlight=False, soft_wrap=True)
+    out = Console(highlight=False, soft_wrap=True, markup=False, emoji=False)  # user text, literally
     for line in _info_lines(spec, read):
         out.print(line)
 

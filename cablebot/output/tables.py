@@ -162,7 +162,9 @@ def tension_columns(shape) -> dict:
 def profile_csv(shape) -> str:
     """The profile table of ``cablebot solve``: one row per disk, base (0) to tip (n).
 
-    The mechanics model adds the cable tension (the same on every row).
+    The mechanics model adds the cable tension (the same on every row); the last column,
+    ``physical``, is 1 when the shape is physically possible (nothing below the base plane, no
+    disks through each other: no warnings), else 0, on every row, as tip.csv has it per pull.
 
     Parameters
     ----------
@@ -175,6 +177,7 @@ def profile_csv(shape) -> str:
     extra = tension_columns(shape)
     n1 = len(shape.points)
     disks = np.arange(n1, dtype=float)[:, None]
+    extra["physical"] = 0.0 if shape.warnings else 1.0
     rows = np.hstack(
         [disks, shape.points, *shape.holes.values(), shape.normals, *(np.full((n1, 1), v) for v in extra.values())]
     )
