@@ -1,17 +1,20 @@
-"""Every shell command in the README runs as written, from a copy of the repository.
+"""Every shell command in the README and in every docs/*.md page runs as written, from a copy of
+the repository.
 
-A command is a line of a fenced ``sh``/``bash`` block (``\\`` continues it), or a line that
-starts with ``$ `` in any fenced block. The commands run in order, in one temporary copy of the
-repository without the ``cablebot/`` source, so that ``cablebot`` (on PATH) and ``.venv/bin/...``
-are the installed package of the interpreter running the tests: an editable install in a
-clone, or a built wheel (``pip install dist/*.whl pytest hypothesis``, then this file).
+A command is a line of a fenced ``sh``/``bash`` block (``\\`` continues it), a line that starts
+with ``$ `` in any fenced block, or a table cell that is only inline code starting with
+``cablebot `` (the README's table of commands). Each page's commands run in order, in a
+temporary copy of the repository of its own without the ``cablebot/`` source, so that
+``cablebot`` (on PATH) and ``.venv/bin/...`` are the installed package of the interpreter
+running the tests: an editable install in a clone, or a built wheel (``pip install
+dist/*.whl pytest hypothesis``, then this file).
 
 A command that needs a tool that may be absent (plotly for ``-o view.html``, ffmpeg for an
 ``.mp4``) is skipped, saying so, when the tool is not there.
 
-The slow ones (a fresh virtual environment, a benchmark, a full design search) are marked
-``slow`` and run with ``pytest -m slow tests/test_readme.py``; each runs in a fresh copy of
-its own, with the source.
+The slow ones (a fresh virtual environment, a benchmark, a full design search, a figure: see
+``SLOW``) are marked ``slow`` and run with ``pytest -m slow tests/test_readme.py``; each runs
+in a fresh copy of its own, with the source.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ import pytest
 
 ROOT = Path(__file__).parents[1]
 README = ROOT / "README.md"
+#: The pages whose commands run: the README first, then every page of docs/.
+PAGES = [README, *sorted((ROOT / "docs").glob("*.md"))]
 
 #: Commands that take more than a few seconds, by what they contain, and why.
 SLOW = {
@@ -36,6 +41,11 @@ SLOW = {
     "cablebot design": "a full routing search (about 20 s)",
     "--animate": "draws an animation (10 s or more)",
     "-o docs/$r.$f": "draws the six paper figures at 300 dpi (about 20 s)",
+    # a figure is about 4 s of CPU (matplotlib's import and the 3D panel's layout), a solve 0.5 s
+    "cablebot plot": "draws a figure (about 4 s)",
+    "--plot": "draws a figure (about 4 s)",
+    "cablebot compare": "fits and draws compare.png (about 5 s)",
+    "cablebot contrast": "solves the rod and draws contrast.png (about 4 s)",
 }
 #: Commands that need a tool that may be absent: what in the command needs it, and how to tell.
 NEEDS = {
@@ -61,22 +71,29 @@ _NOT_IN_A_CLONE = (
 def readme_commands(text: str) -> list[str]:
     """The shell commands of a Markdown text, in order (see the module docstring)."""
     commands = []
-    for block in re.finditer(r"^```(\w*)[^\n]*\n(.*?)^```", text, re.S | re.M):
-        shell = block.group(1) in ("sh", "bash")
-        pending = ""
-        for line in block.group(2).splitlines():
-            if not shell:
-                if line.startswith("$ "):
-                    commands.append(line[2:].strip())
-                continue
-            line = pending + (line.lstrip() if pending else line)
-            if line.endswith("\\"):
-                pending = line[:-1].rstrip() + " "
-                continue
+    fence = None  # the info string's language while inside a fenced block
+    pending = ""
+    for line in text.splitlines():
+        if line.startswith("```"):
+            fence = None if fence is not None else (re.match(r"```(\w*)", line).group(1) or "")
             pending = ""
-            line = line[2:] if line.startswith("$ ") else line
-            if line.strip() and not line.lstrip().startswith("#"):
-                commands.append(line.strip())
+            continue
+        if fence is None:
+            if line.lstrip().startswith("|"):
+                commands += re.findall(r"\|\s*`(cablebot [^`]+)`\s*(?=\|)", line)
+            continue
+        if fence not in ("sh", "bash"):
+            if line.startswith("$ "):
+                commands.append(line[2:].strip())
+            continue
+        line = pending + (line.lstrip() if pending else line)
+        if line.endswith("\\"):
+            pending = line[:-1].rstrip() + " "
+            continue
+        pending = ""
+        line = line[2:] if line.startswith("$ ") else line
+        if line.strip() and not line.lstrip().startswith("#"):
+            commands.append(line.strip())
     return commands
 
 
@@ -86,16 +103,21 @@ def test_commands_are_found_as_a_reader_sees_them():
         "```yaml\nphi: 0\n```\n```bash\ncablebot e   # trailing\n```\n"
     )
     assert readme_commands(text) == ["cablebot a --b 1", "cablebot c", "cablebot d", "cablebot e   # trailing"]
+    table = "| a | b |\n|---|---|\n| `solve` | `cablebot solve r.yaml -d 1` |\n| `x` | `tests/x.py` |\n"
+    assert readme_commands(table + "```text\n| `cablebot no` |\n```\n") == ["cablebot solve r.yaml -d 1"]
 
 
-COMMANDS = readme_commands(README.read_text(encoding="utf-8"))
+#: page -> its commands, in order
+COMMANDS = {page: readme_commands(page.read_text(encoding="utf-8")) for page in PAGES}
 
 
 def _params():
-    for i, command in enumerate(COMMANDS):
-        reasons = [why for key, why in SLOW.items() if key in command]
-        marks = [pytest.mark.slow] if reasons else []
-        yield pytest.param(command, bool(reasons), id=f"{i:02d}:{command[:60]}", marks=marks)
+    for page, commands in COMMANDS.items():
+        name = page.relative_to(ROOT).as_posix()
+        for i, command in enumerate(commands):
+            reasons = [why for key, why in SLOW.items() if key in command]
+            marks = [pytest.mark.slow] if reasons else []
+            yield pytest.param(name, command, bool(reasons), id=f"{name}:{i:02d}:{command[:60]}", marks=marks)
 
 
 def _copy(target: Path, with_source: bool) -> Path:
@@ -114,11 +136,19 @@ def _copy(target: Path, with_source: bool) -> Path:
 
 
 @pytest.fixture(scope="module")
-def clone(tmp_path_factory):
-    """One copy for the fast commands, which may build on each other's files, in README order."""
-    copy = _copy(tmp_path_factory.mktemp("readme") / "cablebot", with_source=False)
-    (copy / ".venv").symlink_to(sys.prefix, target_is_directory=True)
-    return copy
+def clones(tmp_path_factory):
+    """One copy per page for its fast commands, which may build on each other's files in the
+    page's order; made when the page's first command runs."""
+    made: dict[str, Path] = {}
+
+    def clone(page: str) -> Path:
+        if page not in made:
+            copy = _copy(tmp_path_factory.mktemp("readme") / "cablebot", with_source=False)
+            (copy / ".venv").symlink_to(sys.prefix, target_is_directory=True)
+            made[page] = copy
+        return made[page]
+
+    return clone
 
 
 def _environment() -> dict[str, str]:
@@ -128,19 +158,32 @@ def _environment() -> dict[str, str]:
     return env
 
 
-def test_the_readme_has_commands_and_none_is_a_placeholder():
-    assert len(COMMANDS) >= 10
-    for command in COMMANDS:  # a synopsis (ROUTING.yaml, [--opt]) belongs in a text block
+def test_the_pages_have_commands_and_none_is_a_placeholder():
+    assert len(COMMANDS[README]) >= 10
+    for page in ("cli.md", "outputs.md", "inverse.md", "mechanics.md", "model.md", "routing-file.md", "speed.md"):
+        assert COMMANDS[ROOT / "docs" / page], f"docs/{page} has no command to run"
+    for command in (c for commands in COMMANDS.values() for c in commands):
+        # a synopsis (ROUTING.yaml, [--opt]) belongs in a text block
         assert not re.search(r"\[-|\b[A-Z]{3,}\.(yaml|csv)\b", command), command
 
 
-@pytest.mark.parametrize("command,slow", list(_params()))
-def test_readme_command_runs_as_written(command, slow, clone, tmp_path):
+def test_the_readme_table_has_an_example_of_every_command():
+    from typer.main import get_command
+
+    from cablebot.cli import app
+
+    rows = [line for line in README.read_text(encoding="utf-8").splitlines() if line.startswith("|")]
+    shown = {command.split()[1] for row in rows for command in readme_commands(row)}
+    assert shown == set(get_command(app).commands)
+
+
+@pytest.mark.parametrize("page,command,slow", list(_params()))
+def test_readme_command_runs_as_written(page, command, slow, clones, tmp_path):
     for key, (tool, present) in NEEDS.items():
         if re.search(re.escape(key) + r"\b", command) and not present():
             pytest.skip(f"needs {tool}, which is not installed")
-    where = clone
-    if slow:
+    where = None if slow else clones(page)
+    if where is None:
         where = _copy(tmp_path / "cablebot", with_source=True)
         if not command.startswith("python3 -m venv"):
             (where / ".venv").symlink_to(sys.prefix, target_is_directory=True)
