@@ -167,6 +167,16 @@ def test_the_pages_have_commands_and_none_is_a_placeholder():
         assert not re.search(r"\[-|\b[A-Z]{3,}\.(yaml|csv)\b", command), command
 
 
+def test_the_readme_is_short_and_has_no_link_that_breaks_on_pypi():
+    """A newcomer reads it in minutes (issue 25: at most 250 lines); it is also the package's
+    description on PyPI, where a link relative to the repository (an image or a page) breaks, so
+    it names other files as text paths."""
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 250
+    relative = re.findall(r"\]\((?!https?://|#)([^)]*)\)", text)
+    assert not relative, f"relative links break on PyPI: {relative}"
+
+
 def test_the_readme_table_has_an_example_of_every_command():
     from typer.main import get_command
 
