@@ -32,8 +32,20 @@ _TAYLOR = np.array(
 
 
 def exp_map_coefficients(theta, rows: slice):
-    """Of rotation angles t (N,): sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the derivatives
-    over t of the last two, divided by t; the ``rows`` of those five, (k, N)."""
+    """Of rotation angles t: sin t/t, (1 - cos t)/t^2, (t - sin t)/t^3 and the derivatives over
+    t of the last two, divided by t; the ``rows`` of those five.
+
+    Parameters
+    ----------
+    theta : numpy.ndarray, shape (N,)
+        Rotation angles, rad.
+    rows : slice
+        Which of the five.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k, N)
+    """
     powers = np.empty((4,) + theta.shape)  # 1, t^2, t^4, t^6
     powers[0] = 1.0
     np.multiply(theta, theta, out=powers[1])

@@ -30,19 +30,46 @@ def hat(v):
 
 def largest(a) -> float:
     """max |a| (0 for an empty array; nan if any is): ndarray.max without its Python layers, which
-    cost more than the maximum itself on a rod's arrays (a residual evaluation takes several)."""
+    cost more than the maximum itself on a rod's arrays (a residual evaluation takes several).
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+
+    Returns
+    -------
+    float
+    """
     return float(_MAXIMUM(np.abs(a), axis=None, initial=0.0))
 
 
 def dot(a, b):
-    """Dot products of (..., 3) arrays -> (...) (a sum over a last axis of 3 is slow in numpy; a
-    product with ones is not)."""
+    """Dot products of (..., 3) arrays (a sum over a last axis of 3 is slow in numpy; a product
+    with ones is not).
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray, shape (..., 3)
+
+    Returns
+    -------
+    numpy.ndarray, shape (...)
+    """
     product = a * b
     return product.dot(_ONES) if product.ndim <= 2 else product @ _ONES  # (dot is slow past 2-D)
 
 
 def outer(a, b):
-    """Outer products a b^T of (..., 3) arrays -> (..., 3, 3)."""
+    """Outer products a b^T of (..., 3) arrays.
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray, shape (..., 3)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+    """
     return a[..., :, None] * b[..., None, :]
 
 
@@ -50,6 +77,15 @@ _NEXT, _LAST = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
 def cross(a, b):
-    """Cross product of (..., 3) arrays (for small arrays faster than np.cross, or than stacking
-    the components: two gathers a side)."""
+    """Cross products of (..., 3) arrays (for small arrays faster than np.cross, or than stacking
+    the components: two gathers a side).
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray, shape (..., 3)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+    """
     return a[..., _NEXT] * b[..., _LAST] - a[..., _LAST] * b[..., _NEXT]
