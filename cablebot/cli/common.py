@@ -180,6 +180,16 @@ def for_command_line(error: CablebotError) -> CablebotError:
     """``error`` as the command line says it: a parameter given by an option named as that option.
 
     An error from a file (it has a source) names the file's field and is kept.
+
+    Parameters
+    ----------
+    error : CablebotError
+        An error of the library.
+
+    Returns
+    -------
+    CablebotError
+        ``error`` itself, or a copy naming the options (OPTIONS) of the parameters it names.
     """
     if not isinstance(error, InputError) or error.source is not None:
         return error

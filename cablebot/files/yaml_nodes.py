@@ -37,10 +37,35 @@ class Reader:
         self.aliases = aliases or {}  # names people reach for -> the key they mean, for hints
 
     def error(self, node: yaml.Node | None, field: str | None, message: str) -> InputError:
+        """An InputError at a node of this file.
+
+        Parameters
+        ----------
+        node : yaml.Node or None
+            Where (its line); None: the file as a whole.
+        field : str or None
+            The dotted field.
+        message : str
+
+        Returns
+        -------
+        InputError
+        """
         line = node.start_mark.line + 1 if node is not None else None
         return InputError(message, source=self.shown, line=line, field=field)
 
     def compose(self) -> yaml.Node:
+        """The file's YAML node tree (duplicate keys refused later, by ``mapping``).
+
+        Returns
+        -------
+        yaml.Node
+
+        Raises
+        ------
+        InputError
+            A missing, unreadable, too large, non-UTF-8 or empty file, or a YAML syntax error.
+        """
         try:
             with open(self.path, "rb") as f:
                 data = f.read(MAX_FILE_BYTES + 1)
@@ -100,7 +125,21 @@ class Reader:
         return events
 
     def mapping(self, node: yaml.Node, field: str, allowed: tuple[str, ...]) -> dict[str, tuple[yaml.Node, yaml.Node]]:
-        """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail."""
+        """The keys of a mapping node with their key and value nodes; unknown or repeated keys fail.
+
+        Parameters
+        ----------
+        node : yaml.Node
+        field : str
+            The mapping's dotted field ('' at the top).
+        allowed : tuple of str
+            The keys it may have.
+
+        Returns
+        -------
+        dict of str to (yaml.Node, yaml.Node)
+            Each key's key node and value node.
+        """
         if not isinstance(node, yaml.MappingNode):
             kind = "a list" if isinstance(node, yaml.SequenceNode) else quote_scalar(node.value)
             raise self.error(node, field or None, f"expected a mapping of keys ({', '.join(allowed)}), got {kind}")
@@ -123,7 +162,17 @@ class Reader:
         return out
 
     def number(self, node: yaml.Node, field: str) -> float:
-        """A finite number from a plain scalar's own text."""
+        """A finite number from a plain scalar's own text.
+
+        Parameters
+        ----------
+        node : yaml.Node
+        field : str
+
+        Returns
+        -------
+        float
+        """
         if not isinstance(node, yaml.ScalarNode):
             raise self.error(node, field, "expected a number, got a list or mapping")
         text = node.value.strip()
@@ -138,12 +187,34 @@ class Reader:
         return value
 
     def text(self, node: yaml.Node, field: str) -> str:
+        """A scalar's text.
+
+        Parameters
+        ----------
+        node : yaml.Node
+        field : str
+
+        Returns
+        -------
+        str
+        """
         if not isinstance(node, yaml.ScalarNode):
             raise self.error(node, field, "expected text")
         return node.value
 
     def numbers(self, node: yaml.Node, field: str) -> tuple[list[float], list[yaml.Node]]:
-        """One number or a list of numbers, with the node of each."""
+        """One number or a list of numbers, with the node of each.
+
+        Parameters
+        ----------
+        node : yaml.Node
+        field : str
+
+        Returns
+        -------
+        numbers : list of float
+        nodes : list of yaml.Node
+        """
         if isinstance(node, yaml.SequenceNode):
             if not node.value:
                 raise self.error(node, field, "the list is empty (one angle per segment, or one for all)")
@@ -165,8 +236,29 @@ class _Replay(yaml.SafeLoader):
 
 
 def build_located(reader: Reader, field_nodes: dict[str, yaml.Node], make, rename=None):
-    """Call ``make()``; an InputError it raises gets this file and the line of its field
-    (``rename`` maps the field the model names to the one in this file)."""
+    """Call ``make()``; an InputError it raises gets this file and the line of its field.
+
+    Parameters
+    ----------
+    reader : Reader
+        The file.
+    field_nodes : dict of str to yaml.Node
+        The node of each field the error may name.
+    make : callable
+        Builds the value (a model class, a check).
+    rename : callable, optional
+        Maps the field the model names to the one in this file.
+
+    Returns
+    -------
+    object
+        What ``make()`` returns.
+
+    Raises
+    ------
+    InputError
+        ``make``'s, located in this file.
+    """
     try:
         return make()
     except InputError as e:
@@ -177,6 +269,17 @@ def build_located(reader: Reader, field_nodes: dict[str, yaml.Node], make, renam
 
 
 def quote_scalar(text, limit: int = 60) -> str:
-    """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes)."""
+    """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes).
+
+    Parameters
+    ----------
+    text : object
+    limit : int, optional
+
+    Returns
+    -------
+    str
+        Quoted.
+    """
     text = str(text)
     return repr(text) if len(text) <= limit else repr(text[:limit]) + f" ... ({len(text):,} characters)"

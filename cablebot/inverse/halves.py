@@ -180,6 +180,19 @@ def _chains(rot: np.ndarray, shift: np.ndarray, length: int):
 
 
 def digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
+    """The base-``base`` digits of integers, most significant first.
+
+    Parameters
+    ----------
+    index : numpy.ndarray of int, shape (K,)
+    base : int
+    length : int
+        Digits per number.
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (K, length)
+    """
     out = np.empty((len(index), length), dtype=int)
     for j in range(length - 1, -1, -1):
         out[:, j] = index % base

@@ -410,7 +410,18 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
 
 
 def distinct_angles(routing: Routing):
-    """The distinct angles of a routing (rad), sorted, and which one each segment uses, (n,)."""
+    """The distinct angles of a routing and which one each segment uses.
+
+    Parameters
+    ----------
+    routing : Routing
+
+    Returns
+    -------
+    angles : numpy.ndarray, shape (U,)
+        rad, sorted.
+    index : numpy.ndarray of int, shape (n,)
+    """
     phi = routing.phi_rad.tolist()
     distinct = sorted(set(phi))
     where = {p: i for i, p in enumerate(distinct)}

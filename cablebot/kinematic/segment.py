@@ -56,7 +56,21 @@ DEFAULT_OPTIONS = SolverOptions()
 
 
 def check_options(options: object) -> SolverOptions:
-    """``options`` if it is a SolverOptions, else InputError."""
+    """``options`` if it is a SolverOptions.
+
+    Parameters
+    ----------
+    options : object
+
+    Returns
+    -------
+    SolverOptions
+
+    Raises
+    ------
+    InputError
+        Anything else.
+    """
     if not isinstance(options, SolverOptions):
         raise InputError(f"expected SolverOptions, got {type(options).__name__}", field="options")
     return options

@@ -44,7 +44,20 @@ def _acos2_parts(cos_t, sin_t, xp):
 
 
 def objective_terms(c1, c2, psi, xp):
-    """f = acos(u1)^2 + acos(v2)^2 with its gradient (3) and Hessian (6: 11 12 13 22 23 33)."""
+    """f = acos(u1)^2 + acos(v2)^2 with its gradient (3) and Hessian (6: 11 12 13 22 23 33).
+
+    Parameters
+    ----------
+    c1, c2, psi : array_like or float
+        The chord components and the twist (rad).
+    xp : module
+        The math of the arguments (NumpyMath or math).
+
+    Returns
+    -------
+    tuple
+        f, its gradient (3 terms) and its Hessian (6 terms).
+    """
     c3 = xp.sqrt(1.0 - c1 * c1 - c2 * c2)
     co, si = xp.cos(psi), xp.sin(psi)
     cm = c1 * co + c2 * si
@@ -97,9 +110,30 @@ def _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp):
 
 def cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
     """One cable's length constraint g = (|d|^2 - L^2) / (2 L) with its gradient (3) and
-    Hessian (6). The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of
-    disk k+1 at angle psi in its frame (psi: the twist plus the hole's angle on the disk):
-    d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0), m = (cos psi, sin psi, 0)."""
+    Hessian (6).
+
+    The cable runs from the hole a (cos eta, sin eta, 0) of disk k to the hole of disk k+1 at
+    angle psi in its frame (psi: the twist plus the hole's angle on the disk):
+    d = l0 c + a (m - 2 (c.m) c) - a (cos eta, sin eta, 0), m = (cos psi, sin psi, 0).
+
+    Parameters
+    ----------
+    c1, c2, psi : array_like or float
+        The chord components and the hole's angle (rad).
+    cos_eta, sin_eta : array_like or float
+        The hole's direction on disk k.
+    length : array_like or float
+        The cable's target length L in the segment, mm.
+    l0, a : float
+        Backbone length of a segment and hole radius, mm.
+    xp : module
+        The math of the arguments (NumpyMath or math).
+
+    Returns
+    -------
+    tuple
+        g, its gradient (3 terms) and its Hessian (6 terms).
+    """
     (d1, d2, d3), jac, (c3, co, si, cm, cmp, kap, r1, r2) = _chord_terms(c1, c2, psi, cos_eta, sin_eta, l0, a, xp)
     j11, j12, j13, j21, j22, j23, j31, j32, j33 = jac
     dc = d1 * c1 + d2 * c2 + d3 * c3
@@ -122,14 +156,46 @@ def cable_terms(c1, c2, psi, cos_eta, sin_eta, length, l0, a, xp):
 
 
 def rounding_floor(l0, a, length):
-    """The relative rounding of a constraint gradient, about eps (l0 + a) / L: the chord d is a
-    difference of lengths of order l0 + a, and grad g = J^T d / L. Near zero cable length it is
-    the floor below which stationarity cannot be measured; elsewhere it is about 1e-15."""
+    """The relative rounding of a constraint gradient, about eps (l0 + a) / L.
+
+    The chord d is a difference of lengths of order l0 + a, and grad g = J^T d / L. Near zero
+    cable length it is the floor below which stationarity cannot be measured; elsewhere it is
+    about 1e-15.
+
+    Parameters
+    ----------
+    l0, a : float
+        mm.
+    length : array_like or float
+        The cable's length L, mm.
+
+    Returns
+    -------
+    array_like or float
+    """
     return 8.0 * 2.220446049250313e-16 * (l0 + a) / length
 
 
 def kkt_floats(x, lam, psi_j, cos_eta, sin_eta, length, l0, a, m):
-    """segment.kkt_system for a few problems, in Python floats (the same terms; far less overhead)."""
+    """segment.kkt_system for a few problems, in Python floats (the same terms; far less overhead).
+
+    Parameters
+    ----------
+    x : sequence of (c1, c2, psi)
+    lam : sequence of sequences of float
+        Each problem's m multipliers.
+    psi_j, cos_eta, sin_eta, length : sequences
+        Each problem's cables, as ``segment.Cables`` holds them.
+    l0, a : float
+        mm.
+    m : int
+        Cables per problem.
+
+    Returns
+    -------
+    tuple
+        Objective, residuals, errors and Jacobians, as ``segment.kkt_system``.
+    """
     size = 3 + m
     objective, residuals, errors, jacs = [], [], [], []
     for i, (c1, c2, psi) in enumerate(x):

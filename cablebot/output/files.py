@@ -26,8 +26,18 @@ STDOUT = "-"
 
 
 def is_stdout(path) -> bool:
-    """``-``, or a name of the descriptor stdout is (/dev/stdout, /dev/fd/1, /proc/self/fd/1): a
-    temporary renamed over that name would replace the file stdout was redirected to."""
+    """Whether ``path`` is ``-`` or a name of the descriptor stdout is (/dev/stdout, /dev/fd/1,
+    /proc/self/fd/1): a temporary renamed over that name would replace the file stdout was
+    redirected to.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    bool
+    """
     text = str(path)
     if text == STDOUT:
         return True
@@ -77,6 +87,26 @@ def path_mode(real: Path, path, field: str, kind: str) -> int:
 
     An output path that cannot be one (a file where its path needs a folder, a name longer than
     the file system takes, a loop of links) is an InputError naming ``path`` as given.
+
+    Parameters
+    ----------
+    real : Path
+        The path resolved.
+    path : str or Path
+        As given.
+    field : str
+        The parameter or option that gave it.
+    kind : str
+        What is written ("a file", "a folder").
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+        The path cannot be one.
     """
     try:
         return os.stat(real).st_mode
@@ -191,12 +221,37 @@ def sha256(data: bytes):
 
 
 def temp_name(name: str, kind: str, pid: int | None = None) -> str:
-    """``.cablebot-<hash>-<pid>-<random>.<kind>``: the pid tells a later run whether its writer is alive."""
+    """``.cablebot-<hash>-<pid>-<random>.<kind>``: the pid tells a later run whether its writer is alive.
+
+    Parameters
+    ----------
+    name : str
+        The file the temporary becomes.
+    kind : str
+        Its suffix.
+    pid : int, optional
+        The writer's (default this process).
+
+    Returns
+    -------
+    str
+    """
     return f"{_temp_prefix(name)}{pid or os.getpid()}-{os.urandom(4).hex()}.{kind}"  # (secrets.token_hex)
 
 
 def leftovers(parent: Path, name: str, kind: str):
-    """Temporaries ``.cablebot-<hash>-<pid>-*.<kind>`` beside ``name`` whose writer is no longer running."""
+    """Temporaries ``.cablebot-<hash>-<pid>-*.<kind>`` beside ``name`` whose writer is no longer running.
+
+    Parameters
+    ----------
+    parent : Path
+    name : str
+    kind : str
+
+    Yields
+    ------
+    Path
+    """
     prefix, suffix = _temp_prefix(name), f".{kind}"
     try:
         entries = list(os.scandir(parent))
@@ -214,6 +269,12 @@ def leftovers(parent: Path, name: str, kind: str):
 
 
 def remove_path(path: Path) -> None:
+    """Remove a file, link or folder, quietly (cleaning up after a failed write).
+
+    Parameters
+    ----------
+    path : Path
+    """
     if path.is_dir() and not path.is_symlink():
         shutil.rmtree(path, ignore_errors=True)
     else:
@@ -224,6 +285,17 @@ def remove_path(path: Path) -> None:
 
 
 def cannot_write(path, e: OSError) -> OutputError:
+    """The OutputError of an OSError while writing ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+    e : OSError
+
+    Returns
+    -------
+    OutputError
+    """
     return OutputError(f"cannot write here ({e.strerror or e})", source=str(path))
 
 

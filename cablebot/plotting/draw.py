@@ -118,7 +118,16 @@ def disk_circles(profile, radius: float, samples: int = 48) -> np.ndarray:
 
 
 def broken_polyline(rims: np.ndarray) -> np.ndarray:
-    """Several closed curves (k, S, 3) as one polyline with NaN breaks, (k (S+1), 3)."""
+    """Several closed curves as one polyline with NaN breaks.
+
+    Parameters
+    ----------
+    rims : numpy.ndarray, shape (k, S, 3)
+
+    Returns
+    -------
+    numpy.ndarray, shape (k (S+1), 3)
+    """
     gaps = np.full((len(rims), 1, 3), np.nan)
     return np.concatenate([rims, gaps], axis=1).reshape(-1, 3)
 

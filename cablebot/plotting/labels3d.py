@@ -66,7 +66,12 @@ def upright_angle(dx: float, dy: float) -> float:
 
 def upright_labels(ax) -> None:
     """Every axis label rotated along its axis as drawn, reading upright (after a draw); mplot3d
-    no longer rotates them itself (it would again on the next draw)."""
+    no longer rotates them itself (it would again on the next draw).
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    """
     for k in range(3):
         axis = getattr(ax, f"{AXIS[k]}axis")
         d = np.diff(_axis_ends(ax, k), axis=0)[0]
@@ -77,7 +82,17 @@ def upright_labels(ax) -> None:
 
 def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     """As many ticks on axis ``k`` as its drawn length holds: labels stand upright, so along
-    a slanted axis one label needs its width or its height, whichever the slant makes shorter."""
+    a slanted axis one label needs its width or its height, whichever the slant makes shorter.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    k : int
+        The axis (0 x, 1 y, 2 z).
+    style : FigureStyle
+    renderer : matplotlib renderer
+        Measures the labels.
+    """
     from matplotlib.ticker import FixedLocator, MaxNLocator
 
     from .text import text_width_in
@@ -103,7 +118,18 @@ def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
 
 
 def shown_ticks(ax, k: int) -> list:
-    """The ticks of axis ``k`` that are drawn: labelled and inside the limits."""
+    """The ticks of axis ``k`` that are drawn: labelled and inside the limits.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    k : int
+        The axis (0 x, 1 y, 2 z).
+
+    Returns
+    -------
+    list of matplotlib.axis.Tick
+    """
     axis = getattr(ax, f"{AXIS[k]}axis")
     low, high = sorted(axis.get_view_interval())
     span = high - low
@@ -134,7 +160,17 @@ def _turned_reach(text, renderer, direction) -> float:
 def space_labels(ax, style: FigureStyle) -> bool:
     """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
     distances are measured as drawn and each pad rescaled (a label's offset is linear in it).
-    Whether the figure is left as last drawn (see ``_part_labels``)."""
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    style : FigureStyle
+
+    Returns
+    -------
+    bool
+        Whether the figure is left as last drawn (see ``_part_labels``).
+    """
     fig = ax.get_figure()
     px = style.font_pt / 72 * fig.dpi  # one em, pixels
     fig.draw_without_rendering()
@@ -190,8 +226,19 @@ def space_labels(ax, style: FigureStyle) -> bool:
 def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     """Tick labels of two axes that meet where the axes do (a thin box's front corner: x's
     "100" on y's "-100") thinned: the one of the axis with more labels, else the later axis's,
-    dropped. Whether any was; when none was, the figure is left as last drawn. ``drawn``: it is
-    already (no draw first).
+    dropped.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    style : FigureStyle
+    drawn : bool, optional
+        The figure is already drawn (no draw first).
+
+    Returns
+    -------
+    bool
+        Whether any was dropped; when none was, the figure is left as last drawn.
     """
     from matplotlib.ticker import FixedLocator
 

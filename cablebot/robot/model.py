@@ -41,7 +41,17 @@ def _check_positive(value: object, field: str, what: str = "a length in mm") -> 
 
 
 def memory_text(size: float) -> str:
-    """A size in bytes as a message gives it (MB, GB or TB)."""
+    """A size in bytes as a message gives it (kB, MB, GB or TB).
+
+    Parameters
+    ----------
+    size : float
+        Bytes.
+
+    Returns
+    -------
+    str
+    """
     for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
         if size >= scale:
             return f"{size / scale:.3g} {unit}"
