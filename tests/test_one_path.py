@@ -435,3 +435,35 @@ def test_the_shape_document_is_the_solve_json_less_timing_and_paths(tmp_path):
         "tip_jacobian_mm_per_mm",
     }
     assert {k: v for k, v in doc.items() if k not in drop} == mine
+
+
+def _shipped():
+    from cablebot.examples import example_names, example_path
+
+    return [
+        n
+        for n in example_names()
+        if "routing:" in example_path(n).read_text() or "cables:" in example_path(n).read_text()
+    ]
+
+
+@pytest.mark.parametrize("stem", _shipped())
+def test_every_shipped_routing_solves_the_same_from_the_command_line(stem, tmp_path):
+    from cablebot.examples import example_path
+
+    path = example_path(stem)
+    spec = cablebot.load(path)
+    if spec.loads.empty:
+        pulls = {spec.names[0]: 5.0}
+        model = "kinematic"
+    else:
+        pulls, model = {spec.names[0]: 2.0}, "mechanics"
+    opts = [
+        "-d",
+        "5" if len(spec.cables) == 1 and model == "kinematic" else f"{spec.names[0]}={pulls[spec.names[0]]!r}",
+    ]
+    r = run("solve", path, *opts, "--model", model, "--json", "-o", tmp_path / "p.csv")
+    assert r.exit_code == 0, r.stderr
+    want = spec.solve(pulls, model=model)
+    close(json.loads(r.stdout)["points_mm"], want.points)
+    close(profile_table((tmp_path / "p.csv").read_text())[:, 1:4], want.points)
