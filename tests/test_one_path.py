@@ -19,8 +19,9 @@ from typer.testing import CliRunner
 
 import cablebot
 from cablebot.api import Shape, Spec
-from cablebot.api.models import solve_steps, turn_about_z
+from cablebot.api.models import solve_steps
 from cablebot.cli import app
+from cablebot.kinematic.forward import rz
 from cablebot.robot.cabling import Cable
 from cablebot.robot.loads import Loads
 
@@ -32,7 +33,7 @@ def run(*args):
 
 
 def turned(shape: Shape, angle: float) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
-    rot = turn_about_z(angle)
+    rot = rz(angle)
     return shape.points @ rot.T, np.einsum("ij,njk->nik", rot, shape.frames), [h @ rot.T for h in shape.holes.values()]
 
 

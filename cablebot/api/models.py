@@ -21,7 +21,7 @@ from ..robot.loads import Loads
 from ..robot.model import Robot
 from .shape import MODELS, Shape, Shapes
 
-__all__ = ["ForcesError", "check_model_inputs", "solve_steps", "turn_about_z"]
+__all__ = ["ForcesError", "check_model_inputs", "solve_steps"]
 
 
 class ForcesError(InputError):
@@ -67,12 +67,6 @@ def check_model_inputs(model: str, cables: tuple[Cable, ...], loads: Loads, tens
             raise _no_forces("friction", "friction at the holes")
     if unloading and not friction:
         raise InputError("the unloading branch is a friction branch: give the cables friction", field="unloading")
-
-
-def turn_about_z(angle: float) -> np.ndarray:
-    """The rotation about z by ``angle`` (rad), 3 x 3."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _lone_cable(robot: Robot, cables: tuple[Cable, ...], steps: list[tuple[dict, dict]]) -> bool:
@@ -143,7 +137,7 @@ def solve_steps(
 def _one_cable(robot: Robot, cable: Cable, pulls: list, progress, partial: bool = False) -> Shapes:
     """The batched one-cable solver, turned to the cable's start hole."""
     from ..errors import UnreachablePullError
-    from ..kinematic.forward import check_pulls, solve_pulls
+    from ..kinematic.forward import check_pulls, rz, solve_pulls
 
     stopped = None
     try:
@@ -155,7 +149,7 @@ def _one_cable(robot: Robot, cable: Cable, pulls: list, progress, partial: bool 
             raise
         stopped = UnreachablePullError(float(values[beyond[0]]), e.max_pull_mm)
         sweep = solve_pulls(robot, cable.routing, values[: beyond[0]], progress=progress)
-    turn = turn_about_z(math.radians(cable.start_hole * robot.hole_spacing_deg)) if cable.start_hole else None
+    turn = rz(math.radians(cable.start_hole * robot.hole_spacing_deg)) if cable.start_hole else None
     points, holes, frames = sweep.points, sweep.holes, sweep.frames
     if turn is not None:
         points, holes = points @ turn.T, holes @ turn.T

@@ -266,7 +266,7 @@ def design(
     routing files that `cablebot solve` reads.
 
     Says whether the first is certified to 1e-6 mm given the estimated bounds the search rests
-    on (see the README), or by how much it could be beaten; a target met to 1e-6 mm needs none.
+    on (see docs/inverse.md), or by how much it could be beaten; a target met to 1e-6 mm needs none.
 
     The mechanics model re-ranks the best kinematic designs with the elastic rod.
 
@@ -399,7 +399,7 @@ def design(
         err.print(f"  certified: the first design meets the target to {result.tol_mm:g} mm (no error is below 0)")
     elif result.certified:
         err.print(
-            f"  certified given the estimated bounds (README): no routing and pull beats the first design by "
+            f"  certified given the estimated bounds (docs/inverse.md): no routing and pull beats the first design by "
             f"more than {result.tol_mm:g} mm"
         )
     else:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ..api.models import turn_about_z
 from ..api.shape import Shape
 from ..errors import InputError
+from ..kinematic.forward import rz
 from ..robot.cabling import Cable
 from ..robot.model import Robot
 
@@ -41,7 +41,7 @@ def tip_jacobian(robot: Robot, cables: tuple[Cable, ...], shape: Shape) -> dict:
         from .reach import tip_jacobian as one_cable_jacobian
 
         cable = cables[0]
-        turn = turn_about_z(math.radians(cable.start_hole * robot.hole_spacing_deg))
+        turn = rz(math.radians(cable.start_hole * robot.hole_spacing_deg))
         return {cable.name: turn @ one_cable_jacobian(robot, cable.routing, shape.pulls_mm[cable.name])}
     from .sensitivity import cables_tip_jacobian
 

@@ -412,10 +412,10 @@ def reach_lone_cable(spec, target: Target):
     """
     from dataclasses import replace
 
-    from ..api.models import turn_about_z
+    from ..kinematic.forward import rz
 
     cable = spec.cables[0]
-    turn = turn_about_z(math.radians(cable.start_hole * spec.robot.hole_spacing_deg))
+    turn = rz(math.radians(cable.start_hole * spec.robot.hole_spacing_deg))
     local = replace(
         target,
         tip_mm=turn.T @ target.tip_mm,

@@ -260,7 +260,16 @@ class ModelSweep:
         return len(self.shapes)
 
     def profile(self, i: int):
-        """The i-th pull's shape (api.Shape)."""
+        """The i-th pull's shape.
+
+        Parameters
+        ----------
+        i : int
+
+        Returns
+        -------
+        api.Shape
+        """
         return self.shapes[i]
 
 
