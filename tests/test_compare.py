@@ -281,7 +281,7 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
             "--step",
             "3",
         ],
-        # the rod with friction writes the cable's tension as cable_tension_EI_per_mm2
+        # the rod with friction writes the one cable's tension as tension_EI_per_mm2
         [
             "sweep",
             "routings/paper_mixed.yaml",

@@ -90,4 +90,7 @@ def contrast(robot: Robot, routing: Routing, pulls_mm, elements_per_segment: int
         Spec.of(robot, routing), [({"cable": float(p)}, {}) for p in pulls], elements_per_segment
     )
     rows = [{"pull_mm": r["pulls_mm"]["cable"]} | {k: v for k, v in r.items() if k != "pulls_mm"} for r in rows]
-    return [s.native for s in kin], [s.native for s in rods], rows
+    from dataclasses import replace
+
+    # the one-cable form of today's API: a rod's holes (n+1, 3), not {name: holes}
+    return [s.native for s in kin], [replace(s.native, holes=s.holes["cable"]) for s in rods], rows

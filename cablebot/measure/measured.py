@@ -23,7 +23,7 @@ TARGET = ("disk", "x_mm", "y_mm", "z_mm")
 #: profile, a sweep's profiles.csv): the disk normal and the rod model's cable tension.
 NOT_READ = ("normal_x", "normal_y", "normal_z", "tension_N", "tension_EI_per_mm2")
 #: Every cable's holes and tension, as ``solve -o`` and ``sweep`` write them for cables of any
-#: name (several cables; the rod with friction or a tension writes ``cable_tension_...``):
+#: name (several cables write ``NAME_tension_...``; one cable writes ``tension_...`` in any model):
 #: accepted in a measured or target file, not read (a measured file's holes are cable_x_mm...).
 NAMED = re.compile(r"(?P<name>.+)_(?:[xyz]_mm|tension_N|tension_EI_per_mm2)")
 #: Largest coordinate or pull accepted, mm (1,000 km). Beyond it squared distances in the
