@@ -62,7 +62,7 @@ def test_loads_alone_need_no_cable_named(tmp_path):
         (["-t", "s1a=2", "--model", "mechanics", "-t", "s1a=3"], 2, "cable 's1a' is given twice"),
         (["-t", "s1a=-1", "--model", "mechanics"], 2, "a cable cannot push"),
         (["-t", "s1a=1", "-d", "s1a=1", "--model", "mechanics"], 2, "given both a pull and a tension"),
-        (["-d", "s2a=0", "--model", "mechanics", "-t", "s2b=20000"], 1, "load fraction"),
+        (["-d", "s2a=0", "--model", "mechanics", "-t", "s2b=20000"], 1, "no equilibrium at any step from"),
     ],
 )
 def test_mistakes_and_failures_exit_with_one_line(tmp_path, args, code, message):

@@ -20,8 +20,9 @@ REQUIRED = ("pull_mm", "disk", "x_mm", "y_mm", "z_mm")
 CABLE = ("cable_x_mm", "cable_y_mm", "cable_z_mm")
 TARGET = ("disk", "x_mm", "y_mm", "z_mm")
 #: Columns cablebot's own tables carry that the readers accept and do not read (a ``solve -o``
-#: profile, a sweep's profiles.csv): the disk normal and the rod model's cable tension.
-NOT_READ = ("normal_x", "normal_y", "normal_z", "tension_N", "tension_EI_per_mm2")
+#: profile, a sweep's profiles.csv): the disk normal, the rod model's cable tension and whether
+#: the shape is physically possible.
+NOT_READ = ("normal_x", "normal_y", "normal_z", "tension_N", "tension_EI_per_mm2", "physical")
 #: Every cable's holes and tension, as ``solve -o`` and ``sweep`` write them for cables of any
 #: name (several cables; the rod with friction or a tension writes ``cable_tension_...``):
 #: accepted in a measured or target file, not read (a measured file's holes are cable_x_mm...).
