@@ -20,6 +20,7 @@ from matplotlib.colors import to_rgb
 from PIL import Image
 from typer.testing import CliRunner
 
+from cablebot.api import Spec
 from cablebot.cli import app
 from cablebot.files.routing_file import load_routing_file
 from cablebot.kinematic.forward import solve_pulls
@@ -49,7 +50,7 @@ def work(tmp_path, monkeypatch):
 def profiles(name: str, pulls=(0, 5, 10, 15)):
     spec = load_routing_file(f"{ROUTINGS}/{name}.yaml")
     sweep = solve_pulls(spec.robot, spec.routing, list(pulls))
-    return [sweep.profile(i) for i in range(len(sweep))]
+    return list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm))
 
 
 def drawn_texts(fig):

@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_rgb
 
-from cablebot.kinematic.cables import Cable, solve_cables
+from cablebot.api import Spec
+from cablebot.kinematic.cables import Cable
 from cablebot.plotting import FigureStyle, animate_sweep, html_view, profiles_figure
 from cablebot.plotting.draw import legend_handles
 from cablebot.plotting.profiles import shape_styles
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import BACKBONE, ERROR, HOLE, UNPULLED, cable_style, pull_colours
 from cablebot.robot.model import Robot
-from cablebot.rod import solve_rod_cables
 
 ROBOT = Robot(L0=200, n=10, a=8, holes=12)
 # the two-section robot of routings/two_section.yaml, without its load (the kinematic model takes none)
@@ -39,8 +39,8 @@ STYLE = FigureStyle(size="column", dpi=30)
 
 def shapes(model: str):
     if model == "kinematic":
-        return [solve_cables(ROBOT, CABLES, {"s1a": 0.0}), solve_cables(ROBOT, CABLES, {"s1a": 2.0})]
-    return [solve_rod_cables(ROBOT, CABLES, {"s1a": p}, elements_per_segment=4) for p in (0.0, 2.0)]
+        return list(Spec(ROBOT, CABLES).sweep({"s1a": [0.0, 2.0]}))
+    return [Spec(ROBOT, CABLES).solve({"s1a": p}, model="mechanics", elements=4) for p in (0.0, 2.0)]
 
 
 def drawn_lines(fig):
@@ -171,13 +171,10 @@ def _figure_of(name: str, size: str, tmp_path):
     spec = load_routing_file(f"routings/{name}.yaml")
     if len(spec.cables) == 1:
         sweep = solve_pulls(spec.robot, spec.routing, [0, 5, 10, 15])
-        shapes = [sweep.profile(i) for i in range(len(sweep))]
+        shapes = list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm))
     else:
         pulled = {spec.cables[-1].name: 3.0}
-        shapes = [
-            solve_cables(spec.robot, spec.cables, dict.fromkeys(pulled, 0.0)),
-            solve_cables(spec.robot, spec.cables, pulled),
-        ]
+        shapes = list(spec.sweep_steps([(dict.fromkeys(pulled, 0.0), {}), (pulled, {})]))
     return profiles_figure(
         shapes,
         spec.name or name,

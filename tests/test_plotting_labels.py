@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cablebot.api import Spec
 from cablebot.kinematic.forward import solve_pulls
 from cablebot.plotting import FigureStyle, profiles_figure
 from cablebot.plotting.labels3d import _axis_ends, upright_angle
@@ -95,7 +96,7 @@ def test_a_slender_huge_robot_in_a_column_labels_beside_axes_and_no_speck_panel(
     sweep = solve_pulls(robot, Routing.for_robot(robot, 90.0), [0.0, 0.5, 1.0])
     style = FigureStyle(size="column", dpi=40)
     fig = profiles_figure(
-        [sweep.profile(i) for i in range(3)],
+        list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm)),
         "a very long name that goes on and on for the title",
         tmp_path / "f.png",
         style=style,

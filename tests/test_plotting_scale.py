@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cablebot.api import Spec
 from cablebot.kinematic.forward import solve_pulls
 from cablebot.plotting import PRESETS, FigureStyle, profiles_figure, sweep_figure
 from cablebot.plotting.space3d import content_box
@@ -24,7 +25,7 @@ ROBOTS = {
 def _shapes(name: str):
     robot, pull, _unit = ROBOTS[name]
     sweep = solve_pulls(robot, Routing.for_robot(robot, 30.0), [0.0, pull])
-    return [sweep.profile(i) for i in range(len(sweep))]
+    return list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm))
 
 
 def _clashes(fig):
@@ -134,7 +135,7 @@ def test_an_animation_frame_uses_the_width(tmp_path):
     from cablebot.plotting import animate_sweep
 
     sweep = _paper_sweep("paper_phi30", 2)
-    shapes = [sweep.profile(i) for i in range(len(sweep))]
+    shapes = list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm))
     animate_sweep(shapes, sweep.pulls_mm, "phi30", tmp_path / "a.gif", style=FigureStyle(size="screen", dpi=20))
     frame = np.asarray(Image.open(tmp_path / "a.gif").convert("L"), dtype=int)
     inked = np.flatnonzero((frame < 200).any(axis=0))
@@ -154,7 +155,7 @@ def test_the_animations_pull_stays_clear_of_a_long_title(tmp_path, monkeypatch):
 
     monkeypatch.setattr(panels, "new_figure", keep)
     sweep = _paper_sweep("paper_phi30", 2)
-    shapes = [sweep.profile(i) for i in range(len(sweep))]
+    shapes = list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm))
     title = "paper_phi30: a long name of a routing that fills the whole width of the column"
     animate_sweep(
         shapes,
