@@ -4,14 +4,56 @@ lines."""
 
 from __future__ import annotations
 
+import contextvars
 import math
 from typing import Annotated
 
 import typer
 
 from ..errors import InputError
-from .common import strict_float
+from .common import positive_int, strict_float
 from .limits import check_elements
+
+#: --max-iterations of the running command (None: the solver's default), set by the option's
+#: callback so that the commands' bodies need not pass it to the rod solves below.
+_max_iterations: contextvars.ContextVar[int | None] = contextvars.ContextVar("max_iterations", default=None)
+_LARGEST_BUDGET = 10**9
+
+
+def _budget(value: int | None) -> int | None:
+    """--max-iterations' callback: keep the budget for this command's rod solves."""
+    if value is not None and value > _LARGEST_BUDGET:
+        raise typer.BadParameter(f"{value} is past the largest budget ({_LARGEST_BUDGET:.0e})")
+    _max_iterations.set(value)
+    return value
+
+
+MaxIterationsOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--max-iterations",
+        metavar="N",
+        parser=positive_int,
+        callback=_budget,
+        show_default=False,
+        help="Mechanics model: Newton iterations each shape may take (default 2000); past them the solve "
+        "stops with exit code 1, saying how far it got.",
+    ),
+]
+
+
+def rod_settings():
+    """The rod solver's settings for this command (--max-iterations).
+
+    Returns
+    -------
+    cablebot.rod.RodSettings
+    """
+    from ..rod.budget import DEFAULT_SETTINGS, RodSettings
+
+    value = _max_iterations.get()
+    return DEFAULT_SETTINGS if value is None else RodSettings(max_iterations=value)
+
 
 TensionOpt = Annotated[
     list[str] | None,
@@ -222,10 +264,12 @@ def solve_rod_profile(spec, pulls: dict, tensions: dict, elements: int, unloadin
 
         if not pulls:
             raise InputError("give -d MM (or -t N)", field="option -d/--pull")
-        return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements)
+        return solve_rod(spec.robot, spec.routing, next(iter(pulls.values())), elements, settings=rod_settings())
     if not pulls and not tensions and spec.loads.empty:
         raise InputError("nothing pulls or loads the robot: give -d NAME=MM or -t NAME=N", field="option -d/--pull")
-    return solve_rod_cables(spec.robot, spec.cables, pulls, tensions, spec.loads, elements, unloading=unloading)
+    return solve_rod_cables(
+        spec.robot, spec.cables, pulls, tensions, spec.loads, elements, unloading=unloading, settings=rod_settings()
+    )
 
 
 def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=None, branches=None) -> list:
@@ -263,11 +307,25 @@ def rod_shapes(spec, inputs: list[tuple[dict, dict]], elements: int, progress=No
 
         name = spec.cables[0].name
         return solve_rod_pulls(
-            spec.robot, spec.routing, [pulls[name] for pulls, _ in inputs], elements, progress=progress
+            spec.robot,
+            spec.routing,
+            [pulls[name] for pulls, _ in inputs],
+            elements,
+            progress=progress,
+            settings=rod_settings(),
         )
     from ..rod import sweep_rod_cables
 
-    return sweep_rod_cables(spec.robot, spec.cables, inputs, spec.loads, elements, progress=progress, branches=branches)
+    return sweep_rod_cables(
+        spec.robot,
+        spec.cables,
+        inputs,
+        spec.loads,
+        elements,
+        progress=progress,
+        branches=branches,
+        settings=rod_settings(),
+    )
 
 
 def sweep_rod_profiles(

@@ -29,6 +29,7 @@ from .common import (
 from .limits import check_picture
 from .rod import (
     FrictionOpt,
+    MaxIterationsOpt,
     TensionOpt,
     UnloadingOpt,
     needs_mechanics,
@@ -59,6 +60,7 @@ def solve(
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    max_iterations: MaxIterationsOpt = None,
     tension: TensionOpt = None,
     jacobian: Annotated[
         bool,
@@ -356,6 +358,7 @@ def plot(
         typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, over the kinematic shape)."),
     ] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    max_iterations: MaxIterationsOpt = None,
     size: figures.SizeOpt = figures.Size.screen,
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,

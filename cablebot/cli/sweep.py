@@ -29,6 +29,7 @@ from .common import (
 from .limits import check_animation, check_picture, check_sweep_size
 from .rod import (
     FrictionOpt,
+    MaxIterationsOpt,
     TensionOpt,
     UnloadingOpt,
     hysteresis,
@@ -87,6 +88,7 @@ def sweep(
     frames: figures.FramesOpt = 60,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    max_iterations: MaxIterationsOpt = None,
     size: figures.SizeOpt = figures.Size.screen,
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,

@@ -1,7 +1,16 @@
 """The elastic-rod model (docs/mechanics.md): a Kirchhoff rod with sliding cables and dead loads."""
 
 from .api import solve_rod_cables, sweep_rod_cables
+from .budget import RodSettings
 from .model import DEFAULT_ELEMENTS, RodModel
 from .profile import CableState, RodProfile
 
-__all__ = ["DEFAULT_ELEMENTS", "CableState", "RodModel", "RodProfile", "solve_rod_cables", "sweep_rod_cables"]
+__all__ = [
+    "DEFAULT_ELEMENTS",
+    "CableState",
+    "RodModel",
+    "RodProfile",
+    "RodSettings",
+    "solve_rod_cables",
+    "sweep_rod_cables",
+]

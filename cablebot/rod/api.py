@@ -9,10 +9,11 @@ from ..errors import InputError
 from ..kinematic.cables import Cable
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
+from .budget import DEFAULT_SETTINGS, RodSettings
 from .model import DEFAULT_ELEMENTS, RodModel
 from .profile import RodProfile
 
-__all__ = ["DEFAULT_ELEMENTS", "RodModel", "RodProfile", "solve_rod_cables", "sweep_rod_cables"]
+__all__ = ["DEFAULT_ELEMENTS", "RodModel", "RodProfile", "RodSettings", "solve_rod_cables", "sweep_rod_cables"]
 
 
 def solve_rod_cables(
@@ -24,6 +25,7 @@ def solve_rod_cables(
     elements_per_segment: int = DEFAULT_ELEMENTS,
     friction: float | dict | None = None,
     unloading: bool = False,
+    settings: RodSettings = DEFAULT_SETTINGS,
 ) -> RodProfile:
     """The rod's equilibrium with held, tensioned and free cables under loads.
 
@@ -43,6 +45,8 @@ def solve_rod_cables(
         mu for every cable, or by name; default each cable's own ``friction``.
     unloading : bool, optional
         The releasing branch (cables sliding towards the tip) instead of the pulling one.
+    settings : RodSettings, optional
+        The solver's budget (Newton iterations, time).
 
     Returns
     -------
@@ -55,7 +59,7 @@ def solve_rod_cables(
     ConflictingPullsError
         Held cables lock the robot.
     SolverError
-        No equilibrium follows (saying where it stopped).
+        No equilibrium follows, or the budget ran out (saying where it stopped).
     """
     return sweep_rod_cables(
         robot,
@@ -65,6 +69,7 @@ def solve_rod_cables(
         elements_per_segment,
         friction=friction,
         branches=["unloading" if unloading else "loading"],
+        settings=settings,
     )[0]
 
 
@@ -77,6 +82,7 @@ def sweep_rod_cables(
     progress: Callable[[int, int], None] | None = None,
     friction: float | dict | None = None,
     branches: list[str] | None = None,
+    settings: RodSettings = DEFAULT_SETTINGS,
 ) -> list[RodProfile]:
     """Shapes at a sequence of inputs, each continued from the one before.
 
@@ -98,6 +104,8 @@ def sweep_rod_cables(
     branches : list of str, optional
         "loading" or "unloading" for each input (default loading): a there-and-back sweep turns
         from one to the other at the reversal.
+    settings : RodSettings, optional
+        The solver's budget for each shape (Newton iterations, time).
 
     Returns
     -------
@@ -110,7 +118,7 @@ def sweep_rod_cables(
     ConflictingPullsError
         Held cables lock the robot.
     SolverError
-        No equilibrium follows.
+        No equilibrium follows, or the budget ran out.
     """
     model = RodModel(robot, tuple(cables), loads, elements_per_segment, friction=friction)
     branches = ["loading"] * len(inputs) if branches is None else list(branches)
@@ -122,5 +130,5 @@ def sweep_rod_cables(
     keys = [(set(p), set(t)) for p, t in inputs]
     if any(k != keys[0] for k in keys):
         raise InputError("every step of a sweep must hold and pull the same cables", field="pull")
-    states = model.solve_path(problems, progress=progress)
+    states = model.solve_path(problems, progress=progress, settings=settings)
     return [model.profile(s, p) for s, p in zip(states, problems, strict=True)]

@@ -21,6 +21,7 @@ from ..errors import InputError
 from ..kinematic.cables import Cable
 from ..kinematic.forward import check_pulls
 from ..robot.model import Robot, Routing
+from .budget import DEFAULT_SETTINGS, RodSettings
 from .equations import State
 from .model import DEFAULT_ELEMENTS, RodModel
 from .profile import RodProfile
@@ -34,6 +35,7 @@ def solve_rod(
     pull_mm: float,
     elements_per_segment: int = DEFAULT_ELEMENTS,
     start: tuple | None = None,
+    settings: RodSettings = DEFAULT_SETTINGS,
 ) -> RodProfile:
     """The elastic rod's shape at one pull of one cable (start hole 0, fixed at the tip).
 
@@ -52,6 +54,8 @@ def solve_rod(
     start : tuple, optional
         (pull, curvatures, multiplier) of a solved state to continue from (a sweep's previous
         pull).
+    settings : RodSettings, optional
+        The solver's budget (Newton iterations, time).
 
     Returns
     -------
@@ -67,7 +71,7 @@ def solve_rod(
     SolverError
         The continuation from the straight robot did not converge.
     """
-    return solve_rod_pulls(robot, routing, [pull_mm], elements_per_segment, start)[0]
+    return solve_rod_pulls(robot, routing, [pull_mm], elements_per_segment, start, settings=settings)[0]
 
 
 def solve_rod_pulls(
@@ -77,6 +81,7 @@ def solve_rod_pulls(
     elements_per_segment: int = DEFAULT_ELEMENTS,
     start: tuple | None = None,
     progress=None,
+    settings: RodSettings = DEFAULT_SETTINGS,
 ) -> list[RodProfile]:
     """Rod shapes at ascending pulls, each continued from the one before (warm starts).
 
@@ -94,6 +99,8 @@ def solve_rod_pulls(
         A solved state to continue from, as for ``solve_rod``.
     progress : callable, optional
         ``progress(done, total)`` is called after each pull.
+    settings : RodSettings, optional
+        The solver's budget for each pull (Newton iterations, time).
 
     Returns
     -------
@@ -120,7 +127,7 @@ def solve_rod_pulls(
         pull, u, lam = start
         begin = model.problem({"cable": float(pull)}, {})
         state = State(np.array(u, dtype=float).reshape(-1, 3), np.array([float(lam)]), np.array([lam > 0]), 1.0)
-    states = model.solve_path(problems, state, begin, progress)
+    states = model.solve_path(problems, state, begin, progress, settings)
     return [model.profile(s, p) for s, p in zip(states, problems, strict=True)]
 
 

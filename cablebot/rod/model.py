@@ -15,6 +15,7 @@ from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_
 from ..kinematic.forward import check_pulls
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
+from .budget import DEFAULT_SETTINGS, RodSettings
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions
@@ -193,6 +194,7 @@ class RodModel:
         state: State | None = None,
         begin: Problem | None = None,
         progress: Callable[[int, int], None] | None = None,
+        settings: RodSettings = DEFAULT_SETTINGS,
     ) -> list[State]:
         """States at each problem in turn, each continued from the one before.
 
@@ -204,6 +206,8 @@ class RodModel:
         begin : Problem, optional
         progress : callable, optional
             ``progress(done, total)`` after each problem.
+        settings : RodSettings, optional
+            The budget of each problem's path.
 
         Returns
         -------
@@ -212,7 +216,7 @@ class RodModel:
         Raises
         ------
         SolverError
-            No equilibrium follows (saying where it stopped).
+            No equilibrium follows, or the budget ran out (saying where it stopped).
         ConflictingPullsError
             Taut held cables lock the robot (see ``check_unlocked``).
         """
@@ -231,6 +235,7 @@ class RodModel:
                     self.describe(begin, prob),
                     previous=out[-2] if behind else None,
                     behind=behind,
+                    settings=settings,
                 )
             except SolverError:
                 if begin is None:

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 
+from .budget import Budget
 from .equations import Equations, State
 from .linear import Jacobian
 from .shape import _largest
@@ -101,7 +102,16 @@ class _Mixing:
         return f
 
 
-def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on_k: bool = False):
+def newton(
+    eq: Equations,
+    u,
+    tensions,
+    active,
+    fraction,
+    watch: bool = False,
+    on_k: bool = False,
+    budget: Budget | None = None,
+):
     """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
 
     A chord Newton: a Jacobian is factored once and reused while each step cuts the error by
@@ -131,6 +141,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
     on_k : bool, optional
         Start on K, the unloaded Jacobian, instead of a fresh one (a secant prediction); ignored
         when ``watch``, whose stability check needs the load stiffness.
+    budget : Budget, optional
+        Charged one iteration a step.
 
     Returns
     -------
@@ -138,6 +150,11 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
         The final _Point, the steps taken, the last Kkt (None when not ``watch``) and the
         curvatures after the first step (the start's when it converged at once); None when it
         does not converge.
+
+    Raises
+    ------
+    BudgetSpent
+        The budget ran out.
     """
     grid, prob = eq.grid, eq.problem
     targets = grid.rest_lengths - fraction * prob.pulls
@@ -156,6 +173,8 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
             break
         if it == MAX_ITER:
             return None
+        if budget is not None:
+            budget.spend(point.error)
         fresh = jac is None
         if jac is None:
             if on_k and not watch and it == 0:
@@ -207,7 +226,14 @@ def newton(eq: Equations, u, tensions, active, fraction, watch: bool = False, on
     return point, it, kkt, first
 
 
-def solve_point(eq: Equations, start: State, fraction: float, watch: bool = False, on_k: bool = False):
+def solve_point(
+    eq: Equations,
+    start: State,
+    fraction: float,
+    watch: bool = False,
+    on_k: bool = False,
+    budget: Budget | None = None,
+):
     """Newton with the active set of the held cables at one path fraction.
 
     A slack cable (negative multiplier) leaves the set, a stretched one (length above its held
@@ -222,11 +248,18 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
         Keep the last KKT system (for the stability sign).
     on_k : bool, optional
         Start Newton on K (see ``newton``).
+    budget : Budget, optional
+        Charged every Newton iteration.
 
     Returns
     -------
     State or None
         None when no active set converges.
+
+    Raises
+    ------
+    BudgetSpent
+        The budget ran out.
     """
     grid, prob = eq.grid, eq.problem
     active = start.active.copy()
@@ -234,7 +267,7 @@ def solve_point(eq: Equations, start: State, fraction: float, watch: bool = Fals
     total = 0
     first = None
     for _ in range(2 * int(prob.held.sum()) + 2):
-        out = newton(eq, u, tensions, active, fraction, watch, on_k)
+        out = newton(eq, u, tensions, active, fraction, watch, on_k, budget)
         if out is None:
             return None
         point, its, kkt, step = out
@@ -300,7 +333,7 @@ def stable(state: State) -> bool:
     return jac.positive_definite(gmat, weight)
 
 
-def diverges(state: State) -> bool:
+def diverges(state: State, budget: Budget | None = None) -> bool:
     """Whether a real eigenvalue of the reduced Jacobian is at or below zero (divergence).
 
     The test of a state with a tip moment, whose Jacobian is unsymmetric: the symmetric part
@@ -311,10 +344,18 @@ def diverges(state: State) -> bool:
     Parameters
     ----------
     state : State
+    budget : Budget, optional
+        The dense eigenvalues (seconds on a loaded machine) run through ``budget.run``: its time
+        limit and Ctrl-C are answered while they are computed.
 
     Returns
     -------
     bool
+
+    Raises
+    ------
+    BudgetSpent
+        The time ran out.
     """
     last = state.kkt
     if last is None or stable(state):
@@ -323,6 +364,6 @@ def diverges(state: State) -> bool:
     if len(last.gmat):  # on the null space of the taut cables' length gradients
         basis = np.linalg.qr(last.gmat.T, mode="complete")[0][:, len(last.gmat) :]
         jac = basis.T @ jac @ basis
-    values = np.linalg.eigvals(jac)
+    values = np.linalg.eigvals(jac) if budget is None else budget.run(np.linalg.eigvals, jac)
     real = np.abs(values.imag) <= 1e-8 * np.abs(values).max()
     return bool(np.any(values.real[real] <= 0))

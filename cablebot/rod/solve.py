@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import SolverError
+from .budget import DEFAULT_SETTINGS, Budget, BudgetSpent, RodSettings
 from .equations import Equations, Problem, State
 from .newton import diverges, solve_point, stability_sign, stable
 from .shape import _dot
@@ -33,11 +34,25 @@ _JUMP = 0.05
 #: it, halve the step as for a failed Newton: a long first step from the straight robot can land
 #: on the mirror branch.
 _FOLLOW = 0.25
+#: ... or, on a long step, within this share of the step itself (the turn from the last state to
+#: the predictor, and to Newton's state, both): a predictor's error grows with the square of the
+#: step, so a long step landing this close is on the path followed, while the mirror branch lies
+#: about twice the step away. A twist about the backbone turns every frame: ramped in at once, a
+#: 2000 N mm twist of a 200 mm robot turns its tip by 53 rad, which the bound alone cut into
+#: about ninety steps (516 Newton iterations); the predictor foresaw it to a tenth.
+_SHARE = 0.25
 
 
 def _turn(h: float, du) -> float:
     """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart."""
     return h * float(np.sqrt(_dot(du, du)).sum())
+
+
+def _follows(h: float, last, predicted, new) -> bool:
+    """Whether Newton's state ``new`` follows on from the predictor (_FOLLOW, _SHARE), from the
+    state ``last``: curvatures (N, 3) each."""
+    miss = _turn(h, new - predicted)
+    return miss <= _FOLLOW or miss <= _SHARE * min(_turn(h, new - last), _turn(h, predicted - last))
 
 
 def _between(a, b, s):
@@ -66,6 +81,7 @@ def continuation(
     progress: Callable[[float], None] | None = None,
     previous: State | None = None,
     behind: float = 0.0,
+    settings: RodSettings = DEFAULT_SETTINGS,
 ) -> State:
     """Follow the equilibrium from ``start`` to ``end``, inputs interpolated, path fraction 0 to 1.
 
@@ -87,6 +103,8 @@ def continuation(
         A state solved before ``start`` on the same line of inputs, ``behind`` path fractions
         before it: seeds the secant predictor.
     behind : float, optional
+    settings : RodSettings, optional
+        The budget of this path (Newton iterations, time).
 
     Returns
     -------
@@ -95,8 +113,22 @@ def continuation(
     Raises
     ------
     SolverError
-        Saying where it stopped.
+        Saying where it stopped (the budget spent: how far it got, and the residual there).
     """
+    budget = Budget(settings)
+    try:
+        return _continue(eq, start, begin, end, describe, progress, previous, behind, budget)
+    except BudgetSpent as e:
+        s = budget.reached
+        raise SolverError(
+            f"the rod stopped at {e.what}, {100 * s:.4g}% of the way from the "
+            f"{'unloaded robot' if begin is None else 'last shape'} ({describe(s)}); Newton's residual on the "
+            f"step past it {e.residual:.2g}: allow more (max_iterations, --max-iterations) or ask for less"
+        ) from None
+
+
+def _continue(eq, start, begin, end, describe, progress, previous, behind, budget: Budget) -> State:
+    """``continuation``'s path, charged to ``budget`` (whose ``reached`` follows the fraction done)."""
     change = np.abs(end.pulls - (begin.pulls if begin is not None else 0.0)).max(initial=0.0)
     step = 1.0 / max(1, math.ceil(change / PULL_STEP - 1e-12))
     state = replace(start, fraction=0.0)
@@ -134,12 +166,12 @@ def continuation(
         if len(history) >= 2 and history[-1].fraction != history[-2].fraction:  # secant predictor
             (a, b), t = history[-2:], (target - history[-1].fraction) / (history[-1].fraction - history[-2].fraction)
             guess = State(b.u + t * (b.u - a.u), b.tensions + t * (b.tensions - a.tensions), b.active, b.fraction)
-        new = solve_point(eq, guess, 1.0, watch, guess is not state)
+        new = solve_point(eq, guess, 1.0, watch, guess is not state, budget)
         if new is None and guess is not state:
-            guess, new = state, solve_point(eq, state, 1.0, watch)
+            guess, new = state, solve_point(eq, state, 1.0, watch, budget=budget)
         # the predictor: the secant's, or from a solved state the tangent (Newton's first step there)
         predicted = guess.u if guess is not state or new is None else new.first
-        if new is not None and _turn(eq.grid.h, new.u - predicted) > _FOLLOW:
+        if new is not None and not _follows(eq.grid.h, state.u, predicted, new.u):
             new = None  # another branch, not the one followed
         if new is None:
             step /= 2
@@ -150,7 +182,7 @@ def continuation(
         # of a sweep (loads fixed, inputs moving): a change of det J's sign
         sign = stability_sign(new)
         if moment:
-            unstable = diverges(new)
+            unstable = diverges(new, budget)
         else:
             unstable = watch and (not stable(new) if begin is None else bool(reference and sign and sign != reference))
         if unstable:  # a step too long lands on another, unstable, equilibrium: cut it as far as a failure
@@ -167,6 +199,7 @@ def continuation(
         new.fraction = target
         new.iterations += state.iterations
         s, state = target, new
+        budget.reached = s
         reference = sign or reference
         history = [history[-1], new]
         step = min(1.0, step * 2)
