@@ -6,6 +6,8 @@ in the same run, and its convergence in the number of elements per segment.
 - Issue 11, the speed point: the two-section robot of routings/two_section.yaml (six cables:
   two held, one pulled with a tension, three free; a tip load): one profile, and a 100-step
   tension sweep; target 20 ms per profile.
+- Issue 31: a tip twist of 2000 N mm about the axis of a straight robot with its cable held
+  (L0 200, n 10, E 54000, d 1.4; 516 Newton iterations before long steps were accepted).
 - What the element count costs: one warm profile at m = 8, 16, 20 (the default), 32.
 - The convergence study behind the default m (tip error against m = 1 .. 64 on the paper's
   routings, against the Richardson limit); --slsqp adds a plain scipy SLSQP on the same
@@ -27,6 +29,8 @@ import numpy as np
 
 from cablebot import Robot
 from cablebot.files.routing_file import load_routing_file
+from cablebot.kinematic.cables import Cable
+from cablebot.robot.loads import Loads
 from cablebot.rod import solve_rod_cables, sweep_rod_cables
 from cablebot.rod.mechanics import DEFAULT_ELEMENTS, solve_rod
 
@@ -162,8 +166,24 @@ def slsqp() -> None:
     )
 
 
+def twist(count: int) -> None:
+    """Issue 31's tip twist with the cable held: its time beside B, and its Newton iterations."""
+    robot = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4)
+    cable = (Cable("cable", 0, robot.routing(0)),)
+    loads = Loads(tip_moment_Nmm=(0, 0, 2000))
+    solve = lambda: solve_rod_cables(robot, cable, {"cable": 0.0}, loads=loads)  # noqa: E731
+    (b_wall, b_cpu), got = rounds({"twist": (solve, 1)}, count)
+    wall, cpu = got["twist"]
+    print(
+        f"tip twist 2000 N mm, cable held (issue 31; m = {DEFAULT_ELEMENTS}): {solve().iterations} Newton "
+        f"iterations, wall {wall:.2f} s = {wall / b_wall:.1f} B, CPU {cpu:.2f} s = {cpu / b_cpu:.1f} B "
+        f"(B here: wall {b_wall * 1e3:.0f} ms, CPU {b_cpu * 1e3:.0f} ms; medians of {count} rounds)"
+    )
+
+
 if __name__ == "__main__":
     speed(5 if "--quick" in sys.argv else 15)
+    twist(3 if "--quick" in sys.argv else 5)
     if "--quick" not in sys.argv:
         convergence()
     if "--slsqp" in sys.argv:
