@@ -95,9 +95,21 @@ class Budget:
         in short slices: the time limit and Ctrl-C are answered while it runs. Past the limit
         it is left to finish in the background (a daemon thread: it holds no lock of ours).
 
+        Parameters
+        ----------
+        call : callable
+        *args
+            Its arguments.
+
+        Returns
+        -------
+        object
+            What ``call`` returns.
+
         Raises
         ------
         BudgetSpent
+            The time ran out (or what ``call`` raised).
         """
         out: list[Any] = []
         failed: list[BaseException] = []
