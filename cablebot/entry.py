@@ -21,8 +21,13 @@ def main() -> None:
         Always: the command's exit code, 130 after Ctrl-C, 143 after SIGTERM.
     """
     import gc
+    import os
 
     gc.disable()  # until the modules are imported (see _imported)
+    # one BLAS thread (unless the user chose): the rod's dense eigenvalues (600 x 600) take 1.4 s
+    # so against 6-16 s with OpenBLAS's two threads on a loaded two-core machine, and a run
+    # interrupted during them exits at once instead of when they end; nothing else is big enough
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         # signal's C part: the module itself imports enum first (a few ms)
         import _signal  # type: ignore[import-not-found, unused-ignore]
