@@ -86,6 +86,7 @@ def solve_steps(
     elements: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     partial: bool = False,
+    settings=None,
 ) -> Shapes:
     """Shapes at a sequence of inputs, each step's held pulls and tensions.
 
@@ -109,6 +110,8 @@ def solve_steps(
         Kinematic model: past the first step that cannot be solved (a pull beyond the largest
         reachable one, pulls no shape satisfies), return the steps before it, with the error as
         ``Shapes.stopped`` (raised when not even the first step solves).
+    settings : rod.RodSettings, optional
+        The rod's budget of each shape (Newton iterations, time).
 
     Returns
     -------
@@ -131,7 +134,9 @@ def solve_steps(
         if _lone_cable(robot, cables, steps):
             return _one_cable(robot, cables[0], [p[cables[0].name] for p, _ in steps], progress, partial)
         return _several_cables(robot, cables, [p for p, _ in steps], partial)
-    return _rod(robot, cables, loads, steps, branches, elements, progress)
+    if settings is not None and model == "kinematic":
+        raise InputError("settings are the rod solver's: give model 'mechanics'", field="settings")
+    return _rod(robot, cables, loads, steps, branches, elements, progress, settings)
 
 
 def _one_cable(robot: Robot, cable: Cable, pulls: list, progress, partial: bool = False) -> Shapes:
@@ -231,9 +236,10 @@ def _several_cables(robot: Robot, cables: tuple[Cable, ...], pulls: list[dict], 
     return Shapes(shapes, stopped=stopped)
 
 
-def _rod(robot, cables, loads, steps, branches, elements, progress) -> Shapes:
+def _rod(robot, cables, loads, steps, branches, elements, progress, settings) -> Shapes:
     """The elastic rod, each step continued from the one before."""
     from ..rod import DEFAULT_ELEMENTS, sweep_rod_cables
+    from ..rod.budget import DEFAULT_SETTINGS
 
     rods = sweep_rod_cables(
         robot,
@@ -243,6 +249,7 @@ def _rod(robot, cables, loads, steps, branches, elements, progress) -> Shapes:
         DEFAULT_ELEMENTS if elements is None else elements,
         progress=progress,
         branches=branches,
+        settings=DEFAULT_SETTINGS if settings is None else settings,
     )
     shapes = []
     for (pulls, tensions), rod in zip(steps, rods, strict=True):

@@ -108,6 +108,7 @@ class Spec:
         friction: float | None = None,
         unloading: bool = False,
         elements: int | None = None,
+        settings=None,
     ) -> Shape:
         """The shape at one set of inputs.
 
@@ -126,6 +127,8 @@ class Spec:
             With friction, the releasing branch instead of the pulling one.
         elements : int, optional
             The rod's elements per segment.
+        settings : rod.RodSettings, optional
+            The rod's budget (Newton iterations, time): past it a SolverError says how far it got.
 
         Returns
         -------
@@ -143,7 +146,8 @@ class Spec:
             The solver did not converge.
         """
         steps = [(self._named(pulls, "pulls"), self._named(tensions, "tensions"))]
-        return self.sweep_steps(steps, model, friction, ["unloading" if unloading else "loading"], elements)[0]
+        branches = ["unloading" if unloading else "loading"]
+        return self.sweep_steps(steps, model, friction, branches, elements, settings=settings)[0]
 
     def sweep(
         self,
@@ -154,6 +158,7 @@ class Spec:
         unloading: bool = False,
         elements: int | None = None,
         progress: Callable[[int, int], None] | None = None,
+        settings=None,
     ) -> Shapes:
         """Shapes at a sequence of inputs, each continued from the one before.
 
@@ -164,7 +169,7 @@ class Spec:
             a bare sequence for a one-cable robot).
         tensions : dict of str to array_like, or array_like, optional
             Each tensioned cable's tensions, N, likewise.
-        model, friction, unloading, elements
+        model, friction, unloading, elements, settings
             As for ``solve``.
         progress : callable, optional
             ``progress(done, total)`` as steps are solved.
@@ -192,7 +197,7 @@ class Spec:
         pulled, tensioned = arrays["pulls"].items(), arrays["tensions"].items()
         steps = [({n: float(a[i]) for n, a in pulled}, {n: float(a[i]) for n, a in tensioned}) for i in range(count)]
         branches = ["unloading" if unloading else "loading"] * count
-        return self.sweep_steps(steps, model, friction, branches, elements, progress)
+        return self.sweep_steps(steps, model, friction, branches, elements, progress, settings=settings)
 
     def sweep_steps(
         self,
@@ -203,13 +208,14 @@ class Spec:
         elements: int | None = None,
         progress: Callable[[int, int], None] | None = None,
         partial: bool = False,
+        settings=None,
     ) -> Shapes:
         """Shapes at explicit steps, each (pulls_mm, tensions_N) by cable name.
 
         Parameters
         ----------
         steps : list of (dict, dict)
-        model, friction, elements, progress
+        model, friction, elements, progress, settings
             As for ``sweep``.
         branches : list of str, optional
             "loading" or "unloading" for each step (a there-and-back sweep turns at the reversal).
@@ -232,6 +238,7 @@ class Spec:
             elements=elements,
             progress=progress,
             partial=partial,
+            settings=settings,
         )
 
     def _named(self, value, kind: str) -> dict:

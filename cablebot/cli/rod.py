@@ -9,7 +9,46 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
-from .common import strict_float
+from .common import positive_int, strict_float
+
+MaxIterationsOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--max-iterations",
+        metavar="N",
+        parser=positive_int,
+        show_default=False,
+        help="Mechanics model: Newton iterations each shape may take (default 2000); past them the solve "
+        "stops with exit code 1, saying how far it got.",
+    ),
+]
+
+
+def rod_settings(max_iterations: int | None):
+    """The rod solver's settings for --max-iterations (None: the solver's default).
+
+    Parameters
+    ----------
+    max_iterations : int or None
+
+    Returns
+    -------
+    cablebot.rod.RodSettings
+
+    Raises
+    ------
+    InputError
+        Past the largest budget (RodSettings says so).
+    """
+    from ..rod.budget import DEFAULT_SETTINGS, RodSettings
+
+    if max_iterations is None:
+        return DEFAULT_SETTINGS
+    try:
+        return RodSettings(max_iterations=max_iterations)
+    except InputError as e:
+        raise InputError(e.message, field="option --max-iterations") from None
+
 
 TensionOpt = Annotated[
     list[str] | None,

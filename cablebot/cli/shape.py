@@ -29,11 +29,13 @@ from .common import (
 from .limits import check_elements, check_picture
 from .rod import (
     FrictionOpt,
+    MaxIterationsOpt,
     TensionOpt,
     UnloadingOpt,
     has_friction,
     needs_mechanics,
     parse_tensions,
+    rod_settings,
     summary_lines,
     with_friction,
 )
@@ -57,6 +59,7 @@ def solve(
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    max_iterations: MaxIterationsOpt = None,
     tension: TensionOpt = None,
     jacobian: Annotated[
         bool,
@@ -93,6 +96,7 @@ def solve(
         given = "give -d MM (or -t N)" if len(spec.cables) == 1 else "give -d NAME=MM or -t NAME=N"
         raise InputError(f"nothing pulls or loads the robot: {given}", field="option -d/--pull")
     start = time.perf_counter()
+    figures.refuse_unused(max_iterations=None if model is Model.mechanics else "--model mechanics")
     if model is Model.mechanics:
         check_elements(elements, spec.robot)
     shape = spec.solve(
@@ -101,6 +105,7 @@ def solve(
         model=model.value,
         unloading=unloading,
         elements=elements if model is Model.mechanics else None,
+        settings=rod_settings(max_iterations) if model is Model.mechanics else None,
     )
     if shape.single and pulls and not tensions:
         label = number_text(next(iter(pulls.values())))
@@ -359,6 +364,7 @@ def plot(
         typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, over the kinematic shape)."),
     ] = PlotModel.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    max_iterations: MaxIterationsOpt = None,
     size: figures.SizeOpt = figures.Size.screen,
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,
@@ -414,13 +420,15 @@ def plot(
         labels[0] = "unpulled"
     if not any(p or t for p, t in steps):
         raise InputError("missing (see cablebot plot --help)", field="option -d/--pull")
+    figures.refuse_unused(max_iterations=None if model is not PlotModel.kinematic else "--model mechanics")
     branches = ["unloading" if unloading else "loading"] * len(steps)
     shapes = overlay = None
     if model is not PlotModel.mechanics:
         shapes = list(spec.sweep_steps(steps))
     if model is not PlotModel.kinematic:
         check_elements(elements, spec.robot)
-        rods = list(spec.sweep_steps(steps, "mechanics", branches=branches, elements=elements))
+        settings = rod_settings(max_iterations)
+        rods = list(spec.sweep_steps(steps, "mechanics", branches=branches, elements=elements, settings=settings))
         shapes, overlay = (rods, None) if shapes is None else (shapes, rods)
     target = output or Path("outputs") / f"{spec.stem}.png"
     data = figures.profiles_bytes(

@@ -29,12 +29,14 @@ from .common import (
 from .limits import check_animation, check_elements, check_picture, check_sweep_size
 from .rod import (
     FrictionOpt,
+    MaxIterationsOpt,
     TensionOpt,
     UnloadingOpt,
     hysteresis,
     needs_mechanics,
     parse_tensions,
     rod_columns,
+    rod_settings,
     sweep_steps,
     with_friction,
 )
@@ -88,6 +90,7 @@ def sweep(
     frames: figures.FramesOpt = 60,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
+    max_iterations: MaxIterationsOpt = None,
     size: figures.SizeOpt = figures.Size.screen,
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,
@@ -157,6 +160,7 @@ def sweep(
     swept = cable or names[0]
     if swept in tensions:
         raise InputError(f"cable {swept!r} is the one swept; pull only the others with -t", field="option -t")
+    figures.refuse_unused(max_iterations=None if model is Model.mechanics else "--model mechanics")
     began = time.perf_counter()
     steps, pulls, branches = sweep_steps(swept, pulls, held, tensions, unloading, back)
     shapes, failure = None, None
@@ -165,7 +169,10 @@ def sweep(
     if model is Model.mechanics:  # each shape continued from the one before: solved whole
         check_elements(elements, spec.robot)
         with progress("solving", len(steps)) as advance:
-            shapes = spec.sweep_steps(steps, "mechanics", branches=branches, elements=elements, progress=advance)
+            settings = rod_settings(max_iterations)
+            shapes = spec.sweep_steps(
+                steps, "mechanics", branches=branches, elements=elements, progress=advance, settings=settings
+            )
         extra, labels = rod_columns(shapes, spec, branches, back)
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
         with (

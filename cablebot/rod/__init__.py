@@ -2,7 +2,16 @@
 
 from ..robot.cable_state import CableState
 from .api import solve_rod_cables, sweep_rod_cables
+from .budget import RodSettings
 from .model import DEFAULT_ELEMENTS, RodModel
 from .profile import RodProfile
 
-__all__ = ["DEFAULT_ELEMENTS", "CableState", "RodModel", "RodProfile", "solve_rod_cables", "sweep_rod_cables"]
+__all__ = [
+    "DEFAULT_ELEMENTS",
+    "CableState",
+    "RodModel",
+    "RodProfile",
+    "RodSettings",
+    "solve_rod_cables",
+    "sweep_rod_cables",
+]

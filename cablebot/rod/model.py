@@ -17,6 +17,7 @@ from ..robot.cable_state import CableState
 from ..robot.cabling import check_friction
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
+from .budget import DEFAULT_SETTINGS, RodSettings
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions
@@ -200,6 +201,7 @@ class RodModel:
         state: State | None = None,
         begin: Problem | None = None,
         progress: Callable[[int, int], None] | None = None,
+        settings: RodSettings = DEFAULT_SETTINGS,
     ) -> list[State]:
         """States at each problem in turn, each continued from the one before.
 
@@ -211,6 +213,8 @@ class RodModel:
         begin : Problem, optional
         progress : callable, optional
             ``progress(done, total)`` after each problem.
+        settings : RodSettings, optional
+            The budget of each problem's path.
 
         Returns
         -------
@@ -219,7 +223,7 @@ class RodModel:
         Raises
         ------
         SolverError
-            No equilibrium follows (saying where it stopped).
+            No equilibrium follows, or the budget ran out (saying where it stopped).
         ConflictingPullsError
             Taut held cables lock the robot (see ``check_unlocked``).
         """
@@ -238,6 +242,7 @@ class RodModel:
                     self.describe(begin, prob),
                     previous=out[-2] if behind else None,
                     behind=behind,
+                    settings=settings,
                 )
             except SolverError:
                 if begin is None:
