@@ -66,8 +66,7 @@ def main() -> None:
     print(
         f"sweep --num 100001 written to disk, whole process: {big:.2f} s = {big / bare:.0f} B wall; "
         f"{big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.0f} B (median of 3; {size:.0f} MB of CSV; peak memory "
-        f"{peak:.0f} MiB; profiles.csv is formatted by a second process while the pulls are solved, so on two "
-        "idle cores the wall time is below the CPU time)"
+        f"{peak:.0f} MiB)"
     )
     if "--million" in sys.argv:
         million, million_cpu, peak = timed(sweep(1_000_001, out / "million"), 1)

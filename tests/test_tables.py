@@ -1,6 +1,6 @@
 """CSV tables: every number written reads back as the same float (so the cable-length
 constraints hold recomputed from a written file, at any accepted robot size), and a sweep
-written by a worker process is the same bytes."""
+written chunk by chunk is the same bytes as one table written at once."""
 
 import csv
 import io
@@ -114,12 +114,12 @@ def test_solve_writes_a_file_that_holds_the_constraints(tmp_path, monkeypatch):
     assert worst_constraint(table, Robot(2000, 9, 80, 12), [30.0] * 9, 100.0) <= 1e-9
 
 
-def sweep_text(folder, parallel, pulls, points, holes, normals, fail_after=None):
+def sweep_text(folder, pulls, points, holes, normals, fail_after=None):
     seen = []
     with (
         open(folder / "tip.csv", "w") as tip,
         open(folder / "profiles.csv", "w") as profiles,
-        SweepTables(tip, profiles, ["cable"], [], ["physical"], parallel=parallel, on_written=seen.append) as t,
+        SweepTables(tip, profiles, ["cable"], [], ["physical"], on_written=seen.append) as t,
     ):
         for first in range(0, len(pulls), 700):
             part = slice(first, first + 700)
@@ -137,7 +137,7 @@ def sweep_text(folder, parallel, pulls, points, holes, normals, fail_after=None)
     return (folder / "tip.csv").read_text(), (folder / "profiles.csv").read_text(), seen
 
 
-def test_a_worker_process_writes_the_same_bytes_and_stops_on_interrupt(tmp_path):
+def test_a_sweep_written_chunk_by_chunk_is_the_table_written_at_once(tmp_path):
     rng = np.random.default_rng(1)
     n = 5000
     pulls, points, holes, normals = (
@@ -146,28 +146,18 @@ def test_a_worker_process_writes_the_same_bytes_and_stops_on_interrupt(tmp_path)
         rng.uniform(-180, 180, (n, 10, 3)),
         rng.uniform(-1, 1, (n, 10, 3)),
     )
-    alone = sweep_text(tmp_path, False, pulls, points, holes, normals)
-    pooled = sweep_text(tmp_path, True, pulls, points, holes, normals)
-    assert pooled[:2] == alone[:2]
-    assert pooled[2][-1] == alone[2][-1] == n and pooled[2] == sorted(pooled[2])
+    tip, profiles, seen = sweep_text(tmp_path, pulls, points, holes, normals)
+    lines = profiles.splitlines()
+    assert lines[0] == "pull_mm,disk,x_mm,y_mm,z_mm,cable_x_mm,cable_y_mm,cable_z_mm,normal_x,normal_y,normal_z"
+    expected = [
+        ",".join([f"{pulls[k]:.14g}", str(j), *(f"{v:.14g}" for a in (points, holes, normals) for v in a[k, j])])
+        for k in range(n)
+        for j in range(10)
+    ]
+    assert lines[1:] == expected
+    assert seen == list(range(700, n, 700)) + [n]
     with pytest.raises(KeyboardInterrupt):
-        sweep_text(tmp_path, True, pulls, points, holes, normals, fail_after=1400)
-    assert not children()  # the writing process was stopped, not left behind
-
-
-def children():
-    import os
-
-    pid = os.getpid()
-    return [p for p in os.listdir("/proc") if p.isdigit() and _parent(p) == pid]
-
-
-def _parent(pid):
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return int(f.read().rsplit(")", 1)[1].split()[1])
-    except OSError:
-        return None
+        sweep_text(tmp_path, pulls, points, holes, normals, fail_after=1400)
 
 
 def test_text_and_truth_cells_in_row_tables():

@@ -177,7 +177,6 @@ def sweep(
                 names,
                 list(extra),
                 ["physical"],
-                parallel=_parallel(len(pulls)),
                 on_written=None if advance is None else lambda done: advance(done, len(pulls)),
                 label_names=list(labels),
             ) as tables,
@@ -236,19 +235,8 @@ SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its
 #: 3 KiB a pull while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
 #: Pulls solved per step of a one-cable sweep (fewer past 100 disks, by SWEEP_CHUNK's memory
-#: bound): the batch solver is about as fast from this size on (9.0 us a pull, 8.6 at 2,000 on
-#: this machine), and the other process, formatting the steps before, never runs out of work
-#: while one is solved (at 2,000 it waited 10% of the time).
+#: bound): the batch solver is about as fast from this size on as with larger batches.
 SOLVE_CHUNK = 1_000
-#: From this many pulls on, a forked process formats profiles.csv while the next pulls are
-#: solved (formatting numbers is about half a big sweep's time; bench/bench_sweep.py).
-PARALLEL_FROM = 20_000
-
-
-def _parallel(count: int) -> bool:
-    import os
-
-    return count >= PARALLEL_FROM and (os.cpu_count() or 1) > 1 and hasattr(os, "fork")
 
 
 def _sweep_kinematic(spec, steps, pulls, swept: str, tables):

@@ -287,11 +287,6 @@ class SweepTables:
     (tip.csv only, as 1 or 0), labels {name: (P,) str} (tip.csv only, text such as a friction
     branch; their names in ``label_names``). ``rows`` counts the pulls whose rows are written, and
     ``on_written(rows)`` is called each time it grows (a progress bar that counts written work).
-
-    With ``parallel`` (a context manager then), profiles.csv rows are formatted and written by a
-    forked process while the caller solves the next pulls (output/worker.py); leaving the
-    ``with`` block normally waits for the last rows, leaving it by an exception (Ctrl-C) stops
-    the process at once.
     """
 
     def __init__(
@@ -301,7 +296,6 @@ class SweepTables:
         cable_names,
         extra_names=(),
         flag_names=(),
-        parallel: bool = False,
         on_written=None,
         label_names=(),
     ) -> None:
@@ -310,25 +304,12 @@ class SweepTables:
         self.on_written = on_written
         tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names) + list(label_names)) + "\n")
         profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
-        self._writer = None
-        if parallel:
-            from .worker import RowWriter
-
-            profiles_file.flush()  # the child writes to the same file, after the header
-            self._writer = RowWriter(profiles_file.fileno(), _profiles_rows, getattr(profiles_file, "name", ""))
 
     def __enter__(self):
         return self
 
-    def __exit__(self, kind, *exc) -> None:
-        if self._writer is None:
-            return
-        writer, self._writer = self._writer, None
-        if kind is None:
-            writer.close()
-            self._advance(writer.rows)
-        else:
-            writer.kill()
+    def __exit__(self, *exc) -> None:
+        return None
 
     def _advance(self, rows: int) -> None:
         if rows != self.rows:
@@ -359,11 +340,6 @@ class SweepTables:
         extra : dict of str to array_like, shape (P,), optional
         flags : dict of str to array_like of bool, shape (P,), optional
         labels : dict of str to array_like of str, shape (P,), optional
-
-        Raises
-        ------
-        OutputError
-            With ``parallel``, the writing process could not write.
         """
         extra, flags = extra or {}, flags or {}
         pulls = np.asarray(pulls_mm, float)
@@ -395,11 +371,8 @@ class SweepTables:
                 normals[part],
                 {k: np.asarray(v)[part] for k, v in extra.items()},
             )
-            if self._writer is None:
-                self.profiles_file.write(_profiles_rows(table))
-            else:  # the child formats and writes them while the caller goes on
-                self._writer.send(len(pulls[part]), (table,))
-        self._advance(self.rows + len(pulls) if self._writer is None else self._writer.rows)  # once a call
+            self.profiles_file.write(_profiles_rows(table))
+        self._advance(self.rows + len(pulls))  # once a call
 
 
 def number_text(value: float) -> str:
