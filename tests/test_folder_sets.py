@@ -14,11 +14,12 @@ from pathlib import Path
 
 import pytest
 
+from cablebot.errors import OutputError
 from cablebot.output import folders
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 OLD = ["--start", "0", "--stop", "1", "--num", "3"]
-NEW = ["--start", "0", "--stop", "20", "--num", "22000"]  # about half a second; profiles.csv formatted by a worker
+NEW = ["--start", "0", "--stop", "20", "--num", "22000"]  # about half a second
 
 
 def sweep(work, args, **kw):
@@ -116,36 +117,42 @@ def test_kill_9_at_random_moments_leaves_one_complete_set(tmp_path, sets):
     assert "old" in seen  # the kills did land while the run was writing
 
 
-def test_the_swap_is_one_exchange_and_the_fallback_recovers(tmp_path, monkeypatch):
-    """With RENAME_EXCHANGE the old folder is never absent; without it (the two-rename fallback)
-    a run killed between its renames leaves the old set beside the folder, and the next run puts
-    it back before anything else."""
+def test_a_run_cut_between_the_two_renames_is_recovered(tmp_path):
+    """The swap is two renames (old aside, new in): a run killed between them leaves the old set
+    beside the folder, and the next run puts it back before anything else."""
     target = tmp_path / "sw"
     target.mkdir()
     (target / "tip.csv").write_text("old")
     with folders.output_folder(target, ("tip.csv",)) as out:
         out.write_text("tip.csv", "new")
-    assert (target / "tip.csv").read_text() == "new"
-    (tmp_path / "a").mkdir()
-    (tmp_path / "b").mkdir()
-    (tmp_path / "a" / "x").write_text("a")
-    assert folders._exchange(tmp_path / "a", tmp_path / "b")  # this machine has it: the tests above used it
-    assert (tmp_path / "b" / "x").read_text() == "a" and not any((tmp_path / "a").iterdir())
-    os.rmdir(tmp_path / "a")
-    (tmp_path / "b" / "x").unlink()
-    os.rmdir(tmp_path / "b")
-    # the fallback cut between its two renames, by a process now dead
-    dead = subprocess.Popen(["true"])
+    assert (target / "tip.csv").read_text() == "new" and sorted(os.listdir(tmp_path)) == ["sw"]
+    dead = subprocess.Popen(["true"])  # a process now dead, cut between its two renames
     dead.wait()
     os.rename(target, tmp_path / folders.temp_name("sw", "old", dead.pid))
     assert not target.exists()
     folders.recover(target)
     assert (target / "tip.csv").read_text() == "new" and sorted(os.listdir(tmp_path)) == ["sw"]
-    # and the fallback itself gives the same result
-    monkeypatch.setattr(folders, "_exchange", lambda a, b: False)
     with folders.output_folder(target, ("tip.csv",)) as out:
         out.write_text("tip.csv", "newer")
     assert (target / "tip.csv").read_text() == "newer" and sorted(os.listdir(tmp_path)) == ["sw"]
+
+
+def test_a_failed_second_rename_puts_the_old_set_back(tmp_path, monkeypatch):
+    target = tmp_path / "sw"
+    target.mkdir()
+    (target / "tip.csv").write_text("old")
+    rename = os.rename
+
+    def failing(a, b):
+        if Path(a).name.endswith(".part"):
+            raise OSError(5, "Input/output error")
+        rename(a, b)
+
+    monkeypatch.setattr(folders.os, "rename", failing)
+    with pytest.raises(OutputError, match="Input/output error"):
+        with folders.output_folder(target, ("tip.csv",)) as out:
+            out.write_text("tip.csv", "new")
+    assert (target / "tip.csv").read_text() == "old" and sorted(os.listdir(tmp_path)) == ["sw"]
 
 
 def test_an_error_while_building_leaves_the_old_set(tmp_path):

@@ -17,14 +17,14 @@ MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 3
 
 
 def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
-    # nor numpy.ma (np.unique and np.setdiff1d import it), OpenSSL (hashlib), json, or the several-cables
-    # solver for a file of one cable: ~13 ms together
+    # nor numpy.ma (np.unique and np.setdiff1d import it), json, or the several-cables solver for a
+    # file of one cable
     (tmp_path / "m.yaml").write_text(MIXED)
     code = (
         "import sys; from cablebot.cli import app\n"
         "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
-        "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', '_hashlib',"
-        " 'json', 'cablebot.kinematic.cables') if m in sys.modules))"
+        "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', 'json',"
+        " 'cablebot.kinematic.cables') if m in sys.modules))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr

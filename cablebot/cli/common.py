@@ -406,14 +406,15 @@ def run_json(inputs: dict) -> str:
     str
         JSON: version, command line, every input file with its SHA-256, the model and the options.
     """
+    import hashlib
+
     from ..output import document, json_text
-    from ..output.files import sha256
 
     run = current_run.get() or {}
     files = {}
     for role, path in inputs.items():
         if path is not None:
-            files[role] = {"path": str(path), "sha256": sha256(Path(path).read_bytes()).hexdigest()}
+            files[role] = {"path": str(path), "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest()}
     options = {k: (str(v) if isinstance(v, Path | StrEnum) else v) for k, v in run.get("options", {}).items()}
     return json_text(
         document(

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextvars
 import errno
+import hashlib
 import os
 import shutil
 import stat
@@ -203,30 +204,7 @@ def _pid_alive(pid: int) -> bool:
 def _temp_prefix(name: str) -> str:
     """``.cablebot-<hash of NAME>-``: short, so that a NAME the file system takes (up to 255
     bytes) has a temporary it takes too, and still NAME's own (a later run finds its leftovers)."""
-    return f".cablebot-{sha256(os.fsencode(name)).hexdigest()[:12]}-"
-
-
-def sha256(data: bytes):
-    """SHA-256 by Python's own module where it has one, as ``random`` takes it: hashlib loads
-    OpenSSL first (about 3 ms of every run that writes a file).
-
-    Parameters
-    ----------
-    data : bytes
-
-    Returns
-    -------
-    hash object
-        ``hashlib.sha256(data)``'s digest, by ``hexdigest()``.
-    """
-    try:
-        from _sha2 import sha256  # type: ignore[import-not-found, unused-ignore]  # Python 3.12 and later
-    except ImportError:
-        try:
-            from _sha256 import sha256  # type: ignore[import-not-found, no-redef, unused-ignore]  # Python 3.11
-        except ImportError:  # a build without it
-            from hashlib import sha256  # type: ignore[assignment, unused-ignore]
-    return sha256(data)
+    return f".cablebot-{hashlib.sha256(os.fsencode(name)).hexdigest()[:12]}-"
 
 
 def temp_name(name: str, kind: str, pid: int | None = None) -> str:

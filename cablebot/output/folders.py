@@ -1,14 +1,14 @@
 """Output folders: a folder replaced as one complete set.
 
 A folder (``output_folder``): the whole set is built in a temporary folder beside the target,
-then swapped in with one ``renameat2(RENAME_EXCHANGE)`` (Linux 3.15 and later, on ext4, xfs,
-btrfs, tmpfs and most local file systems), so the folder holds the complete old set up to that
-call and the complete new set after it, whatever interrupts the run (SIGINT, SIGTERM, kill -9).
-SIGINT and SIGTERM are held back for the few system calls of the swap. Where the exchange is not
-available the fallback is two renames: for the instant between them the folder is absent and
-its old set sits beside it as ``.cablebot-<hash>-<pid>-<random>.old``. Every later write into
-the same folder first recovers from an interrupted run: it renames such an ``.old`` folder back when the folder is
-missing, and removes the temporaries of runs that are no longer alive. Files in the folder that
+then swapped in with two renames (the old set aside, the new one in; portable, on any file
+system that renames folders), so the folder holds the complete old set or the complete new set,
+whatever interrupts the run (SIGINT, SIGTERM, kill -9), except for the instant between the two
+renames, when it is absent and its old set sits beside it as
+``.cablebot-<hash>-<pid>-<random>.old``. SIGINT and SIGTERM are held back for the few system
+calls of the swap. Every later write into the same folder first recovers from an interrupted
+run: it renames such an ``.old`` folder back when the folder is missing, and removes the
+temporaries of runs that are no longer alive. Files in the folder that
 this run does not write (a note of the user's, a ``sweep.md``) are carried over into the new set
 by hard link; any subfolder makes it refuse the folder. The set's ``run.json`` lists the files
 the run wrote (``files``), so that the next run drops them too when it does not write them again
@@ -18,7 +18,6 @@ only the files of the names this run writes.
 
 from __future__ import annotations
 
-import ctypes
 import fnmatch
 import os
 import shutil
@@ -31,25 +30,6 @@ from typing import Any
 
 from ..errors import InputError
 from .files import cannot_write, check_writable, is_stdout, leftovers, path_mode, remove_path, temp_name
-
-_AT_FDCWD = -100
-_RENAME_EXCHANGE = 2
-
-
-def _exchange(a: Path, b: Path) -> bool:
-    """Swap two paths atomically (Linux renameat2); False when this system cannot."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        renameat2 = libc.renameat2
-    except (OSError, AttributeError):
-        return False
-    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
-    if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
-        return True
-    errno = ctypes.get_errno()
-    if errno in (38, 22, 95):  # ENOSYS, EINVAL, EOPNOTSUPP: not on this kernel or file system
-        return False
-    raise OSError(errno, os.strerror(errno), str(b))
 
 
 @contextmanager
@@ -294,7 +274,9 @@ def _like_old(target: Path, tmp: Path) -> os.stat_result | None:
 
 
 def _swap_in(tmp: Path, target: Path) -> None:
-    """Make ``tmp`` the folder ``target``; the old set, if any, ends at ``tmp`` (then removed)."""
+    """Make ``tmp`` the folder ``target``: the old set aside, the new one in, the old one removed.
+    Between the two renames the folder is absent and its old set is the ``.old`` temporary beside
+    it, which ``recover`` puts back if the run is cut there."""
     if not os.path.lexists(target):
         try:
             os.rename(tmp, target)
@@ -302,12 +284,14 @@ def _swap_in(tmp: Path, target: Path) -> None:
         except OSError:
             if not os.path.lexists(target):
                 raise
-    if _exchange(tmp, target):
-        return
     aside = target.parent / temp_name(target.name, "old")
     os.rename(target, aside)
-    os.rename(tmp, target)
-    os.rename(aside, tmp)
+    try:
+        os.rename(tmp, target)
+    except OSError:
+        os.rename(aside, target)
+        raise
+    remove_path(aside)
 
 
 @contextmanager
@@ -354,12 +338,11 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
             if target.is_dir():
                 _carry_over(target, tmp)
             if old is not None:
-                if os.geteuid() == 0 and old.st_uid != 0:  # root's files in a user's folder: the user's
+                if getattr(os, "geteuid", lambda: -1)() == 0 and old.st_uid != 0:  # root's files: the user's
                     for name in writer.names:
                         _chown(tmp / name, old.st_uid, old.st_gid)
                 os.chmod(tmp, stat.S_IMODE(old.st_mode))
             _swap_in(tmp, target)
-            remove_path(tmp)
     except BaseException as e:
         with _signals_held():
             remove_path(tmp)
