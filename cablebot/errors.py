@@ -101,44 +101,6 @@ def floor_text(value: float, digits: int = 6) -> str:
     return str(Decimal(value).quantize(Decimal(1).scaleb(-digits), rounding=ROUND_FLOOR))
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the program is, so that it unwinds like Ctrl-C: every temporary
-    file and folder is removed on the way out (not a CablebotError: it stops any code)."""
-
-
-def raise_terminated(signum, frame) -> None:
-    """The SIGTERM handler: raise ``Terminated``.
-
-    Parameters
-    ----------
-    signum : int
-    frame : frame or None
-
-    Raises
-    ------
-    Terminated
-        Always.
-    """
-    raise Terminated
-
-
-def interruption(stop: KeyboardInterrupt) -> tuple[str, int]:
-    """The error line and exit code of a run stopped by Ctrl-C (SIGINT) or SIGTERM.
-
-    Parameters
-    ----------
-    stop : KeyboardInterrupt
-        What stopped it (``Terminated`` for SIGTERM).
-
-    Returns
-    -------
-    tuple of (str, int)
-        The message and 143 for SIGTERM, 130 for Ctrl-C.
-    """
-    what, code = ("terminated", 143) if isinstance(stop, Terminated) else ("interrupted", 130)
-    return f"{what}: no file was left half-written", code
-
-
 class UnreachablePullError(CablebotError):
     """A pull lies beyond the end of the natural branch (the largest reachable pull)."""
 

@@ -1,14 +1,10 @@
 """What `cablebot solve` leaves out of its start-up, and what it must still print the same."""
 
-import io
 import subprocess
 import sys
 
-from rich.console import Console
-
 from cablebot import Robot, max_pull, solve
 from cablebot.cli.common import DEFAULT_ELEMENTS
-from cablebot.cli.group import _Stderr
 from cablebot.kinematic.branch import branches
 from cablebot.kinematic.forward import DEFAULT_OPTIONS
 from cablebot.rod.api import DEFAULT_ELEMENTS as ROD_DEFAULT_ELEMENTS
@@ -16,44 +12,19 @@ from cablebot.rod.api import DEFAULT_ELEMENTS as ROD_DEFAULT_ELEMENTS
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 
 
-def test_a_solve_imports_neither_rich_nor_the_rod_model(tmp_path):
+def test_a_solve_imports_neither_scipy_nor_the_rod_model(tmp_path):
     # nor numpy.ma (np.unique and np.setdiff1d import it), json, or the several-cables solver for a
     # file of one cable
     (tmp_path / "m.yaml").write_text(MIXED)
     code = (
         "import sys; from cablebot.cli import app\n"
         "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
-        "print(sorted(m for m in ('rich', 'cablebot.rod', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', 'json',"
+        "print(sorted(m for m in ('cablebot.rod', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', 'json',"
         " 'cablebot.kinematic.cables') if m in sys.modules))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr
     assert "tip        x" in r.stderr and (tmp_path / "p.csv").exists()
-
-
-def test_plain_lines_are_written_as_rich_writes_them(monkeypatch):
-    lines = [
-        "routings/m.yaml: pull 15 mm (largest reachable 142.292 mm)",
-        "  tip        x 43.7484  y 103.1470  z 113.1978 mm",
-        "a: b: c 1e-09 ms",
-        "  wrote outputs/m_d15.csv",
-        "  [yellow]warning:[/] disks 0 and 1 touch",
-        "phi [30, 30]",
-        "time :clock: x",
-        "tab\there",
-    ]
-    for line in lines:
-        rich_out, ours = io.StringIO(), io.StringIO()
-        Console(file=rich_out, highlight=False, soft_wrap=True).print(line, markup="[yellow]" in line)
-        monkeypatch.setattr(sys, "stderr", ours)
-        _Stderr().print(line, markup="[yellow]" in line or None)
-        monkeypatch.undo()
-        assert ours.getvalue() == rich_out.getvalue(), line
-    quiet, out = _Stderr(), io.StringIO()
-    quiet.quiet = True
-    monkeypatch.setattr(sys, "stderr", out)
-    quiet.print("nothing")
-    assert out.getvalue() == ""
 
 
 def test_the_commands_default_elements_are_the_rod_models():
@@ -70,34 +41,6 @@ def test_a_solve_traces_the_branch_only_as_far_as_its_pull():
     assert all(b.end is not None for b in traced)
 
 
-def test_a_run_of_one_command_behaves_as_the_whole_app(monkeypatch, capsys, tmp_path):
-    import pytest
-
-    from cablebot.cli import app, main
-
-    (tmp_path / "m.yaml").write_text(MIXED)
-    monkeypatch.chdir(tmp_path)
-
-    def run(entry, args):
-        monkeypatch.setattr(sys, "argv", ["cablebot", *args])
-        with pytest.raises(SystemExit) as stop:
-            entry()
-        out = capsys.readouterr()
-        return stop.value.code, out.out, out.err
-
-    for args in (
-        ["solve", "--help"],
-        ["sweep", "--help"],
-        ["design", "--help"],
-        ["solve", "m.yaml"],
-        ["solve", "m.yaml", "-d", "500"],
-        ["info", "m.yaml", "--json"],
-        ["bogus"],
-        ["--version"],
-    ):
-        assert run(main, args) == run(app, args), args
-
-
 def test_the_temporaries_prefix_is_the_names_sha256():
     import hashlib
 
@@ -105,21 +48,6 @@ def test_the_temporaries_prefix_is_the_names_sha256():
 
     for name in ("p.csv", "é" * 120, ""):
         assert _temp_prefix(name) == f".cablebot-{hashlib.sha256(name.encode()).hexdigest()[:12]}-"
-
-
-def test_the_entry_point_runs_the_command_with_the_garbage_collector_on(tmp_path):
-    # it is off while the modules are imported (cablebot/entry.py), on again for the command
-    (tmp_path / "m.yaml").write_text(MIXED)
-    code = (
-        "import gc, sys\nimport cablebot.kinematic.forward as k\nsolve = k.solve\n"
-        "def watched(*a, **kw):\n    print('collector on:', gc.isenabled(), gc.get_freeze_count() > 10000)\n"
-        "    return solve(*a, **kw)\n"
-        "k.solve = watched\nsys.argv = ['cablebot', 'solve', 'm.yaml', '-d', '15', '-o', 'p.csv']\n"
-        "from cablebot.entry import main\nmain()"
-    )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout == "collector on: True True\n" and (tmp_path / "p.csv").exists()
 
 
 def _tree(node):

@@ -42,26 +42,5 @@ def _main(
 
 
 def main() -> None:
-    """Entry point of the ``cablebot`` command.
-
-    Before it parses anything, Typer builds every command's options from its signature (about
-    15 ms for all of them, as long as numpy takes to import); a run of one command builds only
-    that one: the same app, the other commands left out.
-    """
-    import copy
-    import sys
-
-    name = sys.argv[1] if len(sys.argv) > 1 else ""
-    chosen = [c for c in app.registered_commands if _command_name(c) == name]
-    if not chosen:  # no command (help, --version, completion) or a wrong one: the whole app says so
-        app()
-        return
-    one = copy.copy(app)
-    one.registered_commands = chosen
-    one()
-
-
-def _command_name(info) -> str:
-    """The name a registered command is called by (Typer's rule: the function's name, lower
-    case, underscores as dashes, unless given)."""
-    return info.name or typer.main.get_command_name(info.callback.__name__)
+    """Entry point of the ``cablebot`` command."""
+    app()

@@ -16,7 +16,6 @@ from __future__ import annotations
 import contextvars
 import functools
 import re
-import signal
 import sys
 import warnings
 from enum import StrEnum
@@ -25,7 +24,8 @@ from typing import Annotated
 
 import typer
 
-from ..errors import CablebotError, InputError, interruption, raise_terminated
+from .. import stops
+from ..errors import CablebotError, InputError
 from .group import CablebotGroup, err, print_error
 
 app = typer.Typer(
@@ -217,11 +217,11 @@ def clean_errors(command):
 
         current_run.set({"command": command.__name__.rstrip("_"), "options": kwargs})
         try:
-            old = signal.signal(signal.SIGTERM, raise_terminated)
-        except ValueError:  # not the main thread: leave signals alone
-            old = None
-        try:
-            with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"), warnings.catch_warnings():
+            with (
+                stops.handled(),
+                np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"),
+                warnings.catch_warnings(),
+            ):
                 warnings.simplefilter("error", RuntimeWarning)
                 return command(*args, **kwargs)
         except CablebotError as e:
@@ -238,11 +238,8 @@ def clean_errors(command):
                 + _SMALLER.get(command.__name__.rstrip("_"), "try fewer pulls or elements"),
                 1,
             )
-        except KeyboardInterrupt as e:  # Ctrl-C, or SIGTERM (errors.Terminated)
-            _fail(*interruption(e))
-        finally:
-            if old is not None:
-                signal.signal(signal.SIGTERM, old)
+        except KeyboardInterrupt as e:  # Ctrl-C, or SIGTERM (stops.Terminated)
+            _fail(*stops.interruption(e))
 
     return wrapper
 

@@ -22,20 +22,15 @@ try:  # Typer 0.2x ships its own copy of Click
 except ImportError:  # pragma: no cover - older Typer uses Click itself
     import click  # type: ignore[no-redef, import-not-found, unused-ignore]
 
-#: What Rich changes in literal text (markup and emoji off): tabs, and the control codes it drops.
-_RICH_CHANGES = re.compile(r"[\t\a\b\v\f\r]")
-
 
 class _Stderr:
-    """The diagnostics console: Rich's on stderr, made on first need.
+    """The diagnostics console: Rich's on stderr, made on first need (a run with nothing to say
+    on stderr does not import Rich).
 
     Text is printed literally: a file name, a routing's name, a cable's name or a quoted line
     of a file may hold ``[bold]`` or ``:x:``, which Rich would take for markup or an emoji code,
     so the console has both off unless a call asks for markup (for its own styling, with the
-    user's parts escaped: ``print_error``, ``warn``). A plain line (a string with nothing Rich
-    would change) is written straight to ``sys.stderr``, as Rich would write it there with
-    ``highlight=False, soft_wrap=True``: importing Rich costs about 20 ms of start-up, more
-    than the solve a summary reports."""
+    user's parts escaped: ``print_error``, ``warn``)."""
 
     def __init__(self) -> None:
         self._console = None
@@ -76,18 +71,8 @@ class _Stderr:
         **options
             As Rich's ``Console.print``.
         """
-        plain = (
-            len(objects) == 1
-            and isinstance(objects[0], str)
-            and not markup
-            and set(options) <= {"soft_wrap"}
-            and not _RICH_CHANGES.search(objects[0])
-        )
-        if not plain:
+        if not self._quiet:
             self.console.print(*objects, markup=markup, emoji=False, **options)
-        elif not self._quiet:
-            sys.stderr.write(objects[0] + "\n")
-            sys.stderr.flush()
 
     def always(self, styled: str) -> None:
         """Print one line of Rich markup on stderr even with --quiet (an error, a warning).

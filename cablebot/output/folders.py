@@ -21,30 +21,15 @@ from __future__ import annotations
 import fnmatch
 import os
 import shutil
-import signal
 import stat
 from collections.abc import Iterable
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from .. import stops
 from ..errors import InputError
 from .files import cannot_write, check_writable, is_stdout, leftovers, path_mode, remove_path, temp_name
-
-
-@contextmanager
-def _signals_held():
-    """Hold SIGINT and SIGTERM back (delivered on leaving) while a swap must not be cut."""
-    held = {signal.SIGINT, signal.SIGTERM}
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    except (AttributeError, ValueError, OSError):
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def recover(folder: Path) -> None:
@@ -334,7 +319,7 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
         writer = FolderWriter(tmp, shown)
         yield writer
         _record_files(tmp, writer.names)
-        with _signals_held():
+        with stops.held():
             if target.is_dir():
                 _carry_over(target, tmp)
             if old is not None:
@@ -344,7 +329,7 @@ def output_folder(path, owned: Iterable[str] = ("*",), inputs: Iterable = ()):
                 os.chmod(tmp, stat.S_IMODE(old.st_mode))
             _swap_in(tmp, target)
     except BaseException as e:
-        with _signals_held():
+        with stops.held():
             remove_path(tmp)
         if isinstance(e, OSError):
             raise cannot_write(shown, e) from e

@@ -20,6 +20,7 @@ import os
 import sys
 
 from ..errors import OutputError
+from ..stops import closed_pipe
 
 
 def _reason(e: BaseException) -> str:
@@ -45,7 +46,7 @@ class _Guarded:
         if self._raises and isinstance(e, BrokenPipeError):  # the reader stopped reading (`| head`):
             _broken.add(self._name)  # nothing is wrong with the run; end quietly, as `yes | head` does,
             drop_stdout()  # with the shell's code for a pipe closed under a writer (128 + SIGPIPE)
-            raise SystemExit(141)
+            raise closed_pipe()
         if self._raises and self._name not in _broken:  # said once; then what is left goes nowhere
             _broken.add(self._name)
             drop_stdout()
