@@ -266,3 +266,29 @@ class Shapes(Sequence[Shape]):
         """
         out = {"points_mm": self.points, "normals": self.normals, "tip_mm": self.tip}
         return out | {f"holes_mm/{name}": h for name, h in self.holes.items()}
+
+    def to_dataframe(self):
+        """One row per shape and disk, the columns of profiles.csv after ``shape`` (the shape's
+        index) and ``disk``: the backbone point, each cable's hole, the disk normal. Needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed.
+        """
+        import pandas as pd
+
+        from ..output.tables import profile_columns
+
+        points, holes = self.points, self.holes
+        count, n1 = points.shape[:2]
+        columns = profile_columns(holes)
+        cells = np.concatenate([points, *holes.values(), self.normals], axis=2).reshape(count * n1, -1)
+        frame = pd.DataFrame(cells, columns=columns[1:])
+        frame.insert(0, "disk", np.tile(np.arange(n1), count))
+        frame.insert(0, "shape", np.repeat(np.arange(count), n1))
+        return frame

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -38,6 +40,12 @@ from .rod import (
     sweep_steps,
     with_friction,
 )
+
+
+class Format(StrEnum):
+    csv = "csv"
+    npz = "npz"
+    parquet = "parquet"
 
 
 @app.command()
@@ -82,6 +90,14 @@ def sweep(
             "-o", "--output", metavar="DIR", help="Folder for tip.csv and profiles.csv. Default outputs/<stem>_sweep/."
         ),
     ] = None,
+    fmt: Annotated[
+        Format,
+        typer.Option(
+            "--format",
+            help="csv: tip.csv and profiles.csv; npz: sweep.npz (numpy arrays, docs/outputs.md); parquet: "
+            "tip.parquet and profiles.parquet, the CSV's columns (needs pyarrow, the extra parquet).",
+        ),
+    ] = Format.csv,
     plot: figures.PlotOpt = False,
     figure: figures.figure_opt("sweep.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
     animate: figures.AnimateOpt = None,
@@ -114,8 +130,16 @@ def sweep(
     """
 
     from ..kinematic.forward import check_pulls, pull_grid
-    from ..output import SweepTables, folder_target, output_folder
+    from ..output import folder_target, output_folder
 
+    if fmt is Format.parquet:
+        from ..output.binary import PARQUET_EXTRA, parquet_missing
+
+        if parquet_missing():
+            raise InputError(
+                f"--format parquet needs pyarrow, which is not installed: pip install '{PARQUET_EXTRA}'",
+                field="option --format",
+            )
     spec = with_friction(load(routing_file), friction)
     names = spec.names
     if back and model is not Model.mechanics:
@@ -168,19 +192,10 @@ def sweep(
             shapes = spec.sweep_steps(steps, "mechanics", branches=branches, elements=elements, progress=advance)
         extra, labels = rod_columns(shapes, spec, branches, back)
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
-        with (
-            out.open("tip.csv") as tip_file,
-            out.open("profiles.csv") as profiles_file,
-            SweepTables(
-                tip_file,
-                profiles_file,
-                names,
-                list(extra),
-                ["physical"],
-                on_written=None if advance is None else lambda done: advance(done, len(pulls)),
-                label_names=list(labels),
-            ) as tables,
-        ):
+        written = None if advance is None else lambda done: advance(done, len(pulls))
+        with _tables(
+            fmt, out, names, list(extra), list(labels), written, lambda: run_json({"routing_file": routing_file})
+        ) as tables:
             if shapes is None:  # the kinematic model: solved and written chunk by chunk
                 path, failure = _sweep_kinematic(spec, steps, pulls, swept, tables)
             else:
@@ -229,7 +244,8 @@ def sweep(
 
 
 #: Every file a sweep writes into its folder (the set replaced as a whole).
-SWEEP_FILES = ("tip.csv", "profiles.csv", "sweep.*", "run.json")  # sweep.*: its figure, animation in any format
+SWEEP_FILES = ("tip.csv", "profiles.csv", "tip.parquet", "profiles.parquet", "sweep.*", "run.json")
+# (sweep.*: sweep.npz, and the figure and animation in any format)
 #: Pulls written per step of a sweep of several cables or the rod, and for any sweep the budget
 #: of a step for a robot of 10 disks (fewer pulls a step with more disks): bounds memory (about
 #: 3 KiB a pull while solving) and paces the progress bar.
@@ -237,6 +253,29 @@ SWEEP_CHUNK = 10_000
 #: Pulls solved per step of a one-cable sweep (fewer past 100 disks, by SWEEP_CHUNK's memory
 #: bound): the batch solver is about as fast from this size on as with larger batches.
 SOLVE_CHUNK = 1_000
+
+
+@contextmanager
+def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata):
+    """The writer of the sweep's rows in its format (each takes ``SweepTables.add``'s arrays)."""
+    if fmt is Format.csv:
+        from ..output import SweepTables
+
+        with out.open("tip.csv") as tip, out.open("profiles.csv") as profiles:
+            yield SweepTables(tip, profiles, names, extra_names, ["physical"], written, label_names)
+    elif fmt is Format.npz:
+        from ..output.binary import SweepArrays
+
+        with SweepArrays(out.root, extra_names, ["physical"], written, label_names) as arrays:
+            yield arrays
+            with out.open("sweep.npz", binary=True) as f:
+                arrays.write(f, metadata())
+    else:
+        from ..output.binary import SweepParquet
+
+        with out.open("tip.parquet", binary=True) as tip, out.open("profiles.parquet", binary=True) as profiles:
+            with SweepParquet(tip, profiles, names, extra_names, ["physical"], written, label_names) as tables:
+                yield tables
 
 
 def _sweep_kinematic(spec, steps, pulls, swept: str, tables):

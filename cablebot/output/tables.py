@@ -221,9 +221,21 @@ def profiles_columns(cable_names, extra_names=()) -> list[str]:
     return ["pull_mm", *profile_columns(cable_names), *extra_names]
 
 
-def _profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.ndarray:
-    """profiles.csv's numbers of some pulls, (P * (n+1), 2 + cells): pull, disk, then the
-    profile columns and the extra ones (-0.0 as 0)."""
+def profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.ndarray:
+    """profiles.csv's numbers of some pulls: pull, disk, then the profile columns and the extra
+    ones (-0.0 as 0).
+
+    Parameters
+    ----------
+    pulls_mm : array_like, shape (P,)
+    points, normals : numpy.ndarray, shape (P, n+1, 3)
+    holes : dict of str to numpy.ndarray, shape (P, n+1, 3)
+    extra : dict of str to array_like, shape (P,)
+
+    Returns
+    -------
+    numpy.ndarray, shape (P * (n+1), 2 + cells)
+    """
     n_p, n1 = points.shape[:2]
     parts = [
         points,
@@ -240,7 +252,7 @@ def _profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.n
 
 
 def _profiles_rows(table: np.ndarray) -> str:
-    """profiles.csv rows from their table (``_profiles_table``): by g14 when it is big and every
+    """profiles.csv rows from their table (``profiles_table``): by g14 when it is big and every
     number is written with 14 digits; else the pull by ``_format``, the disk as a whole number and the
     other cells by one ``%`` operation, in the block's format."""
     pulls, cells = table[:, 0], table[:, 2:]
@@ -364,7 +376,7 @@ class SweepTables:
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):
             part = slice(start, start + step)
-            table = _profiles_table(
+            table = profiles_table(
                 pulls[part],
                 points[part],
                 {k: h[part] for k, h in holes.items()},
