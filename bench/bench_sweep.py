@@ -1,10 +1,11 @@
-"""Big sweeps written to disk, the whole process (issue 15): ``cablebot sweep --num 100001`` from
-start to exit, both CSV files on disk, against B, a bare ``python -c "import numpy, yaml"``,
-both measured in this run (medians); with the peak memory of the sweep process. Also a
-1,001-pull sweep against one profile by the per-segment scipy SLSQP baseline of the tests.
+"""Big sweeps written to disk, the whole process: ``cablebot sweep --num 100001`` from start to
+exit, to CSV (tip.csv and profiles.csv) and to npz (sweep.npz), against B, a bare
+``python -c "import numpy, yaml"``, all measured in this run (medians), with the peak memory of
+the sweep process and the machine's load average. Goals: CSV at most 30 B, npz at most 5 B.
+Also a 1,001-pull sweep against one profile by the per-segment scipy SLSQP baseline of the tests.
 
-Run: .venv/bin/python bench/bench_sweep.py [--million]   (--million adds 1,000,001 pulls: about a
-minute, its peak memory is the figure the issue bounds at 1 GiB)
+Run: .venv/bin/python bench/bench_sweep.py [--million]   (--million adds 1,000,001 pulls to CSV
+and to npz: a few minutes; their peak memory is the figure bounded at 1 GiB)
 """
 
 import os
@@ -40,7 +41,7 @@ def timed(cmd, repeat: int) -> tuple[float, float, float]:
     return statistics.median(times), statistics.median(cpu), peak
 
 
-def sweep(num: int, out: Path) -> list[str]:
+def sweep(num: int, out: Path, fmt: str = "csv") -> list[str]:
     return [
         str(CABLEBOT),
         "sweep",
@@ -51,29 +52,37 @@ def sweep(num: int, out: Path) -> list[str]:
         "20",
         "--num",
         str(num),
+        "--format",
+        fmt,
         "-o",
         str(out),
     ]
+
+
+def load() -> str:
+    return f"load {os.getloadavg()[0]:.1f}"
 
 
 def main() -> None:
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cablebot")], check=True)
     out = Path(tempfile.mkdtemp())
     bare, bare_cpu, _ = timed([sys.executable, "-c", "import numpy, yaml"], 5)
-    big, big_cpu, peak = timed(sweep(100_001, out / "big"), 3)
-    size = sum(p.stat().st_size for p in (out / "big").iterdir()) / 1e6
-    print(f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {bare_cpu:.3f} s CPU (median of 5)")
-    print(
-        f"sweep --num 100001 written to disk, whole process: {big:.2f} s = {big / bare:.0f} B wall; "
-        f"{big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.0f} B (median of 3; {size:.0f} MB of CSV; peak memory "
-        f"{peak:.0f} MiB)"
-    )
-    if "--million" in sys.argv:
-        million, million_cpu, peak = timed(sweep(1_000_001, out / "million"), 1)
+    print(f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {bare_cpu:.3f} s CPU (median of 5; {load()})")
+    for fmt, goal in (("csv", 30), ("npz", 5)):
+        big, big_cpu, peak = timed(sweep(100_001, out / fmt, fmt), 3)
+        size = sum(p.stat().st_size for p in (out / fmt).iterdir()) / 1e6
         print(
-            f"sweep --num 1000001 written to disk, whole process: {million:.1f} s = {million / bare:.0f} B wall, "
-            f"{million_cpu:.1f} s CPU; peak memory {peak:.0f} MiB"
+            f"sweep --num 100001 --format {fmt} written to disk, whole process: {big:.2f} s = {big / bare:.1f} B "
+            f"wall; {big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.1f} B (goal: at most {goal} B; median of 3; "
+            f"{size:.0f} MB on disk; peak memory {peak:.0f} MiB; {load()})"
         )
+    if "--million" in sys.argv:
+        for fmt in ("csv", "npz"):
+            million, million_cpu, peak = timed(sweep(1_000_001, out / f"million-{fmt}", fmt), 1)
+            print(
+                f"sweep --num 1000001 --format {fmt} written to disk, whole process: {million:.1f} s = "
+                f"{million / bare:.0f} B wall, {million_cpu:.1f} s CPU; peak memory {peak:.0f} MiB ({load()})"
+            )
     small, _, _ = timed(
         [
             str(CABLEBOT),
