@@ -74,9 +74,26 @@ class OutputError(InputError):
 
 
 class SolverError(CablebotError, RuntimeError):
-    """The numerical solver did not converge: says which problem and what to try."""
+    """The numerical solver did not converge: says which problem and what to try.
+
+    ``mentions``: the parameters the message names (what to try), which the command line shows
+    as their options.
+    """
 
     exit_code = 1
+
+    def __init__(self, message: str = "", *, mentions: tuple[str, ...] = ()) -> None:
+        self.message = message
+        self.mentions = mentions
+        super().__init__(message)
+
+    def __reduce__(self):
+        # a sweep's worker process sends its error back pickled: keep the mentions
+        return _solver_error, (type(self), self.message, self.mentions)
+
+
+def _solver_error(cls, message: str, mentions: tuple[str, ...]) -> SolverError:
+    return cls(message, mentions=mentions)
 
 
 def floor_text(value: float, digits: int = 6) -> str:

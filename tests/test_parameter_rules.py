@@ -1,6 +1,8 @@
 """One rule per parameter: the same bad value gives the same message from the Python API, a routing
 file and the command line, where the library names its parameter and the command line its option."""
 
+import re
+
 import pytest
 from typer.testing import CliRunner
 
@@ -93,3 +95,160 @@ def test_a_pull_grid_error_names_the_parameter_and_the_command_line_its_option(
     r = run("sweep", good, *cli, "-o", tmp_path / "sw")
     assert r.exit_code == 2 and r.stderr.strip() == line
     assert not (tmp_path / "sw").exists()
+
+
+PAPER = "routings/paper_mixed.yaml"
+TWO = "routings/two_cables.yaml"
+
+
+def _angles(**kw):
+    from cablebot.inverse.design import allowed_angles
+
+    return allowed_angles(ROBOT, **kw)
+
+
+def _reach_cables(names):
+    from cablebot.inverse.reach_cables import reach_cables
+
+    cables = (
+        Cable(name="A", start_hole=0, routing=ROBOT.routing(0)),
+        Cable(name="B", start_hole=2, routing=ROBOT.routing(0)),
+    )
+    return reach_cables(ROBOT, cables, names, (0, 0, 190))
+
+
+def _target(**kw):
+    from cablebot.inverse.reach import Target
+
+    return Target(tip_mm=(10, 0, 190), **kw)
+
+
+@pytest.mark.parametrize(
+    "make, field, message, cli, option",
+    [
+        (
+            lambda: _angles(phis_deg=[20]),
+            "phis_deg",
+            "20 is not on a hole (holes are every 30 degrees; nearest 30)",
+            ["design", PAPER, "--tip", 10, 0, 190, "--phi", 20],
+            "--phi",
+        ),
+        (
+            lambda: _angles(max_phi_deg=-1),
+            "max_phi_deg",
+            "-1 is not an angle in [0, 180) degrees",
+            ["design", PAPER, "--tip", 10, 0, 190, "--max-phi", -1],
+            "--max-phi",
+        ),
+        (
+            lambda: _reach_cables(["zz"]),
+            "names",
+            "no cable named 'zz' (cables: A, B)",
+            ["reach", TWO, "--tip", 10, 0, 190, "--cables", "zz"],
+            "--cables",
+        ),
+        (
+            lambda: _reach_cables(["A", "A"]),
+            "names",
+            "give one to three distinct cables",
+            ["reach", TWO, "--tip", 10, 0, 190, "--cables", "A,A"],
+            "--cables",
+        ),
+        (
+            lambda: _target(normal=(0, 0, 0)),
+            "normal",
+            "the tip normal is the zero vector",
+            ["design", PAPER, "--tip", 10, 0, 190, "--normal", 0, 0, 0],
+            "--normal",
+        ),
+        (
+            lambda: _target(normal=(0, 0, 1), weight_mm=-1.0),
+            "weight_mm",
+            "-1.0 is not a weight in mm (>= 0)",
+            ["reach", PAPER, "--tip", 10, 0, 190, "--normal", 0, 0, 1, "--weight", -1],
+            "--weight",
+        ),
+    ],
+    ids=["phi off a hole", "max phi", "unknown cable", "cable twice", "zero normal", "negative weight"],
+)
+def test_an_inverse_parameter_error_names_the_parameter_and_the_command_line_its_option(
+    tmp_path, make, field, message, cli, option
+):
+    with pytest.raises(InputError) as e:
+        make()
+    assert (e.value.field, e.value.message) == (field, message)
+    out = tmp_path / "out"
+    r = run(*cli, "-o", out)
+    assert r.exit_code == 2 and r.stderr.strip() == f"error: option {option}: {message}"
+    assert not out.exists()
+
+
+def test_a_figure_format_error_names_the_path_and_the_command_line_its_option(tmp_path):
+    from cablebot.plotting import FIGURE_FORMATS, figure_format
+
+    out = tmp_path / "x.xyz"
+    message = f"{out}: '.xyz' is not a figure format; use one of .png, .pdf, .svg, .html"
+    with pytest.raises(InputError) as e:
+        figure_format(out, (*FIGURE_FORMATS, "html"))
+    assert (e.value.field, e.value.message) == ("path", message)
+    r = run("plot", PAPER, "-d", 1, "-o", out)
+    assert r.exit_code == 2 and r.stderr.strip() == f"error: option -o: {message}"
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "style, field, message",
+    [
+        ({"size": "huge"}, "size", "'huge' is not a size (use column, page, screen)"),
+        ({"dpi": 5}, "dpi", "5 dpi is outside 10 to 2400"),
+        ({"view": (float("nan"), 0)}, "view", "the view angles must be numbers of degrees"),
+    ],
+)
+def test_a_figure_style_error_names_its_parameter(style, field, message):
+    from cablebot.plotting import FigureStyle
+
+    with pytest.raises(InputError) as e:
+        FigureStyle(**style)
+    assert (e.value.field, e.value.message) == (field, message)
+
+
+def test_a_library_message_naming_a_parameter_is_shown_with_the_option_on_the_command_line():
+    from cablebot.cli.common import for_command_line
+    from cablebot.errors import SolverError
+
+    said = for_command_line(SolverError("allow more max_iterations or ask for less", mentions=("max_iterations",)))
+    assert type(said) is SolverError and str(said) == "allow more --max-iterations or ask for less"
+    filed = InputError("more with fit", source="m.csv", line=3, mentions=("fit",))
+    assert str(for_command_line(filed)) == "m.csv:3: more with --fit"
+    kept = InputError("a fit of friction", source="m.csv", field="friction")  # a file's field stays
+    assert for_command_line(kept) is kept
+
+
+def _error_texts():
+    """Every string literal (and f-string part) given to an error raised by the library, with its place."""
+    import ast
+    from pathlib import Path
+
+    import cablebot
+
+    root = Path(cablebot.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        part = path.relative_to(root).parts[0]
+        if part in ("cli", "output"):  # the command line names its options; output/ is being rewritten
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", "")).endswith(
+                "Error"
+            ):
+                for arg in [*node.args, *(k.value for k in node.keywords if k.arg in ("field", "message"))]:
+                    for piece in ast.walk(arg):
+                        if isinstance(piece, ast.Constant) and isinstance(piece.value, str):
+                            yield f"{path.relative_to(root)}:{piece.lineno}", piece.value
+
+
+def test_the_library_errors_name_no_command_line_option():
+    texts = list(_error_texts())
+    assert len(texts) > 100  # the scan sees the library's errors
+    option = re.compile(r"(^|[\s(])-{1,2}[a-z]|option ")
+    offending = [(where, text) for where, text in texts if option.search(text)]
+    assert not offending, offending

@@ -84,7 +84,7 @@ def test_the_iteration_budget_stops_the_solve_saying_how_far_it_got():
     text = str(e.value)
     assert "\n" not in text
     assert "its budget of 3 Newton iterations, 0% of the way from the unloaded robot" in text
-    assert "residual on the step past it" in text and "--max-iterations" in text
+    assert "residual on the step past it" in text and "allow more max_iterations" in text and "--" not in text
 
 
 def test_the_time_limit_stops_a_long_solve_within_a_fraction_of_a_second_more():
@@ -131,6 +131,7 @@ def test_max_iterations_on_the_command_line_is_exit_1_with_one_line_and_no_file(
     assert run.returncode == 1, run.stderr
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: the rod stopped at its budget of 3 Newton iterations")
+    assert "allow more --max-iterations or ask for less" in lines[0]
     assert not list(tmp_path.glob("out*"))
 
 

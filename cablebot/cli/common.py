@@ -25,7 +25,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import CablebotError, InputError, interruption, raise_terminated
+from ..errors import CablebotError, InputError, SolverError, interruption, raise_terminated
 from .group import CablebotGroup, err, print_error
 
 app = typer.Typer(
@@ -173,13 +173,35 @@ OPTIONS = {
     "stop": "--stop",
     "step": "--step",
     "num": "--num",
+    "phis_deg": "--phi",
+    "max_phi_deg": "--max-phi",
+    "names": "--cables",
+    "tip_mm": "--tip",
+    "normal": "--normal",
+    "weight_mm": "--weight",
+    "path": "-o",
+    "animation": "--animate",
+    "frames": "--frames",
+    "size": "--size",
+    "dpi": "--dpi",
+    "view": "--view",
+    "fit": "--fit",
+    "max_iterations": "--max-iterations",
 }
+
+
+def _as_options(message: str, mentions: tuple[str, ...]) -> str:
+    for name in mentions:
+        if name in OPTIONS:
+            message = re.sub(rf"\b{re.escape(name)}\b", OPTIONS[name], message)
+    return message
 
 
 def for_command_line(error: CablebotError) -> CablebotError:
     """``error`` as the command line says it: a parameter given by an option named as that option.
 
-    An error from a file (it has a source) names the file's field and is kept.
+    The parameters a message mentions are always named as options; the field of an error from
+    a file (it has a source) is the file's and is kept.
 
     Parameters
     ----------
@@ -191,18 +213,17 @@ def for_command_line(error: CablebotError) -> CablebotError:
     CablebotError
         ``error`` itself, or a copy naming the options (OPTIONS) of the parameters it names.
     """
-    if not isinstance(error, InputError) or error.source is not None:
+    if isinstance(error, SolverError) and error.mentions:
+        return SolverError(_as_options(error.message, error.mentions), mentions=error.mentions)
+    if not isinstance(error, InputError):
         return error
-    message = error.message
-    for name in error.mentions:
-        if name in OPTIONS:
-            message = re.sub(rf"\b{re.escape(name)}\b", OPTIONS[name], message)
+    message = _as_options(error.message, error.mentions)
     field = error.field
-    if field in OPTIONS:
+    if error.source is None and field in OPTIONS:
         field = f"option {OPTIONS[field]}"
     if (field, message) == (error.field, error.message):
         return error
-    return type(error)(message, line=error.line, field=field, mentions=error.mentions)
+    return type(error)(message, source=error.source, line=error.line, field=field, mentions=error.mentions)
 
 
 def clean_errors(command):

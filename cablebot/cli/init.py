@@ -49,7 +49,10 @@ def init(
     from ..examples import STARTERS, starter_name, starter_text
     from ..output import file_target, write_text
 
-    name = starter_name(name)
+    try:
+        name = starter_name(name)
+    except InputError as e:  # the argument NAME, and where a path goes instead
+        raise InputError(f"{e.message} (write elsewhere with -o)", field="NAME") from None
     target = output or f"{name}.yaml"
     if file_target(target) is not None and Path(target).exists():  # (file_target: not a folder, a name that can be)
         raise InputError("exists: not overwritten (remove it, or give another NAME or -o PATH)", source=target)

@@ -274,6 +274,7 @@ def design(
     """
     from ..files.routing_file import load_robot_file, routing_file_text
     from ..inverse.design import design as search
+    from ..inverse.halves import check_max_phi
     from ..measure.measured import load_target_profile
     from ..output import document, folder_target, json_text, output_folder
 
@@ -286,8 +287,7 @@ def design(
     robot, _name, loads = load_robot_file(robot_file)
     if not loads.empty and model is not Model.mechanics:
         raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics", field="loads")
-    if max_phi is not None and not (0 <= max_phi < 180):
-        raise InputError(f"{max_phi:g} is not an angle in [0, 180) degrees", field="option --max-phi")
+    check_max_phi(max_phi)  # before any work
     goal = _target(tip, normal, weight, load_target_profile(target, robot.n) if target is not None else None)
     began = time.perf_counter()
     keep = max(top, candidates) if model is Model.mechanics else top

@@ -104,13 +104,11 @@ def starter_name(text: str) -> str:
     ------
     InputError
         The name is empty or holds characters other than letters, digits, ``_``, ``-`` and ``.``
-        (in particular a path separator: use ``-o`` to write elsewhere).
+        (in particular a path separator; field ``name``).
     """
     name = re.sub(r"\.ya?ml$", "", text)
     if not _NAME.fullmatch(name):
-        raise InputError(
-            f"{text!r} is not a name: use letters, digits, _, - and . (write elsewhere with -o)", field="NAME"
-        )
+        raise InputError(f"{text!r} is not a name: use letters, digits, _, - and .", field="name")
     return name
 
 
@@ -140,7 +138,7 @@ def starter_text(name: str, robot: str = "paper", file: str | None = None) -> st
         ``robot`` is not a key of STARTERS.
     """
     if robot not in STARTERS:
-        raise InputError(f"{robot!r} is not a starter robot (choose from {', '.join(STARTERS)})", field="--robot")
+        raise InputError(f"{robot!r} is not a starter robot (choose from {', '.join(STARTERS)})", field="robot")
     stem, solve = STARTERS[robot]
     header = _HEADER.format(name=name, robot=robot, file=file or f"{name}.yaml", solve=solve)
     source = example_path(stem).read_text(encoding="utf-8")

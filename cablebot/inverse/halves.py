@@ -27,6 +27,22 @@ MEMORY_LIMIT = 2 * 2**30
 _SAMPLES = 9
 
 
+def check_max_phi(max_phi_deg: float | None) -> None:
+    """The rule for a design's largest angle: none, or in [0, 180) degrees.
+
+    Parameters
+    ----------
+    max_phi_deg : float or None
+
+    Raises
+    ------
+    InputError
+        Outside [0, 180) or not a number (field ``max_phi_deg``).
+    """
+    if max_phi_deg is not None and not (0 <= max_phi_deg < 180):
+        raise InputError(f"{max_phi_deg:g} is not an angle in [0, 180) degrees", field="max_phi_deg")
+
+
 def allowed_angles(robot: Robot, max_phi_deg: float | None = None, phis_deg=None) -> np.ndarray:
     """The angles a design may use, ascending.
 
@@ -47,8 +63,10 @@ def allowed_angles(robot: Robot, max_phi_deg: float | None = None, phis_deg=None
     Raises
     ------
     InputError
-        No angle given or left, or one off the holes or outside (-180, 180).
+        No angle given or left, one off the holes or outside (-180, 180), or ``max_phi_deg``
+        outside [0, 180).
     """
+    check_max_phi(max_phi_deg)
     step = robot.hole_spacing_deg
     if phis_deg is None:
         k = np.arange(-(robot.holes // 2), robot.holes // 2 + 1)
@@ -57,21 +75,21 @@ def allowed_angles(robot: Robot, max_phi_deg: float | None = None, phis_deg=None
     else:
         phis = np.asarray(list(phis_deg), dtype=float)
         if phis.size == 0:
-            raise InputError("no angles given", field="option --phi")
+            raise InputError("no angles given", field="phis_deg")
         for p in phis:
             if not math.isfinite(p) or abs(p) >= 180:
-                raise InputError(f"{p:g} is not within (-180, 180) degrees", field="option --phi")
+                raise InputError(f"{p:g} is not within (-180, 180) degrees", field="phis_deg")
             turned = p / step
             if abs(turned - round(turned)) * step > 1e-9:
                 raise InputError(
                     f"{p:g} is not on a hole (holes are every {step:g} degrees; nearest {round(turned) * step:g})",
-                    field="option --phi",
+                    field="phis_deg",
                 )
         phis = np.round(phis / step) * step
     if max_phi_deg is not None:
         phis = phis[np.abs(phis) <= max_phi_deg + 1e-9]
         if phis.size == 0:
-            raise InputError(f"no allowed angle has |phi| <= {max_phi_deg:g}", field="option --max-phi")
+            raise InputError(f"no allowed angle has |phi| <= {max_phi_deg:g}", field="max_phi_deg")
     return np.unique(np.round(phis, 12))
 
 
@@ -124,8 +142,9 @@ def check_size(robot: Robot, n_phis: int, target, ratios: int = 0, halves: bool 
         raise InputError(
             f"{n_phis} allowed angles and n = {robot.n} segments need about {need / 2**30:,.3g} GiB "
             f"({n_phis}^{n1} first halves against {n_phis}^{n2} second halves at every ratio; the limit is "
-            f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with --phi or --max-phi",
+            f"{MEMORY_LIMIT / 2**30:.0f} GiB): allow fewer angles with phis_deg or max_phi_deg",
             field="design",
+            mentions=("phis_deg", "max_phi_deg"),
         )
     tables = n_phis * (_SAMPLES - 1) * ratios
     if tables > MAX_SEGMENT_SOLUTIONS:
@@ -133,8 +152,9 @@ def check_size(robot: Robot, n_phis: int, target, ratios: int = 0, halves: bool 
         raise InputError(
             f"{n_phis} allowed angles need about {tables:,} segment solutions ({(_SAMPLES - 1) * ratios} ratios "
             f"each; the limit is {MAX_SEGMENT_SOLUTIONS:,}, for time and memory): allow at most {most} angles "
-            "with --phi or --max-phi",
+            "with phis_deg or max_phi_deg",
             field="design",
+            mentions=("phis_deg", "max_phi_deg"),
         )
 
 

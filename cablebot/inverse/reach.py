@@ -56,16 +56,16 @@ class Target:
             if p.ndim != 2 or p.shape[1] != 3 or not np.isfinite(p).all():
                 raise InputError("expected finite (n+1, 3) backbone points, mm", field="target")
             if self.normal is not None:
-                raise InputError("a tip normal goes with a tip point, not a profile", field="option --normal")
+                raise InputError("a tip normal goes with a tip point, not a profile", field="normal")
             set_(self, "profile_mm", p)
             return
-        set_(self, "tip_mm", _finite_vector(self.tip_mm, 3, "option --tip"))
+        set_(self, "tip_mm", _finite_vector(self.tip_mm, 3, "tip_mm"))
         if not (math.isfinite(self.weight_mm) and self.weight_mm >= 0):
-            raise InputError(f"{self.weight_mm} is not a weight in mm (>= 0)", field="option --weight")
+            raise InputError(f"{self.weight_mm} is not a weight in mm (>= 0)", field="weight_mm")
         if self.normal is not None:
-            n = _finite_vector(self.normal, 3, "option --normal")
+            n = _finite_vector(self.normal, 3, "normal")
             if np.linalg.norm(n) < 1e-12:
-                raise InputError("the tip normal is the zero vector", field="option --normal")
+                raise InputError("the tip normal is the zero vector", field="normal")
             set_(self, "normal", n / np.linalg.norm(n))
 
     def check(self, robot: Robot) -> None:

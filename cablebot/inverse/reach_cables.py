@@ -76,19 +76,19 @@ def reach_cables(robot, cables, names: list[str], tip) -> CablesReach:
     Raises
     ------
     InputError
-        No names, an unknown or repeated name, or more than three (field ``option --cables``).
+        No names, an unknown or repeated name, or more than three (field ``names``).
     ConflictingPullsError
         No set of pulls on the grid can be solved.
     """
     tip = np.asarray(tip, dtype=float)
     known = [c.name for c in cables]
     if not names:
-        raise InputError("name the cables to pull", field="option --cables")
+        raise InputError("name the cables to pull", field="names")
     for name in names:
         if name not in known:
-            raise InputError(f"no cable named {name!r} (cables: {', '.join(known)})", field="option --cables")
+            raise InputError(f"no cable named {name!r} (cables: {', '.join(known)})", field="names")
     if len(set(names)) != len(names) or len(names) > 3:
-        raise InputError("give one to three distinct cables", field="option --cables")
+        raise InputError("give one to three distinct cables", field="names")
     by_name = {c.name: c for c in cables}
     limits = np.array([max_pull(robot, by_name[n].routing) for n in names])
     axes = [np.linspace(0.0, lim, _GRID[len(names)]) for lim in limits]

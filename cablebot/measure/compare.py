@@ -372,8 +372,9 @@ def compare(
         if (count := len(np.unique(measured.pulls_mm))) > MAX_ROD_PULLS:
             raise InputError(
                 f"{count:,} distinct pulls: the elastic rod is solved at each (about 25 ms, more with "
-                f"--fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
+                f"fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
                 source=measured.source,
+                mentions=("fit",),
             )
         return _compare_rod(spec, cable, inputs, measured, register, fit)
     from ..kinematic.forward import max_pull

@@ -29,7 +29,7 @@ def plotly_module():
     except ImportError:
         raise InputError(
             "an HTML figure needs plotly, the optional extra cablebot[html] (pip install 'cablebot[html]')",
-            field="option -o",
+            field="path",
         ) from None
     return go
 

@@ -85,7 +85,7 @@ def pull_colours(count: int) -> list:
     return [cmap(t) for t in (np.linspace(0.0, 1.0, count) if count > 1 else [0.4])]
 
 
-def figure_format(path, formats=FIGURE_FORMATS, field: str = "option -o") -> str:
+def figure_format(path, formats=FIGURE_FORMATS, field: str = "path") -> str:
     """The format of a figure file from its suffix (lower case, no dot).
 
     Parameters
@@ -94,7 +94,7 @@ def figure_format(path, formats=FIGURE_FORMATS, field: str = "option -o") -> str
     formats : tuple of str, optional
         The formats allowed.
     field : str, optional
-        The option named in an error.
+        The parameter named in an error.
 
     Returns
     -------
@@ -126,11 +126,11 @@ class FigureStyle:
 
     def __post_init__(self) -> None:
         if self.size not in PRESETS:
-            raise InputError(f"{self.size!r} is not a size (use {', '.join(PRESETS)})", field="option --size")
+            raise InputError(f"{self.size!r} is not a size (use {', '.join(PRESETS)})", field="size")
         if self.dpi is not None and not (10 <= self.dpi <= 2400):
-            raise InputError(f"{self.dpi:g} dpi is outside 10 to 2400", field="option --dpi")
+            raise InputError(f"{self.dpi:g} dpi is outside 10 to 2400", field="dpi")
         if self.view is not None and not all(np.isfinite(self.view)):
-            raise InputError("the view angles must be numbers of degrees", field="option --view")
+            raise InputError("the view angles must be numbers of degrees", field="view")
 
     @property
     def width_in(self) -> float:

@@ -173,7 +173,7 @@ def animation_format(path) -> str:
     """
     from .style import figure_format
 
-    return figure_format(path, ANIMATION_FORMATS, field="option --animate")
+    return figure_format(path, ANIMATION_FORMATS, field="animation")
 
 
 def check_animation_writer(path, fmt: str) -> None:
@@ -195,7 +195,7 @@ def check_animation_writer(path, fmt: str) -> None:
     if fmt == "mp4" and shutil.which("ffmpeg") is None:
         raise InputError(
             f"{path}: writing .mp4 needs ffmpeg on the PATH, which has none; write a .gif instead",
-            field="option --animate",
+            field="animation",
         )
 
 
@@ -219,7 +219,7 @@ def frame_indices(count: int, frames: int) -> np.ndarray:
     from ..measure.compare import evenly
 
     if frames < 1:
-        raise InputError(f"{frames} frames: give at least 1", field="option --frames")
+        raise InputError(f"{frames} frames: give at least 1", field="frames")
     return evenly(count, frames)
 
 

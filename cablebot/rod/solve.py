@@ -127,7 +127,8 @@ def continuation(
         raise SolverError(
             f"the rod stopped at {e.what}, {100 * s:.4g}% of the way from the "
             f"{'unloaded robot' if begin is None else 'last shape'} ({describe(s)}); Newton's residual on the "
-            f"step past it {e.residual:.2g}: allow more (max_iterations, --max-iterations) or ask for less"
+            f"step past it {e.residual:.2g}: allow more max_iterations or ask for less",
+            mentions=("max_iterations",),
         ) from None
 
 
