@@ -1,6 +1,7 @@
 """One rule per parameter: the same bad value gives the same message from the Python API, a routing
 file and the command line, where the library names its parameter and the command line its option."""
 
+import math
 import re
 
 import pytest
@@ -252,3 +253,45 @@ def test_the_library_errors_name_no_command_line_option():
     option = re.compile(r"(^|[\s(])-{1,2}[a-z]|option ")
     offending = [(where, text) for where, text in texts if option.search(text)]
     assert not offending, offending
+
+
+TWO_SECTION = "routings/two_section.yaml"
+PUSH = "is not a tension in newtons (finite, >= 0: a cable cannot push)"
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        (-1, f"-1 {PUSH}"),
+        (float("nan"), f"nan {PUSH}"),
+        (float("inf"), f"inf {PUSH}"),
+        (1e308, "1e+308 N is past the largest load cablebot takes (1e+09 N)"),
+    ],
+)
+def test_the_tension_rule_says_the_same_in_the_api_and_on_the_command_line(tmp_path, value, message):
+    import cablebot
+
+    spec = cablebot.load(TWO_SECTION)
+    with pytest.raises(InputError) as e:
+        spec.solve(pulls={"s2a": 1.0}, tensions={"s1a": value}, model="mechanics")
+    assert (e.value.field, e.value.message) == ("tension", message)
+    if math.isfinite(value):  # the command line refuses nan and inf as numbers first
+        r = run(
+            "solve", TWO_SECTION, "--model", "mechanics", "-d", "s2a=1", "-t", f"s1a={value}", "-o", tmp_path / "p.csv"
+        )
+        assert r.exit_code == 2 and r.stderr.strip() == f"error: option -t/--tension: {message}"
+        assert not (tmp_path / "p.csv").exists()
+
+
+def test_tensions_need_the_stiffness_in_the_api_and_on_the_command_line(tmp_path):
+    import cablebot
+
+    good = tmp_path / "good.yaml"
+    good.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12}\nrouting: {phi: 0}\n")
+    message = "tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)"
+    with pytest.raises(InputError) as e:
+        cablebot.load(good).solve(tensions={"cable": 1.0}, model="mechanics")
+    assert (e.value.field, e.value.message) == ("tension", message)
+    r = run("solve", good, "--model", "mechanics", "-t", 1, "-o", tmp_path / "p.csv")
+    assert r.exit_code == 2 and r.stderr.strip() == f"error: option -t/--tension: {message}"
+    assert not (tmp_path / "p.csv").exists()

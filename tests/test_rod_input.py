@@ -144,7 +144,7 @@ def test_loads_refuse_what_no_one_can_mean():
     "args,said",
     [
         (["--friction", "1e308"], "option --friction: 1e+308 is not a friction coefficient (0 <= mu <= 10)"),
-        (["-t", "s1a=1e308"], "option -t/--tension: 1e308 N is past the largest load cablebot takes (1e+09 N)"),
+        (["-t", "s1a=1e308"], "option -t/--tension: 1e+308 N is past the largest load cablebot takes (1e+09 N)"),
     ],
 )
 def test_forces_and_friction_past_any_robot_are_refused_first(args, said):

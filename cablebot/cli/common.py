@@ -169,6 +169,7 @@ def _fail(message: str, code: int):
 #: (``field="friction"``), the command line the option that gave it.
 OPTIONS = {
     "friction": "--friction",
+    "tension": "-t/--tension",
     "start": "--start",
     "stop": "--stop",
     "step": "--step",

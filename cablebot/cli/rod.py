@@ -135,24 +135,13 @@ def parse_tensions(values: list[str] | None, cables) -> dict:
     Raises
     ------
     InputError
-        As ``common.parse_named``, or a value that is not a number >= 0.
+        As ``common.parse_named``, or a value that is not a number or that ``loads.check_tension`` refuses.
     """
-    from ..robot.loads import LARGEST_LOAD
+    from ..robot.loads import check_tension
     from .common import number, parse_named
 
-    out: dict[str, float] = {}
-    for name, text in parse_named(values, cables, "-t/--tension", "N").items():
-        value = number(text, "option -t/--tension", "a tension in newtons")
-        if value < 0:
-            raise InputError(
-                f"{text!r} is not a tension in newtons (finite, >= 0: a cable cannot push)", field="option -t/--tension"
-            )
-        if value > LARGEST_LOAD:
-            raise InputError(
-                f"{text} N is past the largest load cablebot takes ({LARGEST_LOAD:g} N)", field="option -t/--tension"
-            )
-        out[name] = value
-    return out
+    given = parse_named(values, cables, "-t/--tension", "N").items()
+    return {name: check_tension(number(text, "option -t/--tension", "a tension in newtons")) for name, text in given}
 
 
 #: The command line's words for forces given to the kinematic model: the field and what was given.
@@ -188,11 +177,10 @@ def needs_mechanics(spec, tensions: dict, mechanics: bool, unloading: bool = Fal
         from .figures import refuse_unused
 
         refuse_unused(friction="--model mechanics")  # (before the file's friction, which it replaced)
-    if mechanics and tensions and spec.robot.bending_stiffness is None:
-        raise InputError(
-            "-t gives tensions in newtons: the robot needs E (MPa) and backbone_diameter (mm)",
-            field="option -t/--tension",
-        )
+    if mechanics:
+        from ..robot.loads import check_tensions
+
+        check_tensions(spec.robot, tensions)  # before any work
     try:
         model = "mechanics" if mechanics else "kinematic"
         check_model_inputs(model, spec.cables, spec.loads, bool(tensions), unloading)

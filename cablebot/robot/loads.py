@@ -22,6 +22,58 @@ _G_M_S2_TO_N = 1e-3
 LARGEST_LOAD = 1e9
 
 
+def check_tension(value, field: str = "tension") -> float:
+    """The one rule for a cable's tension in newtons (the solvers' ``tensions``, the command line's -t).
+
+    Parameters
+    ----------
+    value : float
+        N.
+    field : str, optional
+        The parameter named by the error.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Not a number, not finite, negative (a cable cannot push) or past LARGEST_LOAD.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{value!r} is not a tension in newtons (finite, >= 0: a cable cannot push)", field=field)
+    value = float(value)
+    if not (math.isfinite(value) and value >= 0):
+        raise InputError(f"{value:g} is not a tension in newtons (finite, >= 0: a cable cannot push)", field=field)
+    if value > LARGEST_LOAD:
+        raise InputError(f"{value:g} N is past the largest load cablebot takes ({LARGEST_LOAD:g} N)", field=field)
+    return value
+
+
+def check_tensions(robot: Robot, tensions: dict) -> dict[str, float]:
+    """Tensions for ``robot``'s cables: each by ``check_tension``, and a robot that can take newtons.
+
+    Parameters
+    ----------
+    robot : Robot
+    tensions : dict of str to float
+        N by cable name.
+
+    Returns
+    -------
+    dict of str to float
+
+    Raises
+    ------
+    InputError
+        Tensions for a robot without E and backbone_diameter, or a tension ``check_tension`` refuses.
+    """
+    if tensions and robot.bending_stiffness is None:
+        raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="tension")
+    return {name: check_tension(value) for name, value in tensions.items()}
+
+
 def _vector(value, field: str) -> tuple[float, float, float] | None:
     if value is None:
         return None

@@ -15,7 +15,7 @@ from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_
 from ..kinematic.forward import check_pulls
 from ..robot.cable_state import CableState
 from ..robot.cabling import check_friction
-from ..robot.loads import NO_LOADS, Loads
+from ..robot.loads import NO_LOADS, Loads, check_tensions
 from ..robot.model import Robot
 from .budget import DEFAULT_SETTINGS, RodSettings
 from .discrete import Grid
@@ -128,8 +128,7 @@ class RodModel:
         both = sorted(set(pulls_mm) & set(tensions))
         if both:
             raise InputError(f"cable {both[0]!r} is given both a pull and a tension", field="tension")
-        if tensions and self.ei is None:
-            raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="tension")
+        tensions = check_tensions(self.robot, tensions)
         c = len(self.cables)
         held = np.array([name in pulls_mm for name in self.names])
         pulls = np.zeros(c)
@@ -138,17 +137,8 @@ class RodModel:
             if name in pulls_mm:
                 pulls[j] = check_pulls([pulls_mm[name]])[0]
             if name in tensions:
-                t = tensions[name]
-                if (
-                    isinstance(t, bool)
-                    or not isinstance(t, (int, float, np.integer, np.floating))
-                    or not math.isfinite(float(t))
-                ):
-                    raise InputError(f"{t!r} is not a finite tension in newtons", field="tension")
-                if t < 0:
-                    raise InputError(f"{t:g} N is negative: a cable can pull, not push", field="tension")
-                assert self.ei is not None  # checked above
-                given[j] = float(t) / self.ei
+                assert self.ei is not None  # check_tensions: newtons need the stiffness
+                given[j] = tensions[name] / self.ei
         tensioned = np.array([name in tensions for name in self.names])
         sigma = (1.0 if unloading else -1.0) * self.mu if self.friction else None
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
