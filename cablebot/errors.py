@@ -118,6 +118,28 @@ def floor_text(value: float, digits: int = 6) -> str:
     return str(Decimal(value).quantize(Decimal(1).scaleb(-digits), rounding=ROUND_FLOOR))
 
 
+def size_text(n: float) -> str:
+    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf."""
+    import math
+
+    if not math.isfinite(n):
+        return "more than any disk holds"
+    if n >= 1e18:
+        return f"{n:.2g} bytes"
+    for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return ""
+
+
+def count_text(n: float) -> str:
+    """A count for a message: 20,000,000,000; 3.4e+20 past 1e15; never inf."""
+    import math
+
+    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
+
+
 class Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the program is, so that it unwinds like Ctrl-C: every temporary
     file and folder is removed on the way out (not a CablebotError: it stops any code)."""

@@ -295,3 +295,26 @@ def test_tensions_need_the_stiffness_in_the_api_and_on_the_command_line(tmp_path
     r = run("solve", good, "--model", "mechanics", "-t", 1, "-o", tmp_path / "p.csv")
     assert r.exit_code == 2 and r.stderr.strip() == f"error: option -t/--tension: {message}"
     assert not (tmp_path / "p.csv").exists()
+
+
+@pytest.mark.parametrize("elements", [0, 2.5, True, 10_000])
+def test_the_elements_rule_is_the_rod_models_and_the_command_line_says_it_with_its_option(tmp_path, elements):
+    import cablebot
+    from cablebot.rod.model import RodModel
+
+    cable = Cable(name="cable", start_hole=0, routing=ROBOT.routing(0))
+    with pytest.raises(InputError) as e:
+        RodModel(ROBOT, (cable,), elements_per_segment=elements)
+    assert e.value.field == "elements"
+    good = tmp_path / "good.yaml"
+    good.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12}\nrouting: {phi: 0}\n")
+    with pytest.raises(InputError) as solved:
+        cablebot.load(good).solve(pulls={"cable": 1.0}, model="mechanics", elements=elements)
+    assert (solved.value.field, solved.value.message) == ("elements", e.value.message)
+    if elements == 10_000:  # a count the command line parses: the same rule's message, with its option
+        assert e.value.message.startswith("10,000 elements per segment make a rod of 100,000 elements")
+        r = run("solve", good, "--model", "mechanics", "-d", 1, "--elements", elements, "-o", tmp_path / "p.csv")
+        assert r.exit_code == 2 and r.stderr.strip() == f"error: option --elements: {e.value.message}"
+        assert not (tmp_path / "p.csv").exists()
+    else:
+        assert e.value.message == f"{elements!r} is not a number of elements (>= 1)"

@@ -170,6 +170,7 @@ def _fail(message: str, code: int):
 OPTIONS = {
     "friction": "--friction",
     "tension": "-t/--tension",
+    "elements": "--elements",
     "start": "--start",
     "stop": "--stop",
     "step": "--step",

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, count_text, size_text
 
 #: Most pulls one sweep takes. A one-cable kinematic sweep is solved and written chunk by chunk
 #: in bounded memory, so what limits it is time and disk: 10^7 pulls of a 9-segment robot are
@@ -17,26 +17,7 @@ MEMORY_BUDGET = 2 * 2**30
 _CELL_BYTES = 16
 
 
-def _size(n: float) -> str:
-    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf."""
-    import math
-
-    if not math.isfinite(n):
-        return "more than any disk holds"
-    if n >= 1e18:
-        return f"{n:.2g} bytes"
-    for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
-        if n < 1000 or unit == "PB":
-            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
-        n /= 1000
-    return ""
-
-
-def _count(n: float) -> str:
-    """A count for a message: 20,000,000,000; 3.4e+20 past 1e15; never inf."""
-    import math
-
-    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
+_size, _count = size_text, count_text
 
 
 def check_sweep_size(
@@ -114,7 +95,7 @@ def check_sweep_size(
 #: Most rod elements in all (n x M): the rod solver's Jacobian is dense, (3 n M + 1)^2 numbers,
 #: and its finite-difference batch holds 3 n M copies of the rod's frames.
 def check_elements(elements: int, robot) -> None:
-    """Refuse ``--elements`` whose rod would not fit in MEMORY_BUDGET.
+    """The rod model's rule for ``--elements`` (``rod.model.check_elements``), checked before any work.
 
     Parameters
     ----------
@@ -125,25 +106,11 @@ def check_elements(elements: int, robot) -> None:
     Raises
     ------
     InputError
-        With the largest count that fits.
+        As ``rod.model.check_elements`` (field ``elements``, which the command line shows as --elements).
     """
-    count = robot.n * elements
-    need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
-    if need > MEMORY_BUDGET:
-        per = 8 * 9 + 3 * 9 * 8 * 2
-        fits = int((MEMORY_BUDGET / per) ** 0.5)  # elements in all
-        most = fits // robot.n
-        what = f"{_count(elements)} elements per segment make" if elements != 1 else "1 element per segment makes"
-        fix = (
-            f"at most {most:,} per segment for n = {robot.n} fit"
-            if most >= 1
-            else f"even 1 per segment is too many: the mechanics model takes robots of at most {fits:,} segments"
-        )
-        raise InputError(
-            f"{what} a rod of {_count(count)} elements, whose dense Jacobian and finite-difference batch "
-            f"need about {_size(need)}; {fix} in {_size(MEMORY_BUDGET)}",
-            field="option --elements",
-        )
+    from ..rod.model import check_elements as rule  # (imported here: the rod is not loaded for every command)
+
+    rule(elements, robot)
 
 
 #: How tall an animation's frame can be, in widths (print presets): plotting/panels.py keeps a

@@ -10,7 +10,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import InputError, SolverError
+from ..errors import InputError, SolverError, count_text, size_text
 from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_angles
 from ..kinematic.forward import check_pulls
 from ..robot.cable_state import CableState
@@ -60,6 +60,45 @@ def _behind(first: Problem, second: Problem, third: Problem) -> float:
     return ratio if ratio > 0 and np.abs(back - ratio * ahead).max() <= 1e-9 * np.abs(ahead).max() else 0.0
 
 
+#: Memory the rod's dense Jacobian and its finite-difference batch may take.
+MEMORY_BUDGET = 2 * 2**30
+
+
+def check_elements(elements: int, robot: Robot) -> None:
+    """The one rule for the rod's elements per segment: a whole number >= 1 whose rod fits in MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    elements : int
+        Elements per segment.
+    robot : Robot
+
+    Raises
+    ------
+    InputError
+        Not a whole number >= 1, or too many (the message gives the largest count that fits).
+    """
+    if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) or elements < 1:
+        raise InputError(f"{elements!r} is not a number of elements (>= 1)", field="elements")
+    count = robot.n * int(elements)
+    need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
+    if need > MEMORY_BUDGET:
+        per = 8 * 9 + 3 * 9 * 8 * 2
+        fits = int((MEMORY_BUDGET / per) ** 0.5)  # elements in all
+        most = fits // robot.n
+        what = f"{count_text(elements)} elements per segment make" if elements != 1 else "1 element per segment makes"
+        fix = (
+            f"at most {most:,} per segment for n = {robot.n} fit"
+            if most >= 1
+            else f"even 1 per segment is too many: the mechanics model takes robots of at most {fits:,} segments"
+        )
+        raise InputError(
+            f"{what} a rod of {count_text(count)} elements, whose dense Jacobian and finite-difference batch "
+            f"need about {size_text(need)}; {fix} in {size_text(MEMORY_BUDGET)}",
+            field="elements",
+        )
+
+
 class RodModel:
     """A robot's rod with its cables and loads, discretised once; ``problem`` turns pulls and
     tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
@@ -73,12 +112,7 @@ class RodModel:
         routing_given: bool = False,
         friction: float | dict | None = None,
     ) -> None:
-        if (
-            isinstance(elements_per_segment, bool)
-            or not isinstance(elements_per_segment, (int, np.integer))
-            or elements_per_segment < 1
-        ):
-            raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
+        check_elements(elements_per_segment, robot)
         try:
             self.grid = _grid(robot, tuple(cables), int(elements_per_segment))
         except TypeError:  # not hashable, so not what a model takes: check_cables says what is wrong
