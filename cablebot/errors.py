@@ -119,7 +119,17 @@ def floor_text(value: float, digits: int = 6) -> str:
 
 
 def size_text(n: float) -> str:
-    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf."""
+    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf.
+
+    Parameters
+    ----------
+    n : float
+        Bytes.
+
+    Returns
+    -------
+    str
+    """
     import math
 
     if not math.isfinite(n):
@@ -134,7 +144,16 @@ def size_text(n: float) -> str:
 
 
 def count_text(n: float) -> str:
-    """A count for a message: 20,000,000,000; 3.4e+20 past 1e15; never inf."""
+    """A count for a message: 20,000,000,000; 3.4e+20 past 1e15; never inf.
+
+    Parameters
+    ----------
+    n : float
+
+    Returns
+    -------
+    str
+    """
     import math
 
     return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
