@@ -74,9 +74,26 @@ class OutputError(InputError):
 
 
 class SolverError(CablebotError, RuntimeError):
-    """The numerical solver did not converge: says which problem and what to try."""
+    """The numerical solver did not converge: says which problem and what to try.
+
+    ``mentions``: the parameters the message names (what to try), which the command line shows
+    as their options.
+    """
 
     exit_code = 1
+
+    def __init__(self, message: str = "", *, mentions: tuple[str, ...] = ()) -> None:
+        self.message = message
+        self.mentions = mentions
+        super().__init__(message)
+
+    def __reduce__(self):
+        # a sweep's worker process sends its error back pickled: keep the mentions
+        return _solver_error, (type(self), self.message, self.mentions)
+
+
+def _solver_error(cls, message: str, mentions: tuple[str, ...]) -> SolverError:
+    return cls(message, mentions=mentions)
 
 
 def floor_text(value: float, digits: int = 6) -> str:
@@ -99,6 +116,47 @@ def floor_text(value: float, digits: int = 6) -> str:
     from decimal import ROUND_FLOOR, Decimal
 
     return str(Decimal(value).quantize(Decimal(1).scaleb(-digits), rounding=ROUND_FLOOR))
+
+
+def size_text(n: float) -> str:
+    """Bytes for a message: 40.6 TB; 1.2e+21 bytes past petabytes; never inf.
+
+    Parameters
+    ----------
+    n : float
+        Bytes.
+
+    Returns
+    -------
+    str
+    """
+    import math
+
+    if not math.isfinite(n):
+        return "more than any disk holds"
+    if n >= 1e18:
+        return f"{n:.2g} bytes"
+    for unit in ("bytes", "KB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return ""
+
+
+def count_text(n: float) -> str:
+    """A count for a message: 20,000,000,000; 3.4e+20 past 1e15; never inf.
+
+    Parameters
+    ----------
+    n : float
+
+    Returns
+    -------
+    str
+    """
+    import math
+
+    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
 
 
 class UnreachablePullError(CablebotError):

@@ -5,6 +5,7 @@ its line pattern, none of them the backbone's green, the holes' red or a pull's 
 from __future__ import annotations
 
 import base64
+import dataclasses
 import json
 
 import numpy as np
@@ -18,6 +19,7 @@ from cablebot.plotting.draw import legend_handles
 from cablebot.plotting.profiles import shape_styles
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import BACKBONE, ERROR, HOLE, UNPULLED, cable_style, pull_colours
+from cablebot.robot.loads import NO_LOADS
 from cablebot.robot.model import Robot
 
 ROBOT = Robot(L0=200, n=10, a=8, holes=12)
@@ -174,7 +176,8 @@ def _figure_of(name: str, size: str, tmp_path):
         shapes = list(Spec.of(sweep.robot, sweep.routing).sweep(sweep.pulls_mm))
     else:
         pulled = {spec.cables[-1].name: 3.0}
-        shapes = list(spec.sweep_steps([(dict.fromkeys(pulled, 0.0), {}), (pulled, {})]))
+        unloaded = dataclasses.replace(spec, loads=NO_LOADS)  # the kinematic model takes no loads
+        shapes = list(unloaded.sweep_steps([(dict.fromkeys(pulled, 0.0), {}), (pulled, {})]))
     return profiles_figure(
         shapes,
         spec.name or name,

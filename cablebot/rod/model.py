@@ -10,12 +10,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import InputError, SolverError
+from ..errors import InputError, SolverError, count_text, size_text
 from ..kinematic.cables import Cable, ConflictingPullsError, check_cables, hole_angles
 from ..kinematic.forward import check_pulls
 from ..robot.cable_state import CableState
 from ..robot.cabling import check_friction
-from ..robot.loads import NO_LOADS, Loads
+from ..robot.loads import NO_LOADS, Loads, check_tensions
 from ..robot.model import Robot
 from .budget import DEFAULT_SETTINGS, RodSettings
 from .discrete import Grid
@@ -60,6 +60,45 @@ def _behind(first: Problem, second: Problem, third: Problem) -> float:
     return ratio if ratio > 0 and np.abs(back - ratio * ahead).max() <= 1e-9 * np.abs(ahead).max() else 0.0
 
 
+#: Memory the rod's dense Jacobian and its finite-difference batch may take.
+MEMORY_BUDGET = 2 * 2**30
+
+
+def check_elements(elements: int, robot: Robot) -> None:
+    """The one rule for the rod's elements per segment: a whole number >= 1 whose rod fits in MEMORY_BUDGET.
+
+    Parameters
+    ----------
+    elements : int
+        Elements per segment.
+    robot : Robot
+
+    Raises
+    ------
+    InputError
+        Not a whole number >= 1, or too many (the message gives the largest count that fits).
+    """
+    if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) or elements < 1:
+        raise InputError(f"{elements!r} is not a number of elements (>= 1)", field="elements")
+    count = robot.n * int(elements)
+    need = 8 * (3 * count + 1) ** 2 + 3 * count * count * 9 * 8 * 2
+    if need > MEMORY_BUDGET:
+        per = 8 * 9 + 3 * 9 * 8 * 2
+        fits = int((MEMORY_BUDGET / per) ** 0.5)  # elements in all
+        most = fits // robot.n
+        what = f"{count_text(elements)} elements per segment make" if elements != 1 else "1 element per segment makes"
+        fix = (
+            f"at most {most:,} per segment for n = {robot.n} fit"
+            if most >= 1
+            else f"even 1 per segment is too many: the mechanics model takes robots of at most {fits:,} segments"
+        )
+        raise InputError(
+            f"{what} a rod of {count_text(count)} elements, whose dense Jacobian and finite-difference batch "
+            f"need about {size_text(need)}; {fix} in {size_text(MEMORY_BUDGET)}",
+            field="elements",
+        )
+
+
 class RodModel:
     """A robot's rod with its cables and loads, discretised once; ``problem`` turns pulls and
     tensions into what the solver takes, ``profile`` a solved state into a RodProfile."""
@@ -73,12 +112,7 @@ class RodModel:
         routing_given: bool = False,
         friction: float | dict | None = None,
     ) -> None:
-        if (
-            isinstance(elements_per_segment, bool)
-            or not isinstance(elements_per_segment, (int, np.integer))
-            or elements_per_segment < 1
-        ):
-            raise InputError(f"{elements_per_segment!r} is not a number of elements (>= 1)", field="elements")
+        check_elements(elements_per_segment, robot)
         try:
             self.grid = _grid(robot, tuple(cables), int(elements_per_segment))
         except TypeError:  # not hashable, so not what a model takes: check_cables says what is wrong
@@ -128,8 +162,7 @@ class RodModel:
         both = sorted(set(pulls_mm) & set(tensions))
         if both:
             raise InputError(f"cable {both[0]!r} is given both a pull and a tension", field="tension")
-        if tensions and self.ei is None:
-            raise InputError("tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)", field="tension")
+        tensions = check_tensions(self.robot, tensions)
         c = len(self.cables)
         held = np.array([name in pulls_mm for name in self.names])
         pulls = np.zeros(c)
@@ -138,17 +171,8 @@ class RodModel:
             if name in pulls_mm:
                 pulls[j] = check_pulls([pulls_mm[name]])[0]
             if name in tensions:
-                t = tensions[name]
-                if (
-                    isinstance(t, bool)
-                    or not isinstance(t, (int, float, np.integer, np.floating))
-                    or not math.isfinite(float(t))
-                ):
-                    raise InputError(f"{t!r} is not a finite tension in newtons", field="tension")
-                if t < 0:
-                    raise InputError(f"{t:g} N is negative: a cable can pull, not push", field="tension")
-                assert self.ei is not None  # checked above
-                given[j] = float(t) / self.ei
+                assert self.ei is not None  # check_tensions: newtons need the stiffness
+                given[j] = tensions[name] / self.ei
         tensioned = np.array([name in tensions for name in self.names])
         sigma = (1.0 if unloading else -1.0) * self.mu if self.friction else None
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
