@@ -129,7 +129,11 @@ def _targets(robot):
     }
 
 
-@pytest.fixture(scope="module", params=list(ROBOTS))
+#: The 12-hole brute force takes about 20 s: a heavy cross-check for the slow set (.ci/run runs it).
+@pytest.fixture(
+    scope="module",
+    params=[pytest.param(name, marks=[pytest.mark.slow] if name == "n4_12holes" else []) for name in ROBOTS],
+)
 def case(request):
     robot = ROBOTS[request.param]
     targets = _targets(robot)

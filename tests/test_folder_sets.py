@@ -97,6 +97,7 @@ def test_sigint_and_sigterm_leave_the_old_set_and_nothing_else(tmp_path, sets, s
         assert sorted(os.listdir(work)) == ["mixed.yaml", "sw"]  # no temporary left beside
 
 
+@pytest.mark.slow  # kill -9 runs: the slow set (.ci/run)
 def test_kill_9_at_random_moments_leaves_one_complete_set(tmp_path, sets):
     rng = random.Random(9)
     seen = set()

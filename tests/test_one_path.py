@@ -289,6 +289,7 @@ def test_compare_of_solves_own_output_is_below_a_nanometre(case):
     assert json.loads(r.stdout)["max_error_mm"] < 1e-6
 
 
+@pytest.mark.slow  # a two-cable reach takes seconds
 def test_reach_files_resolve_to_their_tips(tmp_path):
     for text, pulls in ((ONE_CABLES, {"A": 12.0}), (ONE_ROUTING, {"cable": 12.0}), (TWO, {"A": 10.0})):
         path = tmp_path / "r.yaml"

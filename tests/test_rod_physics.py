@@ -168,6 +168,7 @@ def test_a_load_past_buckling_stops_with_the_fraction_reached(force):
     assert low <= euler <= high and high - low < 5e-4
 
 
+@pytest.mark.slow  # a buckling scan: the slow set (.ci/run)
 @pytest.mark.parametrize("moment", [(0, 0, 1e-6), (0, 1e-6, 0)])
 def test_a_column_past_buckling_with_a_tiny_tip_moment_still_stops_at_euler(moment):
     # a tip moment switches the stability test to the eigenvalues of the unsymmetric Jacobian:
