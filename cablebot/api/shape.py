@@ -3,13 +3,13 @@ and Shapes (a sweep, stacked)."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
+from ..kinematic.shapes import Shape as ShapeMeasures
 from ..robot.cable_state import CableState
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
@@ -20,8 +20,9 @@ MODELS = ("kinematic", "mechanics")
 
 
 @dataclass(frozen=True, eq=False)
-class Shape:
-    """The robot's shape in one configuration.
+class Shape(ShapeMeasures):
+    """The robot's shape in one configuration; ``normals``, ``tip``, ``deflection_mm``,
+    ``tip_bend_deg`` and ``warnings`` as every shape has them (kinematic.shapes.Shape).
 
     Attributes
     ----------
@@ -72,35 +73,6 @@ class Shape:
     tension_unit: str | None = None
     branch: str | None = None
     native: object = field(default=None, repr=False)
-
-    @property
-    def normals(self) -> np.ndarray:
-        """Disk normals, (n+1, 3)."""
-        return self.frames[:, :, 2]
-
-    @property
-    def tip(self) -> np.ndarray:
-        """Tip backbone point, (3,) mm."""
-        return self.points[-1]
-
-    @property
-    def deflection_mm(self) -> float:
-        """Distance of the tip from its unloaded position (0, 0, L0), mm."""
-        return float(np.linalg.norm(self.tip - np.array([0.0, 0.0, self.robot.L0])))
-
-    @property
-    def tip_bend_deg(self) -> float:
-        """Angle between the tip disk's normal and the base normal z, degrees."""
-        w = self.frames[-1, :, 2]
-        return float(np.degrees(np.arctan2(math.hypot(w[0], w[1]), w[2])))
-
-    @cached_property
-    def warnings(self) -> tuple[str, ...]:
-        """Where the shape is not physically possible: the backbone or a disk below the base
-        plane, disks through each other (kinematic.physical)."""
-        from ..kinematic.physical import check_shapes
-
-        return check_shapes(self.robot, self.points, self.frames).warnings(0)
 
     @property
     def max_pull_mm(self) -> float | None:
