@@ -192,6 +192,8 @@ def test_readme_command_runs_as_written(page, command, slow, clones, tmp_path):
     for key, (tool, present) in NEEDS.items():
         if re.search(re.escape(key) + r"\b", command) and not present():
             pytest.skip(f"needs {tool}, which is not installed")
+    if os.environ.get("CI") and "-m pytest" in command:
+        pytest.skip(".ci/run runs the README's test command itself, on a fresh clone")
     where = None if slow else clones(page)
     if where is None:
         where = _copy(tmp_path / "cablebot", with_source=True)
