@@ -49,8 +49,13 @@ def check_sweep_size(
     import math
     import shutil
 
-    if start < 0:
-        raise InputError(f"{start:g} mm is negative: a cable can pull, not push", field="option --start")
+    if start < 0:  # the pulls' one rule, said of --start
+        from ..kinematic.forward import check_pulls
+
+        try:
+            check_pulls([start])
+        except InputError as e:
+            raise InputError(e.message, field="option --start") from None
     if (step is not None and not (math.isfinite(step) and step > 0)) or stop < start:
         return  # pull_grid says what is wrong
     if step is not None and (stop - start) > step * MAX_SWEEP_PULLS:

@@ -292,10 +292,13 @@ def load_measured(path: str | Path) -> Measured:
     bad = np.flatnonzero((table[:, 0] < 0) | (table[:, 1] != np.floor(table[:, 1])))
     if len(bad):  # the first bad row, its pull before its disk
         (pull, disk), line = table[bad[0], :2].tolist(), int(lines[bad[0]])
-        if pull < 0:
-            raise InputError(
-                f"{pull:g} mm is negative: a cable can pull, not push", source=source, line=line, field="pull_mm"
-            )
+        if pull < 0:  # the pulls' one rule (kinematic.forward.check_pulls), at this row
+            from ..kinematic.forward import check_pulls
+
+            try:
+                check_pulls([pull])
+            except InputError as e:
+                raise InputError(e.message, source=source, line=line, field="pull_mm") from None
         _whole(disk, source, line, "disk", "a disk index")
     disks = table[:, 1].astype(int)
     return Measured(
