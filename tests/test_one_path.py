@@ -210,8 +210,7 @@ def test_solve_csv_and_json_equal_the_library(case):
         close(doc["cables"][name]["holes_mm"], shape.holes[name])
     table = profile_table((tmp / "p.csv").read_text())
     close(table[:, 1:4], shape.points)
-    plain = {k: v for k, v in shape.to_dict().items()}
-    assert set(plain) <= set(doc)
+    assert set(shape.to_dict()) <= set(doc)
 
 
 def test_a_sweep_row_equals_the_library(case):
@@ -382,7 +381,7 @@ def test_every_command_refuses_loads_with_the_kinematic_model(tmp_path):
 
 
 @pytest.mark.slow
-def test_plot_takes_tensions_and_friction_with_the_rod(tmp_path):
+def test_plot_takes_tensions_and_friction_with_the_rod(tmp_path, monkeypatch):
     path = tmp_path / "two.yaml"
     path.write_text(TWO)
     spec = cablebot.load(path)
@@ -396,24 +395,21 @@ def test_plot_takes_tensions_and_friction_with_the_rod(tmp_path):
         drawn["shapes"] = shapes
         return real(shapes, *args, **kwargs)
 
-    import pytest as _pytest
-
-    with _pytest.MonkeyPatch.context() as m:
-        m.setattr(figures, "profiles_bytes", spy)
-        r = run(
-            "plot",
-            path,
-            "--model",
-            "mechanics",
-            "-d",
-            "A=4",
-            "-t",
-            "B=0.5",
-            "--friction",
-            "0.1",
-            "-o",
-            tmp_path / "p.png",
-        )
+    monkeypatch.setattr(figures, "profiles_bytes", spy)
+    r = run(
+        "plot",
+        path,
+        "--model",
+        "mechanics",
+        "-d",
+        "A=4",
+        "-t",
+        "B=0.5",
+        "--friction",
+        "0.1",
+        "-o",
+        tmp_path / "p.png",
+    )
     assert r.exit_code == 0, r.stderr
     close(drawn["shapes"][-1].points, want.points)
 

@@ -166,9 +166,12 @@ class Shapes(Sequence[Shape]):
         return (self[i] for i in range(len(self)))
 
     def _stack(self, key: str) -> np.ndarray:
-        if self._stacked is not None:
-            return self._stacked[key]
-        return np.array([getattr(s, key) for s in self._shapes])
+        if self._stacked is None:  # stacked once: tip, deflection and bend all read them
+            self._stacked_lists = getattr(self, "_stacked_lists", {})
+            if key not in self._stacked_lists:
+                self._stacked_lists[key] = np.array([getattr(s, key) for s in self._shapes])
+            return self._stacked_lists[key]
+        return self._stacked[key]
 
     @property
     def points(self) -> np.ndarray:
