@@ -37,6 +37,9 @@ _NULL_SHARE = 0.1
 _STEP = 1e-6
 #: The residual (mm) given to least squares where the model cannot be solved: a step there is refused.
 _PENALTY_MM = 1e6
+#: least_squares' tolerances: a relative change of the cost of 1e-8 moves a parameter by about
+#: 1e-3 of its sd on data like the tests' (the cost changes by s^2 / 2 per sd).
+_XTOL, _FTOL, _GTOL = 1e-8, 1e-8, 1e-8
 #: Fits at most: the first, then again for each set of undetermined unknowns found.
 _PASSES = 4
 
@@ -224,6 +227,32 @@ class _Fit:
     def residuals(self, z) -> np.ndarray:
         return (self.model(self.split(z)[0]) - self.registered(z)).ravel()
 
+    def profiled(self, z_ref: np.ndarray, basis: np.ndarray, lower, upper) -> np.ndarray:
+        """The parameters' optimum with the camera at its best pose for each (closed form,
+        Kabsch): the pose then no longer holds back the parameters' steps, and the joint fit
+        that follows starts next to its optimum."""
+        from ..measure.registration import rigid_transform
+
+        assert self.pose is not None
+        centre = self.pose.centre
+        params = basis[: self.np]
+        keep = np.flatnonzero(np.abs(params).sum(axis=0) > 0)
+        if not len(keep):
+            return z_ref
+        inner = _Fit(self.problem, False, None, self.rows)
+
+        def residuals(z):
+            model = self.model(z[: self.np])
+            rotation, shift = rigid_transform(self.xyz, model)
+            return (model - self.xyz @ rotation.T - shift).ravel()
+
+        inner.residuals = residuals  # type: ignore[method-assign]
+        inner.jacobian = lambda z: _differences(residuals, z, self.problem.parameters)  # type: ignore[method-assign]
+        found = inner.solve(np.concatenate([z_ref[: self.np], np.zeros(0)]), params[:, keep], lower[keep], upper[keep])
+        rotation, shift = rigid_transform(self.xyz, self.model(found))
+        self.pose = Pose(rotation, shift, centre)
+        return np.concatenate([found, np.zeros(self.nz - self.np)])
+
     def jacobian(self, z) -> np.ndarray:
         """d residuals / d z, (3K, nz): the parameters by forward differences through the model,
         the pose by differences of the (cheap) transform alone."""
@@ -273,12 +302,26 @@ class _Fit:
             jac=jacobian,
             bounds=(lower, upper),
             x_scale=x_scale,
-            xtol=1e-10,
-            ftol=1e-12,
-            gtol=1e-10,
+            xtol=_XTOL,
+            ftol=_FTOL,
+            gtol=_GTOL,
             max_nfev=200,
         )
         return z_ref + basis @ result.x
+
+
+def _differences(residuals, z, parameters) -> np.ndarray:
+    """d residuals / d parameters by forward differences."""
+    base = residuals(z)
+    columns = []
+    for j, p in enumerate(parameters):
+        h = _STEP * p.scale
+        if z[j] + h > p.upper:
+            h = -h
+        shifted = z.copy()
+        shifted[j] += h
+        columns.append((residuals(shifted) - base) / h)
+    return np.column_stack(columns)
 
 
 def _nearest_no_turn(pose: Pose, axis: np.ndarray) -> Pose:
@@ -366,9 +409,15 @@ def calibrate(
     warnings: list[str] = []
     identifiable = np.ones(n_p, bool)
     dof = 0
+    profiled = register and n_p > 0  # the pose at its best for every parameter set: the joint optimum
+    if profiled:
+        basis = _basis(nz, n_p, free, rotations)
+        z = fit.profiled(z, basis, *_bounds(basis, z, lower_z, upper_z, n_p))
     for _ in range(_PASSES):
         basis = _basis(nz, n_p, free, rotations if register else None)
-        z = fit.solve(z, basis, *_bounds(basis, z, lower_z, upper_z, n_p))
+        if not profiled:
+            z = fit.solve(z, basis, *_bounds(basis, z, lower_z, upper_z, n_p))
+        profiled = False
         if register:  # the pose becomes the reference: the rotation's vector is small again
             _, w, t = fit.split(z)
             fit.pose = fit.pose.moved(w, t)  # type: ignore[union-attr]
@@ -410,7 +459,8 @@ def calibrate(
     correlation = np.full((n_p, n_p), np.nan)
     ok = np.flatnonzero(identifiable & (sd_z[:n_p] > 0))
     if len(ok):
-        correlation[np.ix_(ok, ok)] = cov[np.ix_(ok, ok)] / np.outer(sd_z[ok], sd_z[ok])
+        correlation[np.ix_(ok, ok)] = np.clip(cov[np.ix_(ok, ok)] / np.outer(sd_z[ok], sd_z[ok]), -1.0, 1.0)
+        correlation[ok, ok] = 1.0
     camera = None
     registered_after = points.xyz
     if register:
