@@ -95,6 +95,18 @@ def test_model_points_are_the_one_paths_at_the_effective_pulls():
     assert np.abs(got - expected).max() < 1e-12
 
 
+def test_camera_is_found_within_a_degree_at_03_mm_noise():
+    """Issue 26: 10 degrees with 0.3 mm noise on bent shapes (backbone points only) is found
+    within 1 degree, and its sds say how well (the error within 4 of them)."""
+    spec = cablebot.load(PHI30)
+    data = measure(spec, "cable", [0.0, 5.0, 10.0, 15.0], noise=0.3, seed=11, holes=False)
+    result = calibrate(_problem(spec, "pull_offset", data.measured), register=True)
+    assert result.camera.observable
+    error = _angle_deg(result.camera.rotation, CAMERA)
+    assert error < 1.0
+    assert error < 4 * np.linalg.norm(result.camera.rotation_sd_deg)
+
+
 def test_two_pulls_do_not_determine_scale_and_offset():
     """Pulls 0 and 5 only: the shape at 5 fixes scale * 5 - offset and nothing else. Both are
     named, not reported as fitted, and kept at the file's values (issue 26: compare gave 1.305
