@@ -37,6 +37,8 @@ _G_TO_N = 1e-3
 #: data do not fix the parameter.
 _MU_SCALE, _OFFSET_SCALE_MM, _MASS_SCALE_G = 0.1, 1.0, 1.0
 _OPTION = "option --fit"
+#: What the kinematic model lacks for each parameter only the rod has.
+_NEEDS_ROD = {"E": "a stiffness", "mu": "friction", "tip_mass_g": "a weight", "disk_mass_g": "a weight"}
 
 
 def pull_law_in_cables() -> bool:
@@ -109,7 +111,7 @@ def _one(token: str, spec: Spec, model: str) -> Parameter:
     unit, rod_only = KINDS[kind]
     if rod_only and model == "kinematic":
         raise InputError(
-            f"{kind} is a force or stiffness the kinematic model does not have: fit it with --model mechanics",
+            f"{kind} is {_NEEDS_ROD[kind]}, which the kinematic model does not have: fit it with --model mechanics",
             field=_OPTION,
         )
     if ":" in token:

@@ -1,8 +1,8 @@
 """The command line: parse, call the library, write files; errors become one line and an exit code.
 
 The commands live by group: ``shape`` (solve, info, sweep, plot), ``measurement`` (compare,
-contrast) and ``inverse`` (reach, design); ``common`` holds the app, the shared options and the
-error handling.
+contrast), ``calibrate`` and ``inverse`` (reach, design); ``common`` holds the app, the shared
+options and the error handling.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from .common import app
 from . import shape  # noqa: F401, E402
 from . import sweep  # noqa: F401, E402
 from . import measurement  # noqa: F401, E402
+from . import calibrate  # noqa: F401, E402
 from . import inverse  # noqa: F401, E402
 from . import init  # noqa: F401, E402
 # isort: on

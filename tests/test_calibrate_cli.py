@@ -1,0 +1,106 @@
+"""cablebot calibrate end to end: its files, the issue's JSON keys, the calibrated routing file
+solved back, and bad input as one line with nothing written."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from synthetic import csv_text, measure, truth_spec
+from test_json_schema import check_document
+from typer.testing import CliRunner
+
+import cablebot
+from cablebot.calibrate.parameters import pull_law_in_cables
+from cablebot.cli import app
+
+ROOT = Path(__file__).resolve().parents[1]
+PHI30 = ROOT / "routings" / "paper_phi30.yaml"
+PULLS = [0.0, 3.0, 6.0, 9.0, 12.0]
+NOISE = 0.02
+
+
+def _run(args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def test_command_writes_its_files_and_the_issues_json(tmp_path):
+    spec = cablebot.load(PHI30)
+    data = measure(truth_spec(spec), "cable", PULLS, scale=0.95, offset=0.3, noise=NOISE, seed=3)
+    measured = tmp_path / "m.csv"
+    measured.write_text(csv_text(data.rows))
+    out = tmp_path / "cal"
+    result = _run(["calibrate", PHI30, measured, "--fit", "pull_scale,pull_offset", "--register", "-o", out, "--json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    check_document(doc, "calibrate")
+    for key in ("parameters", "correlation", "identifiable", "warnings", "rms_error_mm", "max_error_mm", "nominal",
+                "holdout", "registration", "files"):  # fmt: skip
+        assert key in doc
+    entry = doc["parameters"]["pull_offset"]
+    assert set(entry) == {"value", "sd", "ci95", "initial", "unit", "identifiable"}
+    assert entry["ci95"][0] <= 0.3 <= entry["ci95"][1] and entry["unit"] == "mm"
+    assert doc["correlation"]["pull_scale"]["pull_scale"] == 1.0
+    assert set(doc["nominal"]) == {"rms_error_mm", "max_error_mm"}
+    assert json.loads((out / "calibration.json").read_text())["parameters"] == doc["parameters"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "calibrated.yaml",
+        "calibration.json",
+        "calibration.png",
+        "residuals.csv",
+        "run.json",
+    ]
+    table = (out / "residuals.csv").read_text().splitlines()
+    assert table[0].startswith("configuration,inputs,disk,point,held_out,line,x_mm")
+    assert len(table) == 1 + 2 * len(data.rows)
+
+
+@pytest.mark.skipif(not pull_law_in_cables(), reason="needs Cable's pull law (helper C)")
+def test_calibrated_file_reproduces_the_fitted_model(tmp_path):
+    """solve calibrated.yaml -d PULL at each measured pull gives the fitted model's points."""
+    spec = cablebot.load(PHI30)
+    data = measure(truth_spec(spec, a=8.2), "cable", PULLS, scale=0.95, offset=0.3, noise=NOISE, seed=3)
+    measured = tmp_path / "m.csv"
+    measured.write_text(csv_text(data.rows))
+    out = tmp_path / "cal"
+    result = _run(
+        ["calibrate", PHI30, measured, "--fit", "a,pull_scale,pull_offset", "--register", "-o", out, "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    text = (out / "calibrated.yaml").read_text()
+    assert "95% CI" in text
+    calibrated = cablebot.load(out / "calibrated.yaml")
+    assert calibrated.robot.a == pytest.approx(doc["parameters"]["a"]["value"], rel=1e-15)
+    rows = [line.split(",") for line in (out / "residuals.csv").read_text().splitlines()[1:]]
+    for pull in PULLS:
+        solved = _run(["solve", out / "calibrated.yaml", "-d", str(pull), "--json"])
+        shape = json.loads(solved.stdout)
+        points = np.array(shape["points_mm"])
+        mine = [r for r in rows if r[1] == f"cable={pull:g}mm" and r[3] == "backbone"]
+        assert mine
+        for r in mine:
+            x = np.array([float(v) for v in r[6:9]])
+            after = np.array([float(v) for v in r[13:16]])  # model - registered measured
+            model = after + (np.array(doc["registration"]["rotation"]) @ x + doc["registration"]["translation_mm"])
+            assert np.abs(points[int(r[2])] - model).max() < 1e-9
+
+
+def test_command_errors_are_one_line_and_write_nothing(tmp_path):
+    measured = tmp_path / "m.csv"
+    spec = cablebot.load(PHI30)
+    measured.write_text(csv_text(measure(spec, "cable", PULLS).rows))
+    out = tmp_path / "cal"
+    for args, message in (
+        (["--fit", "E"], "--model mechanics"),
+        (["--fit", "pull_offset:x"], "no cable named 'x'"),
+        (["--fit", "a", "--holdout", "1"], "--holdout"),
+        (["--fit", "a", "--bootstrap", "-1"], "--bootstrap"),
+    ):
+        result = _run(["calibrate", PHI30, measured, "-o", out, *args])
+        assert result.exit_code == 2, result.output
+        assert message in result.stderr and "Traceback" not in result.output
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert not out.exists()
