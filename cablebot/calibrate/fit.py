@@ -447,6 +447,10 @@ def calibrate(
         p = parameters[j]
         unit = f" {p.unit}" if p.unit else ""
         warnings.append(f"{p.name}: the measurements do not determine it (kept at the file's {p.initial:g}{unit})")
+    for j in np.flatnonzero(identifiable).tolist():
+        p = parameters[j]
+        if min(z[j] - p.lower, p.upper - z[j]) <= 1e-9 * p.scale:
+            warnings.append(f"{p.name}: at its bound {z[j]:g}; its interval assumes it is not")
     for axis in fixed_axes:
         warnings.append(
             "registration: the measurements do not determine the camera's rotation about "

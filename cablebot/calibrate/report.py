@@ -188,10 +188,17 @@ def calibrated_text(spec: Spec, calibration: Calibration, header: list[str]) -> 
             said = f"{p.name}: not determined by the measurements, the file's {p.initial:g}{unit}"
         for f in _fields(spec, p):
             comments[f] = f"{comments[f]}; {said}" if f in comments else said
-    try:
+
+    def text(notes, comments):
         return routing_file_text(
             new.robot, new.cables, new.name, notes, new.loads, comments=comments, description=new.description
         )
-    except ValueError:  # a field at its default is not written: its comment goes to the top
-        notes += [f"{f}: {text}" for f, text in comments.items()]
-        return routing_file_text(new.robot, new.cables, new.name, notes, new.loads, description=new.description)
+
+    placed = {}
+    for f, said in comments.items():
+        try:
+            text([], {f: said})
+            placed[f] = said
+        except ValueError:  # a value at its default is not written: its comment goes to the top
+            notes.append(f"{f}: {said}")
+    return text(notes, placed)
