@@ -48,19 +48,78 @@ def _text(text: str) -> str:
     return _MARKDOWN.sub(r"\\\1", render(text).plain)
 
 
-def _record(param, ctx) -> tuple[str, str]:
+def _value(param) -> str:
+    """An option's value as the help names it: its metavar, its choices, or its type."""
+    if getattr(param, "is_flag", False):
+        return ""
+    if param.metavar:
+        return param.metavar
+    choices = _declared(param, "choices")
+    if choices:
+        return "[" + "|".join(str(getattr(c, "value", c)) for c in choices) + "]"
+    return param.name.upper()
+
+
+def _default(param) -> str:
+    """The ``[default: ...]`` the help shows: a shown default that is not None or a flag's False."""
+    default = param.default
+    if not getattr(param, "show_default", True) or default is None or getattr(param, "is_flag", False):
+        return ""
+    if callable(default) or isinstance(default, (list, tuple)) and not default:
+        return ""
+    return f"[default: {getattr(default, 'value', default)}]"
+
+
+def _record(param) -> tuple[str, str]:
     """A parameter's two columns of ``--help``: its names with the value, and its help with the
-    default and [required] that Click and Typer add (the help part is Rich markup, the rest not)."""
-    names, help_text = param.get_help_record(ctx) or (param.human_readable_name, "")
-    own = param.help or ""
-    if own and help_text.startswith(own):
-        rest = " ".join(help_text[len(own) :].split())
-        return names, " ".join(filter(None, [_text(own), _MARKDOWN.sub(r"\\\1", rest)]))
-    return names, _MARKDOWN.sub(r"\\\1", " ".join(help_text.split()))
+    default and [required]. Built from the parameter itself, not from Click's or Typer's help
+    record, whose form changes between Typer versions (the page must not)."""
+    if param.param_type_name == "argument":
+        names = param.metavar or param.name.upper()
+    else:
+        names = ", ".join(_short_first(param.opts))
+        names += " / " + ", ".join(_short_first(param.secondary_opts)) if param.secondary_opts else ""
+        names = " ".join(filter(None, [names, _value(param)]))
+    extra = [_default(param) if param.param_type_name == "option" else "", _range(param)]
+    extra.append("[required]" if param.required else "")
+    return names, " ".join(filter(None, [_text(param.help or ""), *(_MARKDOWN.sub(r"\\\1", e) for e in extra)]))
+
+
+def _declared(param, key: str):
+    """A parameter's choices, min or max, where the Typer version keeps them: Click's ``type``
+    (Typer before 0.27), or Typer's own ``type_descriptor`` and its declaration (0.27 and later)."""
+    if hasattr(param, "type"):
+        return getattr(param.type, key, None)
+    descriptor = param.type_descriptor
+    return getattr(descriptor, key, None) if key == "choices" else getattr(descriptor.parameter_info, key, None)
+
+
+def _short_first(names) -> list[str]:
+    """Option names as help lists them: -d before --pull."""
+    return sorted(names, key=lambda name: len(name) - len(name.lstrip("-")))
+
+
+def _range(param) -> str:
+    """A number range's bounds, as ``[10<=x<=2400]``."""
+    low, high = _declared(param, "min"), _declared(param, "max")
+    if low is None and high is None:
+        return ""
+    if low is None:
+        return f"[x<={high}]"
+    return f"[x>={low}]" if high is None else f"[{low}<=x<={high}]"
+
+
+def _usage(command, ctx) -> str:
+    """The usage line: options, then the arguments by name (commands for the group)."""
+    pieces = ["[OPTIONS]"]
+    if hasattr(command, "commands"):
+        pieces += ["COMMAND", "[ARGS]..."]
+    pieces += [p.metavar or p.name.upper() for p in command.params if p.param_type_name == "argument"]
+    return f"Usage: {ctx.command_path} {' '.join(pieces)}"
 
 
 def _section(command, ctx, title: str) -> list[str]:
-    lines = [f"## {title}", "", "```text", f"Usage: {ctx.command_path} {' '.join(command.collect_usage_pieces(ctx))}"]
+    lines = [f"## {title}", "", "```text", _usage(command, ctx)]
     lines += ["```", ""]
     example = None
     for paragraph in re.split(r"\n\s*\n", (command.help or "").strip()):
@@ -78,7 +137,7 @@ def _section(command, ctx, title: str) -> list[str]:
         if chosen:
             lines += [f"{heading}:", ""]
             for param in chosen:
-                names, help_text = _record(param, ctx)
+                names, help_text = _record(param)
                 lines.append(f"- `{names}`" + (f": {help_text}" if help_text else ""))
             lines.append("")
     if example is not None:

@@ -45,7 +45,7 @@ def test_every_command_and_option_is_in_the_reference():
         listed = dict(re.findall(r"^- `([^`]+)`:? ?(.*)$", sections[name].replace("\\", ""), re.M))
         for param in command.params:
             if param.param_type_name == "argument":
-                (line,) = [text for item, text in listed.items() if item == param.human_readable_name]
+                (line,) = [text for item, text in listed.items() if item == (param.metavar or param.name.upper())]
             else:
                 (line,) = [text for item, text in listed.items() if param.opts[-1] in item.replace(",", " ").split()]
             first_words = " ".join((param.help or "").replace("\\[", "[").split()[:4])

@@ -5,9 +5,8 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cablebot"
-#: What is left, and why: Typer ships Click only as its private ``typer._click``, and the app's
-#: group (usage errors as one line) needs Click's exception classes.
-KNOWN = {"cli/group.py": ["line 21: typer._click"]}
+#: What is left, and why (nothing: the app's group knows Click's exceptions by class name).
+KNOWN: dict[str, list[str]] = {}
 
 
 def private_or_ctypes(tree: ast.AST) -> list[str]:

@@ -240,12 +240,12 @@ def refuse_unused(**needs: str | None) -> None:
     InputError
         The first option given whose use is not asked for (field ``option --NAME``).
     """
-    from .group import click  # Typer's own copy of Click, or Click
+    from .group import command_context
 
-    ParameterSource = click.core.ParameterSource
-    ctx = click.globals.get_current_context(silent=True)
+    ctx = command_context.get()
     for name, needed in needs.items():
-        if needed is not None and ctx is not None and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
+        source = ctx.get_parameter_source(name) if ctx is not None else None
+        if needed is not None and source is not None and source.name == "COMMANDLINE":
             option = "--" + name.replace("_", "-")
             raise InputError(
                 f"{option} is for {needed}, which is not asked for: add {needed}, or leave {option} out",

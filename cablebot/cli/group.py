@@ -11,16 +11,14 @@ from __future__ import annotations
 import re
 import sys
 from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Any
 
-from typer.core import TyperGroup, TyperOption
+import typer
+from typer.core import TyperGroup
+from typer.main import get_command
 
 from ..errors import CablebotError
-
-try:  # Typer 0.2x ships its own copy of Click
-    from typer import _click as click
-except ImportError:  # pragma: no cover - older Typer uses Click itself
-    import click  # type: ignore[no-redef, import-not-found, unused-ignore]
 
 
 class _Stderr:
@@ -142,12 +140,19 @@ def _reflow(text: str | None) -> str | None:
     )
 
 
-def _set_quiet(ctx, param, value: bool) -> None:
+#: The running command's Click context (set as its options are parsed), for refuse_unused to ask
+#: which options came from the command line: Typer does not export Click's current context.
+command_context: ContextVar[Any] = ContextVar("command_context", default=None)
+
+
+def _set_quiet(ctx: typer.Context, value: bool) -> None:
+    """-q's callback, run on every parse (with False when it is not given), first (eager)."""
+    command_context.set(ctx)
     if value:
         err.quiet = True
 
 
-def _set_force(ctx, param, value: bool) -> None:
+def _set_force(value: bool) -> None:
     """--force's callback, run on every parse (with False when it is not given)."""
     from ..output.files import replace_protected
 
@@ -163,29 +168,12 @@ class CablebotGroup(TyperGroup):
         super().__init__(*args, **kwargs)
         self.suggest_commands = False  # Typer's own suggestions take loose matches: resolve_command's
         self.help = _reflow(self.help)
+        quiet, force = _shared_options()
         for command in self.commands.values():
             command.help = _reflow(command.help)
-            command.params.append(
-                TyperOption(
-                    param_decls=["-q", "--quiet"],
-                    is_flag=True,
-                    expose_value=False,
-                    is_eager=True,
-                    callback=_set_quiet,
-                    help="No summary on stderr; errors and warnings are still shown.",
-                )
-            )
+            command.params.append(quiet)
             if any(p.name == "output" for p in command.params):
-                command.params.append(
-                    TyperOption(
-                        param_decls=["--force"],
-                        is_flag=True,
-                        expose_value=False,
-                        callback=_set_force,
-                        help="Replace outputs even when they are write-protected (refused otherwise, as the "
-                        "shell's > would refuse them).",
-                    )
-                )
+                command.params.append(force)
 
     def resolve_command(self, ctx: Any, args: list[str]) -> Any:
         """Click's resolve_command; an unknown command gets the names close to it, if any.
@@ -202,10 +190,11 @@ class CablebotGroup(TyperGroup):
         """
         try:
             return super().resolve_command(ctx, args)
-        except click.exceptions.UsageError as e:
-            close = _close(args[0], list(self.commands)) if args else ""
-            if close and e.message.startswith("No such command"):
-                e.message = f"{e.message.rstrip('.')}; did you mean {close}?"
+        except Exception as e:
+            message = getattr(e, "message", "")
+            close = _close(args[0], list(self.commands)) if args and _is(e, "UsageError") else ""
+            if close and message.startswith("No such command"):
+                e.message = f"{message.rstrip('.')}; did you mean {close}?"  # type: ignore[attr-defined]
             raise
 
     def make_context(self, *args: Any, **kwargs: Any) -> Any:
@@ -258,17 +247,19 @@ class CablebotGroup(TyperGroup):
             code = super().main(args, prog_name, complete_var, False, **extra)
         except _Interrupted as e:  # to the entry point (or the caller), which says so in one line
             raise e.interrupt from None
-        except click.exceptions.NoArgsIsHelpError as e:  # the help is shown: nothing is wrong to say
-            if e.message.strip():
-                click.echo(e.message, err=True)
-            code = e.exit_code
-        except click.exceptions.Abort:
+        except typer.Abort:
             code = 1
-        except click.exceptions.ClickException as e:
-            print_error(_usage_line(e))
-            code = e.exit_code
         except CablebotError as e:  # outside a command's own handler: the help to a stdout that fails
             print_error(str(e))
+            code = e.exit_code
+        except Exception as e:
+            if not _is(e, "ClickException"):
+                raise
+            if _is(e, "NoArgsIsHelpError"):  # the help is shown: nothing is wrong to say
+                if e.message.strip():
+                    typer.echo(e.message, err=True)
+            else:
+                print_error(_usage_line(e))
             code = e.exit_code
         sys.exit(code if isinstance(code, int) else 0)
 
@@ -304,18 +295,61 @@ def _close(typed: str, names) -> str:
     return " or ".join(close)
 
 
-def _usage_line(e: click.exceptions.ClickException) -> str:
+def _is(error: BaseException, kind: str) -> bool:
+    """Whether ``error`` is Click's exception ``kind`` (by class name: Typer raises those of its own
+    copy of Click, which it does not export, or of Click itself, by version)."""
+    return any(c.__name__ == kind for c in type(error).__mro__)
+
+
+def _shared_options() -> tuple[Any, Any]:
+    """The -q/--quiet and --force options every command gets, made by Typer itself (its public
+    ``get_command``), so that they are options of whichever Click this Typer version uses."""
+    shared = typer.Typer()
+
+    @shared.command()
+    def options(
+        quiet: bool = typer.Option(
+            False,
+            "-q",
+            "--quiet",
+            is_eager=True,
+            callback=_set_quiet,
+            help="No summary on stderr; errors and warnings are still shown.",
+        ),
+        force: bool = typer.Option(
+            False,
+            "--force",
+            callback=_set_force,
+            help="Replace outputs even when they are write-protected (refused otherwise, as the shell's > "
+            "would refuse them).",
+        ),
+    ) -> None:
+        """Never run: a holder for the options."""
+
+    params = {p.name: p for p in get_command(shared).params}
+    for param in params.values():
+        param.expose_value = False  # the commands do not take them as arguments
+    return params["quiet"], params["force"]
+
+
+def _argument_name(param: Any) -> str:
+    """An argument's name as its help shows it: its metavar, else its name in capitals."""
+    return param.metavar or (param.name or "").upper()
+
+
+def _usage_line(e: Any) -> str:
     """Click's message for a usage error, as cablebot says it: ``option -d/--pull: missing``."""
     param = getattr(e, "param", None)
-    if isinstance(e, click.exceptions.NoSuchOption):
+    if _is(e, "NoSuchOption"):
         ctx = getattr(e, "ctx", None)
         known = [o for p in (ctx.command.params if ctx is not None else ()) for o in (*p.opts, *p.secondary_opts)]
         close = _close(e.option_name, [n for n in known if n.startswith("--")])
         text = f"no such option: {e.option_name}" + (f"; did you mean {close}?" if close else "")
-    elif isinstance(e, click.exceptions.BadParameter) and param is not None:
+    elif isinstance(e, typer.BadParameter) and param is not None:
         kind = "option" if param.param_type_name == "option" else "argument"
-        names = "/".join(param.opts + param.secondary_opts) if kind == "option" else param.human_readable_name
-        text = f"{kind} {names}: " + ("missing" if isinstance(e, click.exceptions.MissingParameter) else e.message)
+        names = "/".join(param.opts + param.secondary_opts) if kind == "option" else _argument_name(param)
+        message = e.message.removeprefix("Value error, ")  # (Typer 0.27 and later check values with pydantic)
+        text = f"{kind} {names}: " + ("missing" if _is(e, "MissingParameter") else message)
     else:
         text = e.format_message()
         text = text[:1].lower() + text[1:]
