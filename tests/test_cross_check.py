@@ -74,7 +74,8 @@ CASES = [  # (robot, routing, pull): random routings, fixed seeds so failures re
 ]
 
 
-@pytest.mark.parametrize("case", range(len(CASES)))
+#: The third case's SLSQP takes about 10 s (the wide holes converge slowly): in the slow set.
+@pytest.mark.parametrize("case", [0, 1, pytest.param(2, marks=pytest.mark.slow)])
 def test_newton_agrees_with_an_independent_slsqp_solution(case):
     robot, _, pull = CASES[case]
     rng = np.random.default_rng(100 + case)

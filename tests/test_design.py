@@ -172,6 +172,7 @@ def test_solve_jacobian_in_the_json(tmp_path):
     assert set(json.loads(r.stdout)["tip_jacobian_mm_per_mm"]) == {"A", "B"}
 
 
+@pytest.mark.slow
 def test_reach_with_several_cables_recovers_the_pulls():
     cables = (
         Cable("A", 0, SMALL.routing(0)),
@@ -214,6 +215,7 @@ def test_allowed_angles():
         allowed_angles(PAPER, phis_deg=[180])
 
 
+@pytest.mark.slow
 def test_design_pose_target():
     routing = SMALL.routing([45, 90, -45, 0])
     shape = solve(SMALL, routing, 9.0)
@@ -234,6 +236,7 @@ def test_design_pose_target():
     assert pose.error_mm <= brute + 1e-6 and pose.error_mm >= brute - 1e-3
 
 
+@pytest.mark.slow
 def test_design_physical_rejects_impossible_shapes():
     from cablebot.kinematic.forward import largest_physical_pull
     from cablebot.kinematic.physical import physical_flags
@@ -269,6 +272,7 @@ def test_design_progress_tracks_the_work():
     assert all(d <= t for d, t in calls)
 
 
+@pytest.mark.slow
 def test_design_mechanics_reranks_with_both_distances(tmp_path):
     (tmp_path / "robot.yaml").write_text("robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\n")
     target = solve(SMALL, SMALL.routing([45, 45, 45, 45]), 8.0).tip

@@ -129,11 +129,9 @@ def _targets(robot):
     }
 
 
-#: The 12-hole brute force takes about 20 s: a heavy cross-check for the slow set (.ci/run runs it).
-@pytest.fixture(
-    scope="module",
-    params=[pytest.param(name, marks=[pytest.mark.slow] if name == "n4_12holes" else []) for name in ROBOTS],
-)
+#: Each brute force takes 20 to 30 s: heavy cross-checks for the slow set (.ci/run runs it); the
+#: fast set keeps the brute force over an allowed set, below.
+@pytest.fixture(scope="module", params=[pytest.param(name, marks=[pytest.mark.slow]) for name in ROBOTS])
 def case(request):
     robot = ROBOTS[request.param]
     targets = _targets(robot)

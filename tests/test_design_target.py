@@ -85,6 +85,7 @@ def test_certified_says_on_what_it_rests(tmp_path, monkeypatch):
         ) or "given the estimated bounds" in " ".join(run(command, "--help").stdout.split())
 
 
+@pytest.mark.slow
 def test_a_profile_of_a_robot_too_big_for_halves_is_fitted_and_its_file_solves(tmp_path, monkeypatch):
     """n 12 with 12 holes: halves that would not fit in memory, but the disk-by-disk fit builds
     none, so the profile target is searched (it was refused by the halves' estimate); each

@@ -54,6 +54,7 @@ def test_near_pairs_match_brute_force(n1, monkeypatch):
     assert len(brute_pairs(clouds(rng, n1, 1)[1], [0], 1.0)) > n1  # the cluster has many near pairs
 
 
+@pytest.mark.slow
 def test_a_long_robots_check_needs_memory_for_its_disks_not_its_pairs():
     # 3,001 disks: 4.5 million pairs. Listing them (indices, differences) took 365 MB; the grid
     # compares only disks in neighbouring cells. At this pull the 1,500 mm robot curls up so that

@@ -71,6 +71,7 @@ def test_the_wheel_ships_the_examples_and_py_typed(tmp_path):
         assert f"cablebot/examples/{routing.name}" in names, routing.name
 
 
+@pytest.mark.slow
 def test_the_package_type_checks_clean():
     """mypy on the public API as a user calls it (tests/typecheck_api.py) and on the whole package
     (.ci/run does the same), so that a type error shows in the test run before it reaches CI."""
