@@ -4,10 +4,8 @@ import subprocess
 import sys
 
 from cablebot import Robot, max_pull, solve
-from cablebot.cli.common import DEFAULT_ELEMENTS
 from cablebot.kinematic.branch import branches
 from cablebot.kinematic.forward import DEFAULT_OPTIONS
-from cablebot.rod.api import DEFAULT_ELEMENTS as ROD_DEFAULT_ELEMENTS
 
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 
@@ -19,16 +17,12 @@ def test_a_solve_imports_neither_scipy_nor_the_rod_model(tmp_path):
     code = (
         "import sys; from cablebot.cli import app\n"
         "try:\n    app(['solve', 'm.yaml', '-d', '15', '-o', 'p.csv'])\nexcept SystemExit:\n    pass\n"
-        "print(sorted(m for m in ('cablebot.rod', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', 'json',"
+        "print(sorted(m for m in ('cablebot.rod.model', 'cablebot.rod.mechanics', 'scipy', 'numpy.ma', 'json',"
         " 'cablebot.kinematic.cables') if m in sys.modules))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert r.stdout.strip() == "[]", r.stderr
     assert "tip        x" in r.stderr and (tmp_path / "p.csv").exists()
-
-
-def test_the_commands_default_elements_are_the_rod_models():
-    assert DEFAULT_ELEMENTS == ROD_DEFAULT_ELEMENTS
 
 
 def test_a_solve_traces_the_branch_only_as_far_as_its_pull():

@@ -122,9 +122,6 @@ ModelOpt = Annotated[
         "--model", help="kinematic: the paper's model (docs/model.md); mechanics: the elastic rod (docs/mechanics.md)."
     ),
 ]
-#: The rod model's default elements per segment (cablebot.rod.api.DEFAULT_ELEMENTS, kept here
-#: so that the commands' defaults need not import the rod model; a test checks they agree).
-DEFAULT_ELEMENTS = 20
 ElementsOpt = Annotated[
     int, typer.Option("--elements", metavar="M", parser=positive_int, help="Mechanics model: elements per segment.")
 ]

@@ -9,8 +9,8 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
+from ..rod import DEFAULT_ELEMENTS
 from .common import (
-    DEFAULT_ELEMENTS,
     ElementsOpt,
     JsonOpt,
     Model,

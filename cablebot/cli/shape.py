@@ -9,9 +9,9 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
+from ..rod import DEFAULT_ELEMENTS
 from . import figures
 from .common import (
-    DEFAULT_ELEMENTS,
     ElementsOpt,
     JsonOpt,
     Model,

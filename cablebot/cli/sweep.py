@@ -11,9 +11,9 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError, UnreachablePullError
+from ..rod import DEFAULT_ELEMENTS
 from . import figures
 from .common import (
-    DEFAULT_ELEMENTS,
     ElementsOpt,
     Model,
     ModelOpt,

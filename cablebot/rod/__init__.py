@@ -1,17 +1,28 @@
-"""The elastic-rod model (docs/mechanics.md): a Kirchhoff rod with sliding cables and dead loads."""
+"""The elastic-rod model (docs/mechanics.md): a Kirchhoff rod with sliding cables and dead loads.
 
-from ..robot.cable_state import CableState
-from .api import solve_rod_cables, sweep_rod_cables
-from .budget import RodSettings
-from .model import DEFAULT_ELEMENTS, RodModel
-from .profile import RodProfile
+Its settings (``budget``: the default elements, ``RodSettings``) load at once; the solver's names
+load when first used, so that a command's options can show the rod's defaults without importing
+the solver (and scipy) on every start-up.
+"""
 
-__all__ = [
-    "DEFAULT_ELEMENTS",
-    "CableState",
-    "RodModel",
-    "RodProfile",
-    "RodSettings",
-    "solve_rod_cables",
-    "sweep_rod_cables",
-]
+from importlib import import_module
+
+from .budget import DEFAULT_ELEMENTS, RodSettings
+
+#: Where each of the solver's names lives (imported on first use).
+SOLVER_NAMES = {
+    "CableState": "cablebot.robot.cable_state",
+    "RodModel": "cablebot.rod.model",
+    "RodProfile": "cablebot.rod.profile",
+    "solve_rod_cables": "cablebot.rod.api",
+    "sweep_rod_cables": "cablebot.rod.api",
+}
+
+__all__ = ["DEFAULT_ELEMENTS", "RodSettings", *SOLVER_NAMES]
+
+
+def __getattr__(name: str):
+    """The solver's names, imported when first asked for (PEP 562)."""
+    if name in SOLVER_NAMES:
+        return getattr(import_module(SOLVER_NAMES[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

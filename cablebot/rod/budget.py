@@ -23,6 +23,11 @@ DEFAULT_MAX_ITERATIONS = 2000
 _SLICE = 0.05
 
 
+#: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
+#: (bench/bench_mechanics.py shows the study).
+DEFAULT_ELEMENTS = 20
+
+
 @dataclass(frozen=True)
 class RodSettings:
     """Settings of the rod's solver: the budget of each shape (a sweep's every shape has its own).

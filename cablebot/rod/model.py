@@ -17,7 +17,7 @@ from ..robot.cable_state import CableState
 from ..robot.cabling import check_friction
 from ..robot.loads import NO_LOADS, Loads, check_tensions
 from ..robot.model import Robot
-from .budget import DEFAULT_SETTINGS, RodSettings
+from .budget import DEFAULT_ELEMENTS, DEFAULT_SETTINGS, RodSettings
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions
@@ -25,9 +25,6 @@ from .profile import RodProfile
 from .shape import Shape
 from .solve import continuation
 
-#: Elements per segment by default: the tip is converged to 0.01 mm on the paper's routings
-#: (bench/bench_mechanics.py shows the study).
-DEFAULT_ELEMENTS = 20
 #: Tensions closer to 0 than this share of EI / (a L0) (the tension that bends the robot by about a
 #: radian) are rounding, and negative ones are 0 (a cable cannot push).
 TENSION_ROUNDING = 1e-9
