@@ -11,7 +11,7 @@ import pytest
 from cablebot import Robot, max_pull, solve_pulls
 from cablebot.api import Spec
 from cablebot.cli import app
-from cablebot.output import SweepTables, csv_text, profile_csv, profiles_csv
+from cablebot.output import SweepRows, SweepTables, csv_text, profile_csv, profiles_csv
 
 
 def hard_values(rows):
@@ -124,13 +124,15 @@ def sweep_text(folder, pulls, points, holes, normals, fail_after=None):
         for first in range(0, len(pulls), 700):
             part = slice(first, first + 700)
             t.add(
-                pulls[part],
-                points[part],
-                {"cable": holes[part]},
-                normals[part],
-                np.zeros(len(pulls[part])),
-                np.ones(len(pulls[part])),
-                flags={"physical": np.ones(len(pulls[part]), bool)},
+                SweepRows(
+                    pulls[part],
+                    points[part],
+                    {"cable": holes[part]},
+                    normals[part],
+                    np.zeros(len(pulls[part])),
+                    np.ones(len(pulls[part])),
+                    flags={"physical": np.ones(len(pulls[part]), bool)},
+                )
             )
             if fail_after is not None and first >= fail_after:
                 raise KeyboardInterrupt

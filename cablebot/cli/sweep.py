@@ -291,6 +291,7 @@ def _sweep_kinematic(spec, steps, pulls, swept: str, tables):
     import numpy as np
 
     from ..kinematic.cables import ConflictingPullsError
+    from ..output.tables import SweepRows
 
     tips, deflection, bend, residual, failure = [], [], [], 0.0, None
     # memory grows with disks times pulls: a longer robot than the paper's (10 disks) gets fewer
@@ -306,13 +307,15 @@ def _sweep_kinematic(spec, steps, pulls, swept: str, tables):
         else:
             count = len(part)
             tables.add(
-                pulls[first : first + count],
-                part.points,
-                part.holes,
-                part.normals,
-                part.deflection_mm,
-                part.tip_bend_deg,
-                flags={"physical": part.physical},
+                SweepRows(
+                    pulls[first : first + count],
+                    part.points,
+                    part.holes,
+                    part.normals,
+                    part.deflection_mm,
+                    part.tip_bend_deg,
+                    flags={"physical": part.physical},
+                )
             )
             tips.append(part.tip)
             deflection.append(part.deflection_mm)
@@ -333,21 +336,21 @@ def _sweep_kinematic(spec, steps, pulls, swept: str, tables):
 
 def _write_stacked(tables, pulls, shapes, extra, labels=None) -> dict:
     """Shapes solved beforehand (the rod), written in chunks with progress; returns the tip path."""
+    from ..output.tables import SweepRows
+
     count = len(shapes)
-    pulls = pulls[:count]
-    points, normals, holes = shapes.points, shapes.normals, shapes.holes
-    deflection, bend, physical = shapes.deflection_mm, shapes.tip_bend_deg, shapes.physical
+    deflection, bend = shapes.deflection_mm, shapes.tip_bend_deg
+    rows = SweepRows(
+        pulls[:count],
+        shapes.points,
+        shapes.holes,
+        shapes.normals,
+        deflection,
+        bend,
+        extra,
+        {"physical": shapes.physical},
+        labels or {},
+    )
     for first in range(0, count, SWEEP_CHUNK):
-        part = slice(first, first + SWEEP_CHUNK)
-        tables.add(
-            pulls[part],
-            points[part],
-            {k: h[part] for k, h in holes.items()},
-            normals[part],
-            deflection[part],
-            bend[part],
-            {k: v[part] for k, v in extra.items()},
-            {"physical": physical[part]},
-            {k: v[part] for k, v in (labels or {}).items()},
-        )
+        tables.add(rows.part(slice(first, first + SWEEP_CHUNK)))
     return {"tips": shapes.tip, "deflection": deflection, "bend": bend, "residual": shapes.max_residual_mm}

@@ -5,6 +5,7 @@ from .files import STDOUT, file_target, name_fits, open_output, stdout_option, w
 from .folders import folder_target, output_folder
 from .tables import (
     TIP_COLUMNS,
+    SweepRows,
     SweepTables,
     csv_text,
     number_text,
@@ -21,6 +22,7 @@ __all__ = [
     "SCHEMA_VERSION",
     "STDOUT",
     "TIP_COLUMNS",
+    "SweepRows",
     "SweepTables",
     "csv_text",
     "document",

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .tables import TIP_COLUMNS, profiles_columns, profiles_table
+from .tables import TIP_COLUMNS, SweepRows, profiles_columns, profiles_table
 
 #: The optional extra that brings pyarrow, named in the error when it is missing.
 PARQUET_EXTRA = "cablebot[parquet]"
@@ -52,44 +52,27 @@ class SweepArrays:
         f, dtype, shape = self._parts[key]
         f.write(values.astype(dtype, copy=False).tobytes())
 
-    def add(
-        self,
-        pulls_mm,
-        points,
-        holes: dict,
-        normals,
-        deflection_mm,
-        tip_bend_deg,
-        extra: dict | None = None,
-        flags: dict | None = None,
-        labels: dict | None = None,
-    ) -> None:
-        """Add the arrays of some pulls (see ``SweepTables.add``).
+    def add(self, rows: SweepRows) -> None:
+        """Add the arrays of some pulls.
 
         Parameters
         ----------
-        pulls_mm : array_like, shape (P,)
-        points, normals : numpy.ndarray, shape (P, n+1, 3)
-        holes : dict of str to numpy.ndarray, shape (P, n+1, 3)
-        deflection_mm, tip_bend_deg : array_like, shape (P,)
-        extra : dict of str to array_like, shape (P,), optional
-        flags : dict of str to array_like of bool, shape (P,), optional
-        labels : dict of str to array_like of str, shape (P,), optional
+        rows : tables.SweepRows
         """
-        points = np.asarray(points, float)
-        self._append("pull_mm", np.asarray(pulls_mm, float))
+        points = np.asarray(rows.points, float)
+        self._append("pull_mm", np.asarray(rows.pulls_mm, float))
         self._append("points_mm", points + 0.0)
-        self._append("normals", np.asarray(normals, float) + 0.0)
-        for name, h in holes.items():
+        self._append("normals", np.asarray(rows.normals, float) + 0.0)
+        for name, h in rows.holes.items():
             self._append(f"holes_mm/{name}", np.asarray(h, float) + 0.0)
         self._append("tip_mm", points[:, -1] + 0.0)
-        self._append("deflection_mm", np.asarray(deflection_mm, float))
-        self._append("tip_bend_deg", np.asarray(tip_bend_deg, float))
-        for name, v in (extra or {}).items():
+        self._append("deflection_mm", np.asarray(rows.deflection_mm, float))
+        self._append("tip_bend_deg", np.asarray(rows.tip_bend_deg, float))
+        for name, v in rows.extra.items():
             self._append(name, np.asarray(v, float))
-        for name, v in (flags or {}).items():
+        for name, v in rows.flags.items():
             self._append(name, np.asarray(v, bool))
-        for name, v in (labels or {}).items():
+        for name, v in rows.labels.items():
             self._labels[name].extend(np.asarray(v).tolist())
         self.rows += len(points)
         if self.on_written is not None:
@@ -166,39 +149,21 @@ class SweepParquet:
             self._writers[which] = self._pq.ParquetWriter(self._files[which], table.schema)
         self._writers[which].write_table(table)
 
-    def add(
-        self,
-        pulls_mm,
-        points,
-        holes: dict,
-        normals,
-        deflection_mm,
-        tip_bend_deg,
-        extra: dict | None = None,
-        flags: dict | None = None,
-        labels: dict | None = None,
-    ) -> None:
-        """Write the rows of some pulls (see ``SweepTables.add``).
+    def add(self, rows: SweepRows) -> None:
+        """Write the rows of some pulls.
 
         Parameters
         ----------
-        pulls_mm : array_like, shape (P,)
-        points, normals : numpy.ndarray, shape (P, n+1, 3)
-        holes : dict of str to numpy.ndarray, shape (P, n+1, 3)
-        deflection_mm, tip_bend_deg : array_like, shape (P,)
-        extra : dict of str to array_like, shape (P,), optional
-        flags : dict of str to array_like of bool, shape (P,), optional
-        labels : dict of str to array_like of str, shape (P,), optional
+        rows : tables.SweepRows
         """
-        extra, flags, labels = extra or {}, flags or {}, labels or {}
-        points = np.asarray(points, float)
+        points = np.asarray(rows.points, float)
         tip = points[:, -1] + 0.0
-        values = [pulls_mm, tip[:, 0], tip[:, 1], tip[:, 2], deflection_mm, tip_bend_deg, *extra.values()]
+        values = [rows.pulls_mm, *tip.T, rows.deflection_mm, rows.tip_bend_deg, *rows.extra.values()]
         columns = {name: np.asarray(v, float) + 0.0 for name, v in zip(self._tip_names, values, strict=False)}
-        columns |= {name: np.asarray(v, bool).astype(np.int64) for name, v in flags.items()}
-        columns |= {name: np.asarray(v).astype(str) for name, v in labels.items()}
+        columns |= {name: np.asarray(v, bool).astype(np.int64) for name, v in rows.flags.items()}
+        columns |= {name: np.asarray(v).astype(str) for name, v in rows.labels.items()}
         self._write(0, columns)
-        table = profiles_table(pulls_mm, points, holes, normals, extra)
+        table = profiles_table(rows.pulls_mm, points, rows.holes, rows.normals, rows.extra)
         profiles = {name: table[:, i] for i, name in enumerate(self._profiles_names)}
         profiles["disk"] = table[:, 1].astype(np.int64)
         self._write(1, profiles)

@@ -13,6 +13,7 @@ in bounded memory (see ``SweepTables``).
 from __future__ import annotations
 
 import io
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -284,10 +285,62 @@ def profiles_csv(pulls_mm, points, holes: dict, normals, extra: dict | None = No
     """
     extra = extra or {}
     out = io.StringIO()
+    zeros = np.zeros(len(points))
     SweepTables(io.StringIO(), out, list(holes), list(extra)).add(
-        pulls_mm, points, holes, normals, np.zeros(len(points)), np.zeros(len(points)), extra
+        SweepRows(np.asarray(pulls_mm, float), points, holes, normals, zeros, zeros, extra)
     )
     return out.getvalue()
+
+
+@dataclass(frozen=True)
+class SweepRows:
+    """The rows of some pulls of a sweep, as every sweep writer takes them (CSV, npz, parquet).
+
+    pulls_mm (P,); points, normals (P, n+1, 3): backbone points (mm) and disk normals;
+    holes {cable: (P, n+1, 3)} mm; deflection_mm, tip_bend_deg (P,); extra {name: (P,)} (a column
+    of both tables); flags {name: (P,) bool} (tip table only, 1 or 0); labels {name: (P,) str}
+    (tip table only, text such as a friction branch).
+    """
+
+    pulls_mm: np.ndarray
+    points: np.ndarray
+    holes: dict
+    normals: np.ndarray
+    deflection_mm: np.ndarray
+    tip_bend_deg: np.ndarray
+    extra: dict = field(default_factory=dict)
+    flags: dict = field(default_factory=dict)
+    labels: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.pulls_mm)
+
+    def part(self, rows: slice) -> SweepRows:
+        """These rows' share ``rows`` (a chunk to write).
+
+        Parameters
+        ----------
+        rows : slice
+
+        Returns
+        -------
+        SweepRows
+        """
+
+        def cut(table: dict) -> dict:
+            return {k: np.asarray(v)[rows] for k, v in table.items()}
+
+        return SweepRows(
+            np.asarray(self.pulls_mm)[rows],
+            self.points[rows],
+            cut(self.holes),
+            self.normals[rows],
+            np.asarray(self.deflection_mm)[rows],
+            np.asarray(self.tip_bend_deg)[rows],
+            cut(self.extra),
+            cut(self.flags),
+            cut(self.labels),
+        )
 
 
 class SweepTables:
@@ -329,32 +382,23 @@ class SweepTables:
             if self.on_written is not None:
                 self.on_written(rows)
 
-    def add(
-        self,
-        pulls_mm,
-        points,
-        holes: dict,
-        normals,
-        deflection_mm,
-        tip_bend_deg,
-        extra: dict | None = None,
-        flags: dict | None = None,
-        labels: dict | None = None,
-    ) -> None:
-        """Write the rows of some pulls (see the class for the arrays).
+    def add(self, rows: SweepRows) -> None:
+        """Write the rows of some pulls.
 
         Parameters
         ----------
-        pulls_mm : array_like, shape (P,)
-        points, normals : numpy.ndarray, shape (P, n+1, 3)
-        holes : dict of str to numpy.ndarray, shape (P, n+1, 3)
-        deflection_mm, tip_bend_deg : array_like, shape (P,)
-        extra : dict of str to array_like, shape (P,), optional
-        flags : dict of str to array_like of bool, shape (P,), optional
-        labels : dict of str to array_like of str, shape (P,), optional
+        rows : SweepRows
         """
-        extra, flags = extra or {}, flags or {}
-        pulls = np.asarray(pulls_mm, float)
+        points, holes, normals, extra, flags, labels = (
+            rows.points,
+            rows.holes,
+            rows.normals,
+            rows.extra,
+            rows.flags,
+            rows.labels,
+        )
+        deflection_mm, tip_bend_deg = rows.deflection_mm, rows.tip_bend_deg
+        pulls = np.asarray(rows.pulls_mm, float)
         table = np.column_stack(
             [
                 pulls,
@@ -368,10 +412,10 @@ class SweepTables:
         done = 0
         for text in _numeric_text(table, range(table.shape[1] - len(flags), table.shape[1])):
             if labels:  # text cells after the numbers, row by row (rod sweeps: thousands of rows at most)
-                rows = text.splitlines()
-                cells = zip(*(np.asarray(v)[done : done + len(rows)].tolist() for v in labels.values()), strict=True)
-                text = "".join(f"{row},{','.join(c)}\n" for row, c in zip(rows, cells, strict=True))
-                done += len(rows)
+                lines = text.splitlines()
+                cells = zip(*(np.asarray(v)[done : done + len(lines)].tolist() for v in labels.values()), strict=True)
+                text = "".join(f"{line},{','.join(c)}\n" for line, c in zip(lines, cells, strict=True))
+                done += len(lines)
             self.tip_file.write(text)
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):
