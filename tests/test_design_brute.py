@@ -62,9 +62,15 @@ def _tips(robot, phi, la, ends, rows, ratios):
 
 
 def brute_force(robot, targets, phis=None, zooms=8, samples=13):
-    """The smallest tip error over every routing and pull for each target (3,), with its routing:
-    every routing on a dense ratio grid, then every routing that could still win zoomed in on
-    around its best grid ratio (samples points a level, zooms levels)."""
+    """The smallest tip error over every routing and pull for each target (3,), with its routing."""
+    return [best[0] for best in brute_force_best(robot, targets, 1, phis, zooms, samples)]
+
+
+def brute_force_best(robot, targets, k, phis=None, zooms=8, samples=13):
+    """The k smallest tip errors of distinct routings over every pull for each target (3,), each
+    with its routing, best first: every routing on a dense ratio grid, then every routing that
+    could still be among the k best zoomed in on around its best grid ratio (samples points a
+    level, zooms levels)."""
     phis = allowed_angles(robot) if phis is None else np.asarray(phis, dtype=float)
     phi = np.radians(phis)
     la = undeformed_length(phi, robot.l0, robot.a)
@@ -97,7 +103,8 @@ def brute_force(robot, targets, phis=None, zooms=8, samples=13):
     results = []
     for t, target in enumerate(targets):
         # a routing's best lies beside its best grid point, within a grid step of it
-        close = np.flatnonzero(grid_best[t] - grid_step[t] <= grid_best[t].min())
+        kth = np.partition(grid_best[t], k - 1)[k - 1]
+        close = np.flatnonzero(grid_best[t] - grid_step[t] <= kth)
         j = grid_at[t, close]
         lo = ratios[np.maximum(j - 1, 0)]
         hi = ratios[np.minimum(j + 1, len(ratios) - 1)]
@@ -106,14 +113,14 @@ def brute_force(robot, targets, phis=None, zooms=8, samples=13):
             rr = lo[:, None] + (hi - lo)[:, None] * np.linspace(0, 1, samples)[None, :]
             e = np.linalg.norm(_tips(robot, phi, la, ends, digits[close], rr) - target, axis=-1)
             e = np.where(np.isnan(e), np.inf, e)
-            k = e.argmin(axis=1)
+            at = e.argmin(axis=1)
             rows = np.arange(len(close))
-            better = e[rows, k] < best_e
-            best_e[better], best_r[better] = e[rows, k][better], rr[rows, k][better]
+            better = e[rows, at] < best_e
+            best_e[better], best_r[better] = e[rows, at][better], rr[rows, at][better]
             width = (hi - lo) / (samples - 1)
-            lo, hi = np.maximum(rr[rows, k] - width, lo), np.minimum(rr[rows, k] + width, hi)
-        i = int(np.argmin(best_e))
-        results.append((float(best_e[i]), tuple(float(phis[h]) for h in digits[close[i]])))
+            lo, hi = np.maximum(rr[rows, at] - width, lo), np.minimum(rr[rows, at] + width, hi)
+        order = np.argsort(best_e, kind="stable")[:k]
+        results.append([(float(best_e[i]), tuple(float(phis[h]) for h in digits[close[i]])) for i in order])
     return results
 
 
@@ -160,3 +167,41 @@ def test_design_with_an_allowed_set_is_the_brute_force_optimum_over_that_set():
     result = design(robot, target, top=2, phis_deg=[0, 45, -45])
     assert all(p in (0, 45, -45) for c in result.candidates for p in c.routing.phi_deg)
     assert result.certified and abs(result.candidates[0].error_mm - best) <= 1e-6
+
+
+def _assert_the_k_best(robot, target, k, phis=None):
+    """design's top k equals the brute force's k best, error by error, in order (1e-6 mm), and
+    each design routing's error is its own (a routing tied with another within 1e-6 may swap)."""
+    brute = brute_force_best(robot, [target], k, phis)[0]
+    result = design(robot, target, top=k, phis_deg=phis)
+    got = [c.error_mm for c in result.candidates]
+    want = [e for e, _ in brute]
+    assert len(got) == len(want) == k
+    assert np.allclose(got, want, atol=1e-6), (got, want, [c.routing.phi_deg for c in result.candidates], brute)
+    assert result.certified_ranks == k and all(c.certified for c in result.candidates)
+    assert len({c.routing.phi_deg for c in result.candidates}) == k  # distinct routings
+    for c in result.candidates:  # each an ordinary solve of its routing at its pull
+        assert np.linalg.norm(solve(robot, c.routing, c.pull_mm).tip - target) == pytest.approx(c.error_mm, abs=1e-9)
+
+
+@pytest.mark.parametrize("k", [pytest.param(1, marks=pytest.mark.slow), 5, pytest.param(8, marks=pytest.mark.slow)])
+def test_the_top_k_are_the_k_best_of_a_small_robot(k):
+    robot = Robot(60, 3, 8, 8)
+    target = solve(robot, robot.routing([45, -90, 0]), 6.0).tip + np.array([1.5, -0.5, 0.0])
+    _assert_the_k_best(robot, target, k)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("k", [1, 5, 8])
+@pytest.mark.parametrize(
+    "robot,target,phis",
+    [
+        (Robot(80, 4, 8, 12), np.array([-4.377229534232615, -31.16381668762208, 81.97322425495152]), None),
+        (Robot(100, 5, 8, 12), np.array([23.352590613970996, 0, 96.49307429590858]), [0, 30, -30, 90]),
+        (Robot(80, 4, 8, 8), np.array([25.0, 20.0, 60.0]), None),
+    ],
+    ids=["issue-case-1", "issue-case-2", "n4_8holes"],
+)
+def test_the_top_k_are_the_k_best(robot, target, phis, k):
+    """The two cases where the list once skipped better routings, and another robot."""
+    _assert_the_k_best(robot, target, k, phis)

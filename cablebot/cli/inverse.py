@@ -235,7 +235,15 @@ def design(
         Path | None,
         typer.Option("--target", metavar="PROFILE.csv", help="Target profile: disk,x_mm,y_mm,z_mm for every disk."),
     ] = None,
-    top: Annotated[int, typer.Option("--top", metavar="K", help="How many designs to keep.", parser=positive_int)] = 5,
+    top: Annotated[
+        int,
+        typer.Option(
+            "--top",
+            metavar="K",
+            help="How many designs to keep: the K best distinct routings, each rank certified or its gap given.",
+            parser=positive_int,
+        ),
+    ] = 5,
     max_phi: Annotated[
         float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.", parser=strict_float)
     ] = None,
@@ -347,6 +355,8 @@ def design(
                 "kinematic_error_mm": cand.error_mm,
                 "rod_pull_mm": None if rod is None else rod.rod_pull_mm,
                 "rod_error_mm": None if rod is None else rod.rod_error_mm,
+                "certified": cand.certified,
+                "gap_mm": cand.gap_mm,
             }
             entries.append(entry)
         out.write_text("run.json", run_json(inputs))
@@ -355,6 +365,7 @@ def design(
         "ratios": result.ratios,
         "routings_searched_one_by_one": result.survivors,
         "certified": result.certified,
+        "certified_ranks": result.certified_ranks,
         "lower_bound_mm": result.lower_bound_mm,
         "gap_mm": result.gap_mm,
         "tol_mm": result.tol_mm,
@@ -412,6 +423,13 @@ def design(
             f"  NOT certified: given the estimated bounds, a routing could beat the first design by at most "
             f"{result.gap_mm:.6g} mm ({why})"
         )
+    if model is not Model.mechanics and len(result.candidates) > 1:
+        ranks = result.certified_ranks
+        err.print(
+            f"  ranks 1 to {ranks} are certified as the {ranks} best routings, in order"
+            if ranks
+            else "  no rank of the list is certified: each says by how much a routing left out could beat it"
+        )
     if entries and entries[0]["error_mm"] > 1e-3:
         if result.lower_bound_mm > 1e-3:  # a bound above zero: no design can meet the target
             err.print(
@@ -431,7 +449,8 @@ def design(
             if e["rod_error_mm"] is not None
             else ""
         )
+        gap = "" if e["certified"] or e["rod_error_mm"] is not None else f"  (could be beaten by {e['gap_mm']:.3g} mm)"
         err.print(
             f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
-            f"{both}  -> {e['file']}"
+            f"{both}{gap}  -> {e['file']}"
         )

@@ -143,6 +143,7 @@ def minimise(
     max_rounds: int = 200,
     per_curve: bool = False,
     progress: Callable[[float], None] | None = None,
+    keep: int = 1,
 ) -> Minimum:
     """Branch and bound for the smallest |f(r) - target| over curves and their ratio grids.
 
@@ -167,6 +168,10 @@ def minimise(
         Settle every curve to tol of its own best instead.
     progress : callable, optional
         ``progress(fraction)`` is told the share of the first grids' ratio span settled so far.
+    keep : int, optional
+        Settle every curve that could be among the ``keep`` best (with ``incumbent`` the
+        ``keep``-th best error known elsewhere) to tol of its own best, and drop the rest: the
+        errors of the ``keep`` best curves are then each their own to tol (1: the best alone).
 
     Returns
     -------
@@ -198,7 +203,11 @@ def minimise(
     total_span = float(np.sum(iv["b"] - iv["a"])) or 1.0
     settled_span, lowest, max_speed, max_curv, unresolved = 0.0, np.inf, 0.0, 0.0, 0
     for _ in range(max_rounds):
-        threshold = best_err[iv["slot"]] if per_curve else min(best_err.min(), incumbent)
+        if per_curve:
+            threshold = best_err[iv["slot"]]
+        else:  # an interval must beat the keep-th best curve to matter, and its own curve's best
+            kth = np.partition(best_err, keep - 1)[keep - 1] if len(best_err) >= keep else np.inf
+            threshold = np.minimum(best_err[iv["slot"]], min(kth, incumbent))
         lower, speed, curv = bounds(iv["a"], iv["b"], iv["fa"], iv["fb"], iv["da"], iv["db"], target)
         done = lower >= threshold - tol
         floor = ~done & (iv["b"] - iv["a"] < _MIN_WIDTH * np.maximum(1.0, np.abs(iv["a"])))

@@ -17,12 +17,17 @@ settled: then no routing and pull beats the first design by more than ``tol`` (g
 estimates these bounds rest on, which cablebot/certify.py and halves.py state). When the work
 budget runs out first, ``Design.gap_mm`` says by how much the first design could be beaten.
 A target met to within tol is certified at once: no error is below zero.
+
+The K best (``top``): the bound prunes against the K-th best distinct routing found so far, not
+the best, so an interval is settled only when no routing on it could enter the list; each
+candidate then says whether its rank is certified and by how much a routing left out could beat
+it (``Candidate.gap_mm``).
 """
 
 from __future__ import annotations
 
 import heapq
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -48,6 +53,10 @@ class Candidate:
     profile_rms_mm: float | None
     profile: Profile
     reach: Reach
+    #: whether no routing left out of the list beats this one by more than tol (given the bounds)
+    certified: bool = False
+    #: by how much a routing left out could beat this one at most, mm (0 when certified)
+    gap_mm: float = float("inf")
 
 
 @dataclass(frozen=True)
@@ -58,7 +67,9 @@ class Design:
     searched exactly by meet-in-the-middle; survivors: routings searched one by one on an
     interval; lower_bound_mm: no routing and pull has an error below it; gap_mm: how much the
     first design could be beaten by at most (error - lower bound, 0 when certified);
-    certified: gap within tol; tol_mm; phis_deg: the allowed angles.
+    certified: gap within tol; tol_mm; phis_deg: the allowed angles; certified_ranks: how
+    many of the first candidates are certified as the best ones, in order (each candidate says
+    its own).
     """
 
     candidates: list[Candidate]
@@ -70,6 +81,7 @@ class Design:
     certified: bool
     tol_mm: float
     phis_deg: tuple[float, ...] = field(default=())
+    certified_ranks: int = 0
 
 
 @dataclass(order=True)
@@ -126,7 +138,8 @@ def design(
     target_profile : array_like, shape (n+1, 3), optional
         Or target backbone points, mm.
     top : int, optional
-        How many distinct routings to return, best first.
+        How many distinct routings to return, best first: the ``top`` best of all (each
+        candidate says whether its rank is certified).
     phis_deg : iterable of float, optional
         The allowed angles, degrees (default every hole with |phi| < 180).
     max_phi_deg : float, optional
@@ -203,7 +216,7 @@ def design(
     # the incumbent: the grid's best routings, each searched over its whole pull range
     pooled = np.array(list(pool))
     estimate = _polyline(robot, halves, pooled, grid, ends, target)
-    ranked = pooled[np.argsort(estimate)[:_POLISH]]
+    ranked = pooled[np.argsort(estimate)[: max(_POLISH, 2 * top)]]
     if len(seeds):  # a profile's fitted routings too
         ranked = np.unique(np.concatenate([seeds[: _POLISH // 2], ranked]), axis=0)
     polished = _search(robot, phis, ranked, target, half_tol)
@@ -217,12 +230,23 @@ def design(
     counted = [0]  # ball queries, which cost about a pass each on big robots
     while heap:
         item = heapq.heappop(heap)
-        if item.lower >= best_err - half_tol:
+        threshold = _kth_best(scores, top)  # a routing must beat it to enter the list
+        if item.lower >= threshold - half_tol:
             break
         found = None
         if survivors < survivor_budget and len(passes) + counted[0] < max_passes:
             found = _survivors(
-                robot, phis, halves, best_at, item, best_err - half_tol, survivor_cap, target, half_tol, best_err
+                robot,
+                phis,
+                halves,
+                best_at,
+                item,
+                threshold - half_tol,
+                survivor_cap,
+                target,
+                half_tol,
+                threshold,
+                top,
             )
             counted[0] += 1
         if found is not None:
@@ -250,8 +274,10 @@ def design(
     tracker.finish()
     candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
     lower = max(0.0, min(best_err - half_tol, floor))
-    first = candidates[0].error_mm if candidates else np.inf
-    gap = max(0.0, first - lower)
+    # a routing left out of the list is unsettled (error >= floor) or was settled against the
+    # list's last score (it could not beat it, or it was scored and ranked below the list)
+    candidates = _ranked(candidates, max(0.0, min(floor, _kth_best(scores, top) - half_tol)), tol)
+    gap = candidates[0].gap_mm if candidates else np.inf
     return Design(
         candidates=candidates,
         routings_searched=len(phis) ** robot.n,
@@ -262,7 +288,35 @@ def design(
         certified=gap <= tol,
         tol_mm=tol,
         phis_deg=tuple(phis.tolist()),
+        certified_ranks=_leading_certified(candidates),
     )
+
+
+def _kth_best(scores: dict, k: int) -> float:
+    """The k-th smallest score (inf with fewer): the error a routing must beat to enter the list."""
+    if len(scores) < k:
+        return np.inf
+    return float(heapq.nsmallest(k, scores.values())[-1])
+
+
+def _ranked(candidates: list[Candidate], outside: float, tol: float) -> list[Candidate]:
+    """The candidates, each with its gap: no routing left out of the list has an error below
+    ``outside``, so one could beat a candidate by at most its error - outside."""
+    out = []
+    for c in candidates:
+        gap = max(0.0, c.error_mm - outside)
+        out.append(replace(c, gap_mm=gap, certified=gap <= tol))
+    return out
+
+
+def _leading_certified(candidates: list[Candidate]) -> int:
+    """How many of the first candidates are certified, counting from the first."""
+    count = 0
+    for c in candidates:
+        if not c.certified:
+            break
+        count += 1
+    return count
 
 
 def seeded_design(robot, phis, seeds, target, top, tol, physical, progress):
@@ -297,7 +351,7 @@ def seeded_design(robot, phis, seeds, target, top, tol, physical, progress):
     polished = _search(robot, phis, seeds[:_POLISH], target, tol / 2)
     scores = dict(zip(map(tuple, seeds[:_POLISH].tolist()), polished.errors.tolist(), strict=True))
     best = min(scores, key=scores.get)
-    candidates = _candidates(robot, phis, scores, {}, target, top, tol / 2, physical, best)
+    candidates = _ranked(_candidates(robot, phis, scores, {}, target, top, tol / 2, physical, best), 0.0, tol)
     if progress is not None:
         progress(1, 1)
     first = candidates[0].error_mm if candidates else np.inf
@@ -311,6 +365,7 @@ def seeded_design(robot, phis, seeds, target, top, tol, physical, progress):
         certified=first <= tol,
         tol_mm=tol,
         phis_deg=tuple(phis.tolist()),
+        certified_ranks=_leading_certified(candidates),
     )
 
 
@@ -377,9 +432,10 @@ def _lower(halves, best_at, item) -> float:
     return max(0.0, best_at(item.lo, item.valid).error - reach_lo, best_at(item.hi, item.valid).error - reach_hi)
 
 
-def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent):
-    """The routings that could beat ``radius + tol`` on the interval, searched one by one; None when
-    more than ``cap`` of them (the interval is split instead)."""
+def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent, top):
+    """The routings that could beat ``radius + tol`` on the interval, searched one by one (each
+    that could be among the ``top`` best to its own best); None when more than ``cap`` of them
+    (the interval is split instead)."""
     if radius < 0:
         return np.zeros((0, robot.n), dtype=int), None
     valid = np.array(item.valid)
@@ -411,6 +467,7 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
         target.vector,
         tol=tol,
         incumbent=incumbent,
+        keep=top,
     )
     return routings, result
 
