@@ -91,6 +91,7 @@ def work(tmp_path_factory):
     (work / "two.yaml").write_text(TWO)
     (work / "rod.yaml").write_text(MIXED.replace("holes: 12\n", "holes: 12\n  E: 2000\n  backbone_diameter: 1.5\n"))
     (work / "m.csv").write_text(MEASURED)
+    (work / "law.yaml").write_text(TWO + "    pull_scale: 0.9\n    pull_offset_mm: 0.5\n")  # on B
     (work / "robot.yaml").write_text("robot:\n  L0: 100\n  n: 4\n  a: 6\n  holes: 4\n")
     (work / "target.csv").write_text(
         "disk,x_mm,y_mm,z_mm\n" + "".join(f"{k},{k * 0.5},0,{25 * k - 0.1 * k}\n" for k in range(5))
@@ -102,6 +103,8 @@ RUNS = {
     "solve, one cable": ("solve", ["mixed.yaml", "-d", 10, "-o", "p.csv"]),
     "solve, two cables": ("solve", ["two.yaml", "-d", "A=4", "-d", "B=2", "-o", "p2.csv"]),
     "solve, one of two cables free": ("solve", ["two.yaml", "-d", "A=4", "-o", "p3.csv"]),
+    "solve, a cable with a pull law": ("solve", ["law.yaml", "-d", "A=4", "-d", "B=2", "-o", "p5.csv"]),
+    "info, a cable with a pull law": ("info", ["law.yaml"]),
     "solve, the rod": ("solve", ["rod.yaml", "-d", 5, "--model", "mechanics", "--elements", 4, "-o", "p4.csv"]),
     "info, one cable": ("info", ["mixed.yaml"]),
     "info, two cables": ("info", ["two.yaml"]),

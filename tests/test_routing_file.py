@@ -36,7 +36,11 @@ BROKEN = {
     "phi_off_hole.yaml": ":10: routing.phi[2]: 25 is not on a hole (holes are every 30 degrees; nearest 30)",
     "phi_half_turn.yaml": ":7: routing.phi[2]: 180 is not within (-180, 180) degrees",
     "phi_not_a_number.yaml": ":7: routing.phi[4]: 'yes' is not a number",
-    "routing_not_mapping.yaml": ":6: routing: expected a mapping of keys (phi, friction), got '30'",
+    "routing_not_mapping.yaml": (
+        ":6: routing: expected a mapping of keys (phi, friction, pull_scale, pull_offset_mm), got '30'"
+    ),
+    "pull_scale_zero.yaml": ":8: routing.pull_scale: 0 is not a pull scale (a finite number above 0)",
+    "pull_offset_infinite.yaml": ":8: routing.pull_offset_mm: .inf is not a finite number",
     "robot_path_missing.yaml": ":1: robot: robot file 'nowhere.yaml' does not exist",
     # several cables
     "cables_both.yaml": ":4: cables: give routing: (one cable) or cables:, not both",
@@ -47,6 +51,10 @@ BROKEN = {
     "cables_off_hole.yaml": ":5: cables[0].phi[8]: 45 is not on a hole",
     "cables_missing_start.yaml": ":3: cables[0]: missing start_hole",
     "cables_empty_list.yaml": ":2: cables: expected a list of cables",
+    "cables_negative_pull_scale.yaml": (
+        ":13: cables[1].pull_scale: -0.5 is not a pull scale (a finite number above 0)"
+    ),
+    "cables_pull_offset_text.yaml": ":10: cables[0].pull_offset_mm: 'slack' is not a number",
 }
 
 

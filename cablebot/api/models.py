@@ -128,6 +128,54 @@ def solve_steps(
         raise InputError("no inputs to solve", field="pulls")
     unloading = branches is not None and "unloading" in branches
     check_model_inputs(model, cables, loads, any(t for _, t in steps), unloading)
+    laws = {c.name: c for c in cables if c.has_pull_law}
+    if not laws:
+        return _solve(robot, cables, loads, steps, model, branches, elements, progress, partial, settings)
+    # the one place a cable's pull law applies: the models see effective pulls only
+    from ..errors import UnreachablePullError
+    from ..kinematic.forward import check_pulls
+
+    given = [p[name] for p, _ in steps for name in laws if name in p]
+    if given:
+        check_pulls(given)  # a negative given pull is refused, not clamped to 0 by the law
+    effective = [({n: laws[n].effective_pull(v) if n in laws else v for n, v in p.items()}, t) for p, t in steps]
+    try:
+        shapes = _solve(robot, cables, loads, effective, model, branches, elements, progress, partial, settings)
+    except UnreachablePullError as e:  # the lone cable's, said in given pulls
+        raise _given_unreachable(e, next(iter(laws.values()))) from None
+    if isinstance(shapes.stopped, UnreachablePullError):
+        shapes.stopped = _given_unreachable(shapes.stopped, next(iter(laws.values())))
+    return shapes.mapped(lambda i, shape: _given_shape(shape, steps[i][0], laws))
+
+
+def _given_unreachable(error, cable: Cable):
+    """An unreachable effective pull as the given pull and the largest given pull."""
+    from ..errors import UnreachablePullError
+
+    return UnreachablePullError(cable.given_pull(error.pull_mm), cable.given_pull(error.max_pull_mm))
+
+
+def _given_shape(shape: Shape, given: dict, laws: dict[str, Cable]) -> Shape:
+    """A shape solved at effective pulls, reporting the given ones (CableState.pull_mm) beside them."""
+    import dataclasses
+
+    states = dict(shape.cables)
+    for name, cable in laws.items():
+        state = states[name]
+        if state.pull_mm is None:  # free: no pull to report
+            continue
+        pull = given[name] if name in given else cable.given_pull(state.pull_mm)  # tensioned: its path's
+        states[name] = dataclasses.replace(state, pull_mm=float(pull), effective_pull_mm=state.pull_mm)
+    return dataclasses.replace(
+        shape,
+        cables=states,
+        pulls_mm=dict(given),
+        pull_laws={n: (c.pull_scale, c.pull_offset_mm) for n, c in laws.items()},
+    )
+
+
+def _solve(robot, cables, loads, steps, model, branches, elements, progress, partial, settings) -> Shapes:
+    """The solver that answers these steps (the pulls as the models take them)."""
     if model == "kinematic":
         if elements is not None:
             raise InputError("elements are the rod model's: give model 'mechanics'", field="elements")

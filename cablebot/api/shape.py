@@ -3,7 +3,7 @@ and Shapes (a sweep, stacked)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -39,7 +39,7 @@ class Shape(ShapeMeasures):
         file).
     cables : dict of str to CableState
     pulls_mm : dict of str to float
-        The held cables' pulls as given, mm.
+        The held cables' pulls as given, mm (before a cable's pull law: CableState.effective_pull_mm).
     tensions : dict of str to float
         The tensioned cables' tensions as given, N.
     loads : Loads
@@ -54,6 +54,9 @@ class Shape(ShapeMeasures):
     native : object
         The model's own result (kinematic Profile or CablesProfile, or RodProfile), for
         model-specific detail.
+    pull_laws : dict of str to (float, float)
+        (pull_scale, pull_offset_mm) of every cable with a pull law (Cable): the model solved
+        at max(0, scale * pull - offset).
     """
 
     model: str
@@ -73,6 +76,7 @@ class Shape(ShapeMeasures):
     tension_unit: str | None = None
     branch: str | None = None
     native: object = field(default=None, repr=False)
+    pull_laws: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     @property
     def max_pull_mm(self) -> float | None:
@@ -80,7 +84,13 @@ class Shape(ShapeMeasures):
         otherwise): traced on first use."""
         from ..kinematic.shapes import Profile
 
-        return self.native.max_pull_mm if isinstance(self.native, Profile) else None
+        if not isinstance(self.native, Profile):
+            return None
+        largest = self.native.max_pull_mm
+        if self.pull_laws:  # the one cable's: the given pull that makes the largest effective one
+            scale, offset = next(iter(self.pull_laws.values()))
+            return (largest + offset) / scale
+        return largest
 
     @property
     def single(self) -> bool:
@@ -112,6 +122,8 @@ class Shape(ShapeMeasures):
                 "friction": state.friction,
                 "holes_mm": self.holes[name],
             }
+            if name in self.pull_laws:  # only then: the files' and tools' documents stay as they were
+                cables[name]["effective_pull_mm"] = state.effective_pull_mm
         return {
             "model": self.model,
             "pulls_mm": dict(self.pulls_mm),
@@ -164,6 +176,24 @@ class Shapes(Sequence[Shape]):
 
     def __iter__(self) -> Iterator[Shape]:
         return (self[i] for i in range(len(self)))
+
+    def mapped(self, change: Callable[[int, Shape], Shape]) -> Shapes:
+        """These shapes with ``change(i, shape)`` made of each; the stacked arrays are kept, so
+        ``change`` must keep each shape's points, frames and holes.
+
+        Parameters
+        ----------
+        change : callable
+            ``change(i, shape) -> Shape`` for the i-th shape.
+
+        Returns
+        -------
+        Shapes
+        """
+        if self._stacked is None:
+            return Shapes([change(i, s) for i, s in enumerate(self._shapes)], stopped=self.stopped)
+        make = self._make
+        return Shapes(stacked=self._stacked, make=lambda i: change(i, make(i)), stopped=self.stopped)
 
     def _stack(self, key: str) -> np.ndarray:
         if self._stacked is None:  # stacked once: tip, deflection and bend all read them

@@ -153,6 +153,9 @@ def solve(
     for name, d in (tip_jacobian or {}).items():
         if d is not None:
             err.print(f"  d tip / d pull {name}: ({d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}) mm/mm")
+    for name, c in shape.cables.items():
+        if c.effective_pull_mm is not None:
+            err.print(f"  cable {name}: effective pull {c.effective_pull_mm:.6g} mm (its pull law of {c.pull_mm:g} mm)")
     if shape.model == "kinematic":
         for name, c in shape.cables.items():
             if c.mode == "free":
@@ -234,6 +237,8 @@ def _info_of(spec) -> dict:
             "phi_deg": list(c.routing.phi_deg[:last]),
             "segment_cable_mm": la.tolist(),
             "La_mm": float(la.sum()),
+            "pull_scale": c.pull_scale,
+            "pull_offset_mm": c.pull_offset_mm,
         }
     limit = physical = None
     if len(spec.cables) == 1:  # a lone cable fixed to disk e: the robot of disks 0..e is the one that bends
@@ -253,6 +258,9 @@ def _info_of(spec) -> dict:
         routing = part.routing(list(spec.routing.phi_deg[:last]))
         limit = max_pull(part, routing)
         physical = largest_physical_pull(robot, spec.routing) if last == robot.n else None
+        # as -d takes them: the given pulls, through the cable's pull law
+        limit = spec.cables[0].given_pull(limit)
+        physical = None if physical is None else spec.cables[0].given_pull(physical)
     # the loads given, under the routing file's keys
     loads = {k: v for k, v in asdict(spec.loads).items() if v not in (None, 0.0, ()) and k != "disk_forces"}
     if spec.loads.disk_forces:
@@ -299,7 +307,10 @@ def _info_lines(spec, read: dict) -> list[str]:
     for name, c in read["cables"].items():
         ends = "the tip" if c["end_disk"] == robot.n else f"disk {c['end_disk']}"
         friction = f", friction mu {c['friction']:g}" if c["friction"] else ""
-        lines.append(f"cable {name}: starts in hole {c['start_hole']}, fixed to {ends}{friction}")
+        law = ""
+        if c["pull_scale"] != 1.0 or c["pull_offset_mm"] != 0.0:
+            law = f", effective pull max(0, {c['pull_scale']:g} * pull - {c['pull_offset_mm']:g} mm)"
+        lines.append(f"cable {name}: starts in hole {c['start_hole']}, fixed to {ends}{friction}{law}")
         lines.append("segment  phi_deg  cable_mm")
         lines += [
             f"{k:7d}  {phi:7g}  {length:.6f}"

@@ -17,6 +17,8 @@ from ..robot.cabling import (  # (not .cables: its solver is imported when it so
     Cable,
     check_cables,
     check_friction,
+    check_pull_offset,
+    check_pull_scale,
     shared_hole,
 )
 from ..robot.loads import NO_LOADS, DiskForce, Loads
@@ -24,12 +26,13 @@ from ..robot.model import Robot, Routing
 from .yaml_nodes import Reader, build_located, quote_scalar
 
 TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")
-CABLE_KEYS = ("name", "start_hole", "phi", "end_disk", "friction")
+PULL_LAW_KEYS = ("pull_scale", "pull_offset_mm")
+CABLE_KEYS = ("name", "start_hole", "phi", "end_disk", "friction", *PULL_LAW_KEYS)
 CABLE_REQUIRED = ("name", "start_hole", "phi")
 LOAD_KEYS = ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2", "backbone_mass_g", "disk_mass_g", "disk_forces_N")
 ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
-ROUTING_KEYS = ("phi", "friction")
+ROUTING_KEYS = ("phi", "friction", *PULL_LAW_KEYS)
 #: Names people reach for, and the key they mean (for "did you mean" hints).
 _KEY_ALIASES = {
     "length": "L0",
@@ -94,15 +97,31 @@ def _read_friction(reader: Reader, keys: dict, where: str) -> float:
     return build_located(reader, {field: node}, lambda: check_friction(mu, field))
 
 
+def _read_pull_law(reader: Reader, keys: dict, where: str) -> tuple[float, float]:
+    """A cable's pull law (Cable.pull_scale, pull_offset_mm), the defaults 1 and 0 when not given."""
+    law = []
+    for key, check, default in (("pull_scale", check_pull_scale, 1.0), ("pull_offset_mm", check_pull_offset, 0.0)):
+        if key not in keys:
+            law.append(default)
+            continue
+        node, field = keys[key][1], f"{where}.{key}"
+        value = reader.number(node, field)
+        law.append(build_located(reader, {field: node}, lambda c=check, v=value, f=field: c(v, f)))
+    return law[0], law[1]
+
+
 def _read_routing(reader: Reader, value: yaml.Node, key_node: yaml.Node, robot: Robot) -> Cable:
     keys = reader.mapping(value, "routing", ROUTING_KEYS)
     if "phi" not in keys:
         raise reader.error(key_node, "routing.phi", "missing (one angle per segment in degrees, or one for all)")
+    scale, offset = _read_pull_law(reader, keys, "routing")
     return Cable(
         "cable",
         0,
         _read_phi(reader, keys["phi"][1], "routing.phi", robot),
         friction=_read_friction(reader, keys, "routing"),
+        pull_scale=scale,
+        pull_offset_mm=offset,
     )
 
 
@@ -131,6 +150,7 @@ def _read_cables(reader: Reader, value: yaml.Node, robot: Robot) -> tuple[Cable,
                     f"{number:g} is not a disk the cable can end at (1 to n = {robot.n})",
                 )
             end = int(number)
+        scale, offset = _read_pull_law(reader, keys, where)
         cables.append(
             Cable(
                 name=name,
@@ -138,6 +158,8 @@ def _read_cables(reader: Reader, value: yaml.Node, robot: Robot) -> tuple[Cable,
                 routing=routing,
                 end_disk=end,
                 friction=_read_friction(reader, keys, where),
+                pull_scale=scale,
+                pull_offset_mm=offset,
             )
         )
         nodes.append(keys)

@@ -26,7 +26,7 @@ def tip_jacobian(robot: Robot, cables: tuple[Cable, ...], shape: Shape) -> dict:
     Returns
     -------
     dict of str to numpy.ndarray, shape (3,)
-        mm per mm of pull, by cable name.
+        mm per mm of given pull (through a cable's pull law), by cable name.
 
     Raises
     ------
@@ -42,7 +42,15 @@ def tip_jacobian(robot: Robot, cables: tuple[Cable, ...], shape: Shape) -> dict:
 
         cable = cables[0]
         turn = rz(math.radians(cable.start_hole * robot.hole_spacing_deg))
-        return {cable.name: turn @ one_cable_jacobian(robot, cable.routing, shape.pulls_mm[cable.name])}
-    from .sensitivity import cables_tip_jacobian
+        effective = shape.cables[cable.name].effective_pull_mm
+        pull = shape.pulls_mm[cable.name] if effective is None else effective
+        jacobian = {cable.name: turn @ one_cable_jacobian(robot, cable.routing, pull)}
+    else:
+        from .sensitivity import cables_tip_jacobian
 
-    return cables_tip_jacobian(robot, cables, shape.native)
+        jacobian = cables_tip_jacobian(robot, cables, shape.native)
+    for c in cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
+        if c.has_pull_law and c.name in jacobian:
+            clamped = c.pull_scale * shape.pulls_mm[c.name] - c.pull_offset_mm < 0
+            jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
+    return jacobian

@@ -406,7 +406,8 @@ def reach_lone_cable(spec, target: Target):
     Returns
     -------
     found : Reach
-        As ``reach``, in the start hole's frame.
+        As ``reach``, in the start hole's frame; for a cable with a pull law, ``pull_mm`` is the
+        given pull (the law inverted) and the bounds are per mm of it.
     shape : api.Shape
         The shape at the best pull.
     """
@@ -421,5 +422,15 @@ def reach_lone_cable(spec, target: Target):
         tip_mm=turn.T @ target.tip_mm,
         normal=None if target.normal is None else turn.T @ target.normal,
     )
-    found = reach(spec.robot, cable.routing, target=local)
+    found = reach(spec.robot, cable.routing, target=local)  # searched in effective pulls
+    if cable.has_pull_law:  # the given pull, and the bounds per mm of it (d effective = scale d given)
+        from .reach_cables import given_pull
+
+        s = cable.pull_scale
+        found = replace(
+            found,
+            pull_mm=given_pull(cable, found.pull_mm),
+            speed_bound_mm_per_mm=found.speed_bound_mm_per_mm * s,
+            curvature_bound_mm_per_mm2=found.curvature_bound_mm_per_mm2 * s * s,
+        )
     return found, spec.solve({cable.name: found.pull_mm})

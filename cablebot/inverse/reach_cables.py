@@ -27,8 +27,9 @@ _STARTS, _ITERATIONS = 4, 40
 
 @dataclass(frozen=True)
 class CablesReach:
-    """The pulls found ({name: mm}), the shape there (cables.CablesProfile), the tip's distance to
-    the target (mm), and the number of shapes solved. ``certified`` is always False here."""
+    """The pulls found ({name: mm}: given pulls, each cable's pull law inverted), the shape there
+    (cables.CablesProfile, at the effective pulls), the tip's distance to the target (mm), and the
+    number of shapes solved. ``certified`` is always False here."""
 
     pulls_mm: dict
     profile: CablesProfile
@@ -105,7 +106,38 @@ def reach_cables(robot, cables, names: list[str], tip) -> CablesReach:
         evaluations += count
         if found[0] < best[0]:
             best = found
-    return CablesReach(pulls_mm=best[1], profile=best[2], distance_mm=best[0], evaluations=evaluations)
+    given = {n: given_pull(by_name[n], p) for n, p in best[1].items()}
+    return CablesReach(pulls_mm=given, profile=best[2], distance_mm=best[0], evaluations=evaluations)
+
+
+def given_pull(cable, effective_mm: float) -> float:
+    """The given (commanded) pull that makes the effective pull a search found: the cable's pull
+    law inverted, refused when it would be negative (a negative pull offset).
+
+    Parameters
+    ----------
+    cable : Cable
+    effective_mm : float
+        The effective pull, mm.
+
+    Returns
+    -------
+    float
+        mm.
+
+    Raises
+    ------
+    InputError
+        The given pull would be below 0.
+    """
+    given = float(cable.given_pull(effective_mm))
+    if given < 0:
+        raise InputError(
+            f"cable {cable.name!r}: the best effective pull {effective_mm:.6g} mm needs a given pull of "
+            f"{given:.6g} mm, below 0 (its pull_offset_mm is {cable.pull_offset_mm:g})",
+            field="pull",
+        )
+    return given
 
 
 def _refine(robot, cables, names, limits, pulls, shape, tip):

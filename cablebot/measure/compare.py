@@ -380,8 +380,9 @@ def compare(
     from ..kinematic.forward import max_pull
 
     model = _model_of(spec, cable, inputs)
-    routing = next(c.routing for c in spec.cables if c.name == cable)
-    limit = max_pull(spec.robot, routing)
+    measured_cable = next(c for c in spec.cables if c.name == cable)
+    # the largest measured pull: the file's pull law, if any, applies to the pulls solved
+    limit = measured_cable.given_pull(max_pull(spec.robot, measured_cable.routing))
     if measured.pulls_mm.max() > limit:
         raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
     xyz, pulls, disks, kinds = _stack(measured)

@@ -13,7 +13,9 @@ class CableState:
 
     mode : "held" (at ``pull_mm``), "tension" (pulled with a given tension, rod model only) or
         "free".
-    pull_mm : how much shorter its path is than unloaded (held: the pull given; free: None).
+    pull_mm : how much shorter its path is than unloaded (held: the pull given; free: None);
+        for a cable with a pull law (Cable.pull_scale, pull_offset_mm), the given pull: the
+        motor's reading (a tensioned cable's: the one that gives its path's pull).
     tension, segment_tensions : the motor's tension (segment 0's) and one per segment it passes
         (all equal without friction, else falling towards the tip when pulling), in
         ``tension_unit``; None in the kinematic model, which has no forces.
@@ -22,6 +24,8 @@ class CableState:
     friction : its mu at the holes (None in the kinematic model).
     last_disk : the disk it is fixed to: it passes disks 0..last_disk.
     tension_unit : "N", or "EI/mm^2" for a robot without E and backbone diameter; None without forces.
+    effective_pull_mm : for a cable with a pull law, how much shorter its path is than unloaded,
+        max(0, scale * pull_mm - offset); None without a law (it is ``pull_mm``) or when free.
     """
 
     mode: str
@@ -32,6 +36,7 @@ class CableState:
     friction: float | None = 0.0
     last_disk: int | None = None
     tension_unit: str | None = None
+    effective_pull_mm: float | None = None
 
     @property
     def tension_N(self) -> float | None:  # noqa: N802 (the unit is part of the name)

@@ -15,7 +15,16 @@ import numpy as np
 from ..errors import InputError
 from .model import Robot, Routing, check_robot
 
-__all__ = ["LARGEST_FRICTION", "Cable", "check_cables", "check_friction", "hole_angles", "shared_hole"]
+__all__ = [
+    "LARGEST_FRICTION",
+    "Cable",
+    "check_cables",
+    "check_friction",
+    "check_pull_offset",
+    "check_pull_scale",
+    "hole_angles",
+    "shared_hole",
+]
 
 #: The largest friction coefficient: steel on plastic is 0.1 to 0.3; exp(mu theta) stays finite.
 LARGEST_FRICTION = 10.0
@@ -49,21 +58,126 @@ def check_friction(mu, field: str = "friction") -> float:
     return float(mu)
 
 
+def _number(value) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+
+
+def check_pull_scale(scale, field: str = "pull_scale") -> float:
+    """The one rule for a cable's pull scale s (effective pull = max(0, s * given - offset)).
+
+    Parameters
+    ----------
+    scale : float
+        The effective pull per mm of given pull.
+    field : str, optional
+        The parameter named by the error.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        ``scale`` is not a number, not finite or not above 0 (a pull would not shorten the path).
+    """
+    if not _number(scale) or not (math.isfinite(scale) and scale > 0):
+        shown = f"{float(scale):g}" if _number(scale) else repr(scale)
+        raise InputError(f"{shown} is not a pull scale (a finite number above 0)", field=field)
+    return float(scale)
+
+
+def check_pull_offset(offset_mm, field: str = "pull_offset_mm") -> float:
+    """The one rule for a cable's pull offset o, mm (effective pull = max(0, scale * given - o)).
+
+    Parameters
+    ----------
+    offset_mm : float
+        The given pull taken up before the cable pulls (slack, clearance), mm; negative: a cable
+        that starts pre-pulled.
+    field : str, optional
+        The parameter named by the error.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        ``offset_mm`` is not a finite number.
+    """
+    if not _number(offset_mm) or not math.isfinite(offset_mm):
+        shown = f"{float(offset_mm):g}" if _number(offset_mm) else repr(offset_mm)
+        raise InputError(f"{shown} is not a pull offset (a finite number of mm)", field=field)
+    return float(offset_mm)
+
+
 @dataclass(frozen=True)
 class Cable:
     """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis), its route and
     the disk it is fixed to, ``end_disk`` (1..n; None: the tip). It passes disks 0..end_disk;
     the routing's angles past its end disk are not used. ``friction``: the Coulomb coefficient
-    mu between it and the holes (the rod model's capstan law; 0: frictionless)."""
+    mu between it and the holes (the rod model's capstan law; 0: frictionless).
+    ``pull_scale`` s and ``pull_offset_mm`` o: its pull law, what a given (commanded or measured)
+    pull p does to the cable's path: effective pull max(0, s p - o) (what the motor's reading
+    leaves out: stretch, clearance, slack); the defaults 1 and 0 give the pull as given."""
 
     name: str
     start_hole: int
     routing: Routing
     end_disk: int | None = None
     friction: float = 0.0
+    pull_scale: float = 1.0
+    pull_offset_mm: float = 0.0
 
     def __post_init__(self) -> None:
         check_friction(self.friction)
+        check_pull_scale(self.pull_scale)
+        check_pull_offset(self.pull_offset_mm)
+
+    @property
+    def has_pull_law(self) -> bool:
+        """Whether a given pull differs from the effective one (scale not 1 or offset not 0)."""
+        return self.pull_scale != 1.0 or self.pull_offset_mm != 0.0
+
+    def effective_pull(self, given_mm):
+        """The pull the models apply for a given one: max(0, scale * given - offset).
+
+        Parameters
+        ----------
+        given_mm : float or numpy.ndarray
+            Given (commanded or measured) pulls, mm.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Effective pulls, mm, of the same shape.
+        """
+        if not self.has_pull_law:
+            return given_mm
+        effective = np.maximum(0.0, self.pull_scale * np.asarray(given_mm, dtype=float) - self.pull_offset_mm)
+        return float(effective) if effective.ndim == 0 else effective
+
+    def given_pull(self, effective_mm):
+        """The given pull that makes an effective one: (effective + offset) / scale, the inverse of
+        ``effective_pull`` (an effective pull of 0 is made by every given pull up to offset/scale:
+        this is the largest of them).
+
+        Parameters
+        ----------
+        effective_mm : float or numpy.ndarray
+            Effective pulls, mm.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Given pulls, mm (negative when the offset is and the effective pull is below -offset).
+        """
+        if not self.has_pull_law:
+            return effective_mm
+        given = (np.asarray(effective_mm, dtype=float) + self.pull_offset_mm) / self.pull_scale
+        return float(given) if given.ndim == 0 else given
 
     def last_disk(self, robot: Robot) -> int:
         """The disk the cable is fixed to: ``end_disk``, or n (the tip).

@@ -1,0 +1,10 @@
+robot:
+  L0: 180
+  n: 9
+  a: 8
+  holes: 12
+cables:
+  - name: A
+    start_hole: 0
+    phi: 0
+    pull_offset_mm: slack
