@@ -13,8 +13,9 @@ from typer.testing import CliRunner
 
 import cablebot
 from cablebot.cli import app
-from cablebot.files.routing_file import load_routing_file
+from cablebot.files.routing_file import load_routing_file, routing_file_text
 from cablebot.robot.cabling import Cable
+from cablebot.robot.loads import DiskForce, Loads
 
 ROBOT = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\n"
 SMALL = "robot:\n  L0: 60\n  n: 3\n  a: 6\n  holes: 12\n  E: 54000\n  backbone_diameter: 1.4\n"
@@ -228,3 +229,92 @@ def test_cable_refuses_a_bad_law():
     ):
         with pytest.raises(cablebot.InputError):
             Cable("A", 0, routing, **bad)
+
+
+# --- writing a routing file -------------------------------------------------------------------
+
+
+def same_spec(a, b) -> None:
+    assert a.robot == b.robot and a.loads == b.loads and a.name == b.name and a.description == b.description
+    assert len(a.cables) == len(b.cables)
+    for c, d in zip(a.cables, b.cables, strict=True):
+        assert (c.name, c.start_hole, c.end_disk, c.friction, c.pull_scale, c.pull_offset_mm) == (
+            d.name,
+            d.start_hole,
+            d.end_disk,
+            d.friction,
+            d.pull_scale,
+            d.pull_offset_mm,
+        )
+        assert list(c.routing.phi_deg) == list(d.routing.phi_deg)
+
+
+def comment_of(text: str, key: str, nth: int = 0) -> str | None:
+    lines = [line for line in text.splitlines() if line.strip().lstrip("- ").startswith(key + ":")]
+    return lines[nth].split("  # ", 1)[1] if "  # " in lines[nth] else None
+
+
+def test_round_trip_several_cables_with_comments(tmp_path):
+    robot = cablebot.Robot(L0=120, n=6, a=5, holes=12, E=54321.5, backbone_diameter=1.3)
+    cables = (
+        Cable("A", 0, robot.routing(0), friction=0.3, pull_offset_mm=0.2833333333333333),
+        Cable("s2-b", 4, robot.routing([30, 30, 0, 0, -30, 0]), end_disk=4, pull_scale=0.97),
+        Cable("C", 8, robot.routing(0)),
+    )
+    loads = Loads(
+        tip_force_N=(0.0, 0.05, 0.0),
+        gravity_m_s2=(0.0, 0.0, -9.81),
+        disk_mass_g=0.5,
+        disk_forces=(DiskForce(3, (0.0, 0.0, -0.1)),),
+    )
+    comments = {
+        "robot.E": "95% CI 5.1e4 to 5.7e4",
+        "cables[0].friction": "95% CI 0.21 to 0.39",
+        "cables[0].pull_offset_mm": "95% CI 0.25 to 0.31",
+        "cables[1].pull_scale": "fitted",
+        "loads.disk_mass_g": "weighed",
+    }
+    text = routing_file_text(
+        robot, cables, "calibrated", ["cablebot calibrate"], loads, comments=comments, description="a: b # c"
+    )
+    path = tmp_path / "calibrated.yaml"
+    path.write_text(text)
+    back = load_routing_file(path)
+    spec = cablebot.Spec(robot, cables, loads, name="calibrated", description="a: b # c")
+    same_spec(back, spec)
+    assert text.startswith("# cablebot calibrate\n")
+    assert comment_of(text, "E") == comments["robot.E"]
+    assert comment_of(text, "friction") == comments["cables[0].friction"]
+    assert comment_of(text, "pull_offset_mm") == comments["cables[0].pull_offset_mm"]
+    assert comment_of(text, "pull_scale") == "fitted"
+    assert comment_of(text, "disk_mass_g") == "weighed"
+    assert comment_of(text, "phi") is None
+    # the defaults are not written: C has no end disk, friction or law; only A and s2-b have keys
+    assert text.count("pull_scale") == 1 and text.count("pull_offset_mm") == 1 and text.count("end_disk") == 1
+    # and it solves the same
+    pulls = {"A": 2.0, "s2-b": 1.0}
+    assert gap(back.solve(pulls, model="mechanics").points, spec.solve(pulls, model="mechanics").points) < 1e-12
+
+
+def test_round_trip_one_cable_writes_routing_with_its_law(tmp_path):
+    robot = cablebot.Robot(L0=180, n=9, a=8, holes=12)
+    cable = Cable(
+        "cable", 0, robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30]), pull_scale=SCALE, pull_offset_mm=OFFSET
+    )
+    text = routing_file_text(robot, (cable,), "one", comments={"cables[0].pull_scale": "a", "routing.phi": "b"})
+    assert "routing:\n" in text and "cables:" not in text
+    path = tmp_path / "one.yaml"
+    path.write_text(text)
+    same_spec(load_routing_file(path), cablebot.Spec(robot, (cable,), name="one"))
+    assert comment_of(text, "pull_scale") == "a" and comment_of(text, "phi") == "b"
+    # the paper's form (angles only) is still taken, as design writes it
+    angles = routing_file_text(robot, [30, 30, 30, 30, 0, -30, -30, -30, -30], "design_1", ["c"])
+    assert "pull_scale" not in angles and angles.startswith("# c\nname: design_1\n")
+
+
+def test_a_comment_for_a_line_not_written_is_refused():
+    robot = cablebot.Robot(L0=180, n=9, a=8, holes=12)
+    with pytest.raises(ValueError, match="robot.E"):
+        routing_file_text(robot, [0] * 9, "x", comments={"robot.E": "no E in this robot"})
+    with pytest.raises(ValueError, match="more than one line"):
+        routing_file_text(robot, [0] * 9, "x", comments={"robot.a": "two\nlines"})

@@ -329,7 +329,7 @@ def design(
                         f"try: cablebot solve {path} -d {float(pull)!r}"
                         + ("" if rod is None else " --model mechanics"),
                     ],
-                    loads,
+                    loads=loads,
                 ),
             )
             tip_ref = goal.tip_point

@@ -323,50 +323,127 @@ def _exact(value: float) -> str:
     return str(int(value)) if value.is_integer() and abs(value) < 1e16 else repr(value)
 
 
-def routing_file_text(robot: Robot, phi_deg, name: str, comments: list[str], loads: Loads = NO_LOADS) -> str:
+def _text(value: str) -> str:
+    """A text scalar that reads back as itself: a plain word as it is, anything else JSON-quoted
+    (a JSON string is a YAML double-quoted scalar)."""
+    import json
+    import re
+
+    return value if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", value) else json.dumps(value)
+
+
+def _numbers(values) -> str:
+    return "[" + ", ".join(_exact(v) for v in values) + "]"
+
+
+def _cable_lines(cable: Cable, robot: Robot, where: str, indent: str, lone: bool) -> list[tuple[str, str]]:
+    """(field, line) of a cable's keys; the defaults (no end disk, no friction, no pull law) left out."""
+    keys: list[tuple[str, str]] = [] if lone else [("name", _text(cable.name)), ("start_hole", str(cable.start_hole))]
+    keys.append(("phi", _numbers(cable.routing.phi_deg)))
+    if cable.end_disk is not None and not lone:
+        keys.append(("end_disk", str(cable.end_disk)))
+    for key, default in (("friction", 0.0), ("pull_scale", 1.0), ("pull_offset_mm", 0.0)):
+        if getattr(cable, key) != default:
+            keys.append((key, _exact(getattr(cable, key))))
+    lines = [(f"{where}.{key}", f"{indent}{key}: {value}") for key, value in keys]
+    if not lone:  # the list item's dash on its first key
+        lines[0] = (lines[0][0], indent[:-2] + "- " + lines[0][1][len(indent) :])
+    return lines
+
+
+def routing_file_text(
+    robot: Robot,
+    cables,
+    name: str | None,
+    header: list[str] | tuple[str, ...] = (),
+    loads: Loads = NO_LOADS,
+    *,
+    comments: dict[str, str] | None = None,
+    description: str | None = None,
+) -> str:
     """A routing file that ``load_routing_file`` (and ``cablebot solve``) reads back exactly.
 
-    Every number is written with all the digits its float needs.
+    Every number is written with all the digits its float needs; a cable's end disk, friction
+    and pull law only when they are not the defaults. A lone cable named ``cable`` from hole 0
+    to the tip is written as ``routing:``, any other cables as ``cables:``.
 
     Parameters
     ----------
     robot : Robot
         The robot, written inline.
-    phi_deg : sequence of float, shape (n,)
-        The routing's angles, degrees.
-    name : str
-        The file's ``name:``.
-    comments : list of str
+    cables : sequence of Cable, or sequence of float, shape (n,)
+        The cables (a Spec's), or a routing's angles in degrees: one cable from hole 0.
+    name : str or None
+        The file's ``name:`` (None: none).
+    header : sequence of str, optional
         Comment lines for the top of the file (without ``#``).
     loads : Loads, optional
         The loads, written back under ``loads:``.
+    comments : dict of str to str, optional
+        A comment for the end of a field's line, by the field's path as errors name it:
+        ``robot.E``, ``cables[1].friction``, ``loads.disk_mass_g`` (for a ``routing:`` file,
+        ``routing.phi`` or ``cables[0].phi``): ``{"robot.E": "95% CI 2.1e5 to 2.3e5"}``.
+    description : str, optional
+        The file's ``description:``.
 
     Returns
     -------
     str
         The file's text.
+
+    Raises
+    ------
+    ValueError
+        A comment for a field the file does not write, or one of more than one line.
     """
-    lines = [f"# {c}" for c in comments] + [f"name: {name}", "robot:"]
+    if len(cables) and not isinstance(cables[0], Cable):  # a routing's angles: the paper's one cable
+        cables = (Cable("cable", 0, Routing.for_robot(robot, [float(p) for p in cables])),)
+    lines: list[tuple[str, str]] = [("", f"# {c}") for c in header]
+    lines += [("name", f"name: {_text(name)}")] if name is not None else []
+    lines += [("description", f"description: {_text(description)}")] if description is not None else []
+    lines.append(("robot", "robot:"))
     for key in ROBOT_KEYS:
         value = getattr(robot, key)
         if value is not None and not (key == "nu" and value == Robot.nu):
-            lines.append(f"  {key}: {_exact(value)}")
-    lines += ["routing:", "  phi: [" + ", ".join(_exact(p) for p in phi_deg) + "]"]
+            lines.append((f"robot.{key}", f"  {key}: {_exact(value)}"))
+    lone = len(cables) == 1 and cables[0].name == "cable" and cables[0].start_hole == 0
+    lone = lone and cables[0].last_disk(robot) == robot.n
+    if lone:
+        lines.append(("routing", "routing:"))
+        lines += _cable_lines(cables[0], robot, "routing", "  ", True)
+    else:
+        lines.append(("cables", "cables:"))
+        for i, cable in enumerate(cables):
+            lines += _cable_lines(cable, robot, f"cables[{i}]", "    ", False)
     if not loads.empty:
-        lines.append("loads:")
+        lines.append(("loads", "loads:"))
         for key in ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2"):
             if (vector := getattr(loads, key)) is not None:
-                lines.append(f"  {key}: [" + ", ".join(_exact(v) for v in vector) + "]")
+                lines.append((f"loads.{key}", f"  {key}: {_numbers(vector)}"))
         for key in ("backbone_mass_g", "disk_mass_g"):
             if getattr(loads, key):
-                lines.append(f"  {key}: {_exact(getattr(loads, key))}")
+                lines.append((f"loads.{key}", f"  {key}: {_exact(getattr(loads, key))}"))
         if loads.disk_forces:
-            lines.append("  disk_forces_N:")
+            lines.append(("loads.disk_forces_N", "  disk_forces_N:"))
             lines += [
-                f"    - {{disk: {f.disk}, force: [" + ", ".join(_exact(v) for v in f.force_N) + "]}}"
-                for f in loads.disk_forces
+                (f"loads.disk_forces_N[{i}]", f"    - {{disk: {f.disk}, force: {_numbers(f.force_N)}}}")
+                for i, f in enumerate(loads.disk_forces)
             ]
-    return "\n".join(lines) + "\n"
+    return "\n".join(_commented(lines, comments or {}, lone)) + "\n"
+
+
+def _commented(lines: list[tuple[str, str]], comments: dict[str, str], lone: bool) -> list[str]:
+    """The lines, each field's comment at its end."""
+    fields = {field: i for i, (field, _) in enumerate(lines) if field}
+    out = [line for _, line in lines]
+    for field, comment in comments.items():
+        key = "routing." + field[len("cables[0].") :] if lone and field.startswith("cables[0].") else field
+        if key not in fields:
+            raise ValueError(f"no line for a comment on {field!r} (the file writes {', '.join(fields)})")
+        if "\n" in comment or "\r" in comment:
+            raise ValueError(f"the comment on {field!r} is more than one line")
+        out[fields[key]] += f"  # {comment}"
+    return out
 
 
 def load(path: str | Path) -> Spec:
