@@ -115,7 +115,8 @@ class Spec:
         Parameters
         ----------
         pulls : dict of str to float, or float, optional
-            Held cables' pulls, mm, by name (a number for a one-cable robot).
+            Held cables' pulls, mm, by name (a number for a one-cable robot); given pulls: a
+            cable with a pull law is solved at max(0, pull_scale * pull - pull_offset_mm).
         tensions : dict of str to float, or float, optional
             Cables pulled with a tension, N (rod model; the robot needs E and backbone_diameter).
             Cables given neither are free.
