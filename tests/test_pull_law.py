@@ -91,6 +91,17 @@ def test_solve_several_cables_cli_equals_the_plain_file(tmp_path):
     assert ja["cables"]["B"]["effective_pull_mm"] == pytest.approx(1.1 * 4 + 0.2, abs=1e-12)
 
 
+def test_sweep_cli_tables_carry_the_given_pulls(tmp_path):
+    plain, law = files(tmp_path, one_cable(ROBOT), one_cable(ROBOT, law_keys("  ")))
+    a = run("sweep", law, "--start", 1, "--stop", 11, "--num", 3, "-o", tmp_path / "a")
+    low, high = (repr(SCALE * p - OFFSET) for p in (1.0, 11.0))  # evenly spaced too: the law is affine
+    b = run("sweep", plain, "--start", low, "--stop", high, "--num", 3, "-o", tmp_path / "b")
+    assert a.exit_code == 0 and b.exit_code == 0, a.output + b.output
+    ta, tb = (np.loadtxt(tmp_path / d / "profiles.csv", delimiter=",", skiprows=1) for d in ("a", "b"))
+    assert sorted(set(ta[:, 0])) == [1.0, 6.0, 11.0]  # the given pulls
+    assert gap(ta[:, 1:], tb[:, 1:]) < 1e-9
+
+
 @pytest.mark.parametrize("model", ["kinematic", "mechanics"])
 def test_sweep_one_cable_both_models(tmp_path, model):
     robot = ROBOT if model == "kinematic" else SMALL
@@ -124,6 +135,25 @@ def test_several_cables_both_models_and_a_tensioned_cable(tmp_path, model):
         assert state.pull_mm == pytest.approx((state.effective_pull_mm + OFFSET) / SCALE, rel=1e-12)
         same = plain_spec.solve({"A": 1.0}, {"B": 0.2}, model=model)
         assert gap(shape.points, same.points) < 1e-9  # a tension is not a pull: the law leaves it
+
+
+@pytest.mark.slow  # a figure drawn: matplotlib
+def test_plot_draws_the_shape_at_the_effective_pull(tmp_path, monkeypatch):
+    import cablebot.cli.figures as figures
+
+    plain, law = files(tmp_path, two_cables(ROBOT, phi="30"), two_cables(ROBOT, law_keys("    "), phi="30"))
+    drawn = {}
+    real = figures.profiles_bytes
+
+    def spy(shapes, *args, **kwargs):
+        drawn["shapes"] = shapes
+        return real(shapes, *args, **kwargs)
+
+    monkeypatch.setattr(figures, "profiles_bytes", spy)
+    r = run("plot", law, "-d", "A=2", "-d", "B=5", "-o", tmp_path / "f.png")
+    assert r.exit_code == 0, r.stderr
+    reference = cablebot.load(plain).solve({"A": 2.0, "B": SCALE * 5 - OFFSET})
+    assert gap(drawn["shapes"][-1].points, reference.points) < 1e-9
 
 
 def test_reach_reports_the_given_pull_that_re_solves(tmp_path):
