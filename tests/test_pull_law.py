@@ -193,8 +193,10 @@ def test_info_gives_the_largest_given_pull(tmp_path):
     # just below it solves, just above it is out of reach, said in given pulls
     spec = cablebot.load(law)
     spec.solve(a["max_pull_mm"] - 1e-6)
-    r = run("solve", law, "-d", a["max_pull_mm"] + 0.5, "-o", tmp_path / "x.csv")
+    over = a["max_pull_mm"] + 0.5
+    r = run("solve", law, "-d", repr(over), "-o", tmp_path / "x.csv")
     assert r.exit_code == 3 and f"{a['max_pull_mm']!r}"[:10] in r.stderr, r.stderr
+    assert f"a pull of {over!r} mm cannot" in r.stderr  # the pull given, not one computed back
     assert not (tmp_path / "x.csv").exists()
 
 

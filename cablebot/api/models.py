@@ -142,17 +142,21 @@ def solve_steps(
     try:
         shapes = _solve(robot, cables, loads, effective, model, branches, elements, progress, partial, settings)
     except UnreachablePullError as e:  # the lone cable's, said in given pulls
-        raise _given_unreachable(e, next(iter(laws.values()))) from None
+        raise _given_unreachable(e, next(iter(laws.values())), steps, effective) from None
     if isinstance(shapes.stopped, UnreachablePullError):
-        shapes.stopped = _given_unreachable(shapes.stopped, next(iter(laws.values())))
+        shapes.stopped = _given_unreachable(shapes.stopped, next(iter(laws.values())), steps, effective)
     return shapes.mapped(lambda i, shape: _given_shape(shape, steps[i][0], laws))
 
 
-def _given_unreachable(error, cable: Cable):
-    """An unreachable effective pull as the given pull and the largest given pull."""
+def _given_unreachable(error, cable: Cable, steps: list, effective: list):
+    """An unreachable effective pull as the given pull that asked for it and the largest given pull."""
     from ..errors import UnreachablePullError
 
-    return UnreachablePullError(cable.given_pull(error.pull_mm), cable.given_pull(error.max_pull_mm))
+    asked = next(
+        (p[cable.name] for (p, _), (e, _) in zip(steps, effective, strict=True) if e.get(cable.name) == error.pull_mm),
+        cable.given_pull(error.pull_mm),
+    )
+    return UnreachablePullError(asked, cable.given_pull(error.max_pull_mm))
 
 
 def _given_shape(shape: Shape, given: dict, laws: dict[str, Cable]) -> Shape:
