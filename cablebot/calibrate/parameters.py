@@ -104,7 +104,7 @@ def _cable_parameter(kind: str, spec: Spec, cables: tuple[str, ...], name: str) 
     return Parameter(name, kind, cables, unit, offset, max(abs(offset), _OFFSET_SCALE_MM), -math.inf, math.inf)
 
 
-def _one(token: str, spec: Spec, model: str) -> Parameter:
+def _one(token: str, spec: Spec, model: str, held: tuple[str, ...]) -> Parameter:
     kind, _, cable = token.partition(":")
     if kind not in KINDS:
         raise InputError(f"{kind!r} is not a parameter calibrate fits ({', '.join(KINDS)})", field=_OPTION)
@@ -121,7 +121,10 @@ def _one(token: str, spec: Spec, model: str) -> Parameter:
             raise InputError(f"{token!r}: no cable named {cable!r} (cables: {', '.join(spec.names)})", field=_OPTION)
         return _cable_parameter(kind, spec, (cable,), token)
     if kind in PER_CABLE:
-        return _cable_parameter(kind, spec, tuple(spec.names), token)
+        cables = tuple(spec.names) if kind == "mu" else held
+        if not cables:
+            raise InputError(f"{kind}: no cable is held at a pull in the measurements", field=_OPTION)
+        return _cable_parameter(kind, spec, cables, token)
     robot, loads = spec.robot, spec.loads
     if kind == "E":
         if robot.E is None or robot.backbone_diameter is None:
@@ -140,7 +143,7 @@ def _one(token: str, spec: Spec, model: str) -> Parameter:
     return Parameter(token, kind, (), unit, mass, max(mass, _MASS_SCALE_G), 0.0, 1e6)
 
 
-def parse_fit(text: str, spec: Spec, model: str) -> tuple[Parameter, ...]:
+def parse_fit(text: str, spec: Spec, model: str, held=None) -> tuple[Parameter, ...]:
     """The parameters of ``--fit E,mu,pull_offset:s2a``, checked against the robot and the model.
 
     Parameters
@@ -152,6 +155,10 @@ def parse_fit(text: str, spec: Spec, model: str) -> tuple[Parameter, ...]:
         The robot they belong to: their initial values are its.
     model : str
         "kinematic" or "mechanics".
+    held : iterable of str, optional
+        The cables held at a pull in some configuration: ``pull_scale`` and ``pull_offset``
+        without a name are one value for these (a pull law changes nothing else). Default: every
+        cable. ``mu`` without a name is every cable's.
 
     Returns
     -------
@@ -162,13 +169,14 @@ def parse_fit(text: str, spec: Spec, model: str) -> tuple[Parameter, ...]:
     ------
     InputError
         An unknown name or cable, a parameter the model does not have, one given twice or set
-        twice for one cable, a mass without gravity, or E for a robot without E (field
-        ``option --fit``).
+        twice for one cable, a mass without gravity, E for a robot without E, or a pull law
+        when no cable is held (field ``option --fit``).
     """
     tokens = [t.strip() for t in text.split(",")]
     if not any(tokens) or not all(tokens):
         raise InputError(f"{text!r}: give parameters separated by commas (such as E,mu)", field=_OPTION)
-    parameters = [_one(t, spec, model) for t in tokens]
+    chosen = tuple(spec.names) if held is None else tuple(n for n in spec.names if n in set(held))
+    parameters = [_one(t, spec, model, chosen) for t in tokens]
     seen: dict[tuple[str, str], str] = {}
     for p in parameters:
         for key in [(p.kind, c) for c in p.cables] or [(p.kind, "")]:

@@ -9,8 +9,8 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
+from ..rod import DEFAULT_ELEMENTS
 from .common import (
-    DEFAULT_ELEMENTS,
     ElementsOpt,
     JsonOpt,
     Model,
@@ -156,7 +156,7 @@ def calibrate(
     from ..plotting.calibration import calibration_figure
 
     spec = load(routing_file)
-    parameters = parse_fit(fit, spec, model.value)
+    parse_fit(fit, spec, model.value)  # its mistakes said before the measurements are read
     held = parse_pulls(pull or [], spec.cables) if pull else {}
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics)
@@ -174,6 +174,7 @@ def calibrate(
     if measured.ignored:
         err.warn(f"{measured_file}:1: columns not read: {', '.join(measured.ignored)}")
     steps = configuration_steps(measured, held, tensions)
+    parameters = parse_fit(fit, spec, model.value, {name for pulls, _ in steps for name in pulls})
     problem = Problem(
         spec, parameters, steps, measured_points(measured), model.value, elements if model is Model.mechanics else None
     )
