@@ -225,3 +225,15 @@ def test_parameters_make_new_specs():
     assert np.allclose(new.loads.tip_force_N, [0, 0, -0.02 - 9.81 * 3e-3])
     assert spec.robot.E == 54000 and spec.loads.disk_mass_g == 1.0
     assert [p.initial for p in params] == [54000, 8, 0, 0, 1.0]
+
+
+def test_a_bare_pull_law_is_the_held_cables_one():
+    """pull_scale and pull_offset without a name set the cables held at a pull (a law changes
+    nothing else); mu without a name is every cable's."""
+    spec = cablebot.load(ROOT / "routings" / "two_section.yaml")
+    scale, mu = parse_fit("pull_scale,mu", spec, "mechanics", {"s2a", "s1b"})
+    assert scale.cables == ("s1b", "s2a") and mu.cables == tuple(spec.names)
+    new, _ = apply_parameters(spec, (scale,), [0.9])
+    assert [c.pull_scale for c in new.cables] == [1, 0.9, 1, 0.9, 1, 1]
+    with pytest.raises(InputError, match="no cable is held"):
+        parse_fit("pull_offset", spec, "mechanics", set())
