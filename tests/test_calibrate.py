@@ -219,7 +219,7 @@ def test_parameters_make_new_specs():
         type(spec.loads)(tip_force_N=(0, 0, -0.02), gravity_m_s2=(0, 0, -9.81), disk_mass_g=1.0),
     )
     params = parse_fit("E,a,mu:s1b,tip_mass_g,disk_mass_g", spec, "mechanics")
-    new, _ = apply_parameters(spec, params, [60000, 7.5, 0.2, 3.0, 2.0])
+    new = apply_parameters(spec, params, [60000, 7.5, 0.2, 3.0, 2.0])
     assert (new.robot.E, new.robot.a, new.loads.disk_mass_g) == (60000, 7.5, 2.0)
     assert [c.friction for c in new.cables] == [0, 0.2, 0, 0, 0, 0]
     assert np.allclose(new.loads.tip_force_N, [0, 0, -0.02 - 9.81 * 3e-3])
@@ -233,7 +233,7 @@ def test_a_bare_pull_law_is_the_held_cables_one():
     spec = cablebot.load(ROOT / "routings" / "two_section.yaml")
     scale, mu = parse_fit("pull_scale,mu", spec, "mechanics", {"s2a", "s1b"})
     assert scale.cables == ("s1b", "s2a") and mu.cables == tuple(spec.names)
-    new, _ = apply_parameters(spec, (scale,), [0.9])
+    new = apply_parameters(spec, (scale,), [0.9])
     assert [c.pull_scale for c in new.cables] == [1, 0.9, 1, 0.9, 1, 1]
     with pytest.raises(InputError, match="no cable is held"):
         parse_fit("pull_offset", spec, "mechanics", set())

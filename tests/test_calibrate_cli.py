@@ -13,7 +13,6 @@ from test_json_schema import check_document
 from typer.testing import CliRunner
 
 import cablebot
-from cablebot.calibrate.parameters import pull_law_in_cables
 from cablebot.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,7 +56,6 @@ def test_command_writes_its_files_and_the_issues_json(tmp_path):
     assert len(table) == 1 + 2 * len(data.rows)
 
 
-@pytest.mark.skipif(not pull_law_in_cables(), reason="needs Cable's pull law (helper C)")
 def test_calibrated_file_reproduces_the_fitted_model(tmp_path):
     """solve calibrated.yaml -d PULL at each measured pull gives the fitted model's points."""
     spec = cablebot.load(PHI30)

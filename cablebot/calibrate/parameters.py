@@ -7,15 +7,14 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ..api.spec import Spec
 from ..errors import InputError
-from ..robot.cabling import LARGEST_FRICTION, Cable
+from ..robot.cabling import LARGEST_FRICTION
 
-__all__ = ["KINDS", "Parameter", "apply_parameters", "parse_fit", "pull_law_in_cables"]
+__all__ = ["KINDS", "Parameter", "apply_parameters", "parse_fit"]
 
 #: Every parameter name ``--fit`` takes, with its unit and whether it needs the elastic rod
 #: (the kinematic model has no stiffness, friction or weight).
@@ -39,17 +38,6 @@ _MU_SCALE, _OFFSET_SCALE_MM, _MASS_SCALE_G = 0.1, 1.0, 1.0
 _OPTION = "option --fit"
 #: What the kinematic model lacks for each parameter only the rod has.
 _NEEDS_ROD = {"E": "a stiffness", "mu": "friction", "tip_mass_g": "a weight", "disk_mass_g": "a weight"}
-
-
-def pull_law_in_cables() -> bool:
-    """Whether ``Cable`` carries a pull law (``pull_scale``, ``pull_offset_mm``) that the one
-    path applies; without it the calibration applies the law to the pulls it gives.
-
-    Returns
-    -------
-    bool
-    """
-    return {"pull_scale", "pull_offset_mm"} <= {f.name for f in dataclasses.fields(Cable)}
 
 
 @dataclass(frozen=True)
@@ -98,9 +86,9 @@ def _cable_parameter(kind: str, spec: Spec, cables: tuple[str, ...], name: str) 
         mu = float(first.friction)
         return Parameter(name, kind, cables, unit, mu, max(mu, _MU_SCALE), 0.0, LARGEST_FRICTION)
     if kind == "pull_scale":
-        scale = float(getattr(first, "pull_scale", 1.0))
+        scale = float(first.pull_scale)
         return Parameter(name, kind, cables, unit, scale, scale, 1e-3 * scale, math.inf)
-    offset = float(getattr(first, "pull_offset_mm", 0.0))
+    offset = float(first.pull_offset_mm)
     return Parameter(name, kind, cables, unit, offset, max(abs(offset), _OFFSET_SCALE_MM), -math.inf, math.inf)
 
 
@@ -186,9 +174,7 @@ def parse_fit(text: str, spec: Spec, model: str, held=None) -> tuple[Parameter, 
     return tuple(parameters)
 
 
-def apply_parameters(
-    spec: Spec, parameters: tuple[Parameter, ...], values
-) -> tuple[Spec, dict[str, tuple[float, float]]]:
+def apply_parameters(spec: Spec, parameters: tuple[Parameter, ...], values) -> Spec:
     """The spec with the parameters at ``values``.
 
     Parameters
@@ -199,18 +185,12 @@ def apply_parameters(
 
     Returns
     -------
-    spec : api.Spec
-        A new spec (the robot, cables and loads replaced as the parameters say).
-    laws : dict of str to (float, float)
-        Cables' (pull_scale, pull_offset_mm) when ``Cable`` does not carry a pull law (see
-        ``pull_law_in_cables``); else empty, the law being in the spec's cables.
+    api.Spec
+        A new spec: the robot, cables (friction, pull law) and loads replaced as the parameters
+        say. A cable's pull law is applied by the one path (``Spec.sweep_steps``).
     """
     robot, loads = spec.robot, spec.loads
     cables = {c.name: c for c in spec.cables}
-    laws = {
-        c.name: (float(getattr(c, "pull_scale", 1.0)), float(getattr(c, "pull_offset_mm", 0.0))) for c in spec.cables
-    }
-    changed_laws: set[str] = set()
     tip_mass = 0.0
     for p, value in zip(parameters, np.asarray(values, dtype=float).tolist(), strict=True):
         if p.kind == "E":
@@ -223,21 +203,12 @@ def apply_parameters(
             loads = dataclasses.replace(loads, disk_mass_g=value)
         elif p.kind == "mu":
             cables |= {n: dataclasses.replace(cables[n], friction=value) for n in p.cables}
+        elif p.kind == "pull_scale":
+            cables |= {n: dataclasses.replace(cables[n], pull_scale=value) for n in p.cables}
         else:
-            for n in p.cables:
-                scale, offset = laws[n]
-                laws[n] = (value, offset) if p.kind == "pull_scale" else (scale, value)
-                changed_laws.add(n)
+            cables |= {n: dataclasses.replace(cables[n], pull_offset_mm=value) for n in p.cables}
     if tip_mass:
         gravity = np.asarray(loads.gravity_m_s2, dtype=float)
         force = np.asarray(loads.tip_force_N or (0.0, 0.0, 0.0)) + gravity * tip_mass * _G_TO_N
         loads = dataclasses.replace(loads, tip_force_N=tuple(force.tolist()))
-    if pull_law_in_cables():
-        for n in changed_laws:
-            law: dict[str, Any] = {"pull_scale": laws[n][0], "pull_offset_mm": laws[n][1]}  # Cable's own
-            cables[n] = dataclasses.replace(cables[n], **law)
-        laws = {}
-    else:
-        laws = {n: v for n, v in laws.items() if n in changed_laws}
-    new = dataclasses.replace(spec, robot=robot, cables=tuple(cables[c.name] for c in spec.cables), loads=loads)
-    return new, laws
+    return dataclasses.replace(spec, robot=robot, cables=tuple(cables[c.name] for c in spec.cables), loads=loads)

@@ -190,13 +190,8 @@ class Problem:
     def _shapes(self, values: tuple, configurations: tuple):
         key = (values, configurations)
         if key not in self._cache:
-            spec, laws = apply_parameters(self.spec, self.parameters, values)
+            spec = apply_parameters(self.spec, self.parameters, values)
             steps = [self.steps[i] for i in configurations]
-            if laws:  # Cable has no pull law of its own: effective = max(0, scale * pull - offset)
-                steps = [
-                    ({n: max(0.0, laws[n][0] * p - laws[n][1]) if n in laws else p for n, p in pulls.items()}, t)
-                    for pulls, t in steps
-                ]
             branch = "unloading" if self.unloading else "loading"
             shapes = spec.sweep_steps(
                 steps,

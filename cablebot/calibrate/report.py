@@ -145,7 +145,7 @@ def calibrated_spec(spec: Spec, calibration: Calibration) -> Spec:
     api.Spec
         Its cables carry each fitted pull law (``pull_scale``, ``pull_offset_mm``).
     """
-    return apply_parameters(spec, calibration.parameters, calibration.values)[0]
+    return apply_parameters(spec, calibration.parameters, calibration.values)
 
 
 def _fields(spec: Spec, parameter) -> list[str]:
