@@ -13,7 +13,7 @@ def calibration_figure(calibration, title: str, path, *, style: FigureStyle | No
 
     Left: every point's error (model to registered measurement, mm) against its disk, before
     calibration (grey) and after (green; held-out points magenta), with the RMS per disk after.
-    Right: the RMS error of every configuration before and after.
+    Last: the RMS error of every configuration before and after.
 
     Parameters
     ----------
@@ -34,9 +34,10 @@ def calibration_figure(calibration, title: str, path, *, style: FigureStyle | No
     fitted[c.rows] = True
     disks, configs = c.points.disks, c.points.configuration
     with drawing(style):
-        fig = new_figure(style, style.width_in * 0.45)
-        left, right = fig.subplots(1, 2)
+        fig = new_figure(style, style.width_in * 0.34)
+        shapes, left, right = fig.subplots(1, 3)
         size = style.marker(4)
+        _profiles(shapes, c, fitted, style)
         left.scatter(disks, before, s=size, color=UNPULLED, label="before", marker="o")
         left.scatter(disks[fitted], after[fitted], s=size, color=BACKBONE, label="after (fitted)", marker="s")
         if (~fitted).any():
@@ -70,3 +71,24 @@ def calibration_figure(calibration, title: str, path, *, style: FigureStyle | No
             f"({c.fitted.points} points fitted)"
         )
         save(fig, path, fmt, style, title=title)
+
+
+def _profiles(ax, c, fitted: np.ndarray, style: FigureStyle) -> None:
+    """Model against measurement, projected on the plane of the model's two widest directions."""
+    backbone = c.points.cables == ""
+    model, seen = c.model_after, c.registered_after
+    centre = model.mean(axis=0)
+    _, _, axes = np.linalg.svd(model - centre, full_matrices=False)
+    plane = axes[:2].T  # (3, 2)
+    for k in np.unique(c.points.configuration).tolist():
+        mine = np.flatnonzero(backbone & (c.points.configuration == k))
+        mine = mine[np.argsort(c.points.disks[mine], kind="stable")]
+        line = (model[mine] - centre) @ plane
+        ax.plot(line[:, 0], line[:, 1], color=BACKBONE, lw=style.lw(1.0))
+    for rows, colour in ((fitted & backbone, BACKBONE), (~fitted & backbone, ERROR)):
+        xy = (seen[rows] - centre) @ plane
+        ax.scatter(xy[:, 0], xy[:, 1], s=style.marker(3), facecolors="none", edgecolors=colour, marker="s")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("widest direction, mm")
+    ax.set_ylabel("second direction, mm")
+    ax.set_title("backbone: model after (lines), measured (squares)")
