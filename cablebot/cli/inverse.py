@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from ..errors import InputError
+from ..errors import InputError, SolverError
 from .common import (
     JsonOpt,
     Model,
@@ -28,7 +28,7 @@ from .common import (
 )
 from .figures import refuse_unused
 from .limits import check_point
-from .rod import needs_mechanics
+from .rod import FrictionOpt, needs_mechanics
 
 if TYPE_CHECKING:
     from ..inverse.design import Candidate
@@ -262,6 +262,7 @@ def design(
             "--candidates", metavar="K", parser=positive_int, help="--model mechanics: kinematic designs re-ranked."
         ),
     ] = 50,
+    friction: FrictionOpt = None,
     output: Annotated[
         Path | None,
         typer.Option(
@@ -290,7 +291,14 @@ def design(
 
     if (tip is None) == (target is None):
         raise InputError("give --tip X Y Z or --target PROFILE.csv (one of them)", field="target")
-    refuse_unused(candidates=None if model is Model.mechanics else "--model mechanics")
+    refuse_unused(
+        candidates=None if model is Model.mechanics else "--model mechanics",
+        friction=None if model is Model.mechanics else "--model mechanics",
+    )
+    from ..robot.cabling import Cable, check_friction
+
+    if friction is not None:
+        check_friction(friction, "friction")
     folder = output or Path("outputs") / f"{Path(robot_file).stem}_design"
     inputs = {"robot_file": robot_file, "target_file": target}
     folder_target(folder, DESIGN_FILES, inputs.values())
@@ -316,7 +324,12 @@ def design(
         from ..inverse.rerank import rerank
 
         with progress("re-ranking with the rod", len(designs)) as advance:
-            designs = [(r.candidate, r) for r in rerank(robot, result.candidates, goal, progress=advance, loads=loads)]
+            reranked = rerank(robot, result.candidates, goal, progress=advance, loads=loads, friction=friction or 0.0)
+        designs = [(r.candidate, r) for r in reranked.candidates]
+        for phis in reranked.dropped:
+            err.warn(f"left out: the rod has no equilibrium at any pull for the routing phi {list(phis)}")
+        if not designs:
+            raise SolverError("the rod could not solve any of the candidates (each one is named above)")
     designs = designs[:top]
     elapsed = time.perf_counter() - began
     what = goal.describe() if target is None else f"profile {target}"
@@ -331,7 +344,7 @@ def design(
                 path.name,
                 routing_file_text(
                     robot,
-                    cand.routing.phi_deg,
+                    (Cable("cable", 0, cand.routing, friction=friction or 0.0),) if friction else cand.routing.phi_deg,
                     f"design_{k}",
                     [
                         f"cablebot design, candidate {k} of {len(designs)} for {what}",

@@ -3,10 +3,12 @@
 The kinematic model departs from the rod by several % of the tip deflection on helical
 routings (README, contrast), so a kinematic optimum can be a poor real design. Each of the K
 best kinematic candidates gets its pull re-optimised with the rod model
-(through ``Spec.solve`` with the robot's loads): the rod's error on a grid of pulls over
-[0, 1.5 x the kinematic best pull + 2 mm] and at the kinematic best pull, then bounded Brent
-(scipy) around the best of them. Not certified: the rod's error along the pull is searched
-locally from that grid.
+(through ``Spec.solve`` with the robot's loads and friction) over the rod's own reachable pulls:
+the rod is solved on a grid of pulls from 0 up to the routing's largest kinematic pull, in
+order, until the first pull it has no equilibrium for (so the grid brackets the rod's largest
+pull), and at the kinematic best pull; then bounded Brent (scipy) around the best grid pull.
+Not certified: the rod's error along the pull is searched locally from that grid. A candidate
+the rod cannot solve at any pull is dropped and named (``RerankResult.dropped``).
 """
 
 from __future__ import annotations
@@ -17,17 +19,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..api.spec import Spec
+from ..errors import SolverError, UnreachablePullError
 from ..kinematic.forward import max_pull
+from ..robot.cabling import Cable
 from ..robot.loads import NO_LOADS
 from .reach import Target
 
 if TYPE_CHECKING:
     from .design import Candidate
 
-#: Pulls of the first grid, and Brent's tolerance on the pull (mm) and iterations.
-_GRID = 6
-#: The rod's pull is searched in [0, _SPAN * kinematic pull + _MARGIN_MM] (within the largest pull).
-_SPAN, _MARGIN_MM = 1.5, 2.0
+#: Pulls of the first grid over [0, the largest kinematic pull], and Brent's tolerance on the
+#: pull (mm) and iterations.
+_GRID = 9
 _XATOL_MM = 1e-3
 _MAX_ITER = 14
 
@@ -45,13 +48,47 @@ class RodCandidate:
     rod_profile: Any
 
 
-def _rod_error(robot, routing, pull_mm: float, target: Target, loads=NO_LOADS):
-    """The rod's shape at a pull and the target's error there (mm)."""
-    rod = Spec.of(robot, routing, loads).solve(float(pull_mm), model="mechanics")
+def _rod_error(spec: Spec, pull_mm: float, target: Target):
+    """The rod's shape at a pull and the target's error there (mm); (inf, None) where the rod has
+    no equilibrium (past its largest pull)."""
+    try:
+        rod = spec.solve(float(pull_mm), model="mechanics")
+    except (SolverError, UnreachablePullError):
+        return np.inf, None
     return float(target.error(rod.points, rod.frames)), rod
 
 
-def rerank(robot, candidates, target: Target, progress=None, loads=NO_LOADS) -> list[RodCandidate]:
+def _rod_grid(spec: Spec, pulls: np.ndarray, target: Target) -> np.ndarray:
+    """The rod's errors at ascending pulls, inf from the first pull it cannot solve on."""
+    errors = np.full(len(pulls), np.inf)
+    for j, pull in enumerate(pulls):
+        errors[j], rod = _rod_error(spec, pull, target)
+        if rod is None:
+            break
+    return errors
+
+
+def _largest_solved(spec: Spec, solved: float, failed: float, target: Target, halvings: int = 3) -> float:
+    """The rod's largest pull, bracketed between one it solves and one it does not (bisection)."""
+    for _ in range(halvings):
+        mid = 0.5 * (solved + failed)
+        if np.isfinite(_rod_error(spec, mid, target)[0]):
+            solved = mid
+        else:
+            failed = mid
+    return solved
+
+
+@dataclass(frozen=True)
+class RerankResult:
+    """The candidates the rod solved, best rod error first, and the routings (phi, degrees) it
+    could not solve at any pull, dropped."""
+
+    candidates: list[RodCandidate]
+    dropped: list[tuple[float, ...]]
+
+
+def rerank(robot, candidates, target: Target, progress=None, loads=NO_LOADS, friction: float = 0.0) -> RerankResult:
     """Re-optimise every candidate's pull with the rod model; best rod error first.
 
     Parameters
@@ -62,39 +99,40 @@ def rerank(robot, candidates, target: Target, progress=None, loads=NO_LOADS) -> 
     target : reach.Target
     loads : Loads, optional
         The loads on the robot, which the rod carries.
+    friction : float, optional
+        The cable's friction coefficient mu at the holes (the robot file's).
     progress : callable, optional
         ``progress(done, total)`` after each candidate.
 
     Returns
     -------
-    list of RodCandidate
-        Sorted by ``rod_error_mm``.
-
-    Raises
-    ------
-    SolverError
-        A rod solve did not converge.
+    RerankResult
+        The candidates sorted by ``rod_error_mm``, and those dropped.
     """
     from scipy.optimize import minimize_scalar
 
-    out = []
+    out, dropped = [], []
     for i, cand in enumerate(candidates):
-        # the rod's best pull is searched near the kinematic one: the same cable shortening bends
-        # both models alike, and the rod's solves grow long at large pulls
-        limit = min(max_pull(robot, cand.routing) * (1 - 1e-9), _SPAN * cand.pull_mm + _MARGIN_MM)
-        grid = np.unique(np.append(np.linspace(0.0, limit, _GRID), cand.pull_mm))
-        errors = [_rod_error(robot, cand.routing, p, target, loads)[0] for p in grid]
+        spec = Spec(robot, (Cable("cable", 0, cand.routing, friction=friction),), loads)
+        grid = np.unique(np.append(np.linspace(0.0, max_pull(robot, cand.routing) * (1 - 1e-9), _GRID), cand.pull_mm))
+        errors = _rod_grid(spec, grid, target)
+        if progress is not None:
+            progress(i + 1, len(candidates))
+        if not np.isfinite(errors).any():
+            dropped.append(cand.routing.phi_deg)
+            continue
         j = int(np.argmin(errors))
         lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
-        routing = cand.routing
+        if j + 1 < len(grid) and not np.isfinite(errors[j + 1]):  # the best is the last the rod solved
+            hi = _largest_solved(spec, grid[j], grid[j + 1], target)
         found = minimize_scalar(
-            lambda p, routing=routing: _rod_error(robot, routing, p, target, loads)[0],
+            lambda p, spec=spec: _rod_error(spec, p, target)[0],
             bounds=(lo, hi),
             method="bounded",
             options={"xatol": _XATOL_MM, "maxiter": _MAX_ITER},
         )
         pull = float(found.x) if found.fun <= errors[j] else float(grid[j])
-        error, rod = _rod_error(robot, cand.routing, pull, target, loads)
+        error, rod = _rod_error(spec, pull, target)
         out.append(
             RodCandidate(
                 candidate=cand,
@@ -105,7 +143,5 @@ def rerank(robot, candidates, target: Target, progress=None, loads=NO_LOADS) -> 
                 rod_profile=rod,
             )
         )
-        if progress is not None:
-            progress(i + 1, len(candidates))
     out.sort(key=lambda c: c.rod_error_mm)
-    return out
+    return RerankResult(out, dropped)
