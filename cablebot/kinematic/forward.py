@@ -336,7 +336,9 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
     points = np.zeros((len(turns) + 1,) + start.shape[:-1])
     frames[0] = start
     for k in range(len(turns)):
-        turned = frames[k] @ turns[k]
+        # one (3 x pulls, 3) by (3, 3) product rather than one 3 x 3 product per pull: the same
+        # numbers (each entry is the same dot product), several times faster
+        turned = (frames[k].reshape(-1, 3) @ turns[k]).reshape(frames[k].shape)
         points[k + 1] = points[k] + l0 * np.einsum("...ij,...j->...i", turned, chords[k])
         frames[k + 1] = turned @ rotations[k]
     return frames, points

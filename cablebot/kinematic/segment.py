@@ -292,6 +292,8 @@ def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOpti
     if (q >= 1.0).any():  # a starting guess extrapolated past the turned-over disk
         z[q >= 1.0, :2] *= (0.999 / np.sqrt(q[q >= 1.0]))[:, None]
     with np.errstate(all="ignore"):  # a non-finite step fails its problem (see converged)
+        if m == 1 and n_prob > _SCALAR_BATCH:
+            return _newton_one_cable(z, cables, l0, a, options)
         return _newton_loop(z, cables, l0, a, options)
 
 
@@ -345,6 +347,71 @@ def _newton_loop(z, cables, l0, a, options):
         iterations=iterations,
         converged=converged,
         natural=converged & minimum,
+    )
+
+
+def _newton_one_cable(z, cables, l0, a, options):
+    """``_newton_loop`` for one cable and many problems, on the KKT system's entries.
+
+    The same iterates, bit for bit (the same terms, the same LAPACK solve, the same updates),
+    without kkt_system's stacking of the terms; the second-order test uses the bordered
+    matrix's closed-form determinant, det [[H, g], [g^T, 0]] = -g^T adj(H) g, only its sign.
+    """
+    c1, c2, psi, lam = (z[:, i].copy() for i in range(4))
+    cos_eta, sin_eta, gamma, length = (v[:, 0] for v in (cables.cos_eta, cables.sin_eta, cables.gamma, cables.length))
+    floor = rounding_floor(l0, a, length)
+    iterations = np.zeros(len(z), dtype=int)
+    for it in range(options.max_iter + 1):
+        f, gf1, gf2, gf3, ho11, ho12, ho13, ho22, ho23, ho33 = objective_terms(c1, c2, psi, NumpyMath)
+        g, gg1, gg2, gg3, hc11, hc12, hc13, hc22, hc23, hc33 = cable_terms(
+            c1, c2, psi + gamma, cos_eta, sin_eta, length, l0, a, NumpyMath
+        )
+        r1, r2, r3 = gf1 + lam * gg1, gf2 + lam * gg2, gf3 + lam * gg3
+        h11, h12, h13 = ho11 + lam * hc11, ho12 + lam * hc12, ho13 + lam * hc13
+        h22, h23, h33 = ho22 + lam * hc22, ho23 + lam * hc23, ho33 + lam * hc33
+        grad_max = np.maximum(np.maximum(np.abs(gf1), np.abs(gf2)), np.abs(gf3))
+        stat_max = np.maximum(np.maximum(np.abs(r1), np.abs(r2)), np.abs(r3))
+        err = np.maximum(stat_max / (1.0 + grad_max) - floor, np.abs(g))
+        done = err <= options.tol
+        if it == options.max_iter or done.all():
+            break
+        jac = np.empty((len(g), 4, 4))
+        for i, row in enumerate(((h11, h12, h13, gg1), (h12, h22, h23, gg2), (h13, h23, h33, gg3), (gg1, gg2, gg3))):
+            for j, entry in enumerate(row):
+                jac[:, i, j] = entry
+        jac[:, 3, 3] = 0.0
+        step = _newton_steps(jac, np.stack([r1, r2, r3, g], axis=1))
+        step[done] = 0.0
+        d1, d2, d3, dl = step.T
+        iterations += ~done
+        # the fraction-to-the-boundary rule of _newton_loop
+        n1, n2 = c1 + d1, c2 + d2
+        outside = n1 * n1 + n2 * n2 >= 1.0
+        if outside.any():
+            oc1, oc2, od1, od2 = c1[outside], c2[outside], d1[outside], d2[outside]
+            qa, qb, qc = od1 * od1 + od2 * od2, oc1 * od1 + oc2 * od2, oc1 * oc1 + oc2 * oc2 - 1.0
+            t_edge = (-qb + np.sqrt(qb * qb - qa * qc)) / qa
+            for d in (d1, d2, d3, dl):
+                d[outside] *= 0.5 * t_edge
+        c1, c2, psi, lam = c1 + d1, c2 + d2, psi + d3, lam + dl
+    # the second-order test: det M = -g^T adj(H) g < 0
+    a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
+    a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
+    det = -(
+        gg1 * (a11 * gg1 + a12 * gg2 + a13 * gg3)
+        + gg2 * (a12 * gg1 + a22 * gg2 + a23 * gg3)
+        + gg3 * (a13 * gg1 + a23 * gg2 + a33 * gg3)
+    )
+    x = np.stack([c1, c2, psi], axis=1)
+    converged = done & np.isfinite(x).all(axis=1) & np.isfinite(lam)
+    return SegmentSolution(
+        x=x,
+        lam=lam[:, None],
+        objective=f,
+        residual=err,
+        iterations=iterations,
+        converged=converged,
+        natural=converged & (det < 0.0),
     )
 
 
