@@ -257,9 +257,9 @@ SWEEP_FILES = ("tip.csv", "profiles.csv", "tip.parquet", "profiles.parquet", "sw
 #: of a step for a robot of 10 disks (fewer pulls a step with more disks): bounds memory (about
 #: 3 KiB a pull while solving) and paces the progress bar.
 SWEEP_CHUNK = 10_000
-#: Pulls solved per step of a one-cable sweep (fewer past 100 disks, by SWEEP_CHUNK's memory
-#: bound): the batch solver is about as fast from this size on as with larger batches.
-SOLVE_CHUNK = 1_000
+#: Pulls solved per step of a one-cable sweep (fewer past 10 disks, by SWEEP_CHUNK's memory
+#: bound): larger batches spread the solver's per-call work over more pulls.
+SOLVE_CHUNK = 10_000
 
 
 @contextmanager
