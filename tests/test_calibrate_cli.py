@@ -102,3 +102,48 @@ def test_command_errors_are_one_line_and_write_nothing(tmp_path):
         assert message in result.stderr and "Traceback" not in result.output
         assert len(result.stderr.strip().splitlines()) == 1, result.stderr
         assert not out.exists()
+
+
+def _several_cables_reader() -> bool:
+    import inspect
+
+    from cablebot.measure.measured import load_measured
+
+    return "cables" in inspect.signature(load_measured).parameters
+
+
+@pytest.mark.skipif(not _several_cables_reader(), reason="needs the several-cables measured reader (helper A)")
+def test_several_cables_each_with_its_own_pull_law(tmp_path):
+    """Two cables pulled together (A_pull_mm, B_pull_mm, both cables' holes), each with its own
+    law: A 0.95 p - 0.3, B p - 0.5; the camera turned 10 degrees. All three inside their
+    intervals, and calibrated.yaml carries each law on its own cable."""
+    from synthetic import CAMERA, SHIFT_MM
+
+    spec = cablebot.load(ROOT / "routings" / "two_cables.yaml")
+    configs = [(a, b) for a in (0.0, 2.0, 4.0) for b in (0.0, 3.0, 6.0)]
+    law = {"A": (0.95, 0.3), "B": (1.0, 0.5)}
+    steps = [({n: max(0.0, law[n][0] * p - law[n][1]) for n, p in zip("AB", c, strict=True)}, {}) for c in configs]
+    shapes = spec.sweep_steps(steps)
+    rng = np.random.default_rng(0)
+    lines = ["A_pull_mm,B_pull_mm,disk,x_mm,y_mm,z_mm,A_x_mm,A_y_mm,A_z_mm,B_x_mm,B_y_mm,B_z_mm"]
+    for i, (a, b) in enumerate(configs):
+        for d in range(1, 10):
+            xyz = [shapes.points[i, d], shapes.holes["A"][i, d], shapes.holes["B"][i, d]]
+            seen = [(x - SHIFT_MM) @ CAMERA + rng.normal(0, NOISE, 3) for x in xyz]
+            lines.append(f"{a:g},{b:g},{d}," + ",".join(f"{v:.6f}" for v in np.concatenate(seen)))
+    measured = tmp_path / "m.csv"
+    measured.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "cal"
+    fit = "pull_scale:A,pull_offset:A,pull_offset:B"
+    result = _run(["calibrate", ROOT / "routings" / "two_cables.yaml", measured, "--fit", fit, "--register", "-o", out,
+                   "--json"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    for name, truth in (("pull_scale:A", 0.95), ("pull_offset:A", 0.3), ("pull_offset:B", 0.5)):
+        low, high = doc["parameters"][name]["ci95"]
+        assert low <= truth <= high, (name, low, high)
+    calibrated = cablebot.load(out / "calibrated.yaml")
+    a, b = calibrated.cables
+    assert (a.pull_offset_mm, b.pull_offset_mm) == (doc["parameters"]["pull_offset:A"]["value"],
+                                                    doc["parameters"]["pull_offset:B"]["value"])  # fmt: skip
+    assert b.pull_scale == 1.0 and a.pull_scale == doc["parameters"]["pull_scale:A"]["value"]
