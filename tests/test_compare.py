@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from cablebot import InputError, Robot, solve_pulls
 from cablebot.api import Spec
 from cablebot.cli import app
-from cablebot.measure.compare import compare, rigid_transform
+from cablebot.measure.compare import Inputs, compare, rigid_transform
 from cablebot.measure.measured import load_measured
 
 ROBOT = Robot(180, 9, 8, 12)
@@ -44,14 +44,14 @@ def synthetic(path, pulls, scale=1.0, offset=0.0, noise=0.0, rot=np.eye(3), shif
 
 
 def test_exact_measurements_have_no_error(tmp_path):
-    m = load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10]))
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10]), ["cable"])
     report = compare(Spec.of(ROBOT, ROUTING), m)
     assert report.nominal.max_error_mm < 1e-9
     assert report.nominal.summary()["points"] == 60
 
 
 def test_errors_are_the_distances_and_the_figure_of_merit(tmp_path):
-    m = load_measured(synthetic(tmp_path / "m.csv", [0, 10], shift=np.array([0.0, 0.0, 2.0]), cable=False))
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 10], shift=np.array([0.0, 0.0, 2.0]), cable=False), ["cable"])
     c = compare(Spec.of(ROBOT, ROUTING), m).nominal
     np.testing.assert_allclose(c.errors, 2.0, atol=1e-9)  # every point 2 mm off
     deflection = np.linalg.norm(solve_pulls(ROBOT, ROUTING, [10]).tip[0] - [0, 0, 180])
@@ -59,7 +59,7 @@ def test_errors_are_the_distances_and_the_figure_of_merit(tmp_path):
 
 
 def test_fit_recovers_the_effective_pull_law(tmp_path):
-    m = load_measured(synthetic(tmp_path / "m.csv", [0, 4, 8, 12, 16], scale=0.9, offset=0.8, noise=0.05))
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 4, 8, 12, 16], scale=0.9, offset=0.8, noise=0.05), ["cable"])
     report = compare(Spec.of(ROBOT, ROUTING), m, fit=True)
     law = report.fitted.law
     assert law.scale == pytest.approx(0.9, abs=2e-3)
@@ -69,10 +69,10 @@ def test_fit_recovers_the_effective_pull_law(tmp_path):
 
 def test_register_recovers_a_known_rotation_and_shift(tmp_path):
     rot, shift = rotation([1, -2, 0.5], 12.0), np.array([35.0, -12.0, 410.0])
-    m = load_measured(synthetic(tmp_path / "m.csv", [0, 6, 12], rot=rot, shift=shift))
+    m = load_measured(synthetic(tmp_path / "m.csv", [0, 6, 12], rot=rot, shift=shift), ["cable"])
     report = compare(Spec.of(ROBOT, ROUTING), m, register=True)
     reg = report.registration
-    assert reg.basis == "zero-pull points"
+    assert reg.basis == "all 60 points" and all(reg.observable.values()) and not reg.warnings
     np.testing.assert_allclose(reg.rotation, rot.T, atol=1e-9)  # camera -> model is the inverse
     np.testing.assert_allclose(reg.translation_mm, -rot.T @ shift, atol=1e-7)
     assert report.nominal.max_error_mm < 1e-7
@@ -81,7 +81,8 @@ def test_register_recovers_a_known_rotation_and_shift(tmp_path):
 def test_register_and_fit_together_with_noise(tmp_path):
     rot, shift = rotation([0, 1, 1], -20.0), np.array([-5.0, 80.0, 250.0])
     m = load_measured(
-        synthetic(tmp_path / "m.csv", [0, 5, 10, 15], scale=0.93, offset=0.5, noise=0.1, rot=rot, shift=shift)
+        synthetic(tmp_path / "m.csv", [0, 5, 10, 15], scale=0.93, offset=0.5, noise=0.1, rot=rot, shift=shift),
+        ["cable"],
     )
     report = compare(Spec.of(ROBOT, ROUTING), m, register=True, fit=True)
     assert report.registration.angle_deg == pytest.approx(20.0, abs=0.1)
@@ -137,7 +138,7 @@ def test_broken_measurement_files(tmp_path, text, message):
     path = tmp_path / "m.csv"
     path.write_text(text)
     with pytest.raises(InputError) as info:
-        compare(Spec.of(ROBOT, ROUTING), load_measured(path))
+        compare(Spec.of(ROBOT, ROUTING), load_measured(path, ["cable"]))
     assert str(info.value).startswith(str(path) + message)
     (tmp_path / "r.yaml").write_text(YAML)
     r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(path), "-o", str(tmp_path / "out")])
@@ -188,9 +189,9 @@ def test_a_file_past_the_size_bound_is_refused(tmp_path, monkeypatch):
     path = tmp_path / "m.csv"
     path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 100)
     with pytest.raises(InputError, match=r"m\.csv: is larger than "):
-        load_measured(path)
+        load_measured(path, ["cable"])
     path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 50)
-    assert len(load_measured(path).pulls_mm) == 50
+    assert len(load_measured(path, ["cable"]).disks) == 50
 
 
 def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(tmp_path):
@@ -246,8 +247,8 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
         ).exit_code
         == 0
     )
-    measured = load_measured(tmp_path / "s" / "profiles.csv")
-    assert measured.cable is not None and len(measured.pulls_mm) == 30
+    measured = load_measured(tmp_path / "s" / "profiles.csv", ["cable"])
+    assert set(measured.holes) == {"cable"} and len(measured.disks) == 30
     report = compare(Spec.of(ROBOT, ROUTING), measured)
     assert report.nominal.max_error_mm < 1e-9  # the model against itself, holes included
     two = tmp_path / "two.csv"
@@ -314,16 +315,32 @@ def test_what_cablebot_writes_is_read_back_and_nothing_else(tmp_path):
 )
 def test_the_profiles_cablebot_writes_are_measured_files_it_reads(tmp_path, make):
     # the column check (G12) refused these at first (A_x_mm, cable_tension_EI_per_mm2 unknown)
+    # every cable's hole columns are now read as that cable's holes (NAME_x_mm...)
+    import cablebot
+
     r = CliRunner().invoke(app, [*make, "-o", str(tmp_path / "s"), "-q"])
     assert r.exit_code == 0, r.output
-    measured = load_measured(tmp_path / "s" / "profiles.csv")
-    assert len(measured.pulls_mm) > 0
+    spec = cablebot.load(make[1])
+    pulled = make[make.index("--cable") + 1] if "--cable" in make else None
+    path = tmp_path / "s" / "profiles.csv"
+    if "s2b" in make:  # the rod's NAME_tension_N columns are inputs in a measured file: s2b both pulled and tensioned
+        with pytest.raises(InputError, match=r"profiles\.csv:1: s2b_tension_N: cable s2b is both held at a pull"):
+            load_measured(path, spec.names, pulled)
+        return
+    measured = load_measured(path, spec.names, pulled)
+    assert set(measured.holes) == set(spec.names) and len(measured.configurations) == 3
+    held = {"A": 4.0} if "A=4" in make else {}
+    if "--friction" in make:
+        spec = spec.with_friction(float(make[make.index("--friction") + 1]))
+    model = "mechanics" if "mechanics" in make else "kinematic"
+    report = compare(spec, measured, inputs=Inputs(held=held, model=model))
+    assert report.nominal.max_error_mm < 1e-6  # the model against itself, holes included
 
 
 def test_columns_like_no_known_name_are_not_read_and_said(tmp_path):
     # a camera's frame number and time: not misspellings, so read past with a warning, not refused
     (tmp_path / "m.csv").write_text("frame,pull_mm,disk,x_mm,y_mm,z_mm,time_s\n1,0,9,0,0,180,0.5\n")
-    measured = load_measured(tmp_path / "m.csv")
+    measured = load_measured(tmp_path / "m.csv", ["cable"])
     assert measured.ignored == ("frame", "time_s") and measured.points.tolist() == [[0, 0, 180]]
     (tmp_path / "r.yaml").write_text(YAML)
     r = CliRunner().invoke(

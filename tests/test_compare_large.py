@@ -10,7 +10,7 @@ from cablebot import InputError, Robot, solve_pulls
 from cablebot.api import Spec
 from cablebot.cli import app
 from cablebot.measure.compare import compare, evenly
-from cablebot.measure.measured import Measured, load_measured
+from cablebot.measure.measured import Configuration, Measured, load_measured
 
 ROBOT = Robot(180, 9, 8, 12)
 ROUTING = ROBOT.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
@@ -36,10 +36,10 @@ def test_a_file_over_the_row_limit_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(measured, "MAX_ROWS", 50)
     path = tmp_path / "m.csv"
     path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n" * 50)
-    assert len(load_measured(path).pulls_mm) == 50
+    assert len(load_measured(path, ["cable"]).disks) == 50
     path.write_text("pull_mm,disk,x_mm,y_mm,z_mm\n" + "0,9,0,0,180\n\n" * 51)  # blank lines are not rows
     with pytest.raises(InputError, match=r"m\.csv:102: more than 50 rows"):
-        load_measured(path)
+        load_measured(path, ["cable"])
     (tmp_path / "r.yaml").write_text(YAML)
     r = CliRunner().invoke(app, ["compare", str(tmp_path / "r.yaml"), str(path), "-o", str(tmp_path / "out")])
     assert r.exit_code == 2 and "more than 50 rows" in r.stderr and not (tmp_path / "out").exists()
@@ -50,19 +50,24 @@ def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
     errors equal those of a comparison of that pull's rows alone (a solve of its own)."""
     pulls = np.round(np.linspace(0, 20, 300), 6)
     many_pulls(tmp_path / "m.csv", pulls)
-    measured = load_measured(tmp_path / "m.csv")
+    measured = load_measured(tmp_path / "m.csv", ["cable"])
     report = compare(Spec.of(ROBOT, ROUTING), measured)
     rows = report.nominal.per_pull()
     assert [r["pull_mm"] for r in rows] == sorted(pulls.tolist()) and {r["points"] for r in rows} == {20}
+    pull = np.array([c.pulls_mm["cable"] for c in measured.configurations])[measured.configuration]
     for k in (0, 1, 150, 299):
-        alone = measured.pulls_mm == pulls[k]
+        alone = pull == pulls[k]
         one = Measured(
             measured.source,
-            measured.pulls_mm[alone],
+            (Configuration({"cable": float(pulls[k])}, {}),),
+            np.zeros(alone.sum(), int),
             measured.disks[alone],
             measured.points[alone],
-            measured.cable[alone],
+            {"cable": measured.holes["cable"][alone]},
             measured.lines[alone],
+            pulled="cable",
+            columns=("pull_mm",),
+            cable_columns="cable",
         )
         single = compare(Spec.of(ROBOT, ROUTING), one).nominal
         errors = np.linalg.norm(single.measured - single.model, axis=1)
@@ -75,14 +80,14 @@ def test_many_pulls_give_the_errors_of_each_pull_alone(tmp_path):
 def test_the_figure_and_the_table_show_some_pulls_and_say_so(tmp_path):
     pulls = np.round(np.linspace(0, 20, 300), 6)
     many_pulls(tmp_path / "m.csv", pulls)
-    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "m.csv"))
-    chosen, rows, note = report.nominal.drawn(pulls=12, points=100)
+    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "m.csv", ["cable"]))
+    chosen, rows, note = report.nominal.drawn(configurations=12, points=100)
     assert len(chosen) == 12 and chosen[0] == 0 and chosen[-1] == 299
     assert set(np.searchsorted(pulls, report.nominal.pulls_mm[rows])) <= set(chosen.tolist())
     assert 50 <= len(rows) <= 100 and note == f"drawn: 12 of 300 pulls, {len(rows)} of 6,000 points (errors over all)"
     # every disk's points among them (a stride over rows listed disk by disk fell on one disk)
     assert set(report.nominal.disks[rows].tolist()) == set(report.nominal.disks.tolist())
-    assert report.nominal.drawn(pulls=300, points=6000)[2] == ""
+    assert report.nominal.drawn(configurations=300, points=6000)[2] == ""
     assert evenly(3, 12).tolist() == [0, 1, 2] and evenly(100, 3).tolist() == [0, 50, 99]
     (tmp_path / "r.yaml").write_text(YAML)
     r = CliRunner().invoke(
@@ -111,7 +116,7 @@ def test_the_figure_caption_says_what_it_leaves_out(tmp_path):
     from cablebot.plotting.style import ERROR
 
     many_pulls(tmp_path / "m.csv", np.round(np.linspace(0, 20, 300), 6))
-    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "m.csv"))
+    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "m.csv", ["cable"]))
     fig = compare_figure(report, "many pulls", tmp_path / "c.png")
     text = " ".join(" ".join(t.get_text() for t in fig.findobj(Text)).split())
     drawn = 12 * 10 * 2  # 12 of the pulls, each with its 10 disks and holes
@@ -155,7 +160,7 @@ def test_the_drawn_points_spread_over_the_disks_in_files_listed_disk_by_disk(tmp
         + "\n".join(f"{r[0]!r},{int(r[1])},{r[2]!r},{r[3]!r},{r[4]!r}" for r in table.tolist())
         + "\n"
     )
-    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "t.csv"))
+    report = compare(Spec.of(ROBOT, ROUTING), load_measured(tmp_path / "t.csv", ["cable"]))
     _, rows, note = report.nominal.drawn(points=600)
     assert len(rows) <= 600 and note
     counts = np.bincount(report.nominal.disks[rows], minlength=10)

@@ -106,7 +106,7 @@ CASES = {
     "compare on a file with two cables": (
         ["compare", "two.yaml", "m.csv"],
         2,
-        "option --cable: this file has cables A, B: name the one the measurement pulled with --cable",
+        "m.csv:1: pull_mm: this robot has cables A, B: name the cable pull_mm pulls (--cable)",
     ),
     "compare --cable that is not there": (
         ["compare", "two.yaml", "m.csv", "--cable", "C"],

@@ -94,23 +94,32 @@ def compare(
         typer.Argument(
             metavar="MEASURED.csv",
             show_default=False,
-            help="Measured points: pull_mm,disk,x_mm,y_mm,z_mm [,cable_x_mm,cable_y_mm,cable_z_mm].",
+            help="Measured points: input columns (NAME_pull_mm, NAME_tension_N, or pull_mm), then "
+            "disk,x_mm,y_mm,z_mm, then optional holes NAME_x_mm,NAME_y_mm,NAME_z_mm (cable_x_mm... "
+            "with pull_mm). Rows with equal inputs are one configuration.",
         ),
     ],
     fit: Annotated[
         bool,
         typer.Option(
             "--fit",
-            help="Calibrate effective = max(0, scale * pull - offset); with "
+            help="Calibrate effective = max(0, scale * pull - offset) of the file's pulls; with "
             "--model mechanics, fit the friction coefficient mu "
             "instead.",
         ),
     ] = False,
-    register: Annotated[bool, typer.Option("--register", help="Align camera coordinates to the model first.")] = False,
+    register: Annotated[
+        bool,
+        typer.Option(
+            "--register", help="Align camera coordinates to the model first (least squares over every point)."
+        ),
+    ] = False,
     cable: Annotated[
         str | None,
         typer.Option(
-            "--cable", metavar="NAME", help="With several cables: the cable the measurement pulled (the others free)."
+            "--cable",
+            metavar="NAME",
+            help="With several cables: the cable a pull_mm column pulls (and cable_x_mm... are the holes of).",
         ),
     ] = None,
     json_: JsonOpt = False,
@@ -129,10 +138,10 @@ def compare(
         typer.Option(
             "-d",
             "--pull",
-            metavar="NAME=MM",
+            metavar="[NAME=]MM",
             show_default=False,
-            help="With several cables: hold another cable (not the measured one) at this pull in every "
-            "configuration (repeat); the rest are free.",
+            help="Hold a cable the file has no column for at this pull in every configuration "
+            "(repeat; NAME=MM with several cables); cables in neither the file nor -d/-t are free.",
         ),
     ] = None,
     tension: TensionOpt = None,
@@ -140,11 +149,12 @@ def compare(
     """Compare measured points with the model, as the paper does.
 
     Largest and RMS error, and the largest error as a share of the tip deflection (the
-    paper's figure of merit), per pull and overall. The figure draws the model, the measured
-    points and an error vector from each model point to its measurement.
+    paper's figure of merit), per configuration (each distinct set of the file's inputs) and
+    overall. The figure draws the model, the measured points and an error vector from each
+    model point to its measurement.
 
-    With --model mechanics the elastic rod is the model (the file's friction, or --friction),
-    and --fit fits the friction coefficient mu at the holes from the profiles at every pull.
+    With --model mechanics the elastic rod is the model (the file's loads and friction, or
+    --friction), and --fit fits the friction coefficient mu at the holes from every profile.
 
     Example: cablebot compare routings/paper_mixed.yaml docs/examples/mixed_measured.csv --register --fit
     """
@@ -156,15 +166,10 @@ def compare(
     from ..plotting import compare_figure
 
     spec = with_friction(load(routing_file), friction)
-    chosen = pick_cable(spec, cable)
-    held = parse_pulls(pull or [], spec.cables) if len(spec.cables) > 1 else {}
+    if cable is not None:
+        pick_cable(spec, cable)  # an unknown name, before any work
+    held = parse_pulls(pull or [], spec.cables)
     tensions = parse_tensions(tension, spec.cables)
-    for option, given in (("-d", held), ("-t", tensions)):
-        if chosen.name in given:
-            raise InputError(
-                f"cable {chosen.name!r} is the measured one: its pulls are the file's; {option} is for the others",
-                field=f"option {option}",
-            )
     needs_mechanics(spec, tensions, model is Model.mechanics, unloading)
     if model is Model.mechanics:
         check_elements(elements, spec.robot)
@@ -173,17 +178,18 @@ def compare(
     folder, style, drawn, owned = _targets(
         "compare", spec, output, figure, [*spec.files, measured_file], (size, dpi, view, no_disks)
     )
-    measured = load_measured(measured_file)
-    if measured.ignored:
-        err.warn(
-            f"{measured_file}:1: column{'s' if len(measured.ignored) > 1 else ''} not read: "
-            f"{', '.join(measured.ignored)}"
+    measured = load_measured(measured_file, spec.names, cable)
+    report = run_compare(spec, measured, inputs=settings, register=register, fit=fit)
+    warnings = list(report.warnings)
+    rms = report.nominal.rms_error_mm
+    if not register and rms > UNREGISTERED_SHARE * spec.robot.L0:
+        warnings.append(
+            f"the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
+            f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register"
         )
-    report = run_compare(spec, measured, cable=chosen.name, inputs=settings, register=register, fit=fit)
-    columns, table, kinds = comparison_rows(report)
-    rows = [[*row[:2], kind, *row[2:]] for row, kind in zip(table.tolist(), kinds.tolist(), strict=True)]
+    columns, rows = comparison_rows(report, measured)
     with output_folder(folder, owned, [*spec.files, measured_file]) as out:
-        out.write_text("compare.csv", csv_text(columns, rows, 1))
+        out.write_text("compare.csv", csv_text(columns, rows, columns.index("disk")))
         with drawn.open(out) as f:
             compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json(inputs))
@@ -191,17 +197,10 @@ def compare(
         "command": "compare",
         "routing_file": str(routing_file),
         "measured_file": str(measured_file),
-        "cable": chosen.name,
+        "cable": measured.pulled,
+        "held": {"pulls_mm": held, "tensions_N": tensions},
     } | report.nominal.summary()
-    body["registration"] = None
-    if report.registration is not None:
-        reg = report.registration
-        body["registration"] = {
-            "rotation": reg.rotation.tolist(),
-            "angle_deg": reg.angle_deg,
-            "translation_mm": reg.translation_mm.tolist(),
-            "basis": reg.basis,
-        }
+    body["registration"] = None if report.registration is None else report.registration.to_dict()
     body["fit"] = None
     if report.fitted is not None:
         law = report.fitted.law
@@ -210,23 +209,33 @@ def compare(
             "pull_offset_mm": law.offset_mm,
             "friction": report.fitted.friction,
         } | report.fitted.summary()
+    body["warnings"] = warnings
     body["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
     if json_:
         typer.echo(json_text(document(body)), nl=False)
     if len(spec.cables) > 1:
-        others = ", ".join(c.name for c in spec.cables if c is not chosen)
-        err.print(f"{routing_file}: cable {chosen.name} pulled, the others ({others}) free")
+        err.print(f"{routing_file}: {_inputs_said(spec, measured, held, tensions)}")
     _compare_table(report, str(measured_file))
     err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
-    rms = report.nominal.rms_error_mm
-    if not register and rms > UNREGISTERED_SHARE * spec.robot.L0:
-        err.warn(
-            f"the RMS error ({rms:.3g} mm) is more than {UNREGISTERED_SHARE:.0%} of the robot's length "
-            f"({spec.robot.L0:g} mm): if the points are in camera coordinates, add --register"
-        )
+    for warning in warnings:
+        err.warn(warning)
 
 
-#: The table shows at most this many pulls (evenly spread): --json gives every one.
+def _inputs_said(spec, measured, held: dict, tensions: dict) -> str:
+    """Which cables the file gives, which -d/-t hold, which are free: ``cable B pulled, A held at
+    4 mm, the others (C) free``."""
+    first = measured.configurations[0]
+    given = [*first.pulls_mm, *first.tensions_N]
+    one = measured.columns == ("pull_mm",)
+    said = [f"cable {measured.pulled} pulled" if one else f"the file gives {', '.join(given) or 'no inputs'}"]
+    said += [f"{n} held at {v:g} mm" for n, v in held.items()]
+    said += [f"{n} pulled with {v:g} N" for n, v in tensions.items()]
+    free = [n for n in spec.names if n not in given and n not in held and n not in tensions]
+    said.append(f"the others ({', '.join(free)}) free" if free else "none free")
+    return ", ".join(said)
+
+
+#: The table shows at most this many configurations (evenly spread): --json gives every one.
 TABLE_PULLS = 20
 
 
@@ -236,14 +245,16 @@ def _compare_table(report, measured_name: str) -> None:
     from ..measure.compare import evenly
 
     def add(table, c):
-        rows = c.per_pull()
+        rows = c.per_configuration()
         shown = evenly(len(rows), TABLE_PULLS)
+        what = "pulls" if c.pulled is not None else "configurations"
         if len(shown) < len(rows):
-            table.caption = f"{len(shown)} of the {len(rows):,} pulls, evenly spread (--json gives every one)"
-        for row in (rows[i] for i in shown):
+            table.caption = f"{len(shown)} of the {len(rows):,} {what}, evenly spread (--json gives every one)"
+        for i in shown.tolist():
+            row = rows[i]
             pct = row["max_error_pct_deflection"]
             table.add_row(
-                f"{row['pull_mm']:g}",
+                f"{c.configurations[i].pulls_mm[c.pulled]:g}" if c.pulled is not None else c.label(i),
                 str(row["points"]),
                 f"{row['max_error_mm']:.3f}",
                 f"{row['rms_error_mm']:.3f}",
@@ -266,20 +277,27 @@ def _compare_table(report, measured_name: str) -> None:
         if report.fitted is not None and report.fitted.friction is not None
         else "model at the fitted pulls"
     )
-    for c, title in ((report.nominal, "model at the measured pulls"), (report.fitted, fitted)):
+    measured = "model at the measured pulls" if report.nominal.pulled is not None else "model at the measured inputs"
+    for c, title in ((report.nominal, measured), (report.fitted, fitted)):
         if c is None:
             continue
         table = Table(title=f"{measured_name}: {title}")
-        for name in ("pull mm", "points", "max error mm", "RMS mm", "tip deflection mm", "max error % defl."):
+        first = "pull mm" if c.pulled is not None else "inputs"
+        for name in (first, "points", "max error mm", "RMS mm", "tip deflection mm", "max error % defl."):
             table.add_column(name, justify="right")
         add(table, c)
         err.print(table)
     if report.registration is not None:
         reg = report.registration
-        t = reg.translation_mm
+        t, sd = reg.translation_mm, reg.translation_sd_mm
+        angles = ", ".join(
+            f"{a} {v:.3f} +- {e:.3f}" if reg.observable[a] else f"{a} not determined"
+            for a, v, e in zip(("rx", "ry", "rz"), reg.angles_deg.tolist(), reg.angles_sd_deg.tolist(), strict=True)
+        )
         err.print(
-            f"  registration on {reg.basis}: rotation {reg.angle_deg:.3f} deg, "
-            f"translation ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) mm"
+            f"  registration on {reg.basis}: rotation ({angles}) deg, translation "
+            f"({t[0]:.3f} +- {sd[0]:.3f}, {t[1]:.3f} +- {sd[1]:.3f}, {t[2]:.3f} +- {sd[2]:.3f}) mm, "
+            f"RMS residual {reg.rms_mm:.3f} mm"
         )
     if report.fitted is not None and report.fitted.friction is not None:
         err.print(

@@ -1,6 +1,7 @@
-"""Model against measurement: errors as the paper reports them, a rigid registration of camera
-coordinates, and a calibration of the effective pull (what the model leaves out: cable
-clearance, friction and stretch, lumped into effective = max(0, scale * pull - offset))."""
+"""Model against measurement: errors as the paper reports them, per configuration of the
+measured file, a rigid registration of camera coordinates, and a calibration of the effective
+pull (what the model leaves out: cable clearance, friction and stretch, lumped into effective =
+max(0, scale * pull - offset))."""
 
 from __future__ import annotations
 
@@ -10,12 +11,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..api.spec import Spec
-from ..errors import InputError, UnreachablePullError
-from .measured import Measured
-from .registration import Registration, fit_registration, rigid_transform
+from ..errors import InputError
+from .measured import Configuration, Measured
+from .registration import Registration, aligned, fit_registration, rigid_transform
 
 __all__ = [
     "Comparison",
+    "Configuration",
     "PullLaw",
     "Registration",
     "Report",
@@ -85,21 +87,26 @@ class PullLaw:
 class Comparison:
     """Measured points against the model at one pull law.
 
-    measured: (K, 3) every measured point (backbone points, then cable holes when given), in
-    the model frame; model: (K, 3) the model's matching points; errors: (K,) distances, mm;
-    pulls_mm: (K,) nominal pull of each point; kinds: (K,) "backbone" or "cable"; disks (K,);
-    tip_deflection_mm: {nominal pull: the model's tip deflection there}; friction: the rod
-    model's mu at the holes (None for the kinematic model).
+    measured: (K, 3) every measured point (backbone points, then each cable's holes when given),
+    in the model frame; model: (K, 3) the model's matching points; errors: (K,) distances, mm;
+    configuration: (K,) each point's index into ``configurations`` (the inputs as solved at the
+    nominal pulls: the file's and the -d/-t held ones); kinds: (K,) "backbone", "cable" (the
+    one-cable form's holes) or the cable whose hole it is; disks (K,); tip_deflection_mm: (C,) the
+    model's tip deflection at each configuration; pulled: the cable of the one-cable form's
+    ``pull_mm`` when it is the file's only input (then ``per_pull`` applies), else None;
+    friction: the rod model's mu at the holes (None for the kinematic model).
     """
 
     law: PullLaw
     measured: np.ndarray
     model: np.ndarray
     errors: np.ndarray
-    pulls_mm: np.ndarray
+    configuration: np.ndarray
     kinds: np.ndarray
     disks: np.ndarray
-    tip_deflection_mm: dict
+    configurations: tuple[Configuration, ...]
+    tip_deflection_mm: np.ndarray
+    pulled: str | None = None
     friction: float | None = None
 
     @property
@@ -114,8 +121,8 @@ class Comparison:
 
     @property
     def max_deflection_mm(self) -> float:
-        """Largest tip deflection of the model over the nominal pulls, mm."""
-        return max(self.tip_deflection_mm.values())
+        """Largest tip deflection of the model over the configurations, mm."""
+        return float(np.max(self.tip_deflection_mm))
 
     @property
     def max_error_pct_deflection(self) -> float | None:
@@ -123,26 +130,55 @@ class Comparison:
         d = self.max_deflection_mm
         return 100.0 * self.max_error_mm / d if d > _NO_DEFLECTION_MM else None
 
-    def per_pull(self) -> list[dict]:
-        """The errors pull by pull.
+    @property
+    def pulls_mm(self) -> np.ndarray | None:
+        """The one-cable form's pull of every point (K,), mm, or None for another form."""
+        if self.pulled is None:
+            return None
+        return np.array([c.pulls_mm[self.pulled] for c in self.configurations])[self.configuration]
+
+    def label(self, i: int) -> str:
+        """Configuration i in words: ``pull 5 mm`` (one-cable form) or ``A 3 mm, B 0.5 N``.
+
+        Parameters
+        ----------
+        i : int
+
+        Returns
+        -------
+        str
+        """
+        c = self.configurations[i]
+        return f"pull {c.pulls_mm[self.pulled]:g} mm" if self.pulled is not None else c.label()
+
+    def per_configuration(self) -> list[dict]:
+        """The errors configuration by configuration.
 
         Returns
         -------
         list of dict
-            One per nominal pull, ascending: errors and tip deflection, mm, and the error in % of it.
+            One per configuration, in order: its inputs (``pulls_mm``, ``tensions_N`` by cable, as
+            solved), ``points``, errors and tip deflection, mm, and the error in % of it.
         """
-        # grouped in one pass: a mask per pull was pulls x points work (1e10 at 100,000 points)
-        pulls, group = np.unique(self.pulls_mm, return_inverse=True)
-        points = np.bincount(group, minlength=len(pulls))
-        largest = np.zeros(len(pulls))
-        np.maximum.at(largest, group, self.errors)
-        rms = np.sqrt(np.bincount(group, self.errors**2, minlength=len(pulls)) / points)
+        # grouped in one pass: a mask per configuration was configurations x points work
+        count = len(self.configurations)
+        points = np.bincount(self.configuration, minlength=count)
+        largest = np.zeros(count)
+        np.maximum.at(largest, self.configuration, self.errors)
+        rms = np.sqrt(np.bincount(self.configuration, self.errors**2, minlength=count) / np.maximum(points, 1))
         rows = []
-        for pull, k, e_max, e_rms in zip(pulls.tolist(), points.tolist(), largest.tolist(), rms.tolist(), strict=True):
-            d = self.tip_deflection_mm[pull]
+        for c, k, e_max, e_rms, d in zip(
+            self.configurations,
+            points.tolist(),
+            largest.tolist(),
+            rms.tolist(),
+            np.asarray(self.tip_deflection_mm).tolist(),
+            strict=True,
+        ):
             rows.append(
                 {
-                    "pull_mm": pull,
+                    "pulls_mm": dict(c.pulls_mm),
+                    "tensions_N": dict(c.tensions_N),
                     "points": k,
                     "max_error_mm": e_max,
                     "rms_error_mm": e_rms,
@@ -152,28 +188,47 @@ class Comparison:
             )
         return rows
 
-    def drawn(self, pulls: int = DRAWN_PULLS, points: int = DRAWN_POINTS) -> tuple[np.ndarray, np.ndarray, str]:
-        """What the compare figure draws of many pulls and points: the pulls evenly spread, and
-        at most ``points`` of their points, an even share of every disk's (a plain stride over the
-        rows can fall on one disk: files list each pull's disks in turn).
-
-        Parameters
-        ----------
-        pulls, points : int, optional
-            The most pulls and points drawn.
+    def per_pull(self) -> list[dict] | None:
+        """The errors pull by pull, for the one-cable form (``pull_mm`` the file's only input).
 
         Returns
         -------
-        pulls : numpy.ndarray of int, shape (p,)
-            Indices into the sorted distinct pulls (the order of the report's sweeps).
+        list of dict or None
+            One per nominal pull, ascending: errors and tip deflection, mm, and the error in % of
+            it; None for another form (see ``per_configuration``).
+        """
+        if self.pulled is None:
+            return None
+        return [
+            {"pull_mm": row["pulls_mm"][self.pulled]}
+            | {k: v for k, v in row.items() if k not in ("pulls_mm", "tensions_N")}
+            for row in self.per_configuration()
+        ]
+
+    def drawn(
+        self, configurations: int = DRAWN_PULLS, points: int = DRAWN_POINTS
+    ) -> tuple[np.ndarray, np.ndarray, str]:
+        """What the compare figure draws of many configurations and points: the configurations
+        evenly spread, and at most ``points`` of their points, an even share of every disk's (a
+        plain stride over the rows can fall on one disk: files list each pull's disks in turn).
+
+        Parameters
+        ----------
+        configurations, points : int, optional
+            The most configurations and points drawn.
+
+        Returns
+        -------
+        configurations : numpy.ndarray of int, shape (p,)
+            Indices into ``configurations`` (the order of the report's sweeps).
         points : numpy.ndarray of int, shape (k,)
             Indices of the points drawn.
         note : str
             What was left out, for the figure's caption; "" when everything is drawn.
         """
-        distinct = np.unique(self.pulls_mm)
-        chosen = evenly(len(distinct), pulls)
-        rows = np.flatnonzero(np.isin(np.searchsorted(distinct, self.pulls_mm), chosen))
+        count = len(self.configurations)
+        chosen = evenly(count, configurations)
+        rows = np.flatnonzero(np.isin(self.configuration, chosen))
         if len(rows) > points:  # the same share of every disk's rows, evenly spread in each
             disks = self.disks[rows]
             share = points / len(rows)
@@ -184,11 +239,12 @@ class Comparison:
             rows = rows[evenly(len(rows), points)]  # more disks than points: one row of some of them
         if len(rows) == len(self.errors):
             return chosen, rows, ""
+        what = "pulls" if self.pulled is not None else "configurations"
         return (
             chosen,
             rows,
             (
-                f"drawn: {len(chosen):,} of {len(distinct):,} pulls, {len(rows):,} of "
+                f"drawn: {len(chosen):,} of {count:,} {what}, {len(rows):,} of "
                 f"{len(self.errors):,} points (errors over all)"
             ),
         )
@@ -199,7 +255,8 @@ class Comparison:
         Returns
         -------
         dict
-            The overall errors and deflection (mm), the figure of merit, ``points``, ``pulls``.
+            The overall errors and deflection (mm), the figure of merit, ``points``, ``pulls``
+            (the one-cable form, else None) and ``configurations``.
         """
         return {
             "max_error_mm": self.max_error_mm,
@@ -208,36 +265,29 @@ class Comparison:
             "max_error_pct_deflection": self.max_error_pct_deflection,
             "points": int(len(self.errors)),
             "pulls": self.per_pull(),
+            "configurations": self.per_configuration(),
         }
 
 
 @dataclass(frozen=True)
 class Report:
-    """``nominal``: the model at the pulls as measured; ``fitted``: at the calibrated pull law
-    (with --fit), else None; ``registration``: the camera transform (with --register), else None."""
+    """``nominal``: the model at the inputs as measured; ``fitted``: at the calibrated pull law
+    or friction (with fit), else None; ``registration``: the camera transform (with register),
+    else None; ``sweeps``: the model's shapes of each (``"nominal"``, ``"fitted"``);
+    ``warnings``: what the caller should say (columns not read, the registration's)."""
 
     nominal: Comparison
     fitted: Comparison | None
     registration: Registration | None
     sweeps: dict
-
-
-def _stack(measured: Measured) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Every measured point with its pull, disk and kind: backbone rows, then cable rows."""
-    points, pulls, disks = [measured.points], [measured.pulls_mm], [measured.disks]
-    kinds = [np.full(len(measured.disks), "backbone")]
-    if measured.cable is not None:
-        points.append(measured.cable)
-        pulls.append(measured.pulls_mm)
-        disks.append(measured.disks)
-        kinds.append(np.full(len(measured.disks), "cable"))
-    return np.concatenate(points), np.concatenate(pulls), np.concatenate(disks), np.concatenate(kinds)
+    warnings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
 class Inputs:
-    """What compare holds fixed besides the measured cable's pull: the other cables held at a
-    pull or pulled with a tension (the rest free), the model and its settings."""
+    """What compare holds fixed besides the file's inputs: the cables the file has no column for
+    held at a pull or pulled with a tension in every configuration (the rest free), the model
+    and its settings."""
 
     held: dict = field(default_factory=dict)
     tensions: dict = field(default_factory=dict)
@@ -247,20 +297,21 @@ class Inputs:
 
 
 class ModelSweep:
-    """The model's shapes at the measured cable's distinct pulls: points and the holes of
-    ``hole_cable`` (P, n+1, 3) mm, deflection_mm (P,), pulls_mm (P,), ``profile(i)``."""
+    """The model's shapes at the configurations: points (C, n+1, 3) and every cable's holes
+    {name: (C, n+1, 3)} mm, deflection_mm (C,), the configurations as solved (effective pulls),
+    ``profile(i)``."""
 
-    def __init__(self, pulls_mm: np.ndarray, shapes, hole_cable: str) -> None:
-        self.pulls_mm, self.shapes = pulls_mm, shapes
+    def __init__(self, configurations: tuple[Configuration, ...], shapes) -> None:
+        self.configurations, self.shapes = configurations, shapes
         self.points = shapes.points
-        self.holes = shapes.holes[hole_cable]
+        self.holes = shapes.holes
         self.deflection_mm = shapes.deflection_mm
 
     def __len__(self) -> int:
         return len(self.shapes)
 
     def profile(self, i: int):
-        """The i-th pull's shape.
+        """The i-th configuration's shape.
 
         Parameters
         ----------
@@ -273,15 +324,43 @@ class ModelSweep:
         return self.shapes[i]
 
 
-def _model_of(spec: Spec, cable: str, inputs: Inputs, friction: float | None = None):
-    """The model compare uses: the measured cable's pulls (P,) -> ModelSweep, through the one
-    path (Spec.sweep_steps) with the other cables held or tensioned and the file's loads. The
-    measured hole columns are the measured cable's, or those of a cable named ``cable``."""
-    hole_cable = "cable" if "cable" in spec.names else cable
+@dataclass(frozen=True)
+class _Points:
+    """Every measured point with its configuration, disk, kind and cable ("" for the backbone):
+    backbone rows, then each cable's hole rows."""
+
+    xyz: np.ndarray
+    configuration: np.ndarray
+    disks: np.ndarray
+    kinds: np.ndarray
+    cables: np.ndarray
+
+
+def _stack(measured: Measured, rank: np.ndarray) -> _Points:
+    m = len(measured.disks)
+    configuration = rank[measured.configuration]
+    xyz, kinds, cables = [measured.points], [np.full(m, "backbone", dtype=object)], [np.full(m, "", dtype=object)]
+    for name, holes in measured.holes.items():
+        xyz.append(holes)
+        kinds.append(np.full(m, "cable" if name == measured.cable_columns else name, dtype=object))
+        cables.append(np.full(m, name, dtype=object))
+    count = 1 + len(measured.holes)
+    return _Points(
+        np.concatenate(xyz),
+        np.tile(configuration, count),
+        np.tile(measured.disks, count),
+        np.concatenate(kinds).astype(str),
+        np.concatenate(cables).astype(str),
+    )
+
+
+def _model_of(spec: Spec, inputs: Inputs, friction: float | None = None):
+    """The model compare uses: configurations -> ModelSweep, through the one path
+    (Spec.sweep_steps) with the file's loads and the cables' (or the given) friction."""
     branch = "unloading" if inputs.unloading else "loading"
 
-    def model(pulls):
-        steps = [(inputs.held | {cable: float(p)}, inputs.tensions) for p in pulls]
+    def model(configurations: tuple[Configuration, ...]) -> ModelSweep:
+        steps = [(dict(c.pulls_mm), dict(c.tensions_N)) for c in configurations]
         shapes = spec.sweep_steps(
             steps,
             inputs.model,
@@ -289,36 +368,50 @@ def _model_of(spec: Spec, cable: str, inputs: Inputs, friction: float | None = N
             [branch] * len(steps),
             inputs.elements if inputs.model != "kinematic" else None,
         )
-        return ModelSweep(np.asarray(pulls, dtype=float), shapes, hole_cable)
+        return ModelSweep(configurations, shapes)
 
     return model
 
 
-def _model_points(model, pulls, disks, kinds, law: PullLaw, limit: float):
-    """The model's point for every measured one, and the sweep at the distinct effective pulls
-    (a calibrated effective pull is held at the largest reachable one)."""
-    nominal = np.unique(pulls)
-    effective = np.minimum(law.effective(nominal), limit)
-    sweep = model(effective)
-    row = np.searchsorted(nominal, pulls)
-    model = np.where((kinds == "cable")[:, None], sweep.holes[row, disks], sweep.points[row, disks])
-    deflection = dict(zip(nominal.tolist(), sweep.deflection_mm.tolist(), strict=True))
-    return model, deflection, sweep
+def _effective(configurations, law: PullLaw, cables: set[str], limits: dict) -> tuple[Configuration, ...]:
+    """The configurations with the law applied to the file's pulls (each held at most at its
+    cable's largest reachable pull, ``limits``)."""
+    if law == PullLaw():
+        return tuple(configurations)
+    out = []
+    for c in configurations:
+        pulls = {
+            n: (min(float(law.effective(np.array([p]))[0]), limits.get(n, math.inf)) if n in cables else p)
+            for n, p in c.pulls_mm.items()
+        }
+        out.append(Configuration(pulls_mm=pulls, tensions_N=dict(c.tensions_N)))
+    return tuple(out)
 
 
-def _comparison(measured_xyz, pulls, disks, kinds, law, model_points):
-    """Measured against the model's points (what _model_points returns for ``law``)."""
-    model, deflection, sweep = model_points
-    errors = np.linalg.norm(model - measured_xyz, axis=1)
+def _model_points(model, points: _Points, configurations):
+    """The model's point for every measured one, and the sweep at ``configurations``."""
+    sweep = model(configurations)
+    at = sweep.points[points.configuration, points.disks]
+    for name in set(points.cables.tolist()) - {""}:
+        rows = points.cables == name
+        at[rows] = sweep.holes[name][points.configuration[rows], points.disks[rows]]
+    return at, sweep
+
+
+def _comparison(xyz, points: _Points, nominal, law, pulled, model_points) -> tuple[Comparison, ModelSweep]:
+    """Measured against the model's points (what _model_points returns)."""
+    model, sweep = model_points
     return Comparison(
         law=law,
-        measured=measured_xyz,
+        measured=xyz,
         model=model,
-        errors=errors,
-        pulls_mm=pulls,
-        kinds=kinds,
-        disks=disks,
-        tip_deflection_mm=deflection,
+        errors=np.linalg.norm(model - xyz, axis=1),
+        configuration=points.configuration,
+        kinds=points.kinds,
+        disks=points.disks,
+        configurations=nominal,
+        tip_deflection_mm=np.asarray(sweep.deflection_mm, float),
+        pulled=pulled,
     ), sweep
 
 
@@ -326,29 +419,32 @@ def compare(
     spec: Spec,
     measured: Measured,
     *,
-    cable: str | None = None,
     inputs: Inputs | None = None,
     register: bool = False,
     fit: bool = False,
 ) -> Report:
     """Compare measured points with the model, optionally registering and calibrating first.
 
+    Every configuration of the file is solved through the one path (``Spec.sweep_steps``) at its
+    pulls and tensions, with the cables the file does not give held by ``inputs`` (or free), the
+    file's loads and friction.
+
     Parameters
     ----------
     spec : api.Spec
         The robot, its cables and loads (``Spec.of(robot, routing)`` for one cable).
     measured : measured.Measured
-        The measured points, at pulls of ``cable``.
-    cable : str, optional
-        The measured (pulled) cable; default the only one.
+        The measured points (``load_measured(path, spec.names, ...)``).
     inputs : Inputs, optional
         The other cables' pulls and tensions, the model and its settings (default: the
         kinematic model, the other cables free).
     register : bool, optional
-        Align the points rigidly with the model at their nominal pulls first (on the zero-pull
-        points when they fix it, else on all).
+        Align the points rigidly with the model at their nominal inputs first: least squares
+        over every point (``fit_registration``); with ``fit``, the transform is fitted with the
+        law (re-registered at every trial) and the one reported is at the fitted model.
     fit : bool, optional
-        Fit effective = max(0, scale * pull - offset) by least squares (scipy); with the rod, mu.
+        Fit effective = max(0, scale * pull - offset) of the file's pulls by least squares
+        (scipy); with the rod, the mu of every cable.
 
     Returns
     -------
@@ -357,120 +453,145 @@ def compare(
     Raises
     ------
     InputError
-        A disk outside the robot, too few points to register, several cables and none named, or
-        more than MAX_ROD_PULLS distinct pulls for the rod.
+        A disk outside the robot, a cable held here that the file gives, too few points to
+        register, or more than MAX_ROD_PULLS configurations for the rod.
     UnreachablePullError
         A measured pull beyond the largest reachable pull.
     """
     inputs = inputs or Inputs()
-    if cable is None:
-        if len(spec.cables) > 1:
-            raise InputError(f"name the measured cable (cables: {', '.join(spec.names)})", field="cable")
-        cable = spec.names[0]
     measured.check_disks(spec.robot.n)
-    if inputs.model != "kinematic":
-        if (count := len(np.unique(measured.pulls_mm))) > MAX_ROD_PULLS:
-            raise InputError(
-                f"{count:,} distinct pulls: the elastic rod is solved at each (about 25 ms, more with "
-                f"fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
-                source=measured.source,
-                mentions=("fit",),
-            )
-        return _compare_rod(spec, cable, inputs, measured, register, fit)
-    from ..kinematic.forward import max_pull
+    nominal = measured.with_held(inputs.held, inputs.tensions)
+    pulled = measured.pulled if measured.columns == ("pull_mm",) else None
+    what = "pulls" if pulled is not None else "configurations"
+    if inputs.model != "kinematic" and (count := len(nominal)) > MAX_ROD_PULLS:
+        raise InputError(
+            f"{count:,} distinct {what}: the elastic rod is solved at each (about 25 ms, more with "
+            f"fit); at most {MAX_ROD_PULLS} (the kinematic model takes any number)",
+            source=measured.source,
+            mentions=("fit",),
+        )
+    # the one-cable form in ascending pulls (its table and figure read so); others in file order
+    order = np.arange(len(nominal))
+    if pulled is not None:
+        order = np.argsort([c.pulls_mm[pulled] for c in nominal], kind="stable")
+    rank = np.empty(len(order), int)
+    rank[order] = np.arange(len(order))
+    nominal = tuple(nominal[i] for i in order.tolist())
+    points = _stack(measured, rank)
+    warnings = []
+    if measured.ignored:
+        many = "s" if len(measured.ignored) > 1 else ""
+        warnings.append(f"{measured.source}:1: column{many} not read: {', '.join(measured.ignored)}")
+    file_pulls = {str(measured.pulled) if c == "pull_mm" else c[: -len("_pull_mm")] for c in measured.columns}
+    file_pulls = {n for n in file_pulls if n in nominal[0].pulls_mm}  # not the tensions
+    rod = inputs.model != "kinematic"
+    mu0 = float(next(c.friction for c in spec.cables if c.name == (measured.pulled or c.name))) if rod else None
+    limits: dict = {}  # a fitted effective pull is held at the largest reachable one (kinematic)
+    if not rod:
+        from ..kinematic.forward import max_pull
 
-    model = _model_of(spec, cable, inputs)
-    routing = next(c.routing for c in spec.cables if c.name == cable)
-    limit = max_pull(spec.robot, routing)
-    if measured.pulls_mm.max() > limit:
-        raise UnreachablePullError(float(measured.pulls_mm.max()), limit)
-    xyz, pulls, disks, kinds = _stack(measured)
-    at_nominal = _model_points(model, pulls, disks, kinds, PullLaw(), limit)
+        limits = {c.name: max_pull(spec.robot, c.routing) for c in spec.cables if c.name in file_pulls}
+
+    def at(law: PullLaw, mu: float | None = None):
+        model = _model_of(spec, inputs, mu)
+        return _model_points(model, points, _effective(nominal, law, file_pulls, limits))
+
+    at_nominal = at(PullLaw())
+    xyz = points.xyz
     registration = None
     if register:
-        registration = fit_registration(xyz, pulls, at_nominal[0], measured.source)
+        registration = fit_registration(xyz, at_nominal[0], measured.source)
         xyz = registration.apply(xyz)
-    nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
+        warnings += registration.warnings
+    first, sweep = _comparison(xyz, points, nominal, PullLaw(), pulled, at_nominal)
+    if rod:
+        first = replace(first, friction=mu0)
     sweeps = {"nominal": sweep}
     fitted = None
     if fit:
         from scipy.optimize import least_squares
 
-        def residuals(params):
-            points, _, _ = _model_points(model, pulls, disks, kinds, PullLaw(*params), limit)
-            return (points - xyz).ravel()
+        def misfit(model_points):
+            # with register, the camera is re-registered at every trial (the best transform for
+            # those model points, in closed form): the fit is then of the law and the pose at once
+            moved = aligned(points.xyz, model_points, measured.source) if register else xyz
+            return (model_points - moved).ravel()
 
-        result = least_squares(
-            residuals,
-            x0=[1.0, 0.0],
-            bounds=([1e-6, -np.inf], [np.inf, np.inf]),
-            x_scale=[0.1, 1.0],
-            xtol=1e-12,
-            ftol=1e-12,
-            gtol=1e-12,
-        )
-        law = PullLaw(*result.x)
-        fitted, sweeps["fitted"] = _comparison(
-            xyz, pulls, disks, kinds, law, _model_points(model, pulls, disks, kinds, law, limit)
-        )
-    return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
-
-
-def _compare_rod(spec: Spec, cable: str, inputs: Inputs, measured: Measured, register: bool, fit: bool) -> Report:
-    """compare() with the elastic rod: at the cables' own friction and, with ``fit``, at the mu
-    (of every cable) that fits the measured points best (least squares, scipy, 0 <= mu <= 2)."""
-    xyz, pulls, disks, kinds = _stack(measured)
-    mu0 = float(next(c.friction for c in spec.cables if c.name == cable))
-
-    def at(mu: float | None):
-        return _model_points(_model_of(spec, cable, inputs, mu), pulls, disks, kinds, PullLaw(), math.inf)
-
-    at_nominal = at(None)
-    registration = fit_registration(xyz, pulls, at_nominal[0], measured.source) if register else None
-    if registration is not None:
-        xyz = registration.apply(xyz)
-    nominal, sweep = _comparison(xyz, pulls, disks, kinds, PullLaw(), at_nominal)
-    nominal = replace(nominal, friction=mu0)
-    sweeps = {"nominal": sweep}
-    fitted = None
-    if fit:
-        from scipy.optimize import least_squares
-
-        result = least_squares(
-            lambda x: (at(float(x[0]))[0] - xyz).ravel(),
-            x0=[max(mu0, 0.05)],
-            bounds=([0.0], [_MAX_MU]),
-            x_scale=[0.1],
-            xtol=1e-10,
-            ftol=1e-12,
-            gtol=1e-12,
-        )
-        mu = float(result.x[0])
-        fitted, sweeps["fitted"] = _comparison(xyz, pulls, disks, kinds, PullLaw(), at(mu))
-        fitted = replace(fitted, friction=mu)
-    return Report(nominal=nominal, fitted=fitted, registration=registration, sweeps=sweeps)
+        if rod:
+            result = least_squares(
+                lambda x: misfit(at(PullLaw(), float(x[0]))[0]),
+                x0=[max(mu0 or 0.0, 0.05)],
+                bounds=([0.0], [_MAX_MU]),
+                x_scale=[0.1],
+                xtol=1e-10,
+                ftol=1e-12,
+                gtol=1e-12,
+            )
+            law, mu = PullLaw(), float(result.x[0])
+        else:
+            result = least_squares(
+                lambda params: misfit(at(PullLaw(*params))[0]),
+                x0=[1.0, 0.0],
+                bounds=([1e-6, -np.inf], [np.inf, np.inf]),
+                x_scale=[0.1, 1.0],
+                xtol=1e-12,
+                ftol=1e-12,
+                gtol=1e-12,
+            )
+            law, mu = PullLaw(*result.x), None
+        at_fit = at(law, mu)
+        if register:
+            registration = fit_registration(points.xyz, at_fit[0], measured.source)
+            xyz = registration.apply(points.xyz)
+        fitted, sweeps["fitted"] = _comparison(xyz, points, nominal, law, pulled, at_fit)
+        if rod:
+            fitted = replace(fitted, friction=mu)
+    return Report(nominal=first, fitted=fitted, registration=registration, sweeps=sweeps, warnings=tuple(warnings))
 
 
-def comparison_rows(report: Report) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """The compare.csv table.
+def comparison_rows(report: Report, measured: Measured) -> tuple[list[str], list[list]]:
+    """The compare.csv table: the file's input columns of each point's row, then the point.
 
     Parameters
     ----------
     report : Report
+    measured : measured.Measured
+        What was compared (its input columns).
 
     Returns
     -------
     columns : list of str
-        The header.
-    values : numpy.ndarray, shape (K, c)
-        The numeric columns (mm, and the disk index).
-    kinds : numpy.ndarray, shape (K,)
-        "backbone" or "cable" for every row.
+        The header: the inputs (``pull_mm`` or ``NAME_pull_mm``, ``NAME_tension_N``), ``disk``,
+        ``point`` ("backbone", "cable" or the cable whose hole it is), the measured point in the
+        model frame, the model's, the error; with a fit, the effective pulls and the fitted model.
+    rows : list of list
+        One per measured point (backbone rows, then each cable's holes).
     """
     c = report.nominal
-    columns = ["pull_mm", "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm", "error_mm"]
-    parts = [c.pulls_mm[:, None], c.disks[:, None], c.measured, c.model, c.errors[:, None]]
+    names, _ = measured.input_table()
+    per = [[_input(k, name, measured.pulled) for name in names] for k in c.configurations]
+    columns = [*names, "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm", "error_mm"]
+    numbers = [c.measured, c.model, c.errors[:, None]]
     if report.fitted is not None:
-        columns += ["effective_pull_mm", "fit_model_x_mm", "fit_model_y_mm", "fit_model_z_mm", "fit_error_mm"]
-        parts += [report.fitted.law.effective(c.pulls_mm)[:, None], report.fitted.model, report.fitted.errors[:, None]]
-    return columns, np.hstack(parts), c.kinds
+        pulls = [n for n in names if n.endswith("pull_mm")]
+        effective = report.sweeps["fitted"].configurations
+        per_fit = [[_input(k, name, measured.pulled) for name in pulls] for k in effective]
+        columns += [f"effective_{n}" for n in pulls]
+        columns += ["fit_model_x_mm", "fit_model_y_mm", "fit_model_z_mm", "fit_error_mm"]
+        numbers += [report.fitted.model, report.fitted.errors[:, None]]
+    values = np.hstack(numbers).tolist()
+    rows = []
+    for i, (k, disk, kind) in enumerate(zip(c.configuration.tolist(), c.disks.tolist(), c.kinds.tolist(), strict=True)):
+        row = [*per[k], disk, kind, *values[i][:7]]
+        if report.fitted is not None:
+            row += [*per_fit[k], *values[i][7:]]
+        rows.append(row)
+    return columns, rows
+
+
+def _input(c: Configuration, column: str, pulled: str | None) -> float:
+    if column == "pull_mm":
+        return c.pulls_mm[str(pulled)]
+    if column.endswith("_tension_N"):
+        return c.tensions_N[column[: -len("_tension_N")]]
+    return c.pulls_mm[column[: -len("_pull_mm")]]

@@ -9,6 +9,7 @@ import difflib
 import io
 import re
 from array import array
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,22 +45,54 @@ PLAIN_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
 
 
 @dataclass(frozen=True)
-class Measured:
-    """Measured points, one row per marker.
+class Configuration:
+    """One set of inputs at which points were measured (rows with equal inputs).
 
-    pulls_mm: (M,); disks: (M,) int; points: (M, 3) backbone points, mm; cable: (M, 3) the
-    cable's hole in the same disk, mm, or None when the file has no cable columns; lines:
-    (M,) the file line of every row (for messages).
+    pulls_mm: cable name -> the pull it is held at (``NAME_pull_mm``, or ``pull_mm``);
+    tensions_N: cable name -> the tension it is pulled with (``NAME_tension_N``). A cable in
+    neither is free (or held by the caller's ``-d``/``-t``, see ``Measured.with_held``).
+    """
+
+    pulls_mm: dict[str, float]
+    tensions_N: dict[str, float]
+
+    def label(self) -> str:
+        """The inputs in words, for tables and figures: ``A 3 mm, B 0.5 N`` (``free`` for none).
+
+        Returns
+        -------
+        str
+        """
+        said = [f"{n} {v:g} mm" for n, v in self.pulls_mm.items()]
+        said += [f"{n} {v:g} N" for n, v in self.tensions_N.items()]
+        return ", ".join(said) or "free"
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Measured points, one row per marker, grouped into configurations (equal inputs).
+
+    configurations: the distinct input sets, in the order of their first row; configuration:
+    (M,) each row's index into them; disks: (M,) int; points: (M, 3) backbone points, mm
+    (camera frame as read); holes: cable name -> (M, 3) that cable's hole at the row's disk, mm;
+    lines: (M,) the file line of every row (for messages).
     """
 
     source: str
-    pulls_mm: np.ndarray
+    configurations: tuple[Configuration, ...]
+    configuration: np.ndarray
     disks: np.ndarray
     points: np.ndarray
-    cable: np.ndarray | None
+    holes: dict[str, np.ndarray]
     lines: np.ndarray
     #: columns of the file not read: like no known name (a frame number, a time), so not a misspelling
     ignored: tuple[str, ...] = ()
+    #: the cable ``pull_mm`` pulls (the one-cable form), else None
+    pulled: str | None = None
+    #: the file's input columns, in its order (``pull_mm``, ``NAME_pull_mm``, ``NAME_tension_N``)
+    columns: tuple[str, ...] = ()
+    #: the holes read from the one-cable form's ``cable_x_mm...`` columns (their cable), else None
+    cable_columns: str | None = None
 
     def check_disks(self, n: int) -> None:
         """Check that every disk index is one of the robot's, 0..n.
@@ -83,6 +116,66 @@ class Measured:
                 line=int(self.lines[i]),
                 field="disk",
             )
+
+    def input_table(self) -> tuple[list[str], np.ndarray]:
+        """The file's input columns of every row, as read.
+
+        Returns
+        -------
+        columns : list of str
+            ``pull_mm``, ``NAME_pull_mm`` or ``NAME_tension_N``, in the file's order.
+        values : numpy.ndarray, shape (M, len(columns))
+            mm or N.
+        """
+        per = np.array([[_input_value(c, col, self.pulled) for col in self.columns] for c in self.configurations])
+        return list(self.columns), per.reshape(len(self.configurations), len(self.columns))[self.configuration]
+
+    def with_held(self, pulls_mm: dict | None = None, tensions_N: dict | None = None) -> tuple[Configuration, ...]:
+        """Every configuration with the cables the file has no column for held at ``pulls_mm`` or
+        pulled with ``tensions_N`` (the command line's -d and -t, the same in every row).
+
+        Parameters
+        ----------
+        pulls_mm, tensions_N : dict of str to float, optional
+            By cable name.
+
+        Returns
+        -------
+        tuple of Configuration
+            In the order of ``configurations``; each cable's inputs in the order given.
+
+        Raises
+        ------
+        InputError
+            A cable given here that has a column in the file (its inputs are the file's).
+        """
+        pulls_mm, tensions_N = dict(pulls_mm or {}), dict(tensions_N or {})
+        first = self.configurations[0]
+        for option, given in (("-d", pulls_mm), ("-t", tensions_N)):
+            for name in given:
+                if name in first.pulls_mm or name in first.tensions_N:
+                    column = next(c for c in self.columns if _input_cable(c, self.pulled) == name)
+                    raise InputError(
+                        f"cable {name!r} has a column in {self.source} ({column}): its inputs are the file's; "
+                        f"{option} is for the cables the file does not give",
+                        field=f"option {option}",
+                    )
+        return tuple(
+            Configuration(pulls_mm=pulls_mm | c.pulls_mm, tensions_N=tensions_N | c.tensions_N)
+            for c in self.configurations
+        )
+
+
+def _input_cable(column: str, pulled: str | None) -> str:
+    """The cable an input column gives: ``pull_mm`` is ``pulled``'s, ``NAME_...`` NAME's."""
+    if column == "pull_mm":
+        return str(pulled)
+    return column.rsplit("_", 2)[0]
+
+
+def _input_value(c: Configuration, column: str, pulled: str | None) -> float:
+    name = _input_cable(column, pulled)
+    return c.tensions_N[name] if column.endswith("_tension_N") else c.pulls_mm[name]
 
 
 def _number(text: str, source: str, line: int, field: str) -> float:
@@ -194,48 +287,33 @@ def _check_names(header: list[str], read: tuple[str, ...], source: str, strict: 
     return ignored
 
 
-def _read_table(
-    path: str | Path,
-    columns: tuple[str, ...],
-    optional: tuple[str, ...] = (),
-    what: str = "the header needs",
-    strict: bool = True,
-) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
-    """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
-    group (all or none), in any order, and no other columns but those _check_names knows
-    (accepted, not read).
-
-    Returns the table (R, c) of those columns in that order, the file line of every row (R,), the
-    names of the columns read, and those not read (like no known name, for the warning). A UTF-8
-    byte-order mark (as spreadsheets write) is allowed; blank lines are skipped. Raises InputError
-    naming the file, the line and the column: an unknown or unnamed column, a repeated column, a row
-    with more or fewer values than the header, a number that is not plain ASCII (``1_0``, full-width
-    digits), a file past the size or line-length bounds.
-    """
-    path = Path(path)
+def _header(path: str | Path):
+    """The file's rows (a csv reader) and its header, read with the bounds of _text and _lines."""
     source = str(path)
-    rows = csv.reader(_lines(_text(path, source), source))
+    rows = csv.reader(_lines(_text(Path(path), source), source))
     try:
         header = [h.strip() for h in next(rows, [])]
     except csv.Error as e:
         raise InputError(f"not a CSV table ({e})", source=source, line=1) from None
-    if not any(header):
-        raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
-    ignored = _check_names(header, (*columns, *optional), source, strict)
+    return rows, header
+
+
+def _unnamed(header: list[str], source: str) -> None:
+    for k, name in enumerate(header, start=1):
+        if not name:
+            raise InputError(f"column {k} has no name (a comma at the end of the header?)", source=source, line=1)
+
+
+def _repeated(header: list[str], source: str) -> None:
     repeated = sorted({h for h in header if h and header.count(h) > 1})
     if repeated:
         raise InputError(f"column {repeated[0]} is given twice: which one is meant?", source=source, line=1)
-    missing = [c for c in columns if c not in header]
-    if missing:
-        raise InputError(
-            f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} ({what} {','.join(columns)})",
-            source=source,
-            line=1,
-        )
-    has = [c in header for c in optional]
-    if any(has) and not all(has):
-        raise InputError(f"give all three cable columns ({', '.join(optional)}) or none", source=source, line=1)
-    names = list(columns) + (list(optional) if all(has) and optional else [])
+
+
+def _numbers(rows, header: list[str], names: list[str], source: str) -> tuple[np.ndarray, np.ndarray]:
+    """The ``names`` columns of every row (R, len(names)) and each row's file line (R,); blank
+    lines skipped; a row of the wrong length, a number that is not plain, more than MAX_ROWS
+    rows are errors naming the line (and the column)."""
     where = [header.index(c) for c in names]
     values, lines = array("d"), array("q")
     line = rows.line_num + 1  # where the next row starts (a quoted cell can span lines)
@@ -257,7 +335,46 @@ def _read_table(
     except csv.Error as e:
         raise InputError(f"not a CSV table ({e})", source=source, line=line) from None
     table = np.frombuffer(values, dtype=float).reshape(len(lines), len(names)).copy()
-    return table, np.frombuffer(lines, dtype=np.int64).astype(int), names, ignored
+    return table, np.frombuffer(lines, dtype=np.int64).astype(int)
+
+
+def _read_table(
+    path: str | Path,
+    columns: tuple[str, ...],
+    optional: tuple[str, ...] = (),
+    what: str = "the header needs",
+    strict: bool = True,
+) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
+    """Read a CSV of numbers with a header: the ``columns`` (all required) and the ``optional``
+    group (all or none), in any order, and no other columns but those _check_names knows
+    (accepted, not read).
+
+    Returns the table (R, c) of those columns in that order, the file line of every row (R,), the
+    names of the columns read, and those not read (like no known name, for the warning). A UTF-8
+    byte-order mark (as spreadsheets write) is allowed; blank lines are skipped. Raises InputError
+    naming the file, the line and the column: an unknown or unnamed column, a repeated column, a row
+    with more or fewer values than the header, a number that is not plain ASCII (``1_0``, full-width
+    digits), a file past the size or line-length bounds.
+    """
+    source = str(path)
+    rows, header = _header(path)
+    if not any(header):
+        raise InputError(f"no header (expected {','.join(columns)})", source=source, line=1)
+    ignored = _check_names(header, (*columns, *optional), source, strict)
+    _repeated(header, source)
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise InputError(
+            f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} ({what} {','.join(columns)})",
+            source=source,
+            line=1,
+        )
+    has = [c in header for c in optional]
+    if any(has) and not all(has):
+        raise InputError(f"give all three cable columns ({', '.join(optional)}) or none", source=source, line=1)
+    names = list(columns) + (list(optional) if all(has) and optional else [])
+    table, lines = _numbers(rows, header, names, source)
+    return table, lines, names, ignored
 
 
 def _whole(value: float, source: str, line: int, field: str, what: str) -> int:
@@ -266,13 +383,134 @@ def _whole(value: float, source: str, line: int, field: str, what: str) -> int:
     return int(value)
 
 
-def load_measured(path: str | Path) -> Measured:
-    """Read a measurement CSV (pull_mm, disk, x_mm, y_mm, z_mm, optional cable hole columns).
+#: A measured file's columns about one cable: its input (held at a pull, pulled with a tension),
+#: its holes, or the rod's tension in EI/mm^2 (written by a sweep, not read).
+CABLE_COLUMN = re.compile(r"(?P<name>.+)_(?P<kind>pull_mm|tension_N|tension_EI_per_mm2|[xyz]_mm)")
+
+
+@dataclass
+class _Columns:
+    """What a measured file's header says: its input columns (column -> cable), its hole
+    triples (cable -> the three columns), the cable pull_mm pulls, the cable the cable_*_mm
+    columns are about, and the columns not read."""
+
+    inputs: dict[str, str]
+    holes: dict[str, tuple[str, ...]]
+    pulled: str | None
+    cable_columns: str | None
+    ignored: list[str]
+
+
+def _measured_columns(header: list[str], cables: Sequence[str], pulled: str | None, source: str) -> _Columns:
+    """Sort a measured file's header into inputs, coordinates and holes, refusing an unknown
+    cable, a misspelled or half column set, a cable both pulled and tensioned, or a ``pull_mm``
+    (or ``cable_x_mm``) whose cable is not said."""
+    names = list(cables)
+    listed = ", ".join(names)
+    known = [*TARGET, "pull_mm", *CABLE, *NOT_READ]
+    known += [f"{n}_{k}" for n in names for k in ("pull_mm", "tension_N", "x_mm", "y_mm", "z_mm")]
+    inputs: dict[str, str] = {}
+    parts: dict[str, list[str]] = {}
+    ignored: list[str] = []
+
+    def refuse(message: str, field: str | None = None) -> None:
+        raise InputError(message, source=source, line=1, field=field)
+
+    for name in header:
+        m = CABLE_COLUMN.fullmatch(name)
+        if name in TARGET or name in NOT_READ:
+            continue
+        if name == "pull_mm":
+            inputs[name] = ""  # its cable is settled below
+            continue
+        if name in CABLE and "cable" not in names:
+            parts.setdefault("", []).append(name)
+            continue
+        if m and m["name"] in names:
+            if m["kind"] in ("pull_mm", "tension_N"):
+                inputs[name] = m["name"]
+            elif m["kind"] != "tension_EI_per_mm2":
+                parts.setdefault(m["name"], []).append(name)
+            continue
+        if m and m["kind"] in ("x_mm", "y_mm", "z_mm") and not _like_cable(m["name"]):
+            triple = [f"{m['name']}_{a}_mm" for a in "xyz"]
+            if not all(t in header for t in triple):
+                refuse(f"unknown column {name!r} (a cable's holes are three columns: {', '.join(triple)})")
+        close = difflib.get_close_matches(name.lower(), known, n=1)
+        if m and not close and _like_cable(m["name"]):
+            close = difflib.get_close_matches(name.lower(), list(CABLE), n=1)
+        if m and not close:
+            near = difflib.get_close_matches(m["name"], names, n=1)
+            hint = f"; did you mean {near[0] + '_' + m['kind']!r}?" if near else ""
+            refuse(f"unknown column {name!r}: no cable named {m['name']!r} (cables: {listed}){hint}")
+        if close:
+            refuse(f"unknown column {name!r}; did you mean {close[0]!r}?")
+        ignored.append(name)
+    holes: dict[str, tuple[str, ...]] = {}
+    for cable, given in parts.items():
+        three = tuple(f"{cable or 'cable'}_{a}_mm" for a in "xyz")
+        if len(given) != 3:
+            what = "cable columns" if cable in ("", "cable") else f"hole columns of cable {cable}"
+            refuse(f"give all three {what} ({', '.join(three)}) or none")
+        holes[cable] = three
+    if pulled is not None and pulled not in names:
+        raise InputError(f"no cable named {pulled!r} (cables: {listed})", field="cable")
+    lone = pulled or (names[0] if len(names) == 1 else None)
+    if "pull_mm" in inputs:
+        if lone is None:
+            refuse(
+                f"this robot has cables {listed}: name the cable pull_mm pulls (--cable), "
+                "or give each pulled cable's NAME_pull_mm column",
+                "pull_mm",
+            )
+        inputs["pull_mm"] = str(lone)
+    cable_columns = None
+    if "" in holes:
+        if lone is None:
+            refuse(
+                f"this robot has cables {listed}: whose holes are these? Name the measured cable "
+                "(--cable), or give NAME_x_mm,NAME_y_mm,NAME_z_mm columns",
+                "cable_x_mm",
+            )
+        if lone in holes:
+            refuse(f"cable {lone}'s holes are given twice (cable_x_mm... and {lone}_x_mm...): which ones are meant?")
+        holes[str(lone)] = holes.pop("")
+        cable_columns = lone
+    elif "cable" in holes:
+        cable_columns = "cable"
+    by_cable: dict[str, list[str]] = {}
+    for column, cable in inputs.items():
+        by_cable.setdefault(cable, []).append(column)
+    for cable, columns in by_cable.items():
+        if len(columns) > 1:
+            pulls = [c for c in columns if c.endswith("pull_mm")]
+            if len(pulls) > 1:
+                refuse(f"cable {cable}'s pull is given twice ({', '.join(pulls)}): which one is meant?")
+            refuse(
+                f"cable {cable} is both held at a pull ({pulls[0]}) and pulled with a tension "
+                f"({cable}_tension_N): give one of the two (a held cable's tension is the model's to find)",
+                f"{cable}_tension_N",
+            )
+    return _Columns(inputs, holes, inputs.get("pull_mm"), cable_columns, ignored)
+
+
+def load_measured(path: str | Path, cables: Sequence[str], pulled: str | None = None) -> Measured:
+    """Read a measurement CSV: input columns, ``disk,x_mm,y_mm,z_mm``, optional hole columns.
+
+    An input column is ``NAME_pull_mm`` (the cable held at that pull) or ``NAME_tension_N`` (pulled
+    with that tension); rows with equal inputs form one configuration. The one-cable form
+    ``pull_mm`` (with ``cable_x_mm,cable_y_mm,cable_z_mm``) gives ``pulled``'s pull and holes. A
+    cable's holes are ``NAME_x_mm,NAME_y_mm,NAME_z_mm``. A cable with no column is free here.
 
     Parameters
     ----------
     path : str or pathlib.Path
         The CSV file.
+    cables : sequence of str
+        The robot's cable names (``Spec.names``): a column of another name is refused.
+    pulled : str, optional
+        The cable ``pull_mm`` and ``cable_*_mm`` are about; default the only cable (a cable named
+        ``cable`` has the ``cable_*_mm`` columns in any case).
 
     Returns
     -------
@@ -282,33 +520,81 @@ def load_measured(path: str | Path) -> Measured:
     Raises
     ------
     InputError
-        Naming the file, the line and the column: no file, a missing or unknown column, a bad
-        number, a negative pull, a disk that is not a whole number, no rows or more than MAX_ROWS.
+        Naming the file, the line and the column: no file, a missing or unknown column (an
+        unknown cable), a cable both pulled and tensioned, half a hole triple, ``pull_mm`` with
+        several cables and none named, a bad number, a negative pull or tension, a disk that is
+        not a whole number, no rows or more than MAX_ROWS.
     """
+    from ..kinematic.forward import check_pulls
+    from ..robot.loads import check_tension
+
     source = str(path)
-    table, lines, names, ignored = _read_table(path, REQUIRED, CABLE, strict=False)
+    rows, header = _header(path)
+    if not any(header):
+        raise InputError(f"no header (expected {','.join(REQUIRED)})", source=source, line=1)
+    _unnamed(header, source)
+    found = _measured_columns(header, cables, pulled, source)
+    _repeated(header, source)
+    missing = [c for c in TARGET if c not in header]
+    if missing:
+        needs = (
+            "the header needs pull_mm,disk,x_mm,y_mm,z_mm"
+            if "pull_mm" in header or not found.inputs
+            else "the header needs disk,x_mm,y_mm,z_mm besides the inputs"
+        )
+        raise InputError(
+            f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} ({needs})", source=source, line=1
+        )
+    columns = [c for c in header if c in found.inputs]
+    triples = [c for t in found.holes.values() for c in t]
+    table, lines = _numbers(rows, header, [*columns, *TARGET, *triples], source)
     if not len(table):
         raise InputError("no measurements (only a header)", source=source, line=1)
-    bad = np.flatnonzero((table[:, 0] < 0) | (table[:, 1] != np.floor(table[:, 1])))
-    if len(bad):  # the first bad row, its pull before its disk
-        (pull, disk), line = table[bad[0], :2].tolist(), int(lines[bad[0]])
-        if pull < 0:  # the pulls' one rule (kinematic.forward.check_pulls), at this row
-            from ..kinematic.forward import check_pulls
-
+    c = len(columns)
+    inputs, disk = table[:, :c], table[:, c]
+    tensions = np.array([col.endswith("_tension_N") for col in columns], bool)
+    bad = np.flatnonzero((inputs < 0).any(axis=1) | (disk != np.floor(disk)))
+    if len(bad):  # the first bad row: its inputs before its disk, each by the one rule of its kind
+        row, line = int(bad[0]), int(lines[bad[0]])
+        for k, column in enumerate(columns):
             try:
-                check_pulls([pull])
+                check_tension(float(inputs[row, k])) if tensions[k] else check_pulls([float(inputs[row, k])])
             except InputError as e:
-                raise InputError(e.message, source=source, line=line, field="pull_mm") from None
-        _whole(disk, source, line, "disk", "a disk index")
-    disks = table[:, 1].astype(int)
+                raise InputError(e.message, source=source, line=line, field=column) from None
+        _whole(float(disk[row]), source, line, "disk", "a disk index")
+    for k in np.flatnonzero(tensions).tolist():  # past the largest load cablebot takes
+        try:
+            check_tension(float(inputs[:, k].max()))
+        except InputError as e:
+            line = int(lines[int(np.argmax(inputs[:, k]))])
+            raise InputError(e.message, source=source, line=line, field=columns[k]) from None
+    distinct, first, index = np.unique(inputs, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")  # configurations in the order of their first row
+    rank = np.empty(len(order), int)
+    rank[order] = np.arange(len(order))
+    configurations = tuple(_configuration(distinct[i], columns, found.inputs) for i in order.tolist())
+    holes = {cable: table[:, c + 4 + 3 * k : c + 7 + 3 * k] for k, cable in enumerate(found.holes)}
     return Measured(
         source=source,
-        pulls_mm=table[:, 0],
-        disks=disks,
-        points=table[:, 2:5],
-        cable=table[:, 5:8] if len(names) > 5 else None,
+        configurations=configurations,
+        configuration=rank[np.asarray(index).reshape(-1)],
+        disks=disk.astype(int),
+        points=table[:, c + 1 : c + 4],
+        holes=holes,
         lines=lines,
-        ignored=tuple(ignored),
+        ignored=tuple(found.ignored),
+        pulled=found.pulled,
+        columns=tuple(columns),
+        cable_columns=found.cable_columns,
+    )
+
+
+def _configuration(values: np.ndarray, columns: list[str], cables: dict[str, str]) -> Configuration:
+    """The configuration of one distinct row of input values."""
+    pairs = list(zip(columns, values.tolist(), strict=True))
+    return Configuration(
+        pulls_mm={cables[col]: float(v) for col, v in pairs if col.endswith("pull_mm")},
+        tensions_N={cables[col]: float(v) for col, v in pairs if col.endswith("_tension_N")},
     )
 
 

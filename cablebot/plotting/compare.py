@@ -18,10 +18,18 @@ def _errors_text(comparison, what: str) -> str:
     return f"{what}max error {comparison.max_error_mm:.2f} mm, RMS {comparison.rms_error_mm:.2f} mm"
 
 
+def _effective(configuration, comparison) -> str:
+    """The effective pulls of a configuration at a fitted pull law, for its label."""
+    pulls = configuration.pulls_mm
+    if comparison.pulled is not None:
+        return f"{pulls[comparison.pulled]:.3g}"
+    return ", ".join(f"{n} {p:.3g}" for n, p in pulls.items())
+
+
 def compare_figure(report, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"):
     """Write the figure of a ``compare.Report``.
 
-    The model's profile at every measured pull (the fitted one's when there is one, solid, the
+    The model's profile at every measured configuration (the fitted one's when there is one, solid, the
     nominal model dashed), the measured points as open squares (backbone) and triangles (cable
     holes), a thin magenta vector from every model point to its measurement, and the largest and
     RMS errors in the title. Of many pulls and points, some (``Comparison.drawn``), said in the
@@ -49,13 +57,13 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     chosen, rows, note = final.drawn()  # of many pulls and points, some (the caption says so)
     shapes = [sweep.profile(i) for i in chosen.tolist()]
     nominal = [report.sweeps["nominal"].profile(i) for i in chosen.tolist()] if report.fitted is not None else None
-    pulls = np.array(sorted(final.tip_deflection_mm))[chosen]
     law = nominal and report.fitted.friction is None  # a fitted pull law: the effective pulls differ
     labels = [
-        f"pull {p:g} mm" + (f" (effective {e:.3g})" if law else "")
-        for p, e in zip(pulls.tolist(), sweep.pulls_mm[chosen].tolist(), strict=True)
+        final.label(i) + (f" (effective {_effective(sweep.configurations[i], final)})" if law else "")
+        for i in chosen.tolist()
     ]
-    measured, model, point_kinds = final.measured[rows], final.model[rows], final.kinds[rows]
+    measured, model = final.measured[rows], final.model[rows]
+    point_kinds = np.where(final.kinds[rows] == "backbone", "backbone", "cable")  # any cable's holes
     if report.fitted is not None:
         what = "fitted pull: " if report.fitted.friction is None else f"fitted mu {report.fitted.friction:.3g}: "
         title += "\n" + _errors_text(report.fitted, what) + "; " + _errors_text(report.nominal, "nominal: ")
