@@ -197,7 +197,9 @@ def _number(text: str, source: str, line: int, field: str) -> float:
     value = float(text)
     if not abs(value) <= MAX_MM:
         raise InputError(
-            f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)",
+            f"{shown} is not a finite number within +-{MAX_MM:g} N"
+            if field.endswith("_N")
+            else f"{shown} is not a finite number of mm within +-{MAX_MM:g} (1,000 km)",
             source=source,
             line=line,
             field=field,
@@ -436,15 +438,17 @@ def _measured_columns(header: list[str], cables: Sequence[str], pulled: str | No
             triple = [f"{m['name']}_{a}_mm" for a in "xyz"]
             if not all(t in header for t in triple):
                 refuse(f"unknown column {name!r} (a cable's holes are three columns: {', '.join(triple)})")
-        close = difflib.get_close_matches(name.lower(), known, n=1)
-        if m and not close and _like_cable(m["name"]):
-            close = difflib.get_close_matches(name.lower(), list(CABLE), n=1)
-        if m and not close:
+        if m and _like_cable(m["name"]):  # cabel_x_mm: the one-cable form's holes misspelled
+            close = difflib.get_close_matches(name.lower(), list(CABLE), n=1) or ["cable_" + m["kind"]]
+            refuse(f"unknown column {name!r}; did you mean {close[0]!r}?")
+        if m:  # another cable's column: say so, suggesting a cable of a like name (s2bb: s2b)
             near = difflib.get_close_matches(m["name"], names, n=1)
             hint = f"; did you mean {near[0] + '_' + m['kind']!r}?" if near else ""
             refuse(f"unknown column {name!r}: no cable named {m['name']!r} (cables: {listed}){hint}")
+        lower = {k.lower(): k for k in known}  # X_mm: x_mm; A_pul_mm: A_pull_mm
+        close = difflib.get_close_matches(name.lower(), list(lower), n=1)
         if close:
-            refuse(f"unknown column {name!r}; did you mean {close[0]!r}?")
+            refuse(f"unknown column {name!r}; did you mean {lower[close[0]]!r}?")
         ignored.append(name)
     holes: dict[str, tuple[str, ...]] = {}
     for cable, given in parts.items():
@@ -562,12 +566,6 @@ def load_measured(path: str | Path, cables: Sequence[str], pulled: str | None = 
             except InputError as e:
                 raise InputError(e.message, source=source, line=line, field=column) from None
         _whole(float(disk[row]), source, line, "disk", "a disk index")
-    for k in np.flatnonzero(tensions).tolist():  # past the largest load cablebot takes
-        try:
-            check_tension(float(inputs[:, k].max()))
-        except InputError as e:
-            line = int(lines[int(np.argmax(inputs[:, k]))])
-            raise InputError(e.message, source=source, line=line, field=columns[k]) from None
     distinct, first, index = np.unique(inputs, axis=0, return_index=True, return_inverse=True)
     order = np.argsort(first, kind="stable")  # configurations in the order of their first row
     rank = np.empty(len(order), int)
