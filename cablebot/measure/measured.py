@@ -1,6 +1,8 @@
-"""Reading measured robot shapes and target profiles (CSV): backbone points, optionally cable
-holes, at any pulls. One reader (``_read_table``) does the file, the header and the numbers for
-both kinds of file, so both give the same messages for the same mistakes."""
+"""Reading measured robot shapes and target profiles (CSV). A measured file gives, per row, the
+inputs of any robot's cables (held at a pull, pulled with a tension), a backbone point and
+optionally cable holes; rows with equal inputs are one configuration. The same bounded reading
+(``_header``, ``_numbers``) does the file and the numbers for both kinds of file, so both give
+the same messages for the same mistakes."""
 
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ TARGET = ("disk", "x_mm", "y_mm", "z_mm")
 NOT_READ = ("normal_x", "normal_y", "normal_z", "tension_N", "tension_EI_per_mm2", "physical")
 #: Every cable's holes and tension, as ``solve -o`` and ``sweep`` write them for cables of any
 #: name (several cables write ``NAME_tension_...``; one cable writes ``tension_...`` in any model):
-#: accepted in a measured or target file, not read (a measured file's holes are cable_x_mm...).
+#: accepted in a target profile, not read (a measured file reads them by the robot's cables).
 NAMED = re.compile(r"(?P<name>.+)_(?:[xyz]_mm|tension_N|tension_EI_per_mm2)")
 #: Largest coordinate or pull accepted, mm (1,000 km). Beyond it squared distances in the
 #: registration and the errors overflow or lose every digit a robot needs (a double holds about
