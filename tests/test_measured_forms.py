@@ -129,7 +129,15 @@ def test_the_command_line_compares_several_cables_and_writes_their_inputs(tmp_pa
 
 def test_the_rod_with_tensions(tmp_path):
     configurations = [({"A": 3.0}, {"B": 0.0}), ({"A": 1.0}, {"B": 0.4})]
-    check(tmp_path, TWO, configurations, {"A": "A_pull_mm", "B": "B_tension_N"}, model="mechanics", holes=("A",))
+    spec, measured, _ = check(
+        tmp_path, TWO, configurations, {"A": "A_pull_mm", "B": "B_tension_N"}, model="mechanics", holes=("A",)
+    )
+    with pytest.raises(InputError) as info:  # the kinematic model has no forces: said at the column
+        compare(spec, measured)
+    assert str(info.value) == (
+        f"{measured.source}:1: B_tension_N: the kinematic model has no forces: a tension column needs the "
+        "mechanics model"
+    )
 
 
 @pytest.mark.slow  # friction: some seconds of rod solves

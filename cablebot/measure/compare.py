@@ -453,13 +453,22 @@ def compare(
     Raises
     ------
     InputError
-        A disk outside the robot, a cable held here that the file gives, too few points to
-        register, or more than MAX_ROD_PULLS configurations for the rod.
+        A disk outside the robot, a cable held here that the file gives, a tension column with
+        the kinematic model, too few points to register, or more than MAX_ROD_PULLS
+        configurations for the rod.
     UnreachablePullError
         A measured pull beyond the largest reachable pull.
     """
     inputs = inputs or Inputs()
     measured.check_disks(spec.robot.n)
+    tensioned = [c for c in measured.columns if c.endswith("_tension_N")]
+    if tensioned and inputs.model == "kinematic":  # said at the file's column, before any solve
+        raise InputError(
+            "the kinematic model has no forces: a tension column needs the mechanics model",
+            source=measured.source,
+            line=1,
+            field=tensioned[0],
+        )
     nominal = measured.with_held(inputs.held, inputs.tensions)
     pulled = measured.pulled if measured.columns == ("pull_mm",) else None
     what = "pulls" if pulled is not None else "configurations"
