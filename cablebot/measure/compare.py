@@ -301,11 +301,16 @@ class ModelSweep:
     {name: (C, n+1, 3)} mm, deflection_mm (C,), the configurations as solved (effective pulls),
     ``profile(i)``."""
 
-    def __init__(self, configurations: tuple[Configuration, ...], shapes) -> None:
-        self.configurations, self.shapes = configurations, shapes
+    def __init__(self, steps: list[tuple[dict, dict]], shapes) -> None:
+        self.steps, self.shapes = steps, shapes
         self.points = shapes.points
         self.holes = shapes.holes
         self.deflection_mm = shapes.deflection_mm
+
+    @property
+    def configurations(self) -> tuple[Configuration, ...]:
+        """The inputs solved, one per configuration (made when asked: a fit solves many)."""
+        return tuple(Configuration(pulls_mm=p, tensions_N=t) for p, t in self.steps)
 
     def __len__(self) -> int:
         return len(self.shapes)
@@ -355,12 +360,11 @@ def _stack(measured: Measured, rank: np.ndarray) -> _Points:
 
 
 def _model_of(spec: Spec, inputs: Inputs, friction: float | None = None):
-    """The model compare uses: configurations -> ModelSweep, through the one path
+    """The model compare uses: steps [(pulls, tensions)] -> ModelSweep, through the one path
     (Spec.sweep_steps) with the file's loads and the cables' (or the given) friction."""
     branch = "unloading" if inputs.unloading else "loading"
 
-    def model(configurations: tuple[Configuration, ...]) -> ModelSweep:
-        steps = [(dict(c.pulls_mm), dict(c.tensions_N)) for c in configurations]
+    def model(steps: list[tuple[dict, dict]]) -> ModelSweep:
         shapes = spec.sweep_steps(
             steps,
             inputs.model,
@@ -368,29 +372,31 @@ def _model_of(spec: Spec, inputs: Inputs, friction: float | None = None):
             [branch] * len(steps),
             inputs.elements if inputs.model != "kinematic" else None,
         )
-        return ModelSweep(configurations, shapes)
+        return ModelSweep(steps, shapes)
 
     return model
 
 
-def _effective(configurations, law: PullLaw, cables: set[str], limits: dict) -> tuple[Configuration, ...]:
-    """The configurations with the law applied to the file's pulls (each held at most at its
-    cable's largest reachable pull, ``limits``)."""
-    if law == PullLaw():
-        return tuple(configurations)
-    out = []
-    for c in configurations:
-        pulls = {
-            n: (min(float(law.effective(np.array([p]))[0]), limits.get(n, math.inf)) if n in cables else p)
-            for n, p in c.pulls_mm.items()
-        }
-        out.append(Configuration(pulls_mm=pulls, tensions_N=dict(c.tensions_N)))
-    return tuple(out)
+def _law_steps(nominal: tuple[Configuration, ...], cables: set[str], limits: dict):
+    """law -> the steps of ``nominal`` with the law applied to the pulls of ``cables`` (the
+    file's), each held at most at its cable's largest reachable pull (``limits``): one array
+    operation per cable, as a fit asks for it at every trial."""
+    given = {n: np.array([c.pulls_mm[n] for c in nominal]) for n in sorted(cables)}
+
+    def steps(law: PullLaw) -> list[tuple[dict, dict]]:
+        if law == PullLaw():
+            return [(dict(c.pulls_mm), dict(c.tensions_N)) for c in nominal]
+        effective = {n: np.minimum(law.effective(p), limits.get(n, math.inf)).tolist() for n, p in given.items()}
+        return [
+            (c.pulls_mm | {n: e[i] for n, e in effective.items()}, dict(c.tensions_N)) for i, c in enumerate(nominal)
+        ]
+
+    return steps
 
 
-def _model_points(model, points: _Points, configurations):
-    """The model's point for every measured one, and the sweep at ``configurations``."""
-    sweep = model(configurations)
+def _model_points(model, points: _Points, steps):
+    """The model's point for every measured one, and the sweep at ``steps``."""
+    sweep = model(steps)
     at = sweep.points[points.configuration, points.disks]
     for name in set(points.cables.tolist()) - {""}:
         rows = points.cables == name
@@ -501,9 +507,10 @@ def compare(
 
         limits = {c.name: max_pull(spec.robot, c.routing) for c in spec.cables if c.name in file_pulls}
 
+    law_steps = _law_steps(nominal, file_pulls, limits)
+
     def at(law: PullLaw, mu: float | None = None):
-        model = _model_of(spec, inputs, mu)
-        return _model_points(model, points, _effective(nominal, law, file_pulls, limits))
+        return _model_points(_model_of(spec, inputs, mu), points, law_steps(law))
 
     at_nominal = at(PullLaw())
     xyz = points.xyz

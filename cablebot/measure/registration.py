@@ -165,7 +165,9 @@ def _aligning(u: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 def _line(points: np.ndarray) -> np.ndarray | None:
     """The direction of the line the centred points lie on, or None when they do not."""
-    _, sv, vt = np.linalg.svd(points, full_matrices=False)
+    # the singular values of the 3x3 R of points = QR are the points' own, to the digit (the
+    # 3x3 scatter matrix would square them, and lose the 1e-8 sought); no K x 3 factor made
+    _, sv, vt = np.linalg.svd(np.linalg.qr(points, mode="r"))
     return vt[0] if sv[1] <= LINE_SHARE * sv[0] else None
 
 
@@ -257,7 +259,9 @@ def fit_registration(measured_xyz: np.ndarray, model_xyz: np.ndarray, source: st
     theta = _rotation_vector(rotation)
     # d residual_i / d theta = -[R s_i]x J(theta); d residual_i / d t = I
     turned = measured_xyz @ rotation.T
-    jac_rotation = -np.einsum("kij,jl->kil", np.array([_skew(p) for p in turned]), _left_jacobian(theta))
+    left = _left_jacobian(theta)
+    # -[p]x J: column j is -p x J[:, j]
+    jac_rotation = -np.cross(turned[:, None, :], left.T[None, :, :]).transpose(0, 2, 1)
     basis_vectors = np.eye(3)
     if free is not None:  # angles restricted to the plane across the free direction
         basis_vectors = np.linalg.svd(np.eye(3) - np.outer(free, free))[0][:, :2]

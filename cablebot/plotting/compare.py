@@ -58,10 +58,8 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     shapes = [sweep.profile(i) for i in chosen.tolist()]
     nominal = [report.sweeps["nominal"].profile(i) for i in chosen.tolist()] if report.fitted is not None else None
     law = nominal and report.fitted.friction is None  # a fitted pull law: the effective pulls differ
-    labels = [
-        final.label(i) + (f" (effective {_effective(sweep.configurations[i], final)})" if law else "")
-        for i in chosen.tolist()
-    ]
+    solved = sweep.configurations if law else ()
+    labels = [final.label(i) + (f" (effective {_effective(solved[i], final)})" if law else "") for i in chosen.tolist()]
     measured, model = final.measured[rows], final.model[rows]
     point_kinds = np.where(final.kinds[rows] == "backbone", "backbone", "cable")  # any cable's holes
     if report.fitted is not None:
