@@ -193,6 +193,27 @@ def compare(
         with drawn.open(out) as f:
             compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
         out.write_text("run.json", run_json(inputs))
+    if json_:  # built only when asked: per configuration, it is the largest thing compare makes
+        typer.echo(
+            json_text(
+                document(
+                    _compare_document(
+                        report, routing_file, measured_file, measured, held, tensions, warnings, folder, drawn
+                    )
+                )
+            ),
+            nl=False,
+        )
+    if len(spec.cables) > 1:
+        err.print(f"{routing_file}: {_inputs_said(spec, measured, held, tensions)}")
+    _compare_table(report, str(measured_file))
+    err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
+    for warning in warnings:
+        err.warn(warning)
+
+
+def _compare_document(report, routing_file, measured_file, measured, held, tensions, warnings, folder, drawn) -> dict:
+    """compare's JSON document (docs/json-schema.md)."""
     body = {
         "command": "compare",
         "routing_file": str(routing_file),
@@ -211,14 +232,7 @@ def compare(
         } | report.fitted.summary()
     body["warnings"] = warnings
     body["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
-    if json_:
-        typer.echo(json_text(document(body)), nl=False)
-    if len(spec.cables) > 1:
-        err.print(f"{routing_file}: {_inputs_said(spec, measured, held, tensions)}")
-    _compare_table(report, str(measured_file))
-    err.print(f"  wrote {folder / 'compare.csv'}, {drawn.shown(folder)}")
-    for warning in warnings:
-        err.warn(warning)
+    return body
 
 
 def _inputs_said(spec, measured, held: dict, tensions: dict) -> str:

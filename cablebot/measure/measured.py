@@ -39,7 +39,8 @@ MAX_MM = 1e9
 MAX_FILE_BYTES = 64 * 2**20
 MAX_LINE_BYTES = 64 * 2**10
 #: Most rows read (measured points or disks): up to it compare's worst case (every row a distinct
-#: pull, cable holes, --register --fit) took 32 s CPU and 820 MB (README); 64 MiB holds 16 times more.
+#: pull, cable holes, --register --fit) takes about a minute and under 1 GB (docs/inverse.md);
+#: 64 MiB holds 16 times more.
 MAX_ROWS = 100_000
 #: A number as a person types it (the rule of the command-line options): ASCII digits, one
 #: optional point and exponent. float() would also take '1_0', full-width digits and 'nan'.
