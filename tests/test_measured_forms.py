@@ -203,6 +203,11 @@ def test_rows_with_equal_inputs_are_one_configuration_in_the_order_of_their_firs
     rest = load_measured(tmp_path / "rest.csv", ["A", "B"])
     assert rest.configurations[0].pulls_mm == {} and rest.configuration.tolist() == [0]
     assert rest.with_held({"A": 3.0})[0].pulls_mm == {"A": 3.0}
+    (tmp_path / "r.yaml").write_text(TWO)
+    spec = cablebot.load(tmp_path / "r.yaml")
+    assert compare(spec, rest, inputs=Inputs(held={"A": 0.0})).nominal.max_error_mm < 1e-9  # at rest
+    with pytest.raises(InputError, match=r"rest\.csv: fit calibrates the pull law of the file's pulls"):
+        compare(spec, rest, inputs=Inputs(held={"A": 3.0}), fit=True)  # a law of -d's pull: nothing to fit
 
 
 HEAD = "disk,x_mm,y_mm,z_mm"

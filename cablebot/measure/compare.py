@@ -500,6 +500,13 @@ def compare(
     file_pulls = {str(measured.pulled) if c == "pull_mm" else c[: -len("_pull_mm")] for c in measured.columns}
     file_pulls = {n for n in file_pulls if n in nominal[0].pulls_mm}  # not the tensions
     rod = inputs.model != "kinematic"
+    if fit and not rod and not file_pulls:  # the law would move nothing: its "fit" would be the start
+        raise InputError(
+            "fit calibrates the pull law of the file's pulls, and this file has no pull column "
+            "(pull_mm or NAME_pull_mm)",
+            source=measured.source,
+            mentions=("fit",),
+        )
     mu0 = float(next(c.friction for c in spec.cables if c.name == (measured.pulled or c.name))) if rod else None
     limits: dict = {}  # a fitted effective pull is held at the largest reachable one (kinematic)
     if not rod:
