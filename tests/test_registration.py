@@ -183,3 +183,14 @@ def test_a_line_across_the_axes_leaves_the_angles_it_enters_unobservable():
     np.testing.assert_allclose(reg.apply(measured), model, atol=1e-9)  # the line itself is laid on exactly
     # the rotation about the line is 0: the rotation vector is across it
     assert abs(np.dot(vector_deg(reg.rotation), d)) < 1e-9
+
+
+def test_too_few_points_or_all_at_one_place_are_refused():
+    from cablebot import InputError
+    from cablebot.measure.registration import aligned
+
+    for register in (fit_registration, aligned):
+        with pytest.raises(InputError, match=r"^m\.csv: registration needs at least three measured points$"):
+            register(np.zeros((2, 3)), np.zeros((2, 3)), "m.csv")
+        with pytest.raises(InputError, match=r"^m\.csv: registration needs measured points at more than one place$"):
+            register(np.ones((4, 3)), np.arange(12.0).reshape(4, 3), "m.csv")

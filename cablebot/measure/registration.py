@@ -174,6 +174,8 @@ def _line(points: np.ndarray) -> np.ndarray | None:
 def _transform(measured_xyz: np.ndarray, model_xyz: np.ndarray, source: str):
     """The least-squares rotation and translation, and the model-frame direction no rotation is
     fixed about (None when the points fix every rotation); see fit_registration."""
+    if len(measured_xyz) < 3:
+        raise InputError("registration needs at least three measured points", source=source)
     cs, cm = measured_xyz.mean(axis=0), model_xyz.mean(axis=0)
     s, m = measured_xyz - cs, model_xyz - cm
     if not (np.abs(s).max() > 0 and np.abs(m).max() > 0):
@@ -252,8 +254,6 @@ def fit_registration(measured_xyz: np.ndarray, model_xyz: np.ndarray, source: st
     """
     measured_xyz, model_xyz = np.asarray(measured_xyz, float), np.asarray(model_xyz, float)
     count = len(measured_xyz)
-    if count < 3:
-        raise InputError("registration needs at least three measured points", source=source)
     rotation, translation, free = _transform(measured_xyz, model_xyz, source)
     residuals = measured_xyz @ rotation.T + translation - model_xyz
     theta = _rotation_vector(rotation)
