@@ -145,7 +145,7 @@ class Measured:
         Returns
         -------
         tuple of Configuration
-            In the order of ``configurations``; each cable's inputs in the order given.
+            In the order of ``configurations``; the file's inputs first, then the held ones.
 
         Raises
         ------
@@ -164,7 +164,7 @@ class Measured:
                         field=f"option {option}",
                     )
         return tuple(
-            Configuration(pulls_mm=pulls_mm | c.pulls_mm, tensions_N=tensions_N | c.tensions_N)
+            Configuration(pulls_mm=c.pulls_mm | pulls_mm, tensions_N=c.tensions_N | tensions_N)
             for c in self.configurations
         )
 
