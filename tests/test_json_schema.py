@@ -177,6 +177,9 @@ def test_every_output_folder_has_a_run_json(work):
     import hashlib
 
     for folder, inputs in (("c2", ["mixed.yaml", "m.csv"]), ("d1", ["robot.yaml"]), ("k", ["mixed.yaml"])):
+        if not (work / folder / "run.json").exists():  # its run is another test's (another worker's)
+            command, args = next(RUNS[case] for case in sorted(RUNS) if RUNS[case][1][-2:] == ["-o", folder])
+            run_json(work, command, args)
         doc = json.loads((work / folder / "run.json").read_text())
         check_document(doc, "run")
         assert [Path(f["path"]).name for f in doc["inputs"].values()] == inputs

@@ -221,7 +221,7 @@ def test_compare_of_its_own_solves_is_exact(tmp_path):
         points = spec.solve(pull).points
         rows += [f"{pull},{k},{x!r},{y!r},{z!r}" for k, (x, y, z) in enumerate(points.tolist())]
     (tmp_path / "m.csv").write_text("\n".join(rows) + "\n")
-    report = compare(spec, load_measured(tmp_path / "m.csv"))
+    report = compare(spec, load_measured(tmp_path / "m.csv", spec.names))
     assert report.nominal.max_error_mm < 1e-9
 
 
