@@ -63,6 +63,7 @@ def brute_distance(ca, fa, cb, fb, radius):
     return math.sqrt(min(res.fun, d2[i, j])), math.sqrt(d2[i, j])
 
 
+@pytest.mark.slow
 def test_disk_distance_matches_brute_force_on_random_poses():
     rng = np.random.default_rng(3)
     radius = 10.0
@@ -102,7 +103,7 @@ def lowest_point_brute(centre, frame, radius, thickness):
     return min(f[:, 2].min() for f in faces)
 
 
-@pytest.mark.parametrize("thickness", [None, 1.5])
+@pytest.mark.parametrize("thickness", [pytest.param(None, marks=pytest.mark.slow), 1.5])
 def test_checks_of_solved_shapes_agree_with_brute_force(thickness):
     robot = Robot(L0=180, n=9, a=8, holes=12, disk_radius=11, disk_thickness=thickness)
     t = thickness or 0.0

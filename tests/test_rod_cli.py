@@ -104,6 +104,7 @@ def test_a_mechanics_sweep_of_the_two_section_robot(tmp_path):
     assert "s2a_tension_N" in header and "s1b_tension_N" in header
 
 
+@pytest.mark.slow
 def test_plot_draws_the_rod_with_the_files_loads_and_cables(tmp_path):
     """plot --model mechanics takes what solve takes: several cables, and a one-cable file's loads
     (the rod drawn is the loaded one, not the unloaded one-cable rod); the kinematic model refuses

@@ -165,6 +165,7 @@ def test_the_shooting_solver_with_capstan_tensions_agrees(name, branch):
     assert np.abs(frictionless.points - shot["points"]).max() > 1.0  # friction matters here
 
 
+@pytest.mark.slow
 def test_compare_fit_recovers_mu_from_profiles_at_several_pulls(tmp_path):
     from cablebot.rod import sweep_rod_cables
 
@@ -321,6 +322,7 @@ def test_the_friction_jacobian_matches_finite_differences_and_its_solves_the_den
     assert any(definite) and not all(definite)
 
 
+@pytest.mark.slow
 def test_contrast_refuses_a_file_with_friction_and_plot_draws_the_loading_branch(tmp_path):
     routing = tmp_path / "f.yaml"
     routing.write_text("robot: {L0: 200, n: 10, a: 8, holes: 12}\nrouting: {phi: 30, friction: 0.2}\n")

@@ -106,8 +106,16 @@ def shoot(robot, phi, pull, guess, steps=60):
     return z[7:].reshape(n, 3), z[6]
 
 
-@pytest.mark.parametrize("phi", [0, 30, 60, MIXED])
-@pytest.mark.parametrize("pull", [5.0, 10.0])
+#: Each case takes about 8 s (two independent solvers): the mixed routing at 10 mm is in the fast
+#: set, the other seven run with -m slow.
+@pytest.mark.parametrize(
+    "phi,pull",
+    [
+        pytest.param(phi, pull, marks=[] if (phi is MIXED and pull == 10.0) else [pytest.mark.slow])
+        for pull in (5.0, 10.0)
+        for phi in (0, 30, 60, MIXED)
+    ],
+)
 def test_energy_and_shooting_agree(phi, pull):
     energy = solve_rod(PAPER, PAPER.routing(phi), pull)  # the default discretisation
     holes, tension = shoot(PAPER, PAPER.routing(phi).phi_deg, pull, energy)
@@ -178,6 +186,7 @@ def test_warm_started_sweep_equals_single_solves():
         assert np.abs(profile.points - single.points).max() < 1e-8
 
 
+@pytest.mark.slow
 def test_mechanics_on_the_command_line(tmp_path):
     import json
 

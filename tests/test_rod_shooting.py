@@ -157,6 +157,7 @@ def test_a_cable_held_at_zero_opposite_a_pulled_one_is_a_conflict():
     assert solve_rod_cables(ROBOT, pair, {"A": 1.0}, {"B": 0.1}).cables["A"].tension > 0
 
 
+@pytest.mark.slow
 def test_held_pulls_the_inextensible_backbone_cannot_give_are_a_conflict():
     # three straight cables 120 degrees apart, or two opposite ones, all shortened: the backbone
     # would have to shorten; no shape exists (hostile G17: it was the solver's "no equilibrium", exit 1)
