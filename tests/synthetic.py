@@ -1,6 +1,6 @@
 """Synthetic measurements for the calibration tests: a robot solved at known parameters through
 the one path, seen by a camera turned and moved, with seeded noise; written as a measured file
-or built as a Measured object (measure/measured.py's several-cables form)."""
+or built as a Measured object."""
 
 from __future__ import annotations
 
@@ -80,14 +80,9 @@ def measure(true_spec, cable, pulls, *, scale=1.0, offset=0.0, noise=0.0, seed=0
 
 
 def _measured(configurations, fields):
-    """A Measured of measure/measured.py when it has the several-cables form, else its stand-in."""
-    from cablebot.measure import measured as module
+    from cablebot.measure.measured import Configuration, Measured
 
-    if hasattr(module, "Configuration"):
-        made = tuple(module.Configuration(**c) for c in configurations)
-        return module.Measured(configurations=made, **fields)
-    stand_in = SimpleNamespace(configurations=tuple(SimpleNamespace(**c) for c in configurations), **fields)
-    return stand_in
+    return Measured(configurations=tuple(Configuration(**c) for c in configurations), **fields)
 
 
 def csv_text(rows, holes=True) -> str:

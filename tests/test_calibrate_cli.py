@@ -104,15 +104,6 @@ def test_command_errors_are_one_line_and_write_nothing(tmp_path):
         assert not out.exists()
 
 
-def _several_cables_reader() -> bool:
-    import inspect
-
-    from cablebot.measure.measured import load_measured
-
-    return "cables" in inspect.signature(load_measured).parameters
-
-
-@pytest.mark.skipif(not _several_cables_reader(), reason="needs the several-cables measured reader (helper A)")
 def test_several_cables_each_with_its_own_pull_law(tmp_path):
     """Two cables pulled together (A_pull_mm, B_pull_mm, both cables' holes), each with its own
     law: A 0.95 p - 0.3, B p - 0.5; the camera turned 10 degrees. All three inside their

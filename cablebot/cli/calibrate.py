@@ -32,43 +32,6 @@ CALIBRATE_FILES = ("calibrated.yaml", "calibration.json", "residuals.csv", "cali
 MAX_BOOTSTRAP = 10_000
 
 
-def _measured(path: Path, spec, cable: str | None):
-    """The measured file read for this robot's cables (measure.measured.load_measured)."""
-    import inspect
-
-    from ..measure.measured import load_measured
-
-    if "cables" in inspect.signature(load_measured).parameters:
-        return load_measured(path, spec.names, cable)
-    return _one_cable_form(load_measured(path), spec, cable)  # the reader of one cable's pulls
-
-
-def _one_cable_form(old, spec, cable: str | None):
-    """A one-cable measured file (pull_mm, cable_*_mm) in the several-cables form."""
-    from types import SimpleNamespace
-
-    import numpy as np
-
-    if cable is None:
-        if len(spec.cables) > 1:
-            raise InputError(f"name the measured cable (cables: {', '.join(spec.names)})", field="option --cable")
-        cable = spec.names[0]
-    pulls, index = np.unique(old.pulls_mm, return_inverse=True)
-    configurations = tuple(SimpleNamespace(pulls_mm={cable: float(p)}, tensions_N={}) for p in pulls)
-    holes = {} if old.cable is None else {cable: old.cable}
-    return SimpleNamespace(
-        source=old.source,
-        configurations=configurations,
-        configuration=index,
-        disks=old.disks,
-        points=old.points,
-        holes=holes,
-        lines=old.lines,
-        ignored=old.ignored,
-        check_disks=old.check_disks,
-    )
-
-
 def _inputs_text(configuration) -> str:
     parts = [f"{n}={v:g}mm" for n, v in configuration.pulls_mm.items()]
     parts += [f"{n}={v:g}N" for n, v in configuration.tensions_N.items()]
@@ -151,6 +114,7 @@ def calibrate(
     """  # noqa: E501 (the example is one command)
     from ..calibrate import Problem, calibrate, choose_holdout, configuration_steps, measured_points, parse_fit
     from ..calibrate.report import calibrated_text, calibration_document, residual_rows
+    from ..measure.measured import load_measured
     from ..output import csv_text, document, folder_target, json_text, output_folder
     from ..plotting import FigureStyle
     from ..plotting.calibration import calibration_figure
@@ -169,7 +133,7 @@ def calibrate(
     folder = output or Path("outputs") / f"{spec.stem}_calibrate"
     inputs = [*spec.files, measured_file]
     folder_target(folder, CALIBRATE_FILES, inputs)
-    measured = _measured(measured_file, spec, cable)
+    measured = load_measured(measured_file, spec.names, cable)
     measured.check_disks(spec.robot.n)
     if measured.ignored:
         err.warn(f"{measured_file}:1: columns not read: {', '.join(measured.ignored)}")
