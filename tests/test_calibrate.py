@@ -237,3 +237,15 @@ def test_a_bare_pull_law_is_the_held_cables_one():
     assert [c.pull_scale for c in new.cables] == [1, 0.9, 1, 0.9, 1, 1]
     with pytest.raises(InputError, match="no cable is held"):
         parse_fit("pull_offset", spec, "mechanics", set())
+
+
+def test_command_line_inputs_join_every_configuration():
+    """-d and -t hold the cables the file leaves, in every configuration; a cable the file gives
+    cannot be held again."""
+    spec = cablebot.load(PHI30)
+    data = measure(spec, "cable", [0.0, 4.0], camera=False)
+    steps = configuration_steps(data.measured, {"other": 2.0}, {"third": 1.5})
+    assert steps == [({"cable": 0.0, "other": 2.0}, {"third": 1.5}), ({"cable": 4.0, "other": 2.0}, {"third": 1.5})]
+    with pytest.raises(InputError, match="has its inputs in the measured file") as e:
+        configuration_steps(data.measured, {"cable": 1.0}, {})
+    assert e.value.field == "option -d"
