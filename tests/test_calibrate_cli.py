@@ -25,6 +25,7 @@ def _run(args):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
+@pytest.mark.slow  # about 6 s: the figure and the imports
 def test_command_writes_its_files_and_the_issues_json(tmp_path):
     spec = cablebot.load(PHI30)
     data = measure(truth_spec(spec), "cable", PULLS, scale=0.95, offset=0.3, noise=NOISE, seed=3)
@@ -56,6 +57,7 @@ def test_command_writes_its_files_and_the_issues_json(tmp_path):
     assert len(table) == 1 + 2 * len(data.rows)
 
 
+@pytest.mark.slow  # about 5 s: a calibration and five solves, each a process
 def test_calibrated_file_reproduces_the_fitted_model(tmp_path):
     """solve calibrated.yaml -d PULL at each measured pull gives the fitted model's points."""
     spec = cablebot.load(PHI30)
@@ -104,6 +106,7 @@ def test_command_errors_are_one_line_and_write_nothing(tmp_path):
         assert not out.exists()
 
 
+@pytest.mark.slow  # about 20 s: the several-cables kinematic solver takes 0.8 s a sweep of 9
 def test_several_cables_each_with_its_own_pull_law(tmp_path):
     """Two cables pulled together (A_pull_mm, B_pull_mm, both cables' holes), each with its own
     law: A 0.95 p - 0.3, B p - 0.5; the camera turned 10 degrees. All three inside their
