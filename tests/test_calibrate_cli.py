@@ -57,7 +57,7 @@ def test_command_writes_its_files_and_the_issues_json(tmp_path):
     assert len(table) == 1 + 2 * len(data.rows)
 
 
-@pytest.mark.slow  # about 5 s: a calibration and five solves, each a process
+@pytest.mark.slow  # about 5 s: a calibration and five solve commands
 def test_calibrated_file_reproduces_the_fitted_model(tmp_path):
     """solve calibrated.yaml -d PULL at each measured pull gives the fitted model's points."""
     spec = cablebot.load(PHI30)
