@@ -46,6 +46,7 @@ SLOW = {
     "--plot": "draws a figure (about 4 s)",
     "cablebot compare": "fits and draws compare.png (about 5 s)",
     "cablebot contrast": "solves the rod and draws contrast.png (about 4 s)",
+    "cablebot calibrate": "fits the rod and draws calibration.png (about 5 s)",
 }
 #: Commands that need a tool that may be absent: what in the command needs it, and how to tell.
 NEEDS = {
