@@ -193,8 +193,8 @@ def test_bootstrap_agrees_with_the_jacobian_intervals():
     [
         ("Q", "kinematic", "'Q' is not a parameter calibrate fits"),
         ("mu:nope", "mechanics", "no cable named 'nope'"),
-        ("E", "kinematic", "--model mechanics"),
-        ("mu", "kinematic", "--model mechanics"),
+        ("E", "kinematic", "fit it with model mechanics"),
+        ("mu", "kinematic", "fit it with model mechanics"),
         ("tip_mass_g", "mechanics", "no loads.gravity_m_s2"),
         ("a,a", "kinematic", "both set"),
         ("mu,mu:cable", "mechanics", "both set"),
@@ -248,4 +248,4 @@ def test_command_line_inputs_join_every_configuration():
     assert steps == [({"cable": 0.0, "other": 2.0}, {"third": 1.5}), ({"cable": 4.0, "other": 2.0}, {"third": 1.5})]
     with pytest.raises(InputError, match="has its inputs in the measured file") as e:
         configuration_steps(data.measured, {"cable": 1.0}, {})
-    assert e.value.field == "option -d"
+    assert e.value.field == "held_pulls"

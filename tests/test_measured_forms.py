@@ -124,7 +124,7 @@ def test_the_command_line_compares_several_cables_and_writes_their_inputs(tmp_pa
     # the file's own cable held again by -d: refused, nothing written
     r = CliRunner().invoke(app, [*args, "-d", "A=1", "-o", str(tmp_path / "again")])
     assert r.exit_code == 2 and not (tmp_path / "again").exists()
-    assert "option -d: cable 'A' has a column in" in r.stderr and "(A_pull_mm)" in r.stderr
+    assert "option -d/--pull: cable 'A' has a column in" in r.stderr and "(A_pull_mm)" in r.stderr
 
 
 def test_the_rod_with_tensions(tmp_path):

@@ -186,14 +186,14 @@ def choose_holdout(count: int, fraction: float, seed: int) -> np.ndarray:
         A fraction outside [0, 1), or one that leaves no configuration to fit.
     """
     if not 0 <= fraction < 1:
-        raise InputError(f"{fraction:g} is not a share of the configurations (0 <= f < 1)", field="option --holdout")
+        raise InputError(f"{fraction:g} is not a share of the configurations (0 <= f < 1)", field="holdout")
     if fraction == 0:
         return np.zeros(0, dtype=int)
     held = max(1, round(fraction * count))
     if held >= count:
         raise InputError(
             f"holding out {held} of {count} configuration{'s' if count > 1 else ''} leaves none to fit",
-            field="option --holdout",
+            field="holdout",
         )
     return np.sort(np.random.default_rng(seed).permutation(count)[:held])
 
@@ -393,7 +393,7 @@ def calibrate(
         from ..measure.registration import rigid_transform
 
         if len(rows) < 3:
-            raise InputError("registration needs at least three measured points", field="option --register")
+            raise InputError("registration needs at least three measured points", field="register")
         rotation, shift = rigid_transform(points.xyz[rows], model_before[rows])
         centre = (points.xyz[rows] @ rotation.T + shift).mean(axis=0)
         pose = Pose(rotation, shift, centre)
@@ -425,9 +425,7 @@ def calibrate(
         r = fit.residuals(z)
         dof = len(r) - basis.shape[1]
         if dof <= 0:
-            raise InputError(
-                f"{len(r)} residuals for {basis.shape[1]} unknowns: measure more points", field="option --fit"
-            )
+            raise InputError(f"{len(r)} residuals for {basis.shape[1]} unknowns: measure more points", field="fit")
         s2 = float(r @ r) / dof
         quantile = float(stdtrit(dof, 0.975))
         jac = fit.jacobian(z) @ basis

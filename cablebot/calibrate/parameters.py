@@ -99,8 +99,9 @@ def _one(token: str, spec: Spec, model: str, held: tuple[str, ...]) -> Parameter
     unit, rod_only = KINDS[kind]
     if rod_only and model == "kinematic":
         raise InputError(
-            f"{kind} is {_NEEDS_ROD[kind]}, which the kinematic model does not have: fit it with --model mechanics",
+            f"{kind} is {_NEEDS_ROD[kind]}, which the kinematic equations lack: fit it with model mechanics",
             field=_OPTION,
+            mentions=("model",),
         )
     if ":" in token:
         if kind not in PER_CABLE:

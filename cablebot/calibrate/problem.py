@@ -82,12 +82,12 @@ def configuration_steps(measured, held: dict, tensions: dict) -> list[tuple[dict
     steps = []
     for c in measured.configurations:
         given = set(c.pulls_mm) | set(c.tensions_N)
-        for option, values in (("-d", held), ("-t", tensions)):
+        for field, values in (("held_pulls", held), ("held_tensions", tensions)):
             if both := sorted(given & set(values)):
                 raise InputError(
-                    f"cable {both[0]!r} has its inputs in the measured file; {option} is for the cables it leaves",
-                    source=measured.source,
-                    field=f"option {option}",
+                    f"cable {both[0]!r} has its inputs in the measured file {measured.source}: hold only the "
+                    "cables it leaves",
+                    field=field,
                 )
         steps.append((dict(c.pulls_mm) | dict(held), dict(c.tensions_N) | dict(tensions)))
     return steps

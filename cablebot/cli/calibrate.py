@@ -105,9 +105,12 @@ def calibrate(
     """Calibrate a robot's parameters from measured points, with 95% intervals.
 
     Weighted least squares of model point minus measured point over every point of every
-    configuration, from the file's values. Each parameter's value, standard deviation and
-    interval (from the Jacobian at the optimum), their correlations, the errors before and
-    after; a parameter the data do not determine is named and kept at the file's value.
+    configuration, from the file's values.
+
+    Each parameter's value, standard deviation and interval (from the Jacobian at the optimum),
+    their correlations, the errors before and after; a parameter the data do not determine is
+    named and kept at the file's value.
+
     DIR/calibrated.yaml is the file with the fitted values: solve it at the measured pulls.
 
     Example: cablebot calibrate routings/paper_mixed.yaml docs/examples/mixed_measured.csv --register --fit pull_scale,pull_offset

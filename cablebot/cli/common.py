@@ -186,6 +186,11 @@ OPTIONS = {
     "view": "--view",
     "fit": "--fit",
     "max_iterations": "--max-iterations",
+    "held_pulls": "-d/--pull",
+    "held_tensions": "-t/--tension",
+    "holdout": "--holdout",
+    "register": "--register",
+    "model": "--model",
 }
 
 

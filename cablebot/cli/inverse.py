@@ -123,6 +123,7 @@ def reach(
     One cable: the global best pull, certified to 1e-6 mm given an estimated curvature bound
     (estimated, not proved; the bounds used are reported).
     Several cables: --cables names the cables to pull; a grid and local refinement, not certified.
+
     A cable with a pull law (pull_scale, pull_offset_mm) is searched in effective pulls and its
     pull reported as the given one, (effective + offset) / scale: what -d takes.
 

@@ -154,14 +154,14 @@ class Measured:
         """
         pulls_mm, tensions_N = dict(pulls_mm or {}), dict(tensions_N or {})
         first = self.configurations[0]
-        for option, given in (("-d", pulls_mm), ("-t", tensions_N)):
+        for field, given in (("held_pulls", pulls_mm), ("held_tensions", tensions_N)):
             for name in given:
                 if name in first.pulls_mm or name in first.tensions_N:
                     column = next(c for c in self.columns if _input_cable(c, self.pulled) == name)
                     raise InputError(
                         f"cable {name!r} has a column in {self.source} ({column}): its inputs are the file's; "
-                        f"{option} is for the cables the file does not give",
-                        field=f"option {option}",
+                        "hold only the cables the file does not give",
+                        field=field,
                     )
         return tuple(
             Configuration(pulls_mm=c.pulls_mm | pulls_mm, tensions_N=c.tensions_N | tensions_N)
