@@ -353,9 +353,9 @@ def _newton_loop(z, cables, l0, a, options):
 def _newton_one_cable(z, cables, l0, a, options):
     """``_newton_loop`` for one cable and many problems, on the KKT system's entries.
 
-    The same iterates, bit for bit (the same terms, the same LAPACK solve, the same updates),
-    without kkt_system's stacking of the terms; the second-order test uses the bordered
-    matrix's closed-form determinant, det [[H, g], [g^T, 0]] = -g^T adj(H) g, only its sign.
+    The iterates of ``_newton_loop`` (the same terms, the same updates) up to rounding: the
+    4 x 4 systems are solved in closed form (kkt_steps) rather than stacked for LAPACK, and
+    det M < 0 (kkt_determinant) is the second-order test of ``_newton_loop``.
     """
     c1, c2, psi, lam = (z[:, i].copy() for i in range(4))
     cos_eta, sin_eta, gamma, length = (v[:, 0] for v in (cables.cos_eta, cables.sin_eta, cables.gamma, cables.length))
@@ -375,14 +375,8 @@ def _newton_one_cable(z, cables, l0, a, options):
         done = err <= options.tol
         if it == options.max_iter or done.all():
             break
-        jac = np.empty((len(g), 4, 4))
-        for i, row in enumerate(((h11, h12, h13, gg1), (h12, h22, h23, gg2), (h13, h23, h33, gg3), (gg1, gg2, gg3))):
-            for j, entry in enumerate(row):
-                jac[:, i, j] = entry
-        jac[:, 3, 3] = 0.0
-        step = _newton_steps(jac, np.stack([r1, r2, r3, g], axis=1))
-        step[done] = 0.0
-        d1, d2, d3, dl = step.T
+        step = kkt_steps((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3), (r1, r2, r3), g)
+        d1, d2, d3, dl = (np.where(done, 0.0, d) for d in step)
         iterations += ~done
         # the fraction-to-the-boundary rule of _newton_loop
         n1, n2 = c1 + d1, c2 + d2
@@ -390,20 +384,13 @@ def _newton_one_cable(z, cables, l0, a, options):
         if outside.any():
             oc1, oc2, od1, od2 = c1[outside], c2[outside], d1[outside], d2[outside]
             qa, qb, qc = od1 * od1 + od2 * od2, oc1 * od1 + oc2 * od2, oc1 * oc1 + oc2 * oc2 - 1.0
-            t_edge = (-qb + np.sqrt(qb * qb - qa * qc)) / qa
+            t_edge = 0.5 * (-qb + np.sqrt(qb * qb - qa * qc)) / qa
             for d in (d1, d2, d3, dl):
-                d[outside] *= 0.5 * t_edge
+                d[outside] *= t_edge
         c1, c2, psi, lam = c1 + d1, c2 + d2, psi + d3, lam + dl
-    # the second-order test: det M = -g^T adj(H) g < 0
-    a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
-    a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
-    det = -(
-        gg1 * (a11 * gg1 + a12 * gg2 + a13 * gg3)
-        + gg2 * (a12 * gg1 + a22 * gg2 + a23 * gg3)
-        + gg3 * (a13 * gg1 + a23 * gg2 + a33 * gg3)
-    )
     x = np.stack([c1, c2, psi], axis=1)
     converged = done & np.isfinite(x).all(axis=1) & np.isfinite(lam)
+    det = kkt_determinant((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3))
     return SegmentSolution(
         x=x,
         lam=lam[:, None],
@@ -412,6 +399,82 @@ def _newton_one_cable(z, cables, l0, a, options):
         iterations=iterations,
         converged=converged,
         natural=converged & (det < 0.0),
+    )
+
+
+def _adjugate_terms(h, gg):
+    """adj H's first row, A g and det M = -g^T A g of the KKT matrices M = [[H, g], [g^T, 0]]."""
+    h11, h12, h13, h22, h23, h33 = h
+    gg1, gg2, gg3 = gg
+    a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
+    a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
+    ag1 = a11 * gg1 + a12 * gg2 + a13 * gg3
+    ag2 = a12 * gg1 + a22 * gg2 + a23 * gg3
+    ag3 = a13 * gg1 + a23 * gg2 + a33 * gg3
+    return (a11, a12, a13), (ag1, ag2, ag3), -(gg1 * ag1 + gg2 * ag2 + gg3 * ag3)
+
+
+def kkt_determinant(h, gg):
+    """The determinants of one cable's KKT matrices M = [[H, g], [g^T, 0]].
+
+    Parameters
+    ----------
+    h : tuple of numpy.ndarray
+        H's entries (h11, h12, h13, h22, h23, h33), each shape (N,).
+    gg : tuple of numpy.ndarray
+        The constraint's gradient (g1, g2, g3), each shape (N,).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        det M = -g^T adj(H) g: negative where H is positive definite on g's tangent plane.
+    """
+    return _adjugate_terms(h, gg)[2]
+
+
+def kkt_steps(h, gg, r, s):
+    """Newton steps of one cable's KKT systems M (dx, dlam) = -(r, s), in closed form.
+
+    With M = [[H, g], [g^T, 0]], A = adj H and X = [g]x (the cross-product matrix of g),
+
+        adj M = [[-X H X^T, -A g], [-(A g)^T, det H]],    det M = -g^T A g,
+
+    so dx = (g x (H (r x g)) + s A g) / det M and dlam = ((A g) . r - s det H) / det M: a
+    few dozen products per problem instead of a stacked LAPACK call; no division by det H
+    (a singular H with a regular M is solved); a singular M gives a non-finite step, which
+    fails its problem's convergence test.
+
+    Parameters
+    ----------
+    h : tuple of numpy.ndarray
+        H's entries (h11, h12, h13, h22, h23, h33), each shape (N,).
+    gg : tuple of numpy.ndarray
+        The constraint's gradient (g1, g2, g3), each shape (N,).
+    r : tuple of numpy.ndarray
+        The stationarity residual (r1, r2, r3), each shape (N,).
+    s : numpy.ndarray, shape (N,)
+        The constraint's residual.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (dc1, dc2, dpsi, dlam), each shape (N,).
+    """
+    h11, h12, h13, h22, h23, h33 = h
+    gg1, gg2, gg3 = gg
+    r1, r2, r3 = r
+    (a11, a12, a13), (ag1, ag2, ag3), det = _adjugate_terms(h, gg)
+    w1, w2, w3 = r2 * gg3 - r3 * gg2, r3 * gg1 - r1 * gg3, r1 * gg2 - r2 * gg1
+    v1 = h11 * w1 + h12 * w2 + h13 * w3
+    v2 = h12 * w1 + h22 * w2 + h23 * w3
+    v3 = h13 * w1 + h23 * w2 + h33 * w3
+    det_h = h11 * a11 + h12 * a12 + h13 * a13
+    inv = 1.0 / det
+    return (
+        (gg2 * v3 - gg3 * v2 + s * ag1) * inv,
+        (gg3 * v1 - gg1 * v3 + s * ag2) * inv,
+        (gg1 * v2 - gg2 * v1 + s * ag3) * inv,
+        (ag1 * r1 + ag2 * r2 + ag3 * r3 - s * det_h) * inv,
     )
 
 
