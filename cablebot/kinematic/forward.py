@@ -331,17 +331,28 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
     points : numpy.ndarray, shape (n+1, ..., 3)
         Disk centres, mm, disk 0 at the origin.
     """
-    turns = rz(phi_rad)
-    frames = np.empty((len(turns) + 1,) + start.shape)
-    points = np.zeros((len(turns) + 1,) + start.shape[:-1])
-    frames[0] = start
-    for k in range(len(turns)):
-        # one (3 x pulls, 3) by (3, 3) product rather than one 3 x 3 product per pull: the same
-        # numbers (each entry is the same dot product), several times faster
-        turned = (frames[k].reshape(-1, 3) @ turns[k]).reshape(frames[k].shape)
-        points[k + 1] = points[k] + l0 * np.einsum("...ij,...j->...i", turned, chords[k])
-        frames[k + 1] = turned @ rotations[k]
-    return frames, points
+    n = len(phi_rad)
+    shape = np.broadcast_shapes(start.shape[:-2], *(c.shape[:-1] for c in chords), *(q.shape[:-2] for q in rotations))
+    # entry by entry on whole arrays of pulls (9 + 3 arrays a disk, each contiguous) rather than
+    # 3 x 3 products per pull: a few dozen array operations a disk, however many pulls
+    frames = np.empty((n + 1, 3, 3) + shape)
+    points = np.zeros((n + 1, 3) + shape)
+    frames[0] = np.moveaxis(np.broadcast_to(start, shape + (3, 3)), (-2, -1), (0, 1))
+    f = [[frames[0, i, j] for j in range(3)] for i in range(3)]
+    for k in range(n):
+        co, si = math.cos(phi_rad[k]), math.sin(phi_rad[k])
+        if si != 0.0 or co != 1.0:  # turned = F Rz(phi_k)
+            f = [[row[0] * co + row[1] * si, row[1] * co - row[0] * si, row[2]] for row in f]
+        c, q = chords[k], rotations[k]
+        c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2]
+        for i, row in enumerate(f):
+            points[k + 1, i] = points[k, i] + l0 * (row[0] * c1 + row[1] * c2 + row[2] * c3)
+        qs = [[q[..., m, j] for j in range(3)] for m in range(3)]
+        f = [[row[0] * qs[0][j] + row[1] * qs[1][j] + row[2] * qs[2][j] for j in range(3)] for row in f]
+        for i in range(3):
+            for j in range(3):
+                frames[k + 1, i, j] = f[i][j]
+    return np.moveaxis(frames, (1, 2), (-2, -1)), np.moveaxis(points, 1, -1)
 
 
 def _compose(robot, routing, pulls, x_u, index, objective, iterations, la, total, options) -> Sweep:

@@ -572,20 +572,15 @@ def chord_and_rotation(x: np.ndarray):
     q : numpy.ndarray, shape (..., 3, 3)
         Rotations of disk k+1 relative to the frame F.
     """
-    c = np.empty(x.shape)
-    c[..., :2] = x[..., :2]
-    c[..., 2] = np.sqrt(1.0 - x[..., 0] ** 2 - x[..., 1] ** 2)
+    c1, c2 = x[..., 0], x[..., 1]
+    c3 = np.sqrt(1.0 - c1**2 - c2**2)
     co, si = np.cos(x[..., 2]), np.sin(x[..., 2])
-    q = np.empty(x.shape + (3,))
-    # columns u = m - 2 (c.m) c, v = m' - 2 (c.m') c, w = S(c) e3 = 2 c3 c - e3
-    cm = (c[..., 0] * co + c[..., 1] * si)[..., None]
-    cmp = (c[..., 1] * co - c[..., 0] * si)[..., None]
-    q[..., 0] = -2.0 * cm * c
-    q[..., 1] = -2.0 * cmp * c
-    q[..., 2] = 2.0 * c[..., 2:3] * c
-    q[..., 0, 0] += co
-    q[..., 1, 0] += si
-    q[..., 0, 1] -= si
-    q[..., 1, 1] += co
-    q[..., 2, 2] -= 1.0
-    return c, q
+    # columns u = m - 2 (c.m) c, v = m' - 2 (c.m') c, w = S(c) e3 = 2 c3 c - e3; stored entry
+    # by entry (each a contiguous array, as place_disks reads them), handed out (..., 3, 3)
+    cm, cmp = -2.0 * (c1 * co + c2 * si), -2.0 * (c2 * co - c1 * si)
+    w = 2.0 * c3
+    c = np.stack([c1, c2, c3])
+    q = np.stack(
+        [cm * c1 + co, cmp * c1 - si, w * c1, cm * c2 + si, cmp * c2 + co, w * c2, cm * c3, cmp * c3, w * c3 - 1.0]
+    )
+    return np.moveaxis(c, 0, -1), np.moveaxis(q.reshape((3, 3) + c1.shape), (0, 1), (-2, -1))
