@@ -66,3 +66,20 @@ def test_the_problem_of_minus_phi_is_the_mirror_of_that_of_phi_bit_for_bit():
     assert np.array_equal(plus.lam[same], minus.lam[same])
     assert np.array_equal(plus.iterations, minus.iterations)
     assert np.array_equal(plus.natural, minus.natural)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_dense_sweep_polished_between_solved_neighbours_equals_single_solves(seed):
+    # past _POLISH_FROM distinct pulls a batch solves every _COARSE-th from the traced branch
+    # and polishes the rest from between those: the same points as each pull's own solve
+    rng = np.random.default_rng(2600 + seed)
+    robot, routing = random_case(rng)
+    top = cablebot.max_pull(robot, routing)
+    pulls = np.concatenate([np.linspace(0.0, top, 90), rng.uniform(0.0, top, size=10)])
+    rng.shuffle(pulls)
+    sweep = cablebot.solve_pulls(robot, routing, pulls)
+    assert np.abs(sweep.residuals).max() <= TOL
+    for i, pull in enumerate(pulls):
+        alone = cablebot.solve(robot, routing, float(pull))
+        gap = max(np.abs(sweep.points[i] - alone.points).max(), np.abs(sweep.frames[i] - alone.frames).max())
+        assert gap <= TOL * max(1.0, robot.L0 / 100), (seed, float(pull), gap)

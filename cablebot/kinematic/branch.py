@@ -341,19 +341,64 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     phi = np.asarray(phi, dtype=float)
     keys, which = np.unique(np.abs(phi), return_inverse=True)
     if len(keys) == len(phi) and (phi >= 0).all():
-        return _solve_on_branch(phi, la, ratios, l0, a, options)
+        return _solve_on_branch(phi, la, ratios, l0, a, options)[:3]
     # The problem of -phi is the mirror image of that of phi, and so is every step of its
     # solve, bit for bit (each operation is odd or even in c2, psi and sin phi): solve phi
     # once and mirror it (+ 0.0: the mirror of a zero is the +0.0 its own solve ends with).
     first = np.array([int(np.argmax(which == k)) for k in range(len(keys))])
-    x, obj, iterations = _solve_on_branch(keys, np.asarray(la, dtype=float)[first], ratios, l0, a, options)
+    x, obj, iterations = _solve_on_branch(keys, np.asarray(la, dtype=float)[first], ratios, l0, a, options)[:3]
     x = x[which]
     x[phi < 0] *= _MIRROR
     return x + 0.0, obj[which], iterations[which]
 
 
+#: Newton steps past the tolerance in every solve on a branch: a sweep's points at rounding
+#: level (within the tolerance alone, 1e-8 mm apart at the tip of the paper's robot), the same
+#: whether a problem was started from the traced branch or between solved neighbours.
+_EXTRA_STEPS = 1
+#: Distinct ratios in a batch from which it is solved in two passes: every _COARSE-th from the
+#: traced branch (a few Newton steps each), the rest polished from between those (one step).
+_POLISH_FROM = 64
+_COARSE = 8
+
+
 def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
+    """solve_on_branch's x, objective and iterations, and the multipliers, (U, P)."""
     ratios = np.asarray(ratios, dtype=float)
+    distinct = np.unique(ratios)
+    if len(distinct) < _POLISH_FROM:
+        return _solve_traced(phi, la, ratios, l0, a, options)
+    # A dense batch: its solutions at every _COARSE-th ratio, interpolated linearly in between,
+    # start within about (spacing)^2 / 8 times the second derivative of the branch, far closer
+    # than the traced branch's points; one Newton step then lands at rounding level.
+    n_u, n_p = len(phi), len(ratios)
+    coarse = distinct[np.unique(np.r_[np.arange(0, len(distinct), _COARSE), len(distinct) - 1])]
+    xc, _, _, lamc = _solve_traced(phi, la, coarse, l0, a, options)
+    x0 = np.empty((n_p, n_u, 3))
+    lam0 = np.empty((n_p, n_u))
+    for u in range(n_u):
+        for i in range(3):
+            x0[:, u, i] = np.interp(ratios, coarse, xc[u, :, i])
+        lam0[:, u] = np.interp(ratios, coarse, lamc[u])
+    x0, lam0 = x0.reshape(-1, 3), lam0.ravel()
+    length = np.tile(la, n_p) * np.repeat(ratios, n_u)  # as _solve_traced's targets
+    sol = newton(np.tile(phi, n_p), length, l0, a, x0, lam0, options, _EXTRA_STEPS)
+    good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * PREDICTOR_TOL)
+    # near zero cable length, and any pull a problem of which is not solved: the traced solve
+    good = good.reshape(n_p, n_u).all(axis=1) & (ratios * float(np.min(la)) > _ZERO_LENGTH_MM)
+    x = sol.x.reshape(n_p, n_u, 3).transpose(1, 0, 2)
+    obj, iterations, lam = (v.reshape(n_p, n_u).T for v in (sol.objective, sol.iterations, sol.lam))
+    if not good.all():
+        x, obj, iterations, lam = x.copy(), obj.copy(), iterations.copy(), lam.copy()
+        again = np.flatnonzero(~good)
+        x[:, again], obj[:, again], iterations[:, again], lam[:, again] = _solve_traced(
+            phi, la, ratios[again], l0, a, options
+        )
+    return x, obj, iterations, lam
+
+
+def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
+    """Every problem started from its traced branch, interpolated (see solve_on_branch)."""
     n_u, n_p = len(phi), len(ratios)
     found = branches(phi, l0, a, options, max(float(ratios.min()), 0.0))
     starts = [b.at(ratios) for b in found]
@@ -361,6 +406,7 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     lam0 = np.stack([s[1] for s in starts], axis=1).ravel()
     big_phi, big_la, big_r = np.tile(phi, n_p), np.tile(la, n_p), np.repeat(ratios, n_u)
     x = x0.copy()
+    lam = lam0.copy()
     obj = np.zeros(len(x0))
     iterations = np.zeros(len(x0), dtype=int)
     residual = np.zeros(len(x0))
@@ -374,8 +420,9 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     good[np.flatnonzero(at_end & ~to_zero)] = False
     obj[at_end] = objective(x0[at_end])
     if len(live):
-        sol = newton(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options)
+        sol = newton(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options, _EXTRA_STEPS)
         x[live], obj[live], iterations[live], residual[live] = sol.x, sol.objective, sol.iterations, sol.residual
+        lam[live] = sol.lam
         good[live] = sol.natural & (np.abs(sol.x - x0[live]).max(axis=1) <= 2 * PREDICTOR_TOL)
     if not good[live].all():  # near a branch end: follow the branch from the traced points above
         bad = live[~good[live]]
@@ -406,12 +453,14 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
                 np.array([x[-1] for x in xs]),
                 np.array([lam[-1][0] for lam in lams]),
                 options,
+                _EXTRA_STEPS,
             )
-            x[bad], obj[bad], iterations[bad], residual[bad] = (
+            x[bad], obj[bad], iterations[bad], residual[bad], lam[bad] = (
                 again.x,
                 again.objective,
                 again.iterations,
                 again.residual,
+                again.lam,
             )
             good[bad] = again.natural
     if not good.all():
@@ -421,7 +470,12 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
             f"{big_r[i]:.9f} could not be solved on its natural branch (KKT residual {residual[i]:.3g}); "
             "try a smaller pull, a larger max_iter or a smaller continuation_step"
         )
-    return (x.reshape(n_p, n_u, 3).transpose(1, 0, 2), obj.reshape(n_p, n_u).T, iterations.reshape(n_p, n_u).T)
+    return (
+        x.reshape(n_p, n_u, 3).transpose(1, 0, 2),
+        obj.reshape(n_p, n_u).T,
+        iterations.reshape(n_p, n_u).T,
+        lam.reshape(n_p, n_u).T,
+    )
 
 
 def distinct_angles(routing: Routing):

@@ -233,7 +233,7 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     return obj[:, 0], residual, error, jac
 
 
-def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
+def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions(), extra_steps: int = 0):
     """Solve N one-cable segment problems (docs/model.md) by Newton's method, all at once.
 
     Parameters
@@ -250,6 +250,8 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
         Starting multipliers; default 0.
     options : SolverOptions, optional
         Tolerance and iteration limit.
+    extra_steps : int, optional
+        Newton steps taken past the tolerance (see newton_cables).
 
     Returns
     -------
@@ -257,11 +259,13 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
         ``lam`` (N,). Never raises for non-convergence: see ``converged``.
     """
     lam0 = None if lam0 is None else np.asarray(lam0, dtype=float)[:, None]
-    sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options)
+    sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options, extra_steps)
     return replace(sol, lam=sol.lam[:, 0])
 
 
-def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
+def newton_cables(
+    cables: Cables, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions(), extra_steps: int = 0
+):
     """Solve N segment problems with m cable constraints each by Newton's method on the KKT system.
 
     Parameters
@@ -276,6 +280,10 @@ def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOpti
         Starting multipliers; default 0.
     options : SolverOptions, optional
         Tolerance and iteration limit.
+    extra_steps : int, optional
+        Newton steps taken once a problem is within the tolerance, before it is done: an
+        iterate within it can still be 1e-11 off in c1, c2, psi (1e-8 mm at the tip of a long
+        robot), where one more step (quadratic convergence) lands at rounding level.
 
     Returns
     -------
@@ -293,16 +301,17 @@ def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOpti
         z[q >= 1.0, :2] *= (0.999 / np.sqrt(q[q >= 1.0]))[:, None]
     with np.errstate(all="ignore"):  # a non-finite step fails its problem (see converged)
         if m == 1 and n_prob > _SCALAR_BATCH:
-            return _newton_one_cable(z, cables, l0, a, options)
-        return _newton_loop(z, cables, l0, a, options)
+            return _newton_one_cable(z, cables, l0, a, options, extra_steps)
+        return _newton_loop(z, cables, l0, a, options, extra_steps)
 
 
 #: The negative diagonal added to the multiplier block of the KKT matrix with several cables.
 _DUAL_REGULARISATION = 1e-10
 
 
-def _newton_loop(z, cables, l0, a, options):
+def _newton_loop(z, cables, l0, a, options, extra_steps=0):
     iterations = np.zeros(len(z), dtype=int)
+    streak = np.zeros(len(z), dtype=int)  # evaluations within the tolerance in a row
     for it in range(options.max_iter + 1):
         objective, res, err, jac = kkt_system(z[:, :3], z[:, 3:], cables, l0, a)
         if jac.shape[1] > 4:
@@ -313,7 +322,9 @@ def _newton_loop(z, cables, l0, a, options):
             # the solution (the residual is unchanged), and the inertia check below stays the
             # second-order test: H + J^T J / eps is positive definite iff H is on J's null space.
             jac[:, 3:, 3:] -= _DUAL_REGULARISATION * np.eye(jac.shape[1] - 3)
-        done = err <= options.tol
+        within = err <= options.tol
+        streak = np.where(within, streak + 1, 0)
+        done = within & ((streak > extra_steps) | (it == options.max_iter))
         if it == options.max_iter or done.all():
             break
         step = _newton_steps(jac, res)
@@ -350,7 +361,7 @@ def _newton_loop(z, cables, l0, a, options):
     )
 
 
-def _newton_one_cable(z, cables, l0, a, options):
+def _newton_one_cable(z, cables, l0, a, options, extra_steps=0):
     """``_newton_loop`` for one cable and many problems, on the KKT system's entries.
 
     The iterates of ``_newton_loop`` (the same terms, the same updates) up to rounding: the
@@ -361,6 +372,7 @@ def _newton_one_cable(z, cables, l0, a, options):
     cos_eta, sin_eta, gamma, length = (v[:, 0] for v in (cables.cos_eta, cables.sin_eta, cables.gamma, cables.length))
     floor = rounding_floor(l0, a, length)
     iterations = np.zeros(len(z), dtype=int)
+    streak = np.zeros(len(z), dtype=int)  # evaluations within the tolerance in a row
     for it in range(options.max_iter + 1):
         f, gf1, gf2, gf3, ho11, ho12, ho13, ho22, ho23, ho33 = objective_terms(c1, c2, psi, NumpyMath)
         g, gg1, gg2, gg3, hc11, hc12, hc13, hc22, hc23, hc33 = cable_terms(
@@ -372,7 +384,9 @@ def _newton_one_cable(z, cables, l0, a, options):
         grad_max = np.maximum(np.maximum(np.abs(gf1), np.abs(gf2)), np.abs(gf3))
         stat_max = np.maximum(np.maximum(np.abs(r1), np.abs(r2)), np.abs(r3))
         err = np.maximum(stat_max / (1.0 + grad_max) - floor, np.abs(g))
-        done = err <= options.tol
+        within = err <= options.tol
+        streak = np.where(within, streak + 1, 0)
+        done = within & ((streak > extra_steps) | (it == options.max_iter))
         if it == options.max_iter or done.all():
             break
         step = kkt_steps((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3), (r1, r2, r3), g)
