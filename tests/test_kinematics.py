@@ -356,7 +356,9 @@ def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(mo
         v.nbytes for v in (parts.points, parts.holes, parts.frames, parts.residuals, parts.objective, parts.iterations)
     )
     assert peak < out + 35e6  # one batch of 1e5 problems took 85 MB besides the output
-    assert np.array_equal(parts.points, whole.points) and np.array_equal(parts.frames, whole.frames)
+    # the whole batch is polished between solved neighbours, the parts of 20 pulls solved from the
+    # traced branch: both a step past the tolerance, at rounding level (1.8e-11 mm here)
+    assert np.abs(parts.points - whole.points).max() <= 1e-9 and np.abs(parts.frames - whole.frames).max() <= 1e-12
     assert np.abs(parts.residuals).max() <= 1e-9
 
 
