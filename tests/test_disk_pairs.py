@@ -47,10 +47,10 @@ def test_near_pairs_match_brute_force(n1, monkeypatch):
     monkeypatch.setattr(dp, "PAIR_CHUNK", 97)  # many chunks, a cell's candidates split among them
     monkeypatch.setattr(dp, "POINT_CHUNK", 2 * n1)  # two shapes per group
     for points in clouds(rng, n1, 5):
-        rows = [0, 2, 3, 4]
-        for reach in (1.0, 2.5):
-            want = brute_pairs(points, rows, reach)
-            assert found_pairs(points, rows, reach) == want
+        for rows in ([0, 2, 3, 4], [1, 2, 3, 4]):  # gathered shapes, consecutive (sliced) ones
+            for reach in (1.0, 2.5):
+                want = brute_pairs(points, rows, reach)
+                assert found_pairs(points, rows, reach) == want
     assert len(brute_pairs(clouds(rng, n1, 1)[1], [0], 1.0)) > n1  # the cluster has many near pairs
 
 

@@ -47,17 +47,22 @@ def near_pairs(points: np.ndarray, rows: np.ndarray, reach: float) -> Iterator[t
     n1 = len(points)
     reach2 = reach * reach
     if (n1 - 1) * (n1 - 2) // 2 <= DENSE_PAIRS:
-        i, j = np.triu_indices(n1, k=2)
-        if not len(i):
+        if n1 < 3:
             return
-        step = max(1, PAIR_CHUNK // len(i))
+        # the pairs d disks apart, d = 2 .. n, as differences of shifted slices (no gathers of
+        # pairs), coordinate by coordinate: at most (n1 - 2) x step pairs a chunk
+        step = max(1, PAIR_CHUNK // (n1 - 2))
+        # consecutive shapes (all of a sweep, or its first ones) are sliced, not gathered
+        run = len(rows) > 0 and rows[-1] - rows[0] == len(rows) - 1 and bool((np.diff(rows) == 1).all())
         for first in range(0, len(rows), step):
             part = rows[first : first + step]
-            near = points[:, part]  # (n+1, s, 3)
-            diff = near[j] - near[i]  # (Q, s, 3)
-            qq, pp = np.nonzero(np.einsum("qpk,qpk->qp", diff, diff) < reach2)
-            if len(qq):
-                yield part[pp], i[qq], j[qq]
+            some = slice(int(part[0]), int(part[-1]) + 1) if run else part
+            x, y, z = (points[:, some, k] for k in range(3))  # (n+1, s) each
+            for d in range(2, n1):
+                dx, dy, dz = x[d:] - x[:-d], y[d:] - y[:-d], z[d:] - z[:-d]
+                ii, pp = np.nonzero(dx * dx + dy * dy + dz * dz < reach2)
+                if len(ii):
+                    yield part[pp], ii, ii + d
         return
     per = max(1, POINT_CHUNK // n1)
     for first in range(0, len(rows), per):
