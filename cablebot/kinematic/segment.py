@@ -305,6 +305,10 @@ def newton_cables(
         return _newton_loop(z, cables, l0, a, options, extra_steps)
 
 
+#: The largest Newton step (max-norm in c1, c2, psi) that the one-cable batch takes from within
+#: the tolerance without evaluating its result (see _newton_one_cable): quadratic convergence
+#: leaves an error of order its square.
+SETTLED_STEP = 1e-8
 #: The negative diagonal added to the multiplier block of the KKT matrix with several cables.
 _DUAL_REGULARISATION = 1e-10
 
@@ -366,13 +370,19 @@ def _newton_one_cable(z, cables, l0, a, options, extra_steps=0):
 
     The iterates of ``_newton_loop`` (the same terms, the same updates) up to rounding: the
     4 x 4 systems are solved in closed form (kkt_steps) rather than stacked for LAPACK, and
-    det M < 0 (kkt_determinant) is the second-order test of ``_newton_loop``.
+    det M < 0 (kkt_determinant) is the second-order test of ``_newton_loop``. With
+    ``extra_steps``, a problem within the tolerance whose step is at most SETTLED_STEP takes
+    that step and is done without another evaluation: by quadratic convergence its error is
+    then of order the step squared (1e-16); its objective is carried along to first order,
+    f + grad f . dx, and its residual and second-order test are those of the last evaluation.
+    A larger step within the tolerance is taken and evaluated, as ``_newton_loop`` does.
     """
     c1, c2, psi, lam = (z[:, i].copy() for i in range(4))
     cos_eta, sin_eta, gamma, length = (v[:, 0] for v in (cables.cos_eta, cables.sin_eta, cables.gamma, cables.length))
     floor = rounding_floor(l0, a, length)
     iterations = np.zeros(len(z), dtype=int)
-    streak = np.zeros(len(z), dtype=int)  # evaluations within the tolerance in a row
+    done = np.zeros(len(z), dtype=bool)
+    last = None  # the step taken after the last evaluation, when the loop ends on it
     for it in range(options.max_iter + 1):
         f, gf1, gf2, gf3, ho11, ho12, ho13, ho22, ho23, ho33 = objective_terms(c1, c2, psi, NumpyMath)
         g, gg1, gg2, gg3, hc11, hc12, hc13, hc22, hc23, hc33 = cable_terms(
@@ -385,9 +395,12 @@ def _newton_one_cable(z, cables, l0, a, options, extra_steps=0):
         stat_max = np.maximum(np.maximum(np.abs(r1), np.abs(r2)), np.abs(r3))
         err = np.maximum(stat_max / (1.0 + grad_max) - floor, np.abs(g))
         within = err <= options.tol
-        streak = np.where(within, streak + 1, 0)
-        done = within & ((streak > extra_steps) | (it == options.max_iter))
-        if it == options.max_iter or done.all():
+        if not extra_steps:
+            done = within
+        if it == options.max_iter:
+            done |= within
+            break
+        if done.all():
             break
         step = kkt_steps((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3), (r1, r2, r3), g)
         d1, d2, d3, dl = (np.where(done, 0.0, d) for d in step)
@@ -402,6 +415,14 @@ def _newton_one_cable(z, cables, l0, a, options, extra_steps=0):
             for d in (d1, d2, d3, dl):
                 d[outside] *= t_edge
         c1, c2, psi, lam = c1 + d1, c2 + d2, psi + d3, lam + dl
+        if extra_steps:
+            small = np.maximum(np.maximum(np.abs(d1), np.abs(d2)), np.abs(d3)) <= SETTLED_STEP
+            done |= within & small
+            if done.all():
+                last = (d1, d2, d3)
+                break
+    if last is not None:
+        f = f + gf1 * last[0] + gf2 * last[1] + gf3 * last[2]
     x = np.stack([c1, c2, psi], axis=1)
     converged = done & np.isfinite(x).all(axis=1) & np.isfinite(lam)
     det = kkt_determinant((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3))
