@@ -359,7 +359,7 @@ _EXTRA_STEPS = 1
 #: Distinct ratios in a batch from which it is solved in two passes: every _COARSE-th from the
 #: traced branch (a few Newton steps each), the rest polished from between those (one step).
 _POLISH_FROM = 64
-_COARSE = 8
+_COARSE = 32
 
 
 def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
@@ -368,18 +368,24 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     distinct = np.unique(ratios)
     if len(distinct) < _POLISH_FROM:
         return _solve_traced(phi, la, ratios, l0, a, options)
-    # A dense batch: its solutions at every _COARSE-th ratio, interpolated linearly in between,
-    # start within about (spacing)^2 / 8 times the second derivative of the branch, far closer
-    # than the traced branch's points; one Newton step then lands at rounding level.
+    # A dense batch: its solutions at every _COARSE-th ratio, interpolated by parabolas through
+    # the three nearest, start within about (spacing)^3 times the branch's third derivative,
+    # far closer than the traced branch's points; one Newton step then lands at rounding level.
     n_u, n_p = len(phi), len(ratios)
     coarse = distinct[np.unique(np.r_[np.arange(0, len(distinct), _COARSE), len(distinct) - 1])]
     xc, _, _, lamc = _solve_traced(phi, la, coarse, l0, a, options)
-    x0 = np.empty((n_p, n_u, 3))
-    lam0 = np.empty((n_p, n_u))
-    for u in range(n_u):
-        for i in range(3):
-            x0[:, u, i] = np.interp(ratios, coarse, xc[u, :, i])
-        lam0[:, u] = np.interp(ratios, coarse, lamc[u])
+    j = np.clip(np.searchsorted(coarse, ratios) - 1, 0, len(coarse) - 3)
+    t0, t1, t2 = coarse[j], coarse[j + 1], coarse[j + 2]
+    weights = (
+        (ratios - t1) * (ratios - t2) / ((t0 - t1) * (t0 - t2)),
+        (ratios - t0) * (ratios - t2) / ((t1 - t0) * (t1 - t2)),
+        (ratios - t0) * (ratios - t1) / ((t2 - t0) * (t2 - t1)),
+    )
+    x0 = np.zeros((n_p, n_u, 3))
+    lam0 = np.zeros((n_p, n_u))
+    for k, w in enumerate(weights):
+        x0 += w[:, None, None] * xc[:, j + k].transpose(1, 0, 2)
+        lam0 += w[:, None] * lamc[:, j + k].T
     x0, lam0 = x0.reshape(-1, 3), lam0.ravel()
     length = np.tile(la, n_p) * np.repeat(ratios, n_u)  # as _solve_traced's targets
     sol = newton(np.tile(phi, n_p), length, l0, a, x0, lam0, options, _EXTRA_STEPS)
