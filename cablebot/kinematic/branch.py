@@ -381,12 +381,12 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
         (ratios - t0) * (ratios - t2) / ((t1 - t0) * (t1 - t2)),
         (ratios - t0) * (ratios - t1) / ((t2 - t0) * (t2 - t1)),
     )
-    x0 = np.zeros((n_p, n_u, 3))
-    lam0 = np.zeros((n_p, n_u))
+    x_mid = np.zeros((n_p, n_u, 3))
+    lam_mid = np.zeros((n_p, n_u))
     for k, w in enumerate(weights):
-        x0 += w[:, None, None] * xc[:, j + k].transpose(1, 0, 2)
-        lam0 += w[:, None] * lamc[:, j + k].T
-    x0, lam0 = x0.reshape(-1, 3), lam0.ravel()
+        x_mid += w[:, None, None] * xc[:, j + k].transpose(1, 0, 2)
+        lam_mid += w[:, None] * lamc[:, j + k].T
+    x0, lam0 = x_mid.reshape(-1, 3), lam_mid.ravel()
     length = np.tile(la, n_p) * np.repeat(ratios, n_u)  # as _solve_traced's targets
     sol = newton(np.tile(phi, n_p), length, l0, a, x0, lam0, options, _EXTRA_STEPS)
     good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * PREDICTOR_TOL)
