@@ -1,7 +1,8 @@
 """Big sweeps written to disk, the whole process: ``cablebot sweep --num 100001`` from start to
 exit, to CSV (tip.csv and profiles.csv) and to npz (sweep.npz), against B, a bare
 ``python -c "import numpy, yaml"``, all measured in this run (medians), with the peak memory of
-the sweep process and the machine's load average. Goals: CSV at most 30 B, npz at most 5 B.
+the sweep process and the machine's load average; and a 2-pull sweep, the fixed cost. Goals: CSV at
+most 30 B, npz at most 5 B.
 Also a 1,001-pull sweep against one profile by the per-segment scipy SLSQP baseline of the tests.
 
 Run: .venv/bin/python bench/bench_sweep.py [--million]   (--million adds 1,000,001 pulls to CSV
@@ -68,6 +69,12 @@ def main() -> None:
     out = Path(tempfile.mkdtemp())
     bare, bare_cpu, _ = timed([sys.executable, "-c", "import numpy, yaml"], 5)
     print(f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {bare_cpu:.3f} s CPU (median of 5; {load()})")
+    # the part of every sweep that does not grow with the pulls: imports, the CLI, the branch trace
+    fixed, fixed_cpu, _ = timed(sweep(2, out / "fixed", "npz"), 3)
+    print(
+        f"sweep --num 2 --format npz, whole process (the fixed cost): {fixed:.2f} s = {fixed / bare:.1f} B wall; "
+        f"{fixed_cpu:.2f} s CPU = {fixed_cpu / bare_cpu:.1f} B (median of 3; {load()})"
+    )
     for fmt, goal in (("csv", 30), ("npz", 5)):
         big, big_cpu, peak = timed(sweep(100_001, out / fmt, fmt), 3)
         size = sum(p.stat().st_size for p in (out / fmt).iterdir()) / 1e6
