@@ -306,20 +306,21 @@ def _sweep_kinematic(spec, steps, pulls, swept: str, tables):
             failure, done = e, first
         else:
             count = len(part)
+            part_deflection, part_bend = part.deflection_mm, part.tip_bend_deg  # computed once, not cached
             tables.add(
                 SweepRows(
                     pulls[first : first + count],
                     part.points,
                     part.holes,
                     part.normals,
-                    part.deflection_mm,
-                    part.tip_bend_deg,
+                    part_deflection,
+                    part_bend,
                     flags={"physical": part.physical},
                 )
             )
             tips.append(part.tip)
-            deflection.append(part.deflection_mm)
-            bend.append(part.tip_bend_deg)
+            deflection.append(part_deflection)
+            bend.append(part_bend)
             residual = max(residual, part.max_residual_mm)
             failure, done = part.stopped, first + count
         if failure is not None:
