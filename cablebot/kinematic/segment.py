@@ -233,7 +233,7 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     return obj[:, 0], residual, error, jac
 
 
-def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
+def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions(), extra_steps: int = 0):
     """Solve N one-cable segment problems (docs/model.md) by Newton's method, all at once.
 
     Parameters
@@ -250,6 +250,8 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
         Starting multipliers; default 0.
     options : SolverOptions, optional
         Tolerance and iteration limit.
+    extra_steps : int, optional
+        Newton steps taken past the tolerance (see newton_cables).
 
     Returns
     -------
@@ -257,11 +259,13 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
         ``lam`` (N,). Never raises for non-convergence: see ``converged``.
     """
     lam0 = None if lam0 is None else np.asarray(lam0, dtype=float)[:, None]
-    sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options)
+    sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options, extra_steps)
     return replace(sol, lam=sol.lam[:, 0])
 
 
-def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions()):
+def newton_cables(
+    cables: Cables, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions(), extra_steps: int = 0
+):
     """Solve N segment problems with m cable constraints each by Newton's method on the KKT system.
 
     Parameters
@@ -276,6 +280,10 @@ def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOpti
         Starting multipliers; default 0.
     options : SolverOptions, optional
         Tolerance and iteration limit.
+    extra_steps : int, optional
+        Newton steps taken once a problem is within the tolerance, before it is done: an
+        iterate within it can still be 1e-11 off in c1, c2, psi (1e-8 mm at the tip of a long
+        robot), where one more step (quadratic convergence) lands at rounding level.
 
     Returns
     -------
@@ -293,16 +301,21 @@ def newton_cables(cables: Cables, l0, a, x0=None, lam0=None, options: SolverOpti
         z[q >= 1.0, :2] *= (0.999 / np.sqrt(q[q >= 1.0]))[:, None]
     with np.errstate(all="ignore"):  # a non-finite step fails its problem (see converged)
         if m == 1 and n_prob > _SCALAR_BATCH:
-            return _newton_one_cable(z, cables, l0, a, options)
-        return _newton_loop(z, cables, l0, a, options)
+            return _newton_one_cable(z, cables, l0, a, options, extra_steps)
+        return _newton_loop(z, cables, l0, a, options, extra_steps)
 
 
+#: The largest Newton step (max-norm in c1, c2, psi) that the one-cable batch takes from within
+#: the tolerance without evaluating its result (see _newton_one_cable): quadratic convergence
+#: leaves an error of order its square.
+SETTLED_STEP = 1e-8
 #: The negative diagonal added to the multiplier block of the KKT matrix with several cables.
 _DUAL_REGULARISATION = 1e-10
 
 
-def _newton_loop(z, cables, l0, a, options):
+def _newton_loop(z, cables, l0, a, options, extra_steps=0):
     iterations = np.zeros(len(z), dtype=int)
+    streak = np.zeros(len(z), dtype=int)  # evaluations within the tolerance in a row
     for it in range(options.max_iter + 1):
         objective, res, err, jac = kkt_system(z[:, :3], z[:, 3:], cables, l0, a)
         if jac.shape[1] > 4:
@@ -313,7 +326,9 @@ def _newton_loop(z, cables, l0, a, options):
             # the solution (the residual is unchanged), and the inertia check below stays the
             # second-order test: H + J^T J / eps is positive definite iff H is on J's null space.
             jac[:, 3:, 3:] -= _DUAL_REGULARISATION * np.eye(jac.shape[1] - 3)
-        done = err <= options.tol
+        within = err <= options.tol
+        streak = np.where(within, streak + 1, 0)
+        done = within & ((streak > extra_steps) | (it == options.max_iter))
         if it == options.max_iter or done.all():
             break
         step = _newton_steps(jac, res)
@@ -350,17 +365,24 @@ def _newton_loop(z, cables, l0, a, options):
     )
 
 
-def _newton_one_cable(z, cables, l0, a, options):
+def _newton_one_cable(z, cables, l0, a, options, extra_steps=0):
     """``_newton_loop`` for one cable and many problems, on the KKT system's entries.
 
-    The same iterates, bit for bit (the same terms, the same LAPACK solve, the same updates),
-    without kkt_system's stacking of the terms; the second-order test uses the bordered
-    matrix's closed-form determinant, det [[H, g], [g^T, 0]] = -g^T adj(H) g, only its sign.
+    The iterates of ``_newton_loop`` (the same terms, the same updates) up to rounding: the
+    4 x 4 systems are solved in closed form (kkt_steps) rather than stacked for LAPACK, and
+    det M < 0 (kkt_determinant) is the second-order test of ``_newton_loop``. With
+    ``extra_steps``, a problem within the tolerance whose step is at most SETTLED_STEP takes
+    that step and is done without another evaluation: by quadratic convergence its error is
+    then of order the step squared (1e-16); its objective is carried along to first order,
+    f + grad f . dx, and its residual and second-order test are those of the last evaluation.
+    A larger step within the tolerance is taken and evaluated, as ``_newton_loop`` does.
     """
     c1, c2, psi, lam = (z[:, i].copy() for i in range(4))
     cos_eta, sin_eta, gamma, length = (v[:, 0] for v in (cables.cos_eta, cables.sin_eta, cables.gamma, cables.length))
     floor = rounding_floor(l0, a, length)
     iterations = np.zeros(len(z), dtype=int)
+    done = np.zeros(len(z), dtype=bool)
+    last = None  # the step taken after the last evaluation, when the loop ends on it
     for it in range(options.max_iter + 1):
         f, gf1, gf2, gf3, ho11, ho12, ho13, ho22, ho23, ho33 = objective_terms(c1, c2, psi, NumpyMath)
         g, gg1, gg2, gg3, hc11, hc12, hc13, hc22, hc23, hc33 = cable_terms(
@@ -372,17 +394,16 @@ def _newton_one_cable(z, cables, l0, a, options):
         grad_max = np.maximum(np.maximum(np.abs(gf1), np.abs(gf2)), np.abs(gf3))
         stat_max = np.maximum(np.maximum(np.abs(r1), np.abs(r2)), np.abs(r3))
         err = np.maximum(stat_max / (1.0 + grad_max) - floor, np.abs(g))
-        done = err <= options.tol
-        if it == options.max_iter or done.all():
+        within = err <= options.tol
+        if not extra_steps:
+            done = within
+        if it == options.max_iter:
+            done |= within
             break
-        jac = np.empty((len(g), 4, 4))
-        for i, row in enumerate(((h11, h12, h13, gg1), (h12, h22, h23, gg2), (h13, h23, h33, gg3), (gg1, gg2, gg3))):
-            for j, entry in enumerate(row):
-                jac[:, i, j] = entry
-        jac[:, 3, 3] = 0.0
-        step = _newton_steps(jac, np.stack([r1, r2, r3, g], axis=1))
-        step[done] = 0.0
-        d1, d2, d3, dl = step.T
+        if done.all():
+            break
+        step = kkt_steps((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3), (r1, r2, r3), g)
+        d1, d2, d3, dl = (np.where(done, 0.0, d) for d in step)
         iterations += ~done
         # the fraction-to-the-boundary rule of _newton_loop
         n1, n2 = c1 + d1, c2 + d2
@@ -390,20 +411,21 @@ def _newton_one_cable(z, cables, l0, a, options):
         if outside.any():
             oc1, oc2, od1, od2 = c1[outside], c2[outside], d1[outside], d2[outside]
             qa, qb, qc = od1 * od1 + od2 * od2, oc1 * od1 + oc2 * od2, oc1 * oc1 + oc2 * oc2 - 1.0
-            t_edge = (-qb + np.sqrt(qb * qb - qa * qc)) / qa
+            t_edge = 0.5 * (-qb + np.sqrt(qb * qb - qa * qc)) / qa
             for d in (d1, d2, d3, dl):
-                d[outside] *= 0.5 * t_edge
+                d[outside] *= t_edge
         c1, c2, psi, lam = c1 + d1, c2 + d2, psi + d3, lam + dl
-    # the second-order test: det M = -g^T adj(H) g < 0
-    a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
-    a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
-    det = -(
-        gg1 * (a11 * gg1 + a12 * gg2 + a13 * gg3)
-        + gg2 * (a12 * gg1 + a22 * gg2 + a23 * gg3)
-        + gg3 * (a13 * gg1 + a23 * gg2 + a33 * gg3)
-    )
+        if extra_steps:
+            small = np.maximum(np.maximum(np.abs(d1), np.abs(d2)), np.abs(d3)) <= SETTLED_STEP
+            done |= within & small
+            if done.all():
+                last = (d1, d2, d3)
+                break
+    if last is not None:
+        f = f + gf1 * last[0] + gf2 * last[1] + gf3 * last[2]
     x = np.stack([c1, c2, psi], axis=1)
     converged = done & np.isfinite(x).all(axis=1) & np.isfinite(lam)
+    det = kkt_determinant((h11, h12, h13, h22, h23, h33), (gg1, gg2, gg3))
     return SegmentSolution(
         x=x,
         lam=lam[:, None],
@@ -412,6 +434,82 @@ def _newton_one_cable(z, cables, l0, a, options):
         iterations=iterations,
         converged=converged,
         natural=converged & (det < 0.0),
+    )
+
+
+def _adjugate_terms(h, gg):
+    """adj H's first row, A g and det M = -g^T A g of the KKT matrices M = [[H, g], [g^T, 0]]."""
+    h11, h12, h13, h22, h23, h33 = h
+    gg1, gg2, gg3 = gg
+    a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
+    a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
+    ag1 = a11 * gg1 + a12 * gg2 + a13 * gg3
+    ag2 = a12 * gg1 + a22 * gg2 + a23 * gg3
+    ag3 = a13 * gg1 + a23 * gg2 + a33 * gg3
+    return (a11, a12, a13), (ag1, ag2, ag3), -(gg1 * ag1 + gg2 * ag2 + gg3 * ag3)
+
+
+def kkt_determinant(h, gg):
+    """The determinants of one cable's KKT matrices M = [[H, g], [g^T, 0]].
+
+    Parameters
+    ----------
+    h : tuple of numpy.ndarray
+        H's entries (h11, h12, h13, h22, h23, h33), each shape (N,).
+    gg : tuple of numpy.ndarray
+        The constraint's gradient (g1, g2, g3), each shape (N,).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        det M = -g^T adj(H) g: negative where H is positive definite on g's tangent plane.
+    """
+    return _adjugate_terms(h, gg)[2]
+
+
+def kkt_steps(h, gg, r, s):
+    """Newton steps of one cable's KKT systems M (dx, dlam) = -(r, s), in closed form.
+
+    With M = [[H, g], [g^T, 0]], A = adj H and X = [g]x (the cross-product matrix of g),
+
+        adj M = [[-X H X^T, -A g], [-(A g)^T, det H]],    det M = -g^T A g,
+
+    so dx = (g x (H (r x g)) + s A g) / det M and dlam = ((A g) . r - s det H) / det M: a
+    few dozen products per problem instead of a stacked LAPACK call; no division by det H
+    (a singular H with a regular M is solved); a singular M gives a non-finite step, which
+    fails its problem's convergence test.
+
+    Parameters
+    ----------
+    h : tuple of numpy.ndarray
+        H's entries (h11, h12, h13, h22, h23, h33), each shape (N,).
+    gg : tuple of numpy.ndarray
+        The constraint's gradient (g1, g2, g3), each shape (N,).
+    r : tuple of numpy.ndarray
+        The stationarity residual (r1, r2, r3), each shape (N,).
+    s : numpy.ndarray, shape (N,)
+        The constraint's residual.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (dc1, dc2, dpsi, dlam), each shape (N,).
+    """
+    h11, h12, h13, h22, h23, h33 = h
+    gg1, gg2, gg3 = gg
+    r1, r2, r3 = r
+    (a11, a12, a13), (ag1, ag2, ag3), det = _adjugate_terms(h, gg)
+    w1, w2, w3 = r2 * gg3 - r3 * gg2, r3 * gg1 - r1 * gg3, r1 * gg2 - r2 * gg1
+    v1 = h11 * w1 + h12 * w2 + h13 * w3
+    v2 = h12 * w1 + h22 * w2 + h23 * w3
+    v3 = h13 * w1 + h23 * w2 + h33 * w3
+    det_h = h11 * a11 + h12 * a12 + h13 * a13
+    inv = 1.0 / det
+    return (
+        (gg2 * v3 - gg3 * v2 + s * ag1) * inv,
+        (gg3 * v1 - gg1 * v3 + s * ag2) * inv,
+        (gg1 * v2 - gg2 * v1 + s * ag3) * inv,
+        (ag1 * r1 + ag2 * r2 + ag3 * r3 - s * det_h) * inv,
     )
 
 
@@ -509,20 +607,15 @@ def chord_and_rotation(x: np.ndarray):
     q : numpy.ndarray, shape (..., 3, 3)
         Rotations of disk k+1 relative to the frame F.
     """
-    c = np.empty(x.shape)
-    c[..., :2] = x[..., :2]
-    c[..., 2] = np.sqrt(1.0 - x[..., 0] ** 2 - x[..., 1] ** 2)
+    c1, c2 = x[..., 0], x[..., 1]
+    c3 = np.sqrt(1.0 - c1**2 - c2**2)
     co, si = np.cos(x[..., 2]), np.sin(x[..., 2])
-    q = np.empty(x.shape + (3,))
-    # columns u = m - 2 (c.m) c, v = m' - 2 (c.m') c, w = S(c) e3 = 2 c3 c - e3
-    cm = (c[..., 0] * co + c[..., 1] * si)[..., None]
-    cmp = (c[..., 1] * co - c[..., 0] * si)[..., None]
-    q[..., 0] = -2.0 * cm * c
-    q[..., 1] = -2.0 * cmp * c
-    q[..., 2] = 2.0 * c[..., 2:3] * c
-    q[..., 0, 0] += co
-    q[..., 1, 0] += si
-    q[..., 0, 1] -= si
-    q[..., 1, 1] += co
-    q[..., 2, 2] -= 1.0
-    return c, q
+    # columns u = m - 2 (c.m) c, v = m' - 2 (c.m') c, w = S(c) e3 = 2 c3 c - e3; stored entry
+    # by entry (each a contiguous array, as place_disks reads them), handed out (..., 3, 3)
+    cm, cmp = -2.0 * (c1 * co + c2 * si), -2.0 * (c2 * co - c1 * si)
+    w = 2.0 * c3
+    c = np.stack([c1, c2, c3])
+    q = np.stack(
+        [cm * c1 + co, cmp * c1 - si, w * c1, cm * c2 + si, cmp * c2 + co, w * c2, cm * c3, cmp * c3, w * c3 - 1.0]
+    )
+    return np.moveaxis(c, 0, -1), np.moveaxis(q.reshape((3, 3) + c1.shape), (0, 1), (-2, -1))
