@@ -348,7 +348,7 @@ def test_html_view_is_one_self_contained_page(work):
     assert not re.search(r"<script[^>]+src=", page)  # plotly.js is inside the page: no network
     assert len(page) > 1_000_000 and "Plotly.newPlot" in page
     assert "&lt;b&gt;bold&lt;" in page and "&amp; co" in page and "<b>bold" not in page
-    assert '"aspectmode":"data"' in page.replace(" ", "")
+    assert '"aspectmode":"manual"' in page.replace(" ", "")
 
 
 def test_html_without_plotly_names_the_extra(work, monkeypatch):

@@ -15,7 +15,7 @@ from matplotlib.colors import to_rgb
 from cablebot.api import Spec
 from cablebot.kinematic.cables import Cable
 from cablebot.plotting import FigureStyle, animate_sweep, html_view, profiles_figure
-from cablebot.plotting.draw import legend_handles
+from cablebot.plotting.artists import legend_handles
 from cablebot.plotting.profiles import shape_styles
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import BACKBONE, ERROR, HOLE, UNPULLED, cable_style, pull_colours
@@ -68,15 +68,15 @@ def test_a_cable_is_drawn_to_its_end_disk_only(tmp_path, model):
     lines = drawn_lines(fig)
     for name, last in LAST.items():
         # two shapes in four panels (3D, x-z, y-z, x-y): every cable line and its hole markers
-        # stop at the cable's last disk
-        assert len(lines[f"cable {name}"]) == 8 and len(lines[f"holes {name}"]) == 6
-        assert all(len(data) == last + 1 for data in lines[f"cable {name}"] + lines[f"holes {name}"])
+        # stop at the cable's last disk; only the pulled cable's holes are marked
+        assert len(lines[f"cable {name}"]) == 8 and len(lines.get(f"holes {name}", [])) == (6 if name == "s1a" else 0)
+        assert all(len(data) == last + 1 for data in lines[f"cable {name}"] + lines.get(f"holes {name}", []))
         three = lines[f"cable {name}"][1]  # the pulled robot in 3D: its very holes
         assert np.allclose(three, pulled.holes[name][: last + 1])
     # the pulled robot in the pull palette, the other as the unpulled one (the rod's too)
     assert [faded for _c, _l, faded in shape_styles(robots)] == [True, False]
     ends = {h.get_label() for h in legend_handles([], STYLE, pulled, None)}
-    assert {"cable s1a (to disk 5)", "cable s2a"} <= ends
+    assert {"section 1 (disk 5): s1a, s1b, s1c", "section 2 (disk 10): s2a, s2b, s2c"} <= ends
 
 
 def test_the_projections_draw_the_holes_it_passes(tmp_path):

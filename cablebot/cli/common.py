@@ -187,6 +187,8 @@ OPTIONS = {
     "size": "--size",
     "dpi": "--dpi",
     "view": "--view",
+    "panels": "--panels",
+    "height": "--height",
     "fit": "--fit",
     "max_iterations": "--max-iterations",
 }

@@ -52,6 +52,53 @@ ViewOpt = Annotated[
     ),
 ]
 NoDisksOpt = Annotated[bool, typer.Option("--no-disks", help="Leave the disks out (crowded figures).")]
+NoHolesOpt = Annotated[
+    bool,
+    typer.Option("--no-holes", help="Mark no cable holes (by default the pulled or tensioned cables' are marked)."),
+]
+TitleOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--title",
+        metavar="TEXT",
+        show_default=False,
+        help="The figure's title (default: the routing's name; on screen its description under it).",
+    ),
+]
+NoTitleOpt = Annotated[bool, typer.Option("--no-title", help="Draw no title (a paper's caption says it).")]
+PanelsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--panels",
+        metavar="LIST",
+        show_default=False,
+        help="The panels to draw, comma-separated, from 3d,xz,yz,xy (default all four); one or some are laid "
+        "out in a row at the size (--panels xz --size column: 3.5 x about 3 in).",
+    ),
+]
+ExaggerateOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--exaggerate",
+        metavar="K",
+        min=1,
+        max=1e6,
+        show_default=False,
+        help="Draw the error vectors K times their length, said in the legend (default: enlarged to about 5% "
+        "of the figure when the errors are under 2%).",
+    ),
+]
+HeightOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--height",
+        metavar="IN",
+        min=0.5,
+        max=100,
+        show_default=False,
+        help="Figure height, inches (default: what the content needs at column and page, 10 at screen).",
+    ),
+]
 PlotOpt = Annotated[
     bool,
     typer.Option(
@@ -101,7 +148,47 @@ def figure_opt(default: str):
     ]
 
 
-def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
+def parse_panels(text: str | None) -> tuple[str, ...] | None:
+    """The --panels list: names from 3d, xz, yz, xy, each at most once (None: all four).
+
+    Parameters
+    ----------
+    text : str or None
+        Comma-separated ("3d,xz"); "x-z" is taken for "xz".
+
+    Returns
+    -------
+    tuple of str, or None
+
+    Raises
+    ------
+    InputError
+        An unknown or repeated name, or none.
+    """
+    from ..plotting import PANELS
+
+    if text is None:
+        return None
+    names = tuple(p.strip().lower().replace("-", "") for p in text.split(",") if p.strip())
+    unknown = [p for p in names if p not in PANELS]
+    if unknown or not names or len(set(names)) < len(names):
+        said = f"{unknown[0]!r} is not a panel" if unknown else ("no panel" if not names else "a panel repeated")
+        raise InputError(f"{said}: give one or more of {','.join(PANELS)}", field="option --panels")
+    return names
+
+
+def figure_style(
+    size: Size,
+    dpi: float | None,
+    view,
+    no_disks: bool,
+    *,
+    title: str | None = None,
+    no_title: bool = False,
+    panels: str | None = None,
+    no_holes: bool = False,
+    height: float | None = None,
+):
     """The plotting layer's FigureStyle from the figure options.
 
     Parameters
@@ -111,14 +198,69 @@ def figure_style(size: Size, dpi: float | None, view, no_disks: bool):
     view : sequence of two float, or None
         Elevation and azimuth, degrees (None: 18, -60, turned across the bend if need be).
     no_disks : bool
+    title, no_title, panels, no_holes, height : optional
+        As for ``shaped``.
 
     Returns
     -------
     plotting.FigureStyle
+
+    Raises
+    ------
+    InputError
+        --title with --no-title, or a bad --panels list.
     """
     from ..plotting import FigureStyle
 
-    return FigureStyle(size=str(size), dpi=dpi, view=tuple(view) if view else None, disks=not no_disks)
+    style = FigureStyle(size=str(size), dpi=dpi, view=tuple(view) if view else None, disks=not no_disks)
+    return shaped(style, title, no_title, panels, no_holes, height)
+
+
+def shaped(
+    style,
+    title: str | None = None,
+    no_title: bool = False,
+    panels: str | None = None,
+    no_holes: bool = False,
+    height: float | None = None,
+):
+    """``style`` with the options that shape a figure for a paper.
+
+    Parameters
+    ----------
+    style : plotting.FigureStyle
+    title : str, optional
+        Drawn instead of the figure's own.
+    no_title : bool, optional
+    panels : str, optional
+        The --panels list (see ``parse_panels``).
+    no_holes : bool, optional
+    height : float, optional
+        Inches.
+
+    Returns
+    -------
+    plotting.FigureStyle
+
+    Raises
+    ------
+    InputError
+        --title with --no-title, or a bad --panels list.
+    """
+    from dataclasses import replace
+
+    from ..plotting import PANELS
+
+    if title is not None and no_title:
+        raise InputError("--title draws a title and --no-title none: give one of them", field="option --no-title")
+    return replace(
+        style,
+        holes=not no_holes,
+        panels=parse_panels(panels) or PANELS,
+        title=title,
+        titled=not no_title,
+        height_in=height,
+    )
 
 
 class FigureTarget:
@@ -301,7 +443,7 @@ def profiles_bytes(shapes, title: str, description: str | None, labels, overlay,
 
     if fmt == "html":
         text = title + (f"\n{description.strip()}" if description and description.strip() else "")
-        return html_view(shapes, text, labels, disks=style.disks).encode()
+        return html_view(shapes, style.title_for(text), labels, disks=style.disks).encode()
     buffer = io.BytesIO()
     profiles_figure(
         shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay, description=description

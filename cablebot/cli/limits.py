@@ -138,6 +138,8 @@ def frame_pixels(style) -> tuple[int, int]:
     from ..plotting.style import SCREEN_HEIGHT_IN
 
     tall = SCREEN_HEIGHT_IN if style.size == "screen" else _TALLEST[style.size] * style.width_in + 0.1
+    if style.height_in is not None:  # --height: the figure is that tall
+        tall = style.height_in
     return round(style.width_in * style.resolution), round(tall * style.resolution)
 
 

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
+from . import figures
 from .common import (
     DEFAULT_ELEMENTS,
     ElementsOpt,
@@ -120,6 +121,12 @@ def compare(
     dpi: DpiOpt = None,
     view: ViewOpt = None,
     no_disks: NoDisksOpt = False,
+    no_holes: figures.NoHolesOpt = False,
+    panels: figures.PanelsOpt = None,
+    title: figures.TitleOpt = None,
+    no_title: figures.NoTitleOpt = False,
+    height: figures.HeightOpt = None,
+    exaggerate: figures.ExaggerateOpt = None,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     friction: FrictionOpt = None,
@@ -185,7 +192,14 @@ def compare(
     with output_folder(folder, owned, [*spec.files, measured_file]) as out:
         out.write_text("compare.csv", csv_text(columns, rows, 1))
         with drawn.open(out) as f:
-            compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
+            compare_figure(
+                report,
+                f"{spec.name or spec.stem}: model and measurement",
+                f,
+                style=figures.shaped(style, title, no_title, panels, no_holes, height),
+                fmt=drawn.fmt,
+                exaggerate=exaggerate,
+            )
         out.write_text("run.json", run_json(inputs))
     body = {
         "command": "compare",

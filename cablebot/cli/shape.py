@@ -369,6 +369,11 @@ def plot(
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,
     no_disks: figures.NoDisksOpt = False,
+    no_holes: figures.NoHolesOpt = False,
+    panels: figures.PanelsOpt = None,
+    title: figures.TitleOpt = None,
+    no_title: figures.NoTitleOpt = False,
+    height: figures.HeightOpt = None,
     tension: TensionOpt = None,
     friction: FrictionOpt = None,
     unloading: UnloadingOpt = False,
@@ -379,7 +384,9 @@ def plot(
     colour); pulls go from light blue to dark purple, the unpulled robot is light grey.
 
     Every disk is a thin circle in its profile's colour (disk_radius, default 1.25 a). The
-    format follows the suffix; --size column makes a 3.5 in wide figure for a paper.
+    format follows the suffix; --size column makes a 3.5 in wide figure for a paper, and
+    --panels xz --no-title one panel of it. Cables that end at the same disk (a section)
+    share a hue family and a legend entry.
 
     Example: cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 --size column -o mixed.pdf
     """
@@ -392,10 +399,15 @@ def plot(
     if fmt == "html":
         figures.check_html(model is PlotModel.both)
     figures.refuse_unused(dpi=None if fmt == "png" else "a PNG figure")  # vector figures have no pixels
+    # the HTML view is one interactive 3D view, of any size
+    still = None if fmt != "html" else "a .png, .pdf or .svg figure"
+    figures.refuse_unused(panels=still, height=still, no_holes=still)
     spec = with_friction(load(routing_file), friction)
     if output is not None:
         file_target(output, spec.files)  # now its robot file is known too
-    style = figures.figure_style(size, dpi, view, no_disks)
+    style = figures.figure_style(
+        size, dpi, view, no_disks, title=title, no_title=no_title, panels=panels, no_holes=no_holes, height=height
+    )
     if fmt == "png":
         check_picture(style)
     tensions = parse_tensions(tension, spec.cables)

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .draw import BACKBONE_LW, MARKER_PT, pick, scatter
-from .draw import draw_shape as draw
-from .draw import legend_handles as shape_handles
+from .artists import BACKBONE_LW, MARKER_PT, hole_marks, pick, scatter
+from .artists import draw_shape as draw
+from .artists import legend_handles as shape_handles
 from .profiles import disk_radius, shape_styles, start_panels
 from .style import BACKBONE, ERROR, HOLE, FigureStyle, drawing, save
 
+#: The error panel's height, inches (its labels included).
+_STRIP_IN = {"column": 1.5, "page": 1.8, "screen": 2.6}
 _MEASURED = {"backbone": ("s", BACKBONE, "measured backbone"), "cable": ("^", HOLE, "measured cable holes")}
 
 
@@ -18,14 +20,92 @@ def _errors_text(comparison, what: str) -> str:
     return f"{what}max error {comparison.max_error_mm:.2f} mm, RMS {comparison.rms_error_mm:.2f} mm"
 
 
-def compare_figure(report, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"):
+def exaggeration(errors_mm, span_mm: float) -> float:
+    """How much the error vectors are drawn enlarged: 1 when the largest error is 2 % of the
+    figure's span or more, else the round factor (1, 2 or 5 times a power of ten) that draws it
+    at about 5 %: an error of 1 % of the robot would be a speck beside its marker.
+
+    Parameters
+    ----------
+    errors_mm : array_like
+    span_mm : float
+        The largest range the panels show.
+
+    Returns
+    -------
+    float
+    """
+    top = float(np.max(errors_mm, initial=0.0))
+    if top <= 0 or top >= 0.02 * span_mm:
+        return 1.0
+    wanted = 0.05 * span_mm / top
+    power = 10.0 ** np.floor(np.log10(wanted))
+    return float(max(step * power for step in (1, 2, 5) if step * power <= wanted))
+
+
+def error_panel(ax, comparison, rows, chosen_pulls, styles, style: FigureStyle) -> None:
+    """Every drawn point's error against its disk, one line a configuration (pull) in its colour:
+    backbone points as squares, cable holes as triangles (as the measured markers).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    comparison : compare.Comparison
+    rows : numpy.ndarray of int
+        The points drawn.
+    chosen_pulls : numpy.ndarray
+        The nominal pulls drawn, mm (one a style).
+    styles : list of (colour, label, faded)
+    style : FigureStyle
+    """
+    from .text import length_unit, set_length_axis
+
+    errors = comparison.errors[rows]
+    per, unit = length_unit(float(np.max(errors, initial=0.0)) * 10)  # under 0.1 mm: um
+    set_length_axis(ax.yaxis, "error", per, unit)
+    for pull, (colour, _label, _faded) in zip(chosen_pulls, styles, strict=True):
+        for kind, (marker, _c, _l) in _MEASURED.items():
+            here = rows[np.isclose(comparison.pulls_mm[rows], pull) & (comparison.kinds[rows] == kind)]
+            if not len(here):
+                continue
+            order = np.argsort(comparison.disks[here], kind="stable")
+            ax.plot(
+                comparison.disks[here][order],
+                comparison.errors[here][order],
+                color=colour,
+                marker=marker,
+                mfc="none",
+                ms=MARKER_PT * style.scale * 1.1,
+                lw=style.lw(0.9),
+                ls="-" if kind == "backbone" else (0, (1, 1.5)),
+                gid=f"error {kind} {pull:g}",
+            )
+    ax.set_xlabel("disk")
+    ax.set_ylim(0, max(float(np.max(errors, initial=0.0)) * 1.1, 1e-9))
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True, nbins=8))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=4, steps=[1, 2, 2.5, 5, 10]))
+    ax.grid(True, alpha=0.5)
+
+
+def compare_figure(
+    report,
+    title: str,
+    path,
+    *,
+    style: FigureStyle | None = None,
+    fmt: str = "png",
+    exaggerate: float | None = None,
+):
     """Write the figure of a ``compare.Report``.
 
     The model's profile at every measured pull (the fitted one's when there is one, solid, the
     nominal model dashed), the measured points as open squares (backbone) and triangles (cable
-    holes), a thin magenta vector from every model point to its measurement, and the largest and
-    RMS errors in the title. Of many pulls and points, some (``Comparison.drawn``), said in the
-    title.
+    holes), a thin magenta vector from every model point to its measurement (enlarged when the
+    errors are small, said in the legend), and under the shapes every point's error against
+    its disk, one line a pull; the largest and RMS errors in the title. Of many pulls and
+    points, some (``Comparison.drawn``), said in the title.
 
     Parameters
     ----------
@@ -35,6 +115,8 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
     style : FigureStyle, optional
     fmt : str, optional
         png, pdf or svg.
+    exaggerate : float, optional
+        The error vectors drawn this many times their length (default: ``exaggeration``).
 
     Returns
     -------
@@ -68,7 +150,8 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
         styles = shape_styles(shapes, labels)
         # a measured pull of 0 is a measurement like the others: draw it in the palette, not faded
         styles = [(c, lab, False) for c, lab, _f in styles]
-        handles = shape_handles(styles, style, shapes[0], radius)
+        marks = hole_marks(shapes, style)
+        handles = shape_handles(styles, style, shapes[0], radius, holes=bool(marks[0]))
         kinds = [k for k in ("backbone", "cable") if np.any(point_kinds == k)]
         ms = MARKER_PT * style.scale * 1.3
         handles += [
@@ -85,7 +168,8 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
             )
             for k in kinds
         ]
-        handles.append(Line2D([], [], color=ERROR, lw=style.lw(0.9), label="error (model to measured)"))
+        error_handle = Line2D([], [], color=ERROR, lw=style.lw(0.9), label="error (model to measured)")
+        handles.append(error_handle)
         if nominal:
             handles.append(
                 Line2D(
@@ -97,10 +181,16 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
                     label="nominal pull (model)" if law else f"mu {report.nominal.friction:g} (model)",
                 )
             )
-        panels = start_panels(style, shapes + (nominal or []), radius, title, handles, [measured])
+        shown_title = style.title_for(title)
+        span = float(np.max(np.ptp(np.concatenate([measured, model]), axis=0), initial=1.0))
+        factor = exaggerate if exaggerate is not None else exaggeration(final.errors[rows], span)
+        if factor != 1:
+            error_handle.set_label(f"error \u00d7 {factor:g} (model to measured)")
+        ends = model + factor * (measured - model)
+        panels = start_panels(style, shapes + (nominal or []), radius, shown_title, handles, [measured, ends])
         for ax, view in panels.each():
             for k, (shape, (colour, _label, _faded)) in enumerate(zip(shapes, styles, strict=True)):
-                draw(ax, view, shape, colour, style, radius)
+                draw(ax, view, shape, colour, style, radius, marks=marks)
                 if nominal:
                     draw(ax, view, nominal[k], colour, style, radius, dashed=True)
             for kind in kinds:
@@ -116,7 +206,9 @@ def compare_figure(report, title: str, path, *, style: FigureStyle | None = None
                     diameter=MARKER_PT * 1.3,
                     zorder=4.0,
                 )
-            segments = np.stack([model, measured, np.full_like(model, np.nan)], axis=1)
-            ax.plot(*pick(segments.reshape(-1, 3), view), color=ERROR, lw=style.lw(0.9), zorder=3.8)
+            segments = np.stack([model, ends, np.full_like(model, np.nan)], axis=1)
+            ax.plot(*pick(segments.reshape(-1, 3), view), color=ERROR, lw=style.lw(0.9), zorder=3.8, gid="errors")
+        strip = panels.add_strip(_STRIP_IN[style.size])
+        error_panel(strip, final, rows, pulls, styles, style)
         save(panels.fig, path, fmt, style, title=title)
     return panels.fig

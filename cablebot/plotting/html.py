@@ -6,10 +6,18 @@ from __future__ import annotations
 
 import html
 
+import numpy as np
+
 from ..errors import InputError
-from .draw import broken_polyline, cable_paths, disk_circles
+from .artists import broken_polyline, cable_looks, cable_paths, disk_circles, sections
+from .panels import data_bounds
 from .profiles import disk_radius, shape_styles
-from .style import BACKBONE, HOLE, cable_style
+from .space3d import DEFAULT_VIEW
+from .style import BACKBONE, HOLE, section_style
+
+#: The camera's distance from the box's centre, in units of its largest side: the whole box
+#: in view from any direction (plotly's default, 1.25 along each axis, is 2.2 for a cube).
+CAMERA_DISTANCE = 2.0
 
 
 def plotly_module():
@@ -97,8 +105,9 @@ def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool
         )
         if disks:
             line(broken_polyline(disk_circles(shape, radius)), 2, **look, mode="lines", hoverinfo="skip")
-        for k, (name, holes) in enumerate(cable_paths(shape).items()):
-            colour_k, _, dash = cable_style(k)
+        looks = cable_looks(shape)
+        for name, holes in cable_paths(shape).items():
+            colour_k, _, dash = looks[name]
             line(
                 holes,
                 3,
@@ -109,17 +118,49 @@ def html_view(profiles, title: str, labels: list[str] | None = None, disks: bool
                 marker={"size": 3, "color": HOLE},
                 hovertemplate="hole x %{x:.2f} y %{y:.2f} z %{z:.2f} mm",
             )
+    # a key to the cables: each section (cables ending at one disk) or each cable, as drawn
+    last = profiles[-1]
+    parts = sections(last)
+    looks = cable_looks(last)
+    keys = (
+        [
+            (section_style(i, 0)[0], "solid", f"section {i + 1} (disk {end}): {', '.join(names)}")
+            for i, (end, names) in enumerate(parts)
+        ]
+        if len(parts) > 1
+        else [(looks[n][0], looks[n][2], "cable" if n == "cable" else f"cable {n}") for n in parts[0][1]]
+    )
+    for colour, dash, said in keys:
+        fig.add_trace(
+            go.Scatter3d(
+                x=[None], y=[None], z=[None], mode="lines", name=html.escape(said), legendgroup="cables",
+                showlegend=True, line={"color": _hex(colour), "width": 3, "dash": dash}, hoverinfo="skip",
+            )
+        )  # fmt: skip
+    # the box the data fill, drawn at true proportions with its largest side 1 (plotly's "data"
+    # aspect scales a slender robot's long side past the view), and the camera far enough out
+    # to hold it whole, from the figures' default direction
+    low, high = data_bounds([s.points for s in profiles] + [h for s in profiles for h in cable_paths(s).values()])
+    spans = high - low
+    ratio = spans / spans.max()
+    elev, azim = np.radians(DEFAULT_VIEW)
+    eye = CAMERA_DISTANCE * np.array([np.cos(elev) * np.cos(azim), np.cos(elev) * np.sin(azim), np.sin(elev)])
+    axes = {
+        f"{name}axis": {"range": [float(low[k]), float(high[k])], "title": f"{name} (mm)"}
+        for k, name in enumerate("xyz")
+    }
+    lines = [html.escape(t) for t in str(title).splitlines() if t.strip()]
     fig.update_layout(
-        title={"text": "<br>".join(html.escape(t) for t in str(title).splitlines())},
+        title={"text": "<br>".join(lines), "x": 0.5, "xanchor": "center"} if lines else None,
         scene={
-            "aspectmode": "data",
-            "xaxis_title": "x (mm)",
-            "yaxis_title": "y (mm)",
-            "zaxis_title": "z (mm)",
-            "camera": {"eye": {"x": 2.0, "y": -2.0, "z": 1.0}},
+            **axes,
+            "aspectmode": "manual",
+            "aspectratio": dict(zip("xyz", ratio.tolist(), strict=True)),
+            "camera": {"eye": dict(zip("xyz", eye.tolist(), strict=True)), "center": {"x": 0, "y": 0, "z": 0}},
         },
-        legend={"x": 1.0, "y": 1.0},
-        margin={"l": 0, "r": 0, "t": 60, "b": 0},
+        legend={"x": 0.01, "y": 0.99, "xanchor": "left", "yanchor": "top", "bgcolor": "rgba(255,255,255,0.75)"},
+        margin={"l": 0, "r": 0, "t": 30 + 22 * len(lines), "b": 0},
         template="plotly_white",
     )
+
     return fig.to_html(include_plotlyjs=True, full_html=True, config={"displaylogo": False}, div_id="cablebot")

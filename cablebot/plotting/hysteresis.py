@@ -78,6 +78,8 @@ def hysteresis_figure(
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, 0.4 * style.width_in, "x", style)
         axes[0].legend(loc="upper left")
-        fig.suptitle(wrap(f"{title}: friction hysteresis", style))
+        shown_title = style.title_for(f"{title}: friction hysteresis")
+        if shown_title.strip():
+            fig.suptitle(wrap(shown_title, style))
         save(fig, path, fmt, style)
     return fig

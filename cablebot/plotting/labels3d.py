@@ -110,7 +110,29 @@ def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     height = 1.25 * em
     c, s = abs(d[0]) / max(np.hypot(*d), 1e-9), abs(d[1]) / max(np.hypot(*d), 1e-9)
     need = max(min(width / max(c, 1e-9), height / max(s, 1e-9)) + 1.0 * em, 3.2 * em)
-    if length < 2 * need:  # room for one label: a round value near the middle
+    if length < 2 * need:
+        # short: the two round values farthest apart when their labels keep apart (one label
+        # gives neither scale nor direction), else one round value near the middle
+        # the round values farthest apart inside the limits (finer steps reach nearer the ends)
+        tol = 1e-9 * (high - low)
+        inside = max(
+            (
+                [
+                    v
+                    for v in MaxNLocator(nbins=b, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)
+                    if low - tol <= v <= high + tol
+                ]
+                for b in (6, 10, 15)
+            ),
+            key=lambda vs: vs[-1] - vs[0] if len(vs) > 1 else -1.0,
+        )
+        # two upright labels keep apart when they are a width apart across, or a line height
+        # up the page (a slanted axis): a third of an em between them
+        widest = max(text_width_in(t, style.font_pt) for t in labels)
+        apart = min((widest + 0.35 * em) / max(c, 1e-9), 1.35 * em / max(s, 1e-9))
+        if len(inside) >= 2 and (inside[-1] - inside[0]) / max(high - low, 1e-12) * length >= apart:
+            axis.set_major_locator(FixedLocator([inside[0], inside[-1]]))
+            return
         step = 10.0 ** np.floor(np.log10(max(high - low, 1e-9) / 2))
         axis.set_major_locator(FixedLocator([step * np.round((low + high) / 2 / step)]))
         return
@@ -226,7 +248,7 @@ def space_labels(ax, style: FigureStyle) -> bool:
 def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     """Tick labels of two axes that meet where the axes do (a thin box's front corner: x's
     "100" on y's "-100") thinned: the one of the axis with more labels, else the later axis's,
-    dropped.
+    dropped, or of an axis's last two moved a round step inwards.
 
     Parameters
     ----------
@@ -240,7 +262,7 @@ def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     bool
         Whether any was dropped; when none was, the figure is left as last drawn.
     """
-    from matplotlib.ticker import FixedLocator
+    from matplotlib.ticker import FixedLocator, MaxNLocator
 
     fig = ax.get_figure()
     margin = 0.1 * style.font_pt / 72 * fig.dpi  # pixels kept between them
@@ -264,7 +286,17 @@ def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
         i, j, a, b = meeting[0]
         k, gone = (i, a) if len(shown[i]) > len(shown[j]) else (j, b)
         axis = getattr(ax, f"{AXIS[k]}axis")
-        axis.set_major_locator(FixedLocator([t.get_loc() for n, t in enumerate(shown[k]) if n != gone]))
+        kept = [t.get_loc() for n, t in enumerate(shown[k]) if n != gone]
+        if len(kept) == 1:
+            # the axis's last two labels: the one that meets moved a round step inwards, not
+            # dropped (an axis with one label gives neither scale nor direction)
+            other, here = kept[0], shown[k][gone].get_loc()
+            low, high = sorted(axis.get_view_interval())
+            step = float(np.diff(MaxNLocator(nbins=10, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)[:2])[0])
+            moved = here - np.sign(here - other) * step
+            if abs(moved - other) >= 2 * step:
+                kept = sorted([other, moved])
+        axis.set_major_locator(FixedLocator(kept))
         dropped = True
     return dropped
 

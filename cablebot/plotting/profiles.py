@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .draw import BACKBONE_LW, cable_paths, disk_circles, draw_shape, legend_handles
+from .artists import BACKBONE_LW, cable_paths, disk_circles, draw_shape, hole_marks, legend_handles
 from .panels import Panels, data_bounds
 from .style import UNPULLED, FigureStyle, drawing, pull_colours, save
 
@@ -179,7 +179,8 @@ def profiles_figure(
     profiles : list of Profile, CablesProfile or RodProfile
         The shapes, ascending pulls (a profile at zero pull is drawn as the unpulled robot).
     title : str
-        Drawn as it is (a ``$`` is a dollar sign, never mathtext), wrapped to the width.
+        Drawn as it is (a ``$`` is a dollar sign, never mathtext), wrapped to the width,
+        unless the style gives its own or none (``FigureStyle.title_for``).
     path : str, Path or binary file object
         Where the figure goes, in format ``fmt``.
     fmt : str, optional
@@ -207,17 +208,19 @@ def profiles_figure(
     radius = disk_radius(profiles[0].robot, disk_radius_mm)
     with drawing(style):
         styles = shape_styles(profiles, labels)
-        handles = legend_handles(styles, style, profiles[0], radius)
+        marks = hole_marks(profiles, style)
+        handles = legend_handles(styles, style, profiles[0], radius, holes=bool(marks[0]))
         if overlay is not None:
             handles += [
                 Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), label="kinematic model"),
                 Line2D([], [], color="#555555", lw=style.lw(BACKBONE_LW), ls=(0, (4, 2)), label="elastic rod"),
             ]
         shown = list(profiles) + [o for o, (_c, _l, f) in zip(overlay or [], styles, strict=False) if not f]
-        panels = start_panels(style, shown, radius, figure_title(title, description, style), handles)
+        drawn_title = style.title_for(figure_title(title, description, style))
+        panels = start_panels(style, shown, radius, drawn_title, handles)
         for ax, view in panels.each():
             for k, (shape, (colour, _label, faded)) in enumerate(zip(profiles, styles, strict=True)):
-                draw_shape(ax, view, shape, colour, style, radius, faded=faded)
+                draw_shape(ax, view, shape, colour, style, radius, faded=faded, marks=marks)
                 if overlay is not None and not faded:
                     draw_shape(ax, view, overlay[k], colour, style, radius, dashed=True)
         save(panels.fig, path, fmt, style, title=title, description=description)

@@ -18,6 +18,8 @@ from .style import FigureStyle
 
 #: The 3D view unless one is given: elevation and azimuth, degrees.
 DEFAULT_VIEW = (18.0, -60.0)
+#: The 3D box's shortest side at least this share of its longest (the projections keep theirs).
+MIN_SHARE_3D = 0.35
 
 
 def _apart(a, b):
@@ -80,7 +82,12 @@ def setup_3d(ax, low, high, style: FigureStyle, unit: tuple[float, str] | None =
     """
     from .text import length_unit, set_length_axis
 
-    unit = unit or length_unit(float(np.max(np.asarray(high, float) - np.asarray(low, float))))
+    low, high = np.asarray(low, float), np.asarray(high, float)
+    unit = unit or length_unit(float(np.max(high - low)))
+    # no side of the box under MIN_SHARE_3D of its longest, about its middle: a slender robot's
+    # short axes, foreshortened by the view, would hold a single tick label
+    half = np.maximum((high - low) / 2, MIN_SHARE_3D / 2 * float(np.max(high - low)))
+    low, high = (low + high) / 2 - half, (low + high) / 2 + half
     for k, setter in enumerate((ax.set_xlim, ax.set_ylim, ax.set_zlim)):
         setter(low[k], high[k])
     _zoom(ax, 0.85)  # < 1: the box inside the axes' square, whose edge clips the panes

@@ -31,6 +31,16 @@ ERROR = "#c51b7d"  # compare: error vectors, magenta (not a pull, cable or marke
 #: a second model of the same shape (the elastic rod, compare's nominal pull).
 CABLE_COLOURS = ("#252525", "#e66101", "#8c510a", "#c7a000")
 CABLE_DASHES = (("-", "solid"), ((0, (1, 1.5)), "dot"), ((0, (5, 1.5, 1, 1.5)), "dashdot"))
+#: A robot of several sections (cables that end at different disks): each section one hue
+#: family, its first colour CABLE_COLOURS' and two shades of it (never the unpulled grey).
+SECTION_FAMILIES = (
+    ("#252525", "#5a5a5a", "#000000"),
+    ("#e66101", "#f4a05a", "#a63f00"),
+    ("#8c510a", "#c08440", "#543005"),
+    ("#c7a000", "#e3c84a", "#7f6600"),
+)
+#: The panels a profile figure can show, in the order they are drawn.
+PANELS = ("3d", "xz", "yz", "xy")
 
 
 def cable_style(k: int) -> tuple[str, object, str]:
@@ -51,6 +61,30 @@ def cable_style(k: int) -> tuple[str, object, str]:
     """
     dash, plotly_dash = CABLE_DASHES[k % len(CABLE_DASHES)]
     return CABLE_COLOURS[k % len(CABLE_COLOURS)], dash, plotly_dash
+
+
+def section_style(section: int, k: int) -> tuple[str, object, str]:
+    """The colour, matplotlib line style and plotly dash of the k-th cable of a section.
+
+    The cables of one section share its hue family (SECTION_FAMILIES) and differ in shade and
+    line pattern; the families repeat every 4 sections.
+
+    Parameters
+    ----------
+    section : int
+        0 for the section nearest the base.
+    k : int
+        The cable's place in its section.
+
+    Returns
+    -------
+    colour : str
+    dash : matplotlib line style
+    plotly_dash : str
+    """
+    family = SECTION_FAMILIES[section % len(SECTION_FAMILIES)]
+    dash, plotly_dash = CABLE_DASHES[k % len(CABLE_DASHES)]
+    return family[k % len(family)], dash, plotly_dash
 
 
 #: Pulls: a sequential palette from light blue to dark purple (hues 200 to 275 degrees), so
@@ -117,12 +151,20 @@ class FigureStyle:
     """How a figure is drawn. size: column, page or screen (see PRESETS); dpi: resolution of
     PNG files and animations (None: the preset's); view: (elevation, azimuth) of the 3D panel,
     degrees (None: space3d.DEFAULT_VIEW, turned when the robot bends along the line of sight);
-    disks: draw every disk's rim."""
+    disks: draw every disk's rim; holes: mark the holes of the pulled or tensioned cables;
+    panels: which of PANELS a profile figure shows; title: drawn instead of the figure's own
+    (None: its own), titled: whether a title is drawn at all; height_in: a print figure's
+    height, inches (None: what its content needs)."""
 
     size: str = "screen"
     dpi: float | None = None
     view: tuple[float, float] | None = None
     disks: bool = True
+    holes: bool = True
+    panels: tuple[str, ...] = PANELS
+    title: str | None = None
+    titled: bool = True
+    height_in: float | None = None
 
     def __post_init__(self) -> None:
         if self.size not in PRESETS:
@@ -131,6 +173,33 @@ class FigureStyle:
             raise InputError(f"{self.dpi:g} dpi is outside 10 to 2400", field="dpi")
         if self.view is not None and not all(np.isfinite(self.view)):
             raise InputError("the view angles must be numbers of degrees", field="view")
+        unknown = [p for p in self.panels if p not in PANELS]
+        if unknown or not self.panels or len(set(self.panels)) < len(self.panels):
+            said = f"{unknown[0]!r} is not a panel" if unknown else "each panel at most once"
+            raise InputError(f"{said}: give one or more of {','.join(PANELS)}", field="panels")
+        if self.height_in is not None and not (0.5 <= self.height_in <= 100):
+            raise InputError(f"{self.height_in:g} in is outside 0.5 to 100 in", field="height")
+
+    def title_for(self, own: str) -> str:
+        """The title a figure draws: "" when untitled, else ``title`` when given, else ``own``.
+
+        Parameters
+        ----------
+        own : str
+            The figure's own title.
+
+        Returns
+        -------
+        str
+        """
+        if not self.titled:
+            return ""
+        return own if self.title is None else self.title
+
+    @property
+    def all_panels(self) -> bool:
+        """All four panels, in the engineering drawing's layout (see panels.Panels)."""
+        return set(self.panels) == set(PANELS)
 
     @property
     def width_in(self) -> float:
@@ -252,7 +321,8 @@ def new_figure(style: FigureStyle, height_in: float | None = None):
     ----------
     style : FigureStyle
     height_in : float, optional
-        Height for a print preset, inches (the screen preset's is fixed).
+        Height for a print preset, inches (the screen preset's is fixed); the style's
+        ``height_in``, when given, wins.
 
     Returns
     -------
@@ -260,7 +330,7 @@ def new_figure(style: FigureStyle, height_in: float | None = None):
     """
     from matplotlib.figure import Figure
 
-    height = SCREEN_HEIGHT_IN if not style.print else height_in
+    height = style.height_in or (SCREEN_HEIGHT_IN if not style.print else height_in)
     # height_in is given for every print preset
     return Figure(figsize=(style.width_in, height), dpi=style.resolution, layout="constrained")  # type: ignore[arg-type]
 
@@ -318,7 +388,8 @@ def nice_ticks(
     Round values (1, 2, 2.5, 5 times a power of ten) about 3.5 em apart along a horizontal
     axis and 2.2 em along a vertical one; then every other one dropped (keeping the one
     nearest zero) while two neighbours' labels, measured in the font, would come closer than
-    1 em (a narrow panel keeps a single tick). Set after the axis's limits.
+    1 em; a narrow panel keeps the two values farthest apart (0.3 em between their labels),
+    a single tick only when even those would meet. Set after the axis's limits.
 
     Parameters
     ----------
@@ -351,8 +422,15 @@ def nice_ticks(
     def crowded(vs) -> bool:
         return any((b - a) * per_unit < (size(a) + size(b)) / 2 + em for a, b in zip(vs, vs[1:], strict=False))
 
+    every = values
     while len(values) > 1 and crowded(values):
         keep = int(np.argmin(np.abs(values))) % 2
         values = values[keep::2]
+    if len(values) < 2 and len(every) >= 2:
+        # a narrow panel: the two round values farthest apart, when their labels keep apart
+        # (an axis with one label gives neither its scale nor its direction)
+        ends = [every[0], every[-1]]
+        if (ends[1] - ends[0]) * per_unit >= (size(ends[0]) + size(ends[1])) / 2 + 0.3 * em:
+            values = ends
     getattr(ax, f"{axis}axis").set_major_locator(FixedLocator(values))
     getattr(ax, f"{axis}axis").set_major_formatter(FuncFormatter(lambda v, _pos: tick_text(v, mm_per_unit)))

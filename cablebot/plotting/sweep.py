@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 
 from ..errors import InputError
-from .draw import draw_shape
+from .artists import draw_shape
 from .panels import data_bounds
 from .profiles import disk_radius, shape_points
 from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d, turned_view
@@ -117,7 +117,9 @@ def sweep_figure(
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, 0.8 * (1 - share) * width, "x", style)
         axes[1].set_xlabel("pull (mm)")
-        fig.suptitle(wrap(title, style))
+        shown_title = style.title_for(title)
+        if shown_title.strip():
+            fig.suptitle(wrap(shown_title, style))
         fig.draw_without_rendering()  # the layout, then frozen: the 3D view takes the slot's place
         fig.set_layout_engine("none")
         # the colour bar's ticks thinned by their measured widths, like every axis's
@@ -266,7 +268,7 @@ def animate_sweep(
 def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> int:
     from matplotlib.animation import FFMpegWriter, PillowWriter
 
-    from .draw import legend_handles
+    from .artists import hole_marks, legend_handles
     from .panels import Panels
 
     style = style or FigureStyle()
@@ -275,12 +277,14 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
     with drawing(style):
         straight = _straight(robot)
         low, high = data_bounds(shape_points([*shapes, straight], radius, style))
-        handles = legend_handles([(UNPULLED, "unpulled", True)], style, shapes[0], radius)
+        marks = hole_marks(shapes, style)
+        handles = legend_handles([(UNPULLED, "unpulled", True)], style, shapes[0], radius, holes=bool(marks[0]))
         # the same layout as a profile figure: a tall robot's 3D view alone would use a third
         # of a 16:10 frame; the projections and the legend take the rest
         # the title, centred, wrapped clear of the pull in the top left corner (its widest text)
         em = style.font_pt / 72
         corner_in = max(text_width_in(_pull_text(p), style.font_pt + 1) for p in pulls_mm)
+        title = style.title_for(title)
         title = "\n".join(wrap_lines(title, style.font_pt + 1, style.width_in - 2 * (corner_in + 1.5 * em)))
         panels = Panels(style, low, high, title, handles, tips=[s.points[-1] for s in shapes])
         fig = panels.fig
@@ -288,7 +292,7 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
             draw_shape(ax, view, straight, UNPULLED, style, radius, faded=True)
         corner = fig.text(
             0.5 * em / style.width_in,
-            panels.title.get_position()[1],
+            panels.title.get_position()[1] if panels.title else 1 - 0.35 * em / fig.get_size_inches()[1],
             "",
             va="top",
             ha="left",
@@ -304,7 +308,8 @@ def _animate(shapes, pulls_mm, title: str, path, style, fmt: str, progress) -> i
             for k, (shape, pull) in enumerate(zip(shapes, pulls_mm, strict=True)):
                 before = {ax: set(ax.lines) | set(ax.collections) for ax, _ in panels.each()}
                 for ax, view in panels.each():
-                    draw_shape(ax, view, shape, cmap((float(pull) - float(pulls_mm[0])) / span), style, radius)
+                    colour = cmap((float(pull) - float(pulls_mm[0])) / span)
+                    draw_shape(ax, view, shape, colour, style, radius, marks=marks)
                 corner.set_text(_pull_text(pull))
                 writer.grab_frame()
                 if progress is not None:  # the frame still drawn: a caller may look at it

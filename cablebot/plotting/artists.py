@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import BACKBONE, HOLE, FigureStyle, cable_style
+from .style import BACKBONE, HOLE, FigureStyle, cable_style, section_style
 
 #: Line widths (pt) and marker diameters (pt) at a 10 pt font; FigureStyle scales them.
 BACKBONE_LW, CABLE_LW, DISK_LW, MARKER_PT = 1.8, 1.0, 0.5, 4.0
@@ -47,6 +47,83 @@ def last_disks(shape) -> dict:
     """
     tip = len(shape.points) - 1
     return {name: tip if c.last_disk is None else int(c.last_disk) for name, c in shape.cables.items()}
+
+
+def sections(shape) -> list[tuple[int, list[str]]]:
+    """The cables grouped by the disk they end at, base first: a robot's sections.
+
+    Parameters
+    ----------
+    shape : api.Shape
+
+    Returns
+    -------
+    list of (int, list of str)
+        Each section's last disk and its cables, in the routing's order.
+    """
+    groups: dict[int, list[str]] = {}
+    for name, end in last_disks(shape).items():
+        groups.setdefault(end, []).append(name)
+    return sorted(groups.items())
+
+
+def cable_looks(shape) -> dict:
+    """Every cable's colour, matplotlib line style and plotly dash.
+
+    One section: each cable its own pair (``style.cable_style``); several: each section a hue
+    family, its cables shades and patterns of it (``style.section_style``), so that nine
+    cables read as three groups of three.
+
+    Parameters
+    ----------
+    shape : api.Shape
+
+    Returns
+    -------
+    dict of str to (str, object, str)
+    """
+    parts = sections(shape)
+    if len(parts) == 1:
+        return {name: cable_style(k) for k, name in enumerate(parts[0][1])}
+    return {name: section_style(i, k) for i, (_end, names) in enumerate(parts) for k, name in enumerate(names)}
+
+
+def driven(shapes) -> set:
+    """The cables whose holes a figure marks: those held or pulled with a tension in any of
+    ``shapes`` (every cable when none is).
+
+    The holes of a cable left free say nothing a reader looks for and, on a robot of many
+    cables, hide the backbone.
+
+    Parameters
+    ----------
+    shapes : list of api.Shape
+
+    Returns
+    -------
+    set of str
+    """
+    names = {name for s in shapes for name, c in s.cables.items() if c.mode != "free"}
+    return names or {name for s in shapes for name in s.cables}
+
+
+def hole_marks(shapes, style: FigureStyle) -> tuple[set, float]:
+    """The cables whose holes are marked and the markers' diameter at a 10 pt font, pt.
+
+    None with ``style.holes`` off; smaller markers when more than three cables' are marked.
+
+    Parameters
+    ----------
+    shapes : list of api.Shape
+    style : FigureStyle
+
+    Returns
+    -------
+    names : set of str
+    diameter : float
+    """
+    names = driven(shapes) if style.holes else set()
+    return names, MARKER_PT * (1.0 if len(names) <= 3 else 0.7)
 
 
 def cable_paths(shape) -> dict:
@@ -148,7 +225,16 @@ def scatter(
 
 
 def draw_shape(
-    ax, view, shape, colour, style: FigureStyle, radius: float, *, faded: bool = False, dashed: bool = False
+    ax,
+    view,
+    shape,
+    colour,
+    style: FigureStyle,
+    radius: float,
+    *,
+    faded: bool = False,
+    dashed: bool = False,
+    marks: tuple[set, float] | None = None,
 ) -> None:
     """Draw one shape: backbone, disks, every cable with its hole markers, backbone markers.
 
@@ -166,15 +252,20 @@ def draw_shape(
         Lighter (the unpulled robot).
     dashed : bool, optional
         A second model of the same pull: backbone and cables dashed, no disks or markers.
+    marks : (set of str, float), optional
+        The cables whose holes are marked and the markers' diameter (``hole_marks``; default:
+        every cable's, at MARKER_PT).
     """
+    marked, diameter = marks if marks is not None else (set(shape.cables), MARKER_PT)
+    looks = cable_looks(shape)
     alpha = FADED if faded else 1.0
     ls = (0, (4, 2)) if dashed else "-"
     ax.plot(*pick(shape.points, view), color=colour, lw=style.lw(BACKBONE_LW), alpha=alpha, ls=ls, zorder=Z_BACKBONE)
     if style.disks and not dashed:
         rims = broken_polyline(disk_circles(shape, radius))
         ax.plot(*pick(rims, view), color=colour, lw=style.lw(DISK_LW), alpha=0.8 * alpha, zorder=Z_DISK)
-    for k, (name, holes) in enumerate(cable_paths(shape).items()):
-        line, cable_ls, _ = cable_style(k)
+    for name, holes in cable_paths(shape).items():
+        line, cable_ls, _ = looks[name]
         ax.plot(
             *pick(holes, view),
             color=line,
@@ -184,16 +275,17 @@ def draw_shape(
             zorder=Z_CABLE,
             gid=f"cable {name}",
         )
-        if not dashed:
-            scatter(ax, view, holes, style, HOLE, alpha=alpha, zorder=Z_HOLE, gid=f"holes {name}")
+        if not dashed and name in marked:
+            scatter(ax, view, holes, style, HOLE, diameter=diameter, alpha=alpha, zorder=Z_HOLE, gid=f"holes {name}")
     if not dashed:
         scatter(ax, view, shape.points, style, BACKBONE, alpha=alpha)
 
 
-def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> list:
-    """Legend entries: each shape, the markers, each cable of ``shape`` and the disks.
+def legend_handles(entries, style: FigureStyle, shape, radius: float | None, holes: bool = True) -> list:
+    """Legend entries: each shape, the markers, each cable of ``shape`` (or each section) and the disks.
 
-    A cable that ends before the tip says the disk it ends at.
+    A cable that ends before the tip says the disk it ends at; cables ending at several
+    disks are listed a section to an entry, "section 1 (disk 5): s1a, s1b, s1c".
 
     Parameters
     ----------
@@ -203,6 +295,8 @@ def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> 
         Its cables are listed.
     radius : float or None
         Disk radius, mm (None: no disk entry).
+    holes : bool, optional
+        Holes are marked (an entry for them).
 
     Returns
     -------
@@ -216,10 +310,23 @@ def legend_handles(entries, style: FigureStyle, shape, radius: float | None) -> 
     ]
     handles += [
         Line2D([], [], color=BACKBONE, marker="o", ms=ms, ls="none", label="backbone points"),
-        Line2D([], [], color=HOLE, marker="o", ms=ms, ls="none", label="cable holes"),
     ]
+    if holes:
+        handles.append(Line2D([], [], color=HOLE, marker="o", ms=ms, ls="none", label="cable holes"))
     ends, tip = last_disks(shape), len(shape.points) - 1
-    for k, (name, end) in enumerate(ends.items()):
+    parts = sections(shape)
+    for i, (end, names) in enumerate(parts if len(parts) > 1 else []):
+        listed = ", ".join(names) if len(names) <= 4 else f"{names[0]} ... {names[-1]} ({len(names)} cables)"
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=section_style(i, 0)[0],
+                lw=style.lw(CABLE_LW) * 1.5,
+                label=f"section {i + 1} (disk {end}): {listed}",
+            )
+        )
+    for k, (name, end) in enumerate(ends.items() if len(parts) == 1 else []):
         line, ls, _ = cable_style(k)
         label = "cable" if list(ends) == ["cable"] else f"cable {name}"
         handles.append(
