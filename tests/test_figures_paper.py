@@ -56,8 +56,10 @@ def labelled_ticks(fig) -> dict:
         for name in "xyz" if ax.name == "3d" else "xy":
             axis = getattr(ax, f"{name}axis")
             shows = axis.get_tick_params().get("labelleft" if name == "y" else "labelbottom", True)
-            if ax.name != "3d" and (not shows or not axis.get_label_text()):
-                continue  # y-z's z labels are x-z's, a shared x's the lower panel's, a colour bar's width none
+            if not axis.get_label_text() or (ax.name != "3d" and not shows):
+                # y-z's z labels are x-z's, a shared x's the lower panel's; a colour bar's width
+                # and a 3D axis seen end-on show none
+                continue
             low, high = sorted(axis.get_view_interval())
             span = high - low
             out[(n, ax.get_title() or ax.name, name)] = sum(
@@ -154,6 +156,18 @@ def test_every_panel_layout_is_readable(name, size):
 @pytest.mark.parametrize("panels", [("3d", "xz", "yz", "xy"), ("xz",), ("3d",), ("3d", "xz"), ("xz", "yz")])
 def test_every_figure_of_the_shipped_robots_is_readable(name, size, panels):
     readable(figure(name, size, panels=panels))
+
+
+@pytest.mark.parametrize(
+    "view", [(-90, 0), pytest.param((0, 0), marks=pytest.mark.slow), pytest.param((90, -90), marks=pytest.mark.slow)]
+)
+def test_any_view_is_readable(view):
+    """Seen from below (z end-on, its label once sat on its one tick), from the side, from above."""
+    fig = figure("paper_mixed", view=view)
+    readable(fig)
+    ax3 = next(ax for ax in fig.axes if ax.name == "3d")
+    labelled = {name for name in "xyz" if getattr(ax3, f"{name}axis").get_label_text()}
+    assert len(labelled) >= 2  # at most the axis seen end-on goes unlabelled
 
 
 @pytest.mark.parametrize("size", ["column", "page"])

@@ -13,6 +13,8 @@ import numpy as np
 from .style import FigureStyle
 
 AXIS = "xyz"
+#: An axis drawn shorter than this (em) is seen end-on: no ticks and no label.
+EDGE_ON = 2.0
 #: Gaps, in em of the body font: tick labels off the box's edge, axis labels off the tick labels.
 TICK_GAP, LABEL_GAP = 0.35, 0.45
 # mplot3d's fixed offsets (axis3d.py): a label sits (pad + 8) or (labelpad + 21) units out.
@@ -93,7 +95,7 @@ def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     renderer : matplotlib renderer
         Measures the labels.
     """
-    from matplotlib.ticker import FixedLocator, MaxNLocator
+    from matplotlib.ticker import FixedLocator, MaxNLocator, NullLocator
 
     from .text import text_width_in
 
@@ -102,6 +104,11 @@ def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     length = float(np.hypot(*d)) / ax.get_figure().dpi  # inches
     em = style.font_pt / 72
     axis = getattr(ax, f"{AXIS[k]}axis")
+    if length < EDGE_ON * em:
+        # seen end-on (--view -90 0: z): a point, whose labels would pile on the others'
+        axis.set_major_locator(NullLocator())
+        axis.label.set_text("")
+        return
     low, high = sorted(axis.get_view_interval())
     # the widest label the axis can get, as its formatter writes it, and the gap after it
     candidates = MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]).tick_values(low, high)

@@ -144,7 +144,7 @@ def content_box(ax, renderer):
     return Bbox.union(boxes)
 
 
-def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 3) -> None:
+def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
     """Size and place the 3D panel so that its box and every label fill ``rect_in``, centred.
 
     Ticks and label distances follow the size. The panel is measured drawn without data:
@@ -233,7 +233,7 @@ def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None
         fig = Figure(figsize=(4, 4), dpi=72)
         ax = fig.add_axes((0.1, 0.1, 0.8, 0.8), projection="3d", computed_zorder=False)
         setup_3d(ax, low, high, style, unit)
-        fit_3d(ax, (0.0, 0.0, 4.0, 4.0), style, rounds=1)
+        fit_3d(ax, (0.0, 0.0, 4.0, 4.0), style, rounds=0)
         box = _inches(fig, content_box(ax, renderer_of(fig)))
     return box.width / box.height
 
