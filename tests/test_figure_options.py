@@ -63,6 +63,10 @@ def test_an_animation_too_large_for_memory_is_refused_first(work, extra, said):
         (["--size", "column"], "--size", "--plot or --animate"),
         (["--view", 30, 40], "--view", "--plot or --animate"),
         (["--no-disks"], "--no-disks", "--plot or --animate"),
+        (["--title", "T"], "--title", "--plot or --animate"),
+        (["--height", 3], "--height", "--plot or --animate"),
+        (["--panels", "xz", "--plot"], "--panels", "--animate"),  # the sweep figure's panels are its own
+        (["--no-holes", "--plot"], "--no-holes", "--animate"),
         (["--dpi", 100], "--dpi", "a PNG figure or --animate"),
         (["--dpi", 100, "--plot", "--figure", "f.pdf"], "--dpi", "a PNG figure or --animate"),
     ],

@@ -363,6 +363,11 @@ def sweep_targets(plot: bool, figure, animate, inputs):
         size=drawing,
         view=drawing,
         no_disks=drawing,
+        title=drawing,
+        no_title=drawing,
+        height=drawing,
+        panels=None if movie else "--animate",  # the sweep figure has panels of its own
+        no_holes=None if movie else "--animate",
         dpi=None if movie or (drawn and drawn.fmt == "png") else "a PNG figure or --animate",
     )
     return drawn, movie

@@ -111,6 +111,11 @@ def sweep(
     dpi: figures.DpiOpt = None,
     view: figures.ViewOpt = None,
     no_disks: figures.NoDisksOpt = False,
+    no_holes: figures.NoHolesOpt = False,
+    panels: figures.PanelsOpt = None,
+    title: figures.TitleOpt = None,
+    no_title: figures.NoTitleOpt = False,
+    height: figures.HeightOpt = None,
     tension: TensionOpt = None,
     friction: FrictionOpt = None,
     unloading: UnloadingOpt = False,
@@ -163,7 +168,9 @@ def sweep(
     if cable is not None and cable not in names:
         raise InputError(f"no cable named {cable!r} (cables: {', '.join(names)})", field="option --cable")
     folder = output or Path("outputs") / f"{spec.stem}_sweep"
-    style = figures.figure_style(size, dpi, view, no_disks)
+    style = figures.figure_style(
+        size, dpi, view, no_disks, title=title, no_title=no_title, panels=panels, no_holes=no_holes, height=height
+    )
     drawn, movie = figures.sweep_targets(plot, figure, animate, spec.files)
     owned = (*SWEEP_FILES, *(name for t in (drawn, movie) if t is not None for name in t.owned()))
     folder_target(folder, owned, spec.files)
