@@ -2,7 +2,7 @@
 --no-title, --no-holes, --height; cables grouped by section; at least two labelled ticks on
 every axis; ``cablebot.plotting.draw`` onto axes of one's own.
 
-Drawn small (dpi 30) and with the kinematic model: what is checked is what a reader checks
+Drawn small (dpi 45) and with the kinematic model: what is checked is what a reader checks
 (how many panels, whether there is a title, what the legend says, which holes are marked,
 that an axis can be read), not pixels."""
 
@@ -41,7 +41,9 @@ def shapes_of(name: str, pulls=(0, 5, 10, 15)):
 
 
 def figure(name: str, size: str = "column", **style):
-    return profiles_figure(shapes_of(name), name, io.BytesIO(), style=FigureStyle(size=size, dpi=30, **style))
+    # 45 dpi: at 30 a pixel is a third of an em at column size, too coarse to measure a short
+    # 3D axis against its labels
+    return profiles_figure(shapes_of(name), name, io.BytesIO(), style=FigureStyle(size=size, dpi=45, **style))
 
 
 def labelled_ticks(fig) -> dict:

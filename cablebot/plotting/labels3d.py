@@ -13,7 +13,8 @@ import numpy as np
 from .style import FigureStyle
 
 AXIS = "xyz"
-#: An axis drawn shorter than this (em) is seen end-on: no ticks and no label.
+#: An axis drawn shorter than this (em) and than 0.15 of the longest is seen end-on: no ticks
+#: and no label.
 EDGE_ON = 2.0
 #: Gaps, in em of the body font: tick labels off the box's edge, axis labels off the tick labels.
 TICK_GAP, LABEL_GAP = 0.35, 0.45
@@ -104,7 +105,8 @@ def ticks_for_length(ax, k: int, style: FigureStyle, renderer) -> None:
     length = float(np.hypot(*d)) / ax.get_figure().dpi  # inches
     em = style.font_pt / 72
     axis = getattr(ax, f"{AXIS[k]}axis")
-    if length < EDGE_ON * em:
+    lengths = [float(np.hypot(*np.diff(_axis_ends(ax, i), axis=0)[0])) / ax.get_figure().dpi for i in range(3)]
+    if length < EDGE_ON * em and length < 0.15 * max(lengths):
         # seen end-on (--view -90 0: z): a point, whose labels would pile on the others'
         axis.set_major_locator(NullLocator())
         axis.label.set_text("")

@@ -26,9 +26,10 @@ from .text import length_unit, set_length_axis, text_width_in, tick_text, wrap_l
 VIEWS = ((0, 2, "x-z"), (1, 2, "y-z"), (0, 1, "x-y"))
 #: A print figure at most this many widths tall (a column figure: 6.5 in).
 _TALLEST = 1.85
-#: Some of the panels in a row: at most this many widths tall (one panel in a column: 3.5 x
-#: about 3 in, the size of the field's published figures).
-_ROW_TALLEST = {"column": 0.9, "page": 0.6}
+#: Some of the panels in a row: at most this many widths tall, one panel or more (one panel in
+#: a column: 3.5 x about 3 in, the size of the field's published figures; a slender robot's 3D
+#: view beside another panel needs more to label its short axes).
+_ROW_TALLEST = {"column": (0.9, 1.3), "page": (0.6, 0.8)}
 _INDEX = {"xz": 0, "yz": 1, "xy": 2}
 #: A column figure's legend beside its 3D view: its entries broken after a colon when it
 #: would take more than this share of the width (at most 0.6: the 3D view keeps the rest).
@@ -138,6 +139,7 @@ class Panels:
         self.legend = fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0, 1), borderaxespad=0)
         fig.draw_without_rendering()
         box = self.legend.get_window_extent(renderer_of(fig)).transformed(fig.dpi_scale_trans.inverted())
+        self._labels = [h.get_label() for h in handles]  # as given: under a row of panels they stay whole
         if style.size == "column" and box.width + 0.6 * em + 0.15 > _LEGEND_SHARE * width:
             # the legend shares the 3D view's row: a long entry ("section 1 (disk 4): s1a, s1b,
             # s1c") is broken after its colon rather than the 3D view shrunk
@@ -151,9 +153,14 @@ class Panels:
         self._handles, self._two = handles, None
         if not style.all_panels and len(handles) > 3:
             # under a row of panels the legend may take two columns: measured on a scratch legend
+            broken = [h.get_label() for h in handles]
+            for handle, label in zip(handles, self._labels, strict=True):
+                handle.set_label(label)
             scratch = fig.legend(handles=handles, ncols=2, loc="upper left", bbox_to_anchor=(0, 1), borderaxespad=0)
             two = scratch.get_window_extent(renderer_of(fig)).transformed(fig.dpi_scale_trans.inverted())
             scratch.remove()
+            for handle, label in zip(handles, broken, strict=True):
+                handle.set_label(label)
             self._two = (two.width + 0.6 * em, two.height + 0.6 * em)
         rx, ry, rz = self.high - self.low
         self.span = float(max(rx, ry, rz))
@@ -265,7 +272,8 @@ class Panels:
         ranges = self.high - self.low
         names = list(style.panels)
         shares = self._shares_z()
-        given = style.height_in or (SCREEN_HEIGHT_IN if not style.print else _ROW_TALLEST[style.size] * width)
+        tallest = _ROW_TALLEST[style.size][min(len(names), 2) - 1] if style.print else 0.0
+        given = style.height_in or (SCREEN_HEIGHT_IN if not style.print else tallest * width)
 
         def cells(k):
             """Width and height of each panel's cell, inches (margins included)."""
@@ -309,6 +317,8 @@ class Panels:
             legend_w, legend_h = self._two
             where = "below"
             self.legend.remove()
+            for handle, label in zip(self._handles, self._labels, strict=True):
+                handle.set_label(label)
             self.legend = self.fig.legend(handles=self._handles, ncols=2, loc="upper left", borderaxespad=0)
         row_w, row_h = row(k)
         below = legend_h + 0.1 if where == "below" else 0.0
