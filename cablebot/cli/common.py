@@ -184,6 +184,8 @@ OPTIONS = {
     "size": "--size",
     "dpi": "--dpi",
     "view": "--view",
+    "panels": "--panels",
+    "height": "--height",
     "fit": "--fit",
     "max_iterations": "--max-iterations",
     "held_pulls": "-d/--pull",

@@ -10,6 +10,7 @@ import typer
 
 from ..errors import InputError
 from ..rod import DEFAULT_ELEMENTS
+from . import figures
 from .common import (
     ElementsOpt,
     JsonOpt,
@@ -129,6 +130,12 @@ def compare(
     dpi: DpiOpt = None,
     view: ViewOpt = None,
     no_disks: NoDisksOpt = False,
+    no_holes: figures.NoHolesOpt = False,
+    panels: figures.PanelsOpt = None,
+    title: figures.TitleOpt = None,
+    no_title: figures.NoTitleOpt = False,
+    height: figures.HeightOpt = None,
+    exaggerate: figures.ExaggerateOpt = None,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     friction: FrictionOpt = None,
@@ -191,7 +198,14 @@ def compare(
     with output_folder(folder, owned, [*spec.files, measured_file]) as out:
         out.write_text("compare.csv", csv_text(columns, rows, columns.index("disk")))
         with drawn.open(out) as f:
-            compare_figure(report, f"{spec.name or spec.stem}: model and measurement", f, style=style, fmt=drawn.fmt)
+            compare_figure(
+                report,
+                f"{spec.name or spec.stem}: model and measurement",
+                f,
+                style=figures.shaped(style, title, no_title, panels, no_holes, height),
+                fmt=drawn.fmt,
+                exaggerate=exaggerate,
+            )
         out.write_text("run.json", run_json(inputs))
     if json_:  # built only when asked: per configuration, it is the largest thing compare makes
         typer.echo(
