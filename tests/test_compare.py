@@ -348,3 +348,21 @@ def test_columns_like_no_known_name_are_not_read_and_said(tmp_path):
     )
     assert r.exit_code == 0, r.stderr
     assert f"warning: {tmp_path / 'm.csv'}:1: columns not read: frame, time_s" in " ".join(r.stderr.split())
+
+
+def test_the_fit_is_calibrates_pull_law_with_intervals_and_flags(tmp_path):
+    """compare --fit is calibrate's pull-law case: intervals that hold the truth, and a law the
+    pulls cannot determine (two pulls: 0 and 5 mm, the issue's 1.305 and 2.559) flagged."""
+    spec = Spec.of(ROBOT, ROUTING)
+    several = load_measured(synthetic(tmp_path / "m.csv", [0, 3, 6, 9, 12], 0.92, 0.6, noise=0.02), ["cable"])
+    report = compare(spec, several, fit=True)
+    found = report.calibration["parameters"]
+    for name, truth in (("pull_scale", 0.92), ("pull_offset", 0.6)):
+        low, high = found[name]["ci95"]
+        assert found[name]["identifiable"] and low <= truth <= high, (name, found[name])
+    assert report.fitted.law.scale == pytest.approx(found["pull_scale"]["value"])
+    two = load_measured(synthetic(tmp_path / "two.csv", [0, 5], 0.92, 0.6, noise=0.02), ["cable"])
+    report = compare(spec, two, fit=True)
+    assert not report.calibration["identifiable"]
+    assert all(p["value"] is None for p in report.calibration["parameters"].values())
+    assert any("do not determine" in w for w in report.warnings)

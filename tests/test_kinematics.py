@@ -135,6 +135,13 @@ def test_pulls_at_the_very_end_solve_on_wide_robots(case):
     assert_the_model_holds(*case)
 
 
+def test_the_largest_pull_of_a_wide_single_segment_solves():
+    """A case the hypothesis search found: at the branch's very end the KKT determinant's sign
+    is rounding, and a Newton step past the tolerance once left the natural branch there."""
+    robot = Robot(L0=2.0, n=1, a=3.0, holes=13)
+    assert_the_model_holds(robot, robot.routing([166.15384615384616]), 1.0)
+
+
 def assert_the_model_holds(robot, routing, share):
     """At ``share`` of the largest pull: every cable length to 1e-9 mm, every backbone segment
     l0 long, every chord bisecting the disk normals."""

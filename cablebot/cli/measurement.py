@@ -239,10 +239,13 @@ def _compare_document(report, routing_file, measured_file, measured, held, tensi
     body["fit"] = None
     if report.fitted is not None:
         law = report.fitted.law
+        calibration = report.calibration or {}
         body["fit"] = {
             "pull_scale": law.scale,
             "pull_offset_mm": law.offset_mm,
             "friction": report.fitted.friction,
+            "parameters": calibration.get("parameters"),
+            "identifiable": calibration.get("identifiable"),
         } | report.fitted.summary()
     body["warnings"] = warnings
     body["files"] = [str(folder / "compare.csv"), drawn.shown(folder)]
@@ -327,15 +330,17 @@ def _compare_table(report, measured_name: str) -> None:
             f"({t[0]:.3f} +- {sd[0]:.3f}, {t[1]:.3f} +- {sd[1]:.3f}, {t[2]:.3f} +- {sd[2]:.3f}) mm, "
             f"RMS residual {reg.rms_mm:.3f} mm"
         )
-    if report.fitted is not None and report.fitted.friction is not None:
-        err.print(
-            f"  fitted friction at the holes: mu = {report.fitted.friction:.5f} (elastic rod, "
-            f"{report.nominal.friction:g} before)"
-        )
-    elif report.fitted is not None:
-        law = report.fitted.law
-        sign = "-" if law.offset_mm >= 0 else "+"
-        err.print(f"  fitted pull law: effective = max(0, {law.scale:.5f} * pull {sign} {abs(law.offset_mm):.4f} mm)")
+    if report.fitted is not None:
+        for name, entry in (report.calibration or {}).get("parameters", {}).items():
+            unit = f" {entry['unit']}" if entry["unit"] else ""
+            if entry["identifiable"]:
+                low, high = entry["ci95"]
+                err.print(
+                    f"  fitted {name} = {entry['value']:.5g}{unit} (sd {entry['sd']:.2g}, 95% interval "
+                    f"{low:.5g} to {high:.5g}; from {entry['initial']:g})"
+                )
+            else:
+                err.print(f"  {name}: not determined by these measurements (kept at {entry['initial']:g}{unit})")
 
 
 @app.command()

@@ -356,23 +356,45 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
 #: level (within the tolerance alone, 1e-8 mm apart at the tip of the paper's robot), the same
 #: whether a problem was started from the traced branch or between solved neighbours.
 _EXTRA_STEPS = 1
+
+
+def _newton_settled(phi, length, l0, a, x0, lam0, options: SolverOptions):
+    """``newton`` with one step past the tolerance (its solutions at rounding level); a problem
+    that step leaves off the natural branch (at a branch's end, where the KKT determinant's sign
+    is rounding) is solved again from the same start without it, as it was before."""
+    sol = newton(phi, length, l0, a, x0, lam0, options, _EXTRA_STEPS)
+    off = np.flatnonzero(~sol.natural)
+    if len(off):
+        plain = newton(phi[off], length[off], l0, a, x0[off], lam0[off], options)
+        for name in ("x", "lam", "objective", "residual", "iterations", "converged", "natural"):
+            getattr(sol, name)[off] = getattr(plain, name)
+    return sol
+
+
 #: Distinct ratios in a batch from which it is solved in two passes: every _COARSE-th from the
 #: traced branch (a few Newton steps each), the rest polished from between those (one step).
 _POLISH_FROM = 64
 _COARSE = 32
 
 
+def _distinct(values: np.ndarray) -> np.ndarray:
+    """The sorted distinct values (np.unique without return_inverse imports numpy.ma, 25 ms of a
+    solve's start-up)."""
+    ordered = np.sort(values)
+    return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
+
+
 def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     """solve_on_branch's x, objective and iterations, and the multipliers, (U, P)."""
     ratios = np.asarray(ratios, dtype=float)
-    distinct = np.unique(ratios)
+    distinct = _distinct(ratios)
     if len(distinct) < _POLISH_FROM:
         return _solve_traced(phi, la, ratios, l0, a, options)
     # A dense batch: its solutions at every _COARSE-th ratio, interpolated by parabolas through
     # the three nearest, start within about (spacing)^3 times the branch's third derivative,
     # far closer than the traced branch's points; one Newton step then lands at rounding level.
     n_u, n_p = len(phi), len(ratios)
-    coarse = distinct[np.unique(np.r_[np.arange(0, len(distinct), _COARSE), len(distinct) - 1])]
+    coarse = distinct[_distinct(np.r_[np.arange(0, len(distinct), _COARSE), len(distinct) - 1])]
     xc, _, _, lamc = _solve_traced(phi, la, coarse, l0, a, options)
     j = np.clip(np.searchsorted(coarse, ratios) - 1, 0, len(coarse) - 3)
     t0, t1, t2 = coarse[j], coarse[j + 1], coarse[j + 2]
@@ -388,7 +410,7 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
         lam_mid += w[:, None] * lamc[:, j + k].T
     x0, lam0 = x_mid.reshape(-1, 3), lam_mid.ravel()
     length = np.tile(la, n_p) * np.repeat(ratios, n_u)  # as _solve_traced's targets
-    sol = newton(np.tile(phi, n_p), length, l0, a, x0, lam0, options, _EXTRA_STEPS)
+    sol = _newton_settled(np.tile(phi, n_p), length, l0, a, x0, lam0, options)
     good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * PREDICTOR_TOL)
     # near zero cable length, and any pull a problem of which is not solved: the traced solve
     good = good.reshape(n_p, n_u).all(axis=1) & (ratios * float(np.min(la)) > _ZERO_LENGTH_MM)
@@ -426,7 +448,7 @@ def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
     good[np.flatnonzero(at_end & ~to_zero)] = False
     obj[at_end] = objective(x0[at_end])
     if len(live):
-        sol = newton(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options, _EXTRA_STEPS)
+        sol = _newton_settled(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options)
         x[live], obj[live], iterations[live], residual[live] = sol.x, sol.objective, sol.iterations, sol.residual
         lam[live] = sol.lam
         good[live] = sol.natural & (np.abs(sol.x - x0[live]).max(axis=1) <= 2 * PREDICTOR_TOL)
@@ -451,7 +473,7 @@ def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
         )
         reached = np.array([r[-1] for r in rs]) <= big_r[bad] + 1e-15
         if reached.all():
-            again = newton(
+            again = _newton_settled(
                 big_phi[bad],
                 big_la[bad] * big_r[bad],
                 l0,
@@ -459,7 +481,6 @@ def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
                 np.array([x[-1] for x in xs]),
                 np.array([lam[-1][0] for lam in lams]),
                 options,
-                _EXTRA_STEPS,
             )
             x[bad], obj[bad], iterations[bad], residual[bad], lam[bad] = (
                 again.x,

@@ -13,7 +13,7 @@ import numpy as np
 from ..api.spec import Spec
 from ..errors import InputError
 from .measured import Configuration, Measured
-from .registration import Registration, aligned, fit_registration, rigid_transform
+from .registration import Registration, fit_registration, rigid_transform
 
 __all__ = [
     "Comparison",
@@ -31,8 +31,6 @@ __all__ = [
 
 #: Below this tip deflection a share of it is not reported (a pull that barely moves the tip).
 _NO_DEFLECTION_MM = 1e-3
-#: The largest friction coefficient a fit tries (a cable in a hole: 0.1 to 0.3; 2 is far past).
-_MAX_MU = 2.0
 #: The compare figure draws at most this many of the measured pulls and this many measured
 #: points with their error vectors: more is a blur of lines (and a 100 MB SVG), not a clearer
 #: picture. The errors reported are over every point.
@@ -274,13 +272,16 @@ class Report:
     """``nominal``: the model at the inputs as measured; ``fitted``: at the calibrated pull law
     or friction (with fit), else None; ``registration``: the camera transform (with register),
     else None; ``sweeps``: the model's shapes of each (``"nominal"``, ``"fitted"``);
-    ``warnings``: what the caller should say (columns not read, the registration's)."""
+    ``warnings``: what the caller should say (columns not read, the registration's, the fit's);
+    ``calibration``: with fit, calibrate's document of the fitted parameters (``pull_scale`` and
+    ``pull_offset``, or ``mu``: value, sd, 95% interval, identifiable), else None."""
 
     nominal: Comparison
     fitted: Comparison | None
     registration: Registration | None
     sweeps: dict
     warnings: tuple[str, ...] = ()
+    calibration: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -532,37 +533,27 @@ def compare(
         first = replace(first, friction=mu0)
     sweeps = {"nominal": sweep}
     fitted = None
-    if fit:
-        from scipy.optimize import least_squares
+    calibration = None
+    if fit:  # calibrate's pull-law (or friction) case: the same engine, intervals and warnings
+        from ..calibrate import Problem, calibrate, configuration_steps, measured_points, parse_fit
+        from ..calibrate.report import calibration_document
 
-        def misfit(model_points):
-            # with register, the camera is re-registered at every trial (the best transform for
-            # those model points, in closed form): the fit is then of the law and the pose at once
-            moved = aligned(points.xyz, model_points, measured.source) if register else xyz
-            return (model_points - moved).ravel()
-
-        if rod:
-            result = least_squares(
-                lambda x: misfit(at(PullLaw(), float(x[0]))[0]),
-                x0=[max(mu0 or 0.0, 0.05)],
-                bounds=([0.0], [_MAX_MU]),
-                x_scale=[0.1],
-                xtol=1e-10,
-                ftol=1e-12,
-                gtol=1e-12,
-            )
-            law, mu = PullLaw(), float(result.x[0])
-        else:
-            result = least_squares(
-                lambda params: misfit(at(PullLaw(*params))[0]),
-                x0=[1.0, 0.0],
-                bounds=([1e-6, -np.inf], [np.inf, np.inf]),
-                x_scale=[0.1, 1.0],
-                xtol=1e-12,
-                ftol=1e-12,
-                gtol=1e-12,
-            )
-            law, mu = PullLaw(*result.x), None
+        steps = configuration_steps(measured, inputs.held, inputs.tensions)
+        parameters = parse_fit("mu" if rod else "pull_scale,pull_offset", spec, inputs.model, file_pulls)
+        problem = Problem(
+            spec,
+            parameters,
+            steps,
+            measured_points(measured),
+            inputs.model,
+            inputs.elements if rod else None,
+            inputs.unloading,
+        )
+        result = calibrate(problem, register=register)
+        calibration = calibration_document(result, inputs.model)
+        warnings += result.warnings
+        values = [float(v) for v in result.values]  # an undetermined one stays at the file's value
+        law, mu = (PullLaw(), values[0]) if rod else (PullLaw(*values), None)
         at_fit = at(law, mu)
         if register:
             registration = fit_registration(points.xyz, at_fit[0], measured.source)
@@ -570,7 +561,14 @@ def compare(
         fitted, sweeps["fitted"] = _comparison(xyz, points, nominal, law, pulled, at_fit)
         if rod:
             fitted = replace(fitted, friction=mu)
-    return Report(nominal=first, fitted=fitted, registration=registration, sweeps=sweeps, warnings=tuple(warnings))
+    return Report(
+        nominal=first,
+        fitted=fitted,
+        registration=registration,
+        sweeps=sweeps,
+        warnings=tuple(warnings),
+        calibration=calibration,
+    )
 
 
 def comparison_rows(report: Report, measured: Measured) -> tuple[list[str], list[list]]:
