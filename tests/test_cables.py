@@ -227,6 +227,7 @@ def test_two_straight_cables_ending_at_different_disks_give_two_arcs(pa, pb):
     assert profile.max_residual_mm < 1e-9
 
 
+@pytest.mark.slow
 def test_a_lone_cable_that_ends_part_way_is_solved_with_its_end_disk(tmp_path):
     """A file with one cable fixed to disk 5 of 9: every command solves it with the end disk
     (docs/model.md's arc over disks 0..5, straight above), never as the paper's one cable to the tip."""

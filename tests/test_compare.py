@@ -194,6 +194,7 @@ def test_a_file_past_the_size_bound_is_refused(tmp_path, monkeypatch):
     assert len(load_measured(path, ["cable"]).disks) == 50
 
 
+@pytest.mark.slow
 def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(tmp_path):
     """compare --help's example ran without --register: 306 mm errors on a 180 mm robot, exit 0,
     no word about it. The example now registers; without --register such errors are warned."""

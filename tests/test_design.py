@@ -187,6 +187,7 @@ def test_reach_with_several_cables_recovers_the_pulls():
         reach_cables(SMALL, cables, ["Z"], target)
 
 
+@pytest.mark.slow
 def test_reach_command_on_several_cables_needs_the_names(tmp_path):
     path = tmp_path / "two.yaml"
     path.write_text(

@@ -85,7 +85,7 @@ def test_figure_options_that_are_used_are_taken(work):
     assert (work / "sw" / "sweep.png").exists()
 
 
-@pytest.mark.parametrize("size", ["column", "page", "screen"])
+@pytest.mark.parametrize("size", ["column", *(pytest.param(s, marks=pytest.mark.slow) for s in ("page", "screen"))])
 def test_the_estimate_bounds_the_frames_drawn(work, size):
     """The estimate is the size of what is drawn: the preset's width, at most its tallest height."""
     r = run(

@@ -166,8 +166,18 @@ def test_screen_is_1920_by_1200(work):
     assert image.format == "PNG" and image.size == (1920, 1200)
 
 
+#: Two sizes in the fast set (about 3 s a figure), the others with -m slow.
+FAST_LEGIBLE = {("paper_phi30", "column"), ("paper_phi60", "page")}
+
+
 @pytest.mark.parametrize(
-    ("name", "size"), [(n, s) for n in ("paper_phi30", "paper_phi60") for s in PRESETS] + [("straight", "column")]
+    ("name", "size"),
+    [
+        pytest.param(n, s, marks=[] if (n, s) in FAST_LEGIBLE else [pytest.mark.slow])
+        for n in ("paper_phi30", "paper_phi60")
+        for s in PRESETS
+    ]
+    + [("straight", "column")],
 )
 def test_text_is_legible_and_nothing_overlaps(tmp_path, size, name):
     style = FigureStyle(size=size, dpi=40)
@@ -268,6 +278,7 @@ def test_frames_are_sampled_evenly_first_and_last_kept():
     assert np.ptp(np.diff(picked)) <= 1
 
 
+@pytest.mark.slow
 def test_animation_has_the_requested_frames(work):
     r = run(
         "sweep",
@@ -407,6 +418,7 @@ def test_html_view_renders_in_headless_chromium(work):
     assert purple > 200 and green > 50, (purple, green)
 
 
+@pytest.mark.slow
 def test_the_same_figure_gives_the_same_bytes(tmp_path):
     """README: "the same figure gives the same bytes", in every format, across processes (a
     different hash seed each: no set order, date or id leaks into the file)."""

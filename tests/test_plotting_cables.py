@@ -192,7 +192,14 @@ SHIPPED = [
 ] + [(n, s) for n in ("paper_mixed", "two_section") for s in ("page", "screen")]
 
 
-@pytest.mark.parametrize(("name", "size"), SHIPPED)
+#: Two of them in the fast set (about 3 s a figure), the rest with -m slow.
+FAST_SHIPPED = {("paper_mixed", "column"), ("two_section", "page")}
+
+
+@pytest.mark.parametrize(
+    ("name", "size"),
+    [pytest.param(*c, marks=[] if c in FAST_SHIPPED else [pytest.mark.slow]) for c in SHIPPED],
+)
 def test_shipped_titles_fit_and_touch_nothing(tmp_path, name, size):
     """The shipped routings' real names and descriptions: the title within the figure, clear of
     the legend and every panel, wrapped without a word alone on a line; the legend inside the

@@ -45,7 +45,14 @@ def test_the_unit_keeps_tick_labels_short():
     assert tick_text(850000, 1000) == "850"
 
 
-@pytest.mark.parametrize(("name", "size"), [(n, s) for n in ROBOTS for s in PRESETS])
+@pytest.mark.parametrize(
+    ("name", "size"),
+    [
+        pytest.param(n, s, marks=[] if (i, s) in {(0, "column"), (len(ROBOTS) - 1, "page")} else [pytest.mark.slow])
+        for i, n in enumerate(ROBOTS)
+        for s in PRESETS
+    ],
+)
 def test_far_from_the_papers_size_texts_apart_and_data_filling_the_box(tmp_path, name, size):
     style = FigureStyle(size=size, dpi=30)
     fig = profiles_figure(_shapes(name), name, tmp_path / "f.png", style=style)
