@@ -113,7 +113,7 @@ def test_the_estimate_bounds_the_frames_drawn(work, size):
     assert (2 + 3) * 4 * most_w * most_h < MEMORY_BUDGET
 
 
-@pytest.mark.parametrize("suffix", ["pdf", "svg"])
+@pytest.mark.parametrize("suffix", ["pdf", pytest.param("svg", marks=pytest.mark.slow)])
 def test_plot_refuses_a_dpi_for_a_vector_figure(work, suffix):
     """A PDF or SVG has no pixels: --dpi there would be ignored, so it is refused."""
     line = refused(work, "plot", "mixed.yaml", "-d", 5, "--dpi", 100, "-o", f"f.{suffix}")

@@ -11,6 +11,7 @@ from cablebot import Robot, UnreachablePullError, max_pull, solve, solve_pulls
 from cablebot.cli import app
 from cablebot.kinematic.branch import natural_branches
 from cablebot.kinematic.cables import Cable, ConflictingPullsError, solve_cables
+from tests.marks import first_fast
 
 MIXED = "robot: {L0: 180, n: 9, a: 8, holes: 12}\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 PAPER = Robot(180, 9, 8, 12)
@@ -50,7 +51,7 @@ def assert_solved(robot, routing, pull):
     assert np.abs(lengths - la * (1 - pull / la.sum())).max() <= 1e-9
 
 
-@pytest.mark.parametrize("robot,routing", CASES)
+@pytest.mark.parametrize("robot,routing", first_fast(CASES))
 def test_one_largest_pull_whatever_was_solved_before(robot, routing):
     limit = fresh(max_pull, robot, routing)
     for first in (0.0, 0.3, 0.999, 0.9999999):  # F7: it moved with the pull solved first

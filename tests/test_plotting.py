@@ -149,7 +149,7 @@ def test_mp4_without_ffmpeg_says_so(work):
     assert not (work / "sw").exists() and not (work / "a.mp4").exists()
 
 
-@pytest.mark.parametrize(("size", "width_in"), [("column", 3.5), ("page", 7.16)])
+@pytest.mark.parametrize(("size", "width_in"), [("column", 3.5), pytest.param("page", 7.16, marks=pytest.mark.slow)])
 def test_print_presets_give_their_width_in_a_pdf(work, size, width_in):
     r = run("plot", "r.yaml", "-d", 10, "--size", size, "-o", "fig.pdf")
     assert r.exit_code == 0, r.stderr

@@ -13,6 +13,7 @@ from cablebot.plotting import PRESETS, FigureStyle, profiles_figure, sweep_figur
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.text import length_unit, tick_text
 from cablebot.robot.model import Robot, Routing
+from tests.marks import first_fast
 from tests.test_plotting import drawn_texts, outline, overlap
 
 #: (robot, pull, unit): hostile F11's two robots.
@@ -82,7 +83,7 @@ def test_far_from_the_papers_size_texts_apart_and_data_filling_the_box(tmp_path,
             assert ax.get_xlabel().endswith(f"({unit})")
 
 
-@pytest.mark.parametrize("name", list(ROBOTS))
+@pytest.mark.parametrize("name", first_fast(list(ROBOTS)))
 def test_a_sweep_figure_far_from_the_papers_size(tmp_path, name):
     robot, pull, unit = ROBOTS[name]
     sweep = solve_pulls(robot, Routing.for_robot(robot, 30.0), np.linspace(0.0, pull, 9))
@@ -108,7 +109,7 @@ def _paper_sweep(name="paper_mixed", count=11):
     return solve_pulls(spec.robot, spec.routing, np.linspace(0, 20, count))
 
 
-@pytest.mark.parametrize("size", list(PRESETS))
+@pytest.mark.parametrize("size", first_fast(list(PRESETS)))
 def test_the_sweep_figure_uses_its_width_and_no_texts_meet(tmp_path, size):
     """audit F9: the 3D tip path took a third of a column; the page's colour bar ticks ran
     together ("0.0 2.5 5.0 ... 20.0")."""

@@ -17,6 +17,7 @@ from cablebot.cli import app
 from cablebot.kinematic.cables import Cable
 from cablebot.robot.loads import DiskForce, Loads
 from cablebot.rod import solve_rod_cables
+from tests.marks import first_fast
 
 ROBOT = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)
 EI = ROBOT.bending_stiffness
@@ -139,8 +140,9 @@ CASES = {
 }
 
 
+#: Both branches of the first case in the fast set (about 2 s each), the rest with -m slow.
 @pytest.mark.parametrize("branch", ["loading", "unloading"])
-@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("name", first_fast(list(CASES)))
 def test_the_shooting_solver_with_capstan_tensions_agrees(name, branch):
     cables, pulls, tensions, loads, mu = CASES[name]
     sign = -1 if branch == "loading" else 1

@@ -131,7 +131,7 @@ def test_a_large_tip_force_matches_the_elastica(load):
     assert np.hypot(rod.tip[0] - x, rod.tip[2] - z) < 0.01
 
 
-@pytest.mark.parametrize("force", [200.0, 500.0])
+@pytest.mark.parametrize("force", [200.0, pytest.param(500.0, marks=pytest.mark.slow)])
 def test_a_large_transverse_tip_force_aligns_the_rod_with_it_as_the_elastica(force):
     # a cantilever under a transverse dead load does not buckle (hostile F6: the first long step
     # landed on an equilibrium bent back the other way, taken as buckling). Past a boundary layer

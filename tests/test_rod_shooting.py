@@ -13,6 +13,7 @@ from cablebot import ConflictingPullsError, Robot
 from cablebot.kinematic.cables import Cable
 from cablebot.robot.loads import DiskForce, Loads
 from cablebot.rod import solve_rod_cables
+from tests.marks import first_fast
 
 ROBOT = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)
 MIXED = [30, 30, 0, 0, -30, -30, 0, 30, 0, 0]
@@ -87,7 +88,8 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("name", list(CASES))
+#: About 2 s a case (two independent solvers): the first in the fast set, the rest with -m slow.
+@pytest.mark.parametrize("name", first_fast(list(CASES)))
 def test_energy_and_shooting_agree(name):
     cables, pulls, tensions, loads = CASES[name]
     shot = shoot(cables, pulls, tensions, loads)
