@@ -203,7 +203,7 @@ def test_compare_fit_recovers_mu_from_profiles_at_several_pulls(tmp_path):
     doc = json.loads(r.stdout)
     assert doc["fit"]["friction"] == pytest.approx(0.17, abs=1e-6)
     assert doc["fit"]["max_error_mm"] < 1e-5 and doc["max_error_mm"] > 1  # the file's 0.05 misses
-    assert "fitted friction at the holes: mu = 0.17000" in r.stderr
+    assert "fitted mu = 0.17 (sd " in r.stderr and doc["fit"]["parameters"]["mu"]["identifiable"]
 
 
 def test_a_there_and_back_sweep_writes_both_branches_and_the_loop(tmp_path):
