@@ -1,9 +1,10 @@
 """The ``cablebot`` command's entry point (and ``python -m cablebot``'s): signals handled from
 its first line.
 
-Importing numpy, Typer and the commands takes about 0.15 s; a Ctrl-C (SIGINT) or a SIGTERM in
-that time, or at any later moment outside a command, ends the run as one inside a command does:
-one ``error:`` line on stderr and exit 130 (SIGINT) or 143 (SIGTERM), never a traceback
+Importing numpy, Typer and the commands takes a few tenths of a second (docs/speed.md); a
+Ctrl-C (SIGINT) or a SIGTERM in that time, or at any later moment outside a command, ends the
+run as one inside a command does: one ``error:`` line on stderr and exit 130 (SIGINT) or 143
+(SIGTERM), never a traceback
 (``stops``: during the imports a signal is noted and acted on once they are done). What runs
 before this module is the interpreter's own start-up (and the launcher's ``import re``, a few
 ms): a SIGTERM there ends the process at once with nothing printed; a Ctrl-C there is Python's

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -137,7 +137,7 @@ class Calibration:
     held-out ones ({} without), with ``configurations``; rows: the fitted points' indices;
     model_before, model_after, registered_before, registered_after: (K, 3) every point's model
     point and registered measurement, before and after; bootstrap: {"samples", "sd", "lower",
-    "upper"} with ``bootstrap``; warnings: what the data did not determine.
+    "upper", "failed", "seed"} with ``bootstrap``; warnings: what the data did not determine.
     """
 
     parameters: tuple[Parameter, ...]
@@ -248,7 +248,7 @@ class _Fit:
 
         inner.residuals = residuals  # type: ignore[method-assign]
         inner.jacobian = lambda z: _differences(residuals, z, self.problem.parameters)  # type: ignore[method-assign]
-        found = inner.solve(np.concatenate([z_ref[: self.np], np.zeros(0)]), params[:, keep], lower[keep], upper[keep])
+        found = inner.solve(z_ref[: self.np], params[:, keep], lower[keep], upper[keep])
         rotation, shift = rigid_transform(self.xyz, self.model(found))
         self.pose = Pose(rotation, shift, centre)
         return np.concatenate([found, np.zeros(self.nz - self.np)])
@@ -504,8 +504,6 @@ def calibrate(
         progress("fitted")
     if bootstrap:
         result = _with_bootstrap(result, fit, z, free, rotations, lower_z, upper_z, bootstrap, seed, progress)
-    from dataclasses import replace
-
     return replace(result, solves=problem.solves)
 
 
@@ -583,7 +581,6 @@ def _camera(pose: Pose, cov: np.ndarray, fixed_axes) -> CameraFit:
 def _with_bootstrap(result, fit, z, free, rotations, lower_z, upper_z, samples, seed, progress):
     """The result with bootstrap sds and percentile intervals of its parameters: each sample
     fits, from the optimum, the configurations drawn with replacement."""
-    from dataclasses import replace
 
     rng = np.random.default_rng(seed)
     configs = np.unique(result.points.configuration[result.rows])

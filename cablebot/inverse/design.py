@@ -66,7 +66,8 @@ class Design:
     candidates: the best distinct routings, best first; routings_searched: H^n; ratios: ratios
     searched exactly by meet-in-the-middle; survivors: routings searched one by one on an
     interval; lower_bound_mm: no routing and pull has an error below it; gap_mm: how much the
-    first design could be beaten by at most (error - lower bound, 0 when certified);
+    first design could be beaten by at most (its ``Candidate.gap_mm``: its error less the
+    smallest error a routing left out of the list could have; 0 when certified);
     certified: gap within tol; tol_mm; phis_deg: the allowed angles; certified_ranks: how
     many of the first candidates are certified as the best ones, in order (each candidate says
     its own).
@@ -228,9 +229,9 @@ def design(
     heapq.heapify(heap)
     survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
     counted = [0]  # ball queries, which cost about a pass each on big robots
+    threshold = _kth_best(scores, top)  # a routing must beat it to enter the list
     while heap:
         item = heapq.heappop(heap)
-        threshold = _kth_best(scores, top)  # a routing must beat it to enter the list
         if item.lower >= threshold - half_tol:
             break
         found = None
@@ -255,6 +256,7 @@ def design(
             if result is not None:
                 for row, e in zip(routings.tolist(), result.errors.tolist(), strict=True):
                     scores[tuple(row)] = min(scores.get(tuple(row), np.inf), e)
+                threshold = _kth_best(scores, top)
                 if result.error < best_err:
                     best_err, best_routing = result.error, tuple(routings[int(np.argmin(result.errors))].tolist())
                 if not result.certified:

@@ -339,13 +339,12 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
         A problem could not be solved on its natural branch.
     """
     phi = np.asarray(phi, dtype=float)
-    keys, which = np.unique(np.abs(phi), return_inverse=True)
+    keys, first, which = np.unique(np.abs(phi), return_index=True, return_inverse=True)
     if len(keys) == len(phi) and (phi >= 0).all():
         return _solve_on_branch(phi, la, ratios, l0, a, options)[:3]
     # The problem of -phi is the mirror image of that of phi, and so is every step of its
     # solve, bit for bit (each operation is odd or even in c2, psi and sin phi): solve phi
     # once and mirror it (+ 0.0: the mirror of a zero is the +0.0 its own solve ends with).
-    first = np.array([int(np.argmax(which == k)) for k in range(len(keys))])
     x, obj, iterations = _solve_on_branch(keys, np.asarray(la, dtype=float)[first], ratios, l0, a, options)[:3]
     x = x[which]
     x[phi < 0] *= _MIRROR

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..api.spec import Spec
 from ..errors import InputError
-from .measured import Configuration, Measured
+from .measured import Configuration, Measured, input_cable, input_value
 from .registration import Registration, fit_registration, rigid_transform
 
 __all__ = [
@@ -498,7 +498,7 @@ def compare(
     if measured.ignored:
         many = "s" if len(measured.ignored) > 1 else ""
         warnings.append(f"{measured.source}:1: column{many} not read: {', '.join(measured.ignored)}")
-    file_pulls = {str(measured.pulled) if c == "pull_mm" else c[: -len("_pull_mm")] for c in measured.columns}
+    file_pulls = {input_cable(c, measured.pulled) for c in measured.columns}
     file_pulls = {n for n in file_pulls if n in nominal[0].pulls_mm}  # not the tensions
     rod = inputs.model != "kinematic"
     if fit and not rod and not file_pulls:  # the law would move nothing: its "fit" would be the start
@@ -591,13 +591,13 @@ def comparison_rows(report: Report, measured: Measured) -> tuple[list[str], list
     """
     c = report.nominal
     names, _ = measured.input_table()
-    per = [[_input(k, name, measured.pulled) for name in names] for k in c.configurations]
+    per = [[input_value(k, name, measured.pulled) for name in names] for k in c.configurations]
     columns = [*names, "disk", "point", "x_mm", "y_mm", "z_mm", "model_x_mm", "model_y_mm", "model_z_mm", "error_mm"]
     numbers = [c.measured, c.model, c.errors[:, None]]
     if report.fitted is not None:
         pulls = [n for n in names if n.endswith("pull_mm")]
         effective = report.sweeps["fitted"].configurations
-        per_fit = [[_input(k, name, measured.pulled) for name in pulls] for k in effective]
+        per_fit = [[input_value(k, name, measured.pulled) for name in pulls] for k in effective]
         columns += [f"effective_{n}" for n in pulls]
         columns += ["fit_model_x_mm", "fit_model_y_mm", "fit_model_z_mm", "fit_error_mm"]
         numbers += [report.fitted.model, report.fitted.errors[:, None]]
@@ -609,11 +609,3 @@ def comparison_rows(report: Report, measured: Measured) -> tuple[list[str], list
             row += [*per_fit[k], *values[i][7:]]
         rows.append(row)
     return columns, rows
-
-
-def _input(c: Configuration, column: str, pulled: str | None) -> float:
-    if column == "pull_mm":
-        return c.pulls_mm[str(pulled)]
-    if column.endswith("_tension_N"):
-        return c.tensions_N[column[: -len("_tension_N")]]
-    return c.pulls_mm[column[: -len("_pull_mm")]]

@@ -130,7 +130,7 @@ class Measured:
         values : numpy.ndarray, shape (M, len(columns))
             mm or N.
         """
-        per = np.array([[_input_value(c, col, self.pulled) for col in self.columns] for c in self.configurations])
+        per = np.array([[input_value(c, col, self.pulled) for col in self.columns] for c in self.configurations])
         return list(self.columns), per.reshape(len(self.configurations), len(self.columns))[self.configuration]
 
     def with_held(self, pulls_mm: dict | None = None, tensions_N: dict | None = None) -> tuple[Configuration, ...]:
@@ -157,7 +157,7 @@ class Measured:
         for field, given in (("held_pulls", pulls_mm), ("held_tensions", tensions_N)):
             for name in given:
                 if name in first.pulls_mm or name in first.tensions_N:
-                    column = next(c for c in self.columns if _input_cable(c, self.pulled) == name)
+                    column = next(c for c in self.columns if input_cable(c, self.pulled) == name)
                     raise InputError(
                         f"cable {name!r} has a column in {self.source} ({column}): its inputs are the file's; "
                         "hold only the cables the file does not give",
@@ -169,15 +169,41 @@ class Measured:
         )
 
 
-def _input_cable(column: str, pulled: str | None) -> str:
-    """The cable an input column gives: ``pull_mm`` is ``pulled``'s, ``NAME_...`` NAME's."""
+def input_cable(column: str, pulled: str | None) -> str:
+    """The cable an input column gives: ``pull_mm`` is ``pulled``'s, ``NAME_...`` NAME's.
+
+    Parameters
+    ----------
+    column : str
+        An input column (``pull_mm``, ``NAME_pull_mm`` or ``NAME_tension_N``).
+    pulled : str or None
+        The cable ``pull_mm`` pulls.
+
+    Returns
+    -------
+    str
+    """
     if column == "pull_mm":
         return str(pulled)
     return column.rsplit("_", 2)[0]
 
 
-def _input_value(c: Configuration, column: str, pulled: str | None) -> float:
-    name = _input_cable(column, pulled)
+def input_value(c: Configuration, column: str, pulled: str | None) -> float:
+    """A configuration's value of an input column (mm or N).
+
+    Parameters
+    ----------
+    c : Configuration
+    column : str
+        An input column.
+    pulled : str or None
+        The cable ``pull_mm`` pulls.
+
+    Returns
+    -------
+    float
+    """
+    name = input_cable(column, pulled)
     return c.tensions_N[name] if column.endswith("_tension_N") else c.pulls_mm[name]
 
 

@@ -110,7 +110,7 @@ def driven(shapes) -> set:
 def hole_marks(shapes, style: FigureStyle) -> tuple[set, float]:
     """The cables whose holes are marked and the markers' diameter at a 10 pt font, pt.
 
-    None with ``style.holes`` off; smaller markers when more than three cables' are marked.
+    an empty set with ``style.holes`` off; smaller markers when more than three cables' are marked.
 
     Parameters
     ----------

@@ -11,9 +11,10 @@ from .style import BACKBONE, ERROR, UNPULLED, FigureStyle, drawing, new_figure, 
 def calibration_figure(calibration, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png") -> None:
     """Write the figure of a ``calibrate.Calibration``.
 
-    Left: every point's error (model to registered measurement, mm) against its disk, before
-    calibration (grey) and after (green; held-out points magenta), with the RMS per disk after.
-    Last: the RMS error of every configuration before and after.
+    Three panels. First: the backbone, the calibrated model (lines) and the registered
+    measurement (squares). Second: every point's error (model to registered measurement, mm)
+    against its disk, before calibration (grey) and after (green; held-out points magenta),
+    with the RMS per disk after. Third: the RMS error of every configuration before and after.
 
     Parameters
     ----------

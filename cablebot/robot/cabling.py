@@ -32,6 +32,10 @@ LARGEST_FRICTION = 10.0
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
+def _number(value) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+
+
 def check_friction(mu, field: str = "friction") -> float:
     """The one rule for a friction coefficient mu (the routing file, Cable and the solvers' ``friction``).
 
@@ -51,15 +55,11 @@ def check_friction(mu, field: str = "friction") -> float:
     InputError
         mu is not a number, not finite, negative or above LARGEST_FRICTION.
     """
-    if isinstance(mu, bool) or not isinstance(mu, (int, float, np.integer, np.floating)):
+    if not _number(mu):
         raise InputError(f"{mu!r} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field=field)
     if not (math.isfinite(mu) and 0 <= mu <= LARGEST_FRICTION):
         raise InputError(f"{float(mu):g} is not a friction coefficient (0 <= mu <= {LARGEST_FRICTION:g})", field=field)
     return float(mu)
-
-
-def _number(value) -> bool:
-    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
 
 
 def check_pull_scale(scale, field: str = "pull_scale") -> float:
