@@ -188,6 +188,25 @@ def test_bootstrap_agrees_with_the_jacobian_intervals():
     assert np.all((0.3 < ratio) & (ratio < 3)), ratio
 
 
+def test_bootstrap_counts_the_samples_the_model_cannot_solve(monkeypatch):
+    """A resample whose model fails is counted as failed, not as a fit at the start values."""
+    spec = cablebot.load(PHI30)
+    data = measure(spec, "cable", [0.0, 3.0, 6.0, 9.0, 12.0], scale=0.95, noise=0.05, seed=3, camera=False)
+    problem = _problem(spec, "pull_scale", data.measured)
+    first = np.flatnonzero(data.measured.configuration == 0)
+    solve = problem.model_xyz
+
+    def fails_without_the_first_configuration(values, rows):
+        if not np.isin(first, rows).any():
+            raise InputError("no equilibrium (test)", field="pulls")
+        return solve(values, rows)
+
+    monkeypatch.setattr(problem, "model_xyz", fails_without_the_first_configuration)
+    result = calibrate(problem, bootstrap=8, seed=1)
+    assert result.bootstrap["failed"] > 0
+    assert result.bootstrap["samples"] + result.bootstrap["failed"] == 8
+
+
 @pytest.mark.parametrize(
     ("fit", "model", "message"),
     [
@@ -246,6 +265,6 @@ def test_command_line_inputs_join_every_configuration():
     data = measure(spec, "cable", [0.0, 4.0], camera=False)
     steps = configuration_steps(data.measured, {"other": 2.0}, {"third": 1.5})
     assert steps == [({"cable": 0.0, "other": 2.0}, {"third": 1.5}), ({"cable": 4.0, "other": 2.0}, {"third": 1.5})]
-    with pytest.raises(InputError, match="has its inputs in the measured file") as e:
+    with pytest.raises(InputError, match="has a column in .*its inputs are the file's") as e:
         configuration_steps(data.measured, {"cable": 1.0}, {})
     assert e.value.field == "held_pulls"

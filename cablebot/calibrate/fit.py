@@ -592,10 +592,15 @@ def _with_bootstrap(result, fit, z, free, rotations, lower_z, upper_z, samples, 
     for b in range(samples):
         drawn = rng.choice(configs, size=len(configs), replace=True)
         sample = _Fit(fit.problem, fit.register, fit.pose, np.concatenate([by_config[c] for c in drawn.tolist()]))
+        # solve() steps round a failed model with a penalty, so a sample counts as failed when
+        # the model cannot be solved at the optimum it returns.
         try:
-            found.append(sample.solve(z.copy(), basis, lower, upper)[:n_p])
+            z_b = sample.solve(z.copy(), basis, lower, upper)
+            sample.residuals(z_b)
         except CablebotError:
             failed += 1
+        else:
+            found.append(z_b[:n_p])
         if progress is not None:
             progress(f"bootstrap {b + 1}/{samples}")
     values = np.array(found).reshape(-1, n_p)

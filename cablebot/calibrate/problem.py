@@ -9,7 +9,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..api.spec import Spec
-from ..errors import InputError
 from .parameters import Parameter, apply_parameters
 
 __all__ = ["Points", "Pose", "Problem", "configuration_steps", "measured_points", "rotation_matrix"]
@@ -79,18 +78,7 @@ def configuration_steps(measured, held: dict, tensions: dict) -> list[tuple[dict
     InputError
         A cable the file gives an input for that is also given on the command line.
     """
-    steps = []
-    for c in measured.configurations:
-        given = set(c.pulls_mm) | set(c.tensions_N)
-        for field, values in (("held_pulls", held), ("held_tensions", tensions)):
-            if both := sorted(given & set(values)):
-                raise InputError(
-                    f"cable {both[0]!r} has its inputs in the measured file {measured.source}: hold only the "
-                    "cables it leaves",
-                    field=field,
-                )
-        steps.append((dict(c.pulls_mm) | dict(held), dict(c.tensions_N) | dict(tensions)))
-    return steps
+    return [(dict(c.pulls_mm), dict(c.tensions_N)) for c in measured.with_held(held, tensions)]
 
 
 def rotation_matrix(w) -> np.ndarray:

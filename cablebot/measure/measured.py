@@ -157,9 +157,9 @@ class Measured:
         for field, given in (("held_pulls", pulls_mm), ("held_tensions", tensions_N)):
             for name in given:
                 if name in first.pulls_mm or name in first.tensions_N:
-                    column = next(c for c in self.columns if input_cable(c, self.pulled) == name)
+                    column = next((f" ({c})" for c in self.columns if input_cable(c, self.pulled) == name), "")
                     raise InputError(
-                        f"cable {name!r} has a column in {self.source} ({column}): its inputs are the file's; "
+                        f"cable {name!r} has a column in {self.source}{column}: its inputs are the file's; "
                         "hold only the cables the file does not give",
                         field=field,
                     )
