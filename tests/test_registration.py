@@ -187,10 +187,8 @@ def test_a_line_across_the_axes_leaves_the_angles_it_enters_unobservable():
 
 def test_too_few_points_or_all_at_one_place_are_refused():
     from cablebot import InputError
-    from cablebot.measure.registration import aligned
 
-    for register in (fit_registration, aligned):
-        with pytest.raises(InputError, match=r"^m\.csv: registration needs at least three measured points$"):
-            register(np.zeros((2, 3)), np.zeros((2, 3)), "m.csv")
-        with pytest.raises(InputError, match=r"^m\.csv: registration needs measured points at more than one place$"):
-            register(np.ones((4, 3)), np.arange(12.0).reshape(4, 3), "m.csv")
+    with pytest.raises(InputError, match=r"^m\.csv: registration needs at least three measured points$"):
+        fit_registration(np.zeros((2, 3)), np.zeros((2, 3)), "m.csv")
+    with pytest.raises(InputError, match=r"^m\.csv: registration needs measured points at more than one place$"):
+        fit_registration(np.ones((4, 3)), np.arange(12.0).reshape(4, 3), "m.csv")

@@ -60,15 +60,24 @@ class Parameter:
     lower: float
     upper: float
 
-    @property
-    def field(self) -> str:
-        """Where the value goes in a routing file (``robot.E``, ``cables[i].friction``...), first cable."""
-        return {
-            "E": "robot.E",
-            "a": "robot.a",
-            "tip_mass_g": "loads.tip_force_N",
-            "disk_mass_g": "loads.disk_mass_g",
-        }.get(self.kind, "")
+    def fields(self, cable_names: list[str]) -> list[str]:
+        """Where the value goes in a routing file (``robot.E``, ``cables[i].friction``...).
+
+        Parameters
+        ----------
+        cable_names : list of str
+            The file's cables in order, for the index of a cable's field.
+
+        Returns
+        -------
+        list of str
+            One field per cable for a cable's parameter, else one.
+        """
+        key = {"mu": "friction", "pull_scale": "pull_scale", "pull_offset": "pull_offset_mm"}.get(self.kind)
+        if key is not None:
+            return [f"cables[{cable_names.index(n)}].{key}" for n in self.cables]
+        robot = {"E": "robot.E", "a": "robot.a", "tip_mass_g": "loads.tip_force_N", "disk_mass_g": "loads.disk_mass_g"}
+        return [robot[self.kind]]
 
     @property
     def start(self) -> float:

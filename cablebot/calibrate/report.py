@@ -148,15 +148,6 @@ def calibrated_spec(spec: Spec, calibration: Calibration) -> Spec:
     return apply_parameters(spec, calibration.parameters, calibration.values)
 
 
-def _fields(spec: Spec, parameter) -> list[str]:
-    """The routing-file fields a parameter sets."""
-    index = {c.name: i for i, c in enumerate(spec.cables)}
-    key = {"mu": "friction", "pull_scale": "pull_scale", "pull_offset": "pull_offset_mm"}.get(parameter.kind)
-    if key is not None:
-        return [f"cables[{index[n]}].{key}" for n in parameter.cables]
-    return [parameter.field]
-
-
 def calibrated_text(spec: Spec, calibration: Calibration, header: list[str]) -> str:
     """The calibrated routing file: ``solve`` of it at the measured inputs is the fitted model.
 
@@ -186,7 +177,7 @@ def calibrated_text(spec: Spec, calibration: Calibration, header: list[str]) -> 
             said += f"{calibration.upper[j]:.6g} (sd {calibration.sd[j]:.3g})"
         else:
             said = f"{p.name}: not determined by the measurements, the file's {p.initial:g}{unit}"
-        for f in _fields(spec, p):
+        for f in p.fields(spec.names):
             comments[f] = f"{comments[f]}; {said}" if f in comments else said
 
     def text(notes, comments):

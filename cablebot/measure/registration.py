@@ -200,31 +200,6 @@ def _transform(measured_xyz: np.ndarray, model_xyz: np.ndarray, source: str):
     return rotation, translation, free
 
 
-def aligned(measured_xyz: np.ndarray, model_xyz: np.ndarray, source: str) -> np.ndarray:
-    """The measured points moved by the registration onto ``model_xyz`` (the transform alone,
-    without its uncertainty: what a fit re-registers at every trial of its parameters).
-
-    Parameters
-    ----------
-    measured_xyz, model_xyz : numpy.ndarray, shape (K, 3)
-        mm.
-    source : str
-        The measurement file, for the error.
-
-    Returns
-    -------
-    numpy.ndarray, shape (K, 3)
-        mm, in the model frame.
-
-    Raises
-    ------
-    InputError
-        As ``fit_registration``.
-    """
-    rotation, translation, _ = _transform(np.asarray(measured_xyz, float), np.asarray(model_xyz, float), source)
-    return measured_xyz @ rotation.T + translation
-
-
 def fit_registration(measured_xyz: np.ndarray, model_xyz: np.ndarray, source: str) -> Registration:
     """The rigid transform of the measured points onto the model's, by least squares over all.
 
