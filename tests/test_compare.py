@@ -3,6 +3,7 @@ measurements made from the model with a known effective-pull law, camera pose an
 
 import json
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -367,3 +368,16 @@ def test_the_fit_is_calibrates_pull_law_with_intervals_and_flags(tmp_path):
     assert not report.calibration["identifiable"]
     assert all(p["value"] is None for p in report.calibration["parameters"].values())
     assert any("do not determine" in w for w in report.warnings)
+
+
+def test_a_fitted_pull_law_replaces_the_files_own(tmp_path):
+    """A file that already has a pull law: the fitted law is the whole law (its values are
+    absolute), so the fitted model is solved with it alone, not on top of the file's."""
+    spec = Spec.of(ROBOT, ROUTING)
+    measured = load_measured(synthetic(tmp_path / "m.csv", [0, 3, 6, 9, 12], 0.92, 0.6, noise=0.0), ["cable"])
+    with_law = replace(spec, cables=(replace(spec.cables[0], pull_scale=0.8, pull_offset_mm=0.3),))
+    report = compare(with_law, measured, fit=True)
+    assert report.fitted.law.scale == pytest.approx(0.92, abs=1e-6)
+    assert report.fitted.law.offset_mm == pytest.approx(0.6, abs=1e-5)
+    assert report.fitted.errors.max() < 1e-5
+    assert report.nominal.errors.max() > 0.1  # the file's own law is what nominal solves

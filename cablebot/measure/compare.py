@@ -510,16 +510,20 @@ def compare(
         )
     mu0 = float(next(c.friction for c in spec.cables if c.name == (measured.pulled or c.name))) if rod else None
     limits: dict = {}  # a fitted effective pull is held at the largest reachable one (kinematic)
+    fit_spec = spec  # a fitted pull law replaces the file's own: it is solved with none
     if not rod:
         from ..kinematic.forward import max_pull
 
-        # the largest given pull of each cable (a file's own pull law applies to what is solved)
-        limits = {c.name: c.given_pull(max_pull(spec.robot, c.routing)) for c in spec.cables if c.name in file_pulls}
+        limits = {c.name: max_pull(spec.robot, c.routing) for c in spec.cables if c.name in file_pulls}
+        plain = tuple(
+            replace(c, pull_scale=1.0, pull_offset_mm=0.0) if c.name in file_pulls else c for c in spec.cables
+        )
+        fit_spec = replace(spec, cables=plain)
 
     law_steps = _law_steps(nominal, file_pulls, limits)
 
-    def at(law: PullLaw, mu: float | None = None):
-        return _model_points(_model_of(spec, inputs, mu), points, law_steps(law))
+    def at(law: PullLaw, mu: float | None = None, model_spec: Spec = spec):
+        return _model_points(_model_of(model_spec, inputs, mu), points, law_steps(law))
 
     at_nominal = at(PullLaw())
     xyz = points.xyz
@@ -554,7 +558,7 @@ def compare(
         warnings += result.warnings
         values = [float(v) for v in result.values]  # an undetermined one stays at the file's value
         law, mu = (PullLaw(), values[0]) if rod else (PullLaw(*values), None)
-        at_fit = at(law, mu)
+        at_fit = at(law, mu, fit_spec)
         if register:
             registration = fit_registration(points.xyz, at_fit[0], measured.source)
             xyz = registration.apply(points.xyz)
