@@ -122,8 +122,9 @@ def _one(token: str, spec: Spec, model: str, held: tuple[str, ...]) -> Parameter
             )
         return Parameter(token, kind, (), unit, robot.E, robot.E, 1e-3 * robot.E, 1e3 * robot.E)
     if kind == "a":
-        upper = robot.disk_radius if robot.disk_radius is not None else math.inf
-        return Parameter(token, kind, (), unit, robot.a, robot.a, 1e-3 * robot.a, upper)
+        a = robot.hole_radius_mm  # one radius is fitted: a tapered robot's list is refused
+        upper = float(robot.disk_radii_mm.min()) if robot.disk_radii_mm is not None else math.inf
+        return Parameter(token, kind, (), unit, a, a, 1e-3 * a, upper)
     if loads.gravity_m_s2 is None or not any(loads.gravity_m_s2):
         raise InputError(
             f"{kind} is a mass under the file's gravity, and this file has no loads.gravity_m_s2", field=_OPTION

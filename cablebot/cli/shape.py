@@ -223,7 +223,7 @@ def _info_of(spec) -> dict:
     from dataclasses import asdict
 
     from ..kinematic.forward import largest_physical_pull, max_pull
-    from ..robot.model import Robot, cable_segment_lengths
+    from ..robot.model import cable_segment_lengths
 
     robot = spec.robot
     cables = {}
@@ -243,18 +243,7 @@ def _info_of(spec) -> dict:
     limit = physical = None
     if len(spec.cables) == 1:  # a lone cable fixed to disk e: the robot of disks 0..e is the one that bends
         last = spec.cables[0].last_disk(robot)
-        part = (
-            robot
-            if last == robot.n
-            else Robot(
-                L0=robot.l0 * last,
-                n=last,
-                a=robot.a,
-                holes=robot.holes,
-                disk_radius=robot.disk_radius,
-                disk_thickness=robot.disk_thickness,
-            )
-        )
+        part = robot.first_disks(last)
         routing = part.routing(list(spec.routing.phi_deg[:last]))
         limit = max_pull(part, routing)
         physical = largest_physical_pull(robot, spec.routing) if last == robot.n else None
@@ -267,21 +256,42 @@ def _info_of(spec) -> dict:
         loads["disk_forces_N"] = [{"disk": f.disk, "force": list(f.force_N)} for f in spec.loads.disk_forces]
     return {
         "robot": {
-            "L0": robot.L0,
+            "L0": float(robot.L0),
             "n": robot.n,
-            "a": robot.a,
+            "a": _listed(robot.a),
             "holes": robot.holes,
-            "disk_radius": robot.disk_radius,
+            "disk_radius": _listed(robot.disk_radius),
             "disk_thickness": robot.disk_thickness,
             "E": robot.E,
             "backbone_diameter": robot.backbone_diameter,
             "nu": robot.nu,
+            **({"spacing_mm": list(robot.spacing_mm)} if robot.spacing_mm is not None else {}),
+            **({"hole_offset_deg": _listed(robot.hole_offset_deg)} if robot.hole_offset_deg != 0.0 else {}),
         },
         "cables": cables,
         "loads": loads,
         "max_pull_mm": limit,
         "max_physical_pull_mm": physical,
     }
+
+
+def _listed(value):
+    """A per-disk value as a document gives it: a number, or a list for one value per disk."""
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _values_text(value) -> str:
+    """A per-disk value as ``info`` prints it: the number, or the range of its list."""
+    if isinstance(value, tuple):
+        return f"{min(value):g} to {max(value):g} (per disk)"
+    return f"{value:g}"
+
+
+def _spacing_text(robot) -> str:
+    """The segments' length as ``info`` prints it."""
+    if robot.spacing_mm is None:
+        return f"l0 {robot.l0:g} mm"
+    return f"spacing {min(robot.spacing_mm):g} to {max(robot.spacing_mm):g} mm"
 
 
 def _info_lines(spec, read: dict) -> list[str]:
@@ -291,9 +301,10 @@ def _info_lines(spec, read: dict) -> list[str]:
     robot = spec.robot
     lines = [t.strip() for t in (spec.name, spec.description) if t]
     extra = "".join(
-        f", {label} {value:g} {unit}"
+        f", {label} {_values_text(value)} {unit}"
         for label, value, unit in (
             ("disk radius", robot.disk_radius, "mm"),
+            ("hole offset", robot.hole_offset_deg or None, "deg"),
             ("disk thickness", robot.disk_thickness, "mm"),
             ("E", robot.E, "MPa"),
             ("backbone diameter", robot.backbone_diameter, "mm"),
@@ -301,7 +312,7 @@ def _info_lines(spec, read: dict) -> list[str]:
         if value is not None
     )
     lines.append(
-        f"robot: L0 {robot.L0:g} mm, n {robot.n} segments (l0 {robot.l0:g} mm), a {robot.a:g} mm, "
+        f"robot: L0 {robot.L0:g} mm, n {robot.n} segments ({_spacing_text(robot)}), a {_values_text(robot.a)} mm, "
         f"{robot.holes} holes (every {robot.hole_spacing_deg:g} deg){extra}, nu {robot.nu:g}"
     )
     for name, c in read["cables"].items():

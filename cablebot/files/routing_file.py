@@ -30,8 +30,22 @@ PULL_LAW_KEYS = ("pull_scale", "pull_offset_mm")
 CABLE_KEYS = ("name", "start_hole", "phi", "end_disk", "friction", *PULL_LAW_KEYS)
 CABLE_REQUIRED = ("name", "start_hole", "phi")
 LOAD_KEYS = ("tip_force_N", "tip_moment_Nmm", "gravity_m_s2", "backbone_mass_g", "disk_mass_g", "disk_forces_N")
-ROBOT_KEYS = ("L0", "n", "a", "holes", "disk_radius", "disk_thickness", "nu", "E", "backbone_diameter")
+ROBOT_KEYS = (
+    "L0",
+    "n",
+    "a",
+    "holes",
+    "disk_radius",
+    "disk_thickness",
+    "nu",
+    "E",
+    "backbone_diameter",
+    "spacing_mm",
+    "hole_offset_deg",
+)
 ROBOT_REQUIRED = ("L0", "n", "a", "holes")
+#: Robot keys that take a list (one value per disk, or per segment for spacing_mm) or a number.
+ROBOT_LISTS = ("a", "disk_radius", "spacing_mm", "hole_offset_deg")
 ROUTING_KEYS = ("phi", "friction", *PULL_LAW_KEYS)
 #: Names people reach for, and the key they mean (for "did you mean" hints).
 _KEY_ALIASES = {
@@ -66,11 +80,21 @@ def _read_robot(reader: Reader, value: yaml.Node, key_node: yaml.Node) -> Robot:
             )
         return _read_robot(inner, top["robot"][1], top["robot"][0])
     keys = reader.mapping(value, "robot", ROBOT_KEYS)
-    missing = [k for k in ROBOT_REQUIRED if k not in keys]
+    missing = [k for k in ROBOT_REQUIRED if k not in keys and not (k == "L0" and "spacing_mm" in keys)]
     if missing:
         raise reader.error(key_node, "robot", f"missing {', '.join(missing)} (a robot needs L0, n, a, holes)")
-    values = {k: reader.number(v, f"robot.{k}") for k, (_, v) in keys.items()}
-    nodes = {f"robot.{k}": v for k, (_, v) in keys.items()}
+    values: dict[str, object] = {"L0": None}
+    nodes = {}
+    for k, (_, v) in keys.items():
+        field = f"robot.{k}"
+        nodes[field] = v
+        if k in ROBOT_LISTS and isinstance(v, yaml.SequenceNode):
+            if not v.value:
+                raise reader.error(v, field, "the list is empty (one value per disk, per segment for spacing_mm)")
+            values[k] = [reader.number(item, f"{field}[{i}]") for i, item in enumerate(v.value)]
+            nodes |= {f"{field}[{i}]": item for i, item in enumerate(v.value)}
+        else:
+            values[k] = reader.number(v, field)
     return build_located(reader, nodes, lambda: Robot(**values))  # type: ignore[arg-type]  # Robot checks the types
 
 
@@ -404,8 +428,15 @@ def routing_file_text(
     lines.append(("robot", "robot:"))
     for key in ROBOT_KEYS:
         value = getattr(robot, key)
-        if value is not None and not (key == "nu" and value == Robot.nu):
-            lines.append((f"robot.{key}", f"  {key}: {_exact(value)}"))
+        if key == "L0" and robot.spacing_mm is not None:
+            continue  # the sum of spacing_mm, written below
+        if (
+            value is not None
+            and not (key == "nu" and value == Robot.nu)
+            and not (key == "hole_offset_deg" and value == 0)
+        ):
+            text = f"[{', '.join(_exact(v) for v in value)}]" if isinstance(value, tuple) else _exact(value)
+            lines.append((f"robot.{key}", f"  {key}: {text}"))
     lone = len(cables) == 1 and cables[0].name == "cable" and cables[0].start_hole == 0
     lone = lone and cables[0].last_disk(robot) == robot.n
     if lone:

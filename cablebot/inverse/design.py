@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..kinematic.forward import Profile, largest_physical_pull
-from ..robot.model import Robot, Routing
+from ..robot.model import Robot, Routing, check_uniform
 from .certify import minimise
 from .fit import profile_seeds
 from .halves import Halves, allowed_angles, check_size, digits, displacement_bound, samples
@@ -171,6 +171,7 @@ def design(
         No target or more than one, a target that does not fit the robot, bad angles, or a
         search too big for memory.
     """
+    check_uniform(robot, "design")
     target = _target(tip, target, target_profile)
     target.check(robot)
     phis = allowed_angles(robot, max_phi_deg, phis_deg)

@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import InputError
 from ..kinematic.forward import DEFAULT_OPTIONS, rz
 from ..kinematic.segment import chord_and_rotation, undeformed_length
-from ..robot.model import Robot
+from ..robot.model import Robot, check_uniform
 from .sensitivity import solve_pairs
 
 #: Memory the search may plan for (estimated from the number of half routings), bytes.
@@ -162,6 +162,7 @@ class _Tables:
     """Segment solutions x (c1, c2, psi) of every allowed angle at the ratios asked, kept."""
 
     def __init__(self, robot: Robot, phis_deg: np.ndarray) -> None:
+        check_uniform(robot, "design and reach (the inverse searches)")
         self.robot = robot
         self.phi = np.radians(phis_deg)
         self.la = undeformed_length(self.phi, robot.l0, robot.a)
@@ -173,7 +174,9 @@ class _Tables:
         if missing:
             h_idx = np.array([m[0] for m in missing])
             r_val = np.array([m[1] for m in missing])
-            x, _ = solve_pairs(self.phi[h_idx], self.la[h_idx], r_val, self.robot.l0, self.robot.a, DEFAULT_OPTIONS)
+            x, _ = solve_pairs(
+                self.phi[h_idx], self.la[h_idx], r_val, self.robot.l0, self.robot.hole_radius_mm, DEFAULT_OPTIONS
+            )
             self.known.update(zip(missing, x, strict=True))
 
     def chords_rotations(self, valid: np.ndarray, ratios) -> tuple[np.ndarray, np.ndarray]:

@@ -8,7 +8,7 @@ from ..api.shape import Shape
 from ..errors import InputError
 from ..kinematic.forward import rz
 from ..robot.cabling import Cable
-from ..robot.model import Robot
+from ..robot.model import Robot, check_uniform
 
 __all__ = ["tip_jacobian"]
 
@@ -33,6 +33,7 @@ def tip_jacobian(robot: Robot, cables: tuple[Cable, ...], shape: Shape) -> dict:
     InputError
         A rod shape.
     """
+    check_uniform(robot, "the tip Jacobian")
     if shape.model != "kinematic":
         raise InputError("the tip Jacobian is the kinematic model's", field="jacobian")
     from ..kinematic.cables import CablesProfile

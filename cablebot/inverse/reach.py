@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..kinematic.branch import natural_branches
 from ..kinematic.forward import DEFAULT_OPTIONS, Profile, max_pull, solve
 from ..kinematic.segment import undeformed_length
-from ..robot.model import Robot, Routing, cable_segment_lengths
+from ..robot.model import Robot, Routing, cable_segment_lengths, check_uniform
 from .certify import Minimum, first_grid, minimise
 from .sensitivity import branch_sensitivity, compose, segment_transforms
 
@@ -171,7 +171,9 @@ class RoutingCurves:
         self.phi = np.radians(self.phis_deg)
         self.la = undeformed_length(self.phi, robot.l0, robot.a)
         self.routings = np.asarray(routings, dtype=int).reshape(-1, robot.n)
-        self.ends = np.array([b.end for b in natural_branches(tuple(self.phi.tolist()), robot.l0, robot.a, options)])
+        self.ends = np.array(
+            [b.end for b in natural_branches(tuple(self.phi.tolist()), robot.l0, robot.hole_radius_mm, options)]
+        )
         self.lo = np.maximum(self.ends[self.routings].max(axis=1), 1e-9)
         self.total = self.la[self.routings].sum(axis=1)
 
@@ -206,7 +208,7 @@ class RoutingCurves:
         used[rows, cols[:, None]] = True
         h_idx, r_idx = np.nonzero(used)
         xs, dxs = branch_sensitivity(
-            self.phi[h_idx], self.la[h_idx], uniq[r_idx], self.robot.l0, self.robot.a, self.options
+            self.phi[h_idx], self.la[h_idx], uniq[r_idx], self.robot.l0, self.robot.hole_radius_mm, self.options
         )
         x = np.zeros((len(self.phi), len(uniq), 3))
         dx = np.zeros((len(self.phi), len(uniq), 3))
@@ -302,6 +304,7 @@ def reach(
     Reach: the pull (mm), the ordinary solve there, the errors, the lower bound and the
     bounds the search used.
     """
+    check_uniform(robot, "reach")
     target = _as_target(tip, target)
     target.check(robot)
     routing.check(robot)
@@ -365,6 +368,7 @@ def tip_jacobian(robot: Robot, routing: Routing, pull_mm: float) -> np.ndarray:
     InputError
         A pull outside [0, max_pull].
     """
+    check_uniform(robot, "the tip Jacobian")
     limit = max_pull(robot, routing)
     if not 0.0 <= pull_mm <= limit:
         raise InputError(f"{pull_mm:g} mm is outside [0, {limit:.6f}] mm", field="pull")

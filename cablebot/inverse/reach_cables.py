@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import InputError
 from ..kinematic.cables import CablesProfile, ConflictingPullsError, solve_cables, solve_cables_many
 from ..kinematic.forward import max_pull
+from ..robot.model import check_uniform
 from .sensitivity import cables_tip_jacobian
 
 #: Grid points per pulled cable (one, two or three cables).
@@ -81,6 +82,7 @@ def reach_cables(robot, cables, names: list[str], tip) -> CablesReach:
     ConflictingPullsError
         No set of pulls on the grid can be solved.
     """
+    check_uniform(robot, "reach")
     tip = np.asarray(tip, dtype=float)
     known = [c.name for c in cables]
     if not names:

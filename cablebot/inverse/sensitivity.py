@@ -18,6 +18,7 @@ import numpy as np
 
 from ..kinematic.forward import rz
 from ..kinematic.segment import Cables, chord_and_rotation, kkt_system
+from ..robot.model import check_uniform
 
 
 def _length_sensitivity(x, lam, cables: Cables, l0: float, a: float) -> np.ndarray:
@@ -259,6 +260,7 @@ def cables_tip_jacobian(robot, cables, profile) -> dict:
     dict of str to numpy.ndarray, shape (3,)
         For every pulled cable, the tip's derivative in its pull, mm per mm.
     """
+    check_uniform(robot, "the tip Jacobian")
     from ..kinematic.cables import hole_angles
     from ..robot.model import cable_segment_lengths
 

@@ -570,5 +570,5 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     check_model(robot, routing)
     check_options(options)
     la = cable_segment_lengths(robot, routing)
-    found = natural_branches(tuple(distinct_angles(routing)[0].tolist()), robot.l0, robot.a, options)
+    found = natural_branches(tuple(distinct_angles(routing)[0].tolist()), robot.l0, robot.hole_radius_mm, options)
     return _largest_pull(float(la.sum()), max(b.end for b in found))  # type: ignore[type-var, arg-type]  # traced

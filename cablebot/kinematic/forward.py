@@ -216,7 +216,7 @@ def solve_pulls(
     # (the same ratio as the solve below and as max_pull's rule: a pull is reachable iff its
     # ratio is not below every branch's end; a branch traced past it need not be traced on)
     lowest = 1.0 - float(pulls.max()) / total
-    found = branches(phi_u, robot.l0, robot.a, options, max(lowest, 0.0))
+    found = branches(phi_u, robot.l0, robot.hole_radius_mm, options, max(lowest, 0.0))
     if any(b.end is not None and lowest < b.end for b in found):
         raise UnreachablePullError(float(pulls.max()), max_pull(robot, routing, options))
     parts = []

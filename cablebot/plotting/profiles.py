@@ -47,7 +47,8 @@ def pull_label(shape) -> str:
 
 
 def disk_radius(robot, given: float | None = None) -> float:
-    """The rim drawn for every disk: ``given``, else the robot's disk radius, else 1.25 a.
+    """The rim drawn for every disk: ``given``, else the robot's disk radius, else 1.25 a (the
+    largest, for a robot with per-disk radii).
 
     Parameters
     ----------
@@ -60,7 +61,10 @@ def disk_radius(robot, given: float | None = None) -> float:
     float
         mm.
     """
-    return given or robot.disk_radius or 1.25 * robot.a
+    if given:
+        return given
+    radii = robot.disk_radii_mm
+    return float(radii.max()) if radii is not None else 1.25 * float(robot.hole_radii_mm.max())
 
 
 def shape_styles(shapes, labels: list[str] | None = None) -> list[tuple]:

@@ -328,7 +328,7 @@ def _straight(robot):
     """The unpulled robot's backbone and disks (no cable: its holes depend on the routing)."""
     from ..api.shape import Shape
 
-    z = np.linspace(0.0, robot.L0, robot.n + 1)
+    z = np.concatenate([[0.0], np.cumsum(robot.segment_lengths_mm)])
     points = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
     frames = np.broadcast_to(np.eye(3), (len(z), 3, 3))
     return Shape(model="kinematic", robot=robot, points=points, frames=frames, holes={}, cables={}, pulls_mm={})

@@ -91,27 +91,85 @@ def _check_count(value: object, field: str, limit: int, why) -> int:
     return int(value)
 
 
+class _TotalLength(float):
+    """L0 as a built Robot holds it: the total of its segments. ``dataclasses.replace(robot,
+    spacing_mm=...)`` passes it back with the new spacing; being of this type, it is then
+    recomputed from the spacing rather than checked against it, as an L0 given would be."""
+
+    __slots__ = ()
+
+
+#: Relative difference allowed between a given L0 and the sum of the given spacing.
+_SUM_TOL = 1e-9
+
+
+def _is_number(value: object) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+
+
+def _per_disk(value: object, field: str, count: int, what: str, check) -> float | tuple[float, ...]:
+    """A scalar, or a list of ``count`` values (one per disk or segment) each checked by
+    ``check(value, field)``: a float when every value is the same, else a tuple of floats."""
+    if _is_number(value):
+        return check(value, field)
+    if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
+        raise InputError(f"{_short(value)} is not a number or a list of {count} numbers ({what})", field=field)
+    values = list(value)
+    if len(values) != count:
+        raise InputError(f"{len(values)} values given, expected {count} ({what}) or one number", field=field)
+    checked = tuple(check(v, f"{field}[{k}]") for k, v in enumerate(values))
+    return checked[0] if all(v == checked[0] for v in checked) else checked
+
+
+def _check_angle(value: object, field: str) -> float:
+    if not _is_number(value):
+        raise InputError(f"{_short(value)} is not a number (an angle in degrees)", field=field)
+    value = float(value)  # type: ignore[arg-type]
+    if not math.isfinite(value):
+        raise InputError(f"{value} is not finite (an angle in degrees)", field=field)
+    if abs(value) > 360.0:
+        raise InputError(f"{value:g} is not within [-360, 360] degrees (a disk's turn)", field=field)
+    return value
+
+
+def _at(values: float | tuple[float, ...] | None, k: int) -> float | None:
+    return values[k] if isinstance(values, tuple) else values
+
+
 @dataclass(frozen=True)
 class Robot:
     """A backbone of length ``L0`` (mm) with ``n + 1`` disks, ``holes`` holes on a circle of
     radius ``a`` (mm). ``disk_radius`` and ``disk_thickness`` (mm) are optional: they are used
     for drawing and for the check that neighbouring disks do not touch. For the mechanics model:
     ``nu``, the backbone's Poisson ratio (GJ = EI / (1 + nu)), and optionally ``E`` (MPa) and
-    ``backbone_diameter`` (mm), which give EI and so the cable tension in newtons."""
+    ``backbone_diameter`` (mm), which give EI and so the cable tension in newtons.
+
+    Per-disk geometry (docs/model.md, "Per-disk geometry"): ``spacing_mm``, n segment lengths
+    (L0 is then their sum: give L0 = None, or the same total); ``a`` and ``disk_radius``, a
+    number or n + 1 values (disk 0 to disk n); ``hole_offset_deg``, a number or n + 1 values:
+    disk k's holes turned by its offset about the backbone, right-handed (0: today's robot).
+    A list of equal values is stored as the number (and spacing as None), so it is the
+    uniform robot exactly; the accessors ``segment_lengths_mm``, ``hole_radii_mm``,
+    ``hole_offsets_deg`` and ``disk_radii_mm`` give the per-disk values of any robot."""
 
     L0: float
     n: int
-    a: float
+    a: float | tuple[float, ...]
     holes: int
-    disk_radius: float | None = None
+    disk_radius: float | tuple[float, ...] | None = None
     disk_thickness: float | None = None
     nu: float = 0.35
     E: float | None = None
     backbone_diameter: float | None = None
+    spacing_mm: tuple[float, ...] | None = None
+    hole_offset_deg: float | tuple[float, ...] = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "L0", _check_length(self.L0, "robot.L0"))
+        if self.spacing_mm is None:
+            if self.L0 is None:
+                raise InputError("no length given: give L0 (mm) or spacing_mm (n segment lengths)", field="robot.L0")
+            set_(self, "L0", _TotalLength(_check_length(self.L0, "robot.L0")))
         set_(
             self,
             "n",
@@ -126,7 +184,9 @@ class Robot:
                 ),
             ),
         )
-        set_(self, "a", _check_length(self.a, "robot.a"))
+        if self.spacing_mm is not None:
+            self._set_spacing()
+        set_(self, "a", _per_disk(self.a, "robot.a", self.n + 1, "a hole radius per disk, mm", _check_length))
         set_(
             self,
             "holes",
@@ -140,29 +200,51 @@ class Robot:
                 ),
             ),
         )
-        ratio = self.a / self.l0
-        if not MIN_A_RATIO <= ratio <= MAX_A_RATIO:
-            raise InputError(
-                f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} (l0 = L0 / n = "
-                f"{self.l0:g} mm): a cable shortens a segment by at most 2 a, which double precision "
-                "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
-                "a / l0 = 1e5",
-                field="robot.a",
-            )
+        lengths, radii = self.segment_lengths_mm, self.hole_radii_mm
+        for k in range(self.n + 1):
+            # each hole circle against the segments it bounds (disk 0 and n: one segment)
+            for j in (k - 1, k) if 0 < k < self.n else ((0,) if k == 0 else (self.n - 1,)):
+                ratio = radii[k] / lengths[j]
+                if not MIN_A_RATIO <= ratio <= MAX_A_RATIO:
+                    where = "l0 = L0 / n" if self.spacing_mm is None else f"spacing_mm[{j}]"
+                    raise InputError(
+                        f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} ({where} = "
+                        f"{lengths[j]:g} mm): a cable shortens a segment by at most 2 a, which double precision "
+                        "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
+                        "a / l0 = 1e5",
+                        field="robot.a" if isinstance(self.a, float) else f"robot.a[{k}]",
+                    )
         if self.disk_radius is not None:
-            r = _check_length(self.disk_radius, "robot.disk_radius")
-            if r <= self.a:
-                raise InputError(
-                    f"{r:g} mm does not reach the holes (must exceed a = {self.a:g} mm)", field="robot.disk_radius"
-                )
+            r = _per_disk(
+                self.disk_radius, "robot.disk_radius", self.n + 1, "a disk radius per disk, mm", _check_length
+            )
+            for k in range(self.n + 1):
+                rk, ak = _at(r, k), _at(self.a, k)
+                assert rk is not None and ak is not None
+                if rk <= ak:
+                    field = "robot.disk_radius" if isinstance(r, float) else f"robot.disk_radius[{k}]"
+                    shown = f"a = {ak:g} mm" if isinstance(self.a, float) else f"a[{k}] = {ak:g} mm"
+                    raise InputError(f"{rk:g} mm does not reach the holes (must exceed {shown})", field=field)
+                if isinstance(r, float):
+                    if isinstance(self.a, float):
+                        break
             set_(self, "disk_radius", r)
         if self.disk_thickness is not None:
             t = _check_length(self.disk_thickness, "robot.disk_thickness")
-            if t >= self.l0:
-                raise InputError(
-                    f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm", field="robot.disk_thickness"
-                )
+            shortest = float(lengths.min())
+            if t >= shortest:
+                if self.spacing_mm is None:
+                    text = f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm"
+                else:
+                    j = int(np.argmin(lengths))
+                    text = f"{t:g} mm is not less than the disk spacing spacing_mm[{j}] = {shortest:g} mm"
+                raise InputError(text, field="robot.disk_thickness")
             set_(self, "disk_thickness", t)
+        set_(
+            self,
+            "hole_offset_deg",
+            _per_disk(self.hole_offset_deg, "robot.hole_offset_deg", self.n + 1, "degrees per disk", _check_angle),
+        )
         if (
             isinstance(self.nu, bool)
             or not isinstance(self.nu, (int, float, np.integer, np.floating))
@@ -175,6 +257,111 @@ class Robot:
         if self.backbone_diameter is not None:
             set_(self, "backbone_diameter", _check_length(self.backbone_diameter, "robot.backbone_diameter"))
 
+    def _set_spacing(self) -> None:
+        """Check spacing_mm (n lengths) and L0 against it; uniform spacing is stored as None."""
+        field = "robot.spacing_mm"
+        value = self.spacing_mm
+        if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
+            raise InputError(f"{_short(value)} is not a list of {self.n} segment lengths (mm)", field=field)
+        values = list(value)
+        if len(values) != self.n:
+            raise InputError(f"{len(values)} lengths given, the robot has n = {self.n} segments", field=field)
+        checked = tuple(_check_length(v, f"{field}[{k}]") for k, v in enumerate(values))
+        total = math.fsum(checked)
+        given = self.L0
+        if given is not None and not isinstance(given, _TotalLength):
+            given = _check_length(given, "robot.L0")
+            if abs(given - total) > _SUM_TOL * total:
+                raise InputError(
+                    f"{given:g} mm is not the sum of spacing_mm ({total:.12g} mm): give one of them, or both equal",
+                    field="robot.L0",
+                )
+        uniform = all(v == checked[0] for v in checked)
+        object.__setattr__(self, "L0", _TotalLength(checked[0] * self.n if uniform else total))
+        object.__setattr__(self, "spacing_mm", None if uniform else checked)
+
+    @property
+    def uniform(self) -> bool:
+        """True when every disk is alike: one spacing, one hole radius, one disk radius, no hole offset."""
+        return (
+            self.spacing_mm is None
+            and isinstance(self.a, float)
+            and not isinstance(self.disk_radius, tuple)
+            and isinstance(self.hole_offset_deg, float)
+            and self.hole_offset_deg == 0.0
+        )
+
+    @property
+    def segment_lengths_mm(self) -> np.ndarray:
+        """Backbone length of every segment, mm, shape (n,) (``spacing_mm``, or n times l0)."""
+        if self.spacing_mm is None:
+            return np.full(self.n, self.l0)
+        return np.array(self.spacing_mm)
+
+    @property
+    def hole_radii_mm(self) -> np.ndarray:
+        """The hole circle's radius of every disk, mm, shape (n+1,), disk 0 first."""
+        return np.broadcast_to(np.asarray(self.a, dtype=float), (self.n + 1,)).copy()
+
+    @property
+    def hole_offsets_deg(self) -> np.ndarray:
+        """Every disk's turn of its holes about the backbone, degrees, shape (n+1,)."""
+        return np.broadcast_to(np.asarray(self.hole_offset_deg, dtype=float), (self.n + 1,)).copy()
+
+    @property
+    def disk_radii_mm(self) -> np.ndarray | None:
+        """Every disk's radius, mm, shape (n+1,), or None when ``disk_radius`` is not given."""
+        if self.disk_radius is None:
+            return None
+        return np.broadcast_to(np.asarray(self.disk_radius, dtype=float), (self.n + 1,)).copy()
+
+    def first_disks(self, last: int) -> Robot:
+        """The robot of disks 0 to ``last`` (what bends under a cable fixed to disk ``last``).
+
+        Parameters
+        ----------
+        last : int
+            The last disk kept, 1..n.
+
+        Returns
+        -------
+        Robot
+            ``self`` when ``last`` is n; else the first ``last`` segments with their own values.
+        """
+        if last == self.n:
+            return self
+
+        def cut(values, count):
+            return values[:count] if isinstance(values, tuple) else values
+
+        lengths = self.segment_lengths_mm[:last]
+        return Robot(
+            L0=float(lengths.sum()) if self.spacing_mm is not None else self.l0 * last,
+            n=last,
+            a=cut(self.a, last + 1),
+            holes=self.holes,
+            disk_radius=cut(self.disk_radius, last + 1),
+            disk_thickness=self.disk_thickness,
+            nu=self.nu,
+            E=self.E,
+            backbone_diameter=self.backbone_diameter,
+            spacing_mm=cut(self.spacing_mm, last),
+            hole_offset_deg=cut(self.hole_offset_deg, last + 1),
+        )
+
+    @property
+    def hole_radius_mm(self) -> float:
+        """The hole radius, mm, of a robot whose disks all have the same one.
+
+        Raises
+        ------
+        InputError
+            ``a`` is a list of different radii (field ``robot.a``): the caller takes one radius.
+        """
+        if isinstance(self.a, tuple):
+            raise InputError("a list of hole radii is not taken here: give one radius", field="robot.a")
+        return self.a
+
     @property
     def bending_stiffness(self) -> float | None:
         """EI = E pi d^4 / 64, N mm^2, when E and backbone_diameter are given."""
@@ -184,7 +371,8 @@ class Robot:
 
     @property
     def l0(self) -> float:
-        """Backbone length of one segment, mm."""
+        """Backbone length of one segment, mm: L0 / n, the mean when ``spacing_mm`` is given
+        (``segment_lengths_mm`` has each one)."""
         return self.L0 / self.n
 
     @property
@@ -339,6 +527,7 @@ def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
     numpy.ndarray, shape (n,)
         la_k, mm; their sum is La, the cable inside the robot.
     """
+    check_uniform(robot, "cable_segment_lengths")
     return undeformed_length(routing.phi_rad, robot.l0, robot.a)
 
 
@@ -362,6 +551,35 @@ def check_robot(robot: object) -> Robot:
     """
     if not isinstance(robot, Robot):
         raise InputError(f"expected a Robot, got {type(robot).__name__} {_short(robot)}", field="robot")
+    return robot
+
+
+def check_uniform(robot: Robot, what: str) -> Robot:
+    """Check that a robot's disks are alike, for a computation that takes one of each value.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot.
+    what : str
+        The computation, as the message names it.
+
+    Returns
+    -------
+    Robot
+        ``robot`` itself.
+
+    Raises
+    ------
+    InputError
+        The robot has per-disk geometry (field ``robot``).
+    """
+    if not robot.uniform:
+        raise InputError(
+            f"{what} takes a robot whose disks are alike; this one has per-disk geometry "
+            "(spacing_mm, a or disk_radius lists, or hole_offset_deg)",
+            field="robot",
+        )
     return robot
 
 

@@ -29,6 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..robot.model import check_uniform
 from .linear import Jacobian
 from .shape import Shape, exp_map_coefficients
 from .vectors import EYE, cross, dot, hat, outer
@@ -39,6 +40,7 @@ class Grid:
     end disk, m elements per segment; stiffness in units of EI."""
 
     def __init__(self, robot, angles: np.ndarray, last_disks, m: int) -> None:
+        check_uniform(robot, "the rod model")
         self.robot, self.m, self.n = robot, m, robot.n
         self.count = robot.n * m
         self.h = robot.L0 / self.count

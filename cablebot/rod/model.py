@@ -332,7 +332,7 @@ class RodModel:
         taut = problem.held & state.active
         if taut.sum() < 2:
             return
-        euler = math.pi**2 / self.robot.l0**2  # units of EI
+        euler = math.pi**2 / float(self.robot.segment_lengths_mm.max()) ** 2  # the longest segment's, units of EI
         compression = (state.tensions[taut, None] * self.grid.passes[taut]).sum(axis=0)
         if compression.max() < euler:
             return
@@ -368,7 +368,7 @@ class RodModel:
         cables, residual = {}, 0.0
         # A cable cannot push: a tension a rounding below 0 (about 1e-18 EI/mm^2 back at pull 0 on
         # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
-        rounding = TENSION_ROUNDING / (robot.a * robot.L0)
+        rounding = TENSION_ROUNDING / (float(robot.hole_radii_mm.max()) * robot.L0)
         tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions)
         chords = segment_tensions(grid, state.u, state.tensions, problem.friction)
         chords = np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale

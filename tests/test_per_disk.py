@@ -1,0 +1,118 @@
+"""Per-disk geometry (issue 27 point 1): lists for spacing_mm, a, hole_offset_deg and disk_radius,
+validated per disk, read from and written to routing files, and solved by both models."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cablebot import InputError, Robot
+from cablebot.cli import app
+from cablebot.files.routing_file import load_routing_file, routing_file_text
+
+PAPER = Robot(L0=180, n=9, a=8, holes=12)
+
+
+def test_lists_equal_to_the_scalars_are_the_scalar_robot():
+    same = Robot(L0=None, n=9, a=[8] * 10, holes=12, spacing_mm=[20] * 9, hole_offset_deg=[0] * 10)  # type: ignore[arg-type]
+    assert same == PAPER and same.uniform and same.spacing_mm is None and same.a == 8.0
+
+
+def test_accessors_of_the_scalar_robot():
+    assert PAPER.uniform
+    assert np.array_equal(PAPER.segment_lengths_mm, np.full(9, 20.0))
+    assert np.array_equal(PAPER.hole_radii_mm, np.full(10, 8.0))
+    assert np.array_equal(PAPER.hole_offsets_deg, np.zeros(10))
+    assert PAPER.disk_radii_mm is None
+
+
+def test_replace_with_lists_validates_and_keeps_L0_the_total():
+    spaced = replace(PAPER, spacing_mm=(20.0,) * 8 + (21.0,))
+    assert spaced.L0 == 181.0 and spaced.l0 == pytest.approx(181 / 9) and not spaced.uniform
+    assert np.array_equal(spaced.segment_lengths_mm, [20.0] * 8 + [21.0])
+    # replacing the spacing again (L0 is the old total) takes the new one
+    assert replace(spaced, spacing_mm=(20.0,) * 9) == PAPER
+    tapered = replace(PAPER, a=tuple(np.linspace(8, 6, 10)))
+    assert np.allclose(tapered.hole_radii_mm, np.linspace(8, 6, 10)) and tapered.L0 == 180
+    turned = replace(PAPER, hole_offset_deg=(0.0,) * 9 + (3.0,))
+    assert turned.hole_offsets_deg[-1] == 3.0 and not turned.uniform
+    with pytest.raises(InputError, match=r"robot\.a\[4\]"):
+        replace(PAPER, a=(8.0,) * 4 + (-1.0,) + (8.0,) * 5)
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "message"),
+    [
+        ({"spacing_mm": [20, 20]}, "robot.spacing_mm", "2 lengths given, the robot has n = 9"),
+        ({"spacing_mm": [20] * 8 + [-1]}, "robot.spacing_mm[8]", "not positive"),
+        ({"L0": 100, "spacing_mm": [20] * 9}, "robot.L0", "not the sum of spacing_mm (180 mm)"),
+        ({"a": [8] * 9}, "robot.a", "9 values given, expected 10"),
+        ({"a": [8] * 3 + [0] + [8] * 6}, "robot.a[3]", "not positive"),
+        ({"a": [8] * 9 + [300], "spacing_mm": [20] * 8 + [1e-3]}, "robot.a[9]", "a / l0 = 3e+05 is outside"),
+        ({"a": [8] * 8 + [300, 8], "spacing_mm": [20] * 8 + [1e-3]}, "robot.a[8]", "spacing_mm[8] = 0.001 mm"),
+        ({"disk_radius": [9] * 9 + [7]}, "robot.disk_radius[9]", "must exceed a = 8 mm"),
+        ({"disk_radius": 7.9, "a": [7] * 9 + [8]}, "robot.disk_radius", "must exceed a[9] = 8 mm"),
+        ({"disk_thickness": 19.5, "spacing_mm": [20] * 8 + [19]}, "robot.disk_thickness", "spacing_mm[8] = 19"),
+        ({"hole_offset_deg": [0] * 3}, "robot.hole_offset_deg", "3 values given, expected 10"),
+        ({"hole_offset_deg": [0] * 9 + [float("nan")]}, "robot.hole_offset_deg[9]", "not finite"),
+        ({"hole_offset_deg": "x"}, "robot.hole_offset_deg", "not a number or a list of 10 numbers"),
+        ({"L0": None}, "robot.L0", "give L0 (mm) or spacing_mm"),
+    ],
+)
+def test_bad_lists_name_the_index(change, field, message):
+    values = {"L0": 180, "n": 9, "a": 8, "holes": 12} | change
+    if "spacing_mm" in change and "L0" not in change:
+        values["L0"] = None
+    with pytest.raises(InputError) as e:
+        Robot(**values)
+    assert e.value.field == field and message in e.value.message
+
+
+TAPERED = """robot:
+  n: 4
+  a: [8, 8, 7.5, 7, 6.5]
+  holes: 12
+  disk_radius: [10, 10, 9.5, 9, 8.5]
+  spacing_mm: [20, 20, 18, 16]
+  hole_offset_deg: [0, 0, 5, 10, 15]
+routing:
+  phi: [0, 30, 0, -30]
+"""
+
+
+def test_routing_file_reads_lists_and_writes_them_back(tmp_path):
+    path = tmp_path / "tapered.yaml"
+    path.write_text(TAPERED)
+    robot = load_routing_file(path).robot
+    assert robot.L0 == 74 and robot.spacing_mm == (20, 20, 18, 16) and robot.a == (8, 8, 7.5, 7, 6.5)
+    assert robot.hole_offset_deg == (0, 0, 5, 10, 15) and robot.disk_radius == (10, 10, 9.5, 9, 8.5)
+    again = tmp_path / "again.yaml"
+    again.write_text(routing_file_text(robot, load_routing_file(path).cables, None))
+    assert load_routing_file(again).robot == robot
+    assert "L0" not in again.read_text()  # the sum of spacing_mm
+
+
+@pytest.mark.parametrize(
+    ("line", "error"),
+    [
+        ("  a: [8, 8, 7.5, 7]", ":3: robot.a: 4 values given, expected 5"),
+        ("  a: [8, 8, 7.5, 7,\n     -1]", ":4: robot.a[4]: -1 is not positive"),
+        ("  spacing_mm: [20, 20]", ":3: robot.spacing_mm: 2 lengths given, the robot has n = 4 segments"),
+        ("  spacing_mm: []", ":3: robot.spacing_mm: the list is empty"),
+        ("  L0: 70", ":3: robot.L0: 70 mm is not the sum of spacing_mm (74 mm)"),
+        ("  hole_offset_deg: [0, x, 5, 10, 15]", ":3: robot.hole_offset_deg[1]: 'x' is not a number"),
+        ("  a: [8, 8, 7.5, 7, 200]\n  spacing_mm: [20, 20, 18, 0.001]", ":3: robot.a[4]: a / l0 = 2e+05 is outside"),
+    ],
+)
+def test_bad_lists_in_a_routing_file_give_one_line_and_exit_2(tmp_path, line, error):
+    keys = [t.split(":")[0] for t in line.splitlines() if t.startswith("  ") and not t.startswith("   ")]
+    lines = [t for t in TAPERED.splitlines() if t.split(":")[0] not in keys]
+    text = "\n".join(lines[:2] + [line] + lines[2:]) + "\n"
+    (tmp_path / "bad.yaml").write_text(text)
+    result = CliRunner().invoke(app, ["solve", str(tmp_path / "bad.yaml"), "-d", "1", "-o", str(tmp_path / "out")])
+    assert result.exit_code == 2, result.output
+    out = result.output.strip().splitlines()
+    assert len(out) == 1 and "Traceback" not in result.output
+    assert error in out[0], out[0]
+    assert not (tmp_path / "out").exists()
