@@ -22,15 +22,30 @@ def central_gradient(fun, w, h=1e-7):
     return np.array([(fun(w + h * e) - fun(w - h * e)) / (2 * h) for e in np.eye(3)])
 
 
-def slsqp_profile(robot, phi_deg, pull, steps=4):
-    """docs/model.md solved literally: per segment, in the frame of disk k+1's undeformed pose."""
+def rot_z(t):
+    return np.array([[math.cos(t), -math.sin(t), 0], [math.sin(t), math.cos(t), 0], [0, 0, 1]])
+
+
+def slsqp_profile(robot, phi_deg, pull, steps=4, holes=False):
+    """docs/model.md solved literally: per segment, in the frame of disk k+1's undeformed pose.
+
+    Per-disk geometry as docs/model.md gives it: segment k of length l0_k from disk k's hole at
+    radius a_k to disk k+1's at a_{k+1}, disk k's holes turned by its offset o_k; the cable
+    lengths la_k are measured between the undeformed holes, placed here from their angles.
+    """
     phi = np.radians(phi_deg)
-    la = np.sqrt(robot.l0**2 + (2 * robot.a * np.sin(phi / 2)) ** 2)
+    lengths, radii = robot.segment_lengths_mm, robot.hole_radii_mm
+    offsets = np.radians(robot.hole_offsets_deg)
+    theta = offsets + np.concatenate([[0.0], np.cumsum(phi)])  # the cable's hole in every disk
+    z = np.concatenate([[0.0], np.cumsum(lengths)])
+    rest = np.stack([radii * np.cos(theta), radii * np.sin(theta), z], axis=1)
+    la = np.linalg.norm(np.diff(rest, axis=0), axis=1)
     total = la.sum()
-    frame, point = np.eye(3), np.zeros(3)
-    points = [point]
+    frame, point = rot_z(offsets[0]), np.zeros(3)
+    points, cable = [point], [point + radii[0] * frame[:, 0]]
     for k in range(robot.n):
-        hole_k = robot.a * np.array([math.cos(phi[k]), -math.sin(phi[k]), 0.0])
+        turn = theta[k + 1] - theta[k]  # the hole's turn from disk k to disk k+1
+        hole_k = radii[k] * np.array([math.cos(turn), -math.sin(turn), 0.0])
 
         def pose(w):
             q = Rotation.from_rotvec(w).as_matrix()
@@ -45,9 +60,9 @@ def slsqp_profile(robot, phi_deg, pull, steps=4):
         for s in np.linspace(0, 1, steps + 1)[1:]:  # continuation from zero pull
             target = la[k] * (1 - s * pull / total)
 
-            def length(w, target=target, hole_k=hole_k):
+            def length(w, target=target, hole_k=hole_k, k=k):
                 q, chord = pose(w)
-                return np.linalg.norm(robot.l0 * chord + robot.a * q[:, 0] - hole_k) - target
+                return np.linalg.norm(lengths[k] * chord + radii[k + 1] * q[:, 0] - hole_k) - target
 
             w = minimize(
                 objective,
@@ -58,13 +73,12 @@ def slsqp_profile(robot, phi_deg, pull, steps=4):
                 options={"ftol": 1e-16, "maxiter": 500},
             ).x
         q, chord = pose(w)
-        turned = frame @ np.array(
-            [[math.cos(phi[k]), -math.sin(phi[k]), 0], [math.sin(phi[k]), math.cos(phi[k]), 0], [0, 0, 1]]
-        )
-        point = point + robot.l0 * turned @ chord
+        turned = frame @ rot_z(turn)
+        point = point + lengths[k] * turned @ chord
         frame = turned @ q
         points.append(point)
-    return np.array(points)
+        cable.append(point + radii[k + 1] * frame[:, 0])
+    return (np.array(points), np.array(cable)) if holes else np.array(points)
 
 
 CASES = [  # (robot, routing, pull): random routings, fixed seeds so failures reproduce

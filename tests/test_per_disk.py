@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 from cablebot import InputError, Robot
 from cablebot.cli import app
 from cablebot.files.routing_file import load_routing_file, routing_file_text
+from tests.marks import first_fast
 
 PAPER = Robot(L0=180, n=9, a=8, holes=12)
 
@@ -116,3 +117,106 @@ def test_bad_lists_in_a_routing_file_give_one_line_and_exit_2(tmp_path, line, er
     assert len(out) == 1 and "Traceback" not in result.output
     assert error in out[0], out[0]
     assert not (tmp_path / "out").exists()
+
+
+# --- the kinematic model ---------------------------------------------------------------------
+
+TWO_CABLES = """robot: {ROBOT}
+cables:
+  - name: A
+    start_hole: 0
+    phi: [0, 30, 0, -30, 0, 30, 0, 0, 0]
+  - name: B
+    start_hole: 3
+    phi: 0
+"""
+SCALAR = "{L0: 180, n: 9, a: 8, holes: 12, disk_radius: 10}"
+LISTED = (
+    "{n: 9, a: [8, 8, 8, 8, 8, 8, 8, 8, 8, 8], holes: 12, disk_radius: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10], "
+    "spacing_mm: [20, 20, 20, 20, 20, 20, 20, 20, 20], hole_offset_deg: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]}"
+)
+
+
+@pytest.mark.parametrize(("pulls", "model"), [({"A": 6.0}, "kinematic"), ({"A": 4.0, "B": 2.0}, "kinematic")])
+def test_lists_equal_to_the_scalars_solve_to_the_same_shape(tmp_path, pulls, model):
+    shapes = []
+    for robot in (SCALAR, LISTED):
+        path = tmp_path / "robot.yaml"
+        path.write_text(TWO_CABLES.replace("{ROBOT}", robot))
+        shapes.append(load_routing_file(path).solve(pulls, model=model))
+    assert np.abs(shapes[0].points - shapes[1].points).max() < 1e-9
+    for name in ("A", "B"):
+        assert np.abs(shapes[0].holes[name] - shapes[1].holes[name]).max() < 1e-9
+    assert np.abs(shapes[0].points[-1] - [0, 0, 180]).max() > 1.0  # a real deformation
+
+
+ROUTE = [30, 30, -30, 0]
+SMALL = Robot(L0=80, n=4, a=6, holes=12)
+
+
+def test_every_disk_turned_alike_is_the_untwisted_robot_turned():
+    """One offset c for every disk (not the uniform fast path): the untwisted shape turned by c
+    about the backbone; offsets growing by c a disk: the routing with every angle c more."""
+    from scipy.spatial.transform import Rotation
+
+    from cablebot import Spec
+
+    pull = 5.0
+    plain = Spec.of(SMALL, SMALL.routing(ROUTE)).solve(pull)
+    turned_robot = replace(SMALL, hole_offset_deg=(12.5,) * 5)
+    assert not turned_robot.uniform
+    turned = Spec.of(turned_robot, turned_robot.routing(ROUTE)).solve(pull)
+    turn = Rotation.from_euler("z", 12.5, degrees=True).as_matrix()
+    assert np.abs(turned.points - plain.points @ turn.T).max() < 1e-9
+    assert np.abs(turned.holes["cable"] - plain.holes["cable"] @ turn.T).max() < 1e-9
+    assert np.abs(plain.points[-1] - [0, 0, 80]).max() > 1.0
+    # a twist of 30 degrees a disk is phi + 30 on every segment (the same holes, 12 holes)
+    twisted_robot = replace(SMALL, hole_offset_deg=tuple(30.0 * k for k in range(5)))
+    twisted = Spec.of(twisted_robot, twisted_robot.routing(ROUTE)).solve(pull)
+    shifted = Spec.of(SMALL, SMALL.routing([p + 30 for p in ROUTE])).solve(pull)
+    assert np.abs(twisted.points - shifted.points).max() < 1e-9
+    assert np.abs(twisted.holes["cable"] - shifted.holes["cable"]).max() < 1e-9
+
+
+def test_an_offset_that_turns_the_cable_by_half_a_turn_is_refused():
+    robot = replace(SMALL, hole_offset_deg=(0.0, 0.0, 150.0, 150.0, 150.0))
+    with pytest.raises(InputError) as e:
+        robot.routing(ROUTE)
+    assert e.value.field == "routing.phi[1]" and "turns the cable by 180 degrees" in e.value.message
+
+
+TAPERED_ROBOT = replace(SMALL, a=(7.0, 6.5, 6.0, 5.0, 4.0), spacing_mm=(22.0, 20.0, 18.0, 16.0))
+PER_DISK_CASES = [
+    (replace(TAPERED_ROBOT, hole_offset_deg=(0.0, 4.0, -7.0, 10.0, 3.0)), ROUTE, 6.0),  # all three
+    (TAPERED_ROBOT, ROUTE, 6.0),  # tapered and unequal spacing
+    (replace(SMALL, spacing_mm=(14.0, 26.0, 20.0, 24.0)), [0, 30, 30, -60], 5.0),  # unequal spacing alone
+]
+
+
+@pytest.mark.parametrize("case", first_fast(range(len(PER_DISK_CASES))))
+def test_per_disk_shapes_agree_with_an_independent_slsqp_solution(case):
+    from test_cross_check import slsqp_profile
+
+    from cablebot import Spec
+
+    robot, route, pull = PER_DISK_CASES[case]
+    points, holes = slsqp_profile(robot, route, pull, holes=True)
+    shape = Spec.of(robot, robot.routing(route)).solve(pull)
+    assert np.abs(shape.points - points).max() < 1e-6
+    assert np.abs(shape.holes["cable"] - holes).max() < 1e-6
+    assert np.abs(shape.points[-1] - [0, 0, robot.L0]).max() > 1.0  # a real deformation
+    # the undeformed robot: each disk at its height, each hole on its circle
+    rest = Spec.of(robot, robot.routing(route)).solve(0.0)
+    assert np.allclose(rest.points[:, 2], np.r_[0, np.cumsum(robot.segment_lengths_mm)], atol=1e-12)
+    assert np.allclose(np.hypot(*rest.holes["cable"][:, :2].T), robot.hole_radii_mm, atol=1e-12)
+
+
+def test_the_largest_pull_of_a_per_disk_robot_is_solved_and_beyond_refused():
+    from cablebot import UnreachablePullError, max_pull, solve
+
+    routing = TAPERED_ROBOT.routing(ROUTE)
+    limit = max_pull(TAPERED_ROBOT, routing)
+    assert 0 < limit < 2 * 7.0 * 4
+    solve(TAPERED_ROBOT, routing, limit)
+    with pytest.raises(UnreachablePullError):
+        solve(TAPERED_ROBOT, routing, limit * (1 + 1e-9) + 1e-9)

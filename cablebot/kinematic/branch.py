@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import SolverError
-from ..robot.model import MAX_HOLES, Robot, Routing, cable_segment_lengths, check_model
+from ..robot.model import MAX_HOLES, Robot, Routing, cable_segment_lengths, check_model, segment_geometry
 from .continuation import MIN_C3, MIN_STEP, PREDICTOR_TOL, STEP_MAX_ITER, trace
 from .segment import (
     DEFAULT_OPTIONS,
@@ -120,16 +120,18 @@ class Branch:
         return (x if self.sign > 0 else x * _MIRROR), np.interp(ratios, rr, lam[::-1])
 
 
-def _single_cable(phi, la):
+def _single_cable(phi, la, rho=1.0):
     """The problems of ``trace`` for one cable: U segments with angles phi, lengths la."""
 
     def at(idx, r):
-        return Cables.single(phi[idx], la[idx] * r)
+        return Cables.single(phi[idx], la[idx] * r, rho)
 
     return at
 
 
-def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options: SolverOptions, down_to: float) -> None:
+def _extend(
+    traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options: SolverOptions, down_to: float, rho: float
+) -> None:
     """Trace the branches of angles phi (>= 0, rad) on to ratio ``down_to``, or to their ends
     (down_to = 0). The trace goes on from where it stopped with the step it had, and stops at
     its first point at or below down_to, so its points are the same however it is cut into
@@ -139,13 +141,13 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
     todo = [u for u, tr in enumerate(traces) if not tr.reaches(down_to)]
     if not todo:
         return
-    la = undeformed_length(phi[todo], l0, a)
+    la = undeformed_length(phi[todo], l0, a, rho)
     scale = _step_scale(la, a)
     first = options.continuation_step / 4 * scale
     steps = np.array([first[i] if traces[u].step is None else traces[u].step for i, u in enumerate(todo)])
     starts = [(tr.r[-2:], tr.x[-2:], [np.atleast_1d(v) for v in tr.lam[-2:]]) for tr in (traces[u] for u in todo)]
     rs, xs, lams = trace(
-        _single_cable(phi[todo], la),
+        _single_cable(phi[todo], la, rho),
         len(todo),
         1,
         l0,
@@ -169,9 +171,11 @@ def _extend(traces: list[_Trace], phi: np.ndarray, l0: float, a: float, options:
         elif tr.r[-1] > down_to:
             ended.append(i)
     if ended:
-        _locate_ends([traces[todo[i]] for i in ended], phi[[todo[i] for i in ended]], la[ended], l0, a, options)
+        _locate_ends([traces[todo[i]] for i in ended], phi[[todo[i] for i in ended]], la[ended], l0, a, options, rho)
     if zero:
         x, ok = zero_length_pose(phi[[todo[i] for i in zero]], np.array([xs[i][-1] for i in zero]), l0, a, options)
+        if rho != 1.0:  # holes on circles of different radii: the branch is taken to its last traced point
+            ok[:] = False
         for j, i in enumerate(zero):
             tr = traces[todo[i]]
             if ok[j]:  # the cable reaches zero length: the branch ends at r = 0, exactly solved
@@ -190,7 +194,7 @@ _END_TOL = 1e-15
 
 
 def _locate_ends(
-    traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: float, a: float, options: SolverOptions
+    traces: list[_Trace], phi: np.ndarray, la: np.ndarray, l0: float, a: float, options: SolverOptions, rho: float
 ) -> None:
     """Set the end of branches whose trace stopped (its step fell below MIN_STEP).
 
@@ -216,7 +220,7 @@ def _locate_ends(
         test = 0.5 * (good + bad)
         t = ((test - r1) / (r1 - r0))[:, None]
         start, start_lam = x1 + t * (x1 - x0), lam1 + t[:, 0] * (lam1 - lam0)
-        sol = newton_cables(Cables.single(phi, la * test), l0, a, start, start_lam[:, None], step_options)
+        sol = newton_cables(Cables.single(phi, la * test, rho), l0, a, start, start_lam[:, None], step_options)
         c3_sq = 1.0 - sol.x[:, 0] ** 2 - sol.x[:, 1] ** 2
         ok = sol.natural & (np.abs(sol.x - start).max(axis=1) <= PREDICTOR_TOL) & (c3_sq >= MIN_C3 * MIN_C3)
         live = good - bad > _END_TOL  # each branch bisected to its own tolerance, whatever the others need
@@ -241,11 +245,13 @@ _KEPT_TRACES = 2 * (MAX_HOLES // 2 + 1)
 
 
 @lru_cache(maxsize=_KEPT_TRACES)
-def _trace_of(phi: float, l0: float, a: float, options: SolverOptions) -> _Trace:
+def _trace_of(phi: float, l0: float, a: float, options: SolverOptions, rho: float) -> _Trace:
     return _Trace()
 
 
-def branches(phis, l0: float, a: float, options: SolverOptions, down_to: float = 0.0) -> tuple[Branch, ...]:
+def branches(
+    phis, l0: float, a: float, options: SolverOptions, down_to: float = 0.0, rho: float = 1.0
+) -> tuple[Branch, ...]:
     """The natural branches of segment problems, traced at least down to a ratio and kept for later calls.
 
     Parameters
@@ -258,6 +264,8 @@ def branches(phis, l0: float, a: float, options: SolverOptions, down_to: float =
         Tolerance, iteration limit and largest step.
     down_to : float, optional
         Smallest shortening ratio needed (default 0: to their ends).
+    rho : float, optional
+        Disk k's hole radius over disk k+1's, ``a`` (default 1; see Cables.single).
 
     Returns
     -------
@@ -266,13 +274,15 @@ def branches(phis, l0: float, a: float, options: SolverOptions, down_to: float =
     """
     phis = [float(p) for p in phis]
     keys = sorted({abs(p) for p in phis})
-    traces = [_trace_of(p, l0, a, options) for p in keys]
-    _extend(traces, np.array(keys), l0, a, options, down_to)
+    traces = [_trace_of(p, l0, a, options, rho) for p in keys]
+    _extend(traces, np.array(keys), l0, a, options, down_to, rho)
     by_key = dict(zip(keys, traces, strict=True))
     return tuple(Branch(by_key[abs(p)], -1.0 if p < 0 else 1.0) for p in phis)
 
 
-def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: SolverOptions) -> tuple[Branch, ...]:
+def natural_branches(
+    phis: tuple[float, ...], l0: float, a: float, options: SolverOptions, rho: float = 1.0
+) -> tuple[Branch, ...]:
     """The natural branches of the segment problems with angles ``phis``, traced to their ends.
 
     A branch ends at a fold (the constrained minimum stops being one), where the next disk
@@ -292,19 +302,21 @@ def natural_branches(phis: tuple[float, ...], l0: float, a: float, options: Solv
         Segment length and hole radius, mm.
     options : SolverOptions
         Tolerance, iteration limit and largest step.
+    rho : float, optional
+        Disk k's hole radius over disk k+1's, ``a`` (default 1; see Cables.single).
 
     Returns
     -------
     tuple of Branch
         One per angle, each with ``end`` set.
     """
-    return branches(phis, l0, a, options, 0.0)
+    return branches(phis, l0, a, options, 0.0, rho)
 
 
 natural_branches.cache_clear = _trace_of.cache_clear  # type: ignore[attr-defined]
 
 
-def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
+def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions, rho: float = 1.0):
     """Solve U distinct segment problems at P shortening ratios on their natural branches.
 
     The branches are traced down to the smallest ratio as needed; all U x P problems start from
@@ -323,6 +335,8 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
         Segment length and hole radius, mm.
     options : SolverOptions
         Tolerance, iteration limit and largest step.
+    rho : float, optional
+        Disk k's hole radius over disk k+1's, ``a`` (default 1; see Cables.single).
 
     Returns
     -------
@@ -341,11 +355,11 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
     phi = np.asarray(phi, dtype=float)
     keys, first, which = np.unique(np.abs(phi), return_index=True, return_inverse=True)
     if len(keys) == len(phi) and (phi >= 0).all():
-        return _solve_on_branch(phi, la, ratios, l0, a, options)[:3]
+        return _solve_on_branch(phi, la, ratios, l0, a, options, rho)[:3]
     # The problem of -phi is the mirror image of that of phi, and so is every step of its
     # solve, bit for bit (each operation is odd or even in c2, psi and sin phi): solve phi
     # once and mirror it (+ 0.0: the mirror of a zero is the +0.0 its own solve ends with).
-    x, obj, iterations = _solve_on_branch(keys, np.asarray(la, dtype=float)[first], ratios, l0, a, options)[:3]
+    x, obj, iterations = _solve_on_branch(keys, np.asarray(la, dtype=float)[first], ratios, l0, a, options, rho)[:3]
     x = x[which]
     x[phi < 0] *= _MIRROR
     return x + 0.0, obj[which], iterations[which]
@@ -357,14 +371,14 @@ def solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
 _EXTRA_STEPS = 1
 
 
-def _newton_settled(phi, length, l0, a, x0, lam0, options: SolverOptions):
+def _newton_settled(phi, length, l0, a, x0, lam0, options: SolverOptions, rho: float):
     """``newton`` with one step past the tolerance (its solutions at rounding level); a problem
     that step leaves off the natural branch (at a branch's end, where the KKT determinant's sign
     is rounding) is solved again from the same start without it, as it was before."""
-    sol = newton(phi, length, l0, a, x0, lam0, options, _EXTRA_STEPS)
+    sol = newton(phi, length, l0, a, x0, lam0, options, _EXTRA_STEPS, rho)
     off = np.flatnonzero(~sol.natural)
     if len(off):
-        plain = newton(phi[off], length[off], l0, a, x0[off], lam0[off], options)
+        plain = newton(phi[off], length[off], l0, a, x0[off], lam0[off], options, 0, rho)
         for name in ("x", "lam", "objective", "residual", "iterations", "converged", "natural"):
             getattr(sol, name)[off] = getattr(plain, name)
     return sol
@@ -383,18 +397,18 @@ def _distinct(values: np.ndarray) -> np.ndarray:
     return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
 
 
-def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
+def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions, rho: float):
     """solve_on_branch's x, objective and iterations, and the multipliers, (U, P)."""
     ratios = np.asarray(ratios, dtype=float)
     distinct = _distinct(ratios)
     if len(distinct) < _POLISH_FROM:
-        return _solve_traced(phi, la, ratios, l0, a, options)
+        return _solve_traced(phi, la, ratios, l0, a, options, rho)
     # A dense batch: its solutions at every _COARSE-th ratio, interpolated by parabolas through
     # the three nearest, start within about (spacing)^3 times the branch's third derivative,
     # far closer than the traced branch's points; one Newton step then lands at rounding level.
     n_u, n_p = len(phi), len(ratios)
     coarse = distinct[_distinct(np.r_[np.arange(0, len(distinct), _COARSE), len(distinct) - 1])]
-    xc, _, _, lamc = _solve_traced(phi, la, coarse, l0, a, options)
+    xc, _, _, lamc = _solve_traced(phi, la, coarse, l0, a, options, rho)
     j = np.clip(np.searchsorted(coarse, ratios) - 1, 0, len(coarse) - 3)
     t0, t1, t2 = coarse[j], coarse[j + 1], coarse[j + 2]
     weights = (
@@ -409,7 +423,7 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
         lam_mid += w[:, None] * lamc[:, j + k].T
     x0, lam0 = x_mid.reshape(-1, 3), lam_mid.ravel()
     length = np.tile(la, n_p) * np.repeat(ratios, n_u)  # as _solve_traced's targets
-    sol = _newton_settled(np.tile(phi, n_p), length, l0, a, x0, lam0, options)
+    sol = _newton_settled(np.tile(phi, n_p), length, l0, a, x0, lam0, options, rho)
     good = sol.natural & (np.abs(sol.x - x0).max(axis=1) <= 2 * PREDICTOR_TOL)
     # near zero cable length, and any pull a problem of which is not solved: the traced solve
     good = good.reshape(n_p, n_u).all(axis=1) & (ratios * float(np.min(la)) > _ZERO_LENGTH_MM)
@@ -419,15 +433,15 @@ def _solve_on_branch(phi, la, ratios, l0, a, options: SolverOptions):
         x, obj, iterations, lam = x.copy(), obj.copy(), iterations.copy(), lam.copy()
         again = np.flatnonzero(~good)
         x[:, again], obj[:, again], iterations[:, again], lam[:, again] = _solve_traced(
-            phi, la, ratios[again], l0, a, options
+            phi, la, ratios[again], l0, a, options, rho
         )
     return x, obj, iterations, lam
 
 
-def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
+def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions, rho: float):
     """Every problem started from its traced branch, interpolated (see solve_on_branch)."""
     n_u, n_p = len(phi), len(ratios)
-    found = branches(phi, l0, a, options, max(float(ratios.min()), 0.0))
+    found = branches(phi, l0, a, options, max(float(ratios.min()), 0.0), rho)
     starts = [b.at(ratios) for b in found]
     x0 = np.stack([s[0] for s in starts], axis=1).reshape(-1, 3)  # pull-major: (P * U, 3)
     lam0 = np.stack([s[1] for s in starts], axis=1).ravel()
@@ -447,7 +461,7 @@ def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
     good[np.flatnonzero(at_end & ~to_zero)] = False
     obj[at_end] = objective(x0[at_end])
     if len(live):
-        sol = _newton_settled(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options)
+        sol = _newton_settled(big_phi[live], big_la[live] * big_r[live], l0, a, x0[live], lam0[live], options, rho)
         x[live], obj[live], iterations[live], residual[live] = sol.x, sol.objective, sol.iterations, sol.residual
         lam[live] = sol.lam
         good[live] = sol.natural & (np.abs(sol.x - x0[live]).max(axis=1) <= 2 * PREDICTOR_TOL)
@@ -460,7 +474,7 @@ def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
             lo = max(j - 1, 0)
             starts.append((b.r[lo : j + 1].tolist(), list(b.x[lo : j + 1]), list(b.lam[lo : j + 1, None])))
         rs, xs, lams = trace(
-            _single_cable(big_phi[bad], big_la[bad]),
+            _single_cable(big_phi[bad], big_la[bad], rho),
             len(bad),
             1,
             l0,
@@ -480,6 +494,7 @@ def _solve_traced(phi, la, ratios, l0, a, options: SolverOptions):
                 np.array([x[-1] for x in xs]),
                 np.array([lam[-1][0] for lam in lams]),
                 options,
+                rho,
             )
             x[bad], obj[bad], iterations[bad], residual[bad], lam[bad] = (
                 again.x,
@@ -521,6 +536,33 @@ def distinct_angles(routing: Routing):
     distinct = sorted(set(phi))
     where = {p: i for i, p in enumerate(distinct)}
     return np.array(distinct), np.array([where[p] for p in phi])
+
+
+def segment_groups(robot: Robot, routing: Routing):
+    """The segments of a per-disk robot grouped by the scalars their problems share.
+
+    A segment problem takes its turn, l0_k, a_{k+1} and rho_k = a_k / a_{k+1} (docs/model.md,
+    "Per-disk geometry"); the branch code takes the last three as scalars, so the segments are
+    solved in groups that share them (one group for unequal spacing alone is not possible:
+    each spacing is its own).
+
+    Parameters
+    ----------
+    robot : Robot
+    routing : Routing
+
+    Returns
+    -------
+    geometry : SegmentGeometry
+    groups : list of ((l0, a, rho), numpy.ndarray of int)
+        The shared scalars and the segments of each group.
+    """
+    geo = segment_geometry(robot, routing)
+    rho = geo.radius_from_mm / geo.radius_to_mm
+    found: dict[tuple[float, float, float], list[int]] = {}
+    for k, key in enumerate(zip(geo.length_mm.tolist(), geo.radius_to_mm.tolist(), rho.tolist(), strict=True)):
+        found.setdefault(key, []).append(k)
+    return geo, [(key, np.array(idx)) for key, idx in found.items()]
 
 
 def _largest_pull(total: float, end: float) -> float:
@@ -569,6 +611,14 @@ def max_pull(robot: Robot, routing: Routing, options: SolverOptions = DEFAULT_OP
     """
     check_model(robot, routing)
     check_options(options)
+    if not robot.uniform:
+        geo, groups = segment_groups(robot, routing)
+        ends = [
+            b.end
+            for (l0, a, rho), idx in groups
+            for b in natural_branches(tuple(geo.turn_rad[idx].tolist()), l0, a, options, rho)
+        ]
+        return _largest_pull(float(geo.cable_mm.sum()), max(ends))  # type: ignore[type-var, arg-type]  # traced
     la = cable_segment_lengths(robot, routing)
     found = natural_branches(tuple(distinct_angles(routing)[0].tolist()), robot.l0, robot.hole_radius_mm, options)
     return _largest_pull(float(la.sum()), max(b.end for b in found))  # type: ignore[type-var, arg-type]  # traced

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import CablebotError, InputError
 from ..robot.cabling import Cable, check_cables, hole_angles, shared_hole
-from ..robot.model import Robot, cable_segment_lengths
+from ..robot.model import Robot, cable_segment_lengths, check_uniform
 from .continuation import trace
 from .forward import DEFAULT_OPTIONS, Shape, check_pulls, place_disks, rz
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
@@ -154,6 +154,7 @@ def solve_cables_many(
         No shape satisfies a set.
     """
     check_cables(robot, cables)
+    check_uniform(robot, "the several-cables kinematic model")
     pulls = [_check_names(cables, p) for p in pulls]
     pulled = [j for j, c in enumerate(cables) if c.name in pulls[0]]
     if any(set(p) != set(pulls[0]) for p in pulls):

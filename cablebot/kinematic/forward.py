@@ -12,8 +12,15 @@ from collections.abc import Callable
 import numpy as np
 
 from ..errors import InputError, UnreachablePullError
-from ..robot.model import BYTES_PER_DISK, Robot, Routing, cable_segment_lengths, check_model, memory_text
-from .branch import branches, distinct_angles, max_pull, solve_on_branch
+from ..robot.model import (
+    BYTES_PER_DISK,
+    Robot,
+    Routing,
+    cable_segment_lengths,
+    check_model,
+    memory_text,
+)
+from .branch import branches, distinct_angles, max_pull, segment_groups, solve_on_branch
 from .physical import physical_flags
 from .segment import DEFAULT_OPTIONS, SolverOptions, check_options, chord_and_rotation
 from .shapes import Profile, Shape, Sweep
@@ -208,6 +215,8 @@ def solve_pulls(
             f"{memory_text(MAX_SWEEP_BYTES)} are solved at once: solve fewer pulls, or in parts",
             field="pull",
         )
+    if not robot.uniform:
+        return _solve_pulls_per_disk(robot, routing, pulls, options, progress)
     la = cable_segment_lengths(robot, routing)
     total = la.sum()
     phi_u, index = distinct_angles(routing)
@@ -229,6 +238,65 @@ def solve_pulls(
             progress(start + len(chunk), len(pulls))
     x, objective, iterations = (np.concatenate(p, axis=1) for p in zip(*parts, strict=True))
     return _compose(robot, routing, pulls, x, index, objective, iterations, la, total, options)
+
+
+def _solve_pulls_per_disk(robot, routing, pulls, options, progress) -> Sweep:
+    """``solve_pulls`` for per-disk geometry: each group of segments (segment_groups) on its own
+    natural branches at the shared ratio 1 - pull/La, composed base to tip with each segment's
+    own length, from disk 0 turned by its hole offset."""
+    geo, groups = segment_groups(robot, routing)
+    la = geo.cable_mm
+    total = float(la.sum())
+    lowest = 1.0 - float(pulls.max()) / total
+    for (l0, a, rho), idx in groups:
+        found = branches(geo.turn_rad[idx], l0, a, options, max(lowest, 0.0), rho)
+        if any(b.end is not None and lowest < b.end for b in found):
+            raise UnreachablePullError(float(pulls.max()), max_pull(robot, routing, options))
+    n, n_p = robot.n, len(pulls)
+    x = np.empty((n, n_p, 3))
+    objective = np.empty((n, n_p))
+    iterations = np.empty((n, n_p), dtype=int)
+    per = max(1, min(CHUNK, PROBLEM_CHUNK // n))
+    for start in range(0, n_p, per):
+        chunk = slice(start, start + per)
+        ratios = 1.0 - pulls[chunk] / total
+        for (l0, a, rho), idx in groups:
+            xg, og, ig = solve_on_branch(geo.turn_rad[idx], la[idx], ratios, l0, a, options, rho)
+            x[idx, chunk], objective[idx, chunk], iterations[idx, chunk] = xg, og, ig
+        if progress is not None:
+            progress(min(start + per, n_p), n_p)
+    chords, q = chord_and_rotation(x)  # (n, P, 3), (n, P, 3, 3)
+    frames, points = place_disks(
+        geo.length_mm,
+        geo.turn_rad,
+        list(chords),
+        list(q),
+        np.broadcast_to(rz(math.radians(robot.hole_offsets_deg[0])), (n_p, 3, 3)),
+    )
+    holes = points + robot.hole_radii_mm[:, None, None] * frames[..., 0]
+    target = la[:, None] * (1.0 - pulls / total)[None, :]
+    residuals = np.sqrt((np.diff(holes, axis=0) ** 2).sum(axis=-1)) - target  # (n, P)
+    gap = None
+    radii = robot.disk_radii_mm
+    if radii is not None and robot.disk_thickness is not None:
+        c3 = chords[..., 2]  # (n, P)
+        rim = np.maximum(radii[:-1], radii[1:])[:, None]  # the wider of the two disks
+        gap = (
+            geo.length_mm[:, None] / 2 - robot.disk_thickness / 2 * c3 - rim * np.sqrt(np.maximum(0.0, 1 - c3 * c3))
+        ).T
+    return Sweep(
+        robot=robot,
+        routing=routing,
+        pulls_mm=pulls,
+        points=points.swapaxes(0, 1),
+        holes=holes.swapaxes(0, 1),
+        frames=frames.swapaxes(0, 1),
+        residuals=residuals.T,
+        objective=objective.T,
+        iterations=iterations.T,
+        disk_gap_mm=gap,
+        options=options,
+    )
 
 
 def pull_grid(start: float, stop: float, step: float | None = None, num: int | None = None) -> np.ndarray:
@@ -305,7 +373,7 @@ def solve(robot: Robot, routing: Routing, pull_mm: float, options: SolverOptions
     return solve_pulls(robot, routing, [pull_mm], options).profile(0)
 
 
-def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.ndarray):
+def place_disks(l0, phi_rad: np.ndarray, chords, rotations, start: np.ndarray):
     """Disk frames and centres, base to tip, from the segment solutions.
 
     Disk k+1's frame is disk k's times Rz(phi_k) Q_k, and its centre lies l0 along the chord,
@@ -313,8 +381,8 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
 
     Parameters
     ----------
-    l0 : float
-        Backbone length of one segment, mm.
+    l0 : float or numpy.ndarray, shape (n,)
+        Backbone length of one segment (or of each), mm.
     phi_rad : numpy.ndarray, shape (n,)
         Each segment's routing angle, rad.
     chords : sequence of n numpy.ndarray, each shape (..., 3)
@@ -332,6 +400,7 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
         Disk centres, mm, disk 0 at the origin.
     """
     n = len(phi_rad)
+    lengths = [float(v) for v in l0] if np.ndim(l0) else [l0] * n
     shape = np.broadcast_shapes(start.shape[:-2], *(c.shape[:-1] for c in chords), *(q.shape[:-2] for q in rotations))
     # entry by entry on whole arrays of pulls (9 + 3 arrays a disk, each contiguous) rather than
     # 3 x 3 products per pull: a few dozen array operations a disk, however many pulls
@@ -346,7 +415,7 @@ def place_disks(l0: float, phi_rad: np.ndarray, chords, rotations, start: np.nda
         c, q = chords[k], rotations[k]
         c1, c2, c3 = c[..., 0], c[..., 1], c[..., 2]
         for i, row in enumerate(f):
-            points[k + 1, i] = points[k, i] + l0 * (row[0] * c1 + row[1] * c2 + row[2] * c3)
+            points[k + 1, i] = points[k, i] + lengths[k] * (row[0] * c1 + row[1] * c2 + row[2] * c3)
         qs = [[q[..., m, j] for j in range(3)] for m in range(3)]
         f = [[row[0] * qs[0][j] + row[1] * qs[1][j] + row[2] * qs[2][j] for j in range(3)] for row in f]
         for i in range(3):

@@ -58,8 +58,12 @@ ROUNDING = 1e-9
 
 
 def _disk_radius(robot) -> float:
-    """The disks' radius used by the checks and the plots: ``disk_radius``, else 1.25 a (mm)."""
-    return robot.disk_radius if robot.disk_radius is not None else 1.25 * robot.a
+    """The disks' radius used by the checks and the plots: ``disk_radius``, else 1.25 a (mm); the
+    largest of a robot with per-disk radii (a conservative check: no disk is wider)."""
+    radii = robot.disk_radii_mm
+    if radii is not None:
+        return float(radii.max())
+    return 1.25 * float(robot.hole_radii_mm.max())
 
 
 def _disk_thickness(robot) -> float:
@@ -182,7 +186,8 @@ def check_shapes(robot, points, frames, every_pair: bool = True, keep: int = KEP
     chord = pts[1:] - pts[:-1]
     c3 = np.abs(np.einsum("kpi,kpi->kp", chord, frm[:-1, :, :, 2])) / np.sqrt(np.einsum("kpi,kpi->kp", chord, chord))
     c3 = np.clip(c3, 0.0, 1.0)
-    gap = robot.l0 / 2 - thick / 2 * c3 - radius * np.sqrt(1.0 - c3 * c3)
+    lengths = robot.l0 if robot.spacing_mm is None else robot.segment_lengths_mm[:, None]
+    gap = lengths / 2 - thick / 2 * c3 - radius * np.sqrt(1.0 - c3 * c3)
     z = pts[1:, :, 2]
     z, disk_low, gap = (np.where((-tol <= v) & (v < 0), 0.0, v) for v in (z, disk_low, gap))  # touching
     count = np.zeros(points.shape[0], dtype=np.int64)

@@ -95,22 +95,30 @@ class SegmentSolution:
     natural: np.ndarray
 
 
-def undeformed_length(phi, l0, a):
+def undeformed_length(phi, l0, a, rho=1.0):
     """Undeformed cable length of a segment, sqrt(l0^2 + (2 a sin(phi/2))^2).
+
+    With holes on circles of different radii (rho a on disk k, a on disk k+1), it is
+    sqrt(l0^2 + a^2 ((1 - rho)^2 + 4 rho sin^2(phi/2))), the same form (no cancellation).
 
     Parameters
     ----------
     phi : float or array_like, shape (N,)
         Routing angles, rad.
-    l0, a : float
-        Segment length and hole radius, mm.
+    l0, a : float or array_like, shape (N,)
+        Segment length and disk k+1's hole radius, mm.
+    rho : float or array_like, shape (N,), optional
+        Disk k's hole radius over disk k+1's (default 1).
 
     Returns
     -------
     numpy.ndarray, shape (N,) (or a scalar array)
         Cable lengths between the two disks' holes, mm.
     """
-    return np.sqrt(l0 * l0 + (2.0 * a * np.sin(np.asarray(phi) / 2.0)) ** 2)
+    if np.all(np.asarray(rho) == 1.0):
+        return np.sqrt(l0 * l0 + (2.0 * a * np.sin(np.asarray(phi) / 2.0)) ** 2)
+    s = np.sin(np.asarray(phi) / 2.0)
+    return np.sqrt(l0 * l0 + a * a * ((1.0 - rho) ** 2 + 4.0 * rho * s * s))
 
 
 #: Up to this many problems, the KKT entries are evaluated with Python floats.
@@ -131,7 +139,7 @@ class Cables:
     length: np.ndarray
 
     @classmethod
-    def single(cls, phi, length) -> Cables:
+    def single(cls, phi, length, rho=1.0) -> Cables:
         """The one cable of docs/model.md: from a (cos phi, -sin phi, 0) to disk k+1's hole at u.
 
         Parameters
@@ -140,6 +148,10 @@ class Cables:
             Routing angles, rad.
         length : array_like, shape (N,)
             Target cable lengths, mm.
+        rho : float, optional
+            Disk k's hole radius over disk k+1's (a tapered robot): the hole of disk k is at
+            rho a (cos phi, -sin phi, 0). cos_eta and sin_eta are then rho cos and sin: they
+            enter the chord only as that point, d = l0 c + a u - a (cos eta, sin eta, 0).
 
         Returns
         -------
@@ -147,12 +159,10 @@ class Cables:
             Constraints with m = 1 (arrays (N, 1); gamma = 0).
         """
         phi = np.asarray(phi, dtype=float)
-        return cls(
-            np.cos(phi)[:, None],
-            -np.sin(phi)[:, None],
-            np.zeros((len(phi), 1)),
-            np.asarray(length, dtype=float)[:, None],
-        )
+        co, si = np.cos(phi)[:, None], -np.sin(phi)[:, None]
+        if rho != 1.0:
+            co, si = rho * co, rho * si
+        return cls(co, si, np.zeros((len(phi), 1)), np.asarray(length, dtype=float)[:, None])
 
 
 def kkt_system(x, lam, cables: Cables, l0, a):
@@ -233,7 +243,17 @@ def kkt_system(x, lam, cables: Cables, l0, a):
     return obj[:, 0], residual, error, jac
 
 
-def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = SolverOptions(), extra_steps: int = 0):
+def newton(
+    phi,
+    length,
+    l0,
+    a,
+    x0=None,
+    lam0=None,
+    options: SolverOptions = SolverOptions(),
+    extra_steps: int = 0,
+    rho: float = 1.0,
+):
     """Solve N one-cable segment problems (docs/model.md) by Newton's method, all at once.
 
     Parameters
@@ -252,6 +272,8 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
         Tolerance and iteration limit.
     extra_steps : int, optional
         Newton steps taken past the tolerance (see newton_cables).
+    rho : float, optional
+        Disk k's hole radius over disk k+1's, ``a`` (see Cables.single).
 
     Returns
     -------
@@ -259,7 +281,7 @@ def newton(phi, length, l0, a, x0=None, lam0=None, options: SolverOptions = Solv
         ``lam`` (N,). Never raises for non-convergence: see ``converged``.
     """
     lam0 = None if lam0 is None else np.asarray(lam0, dtype=float)[:, None]
-    sol = newton_cables(Cables.single(phi, length), l0, a, x0, lam0, options, extra_steps)
+    sol = newton_cables(Cables.single(phi, length, rho), l0, a, x0, lam0, options, extra_steps)
     return replace(sol, lam=sol.lam[:, 0])
 
 

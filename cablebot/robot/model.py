@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -492,6 +493,16 @@ class Routing:
                     f"{value:g} is not on a hole (holes are every {step:g} degrees; nearest {near:g})",
                     field=f"routing.phi[{k}]",
                 )
+        if isinstance(robot.hole_offset_deg, tuple):
+            turns = segment_turns_deg(robot, self.phi_deg)
+            crossing = np.flatnonzero(np.abs(np.abs(turns) - 180.0) <= _ON_HOLE_TOL_DEG)
+            if len(crossing):
+                j = int(crossing[0])
+                raise InputError(
+                    f"{self.phi_deg[j]:g} with the hole offsets of disks {j} and {j + 1} turns the cable by 180 "
+                    "degrees: it would cross the backbone",
+                    field=f"routing.phi[{j}]",
+                )
 
     @property
     def phi_rad(self) -> np.ndarray:
@@ -513,7 +524,9 @@ class Routing:
 def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
     """The undeformed cable length of every segment.
 
-    la_k = sqrt(l0^2 + (2 a sin(phi_k / 2))^2): the cable runs straight from hole to hole.
+    la_k = sqrt(l0^2 + (2 a sin(phi_k / 2))^2): the cable runs straight from hole to hole
+    (with per-disk geometry, from radius a_k to a_{k+1} over l0_k, turned by the segment's
+    ``turn_rad`` of ``segment_geometry``).
 
     Parameters
     ----------
@@ -527,8 +540,70 @@ def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
     numpy.ndarray, shape (n,)
         la_k, mm; their sum is La, the cable inside the robot.
     """
-    check_uniform(robot, "cable_segment_lengths")
-    return undeformed_length(routing.phi_rad, robot.l0, robot.a)
+    if robot.uniform:
+        return undeformed_length(routing.phi_rad, robot.l0, robot.a)
+    return segment_geometry(robot, routing).cable_mm
+
+
+class SegmentGeometry(NamedTuple):
+    """What each segment problem of a robot and routing takes (docs/model.md, "Per-disk geometry").
+
+    turn_rad: (n,) the cable's turn from disk k's hole to disk k+1's, phi_k plus the change of
+    the disks' hole offsets, in (-pi, pi); length_mm: (n,) l0_k; radius_from_mm, radius_to_mm:
+    (n,) the hole radii a_k and a_{k+1}; cable_mm: (n,) the undeformed cable length la_k.
+    """
+
+    turn_rad: np.ndarray
+    length_mm: np.ndarray
+    radius_from_mm: np.ndarray
+    radius_to_mm: np.ndarray
+    cable_mm: np.ndarray
+
+
+def segment_turns_deg(robot: Robot, phi_deg) -> np.ndarray:
+    """Each segment's turn of the cable about the backbone: phi_k + o_{k+1} - o_k, in [-180, 180).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (its hole offsets o_k, degrees).
+    phi_deg : array_like, shape (n,)
+        The routing's angles, degrees.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Degrees; exactly ``phi_deg`` when every offset is 0.
+    """
+    phi = np.asarray(phi_deg, dtype=float)
+    if isinstance(robot.hole_offset_deg, float):
+        return phi  # one offset for every disk turns the whole robot, not a segment
+    offsets = robot.hole_offsets_deg
+    turn = phi + np.diff(offsets)
+    return np.where(np.abs(turn) < 180.0, turn, (turn + 180.0) % 360.0 - 180.0)
+
+
+def segment_geometry(robot: Robot, routing: Routing) -> SegmentGeometry:
+    """The per-segment values of the segment problem: turn, backbone length, hole radii, cable length.
+
+    Parameters
+    ----------
+    robot : Robot
+    routing : Routing
+        n angles.
+
+    Returns
+    -------
+    SegmentGeometry
+    """
+    turn = np.radians(segment_turns_deg(robot, routing.phi_deg))
+    radii = robot.hole_radii_mm
+    a0, a1 = radii[:-1], radii[1:]
+    lengths = robot.segment_lengths_mm
+    s = np.sin(turn / 2.0)
+    # |h_{k+1} - h_k| undeformed, written without cancellation: (a0 - a1)^2 + 4 a0 a1 sin^2(turn / 2)
+    cable = np.sqrt(lengths * lengths + (a0 - a1) ** 2 + 4.0 * a0 * a1 * s * s)
+    return SegmentGeometry(turn, lengths, a0, a1, cable)
 
 
 def check_robot(robot: object) -> Robot:
