@@ -130,14 +130,23 @@ cables:
     start_hole: 3
     phi: 0
 """
-SCALAR = "{L0: 180, n: 9, a: 8, holes: 12, disk_radius: 10}"
+SCALAR = "{L0: 180, n: 9, a: 8, holes: 12, disk_radius: 10, E: 54000, backbone_diameter: 1.4}"
 LISTED = (
     "{n: 9, a: [8, 8, 8, 8, 8, 8, 8, 8, 8, 8], holes: 12, disk_radius: [10, 10, 10, 10, 10, 10, 10, 10, 10, 10], "
-    "spacing_mm: [20, 20, 20, 20, 20, 20, 20, 20, 20], hole_offset_deg: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]}"
+    "spacing_mm: [20, 20, 20, 20, 20, 20, 20, 20, 20], hole_offset_deg: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0], "
+    "E: 54000, backbone_diameter: 1.4}"
 )
 
 
-@pytest.mark.parametrize(("pulls", "model"), [({"A": 6.0}, "kinematic"), ({"A": 4.0, "B": 2.0}, "kinematic")])
+@pytest.mark.parametrize(
+    ("pulls", "model"),
+    [
+        ({"A": 6.0}, "kinematic"),
+        ({"A": 4.0, "B": 2.0}, "kinematic"),
+        ({"A": 6.0}, "mechanics"),
+        ({"A": 4.0, "B": 2.0}, "mechanics"),
+    ],
+)
 def test_lists_equal_to_the_scalars_solve_to_the_same_shape(tmp_path, pulls, model):
     shapes = []
     for robot in (SCALAR, LISTED):
@@ -193,7 +202,7 @@ PER_DISK_CASES = [
 ]
 
 
-@pytest.mark.parametrize("case", first_fast(range(len(PER_DISK_CASES))))
+@pytest.mark.parametrize("case", first_fast(range(len(PER_DISK_CASES)), fast=0))  # SLSQP: 5 to 15 s each
 def test_per_disk_shapes_agree_with_an_independent_slsqp_solution(case):
     from test_cross_check import slsqp_profile
 
@@ -220,3 +229,107 @@ def test_the_largest_pull_of_a_per_disk_robot_is_solved_and_beyond_refused():
     solve(TAPERED_ROBOT, routing, limit)
     with pytest.raises(UnreachablePullError):
         solve(TAPERED_ROBOT, routing, limit * (1 + 1e-9) + 1e-9)
+
+
+# --- the rod model -----------------------------------------------------------------------------
+
+ROD = Robot(200, 10, 8, 12, E=54000, backbone_diameter=1.4, nu=0.3)
+EI = ROD.bending_stiffness
+UNEQUAL = (14.0, 26.0, 18.0, 22.0, 16.0, 24.0, 20.0, 20.0, 15.0, 25.0)  # L0 = 200 still
+
+
+def straight(robot, name="A", hole=0):
+    from cablebot.kinematic.cables import Cable
+
+    return (Cable(name, hole, robot.routing(0)),)
+
+
+def test_rod_with_unequal_spacing_deflects_by_f_l3_over_3ei_converging_at_second_order():
+    """The closed form does not depend on where the disks are: the rod's elements (l0_k / m each)
+    must give it, with the error of the uniform rod's (1e-4 at m = 8) falling as h^2."""
+    from cablebot.robot.loads import Loads
+    from cablebot.rod import solve_rod_cables
+
+    robot = replace(ROD, spacing_mm=UNEQUAL)
+    length = robot.L0
+    force = 1e-4 * EI / length**2
+    exact = force * length**3 / (3 * EI)
+    errors = [
+        solve_rod_cables(robot, straight(robot), loads=Loads(tip_force_N=(force, 0, 0)), elements_per_segment=m).tip[0]
+        / exact
+        - 1
+        for m in (4, 8)
+    ]
+    assert abs(errors[1]) < 1e-4
+    assert errors[0] / errors[1] == pytest.approx(4, rel=0.05)
+    # the weight of the backbone, each node carrying half of each element beside it: w L^4 / 8 EI
+    mass = 0.3
+    sag = solve_rod_cables(robot, straight(robot), loads=Loads(gravity_m_s2=(-9.81, 0, 0), backbone_mass_g=mass))
+    assert sag.tip[0] == pytest.approx(-(mass * 1e-3 * 9.81 / length) * length**4 / (8 * EI), rel=1e-4)
+    # the disks where the spacing puts them
+    assert np.allclose(sag.points[:, 2], np.r_[0, np.cumsum(UNEQUAL)], atol=1e-3)
+
+
+def test_tapered_rod_under_a_small_tension_bends_as_the_linear_theory_of_its_cable():
+    """A straight cable from radius a_k to a_{k+1} crosses the section at height z at r(z), linear
+    in z, and its tension T gives the moment T r(z) cos(tilt_k) there (its lateral part has no
+    arm in the section): curvature T r cos / EI, tip deflection int kappa (L - z) dz."""
+    from cablebot.rod import solve_rod_cables
+
+    radii = np.linspace(8.0, 4.0, 11)
+    robot = replace(ROD, a=tuple(radii), spacing_mm=UNEQUAL)
+    tension = 1e-4
+    z = np.r_[0, np.cumsum(UNEQUAL)]
+    expected = 0.0
+    for k, seg in enumerate(UNEQUAL):
+        zz = np.linspace(z[k], z[k + 1], 2001)
+        r = radii[k] + (radii[k + 1] - radii[k]) * (zz - z[k]) / seg
+        tilt_cos = seg / np.hypot(seg, radii[k + 1] - radii[k])
+        expected += np.trapezoid(tension * r * tilt_cos / EI * (robot.L0 - zz), zz)
+    errors = [
+        solve_rod_cables(robot, straight(robot), tensions_N={"A": tension}, elements_per_segment=m).tip[0] / expected
+        - 1
+        for m in (4, 8)
+    ]
+    assert abs(errors[1]) < 3e-5
+    assert errors[0] / errors[1] == pytest.approx(4, rel=0.1)
+    # the uniform hole circle of the same robot bends more: the taper is taken
+    uniform = solve_rod_cables(replace(robot, a=8.0), straight(robot), tensions_N={"A": tension})
+    assert uniform.tip[0] > 1.2 * expected
+
+
+def test_rod_with_every_disk_turned_alike_is_the_untwisted_rod_turned():
+    from scipy.spatial.transform import Rotation
+
+    from cablebot.rod import solve_rod_cables
+
+    turned_robot = replace(ROD, hole_offset_deg=(9.0,) * 11)
+    cables = straight(ROD, "A", 0) + straight(ROD, "B", 4)
+    plain = solve_rod_cables(ROD, cables, {"A": 3.0, "B": 1.0})
+    turned = solve_rod_cables(turned_robot, cables, {"A": 3.0, "B": 1.0})
+    turn = Rotation.from_euler("z", 9.0, degrees=True).as_matrix()
+    assert np.abs(turned.points - plain.points @ turn.T).max() < 1e-9
+    assert np.abs(plain.points[-1] - [0, 0, 200]).max() > 1.0
+
+
+def test_several_cables_solver_takes_per_disk_geometry():
+    """The several-cables solver, with one cable pulled and one free, is the one-cable model (which
+    the SLSQP reference checks); with two pulled, every disk turned by c turns the shape by c."""
+    from scipy.spatial.transform import Rotation
+
+    from cablebot import solve
+    from cablebot.kinematic.cables import Cable, solve_cables
+
+    robot = PER_DISK_CASES[0][0]
+    routing = robot.routing(ROUTE)
+    one = solve(robot, routing, 6.0)
+    several = solve_cables(robot, (Cable("A", 0, routing), Cable("B", 6, robot.routing(0))), {"A": 6.0})
+    assert np.abs(several.points - one.points).max() < 1e-9
+    assert np.abs(several.holes["A"] - one.holes).max() < 1e-9
+    cables = (Cable("A", 0, SMALL.routing(ROUTE)), Cable("B", 3, SMALL.routing(0)))
+    plain = solve_cables(SMALL, cables, {"A": 4.0, "B": 2.0})
+    turned = solve_cables(replace(SMALL, hole_offset_deg=(11.0,) * 5), cables, {"A": 4.0, "B": 2.0})
+    turn = Rotation.from_euler("z", 11.0, degrees=True).as_matrix()
+    for name in ("A", "B"):
+        assert np.abs(turned.holes[name] - plain.holes[name] @ turn.T).max() < 1e-9
+    assert np.abs(plain.points[-1] - [0, 0, 80]).max() > 1.0

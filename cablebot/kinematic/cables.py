@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import CablebotError, InputError
 from ..robot.cabling import Cable, check_cables, hole_angles, shared_hole
-from ..robot.model import Robot, cable_segment_lengths, check_uniform
+from ..robot.model import Robot, cable_segment_lengths
 from .continuation import trace
 from .forward import DEFAULT_OPTIONS, Shape, check_pulls, place_disks, rz
 from .segment import Cables, SolverOptions, chord_and_rotation, newton_cables
@@ -154,7 +154,6 @@ def solve_cables_many(
         No shape satisfies a set.
     """
     check_cables(robot, cables)
-    check_uniform(robot, "the several-cables kinematic model")
     pulls = [_check_names(cables, p) for p in pulls]
     pulled = [j for j, c in enumerate(cables) if c.name in pulls[0]]
     if any(set(p) != set(pulls[0]) for p in pulls):
@@ -167,7 +166,6 @@ def solve_cables_many(
         )
     n, n_s = robot.n, len(pulls)
     alpha = np.array([hole_angles(robot, c) for c in cables])  # (C, n+1)
-    beta = alpha - alpha[0]  # hole angles in the disk frames (from u, the first cable's hole)
     ends = [c.last_disk(robot) for c in cables]
     # each cable's length in every segment, zero past its end disk (it does not run there)
     la = np.array(
@@ -178,25 +176,50 @@ def solve_cables_many(
     iterations = np.zeros((n_s, n), dtype=int)
     # a segment's problem holds the pulled cables that pass through it; segments with the
     # same cables are solved together
+    # same cables are solved together (and, with per-disk geometry, the same l0_k and a_{k+1})
     passing = [tuple(j for j in pulled if k < ends[j]) for k in range(n)]
-    for group in sorted(set(passing) - {()}):
-        segs = np.array([k for k in range(n) if passing[k] == group])
-        x_g, obj_g, it_g = _solve_group(robot, cables, pulls, list(group), segs, beta, la, options, explain)
+    shared = [(0.0, 0.0)] * n
+    if not robot.uniform:
+        lengths, radii = robot.segment_lengths_mm.tolist(), robot.hole_radii_mm.tolist()
+        shared = [(lengths[k], radii[k + 1]) for k in range(n)]
+    keys = [(p, shared[k]) for k, p in enumerate(passing) if p]
+    for key in sorted(set(keys)):
+        segs = np.array([k for k in range(n) if passing[k] and (passing[k], shared[k]) == key])
+        group = list(key[0])
+        x_g, obj_g, it_g = _solve_group(robot, cables, pulls, group, segs, alpha, la, options, explain)
         x[:, segs], objective[:, segs], iterations[:, segs] = x_g, obj_g, it_g
     return [_compose(robot, cables, pulls[s], x[s], objective[s], iterations[s], alpha, la, pulled) for s in range(n_s)]
 
 
-def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
+def _first_turns(robot, cables, alpha) -> np.ndarray:
+    """The first cable's turn in every segment (the frame F of docs/model.md): its phi_k, plus the
+    change of the disks' hole offsets with per-disk geometry."""
+    if isinstance(robot.hole_offset_deg, float):
+        return cables[0].routing.phi_rad
+    return np.diff(alpha[0])
+
+
+def _solve_group(robot, cables, pulls, group, segs, alpha, la, options, explain):
     """The segments ``segs`` (G,) that the pulled cables ``group`` (indices, m) pass, at every set
     of pulls: traced together along the ray from zero pull. Returns x (S, G, 3), objective and
-    iterations (S, G); raises ConflictingPullsError where a trace cannot reach the full pulls."""
+    iterations (S, G); raises ConflictingPullsError where a trace cannot reach the full pulls.
+    With per-disk geometry the segments share l0_k and a_{k+1}; disk k's holes, at a_k, are the
+    points rho_k a_{k+1} (cos eta, sin eta, 0), rho_k = a_k / a_{k+1} (see Cables.single)."""
     n_s, n_g = len(pulls), len(segs)
-    phi1 = cables[0].routing.phi_rad[segs]
+    beta = alpha - alpha[0]  # hole angles in the disk frames (from u, the first cable's hole)
+    phi1 = _first_turns(robot, cables, alpha)[segs]
     eta = beta[group][:, segs].T - phi1[:, None]  # (G, m): hole in disk k, frame F
     gamma = beta[group][:, segs + 1].T  # (G, m): hole on disk k+1
     share = np.array([[p[cables[j].name] / la[j].sum() for j in group] for p in pulls])  # (S, m)
     # problem index i = s * G + g
     cos_eta, sin_eta = np.tile(np.cos(eta), (n_s, 1)), np.tile(np.sin(eta), (n_s, 1))
+    if robot.uniform:
+        l0, a = robot.l0, robot.a
+    else:
+        radii = robot.hole_radii_mm
+        l0, a = float(robot.segment_lengths_mm[segs[0]]), float(radii[segs[0] + 1])
+        rho = np.tile(radii[segs] / a, n_s)[:, None]
+        cos_eta, sin_eta = rho * cos_eta, rho * sin_eta
     big_gamma, big_la = np.tile(gamma, (n_s, 1)), np.tile(la[group][:, segs].T, (n_s, 1))
     big_share = np.repeat(share, n_g, axis=0)
 
@@ -208,8 +231,8 @@ def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
     # steps in units of the part of the ray over which a shape changes (a cable shortens a
     # segment by at most about 2 a), as for one cable (branch._step_scale)
     reach = (big_share * big_la).max(axis=1)
-    scale = np.minimum(1.0, 4.0 * robot.a / np.maximum(reach, 1e-300))
-    rs, xs, lams = trace(problems, n_s * n_g, m, robot.l0, robot.a, options, zero_length_end=False, scale=scale)
+    scale = np.minimum(1.0, 4.0 * a / np.maximum(reach, 1e-300))
+    rs, xs, lams = trace(problems, n_s * n_g, m, l0, a, options, zero_length_end=False, scale=scale)
     stuck = [i for i, r in enumerate(rs) if r[-1] > 0.0]
     if stuck:
         if not explain:
@@ -219,8 +242,8 @@ def _solve_group(robot, cables, pulls, group, segs, beta, la, options, explain):
     x = np.array([xi[-1] for xi in xs])
     final = newton_cables(
         problems(np.arange(n_s * n_g), np.zeros(n_s * n_g)),
-        robot.l0,
-        robot.a,
+        l0,
+        a,
         x,
         np.array([lam[-1] for lam in lams]),
         options,
@@ -308,11 +331,13 @@ def _compose(robot, cables, pulls, x, objective, iterations, alpha, la, pulled) 
     beta = alpha - alpha[0]
     chords, q = chord_and_rotation(x)  # (n, 3), (n, 3, 3)
     # u of disk 0 points towards the first cable's hole
-    frames, points = place_disks(robot.l0, cables[0].routing.phi_rad, chords, q, rz(alpha[0, :1])[0])
+    lengths = robot.l0 if robot.spacing_mm is None else robot.segment_lengths_mm
+    frames, points = place_disks(lengths, _first_turns(robot, cables, alpha), chords, q, rz(alpha[0, :1])[0])
+    radii = robot.a if isinstance(robot.a, float) else robot.hole_radii_mm[:, None]
     holes, residuals, slack = {}, {}, {}
     for j, cable in enumerate(cables):
         local = np.stack([np.cos(beta[j]), np.sin(beta[j]), np.zeros(n + 1)], axis=1)
-        holes[cable.name] = points + robot.a * np.einsum("kij,kj->ki", frames, local)
+        holes[cable.name] = points + radii * np.einsum("kij,kj->ki", frames, local)
         end = cable.last_disk(robot)  # residuals and slack over the segments it passes
         lengths = np.linalg.norm(np.diff(holes[cable.name][: end + 1], axis=0), axis=1)
         if j in pulled:

@@ -195,7 +195,8 @@ class Cable:
 
 
 def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
-    """The cable's hole in every disk as an angle from hole 0 in the undeformed robot.
+    """The cable's hole in every disk as an angle from hole 0 (of disk 0, without its offset) in
+    the undeformed robot: each disk's holes turned by its ``hole_offset_deg``.
 
     Parameters
     ----------
@@ -208,7 +209,10 @@ def hole_angles(robot: Robot, cable: Cable) -> np.ndarray:
         Angles, rad (not wrapped to one turn).
     """
     start = math.radians(cable.start_hole * robot.hole_spacing_deg)
-    return start + np.concatenate([[0.0], np.cumsum(cable.routing.phi_rad)])
+    angles = start + np.concatenate([[0.0], np.cumsum(cable.routing.phi_rad)])
+    if robot.hole_offset_deg != 0.0:
+        angles = angles + np.radians(robot.hole_offsets_deg)
+    return angles
 
 
 def check_cables(robot: Robot, cables: tuple[Cable, ...]) -> None:

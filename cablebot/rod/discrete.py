@@ -29,10 +29,9 @@ from functools import cached_property
 
 import numpy as np
 
-from ..robot.model import check_uniform
 from .linear import Jacobian
 from .shape import Shape, exp_map_coefficients
-from .vectors import EYE, cross, dot, hat, outer
+from .vectors import EYE, cross, dot, hat, outer, per_element
 
 
 class Grid:
@@ -40,14 +39,18 @@ class Grid:
     end disk, m elements per segment; stiffness in units of EI."""
 
     def __init__(self, robot, angles: np.ndarray, last_disks, m: int) -> None:
-        check_uniform(robot, "the rod model")
         self.robot, self.m, self.n = robot, m, robot.n
         self.count = robot.n * m
-        self.h = robot.L0 / self.count
+        # one element length, or (unequal spacing) each segment's l0_k / m for its m elements
+        self.h = robot.L0 / self.count if robot.spacing_mm is None else np.repeat(robot.segment_lengths_mm / m, m)
         self.stiffness = np.array([1.0, 1.0, 1.0 / (1.0 + robot.nu)])
-        self.k_diag = np.tile(self.h * self.stiffness, self.count)
+        if robot.spacing_mm is None:
+            self.k_diag = np.tile(self.h * self.stiffness, self.count)
+        else:
+            self.k_diag = (per_element(self.h, 2) * self.stiffness).ravel()
         angles = np.atleast_2d(angles)
-        self.mu = robot.a * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)
+        radii = robot.a if isinstance(robot.a, float) else robot.hole_radii_mm[None, :, None]
+        self.mu = radii * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)
         self.last = np.asarray(last_disks, dtype=int)
         self.disk_nodes = np.arange(self.n + 1) * m
         self.passes = np.arange(self.n)[None] < self.last[:, None]  # (C, n): cable passes segment k
@@ -289,9 +292,9 @@ class Grid:
         delta.reshape(-1, 9)[:, ::4] -= (dot(pf, t1) + cf * tt * inv_s[:, 0])[:, None]
         delta *= scale
         body = (w[:, None] @ shape.frames[1:])[:, 0]  # R_{j+1}^T w_j
-        dblocks = np.swapaxes(om, 1, 2) @ (hat(w) + delta - np.swapaxes(bf, 1, 2)) @ om + h * h * self._jr_derivative(
-            shape, body
-        )
+        dblocks = np.swapaxes(om, 1, 2) @ (hat(w) + delta - np.swapaxes(bf, 1, 2)) @ om + per_element(
+            h * h, 3
+        ) * self._jr_derivative(shape, body)
         dblocks.reshape(-1, 9)[:, ::4] += self.k_diag.reshape(-1, 3)
         # a chord's stiffness across its segment and the elements before it (V), and inside it
         # (W), through the lever of its distal hole x_cs about p_{j+1} as link j turns:

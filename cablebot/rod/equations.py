@@ -115,8 +115,14 @@ def dead_loads(grid: Grid, loads: Loads, ei: float | None) -> tuple[np.ndarray, 
         node_phi[nodes[1:]] -= disk
     backbone = loads.backbone_weight_N()
     if backbone is not None:
-        share = np.full(grid.count + 1, 1.0 / grid.count)
-        share[[0, -1]] *= 0.5
+        if np.ndim(grid.h):  # each node carries half of each element beside it
+            share = np.zeros(grid.count + 1)
+            share[:-1] += 0.5 * grid.h
+            share[1:] += 0.5 * grid.h
+            share /= grid.h.sum()
+        else:
+            share = np.full(grid.count + 1, 1.0 / grid.count)
+            share[[0, -1]] *= 0.5
         node_phi -= share[:, None] * backbone
     return node_phi / ei, moment / ei
 

@@ -24,6 +24,7 @@ from .friction import FrictionEquations, segment_tensions
 from .profile import RodProfile
 from .shape import Shape
 from .solve import continuation
+from .vectors import per_element
 
 #: Tensions closer to 0 than this share of EI / (a L0) (the tension that bends the robot by about a
 #: radian) are rounding, and negative ones are 0 (a cable cannot push).
@@ -405,7 +406,10 @@ class RodModel:
                 )
         holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
         first = self.cables[0].name
-        energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
+        if np.ndim(grid.h):
+            energy = float(0.5 * (per_element(grid.h, 2) * grid.stiffness * state.u * state.u).sum())
+        else:
+            energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
         return RodProfile(
             robot=robot,
             routing=self.cables[0].routing,

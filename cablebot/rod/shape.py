@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .vectors import EYE, cross, dot, hat, outer
+from .vectors import EYE, cross, dot, hat, outer, per_element
 
 _SERIES = 0.1  # below this rotation angle (rad), series for the exp-map coefficients
 
@@ -118,7 +118,7 @@ class Layout(Protocol):
     (n+1,), the holes in the disk frames mu (C, n+1, 3) mm, and the segments each cable passes
     (C, n) bool."""
 
-    h: float
+    h: float | np.ndarray
     disk_nodes: np.ndarray
     mu: np.ndarray
     passes: np.ndarray
@@ -134,7 +134,7 @@ class Shape:
         self.unit: np.ndarray | None = None  # Grid.unit_loads
         self.suffix: tuple[np.ndarray, np.ndarray] | None = None  # Grid.unit_suffix
         n_el = len(u)
-        self.phi = phi = grid.h * u
+        self.phi = phi = per_element(grid.h, 2) * u
         self.theta = np.sqrt(dot(phi, phi))
         coef = exp_map_coefficients(self.theta, slice(0, 3))
         self.b, self.cc = coef[1], coef[2]
@@ -153,7 +153,7 @@ class Shape:
         self.c = s / self.s_norm[:, None]
         self.p = np.empty((n_el + 1, 3))
         self.p[0] = 0.0
-        (grid.h * self.c).cumsum(axis=0, out=self.p[1:])
+        (per_element(grid.h, 2) * self.c).cumsum(axis=0, out=self.p[1:])
         holes = grid.disk_nodes
         self.holes = self.p[holes][None] + (self.frames[holes] @ grid.mu[..., None])[..., 0]  # (C, n+1, 3)
         d = self.holes[:, 1:] - self.holes[:, :-1]
@@ -170,7 +170,7 @@ class Shape:
     @cached_property
     def omega(self) -> np.ndarray:
         """Omega_j = h R_{j+1} J_r(h u_j) (N, 3, 3): how element j's curvature turns what lies beyond."""
-        return self.frames[1:] @ (self.h * np.swapaxes(self.jr_t.reshape(-1, 3, 3), 1, 2))
+        return self.frames[1:] @ (per_element(self.h, 3) * np.swapaxes(self.jr_t.reshape(-1, 3, 3), 1, 2))
 
     @cached_property
     def txc(self) -> np.ndarray:
@@ -215,6 +215,8 @@ class Shape:
         outer += ((self.h / self.s_norm)[:, None] * self.t[1:]).dot(_ROW9) * lever.dot(_COL9)
         w = outer.dot(_EPS)
         y = (w.dot(_ROW9) * self.frames[1:].reshape(-1, 9)).dot(_LEFT)  # R_{j+1}^T w_j
+        if np.ndim(self.h):
+            return (y.dot(_COL9) * self.jr_t * self.h[:, None]).dot(_RIGHT)
         return (y.dot(_COL9) * self.jr_t).dot(self.h * _RIGHT)
 
     def lengths(self, grid: Layout) -> np.ndarray:

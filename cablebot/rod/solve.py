@@ -43,12 +43,15 @@ _FOLLOW = 0.25
 _SHARE = 0.25
 
 
-def _turn(h: float, du) -> float:
-    """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart."""
+def _turn(h, du) -> float:
+    """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart
+    (h one element length, or each element's)."""
+    if np.ndim(h):
+        return float((h * np.sqrt(dot(du, du))).sum())
     return h * float(np.sqrt(dot(du, du)).sum())
 
 
-def _follows(h: float, last, predicted, new) -> bool:
+def _follows(h, last, predicted, new) -> bool:
     """Whether Newton's state ``new`` follows on from the predictor (_FOLLOW, _SHARE), from the
     state ``last``: curvatures (N, 3) each."""
     miss = _turn(h, new - predicted)

@@ -76,6 +76,26 @@ def outer(a, b):
 _NEXT, _LAST = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
+def per_element(h, ndim: int):
+    """Element lengths h ready to scale arrays of ``ndim`` dimensions whose first axis is the element.
+
+    Parameters
+    ----------
+    h : float or numpy.ndarray, shape (N,)
+        One length for every element (the rod of equal segments), or one each, mm.
+    ndim : int
+        The dimensions of the arrays it multiplies.
+
+    Returns
+    -------
+    float or numpy.ndarray, shape (N, 1, ...)
+        ``h`` itself when it is one number.
+    """
+    if np.ndim(h) == 0:
+        return h
+    return np.reshape(h, (-1,) + (1,) * (ndim - 1))
+
+
 def cross(a, b):
     """Cross products of (..., 3) arrays (for small arrays faster than np.cross, or than stacking
     the components: two gathers a side).
