@@ -2,6 +2,7 @@
 typed as a user sees it; each assert_type states what a call must give. Running it does the
 same calls."""
 
+import dataclasses
 from pathlib import Path
 from typing import assert_type
 
@@ -38,6 +39,15 @@ from cablebot.files.routing_file import load_routing_file
 
 robot = Robot(L0=180, n=9, a=8, holes=12)
 routing = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
+tapered = dataclasses.replace(robot, a=tuple(8.0 - 0.2 * k for k in range(10)), spacing_mm=(20.0,) * 8 + (21.0,))
+assert_type(tapered, Robot)
+assert_type(tapered.L0, float)
+assert_type(tapered.l0, float)
+assert_type(tapered.segment_lengths_mm, np.ndarray)
+assert_type(tapered.hole_radii_mm, np.ndarray)
+assert_type(tapered.hole_offsets_deg, np.ndarray)
+assert_type(tapered.disk_radii_mm, np.ndarray | None)
+assert_type(tapered.uniform, bool)
 assert_type(routing, Routing)
 assert_type(routing.mirrored(), Routing)
 assert_type(cable_segment_lengths(robot, routing), np.ndarray)
