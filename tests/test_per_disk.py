@@ -202,7 +202,7 @@ PER_DISK_CASES = [
 ]
 
 
-@pytest.mark.parametrize("case", first_fast(range(len(PER_DISK_CASES)), fast=0))  # SLSQP: 5 to 15 s each
+@pytest.mark.parametrize("case", first_fast(range(len(PER_DISK_CASES)), fast=0))  # SLSQP: 5 to 50 s each here
 def test_per_disk_shapes_agree_with_an_independent_slsqp_solution(case):
     from test_cross_check import slsqp_profile
 

@@ -201,51 +201,60 @@ class Robot:
                 ),
             ),
         )
-        lengths, radii = self.segment_lengths_mm, self.hole_radii_mm
-        for k in range(self.n + 1):
-            # each hole circle against the segments it bounds (disk 0 and n: one segment)
-            for j in (k - 1, k) if 0 < k < self.n else ((0,) if k == 0 else (self.n - 1,)):
-                ratio = radii[k] / lengths[j]
-                if not MIN_A_RATIO <= ratio <= MAX_A_RATIO:
-                    where = "l0 = L0 / n" if self.spacing_mm is None else f"spacing_mm[{j}]"
-                    raise InputError(
-                        f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} ({where} = "
-                        f"{lengths[j]:g} mm): a cable shortens a segment by at most 2 a, which double precision "
-                        "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
-                        "a / l0 = 1e5",
-                        field="robot.a" if isinstance(self.a, float) else f"robot.a[{k}]",
-                    )
+        failed = None  # (segment j, disk k, a_k / l0_j, l0_j) of the first ratio out of range
+        if self.spacing_mm is None and isinstance(self.a, float):  # one ratio (scalar: robots are made often)
+            if not MIN_A_RATIO <= self.a / self.l0 <= MAX_A_RATIO:
+                failed = (0, 0, self.a / self.l0, self.l0)
+        else:  # each hole circle against the segments it bounds (disk 0 and disk n: one each)
+            lengths, radii = self.segment_lengths_mm, self.hole_radii_mm
+            ratios = np.stack([radii[:-1] / lengths, radii[1:] / lengths])  # (disk k, disk k+1) of segment j
+            outside = np.flatnonzero(((ratios < MIN_A_RATIO) | (ratios > MAX_A_RATIO)).any(axis=0))
+            if len(outside):
+                seg = int(outside[0])
+                side = 0 if not MIN_A_RATIO <= ratios[0, seg] <= MAX_A_RATIO else 1
+                failed = (seg, seg + side, float(ratios[side, seg]), float(lengths[seg]))
+        if failed is not None:
+            seg, k, ratio, length = failed
+            where = "l0 = L0 / n" if self.spacing_mm is None else f"spacing_mm[{seg}]"
+            raise InputError(
+                f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} ({where} = "
+                f"{length:g} mm): a cable shortens a segment by at most 2 a, which double precision "
+                "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
+                "a / l0 = 1e5",
+                field="robot.a" if isinstance(self.a, float) else f"robot.a[{k}]",
+            )
         if self.disk_radius is not None:
             r = _per_disk(
                 self.disk_radius, "robot.disk_radius", self.n + 1, "a disk radius per disk, mm", _check_length
             )
-            for k in range(self.n + 1):
+            if isinstance(r, float) and isinstance(self.a, float):
+                short = [0] if r <= self.a else []
+            else:  # a scalar against a list: each disk
+                short = np.flatnonzero(np.asarray(r) <= np.asarray(self.a)).tolist()
+            if short:
+                k = short[0]
                 rk, ak = _at(r, k), _at(self.a, k)
                 assert rk is not None and ak is not None
-                if rk <= ak:
-                    field = "robot.disk_radius" if isinstance(r, float) else f"robot.disk_radius[{k}]"
-                    shown = f"a = {ak:g} mm" if isinstance(self.a, float) else f"a[{k}] = {ak:g} mm"
-                    raise InputError(f"{rk:g} mm does not reach the holes (must exceed {shown})", field=field)
-                if isinstance(r, float):
-                    if isinstance(self.a, float):
-                        break
+                field = "robot.disk_radius" if isinstance(r, float) else f"robot.disk_radius[{k}]"
+                shown = f"a = {ak:g} mm" if isinstance(self.a, float) else f"a[{k}] = {ak:g} mm"
+                raise InputError(f"{rk:g} mm does not reach the holes (must exceed {shown})", field=field)
             set_(self, "disk_radius", r)
         if self.disk_thickness is not None:
             t = _check_length(self.disk_thickness, "robot.disk_thickness")
-            shortest = float(lengths.min())
+            shortest = self.l0 if self.spacing_mm is None else min(self.spacing_mm)
             if t >= shortest:
                 if self.spacing_mm is None:
                     text = f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm"
                 else:
-                    j = int(np.argmin(lengths))
+                    j = self.spacing_mm.index(shortest)
                     text = f"{t:g} mm is not less than the disk spacing spacing_mm[{j}] = {shortest:g} mm"
                 raise InputError(text, field="robot.disk_thickness")
             set_(self, "disk_thickness", t)
-        set_(
-            self,
-            "hole_offset_deg",
-            _per_disk(self.hole_offset_deg, "robot.hole_offset_deg", self.n + 1, "degrees per disk", _check_angle),
-        )
+        if type(self.hole_offset_deg) is not float or self.hole_offset_deg != 0.0:  # (the default needs no check)
+            offsets = _per_disk(
+                self.hole_offset_deg, "robot.hole_offset_deg", self.n + 1, "degrees per disk", _check_angle
+            )
+            set_(self, "hole_offset_deg", offsets)
         if (
             isinstance(self.nu, bool)
             or not isinstance(self.nu, (int, float, np.integer, np.floating))
