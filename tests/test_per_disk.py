@@ -333,3 +333,19 @@ def test_several_cables_solver_takes_per_disk_geometry():
     for name in ("A", "B"):
         assert np.abs(turned.holes[name] - plain.holes[name] @ turn.T).max() < 1e-9
     assert np.abs(plain.points[-1] - [0, 0, 80]).max() > 1.0
+
+
+@pytest.mark.parametrize(
+    "command", [["design", "{f}", "--tip", "10", "10", "60"], ["reach", "{f}", "--tip", "10", "10", "60"]]
+)
+def test_searches_that_take_alike_disks_refuse_a_per_disk_robot_in_one_line(tmp_path, command):
+    path = tmp_path / "tapered.yaml"
+    path.write_text(TAPERED)
+    args = [a.replace("{f}", str(path)) for a in command] + ["-o", str(tmp_path / "out")] * (command[0] == "design")
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert result.output.strip() == (
+        f"error: robot: {command[0]} takes a robot whose disks are alike; this one has per-disk geometry "
+        "(spacing_mm, a or disk_radius lists, or hole_offset_deg)"
+    )
+    assert not (tmp_path / "out").exists()
