@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -91,27 +92,85 @@ def _check_count(value: object, field: str, limit: int, why) -> int:
     return int(value)
 
 
+class _TotalLength(float):
+    """L0 as a built Robot holds it: the total of its segments. ``dataclasses.replace(robot,
+    spacing_mm=...)`` passes it back with the new spacing; being of this type, it is then
+    recomputed from the spacing rather than checked against it, as an L0 given would be."""
+
+    __slots__ = ()
+
+
+#: Relative difference allowed between a given L0 and the sum of the given spacing.
+_SUM_TOL = 1e-9
+
+
+def _is_number(value: object) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+
+
+def _per_disk(value: object, field: str, count: int, what: str, check) -> float | tuple[float, ...]:
+    """A scalar, or a list of ``count`` values (one per disk or segment) each checked by
+    ``check(value, field)``: a float when every value is the same, else a tuple of floats."""
+    if _is_number(value):
+        return check(value, field)
+    if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
+        raise InputError(f"{_short(value)} is not a number or a list of {count} numbers ({what})", field=field)
+    values = list(value)
+    if len(values) != count:
+        raise InputError(f"{len(values)} values given, expected {count} ({what}) or one number", field=field)
+    checked = tuple(check(v, f"{field}[{k}]") for k, v in enumerate(values))
+    return checked[0] if all(v == checked[0] for v in checked) else checked
+
+
+def _check_angle(value: object, field: str) -> float:
+    if not _is_number(value):
+        raise InputError(f"{_short(value)} is not a number (an angle in degrees)", field=field)
+    value = float(value)  # type: ignore[arg-type]
+    if not math.isfinite(value):
+        raise InputError(f"{value} is not finite (an angle in degrees)", field=field)
+    if abs(value) > 360.0:
+        raise InputError(f"{value:g} is not within [-360, 360] degrees (a disk's turn)", field=field)
+    return value
+
+
+def _at(values: float | tuple[float, ...] | None, k: int) -> float | None:
+    return values[k] if isinstance(values, tuple) else values
+
+
 @dataclass(frozen=True)
 class Robot:
     """A backbone of length ``L0`` (mm) with ``n + 1`` disks, ``holes`` holes on a circle of
     radius ``a`` (mm). ``disk_radius`` and ``disk_thickness`` (mm) are optional: they are used
     for drawing and for the check that neighbouring disks do not touch. For the mechanics model:
     ``nu``, the backbone's Poisson ratio (GJ = EI / (1 + nu)), and optionally ``E`` (MPa) and
-    ``backbone_diameter`` (mm), which give EI and so the cable tension in newtons."""
+    ``backbone_diameter`` (mm), which give EI and so the cable tension in newtons.
+
+    Per-disk geometry (docs/model.md, "Per-disk geometry"): ``spacing_mm``, n segment lengths
+    (L0 is then their sum: give L0 = None, or the same total); ``a`` and ``disk_radius``, a
+    number or n + 1 values (disk 0 to disk n); ``hole_offset_deg``, a number or n + 1 values:
+    disk k's holes turned by its offset about the backbone, right-handed (0: today's robot).
+    A list of equal values is stored as the number (and spacing as None), so it is the
+    uniform robot exactly; the accessors ``segment_lengths_mm``, ``hole_radii_mm``,
+    ``hole_offsets_deg`` and ``disk_radii_mm`` give the per-disk values of any robot."""
 
     L0: float
     n: int
-    a: float
+    a: float | tuple[float, ...]
     holes: int
-    disk_radius: float | None = None
+    disk_radius: float | tuple[float, ...] | None = None
     disk_thickness: float | None = None
     nu: float = 0.35
     E: float | None = None
     backbone_diameter: float | None = None
+    spacing_mm: tuple[float, ...] | None = None
+    hole_offset_deg: float | tuple[float, ...] = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "L0", _check_length(self.L0, "robot.L0"))
+        if self.spacing_mm is None:
+            if self.L0 is None:
+                raise InputError("no length given: give L0 (mm) or spacing_mm (n segment lengths)", field="robot.L0")
+            set_(self, "L0", _TotalLength(_check_length(self.L0, "robot.L0")))
         set_(
             self,
             "n",
@@ -126,7 +185,9 @@ class Robot:
                 ),
             ),
         )
-        set_(self, "a", _check_length(self.a, "robot.a"))
+        if self.spacing_mm is not None:
+            self._set_spacing()
+        set_(self, "a", _per_disk(self.a, "robot.a", self.n + 1, "a hole radius per disk, mm", _check_length))
         set_(
             self,
             "holes",
@@ -140,29 +201,60 @@ class Robot:
                 ),
             ),
         )
-        ratio = self.a / self.l0
-        if not MIN_A_RATIO <= ratio <= MAX_A_RATIO:
+        failed = None  # (segment j, disk k, a_k / l0_j, l0_j) of the first ratio out of range
+        if self.spacing_mm is None and isinstance(self.a, float):  # one ratio (scalar: robots are made often)
+            if not MIN_A_RATIO <= self.a / self.l0 <= MAX_A_RATIO:
+                failed = (0, 0, self.a / self.l0, self.l0)
+        else:  # each hole circle against the segments it bounds (disk 0 and disk n: one each)
+            lengths, radii = self.segment_lengths_mm, self.hole_radii_mm
+            ratios = np.stack([radii[:-1] / lengths, radii[1:] / lengths])  # (disk k, disk k+1) of segment j
+            outside = np.flatnonzero(((ratios < MIN_A_RATIO) | (ratios > MAX_A_RATIO)).any(axis=0))
+            if len(outside):
+                seg = int(outside[0])
+                side = 0 if not MIN_A_RATIO <= ratios[0, seg] <= MAX_A_RATIO else 1
+                failed = (seg, seg + side, float(ratios[side, seg]), float(lengths[seg]))
+        if failed is not None:
+            seg, k, ratio, length = failed
+            where = "l0 = L0 / n" if self.spacing_mm is None else f"spacing_mm[{seg}]"
             raise InputError(
-                f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} (l0 = L0 / n = "
-                f"{self.l0:g} mm): a cable shortens a segment by at most 2 a, which double precision "
+                f"a / l0 = {ratio:.3g} is outside {MIN_A_RATIO:g} to {MAX_A_RATIO:g} ({where} = "
+                f"{length:g} mm): a cable shortens a segment by at most 2 a, which double precision "
                 "stops resolving against l0 past l0 / a = 1e6; wide hole circles are tested up to "
                 "a / l0 = 1e5",
-                field="robot.a",
+                field="robot.a" if isinstance(self.a, float) else f"robot.a[{k}]",
             )
         if self.disk_radius is not None:
-            r = _check_length(self.disk_radius, "robot.disk_radius")
-            if r <= self.a:
-                raise InputError(
-                    f"{r:g} mm does not reach the holes (must exceed a = {self.a:g} mm)", field="robot.disk_radius"
-                )
+            r = _per_disk(
+                self.disk_radius, "robot.disk_radius", self.n + 1, "a disk radius per disk, mm", _check_length
+            )
+            if isinstance(r, float) and isinstance(self.a, float):
+                short = [0] if r <= self.a else []
+            else:  # a scalar against a list: each disk
+                short = np.flatnonzero(np.asarray(r) <= np.asarray(self.a)).tolist()
+            if short:
+                k = short[0]
+                rk, ak = _at(r, k), _at(self.a, k)
+                assert rk is not None and ak is not None
+                field = "robot.disk_radius" if isinstance(r, float) else f"robot.disk_radius[{k}]"
+                shown = f"a = {ak:g} mm" if isinstance(self.a, float) else f"a[{k}] = {ak:g} mm"
+                raise InputError(f"{rk:g} mm does not reach the holes (must exceed {shown})", field=field)
             set_(self, "disk_radius", r)
         if self.disk_thickness is not None:
             t = _check_length(self.disk_thickness, "robot.disk_thickness")
-            if t >= self.l0:
-                raise InputError(
-                    f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm", field="robot.disk_thickness"
-                )
+            shortest = self.l0 if self.spacing_mm is None else min(self.spacing_mm)
+            if t >= shortest:
+                if self.spacing_mm is None:
+                    text = f"{t:g} mm is not less than the disk spacing L0/n = {self.l0:g} mm"
+                else:
+                    j = self.spacing_mm.index(shortest)
+                    text = f"{t:g} mm is not less than the disk spacing spacing_mm[{j}] = {shortest:g} mm"
+                raise InputError(text, field="robot.disk_thickness")
             set_(self, "disk_thickness", t)
+        if type(self.hole_offset_deg) is not float or self.hole_offset_deg != 0.0:  # (the default needs no check)
+            offsets = _per_disk(
+                self.hole_offset_deg, "robot.hole_offset_deg", self.n + 1, "degrees per disk", _check_angle
+            )
+            set_(self, "hole_offset_deg", offsets)
         if (
             isinstance(self.nu, bool)
             or not isinstance(self.nu, (int, float, np.integer, np.floating))
@@ -175,6 +267,111 @@ class Robot:
         if self.backbone_diameter is not None:
             set_(self, "backbone_diameter", _check_length(self.backbone_diameter, "robot.backbone_diameter"))
 
+    def _set_spacing(self) -> None:
+        """Check spacing_mm (n lengths) and L0 against it; uniform spacing is stored as None."""
+        field = "robot.spacing_mm"
+        value = self.spacing_mm
+        if isinstance(value, (str, bytes, dict)) or not isinstance(value, Iterable):
+            raise InputError(f"{_short(value)} is not a list of {self.n} segment lengths (mm)", field=field)
+        values = list(value)
+        if len(values) != self.n:
+            raise InputError(f"{len(values)} lengths given, the robot has n = {self.n} segments", field=field)
+        checked = tuple(_check_length(v, f"{field}[{k}]") for k, v in enumerate(values))
+        total = math.fsum(checked)
+        given = self.L0
+        if given is not None and not isinstance(given, _TotalLength):
+            given = _check_length(given, "robot.L0")
+            if abs(given - total) > _SUM_TOL * total:
+                raise InputError(
+                    f"{given:g} mm is not the sum of spacing_mm ({total:.12g} mm): give one of them, or both equal",
+                    field="robot.L0",
+                )
+        uniform = all(v == checked[0] for v in checked)
+        object.__setattr__(self, "L0", _TotalLength(checked[0] * self.n if uniform else total))
+        object.__setattr__(self, "spacing_mm", None if uniform else checked)
+
+    @property
+    def uniform(self) -> bool:
+        """True when every disk is alike: one spacing, one hole radius, one disk radius, no hole offset."""
+        return (
+            self.spacing_mm is None
+            and isinstance(self.a, float)
+            and not isinstance(self.disk_radius, tuple)
+            and isinstance(self.hole_offset_deg, float)
+            and self.hole_offset_deg == 0.0
+        )
+
+    @property
+    def segment_lengths_mm(self) -> np.ndarray:
+        """Backbone length of every segment, mm, shape (n,) (``spacing_mm``, or n times l0)."""
+        if self.spacing_mm is None:
+            return np.full(self.n, self.l0)
+        return np.array(self.spacing_mm)
+
+    @property
+    def hole_radii_mm(self) -> np.ndarray:
+        """The hole circle's radius of every disk, mm, shape (n+1,), disk 0 first."""
+        return np.broadcast_to(np.asarray(self.a, dtype=float), (self.n + 1,)).copy()
+
+    @property
+    def hole_offsets_deg(self) -> np.ndarray:
+        """Every disk's turn of its holes about the backbone, degrees, shape (n+1,)."""
+        return np.broadcast_to(np.asarray(self.hole_offset_deg, dtype=float), (self.n + 1,)).copy()
+
+    @property
+    def disk_radii_mm(self) -> np.ndarray | None:
+        """Every disk's radius, mm, shape (n+1,), or None when ``disk_radius`` is not given."""
+        if self.disk_radius is None:
+            return None
+        return np.broadcast_to(np.asarray(self.disk_radius, dtype=float), (self.n + 1,)).copy()
+
+    def first_disks(self, last: int) -> Robot:
+        """The robot of disks 0 to ``last`` (what bends under a cable fixed to disk ``last``).
+
+        Parameters
+        ----------
+        last : int
+            The last disk kept, 1..n.
+
+        Returns
+        -------
+        Robot
+            ``self`` when ``last`` is n; else the first ``last`` segments with their own values.
+        """
+        if last == self.n:
+            return self
+
+        def cut(values, count):
+            return values[:count] if isinstance(values, tuple) else values
+
+        lengths = self.segment_lengths_mm[:last]
+        return Robot(
+            L0=float(lengths.sum()) if self.spacing_mm is not None else self.l0 * last,
+            n=last,
+            a=cut(self.a, last + 1),
+            holes=self.holes,
+            disk_radius=cut(self.disk_radius, last + 1),
+            disk_thickness=self.disk_thickness,
+            nu=self.nu,
+            E=self.E,
+            backbone_diameter=self.backbone_diameter,
+            spacing_mm=cut(self.spacing_mm, last),
+            hole_offset_deg=cut(self.hole_offset_deg, last + 1),
+        )
+
+    @property
+    def hole_radius_mm(self) -> float:
+        """The hole radius, mm, of a robot whose disks all have the same one.
+
+        Raises
+        ------
+        InputError
+            ``a`` is a list of different radii (field ``robot.a``): the caller takes one radius.
+        """
+        if isinstance(self.a, tuple):
+            raise InputError("a list of hole radii is not taken here: give one radius", field="robot.a")
+        return self.a
+
     @property
     def bending_stiffness(self) -> float | None:
         """EI = E pi d^4 / 64, N mm^2, when E and backbone_diameter are given."""
@@ -184,7 +381,8 @@ class Robot:
 
     @property
     def l0(self) -> float:
-        """Backbone length of one segment, mm."""
+        """Backbone length of one segment, mm: L0 / n, the mean when ``spacing_mm`` is given
+        (``segment_lengths_mm`` has each one)."""
         return self.L0 / self.n
 
     @property
@@ -304,6 +502,16 @@ class Routing:
                     f"{value:g} is not on a hole (holes are every {step:g} degrees; nearest {near:g})",
                     field=f"routing.phi[{k}]",
                 )
+        if isinstance(robot.hole_offset_deg, tuple):
+            turns = segment_turns_deg(robot, self.phi_deg)
+            crossing = np.flatnonzero(np.abs(np.abs(turns) - 180.0) <= _ON_HOLE_TOL_DEG)
+            if len(crossing):
+                j = int(crossing[0])
+                raise InputError(
+                    f"{self.phi_deg[j]:g} with the hole offsets of disks {j} and {j + 1} turns the cable by 180 "
+                    "degrees: it would cross the backbone",
+                    field=f"routing.phi[{j}]",
+                )
 
     @property
     def phi_rad(self) -> np.ndarray:
@@ -325,7 +533,9 @@ class Routing:
 def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
     """The undeformed cable length of every segment.
 
-    la_k = sqrt(l0^2 + (2 a sin(phi_k / 2))^2): the cable runs straight from hole to hole.
+    la_k = sqrt(l0^2 + (2 a sin(phi_k / 2))^2): the cable runs straight from hole to hole
+    (with per-disk geometry, from radius a_k to a_{k+1} over l0_k, turned by the segment's
+    ``turn_rad`` of ``segment_geometry``).
 
     Parameters
     ----------
@@ -339,7 +549,70 @@ def cable_segment_lengths(robot: Robot, routing: Routing) -> np.ndarray:
     numpy.ndarray, shape (n,)
         la_k, mm; their sum is La, the cable inside the robot.
     """
-    return undeformed_length(routing.phi_rad, robot.l0, robot.a)
+    if robot.uniform:
+        return undeformed_length(routing.phi_rad, robot.l0, robot.a)
+    return segment_geometry(robot, routing).cable_mm
+
+
+class SegmentGeometry(NamedTuple):
+    """What each segment problem of a robot and routing takes (docs/model.md, "Per-disk geometry").
+
+    turn_rad: (n,) the cable's turn from disk k's hole to disk k+1's, phi_k plus the change of
+    the disks' hole offsets, in (-pi, pi); length_mm: (n,) l0_k; radius_from_mm, radius_to_mm:
+    (n,) the hole radii a_k and a_{k+1}; cable_mm: (n,) the undeformed cable length la_k.
+    """
+
+    turn_rad: np.ndarray
+    length_mm: np.ndarray
+    radius_from_mm: np.ndarray
+    radius_to_mm: np.ndarray
+    cable_mm: np.ndarray
+
+
+def segment_turns_deg(robot: Robot, phi_deg) -> np.ndarray:
+    """Each segment's turn of the cable about the backbone: phi_k + o_{k+1} - o_k, in [-180, 180).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (its hole offsets o_k, degrees).
+    phi_deg : array_like, shape (n,)
+        The routing's angles, degrees.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Degrees; exactly ``phi_deg`` when every offset is 0.
+    """
+    phi = np.asarray(phi_deg, dtype=float)
+    if isinstance(robot.hole_offset_deg, float):
+        return phi  # one offset for every disk turns the whole robot, not a segment
+    offsets = robot.hole_offsets_deg
+    turn = phi + np.diff(offsets)
+    return np.where(np.abs(turn) < 180.0, turn, (turn + 180.0) % 360.0 - 180.0)
+
+
+def segment_geometry(robot: Robot, routing: Routing) -> SegmentGeometry:
+    """The per-segment values of the segment problem: turn, backbone length, hole radii, cable length.
+
+    Parameters
+    ----------
+    robot : Robot
+    routing : Routing
+        n angles.
+
+    Returns
+    -------
+    SegmentGeometry
+    """
+    turn = np.radians(segment_turns_deg(robot, routing.phi_deg))
+    radii = robot.hole_radii_mm
+    a0, a1 = radii[:-1], radii[1:]
+    lengths = robot.segment_lengths_mm
+    s = np.sin(turn / 2.0)
+    # |h_{k+1} - h_k| undeformed, written without cancellation: (a0 - a1)^2 + 4 a0 a1 sin^2(turn / 2)
+    cable = np.sqrt(lengths * lengths + (a0 - a1) ** 2 + 4.0 * a0 * a1 * s * s)
+    return SegmentGeometry(turn, lengths, a0, a1, cable)
 
 
 def check_robot(robot: object) -> Robot:
@@ -362,6 +635,35 @@ def check_robot(robot: object) -> Robot:
     """
     if not isinstance(robot, Robot):
         raise InputError(f"expected a Robot, got {type(robot).__name__} {_short(robot)}", field="robot")
+    return robot
+
+
+def check_uniform(robot: Robot, what: str) -> Robot:
+    """Check that a robot's disks are alike, for a computation that takes one of each value.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot.
+    what : str
+        The computation, as the message names it.
+
+    Returns
+    -------
+    Robot
+        ``robot`` itself.
+
+    Raises
+    ------
+    InputError
+        The robot has per-disk geometry (field ``robot``).
+    """
+    if not robot.uniform:
+        raise InputError(
+            f"{what} takes a robot whose disks are alike; this one has per-disk geometry "
+            "(spacing_mm, a or disk_radius lists, or hole_offset_deg)",
+            field="robot",
+        )
     return robot
 
 
