@@ -29,11 +29,14 @@ def test_accessors_of_the_scalar_robot():
 
 
 def test_replace_with_lists_validates_and_keeps_L0_the_total():
-    spaced = replace(PAPER, spacing_mm=(20.0,) * 8 + (21.0,))
+    spaced = replace(PAPER, spacing_mm=(20.0,) * 8 + (21.0,), L0=None)
     assert spaced.L0 == 181.0 and spaced.l0 == pytest.approx(181 / 9) and not spaced.uniform
+    assert type(spaced.L0) is float and type(PAPER.L0) is float  # plain numbers (yaml.safe_dump takes them)
     assert np.array_equal(spaced.segment_lengths_mm, [20.0] * 8 + [21.0])
-    # replacing the spacing again (L0 is the old total) takes the new one
-    assert replace(spaced, spacing_mm=(20.0,) * 9) == PAPER
+    assert replace(spaced, spacing_mm=(20.0,) * 9, L0=None) == PAPER
+    assert replace(spaced, spacing_mm=(20.0,) * 8 + (21.0,)) == spaced  # the same total: consistent
+    with pytest.raises(InputError, match=r"is not the sum of spacing_mm .*L0=None"):
+        replace(PAPER, spacing_mm=(20.0,) * 8 + (21.0,))
     tapered = replace(PAPER, a=tuple(np.linspace(8, 6, 10)))
     assert np.allclose(tapered.hole_radii_mm, np.linspace(8, 6, 10)) and tapered.L0 == 180
     turned = replace(PAPER, hole_offset_deg=(0.0,) * 9 + (3.0,))
@@ -194,11 +197,11 @@ def test_an_offset_that_turns_the_cable_by_half_a_turn_is_refused():
     assert e.value.field == "routing.phi[1]" and "turns the cable by 180 degrees" in e.value.message
 
 
-TAPERED_ROBOT = replace(SMALL, a=(7.0, 6.5, 6.0, 5.0, 4.0), spacing_mm=(22.0, 20.0, 18.0, 16.0))
+TAPERED_ROBOT = replace(SMALL, a=(7.0, 6.5, 6.0, 5.0, 4.0), spacing_mm=(22.0, 20.0, 18.0, 16.0), L0=None)
 PER_DISK_CASES = [
     (replace(TAPERED_ROBOT, hole_offset_deg=(0.0, 4.0, -7.0, 10.0, 3.0)), ROUTE, 6.0),  # all three
     (TAPERED_ROBOT, ROUTE, 6.0),  # tapered and unequal spacing
-    (replace(SMALL, spacing_mm=(14.0, 26.0, 20.0, 24.0)), [0, 30, 30, -60], 5.0),  # unequal spacing alone
+    (replace(SMALL, spacing_mm=(14.0, 26.0, 20.0, 24.0), L0=None), [0, 30, 30, -60], 5.0),  # unequal spacing alone
 ]
 
 
@@ -250,7 +253,7 @@ def test_rod_with_unequal_spacing_deflects_by_f_l3_over_3ei_converging_at_second
     from cablebot.robot.loads import Loads
     from cablebot.rod import solve_rod_cables
 
-    robot = replace(ROD, spacing_mm=UNEQUAL)
+    robot = replace(ROD, spacing_mm=UNEQUAL, L0=None)
     length = robot.L0
     force = 1e-4 * EI / length**2
     exact = force * length**3 / (3 * EI)
@@ -277,7 +280,7 @@ def test_tapered_rod_under_a_small_tension_bends_as_the_linear_theory_of_its_cab
     from cablebot.rod import solve_rod_cables
 
     radii = np.linspace(8.0, 4.0, 11)
-    robot = replace(ROD, a=tuple(radii), spacing_mm=UNEQUAL)
+    robot = replace(ROD, a=tuple(radii), spacing_mm=UNEQUAL, L0=None)
     tension = 1e-4
     z = np.r_[0, np.cumsum(UNEQUAL)]
     expected = 0.0

@@ -39,7 +39,9 @@ from cablebot.files.routing_file import load_routing_file
 
 robot = Robot(L0=180, n=9, a=8, holes=12)
 routing = robot.routing([30, 30, 30, 30, 0, -30, -30, -30, -30])
-tapered = dataclasses.replace(robot, a=tuple(8.0 - 0.2 * k for k in range(10)), spacing_mm=(20.0,) * 8 + (21.0,))
+tapered = dataclasses.replace(
+    robot, a=tuple(8.0 - 0.2 * k for k in range(10)), spacing_mm=(20.0,) * 8 + (21.0,), L0=181.0
+)
 assert_type(tapered, Robot)
 assert_type(tapered.L0, float)
 assert_type(tapered.l0, float)

@@ -92,14 +92,6 @@ def _check_count(value: object, field: str, limit: int, why) -> int:
     return int(value)
 
 
-class _TotalLength(float):
-    """L0 as a built Robot holds it: the total of its segments. ``dataclasses.replace(robot,
-    spacing_mm=...)`` passes it back with the new spacing; being of this type, it is then
-    recomputed from the spacing rather than checked against it, as an L0 given would be."""
-
-    __slots__ = ()
-
-
 #: Relative difference allowed between a given L0 and the sum of the given spacing.
 _SUM_TOL = 1e-9
 
@@ -146,7 +138,8 @@ class Robot:
     ``backbone_diameter`` (mm), which give EI and so the cable tension in newtons.
 
     Per-disk geometry (docs/model.md, "Per-disk geometry"): ``spacing_mm``, n segment lengths
-    (L0 is then their sum: give L0 = None, or the same total); ``a`` and ``disk_radius``, a
+    (L0 is then their sum: give L0 = None, or the same total; so a new spacing of a built robot
+    is ``dataclasses.replace(robot, spacing_mm=..., L0=None)``); ``a`` and ``disk_radius``, a
     number or n + 1 values (disk 0 to disk n); ``hole_offset_deg``, a number or n + 1 values:
     disk k's holes turned by its offset about the backbone, right-handed (0: today's robot).
     A list of equal values is stored as the number (and spacing as None), so it is the
@@ -170,7 +163,7 @@ class Robot:
         if self.spacing_mm is None:
             if self.L0 is None:
                 raise InputError("no length given: give L0 (mm) or spacing_mm (n segment lengths)", field="robot.L0")
-            set_(self, "L0", _TotalLength(_check_length(self.L0, "robot.L0")))
+            set_(self, "L0", _check_length(self.L0, "robot.L0"))
         set_(
             self,
             "n",
@@ -279,15 +272,16 @@ class Robot:
         checked = tuple(_check_length(v, f"{field}[{k}]") for k, v in enumerate(values))
         total = math.fsum(checked)
         given = self.L0
-        if given is not None and not isinstance(given, _TotalLength):
+        if given is not None:
             given = _check_length(given, "robot.L0")
             if abs(given - total) > _SUM_TOL * total:
                 raise InputError(
-                    f"{given:g} mm is not the sum of spacing_mm ({total:.12g} mm): give one of them, or both equal",
+                    f"{given:g} mm is not the sum of spacing_mm ({total:.12g} mm): give one of them, or both "
+                    "equal (in Python, dataclasses.replace(robot, spacing_mm=..., L0=None))",
                     field="robot.L0",
                 )
         uniform = all(v == checked[0] for v in checked)
-        object.__setattr__(self, "L0", _TotalLength(checked[0] * self.n if uniform else total))
+        object.__setattr__(self, "L0", checked[0] * self.n if uniform else total)
         object.__setattr__(self, "spacing_mm", None if uniform else checked)
 
     @property
