@@ -21,6 +21,7 @@ from . import sweep  # noqa: F401, E402
 from . import measurement  # noqa: F401, E402
 from . import calibrate  # noqa: F401, E402
 from . import inverse  # noqa: F401, E402
+from . import study  # noqa: F401, E402
 from . import init  # noqa: F401, E402
 # isort: on
 

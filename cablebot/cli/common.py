@@ -492,3 +492,53 @@ def pick_cable(spec, name: str | None):
         if c.name == name:
             return c
     raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="option --cable")
+
+
+WorkersOpt = Annotated[
+    int,
+    typer.Option(
+        "--workers",
+        metavar="N",
+        parser=positive_int,
+        help="Local processes to solve on (the numbers are the same for any N).",
+    ),
+]
+SchedulerOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--scheduler",
+        metavar="ADDRESS",
+        show_default=False,
+        help="Solve on a Dask cluster (tcp://host:8786; needs the extra cablebot[cluster]); the same numbers.",
+    ),
+]
+SeedOpt = Annotated[int, typer.Option("--seed", metavar="S", parser=strict_int, help="Seed of the random samples.")]
+
+
+def check_scheduler(scheduler: str | None, workers: int) -> None:
+    """--scheduler needs the extra cablebot[cluster] and takes no --workers (the cluster has its own).
+
+    Parameters
+    ----------
+    scheduler : str or None
+    workers : int
+
+    Raises
+    ------
+    InputError
+        Said before any work.
+    """
+    if scheduler is None:
+        return
+    from ..parallel import CLUSTER_EXTRA, cluster_missing
+
+    if cluster_missing():
+        raise InputError(
+            f"--scheduler needs Dask's distributed scheduler, which is not installed: pip install '{CLUSTER_EXTRA}'",
+            field="option --scheduler",
+        )
+    if workers != 1:
+        raise InputError(
+            "--workers is for a local pool; a cluster given by --scheduler has its own workers: give one of them",
+            field="option --workers",
+        )

@@ -1,0 +1,418 @@
+"""The commands of many solves: tolerance (the spread of a shape) and workspace (the reachable
+tips), in one process, a local pool (--workers) or a Dask cluster (--scheduler)."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InputError
+from ..rod import DEFAULT_ELEMENTS
+from .common import (
+    ElementsOpt,
+    JsonOpt,
+    Model,
+    ModelOpt,
+    RoutingArg,
+    SchedulerOpt,
+    SeedOpt,
+    WorkersOpt,
+    app,
+    check_scheduler,
+    clean_errors,
+    err,
+    load,
+    number,
+    parse_named,
+    parse_pulls,
+    positive_int,
+    progress,
+    run_json,
+)
+from .limits import check_elements
+from .rod import FrictionOpt, TensionOpt, needs_mechanics, parse_tensions, with_friction
+
+#: The files tolerance writes into its folder (the set replaced as a whole).
+TOLERANCE_FILES = ("samples.csv", "bands.csv", "tolerance.json", "tolerance.png", "run.json")
+#: The files workspace writes into its folder.
+WORKSPACE_FILES = ("points.csv", "workspace.json", "workspace.png", "run.json")
+#: Samples a run takes at most (every sample's disk points are kept for the bands).
+MAX_SAMPLES = 1_000_000
+
+
+class Method(StrEnum):
+    lhs = "lhs"
+    grid = "grid"
+
+
+def _check_samples(samples: int) -> None:
+    if samples > MAX_SAMPLES:
+        raise InputError(
+            f"{samples} is more than {MAX_SAMPLES} samples (every sample's shape is kept)", field="option --samples"
+        )
+
+
+def _calibrated(path: Path, spec, model: str):
+    """The fitted parameters of calibration.json and their covariance."""
+    import json
+
+    import numpy as np
+
+    from ..calibrate import parse_fit
+    from ..sampling.tolerance import Calibrated
+
+    shown = str(path)
+    try:
+        body = json.loads(path.read_text(encoding="utf-8"))
+        entries = body["parameters"]
+        names = [n for n, e in entries.items() if e["value"] is not None]
+        correlation = body["correlation"]
+    except FileNotFoundError:
+        raise InputError("no such file", source=shown) from None
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise InputError(
+            f"not a calibration.json of cablebot calibrate ({type(e).__name__}: {e})", source=shown
+        ) from None
+    if not names:
+        raise InputError("no parameter the calibration determined", source=shown, field="parameters")
+    if body.get("model") not in (None, model):
+        raise InputError(
+            f"fitted with the {body.get('model')} model: give --model {body.get('model')}", source=shown, field="model"
+        )
+    parameters = parse_fit(",".join(names), spec, model)
+    sd = np.array([float(entries[n]["sd"]) for n in names])
+    corr = np.array([[float(correlation[a][b]) for b in names] for a in names])
+    cov = corr * np.outer(sd, sd)
+    mean = tuple(float(entries[n]["value"]) for n in names)
+    return Calibrated(parameters, mean, tuple(map(tuple, cov.tolist())))
+
+
+@app.command()
+@clean_errors
+def tolerance(
+    routing_file: RoutingArg,
+    pull: Annotated[
+        list[str] | None,
+        typer.Option(
+            "-d",
+            "--pull",
+            metavar="MM|NAME=MM",
+            show_default=False,
+            help="The nominal pull, mm; NAME=MM for each held cable with several (repeat -d).",
+        ),
+    ] = None,
+    tension: TensionOpt = None,
+    tolerances: Annotated[
+        Path | None,
+        typer.Option("--tolerances", metavar="TOL.yaml", help="How much each quantity varies (docs/tolerance.md)."),
+    ] = None,
+    from_calibration: Annotated[
+        Path | None,
+        typer.Option(
+            "--from-calibration",
+            metavar="calibration.json",
+            help="Also draw the parameters cablebot calibrate fitted, from their covariance (multivariate normal).",
+        ),
+    ] = None,
+    samples: Annotated[int, typer.Option("--samples", metavar="N", parser=positive_int, help="Samples.")] = 1000,
+    seed: SeedOpt = 0,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    workers: WorkersOpt = 1,
+    scheduler: SchedulerOpt = None,
+    json_: JsonOpt = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="DIR",
+            help="Folder for samples.csv, bands.csv, tolerance.json, tolerance.png. Default outputs/<stem>_tolerance/.",
+        ),
+    ] = None,
+) -> None:
+    """How sure is a shape: sample the tolerances, solve every sample, give the spread.
+
+    DIR/samples.csv holds every sample's drawn values, status and tip; DIR/bands.csv each disk's
+    mean, sd and 2.5 and 97.5 percentiles (x, y, z, distance from the nominal point);
+    DIR/tolerance.json the tip's mean, covariance, 95% ellipsoid, each tolerance's share of the
+    variance and the failed samples with their reasons; DIR/tolerance.png the bands and the tip
+    ellipse. The numbers do not depend on --workers or --scheduler.
+
+    Example: cablebot tolerance routings/paper_phi30.yaml -d 10 --tolerances docs/examples/tolerances.yaml --samples 200
+    """  # noqa: E501 (the example is one command)
+    from ..output import document, folder_target, json_text, output_folder
+    from ..plotting import FigureStyle
+    from ..plotting.spread import tolerance_figure
+    from ..sampling.tolerance import analyse, plan
+    from ..sampling.tolerances import load_tolerances
+
+    check_scheduler(scheduler, workers)
+    _check_samples(samples)
+    if tolerances is None and from_calibration is None:
+        raise InputError(
+            "give --tolerances TOL.yaml, --from-calibration calibration.json or both", field="option --tolerances"
+        )
+    spec = with_friction(load(routing_file), friction)
+    pulls = parse_pulls(pull or [], spec.cables)
+    tensions = parse_tensions(tension, spec.cables)
+    mechanics = model is Model.mechanics
+    needs_mechanics(spec, tensions, mechanics)
+    if mechanics:
+        check_elements(elements, spec.robot)
+    if not pulls and not tensions:
+        raise InputError(
+            "give the inputs whose shape to study: -d (and -t with --model mechanics)", field="option -d/--pull"
+        )
+    read = load_tolerances(tolerances) if tolerances is not None else ()
+    try:
+        calibrated = _calibrated(from_calibration, spec, model.value) if from_calibration is not None else None
+        study = plan(
+            spec, pulls, tensions, model.value, elements if mechanics else None, read, samples, seed, calibrated
+        )
+    except InputError as e:
+        raise (e.located(source=str(tolerances)) if e.line is not None else e) from None
+    folder = output or Path("outputs") / f"{spec.stem}_tolerance"
+    inputs = [*spec.files, *(p for p in (tolerances, from_calibration) if p is not None)]
+    folder_target(folder, TOLERANCE_FILES, inputs)
+    with progress("sampling", samples) as advance:
+        result = analyse(study, workers, scheduler, advance)
+    body: dict = {"command": "tolerance", "routing_file": str(routing_file)}
+    body |= result["document"]
+    files = [str(folder / n) for n in TOLERANCE_FILES[:4]]
+    body["files"] = files
+    with output_folder(folder, TOLERANCE_FILES, inputs) as out:
+        out.write_text("samples.csv", _samples_csv(study.columns, result))
+        out.write_text("bands.csv", _bands_csv(body["disks"]))
+        out.write_text("tolerance.json", json_text(document(body)))
+        import numpy as np
+
+        ok = np.array([r is None for r in result["reasons"]])
+        with out.open("tolerance.png", binary=True) as f:
+            tolerance_figure(
+                result["nominal"],
+                result["points"][ok],
+                f"{spec.name or spec.stem}: tolerance ({samples} samples)",
+                f,
+                style=FigureStyle(),
+                fmt="png",
+            )
+        out.write_text(
+            "run.json",
+            run_json({"routing_file": routing_file, "tolerances": tolerances, "calibration": from_calibration}),
+        )
+    if json_:
+        typer.echo(json_text(document(body)), nl=False)
+    sd, axes = body["tip_sd_mm"], body["tip_ellipsoid_mm"]["semi_axes_mm"]
+    err.print(
+        f"{routing_file}: {body['solved']} of {samples} samples solved; tip sd "
+        + ", ".join(f"{v:.3g}" for v in sd)
+        + " mm (x, y, z); 95% ellipsoid semi-axes "
+        + ", ".join(f"{v:.3g}" for v in axes)
+        + " mm"
+    )
+    err.print("  shares of the tip's variance: " + ", ".join(f"{k} {v:.3f}" for k, v in body["shares"].items()))
+    if body["failed"]["count"]:
+        err.warn(
+            f"{body['failed']['count']} samples failed ("
+            + ", ".join(f"{n} {k}" for k, n in body["failed"]["reasons"].items())
+            + "): listed in samples.csv"
+        )
+    err.print(f"  wrote {', '.join(files)}")
+
+
+def _samples_csv(columns: list[str], result: dict) -> str:
+    from ..output import csv_text
+
+    rows = []
+    for i, (values, points, reason) in enumerate(
+        zip(result["values"], result["points"], result["reasons"], strict=True)
+    ):
+        tip = ["", "", ""] if reason is not None else points[-1].tolist()
+        rows.append([i, *values.tolist(), "ok" if reason is None else reason, *tip])
+    return csv_text(["sample", *columns, "status", "tip_x_mm", "tip_y_mm", "tip_z_mm"], rows)
+
+
+def _bands_csv(disks: list[dict]) -> str:
+    from ..output import csv_text
+
+    columns = ["disk"]
+    for axis in "xyz":
+        columns += [f"{axis}_mean_mm", f"{axis}_sd_mm", f"{axis}_p2_5_mm", f"{axis}_p97_5_mm"]
+    columns += ["distance_mean_mm", "distance_sd_mm", "distance_p2_5_mm", "distance_p97_5_mm"]
+    rows = []
+    for d in disks:
+        row: list = [d["disk"]]
+        for k in range(3):
+            row += [float(d["mean_mm"][k]), float(d["sd_mm"][k]), float(d["p2_5_mm"][k]), float(d["p97_5_mm"][k])]
+        dist = d["distance_mm"]
+        row += [dist["mean"], dist["sd"], dist["p2_5"], dist["p97_5"]]
+        rows.append(row)
+    return csv_text(columns, rows, integer_column=0)
+
+
+@app.command()
+@clean_errors
+def workspace(
+    routing_file: RoutingArg,
+    cables: Annotated[
+        str,
+        typer.Option("--cables", metavar="A,B,...", show_default=False, help="The cables that range, comma-separated."),
+    ],
+    max_pull: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--max-pull",
+            metavar="NAME=MM",
+            show_default=False,
+            help="A cable's pulls range from 0 to MM (default: its largest reachable pull on its own).",
+        ),
+    ] = None,
+    max_tension: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--max-tension",
+            metavar="NAME=N",
+            show_default=False,
+            help="Mechanics model: the cable is pulled with tensions from 0 to N instead.",
+        ),
+    ] = None,
+    samples: Annotated[
+        int, typer.Option("--samples", metavar="N", parser=positive_int, help="Points (a grid: about N).")
+    ] = 500,
+    method: Annotated[
+        Method, typer.Option("--method", help="lhs: a Latin hypercube; grid: an even grid.")
+    ] = Method.lhs,
+    seed: SeedOpt = 0,
+    model: ModelOpt = Model.kinematic,
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    workers: WorkersOpt = 1,
+    scheduler: SchedulerOpt = None,
+    json_: JsonOpt = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="DIR",
+            help="Folder for points.csv, workspace.json, workspace.png. Default outputs/<stem>_workspace/.",
+        ),
+    ] = None,
+) -> None:
+    """The reachable tips when the named cables range over their pulls (or tensions), the others free.
+
+    DIR/points.csv holds each solved point's inputs and tip; DIR/workspace.json the convex hull's
+    volume (0 for one cable: its tips are a curve) and the points not solved with their reasons
+    (pulls the kinematic model refuses together are counted and skipped); DIR/workspace.png the
+    tips and their hull in three projections.
+
+    Example: cablebot workspace routings/two_cables.yaml --cables a,b --samples 200
+    """
+    import numpy as np
+
+    from ..output import csv_text, document, folder_target, json_text, output_folder
+    from ..plotting import FigureStyle
+    from ..plotting.spread import workspace_figure
+    from ..sampling.workspace import MAX_POINTS, Range, Workspace, design, explore, hull_volume, largest_pull
+
+    check_scheduler(scheduler, workers)
+    spec = with_friction(load(routing_file), friction)
+    names = [n.strip() for n in cables.split(",") if n.strip()]
+    if not names:
+        raise InputError("name the cables that range (--cables A,B)", field="option --cables")
+    for n in names:
+        if n not in spec.names:
+            raise InputError(f"no cable named {n!r} (cables: {', '.join(spec.names)})", field="option --cables")
+    if len(set(names)) != len(names):
+        raise InputError("a cable is named twice", field="option --cables")
+    pulls_given = parse_named(max_pull or [], spec.cables, "--max-pull", "MM")
+    tensions_given = parse_named(max_tension or [], spec.cables, "--max-tension", "N")
+    mechanics = model is Model.mechanics
+    for given, option in ((pulls_given, "--max-pull"), (tensions_given, "--max-tension")):
+        for n in given:
+            if n not in names:
+                raise InputError(f"cable {n!r} is not one of --cables", field=f"option {option}")
+    both = set(pulls_given) & set(tensions_given)
+    if both:
+        raise InputError(f"cable {sorted(both)[0]!r} has both a pull and a tension range", field="option --max-tension")
+    needs_mechanics(spec, {n: 1.0 for n in tensions_given}, mechanics)
+    if mechanics:
+        check_elements(elements, spec.robot)
+    ranges = []
+    for n in names:
+        if n in tensions_given:
+            high = number(tensions_given[n], "option --max-tension", "a number of N")
+            kind = "tension"
+        elif n in pulls_given:
+            high = number(pulls_given[n], "option --max-pull", "a number of mm")
+            kind = "pull"
+        else:
+            high, kind = largest_pull(spec, n), "pull"
+        if not high > 0:
+            raise InputError(f"{n}: the range's end {high:g} is not positive", field=f"option --max-{kind}")
+        ranges.append(Range(n, kind, high))
+    count = samples if method is Method.lhs else max(2, round(samples ** (1 / len(ranges)))) ** len(ranges)
+    if count > MAX_POINTS:
+        raise InputError(f"{count} points are more than {MAX_POINTS}", field="option --samples")
+    folder = output or Path("outputs") / f"{spec.stem}_workspace"
+    folder_target(folder, WORKSPACE_FILES, spec.files)
+    work = Workspace(spec, tuple(ranges), model.value, elements if mechanics else None)
+    inputs = design(work.ranges, samples, method.value, seed)
+    with progress("solving", len(inputs)) as advance:
+        tips, reasons = explore(work, inputs, workers, scheduler, advance)
+    ok = np.array([r is None for r in reasons], dtype=bool)
+    solved = tips[ok]
+    note: str | None
+    if len(ranges) == 1:
+        volume, note = 0.0, "one cable: its tips are a curve, with no volume"
+    else:
+        volume, note = hull_volume(solved)
+    kinds: dict[str, int] = {}
+    for r in reasons:
+        if r is not None:
+            kinds[r.split(":", 1)[0]] = kinds.get(r.split(":", 1)[0], 0) + 1
+    files = [str(folder / n) for n in WORKSPACE_FILES[:3]]
+    body = {
+        "command": "workspace",
+        "routing_file": str(routing_file),
+        "model": model.value,
+        "method": method.value,
+        "seed": seed,
+        "ranges": {r.cable: {"kind": r.kind, "high": r.high, "column": r.column} for r in ranges},
+        "points": len(inputs),
+        "solved": int(ok.sum()),
+        "skipped": {"count": int((~ok).sum()), "reasons": kinds},
+        "hull_volume_mm3": volume,
+        "hull_note": note,
+        "tip_min_mm": solved.min(axis=0) if len(solved) else None,
+        "tip_max_mm": solved.max(axis=0) if len(solved) else None,
+        "files": files,
+    }
+    if not len(solved):
+        from ..errors import CablebotError
+
+        raise CablebotError(f"no point of the workspace solved ({', '.join(f'{n} {k}' for k, n in kinds.items())})")
+    columns = [r.column for r in ranges] + ["tip_x_mm", "tip_y_mm", "tip_z_mm"]
+    rows = np.column_stack([inputs[ok], solved])
+    with output_folder(folder, WORKSPACE_FILES, spec.files) as out:
+        out.write_text("points.csv", csv_text(columns, rows))
+        out.write_text("workspace.json", json_text(document(body)))
+        with out.open("workspace.png", binary=True) as f:
+            workspace_figure(
+                solved, f"{spec.name or spec.stem}: workspace of {', '.join(names)}", f, style=FigureStyle(), fmt="png"
+            )
+        out.write_text("run.json", run_json({"routing_file": routing_file}))
+    if json_:
+        typer.echo(json_text(document(body)), nl=False)
+    err.print(
+        f"{routing_file}: {body['solved']} of {len(inputs)} points solved; hull volume {volume:.6g} mm^3"
+        + (f" ({note})" if note else "")
+    )
+    if (~ok).any():
+        err.warn(f"{int((~ok).sum())} points skipped (" + ", ".join(f"{n} {k}" for k, n in kinds.items()) + ")")
+    err.print(f"  wrote {', '.join(files)}")
