@@ -91,6 +91,7 @@ def work(tmp_path_factory):
     (work / "two.yaml").write_text(TWO)
     (work / "rod.yaml").write_text(MIXED.replace("holes: 12\n", "holes: 12\n  E: 2000\n  backbone_diameter: 1.5\n"))
     (work / "m.csv").write_text(MEASURED)
+    (work / "tol.yaml").write_text("tolerances:\n  pull_mm: 0.1\n")
     (work / "law.yaml").write_text(TWO + "    pull_scale: 0.9\n    pull_offset_mm: 0.5\n")  # on B
     (work / "robot.yaml").write_text("robot:\n  L0: 100\n  n: 4\n  a: 6\n  holes: 4\n")
     (work / "target.csv").write_text(
@@ -114,6 +115,8 @@ RUNS = {
     "design --tip": ("design", ["robot.yaml", "--tip", 5, 3, 95, "--top", 2, "-o", "d1"]),
     "design --target": ("design", ["robot.yaml", "--target", "target.csv", "--top", 1, "-o", "d2"]),
     "contrast": ("contrast", ["mixed.yaml", "-d", 5, "--elements", 4, "-o", "k"]),
+    "tolerance": ("tolerance", ["mixed.yaml", "-d", 5, "--tolerances", "tol.yaml", "--samples", 40, "-o", "t"]),
+    "workspace": ("workspace", ["mixed.yaml", "--cables", "cable", "--max-pull", "cable=8", "--samples", 20, "-o", "w"]),
 }
 
 
@@ -142,7 +145,7 @@ def test_every_document_follows_the_schema_and_repeats_byte_for_byte(work, case)
 
 
 #: Runs made twice: outside ``timing`` the two documents must be the same bytes.
-REPEATED = ("solve, one cable", "compare --fit --register", "design --tip")
+REPEATED = ("solve, one cable", "compare --fit --register", "design --tip", "tolerance")
 
 
 def test_the_check_can_fail(work):

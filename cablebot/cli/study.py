@@ -313,6 +313,8 @@ def workspace(
 
     Example: cablebot workspace routings/two_cables.yaml --cables a,b --samples 200
     """
+    import io
+
     import numpy as np
 
     from ..output import csv_text, document, folder_target, json_text, output_folder
@@ -366,7 +368,10 @@ def workspace(
     with progress("solving", len(inputs)) as advance:
         tips, reasons = explore(work, inputs, workers, scheduler, advance)
     ok = np.array([r is None for r in reasons], dtype=bool)
-    solved = tips[ok]
+    columns = [r.column for r in ranges] + ["tip_x_mm", "tip_y_mm", "tip_z_mm"]
+    table = csv_text(columns, np.column_stack([inputs[ok], tips[ok]]))
+    # the points as written: the hull is the one of points.csv's numbers, to the last digit
+    solved = np.loadtxt(io.StringIO(table), delimiter=",", skiprows=1, ndmin=2)[:, len(ranges) :]
     note: str | None
     if len(ranges) == 1:
         volume, note = 0.0, "one cable: its tips are a curve, with no volume"
@@ -397,10 +402,8 @@ def workspace(
         from ..errors import CablebotError
 
         raise CablebotError(f"no point of the workspace solved ({', '.join(f'{n} {k}' for k, n in kinds.items())})")
-    columns = [r.column for r in ranges] + ["tip_x_mm", "tip_y_mm", "tip_z_mm"]
-    rows = np.column_stack([inputs[ok], solved])
     with output_folder(folder, WORKSPACE_FILES, spec.files) as out:
-        out.write_text("points.csv", csv_text(columns, rows))
+        out.write_text("points.csv", table)
         out.write_text("workspace.json", json_text(document(body)))
         with out.open("workspace.png", binary=True) as f:
             workspace_figure(

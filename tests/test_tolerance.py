@@ -1,0 +1,254 @@
+"""cablebot tolerance and workspace: the spread of a shape against first-order theory, the same
+numbers on any number of workers or a Dask cluster, failed samples kept with their reasons, and
+workspace rows that solve back to their tips."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import cablebot
+from cablebot.cli import app
+from cablebot.sampling.tolerance import analyse, plan
+from cablebot.sampling.tolerances import Tolerance
+
+ROOT = Path(__file__).resolve().parents[1]
+PHI30 = ROOT / "routings" / "paper_phi30.yaml"
+TWO = ROOT / "routings" / "two_cables.yaml"
+SECTIONS = ROOT / "routings" / "two_section.yaml"
+
+
+def _run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def _tol(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "tol.yaml"
+    path.write_text("tolerances:\n" + text)
+    return path
+
+
+def _rows(path: Path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _tip(spec, **kwargs) -> np.ndarray:
+    return spec.solve(**kwargs).points[-1]
+
+
+def test_pull_tolerance_gives_sigma2_j_jt_and_a_lone_share_of_one():
+    spec = cablebot.load(PHI30)
+    sigma, pull = 0.05, 10.0
+    study = plan(spec, {"cable": pull}, {}, "kinematic", None, (Tolerance("pull_mm", sd=sigma),), 4000, 7)
+    doc = analyse(study)["document"]
+    h = 1e-3  # J by central differences of Spec.solve, independently of the command's own
+    jac = (_tip(spec, pulls=pull + h) - _tip(spec, pulls=pull - h)) / (2 * h)
+    expected = sigma**2 * np.outer(jac, jac)
+    cov = np.asarray(doc["tip_cov_mm2"])
+    assert np.linalg.norm(cov - expected) / np.linalg.norm(expected) < 0.05
+    assert doc["shares"] == {"pull_mm": 1.0}
+    assert doc["samples"] == doc["solved"] == 4000 and doc["failed"]["count"] == 0
+    assert np.allclose(doc["sensitivities"]["cable_pull_mm"], jac, rtol=1e-3)
+
+
+@pytest.mark.slow  # the command with its figure: about 4 s
+def test_command_writes_samples_bands_json_and_figure(tmp_path):
+    tol = _tol(tmp_path, "  pull_mm: 0.1\n")
+    out = tmp_path / "t"
+    r = _run("tolerance", PHI30, "-d", 10, "--tolerances", tol, "--samples", 50, "--seed", 3, "-o", out, "--json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    for key in ("tip_mean_mm", "tip_sd_mm", "tip_cov_mm2", "tip_ellipsoid_mm", "shares", "samples", "failed", "disks"):
+        assert key in doc
+    assert json.loads((out / "tolerance.json").read_text()) == doc
+    samples = _rows(out / "samples.csv")
+    assert len(samples) == 50 and list(samples[0])[:3] == ["sample", "cable_pull_mm", "status"]
+    tips = np.array([[float(s[f"tip_{a}_mm"]) for a in "xyz"] for s in samples])
+    assert np.allclose(tips.mean(axis=0), doc["tip_mean_mm"], atol=1e-9)
+    # each sample's row re-solves to its tip through the one path
+    spec = cablebot.load(PHI30)
+    assert np.allclose(_tip(spec, pulls=float(samples[4]["cable_pull_mm"])), tips[4], atol=1e-9)
+    bands = _rows(out / "bands.csv")
+    assert len(bands) == 10 and float(bands[-1]["z_sd_mm"]) == pytest.approx(doc["tip_sd_mm"][2])
+    assert (out / "tolerance.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.slow  # the command with its figure: about 4 s
+def test_unreachable_samples_are_counted_with_their_reason_not_dropped(tmp_path):
+    spec = cablebot.load(PHI30)
+    largest = spec.solve(pulls=0.0).max_pull_mm
+    tol = _tol(tmp_path, "  pull_mm: 0.2\n")
+    out = tmp_path / "t"
+    r = _run("tolerance", PHI30, "-d", largest - 0.1, "--tolerances", tol, "--samples", 60, "-o", out, "--json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    samples = _rows(out / "samples.csv")
+    failed = [s for s in samples if s["status"] != "ok"]
+    assert doc["failed"]["count"] == len(failed) > 0 and doc["solved"] + len(failed) == 60
+    assert doc["failed"]["reasons"] == {"unreachable": len(failed)}
+    assert all(float(s["cable_pull_mm"]) > largest for s in failed)
+    assert all(float(s["cable_pull_mm"]) <= largest for s in samples if s["status"] == "ok")
+    assert "samples failed" in r.stderr
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("  pull: 0.1\n", "tol.yaml:2: tolerances.pull: unknown key 'pull'"),
+        ("  pull_mm: -0.1\n", "tol.yaml:2: tolerances.pull_mm: -0.1 is not a standard deviation"),
+        ("  pull_mm: [0.2, 0.1]\n", "lo < hi"),
+        ("  E: 100\n", "tol.yaml:2: tolerances.E: the kinematic model has no E"),
+        ("  tension_N: 0.1\n", "no cable is pulled with a tension"),
+    ],
+)
+def test_bad_tolerances_are_one_line_and_nothing_written(tmp_path, text, words):
+    tol = _tol(tmp_path, text)
+    r = _run("tolerance", PHI30, "-d", 5, "--tolerances", tol, "-o", tmp_path / "t")
+    assert r.exit_code == 2, r.output
+    assert words in r.stderr and r.stderr.count("\n") == 1 and "Traceback" not in r.output
+    assert not (tmp_path / "t").exists()
+
+
+def test_scheduler_without_the_extra_names_it(tmp_path, monkeypatch):
+    import cablebot.parallel
+
+    monkeypatch.setattr(cablebot.parallel, "cluster_missing", lambda: True)
+    tol = _tol(tmp_path, "  pull_mm: 0.1\n")
+    for args in (
+        ("tolerance", PHI30, "-d", 5, "--tolerances", tol),
+        ("workspace", PHI30, "--cables", "cable"),
+    ):
+        r = _run(*args, "--scheduler", "tcp://127.0.0.1:1", "-o", tmp_path / "t")
+        assert r.exit_code == 2 and "pip install 'cablebot[cluster]'" in r.stderr, r.output
+        assert not (tmp_path / "t").exists()
+
+
+def _same_json(a: Path, b: Path) -> None:
+    first, second = (json.loads(p.read_text()) for p in (a, b))
+    first.pop("files"), second.pop("files")
+    assert first == second
+
+
+@pytest.mark.slow  # spawning two processes: a few seconds
+def test_two_workers_give_the_one_process_json(tmp_path):
+    tol = _tol(tmp_path, "  pull_mm: 0.1\n")
+    base = ("tolerance", PHI30, "-d", 10, "--tolerances", tol, "--samples", 4100, "--seed", 5)
+    assert _run(*base, "-o", tmp_path / "one").exit_code == 0
+    r = _run(*base, "--workers", 2, "-o", tmp_path / "two")
+    assert r.exit_code == 0, r.output
+    _same_json(tmp_path / "one" / "tolerance.json", tmp_path / "two" / "tolerance.json")
+    assert (tmp_path / "one" / "samples.csv").read_text() == (tmp_path / "two" / "samples.csv").read_text()
+    ws = ("workspace", TWO, "--cables", "A,B", "--max-pull", "A=2", "--max-pull", "B=2", "--samples", 8)
+    assert _run(*ws, "-o", tmp_path / "w1").exit_code == 0
+    assert _run(*ws, "--workers", 2, "-o", tmp_path / "w2").exit_code == 0
+    assert (tmp_path / "w1" / "points.csv").read_text() == (tmp_path / "w2" / "points.csv").read_text()
+
+
+@pytest.mark.slow  # a Dask cluster of two processes
+def test_a_dask_cluster_gives_the_one_process_json(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    tol = _tol(tmp_path, "  pull_mm: 0.1\n")
+    base = ("tolerance", PHI30, "-d", 10, "--tolerances", tol, "--samples", 4100, "--seed", 5)
+    assert _run(*base, "-o", tmp_path / "one").exit_code == 0
+    with distributed.LocalCluster(
+        host="127.0.0.1", n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+    ) as cluster:
+        r = _run(*base, "--scheduler", cluster.scheduler_address, "-o", tmp_path / "dask")
+    assert r.exit_code == 0, r.output
+    _same_json(tmp_path / "one" / "tolerance.json", tmp_path / "dask" / "tolerance.json")
+
+
+@pytest.mark.slow  # 400 rod solves
+def test_rod_modulus_spread_is_its_derivative_times_sigma(tmp_path):
+    spec = cablebot.load(SECTIONS)
+    sigma, tension = 2000.0, {"s2a": 1.0}
+    study = plan(spec, {}, tension, "mechanics", None, (Tolerance("E", sd=sigma),), 400, 2)
+    doc = analyse(study)["document"]
+    import dataclasses
+
+    h = 100.0
+
+    def tip(e):
+        return (
+            dataclasses.replace(spec, robot=dataclasses.replace(spec.robot, E=e))
+            .solve(tensions=tension, model="mechanics")
+            .points[-1]
+        )
+
+    slope = (tip(spec.robot.E + h) - tip(spec.robot.E - h)) / (2 * h)
+    spread = np.sqrt(np.trace(np.asarray(doc["tip_cov_mm2"])))
+    assert spread == pytest.approx(np.linalg.norm(slope) * sigma, rel=0.08)
+    assert doc["shares"] == {"E": 1.0}
+
+
+@pytest.mark.slow  # 200 rod solves
+def test_shares_of_two_tolerances_sum_to_one():
+    spec = cablebot.load(SECTIONS)
+    tolerances = (Tolerance("E", sd=2000.0), Tolerance("tension_N", sd=0.05))
+    doc = analyse(plan(spec, {}, {"s2a": 1.0}, "mechanics", None, tolerances, 100, 4))["document"]
+    assert set(doc["shares"]) == {"E", "tension_N"} and sum(doc["shares"].values()) == pytest.approx(1.0)
+    assert all(0 < v < 1 for v in doc["shares"].values())
+
+
+@pytest.mark.slow  # 2,000 kinematic solves of drawn robots
+def test_from_calibration_draws_the_fitted_covariance(tmp_path):
+    names, values, sd, corr = ["a", "pull_offset"], [8.0, 0.3], [0.05, 0.1], [[1.0, 0.6], [0.6, 1.0]]
+    body = {
+        "model": "kinematic",
+        "parameters": {n: {"value": v, "sd": s} for n, v, s in zip(names, values, sd, strict=True)},
+        "correlation": {a: {b: corr[i][j] for j, b in enumerate(names)} for i, a in enumerate(names)},
+    }
+    cal = tmp_path / "calibration.json"
+    cal.write_text(json.dumps(body))
+    out = tmp_path / "t"
+    r = _run("tolerance", PHI30, "-d", 10, "--from-calibration", cal, "--samples", 2000, "-o", out, "--json")
+    assert r.exit_code == 0, r.output
+    rows = _rows(out / "samples.csv")
+    drawn = np.array([[float(row[n]) for n in names] for row in rows])
+    expected = np.asarray(corr) * np.outer(sd, sd)
+    assert np.cov(drawn, rowvar=False) == pytest.approx(expected, rel=0.1, abs=1e-5)
+    doc = json.loads(r.stdout)
+    assert set(doc["shares"]) == set(names) and doc["calibrated"] == names
+
+
+@pytest.mark.slow  # the command with its figure: about 4 s
+def test_one_cable_workspace_is_a_curve_whose_rows_solve_back(tmp_path):
+    out = tmp_path / "w"
+    r = _run("workspace", PHI30, "--cables", "cable", "--max-pull", "cable=12", "--samples", 15, "-o", out, "--json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["hull_volume_mm3"] == 0.0 and "curve" in doc["hull_note"]
+    rows = np.loadtxt(out / "points.csv", delimiter=",", skiprows=1)
+    assert rows.shape == (15, 4) and rows[:, 0].max() <= 12
+    shapes = cablebot.load(PHI30).sweep(pulls=rows[:, 0])
+    assert np.abs(shapes.tip - rows[:, 1:]).max() < 1e-9
+    # a Latin hypercube: one pull in each fifteenth of the range
+    assert sorted((rows[:, 0] // (12 / 15)).astype(int).tolist()) == list(range(15))
+
+
+@pytest.mark.slow  # the command with its figure: about 4 s
+def test_two_cable_workspace_rows_solve_back_and_the_volume_is_scipys_hull(tmp_path):
+    from scipy.spatial import ConvexHull
+
+    out = tmp_path / "w"
+    r = _run(
+        "workspace", TWO, "--cables", "A,B", "--max-pull", "A=2", "--max-pull", "B=2", "--samples", 9,
+        "--method", "grid", "-o", out, "--json",
+    )  # fmt: skip
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    head = (out / "points.csv").read_text().splitlines()[0]
+    assert head == "A_pull_mm,B_pull_mm,tip_x_mm,tip_y_mm,tip_z_mm"
+    rows = np.loadtxt(out / "points.csv", delimiter=",", skiprows=1)
+    assert len(rows) + doc["skipped"]["count"] == doc["points"] == 9
+    spec = cablebot.load(TWO)
+    shapes = spec.sweep_steps([({"A": a, "B": b}, {}) for a, b in rows[:, :2].tolist()])
+    assert np.abs(shapes.tip - rows[:, 2:]).max() < 1e-9
+    assert doc["hull_volume_mm3"] == pytest.approx(ConvexHull(rows[:, 2:]).volume, rel=1e-15)
+    assert doc["hull_volume_mm3"] > 0
