@@ -116,7 +116,10 @@ RUNS = {
     "design --target": ("design", ["robot.yaml", "--target", "target.csv", "--top", 1, "-o", "d2"]),
     "contrast": ("contrast", ["mixed.yaml", "-d", 5, "--elements", 4, "-o", "k"]),
     "tolerance": ("tolerance", ["mixed.yaml", "-d", 5, "--tolerances", "tol.yaml", "--samples", 40, "-o", "t"]),
-    "workspace": ("workspace", ["mixed.yaml", "--cables", "cable", "--max-pull", "cable=8", "--samples", 20, "-o", "w"]),
+    "workspace": (
+        "workspace",
+        ["mixed.yaml", "--cables", "cable", "--max-pull", "cable=8", "--samples", 20, "-o", "w"],
+    ),
 }
 
 

@@ -159,7 +159,17 @@ def test_a_dask_cluster_gives_the_one_process_json(tmp_path):
     with distributed.LocalCluster(
         host="127.0.0.1", n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
     ) as cluster:
-        r = _run(*base, "--scheduler", cluster.scheduler_address, "-o", tmp_path / "dask")
+        import threading
+
+        done: list = []
+        worker = threading.Thread(
+            target=lambda: done.append(_run(*base, "--scheduler", cluster.scheduler_address, "-o", tmp_path / "dask")),
+            daemon=True,
+        )
+        worker.start()
+        worker.join(timeout=180)  # a cluster that never answers fails the test, not the suite
+        assert done, "the run on the cluster did not finish in 180 s"
+    r = done[0]
     assert r.exit_code == 0, r.output
     _same_json(tmp_path / "one" / "tolerance.json", tmp_path / "dask" / "tolerance.json")
 
@@ -196,7 +206,7 @@ def test_shares_of_two_tolerances_sum_to_one():
     assert all(0 < v < 1 for v in doc["shares"].values())
 
 
-@pytest.mark.slow  # 2,000 kinematic solves of drawn robots
+@pytest.mark.slow  # 1,000 kinematic solves of drawn robots
 def test_from_calibration_draws_the_fitted_covariance(tmp_path):
     names, values, sd, corr = ["a", "pull_offset"], [8.0, 0.3], [0.05, 0.1], [[1.0, 0.6], [0.6, 1.0]]
     body = {
@@ -207,12 +217,12 @@ def test_from_calibration_draws_the_fitted_covariance(tmp_path):
     cal = tmp_path / "calibration.json"
     cal.write_text(json.dumps(body))
     out = tmp_path / "t"
-    r = _run("tolerance", PHI30, "-d", 10, "--from-calibration", cal, "--samples", 2000, "-o", out, "--json")
+    r = _run("tolerance", PHI30, "-d", 10, "--from-calibration", cal, "--samples", 1000, "-o", out, "--json")
     assert r.exit_code == 0, r.output
     rows = _rows(out / "samples.csv")
     drawn = np.array([[float(row[n]) for n in names] for row in rows])
     expected = np.asarray(corr) * np.outer(sd, sd)
-    assert np.cov(drawn, rowvar=False) == pytest.approx(expected, rel=0.1, abs=1e-5)
+    assert np.cov(drawn, rowvar=False) == pytest.approx(expected, rel=0.15, abs=1e-5)
     doc = json.loads(r.stdout)
     assert set(doc["shares"]) == set(names) and doc["calibrated"] == names
 

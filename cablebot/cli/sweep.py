@@ -18,7 +18,10 @@ from .common import (
     Model,
     ModelOpt,
     RoutingArg,
+    SchedulerOpt,
+    WorkersOpt,
     app,
+    check_scheduler,
     clean_errors,
     err,
     load,
@@ -34,6 +37,7 @@ from .rod import (
     MaxIterationsOpt,
     TensionOpt,
     UnloadingOpt,
+    has_friction,
     hysteresis,
     needs_mechanics,
     parse_tensions,
@@ -127,12 +131,18 @@ def sweep(
             "(tip.csv's branch column); --plot draws the hysteresis loop.",
         ),
     ] = False,
+    workers: WorkersOpt = 1,
+    scheduler: SchedulerOpt = None,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
     Pulls past the largest reachable one are not solved: the rest is written and the exit
     code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
     With friction (mechanics model) tip.csv has a branch column, loading or unloading.
+
+    --workers and --scheduler split a frictionless rod sweep into chunks of 100 steps, each
+    continued from the straight robot (the same numbers however it is run); a sweep with
+    friction follows its path (the hysteresis), cannot be split, and refuses them.
 
     Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot --animate sweep.gif
     """
@@ -192,18 +202,35 @@ def sweep(
     if swept in tensions:
         raise InputError(f"cable {swept!r} is the one swept; pull only the others with -t", field="option -t")
     figures.refuse_unused(max_iterations=None if model is Model.mechanics else "--model mechanics")
+    check_scheduler(scheduler, workers)
+    if (workers != 1 or scheduler is not None) and model is not Model.mechanics:
+        raise InputError(
+            "--workers and --scheduler split a rod sweep: a kinematic sweep is one batch (give --model mechanics)",
+            field="option --scheduler" if scheduler is not None else "option --workers",
+        )
+    if (workers != 1 or scheduler is not None) and has_friction(spec):
+        raise InputError(
+            "a sweep with friction follows its path (each step from the one before: the hysteresis), so it "
+            "cannot be split without other numbers: leave out --workers and --scheduler",
+            field="option --scheduler" if scheduler is not None else "option --workers",
+        )
     began = time.perf_counter()
     steps, pulls, branches = sweep_steps(swept, pulls, held, tensions, unloading, back)
     shapes, failure = None, None
     extra: dict = {}
     labels: dict = {}
-    if model is Model.mechanics:  # each shape continued from the one before: solved whole
+    if model is Model.mechanics:
         check_elements(elements, spec.robot)
         with progress("solving", len(steps)) as advance:
             settings = rod_settings(max_iterations)
-            shapes = spec.sweep_steps(
-                steps, "mechanics", branches=branches, elements=elements, progress=advance, settings=settings
-            )
+            if has_friction(spec):  # each shape continued from the one before (its path): solved whole
+                shapes = spec.sweep_steps(
+                    steps, "mechanics", branches=branches, elements=elements, progress=advance, settings=settings
+                )
+            else:
+                from ..sampling.sweeps import sweep_in_chunks
+
+                shapes = sweep_in_chunks(spec, steps, branches, elements, settings, workers, scheduler, advance)
         extra, labels = rod_columns(shapes, spec, branches, back)
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
         written = None if advance is None else lambda done: advance(done, len(pulls))

@@ -129,7 +129,7 @@ def _on_cluster(function, tasks: list, address: str, progress) -> list:
             f"--scheduler needs Dask's distributed scheduler, which is not installed: pip install '{CLUSTER_EXTRA}'",
             field="option --scheduler",
         )
-    from distributed import Client, as_completed
+    from distributed import Client
 
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
@@ -137,30 +137,27 @@ def _on_cluster(function, tasks: list, address: str, progress) -> list:
         raise InputError(f"cannot reach a Dask scheduler at {address!r}: {e}", field="option --scheduler") from None
     run = uuid.uuid4().hex[:12]
     try:
-        results: dict[int, object] = {}
-        errors: dict[int, list[BaseException]] = {i: [] for i in range(len(tasks))}
 
         def submit(i: int, attempt: int):
             return client.submit(function, tasks[i], key=f"cablebot-{run}-{i}-{attempt}", pure=False)
 
-        futures = {submit(i, 0): i for i in range(len(tasks))}
-        pending = as_completed(list(futures))
-        for future in pending:
-            i = futures[future]
-            if future.status == "finished":
-                results[i] = future.result()
-                if progress is not None:
-                    progress(len(results), len(tasks))
-                continue
-            error = future.exception()
-            if isinstance(error, CablebotError):
-                raise error
-            errors[i].append(error)
-            if len(errors[i]) >= ATTEMPTS:
-                raise _failed(i, errors[i])
-            retry = submit(i, len(errors[i]))
-            futures[retry] = i
-            pending.add(retry)
-        return [results[i] for i in range(len(tasks))]
+        futures = [submit(i, 0) for i in range(len(tasks))]  # all at once: the cluster runs them together
+        results = []
+        for i, future in enumerate(futures):
+            errors: list[BaseException] = []
+            while True:
+                try:
+                    results.append(future.result())
+                    break
+                except CablebotError:
+                    raise
+                except Exception as e:  # a worker lost (KilledWorker) or a failure inside
+                    errors.append(e)
+                    if len(errors) >= ATTEMPTS:
+                        raise _failed(i, errors) from None
+                    future = submit(i, len(errors))
+            if progress is not None:
+                progress(i + 1, len(tasks))
+        return results
     finally:
         client.close()
