@@ -47,6 +47,8 @@ SLOW = {
     "cablebot compare": "fits and draws compare.png (about 5 s)",
     "cablebot contrast": "solves the rod and draws contrast.png (about 4 s)",
     "cablebot calibrate": "fits the rod and draws calibration.png (about 5 s)",
+    "cablebot tolerance": "solves hundreds of samples and draws tolerance.png (about 5 s)",
+    "cablebot workspace": "solves tens of points and draws workspace.png (about 5 s)",
 }
 #: Commands that need a tool that may be absent: what in the command needs it, and how to tell.
 NEEDS = {
