@@ -9,9 +9,10 @@ def square(x):
 
 
 def lost_once(task):
-    """Kills its worker the first time (as a machine lost mid-chunk), answers the second."""
+    """With a marker path: kills its worker the first time (as a machine lost mid-chunk) and
+    answers the second; without one, answers."""
     marker, value = task
-    if not Path(marker).exists():
+    if marker is not None and not Path(marker).exists():
         Path(marker).write_text("lost")
         os._exit(1)
     return value + 1

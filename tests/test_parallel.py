@@ -37,8 +37,9 @@ def test_one_process_runs_in_order():
 
 @pytest.mark.slow  # spawns worker processes
 def test_a_lost_worker_is_retried_once_and_twice_is_reported(tmp_path):
-    tasks = [(str(tmp_path / f"m{i}"), i) for i in range(3)]
-    assert run_chunks(parallel_tasks.lost_once, tasks, workers=2) == [1, 2, 3]
+    tasks = [(None, 0), (str(tmp_path / "m"), 1), (None, 2), (None, 3)]
+    assert run_chunks(parallel_tasks.lost_once, tasks, workers=2) == [1, 2, 3, 4]
+    assert (tmp_path / "m").exists()  # chunk 1 did lose its worker once
     with pytest.raises(ChunkError, match="failed 2 times"):
         run_chunks(parallel_tasks.always_lost, [1, 2], workers=2)
 

@@ -88,37 +88,52 @@ def _failed(index: int, errors: list[BaseException]) -> ChunkError:
 
 
 def _in_pool(function, tasks: list, workers: int, progress) -> list:
-    """A local pool of spawned processes (spawn: the same on Linux, macOS and Windows)."""
+    """A local pool of spawned processes (spawn: the same on Linux, macOS and Windows).
+
+    No more chunks are handed out than there are workers. A lost worker breaks the pool and
+    every chunk handed out with it, which cannot be told apart: each is charged an attempt and
+    runs again alone in the next pool, so that a second loss is surely its own.
+    """
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     results: dict[int, object] = {}
     errors: dict[int, list[BaseException]] = {i: [] for i in range(len(tasks))}
     waiting = list(range(len(tasks)))
     context = multiprocessing.get_context("spawn")
     while waiting:
-        again = []
         with ProcessPoolExecutor(max_workers=min(workers, len(waiting)), mp_context=context) as pool:
-            futures = {pool.submit(function, tasks[i]): i for i in waiting}
+            running: dict = {}
+            broken = alone = False
             try:
-                for future in as_completed(futures):
-                    i = futures[future]
-                    try:
-                        results[i] = future.result()
-                    except CablebotError:
-                        raise
-                    except Exception as e:  # a lost worker (BrokenProcessPool) or a failure inside
-                        errors[i].append(e)
-                        if len(errors[i]) >= ATTEMPTS:
-                            raise _failed(i, errors[i]) from None
-                        again.append(i)
-                        continue
-                    if progress is not None:
-                        progress(len(results), len(tasks))
+                while (waiting and not broken) or running:
+                    while waiting and not broken and len(running) < workers and not (running and alone):
+                        # a chunk already in a broken pool runs alone: a second loss is its own
+                        if errors[waiting[0]] and running:
+                            break
+                        i = waiting.pop(0)
+                        alone = bool(errors[i])
+                        running[pool.submit(function, tasks[i])] = i
+                    done, _ = wait(list(running), return_when=FIRST_COMPLETED)
+                    for future in done:
+                        i = running.pop(future)
+                        try:
+                            results[i] = future.result()
+                        except CablebotError:
+                            raise
+                        except Exception as e:  # a lost worker (BrokenProcessPool) or a failure inside
+                            errors[i].append(e)
+                            if len(errors[i]) >= ATTEMPTS:
+                                raise _failed(i, errors[i]) from None
+                            waiting.append(i)
+                            broken = broken or type(e).__name__ == "BrokenProcessPool"
+                            continue
+                        if progress is not None:
+                            progress(len(results), len(tasks))
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
                 raise
-        waiting = sorted(again)  # a broken pool is replaced by a new one
+        waiting.sort()  # a broken pool is replaced by a new one
     return [results[i] for i in range(len(tasks))]
 
 
