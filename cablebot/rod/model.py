@@ -24,6 +24,7 @@ from .friction import FrictionEquations, segment_tensions
 from .profile import RodProfile
 from .shape import Shape
 from .solve import continuation
+from .vectors import per_element
 
 #: Tensions closer to 0 than this share of EI / (a L0) (the tension that bends the robot by about a
 #: radian) are rounding, and negative ones are 0 (a cable cannot push).
@@ -332,7 +333,7 @@ class RodModel:
         taut = problem.held & state.active
         if taut.sum() < 2:
             return
-        euler = math.pi**2 / self.robot.l0**2  # units of EI
+        euler = math.pi**2 / float(self.robot.segment_lengths_mm.max()) ** 2  # the longest segment's, units of EI
         compression = (state.tensions[taut, None] * self.grid.passes[taut]).sum(axis=0)
         if compression.max() < euler:
             return
@@ -368,7 +369,7 @@ class RodModel:
         cables, residual = {}, 0.0
         # A cable cannot push: a tension a rounding below 0 (about 1e-18 EI/mm^2 back at pull 0 on
         # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
-        rounding = TENSION_ROUNDING / (robot.a * robot.L0)
+        rounding = TENSION_ROUNDING / (float(robot.hole_radii_mm.max()) * robot.L0)
         tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions)
         chords = segment_tensions(grid, state.u, state.tensions, problem.friction)
         chords = np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale
@@ -405,7 +406,10 @@ class RodModel:
                 )
         holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
         first = self.cables[0].name
-        energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
+        if np.ndim(grid.h):
+            energy = float(0.5 * (per_element(grid.h, 2) * grid.stiffness * state.u * state.u).sum())
+        else:
+            energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
         return RodProfile(
             robot=robot,
             routing=self.cables[0].routing,
