@@ -262,3 +262,47 @@ def test_two_cable_workspace_rows_solve_back_and_the_volume_is_scipys_hull(tmp_p
     assert np.abs(shapes.tip - rows[:, 2:]).max() < 1e-9
     assert doc["hull_volume_mm3"] == pytest.approx(ConvexHull(rows[:, 2:]).volume, rel=1e-15)
     assert doc["hull_volume_mm3"] > 0
+
+
+def test_geometry_tolerances_draw_each_disk_and_their_shares_sum_to_one():
+    spec = cablebot.load(PHI30)
+    tolerances = (Tolerance("a", sd=0.05), Tolerance("hole_angle_deg", sd=0.5), Tolerance("spacing_mm", sd=0.1))
+    study = plan(spec, {"cable": 10.0}, {}, "kinematic", None, tolerances, 12, 1)
+    assert study.columns[:2] == ["a_0_mm", "a_1_mm"] and "hole_angle_9_deg" in study.columns
+    assert study.columns[-1] == "spacing_9_mm" and len(study.columns) == 10 + 10 + 9
+    result = analyse(study)
+    doc = result["document"]
+    assert doc["failed"]["count"] == 0 and set(doc["shares"]) == {"a", "hole_angle_deg", "spacing_mm"}
+    assert sum(doc["shares"].values()) == pytest.approx(1.0)
+    # a sample's row, built as a per-disk robot by hand, solves to its tip
+    import dataclasses
+
+    row = result["values"][3]
+    robot = dataclasses.replace(
+        spec.robot, a=tuple(row[:10]), hole_offset_deg=tuple(row[10:20]), spacing_mm=tuple(row[20:])
+    )
+    tip = dataclasses.replace(spec, robot=robot).solve(pulls=10.0).points[-1]
+    assert np.abs(tip - result["points"][3, -1]).max() < 1e-9
+
+
+@pytest.mark.slow  # 1,500 per-disk robots solved one by one
+def test_spacing_tolerance_gives_the_sum_of_each_segments_first_order_covariance():
+    import dataclasses
+
+    spec = cablebot.load(PHI30)
+    sigma = 0.2
+    doc = analyse(plan(spec, {"cable": 10.0}, {}, "kinematic", None, (Tolerance("spacing_mm", sd=sigma),), 1500, 3))[
+        "document"
+    ]
+    lengths, h, expected = spec.robot.segment_lengths_mm, 1e-3, np.zeros((3, 3))
+    for j in range(spec.robot.n):
+        tips = []
+        for step in (h, -h):
+            changed = lengths.copy()
+            changed[j] += step
+            robot = dataclasses.replace(spec.robot, spacing_mm=tuple(changed.tolist()))
+            tips.append(dataclasses.replace(spec, robot=robot).solve(pulls=10.0).points[-1])
+        jac = (tips[0] - tips[1]) / (2 * h)
+        expected += sigma**2 * np.outer(jac, jac)
+    cov = np.asarray(doc["tip_cov_mm2"])
+    assert np.linalg.norm(cov - expected) / np.linalg.norm(expected) < 0.1

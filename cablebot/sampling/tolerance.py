@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from ..api.spec import Spec
 from ..errors import CablebotError, InputError
 from ..parallel import Chunk, run_chunks, split
 from .solving import failure_reason, solve_many
-from .tolerances import GEOMETRY, Tolerance
+from .tolerances import Tolerance
 
 __all__ = ["CHUNK", "Calibrated", "Parameter", "Study", "analyse", "plan", "solve_chunk"]
 
@@ -36,7 +37,8 @@ LISTED_FAILURES = 20
 @dataclass(frozen=True)
 class Parameter:
     """One drawn quantity: ``column`` in samples.csv, from ``tolerance``, setting ``target``
-    (``pull``, ``tension``, ``E``, ``backbone_diameter``, ``friction``) of ``cable`` if any."""
+    (``pull``, ``tension``, ``E``, ``backbone_diameter``, ``friction``, ``a``, ``hole_angle``,
+    ``spacing``) of ``cable`` or of disk or segment ``index`` if any."""
 
     column: str
     tolerance: str
@@ -44,6 +46,7 @@ class Parameter:
     nominal: float
     cable: str | None = None
     lower: float = -np.inf
+    index: int | None = None  # the disk (a, hole_angle) or segment (spacing, from 0) it sets
 
 
 @dataclass(frozen=True)
@@ -161,6 +164,8 @@ class Study:
         spec, pulls, tensions = self.spec, dict(self.pulls), dict(self.tensions)
         robot, cables = spec.robot, {c.name: c for c in spec.cables}
         values = np.asarray(row, dtype=float).tolist()
+        geometry = {"a": robot.hole_radii_mm, "hole_angle": robot.hole_offsets_deg, "spacing": robot.segment_lengths_mm}
+        changed: set[str] = set()
         for p, value in zip(self.parameters, values, strict=False):
             if value < p.lower:
                 raise InputError(f"{p.column} = {value:g} is below {p.lower:g}", field=p.column)
@@ -174,6 +179,16 @@ class Study:
                 robot = dataclasses.replace(robot, backbone_diameter=value)
             elif p.target == "friction" and p.cable is not None:
                 cables[p.cable] = dataclasses.replace(cables[p.cable], friction=check_friction(value, p.column))
+            elif p.target in geometry and p.index is not None:
+                geometry[p.target][p.index] = value
+                changed.add(p.target)
+        if changed:  # per-disk geometry: each disk's own hole circle and offset, each segment's length
+            fields = {"a": "a", "hole_angle": "hole_offset_deg", "spacing": "spacing_mm"}
+            given: dict[str, Any] = {fields[t]: tuple(geometry[t].tolist()) for t in changed}
+            try:
+                robot = dataclasses.replace(robot, **given)
+            except InputError as e:
+                raise InputError(f"the drawn robot: {e}", field="robot") from None
         spec = dataclasses.replace(spec, robot=robot, cables=tuple(cables[c.name] for c in spec.cables))
         if self.calibrated is not None:
             from ..calibrate import apply_parameters
@@ -223,9 +238,21 @@ def plan(
     robot = spec.robot
     out: list[Parameter] = []
     for t in tolerances:
-        if t.name in GEOMETRY:
-            raise refuse(t, "needs per-disk geometry, which this version's robot does not have yet")
-        if t.name == "pull_mm":
+        if t.name == "a":
+            out += [
+                Parameter(f"a_{k}_mm", t.name, "a", float(v), None, 0.0, k) for k, v in enumerate(robot.hole_radii_mm)
+            ]
+        elif t.name == "hole_angle_deg":
+            out += [
+                Parameter(f"hole_angle_{k}_deg", t.name, "hole_angle", float(v), None, -np.inf, k)
+                for k, v in enumerate(robot.hole_offsets_deg)
+            ]
+        elif t.name == "spacing_mm":
+            out += [
+                Parameter(f"spacing_{j + 1}_mm", t.name, "spacing", float(v), None, 0.0, j)
+                for j, v in enumerate(robot.segment_lengths_mm)
+            ]
+        elif t.name == "pull_mm":
             if not pulls:
                 raise refuse(t, "no cable is held at a pull (give -d)")
             out += [Parameter(f"{n}_pull_mm", t.name, "pull", v, n, 0.0) for n, v in pulls.items()]
