@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import cablebot
+from cablebot.output import json_text
 from cablebot.sampling.tolerance import analyse, plan
 from cablebot.sampling.tolerances import Tolerance
 
@@ -63,7 +64,7 @@ def main() -> None:
         f"(goal 10 s; {doc1['solved']} solved; load {os.getloadavg()[0]:.1f})"
     )
     wall2, _, doc2 = timed(rod, workers=2)
-    assert doc2 == doc1, "--workers 2 gave other numbers"
+    assert json_text(doc2) == json_text(doc1), "--workers 2 gave other numbers"
     print(
         f"1,000 rod samples, --workers 2: {wall2:.2f} s wall = {wall2 / wall1:.2f} of one process "
         f"(goal 0.6; the same numbers; load {os.getloadavg()[0]:.1f})"

@@ -154,6 +154,8 @@ _SMALLER = {
     "compare": "try fewer measured points or elements, or a lower --dpi",
     "contrast": "try fewer measured points or elements, or a lower --dpi",
     "design": "try fewer --candidates",
+    "tolerance": "try fewer --samples (every sample's shape is kept for the bands)",
+    "workspace": "try fewer --samples",
 }
 
 

@@ -311,7 +311,7 @@ def workspace(
     (pulls the kinematic model refuses together are counted and skipped); DIR/workspace.png the
     tips and their hull in three projections.
 
-    Example: cablebot workspace routings/two_cables.yaml --cables a,b --samples 200
+    Example: cablebot workspace routings/two_cables.yaml --cables A,B --max-pull A=3 --max-pull B=3 --samples 40
     """
     import io
 
