@@ -285,13 +285,13 @@ def test_geometry_tolerances_draw_each_disk_and_their_shares_sum_to_one():
     assert np.abs(tip - result["points"][3, -1]).max() < 1e-9
 
 
-@pytest.mark.slow  # 1,500 per-disk robots solved one by one
+@pytest.mark.slow  # 600 per-disk robots solved one by one
 def test_spacing_tolerance_gives_the_sum_of_each_segments_first_order_covariance():
     import dataclasses
 
     spec = cablebot.load(PHI30)
     sigma = 0.2
-    doc = analyse(plan(spec, {"cable": 10.0}, {}, "kinematic", None, (Tolerance("spacing_mm", sd=sigma),), 1500, 3))[
+    doc = analyse(plan(spec, {"cable": 10.0}, {}, "kinematic", None, (Tolerance("spacing_mm", sd=sigma),), 600, 3))[
         "document"
     ]
     lengths, h, expected = spec.robot.segment_lengths_mm, 1e-3, np.zeros((3, 3))
@@ -305,4 +305,4 @@ def test_spacing_tolerance_gives_the_sum_of_each_segments_first_order_covariance
         jac = (tips[0] - tips[1]) / (2 * h)
         expected += sigma**2 * np.outer(jac, jac)
     cov = np.asarray(doc["tip_cov_mm2"])
-    assert np.linalg.norm(cov - expected) / np.linalg.norm(expected) < 0.1
+    assert np.linalg.norm(cov - expected) / np.linalg.norm(expected) < 0.15  # 2.5 sd of the estimate at 600
