@@ -279,7 +279,7 @@ def test_geometry_tolerances_draw_each_disk_and_their_shares_sum_to_one():
 
     row = result["values"][3]
     robot = dataclasses.replace(
-        spec.robot, a=tuple(row[:10]), hole_offset_deg=tuple(row[10:20]), spacing_mm=tuple(row[20:])
+        spec.robot, a=tuple(row[:10]), hole_offset_deg=tuple(row[10:20]), spacing_mm=tuple(row[20:]), L0=None
     )
     tip = dataclasses.replace(spec, robot=robot).solve(pulls=10.0).points[-1]
     assert np.abs(tip - result["points"][3, -1]).max() < 1e-9
@@ -300,7 +300,7 @@ def test_spacing_tolerance_gives_the_sum_of_each_segments_first_order_covariance
         for step in (h, -h):
             changed = lengths.copy()
             changed[j] += step
-            robot = dataclasses.replace(spec.robot, spacing_mm=tuple(changed.tolist()))
+            robot = dataclasses.replace(spec.robot, spacing_mm=tuple(changed.tolist()), L0=None)
             tips.append(dataclasses.replace(spec, robot=robot).solve(pulls=10.0).points[-1])
         jac = (tips[0] - tips[1]) / (2 * h)
         expected += sigma**2 * np.outer(jac, jac)

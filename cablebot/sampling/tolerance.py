@@ -185,6 +185,8 @@ class Study:
         if changed:  # per-disk geometry: each disk's own hole circle and offset, each segment's length
             fields = {"a": "a", "hole_angle": "hole_offset_deg", "spacing": "spacing_mm"}
             given: dict[str, Any] = {fields[t]: tuple(geometry[t].tolist()) for t in changed}
+            if "spacing" in changed:
+                given["L0"] = None  # the new segments' total
             try:
                 robot = dataclasses.replace(robot, **given)
             except InputError as e:
