@@ -261,7 +261,7 @@ def test_two_cable_workspace_rows_solve_back_and_the_volume_is_scipys_hull(tmp_p
     shapes = spec.sweep_steps([({"A": a, "B": b}, {}) for a, b in rows[:, :2].tolist()])
     assert np.abs(shapes.tip - rows[:, 2:]).max() < 1e-9
     assert doc["hull_volume_mm3"] == pytest.approx(ConvexHull(rows[:, 2:]).volume, rel=1e-15)
-    assert doc["hull_volume_mm3"] > 0
+    assert doc["hull_volume_mm3"] > 0 and "surface" in doc["hull_note"]
 
 
 def test_geometry_tolerances_draw_each_disk_and_their_shares_sum_to_one():

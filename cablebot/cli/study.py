@@ -377,6 +377,8 @@ def workspace(
         volume, note = 0.0, "one cable: its tips are a curve, with no volume"
     else:
         volume, note = hull_volume(solved)
+        if note is None and len(ranges) == 2:
+            note = "two cables: the tips are a surface; the volume is that of its convex hull"
     kinds: dict[str, int] = {}
     for r in reasons:
         if r is not None:
