@@ -4,8 +4,9 @@ The whole process of `cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 -
 (all four panels), and of the one-panel figure `--panels xz`; goal at most 4 B (issue 30). The
 commands are run in turn, so that the load of the shared machine (2 cores) falls on all alike;
 the medians and their ratios are printed, of the wall time and of the CPU time (which the load
-barely moves). Also the figure's own CPU time in this process and how many times it was drawn
-(the layout passes), to see where the time goes.
+barely moves). Also the figure's own CPU time in this process, how many times it was drawn (the layout
+passes and the draw that writes the file) and how often its 3D panel was measured, to see
+where the time goes.
 
 The bytecode is compiled once first, as an ordinary second run would have it (see
 bench_startup.py).
@@ -38,31 +39,39 @@ def timed(cmd) -> tuple[float, float]:
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def draws_of_one_figure(panels: tuple[str, ...]) -> tuple[float, int]:
-    """CPU time of the figure alone (the shapes solved before), s, and how often it was drawn."""
+def draws_of_one_figure(panels: tuple[str, ...]) -> tuple[float, int, int]:
+    """CPU time of the figure alone (the shapes solved before), s, how often it was drawn (the
+    draw that writes the file included) and how often its 3D panel was measured (placed as a
+    draw would place it, not drawn: see labels3d.settle)."""
     from matplotlib.figure import Figure
 
     import cablebot
-    from cablebot.plotting import FigureStyle, profiles_figure
+    from cablebot.plotting import FigureStyle, labels3d, profiles_figure, space3d
 
     shapes = list(cablebot.load(ROOT / "routings/paper_mixed.yaml").sweep([0, 5, 10, 15]))
-    count = [0]
-    original = Figure.draw_without_rendering
+    count = [0, 0]
+    draw, settle = Figure.draw, labels3d.settle
 
-    def counted(self):
+    def counted_draw(self, renderer):
         count[0] += 1
-        return original(self)
+        return draw(self, renderer)
 
-    Figure.draw_without_rendering = counted  # type: ignore[method-assign]
+    def counted_settle(ax):
+        count[1] += 1
+        return settle(ax)
+
+    Figure.draw = counted_draw  # type: ignore[method-assign]
+    labels3d.settle = space3d.settle = counted_settle
     try:
         style = FigureStyle(size="column", panels=panels)
         profiles_figure(shapes, "paper_mixed", Path(tempfile.mkdtemp()) / "w.png", style=style)  # warm
-        count[0] = 0
+        count[:] = [0, 0]
         start = time.process_time()
         profiles_figure(shapes, "paper_mixed", Path(tempfile.mkdtemp()) / "f.png", style=style)
-        return time.process_time() - start, count[0] + 1  # and the draw that writes the file
+        return time.process_time() - start, count[0], count[1]
     finally:
-        Figure.draw_without_rendering = original  # type: ignore[method-assign]
+        Figure.draw = draw  # type: ignore[method-assign]
+        labels3d.settle = space3d.settle = settle
 
 
 def main() -> None:
@@ -92,8 +101,11 @@ def main() -> None:
             + f" (medians of {repeat}; goal: at most 4 B; load {os.getloadavg()[0]:.1f})"
         )
     for panels in (("3d", "xz", "yz", "xy"), ("xz",)):
-        cpu, draws = draws_of_one_figure(panels)
-        print(f"figure alone, --panels {','.join(panels)}: {cpu * 1e3:.0f} ms CPU, drawn {draws} times")
+        cpu, draws, measured = draws_of_one_figure(panels)
+        print(
+            f"figure alone, --panels {','.join(panels)}: {cpu * 1e3:.0f} ms CPU, drawn {draws} times, "
+            f"3D panel measured {measured} times"
+        )
 
 
 if __name__ == "__main__":

@@ -339,3 +339,56 @@ def test_a_slender_robot_stays_inside_the_html_view(tmp_path):
     assert len(xs) > 100, len(xs)  # the robot is drawn
     height, width = pixels.shape[:2]
     assert xs.min() > 5 and xs.max() < width - 5 and ys.min() > 40 and ys.max() < height - 5
+
+
+@pytest.fixture
+def draws(monkeypatch):
+    """How often any figure is drawn (a layout engine's pass, a measuring draw, the one that
+    writes the file): every draw of a figure goes through Figure.draw."""
+    from matplotlib.figure import Figure
+
+    count = [0]
+    original = Figure.draw
+
+    def counted(self, renderer):
+        count[0] += 1
+        return original(self, renderer)
+
+    monkeypatch.setattr(Figure, "draw", counted)
+    return count
+
+
+@pytest.mark.parametrize(
+    ("size", "panels"), [("column", ("3d", "xz", "yz", "xy")), ("page", ("3d", "xz", "yz", "xy")), ("column", ("xz",))]
+)
+def test_a_robot_figure_is_drawn_once(draws, size, panels):
+    """Placed by hand from measured text: no layout draw, no measuring draw (the 3D panel
+    took 17), only the one that writes the file."""
+    profiles_figure(shapes_of("paper_mixed"), "m", io.BytesIO(), style=FigureStyle(size=size, dpi=30, panels=panels))
+    assert draws[0] == 1
+
+
+def test_the_other_figure_kinds_take_at_most_two_draws(draws, tmp_path):
+    """matplotlib's layout engine and the draw that writes the file: sweep (whose 3D view then
+    takes its slot), compare (a robot figure with an error strip), hysteresis."""
+    from cablebot.measure.compare import compare
+    from cablebot.measure.measured import load_measured
+    from cablebot.plotting import compare_figure, hysteresis_figure
+    from tests.test_compare import PHI, ROBOT, synthetic
+
+    pulls = np.linspace(0, 15, 7)
+    shapes = shapes_of("paper_phi60", pulls)
+    tips = np.array([s.points[-1] for s in shapes])
+    style = FigureStyle(size="column", dpi=30)
+    sweep_figure(pulls, tips, list(np.hypot(*tips[:, :2].T)), np.linspace(0, 40, 7), "s", io.BytesIO(), style=style)
+    assert draws[0] <= 2
+    draws[0] = 0
+    spec = Spec.of(ROBOT, ROBOT.routing(PHI))
+    report = compare(spec, load_measured(synthetic(tmp_path / "m.csv", [0, 5, 10], shift=np.zeros(3)), spec.names))
+    compare_figure(report, "t", io.BytesIO(), style=style)
+    assert draws[0] <= 2
+    draws[0] = 0
+    out_back = np.r_[pulls, pulls[::-1]]
+    branches = ["loading"] * 7 + ["unloading"] * 7
+    hysteresis_figure(out_back, out_back / 10, out_back / 5, branches, "N", "h", io.BytesIO(), style=style)
+    assert draws[0] <= 2

@@ -2,8 +2,8 @@
 
 mplot3d places its labels outside the axes' rectangle, at offsets that depend on the data
 ranges and the panel's size, and rotates an axis label along its axis with no regard for which
-way it then reads. Here the distances are measured on the drawn figure and each pad rescaled
-(a label's offset is linear in it), and the rotations chosen so that every label reads upright.
+way it then reads. Here the distances are measured on the panel as placed (``settle``, no draw)
+and each pad rescaled (a label's offset is linear in it), and the rotations chosen so that every label reads upright.
 """
 
 from __future__ import annotations
@@ -20,10 +20,17 @@ EDGE_ON = 2.0
 TICK_GAP, LABEL_GAP = 0.35, 0.45
 # mplot3d's fixed offsets (axis3d.py): a label sits (pad + 8) or (labelpad + 21) units out.
 _TICK_OFFSET, _LABEL_OFFSET = 8.0, 21.0
+#: Where a tick crosses the box's edge, from its inner to its outer end (mplot3d's ticks reach
+#: 0.2 in and 0.1 out, in the box's units).
+_EDGE_SHARE = 2.0 / 3.0
 
 
 def renderer_of(fig):
-    """The renderer of the figure's last draw (matplotlib keeps it, with no public way to it).
+    """A renderer of the figure's size, to measure text with (kept by its canvas).
+
+    A Figure made without pyplot has a canvas that makes no renderer: matplotlib then starts
+    a whole PNG export to get one, each time (15 ms); an Agg canvas keeps its renderer until
+    the size changes. The file is still written by the format's own backend.
 
     Parameters
     ----------
@@ -33,11 +40,38 @@ def renderer_of(fig):
     -------
     matplotlib renderer
     """
-    return fig._get_renderer()
+    if not hasattr(fig.canvas, "get_renderer"):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
+    return fig.canvas.get_renderer()
+
+
+def settle(ax):
+    """Every tick, tick label and axis label of a 3D panel placed as a draw would place them,
+    without drawing anything (the axes' tight box places them): measuring the panel costs text
+    extents, not a draw of the figure.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+
+    Returns
+    -------
+    matplotlib renderer
+        Measures the labels.
+    """
+    renderer = renderer_of(ax.get_figure())
+    ax.apply_aspect()
+    ax.M = ax.get_proj()
+    ax.invM = np.linalg.inv(ax.M)
+    for name in AXIS:
+        getattr(ax, f"{name}axis").get_tightbbox(renderer)
+    return renderer
 
 
 def _axis_ends(ax, k: int) -> np.ndarray:
-    """Where axis ``k`` is drawn, its two ends (2, 2) display pixels (after a draw)."""
+    """Where axis ``k`` is drawn, its two ends (2, 2) display pixels (after ``settle``)."""
     line = getattr(ax, f"{AXIS[k]}axis").line
     return ax.transData.transform(np.column_stack(line.get_data()))
 
@@ -68,7 +102,7 @@ def upright_angle(dx: float, dy: float) -> float:
 
 
 def upright_labels(ax) -> None:
-    """Every axis label rotated along its axis as drawn, reading upright (after a draw); mplot3d
+    """Every axis label rotated along its axis as drawn, reading upright (after ``settle``); mplot3d
     no longer rotates them itself (it would again on the next draw).
 
     Parameters
@@ -190,7 +224,7 @@ def _turned_reach(text, renderer, direction) -> float:
 
 def space_labels(ax, style: FigureStyle) -> bool:
     """Tick labels TICK_GAP em off the box's edge and axis labels LABEL_GAP em beyond them: the
-    distances are measured as drawn and each pad rescaled (a label's offset is linear in it).
+    distances are measured as placed and each pad rescaled (a label's offset is linear in it).
 
     Parameters
     ----------
@@ -200,12 +234,14 @@ def space_labels(ax, style: FigureStyle) -> bool:
     Returns
     -------
     bool
-        Whether the figure is left as last drawn (see ``_part_labels``).
+        Whether the panel is left as last measured (see ``_part_labels``).
     """
     fig = ax.get_figure()
     px = style.font_pt / 72 * fig.dpi  # one em, pixels
-    fig.draw_without_rendering()
-    renderer = renderer_of(fig)
+    renderer = settle(ax)
+    #: where each tick label will be once its pad is set, and its box (display pixels): a
+    #: label's offset from its edge of the box is linear in its pad, so no second measurement
+    moved: list[list] = [[], [], []]
     for k in range(3):
         axis = getattr(ax, f"{AXIS[k]}axis")
         ticks = shown_ticks(ax, k)
@@ -217,11 +253,18 @@ def space_labels(ax, style: FigureStyle) -> bool:
             if dist > 1e-6:
                 out.append(dist)
                 wanted.append(TICK_GAP * px + _reach(tick.label1.get_window_extent(renderer), d / dist))
+        factor = 1.0
         if out:
             scale = float(np.median(np.array(wanted) / np.array(out)))
-            pad = (ticks[0].get_pad() + _TICK_OFFSET) * scale - _TICK_OFFSET
-            axis.set_tick_params(pad=float(np.clip(pad, -7.0, 80.0)))
-    fig.draw_without_rendering()  # the tick labels where they now are, for the axis labels
+            was = ticks[0].get_pad()
+            pad = float(np.clip((was + _TICK_OFFSET) * scale - _TICK_OFFSET, -7.0, 80.0))
+            axis.set_tick_params(pad=pad)
+            factor = (pad + _TICK_OFFSET) / (was + _TICK_OFFSET)
+        for tick in ticks:
+            outer, inner = ax.transData.transform(tick.tick1line.get_xydata()[:2])
+            edge = inner + _EDGE_SHARE * (outer - inner)  # the box's edge, from which labels move out
+            at = ax.transData.transform(tick.label1.get_position())
+            moved[k].append((edge + factor * (at - edge), tick.label1.get_window_extent(renderer)))
     for k in range(3):
         axis = getattr(ax, f"{AXIS[k]}axis")
         ends = _axis_ends(ax, k)
@@ -240,14 +283,7 @@ def space_labels(ax, style: FigureStyle) -> bool:
         if dist < 1e-3 * float(np.hypot(*d)):  # moved along its axis: no distance to set
             continue
         # the tick labels' farthest reach on the label's side of the axis
-        reach = max(
-            [
-                float(np.dot(ax.transData.transform(t.label1.get_position()) - centre, u))
-                + _reach(t.label1.get_window_extent(renderer), u)
-                for t in shown_ticks(ax, k)
-            ]
-            + [0.0]
-        )
+        reach = max([float(np.dot(at - centre, u)) + _reach(box, u) for at, box in moved[k]] + [0.0])
         target = reach + LABEL_GAP * px + _turned_reach(axis.label, renderer, u)
         pad = (axis.labelpad + _LABEL_OFFSET) * target / dist - _LABEL_OFFSET
         axis.labelpad = float(np.clip(pad, -20.0, 120.0))
@@ -264,12 +300,12 @@ def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     ax : mpl_toolkits.mplot3d.Axes3D
     style : FigureStyle
     drawn : bool, optional
-        The figure is already drawn (no draw first).
+        The panel is already measured as it stands (no measurement first).
 
     Returns
     -------
     bool
-        Whether any was dropped; when none was, the figure is left as last drawn.
+        Whether any was dropped; when none was, the panel is left as last measured.
     """
     from matplotlib.ticker import FixedLocator, MaxNLocator
 
@@ -277,9 +313,7 @@ def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
     margin = 0.1 * style.font_pt / 72 * fig.dpi  # pixels kept between them
     dropped = False
     for i in range(6):
-        if i or not drawn:
-            fig.draw_without_rendering()
-        renderer = renderer_of(fig)
+        renderer = settle(ax) if i or not drawn else renderer_of(fig)
         shown = [shown_ticks(ax, k) for k in range(3)]
         boxes = [[t.label1.get_window_extent(renderer).padded(margin) for t in ticks] for ticks in shown]
         meeting = [
@@ -312,13 +346,11 @@ def part_ticks(ax, style: FigureStyle, drawn: bool = False) -> bool:
 
 def _part_labels(ax) -> bool:
     """Two axis labels that meet (a thin box's x and y labels, both near its foot) moved out
-    along their own directions, a step at a time, until they part. Whether they did, the figure
-    left as drawn then (else a last move is not drawn yet)."""
-    fig = ax.get_figure()
+    along their own directions, a step at a time, until they part. Whether they did, the panel
+    left as measured then (else a last move is not measured yet)."""
     axes = [getattr(ax, f"{name}axis") for name in AXIS]
     for _ in range(8):
-        fig.draw_without_rendering()
-        renderer = renderer_of(fig)
+        renderer = settle(ax)
         boxes = {k: a.label.get_window_extent(renderer) for k, a in enumerate(axes) if a.label.get_text()}
         met = {k for i in boxes for j in boxes if i < j and boxes[i].overlaps(boxes[j]) for k in (i, j)}
         if not met:

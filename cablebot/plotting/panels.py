@@ -131,13 +131,13 @@ class Panels:
         self.style, self.low, self.high = style, np.asarray(low, float), np.asarray(high, float)
         em, font = style.font_pt / 72, style.font_pt
         self.fig = fig = new_figure(style, style.width_in)  # the height is set below
-        fig.set_layout_engine("none")
+        fig.set_layout_engine(None)  # placed by hand: saving then draws once, with no layout draw first
         width = style.width_in
         lines = wrap_lines(title, font + 1, width - 4 * em) if title.strip() else []
         self.title = fig.suptitle("\n".join(lines), y=1.0, va="top") if lines else None
         title_in = len(lines) * 1.25 * (font + 1) / 72 + 0.9 * em if lines else 0.4 * em
         self.legend = fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0, 1), borderaxespad=0)
-        fig.draw_without_rendering()
+        # measured, not drawn: a legend's extent needs the renderer's text sizes only
         box = self.legend.get_window_extent(renderer_of(fig)).transformed(fig.dpi_scale_trans.inverted())
         self._labels = [h.get_label() for h in handles]  # as given: under a row of panels they stay whole
         if style.size == "column" and box.width + 0.6 * em + 0.15 > _LEGEND_SHARE * width:
@@ -147,7 +147,6 @@ class Panels:
                 handle.set_label(_two_lines(handle.get_label(), font, 0.4 * width))
             self.legend.remove()
             self.legend = fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0, 1), borderaxespad=0)
-            fig.draw_without_rendering()
             box = self.legend.get_window_extent(renderer_of(fig)).transformed(fig.dpi_scale_trans.inverted())
         legend_w, legend_h = box.width + 0.6 * em, box.height + 0.6 * em
         self._handles, self._two = handles, None

@@ -4,16 +4,16 @@ of the figure.
 
 mplot3d places its labels outside the axes' rectangle, at offsets that depend on the data
 ranges and the panel's size, and a layout engine does not see them. Here every distance is
-measured on the drawn figure and corrected: the offset of a label is linear in its pad, so
-two draws of the (still empty) panel put every label where it is wanted, whatever the size,
-the ranges or the view (see labels3d).
+measured on the (still empty) panel, placed as a draw would place it but not drawn, and
+corrected: the offset of a label is linear in its pad, so one measurement puts every label
+where it is wanted, whatever the size, the ranges or the view (see labels3d).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .labels3d import AXIS, part_ticks, renderer_of, shown_ticks, space_labels, ticks_for_length, upright_labels
+from .labels3d import AXIS, part_ticks, renderer_of, settle, shown_ticks, space_labels, ticks_for_length, upright_labels
 from .style import FigureStyle
 
 #: The 3D view unless one is given: elevation and azimuth, degrees.
@@ -147,7 +147,7 @@ def content_box(ax, renderer):
 def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
     """Size and place the 3D panel so that its box and every label fill ``rect_in``, centred.
 
-    Ticks and label distances follow the size. The panel is measured drawn without data:
+    Ticks and label distances follow the size. The panel is measured without data:
     call it before drawing into the panel.
 
     Parameters
@@ -167,45 +167,36 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
 
     def place():
         ax.set_position([(cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height])
-        fig.draw_without_rendering()
+        settle(ax)
         upright_labels(ax)
         for k in range(3):
             ticks_for_length(ax, k, style, renderer_of(fig))
-        # each step leaves the figure as last drawn, or says it does not: no draw of an unchanged one
+        # each step leaves the panel as last measured, or says it does not: none measured twice
         drawn = space_labels(ax, style)
         if part_ticks(ax, style, drawn):  # tick labels dropped: space the rest again
             if not space_labels(ax, style):
-                fig.draw_without_rendering()
+                settle(ax)
         # the axes' square clips the panes: keep the drawn box inside it
         corners = _corners(ax)
         over = max((corners.max(axis=0) - corners.min(axis=0)) / np.array([ax.bbox.width, ax.bbox.height]))
         if over > 0.96:
             _zoom(ax, ax.cablebot_zoom * 0.94 / over)
-            fig.draw_without_rendering()
+            settle(ax)
         return _inches(fig, content_box(ax, renderer_of(fig)))
 
-    # the measuring draws need the panel only: the rest of the figure (legend, projections,
-    # title) is hidden meanwhile, which changes nothing in the panel (the same bytes) and makes a
-    # figure a third quicker
-    others = [a for a in fig.get_children() if a is not ax and a is not fig.patch and a.get_visible()]
-    for artist in others:
-        artist.set_visible(False)
-    try:
-        for k in range(rounds + 1):
-            box = place()
-            grow = min(w / box.width, h / box.height)
-            if k == rounds and grow >= 0.995:
-                break
-            # the box scales with the square, the labels do not: grow a little less than measured
-            side *= grow**0.9 if grow > 1 else grow * 0.99
-            # centre what is drawn (not the axes' square) in the rectangle
-            cx += left + w / 2 - (box.x0 + box.x1) / 2
-            cy += bottom + h / 2 - (box.y0 + box.y1) / 2
-        else:
-            place()
-    finally:
-        for artist in others:
-            artist.set_visible(True)
+    # the panel is measured (see labels3d.settle), never drawn: the rest of the figure costs nothing
+    for k in range(rounds + 1):
+        box = place()
+        grow = min(w / box.width, h / box.height)
+        if k == rounds and grow >= 0.995:
+            break
+        # the box scales with the square, the labels do not: grow a little less than measured
+        side *= grow**0.9 if grow > 1 else grow * 0.99
+        # centre what is drawn (not the axes' square) in the rectangle
+        cx += left + w / 2 - (box.x0 + box.x1) / 2
+        cy += bottom + h / 2 - (box.y0 + box.y1) / 2
+    else:
+        place()
 
 
 def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None = None) -> float:

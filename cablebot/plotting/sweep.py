@@ -121,7 +121,7 @@ def sweep_figure(
         if shown_title.strip():
             fig.suptitle(wrap(shown_title, style))
         fig.draw_without_rendering()  # the layout, then frozen: the 3D view takes the slot's place
-        fig.set_layout_engine("none")
+        fig.set_layout_engine(None)  # none left: saving draws once, with no layout draw first
         # the colour bar's ticks thinned by their measured widths, like every axis's
         bar.set_ticks(marks)
         box = bar.ax.get_position().transformed(fig.transFigure).transformed(fig.dpi_scale_trans.inverted())
