@@ -26,7 +26,7 @@ from cablebot.plotting.artists import cable_looks, sections
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import SECTION_FAMILIES
 from cablebot.robot.loads import NO_LOADS
-from tests.test_plotting import drawn_texts, outline, overlap
+from tests.test_plotting import CHROMIUM, drawn_texts, outline, overlap
 
 #: What each multi-cable routing pulls in its figure (the unloaded robot drawn too).
 PULLS = {"two_section": {"s1a": 2.0, "s2b": 3.0}, "three_section": {"s1a": 2.0, "s3a": 2.0}}
@@ -292,53 +292,96 @@ def _plotly_layout(page: str) -> tuple[list, dict]:
     return traces, layout
 
 
-def test_the_html_view_fits_its_camera_and_lists_the_cables():
+def _in_view(scene, aspect: float = 1.0) -> np.ndarray:
+    """Where plotly's camera draws the scene box's corners, in the view's normalised
+    coordinates (-1 to 1 across its width and height): a look-at matrix from the eye to the
+    centre with z up, then the perspective plotly.js draws with (45 degrees high)."""
+    ratio = np.array([scene["aspectratio"][k] for k in "xyz"])
+    eye = np.array([scene["camera"]["eye"][k] for k in "xyz"])
+    forward = -eye / np.linalg.norm(eye)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    look = np.eye(4)
+    look[:3, :3] = np.stack([right, up, -forward])
+    look[:3, 3] = -look[:3, :3] @ eye
+    f, near, far = 1 / np.tan(np.pi / 8), 0.01, 1000.0
+    perspective = np.array(
+        [
+            [f / aspect, 0, 0, 0],
+            [0, f, 0, 0],
+            [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
+            [0, 0, -1, 0],
+        ]
+    )
+    corners = np.array(np.meshgrid(*[(-r / 2, r / 2) for r in ratio], indexing="ij")).reshape(3, -1).T
+    clip = perspective @ look @ np.c_[corners, np.ones(8)].T
+    return (clip[:2] / clip[3]).T
+
+
+def _scene_of(shapes, title: str = "t", view=None) -> dict:
+    from cablebot.plotting import html_view
+
+    return _plotly_layout(html_view(shapes, title, view=view))[1]["scene"]
+
+
+def test_the_html_view_fits_its_camera_and_lists_the_cables(tmp_path):
+    """True proportions; the box whole in view and filling it (for the nine-cable robot, the
+    slender one, and from any side); a legend of the profiles and the cables; title, units."""
     pytest.importorskip("plotly")
     from cablebot.plotting import html_view
 
-    page = html_view(shapes_of("three_section"), "three_section")
+    page = html_view(shapes_of("three_section"), "three_section\na description")
     traces, layout = _plotly_layout(page)
     names = [t["name"] for t in traces if t.get("showlegend")]
-    assert "section 2 (disk 8): s2a, s2b, s2c" in names and "s1a 2 mm, s3a 2 mm" in names
+    assert names[:2] == ["unpulled", "s1a 2 mm, s3a 2 mm"] and "section 2 (disk 8): s2a, s2b, s2c" in names
     scene = layout["scene"]
     ratio = np.array([scene["aspectratio"][k] for k in "xyz"])
     spans = np.array([np.ptp(scene[f"{k}axis"]["range"]) for k in "xyz"])
     assert ratio.max() == pytest.approx(1.0) and np.allclose(ratio, spans / spans.max())  # true proportions
-    eye = np.array([scene["camera"]["eye"][k] for k in "xyz"])
-    assert np.linalg.norm(eye) >= 1.9  # a box of side 1 whole in view from any direction
-    assert layout["title"]["text"] == "three_section" and scene["zaxis"]["title"]["text"] == "z (mm)"
-
-
-CHROMIUM = __import__("shutil").which("chromium") or __import__("shutil").which("chromium-browser")
+    assert "three_section" in layout["title"]["text"] and "a description" in layout["title"]["text"]
+    assert [scene[f"{k}axis"]["title"]["text"] for k in "xyz"] == ["x (mm)", "y (mm)", "z (mm)"]
+    (tmp_path / "s.yaml").write_text(SLENDER)
+    slender = list(cablebot.load(tmp_path / "s.yaml").sweep([0, 4]))
+    for shapes, view in [
+        (shapes_of("three_section"), None),
+        (slender, None),
+        (slender, (60, 20)),
+        (slender, (-30, 135)),
+    ]:
+        drawn = np.abs(_in_view(_scene_of(shapes, view=view)))
+        # inside, with room for plotly's tick labels; and no speck far off
+        assert drawn.max() <= 0.8 and drawn.max() >= 0.7, (view, drawn.max())
+    # a wide window draws it whole as well
+    assert np.abs(_in_view(_scene_of(slender), aspect=1.6)).max() <= 0.8
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium to render the page (a fresh machine has none)")
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium or Chrome to render the page (apt-get install chromium)")
 def test_a_slender_robot_stays_inside_the_html_view(tmp_path):
-    """A 300 x 40 mm robot in a real browser: every pixel of its pulls' colours inside the plot
-    area, clear of the page's edges (a camera fixed for the paper's robot cut it off)."""
-    import subprocess
+    """A 300 x 40 mm robot in a real browser: every pixel of its pull's colour inside the plot
+    area, clear of its edges (a camera fixed for the paper's robot cut it off), and filling a
+    good part of its height. The page's view is set to 900 x 600 px, so that the plot area is
+    known whatever the browser's window adds."""
+    from cablebot.plotting.style import pull_colours
+    from tests.test_plotting import screenshot
 
     pytest.importorskip("plotly")
     (tmp_path / "s.yaml").write_text(SLENDER)
     r = run("plot", tmp_path / "s.yaml", "-d", 4, "-o", tmp_path / "view.html")
     assert r.exit_code == 0, r.stderr
+    page = (tmp_path / "view.html").read_text()
+    assert page.count("height:100vh; width:100%;") == 1
+    (tmp_path / "fixed.html").write_text(page.replace("height:100vh; width:100%;", "height:600px; width:900px;"))
     shot = tmp_path / "shot.png"
-    subprocess.run(
-        [
-            CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-            "--disable-background-networking", "--disable-component-update", "--disable-sync",
-            f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1000,700", "--virtual-time-budget=5000",
-            f"--screenshot={shot}", (tmp_path / "view.html").as_uri(),
-        ],
-        check=True, capture_output=True, timeout=120,
-    )  # fmt: skip
-    pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=int)
-    pull = np.array(to_rgb(__import__("cablebot.plotting.style", fromlist=["x"]).pull_colours(1)[0])) * 255
+    screenshot(tmp_path / "fixed.html", shot, (1000, 900))
+    pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=int)[:600, :900]
+    pull = np.array(to_rgb(pull_colours(1)[0])) * 255
     ys, xs = np.nonzero(np.abs(pixels - pull).sum(axis=2) < 60)
     assert len(xs) > 100, len(xs)  # the robot is drawn
-    height, width = pixels.shape[:2]
-    assert xs.min() > 5 and xs.max() < width - 5 and ys.min() > 40 and ys.max() < height - 5
+    top = 24 + 20  # the title's margin
+    assert xs.min() > 5 and xs.max() < 900 - 5 and ys.min() > top and ys.max() < 600 - 5
+    assert ys.max() - ys.min() > 0.4 * (600 - top)  # not a speck
 
 
 @pytest.fixture

@@ -379,21 +379,19 @@ def test_mp4_through_ffmpeg(tmp_path):
     assert data[4:8] == b"ftyp"  # an ISO media file
 
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+#: A browser to render the HTML view: a fresh machine has none, and its tests are then skipped.
+CHROMIUM = next(
+    (found for name in ("chromium", "chromium-browser", "google-chrome") if (found := shutil.which(name))), None
+)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium to render the page (apt-get install chromium)")
-def test_html_view_renders_in_headless_chromium(work):
-    """The page drawn by a real browser: WebGL paints the profiles (the darkest pull's purple
-    and the green backbone markers show in the screenshot), with no network."""
+def screenshot(page: Path, shot: Path, size: tuple[int, int] = (1000, 800)) -> None:
+    """``page`` drawn by the headless browser into the PNG ``shot``, offline."""
     import subprocess
 
-    pytest.importorskip("plotly")
-    assert run("plot", "r.yaml", "-d", 5, "-d", 15, "-o", "view.html").exit_code == 0
-    shot = work / "shot.png"
     subprocess.run(
         [
-            CHROMIUM,
+            str(CHROMIUM),
             "--headless",
             "--no-sandbox",
             "--disable-gpu",
@@ -402,16 +400,26 @@ def test_html_view_renders_in_headless_chromium(work):
             "--disable-background-networking",
             "--disable-component-update",
             "--disable-sync",
-            f"--user-data-dir={work / 'profile'}",
-            "--window-size=1000,800",
+            f"--user-data-dir={shot.parent / 'profile'}",
+            f"--window-size={size[0]},{size[1]}",
             "--virtual-time-budget=5000",
             f"--screenshot={shot}",
-            (work / "view.html").as_uri(),
+            page.as_uri(),
         ],
         check=True,
         capture_output=True,
         timeout=120,
     )
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium or Chrome to render the page (apt-get install chromium)")
+def test_html_view_renders_in_headless_chromium(work):
+    """The page drawn by a real browser: WebGL paints the profiles (the darkest pull's purple
+    and the green backbone markers show in the screenshot), with no network."""
+    pytest.importorskip("plotly")
+    assert run("plot", "r.yaml", "-d", 5, "-d", 15, "-o", "view.html").exit_code == 0
+    shot = work / "shot.png"
+    screenshot(work / "view.html", shot)
     pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=int)
     purple = (np.abs(pixels - [0x2D, 0x00, 0x4B]).sum(axis=2) < 60).sum()
     green = ((pixels[..., 1] > pixels[..., 0] + 60) & (pixels[..., 1] > pixels[..., 2] + 40)).sum()

@@ -448,7 +448,7 @@ def profiles_bytes(shapes, title: str, description: str | None, labels, overlay,
 
     if fmt == "html":
         text = title + (f"\n{description.strip()}" if description and description.strip() else "")
-        return html_view(shapes, style.title_for(text), labels, disks=style.disks).encode()
+        return html_view(shapes, style.title_for(text), labels, disks=style.disks, view=style.view).encode()
     buffer = io.BytesIO()
     profiles_figure(
         shapes, title, buffer, style=style, fmt=fmt, labels=labels, overlay=overlay, description=description
