@@ -144,7 +144,7 @@ def content_box(ax, renderer):
     return Bbox.union(boxes)
 
 
-def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
+def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1):
     """Size and place the 3D panel so that its box and every label fill ``rect_in``, centred.
 
     Ticks and label distances follow the size. The panel is measured without data:
@@ -158,6 +158,11 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
     style : FigureStyle
     rounds : int, optional
         Measure-and-correct passes (the labels do not scale with the box).
+
+    Returns
+    -------
+    matplotlib.transforms.Bbox
+        What the panel draws, its box and labels, inches in the figure (as ``content_box``).
     """
     fig = ax.get_figure()
     width, height = fig.get_size_inches()
@@ -166,7 +171,18 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
     cx, cy = left + w / 2, bottom + h / 2
 
     def place():
+        from matplotlib.ticker import NullLocator
+
         ax.set_position([(cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height])
+        # the axes' square clips the panes: the drawn box kept inside it (the corners are
+        # projected, nothing measured)
+        corners = _corners(ax)
+        over = max((corners.max(axis=0) - corners.min(axis=0)) / np.array([ax.bbox.width, ax.bbox.height]))
+        if over > 0.96:
+            _zoom(ax, ax.cablebot_zoom * 0.94 / over)
+        # where the axes are drawn, without tick labels to measure: the ticks follow from it
+        for name in AXIS:
+            getattr(ax, f"{name}axis").set_major_locator(NullLocator())
         settle(ax)
         upright_labels(ax)
         for k in range(3):
@@ -176,27 +192,29 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1) -> None:
         if part_ticks(ax, style, drawn):  # tick labels dropped: space the rest again
             if not space_labels(ax, style):
                 settle(ax)
-        # the axes' square clips the panes: keep the drawn box inside it
-        corners = _corners(ax)
-        over = max((corners.max(axis=0) - corners.min(axis=0)) / np.array([ax.bbox.width, ax.bbox.height]))
-        if over > 0.96:
-            _zoom(ax, ax.cablebot_zoom * 0.94 / over)
-            settle(ax)
         return _inches(fig, content_box(ax, renderer_of(fig)))
 
     # the panel is measured (see labels3d.settle), never drawn: the rest of the figure costs nothing
     for k in range(rounds + 1):
         box = place()
-        grow = min(w / box.width, h / box.height)
-        if k == rounds and grow >= 0.995:
+        fits = w / box.width >= 0.995 and h / box.height >= 0.995
+        # the box scales with the square, its labels do not: the square sized for the room
+        # the labels leave
+        corners = _corners(ax) / fig.dpi
+        drawn_w, drawn_h = np.ptp(corners, axis=0)
+        grow = min((w - (box.width - drawn_w)) / drawn_w, (h - (box.height - drawn_h)) / drawn_h)
+        if fits and (k == rounds or grow <= 1.015):  # inside, and about filling it
             break
-        # the box scales with the square, the labels do not: grow a little less than measured
-        side *= grow**0.9 if grow > 1 else grow * 0.99
+        side *= max(grow * 0.995, 0.1)
         # centre what is drawn (not the axes' square) in the rectangle
         cx += left + w / 2 - (box.x0 + box.x1) / 2
         cy += bottom + h / 2 - (box.y0 + box.y1) / 2
     else:
-        place()
+        box = place()
+    dx, dy = left + w / 2 - (box.x0 + box.x1) / 2, bottom + h / 2 - (box.y0 + box.y1) / 2
+    cx, cy = cx + dx, cy + dy
+    ax.set_position([(cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height])
+    return box.translated(dx, dy)
 
 
 def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None = None) -> float:
@@ -224,8 +242,7 @@ def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None
         fig = Figure(figsize=(4, 4), dpi=72)
         ax = fig.add_axes((0.1, 0.1, 0.8, 0.8), projection="3d", computed_zorder=False)
         setup_3d(ax, low, high, style, unit)
-        fit_3d(ax, (0.0, 0.0, 4.0, 4.0), style, rounds=0)
-        box = _inches(fig, content_box(ax, renderer_of(fig)))
+        box = fit_3d(ax, (0.0, 0.0, 4.0, 4.0), style, rounds=0)
     return box.width / box.height
 
 
