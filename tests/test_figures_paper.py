@@ -26,6 +26,7 @@ from cablebot.plotting.artists import cable_looks, sections
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import SECTION_FAMILIES
 from cablebot.robot.loads import NO_LOADS
+from tests.marks import first_fast
 from tests.test_plotting import CHROMIUM, drawn_texts, outline, overlap
 
 #: What each multi-cable routing pulls in its figure (the unloaded robot drawn too).
@@ -161,7 +162,7 @@ def test_every_figure_of_the_shipped_robots_is_readable(name, size, panels):
 
 
 @pytest.mark.parametrize(
-    "view", [(-90, 0), pytest.param((0, 0), marks=pytest.mark.slow), pytest.param((90, -90), marks=pytest.mark.slow)]
+    "view", first_fast([((-90, 0),), ((0, 0),), ((90, -90),), ((0, 90),), ((45, -30),), ((-30, 150),)])
 )
 def test_any_view_is_readable(view):
     """Seen from below (z end-on, its label once sat on its one tick), from the side, from above."""
