@@ -203,9 +203,9 @@ def fit_3d(ax, rect_in, style: FigureStyle, rounds: int = 1):
         corners = _corners(ax) / fig.dpi
         drawn_w, drawn_h = np.ptp(corners, axis=0)
         grow = min((w - (box.width - drawn_w)) / drawn_w, (h - (box.height - drawn_h)) / drawn_h)
-        if fits and (k == rounds or grow <= 1.015):  # inside, and about filling it
+        if fits and (k == rounds or grow <= 1.03):  # inside, and about filling it
             break
-        side *= max(grow * 0.995, 0.1)
+        side *= max(grow * 0.985, 0.1)  # and a little paper left at the rectangle's sides
         # centre what is drawn (not the axes' square) in the rectangle
         cx += left + w / 2 - (box.x0 + box.x1) / 2
         cy += bottom + h / 2 - (box.y0 + box.y1) / 2
