@@ -21,7 +21,7 @@ from ..robot.loads import Loads
 from ..robot.model import Robot
 from .shape import MODELS, Shape, Shapes
 
-__all__ = ["ForcesError", "check_model_inputs", "solve_steps"]
+__all__ = ["ForcesError", "WarmSolver", "check_model_inputs", "solve_steps", "warm_solver"]
 
 
 class ForcesError(InputError):
@@ -100,8 +100,9 @@ def solve_steps(
         (pulls_mm, tensions_N) by cable name; every step names the same cables.
     model : str, optional
         "kinematic" or "mechanics".
-    branches : list of str, optional
-        The rod's friction branch of each step, "loading" or "unloading" (default loading).
+    branches : list of str or dict, optional
+        The rod's friction branch of each step, "loading" or "unloading" (default loading), or
+        a dict of either by cable name.
     elements : int, optional
         The rod's elements per segment (default rod.DEFAULT_ELEMENTS).
     progress : callable, optional
@@ -126,7 +127,9 @@ def solve_steps(
     """
     if not steps:
         raise InputError("no inputs to solve", field="pulls")
-    unloading = branches is not None and "unloading" in branches
+    unloading = branches is not None and any(
+        "unloading" in (b.values() if isinstance(b, dict) else [b]) for b in branches
+    )
     check_model_inputs(model, cables, loads, any(t for _, t in steps), unloading)
     laws = {c.name: c for c in cables if c.has_pull_law}
     if not laws:
@@ -303,27 +306,212 @@ def _rod(robot, cables, loads, steps, branches, elements, progress, settings) ->
         branches=branches,
         settings=DEFAULT_SETTINGS if settings is None else settings,
     )
-    shapes = []
-    for (pulls, tensions), rod in zip(steps, rods, strict=True):
-        shapes.append(
-            Shape(
-                model="mechanics",
-                robot=robot,
-                points=rod.points,
-                frames=rod.frames,
-                holes=dict(rod.holes),
-                cables=dict(rod.cables),
-                pulls_mm=dict(pulls),
-                tensions=dict(tensions),
-                loads=rod.loads,
-                max_residual_mm=rod.max_residual_mm,
-                iterations=int(rod.iterations),
-                elements_per_segment=rod.elements_per_segment,
-                energy=rod.energy,
-                energy_unit=rod.energy_unit,
-                tension_unit=rod.tension_unit,
-                branch=rod.branch,
-                native=rod,
-            )
-        )
-    return Shapes(shapes)
+    return Shapes([_rod_shape(robot, pulls, tensions, rod) for (pulls, tensions), rod in zip(steps, rods, strict=True)])
+
+
+def _rod_shape(robot: Robot, pulls: dict, tensions: dict, rod) -> Shape:
+    """A rod profile as a Shape, labelled with the inputs it was solved at."""
+    return Shape(
+        model="mechanics",
+        robot=robot,
+        points=rod.points,
+        frames=rod.frames,
+        holes=dict(rod.holes),
+        cables=dict(rod.cables),
+        pulls_mm=dict(pulls),
+        tensions=dict(tensions),
+        loads=rod.loads,
+        max_residual_mm=rod.max_residual_mm,
+        iterations=int(rod.iterations),
+        elements_per_segment=rod.elements_per_segment,
+        energy=rod.energy,
+        energy_unit=rod.energy_unit,
+        tension_unit=rod.tension_unit,
+        branch=rod.branch,
+        native=rod,
+    )
+
+
+def branches_of(steps: list[tuple[dict, dict]]) -> list[dict]:
+    """Each cable's friction branch at each step, from the direction its input changes.
+
+    A cable pulled further (a larger pull or tension than the step before) is on the loading
+    branch, one released on the unloading branch, and one unchanged stays on the branch it was
+    on; the first step is reached by pulling from the unloaded robot (loading).
+
+    Parameters
+    ----------
+    steps : list of (dict, dict)
+        (pulls_mm, tensions_N) by cable name.
+
+    Returns
+    -------
+    list of dict of str to str
+        "loading" or "unloading" by cable name, one dict per step.
+    """
+    out: list[dict] = []
+    last: dict = {}
+    for pulls, tensions in steps:
+        now = {**pulls, **tensions}
+        out.append(_next_branch(last, out[-1] if out else {}, now))
+        last = now
+    return out
+
+
+def _next_branch(before: dict, branch: dict, now: dict) -> dict:
+    """The branches at inputs ``now`` after inputs ``before`` on ``branch`` (by cable name)."""
+    out = {}
+    for name, value in now.items():
+        last = before.get(name, 0.0)
+        if value > last:
+            out[name] = "loading"
+        elif value < last:
+            out[name] = "unloading"
+        else:
+            out[name] = branch.get(name, "loading")
+    return out
+
+
+class WarmSolver:
+    """Shapes of one robot solved one after another, each from the last (a control loop's).
+
+    Made by ``warm_solver`` (``Spec.solver``). The rod model continues each step from the last
+    equilibrium, each cable on the friction branch of its own direction of change
+    (``branches_of``); the kinematic model's shape is a function of the pulls alone (the natural
+    branch), so each step is solved as ``Spec.solve`` would.
+
+    Attributes
+    ----------
+    shape : Shape or None
+        The last step's shape (None before the first step).
+    """
+
+    def __init__(self, robot: Robot, cables: tuple[Cable, ...], loads: Loads, model: str, elements, settings) -> None:
+        self.robot, self.cables, self.loads, self.model = robot, cables, loads, model
+        self.elements, self.settings = elements, settings
+        self.shape: Shape | None = None
+        self._rod = None
+        self._last: tuple | None = None  # the rod's (state, problem, effective inputs, branches)
+        self._held: set = set()
+        if model == "mechanics":
+            from ..rod import DEFAULT_ELEMENTS
+            from ..rod.model import RodModel
+
+            self._rod = RodModel(robot, cables, loads, DEFAULT_ELEMENTS if elements is None else elements)
+
+    def step(self, pulls: dict | None = None, tensions: dict | None = None) -> Shape:
+        """The shape at these inputs, continued from the last step's.
+
+        Parameters
+        ----------
+        pulls : dict of str to float, optional
+            Held cables' given pulls, mm.
+        tensions : dict of str to float, optional
+            Pulled cables' tensions, N (rod model). Every step holds and pulls the same cables.
+
+        Returns
+        -------
+        Shape
+
+        Raises
+        ------
+        InputError
+            Bad inputs, or other cables held or pulled than in the first step.
+        SolverError, ConflictingPullsError, UnreachablePullError
+            As the models raise them; the solver keeps the last good shape.
+        """
+        pulls, tensions = dict(pulls or {}), dict(tensions or {})
+        if self._rod is None:
+            self.shape = solve_steps(self.robot, self.cables, self.loads, [(pulls, tensions)], self.model)[0]
+            return self.shape
+        from ..kinematic.forward import check_pulls
+        from ..rod.budget import DEFAULT_SETTINGS
+
+        check_model_inputs(self.model, self.cables, self.loads, bool(tensions), False)
+        laws = {c.name: c for c in self.cables if c.has_pull_law}
+        if any(n in laws for n in pulls):
+            check_pulls([pulls[n] for n in laws if n in pulls])
+        effective = {n: laws[n].effective_pull(v) if n in laws else v for n, v in pulls.items()}
+        state = problem = None
+        inputs: dict = {}
+        branch: dict = {}
+        now = {**effective, **tensions}
+        if self._last is not None:
+            state, problem, inputs, branch = self._last
+            if set(inputs) != set(now) or set(self._held) != set(effective):
+                raise InputError(
+                    "every step must hold and pull the same cables as the first (make a new solver to change them)",
+                    field="pulls",
+                )
+        branch = _next_branch(inputs, branch, now)
+        new = self._rod.problem(effective, tensions, {n: b == "unloading" for n, b in branch.items()})
+        settings = DEFAULT_SETTINGS if self.settings is None else self.settings
+        solved = self._rod.solve_path([new], state=state, begin=problem, settings=settings)[-1]
+        self._last = (solved, new, now, branch)
+        self._held = set(effective)
+        shape = _rod_shape(self.robot, effective, tensions, self._rod.profile(solved, new))
+        self.shape = _given_shape(shape, pulls, {n: c for n, c in laws.items() if n in pulls}) if laws else shape
+        return self.shape
+
+    def jacobian(self) -> dict:
+        """d tip / d input at the last step's shape.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray, shape (3,)
+            By cable name: mm per mm of given pull of each held cable (through its pull law),
+            mm per N of tension of each pulled one (rod model).
+
+        Raises
+        ------
+        InputError
+            No step solved yet.
+        """
+        if self.shape is None:
+            raise InputError("no shape yet: call step() first", field="jacobian")
+        if self._rod is None:
+            from ..inverse.jacobian import tip_jacobian
+
+            return tip_jacobian(self.robot, self.cables, self.shape)
+        from ..rod.tangent import tip_jacobian as rod_tip_jacobian
+
+        assert self._last is not None
+        jacobian = rod_tip_jacobian(self._rod, self._last[0], self._last[1])
+        for c in self.cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
+            if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
+                clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0
+                jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
+        return jacobian
+
+
+def warm_solver(
+    robot: Robot, cables: tuple[Cable, ...], loads: Loads, model: str = "kinematic", elements=None, settings=None
+) -> WarmSolver:
+    """A solver that continues each shape from the last, for a control loop.
+
+    Parameters
+    ----------
+    robot : Robot
+    cables : tuple of Cable
+        With their friction.
+    loads : Loads
+    model : str, optional
+        "kinematic" or "mechanics".
+    elements : int, optional
+        The rod's elements per segment.
+    settings : rod.RodSettings, optional
+        The rod's budget of each step.
+
+    Returns
+    -------
+    WarmSolver
+
+    Raises
+    ------
+    InputError
+        An unknown model, or loads or friction with the kinematic model.
+    """
+    check_model_inputs(model, cables, loads, False, False)
+    if model == "kinematic" and (elements is not None or settings is not None):
+        raise InputError("elements and settings are the rod solver's: give model 'mechanics'", field="elements")
+    return WarmSolver(robot, cables, loads, model, elements, settings)

@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..robot.cabling import Cable
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot, Routing
-from .models import solve_steps
+from .models import WarmSolver, solve_steps, warm_solver
 from .shape import Shape, Shapes
 
 __all__ = ["Spec"]
@@ -241,6 +241,31 @@ class Spec:
             partial=partial,
             settings=settings,
         )
+
+    def solver(
+        self, model: str = "kinematic", friction: float | None = None, elements: int | None = None, settings=None
+    ) -> WarmSolver:
+        """A solver for a control loop: ``step(pulls=..., tensions=...)`` continues from the last
+        shape, ``jacobian()`` gives d tip / d input there.
+
+        Parameters
+        ----------
+        model, friction, elements, settings
+            As for ``solve``.
+
+        Returns
+        -------
+        api.models.WarmSolver
+
+        Examples
+        --------
+        >>> spec = cablebot.load("routings/two_section.yaml")  # doctest: +SKIP
+        >>> solver = spec.solver(model="mechanics")  # doctest: +SKIP
+        >>> shape = solver.step(tensions={"s1a": 0.5, "s2b": 0.3})  # doctest: +SKIP
+        >>> solver.jacobian()["s2b"]  # mm of tip per N  # doctest: +SKIP
+        """
+        spec = self.with_friction(friction)
+        return warm_solver(spec.robot, spec.cables, spec.loads, model, elements, settings)
 
     def _named(self, value, kind: str) -> dict:
         """Inputs by cable name: a dict as given, a bare value for a one-cable robot."""

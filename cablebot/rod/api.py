@@ -101,9 +101,10 @@ def sweep_rod_cables(
         ``progress(done, total)`` after each shape.
     friction : float or dict of str to float, optional
         As in ``solve_rod_cables``.
-    branches : list of str, optional
+    branches : list of str or dict, optional
         "loading" or "unloading" for each input (default loading): a there-and-back sweep turns
-        from one to the other at the reversal.
+        from one to the other at the reversal; or a dict of either by cable name (cables not
+        named: loading), each cable on the branch of its own direction of change.
     settings : RodSettings, optional
         The solver's budget for each shape (Newton iterations, time).
 
@@ -122,9 +123,13 @@ def sweep_rod_cables(
     """
     model = RodModel(robot, tuple(cables), loads, elements_per_segment, friction=friction)
     branches = ["loading"] * len(inputs) if branches is None else list(branches)
-    if len(branches) != len(inputs) or not set(branches) <= {"loading", "unloading"}:
+    kinds = {k for b in branches for k in (b.values() if isinstance(b, dict) else [b])}
+    if len(branches) != len(inputs) or not kinds <= {"loading", "unloading"}:
         raise InputError("branches: one of 'loading' or 'unloading' for every input", field="branch")
-    problems = [model.problem(p, t, b == "unloading") for (p, t), b in zip(inputs, branches, strict=True)]
+    problems = [
+        model.problem(p, t, {n: v == "unloading" for n, v in b.items()} if isinstance(b, dict) else b == "unloading")
+        for (p, t), b in zip(inputs, branches, strict=True)
+    ]
     if not problems:
         raise InputError("no inputs to solve", field="pull")
     keys = [(set(p), set(t)) for p, t in inputs]

@@ -130,7 +130,7 @@ class RodModel:
         """Whether any cable has friction at the holes."""
         return bool(self.mu.any())
 
-    def problem(self, pulls_mm: dict, tensions: dict, unloading: bool = False) -> Problem:
+    def problem(self, pulls_mm: dict, tensions: dict, unloading: bool | dict = False) -> Problem:
         """Check the inputs and make the solver's problem.
 
         Parameters
@@ -139,8 +139,9 @@ class RodModel:
             Held cables' pulls, mm.
         tensions : dict of str to float
             Pulled cables' tensions, N.
-        unloading : bool, optional
-            With friction, the releasing branch instead of the loading one.
+        unloading : bool or dict of str to bool, optional
+            With friction, the releasing branch instead of the loading one: for every cable, or
+            by cable name (a recorded sequence releases some cables while it pulls others).
 
         Returns
         -------
@@ -171,7 +172,11 @@ class RodModel:
                 assert self.ei is not None  # check_tensions: newtons need the stiffness
                 given[j] = tensions[name] / self.ei
         tensioned = np.array([name in tensions for name in self.names])
-        sigma = (1.0 if unloading else -1.0) * self.mu if self.friction else None
+        if isinstance(unloading, dict):
+            releasing = np.array([bool(unloading.get(name, False)) for name in self.names])
+        else:
+            releasing = np.full(c, bool(unloading))
+        sigma = np.where(releasing, 1.0, -1.0) * self.mu if self.friction else None
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
 
     def start(self) -> State:
@@ -425,6 +430,7 @@ class RodModel:
             loads=self.loads,
             state=state,
             branch=None if problem.friction is None else ("unloading" if problem.friction.max() > 0 else "loading"),
+            # (cables on both branches, as a recorded sequence can have them: "unloading")
         )
 
 

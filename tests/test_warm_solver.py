@@ -1,0 +1,118 @@
+"""The warm solver of a control loop (``Spec.solver``) and the rod's tip Jacobian.
+
+References: ``Spec.solve`` from the unloaded robot (the one path) for every step, and central
+differences of independent solves for the Jacobians.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import cablebot
+from cablebot.api.models import branches_of
+from cablebot.errors import InputError
+from tests.marks import first_fast
+
+ROBOT = "routings/two_section.yaml"  # with its 2 g payload
+
+
+def central(spec, model, pulls, tensions, name, h, elements=4):
+    """d tip / d input of ``name`` by central differences of solves from the unloaded robot."""
+
+    def tip(d):
+        p, t = dict(pulls), dict(tensions)
+        (p if name in p else t)[name] += d
+        return spec.solve(p or None, t or None, model=model, elements=elements if model == "mechanics" else None).tip
+
+    return (tip(h) - tip(-h)) / (2 * h)
+
+
+@pytest.mark.parametrize(
+    ("friction", "pulls", "tensions"),
+    first_fast(
+        [
+            (None, {}, {"s1a": 0.5, "s2b": 0.3}),
+            (None, {"s1a": 2.0}, {"s2b": 0.3}),
+            (0.1, {}, {"s1a": 0.5, "s2b": 0.3}),
+            (0.1, {"s1a": 2.0}, {"s2b": 0.3}),
+        ]
+    ),
+)
+def test_rod_jacobian_against_central_differences(friction, pulls, tensions):
+    spec = cablebot.load(ROBOT).with_friction(friction)
+    solver = spec.solver(model="mechanics", elements=4)
+    solver.step(pulls, tensions)
+    jacobian = solver.jacobian()
+    assert set(jacobian) == set(pulls) | set(tensions)
+    for name, column in jacobian.items():
+        reference = central(spec, "mechanics", pulls, tensions, name, 1e-4)
+        assert np.abs(column - reference).max() <= 1e-6 * np.abs(reference).max()
+
+
+def test_kinematic_jacobian_against_central_differences():
+    spec = cablebot.load("routings/two_cables.yaml")
+    solver = spec.solver()
+    pulls = {"A": 2.0, "B": 3.0}
+    solver.step(pulls)
+    for name, column in solver.jacobian().items():
+        reference = central(spec, "kinematic", pulls, {}, name, 1e-5)
+        assert np.abs(column - reference).max() <= 1e-6 * np.abs(reference).max()
+
+
+def test_rod_steps_equal_solves():
+    """Each warm step lands on the equilibrium a solve from the unloaded robot finds."""
+    spec = cablebot.load(ROBOT)
+    solver = spec.solver(model="mechanics", elements=4)
+    for t in (0.1, 0.4, 0.2, 0.2, 0.6):
+        tensions = {"s1a": t, "s2b": 0.3}
+        shape = solver.step(tensions=tensions)
+        reference = spec.solve(tensions=tensions, model="mechanics", elements=4)
+        assert np.abs(shape.points - reference.points).max() < 1e-9
+        assert shape.tensions == tensions and solver.shape is shape
+
+
+def test_kinematic_steps_equal_solves():
+    spec = cablebot.load("routings/two_cables.yaml")
+    solver = spec.solver()
+    for a, b in ((0.0, 1.0), (2.0, 1.5), (4.0, 0.0)):
+        shape = solver.step({"A": a, "B": b})
+        assert np.abs(shape.points - spec.solve({"A": a, "B": b}).points).max() < 1e-9
+
+
+def test_friction_branch_follows_each_cable():
+    """Pulling one cable while releasing another puts each on its own branch, as a solve on
+    that cable's branch says: 0 -> 10 -> 5 of one cable ends on the releasing branch."""
+    spec = cablebot.load(ROBOT).with_friction(0.1)
+    solver = spec.solver(model="mechanics", elements=4)
+    for t in (0.0, 0.5, 0.25):
+        shape = solver.step(tensions={"s1a": t})
+    released = spec.solve(tensions={"s1a": 0.25}, model="mechanics", elements=4, unloading=True)
+    pulled = spec.solve(tensions={"s1a": 0.25}, model="mechanics", elements=4)
+    assert np.abs(shape.points - released.points).max() < 1e-6
+    assert np.abs(shape.points - pulled.points).max() > 1e-3
+
+
+def test_branches_of():
+    steps = [({"A": v}, {"T": t}) for v, t in ((0, 0), (5, 1), (5, 0.5), (2, 0.5), (2, 2))]
+    assert branches_of(steps) == [
+        {"A": "loading", "T": "loading"},
+        {"A": "loading", "T": "loading"},
+        {"A": "loading", "T": "unloading"},
+        {"A": "unloading", "T": "unloading"},
+        {"A": "unloading", "T": "loading"},
+    ]
+
+
+def test_refuses():
+    spec = cablebot.load(ROBOT)
+    solver = spec.solver(model="mechanics", elements=4)
+    with pytest.raises(InputError, match="step"):
+        solver.jacobian()
+    solver.step(tensions={"s1a": 0.2})
+    with pytest.raises(InputError, match="same cables"):
+        solver.step(pulls={"s1a": 1.0})
+    with pytest.raises(InputError, match="no forces"):
+        spec.solver()  # the payload needs the rod
+    with pytest.raises(InputError, match="rod solver"):
+        cablebot.load("routings/two_cables.yaml").solver(elements=4)
