@@ -55,10 +55,11 @@ class Format(StrEnum):
 def sweep(
     routing_file: RoutingArg,
     start: Annotated[
-        float, typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False, parser=strict_float)
-    ],
+        float | None,
+        typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False, parser=strict_float),
+    ] = None,
     stop: Annotated[
-        float,
+        float | None,
         typer.Option(
             "--stop",
             metavar="MM",
@@ -66,7 +67,7 @@ def sweep(
             show_default=False,
             parser=strict_float,
         ),
-    ],
+    ] = None,
     step: Annotated[
         float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.", parser=strict_float)
     ] = None,
@@ -127,12 +128,24 @@ def sweep(
             "(tip.csv's branch column); --plot draws the hysteresis loop.",
         ),
     ] = False,
+    inputs: Annotated[
+        Path | None,
+        typer.Option(
+            "--inputs",
+            metavar="TABLE.csv",
+            help="Instead of --start/--stop: a table of inputs (NAME_pull_mm, NAME_tension_N columns), one "
+            "shape a row, each from the one before; the tables' first column is row.",
+        ),
+    ] = None,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
     Pulls past the largest reachable one are not solved: the rest is written and the exit
     code is 3. With several cables, --cable names the swept one and -d NAME=MM holds others.
     With friction (mechanics model) tip.csv has a branch column, loading or unloading.
+
+    --inputs runs a recorded sequence instead: with friction each cable's branch follows the
+    direction its input changes (tip.csv's NAME_branch columns).
 
     Example: cablebot sweep routings/paper_phi30.yaml --start 0 --stop 20 --step 0.5 --plot --animate sweep.gif
     """
@@ -150,6 +163,14 @@ def sweep(
             )
     spec = with_friction(load(routing_file), friction)
     names = spec.names
+    if inputs is not None:
+        _refuse_with_inputs()
+        return _sweep_inputs(
+            spec, routing_file, inputs, output, fmt, plot, figure, model, elements, max_iterations, size, dpi, view,
+            no_disks, no_holes, panels, title, no_title, height, animate
+        )  # fmt: skip
+    if start is None or stop is None:
+        raise InputError("give --start MM and --stop MM (or --inputs TABLE.csv)", field="option --start")
     if back and model is not Model.mechanics:
         raise InputError(
             "the kinematic model has no friction, so no way back that differs: --return needs --model mechanics",
@@ -257,6 +278,106 @@ def sweep(
         raise failure
 
 
+def _refuse_with_inputs() -> None:
+    """--inputs gives every input of every row: the options that make a grid of pulls are refused."""
+    from .group import command_context
+
+    ctx = command_context.get()
+    for name, option in (
+        ("start", "--start"), ("stop", "--stop"), ("step", "--step"), ("num", "--num"), ("cable", "--cable"),
+        ("pull", "-d"), ("tension", "-t"), ("unloading", "--unloading"), ("back", "--return"),
+        ("animate", "--animate"), ("frames", "--frames"),
+    ):  # fmt: skip
+        source = ctx.get_parameter_source(name) if ctx is not None else None
+        if source is not None and source.name == "COMMANDLINE":
+            why = (
+                "each cable's branch follows its own direction of change"
+                if name in ("unloading", "back")
+                else "the table gives every input of every row"
+                if name not in ("animate", "frames")
+                else "an animation of a table of inputs is not made (plot --inputs draws its shapes)"
+            )
+            raise InputError(f"{option} does not go with --inputs: {why}", field=f"option {option}")
+
+
+def _sweep_inputs(
+    spec, routing_file, inputs, output, fmt, plot, figure, model, elements, max_iterations, size, dpi, view,
+    no_disks, no_holes, panels, title, no_title, height, animate
+) -> None:  # fmt: skip
+    """sweep --inputs: every row of a table of inputs, each continued from the one before."""
+    import numpy as np
+
+    from ..api.models import branches_of
+    from ..measure.measured import load_inputs
+    from ..output import folder_target, output_folder
+    from .rod import has_friction
+
+    folder = output or Path("outputs") / f"{spec.stem}_sweep"
+    style = figures.figure_style(
+        size, dpi, view, no_disks, title=title, no_title=no_title, panels=panels, no_holes=no_holes, height=height
+    )
+    drawn, _movie = figures.sweep_targets(plot, figure, None, spec.files)
+    owned = (*SWEEP_FILES, *(drawn.owned() if drawn is not None else ()))
+    read = (*spec.files, inputs)
+    folder_target(folder, owned, read)
+    if drawn is not None and drawn.fmt == "png":
+        check_picture(style)
+    table = load_inputs(inputs, spec.names)
+    steps = table.steps()
+    mechanics = model is Model.mechanics
+    needs_mechanics(spec, steps[0][1], mechanics)
+    figures.refuse_unused(
+        max_iterations=None if mechanics else "--model mechanics",
+        elements=None if mechanics else "--model mechanics",
+    )
+    friction = mechanics and has_friction(spec)
+    branches = branches_of(steps) if friction else None
+    began = time.perf_counter()
+    if mechanics:
+        check_elements(elements, spec.robot)
+    with progress("solving", len(steps)) as advance:
+        shapes = spec.sweep_steps(
+            steps,
+            str(model),
+            branches=branches,
+            elements=elements if mechanics else None,
+            progress=advance if mechanics else None,
+            settings=rod_settings(max_iterations) if mechanics else None,
+        )
+    rows = np.arange(1, len(steps) + 1, dtype=float)
+    extra = {c: table.values[:, k] for k, c in enumerate(table.columns)}
+    labels: dict = {}
+    if mechanics:
+        from ..output import tension_columns
+
+        for name, values in ((k, [tension_columns(s)[k] for s in shapes]) for k in tension_columns(shapes[0])):
+            extra.setdefault(name, np.array(values))  # a pulled cable's tension is its input column
+    if branches is not None:
+        labels = {f"{n}_branch": np.array([b[n] for b in branches]) for n in table.cables}
+    with output_folder(folder, owned, read) as out:
+        with _tables(
+            fmt, out, spec.names, list(extra), list(labels), None, lambda: run_json({"routing_file": routing_file,
+            "inputs_file": inputs}), key="row"
+        ) as tables:  # fmt: skip
+            path = _write_stacked(tables, rows, shapes, extra, labels)
+        if drawn is not None:
+            from ..plotting import sweep_figure
+
+            with drawn.open(out) as f:
+                sweep_figure(
+                    rows, path["tips"], path["deflection"], path["bend"], spec.name or spec.stem, f, style=style,
+                    fmt=drawn.fmt, x_label="row",
+                )  # fmt: skip
+        out.write_text("run.json", run_json({"routing_file": routing_file, "inputs_file": inputs}))
+    elapsed = time.perf_counter() - began
+    err.print(
+        f"{routing_file}: {len(steps)} rows of {inputs} solved and written in {elapsed:.2f} s; largest cable-length "
+        f"residual {path['residual']:.1e} mm"
+    )
+    elsewhere = [str(drawn.path)] if drawn is not None and not drawn.inside else []
+    err.print("  wrote " + ", ".join(out.shown_paths() + elsewhere))
+
+
 #: Every file a sweep writes into its folder (the set replaced as a whole).
 SWEEP_FILES = ("tip.csv", "profiles.csv", "tip.parquet", "profiles.parquet", "sweep.*", "run.json")
 # (sweep.*: sweep.npz, and the figure and animation in any format)
@@ -270,17 +391,17 @@ SOLVE_CHUNK = 10_000
 
 
 @contextmanager
-def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata):
+def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata, key: str = "pull_mm"):
     """The writer of the sweep's rows in its format (each takes ``SweepTables.add``'s arrays)."""
     if fmt is Format.csv:
         from ..output import SweepTables
 
         with out.open("tip.csv") as tip, out.open("profiles.csv") as profiles:
-            yield SweepTables(tip, profiles, names, extra_names, ["physical"], written, label_names)
+            yield SweepTables(tip, profiles, names, extra_names, ["physical"], written, label_names, key)
     elif fmt is Format.npz:
         from ..output.binary import SweepArrays
 
-        with SweepArrays(out.root, extra_names, ["physical"], written, label_names) as arrays:
+        with SweepArrays(out.root, extra_names, ["physical"], written, label_names, key) as arrays:
             yield arrays
             with out.open("sweep.npz", binary=True) as f:
                 arrays.write(f, metadata())
@@ -288,7 +409,7 @@ def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata
         from ..output.binary import SweepParquet
 
         with out.open("tip.parquet", binary=True) as tip, out.open("profiles.parquet", binary=True) as profiles:
-            with SweepParquet(tip, profiles, names, extra_names, ["physical"], written, label_names) as tables:
+            with SweepParquet(tip, profiles, names, extra_names, ["physical"], written, label_names, key) as tables:
                 yield tables
 
 

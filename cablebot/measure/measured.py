@@ -662,3 +662,92 @@ def load_target_profile(path: str | Path, n: int) -> np.ndarray:
             source=source,
         )
     return np.array([points[k] for k in range(n + 1)])
+
+
+@dataclass(frozen=True)
+class InputTable:
+    """A table of inputs, one set a row (``sweep --inputs``, ``plot --inputs``, track's output).
+
+    Attributes
+    ----------
+    columns : tuple of str
+        The input columns, in the file's order (``NAME_pull_mm``, ``NAME_tension_N``; ``pull_mm``
+        for a one-cable robot), read by the rule of a measured file (``input_cable``).
+    cables : tuple of str
+        The cable of each column.
+    values : numpy.ndarray, shape (R, len(columns))
+        mm or N.
+    lines : numpy.ndarray, shape (R,)
+        Each row's line in the file.
+    """
+
+    columns: tuple[str, ...]
+    cables: tuple[str, ...]
+    values: np.ndarray
+    lines: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.lines)
+
+    def steps(self) -> list[tuple[dict, dict]]:
+        """Each row as (pulls_mm, tensions_N) by cable name, what ``Spec.sweep_steps`` takes.
+
+        Returns
+        -------
+        list of (dict, dict)
+        """
+        tensioned = [c.endswith("_tension_N") for c in self.columns]
+        return [
+            (
+                {n: float(v) for n, v, t in zip(self.cables, row, tensioned, strict=True) if not t},
+                {n: float(v) for n, v, t in zip(self.cables, row, tensioned, strict=True) if t},
+            )
+            for row in self.values
+        ]
+
+
+def load_inputs(path: str | Path, cables: Sequence[str]) -> InputTable:
+    """Read a table of inputs: ``NAME_pull_mm`` and ``NAME_tension_N`` columns (a one-cable
+    robot's ``pull_mm`` or ``cable_pull_mm``), and optionally ``row``, one set of inputs a row.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    cables : sequence of str
+        The robot's cable names.
+
+    Returns
+    -------
+    InputTable
+
+    Raises
+    ------
+    InputError
+        Naming the file, the line and the column: no header, an unknown or repeated column, no
+        input column, a cable given twice, no rows, a value that is not a number or is below 0.
+    """
+    source = str(path)
+    rows, header = _header(path)
+    expected = "NAME_pull_mm and NAME_tension_N columns"
+    if not any(header):
+        raise InputError(f"no header (expected {expected})", source=source, line=1)
+    _unnamed(header, source)
+    _repeated(header, source)
+    found = _measured_columns(header, cables, None, source)
+    for name in header:
+        if name not in found.inputs and name != "row":
+            raise InputError(
+                f"unknown column {name!r} (an input table has {expected}, and optionally row)", source=source, line=1
+            )
+    columns = [h for h in header if h in found.inputs]
+    if not columns:
+        raise InputError(f"no input column (expected {expected})", source=source, line=1)
+    values, lines = _numbers(rows, header, columns, source)
+    if not len(lines):
+        raise InputError("no rows of inputs under the header", source=source, line=2)
+    below = np.argwhere(values < 0)
+    if len(below):
+        i, k = below[0]
+        what = "a cable cannot push" if columns[k].endswith("_tension_N") else "a pull shortens the cable"
+        raise InputError(f"{values[i, k]:g} is below 0 ({what})", source=source, line=int(lines[i]), field=columns[k])
+    return InputTable(tuple(columns), tuple(found.inputs[c] for c in columns), values, lines)

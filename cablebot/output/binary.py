@@ -30,10 +30,14 @@ PARQUET_EXTRA = "cablebot[parquet]"
 
 class SweepArrays:
     """sweep.npz of a sweep, built chunk by chunk (see the module docstring); ``add`` takes what
-    ``SweepTables.add`` takes, ``write(file, metadata)`` writes the npz at the end."""
+    ``SweepTables.add`` takes, ``write(file, metadata)`` writes the npz at the end; ``key`` names
+    the first array (``pull_mm``, or ``row``), as in SweepTables."""
 
-    def __init__(self, folder: Path, extra_names=(), flag_names=(), on_written=None, label_names=()) -> None:
+    def __init__(
+        self, folder: Path, extra_names=(), flag_names=(), on_written=None, label_names=(), key: str = "pull_mm"
+    ) -> None:
         self.folder, self.rows, self.on_written = Path(folder), 0, on_written
+        self.key = key
         self._parts: dict[str, tuple] = {}  # key: (open file, dtype, shape of a row)
         self._labels: dict[str, list] = {name: [] for name in label_names}
 
@@ -60,7 +64,7 @@ class SweepArrays:
         rows : tables.SweepRows
         """
         points = np.asarray(rows.points, float)
-        self._append("pull_mm", np.asarray(rows.pulls_mm, float))
+        self._append(self.key, np.asarray(rows.pulls_mm, float))
         self._append("points_mm", points + 0.0)
         self._append("normals", np.asarray(rows.normals, float) + 0.0)
         for name, h in rows.holes.items():
@@ -119,18 +123,26 @@ def parquet_missing() -> bool:
 class SweepParquet:
     """tip.parquet and profiles.parquet of a sweep, the columns of tip.csv and profiles.csv (a
     disk and a flag as integers, a label as text), one row group a chunk; ``add`` takes what
-    ``SweepTables.add`` takes. A context manager: leaving it closes the files' footers."""
+    ``SweepTables.add`` takes (``key`` as there). A context manager: leaving it closes the files' footers."""
 
     def __init__(
-        self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=(), on_written=None, label_names=()
+        self,
+        tip_file,
+        profiles_file,
+        cable_names,
+        extra_names=(),
+        flag_names=(),
+        on_written=None,
+        label_names=(),
+        key: str = "pull_mm",
     ) -> None:
         import pyarrow.parquet as pq
 
         self._pq = pq
         self.rows, self.on_written = 0, on_written
         self._files = (tip_file, profiles_file)
-        self._tip_names = TIP_COLUMNS + list(extra_names) + list(flag_names) + list(label_names)
-        self._profiles_names = profiles_columns(cable_names, extra_names)
+        self._tip_names = [key, *TIP_COLUMNS[1:], *extra_names, *flag_names, *label_names]
+        self._profiles_names = profiles_columns(cable_names, extra_names, key)
         self._writers: list = [None, None]
 
     def __enter__(self):

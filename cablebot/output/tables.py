@@ -207,19 +207,21 @@ def tip_csv(pulls_mm, tips, deflection_mm, tip_bend_deg, extra: dict | None = No
     )
 
 
-def profiles_columns(cable_names, extra_names=()) -> list[str]:
-    """The profiles.csv header: pull_mm, then the profile columns, then ``extra_names``.
+def profiles_columns(cable_names, extra_names=(), key: str = "pull_mm") -> list[str]:
+    """The profiles.csv header: pull_mm (or ``key``), then the profile columns, then ``extra_names``.
 
     Parameters
     ----------
     cable_names : iterable of str
     extra_names : iterable of str, optional
+    key : str, optional
+        The first column: ``pull_mm``, or ``row`` for a table of inputs (sweep --inputs).
 
     Returns
     -------
     list of str
     """
-    return ["pull_mm", *profile_columns(cable_names), *extra_names]
+    return [key, *profile_columns(cable_names), *extra_names]
 
 
 def profiles_table(pulls_mm, points, holes: dict, normals, extra: dict) -> np.ndarray:
@@ -352,6 +354,8 @@ class SweepTables:
     (tip.csv only, as 1 or 0), labels {name: (P,) str} (tip.csv only, text such as a friction
     branch; their names in ``label_names``). ``rows`` counts the pulls whose rows are written, and
     ``on_written(rows)`` is called each time it grows (a progress bar that counts written work).
+    ``key`` names the first column (``pull_mm``; ``row`` for a table of inputs, whose values
+    ``SweepRows.pulls_mm`` then holds).
     """
 
     def __init__(
@@ -363,12 +367,14 @@ class SweepTables:
         flag_names=(),
         on_written=None,
         label_names=(),
+        key: str = "pull_mm",
     ) -> None:
         self.tip_file, self.profiles_file = tip_file, profiles_file
         self.rows = 0
         self.on_written = on_written
-        tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names) + list(label_names)) + "\n")
-        profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
+        names = [key, *TIP_COLUMNS[1:], *extra_names, *flag_names, *label_names]
+        tip_file.write(",".join(names) + "\n")
+        profiles_file.write(",".join(profiles_columns(cable_names, extra_names, key)) + "\n")
 
     def __enter__(self):
         return self

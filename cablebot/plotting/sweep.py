@@ -40,7 +40,16 @@ def _pull_marks(pulls_mm: np.ndarray, count: int) -> np.ndarray:
 
 
 def sweep_figure(
-    pulls_mm, tips, deflection_mm, tip_bend_deg, title: str, path, *, style: FigureStyle | None = None, fmt: str = "png"
+    pulls_mm,
+    tips,
+    deflection_mm,
+    tip_bend_deg,
+    title: str,
+    path,
+    *,
+    style: FigureStyle | None = None,
+    fmt: str = "png",
+    x_label: str = "pull (mm)",
 ):
     """Write the sweep figure: the tip's path in 3D, and the tip deflection and bend against the pull.
 
@@ -59,6 +68,8 @@ def sweep_figure(
     style : FigureStyle, optional
     fmt : str, optional
         png, pdf or svg.
+    x_label : str, optional
+        What ``pulls_mm`` are (a table's rows: "row").
 
     Returns
     -------
@@ -91,7 +102,7 @@ def sweep_figure(
         axes[0].sharex(axes[1])
         axes[0].tick_params(labelbottom=False)
         slot.set_axis_off()  # the 3D view's place: laid out as a plain panel, then given to it
-        slot.set_title("tip path, pulls marked")
+        slot.set_title("tip path, pulls marked" if x_label == "pull (mm)" else f"tip path, {x_label}s marked")
         from matplotlib.cm import ScalarMappable
         from matplotlib.colors import Normalize
 
@@ -106,7 +117,7 @@ def sweep_figure(
             location="bottom" if column else "right",
             shrink=0.8,
             aspect=25,
-            label="pull (mm)",
+            label=x_label,
             pad=0.02,
         )
         set_length_axis(axes[0].yaxis, "tip deflection", *length_unit(float(np.ptp(deflection_mm))))
@@ -116,7 +127,7 @@ def sweep_figure(
             ax.scatter(marks, np.interp(marks, pulls, values), color=colours, s=style.marker(5.0), zorder=3)
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, 0.8 * (1 - share) * width, "x", style)
-        axes[1].set_xlabel("pull (mm)")
+        axes[1].set_xlabel(x_label)
         shown_title = style.title_for(title)
         if shown_title.strip():
             fig.suptitle(wrap(shown_title, style))
