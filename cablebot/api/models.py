@@ -483,6 +483,43 @@ class WarmSolver:
                 jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
         return jacobian
 
+    def tension_jacobian(self) -> dict:
+        """d tension / d input of every cable at the last step's shape (rod model).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray, shape (C,)
+            By input cable: each cable's tension (in the order of ``cables``), N per mm of given
+            pull of a held cable, N per N of a pulled one.
+
+        Raises
+        ------
+        InputError
+            No step solved yet, or the kinematic model.
+        """
+        return _tension_jacobian(self)
+
+
+def _tension_jacobian(solver: WarmSolver) -> dict:
+    """WarmSolver.tension_jacobian's answer (see there)."""
+    if solver.shape is None:
+        raise InputError("no shape yet: call step() first", field="jacobian")
+    if solver._rod is None:
+        raise InputError("the kinematic model has no tensions: give model 'mechanics'", field="jacobian")
+    from ..rod.tangent import input_jacobian
+
+    assert solver._last is not None
+    names, _tip, tensions = input_jacobian(solver._rod, solver._last[0], solver._last[1])
+    out = {}
+    for k, name in enumerate(names):
+        cable = next(c for c in solver.cables if c.name == name)
+        scale = 1.0
+        if cable.has_pull_law and name in solver.shape.pulls_mm:
+            clamped = cable.pull_scale * solver.shape.pulls_mm[name] - cable.pull_offset_mm < 0
+            scale = 0.0 if clamped else cable.pull_scale
+        out[name] = tensions[:, k] * scale
+    return out
+
 
 def warm_solver(
     robot: Robot, cables: tuple[Cable, ...], loads: Loads, model: str = "kinematic", elements=None, settings=None

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import time
+from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ..errors import InputError, SolverError
+from ..rod import DEFAULT_ELEMENTS
 from .common import (
+    ElementsOpt,
     JsonOpt,
     Model,
     ModelOpt,
@@ -28,7 +31,22 @@ from .common import (
 )
 from .figures import refuse_unused
 from .limits import check_point
-from .rod import FrictionOpt, needs_mechanics
+from .rod import FrictionOpt, MaxIterationsOpt, needs_mechanics, rod_settings, with_friction
+
+
+class Inputs(StrEnum):
+    tension = "tension"
+    pull = "pull"
+
+
+InputsOpt = Annotated[
+    Inputs | None,
+    typer.Option(
+        "--inputs",
+        help="Mechanics model: what is solved for, each named cable's tension (default) or held pull.",
+        show_default=False,
+    ),
+]
 
 if TYPE_CHECKING:
     from ..inverse.design import Candidate
@@ -117,12 +135,40 @@ def reach(
         ),
     ] = None,
     json_: JsonOpt = False,
+    model: ModelOpt = Model.kinematic,
+    inputs: InputsOpt = None,
+    max_tension: Annotated[
+        float | None,
+        typer.Option(
+            "--max-tension",
+            metavar="N",
+            help="Mechanics model: the largest tension of a cable, N.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    max_pull: Annotated[
+        float | None,
+        typer.Option(
+            "--max-pull",
+            metavar="MM",
+            help="Mechanics model, --inputs pull: the largest pull, mm.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    max_iterations: MaxIterationsOpt = None,
 ) -> None:
     """Find the pull whose tip comes closest to a target point; write the profile there.
 
     One cable: the global best pull, certified to 1e-6 mm given an estimated curvature bound
     (estimated, not proved; the bounds used are reported).
     Several cables: --cables names the cables to pull; a grid and local refinement, not certified.
+
+    --model mechanics: the rod with the file's loads and friction, for the --inputs (tension or pull)
+    of the --cables, at most --max-tension or --max-pull; a local search, not certified.
 
     A cable with a pull law (pull_scale, pull_offset_mm) is searched in effective pulls and its
     pull reported as the given one, (effective + offset) / scale: what -d takes.
@@ -136,6 +182,16 @@ def reach(
     spec = load(routing_file)
     if output is not None:
         file_target(output, spec.files)  # the routing file and the robot file it names
+    if model is Model.mechanics:
+        return _reach_rod(
+            with_friction(spec, friction), routing_file, tip, normal, cables, output, json_, inputs, max_tension,
+            max_pull, elements, max_iterations,
+        )  # fmt: skip
+    figures_needing = "--model mechanics"
+    refuse_unused(
+        inputs=figures_needing, max_tension=figures_needing, max_pull=figures_needing, elements=figures_needing,
+        friction=figures_needing, max_iterations=figures_needing,
+    )  # fmt: skip
     needs_mechanics(spec, {}, False)  # reach solves the kinematic model: no loads, no friction
     target = _target(tip, normal, weight)
     names = _parse_names(cables)
@@ -221,6 +277,85 @@ def reach(
         f"{summary[1]:.6f} mm from the target"
     )
     err.print(f"  {summary[2]}")
+    if path != "-":
+        err.print(f"  wrote {path}")
+
+
+def _reach_rod(
+    spec, routing_file, tip, normal, cables, output, json_, inputs, max_tension, max_pull, elements, max_iterations
+) -> None:  # fmt: skip
+    """reach --model mechanics: the rod's inputs for a target tip, a local search."""
+    from ..inverse.reach_rod import reach_rod
+    from ..output import document, json_text, profile_csv, write_text
+    from .limits import check_elements
+
+    if normal is not None:
+        raise InputError("--normal is for the kinematic model's one cable", field="option --normal")
+    kind = (inputs or Inputs.tension).value
+    if kind == "tension" and max_pull is not None:
+        raise InputError(
+            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
+        )
+    if kind == "pull" and max_tension is not None:
+        raise InputError("--max-tension bounds tensions: leave out --inputs pull", field="option --max-tension")
+    upper = max_tension if kind == "tension" else max_pull
+    names = _parse_names(cables)
+    if names is None:
+        if len(spec.cables) != 1:
+            raise InputError(
+                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
+                field="option --cables",
+            )
+        names = [spec.cables[0].name]
+    check_elements(elements, spec.robot)
+    target = check_point(tip)
+    path = output or f"outputs/{spec.stem}_reach.csv"
+    with progress("searching", 1):
+        found = reach_rod(spec, names, target, kind, upper, elements, rod_settings(max_iterations))
+    shape = found.shape
+    unit = "N" if kind == "tension" else "mm"
+    jac_unit = "mm_per_N" if kind == "tension" else "mm_per_mm"
+    write_text(path, profile_csv(shape), inputs=spec.files)
+    if json_:
+        body = {
+            "command": "reach",
+            "routing_file": str(routing_file),
+            "model": "mechanics",
+            "target_mm": target.tolist(),
+            "inputs": kind,
+            "tensions_N": found.inputs if kind == "tension" else None,
+            "pulls_mm": found.inputs if kind == "pull" else None,
+            "tip_mm": shape.tip.tolist(),
+            "distance_mm": found.distance_mm,
+            "error_mm": found.distance_mm,
+            f"jacobian_{jac_unit}": {k: v.tolist() for k, v in found.jacobian.items()},
+            "tension_norm_N": found.tension_norm_N,
+            "least_norm": found.least_norm,
+            "upper_bound": upper,
+            "at_bound": found.at_bound,
+            "global": False,
+            "certified": False,
+            "search": "local: bounded least squares from a few starts (then SLSQP for the least tension norm)",
+            "starts": found.starts,
+            "shapes_solved": found.evaluations,
+            "output": None if path == "-" else path,
+        }
+        typer.echo(json_text(document(body)), nl=False)
+        return
+    t = shape.tip
+    values = ", ".join(f"{k} {v:.6g} {unit}" for k, v in found.inputs.items())
+    err.print(
+        f"{routing_file}: {values} put the rod's tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
+        f"{found.distance_mm:.3g} mm from the target"
+    )
+    least = "; the smallest tension norm among the inputs that reach it" if found.least_norm else ""
+    bound = f"; at the bound {upper:g} {unit}: {', '.join(found.at_bound)}" if found.at_bound else ""
+    err.print(
+        f"  a LOCAL answer, not certified as the global best ({found.starts} start(s), {found.evaluations} shapes "
+        f"solved){least}{bound}; tension norm {found.tension_norm_N:.6g} N"
+    )
+    for name, column in found.jacobian.items():
+        err.print(f"  d tip / d {name}: ({column[0]:.6g}, {column[1]:.6g}, {column[2]:.6g}) mm per {unit}")
     if path != "-":
         err.print(f"  wrote {path}")
 

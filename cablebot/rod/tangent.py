@@ -22,7 +22,7 @@ from .model import RodModel
 from .shape import Shape
 from .vectors import cross
 
-__all__ = ["tip_derivative", "tip_jacobian"]
+__all__ = ["input_jacobian", "tip_derivative", "tip_jacobian"]
 
 
 def tip_derivative(model: RodModel, shape: Shape) -> np.ndarray:
@@ -61,6 +61,30 @@ def tip_jacobian(model: RodModel, state: State, problem: Problem) -> dict:
         By cable name: mm per mm of pull for a held cable (0 while it is slack), mm per N of
         tension for a pulled one (mm per unit of EI without E). Free cables are left out.
     """
+    names, tip, _ = input_jacobian(model, state, problem)
+    return {name: tip[:, k] for k, name in enumerate(names)}
+
+
+def input_jacobian(model: RodModel, state: State, problem: Problem) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """d tip / d input and d tension / d input of the held and pulled cables at a solved state.
+
+    Parameters
+    ----------
+    model : RodModel
+    state : State
+        Solved at ``problem`` (path fraction 1).
+    problem : Problem
+
+    Returns
+    -------
+    names : list of str
+        The inputs: every held and every pulled cable, in the model's order.
+    tip : numpy.ndarray, shape (3, len(names))
+        mm per mm of pull (a held cable; 0 while it is slack), mm per N of tension (a pulled one).
+    tensions : numpy.ndarray, shape (C, len(names))
+        Every cable's tension by each input: N per mm, or N per N (1 for a pulled cable's own).
+        Units of EI instead of N without E.
+    """
     grid = model.grid
     eq = (FrictionEquations if model.friction else Equations)(grid, problem)
     shape, _residual, grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
@@ -83,9 +107,18 @@ def tip_jacobian(model: RodModel, state: State, problem: Problem) -> dict:
             rhs[:, k] = -columns[j]
     sol = jac.solve(np.concatenate([rhs, columns[taut].T], axis=1))
     du, jb = sol[:, : len(inputs)], sol[:, len(inputs) :]
+    d_tensions = np.zeros((c, len(inputs)))
+    for k, j in enumerate(inputs):
+        if not problem.held[j]:
+            d_tensions[j, k] = 1.0
     if len(taut):
         d_t = np.linalg.solve(gmat @ jb, gmat @ du - length)
         du = du - jb @ d_t
+        d_tensions[taut] = d_t
     tip = tip_derivative(model, shape) @ du  # (3, inputs)
-    scale = 1.0 if model.ei is None else model.ei
-    return {model.names[j]: tip[:, k] / (1.0 if problem.held[j] else scale) for k, j in enumerate(inputs)}
+    ei = 1.0 if model.ei is None else model.ei
+    # the solver's tensions are in units of EI: per N of a pulled cable, N per mm of a held one
+    held = np.array([bool(problem.held[j]) for j in inputs], dtype=bool)
+    tip = tip * np.where(held, 1.0, 1.0 / ei)
+    d_tensions = d_tensions * np.where(held, ei, 1.0)
+    return [model.names[j] for j in inputs], tip, d_tensions

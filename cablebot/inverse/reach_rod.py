@@ -1,0 +1,238 @@
+"""reach with the elastic rod: the inputs of the named cables (tensions or held pulls) whose
+tip comes closest to a point, with the file's loads and friction.
+
+A bounded least-squares search (scipy's trust-region reflective method) on the tip's distance,
+each shape continued from the last by the warm solver (``Spec.solver``) and the tip's
+derivative from the rod's KKT system (rod/tangent.py). With more cables than the three
+coordinates of a point need, the inputs that reach the target are many; among them the one of
+the smallest tension norm is found by SLSQP from the reached inputs. Both searches are local:
+the answer is the best of a few starts, never certified as the global best. Inputs are never
+below 0 (a cable cannot push) and never above the bound given.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..api.shape import Shape
+from ..errors import InputError, SolverError
+
+#: Distance below which a target counts as reached, mm.
+REACHED_MM = 1e-7
+#: Starts tried after the first when the target is not reached.
+_MORE_STARTS = 3
+
+
+@dataclass(frozen=True)
+class RodReach:
+    """What reach with the rod found.
+
+    Attributes
+    ----------
+    inputs : dict of str to float
+        The named cables' inputs: N (``kind`` "tension") or given pulls, mm ("pull").
+    kind : str
+        "tension" or "pull".
+    shape : Shape
+        The rod's shape there.
+    distance_mm : float
+    jacobian : dict of str to numpy.ndarray, shape (3,)
+        d tip / d input there, mm per N or mm per mm.
+    tension_norm_N : float
+        The Euclidean norm of every cable's tension there.
+    least_norm : bool
+        Whether the smallest tension norm among reaching inputs was searched for (more inputs than
+        the target's three coordinates, and the target reached).
+    at_bound : list of str
+        The cables whose input is at its upper bound.
+    evaluations : int
+        Shapes solved.
+    starts : int
+        Starts of the local search.
+    """
+
+    inputs: dict
+    kind: str
+    shape: Shape
+    distance_mm: float
+    jacobian: dict
+    tension_norm_N: float
+    least_norm: bool
+    at_bound: list
+    evaluations: int
+    starts: int
+    scope: str = "local"
+
+
+class _Evaluator:
+    """The tip, tensions and their derivatives at inputs, from a warm solver; shapes cached by input."""
+
+    def __init__(self, spec, names, kind, elements, settings) -> None:
+        self.solver = spec.solver(model="mechanics", elements=elements, settings=settings)
+        self.names, self.kind = names, kind
+        self.count = 0
+        self._key: tuple | None = None
+        self.best: tuple | None = None  # (distance, x, shape)
+
+    def at(self, x) -> Shape:
+        key = tuple(float(v) for v in x)
+        if key != self._key:
+            values = dict(zip(self.names, key, strict=True))
+            self.solver.step(**({"tensions": values} if self.kind == "tension" else {"pulls": values}))
+            self._key = key
+            self.count += 1
+        assert self.solver.shape is not None
+        return self.solver.shape
+
+    def tip_jacobian(self, x) -> np.ndarray:
+        self.at(x)
+        jac = self.solver.jacobian()
+        return np.stack([jac[n] for n in self.names], axis=1)
+
+    def tensions(self, x) -> np.ndarray:
+        shape = self.at(x)
+        return np.array([float(shape.cables[c.name].tension or 0.0) for c in self.solver.cables])
+
+    def tension_jacobian(self, x) -> np.ndarray:
+        self.at(x)
+        jac = self.solver.tension_jacobian()
+        return np.stack([jac[n] for n in self.names], axis=1)
+
+
+def reach_rod(
+    spec,
+    names: list[str],
+    tip,
+    kind: str = "tension",
+    upper: float | None = None,
+    elements: int | None = None,
+    settings=None,
+) -> RodReach:
+    """The inputs of the named cables (the others free) whose rod tip comes closest to a point.
+
+    Parameters
+    ----------
+    spec : api.Spec
+        With its loads and friction.
+    names : list of str
+        The cables that act.
+    tip : array_like, shape (3,)
+        Target tip point, mm.
+    kind : str, optional
+        "tension" (each named cable pulled with a tension, N) or "pull" (held at a pull, mm).
+    upper : float, optional
+        The inputs' upper bound (N or mm; default none). The lower bound is 0.
+    elements : int, optional
+        The rod's elements per segment.
+    settings : rod.RodSettings, optional
+
+    Returns
+    -------
+    RodReach
+
+    Raises
+    ------
+    InputError
+        No names, an unknown or repeated name, a bad kind or bound.
+    SolverError
+        The rod has no equilibrium at the first start.
+    """
+    from scipy.optimize import least_squares
+
+    known = spec.names
+    if not names:
+        raise InputError("name the cables that act", field="names")
+    for name in names:
+        if name not in known:
+            raise InputError(f"no cable named {name!r} (cables: {', '.join(known)})", field="names")
+    if len(set(names)) != len(names):
+        raise InputError("give distinct cables", field="names")
+    if kind not in ("tension", "pull"):
+        raise InputError(f"{kind!r} is not an input (tension or pull)", field="inputs")
+    if upper is not None and not (np.isfinite(upper) and upper > 0):
+        raise InputError(f"{upper} is not a bound above 0", field="max")
+    target = np.asarray(tip, dtype=float)
+    m = len(names)
+    high = np.full(m, np.inf if upper is None else float(upper))
+    ev = _Evaluator(spec, names, kind, elements, settings)
+
+    def residual(x):
+        return ev.at(x).tip - target
+
+    def jac(x):
+        return ev.tip_jacobian(x)
+
+    best = None
+    starts = [np.zeros(m)]
+    tried = 0
+    while starts:
+        x0 = starts.pop(0)
+        tried += 1
+        try:
+            fit = least_squares(residual, x0, jac=jac, bounds=(np.zeros(m), high), xtol=1e-14, ftol=1e-14, gtol=1e-14)
+        except SolverError:
+            if best is None and not starts and tried > _MORE_STARTS:
+                raise
+            continue
+        found = (float(np.linalg.norm(residual(fit.x))), fit.x.copy())
+        if best is None or found[0] < best[0]:
+            best = found
+        if best[0] <= REACHED_MM:
+            break
+        if tried == 1:  # one cable at a time, at the input its first-order step says
+            j0 = jac(np.zeros(m)) if ev.count else np.zeros((3, m))
+            gap = float(np.linalg.norm(residual(np.zeros(m))))
+            for k in np.argsort(-np.linalg.norm(j0, axis=0))[:_MORE_STARTS]:
+                x = np.zeros(m)
+                x[k] = min(gap / max(float(np.linalg.norm(j0[:, k])), 1e-12), 0.9 * high[k])
+                starts.append(x)
+    if best is None:
+        raise SolverError("the rod has no equilibrium at any start of the search")
+    x = best[1]
+    least = bool(m > 3 and best[0] <= REACHED_MM)
+    if least:
+        x = _least_norm(ev, x, target, high)
+    shape = ev.at(x)
+    distance = float(np.linalg.norm(shape.tip - target))
+    inputs = dict(zip(names, map(float, x), strict=True))
+    return RodReach(
+        inputs=inputs,
+        kind=kind,
+        shape=shape,
+        distance_mm=distance,
+        jacobian=ev.solver.jacobian(),
+        tension_norm_N=float(np.linalg.norm(ev.tensions(x))),
+        least_norm=least,
+        at_bound=[n for n, v in inputs.items() if upper is not None and v >= upper * (1 - 1e-9)],
+        evaluations=ev.count,
+        starts=tried,
+    )
+
+
+def _least_norm(ev: _Evaluator, x0, target, high):
+    """The inputs of the smallest tension norm that keep the tip on the target, from reaching
+    inputs x0 (SLSQP); x0 again when it does not end on the target."""
+    from scipy.optimize import minimize
+
+    bounds = [(0.0, None if not np.isfinite(h) else float(h)) for h in high]
+    result = minimize(
+        lambda x: float(np.sum(ev.tensions(x) ** 2)),
+        x0,
+        jac=lambda x: 2.0 * ev.tension_jacobian(x).T @ ev.tensions(x),
+        bounds=bounds,
+        constraints=[{"type": "eq", "fun": lambda x: ev.at(x).tip - target, "jac": ev.tip_jacobian}],
+        method="SLSQP",
+        options={"ftol": 1e-16, "maxiter": 200},
+    )
+    x = np.clip(result.x, 0.0, high)
+    if np.linalg.norm(ev.at(x).tip - target) > REACHED_MM:
+        from scipy.optimize import least_squares
+
+        fit = least_squares(  # back onto the target from the smaller-norm inputs
+            lambda y: ev.at(y).tip - target, x, jac=ev.tip_jacobian, bounds=(np.zeros(len(x)), high), xtol=1e-14
+        )
+        x = fit.x if np.linalg.norm(ev.at(fit.x).tip - target) <= REACHED_MM else x0
+    ev.at(x)
+    return x
