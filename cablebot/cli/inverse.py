@@ -11,6 +11,7 @@ import typer
 
 from ..errors import InputError, SolverError
 from ..rod import DEFAULT_ELEMENTS
+from . import figures
 from .common import (
     ElementsOpt,
     JsonOpt,
@@ -605,3 +606,175 @@ def design(
             f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
             f"{both}{gap}  -> {e['file']}"
         )
+
+
+#: The files track writes into its folder (the set replaced as a whole).
+TRACK_FILES = ("inputs.csv", "tip.csv", "track.png", "run.json")
+
+
+@app.command()
+@clean_errors
+def track(
+    routing_file: RoutingArg,
+    path_file: Annotated[
+        Path,
+        typer.Argument(
+            metavar="PATH.csv", help="Waypoints: tip_x_mm,tip_y_mm,tip_z_mm, one a row.", show_default=False
+        ),
+    ],
+    cables: Annotated[
+        str | None,
+        typer.Option("--cables", metavar="A,B", help="The cables that act (the others stay free)."),
+    ] = None,
+    model: ModelOpt = Model.kinematic,
+    inputs: InputsOpt = None,
+    max_tension: Annotated[
+        float | None,
+        typer.Option(
+            "--max-tension",
+            metavar="N",
+            help="Mechanics model: the largest tension of a cable, N.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    max_pull: Annotated[
+        float | None,
+        typer.Option(
+            "--max-pull",
+            metavar="MM",
+            help="Pull inputs: the largest pull, mm.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    max_iterations: MaxIterationsOpt = None,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="DIR",
+            help="Folder for inputs.csv, tip.csv and track.png. Default outputs/<stem>_track/.",
+        ),
+    ] = None,  # fmt: skip
+    size: figures.SizeOpt = figures.Size.screen,
+    json_: JsonOpt = False,
+) -> None:
+    """Find the inputs that carry the tip along a path: inputs.csv, tip.csv and a figure.
+
+    Each waypoint is solved from the last one's inputs (a local search; the first as reach
+    finds it), so the table of inputs is continuous and runs through sweep --inputs.
+    A waypoint not reached to 1e-6 mm is reported, its closest inputs written, and the exit
+    code is 3 once the tables are written.
+
+    Example: cablebot track routings/two_section.yaml path.csv --model mechanics --cables s1a,s2b
+    """
+    import numpy as np
+
+    from ..inverse.track import TRACK_TOL_MM
+    from ..inverse.track import track as follow
+    from ..measure.measured import load_path
+    from ..output import csv_text, document, folder_target, json_text, output_folder
+    from .limits import check_elements
+
+    spec = with_friction(load(routing_file), friction) if model is Model.mechanics else load(routing_file)
+    folder = output or Path("outputs") / f"{spec.stem}_track"
+    read = (*spec.files, path_file)
+    folder_target(folder, TRACK_FILES, read)
+    mechanics = model is Model.mechanics
+    needing = "--model mechanics"
+    refuse_unused(
+        inputs=None if mechanics else needing, max_tension=None if mechanics else needing,
+        elements=None if mechanics else needing, friction=None if mechanics else needing,
+        max_iterations=None if mechanics else needing,
+    )  # fmt: skip
+    needs_mechanics(spec, {}, mechanics)
+    kind = (inputs or (Inputs.tension if mechanics else Inputs.pull)).value
+    if kind == "tension" and max_pull is not None:
+        raise InputError(
+            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
+        )
+    if kind == "pull" and max_tension is not None:
+        raise InputError("--max-tension bounds tensions: give --inputs tension", field="option --max-tension")
+    upper = max_tension if kind == "tension" else max_pull
+    if upper is not None and not upper > 0:
+        raise InputError(
+            f"{upper:g} is not a bound above 0",
+            field="option --max-tension" if kind == "tension" else "option --max-pull",
+        )
+    names = _parse_names(cables)
+    if names is None:
+        if len(spec.cables) != 1:
+            raise InputError(
+                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
+                field="option --cables",
+            )
+        names = [spec.cables[0].name]
+    if mechanics:
+        check_elements(elements, spec.robot)
+    waypoints = load_path(path_file)
+    style = figures.figure_style(size, None, None, False)
+    began = time.perf_counter()
+    with progress("tracking", len(waypoints)) as advance:
+        found = follow(
+            spec, names, waypoints, str(model), kind, upper, elements if mechanics else None,
+            rod_settings(max_iterations) if mechanics else None, advance,
+        )  # fmt: skip
+    elapsed = time.perf_counter() - began
+    suffix = "_tension_N" if kind == "tension" else "_pull_mm"
+    rows = np.arange(1, len(waypoints) + 1, dtype=float)[:, None]
+    flags = found.reached.astype(float)[:, None]
+    inputs_text = csv_text(
+        ["row", *(n + suffix for n in names), "error_mm", "reached"],
+        np.hstack([rows, found.inputs, found.errors_mm[:, None], flags]),
+        integer_column=0,
+    )
+    tip_text = csv_text(
+        ["row", "target_x_mm", "target_y_mm", "target_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "error_mm", "reached"],
+        np.hstack([rows, waypoints, found.tips, found.errors_mm[:, None], flags]),
+        integer_column=0,
+    )
+    with output_folder(folder, TRACK_FILES, read) as out:
+        out.write_text("inputs.csv", inputs_text)
+        out.write_text("tip.csv", tip_text)
+        from ..plotting.track import track_figure
+
+        with out.open("track.png", binary=True) as f:
+            track_figure(
+                waypoints, found.tips, found.inputs, names, "N" if kind == "tension" else "mm", found.reached,
+                spec.name or spec.stem, f, style=style, fmt="png",
+            )  # fmt: skip
+        out.write_text("run.json", run_json({"routing_file": routing_file, "path_file": path_file}))
+    files = [str(folder / name) for name in ("inputs.csv", "tip.csv", "track.png")]
+    if json_:
+        body = {
+            "command": "track",
+            "routing_file": str(routing_file),
+            "path_file": str(path_file),
+            "model": str(model),
+            "inputs": kind,
+            "cables": names,
+            "waypoints": len(waypoints),
+            "max_error_mm": float(found.errors_mm.max()),
+            "unreached": found.unreached,
+            "tolerance_mm": TRACK_TOL_MM,
+            "shapes_solved": found.shapes_solved,
+            "files": files,
+        }
+        typer.echo(json_text(document(body, {"track_s": elapsed})), nl=False)
+    else:
+        err.print(
+            f"{routing_file}: {len(waypoints)} waypoints tracked in {elapsed:.2f} s ({found.shapes_solved} shapes "
+            f"solved); largest error {found.errors_mm.max():.3g} mm"
+        )
+        err.print("  wrote " + ", ".join(out.shown_paths()))
+    if found.unreached:
+        shown = ", ".join(str(i + 1) for i in found.unreached[:10]) + (" ..." if len(found.unreached) > 10 else "")
+        err.print(
+            f"  error: {len(found.unreached)} waypoint(s) not reached to {TRACK_TOL_MM:g} mm (rows {shown}); "
+            "their closest inputs are written"
+        )
+        raise typer.Exit(3)

@@ -12,6 +12,7 @@ below 0 (a cable cannot push) and never above the bound given.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,20 +67,44 @@ class RodReach:
     scope: str = "local"
 
 
-class _Evaluator:
-    """The tip, tensions and their derivatives at inputs, from a warm solver; shapes cached by input."""
+class InputSearch:
+    """The tip, tensions and their derivatives at the named cables' inputs, from one warm solver
+    (each shape continued from the last), and a local bounded search for a target.
 
-    def __init__(self, spec, names, kind, elements, settings) -> None:
-        self.solver = spec.solver(model="mechanics", elements=elements, settings=settings)
-        self.names, self.kind = names, kind
+    Parameters
+    ----------
+    spec : api.Spec
+    names : list of str
+        The cables that act.
+    kind : str
+        "tension" or "pull" (the kinematic model: "pull").
+    model : str, optional
+        "mechanics" or "kinematic".
+    elements : int, optional
+    settings : rod.RodSettings, optional
+    """
+
+    def __init__(self, spec, names, kind, model: str = "mechanics", elements=None, settings=None) -> None:
+        self.solver = spec.solver(model=model, elements=elements, settings=settings)
+        self.names, self.kind = list(names), kind
         self.count = 0
         self._key: tuple | None = None
-        self.best: tuple | None = None  # (distance, x, shape)
 
     def at(self, x) -> Shape:
+        """The shape at inputs x (N or mm, in the order of ``names``).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+
+        Returns
+        -------
+        Shape
+        """
         key = tuple(float(v) for v in x)
         if key != self._key:
             values = dict(zip(self.names, key, strict=True))
+            self._key = None  # until solved
             self.solver.step(**({"tensions": values} if self.kind == "tension" else {"pulls": values}))
             self._key = key
             self.count += 1
@@ -87,18 +112,111 @@ class _Evaluator:
         return self.solver.shape
 
     def tip_jacobian(self, x) -> np.ndarray:
+        """d tip / d inputs at x, (3, m)."""
         self.at(x)
         jac = self.solver.jacobian()
         return np.stack([jac[n] for n in self.names], axis=1)
 
     def tensions(self, x) -> np.ndarray:
+        """Every cable's tension at x, (C,) N."""
         shape = self.at(x)
         return np.array([float(shape.cables[c.name].tension or 0.0) for c in self.solver.cables])
 
     def tension_jacobian(self, x) -> np.ndarray:
+        """d tensions / d inputs at x, (C, m)."""
         self.at(x)
         jac = self.solver.tension_jacobian()
         return np.stack([jac[n] for n in self.names], axis=1)
+
+    def local(self, x0, target, high) -> tuple[float, np.ndarray]:
+        """A bounded least-squares search of the tip's distance to ``target`` from x0.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (m,)
+        target : numpy.ndarray, shape (3,)
+        high : numpy.ndarray, shape (m,)
+            Upper bounds (inf: none); the lower bound is 0.
+
+        Returns
+        -------
+        distance : float
+            mm.
+        x : numpy.ndarray, shape (m,)
+        """
+        from scipy.optimize import least_squares
+
+        from ..errors import UnreachablePullError
+        from ..kinematic.cables import ConflictingPullsError
+
+        best: list = [math.inf, np.clip(np.asarray(x0, float), 0.0, high)]
+
+        def residual(x):
+            r = self.at(x).tip - target
+            if float(np.linalg.norm(r)) < best[0]:
+                best[:] = [float(np.linalg.norm(r)), np.array(x, float)]
+            return r
+
+        try:
+            least_squares(
+                residual, best[1], jac=self.tip_jacobian, bounds=(np.zeros(len(best[1])), high),
+                xtol=1e-15, ftol=1e-15, gtol=1e-15,
+            )  # fmt: skip
+        except (SolverError, ConflictingPullsError, UnreachablePullError):  # inputs no shape takes: the best before
+            if not math.isfinite(best[0]):
+                raise
+        self.at(best[1])
+        return best[0], best[1]
+
+    def from_starts(self, target, high, reached_mm: float = REACHED_MM) -> tuple[float, np.ndarray, int]:
+        """The best of local searches from the unloaded robot and, when that does not reach the
+        target, from each of a few cables alone at the input its first-order step asks for.
+
+        Parameters
+        ----------
+        target : numpy.ndarray, shape (3,)
+        high : numpy.ndarray, shape (m,)
+        reached_mm : float, optional
+            A start that comes this close ends the search.
+
+        Returns
+        -------
+        distance : float
+        x : numpy.ndarray, shape (m,)
+        starts : int
+            The starts tried.
+
+        Raises
+        ------
+        SolverError
+            No start solves.
+        """
+        m = len(self.names)
+        best = None
+        starts = [np.zeros(m)]
+        tried = 0
+        while starts:
+            x0 = starts.pop(0)
+            tried += 1
+            try:
+                found = self.local(x0, target, high)
+            except SolverError:
+                continue
+            if best is None or found[0] < best[0]:
+                best = found
+            if best[0] <= reached_mm:
+                break
+            if tried == 1:  # one cable at a time, at the input its first-order step says
+                j0 = self.tip_jacobian(np.zeros(m))
+                gap = float(np.linalg.norm(self.at(np.zeros(m)).tip - target))
+                for k in np.argsort(-np.linalg.norm(j0, axis=0))[:_MORE_STARTS]:
+                    x = np.zeros(m)
+                    x[k] = min(gap / max(float(np.linalg.norm(j0[:, k])), 1e-12), 0.9 * high[k])
+                    starts.append(x)
+        if best is None:
+            raise SolverError("the model has no shape at any start of the search")
+        self.at(best[1])
+        return best[0], best[1], tried
 
 
 def reach_rod(
@@ -139,7 +257,6 @@ def reach_rod(
     SolverError
         The rod has no equilibrium at the first start.
     """
-    from scipy.optimize import least_squares
 
     known = spec.names
     if not names:
@@ -156,40 +273,9 @@ def reach_rod(
     target = np.asarray(tip, dtype=float)
     m = len(names)
     high = np.full(m, np.inf if upper is None else float(upper))
-    ev = _Evaluator(spec, names, kind, elements, settings)
-
-    def residual(x):
-        return ev.at(x).tip - target
-
-    def jac(x):
-        return ev.tip_jacobian(x)
-
-    best = None
-    starts = [np.zeros(m)]
-    tried = 0
-    while starts:
-        x0 = starts.pop(0)
-        tried += 1
-        try:
-            fit = least_squares(residual, x0, jac=jac, bounds=(np.zeros(m), high), xtol=1e-14, ftol=1e-14, gtol=1e-14)
-        except SolverError:
-            if best is None and not starts and tried > _MORE_STARTS:
-                raise
-            continue
-        found = (float(np.linalg.norm(residual(fit.x))), fit.x.copy())
-        if best is None or found[0] < best[0]:
-            best = found
-        if best[0] <= REACHED_MM:
-            break
-        if tried == 1:  # one cable at a time, at the input its first-order step says
-            j0 = jac(np.zeros(m)) if ev.count else np.zeros((3, m))
-            gap = float(np.linalg.norm(residual(np.zeros(m))))
-            for k in np.argsort(-np.linalg.norm(j0, axis=0))[:_MORE_STARTS]:
-                x = np.zeros(m)
-                x[k] = min(gap / max(float(np.linalg.norm(j0[:, k])), 1e-12), 0.9 * high[k])
-                starts.append(x)
-    if best is None:
-        raise SolverError("the rod has no equilibrium at any start of the search")
+    ev = InputSearch(spec, names, kind, "mechanics", elements, settings)
+    distance, x, tried = ev.from_starts(target, high)
+    best = (distance, x)
     x = best[1]
     least = bool(m > 3 and best[0] <= REACHED_MM)
     if least:
@@ -211,7 +297,7 @@ def reach_rod(
     )
 
 
-def _least_norm(ev: _Evaluator, x0, target, high):
+def _least_norm(ev: InputSearch, x0, target, high):
     """The inputs of the smallest tension norm that keep the tip on the target, from reaching
     inputs x0 (SLSQP); x0 again when it does not end on the target."""
     from scipy.optimize import minimize

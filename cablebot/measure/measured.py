@@ -706,6 +706,45 @@ class InputTable:
         ]
 
 
+#: Columns of an input table that are not inputs: its row, and what track writes beside them.
+INPUT_TABLE_NOT_READ = ("row", "error_mm", "reached")
+#: A path's columns (``track``).
+PATH_COLUMNS = ("tip_x_mm", "tip_y_mm", "tip_z_mm")
+
+
+def load_path(path: str | Path) -> np.ndarray:
+    """Read a path of tip waypoints: ``tip_x_mm,tip_y_mm,tip_z_mm`` (and optionally ``row``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+
+    Returns
+    -------
+    numpy.ndarray, shape (W, 3)
+        mm.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the line and the column: a missing, unknown or repeated column, a
+        value that is not a number, no rows; normal columns (a pose), which track does not follow.
+    """
+    source = str(path)
+    _rows, header = _header(path)
+    if any(h.startswith("normal_") for h in header):
+        raise InputError(
+            "normal columns (a pose) are not followed: track follows tip points (tip_x_mm,tip_y_mm,tip_z_mm)",
+            source=source,
+            line=1,
+        )
+    columns = PATH_COLUMNS + (("row",) if "row" in header else ())
+    table, lines, _names, _ignored = _read_table(path, columns)
+    if not len(lines):
+        raise InputError("no waypoints under the header", source=source, line=2)
+    return table[:, :3]
+
+
 def load_inputs(path: str | Path, cables: Sequence[str]) -> InputTable:
     """Read a table of inputs: ``NAME_pull_mm`` and ``NAME_tension_N`` columns (a one-cable
     robot's ``pull_mm`` or ``cable_pull_mm``), and optionally ``row``, one set of inputs a row.
@@ -735,7 +774,7 @@ def load_inputs(path: str | Path, cables: Sequence[str]) -> InputTable:
     _repeated(header, source)
     found = _measured_columns(header, cables, None, source)
     for name in header:
-        if name not in found.inputs and name != "row":
+        if name not in found.inputs and name not in INPUT_TABLE_NOT_READ:
             raise InputError(
                 f"unknown column {name!r} (an input table has {expected}, and optionally row)", source=source, line=1
             )

@@ -1,0 +1,107 @@
+"""track: a path made from known inputs is followed waypoint by waypoint.
+
+References: the inputs that made the path (the tips must be met, the inputs change no more
+than the path's own steps call for), and sweep --inputs on the written table (its rows must
+re-solve to the path).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import cablebot
+from cablebot.cli import app
+from cablebot.inverse.track import track
+
+ROBOT = "routings/two_section.yaml"
+M = 4
+
+
+def run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def write_path(path, tips):
+    np.savetxt(path, tips, delimiter=",", header="tip_x_mm,tip_y_mm,tip_z_mm", comments="")
+    return path
+
+
+def rod_path(count):
+    spec = cablebot.load(ROBOT)
+    s = np.linspace(0.0, 1.0, count)
+    known = np.stack([0.1 + 0.3 * s, 0.05 + 0.2 * s], axis=1)
+    solver = spec.solver(model="mechanics", elements=M)
+    tips = np.array([solver.step(tensions={"s1a": a, "s2b": b}).tip for a, b in known])
+    return spec, known, tips
+
+
+@pytest.mark.slow
+def test_library_follows_a_path_of_known_tensions():
+    spec, known, tips = rod_path(8)
+    found = track(spec, ["s1a", "s2b"], tips, model="mechanics", kind="tension", elements=M)
+    assert found.errors_mm.max() < 1e-6 and not found.unreached
+    steps = np.abs(np.diff(found.inputs, axis=0)).max()
+    assert steps <= 1.5 * np.abs(np.diff(known, axis=0)).max()  # no jump the path does not ask for
+    assert np.abs(found.inputs - known).max() < 1e-6  # two cables, three coordinates: these inputs
+
+
+@pytest.mark.slow
+def test_cli_writes_the_tables_and_rows_resolve_to_the_path(tmp_path):
+    spec, _known, tips = rod_path(6)
+    path = write_path(tmp_path / "path.csv", tips)
+    args = ("--model", "mechanics", "--cables", "s1a,s2b", "--elements", M)
+    result = run("track", ROBOT, path, *args, "-o", tmp_path / "t", "--json")
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["waypoints"] == 6 and doc["unreached"] == [] and doc["max_error_mm"] < 1e-6
+    assert sorted(doc["files"]) == sorted(str(tmp_path / "t" / n) for n in ("inputs.csv", "tip.csv", "track.png"))
+    with open(tmp_path / "t" / "inputs.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == ["row", "s1a_tension_N", "s2b_tension_N", "error_mm", "reached"]
+    again = run("sweep", ROBOT, "--inputs", tmp_path / "t" / "inputs.csv", *args[:2], "--elements", M, "-o",
+                tmp_path / "s")  # fmt: skip
+    assert again.exit_code == 0, again.output
+    swept = np.loadtxt(tmp_path / "s" / "tip.csv", delimiter=",", skiprows=1, usecols=(1, 2, 3))
+    assert np.abs(swept - tips).max() < 1e-6
+
+
+@pytest.mark.slow
+def test_unreachable_waypoint_exits_3_after_the_tables(tmp_path):
+    spec = cablebot.load("routings/paper_phi30.yaml")
+    tips = np.array([spec.solve(p).tip for p in (2.0, 3.0, 4.0, 5.0)])
+    tips[2] += [0.0, 0.0, 30.0]  # above the straight robot's tip: no pull reaches it
+    path = write_path(tmp_path / "path.csv", tips)
+    result = run("track", "routings/paper_phi30.yaml", path, "-o", tmp_path / "t", "--json")
+    assert result.exit_code == 3, result.output
+    doc = json.loads(result.stdout)
+    assert doc["unreached"] == [2] and "row" in result.stderr
+    table = np.loadtxt(tmp_path / "t" / "inputs.csv", delimiter=",", skiprows=1)
+    assert table[:, -1].tolist() == [1, 1, 0, 1]
+    assert np.abs(table[[0, 1, 3], 1] - [2.0, 3.0, 5.0]).max() < 1e-6  # the kinematic one-cable pulls
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("tip_x_mm,tip_y_mm\n1,2\n", "path.csv:1: missing column tip_z_mm"),
+        ("tip_x_mm,tip_y_mm,tip_z_mm\n1,2,x\n", "path.csv:2: tip_z_mm: 'x' is not a number"),
+        ("tip_x_mm,tip_y_mm,tip_z_mm,normal_x\n1,2,3,1\n", "path.csv:1: normal columns (a pose) are not followed"),
+        ("tip_x_mm,tip_y_mm,tip_z_mm\n", "path.csv:2: no waypoints"),
+    ],
+)
+def test_bad_paths(tmp_path, text, message):
+    (tmp_path / "path.csv").write_text(text)
+    result = run("track", "routings/paper_phi30.yaml", tmp_path / "path.csv", "-o", tmp_path / "t")
+    assert result.exit_code == 2 and message in result.stderr, result.output
+    assert not (tmp_path / "t").exists()
+
+
+def test_kinematic_refuses_rod_options(tmp_path):
+    write_path(tmp_path / "path.csv", np.array([[0.0, 0.0, 150.0]]))
+    result = run("track", "routings/paper_phi30.yaml", tmp_path / "path.csv", "--max-tension", 1, "-o", tmp_path / "t")
+    assert result.exit_code == 2 and "--model mechanics" in result.stderr
