@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+import cablebot
 from cablebot import __version__
 from cablebot.cli import app
 from cablebot.output import SCHEMA_VERSION
@@ -93,6 +94,10 @@ def work(tmp_path_factory):
     (work / "m.csv").write_text(MEASURED)
     (work / "law.yaml").write_text(TWO + "    pull_scale: 0.9\n    pull_offset_mm: 0.5\n")  # on B
     (work / "robot.yaml").write_text("robot:\n  L0: 100\n  n: 4\n  a: 6\n  holes: 4\n")
+    tips = [cablebot.load(work / "mixed.yaml").solve(p).tip for p in (5.0, 6.0)]
+    (work / "path.csv").write_text(
+        "tip_x_mm,tip_y_mm,tip_z_mm\n" + "".join(",".join(map(repr, map(float, t))) + "\n" for t in tips)
+    )
     (work / "target.csv").write_text(
         "disk,x_mm,y_mm,z_mm\n" + "".join(f"{k},{k * 0.5},0,{25 * k - 0.1 * k}\n" for k in range(5))
     )
@@ -111,6 +116,11 @@ RUNS = {
     "compare": ("compare", ["mixed.yaml", "m.csv", "-o", "c1"]),
     "compare --fit --register": ("compare", ["mixed.yaml", "m.csv", "--fit", "--register", "-o", "c2"]),
     "reach": ("reach", ["mixed.yaml", "--tip", 30, 70, 150, "-o", "r.csv"]),
+    "reach, the rod": (
+        "reach",
+        ["rod.yaml", "--tip", 30, 70, 150, "--model", "mechanics", "--elements", 2, "-o", "r2.csv"],
+    ),
+    "track": ("track", ["mixed.yaml", "path.csv", "-o", "t"]),
     "design --tip": ("design", ["robot.yaml", "--tip", 5, 3, 95, "--top", 2, "-o", "d1"]),
     "design --target": ("design", ["robot.yaml", "--target", "target.csv", "--top", 1, "-o", "d2"]),
     "contrast": ("contrast", ["mixed.yaml", "-d", 5, "--elements", 4, "-o", "k"]),

@@ -45,6 +45,7 @@ SLOW = {
     "cablebot plot": "draws a figure (about 4 s)",
     "--plot": "draws a figure (about 4 s)",
     "cablebot compare": "fits and draws compare.png (about 5 s)",
+    "cablebot track": "tracks a path with the rod and draws track.png (about 8 s)",
     "cablebot contrast": "solves the rod and draws contrast.png (about 4 s)",
     "cablebot calibrate": "fits the rod and draws calibration.png (about 5 s)",
 }

@@ -321,24 +321,31 @@ def _reach_rod(
         body = {
             "command": "reach",
             "routing_file": str(routing_file),
-            "model": "mechanics",
             "target_mm": target.tolist(),
-            "inputs": kind,
-            "tensions_N": found.inputs if kind == "tension" else None,
-            "pulls_mm": found.inputs if kind == "pull" else None,
+            "target_normal": None,
+            "weight_mm": None,
+            "pull_mm": None,
+            "pulls_mm": found.inputs if kind == "pull" else {},
             "tip_mm": shape.tip.tolist(),
             "distance_mm": found.distance_mm,
             "error_mm": found.distance_mm,
+            "max_pull_mm": None,
+            "certified": False,
+            "lower_bound_mm": None,
+            "speed_bound_mm_per_mm": None,
+            "curvature_bound_mm_per_mm2": None,
+            "pulls_solved": found.evaluations,
+            "model": "mechanics",
+            "inputs": kind,
+            "tensions_N": found.inputs if kind == "tension" else None,
             f"jacobian_{jac_unit}": {k: v.tolist() for k, v in found.jacobian.items()},
             "tension_norm_N": found.tension_norm_N,
             "least_norm": found.least_norm,
             "upper_bound": upper,
             "at_bound": found.at_bound,
             "global": False,
-            "certified": False,
             "search": "local: bounded least squares from a few starts (then SLSQP for the least tension norm)",
             "starts": found.starts,
-            "shapes_solved": found.evaluations,
             "output": None if path == "-" else path,
         }
         typer.echo(json_text(document(body)), nl=False)
@@ -670,7 +677,8 @@ def track(
     A waypoint not reached to 1e-6 mm is reported, its closest inputs written, and the exit
     code is 3 once the tables are written.
 
-    Example: cablebot track routings/two_section.yaml path.csv --model mechanics --cables s1a,s2b
+    Example: cablebot track routings/two_section.yaml docs/examples/two_section_path.csv
+    --model mechanics --cables s1a,s2b --elements 4
     """
     import numpy as np
 
