@@ -388,6 +388,14 @@ def plot(
     tension: TensionOpt = None,
     friction: FrictionOpt = None,
     unloading: UnloadingOpt = False,
+    inputs: Annotated[
+        Path | None,
+        typer.Option(
+            "--inputs",
+            metavar="TABLE.csv",
+            help="Instead of -d/-t: draw one profile per row of a table of inputs (as sweep --inputs reads it).",
+        ),
+    ] = None,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and three projections.
 
@@ -422,10 +430,32 @@ def plot(
     if fmt == "png":
         check_picture(style)
     tensions = parse_tensions(tension, spec.cables)
+    if inputs is not None and (pull or tensions or unloading):
+        option = "-d" if pull else "-t" if tensions else "--unloading"
+        why = (
+            "each cable's branch follows its own direction of change"
+            if unloading and not (pull or tensions)
+            else "the table gives every input of every row"
+        )
+        raise InputError(f"{option} does not go with --inputs: {why}", field=f"option {option}")
     # (with both models drawn, the kinematic shape takes neither loads nor friction)
     needs_mechanics(spec, tensions, model is PlotModel.mechanics, unloading)
     names = spec.names
-    if len(names) == 1:
+    branches: list | None = None
+    if inputs is not None:
+        from ..api.models import branches_of
+        from ..measure.measured import load_inputs
+
+        if output is not None:
+            file_target(output, [*spec.files, inputs])
+        table = load_inputs(inputs, names)
+        steps = table.steps()
+        needs_mechanics(spec, steps[0][1], model is PlotModel.mechanics)
+        labels = [f"row {k}" for k in range(1, len(steps) + 1)]
+        said = f"{len(steps)} rows of {inputs}"
+        if model is not PlotModel.kinematic and has_friction(spec):
+            branches = branches_of(steps)
+    elif len(names) == 1:
         given = sorted({0.0, *(mm for p in pull or [] for mm in parse_pulls([p], spec.cables).values())})
         kind, values = ("tension", sorted({0.0, *tensions.values()})) if tensions else ("pull", given)
         if tensions and pull:
@@ -441,10 +471,11 @@ def plot(
         said = ", ".join(parts)
         labels = ["unpulled" if not any(pulls.values()) and not any(tensions.values()) else said for _ in steps]
         labels[0] = "unpulled"
-    if not any(p or t for p, t in steps):
+    if inputs is None and not any(p or t for p, t in steps):
         raise InputError("missing (see cablebot plot --help)", field="option -d/--pull")
     figures.refuse_unused(max_iterations=None if model is not PlotModel.kinematic else "--model mechanics")
-    branches = ["unloading" if unloading else "loading"] * len(steps)
+    if branches is None:
+        branches = ["unloading" if unloading else "loading"] * len(steps)
     shapes = overlay = None
     if model is not PlotModel.mechanics:
         shapes = list(spec.sweep_steps(steps))
@@ -457,6 +488,6 @@ def plot(
     data = figures.profiles_bytes(
         shapes, spec.name or spec.stem, spec.description, labels, overlay, style, fmt
     )  # whole before the target is touched
-    with open_output(target, binary=True, inputs=spec.files) as f:
+    with open_output(target, binary=True, inputs=(*spec.files, *([inputs] if inputs is not None else []))) as f:
         f.write(data)
     err.print(f"{routing_file}: drew {said}" + ("" if target == "-" else f"; wrote {target}"))
