@@ -112,18 +112,48 @@ class InputSearch:
         return self.solver.shape
 
     def tip_jacobian(self, x) -> np.ndarray:
-        """d tip / d inputs at x, (3, m)."""
+        """d tip / d inputs at x.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+
+        Returns
+        -------
+        numpy.ndarray, shape (3, m)
+            mm per N or per mm.
+        """
         self.at(x)
         jac = self.solver.jacobian()
         return np.stack([jac[n] for n in self.names], axis=1)
 
     def tensions(self, x) -> np.ndarray:
-        """Every cable's tension at x, (C,) N."""
+        """Every cable's tension at x.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+
+        Returns
+        -------
+        numpy.ndarray, shape (C,)
+            N.
+        """
         shape = self.at(x)
         return np.array([float(shape.cables[c.name].tension or 0.0) for c in self.solver.cables])
 
     def tension_jacobian(self, x) -> np.ndarray:
-        """d tensions / d inputs at x, (C, m)."""
+        """d tensions / d inputs at x (rod model).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+
+        Returns
+        -------
+        numpy.ndarray, shape (C, m)
+            N per N or per mm.
+        """
         self.at(x)
         jac = self.solver.tension_jacobian()
         return np.stack([jac[n] for n in self.names], axis=1)
