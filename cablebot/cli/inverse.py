@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import time
+from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ..errors import InputError, SolverError
+from ..rod import DEFAULT_ELEMENTS
+from . import figures
 from .common import (
+    ElementsOpt,
     JsonOpt,
     Model,
     ModelOpt,
@@ -28,7 +32,22 @@ from .common import (
 )
 from .figures import refuse_unused
 from .limits import check_point
-from .rod import FrictionOpt, needs_mechanics
+from .rod import FrictionOpt, MaxIterationsOpt, needs_mechanics, rod_settings, with_friction
+
+
+class Inputs(StrEnum):
+    tension = "tension"
+    pull = "pull"
+
+
+InputsOpt = Annotated[
+    Inputs | None,
+    typer.Option(
+        "--inputs",
+        help="Mechanics model: what is solved for, each named cable's tension (default) or held pull.",
+        show_default=False,
+    ),
+]
 
 if TYPE_CHECKING:
     from ..inverse.design import Candidate
@@ -117,12 +136,40 @@ def reach(
         ),
     ] = None,
     json_: JsonOpt = False,
+    model: ModelOpt = Model.kinematic,
+    inputs: InputsOpt = None,
+    max_tension: Annotated[
+        float | None,
+        typer.Option(
+            "--max-tension",
+            metavar="N",
+            help="Mechanics model: the largest tension of a cable, N.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    max_pull: Annotated[
+        float | None,
+        typer.Option(
+            "--max-pull",
+            metavar="MM",
+            help="Mechanics model, --inputs pull: the largest pull, mm.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    max_iterations: MaxIterationsOpt = None,
 ) -> None:
     """Find the pull whose tip comes closest to a target point; write the profile there.
 
     One cable: the global best pull, certified to 1e-6 mm given an estimated curvature bound
     (estimated, not proved; the bounds used are reported).
     Several cables: --cables names the cables to pull; a grid and local refinement, not certified.
+
+    --model mechanics: the rod with the file's loads and friction, for the --inputs (tension or pull)
+    of the --cables, at most --max-tension or --max-pull; a local search, not certified.
 
     A cable with a pull law (pull_scale, pull_offset_mm) is searched in effective pulls and its
     pull reported as the given one, (effective + offset) / scale: what -d takes.
@@ -136,6 +183,16 @@ def reach(
     spec = load(routing_file)
     if output is not None:
         file_target(output, spec.files)  # the routing file and the robot file it names
+    if model is Model.mechanics:
+        return _reach_rod(
+            with_friction(spec, friction), routing_file, tip, normal, cables, output, json_, inputs, max_tension,
+            max_pull, elements, max_iterations,
+        )  # fmt: skip
+    figures_needing = "--model mechanics"
+    refuse_unused(
+        inputs=figures_needing, max_tension=figures_needing, max_pull=figures_needing, elements=figures_needing,
+        friction=figures_needing, max_iterations=figures_needing,
+    )  # fmt: skip
     needs_mechanics(spec, {}, False)  # reach solves the kinematic model: no loads, no friction
     target = _target(tip, normal, weight)
     names = _parse_names(cables)
@@ -221,6 +278,92 @@ def reach(
         f"{summary[1]:.6f} mm from the target"
     )
     err.print(f"  {summary[2]}")
+    if path != "-":
+        err.print(f"  wrote {path}")
+
+
+def _reach_rod(
+    spec, routing_file, tip, normal, cables, output, json_, inputs, max_tension, max_pull, elements, max_iterations
+) -> None:  # fmt: skip
+    """reach --model mechanics: the rod's inputs for a target tip, a local search."""
+    from ..inverse.reach_rod import reach_rod
+    from ..output import document, json_text, profile_csv, write_text
+    from .limits import check_elements
+
+    if normal is not None:
+        raise InputError("--normal is for the kinematic model's one cable", field="option --normal")
+    kind = (inputs or Inputs.tension).value
+    if kind == "tension" and max_pull is not None:
+        raise InputError(
+            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
+        )
+    if kind == "pull" and max_tension is not None:
+        raise InputError("--max-tension bounds tensions: leave out --inputs pull", field="option --max-tension")
+    upper = max_tension if kind == "tension" else max_pull
+    names = _parse_names(cables)
+    if names is None:
+        if len(spec.cables) != 1:
+            raise InputError(
+                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
+                field="option --cables",
+            )
+        names = [spec.cables[0].name]
+    check_elements(elements, spec.robot)
+    target = check_point(tip)
+    path = output or f"outputs/{spec.stem}_reach.csv"
+    with progress("searching", 1):
+        found = reach_rod(spec, names, target, kind, upper, elements, rod_settings(max_iterations))
+    shape = found.shape
+    unit = "N" if kind == "tension" else "mm"
+    jac_unit = "mm_per_N" if kind == "tension" else "mm_per_mm"
+    write_text(path, profile_csv(shape), inputs=spec.files)
+    if json_:
+        body = {
+            "command": "reach",
+            "routing_file": str(routing_file),
+            "target_mm": target.tolist(),
+            "target_normal": None,
+            "weight_mm": None,
+            "pull_mm": None,
+            "pulls_mm": found.inputs if kind == "pull" else {},
+            "tip_mm": shape.tip.tolist(),
+            "distance_mm": found.distance_mm,
+            "error_mm": found.distance_mm,
+            "max_pull_mm": None,
+            "certified": False,
+            "lower_bound_mm": None,
+            "speed_bound_mm_per_mm": None,
+            "curvature_bound_mm_per_mm2": None,
+            "pulls_solved": found.evaluations,
+            "model": "mechanics",
+            "inputs": kind,
+            "tensions_N": found.inputs if kind == "tension" else None,
+            f"jacobian_{jac_unit}": {k: v.tolist() for k, v in found.jacobian.items()},
+            "tension_norm_N": found.tension_norm_N,
+            "least_norm": found.least_norm,
+            "upper_bound": upper,
+            "at_bound": found.at_bound,
+            "global": False,
+            "search": "local: bounded least squares from a few starts (then SLSQP for the least tension norm)",
+            "starts": found.starts,
+            "output": None if path == "-" else path,
+        }
+        typer.echo(json_text(document(body)), nl=False)
+        return
+    t = shape.tip
+    values = ", ".join(f"{k} {v:.6g} {unit}" for k, v in found.inputs.items())
+    err.print(
+        f"{routing_file}: {values} put the rod's tip at ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) mm, "
+        f"{found.distance_mm:.3g} mm from the target"
+    )
+    least = "; the smallest tension norm among the inputs that reach it" if found.least_norm else ""
+    bound = f"; at the bound {upper:g} {unit}: {', '.join(found.at_bound)}" if found.at_bound else ""
+    err.print(
+        f"  a LOCAL answer, not certified as the global best ({found.starts} start(s), {found.evaluations} shapes "
+        f"solved){least}{bound}; tension norm {found.tension_norm_N:.6g} N"
+    )
+    for name, column in found.jacobian.items():
+        err.print(f"  d tip / d {name}: ({column[0]:.6g}, {column[1]:.6g}, {column[2]:.6g}) mm per {unit}")
     if path != "-":
         err.print(f"  wrote {path}")
 
@@ -470,3 +613,176 @@ def design(
             f"  {e['rank']}. phi {e['phi']}  pull {e['pull_mm']:.4f} mm  error {e['error_mm']:.4f} mm"
             f"{both}{gap}  -> {e['file']}"
         )
+
+
+#: The files track writes into its folder (the set replaced as a whole).
+TRACK_FILES = ("inputs.csv", "tip.csv", "track.png", "run.json")
+
+
+@app.command()
+@clean_errors
+def track(
+    routing_file: RoutingArg,
+    path_file: Annotated[
+        Path,
+        typer.Argument(
+            metavar="PATH.csv", help="Waypoints: tip_x_mm,tip_y_mm,tip_z_mm, one a row.", show_default=False
+        ),
+    ],
+    cables: Annotated[
+        str | None,
+        typer.Option("--cables", metavar="A,B", help="The cables that act (the others stay free)."),
+    ] = None,
+    model: ModelOpt = Model.kinematic,
+    inputs: InputsOpt = None,
+    max_tension: Annotated[
+        float | None,
+        typer.Option(
+            "--max-tension",
+            metavar="N",
+            help="Mechanics model: the largest tension of a cable, N.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    max_pull: Annotated[
+        float | None,
+        typer.Option(
+            "--max-pull",
+            metavar="MM",
+            help="Pull inputs: the largest pull, mm.",
+            parser=strict_float,
+            show_default=False,
+        ),
+    ] = None,  # fmt: skip
+    elements: ElementsOpt = DEFAULT_ELEMENTS,
+    friction: FrictionOpt = None,
+    max_iterations: MaxIterationsOpt = None,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="DIR",
+            help="Folder for inputs.csv, tip.csv and track.png. Default outputs/<stem>_track/.",
+        ),
+    ] = None,  # fmt: skip
+    size: figures.SizeOpt = figures.Size.screen,
+    json_: JsonOpt = False,
+) -> None:
+    """Find the inputs that carry the tip along a path: inputs.csv, tip.csv and a figure.
+
+    Each waypoint is solved from the last one's inputs (a local search; the first as reach
+    finds it), so the table of inputs is continuous and runs through sweep --inputs.
+    A waypoint not reached to 1e-6 mm is reported, its closest inputs written, and the exit
+    code is 3 once the tables are written.
+
+    Example: cablebot track routings/two_section.yaml docs/examples/two_section_path.csv
+    --model mechanics --cables s1a,s2b --elements 4
+    """
+    import numpy as np
+
+    from ..inverse.track import TRACK_TOL_MM
+    from ..inverse.track import track as follow
+    from ..measure.measured import load_path
+    from ..output import csv_text, document, folder_target, json_text, output_folder
+    from .limits import check_elements
+
+    spec = with_friction(load(routing_file), friction) if model is Model.mechanics else load(routing_file)
+    folder = output or Path("outputs") / f"{spec.stem}_track"
+    read = (*spec.files, path_file)
+    folder_target(folder, TRACK_FILES, read)
+    mechanics = model is Model.mechanics
+    needing = "--model mechanics"
+    refuse_unused(
+        inputs=None if mechanics else needing, max_tension=None if mechanics else needing,
+        elements=None if mechanics else needing, friction=None if mechanics else needing,
+        max_iterations=None if mechanics else needing,
+    )  # fmt: skip
+    needs_mechanics(spec, {}, mechanics)
+    kind = (inputs or (Inputs.tension if mechanics else Inputs.pull)).value
+    if kind == "tension" and max_pull is not None:
+        raise InputError(
+            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
+        )
+    if kind == "pull" and max_tension is not None:
+        raise InputError("--max-tension bounds tensions: give --inputs tension", field="option --max-tension")
+    upper = max_tension if kind == "tension" else max_pull
+    if upper is not None and not upper > 0:
+        raise InputError(
+            f"{upper:g} is not a bound above 0",
+            field="option --max-tension" if kind == "tension" else "option --max-pull",
+        )
+    names = _parse_names(cables)
+    if names is None:
+        if len(spec.cables) != 1:
+            raise InputError(
+                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
+                field="option --cables",
+            )
+        names = [spec.cables[0].name]
+    if mechanics:
+        check_elements(elements, spec.robot)
+    waypoints = load_path(path_file)
+    style = figures.figure_style(size, None, None, False)
+    began = time.perf_counter()
+    with progress("tracking", len(waypoints)) as advance:
+        found = follow(
+            spec, names, waypoints, str(model), kind, upper, elements if mechanics else None,
+            rod_settings(max_iterations) if mechanics else None, advance,
+        )  # fmt: skip
+    elapsed = time.perf_counter() - began
+    suffix = "_tension_N" if kind == "tension" else "_pull_mm"
+    rows = np.arange(1, len(waypoints) + 1, dtype=float)[:, None]
+    flags = found.reached.astype(float)[:, None]
+    inputs_text = csv_text(
+        ["row", *(n + suffix for n in names), "error_mm", "reached"],
+        np.hstack([rows, found.inputs, found.errors_mm[:, None], flags]),
+        integer_column=0,
+    )
+    tip_text = csv_text(
+        ["row", "target_x_mm", "target_y_mm", "target_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "error_mm", "reached"],
+        np.hstack([rows, waypoints, found.tips, found.errors_mm[:, None], flags]),
+        integer_column=0,
+    )
+    with output_folder(folder, TRACK_FILES, read) as out:
+        out.write_text("inputs.csv", inputs_text)
+        out.write_text("tip.csv", tip_text)
+        from ..plotting.track import track_figure
+
+        with out.open("track.png", binary=True) as f:
+            track_figure(
+                waypoints, found.tips, found.inputs, names, "N" if kind == "tension" else "mm", found.reached,
+                spec.name or spec.stem, f, style=style, fmt="png",
+            )  # fmt: skip
+        out.write_text("run.json", run_json({"routing_file": routing_file, "path_file": path_file}))
+    files = [str(folder / name) for name in ("inputs.csv", "tip.csv", "track.png")]
+    if json_:
+        body = {
+            "command": "track",
+            "routing_file": str(routing_file),
+            "path_file": str(path_file),
+            "model": str(model),
+            "inputs": kind,
+            "cables": names,
+            "waypoints": len(waypoints),
+            "max_error_mm": float(found.errors_mm.max()),
+            "unreached": found.unreached,
+            "tolerance_mm": TRACK_TOL_MM,
+            "shapes_solved": found.shapes_solved,
+            "files": files,
+        }
+        typer.echo(json_text(document(body, {"track_s": elapsed})), nl=False)
+    else:
+        err.print(
+            f"{routing_file}: {len(waypoints)} waypoints tracked in {elapsed:.2f} s ({found.shapes_solved} shapes "
+            f"solved); largest error {found.errors_mm.max():.3g} mm"
+        )
+        err.print("  wrote " + ", ".join(out.shown_paths()))
+    if found.unreached:
+        shown = ", ".join(str(i + 1) for i in found.unreached[:10]) + (" ..." if len(found.unreached) > 10 else "")
+        err.print(
+            f"  error: {len(found.unreached)} waypoint(s) not reached to {TRACK_TOL_MM:g} mm (rows {shown}); "
+            "their closest inputs are written"
+        )
+        raise typer.Exit(3)
