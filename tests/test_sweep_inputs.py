@@ -111,6 +111,8 @@ def test_grid_options_refused(tmp_path):
     path = table(tmp_path / "in.csv", ["A_pull_mm"], [(1,)])
     result = run("sweep", "routings/two_cables.yaml", "--inputs", path, "--start", 0, "-o", tmp_path / "out")
     assert result.exit_code == 2 and "--start does not go with --inputs" in result.stderr
+    result = run("sweep", "routings/two_cables.yaml", "--inputs", path, "--workers", 2, "-o", tmp_path / "out")
+    assert result.exit_code == 2 and "--workers does not go with --inputs" in result.stderr
     result = run("sweep", "routings/two_cables.yaml", "-o", tmp_path / "out")
     assert result.exit_code == 2 and "--start" in result.stderr
 
