@@ -83,3 +83,36 @@ def test_a_dense_sweep_polished_between_solved_neighbours_equals_single_solves(s
         alone = cablebot.solve(robot, routing, float(pull))
         gap = max(np.abs(sweep.points[i] - alone.points).max(), np.abs(sweep.frames[i] - alone.frames).max())
         assert gap <= TOL * max(1.0, robot.L0 / 100), (seed, float(pull), gap)
+
+
+@pytest.mark.parametrize(
+    ("routing", "pulls"),
+    [
+        ("paper_mixed.yaml", {"cable": [3.0, 0.0, 12.5, 7.25]}),  # the one-cable solver, fed the column
+        ("two_cables.yaml", {"A": [0.0, 1.0, 2.0], "B": [1.5, 1.5, 0.5]}),  # several cables: step by step
+    ],
+)
+def test_steps_as_columns_give_the_shapes_of_the_same_steps_as_dicts(routing, pulls):
+    from pathlib import Path
+
+    from cablebot.api.models import StepColumns
+
+    spec = cablebot.load(Path(__file__).resolve().parents[1] / "routings" / routing)
+    if list(pulls) == ["cable"]:
+        pulls = {spec.names[0]: pulls["cable"]}
+    columns = StepColumns(pulls)
+    rows = [({n: float(v[i]) for n, v in pulls.items()}, {}) for i in range(len(next(iter(pulls.values()))))]
+    assert columns.rows() == rows and [columns[i] for i in range(len(rows))] == rows
+    assert columns[1:].rows() == rows[1:] and len(columns[1:]) == len(rows) - 1
+    got, want = spec.sweep_steps(columns), spec.sweep_steps(rows)
+    assert np.array_equal(got.points, want.points) and np.array_equal(got.normals, want.normals)
+    for a, b in zip(got, want, strict=True):
+        assert a.pulls_mm == b.pulls_mm and a.cables == b.cables
+        assert all(np.array_equal(a.holes[n], b.holes[n]) for n in b.holes)
+
+
+def test_step_columns_of_different_lengths_are_refused():
+    from cablebot.api.models import StepColumns
+
+    with pytest.raises(cablebot.InputError, match="different lengths"):
+        StepColumns({"a": [1.0, 2.0]}, {"b": [1.0]})

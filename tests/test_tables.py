@@ -116,11 +116,8 @@ def test_solve_writes_a_file_that_holds_the_constraints(tmp_path, monkeypatch):
 
 def sweep_text(folder, pulls, points, holes, normals, fail_after=None):
     seen = []
-    with (
-        open(folder / "tip.csv", "w") as tip,
-        open(folder / "profiles.csv", "w") as profiles,
-        SweepTables(tip, profiles, ["cable"], [], ["physical"], on_written=seen.append) as t,
-    ):
+    with open(folder / "tip.csv", "w") as tip, open(folder / "profiles.csv", "w") as profiles:
+        t = SweepTables(tip, profiles, ["cable"], [], ["physical"], on_written=seen.append)
         for first in range(0, len(pulls), 700):
             part = slice(first, first + 700)
             t.add(

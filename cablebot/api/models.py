@@ -21,7 +21,66 @@ from ..robot.loads import Loads
 from ..robot.model import Robot
 from .shape import MODELS, Shape, Shapes
 
-__all__ = ["ForcesError", "check_model_inputs", "solve_steps"]
+__all__ = ["ForcesError", "StepColumns", "check_model_inputs", "solve_steps"]
+
+
+class StepColumns:
+    """Steps as columns, one value a step: each held cable's pulls (mm) and each tensioned
+    cable's tensions (N). A long sweep stays arrays all the way to the one-cable solver (no
+    dict a step); ``rows()`` gives the (pulls, tensions) dicts where a solver takes steps one
+    by one.
+
+    Parameters
+    ----------
+    pulls : dict of str to array_like, shape (P,)
+    tensions : dict of str to array_like, shape (P,), optional
+    count : int, optional
+        P, needed only when there is no column.
+
+    Raises
+    ------
+    InputError
+        Columns of different lengths, or no column and no count.
+    """
+
+    def __init__(self, pulls: dict, tensions: dict | None = None, count: int | None = None) -> None:
+        self.pulls = {n: np.asarray(v, dtype=float) for n, v in pulls.items()}
+        self.tensions = {n: np.asarray(v, dtype=float) for n, v in (tensions or {}).items()}
+        lengths = {len(a) for a in (*self.pulls.values(), *self.tensions.values())}
+        if count is not None:
+            lengths.add(count)
+        if len(lengths) != 1:
+            raise InputError(f"columns of different lengths ({sorted(lengths)})", field="pulls")
+        self.count = lengths.pop()
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __getitem__(self, key):
+        """One step as (pulls, tensions) dicts for an integer, the columns' share for a slice."""
+        if isinstance(key, slice):
+            count = len(range(*key.indices(self.count)))
+            return StepColumns(
+                {n: a[key] for n, a in self.pulls.items()}, {n: a[key] for n, a in self.tensions.items()}, count
+            )
+        return (
+            {n: float(a[key]) for n, a in self.pulls.items()},
+            {n: float(a[key]) for n, a in self.tensions.items()},
+        )
+
+    def rows(self) -> list[tuple[dict, dict]]:
+        """The steps one by one.
+
+        Returns
+        -------
+        list of (dict, dict)
+            (pulls_mm, tensions_N) by cable name.
+        """
+        pulls = {n: a.tolist() for n, a in self.pulls.items()}
+        tensions = {n: a.tolist() for n, a in self.tensions.items()}
+        return [
+            ({n: v[i] for n, v in pulls.items()}, {n: v[i] for n, v in tensions.items()}) for i in range(self.count)
+        ]
 
 
 class ForcesError(InputError):
@@ -69,17 +128,21 @@ def check_model_inputs(model: str, cables: tuple[Cable, ...], loads: Loads, tens
         raise InputError("the unloading branch is a friction branch: give the cables friction", field="unloading")
 
 
-def _lone_cable(robot: Robot, cables: tuple[Cable, ...], steps: list[tuple[dict, dict]]) -> bool:
+def _lone_cable(robot: Robot, cables: tuple[Cable, ...], steps) -> bool:
     """Whether the one-cable solver answers: one cable, fixed at the tip, held in every step."""
     name = cables[0].name
-    return len(cables) == 1 and cables[0].last_disk(robot) == robot.n and all(set(p) == {name} for p, _ in steps)
+    if len(cables) != 1 or cables[0].last_disk(robot) != robot.n:
+        return False
+    if isinstance(steps, StepColumns):
+        return set(steps.pulls) == {name}
+    return all(set(p) == {name} for p, _ in steps)
 
 
 def solve_steps(
     robot: Robot,
     cables: tuple[Cable, ...],
     loads: Loads,
-    steps: list[tuple[dict, dict]],
+    steps: list[tuple[dict, dict]] | StepColumns,
     model: str = "kinematic",
     *,
     branches: list[str] | None = None,
@@ -96,7 +159,7 @@ def solve_steps(
     cables : tuple of Cable
         With the friction to use.
     loads : Loads
-    steps : list of (dict, dict)
+    steps : list of (dict, dict), or StepColumns
         (pulls_mm, tensions_N) by cable name; every step names the same cables.
     model : str, optional
         "kinematic" or "mechanics".
@@ -124,13 +187,16 @@ def solve_steps(
     UnreachablePullError, ConflictingPullsError, SolverError
         As the models raise them.
     """
-    if not steps:
+    if not len(steps):
         raise InputError("no inputs to solve", field="pulls")
     unloading = branches is not None and "unloading" in branches
-    check_model_inputs(model, cables, loads, any(t for _, t in steps), unloading)
+    tensioned = bool(steps.tensions) if isinstance(steps, StepColumns) else any(t for _, t in steps)
+    check_model_inputs(model, cables, loads, tensioned, unloading)
     laws = {c.name: c for c in cables if c.has_pull_law}
     if not laws:
         return _solve(robot, cables, loads, steps, model, branches, elements, progress, partial, settings)
+    if isinstance(steps, StepColumns):  # a pull law: given and effective pulls side by side, step by step
+        steps = steps.rows()
     # the one place a cable's pull law applies: the models see effective pulls only
     from ..errors import UnreachablePullError
     from ..kinematic.forward import check_pulls
@@ -184,14 +250,18 @@ def _solve(robot, cables, loads, steps, model, branches, elements, progress, par
         if elements is not None:
             raise InputError("elements are the rod model's: give model 'mechanics'", field="elements")
         if _lone_cable(robot, cables, steps):
-            return _one_cable(robot, cables[0], [p[cables[0].name] for p, _ in steps], progress, partial)
-        return _several_cables(robot, cables, [p for p, _ in steps], partial)
+            name = cables[0].name
+            pulls = steps.pulls[name] if isinstance(steps, StepColumns) else [p[name] for p, _ in steps]
+            return _one_cable(robot, cables[0], pulls, progress, partial)
+        rows = steps.rows() if isinstance(steps, StepColumns) else steps
+        return _several_cables(robot, cables, [p for p, _ in rows], partial)
     if settings is not None and model == "kinematic":
         raise InputError("settings are the rod solver's: give model 'mechanics'", field="settings")
-    return _rod(robot, cables, loads, steps, branches, elements, progress, settings)
+    rows = steps.rows() if isinstance(steps, StepColumns) else steps
+    return _rod(robot, cables, loads, rows, branches, elements, progress, settings)
 
 
-def _one_cable(robot: Robot, cable: Cable, pulls: list, progress, partial: bool = False) -> Shapes:
+def _one_cable(robot: Robot, cable: Cable, pulls, progress, partial: bool = False) -> Shapes:
     """The batched one-cable solver, turned to the cable's start hole."""
     from ..errors import UnreachablePullError
     from ..kinematic.forward import check_pulls, rz, solve_pulls

@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..robot.cabling import Cable
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot, Routing
-from .models import solve_steps
+from .models import StepColumns, solve_steps
 from .shape import Shape, Shapes
 
 __all__ = ["Spec"]
@@ -195,14 +195,13 @@ class Spec:
                 if a.ndim != 1:
                     raise InputError(f"{name}: expected one value per step, got shape {a.shape}", field=kind)
                 d[name] = np.broadcast_to(a, (count,))
-        pulled, tensioned = arrays["pulls"].items(), arrays["tensions"].items()
-        steps = [({n: float(a[i]) for n, a in pulled}, {n: float(a[i]) for n, a in tensioned}) for i in range(count)]
+        steps = StepColumns(arrays["pulls"], arrays["tensions"], count)
         branches = ["unloading" if unloading else "loading"] * count
         return self.sweep_steps(steps, model, friction, branches, elements, progress, settings=settings)
 
     def sweep_steps(
         self,
-        steps: list[tuple[dict, dict]],
+        steps: list[tuple[dict, dict]] | StepColumns,
         model: str = "kinematic",
         friction: float | None = None,
         branches: list[str] | None = None,
@@ -215,7 +214,7 @@ class Spec:
 
         Parameters
         ----------
-        steps : list of (dict, dict)
+        steps : list of (dict, dict), or api.models.StepColumns
         model, friction, elements, progress, settings
             As for ``sweep``.
         branches : list of str, optional

@@ -215,16 +215,22 @@ def sweep_steps(cable: str, pulls, held: dict, tensions: dict, unloading: bool =
 
     Returns
     -------
-    steps : list of (dict, dict)
+    steps : api.models.StepColumns
+        Every cable's column, one value a pull (no dict a pull: sweeps of millions).
     pulls : numpy.ndarray, shape (P,) (2P with ``back``)
     branches : list of str
     """
     import numpy as np
 
+    from ..api.models import StepColumns
+
     branches = ["unloading" if unloading else "loading"] * len(pulls)
     if back:
         pulls, branches = np.concatenate([pulls, pulls[::-1]]), ["loading"] * len(pulls) + ["unloading"] * len(pulls)
-    return [(held | {cable: float(p)}, tensions) for p in pulls], pulls, branches
+    count = len(pulls)
+    columns = {name: np.full(count, float(v)) for name, v in held.items()} | {cable: np.asarray(pulls, dtype=float)}
+    pulled = {name: np.full(count, float(v)) for name, v in tensions.items()}
+    return StepColumns(columns, pulled, count), pulls, branches
 
 
 def rod_columns(shapes, spec, branches: list[str], back: bool) -> tuple[dict, dict]:

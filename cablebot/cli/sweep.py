@@ -205,11 +205,10 @@ def sweep(
                 steps, "mechanics", branches=branches, elements=elements, progress=advance, settings=settings
             )
         extra, labels = rod_columns(shapes, spec, branches, back)
+    metadata = run_json({"routing_file": routing_file})  # run.json, also inside sweep.npz
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
         written = None if advance is None else lambda done: advance(done, len(pulls))
-        with _tables(
-            fmt, out, names, list(extra), list(labels), written, lambda: run_json({"routing_file": routing_file})
-        ) as tables:
+        with _tables(fmt, out, names, list(extra), list(labels), written, metadata) as tables:
             if shapes is None:  # the kinematic model: solved and written chunk by chunk
                 path, failure = _sweep_kinematic(spec, steps, pulls, swept, tables)
             else:
@@ -245,7 +244,7 @@ def sweep(
 
             with movie.open(out) as f:
                 figures.animation(spec, solved, frames_of, frames, f, movie.fmt, style)
-        out.write_text("run.json", run_json({"routing_file": routing_file}))
+        out.write_text("run.json", metadata)
     elapsed = time.perf_counter() - began
     err.print(
         f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
@@ -270,7 +269,7 @@ SOLVE_CHUNK = 10_000
 
 
 @contextmanager
-def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata):
+def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata: str):
     """The writer of the sweep's rows in its format (each takes ``SweepTables.add``'s arrays)."""
     if fmt is Format.csv:
         from ..output import SweepTables
@@ -280,15 +279,15 @@ def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata
     elif fmt is Format.npz:
         from ..output.binary import SweepArrays
 
-        with SweepArrays(out.root, extra_names, ["physical"], written, label_names) as arrays:
+        with SweepArrays(out.root, written, label_names) as arrays:
             yield arrays
             with out.open("sweep.npz", binary=True) as f:
-                arrays.write(f, metadata())
+                arrays.write(f, metadata)
     else:
         from ..output.binary import SweepParquet
 
         with out.open("tip.parquet", binary=True) as tip, out.open("profiles.parquet", binary=True) as profiles:
-            with SweepParquet(tip, profiles, names, extra_names, ["physical"], written, label_names) as tables:
+            with SweepParquet(tip, profiles, names, extra_names, written) as tables:
                 yield tables
 
 

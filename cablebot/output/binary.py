@@ -32,7 +32,7 @@ class SweepArrays:
     """sweep.npz of a sweep, built chunk by chunk (see the module docstring); ``add`` takes what
     ``SweepTables.add`` takes, ``write(file, metadata)`` writes the npz at the end."""
 
-    def __init__(self, folder: Path, extra_names=(), flag_names=(), on_written=None, label_names=()) -> None:
+    def __init__(self, folder: Path, on_written=None, label_names=()) -> None:
         self.folder, self.rows, self.on_written = Path(folder), 0, on_written
         self._parts: dict[str, tuple] = {}  # key: (open file, dtype, shape of a row)
         self._labels: dict[str, list] = {name: [] for name in label_names}
@@ -121,15 +121,13 @@ class SweepParquet:
     disk and a flag as integers, a label as text), one row group a chunk; ``add`` takes what
     ``SweepTables.add`` takes. A context manager: leaving it closes the files' footers."""
 
-    def __init__(
-        self, tip_file, profiles_file, cable_names, extra_names=(), flag_names=(), on_written=None, label_names=()
-    ) -> None:
+    def __init__(self, tip_file, profiles_file, cable_names, extra_names=(), on_written=None) -> None:
         import pyarrow.parquet as pq
 
         self._pq = pq
         self.rows, self.on_written = 0, on_written
         self._files = (tip_file, profiles_file)
-        self._tip_names = TIP_COLUMNS + list(extra_names) + list(flag_names) + list(label_names)
+        self._number_names = TIP_COLUMNS + list(extra_names)  # then the flags and labels, named by add's rows
         self._profiles_names = profiles_columns(cable_names, extra_names)
         self._writers: list = [None, None]
 
@@ -159,7 +157,7 @@ class SweepParquet:
         points = np.asarray(rows.points, float)
         tip = points[:, -1] + 0.0
         values = [rows.pulls_mm, *tip.T, rows.deflection_mm, rows.tip_bend_deg, *rows.extra.values()]
-        columns = {name: np.asarray(v, float) + 0.0 for name, v in zip(self._tip_names, values, strict=False)}
+        columns = {name: np.asarray(v, float) + 0.0 for name, v in zip(self._number_names, values, strict=True)}
         columns |= {name: np.asarray(v, bool).astype(np.int64) for name, v in rows.flags.items()}
         columns |= {name: np.asarray(v).astype(str) for name, v in rows.labels.items()}
         self._write(0, columns)

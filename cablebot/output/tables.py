@@ -370,12 +370,6 @@ class SweepTables:
         tip_file.write(",".join(TIP_COLUMNS + list(extra_names) + list(flag_names) + list(label_names)) + "\n")
         profiles_file.write(",".join(profiles_columns(cable_names, extra_names)) + "\n")
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        return None
-
     def _advance(self, rows: int) -> None:
         if rows != self.rows:
             self.rows = rows
@@ -389,22 +383,14 @@ class SweepTables:
         ----------
         rows : SweepRows
         """
-        points, holes, normals, extra, flags, labels = (
-            rows.points,
-            rows.holes,
-            rows.normals,
-            rows.extra,
-            rows.flags,
-            rows.labels,
-        )
-        deflection_mm, tip_bend_deg = rows.deflection_mm, rows.tip_bend_deg
+        points, extra, flags, labels = rows.points, rows.extra, rows.flags, rows.labels
         pulls = np.asarray(rows.pulls_mm, float)
         table = np.column_stack(
             [
                 pulls,
                 points[:, -1],
-                deflection_mm,
-                tip_bend_deg,
+                rows.deflection_mm,
+                rows.tip_bend_deg,
                 *extra.values(),
                 *(np.asarray(v, dtype=float) for v in flags.values()),
             ]
@@ -419,14 +405,8 @@ class SweepTables:
             self.tip_file.write(text)
         step = max(1, _ROWS_PER_CHUNK // points.shape[1])
         for start in range(0, len(pulls), step):
-            part = slice(start, start + step)
-            table = profiles_table(
-                pulls[part],
-                points[part],
-                {k: h[part] for k, h in holes.items()},
-                normals[part],
-                {k: np.asarray(v)[part] for k, v in extra.items()},
-            )
+            part = rows.part(slice(start, start + step))
+            table = profiles_table(part.pulls_mm, part.points, part.holes, part.normals, part.extra)
             self.profiles_file.write(_profiles_rows(table))
         self._advance(self.rows + len(pulls))  # once a call
 
