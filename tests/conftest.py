@@ -6,7 +6,20 @@ first), and a FORCE_COLOR from the caller's environment removed (Rich would colo
 stderr), for the session and undone after it; commands run in child processes inherit both.
 """
 
+from pathlib import Path
+
 import pytest
+
+
+def pytest_configure(config):
+    """cablebot's bytecode compiled once, before the tests (in the controller, not in each
+    pytest-xdist worker), as a second run of any Python program has it: where
+    PYTHONDONTWRITEBYTECODE is set, every ``cablebot`` command a test runs in a child process
+    would otherwise compile the modules it imports again (a fifth of a short command's time)."""
+    if not hasattr(config, "workerinput"):
+        import compileall
+
+        compileall.compile_dir(Path(__file__).resolve().parents[1] / "cablebot", quiet=1)
 
 
 @pytest.fixture(scope="session", autouse=True)

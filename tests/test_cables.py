@@ -150,7 +150,7 @@ def test_command_line_with_two_cables(tmp_path, monkeypatch):
     r = run("sweep", "opposite.yaml", "--cable", "B", "-d", "A=0", "--start", 0, "--stop", 2, "--step", 1, "-o", "so")
     assert r.exit_code == 3 and "stopped at B = 0 mm" in r.stderr
     assert np.loadtxt(tmp_path / "so" / "tip.csv", delimiter=",", skiprows=1, ndmin=2)[:, 0].tolist() == [0.0]
-    r = run("plot", "two.yaml", "-d", "A=5", "-d", "B=2", "-o", "two.png")
+    r = run("plot", "two.yaml", "-d", "A=5", "-d", "B=2", "-o", "two.png", "--panels", "xz")  # (the 3D view: its time)
     assert r.exit_code == 0 and (tmp_path / "two.png").read_bytes()[:4] == b"\x89PNG"
     r = run("info", "two.yaml")
     assert "cable A: starts in hole 0" in r.stdout and "cable B: starts in hole 3" in r.stdout

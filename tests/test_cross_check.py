@@ -74,8 +74,9 @@ CASES = [  # (robot, routing, pull): random routings, fixed seeds so failures re
 ]
 
 
-#: The third case's SLSQP takes about 10 s (the wide holes converge slowly): in the slow set.
-@pytest.mark.parametrize("case", [0, 1, pytest.param(2, marks=pytest.mark.slow)])
+#: SLSQP takes seconds a case (the third's about 10 s: the wide holes converge slowly): the first
+#: case in the fast set, the others in the slow one.
+@pytest.mark.parametrize("case", [0, pytest.param(1, marks=pytest.mark.slow), pytest.param(2, marks=pytest.mark.slow)])
 def test_newton_agrees_with_an_independent_slsqp_solution(case):
     robot, _, pull = CASES[case]
     rng = np.random.default_rng(100 + case)

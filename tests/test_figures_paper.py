@@ -26,6 +26,7 @@ from cablebot.plotting.artists import cable_looks, sections
 from cablebot.plotting.space3d import content_box
 from cablebot.plotting.style import SECTION_FAMILIES
 from cablebot.robot.loads import NO_LOADS
+from tests.marks import first_fast
 from tests.test_plotting import drawn_texts, outline, overlap
 
 #: What each multi-cable routing pulls in its figure (the unloaded robot drawn too).
@@ -243,7 +244,7 @@ def test_bad_figure_options_are_one_line_and_write_nothing(tmp_path, extra, said
     assert not out.exists()
 
 
-@pytest.mark.parametrize(("shift_mm", "unit"), [(0.03, "\u00b5m"), (5.0, "mm")])
+@pytest.mark.parametrize(("shift_mm", "unit"), first_fast([(0.03, "\u00b5m"), (5.0, "mm")]))
 def test_compare_draws_each_points_error_and_enlarges_small_vectors(tmp_path, shift_mm, unit):
     from cablebot.measure.compare import compare
     from cablebot.measure.measured import load_measured

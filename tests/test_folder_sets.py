@@ -20,6 +20,9 @@ from cablebot.output import folders
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
 OLD = ["--start", "0", "--stop", "1", "--num", "3"]
 NEW = ["--start", "0", "--stop", "20", "--num", "22000"]  # about half a second
+#: compare's figure as one 2D panel: these tests are about which files a set holds, and the 3D
+#: view's label placement is most of a compare's time
+ONE_PANEL = ["--panels", "xz"]
 
 
 def sweep(work, args, **kw):
@@ -197,8 +200,8 @@ def test_a_new_set_drops_the_previous_runs_figure_of_another_name_not_the_users_
 def test_compare_drops_its_previous_figure_too(tmp_path):
     (tmp_path / "mixed.yaml").write_text(MIXED)
     (tmp_path / "m.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n")
-    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "mine.svg")
-    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c")
+    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "mine.svg", *ONE_PANEL)
+    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", *ONE_PANEL)
     assert sorted(os.listdir(tmp_path / "c")) == ["compare.csv", "compare.png", "run.json"]
 
 
@@ -274,7 +277,7 @@ def test_compare_keeps_the_users_compare_file(tmp_path):
     (tmp_path / "m.csv").write_text("pull_mm,disk,x_mm,y_mm,z_mm\n0,9,0,0,180\n")
     (tmp_path / "c").mkdir()
     (tmp_path / "c" / "compare.png").write_text("mine")
-    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "c.svg")
+    cli(tmp_path, "compare", "mixed.yaml", "m.csv", "-o", "c", "--figure", "c.svg", *ONE_PANEL)
     assert (tmp_path / "c" / "compare.png").read_text() == "mine"
 
 

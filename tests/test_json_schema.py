@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 from cablebot import __version__
 from cablebot.cli import app
 from cablebot.output import SCHEMA_VERSION
+from tests.marks import first_fast
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "json-schema.md"
 MIXED = "robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 12\nrouting:\n  phi: [30, 30, 30, 30, 0, -30, -30, -30, -30]\n"
@@ -108,8 +109,11 @@ RUNS = {
     "solve, the rod": ("solve", ["rod.yaml", "-d", 5, "--model", "mechanics", "--elements", 4, "-o", "p4.csv"]),
     "info, one cable": ("info", ["mixed.yaml"]),
     "info, two cables": ("info", ["two.yaml"]),
-    "compare": ("compare", ["mixed.yaml", "m.csv", "-o", "c1"]),
-    "compare --fit --register": ("compare", ["mixed.yaml", "m.csv", "--fit", "--register", "-o", "c2"]),
+    "compare": ("compare", ["mixed.yaml", "m.csv", "-o", "c1", "--panels", "xz"]),  # (the 3D view: its time)
+    "compare --fit --register": (
+        "compare",
+        ["mixed.yaml", "m.csv", "--fit", "--register", "-o", "c2", "--panels", "xz"],
+    ),
     "reach": ("reach", ["mixed.yaml", "--tip", 30, 70, 150, "-o", "r.csv"]),
     "design --tip": ("design", ["robot.yaml", "--tip", 5, 3, 95, "--top", 2, "-o", "d1"]),
     "design --target": ("design", ["robot.yaml", "--target", "target.csv", "--top", 1, "-o", "d2"]),
@@ -129,20 +133,24 @@ def run_json(work, command, args):
 
 
 @pytest.mark.parametrize("case", sorted(RUNS))
-def test_every_document_follows_the_schema_and_repeats_byte_for_byte(work, case):
+def test_every_document_follows_the_schema(work, case):
     command, args = RUNS[case]
-    first = run_json(work, command, args)
-    doc = json.loads(first)
+    doc = json.loads(run_json(work, command, args))
     assert doc["command"] == command
     check_document(doc, command)
-    if case in REPEATED:
-        second = json.loads(run_json(work, command, args))
-        assert set(doc.pop("timing", {})) == set(second.pop("timing", {}))
-        assert json.dumps(doc) == json.dumps(second)
 
 
-#: Runs made twice: outside ``timing`` the two documents must be the same bytes.
+#: Runs made twice: outside ``timing`` the two documents must be the same bytes (the cheap one
+#: in the fast set; the fit and the design search, a few seconds each, in the slow one).
 REPEATED = ("solve, one cable", "compare --fit --register", "design --tip")
+
+
+@pytest.mark.parametrize("case", first_fast(REPEATED))
+def test_a_document_repeats_byte_for_byte(work, case):
+    command, args = RUNS[case]
+    first, second = (json.loads(run_json(work, command, args)) for _ in range(2))
+    assert set(first.pop("timing", {})) == set(second.pop("timing", {}))
+    assert json.dumps(first) == json.dumps(second)
 
 
 def test_the_check_can_fail(work):

@@ -32,6 +32,11 @@ def run(*args):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
+#: a figure as one 2D panel where only the numbers are checked (the 3D view's label placement is
+#: most of a plot's or a compare's time)
+ONE_PANEL = ["--panels", "xz"]
+
+
 def turned(shape: Shape, angle: float) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     rot = rz(angle)
     return shape.points @ rot.T, np.einsum("ij,njk->nik", rot, shape.frames), [h @ rot.T for h in shape.holes.values()]
@@ -260,7 +265,7 @@ def test_plot_draws_the_library_shape(case, monkeypatch):
         return real(shapes, *args, **kwargs)
 
     monkeypatch.setattr(figures, "profiles_bytes", spy)
-    r = run("plot", path, *opts, "-o", tmp / "f.png")
+    r = run("plot", path, *opts, "-o", tmp / "f.png", *ONE_PANEL)
     assert r.exit_code == 0, r.stderr
     close(drawn["shapes"][-1].points, shape.points)
 
@@ -283,7 +288,7 @@ def test_compare_of_solves_own_output_is_below_a_nanometre(case):
     for name, t in tensions.items():
         args += ["-t", f"{name}={t!r}"]
     args += [] if friction is None else ["--friction", str(friction)]
-    r = run("compare", path, tmp / "m.csv", *args, "--json", "-o", tmp / "c")
+    r = run("compare", path, tmp / "m.csv", *args, "--json", "-o", tmp / "c", *ONE_PANEL)
     assert r.exit_code == 0, r.stderr
     assert json.loads(r.stdout)["max_error_mm"] < 1e-6
 
@@ -327,7 +332,7 @@ def test_compare_with_the_rod_applies_the_files_loads(tmp_path):
         s = spec.solve(p, model="mechanics")
         lines += [f"{p!r},{d},{x!r},{y!r},{z!r}" for d, (x, y, z) in enumerate(s.points.tolist())]
     (tmp_path / "m.csv").write_text("\n".join(lines) + "\n")
-    r = run("compare", path, tmp_path / "m.csv", "--model", "mechanics", "--json", "-o", tmp_path / "c")
+    r = run("compare", path, tmp_path / "m.csv", "--model", "mechanics", "--json", "-o", tmp_path / "c", *ONE_PANEL)
     assert r.exit_code == 0, r.stderr
     assert json.loads(r.stdout)["max_error_mm"] < 1e-6  # was 0.40 mm: the loads were dropped
 
@@ -345,7 +350,7 @@ def test_a_cable_named_cable_in_a_cables_file_is_that_cable(tmp_path):
         for d in range(10):
             lines.append(",".join(map(repr, [p, d, *s.points[d].tolist(), *s.holes["cable"][d].tolist()])))
     (tmp_path / "m.csv").write_text("\n".join(lines) + "\n")
-    r = run("compare", path, tmp_path / "m.csv", "--cable", "A", "--json", "-o", tmp_path / "c")
+    r = run("compare", path, tmp_path / "m.csv", "--cable", "A", "--json", "-o", tmp_path / "c", *ONE_PANEL)
     assert r.exit_code == 0, r.stderr
     assert json.loads(r.stdout)["max_error_mm"] < 1e-6  # was 11.3 mm: taken for A's holes
 

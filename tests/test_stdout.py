@@ -44,7 +44,7 @@ def run(args, stdout=None, stderr=subprocess.PIPE, env=None, close=()):
         ["solve", MIXED, "-d", "5", "-o", "-"],
         ["solve", MIXED, "-d", "5", "-o", os.devnull, "--json"],
         ["info", MIXED],
-        ["plot", MIXED, "-d", "5", "-o", "-"],
+        ["plot", MIXED, "-d", "5", "-o", "-", "--panels", "xz"],  # a PNG all the same, without the 3D view's time
         ["--help"],
     ],
 )
@@ -108,7 +108,7 @@ def test_json_and_dev_stdout_into_a_file_keep_the_json(tmp_path):
 def test_a_reader_that_stops_reading_ends_the_run_quietly():
     """`cablebot plot -o - | true`: the reader is gone before the figure is written: no error
     line, no traceback, the shell's code for SIGPIPE (141)."""
-    args = ["plot", MIXED, "-d", "5", "-o", "-"]
+    args = ["plot", MIXED, "-d", "5", "-o", "-", "--panels", "xz"]
     p = subprocess.Popen([sys.executable, "-m", "cablebot", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     p.stdout.close()  # as `true` does: it never reads
     err = p.stderr.read()
