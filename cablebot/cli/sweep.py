@@ -253,11 +253,10 @@ def sweep(
 
                 shapes = sweep_in_chunks(spec, steps, branches, elements, settings, workers, scheduler, advance)
         extra, labels = rod_columns(shapes, spec, branches, back)
+    metadata = run_json({"routing_file": routing_file})  # run.json, also inside sweep.npz
     with output_folder(folder, owned, spec.files) as out, progress("sweeping", len(pulls)) as advance:
         written = None if advance is None else lambda done: advance(done, len(pulls))
-        with _tables(
-            fmt, out, names, list(extra), list(labels), written, lambda: run_json({"routing_file": routing_file})
-        ) as tables:
+        with _tables(fmt, out, names, list(extra), list(labels), written, metadata) as tables:
             if shapes is None:  # the kinematic model: solved and written chunk by chunk
                 path, failure = _sweep_kinematic(spec, steps, pulls, swept, tables)
             else:
@@ -293,7 +292,7 @@ def sweep(
 
             with movie.open(out) as f:
                 figures.animation(spec, solved, frames_of, frames, f, movie.fmt, style)
-        out.write_text("run.json", run_json({"routing_file": routing_file}))
+        out.write_text("run.json", metadata)
     elapsed = time.perf_counter() - began
     err.print(
         f"{routing_file}: {len(solved)} pulls from {solved[0]:g} to {solved.max():g} mm{' and back' * back} "
@@ -382,11 +381,9 @@ def _sweep_inputs(
             extra.setdefault(name, np.array(values))  # a pulled cable's tension is its input column
     if branches is not None:
         labels = {f"{n}_branch": np.array([b[n] for b in branches]) for n in table.cables}
+    metadata = run_json({"routing_file": routing_file, "inputs_file": inputs})  # run.json, also inside sweep.npz
     with output_folder(folder, owned, read) as out:
-        with _tables(
-            fmt, out, spec.names, list(extra), list(labels), None, lambda: run_json({"routing_file": routing_file,
-            "inputs_file": inputs}), key="row"
-        ) as tables:  # fmt: skip
+        with _tables(fmt, out, spec.names, list(extra), list(labels), None, metadata, key="row") as tables:
             path = _write_stacked(tables, rows, shapes, extra, labels)
         if drawn is not None:
             from ..plotting import sweep_figure
@@ -396,7 +393,7 @@ def _sweep_inputs(
                     rows, path["tips"], path["deflection"], path["bend"], spec.name or spec.stem, f, style=style,
                     fmt=drawn.fmt, x_label="row",
                 )  # fmt: skip
-        out.write_text("run.json", run_json({"routing_file": routing_file, "inputs_file": inputs}))
+        out.write_text("run.json", metadata)
     elapsed = time.perf_counter() - began
     err.print(
         f"{routing_file}: {len(steps)} rows of {inputs} solved and written in {elapsed:.2f} s; largest cable-length "
@@ -419,7 +416,7 @@ SOLVE_CHUNK = 10_000
 
 
 @contextmanager
-def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata, key: str = "pull_mm"):
+def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata: str, key: str = "pull_mm"):
     """The writer of the sweep's rows in its format (each takes ``SweepTables.add``'s arrays)."""
     if fmt is Format.csv:
         from ..output import SweepTables
@@ -429,15 +426,15 @@ def _tables(fmt: Format, out, names, extra_names, label_names, written, metadata
     elif fmt is Format.npz:
         from ..output.binary import SweepArrays
 
-        with SweepArrays(out.root, extra_names, ["physical"], written, label_names, key) as arrays:
+        with SweepArrays(out.root, written, label_names, key) as arrays:
             yield arrays
             with out.open("sweep.npz", binary=True) as f:
-                arrays.write(f, metadata())
+                arrays.write(f, metadata)
     else:
         from ..output.binary import SweepParquet
 
         with out.open("tip.parquet", binary=True) as tip, out.open("profiles.parquet", binary=True) as profiles:
-            with SweepParquet(tip, profiles, names, extra_names, ["physical"], written, label_names, key) as tables:
+            with SweepParquet(tip, profiles, names, extra_names, written, key) as tables:
                 yield tables
 
 

@@ -33,9 +33,7 @@ class SweepArrays:
     ``SweepTables.add`` takes, ``write(file, metadata)`` writes the npz at the end; ``key`` names
     the first array (``pull_mm``, or ``row``), as in SweepTables."""
 
-    def __init__(
-        self, folder: Path, extra_names=(), flag_names=(), on_written=None, label_names=(), key: str = "pull_mm"
-    ) -> None:
+    def __init__(self, folder: Path, on_written=None, label_names=(), key: str = "pull_mm") -> None:
         self.folder, self.rows, self.on_written = Path(folder), 0, on_written
         self.key = key
         self._parts: dict[str, tuple] = {}  # key: (open file, dtype, shape of a row)
@@ -126,22 +124,14 @@ class SweepParquet:
     ``SweepTables.add`` takes (``key`` as there). A context manager: leaving it closes the files' footers."""
 
     def __init__(
-        self,
-        tip_file,
-        profiles_file,
-        cable_names,
-        extra_names=(),
-        flag_names=(),
-        on_written=None,
-        label_names=(),
-        key: str = "pull_mm",
+        self, tip_file, profiles_file, cable_names, extra_names=(), on_written=None, key: str = "pull_mm"
     ) -> None:
         import pyarrow.parquet as pq
 
         self._pq = pq
         self.rows, self.on_written = 0, on_written
         self._files = (tip_file, profiles_file)
-        self._tip_names = [key, *TIP_COLUMNS[1:], *extra_names, *flag_names, *label_names]
+        self._number_names = [key, *TIP_COLUMNS[1:], *extra_names]  # then the flags and labels, named by add's rows
         self._profiles_names = profiles_columns(cable_names, extra_names, key)
         self._writers: list = [None, None]
 
@@ -171,7 +161,7 @@ class SweepParquet:
         points = np.asarray(rows.points, float)
         tip = points[:, -1] + 0.0
         values = [rows.pulls_mm, *tip.T, rows.deflection_mm, rows.tip_bend_deg, *rows.extra.values()]
-        columns = {name: np.asarray(v, float) + 0.0 for name, v in zip(self._tip_names, values, strict=False)}
+        columns = {name: np.asarray(v, float) + 0.0 for name, v in zip(self._number_names, values, strict=True)}
         columns |= {name: np.asarray(v, bool).astype(np.int64) for name, v in rows.flags.items()}
         columns |= {name: np.asarray(v).astype(str) for name, v in rows.labels.items()}
         self._write(0, columns)
