@@ -195,6 +195,9 @@ OPTIONS = {
     "holdout": "--holdout",
     "register": "--register",
     "model": "--model",
+    "scheduler": "--scheduler",
+    "calibration": "--from-calibration",
+    "max_pull": "--max-pull",
 }
 
 
@@ -511,7 +514,7 @@ SchedulerOpt = Annotated[
         "--scheduler",
         metavar="ADDRESS",
         show_default=False,
-        help="Solve on a Dask cluster (tcp://host:8786; needs the extra cablebot[cluster]); the same numbers.",
+        help="Solve on a Dask cluster (tcp://host:8786; needs the extra cablebot\\[cluster]); the same numbers.",
     ),
 ]
 SeedOpt = Annotated[int, typer.Option("--seed", metavar="S", parser=strict_int, help="Seed of the random samples.")]

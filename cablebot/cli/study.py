@@ -138,10 +138,11 @@ def tolerance(
     """How sure is a shape: sample the tolerances, solve every sample, give the spread.
 
     DIR/samples.csv holds every sample's drawn values, status and tip; DIR/bands.csv each disk's
-    mean, sd and 2.5 and 97.5 percentiles (x, y, z, distance from the nominal point);
-    DIR/tolerance.json the tip's mean, covariance, 95% ellipsoid, each tolerance's share of the
-    variance and the failed samples with their reasons; DIR/tolerance.png the bands and the tip
-    ellipse. The numbers do not depend on --workers or --scheduler.
+    mean, sd and 2.5 and 97.5 percentiles (x, y, z, distance from the nominal point).
+
+    DIR/tolerance.json has the tip's mean, covariance, 95% ellipsoid, each tolerance's share of
+    the variance and the failed samples with their reasons; DIR/tolerance.png the bands and the
+    tip ellipse. The numbers do not depend on --workers or --scheduler.
 
     Example: cablebot tolerance routings/paper_phi30.yaml -d 10 --tolerances docs/examples/tolerances.yaml --samples 200
     """  # noqa: E501 (the example is one command)
@@ -306,10 +307,12 @@ def workspace(
 ) -> None:
     """The reachable tips when the named cables range over their pulls (or tensions), the others free.
 
-    DIR/points.csv holds each solved point's inputs and tip; DIR/workspace.json the convex hull's
-    volume (0 for one cable: its tips are a curve) and the points not solved with their reasons
-    (pulls the kinematic model refuses together are counted and skipped); DIR/workspace.png the
-    tips and their hull in three projections.
+    DIR/points.csv holds each solved point's inputs and tip; DIR/workspace.png the tips and
+    their hull in three projections.
+
+    DIR/workspace.json has the convex hull's volume (0 for one cable: its tips are a curve) and
+    the points not solved with their reasons (pulls the kinematic model refuses together are
+    counted and skipped).
 
     Example: cablebot workspace routings/two_cables.yaml --cables A,B --max-pull A=3 --max-pull B=3 --samples 40
     """

@@ -141,15 +141,16 @@ def _on_cluster(function, tasks: list, address: str, progress) -> list:
     """A Dask distributed cluster: every chunk a task, run again once if it fails."""
     if cluster_missing():
         raise InputError(
-            f"--scheduler needs Dask's distributed scheduler, which is not installed: pip install '{CLUSTER_EXTRA}'",
-            field="option --scheduler",
+            f"scheduler needs Dask's distributed scheduler, which is not installed: pip install '{CLUSTER_EXTRA}'",
+            field="scheduler",
+            mentions=("scheduler",),
         )
     from distributed import Client
 
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as e:
-        raise InputError(f"cannot reach a Dask scheduler at {address!r}: {e}", field="option --scheduler") from None
+        raise InputError(f"cannot reach a Dask scheduler at {address!r}: {e}", field="scheduler") from None
     run = uuid.uuid4().hex[:12]
     try:
 

@@ -100,21 +100,37 @@ class Study:
         return self.calibrated is None and all(p.target in ("pull", "tension") for p in self.parameters)
 
     def by_tolerance(self) -> dict[str, list[int]]:
-        """Each tolerance's columns (a calibrated parameter is its own)."""
+        """Each tolerance's columns (a calibrated parameter is its own).
+
+        Returns
+        -------
+        dict of str to list of int
+            Column indices by tolerance name.
+        """
         out: dict[str, list[int]] = {}
         for j, name in enumerate([p.tolerance for p in self.parameters] + self.columns[len(self.parameters) :]):
             out.setdefault(name, []).append(j)
         return out
 
     def variances(self) -> np.ndarray:
-        """Each column's variance."""
+        """Each column's variance.
+
+        Returns
+        -------
+        numpy.ndarray, shape (columns,)
+        """
         named = {t.name: t for t in self.tolerances}
         own = [named[p.tolerance].variance for p in self.parameters]
         cal = np.diag(np.asarray(self.calibrated.cov)).tolist() if self.calibrated else []
         return np.asarray(own + cal, dtype=float)
 
     def means(self) -> np.ndarray:
-        """Each column's mean value."""
+        """Each column's mean value.
+
+        Returns
+        -------
+        numpy.ndarray, shape (columns,)
+        """
         named = {t.name: t for t in self.tolerances}
         own = [p.nominal + named[p.tolerance].mean for p in self.parameters]
         cal = list(self.calibrated.mean) if self.calibrated else []
@@ -279,9 +295,7 @@ def plan(
         mine = {p.tolerance for p in out}
         for p in calibrated.parameters:
             if p.kind in mine or (p.kind == "mu" and "friction" in mine):
-                raise InputError(
-                    f"{p.name} is both in the tolerances and in the calibration", field="option --from-calibration"
-                )
+                raise InputError(f"{p.name} is both in the tolerances and in the calibration", field="calibration")
     return Study(
         spec, dict(pulls), dict(tensions), model, elements, tuple(tolerances), tuple(out), calibrated, seed, samples
     )

@@ -80,7 +80,13 @@ class Tolerance:
         return rng.uniform(self.low, self.high, size)
 
     def to_dict(self) -> dict:
-        """As the JSON document gives it: ``{"sd": ...}`` or ``{"uniform": [lo, hi]}``."""
+        """The tolerance as the JSON document gives it.
+
+        Returns
+        -------
+        dict
+            ``{"sd": ...}`` or ``{"uniform": [lo, hi]}``.
+        """
         return {"sd": self.sd} if self.sd is not None else {"uniform": [self.low, self.high]}
 
 

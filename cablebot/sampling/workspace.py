@@ -67,8 +67,9 @@ def largest_pull(spec: Spec, name: str) -> float:
     largest = alone.solve(pulls={name: 0.0}).max_pull_mm if cable.last_disk(spec.robot) == spec.robot.n else None
     if largest is None:
         raise InputError(
-            f"cable {name!r} ends below the tip, where its largest pull is not traced: give --max-pull {name}=MM",
-            field="option --max-pull",
+            f"cable {name!r} ends below the tip, where its largest pull is not traced: give its max_pull",
+            field="max_pull",
+            mentions=("max_pull",),
         )
     return float(largest)
 
