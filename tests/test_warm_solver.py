@@ -116,3 +116,45 @@ def test_refuses():
         spec.solver()  # the payload needs the rod
     with pytest.raises(InputError, match="rod solver"):
         cablebot.load("routings/two_cables.yaml").solver(elements=4)
+
+
+@pytest.mark.parametrize(
+    ("friction", "held"),
+    first_fast([(None, False), (None, True), (0.1, True)]),
+)
+def test_warm_steps_equal_cold_solves_after_many_steps(monkeypatch, friction, held):
+    """Chord steps on a reused factored Jacobian land where a cold solve does; a big jump falls
+    back to the full continuation (fresh Jacobians) and lands there too."""
+    from cablebot.rod.model import RodModel
+
+    spec = cablebot.load(ROBOT).with_friction(friction)
+    full = []
+    solve_path = RodModel.solve_path
+
+    def counted(self, *args, **kwargs):
+        full.append(1)
+        return solve_path(self, *args, **kwargs)
+
+    monkeypatch.setattr(RodModel, "solve_path", counted)
+    solver = spec.solver(model="mechanics", elements=4)
+
+    def inputs(t):
+        pulls = {"s1a": 1.0 + 0.5 * t} if held else {}
+        return pulls, {"s2b": 0.1 + 0.05 * t, **({} if held else {"s1a": 0.3 + 0.1 * t})}
+
+    steps = [*np.linspace(0.0, 1.0, 40), 150.0, 150.01]  # many small moves, a big jump, a small one
+    for k, t in enumerate(steps):
+        pulls, tensions = inputs(t)
+        before = len(full)
+        shape = solver.step(pulls, tensions)
+        if k in (0, len(steps) - 2):
+            assert len(full) == before + 1  # the first step and the jump: the full continuation
+        else:
+            assert len(full) == before  # a chord step on the last factor
+        if k in (20, 39, len(steps) - 2, len(steps) - 1):
+            monkeypatch.setattr(RodModel, "solve_path", solve_path)
+            cold = spec.solve(pulls or None, tensions, model="mechanics", elements=4)
+            monkeypatch.setattr(RodModel, "solve_path", counted)
+            assert np.abs(shape.points - cold.points).max() < 1e-9
+            for name in cold.cables:
+                assert shape.cables[name].tension == pytest.approx(cold.cables[name].tension, rel=1e-9, abs=1e-12)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from ..robot.cabling import Cable
 from ..robot.loads import Loads
 from ..robot.model import Robot
 from .shape import MODELS, Shape, Shapes
+
+if TYPE_CHECKING:
+    from ..rod.linear import Jacobian
 
 __all__ = ["ForcesError", "WarmSolver", "check_model_inputs", "solve_steps", "warm_solver"]
 
@@ -377,8 +381,11 @@ class WarmSolver:
 
     Made by ``warm_solver`` (``Spec.solver``). The rod model continues each step from the last
     equilibrium, each cable on the friction branch of its own direction of change
-    (``branches_of``); the kinematic model's shape is a function of the pulls alone (the natural
-    branch), so each step is solved as ``Spec.solve`` would.
+    (``branches_of``): predicted along the tangent and corrected by a chord Newton on the last
+    factored Jacobian (``RodModel.warm_step``), refactored through the full continuation only
+    when that does not contract (a big jump, a branch change, near a limit point); the
+    kinematic model's shape is a function of the pulls alone (the natural branch), so each step
+    is solved as ``Spec.solve`` would.
 
     Attributes
     ----------
@@ -393,6 +400,9 @@ class WarmSolver:
         self._rod = None
         self._last: tuple | None = None  # the rod's (state, problem, effective inputs, branches)
         self._held: set = set()
+        self._factor: Jacobian | None = (
+            None  # the rod's factored Jacobian near the last state, reused by the next steps
+        )
         if model == "mechanics":
             from ..rod import DEFAULT_ELEMENTS
             from ..rod.model import RodModel
@@ -446,15 +456,27 @@ class WarmSolver:
         branch = _next_branch(inputs, branch, now)
         new = self._rod.problem(effective, tensions, {n: b == "unloading" for n, b in branch.items()})
         settings = DEFAULT_SETTINGS if self.settings is None else self.settings
-        solved = self._rod.solve_path([new], state=state, begin=problem, settings=settings)[-1]
+        solved = None
+        if state is not None and problem is not None and self._factor is not None:
+            solved = self._rod.warm_step(state, problem, new, self._factor, settings)
+        if solved is None:  # the first step, a big jump, a slow chord: the continuation's path
+            solved = self._rod.solve_path([new], state=state, begin=problem, settings=settings)[-1]
+            self._factor = self._rod.factor(solved, new)
         self._last = (solved, new, now, branch)
         self._held = set(effective)
         shape = _rod_shape(self.robot, effective, tensions, self._rod.profile(solved, new))
         self.shape = _given_shape(shape, pulls, {n: c for n, c in laws.items() if n in pulls}) if laws else shape
         return self.shape
 
-    def jacobian(self) -> dict:
+    def jacobian(self, estimate: bool = False) -> dict:
         """d tip / d input at the last step's shape.
+
+        Parameters
+        ----------
+        estimate : bool, optional
+            Rod model: solve with the factored Jacobian the warm steps reuse instead of building
+            the one at the shape: no Jacobian is built, and the answer is off by about the
+            change since it was factored (a search's slope, not the derivative).
 
         Returns
         -------
@@ -476,7 +498,7 @@ class WarmSolver:
         from ..rod.tangent import tip_jacobian as rod_tip_jacobian
 
         assert self._last is not None
-        jacobian = rod_tip_jacobian(self._rod, self._last[0], self._last[1])
+        jacobian = rod_tip_jacobian(self._rod, self._last[0], self._last[1], self._factor if estimate else None)
         for c in self.cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
             if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
                 clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0

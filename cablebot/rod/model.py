@@ -17,13 +17,14 @@ from ..robot.cable_state import CableState
 from ..robot.cabling import check_friction
 from ..robot.loads import NO_LOADS, Loads, check_tensions
 from ..robot.model import Robot
-from .budget import DEFAULT_ELEMENTS, DEFAULT_SETTINGS, RodSettings
+from .budget import DEFAULT_ELEMENTS, DEFAULT_SETTINGS, Budget, BudgetSpent, RodSettings
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions
+from .linear import Jacobian
 from .profile import RodProfile
 from .shape import Shape
-from .solve import continuation
+from .solve import continuation, warm_step
 from .vectors import per_element
 
 #: Tensions closer to 0 than this share of EI / (a L0) (the tension that bends the robot by about a
@@ -281,6 +282,58 @@ class RodModel:
             if progress is not None:
                 progress(i + 1, len(problems))
         return out
+
+    def factor(self, state: State, problem: Problem) -> Jacobian | None:
+        """A factored Jacobian for the warm steps from a solved state: its last Newton step's
+        (kept for the stability check), else the one at the state; None on the unloaded rod.
+
+        Parameters
+        ----------
+        state : State
+            Solved at ``problem``.
+        problem : Problem
+
+        Returns
+        -------
+        linear.Jacobian or None
+        """
+        if state.kkt is not None and not state.kkt.jac.unloaded:
+            return state.kkt.jac.factor()
+        eq = (FrictionEquations if self.friction else Equations)(self.grid, problem)
+        shape, _residual, _grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
+        jac = eq.jacobian(shape, state.tensions, 1.0)
+        if jac.unloaded:
+            return None
+        state.shape = shape
+        return jac.factor()
+
+    def warm_step(
+        self, state: State, begin: Problem, problem: Problem, factor: Jacobian, settings: RodSettings = DEFAULT_SETTINGS
+    ) -> State | None:
+        """The state at ``problem`` from the one at ``begin`` by a chord Newton on ``factor``
+        (solve.warm_step), or None where the full continuation must answer.
+
+        Parameters
+        ----------
+        state : State
+            Solved at ``begin``.
+        begin, problem : Problem
+        factor : linear.Jacobian
+            From ``factor`` or the last warm step.
+        settings : RodSettings, optional
+
+        Returns
+        -------
+        State or None
+        """
+        eq = (FrictionEquations if self.friction else Equations)(self.grid, problem)
+        try:
+            new = warm_step(eq, state, begin, factor, Budget(settings))
+        except BudgetSpent:
+            return None  # the continuation says where it stopped
+        if new is not None:
+            self.check_unlocked(new, problem)
+        return new
 
     def check_untied(self, problem: Problem) -> None:
         """After a path from the straight robot found no equilibrium: refuse held pulls that its

@@ -98,6 +98,8 @@ def newton(
     watch: bool = False,
     on_k: bool = False,
     budget: Budget | None = None,
+    reuse: Jacobian | None = None,
+    chord_only: bool = False,
 ):
     """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
 
@@ -130,6 +132,11 @@ def newton(
         when ``watch``, whose stability check needs the load stiffness.
     budget : Budget, optional
         Charged one iteration a step.
+    reuse : linear.Jacobian, optional
+        A factored Jacobian to start the chord with (a nearby solved state's: a warm step).
+    chord_only : bool, optional
+        Give up (None) where a fresh Jacobian would be needed: the caller falls back to a path
+        whose checks a fresh Jacobian needs.
 
     Returns
     -------
@@ -151,7 +158,7 @@ def newton(
     n3 = 3 * grid.count
     point = _Point(eq, u, tensions, fraction, idx, targets)
     best = math.inf
-    jac: Jacobian | None = None
+    jac: Jacobian | None = reuse
     kkt: Kkt | None = None
     first = u
     mixing = _Mixing()
@@ -164,6 +171,8 @@ def newton(
             budget.spend(point.error)
         fresh = jac is None
         if jac is None:
+            if chord_only:
+                return None
             if on_k and not watch and it == 0:
                 jac = eq.grid.unloaded
             else:
@@ -182,6 +191,8 @@ def newton(
             except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
                 if fresh:
                     return None
+                if chord_only:
+                    return None
                 jac = None  # perhaps only the reused Jacobian's: try a fresh one
                 continue
             du -= jg.dot(d_t)
@@ -196,6 +207,8 @@ def newton(
             if point.error <= TOL:  # at the floor of the rounding errors
                 break
             if not fresh:  # a reused Jacobian: redo the step with a fresh one
+                if chord_only:
+                    return None
                 jac = None
                 continue
         if not math.isfinite(new.error) or new.error > 1e6 * best:
@@ -207,10 +220,67 @@ def newton(
             jac = None  # slow, or K where the stability check needs the load stiffness: a fresh Jacobian next
         point = new
     if watch and kkt is None:  # converged at once: the stability check needs J
-        jac = eq.jacobian(point.shape, point.tensions, fraction)
+        jac = reuse if reuse is not None else eq.jacobian(point.shape, point.tensions, fraction)
         gmat = point.grads[idx].reshape(len(idx), n3)
         kkt = Kkt(jac, gmat, gmat @ jac.solve(eq.columns(point.shape, point.grads)[idx].reshape(len(idx), n3).T))
     return point, it, kkt, first
+
+
+def tangent(eq: Equations, state: State, shape, grads, jac: Jacobian) -> tuple[list[int], np.ndarray, np.ndarray]:
+    """d curvatures / d input and d tensions / d input at a solved state, by the implicit function theorem.
+
+    The KKT system of a Newton step with one right-hand side per input (a pulled cable's tension
+    column, a held cable's length shortened by its pull), solved with ``jac``: the Jacobian at
+    the state gives the exact tangent; a nearby state's factored one (a warm step's) a
+    prediction whose error is of the order of the change between the two.
+
+    Parameters
+    ----------
+    eq : Equations
+        At the state's problem.
+    state : State
+    shape : Shape
+        The state's, as ``eq.evaluate`` returned it.
+    grads : numpy.ndarray, shape (C, N, 3)
+        The cables' length gradients there.
+    jac : linear.Jacobian
+        Factored.
+
+    Returns
+    -------
+    inputs : list of int
+        The held and the pulled cables, in order.
+    du : numpy.ndarray, shape (3N, len(inputs))
+        Per mm of a held cable's pull, per unit of EI of a pulled one's tension.
+    d_tensions : numpy.ndarray, shape (C, len(inputs))
+        Every cable's tension (units of EI) by each input.
+    """
+    problem = eq.problem
+    n3 = 3 * eq.grid.count
+    c = len(grads)
+    taut = [int(j) for j in np.flatnonzero(problem.held & state.active)]
+    columns = eq.columns(shape, grads).reshape(c, n3)
+    gmat = grads[taut].reshape(len(taut), n3)
+    tensioned = problem.tensioned if problem.tensioned is not None else np.zeros(c, dtype=bool)
+    inputs = [j for j in range(c) if problem.held[j] or tensioned[j]]
+    # right-hand sides: one column per input, then the taut cables' tension columns
+    rhs = np.zeros((n3, len(inputs)))
+    length = np.zeros((len(taut), len(inputs)))
+    d_tensions = np.zeros((c, len(inputs)))
+    for k, j in enumerate(inputs):
+        if problem.held[j]:
+            if j in taut:
+                length[taut.index(j), k] = -1.0
+        else:
+            rhs[:, k] = -columns[j]
+            d_tensions[j, k] = 1.0
+    sol = jac.solve(np.concatenate([rhs, columns[taut].T], axis=1))
+    du, jb = sol[:, : len(inputs)], sol[:, len(inputs) :]
+    if len(taut):
+        d_t = np.linalg.solve(gmat @ jb, gmat @ du - length)
+        du = du - jb @ d_t
+        d_tensions[taut] = d_t
+    return inputs, du, d_tensions
 
 
 def solve_point(

@@ -18,7 +18,9 @@ import numpy as np
 
 from .equations import Equations, Problem, State
 from .friction import FrictionEquations
+from .linear import Jacobian
 from .model import RodModel
+from .newton import tangent
 from .shape import Shape
 from .vectors import cross
 
@@ -45,7 +47,7 @@ def tip_derivative(model: RodModel, shape: Shape) -> np.ndarray:
     return grid.project(shape, w).reshape(3, -1)
 
 
-def tip_jacobian(model: RodModel, state: State, problem: Problem) -> dict:
+def tip_jacobian(model: RodModel, state: State, problem: Problem, factor: Jacobian | None = None) -> dict:
     """d tip / d input of every held and every pulled cable at a solved state.
 
     Parameters
@@ -54,6 +56,8 @@ def tip_jacobian(model: RodModel, state: State, problem: Problem) -> dict:
     state : State
         Solved at ``problem`` (path fraction 1).
     problem : Problem
+    factor : linear.Jacobian, optional
+        As in ``input_jacobian``.
 
     Returns
     -------
@@ -61,11 +65,13 @@ def tip_jacobian(model: RodModel, state: State, problem: Problem) -> dict:
         By cable name: mm per mm of pull for a held cable (0 while it is slack), mm per N of
         tension for a pulled one (mm per unit of EI without E). Free cables are left out.
     """
-    names, tip, _ = input_jacobian(model, state, problem)
+    names, tip, _ = input_jacobian(model, state, problem, factor)
     return {name: tip[:, k] for k, name in enumerate(names)}
 
 
-def input_jacobian(model: RodModel, state: State, problem: Problem) -> tuple[list[str], np.ndarray, np.ndarray]:
+def input_jacobian(
+    model: RodModel, state: State, problem: Problem, factor: Jacobian | None = None
+) -> tuple[list[str], np.ndarray, np.ndarray]:
     """d tip / d input and d tension / d input of the held and pulled cables at a solved state.
 
     Parameters
@@ -74,6 +80,11 @@ def input_jacobian(model: RodModel, state: State, problem: Problem) -> tuple[lis
     state : State
         Solved at ``problem`` (path fraction 1).
     problem : Problem
+    factor : linear.Jacobian, optional
+        A factored Jacobian of a nearby state (the warm solver's) to solve with instead of the
+        state's own: no Jacobian is built, and the answer is a prediction whose error is of the
+        order of the change between the two states (a Gauss-Newton search's slope). Needs the
+        state's shape.
 
     Returns
     -------
@@ -85,36 +96,14 @@ def input_jacobian(model: RodModel, state: State, problem: Problem) -> tuple[lis
         Every cable's tension by each input: N per mm, or N per N (1 for a pulled cable's own).
         Units of EI instead of N without E.
     """
-    grid = model.grid
-    eq = (FrictionEquations if model.friction else Equations)(grid, problem)
-    shape, _residual, grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
-    jac = eq.jacobian(shape, state.tensions, 1.0).factor()
-    n3 = 3 * grid.count
-    c = len(model.cables)
-    taut = [int(j) for j in np.flatnonzero(problem.held & state.active)]
-    columns = eq.columns(shape, grads).reshape(c, n3)
-    gmat = grads[taut].reshape(len(taut), n3)
-    tensioned = problem.tensioned if problem.tensioned is not None else np.zeros(c, dtype=bool)
-    inputs = [j for j in range(c) if problem.held[j] or tensioned[j]]
-    # right-hand sides: one column per input, then the taut cables' tension columns
-    rhs = np.zeros((n3, len(inputs)))
-    length = np.zeros((len(taut), len(inputs)))
-    for k, j in enumerate(inputs):
-        if problem.held[j]:
-            if j in taut:
-                length[taut.index(j), k] = -1.0
-        else:
-            rhs[:, k] = -columns[j]
-    sol = jac.solve(np.concatenate([rhs, columns[taut].T], axis=1))
-    du, jb = sol[:, : len(inputs)], sol[:, len(inputs) :]
-    d_tensions = np.zeros((c, len(inputs)))
-    for k, j in enumerate(inputs):
-        if not problem.held[j]:
-            d_tensions[j, k] = 1.0
-    if len(taut):
-        d_t = np.linalg.solve(gmat @ jb, gmat @ du - length)
-        du = du - jb @ d_t
-        d_tensions[taut] = d_t
+    eq = (FrictionEquations if model.friction else Equations)(model.grid, problem)
+    if factor is not None and state.shape is not None:
+        shape, jac = state.shape, factor
+        grads = model.grid.unit_loads(shape)
+    else:
+        shape, _residual, grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
+        jac = eq.jacobian(shape, state.tensions, 1.0).factor()
+    inputs, du, d_tensions = tangent(eq, state, shape, grads, jac)
     tip = tip_derivative(model, shape) @ du  # (3, inputs)
     ei = 1.0 if model.ei is None else model.ei
     # the solver's tensions are in units of EI: per N of a pulled cable, N per mm of a held one
