@@ -24,6 +24,9 @@ from ..errors import InputError, SolverError
 REACHED_MM = 1e-7
 #: Starts tried after the first when the target is not reached.
 _MORE_STARTS = 3
+#: ``follow``: Gauss-Newton steps at most, and the distance that ends them, mm.
+_FOLLOW_STEPS = 12
+_FOLLOW_MM = 1e-10
 
 
 @dataclass(frozen=True)
@@ -111,12 +114,14 @@ class InputSearch:
         assert self.solver.shape is not None
         return self.solver.shape
 
-    def tip_jacobian(self, x) -> np.ndarray:
+    def tip_jacobian(self, x, estimate: bool = False) -> np.ndarray:
         """d tip / d inputs at x.
 
         Parameters
         ----------
         x : array_like, shape (m,)
+        estimate : bool, optional
+            The warm solver's slope from its factored Jacobian (``WarmSolver.jacobian``).
 
         Returns
         -------
@@ -124,7 +129,7 @@ class InputSearch:
             mm per N or per mm.
         """
         self.at(x)
-        jac = self.solver.jacobian()
+        jac = self.solver.jacobian(estimate=estimate)
         return np.stack([jac[n] for n in self.names], axis=1)
 
     def tensions(self, x) -> np.ndarray:
@@ -157,6 +162,61 @@ class InputSearch:
         self.at(x)
         jac = self.solver.tension_jacobian()
         return np.stack([jac[n] for n in self.names], axis=1)
+
+    def follow(self, x0, target, high, tol_mm: float) -> tuple[float, np.ndarray]:
+        """A Gauss-Newton search on the inputs from x0, near the target (a path's next waypoint),
+        with the bounded least squares of ``local`` where it does not come within ``tol_mm``.
+
+        The slope is the warm solver's tangent at x0 (no Jacobian built) updated by Broyden's
+        rank-one secant after each step, so that a waypoint costs a few warm steps; a step is
+        clipped to the bounds. It stops at _FOLLOW_MM or where a step no longer halves the
+        distance (the rounding floor, a bound, an unreachable waypoint).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (m,)
+        target : numpy.ndarray, shape (3,)
+        high : numpy.ndarray, shape (m,)
+        tol_mm : float
+            The distance that needs no bounded search.
+
+        Returns
+        -------
+        distance : float
+            mm.
+        x : numpy.ndarray, shape (m,)
+        """
+        from ..errors import UnreachablePullError
+        from ..kinematic.cables import ConflictingPullsError
+
+        x = np.clip(np.asarray(x0, float), 0.0, high)
+        best: tuple[float, np.ndarray] = (math.inf, x)
+        try:
+            r = self.at(x).tip - target
+            slope = self.tip_jacobian(x, estimate=True)
+            for _ in range(_FOLLOW_STEPS):
+                distance = float(np.linalg.norm(r))
+                if distance >= 0.5 * best[0]:
+                    break
+                best = (distance, x)
+                if distance <= _FOLLOW_MM:
+                    break
+                new = np.clip(x - np.linalg.lstsq(slope, r, rcond=None)[0], 0.0, high)
+                dx = new - x
+                if not dx.any():
+                    break
+                r_new = self.at(new).tip - target
+                slope = slope + np.outer(r_new - r - slope @ dx, dx) / float(dx @ dx)
+                x, r = new, r_new
+            distance = float(np.linalg.norm(r))
+            if distance < best[0]:
+                best = (distance, x)
+        except (SolverError, ConflictingPullsError, UnreachablePullError):  # inputs no shape takes
+            pass
+        if best[0] <= tol_mm:
+            self.at(best[1])
+            return best
+        return self.local(best[1] if math.isfinite(best[0]) else x0, target, high)
 
     def local(self, x0, target, high) -> tuple[float, np.ndarray]:
         """A bounded least-squares search of the tip's distance to ``target`` from x0.

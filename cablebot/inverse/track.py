@@ -2,9 +2,10 @@
 
 The first waypoint is reached as ``reach`` would (the kinematic model's certified one-cable
 search or its grid over several cables; the rod's search from a few starts); every later one
-by a local bounded search from the inputs before it, on one warm solver, so that the table of
-inputs is continuous. A waypoint left further than ``tol_mm`` is unreached: its closest inputs
-are kept and the next waypoint starts from them.
+by Gauss-Newton from the inputs before it on one warm solver (its tangent the slope), with a
+local bounded search where that falls short, so that the table of inputs is continuous. A
+waypoint left further than ``tol_mm`` is unreached: its closest inputs are kept and the next
+waypoint starts from them.
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ def track(
     x = _first(spec, names, points[0], model, kind, upper, elements, settings, search, high)
     inputs, tips, errors = [], [], []
     for i, target in enumerate(points):
-        distance, x = search.local(x, target, high)
+        distance, x = search.follow(x, target, high, tol_mm)
         inputs.append(x.copy())
         tips.append(search.at(x).tip.copy())
         errors.append(distance)
