@@ -23,7 +23,7 @@ from ..robot.model import Robot
 from .shape import MODELS, Shape, Shapes
 
 if TYPE_CHECKING:
-    from ..rod.linear import Jacobian
+    from ..rod.solve import Chord
 
 __all__ = ["ForcesError", "WarmSolver", "check_model_inputs", "solve_steps", "warm_solver"]
 
@@ -400,9 +400,7 @@ class WarmSolver:
         self._rod = None
         self._last: tuple | None = None  # the rod's (state, problem, effective inputs, branches)
         self._held: set = set()
-        self._factor: Jacobian | None = (
-            None  # the rod's factored Jacobian near the last state, reused by the next steps
-        )
+        self._chord: Chord | None = None  # the rod's factored Jacobian and slope, reused by the next steps
         if model == "mechanics":
             from ..rod import DEFAULT_ELEMENTS
             from ..rod.model import RodModel
@@ -457,11 +455,11 @@ class WarmSolver:
         new = self._rod.problem(effective, tensions, {n: b == "unloading" for n, b in branch.items()})
         settings = DEFAULT_SETTINGS if self.settings is None else self.settings
         solved = None
-        if state is not None and problem is not None and self._factor is not None:
-            solved = self._rod.warm_step(state, problem, new, self._factor, settings)
+        if state is not None and problem is not None and self._chord is not None:
+            solved = self._rod.warm_step(self._chord, state, problem, new, settings)
         if solved is None:  # the first step, a big jump, a slow chord: the continuation's path
             solved = self._rod.solve_path([new], state=state, begin=problem, settings=settings)[-1]
-            self._factor = self._rod.factor(solved, new)
+            self._chord = self._rod.chord(solved, new)
         self._last = (solved, new, now, branch)
         self._held = set(effective)
         shape = _rod_shape(self.robot, effective, tensions, self._rod.profile(solved, new))
@@ -498,7 +496,9 @@ class WarmSolver:
         from ..rod.tangent import tip_jacobian as rod_tip_jacobian
 
         assert self._last is not None
-        jacobian = rod_tip_jacobian(self._rod, self._last[0], self._last[1], self._factor if estimate else None)
+        jacobian = rod_tip_jacobian(
+            self._rod, self._last[0], self._last[1], self._chord.jac if estimate and self._chord is not None else None
+        )
         for c in self.cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
             if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
                 clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0

@@ -21,10 +21,9 @@ from .budget import DEFAULT_ELEMENTS, DEFAULT_SETTINGS, Budget, BudgetSpent, Rod
 from .discrete import Grid
 from .equations import Equations, Problem, State, dead_loads
 from .friction import FrictionEquations, segment_tensions
-from .linear import Jacobian
 from .profile import RodProfile
 from .shape import Shape
-from .solve import continuation, warm_step
+from .solve import Chord, continuation
 from .vectors import per_element
 
 #: Tensions closer to 0 than this share of EI / (a L0) (the tension that bends the robot by about a
@@ -283,9 +282,10 @@ class RodModel:
                 progress(i + 1, len(problems))
         return out
 
-    def factor(self, state: State, problem: Problem) -> Jacobian | None:
-        """A factored Jacobian for the warm steps from a solved state: its last Newton step's
-        (kept for the stability check), else the one at the state; None on the unloaded rod.
+    def chord(self, state: State, problem: Problem) -> Chord | None:
+        """The warm steps' chord from a solved state: on its last Newton step's factored
+        Jacobian (kept for the stability check), else the one at the state; None on the
+        unloaded rod.
 
         Parameters
         ----------
@@ -295,31 +295,30 @@ class RodModel:
 
         Returns
         -------
-        linear.Jacobian or None
+        solve.Chord or None
         """
         if state.kkt is not None and not state.kkt.jac.unloaded:
-            return state.kkt.jac.factor()
+            return Chord(state.kkt.jac.factor())
         eq = (FrictionEquations if self.friction else Equations)(self.grid, problem)
         shape, _residual, _grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
         jac = eq.jacobian(shape, state.tensions, 1.0)
         if jac.unloaded:
             return None
         state.shape = shape
-        return jac.factor()
+        return Chord(jac.factor())
 
     def warm_step(
-        self, state: State, begin: Problem, problem: Problem, factor: Jacobian, settings: RodSettings = DEFAULT_SETTINGS
+        self, chord: Chord, state: State, begin: Problem, problem: Problem, settings: RodSettings = DEFAULT_SETTINGS
     ) -> State | None:
-        """The state at ``problem`` from the one at ``begin`` by a chord Newton on ``factor``
-        (solve.warm_step), or None where the full continuation must answer.
+        """The state at ``problem`` from the one at ``begin`` by ``chord`` (solve.Chord), or
+        None where the full continuation must answer.
 
         Parameters
         ----------
+        chord : solve.Chord
         state : State
             Solved at ``begin``.
         begin, problem : Problem
-        factor : linear.Jacobian
-            From ``factor`` or the last warm step.
         settings : RodSettings, optional
 
         Returns
@@ -328,7 +327,7 @@ class RodModel:
         """
         eq = (FrictionEquations if self.friction else Equations)(self.grid, problem)
         try:
-            new = warm_step(eq, state, begin, factor, Budget(settings))
+            new = chord.step(eq, state, begin, Budget(settings))
         except BudgetSpent:
             return None  # the continuation says where it stopped
         if new is not None:

@@ -217,68 +217,80 @@ def _continue(eq, start, begin, end, describe, progress, previous, behind, budge
     return state
 
 
-def warm_step(eq: Equations, state: State, begin: Problem, jac: Jacobian, budget: Budget) -> State | None:
-    """One step of a sequence of inputs by a chord Newton on a factored Jacobian, or None.
+class Chord:
+    """Warm steps of a sequence of inputs by a chord Newton on one factored Jacobian.
 
-    The state at ``begin`` is moved to the inputs of ``eq.problem`` along its tangent (the
-    Euler predictor: the implicit function theorem with ``jac``), then corrected by Newton steps
-    with ``jac`` itself, never a fresh one. None (the caller then continues with fresh Jacobians
-    and every check) when a step cuts the error by less than newton.CHORD_RATE, the friction
-    branch changes, the held cables' active set changes or the state does not follow on from
-    the prediction. The stability test needs nothing more: a chord iteration contracts only
-    while every eigenvalue of jac^-1 J lies within the unit circle about 1, so det J keeps the
-    sign of det jac, which the state had (its kkt is jac's).
+    Each step moves the last state along its slope in the inputs (the Euler predictor: at first
+    the tangent by the implicit function theorem with ``jac``, then corrected by Broyden's
+    rank-one secant update after every step, so that inputs moving on a line are predicted to
+    second order although ``jac`` ages), and corrects it by Newton steps with ``jac`` itself,
+    never a fresh one. ``step`` gives None (the caller then continues with fresh Jacobians and
+    every check, and makes a new Chord) when a Newton step cuts the error by less than
+    newton.CHORD_RATE, the friction branch changes, the held cables' active set changes or the
+    state does not follow on from the prediction. The stability test needs nothing more: a
+    chord iteration contracts only while every eigenvalue of jac^-1 J lies within the unit circle
+    about 1, so det J keeps the sign of det jac, which the state had (its kkt is jac's).
 
     Parameters
     ----------
-    eq : Equations
-        At the new problem.
-    state : State
-        Solved at ``begin``, with its shape.
-    begin : Problem
     jac : linear.Jacobian
-        Factored, of a state near ``state`` on the same friction branch.
-    budget : Budget
-
-    Returns
-    -------
-    State or None
+        Factored, of a state on the friction branch of the steps.
     """
-    end = eq.problem
-    same = (begin.friction is None and end.friction is None) or (
-        begin.friction is not None and end.friction is not None and np.array_equal(begin.friction, end.friction)
-    )
-    if not same or state.shape is None or jac.unloaded or not np.array_equal(begin.held, end.held):
-        return None
-    if end.friction is not None:  # the shape's capstan factors must be of this branch
-        kept = getattr(state.shape, "friction", None)
-        if kept is None or not np.array_equal(kept[2], end.friction):
+
+    def __init__(self, jac: Jacobian) -> None:
+        self.jac = jac
+        self.slope: tuple[list[int], np.ndarray] | None = None  # the inputs; d (u, tensions) / d input
+
+    def step(self, eq: Equations, state: State, begin: Problem, budget: Budget) -> State | None:
+        """The state at ``eq.problem`` from ``state``, solved at ``begin``; None where the chord fails.
+
+        Parameters
+        ----------
+        eq : Equations
+            At the new problem.
+        state : State
+            Solved at ``begin``, with its shape.
+        begin : Problem
+        budget : Budget
+
+        Returns
+        -------
+        State or None
+        """
+        end, jac, grid = eq.problem, self.jac, eq.grid
+        same = (begin.friction is None and end.friction is None) or (
+            begin.friction is not None and end.friction is not None and np.array_equal(begin.friction, end.friction)
+        )
+        if not same or state.shape is None or jac.unloaded or not np.array_equal(begin.held, end.held):
             return None
-    eq.problem = begin  # the tangent's right-hand sides are the state's own
-    inputs, du, d_t = tangent(eq, state, state.shape, eq.grid.unit_loads(state.shape), jac)
-    eq.problem = end
-    given = np.where(end.held, end.pulls - begin.pulls, end.tensions - begin.tensions)
-    change = given[inputs]
-    u = state.u + (du @ change).reshape(state.u.shape)
-    tensions = state.tensions + d_t @ change
-    out = newton(eq, u, tensions, state.active, 1.0, watch=True, budget=budget, reuse=jac, chord_only=True)
-    if out is None:
-        return None
-    point, its, kkt, first = out
-    grid = eq.grid
-    if np.any(state.active & (point.tensions < -1e-12)):
-        return None
-    if np.any(end.held & ~state.active & (point.lengths > grid.rest_lengths - end.pulls + 1e-10)):
-        return None
-    if not _follows(grid.h, state.u, u, point.u):
-        return None
-    return State(
-        point.u,
-        np.where(end.held & ~state.active, 0.0, point.tensions),
-        state.active.copy(),
-        1.0,
-        state.iterations + its,
-        point.shape,
-        kkt,
-        first,
-    )
+        if end.friction is not None:  # the shape's capstan factors must be of this branch
+            kept = getattr(state.shape, "friction", None)
+            if kept is None or not np.array_equal(kept[2], end.friction):
+                return None
+        n3 = 3 * grid.count
+        if self.slope is None:
+            eq.problem = begin  # the tangent's right-hand sides are the state's own
+            inputs, du, d_t = tangent(eq, state, state.shape, grid.unit_loads(state.shape), jac)
+            eq.problem = end
+            self.slope = inputs, np.concatenate([du, d_t])
+        inputs, slope = self.slope
+        change = np.where(end.held, end.pulls - begin.pulls, end.tensions - begin.tensions)[inputs]
+        predicted = slope @ change
+        u = state.u + predicted[:n3].reshape(state.u.shape)
+        tensions = state.tensions + predicted[n3:]
+        out = newton(eq, u, tensions, state.active, 1.0, watch=True, budget=budget, reuse=jac, chord_only=True)
+        if out is None:
+            return None
+        point, its, kkt, first = out
+        if np.any(state.active & (point.tensions < -1e-12)):
+            return None
+        if np.any(end.held & ~state.active & (point.lengths > grid.rest_lengths - end.pulls + 1e-10)):
+            return None
+        if not _follows(grid.h, state.u, u, point.u):
+            return None
+        tensions = np.where(end.held & ~state.active, 0.0, point.tensions)
+        size = float(change @ change)
+        if size > 0:  # Broyden: the slope takes the step just made exactly
+            moved = np.concatenate([(point.u - state.u).ravel(), tensions - state.tensions])
+            self.slope = inputs, slope + np.outer(moved - predicted, change / size)
+        return State(point.u, tensions, state.active.copy(), 1.0, state.iterations + its, point.shape, kkt, first)
