@@ -306,3 +306,64 @@ def test_spacing_tolerance_gives_the_sum_of_each_segments_first_order_covariance
         expected += sigma**2 * np.outer(jac, jac)
     cov = np.asarray(doc["tip_cov_mm2"])
     assert np.linalg.norm(cov - expected) / np.linalg.norm(expected) < 0.15  # 2.5 sd of the estimate at 600
+
+
+def _calibration(**changes) -> dict:
+    """A calibration.json body as calibrate writes it, with some entries changed."""
+    body = {
+        "model": "kinematic",
+        "parameters": {"a": {"value": 8.0, "sd": 0.05}, "pull_offset": {"value": 0.3, "sd": 0.1}},
+        "correlation": {"a": {"a": 1.0, "pull_offset": 0.6}, "pull_offset": {"a": 0.6, "pull_offset": 1.0}},
+    }
+    for where, value in changes.items():
+        *path, last = where.split("__")
+        node = body
+        for key in path:
+            node = node[key]
+        if value is KeyError:
+            del node[last]
+        else:
+            node[last] = value
+    return body
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"parameters__a__sd": None}, "parameters.a.sd: null"),  # calibrate's infinite sd
+        ({"parameters__a__sd": KeyError}, "parameters.a.sd: missing"),
+        ({"parameters__a__sd": -0.05}, "parameters.a.sd: -0.05 is not a standard deviation"),
+        ({"parameters__a__sd": float("nan")}, "parameters.a.sd: nan is not a finite"),
+        ({"parameters__a__value": "x"}, "parameters.a.value: 'x' is not a number"),
+        ({"correlation__a__pull_offset": None}, "correlation.a.pull_offset: null"),  # a NaN correlation
+        ({"correlation__pull_offset": KeyError}, "correlation.pull_offset.a: missing"),
+        ({"correlation__a__pull_offset": 3.0}, "correlation: not a correlation matrix"),
+        ({"parameters__zzz": {"value": 1.0, "sd": 0.1}}, "parameters: 'zzz' is not a parameter"),
+    ],
+)
+def test_a_broken_calibration_is_one_line_naming_its_field(tmp_path, changes, field):
+    cal = tmp_path / "calibration.json"
+    cal.write_text(json.dumps(_calibration(**changes)))
+    out = tmp_path / "t"
+    r = _run("tolerance", PHI30, "-d", 10, "--from-calibration", cal, "--samples", 5, "-o", out)
+    assert r.exit_code == 2, r.output
+    assert r.output.strip().splitlines() == [r.output.strip()] and f"calibration.json: {field}" in r.output
+    assert not out.exists()
+
+
+def test_a_covariance_that_is_not_positive_semidefinite_is_refused(tmp_path):
+    body = _calibration()
+    names = ["a", "pull_offset", "pull_scale"]
+    body["parameters"]["pull_scale"] = {"value": 1.0, "sd": 0.01}
+    rho = {
+        ("a", "pull_offset"): 0.9,
+        ("a", "pull_scale"): 0.9,
+        ("pull_offset", "pull_scale"): -0.9,
+    }  # no such three variables
+    body["correlation"] = {x: {y: 1.0 if x == y else rho.get((x, y), rho.get((y, x))) for y in names} for x in names}
+    cal = tmp_path / "calibration.json"
+    cal.write_text(json.dumps(body))
+    out = tmp_path / "t"
+    r = _run("tolerance", PHI30, "-d", 10, "--from-calibration", cal, "--samples", 5, "-o", out)
+    assert r.exit_code == 2, r.output
+    assert "correlation: the covariance it gives is not positive semi-definite" in r.output and not out.exists()

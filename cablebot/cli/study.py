@@ -58,6 +58,7 @@ def _check_samples(samples: int) -> None:
 def _calibrated(path: Path, spec, model: str):
     """The fitted parameters of calibration.json and their covariance."""
     import json
+    import math
 
     import numpy as np
 
@@ -82,11 +83,42 @@ def _calibrated(path: Path, spec, model: str):
         raise InputError(
             f"fitted with the {body.get('model')} model: give --model {body.get('model')}", source=shown, field="model"
         )
-    parameters = parse_fit(",".join(names), spec, model)
-    sd = np.array([float(entries[n]["sd"]) for n in names])
-    corr = np.array([[float(correlation[a][b]) for b in names] for a in names])
+    try:
+        parameters = parse_fit(",".join(names), spec, model)
+    except InputError as e:  # the names come from the file, not from an option
+        raise InputError(e.message, source=shown, field="parameters") from None
+
+    def number(value, field: str) -> float:
+        # calibrate writes null for a value it could not determine (an infinite sd, a NaN
+        # correlation): nothing to draw from, so the file cannot be used as it is
+        if value is None:
+            raise InputError("null: calibrate could not determine it, nothing to draw from", source=shown, field=field)
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise InputError(f"{value!r} is not a number", source=shown, field=field) from None
+        if not math.isfinite(x):
+            raise InputError(f"{value!r} is not a finite number", source=shown, field=field)
+        return x
+
+    def entry(table, where: str, a: str, b: str) -> float:
+        try:
+            value = table[a][b]
+        except (KeyError, TypeError, IndexError):
+            raise InputError("missing", source=shown, field=f"{where}.{a}.{b}") from None
+        return number(value, f"{where}.{a}.{b}")
+
+    mean = tuple(entry(entries, "parameters", n, "value") for n in names)
+    sd = np.array([entry(entries, "parameters", n, "sd") for n in names])
+    for n, s in zip(names, sd, strict=True):
+        if s < 0:
+            raise InputError(f"{s:g} is not a standard deviation (>= 0)", source=shown, field=f"parameters.{n}.sd")
+    corr = np.array([[entry(correlation, "correlation", a, b) for b in names] for a in names])
+    if not np.allclose(corr, corr.T) or np.any(np.abs(corr) > 1 + 1e-9):
+        raise InputError("not a correlation matrix (symmetric, within [-1, 1])", source=shown, field="correlation")
     cov = corr * np.outer(sd, sd)
-    mean = tuple(float(entries[n]["value"]) for n in names)
+    if np.linalg.eigvalsh(cov).min() < -1e-9 * max(float(np.abs(cov).max()), 1e-300):
+        raise InputError("the covariance it gives is not positive semi-definite", source=shown, field="correlation")
     return Calibrated(parameters, mean, tuple(map(tuple, cov.tolist())))
 
 
