@@ -367,3 +367,16 @@ def test_a_covariance_that_is_not_positive_semidefinite_is_refused(tmp_path):
     r = _run("tolerance", PHI30, "-d", 10, "--from-calibration", cal, "--samples", 5, "-o", out)
     assert r.exit_code == 2, r.output
     assert "correlation: the covariance it gives is not positive semi-definite" in r.output and not out.exists()
+
+
+def test_a_pull_next_to_the_largest_reachable_one_gets_a_one_sided_sensitivity(tmp_path):
+    # the sensitivity's step above -d 142.6 is past the largest reachable pull (142.62 mm): the
+    # run must still give its statistics, the derivative from the side that solves
+    spec = cablebot.load(PHI30)
+    doc = analyse(plan(spec, {"cable": 142.6}, {}, "kinematic", None, (Tolerance("pull_mm", sd=1.0),), 20, 0))[
+        "document"
+    ]
+    assert 0 < doc["failed"]["count"] < 20
+    h = 0.1  # the step, 0.1 sd, below
+    expected = (np.asarray(spec.solve(pulls=142.6).tip) - np.asarray(spec.solve(pulls=142.6 - h).tip)) / h
+    assert doc["sensitivities"]["cable_pull_mm"] == pytest.approx(expected, rel=1e-9)

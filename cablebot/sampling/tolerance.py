@@ -348,6 +348,14 @@ def _tip(study: Study, row) -> np.ndarray:
     return spec.sweep_steps([(pulls, tensions)], study.model, elements=study.elements)[0].points[-1]
 
 
+def _tip_or_none(study: Study, row) -> np.ndarray | None:
+    # a step past a limit the file does not state (the largest reachable pull) gives no tip
+    try:
+        return _tip(study, row)
+    except CablebotError:
+        return None
+
+
 def sensitivities(study: Study) -> np.ndarray:
     """d tip / d parameter at the parameters' means, by central differences through the one path.
 
@@ -368,7 +376,16 @@ def sensitivities(study: Study) -> np.ndarray:
         low, high = max(means[j] - h, lowers[j]), means[j] + h  # one-sided at a bound (a pull of 0)
         rows = np.tile(means, (2, 1))
         rows[0, j], rows[1, j] = low, high
-        out[j] = (_tip(study, rows[1]) - _tip(study, rows[0])) / (high - low)
+        tip_low, tip_high = _tip_or_none(study, rows[0]), _tip_or_none(study, rows[1])
+        if tip_low is None or tip_high is None:  # one-sided on the side that solves
+            tip_mean = _tip(study, means)  # the means themselves must solve
+            if tip_high is None:
+                tip_high, high = tip_mean, means[j]
+            if tip_low is None:
+                tip_low, low = tip_mean, means[j]
+            if high == low:
+                raise CablebotError(f"no sensitivity to {study.columns[j]}: neither side of its mean solves")
+        out[j] = (tip_high - tip_low) / (high - low)
     return out
 
 
