@@ -380,3 +380,10 @@ def test_a_pull_next_to_the_largest_reachable_one_gets_a_one_sided_sensitivity(t
     h = 0.1  # the step, 0.1 sd, below
     expected = (np.asarray(spec.solve(pulls=142.6).tip) - np.asarray(spec.solve(pulls=142.6 - h).tip)) / h
     assert doc["sensitivities"]["cable_pull_mm"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_an_empty_tolerance_file_says_what_it_should_hold(tmp_path):
+    path = tmp_path / "tol.yaml"
+    path.write_text("# nothing yet\n")
+    r = _run("tolerance", PHI30, "-d", 10, "--tolerances", path, "-o", tmp_path / "t")
+    assert r.exit_code == 2 and r.output == f"error: {path}:1: the file is empty (expected tolerances:)\n"

@@ -54,8 +54,13 @@ class Reader:
         line = node.start_mark.line + 1 if node is not None else None
         return InputError(message, source=self.shown, line=line, field=field)
 
-    def compose(self) -> yaml.Node:
+    def compose(self, expected: str = "robot: and routing:") -> yaml.Node:
         """The file's YAML node tree (duplicate keys refused later, by ``mapping``).
+
+        Parameters
+        ----------
+        expected : str, optional
+            What the file holds, for the message when it is empty.
 
         Returns
         -------
@@ -105,7 +110,7 @@ class Reader:
         except yaml.YAMLError as e:
             raise InputError(f"not valid YAML: {e}", source=self.shown) from e
         if node is None:
-            raise InputError("the file is empty (expected robot: and routing:)", source=self.shown, line=1)
+            raise InputError(f"the file is empty (expected {expected})", source=self.shown, line=1)
         return node
 
     def _events(self, text: str) -> list[yaml.Event]:

@@ -103,7 +103,7 @@ def load_tolerances(path: Path) -> tuple[Tolerance, ...]:
         a positive number or a ``[lo, hi]`` range with lo < hi.
     """
     reader = Reader(path, str(path))
-    top = reader.mapping(reader.compose(), "", ("tolerances",))
+    top = reader.mapping(reader.compose("tolerances:"), "", ("tolerances",))
     if "tolerances" not in top:
         raise InputError(
             "missing (a tolerance file holds tolerances: mapping)", source=str(path), line=1, field="tolerances"
