@@ -387,3 +387,16 @@ def test_an_empty_tolerance_file_says_what_it_should_hold(tmp_path):
     path.write_text("# nothing yet\n")
     r = _run("tolerance", PHI30, "-d", 10, "--tolerances", path, "-o", tmp_path / "t")
     assert r.exit_code == 2 and r.output == f"error: {path}:1: the file is empty (expected tolerances:)\n"
+
+
+@pytest.mark.parametrize(
+    ("model", "message"),
+    [
+        ("kinematic", "the kinematic model has no forces: --max-tension needs --model mechanics"),
+        ("mechanics", "tensions in newtons need the robot's E (MPa) and backbone_diameter (mm)"),
+    ],
+)
+def test_a_tension_range_the_model_cannot_take_names_max_tension(tmp_path, model, message):
+    out = tmp_path / "w"
+    r = _run("workspace", TWO, "--cables", "A", "--max-tension", "A=1", "--model", model, "-o", out)
+    assert r.exit_code == 2 and r.output == f"error: option --max-tension: {message}\n" and not out.exists()

@@ -374,7 +374,12 @@ def workspace(
     both = set(pulls_given) & set(tensions_given)
     if both:
         raise InputError(f"cable {sorted(both)[0]!r} has both a pull and a tension range", field="option --max-tension")
-    needs_mechanics(spec, {n: 1.0 for n in tensions_given}, mechanics)
+    try:
+        needs_mechanics(spec, {n: 1.0 for n in tensions_given}, mechanics)
+    except InputError as e:  # the tensions come from --max-tension here, not from -t
+        if e.field not in ("option -t/--tension", "tension"):
+            raise
+        raise InputError(e.message.replace("-t needs", "--max-tension needs"), field="option --max-tension") from None
     if mechanics:
         check_elements(elements, spec.robot)
     ranges = []
