@@ -97,6 +97,18 @@ def test_unreachable_samples_are_counted_with_their_reason_not_dropped(tmp_path)
     assert "samples failed" in r.stderr
 
 
+def test_too_few_solved_samples_for_a_spread_are_refused(tmp_path):
+    """One sample, or tolerances so wide that no sample solves: no spread to give, exit 2."""
+    tol = _tol(tmp_path, "  pull_mm: 0.1\n")
+    r = _run("tolerance", PHI30, "-d", 5, "--tolerances", tol, "--samples", 1, "-o", tmp_path / "t")
+    assert r.exit_code == 2 and "1 sample gives no spread: give at least 2" in r.stderr
+    wide = _tol(tmp_path, "  spacing_mm: 200\n")
+    r = _run("tolerance", PHI30, "-d", 10, "--tolerances", wide, "--samples", 8, "-o", tmp_path / "t")
+    assert r.exit_code == 2, r.output
+    assert "no sample of 8 solved" in r.stderr and r.stderr.count("\n") == 1
+    assert not (tmp_path / "t").exists()
+
+
 @pytest.mark.parametrize(
     ("text", "words"),
     [

@@ -49,6 +49,8 @@ class Method(StrEnum):
 
 
 def _check_samples(samples: int) -> None:
+    if samples < 2:
+        raise InputError(f"{samples} sample gives no spread: give at least 2", field="option --samples")
     if samples > MAX_SAMPLES:
         raise InputError(
             f"{samples} is more than {MAX_SAMPLES} samples (every sample's shape is kept)", field="option --samples"

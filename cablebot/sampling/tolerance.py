@@ -422,7 +422,7 @@ def analyse(study: Study, workers: int = 1, scheduler: str | None = None, progre
     Raises
     ------
     CablebotError
-        Every sample failed; or as the nominal solve raises.
+        Fewer than two samples solved (InputError); or as the nominal solve raises.
     """
     nominal = study.spec.sweep_steps([(study.pulls, study.tensions)], study.model, elements=study.elements)[0]
     chunks = split(study.samples, CHUNK[study.model], study.seed)
@@ -431,8 +431,13 @@ def analyse(study: Study, workers: int = 1, scheduler: str | None = None, progre
     points = np.concatenate([r.points for r in results])
     reasons = [x for r in results for x in r.reasons]
     ok = np.array([r is None for r in reasons])
-    if not ok.any():
-        raise CablebotError(f"every sample failed ({_reason_counts(reasons)}): no statistics to give")
+    if ok.sum() < 2:  # the drawn values are what failed: the tolerances are too wide for the robot
+        solved = "no sample" if not ok.any() else "one sample"
+        raise InputError(
+            f"{solved} of {len(ok)} solved ({_reason_counts(reasons)} failed): a spread needs two; are the "
+            "tolerances wider than the robot takes?",
+            field="tolerances",
+        )
     jac = sensitivities(study)
     document = summary(study, nominal.points, points[ok], jac, reasons)
     return {"nominal": nominal.points, "values": values, "points": points, "reasons": reasons, "document": document}
