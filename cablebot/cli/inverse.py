@@ -49,6 +49,28 @@ InputsOpt = Annotated[
     ),
 ]
 
+#: reach and track: the bounds on what is solved for.
+MaxTensionOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--max-tension",
+        metavar="N",
+        help="Mechanics model: the largest tension of a cable, N.",
+        parser=strict_float,
+        show_default=False,
+    ),
+]
+MaxPullOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--max-pull",
+        metavar="MM",
+        help="With --inputs pull: the largest pull of a cable, mm.",
+        parser=strict_float,
+        show_default=False,
+    ),
+]
+
 if TYPE_CHECKING:
     from ..inverse.design import Candidate
     from ..inverse.rerank import RodCandidate
@@ -138,26 +160,8 @@ def reach(
     json_: JsonOpt = False,
     model: ModelOpt = Model.kinematic,
     inputs: InputsOpt = None,
-    max_tension: Annotated[
-        float | None,
-        typer.Option(
-            "--max-tension",
-            metavar="N",
-            help="Mechanics model: the largest tension of a cable, N.",
-            parser=strict_float,
-            show_default=False,
-        ),
-    ] = None,  # fmt: skip
-    max_pull: Annotated[
-        float | None,
-        typer.Option(
-            "--max-pull",
-            metavar="MM",
-            help="Mechanics model, --inputs pull: the largest pull, mm.",
-            parser=strict_float,
-            show_default=False,
-        ),
-    ] = None,  # fmt: skip
+    max_tension: MaxTensionOpt = None,
+    max_pull: MaxPullOpt = None,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     friction: FrictionOpt = None,
     max_iterations: MaxIterationsOpt = None,
@@ -635,26 +639,8 @@ def track(
     ] = None,
     model: ModelOpt = Model.kinematic,
     inputs: InputsOpt = None,
-    max_tension: Annotated[
-        float | None,
-        typer.Option(
-            "--max-tension",
-            metavar="N",
-            help="Mechanics model: the largest tension of a cable, N.",
-            parser=strict_float,
-            show_default=False,
-        ),
-    ] = None,  # fmt: skip
-    max_pull: Annotated[
-        float | None,
-        typer.Option(
-            "--max-pull",
-            metavar="MM",
-            help="Pull inputs: the largest pull, mm.",
-            parser=strict_float,
-            show_default=False,
-        ),
-    ] = None,  # fmt: skip
+    max_tension: MaxTensionOpt = None,
+    max_pull: MaxPullOpt = None,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     friction: FrictionOpt = None,
     max_iterations: MaxIterationsOpt = None,
