@@ -381,6 +381,11 @@ def sensitivities(study: Study) -> np.ndarray:
     -------
     numpy.ndarray, shape (len(columns), 3)
         mm per unit of each parameter.
+
+    Raises
+    ------
+    CablebotError
+        Neither side of a parameter's mean solves (or the means themselves do not).
     """
     means, sds = study.means(), np.sqrt(study.variances())
     lowers = [p.lower for p in study.parameters] + [-np.inf] * (len(means) - len(study.parameters))
