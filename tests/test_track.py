@@ -90,7 +90,11 @@ def test_unreachable_waypoint_exits_3_after_the_tables(tmp_path):
     [
         ("tip_x_mm,tip_y_mm\n1,2\n", "path.csv:1: missing column tip_z_mm"),
         ("tip_x_mm,tip_y_mm,tip_z_mm\n1,2,x\n", "path.csv:2: tip_z_mm: 'x' is not a number"),
-        ("tip_x_mm,tip_y_mm,tip_z_mm,normal_x\n1,2,3,1\n", "path.csv:1: normal columns (a pose) are not followed"),
+        ("tip_x_mm,tip_y_mm,tip_z_mm,normal_x\n1,2,3,1\n", "path.csv:1: give all three normal columns"),
+        (
+            "tip_x_mm,tip_y_mm,tip_z_mm,normal_x,normal_y,normal_z\n1,2,3,0,0,1\n1,2,3,0,0,0\n",
+            "path.csv:3: normal_x: the tip normal is the zero vector",
+        ),
         ("tip_x_mm,tip_y_mm,tip_z_mm\n", "path.csv:2: no waypoints"),
     ],
 )
@@ -105,3 +109,71 @@ def test_kinematic_refuses_rod_options(tmp_path):
     write_path(tmp_path / "path.csv", np.array([[0.0, 0.0, 150.0]]))
     result = run("track", "routings/paper_phi30.yaml", tmp_path / "path.csv", "--max-tension", 1, "-o", tmp_path / "t")
     assert result.exit_code == 2 and "--model mechanics" in result.stderr
+
+
+def write_pose_path(path, tips, normals):
+    header = "tip_x_mm,tip_y_mm,tip_z_mm,normal_x,normal_y,normal_z"
+    np.savetxt(path, np.hstack([tips, normals]), delimiter=",", header=header, comments="")
+    return path
+
+
+@pytest.mark.slow
+def test_kinematic_pose_path_of_known_pulls(tmp_path):
+    spec = cablebot.load("routings/two_cables.yaml")
+    s = np.linspace(0.0, 1.0, 3)
+    known = np.stack([1.0 + 2.0 * s, 0.5 + 1.5 * s], axis=1)
+    shapes = [spec.solve(pulls={"A": a, "B": b}) for a, b in known]
+    tips = np.array([x.tip for x in shapes])
+    normals = np.array([2.0 * x.normals[-1] for x in shapes])  # any length: normalised
+    path = write_pose_path(tmp_path / "path.csv", tips, normals)
+    result = run("track", "routings/two_cables.yaml", path, "--cables", "A,B", "-o", tmp_path / "t", "--json")
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["max_error_mm"] < 1e-6 and doc["max_angle_error_deg"] < 1e-6 and doc["weight_mm"] == 10.0
+    with open(tmp_path / "t" / "tip.csv") as f:
+        rows = list(csv.DictReader(f))
+    reached = np.array([[float(r[k]) for k in ("normal_x", "normal_y", "normal_z")] for r in rows])
+    unit = normals / np.linalg.norm(normals, axis=1)[:, None]
+    angle = np.degrees(np.arccos(np.clip(np.sum(reached * unit, axis=1), -1, 1)))
+    assert angle.max() < 1e-5  # arccos of the written 6 digits: the JSON holds the exact figure
+    with open(tmp_path / "t" / "inputs.csv") as f:
+        table = list(csv.DictReader(f))
+    found = np.array([[float(r["A_pull_mm"]), float(r["B_pull_mm"])] for r in table])
+    assert np.abs(found - known).max() < 1e-5 and all(float(r["angle_error_deg"]) < 1e-6 for r in table)
+
+
+def test_weight_needs_normal_columns(tmp_path):
+    write_path(tmp_path / "path.csv", np.array([[0.0, 0.0, 150.0]]))
+    result = run("track", "routings/paper_phi30.yaml", tmp_path / "path.csv", "--weight", 5, "-o", tmp_path / "t")
+    assert result.exit_code == 2 and "normal columns" in result.stderr, result.output
+    assert not (tmp_path / "t").exists()
+
+
+@pytest.mark.slow
+def test_rod_pose_path_of_known_tensions():
+    spec, known, _tips = rod_path(1)
+    s = np.linspace(0.0, 1.0, 4)
+    known = np.stack([0.1 + 0.3 * s, 0.05 + 0.2 * s], axis=1)
+    solver = spec.solver(model="mechanics", elements=M)
+    shapes = [solver.step(tensions={"s1a": a, "s2b": b}) for a, b in known]
+    tips = np.array([x.tip for x in shapes])
+    normals = np.array([x.normals[-1] for x in shapes])
+    found = track(spec, ["s1a", "s2b"], tips, model="mechanics", kind="tension", elements=M, normals=normals)
+    assert found.errors_mm.max() < 1e-6 and found.angle_errors_deg.max() < 1e-6 and not found.unreached
+    assert np.abs(found.inputs - known).max() < 1e-6
+
+
+def test_rod_normal_jacobian_against_central_differences():
+    spec = cablebot.load(ROBOT)
+    x = {"s1a": 0.3, "s2b": 0.15}
+    solver = spec.solver(model="mechanics", elements=2)
+    solver.step(tensions=x)
+    jac = solver.normal_jacobian()
+    h = 1e-5
+    for name in x:
+        ends = [
+            spec.solver(model="mechanics", elements=2).step(tensions={**x, name: x[name] + d}).normals[-1]
+            for d in (h, -h)
+        ]
+        central = (ends[0] - ends[1]) / (2 * h)
+        assert np.abs(jac[name] - central).max() < 1e-6 * np.abs(central).max() + 1e-9

@@ -470,6 +470,7 @@ class WarmSolver:
         self._rod = None
         self._last: tuple | None = None  # the rod's (state, problem, effective inputs, branches)
         self._held: set = set()
+        self._pulls: dict = {}  # the kinematic model's last given pulls
         self._chord: Chord | None = None  # the rod's factored Jacobian and slope, reused by the next steps
         if model == "mechanics":
             from ..rod import DEFAULT_ELEMENTS
@@ -501,6 +502,7 @@ class WarmSolver:
         pulls, tensions = dict(pulls or {}), dict(tensions or {})
         if self._rod is None:
             self.shape = solve_steps(self.robot, self.cables, self.loads, [(pulls, tensions)], self.model)[0]
+            self._pulls = pulls
             return self.shape
         from ..kinematic.forward import check_pulls
         from ..rod.budget import DEFAULT_SETTINGS
@@ -570,6 +572,52 @@ class WarmSolver:
             self._rod, self._last[0], self._last[1], self._chord.jac if estimate and self._chord is not None else None
         )
         for c in self.cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
+            if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
+                clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0
+                jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
+        return jacobian
+
+    def normal_jacobian(self, estimate: bool = False) -> dict:
+        """d tip normal / d input at the last step's shape.
+
+        The rod model's from its tangent (as ``jacobian``); the kinematic model's by central
+        differences of its shape (a function of the pulls alone), 1e-6 mm either side (none below 0).
+
+        Parameters
+        ----------
+        estimate : bool, optional
+            As in ``jacobian`` (rod model).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray, shape (3,)
+            By cable name: per mm of given pull of each held cable, per N of tension of each
+            pulled one (rod model).
+
+        Raises
+        ------
+        InputError
+            No step solved yet.
+        """
+        if self.shape is None:
+            raise InputError("no shape yet: call step() first", field="jacobian")
+        if self._rod is None:
+            pulls, out, h = self._pulls, {}, 1e-6
+            for name, pull in pulls.items():
+                span = (max(pull - h, 0.0), pull + h)  # no pull below 0
+                ends = [
+                    solve_steps(self.robot, self.cables, self.loads, [({**pulls, name: v}, {})], self.model)[0]
+                    for v in span
+                ]
+                out[name] = (ends[1].normals[-1] - ends[0].normals[-1]) / (span[1] - span[0])
+            return out
+        from ..rod.tangent import normal_jacobian
+
+        assert self._last is not None
+        jacobian = normal_jacobian(
+            self._rod, self._last[0], self._last[1], self._chord.jac if estimate and self._chord is not None else None
+        )
+        for c in self.cables:  # per mm of given pull, as in jacobian
             if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
                 clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0
                 jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)

@@ -630,7 +630,9 @@ def track(
     path_file: Annotated[
         Path,
         typer.Argument(
-            metavar="PATH.csv", help="Waypoints: tip_x_mm,tip_y_mm,tip_z_mm, one a row.", show_default=False
+            metavar="PATH.csv",
+            help="Waypoints: tip_x_mm,tip_y_mm,tip_z_mm (a pose: and normal_x,normal_y,normal_z), one a row.",
+            show_default=False,
         ),
     ],
     cables: Annotated[
@@ -644,6 +646,7 @@ def track(
     elements: ElementsOpt = DEFAULT_ELEMENTS,
     friction: FrictionOpt = None,
     max_iterations: MaxIterationsOpt = None,
+    weight: WeightOpt = 10.0,
     output: Annotated[
         Path | None,
         typer.Option(
@@ -668,7 +671,7 @@ def track(
     """
     import numpy as np
 
-    from ..inverse.track import TRACK_TOL_MM
+    from ..inverse.track import TRACK_TOL_DEG, TRACK_TOL_MM
     from ..inverse.track import track as follow
     from ..measure.measured import load_path
     from ..output import csv_text, document, folder_target, json_text, output_folder
@@ -709,28 +712,45 @@ def track(
         names = [spec.cables[0].name]
     if mechanics:
         check_elements(elements, spec.robot)
-    waypoints = load_path(path_file)
+    waypoints, normals = load_path(path_file)
+    refuse_unused(weight=None if normals is not None else "normal columns in PATH.csv")
     style = figures.figure_style(size, None, None, False)
     began = time.perf_counter()
     with progress("tracking", len(waypoints)) as advance:
         found = follow(
             spec, names, waypoints, str(model), kind, upper, elements if mechanics else None,
-            rod_settings(max_iterations) if mechanics else None, advance,
+            rod_settings(max_iterations) if mechanics else None, advance, normals=normals, weight_mm=weight,
         )  # fmt: skip
     elapsed = time.perf_counter() - began
     suffix = "_tension_N" if kind == "tension" else "_pull_mm"
     rows = np.arange(1, len(waypoints) + 1, dtype=float)[:, None]
     flags = found.reached.astype(float)[:, None]
+    pose_names: list[str] = []
+    pose_cells = np.empty((len(waypoints), 0))
+    target_names: list[str] = []
+    target_cells = np.empty((len(waypoints), 0))
+    if normals is not None:
+        assert found.normals is not None and found.angle_errors_deg is not None
+        pose_names = ["normal_x", "normal_y", "normal_z", "angle_error_deg"]
+        pose_cells = np.hstack([found.normals, found.angle_errors_deg[:, None]])
+        target_names = ["target_normal_x", "target_normal_y", "target_normal_z"]
+        target_cells = normals
     inputs_text = csv_text(
-        ["row", *(n + suffix for n in names), "error_mm", "reached"],
-        np.hstack([rows, found.inputs, found.errors_mm[:, None], flags]),
+        ["row", *(n + suffix for n in names), "error_mm", *pose_names[3:], "reached"],
+        np.hstack([rows, found.inputs, found.errors_mm[:, None], pose_cells[:, 3:], flags]),
         integer_column=0,
     )
     tip_text = csv_text(
-        ["row", "target_x_mm", "target_y_mm", "target_z_mm", "tip_x_mm", "tip_y_mm", "tip_z_mm", "error_mm", "reached"],
-        np.hstack([rows, waypoints, found.tips, found.errors_mm[:, None], flags]),
+        [
+            "row", "target_x_mm", "target_y_mm", "target_z_mm", *target_names, "tip_x_mm", "tip_y_mm", "tip_z_mm",
+            *pose_names[:3], "error_mm", *pose_names[3:], "reached",
+        ],
+        np.hstack([
+            rows, waypoints, target_cells, found.tips, pose_cells[:, :3], found.errors_mm[:, None], pose_cells[:, 3:],
+            flags,
+        ]),
         integer_column=0,
-    )
+    )  # fmt: skip
     with output_folder(folder, TRACK_FILES, read) as out:
         out.write_text("inputs.csv", inputs_text)
         out.write_text("tip.csv", tip_text)
@@ -753,6 +773,8 @@ def track(
             "cables": names,
             "waypoints": len(waypoints),
             "max_error_mm": float(found.errors_mm.max()),
+            "max_angle_error_deg": None if found.angle_errors_deg is None else float(found.angle_errors_deg.max()),
+            "weight_mm": None if normals is None else weight,
             "unreached": found.unreached,
             "tolerance_mm": TRACK_TOL_MM,
             "shapes_solved": found.shapes_solved,
@@ -763,12 +785,14 @@ def track(
         err.print(
             f"{routing_file}: {len(waypoints)} waypoints tracked in {elapsed:.2f} s ({found.shapes_solved} shapes "
             f"solved); largest error {found.errors_mm.max():.3g} mm"
+            + ("" if found.angle_errors_deg is None else f", {found.angle_errors_deg.max():.3g} deg")
         )
         err.print("  wrote " + ", ".join(out.shown_paths()))
     if found.unreached:
         shown = ", ".join(str(i + 1) for i in found.unreached[:10]) + (" ..." if len(found.unreached) > 10 else "")
         err.print(
-            f"  error: {len(found.unreached)} waypoint(s) not reached to {TRACK_TOL_MM:g} mm (rows {shown}); "
+            f"  error: {len(found.unreached)} waypoint(s) not reached to {TRACK_TOL_MM:g} mm"
+            f"{'' if normals is None else f' and {TRACK_TOL_DEG:g} deg'} (rows {shown}); "
             "their closest inputs are written"
         )
         raise typer.Exit(3)

@@ -85,10 +85,15 @@ class InputSearch:
         "mechanics" or "kinematic".
     elements : int, optional
     settings : rod.RodSettings, optional
+    weight_mm : float, optional
+        Targets are poses (tip and normal), the normal's miss weighed by this, mm per unit.
     """
 
-    def __init__(self, spec, names, kind, model: str = "mechanics", elements=None, settings=None) -> None:
+    def __init__(
+        self, spec, names, kind, model: str = "mechanics", elements=None, settings=None, weight_mm=None
+    ) -> None:
         self.solver = spec.solver(model=model, elements=elements, settings=settings)
+        self.weight_mm = weight_mm
         self.names, self.kind = list(names), kind
         self.count = 0
         self._key: tuple | None = None
@@ -163,6 +168,49 @@ class InputSearch:
         jac = self.solver.tension_jacobian()
         return np.stack([jac[n] for n in self.names], axis=1)
 
+    def residual(self, x, target) -> np.ndarray:
+        """The shape's miss of a target at x: tip - target (3,), or with a pose (6,) the tip's
+        miss and W (n - n_target), n the tip normal and W ``weight_mm`` (as ``Target`` weighs it).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+        target : numpy.ndarray, shape (3,) or (6,)
+            The tip point, mm, then (a pose) W times the unit normal.
+
+        Returns
+        -------
+        numpy.ndarray, shape like target
+            mm.
+        """
+        shape = self.at(x)
+        if len(target) == 3:
+            return shape.tip - target
+        return np.concatenate([shape.tip - target[:3], self.weight_mm * shape.normals[-1] - target[3:]])
+
+    def target_jacobian(self, x, estimate: bool = False, pose: bool | None = None) -> np.ndarray:
+        """d residual / d inputs at x: the tip's Jacobian, with a pose (``weight_mm`` set) the
+        weighted normal's under it.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+        estimate : bool, optional
+            As in ``tip_jacobian``.
+        pose : bool, optional
+            Stack the normal's rows (default: when ``weight_mm`` is set).
+
+        Returns
+        -------
+        numpy.ndarray, shape (3, m) or (6, m)
+        """
+        tip = self.tip_jacobian(x, estimate)
+        if not (self.weight_mm is not None if pose is None else pose):
+            return tip
+        jac = self.solver.normal_jacobian(estimate=estimate)
+        normal = np.stack([jac[n] for n in self.names], axis=1)
+        return np.vstack([tip, self.weight_mm * normal])
+
     def follow(self, x0, target, high, tol_mm: float) -> tuple[float, np.ndarray]:
         """A Gauss-Newton search on the inputs from x0, near the target (a path's next waypoint),
         with the bounded least squares of ``local`` where it does not come within ``tol_mm``.
@@ -175,7 +223,8 @@ class InputSearch:
         Parameters
         ----------
         x0 : array_like, shape (m,)
-        target : numpy.ndarray, shape (3,)
+        target : numpy.ndarray, shape (3,) or (6,)
+            As ``residual`` takes it.
         high : numpy.ndarray, shape (m,)
         tol_mm : float
             The distance that needs no bounded search.
@@ -192,8 +241,8 @@ class InputSearch:
         x = np.clip(np.asarray(x0, float), 0.0, high)
         best: tuple[float, np.ndarray] = (math.inf, x)
         try:
-            r = self.at(x).tip - target
-            slope = self.tip_jacobian(x, estimate=True)
+            r = self.residual(x, target)
+            slope = self.target_jacobian(x, estimate=True)
             for _ in range(_FOLLOW_STEPS):
                 distance = float(np.linalg.norm(r))
                 if distance >= 0.5 * best[0]:
@@ -205,7 +254,7 @@ class InputSearch:
                 dx = new - x
                 if not dx.any():
                     break
-                r_new = self.at(new).tip - target
+                r_new = self.residual(new, target)
                 slope = slope + np.outer(r_new - r - slope @ dx, dx) / float(dx @ dx)
                 x, r = new, r_new
             distance = float(np.linalg.norm(r))
@@ -224,7 +273,8 @@ class InputSearch:
         Parameters
         ----------
         x0 : array_like, shape (m,)
-        target : numpy.ndarray, shape (3,)
+        target : numpy.ndarray, shape (3,) or (6,)
+            As ``residual`` takes it.
         high : numpy.ndarray, shape (m,)
             Upper bounds (inf: none); the lower bound is 0.
 
@@ -242,14 +292,14 @@ class InputSearch:
         best: list = [math.inf, np.clip(np.asarray(x0, float), 0.0, high)]
 
         def residual(x):
-            r = self.at(x).tip - target
+            r = self.residual(x, target)
             if float(np.linalg.norm(r)) < best[0]:
                 best[:] = [float(np.linalg.norm(r)), np.array(x, float)]
             return r
 
         try:
             least_squares(
-                residual, best[1], jac=self.tip_jacobian, bounds=(np.zeros(len(best[1])), high),
+                residual, best[1], jac=self.target_jacobian, bounds=(np.zeros(len(best[1])), high),
                 xtol=1e-15, ftol=1e-15, gtol=1e-15,
             )  # fmt: skip
         except (SolverError, ConflictingPullsError, UnreachablePullError):  # inputs no shape takes: the best before
@@ -264,7 +314,8 @@ class InputSearch:
 
         Parameters
         ----------
-        target : numpy.ndarray, shape (3,)
+        target : numpy.ndarray, shape (3,) or (6,)
+            As ``residual`` takes it.
         high : numpy.ndarray, shape (m,)
         reached_mm : float, optional
             A start that comes this close ends the search.
@@ -297,8 +348,8 @@ class InputSearch:
             if best[0] <= reached_mm:
                 break
             if tried == 1:  # one cable at a time, at the input its first-order step says
-                j0 = self.tip_jacobian(np.zeros(m))
-                gap = float(np.linalg.norm(self.at(np.zeros(m)).tip - target))
+                j0 = self.target_jacobian(np.zeros(m))
+                gap = float(np.linalg.norm(self.residual(np.zeros(m), target)))
                 for k in np.argsort(-np.linalg.norm(j0, axis=0))[:_MORE_STARTS]:
                     x = np.zeros(m)
                     x[k] = min(gap / max(float(np.linalg.norm(j0[:, k])), 1e-12), 0.9 * high[k])

@@ -710,10 +710,13 @@ class InputTable:
 INPUT_TABLE_NOT_READ = ("row", "error_mm", "reached")
 #: A path's columns (``track``).
 PATH_COLUMNS = ("tip_x_mm", "tip_y_mm", "tip_z_mm")
+#: A pose's tip normal in a path (optional, all three).
+NORMAL_COLUMNS = ("normal_x", "normal_y", "normal_z")
 
 
-def load_path(path: str | Path) -> np.ndarray:
-    """Read a path of tip waypoints: ``tip_x_mm,tip_y_mm,tip_z_mm`` (and optionally ``row``).
+def load_path(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """Read a path of tip waypoints: ``tip_x_mm,tip_y_mm,tip_z_mm``, optionally a pose's tip
+    normal ``normal_x,normal_y,normal_z`` (any length, normalised here) and ``row``.
 
     Parameters
     ----------
@@ -721,28 +724,34 @@ def load_path(path: str | Path) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray, shape (W, 3)
+    tips : numpy.ndarray, shape (W, 3)
         mm.
+    normals : numpy.ndarray, shape (W, 3), or None
+        Unit tip normals, None without normal columns.
 
     Raises
     ------
     InputError
         Naming the file, the line and the column: a missing, unknown or repeated column, a
-        value that is not a number, no rows; normal columns (a pose), which track does not follow.
+        value that is not a number, no rows, some but not all normal columns, a zero normal.
     """
     source = str(path)
     _rows, header = _header(path)
-    if any(h.startswith("normal_") for h in header):
-        raise InputError(
-            "normal columns (a pose) are not followed: track follows tip points (tip_x_mm,tip_y_mm,tip_z_mm)",
-            source=source,
-            line=1,
-        )
-    columns = PATH_COLUMNS + (("row",) if "row" in header else ())
+    given = [c for c in NORMAL_COLUMNS if c in header]
+    if given and len(given) != len(NORMAL_COLUMNS):
+        raise InputError(f"give all three normal columns ({', '.join(NORMAL_COLUMNS)}) or none", source=source, line=1)
+    columns = PATH_COLUMNS + (NORMAL_COLUMNS if given else ()) + (("row",) if "row" in header else ())
     table, lines, _names, _ignored = _read_table(path, columns)
     if not len(lines):
         raise InputError("no waypoints under the header", source=source, line=2)
-    return table[:, :3]
+    if not given:
+        return table[:, :3], None
+    normals = table[:, 3:6]
+    size = np.linalg.norm(normals, axis=1)
+    bad = np.flatnonzero(~(size > 1e-12))
+    if len(bad):
+        raise InputError("the tip normal is the zero vector", source=source, line=int(lines[bad[0]]), field="normal_x")
+    return table[:, :3], normals / size[:, None]
 
 
 def load_inputs(path: str | Path, cables: Sequence[str]) -> InputTable:

@@ -24,7 +24,7 @@ from .newton import tangent
 from .shape import Shape
 from .vectors import cross
 
-__all__ = ["input_jacobian", "tip_derivative", "tip_jacobian"]
+__all__ = ["input_jacobian", "normal_derivative", "normal_jacobian", "tip_derivative", "tip_jacobian"]
 
 
 def tip_derivative(model: RodModel, shape: Shape) -> np.ndarray:
@@ -45,6 +45,70 @@ def tip_derivative(model: RodModel, shape: Shape) -> np.ndarray:
     phi[:, grid.disk_nodes[-1]] = np.eye(3)
     w, _ = grid.beyond(shape, cross(shape.p, phi), phi)
     return grid.project(shape, w).reshape(3, -1)
+
+
+def normal_derivative(model: RodModel, shape: Shape) -> np.ndarray:
+    """d tip normal / d curvatures at a shape.
+
+    The rows of the tip frame's rotation are the generalised forces of unit moments at the tip
+    node (virtual work M . d theta); the normal n turns by d theta x n = -[n]x d theta.
+
+    Parameters
+    ----------
+    model : RodModel
+    shape : Shape
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3N)
+        Per (rad / mm) of each element's curvature.
+    """
+    grid = model.grid
+    moments = np.zeros((3, grid.count + 1, 3))
+    moments[:, grid.disk_nodes[-1]] = np.eye(3)
+    w, _ = grid.beyond(shape, moments, np.zeros_like(moments))
+    turn = grid.project(shape, w).reshape(3, -1)
+    n = shape.t[grid.disk_nodes[-1]]
+    skew = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
+    return -skew @ turn
+
+
+def normal_jacobian(model: RodModel, state: State, problem: Problem, factor: Jacobian | None = None) -> dict:
+    """d tip normal / d input of every held and every pulled cable at a solved state.
+
+    Parameters
+    ----------
+    model : RodModel
+    state : State
+        Solved at ``problem`` (path fraction 1).
+    problem : Problem
+    factor : linear.Jacobian, optional
+        As in ``input_jacobian``.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (3,)
+        By cable name: per mm of pull for a held cable, per N of tension for a pulled one.
+    """
+    names, du, shape, held = _curvature_jacobian(model, state, problem, factor)
+    normal = normal_derivative(model, shape) @ du
+    ei = 1.0 if model.ei is None else model.ei
+    normal = normal * np.where(held, 1.0, 1.0 / ei)
+    return {name: normal[:, k] for k, name in enumerate(names)}
+
+
+def _curvature_jacobian(model: RodModel, state: State, problem: Problem, factor: Jacobian | None):
+    """The inputs' names, d curvatures / d inputs (solver units), the shape and which are held."""
+    eq = (FrictionEquations if model.friction else Equations)(model.grid, problem)
+    if factor is not None and state.shape is not None:
+        shape, jac = state.shape, factor
+        grads = model.grid.unit_loads(shape)
+    else:
+        shape, _residual, grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
+        jac = eq.jacobian(shape, state.tensions, 1.0).factor()
+    inputs, du, _d_tensions = tangent(eq, state, shape, grads, jac)
+    held = np.array([bool(problem.held[j]) for j in inputs], dtype=bool)
+    return [model.names[j] for j in inputs], du, shape, held
 
 
 def tip_jacobian(model: RodModel, state: State, problem: Problem, factor: Jacobian | None = None) -> dict:
