@@ -188,7 +188,7 @@ class InputSearch:
             return shape.tip - target
         return np.concatenate([shape.tip - target[:3], self.weight_mm * shape.normals[-1] - target[3:]])
 
-    def target_jacobian(self, x, estimate: bool = False, pose: bool | None = None) -> np.ndarray:
+    def target_jacobian(self, x, estimate: bool = False) -> np.ndarray:
         """d residual / d inputs at x: the tip's Jacobian, with a pose (``weight_mm`` set) the
         weighted normal's under it.
 
@@ -197,15 +197,13 @@ class InputSearch:
         x : array_like, shape (m,)
         estimate : bool, optional
             As in ``tip_jacobian``.
-        pose : bool, optional
-            Stack the normal's rows (default: when ``weight_mm`` is set).
 
         Returns
         -------
         numpy.ndarray, shape (3, m) or (6, m)
         """
         tip = self.tip_jacobian(x, estimate)
-        if not (self.weight_mm is not None if pose is None else pose):
+        if self.weight_mm is None:
             return tip
         jac = self.solver.normal_jacobian(estimate=estimate)
         normal = np.stack([jac[n] for n in self.names], axis=1)
