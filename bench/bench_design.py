@@ -7,12 +7,14 @@
    over every routing and pull (tests/test_design_brute.py's), on targets built from a known
    routing and on an unreachable one.
 3. The paper's robot on targets built from known routings (0 mm is reachable): the error found.
+5. `--workers 1` against `--workers 2` on the paper's robot (the same JSON outside timing): wall
+   time of the whole process, and whether the answers are equal.
 4. The README's profile example, `cablebot solve routings/paper_phi30.yaml -d 12 -o profile.csv &&
    cablebot design routings/paper_robot.yaml --target profile.csv`, the design process's wall and
    CPU time against B (hostile F4: was 274 to 529 s and missed the 0 mm answer), and profile
    targets of other known routings: the error found.
 
-Run: .venv/bin/python bench/bench_design.py
+Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone)
 """
 
 import os
@@ -152,7 +154,28 @@ def profile_targets(repeats: int = 3) -> None:
         )
 
 
+def workers_row() -> None:
+    import json
+
+    answers = {}
+    for n in (1, 2):
+        out = tempfile.mkdtemp(prefix=f"bench-design-w{n}-")
+        cmd = [CABLEBOT, "design", "routings/paper_robot.yaml", "--tip", "30", "70", "150", "--top", "1"]
+        cmd += ["--workers", str(n), "--json", "-o", out]
+        start = time.perf_counter()
+        done = subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT, text=True)
+        wall = time.perf_counter() - start
+        doc = json.loads(done.stdout)
+        answers[n] = (doc["designs"][0]["phi"], doc["designs"][0]["error_mm"], doc["search"])
+        print(f"design paper robot --tip 30 70 150 --workers {n}: {wall:.1f} s wall (load {os.getloadavg()[0]:.1f})")
+    print(f"  the same answer and search with 1 and 2 workers: {answers[1] == answers[2]}")
+
+
 if __name__ == "__main__":
+    if sys.argv[1:] == ["workers"]:
+        workers_row()
+        sys.exit(0)
+    workers_row()
     profile_targets()
     paper_row()
     small_robots()

@@ -18,8 +18,11 @@ from .common import (
     Model,
     ModelOpt,
     RoutingArg,
+    SchedulerOpt,
     TipOpt,
+    WorkersOpt,
     app,
+    check_scheduler,
     clean_errors,
     err,
     load,
@@ -417,6 +420,18 @@ def design(
             "-o", "--output", metavar="DIR", help="Folder for design_1.yaml ... Default outputs/<stem>_design/."
         ),
     ] = None,
+    workers: WorkersOpt = 1,
+    scheduler: SchedulerOpt = None,
+    budget: Annotated[
+        float | None,
+        typer.Option(
+            "--budget",
+            metavar="SECONDS",
+            parser=strict_float,
+            help="Wall-clock cap on the search. The work budget (chains) decides certification on any machine; "
+            "when this cap stops the search first, the result depends on the machine (the JSON's stopped_by says).",
+        ),
+    ] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Find the routing and pull that best reach a target tip point, pose or profile.
@@ -428,6 +443,8 @@ def design(
     on (see docs/inverse.md), or by how much it could be beaten; a target met to 1e-6 mm needs none.
 
     The mechanics model re-ranks the best kinematic designs with the elastic rod.
+
+    The answer and the certificate do not depend on --workers or --scheduler.
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
@@ -454,6 +471,9 @@ def design(
     if not loads.empty and model is not Model.mechanics:
         raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics", field="loads")
     check_max_phi(max_phi)  # before any work
+    check_scheduler(scheduler, workers)
+    if budget is not None and not budget > 0:
+        raise InputError(f"--budget must be a positive number of seconds, got {budget:g}", field="option --budget")
     goal = _target(tip, normal, weight, load_target_profile(target, robot.n) if target is not None else None)
     began = time.perf_counter()
     keep = max(top, candidates) if model is Model.mechanics else top
@@ -466,6 +486,9 @@ def design(
             max_phi_deg=max_phi,
             physical=physical,
             progress=advance,
+            workers=workers,
+            scheduler=scheduler,
+            budget_s=budget,
         )
     designs: list[tuple[Candidate, RodCandidate | None]] = [(c, None) for c in result.candidates]
     if model is Model.mechanics:
@@ -531,6 +554,7 @@ def design(
         "certified_ranks": result.certified_ranks,
         "lower_bound_mm": result.lower_bound_mm,
         "gap_mm": result.gap_mm,
+        "stopped_by": result.stopped_by,
         "tol_mm": result.tol_mm,
         "allowed_phi_deg": list(result.phis_deg),
         "physical": physical,

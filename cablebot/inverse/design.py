@@ -27,19 +27,21 @@ it (``Candidate.gap_mm``).
 from __future__ import annotations
 
 import heapq
+import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import InputError
 from ..kinematic.forward import Profile, largest_physical_pull
+from ..parallel import split
 from ..robot.model import Robot, Routing, check_uniform
 from .certify import minimise
 from .fit import profile_seeds
-from .halves import Halves, allowed_angles, check_size, digits, displacement_bound, samples
+from .halves import Best, Halves, allowed_angles, check_size, digits, displacement_bound, samples
 from .reach import Reach, RoutingCurves, Target, reach
 
-__all__ = ["Candidate", "Design", "allowed_angles", "design"]
+__all__ = ["Candidate", "Design", "allowed_angles", "design", "grid_chunk"]
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,9 @@ class Design:
     tol_mm: float
     phis_deg: tuple[float, ...] = field(default=())
     certified_ranks: int = 0
+    #: what ended the search before every interval was settled: None (nothing), "work" (the
+    #: chain budget, the same on any machine) or "seconds" (the wall-clock cap: machine-dependent)
+    stopped_by: str | None = None
 
 
 @dataclass(order=True)
@@ -95,6 +100,9 @@ class _Interval:
 
 #: Work budget of one search, in half-routing chains enumerated (about 10 s on the paper's robot).
 CHAIN_BUDGET = 30 * (11**4 + 11**5)
+#: Meet-in-the-middle passes of the first grid per chunk of parallel work (a constant of the work,
+#: never of the worker count, so the chunks and their results are the same for any --workers).
+GRID_CHUNK = 8
 #: Robots with at most this many routings search them all on an interval where too many could win.
 _ALL_ROUTINGS = 20_000
 #: Pairs kept from every meet-in-the-middle pass, from each first half's nearest second halves.
@@ -125,6 +133,9 @@ def design(
     survivor_budget: int = 40_000,
     physical: bool = False,
     progress=None,
+    workers: int = 1,
+    scheduler: str | None = None,
+    budget_s: float | None = None,
 ) -> Design:
     """Search every routing the robot allows, with the pull, for the best match (module doc).
 
@@ -159,6 +170,14 @@ def design(
         without the checks, so a physical design is certified only when it meets it).
     progress : callable, optional
         ``progress(done, total)``, called as the work advances.
+    workers : int, optional
+        Local processes for the first grid's passes (cablebot/parallel); the result is the same
+        for any number.
+    scheduler : str, optional
+        Or a Dask scheduler's address to run them on.
+    budget_s : float, optional
+        Wall-clock cap, s, on the branch and bound. When it stops the search before the chain
+        budget does, the result depends on the machine's speed (``Design.stopped_by``).
 
     Returns
     -------
@@ -195,6 +214,7 @@ def design(
         seeds = profile_seeds(robot, halves, ends, target.profile_mm)
         if fit_only:
             return seeded_design(robot, phis, seeds, target, top, tol, physical, progress)
+    began = time.monotonic()
     tracker = _Progress(progress, len(grid) + 1, max_passes)
     passes = {}
 
@@ -212,6 +232,17 @@ def design(
         if valid:
             intervals.append(_Interval(0.0, float(lo), float(hi), valid))
     halves.tables.prefetch([(h, float(r)) for item in intervals for h in item.valid for r in samples(item.lo, item.hi)])
+    # the first grid's passes, in fixed chunks (here or on workers): the same bytes for any count
+    keys = list(dict.fromkeys((float(r), item.valid) for item in intervals for r in (item.lo, item.hi)))
+    tasks = [(robot, phis, target, keys[c.start : c.stop]) for c in split(len(keys), GRID_CHUNK)]
+    if tasks:
+        from ..parallel import run_chunks
+
+        for chunk in run_chunks(
+            grid_chunk, tasks, workers, scheduler, lambda done, total: tracker.step_to(done, total, len(keys))
+        ):
+            for key, (error, pairs) in chunk:
+                passes[key] = Best(error, pairs)
     for item in intervals:
         for r in (item.lo, item.hi):
             _pool(pool, best_at(r, item.valid))
@@ -231,9 +262,14 @@ def design(
     survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
     counted = [0]  # ball queries, which cost about a pass each on big robots
     threshold = _kth_best(scores, top)  # a routing must beat it to enter the list
+    stopped_by = None
     while heap:
         item = heapq.heappop(heap)
         if item.lower >= threshold - half_tol:
+            break
+        if budget_s is not None and time.monotonic() - began > budget_s:
+            heapq.heappush(heap, item)  # unsettled: its bound stands
+            stopped_by = "seconds"
             break
         found = None
         if survivors < survivor_budget and len(passes) + counted[0] < max_passes:
@@ -265,6 +301,7 @@ def design(
             continue
         if len(passes) + counted[0] >= max_passes or item.hi - item.lo < 1e-12:
             floor = min(floor, item.lower)
+            stopped_by = stopped_by or "work"
             continue
         mid = 0.5 * (item.lo + item.hi)
         for lo, hi in ((item.lo, mid), (mid, item.hi)):
@@ -292,7 +329,35 @@ def design(
         tol_mm=tol,
         phis_deg=tuple(phis.tolist()),
         certified_ranks=_leading_certified(candidates),
+        stopped_by=None if gap <= tol else stopped_by or "work",
     )
+
+
+def grid_chunk(task) -> list:
+    """One chunk of the first grid's meet-in-the-middle passes, with its own segment tables.
+
+    Module-level and pure (cablebot/parallel sends it to other processes): its result depends on
+    its task alone, so a chunk gives the same numbers in any worker.
+
+    Parameters
+    ----------
+    task : tuple
+        ``(robot, phis, target, keys)``: the robot, the allowed angles (degrees), the target and
+        the passes as ``(ratio, valid angle indices)`` pairs.
+
+    Returns
+    -------
+    list of ((float, tuple), (float, list))
+        Each pass's key with its best error and kept (error, routing) pairs.
+    """
+    robot, phis, target, keys = task
+    halves = Halves(robot, phis, target)
+    halves.tables.prefetch([(h, r) for r, valid in keys for h in valid])
+    out = []
+    for r, valid in keys:
+        best = halves.best(r, np.array(valid), keep=_KEEP, neighbours=_NEIGHBOURS)
+        out.append(((r, valid), (best.error, best.pairs)))
+    return out
 
 
 def _kth_best(scores: dict, k: int) -> float:
@@ -536,6 +601,12 @@ class _Progress:
         if self.done >= self.total:  # beyond the first grid: aim at the budget
             self.total = min(self.done + max(1, (self.most - self.done) // 2), self.most + 1)
         self._tell()
+
+    def step_to(self, chunks: int, total: int, passes: int) -> None:
+        """The first grid's chunks done so far: ``chunks`` of ``total`` (``passes`` in all)."""
+        done = passes * chunks // max(total, 1)
+        while self.done < done:
+            self.step()
 
     def finish(self) -> None:
         self.done = self.total

@@ -312,7 +312,7 @@ class Halves:
         top = np.argpartition(total, count - 1)[:count]
         top = top[np.argsort(total[top])]
         routings = p.routings(top // k, idx.ravel()[top])
-        return _Best(
+        return Best(
             float(total[top[0]]), [(float(total[i]), tuple(row.tolist())) for i, row in zip(top, routings, strict=True)]
         )
 
@@ -370,7 +370,9 @@ class Halves:
         return p.routings(a_idx, b_idx)
 
 
-class _Best:
+class Best:
+    """A pass's best error, mm, and its kept (error, routing) pairs, best first."""
+
     def __init__(self, error: float, pairs: list) -> None:
         self.error, self.pairs = error, pairs
 
