@@ -69,3 +69,14 @@ def test_a_dask_cluster_gives_the_one_process_json(tmp_path):
         worker.join(timeout=180)  # a cluster that never answers fails the test, not the suite
         assert done, "the run on the cluster did not finish in 180 s"
     assert done[0] == one
+
+
+def test_the_gap_reported_while_searching_closes_to_the_result_s():
+    from cablebot import Robot
+    from cablebot.inverse.design import design
+
+    gaps: list[float] = []
+    result = design(Robot(80, 4, 8, 8), [float(t) for t in TIP], top=1, on_gap=gaps.append)
+    assert len(gaps) > 2 and all(g >= 0 for g in gaps)
+    assert gaps[0] > 1e-3  # open at first: the search had work to do
+    assert result.certified and gaps[-1] == result.gap_mm <= result.tol_mm

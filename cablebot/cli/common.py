@@ -424,8 +424,18 @@ class progress:
 
         self.bar = Progress(console=err.console, transient=True, redirect_stdout=False, redirect_stderr=False)
         self.bar.start()
-        task = self.bar.add_task(self.what, total=self.total)
-        return lambda done, total: self.bar.update(task, completed=done, total=total)
+        self.task = self.bar.add_task(self.what, total=self.total)
+        return lambda done, total: self.bar.update(self.task, completed=done, total=total)
+
+    def note(self, text: str) -> None:
+        """Say ``text`` after the bar's name (nothing without a bar).
+
+        Parameters
+        ----------
+        text : str
+        """
+        if self.bar is not None:
+            self.bar.update(self.task, description=f"{self.what}: {text}")
 
     def __exit__(self, *exc) -> None:
         if self.bar is not None:

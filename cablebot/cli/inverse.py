@@ -477,7 +477,8 @@ def design(
     goal = _target(tip, normal, weight, load_target_profile(target, robot.n) if target is not None else None)
     began = time.perf_counter()
     keep = max(top, candidates) if model is Model.mechanics else top
-    with progress("searching", 1) as advance:
+    bar = progress("searching", 1)
+    with bar as advance:
         result = search(
             robot,
             target=goal,
@@ -489,6 +490,7 @@ def design(
             workers=workers,
             scheduler=scheduler,
             budget_s=budget,
+            on_gap=lambda gap: bar.note(f"the first design could be beaten by {gap:.3g} mm at most"),
         )
     designs: list[tuple[Candidate, RodCandidate | None]] = [(c, None) for c in result.candidates]
     if model is Model.mechanics:

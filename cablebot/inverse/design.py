@@ -136,6 +136,7 @@ def design(
     workers: int = 1,
     scheduler: str | None = None,
     budget_s: float | None = None,
+    on_gap=None,
 ) -> Design:
     """Search every routing the robot allows, with the pull, for the best match (module doc).
 
@@ -178,6 +179,9 @@ def design(
     budget_s : float, optional
         Wall-clock cap, s, on the branch and bound. When it stops the search before the chain
         budget does, the result depends on the machine's speed (``Design.stopped_by``).
+    on_gap : callable, optional
+        ``on_gap(gap_mm)`` as the branch and bound advances: by how much the best design found
+        so far could still be beaten (a progress bar shows it closing); last with the result's gap.
 
     Returns
     -------
@@ -265,6 +269,8 @@ def design(
     stopped_by = None
     while heap:
         item = heapq.heappop(heap)
+        if on_gap is not None:  # the popped interval holds the lowest bound still open
+            on_gap(max(0.0, best_err - min(floor, item.lower)))
         if item.lower >= threshold - half_tol:
             break
         if budget_s is not None and time.monotonic() - began > budget_s:
@@ -318,6 +324,8 @@ def design(
     # list's last score (it could not beat it, or it was scored and ranked below the list)
     candidates = _ranked(candidates, max(0.0, min(floor, _kth_best(scores, top) - half_tol)), tol)
     gap = candidates[0].gap_mm if candidates else np.inf
+    if on_gap is not None:
+        on_gap(gap)
     return Design(
         candidates=candidates,
         routings_searched=len(phis) ** robot.n,
