@@ -7,12 +7,12 @@
    over every routing and pull (tests/test_design_brute.py's), on targets built from a known
    routing and on an unreachable one.
 3. The paper's robot on targets built from known routings (0 mm is reachable): the error found.
-5. `--workers 1` against `--workers 2` on the paper's robot (the same JSON outside timing): wall
-   time of the whole process, and whether the answers are equal.
 4. The README's profile example, `cablebot solve routings/paper_phi30.yaml -d 12 -o profile.csv &&
    cablebot design routings/paper_robot.yaml --target profile.csv`, the design process's wall and
    CPU time against B (hostile F4: was 274 to 529 s and missed the 0 mm answer), and profile
    targets of other known routings: the error found.
+5. `--workers 1` against `--workers 2` on the paper's robot (the same JSON outside timing): wall
+   time of the whole process, and whether the answers are equal.
 
 Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone)
 """
