@@ -18,8 +18,11 @@ from .common import (
     Model,
     ModelOpt,
     RoutingArg,
+    SchedulerOpt,
     TipOpt,
+    WorkersOpt,
     app,
+    check_scheduler,
     clean_errors,
     err,
     load,
@@ -417,6 +420,18 @@ def design(
             "-o", "--output", metavar="DIR", help="Folder for design_1.yaml ... Default outputs/<stem>_design/."
         ),
     ] = None,
+    workers: WorkersOpt = 1,
+    scheduler: SchedulerOpt = None,
+    budget: Annotated[
+        float | None,
+        typer.Option(
+            "--budget",
+            metavar="SECONDS",
+            parser=strict_float,
+            help="Wall-clock cap on the search. The work budget (chains) decides certification on any machine; "
+            "when this cap stops the search first, the result depends on the machine (the JSON's stopped_by says).",
+        ),
+    ] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Find the routing and pull that best reach a target tip point, pose or profile.
@@ -428,6 +443,8 @@ def design(
     on (see docs/inverse.md), or by how much it could be beaten; a target met to 1e-6 mm needs none.
 
     The mechanics model re-ranks the best kinematic designs with the elastic rod.
+
+    The answer and the certificate do not depend on --workers or --scheduler.
 
     Example: cablebot design routings/paper_robot.yaml --tip 30 70 150 --top 3
     """
@@ -454,10 +471,14 @@ def design(
     if not loads.empty and model is not Model.mechanics:
         raise InputError("the kinematic model has no forces: a file with loads needs --model mechanics", field="loads")
     check_max_phi(max_phi)  # before any work
+    check_scheduler(scheduler, workers)
+    if budget is not None and not budget > 0:
+        raise InputError(f"--budget must be a positive number of seconds, got {budget:g}", field="option --budget")
     goal = _target(tip, normal, weight, load_target_profile(target, robot.n) if target is not None else None)
     began = time.perf_counter()
     keep = max(top, candidates) if model is Model.mechanics else top
-    with progress("searching", 1) as advance:
+    bar = progress("searching", 1)
+    with bar as advance:
         result = search(
             robot,
             target=goal,
@@ -466,6 +487,10 @@ def design(
             max_phi_deg=max_phi,
             physical=physical,
             progress=advance,
+            workers=workers,
+            scheduler=scheduler,
+            budget_s=budget,
+            on_gap=lambda gap: bar.note(f"the first design could be beaten by {gap:.3g} mm at most"),
         )
     designs: list[tuple[Candidate, RodCandidate | None]] = [(c, None) for c in result.candidates]
     if model is Model.mechanics:
@@ -531,6 +556,7 @@ def design(
         "certified_ranks": result.certified_ranks,
         "lower_bound_mm": result.lower_bound_mm,
         "gap_mm": result.gap_mm,
+        "stopped_by": result.stopped_by,
         "tol_mm": result.tol_mm,
         "allowed_phi_deg": list(result.phis_deg),
         "physical": physical,
