@@ -209,6 +209,18 @@ def test_rod_modulus_spread_is_its_derivative_times_sigma(tmp_path):
     assert doc["shares"] == {"E": 1.0}
 
 
+def test_rod_tension_samples_solved_warm_equal_cold_solves():
+    """The rod's samples of input tolerances are solved one from the last (the warm solver):
+    each drawn row, solved on its own from the straight robot, gives the same tip."""
+    spec = cablebot.load(SECTIONS)
+    tolerances = (Tolerance("tension_N", sd=0.05),)
+    result = analyse(plan(spec, {}, {"s2a": 1.0, "s1b": 0.5}, "mechanics", 2, tolerances, 12, 5))
+    assert result["document"]["failed"]["count"] == 0
+    for row, tip in zip(result["values"], result["points"][:, -1], strict=True):
+        cold = spec.solve(tensions={"s2a": row[0], "s1b": row[1]}, model="mechanics", elements=2).points[-1]
+        assert np.abs(cold - tip).max() < 1e-9
+
+
 @pytest.mark.slow  # 200 rod solves
 def test_shares_of_two_tolerances_sum_to_one():
     spec = cablebot.load(SECTIONS)

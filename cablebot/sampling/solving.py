@@ -59,9 +59,9 @@ def solve_many(
     model : str
     elements : int or None
     batch : bool
-        Solve the steps together: the kinematic model's batch, or the rod continued from step to
-        step (only without friction, where a shape does not depend on the path to it). A batch
-        that fails is halved until the steps that cannot be solved are alone.
+        Solve the steps together: the kinematic model's batch (halved where it fails until the
+        steps that cannot be solved are alone), or the rod's warm solver from step to step
+        (only without friction, where a shape does not depend on the path to it).
 
     Returns
     -------
@@ -95,9 +95,20 @@ def solve_many(
         else:
             points[first:stop] = shapes.points
 
+    def warm() -> None:  # the rod without friction: each step from the last by the warm solver
+        solver = spec.solver(model=model, elements=elements)
+        for i, (pulls, tensions) in enumerate(steps):
+            try:
+                points[i] = solver.step(pulls=pulls, tensions=tensions).points
+            except failures as e:
+                reasons[i] = failure_reason(e)
+                solver = spec.solver(model=model, elements=elements)  # start the next one afresh
+
     if not steps:
         return points, reasons
-    if batch:
+    if batch and model != "kinematic":
+        warm()
+    elif batch:
         together(0, len(steps))
     else:
         for i in range(len(steps)):
