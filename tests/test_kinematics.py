@@ -123,16 +123,22 @@ def wide_robots_near_the_end(draw):
     return *random_robot(draw, wide=True), draw(st.sampled_from([0.999999, 1 - 1e-9, 1.0]))
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(robots_routings_pulls())
-def test_cable_lengths_hold_on_random_routings(case):
-    assert_the_model_holds(*case)
+def random_check(cases, examples: int):
+    """The model's checks on ``examples`` random robots drawn from ``cases``."""
+
+    def check(case):
+        assert_the_model_holds(*case)
+
+    return settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.too_slow])(
+        given(cases)(check)
+    )
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(wide_robots_near_the_end())
-def test_pulls_at_the_very_end_solve_on_wide_robots(case):
-    assert_the_model_holds(*case)
+# a few random robots in the fast set, many in the slow one (which CI runs too)
+test_cable_lengths_hold_on_random_routings = random_check(robots_routings_pulls(), 10)
+test_cable_lengths_hold_on_many_random_routings = pytest.mark.slow(random_check(robots_routings_pulls(), 60))
+test_pulls_at_the_very_end_solve_on_wide_robots = random_check(wide_robots_near_the_end(), 10)
+test_pulls_at_the_very_end_solve_on_many_wide_robots = pytest.mark.slow(random_check(wide_robots_near_the_end(), 60))
 
 
 def test_the_largest_pull_of_a_wide_single_segment_solves():
@@ -341,6 +347,7 @@ def test_the_branches_of_a_routing_with_many_distinct_angles_are_traced_once():
     assert all(b.trace is c.trace for b, c in zip(before, after, strict=True))
 
 
+@pytest.mark.slow  # a 1,000-disk robot
 def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(monkeypatch):
     # every distinct angle is one segment problem per pull: 1,800 angles and a 10,000-pull sweep
     # chunk were 1.8e7 problems in one batch, about 14 GB; the batch is cut by problems now
@@ -369,6 +376,7 @@ def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(mo
     assert np.abs(parts.residuals).max() <= 1e-9
 
 
+@pytest.mark.slow  # a 1,000-disk robot
 def test_a_sweep_of_a_long_robot_is_solved_in_chunks_of_about_as_many_disks(tmp_path, monkeypatch):
     # memory grows with disks times pulls: 10,000 pulls a chunk of a 10,000-segment robot were
     # 22 GB (refused: "solve fewer pulls, or in parts", though the sweep was in parts)

@@ -413,6 +413,7 @@ def screenshot(page: Path, shot: Path, size: tuple[int, int] = (1000, 800)) -> N
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium or Chrome to render the page (apt-get install chromium)")
+@pytest.mark.slow  # a browser run
 def test_html_view_renders_in_headless_chromium(work):
     """The page drawn by a real browser: WebGL paints the profiles (the darkest pull's purple
     and the green backbone markers show in the screenshot), with no network."""

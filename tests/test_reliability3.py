@@ -21,6 +21,7 @@ from cablebot.kinematic.forward import max_pull, solve
 from cablebot.kinematic.physical import check_shapes
 from cablebot.output import file_target
 from cablebot.output.streams import _WholeWrites
+from tests.marks import first_fast
 
 ROUTINGS = Path(__file__).resolve().parent.parent / "routings"
 MIXED = ROUTINGS / "paper_mixed.yaml"
@@ -62,12 +63,15 @@ def work(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize(
     "args, unbuffered",
-    [
-        (["solve", "long.yaml", "-d", "5", "-o", "-"], "1"),
-        (["solve", "long.yaml", "-d", "5", "-o", os.devnull, "--json"], "1"),
-        (["plot", str(MIXED), "-d", "5", "-o", "-"], "1"),
-        (["solve", "long.yaml", "-d", "5", "-o", "-"], ""),
-    ],
+    first_fast(
+        [
+            (["solve", "long.yaml", "-d", "5", "-o", "-"], "1"),
+            (["plot", str(MIXED), "-d", "5", "-o", "-"], "1"),
+            (["solve", "long.yaml", "-d", "5", "-o", os.devnull, "--json"], "1"),
+            (["solve", "long.yaml", "-d", "5", "-o", "-"], ""),
+        ],
+        fast=2,
+    ),
 )
 def test_a_reader_gone_mid_write_is_141_and_silent(tmp_path, args, unbuffered):
     (tmp_path / "long.yaml").write_text(LONG)

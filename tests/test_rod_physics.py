@@ -211,6 +211,7 @@ def test_a_column_far_past_buckling_bends_the_way_its_imperfection_pushes_it(sid
     assert np.hypot(bent.tip[0] - side * x, bent.tip[2] - z) < 0.05
 
 
+@pytest.mark.slow  # a buckling continuation
 def test_a_column_past_buckling_with_a_tip_moment_bends_the_way_the_moment_turns_it():
     # +y turns the tangent from z towards +x; the axial load amplifies it to the elastica at
     # 2 P_cr; the 1 N mm moment shifts its tip by less than the deflection it gives alone,
