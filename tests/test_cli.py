@@ -131,7 +131,10 @@ def test_version_and_help_with_an_example_for_every_command():
 
     r = run("--version")
     assert r.exit_code == 0 and __version__ in r.stdout
-    commands = [c.name or c.callback.__name__ for c in app.registered_commands]
+    from typer.main import get_command
+
+    group = get_command(app)
+    commands = group.list_commands(None)
     assert {"solve", "info"} <= set(commands)
     for name in commands:
         r = run(name, "--help")

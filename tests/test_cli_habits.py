@@ -15,7 +15,8 @@ from cablebot.cli import app
 ROOT = Path(__file__).parents[1]
 MIXED = str(ROOT / "routings" / "paper_mixed.yaml")
 runner = CliRunner(env={"COLUMNS": "300"})
-COMMANDS = get_command(app).commands  # name -> click command
+GROUP = get_command(app)
+COMMANDS = {name: GROUP.get_command(None, name) for name in GROUP.list_commands(None)}  # name -> click command
 
 
 @pytest.mark.parametrize(
@@ -86,6 +87,17 @@ def test_errors_still_show_when_quiet(tmp_path, monkeypatch):
     # and the next command is not quiet: the flag lasts one invocation
     r = runner.invoke(app, ["solve", MIXED, "-d", "1"], prog_name="cablebot")
     assert "tip" in r.stderr
+
+
+def test_a_run_makes_only_the_command_it_runs(tmp_path, monkeypatch):
+    """Typer's set-up of a command's options (a pydantic validator each, from Typer 0.27 on) is
+    paid for the command that runs only; --help lists every command all the same."""
+    monkeypatch.chdir(tmp_path)
+    group = get_command(app)
+    group.main(["solve", MIXED, "-d", "3", "-q", "-o", "p.csv"], prog_name="cablebot", standalone_mode=False)
+    assert list(group.commands) == ["solve"] and (tmp_path / "p.csv").exists()
+    assert group.list_commands(None) == list(COMMANDS) and len(COMMANDS) >= 10
+    assert group.get_command(None, "bogus") is None
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))

@@ -40,8 +40,9 @@ def test_every_command_and_option_is_in_the_reference():
     page = PAGE.read_text(encoding="utf-8")
     group = get_command(app)
     sections = dict(re.findall(r"^## cablebot (\w+)\n(.*?)(?=^## |\Z)", page, re.M | re.S))
-    assert set(sections) == set(group.commands)
-    for name, command in group.commands.items():
+    names = group.list_commands(None)
+    assert set(sections) == set(names) and len(names) >= 10
+    for name, command in ((name, group.get_command(None, name)) for name in names):
         listed = dict(re.findall(r"^- `([^`]+)`:? ?(.*)$", sections[name].replace("\\", ""), re.M))
         for param in command.params:
             if param.param_type_name == "argument":
@@ -58,7 +59,7 @@ def test_a_changed_option_makes_the_page_stale(monkeypatch):
 
     def changed(typer_app):
         group = get_command(typer_app)
-        option = next(p for p in group.commands["solve"].params if "--pull" in p.opts)
+        option = next(p for p in group.get_command(None, "solve").params if "--pull" in p.opts)
         monkeypatch.setattr(option, "help", "A new help text.")
         return group
 

@@ -98,8 +98,9 @@ def _public_functions():
     import pkgutil
 
     from cablebot.cli.common import app
+    from cablebot.cli.common import commands as registry
 
-    commands = {c.callback for c in app.registered_commands}
+    commands = {c.callback for c in registry.registered_commands}
     if app.registered_callback is not None:
         commands.add(app.registered_callback.callback)
     found = pkgutil.walk_packages(cablebot.__path__, "cablebot.")

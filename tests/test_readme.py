@@ -188,7 +188,7 @@ def test_the_readme_table_has_an_example_of_every_command():
 
     rows = [line for line in README.read_text(encoding="utf-8").splitlines() if line.startswith("|")]
     shown = {command.split()[1] for row in rows for command in readme_commands(row)}
-    assert shown == set(get_command(app).commands)
+    assert shown == set(get_command(app).list_commands(None))
 
 
 @pytest.mark.parametrize("page,command,slow", list(_params()))

@@ -16,8 +16,8 @@ from .common import (
     Model,
     ModelOpt,
     RoutingArg,
-    app,
     clean_errors,
+    commands,
     err,
     load,
     parse_pulls,
@@ -38,7 +38,7 @@ def _inputs_text(configuration) -> str:
     return " ".join(parts) or "none"
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def calibrate(
     routing_file: RoutingArg,

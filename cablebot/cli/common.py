@@ -26,7 +26,12 @@ import typer
 
 from .. import stops
 from ..errors import CablebotError, InputError, SolverError
-from .group import CablebotGroup, err, print_error
+from .group import (
+    CablebotGroup,
+    commands,  # noqa: F401  (the modules register their commands on it)
+    err,
+    print_error,
+)
 
 app = typer.Typer(
     help="Shape of a cable-driven continuum robot for any disk-and-hole cable routing.\n\n"

@@ -1,5 +1,10 @@
 """The app's command group: the habits every command shares without writing them.
 
+The commands are registered on ``commands`` (``@commands.command()``), not on the app: the group
+makes a command's Click command when it is asked for it (Click's lazy-loading group), so a run
+pays Typer's set-up of the options (from Typer 0.27 on, a pydantic validator for each) for the
+command it runs only; ``--help`` and shell completion ask for all of them.
+
 Every command gets -q/--quiet (no summary on stderr; errors and warnings are still shown) and help whose
 paragraphs wrap to the terminal (a docstring's line breaks are not kept); a usage error (a
 missing or unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code
@@ -16,7 +21,7 @@ from typing import Any
 
 import typer
 from typer.core import TyperGroup
-from typer.main import get_command
+from typer.main import get_command, get_command_name
 
 from ..errors import CablebotError
 
@@ -159,6 +164,18 @@ def _set_force(value: bool) -> None:
     replace_protected.set(bool(value))
 
 
+#: Where the cli modules register their commands; the app's group makes them when asked.
+commands = typer.Typer(add_completion=False)
+
+
+def _registered() -> dict[str, Any]:
+    """The registered commands by name, as Typer names them (the function's, with dashes)."""
+    return {
+        info.name or get_command_name(getattr(info.callback, "__name__", "")): info
+        for info in commands.registered_commands
+    }
+
+
 class CablebotGroup(TyperGroup):
     """The app: every command gets -q/--quiet and help that wraps; a usage error (a missing or
     unknown option, a bad choice, a wrong type) is one ``error:`` line with exit code 2, as
@@ -168,12 +185,49 @@ class CablebotGroup(TyperGroup):
         super().__init__(*args, **kwargs)
         self.suggest_commands = False  # Typer's own suggestions take loose matches: resolve_command's
         self.help = _reflow(self.help)
-        quiet, force = _shared_options()
-        for command in self.commands.values():
+        self._shared: tuple[Any, Any] | None = None
+
+    def list_commands(self, ctx: Any) -> list[str]:
+        """The commands' names, in the order they were registered (that of ``--help``).
+
+        Parameters
+        ----------
+        ctx : click.Context
+
+        Returns
+        -------
+        list of str
+        """
+        return list(_registered())
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        """The Click command of one registered command, made on first need, or None.
+
+        Parameters
+        ----------
+        ctx : click.Context
+        cmd_name : str
+
+        Returns
+        -------
+        click.Command or None
+            None for a name that is not a command (Click then says so).
+        """
+        command = self.commands.get(cmd_name)
+        info = _registered().get(cmd_name)
+        if command is None and info is not None:
+            single = typer.Typer(add_completion=False)
+            single.registered_commands.append(info)
+            command = get_command(single)  # a one-command app is that command
             command.help = _reflow(command.help)
+            if self._shared is None:
+                self._shared = _shared_options()
+            quiet, force = self._shared
             command.params.append(quiet)
             if any(p.name == "output" for p in command.params):
                 command.params.append(force)
+            self.commands[cmd_name] = command
+        return command
 
     def resolve_command(self, ctx: Any, args: list[str]) -> Any:
         """Click's resolve_command; an unknown command gets the names close to it, if any.
@@ -192,7 +246,7 @@ class CablebotGroup(TyperGroup):
             return super().resolve_command(ctx, args)
         except Exception as e:
             message = getattr(e, "message", "")
-            close = _close(args[0], list(self.commands)) if args and _is(e, "UsageError") else ""
+            close = _close(args[0], self.list_commands(ctx)) if args and _is(e, "UsageError") else ""
             if close and message.startswith("No such command"):
                 e.message = f"{message.rstrip('.')}; did you mean {close}?"  # type: ignore[attr-defined]
             raise

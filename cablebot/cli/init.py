@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import InputError
-from .common import app, clean_errors, err, stdout_option
+from .common import clean_errors, commands, err, stdout_option
 
 
 class StarterRobot(StrEnum):
@@ -17,7 +17,7 @@ class StarterRobot(StrEnum):
     two_section = "two_section"
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def init(
     name: Annotated[

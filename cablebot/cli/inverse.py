@@ -21,9 +21,9 @@ from .common import (
     SchedulerOpt,
     TipOpt,
     WorkersOpt,
-    app,
     check_scheduler,
     clean_errors,
+    commands,
     err,
     load,
     number,
@@ -136,7 +136,7 @@ def _parse_phis(text: str | None) -> list[float] | None:
     return [number(t, "option --phi", "an angle in degrees") for t in parts]
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def reach(
     routing_file: RoutingArg,
@@ -375,7 +375,7 @@ def _reach_rod(
         err.print(f"  wrote {path}")
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def design(
     robot_file: Annotated[
@@ -649,7 +649,7 @@ def design(
 TRACK_FILES = ("inputs.csv", "tip.csv", "track.png", "run.json")
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def track(
     routing_file: RoutingArg,

@@ -17,8 +17,8 @@ from .common import (
     Model,
     ModelOpt,
     RoutingArg,
-    app,
     clean_errors,
+    commands,
     err,
     load,
     parse_pull,
@@ -86,7 +86,7 @@ def _targets(command: str, spec, output, figure, inputs, style_options):
     return folder, style, drawn, owned
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def compare(
     routing_file: RoutingArg,
@@ -343,7 +343,7 @@ def _compare_table(report, measured_name: str) -> None:
                 err.print(f"  {name}: not determined by these measurements (kept at {entry['initial']:g}{unit})")
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def contrast(
     routing_file: RoutingArg,

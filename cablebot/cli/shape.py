@@ -19,8 +19,8 @@ from .common import (
     PlotModel,
     PullOpt,
     RoutingArg,
-    app,
     clean_errors,
+    commands,
     err,
     load,
     parse_pulls,
@@ -41,7 +41,7 @@ from .rod import (
 )
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def solve(
     routing_file: RoutingArg,
@@ -187,7 +187,7 @@ def _tip_jacobian(spec, shape) -> dict:
     return out
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
     """Show everything the routing file says, the cables' lengths and the largest reachable pull.
@@ -356,7 +356,7 @@ def _load_text(value) -> str:
     return "(" + ", ".join(f"{v:g}" for v in value) + ")"
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def plot(
     routing_file: RoutingArg,

@@ -20,9 +20,9 @@ from .common import (
     SchedulerOpt,
     SeedOpt,
     WorkersOpt,
-    app,
     check_scheduler,
     clean_errors,
+    commands,
     err,
     load,
     number,
@@ -124,7 +124,7 @@ def _calibrated(path: Path, spec, model: str):
     return Calibrated(parameters, mean, tuple(map(tuple, cov.tolist())))
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def tolerance(
     routing_file: RoutingArg,
@@ -290,7 +290,7 @@ def _bands_csv(disks: list[dict]) -> str:
     return csv_text(columns, rows, integer_column=0)
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def workspace(
     routing_file: RoutingArg,

@@ -20,9 +20,9 @@ from .common import (
     RoutingArg,
     SchedulerOpt,
     WorkersOpt,
-    app,
     check_scheduler,
     clean_errors,
+    commands,
     err,
     load,
     parse_pulls,
@@ -54,7 +54,7 @@ class Format(StrEnum):
     parquet = "parquet"
 
 
-@app.command()
+@commands.command()
 @clean_errors
 def sweep(
     routing_file: RoutingArg,
