@@ -17,8 +17,6 @@
 Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone)
 """
 
-import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -27,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import CABLEBOT, load, median, ratio, run, shown
 
 from cablebot import Robot, solve
 from cablebot.inverse.design import design
@@ -36,17 +35,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 from test_design_brute import _targets, brute_force  # noqa: E402
 
-CABLEBOT = str(Path(sys.executable).with_name("cablebot"))
 
-
-def _run(cmd: list[str]) -> tuple[float, float]:
-    """Wall and CPU seconds (user + system, children) of one process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+def _run(cmd: list[str]) -> tuple[float, float | None]:
+    """Wall and CPU seconds (user + system, children; None where not counted) of one process."""
+    return run(cmd, cwd=ROOT)
 
 
 def paper_row(repeats: int = 3) -> None:
@@ -59,12 +51,12 @@ def paper_row(repeats: int = 3) -> None:
         b += [_run(bare) for _ in range(2)]
         d.append(_run(cmd))
     b += [_run(bare)]
-    b_wall, b_cpu = statistics.median(x[0] for x in b), statistics.median(x[1] for x in b)
-    d_wall, d_cpu = statistics.median(x[0] for x in d), statistics.median(x[1] for x in d)
-    print(f"B (python -c 'import numpy, yaml'): {b_wall * 1e3:.0f} ms wall, {b_cpu * 1e3:.0f} ms CPU")
+    b_wall, b_cpu = statistics.median(x[0] for x in b), median(x[1] for x in b)
+    d_wall, d_cpu = statistics.median(x[0] for x in d), median(x[1] for x in d)
+    print(f"B (python -c 'import numpy, yaml'): {b_wall * 1e3:.0f} ms wall, {shown(b_cpu, '.3f', ' s')} CPU")
     print(
         f"design routings/paper_robot.yaml --tip 30 70 150 --top 1: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, "
-        f"{d_cpu:.1f} s CPU = {d_cpu / b_cpu:.0f} B (target <= 100 B; load average {os.getloadavg()[0]:.1f})"
+        f"{shown(d_cpu, '.1f', ' s')} CPU = {ratio(d_cpu, b_cpu, '.0f')} B (target <= 100 B; {load()})"
     )
 
 
@@ -131,10 +123,10 @@ def profile_targets(repeats: int = 3) -> None:
         b.append(_run(bare))
         d.append(_run(cmd))
     b_wall, d_wall = statistics.median(x[0] for x in b), statistics.median(x[0] for x in d)
-    d_cpu = statistics.median(x[1] for x in d)
+    d_cpu = median(x[1] for x in d)
     print(
-        f"README profile example, design process: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, {d_cpu:.1f} s CPU "
-        f"(load average {os.getloadavg()[0]:.1f})"
+        f"README profile example, design process: {d_wall:.1f} s wall = {d_wall / b_wall:.0f} B, "
+        f"{shown(d_cpu, '.1f', ' s')} CPU ({load()})"
     )
     paper = Robot(180, 9, 8, 12)
     for phi, pull in (
@@ -167,7 +159,7 @@ def workers_row() -> None:
         wall = time.perf_counter() - start
         doc = json.loads(done.stdout)
         answers[n] = (doc["designs"][0]["phi"], doc["designs"][0]["error_mm"], doc["search"])
-        print(f"design paper robot --tip 30 70 150 --workers {n}: {wall:.1f} s wall (load {os.getloadavg()[0]:.1f})")
+        print(f"design paper robot --tip 30 70 150 --workers {n}: {wall:.1f} s wall ({load()})")
     print(f"  the same answer and search with 1 and 2 workers: {answers[1] == answers[2]}")
 
 

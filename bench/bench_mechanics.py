@@ -18,14 +18,12 @@ each figure is the median over the rounds of the wall time and of the CPU time (
 moves far less). Run: .venv/bin/python bench/bench_mechanics.py [--quick] [--slsqp]
 """
 
-import resource
-import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from timing import median, ms, ratio, run
 
 from cablebot import Robot
 from cablebot.files.routing_file import load_routing_file
@@ -41,14 +39,9 @@ TWO_SECTION = Path(__file__).resolve().parents[1] / "routings" / "two_section.ya
 HELD, TENSION = {"s1a": 2.0, "s2b": 3.0}, {"s2c": 0.5}
 
 
-def bare_python() -> tuple[float, float]:
-    """B once: wall and CPU time (user + system) of `python -c "import numpy, yaml"`, s."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import numpy, yaml"], check=True)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+def bare_python() -> tuple[float, float | None]:
+    """B once: wall and CPU time (user + system; None where not counted) of `python -c "import numpy, yaml"`, s."""
+    return run([sys.executable, "-c", "import numpy, yaml"])
 
 
 def timed(call, repeat: int = 1) -> tuple[float, float]:
@@ -71,8 +64,8 @@ def rounds(calls: dict, count: int) -> tuple[tuple[float, float], dict]:
         base.append(bare_python())
         for name, (call, repeat) in calls.items():
             seen[name].append(timed(call, repeat))
-    median = lambda ts: (statistics.median(t[0] for t in ts), statistics.median(t[1] for t in ts))  # noqa: E731
-    return median(base), {name: median(ts) for name, ts in seen.items()}
+    medians = lambda ts: (median(t[0] for t in ts), median(t[1] for t in ts))  # noqa: E731
+    return medians(base), {name: medians(ts) for name, ts in seen.items()}
 
 
 def speed(count: int) -> None:
@@ -88,7 +81,7 @@ def speed(count: int) -> None:
         calls[f"m={m}"] = (lambda m=m: solve_rod(ROBOT, mixed, 10.0, m), 5)
     (b_wall, b_cpu), got = rounds(calls, count)
     print(
-        f'B = python -c "import numpy, yaml": wall {b_wall * 1e3:.0f} ms, CPU {b_cpu * 1e3:.0f} ms '
+        f'B = python -c "import numpy, yaml": wall {b_wall * 1e3:.0f} ms, CPU {ms(b_cpu)} '
         f"(medians of {count} rounds, alternating with the figures below)"
     )
 
@@ -96,7 +89,7 @@ def speed(count: int) -> None:
         wall, cpu = got[name]
         return (
             f"wall {wall / per * 1e3:.2f} ms = {wall / per / b_wall:.4f} B, CPU {cpu / per * 1e3:.2f} ms = "
-            f"{cpu / per / b_cpu:.4f} B"
+            f"{ratio(cpu / per, b_cpu, '.4f')} B"
         )
 
     print(
@@ -176,8 +169,8 @@ def twist(count: int) -> None:
     wall, cpu = got["twist"]
     print(
         f"tip twist 2000 N mm, cable held (issue 31; m = {DEFAULT_ELEMENTS}): {solve().iterations} Newton "
-        f"iterations, wall {wall:.2f} s = {wall / b_wall:.1f} B, CPU {cpu:.2f} s = {cpu / b_cpu:.1f} B "
-        f"(B here: wall {b_wall * 1e3:.0f} ms, CPU {b_cpu * 1e3:.0f} ms; medians of {count} rounds)"
+        f"iterations, wall {wall:.2f} s = {wall / b_wall:.1f} B, CPU {cpu:.2f} s = {ratio(cpu, b_cpu, '.1f')} B "
+        f"(B here: wall {b_wall * 1e3:.0f} ms, CPU {ms(b_cpu)}; medians of {count} rounds)"
     )
 
 

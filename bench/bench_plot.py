@@ -15,28 +15,20 @@ Run: .venv/bin/python bench/bench_plot.py [repeats]
 """
 
 import compileall
-import os
-import resource
-import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+from timing import CABLEBOT, load, median, ms, ratio, run
+
 ROOT = Path(__file__).resolve().parents[1]
-CABLEBOT = Path(sys.executable).with_name("cablebot")
 PLOT = ["plot", "routings/paper_mixed.yaml", "-d", "5", "-d", "10", "-d", "15", "--size", "column"]
 
 
-def timed(cmd) -> tuple[float, float]:
-    """Wall time and CPU time (user + system) of one run, s."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+def timed(cmd) -> tuple[float, float | None]:
+    """Wall time and CPU time (user + system; None where not counted) of one run, s."""
+    return run(cmd, cwd=ROOT)
 
 
 def draws_of_one_figure(panels: tuple[str, ...]) -> tuple[float, int, int]:
@@ -90,16 +82,12 @@ def main() -> None:
         for name, cmd in commands.items():
             times[name].append(timed(cmd))
     for i, what in enumerate(("wall", "CPU")):
-        b = statistics.median(t[i] for t in times["B"])
-        said = [f'B = python -c "import numpy, yaml" {b * 1e3:.0f} ms']
+        b = median(t[i] for t in times["B"])
+        said = [f'B = python -c "import numpy, yaml" {ms(b)}']
         for name in list(commands)[1:]:
-            s = statistics.median(t[i] for t in times[name])
-            said.append(f"{name} {s * 1e3:.0f} ms = {s / b:.2f} B")
-        print(
-            f"{what:>4}: "
-            + "; ".join(said)
-            + f" (medians of {repeat}; goal: at most 4 B; load {os.getloadavg()[0]:.1f})"
-        )
+            s = median(t[i] for t in times[name])
+            said.append(f"{name} {ms(s)} = {ratio(s, b)} B")
+        print(f"{what:>4}: " + "; ".join(said) + f" (medians of {repeat}; goal: at most 4 B; {load()})")
     for panels in (("3d", "xz", "yz", "xy"), ("xz",)):
         cpu, draws, measured = draws_of_one_figure(panels)
         print(

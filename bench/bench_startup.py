@@ -14,29 +14,19 @@ Run: .venv/bin/python bench/bench_startup.py
 """
 
 import compileall
-import os
-import resource
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
+from timing import CABLEBOT, load, median, ms, ratio, run
+
 ROOT = Path(__file__).resolve().parents[1]
-CABLEBOT = Path(sys.executable).with_name("cablebot")
 REPEAT = 21
 
 
-def timed(cmd) -> tuple[float, float]:
-    """Wall time and CPU time (user + system) of one run, s. The CPU time barely moves with the
-    load of the shared machine; the wall time is what a user waits."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+def timed(cmd) -> tuple[float, float | None]:
+    """Wall time and CPU time (user + system; None where not counted) of one run, s."""
+    return run(cmd, cwd=ROOT)
 
 
 def main() -> None:
@@ -50,11 +40,11 @@ def main() -> None:
         base.append(timed(base_cmd))
         solve.append(timed(solve_cmd))
     for i, what in enumerate(("wall", "CPU")):
-        b, s = statistics.median(t[i] for t in base), statistics.median(t[i] for t in solve)
+        b, s = median(t[i] for t in base), median(t[i] for t in solve)
         print(
-            f'{what:>4}: B = python -c "import numpy, yaml" {b * 1e3:.0f} ms; cablebot solve '
-            f"routings/paper_mixed.yaml -d 15, whole process, {s * 1e3:.0f} ms = {s / b:.2f} B "
-            f"(medians of {REPEAT}; goal: at most 2 B; load {os.getloadavg()[0]:.1f})"
+            f'{what:>4}: B = python -c "import numpy, yaml" {ms(b)}; cablebot solve '
+            f"routings/paper_mixed.yaml -d 15, whole process, {ms(s)} = "
+            f"{ratio(s, b)} B (medians of {REPEAT}; goal: at most 2 B; {load()})"
         )
 
 

@@ -9,8 +9,6 @@ Run: .venv/bin/python bench/bench_sweep.py [--million]   (--million adds 1,000,0
 and to npz: a few minutes; their peak memory is the figure bounded at 1 GiB)
 """
 
-import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -18,28 +16,21 @@ import tempfile
 import time
 from pathlib import Path
 
+from timing import CABLEBOT, load, median, peak_children_mib, ratio, run, shown
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 from test_cross_check import slsqp_profile  # noqa: E402  the independent solver of the tests
 
 from cablebot import Robot  # noqa: E402
 
-CABLEBOT = Path(sys.executable).with_name("cablebot")
 
-
-def timed(cmd, repeat: int) -> tuple[float, float, float]:
+def timed(cmd, repeat: int) -> tuple[float, float | None, float | None]:
     """Median wall time of ``cmd`` (s), its median CPU time (user + system, its children
-    included: steadier than wall time on a shared machine) and the largest peak RSS (MiB)."""
-    times, cpu = [], []
-    for _ in range(repeat):
-        before = os.times()
-        start = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
-        times.append(time.perf_counter() - start)
-        after = os.times()
-        cpu.append(after.children_user - before.children_user + after.children_system - before.children_system)
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return statistics.median(times), statistics.median(cpu), peak
+    included: steadier than wall time on a shared machine) and the largest peak RSS of the
+    children so far (MiB); None for what the platform does not count."""
+    runs = [run(cmd, cwd=ROOT) for _ in range(repeat)]
+    return statistics.median(r[0] for r in runs), median(r[1] for r in runs), peak_children_mib()
 
 
 def sweep(num: int, out: Path, fmt: str = "csv") -> list[str]:
@@ -60,35 +51,36 @@ def sweep(num: int, out: Path, fmt: str = "csv") -> list[str]:
     ]
 
 
-def load() -> str:
-    return f"load {os.getloadavg()[0]:.1f}"
-
-
 def main() -> None:
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cablebot")], check=True)
     out = Path(tempfile.mkdtemp())
     bare, bare_cpu, _ = timed([sys.executable, "-c", "import numpy, yaml"], 5)
-    print(f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {bare_cpu:.3f} s CPU (median of 5; {load()})")
+    print(
+        f"B, a bare python -c 'import numpy, yaml': {bare:.3f} s wall, {shown(bare_cpu, '.3f', ' s')} CPU "
+        f"(median of 5; {load()})"
+    )
     # the part of every sweep that does not grow with the pulls: imports, the CLI, the branch trace
     fixed, fixed_cpu, _ = timed(sweep(2, out / "fixed", "npz"), 3)
     print(
         f"sweep --num 2 --format npz, whole process (the fixed cost): {fixed:.2f} s = {fixed / bare:.1f} B wall; "
-        f"{fixed_cpu:.2f} s CPU = {fixed_cpu / bare_cpu:.1f} B (median of 3; {load()})"
+        f"{shown(fixed_cpu, '.2f', ' s')} CPU = {ratio(fixed_cpu, bare_cpu, '.1f')} B (median of 3; {load()})"
     )
     for fmt, goal in (("csv", 30), ("npz", 5)):
         big, big_cpu, peak = timed(sweep(100_001, out / fmt, fmt), 3)
         size = sum(p.stat().st_size for p in (out / fmt).iterdir()) / 1e6
         print(
             f"sweep --num 100001 --format {fmt} written to disk, whole process: {big:.2f} s = {big / bare:.1f} B "
-            f"wall; {big_cpu:.2f} s CPU = {big_cpu / bare_cpu:.1f} B (goal: at most {goal} B; median of 3; "
-            f"{size:.0f} MB on disk; peak memory {peak:.0f} MiB; {load()})"
+            f"wall; {shown(big_cpu, '.2f', ' s')} CPU = {ratio(big_cpu, bare_cpu, '.1f')} B "
+            f"(goal: at most {goal} B; median of 3; "
+            f"{size:.0f} MB on disk; peak memory {shown(peak, '.0f', ' MiB')}; {load()})"
         )
     if "--million" in sys.argv:
         for fmt in ("csv", "npz"):
             million, million_cpu, peak = timed(sweep(1_000_001, out / f"million-{fmt}", fmt), 1)
             print(
                 f"sweep --num 1000001 --format {fmt} written to disk, whole process: {million:.1f} s = "
-                f"{million / bare:.0f} B wall, {million_cpu:.1f} s CPU; peak memory {peak:.0f} MiB ({load()})"
+                f"{million / bare:.0f} B wall, {shown(million_cpu, '.1f', ' s')} CPU; peak memory "
+                f"{shown(peak, '.0f', ' MiB')} ({load()})"
             )
     small, _, _ = timed(
         [

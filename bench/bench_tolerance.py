@@ -10,13 +10,13 @@ printed too.
 Run: .venv/bin/python bench/bench_tolerance.py
 """
 
-import os
-import resource
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from timing import load
 
 import cablebot
 from cablebot.output import json_text
@@ -37,17 +37,16 @@ def b_seconds(repeat: int = 7) -> float:
 
 
 def timed(study, workers: int = 1) -> tuple[float, float, dict]:
-    cpu = resource.getrusage(resource.RUSAGE_SELF)
+    cpu = time.process_time()
     start = time.perf_counter()
     result = analyse(study, workers=workers)
     wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_SELF)
-    return wall, (after.ru_utime - cpu.ru_utime) + (after.ru_stime - cpu.ru_stime), result["document"]
+    return wall, time.process_time() - cpu, result["document"]
 
 
 def main() -> None:
     b = b_seconds()
-    print(f'B = python -c "import numpy, yaml": {b * 1e3:.0f} ms (load {os.getloadavg()[0]:.1f})')
+    print(f'B = python -c "import numpy, yaml": {b * 1e3:.0f} ms ({load()})')
     phi30 = cablebot.load(ROOT / "routings" / "paper_phi30.yaml")
     kin = plan(phi30, {"cable": 10.0}, {}, "kinematic", None, (Tolerance("pull_mm", sd=0.1),), 10_000, 0)
     analyse(plan(phi30, {"cable": 10.0}, {}, "kinematic", None, (Tolerance("pull_mm", sd=0.1),), 100, 0))  # warm
@@ -61,13 +60,13 @@ def main() -> None:
     wall1, cpu1, doc1 = timed(rod)
     print(
         f"1,000 rod samples, one process: {wall1:.2f} s wall, {cpu1:.2f} s CPU = {wall1 / b:.0f} B "
-        f"(goal 10 s; {doc1['solved']} solved; load {os.getloadavg()[0]:.1f})"
+        f"(goal 10 s; {doc1['solved']} solved; {load()})"
     )
     wall2, _, doc2 = timed(rod, workers=2)
     assert json_text(doc2) == json_text(doc1), "--workers 2 gave other numbers"
     print(
         f"1,000 rod samples, --workers 2: {wall2:.2f} s wall = {wall2 / wall1:.2f} of one process "
-        f"(goal 0.6; the same numbers; load {os.getloadavg()[0]:.1f})"
+        f"(goal 0.6; the same numbers; {load()})"
     )
 
 

@@ -9,7 +9,6 @@ alternately with the rest so that the shared machine's load falls on both).
 Run: .venv/bin/python bench/bench_track.py [--quick]
 """
 
-import os
 import statistics
 import subprocess
 import sys
@@ -17,6 +16,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import load
 
 import cablebot
 from cablebot.inverse.track import track
@@ -50,8 +50,7 @@ def main() -> None:
         steps.append(time.perf_counter() - begin)
         cpus.append(time.process_time() - cpu)
     b = statistics.median(bases)
-    load = os.getloadavg()[0]
-    print(f"B = python -c 'import numpy, yaml': {b * 1e3:.0f} ms (median of {len(bases)}; load {load:.1f})")
+    print(f"B = python -c 'import numpy, yaml': {b * 1e3:.0f} ms (median of {len(bases)}; {load()})")
     print(
         f"track, {count} waypoints, two-section robot: {tracked:.2f} s = {tracked / b:.1f} B, "
         f"CPU {tracked_cpu:.2f} s ({found.shapes_solved} shapes, largest error {found.errors_mm.max():.1e} mm; "
