@@ -33,22 +33,15 @@ def timed(cmd, repeat: int) -> tuple[float, float | None, float | None]:
     return statistics.median(r[0] for r in runs), median(r[1] for r in runs), peak_children_mib()
 
 
-def sweep(num: int, out: Path, fmt: str = "csv") -> list[str]:
-    return [
-        str(CABLEBOT),
-        "sweep",
-        "routings/paper_mixed.yaml",
-        "--start",
-        "0",
-        "--stop",
-        "20",
-        "--num",
-        str(num),
-        "--format",
-        fmt,
-        "-o",
-        str(out),
-    ]
+def sweep(out: Path, *options: str) -> list[str]:
+    """`cablebot sweep` of the paper's mixed routing from 0 to 20 mm into the folder ``out``."""
+    pulls = ["--start", "0", "--stop", "20"]
+    return [str(CABLEBOT), "sweep", "routings/paper_mixed.yaml", *pulls, *options, "-o", str(out)]
+
+
+def numbered(num: int, out: Path, fmt: str) -> list[str]:
+    """The sweep of ``num`` pulls written in the format ``fmt``."""
+    return sweep(out, "--num", str(num), "--format", fmt)
 
 
 def main() -> None:
@@ -60,13 +53,13 @@ def main() -> None:
         f"(median of 5; {load()})"
     )
     # the part of every sweep that does not grow with the pulls: imports, the CLI, the branch trace
-    fixed, fixed_cpu, _ = timed(sweep(2, out / "fixed", "npz"), 3)
+    fixed, fixed_cpu, _ = timed(numbered(2, out / "fixed", "npz"), 3)
     print(
         f"sweep --num 2 --format npz, whole process (the fixed cost): {fixed:.2f} s = {fixed / bare:.1f} B wall; "
         f"{shown(fixed_cpu, '.2f', ' s')} CPU = {ratio(fixed_cpu, bare_cpu, '.1f')} B (median of 3; {load()})"
     )
     for fmt, goal in (("csv", 30), ("npz", 5)):
-        big, big_cpu, peak = timed(sweep(100_001, out / fmt, fmt), 3)
+        big, big_cpu, peak = timed(numbered(100_001, out / fmt, fmt), 3)
         size = sum(p.stat().st_size for p in (out / fmt).iterdir()) / 1e6
         print(
             f"sweep --num 100001 --format {fmt} written to disk, whole process: {big:.2f} s = {big / bare:.1f} B "
@@ -76,28 +69,13 @@ def main() -> None:
         )
     if "--million" in sys.argv:
         for fmt in ("csv", "npz"):
-            million, million_cpu, peak = timed(sweep(1_000_001, out / f"million-{fmt}", fmt), 1)
+            million, million_cpu, peak = timed(numbered(1_000_001, out / f"million-{fmt}", fmt), 1)
             print(
                 f"sweep --num 1000001 --format {fmt} written to disk, whole process: {million:.1f} s = "
                 f"{million / bare:.0f} B wall, {shown(million_cpu, '.1f', ' s')} CPU; peak memory "
                 f"{shown(peak, '.0f', ' MiB')} ({load()})"
             )
-    small, _, _ = timed(
-        [
-            str(CABLEBOT),
-            "sweep",
-            "routings/paper_mixed.yaml",
-            "--start",
-            "0",
-            "--stop",
-            "20",
-            "--step",
-            "0.02",
-            "-o",
-            str(out / "small"),
-        ],
-        5,
-    )
+    small, _, _ = timed(sweep(out / "small", "--step", "0.02"), 5)
     start = time.perf_counter()
     slsqp_profile(Robot(180, 9, 8, 12), [30, 30, 30, 30, 0, -30, -30, -30, -30], 15.0)
     baseline = time.perf_counter() - start
