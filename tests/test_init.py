@@ -90,3 +90,12 @@ def test_every_starter_is_a_routing_file(tmp_path, robot):
     # and the command its header and `cablebot init` suggest runs
     r = runner.invoke(app, ["solve", str(path), *STARTERS[robot][1].split(), "--json"])
     assert r.exit_code == 0, r.output
+
+
+@pytest.mark.parametrize("name", ["yes", "off", "null", "1e3", "0x1F", "017"])
+def test_a_starter_named_as_a_yaml_word_keeps_its_name(tmp_path, name):
+    text = starter_text(name, "two_section")  # (the paper starter writes its name the same way)
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    assert load_routing_file(path).name == name
+    assert yaml.safe_load(text)["name"] == name and yaml.safe_load(starter_text(name))["name"] == name

@@ -1,5 +1,6 @@
 """Every broken routing file in tests/data/ and the exact error it must give."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -105,3 +106,39 @@ def test_a_robot_file_that_points_further_is_refused(tmp_path):
     (tmp_path / "r.yaml").write_text(f"robot: {OK / 'robot_is_a_path.yaml'}\nrouting:\n  phi: 0\n")
     with pytest.raises(InputError, match=r"robot_is_a_path.yaml:1: robot: a robot file holds the robot: mapping"):
         load_routing_file(tmp_path / "r.yaml")
+
+
+#: Words YAML 1.1 resolves to booleans, null or numbers; the cable names among them are valid names.
+YAML_WORDS = ["yes", "no", "on", "off", "null", "Null", "NO", "True", "y", "1e3", "0x1F", "017", "1_000"]
+#: Texts that are names of a routing or its description only (a cable name is letters, digits, _, -).
+YAML_TEXTS = ["~", ".inf", "12:30", "a: b", "# x", "- x", "'q'", " a ", "", "é", "line\u2028break", "2026-12-24"]
+
+
+@pytest.mark.parametrize("word", YAML_WORDS + YAML_TEXTS)
+def test_written_names_read_back_as_text_by_any_yaml_reader(tmp_path, word):
+    import yaml
+
+    from cablebot.files.routing_file import routing_file_text
+
+    spec = load_routing_file(DATA.parents[1] / "routings" / "two_cables.yaml")
+    cables = spec.cables
+    if word in YAML_WORDS:  # as a cable's name too (and a second name, the first with a suffix)
+        cables = tuple(replace(c, name=word + "_2" * i) for i, c in enumerate(cables))
+    text = routing_file_text(spec.robot, cables, word, [f"from {word}"], description=word)
+    (tmp_path / "w.yaml").write_text(text, encoding="utf-8")
+    again = load_routing_file(tmp_path / "w.yaml")
+    assert (again.name, again.description, again.names) == (word, word, [c.name for c in cables])
+    # PyYAML's safe_load (YAML 1.1: `yes` is True, `null` None, `1e3` a float) reads the same text
+    plain = yaml.safe_load(text)
+    assert (plain["name"], plain["description"]) == (word, word)
+    assert [c["name"] for c in plain["cables"]] == [c.name for c in cables]
+
+
+def test_a_header_line_holding_a_line_break_stays_a_comment(tmp_path):
+    from cablebot.files.routing_file import routing_file_text
+
+    spec = load_routing_file(DATA.parents[1] / "routings" / "two_cables.yaml")
+    for brk in ("\n", "\r\n", "\u2028", "\x85"):  # a file name in a header can hold any of them
+        text = routing_file_text(spec.robot, spec.cables, "x", [f"from a{brk}loads: 3"])
+        (tmp_path / "h.yaml").write_text(text, encoding="utf-8")
+        assert load_routing_file(tmp_path / "h.yaml").cables == spec.cables

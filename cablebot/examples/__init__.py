@@ -139,10 +139,12 @@ def starter_text(name: str, robot: str = "paper", file: str | None = None) -> st
     """
     if robot not in STARTERS:
         raise InputError(f"{robot!r} is not a starter robot (choose from {', '.join(STARTERS)})", field="robot")
+    from ..files.yaml_nodes import yaml_text
+
     stem, solve = STARTERS[robot]
     header = _HEADER.format(name=name, robot=robot, file=file or f"{name}.yaml", solve=solve)
     source = example_path(stem).read_text(encoding="utf-8")
     if robot == "paper":  # a robot file: the routing is added, and the name
-        return header + _PAPER_NAME.format(name=name) + source + _PAPER_ROUTING
-    body, count = re.subn(r"(?m)^name:.*$", f"name: {name}", source, count=1)
-    return header + (body if count else f"name: {name}\n" + source)
+        return header + _PAPER_NAME.format(name=yaml_text(name)) + source + _PAPER_ROUTING
+    body, count = re.subn(r"(?m)^name:.*$", lambda _: f"name: {yaml_text(name)}", source, count=1)
+    return header + (body if count else f"name: {yaml_text(name)}\n" + source)

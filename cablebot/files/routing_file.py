@@ -23,7 +23,7 @@ from ..robot.cabling import (  # (not .cables: its solver is imported when it so
 )
 from ..robot.loads import NO_LOADS, DiskForce, Loads
 from ..robot.model import Robot, Routing
-from .yaml_nodes import Reader, build_located, quote_scalar
+from .yaml_nodes import Reader, build_located, quote_scalar, yaml_text
 
 TOP_KEYS = ("robot", "routing", "cables", "loads", "name", "description")
 PULL_LAW_KEYS = ("pull_scale", "pull_offset_mm")
@@ -347,22 +347,15 @@ def _exact(value: float) -> str:
     return str(int(value)) if value.is_integer() and abs(value) < 1e16 else repr(value)
 
 
-def _text(value: str) -> str:
-    """A text scalar that reads back as itself: a plain word as it is, anything else JSON-quoted
-    (a JSON string is a YAML double-quoted scalar)."""
-    import json
-    import re
-
-    return value if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", value) else json.dumps(value)
-
-
 def _numbers(values) -> str:
     return "[" + ", ".join(_exact(v) for v in values) + "]"
 
 
 def _cable_lines(cable: Cable, robot: Robot, where: str, indent: str, lone: bool) -> list[tuple[str, str]]:
     """(field, line) of a cable's keys; the defaults (no end disk, no friction, no pull law) left out."""
-    keys: list[tuple[str, str]] = [] if lone else [("name", _text(cable.name)), ("start_hole", str(cable.start_hole))]
+    keys: list[tuple[str, str]] = (
+        [] if lone else [("name", yaml_text(cable.name)), ("start_hole", str(cable.start_hole))]
+    )
     keys.append(("phi", _numbers(cable.routing.phi_deg)))
     if cable.end_disk is not None and not lone:
         keys.append(("end_disk", str(cable.end_disk)))
@@ -422,9 +415,10 @@ def routing_file_text(
     """
     if len(cables) and not isinstance(cables[0], Cable):  # a routing's angles: the paper's one cable
         cables = (Cable("cable", 0, Routing.for_robot(robot, [float(p) for p in cables])),)
-    lines: list[tuple[str, str]] = [("", f"# {c}") for c in header]
-    lines += [("name", f"name: {_text(name)}")] if name is not None else []
-    lines += [("description", f"description: {_text(description)}")] if description is not None else []
+    # a header line may name a file, whose name can hold a line break: each part its own comment
+    lines: list[tuple[str, str]] = [("", f"# {part}") for c in header for part in (c.splitlines() or [""])]
+    lines += [("name", f"name: {yaml_text(name)}")] if name is not None else []
+    lines += [("description", f"description: {yaml_text(description)}")] if description is not None else []
     lines.append(("robot", "robot:"))
     for key in ROBOT_KEYS:
         value = getattr(robot, key)
@@ -471,7 +465,7 @@ def _commented(lines: list[tuple[str, str]], comments: dict[str, str], lone: boo
         key = "routing." + field[len("cables[0].") :] if lone and field.startswith("cables[0].") else field
         if key not in fields:
             raise ValueError(f"no line for a comment on {field!r} (the file writes {', '.join(fields)})")
-        if "\n" in comment or "\r" in comment:
+        if len(comment.splitlines()) > 1:  # (YAML also breaks lines at U+0085, U+2028, U+2029)
             raise ValueError(f"the comment on {field!r} is more than one line")
         out[fields[key]] += f"  # {comment}"
     return out

@@ -328,6 +328,34 @@ def build_located(reader: Reader, field_nodes: dict[str, yaml.Node], make, renam
         raise InputError(e.message, source=reader.shown, line=line, field=field) from None
 
 
+def yaml_text(value: str) -> str:
+    """A text scalar that every YAML reader reads back as this text: a plain word as it is, anything
+    else JSON-quoted (a JSON string is a YAML double-quoted scalar).
+
+    A word that YAML 1.1's rules resolve to something other than text (``yes``, ``off``,
+    ``null``, ``1e3``, ``0x1F``, ``.inf``) is quoted too: this package reads it back as text, but
+    PyYAML's ``safe_load`` and other YAML 1.1 readers of the same file would not.
+
+    Parameters
+    ----------
+    value : str
+
+    Returns
+    -------
+    str
+    """
+    import json
+
+    plain = re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", value) is not None
+    if plain and _RESOLVER.resolve(yaml.ScalarNode, value, (True, False)) == "tag:yaml.org,2002:str":
+        return value
+    return json.dumps(value)
+
+
+#: PyYAML's resolver of plain scalars to YAML 1.1 types (booleans, null, numbers, dates).
+_RESOLVER = yaml.resolver.Resolver()
+
+
 def quote_scalar(text, limit: int = 60) -> str:
     """A scalar's text for a message, cut to ``limit`` characters (a file can hold megabytes).
 
