@@ -350,3 +350,27 @@ def test_a_comment_for_a_line_not_written_is_refused():
         routing_file_text(robot, [0] * 9, "x", comments={"robot.E": "no E in this robot"})
     with pytest.raises(ValueError, match="more than one line"):
         routing_file_text(robot, [0] * 9, "x", comments={"robot.a": "two\nlines"})
+
+
+def test_the_law_s_slope_and_inverse_are_what_the_law_says():
+    robot = cablebot.Robot(L0=180, n=9, a=8, holes=12)
+    cable = Cable("c", 0, cablebot.Routing.for_robot(robot, [0] * 9), pull_scale=SCALE, pull_offset_mm=OFFSET)
+    kink = OFFSET / SCALE  # below it the effective pull is held at 0
+    assert [cable.pull_slope(p) for p in (0.0, kink * 0.5, kink, kink + 1, 40.0)] == [0, 0, SCALE, SCALE, SCALE]
+    assert Cable("c", 0, cable.routing).pull_slope(0.0) == 1.0
+    given = np.array([kink, 3.0, 17.25])
+    np.testing.assert_allclose(cable.given_pull(SCALE * given - OFFSET), given, rtol=1e-14)
+    assert cable.given_pull(0.0) == pytest.approx(kink, rel=1e-15)  # the largest given pull making 0
+
+
+def test_a_partial_sweep_past_the_limit_names_the_given_pull_asked(tmp_path):
+    _, law = files(tmp_path, one_cable(ROBOT), one_cable(ROBOT, law_keys("  ")))
+    spec = cablebot.load(law)
+    limit = spec.solve(5.0).max_pull_mm
+    asked = [5.0, 0.1 + limit * 0.5, limit + 0.3, limit + 1.0]
+    shapes = spec.sweep_steps([({"cable": p}, {}) for p in asked], partial=True)
+    assert len(shapes) == 2 and shapes.stopped.pull_mm == asked[2]  # the given pull, not computed back
+    assert shapes.stopped.max_pull_mm == limit
+    with pytest.raises(cablebot.UnreachablePullError) as caught:
+        spec.sweep_steps([({"cable": p}, {}) for p in asked])
+    assert caught.value.pull_mm == asked[3]

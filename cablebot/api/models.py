@@ -221,14 +221,23 @@ def solve_steps(
     return shapes.mapped(lambda i, shape: _given_shape(shape, steps[i][0], laws))
 
 
+#: Relative difference within which an effective pull is the one an error names: the rounding of
+#: a pull law's s p - o, the slack forward.pull_grid allows a pull count.
+PULL_MATCH = 1e-12
+
+
 def _given_unreachable(error, cable: Cable, steps: list, effective: list):
-    """An unreachable effective pull as the given pull that asked for it and the largest given pull."""
+    """An unreachable effective pull as the given pull that asked for it and the largest given pull.
+
+    The step asked is the one whose effective pull is the error's to the rounding of a pull
+    (PULL_MATCH, relative): the models report the pull they were given, but matching it
+    exactly would fall back to the law's inverse (a given pull rounded, not the one asked)
+    on the slightest difference."""
     from ..errors import UnreachablePullError
 
-    asked = next(
-        (p[cable.name] for (p, _), (e, _) in zip(steps, effective, strict=True) if e.get(cable.name) == error.pull_mm),
-        cable.given_pull(error.pull_mm),
-    )
+    pairs = [(p[cable.name], e[cable.name]) for (p, _), (e, _) in zip(steps, effective, strict=True) if cable.name in e]
+    near = [g for g, e in pairs if abs(e - error.pull_mm) <= PULL_MATCH * max(abs(error.pull_mm), 1.0)]
+    asked = near[0] if near else cable.given_pull(error.pull_mm)
     return UnreachablePullError(asked, cable.given_pull(error.max_pull_mm))
 
 

@@ -88,8 +88,9 @@ class Shape(ShapeMeasures):
             return None
         largest = self.native.max_pull_mm
         if self.pull_laws:  # the one cable's: the given pull that makes the largest effective one
-            scale, offset = next(iter(self.pull_laws.values()))
-            return (largest + offset) / scale
+            from ..robot.cabling import law_given_pull
+
+            return law_given_pull(largest, *next(iter(self.pull_laws.values())))
         return largest
 
     @property

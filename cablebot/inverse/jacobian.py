@@ -52,6 +52,5 @@ def tip_jacobian(robot: Robot, cables: tuple[Cable, ...], shape: Shape) -> dict:
         jacobian = cables_tip_jacobian(robot, cables, shape.native)
     for c in cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
         if c.has_pull_law and c.name in jacobian:
-            clamped = c.pull_scale * shape.pulls_mm[c.name] - c.pull_offset_mm < 0
-            jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
+            jacobian[c.name] = jacobian[c.name] * c.pull_slope(shape.pulls_mm[c.name])
     return jacobian

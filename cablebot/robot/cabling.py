@@ -113,6 +113,28 @@ def check_pull_offset(offset_mm, field: str = "pull_offset_mm") -> float:
     return float(offset_mm)
 
 
+def law_given_pull(effective_mm, scale: float, offset_mm: float):
+    """The given pull that makes an effective one under the pull law (scale, offset): (effective
+    + offset) / scale, the one definition ``Cable.given_pull`` and a shape's ``pull_laws`` use.
+
+    Parameters
+    ----------
+    effective_mm : float or numpy.ndarray
+        Effective pulls, mm.
+    scale : float
+        The law's ``pull_scale``.
+    offset_mm : float
+        The law's ``pull_offset_mm``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Given pulls, mm, of the same shape.
+    """
+    given = (np.asarray(effective_mm, dtype=float) + offset_mm) / scale
+    return float(given) if given.ndim == 0 else given
+
+
 @dataclass(frozen=True)
 class Cable:
     """A cable: its name, its hole in disk 0 (0 .. holes-1; hole 0 is the x axis), its route and
@@ -156,8 +178,27 @@ class Cable:
         """
         if not self.has_pull_law:
             return given_mm
-        effective = np.maximum(0.0, self.pull_scale * np.asarray(given_mm, dtype=float) - self.pull_offset_mm)
+        effective = np.maximum(0.0, self._unclamped(given_mm))
         return float(effective) if effective.ndim == 0 else effective
+
+    def pull_slope(self, given_mm: float) -> float:
+        """d effective / d given pull at a given pull: the scale, 0 where the law holds the effective
+        pull at 0 (below offset / scale; at it, the scale, the side a pull can go).
+
+        Parameters
+        ----------
+        given_mm : float
+            A given pull, mm.
+
+        Returns
+        -------
+        float
+        """
+        return self.pull_scale if float(self._unclamped(given_mm)) >= 0 else 0.0
+
+    def _unclamped(self, given_mm) -> np.ndarray:
+        """s p - o: the effective pull before the law holds it at 0."""
+        return self.pull_scale * np.asarray(given_mm, dtype=float) - self.pull_offset_mm
 
     def given_pull(self, effective_mm):
         """The given pull that makes an effective one: (effective + offset) / scale, the inverse of
@@ -176,8 +217,7 @@ class Cable:
         """
         if not self.has_pull_law:
             return effective_mm
-        given = (np.asarray(effective_mm, dtype=float) + self.pull_offset_mm) / self.pull_scale
-        return float(given) if given.ndim == 0 else given
+        return law_given_pull(effective_mm, self.pull_scale, self.pull_offset_mm)
 
     def last_disk(self, robot: Robot) -> int:
         """The disk the cable is fixed to: ``end_disk``, or n (the tip).
