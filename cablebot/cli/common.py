@@ -530,6 +530,42 @@ SchedulerOpt = Annotated[
 SeedOpt = Annotated[int, typer.Option("--seed", metavar="S", parser=strict_int, help="Seed of the random samples.")]
 
 
+def samples_option(help: str):
+    """The ``--samples N`` option of a command of many solves (N > 0), with that command's help.
+
+    Parameters
+    ----------
+    help : str
+        What N counts.
+
+    Returns
+    -------
+    typer.models.OptionInfo
+        For ``Annotated[int, samples_option(...)]``.
+    """
+    return typer.Option("--samples", metavar="N", parser=positive_int, help=help)
+
+
+def folder_option(files: tuple[str, ...], command: str):
+    """The ``-o/--output DIR`` option of a command that writes ``files`` into a folder, by default
+    ``outputs/<stem>_<command>/``.
+
+    Parameters
+    ----------
+    files : tuple of str
+        The files the help names, in order.
+    command : str
+
+    Returns
+    -------
+    typer.models.OptionInfo
+        For ``Annotated[Path | None, folder_option(...)]``.
+    """
+    return typer.Option(
+        "-o", "--output", metavar="DIR", help=f"Folder for {', '.join(files)}. Default outputs/<stem>_{command}/."
+    )
+
+
 def check_scheduler(scheduler: str | None, workers: int) -> None:
     """--scheduler needs the extra cablebot[cluster] and takes no --workers (the cluster has its own).
 

@@ -24,13 +24,14 @@ from .common import (
     check_scheduler,
     clean_errors,
     err,
+    folder_option,
     load,
     number,
     parse_named,
     parse_pulls,
-    positive_int,
     progress,
     run_json,
+    samples_option,
 )
 from .limits import check_elements
 from .rod import FrictionOpt, TensionOpt, needs_mechanics, parse_tensions, with_friction
@@ -151,7 +152,7 @@ def tolerance(
             help="Also draw the parameters cablebot calibrate fitted, from their covariance (multivariate normal).",
         ),
     ] = None,
-    samples: Annotated[int, typer.Option("--samples", metavar="N", parser=positive_int, help="Samples.")] = 1000,
+    samples: Annotated[int, samples_option("Samples.")] = 1000,
     seed: SeedOpt = 0,
     model: ModelOpt = Model.kinematic,
     elements: ElementsOpt = DEFAULT_ELEMENTS,
@@ -159,15 +160,7 @@ def tolerance(
     workers: WorkersOpt = 1,
     scheduler: SchedulerOpt = None,
     json_: JsonOpt = False,
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="DIR",
-            help="Folder for samples.csv, bands.csv, tolerance.json, tolerance.png. Default outputs/<stem>_tolerance/.",
-        ),
-    ] = None,
+    output: Annotated[Path | None, folder_option(TOLERANCE_FILES[:4], "tolerance")] = None,
 ) -> None:
     """How sure is a shape: sample the tolerances, solve every sample, give the spread.
 
@@ -316,9 +309,7 @@ def workspace(
             help="Mechanics model: the cable is pulled with tensions from 0 to N instead.",
         ),
     ] = None,
-    samples: Annotated[
-        int, typer.Option("--samples", metavar="N", parser=positive_int, help="Points (a grid: about N).")
-    ] = 500,
+    samples: Annotated[int, samples_option("Points (a grid: about N).")] = 500,
     method: Annotated[
         Method, typer.Option("--method", help="lhs: a Latin hypercube; grid: an even grid.")
     ] = Method.lhs,
@@ -329,15 +320,7 @@ def workspace(
     workers: WorkersOpt = 1,
     scheduler: SchedulerOpt = None,
     json_: JsonOpt = False,
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="DIR",
-            help="Folder for points.csv, workspace.json, workspace.png. Default outputs/<stem>_workspace/.",
-        ),
-    ] = None,
+    output: Annotated[Path | None, folder_option(WORKSPACE_FILES[:3], "workspace")] = None,
 ) -> None:
     """The reachable tips when the named cables range over their pulls (or tensions), the others free.
 
