@@ -278,8 +278,9 @@ def test_two_cable_workspace_rows_solve_back_and_the_volume_is_scipys_hull(tmp_p
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
     head = (out / "points.csv").read_text().splitlines()[0]
-    assert head == "A_pull_mm,B_pull_mm,tip_x_mm,tip_y_mm,tip_z_mm"
-    rows = np.loadtxt(out / "points.csv", delimiter=",", skiprows=1)
+    assert head == "A_pull_mm,B_pull_mm,tip_x_mm,tip_y_mm,tip_z_mm,slack_cables"
+    rows = np.loadtxt(out / "points.csv", delimiter=",", skiprows=1, usecols=range(5))
+    assert doc["slack"] == 0  # two opposite cables: both held at every point
     assert len(rows) + doc["skipped"]["count"] == doc["points"] == 9
     spec = cablebot.load(TWO)
     shapes = spec.sweep_steps([({"A": a, "B": b}, {}) for a, b in rows[:, :2].tolist()])
@@ -424,3 +425,42 @@ def test_a_tension_range_the_model_cannot_take_names_max_tension(tmp_path, model
     out = tmp_path / "w"
     r = _run("workspace", TWO, "--cables", "A", "--max-tension", "A=1", "--model", model, "-o", out)
     assert r.exit_code == 2 and r.output == f"error: option --max-tension: {message}\n" and not out.exists()
+
+
+#: Three cables on one side, each ending a disk further: held together, they conflict.
+ONE_SIDE = """robot: {L0: 60, n: 3, a: 6, holes: 12}
+cables:
+  - {name: p1, start_hole: 0, phi: 0, end_disk: 1}
+  - {name: p2, start_hole: 1, phi: 0, end_disk: 2}
+  - {name: p3, start_hole: 2, phi: 0}
+"""
+
+
+@pytest.mark.slow  # conflicting points, each tried with cables slack: about 15 s
+def test_workspace_cables_on_one_side_go_slack_and_solve_back(tmp_path):
+    (tmp_path / "side.yaml").write_text(ONE_SIDE)
+    spec = cablebot.load(tmp_path / "side.yaml")
+    names = ["p1", "p2", "p3"]
+    with pytest.raises(cablebot.CablebotError, match="no shape satisfies the pulls"):
+        spec.solve(pulls={"p1": 0.2, "p2": 0.6, "p3": 0.3})  # held together: a conflict, as solve says
+    out = tmp_path / "w"
+    maxima = [a for n in names for a in ("--max-pull", f"{n}=1")]
+    r = _run(
+        "workspace", tmp_path / "side.yaml", "--cables", ",".join(names), *maxima, "--samples", 5, "-o", out, "--json"
+    )
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    lines = (out / "points.csv").read_text().splitlines()
+    assert lines[0] == "p1_pull_mm,p2_pull_mm,p3_pull_mm,tip_x_mm,tip_y_mm,tip_z_mm,slack_cables"
+    assert len(lines) - 1 == doc["solved"] >= 4 and doc["slack"] >= 3
+    for line in lines[1:]:
+        *numbers, slack_cell = line.split(",")
+        pulls = dict(zip(names, map(float, numbers[:3]), strict=True))
+        slack = slack_cell.split()
+        held = {n: p for n, p in pulls.items() if n not in slack}
+        shape = spec.solve(pulls=held)  # the point re-solved: the held cables' pulls, the others free
+        assert np.abs(shape.tip - np.array(numbers[3:], dtype=float)).max() < 1e-9
+        for n in slack:  # slack: its path at least its pull shorter than the cable
+            assert shape.cables[n].mode == "free" and shape.cables[n].slack_mm >= pulls[n]
+        if not slack:
+            assert shape.cables["p1"].mode == "held"

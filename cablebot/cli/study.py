@@ -328,8 +328,9 @@ def workspace(
     their hull in three projections.
 
     DIR/workspace.json has the convex hull's volume (0 for one cable: its tips are a curve) and
-    the points not solved with their reasons (pulls the kinematic model refuses together are
-    counted and skipped).
+    the points not solved with their reasons. Where the kinematic model's pulls conflict, the
+    fewest cables that the others' shape leaves slack by at least their pull are slack
+    (points.csv's slack_cables); pulls that still conflict are counted and skipped.
 
     Example: cablebot workspace routings/two_cables.yaml --cables A,B --max-pull A=3 --max-pull B=3 --samples 40
     """
@@ -391,12 +392,18 @@ def workspace(
     work = Workspace(spec, tuple(ranges), model.value, elements if mechanics else None)
     inputs = design(work.ranges, samples, method.value, seed)
     with progress("solving", len(inputs)) as advance:
-        tips, reasons = explore(work, inputs, workers, scheduler, advance)
+        tips, reasons, slack = explore(work, inputs, workers, scheduler, advance)
     ok = np.array([r is None for r in reasons], dtype=bool)
     columns = [r.column for r in ranges] + ["tip_x_mm", "tip_y_mm", "tip_z_mm"]
-    table = csv_text(columns, np.column_stack([inputs[ok], tips[ok]]))
+    numbers = np.column_stack([inputs[ok], tips[ok]])
+    if work.slack_rule:  # which cables the point's shape leaves slack, space-separated
+        kept = [" ".join(s) for s, good in zip(slack, ok, strict=True) if good]
+        table = csv_text([*columns, "slack_cables"], [[*row, k] for row, k in zip(numbers.tolist(), kept, strict=True)])
+    else:
+        table = csv_text(columns, numbers)
     # the points as written: the hull is the one of points.csv's numbers, to the last digit
-    solved = np.loadtxt(io.StringIO(table), delimiter=",", skiprows=1, ndmin=2)[:, len(ranges) :]
+    written = np.loadtxt(io.StringIO(table), delimiter=",", skiprows=1, ndmin=2, usecols=range(len(columns)))
+    solved = written[:, len(ranges) :]
     note: str | None
     if len(ranges) == 1:
         volume, note = 0.0, "one cable: its tips are a curve, with no volume"
@@ -419,6 +426,7 @@ def workspace(
         "points": len(inputs),
         "solved": int(ok.sum()),
         "skipped": {"count": int((~ok).sum()), "reasons": kinds},
+        "slack": int(sum(bool(s) for s in slack)),
         "hull_volume_mm3": volume,
         "hull_note": note,
         "tip_min_mm": solved.min(axis=0) if len(solved) else None,

@@ -12,7 +12,7 @@ from ..errors import InputError
 from ..parallel import Chunk, run_chunks, split
 from .solving import solve_many
 
-__all__ = ["CHUNK", "Range", "Workspace", "design", "explore", "hull_volume", "largest_pull"]
+__all__ = ["CHUNK", "Range", "Workspace", "design", "explore", "hull_volume", "largest_pull", "slack_shape"]
 
 #: Points a chunk, by model (fixed by the work, never by the workers).
 CHUNK = {"kinematic": 2000, "mechanics": 50}
@@ -42,6 +42,49 @@ class Workspace:
     ranges: tuple[Range, ...]
     model: str
     elements: int | None
+
+    @property
+    def slack_rule(self) -> bool:
+        """Whether a point's cables may go slack (see ``slack_shape``): the kinematic model with
+        two or more ranged pulls (a lone held cable never conflicts)."""
+        return self.model == "kinematic" and sum(r.kind == "pull" for r in self.ranges) > 1
+
+
+def slack_shape(spec: Spec, pulls: dict[str, float]):
+    """The kinematic shape of pulls that conflict when every cable is held: some cables slack.
+
+    A motor at a pull p holds its cable's path at La - p or shorter: taut, or slack when the
+    shape leaves its path shorter still. The kinematic model holds a given cable taut (even at
+    0), so cables on one side that every shape shortens together conflict. This frees the
+    fewest cables (in the order given, for a tie) for which the shape of the others, held as
+    ``Spec.solve`` holds them, leaves each freed cable slack by at least its pull.
+
+    Parameters
+    ----------
+    spec : Spec
+    pulls : dict of str to float
+        The point's pulls, mm (at least two).
+
+    Returns
+    -------
+    (numpy.ndarray, tuple of str) or None
+        The tip (3,) mm and the slack cables; None when no choice of slack cables solves.
+    """
+    import itertools
+
+    from ..errors import CablebotError
+
+    names = list(pulls)
+    for count in range(1, len(names)):
+        for slack in itertools.combinations(names, count):
+            held = {n: p for n, p in pulls.items() if n not in slack}
+            try:
+                shape = spec.solve(pulls=held)
+            except CablebotError:
+                continue
+            if all(shape.cables[n].slack_mm >= pulls[n] for n in slack):
+                return shape.tip, slack
+    return None
 
 
 def largest_pull(spec: Spec, name: str) -> float:
@@ -101,9 +144,9 @@ def design(ranges: tuple[Range, ...], samples: int, method: str, seed: int) -> n
     return unit * highs
 
 
-def solve_chunk(task: tuple[Workspace, np.ndarray]) -> tuple[np.ndarray, list]:
-    """One chunk of a workspace: its inputs' tips (NaN where not solved) and why not (module-level:
-    the workers call it by name).
+def solve_chunk(task: tuple[Workspace, np.ndarray]) -> tuple[np.ndarray, list, list]:
+    """One chunk of a workspace: its inputs' tips (NaN where not solved), why not, and the slack
+    cables of each (module-level: the workers call it by name).
 
     Parameters
     ----------
@@ -113,6 +156,8 @@ def solve_chunk(task: tuple[Workspace, np.ndarray]) -> tuple[np.ndarray, list]:
     -------
     tips : numpy.ndarray, shape (S, 3)
     reasons : list of str or None
+    slack : list of tuple of str
+        The cables ``slack_shape`` left slack (empty: every ranged cable held).
     """
     work, inputs = task
     steps = []
@@ -123,7 +168,13 @@ def solve_chunk(task: tuple[Workspace, np.ndarray]) -> tuple[np.ndarray, list]:
     # the kinematic model solves a batch at once; the rod solves each point from the straight
     # robot (continued across a random design it would jump far between neighbours)
     points, reasons = solve_many(work.spec, steps, work.model, work.elements, batch=work.model == "kinematic")
-    return points[:, -1, :], reasons
+    tips, slack = points[:, -1, :], [()] * len(steps)
+    for i, why in enumerate(reasons):
+        if work.slack_rule and why is not None and why.startswith("conflicting pulls"):
+            found = slack_shape(work.spec, steps[i][0])
+            if found is not None:
+                tips[i], slack[i], reasons[i] = found[0], found[1], None
+    return tips, reasons, slack
 
 
 def explore(work: Workspace, inputs: np.ndarray, workers: int = 1, scheduler: str | None = None, progress=None):
@@ -142,11 +193,13 @@ def explore(work: Workspace, inputs: np.ndarray, workers: int = 1, scheduler: st
     tips : numpy.ndarray, shape (S, 3)
         NaN where not solved.
     reasons : list of str or None
+    slack : list of tuple of str
+        Each input's slack cables (see ``solve_chunk``).
     """
     chunks: list[Chunk] = split(len(inputs), CHUNK[work.model])
     results = run_chunks(solve_chunk, [(work, inputs[c.start : c.stop]) for c in chunks], workers, scheduler, progress)
-    tips = np.concatenate([t for t, _ in results]) if results else np.empty((0, 3))
-    return tips, [x for _, r in results for x in r]
+    tips = np.concatenate([t for t, _, _ in results]) if results else np.empty((0, 3))
+    return tips, [x for _, r, _ in results for x in r], [x for _, _, s in results for x in s]
 
 
 def hull_volume(tips: np.ndarray) -> tuple[float, str | None]:
