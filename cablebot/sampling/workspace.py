@@ -75,6 +75,8 @@ def slack_shape(spec: Spec, pulls: dict[str, float]):
     from ..errors import CablebotError
 
     names = list(pulls)
+    # the path a slack cable leaves: as short as its effective pull (its pull law's) asks, or shorter
+    needed = {c.name: c.effective_pull(pulls[c.name]) for c in spec.cables if c.name in pulls}
     for count in range(1, len(names)):
         for slack in itertools.combinations(names, count):
             held = {n: p for n, p in pulls.items() if n not in slack}
@@ -82,7 +84,7 @@ def slack_shape(spec: Spec, pulls: dict[str, float]):
                 shape = spec.solve(pulls=held)
             except CablebotError:
                 continue
-            if all(shape.cables[n].slack_mm >= pulls[n] for n in slack):
+            if all(shape.cables[n].slack_mm >= needed[n] for n in slack):
                 return shape.tip, slack
     return None
 
