@@ -123,22 +123,34 @@ def wide_robots_near_the_end(draw):
     return *random_robot(draw, wide=True), draw(st.sampled_from([0.999999, 1 - 1e-9, 1.0]))
 
 
-def random_check(cases, examples: int):
-    """The model's checks on ``examples`` random robots drawn from ``cases``."""
-
-    def check(case):
-        assert_the_model_holds(*case)
-
-    return settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.too_slow])(
-        given(cases)(check)
-    )
+RANDOM = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 # a few random robots in the fast set, many in the slow one (which CI runs too)
-test_cable_lengths_hold_on_random_routings = random_check(robots_routings_pulls(), 10)
-test_cable_lengths_hold_on_many_random_routings = pytest.mark.slow(random_check(robots_routings_pulls(), 60))
-test_pulls_at_the_very_end_solve_on_wide_robots = random_check(wide_robots_near_the_end(), 10)
-test_pulls_at_the_very_end_solve_on_many_wide_robots = pytest.mark.slow(random_check(wide_robots_near_the_end(), 60))
+@settings(RANDOM, max_examples=10)
+@given(robots_routings_pulls())
+def test_cable_lengths_hold_on_random_routings(case):
+    assert_the_model_holds(*case)
+
+
+@pytest.mark.slow
+@settings(RANDOM, max_examples=60)
+@given(robots_routings_pulls())
+def test_cable_lengths_hold_on_many_random_routings(case):
+    assert_the_model_holds(*case)
+
+
+@settings(RANDOM, max_examples=10)
+@given(wide_robots_near_the_end())
+def test_pulls_at_the_very_end_solve_on_wide_robots(case):
+    assert_the_model_holds(*case)
+
+
+@pytest.mark.slow
+@settings(RANDOM, max_examples=60)
+@given(wide_robots_near_the_end())
+def test_pulls_at_the_very_end_solve_on_many_wide_robots(case):
+    assert_the_model_holds(*case)
 
 
 def test_the_largest_pull_of_a_wide_single_segment_solves():

@@ -328,9 +328,11 @@ def workspace(
     their hull in three projections.
 
     DIR/workspace.json has the convex hull's volume (0 for one cable: its tips are a curve) and
-    the points not solved with their reasons. Where the kinematic model's pulls conflict, the
-    fewest cables that the others' shape leaves slack by at least their pull are slack
-    (points.csv's slack_cables); pulls that still conflict are counted and skipped.
+    the points not solved with their reasons.
+
+    Where the kinematic model's pulls conflict, the fewest cables that the others' shape leaves
+    slack by at least their pull go slack (points.csv's slack_cables); pulls that still conflict
+    are counted and skipped.
 
     Example: cablebot workspace routings/two_cables.yaml --cables A,B --max-pull A=3 --max-pull B=3 --samples 40
     """
