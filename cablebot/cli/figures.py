@@ -165,16 +165,11 @@ def parse_panels(text: str | None) -> tuple[str, ...] | None:
     InputError
         An unknown or repeated name, or none.
     """
-    from ..plotting import PANELS
+    from ..plotting.style import check_panels
 
     if text is None:
         return None
-    names = tuple(p.strip().lower().replace("-", "") for p in text.split(",") if p.strip())
-    unknown = [p for p in names if p not in PANELS]
-    if unknown or not names or len(set(names)) < len(names):
-        said = f"{unknown[0]!r} is not a panel" if unknown else ("no panel" if not names else "a panel repeated")
-        raise InputError(f"{said}: give one or more of {','.join(PANELS)}", field="option --panels")
-    return names
+    return check_panels((p.strip().lower().replace("-", "") for p in text.split(",") if p.strip()), "option --panels")
 
 
 def figure_style(

@@ -146,6 +146,32 @@ def figure_format(path, formats=FIGURE_FORMATS, field: str = "path") -> str:
     raise InputError(f"{path}: {said}; use one of " + ", ".join(f".{f}" for f in formats), field=field)
 
 
+def check_panels(names, field: str = "panels") -> tuple[str, ...]:
+    """The panels of a profile figure, checked: one or more of PANELS, each at most once.
+
+    Parameters
+    ----------
+    names : sequence of str
+    field : str, optional
+        What an error names ("option --panels" for the command line's list).
+
+    Returns
+    -------
+    tuple of str
+
+    Raises
+    ------
+    InputError
+        An unknown or repeated name, or none.
+    """
+    names = tuple(names)
+    unknown = [p for p in names if p not in PANELS]
+    if unknown or not names or len(set(names)) < len(names):
+        said = f"{unknown[0]!r} is not a panel" if unknown else ("no panel" if not names else "a panel repeated")
+        raise InputError(f"{said}: give one or more of {','.join(PANELS)}", field=field)
+    return names
+
+
 @dataclass(frozen=True)
 class FigureStyle:
     """How a figure is drawn. size: column, page or screen (see PRESETS); dpi: resolution of
@@ -173,10 +199,7 @@ class FigureStyle:
             raise InputError(f"{self.dpi:g} dpi is outside 10 to 2400", field="dpi")
         if self.view is not None and not all(np.isfinite(self.view)):
             raise InputError("the view angles must be numbers of degrees", field="view")
-        unknown = [p for p in self.panels if p not in PANELS]
-        if unknown or not self.panels or len(set(self.panels)) < len(self.panels):
-            said = f"{unknown[0]!r} is not a panel" if unknown else "each panel at most once"
-            raise InputError(f"{said}: give one or more of {','.join(PANELS)}", field="panels")
+        check_panels(self.panels)
         if self.height_in is not None and not (0.5 <= self.height_in <= 100):
             raise InputError(f"{self.height_in:g} in is outside 0.5 to 100 in", field="height")
 
@@ -281,6 +304,9 @@ class FigureStyle:
             "legend.handlelength": 1.8,
             "legend.borderaxespad": 0.3,
             "legend.labelspacing": 0.35,
+            # Tick labels are whole values: an offset ("+1.999e2" by the axis) is text that
+            # sits where the axis label goes and makes the reader add.
+            "axes.formatter.useoffset": False,
             # User text (a routing's name, a cable's) is never parsed as mathtext ("$" stays "$").
             "text.parse_math": False,
             # Editable text in PDF and SVG (TrueType, not Type 3), and stable SVG ids.
