@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import PULL_STOPS, FigureStyle, drawing, new_figure, nice_ticks, save, wrap
-from .text import length_unit, set_length_axis, set_scaled_axis
+from .curves import curves_panel
+from .style import PULL_STOPS, FigureStyle, drawing, new_figure, save, wrap
 
 #: The branches' colours and lines: loading dark blue, unloading light blue dashed.
 _BRANCHES = {"loading": (PULL_STOPS[2], "-"), "unloading": (PULL_STOPS[0], "--")}
@@ -54,18 +54,20 @@ def hysteresis_figure(
     with drawing(style):
         fig = new_figure(style, 2.3 if column else 0.32 * style.width_in)
         axes = fig.subplots(1, 2)
-        deflection = np.asarray(deflection_mm, float)
-        set_length_axis(axes[0].yaxis, "tip deflection", *length_unit(float(np.ptp(deflection))))
-        set_scaled_axis(axes[1].yaxis, "motor tension", tension_unit, tension)
-        for ax, values in ((axes[0], deflection), (axes[1], np.asarray(tension, float))):
-            for name, (colour, line) in _BRANCHES.items():
-                picked = np.flatnonzero(branches == name)
+        for ax, values, name, unit in (
+            (axes[0], np.asarray(deflection_mm, float), "tip deflection", "mm"),
+            (axes[1], np.asarray(tension, float), "motor tension", tension_unit),
+        ):
+            curves = []
+            for branch, (colour, line) in _BRANCHES.items():
+                picked = np.flatnonzero(branches == branch)
                 if not len(picked):
                     continue
-                if name == "unloading" and picked[0] > 0:  # from where loading stopped: the jump at the reversal
+                if branch == "unloading" and picked[0] > 0:  # from where loading stopped: the jump at the reversal
                     picked = np.concatenate([[picked[0] - 1], picked])
-                x, y = pulls[picked], values[picked]
-                ax.plot(x, y, color=colour, ls=line, lw=style.lw(1.6), label=name)
+                curves.append((pulls[picked], values[picked], colour, line, branch))
+            curves_panel(ax, curves, "pull (mm)", name, unit, style, 0.4 * style.width_in)
+            for x, y, colour, _line, _label in curves:
                 if len(x) > 2:  # an arrow head 40% along the branch, pointing the way the sweep went
                     k = min(len(x) - 2, 4 * len(x) // 10)
                     ax.annotate(
@@ -74,9 +76,6 @@ def hysteresis_figure(
                         xytext=(x[k], y[k]),
                         arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0, "mutation_scale": 16 * style.scale},
                     )
-            ax.set_xlabel("pull (mm)")
-            ax.grid(True, alpha=0.5)
-            nice_ticks(ax, 0.4 * style.width_in, "x", style)
         axes[0].legend(loc="upper left")
         shown_title = style.title_for(f"{title}: friction hysteresis")
         if shown_title.strip():

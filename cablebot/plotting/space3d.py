@@ -246,4 +246,58 @@ def natural_aspect(low, high, style: FigureStyle, unit: tuple[float, str] | None
     return box.width / box.height
 
 
-__all__ = ["DEFAULT_VIEW", "content_box", "fit_3d", "natural_aspect", "renderer_of", "setup_3d", "turned_view"]
+def slot_rect(fig, slot) -> tuple[float, float, float, float]:
+    """A laid-out panel's rectangle below its title or the legend above it, inches.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    slot : matplotlib.axes.Axes
+        The panel laid out in the 3D panel's place (see ``in_place_of``).
+
+    Returns
+    -------
+    tuple of float
+        (left, bottom, width, height).
+    """
+    renderer = renderer_of(fig)
+    box = _inches(fig, slot.get_position().transformed(fig.transFigure))
+    top = box.y1
+    above = [t for t in (slot.title if slot.get_title() else None, slot.get_legend()) if t is not None]
+    for text in above:
+        top = min(top, _inches(fig, text.get_window_extent(renderer)).y0)
+    return box.x0, box.y0, box.width, max(top - box.y0, 0.1)
+
+
+def in_place_of(fig, slot):
+    """A 3D panel where ``slot`` was laid out (its title and legend kept, above it).
+
+    matplotlib's layout engine places a plain panel well and a 3D one badly (its labels lie
+    outside its rectangle): the figure is laid out with ``slot``, the layout frozen, and the 3D
+    panel put in the slot's place, to be fitted to ``slot_rect`` by ``fit_3d``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    slot : matplotlib.axes.Axes
+
+    Returns
+    -------
+    mpl_toolkits.mplot3d.Axes3D
+    """
+    ax3 = fig.add_axes(slot.get_position().bounds, projection="3d", computed_zorder=False)
+    slot.patch.set_visible(False)
+    return ax3
+
+
+__all__ = [
+    "DEFAULT_VIEW",
+    "content_box",
+    "fit_3d",
+    "in_place_of",
+    "natural_aspect",
+    "renderer_of",
+    "setup_3d",
+    "slot_rect",
+    "turned_view",
+]

@@ -11,7 +11,7 @@ from ..errors import InputError
 from .artists import draw_shape
 from .panels import data_bounds
 from .profiles import disk_radius, shape_points
-from .space3d import fit_3d, natural_aspect, renderer_of, setup_3d, turned_view
+from .space3d import fit_3d, in_place_of, natural_aspect, setup_3d, slot_rect, turned_view
 from .style import (
     PULL_STOPS,
     SCREEN_HEIGHT_IN,
@@ -83,24 +83,30 @@ def sweep_figure(
     unit = length_unit(float(np.max(high - low)))
     style = turned_view(style, tips)
     with drawing(style):
-        # [3D tip path | deflection over bend] at every size: the 3D view's share of the width
-        # from its drawn proportions (a tall path a narrow share), so neither side is left empty
         width = style.width_in
-        height = 3.4 if column else (0.5 * width if style.print else SCREEN_HEIGHT_IN)
-        # (the slot is about 0.7 of the height under a colour bar, 0.85 beside one; the layout and
-        # the bar take about 0.4 in or 1.2 in of its width)
-        tall = 0.7 if column else 0.85
-        share = float(
-            np.clip(
-                (natural_aspect(low, high, style, unit) * tall * height + (0.4 if column else 1.2)) / width, 0.34, 0.62
-            )
-        )
-        fig = new_figure(style, height)
-        grid = fig.add_gridspec(2, 2, width_ratios=[share, 1 - share])
-        slot = fig.add_subplot(grid[:, 0])
-        axes = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])]
-        axes[0].sharex(axes[1])
-        axes[0].tick_params(labelbottom=False)
+        aspect = natural_aspect(low, high, style, unit)
+        if column:
+            # the 3D tip path over [deflection | bend]: beside the curves a column's 3D view is
+            # about an inch wide, and a flat path (one cable's, in its plane) a sliver with one tick
+            path_in = float(np.clip(0.8 * (width - 1.0) / aspect, 1.5, 3.0))
+            fig = new_figure(style, path_in + 2.0)
+            grid = fig.add_gridspec(2, 2, height_ratios=[path_in, 1.6])
+            slot = fig.add_subplot(grid[0, :])
+            axes = [fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])]
+            share = 0.5
+        else:
+            # [3D tip path | deflection over bend]: the 3D view's share of the width from its
+            # drawn proportions (a tall path a narrow share), so neither side is left empty; the
+            # slot is about 0.85 of the height beside the colour bar, which with the layout
+            # takes about 1.2 in of its width
+            height = 0.5 * width if style.print else SCREEN_HEIGHT_IN
+            share = float(np.clip((aspect * 0.85 * height + 1.2) / width, 0.34, 0.62))
+            fig = new_figure(style, height)
+            grid = fig.add_gridspec(2, 2, width_ratios=[share, 1 - share])
+            slot = fig.add_subplot(grid[:, 0])
+            axes = [fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])]
+            axes[0].sharex(axes[1])
+            axes[0].tick_params(labelbottom=False)
         slot.set_axis_off()  # the 3D view's place: laid out as a plain panel, then given to it
         slot.set_title("tip path, pulls marked" if x_label == "pull (mm)" else f"tip path, {x_label}s marked")
         from matplotlib.cm import ScalarMappable
@@ -109,12 +115,12 @@ def sweep_figure(
         marks = _pull_marks(pulls, 5 if column else 8) if len(pulls) > 1 else pulls
         colour_of = ScalarMappable(Normalize(pulls[0], max(pulls[-1], pulls[0] + 1e-9)), pull_cmap())
         colours = colour_of.to_rgba(marks)
-        # the marks' key is a colour bar, not text beside them (which would meet the tick labels)
-        # under the path in a column, beside it on a wide figure (where height is what is short)
+        # the marks' key is a colour bar beside the path, not text beside the marks (which would
+        # meet the tick labels)
         bar = fig.colorbar(
             colour_of,
             ax=slot,
-            location="bottom" if column else "right",
+            location="right",
             shrink=0.8,
             aspect=25,
             label=x_label,
@@ -127,7 +133,8 @@ def sweep_figure(
             ax.scatter(marks, np.interp(marks, pulls, values), color=colours, s=style.marker(5.0), zorder=3)
             ax.grid(True, alpha=0.5)
             nice_ticks(ax, 0.8 * (1 - share) * width, "x", style)
-        axes[1].set_xlabel(x_label)
+        for ax in axes if column else axes[1:]:
+            ax.set_xlabel(x_label)
         shown_title = style.title_for(title)
         if shown_title.strip():
             fig.suptitle(wrap(shown_title, style))
@@ -136,36 +143,18 @@ def sweep_figure(
         # the colour bar's ticks thinned by their measured widths, like every axis's
         bar.set_ticks(marks)
         box = bar.ax.get_position().transformed(fig.transFigure).transformed(fig.dpi_scale_trans.inverted())
-        if column:
-            nice_ticks(bar.ax, box.width, "x", style)
-        else:
-            nice_ticks(bar.ax, box.height, "y", style, vertical=True)
-        ax3 = _in_place_of(fig, slot)
+        nice_ticks(bar.ax, box.height, "y", style, vertical=True)
+        ax3 = in_place_of(fig, slot)
         ax3.plot(*tips.T, color=UNPULLED, lw=style.lw(2.0), zorder=1)
         where = np.stack([np.interp(marks, pulls, tips[:, k]) for k in range(3)], axis=1)
         ax3.scatter(*where.T, color=colours, s=style.marker(5.0), depthshade=False, zorder=3)
         setup_3d(ax3, low, high, style, unit)
-        x, y, w, h = _slot_in(fig, slot)
-        fit_3d(ax3, (x, y, w - 1.2 * style.font_pt / 72, h), style)  # an em clear of the deflection's label
+        x, y, w, h = slot_rect(fig, slot)
+        # an em clear of the deflection's label beside it, or of the curves' titles under it
+        em = style.font_pt / 72
+        fit_3d(ax3, (x, y + em, w, h - em) if column else (x, y, w - 1.2 * em, h), style)
         save(fig, path, fmt, style, title=title)
     return fig
-
-
-def _slot_in(fig, slot) -> tuple[float, float, float, float]:
-    """A laid-out panel's rectangle less its title, (left, bottom, width, height) inches."""
-    renderer = renderer_of(fig)
-    box = slot.get_position().transformed(fig.transFigure).transformed(fig.dpi_scale_trans.inverted())
-    top = box.y1
-    if slot.get_title():
-        top = slot.title.get_window_extent(renderer).transformed(fig.dpi_scale_trans.inverted()).y0
-    return box.x0, box.y0, box.width, max(top - box.y0, 0.1)
-
-
-def _in_place_of(fig, slot):
-    """A 3D panel where ``slot`` was laid out (its title kept, above it)."""
-    ax3 = fig.add_axes(slot.get_position().bounds, projection="3d", computed_zorder=False)
-    slot.patch.set_visible(False)
-    return ax3
 
 
 def animation_format(path) -> str:
