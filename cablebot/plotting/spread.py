@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import BACKBONE, ERROR, UNPULLED, FigureStyle, drawing, new_figure, save
+from .style import BACKBONE, ERROR, UNPULLED, FigureStyle, drawing, new_figure, save, wrap
 
 __all__ = ["tolerance_figure", "workspace_figure"]
 
@@ -59,7 +59,8 @@ def tolerance_figure(
     high = np.percentile(points, 97.5, axis=0)
     shown = points[:: max(1, len(points) // DRAWN_SAMPLES)]
     with drawing(style):
-        fig = new_figure(style, style.width_in * 0.62)
+        # two rows of two: a column's panels are half its width, and as high as that
+        fig = new_figure(style, style.width_in * (0.95 if style.size == "column" else 0.62))
         axes = fig.subplots(2, 2).ravel()
         for ax, (h, v, hn, vn) in zip(axes[:3], PROJECTIONS, strict=True):
             for sample in shown:
@@ -72,10 +73,7 @@ def tolerance_figure(
             ax.plot(
                 nominal[:, h], nominal[:, v], color=BACKBONE, lw=style.lw(1.2), marker="o", ms=style.marker(2) ** 0.5
             )
-            ax.set_xlabel(f"{hn}, mm")
-            ax.set_ylabel(f"{vn}, mm")
-            ax.set_title(f"{hn}{vn}: nominal, 95% band")
-            ax.set_aspect("equal", adjustable="datalim")
+            _projection(ax, hn, vn, f"{hn}{vn}: nominal, 95% band")
         tips = points[:, -1, :2]
         mean = tips.mean(axis=0)
         ax = axes[3]
@@ -91,13 +89,8 @@ def tolerance_figure(
             ms=style.marker(6) ** 0.5,
             lw=0,
         )
-        ax.set_xlabel("tip x - mean, mm")
-        ax.set_ylabel("tip y - mean, mm")
-        ax.set_title(f"tip: {len(tips)} samples, 95% ellipse")
-        ax.set_aspect("equal", adjustable="datalim")
-        if style.titled:
-            fig.suptitle(style.title or title)
-        save(fig, path, fmt, style, title=title)
+        _projection(ax, "tip x \u2212 mean", "tip y \u2212 mean", f"tip: {len(tips)} samples, 95% ellipse")
+        _finish(fig, title, path, fmt, style)
     return fig
 
 
@@ -133,14 +126,25 @@ def workspace_figure(tips: np.ndarray, title: str, path, *, style: FigureStyle |
             outline = _hull_2d(flat)
             if outline is not None:
                 ax.plot(outline[:, 0], outline[:, 1], color=ERROR, lw=style.lw(1.0))
-            ax.set_xlabel(f"{hn}, mm")
-            ax.set_ylabel(f"{vn}, mm")
-            ax.set_title(f"{hn}{vn}: tips, hull")
-            ax.set_aspect("equal", adjustable="datalim")
-        if style.titled:
-            fig.suptitle(style.title or title)
-        save(fig, path, fmt, style, title=title)
+            _projection(ax, hn, vn, f"{hn}{vn}: tips, hull")
+        _finish(fig, title, path, fmt, style)
     return fig
+
+
+def _projection(ax, horizontal: str, vertical: str, title: str) -> None:
+    """A projection's axes named, its title, and one scale on both (a circle drawn round)."""
+    ax.set_xlabel(f"{horizontal} (mm)")
+    ax.set_ylabel(f"{vertical} (mm)")
+    ax.set_title(title)
+    ax.set_aspect("equal", adjustable="datalim")
+
+
+def _finish(fig, title: str, path, fmt: str, style: FigureStyle) -> None:
+    """The figure's title (or the one the style gives, or none), then the file."""
+    shown = style.title_for(title)
+    if shown.strip():
+        fig.suptitle(wrap(shown, style))
+    save(fig, path, fmt, style, title=title)
 
 
 def _hull_2d(flat: np.ndarray) -> np.ndarray | None:
