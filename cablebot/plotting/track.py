@@ -7,7 +7,7 @@ import numpy as np
 
 from .curves import curves_panel
 from .panels import data_bounds
-from .space3d import fit_3d, in_place_of, setup_3d, slot_rect, turned_view
+from .space3d import fit_3d, in_place_of, natural_aspect, setup_3d, slot_rect, turned_view
 from .style import ERROR, PULL_STOPS, UNPULLED, FigureStyle, drawing, new_figure, save, wrap
 from .text import length_unit
 
@@ -52,8 +52,13 @@ def track_figure(
     unit = length_unit(float(np.max(high - low)))
     style = turned_view(style, np.concatenate([targets, tips]))
     with drawing(style):
-        fig = new_figure(style, 5.0 if column else 0.36 * style.width_in)
-        grid = fig.add_gridspec(2, 1, height_ratios=[1.6, 1]) if column else fig.add_gridspec(1, 2)
+        if column:  # the path over the chart, as high as its drawn proportions ask (a flat path low)
+            path_in = float(np.clip(0.8 * (style.width_in - 0.6) / natural_aspect(low, high, style, unit), 1.5, 3.0))
+            fig = new_figure(style, path_in + 2.4)
+            grid = fig.add_gridspec(2, 1, height_ratios=[path_in + 0.4, 2.0])
+        else:
+            fig = new_figure(style, 0.36 * style.width_in)
+            grid = fig.add_gridspec(1, 2)
         # the 3D view's place: laid out as a plain panel (its legend above it), then given to it
         slot = fig.add_subplot(grid[0])
         slot.set_axis_off()
