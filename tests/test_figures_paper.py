@@ -77,8 +77,16 @@ def labelled_ticks(fig) -> dict:
 
 def readable(fig) -> None:
     """No two texts overlap; the legend inside the figure, clear of every panel; at least two
-    labelled ticks on every axis."""
+    labelled ticks on every axis, and none read against an offset ("+1.999e2" by the axis)."""
     renderer, drawn = drawn_texts(fig)
+    offsets = [
+        (n, name, axis.get_offset_text().get_text())
+        for n, ax in enumerate(fig.axes)
+        for name in ("xyz" if ax.name == "3d" else "xy")
+        if (axis := getattr(ax, f"{name}axis"))
+        if axis.get_offset_text().get_text().strip()
+    ]
+    assert offsets == []
     shapes = [(t.get_text(), outline(t, renderer)) for t in drawn]
     assert [(a, b) for i, (a, p) in enumerate(shapes) for b, q in shapes[i + 1 :] if overlap(p, q)] == []
     page = fig.bbox
