@@ -1,12 +1,14 @@
 """End-to-end time of a column figure against B = `python -c "import numpy, yaml"`, same machine, same run.
 
 The whole process of `cablebot plot routings/paper_mixed.yaml -d 5 -d 10 -d 15 --size column`
-(all four panels), and of the one-panel figure `--panels xz`; goal at most 4 B (issue 30). The
-commands are run in turn, so that the load of the shared machine (2 cores) falls on all alike;
-the medians and their ratios are printed, of the wall time and of the CPU time (which the load
-barely moves). Also the figure's own CPU time in this process, how many times it was drawn (the layout
-passes and the draw that writes the file) and how often its 3D panel was measured, to see
-where the time goes.
+(all four panels), and of the one-panel figure `--panels xz`; goal at most 4 B (issue 30).
+Beside them the floor under any figure (matplotlib.figure and the Agg canvas imported) and a
+solve with no figure (the command line's own start-up and the model). The commands are run in
+turn, so that the load of the shared machine (2 cores) falls on all alike; the medians and
+their ratios are printed, of the wall time and of the CPU time (which the load barely moves).
+Also the figure's own CPU time in this process, how many times it was drawn (the layout passes
+and the draw that writes the file) and how often its 3D panel was measured, to see where the
+time goes.
 
 The bytecode is compiled once first, as an ordinary second run would have it (see
 bench_startup.py).
@@ -80,6 +82,11 @@ def main() -> None:
     out = Path(tempfile.mkdtemp())
     commands = {
         "B": [sys.executable, "-c", "import numpy, yaml"],
+        # the floor no figure goes under: matplotlib's Figure and Agg canvas imported (which
+        # imports mplot3d too: matplotlib.projections registers Axes3D), nothing drawn
+        "matplotlib floor": [sys.executable, "-c", "import matplotlib.figure, matplotlib.backends.backend_agg"],
+        # the command line and the model with no figure: what the CLI costs before plotting
+        "solve, no figure": [str(CABLEBOT), "solve", "routings/paper_mixed.yaml", "-d", "15", "-o", str(out / "s.csv")],
         "column figure": [str(CABLEBOT), *PLOT, "-o", str(out / "c.png")],
         "column, --panels xz": [str(CABLEBOT), *PLOT, "--panels", "xz", "-o", str(out / "x.png")],
     }
