@@ -158,3 +158,54 @@ def test_warm_steps_equal_cold_solves_after_many_steps(monkeypatch, friction, he
             assert np.abs(shape.points - cold.points).max() < 1e-9
             for name in cold.cables:
                 assert shape.cables[name].tension == pytest.approx(cold.cables[name].tension, rel=1e-9, abs=1e-12)
+
+
+def test_smooth_inputs_cost_one_residual_a_step(monkeypatch):
+    """Inputs sampled from a smooth path (a curve in the two tensions): past the first steps the
+    extrapolated state meets the tolerance at once, one residual a step, and lands where a cold
+    solve does."""
+    from cablebot.rod.equations import Equations
+
+    spec = cablebot.load(ROBOT)
+    solver = spec.solver(model="mechanics", elements=4)
+    counts = []
+    evaluate = Equations.evaluate
+
+    def counted(self, *args):
+        counts[-1] += 1
+        return evaluate(self, *args)
+
+    monkeypatch.setattr(Equations, "evaluate", counted)
+    for t in np.linspace(0.0, 0.02, 12):
+        tensions = {"s1a": 0.3 + t, "s2b": 0.2 + 2 * t * t}
+        counts.append(0)
+        shape = solver.step(tensions=tensions)
+    assert counts[5:] == [1] * (len(counts) - 5)
+    monkeypatch.setattr(Equations, "evaluate", evaluate)
+    cold = spec.solve(tensions=tensions, model="mechanics", elements=4)
+    assert np.abs(shape.points - cold.points).max() < 1e-9
+
+
+def test_a_factor_that_does_not_foresee_the_path_is_refused():
+    """A prediction that meets the tolerance at once is taken only while the chord's factor
+    foresees the step (its tangent to newton.CHORD_RATE): with twice the Jacobian it does not."""
+    import copy
+
+    from cablebot.rod.linear import Jacobian
+
+    spec = cablebot.load(ROBOT)
+    solver = spec.solver(model="mechanics", elements=4)
+    for t in np.linspace(0.0, 0.01, 6):
+        solver.step(tensions={"s1a": 0.3 + t, "s2b": 0.2})
+    rod, (state, begin) = solver._rod, solver._last[:2]
+    new = rod.problem({}, {"s1a": 0.312, "s2b": 0.2})
+    good = copy.copy(solver._chord)
+    stepped = rod.warm_step(good, state, begin, new)
+    assert stepped is not None and stepped.iterations == state.iterations  # at once: no chord step
+    bad = copy.copy(solver._chord)
+    j = bad.jac
+    bad.jac = Jacobian(2 * j.blocks, 2 * j.rows, j.omega, 2 * j.omega_t, j.cols).factor()  # 2 J
+    assert np.allclose(
+        bad.jac.solve(np.eye(len(state.u.ravel()))[:, :3]), 0.5 * j.solve(np.eye(len(state.u.ravel()))[:, :3])
+    )
+    assert rod.warm_step(bad, state, begin, new) is None

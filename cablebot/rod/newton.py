@@ -27,11 +27,10 @@ POLISH = 0.01
 #: A held cable is slack when its multiplier goes below -this (units of EI), taut when its
 #: path is longer than its held length by more than this (mm).
 _ACTIVE_TOL = 1e-12
-_NO_TENSIONS = np.zeros(0)
 
 
 def _small_solve(a, b):
-    """a^-1 b for a (k, k), b (k,): one taut cable (the usual case) without LAPACK's overhead."""
+    """a^-1 b for a (k, k), b (k,) or (k, r): one taut cable (the usual case) without LAPACK's overhead."""
     if len(b) == 1:
         pivot = float(a[0, 0])
         if pivot == 0 or not math.isfinite(pivot):
@@ -50,6 +49,56 @@ class _Point:
         self.lengths = self.shape.lengths(eq.grid)
         self.gaps = self.lengths[idx] - targets[idx]
         self.error = max(largest(self.residual) / scale, largest(self.gaps))
+        #: (u, tensions) after the chord step from here, when Newton stopped here at once on a
+        #: reused Jacobian (``newton``'s ``moved``): a better estimate than the point, unchecked
+        self.polished: tuple[np.ndarray, np.ndarray] | None = None
+        self.foreseen: np.ndarray | None = None  # and the move its Jacobian's tangent gives for the step's inputs
+
+
+def kkt_steps(eq: Equations, point: _Point, jac: Jacobian, idx, residuals, gaps):
+    """Newton steps of the KKT system with ``jac`` from ``point``, for several right-hand sides.
+
+    Parameters
+    ----------
+    eq : Equations
+    point : _Point
+        Its shape and length gradients give the system.
+    jac : linear.Jacobian
+        Factored.
+    idx : numpy.ndarray of int
+        The taut held cables.
+    residuals : numpy.ndarray, shape (3N, r)
+        Equilibrium residuals.
+    gaps : numpy.ndarray, shape (len(idx), r)
+        The taut cables' length gaps, mm.
+
+    Returns
+    -------
+    du : numpy.ndarray, shape (3N, r)
+    d_t : numpy.ndarray, shape (len(idx), r)
+        The taut cables' tension changes.
+    gmat : numpy.ndarray, shape (len(idx), 3N)
+        Their length gradients.
+    schur : numpy.ndarray, shape (len(idx), len(idx))
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        The taut cables' lengths cannot move independently here (a singular Schur complement).
+    """
+    n3 = residuals.shape[0]
+    r = residuals.shape[1]
+    gmat = point.grads[idx].reshape(len(idx), n3)
+    columns = eq.columns(point.shape, point.grads)
+    bmat = gmat if columns is point.grads else columns[idx].reshape(len(idx), n3)  # gmat without friction
+    sol = jac.solve(np.concatenate([-residuals, bmat.T], axis=1))
+    du, jg = sol[:, :r], sol[:, r:]
+    schur = gmat.dot(jg)
+    d_t = np.zeros((0, r))
+    if len(idx):
+        d_t = _small_solve(schur, gmat.dot(du) + gaps)
+        du = du - jg.dot(d_t)
+    return du, d_t, gmat, schur
 
 
 class _Mixing:
@@ -100,6 +149,7 @@ def newton(
     budget: Budget | None = None,
     reuse: Jacobian | None = None,
     chord_only: bool = False,
+    ahead: tuple[np.ndarray, np.ndarray] | None = None,
 ):
     """Solve at one path fraction from (u, tensions) with the held cables in ``active`` as equalities.
 
@@ -137,6 +187,13 @@ def newton(
     chord_only : bool, optional
         Give up (None) where a fresh Jacobian would be needed: the caller falls back to a path
         whose checks a fresh Jacobian needs.
+    ahead : tuple of two numpy.ndarray, shape (C,), optional
+        With ``reuse``, the change of the given tensions and of the held pulls since the last
+        solved state (a warm step's). Where the start meets the tolerance at once, the final
+        point's ``polished`` is then the chord step from it (not checked: a better estimate to
+        extrapolate from) and its ``foreseen`` the move (N, 3) that ``reuse``'s tangent there
+        gives for that change (how well ``reuse`` still foresees the path, which no chord step
+        showed).
 
     Returns
     -------
@@ -178,26 +235,17 @@ def newton(
             else:
                 jac = eq.jacobian(point.shape, point.tensions, fraction).factor()
             mixing.clear()
-        gmat = point.grads[idx].reshape(len(idx), n3)
-        columns = eq.columns(point.shape, point.grads)
-        bmat = gmat if columns is point.grads else columns[idx].reshape(len(idx), n3)  # gmat without friction
-        sol = jac.solve(np.concatenate([-point.residual.reshape(n3, 1), bmat.T], axis=1))
-        du, jg = sol[:, 0], sol[:, 1:]
-        d_t = _NO_TENSIONS
-        schur = gmat.dot(jg)
-        if len(idx):
-            try:
-                d_t = _small_solve(schur, gmat.dot(du) + point.gaps)
-            except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
-                if fresh:
-                    return None
-                if chord_only:
-                    return None
-                jac = None  # perhaps only the reused Jacobian's: try a fresh one
-                continue
-            du -= jg.dot(d_t)
+        try:
+            steps, d_ts, gmat, schur = kkt_steps(
+                eq, point, jac, idx, point.residual.reshape(n3, 1), point.gaps[:, None]
+            )
+        except np.linalg.LinAlgError:  # held cables whose lengths cannot move independently here
+            if fresh or chord_only:
+                return None
+            jac = None  # perhaps only the reused Jacobian's: try a fresh one
+            continue
         x = np.concatenate([point.u.ravel(), point.tensions[idx]])
-        x = x + mixing.step(x, np.concatenate([du, d_t]))  # (not in place: the mixing keeps x)
+        x = x + mixing.step(x, np.concatenate([steps[:, 0], d_ts[:, 0]]))  # (not in place: the mixing keeps x)
         tensions = point.tensions.copy()
         tensions[idx] = x[n3:]
         new = _Point(eq, x[:n3].reshape(point.u.shape), tensions, fraction, idx, targets)
@@ -219,6 +267,19 @@ def newton(
         if new.error > CHORD_RATE * point.error or (watch and jac.unloaded):
             jac = None  # slow, or K where the stability check needs the load stiffness: a fresh Jacobian next
         point = new
+    if watch and kkt is None and reuse is not None and ahead is not None:  # at once from a warm step's prediction
+        c = len(point.grads)
+        moves = ahead[0] @ eq.columns(point.shape, point.grads).reshape(c, n3)  # the inputs' residual change here
+        try:
+            residuals, gaps = np.stack([point.residual.ravel(), moves], 1), np.stack([point.gaps, ahead[1][idx]], 1)
+            steps, d_ts, gmat, schur = kkt_steps(eq, point, reuse, idx, residuals, gaps)
+        except np.linalg.LinAlgError:
+            return None
+        kkt = Kkt(reuse, gmat, schur)
+        polished = point.tensions.copy()
+        polished[idx] += d_ts[:, 0]
+        point.polished = (point.u + steps[:, 0].reshape(point.u.shape), polished)
+        point.foreseen = steps[:, 1].reshape(point.u.shape)
     if watch and kkt is None:  # converged at once: the stability check needs J
         jac = reuse if reuse is not None else eq.jacobian(point.shape, point.tensions, fraction)
         gmat = point.grads[idx].reshape(len(idx), n3)

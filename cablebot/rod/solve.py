@@ -16,7 +16,7 @@ from ..errors import SolverError
 from .budget import DEFAULT_SETTINGS, Budget, BudgetSpent, RodSettings
 from .equations import Equations, Problem, State
 from .linear import Jacobian
-from .newton import diverges, newton, solve_point, stability_sign, stable, tangent
+from .newton import CHORD_RATE, diverges, newton, solve_point, stability_sign, stable, tangent
 from .vectors import dot
 
 #: Continuation: the largest pull change per step (mm), and the smallest step (as a fraction
@@ -42,6 +42,22 @@ _FOLLOW = 0.25
 #: 2000 N mm twist of a 200 mm robot turns its tip by 53 rad, which the bound alone cut into
 #: about ninety steps (516 Newton iterations); the predictor foresaw it to a tenth.
 _SHARE = 0.25
+#: A warm step extrapolates the last states by the polynomial through them where the new inputs
+#: lie this close to the same extrapolation of the last inputs, as a share of the step: the
+#: inputs are then smooth in the steps (samples of a smooth path).
+_SMOOTH = 0.25
+#: ... through up to this many of the last states (a polynomial of one degree less): on the
+#: two-section robot, tension steps of 3% met the tolerance at once through five, 0.03% through
+#: three.
+_TRAIL = 5
+
+
+def _extrapolation(count: int) -> np.ndarray | None:
+    """The weights of ``count`` equally spaced samples, oldest first, that give the value one
+    step past the newest of the polynomial through them (None below three: the slope's)."""
+    if count < 3:
+        return None
+    return np.array([(-1.0) ** (count - 1 - j) * math.comb(count, j) for j in range(count)])
 
 
 def _turn(h, du) -> float:
@@ -220,16 +236,27 @@ def _continue(eq, start, begin, end, describe, progress, previous, behind, budge
 class Chord:
     """Warm steps of a sequence of inputs by a chord Newton on one factored Jacobian.
 
-    Each step moves the last state along its slope in the inputs (the Euler predictor: at first
-    the tangent by the implicit function theorem with ``jac``, then corrected by Broyden's
-    rank-one secant update after every step, so that inputs moving on a line are predicted to
-    second order although ``jac`` ages), and corrects it by Newton steps with ``jac`` itself,
-    never a fresh one. ``step`` gives None (the caller then continues with fresh Jacobians and
-    every check, and makes a new Chord) when a Newton step cuts the error by less than
-    newton.CHORD_RATE, the friction branch changes, the held cables' active set changes or the
-    state does not follow on from the prediction. The stability test needs nothing more: a
-    chord iteration contracts only while every eigenvalue of jac^-1 J lies within the unit circle
-    about 1, so det J keeps the sign of det jac, which the state had (its kkt is jac's).
+    Each step predicts the state at the new inputs and corrects it by Newton steps with ``jac``
+    itself, never a fresh one. The prediction moves the last state along its slope in the
+    inputs (the Euler predictor: at first the tangent by the implicit function theorem with
+    ``jac``, then corrected by Broyden's rank-one secant update after every step, so that the
+    last move is foreseen exactly although ``jac`` ages). Where the inputs follow their own
+    polynomial extrapolation from the last three to five (a control loop's smooth inputs, as
+    sampled) it is the same extrapolation of the last states, with the slope taking the
+    inputs' departure from it: its error is of the order of the step to the power of the
+    points, so that a small step's prediction meets the tolerance at once and costs one
+    residual. The states extrapolated from are each polished by the chord step from it (an
+    unchecked but better estimate: extrapolating from the checked states alone amplifies their
+    errors, within the tolerance, from step to step).
+
+    ``step`` gives None (the caller then continues with fresh Jacobians and every check, and
+    makes a new Chord) when a Newton step cuts the error by less than newton.CHORD_RATE, the
+    friction branch changes, the held cables' active set changes or the state does not follow
+    on from the prediction; where the prediction met the tolerance at once, when ``jac``'s
+    tangent at the new state foresees the move just made less well than to CHORD_RATE. The
+    stability test needs nothing more: a chord iteration contracts only while every
+    eigenvalue of jac^-1 J lies within the unit circle about 1, so det J keeps the sign of
+    det jac, which the state had (its kkt is jac's).
 
     Parameters
     ----------
@@ -240,6 +267,10 @@ class Chord:
     def __init__(self, jac: Jacobian) -> None:
         self.jac = jac
         self.slope: tuple[list[int], np.ndarray] | None = None  # the inputs; d (u, tensions) / d input
+        # the last (up to three) states' (u, tensions) as one vector, polished, and their inputs;
+        # ``last`` the state the newest was returned as (the next step must start from it)
+        self.trail: list[tuple[np.ndarray, np.ndarray]] = []
+        self.last: State | None = None
 
     def step(self, eq: Equations, state: State, begin: Problem, budget: Budget) -> State | None:
         """The state at ``eq.problem`` from ``state``, solved at ``begin``; None where the chord fails.
@@ -274,11 +305,28 @@ class Chord:
             eq.problem = end
             self.slope = inputs, np.concatenate([du, d_t])
         inputs, slope = self.slope
-        change = np.where(end.held, end.pulls - begin.pulls, end.tensions - begin.tensions)[inputs]
-        predicted = slope @ change
-        u = state.u + predicted[:n3].reshape(state.u.shape)
-        tensions = state.tensions + predicted[n3:]
-        out = newton(eq, u, tensions, state.active, 1.0, watch=True, budget=budget, reuse=jac, chord_only=True)
+        here = np.where(begin.held, begin.pulls, begin.tensions)[inputs]
+        there = np.where(end.held, end.pulls, end.tensions)[inputs]
+        change = there - here
+        if self.last is not state:  # (a new chord, or the caller went on from another state)
+            self.trail = [(np.concatenate([state.u.ravel(), state.tensions]), here)]
+        x = self.trail[-1][0]
+        linear = slope @ change
+        predicted = x + linear
+        weights = _extrapolation(len(self.trail))
+        if weights is not None:  # the inputs' polynomial extrapolation, and the states'
+            inputs_hat = weights @ np.array([p for _, p in self.trail])
+            if np.linalg.norm(there - inputs_hat) <= _SMOOTH * np.linalg.norm(change):
+                predicted = weights @ np.array([xi for xi, _ in self.trail]) + slope @ (there - inputs_hat)
+        u = predicted[:n3].reshape(state.u.shape)
+        tensions = predicted[n3:]
+        ahead = (
+            np.where(end.held, 0.0, end.tensions - begin.tensions),
+            np.where(end.held, end.pulls - begin.pulls, 0.0),
+        )
+        out = newton(
+            eq, u, tensions, state.active, 1.0, watch=True, budget=budget, reuse=jac, chord_only=True, ahead=ahead
+        )
         if out is None:
             return None
         point, its, kkt, first = out
@@ -288,9 +336,18 @@ class Chord:
             return None
         if not _follows(grid.h, state.u, u, point.u):
             return None
-        tensions = np.where(end.held & ~state.active, 0.0, point.tensions)
+        if point.foreseen is not None:  # no chord step showed that jac still contracts: its tangent must foresee
+            moved = point.u - state.u
+            if _turn(grid.h, point.foreseen - moved) > CHORD_RATE * _turn(grid.h, moved):
+                return None
+        slack = end.held & ~state.active
+        tensions = np.where(slack, 0.0, point.tensions)
+        new = State(point.u, tensions, state.active.copy(), 1.0, state.iterations + its, point.shape, kkt, first)
+        best_u, best_t = point.polished if point.polished is not None else (point.u, tensions)
+        best = np.concatenate([best_u.ravel(), np.where(slack, 0.0, best_t)])
         size = float(change @ change)
         if size > 0:  # Broyden: the slope takes the step just made exactly
-            moved = np.concatenate([(point.u - state.u).ravel(), tensions - state.tensions])
-            self.slope = inputs, slope + np.outer(moved - predicted, change / size)
-        return State(point.u, tensions, state.active.copy(), 1.0, state.iterations + its, point.shape, kkt, first)
+            self.slope = inputs, slope + np.outer(best - x - linear, change / size)
+        self.trail = self.trail[1 - _TRAIL :] + [(best, there)]
+        self.last = new
+        return new
