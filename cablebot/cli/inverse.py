@@ -127,6 +127,33 @@ def _parse_names(text: str | None) -> list[str] | None:
     return names
 
 
+def _acting(spec, kind: str, max_tension, max_pull, cables: str | None) -> tuple[float | None, list[str]]:
+    """The bound of the inputs solved for (``kind`` "tension" or "pull") and the cables that act:
+    reach's and track's one reading of --max-tension, --max-pull and --cables (the file's one
+    cable when it has one)."""
+    if kind == "tension" and max_pull is not None:
+        raise InputError(
+            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
+        )
+    if kind == "pull" and max_tension is not None:
+        raise InputError("--max-tension bounds tensions: give --inputs tension", field="option --max-tension")
+    upper = max_tension if kind == "tension" else max_pull
+    if upper is not None and not upper > 0:
+        raise InputError(
+            f"{upper:g} is not a bound above 0",
+            field="option --max-tension" if kind == "tension" else "option --max-pull",
+        )
+    names = _parse_names(cables)
+    if names is None:
+        if len(spec.cables) != 1:
+            raise InputError(
+                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
+                field="option --cables",
+            )
+        names = [spec.cables[0].name]
+    return upper, names
+
+
 def _parse_phis(text: str | None) -> list[float] | None:
     if text is None:
         return None
@@ -300,21 +327,7 @@ def _reach_rod(
     if normal is not None:
         raise InputError("--normal is for the kinematic model's one cable", field="option --normal")
     kind = (inputs or Inputs.tension).value
-    if kind == "tension" and max_pull is not None:
-        raise InputError(
-            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
-        )
-    if kind == "pull" and max_tension is not None:
-        raise InputError("--max-tension bounds tensions: leave out --inputs pull", field="option --max-tension")
-    upper = max_tension if kind == "tension" else max_pull
-    names = _parse_names(cables)
-    if names is None:
-        if len(spec.cables) != 1:
-            raise InputError(
-                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
-                field="option --cables",
-            )
-        names = [spec.cables[0].name]
+    upper, names = _acting(spec, kind, max_tension, max_pull, cables)
     check_elements(elements, spec.robot)
     target = check_point(tip)
     path = output or f"outputs/{spec.stem}_reach.csv"
@@ -716,26 +729,7 @@ def track(
     )  # fmt: skip
     needs_mechanics(spec, {}, mechanics)
     kind = (inputs or (Inputs.tension if mechanics else Inputs.pull)).value
-    if kind == "tension" and max_pull is not None:
-        raise InputError(
-            "--max-pull bounds held pulls: add --inputs pull, or give --max-tension", field="option --max-pull"
-        )
-    if kind == "pull" and max_tension is not None:
-        raise InputError("--max-tension bounds tensions: give --inputs tension", field="option --max-tension")
-    upper = max_tension if kind == "tension" else max_pull
-    if upper is not None and not upper > 0:
-        raise InputError(
-            f"{upper:g} is not a bound above 0",
-            field="option --max-tension" if kind == "tension" else "option --max-pull",
-        )
-    names = _parse_names(cables)
-    if names is None:
-        if len(spec.cables) != 1:
-            raise InputError(
-                f"this file has cables {', '.join(spec.names)}: name the cables that act with --cables A,B",
-                field="option --cables",
-            )
-        names = [spec.cables[0].name]
+    upper, names = _acting(spec, kind, max_tension, max_pull, cables)
     if mechanics:
         check_elements(elements, spec.robot)
     waypoints, normals = load_path(path_file)
