@@ -567,15 +567,7 @@ class WarmSolver:
             return tip_jacobian(self.robot, self.cables, self.shape)
         from ..rod.tangent import tip_jacobian as rod_tip_jacobian
 
-        assert self._last is not None
-        jacobian = rod_tip_jacobian(
-            self._rod, self._last[0], self._last[1], self._chord.jac if estimate and self._chord is not None else None
-        )
-        for c in self.cables:  # per mm of given pull: d effective / d given is the scale, 0 where the law clamps
-            if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
-                clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0
-                jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
-        return jacobian
+        return self._per_given(rod_tip_jacobian, estimate)
 
     def normal_jacobian(self, estimate: bool = False) -> dict:
         """d tip normal / d input at the last step's shape.
@@ -613,15 +605,15 @@ class WarmSolver:
             return out
         from ..rod.tangent import normal_jacobian
 
+        return self._per_given(normal_jacobian, estimate)
+
+    def _per_given(self, derivative, estimate: bool) -> dict:
+        """The rod's ``derivative`` (rod.tangent's tip_jacobian or normal_jacobian) at the last
+        step, per mm of given pull (through the pull laws) and per N of tension."""
         assert self._last is not None
-        jacobian = normal_jacobian(
-            self._rod, self._last[0], self._last[1], self._chord.jac if estimate and self._chord is not None else None
-        )
-        for c in self.cables:  # per mm of given pull, as in jacobian
-            if c.has_pull_law and c.name in jacobian and c.name in self.shape.pulls_mm:
-                clamped = c.pull_scale * self.shape.pulls_mm[c.name] - c.pull_offset_mm < 0
-                jacobian[c.name] = jacobian[c.name] * (0.0 if clamped else c.pull_scale)
-        return jacobian
+        factor = self._chord.jac if estimate and self._chord is not None else None
+        columns = derivative(self._rod, self._last[0], self._last[1], factor)
+        return {name: column * _law_slope(self, name) for name, column in columns.items()}
 
     def tension_jacobian(self) -> dict:
         """d tension / d input of every cable at the last step's shape (rod model).
@@ -650,15 +642,19 @@ def _tension_jacobian(solver: WarmSolver) -> dict:
 
     assert solver._last is not None
     names, _tip, tensions = input_jacobian(solver._rod, solver._last[0], solver._last[1])
-    out = {}
-    for k, name in enumerate(names):
-        cable = next(c for c in solver.cables if c.name == name)
-        scale = 1.0
-        if cable.has_pull_law and name in solver.shape.pulls_mm:
-            clamped = cable.pull_scale * solver.shape.pulls_mm[name] - cable.pull_offset_mm < 0
-            scale = 0.0 if clamped else cable.pull_scale
-        out[name] = tensions[:, k] * scale
-    return out
+    return {name: tensions[:, k] * _law_slope(solver, name) for k, name in enumerate(names)}
+
+
+def _law_slope(solver: WarmSolver, name: str) -> float:
+    """d effective pull / d given pull of a cable at the solver's last shape: its pull law's
+    scale, 0 where the law clamps, 1 without a law or for a pulled cable (per mm of given pull,
+    as the rod's derivatives are per mm of effective pull)."""
+    cable = next(c for c in solver.cables if c.name == name)
+    assert solver.shape is not None
+    if not cable.has_pull_law or name not in solver.shape.pulls_mm:
+        return 1.0
+    clamped = cable.pull_scale * solver.shape.pulls_mm[name] - cable.pull_offset_mm < 0
+    return 0.0 if clamped else cable.pull_scale
 
 
 def warm_solver(

@@ -90,25 +90,8 @@ def normal_jacobian(model: RodModel, state: State, problem: Problem, factor: Jac
     dict of str to numpy.ndarray, shape (3,)
         By cable name: per mm of pull for a held cable, per N of tension for a pulled one.
     """
-    names, du, shape, held = _curvature_jacobian(model, state, problem, factor)
-    normal = normal_derivative(model, shape) @ du
-    ei = 1.0 if model.ei is None else model.ei
-    normal = normal * np.where(held, 1.0, 1.0 / ei)
+    names, normal, _ = _by_inputs(model, state, problem, factor, normal_derivative)
     return {name: normal[:, k] for k, name in enumerate(names)}
-
-
-def _curvature_jacobian(model: RodModel, state: State, problem: Problem, factor: Jacobian | None):
-    """The inputs' names, d curvatures / d inputs (solver units), the shape and which are held."""
-    eq = (FrictionEquations if model.friction else Equations)(model.grid, problem)
-    if factor is not None and state.shape is not None:
-        shape, jac = state.shape, factor
-        grads = model.grid.unit_loads(shape)
-    else:
-        shape, _residual, grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
-        jac = eq.jacobian(shape, state.tensions, 1.0).factor()
-    inputs, du, _d_tensions = tangent(eq, state, shape, grads, jac)
-    held = np.array([bool(problem.held[j]) for j in inputs], dtype=bool)
-    return [model.names[j] for j in inputs], du, shape, held
 
 
 def tip_jacobian(model: RodModel, state: State, problem: Problem, factor: Jacobian | None = None) -> dict:
@@ -160,6 +143,13 @@ def input_jacobian(
         Every cable's tension by each input: N per mm, or N per N (1 for a pulled cable's own).
         Units of EI instead of N without E.
     """
+    return _by_inputs(model, state, problem, factor, tip_derivative)
+
+
+def _by_inputs(model: RodModel, state: State, problem: Problem, factor: Jacobian | None, derivative):
+    """The inputs' names, d (``derivative``'s quantity) / d input and d tensions / d input, per
+    mm of a held cable's pull and per N of a pulled one's tension (see ``input_jacobian``);
+    ``derivative(model, shape)`` is the quantity's (3, 3N) derivative by the curvatures."""
     eq = (FrictionEquations if model.friction else Equations)(model.grid, problem)
     if factor is not None and state.shape is not None:
         shape, jac = state.shape, factor
@@ -168,10 +158,8 @@ def input_jacobian(
         shape, _residual, grads, _scale = eq.evaluate(state.u, state.tensions, 1.0)
         jac = eq.jacobian(shape, state.tensions, 1.0).factor()
     inputs, du, d_tensions = tangent(eq, state, shape, grads, jac)
-    tip = tip_derivative(model, shape) @ du  # (3, inputs)
     ei = 1.0 if model.ei is None else model.ei
     # the solver's tensions are in units of EI: per N of a pulled cable, N per mm of a held one
     held = np.array([bool(problem.held[j]) for j in inputs], dtype=bool)
-    tip = tip * np.where(held, 1.0, 1.0 / ei)
-    d_tensions = d_tensions * np.where(held, ei, 1.0)
-    return [model.names[j] for j in inputs], tip, d_tensions
+    out = (derivative(model, shape) @ du) * np.where(held, 1.0, 1.0 / ei)
+    return [model.names[j] for j in inputs], out, d_tensions * np.where(held, ei, 1.0)
