@@ -57,6 +57,7 @@ class Grid:
         inner = np.arange(m)
         self._seg = np.arange(self.count) // m
         self._in_lower = np.kron(inner[:, None] > inner[None], np.ones((3, 3), dtype=bool))[None]
+        self.between = np.setdiff1d(np.arange(self.count + 1), self.disk_nodes)  # the nodes that are not disks
         self.straight = Shape(self, np.zeros((self.count, 3)))
         self.rest_lengths = self.straight.lengths(self)
 
@@ -152,11 +153,48 @@ class Grid:
             shape.unit = shape.generalised(arm.reshape(-1, 3), entering[0])[None]
         elif shape.unit is None:  # each cable's (6,) sums beyond a segment times its elements' (6, 3m) maps
             suffix = self.unit_suffix(shape)[1][:, 1:]
-            n, m = self.n, self.m
-            maps = shape.force_map.reshape(n, m, 6, 3).transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
-            g = suffix.transpose(1, 0, 2) @ maps
+            g = suffix.transpose(1, 0, 2) @ self.segment_maps(shape)
             shape.unit = g.transpose(1, 0, 2).reshape(len(suffix), self.count, 3)
         return shape.unit
+
+    def segment_maps(self, shape: Shape) -> np.ndarray:
+        """The elements' force maps (``Shape.force_map``) by segment, kept on the shape: loads at the
+        disks beyond a segment act on all its elements through one (6,) sum.
+
+        Parameters
+        ----------
+        shape : Shape
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 6, 3m)
+        """
+        if shape.maps is None:
+            n, m = self.n, self.m
+            shape.maps = shape.force_map.reshape(n, m, 6, 3).transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
+        return shape.maps
+
+    def disk_loads(self, shape: Shape, phi: np.ndarray, moment: np.ndarray) -> np.ndarray:
+        """The generalised forces Omega^T (w - M) of loads at the disks and a tip moment.
+
+        Parameters
+        ----------
+        shape : Shape
+        phi : numpy.ndarray, shape (n+1, 3)
+            phi at each disk's centre.
+        moment : numpy.ndarray, shape (3,)
+            The tip moment (virtual work).
+
+        Returns
+        -------
+        numpy.ndarray, shape (N, 3)
+        """
+        sums = np.empty((self.n + 1, 6))
+        sums[:, :3] = cross(shape.p[self.disk_nodes], phi)
+        sums[:, 3:] = phi
+        beyond = np.cumsum(sums[::-1], axis=0)[::-1][1:]  # segment s: its disks s+1 on
+        beyond[:, :3] -= moment
+        return (beyond[:, None] @ self.segment_maps(shape))[:, 0].reshape(self.count, 3)
 
     def unit_suffix(self, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
         """Each cable's hole loads at unit tension and their sums from each disk on (see ``unit_loads``),

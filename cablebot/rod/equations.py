@@ -167,19 +167,27 @@ class Equations:
             forces = float((np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0))
         scale = largest(elastic) + forces
         # the dead loads: at the nodes, and the tip moment by virtual work
-        w_dead, f_dead = _NONE, _NONE
+        sums = None
         if prob.dead:
-            w_dead = -fraction * prob.moment
-            if prob.node_phi.any():
-                dead = fraction * prob.node_phi
-                w, f = grid.beyond(shape, cross(shape.p, dead)[None], dead[None])
-                w_dead, f_dead = w[0] + w_dead, f[0]
-            if w_dead.any():
-                g_dead = (np.broadcast_to(w_dead, (grid.count, 3))[:, None] @ shape.omega)[:, 0]
-                residual += g_dead
-                scale += float(np.abs(g_dead).max())
-        self._last = (shape, fraction, w_dead, f_dead)
+            if c > 1 and not prob.node_phi[grid.between].any():  # at the disks: through the cables' force maps
+                g_dead = grid.disk_loads(shape, fraction * prob.node_phi[grid.disk_nodes], fraction * prob.moment)
+            else:
+                sums = self._dead(shape, fraction)
+                g_dead = (np.broadcast_to(sums[0], (grid.count, 3))[:, None] @ shape.omega)[:, 0]
+            residual += g_dead
+            scale += float(np.abs(g_dead).max())
+        self._last = (shape, fraction, sums)
         return shape, residual, g, scale + 1e-300
+
+    def _dead(self, shape, fraction):
+        """w - M and Phi (N, 3) of the dead loads at this shape."""
+        prob, grid = self.problem, self.grid
+        w_dead, f_dead = -fraction * prob.moment, _NONE
+        if prob.node_phi.any():
+            dead = fraction * prob.node_phi
+            w, f = grid.beyond(shape, cross(shape.p, dead)[None], dead[None])
+            w_dead, f_dead = w[0] + w_dead, f[0]
+        return w_dead, f_dead
 
     def columns(self, shape, grads):
         """d residual / d tension of each cable at ``shape``: without friction, its length gradient.
@@ -219,7 +227,8 @@ class Equations:
             unit, suffix = grid.unit_suffix(shape)
             hole_phi = tensions[:, None, None] * unit
             w, f = grid.disk_moments(shape, (tensions @ suffix.reshape(len(tensions), -1)).reshape(-1, 6))
-            totals = (w + last[2], f + last[3])
+            dead = last[2] if last[2] is not None or not prob.dead else self._dead(shape, fraction)
+            totals = (w, f) if dead is None else (w + dead[0], f + dead[1])
         else:
             hole_phi, totals = grid.cable_point_forces(shape, tau), None
         return grid.jacobian(shape, hole_phi, fraction * prob.node_phi, fraction * prob.moment, tau, totals)

@@ -133,6 +133,7 @@ class Shape:
         self.u, self.h = u, grid.h
         self.unit: np.ndarray | None = None  # Grid.unit_loads
         self.suffix: tuple[np.ndarray, np.ndarray] | None = None  # Grid.unit_suffix
+        self.maps: np.ndarray | None = None  # Grid.segment_maps
         n_el = len(u)
         self.phi = phi = per_element(grid.h, 2) * u
         self.theta = np.sqrt(dot(phi, phi))
