@@ -334,7 +334,7 @@ class Chord:
             return None
         if np.any(end.held & ~state.active & (point.lengths > grid.rest_lengths - end.pulls + 1e-10)):
             return None
-        if not _follows(grid.h, state.u, u, point.u):
+        if its and not _follows(grid.h, state.u, u, point.u):  # (with no step taken, the prediction itself)
             return None
         if point.foreseen is not None:  # no chord step showed that jac still contracts: its tangent must foresee
             moved = point.u - state.u
@@ -347,7 +347,7 @@ class Chord:
         best = np.concatenate([best_u.ravel(), np.where(slack, 0.0, best_t)])
         size = float(change @ change)
         if size > 0:  # Broyden: the slope takes the step just made exactly
-            self.slope = inputs, slope + np.outer(best - x - linear, change / size)
+            self.slope = inputs, slope + (best - x - linear)[:, None].dot(change[None] / size)
         self.trail = self.trail[1 - _TRAIL :] + [(best, there)]
         self.last = new
         return new
