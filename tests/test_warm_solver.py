@@ -160,10 +160,11 @@ def test_warm_steps_equal_cold_solves_after_many_steps(monkeypatch, friction, he
                 assert shape.cables[name].tension == pytest.approx(cold.cables[name].tension, rel=1e-9, abs=1e-12)
 
 
-def test_smooth_inputs_cost_one_residual_a_step(monkeypatch):
-    """Inputs sampled from a smooth path (a curve in the two tensions): past the first steps the
-    extrapolated state meets the tolerance at once, one residual a step, and lands where a cold
-    solve does."""
+@pytest.mark.parametrize("still", [0, 2])
+def test_smooth_inputs_cost_one_residual_a_step(monkeypatch, still):
+    """Inputs sampled from a smooth path (a curve in the two tensions), after ``still`` steps at
+    its start (a kink): past the first steps the extrapolated state meets the tolerance at once,
+    one residual a step, and lands where a cold solve does."""
     from cablebot.rod.equations import Equations
 
     spec = cablebot.load(ROBOT)
@@ -176,11 +177,11 @@ def test_smooth_inputs_cost_one_residual_a_step(monkeypatch):
         return evaluate(self, *args)
 
     monkeypatch.setattr(Equations, "evaluate", counted)
-    for t in np.linspace(0.0, 0.02, 12):
+    for t in [0.0] * still + list(np.linspace(0.0, 0.02, 12)):
         tensions = {"s1a": 0.3 + t, "s2b": 0.2 + 2 * t * t}
         counts.append(0)
         shape = solver.step(tensions=tensions)
-    assert counts[5:] == [1] * (len(counts) - 5)
+    assert counts[still + 5 :] == [1] * (len(counts) - still - 5)
     monkeypatch.setattr(Equations, "evaluate", evaluate)
     cold = spec.solve(tensions=tensions, model="mechanics", elements=4)
     assert np.abs(shape.points - cold.points).max() < 1e-9

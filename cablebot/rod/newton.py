@@ -189,9 +189,9 @@ def newton(
         whose checks a fresh Jacobian needs.
     ahead : tuple of two numpy.ndarray, shape (C,), optional
         With ``reuse``, the change of the given tensions and of the held pulls since the last
-        solved state (a warm step's). Where the start meets the tolerance at once, the final
-        point's ``polished`` is then the chord step from it (not checked: a better estimate to
-        extrapolate from) and its ``foreseen`` the move (N, 3) that ``reuse``'s tangent there
+        solved state (a warm step's). The final point's ``polished`` is then the chord step from
+        it (not checked: a better estimate to extrapolate from); where the start met the
+        tolerance at once, its ``foreseen`` is the move (N, 3) that ``reuse``'s tangent there
         gives for that change (how well ``reuse`` still foresees the path, which no chord step
         showed).
 
@@ -267,19 +267,22 @@ def newton(
         if new.error > CHORD_RATE * point.error or (watch and jac.unloaded):
             jac = None  # slow, or K where the stability check needs the load stiffness: a fresh Jacobian next
         point = new
-    if watch and kkt is None and reuse is not None and ahead is not None:  # at once from a warm step's prediction
+    if watch and reuse is not None and ahead is not None:  # a warm step's: the chord step from the final point
         c = len(point.grads)
         moves = ahead[0] @ eq.columns(point.shape, point.grads).reshape(c, n3)  # the inputs' residual change here
         try:
-            residuals, gaps = np.stack([point.residual.ravel(), moves], 1), np.stack([point.gaps, ahead[1][idx]], 1)
+            residuals, gaps = np.empty((n3, 2)), np.empty((len(idx), 2))
+            residuals[:, 0], residuals[:, 1] = point.residual.ravel(), moves
+            gaps[:, 0], gaps[:, 1] = point.gaps, ahead[1][idx]
             steps, d_ts, gmat, schur = kkt_steps(eq, point, reuse, idx, residuals, gaps)
         except np.linalg.LinAlgError:
             return None
-        kkt = Kkt(reuse, gmat, schur)
         polished = point.tensions.copy()
         polished[idx] += d_ts[:, 0]
         point.polished = (point.u + steps[:, 0].reshape(point.u.shape), polished)
-        point.foreseen = steps[:, 1].reshape(point.u.shape)
+        if kkt is None:  # converged at once
+            kkt = Kkt(reuse, gmat, schur)
+            point.foreseen = steps[:, 1].reshape(point.u.shape)
     if watch and kkt is None:  # converged at once: the stability check needs J
         jac = reuse if reuse is not None else eq.jacobian(point.shape, point.tensions, fraction)
         gmat = point.grads[idx].reshape(len(idx), n3)

@@ -52,11 +52,9 @@ _SMOOTH = 0.25
 _TRAIL = 5
 
 
-def _extrapolation(count: int) -> np.ndarray | None:
+def _extrapolation(count: int) -> np.ndarray:
     """The weights of ``count`` equally spaced samples, oldest first, that give the value one
-    step past the newest of the polynomial through them (None below three: the slope's)."""
-    if count < 3:
-        return None
+    step past the newest of the polynomial through them."""
     return np.array([(-1.0) ** (count - 1 - j) * math.comb(count, j) for j in range(count)])
 
 
@@ -242,8 +240,9 @@ class Chord:
     ``jac``, then corrected by Broyden's rank-one secant update after every step, so that the
     last move is foreseen exactly although ``jac`` ages). Where the inputs follow their own
     polynomial extrapolation from the last three to five (a control loop's smooth inputs, as
-    sampled) it is the same extrapolation of the last states, with the slope taking the
-    inputs' departure from it: its error is of the order of the step to the power of the
+    sampled; the most points they follow, so that a kink in them is soon left behind) it is
+    the same extrapolation of the last states, with the slope taking the inputs' departure
+    from it: its error is of the order of the step to the power of the
     points, so that a small step's prediction meets the tolerance at once and costs one
     residual. The states extrapolated from are each polished by the chord step from it (an
     unchecked but better estimate: extrapolating from the checked states alone amplifies their
@@ -313,11 +312,12 @@ class Chord:
         x = self.trail[-1][0]
         linear = slope @ change
         predicted = x + linear
-        weights = _extrapolation(len(self.trail))
-        if weights is not None:  # the inputs' polynomial extrapolation, and the states'
-            inputs_hat = weights @ np.array([p for _, p in self.trail])
-            if np.linalg.norm(there - inputs_hat) <= _SMOOTH * np.linalg.norm(change):
-                predicted = weights @ np.array([xi for xi, _ in self.trail]) + slope @ (there - inputs_hat)
+        for count in range(len(self.trail), 2, -1):  # the inputs' polynomial extrapolation, and the states':
+            weights, last = _extrapolation(count), self.trail[-count:]  # the most points the inputs follow
+            miss = there - weights @ np.array([p for _, p in last])
+            if miss.dot(miss) <= _SMOOTH * _SMOOTH * change.dot(change):
+                predicted = weights @ np.array([xi for xi, _ in last]) + slope @ miss
+                break
         u = predicted[:n3].reshape(state.u.shape)
         tensions = predicted[n3:]
         ahead = (
@@ -337,7 +337,7 @@ class Chord:
         if its and not _follows(grid.h, state.u, u, point.u):  # (with no step taken, the prediction itself)
             return None
         if point.foreseen is not None:  # no chord step showed that jac still contracts: its tangent must foresee
-            moved = point.u - state.u
+            moved = point.u - x[:n3].reshape(state.u.shape)  # from the polished last state, as predicted
             if _turn(grid.h, point.foreseen - moved) > CHORD_RATE * _turn(grid.h, moved):
                 return None
         slack = end.held & ~state.active
