@@ -94,14 +94,14 @@ def tension_factors(grid: Grid, theta: np.ndarray, sigma: np.ndarray) -> np.ndar
     return np.exp(np.asarray(sigma)[:, None] * total) * grid.passes
 
 
-def segment_tensions(grid: Grid, u: np.ndarray, motor: np.ndarray, sigma: np.ndarray | None) -> np.ndarray:
-    """Every chord's tension for curvatures u and motor tensions.
+def segment_tensions(grid: Grid, shape: Shape, motor: np.ndarray, sigma: np.ndarray | None) -> np.ndarray:
+    """Every chord's tension on a shape for motor tensions.
 
     Parameters
     ----------
     grid : Grid
-    u : numpy.ndarray, shape (N, 3)
-        Curvatures, rad / mm.
+    shape : Shape
+        Its capstan factors are reused where a residual there kept them for ``sigma``.
     motor : numpy.ndarray, shape (C,)
         Motor tensions (N, or units of EI).
     sigma : numpy.ndarray, shape (C,), or None
@@ -114,7 +114,10 @@ def segment_tensions(grid: Grid, u: np.ndarray, motor: np.ndarray, sigma: np.nda
     """
     if sigma is None or not np.any(sigma):
         return motor[:, None] * grid.passes
-    theta, _ = turns(grid, Shape(grid, u))
+    kept = getattr(shape, "friction", None)
+    if kept is not None and np.array_equal(kept[2], sigma):
+        return motor[:, None] * kept[0]
+    theta, _ = turns(grid, shape)
     return motor[:, None] * tension_factors(grid, theta, sigma)
 
 

@@ -428,7 +428,7 @@ class RodModel:
         # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
         rounding = TENSION_ROUNDING / (float(robot.hole_radii_mm.max()) * robot.L0)
         tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions)
-        chords = segment_tensions(grid, state.u, state.tensions, problem.friction)
+        chords = segment_tensions(grid, shape, state.tensions, problem.friction)
         chords = np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale
         for j, cable in enumerate(self.cables):
             tension = float(tensions[j]) * scale
