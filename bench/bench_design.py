@@ -13,8 +13,10 @@
    targets of other known routings: the error found.
 5. `--workers 1` against `--workers 2` on the paper's robot (the same JSON outside timing): wall
    time of the whole process, and whether the answers are equal.
+6. The paper's robot on the far target (300, 0, 0) and on (30, 70, 150): the error, the lower
+   bound (the family bounds' and the chain length's, halves.py) and the gap.
 
-Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone)
+Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone, ``bound`` for row 6)
 """
 
 import os
@@ -171,9 +173,26 @@ def workers_row() -> None:
     print(f"  the same answer and search with 1 and 2 workers: {answers[1] == answers[2]}")
 
 
+def bound_row() -> None:
+    paper = Robot(180, 9, 8, 12)
+    for tip in ((300.0, 0.0, 0.0), (30.0, 70.0, 150.0)):
+        natural_branches.cache_clear()
+        start = time.perf_counter()
+        result = design(paper, np.array(tip), top=1)
+        wall = time.perf_counter() - start
+        print(
+            f"design paper robot --tip {tip}: {wall:.1f} s wall (load {os.getloadavg()[0]:.1f}), error "
+            f"{result.candidates[0].error_mm:.6f} mm, lower bound {result.lower_bound_mm:.6f} mm, gap "
+            f"{result.gap_mm:.6f} mm, certified {result.certified}"
+        )
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["workers"]:
         workers_row()
+        sys.exit(0)
+    if sys.argv[1:] == ["bound"]:
+        bound_row()
         sys.exit(0)
     workers_row()
     profile_targets()

@@ -18,6 +18,11 @@ estimates these bounds rest on, which cablebot/certify.py and halves.py state). 
 budget runs out first, ``Design.gap_mm`` says by how much the first design could be beaten.
 A target met to within tol is certified at once: no error is below zero.
 
+Whole families are bounded at once too (halves.family_bound, halves.reach_radius_bound): an
+interval whose best at both ends is above the list's threshold may be settled by the reach of
+the chain's shorter half, without splitting; and when the budget runs out, the lowest intervals
+left are given those bounds, so that the lower bound reported says what they show.
+
 The K best (``top``): the bound prunes against the K-th best distinct routing found so far, not
 the best, so an interval is settled only when no routing on it could enter the list; each
 candidate then says whether its rank is certified and by how much a routing left out could beat
@@ -38,7 +43,17 @@ from ..parallel import split
 from ..robot.model import Robot, Routing, check_uniform
 from .certify import minimise
 from .fit import profile_seeds
-from .halves import Best, Halves, allowed_angles, check_size, digits, displacement_bound, samples
+from .halves import (
+    Best,
+    Halves,
+    allowed_angles,
+    check_size,
+    digits,
+    displacement_bound,
+    family_bound,
+    reach_radius_bound,
+    samples,
+)
 from .reach import Reach, RoutingCurves, Target, reach
 
 __all__ = ["Candidate", "Design", "allowed_angles", "design", "grid_chunk"]
@@ -96,6 +111,8 @@ class _Interval:
     lo: float
     hi: float
     valid: tuple = field(compare=False)
+    #: whether halves.family_bound was tried on it
+    family: bool = field(default=False, compare=False)
 
 
 #: Work budget of one search, in half-routing chains enumerated (about 10 s on the paper's robot).
@@ -115,6 +132,9 @@ _POLYLINE_BYTES = 2e8
 #: scan (one pass took 24 s on the paper's robot): beyond this many routings, a profile is
 #: searched by fit.profile_seeds alone (not certified unless the target is met).
 PROFILE_EXACT_ROUTINGS = 10**7
+#: Unsettled intervals (the lowest bounds first) given a family bound when the budget has run out,
+#: so that the lower bound reported says what the families do.
+_FINAL_FAMILIES = 48
 
 
 def design(
@@ -264,7 +284,8 @@ def design(
     heap = [_Interval(_lower(halves, best_at, it), it.lo, it.hi, it.valid) for it in intervals]
     heapq.heapify(heap)
     survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
-    counted = [0]  # ball queries, which cost about a pass each on big robots
+    counted = [0]  # ball queries and family bounds, which cost about a pass each on big robots
+    left: list[_Interval] = []  # intervals the budget left unsettled
     threshold = _kth_best(scores, top)  # a routing must beat it to enter the list
     stopped_by = None
     while heap:
@@ -277,6 +298,12 @@ def design(
             heapq.heappush(heap, item)  # unsettled: its bound stands
             stopped_by = "seconds"
             break
+        if _family_pays(item, target, best_at, threshold - half_tol) and len(passes) + counted[0] < max_passes:
+            item.family = True
+            bound = family_bound(halves, item.lo, item.hi, np.array(item.valid), needed=threshold - half_tol)
+            if bound >= threshold - half_tol:  # the whole interval at once
+                counted[0] += 1
+                continue
         found = None
         if survivors < survivor_budget and len(passes) + counted[0] < max_passes:
             found = _survivors(
@@ -306,7 +333,7 @@ def design(
                     floor = min(floor, result.lower_bound)
             continue
         if len(passes) + counted[0] >= max_passes or item.hi - item.lo < 1e-12:
-            floor = min(floor, item.lower)
+            left.append(item)
             stopped_by = stopped_by or "work"
             continue
         mid = 0.5 * (item.lo + item.hi)
@@ -315,8 +342,7 @@ def design(
             _pool(pool, best_at(mid, item.valid))
             part.lower = _lower(halves, best_at, part)
             heapq.heappush(heap, part)
-    for item in heap:  # what the budget left: its bounds stand
-        floor = min(floor, item.lower)
+    floor = min(floor, _final_floor(halves, best_at, left + heap, target))
     tracker.finish()
     candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
     lower = max(0.0, min(best_err - half_tol, floor))
@@ -503,9 +529,52 @@ def _target(tip, target, target_profile) -> Target:
 
 
 def _lower(halves, best_at, item) -> float:
-    """No routing does better on the interval than its best at an end less the displacement bound."""
+    """No routing does better on the interval than its best at an end less the displacement bound,
+    nor than the chain's length allows (halves.reach_radius_bound)."""
     reach_lo, reach_hi = displacement_bound(halves, item.lo, item.hi, np.array(item.valid))
-    return max(0.0, best_at(item.lo, item.valid).error - reach_lo, best_at(item.hi, item.valid).error - reach_hi)
+    return max(
+        reach_radius_bound(halves.robot, halves.target),
+        best_at(item.lo, item.valid).error - reach_lo,
+        best_at(item.hi, item.valid).error - reach_hi,
+    )
+
+
+def _family_pays(item, target, best_at, needed) -> bool:
+    """Whether to try halves.family_bound on an interval: a tip target, not tried on it yet, and
+    the best at both ends above what it must show (the family bound is never above the best at a
+    sample of the interval)."""
+    if item.family or target.profile_mm is not None:
+        return False
+    return min(best_at(item.lo, item.valid).error, best_at(item.hi, item.valid).error) > needed
+
+
+def _final_floor(halves, best_at, left, target) -> float:
+    """The lowest bound of the intervals left unsettled, raised where family bounds can: the
+    lowest interval is given its family bound, or, when it has one, split in two (each half
+    given its own; no meet-in-the-middle pass), until the lowest cannot be raised (its samples'
+    family values, which no finer family bound exceeds, are not above what it has) or
+    _FINAL_FAMILIES bounds are spent. The lower bound the search reports."""
+    if not left:
+        return np.inf
+    heap = [replace(item, family=False) for item in left]  # a try inside the loop may have stopped early
+    heapq.heapify(heap)
+    spent = 0
+    while spent < _FINAL_FAMILIES and target.profile_mm is None:
+        item = heapq.heappop(heap)
+        mid = 0.5 * (item.lo + item.hi)
+        parts = [replace(item, hi=mid), replace(item, lo=mid)] if item.family else [item]
+        values = []
+        for part in parts:
+            part.family = True
+            valid = np.array(part.valid)
+            part.lower = max(item.lower, family_bound(halves, part.lo, part.hi, valid))
+            values.append(min(halves.family_value(float(r), valid) for r in samples(part.lo, part.hi)))
+            spent += 1
+        for part in parts:
+            heapq.heappush(heap, part)
+        if max(values) <= item.lower or item.hi - item.lo < 1e-9:  # refining cannot raise it
+            break
+    return float(heap[0].lower)
 
 
 def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent, top):

@@ -272,6 +272,7 @@ class Halves:
         self.robot, self.phis_deg, self.target = robot, np.asarray(phis_deg, dtype=float), target
         self.tables = _Tables(robot, self.phis_deg)
         self._cache: OrderedDict = OrderedDict()
+        self.families: dict = {}
 
     def _pass(self, r: float, valid: np.ndarray) -> _Pass:
         key = (r, tuple(valid.tolist()))
@@ -281,6 +282,27 @@ class Halves:
                 self._cache.popitem(last=False)
         self._cache.move_to_end(key)
         return self._cache[key]
+
+    def family_value(self, r: float, valid: np.ndarray) -> float:
+        """The smallest tip error at ratio r that the first halves and the second halves' reach by
+        direction allow (``family_bound`` at one sample, before the step between samples); kept.
+
+        Parameters
+        ----------
+        r : float
+            Shortening ratio 1 - pull/La.
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles to use.
+
+        Returns
+        -------
+        float
+            mm.
+        """
+        key = (r, tuple(valid.tolist()))
+        if key not in self.families:
+            self.families[key] = _family_value(self, valid, r)
+        return self.families[key]
 
     def best(self, r: float, valid: np.ndarray, keep: int = 1, neighbours: int = 1):
         """The best error over every routing of ``valid`` angles at ratio r, and the best few routings.
@@ -435,3 +457,123 @@ def displacement_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray) 
             tip = math.hypot(tip, target.weight_mm * n * float(dq.max()))
         out.append(tip)
     return out[0], out[1]
+
+
+#: Angle bins of the second halves' reach by direction (``family_bound``), over [0, pi].
+_BINS = 90
+
+
+def reach_radius_bound(robot: Robot, target) -> float:
+    """A lower bound on any routing's error at any pull from the length of the chain alone.
+
+    Every backbone chord is l0 long (docs/model.md), so the tip is within n l0 of the base and
+    disk k within k l0: proved, with no estimate.
+
+    Parameters
+    ----------
+    robot : Robot
+    target : reach.Target
+
+    Returns
+    -------
+    float
+        mm (0 when the target is within reach).
+    """
+    if target.profile_mm is not None:
+        reach = robot.l0 * np.arange(robot.n + 1)
+        short = np.maximum(np.linalg.norm(target.profile_mm, axis=1) - reach, 0.0)
+        return float(math.sqrt(np.sum(short**2) / (robot.n + 1)))
+    return max(0.0, float(np.linalg.norm(target.tip_mm)) - robot.n * robot.l0)
+
+
+def _transforms(halves: Halves, valid: np.ndarray, ratios) -> tuple[np.ndarray, np.ndarray]:
+    """Segment rotations (V, P, 3, 3) and shifts (V, P, 3) of angles ``valid`` at ``ratios`` (P,)."""
+    c, q = halves.tables.chords_rotations(valid, ratios)
+    turn = rz(np.radians(halves.phis_deg[valid]))[:, None]
+    return turn @ q, halves.robot.l0 * np.einsum("hpij,hpj->hpi", turn, c)
+
+
+def family_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray, needed: float | None = None) -> float:
+    """A lower bound on the tip error of every routing of ``valid`` angles on [lo, hi] at once.
+
+    Each routing is a first half of n1 = floor(n/2) segments and a second half; the second half's
+    tip y lies, in the first half's end frame, within the second halves' reach by direction:
+    rho(bin) = the largest |y| of a second half whose direction makes an angle in that bin with
+    the frame's axis, over the ``samples`` of the interval. From the target seen in a first
+    half's end frame (q, at angle psi from the axis) no such y is nearer than the law of cosines
+    at the smallest angle between psi and the bin, so the smallest over bins and first halves
+    (at every sample) bounds every routing at the samples. Between samples the shape moves by at
+    most the displacement bound of one sample step (the same estimate as
+    ``displacement_bound``), which is subtracted. The bound rests on that estimate; the rest is
+    proved. A tip and normal target's error is at least its tip error, so this bounds it too;
+    a profile target gets ``reach_radius_bound`` alone.
+
+    Parameters
+    ----------
+    halves : Halves
+        The search (robot, allowed angles, target).
+    lo, hi : float
+        The interval of shortening ratios.
+    valid : numpy.ndarray of int, shape (H,)
+        Indices of the allowed angles to use.
+    needed : float, optional
+        The bound a caller needs: when the middle sample alone shows the bound stays below it
+        (the bound is never above the middle sample's value less the step), ``reach_radius_bound``
+        is returned at once, for a ninth of the work.
+
+    Returns
+    -------
+    float
+        mm of the target's error (>= 0).
+    """
+    robot, target = halves.robot, halves.target
+    floor = reach_radius_bound(robot, target)
+    if target.profile_mm is not None:
+        return floor
+    n, l0 = robot.n, robot.l0
+    ratios = samples(lo, hi)
+    c, q = halves.tables.chords_rotations(valid, ratios)
+    step_c = np.linalg.norm(np.diff(c, axis=1), axis=-1).max(axis=1)
+    step_q = np.minimum(np.linalg.norm(np.diff(q, axis=1), axis=(-2, -1)).max(axis=1) / math.sqrt(2), 2.0)
+    step = sum(float(np.max(l0 * step_c + (n - 1 - j) * l0 * step_q)) for j in range(n))
+    if needed is not None and halves.family_value(float(ratios[len(ratios) // 2]), valid) - step < needed:
+        return floor
+    return max(floor, min(halves.family_value(float(r), valid) for r in ratios) - step, 0.0)
+
+
+def _family_value(halves: Halves, valid: np.ndarray, r: float) -> float:
+    """``Halves.family_value``, computed. The prefix is the longer half (n - n1 segments, its end
+    point and frame exact at r) and the reach by direction is the shorter half's: the reach
+    relaxes the shorter part of the chain."""
+    n = halves.robot.n
+    m = n // 2  # the reach's half
+    rot, shift = _transforms(halves, valid, [r])
+    r_s, t_s = rot[:, 0], shift[:, 0]
+    rho = np.full(_BINS, -np.inf)  # the second halves' reach by direction
+    near = np.full(4 * _BINS, np.inf)  # the nearest target seen from a first half, by direction
+    edges, fine = np.linspace(0.0, math.pi, _BINS + 1), np.linspace(0.0, math.pi, 4 * _BINS + 1)
+    y = t_s
+    for _ in range(m - 1):  # second halves' tips, built from the tip end
+        y = (t_s[:, None, :] + np.matmul(y[None], r_s.transpose(0, 2, 1))).reshape(-1, 3)
+    size, angle = _polar(y)
+    np.maximum.at(rho, np.minimum((angle * (_BINS / math.pi)).astype(int), _BINS - 1), size)
+    frame, point = np.eye(3)[None], np.zeros((1, 3))
+    for _ in range(n - m):
+        point = (point[:, None, :] + np.matmul(frame, t_s.T).transpose(0, 2, 1)).reshape(-1, 3)
+        frame = (frame[:, None] @ r_s[None]).reshape(-1, 3, 3)
+    size, angle = _polar(np.matmul(frame.transpose(0, 2, 1), (halves.target.tip_mm - point)[..., None])[..., 0])
+    np.minimum.at(near, np.minimum((angle * (4 * _BINS / math.pi)).astype(int), 4 * _BINS - 1), size)
+    # the error grows with the target's distance and with the angle between the directions, so
+    # each cell of directions counts at its nearest target and its smallest angle to each bin
+    seen, used = np.flatnonzero(np.isfinite(near)), np.flatnonzero(np.isfinite(rho))
+    sq = near[seen, None]
+    below, above = edges[None, used] - fine[seen + 1, None], fine[seen, None] - edges[None, used + 1]
+    cos = np.cos(np.maximum(0.0, np.maximum(below, above)))
+    y = np.clip(sq * cos, 0.0, rho[None, used])
+    return float(np.sqrt(np.maximum(sq * sq + y * y - 2.0 * sq * y * cos, 0.0)).min())
+
+
+def _polar(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lengths (K,) and angles from the z axis (K,), rad, of vectors (K, 3)."""
+    size = np.linalg.norm(v, axis=1)
+    return size, np.arccos(np.clip(v[:, 2] / np.maximum(size, 1e-300), -1.0, 1.0))

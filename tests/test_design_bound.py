@@ -1,0 +1,115 @@
+"""design's bounds on whole families of routings never exceed the true best (brute force).
+
+halves.family_bound bounds every routing on a ratio interval at once and halves.reach_radius_bound
+every routing at any pull; a bound above the true smallest error would make a certificate wrong.
+The brute force shares only the forward solver with them: every routing of a small robot is
+solved (``solve_pulls``) at a dense grid of pulls inside the interval, and the smallest tip error
+seen there is at least the true smallest, so a bound above it is wrong.
+"""
+
+import itertools
+
+import numpy as np
+import pytest
+from marks import first_fast
+from test_design_brute import _tips, brute_force
+
+from cablebot import Robot
+from cablebot.inverse.design import design
+from cablebot.inverse.halves import Halves, allowed_angles, family_bound, reach_radius_bound
+from cablebot.inverse.reach import Target
+from cablebot.kinematic.segment import undeformed_length
+
+
+def _sampled_best(robot, phis, target, lo, hi, count=241):
+    """The smallest tip error over every routing of the angles at ``count`` ratios of [lo, hi]
+    (each angle's segment solved on its branch at those ratios, every routing composed from them:
+    test_design_brute's composition)."""
+    phi = np.radians(phis)
+    la = undeformed_length(phi, robot.l0, robot.a)
+    ends = np.zeros(len(phi))  # every branch reaches the intervals of these cases
+    ratios = np.linspace(lo, hi, count)
+    rows = np.array(list(itertools.product(range(len(phi)), repeat=robot.n)))
+    best = np.inf
+    for start in range(0, len(rows), 1500):
+        part = rows[start : start + 1500]
+        tips = _tips(robot, phi, la, ends, part, np.broadcast_to(ratios, (len(part), count)))
+        best = min(best, float(np.linalg.norm(tips - target, axis=-1).min()))
+    return best
+
+
+CASES = [
+    # robot, allowed angles (None: every hole), target, ratio intervals (every branch reaches them)
+    (Robot(60, 3, 8, 8), None, (90.0, -20.0, 10.0), [(0.6, 1.0), (0.8, 0.82), (0.9, 0.9005)]),
+    (Robot(60, 3, 8, 8), None, (20.0, 10.0, 50.0), [(0.7, 0.75), (0.95, 1.0)]),
+    (Robot(80, 4, 8, 8), None, (-70.0, 60.0, 20.0), [(0.6, 0.7), (0.85, 0.851)]),
+    (Robot(100, 5, 8, 12), [0, 30, -30, 90, 150], (0.0, 0.0, 160.0), [(0.7, 0.9), (0.95, 0.951)]),
+]
+
+
+@pytest.mark.parametrize("robot,phis,tip,intervals", first_fast(CASES))
+def test_the_family_bound_never_exceeds_the_best_routing_on_the_interval(robot, phis, tip, intervals):
+    target = Target(tip_mm=np.array(tip))
+    angles = allowed_angles(robot, phis_deg=phis)
+    halves = Halves(robot, angles, target)
+    valid = np.arange(len(angles))
+    for lo, hi in intervals:
+        bound = family_bound(halves, lo, hi, valid)
+        best = _sampled_best(robot, angles, target.tip_mm, lo, hi)
+        assert 0.0 <= bound <= best + 1e-9, (lo, hi, bound, best)
+        assert reach_radius_bound(robot, target) <= best + 1e-9
+
+
+def test_the_family_bound_says_something_on_a_far_target():
+    """Beyond the robot's reach the bound on a narrow interval comes within a few percent of the
+    best there (a bound of 0 would pass the test above and say nothing)."""
+    robot = Robot(60, 3, 8, 8)
+    target = Target(tip_mm=np.array([90.0, -20.0, 10.0]))
+    angles = allowed_angles(robot)
+    bound = family_bound(Halves(robot, angles, target), 0.9, 0.9005, np.arange(len(angles)))
+    best = _sampled_best(robot, angles, target.tip_mm, 0.9, 0.9005)
+    assert bound > 0.95 * best
+    assert bound > reach_radius_bound(robot, target) + 1.0  # more than the chain's length says
+
+
+def test_the_reach_radius_bound_is_the_chain_length():
+    robot = Robot(60, 3, 8, 8)
+    assert reach_radius_bound(robot, Target(tip_mm=np.array([0.0, 0.0, 100.0]))) == pytest.approx(40.0)
+    assert reach_radius_bound(robot, Target(tip_mm=np.array([10.0, 0.0, 30.0]))) == 0.0
+    profile = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 20.0], [0.0, 0.0, 40.0], [0.0, 0.0, 100.0]])
+    assert reach_radius_bound(robot, Target(profile_mm=profile)) == pytest.approx(40.0 / 2.0)
+
+
+@pytest.mark.parametrize(
+    "robot,tip",
+    first_fast(
+        [
+            (Robot(60, 3, 8, 8), (90.0, -20.0, 10.0)),
+            (Robot(80, 4, 8, 8), (120.0, -40.0, 30.0)),
+            (Robot(80, 4, 8, 12), (-15.0, 25.0, 65.0)),
+        ]
+    ),
+)
+def test_a_search_cut_short_reports_a_lower_bound_below_the_true_best(robot, tip):
+    """With almost no work budget the search stops early and its lower bound comes from the
+    family bounds of the intervals left: it must stay below the brute force's best, and, for a
+    target out of reach, say something."""
+    target = np.array(tip)
+    ((best, _),) = brute_force(robot, [target])
+    result = design(robot, target, top=1, max_passes=1, ratios=8)
+    assert result.lower_bound_mm <= best + 1e-6, (result.lower_bound_mm, best)
+    assert result.lower_bound_mm <= result.candidates[0].error_mm
+    if best > 10.0:  # out of reach: the families bound it well away from 0
+        assert result.lower_bound_mm > 0.5 * best
+
+
+@pytest.mark.slow  # the paper's robot: about a minute and a half here
+def test_the_far_target_of_the_papers_robot_gets_a_lower_bound_that_says_something():
+    """(300, 0, 0) is out of reach (the best design is 148.046 mm away): the lower bound, once 0,
+    is above what the chain's length alone gives (120 mm) and below the design's error."""
+    robot = Robot(180, 9, 8, 12)
+    result = design(robot, np.array([300.0, 0.0, 0.0]), top=1)
+    first = result.candidates[0].error_mm
+    assert first == pytest.approx(148.04643, abs=1e-4)
+    assert 130.0 < result.lower_bound_mm <= first
+    assert result.gap_mm == pytest.approx(first - result.lower_bound_mm, abs=1e-6)
