@@ -111,5 +111,5 @@ def test_the_far_target_of_the_papers_robot_gets_a_lower_bound_that_says_somethi
     result = design(robot, np.array([300.0, 0.0, 0.0]), top=1)
     first = result.candidates[0].error_mm
     assert first == pytest.approx(148.04643, abs=1e-4)
-    assert 130.0 < result.lower_bound_mm <= first
+    assert 140.0 < result.lower_bound_mm <= first
     assert result.gap_mm == pytest.approx(first - result.lower_bound_mm, abs=1e-6)

@@ -134,7 +134,7 @@ _POLYLINE_BYTES = 2e8
 PROFILE_EXACT_ROUTINGS = 10**7
 #: Unsettled intervals (the lowest bounds first) given a family bound when the budget has run out,
 #: so that the lower bound reported says what the families do.
-_FINAL_FAMILIES = 48
+_FINAL_FAMILIES = 96
 
 
 def design(
@@ -300,7 +300,9 @@ def design(
             break
         if _family_pays(item, target, best_at, threshold - half_tol) and len(passes) + counted[0] < max_passes:
             item.family = True
-            bound = family_bound(halves, item.lo, item.hi, np.array(item.valid), needed=threshold - half_tol)
+            bound = family_bound(
+                halves, item.lo, item.hi, np.array(item.valid), threshold - half_tol, _at_end(ends, item)
+            )
             if bound >= threshold - half_tol:  # the whole interval at once
                 counted[0] += 1
                 continue
@@ -342,7 +344,7 @@ def design(
             _pool(pool, best_at(mid, item.valid))
             part.lower = _lower(halves, best_at, part)
             heapq.heappush(heap, part)
-    floor = min(floor, _final_floor(halves, best_at, left + heap, target))
+    floor = min(floor, _final_floor(halves, best_at, left + heap, target, ends))
     tracker.finish()
     candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
     lower = max(0.0, min(best_err - half_tol, floor))
@@ -548,7 +550,12 @@ def _family_pays(item, target, best_at, needed) -> bool:
     return min(best_at(item.lo, item.valid).error, best_at(item.hi, item.valid).error) > needed
 
 
-def _final_floor(halves, best_at, left, target) -> float:
+def _at_end(ends, item) -> bool:
+    """Whether the interval starts at the end of one of its angles' branches."""
+    return bool(np.any(np.abs(ends[list(item.valid)] - item.lo) <= 1e-12))
+
+
+def _final_floor(halves, best_at, left, target, ends) -> float:
     """The lowest bound of the intervals left unsettled, raised where family bounds can: the
     lowest interval is given its family bound, or, when it has one, split in two (each half
     given its own; no meet-in-the-middle pass), until the lowest cannot be raised (its samples'
@@ -567,7 +574,7 @@ def _final_floor(halves, best_at, left, target) -> float:
         for part in parts:
             part.family = True
             valid = np.array(part.valid)
-            part.lower = max(item.lower, family_bound(halves, part.lo, part.hi, valid))
+            part.lower = max(item.lower, family_bound(halves, part.lo, part.hi, valid, from_end=_at_end(ends, part)))
             values.append(min(halves.family_value(float(r), valid) for r in samples(part.lo, part.hi)))
             spent += 1
         for part in parts:

@@ -493,7 +493,9 @@ def _transforms(halves: Halves, valid: np.ndarray, ratios) -> tuple[np.ndarray, 
     return turn @ q, halves.robot.l0 * np.einsum("hpij,hpj->hpi", turn, c)
 
 
-def family_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray, needed: float | None = None) -> float:
+def family_bound(
+    halves: Halves, lo: float, hi: float, valid: np.ndarray, needed: float | None = None, from_end: bool = False
+) -> float:
     """A lower bound on the tip error of every routing of ``valid`` angles on [lo, hi] at once.
 
     Each routing is a first half of n1 = floor(n/2) segments and a second half; the second half's
@@ -520,6 +522,10 @@ def family_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray, needed
         The bound a caller needs: when the middle sample alone shows the bound stays below it
         (the bound is never above the middle sample's value less the step), ``reach_radius_bound``
         is returned at once, for a ninth of the work.
+    from_end : bool, optional
+        Whether lo is the end of a branch of one of the angles: there a segment moves like the
+        square root of the distance to the end, so more samples are taken towards lo, each step
+        half the last (the step subtracted is the largest between neighbouring samples).
 
     Returns
     -------
@@ -532,6 +538,8 @@ def family_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray, needed
         return floor
     n, l0 = robot.n, robot.l0
     ratios = samples(lo, hi)
+    if from_end:
+        ratios = np.unique(np.concatenate([ratios, lo + (hi - lo) * 2.0 ** -np.arange(4.0, 11.0)]))
     c, q = halves.tables.chords_rotations(valid, ratios)
     step_c = np.linalg.norm(np.diff(c, axis=1), axis=-1).max(axis=1)
     step_q = np.minimum(np.linalg.norm(np.diff(q, axis=1), axis=(-2, -1)).max(axis=1) / math.sqrt(2), 2.0)
