@@ -173,7 +173,7 @@ def bound_row() -> None:
         result = design(paper, np.array(tip), top=1)
         wall = time.perf_counter() - start
         print(
-            f"design paper robot --tip {tip}: {wall:.1f} s wall (load {os.getloadavg()[0]:.1f}), error "
+            f"design paper robot --tip {tip}: {wall:.1f} s wall ({load()}), error "
             f"{result.candidates[0].error_mm:.6f} mm, lower bound {result.lower_bound_mm:.6f} mm, gap "
             f"{result.gap_mm:.6f} mm, certified {result.certified}"
         )
