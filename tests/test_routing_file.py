@@ -112,6 +112,8 @@ def test_a_robot_file_that_points_further_is_refused(tmp_path):
 YAML_WORDS = ["yes", "no", "on", "off", "null", "Null", "NO", "True", "y", "1e3", "0x1F", "017", "1_000"]
 #: Texts that are names of a routing or its description only (a cable name is letters, digits, _, -).
 YAML_TEXTS = ["~", ".inf", "12:30", "a: b", "# x", "- x", "'q'", " a ", "", "é", "line\u2028break", "2026-12-24"]
+#: Past U+FFFF (JSON's surrogate pair would read back as two lone surrogates).
+YAML_TEXTS += ["robot \U0001f916", "\U0001d11e clef"]
 
 
 @pytest.mark.parametrize("word", YAML_WORDS + YAML_TEXTS)
@@ -132,6 +134,14 @@ def test_written_names_read_back_as_text_by_any_yaml_reader(tmp_path, word):
     plain = yaml.safe_load(text)
     assert (plain["name"], plain["description"]) == (word, word)
     assert [c["name"] for c in plain["cables"]] == [c.name for c in cables]
+
+
+@pytest.mark.parametrize("word", ["y", "Y", "n", "N"])
+def test_the_yaml_spec_one_letter_booleans_are_quoted(word):
+    # YAML 1.1's spec (and readers that follow it, unlike PyYAML) reads a plain y or n as a boolean
+    from cablebot.files.yaml_nodes import yaml_text
+
+    assert yaml_text(word) == f'"{word}"'
 
 
 def test_a_header_line_holding_a_line_break_stays_a_comment(tmp_path):

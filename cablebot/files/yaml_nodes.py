@@ -333,8 +333,11 @@ def yaml_text(value: str) -> str:
     else JSON-quoted (a JSON string is a YAML double-quoted scalar).
 
     A word that YAML 1.1's rules resolve to something other than text (``yes``, ``off``,
-    ``null``, ``1e3``, ``0x1F``, ``.inf``) is quoted too: this package reads it back as text, but
-    PyYAML's ``safe_load`` and other YAML 1.1 readers of the same file would not.
+    ``null``, ``1e3``, ``0x1F``, ``.inf``, and ``y``, ``n``, which the YAML 1.1 spec's booleans
+    hold though PyYAML's do not) is quoted too: this package reads it back as text, but PyYAML's
+    ``safe_load`` and other YAML 1.1 readers of the same file would not. A character outside
+    printable ASCII is escaped, one past U+FFFF as one ``\\U`` escape: JSON's surrogate pair
+    would read back as two lone surrogates (YAML escapes are code points, not UTF-16).
 
     Parameters
     ----------
@@ -346,10 +349,21 @@ def yaml_text(value: str) -> str:
     """
     import json
 
-    plain = re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", value) is not None
+    plain = re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", value) is not None and value not in _SPEC_BOOLEANS
     if plain and _RESOLVER.resolve(yaml.ScalarNode, value, (True, False)) == "tag:yaml.org,2002:str":
         return value
-    return json.dumps(value)
+    quoted = json.dumps(value, ensure_ascii=False)  # quotes, backslashes, control characters escaped
+    return "".join(c if " " <= c <= "~" else _escape(c) for c in quoted)
+
+
+#: The YAML 1.1 spec's one-letter booleans, which PyYAML's resolver reads as text.
+_SPEC_BOOLEANS = {"y", "Y", "n", "N"}
+
+
+def _escape(c: str) -> str:
+    """A YAML double-quoted escape of one character (its code point, whatever its size)."""
+    point = ord(c)
+    return f"\\u{point:04x}" if point <= 0xFFFF else f"\\U{point:08x}"
 
 
 #: PyYAML's resolver of plain scalars to YAML 1.1 types (booleans, null, numbers, dates).
