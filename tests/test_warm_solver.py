@@ -210,3 +210,14 @@ def test_a_factor_that_does_not_foresee_the_path_is_refused():
         bad.jac.solve(np.eye(len(state.u.ravel()))[:, :3]), 0.5 * j.solve(np.eye(len(state.u.ravel()))[:, :3])
     )
     assert rod.warm_step(bad, state, begin, new) is None
+
+
+def test_a_one_cable_robot_steps_with_a_bare_value_as_solve_takes_it():
+    spec = cablebot.load("routings/paper_phi30.yaml")
+    solver = spec.solver()
+    for pull in (2.0, 5.0):
+        assert np.abs(solver.step(pulls=pull).points - spec.solve(pulls=pull).points).max() < 1e-9
+    with pytest.raises(InputError, match="no cable named 'B'"):
+        solver.step(pulls={"B": 1.0})
+    with pytest.raises(InputError, match="give pulls by name"):
+        cablebot.load("routings/two_cables.yaml").solver().step(pulls=1.0)

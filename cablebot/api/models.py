@@ -455,6 +455,38 @@ def _next_branch(before: dict, branch: dict, now: dict) -> dict:
     return out
 
 
+def named_inputs(cables, value, kind: str) -> dict:
+    """Inputs by cable name: a dict as given (each name a cable's), a bare value for a one-cable robot.
+
+    Parameters
+    ----------
+    cables : sequence of Cable
+    value : dict of str to float, float or None
+    kind : str
+        ``"pulls"`` or ``"tensions"``: the field an error names.
+
+    Returns
+    -------
+    dict of str to float
+
+    Raises
+    ------
+    InputError
+        A name no cable has, or a bare value for several cables.
+    """
+    if value is None:
+        return {}
+    names = [c.name for c in cables]
+    if isinstance(value, dict):
+        for name in value:
+            if name not in names:
+                raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field=kind)
+        return dict(value)
+    if len(names) != 1:
+        raise InputError(f"this robot has cables {', '.join(names)}: give {kind} by name ({{name: value}})", field=kind)
+    return {names[0]: value}
+
+
 class WarmSolver:
     """Shapes of one robot solved one after another, each from the last (a control loop's).
 
@@ -487,15 +519,16 @@ class WarmSolver:
 
             self._rod = RodModel(robot, cables, loads, DEFAULT_ELEMENTS if elements is None else elements)
 
-    def step(self, pulls: dict | None = None, tensions: dict | None = None) -> Shape:
+    def step(self, pulls: dict | float | None = None, tensions: dict | float | None = None) -> Shape:
         """The shape at these inputs, continued from the last step's.
 
         Parameters
         ----------
-        pulls : dict of str to float, optional
-            Held cables' given pulls, mm.
-        tensions : dict of str to float, optional
-            Pulled cables' tensions, N (rod model). Every step holds and pulls the same cables.
+        pulls : dict of str to float, or float, optional
+            Held cables' given pulls, mm (a bare value for a one-cable robot).
+        tensions : dict of str to float, or float, optional
+            Pulled cables' tensions, N (rod model; a bare value for a one-cable robot). Every step
+            holds and pulls the same cables.
 
         Returns
         -------
@@ -508,7 +541,7 @@ class WarmSolver:
         SolverError, ConflictingPullsError, UnreachablePullError
             As the models raise them; the solver keeps the last good shape.
         """
-        pulls, tensions = dict(pulls or {}), dict(tensions or {})
+        pulls, tensions = named_inputs(self.cables, pulls, "pulls"), named_inputs(self.cables, tensions, "tensions")
         if self._rod is None:
             self.shape = solve_steps(self.robot, self.cables, self.loads, [(pulls, tensions)], self.model)[0]
             self._pulls = pulls

@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..robot.cabling import Cable
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot, Routing
-from .models import StepColumns, WarmSolver, solve_steps, warm_solver
+from .models import StepColumns, WarmSolver, named_inputs, solve_steps, warm_solver
 from .shape import Shape, Shapes
 
 __all__ = ["Spec"]
@@ -268,16 +268,4 @@ class Spec:
 
     def _named(self, value, kind: str) -> dict:
         """Inputs by cable name: a dict as given, a bare value for a one-cable robot."""
-        if value is None:
-            return {}
-        if isinstance(value, dict):
-            names = self.names
-            for name in value:
-                if name not in names:
-                    raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field=kind)
-            return dict(value)
-        if len(self.cables) != 1:
-            raise InputError(
-                f"this robot has cables {', '.join(self.names)}: give {kind} by name ({{name: value}})", field=kind
-            )
-        return {self.cables[0].name: value}
+        return named_inputs(self.cables, value, kind)
