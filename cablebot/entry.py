@@ -1,7 +1,7 @@
 """The ``cablebot`` command's entry point (and ``python -m cablebot``'s): signals handled from
 its first line.
 
-Importing numpy, Typer and the commands takes a few tenths of a second (docs/speed.md); a
+Importing numpy, Click and the commands takes a few tenths of a second (docs/speed.md); a
 Ctrl-C (SIGINT) or a SIGTERM in that time, or at any later moment outside a command, ends the
 run as one inside a command does: one ``error:`` line on stderr and exit 130 (SIGINT) or 143
 (SIGTERM), never a traceback

@@ -8,15 +8,15 @@ Run it after changing a command or an option::
 tests/test_cli_reference.py runs the check, so CI fails on a stale page.
 
 The page is built from what ``--help`` shows (usage, the help paragraphs, each argument and
-option with its value, help, default and [required]), read from the Click commands Typer
-builds, not from the rendered Rich panels: their box drawing and wrapping depend on the
-terminal, the Rich version and the Typer version, none of which should change the reference.
-Run as a script it fixes the environment all the same (no terminal, 100 columns, no colour)
-for anything that does render.
+option with its value, help, default and [required]), read from the Click commands, not from
+the rendered help, whose wrapping depends on the terminal and the Click version, neither of
+which should change the reference. Run as a script it fixes the environment all the same (no
+terminal, 100 columns, no colour) for anything that does render.
 """
 
 from __future__ import annotations
 
+import inspect
 import os
 import re
 import sys
@@ -35,6 +35,10 @@ Every command has `--help` (or `-h`) with an example; the text below is that hel
 files or stdout, diagnostics to stderr; `python -m cablebot` works as `cablebot` does. What the
 files hold, where they go and the exit codes: [outputs.md](outputs.md). Numbers in options are
 plain ASCII (`1e-3` is fine; `1_0`, full-width digits, `nan` and `inf` are refused).
+
+Shell completion of commands, options and choices is Click's: add
+`eval "$(_CABLEBOT_COMPLETE=bash_source cablebot)"` to `~/.bashrc` (for zsh `zsh_source` in
+`~/.zshrc`; for fish `_CABLEBOT_COMPLETE=fish_source cablebot | source` in its config).
 """
 
 #: Markdown would read these as markup (``<stem>`` as an HTML tag, ``*`` as emphasis).
@@ -42,10 +46,8 @@ _MARKDOWN = re.compile(r"([\\*<])")
 
 
 def _text(text: str) -> str:
-    """Help text as Markdown prose: Rich markup rendered as Rich shows it, Markdown escaped."""
-    from rich.markup import render
-
-    return _MARKDOWN.sub(r"\\\1", render(text).plain)
+    """Help text as Markdown prose: what Markdown would read as markup escaped."""
+    return _MARKDOWN.sub(r"\\\1", text)
 
 
 def _value(param) -> str:
@@ -54,44 +56,31 @@ def _value(param) -> str:
         return ""
     if param.metavar:
         return param.metavar
-    choices = _declared(param, "choices")
+    choices = getattr(param.type, "choices", None)
     if choices:
         return "[" + "|".join(str(getattr(c, "value", c)) for c in choices) + "]"
     return param.name.upper()
 
 
-def _default(param) -> str:
-    """The ``[default: ...]`` the help shows: a shown default that is not None or a flag's False."""
-    default = param.default
-    if not getattr(param, "show_default", True) or default is None or getattr(param, "is_flag", False):
-        return ""
-    if callable(default) or isinstance(default, (list, tuple)) and not default:
-        return ""
-    return f"[default: {getattr(default, 'value', default)}]"
+def _default(param, ctx) -> str:
+    """The ``[default: ...]`` the help shows (Click's own: none for a flag's False or a missing one)."""
+    default = param.get_help_extra(ctx).get("default")
+    return f"[default: {default}]" if default and not getattr(param, "is_flag", False) else ""
 
 
-def _record(param) -> tuple[str, str]:
+def _record(param, ctx) -> tuple[str, str]:
     """A parameter's two columns of ``--help``: its names with the value, and its help with the
-    default and [required]. Built from the parameter itself, not from Click's or Typer's help
-    record, whose form changes between Typer versions (the page must not)."""
+    default and [required]. Built from the parameter itself, not from Click's help record, whose
+    wrapping and form change between Click versions (the page must not)."""
     if param.param_type_name == "argument":
         names = param.metavar or param.name.upper()
     else:
         names = ", ".join(_short_first(param.opts))
         names += " / " + ", ".join(_short_first(param.secondary_opts)) if param.secondary_opts else ""
         names = " ".join(filter(None, [names, _value(param)]))
-    extra = [_default(param) if param.param_type_name == "option" else "", _range(param)]
+    extra = [_default(param, ctx) if param.param_type_name == "option" else "", _range(param)]
     extra.append("[required]" if param.required else "")
     return names, " ".join(filter(None, [_text(param.help or ""), *(_MARKDOWN.sub(r"\\\1", e) for e in extra)]))
-
-
-def _declared(param, key: str):
-    """A parameter's choices, min or max, where the Typer version keeps them: Click's ``type``
-    (Typer before 0.27), or Typer's own ``type_descriptor`` and its declaration (0.27 and later)."""
-    if hasattr(param, "type"):
-        return getattr(param.type, key, None)
-    descriptor = param.type_descriptor
-    return getattr(descriptor, key, None) if key == "choices" else getattr(descriptor.parameter_info, key, None)
 
 
 def _short_first(names) -> list[str]:
@@ -101,7 +90,7 @@ def _short_first(names) -> list[str]:
 
 def _range(param) -> str:
     """A number range's bounds, as ``[10<=x<=2400]``."""
-    low, high = _declared(param, "min"), _declared(param, "max")
+    low, high = getattr(param.type, "minimum", None), getattr(param.type, "maximum", None)
     if low is None and high is None:
         return ""
     if low is None:
@@ -122,11 +111,11 @@ def _section(command, ctx, title: str) -> list[str]:
     lines = [f"## {title}", "", "```text", _usage(command, ctx)]
     lines += ["```", ""]
     example = None
-    for paragraph in re.split(r"\n\s*\n", (command.help or "").strip()):
+    for paragraph in re.split(r"\n\s*\n", inspect.cleandoc(command.help or "")):
         if paragraph.startswith("\b"):  # Click's mark for a paragraph kept as written
             lines += ["```text", paragraph.lstrip("\b").strip("\n"), "```", ""]
         elif paragraph.startswith("Example: "):
-            example = paragraph.removeprefix("Example: ")
+            example = " ".join(paragraph.removeprefix("Example: ").split())
         else:
             lines += [_text(" ".join(paragraph.split())), ""]
     params = [
@@ -137,7 +126,7 @@ def _section(command, ctx, title: str) -> list[str]:
         if chosen:
             lines += [f"{heading}:", ""]
             for param in chosen:
-                names, help_text = _record(param)
+                names, help_text = _record(param, ctx)
                 lines.append(f"- `{names}`" + (f": {help_text}" if help_text else ""))
             lines.append("")
     if example is not None:
@@ -153,11 +142,8 @@ def render() -> str:
     str
         The Markdown text of docs/cli.md.
     """
-    from typer.main import get_command
+    from cablebot.cli import app as group
 
-    from cablebot.cli import app
-
-    group = get_command(app)
     root = group.context_class(group, info_name="cablebot", **group.context_settings)
     names = group.list_commands(root)
     lines = [INTRO]

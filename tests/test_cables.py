@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot import Robot, solve
 from cablebot.cli import app
@@ -233,7 +233,7 @@ def test_a_lone_cable_that_ends_part_way_is_solved_with_its_end_disk(tmp_path):
     (docs/model.md's arc over disks 0..5, straight above), never as the paper's one cable to the tip."""
     import json
 
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

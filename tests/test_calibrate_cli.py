@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 from synthetic import csv_text, measure, truth_spec
 from test_json_schema import check_document
-from typer.testing import CliRunner
 
 import cablebot
 from cablebot.cli import app

@@ -5,7 +5,7 @@ import os
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot import Robot, max_pull, solve
 from cablebot.cli import app
@@ -131,9 +131,7 @@ def test_version_and_help_with_an_example_for_every_command():
 
     r = run("--version")
     assert r.exit_code == 0 and __version__ in r.stdout
-    from typer.main import get_command
-
-    group = get_command(app)
+    group = app
     commands = group.list_commands(None)
     assert {"solve", "info"} <= set(commands)
     for name in commands:

@@ -7,15 +7,14 @@ import re
 from pathlib import Path
 
 import pytest
-from typer.main import get_command
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot.cli import app
 
 ROOT = Path(__file__).parents[1]
 MIXED = str(ROOT / "routings" / "paper_mixed.yaml")
 runner = CliRunner(env={"COLUMNS": "300"})
-GROUP = get_command(app)
+GROUP = app
 COMMANDS = {name: GROUP.get_command(None, name) for name in GROUP.list_commands(None)}  # name -> click command
 
 
@@ -89,22 +88,19 @@ def test_errors_still_show_when_quiet(tmp_path, monkeypatch):
     assert "tip" in r.stderr
 
 
-def test_a_run_makes_only_the_command_it_runs(tmp_path, monkeypatch):
-    """Typer's set-up of a command's options (a pydantic validator each, from Typer 0.27 on) is
-    paid for the command that runs only; --help lists every command all the same."""
-    monkeypatch.chdir(tmp_path)
-    group = get_command(app)
-    group.main(["solve", MIXED, "-d", "3", "-q", "-o", "p.csv"], prog_name="cablebot", standalone_mode=False)
-    assert list(group.commands) == ["solve"] and (tmp_path / "p.csv").exists()
-    assert group.list_commands(None) == list(COMMANDS) and len(COMMANDS) >= 10
-    assert group.get_command(None, "bogus") is None
+def test_commands_are_listed_in_the_order_they_are_registered():
+    """--help lists the commands as the modules register them (solve first), not sorted."""
+    r = runner.invoke(app, ["--help"], prog_name="cablebot")
+    listed = [line.split()[0] for line in r.stdout.split("Commands:")[1].splitlines() if line.strip()]
+    assert listed == list(COMMANDS) == GROUP.list_commands(None) and listed[:2] == ["solve", "info"]
+    assert len(listed) >= 10 and GROUP.get_command(None, "bogus") is None
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_help_wraps_each_paragraph_as_a_whole(name):
     """No line break of the docstring survives in --help: on a wide terminal each paragraph is
     one line, and it ends with an example."""
-    r = runner.invoke(app, [name, "--help"], prog_name="cablebot")
+    r = runner.invoke(app, [name, "--help"], prog_name="cablebot", terminal_width=300)
     assert r.exit_code == 0
     lines = [line.strip() for line in r.stdout.splitlines()]
     doc = inspect.getdoc(COMMANDS[name].callback) or ""
@@ -114,28 +110,20 @@ def test_help_wraps_each_paragraph_as_a_whole(name):
         assert paragraph in lines, paragraph
 
 
-def test_shell_completion_is_on(monkeypatch):
-    import shellingham
+def test_shell_completion_is_on():
+    """Click's completion, as docs/cli.md says to turn it on: commands, options and choices."""
 
-    # --show-completion detects the shell from the parent processes, which under a test runner
-    # need not be a shell at all: say it is bash, so the test does not depend on who started it
-    monkeypatch.setattr(shellingham, "detect_shell", lambda *a, **k: ("bash", "/bin/bash"))
-    r = runner.invoke(
-        app,
-        [],
-        prog_name="cablebot",
-        env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot so", "COMP_CWORD": "1"},
-    )
-    assert r.stdout.split() == ["solve"]
-    r = runner.invoke(
-        app,
-        [],
-        prog_name="cablebot",
-        env={"_CABLEBOT_COMPLETE": "complete_bash", "COMP_WORDS": "cablebot solve --model ", "COMP_CWORD": "3"},
-    )
-    assert r.stdout.split() == ["kinematic", "mechanics"]
-    r = runner.invoke(app, ["--show-completion", "bash"], prog_name="cablebot")
-    assert r.exit_code == 0 and "_CABLEBOT_COMPLETE=complete_bash" in r.stdout
+    def complete(words: str, index: int) -> list[str]:
+        env = {"_CABLEBOT_COMPLETE": "bash_complete", "COMP_WORDS": words, "COMP_CWORD": str(index)}
+        r = runner.invoke(app, [], prog_name="cablebot", env=env)
+        assert r.exit_code == 0
+        return [line.split(",", 1)[1] for line in r.stdout.splitlines()]
+
+    assert complete("cablebot so", 1) == ["solve"]
+    assert complete("cablebot solve --model ", 3) == ["kinematic", "mechanics"]
+    assert "--jacobian" in complete("cablebot solve --ja", 2)
+    r = runner.invoke(app, [], prog_name="cablebot", env={"_CABLEBOT_COMPLETE": "bash_source"})
+    assert r.exit_code == 0 and "_CABLEBOT_COMPLETE=bash_complete" in r.stdout
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))

@@ -8,8 +8,6 @@ import importlib.util
 import re
 from pathlib import Path
 
-from typer.main import get_command
-
 from cablebot.cli import app
 
 ROOT = Path(__file__).parents[1]
@@ -38,7 +36,7 @@ def test_every_command_and_option_is_in_the_reference():
     """Read against Click's own commands, not the generator: each command has its section, in
     which each of its options and arguments is listed with its help."""
     page = PAGE.read_text(encoding="utf-8")
-    group = get_command(app)
+    group = app
     sections = dict(re.findall(r"^## cablebot (\w+)\n(.*?)(?=^## |\Z)", page, re.M | re.S))
     names = group.list_commands(None)
     assert set(sections) == set(names) and len(names) >= 10
@@ -55,15 +53,8 @@ def test_every_command_and_option_is_in_the_reference():
 
 def test_a_changed_option_makes_the_page_stale(monkeypatch):
     """The check can fail: the same app with one option's help changed renders another page."""
-    import typer.main
-
-    def changed(typer_app):
-        group = get_command(typer_app)
-        option = next(p for p in group.get_command(None, "solve").params if "--pull" in p.opts)
-        monkeypatch.setattr(option, "help", "A new help text.")
-        return group
-
-    monkeypatch.setattr(typer.main, "get_command", changed)
+    option = next(p for p in app.get_command(None, "solve").params if "--pull" in p.opts)
+    monkeypatch.setattr(option, "help", "A new help text.")
     text = _generator().render()
     assert text != PAGE.read_text(encoding="utf-8")
     assert "- `-d, --pull MM|NAME=MM`: A new help text." in text

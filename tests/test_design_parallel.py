@@ -4,7 +4,7 @@ import json
 import threading
 
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot.cli import app
 from cablebot.inverse.design import GRID_CHUNK

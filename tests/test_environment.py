@@ -5,8 +5,6 @@ import ast
 import os
 from pathlib import Path
 
-import typer.rich_utils
-
 HERE = Path(__file__).parent
 
 
@@ -50,5 +48,4 @@ def test_no_test_module_writes_the_environment_itself():
 
 
 def test_the_session_environment_is_in_effect():
-    assert os.environ.get("_TYPER_FORCE_DISABLE_TERMINAL") == "1" and "FORCE_COLOR" not in os.environ
-    assert typer.rich_utils.FORCE_TERMINAL is False
+    assert "FORCE_COLOR" not in os.environ

@@ -5,8 +5,8 @@ refused rather than ignored; --frames is a count like every other (1e3 notation)
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 from PIL import Image
-from typer.testing import CliRunner
 
 from cablebot.cli import app
 from cablebot.cli.limits import MEMORY_BUDGET, frame_pixels
@@ -129,7 +129,7 @@ def test_plot_refuses_a_dpi_for_a_vector_figure(work, suffix):
 def test_a_png_too_big_to_draw_is_refused_before_any_work(tmp_path, monkeypatch):
     """G6: plot --dpi 2400 --size page (17,184 x 15,706 px) needs about 5.5 GB: refused first,
     with a --dpi that fits, and nothing drawn (the drawing is not reached)."""
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     import cablebot.cli.figures as figures
     from cablebot.cli import app
@@ -149,7 +149,7 @@ def test_a_png_too_big_to_draw_is_refused_before_any_work(tmp_path, monkeypatch)
 
 
 def test_out_of_memory_in_plot_says_what_makes_it_smaller(tmp_path, monkeypatch):
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     import cablebot.cli.figures as figures
     from cablebot.cli import app

@@ -13,9 +13,9 @@ import io
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 from matplotlib.colors import to_rgb
 from PIL import Image
-from typer.testing import CliRunner
 
 import cablebot
 from cablebot.api import Spec

@@ -206,7 +206,7 @@ def test_compare_drops_its_previous_figure_too(tmp_path):
 
 
 def run_code(work, *args):
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

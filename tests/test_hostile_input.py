@@ -5,7 +5,7 @@ import os
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot import Robot
 from cablebot.cli import app

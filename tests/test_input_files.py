@@ -5,7 +5,7 @@ import os
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot.cli import app
 from cablebot.files.routing_file import load_routing_file

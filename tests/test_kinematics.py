@@ -392,7 +392,7 @@ def test_a_batch_of_many_distinct_angles_is_solved_in_parts_of_bounded_memory(mo
 def test_a_sweep_of_a_long_robot_is_solved_in_chunks_of_about_as_many_disks(tmp_path, monkeypatch):
     # memory grows with disks times pulls: 10,000 pulls a chunk of a 10,000-segment robot were
     # 22 GB (refused: "solve fewer pulls, or in parts", though the sweep was in parts)
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
     from cablebot.kinematic import forward as kinematics

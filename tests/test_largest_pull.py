@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot import Robot, UnreachablePullError, max_pull, solve, solve_pulls
 from cablebot.cli import app

@@ -3,7 +3,7 @@ naming the field (exit 2 from the command line, one line, no traceback, no file)
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot import InputError, Robot, Routing, SolverOptions, max_pull, solve, solve_pulls
 from cablebot.cli import app

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 import cablebot
 from cablebot.api import Shape, Spec

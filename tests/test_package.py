@@ -97,12 +97,9 @@ def _public_functions():
     import importlib
     import pkgutil
 
-    from cablebot.cli.common import app
-    from cablebot.cli.common import commands as registry
+    from cablebot.cli import app
 
-    commands = {c.callback for c in registry.registered_commands}
-    if app.registered_callback is not None:
-        commands.add(app.registered_callback.callback)
+    commands = {c.callback for c in app.commands.values()}
     found = pkgutil.walk_packages(cablebot.__path__, "cablebot.")
     modules = [cablebot] + [importlib.import_module(m.name) for m in found if not m.name.endswith("__main__")]
     for module in modules:

@@ -5,7 +5,7 @@ import math
 import re
 
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot import Cable, InputError, Robot
 from cablebot.cli import app

@@ -3,7 +3,7 @@ routing file's ``robot:`` path, every command's ``-o``, ``--figure`` and ``--ani
 one ``error:`` line naming the file and line, or the option actually given; exit 2; nothing written."""
 
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from cablebot.cli import app
 

@@ -177,7 +177,7 @@ def test_straight_routing_reaches_the_base_plane_where_the_arc_closes():
 def test_the_command_line_flags_impossible_shapes(tmp_path, monkeypatch):
     import json
 
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

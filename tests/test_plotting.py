@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 from matplotlib.colors import to_rgb
 from PIL import Image
-from typer.testing import CliRunner
 
 from cablebot.api import Spec
 from cablebot.cli import app

@@ -182,13 +182,11 @@ def test_the_readme_is_short_and_has_no_link_that_breaks_on_pypi():
 
 
 def test_the_readme_table_has_an_example_of_every_command():
-    from typer.main import get_command
-
     from cablebot.cli import app
 
     rows = [line for line in README.read_text(encoding="utf-8").splitlines() if line.startswith("|")]
     shown = {command.split()[1] for row in rows for command in readme_commands(row)}
-    assert shown == set(get_command(app).list_commands(None))
+    assert shown == set(app.list_commands(None))
 
 
 @pytest.mark.parametrize("page,command,slow", list(_params()))

@@ -9,8 +9,8 @@ import os
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 from shooting import Rod, capstan_law
-from typer.testing import CliRunner
 
 from cablebot import Robot
 from cablebot.cli import app

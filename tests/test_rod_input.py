@@ -149,7 +149,7 @@ def test_loads_refuse_what_no_one_can_mean():
 )
 def test_forces_and_friction_past_any_robot_are_refused_first(args, said):
     """Numbers past any robot are bad input (exit 2), not a solver overflow (exit 1)."""
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

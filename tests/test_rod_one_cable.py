@@ -190,7 +190,7 @@ def test_warm_started_sweep_equals_single_solves():
 def test_mechanics_on_the_command_line(tmp_path):
     import json
 
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

@@ -183,7 +183,7 @@ def test_held_pulls_the_inextensible_backbone_cannot_give_are_a_conflict():
 
 
 def test_cli_says_the_conflict_in_one_line_with_exit_3(tmp_path):
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

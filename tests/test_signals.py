@@ -1,5 +1,5 @@
 """Ctrl-C (SIGINT) and SIGTERM at any moment, the first tenths of a second included (while numpy,
-Typer and the commands import): one ``error:`` line and exit 130 (143), never a traceback.
+Click and the commands import): one ``error:`` line and exit 130 (143), never a traceback.
 Real processes, real signals, through the entry point pyproject.toml installs as ``cablebot``."""
 
 import signal
@@ -79,7 +79,7 @@ def test_a_signal_in_the_first_tenths_of_a_second_is_one_line(tmp_path, sig, cod
 
 
 @pytest.mark.parametrize("sig,code,said", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
-@pytest.mark.parametrize("module", ["numpy", "typer", "cablebot.cli.shape", "cablebot.files.routing_file"])
+@pytest.mark.parametrize("module", ["numpy", "click", "cablebot.cli.shape", "cablebot.files.routing_file"])
 def test_a_signal_while_a_module_imports_is_one_line(tmp_path, module, sig, code, said):
     before = SIGNAL_ON_IMPORT.replace("NAME", repr(module)).replace("SIG", str(int(sig)))
     (tmp_path / "mixed.yaml").write_text(MIXED)
@@ -95,11 +95,7 @@ def test_a_signal_while_a_module_imports_is_one_line(tmp_path, module, sig, code
 
 def test_ctrl_c_while_click_parses_is_one_line_not_clicks_abort(tmp_path):
     """Click turns a KeyboardInterrupt in its parsing into 'Aborted!' and exit 1; cablebot's stays one."""
-    patch = (
-        "import typer.core as t; parse = t.TyperCommand.parse_args\n"
-        "def interrupted(*a, **k): raise KeyboardInterrupt\n"
-        "t.TyperCommand.parse_args = interrupted\n"
-    )
+    patch = "import click\ndef interrupted(*a, **k): raise KeyboardInterrupt\nclick.Command.parse_args = interrupted\n"
     (tmp_path / "mixed.yaml").write_text(MIXED)
     r = subprocess.run(
         [sys.executable, "-c", launcher(patch), "solve", "mixed.yaml", "-d", "5"],

@@ -86,7 +86,7 @@ def test_a_closed_stderr_keeps_a_good_run_good(tmp_path):
 @pytest.mark.parametrize("name", ["/dev/stdout", "/dev/fd/1", "/proc/self/fd/1", "/dev//stdout"])
 def test_stdouts_other_names_are_dash(name):
     """G9: a temporary renamed over /dev/stdout's target would replace the file stdout went to."""
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     from cablebot.cli import app
 

@@ -104,7 +104,7 @@ def test_cable_lengths_hold_to_1e_9_mm_from_the_written_files(robot):
 
 
 def test_solve_writes_a_file_that_holds_the_constraints(tmp_path, monkeypatch):
-    from typer.testing import CliRunner
+    from click.testing import CliRunner
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "m2.yaml").write_text("robot: {L0: 2000, n: 9, a: 80, holes: 12}\nrouting: {phi: 30}\n")

@@ -4,27 +4,27 @@ confidence intervals, and write the calibrated routing file."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError
-from ..rod import DEFAULT_ELEMENTS
 from .common import (
-    ElementsOpt,
-    JsonOpt,
     Model,
-    ModelOpt,
-    RoutingArg,
+    app,
     clean_errors,
-    commands,
+    elements_option,
     err,
+    json_option,
     load,
+    model_option,
     parse_pulls,
+    routing_argument,
     run_json,
+    strict_float,
+    strict_int,
 )
 from .limits import check_elements
-from .rod import TensionOpt, needs_mechanics, parse_tensions
+from .rod import needs_mechanics, parse_tensions, tension_option
 
 #: The files calibrate writes into its folder (the set replaced as a whole).
 CALIBRATE_FILES = ("calibrated.yaml", "calibration.json", "residuals.csv", "calibration.png", "run.json")
@@ -38,69 +38,74 @@ def _inputs_text(configuration) -> str:
     return " ".join(parts) or "none"
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.argument(
+    "measured_file",
+    metavar="MEASURED.csv",
+    help="Measured points: input columns (NAME_pull_mm, NAME_tension_N, or pull_mm), "
+    "disk,x_mm,y_mm,z_mm [,NAME_x_mm,NAME_y_mm,NAME_z_mm holes].",
+    type=click.Path(path_type=Path),
+)
+@click.option(
+    "--fit",
+    metavar="LIST",
+    required=True,
+    help="Parameters, comma-separated: E (MPa), a (mm), mu or mu:NAME, pull_scale[:NAME], "
+    "pull_offset[:NAME] (effective pull = scale * pull - offset), tip_mass_g, disk_mass_g.",
+)
+@model_option
+@click.option("--register", is_flag=True, help="Fit the camera pose (rotation, translation) with the parameters.")
+@click.option(
+    "-d",
+    "--pull",
+    metavar="NAME=MM",
+    multiple=True,
+    help="Hold a cable the file has no column for at this pull in every configuration (repeat).",
+)
+@tension_option
+@click.option("--cable", metavar="NAME", help="With several cables: the cable a file's pull_mm column pulls.")
+@click.option(
+    "--holdout",
+    metavar="FRACTION",
+    type=strict_float,
+    default=0.0,
+    help="Share of the configurations left out of the fit, checked.",
+)
+@click.option("--seed", type=strict_int, default=0, help="Seed of --holdout's choice and of --bootstrap.")
+@click.option(
+    "--bootstrap",
+    metavar="N",
+    type=strict_int,
+    default=0,
+    help="Also fit N resamplings of the configurations (slow: N fits).",
+)
+@elements_option
+@json_option
+@click.option(
+    "-o",
+    "--output",
+    metavar="DIR",
+    type=click.Path(path_type=Path),
+    help="Folder for calibrated.yaml, calibration.json, residuals.csv and calibration.png. "
+    "Default outputs/<stem>_calibrate/.",
+)
 @clean_errors
 def calibrate(
-    routing_file: RoutingArg,
-    measured_file: Annotated[
-        Path,
-        typer.Argument(
-            metavar="MEASURED.csv",
-            show_default=False,
-            help="Measured points: input columns (NAME_pull_mm, NAME_tension_N, or pull_mm), "
-            "disk,x_mm,y_mm,z_mm [,NAME_x_mm,NAME_y_mm,NAME_z_mm holes].",
-        ),
-    ],
-    fit: Annotated[
-        str,
-        typer.Option(
-            "--fit",
-            metavar="LIST",
-            show_default=False,
-            help="Parameters, comma-separated: E (MPa), a (mm), mu or mu:NAME, pull_scale[:NAME], "
-            "pull_offset[:NAME] (effective pull = scale * pull - offset), tip_mass_g, disk_mass_g.",
-        ),
-    ],
-    model: ModelOpt = Model.kinematic,
-    register: Annotated[
-        bool, typer.Option("--register", help="Fit the camera pose (rotation, translation) with the parameters.")
-    ] = False,
-    pull: Annotated[
-        list[str] | None,
-        typer.Option(
-            "-d",
-            "--pull",
-            metavar="NAME=MM",
-            show_default=False,
-            help="Hold a cable the file has no column for at this pull in every configuration (repeat).",
-        ),
-    ] = None,
-    tension: TensionOpt = None,
-    cable: Annotated[
-        str | None,
-        typer.Option("--cable", metavar="NAME", help="With several cables: the cable a file's pull_mm column pulls."),
-    ] = None,
-    holdout: Annotated[
-        float,
-        typer.Option("--holdout", metavar="FRACTION", help="Share of the configurations left out of the fit, checked."),
-    ] = 0.0,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of --holdout's choice and of --bootstrap.")] = 0,
-    bootstrap: Annotated[
-        int,
-        typer.Option("--bootstrap", metavar="N", help="Also fit N resamplings of the configurations (slow: N fits)."),
-    ] = 0,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    json_: JsonOpt = False,
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="DIR",
-            help="Folder for calibrated.yaml, calibration.json, residuals.csv and calibration.png. "
-            "Default outputs/<stem>_calibrate/.",
-        ),
-    ] = None,
+    routing_file: Path,
+    measured_file: Path,
+    fit: str,
+    model: Model,
+    register: bool,
+    pull: tuple[str, ...],
+    tension: tuple[str, ...],
+    cable: str | None,
+    holdout: float,
+    seed: int,
+    bootstrap: int,
+    elements: int,
+    json_: bool,
+    output: Path | None,
 ) -> None:
     """Calibrate a robot's parameters from measured points, with 95% intervals.
 
@@ -124,7 +129,7 @@ def calibrate(
 
     spec = load(routing_file)
     parse_fit(fit, spec, model.value)  # its mistakes said before the measurements are read
-    held = parse_pulls(pull or [], spec.cables) if pull else {}
+    held = parse_pulls(pull, spec.cables) if pull else {}
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics)
     if model is Model.mechanics:
@@ -166,7 +171,7 @@ def calibrate(
             calibration_figure(result, f"{spec.name or spec.stem}: calibration", f, style=FigureStyle(), fmt="png")
         out.write_text("run.json", run_json({"routing_file": routing_file, "measured_file": measured_file}))
     if json_:
-        typer.echo(json_text(document(body)), nl=False)
+        click.echo(json_text(document(body)), nl=False)
     _summary(result, str(measured_file))
     for warning in result.warnings:
         err.warn(warning)

@@ -1,4 +1,4 @@
-"""What every command shares: the Typer app, the common options and arguments, the one place
+"""What every command shares: the app (a Click group), the common options and arguments, the one place
 where cablebot's errors become a line on stderr and an exit code, and the progress bar.
 
 Exit codes: 0 done; 1 the solver failed; 2 bad input (a file, an option); 3 a pull cannot be
@@ -18,28 +18,42 @@ import functools
 import re
 import sys
 import warnings
+from collections.abc import Sequence
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
-from .. import stops
+from .. import __version__, stops
 from ..errors import CablebotError, InputError, SolverError
-from .group import (
-    CablebotGroup,
-    commands,  # noqa: F401  (the modules register their commands on it)
-    err,
-    print_error,
-)
+from ..rod import DEFAULT_ELEMENTS
+from .group import CablebotGroup, err, print_error
 
-app = typer.Typer(
+
+def _show_version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    if value:
+        click.echo(f"cablebot {__version__}")
+        ctx.exit()
+
+
+#: The app; the cli modules register their commands on it (``@app.command()``). Every option
+#: shows its default; help wraps to the terminal's width, however wide.
+app = CablebotGroup(
+    name="cablebot",
     help="Shape of a cable-driven continuum robot for any disk-and-hole cable routing.\n\n"
     "Example: cablebot solve routings/paper_mixed.yaml -d 15",
-    cls=CablebotGroup,
     no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    context_settings={"help_option_names": ["-h", "--help"]},
+    context_settings={"help_option_names": ["-h", "--help"], "show_default": True, "max_content_width": 10_000},
+    params=[
+        click.Option(
+            ["--version"],
+            is_flag=True,
+            is_eager=True,
+            expose_value=False,
+            callback=_show_version,
+            help="Show the version and exit.",
+        )
+    ],
 )
 
 #: A number as a person types it: ASCII digits, one optional point and exponent. Python's
@@ -80,34 +94,74 @@ def number(text: str, field: str, what: str = "a number") -> float:
     return value
 
 
-def _option_parser(kind, minimum: float | None = None):
-    def parse(text):
+class Number(click.ParamType):
+    """A numeric option's type: a strict ASCII number (no '1_0', no full-width digits, no nan),
+    a whole one for a count (which may be written 1e6), at least ``minimum`` if given."""
+
+    def __init__(self, kind: type = float, minimum: float | None = None, maximum: float | None = None) -> None:
+        self.kind, self.minimum, self.maximum = kind, minimum, maximum
+        self.name = "integer" if kind is int else "float"
+
+    def convert(self, value, param, ctx):
+        """The number ``value`` gives (a default passes as it is).
+
+        Parameters
+        ----------
+        value : str or number
+        param, ctx
+            As Click's.
+
+        Returns
+        -------
+        int or float
+        """
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            return value
         try:
-            value = number(text, "")
+            number_ = number(value, "")
         except InputError as e:
-            raise typer.BadParameter(e.message) from None
-        if kind is int:
-            if not value.is_integer():
-                raise typer.BadParameter(f"{text} is not a whole number")
-            value = int(value)
-        if minimum is not None and value < minimum:
-            raise typer.BadParameter(f"{value} is not in the range x>={minimum}")
-        return value
-
-    return parse
-
-
-#: Parsers for numeric options: strict ASCII numbers (no '1_0', no full-width digits, no nan);
-#: a count may be written 1e6. (A parser replaces Click's type, so it checks the range itself.)
-strict_float = _option_parser(float)
-strict_int = _option_parser(int)
-positive_int = _option_parser(int, 1)
+            self.fail(e.message, param, ctx)
+        if self.kind is int:
+            if not number_.is_integer():
+                self.fail(f"{value} is not a whole number", param, ctx)
+            number_ = int(number_)
+        low = self.minimum is None or number_ >= self.minimum
+        high = self.maximum is None or number_ <= self.maximum
+        if not (low and high):
+            if self.maximum is None:
+                bounds = f"x>={self.minimum:g}"
+            else:
+                bounds = ("x" if self.minimum is None else f"{self.minimum:g}<=x") + f"<={self.maximum:g}"
+            self.fail(f"{value} is not in the range {bounds}", param, ctx)
+        return number_
 
 
-RoutingArg = Annotated[
-    Path, typer.Argument(metavar="ROUTING.yaml", help="Routing file (robot and routing).", show_default=False)
-]
-JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout instead of a summary.")]
+#: Types of numeric options.
+strict_float = Number(float)
+strict_int = Number(int)
+positive_int = Number(int, 1)
+
+
+def choice(kind: type[StrEnum]) -> click.Choice:
+    """A choice among an enumeration's values; the command gets the member.
+
+    Parameters
+    ----------
+    kind : StrEnum subclass
+
+    Returns
+    -------
+    click.Choice
+    """
+    return click.Choice(kind, case_sensitive=True)
+
+
+routing_argument = click.argument(
+    "routing_file", metavar="ROUTING.yaml", type=click.Path(path_type=Path), help="Routing file (robot and routing)."
+)
+json_option = click.option(
+    "--json", "json_", is_flag=True, help="Print one JSON document on stdout instead of a summary."
+)
 
 
 class Model(StrEnum):
@@ -121,26 +175,33 @@ class PlotModel(StrEnum):
     both = "both"
 
 
-ModelOpt = Annotated[
-    Model,
-    typer.Option(
-        "--model", help="kinematic: the paper's model (docs/model.md); mechanics: the elastic rod (docs/mechanics.md)."
-    ),
-]
-ElementsOpt = Annotated[
-    int, typer.Option("--elements", metavar="M", parser=positive_int, help="Mechanics model: elements per segment.")
-]
+model_option = click.option(
+    "--model",
+    type=choice(Model),
+    default=Model.kinematic,
+    help="kinematic: the paper's model (docs/model.md); mechanics: the elastic rod (docs/mechanics.md).",
+)
+
+elements_option = click.option(
+    "--elements",
+    metavar="M",
+    type=positive_int,
+    default=DEFAULT_ELEMENTS,
+    help="Mechanics model: elements per segment.",
+)
 
 
 #: The running command's name and options, for run.json (set by ``clean_errors``).
 current_run: contextvars.ContextVar[dict | None] = contextvars.ContextVar("current_run", default=None)
 
 
-def stdout_option(value: str | None) -> str | None:
+def stdout_option(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
     """-o's callback: /dev/stdout, /dev/fd/1 and /proc/self/fd/1 are ``-`` (``output.stdout_option``).
 
     Parameters
     ----------
+    ctx, param
+        Click's.
     value : str or None
 
     Returns
@@ -166,7 +227,7 @@ _SMALLER = {
 
 def _fail(message: str, code: int):
     print_error(message)
-    raise typer.Exit(code) from None
+    raise SystemExit(code) from None
 
 
 #: The options that give the library's parameters: a library error names its parameter
@@ -355,12 +416,12 @@ def parse_named(values, cables, option: str, unit: str) -> dict[str, str]:
     return given
 
 
-def parse_pulls(values: list[str], cables) -> dict:
+def parse_pulls(values: Sequence[str], cables) -> dict:
     """The -d options: ``MM`` for a file with one cable, else ``NAME=MM`` per pulled cable.
 
     Parameters
     ----------
-    values : list of str
+    values : sequence of str
     cables : sequence of cables.Cable
 
     Returns
@@ -397,23 +458,15 @@ def load(path: Path):
     return load_routing_file(path)
 
 
-PullOpt = Annotated[
-    list[str],
-    typer.Option(
-        "-d",
-        "--pull",
-        metavar="MM|NAME=MM",
-        show_default=False,
-        help="Cable pull in mm (>= 0). With several cables, NAME=MM for each pulled cable (repeat -d); "
-        "cables not given are free.",
-    ),
-]
-
-
-TipOpt = Annotated[
-    tuple[float, float, float] | None,
-    typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False, parser=strict_float),
-]
+pull_option = click.option(
+    "-d",
+    "--pull",
+    metavar="MM|NAME=MM",
+    multiple=True,
+    help="Cable pull in mm (>= 0). With several cables, NAME=MM for each pulled cable (repeat -d); "
+    "cables not given are free.",
+)
+tip_option = click.option("--tip", metavar="X Y Z", nargs=3, type=strict_float, help="Target tip point, mm.")
 
 
 class progress:
@@ -514,41 +567,36 @@ def pick_cable(spec, name: str | None):
     raise InputError(f"no cable named {name!r} (cables: {', '.join(names)})", field="option --cable")
 
 
-WorkersOpt = Annotated[
-    int,
-    typer.Option(
-        "--workers",
-        metavar="N",
-        parser=positive_int,
-        help="Local processes to solve on (the numbers are the same for any N).",
-    ),
-]
-SchedulerOpt = Annotated[
-    str | None,
-    typer.Option(
-        "--scheduler",
-        metavar="ADDRESS",
-        show_default=False,
-        help="Solve on a Dask cluster (tcp://host:8786; needs the extra cablebot\\[cluster]); the same numbers.",
-    ),
-]
-SeedOpt = Annotated[int, typer.Option("--seed", metavar="S", parser=strict_int, help="Seed of the random samples.")]
+workers_option = click.option(
+    "--workers",
+    metavar="N",
+    type=positive_int,
+    default=1,
+    help="Local processes to solve on (the numbers are the same for any N).",
+)
+scheduler_option = click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    help="Solve on a Dask cluster (tcp://host:8786; needs the extra cablebot[cluster]); the same numbers.",
+)
+seed_option = click.option("--seed", metavar="S", type=strict_int, default=0, help="Seed of the random samples.")
 
 
-def samples_option(help: str):
+def samples_option(help: str, default: int):
     """The ``--samples N`` option of a command of many solves (N > 0), with that command's help.
 
     Parameters
     ----------
     help : str
         What N counts.
+    default : int
 
     Returns
     -------
-    typer.models.OptionInfo
-        For ``Annotated[int, samples_option(...)]``.
+    callable
+        The option's decorator.
     """
-    return typer.Option("--samples", metavar="N", parser=positive_int, help=help)
+    return click.option("--samples", metavar="N", type=positive_int, default=default, help=help)
 
 
 def folder_option(files: tuple[str, ...], command: str):
@@ -563,11 +611,16 @@ def folder_option(files: tuple[str, ...], command: str):
 
     Returns
     -------
-    typer.models.OptionInfo
-        For ``Annotated[Path | None, folder_option(...)]``.
+    callable
+        The option's decorator (the command gets a Path, or None).
     """
-    return typer.Option(
-        "-o", "--output", metavar="DIR", help=f"Folder for {', '.join(files)}. Default outputs/<stem>_{command}/."
+    listed = ", ".join(files[:-1]) + " and " + files[-1] if len(files) > 1 else files[0]
+    return click.option(
+        "-o",
+        "--output",
+        metavar="DIR",
+        type=click.Path(path_type=Path),
+        help=f"Folder for {listed}. Default outputs/<stem>_{command}/.",
     )
 
 

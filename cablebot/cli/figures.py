@@ -7,12 +7,11 @@ from __future__ import annotations
 from contextlib import contextmanager
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError
-from .common import positive_int
+from .common import Number, choice, positive_int, strict_float
 
 
 class Size(StrEnum):
@@ -21,111 +20,78 @@ class Size(StrEnum):
     screen = "screen"
 
 
-SizeOpt = Annotated[
-    Size,
-    typer.Option(
-        "--size",
-        help="Figure size: column (3.5 in wide), page (7.16 in) or screen (1920 x 1200 px); text sized for it.",
-    ),
-]
-DpiOpt = Annotated[
-    float | None,
-    typer.Option(
-        "--dpi",
-        metavar="DPI",
-        min=10,
-        max=2400,
-        show_default=False,
-        help="Resolution of PNG figures and animations (default 300 for column and page, 120 for screen).",
-    ),
-]
-ViewOpt = Annotated[
-    tuple[float, float] | None,
-    typer.Option(
-        "--view",
-        metavar="ELEV AZIM",
-        show_default=False,
-        help="3D view: elevation and azimuth, degrees "
-        "(default 18 -60, turned across the bend "
-        "when the robot bends along the line of "
-        "sight).",
-    ),
-]
-NoDisksOpt = Annotated[bool, typer.Option("--no-disks", help="Leave the disks out (crowded figures).")]
-NoHolesOpt = Annotated[
-    bool,
-    typer.Option("--no-holes", help="Mark no cable holes (by default the pulled or tensioned cables' are marked)."),
-]
-TitleOpt = Annotated[
-    str | None,
-    typer.Option(
-        "--title",
-        metavar="TEXT",
-        show_default=False,
-        help="The figure's title (default: the routing's name; on screen its description under it).",
-    ),
-]
-NoTitleOpt = Annotated[bool, typer.Option("--no-title", help="Draw no title (a paper's caption says it).")]
-PanelsOpt = Annotated[
-    str | None,
-    typer.Option(
-        "--panels",
-        metavar="LIST",
-        show_default=False,
-        help="The panels to draw, comma-separated, from 3d,xz,yz,xy (default all four); one or some are laid "
-        "out in a row at the size (--panels xz --size column: 3.5 x about 3 in).",
-    ),
-]
-ExaggerateOpt = Annotated[
-    float | None,
-    typer.Option(
-        "--exaggerate",
-        metavar="K",
-        min=1,
-        max=1e6,
-        show_default=False,
-        help="Draw the error vectors K times their length, said in the legend (default: enlarged to about 5% "
-        "of the figure when the errors are under 2%).",
-    ),
-]
-HeightOpt = Annotated[
-    float | None,
-    typer.Option(
-        "--height",
-        metavar="IN",
-        min=0.5,
-        max=100,
-        show_default=False,
-        help="Figure height, inches (default: what the content needs at column and page, 10 at screen).",
-    ),
-]
-PlotOpt = Annotated[
-    bool,
-    typer.Option(
-        "--plot",
-        help="Also write a figure: the tip path with pull marks, the tip "
-        "deflection and bend (DIR/sweep.png unless --figure).",
-    ),
-]
-AnimateOpt = Annotated[
-    Path | None,
-    typer.Option(
-        "--animate",
-        metavar="FILE",
-        show_default=False,
-        help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
-        "into DIR, a path is written where it says.",
-    ),
-]
-FramesOpt = Annotated[
-    int,
-    typer.Option(
-        "--frames", metavar="N", parser=positive_int, help="Animation: at most N frames, sampled evenly from the sweep."
-    ),
-]
+size_option = click.option(
+    "--size",
+    type=choice(Size),
+    default=Size.screen,
+    help="Figure size: column (3.5 in wide), page (7.16 in) or screen (1920 x 1200 px); text sized for it.",
+)
+dpi_option = click.option(
+    "--dpi",
+    metavar="DPI",
+    type=Number(float, 10, 2400),
+    help="Resolution of PNG figures and animations (default 300 for column and page, 120 for screen).",
+)
+view_option = click.option(
+    "--view",
+    metavar="ELEV AZIM",
+    nargs=2,
+    type=strict_float,
+    help="3D view: elevation and azimuth, degrees (default 18 -60, turned across the bend when the robot bends "
+    "along the line of sight).",
+)
+no_disks_option = click.option("--no-disks", is_flag=True, help="Leave the disks out (crowded figures).")
+no_holes_option = click.option(
+    "--no-holes", is_flag=True, help="Mark no cable holes (by default the pulled or tensioned cables' are marked)."
+)
+title_option = click.option(
+    "--title",
+    metavar="TEXT",
+    help="The figure's title (default: the routing's name; on screen its description under it).",
+)
+no_title_option = click.option("--no-title", is_flag=True, help="Draw no title (a paper's caption says it).")
+panels_option = click.option(
+    "--panels",
+    metavar="LIST",
+    help="The panels to draw, comma-separated, from 3d,xz,yz,xy (default all four); one or some are laid "
+    "out in a row at the size (--panels xz --size column: 3.5 x about 3 in).",
+)
+exaggerate_option = click.option(
+    "--exaggerate",
+    metavar="K",
+    type=Number(float, 1, 1e6),
+    help="Draw the error vectors K times their length, said in the legend (default: enlarged to about 5% "
+    "of the figure when the errors are under 2%).",
+)
+height_option = click.option(
+    "--height",
+    metavar="IN",
+    type=Number(float, 0.5, 100),
+    help="Figure height, inches (default: what the content needs at column and page, 10 at screen).",
+)
+plot_option = click.option(
+    "--plot",
+    is_flag=True,
+    help="Also write a figure: the tip path with pull marks, the tip deflection and bend (DIR/sweep.png unless "
+    "--figure).",
+)
+animate_option = click.option(
+    "--animate",
+    metavar="FILE",
+    type=click.Path(path_type=Path),
+    help="Also write an animation of the robot through the sweep: .gif, or .mp4 (needs ffmpeg); a name goes "
+    "into DIR, a path is written where it says.",
+)
+frames_option = click.option(
+    "--frames",
+    metavar="N",
+    type=positive_int,
+    default=60,
+    help="Animation: at most N frames, sampled evenly from the sweep.",
+)
 
 
-def figure_opt(default: str):
+def figure_option(default: str):
     """The --figure option of a folder command whose figure is DIR/``default``.
 
     Parameters
@@ -134,18 +100,16 @@ def figure_opt(default: str):
 
     Returns
     -------
-    typing.Annotated type for Typer
+    callable
+        The option's decorator (the command gets a Path, or None).
     """
-    return Annotated[
-        Path | None,
-        typer.Option(
-            "--figure",
-            metavar="FILE",
-            show_default=False,
-            help=f"The figure: .png, .pdf or .svg; a name goes into DIR (default {default}), a path is written "
-            "where it says.",
-        ),
-    ]
+    return click.option(
+        "--figure",
+        metavar="FILE",
+        type=click.Path(path_type=Path),
+        help=f"The figure: .png, .pdf or .svg; a name goes into DIR (default {default}), a path is written "
+        "where it says.",
+    )
 
 
 def parse_panels(text: str | None) -> tuple[str, ...] | None:
@@ -382,9 +346,7 @@ def refuse_unused(**needs: str | None) -> None:
     InputError
         The first option given whose use is not asked for (field ``option --NAME``).
     """
-    from .group import command_context
-
-    ctx = command_context.get()
+    ctx = click.get_current_context(silent=True)
     for name, needed in needs.items():
         source = ctx.get_parameter_source(name) if ctx is not None else None
         if needed is not None and source is not None and source.name == "COMMANDLINE":

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError
-from .common import clean_errors, commands, err, stdout_option
+from .common import app, choice, clean_errors, err, stdout_option
 
 
 class StarterRobot(StrEnum):
@@ -17,30 +16,27 @@ class StarterRobot(StrEnum):
     two_section = "two_section"
 
 
-@commands.command()
+@app.command()
+@click.argument("name", metavar="NAME", help="The routing's name; the file is NAME.yaml.")
+@click.option(
+    "--robot",
+    type=choice(StarterRobot),
+    default=StarterRobot.paper,
+    help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
+    "cables, three ending at disk 5, a tip load) for the rod model.",
+)
+@click.option(
+    "-o",
+    "--output",
+    metavar="PATH",
+    callback=stdout_option,
+    help="File to write; '-' writes it to stdout. Default NAME.yaml.",
+)
 @clean_errors
 def init(
-    name: Annotated[
-        str, typer.Argument(metavar="NAME", help="The routing's name; the file is NAME.yaml.", show_default=False)
-    ],
-    robot: Annotated[
-        StarterRobot,
-        typer.Option(
-            "--robot",
-            help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
-            "cables, three ending at disk 5, a tip load) for the rod model.",
-        ),
-    ] = StarterRobot.paper,
-    output: Annotated[
-        str | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="PATH",
-            callback=stdout_option,
-            help="File to write; '-' writes it to stdout. Default NAME.yaml.",
-        ),
-    ] = None,
+    name: str,
+    robot: StarterRobot,
+    output: str | None,
 ) -> None:
     """Write a commented routing file to start from; an existing file is never overwritten.
 

@@ -5,37 +5,37 @@ from __future__ import annotations
 import time
 from enum import StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Any
 
-import typer
+import click
 
 from ..errors import InputError, SolverError
-from ..rod import DEFAULT_ELEMENTS
 from . import figures
 from .common import (
-    ElementsOpt,
-    JsonOpt,
     Model,
-    ModelOpt,
-    RoutingArg,
-    SchedulerOpt,
-    TipOpt,
-    WorkersOpt,
+    app,
     check_scheduler,
+    choice,
     clean_errors,
-    commands,
+    elements_option,
     err,
+    json_option,
     load,
+    model_option,
     number,
     positive_int,
     progress,
+    routing_argument,
     run_json,
+    scheduler_option,
     stdout_option,
     strict_float,
+    tip_option,
+    workers_option,
 )
 from .figures import refuse_unused
 from .limits import check_point
-from .rod import FrictionOpt, MaxIterationsOpt, needs_mechanics, rod_settings, with_friction
+from .rod import friction_option, max_iterations_option, needs_mechanics, rod_settings, with_friction
 
 
 class Inputs(StrEnum):
@@ -43,36 +43,19 @@ class Inputs(StrEnum):
     pull = "pull"
 
 
-InputsOpt = Annotated[
-    Inputs | None,
-    typer.Option(
-        "--inputs",
-        help="Mechanics model: what is solved for, each named cable's tension (default) or held pull.",
-        show_default=False,
-    ),
-]
+inputs_option = click.option(
+    "--inputs",
+    type=choice(Inputs),
+    help="Mechanics model: what is solved for, each named cable's tension (default) or held pull.",
+)
 
 #: reach and track: the bounds on what is solved for.
-MaxTensionOpt = Annotated[
-    float | None,
-    typer.Option(
-        "--max-tension",
-        metavar="N",
-        help="Mechanics model: the largest tension of a cable, N.",
-        parser=strict_float,
-        show_default=False,
-    ),
-]
-MaxPullOpt = Annotated[
-    float | None,
-    typer.Option(
-        "--max-pull",
-        metavar="MM",
-        help="With --inputs pull: the largest pull of a cable, mm.",
-        parser=strict_float,
-        show_default=False,
-    ),
-]
+max_tension_option = click.option(
+    "--max-tension", metavar="N", type=strict_float, help="Mechanics model: the largest tension of a cable, N."
+)
+max_pull_option = click.option(
+    "--max-pull", metavar="MM", type=strict_float, help="With --inputs pull: the largest pull of a cable, mm."
+)
 
 if TYPE_CHECKING:
     from ..inverse.design import Candidate
@@ -81,25 +64,20 @@ if TYPE_CHECKING:
 #: The files design writes into its folder (the set replaced as a whole).
 DESIGN_FILES = ("design_*.yaml", "run.json")
 
-NormalOpt = Annotated[
-    tuple[float, float, float] | None,
-    typer.Option(
-        "--normal",
-        metavar="NX NY NZ",
-        help="Target tip disk normal (any length); the error adds W times the normal's mismatch.",
-        show_default=False,
-        parser=strict_float,
-    ),
-]
-WeightOpt = Annotated[
-    float,
-    typer.Option(
-        "--weight",
-        metavar="W",
-        help="With --normal: mm of error per unit of normal mismatch |n - n_target| (about mm per rad).",
-        parser=strict_float,
-    ),
-]
+normal_option = click.option(
+    "--normal",
+    metavar="NX NY NZ",
+    nargs=3,
+    type=strict_float,
+    help="Target tip disk normal (any length); the error adds W times the normal's mismatch.",
+)
+weight_option = click.option(
+    "--weight",
+    metavar="W",
+    type=strict_float,
+    default=10.0,
+    help="With --normal: mm of error per unit of normal mismatch |n - n_target| (about mm per rad).",
+)
 
 
 def _target(tip, normal, weight, profile=None):
@@ -163,38 +141,43 @@ def _parse_phis(text: str | None) -> list[float] | None:
     return [number(t, "option --phi", "an angle in degrees") for t in parts]
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.option("--tip", metavar="X Y Z", nargs=3, type=strict_float, required=True, help="Target tip point, mm.")
+@normal_option
+@weight_option
+@click.option("--cables", metavar="A,B", help="Several cables: the cables to pull (the others stay free).")
+@click.option(
+    "-o",
+    "--output",
+    metavar="PATH",
+    callback=stdout_option,
+    help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.",
+)
+@json_option
+@model_option
+@inputs_option
+@max_tension_option
+@max_pull_option
+@elements_option
+@friction_option
+@max_iterations_option
 @clean_errors
 def reach(
-    routing_file: RoutingArg,
-    tip: Annotated[
-        tuple[float, float, float],
-        typer.Option("--tip", metavar="X Y Z", help="Target tip point, mm.", show_default=False, parser=strict_float),
-    ],
-    normal: NormalOpt = None,
-    weight: WeightOpt = 10.0,
-    cables: Annotated[
-        str | None,
-        typer.Option("--cables", metavar="A,B", help="Several cables: the cables to pull (the others stay free)."),
-    ] = None,
-    output: Annotated[
-        str | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="PATH",
-            callback=stdout_option,
-            help="Profile CSV at the best pull; '-' for stdout. Default outputs/<stem>_reach.csv.",
-        ),
-    ] = None,
-    json_: JsonOpt = False,
-    model: ModelOpt = Model.kinematic,
-    inputs: InputsOpt = None,
-    max_tension: MaxTensionOpt = None,
-    max_pull: MaxPullOpt = None,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    friction: FrictionOpt = None,
-    max_iterations: MaxIterationsOpt = None,
+    routing_file: Path,
+    tip: tuple[float, float, float],
+    normal: tuple[float, float, float] | None,
+    weight: float,
+    cables: str | None,
+    output: str | None,
+    json_: bool,
+    model: Model,
+    inputs: Inputs | None,
+    max_tension: float | None,
+    max_pull: float | None,
+    elements: int,
+    friction: float | None,
+    max_iterations: int | None,
 ) -> None:
     """Find the pull whose tip comes closest to a target point; write the profile there.
 
@@ -302,7 +285,7 @@ def reach(
         )
     write_text(path, profile_csv(shape), inputs=spec.files)
     if json_:
-        typer.echo(
+        click.echo(
             json_text(document({"command": "reach"} | body | {"output": None if path == "-" else path})), nl=False
         )
         return
@@ -368,7 +351,7 @@ def _reach_rod(
             "starts": found.starts,
             "output": None if path == "-" else path,
         }
-        typer.echo(json_text(document(body)), nl=False)
+        click.echo(json_text(document(body)), nl=False)
         return
     t = shape.tip
     values = ", ".join(f"{k} {v:.6g} {unit}" for k, v in found.inputs.items())
@@ -388,64 +371,72 @@ def _reach_rod(
         err.print(f"  wrote {path}")
 
 
-@commands.command()
+@app.command()
+@click.argument(
+    "robot_file", metavar="ROBOT.yaml", help="A file with a robot: mapping.", type=click.Path(path_type=Path)
+)
+@tip_option
+@normal_option
+@weight_option
+@click.option(
+    "--target",
+    metavar="PROFILE.csv",
+    type=click.Path(path_type=Path),
+    help="Target profile: disk,x_mm,y_mm,z_mm for every disk.",
+)
+@click.option(
+    "--top",
+    metavar="K",
+    type=positive_int,
+    default=5,
+    help="How many designs to keep: the K best distinct routings, each rank certified or its gap given.",
+)
+@click.option("--max-phi", metavar="DEG", type=strict_float, help="Allow only |phi| <= DEG.")
+@click.option("--phi", metavar="LIST", help="The angles allowed, degrees, e.g. 0,30,-30.")
+@click.option(
+    "--physical", is_flag=True, help="Only shapes that stay above the base plane and whose disks do not meet."
+)
+@model_option
+@click.option(
+    "--candidates", metavar="K", type=positive_int, default=50, help="--model mechanics: kinematic designs re-ranked."
+)
+@friction_option
+@click.option(
+    "-o",
+    "--output",
+    metavar="DIR",
+    type=click.Path(path_type=Path),
+    help="Folder for design_1.yaml ... Default outputs/<stem>_design/.",
+)
+@workers_option
+@scheduler_option
+@click.option(
+    "--budget",
+    metavar="SECONDS",
+    type=strict_float,
+    help="Wall-clock cap on the search. The work budget (chains) decides certification on any machine; "
+    "when this cap stops the search first, the result depends on the machine (the JSON's stopped_by says).",
+)
+@json_option
 @clean_errors
 def design(
-    robot_file: Annotated[
-        Path, typer.Argument(metavar="ROBOT.yaml", help="A file with a robot: mapping.", show_default=False)
-    ],
-    tip: TipOpt = None,
-    normal: NormalOpt = None,
-    weight: WeightOpt = 10.0,
-    target: Annotated[
-        Path | None,
-        typer.Option("--target", metavar="PROFILE.csv", help="Target profile: disk,x_mm,y_mm,z_mm for every disk."),
-    ] = None,
-    top: Annotated[
-        int,
-        typer.Option(
-            "--top",
-            metavar="K",
-            help="How many designs to keep: the K best distinct routings, each rank certified or its gap given.",
-            parser=positive_int,
-        ),
-    ] = 5,
-    max_phi: Annotated[
-        float | None, typer.Option("--max-phi", metavar="DEG", help="Allow only |phi| <= DEG.", parser=strict_float)
-    ] = None,
-    phi: Annotated[
-        str | None, typer.Option("--phi", metavar="LIST", help="The angles allowed, degrees, e.g. 0,30,-30.")
-    ] = None,
-    physical: Annotated[
-        bool, typer.Option("--physical", help="Only shapes that stay above the base plane and whose disks do not meet.")
-    ] = False,
-    model: ModelOpt = Model.kinematic,
-    candidates: Annotated[
-        int,
-        typer.Option(
-            "--candidates", metavar="K", parser=positive_int, help="--model mechanics: kinematic designs re-ranked."
-        ),
-    ] = 50,
-    friction: FrictionOpt = None,
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "-o", "--output", metavar="DIR", help="Folder for design_1.yaml ... Default outputs/<stem>_design/."
-        ),
-    ] = None,
-    workers: WorkersOpt = 1,
-    scheduler: SchedulerOpt = None,
-    budget: Annotated[
-        float | None,
-        typer.Option(
-            "--budget",
-            metavar="SECONDS",
-            parser=strict_float,
-            help="Wall-clock cap on the search. The work budget (chains) decides certification on any machine; "
-            "when this cap stops the search first, the result depends on the machine (the JSON's stopped_by says).",
-        ),
-    ] = None,
-    json_: JsonOpt = False,
+    robot_file: Path,
+    tip: tuple[float, float, float] | None,
+    normal: tuple[float, float, float] | None,
+    weight: float,
+    target: Path | None,
+    top: int,
+    max_phi: float | None,
+    phi: str | None,
+    physical: bool,
+    model: Model,
+    candidates: int,
+    friction: float | None,
+    output: Path | None,
+    workers: int,
+    scheduler: str | None,
+    budget: float | None,
+    json_: bool,
 ) -> None:
     """Find the routing and pull that best reach a target tip point, pose or profile.
 
@@ -590,7 +581,7 @@ def design(
             "designs": entries,
             "search": search_doc,
         }
-        typer.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
+        click.echo(json_text(document(body, {"search_s": elapsed})), nl=False)
     if result.ratios == 0:  # a profile on a big robot: fitted, not searched exhaustively (fit.py)
         err.print(
             f"{robot_file}: of {result.routings_searched:,} routings ({len(result.phis_deg)} angles), the "
@@ -662,41 +653,48 @@ def design(
 TRACK_FILES = ("inputs.csv", "tip.csv", "track.png", "run.json")
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.argument(
+    "path_file",
+    metavar="PATH.csv",
+    help="Waypoints: tip_x_mm,tip_y_mm,tip_z_mm (a pose: and normal_x,normal_y,normal_z), one a row.",
+    type=click.Path(path_type=Path),
+)
+@click.option("--cables", metavar="A,B", help="The cables that act (the others stay free).")
+@model_option
+@inputs_option
+@max_tension_option
+@max_pull_option
+@elements_option
+@friction_option
+@max_iterations_option
+@weight_option
+@click.option(
+    "-o",
+    "--output",
+    metavar="DIR",
+    type=click.Path(path_type=Path),
+    help="Folder for inputs.csv, tip.csv and track.png. Default outputs/<stem>_track/.",
+)
+@figures.size_option
+@json_option
 @clean_errors
 def track(
-    routing_file: RoutingArg,
-    path_file: Annotated[
-        Path,
-        typer.Argument(
-            metavar="PATH.csv",
-            help="Waypoints: tip_x_mm,tip_y_mm,tip_z_mm (a pose: and normal_x,normal_y,normal_z), one a row.",
-            show_default=False,
-        ),
-    ],
-    cables: Annotated[
-        str | None,
-        typer.Option("--cables", metavar="A,B", help="The cables that act (the others stay free)."),
-    ] = None,
-    model: ModelOpt = Model.kinematic,
-    inputs: InputsOpt = None,
-    max_tension: MaxTensionOpt = None,
-    max_pull: MaxPullOpt = None,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    friction: FrictionOpt = None,
-    max_iterations: MaxIterationsOpt = None,
-    weight: WeightOpt = 10.0,
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="DIR",
-            help="Folder for inputs.csv, tip.csv and track.png. Default outputs/<stem>_track/.",
-        ),
-    ] = None,  # fmt: skip
-    size: figures.SizeOpt = figures.Size.screen,
-    json_: JsonOpt = False,
+    routing_file: Path,
+    path_file: Path,
+    cables: str | None,
+    model: Model,
+    inputs: Inputs | None,
+    max_tension: float | None,
+    max_pull: float | None,
+    elements: int,
+    friction: float | None,
+    max_iterations: int | None,
+    weight: float,
+    output: Path | None,
+    size: figures.Size,
+    json_: bool,
 ) -> None:
     """Find the inputs that carry the tip along a path: inputs.csv, tip.csv and a figure.
 
@@ -800,7 +798,7 @@ def track(
             "shapes_solved": found.shapes_solved,
             "files": files,
         }
-        typer.echo(json_text(document(body, {"track_s": elapsed})), nl=False)
+        click.echo(json_text(document(body, {"track_s": elapsed})), nl=False)
     else:
         err.print(
             f"{routing_file}: {len(waypoints)} waypoints tracked in {elapsed:.2f} s ({found.shapes_solved} shapes "
@@ -815,4 +813,4 @@ def track(
             f"{'' if normals is None else f' and {TRACK_TOL_DEG:g} deg'} (rows {shown}); "
             "their closest inputs are written"
         )
-        raise typer.Exit(3)
+        raise SystemExit(3)

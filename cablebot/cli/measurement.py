@@ -4,41 +4,48 @@ kinematic model against the elastic rod)."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError
-from ..rod import DEFAULT_ELEMENTS
 from . import figures
 from .common import (
-    ElementsOpt,
-    JsonOpt,
     Model,
-    ModelOpt,
-    RoutingArg,
+    app,
     clean_errors,
-    commands,
+    elements_option,
     err,
+    folder_option,
+    json_option,
     load,
+    model_option,
     parse_pull,
     parse_pulls,
     pick_cable,
+    routing_argument,
     run_json,
 )
 from .figures import (
-    DpiOpt,
     FigureTarget,
-    NoDisksOpt,
     Size,
-    SizeOpt,
-    ViewOpt,
-    figure_opt,
+    dpi_option,
+    figure_option,
     figure_style,
+    no_disks_option,
     refuse_unused,
+    size_option,
+    view_option,
 )
 from .limits import check_elements, check_picture
-from .rod import FrictionOpt, TensionOpt, UnloadingOpt, has_friction, needs_mechanics, parse_tensions, with_friction
+from .rod import (
+    friction_option,
+    has_friction,
+    needs_mechanics,
+    parse_tensions,
+    tension_option,
+    unloading_option,
+    with_friction,
+)
 
 #: The files compare and contrast write into their folders (each set replaced as a whole).
 COMPARE_FILES = ("compare.*", "run.json")  # the table and the figure in any format
@@ -46,28 +53,6 @@ CONTRAST_FILES = ("contrast.*", "run.json")
 #: An RMS error above this share of L0 without --register: the points are most likely in the
 #: camera's coordinates (the paper's example file: 299 mm on a 180 mm robot), not the model's.
 UNREGISTERED_SHARE = 0.25
-
-
-def folder_opt(command: str):
-    """The -o option of a command that writes DIR/<command>.csv and its figure.
-
-    Parameters
-    ----------
-    command : str
-
-    Returns
-    -------
-    typing.Annotated type for Typer
-    """
-    return Annotated[
-        Path | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="DIR",
-            help=f"Folder for {command}.csv and {command}.png. Default outputs/<stem>_{command}/.",
-        ),
-    ]
 
 
 def _targets(command: str, spec, output, figure, inputs, style_options):
@@ -86,72 +71,83 @@ def _targets(command: str, spec, output, figure, inputs, style_options):
     return folder, style, drawn, owned
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.argument(
+    "measured_file",
+    metavar="MEASURED.csv",
+    help="Measured points: input columns (NAME_pull_mm, NAME_tension_N, or pull_mm), then "
+    "disk,x_mm,y_mm,z_mm, then optional holes NAME_x_mm,NAME_y_mm,NAME_z_mm (cable_x_mm... "
+    "with pull_mm). Rows with equal inputs are one configuration.",
+    type=click.Path(path_type=Path),
+)
+@click.option(
+    "--fit",
+    is_flag=True,
+    help="Calibrate effective = max(0, scale * pull - offset) of the file's pulls; with "
+    "--model mechanics, fit the friction coefficient mu "
+    "instead.",
+)
+@click.option(
+    "--register", is_flag=True, help="Align camera coordinates to the model first (least squares over every point)."
+)
+@click.option(
+    "--cable",
+    metavar="NAME",
+    help="With several cables: the cable a pull_mm column pulls (and cable_x_mm... are the holes of).",
+)
+@json_option
+@folder_option(("compare.csv", "compare.png"), "compare")
+@figure_option("compare.png")
+@size_option
+@dpi_option
+@view_option
+@no_disks_option
+@figures.no_holes_option
+@figures.panels_option
+@figures.title_option
+@figures.no_title_option
+@figures.height_option
+@figures.exaggerate_option
+@model_option
+@elements_option
+@friction_option
+@unloading_option
+@click.option(
+    "-d",
+    "--pull",
+    metavar="[NAME=]MM",
+    multiple=True,
+    help="Hold a cable the file has no column for at this pull in every configuration "
+    "(repeat; NAME=MM with several cables); cables in neither the file nor -d/-t are free.",
+)
+@tension_option
 @clean_errors
 def compare(
-    routing_file: RoutingArg,
-    measured_file: Annotated[
-        Path,
-        typer.Argument(
-            metavar="MEASURED.csv",
-            show_default=False,
-            help="Measured points: input columns (NAME_pull_mm, NAME_tension_N, or pull_mm), then "
-            "disk,x_mm,y_mm,z_mm, then optional holes NAME_x_mm,NAME_y_mm,NAME_z_mm (cable_x_mm... "
-            "with pull_mm). Rows with equal inputs are one configuration.",
-        ),
-    ],
-    fit: Annotated[
-        bool,
-        typer.Option(
-            "--fit",
-            help="Calibrate effective = max(0, scale * pull - offset) of the file's pulls; with "
-            "--model mechanics, fit the friction coefficient mu "
-            "instead.",
-        ),
-    ] = False,
-    register: Annotated[
-        bool,
-        typer.Option(
-            "--register", help="Align camera coordinates to the model first (least squares over every point)."
-        ),
-    ] = False,
-    cable: Annotated[
-        str | None,
-        typer.Option(
-            "--cable",
-            metavar="NAME",
-            help="With several cables: the cable a pull_mm column pulls (and cable_x_mm... are the holes of).",
-        ),
-    ] = None,
-    json_: JsonOpt = False,
-    output: folder_opt("compare") = None,  # type: ignore[valid-type]  # an Annotated made at import
-    figure: figure_opt("compare.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
-    size: SizeOpt = Size.screen,
-    dpi: DpiOpt = None,
-    view: ViewOpt = None,
-    no_disks: NoDisksOpt = False,
-    no_holes: figures.NoHolesOpt = False,
-    panels: figures.PanelsOpt = None,
-    title: figures.TitleOpt = None,
-    no_title: figures.NoTitleOpt = False,
-    height: figures.HeightOpt = None,
-    exaggerate: figures.ExaggerateOpt = None,
-    model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    friction: FrictionOpt = None,
-    unloading: UnloadingOpt = False,
-    pull: Annotated[
-        list[str] | None,
-        typer.Option(
-            "-d",
-            "--pull",
-            metavar="[NAME=]MM",
-            show_default=False,
-            help="Hold a cable the file has no column for at this pull in every configuration "
-            "(repeat; NAME=MM with several cables); cables in neither the file nor -d/-t are free.",
-        ),
-    ] = None,
-    tension: TensionOpt = None,
+    routing_file: Path,
+    measured_file: Path,
+    fit: bool,
+    register: bool,
+    cable: str | None,
+    json_: bool,
+    output: Path | None,
+    figure: Path | None,
+    size: Size,
+    dpi: float | None,
+    view: tuple[float, float] | None,
+    no_disks: bool,
+    no_holes: bool,
+    panels: str | None,
+    title: str | None,
+    no_title: bool,
+    height: float | None,
+    exaggerate: float | None,
+    model: Model,
+    elements: int,
+    friction: float | None,
+    unloading: bool,
+    pull: tuple[str, ...],
+    tension: tuple[str, ...],
 ) -> None:
     """Compare measured points with the model, as the paper does.
 
@@ -175,7 +171,7 @@ def compare(
     spec = with_friction(load(routing_file), friction)
     if cable is not None:
         pick_cable(spec, cable)  # an unknown name, before any work
-    held = parse_pulls(pull or [], spec.cables)
+    held = parse_pulls(pull, spec.cables)
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics, unloading)
     if model is Model.mechanics:
@@ -208,7 +204,7 @@ def compare(
             )
         out.write_text("run.json", run_json(inputs))
     if json_:  # built only when asked: per configuration, it is the largest thing compare makes
-        typer.echo(
+        click.echo(
             json_text(
                 document(
                     _compare_document(
@@ -343,28 +339,36 @@ def _compare_table(report, measured_name: str) -> None:
                 err.print(f"  {name}: not determined by these measurements (kept at {entry['initial']:g}{unit})")
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.option(
+    "-d",
+    "--pull",
+    metavar="MM|NAME=MM",
+    multiple=True,
+    required=True,
+    help="A pull, mm; repeat for several. With several cables, NAME=MM per held cable: one configuration.",
+)
+@elements_option
+@json_option
+@folder_option(("contrast.csv", "contrast.png"), "contrast")
+@figure_option("contrast.png")
+@size_option
+@dpi_option
+@view_option
+@no_disks_option
 @clean_errors
 def contrast(
-    routing_file: RoutingArg,
-    pull: Annotated[
-        list[str],
-        typer.Option(
-            "-d",
-            "--pull",
-            metavar="MM|NAME=MM",
-            help="A pull, mm; repeat for several. With several cables, NAME=MM per held cable: one configuration.",
-            show_default=False,
-        ),
-    ],
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    json_: JsonOpt = False,
-    output: folder_opt("contrast") = None,  # type: ignore[valid-type]  # an Annotated made at import
-    figure: figure_opt("contrast.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
-    size: SizeOpt = Size.screen,
-    dpi: DpiOpt = None,
-    view: ViewOpt = None,
-    no_disks: NoDisksOpt = False,
+    routing_file: Path,
+    pull: tuple[str, ...],
+    elements: int,
+    json_: bool,
+    output: Path | None,
+    figure: Path | None,
+    size: Size,
+    dpi: float | None,
+    view: tuple[float, float] | None,
+    no_disks: bool,
 ) -> None:
     """Contrast the kinematic model with the elastic rod at each pull.
 
@@ -430,7 +434,7 @@ def contrast(
             "pulls": rows,
             "files": [str(folder / "contrast.csv"), drawn.shown(folder)],
         }
-        typer.echo(json_text(document(body)), nl=False)
+        click.echo(json_text(document(body)), nl=False)
     table = Table(title=f"{routing_file}: kinematic model against the elastic rod ({elements} elements per segment)")
     for name in ("pull mm", "backbone mm", "%", "holes mm", "%", "tip mm", "%", f"tension {rows[0]['tension_unit']}"):
         table.add_column(name, justify="right")

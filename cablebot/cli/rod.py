@@ -4,24 +4,20 @@ lines."""
 
 from __future__ import annotations
 
-from typing import Annotated
+from collections.abc import Sequence
 
-import typer
+import click
 
 from ..errors import InputError
 from .common import positive_int, strict_float
 
-MaxIterationsOpt = Annotated[
-    int | None,
-    typer.Option(
-        "--max-iterations",
-        metavar="N",
-        parser=positive_int,
-        show_default=False,
-        help="Mechanics model: Newton iterations each shape may take (default 2000); past them the solve "
-        "stops with exit code 1, saying how far it got.",
-    ),
-]
+max_iterations_option = click.option(
+    "--max-iterations",
+    metavar="N",
+    type=positive_int,
+    help="Mechanics model: Newton iterations each shape may take (default 2000); past them the solve "
+    "stops with exit code 1, saying how far it got.",
+)
 
 
 def rod_settings(max_iterations: int | None):
@@ -50,38 +46,27 @@ def rod_settings(max_iterations: int | None):
         raise InputError(e.message, field="option --max-iterations") from None
 
 
-TensionOpt = Annotated[
-    list[str] | None,
-    typer.Option(
-        "-t",
-        "--tension",
-        metavar="N|NAME=N",
-        show_default=False,
-        help="Mechanics model: pull a cable with this tension in newtons (needs the robot's E and "
-        "backbone_diameter); NAME=N with several cables (repeat -t). Mixes with -d across cables.",
-    ),
-]
-
-
-FrictionOpt = Annotated[
-    float | None,
-    typer.Option(
-        "--friction",
-        metavar="MU",
-        parser=strict_float,
-        show_default=False,
-        help="Mechanics model: Coulomb friction coefficient mu between every cable and its holes (the capstan "
-        "law; replaces the file's friction: keys). Pulling, each hole takes off exp(-mu theta) of the tension.",
-    ),
-]
-UnloadingOpt = Annotated[
-    bool,
-    typer.Option(
-        "--unloading",
-        help="Mechanics model with friction: the releasing branch (cables sliding back towards the "
-        "tip) instead of the pulling one.",
-    ),
-]
+tension_option = click.option(
+    "-t",
+    "--tension",
+    metavar="N|NAME=N",
+    multiple=True,
+    help="Mechanics model: pull a cable with this tension in newtons (needs the robot's E and "
+    "backbone_diameter); NAME=N with several cables (repeat -t). Mixes with -d across cables.",
+)
+friction_option = click.option(
+    "--friction",
+    metavar="MU",
+    type=strict_float,
+    help="Mechanics model: Coulomb friction coefficient mu between every cable and its holes (the capstan "
+    "law; replaces the file's friction: keys). Pulling, each hole takes off exp(-mu theta) of the tension.",
+)
+unloading_option = click.option(
+    "--unloading",
+    is_flag=True,
+    help="Mechanics model with friction: the releasing branch (cables sliding back towards the "
+    "tip) instead of the pulling one.",
+)
 
 
 def with_friction(spec, mu: float | None):
@@ -119,12 +104,12 @@ def has_friction(spec) -> bool:
     return any(c.friction > 0 for c in spec.cables)
 
 
-def parse_tensions(values: list[str] | None, cables) -> dict:
+def parse_tensions(values: Sequence[str] | None, cables) -> dict:
     """The -t options: ``N`` for a file with one cable, else ``NAME=N`` per cable.
 
     Parameters
     ----------
-    values : list of str or None
+    values : sequence of str or None
     cables : sequence of cables.Cable
 
     Returns

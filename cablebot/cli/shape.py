@@ -4,72 +4,77 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError
-from ..rod import DEFAULT_ELEMENTS
 from . import figures
 from .common import (
-    ElementsOpt,
-    JsonOpt,
     Model,
-    ModelOpt,
     PlotModel,
-    PullOpt,
-    RoutingArg,
+    app,
+    choice,
     clean_errors,
-    commands,
+    elements_option,
     err,
+    json_option,
     load,
+    model_option,
     parse_pulls,
+    pull_option,
+    routing_argument,
     stdout_option,
 )
 from .limits import check_elements, check_picture
 from .rod import (
-    FrictionOpt,
-    MaxIterationsOpt,
-    TensionOpt,
-    UnloadingOpt,
+    friction_option,
     has_friction,
+    max_iterations_option,
     needs_mechanics,
     parse_tensions,
     rod_settings,
     summary_lines,
+    tension_option,
+    unloading_option,
     with_friction,
 )
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@pull_option
+@click.option(
+    "-o",
+    "--output",
+    metavar="PATH",
+    callback=stdout_option,
+    help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.",
+)
+@json_option
+@model_option
+@elements_option
+@max_iterations_option
+@tension_option
+@click.option(
+    "--jacobian",
+    is_flag=True,
+    help="Add d tip / d pull of every pulled cable, mm per mm (kinematic model, from the KKT system).",
+)
+@friction_option
+@unloading_option
 @clean_errors
 def solve(
-    routing_file: RoutingArg,
-    pull: PullOpt = None,  # type: ignore[assignment]  # None: no -d given (the payload alone)
-    output: Annotated[
-        str | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="PATH",
-            callback=stdout_option,
-            help="Profile CSV to write; '-' writes it to stdout. Default outputs/<stem>_d<pull>.csv.",
-        ),
-    ] = None,
-    json_: JsonOpt = False,
-    model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    max_iterations: MaxIterationsOpt = None,
-    tension: TensionOpt = None,
-    jacobian: Annotated[
-        bool,
-        typer.Option(
-            "--jacobian",
-            help="Add d tip / d pull of every pulled cable, mm per mm (kinematic model, from the KKT system).",
-        ),
-    ] = False,
-    friction: FrictionOpt = None,
-    unloading: UnloadingOpt = False,
+    routing_file: Path,
+    pull: tuple[str, ...],
+    output: str | None,
+    json_: bool,
+    model: Model,
+    elements: int,
+    max_iterations: int | None,
+    tension: tuple[str, ...],
+    jacobian: bool,
+    friction: float | None,
+    unloading: bool,
 ) -> None:
     """Solve the shape at one pull: the profile CSV, one row per disk, base to tip.
 
@@ -87,7 +92,7 @@ def solve(
     spec = with_friction(load(routing_file), friction)
     if output is not None:
         file_target(output, spec.files)  # the routing file and the robot file it names
-    pulls = parse_pulls(pull or [], spec.cables)
+    pulls = parse_pulls(pull, spec.cables)
     tensions = parse_tensions(tension, spec.cables)
     needs_mechanics(spec, tensions, model is Model.mechanics, unloading)
     if not pulls and model is not Model.mechanics:
@@ -126,7 +131,7 @@ def solve(
             "output": None if target == "-" else target,
         } | shape.to_dict()
         summary["tip_jacobian_mm_per_mm"] = tip_jacobian
-        typer.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
+        click.echo(json_text(document(summary, {"solve_s": elapsed})), nl=False)
         return
     tip = shape.tip
     if model is Model.mechanics:
@@ -187,9 +192,11 @@ def _tip_jacobian(spec, shape) -> dict:
     return out
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@json_option
 @clean_errors
-def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
+def info(routing_file: Path, json_: bool) -> None:
     """Show everything the routing file says, the cables' lengths and the largest reachable pull.
 
     The robot (with its elastic constants), every cable (start hole, end disk, friction, its
@@ -209,7 +216,7 @@ def info(routing_file: RoutingArg, json_: JsonOpt = False) -> None:
             "name": spec.name,
             "description": spec.description,
         } | read
-        typer.echo(json_text(document(body)), nl=False)
+        click.echo(json_text(document(body)), nl=False)
         return
     from rich.console import Console
 
@@ -356,57 +363,70 @@ def _load_text(value) -> str:
     return "(" + ", ".join(f"{v:g}" for v in value) + ")"
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.option(
+    "-d",
+    "--pull",
+    metavar="MM|NAME=MM",
+    multiple=True,
+    help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: one shape.",
+)
+@click.option(
+    "-o",
+    "--output",
+    metavar="FILE",
+    callback=stdout_option,
+    help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
+    "cablebot[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.",
+)
+@click.option(
+    "--model",
+    type=choice(PlotModel),
+    default=PlotModel.kinematic,
+    help="kinematic, mechanics, or both (the rod dashed, over the kinematic shape).",
+)
+@elements_option
+@max_iterations_option
+@figures.size_option
+@figures.dpi_option
+@figures.view_option
+@figures.no_disks_option
+@figures.no_holes_option
+@figures.panels_option
+@figures.title_option
+@figures.no_title_option
+@figures.height_option
+@tension_option
+@friction_option
+@unloading_option
+@click.option(
+    "--inputs",
+    metavar="TABLE.csv",
+    type=click.Path(path_type=Path),
+    help="Instead of -d/-t: draw one profile per row of a table of inputs (as sweep --inputs reads it).",
+)
 @clean_errors
 def plot(
-    routing_file: RoutingArg,
-    pull: Annotated[
-        list[str],
-        typer.Option(
-            "-d",
-            "--pull",
-            metavar="MM|NAME=MM",
-            show_default=False,
-            help="A pull to draw, mm; repeat for several. With several cables, NAME=MM per pulled cable: one shape.",
-        ),
-    ] = None,  # type: ignore[assignment]  # None: -t alone
-    output: Annotated[
-        str | None,
-        typer.Option(
-            "-o",
-            "--output",
-            metavar="FILE",
-            callback=stdout_option,
-            help="Figure to write: .png, .pdf, .svg, or .html (an interactive 3D page; needs the extra "
-            "cablebot\\[html]); '-' writes a PNG to stdout. Default outputs/<stem>.png.",
-        ),
-    ] = None,
-    model: Annotated[
-        PlotModel,
-        typer.Option("--model", help="kinematic, mechanics, or both (the rod dashed, over the kinematic shape)."),
-    ] = PlotModel.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    max_iterations: MaxIterationsOpt = None,
-    size: figures.SizeOpt = figures.Size.screen,
-    dpi: figures.DpiOpt = None,
-    view: figures.ViewOpt = None,
-    no_disks: figures.NoDisksOpt = False,
-    no_holes: figures.NoHolesOpt = False,
-    panels: figures.PanelsOpt = None,
-    title: figures.TitleOpt = None,
-    no_title: figures.NoTitleOpt = False,
-    height: figures.HeightOpt = None,
-    tension: TensionOpt = None,
-    friction: FrictionOpt = None,
-    unloading: UnloadingOpt = False,
-    inputs: Annotated[
-        Path | None,
-        typer.Option(
-            "--inputs",
-            metavar="TABLE.csv",
-            help="Instead of -d/-t: draw one profile per row of a table of inputs (as sweep --inputs reads it).",
-        ),
-    ] = None,
+    routing_file: Path,
+    pull: tuple[str, ...],
+    output: str | None,
+    model: PlotModel,
+    elements: int,
+    max_iterations: int | None,
+    size: figures.Size,
+    dpi: float | None,
+    view: tuple[float, float] | None,
+    no_disks: bool,
+    no_holes: bool,
+    panels: str | None,
+    title: str | None,
+    no_title: bool,
+    height: float | None,
+    tension: tuple[str, ...],
+    friction: float | None,
+    unloading: bool,
+    inputs: Path | None,
 ) -> None:
     """Draw the unpulled robot and each pull: a 3D view and three projections.
 
@@ -467,7 +487,7 @@ def plot(
         if model is not PlotModel.kinematic and has_friction(spec):
             branches = branches_of(steps)
     elif len(names) == 1:
-        given = sorted({0.0, *(mm for p in pull or [] for mm in parse_pulls([p], spec.cables).values())})
+        given = sorted({0.0, *(mm for p in pull for mm in parse_pulls([p], spec.cables).values())})
         kind, values = ("tension", sorted({0.0, *tensions.values()})) if tensions else ("pull", given)
         if tensions and pull:
             raise InputError("one cable: draw pulls (-d) or tensions (-t), not both", field="option -t/--tension")
@@ -476,7 +496,7 @@ def plot(
         said = ", ".join(f"{v:g}" for v in values) + f" {unit}"
         labels = None
     else:
-        pulls = parse_pulls(pull or [], spec.cables)
+        pulls = parse_pulls(pull, spec.cables)
         steps = [(dict.fromkeys(pulls, 0.0), dict.fromkeys(tensions, 0.0)), (pulls, tensions)]  # unloaded, then
         parts = [f"{n} {mm:g} mm" for n, mm in pulls.items()] + [f"{n} {t:g} N" for n, t in tensions.items()]
         said = ", ".join(parts)

@@ -5,36 +5,35 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError
-from ..rod import DEFAULT_ELEMENTS
 from .common import (
-    ElementsOpt,
-    JsonOpt,
     Model,
-    ModelOpt,
-    RoutingArg,
-    SchedulerOpt,
-    SeedOpt,
-    WorkersOpt,
+    app,
     check_scheduler,
+    choice,
     clean_errors,
-    commands,
+    elements_option,
     err,
     folder_option,
+    json_option,
     load,
+    model_option,
     number,
     parse_named,
     parse_pulls,
     progress,
+    routing_argument,
     run_json,
     samples_option,
+    scheduler_option,
+    seed_option,
+    workers_option,
 )
 from .limits import check_elements
-from .rod import FrictionOpt, TensionOpt, needs_mechanics, parse_tensions, with_friction
+from .rod import friction_option, needs_mechanics, parse_tensions, tension_option, with_friction
 
 #: The files tolerance writes into its folder (the set replaced as a whole).
 TOLERANCE_FILES = ("samples.csv", "bands.csv", "tolerance.json", "tolerance.png", "run.json")
@@ -125,42 +124,53 @@ def _calibrated(path: Path, spec, model: str):
     return Calibrated(parameters, mean, tuple(map(tuple, cov.tolist())))
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.option(
+    "-d",
+    "--pull",
+    metavar="MM|NAME=MM",
+    multiple=True,
+    help="The nominal pull, mm; NAME=MM for each held cable with several (repeat -d).",
+)
+@tension_option
+@click.option(
+    "--tolerances",
+    metavar="TOL.yaml",
+    type=click.Path(path_type=Path),
+    help="How much each quantity varies (docs/tolerance.md).",
+)
+@click.option(
+    "--from-calibration",
+    metavar="calibration.json",
+    type=click.Path(path_type=Path),
+    help="Also draw the parameters cablebot calibrate fitted, from their covariance (multivariate normal).",
+)
+@samples_option("Samples.", 1000)
+@seed_option
+@model_option
+@elements_option
+@friction_option
+@workers_option
+@scheduler_option
+@json_option
+@folder_option(TOLERANCE_FILES[:4], "tolerance")
 @clean_errors
 def tolerance(
-    routing_file: RoutingArg,
-    pull: Annotated[
-        list[str] | None,
-        typer.Option(
-            "-d",
-            "--pull",
-            metavar="MM|NAME=MM",
-            show_default=False,
-            help="The nominal pull, mm; NAME=MM for each held cable with several (repeat -d).",
-        ),
-    ] = None,
-    tension: TensionOpt = None,
-    tolerances: Annotated[
-        Path | None,
-        typer.Option("--tolerances", metavar="TOL.yaml", help="How much each quantity varies (docs/tolerance.md)."),
-    ] = None,
-    from_calibration: Annotated[
-        Path | None,
-        typer.Option(
-            "--from-calibration",
-            metavar="calibration.json",
-            help="Also draw the parameters cablebot calibrate fitted, from their covariance (multivariate normal).",
-        ),
-    ] = None,
-    samples: Annotated[int, samples_option("Samples.")] = 1000,
-    seed: SeedOpt = 0,
-    model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    friction: FrictionOpt = None,
-    workers: WorkersOpt = 1,
-    scheduler: SchedulerOpt = None,
-    json_: JsonOpt = False,
-    output: Annotated[Path | None, folder_option(TOLERANCE_FILES[:4], "tolerance")] = None,
+    routing_file: Path,
+    pull: tuple[str, ...],
+    tension: tuple[str, ...],
+    tolerances: Path | None,
+    from_calibration: Path | None,
+    samples: int,
+    seed: int,
+    model: Model,
+    elements: int,
+    friction: float | None,
+    workers: int,
+    scheduler: str | None,
+    json_: bool,
+    output: Path | None,
 ) -> None:
     """How sure is a shape: sample the tolerances, solve every sample, give the spread.
 
@@ -186,7 +196,7 @@ def tolerance(
             "give --tolerances TOL.yaml, --from-calibration calibration.json or both", field="option --tolerances"
         )
     spec = with_friction(load(routing_file), friction)
-    pulls = parse_pulls(pull or [], spec.cables)
+    pulls = parse_pulls(pull, spec.cables)
     tensions = parse_tensions(tension, spec.cables)
     mechanics = model is Model.mechanics
     needs_mechanics(spec, tensions, mechanics)
@@ -234,7 +244,7 @@ def tolerance(
             run_json({"routing_file": routing_file, "tolerances": tolerances, "calibration": from_calibration}),
         )
     if json_:
-        typer.echo(json_text(document(body)), nl=False)
+        click.echo(json_text(document(body)), nl=False)
     sd, axes = body["tip_sd_mm"], body["tip_ellipsoid_mm"]["semi_axes_mm"]
     err.print(
         f"{routing_file}: {body['solved']} of {samples} samples solved; tip sd "
@@ -283,44 +293,47 @@ def _bands_csv(disks: list[dict]) -> str:
     return csv_text(columns, rows, integer_column=0)
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.option("--cables", metavar="A,B,...", required=True, help="The cables that range, comma-separated.")
+@click.option(
+    "--max-pull",
+    metavar="NAME=MM",
+    multiple=True,
+    help="A cable's pulls range from 0 to MM (default: its largest reachable pull on its own).",
+)
+@click.option(
+    "--max-tension",
+    metavar="NAME=N",
+    multiple=True,
+    help="Mechanics model: the cable is pulled with tensions from 0 to N instead.",
+)
+@samples_option("Points (a grid: about N).", 500)
+@click.option("--method", type=choice(Method), default=Method.lhs, help="lhs: a Latin hypercube; grid: an even grid.")
+@seed_option
+@model_option
+@elements_option
+@friction_option
+@workers_option
+@scheduler_option
+@json_option
+@folder_option(WORKSPACE_FILES[:3], "workspace")
 @clean_errors
 def workspace(
-    routing_file: RoutingArg,
-    cables: Annotated[
-        str,
-        typer.Option("--cables", metavar="A,B,...", show_default=False, help="The cables that range, comma-separated."),
-    ],
-    max_pull: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--max-pull",
-            metavar="NAME=MM",
-            show_default=False,
-            help="A cable's pulls range from 0 to MM (default: its largest reachable pull on its own).",
-        ),
-    ] = None,
-    max_tension: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--max-tension",
-            metavar="NAME=N",
-            show_default=False,
-            help="Mechanics model: the cable is pulled with tensions from 0 to N instead.",
-        ),
-    ] = None,
-    samples: Annotated[int, samples_option("Points (a grid: about N).")] = 500,
-    method: Annotated[
-        Method, typer.Option("--method", help="lhs: a Latin hypercube; grid: an even grid.")
-    ] = Method.lhs,
-    seed: SeedOpt = 0,
-    model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    friction: FrictionOpt = None,
-    workers: WorkersOpt = 1,
-    scheduler: SchedulerOpt = None,
-    json_: JsonOpt = False,
-    output: Annotated[Path | None, folder_option(WORKSPACE_FILES[:3], "workspace")] = None,
+    routing_file: Path,
+    cables: str,
+    max_pull: tuple[str, ...],
+    max_tension: tuple[str, ...],
+    samples: int,
+    method: Method,
+    seed: int,
+    model: Model,
+    elements: int,
+    friction: float | None,
+    workers: int,
+    scheduler: str | None,
+    json_: bool,
+    output: Path | None,
 ) -> None:
     """The reachable tips when the named cables range over their pulls (or tensions), the others free.
 
@@ -448,7 +461,7 @@ def workspace(
             )
         out.write_text("run.json", run_json({"routing_file": routing_file}))
     if json_:
-        typer.echo(json_text(document(body)), nl=False)
+        click.echo(json_text(document(body)), nl=False)
     err.print(
         f"{routing_file}: {body['solved']} of {len(inputs)} points solved; hull volume {volume:.6g} mm^3"
         + (f" ({note})" if note else "")

@@ -6,44 +6,43 @@ import time
 from contextlib import contextmanager
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
 
-import typer
+import click
 
 from ..errors import InputError, UnreachablePullError
-from ..rod import DEFAULT_ELEMENTS
 from . import figures
 from .common import (
-    ElementsOpt,
     Model,
-    ModelOpt,
-    RoutingArg,
-    SchedulerOpt,
-    WorkersOpt,
+    app,
     check_scheduler,
+    choice,
     clean_errors,
-    commands,
+    elements_option,
     err,
     load,
+    model_option,
     parse_pulls,
     progress,
+    routing_argument,
     run_json,
+    scheduler_option,
     strict_float,
     strict_int,
+    workers_option,
 )
 from .limits import check_animation, check_elements, check_picture, check_sweep_size
 from .rod import (
-    FrictionOpt,
-    MaxIterationsOpt,
-    TensionOpt,
-    UnloadingOpt,
+    friction_option,
     has_friction,
     hysteresis,
+    max_iterations_option,
     needs_mechanics,
     parse_tensions,
     rod_columns,
     rod_settings,
     sweep_steps,
+    tension_option,
+    unloading_option,
     with_friction,
 )
 
@@ -54,95 +53,104 @@ class Format(StrEnum):
     parquet = "parquet"
 
 
-@commands.command()
+@app.command()
+@routing_argument
+@click.option("--start", metavar="MM", type=strict_float, help="First pull, mm.")
+@click.option("--stop", metavar="MM", type=strict_float, help="Last pull, mm (included when on the grid).")
+@click.option("--step", metavar="MM", type=strict_float, help="Pull step, mm.")
+@click.option("--num", metavar="N", type=strict_int, help="Number of pulls, evenly spaced.")
+@click.option("--cable", metavar="NAME", help="With several cables: the cable to sweep.")
+@click.option(
+    "-d",
+    "--pull",
+    metavar="NAME=MM",
+    multiple=True,
+    help="With several cables: hold another cable at this pull (repeat); the rest are free.",
+)
+@click.option(
+    "-o",
+    "--output",
+    metavar="DIR",
+    type=click.Path(path_type=Path),
+    help="Folder for tip.csv and profiles.csv. Default outputs/<stem>_sweep/.",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=choice(Format),
+    default=Format.csv,
+    help="csv: tip.csv and profiles.csv; npz: sweep.npz (numpy arrays, docs/outputs.md); parquet: "
+    "tip.parquet and profiles.parquet, the CSV's columns (needs pyarrow, the extra parquet).",
+)
+@figures.plot_option
+@figures.figure_option("sweep.png")
+@figures.animate_option
+@figures.frames_option
+@model_option
+@elements_option
+@max_iterations_option
+@figures.size_option
+@figures.dpi_option
+@figures.view_option
+@figures.no_disks_option
+@figures.no_holes_option
+@figures.panels_option
+@figures.title_option
+@figures.no_title_option
+@figures.height_option
+@tension_option
+@friction_option
+@unloading_option
+@click.option(
+    "--return",
+    "back",
+    is_flag=True,
+    help="Mechanics model: out to --stop on the loading branch and back on the unloading one "
+    "(tip.csv's branch column); --plot draws the hysteresis loop.",
+)
+@workers_option
+@scheduler_option
+@click.option(
+    "--inputs",
+    metavar="TABLE.csv",
+    type=click.Path(path_type=Path),
+    help="Instead of --start/--stop: a table of inputs (NAME_pull_mm, NAME_tension_N columns), one "
+    "shape a row, each from the one before; the tables' first column is row.",
+)
 @clean_errors
 def sweep(
-    routing_file: RoutingArg,
-    start: Annotated[
-        float | None,
-        typer.Option("--start", metavar="MM", help="First pull, mm.", show_default=False, parser=strict_float),
-    ] = None,
-    stop: Annotated[
-        float | None,
-        typer.Option(
-            "--stop",
-            metavar="MM",
-            help="Last pull, mm (included when on the grid).",
-            show_default=False,
-            parser=strict_float,
-        ),
-    ] = None,
-    step: Annotated[
-        float | None, typer.Option("--step", metavar="MM", help="Pull step, mm.", parser=strict_float)
-    ] = None,
-    num: Annotated[
-        int | None, typer.Option("--num", metavar="N", help="Number of pulls, evenly spaced.", parser=strict_int)
-    ] = None,
-    cable: Annotated[
-        str | None, typer.Option("--cable", metavar="NAME", help="With several cables: the cable to sweep.")
-    ] = None,
-    pull: Annotated[
-        list[str] | None,
-        typer.Option(
-            "-d",
-            "--pull",
-            metavar="NAME=MM",
-            show_default=False,
-            help="With several cables: hold another cable at this pull (repeat); the rest are free.",
-        ),
-    ] = None,
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "-o", "--output", metavar="DIR", help="Folder for tip.csv and profiles.csv. Default outputs/<stem>_sweep/."
-        ),
-    ] = None,
-    fmt: Annotated[
-        Format,
-        typer.Option(
-            "--format",
-            help="csv: tip.csv and profiles.csv; npz: sweep.npz (numpy arrays, docs/outputs.md); parquet: "
-            "tip.parquet and profiles.parquet, the CSV's columns (needs pyarrow, the extra parquet).",
-        ),
-    ] = Format.csv,
-    plot: figures.PlotOpt = False,
-    figure: figures.figure_opt("sweep.png") = None,  # type: ignore[valid-type]  # an Annotated made at import
-    animate: figures.AnimateOpt = None,
-    frames: figures.FramesOpt = 60,
-    model: ModelOpt = Model.kinematic,
-    elements: ElementsOpt = DEFAULT_ELEMENTS,
-    max_iterations: MaxIterationsOpt = None,
-    size: figures.SizeOpt = figures.Size.screen,
-    dpi: figures.DpiOpt = None,
-    view: figures.ViewOpt = None,
-    no_disks: figures.NoDisksOpt = False,
-    no_holes: figures.NoHolesOpt = False,
-    panels: figures.PanelsOpt = None,
-    title: figures.TitleOpt = None,
-    no_title: figures.NoTitleOpt = False,
-    height: figures.HeightOpt = None,
-    tension: TensionOpt = None,
-    friction: FrictionOpt = None,
-    unloading: UnloadingOpt = False,
-    back: Annotated[
-        bool,
-        typer.Option(
-            "--return",
-            help="Mechanics model: out to --stop on the loading branch and back on the unloading one "
-            "(tip.csv's branch column); --plot draws the hysteresis loop.",
-        ),
-    ] = False,
-    workers: WorkersOpt = 1,
-    scheduler: SchedulerOpt = None,
-    inputs: Annotated[
-        Path | None,
-        typer.Option(
-            "--inputs",
-            metavar="TABLE.csv",
-            help="Instead of --start/--stop: a table of inputs (NAME_pull_mm, NAME_tension_N columns), one "
-            "shape a row, each from the one before; the tables' first column is row.",
-        ),
-    ] = None,
+    routing_file: Path,
+    start: float | None,
+    stop: float | None,
+    step: float | None,
+    num: int | None,
+    cable: str | None,
+    pull: tuple[str, ...],
+    output: Path | None,
+    fmt: Format,
+    plot: bool,
+    figure: Path | None,
+    animate: Path | None,
+    frames: int,
+    model: Model,
+    elements: int,
+    max_iterations: int | None,
+    size: figures.Size,
+    dpi: float | None,
+    view: tuple[float, float] | None,
+    no_disks: bool,
+    no_holes: bool,
+    panels: str | None,
+    title: str | None,
+    no_title: bool,
+    height: float | None,
+    tension: tuple[str, ...],
+    friction: float | None,
+    unloading: bool,
+    back: bool,
+    workers: int,
+    scheduler: str | None,
+    inputs: Path | None,
 ) -> None:
     """Sweep the pull in one batch: the tip path (tip.csv) and every profile (profiles.csv).
 
@@ -214,7 +222,7 @@ def sweep(
         from ..plotting import check_animation_writer
 
         check_animation_writer(movie.path, movie.fmt)  # after the size checks: their answer is the same anywhere
-    held = parse_pulls(pull or [], spec.cables) if len(names) > 1 else {}
+    held = parse_pulls(pull, spec.cables) if len(names) > 1 else {}
     if cable in held:
         raise InputError(f"cable {cable!r} is the one swept; hold only the others with -d", field="option -d")
     tensions = parse_tensions(tension, spec.cables)
@@ -306,9 +314,7 @@ def sweep(
 
 def _refuse_with_inputs() -> None:
     """--inputs gives every input of every row: the options that make a grid of pulls are refused."""
-    from .group import command_context
-
-    ctx = command_context.get()
+    ctx = click.get_current_context(silent=True)
     for name, option in (
         ("start", "--start"), ("stop", "--stop"), ("step", "--step"), ("num", "--num"), ("cable", "--cable"),
         ("pull", "-d"), ("tension", "-t"), ("unloading", "--unloading"), ("back", "--return"),

@@ -84,7 +84,7 @@ def is_stdout(path) -> bool:
 
 
 def stdout_option(value: str | None) -> str | None:
-    """An -o value with stdout's other names made ``-`` (a Typer callback).
+    """An -o value with stdout's other names made ``-`` (what -o's callback makes of it).
 
     Parameters
     ----------
