@@ -191,6 +191,19 @@ def test_the_readme_table_has_an_example_of_every_command():
     assert shown == set(get_command(app).list_commands(None))
 
 
+def test_a_failed_command_shows_the_failures_pytest_names_on_stdout():
+    """The README's test command runs the suite, which names its failing tests on stdout; its
+    stderr's tail is pip's warnings."""
+    out = "..F.\n=== FAILURES ===\n" + "x" * 5000 + "\n=== short test summary info ===\n"
+    out += "FAILED tests/test_x.py::test_y - assert 1 == 2\n=== 1 failed, 3 passed in 1.00s ===\n"
+    result = subprocess.CompletedProcess([], 1, out, "WARNING: ignored\n" * 500)
+    message = _failure("python -m pytest", result)
+    assert "FAILED tests/test_x.py::test_y - assert 1 == 2\n=== 1 failed, 3 passed" in message
+    assert "xxx" not in message and message.endswith("WARNING: ignored\n")
+    other = _failure("cablebot info r.yaml", subprocess.CompletedProcess([], 2, "name: r\n", "error: r.yaml\n"))
+    assert other == "cablebot info r.yaml\nexit 2\nname: r\n\nerror: r.yaml\n"
+
+
 @pytest.mark.parametrize("page,command,slow", list(_params()))
 def test_readme_command_runs_as_written(page, command, slow, clones, tmp_path):
     for key, (tool, present) in NEEDS.items():
@@ -211,4 +224,13 @@ def test_readme_command_runs_as_written(page, command, slow, clones, tmp_path):
         text=True,
         timeout=1800 if slow else 120,
     )
-    assert result.returncode == 0, f"{command}\nexit {result.returncode}\n{result.stderr[-3000:]}"
+    assert result.returncode == 0, _failure(command, result)
+
+
+def _failure(command: str, result: subprocess.CompletedProcess) -> str:
+    """What a failed command said: stderr's tail and, from stdout, pytest's summary of the failing
+    tests (a nested test run reports its failures there, not on stderr), else stdout's tail."""
+    out = result.stdout
+    summary = out.rfind("short test summary info")
+    shown = out[out.rfind("\n", 0, summary) + 1 :] if summary >= 0 else out
+    return f"{command}\nexit {result.returncode}\n{shown[-3000:]}\n{result.stderr[-3000:]}"
