@@ -134,6 +134,16 @@ def as_user():
     return as_nobody() if os.geteuid() == 0 else contextlib.nullcontext()
 
 
+def nobodys_routing(folder: Path) -> Path:
+    """The paper's mixed routing and the robot file it names, copied into the user's folder: the
+    checkout may be closed to nobody (a clone under /root, or a copy in pytest's temporary folder,
+    which only root may enter)."""
+    for name, source in (("mixed.yaml", MIXED), ("paper_robot.yaml", ROUTINGS / "paper_robot.yaml")):
+        (folder / name).write_text(source.read_text())
+        (folder / name).chmod(0o644)  # whatever the umask
+    return folder / "mixed.yaml"
+
+
 def test_the_write_protection_check(monkeypatch):
     """file_target refuses a 0444 file the user may not write, unless --force is in effect;
     a file they may write and a new name pass."""
@@ -156,25 +166,27 @@ def test_the_write_protection_check(monkeypatch):
         assert ro.read_text() == "old\n"
 
 
-SWEEP = ["sweep", str(MIXED), "--start", "0", "--stop", "4", "--num", "3"]
+SWEEP = ["sweep", "mixed.yaml", "--start", "0", "--stop", "4", "--num", "3"]
 
 
 @pytest.mark.parametrize(
     "args, target, code, message, after",
     [
-        (["solve", str(MIXED), "-d", "5"], "ro.csv", 2, "ro.csv is write-protected (Permission denied)", "old\n"),
-        (["solve", str(MIXED), "-d", "5", "--force"], "ro.csv", 0, "wrote", "disk,"),
-        (["plot", str(MIXED), "-d", "5"], "ro.png", 2, "ro.png is write-protected (Permission denied)", "old\n"),
+        (["solve", "mixed.yaml", "-d", "5"], "ro.csv", 2, "ro.csv is write-protected (Permission denied)", "old\n"),
+        (["solve", "mixed.yaml", "-d", "5", "--force"], "ro.csv", 0, "wrote", "disk,"),
+        (["plot", "mixed.yaml", "-d", "5"], "ro.png", 2, "ro.png is write-protected (Permission denied)", "old\n"),
         (SWEEP, "sw", 2, "sw is write-protected (Permission denied)", "old\n"),
         ([*SWEEP, "--force"], "sw", 0, "wrote", "pull_mm,"),
     ],
 )
-def test_a_write_protected_output_is_kept_unless_forced(args, target, code, message, after):
+def test_a_write_protected_output_is_kept_unless_forced(args, target, code, message, after, monkeypatch):
     """As a user who is not root (nobody, by the effective ids, when the tests run as root)."""
     import rich.console  # noqa: F401  # (imported before the ids change: nobody cannot read root's Python)
     import rich.markup  # noqa: F401
 
     with users_folder() as folder:
+        nobodys_routing(folder)
+        monkeypatch.chdir(folder)  # the arguments name mixed.yaml
         warm = folder / f"warm{Path(target).suffix}"
         r = run(*args, "-o", warm, "-q")  # every module the command imports, imported as root
         assert r.exit_code == 0, r.stderr
@@ -222,11 +234,47 @@ def test_the_command_as_another_user_keeps_a_write_protected_file():
         ro.chmod(0o444)
         if os.geteuid() == 0:
             os.chown(ro, NOBODY, NOBODY)
-        line = [*tool, sys.executable, "-m", "cablebot", "solve", str(MIXED), "-d", "5", "-o", str(ro)]
+        routing = nobodys_routing(folder)
+        line = [*tool, sys.executable, "-m", "cablebot", "solve", str(routing), "-d", "5", "-o", str(ro)]
         r = subprocess.run(line, capture_output=True, text=True, timeout=120, cwd=folder)
         assert r.returncode == 2 and "write-protected (Permission denied)" in r.stderr and ro.read_text() == "old\n"
         r = subprocess.run([*line, "--force"], capture_output=True, text=True, timeout=120, cwd=folder)
         assert r.returncode == 0 and ro.read_text().startswith("disk,")
+
+
+#: The checks of this section that run as nobody.
+AS_NOBODY = (
+    "test_the_write_protection_check",
+    "test_a_write_protected_output_is_kept_unless_forced",
+    "test_the_command_as_another_user_keeps_a_write_protected_file",
+)
+
+
+@pytest.mark.slow
+def test_the_checks_as_nobody_pass_from_a_checkout_only_root_may_enter(tmp_path):
+    """The README's test command, run by tests/test_readme.py, runs the suite from a copy in
+    pytest's temporary folder, which only its user may enter (0700), as a clone under /root: the
+    checks above pass there too."""
+    if os.geteuid() != 0:
+        pytest.skip("the checks run as nobody only when the tests run as root")
+    root = Path(__file__).resolve().parents[1]
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o700)
+    ignore = shutil.ignore_patterns(
+        ".git", ".venv", "outputs", "__pycache__", ".*_cache", ".hypothesis", "build", "dist"
+    )
+    copy = shutil.copytree(root, locked / "cablebot", ignore=ignore)
+    nodes = [f"tests/test_reliability3.py::{name}" for name in AS_NOBODY]
+    r = subprocess.run(
+        [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-n", "0", "-q", *nodes],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stdout[-3000:]
+    assert " passed" in r.stdout.splitlines()[-1], r.stdout[-3000:]
 
 
 # 5. User text printed literally: no emoji for :x:, no markup swallowed.
