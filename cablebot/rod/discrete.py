@@ -152,7 +152,7 @@ class Grid:
             arm = shape.holes[:, 1:, None] - shape.p[1:].reshape(self.n, self.m, 3)  # hole seg(j) + 1 about p_{j+1}
             shape.unit = shape.generalised(arm.reshape(-1, 3), entering[0])[None]
         elif shape.unit is None:  # each cable's (6,) sums beyond a segment times its elements' (6, 3m) maps
-            suffix = self.unit_suffix(shape)[1][:, 1:]
+            suffix = self.unit_suffix(shape)[:, 1:]
             g = suffix.transpose(1, 0, 2) @ self.segment_maps(shape)
             shape.unit = g.transpose(1, 0, 2).reshape(len(suffix), self.count, 3)
         return shape.unit
@@ -196,9 +196,10 @@ class Grid:
         beyond[:, :3] -= moment
         return (beyond[:, None] @ self.segment_maps(shape))[:, 0].reshape(self.count, 3)
 
-    def unit_suffix(self, shape: Shape) -> tuple[np.ndarray, np.ndarray]:
-        """Each cable's hole loads at unit tension and their sums from each disk on (see ``unit_loads``),
-        kept on the shape (several cables' residual and the Jacobian there both need them).
+    def unit_suffix(self, shape: Shape) -> np.ndarray:
+        """The sums over the disks from each on of X x phi and phi of each cable's hole loads at
+        unit tension (see ``unit_loads``), kept on the shape (several cables' residual and the
+        Jacobian there both need them).
 
         Parameters
         ----------
@@ -206,18 +207,48 @@ class Grid:
 
         Returns
         -------
-        holes : numpy.ndarray, shape (C, n+1, 3)
-        suffix : numpy.ndarray, shape (C, n+1, 6)
-            The sums over the disks from each on of X x phi and phi.
+        numpy.ndarray, shape (C, n+1, 6)
         """
         if shape.suffix is None:
-            unit = self.cable_point_forces(shape, np.ones(self.passes.shape))
             entering = self.passes[..., None] * shape.e
-            suffix = np.zeros(unit.shape[:2] + (6,))
+            suffix = np.zeros(self.passes.shape[:1] + (self.n + 1, 6))
             suffix[:, 1:, :3] = cross(shape.holes[:, 1:], entering)
             suffix[:, 1:, 3:] = entering
-            shape.suffix = unit, suffix
+            shape.suffix = suffix
         return shape.suffix
+
+    def loads_at_disks(self, shape: Shape, phi: np.ndarray, moment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``unit_loads`` and ``disk_loads`` together: the cables' and the dead loads' sums beyond
+        each segment through its force maps in one product (a residual of several cables needs both).
+
+        Parameters
+        ----------
+        shape : Shape
+        phi : numpy.ndarray, shape (n+1, 3)
+            phi at each disk's centre.
+        moment : numpy.ndarray, shape (3,)
+            The tip moment (virtual work).
+
+        Returns
+        -------
+        unit : numpy.ndarray, shape (C, N, 3)
+            As ``unit_loads`` (kept on the shape).
+        dead : numpy.ndarray, shape (N, 3)
+            As ``disk_loads``.
+        """
+        if shape.unit is not None or len(self.passes) == 1:
+            return self.unit_loads(shape), self.disk_loads(shape, phi, moment)
+        c = len(self.passes)
+        sums = np.empty((self.n + 1, 6))
+        sums[:, :3] = cross(shape.p[self.disk_nodes], phi)
+        sums[:, 3:] = phi
+        stacked = np.empty((self.n, c + 1, 6))  # by segment: each cable's sums, then the dead loads'
+        stacked[:, :c] = self.unit_suffix(shape)[:, 1:].transpose(1, 0, 2)
+        np.cumsum(sums[:0:-1], axis=0, out=stacked[::-1, c])  # segment s: its disks s+1 on
+        stacked[:, c, :3] -= moment
+        g = stacked @ self.segment_maps(shape)  # (n, C+1, 3m)
+        shape.unit = g[:, :c].transpose(1, 0, 2).reshape(c, self.count, 3)
+        return shape.unit, g[:, c].reshape(self.count, 3)
 
     def disk_moments(self, shape: Shape, suffix: np.ndarray):
         """w and Phi of loads at the disks from their suffix sums (``unit_loads``).

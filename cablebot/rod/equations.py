@@ -156,9 +156,14 @@ class Equations:
         """
         grid, prob = self.grid, self.problem
         shape = grid.straight if not u.any() else Shape(grid, u)
-        g = grid.unit_loads(shape)
+        c = len(grid.passes)
+        g_dead = sums = None
+        at_disks = prob.dead and c > 1 and not prob.node_phi[grid.between].any()
+        if at_disks:  # the dead loads through the cables' force maps, in their product
+            g, g_dead = grid.loads_at_disks(shape, fraction * prob.node_phi[grid.disk_nodes], fraction * prob.moment)
+        else:
+            g = grid.unit_loads(shape)
         elastic = grid.k_diag.reshape(-1, 3) * u
-        c = len(g)
         residual = tensions.dot(g.reshape(c, -1)).reshape(-1, 3)
         residual += elastic
         if c == 1:  # one cable (a solve_rod): its largest generalised force, without the per-cable maxima
@@ -167,15 +172,12 @@ class Equations:
             forces = float((np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0))
         scale = largest(elastic) + forces
         # the dead loads: at the nodes, and the tip moment by virtual work
-        sums = None
         if prob.dead:
-            if c > 1 and not prob.node_phi[grid.between].any():  # at the disks: through the cables' force maps
-                g_dead = grid.disk_loads(shape, fraction * prob.node_phi[grid.disk_nodes], fraction * prob.moment)
-            else:
+            if g_dead is None:
                 sums = self._dead(shape, fraction)
                 g_dead = (np.broadcast_to(sums[0], (grid.count, 3))[:, None] @ shape.omega)[:, 0]
             residual += g_dead
-            scale += float(np.abs(g_dead).max())
+            scale += largest(g_dead)
         self._last = (shape, fraction, sums)
         return shape, residual, g, scale + 1e-300
 
@@ -224,8 +226,8 @@ class Equations:
         tau = np.repeat(tensions[:, None], grid.n, axis=1)
         last = self._last
         if last is not None and last[0] is shape and last[1] == fraction:
-            unit, suffix = grid.unit_suffix(shape)
-            hole_phi = tensions[:, None, None] * unit
+            suffix = grid.unit_suffix(shape)
+            hole_phi = tensions[:, None, None] * grid.cable_point_forces(shape, np.ones(grid.passes.shape))
             w, f = grid.disk_moments(shape, (tensions @ suffix.reshape(len(tensions), -1)).reshape(-1, 6))
             dead = last[2] if last[2] is not None or not prob.dead else self._dead(shape, fraction)
             totals = (w, f) if dead is None else (w + dead[0], f + dead[1])

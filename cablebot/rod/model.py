@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -130,6 +130,15 @@ class RodModel:
     def friction(self) -> bool:
         """Whether any cable has friction at the holes."""
         return bool(self.mu.any())
+
+    @cached_property
+    def _profile_constants(self) -> tuple[list[str], list[float], list[int], np.ndarray, float]:
+        """What every ``profile`` reads of the model: the cables' names, mu and last disks, the
+        elastic energy's weights h * stiffness (3N,), and the tensions that are rounding (EI)."""
+        grid = self.grid
+        weights = (per_element(grid.h, 2) * grid.stiffness * np.ones((grid.count, 3))).ravel()
+        rounding = TENSION_ROUNDING / (float(self.robot.hole_radii_mm.max()) * self.robot.L0)
+        return list(self.names), self.mu.tolist(), grid.last.tolist(), weights, rounding
 
     def problem(self, pulls_mm: dict, tensions: dict, unloading: bool | dict = False) -> Problem:
         """Check the inputs and make the solver's problem.
@@ -419,54 +428,37 @@ class RodModel:
         """
         grid, robot = self.grid, self.robot
         shape = state.shape if state.shape is not None else Shape(grid, state.u)
-        disks = grid.disk_nodes
         lengths = shape.lengths(grid)
-        targets = grid.rest_lengths - problem.pulls
         scale, t_unit, e_unit = (1.0, "EI/mm^2", "EI/mm") if self.ei is None else (self.ei, "N", "N mm")
-        cables, residual = {}, 0.0
+        names, mus, lasts, energy_weights, rounding = self._profile_constants
         # A cable cannot push: a tension a rounding below 0 (about 1e-18 EI/mm^2 back at pull 0 on
         # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
-        rounding = TENSION_ROUNDING / (float(robot.hole_radii_mm.max()) * robot.L0)
-        tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions)
+        tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions) * scale
         chords = segment_tensions(grid, shape, state.tensions, problem.friction)
-        chords = np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale
-        for j, cable in enumerate(self.cables):
-            tension = float(tensions[j]) * scale
-            segs = tuple(chords[j, : grid.last[j]].tolist())
-            mu = float(self.mu[j])
-            if problem.held[j]:
-                gap = float(targets[j] - lengths[j])
-                if state.active[j] and abs(gap) > abs(residual):
+        chords = (np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale).tolist()
+        gaps = (grid.rest_lengths - problem.pulls - lengths).tolist()  # held: target less path
+        paths = (grid.rest_lengths - lengths).tolist()  # the path's pull
+        tensioned = problem.tensioned.tolist() if problem.tensioned is not None else [False] * len(names)
+        cables, residual = {}, 0.0
+        for j, (tension, held, active, pull) in enumerate(
+            zip(tensions.tolist(), problem.held.tolist(), state.active.tolist(), problem.pulls.tolist(), strict=True)
+        ):
+            segs = tuple(chords[j][: lasts[j]])
+            if held:
+                gap = gaps[j]
+                if active and abs(gap) > abs(residual):
                     residual = -gap
-                cables[cable.name] = CableState(
-                    "held",
-                    float(problem.pulls[j]),
-                    tension,
-                    segs,
-                    0.0 if state.active[j] else gap,
-                    mu,
-                    int(grid.last[j]),
-                    t_unit,
+                cables[names[j]] = CableState(
+                    "held", pull, tension, segs, 0.0 if active else gap, mus[j], lasts[j], t_unit
                 )
+            elif tensioned[j]:
+                cables[names[j]] = CableState("tension", paths[j], tension, segs, 0.0, mus[j], lasts[j], t_unit)
             else:
-                mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
-                pull = float(grid.rest_lengths[j] - lengths[j])
-                cables[cable.name] = CableState(
-                    mode,
-                    pull if mode == "tension" else None,
-                    tension,
-                    segs,
-                    0.0 if mode == "tension" else pull,
-                    mu,
-                    int(grid.last[j]),
-                    t_unit,
-                )
-        holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
-        first = self.cables[0].name
-        if np.ndim(grid.h):
-            energy = float(0.5 * (per_element(grid.h, 2) * grid.stiffness * state.u * state.u).sum())
-        else:
-            energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
+                cables[names[j]] = CableState("free", None, tension, segs, paths[j], mus[j], lasts[j], t_unit)
+        holes = dict(zip(names, shape.holes, strict=True))
+        first = names[0]
+        energy = 0.5 * float(energy_weights.dot((state.u * state.u).ravel()))
+        disks = grid.disk_nodes
         return RodProfile(
             robot=robot,
             routing=self.cables[0].routing,

@@ -58,6 +58,16 @@ def _extrapolation(count: int) -> np.ndarray:
     return np.array([(-1.0) ** (count - 1 - j) * math.comb(count, j) for j in range(count)])
 
 
+#: _extrapolation's weights through 3 to _TRAIL samples, made once (every warm step uses them)
+_WEIGHTS = {count: _extrapolation(count) for count in range(3, _TRAIL + 1)}
+_ANY = np.logical_or.reduce  # of a 1-D bool array, without np.any's Python layers
+
+
+def _equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two 1-D arrays of one length are equal everywhere (np.array_equal less its checks)."""
+    return a is b or (a.shape == b.shape and not _ANY(a != b))
+
+
 def _turn(h, du) -> float:
     """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart
     (h one element length, or each element's)."""
@@ -288,36 +298,46 @@ class Chord:
         State or None
         """
         end, jac, grid = eq.problem, self.jac, eq.grid
-        same = (begin.friction is None and end.friction is None) or (
-            begin.friction is not None and end.friction is not None and np.array_equal(begin.friction, end.friction)
-        )
-        if not same or state.shape is None or jac.unloaded or not np.array_equal(begin.held, end.held):
+        if state.shape is None or jac.unloaded or not _equal(begin.held, end.held):
             return None
-        if end.friction is not None:  # the shape's capstan factors must be of this branch
-            kept = getattr(state.shape, "friction", None)
-            if kept is None or not np.array_equal(kept[2], end.friction):
+        if begin.friction is not None or end.friction is not None:
+            if begin.friction is None or end.friction is None or not _equal(begin.friction, end.friction):
+                return None
+            kept = getattr(state.shape, "friction", None)  # the shape's capstan factors must be of this branch
+            if kept is None or not _equal(kept[2], end.friction):
                 return None
         n3 = 3 * grid.count
         if self.slope is None:
             eq.problem = begin  # the tangent's right-hand sides are the state's own
             inputs, du, d_t = tangent(eq, state, state.shape, grid.unit_loads(state.shape), jac)
             eq.problem = end
-            self.slope = inputs, np.concatenate([du, d_t])
+            self.slope = np.array(inputs, dtype=np.intp), np.concatenate([du, d_t])
         inputs, slope = self.slope
-        here = np.where(begin.held, begin.pulls, begin.tensions)[inputs]
         there = np.where(end.held, end.pulls, end.tensions)[inputs]
-        change = there - here
         if self.last is not state:  # (a new chord, or the caller went on from another state)
-            self.trail = [(np.concatenate([state.u.ravel(), state.tensions]), here)]
-        x = self.trail[-1][0]
+            self.trail = [
+                (
+                    np.concatenate([state.u.ravel(), state.tensions]),
+                    np.where(begin.held, begin.pulls, begin.tensions)[inputs],
+                )
+            ]
+        x, here = self.trail[-1]  # (the last step's inputs are ``begin``'s)
+        change = there - here
         linear = slope @ change
-        predicted = x + linear
-        for count in range(len(self.trail), 2, -1):  # the inputs' polynomial extrapolation, and the states':
-            weights, last = _extrapolation(count), self.trail[-count:]  # the most points the inputs follow
-            miss = there - weights @ np.array([p for _, p in last])
-            if miss.dot(miss) <= _SMOOTH * _SMOOTH * change.dot(change):
-                predicted = weights @ np.array([xi for xi, _ in last]) + slope @ miss
-                break
+        predicted = None
+        if (
+            len(self.trail) >= 3
+        ):  # the inputs' polynomial extrapolation, and the states': the most points the inputs follow
+            given = np.array([p for _, p in self.trail])
+            bound = _SMOOTH * _SMOOTH * change.dot(change)
+            for count in range(len(self.trail), 2, -1):
+                weights = _WEIGHTS[count]
+                miss = there - weights @ given[-count:]
+                if miss.dot(miss) <= bound:
+                    predicted = weights @ np.array([xi for xi, _ in self.trail[-count:]]) + slope @ miss
+                    break
+        if predicted is None:
+            predicted = x + linear
         u = predicted[:n3].reshape(state.u.shape)
         tensions = predicted[n3:]
         ahead = (
@@ -330,9 +350,10 @@ class Chord:
         if out is None:
             return None
         point, its, kkt, first = out
-        if np.any(state.active & (point.tensions < -1e-12)):
+        if _ANY(state.active & (point.tensions < -1e-12)):
             return None
-        if np.any(end.held & ~state.active & (point.lengths > grid.rest_lengths - end.pulls + 1e-10)):
+        slack = end.held & ~state.active
+        if _ANY(slack & (point.lengths > grid.rest_lengths - end.pulls + 1e-10)):
             return None
         if its and not _follows(grid.h, state.u, u, point.u):  # (with no step taken, the prediction itself)
             return None
@@ -340,14 +361,13 @@ class Chord:
             moved = point.u - x[:n3].reshape(state.u.shape)  # from the polished last state, as predicted
             if _turn(grid.h, point.foreseen - moved) > CHORD_RATE * _turn(grid.h, moved):
                 return None
-        slack = end.held & ~state.active
         tensions = np.where(slack, 0.0, point.tensions)
         new = State(point.u, tensions, state.active.copy(), 1.0, state.iterations + its, point.shape, kkt, first)
         best_u, best_t = point.polished if point.polished is not None else (point.u, tensions)
         best = np.concatenate([best_u.ravel(), np.where(slack, 0.0, best_t)])
         size = float(change @ change)
         if size > 0:  # Broyden: the slope takes the step just made exactly
-            self.slope = inputs, slope + (best - x - linear)[:, None].dot(change[None] / size)
+            self.slope = inputs, slope + np.multiply.outer(best - x - linear, change / size)
         self.trail = self.trail[1 - _TRAIL :] + [(best, there)]
         self.last = new
         return new
