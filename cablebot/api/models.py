@@ -513,11 +513,14 @@ class WarmSolver:
         self._held: set = set()
         self._pulls: dict = {}  # the kinematic model's last given pulls
         self._chord: Chord | None = None  # the rod's factored Jacobian and slope, reused by the next steps
+        self._laws = {c.name: c for c in cables if c.has_pull_law}
         if model == "mechanics":
             from ..rod import DEFAULT_ELEMENTS
+            from ..rod.budget import DEFAULT_SETTINGS
             from ..rod.model import RodModel
 
             self._rod = RodModel(robot, cables, loads, DEFAULT_ELEMENTS if elements is None else elements)
+            self._default_settings = DEFAULT_SETTINGS
 
     def step(self, pulls: dict | float | None = None, tensions: dict | float | None = None) -> Shape:
         """The shape at these inputs, continued from the last step's.
@@ -546,12 +549,11 @@ class WarmSolver:
             self.shape = solve_steps(self.robot, self.cables, self.loads, [(pulls, tensions)], self.model)[0]
             self._pulls = pulls
             return self.shape
-        from ..kinematic.forward import check_pulls
-        from ..rod.budget import DEFAULT_SETTINGS
-
         check_model_inputs(self.model, self.cables, self.loads, bool(tensions), False)
-        laws = {c.name: c for c in self.cables if c.has_pull_law}
+        laws = self._laws
         if any(n in laws for n in pulls):
+            from ..kinematic.forward import check_pulls
+
             check_pulls([pulls[n] for n in laws if n in pulls])
         effective = {n: laws[n].effective_pull(v) if n in laws else v for n, v in pulls.items()}
         state = problem = None
@@ -567,7 +569,7 @@ class WarmSolver:
                 )
         branch = _next_branch(inputs, branch, now)
         new = self._rod.problem(effective, tensions, {n: b == "unloading" for n, b in branch.items()})
-        settings = DEFAULT_SETTINGS if self.settings is None else self.settings
+        settings = self._default_settings if self.settings is None else self.settings
         solved = None
         if state is not None and problem is not None and self._chord is not None:
             solved = self._rod.warm_step(self._chord, state, problem, new, settings)

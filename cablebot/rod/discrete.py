@@ -58,8 +58,25 @@ class Grid:
         self._seg = np.arange(self.count) // m
         self._in_lower = np.kron(inner[:, None] > inner[None], np.ones((3, 3), dtype=bool))[None]
         self.between = np.setdiff1d(np.arange(self.count + 1), self.disk_nodes)  # the nodes that are not disks
+        self._asked: tuple[np.ndarray, bool] | None = None  # at_disks's last array and answer
         self.straight = Shape(self, np.zeros((self.count, 3)))
         self.rest_lengths = self.straight.lengths(self)
+
+    def at_disks(self, node_phi: np.ndarray) -> bool:
+        """Whether the dead loads ``node_phi`` (N+1, 3) act at the disks only; the answer for the
+        last array asked about is kept (a model's loads are asked about at every residual).
+
+        Parameters
+        ----------
+        node_phi : numpy.ndarray, shape (N+1, 3)
+
+        Returns
+        -------
+        bool
+        """
+        if self._asked is None or self._asked[0] is not node_phi or node_phi.flags.writeable:
+            self._asked = (node_phi, not node_phi[self.between].any())
+        return self._asked[1]
 
     @cached_property
     def unloaded(self) -> Jacobian:

@@ -158,7 +158,7 @@ class Equations:
         shape = grid.straight if not u.any() else Shape(grid, u)
         c = len(grid.passes)
         g_dead = sums = None
-        at_disks = prob.dead and c > 1 and not prob.node_phi[grid.between].any()
+        at_disks = prob.dead and c > 1 and grid.at_disks(prob.node_phi)
         if at_disks:  # the dead loads through the cables' force maps, in their product
             g, g_dead = grid.loads_at_disks(shape, fraction * prob.node_phi[grid.disk_nodes], fraction * prob.moment)
         else:

@@ -35,6 +35,10 @@ def _inverse(blocks):
     return out
 
 
+#: A factored solve of at most this many right-hand sides goes column by column (``_solve_columns``).
+_COLUMNS = 3
+
+
 class Jacobian:
     """d r / d u with its structure: ``blocks`` (n, 3m, 3m), the dense Jacobian inside each
     segment; between segments, row block j, column block k of another segment is
@@ -51,6 +55,7 @@ class Jacobian:
         # V^T x: a_s = sum over segments before s of omega x, c_s = sum over segments after s of cols x
         self._om = omega.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
         self._cl = cols.reshape(n, m, 3, 3).transpose(0, 2, 1, 3).reshape(n, 3, mm)
+        self._omcl = np.concatenate([self._om, self._cl], axis=1)  # (n, 6, 3m)
         self._diagonal: np.ndarray | None = None  # (3N,) when J is diagonal
         self._factors: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # blocks^-1, B^-1 U, capacitance^-1
         self._cap: np.ndarray | None = None
@@ -134,6 +139,8 @@ class Jacobian:
             return rhs / self._diagonal[:, None]
         n, mm = self.n, self.blocks.shape[1]
         r = rhs.shape[1]
+        if self._factors is not None and r <= _COLUMNS:
+            return self._solve_columns(rhs)
         if self._factors is not None:
             inv, bu, cap_inv = self._factors
             z = inv @ rhs.reshape(n, mm, r)
@@ -144,6 +151,23 @@ class Jacobian:
             y = np.linalg.solve(self._capacitance(bu), self._vt(z).reshape(6 * n, r))
         x = z - bu @ y.reshape(n, 6, r)
         return x.reshape(n * mm, r)
+
+    def _solve_columns(self, rhs):
+        """``solve`` on the factors, every column at once as a batch of matrix-vector products
+        (r, n, ...): numpy's batched products of matrices with a few columns take a slower path
+        than as many with one (on 10 segments of 20 elements, two columns: half the time)."""
+        n, mm = self.n, self.blocks.shape[1]
+        r = rhs.shape[1]
+        inv, bu, cap_inv = self._factors
+        z = inv @ np.ascontiguousarray(rhs.T).reshape(r, n, mm, 1)  # B^-1 rhs
+        ac = self._omcl @ z  # (r, n, 6, 1): each segment's omega z and cols z
+        vt = np.empty_like(ac)  # V^T z: the sums of the segments before (omega) and after (cols)
+        np.cumsum(ac[:, :, :3], axis=1, out=vt[:, :, :3])
+        np.cumsum(ac[:, ::-1, 3:], axis=1, out=vt[:, ::-1, 3:])
+        vt -= ac
+        y = vt.reshape(r, 6 * n) @ cap_inv.T
+        x = z - bu @ y.reshape(r, n, 6, 1)
+        return x.reshape(r, n * mm).T.copy()
 
     @property
     def sign(self) -> float:

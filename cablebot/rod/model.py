@@ -124,6 +124,7 @@ class RodModel:
         self.routing_given = routing_given
         self.ei = robot.bending_stiffness
         self.node_phi, self.moment = dead_loads(self.grid, loads, self.ei)
+        self.node_phi.flags.writeable = False  # every problem shares it (Grid.at_disks keeps its answer)
         self.mu = friction_coefficients(cables, friction)
 
     @property
@@ -433,17 +434,19 @@ class RodModel:
         names, mus, lasts, energy_weights, rounding = self._profile_constants
         # A cable cannot push: a tension a rounding below 0 (about 1e-18 EI/mm^2 back at pull 0 on
         # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
-        tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions) * scale
-        chords = segment_tensions(grid, shape, state.tensions, problem.friction)
-        chords = (np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale).tolist()
+        tensions = [(0.0 if -rounding < t < 0 else t) * scale for t in state.tensions.tolist()]
+        chords = None  # without friction, each chord's is the cable's tension
+        if problem.friction is not None:
+            chords = segment_tensions(grid, shape, state.tensions, problem.friction)
+            chords = (np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale).tolist()
         gaps = (grid.rest_lengths - problem.pulls - lengths).tolist()  # held: target less path
         paths = (grid.rest_lengths - lengths).tolist()  # the path's pull
         tensioned = problem.tensioned.tolist() if problem.tensioned is not None else [False] * len(names)
         cables, residual = {}, 0.0
         for j, (tension, held, active, pull) in enumerate(
-            zip(tensions.tolist(), problem.held.tolist(), state.active.tolist(), problem.pulls.tolist(), strict=True)
+            zip(tensions, problem.held.tolist(), state.active.tolist(), problem.pulls.tolist(), strict=True)
         ):
-            segs = tuple(chords[j][: lasts[j]])
+            segs = (tension,) * lasts[j] if chords is None else tuple(chords[j][: lasts[j]])
             if held:
                 gap = gaps[j]
                 if active and abs(gap) > abs(residual):
