@@ -186,9 +186,14 @@ class Grid:
         -------
         numpy.ndarray, shape (n, 6, 3m)
         """
-        if shape.maps is None:
+        if shape.maps is None:  # written in place by element: (n, 6, m, 3) seen as (n, m, 6, 3)
             n, m = self.n, self.m
-            shape.maps = shape.force_map.reshape(n, m, 6, 3).transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
+            maps = np.empty((n, 6, m, 3))
+            by_element = maps.transpose(0, 2, 1, 3)
+            omega = shape.omega.reshape(n, m, 3, 3)
+            by_element[:, :, :3] = omega
+            by_element[:, :, 3:] = np.swapaxes(shape.moment_map, 1, 2).reshape(n, m, 3, 3) @ omega
+            shape.maps = maps.reshape(n, 6, 3 * m)
         return shape.maps
 
     def disk_loads(self, shape: Shape, phi: np.ndarray, moment: np.ndarray) -> np.ndarray:

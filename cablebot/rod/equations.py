@@ -24,6 +24,7 @@ from .linear import Kkt
 from .shape import Shape
 from .vectors import cross, largest
 
+_MAXIMUM = np.maximum.reduce
 _NONE = np.zeros(3)  # no dead load's moment or force
 _NONE.flags.writeable = False
 
@@ -169,7 +170,7 @@ class Equations:
         if c == 1:  # one cable (a solve_rod): its largest generalised force, without the per-cable maxima
             forces = abs(float(tensions[0])) * largest(g)
         else:
-            forces = float((np.abs(tensions) * np.abs(g).reshape(c, -1).max(axis=1)).max(initial=0.0))
+            forces = largest(np.abs(tensions) * _MAXIMUM(np.abs(g).reshape(c, -1), axis=1))
         scale = largest(elastic) + forces
         # the dead loads: at the nodes, and the tip moment by virtual work
         if prob.dead:

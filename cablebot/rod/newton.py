@@ -91,7 +91,10 @@ def kkt_steps(eq: Equations, point: _Point, jac: Jacobian, idx, residuals, gaps)
     gmat = point.grads[idx].reshape(len(idx), n3)
     columns = eq.columns(point.shape, point.grads)
     bmat = gmat if columns is point.grads else columns[idx].reshape(len(idx), n3)  # gmat without friction
-    sol = jac.solve(np.concatenate([-residuals, bmat.T], axis=1))
+    rows = np.empty((r + len(idx), n3))  # the right-hand sides as rows: their transpose is what a solve reads
+    np.negative(residuals.T, out=rows[:r])
+    rows[r:] = bmat
+    sol = jac.solve(rows.T)
     du, jg = sol[:, :r], sol[:, r:]
     schur = gmat.dot(jg)
     d_t = np.zeros((0, r))
@@ -211,7 +214,7 @@ def newton(
     targets = grid.rest_lengths - fraction * prob.pulls
     given = ~prob.held
     tensions = np.where(given, fraction * prob.tensions, np.where(active, tensions, 0.0))
-    idx = np.flatnonzero(active)
+    idx = active.nonzero()[0]
     n3 = 3 * grid.count
     point = _Point(eq, u, tensions, fraction, idx, targets)
     best = math.inf

@@ -71,7 +71,7 @@ def _equal(a: np.ndarray, b: np.ndarray) -> bool:
 def _turn(h, du) -> float:
     """h sum |du_j|: a bound on how far any frame turns (rad) between curvatures du (N, 3) apart
     (h one element length, or each element's)."""
-    if np.ndim(h):
+    if isinstance(h, np.ndarray) and h.ndim:
         return float((h * np.sqrt(dot(du, du))).sum())
     return h * float(np.sqrt(dot(du, du)).sum())
 

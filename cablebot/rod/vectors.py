@@ -11,6 +11,15 @@ _ONES = np.ones(3)
 _MAXIMUM = np.maximum.reduce
 
 
+#: [e_k]x flattened (index 3 i + j), one row per axis k: [v]x = v @ _HAT_BASIS, one product (cheaper
+#: than writing the six entries).
+_HAT_BASIS = np.zeros((3, 3, 3))
+_HAT_BASIS[0, 1, 2], _HAT_BASIS[0, 2, 1] = -1.0, 1.0
+_HAT_BASIS[1, 0, 2], _HAT_BASIS[1, 2, 0] = 1.0, -1.0
+_HAT_BASIS[2, 0, 1], _HAT_BASIS[2, 1, 0] = -1.0, 1.0
+_HAT_BASIS = _HAT_BASIS.reshape(3, 9)
+
+
 def hat(v):
     """Skew matrices [v]x of vectors.
 
@@ -22,10 +31,8 @@ def hat(v):
     -------
     numpy.ndarray, shape (..., 3, 3)
     """
-    out = np.zeros(v.shape + (3,))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
-    return out
+    v = np.asarray(v, dtype=float)
+    return v.reshape(-1, 3).dot(_HAT_BASIS).reshape(v.shape + (3,))
 
 
 def largest(a) -> float:
@@ -91,7 +98,7 @@ def per_element(h, ndim: int):
     float or numpy.ndarray, shape (N, 1, ...)
         ``h`` itself when it is one number.
     """
-    if np.ndim(h) == 0:
+    if not isinstance(h, np.ndarray) or h.ndim == 0:  # (np.ndim's dispatch costs more than the product)
         return h
     return np.reshape(h, (-1,) + (1,) * (ndim - 1))
 
