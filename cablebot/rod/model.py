@@ -178,16 +178,19 @@ class RodModel:
         given = np.zeros(c)
         for j, name in enumerate(self.names):
             if name in pulls_mm:
-                pulls[j] = check_pulls([pulls_mm[name]])[0]
+                pull = pulls_mm[name]  # a finite float >= 0 is what check_pulls makes of it: no array for it
+                pulls[j] = pull if type(pull) is float and 0 <= pull < math.inf else check_pulls([pull])[0]
             if name in tensions:
                 assert self.ei is not None  # check_tensions: newtons need the stiffness
                 given[j] = tensions[name] / self.ei
         tensioned = np.array([name in tensions for name in self.names])
-        if isinstance(unloading, dict):
-            releasing = np.array([bool(unloading.get(name, False)) for name in self.names])
-        else:
-            releasing = np.full(c, bool(unloading))
-        sigma = np.where(releasing, 1.0, -1.0) * self.mu if self.friction else None
+        sigma = None
+        if self.friction:
+            if isinstance(unloading, dict):
+                releasing = np.array([bool(unloading.get(name, False)) for name in self.names])
+            else:
+                releasing = np.full(c, bool(unloading))
+            sigma = np.where(releasing, 1.0, -1.0) * self.mu
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
 
     def start(self) -> State:

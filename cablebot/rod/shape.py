@@ -86,13 +86,14 @@ _MAXIMUM = np.maximum.reduce
 
 
 def _prefix_products(q, out) -> None:
-    """out_j = q_0 ... q_j (q, out (N, 3, 3)): by blocks of 4, where N allows, whose own prefixes
-    take 3 products, then the blocks' by doubling and one product to join them; else by doubling
+    """out_j = q_0 ... q_j (q, out (N, 3, 3)): by blocks of 8 or 4, where N allows, whose own prefixes
+    take 7 or 3 products, then the blocks' by doubling and one product to join them (blocks of 8
+    on 200 elements: 13 products of 437 matrices in all, against 11 of 534), else by doubling
     alone (log2(N) products of nearly N matrices each: about 1.5 times the work). The blocks'
     prefixes go to a separate array, position i of every block in one slab, so that no product
     writes where it reads (numpy would copy its operands first)."""
     n_el = len(q)
-    block = 4 if n_el % 4 == 0 and n_el >= 16 else 1
+    block = 8 if n_el % 8 == 0 and n_el >= 64 else 4 if n_el % 4 == 0 and n_el >= 16 else 1
     if block == 1:
         totals = q.copy()
     else:
@@ -132,7 +133,7 @@ class Shape:
     def __init__(self, grid: Layout, u: np.ndarray) -> None:
         self.u, self.h = u, grid.h
         self.unit: np.ndarray | None = None  # Grid.unit_loads
-        self.suffix: tuple[np.ndarray, np.ndarray] | None = None  # Grid.unit_suffix
+        self.suffix: np.ndarray | None = None  # Grid.unit_suffix
         self.maps: np.ndarray | None = None  # Grid.segment_maps
         n_el = len(u)
         self.phi = phi = per_element(grid.h, 2) * u

@@ -275,7 +275,7 @@ class Chord:
 
     def __init__(self, jac: Jacobian) -> None:
         self.jac = jac
-        self.slope: tuple[list[int], np.ndarray] | None = None  # the inputs; d (u, tensions) / d input
+        self.slope: tuple[np.ndarray, np.ndarray] | None = None  # the inputs; d (u, tensions) / d input
         # the last (up to three) states' (u, tensions) as one vector, polished, and their inputs;
         # ``last`` the state the newest was returned as (the next step must start from it)
         self.trail: list[tuple[np.ndarray, np.ndarray]] = []
@@ -309,9 +309,9 @@ class Chord:
         n3 = 3 * grid.count
         if self.slope is None:
             eq.problem = begin  # the tangent's right-hand sides are the state's own
-            inputs, du, d_t = tangent(eq, state, state.shape, grid.unit_loads(state.shape), jac)
+            which, du, d_t = tangent(eq, state, state.shape, grid.unit_loads(state.shape), jac)
             eq.problem = end
-            self.slope = np.array(inputs, dtype=np.intp), np.concatenate([du, d_t])
+            self.slope = np.array(which, dtype=np.intp), np.concatenate([du, d_t])
         inputs, slope = self.slope
         there = np.where(end.held, end.pulls, end.tensions)[inputs]
         if self.last is not state:  # (a new chord, or the caller went on from another state)
@@ -325,9 +325,8 @@ class Chord:
         change = there - here
         linear = slope @ change
         predicted = None
-        if (
-            len(self.trail) >= 3
-        ):  # the inputs' polynomial extrapolation, and the states': the most points the inputs follow
+        # the inputs' polynomial extrapolation, and the states': through the most points the inputs follow
+        if len(self.trail) >= 3:
             given = np.array([p for _, p in self.trail])
             bound = _SMOOTH * _SMOOTH * change.dot(change)
             for count in range(len(self.trail), 2, -1):

@@ -13,11 +13,10 @@ _MAXIMUM = np.maximum.reduce
 
 #: [e_k]x flattened (index 3 i + j), one row per axis k: [v]x = v @ _HAT_BASIS, one product (cheaper
 #: than writing the six entries).
-_HAT_BASIS = np.zeros((3, 3, 3))
-_HAT_BASIS[0, 1, 2], _HAT_BASIS[0, 2, 1] = -1.0, 1.0
-_HAT_BASIS[1, 0, 2], _HAT_BASIS[1, 2, 0] = 1.0, -1.0
-_HAT_BASIS[2, 0, 1], _HAT_BASIS[2, 1, 0] = -1.0, 1.0
-_HAT_BASIS = _HAT_BASIS.reshape(3, 9)
+_HAT_BASIS = np.zeros((3, 9))
+_HAT_BASIS[0, [5, 7]] = -1.0, 1.0  # (1, 2) = -v_0, (2, 1) = v_0
+_HAT_BASIS[1, [2, 6]] = 1.0, -1.0  # (0, 2) = v_1, (2, 0) = -v_1
+_HAT_BASIS[2, [1, 3]] = -1.0, 1.0  # (0, 1) = -v_2, (1, 0) = v_2
 
 
 def hat(v):
