@@ -46,7 +46,7 @@ def main() -> None:
     steps, cpus = [], []
     for k in range(50 if quick else 200):  # small moves, as a control loop's
         begin, cpu = time.perf_counter(), time.process_time()
-        solver.step(tensions={"s1a": 0.4 - 1e-4 * k, "s2b": 0.25})
+        solver.step(tensions={"s1a": 0.4 - 1e-4 * k, "s2b": 0.25}).tip  # noqa: B018 (what a loop reads)
         steps.append(time.perf_counter() - begin)
         cpus.append(time.process_time() - cpu)
     b = statistics.median(bases)
