@@ -20,7 +20,7 @@ from ..robot.cable_state import CableState
 from ..robot.cabling import Cable
 from ..robot.loads import Loads
 from ..robot.model import Robot
-from .shape import MODELS, Shape, Shapes
+from .shape import MODELS, DeferredShape, Shape, Shapes
 
 if TYPE_CHECKING:
     from ..rod.solve import Chord
@@ -415,6 +415,27 @@ def _rod_shape(robot: Robot, pulls: dict, tensions: dict, rod) -> Shape:
     )
 
 
+def _warm_shape(robot: Robot, pulls: dict, tensions: dict, rod, state, problem) -> Shape:
+    """``_rod_shape`` of ``rod.profile(state, problem)`` with the profile made when first read
+    (DeferredShape): the points, frames and holes, which the profile takes from the state's shape."""
+    kept = state.shape
+    if kept is None:
+        return _rod_shape(robot, pulls, tensions, rod.profile(state, problem))
+    disks = rod.grid.disk_nodes
+    return DeferredShape(
+        profile=lambda: rod.profile(state, problem),
+        model="mechanics",
+        robot=robot,
+        points=kept.p[disks],
+        frames=kept.frames[disks],
+        holes=dict(zip(rod.names, kept.holes, strict=True)),
+        pulls_mm=dict(pulls),
+        tensions=dict(tensions),
+        loads=rod.loads,
+        pull_laws={},
+    )
+
+
 def branches_of(steps: list[tuple[dict, dict]]) -> list[dict]:
     """Each cable's friction branch at each step, from the direction its input changes.
 
@@ -513,11 +534,14 @@ class WarmSolver:
         self._held: set = set()
         self._pulls: dict = {}  # the kinematic model's last given pulls
         self._chord: Chord | None = None  # the rod's factored Jacobian and slope, reused by the next steps
+        self._laws = {c.name: c for c in cables if c.has_pull_law}
         if model == "mechanics":
             from ..rod import DEFAULT_ELEMENTS
+            from ..rod.budget import DEFAULT_SETTINGS
             from ..rod.model import RodModel
 
             self._rod = RodModel(robot, cables, loads, DEFAULT_ELEMENTS if elements is None else elements)
+            self._default_settings = DEFAULT_SETTINGS
 
     def step(self, pulls: dict | float | None = None, tensions: dict | float | None = None) -> Shape:
         """The shape at these inputs, continued from the last step's.
@@ -533,6 +557,8 @@ class WarmSolver:
         Returns
         -------
         Shape
+            The rod model's a DeferredShape: its cables' states, energy and RodProfile are made
+            when first read.
 
         Raises
         ------
@@ -546,12 +572,11 @@ class WarmSolver:
             self.shape = solve_steps(self.robot, self.cables, self.loads, [(pulls, tensions)], self.model)[0]
             self._pulls = pulls
             return self.shape
-        from ..kinematic.forward import check_pulls
-        from ..rod.budget import DEFAULT_SETTINGS
-
         check_model_inputs(self.model, self.cables, self.loads, bool(tensions), False)
-        laws = {c.name: c for c in self.cables if c.has_pull_law}
+        laws = self._laws
         if any(n in laws for n in pulls):
+            from ..kinematic.forward import check_pulls
+
             check_pulls([pulls[n] for n in laws if n in pulls])
         effective = {n: laws[n].effective_pull(v) if n in laws else v for n, v in pulls.items()}
         state = problem = None
@@ -567,7 +592,7 @@ class WarmSolver:
                 )
         branch = _next_branch(inputs, branch, now)
         new = self._rod.problem(effective, tensions, {n: b == "unloading" for n, b in branch.items()})
-        settings = DEFAULT_SETTINGS if self.settings is None else self.settings
+        settings = self._default_settings if self.settings is None else self.settings
         solved = None
         if state is not None and problem is not None and self._chord is not None:
             solved = self._rod.warm_step(self._chord, state, problem, new, settings)
@@ -576,7 +601,7 @@ class WarmSolver:
             self._chord = self._rod.chord(solved, new)
         self._last = (solved, new, now, branch)
         self._held = set(effective)
-        shape = _rod_shape(self.robot, effective, tensions, self._rod.profile(solved, new))
+        shape = _warm_shape(self.robot, effective, tensions, self._rod, solved, new)
         self.shape = _given_shape(shape, pulls, {n: c for n, c in laws.items() if n in pulls}) if laws else shape
         return self.shape
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -124,12 +124,22 @@ class RodModel:
         self.routing_given = routing_given
         self.ei = robot.bending_stiffness
         self.node_phi, self.moment = dead_loads(self.grid, loads, self.ei)
+        self.node_phi.flags.writeable = False  # every problem shares it (Grid.at_disks keeps its answer)
         self.mu = friction_coefficients(cables, friction)
 
     @property
     def friction(self) -> bool:
         """Whether any cable has friction at the holes."""
         return bool(self.mu.any())
+
+    @cached_property
+    def _profile_constants(self) -> tuple[list[str], list[float], list[int], np.ndarray, float]:
+        """What every ``profile`` reads of the model: the cables' names, mu and last disks, the
+        elastic energy's weights h * stiffness (3N,), and the tensions that are rounding (EI)."""
+        grid = self.grid
+        weights = (per_element(grid.h, 2) * grid.stiffness * np.ones((grid.count, 3))).ravel()
+        rounding = TENSION_ROUNDING / (float(self.robot.hole_radii_mm.max()) * self.robot.L0)
+        return list(self.names), self.mu.tolist(), grid.last.tolist(), weights, rounding
 
     def problem(self, pulls_mm: dict, tensions: dict, unloading: bool | dict = False) -> Problem:
         """Check the inputs and make the solver's problem.
@@ -168,16 +178,19 @@ class RodModel:
         given = np.zeros(c)
         for j, name in enumerate(self.names):
             if name in pulls_mm:
-                pulls[j] = check_pulls([pulls_mm[name]])[0]
+                pull = pulls_mm[name]  # a finite float >= 0 is what check_pulls makes of it: no array for it
+                pulls[j] = pull if type(pull) is float and 0 <= pull < math.inf else check_pulls([pull])[0]
             if name in tensions:
                 assert self.ei is not None  # check_tensions: newtons need the stiffness
                 given[j] = tensions[name] / self.ei
         tensioned = np.array([name in tensions for name in self.names])
-        if isinstance(unloading, dict):
-            releasing = np.array([bool(unloading.get(name, False)) for name in self.names])
-        else:
-            releasing = np.full(c, bool(unloading))
-        sigma = np.where(releasing, 1.0, -1.0) * self.mu if self.friction else None
+        sigma = None
+        if self.friction:
+            if isinstance(unloading, dict):
+                releasing = np.array([bool(unloading.get(name, False)) for name in self.names])
+            else:
+                releasing = np.full(c, bool(unloading))
+            sigma = np.where(releasing, 1.0, -1.0) * self.mu
         return Problem(held, pulls, given, self.node_phi, self.moment, tensioned, sigma)
 
     def start(self) -> State:
@@ -419,54 +432,39 @@ class RodModel:
         """
         grid, robot = self.grid, self.robot
         shape = state.shape if state.shape is not None else Shape(grid, state.u)
-        disks = grid.disk_nodes
         lengths = shape.lengths(grid)
-        targets = grid.rest_lengths - problem.pulls
         scale, t_unit, e_unit = (1.0, "EI/mm^2", "EI/mm") if self.ei is None else (self.ei, "N", "N mm")
-        cables, residual = {}, 0.0
+        names, mus, lasts, energy_weights, rounding = self._profile_constants
         # A cable cannot push: a tension a rounding below 0 (about 1e-18 EI/mm^2 back at pull 0 on
         # the releasing branch) is 0; the scale is a tension that bends the robot by a radian.
-        rounding = TENSION_ROUNDING / (float(robot.hole_radii_mm.max()) * robot.L0)
-        tensions = np.where((-rounding < state.tensions) & (state.tensions < 0), 0.0, state.tensions)
-        chords = segment_tensions(grid, shape, state.tensions, problem.friction)
-        chords = np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale
-        for j, cable in enumerate(self.cables):
-            tension = float(tensions[j]) * scale
-            segs = tuple(chords[j, : grid.last[j]].tolist())
-            mu = float(self.mu[j])
-            if problem.held[j]:
-                gap = float(targets[j] - lengths[j])
-                if state.active[j] and abs(gap) > abs(residual):
+        tensions = [(0.0 if -rounding < t < 0 else t) * scale for t in state.tensions.tolist()]
+        chords = None  # without friction, each chord's is the cable's tension
+        if problem.friction is not None:
+            chords = segment_tensions(grid, shape, state.tensions, problem.friction)
+            chords = (np.where((-rounding < chords) & (chords < 0), 0.0, chords) * scale).tolist()
+        gaps = (grid.rest_lengths - problem.pulls - lengths).tolist()  # held: target less path
+        paths = (grid.rest_lengths - lengths).tolist()  # the path's pull
+        tensioned = problem.tensioned.tolist() if problem.tensioned is not None else [False] * len(names)
+        cables, residual = {}, 0.0
+        for j, (tension, held, active, pull) in enumerate(
+            zip(tensions, problem.held.tolist(), state.active.tolist(), problem.pulls.tolist(), strict=True)
+        ):
+            segs = (tension,) * lasts[j] if chords is None else tuple(chords[j][: lasts[j]])
+            if held:
+                gap = gaps[j]
+                if active and abs(gap) > abs(residual):
                     residual = -gap
-                cables[cable.name] = CableState(
-                    "held",
-                    float(problem.pulls[j]),
-                    tension,
-                    segs,
-                    0.0 if state.active[j] else gap,
-                    mu,
-                    int(grid.last[j]),
-                    t_unit,
+                cables[names[j]] = CableState(
+                    "held", pull, tension, segs, 0.0 if active else gap, mus[j], lasts[j], t_unit
                 )
+            elif tensioned[j]:
+                cables[names[j]] = CableState("tension", paths[j], tension, segs, 0.0, mus[j], lasts[j], t_unit)
             else:
-                mode = "tension" if problem.tensioned is not None and problem.tensioned[j] else "free"
-                pull = float(grid.rest_lengths[j] - lengths[j])
-                cables[cable.name] = CableState(
-                    mode,
-                    pull if mode == "tension" else None,
-                    tension,
-                    segs,
-                    0.0 if mode == "tension" else pull,
-                    mu,
-                    int(grid.last[j]),
-                    t_unit,
-                )
-        holes = {c.name: shape.holes[j] for j, c in enumerate(self.cables)}
-        first = self.cables[0].name
-        if np.ndim(grid.h):
-            energy = float(0.5 * (per_element(grid.h, 2) * grid.stiffness * state.u * state.u).sum())
-        else:
-            energy = float(0.5 * grid.h * (grid.stiffness * state.u * state.u).sum())
+                cables[names[j]] = CableState("free", None, tension, segs, paths[j], mus[j], lasts[j], t_unit)
+        holes = dict(zip(names, shape.holes, strict=True))
+        first = names[0]
+        energy = 0.5 * float(energy_weights.dot((state.u * state.u).ravel()))
+        disks = grid.disk_nodes
         return RodProfile(
             robot=robot,
             routing=self.cables[0].routing,
