@@ -6,15 +6,11 @@ differences of independent solves for the Jacobians.
 
 from __future__ import annotations
 
-import dataclasses
-import pickle
-
 import numpy as np
 import pytest
 
 import cablebot
 from cablebot.api.models import branches_of
-from cablebot.api.shape import Shape
 from cablebot.errors import InputError
 from tests.marks import first_fast
 
@@ -225,27 +221,3 @@ def test_a_one_cable_robot_steps_with_a_bare_value_as_solve_takes_it():
         solver.step(pulls={"B": 1.0})
     with pytest.raises(InputError, match="give pulls by name"):
         cablebot.load("routings/two_cables.yaml").solver().step(pulls=1.0)
-
-
-def test_a_rod_step_makes_its_profile_when_first_read():
-    """The step's shape has its points at once and its other fields when read, each as a cold solve has it."""
-    spec = cablebot.load(ROBOT).with_friction(0.1)
-    solver = spec.solver(model="mechanics", elements=4)
-    for t in (0.1, 0.2):
-        shape = solver.step({"s1a": 1.0 + t}, {"s2b": t})
-    cold = spec.solve({"s1a": 1.2}, {"s2b": 0.2}, model="mechanics", elements=4)
-    assert "native" not in vars(shape)  # not made yet
-    assert np.abs(shape.points - cold.points).max() < 1e-9
-    for name, state in cold.cables.items():
-        warm = shape.cables[name]
-        assert (warm.mode, warm.last_disk, warm.tension_unit) == (state.mode, state.last_disk, state.tension_unit)
-        assert warm.tension == pytest.approx(state.tension, abs=1e-9)
-        assert warm.segment_tensions == pytest.approx(state.segment_tensions, abs=1e-9)
-        assert warm.slack_mm == pytest.approx(state.slack_mm, abs=1e-9)
-    assert shape.energy == pytest.approx(cold.energy, rel=1e-9)
-    assert (shape.branch, shape.energy_unit, shape.elements_per_segment) == ("loading", "N mm", 4)
-    assert shape.max_residual_mm <= 1e-9 and shape.native.points == pytest.approx(shape.points)
-    copied = pickle.loads(pickle.dumps(shape))  # a plain Shape of every field
-    assert type(copied) is Shape and copied.cables == shape.cables and copied.tip == pytest.approx(shape.tip)
-    replaced = dataclasses.replace(shape, pulls_mm={"s1a": 9.0})
-    assert replaced.pulls_mm == {"s1a": 9.0} and replaced.cables == shape.cables

@@ -20,7 +20,7 @@ from ..robot.cable_state import CableState
 from ..robot.cabling import Cable
 from ..robot.loads import Loads
 from ..robot.model import Robot
-from .shape import MODELS, DeferredShape, Shape, Shapes
+from .shape import MODELS, Shape, Shapes
 
 if TYPE_CHECKING:
     from ..rod.solve import Chord
@@ -415,27 +415,6 @@ def _rod_shape(robot: Robot, pulls: dict, tensions: dict, rod) -> Shape:
     )
 
 
-def _warm_shape(robot: Robot, pulls: dict, tensions: dict, rod, state, problem) -> Shape:
-    """``_rod_shape`` of ``rod.profile(state, problem)`` with the profile made when first read
-    (DeferredShape): the points, frames and holes, which the profile takes from the state's shape."""
-    kept = state.shape
-    if kept is None:
-        return _rod_shape(robot, pulls, tensions, rod.profile(state, problem))
-    disks = rod.grid.disk_nodes
-    return DeferredShape(
-        profile=lambda: rod.profile(state, problem),
-        model="mechanics",
-        robot=robot,
-        points=kept.p[disks],
-        frames=kept.frames[disks],
-        holes=dict(zip(rod.names, kept.holes, strict=True)),
-        pulls_mm=dict(pulls),
-        tensions=dict(tensions),
-        loads=rod.loads,
-        pull_laws={},
-    )
-
-
 def branches_of(steps: list[tuple[dict, dict]]) -> list[dict]:
     """Each cable's friction branch at each step, from the direction its input changes.
 
@@ -557,8 +536,6 @@ class WarmSolver:
         Returns
         -------
         Shape
-            The rod model's a DeferredShape: its cables' states, energy and RodProfile are made
-            when first read.
 
         Raises
         ------
@@ -601,7 +578,7 @@ class WarmSolver:
             self._chord = self._rod.chord(solved, new)
         self._last = (solved, new, now, branch)
         self._held = set(effective)
-        shape = _warm_shape(self.robot, effective, tensions, self._rod, solved, new)
+        shape = _rod_shape(self.robot, effective, tensions, self._rod.profile(solved, new))
         self.shape = _given_shape(shape, pulls, {n: c for n, c in laws.items() if n in pulls}) if laws else shape
         return self.shape
 

@@ -3,11 +3,9 @@ and Shapes (a sweep, stacked)."""
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,10 +14,7 @@ from ..robot.cable_state import CableState
 from ..robot.loads import NO_LOADS, Loads
 from ..robot.model import Robot
 
-if TYPE_CHECKING:
-    from ..rod.profile import RodProfile
-
-__all__ = ["DeferredShape", "Shape", "Shapes"]
+__all__ = ["Shape", "Shapes"]
 
 MODELS = ("kinematic", "mechanics")
 
@@ -150,76 +145,6 @@ class Shape(ShapeMeasures):
             "branch": self.branch,
             "warnings": list(self.warnings),
         }
-
-
-class DeferredShape(Shape):
-    """A rod model's Shape whose points, frames and holes are given and whose other fields (the
-    cables' states, residual, energy, units, branch, iterations and ``native`` RodProfile) are
-    made from ``profile()`` when first read: a control loop's warm steps (``WarmSolver.step``)
-    mostly read the tip, and making the profile is a tenth of a step.
-
-    Made as a Shape, every field given (``dataclasses.replace``), it is one. It pickles and
-    copies as a plain Shape.
-    """
-
-    _profile: Callable[[], RodProfile]
-
-    def __init__(self, *args, profile: Callable[[], RodProfile] | None = None, **given) -> None:
-        if profile is None:
-            super().__init__(*args, **given)
-            return
-        for name, value in given.items():  # the frozen fields given now (as the dataclass sets them)
-            object.__setattr__(self, name, value)
-        object.__setattr__(self, "_profile", profile)
-
-    @cached_property
-    def native(self) -> RodProfile:
-        """The RodProfile, made on first use."""
-        return self._profile()
-
-    @cached_property
-    def cables(self) -> dict[str, CableState]:
-        """As Shape.cables."""
-        return dict(self.native.cables)
-
-    @cached_property
-    def max_residual_mm(self) -> float:
-        """As Shape.max_residual_mm."""
-        return self.native.max_residual_mm
-
-    @cached_property
-    def iterations(self) -> int | None:
-        """As Shape.iterations."""
-        return int(self.native.iterations)
-
-    @cached_property
-    def elements_per_segment(self) -> int | None:
-        """As Shape.elements_per_segment."""
-        return self.native.elements_per_segment
-
-    @cached_property
-    def energy(self) -> float | None:
-        """As Shape.energy."""
-        return self.native.energy
-
-    @cached_property
-    def energy_unit(self) -> str | None:
-        """As Shape.energy_unit."""
-        return self.native.energy_unit
-
-    @cached_property
-    def tension_unit(self) -> str | None:
-        """As Shape.tension_unit."""
-        return self.native.tension_unit
-
-    @cached_property
-    def branch(self) -> str | None:
-        """As Shape.branch."""
-        return self.native.branch
-
-    def __reduce__(self):
-        """Pickled and copied as the plain Shape of every field (the profile made)."""
-        return Shape, tuple(getattr(self, f.name) for f in dataclasses.fields(Shape))
 
 
 class Shapes(Sequence[Shape]):
