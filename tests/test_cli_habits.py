@@ -70,6 +70,9 @@ def test_every_command_is_quiet_on_request(tmp_path, monkeypatch):
                 file.unlink()
         quiet = runner.invoke(app, [*args, "-q"], prog_name="cablebot")
         assert quiet.exit_code == 0 and quiet.stderr == "" and quiet.stdout == loud.stdout, args
+    # -q before the command is the same
+    before = runner.invoke(app, ["-q", "solve", MIXED, "-d", "10", "-o", "q.csv"], prog_name="cablebot")
+    assert before.exit_code == 0 and before.stderr == "" and (tmp_path / "q.csv").exists()
     # data on stdout is not a summary: -q keeps it
     r = runner.invoke(app, ["solve", MIXED, "-d", "10", "--json", "--quiet"], prog_name="cablebot")
     assert r.exit_code == 0 and '"tip_mm"' in r.stdout and r.stderr == ""

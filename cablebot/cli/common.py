@@ -27,7 +27,7 @@ import click
 from .. import __version__, stops
 from ..errors import CablebotError, InputError, SolverError
 from ..rod import DEFAULT_ELEMENTS
-from .group import CablebotGroup, err, print_error
+from .group import CablebotGroup, err, print_error, quiet_option
 
 
 def _show_version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
@@ -52,7 +52,8 @@ app = CablebotGroup(
             expose_value=False,
             callback=_show_version,
             help="Show the version and exit.",
-        )
+        ),
+        quiet_option(),
     ],
 )
 

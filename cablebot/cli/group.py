@@ -140,9 +140,14 @@ def _set_force(ctx: click.Context, param: click.Parameter, value: bool) -> None:
     replace_protected.set(bool(value))
 
 
-def _shared_options() -> tuple[click.Option, click.Option]:
-    """The -q/--quiet and --force options every command gets (not passed to the command)."""
-    quiet = click.Option(
+def quiet_option() -> click.Option:
+    """-q/--quiet, before the command (``cablebot -q solve``) or after it (not passed to it).
+
+    Returns
+    -------
+    click.Option
+    """
+    return click.Option(
         ["-q", "--quiet"],
         is_flag=True,
         is_eager=True,
@@ -150,6 +155,11 @@ def _shared_options() -> tuple[click.Option, click.Option]:
         callback=_set_quiet,
         help="No summary on stderr; errors and warnings are still shown.",
     )
+
+
+def _shared_options() -> tuple[click.Option, click.Option]:
+    """The -q/--quiet and --force options every command gets (not passed to the command)."""
+    quiet = quiet_option()
     force = click.Option(
         ["--force"],
         is_flag=True,
