@@ -15,7 +15,7 @@ from marks import first_fast
 from test_design_brute import _tips, brute_force
 
 from cablebot import Robot
-from cablebot.inverse.design import design
+from cablebot.inverse.design import design, prune
 from cablebot.inverse.halves import Halves, allowed_angles, family_bound, reach_radius_bound
 from cablebot.inverse.reach import Target
 from cablebot.kinematic.segment import undeformed_length
@@ -113,3 +113,58 @@ def test_the_far_target_of_the_papers_robot_gets_a_lower_bound_that_says_somethi
     assert first == pytest.approx(148.04643, abs=1e-4)
     assert 140.0 < result.lower_bound_mm <= first
     assert result.gap_mm == pytest.approx(first - result.lower_bound_mm, abs=1e-6)
+
+
+def _sampled_errors(robot, phis, rows, target, lo, hi, count=241):
+    """Each routing's smallest tip error (C,) at ``count`` ratios of [lo, hi] (test_design_brute's
+    composition: every branch of these cases reaches the interval)."""
+    phi = np.radians(phis)
+    la = undeformed_length(phi, robot.l0, robot.a)
+    ratios = np.linspace(lo, hi, count)
+    tips = _tips(robot, phi, la, np.zeros(len(phi)), rows, np.broadcast_to(ratios, (len(rows), count)))
+    return np.linalg.norm(tips - target, axis=-1).min(axis=1)
+
+
+@pytest.mark.parametrize(
+    "robot,tip,lo,hi,above",
+    first_fast(
+        [
+            (Robot(60, 3, 8, 8), (90.0, -20.0, 10.0), 0.8, 0.82, 0.5),
+            (Robot(80, 4, 8, 8), (-70.0, 60.0, 20.0), 0.6, 0.7, 3.0),
+            (Robot(80, 4, 8, 12), (-15.0, 25.0, 65.0), 0.85, 0.87, 2.0),
+        ]
+    ),
+)
+def test_prune_keeps_every_routing_that_comes_within_the_radius(robot, tip, lo, hi, above):
+    """design.prune may drop a routing only when no ratio of the interval brings it within the
+    radius: every routing whose brute-force error at 241 ratios of the interval is below the
+    radius is kept, and most of the others are dropped (a prune that keeps all says nothing)."""
+    target = Target(tip_mm=np.array(tip))
+    angles = allowed_angles(robot)
+    rows = np.array(list(itertools.product(range(len(angles)), repeat=robot.n)))
+    errors = _sampled_errors(robot, angles, rows, target.tip_mm, lo, hi)
+    radius = float(errors.min()) + above
+    kept = prune(Halves(robot, angles, target), rows, lo, hi, radius)
+    kept_set = set(map(tuple, kept.tolist()))
+    needed = rows[errors < radius]
+    assert len(needed) > 0
+    assert set(map(tuple, needed.tolist())) <= kept_set
+    assert len(kept) < 0.5 * len(rows), (len(kept), len(needed), len(rows))
+
+
+def test_a_pass_at_ratio_one_counts_every_routing_of_the_straight_shape():
+    """At ratio 1 every segment is straight, so every routing has the same tip: the pass keeps one
+    point for all of them, and still counts and lists each routing."""
+    robot = Robot(80, 4, 8, 8)
+    angles = allowed_angles(robot)
+    target = Target(tip_mm=np.array([10.0, 0.0, 80.0]))
+    halves = Halves(robot, angles, target)
+    valid = np.arange(len(angles))
+    best = halves.best(1.0, valid, keep=5)
+    assert best.error == pytest.approx(10.0, abs=1e-9)
+    assert all(e == pytest.approx(10.0, abs=1e-9) for e, _ in best.pairs)
+    total = len(angles) ** robot.n
+    assert halves.count(1.0, valid, 10.5, cap=10 * total) == total
+    assert halves.count(1.0, valid, 9.5, cap=10 * total) == 0
+    listed = halves.within(1.0, valid, 10.5)
+    assert len({tuple(r) for r in listed.tolist()}) == total

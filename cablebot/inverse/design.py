@@ -52,6 +52,7 @@ from .halves import (
     displacement_bound,
     family_bound,
     reach_radius_bound,
+    sampled_displacement,
     samples,
 )
 from .reach import Reach, RoutingCurves, Target, reach
@@ -113,6 +114,9 @@ class _Interval:
     valid: tuple = field(compare=False)
     #: whether halves.family_bound was tried on it
     family: bool = field(default=False, compare=False)
+    #: routings the ball query of ``_survivors`` is expected to hold: its count on the parent
+    #: interval, over _BALL_SHRINK (a ball much too full is not counted again)
+    full: float = field(default=0.0, compare=False)
 
 
 #: Work budget of one search, in half-routing chains enumerated (about 10 s on the paper's robot).
@@ -122,6 +126,14 @@ CHAIN_BUDGET = 30 * (11**4 + 11**5)
 GRID_CHUNK = 8
 #: Robots with at most this many routings search them all on an interval where too many could win.
 _ALL_ROUTINGS = 20_000
+#: Routings a ball query may give an interval for ``prune`` (past it, the interval is split).
+_BALL_CAP = 40_000
+#: How much fewer routings a ball query is expected to hold on half an interval (its radius grows
+#: with the displacement bound, about linear in the width, and the count like a volume): it only
+#: chooses when to count again, never what is settled.
+_BALL_SHRINK = 8.0
+#: Times ``prune`` halves an interval's cells (2^levels + 1 shared sample ratios).
+_PRUNE_LEVELS = 6
 #: Pairs kept from every meet-in-the-middle pass, from each first half's nearest second halves.
 _KEEP, _NEIGHBOURS = 400, 2
 #: Routings of the first grid's best that are searched over their whole pull range.
@@ -307,7 +319,7 @@ def design(
                 counted[0] += 1
                 continue
         found = None
-        if survivors < survivor_budget and len(passes) + counted[0] < max_passes:
+        if survivors < survivor_budget and len(passes) + counted[0] < max_passes and item.full <= _BALL_CAP:
             found = _survivors(
                 robot,
                 phis,
@@ -340,7 +352,7 @@ def design(
             continue
         mid = 0.5 * (item.lo + item.hi)
         for lo, hi in ((item.lo, mid), (mid, item.hi)):
-            part = _Interval(0.0, lo, hi, item.valid)
+            part = _Interval(0.0, lo, hi, item.valid, full=item.full / _BALL_SHRINK)
             _pool(pool, best_at(mid, item.valid))
             part.lower = _lower(halves, best_at, part)
             heapq.heappush(heap, part)
@@ -593,21 +605,27 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
     valid = np.array(item.valid)
     reach_lo, reach_hi = displacement_bound(halves, item.lo, item.hi, valid)
     ends = [(item.lo, radius + reach_lo), (item.hi, radius + reach_hi)]
-    counts = [halves.count(r, valid, rad, cap) for r, rad in ends]
-    k = int(np.argmin(counts))
-    if counts[k] <= cap:
+    # the end whose ball is likelier to be small first (the nearer best); the other only if needed
+    order = sorted((0, 1), key=lambda e: ends[e][1] - best_at(ends[e][0], item.valid).error)
+    k, count = order[0], halves.count(ends[order[0]][0], valid, ends[order[0]][1], _BALL_CAP)
+    if count > _BALL_CAP:
+        k, count = order[1], halves.count(ends[order[1]][0], valid, ends[order[1]][1], _BALL_CAP)
+    item.full = count
+    if count <= _BALL_CAP:
         routings = halves.within(ends[k][0], valid, ends[k][1])
     elif len(valid) ** robot.n <= _ALL_ROUTINGS:  # few routings in all: search every one
         routings = valid[digits(np.arange(len(valid) ** robot.n), len(valid), robot.n)]
     else:
         return None
-    if len(routings) == 0:
-        return routings, None
-    curves = RoutingCurves(robot, phis, routings)
-    other_r, other_rad = ends[1 - k]
-    points, frames, _, _ = curves.shapes(np.arange(len(routings)), np.full(len(routings), other_r))
-    keep = target.error(points, frames) <= other_rad
-    routings = routings[keep]
+    if target.profile_mm is None:
+        routings = prune(halves, routings, item.lo, item.hi, radius)
+    else:
+        curves = RoutingCurves(robot, phis, routings)
+        other_r, other_rad = ends[1 - k]
+        points, frames, _, _ = curves.shapes(np.arange(len(routings)), np.full(len(routings), other_r))
+        routings = routings[target.error(points, frames) <= other_rad]
+    if len(routings) > cap:
+        return None
     if len(routings) == 0:
         return routings, None
     curves = RoutingCurves(robot, phis, routings)
@@ -622,6 +640,80 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
         keep=top,
     )
     return routings, result
+
+
+def prune(halves: Halves, routings: np.ndarray, lo: float, hi: float, radius: float) -> np.ndarray:
+    """The routings that could come within ``radius`` of a tip target somewhere on [lo, hi].
+
+    Every routing's error is taken at shared sample ratios (one table of segment transforms for
+    all of them), and each cell between samples gets the displacement bound of its own samples
+    and of the angles the routings use (``halves.sampled_displacement``: the estimate of
+    ``displacement_bound``, on a finer cell); the interval's cells are halved level by level and
+    a routing is kept while one of its cells' bounds is below ``radius``. It costs a few chain
+    products per routing where a one-by-one search costs dozens of segment solutions.
+
+    Parameters
+    ----------
+    halves : Halves
+        The search (robot, allowed angles, tip target).
+    routings : numpy.ndarray of int, shape (K, n)
+        Rows of indices into the allowed angles.
+    lo, hi : float
+        The interval of shortening ratios (every routing's angles valid on it).
+    radius : float
+        The error a routing must beat, mm.
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (K', n)
+        The routings kept, in their order.
+    """
+    from ..kinematic.forward import rz
+
+    robot, target = halves.robot, halves.target
+    if len(routings) == 0:
+        return routings
+    levels = _PRUNE_LEVELS
+    ratios = np.linspace(lo, hi, 2**levels + 1)
+    used = np.unique(routings)
+    pos = np.searchsorted(used, routings)
+    c, q = halves.tables.chords_rotations(used, ratios)  # (U, S, 3), (U, S, 3, 3)
+    turn = rz(np.radians(halves.phis_deg[used]))[:, None]
+    rot, shift = turn @ q, robot.l0 * np.einsum("hsij,hsj->hsi", turn, c)
+    moves = []  # per level, each cell's bounds from its low and its high end
+    for level in range(levels + 1):
+        w = 2 ** (levels - level)
+        moves.append(
+            np.array(
+                [
+                    sampled_displacement(robot, target, c[:, a : a + w + 1], q[:, a : a + w + 1])
+                    for a in range(0, 2**levels, w)
+                ]
+            )
+        )
+    err = np.full((len(routings), len(ratios)), np.nan)
+
+    def fill(kk, ss):
+        missing = np.isnan(err[kk, ss])
+        kk, ss = kk[missing], ss[missing]
+        frame, point = np.broadcast_to(np.eye(3), (len(kk), 3, 3)), np.zeros((len(kk), 3))
+        for j in range(robot.n):
+            h = pos[kk, j]
+            point = point + np.einsum("kij,kj->ki", frame, shift[h, ss])
+            frame = frame @ rot[h, ss]
+        err[kk, ss] = target.error(point[:, None], frame[:, None])
+
+    kk, cell = np.arange(len(routings)), np.zeros(len(routings), dtype=int)
+    for level in range(levels + 1):
+        w = 2 ** (levels - level)
+        a, b = cell * w, cell * w + w
+        fill(kk, a)
+        fill(kk, b)
+        bound = np.maximum(err[kk, a] - moves[level][cell, 0], err[kk, b] - moves[level][cell, 1])
+        kk, cell = kk[bound < radius], cell[bound < radius]
+        if level < levels:
+            kk, cell = np.repeat(kk, 2), np.stack([2 * cell, 2 * cell + 1], axis=1).ravel()
+    return routings[np.unique(kk)]
 
 
 def _search(robot, phis, routings, target, tol):

@@ -23,6 +23,8 @@ from .sensitivity import solve_pairs
 
 #: Memory the search may plan for (estimated from the number of half routings), bytes.
 MEMORY_LIMIT = 2 * 2**30
+#: First halves whose balls ``Halves.count`` looks at first, to see a ball much too full cheaply.
+_COUNT_SUBSET = 16
 #: Ratios sampled inside an interval to bound how far the segments move on it.
 _SAMPLES = 9
 
@@ -252,7 +254,11 @@ class _Pass:
             if target.normal is not None:
                 self.query = np.hstack([self.query, target.weight_mm * np.einsum("cji,j->ci", rot_a, target.normal)])
                 data = np.hstack([data, target.weight_mm * rot_b[:, :, 2]])
-        self.tree = cKDTree(data)
+        # where every second half has the same features (at ratio 1 every segment is straight) the
+        # tree holds one point for all of them: a tree of equal points cannot split, and each query
+        # would scan them all
+        self.copies = len(data) if len(data) > 1 and bool(np.all(data == data[0])) else 1
+        self.tree = cKDTree(data[:1] if self.copies > 1 else data)
         self.nearest = None
 
     def routings(self, a_idx, b_idx) -> np.ndarray:
@@ -351,7 +357,10 @@ class Halves:
             Error radius, mm.
         cap : int
             Past it, any number above it is returned (the first halves whose nearest second half is
-            that close already count, which saves the ball query).
+            that close already count, which saves the ball query), or, when the balls of every
+            (len / _COUNT_SUBSET)-th first half hold more than 2 cap in proportion, that estimate
+            (an interval is then split rather than searched one by one: it costs time, never a
+            routing).
 
         Returns
         -------
@@ -363,10 +372,16 @@ class Halves:
         radii = p.radii(radius)
         if p.nearest is None:
             p.nearest = p.tree.query(p.query, k=1)[0]
-        first = int(np.count_nonzero(p.nearest <= radii))
+        first = int(np.count_nonzero(p.nearest <= radii)) * p.copies
         if first > cap:
             return first
-        return int(p.tree.query_ball_point(p.query, r=radii, return_length=True).sum())
+        stride = len(p.query) // _COUNT_SUBSET
+        if stride > 1:  # a ball much too full is seen from a subset of the first halves
+            part = p.tree.query_ball_point(p.query[::stride], r=radii[::stride], return_length=True)
+            estimate = int(part.sum()) * p.copies * stride
+            if estimate > 2 * cap:
+                return estimate
+        return int(p.tree.query_ball_point(p.query, r=radii, return_length=True).sum()) * p.copies
 
     def within(self, r: float, valid: np.ndarray, radius: float) -> np.ndarray:
         """Every routing within ``radius`` of the target at ratio r.
@@ -387,6 +402,8 @@ class Halves:
         """
         p = self._pass(r, valid)
         lists = p.tree.query_ball_point(p.query, r=p.radii(radius))
+        if p.copies > 1:  # the one point stands for every second half
+            lists = [list(range(p.copies)) if len(x) else [] for x in lists]
         a_idx = np.repeat(np.arange(len(lists)), [len(x) for x in lists])
         b_idx = np.concatenate([np.asarray(x, dtype=int) for x in lists]) if len(a_idx) else np.zeros(0, dtype=int)
         return p.routings(a_idx, b_idx)
@@ -437,13 +454,33 @@ def displacement_bound(halves: Halves, lo: float, hi: float, valid: np.ndarray) 
     from_lo, from_hi : float
         The bounds, mm of the target's error.
     """
-    robot, target = halves.robot, halves.target
     c, q = halves.tables.chords_rotations(valid, samples(lo, hi))  # (H, S, 3), (H, S, 3, 3)
+    return sampled_displacement(halves.robot, halves.target, c, q)
+
+
+def sampled_displacement(robot: Robot, target, c: np.ndarray, q: np.ndarray) -> tuple[float, float]:
+    """``displacement_bound`` from the segments' chords and rotations at the samples of an interval.
+
+    Parameters
+    ----------
+    robot : Robot
+    target : reach.Target
+    c : numpy.ndarray, shape (H, S, 3)
+        Chords of the allowed angles at S >= 2 ascending ratios, the interval's ends first and last.
+    q : numpy.ndarray, shape (H, S, 3, 3)
+        Their rotations.
+
+    Returns
+    -------
+    from_lo, from_hi : float
+        How far any routing can move on the interval from its shape at either end, mm of the
+        target's error (the estimate of ``displacement_bound``).
+    """
     step_c = np.linalg.norm(np.diff(c, axis=1), axis=-1).max(axis=1)
     step_q = np.linalg.norm(np.diff(q, axis=1), axis=(-2, -1)).max(axis=1) / math.sqrt(2)
     out = []
     n, l0 = robot.n, robot.l0
-    for e in (0, _SAMPLES - 1):
+    for e in (0, c.shape[1] - 1):
         dc = np.linalg.norm(c - c[:, e : e + 1], axis=-1).max(axis=1) + step_c  # (H,)
         dq = np.linalg.norm(q - q[:, e : e + 1], axis=(-2, -1)).max(axis=1) / math.sqrt(2) + step_q
         dq = np.minimum(dq, 2.0)
