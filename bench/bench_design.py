@@ -14,7 +14,8 @@
 5. `--workers 1` against `--workers 2` on the paper's robot (the same JSON outside timing): wall
    time of the whole process, and whether the answers are equal.
 6. The paper's robot on the far target (300, 0, 0) and on (30, 70, 150): the error, the lower
-   bound (the family bounds' and the chain length's, halves.py) and the gap.
+   bound (the family bounds' and the chain length's, halves.py) and the gap; and the far target
+   with the work that certifies it (max_passes 400).
 
 Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone, ``bound`` for row 6)
 """
@@ -167,13 +168,15 @@ def workers_row() -> None:
 
 def bound_row() -> None:
     paper = Robot(180, 9, 8, 12)
-    for tip in ((300.0, 0.0, 0.0), (30.0, 70.0, 150.0)):
+    # the default work, then the far target with the work that certifies it (136 ratios used)
+    runs = [((300.0, 0.0, 0.0), {}), ((30.0, 70.0, 150.0), {}), ((300.0, 0.0, 0.0), {"max_passes": 400, "ratios": 24})]
+    for tip, work in runs:
         natural_branches.cache_clear()
         start = time.perf_counter()
-        result = design(paper, np.array(tip), top=1)
+        result = design(paper, np.array(tip), top=1, **work)
         wall = time.perf_counter() - start
         print(
-            f"design paper robot --tip {tip}: {wall:.1f} s wall ({load()}), error "
+            f"design paper robot --tip {tip} {work or ''}: {wall:.1f} s wall ({load()}), error "
             f"{result.candidates[0].error_mm:.6f} mm, lower bound {result.lower_bound_mm:.6f} mm, gap "
             f"{result.gap_mm:.6f} mm, certified {result.certified}"
         )

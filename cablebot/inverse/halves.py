@@ -556,9 +556,9 @@ def family_bound(
     valid : numpy.ndarray of int, shape (H,)
         Indices of the allowed angles to use.
     needed : float, optional
-        The bound a caller needs: when the middle sample alone shows the bound stays below it
-        (the bound is never above the middle sample's value less the step), ``reach_radius_bound``
-        is returned at once, for a ninth of the work.
+        The bound a caller needs: as soon as one sample (the middle one first) shows the bound
+        stays below it (the bound is never above a sample's value less the step),
+        ``reach_radius_bound`` is returned, without the other samples' work.
     from_end : bool, optional
         Whether lo is the end of a branch of one of the angles: there a segment moves like the
         square root of the distance to the end, so more samples are taken towards lo, each step
@@ -581,8 +581,11 @@ def family_bound(
     step_c = np.linalg.norm(np.diff(c, axis=1), axis=-1).max(axis=1)
     step_q = np.minimum(np.linalg.norm(np.diff(q, axis=1), axis=(-2, -1)).max(axis=1) / math.sqrt(2), 2.0)
     step = sum(float(np.max(l0 * step_c + (n - 1 - j) * l0 * step_q)) for j in range(n))
-    if needed is not None and halves.family_value(float(ratios[len(ratios) // 2]), valid) - step < needed:
-        return floor
+    if needed is not None:  # the middle sample first, then the rest, each until one falls short
+        order = [len(ratios) // 2] + [i for i in range(len(ratios)) if i != len(ratios) // 2]
+        for i in order:
+            if halves.family_value(float(ratios[i]), valid) - step < needed:
+                return floor
     return max(floor, min(halves.family_value(float(r), valid) for r in ratios) - step, 0.0)
 
 
