@@ -598,8 +598,9 @@ def _final_floor(halves, best_at, left, target, ends) -> float:
 
 def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent, top):
     """The routings that could beat ``radius + tol`` on the interval, searched one by one (each
-    that could be among the ``top`` best to its own best); None when more than ``cap`` of them
-    (the interval is split instead)."""
+    that could be among the ``top`` best to its own best), after ``prune``; None when the ball
+    holds more than _BALL_CAP or more than ``cap`` are left after pruning (the interval is split
+    instead; a robot with at most _ALL_ROUTINGS routings searches all that are left)."""
     if radius < 0:
         return np.zeros((0, robot.n), dtype=int), None
     valid = np.array(item.valid)
@@ -611,10 +612,12 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
     if count > _BALL_CAP:
         k, count = order[1], halves.count(ends[order[1]][0], valid, ends[order[1]][1], _BALL_CAP)
     item.full = count
+    everything = False
     if count <= _BALL_CAP:
         routings = halves.within(ends[k][0], valid, ends[k][1])
     elif len(valid) ** robot.n <= _ALL_ROUTINGS:  # few routings in all: search every one
         routings = valid[digits(np.arange(len(valid) ** robot.n), len(valid), robot.n)]
+        everything = True
     else:
         return None
     if target.profile_mm is None:
@@ -624,7 +627,7 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
         other_r, other_rad = ends[1 - k]
         points, frames, _, _ = curves.shapes(np.arange(len(routings)), np.full(len(routings), other_r))
         routings = routings[target.error(points, frames) <= other_rad]
-    if len(routings) > cap:
+    if len(routings) > cap and not everything:  # too many to search one by one: split instead
         return None
     if len(routings) == 0:
         return routings, None
