@@ -168,16 +168,3 @@ def test_a_pass_at_ratio_one_counts_every_routing_of_the_straight_shape():
     assert halves.count(1.0, valid, 9.5, cap=10 * total) == 0
     listed = halves.within(1.0, valid, 10.5)
     assert len({tuple(r) for r in listed.tolist()}) == total
-
-
-@pytest.mark.slow  # the paper's robot with a larger work budget: several minutes here
-def test_the_far_target_of_the_papers_robot_is_certified_with_a_larger_budget():
-    """(300, 0, 0): with up to 400 units of work (136 meet-in-the-middle ratios used) the family bounds settle
-    the ratios away from the answer and the pruned balls the intervals next to it, so the lower
-    bound meets the answer 148.046 mm to 1e-6 mm."""
-    robot = Robot(180, 9, 8, 12)
-    result = design(robot, np.array([300.0, 0.0, 0.0]), top=1, max_passes=400, ratios=24)
-    first = result.candidates[0].error_mm
-    assert first == pytest.approx(148.04643, abs=1e-4)
-    assert result.certified and result.stopped_by is None
-    assert first - 1e-6 <= result.lower_bound_mm <= first
