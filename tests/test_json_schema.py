@@ -216,3 +216,29 @@ def test_every_output_folder_has_a_run_json(work):
     doc = json.loads((work / "sw" / "run.json").read_text())
     check_document(doc, "run")
     assert doc["command"] == "sweep" and doc["options"]["step"] == 1 and doc["model"] == "kinematic"
+
+
+def test_run_json_options_are_in_the_command_s_order_whatever_the_order_typed(tmp_path):
+    """run.json's options as they were under Typer: the command's order of parameters, not the
+    order on the command line (so two runs of one command compare line by line), a repeatable
+    option not given null and one given a list."""
+    routing = tmp_path / "mixed.yaml"
+    routing.write_text(MIXED)
+    r = CliRunner().invoke(
+        app, ["sweep", "-o", str(tmp_path / "sw"), "--num", "2", "--stop", "2", str(routing), "--start", "0"]
+    )
+    assert r.exit_code == 0, r.output
+    options = json.loads((tmp_path / "sw" / "run.json").read_text())["options"]
+    assert list(options) == [
+        "routing_file", "start", "stop", "step", "num", "cable", "pull", "output", "fmt", "plot", "figure",
+        "animate", "frames", "model", "elements", "max_iterations", "size", "dpi", "view", "no_disks",
+        "no_holes", "panels", "title", "no_title", "height", "tension", "friction", "unloading", "back",
+        "workers", "scheduler", "inputs",
+    ]  # fmt: skip
+    assert options["pull"] is None and options["tension"] is None and options["view"] is None
+    two = Path(__file__).parents[1] / "routings" / "two_cables.yaml"
+    args = ["--cable", "A", "-d", "B=1", "--stop", "1", "--num", "2", "--start", "0", "-o", str(tmp_path / "t")]
+    r = CliRunner().invoke(app, ["sweep", str(two), *args])
+    assert r.exit_code == 0, r.output
+    options = json.loads((tmp_path / "t" / "run.json").read_text())["options"]
+    assert options["pull"] == ["B=1"] and options["tension"] is None

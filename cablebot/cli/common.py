@@ -303,6 +303,16 @@ def for_command_line(error: CablebotError) -> CablebotError:
     return type(error)(message, source=error.source, line=error.line, field=field, mentions=error.mentions)
 
 
+def _recorded(command, options: dict) -> dict:
+    """The options as run.json records them: in the command's order of parameters (Click passes
+    them in the order they were typed), and a repeatable option not given as None (Click gives ())."""
+    import inspect
+
+    order = [name for name in inspect.signature(command).parameters if name in options]
+    order += [name for name in options if name not in order]
+    return {name: None if options[name] == () else options[name] for name in order}
+
+
 def clean_errors(command):
     """Wrap a command: SIGTERM handled like Ctrl-C, numeric warnings raised, errors made one line.
 
@@ -323,7 +333,7 @@ def clean_errors(command):
     def wrapper(*args, **kwargs):
         import numpy as np
 
-        current_run.set({"command": command.__name__.rstrip("_"), "options": kwargs})
+        current_run.set({"command": command.__name__.rstrip("_"), "options": _recorded(command, kwargs)})
         try:
             with (
                 stops.handled(),
