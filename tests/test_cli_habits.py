@@ -139,3 +139,11 @@ def test_square_brackets_in_help_are_shown(name):
     for text in texts:
         for bracket in re.findall(r"\S*\[[^\]]*\]\S*", text.replace("\\[", "[")):
             assert bracket in shown, bracket
+
+
+def test_no_arguments_show_the_help_on_stdout():
+    """``cablebot`` alone shows the help on stdout (as --help does, and as it did under Typer) with
+    exit code 2, and nothing on stderr: ``cablebot | less`` shows it."""
+    r = runner.invoke(app, [], prog_name="cablebot")
+    assert r.exit_code == 2
+    assert r.stdout.startswith("Usage: cablebot") and "solve" in r.stdout and r.stderr == ""

@@ -270,9 +270,9 @@ class CablebotGroup(click.Group):
         except CablebotError as e:  # outside a command's own handler: the help to a stdout that fails
             print_error(str(e))
             code = e.exit_code
-        except click.exceptions.NoArgsIsHelpError as e:  # the help is shown: nothing is wrong to say
+        except click.exceptions.NoArgsIsHelpError as e:  # the help, on stdout as --help's: nothing is wrong to say
             if e.message.strip():
-                click.echo(e.message, err=True)
+                click.echo(e.message)
             code = e.exit_code
         except click.ClickException as e:
             print_error(_usage_line(e))
