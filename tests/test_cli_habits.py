@@ -40,6 +40,10 @@ COMMANDS = {name: GROUP.get_command(None, name) for name in GROUP.list_commands(
         (["bogus"], "error: no such command 'bogus' (see cablebot --help)"),
         (["reach", MIXED, "--tip", "1", "2"], "error: option '--tip' requires 3 arguments"),
         (
+            ["workspace", MIXED, "--cables", "cable", "--seed", "-3"],
+            "error: option --seed: -3 is not in the range x>=0 (see cablebot workspace --help)",
+        ),
+        (
             ["init", "x", "--robot", "nope"],
             "error: option --robot: 'nope' is not one of 'paper', 'two_section' (see cablebot init --help)",
         ),

@@ -589,7 +589,8 @@ scheduler_option = click.option(
     metavar="ADDRESS",
     help="Solve on a Dask cluster (tcp://host:8786; needs the extra cablebot[cluster]); the same numbers.",
 )
-seed_option = click.option("--seed", metavar="S", type=strict_int, default=0, help="Seed of the random samples.")
+#: numpy's SeedSequence takes no negative seed.
+seed_option = click.option("--seed", metavar="S", type=Number(int, 0), default=0, help="Seed of the random samples.")
 
 
 def samples_option(help: str, default: int):
