@@ -119,9 +119,8 @@ def _params():
     for page, commands in COMMANDS.items():
         name = page.relative_to(ROOT).as_posix()
         for i, command in enumerate(commands):
-            reasons = [why for key, why in SLOW.items() if key in command]
-            marks = [pytest.mark.slow] if reasons else []
-            yield pytest.param(name, command, bool(reasons), id=f"{name}:{i:02d}:{command[:60]}", marks=marks)
+            marks = [pytest.mark.slow] if _slow(command) else []
+            yield pytest.param(name, i, command, _slow(command), id=f"{name}:{i:02d}:{command[:60]}", marks=marks)
 
 
 def _copy(target: Path, with_source: bool) -> Path:
@@ -141,18 +140,44 @@ def _copy(target: Path, with_source: bool) -> Path:
 
 @pytest.fixture(scope="module")
 def clones(tmp_path_factory):
-    """One copy per page for its fast commands, which may build on each other's files in the
-    page's order; made when the page's first command runs."""
-    made: dict[str, Path] = {}
+    """A copy per page for its fast commands, which may build on each other's files in the
+    page's order, and the indices of the commands run in it. pytest-xdist may give a page's
+    commands to different processes, so a command first runs the page's earlier fast ones that
+    this copy has not run; a command already run so (for a later one) gets a copy of its own."""
+    made: dict[str, tuple[Path, set[int]]] = {}
 
-    def clone(page: str) -> Path:
-        if page not in made:
-            copy = _copy(tmp_path_factory.mktemp("readme") / "cablebot", with_source=False)
-            (copy / ".venv").symlink_to(sys.prefix, target_is_directory=True)
-            made[page] = copy
-        return made[page]
+    def fresh() -> tuple[Path, set[int]]:
+        copy = _copy(tmp_path_factory.mktemp("readme") / "cablebot", with_source=False)
+        (copy / ".venv").symlink_to(sys.prefix, target_is_directory=True)
+        return copy, set()
+
+    def clone(page: str, index: int) -> Path:
+        if page not in made or index in made[page][1]:
+            made[page] = fresh()
+        copy, done = made[page]
+        for earlier in range(index):
+            command = COMMANDS[ROOT / page][earlier]
+            if earlier not in done and not _slow(command) and _runnable(command) is None:
+                subprocess.run(["bash", "-c", command], cwd=copy, env=_environment(), capture_output=True, timeout=120)
+            done.add(earlier)
+        done.add(index)
+        return copy
 
     return clone
+
+
+def _slow(command: str) -> bool:
+    return any(key in command for key in SLOW)
+
+
+def _runnable(command: str) -> str | None:
+    """Why ``command`` cannot run here (a program or extra it needs is missing), or None."""
+    for key, (tool, present) in NEEDS.items():
+        if re.search(re.escape(key) + r"\b", command) and not present():
+            return f"needs {tool}, which is not installed"
+    if os.environ.get("CI") and "-m pytest" in command:
+        return ".ci/run runs the README's test command itself, on a fresh clone"
+    return None
 
 
 def _environment() -> dict[str, str]:
@@ -202,14 +227,12 @@ def test_a_failed_command_shows_the_failures_pytest_names_on_stdout():
     assert other == "cablebot info r.yaml\nexit 2\nname: r\n\nerror: r.yaml\n"
 
 
-@pytest.mark.parametrize("page,command,slow", list(_params()))
-def test_readme_command_runs_as_written(page, command, slow, clones, tmp_path):
-    for key, (tool, present) in NEEDS.items():
-        if re.search(re.escape(key) + r"\b", command) and not present():
-            pytest.skip(f"needs {tool}, which is not installed")
-    if os.environ.get("CI") and "-m pytest" in command:
-        pytest.skip(".ci/run runs the README's test command itself, on a fresh clone")
-    where = None if slow else clones(page)
+@pytest.mark.parametrize("page,index,command,slow", list(_params()))
+def test_readme_command_runs_as_written(page, index, command, slow, clones, tmp_path):
+    why = _runnable(command)
+    if why is not None:
+        pytest.skip(why)
+    where = None if slow else clones(page, index)
     if where is None:
         where = _copy(tmp_path / "cablebot", with_source=True)
         if not command.startswith("python3 -m venv"):
