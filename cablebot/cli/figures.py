@@ -91,6 +91,37 @@ frames_option = click.option(
 )
 
 
+_STYLE = (
+    size_option,
+    dpi_option,
+    view_option,
+    no_disks_option,
+    no_holes_option,
+    panels_option,
+    title_option,
+    no_title_option,
+    height_option,
+)
+
+
+def style_options(command):
+    """The options of a figure's style (--size to --height, in that order), for a command that
+    draws a full figure (``figure_style`` takes them).
+
+    Parameters
+    ----------
+    command : callable
+
+    Returns
+    -------
+    callable
+        ``command`` with the options.
+    """
+    for option in reversed(_STYLE):
+        command = option(command)
+    return command
+
+
 def figure_option(default: str):
     """The --figure option of a folder command whose figure is DIR/``default``.
 

@@ -99,15 +99,7 @@ def _targets(command: str, spec, output, figure, inputs, style_options):
 @json_option
 @folder_option(("compare.csv", "compare.png"), "compare")
 @figure_option("compare.png")
-@size_option
-@dpi_option
-@view_option
-@no_disks_option
-@figures.no_holes_option
-@figures.panels_option
-@figures.title_option
-@figures.no_title_option
-@figures.height_option
+@figures.style_options
 @figures.exaggerate_option
 @model_option
 @elements_option

@@ -388,15 +388,7 @@ def _load_text(value) -> str:
 )
 @elements_option
 @max_iterations_option
-@figures.size_option
-@figures.dpi_option
-@figures.view_option
-@figures.no_disks_option
-@figures.no_holes_option
-@figures.panels_option
-@figures.title_option
-@figures.no_title_option
-@figures.height_option
+@figures.style_options
 @tension_option
 @friction_option
 @unloading_option
