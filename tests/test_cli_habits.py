@@ -141,7 +141,7 @@ def test_square_brackets_in_help_are_shown(name):
     command = COMMANDS[name]
     r = runner.invoke(app, [name, "--help"], prog_name="cablebot")
     assert r.exit_code == 0
-    shown = " ".join(re.sub(r"[│╭╮╰╯─]", " ", r.stdout).split())
+    shown = " ".join(r.stdout.split())
     texts = [command.help or ""] + [getattr(p, "help", None) or "" for p in command.params]
     for text in texts:
         for bracket in re.findall(r"\S*\[[^\]]*\]\S*", text.replace("\\[", "[")):

@@ -203,8 +203,9 @@ def test_the_help_example_registers_and_unregistered_looking_errors_are_warned(t
     from pathlib import Path
 
     root = Path(__file__).parents[1]
-    text = " ".join(CliRunner().invoke(app, ["compare", "--help"]).stdout.split())
-    example = re.split(r"[│╭╰─]", text.split("Example: cablebot ")[1])[0].split()
+    shown = CliRunner().invoke(app, ["compare", "--help"]).stdout
+    paragraph = re.split(r"\n\s*\n", shown.split("Example: cablebot ")[1])[0]  # up to the blank line
+    example = paragraph.split()
     assert "--register" in example
     args = [str(root / a) if a.endswith((".yaml", ".csv")) else a for a in example[1:]]
     warned = "add --register"
