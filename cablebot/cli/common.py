@@ -143,20 +143,6 @@ strict_int = Number(int)
 positive_int = Number(int, 1)
 
 
-def choice(kind: type[StrEnum]) -> click.Choice:
-    """A choice among an enumeration's values; the command gets the member.
-
-    Parameters
-    ----------
-    kind : StrEnum subclass
-
-    Returns
-    -------
-    click.Choice
-    """
-    return click.Choice(kind, case_sensitive=True)
-
-
 routing_argument = click.argument(
     "routing_file", metavar="ROUTING.yaml", type=click.Path(path_type=Path), help="Routing file (robot and routing)."
 )
@@ -178,7 +164,7 @@ class PlotModel(StrEnum):
 
 model_option = click.option(
     "--model",
-    type=choice(Model),
+    type=click.Choice(Model),
     default=Model.kinematic,
     help="kinematic: the paper's model (docs/model.md); mechanics: the elastic rod (docs/mechanics.md).",
 )

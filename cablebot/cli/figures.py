@@ -11,7 +11,7 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .common import Number, choice, positive_int, strict_float
+from .common import Number, positive_int, strict_float
 
 
 class Size(StrEnum):
@@ -22,7 +22,7 @@ class Size(StrEnum):
 
 size_option = click.option(
     "--size",
-    type=choice(Size),
+    type=click.Choice(Size),
     default=Size.screen,
     help="Figure size: column (3.5 in wide), page (7.16 in) or screen (1920 x 1200 px); text sized for it.",
 )

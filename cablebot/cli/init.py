@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .common import app, choice, clean_errors, err, stdout_option
+from .common import app, clean_errors, err, stdout_option
 
 
 class StarterRobot(StrEnum):
@@ -20,7 +20,7 @@ class StarterRobot(StrEnum):
 @click.argument("name", metavar="NAME", help="The routing's name; the file is NAME.yaml.")
 @click.option(
     "--robot",
-    type=choice(StarterRobot),
+    type=click.Choice(StarterRobot),
     default=StarterRobot.paper,
     help="paper: the paper's prototype with its mixed routing; two_section: a two-section robot (six "
     "cables, three ending at disk 5, a tip load) for the rod model.",

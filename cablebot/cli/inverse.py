@@ -15,7 +15,6 @@ from .common import (
     Model,
     app,
     check_scheduler,
-    choice,
     clean_errors,
     elements_option,
     err,
@@ -45,7 +44,7 @@ class Inputs(StrEnum):
 
 inputs_option = click.option(
     "--inputs",
-    type=choice(Inputs),
+    type=click.Choice(Inputs),
     help="Mechanics model: what is solved for, each named cable's tension (default) or held pull.",
 )
 

@@ -13,7 +13,6 @@ from .common import (
     Model,
     PlotModel,
     app,
-    choice,
     clean_errors,
     elements_option,
     err,
@@ -382,7 +381,7 @@ def _load_text(value) -> str:
 )
 @click.option(
     "--model",
-    type=choice(PlotModel),
+    type=click.Choice(PlotModel),
     default=PlotModel.kinematic,
     help="kinematic, mechanics, or both (the rod dashed, over the kinematic shape).",
 )

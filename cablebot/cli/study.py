@@ -13,7 +13,6 @@ from .common import (
     Model,
     app,
     check_scheduler,
-    choice,
     clean_errors,
     elements_option,
     err,
@@ -309,7 +308,9 @@ def _bands_csv(disks: list[dict]) -> str:
     help="Mechanics model: the cable is pulled with tensions from 0 to N instead.",
 )
 @samples_option("Points (a grid: about N).", 500)
-@click.option("--method", type=choice(Method), default=Method.lhs, help="lhs: a Latin hypercube; grid: an even grid.")
+@click.option(
+    "--method", type=click.Choice(Method), default=Method.lhs, help="lhs: a Latin hypercube; grid: an even grid."
+)
 @seed_option
 @model_option
 @elements_option

@@ -15,7 +15,6 @@ from .common import (
     Model,
     app,
     check_scheduler,
-    choice,
     clean_errors,
     elements_option,
     err,
@@ -77,7 +76,7 @@ class Format(StrEnum):
 @click.option(
     "--format",
     "fmt",
-    type=choice(Format),
+    type=click.Choice(Format),
     default=Format.csv,
     help="csv: tip.csv and profiles.csv; npz: sweep.npz (numpy arrays, docs/outputs.md); parquet: "
     "tip.parquet and profiles.parquet, the CSV's columns (needs pyarrow, the extra parquet).",

@@ -211,12 +211,18 @@ class Grid:
         -------
         numpy.ndarray, shape (N, 3)
         """
+        beyond = self._dead_beyond(shape, phi, moment)
+        return (beyond[:, None] @ self.segment_maps(shape))[:, 0].reshape(self.count, 3)
+
+    def _dead_beyond(self, shape: Shape, phi: np.ndarray, moment: np.ndarray) -> np.ndarray:
+        """(n, 6): for segment s, the sums of X x phi and phi over its disks s+1 on, less the
+        tip moment from the first three."""
         sums = np.empty((self.n + 1, 6))
         sums[:, :3] = cross(shape.p[self.disk_nodes], phi)
         sums[:, 3:] = phi
-        beyond = np.cumsum(sums[::-1], axis=0)[::-1][1:]  # segment s: its disks s+1 on
+        beyond = np.cumsum(sums[:0:-1], axis=0)[::-1]
         beyond[:, :3] -= moment
-        return (beyond[:, None] @ self.segment_maps(shape))[:, 0].reshape(self.count, 3)
+        return beyond
 
     def unit_suffix(self, shape: Shape) -> np.ndarray:
         """The sums over the disks from each on of X x phi and phi of each cable's hole loads at
@@ -261,13 +267,9 @@ class Grid:
         if shape.unit is not None or len(self.passes) == 1:
             return self.unit_loads(shape), self.disk_loads(shape, phi, moment)
         c = len(self.passes)
-        sums = np.empty((self.n + 1, 6))
-        sums[:, :3] = cross(shape.p[self.disk_nodes], phi)
-        sums[:, 3:] = phi
         stacked = np.empty((self.n, c + 1, 6))  # by segment: each cable's sums, then the dead loads'
         stacked[:, :c] = self.unit_suffix(shape)[:, 1:].transpose(1, 0, 2)
-        np.cumsum(sums[:0:-1], axis=0, out=stacked[::-1, c])  # segment s: its disks s+1 on
-        stacked[:, c, :3] -= moment
+        stacked[:, c] = self._dead_beyond(shape, phi, moment)
         g = stacked @ self.segment_maps(shape)  # (n, C+1, 3m)
         shape.unit = g[:, :c].transpose(1, 0, 2).reshape(c, self.count, 3)
         return shape.unit, g[:, c].reshape(self.count, 3)
