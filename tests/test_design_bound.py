@@ -168,3 +168,44 @@ def test_a_pass_at_ratio_one_counts_every_routing_of_the_straight_shape():
     assert halves.count(1.0, valid, 9.5, cap=10 * total) == 0
     listed = halves.within(1.0, valid, 10.5)
     assert len({tuple(r) for r in listed.tolist()}) == total
+
+
+@pytest.mark.parametrize(
+    "robot,tip,lo,hi,above",
+    first_fast(
+        [
+            (Robot(80, 4, 8, 12), (-15.0, 25.0, 65.0), 0.85, 0.87, 2.0),
+            (Robot(60, 3, 8, 8), (90.0, -20.0, 10.0), 0.8, 0.82, 0.5),
+            (Robot(80, 4, 8, 8), (-70.0, 60.0, 20.0), 0.6, 0.7, 3.0),
+            (Robot(100, 5, 8, 8), (20.0, -30.0, 80.0), 0.9, 0.905, 1.0),
+            (Robot(80, 4, 8, 12), (-15.0, 25.0, 65.0), 0.99, 1.0, 1.0),  # straight at ratio 1
+        ]
+    ),
+)
+def test_a_spread_bounds_every_routing_on_its_half_interval(robot, tip, lo, hi, above):
+    """halves.Spread, from a pass at either end of [lo, hi]: its bound never exceeds the
+    brute-force best at 241 ratios, its ball holds every routing whose brute-force error there is
+    below the radius, its filter between samples keeps each of them, and the filter drops most
+    of the others (one that keeps all would pass and say nothing)."""
+    target = Target(tip_mm=np.array(tip))
+    angles = allowed_angles(robot)
+    rows = np.array(list(itertools.product(range(len(angles)), repeat=robot.n)))  # the halves' order
+    errors = _sampled_errors(robot, angles, rows, target.tip_mm, lo, hi)
+    radius = float(errors.min()) + above
+    needed = np.flatnonzero(errors < radius)
+    halves = Halves(robot, angles, target)
+    valid = np.arange(len(angles))
+    second = len(angles) ** (robot.n - robot.n // 2)
+    for end, other in ((lo, hi), (hi, lo)):
+        spread = halves.spread(end, other, valid)
+        bound = spread.bound(halves.best(end, valid).nearest)
+        assert bound <= errors.min() + 1e-9
+        if errors.min() > 10.0 and hi - lo <= 0.02 and hi < 1.0:  # out of reach, narrow, not straight
+            assert bound > 0.5 * errors.min(), (bound, errors.min())
+        count, (a_idx, b_idx) = halves.pairs_within(end, valid, spread.radii(radius), cap=10 * len(rows))
+        ball = a_idx * second + b_idx
+        assert count == len(ball)
+        assert set(needed.tolist()) <= set(ball.tolist())
+        kept = ball[spread.close(a_idx, b_idx, radius)]
+        assert set(needed.tolist()) <= set(kept.tolist())
+        assert len(kept) < 0.5 * len(rows) or len(needed) > 0.25 * len(rows), (len(kept), len(needed), len(rows))

@@ -117,6 +117,9 @@ class _Interval:
     #: routings the ball query of ``_survivors`` is expected to hold: its count on the parent
     #: interval, over _BALL_SHRINK (a ball much too full is not counted again)
     full: float = field(default=0.0, compare=False)
+    #: whether a family value at its parent's middle sample was under half what the bound needed
+    #: (a target inside the families' reach): its parts try no family bound
+    hopeless: bool = field(default=False, compare=False)
 
 
 #: Work budget of one search, in half-routing chains enumerated (about 10 s on the paper's robot).
@@ -132,6 +135,11 @@ _BALL_CAP = 40_000
 #: with the displacement bound, about linear in the width, and the count like a volume): it only
 #: chooses when to count again, never what is settled.
 _BALL_SHRINK = 8.0
+#: Pairs a tip target's ball may hold on half an interval (``_point_survivors``: each costs a few
+#: feature differences at the Spread's samples); past it, the interval is split.
+_POINT_BALL_CAP = 400_000
+#: Pairs filtered at once between the Spread's samples (memory: about 500 bytes each).
+_CLOSE_BLOCK = 100_000
 #: Times ``prune`` halves an interval's cells (2^levels + 1 shared sample ratios).
 _PRUNE_LEVELS = 6
 #: Pairs kept from every meet-in-the-middle pass, from each first half's nearest second halves.
@@ -277,8 +285,8 @@ def design(
         for chunk in run_chunks(
             grid_chunk, tasks, workers, scheduler, lambda done, total: tracker.step_to(done, total, len(keys))
         ):
-            for key, (error, pairs) in chunk:
-                passes[key] = Best(error, pairs)
+            for key, (error, pairs, nearest) in chunk:
+                passes[key] = Best(error, pairs, nearest)
     for item in intervals:
         for r in (item.lo, item.hi):
             _pool(pool, best_at(r, item.valid))
@@ -318,9 +326,14 @@ def design(
             if bound >= threshold - half_tol:  # the whole interval at once
                 counted[0] += 1
                 continue
+            middle = samples(item.lo, item.hi)[len(samples(item.lo, item.hi)) // 2]
+            item.hopeless = halves.family_value(float(middle), np.array(item.valid)) < 0.5 * (threshold - half_tol)
         found = None
-        if survivors < survivor_budget and len(passes) + counted[0] < max_passes and item.full <= _BALL_CAP:
-            found = _survivors(
+        settle, ball_cap = (
+            (_survivors, _BALL_CAP) if target.profile_mm is not None else (_point_survivors, _POINT_BALL_CAP)
+        )
+        if survivors < survivor_budget and len(passes) + counted[0] < max_passes and item.full <= ball_cap:
+            found = settle(
                 robot,
                 phis,
                 halves,
@@ -352,11 +365,12 @@ def design(
             continue
         mid = 0.5 * (item.lo + item.hi)
         for lo, hi in ((item.lo, mid), (mid, item.hi)):
-            part = _Interval(0.0, lo, hi, item.valid, full=item.full / _BALL_SHRINK)
+            part = _Interval(0.0, lo, hi, item.valid, full=item.full / _BALL_SHRINK, hopeless=item.hopeless)
             _pool(pool, best_at(mid, item.valid))
             part.lower = _lower(halves, best_at, part)
             heapq.heappush(heap, part)
-    floor = min(floor, _final_floor(halves, best_at, left + heap, target, ends))
+    # the heap holds settled intervals only, unless the clock stopped the search
+    floor = min(floor, _final_floor(halves, best_at, left + (heap if stopped_by == "seconds" else []), target, ends))
     tracker.finish()
     candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
     lower = max(0.0, min(best_err - half_tol, floor))
@@ -395,8 +409,9 @@ def grid_chunk(task) -> list:
 
     Returns
     -------
-    list of ((float, tuple), (float, list))
-        Each pass's key with its best error and kept (error, routing) pairs.
+    list of ((float, tuple), (float, list, numpy.ndarray))
+        Each pass's key with its best error, kept (error, routing) pairs and each first half's
+        best error.
     """
     robot, phis, target, keys = task
     halves = Halves(robot, phis, target)
@@ -404,7 +419,7 @@ def grid_chunk(task) -> list:
     out = []
     for r, valid in keys:
         best = halves.best(r, np.array(valid), keep=_KEEP, neighbours=_NEIGHBOURS)
-        out.append(((r, valid), (best.error, best.pairs)))
+        out.append(((r, valid), (best.error, best.pairs, best.nearest)))
     return out
 
 
@@ -557,7 +572,7 @@ def _family_pays(item, target, best_at, needed) -> bool:
     """Whether to try halves.family_bound on an interval: a tip target, not tried on it yet, and
     the best at both ends above what it must show (the family bound is never above the best at a
     sample of the interval)."""
-    if item.family or target.profile_mm is not None:
+    if item.family or item.hopeless or target.profile_mm is not None:
         return False
     return min(best_at(item.lo, item.valid).error, best_at(item.hi, item.valid).error) > needed
 
@@ -641,6 +656,47 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
         tol=tol,
         incumbent=incumbent,
         keep=top,
+    )
+    return routings, result
+
+
+def _point_survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent, top):
+    """``_survivors`` for a tip target, by halves of the interval: on the half next to each end,
+    the routings that could beat ``radius + tol`` are found from that end's pass (halves.Spread:
+    each first half's own motion, the second halves' at most), filtered between the Spread's
+    samples and by ``prune``, and searched one by one. None when a ball holds more than
+    _POINT_BALL_CAP pairs or more than ``cap`` routings are left (the interval is split
+    instead; ``item.full`` then says how many the ball held)."""
+    if radius < 0:
+        return np.zeros((0, robot.n), dtype=int), None
+    valid = np.array(item.valid)
+    mid = 0.5 * (item.lo + item.hi)
+    rows, grids = [], []
+    for end in (item.lo, item.hi):
+        spread = halves.spread(end, mid, valid)
+        if spread.bound(best_at(end, item.valid).nearest) >= radius:  # the half at once
+            continue
+        count, pairs = halves.pairs_within(end, valid, spread.radii(radius), _POINT_BALL_CAP)
+        if pairs is None:
+            item.full = count
+            return None
+        a_idx, b_idx = pairs
+        blocks = range(0, len(a_idx), _CLOSE_BLOCK)
+        keep = np.zeros(len(a_idx), dtype=bool)
+        for i in blocks:
+            keep[i : i + _CLOSE_BLOCK] = spread.close(a_idx[i : i + _CLOSE_BLOCK], b_idx[i : i + _CLOSE_BLOCK], radius)
+        lo, hi = min(end, mid), max(end, mid)
+        routings = prune(halves, halves.routings(end, valid, a_idx[keep], b_idx[keep]), lo, hi, radius)
+        rows.append(routings)
+        grids += [np.linspace(lo, hi, 3)] * len(routings)
+    routings = np.concatenate(rows) if rows else np.zeros((0, robot.n), dtype=int)
+    if len(routings) > cap:
+        return None
+    if len(routings) == 0:
+        return routings, None
+    curves = RoutingCurves(robot, phis, routings)
+    result = minimise(
+        curves.evaluator(target), np.arange(len(routings)), grids, target.vector, tol=tol, incumbent=incumbent, keep=top
     )
     return routings, result
 

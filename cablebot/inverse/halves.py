@@ -27,6 +27,9 @@ MEMORY_LIMIT = 2 * 2**30
 _COUNT_SUBSET = 16
 #: Ratios sampled inside an interval to bound how far the segments move on it.
 _SAMPLES = 9
+#: Meet-in-the-middle passes kept (each some 20 MB on the paper's robot): the branch and bound
+#: comes back to an interval's two ends.
+_PASSES_KEPT = 8
 
 
 def check_max_phi(max_phi_deg: float | None) -> None:
@@ -260,6 +263,11 @@ class _Pass:
         self.copies = len(data) if len(data) > 1 and bool(np.all(data == data[0])) else 1
         self.tree = cKDTree(data[:1] if self.copies > 1 else data)
         self.nearest = None
+        #: second halves' levers (B, n2 - 1): from the end of each segment but the last to the tip
+        #: (``Halves.spread``; tip targets only)
+        self.levers = None
+        if target.profile_mm is None:
+            self.levers = np.linalg.norm(pts_b[:, -1:] - pts_b[:, :-1], axis=-1)
 
     def routings(self, a_idx, b_idx) -> np.ndarray:
         """Routings (K, n) as indices into the allowed angles, from first and second half indices."""
@@ -279,12 +287,13 @@ class Halves:
         self.tables = _Tables(robot, self.phis_deg)
         self._cache: OrderedDict = OrderedDict()
         self.families: dict = {}
+        self._digits: dict = {}
 
     def _pass(self, r: float, valid: np.ndarray) -> _Pass:
         key = (r, tuple(valid.tolist()))
         if key not in self._cache:
             self._cache[key] = _Pass(self.robot, self.phis_deg, self.tables, valid, r, self.target)
-            while len(self._cache) > 2:
+            while len(self._cache) > _PASSES_KEPT:
                 self._cache.popitem(last=False)
         self._cache.move_to_end(key)
         return self._cache[key]
@@ -341,7 +350,9 @@ class Halves:
         top = top[np.argsort(total[top])]
         routings = p.routings(top // k, idx.ravel()[top])
         return Best(
-            float(total[top[0]]), [(float(total[i]), tuple(row.tolist())) for i, row in zip(top, routings, strict=True)]
+            float(total[top[0]]),
+            [(float(total[i]), tuple(row.tolist())) for i, row in zip(top, routings, strict=True)],
+            np.sqrt(dist[:, 0] ** 2 + p.base) * p.scale,
         )
 
     def count(self, r: float, valid: np.ndarray, radius: float, cap: int) -> int:
@@ -408,12 +419,200 @@ class Halves:
         b_idx = np.concatenate([np.asarray(x, dtype=int) for x in lists]) if len(a_idx) else np.zeros(0, dtype=int)
         return p.routings(a_idx, b_idx)
 
+    def digits(self, base: int, length: int) -> np.ndarray:
+        """``digits`` of every half routing of ``length`` segments of ``base`` angles (kept)."""
+        key = (base, length)
+        if key not in self._digits:
+            self._digits[key] = digits(np.arange(base**length), base, length)
+        return self._digits[key]
+
+    def spread(self, end: float, other: float, valid: np.ndarray) -> Spread:
+        """How far the halves move on the half interval from ratio ``end`` to ``other`` (a tip target).
+
+        Parameters
+        ----------
+        end : float
+            The ratio of a meet-in-the-middle pass (an end of an interval).
+        other : float
+            The other end of the half interval (the interval's middle).
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles to use.
+
+        Returns
+        -------
+        Spread
+        """
+        return Spread(self, self._pass(end, valid), end, other)
+
+    def pairs_within(self, r: float, valid: np.ndarray, radii: np.ndarray, cap: int):
+        """Every (first half, second half) pair within its first half's radius at ratio r.
+
+        Parameters
+        ----------
+        r : float
+            Shortening ratio 1 - pull/La.
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles to use.
+        radii : numpy.ndarray, shape (A,)
+            Per first half, mm of the target's error (a tip target).
+        cap : int
+            Past this many pairs, None (the caller splits the interval instead).
+
+        Returns
+        -------
+        count : int
+            How many pairs.
+        pairs : (numpy.ndarray, numpy.ndarray) or None
+            First and second half indices (K,) each; None past ``cap``.
+        """
+        p = self._pass(r, valid)
+        radii = np.maximum(radii, 0.0)
+        stride = len(p.query) // _COUNT_SUBSET
+        if stride > 1:  # a ball much too full is seen from a subset of the first halves
+            part = p.tree.query_ball_point(p.query[::stride], r=radii[::stride], return_length=True)
+            estimate = int(part.sum()) * p.copies * stride
+            if estimate > 2 * cap:
+                return estimate, None
+        lists = p.tree.query_ball_point(p.query, r=radii)
+        sizes = [len(x) for x in lists]
+        count = sum(sizes) * p.copies
+        if count > cap:
+            return count, None
+        if p.copies > 1:  # the one point stands for every second half
+            lists = [list(range(p.copies)) if len(x) else [] for x in lists]
+            sizes = [len(x) for x in lists]
+        a_idx = np.repeat(np.arange(len(lists)), sizes)
+        b_idx = np.concatenate([np.asarray(x, dtype=int) for x in lists]) if len(a_idx) else np.zeros(0, dtype=int)
+        return count, (a_idx, b_idx)
+
+    def routings(self, r: float, valid: np.ndarray, a_idx, b_idx) -> np.ndarray:
+        """Routings (K, n) as indices into the allowed angles, from first and second half indices."""
+        return self._pass(r, valid).routings(a_idx, b_idx)
+
+
+class Spread:
+    """How far every routing of a tip target moves on a half interval, by its two halves.
+
+    A routing's error at ratio r is |q_a(r) - y_b(r)|: q_a the target seen from the end of its
+    first half a, y_b the tip features of its second half b in that frame. Over the half
+    interval from ``end`` (a meet-in-the-middle pass) to ``other``, q_a moves by at most
+    ``first[a]`` (taken at _SAMPLES ratios, each sample step's path at most twice its chord: the
+    estimate of ``displacement_bound``) and every y_b by at most ``second`` (a telescoping sum
+    over its segments with each segment's own chord and rotation change and its real lever,
+    the distance from the segment's end to the tip plus how far that moves), so no routing with
+    first half a does better there than its error at ``end`` less first[a] + second.
+    """
+
+    def __init__(self, halves: Halves, p: _Pass, end: float, other: float) -> None:
+        robot, target = halves.robot, halves.target
+        self.halves, self.p, self.end, self.other = halves, p, end, other
+        self.ratios = np.linspace(end, other, _SAMPLES)
+        valid = p.valid
+        rot, shift = _transforms(halves, valid, self.ratios)  # (H, P, 3, 3), (H, P, 3)
+        self.rot, self.shift = rot, shift
+        self.q = _first_queries(rot, shift, p.n1, target)  # (P, A, D)
+        self.first, self.first_steps = _spread(self.q)
+        # per angle: the chord's and the rotation's change from ``end`` (as displacement_bound)
+        c, qq = halves.tables.chords_rotations(valid, self.ratios)
+        move_c = robot.l0 * _spread(c.transpose(1, 0, 2))[0]  # (H,)
+        dq = np.linalg.norm(qq - qq[:, :1], axis=(-2, -1)) / math.sqrt(2)
+        step_q = np.linalg.norm(np.diff(qq, axis=1), axis=(-2, -1)) / math.sqrt(2)
+        move_q = np.minimum((np.maximum(dq[:, :-1], dq[:, 1:]) + step_q).max(axis=1), 2.0)
+        b_digits = halves.digits(p.n_h, p.n2)
+        moved = np.zeros(len(b_digits))
+        turned = np.zeros(len(b_digits))
+        for j in range(p.n2 - 1, -1, -1):  # from the tip end: segment j moves its end and turns the rest
+            h = b_digits[:, j]
+            lever = p.levers[:, j] + moved if j < p.n2 - 1 else 0.0
+            moved = moved + move_c[h] + move_q[h] * lever
+            turned = turned + move_q[h]
+        if target.normal is not None:
+            moved = np.hypot(moved, target.weight_mm * turned)
+        self.second = float(moved.max()) if len(moved) else 0.0
+
+    def bound(self, nearest: np.ndarray) -> float:
+        """No routing does better on the half interval than this, mm.
+
+        Parameters
+        ----------
+        nearest : numpy.ndarray, shape (A,)
+            Each first half's best error at ``end`` (``Best.nearest``).
+        """
+        return float(np.min(nearest - self.first)) - self.second
+
+    def radii(self, radius: float) -> np.ndarray:
+        """Per first half, the error at ``end`` within which a routing could come within
+        ``radius`` on the half interval."""
+        return radius + self.first + self.second
+
+    def close(self, a_idx: np.ndarray, b_idx: np.ndarray, radius: float) -> np.ndarray:
+        """Which pairs could come within ``radius`` between two neighbouring samples (K,) bool.
+
+        Between samples i and i + 1 a pair's error is at least the mean of its errors there less
+        the chords of q_a and y_b (their paths at most twice their chords, the estimate above).
+        """
+        if len(a_idx) == 0:
+            return np.zeros(0, dtype=bool)
+        used, inverse = np.unique(b_idx, return_inverse=True)
+        y = _second_features(self.rot, self.shift, digits(used, self.p.n_h, self.p.n2), self.halves.target)
+        steps_b = np.linalg.norm(np.diff(y, axis=0), axis=-1)  # (P - 1, U)
+        err = np.linalg.norm(self.q[:, a_idx] - y[:, inverse], axis=-1)  # (P, K)
+        lower = 0.5 * (err[:-1] + err[1:]) - self.first_steps[:, a_idx] - steps_b[:, inverse]
+        return lower.min(axis=0) < radius
+
+
+def _spread(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """How far features (P, K, D) at ascending samples move from the first (K,) at most, each
+    sample step's path at most twice its chord, and the chords (P - 1, K)."""
+    steps = np.linalg.norm(np.diff(f, axis=0), axis=-1)
+    dist = np.linalg.norm(f - f[:1], axis=-1)
+    return (np.maximum(dist[:-1], dist[1:]) + steps).max(axis=0), steps
+
+
+def _first_queries(rot: np.ndarray, shift: np.ndarray, n1: int, target) -> np.ndarray:
+    """The target's features seen from the end of every first half (P, A, D), at every sample
+    of segment transforms (H, P, 3, 3), (H, P, 3); first halves in the order of ``_chains``."""
+    # component by component, (P, C) arrays (as _second_features)
+    n_p = rot.shape[1]
+    r = [[rot[:, :, i, k].T[:, None, :] for k in range(3)] for i in range(3)]  # (P, 1, H)
+    s = [shift[:, :, i].T[:, None, :] for i in range(3)]
+    frame = [[np.full((n_p, 1), float(i == k)) for k in range(3)] for i in range(3)]
+    point = [np.zeros((n_p, 1)) for _ in range(3)]
+    for _ in range(n1):
+        f = [[v[:, :, None] for v in row] for row in frame]
+        point = [(point[i][:, :, None] + sum(f[i][j] * s[j] for j in range(3))).reshape(n_p, -1) for i in range(3)]
+        frame = [[sum(f[i][j] * r[j][k] for j in range(3)).reshape(n_p, -1) for k in range(3)] for i in range(3)]
+    d = [target.tip_mm[i] - point[i] for i in range(3)]
+    q = [sum(frame[j][i] * d[j] for j in range(3)) for i in range(3)]  # frame transposed
+    if target.normal is not None:
+        q += [target.weight_mm * sum(frame[j][i] * target.normal[j] for j in range(3)) for i in range(3)]
+    return np.stack(q, axis=-1)
+
+
+def _second_features(rot: np.ndarray, shift: np.ndarray, picked: np.ndarray, target) -> np.ndarray:
+    """Tip features (P, U, D) of second halves with segment angles ``picked`` (U, n2), in the
+    first segment's base frame, at every sample of segment transforms (H, P, 3, 3), (H, P, 3)."""
+    # component by component (P, U) arrays: numpy's products of many 3 x 3 matrices are slower
+    r, s = rot.transpose(2, 3, 1, 0), shift.transpose(2, 1, 0)  # (3, 3, P, H), (3, P, H)
+    h = picked[:, -1]
+    y = [s[i][:, h] for i in range(3)]
+    z = [r[i, 2][:, h] for i in range(3)]
+    for j in range(picked.shape[1] - 2, -1, -1):
+        h = picked[:, j]
+        m = [[r[i, k][:, h] for k in range(3)] for i in range(3)]
+        y = [s[i][:, h] + m[i][0] * y[0] + m[i][1] * y[1] + m[i][2] * y[2] for i in range(3)]
+        z = [m[i][0] * z[0] + m[i][1] * z[1] + m[i][2] * z[2] for i in range(3)]
+    if target.normal is not None:
+        y = y + [target.weight_mm * v for v in z]
+    return np.stack(y, axis=-1)
+
 
 class Best:
-    """A pass's best error, mm, and its kept (error, routing) pairs, best first."""
+    """A pass's best error, mm, its kept (error, routing) pairs, best first, and each first half's
+    best error (A,), mm (``Spread.bound``)."""
 
-    def __init__(self, error: float, pairs: list) -> None:
-        self.error, self.pairs = error, pairs
+    def __init__(self, error: float, pairs: list, nearest: np.ndarray | None = None) -> None:
+        self.error, self.pairs, self.nearest = error, pairs, nearest
 
 
 def samples(lo: float, hi: float) -> np.ndarray:
