@@ -14,8 +14,8 @@
 5. `--workers 1` against `--workers 2` on the paper's robot (the same JSON outside timing): wall
    time of the whole process, and whether the answers are equal.
 6. The paper's robot on the far target (300, 0, 0) and on (30, 70, 150): the error, the lower
-   bound (the family bounds' and the chain length's, halves.py) and the gap; and the far target
-   with the work that certifies it (max_passes 400).
+   bound and the gap with the default work, then each with the work that certifies it
+   (``--work 1000``), on one process and on two workers (the same answer and certificate).
 
 Run: .venv/bin/python bench/bench_design.py (``workers`` for row 5 alone, ``bound`` for row 6)
 """
@@ -168,8 +168,15 @@ def workers_row() -> None:
 
 def bound_row() -> None:
     paper = Robot(180, 9, 8, 12)
-    # the default work, then the far target with the work that certifies it (136 ratios used)
-    runs = [((300.0, 0.0, 0.0), {}), ((30.0, 70.0, 150.0), {}), ((300.0, 0.0, 0.0), {"max_passes": 400, "ratios": 24})]
+    # the default work, then each target with the work that certifies it, on 1 and 2 workers
+    runs = [
+        ((300.0, 0.0, 0.0), {}),
+        ((30.0, 70.0, 150.0), {}),
+        ((300.0, 0.0, 0.0), {"max_passes": FAR_WORK}),
+        ((300.0, 0.0, 0.0), {"max_passes": FAR_WORK, "workers": 2}),
+        ((30.0, 70.0, 150.0), {"max_passes": NEAR_WORK}),
+        ((30.0, 70.0, 150.0), {"max_passes": NEAR_WORK, "workers": 2}),
+    ]
     for tip, work in runs:
         natural_branches.cache_clear()
         start = time.perf_counter()
@@ -177,9 +184,13 @@ def bound_row() -> None:
         wall = time.perf_counter() - start
         print(
             f"design paper robot --tip {tip} {work or ''}: {wall:.1f} s wall ({load()}), error "
-            f"{result.candidates[0].error_mm:.6f} mm, lower bound {result.lower_bound_mm:.6f} mm, gap "
-            f"{result.gap_mm:.6f} mm, certified {result.certified}"
+            f"{result.candidates[0].error_mm:.10f} mm, lower bound {result.lower_bound_mm:.10f} mm, gap "
+            f"{result.gap_mm:.3g} mm, certified {result.certified}, work {result.work}, ratios {result.ratios}"
         )
+
+
+#: Work (``--work``) that certifies the paper robot's far and near targets (``bound_row``).
+FAR_WORK, NEAR_WORK = 1000, 1000
 
 
 if __name__ == "__main__":

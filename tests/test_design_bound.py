@@ -103,16 +103,18 @@ def test_a_search_cut_short_reports_a_lower_bound_below_the_true_best(robot, tip
         assert result.lower_bound_mm > 0.5 * best
 
 
-@pytest.mark.slow  # the paper's robot: about a minute and a half here
-def test_the_far_target_of_the_papers_robot_gets_a_lower_bound_that_says_something():
-    """(300, 0, 0) is out of reach (the best design is 148.046 mm away): the lower bound, once 0,
-    is above what the chain's length alone gives (120 mm) and below the design's error."""
+@pytest.mark.slow  # the paper's robot: about two and a half minutes here
+def test_the_far_target_of_the_papers_robot_is_certified():
+    """(300, 0, 0) is out of reach (the best design is 148.046 mm away): with the work of
+    bench/bench_design.py's bound row the lower bound meets the answer to 1e-6 mm, far above
+    what the chain's length alone gives (120 mm)."""
     robot = Robot(180, 9, 8, 12)
-    result = design(robot, np.array([300.0, 0.0, 0.0]), top=1)
+    result = design(robot, np.array([300.0, 0.0, 0.0]), top=1, max_passes=1000)
     first = result.candidates[0].error_mm
     assert first == pytest.approx(148.04643, abs=1e-4)
-    assert 140.0 < result.lower_bound_mm <= first
-    assert result.gap_mm == pytest.approx(first - result.lower_bound_mm, abs=1e-6)
+    assert result.certified and result.stopped_by is None
+    assert first - 1e-6 <= result.lower_bound_mm <= first
+    assert result.gap_mm <= 1e-6
 
 
 def _sampled_errors(robot, phis, rows, target, lo, hi, count=241):

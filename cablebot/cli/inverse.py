@@ -410,6 +410,14 @@ def _reach_rod(
 @workers_option
 @scheduler_option
 @click.option(
+    "--work",
+    metavar="PASSES",
+    type=positive_int,
+    help="Work budget: meet-in-the-middle passes, each one ratio (about 0.4 s on the paper's robot; a family "
+    "bound or a ball query counts as one). Decides certification the same on any machine. Default from the "
+    "robot's size: 30 on the paper's robot, about 10 s.",
+)
+@click.option(
     "--budget",
     metavar="SECONDS",
     type=strict_float,
@@ -434,6 +442,7 @@ def design(
     output: Path | None,
     workers: int,
     scheduler: str | None,
+    work: int | None,
     budget: float | None,
     json_: bool,
 ) -> None:
@@ -492,6 +501,7 @@ def design(
             progress=advance,
             workers=workers,
             scheduler=scheduler,
+            max_passes=work,
             budget_s=budget,
             on_gap=lambda gap: bar.note(f"the first design could be beaten by {gap:.3g} mm at most"),
         )
@@ -554,6 +564,7 @@ def design(
     search_doc = {
         "routings_searched": result.routings_searched,
         "ratios": result.ratios,
+        "work": result.work,
         "routings_searched_one_by_one": result.survivors,
         "certified": result.certified,
         "certified_ranks": result.certified_ranks,

@@ -104,6 +104,8 @@ class Design:
     #: what ended the search before every interval was settled: None (nothing), "work" (the
     #: chain budget, the same on any machine) or "seconds" (the wall-clock cap: machine-dependent)
     stopped_by: str | None = None
+    #: units of work used (``max_passes``): meet-in-the-middle passes, family bounds, ball queries
+    work: int = 0
 
 
 @dataclass(order=True)
@@ -202,7 +204,9 @@ def design(
     ratios : int, optional
         Size of the first grid of shortening ratios (default from CHAIN_BUDGET).
     max_passes : int, optional
-        Ratios searched by meet-in-the-middle in all (default from CHAIN_BUDGET).
+        The work budget: meet-in-the-middle passes (one ratio each), family bounds and ball
+        queries, one unit each (default from CHAIN_BUDGET; the first grid's size does not grow
+        with it, so more work goes to the branch and bound). The same on any machine.
     survivor_cap, survivor_budget : int, optional
         Routings searched one by one per interval, and in all.
     physical : bool, optional
@@ -242,10 +246,11 @@ def design(
     check_size(robot, len(phis), target, halves=not fit_only)  # a fit alone builds no halves
     n1 = robot.n // 2
     chains = len(phis) ** n1 + len(phis) ** (robot.n - n1)
+    default_passes = int(min(max(CHAIN_BUDGET // chains, 30), 400))
     if max_passes is None:
-        max_passes = int(min(max(CHAIN_BUDGET // chains, 30), 400))
-    if ratios is None:
-        ratios = max(min(int(0.8 * max_passes), 96), 8)
+        max_passes = default_passes
+    if ratios is None:  # from the robot's size, not the budget: more work goes to the branch and bound
+        ratios = max(min(int(0.8 * default_passes), 96), 8)
     check_size(robot, len(phis), target, ratios, halves=not fit_only)  # the segment tables too
     half_tol = tol / 2  # the search and the final re-solve each take half
     curves_all = RoutingCurves(robot, phis, np.zeros((1, robot.n), dtype=int))
@@ -302,75 +307,71 @@ def design(
     best_err = polished.error
     best_routing = tuple(ranked[int(np.argmin(polished.errors))].tolist())
     heap = [_Interval(_lower(halves, best_at, it), it.lo, it.hi, it.valid) for it in intervals]
-    heapq.heapify(heap)
-    survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
-    counted = [0]  # ball queries and family bounds, which cost about a pass each on big robots
-    left: list[_Interval] = []  # intervals the budget left unsettled
     threshold = _kth_best(scores, top)  # a routing must beat it to enter the list
+    # the branch and bound, in rounds of independent chunks (here or on workers): each open
+    # interval of the first grid is a chunk, searched with the scores known at the round's start
+    # and an equal share of the work left; a chunk the share stops goes on in the next round
+    chunks = [[item] for item in sorted(heap) if item.lower < threshold - half_tol]
+    survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
+    made, used = 0, 0  # passes the chunks made, and their work (passes, family bounds, ball queries)
     stopped_by = None
-    while heap:
-        item = heapq.heappop(heap)
-        if on_gap is not None:  # the popped interval holds the lowest bound still open
-            on_gap(max(0.0, best_err - min(floor, item.lower)))
-        if item.lower >= threshold - half_tol:
+    deadline = None if budget_s is None else time.time() + budget_s - (time.monotonic() - began)
+    grid_passes = len(passes)
+    while chunks:
+        work = max_passes - grid_passes - used
+        if work <= 0 or survivors >= survivor_budget or (deadline is not None and time.time() > deadline):
+            stopped_by = stopped_by or ("seconds" if deadline is not None and time.time() > deadline else "work")
             break
-        if budget_s is not None and time.monotonic() - began > budget_s:
-            heapq.heappush(heap, item)  # unsettled: its bound stands
-            stopped_by = "seconds"
-            break
-        if _family_pays(item, target, best_at, threshold - half_tol) and len(passes) + counted[0] < max_passes:
-            item.family = True
-            bound = family_bound(
-                halves, item.lo, item.hi, np.array(item.valid), threshold - half_tol, _at_end(ends, item)
-            )
-            if bound >= threshold - half_tol:  # the whole interval at once
-                counted[0] += 1
-                continue
-            middle = samples(item.lo, item.hi)[len(samples(item.lo, item.hi)) // 2]
-            item.hopeless = halves.family_value(float(middle), np.array(item.valid)) < 0.5 * (threshold - half_tol)
-        found = None
-        settle, ball_cap = (
-            (_survivors, _BALL_CAP) if target.profile_mm is not None else (_point_survivors, _POINT_BALL_CAP)
-        )
-        if survivors < survivor_budget and len(passes) + counted[0] < max_passes and item.full <= ball_cap:
-            found = settle(
+        # an equal share of the work left each (a chunk that needs less gives the rest back to the
+        # next round), and the routings to search one by one left (rarely the limit)
+        share, survivor_share = max(1, work // len(chunks)), survivor_budget - survivors
+        chunk_tasks = [
+            _ChunkTask(
                 robot,
                 phis,
-                halves,
-                best_at,
-                item,
-                threshold - half_tol,
-                survivor_cap,
                 target,
-                half_tol,
-                threshold,
+                ends,
+                items,
+                {k: passes[k] for k in {(float(r), it.valid) for it in items for r in (it.lo, it.hi)}},
+                dict(scores),
                 top,
+                half_tol,
+                share,
+                survivor_share,
+                survivor_cap,
+                deadline,
             )
-            counted[0] += 1
-        if found is not None:
-            routings, result = found
-            survivors += len(routings)
-            if result is not None:
-                for row, e in zip(routings.tolist(), result.errors.tolist(), strict=True):
-                    scores[tuple(row)] = min(scores.get(tuple(row), np.inf), e)
-                threshold = _kth_best(scores, top)
-                if result.error < best_err:
-                    best_err, best_routing = result.error, tuple(routings[int(np.argmin(result.errors))].tolist())
-                if not result.certified:
-                    floor = min(floor, result.lower_bound)
-            continue
-        if len(passes) + counted[0] >= max_passes or item.hi - item.lo < 1e-12:
-            left.append(item)
-            stopped_by = stopped_by or "work"
-            continue
-        mid = 0.5 * (item.lo + item.hi)
-        for lo, hi in ((item.lo, mid), (mid, item.hi)):
-            part = _Interval(0.0, lo, hi, item.valid, full=item.full / _BALL_SHRINK, hopeless=item.hopeless)
-            _pool(pool, best_at(mid, item.valid))
-            part.lower = _lower(halves, best_at, part)
-            heapq.heappush(heap, part)
-    # the heap holds settled intervals only, unless the clock stopped the search
-    floor = min(floor, _final_floor(halves, best_at, left + (heap if stopped_by == "seconds" else []), target, ends))
+            for items in chunks
+        ]
+        if on_gap is not None:  # the lowest bound still open
+            on_gap(max(0.0, best_err - min(floor, min(it.lower for items in chunks for it in items))))
+        chunks = []
+        for index, outcome in enumerate(_settled(chunk_tasks, workers, scheduler)):
+            for row, e in outcome.scores.items():
+                scores[row] = min(scores.get(row, np.inf), e)
+            for row, e in outcome.pool.items():
+                pool[row] = min(pool.get(row, np.inf), e)
+            if outcome.best_error < best_err:
+                best_err, best_routing = outcome.best_error, outcome.best_routing
+            floor = min(floor, outcome.floor)
+            survivors += outcome.survivors
+            made += outcome.passes
+            used += outcome.work
+            passes.update(outcome.bests)
+            stopped_by = stopped_by or outcome.stopped_by
+            if outcome.left:
+                chunks.append(outcome.left)
+            for _ in range(outcome.passes):
+                tracker.step()
+            if on_gap is not None:
+                pending = [task.items for task in chunk_tasks[index + 1 :]] + chunks
+                open_lower = min((it.lower for items in pending for it in items), default=np.inf)
+                on_gap(max(0.0, best_err - min(floor, open_lower)))
+        threshold = _kth_best(scores, top)
+        chunks = [[it for it in items if it.lower < threshold - half_tol] for items in chunks]
+        chunks = [items for items in chunks if items]
+    left = [it for items in chunks for it in items]  # intervals the budget left unsettled
+    floor = min(floor, _final_floor(halves, best_at, left, target, ends))
     tracker.finish()
     candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
     lower = max(0.0, min(best_err - half_tol, floor))
@@ -383,7 +384,7 @@ def design(
     return Design(
         candidates=candidates,
         routings_searched=len(phis) ** robot.n,
-        ratios=len(passes),
+        ratios=grid_passes + made,
         survivors=survivors,
         lower_bound_mm=lower,
         gap_mm=gap,
@@ -392,6 +393,168 @@ def design(
         phis_deg=tuple(phis.tolist()),
         certified_ranks=_leading_certified(candidates),
         stopped_by=None if gap <= tol else stopped_by or "work",
+        work=grid_passes + used,
+    )
+
+
+def _settled(tasks, workers, scheduler):
+    """The chunks' outcomes in order: one by one here (so that the gap is told as each ends), or
+    from run_chunks on workers."""
+    from ..parallel import run_chunks
+
+    if workers <= 1 and scheduler is None:
+        for task in tasks:
+            yield settle_chunk(task)
+    else:
+        yield from run_chunks(settle_chunk, tasks, workers, scheduler)
+
+
+@dataclass(frozen=True)
+class _ChunkTask:
+    """A chunk of the branch and bound: its intervals, the passes at their ends, the scores known
+    (the list's threshold), and its shares of the work and of the routings searched one by one."""
+
+    robot: Robot
+    phis: np.ndarray
+    target: Target
+    ends: np.ndarray
+    items: list
+    bests: dict
+    scores: dict
+    top: int
+    half_tol: float
+    work: int
+    survivor_work: int
+    survivor_cap: int
+    deadline: float | None
+
+
+@dataclass
+class _ChunkOutcome:
+    """What a chunk found: scores and pooled routings, its best, the lowest bound of what it could
+    not settle, the intervals its share left (with the passes at their ends), and its counts."""
+
+    scores: dict
+    pool: dict
+    best_error: float
+    best_routing: tuple | None
+    floor: float
+    left: list
+    bests: dict
+    survivors: int
+    passes: int
+    work: int
+    stopped_by: str | None
+
+
+def settle_chunk(task: _ChunkTask) -> _ChunkOutcome:
+    """Branch and bound on a chunk's intervals, best bound first, with its own segment tables.
+
+    Module-level and pure (cablebot/parallel sends it to other processes): its result depends on
+    its task alone. Each popped interval that could still beat the K-th best is settled by a
+    family bound, or its routings that could win are searched one by one (``_survivors``), or it
+    is split at a new meet-in-the-middle pass; family bounds and ball queries cost one unit of
+    work each, as a pass does.
+
+    Parameters
+    ----------
+    task : _ChunkTask
+
+    Returns
+    -------
+    _ChunkOutcome
+    """
+    robot, phis, target, top, half_tol = task.robot, task.phis, task.target, task.top, task.half_tol
+    halves = Halves(robot, phis, target)
+    known = dict(task.bests)
+    made = [0]
+
+    def best_at(r, valid):
+        key = (float(r), valid)
+        if key not in known:
+            known[key] = halves.best(float(r), np.array(valid), keep=_KEEP, neighbours=_NEIGHBOURS)
+            made[0] += 1
+        return known[key]
+
+    scores, pool = dict(task.scores), dict[tuple, float]()
+    heap = list(task.items)
+    heapq.heapify(heap)
+    best_err, best_routing = np.inf, None
+    survivors, floor, counted = 0, np.inf, 0
+    left: list[_Interval] = []
+    threshold = _kth_best(scores, top)
+    stopped_by = None
+    settle, ball_cap = (_survivors, _BALL_CAP) if target.profile_mm is not None else (_point_survivors, _POINT_BALL_CAP)
+    while heap:
+        item = heapq.heappop(heap)
+        if item.lower >= threshold - half_tol:
+            break
+        if task.deadline is not None and time.time() > task.deadline:
+            heapq.heappush(heap, item)
+            left += [it for it in heap if it.lower < threshold - half_tol]
+            stopped_by = "seconds"
+            break
+        if _family_pays(item, target, best_at, threshold - half_tol) and made[0] + counted < task.work:
+            item.family = True
+            valid = np.array(item.valid)
+            bound = family_bound(halves, item.lo, item.hi, valid, threshold - half_tol, _at_end(task.ends, item))
+            counted += 1
+            if bound >= threshold - half_tol:  # the whole interval at once
+                continue
+            ratios = samples(item.lo, item.hi)
+            middle = ratios[len(ratios) // 2]
+            item.hopeless = halves.family_value(float(middle), valid) < 0.5 * (threshold - half_tol)
+        found = None
+        if survivors < task.survivor_work and made[0] + counted < task.work and item.full <= ball_cap:
+            found = settle(
+                robot,
+                phis,
+                halves,
+                best_at,
+                item,
+                threshold - half_tol,
+                task.survivor_cap,
+                target,
+                half_tol,
+                threshold,
+                top,
+            )
+            counted += 1
+        if found is not None:
+            routings, result = found
+            survivors += len(routings)
+            if result is not None:
+                for row, e in zip(routings.tolist(), result.errors.tolist(), strict=True):
+                    scores[tuple(row)] = min(scores.get(tuple(row), np.inf), e)
+                threshold = _kth_best(scores, top)
+                if result.error < best_err:
+                    best_err, best_routing = result.error, tuple(routings[int(np.argmin(result.errors))].tolist())
+                if not result.certified:
+                    floor = min(floor, result.lower_bound)
+            continue
+        if made[0] + counted >= task.work or survivors >= task.survivor_work or item.hi - item.lo < 1e-12:
+            left.append(item)
+            stopped_by = stopped_by or ("work" if item.hi - item.lo < 1e-12 else None)
+            continue
+        mid = 0.5 * (item.lo + item.hi)
+        _pool(pool, best_at(mid, item.valid))
+        for lo, hi in ((item.lo, mid), (mid, item.hi)):
+            part = _Interval(0.0, lo, hi, item.valid, full=item.full / _BALL_SHRINK, hopeless=item.hopeless)
+            part.lower = _lower(halves, best_at, part)
+            heapq.heappush(heap, part)
+    ends = {(float(r), it.valid) for it in left for r in (it.lo, it.hi)}
+    return _ChunkOutcome(
+        scores={k: v for k, v in scores.items() if task.scores.get(k) != v},
+        pool=pool,
+        best_error=best_err,
+        best_routing=best_routing,
+        floor=floor,
+        left=left,
+        bests={k: known[k] for k in ends},
+        survivors=survivors,
+        passes=made[0],
+        work=made[0] + counted,
+        stopped_by=stopped_by,
     )
 
 

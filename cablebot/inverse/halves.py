@@ -412,12 +412,9 @@ class Halves:
             The routings, as indices into the allowed angles.
         """
         p = self._pass(r, valid)
-        lists = p.tree.query_ball_point(p.query, r=p.radii(radius))
-        if p.copies > 1:  # the one point stands for every second half
-            lists = [list(range(p.copies)) if len(x) else [] for x in lists]
-        a_idx = np.repeat(np.arange(len(lists)), [len(x) for x in lists])
-        b_idx = np.concatenate([np.asarray(x, dtype=int) for x in lists]) if len(a_idx) else np.zeros(0, dtype=int)
-        return p.routings(a_idx, b_idx)
+        _, pairs = self.pairs_within(r, valid, p.radii(radius), cap=math.inf)
+        assert pairs is not None
+        return p.routings(*pairs)
 
     def digits(self, base: int, length: int) -> np.ndarray:
         """``digits`` of every half routing of ``length`` segments of ``base`` angles (kept)."""
@@ -444,7 +441,7 @@ class Halves:
         """
         return Spread(self, self._pass(end, valid), end, other)
 
-    def pairs_within(self, r: float, valid: np.ndarray, radii: np.ndarray, cap: int):
+    def pairs_within(self, r: float, valid: np.ndarray, radii: np.ndarray, cap: float):
         """Every (first half, second half) pair within its first half's radius at ratio r.
 
         Parameters
@@ -454,8 +451,8 @@ class Halves:
         valid : numpy.ndarray of int, shape (H,)
             Indices of the allowed angles to use.
         radii : numpy.ndarray, shape (A,)
-            Per first half, mm of the target's error (a tip target).
-        cap : int
+            Per first half, the tree distance (for a tip target, mm of its error).
+        cap : float
             Past this many pairs, None (the caller splits the interval instead).
 
         Returns
@@ -519,6 +516,7 @@ class Spread:
         step_q = np.linalg.norm(np.diff(qq, axis=1), axis=(-2, -1)) / math.sqrt(2)
         move_q = np.minimum((np.maximum(dq[:, :-1], dq[:, 1:]) + step_q).max(axis=1), 2.0)
         b_digits = halves.digits(p.n_h, p.n2)
+        assert p.levers is not None  # a tip target's pass
         moved = np.zeros(len(b_digits))
         turned = np.zeros(len(b_digits))
         for j in range(p.n2 - 1, -1, -1):  # from the tip end: segment j moves its end and turns the rest
@@ -580,12 +578,18 @@ def _first_queries(rot: np.ndarray, shift: np.ndarray, n1: int, target) -> np.nd
     point = [np.zeros((n_p, 1)) for _ in range(3)]
     for _ in range(n1):
         f = [[v[:, :, None] for v in row] for row in frame]
-        point = [(point[i][:, :, None] + sum(f[i][j] * s[j] for j in range(3))).reshape(n_p, -1) for i in range(3)]
-        frame = [[sum(f[i][j] * r[j][k] for j in range(3)).reshape(n_p, -1) for k in range(3)] for i in range(3)]
+        point = [
+            (point[i][:, :, None] + f[i][0] * s[0] + f[i][1] * s[1] + f[i][2] * s[2]).reshape(n_p, -1) for i in range(3)
+        ]
+        frame = [
+            [(f[i][0] * r[0][k] + f[i][1] * r[1][k] + f[i][2] * r[2][k]).reshape(n_p, -1) for k in range(3)]
+            for i in range(3)
+        ]
     d = [target.tip_mm[i] - point[i] for i in range(3)]
-    q = [sum(frame[j][i] * d[j] for j in range(3)) for i in range(3)]  # frame transposed
+    q = [frame[0][i] * d[0] + frame[1][i] * d[1] + frame[2][i] * d[2] for i in range(3)]  # frame transposed
     if target.normal is not None:
-        q += [target.weight_mm * sum(frame[j][i] * target.normal[j] for j in range(3)) for i in range(3)]
+        n = target.normal
+        q += [target.weight_mm * (frame[0][i] * n[0] + frame[1][i] * n[1] + frame[2][i] * n[2]) for i in range(3)]
     return np.stack(q, axis=-1)
 
 
