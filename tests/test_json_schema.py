@@ -197,12 +197,17 @@ def test_one_cable_is_named_cable_and_every_model_has_the_same_cable_keys(work):
     assert rod["cables"]["cable"]["tension_N"] > 0 and one["cables"]["cable"]["tension_N"] is None
 
 
+def _folder_of(args: list) -> object:
+    """The -o argument of a command line (None without one)."""
+    return args[args.index("-o") + 1] if "-o" in args else None
+
+
 def test_every_output_folder_has_a_run_json(work):
     import hashlib
 
     for folder, inputs in (("c2", ["mixed.yaml", "m.csv"]), ("d1", ["robot.yaml"]), ("k", ["mixed.yaml"])):
         if not (work / folder / "run.json").exists():  # its run is another test's (another worker's)
-            command, args = next(RUNS[case] for case in sorted(RUNS) if RUNS[case][1][-2:] == ["-o", folder])
+            command, args = next(RUNS[case] for case in sorted(RUNS) if _folder_of(RUNS[case][1]) == folder)
             run_json(work, command, args)
         doc = json.loads((work / folder / "run.json").read_text())
         check_document(doc, "run")

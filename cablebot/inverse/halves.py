@@ -417,7 +417,19 @@ class Halves:
         return p.routings(*pairs)
 
     def digits(self, base: int, length: int) -> np.ndarray:
-        """``digits`` of every half routing of ``length`` segments of ``base`` angles (kept)."""
+        """``digits`` of every half routing of ``length`` segments of ``base`` angles (kept).
+
+        Parameters
+        ----------
+        base : int
+            Number of angles.
+        length : int
+            Segments of the half.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (base**length, length)
+        """
         key = (base, length)
         if key not in self._digits:
             self._digits[key] = digits(np.arange(base**length), base, length)
@@ -483,7 +495,21 @@ class Halves:
         return count, (a_idx, b_idx)
 
     def routings(self, r: float, valid: np.ndarray, a_idx, b_idx) -> np.ndarray:
-        """Routings (K, n) as indices into the allowed angles, from first and second half indices."""
+        """Routings as indices into the allowed angles, from first and second half indices.
+
+        Parameters
+        ----------
+        r : float
+            The ratio of the pass the indices come from.
+        valid : numpy.ndarray of int, shape (H,)
+            Indices of the allowed angles used.
+        a_idx, b_idx : numpy.ndarray of int, shape (K,)
+            First and second half indices.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (K, n)
+        """
         return self._pass(r, valid).routings(a_idx, b_idx)
 
 
@@ -529,25 +555,52 @@ class Spread:
         self.second = float(moved.max()) if len(moved) else 0.0
 
     def bound(self, nearest: np.ndarray) -> float:
-        """No routing does better on the half interval than this, mm.
+        """No routing does better on the half interval than this.
 
         Parameters
         ----------
         nearest : numpy.ndarray, shape (A,)
-            Each first half's best error at ``end`` (``Best.nearest``).
+            Each first half's best error at ``end`` (``Best.nearest``), mm.
+
+        Returns
+        -------
+        float
+            mm (may be below 0).
         """
         return float(np.min(nearest - self.first)) - self.second
 
     def radii(self, radius: float) -> np.ndarray:
         """Per first half, the error at ``end`` within which a routing could come within
-        ``radius`` on the half interval."""
+        ``radius`` on the half interval.
+
+        Parameters
+        ----------
+        radius : float
+            mm.
+
+        Returns
+        -------
+        numpy.ndarray, shape (A,)
+            mm.
+        """
         return radius + self.first + self.second
 
     def close(self, a_idx: np.ndarray, b_idx: np.ndarray, radius: float) -> np.ndarray:
-        """Which pairs could come within ``radius`` between two neighbouring samples (K,) bool.
+        """Which pairs could come within ``radius`` on the half interval.
 
         Between samples i and i + 1 a pair's error is at least the mean of its errors there less
         the chords of q_a and y_b (their paths at most twice their chords, the estimate above).
+
+        Parameters
+        ----------
+        a_idx, b_idx : numpy.ndarray of int, shape (K,)
+            First and second half indices.
+        radius : float
+            mm.
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (K,)
         """
         if len(a_idx) == 0:
             return np.zeros(0, dtype=bool)
