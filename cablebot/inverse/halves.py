@@ -197,14 +197,23 @@ def _chains(rot: np.ndarray, shift: np.ndarray, length: int):
     the points after every segment (C, length, 3); chain c's j-th segment is digit j of c in
     base H, the first segment the most significant."""
     n_h = len(rot)
-    r = np.eye(3)[None]
-    points = np.zeros((1, 0, 3))
+    # component by component (numpy's products of many 3 x 3 matrices are slower)
+    r = [[rot[:, i, k] for k in range(3)] for i in range(3)]  # (H,)
+    frame = [[np.full(1, float(i == k)) for k in range(3)] for i in range(3)]  # (C,)
+    last = [np.zeros(1) for _ in range(3)]
+    points: list[np.ndarray] = []  # (C, 3) after each segment
     for _ in range(length):
-        last = points[:, -1] if points.shape[1] else np.zeros((len(r), 3))
-        new_points = last[:, None, :] + np.einsum("cij,hj->chi", r, shift)  # (C, H, 3)
-        r = (r[:, None] @ rot[None]).reshape(-1, 3, 3)
-        points = np.concatenate([np.repeat(points, n_h, axis=0), new_points.reshape(-1, 1, 3)], axis=1)
-    return r, points
+        f = [[v[:, None] for v in row] for row in frame]
+        last = [
+            (last[i][:, None] + f[i][0] * shift[:, 0] + f[i][1] * shift[:, 1] + f[i][2] * shift[:, 2]).ravel()
+            for i in range(3)
+        ]
+        frame = [
+            [(f[i][0] * r[0][k] + f[i][1] * r[1][k] + f[i][2] * r[2][k]).ravel() for k in range(3)] for i in range(3)
+        ]
+        points = [np.repeat(p, n_h, axis=0) for p in points] + [np.stack(last, axis=-1)]
+    ends = np.stack([np.stack(row, axis=-1) for row in frame], axis=-2)
+    return ends, np.stack(points, axis=1) if points else np.zeros((1, 0, 3))
 
 
 def digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
@@ -261,7 +270,8 @@ class _Pass:
         # tree holds one point for all of them: a tree of equal points cannot split, and each query
         # would scan them all
         self.copies = len(data) if len(data) > 1 and bool(np.all(data == data[0])) else 1
-        self.tree = cKDTree(data[:1] if self.copies > 1 else data)
+        # median splits and shrunk cells make the build and the queries about twice as slow here
+        self.tree = cKDTree(data[:1] if self.copies > 1 else data, balanced_tree=False, compact_nodes=False)
         self.nearest = None
         #: second halves' levers (B, n2 - 1): from the end of each segment but the last to the tip
         #: (``Halves.spread``; tip targets only)
@@ -534,6 +544,8 @@ class Spread:
         rot, shift = _transforms(halves, valid, self.ratios)  # (H, P, 3, 3), (H, P, 3)
         self.rot, self.shift = rot, shift
         self.q = _first_queries(rot, shift, p.n1, target)  # (P, A, D)
+        #: every second half's suffix (all but its first segment) features, made when first needed
+        self.suffixes: np.ndarray | None = None
         self.first, self.first_steps = _spread(self.q)
         # per angle: the chord's and the rotation's change from ``end`` (as displacement_bound)
         c, qq = halves.tables.chords_rotations(valid, self.ratios)
@@ -605,11 +617,34 @@ class Spread:
         if len(a_idx) == 0:
             return np.zeros(0, dtype=bool)
         used, inverse = np.unique(b_idx, return_inverse=True)
-        y = _second_features(self.rot, self.shift, digits(used, self.p.n_h, self.p.n2), self.halves.target)
+        y = self._second_halves(used)
         steps_b = np.linalg.norm(np.diff(y, axis=0), axis=-1)  # (P - 1, U)
         err = np.linalg.norm(self.q[:, a_idx] - y[:, inverse], axis=-1)  # (P, K)
         lower = 0.5 * (err[:-1] + err[1:]) - self.first_steps[:, a_idx] - steps_b[:, inverse]
         return lower.min(axis=0) < radius
+
+    def _second_halves(self, used: np.ndarray) -> np.ndarray:
+        """Tip features (P, U, D) of second halves ``used`` (ascending): each one's first segment
+        applied to its suffix's features, the suffixes' made once for all (the halves of one first
+        segment are contiguous, so each block is one product)."""
+        n_h, n2, target = self.p.n_h, self.p.n2, self.halves.target
+        if n2 == 1:
+            return _second_features(self.rot, self.shift, digits(used, n_h, 1), target)
+        if self.suffixes is None:
+            self.suffixes = _second_features(self.rot, self.shift, self.halves.digits(n_h, n2 - 1), target)
+        first, rest = np.divmod(used, n_h ** (n2 - 1))
+        out = np.empty((len(self.ratios), len(used), self.suffixes.shape[-1]))
+        bounds = np.searchsorted(first, np.arange(n_h + 1))
+        for h in range(n_h):
+            block = slice(bounds[h], bounds[h + 1])
+            if block.start == block.stop:
+                continue
+            turn = self.rot[h].transpose(0, 2, 1)  # (P, 3, 3), applied to row vectors
+            part = self.suffixes[:, rest[block]]
+            out[:, block, :3] = self.shift[h][:, None, :] + part[..., :3] @ turn
+            if out.shape[-1] > 3:  # the weighted normal turns with the rest
+                out[:, block, 3:] = part[..., 3:] @ turn
+        return out
 
 
 def _spread(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
