@@ -253,6 +253,29 @@ def test_design_physical_rejects_impossible_shapes():
     assert kept.candidates[0].error_mm > free.candidates[0].error_mm
 
 
+@pytest.mark.slow  # about 3 s here
+def test_design_asked_for_more_ranks_than_routings_does_the_work_of_all_of_them():
+    """With more ranks than routings there is no K-th best to prune against: the list is every
+    routing, searched no more than when asked for exactly that many (not every interval one by
+    one: on one routing of n = 3, 190 searches and eight times the time)."""
+    robot, target = Robot(40, 2, 8, 8), np.array([10.0, 5.0, 30.0])
+    alone = design(robot, target, top=1, phis_deg=[45], ratios=4)
+    more = design(robot, target, top=3, phis_deg=[45], ratios=4)
+    assert len(more.candidates) == 1 and more.certified and more.certified_ranks == 1
+    assert more.candidates[0].error_mm == pytest.approx(alone.candidates[0].error_mm, abs=1e-9)
+    assert (more.survivors, more.work) == (alone.survivors, alone.work)
+
+
+@pytest.mark.slow
+def test_design_asked_for_more_ranks_than_its_nine_routings_lists_them_as_for_nine():
+    robot, target = Robot(40, 2, 8, 8), np.array([10.0, 5.0, 30.0])
+    nine = design(robot, target, top=9, phis_deg=[0, 45, 90], ratios=8)
+    many = design(robot, target, top=20, phis_deg=[0, 45, 90], ratios=8)
+    assert [c.routing.phi_deg for c in many.candidates] == [c.routing.phi_deg for c in nine.candidates]
+    assert many.certified_ranks == len(many.candidates) == 9
+    assert (many.survivors, many.work) == (nine.survivors, nine.work)
+
+
 def test_design_refuses_a_search_too_big_before_allocating(tmp_path):
     (tmp_path / "big.yaml").write_text("robot:\n  L0: 180\n  n: 9\n  a: 8\n  holes: 36\n")
     r = CliRunner().invoke(

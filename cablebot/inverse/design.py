@@ -242,6 +242,9 @@ def design(
     target = _target(tip, target, target_profile)
     target.check(robot)
     phis = allowed_angles(robot, max_phi_deg, phis_deg)
+    # a list as long as every routing: with more ranks than routings the K-th best never exists,
+    # so nothing could be pruned and every interval would be searched one by one
+    top = min(top, len(phis) ** robot.n)
     fit_only = target.profile_mm is not None and len(phis) ** robot.n > PROFILE_EXACT_ROUTINGS
     check_size(robot, len(phis), target, halves=not fit_only)  # a fit alone builds no halves
     n1 = robot.n // 2
