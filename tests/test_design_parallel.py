@@ -39,6 +39,27 @@ def test_two_workers_give_the_one_worker_json(tmp_path):
     assert _json(tmp_path, "two", "--workers", "2") == one
 
 
+@pytest.mark.slow  # two runs, one of them starting two processes
+def test_two_workers_give_the_one_worker_json_when_the_work_budget_stops_it(tmp_path):
+    """A budget that runs out in the first round of chunks: the intervals left, their final
+    family bounds and the gap must not depend on the worker count either."""
+    one = _json(tmp_path, "one", "--work", "110")
+    assert one["search"]["stopped_by"] == "work" and not one["search"]["certified"]
+    assert one["search"]["routings_searched_one_by_one"] > 0  # the branch and bound began
+    assert _json(tmp_path, "two", "--work", "110", "--workers", "2") == one
+
+
+@pytest.mark.parametrize("work", ["0", "-1", "1.5", "abc", "nan", "1e400"])
+def test_a_work_budget_that_is_not_a_positive_whole_number_is_one_line(tmp_path, work):
+    path = tmp_path / "robot.yaml"
+    path.write_text(ROBOT)
+    r = CliRunner().invoke(app, ["design", str(path), "--tip", *TIP, f"--work={work}", "-o", str(tmp_path / "d")])
+    assert r.exit_code == 2
+    lines = r.output.strip().splitlines()
+    assert len(lines) == 1 and "--work" in lines[0] and "Traceback" not in r.output
+    assert not (tmp_path / "d").exists()
+
+
 def test_budget_must_be_positive(tmp_path):
     path = tmp_path / "robot.yaml"
     path.write_text(ROBOT)
