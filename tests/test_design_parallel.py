@@ -60,6 +60,17 @@ def test_a_work_budget_that_is_not_a_positive_whole_number_is_one_line(tmp_path,
     assert not (tmp_path / "d").exists()
 
 
+def test_the_work_budget_is_not_passed_by_a_unit_per_chunk():
+    """One unit of work left after the first grid (14 passes here) and several chunks open: the
+    budget pays for one chunk, not one unit each (which made 22 units of a budget of 15)."""
+    from cablebot import Robot
+    from cablebot.inverse.design import design
+
+    result = design(Robot(80, 4, 8, 8), [float(t) for t in TIP], top=1, ratios=8, max_passes=15)
+    assert result.ratios == 14 and result.stopped_by == "work"
+    assert result.work == 15
+
+
 def test_budget_must_be_positive(tmp_path):
     path = tmp_path / "robot.yaml"
     path.write_text(ROBOT)

@@ -328,6 +328,9 @@ def design(
         # an equal share of the work left each (a chunk that needs less gives the rest back to the
         # next round), and the routings to search one by one left (rarely the limit)
         share, survivor_share = max(1, work // len(chunks)), survivor_budget - survivors
+        # with less work left than chunks, a share of one unit each would spend a unit per chunk
+        # whatever the budget: the first ``work`` chunks run, the others wait for work left over
+        waiting, chunks = chunks[work:], chunks[:work]
         chunk_tasks = [
             _ChunkTask(
                 robot,
@@ -348,7 +351,7 @@ def design(
         ]
         if on_gap is not None:  # the lowest bound still open
             on_gap(max(0.0, best_err - min(floor, min(it.lower for items in chunks for it in items))))
-        chunks = []
+        chunks = waiting
         for index, outcome in enumerate(_settled(chunk_tasks, workers, scheduler)):
             for row, e in outcome.scores.items():
                 scores[row] = min(scores.get(row, np.inf), e)
