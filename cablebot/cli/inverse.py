@@ -415,7 +415,8 @@ def _reach_rod(
     type=positive_int,
     help="Work budget: meet-in-the-middle passes, each one ratio (about 0.4 s on the paper's robot; a family "
     "bound or a ball query counts as one). Decides certification the same on any machine. Default from the "
-    "robot's size: 30 on the paper's robot, about 10 s.",
+    "robot's size: 30 on the paper's robot, about 10 s. A budget below the first grid's size still does the "
+    "first grid.",
 )
 @click.option(
     "--budget",

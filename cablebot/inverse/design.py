@@ -211,8 +211,9 @@ def design(
         Routings searched one by one per interval, and in all.
     physical : bool, optional
         Keep only shapes that pass cablebot/physical.py's checks (each design's pull is searched
-        up to its routing's largest physical pull; the lower bound stays that of the search
-        without the checks, so a physical design is certified only when it meets it).
+        up to its routing's largest physical pull; ``lower_bound_mm`` stays that of the search
+        without the checks, and a physical design may be certified above it: the routings that
+        beat it without the checks are searched with them among the 3 ``top`` tried).
     progress : callable, optional
         ``progress(done, total)``, called as the work advances.
     workers : int, optional
