@@ -166,6 +166,10 @@ def workers_row() -> None:
     print(f"  the same answer and search with 1 and 2 workers: {answers[1] == answers[2]}")
 
 
+#: Work (``--work``) that certifies the paper robot's far and near targets (``bound_row``).
+FAR_WORK, NEAR_WORK = 1000, 1000
+
+
 def bound_row() -> None:
     paper = Robot(180, 9, 8, 12)
     # the default work, then each target with the work that certifies it, on 1 and 2 workers
@@ -187,10 +191,6 @@ def bound_row() -> None:
             f"{result.candidates[0].error_mm:.10f} mm, lower bound {result.lower_bound_mm:.10f} mm, gap "
             f"{result.gap_mm:.3g} mm, certified {result.certified}, work {result.work}, ratios {result.ratios}"
         )
-
-
-#: Work (``--work``) that certifies the paper robot's far and near targets (``bound_row``).
-FAR_WORK, NEAR_WORK = 1000, 1000
 
 
 if __name__ == "__main__":

@@ -814,20 +814,8 @@ def _survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, inc
         routings = routings[target.error(points, frames) <= other_rad]
     if len(routings) > cap and not everything:  # too many to search one by one: split instead
         return None
-    if len(routings) == 0:
-        return routings, None
-    curves = RoutingCurves(robot, phis, routings)
-    grid = np.linspace(item.lo, item.hi, 3)
-    result = minimise(
-        curves.evaluator(target),
-        np.arange(len(routings)),
-        [grid] * len(routings),
-        target.vector,
-        tol=tol,
-        incumbent=incumbent,
-        keep=top,
-    )
-    return routings, result
+    grids = [np.linspace(item.lo, item.hi, 3)] * len(routings)
+    return _one_by_one(robot, phis, routings, grids, target, tol, incumbent, top)
 
 
 def _point_survivors(robot, phis, halves, best_at, item, radius, cap, target, tol, incumbent, top):
@@ -862,6 +850,12 @@ def _point_survivors(robot, phis, halves, best_at, item, radius, cap, target, to
     routings = np.concatenate(rows) if rows else np.zeros((0, robot.n), dtype=int)
     if len(routings) > cap:
         return None
+    return _one_by_one(robot, phis, routings, grids, target, tol, incumbent, top)
+
+
+def _one_by_one(robot, phis, routings, grids, target, tol, incumbent, top):
+    """Each routing searched over its ratio grid (each that could be among the ``top`` best to
+    its own best): the routings and ``minimise``'s result (None when there are none)."""
     if len(routings) == 0:
         return routings, None
     curves = RoutingCurves(robot, phis, routings)

@@ -541,14 +541,14 @@ class Spread:
         self.halves, self.p, self.end, self.other = halves, p, end, other
         self.ratios = np.linspace(end, other, _SAMPLES)
         valid = p.valid
-        rot, shift = _transforms(halves, valid, self.ratios)  # (H, P, 3, 3), (H, P, 3)
+        c, qq = halves.tables.chords_rotations(valid, self.ratios)
+        rot, shift = _turned(halves, valid, c, qq)  # (H, P, 3, 3), (H, P, 3)
         self.rot, self.shift = rot, shift
         self.q = _first_queries(rot, shift, p.n1, target)  # (P, A, D)
         #: every second half's suffix (all but its first segment) features, made when first needed
         self.suffixes: np.ndarray | None = None
         self.first, self.first_steps = _spread(self.q)
         # per angle: the chord's and the rotation's change from ``end`` (as displacement_bound)
-        c, qq = halves.tables.chords_rotations(valid, self.ratios)
         move_c = robot.l0 * _spread(c.transpose(1, 0, 2))[0]  # (H,)
         dq = np.linalg.norm(qq - qq[:, :1], axis=(-2, -1)) / math.sqrt(2)
         step_q = np.linalg.norm(np.diff(qq, axis=1), axis=(-2, -1)) / math.sqrt(2)
@@ -816,7 +816,11 @@ def reach_radius_bound(robot: Robot, target) -> float:
 
 def _transforms(halves: Halves, valid: np.ndarray, ratios) -> tuple[np.ndarray, np.ndarray]:
     """Segment rotations (V, P, 3, 3) and shifts (V, P, 3) of angles ``valid`` at ``ratios`` (P,)."""
-    c, q = halves.tables.chords_rotations(valid, ratios)
+    return _turned(halves, valid, *halves.tables.chords_rotations(valid, ratios))
+
+
+def _turned(halves: Halves, valid: np.ndarray, c: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``_transforms`` from the chords (V, P, 3) and rotations (V, P, 3, 3) in a segment's own frame."""
     turn = rz(np.radians(halves.phis_deg[valid]))[:, None]
     return turn @ q, halves.robot.l0 * np.einsum("hpij,hpj->hpi", turn, c)
 
