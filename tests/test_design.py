@@ -242,7 +242,7 @@ def test_design_physical_rejects_impossible_shapes():
     from cablebot.kinematic.forward import largest_physical_pull
     from cablebot.kinematic.physical import physical_flags
 
-    target = np.array([40.0, 0.0, -5.0])  # below the base plane: only impossible shapes come close
+    target = np.array([40.0, 0.0, 10.0])  # near the base plane: impossible shapes come closest
     free = design(SMALL, target, top=2)
     kept = design(SMALL, target, top=2, physical=True)
     for c in kept.candidates:

@@ -12,7 +12,7 @@ import itertools
 import numpy as np
 import pytest
 from marks import first_fast
-from test_design_brute import _tips, brute_force
+from test_design_brute import brute_force, tips_and_normals
 
 from cablebot import Robot
 from cablebot.inverse.design import design, prune
@@ -33,7 +33,7 @@ def _sampled_best(robot, phis, target, lo, hi, count=241):
     best = np.inf
     for start in range(0, len(rows), 1500):
         part = rows[start : start + 1500]
-        tips = _tips(robot, phi, la, ends, part, np.broadcast_to(ratios, (len(part), count)))
+        tips, _ = tips_and_normals(robot, phi, la, ends, part, np.broadcast_to(ratios, (len(part), count)))
         best = min(best, float(np.linalg.norm(tips - target, axis=-1).min()))
     return best
 
@@ -123,7 +123,7 @@ def _sampled_errors(robot, phis, rows, target, lo, hi, count=241):
     phi = np.radians(phis)
     la = undeformed_length(phi, robot.l0, robot.a)
     ratios = np.linspace(lo, hi, count)
-    tips = _tips(robot, phi, la, np.zeros(len(phi)), rows, np.broadcast_to(ratios, (len(rows), count)))
+    tips, _ = tips_and_normals(robot, phi, la, np.zeros(len(phi)), rows, np.broadcast_to(ratios, (len(rows), count)))
     return np.linalg.norm(tips - target, axis=-1).min(axis=1)
 
 

@@ -211,9 +211,10 @@ def design(
         Routings searched one by one per interval, and in all.
     physical : bool, optional
         Keep only shapes that pass cablebot/physical.py's checks (each design's pull is searched
-        up to its routing's largest physical pull; ``lower_bound_mm`` stays that of the search
-        without the checks, and a physical design may be certified above it: the routings that
-        beat it without the checks are searched with them among the 3 ``top`` tried).
+        up to its routing's largest physical pull): the routings are tried in the order of their
+        error without the checks (the search's list of the 3 ``top`` best, made twice as long
+        while it runs out, each search within the work budget) until no routing left could
+        beat the list; ``lower_bound_mm`` stays that of the search without the checks.
     progress : callable, optional
         ``progress(done, total)``, called as the work advances.
     workers : int, optional
@@ -256,6 +257,29 @@ def design(
     if ratios is None:  # from the robot's size, not the budget: more work goes to the branch and bound
         ratios = max(min(int(0.8 * default_passes), 96), 8)
     check_size(robot, len(phis), target, ratios, halves=not fit_only)  # the segment tables too
+    if physical and not fit_only:
+        deadline = None if budget_s is None else time.monotonic() + budget_s
+
+        def search(m: int) -> Design:  # the m best without the checks, in the time left
+            left = None if deadline is None else max(deadline - time.monotonic(), 1e-3)
+            return design(
+                robot,
+                target=target,
+                top=m,
+                phis_deg=phis,
+                tol=tol,
+                ratios=ratios,
+                max_passes=max_passes,
+                survivor_cap=survivor_cap,
+                survivor_budget=survivor_budget,
+                progress=progress,
+                workers=workers,
+                scheduler=scheduler,
+                budget_s=left,
+                on_gap=on_gap,
+            )
+
+        return _physical_design(search, robot, target, top, tol, len(phis) ** robot.n)
     half_tol = tol / 2  # the search and the final re-solve each take half
     curves_all = RoutingCurves(robot, phis, np.zeros((1, robot.n), dtype=int))
     ends = curves_all.ends
@@ -965,26 +989,69 @@ def _candidates(robot, phis, scores, pool, target, top, tol, physical, best_rout
             continue
         seen.add(routing_idx)
         routing = robot.routing([float(phis[i]) for i in routing_idx])
-        limit = None
-        if physical:
-            limit = largest_physical_pull(robot, routing)
-        found = reach(robot, routing, target=target, tol=tol, max_pull_mm=limit)
-        rms = float(found.error_mm) if target.profile_mm is not None else None
-        out.append(
-            Candidate(
-                routing=routing,
-                pull_mm=found.pull_mm,
-                error_mm=found.error_mm,
-                tip_error_mm=found.tip_error_mm,
-                profile_rms_mm=rms,
-                profile=found.profile,
-                reach=found,
-            )
-        )
+        out.append(_candidate(robot, routing, target, tol, physical))
         if len(out) >= (3 * top if physical else top):
             break
     out.sort(key=lambda c: c.error_mm)
     return out[:top]
+
+
+def _candidate(robot, routing, target, tol, physical) -> Candidate:
+    """A routing with its global best pull (``reach``); with ``physical``, pulls only up to the
+    routing's largest physical pull."""
+    limit = largest_physical_pull(robot, routing) if physical else None
+    found = reach(robot, routing, target=target, tol=tol, max_pull_mm=limit)
+    rms = float(found.error_mm) if target.profile_mm is not None else None
+    return Candidate(
+        routing=routing,
+        pull_mm=found.pull_mm,
+        error_mm=found.error_mm,
+        tip_error_mm=found.tip_error_mm,
+        profile_rms_mm=rms,
+        profile=found.profile,
+        reach=found,
+    )
+
+
+def _physical_design(search, robot, target, top, tol, count) -> Design:
+    """The ``top`` best physical shapes: the routings in the order of their best error without
+    the checks (``search(m)``, the m best, each listed with its gap), each searched with them,
+    until the top-th found is no worse than every routing not tried (a routing's error with the
+    checks is at least its error without), or the list without the checks is no longer
+    certified; the list is made twice as long each time it runs out. A rank is certified
+    when no routing left untried could beat it by more than tol."""
+    tried: dict[tuple, Candidate] = {}
+    m, work = min(3 * top, count), 0
+    while True:
+        free = search(m)
+        work += free.work
+        listed = free.candidates
+        # no routing outside the list has an error below this, with the checks or without
+        untried = listed[-1].error_mm - listed[-1].gap_mm if len(listed) < count else np.inf
+        for c in listed:
+            best = sorted(t.error_mm for t in tried.values())
+            if len(best) >= top and best[top - 1] <= c.error_mm:
+                untried = min(untried, c.error_mm)  # the rest of the list is no better
+                break
+            if c.routing.phi_deg not in tried:
+                tried[c.routing.phi_deg] = _candidate(robot, c.routing, target, tol / 2, True)
+        candidates = _ranked(sorted(tried.values(), key=lambda c: c.error_mm)[:top], max(0.0, untried), tol)
+        done = _leading_certified(candidates) == len(candidates)
+        if done or m >= count or not all(c.certified for c in listed):
+            break
+        # twice as long: a longer jump lists routings that would never be tried, and a list of
+        # about a thousand costs more work than the default budget (n = 4, 8 holes)
+        m = min(2 * m, count)
+    gap = candidates[0].gap_mm if candidates else np.inf
+    return replace(
+        free,
+        candidates=candidates,
+        gap_mm=gap,
+        certified=gap <= tol,
+        certified_ranks=_leading_certified(candidates),
+        stopped_by=None if gap <= tol else free.stopped_by or "work",
+        work=work,
+    )
 
 
 class _Progress:
