@@ -621,7 +621,8 @@ def design(
         why = (
             "a profile on a robot this big is searched from routings fitted disk by disk, with no lower bound"
             if result.ratios == 0
-            else f"the search's lower bound is {result.lower_bound_mm:.6g} mm when its work budget ran out"
+            else f"the search's lower bound is {result.lower_bound_mm:.6g} mm when its "
+            f"{'time (--budget)' if result.stopped_by == 'seconds' else 'work budget'} ran out"
         )
         err.print(
             f"  NOT certified: given the estimated bounds, a routing could beat the first design by at most "
