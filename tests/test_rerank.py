@@ -92,3 +92,22 @@ def test_design_goes_on_past_a_candidate_the_rod_cannot_reach(tmp_path):
     assert r.returncode == 0, r.stderr
     designs = json.loads(r.stdout)["designs"]
     assert designs and all(d["rod_error_mm"] is not None for d in designs)
+
+
+@pytest.mark.slow  # about 8 s
+def test_design_with_the_rod_claims_no_bound_for_the_rod(tmp_path):
+    """The lower bound is the kinematic model's: with a load the rod's shapes are other shapes,
+    so the output says what the bound is of, not "the target is not met"."""
+    robot = tmp_path / "r.yaml"
+    robot.write_text(
+        "robot:\n  L0: 80\n  n: 4\n  a: 8\n  holes: 8\n  E: 54000\n  backbone_diameter: 1.4\n"
+        "loads:\n  tip_force_N: [0, 0, -0.02]\n"
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "cablebot", "design", str(robot), "--tip", "-15", "25", "65", "--top", "1",
+         "--model", "mechanics", "--candidates", "1", "-o", str(tmp_path / "d")],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "the target is not met" not in r.stderr
+    assert "the kinematic model cannot meet the target" in r.stderr and "the rod's closest design" in r.stderr

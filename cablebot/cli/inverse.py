@@ -636,7 +636,14 @@ def design(
             else "  no rank of the list is certified: each says by how much a routing left out could beat it"
         )
     if entries and entries[0]["error_mm"] > 1e-3:
-        if result.lower_bound_mm > 1e-3:  # a bound above zero: no design can meet the target
+        if model is Model.mechanics:  # the bound is the kinematic model's: it says nothing of the rod's
+            if result.lower_bound_mm > 1e-3:
+                err.print(
+                    f"  the kinematic model cannot meet the target: no routing and pull comes closer than "
+                    f"{result.lower_bound_mm:.4f} mm in it (given the estimated bounds); the rod's closest "
+                    f"design is {entries[0]['error_mm']:.4f} mm from it"
+                )
+        elif result.lower_bound_mm > 1e-3:  # a bound above zero: no design can meet the target
             err.print(
                 f"  the target is not met: no routing and pull comes closer than "
                 f"{result.lower_bound_mm:.4f} mm (given the estimated bounds); the closest design is "
