@@ -391,3 +391,24 @@ def test_an_absurd_design_size_is_said_in_three_digits(tmp_path):
     (tmp_path / "r.yaml").write_text("robot:\n  L0: 2000\n  n: 200\n  a: 8\n  holes: 4\n")
     r = CliRunner().invoke(app, ["design", str(tmp_path / "r.yaml"), "--tip", "10", "0", "1900"])
     assert r.exit_code == 2 and "need about 7.31e+42 GiB" in r.stderr, r.stderr
+
+
+def test_a_search_that_cannot_settle_a_fold_says_so_not_that_work_ran_out(tmp_path):
+    """The best pull of this robot lies at a routing's largest pull, where the branch folds and
+    the tip moves without bound: the 1-D search's finest step leaves it unsettled (a gap of
+    0.037 mm). It said the work budget ran out; more work changes nothing."""
+    robot = Robot(44.5, 4, 9.66, 5)
+    tip = np.array([-34.22559171727636, -8.560031282383864, -45.44751690420273])
+    short, long = design(robot, tip, top=1), design(robot, tip, top=1, max_passes=3000)
+    first = short.candidates[0]
+    assert first.pull_mm == pytest.approx(max_pull(robot, first.routing), abs=1e-9)
+    assert not short.certified and short.stopped_by == "resolution"
+    assert (long.work, long.gap_mm, long.stopped_by) == (short.work, short.gap_mm, "resolution")
+    assert short.lower_bound_mm <= first.error_mm <= short.lower_bound_mm + short.gap_mm + 1e-12
+    path = tmp_path / "r.yaml"
+    path.write_text("robot:\n  L0: 44.5\n  n: 4\n  a: 9.66\n  holes: 5\n")
+    args = ["design", str(path), "--tip", *map(str, tip), "--top", "1", "-o", str(tmp_path / "d")]
+    r = CliRunner().invoke(app, [*args, "--json"])
+    assert r.exit_code == 0, r.stderr
+    assert json.loads(r.stdout)["search"]["stopped_by"] == "resolution"
+    assert "could not be settled at the finest step" in r.stderr and "work budget" not in r.stderr

@@ -140,6 +140,15 @@ def _parse_phis(text: str | None) -> list[float] | None:
     return [number(t, "option --phi", "an angle in degrees") for t in parts]
 
 
+#: Why a design search ended unsettled (``Design.stopped_by``), for the summary line.
+_STOPPED = {
+    "work": "its work budget (--work) ran out",
+    "seconds": "its time (--budget) ran out",
+    "resolution": "a routing's pulls next to a point where its shape moves without bound (such as its "
+    "largest pull) could not be settled at the finest step; more work does not help",
+}
+
+
 @app.command()
 @routing_argument
 @click.option("--tip", metavar="X Y Z", nargs=3, type=strict_float, required=True, help="Target tip point, mm.")
@@ -621,8 +630,7 @@ def design(
         why = (
             "a profile on a robot this big is searched from routings fitted disk by disk, with no lower bound"
             if result.ratios == 0
-            else f"the search's lower bound is {result.lower_bound_mm:.6g} mm when its "
-            f"{'time (--budget)' if result.stopped_by == 'seconds' else 'work budget'} ran out"
+            else f"the search's lower bound is {result.lower_bound_mm:.6g} mm: " + _STOPPED[result.stopped_by or "work"]
         )
         err.print(
             f"  NOT certified: given the estimated bounds, a routing could beat the first design by at most "

@@ -102,7 +102,9 @@ class Design:
     phis_deg: tuple[float, ...] = field(default=())
     certified_ranks: int = 0
     #: what ended the search before every interval was settled: None (nothing), "work" (the
-    #: chain budget, the same on any machine) or "seconds" (the wall-clock cap: machine-dependent)
+    #: chain budget, the same on any machine), "seconds" (the wall-clock cap: machine-dependent)
+    #: or "resolution" (a routing's pulls next to a point where its shape moves without bound,
+    #: such as its largest pull, could not be settled at the finest step; more work does not help)
     stopped_by: str | None = None
     #: units of work used (``max_passes``): meet-in-the-middle passes, family bounds, ball queries
     work: int = 0
@@ -342,7 +344,7 @@ def design(
     chunks = [[item] for item in sorted(heap) if item.lower < threshold - half_tol]
     survivors, floor = 0, np.inf  # floor: the lowest bound of intervals left unsettled
     made, used = 0, 0  # passes the chunks made, and their work (passes, family bounds, ball queries)
-    stopped_by = None
+    stopped_by, unresolved = None, False  # unresolved: a 1-D search left a piece at its finest step
     deadline = None if budget_s is None else time.time() + budget_s - (time.monotonic() - began)
     grid_passes = len(passes)
     while chunks:
@@ -389,7 +391,10 @@ def design(
             made += outcome.passes
             used += outcome.work
             passes.update(outcome.bests)
-            stopped_by = stopped_by or outcome.stopped_by
+            if outcome.stopped_by == "resolution":
+                unresolved = True
+            else:
+                stopped_by = stopped_by or outcome.stopped_by
             if outcome.left:
                 chunks.append(outcome.left)
             for _ in range(outcome.passes):
@@ -423,7 +428,7 @@ def design(
         tol_mm=tol,
         phis_deg=tuple(phis.tolist()),
         certified_ranks=_leading_certified(candidates),
-        stopped_by=None if gap <= tol else stopped_by or "work",
+        stopped_by=None if gap <= tol else stopped_by or ("resolution" if unresolved else "work"),
         work=grid_passes + used,
     )
 
@@ -562,10 +567,11 @@ def settle_chunk(task: _ChunkTask) -> _ChunkOutcome:
                     best_err, best_routing = result.error, tuple(routings[int(np.argmin(result.errors))].tolist())
                 if not result.certified:
                     floor = min(floor, result.lower_bound)
+                    stopped_by = stopped_by or "resolution"
             continue
         if made[0] + counted >= task.work or survivors >= task.survivor_work or item.hi - item.lo < 1e-12:
             left.append(item)
-            stopped_by = stopped_by or ("work" if item.hi - item.lo < 1e-12 else None)
+            stopped_by = stopped_by or ("resolution" if item.hi - item.lo < 1e-12 else None)
             continue
         mid = 0.5 * (item.lo + item.hi)
         _pool(pool, best_at(mid, item.valid))
@@ -1017,9 +1023,10 @@ def _physical_design(search, robot, target, top, tol, count) -> Design:
     """The ``top`` best physical shapes: the routings in the order of their best error without
     the checks (``search(m)``, the m best, each listed with its gap), each searched with them,
     until the top-th found is no worse than every routing not tried (a routing's error with the
-    checks is at least its error without), or the list without the checks is no longer
-    certified; the list is made twice as long each time it runs out. A rank is certified
-    when no routing left untried could beat it by more than tol."""
+    checks is at least its error without); the list is made twice as long each time it runs out,
+    unless the budget ended its search or it already went past the top-th found (then the bound
+    on the routings outside it is what falls short). A rank is certified when no routing left
+    untried could beat it by more than tol."""
     tried: dict[tuple, Candidate] = {}
     m, work = min(3 * top, count), 0
     while True:
@@ -1028,16 +1035,19 @@ def _physical_design(search, robot, target, top, tol, count) -> Design:
         listed = free.candidates
         # no routing outside the list has an error below this, with the checks or without
         untried = listed[-1].error_mm - listed[-1].gap_mm if len(listed) < count else np.inf
+        past = False  # whether the list reached routings no better than the top-th found
         for c in listed:
             best = sorted(t.error_mm for t in tried.values())
             if len(best) >= top and best[top - 1] <= c.error_mm:
-                untried = min(untried, c.error_mm)  # the rest of the list is no better
+                untried, past = min(untried, c.error_mm), True  # the rest of the list is no better
                 break
             if c.routing.phi_deg not in tried:
                 tried[c.routing.phi_deg] = _candidate(robot, c.routing, target, tol / 2, True)
         candidates = _ranked(sorted(tried.values(), key=lambda c: c.error_mm)[:top], max(0.0, untried), tol)
         done = _leading_certified(candidates) == len(candidates)
-        if done or m >= count or not all(c.certified for c in listed):
+        # a longer list only costs more when the budget ended the search, or when the list went
+        # past the top-th and the bound of the routings outside it is what falls short
+        if done or m >= count or past or free.stopped_by in ("work", "seconds"):
             break
         # twice as long: a longer jump lists routings that would never be tried, and a list of
         # about a thousand costs more work than the default budget (n = 4, 8 holes)
