@@ -31,6 +31,7 @@ it (``Candidate.gap_mm``).
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import time
 from dataclasses import dataclass, field, replace
@@ -107,6 +108,7 @@ class Design:
     #: such as its largest pull, could not be settled at the finest step; more work does not help)
     stopped_by: str | None = None
     #: units of work used (``max_passes``): meet-in-the-middle passes, family bounds, ball queries
+    #: (with ``physical``, the sum over its searches, each within the budget)
     work: int = 0
 
 
@@ -216,7 +218,9 @@ def design(
         up to its routing's largest physical pull): the routings are tried in the order of their
         error without the checks (the search's list of the 3 ``top`` best, made twice as long
         while it runs out, each search within the work budget) until no routing left could
-        beat the list; ``lower_bound_mm`` stays that of the search without the checks.
+        beat the list, or until a search's budget or its bound on the routings outside its list
+        ends it (each design then says its gap); ``lower_bound_mm`` stays that of the search
+        without the checks, and ``work`` is the sum over the searches.
     progress : callable, optional
         ``progress(done, total)``, called as the work advances.
     workers : int, optional
@@ -409,7 +413,8 @@ def design(
     left = [it for items in chunks for it in items]  # intervals the budget left unsettled
     floor = min(floor, _final_floor(halves, best_at, left, target, ends))
     tracker.finish()
-    candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, physical, best_routing)
+    # a physical search came here only as _physical_design's search without the checks
+    candidates = _candidates(robot, phis, scores, pool, target, top, half_tol, False, best_routing)
     lower = max(0.0, min(best_err - half_tol, floor))
     # a routing left out of the list is unsettled (error >= floor) or was settled against the
     # list's last score (it could not beat it, or it was scored and ranked below the list)
@@ -1028,6 +1033,7 @@ def _physical_design(search, robot, target, top, tol, count) -> Design:
     on the routings outside it is what falls short). A rank is certified when no routing left
     untried could beat it by more than tol."""
     tried: dict[tuple, Candidate] = {}
+    errors: list[float] = []  # the tried ones' errors, ascending
     m, work = min(3 * top, count), 0
     while True:
         free = search(m)
@@ -1037,12 +1043,12 @@ def _physical_design(search, robot, target, top, tol, count) -> Design:
         untried = listed[-1].error_mm - listed[-1].gap_mm if len(listed) < count else np.inf
         past = False  # whether the list reached routings no better than the top-th found
         for c in listed:
-            best = sorted(t.error_mm for t in tried.values())
-            if len(best) >= top and best[top - 1] <= c.error_mm:
+            if len(errors) >= top and errors[top - 1] <= c.error_mm:
                 untried, past = min(untried, c.error_mm), True  # the rest of the list is no better
                 break
             if c.routing.phi_deg not in tried:
                 tried[c.routing.phi_deg] = _candidate(robot, c.routing, target, tol / 2, True)
+                bisect.insort(errors, tried[c.routing.phi_deg].error_mm)
         candidates = _ranked(sorted(tried.values(), key=lambda c: c.error_mm)[:top], max(0.0, untried), tol)
         done = _leading_certified(candidates) == len(candidates)
         # a longer list only costs more when the budget ended the search, or when the list went

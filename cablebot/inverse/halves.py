@@ -197,23 +197,35 @@ def _chains(rot: np.ndarray, shift: np.ndarray, length: int):
     the points after every segment (C, length, 3); chain c's j-th segment is digit j of c in
     base H, the first segment the most significant."""
     n_h = len(rot)
-    # component by component (numpy's products of many 3 x 3 matrices are slower)
     r = [[rot[:, i, k] for k in range(3)] for i in range(3)]  # (H,)
+    s = [shift[:, i] for i in range(3)]
     frame = [[np.full(1, float(i == k)) for k in range(3)] for i in range(3)]  # (C,)
     last = [np.zeros(1) for _ in range(3)]
     points: list[np.ndarray] = []  # (C, 3) after each segment
     for _ in range(length):
-        f = [[v[:, None] for v in row] for row in frame]
-        last = [
-            (last[i][:, None] + f[i][0] * shift[:, 0] + f[i][1] * shift[:, 1] + f[i][2] * shift[:, 2]).ravel()
-            for i in range(3)
-        ]
-        frame = [
-            [(f[i][0] * r[0][k] + f[i][1] * r[1][k] + f[i][2] * r[2][k]).ravel() for k in range(3)] for i in range(3)
-        ]
+        frame, last = _chain_step(frame, last, r, s)
         points = [np.repeat(p, n_h, axis=0) for p in points] + [np.stack(last, axis=-1)]
     ends = np.stack([np.stack(row, axis=-1) for row in frame], axis=-2)
     return ends, np.stack(points, axis=1) if points else np.zeros((1, 0, 3))
+
+
+def _chain_step(frame: list, point: list, r: list, s: list) -> tuple[list, list]:
+    """Every chain (..., C) followed by every segment (..., H): the frames' and end points'
+    components (3 x 3 and 3 lists of arrays) of the C H longer chains (..., C H), segment h of
+    chain c at c H + h. Component by component: numpy's products of many 3 x 3 matrices are
+    slower."""
+    f = [[v[..., :, None] for v in row] for row in frame]
+    rr = [[v[..., None, :] for v in row] for row in r]
+    ss = [v[..., None, :] for v in s]
+    shape = frame[0][0].shape[:-1] + (-1,)
+    point = [
+        (point[i][..., :, None] + f[i][0] * ss[0] + f[i][1] * ss[1] + f[i][2] * ss[2]).reshape(shape) for i in range(3)
+    ]
+    frame = [
+        [(f[i][0] * rr[0][k] + f[i][1] * rr[1][k] + f[i][2] * rr[2][k]).reshape(shape) for k in range(3)]
+        for i in range(3)
+    ]
+    return frame, point
 
 
 def digits(index: np.ndarray, base: int, length: int) -> np.ndarray:
@@ -396,12 +408,9 @@ class Halves:
         first = int(np.count_nonzero(p.nearest <= radii)) * p.copies
         if first > cap:
             return first
-        stride = len(p.query) // _COUNT_SUBSET
-        if stride > 1:  # a ball much too full is seen from a subset of the first halves
-            part = p.tree.query_ball_point(p.query[::stride], r=radii[::stride], return_length=True)
-            estimate = int(part.sum()) * p.copies * stride
-            if estimate > 2 * cap:
-                return estimate
+        estimate = _too_full(p, radii, cap)
+        if estimate is not None:
+            return estimate
         return int(p.tree.query_ball_point(p.query, r=radii, return_length=True).sum()) * p.copies
 
     def within(self, r: float, valid: np.ndarray, radius: float) -> np.ndarray:
@@ -486,12 +495,9 @@ class Halves:
         """
         p = self._pass(r, valid)
         radii = np.maximum(radii, 0.0)
-        stride = len(p.query) // _COUNT_SUBSET
-        if stride > 1:  # a ball much too full is seen from a subset of the first halves
-            part = p.tree.query_ball_point(p.query[::stride], r=radii[::stride], return_length=True)
-            estimate = int(part.sum()) * p.copies * stride
-            if estimate > 2 * cap:
-                return estimate, None
+        estimate = _too_full(p, radii, cap)
+        if estimate is not None:
+            return estimate, None
         lists = p.tree.query_ball_point(p.query, r=radii)
         sizes = [len(x) for x in lists]
         count = sum(sizes) * p.copies
@@ -521,6 +527,17 @@ class Halves:
         numpy.ndarray of int, shape (K, n)
         """
         return self._pass(r, valid).routings(a_idx, b_idx)
+
+
+def _too_full(p: _Pass, radii: np.ndarray, cap: float) -> int | None:
+    """The pairs a ball would hold, estimated from every (len / _COUNT_SUBSET)-th first half,
+    when that is more than 2 ``cap``; None otherwise (and without a query for an infinite cap)."""
+    stride = len(p.query) // _COUNT_SUBSET
+    if stride <= 1 or math.isinf(cap):
+        return None
+    part = p.tree.query_ball_point(p.query[::stride], r=radii[::stride], return_length=True)
+    estimate = int(part.sum()) * p.copies * stride
+    return estimate if estimate > 2 * cap else None
 
 
 class Spread:
@@ -658,21 +675,13 @@ def _spread(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _first_queries(rot: np.ndarray, shift: np.ndarray, n1: int, target) -> np.ndarray:
     """The target's features seen from the end of every first half (P, A, D), at every sample
     of segment transforms (H, P, 3, 3), (H, P, 3); first halves in the order of ``_chains``."""
-    # component by component, (P, C) arrays (as _second_features)
     n_p = rot.shape[1]
-    r = [[rot[:, :, i, k].T[:, None, :] for k in range(3)] for i in range(3)]  # (P, 1, H)
-    s = [shift[:, :, i].T[:, None, :] for i in range(3)]
-    frame = [[np.full((n_p, 1), float(i == k)) for k in range(3)] for i in range(3)]
+    r = [[rot[:, :, i, k].T for k in range(3)] for i in range(3)]  # (P, H)
+    s = [shift[:, :, i].T for i in range(3)]
+    frame = [[np.full((n_p, 1), float(i == k)) for k in range(3)] for i in range(3)]  # (P, C)
     point = [np.zeros((n_p, 1)) for _ in range(3)]
     for _ in range(n1):
-        f = [[v[:, :, None] for v in row] for row in frame]
-        point = [
-            (point[i][:, :, None] + f[i][0] * s[0] + f[i][1] * s[1] + f[i][2] * s[2]).reshape(n_p, -1) for i in range(3)
-        ]
-        frame = [
-            [(f[i][0] * r[0][k] + f[i][1] * r[1][k] + f[i][2] * r[2][k]).reshape(n_p, -1) for k in range(3)]
-            for i in range(3)
-        ]
+        frame, point = _chain_step(frame, point, r, s)
     d = [target.tip_mm[i] - point[i] for i in range(3)]
     q = [frame[0][i] * d[0] + frame[1][i] * d[1] + frame[2][i] * d[2] for i in range(3)]  # frame transposed
     if target.normal is not None:
